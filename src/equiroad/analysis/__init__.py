@@ -1,0 +1,1 @@
+"""Spectra, metrics and signal checks: pure numerics over float64 arrays."""

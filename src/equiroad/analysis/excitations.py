@@ -1,0 +1,29 @@
+"""Deterministic test excitations (paper Section 4) with their exact rates."""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def sine(
+    amplitude_m: float, frequency_hz: float, duration_s: float, fs: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """h = A sin(2 pi f t) from t = 0; returns ``(time, h, h')``."""
+    t = np.arange(int(round(duration_s * fs)) + 1) / fs
+    w = 2 * np.pi * frequency_hz
+    return t, amplitude_m * np.sin(w * t), amplitude_m * w * np.cos(w * t)
+
+
+def linear_chirp(
+    amplitude_m: float, f0_hz: float, f1_hz: float, duration_s: float, fs: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A linear sweep from ``f0_hz`` to ``f1_hz`` over ``duration_s``; ``(time, h, h')``.
+
+    The phase is 2 pi (f0 t + (f1 - f0) t^2 / (2 T)), so the instantaneous frequency at
+    time t is f0 + (f1 - f0) t / T.
+    """
+    t = np.arange(int(round(duration_s * fs)) + 1) / fs
+    rate = (f1_hz - f0_hz) / duration_s
+    phase = 2 * np.pi * (f0_hz * t + 0.5 * rate * t * t)
+    freq = f0_hz + rate * t
+    return t, amplitude_m * np.sin(phase), amplitude_m * 2 * np.pi * freq * np.cos(phase)

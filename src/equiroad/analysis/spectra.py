@@ -1,0 +1,61 @@
+"""Spectral estimates used across equiroad: Welch PSD and H1 transfer functions."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal
+
+
+def _segment(n: int, fs: float, segment_s: float) -> int:
+    return int(min(n, max(16, round(segment_s * fs))))
+
+
+def welch_psd(
+    x: np.ndarray, fs: float, segment_s: float = 4.0, axis: int = -1
+) -> tuple[np.ndarray, np.ndarray]:
+    """One-sided Welch PSD (units^2/Hz), Hann window, 50 % overlap.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal.
+    fs : float
+        Sample rate (Hz).
+    segment_s : float
+        Segment length (s); the frequency resolution is about 1/segment_s Hz.
+    axis : int
+        Time axis.
+
+    Returns
+    -------
+    f, pxx : ndarray
+        Frequencies (Hz) and PSD.
+    """
+    x = np.asarray(x, dtype=float)
+    nper = _segment(x.shape[axis], fs, segment_s)
+    return signal.welch(x, fs=fs, window="hann", nperseg=nper, axis=axis)
+
+
+def transfer_h1(
+    x: np.ndarray, y: np.ndarray, fs: float, segment_s: float = 4.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """H1 estimate of the transfer function from ``x`` to ``y`` and its coherence.
+
+    H1 = P_xy / P_xx (Welch cross and auto spectra, Hann window, 50 % overlap); it is
+    unbiased by noise on the output ``y``.
+
+    Returns
+    -------
+    f, h1, coherence : ndarray
+        Frequencies (Hz), complex transfer estimate, magnitude-squared coherence.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    nper = _segment(x.size, fs, segment_s)
+    f, pxy = signal.csd(x, y, fs=fs, window="hann", nperseg=nper)
+    _, pxx = signal.welch(x, fs=fs, window="hann", nperseg=nper)
+    _, pyy = signal.welch(y, fs=fs, window="hann", nperseg=nper)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h1 = pxy / pxx
+        coherence = np.abs(pxy) ** 2 / (pxx * pyy)
+    return f, h1, coherence

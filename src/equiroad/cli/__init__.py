@@ -1,0 +1,1 @@
+"""The equiroad command line (typer)."""

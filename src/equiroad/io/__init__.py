@@ -1,0 +1,1 @@
+"""File formats: readers and writers behind one validated, atomic interface."""

@@ -1,0 +1,57 @@
+"""Atomic output files: write to a temporary file beside the target, then rename."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterator
+from pathlib import Path
+from typing import IO
+
+from equiroad.errors import InputError
+
+
+def check_output_path(
+    path: str | Path, overwrite: bool = False, inputs: tuple[str | Path, ...] = ()
+) -> Path:
+    """Validate an output path before any work is done.
+
+    Raises
+    ------
+    InputError
+        When the folder does not exist, the path is a folder, names one of ``inputs``,
+        or exists and ``overwrite`` is false.
+    """
+    out = Path(path)
+    parent = out.parent if str(out.parent) else Path(".")
+    if not parent.is_dir():
+        raise InputError(f"{out}: output folder '{parent}' does not exist")
+    if out.is_dir():
+        raise InputError(f"{out}: output path is a folder")
+    for source in inputs:
+        if Path(source).exists() and out.exists() and os.path.samefile(out, source):
+            raise InputError(f"{out}: refusing to overwrite the input file")
+    if out.exists() and not overwrite:
+        raise InputError(f"{out}: output file exists (use --force to replace it)")
+    return out
+
+
+@contextlib.contextmanager
+def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
+    """Open a temporary file beside ``path``; rename it onto ``path`` on success.
+
+    On any error the temporary file is removed and ``path`` is left as it was.
+    """
+    target = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    try:
+        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
+            yield handle
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise

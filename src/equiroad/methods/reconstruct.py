@@ -1,0 +1,66 @@
+"""One entry point for every estimator."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.methods.result import Reconstruction
+from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, ProgressCallback, virtual_rpc
+from equiroad.models.quarter_car import QuarterCar
+
+Method = Literal["vrpc"]
+#: Estimators available in this version.
+METHODS: tuple[str, ...] = ("vrpc",)
+
+
+def reconstruct(
+    accel: np.ndarray,
+    fs: float,
+    model: QuarterCar | None = None,
+    method: Method = "vrpc",
+    kp: float = PAPER_GAINS["kp"],
+    ki: float = PAPER_GAINS["ki"],
+    kd: float = PAPER_GAINS["kd"],
+    dt: float = PAPER_DT,
+    progress: ProgressCallback | None = None,
+) -> Reconstruction:
+    """Reconstruct the kinematic road excitation from a measured wheel acceleration.
+
+    Parameters
+    ----------
+    accel : array_like, shape (N,)
+        Measured unsprung vertical acceleration (m/s^2), uniformly sampled from t = 0.
+    fs : float
+        Sample rate (Hz), at least 50 Hz.
+    model : QuarterCar, optional
+        Vehicle model; the paper's Table 1 by default.
+    method : {"vrpc"}
+        Estimator: ``"vrpc"`` is the paper's Virtual RPC loop.
+    kp, ki, kd : float
+        Virtual RPC PID gains (paper Table 2: 25, 0, 0.194).
+    dt : float
+        Virtual RPC largest internal step (s), 1e-5 as in the paper.
+    progress : callable, optional
+        ``progress(samples_done, samples_total)``.
+
+    Returns
+    -------
+    Reconstruction
+        ``.time``, ``.excitation`` (m), ``.accel_simulated``, ``.accel_measured``, ...
+
+    Examples
+    --------
+    >>> import numpy as np, equiroad
+    >>> fs = 1000.0
+    >>> t = np.arange(2000) / fs
+    >>> meas = equiroad.simulate(0.003 * np.sin(2 * np.pi * 5 * t), fs).accel_unsprung
+    >>> rec = equiroad.reconstruct(meas, fs)
+    >>> bool(rec.rms_accel_error < 0.05 * np.std(meas))
+    True
+    """
+    if method not in METHODS:
+        raise InputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
+    return virtual_rpc(accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, progress=progress)

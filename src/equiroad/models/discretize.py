@@ -1,0 +1,34 @@
+"""Exact discretisation of linear state-space models (matrix exponential)."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import expm
+
+
+def zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Zero-order-hold discretisation: ``x[n+1] = phi x[n] + gam u[n]``.
+
+    Exact when the input is held constant over each step of ``dt`` seconds.
+    """
+    n, m = b.shape
+    block = np.zeros((n + m, n + m))
+    block[:n, :n] = a
+    block[:n, n:] = b
+    e = expm(block * dt)
+    return e[:n, :n], e[:n, n:]
+
+
+def foh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """First-order-hold discretisation: ``x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1]``.
+
+    Exact when the input is linear between samples ``dt`` seconds apart.
+    """
+    n, m = b.shape
+    block = np.zeros((n + 2 * m, n + 2 * m))
+    block[:n, :n] = a * dt
+    block[:n, n : n + m] = b * dt
+    block[n : n + m, n + m :] = np.eye(m)
+    e = expm(block)
+    phi, f_u, f_v = e[:n, :n], e[:n, n : n + m], e[:n, n + m :]
+    return phi, f_u - f_v, f_v

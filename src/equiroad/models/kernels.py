@@ -1,0 +1,132 @@
+"""Compiled time-stepping kernels of the linear quarter car.
+
+Nothing here allocates inside the time loop; states live in small arrays passed in and
+out, so long records can be processed in chunks (for progress reporting) without
+changing the result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+#: Layout of the Virtual RPC loop state array: the model's states, the integral of the
+#: excitation error, the error and the acceleration error of the previous internal step.
+VRPC_STATE = ("z_sprung", "v_sprung", "z_unsprung", "v_unsprung", "e_int", "e_prev", "e_ddot_prev")
+VRPC_STATE_SIZE = len(VRPC_STATE)
+
+
+@njit(cache=True, nogil=True)
+def propagate_foh(phi, gam0, gam1, u, x0, out_x):  # pragma: no cover - compiled
+    """x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1], for 4 states and 2 inputs.
+
+    ``u`` has shape (N, 2), ``out_x`` (N, 4); ``out_x[0] = x0``.
+    """
+    n = u.shape[0]
+    x0_, x1, x2, x3 = x0[0], x0[1], x0[2], x0[3]
+    for k in range(n):
+        out_x[k, 0] = x0_
+        out_x[k, 1] = x1
+        out_x[k, 2] = x2
+        out_x[k, 3] = x3
+        if k == n - 1:
+            break
+        h0, d0, h1, d1 = u[k, 0], u[k, 1], u[k + 1, 0], u[k + 1, 1]
+        n0 = (
+            phi[0, 0] * x0_ + phi[0, 1] * x1 + phi[0, 2] * x2 + phi[0, 3] * x3
+            + gam0[0, 0] * h0 + gam0[0, 1] * d0 + gam1[0, 0] * h1 + gam1[0, 1] * d1
+        )
+        n1 = (
+            phi[1, 0] * x0_ + phi[1, 1] * x1 + phi[1, 2] * x2 + phi[1, 3] * x3
+            + gam0[1, 0] * h0 + gam0[1, 1] * d0 + gam1[1, 0] * h1 + gam1[1, 1] * d1
+        )
+        n2 = (
+            phi[2, 0] * x0_ + phi[2, 1] * x1 + phi[2, 2] * x2 + phi[2, 3] * x3
+            + gam0[2, 0] * h0 + gam0[2, 1] * d0 + gam1[2, 0] * h1 + gam1[2, 1] * d1
+        )
+        n3 = (
+            phi[3, 0] * x0_ + phi[3, 1] * x1 + phi[3, 2] * x2 + phi[3, 3] * x3
+            + gam0[3, 0] * h0 + gam0[3, 1] * d0 + gam1[3, 0] * h1 + gam1[3, 1] * d1
+        )
+        x0_, x1, x2, x3 = n0, n1, n2, n3
+
+
+@njit(cache=True, nogil=True)
+def vrpc_chunk(
+    phi, gam, c_acc, d_acc, accel, z_pre, v_pre, sample_dt, n_sub,
+    kp, ki, kd, state, k_start, k_stop, out_h, out_accel, accel_limit,
+):  # pragma: no cover - compiled
+    """Run the Virtual RPC loop over samples ``k_start..k_stop-1``.
+
+    Per internal step n (time t_n, step dt = sample_dt / n_sub)::
+
+        e_n    = z_TE - z_m,n,  e'_n = z_TE' - z_m,n'     (a_T - a_S integrated twice)
+        ∫e_n   = ∫e_(n-1) + dt (e_(n-1) + e_n) / 2
+        h_n    = z_TE + kp e_n + ki ∫e_n + kd e'_n        (corrected excitation)
+        h'_n   = z_TE' + kp e'_n + ki e_n + kd e''_(n-1)  (its rate; e'' one step late)
+        a_S,n  = c_acc . x_n + d_acc . (h_n, h'_n)        (simulated wheel acceleration)
+        e''_n  = a_T(t_n) - a_S,n
+        x_(n+1) = phi x_n + gam (h_n, h'_n)               (exact ZOH step of the model)
+
+    The double integral of e'' = a_T - a_S from rest is z_TE - z_m exactly, because z_TE
+    is the exact double integral of the (linearly interpolated) measurement and z_m the
+    model's own displacement; using it instead of two numerical integrators keeps the
+    error integrals consistent with the model (no drifting integration constants).
+    ``z_pre``, ``v_pre`` (z_TE, z_TE') are cubic and quadratic between samples; ``h``
+    and ``a_S`` are recorded at the sample times.
+
+    Returns the sample index at which ``|e''|`` exceeded ``accel_limit`` (or became
+    non-finite), or -1 when the chunk finished normally; ``state`` is updated in place.
+    """
+    n_samples = accel.shape[0]
+    dt = sample_dt / n_sub
+    half_dt = 0.5 * dt
+    p00, p01, p02, p03 = phi[0, 0], phi[0, 1], phi[0, 2], phi[0, 3]
+    p10, p11, p12, p13 = phi[1, 0], phi[1, 1], phi[1, 2], phi[1, 3]
+    p20, p21, p22, p23 = phi[2, 0], phi[2, 1], phi[2, 2], phi[2, 3]
+    p30, p31, p32, p33 = phi[3, 0], phi[3, 1], phi[3, 2], phi[3, 3]
+    g00, g01, g10, g11 = gam[0, 0], gam[0, 1], gam[1, 0], gam[1, 1]
+    g20, g21, g30, g31 = gam[2, 0], gam[2, 1], gam[3, 0], gam[3, 1]
+    c0, c1, c2, c3 = c_acc[0], c_acc[1], c_acc[2], c_acc[3]
+    dh, dd = d_acc[0], d_acc[1]
+    x0, x1, x2, x3 = state[0], state[1], state[2], state[3]
+    ei, e_prev, edd_prev = state[4], state[5], state[6]
+    diverged = -1
+    for k in range(k_start, k_stop):
+        a0 = accel[k]
+        z0 = z_pre[k]
+        v0 = v_pre[k]
+        last = k == n_samples - 1
+        slope = 0.0 if last else (accel[k + 1] - a0) / sample_dt
+        for j in range(n_sub):
+            tau = j * dt
+            a_meas = a0 + slope * tau
+            zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
+            vp = v0 + tau * (a0 + 0.5 * tau * slope)
+            e = zp - x2
+            ed = vp - x3
+            ei += half_dt * (e_prev + e)
+            h = zp + kp * e + ki * ei + kd * ed
+            hd = vp + kp * ed + ki * e + kd * edd_prev
+            a_sim = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 + dh * h + dd * hd
+            edd = a_meas - a_sim
+            if j == 0:
+                out_h[k] = h
+                out_accel[k] = a_sim
+                if not (abs(edd) <= accel_limit):
+                    diverged = k
+                    break
+                if last:
+                    break
+            n0 = p00 * x0 + p01 * x1 + p02 * x2 + p03 * x3 + g00 * h + g01 * hd
+            n1 = p10 * x0 + p11 * x1 + p12 * x2 + p13 * x3 + g10 * h + g11 * hd
+            n2 = p20 * x0 + p21 * x1 + p22 * x2 + p23 * x3 + g20 * h + g21 * hd
+            n3 = p30 * x0 + p31 * x1 + p32 * x2 + p33 * x3 + g30 * h + g31 * hd
+            x0, x1, x2, x3 = n0, n1, n2, n3
+            e_prev = e
+            edd_prev = edd
+        if diverged >= 0:
+            break
+    state[0], state[1], state[2], state[3] = x0, x1, x2, x3
+    state[4], state[5], state[6] = ei, e_prev, edd_prev
+    return diverged

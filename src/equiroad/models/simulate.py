@@ -1,0 +1,92 @@
+"""Forward simulation of the linear quarter car driven by a kinematic excitation."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from equiroad.models.discretize import foh
+from equiroad.models.kernels import propagate_foh
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+
+
+@dataclass(frozen=True)
+class Responses:
+    """Responses of a quarter car at the excitation's sample times.
+
+    Attributes
+    ----------
+    time : ndarray
+        Sample times (s), starting at 0.
+    excitation, excitation_rate : ndarray
+        The input h (m) and h' (m/s).
+    accel_unsprung, accel_sprung : ndarray
+        Wheel and body vertical accelerations (m/s^2).
+    suspension_deflection : ndarray
+        z_M - z_m (m).
+    tyre_force : ndarray
+        Dynamic tyre load (N), positive in compression.
+    """
+
+    time: np.ndarray
+    excitation: np.ndarray
+    excitation_rate: np.ndarray
+    accel_unsprung: np.ndarray
+    accel_sprung: np.ndarray
+    suspension_deflection: np.ndarray
+    tyre_force: np.ndarray
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The CSV columns of the stable surface: ``time`` and the four responses."""
+        return {"time": self.time, **{name: getattr(self, name) for name in RESPONSE_NAMES}}
+
+
+def simulate(
+    excitation: np.ndarray,
+    fs: float,
+    model: QuarterCar | None = None,
+    excitation_rate: np.ndarray | None = None,
+) -> Responses:
+    """Simulate the quarter car from rest for a sampled excitation.
+
+    Parameters
+    ----------
+    excitation : array_like, shape (N,)
+        Kinematic excitation h (m) at uniform samples, starting at t = 0.
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar, optional
+        Vehicle model; the paper's Table 1 by default.
+    excitation_rate : array_like, shape (N,), optional
+        h' (m/s), which the tyre damper needs. When omitted it is estimated from
+        ``excitation`` by second-order central differences (``numpy.gradient``).
+
+    Returns
+    -------
+    Responses
+
+    Notes
+    -----
+    h and h' are taken as linear between samples and the model is discretised exactly
+    for such inputs (first-order hold), so the result equals the continuous solution
+    for that interpolated input; the model starts at rest in static equilibrium.
+    """
+    model = QuarterCar.paper() if model is None else model
+    h = np.asarray(excitation, dtype=float)
+    if h.ndim != 1 or h.size < 2:
+        raise ValueError("excitation must be a 1-D array of at least 2 samples")
+    if excitation_rate is None:
+        hd = np.gradient(h, 1.0 / fs, edge_order=2) if h.size > 2 else np.gradient(h, 1.0 / fs)
+    else:
+        hd = np.asarray(excitation_rate, dtype=float)
+        if hd.shape != h.shape:
+            raise ValueError("excitation_rate must have the shape of excitation")
+    a, b, c, d = model.state_space()
+    phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    u = np.column_stack([h, hd])
+    x = np.empty((h.size, 4))
+    propagate_foh(phi, gam0, gam1, u, np.zeros(4), x)
+    y = x @ c.T + u @ d.T
+    time = np.arange(h.size) / fs
+    return Responses(time, h, hd, *(np.ascontiguousarray(y[:, i]) for i in range(4)))

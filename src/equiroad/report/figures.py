@@ -1,0 +1,116 @@
+"""Figures of reconstructions and of the paper's verification (Figures 3-5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from equiroad.io.atomic import atomic_write
+
+if TYPE_CHECKING:  # pragma: no cover
+    from equiroad.methods.result import Reconstruction
+    from equiroad.studies.paper_verification import VerificationResult
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: str | Path) -> Path:
+    out = Path(path)
+    with atomic_write(out, "wb") as handle:
+        fig.savefig(handle, format="png", dpi=120)
+    return out
+
+
+def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
+    """Excitation estimate and acceleration match of one reconstruction."""
+    plt = _pyplot()
+    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    ax1.plot(rec.time, rec.excitation * 1e3, lw=0.8, label="estimated excitation h")
+    ax1.plot(rec.time, rec.preliminary_excitation * 1e3, lw=0.8, ls="--", label="preliminary (∬a)")
+    ax1.set_ylabel("excitation (mm)")
+    ax1.legend(loc="upper right")
+    ax2.plot(rec.time, rec.accel_measured, lw=0.8, label="measured")
+    ax2.plot(rec.time, rec.accel_simulated, lw=0.8, ls="--", label="simulated")
+    ax2.set_ylabel("wheel accel. (m/s²)")
+    ax2.legend(loc="upper right")
+    ax3.plot(rec.time, rec.accel_measured - rec.accel_simulated, lw=0.8, color="C3")
+    ax3.set_ylabel("accel. error (m/s²)")
+    ax3.set_xlabel("time (s)")
+    p = rec.parameters
+    fig.suptitle(
+        f"{rec.method}: kp={p.get('kp')}, ki={p.get('ki')}, kd={p.get('kd')}, "
+        f"RMS accel. error {rec.rms_accel_error:.3g} m/s²"
+    )
+    fig.tight_layout()
+    if path is not None:
+        _save(fig, path)
+    return fig
+
+
+def verification_figures(result: VerificationResult, directory: str | Path) -> list[Path]:
+    """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``."""
+    from equiroad.studies.paper_verification import PAPER_REPORTED
+
+    plt = _pyplot()
+    out_dir = Path(directory)
+    written = []
+    paper_sines = {c["frequency_hz"]: c["max_error_pct"] for c in PAPER_REPORTED["sines"]}
+    for number, pair in ((3, result.sines[:2]), (4, result.sines[2:4])):
+        fig, axes = plt.subplots(2, len(pair), figsize=(11, 6), squeeze=False)
+        for col, case in enumerate(pair):
+            t = case.time
+            periods = max(3.0 / case.frequency_hz, 0.2)
+            window = t >= t[-1] - periods
+            est = case.reconstruction.excitation
+            ax = axes[0, col]
+            ax.plot(t[window], case.true_excitation[window] * 1e3, label="original")
+            ax.plot(t[window], est[window] * 1e3, ls="--", label="reconstructed")
+            ax.set_title(f"{case.frequency_hz:g} Hz sine (steady state)")
+            ax.set_ylabel("excitation (mm)")
+            ax.legend(loc="upper right")
+            ax = axes[1, col]
+            ax.plot(t[window], (est - case.true_excitation)[window] * 1e3, color="C3")
+            paper = paper_sines.get(case.frequency_hz)
+            paper_text = f", paper {paper:g} %" if paper is not None else ""
+            ax.set_title(f"error: max {case.max_error_pct:.2f} % of amplitude{paper_text}")
+            ax.set_ylabel("error (mm)")
+            ax.set_xlabel("time (s)")
+        fig.suptitle(f"Counterpart of the paper's Figure {number}")
+        fig.tight_layout()
+        names = "_".join(f"{c.frequency_hz:g}" for c in pair)
+        written.append(_save(fig, out_dir / f"sines_{names}hz.png"))
+        plt.close(fig)
+
+    chirp = result.chirp
+    paper = PAPER_REPORTED["chirp"]
+    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+    ax1.plot(chirp.frequency_hz, (np.abs(chirp.h1) - 1) * 100, label="H1 estimate (ours)")
+    ax1.plot(chirp.frequency_hz, (np.abs(chirp.oracle) - 1) * 100, ls="--", label="closed-loop oracle")
+    ax1.plot(
+        [paper["at_frequency_hz"]], [paper["max_magnitude_error_pct"]], "kx", label="paper: max"
+    )
+    ax1.set_ylabel("relative magnitude error (%)")
+    ax1.legend()
+    ax2.plot(chirp.frequency_hz, np.degrees(np.angle(chirp.h1)), label="H1 estimate (ours)")
+    ax2.plot(chirp.frequency_hz, np.degrees(np.angle(chirp.oracle)), ls="--", label="oracle")
+    ax2.plot([30.0], [-paper["phase_deg_at_30hz"]], "kx", label="paper: |phase| at 30 Hz")
+    ax2.set_ylabel("phase (deg)")
+    ax2.legend()
+    ax3.plot(chirp.frequency_hz, chirp.coherence)
+    ax3.set_ylabel("coherence")
+    ax3.set_xlabel("frequency (Hz)")
+    ax3.set_ylim(0, 1.05)
+    fig.suptitle("Counterpart of the paper's Figure 5: chirp 0.1-30 Hz, estimate / original")
+    fig.tight_layout()
+    written.append(_save(fig, out_dir / "chirp_transfer.png"))
+    plt.close(fig)
+    return written

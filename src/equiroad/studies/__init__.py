@@ -1,0 +1,1 @@
+"""Studies that combine estimators, models and analysis (the paper's verification)."""

@@ -1,0 +1,190 @@
+"""The paper's Section 4 verification, run with our implementation.
+
+3 mm sines at 1, 5, 12 and 25 Hz and a 3 mm linear chirp 0.1 -> 30 Hz over 30 s are
+the true excitations. The model gives the "measured" wheel acceleration; Virtual RPC
+reconstructs the excitation from it and the estimate is compared with the truth:
+
+- sines: the maximum error in the steady state (the last ``steady_window_s`` seconds)
+  in % of the amplitude; the closed-loop oracle predicts it as 100 |1 - T(jw)|;
+- chirp: the H1 transfer estimate from true to estimated excitation (Welch, 4 s Hann
+  segments) with its coherence; the relative magnitude error 100 (|H1| - 1) and the
+  phase versus frequency, their largest absolute value over 0.5-30 Hz and the phase at
+  30 Hz, beside the oracle T(jw).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from equiroad.analysis.excitations import linear_chirp, sine
+from equiroad.analysis.spectra import transfer_h1
+from equiroad.methods.result import Reconstruction
+from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, virtual_rpc
+from equiroad.methods.vrpc_response import closed_loop_response
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate
+
+SINE_FREQUENCIES_HZ = (1.0, 5.0, 12.0, 25.0)
+AMPLITUDE_M = 0.003
+CHIRP_BAND_HZ = (0.1, 30.0)
+CHIRP_DURATION_S = 30.0
+#: Band over which the chirp's largest magnitude error is searched (Hz).
+CHIRP_EVALUATION_HZ = (0.5, 30.0)
+
+#: What the paper reports (Section 4 and 5); None where it gives no number.
+PAPER_REPORTED = {
+    "sines": [
+        {"frequency_hz": 1.0, "max_error_pct": 0.7},
+        {"frequency_hz": 5.0, "max_error_pct": None},
+        {"frequency_hz": 12.0, "max_error_pct": 5.7},
+        {"frequency_hz": 25.0, "max_error_pct": 7.7},
+    ],
+    "chirp": {
+        "max_magnitude_error_pct": 6.1,
+        "at_frequency_hz": 21.5,
+        # "reaching almost 6 degrees for 30 Hz", stated as an absolute value
+        "phase_deg_at_30hz": 6.0,
+    },
+}
+
+
+@dataclass(frozen=True)
+class SineCase:
+    """One constant-frequency case: truth, estimate and the error figures."""
+
+    frequency_hz: float
+    max_error_pct: float
+    oracle_error_pct: float
+    time: np.ndarray = field(repr=False)
+    true_excitation: np.ndarray = field(repr=False)
+    reconstruction: Reconstruction = field(repr=False)
+    steady_start_s: float = 0.0
+
+
+@dataclass(frozen=True)
+class ChirpCase:
+    """The chirp case: H1 estimate from true to estimated excitation."""
+
+    frequency_hz: np.ndarray = field(repr=False)
+    h1: np.ndarray = field(repr=False)
+    coherence: np.ndarray = field(repr=False)
+    oracle: np.ndarray = field(repr=False)
+    max_magnitude_error_pct: float
+    at_frequency_hz: float
+    phase_deg_at_30hz: float
+    time: np.ndarray = field(repr=False)
+    true_excitation: np.ndarray = field(repr=False)
+    reconstruction: Reconstruction = field(repr=False)
+
+
+@dataclass(frozen=True)
+class VerificationResult:
+    """The whole Section 4 suite."""
+
+    sines: list[SineCase]
+    chirp: ChirpCase
+    gains: dict[str, float]
+    dt: float
+    fs: float
+    model: QuarterCar
+
+    def summary(self) -> dict:
+        """The figures as plain data: ``sines``, ``chirp``, ``paper`` and the settings."""
+        return {
+            "sines": [
+                {
+                    "frequency_hz": c.frequency_hz,
+                    "max_error_pct": round(c.max_error_pct, 4),
+                    "oracle_error_pct": round(c.oracle_error_pct, 4),
+                }
+                for c in self.sines
+            ],
+            "chirp": {
+                "max_magnitude_error_pct": round(self.chirp.max_magnitude_error_pct, 4),
+                "at_frequency_hz": round(self.chirp.at_frequency_hz, 3),
+                "phase_deg_at_30hz": round(self.chirp.phase_deg_at_30hz, 3),
+            },
+            "paper": PAPER_REPORTED,
+            "kp": self.gains["kp"],
+            "ki": self.gains["ki"],
+            "kd": self.gains["kd"],
+            "dt": self.dt,
+            "fs": self.fs,
+            "model": self.model.to_dict(),
+        }
+
+    def save_figures(self, directory) -> list:
+        """Write the Figure 3-5 counterparts as PNG files into ``directory``."""
+        from equiroad.report.figures import verification_figures
+
+        return verification_figures(self, directory)
+
+
+def run_verification(
+    model: QuarterCar | None = None,
+    kp: float = PAPER_GAINS["kp"],
+    ki: float = PAPER_GAINS["ki"],
+    kd: float = PAPER_GAINS["kd"],
+    dt: float = PAPER_DT,
+    fs: float = 10_000.0,
+    sine_duration_s: float = 10.0,
+    steady_window_s: float = 2.0,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> VerificationResult:
+    """Run the paper's verification suite.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+        Vehicle model for both the "measurement" and the reconstruction (Table 1).
+    kp, ki, kd, dt : float
+        Virtual RPC gains and internal step (s).
+    fs : float
+        Sample rate (Hz) of the simulated measurement.
+    sine_duration_s, steady_window_s : float
+        Length of each sine record and of the steady-state window at its end (s).
+    progress : callable, optional
+        ``progress(case_name, samples_done, samples_total)``.
+    """
+    model = QuarterCar.paper() if model is None else model
+    gains = {"kp": kp, "ki": ki, "kd": kd}
+
+    def run(name: str, h: np.ndarray, hd: np.ndarray) -> Reconstruction:
+        measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+        report = None if progress is None else (lambda done, total: progress(name, done, total))
+        return virtual_rpc(measured, fs, model, dt=dt, progress=report, **gains)
+
+    sines = []
+    for f in SINE_FREQUENCIES_HZ:
+        t, h, hd = sine(AMPLITUDE_M, f, sine_duration_s, fs)
+        rec = run(f"sine {f:g} Hz", h, hd)
+        start = t[-1] - steady_window_s
+        steady = t >= start
+        err = np.max(np.abs(rec.excitation[steady] - h[steady])) / AMPLITUDE_M * 100
+        oracle = abs(1 - closed_loop_response(model, f, kp, ki, kd)) * 100
+        sines.append(SineCase(f, float(err), float(oracle), t, h, rec, float(start)))
+
+    t, h, hd = linear_chirp(AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S, fs)
+    rec = run("chirp", h, hd)
+    f, h1, coh = transfer_h1(h, rec.excitation, fs, segment_s=4.0)
+    band = (f >= CHIRP_EVALUATION_HZ[0]) & (f <= CHIRP_EVALUATION_HZ[1])
+    f, h1, coh = f[band], h1[band], coh[band]
+    mag_err = (np.abs(h1) - 1) * 100
+    worst = int(np.argmax(np.abs(mag_err)))
+    phase = np.degrees(np.angle(h1))
+    chirp = ChirpCase(
+        frequency_hz=f,
+        h1=h1,
+        coherence=coh,
+        oracle=closed_loop_response(model, f, kp, ki, kd),
+        max_magnitude_error_pct=float(mag_err[worst]),
+        at_frequency_hz=float(f[worst]),
+        phase_deg_at_30hz=float(np.interp(30.0, f, phase)),
+        time=t,
+        true_excitation=h,
+        reconstruction=rec,
+    )
+    return VerificationResult(sines, chirp, gains, float(rec.parameters["dt"]), fs, model)
