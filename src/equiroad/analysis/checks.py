@@ -31,7 +31,7 @@ def check_signal(values: np.ndarray, fs: float, name: str = "signal") -> np.ndar
         raise InputError(f"{name}: {x.size} samples, at least {MIN_SAMPLES} are needed")
     bad = np.flatnonzero(~np.isfinite(x))
     if bad.size:
-        raise InputError(f"{name}: sample {bad[0]} is {x[bad[0]]!r} (NaN or inf)")
+        raise InputError(f"{name}: sample {bad[0]} is {float(x[bad[0]])} (NaN or inf)")
     check_sample_rate(fs, name)
     return x
 

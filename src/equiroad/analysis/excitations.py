@@ -9,7 +9,7 @@ def sine(
     amplitude_m: float, frequency_hz: float, duration_s: float, fs: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """h = A sin(2 pi f t) from t = 0; returns ``(time, h, h')``."""
-    t = np.arange(int(round(duration_s * fs)) + 1) / fs
+    t = np.arange(round(duration_s * fs) + 1) / fs
     w = 2 * np.pi * frequency_hz
     return t, amplitude_m * np.sin(w * t), amplitude_m * w * np.cos(w * t)
 
@@ -22,7 +22,7 @@ def linear_chirp(
     The phase is 2 pi (f0 t + (f1 - f0) t^2 / (2 T)), so the instantaneous frequency at
     time t is f0 + (f1 - f0) t / T.
     """
-    t = np.arange(int(round(duration_s * fs)) + 1) / fs
+    t = np.arange(round(duration_s * fs) + 1) / fs
     rate = (f1_hz - f0_hz) / duration_s
     phase = 2 * np.pi * (f0_hz * t + 0.5 * rate * t * t)
     freq = f0_hz + rate * t

@@ -100,7 +100,11 @@ def simulate(
                 "output": str(output),
                 "samples": int(h.size),
                 "fs": fs,
-                **{f"rms_{k}": float(np.sqrt(np.mean(v**2))) for k, v in columns.items() if k != "time"},
+                **{
+                    f"rms_{k}": float(np.sqrt(np.mean(v**2)))
+                    for k, v in columns.items()
+                    if k != "time"
+                },
             }
         )
     else:
@@ -249,7 +253,9 @@ def verify(
     ki: KiOption = PAPER_GAINS["ki"],
     kd: KdOption = PAPER_GAINS["kd"],
     dt: DtOption = PAPER_DT,
-    fs: Annotated[float, typer.Option("--fs", help="Sample rate of the simulated measurement (Hz).")] = 10_000.0,
+    fs: Annotated[
+        float, typer.Option("--fs", help="Sample rate of the simulated measurement (Hz).")
+    ] = 10_000.0,
 ) -> None:
     """Run the paper's Section 4 verification (sines 1/5/12/25 Hz, chirp 0.1-30 Hz)."""
     summary = _run_verify(model, kp, ki, kd, dt, fs, out)
@@ -266,7 +272,9 @@ def demo(
     ),
 ) -> None:
     """The main job on the embedded default: verify into ./equiroad-demo/, print the table."""
-    summary = _run_verify(None, PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"], PAPER_DT, 10_000.0, out)
+    summary = _run_verify(
+        None, PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"], PAPER_DT, 10_000.0, out
+    )
     _print_table(summary)
 
 

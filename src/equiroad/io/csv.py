@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv as _csv
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -67,7 +68,11 @@ def read_csv(path: str | Path) -> CsvTable:
             continue
         raise InputError(f"{p}: header row looks numeric ({name!r}); a header row is required")
     try:
-        data = np.loadtxt(p, delimiter=",", skiprows=1, ndmin=2, dtype=float, encoding="utf-8-sig")
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "no data": reported below
+            data = np.loadtxt(
+                p, delimiter=",", skiprows=1, ndmin=2, dtype=float, encoding="utf-8-sig"
+            )
     except ValueError:
         _locate_bad_cell(p, names)
         raise InputError(f"{p}: cannot parse the numeric data") from None
@@ -78,9 +83,8 @@ def read_csv(path: str | Path) -> CsvTable:
     bad = np.argwhere(~np.isfinite(data))
     if bad.size:
         row, col = bad[0]
-        raise InputError(
-            f"{p}: line {row + 2}, column {names[col]!r}: value {data[row, col]!r} is not finite"
-        )
+        value = float(data[row, col])
+        raise InputError(f"{p}: line {row + 2}, column {names[col]!r}: value {value} is not finite")
     if data.shape[0] < MIN_SAMPLES:
         raise InputError(f"{p}: {data.shape[0]} rows, at least {MIN_SAMPLES} are needed")
     return CsvTable(p, {n: np.ascontiguousarray(data[:, i]) for i, n in enumerate(names)})
@@ -118,9 +122,7 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     bad = np.flatnonzero(step <= 0)
     if bad.size:
         i = bad[0]
-        raise InputError(
-            f"{name}: not increasing at line {i + 3} (t={t[i + 1]!r} after {t[i]!r})"
-        )
+        raise InputError(f"{name}: not increasing at line {i + 3} (t={t[i + 1]!r} after {t[i]!r})")
     median = float(np.median(step))
     off = np.flatnonzero(np.abs(step - median) > 1e-3 * median)
     if off.size:

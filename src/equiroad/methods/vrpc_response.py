@@ -86,7 +86,9 @@ def discrete_loop(
     s_w = d_acc[0] * h_w + d_acc[1] * hd_w
     am = np.vstack(
         [
-            np.hstack([phi, np.zeros((4, 3))]) + np.outer(gam[:, 0], h_x) + np.outer(gam[:, 1], hd_x),
+            np.hstack([phi, np.zeros((4, 3))])
+            + np.outer(gam[:, 0], h_x)
+            + np.outer(gam[:, 1], hd_x),
             ei_x,
             e_x,
             -s_x,

@@ -7,7 +7,6 @@ changing the result.
 
 from __future__ import annotations
 
-import numpy as np
 from numba import njit
 
 #: Layout of the Virtual RPC loop state array: the model's states, the integral of the
@@ -33,28 +32,68 @@ def propagate_foh(phi, gam0, gam1, u, x0, out_x):  # pragma: no cover - compiled
             break
         h0, d0, h1, d1 = u[k, 0], u[k, 1], u[k + 1, 0], u[k + 1, 1]
         n0 = (
-            phi[0, 0] * x0_ + phi[0, 1] * x1 + phi[0, 2] * x2 + phi[0, 3] * x3
-            + gam0[0, 0] * h0 + gam0[0, 1] * d0 + gam1[0, 0] * h1 + gam1[0, 1] * d1
+            phi[0, 0] * x0_
+            + phi[0, 1] * x1
+            + phi[0, 2] * x2
+            + phi[0, 3] * x3
+            + gam0[0, 0] * h0
+            + gam0[0, 1] * d0
+            + gam1[0, 0] * h1
+            + gam1[0, 1] * d1
         )
         n1 = (
-            phi[1, 0] * x0_ + phi[1, 1] * x1 + phi[1, 2] * x2 + phi[1, 3] * x3
-            + gam0[1, 0] * h0 + gam0[1, 1] * d0 + gam1[1, 0] * h1 + gam1[1, 1] * d1
+            phi[1, 0] * x0_
+            + phi[1, 1] * x1
+            + phi[1, 2] * x2
+            + phi[1, 3] * x3
+            + gam0[1, 0] * h0
+            + gam0[1, 1] * d0
+            + gam1[1, 0] * h1
+            + gam1[1, 1] * d1
         )
         n2 = (
-            phi[2, 0] * x0_ + phi[2, 1] * x1 + phi[2, 2] * x2 + phi[2, 3] * x3
-            + gam0[2, 0] * h0 + gam0[2, 1] * d0 + gam1[2, 0] * h1 + gam1[2, 1] * d1
+            phi[2, 0] * x0_
+            + phi[2, 1] * x1
+            + phi[2, 2] * x2
+            + phi[2, 3] * x3
+            + gam0[2, 0] * h0
+            + gam0[2, 1] * d0
+            + gam1[2, 0] * h1
+            + gam1[2, 1] * d1
         )
         n3 = (
-            phi[3, 0] * x0_ + phi[3, 1] * x1 + phi[3, 2] * x2 + phi[3, 3] * x3
-            + gam0[3, 0] * h0 + gam0[3, 1] * d0 + gam1[3, 0] * h1 + gam1[3, 1] * d1
+            phi[3, 0] * x0_
+            + phi[3, 1] * x1
+            + phi[3, 2] * x2
+            + phi[3, 3] * x3
+            + gam0[3, 0] * h0
+            + gam0[3, 1] * d0
+            + gam1[3, 0] * h1
+            + gam1[3, 1] * d1
         )
         x0_, x1, x2, x3 = n0, n1, n2, n3
 
 
 @njit(cache=True, nogil=True)
 def vrpc_chunk(
-    phi, gam, c_acc, d_acc, accel, z_pre, v_pre, sample_dt, n_sub,
-    kp, ki, kd, state, k_start, k_stop, out_h, out_accel, accel_limit,
+    phi,
+    gam,
+    c_acc,
+    d_acc,
+    accel,
+    z_pre,
+    v_pre,
+    sample_dt,
+    n_sub,
+    kp,
+    ki,
+    kd,
+    state,
+    k_start,
+    k_stop,
+    out_h,
+    out_accel,
+    accel_limit,
 ):  # pragma: no cover - compiled
     """Run the Virtual RPC loop over samples ``k_start..k_stop-1``.
 

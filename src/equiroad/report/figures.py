@@ -94,7 +94,9 @@ def verification_figures(result: VerificationResult, directory: str | Path) -> l
     paper = PAPER_REPORTED["chirp"]
     fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
     ax1.plot(chirp.frequency_hz, (np.abs(chirp.h1) - 1) * 100, label="H1 estimate (ours)")
-    ax1.plot(chirp.frequency_hz, (np.abs(chirp.oracle) - 1) * 100, ls="--", label="closed-loop oracle")
+    ax1.plot(
+        chirp.frequency_hz, (np.abs(chirp.oracle) - 1) * 100, ls="--", label="closed-loop oracle"
+    )
     ax1.plot(
         [paper["at_frequency_hz"]], [paper["max_magnitude_error_pct"]], "kx", label="paper: max"
     )

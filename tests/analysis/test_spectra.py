@@ -1,0 +1,30 @@
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+from scipy import signal
+
+from equiroad.analysis.spectra import transfer_h1, welch_psd
+
+
+def test_h1_recovers_a_known_filter():
+    fs = 1000.0
+    rng = np.random.default_rng(1)
+    x = rng.standard_normal(200_000)
+    b, a = signal.butter(2, 50.0, fs=fs)
+    y = signal.lfilter(b, a, x) + 0.05 * rng.standard_normal(x.size)  # output noise
+    f, h1, coh = transfer_h1(x, y, fs, segment_s=2.0)
+    _, expected = signal.freqz(b, a, worN=f, fs=fs)
+    band = f < 50
+    assert_allclose(h1[band], expected[band], atol=0.02)
+    assert np.all(coh[band] > 0.95)
+
+
+@settings(max_examples=15, deadline=None)
+@given(seed=st.integers(0, 10_000), std=st.floats(0.01, 100))
+def test_welch_integrates_to_variance(seed, std):
+    # Parseval: the integral of the one-sided PSD is the variance
+    fs = 200.0
+    x = np.random.default_rng(seed).standard_normal(40_000) * std
+    f, pxx = welch_psd(x, fs, segment_s=2.0)
+    assert_allclose(np.trapezoid(pxx, f), np.var(x), rtol=0.05)

@@ -1,0 +1,33 @@
+"""Shared fixtures: vehicles other than the paper's, for oracle tests."""
+
+from __future__ import annotations
+
+import pytest
+
+from equiroad.models.quarter_car import QuarterCar
+
+#: A heavy SUV corner and a light city car: parameters far from Table 1.
+OTHER_VEHICLES = {
+    "suv": QuarterCar(
+        unsprung_mass=75.0,
+        sprung_mass=650.0,
+        tyre_stiffness=260000.0,
+        tyre_damping=150.0,
+        suspension_stiffness=42000.0,
+        suspension_damping=4200.0,
+    ),
+    "city": QuarterCar(
+        unsprung_mass=32.0,
+        sprung_mass=260.0,
+        tyre_stiffness=150000.0,
+        tyre_damping=80.0,
+        suspension_stiffness=13000.0,
+        suspension_damping=1300.0,
+    ),
+}
+
+
+@pytest.fixture(params=["paper", *OTHER_VEHICLES])
+def vehicle(request) -> QuarterCar:
+    """The paper's car and two others."""
+    return QuarterCar.paper() if request.param == "paper" else OTHER_VEHICLES[request.param]

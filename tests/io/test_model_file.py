@@ -1,0 +1,45 @@
+import pytest
+
+from equiroad.errors import ConfigError
+from equiroad.io.model_file import load_model
+from equiroad.models.quarter_car import QuarterCar
+
+GOOD = """[quarter_car]
+unsprung_mass = 50
+sprung_mass = 400.0
+tyre_stiffness = 138200
+tyre_damping = 220
+suspension_stiffness = 19300
+suspension_damping = 2500
+"""
+
+
+def test_load_paper_model(tmp_path):
+    path = tmp_path / "car.toml"
+    path.write_text(GOOD)
+    assert load_model(path) == QuarterCar.paper()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        (GOOD.replace("tyre_damping = 220\n", ""), r"\[quarter_car\]: missing key 'tyre_damping'"),
+        (GOOD + "bump_stop = 1\n", "unknown key 'bump_stop'"),
+        (GOOD.replace("= 400.0", '= "heavy"'), "key 'sprung_mass' must be a number"),
+        (GOOD.replace("= 138200", "= 0"), "key 'tyre_stiffness' must be positive"),
+        (GOOD.replace("= 2500", "= -1"), "key 'suspension_damping' must not be negative"),
+        (GOOD.replace("[quarter_car]", "[car]"), r"missing \[quarter_car\] table"),
+        ("[quarter_car\n", "invalid TOML"),
+    ],
+)
+def test_errors_name_file_and_key(tmp_path, text, message):
+    path = tmp_path / "car.toml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=message) as info:
+        load_model(path)
+    assert "car.toml" in str(info.value)
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(ConfigError, match="no such model file"):
+        load_model(tmp_path / "none.toml")

@@ -1,0 +1,73 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+from scipy import signal
+
+from equiroad.analysis.excitations import sine
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+from equiroad.models.simulate import simulate
+
+
+@pytest.mark.parametrize("frequency_hz", [0.5, 1.0, 3.0, 8.5, 12.0, 20.0, 30.0])
+def test_steady_state_sine_matches_analytic_response(vehicle, frequency_hz):
+    fs = 5000.0
+    amplitude = 0.003
+    duration = 12.0
+    t, h, hd = sine(amplitude, frequency_hz, duration, fs)
+    out = simulate(h, fs, vehicle, excitation_rate=hd)
+    response = vehicle.frequency_response(frequency_hz)
+    steady = t > duration - 2.0
+    w = 2 * np.pi * frequency_hz
+    for name in RESPONSE_NAMES:
+        expected = amplitude * np.abs(response[name]) * np.sin(w * t + np.angle(response[name]))
+        got = getattr(out, name)
+        scale = amplitude * np.abs(response[name])
+        # amplitude and phase: the residual is below 0.1 % of the response amplitude
+        assert np.max(np.abs(got[steady] - expected[steady])) < 1e-3 * scale, name
+
+
+def test_matches_scipy_lsim_on_random_input(vehicle):
+    rng = np.random.default_rng(7)
+    fs = 500.0
+    n = 4000
+    h = signal.lfilter(*signal.butter(2, 25.0, fs=fs), rng.standard_normal(n)) * 0.01
+    hd = np.gradient(h, 1 / fs)
+    out = simulate(h, fs, vehicle, excitation_rate=hd)
+    a, b, c, d = vehicle.state_space()
+    t = np.arange(n) / fs
+    _, y, _ = signal.lsim((a, b, c, d), np.column_stack([h, hd]), t)
+    for j, name in enumerate(RESPONSE_NAMES):
+        got = getattr(out, name)
+        assert_allclose(got, y[:, j], rtol=0, atol=1e-9 * np.max(np.abs(y[:, j])))
+
+
+def test_default_rate_is_central_difference():
+    fs = 1000.0
+    h = np.sin(np.arange(200) / 20) * 0.01
+    a = simulate(h, fs)
+    b = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs, edge_order=2))
+    assert_allclose(a.accel_unsprung, b.accel_unsprung, rtol=0, atol=1e-12)
+    assert_allclose(a.excitation_rate, np.gradient(h, 1 / fs, edge_order=2))
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    scale=st.floats(-5, 5).filter(lambda v: abs(v) > 1e-3),
+    seed=st.integers(0, 2**16),
+)
+def test_linearity(scale, seed):
+    rng = np.random.default_rng(seed)
+    fs = 200.0
+    h1, h2 = rng.standard_normal((2, 300)) * 1e-3
+    r1, r2 = simulate(h1, fs), simulate(h2, fs)
+    r = simulate(scale * h1 + h2, fs)
+    for name in RESPONSE_NAMES:
+        combined = scale * getattr(r1, name) + getattr(r2, name)
+        assert_allclose(getattr(r, name), combined, rtol=1e-9, atol=1e-9 * np.max(np.abs(combined)))
+
+
+def test_columns_are_the_stable_surface():
+    out = simulate(np.zeros(10), 100.0, QuarterCar.paper())
+    assert list(out.columns()) == ["time", *RESPONSE_NAMES]
