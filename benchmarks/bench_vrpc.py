@@ -152,10 +152,14 @@ def main() -> None:
 
     py_samples = 300  # 30 000 steps: enough for a stable per-step figure
     t_py = median_time(
-        lambda: python_loop(phi, gam, c_acc, d_acc, accel, z_pre, v_pre, n_sub, kp, ki, kd, py_samples),
+        lambda: python_loop(
+            phi, gam, c_acc, d_acc, accel, z_pre, v_pre, n_sub, kp, ki, kd, py_samples
+        ),
         max(3, args.repeats // 2),
     )
-    py_check = python_loop(phi, gam, c_acc, d_acc, accel, z_pre, v_pre, n_sub, kp, ki, kd, py_samples)
+    py_check = python_loop(
+        phi, gam, c_acc, d_acc, accel, z_pre, v_pre, n_sub, kp, ki, kd, py_samples
+    )
     py_ns = t_py / (py_samples * n_sub) * 1e9
     assert np.allclose(py_check, reference[:py_samples], rtol=1e-9, atol=1e-15)
 
@@ -196,15 +200,18 @@ def main() -> None:
     if args.json:
         print(json.dumps(result))
         return
+    ns = result
     print(f"Virtual RPC, {result['signal']}: {steps:,} internal steps")
-    print(f"  equiroad.reconstruct   {t_api * 1e3:8.1f} ms  {result['reconstruct_ns_per_step']:6.2f} ns/step")
-    print(f"  compiled kernel alone  {t_kernel * 1e3:8.1f} ms  {result['kernel_ns_per_step']:6.2f} ns/step")
-    print(f"  plain Python loop      {'':>8}     {py_ns:6.0f} ns/step  -> {result['speedup_vs_python']:.0f}x slower")
+    print(f"  reconstruct      {t_api * 1e3:8.1f} ms  {ns['reconstruct_ns_per_step']:6.2f} ns/step")
+    print(f"  kernel alone     {t_kernel * 1e3:8.1f} ms  {ns['kernel_ns_per_step']:6.2f} ns/step")
+    print(f"  plain Python                 {py_ns:6.0f} ns/step")
+    print(f"  speed-up of reconstruct over plain Python: {ns['speedup_vs_python']:.0f}x")
     if "c_ns_per_step" in result:
+        t_c_ms = ns["c_ns_per_step"] * steps / 1e6
+        print(f"  C loop, gcc -O2  {t_c_ms:8.1f} ms  {ns['c_ns_per_step']:6.2f} ns/step")
         print(
-            f"  C loop, gcc -O2        {result['c_ns_per_step'] * steps / 1e6:8.1f} ms  "
-            f"{result['c_ns_per_step']:6.2f} ns/step  -> reconstruct/C = {result['reconstruct_over_c']:.2f}, "
-            f"kernel/C = {result['kernel_over_c']:.2f}"
+            f"  reconstruct / C = {ns['reconstruct_over_c']:.2f}, "
+            f"kernel / C = {ns['kernel_over_c']:.2f}"
         )
     else:
         print("  C loop: gcc not found, skipped", file=sys.stderr)
