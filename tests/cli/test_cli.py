@@ -247,3 +247,15 @@ def test_debug_shows_the_traceback(tmp_path):
         [*command, "--debug", *args], capture_output=True, text=True, check=False
     )
     assert debug.returncode != 0 and "Traceback" in debug.stderr
+
+
+def test_verify_out_must_be_a_folder(capsys, tmp_path):
+    target = tmp_path / "file.txt"
+    target.write_text("x")
+    code, _, err = run(capsys, "verify", "--out", str(target))
+    assert code == 2 and "--out must be a folder" in err
+
+
+def test_simulate_missing_excitation_column(capsys, measured_csv, tmp_path):
+    code, _, err = run(capsys, "simulate", str(measured_csv), "-o", str(tmp_path / "r.csv"))
+    assert code == 2 and "missing column 'excitation'" in err
