@@ -144,7 +144,7 @@ def main() -> None:
         state = np.zeros(VRPC_STATE_SIZE)
         vrpc_chunk(
             phi, gam, c_acc, d_acc, accel, z_pre, v_pre, 1 / FS, n_sub,
-            kp, ki, kd, state, 0, n, out_h, out_a, limit,
+            kp, ki, kd, False, state, 0, n, out_h, out_a, limit,
         )  # fmt: skip
 
     t_kernel = median_time(kernel, args.repeats)

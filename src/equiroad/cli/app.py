@@ -35,10 +35,18 @@ ModelOption = Annotated[
 ]
 JsonOption = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 ForceOption = Annotated[bool, typer.Option("--force", help="Replace an existing output file.")]
-KpOption = Annotated[float, typer.Option("--kp", help="Proportional gain.")]
-KiOption = Annotated[float, typer.Option("--ki", help="Integral gain (1/s).")]
-KdOption = Annotated[float, typer.Option("--kd", help="Derivative gain (s).")]
+KpOption = Annotated[float | None, typer.Option("--kp", help="Proportional gain [25].")]
+KiOption = Annotated[float | None, typer.Option("--ki", help="Integral gain, 1/s [0].")]
+KdOption = Annotated[float | None, typer.Option("--kd", help="Derivative gain, s [0.194].")]
 DtOption = Annotated[float, typer.Option("--dt", help="Largest internal step of the loop (s).")]
+GainsOption = Annotated[
+    Path | None,
+    typer.Option("--gains", help="Gains JSON written by 'equiroad tune -o' (--kp/--ki/--kd win)."),
+]
+LoopOption = Annotated[
+    str | None,
+    typer.Option("--loop", help="explicit (the paper's, default) or implicit (kd unbounded)."),
+]
 
 
 def _version(value: bool) -> None:
@@ -62,6 +70,23 @@ def _load_model(path: Path | None):
     from equiroad.models.quarter_car import QuarterCar
 
     return QuarterCar.paper() if path is None else load_model(path)
+
+
+def _resolve_gains(gains_file, kp, ki, kd, loop) -> tuple[float, float, float, str]:
+    """Gains from --kp/--ki/--kd, else from --gains FILE, else the paper's."""
+    from equiroad.io.gains_file import load_gains
+    from equiroad.methods.vrpc import check_loop
+
+    base = dict(PAPER_GAINS) | {"loop": "explicit"}
+    if gains_file is not None:
+        base |= load_gains(gains_file)
+    chosen = {
+        "kp": base["kp"] if kp is None else kp,
+        "ki": base["ki"] if ki is None else ki,
+        "kd": base["kd"] if kd is None else kd,
+        "loop": base["loop"] if loop is None else loop,
+    }
+    return chosen["kp"], chosen["ki"], chosen["kd"], check_loop(chosen["loop"])
 
 
 def _emit_json(payload: dict) -> None:
@@ -122,9 +147,11 @@ def reconstruct(
         str, typer.Option("--units", help="Units of the acceleration column: m/s2, g, mm/s2.")
     ] = "m/s2",
     model: ModelOption = None,
-    kp: KpOption = PAPER_GAINS["kp"],
-    ki: KiOption = PAPER_GAINS["ki"],
-    kd: KdOption = PAPER_GAINS["kd"],
+    kp: KpOption = None,
+    ki: KiOption = None,
+    kd: KdOption = None,
+    gains: GainsOption = None,
+    loop: LoopOption = None,
     dt: DtOption = PAPER_DT,
     force: ForceOption = False,
     as_json: JsonOption = False,
@@ -139,6 +166,7 @@ def reconstruct(
     if units not in ACCEL_UNITS:
         raise InputError(f"--units: unknown unit {units!r}; use one of m/s2, g, mm/s2")
     vehicle = _load_model(model)
+    kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
     check_output_path(output, overwrite=force, inputs=(measured,))
     table = read_csv(measured)
     fs = table.sample_rate()
@@ -146,7 +174,7 @@ def reconstruct(
     start = time.perf_counter()
     with progress_bar() as update:
         rec = run_reconstruction(
-            accel, fs, vehicle, kp=kp, ki=ki, kd=kd, dt=dt,
+            accel, fs, vehicle, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop,
             progress=lambda done, total: update("Virtual RPC", done, total),
         )  # fmt: skip
     wall = time.perf_counter() - start
@@ -164,6 +192,7 @@ def reconstruct(
         "kp": kp,
         "ki": ki,
         "kd": kd,
+        "loop": loop,
         "dt": rec.parameters["dt"],
         "wall_s": wall,
     }
@@ -176,7 +205,17 @@ def reconstruct(
         )
 
 
-def _run_verify(model: Path | None, kp: float, ki: float, kd: float, dt: float, fs: float, out):
+def _run_verify(
+    model: Path | None,
+    kp: float,
+    ki: float,
+    kd: float,
+    dt: float,
+    fs: float,
+    out,
+    loop: str = "explicit",
+    noise_pct: float = 0.0,
+):
     from equiroad.cli.progress import progress_bar
     from equiroad.studies.paper_verification import run_verification
 
@@ -188,7 +227,10 @@ def _run_verify(model: Path | None, kp: float, ki: float, kd: float, dt: float, 
         if not out.parent.is_dir():
             raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
     with progress_bar() as update:
-        result = run_verification(vehicle, kp=kp, ki=ki, kd=kd, dt=dt, fs=fs, progress=update)
+        result = run_verification(
+            vehicle, kp=kp, ki=ki, kd=kd, dt=dt, fs=fs, loop=loop, noise_pct=noise_pct,
+            progress=update,
+        )  # fmt: skip
     summary = result.summary()
     if out is not None:
         from equiroad.io.atomic import atomic_write
@@ -235,8 +277,10 @@ def _print_table(summary: dict) -> None:
     )
     Console().print(table)
     typer.echo(
-        f"gains kp={summary['kp']:g} ki={summary['ki']:g} kd={summary['kd']:g}, "
-        f"internal step {summary['dt']:g} s, measurement at {summary['fs']:g} Hz"
+        f"gains kp={summary['kp']:g} ki={summary['ki']:g} kd={summary['kd']:g} "
+        f"({summary['loop']} loop), internal step {summary['dt']:g} s, measurement at "
+        f"{summary['fs']:g} Hz"
+        + (f", noise {summary['noise_pct']:g} %" if summary["noise_pct"] else "")
     )
     if "figures" in summary:
         typer.echo("figures: " + ", ".join(summary["figures"]))
@@ -249,16 +293,25 @@ def verify(
         Path | None, typer.Option("--out", help="Folder for figures and verification.json.")
     ] = None,
     model: ModelOption = None,
-    kp: KpOption = PAPER_GAINS["kp"],
-    ki: KiOption = PAPER_GAINS["ki"],
-    kd: KdOption = PAPER_GAINS["kd"],
+    kp: KpOption = None,
+    ki: KiOption = None,
+    kd: KdOption = None,
+    gains: GainsOption = None,
+    loop: LoopOption = None,
+    noise: Annotated[
+        float,
+        typer.Option("--noise", help="White noise on the measurement, % of its RMS [0]."),
+    ] = 0.0,
     dt: DtOption = PAPER_DT,
     fs: Annotated[
         float, typer.Option("--fs", help="Sample rate of the simulated measurement (Hz).")
     ] = 10_000.0,
 ) -> None:
     """Run the paper's Section 4 verification (sines 1/5/12/25 Hz, chirp 0.1-30 Hz)."""
-    summary = _run_verify(model, kp, ki, kd, dt, fs, out)
+    kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
+    if not (np.isfinite(noise) and noise >= 0):
+        raise InputError(f"--noise: must be a non-negative percentage, got {noise!r}")
+    summary = _run_verify(model, kp, ki, kd, dt, fs, out, loop, noise)
     if as_json:
         _emit_json(summary)
     else:
@@ -276,6 +329,128 @@ def demo(
         None, PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"], PAPER_DT, 10_000.0, out
     )
     _print_table(summary)
+
+
+@app.command()
+def tune(
+    excitation: Annotated[
+        Path | None, typer.Option("--excitation", help="Training pair: true excitation CSV.")
+    ] = None,
+    measured: Annotated[
+        Path | None, typer.Option("--measured", help="Training pair: measured acceleration CSV.")
+    ] = None,
+    model: ModelOption = None,
+    kp_range: Annotated[str, typer.Option("--kp-range", help="low:high:count")] = "1:91:10",
+    ki_range: Annotated[str, typer.Option("--ki-range", help="low:high:count")] = "0:100:10",
+    kd_range: Annotated[str, typer.Option("--kd-range", help="low:high:count")] = "0:0.2:10",
+    dt: DtOption = PAPER_DT,
+    analytic: Annotated[
+        bool, typer.Option("--analytic", help="Tune from the closed-loop response (linear model).")
+    ] = False,
+    loop: Annotated[str, typer.Option("--loop", help="explicit or implicit.")] = "explicit",
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address (equiroad[dask]).")
+    ] = None,
+    scheduler_timeout: Annotated[
+        float, typer.Option("--scheduler-timeout", help="Seconds to wait for the scheduler.")
+    ] = 10.0,
+    output: Annotated[
+        Path | None, typer.Option("-o", "--output", help="Gains JSON to write (for --gains).")
+    ] = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for errors.npz, errors.csv and heat maps.")
+    ] = Path("equiroad-tune"),
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the default training road.")] = 0,
+    duration: Annotated[
+        float, typer.Option("--duration", help="Length of the default training road (s).")
+    ] = 30.0,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Tune kp, ki, kd: the paper's grid (fast, parallel) or analytically."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.io.gains_file import write_gains
+    from equiroad.methods.vrpc import check_loop
+    from equiroad.tuning import (
+        analytic_tune,
+        default_training_case,
+        grid_tune,
+        parse_range,
+        training_case_from_files,
+    )
+
+    vehicle = _load_model(model)
+    check_loop(loop)
+    ranges = [
+        parse_range(text, f"--{name}-range")
+        for name, text in (("kp", kp_range), ("ki", ki_range), ("kd", kd_range))
+    ]
+    if (excitation is None) != (measured is None):
+        raise InputError("--excitation and --measured go together (a training pair)")
+    if output is not None:
+        from equiroad.io.atomic import check_output_path
+
+        check_output_path(output, overwrite=force)
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: --out must be a folder")
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
+    if excitation is not None:
+        case = training_case_from_files(excitation, measured)
+    else:
+        if not (np.isfinite(duration) and duration >= 2.0):
+            raise InputError(f"--duration: at least 2 s are needed, got {duration!r}")
+        case = default_training_case(vehicle, duration_s=duration, seed=seed)
+    if analytic:
+        if scheduler is not None:
+            raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
+        result = analytic_tune(case, vehicle, *ranges, dt=dt, loop=loop)
+        grid, summary = result.grid, result.summary()
+    else:
+        from equiroad.batch.executors import open_executor
+
+        with (
+            open_executor(scheduler, timeout_s=scheduler_timeout) as pool,
+            progress_bar() as update,
+        ):
+            grid = grid_tune(
+                case, vehicle, *ranges, dt=dt, loop=loop, executor=pool,
+                progress=lambda done, total: update("gain grid", done, total),
+            )  # fmt: skip
+        summary = grid.summary()
+    from equiroad.report.figures import tuning_heatmaps
+
+    out.mkdir(exist_ok=True)
+    files = grid.save(out) + tuning_heatmaps(grid, out)
+    summary["files"] = [str(p) for p in files]
+    best = summary["best"]
+    if output is not None and best["kp"] is not None:
+        write_gains(
+            output, best | {"loop": loop, "dt": grid.dt, "method": summary["method"]}, force
+        )
+        summary["output"] = str(output)
+    if as_json:
+        _emit_json(summary)
+        return
+    if best["kp"] is None:
+        typer.echo("every gain set of the grid diverged")
+    else:
+        typer.echo(
+            f"{summary['method']} tuning ({loop} loop, {case.source}): best kp={best['kp']:.6g} "
+            f"ki={best['ki']:.6g} kd={best['kd']:.6g}, error {best['error'] * 1e3:.4g} mm "
+            f"({best['error_pct']:.3g} % of the band RMS)"
+        )
+    typer.echo(
+        f"grid {'x'.join(map(str, summary['grid_shape']))}, {summary['unstable_count']} "
+        f"unstable, {summary['wall_s']:.2f} s; files in {out}"
+    )
+    if "margins" in summary:
+        m = summary["margins"]
+        typer.echo(
+            f"simulated error {summary['simulated_error'] * 1e3:.4g} mm; spectral radius "
+            f"{m['spectral_radius']:.7f}, gain margin {m['gain_margin']:.3g}, "
+            f"phase margin {m['phase_margin_deg']:.3g} deg"
+        )
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -8,7 +8,7 @@ import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, ProgressCallback, virtual_rpc
+from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, Loop, ProgressCallback, virtual_rpc
 from equiroad.models.quarter_car import QuarterCar
 
 Method = Literal["vrpc"]
@@ -25,6 +25,7 @@ def reconstruct(
     ki: float = PAPER_GAINS["ki"],
     kd: float = PAPER_GAINS["kd"],
     dt: float = PAPER_DT,
+    loop: Loop = "explicit",
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the kinematic road excitation from a measured wheel acceleration.
@@ -43,6 +44,9 @@ def reconstruct(
         Virtual RPC PID gains (paper Table 2: 25, 0, 0.194).
     dt : float
         Virtual RPC largest internal step (s), 1e-5 as in the paper.
+    loop : {"explicit", "implicit"}
+        Virtual RPC loop variant: the paper's (``"explicit"``) or the one that solves the
+        derivative term's algebraic loop exactly (``"implicit"``, kd unbounded).
     progress : callable, optional
         ``progress(samples_done, samples_total)``.
 
@@ -63,4 +67,4 @@ def reconstruct(
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
-    return virtual_rpc(accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, progress=progress)
+    return virtual_rpc(accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, progress=progress)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Literal
 
 import numpy as np
 
@@ -23,7 +24,7 @@ from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.methods.result import Reconstruction
 from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
-from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_chunk
+from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.quarter_car import QuarterCar
 
 #: The paper's Table 2 gains.
@@ -36,6 +37,9 @@ _STEPS_PER_CHUNK = 250_000
 _DIVERGENCE_FACTOR = 1e3
 
 ProgressCallback = Callable[[int, int], None]
+Loop = Literal["explicit", "implicit"]
+#: The loop variants: the paper's (explicit) and the algebraic-loop-free one (implicit).
+LOOPS: tuple[str, ...] = ("explicit", "implicit")
 
 
 def internal_steps_per_sample(fs: float, dt: float) -> int:
@@ -71,6 +75,7 @@ def virtual_rpc(
     ki: float = PAPER_GAINS["ki"],
     kd: float = PAPER_GAINS["kd"],
     dt: float = PAPER_DT,
+    loop: Loop = "explicit",
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the excitation with the paper's Virtual RPC loop.
@@ -89,6 +94,10 @@ def virtual_rpc(
     dt : float
         Largest internal step (s). The step used divides the sample interval evenly:
         ``1 / (fs * ceil(1 / (fs * dt)))``; it is reported in ``parameters["dt"]``.
+    loop : {"explicit", "implicit"}
+        ``"explicit"`` is the paper's loop: the derivative term reaches h' (and the tyre
+        damper) one internal step late, which bounds kd below about m/c_m.
+        ``"implicit"`` solves that algebraic loop exactly at each step (no such bound).
     progress : callable, optional
         Called as ``progress(samples_done, samples_total)`` while the loop runs.
 
@@ -105,6 +114,7 @@ def virtual_rpc(
     model = QuarterCar.paper() if model is None else model
     a_meas = check_signal(accel, fs, "measured acceleration")
     kp, ki, kd = check_gains(kp, ki, kd)
+    implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
     step = 1.0 / (fs * n_sub)
     z_pre, v_pre = double_integrate(a_meas, fs)
@@ -120,10 +130,11 @@ def virtual_rpc(
         stop = min(n, start + chunk)
         k = vrpc_chunk(
             phi, gam, c[0], d[0], a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
-            kp, ki, kd, state, start, stop, out_h, out_a, limit,
+            kp, ki, kd, implicit, state, start, stop, out_h, out_a, limit,
         )  # fmt: skip
         if k >= 0:
-            raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=_stability_hint(model, kd))
+            hint = _stability_hint(model, kd, implicit)
+            raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=hint)
         if progress is not None:
             progress(stop, n)
     return Reconstruction(
@@ -133,16 +144,81 @@ def virtual_rpc(
         accel_measured=a_meas,
         preliminary_excitation=z_pre,
         method="vrpc",
-        parameters={"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub},
+        parameters={
+            "kp": kp,
+            "ki": ki,
+            "kd": kd,
+            "dt": step,
+            "steps_per_sample": n_sub,
+            "loop": loop,
+        },
         model=model,
     )
 
 
-def _stability_hint(model: QuarterCar, kd: float) -> str:
+def check_loop(loop: str) -> str:
+    """Validate the loop variant name."""
+    if loop not in LOOPS:
+        raise InputError(f"unknown loop {loop!r}; use one of: {', '.join(LOOPS)}")
+    return loop
+
+
+def virtual_rpc_batch(
+    accel: np.ndarray,
+    fs: float,
+    gains: np.ndarray,
+    model: QuarterCar | None = None,
+    dt: float = PAPER_DT,
+    loop: Loop = "explicit",
+) -> tuple[np.ndarray, np.ndarray]:
+    """Run Virtual RPC for many gain sets at once (compiled, vectorised over the sets).
+
+    Parameters
+    ----------
+    accel : array_like, shape (N,)
+        Measured unsprung acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    gains : array_like, shape (G, 3)
+        Rows of (kp, ki, kd).
+    model : QuarterCar, optional
+    dt : float
+        Largest internal step (s).
+    loop : {"explicit", "implicit"}
+
+    Returns
+    -------
+    excitation : ndarray, shape (G, N)
+        Estimated excitation (m) per gain set; meaningless from ``diverged_at`` on.
+    diverged_at : ndarray of int, shape (G,)
+        Sample index at which a set diverged, -1 for a stable one.
+    """
+    model = QuarterCar.paper() if model is None else model
+    a_meas = check_signal(accel, fs, "measured acceleration")
+    table = np.asarray(gains, dtype=float)
+    if table.ndim != 2 or table.shape[1] != 3 or not np.all(np.isfinite(table)):
+        raise InputError("gains must be a finite array of shape (G, 3): rows of kp, ki, kd")
+    implicit = check_loop(loop) == "implicit"
+    n_sub = internal_steps_per_sample(fs, dt)
+    z_pre, v_pre = double_integrate(a_meas, fs)
+    a, b, c, d = model.state_space()
+    phi, gam = zoh(a, b, 1.0 / (fs * n_sub))
+    out = np.empty((table.shape[0], a_meas.size))
+    diverged_at = np.empty(table.shape[0], dtype=np.int64)
+    limit = _DIVERGENCE_FACTOR * max(float(np.max(np.abs(a_meas))), 1.0)
+    kp, ki, kd = (np.ascontiguousarray(table[:, i]) for i in range(3))
+    vrpc_batch(
+        phi, gam, c[0], d[0], a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
+        kp, ki, kd, implicit, out, limit, diverged_at,
+    )  # fmt: skip
+    return out, diverged_at
+
+
+def _stability_hint(model: QuarterCar, kd: float, implicit: bool) -> str:
     bound = derivative_gain_bound(model)
-    if kd >= 0.9 * bound:
+    if not implicit and kd >= 0.9 * bound:
         return (
             f"the derivative term reaches the tyre damper one step late, which bounds kd below "
-            f"about m/c_m = {bound:.3g} for this model"
+            f"about m/c_m = {bound:.3g} for this model (loop='implicit' removes this bound)"
         )
     return "try smaller gains"

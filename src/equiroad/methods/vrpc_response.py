@@ -52,9 +52,11 @@ def closed_loop_response(
 
 
 def discrete_loop(
-    model: QuarterCar, dt: float, kp: float, ki: float, kd: float
+    model: QuarterCar, dt: float, kp: float, ki: float, kd: float, loop: str = "explicit"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """The loop as the kernel runs it: a discrete state-space system ``(A, B, C, D)``.
+
+    ``loop="implicit"`` is the variant that solves h' from the current e'' exactly.
 
     State ``[z_M, z_M', z_m, z_m', ∫e(n-1), e(n-1), e''(n-1)]``; inputs
     ``[z_TE, z_TE', a_T]`` (preliminary excitation, its rate, measured acceleration) at
@@ -80,8 +82,21 @@ def discrete_loop(
     # h = z_TE + kp e + ki ∫e + kd e';  h' = z_TE' + kp e' + ki e + kd e''(n-1)
     h_x = kp * e_x + ki * ei_x + kd * ed_x
     h_w = np.array([1.0, 0.0, 0.0]) + kp * e_w + ki * ei_w + kd * ed_w
-    hd_x = kp * ed_x + ki * e_x + row((6, kd))
-    hd_w = np.array([0.0, 1.0, 0.0]) + kp * ed_w + ki * e_w
+    if loop == "implicit":
+        # h' (1 + kd d_h') = z_TE' + kp e' + ki e + kd (a_T - c x - d_h h)
+        rest_x = np.concatenate([c_acc, np.zeros(3)]) + d_acc[0] * h_x
+        rest_w = d_acc[0] * h_w
+        scale = 1.0 / (1.0 + kd * d_acc[1])
+        hd_x = (kp * ed_x + ki * e_x - kd * rest_x) * scale
+        hd_w = (
+            np.array([0.0, 1.0, 0.0])
+            + kp * ed_w
+            + ki * e_w
+            + kd * (np.array([0.0, 0.0, 1.0]) - rest_w)
+        ) * scale
+    else:
+        hd_x = kp * ed_x + ki * e_x + row((6, kd))
+        hd_w = np.array([0.0, 1.0, 0.0]) + kp * ed_w + ki * e_w
     s_x = np.concatenate([c_acc, np.zeros(3)]) + d_acc[0] * h_x + d_acc[1] * hd_x
     s_w = d_acc[0] * h_w + d_acc[1] * hd_w
     am = np.vstack(
@@ -106,7 +121,13 @@ def discrete_loop(
 
 
 def discrete_closed_loop_response(
-    model: QuarterCar, frequency_hz: np.ndarray, kp: float, ki: float, kd: float, dt: float
+    model: QuarterCar,
+    frequency_hz: np.ndarray,
+    kp: float,
+    ki: float,
+    kd: float,
+    dt: float,
+    loop: str = "explicit",
 ) -> np.ndarray:
     """Response from true to estimated excitation of the loop run at step ``dt``.
 
@@ -114,7 +135,7 @@ def discrete_closed_loop_response(
     acceleration of a true excitation e^{jwt}: G, jw G and -w^2 G.
     """
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    am, bm, cm, dm = discrete_loop(model, dt, kp, ki, kd)
+    am, bm, cm, dm = discrete_loop(model, dt, kp, ki, kd, loop)
     g = model.frequency_response(f)["unsprung_displacement"]
     jw = 2j * np.pi * f
     out = np.empty(f.shape, dtype=complex)
@@ -126,14 +147,16 @@ def discrete_closed_loop_response(
     return out.reshape(np.shape(frequency_hz))
 
 
-def spectral_radius(model: QuarterCar, dt: float, kp: float, ki: float, kd: float) -> float:
+def spectral_radius(
+    model: QuarterCar, dt: float, kp: float, ki: float, kd: float, loop: str = "explicit"
+) -> float:
     """Largest pole magnitude of the discrete loop; below 1 means stable.
 
     The double integration of the measurement happens before the loop (its poles at
     z = 1 are not in :func:`discrete_loop`). With ki = 0 the error integral is not fed
     back and leaves an unobservable pole at exactly 1, which is ignored here.
     """
-    am = discrete_loop(model, dt, kp, ki, kd)[0]
+    am = discrete_loop(model, dt, kp, ki, kd, loop)[0]
     if ki == 0.0:
         am = np.delete(np.delete(am, 4, axis=0), 4, axis=1)
     return float(np.max(np.abs(np.linalg.eigvals(am))))

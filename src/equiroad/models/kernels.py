@@ -7,6 +7,7 @@ changing the result.
 
 from __future__ import annotations
 
+import numpy as np
 from numba import njit
 
 #: Layout of the Virtual RPC loop state array: the model's states, the integral of the
@@ -88,6 +89,7 @@ def vrpc_chunk(
     kp,
     ki,
     kd,
+    implicit,
     state,
     k_start,
     k_stop,
@@ -106,6 +108,11 @@ def vrpc_chunk(
         a_S,n  = c_acc . x_n + d_acc . (h_n, h'_n)        (simulated wheel acceleration)
         e''_n  = a_T(t_n) - a_S,n
         x_(n+1) = phi x_n + gam (h_n, h'_n)               (exact ZOH step of the model)
+
+    With ``implicit`` true, h' uses the current e''_n instead: the algebraic loop
+    h' -> tyre damper -> a_S -> e'' -> h' is solved exactly at each step,
+    h'_n = (z_TE' + kp e' + ki e + kd (a_T - a_S without its h' term)) / (1 + kd c_m/m),
+    which removes the one-step delay and with it the bound kd < m/c_m.
 
     The double integral of e'' = a_T - a_S from rest is z_TE - z_m exactly, because z_TE
     is the exact double integral of the (linearly interpolated) measurement and z_m the
@@ -146,8 +153,12 @@ def vrpc_chunk(
             ed = vp - x3
             ei += half_dt * (e_prev + e)
             h = zp + kp * e + ki * ei + kd * ed
-            hd = vp + kp * ed + ki * e + kd * edd_prev
-            a_sim = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 + dh * h + dd * hd
+            a_rest = c0 * x0 + c1 * x1 + c2 * x2 + c3 * x3 + dh * h
+            if implicit:
+                hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest)) / (1.0 + kd * dd)
+            else:
+                hd = vp + kp * ed + ki * e + kd * edd_prev
+            a_sim = a_rest + dd * hd
             edd = a_meas - a_sim
             if j == 0:
                 out_h[k] = h
@@ -169,3 +180,107 @@ def vrpc_chunk(
     state[0], state[1], state[2], state[3] = x0, x1, x2, x3
     state[4], state[5], state[6] = ei, e_prev, edd_prev
     return diverged
+
+
+# FMA contraction only (no other fast-math flags: NaN checks must keep working); it
+# changes rounding by ~1e-16 relative and roughly halves the time per gain-set step.
+@njit(cache=True, nogil=True, fastmath={"contract"})
+def vrpc_batch(
+    phi,
+    gam,
+    c_acc,
+    d_acc,
+    accel,
+    z_pre,
+    v_pre,
+    sample_dt,
+    n_sub,
+    kp,
+    ki,
+    kd,
+    implicit,
+    out_h,
+    accel_limit,
+    diverged_at,
+):  # pragma: no cover - compiled
+    """Run the loop of :func:`vrpc_chunk` for G gain sets at once, from rest.
+
+    ``kp, ki, kd`` have shape (G,), ``out_h`` (G, N) receives the excitation estimates at
+    the samples and ``diverged_at`` (G,) the first sample at which a set's acceleration
+    error exceeded ``accel_limit`` (-1 when it never did). A diverged set is frozen
+    (its states zeroed and its gains set to 0 in a private copy) so it cannot overflow;
+    its later estimates are meaningless and must be discarded by the caller.
+
+    The gain sets sit innermost, in arrays, so the compiler can vectorise across them
+    while the shared per-step work (interpolating the measurement) is done once.
+    """
+    n_samples = accel.shape[0]
+    n_sets = kp.shape[0]
+    dt = sample_dt / n_sub
+    half_dt = 0.5 * dt
+    p00, p01, p02, p03 = phi[0, 0], phi[0, 1], phi[0, 2], phi[0, 3]
+    p10, p11, p12, p13 = phi[1, 0], phi[1, 1], phi[1, 2], phi[1, 3]
+    p20, p21, p22, p23 = phi[2, 0], phi[2, 1], phi[2, 2], phi[2, 3]
+    p30, p31, p32, p33 = phi[3, 0], phi[3, 1], phi[3, 2], phi[3, 3]
+    g00, g01, g10, g11 = gam[0, 0], gam[0, 1], gam[1, 0], gam[1, 1]
+    g20, g21, g30, g31 = gam[2, 0], gam[2, 1], gam[3, 0], gam[3, 1]
+    c0, c1, c2, c3 = c_acc[0], c_acc[1], c_acc[2], c_acc[3]
+    dh, dd = d_acc[0], d_acc[1]
+    w = 1.0 if implicit else 0.0
+    gp = kp.copy()
+    gi = ki.copy()
+    gd = kd.copy()
+    scale = np.empty(n_sets)
+    for g in range(n_sets):
+        scale[g] = 1.0 / (1.0 + w * gd[g] * dd)
+        diverged_at[g] = -1
+    x0 = np.zeros(n_sets)
+    x1 = np.zeros(n_sets)
+    x2 = np.zeros(n_sets)
+    x3 = np.zeros(n_sets)
+    ei = np.zeros(n_sets)
+    e_prev = np.zeros(n_sets)
+    edd_prev = np.zeros(n_sets)
+    h_now = np.zeros(n_sets)
+    for k in range(n_samples):
+        a0 = accel[k]
+        z0 = z_pre[k]
+        v0 = v_pre[k]
+        last = k == n_samples - 1
+        slope = 0.0 if last else (accel[k + 1] - a0) / sample_dt
+        for j in range(n_sub):
+            tau = j * dt
+            a_meas = a0 + slope * tau
+            zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
+            vp = v0 + tau * (a0 + 0.5 * tau * slope)
+            for g in range(n_sets):
+                y0, y1, y2, y3 = x0[g], x1[g], x2[g], x3[g]
+                e = zp - y2
+                ed = vp - y3
+                eig = ei[g] + half_dt * (e_prev[g] + e)
+                h = zp + gp[g] * e + gi[g] * eig + gd[g] * ed
+                a_rest = c0 * y0 + c1 * y1 + c2 * y2 + c3 * y3 + dh * h
+                late = w * (a_meas - a_rest) + (1.0 - w) * edd_prev[g]
+                hd = (vp + gp[g] * ed + gi[g] * e + gd[g] * late) * scale[g]
+                edd = a_meas - (a_rest + dd * hd)
+                h_now[g] = h
+                x0[g] = p00 * y0 + p01 * y1 + p02 * y2 + p03 * y3 + g00 * h + g01 * hd
+                x1[g] = p10 * y0 + p11 * y1 + p12 * y2 + p13 * y3 + g10 * h + g11 * hd
+                x2[g] = p20 * y0 + p21 * y1 + p22 * y2 + p23 * y3 + g20 * h + g21 * hd
+                x3[g] = p30 * y0 + p31 * y1 + p32 * y2 + p33 * y3 + g30 * h + g31 * hd
+                ei[g] = eig
+                e_prev[g] = e
+                edd_prev[g] = edd
+            if j == 0:
+                for g in range(n_sets):
+                    out_h[g, k] = h_now[g]
+                    if diverged_at[g] < 0 and not (abs(edd_prev[g]) <= accel_limit):
+                        diverged_at[g] = k
+                        gp[g] = 0.0
+                        gi[g] = 0.0
+                        gd[g] = 0.0
+                        scale[g] = 1.0
+                        x0[g] = x1[g] = x2[g] = x3[g] = 0.0
+                        ei[g] = e_prev[g] = edd_prev[g] = 0.0
+                if last:
+                    break

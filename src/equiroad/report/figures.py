@@ -116,3 +116,47 @@ def verification_figures(result: VerificationResult, directory: str | Path) -> l
     written.append(_save(fig, out_dir / "chirp_transfer.png"))
     plt.close(fig)
     return written
+
+
+def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
+    """One heat map of the error over (kp, ki) per kd slice: ``tune_kd_<i>.png``."""
+    plt = _pyplot()
+    from matplotlib.colors import LogNorm
+
+    out_dir = Path(directory)
+    finite = result.errors[np.isfinite(result.errors)]
+    norm = None
+    if finite.size and np.min(finite) > 0:
+        norm = LogNorm(vmin=float(np.min(finite)) * 1e3, vmax=float(np.max(finite)) * 1e3)
+    best = result.best()
+    written = []
+    for k, kd in enumerate(result.kd):
+        fig, ax = plt.subplots(figsize=(7, 5.5))
+        slice_mm = result.errors[:, :, k].T * 1e3  # rows: ki, columns: kp
+        mesh = ax.pcolormesh(
+            _edges(result.kp), _edges(result.ki), np.ma.masked_invalid(slice_mm),
+            norm=norm, cmap="viridis", shading="flat",
+        )  # fmt: skip
+        ax.set_facecolor("0.75")  # unstable cells (NaN) show as grey
+        for j, i in np.argwhere(~np.isfinite(slice_mm)):
+            ax.text(result.kp[i], result.ki[j], "×", ha="center", va="center", color="k")
+        if best["kd"] is not None and np.isclose(best["kd"], kd):
+            ax.plot(best["kp"], best["ki"], "r*", ms=14, label="grid minimum")
+            ax.legend(loc="upper right")
+        fig.colorbar(mesh, ax=ax, label="band RMS excitation error (mm)")
+        ax.set_xlabel("kp")
+        ax.set_ylabel("ki (1/s)")
+        ax.set_title(f"{result.method} error, kd = {kd:.4g} s  (× = unstable, grey)")
+        fig.tight_layout()
+        written.append(_save(fig, out_dir / f"tune_kd_{k:02d}.png"))
+        plt.close(fig)
+    return written
+
+
+def _edges(values: np.ndarray) -> np.ndarray:
+    """Cell edges around grid values (for pcolormesh)."""
+    v = np.asarray(values, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] - 0.5, v[0] + 0.5])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])

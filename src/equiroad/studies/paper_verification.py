@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+from scipy.signal import butter, sosfiltfilt
 
 from equiroad.analysis.excitations import linear_chirp, sine
 from equiroad.analysis.spectra import transfer_h1
@@ -31,6 +32,8 @@ SINE_FREQUENCIES_HZ = (1.0, 5.0, 12.0, 25.0)
 AMPLITUDE_M = 0.003
 CHIRP_BAND_HZ = (0.1, 30.0)
 CHIRP_DURATION_S = 30.0
+#: High-pass (Hz) applied to the sine errors when noise is added (see run_verification).
+NOISE_HIGHPASS_HZ = 0.3
 #: Band over which the chirp's largest magnitude error is searched (Hz).
 CHIRP_EVALUATION_HZ = (0.5, 30.0)
 
@@ -90,6 +93,8 @@ class VerificationResult:
     dt: float
     fs: float
     model: QuarterCar
+    loop: str = "explicit"
+    noise_pct: float = 0.0
 
     def summary(self) -> dict:
         """The figures as plain data: ``sines``, ``chirp``, ``paper`` and the settings."""
@@ -113,6 +118,8 @@ class VerificationResult:
             "kd": self.gains["kd"],
             "dt": self.dt,
             "fs": self.fs,
+            "loop": self.loop,
+            "noise_pct": self.noise_pct,
             "model": self.model.to_dict(),
         }
 
@@ -132,6 +139,9 @@ def run_verification(
     fs: float = 10_000.0,
     sine_duration_s: float = 10.0,
     steady_window_s: float = 2.0,
+    loop: str = "explicit",
+    noise_pct: float = 0.0,
+    seed: int = 0,
     progress: Callable[[str, int, int], None] | None = None,
 ) -> VerificationResult:
     """Run the paper's verification suite.
@@ -146,16 +156,34 @@ def run_verification(
         Sample rate (Hz) of the simulated measurement.
     sine_duration_s, steady_window_s : float
         Length of each sine record and of the steady-state window at its end (s).
+    loop : {"explicit", "implicit"}
+        Virtual RPC loop variant.
+    noise_pct : float
+        White Gaussian noise added to each measured acceleration, RMS in % of that
+        acceleration's RMS (seeded by ``seed``). With noise, the sine errors are taken
+        after a zero-phase high-pass at 0.3 Hz (order 2) of the error: the random walk
+        of the twice-integrated noise is not something any gain can remove.
     progress : callable, optional
         ``progress(case_name, samples_done, samples_total)``.
     """
     model = QuarterCar.paper() if model is None else model
     gains = {"kp": kp, "ki": ki, "kd": kd}
+    rng = np.random.default_rng(seed)
 
     def run(name: str, h: np.ndarray, hd: np.ndarray) -> Reconstruction:
         measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+        if noise_pct:
+            rms = np.sqrt(np.mean(measured**2))
+            measured = measured + rng.standard_normal(measured.size) * rms * noise_pct / 100
         report = None if progress is None else (lambda done, total: progress(name, done, total))
-        return virtual_rpc(measured, fs, model, dt=dt, progress=report, **gains)
+        return virtual_rpc(measured, fs, model, dt=dt, loop=loop, progress=report, **gains)
+
+    def steady_error(estimate: np.ndarray, truth: np.ndarray) -> np.ndarray:
+        error = estimate - truth
+        if noise_pct:
+            sos = butter(2, NOISE_HIGHPASS_HZ, btype="highpass", fs=fs, output="sos")
+            error = sosfiltfilt(sos, error)
+        return error
 
     sines = []
     for f in SINE_FREQUENCIES_HZ:
@@ -163,7 +191,7 @@ def run_verification(
         rec = run(f"sine {f:g} Hz", h, hd)
         start = t[-1] - steady_window_s
         steady = t >= start
-        err = np.max(np.abs(rec.excitation[steady] - h[steady])) / AMPLITUDE_M * 100
+        err = np.max(np.abs(steady_error(rec.excitation, h)[steady])) / AMPLITUDE_M * 100
         oracle = abs(1 - closed_loop_response(model, f, kp, ki, kd)) * 100
         sines.append(SineCase(f, float(err), float(oracle), t, h, rec, float(start)))
 
@@ -187,4 +215,6 @@ def run_verification(
         true_excitation=h,
         reconstruction=rec,
     )
-    return VerificationResult(sines, chirp, gains, float(rec.parameters["dt"]), fs, model)
+    return VerificationResult(
+        sines, chirp, gains, float(rec.parameters["dt"]), fs, model, loop, noise_pct
+    )

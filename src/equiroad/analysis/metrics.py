@@ -1,0 +1,38 @@
+"""Error figures used to compare estimates with the truth."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal
+
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+
+#: Order of the Butterworth band-pass behind :func:`band_rms` (applied forwards and
+#: backwards, so the magnitude response is squared and the phase is zero).
+BAND_FILTER_ORDER = 4
+
+
+def band_filter(x: np.ndarray, fs: float, band_hz=USEFUL_BAND_HZ, axis: int = -1) -> np.ndarray:
+    """Zero-phase Butterworth band-pass (order 4, forwards and backwards) of ``x``.
+
+    The upper edge is dropped (high-pass only) when it is at or above Nyquist.
+    """
+    low, high = band_hz
+    if high >= 0.5 * fs:
+        sos = signal.butter(BAND_FILTER_ORDER, low, btype="highpass", fs=fs, output="sos")
+    else:
+        sos = signal.butter(BAND_FILTER_ORDER, [low, high], btype="bandpass", fs=fs, output="sos")
+    return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=axis)
+
+
+def band_rms(
+    x: np.ndarray, fs: float, band_hz=USEFUL_BAND_HZ, settle_s: float = 0.0, axis: int = -1
+) -> np.ndarray:
+    """RMS of ``x`` within a band, ignoring the first ``settle_s`` seconds.
+
+    ``x`` is band-passed with :func:`band_filter` over the whole record, then the RMS is
+    taken over the samples from ``settle_s`` on (the loop's start-up transient).
+    """
+    filtered = np.moveaxis(band_filter(x, fs, band_hz, axis=axis), axis, -1)
+    start = min(round(settle_s * fs), filtered.shape[-1] - 1)
+    return np.sqrt(np.mean(filtered[..., start:] ** 2, axis=-1))

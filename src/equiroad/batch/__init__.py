@@ -1,0 +1,1 @@
+"""Many recordings or gain sets at once, through a concurrent.futures Executor."""

@@ -1,0 +1,72 @@
+"""Executors for grid and batch work: a local process pool or a Dask cluster.
+
+Jobs carry configuration and small arrays; results come back as small arrays. The
+same job functions run unchanged on both, so results do not depend on where they ran.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor
+
+from equiroad.errors import InputError
+
+#: How long to wait for a Dask scheduler before giving up (s).
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+def default_workers() -> int:
+    """Worker processes of the local pool: one per core this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # pragma: no cover - not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+@contextlib.contextmanager
+def open_executor(
+    scheduler: str | None = None,
+    max_workers: int | None = None,
+    timeout_s: float = SCHEDULER_TIMEOUT_S,
+) -> Iterator[Executor]:
+    """Yield an Executor: a local process pool, or Dask's for ``scheduler``.
+
+    Parameters
+    ----------
+    scheduler : str, optional
+        Address of a Dask distributed scheduler (``tcp://host:8786``); the executor is
+        then ``Client(address).get_executor()``. Needs the ``equiroad[dask]`` extra.
+    max_workers : int, optional
+        Size of the local pool (default: one process per available core).
+    timeout_s : float
+        Bound on the time spent connecting to the scheduler (s).
+
+    Raises
+    ------
+    InputError
+        When Dask is not installed or the scheduler cannot be reached within
+        ``timeout_s``.
+    """
+    if scheduler is None:
+        with ProcessPoolExecutor(max_workers=max_workers or default_workers()) as pool:
+            yield pool
+        return
+    try:
+        from distributed import Client
+    except ImportError:
+        raise InputError(
+            f"--scheduler {scheduler}: Dask is not installed (pip install 'equiroad[dask]')"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=timeout_s, set_as_default=False)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise InputError(
+            f"--scheduler {scheduler}: cannot connect within {timeout_s:g} s "
+            f"({type(exc).__name__}: {' '.join(str(exc).split())})"
+        ) from None
+    try:
+        yield client.get_executor()
+    finally:
+        client.close()

@@ -1,0 +1,56 @@
+"""Gains files (JSON) as written by ``equiroad tune -o``: kp, ki, kd and the loop."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+from equiroad.errors import ConfigError
+from equiroad.io.atomic import atomic_write, check_output_path
+
+_LOOPS = ("explicit", "implicit")
+
+
+def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
+    """Write a gains file atomically: ``{"kp", "ki", "kd", "loop", ...}``."""
+    out = check_output_path(path, overwrite=overwrite)
+    with atomic_write(out) as handle:
+        json.dump(gains, handle, indent=2)
+        handle.write("\n")
+    return out
+
+
+def load_gains(path: str | Path) -> dict:
+    """Read a gains file; return ``{"kp", "ki", "kd"}`` and ``"loop"`` when present.
+
+    Raises
+    ------
+    ConfigError
+        For a missing file, invalid JSON, a missing or non-numeric gain, or an unknown
+        loop, naming the file and key.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such gains file")
+    try:
+        doc = json.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise ConfigError(f"{p}: not a JSON gains file ({exc})") from None
+    if not isinstance(doc, dict):
+        raise ConfigError(f"{p}: expected a JSON object with kp, ki, kd")
+    gains = doc.get("best", doc) if isinstance(doc.get("best"), dict) else doc
+    out: dict = {}
+    for key in ("kp", "ki", "kd"):
+        value = gains.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{p}: key {key!r} must be a number, got {value!r}")
+        if not math.isfinite(value):
+            raise ConfigError(f"{p}: key {key!r} must be finite, got {value!r}")
+        out[key] = float(value)
+    loop = doc.get("loop")
+    if loop is not None:
+        if loop not in _LOOPS:
+            raise ConfigError(f"{p}: key 'loop' must be one of {', '.join(_LOOPS)}, got {loop!r}")
+        out["loop"] = loop
+    return out

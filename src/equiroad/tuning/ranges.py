@@ -1,0 +1,60 @@
+"""Gain ranges written ``low:high:count`` (count evenly spaced values, borders included)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from equiroad.errors import InputError
+
+#: The paper's admissible intervals, 10 values each (Section 3).
+PAPER_RANGES = {"kp": "1:91:10", "ki": "0:100:10", "kd": "0:0.2:10"}
+
+
+@dataclass(frozen=True)
+class GainRange:
+    """``count`` evenly spaced values from ``low`` to ``high``, both included."""
+
+    low: float
+    high: float
+    count: int
+
+    def values(self) -> np.ndarray:
+        """The grid values."""
+        return np.linspace(self.low, self.high, self.count)
+
+    def __str__(self) -> str:
+        return f"{self.low:g}:{self.high:g}:{self.count}"
+
+
+def parse_range(text: str, name: str = "range") -> GainRange:
+    """Parse ``low:high:count``.
+
+    Raises
+    ------
+    InputError
+        For a malformed text, non-finite bounds, ``low > high``, a count below 1, or a
+        count of 1 with ``low != high``; the message names the option and the value.
+    """
+    parts = str(text).split(":")
+    if len(parts) != 3:
+        raise InputError(f"{name}: expected low:high:count, got {text!r}")
+    try:
+        low, high = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise InputError(f"{name}: bounds must be numbers, got {text!r}") from None
+    try:
+        count = int(parts[2])
+    except ValueError:
+        raise InputError(f"{name}: count must be a whole number, got {parts[2]!r}") from None
+    if not (math.isfinite(low) and math.isfinite(high)):
+        raise InputError(f"{name}: bounds must be finite, got {text!r}")
+    if low > high:
+        raise InputError(f"{name}: inverted range {text!r} (low {low:g} > high {high:g})")
+    if count < 1:
+        raise InputError(f"{name}: count must be at least 1, got {count}")
+    if count == 1 and low != high:
+        raise InputError(f"{name}: a count of 1 needs low == high, got {text!r}")
+    return GainRange(low, high, count)
