@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 from scipy import signal
 
@@ -59,3 +61,17 @@ def transfer_h1(
         h1 = pxy / pxx
         coherence = np.abs(pxy) ** 2 / (pxx * pyy)
     return f, h1, coherence
+
+
+def octave_bands(low: float, high: float, fraction: int = 1) -> list[tuple[float, float]]:
+    """Consecutive 1/``fraction``-octave bands from ``low`` up to ``high``.
+
+    Band edges are ``low * 2**(k / fraction)``; the last band ends at the first edge at
+    or above ``high`` (within 1 %), so the bands cover ``[low, high]``.
+    """
+    if not (0 < low < high) or fraction < 1:
+        raise ValueError("octave_bands needs 0 < low < high and fraction >= 1")
+    edges = [low]
+    while edges[-1] < high / 1.01:
+        edges.append(low * 2.0 ** (len(edges) / fraction))
+    return list(itertools.pairwise(edges))

@@ -453,6 +453,163 @@ def tune(
         )
 
 
+@app.command()
+def road(
+    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write.")],
+    iso_class: Annotated[
+        str | None, typer.Option("--iso-class", help="ISO 8608 class A-H.")
+    ] = None,
+    gd: Annotated[
+        float | None, typer.Option("--gd", help="Explicit Gd(n0) in m^3 (n0 = 0.1 cycles/m).")
+    ] = None,
+    waviness: Annotated[float, typer.Option("--waviness", help="PSD exponent w.")] = 2.0,
+    speed: Annotated[
+        float | None, typer.Option("--speed", help="Speed (m/s): time output.")
+    ] = None,
+    duration: Annotated[float | None, typer.Option("--duration", help="Duration (s).")] = None,
+    fs: Annotated[float | None, typer.Option("--fs", help="Sample rate (Hz).")] = None,
+    length: Annotated[float | None, typer.Option("--length", help="Profile length (m).")] = None,
+    spacing: Annotated[float | None, typer.Option("--spacing", help="Profile spacing (m).")] = None,
+    band: Annotated[
+        str, typer.Option("--band", help="Spatial band low:high in cycles/m.")
+    ] = "0.011:2.83",
+    envelope: Annotated[
+        float | None, typer.Option("--envelope", help="Tyre contact length (m): moving average.")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Synthesise an ISO 8608 road: a profile (--length/--spacing) or an excitation
+    (--speed/--duration/--fs)."""
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.csv import write_csv
+    from equiroad.road.envelope import envelope_moving_average
+    from equiroad.road.iso8608 import gd_of_class, iso_class_of, road_excitation, road_profile
+
+    if (iso_class is None) == (gd is None):
+        raise InputError("give exactly one of --iso-class and --gd")
+    gd_n0 = gd_of_class(iso_class) if iso_class is not None else gd
+    try:
+        low, high = (float(v) for v in band.split(":"))
+    except ValueError:
+        raise InputError(f"--band: expected low:high in cycles/m, got {band!r}") from None
+    temporal = [speed, duration, fs]
+    spatial = [length, spacing]
+    if all(v is not None for v in temporal) and all(v is None for v in spatial):
+        check_output_path(output, overwrite=force)
+        t, h = road_excitation(speed, duration, fs, gd_n0, waviness, (low, high), seed, envelope)
+        columns = {"time": t, "excitation": h}
+    elif all(v is not None for v in spatial) and all(v is None for v in temporal):
+        check_output_path(output, overwrite=force)
+        x, z = road_profile(length, spacing, gd_n0, waviness, (low, high), seed)
+        if envelope:
+            z = envelope_moving_average(z, spacing, envelope)
+        columns = {"distance": x, "elevation": z}
+    else:
+        raise InputError(
+            "give --speed, --duration and --fs (an excitation) or --length and --spacing "
+            "(a profile)"
+        )
+    write_csv(output, columns, overwrite=force)
+    values = list(columns.values())[1]
+    summary = {
+        "output": str(output),
+        "gd_n0": gd_n0,
+        "class": iso_class_of(gd_n0),
+        "samples": int(values.size),
+        "rms_m": float(np.std(values)),
+    }
+    if as_json:
+        _emit_json(summary)
+    else:
+        typer.echo(
+            f"wrote {output}: class {summary['class']} (Gd(n0) = {gd_n0:.4g} m^3), "
+            f"{values.size} samples, RMS {summary['rms_m'] * 1e3:.3g} mm"
+        )
+
+
+@app.command()
+def classify(
+    path: Annotated[Path, typer.Argument(help="Profile (distance, elevation) or excitation.")],
+    speed: Annotated[
+        float | None, typer.Option("--speed", help="Speed (m/s) of an excitation file.")
+    ] = None,
+    figure: Annotated[
+        Path | None, typer.Option("--figure", help="PNG of the PSD with the class borders.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """ISO 8608 class of a road: Gd(n0) overall (w = 2 and w free) and per octave band."""
+    from equiroad.io.profile import read_series
+    from equiroad.road.iri import uniform_profile
+    from equiroad.road.iso8608 import classify_profile
+
+    series = read_series(path)
+    if series.kind == "excitation":
+        if speed is None:
+            raise InputError(f"{path}: an excitation (time, excitation) needs --speed")
+        if not (np.isfinite(speed) and speed > 0):
+            raise InputError(f"--speed: must be positive, got {speed!r}")
+        x, y = series.x * speed, series.y
+    else:
+        x, y = series.x, series.y
+    x, y, _ = uniform_profile(x, y, str(path))
+    result = classify_profile(x, y)
+    summary = result.summary()
+    if figure is not None:
+        from equiroad.io.atomic import check_output_path
+        from equiroad.report.figures import classification_figure
+
+        check_output_path(figure, overwrite=True)
+        classification_figure(result, figure)
+        summary["figure"] = str(figure)
+    if as_json:
+        _emit_json(summary)
+        return
+    typer.echo(
+        f"{path}: class {summary['class']} (Gd(n0) = {summary['gd_n0']:.4g} m^3 with w = 2; "
+        f"free fit Gd(n0) = {summary['gd_n0_free_waviness']:.4g} m^3, "
+        f"w = {summary['waviness']:.3g})"
+    )
+    for b in summary["bands"]:
+        typer.echo(
+            f"  {b['n_low']:.3g}-{b['n_high']:.3g} cycles/m: Gd(n0) = {b['gd_n0']:.4g} m^3, "
+            f"class {b['class']}"
+        )
+
+
+@app.command()
+def iri(
+    path: Annotated[Path, typer.Argument(help="Profile: distance (m), elevation (m or mm).")],
+    segment: Annotated[
+        float | None, typer.Option("--segment", help="Segment length (m) for per-segment IRI.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """International Roughness Index (Sayers 1986 / ASTM E1926), m/km."""
+    import warnings
+
+    from equiroad.io.profile import read_series
+    from equiroad.road.iri import international_roughness_index
+
+    series = read_series(path)
+    if series.kind != "profile":
+        raise InputError(f"{path}: the IRI needs a profile (distance, elevation)")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = international_roughness_index(series.x, series.y, segment, str(path))
+    for w in caught:
+        sys.stderr.write(f"equiroad: warning: {w.message}\n")
+    summary = result.summary()
+    if as_json:
+        _emit_json(summary)
+        return
+    typer.echo(f"{path}: IRI {summary['iri']:.4g} m/km")
+    for s in summary["segments"]:
+        typer.echo(f"  {s['start_m']:.6g}-{s['end_m']:.6g} m: {s['iri']:.4g} m/km")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app and map errors to one line on stderr and an exit code."""
     args = sys.argv[1:] if argv is None else argv

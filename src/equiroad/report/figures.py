@@ -160,3 +160,36 @@ def _edges(values: np.ndarray) -> np.ndarray:
         return np.array([v[0] - 0.5, v[0] + 0.5])
     mid = 0.5 * (v[1:] + v[:-1])
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def classification_figure(result, path: str | Path):
+    """Displacement PSD of a profile with the ISO 8608 class borders."""
+    from equiroad.road.iso8608 import ISO_CLASSES, N0, SPATIAL_BAND, displacement_psd
+
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(8, 6))
+    sel = result.frequency > 0
+    ax.loglog(result.frequency[sel], result.psd[sel], lw=0.8, label="Welch PSD")
+    n = np.geomspace(SPATIAL_BAND[0], SPATIAL_BAND[1], 50)
+    for letter, mean in ISO_CLASSES.items():
+        ax.loglog(n, displacement_psd(n, 2 * mean), "k--", lw=0.6)
+        ax.text(n[0], displacement_psd(n[0], mean), letter, fontsize=9, ha="right")
+    label = f"fit w = 2: Gd(n0) = {result.gd_n0:.3g} m³ (class {result.iso_class})"
+    ax.loglog(n, displacement_psd(n, result.gd_n0), "r", lw=1.5, label=label)
+    for band in result.bands:
+        nb = np.geomspace(band["n_low"], band["n_high"], 5)
+        ax.loglog(nb, displacement_psd(nb, band["gd_n0"]), color="C2", lw=2.5)
+    ax.axvline(N0, color="0.6", lw=0.5)
+    ax.set_xlim(SPATIAL_BAND[0] / 2, SPATIAL_BAND[1] * 2)
+    ax.set_ylim(
+        displacement_psd(SPATIAL_BAND[1], ISO_CLASSES["A"] / 2) / 10,
+        displacement_psd(SPATIAL_BAND[0], ISO_CLASSES["H"] * 2) * 10,
+    )
+    ax.set_xlabel("spatial frequency n (cycles/m)")
+    ax.set_ylabel("displacement PSD Gd(n) (m³)")
+    ax.set_title("ISO 8608 classification (dashed: class borders; green: octave-band fits)")
+    ax.legend(loc="lower left")
+    fig.tight_layout()
+    _save(fig, path)
+    plt.close(fig)
+    return fig

@@ -1,0 +1,108 @@
+"""Road profiles and excitations as two-column files.
+
+Accepted: a CSV with a header naming the columns (``distance`` or ``distance_m`` with
+``elevation``, ``elevation_m`` or ``elevation_mm``; or ``time`` with ``excitation``), or
+a whitespace-separated text file of two numeric columns without a header (distance
+in m, elevation in m).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from equiroad.errors import InputError
+
+_UNITS = {"": 1.0, "_m": 1.0, "_mm": 1e-3}
+
+
+@dataclass(frozen=True)
+class Series:
+    """A two-column series: ``kind`` is "profile" (m, m) or "excitation" (s, m)."""
+
+    kind: str
+    x: np.ndarray
+    y: np.ndarray
+    path: Path
+
+
+def _column(names: list[str], stem: str) -> tuple[int, float] | None:
+    for i, name in enumerate(names):
+        for suffix, factor in _UNITS.items():
+            if name == stem + suffix:
+                return i, factor
+    return None
+
+
+def read_series(path: str | Path) -> Series:
+    """Read a profile (distance, elevation) or an excitation (time, excitation).
+
+    Raises
+    ------
+    InputError
+        For a missing file, an unknown header, non-numeric values (naming the line), or
+        fewer than 4 points. NaN values are passed on (the IRI names their position).
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such file")
+    try:
+        first = p.open(encoding="utf-8-sig").readline()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(f"{p}: cannot read as text ({exc})") from None
+    if "," in first and not _is_numeric_row(first.replace(",", " ")):
+        names = [h.strip().lower() for h in first.strip().split(",")]
+        data = _load(p, delimiter=",", skiprows=1)
+        if data.shape[1] != len(names):
+            raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
+        dist, elev = _column(names, "distance"), _column(names, "elevation")
+        if dist is not None and elev is not None:
+            x = data[:, dist[0]] * dist[1]
+            return Series("profile", x, data[:, elev[0]] * elev[1], p)
+        time, exc = _column(names, "time"), _column(names, "excitation")
+        if time is not None and exc is not None:
+            return Series("excitation", data[:, time[0]], data[:, exc[0]] * exc[1], p)
+        raise InputError(
+            f"{p}: expected columns distance, elevation (a profile) or time, excitation; "
+            f"found {', '.join(names)}"
+        )
+    data = _load(p, delimiter=None, skiprows=0)
+    if data.shape[1] != 2:
+        raise InputError(
+            f"{p}: expected two columns (distance m, elevation m), found {data.shape[1]}"
+        )
+    return Series("profile", data[:, 0], data[:, 1], p)
+
+
+def _is_numeric_row(text: str) -> bool:
+    try:
+        [float(v) for v in text.split()]
+    except ValueError:
+        return False
+    return bool(text.split())
+
+
+def _load(path: Path, delimiter: str | None, skiprows: int) -> np.ndarray:
+    try:
+        data = np.loadtxt(
+            path, delimiter=delimiter, skiprows=skiprows, ndmin=2, encoding="utf-8-sig"
+        )
+    except ValueError:
+        with path.open(encoding="utf-8-sig") as handle:
+            for line, row in enumerate(handle, start=1):
+                if line <= skiprows:
+                    continue
+                cells = row.strip().split(delimiter) if delimiter else row.split()
+                for cell in cells:
+                    try:
+                        float(cell)
+                    except ValueError:
+                        raise InputError(
+                            f"{path}: line {line}: non-numeric value {cell.strip()!r}"
+                        ) from None
+        raise InputError(f"{path}: rows of different lengths") from None
+    if data.shape[0] < 4:
+        raise InputError(f"{path}: {data.shape[0]} points, at least 4 are needed")
+    return data

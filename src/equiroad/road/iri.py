@@ -1,0 +1,181 @@
+"""International Roughness Index (Sayers 1986, World Bank Technical Paper 46; ASTM E1926).
+
+The Golden Car (per unit sprung mass: k1 = 653, k2 = 63.3, c = 6.0 1/s^2 and 1/s,
+mu = 0.15) runs over the profile at 80 km/h. Following the reference algorithm, the
+profile is smoothed by a 250 mm moving average and differenced in one go: the slope
+input is (y[i+k] - y[i]) / (k dx) with k = max(1, round(0.25 / dx)); the state
+transition over one sample (dt = dx / V) is exact (matrix exponential); the car starts
+with both masses on the average slope of the first 11 m and at rest; the IRI is the mean
+rectified suspension slope |Z1 - Z3|, in m/km.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass, field
+
+import numpy as np
+from numba import njit
+from scipy.linalg import expm
+
+from equiroad.errors import InputError
+
+K1, K2, C, MU = 653.0, 63.3, 6.0, 0.15
+SPEED_M_S = 80.0 / 3.6
+BASE_LENGTH_M = 0.25
+INIT_LENGTH_M = 11.0
+#: A spacing step larger than this many times the median is a gap (an error).
+GAP_FACTOR = 5.0
+
+
+def golden_car_transition(dx: float) -> tuple[np.ndarray, np.ndarray]:
+    """Exact discrete state transition ``ST`` and input vector ``PR`` for spacing ``dx``."""
+    a = np.array(
+        [
+            [0.0, 1.0, 0.0, 0.0],
+            [-K2, -C, K2, C],
+            [0.0, 0.0, 0.0, 1.0],
+            [K2 / MU, C / MU, -(K1 + K2) / MU, -C / MU],
+        ]
+    )
+    b = np.array([0.0, 0.0, 0.0, K1 / MU])
+    st = expm(a * dx / SPEED_M_S)
+    pr = np.linalg.solve(a, (st - np.eye(4)) @ b)
+    return st, pr
+
+
+@njit(cache=True, nogil=True)
+def _rectified_slope(st, pr, slope, z0):  # pragma: no cover - compiled
+    z1, z2, z3, z4 = z0[0], z0[1], z0[2], z0[3]
+    out = np.empty(slope.size)
+    for i in range(slope.size):
+        s = slope[i]
+        n1 = st[0, 0] * z1 + st[0, 1] * z2 + st[0, 2] * z3 + st[0, 3] * z4 + pr[0] * s
+        n2 = st[1, 0] * z1 + st[1, 1] * z2 + st[1, 2] * z3 + st[1, 3] * z4 + pr[1] * s
+        n3 = st[2, 0] * z1 + st[2, 1] * z2 + st[2, 2] * z3 + st[2, 3] * z4 + pr[2] * s
+        n4 = st[3, 0] * z1 + st[3, 1] * z2 + st[3, 2] * z3 + st[3, 3] * z4 + pr[3] * s
+        z1, z2, z3, z4 = n1, n2, n3, n4
+        out[i] = abs(z1 - z3)
+    return out
+
+
+@dataclass(frozen=True)
+class IriResult:
+    """IRI of a profile: overall, per segment and cumulative (m/km)."""
+
+    iri: float
+    segments: list[dict]
+    distance: np.ndarray = field(repr=False)
+    cumulative: np.ndarray = field(repr=False)
+    spacing_m: float = 0.0
+    resampled: bool = False
+
+    def summary(self) -> dict:
+        """JSON shape: ``iri`` and ``segments`` (list of {start_m, end_m, iri})."""
+        return {
+            "iri": self.iri,
+            "segments": self.segments,
+            "spacing_m": self.spacing_m,
+            "resampled": self.resampled,
+        }
+
+
+def uniform_profile(
+    distance: np.ndarray, elevation: np.ndarray, source: str = "profile"
+) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Check a profile; resample irregular spacing onto the median spacing (warning).
+
+    Raises
+    ------
+    InputError
+        For NaN or inf, distance not increasing, or a gap (a step more than 5 times the
+        median spacing), naming the position.
+    """
+    x = np.asarray(distance, dtype=float)
+    y = np.asarray(elevation, dtype=float)
+    if x.size < 4:
+        raise InputError(f"{source}: {x.size} points, at least 4 are needed")
+    for name, values in (("distance", x), ("elevation", y)):
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise InputError(
+                f"{source}: {name} is {values[bad[0]]} at point {bad[0]} "
+                f"(distance {x[bad[0]] if np.isfinite(x[bad[0]]) else 'unknown'} m)"
+            )
+    step = np.diff(x)
+    back = np.flatnonzero(step <= 0)
+    if back.size:
+        i = back[0]
+        raise InputError(f"{source}: distance not increasing at {x[i + 1]:g} m (after {x[i]:g} m)")
+    median = float(np.median(step))
+    gaps = np.flatnonzero(step > GAP_FACTOR * median)
+    if gaps.size:
+        i = gaps[0]
+        raise InputError(
+            f"{source}: gap of {step[i]:g} m between {x[i]:g} m and {x[i + 1]:g} m "
+            f"(usual spacing {median:g} m)"
+        )
+    if np.all(np.abs(step - median) <= 1e-6 * median + 1e-9):
+        return x, y, False
+    warnings.warn(
+        f"{source}: irregular spacing ({step.min():g}-{step.max():g} m); resampled linearly "
+        f"onto {median:g} m",
+        stacklevel=2,
+    )
+    grid = x[0] + np.arange(int(np.floor((x[-1] - x[0]) / median + 1e-9)) + 1) * median
+    return grid, np.interp(grid, x, y), True
+
+
+def international_roughness_index(
+    distance: np.ndarray,
+    elevation: np.ndarray,
+    segment_m: float | None = None,
+    source: str = "profile",
+) -> IriResult:
+    """IRI (m/km) of a longitudinal profile.
+
+    Parameters
+    ----------
+    distance, elevation : array_like
+        Profile (m, m). Irregular spacing is resampled with a warning.
+    segment_m : float, optional
+        Segment length (m) for per-segment values (the car runs on continuously).
+    source : str
+        Name used in messages.
+
+    Returns
+    -------
+    IriResult
+        ``cumulative[i]`` is the IRI from the start to ``distance[i]``, the end of the
+        i-th slope baselength.
+    """
+    x, y, resampled = uniform_profile(distance, elevation, source)
+    dx = float((x[-1] - x[0]) / (x.size - 1))
+    k = max(1, round(BASE_LENGTH_M / dx))
+    if x.size <= k:
+        raise InputError(f"{source}: shorter than the 250 mm slope baselength")
+    slope = (y[k:] - y[:-k]) / (k * dx)
+    init = min(round(INIT_LENGTH_M / dx), x.size - 1)
+    s0 = (y[init] - y[0]) / (x[init] - x[0])
+    st, pr = golden_car_transition(dx)
+    rectified = _rectified_slope(st, pr, slope, np.array([s0, 0.0, s0, 0.0]))
+    cumulative = np.cumsum(rectified) / np.arange(1, rectified.size + 1) * 1e3
+    ends = x[k:]
+    segments = []
+    if segment_m is not None:
+        if not (np.isfinite(segment_m) and segment_m > 0):
+            raise InputError(f"--segment: must be a positive length in m, got {segment_m!r}")
+        start = x[0]
+        while start < x[-1] - 1e-9:
+            stop = start + segment_m
+            sel = (ends > start + 1e-9) & (ends <= stop + 1e-9)
+            if np.any(sel):
+                segments.append(
+                    {
+                        "start_m": float(start),
+                        "end_m": float(min(stop, x[-1])),
+                        "iri": float(np.mean(rectified[sel]) * 1e3),
+                    }
+                )
+            start = stop
+    return IriResult(float(cumulative[-1]), segments, ends, cumulative, dx, resampled)

@@ -1,0 +1,221 @@
+"""ISO 8608 road profiles: synthesis from a displacement PSD, and classification.
+
+The displacement PSD of a road class is G_d(n) = G_d(n0) (n / n0)^-w with n the spatial
+frequency (cycles/m), n0 = 0.1 cycles/m and waviness w = 2. Class A has the geometric
+mean G_d(n0) = 16e-6 m^3 and each class up to H is 4 times rougher, with borders at half
+and twice the mean (ISO 8608 as tabulated in public code; see
+shared/reference-data/iso8608-classes/SOURCE.md). At a constant speed v the profile is a
+time signal with f = n v and G_t(f) = G_d(n) / v.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from equiroad.analysis.spectra import octave_bands, welch_psd
+from equiroad.errors import InputError
+
+N0 = 0.1  #: reference spatial frequency (cycles/m)
+WAVINESS = 2.0
+#: Spatial band of the synthesis by default (cycles/m): wavelengths 0.35 m to 90 m.
+SPATIAL_BAND = (0.011, 2.83)
+#: Geometric-mean G_d(n0) (m^3) of classes A-H: 16e-6 * 4^k.
+ISO_CLASSES = {letter: 16e-6 * 4.0**k for k, letter in enumerate("ABCDEFGH")}
+
+
+def gd_of_class(letter: str) -> float:
+    """Geometric-mean G_d(n0) (m^3) of an ISO 8608 class letter A-H."""
+    key = str(letter).strip().upper()
+    if key not in ISO_CLASSES:
+        raise InputError(f"--iso-class: unknown class {letter!r}; use one of A-H")
+    return ISO_CLASSES[key]
+
+
+def iso_class_of(gd_n0: float) -> str:
+    """The class whose borders (half and twice its mean) contain ``gd_n0`` (m^3)."""
+    for letter, mean in ISO_CLASSES.items():
+        if gd_n0 < 2.0 * mean:
+            return letter
+    return "H"
+
+
+def displacement_psd(n: np.ndarray, gd_n0: float, waviness: float = WAVINESS) -> np.ndarray:
+    """G_d(n) = G_d(n0) (n/n0)^-w (m^3), for n in cycles/m."""
+    n = np.asarray(n, dtype=float)
+    with np.errstate(divide="ignore"):
+        return gd_n0 * (n / N0) ** (-waviness)
+
+
+def _check_positive(name: str, value: float) -> float:
+    if not (np.isfinite(value) and value > 0):
+        raise InputError(f"{name}: must be a positive number, got {value!r}")
+    return float(value)
+
+
+def road_profile(
+    length_m: float,
+    spacing_m: float,
+    gd_n0: float,
+    waviness: float = WAVINESS,
+    band: tuple[float, float] = SPATIAL_BAND,
+    seed: int | None = 0,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Synthesise a random road profile with the ISO 8608 PSD.
+
+    Harmonics on the record's FFT grid with amplitudes sqrt(2 G_d(n_k) dn) and uniform
+    random phases, inside ``band`` only; the profile's variance is the PSD integrated
+    over the band (on that grid).
+
+    Parameters
+    ----------
+    length_m, spacing_m : float
+        Profile length and sample spacing (m).
+    gd_n0 : float
+        G_d(n0) (m^3), e.g. ``gd_of_class("C")``.
+    waviness : float
+    band : (float, float)
+        Spatial band (cycles/m); the upper edge is capped at Nyquist.
+    seed : int, optional
+
+    Returns
+    -------
+    distance, elevation : ndarray
+        Distance from 0 (m) and elevation (m).
+    """
+    length_m = _check_positive("--length", length_m)
+    spacing_m = _check_positive("--spacing", spacing_m)
+    gd_n0 = _check_positive("--gd", gd_n0)
+    if not (0 < band[0] < band[1]):
+        raise InputError(f"band: expected 0 < low < high cycles/m, got {band!r}")
+    n = round(length_m / spacing_m) + 1
+    if n < 8:
+        raise InputError(f"--length {length_m:g} m at --spacing {spacing_m:g} m gives {n} samples")
+    if n > 200_000_000:
+        raise InputError(f"--length/--spacing: {n} samples is too many")
+    freq = np.fft.rfftfreq(n, spacing_m)
+    dn = 1.0 / (n * spacing_m)
+    inside = (freq >= band[0]) & (freq <= band[1]) & (freq > 0)
+    if n % 2 == 0:
+        inside[-1] = False  # the Nyquist bin has no phase freedom
+    amplitude = np.zeros(freq.size)
+    amplitude[inside] = np.sqrt(2.0 * displacement_psd(freq[inside], gd_n0, waviness) * dn)
+    phase = np.random.default_rng(seed).uniform(0.0, 2.0 * np.pi, freq.size)
+    spectrum = 0.5 * n * amplitude * np.exp(1j * phase)
+    elevation = np.fft.irfft(spectrum, n=n)
+    return np.arange(n) * spacing_m, elevation
+
+
+def road_excitation(
+    speed_m_s: float,
+    duration_s: float,
+    fs: float,
+    gd_n0: float,
+    waviness: float = WAVINESS,
+    band: tuple[float, float] = SPATIAL_BAND,
+    seed: int | None = 0,
+    envelope_m: float | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
+    """A time excitation: the profile driven over at ``speed_m_s``, sampled at ``fs``.
+
+    The profile is synthesised at spacing v/fs over v * duration, optionally enveloped
+    with a moving average of ``envelope_m`` (tyre contact patch), then t = x / v; so
+    f = n v and G_t(f) = G_d(n) / v.
+
+    Returns
+    -------
+    time, excitation : ndarray
+        Time from 0 (s) and excitation (m).
+    """
+    from equiroad.road.envelope import envelope_moving_average
+
+    speed_m_s = _check_positive("--speed", speed_m_s)
+    duration_s = _check_positive("--duration", duration_s)
+    fs = _check_positive("--fs", fs)
+    distance, elevation = road_profile(
+        speed_m_s * duration_s, speed_m_s / fs, gd_n0, waviness, band, seed
+    )
+    if envelope_m:
+        elevation = envelope_moving_average(elevation, speed_m_s / fs, envelope_m)
+    return distance / speed_m_s, elevation
+
+
+@dataclass(frozen=True)
+class Classification:
+    """ISO 8608 classification of a profile's PSD."""
+
+    gd_n0: float
+    iso_class: str
+    gd_n0_free: float
+    waviness: float
+    bands: list[dict]
+    frequency: np.ndarray = field(repr=False)
+    psd: np.ndarray = field(repr=False)
+    fit_band: tuple[float, float] = (0.0, 0.0)
+
+    def summary(self) -> dict:
+        """JSON shape: ``gd_n0``, ``class``, ``waviness``, ``bands`` and the free fit."""
+        return {
+            "gd_n0": self.gd_n0,
+            "class": self.iso_class,
+            "waviness": self.waviness,
+            "gd_n0_free_waviness": self.gd_n0_free,
+            "class_free_waviness": iso_class_of(self.gd_n0_free),
+            "fit_band": list(self.fit_band),
+            "bands": self.bands,
+        }
+
+
+def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classification:
+    """Classify a uniformly sampled profile by its displacement PSD.
+
+    Welch PSD (Hann, 50 % overlap, segments of a quarter of the record, at least 256
+    samples); the fit uses the PSD averaged in 1/3-octave bands (so every decade weighs
+    the same) within the ISO band 0.011-2.83 cycles/m, limited to what the record
+    resolves (from 4 Welch bins up) and to 80 % of Nyquist. Fitted: G_d(n0) with w = 2
+    fixed (geometric mean of G (n/n0)^2), G_d(n0) and w free (least squares in log-log),
+    and G_d(n0) with w = 2 per octave band, each with its class.
+    """
+    x = np.asarray(distance, dtype=float)
+    z = np.asarray(elevation, dtype=float)
+    spacing = float(np.median(np.diff(x)))
+    fs_spatial = 1.0 / spacing
+    segment = max(256, x.size // 4) * spacing
+    n, g = welch_psd(z - np.mean(z), fs_spatial, segment_s=segment)
+    low = max(SPATIAL_BAND[0], 4.0 / (min(segment, x[-1] - x[0])))
+    high = min(SPATIAL_BAND[1], 0.4 * fs_spatial)
+    if not low < high:
+        raise InputError(
+            f"profile of {x[-1] - x[0]:g} m at {spacing:g} m spacing resolves no part of the "
+            "ISO band 0.011-2.83 cycles/m"
+        )
+    third = octave_bands(low, high, fraction=3)
+    centres, means = [], []
+    for lo, hi in third:
+        sel = (n >= lo) & (n < hi) & (g > 0)
+        if np.any(sel):
+            centres.append(np.sqrt(lo * hi))
+            means.append(np.mean(g[sel]))
+    centres, means = np.array(centres), np.array(means)
+    if centres.size < 2:
+        raise InputError("profile too short to fit an ISO 8608 PSD")
+    gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))
+    slope, intercept = np.polyfit(np.log(centres / N0), np.log(means), 1)
+    bands = []
+    for lo, hi in octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1):
+        sel = (n >= max(lo, low)) & (n < min(hi, high)) & (g > 0)
+        if not np.any(sel):
+            continue
+        gd = float(np.exp(np.mean(np.log(g[sel] * (n[sel] / N0) ** WAVINESS))))
+        bands.append({"n_low": lo, "n_high": hi, "gd_n0": gd, "class": iso_class_of(gd)})
+    return Classification(
+        gd_n0=gd_fixed,
+        iso_class=iso_class_of(gd_fixed),
+        gd_n0_free=float(np.exp(intercept)),
+        waviness=float(-slope),
+        bands=bands,
+        frequency=n,
+        psd=g,
+        fit_band=(float(low), float(high)),
+    )
