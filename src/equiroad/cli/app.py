@@ -152,6 +152,10 @@ def reconstruct(
     kd: KdOption = None,
     gains: GainsOption = None,
     loop: LoopOption = None,
+    highpass: Annotated[
+        float | None,
+        typer.Option("--highpass", help="Drift removal: high-pass cut-off (Hz) [off]."),
+    ] = None,
     dt: DtOption = PAPER_DT,
     force: ForceOption = False,
     as_json: JsonOption = False,
@@ -174,7 +178,7 @@ def reconstruct(
     start = time.perf_counter()
     with progress_bar() as update:
         rec = run_reconstruction(
-            accel, fs, vehicle, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop,
+            accel, fs, vehicle, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass,
             progress=lambda done, total: update("Virtual RPC", done, total),
         )  # fmt: skip
     wall = time.perf_counter() - start
@@ -193,6 +197,7 @@ def reconstruct(
         "ki": ki,
         "kd": kd,
         "loop": loop,
+        "highpass_hz": highpass,
         "dt": rec.parameters["dt"],
         "wall_s": wall,
     }
@@ -608,6 +613,89 @@ def iri(
     typer.echo(f"{path}: IRI {summary['iri']:.4g} m/km")
     for s in summary["segments"]:
         typer.echo(f"  {s['start_m']:.6g}-{s['end_m']:.6g} m: {s['iri']:.4g} m/km")
+
+
+study_app = typer.Typer(help="Studies beyond the paper.", no_args_is_help=True)
+app.add_typer(study_app, name="study")
+
+
+@study_app.command("noise")
+def study_noise(
+    as_json: JsonOption = False,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Folder for noise_cases.csv and the summary.")
+    ] = None,
+    highpass: Annotated[
+        list[float] | None,
+        typer.Option("--highpass", help="Drift-removal cut-offs to compare (Hz); repeatable."),
+    ] = None,
+    duration: Annotated[float, typer.Option("--duration", help="Record length (s).")] = 30.0,
+    seed: Annotated[int, typer.Option("--seed", help="Seed of roads and noise.")] = 0,
+    model: ModelOption = None,
+) -> None:
+    """ISO 8608 roads A-D at 10/20/30 m/s with noise, offset and drift (paper Section 5)."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.studies.noise_study import (
+        DRIFT_M_S3,
+        OFFSET_M_S2,
+        run_noise_study,
+        summarise,
+    )
+
+    vehicle = _load_model(model)
+    cutoffs = (None, 0.1, 0.3) if not highpass else (None, *highpass)
+    for value in cutoffs[1:]:
+        if not (np.isfinite(value) and 0 < value < 25):
+            raise InputError(f"--highpass: cut-off must be between 0 and 25 Hz, got {value!r}")
+    if not (np.isfinite(duration) and duration >= 5):
+        raise InputError(f"--duration: at least 5 s are needed, got {duration!r}")
+    if out is not None and ((out.exists() and not out.is_dir()) or not out.parent.is_dir()):
+        raise InputError(f"{out}: --out must be a folder in an existing folder")
+    with progress_bar() as update:
+        cases = run_noise_study(
+            vehicle, duration_s=duration, highpass_hz=cutoffs, seed=seed, progress=update
+        )
+    rows = summarise(cases)
+    summary = {
+        "offset_m_s2": OFFSET_M_S2,
+        "drift_m_s3": DRIFT_M_S3,
+        "duration_s": duration,
+        "summary": rows,
+        "cases": [c.__dict__ for c in cases],
+    }
+    if out is not None:
+        from equiroad.io.atomic import atomic_write
+
+        out.mkdir(exist_ok=True)
+        with atomic_write(out / "noise_cases.csv") as handle:
+            names = list(cases[0].__dict__)
+            handle.write(",".join(names) + "\n")
+            for c in cases:
+                handle.write(",".join("" if v is None else str(v) for v in c.__dict__.values()))
+                handle.write("\n")
+        with atomic_write(out / "noise_summary.json") as handle:
+            json.dump(rows, handle, indent=2)
+    if as_json:
+        _emit_json(summary)
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    table = Table(title="Noise study: mean over classes A-D and speeds 10/20/30 m/s")
+    names = ("noise", "offset, drift", "estimator", "high-pass", "in-band error", "corr.")
+    for name in (*names, "max |error|"):
+        table.add_column(name)
+    for r in rows:
+        table.add_row(
+            f"{r['noise_pct']:g} %",
+            "yes" if r["offset_drift"] else "no",
+            r["estimator"],
+            "off" if r["highpass_hz"] is None else f"{r['highpass_hz']:g} Hz",
+            f"{r['mean_error_pct']:.2f} %",
+            f"{r['mean_correlation']:.5f}",
+            f"{r['max_abs_error_m']:.3g} m",
+        )
+    Console().print(table)
 
 
 def main(argv: list[str] | None = None) -> int:

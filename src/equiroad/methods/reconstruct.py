@@ -26,6 +26,7 @@ def reconstruct(
     kd: float = PAPER_GAINS["kd"],
     dt: float = PAPER_DT,
     loop: Loop = "explicit",
+    highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the kinematic road excitation from a measured wheel acceleration.
@@ -47,6 +48,9 @@ def reconstruct(
     loop : {"explicit", "implicit"}
         Virtual RPC loop variant: the paper's (``"explicit"``) or the one that solves the
         derivative term's algebraic loop exactly (``"implicit"``, kd unbounded).
+    highpass_hz : float, optional
+        Drift removal: zero-phase high-pass of the measurement before the double
+        integration (off by default, as in the paper).
     progress : callable, optional
         ``progress(samples_done, samples_total)``.
 
@@ -67,4 +71,7 @@ def reconstruct(
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
-    return virtual_rpc(accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, progress=progress)
+    return virtual_rpc(
+        accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass_hz,
+        progress=progress,
+    )  # fmt: skip

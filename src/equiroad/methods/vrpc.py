@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Literal
 
 import numpy as np
+from scipy import signal
 
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
@@ -33,6 +34,8 @@ PAPER_GAINS = {"kp": 25.0, "ki": 0.0, "kd": 0.194}
 PAPER_DT = 1e-5
 #: Internal steps per kernel call, so progress can be reported on long records.
 _STEPS_PER_CHUNK = 250_000
+#: Fade-in (s) of the drift-removed preliminary excitation (see preliminary_excitation).
+DRIFT_FADE_S = 1.0
 #: A loop whose acceleration error exceeds this many times the measured peak diverged.
 _DIVERGENCE_FACTOR = 1e3
 
@@ -76,6 +79,7 @@ def virtual_rpc(
     kd: float = PAPER_GAINS["kd"],
     dt: float = PAPER_DT,
     loop: Loop = "explicit",
+    highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the excitation with the paper's Virtual RPC loop.
@@ -98,6 +102,9 @@ def virtual_rpc(
         ``"explicit"`` is the paper's loop: the derivative term reaches h' (and the tyre
         damper) one internal step late, which bounds kd below about m/c_m.
         ``"implicit"`` solves that algebraic loop exactly at each step (no such bound).
+    highpass_hz : float, optional
+        Cut-off (Hz) of the drift-removal step, off by default (the paper has none).
+        See :func:`preliminary_excitation`.
     progress : callable, optional
         Called as ``progress(samples_done, samples_total)`` while the loop runs.
 
@@ -112,12 +119,13 @@ def virtual_rpc(
         the measured peak); the error names the gains and the time.
     """
     model = QuarterCar.paper() if model is None else model
-    a_meas = check_signal(accel, fs, "measured acceleration")
+    a_meas, z_pre, v_pre = preliminary_excitation(
+        check_signal(accel, fs, "measured acceleration"), fs, highpass_hz
+    )
     kp, ki, kd = check_gains(kp, ki, kd)
     implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
     step = 1.0 / (fs * n_sub)
-    z_pre, v_pre = double_integrate(a_meas, fs)
     a, b, c, d = model.state_space()
     phi, gam = zoh(a, b, step)
     n = a_meas.size
@@ -151,9 +159,58 @@ def virtual_rpc(
             "dt": step,
             "steps_per_sample": n_sub,
             "loop": loop,
+            "highpass_hz": highpass_hz,
         },
         model=model,
     )
+
+
+def preliminary_excitation(
+    accel: np.ndarray, fs: float, highpass_hz: float | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The loop's measurement and first guess: ``(accel_used, z_TE, z_TE')``.
+
+    Without ``highpass_hz`` (the paper's method) z_TE is the measurement integrated twice
+    from rest. A measured acceleration carries an offset and a slow drift that this turns
+    into parabolas, which the loop then reproduces (its response is 1 at low frequency).
+    With ``highpass_hz`` (drift removal):
+
+    1. the measurement is high-passed by a Butterworth of order 2 run forwards and
+       backwards (zero phase; magnitude falling as f^4 below the cut-off, so the twice-
+       integrated result stays bounded);
+    2. it is integrated twice from rest;
+    3. the least-squares line is removed from z_TE (and its slope from z_TE'): the zero-
+       phase filter leaves the signal not at rest at t = 0, and the integration
+       constants that follow would otherwise grow into a ramp;
+    4. z_TE is faded in over the first ``DRIFT_FADE_S`` seconds with a half cosine w(t),
+       so the loop starts at rest (its model does), and z_TE', a_T become the exact
+       derivatives of w z_TE (w z' + w' z and w a + 2 w' z' + w'' z).
+
+    The loop then tracks this conditioned acceleration (the reconstruction's
+    ``accel_measured``), consistently with z_TE. The faded-in start is not a
+    reconstruction of the road and belongs to the settling time.
+    """
+    if highpass_hz is None:
+        z_pre, v_pre = double_integrate(accel, fs)
+        return accel, z_pre, v_pre
+    if not (math.isfinite(highpass_hz) and 0 < highpass_hz < 0.5 * fs):
+        raise InputError(
+            f"--highpass: cut-off must be between 0 and {0.5 * fs:g} Hz, got {highpass_hz!r}"
+        )
+    sos = signal.butter(2, highpass_hz, btype="highpass", fs=fs, output="sos")
+    filtered = signal.sosfiltfilt(sos, accel)
+    z_pre, v_pre = double_integrate(filtered, fs)
+    t = np.arange(accel.size) / fs
+    slope, offset = np.polyfit(t, z_pre, 1)
+    z_pre -= offset + slope * t
+    v_pre -= slope
+    fade = min(DRIFT_FADE_S, 0.25 * t[-1])
+    phase = np.pi * np.minimum(t / fade, 1.0)
+    w = 0.5 - 0.5 * np.cos(phase)
+    w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)
+    w2 = np.where(t < fade, 0.5 * (np.pi / fade) ** 2 * np.cos(phase), 0.0)
+    a_used = w * filtered + 2 * w1 * v_pre + w2 * z_pre
+    return a_used, w * z_pre, w * v_pre + w1 * z_pre
 
 
 def check_loop(loop: str) -> str:
@@ -170,6 +227,7 @@ def virtual_rpc_batch(
     model: QuarterCar | None = None,
     dt: float = PAPER_DT,
     loop: Loop = "explicit",
+    highpass_hz: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Run Virtual RPC for many gain sets at once (compiled, vectorised over the sets).
 
@@ -185,6 +243,8 @@ def virtual_rpc_batch(
     dt : float
         Largest internal step (s).
     loop : {"explicit", "implicit"}
+    highpass_hz : float, optional
+        Drift removal, as in :func:`virtual_rpc`.
 
     Returns
     -------
@@ -194,13 +254,14 @@ def virtual_rpc_batch(
         Sample index at which a set diverged, -1 for a stable one.
     """
     model = QuarterCar.paper() if model is None else model
-    a_meas = check_signal(accel, fs, "measured acceleration")
+    a_meas, z_pre, v_pre = preliminary_excitation(
+        check_signal(accel, fs, "measured acceleration"), fs, highpass_hz
+    )
     table = np.asarray(gains, dtype=float)
     if table.ndim != 2 or table.shape[1] != 3 or not np.all(np.isfinite(table)):
         raise InputError("gains must be a finite array of shape (G, 3): rows of kp, ki, kd")
     implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
-    z_pre, v_pre = double_integrate(a_meas, fs)
     a, b, c, d = model.state_space()
     phi, gam = zoh(a, b, 1.0 / (fs * n_sub))
     out = np.empty((table.shape[0], a_meas.size))

@@ -1,0 +1,169 @@
+"""The paper's announced further work (Section 5): random ISO 8608 roads and noise.
+
+For ISO 8608 roads of classes A-D driven at 10, 20 and 30 m/s, the model gives the
+"measured" wheel acceleration; white Gaussian noise of 0, 1, 2 and 5 % of its RMS is
+added, and in every noisy case also a sensor offset and a slow linear drift. Each
+estimator reconstructs the excitation with and without the drift-removal high-pass
+(:func:`equiroad.methods.vrpc.condition_measurement`); the figures are the in-band
+(0.5-25 Hz) RMS excitation error in % of the true excitation's in-band RMS, and the
+correlation of the band-passed estimate with the band-passed truth (first second left
+out, as in tuning), and the largest unfiltered error: the in-band figures are blind to
+drift by construction (the band-pass removes it), the largest error is not. A clean case
+(no noise, offset or drift) is the reference.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.metrics import band_filter
+from equiroad.methods.vrpc import virtual_rpc
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate
+from equiroad.road.iso8608 import gd_of_class, road_excitation
+
+CLASSES = ("A", "B", "C", "D")
+SPEEDS_M_S = (10.0, 20.0, 30.0)
+NOISE_PCT = (0.0, 1.0, 2.0, 5.0)
+#: Sensor offset (m/s^2) and drift rate (m/s^2 per s) of the noisy cases.
+OFFSET_M_S2 = 0.05
+DRIFT_M_S3 = 0.002
+SETTLE_S = 1.0
+
+#: The estimators compared: name -> keyword arguments of virtual_rpc.
+ESTIMATORS: dict[str, dict] = {
+    "vrpc paper": {"kp": 25.0, "ki": 0.0, "kd": 0.194, "loop": "explicit"},
+    "vrpc kp 5000": {"kp": 5000.0, "ki": 0.0, "kd": 0.0, "loop": "implicit"},
+}
+
+
+@dataclass(frozen=True)
+class NoiseCase:
+    """One road, speed and noise level, reconstructed by one estimator setting."""
+
+    iso_class: str
+    speed_m_s: float
+    noise_pct: float
+    offset_drift: bool
+    estimator: str
+    highpass_hz: float | None
+    error_pct: float
+    correlation: float
+    max_abs_error_m: float
+    wall_s: float
+
+
+def _in_band(x: np.ndarray, fs: float) -> np.ndarray:
+    return band_filter(x, fs, USEFUL_BAND_HZ)[round(SETTLE_S * fs) :]
+
+
+def run_noise_study(
+    model: QuarterCar | None = None,
+    duration_s: float = 30.0,
+    fs: float = 1000.0,
+    highpass_hz: tuple[float | None, ...] = (None, 0.1, 0.3),
+    seed: int = 0,
+    classes=CLASSES,
+    speeds=SPEEDS_M_S,
+    noise_levels=NOISE_PCT,
+    estimators: dict[str, dict] | None = None,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> list[NoiseCase]:
+    """Run the study; return one :class:`NoiseCase` per combination.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+    duration_s, fs : float
+        Length (s) and sample rate (Hz) of each measurement.
+    highpass_hz : tuple
+        Cut-offs (Hz) of the drift-removal step to compare; None is "off".
+    seed : int
+        Seeds the roads and the noise.
+    classes, speeds, noise_levels : sequences
+        The grid of cases.
+    estimators : dict, optional
+        Name -> keyword arguments of :func:`equiroad.methods.vrpc.virtual_rpc`.
+    """
+    model = QuarterCar.paper() if model is None else model
+    estimators = ESTIMATORS if estimators is None else estimators
+    rng = np.random.default_rng(seed)
+    scenarios = [("clean", 0.0, False)] + [(f"{p:g} %", p, True) for p in noise_levels]
+    total = len(classes) * len(speeds) * len(scenarios) * len(estimators) * len(highpass_hz)
+    done = 0
+    cases = []
+    for k, letter in enumerate(classes):
+        for speed in speeds:
+            t, h = road_excitation(speed, duration_s, fs, gd_of_class(letter), seed=seed + k)
+            fade = np.clip(np.minimum(t, t[-1] - t) / 1.0, 0.0, 1.0)
+            h = h * (0.5 - 0.5 * np.cos(np.pi * fade))  # start and end at rest
+            clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+            truth = _in_band(h, fs)
+            settle = round(SETTLE_S * fs)
+            for _, noise, disturbed in scenarios:
+                accel = clean + rng.standard_normal(clean.size) * noise / 100 * np.std(clean)
+                if disturbed:
+                    accel = accel + OFFSET_M_S2 + DRIFT_M_S3 * t
+                for name, settings in estimators.items():
+                    for hp in highpass_hz:
+                        start = time.perf_counter()
+                        rec = virtual_rpc(accel, fs, model, highpass_hz=hp, **settings)
+                        wall = time.perf_counter() - start
+                        est = _in_band(rec.excitation, fs)
+                        err = np.sqrt(np.mean((est - truth) ** 2)) / np.sqrt(np.mean(truth**2))
+                        corr = float(np.corrcoef(est, truth)[0, 1])
+                        worst = float(np.max(np.abs(rec.excitation - h)[settle:]))
+                        cases.append(
+                            NoiseCase(
+                                letter,
+                                speed,
+                                noise,
+                                disturbed,
+                                name,
+                                hp,
+                                100 * err,
+                                corr,
+                                worst,
+                                wall,
+                            )
+                        )
+                        done += 1
+                        if progress is not None:
+                            progress("noise study", done, total)
+    return cases
+
+
+def summarise(cases: list[NoiseCase]) -> list[dict]:
+    """Mean error and correlation over roads and speeds, per scenario and estimator."""
+    keys = []
+    for c in cases:
+        key = (c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
+        if key not in keys:
+            keys.append(key)
+    rows = []
+    for noise, disturbed, name, hp in keys:
+        sel = [
+            c
+            for c in cases
+            if (c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
+            == (noise, disturbed, name, hp)
+        ]
+        rows.append(
+            {
+                "noise_pct": noise,
+                "offset_drift": disturbed,
+                "estimator": name,
+                "highpass_hz": hp,
+                "mean_error_pct": float(np.mean([c.error_pct for c in sel])),
+                "max_error_pct": float(np.max([c.error_pct for c in sel])),
+                "mean_correlation": float(np.mean([c.correlation for c in sel])),
+                "max_abs_error_m": float(np.max([c.max_abs_error_m for c in sel])),
+                "cases": len(sel),
+            }
+        )
+    return rows
