@@ -31,3 +31,14 @@ OTHER_VEHICLES = {
 def vehicle(request) -> QuarterCar:
     """The paper's car and two others."""
     return QuarterCar.paper() if request.param == "paper" else OTHER_VEHICLES[request.param]
+
+
+@pytest.fixture(scope="session")
+def reference_data():
+    """The shared reference data folder beside the clone (CI has it), or skip."""
+    from pathlib import Path
+
+    folder = Path(__file__).resolve().parents[2] / "shared" / "reference-data"
+    if not folder.is_dir():
+        pytest.skip(f"reference data not found at {folder}")
+    return folder

@@ -98,10 +98,8 @@ def uniform_profile(
     for name, values in (("distance", x), ("elevation", y)):
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
-            raise InputError(
-                f"{source}: {name} is {values[bad[0]]} at point {bad[0]} "
-                f"(distance {x[bad[0]] if np.isfinite(x[bad[0]]) else 'unknown'} m)"
-            )
+            where = f"distance {x[bad[0]]:g} m" if np.isfinite(x[bad[0]]) else "distance unknown"
+            raise InputError(f"{source}: {name} is {values[bad[0]]} at point {bad[0]} ({where})")
     step = np.diff(x)
     back = np.flatnonzero(step <= 0)
     if back.size:
