@@ -259,3 +259,24 @@ def test_verify_out_must_be_a_folder(capsys, tmp_path):
 def test_simulate_missing_excitation_column(capsys, measured_csv, tmp_path):
     code, _, err = run(capsys, "simulate", str(measured_csv), "-o", str(tmp_path / "r.csv"))
     assert code == 2 and "missing column 'excitation'" in err
+
+
+@pytest.mark.parametrize("method", ["inverse", "rpc", "kalman"])
+def test_reconstruct_other_methods(capsys, measured_csv, tmp_path, method):
+    out = tmp_path / f"{method}.csv"
+    code, stdout, err = run(
+        capsys, "reconstruct", str(measured_csv), "-o", str(out), "--method", method, "--json"
+    )
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["method"] == method
+    if method == "rpc":
+        assert "history" in summary["details"]
+    if method == "kalman":
+        assert summary["noise_rms"] >= 0
+    assert list(read_csv(out).columns) == [
+        "time",
+        "excitation",
+        "accel_simulated",
+        "accel_measured",
+    ]

@@ -154,13 +154,22 @@ def reconstruct(
     loop: LoopOption = None,
     highpass: Annotated[
         float | None,
-        typer.Option("--highpass", help="Drift removal: high-pass cut-off (Hz) [off]."),
+        typer.Option(
+            "--highpass", help="Drift removal / regularisation cut-off, Hz [vrpc off, else 0.3]."
+        ),
+    ] = None,
+    method: Annotated[
+        str, typer.Option("--method", help="vrpc (the paper's), inverse, rpc or kalman.")
+    ] = "vrpc",
+    noise: Annotated[
+        str | None,
+        typer.Option("--noise", help="kalman: noise RMS in m/s2 or share like 3% [estimated]."),
     ] = None,
     dt: DtOption = PAPER_DT,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Reconstruct the excitation from a measured wheel acceleration (Virtual RPC)."""
+    """Reconstruct the excitation from a measured wheel acceleration."""
     import time
 
     from equiroad.cli.progress import progress_bar
@@ -178,7 +187,8 @@ def reconstruct(
     start = time.perf_counter()
     with progress_bar() as update:
         rec = run_reconstruction(
-            accel, fs, vehicle, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass,
+            accel, fs, vehicle, method=method, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop,
+            highpass_hz=highpass, noise=noise,
             progress=lambda done, total: update("Virtual RPC", done, total),
         )  # fmt: skip
     wall = time.perf_counter() - start
@@ -198,9 +208,13 @@ def reconstruct(
         "kd": kd,
         "loop": loop,
         "highpass_hz": highpass,
-        "dt": rec.parameters["dt"],
+        "dt": rec.parameters.get("dt"),
         "wall_s": wall,
     }
+    if rec.details:
+        summary["details"] = rec.details
+    if method == "kalman":
+        summary["noise_rms"] = rec.parameters["noise_rms"]
     if as_json:
         _emit_json(summary)
     else:
@@ -696,6 +710,45 @@ def study_noise(
             f"{r['max_abs_error_m']:.3g} m",
         )
     Console().print(table)
+
+
+@app.command()
+def compare(
+    as_json: JsonOption = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Folder for compare.json.")] = None,
+    model: ModelOption = None,
+) -> None:
+    """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener bound."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.studies.compare import run_comparison
+
+    vehicle = _load_model(model)
+    if out is not None and ((out.exists() and not out.is_dir()) or not out.parent.is_dir()):
+        raise InputError(f"{out}: --out must be a folder in an existing folder")
+    with progress_bar() as update:
+        result = run_comparison(vehicle, progress=update)
+    if out is not None:
+        from equiroad.io.atomic import atomic_write
+
+        out.mkdir(exist_ok=True)
+        with atomic_write(out / "compare.json") as handle:
+            json.dump(result, handle, indent=2)
+    if as_json:
+        _emit_json(result)
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    rows = result["estimators"]
+    table = Table(title=f"Estimators compared (Wiener bound {result['wiener_bound_mm']:.4g} mm)")
+    table.add_column("case")
+    for r in rows:
+        table.add_column(r["method"], justify="right")
+    for case in rows[0]["cases"]:
+        table.add_row(case, *(f"{r['cases'][case]:.4g}" for r in rows))
+    for case in rows[0]["wall_s"]:
+        table.add_row(f"wall s: {case}", *(f"{r['wall_s'][case]:.3g}" for r in rows))
+    Console(width=140).print(table)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -1,4 +1,4 @@
-"""One entry point for every estimator."""
+"""One entry point and one result type for every estimator."""
 
 from __future__ import annotations
 
@@ -11,9 +11,11 @@ from equiroad.methods.result import Reconstruction
 from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, Loop, ProgressCallback, virtual_rpc
 from equiroad.models.quarter_car import QuarterCar
 
-Method = Literal["vrpc"]
-#: Estimators available in this version.
-METHODS: tuple[str, ...] = ("vrpc",)
+Method = Literal["vrpc", "inverse", "rpc", "kalman"]
+#: Estimators available.
+METHODS: tuple[str, ...] = ("vrpc", "inverse", "rpc", "kalman")
+#: Estimators that need a linear model (its frequency response or state space).
+LINEAR_ONLY: tuple[str, ...] = ("inverse", "kalman")
 
 
 def reconstruct(
@@ -27,6 +29,7 @@ def reconstruct(
     dt: float = PAPER_DT,
     loop: Loop = "explicit",
     highpass_hz: float | None = None,
+    noise: str | float | None = None,
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the kinematic road excitation from a measured wheel acceleration.
@@ -39,8 +42,10 @@ def reconstruct(
         Sample rate (Hz), at least 50 Hz.
     model : QuarterCar, optional
         Vehicle model; the paper's Table 1 by default.
-    method : {"vrpc"}
-        Estimator: ``"vrpc"`` is the paper's Virtual RPC loop.
+    method : {"vrpc", "inverse", "rpc", "kalman"}
+        ``"vrpc"`` the paper's Virtual RPC loop; ``"inverse"`` the exact frequency-domain
+        inverse of the linear model; ``"rpc"`` iterative offline RPC against the model;
+        ``"kalman"`` a Kalman filter and RTS smoother on an augmented state.
     kp, ki, kd : float
         Virtual RPC PID gains (paper Table 2: 25, 0, 0.194).
     dt : float
@@ -49,10 +54,12 @@ def reconstruct(
         Virtual RPC loop variant: the paper's (``"explicit"``) or the one that solves the
         derivative term's algebraic loop exactly (``"implicit"``, kd unbounded).
     highpass_hz : float, optional
-        Drift removal: zero-phase high-pass of the measurement before the double
-        integration (off by default, as in the paper).
+        Low-frequency regularisation / drift removal (Hz): off by default for vrpc (as
+        in the paper), 0.3 Hz by default for inverse and rpc; unused by kalman.
+    noise : float or str, optional
+        Kalman measurement-noise RMS (m/s^2) or share ("3%"); estimated when omitted.
     progress : callable, optional
-        ``progress(samples_done, samples_total)``.
+        ``progress(samples_done, samples_total)`` (vrpc).
 
     Returns
     -------
@@ -71,7 +78,23 @@ def reconstruct(
     """
     if method not in METHODS:
         raise InputError(f"unknown method {method!r}; available: {', '.join(METHODS)}")
-    return virtual_rpc(
-        accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass_hz,
-        progress=progress,
-    )  # fmt: skip
+    if method in LINEAR_ONLY and model is not None and not isinstance(model, QuarterCar):
+        usable = ", ".join(m for m in METHODS if m not in LINEAR_ONLY)
+        raise InputError(f"method {method!r} needs a linear model; for this model use: {usable}")
+    if method == "vrpc":
+        return virtual_rpc(
+            accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass_hz,
+            progress=progress,
+        )  # fmt: skip
+    if method == "inverse":
+        from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ, model_inverse
+
+        return model_inverse(accel, fs, model, highpass_hz=highpass_hz or DEFAULT_HIGHPASS_HZ)
+    if method == "rpc":
+        from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ
+        from equiroad.methods.rpc import iterative_rpc
+
+        return iterative_rpc(accel, fs, model, highpass_hz=highpass_hz or DEFAULT_HIGHPASS_HZ)
+    from equiroad.methods.kalman import kalman_smoother
+
+    return kalman_smoother(accel, fs, model, noise=noise)

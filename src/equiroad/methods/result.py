@@ -31,11 +31,13 @@ class Reconstruction:
     preliminary_excitation : ndarray
         The measured acceleration integrated twice (m), the loop's first guess.
     method : str
-        Name of the estimator (``"vrpc"``).
+        Name of the estimator (``"vrpc"``, ``"inverse"``, ``"rpc"``, ``"kalman"``).
     parameters : dict
         The estimator's settings (gains, internal step ``dt`` in s, ...).
     model : QuarterCar
         The vehicle model used.
+    details : dict
+        Estimator-specific diagnostics (e.g. RPC's iteration history and convergence).
     """
 
     time: np.ndarray
@@ -46,6 +48,7 @@ class Reconstruction:
     method: str
     parameters: dict[str, Any] = field(default_factory=dict)
     model: QuarterCar | None = None
+    details: dict[str, Any] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:

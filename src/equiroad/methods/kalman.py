@@ -1,0 +1,251 @@
+"""Kalman filter and Rauch-Tung-Striebel smoother on an augmented quarter-car state.
+
+State [z_M, z_M', z_m, z_m', h, u] with h' = u - alpha h and u' = -beta u + w (w white,
+spectral density q): the excitation's rate is a first-order Gauss-Markov process, so the
+excitation's PSD falls as f^-2 (ISO 8608 waviness 2 at constant speed) between the leak
+alpha / 2 pi (default 0.05 Hz) and the shaping corner beta / 2 pi (default 60 Hz, above
+the useful band), and as f^-4 above. The leak is needed: a constant excitation with the
+car riding on it at rest gives no acceleration, so without it the absolute level would
+be an unobservable integrator and the Riccati equation would have no stabilising
+solution. The
+measurement is the wheel acceleration, a linear function of this state (its h' term is
+c_m u / m), with white noise of variance r.
+
+The model is discretised exactly at the sample rate (matrix exponential; Van Loan for the
+process noise). The system is time-invariant, so the filter runs on its steady-state gain
+(discrete algebraic Riccati equation) and the smoother on the matching steady-state RTS
+gain; both passes are compiled loops. With the noise level given (an RMS in m/s^2 or a
+share of the acceleration RMS like "3%") or without it, q is estimated by maximum
+likelihood of the innovations. Without it the noise level is estimated first, from the
+measurement's spectral floor between 0.3 and 0.45 times the sample rate, taken as white
+(see :func:`estimate_noise_rms`): a joint maximum-likelihood estimate of q and r was
+tried and is degenerate here, because the excitation rate enters the acceleration
+directly (through the tyre damper) and, sampled, is nearly white itself, so the
+likelihood explains noise as road.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+from scipy import linalg, optimize
+
+from equiroad.analysis.checks import check_signal
+from equiroad.analysis.integration import double_integrate
+from equiroad.errors import InputError
+from equiroad.methods.result import Reconstruction
+from equiroad.models.quarter_car import QuarterCar
+
+#: Corner (Hz) of the excitation-rate shaping filter.
+SHAPING_CORNER_HZ = 60.0
+#: Leak (Hz) of the excitation state, below the useful band (see the module notes).
+LEAK_HZ = 0.05
+#: Lower bound of the noise variance relative to the measurement's variance.
+_R_FLOOR = 1e-14
+
+
+def parse_noise(noise: str | float | None, accel: np.ndarray) -> float | None:
+    """Measurement-noise RMS (m/s^2) from ``0.05`` (m/s^2) or ``"3%"`` (of the RMS)."""
+    if noise is None:
+        return None
+    text = str(noise).strip()
+    try:
+        if text.endswith("%"):
+            value = float(text[:-1]) / 100 * float(np.sqrt(np.mean(accel**2)))
+        else:
+            value = float(text)
+    except ValueError:
+        raise InputError(
+            f"--noise: expected an RMS in m/s^2 or a percentage like 3%, got {noise!r}"
+        ) from None
+    if not (math.isfinite(value) and value >= 0):
+        raise InputError(f"--noise: must be a non-negative number, got {noise!r}")
+    return value
+
+
+def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
+    """White-noise RMS (m/s^2) from the PSD floor between 0.3 and 0.45 of ``fs``.
+
+    Assumes the road's content there is negligible beside the noise (tyre enveloping);
+    it overestimates the noise where the road still excites the wheel at those rates.
+    """
+    from scipy.signal import welch
+
+    freq, psd = welch(accel, fs=fs, nperseg=min(accel.size, 4096))
+    high = (freq >= 0.3 * fs) & (freq <= 0.45 * fs)
+    return float(np.sqrt(np.median(psd[high]) * fs / 2)) if np.any(high) else 0.0
+
+
+def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * LEAK_HZ):
+    """Continuous (F, L, H, D): x' = F x + L w, y = H x (acceleration)."""
+    a, b, c, d = model.state_space()
+    f = np.zeros((6, 6))
+    f[:4, :4] = a
+    f[:4, 4] = b[:, 0]
+    f[:4, 5] = b[:, 1]
+    f[4, 4] = -alpha
+    f[4, 5] = 1.0
+    f[5, 5] = -beta
+    l_vec = np.zeros(6)
+    l_vec[5] = 1.0
+    h = np.concatenate([c[0], d[0]])
+    return f, l_vec, h
+
+
+def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
+    """Exact transition and process-noise covariance (Van Loan)."""
+    n = f.shape[0]
+    block = np.zeros((2 * n, 2 * n))
+    block[:n, :n] = -f
+    block[:n, n:] = q * np.outer(l_vec, l_vec)
+    block[n:, n:] = f.T
+    e = linalg.expm(block * dt)
+    phi = e[n:, n:].T
+    qd = phi @ e[:n, n:]
+    return phi, 0.5 * (qd + qd.T)
+
+
+@njit(cache=True, nogil=True)
+def _filter(phi, gain, h, y, x_pred, x_filt, innov):  # pragma: no cover - compiled
+    n = phi.shape[0]
+    x = np.zeros(n)
+    xp = np.zeros(n)
+    for k in range(y.size):
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += phi[i, j] * x[j]
+            xp[i] = acc
+        nu = y[k]
+        for i in range(n):
+            nu -= h[i] * xp[i]
+        innov[k] = nu
+        for i in range(n):
+            x_pred[k, i] = xp[i]
+            x[i] = xp[i] + gain[i] * nu
+            x_filt[k, i] = x[i]
+
+
+@njit(cache=True, nogil=True)
+def _smooth(closed_loop, h, s_inv, p_pred, x_pred, innov, x_smooth):  # pragma: no cover
+    # modified Bryson-Frazier smoother: lambda_k = H' nu_k / S + L' lambda_(k+1) with
+    # L = phi (I - K H); x_k|N = x_k|k-1 + P lambda_k (no inverse of P is needed)
+    n_steps, n = x_pred.shape
+    lam = np.zeros(n)
+    nxt = np.zeros(n)
+    for k in range(n_steps - 1, -1, -1):
+        for i in range(n):
+            acc = h[i] * innov[k] * s_inv
+            for j in range(n):
+                acc += closed_loop[j, i] * lam[j]
+            nxt[i] = acc
+        for i in range(n):
+            lam[i] = nxt[i]
+        for i in range(n):
+            acc = x_pred[k, i]
+            for j in range(n):
+                acc += p_pred[i, j] * lam[j]
+            x_smooth[k, i] = acc
+
+
+def _steady_state(phi, qd, h, r):
+    p_pred = linalg.solve_discrete_are(phi.T, h[:, None], qd, np.array([[r]]))
+    p_pred = 0.5 * (p_pred + p_pred.T)
+    s = float(h @ p_pred @ h + r)
+    gain = p_pred @ h / s
+    closed_loop = phi @ (np.eye(phi.shape[0]) - np.outer(gain, h))
+    return gain, s, p_pred, closed_loop
+
+
+def kalman_smoother(
+    accel: np.ndarray,
+    fs: float,
+    model: QuarterCar | None = None,
+    noise: str | float | None = None,
+    shaping_corner_hz: float = SHAPING_CORNER_HZ,
+) -> Reconstruction:
+    """Reconstruct the excitation with a Kalman filter and RTS smoother.
+
+    Parameters
+    ----------
+    accel : array_like, shape (N,)
+        Measured unsprung acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar, optional
+        A linear model (Table 1 by default).
+    noise : float or str, optional
+        Measurement-noise RMS in m/s^2, or a share of the acceleration RMS ("3%");
+        estimated from the data (maximum likelihood) when omitted.
+    shaping_corner_hz : float
+        Corner of the excitation-rate shaping filter (Hz).
+
+    Returns
+    -------
+    Reconstruction
+        ``parameters``: ``q`` (m^2/s^3 per rad/s ... the shaping noise density),
+        ``noise_rms`` (m/s^2, given or estimated), ``noise_estimated``.
+    """
+    model = QuarterCar.paper() if model is None else model
+    y = check_signal(accel, fs, "measured acceleration")
+    noise_rms = parse_noise(noise, y)
+    beta = 2 * np.pi * shaping_corner_hz
+    f, l_vec, h = augmented_model(model, beta)
+    dt = 1.0 / fs
+    var_y = float(np.var(y)) or 1.0
+    n = y.size
+    x_pred = np.empty((n, 6))
+    x_filt = np.empty((n, 6))
+    innov = np.empty(n)
+
+    def run(log_q: float, r: float):
+        phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
+        gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
+        _filter(phi, gain, h, y, x_pred, x_filt, innov)
+        return s, p_pred, closed_loop
+
+    def neg_log_likelihood(params: np.ndarray) -> float:
+        log_q = params[0]
+        r = max(noise_rms**2, _R_FLOOR * var_y)
+        try:
+            s, _, _ = run(log_q, r)
+        except (np.linalg.LinAlgError, ValueError):
+            return 1e300
+        value = 0.5 * (n * math.log(s) + float(np.dot(innov, innov)) / s)
+        return value if math.isfinite(value) else 1e300
+
+    # first guess: the wheel's velocity stands for the excitation rate u, whose variance
+    # is q / (2 beta) for the shaping filter; noise 1 % of the acceleration RMS
+    velocity = double_integrate(y - np.mean(y), fs)[1]
+    velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
+    log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
+    noise_estimated = noise_rms is None
+    if noise_estimated:
+        noise_rms = estimate_noise_rms(y, fs)
+    start = np.array([log_q0])
+    result = optimize.minimize(
+        neg_log_likelihood, start, method="Nelder-Mead",
+        options={"xatol": 1e-3, "fatol": 1e-6, "maxiter": 400},
+    )  # fmt: skip
+    log_q = float(result.x[0])
+    r = max(noise_rms**2, _R_FLOOR * var_y)
+    s, p_pred, closed_loop = run(log_q, r)
+    x_smooth = np.empty((n, 6))
+    _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth)
+    return Reconstruction(
+        time=np.arange(n) / fs,
+        excitation=np.ascontiguousarray(x_smooth[:, 4]),
+        accel_simulated=x_smooth @ h,
+        accel_measured=y,
+        preliminary_excitation=double_integrate(y, fs)[0],
+        method="kalman",
+        parameters={
+            "q": math.exp(log_q),
+            "noise_rms": math.sqrt(r),
+            "noise_estimated": noise_estimated,
+            "shaping_corner_hz": shaping_corner_hz,
+        },
+        model=model,
+    )

@@ -1,0 +1,202 @@
+"""Iterative offline Remote Parameter Control, as rigs do it, run against a model.
+
+1. Identify the system's FRF by driving it with a random drive (as a rig would): band-
+   limited integrated white noise, H1 estimate (Welch) of acceleration per drive
+   displacement, with coherence; bins of coherence below 0.5 are not inverted.
+2. First drive = inverse FRF x target; then drive += gain x inverse FRF x (target -
+   response), until the RMS error falls below ``tolerance_pct`` % of the target's RMS
+   or ``max_iterations`` is reached. The iteration history is part of the result, and a
+   run that did not converge says so.
+3. As on a rig, the drive starts and ends at rest: it is tapered (half cosine) over
+   ``TAPER_S`` at each end; the error is judged, and drives corrections, only on the
+   record less ``3 TAPER_S`` at each end (a half-cosine ramp between), where the taper
+   and the start-up it causes sit.
+
+The inverse FRF is applied in the displacement domain, as the inverse method does:
+target and error are integrated twice from rest, divided by FRF / (jw)^2, regularised
+by the same high-pass (default 0.3 Hz) weight and a low-pass weight at 100 Hz (or fs/4),
+inside the identification band, since an inverse of a poorly identified FRF makes the
+iteration diverge there. Any model that can
+be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy import signal
+
+from equiroad.analysis.checks import check_signal
+from equiroad.analysis.integration import double_integrate
+from equiroad.analysis.spectra import transfer_h1
+from equiroad.errors import InputError
+from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ, check_highpass
+from equiroad.methods.result import Reconstruction
+from equiroad.methods.spectral import apply_response, highpass_weight, lowpass_weight
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate
+
+Simulator = Callable[[np.ndarray], np.ndarray]
+#: Coherence below which an FRF bin is not inverted.
+MIN_COHERENCE = 0.5
+#: Upper regularisation (Hz): well inside the identified band (drive up to 200 Hz).
+DEFAULT_LOWPASS_HZ = 100.0
+#: Length (s) of the cosine taper at each end of the error before a drive update.
+TAPER_S = 1.0
+
+
+def identify_frf(
+    simulator: Simulator, fs: float, duration_s: float = 120.0, rms_m: float = 0.003, seed: int = 0
+):
+    """FRF of a simulated system from a random drive: wheel displacement per drive metre.
+
+    The drive is faded in and out so the run starts and ends at rest; the measured
+    acceleration is integrated twice (exactly, from rest) and the H1 estimate (Welch,
+    8 s segments) is taken from drive to that displacement. In the displacement domain
+    the FRF is flat (G(0) = 1), which keeps the window's leakage from the strong high-
+    frequency accelerations out of the low-frequency bins (the acceleration FRF estimated
+    directly was 3 % low at 1 Hz). Returns ``(frequency_hz, frf, coherence)``.
+    """
+    rng = np.random.default_rng(seed)
+    n = round(duration_s * fs)
+    sos = signal.butter(4, [0.1, min(0.35 * fs, 200.0)], btype="bandpass", fs=fs, output="sos")
+    # road-like (integrated white noise): the response is then not dominated by high
+    # frequencies, whose window leakage would spoil the low-frequency bins
+    drive = signal.sosfiltfilt(sos, np.cumsum(rng.standard_normal(n)))
+    drive *= signal.windows.tukey(n, alpha=min(1.0, 4 * fs / n)) * rms_m / np.std(drive)
+    displacement = double_integrate(simulator(drive), fs)[0]
+    return transfer_h1(drive, displacement, fs, segment_s=8.0)
+
+
+def iterative_rpc(
+    accel: np.ndarray,
+    fs: float,
+    model: QuarterCar | None = None,
+    simulator: Simulator | None = None,
+    gain: float = 1.0,
+    max_iterations: int = 20,
+    tolerance_pct: float = 0.02,
+    highpass_hz: float = DEFAULT_HIGHPASS_HZ,
+    lowpass_hz: float | None = None,
+    pad_s: float | None = None,
+) -> Reconstruction:
+    """Reconstruct the excitation by iterative RPC against a simulated vehicle.
+
+    Parameters
+    ----------
+    accel : array_like, shape (N,)
+        Target: the measured unsprung acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar, optional
+        Used when no ``simulator`` is given.
+    simulator : callable, optional
+        ``simulator(excitation_m) -> accel_m_s2`` at ``fs``; any model, nonlinear too.
+    gain : float
+        Relaxation factor of the drive update (0 < gain <= 1.5).
+    max_iterations : int
+    tolerance_pct : float
+        Stop when RMS(target - response) <= tolerance_pct % of RMS(target).
+    highpass_hz, lowpass_hz, pad_s : float
+        Regularisation and padding of the inverse FRF (see :mod:`equiroad.methods.inverse`).
+
+    Returns
+    -------
+    Reconstruction
+        ``details``: ``history`` (per iteration: ``iteration``, ``rms_error_pct``,
+        ``correlation``), ``converged``, ``iterations``, ``message``.
+    """
+    a = check_signal(accel, fs, "measured acceleration")
+    highpass_hz = check_highpass(highpass_hz, fs)
+    if highpass_hz is None:
+        raise InputError("method 'rpc' needs a --highpass cut-off")
+    if not (0 < gain <= 1.5):
+        raise InputError(f"rpc gain must be in (0, 1.5], got {gain!r}")
+    if int(max_iterations) < 1:
+        raise InputError(f"max_iterations must be at least 1, got {max_iterations!r}")
+    if simulator is None:
+        model = QuarterCar.paper() if model is None else model
+
+        def simulator(h: np.ndarray) -> np.ndarray:
+            return simulate(h, fs, model).accel_unsprung
+
+    lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
+    lowpass_hz = check_highpass(min(lowpass_hz, 0.25 * fs), fs)
+    pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
+    f_id, frf_z, coh = identify_frf(simulator, fs)
+    usable = coh >= MIN_COHERENCE
+
+    def inverse(f: np.ndarray) -> np.ndarray:
+        re = np.interp(f, f_id, frf_z.real)
+        im = np.interp(f, f_id, frf_z.imag)
+        ok = np.interp(f, f_id, usable.astype(float)) > 0.5
+        out = np.zeros(f.size, dtype=complex)
+        weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
+        out[ok] = weight[ok] / (re[ok] + 1j * im[ok])
+        return out
+
+    taper = signal.windows.tukey(a.size, alpha=min(1.0, 2 * TAPER_S * fs / a.size))
+    # the error drives corrections only where it is judged (past the drive's taper and
+    # the start-up it causes), ramping in over TAPER_S: an error the drive cannot fix
+    # near the ends must not leak into the record's middle through the inverse
+    edge = min(round(2 * TAPER_S * fs), a.size // 4)
+    ramp = min(round(TAPER_S * fs), a.size // 8)
+    error_weight = np.zeros(a.size)
+    error_weight[edge : a.size - edge] = 1.0
+    rise = 0.5 - 0.5 * np.cos(np.pi * np.arange(ramp) / max(ramp, 1))
+    error_weight[edge : edge + ramp] = rise
+    error_weight[a.size - edge - ramp : a.size - edge] = rise[::-1]
+    judged = slice(edge + ramp, a.size - edge - ramp)
+    target_rms = float(np.sqrt(np.mean(a[judged] ** 2)))
+    drive = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
+    history = []
+    converged = False
+    for iteration in range(1, int(max_iterations) + 1):
+        response = simulator(drive)
+        error = a - response
+        rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
+        corr = (
+            float(np.corrcoef(a[judged], response[judged])[0, 1]) if np.std(response) > 0 else 0.0
+        )
+        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
+        if not np.isfinite(rms_pct):
+            break
+        if rms_pct <= tolerance_pct:
+            converged = True
+            break
+        if iteration < max_iterations:
+            # taper the error's ends, as rig RPC does, so the correction's end effects
+            # cannot feed back and grow from one iteration to the next
+            weighted = double_integrate(error * error_weight, fs)[0]
+            correction = apply_response(weighted, fs, inverse, pad)
+            drive = drive + gain * correction * taper
+    last = history[-1]
+    message = (
+        f"converged in {last['iteration']} iterations: RMS error {last['rms_error_pct']:.3g} %"
+        if converged
+        else f"did not converge in {last['iteration']} iterations: RMS error "
+        f"{last['rms_error_pct']:.3g} % (tolerance {tolerance_pct:g} %)"
+    )
+    return Reconstruction(
+        time=np.arange(a.size) / fs,
+        excitation=drive,
+        accel_simulated=response,
+        accel_measured=a,
+        preliminary_excitation=double_integrate(a, fs)[0],
+        method="rpc",
+        parameters={
+            "gain": gain,
+            "max_iterations": int(max_iterations),
+            "tolerance_pct": tolerance_pct,
+            "highpass_hz": highpass_hz,
+            "lowpass_hz": lowpass_hz,
+        },
+        model=model,
+        details={
+            "history": history,
+            "converged": converged,
+            "iterations": last["iteration"],
+            "message": message,
+        },
+    )

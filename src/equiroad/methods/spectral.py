@@ -1,0 +1,55 @@
+"""Frequency-domain tools shared by the offline estimators (inverse, RPC)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+#: Order of the Butterworth power response used as low-frequency regularisation.
+HIGHPASS_ORDER = 4
+
+
+def highpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.ndarray:
+    """Zero-phase high-pass weight 1 / (1 + (fc/f)^(2 order)) (a Butterworth power response).
+
+    It is 0.5 at the cut-off, 1 - 6.6e-5 at 1 Hz for fc = 0.3 Hz, and falls as f^8 below
+    the cut-off, which tames the 1/w^2 of inverting a double integration.
+    """
+    f = np.abs(np.asarray(frequency_hz, dtype=float))
+    if cutoff_hz is None:
+        return np.where(f > 0, 1.0, 0.0)
+    with np.errstate(divide="ignore", over="ignore"):
+        return np.where(f > 0, 1.0 / (1.0 + (cutoff_hz / f) ** (2 * HIGHPASS_ORDER)), 0.0)
+
+
+def lowpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.ndarray:
+    """Zero-phase low-pass weight 1 / (1 + (f/fc)^(2 order)), the mirror of the high-pass."""
+    f = np.abs(np.asarray(frequency_hz, dtype=float))
+    if cutoff_hz is None:
+        return np.ones(f.shape)
+    return 1.0 / (1.0 + (f / cutoff_hz) ** (2 * HIGHPASS_ORDER))
+
+
+def padded_length(n: int, fs: float, pad_s: float) -> int:
+    """FFT length: the record plus ``pad_s`` of zeros each side, rounded up to 2^a 3^b 5^c."""
+    from scipy.fft import next_fast_len
+
+    return next_fast_len(n + 2 * int(np.ceil(pad_s * fs)))
+
+
+def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarray:
+    """Filter ``x`` by a frequency response, non-causally, on a padded record.
+
+    ``response(f)`` gives the complex response at the FFT frequencies (Hz). The record
+    is extended by ``pad_s`` seconds each side by odd reflection about its end points
+    (value and slope continue, so no step or kink is made), and the filter's tails and
+    the circular wrap fall in the padding. Used on displacements. A finite record still
+    has end effects within a few seconds of each end (measured: < 0.1 % of a sine's
+    amplitude from 2 s after the start to 4 s before the end at 0.3 Hz regularisation).
+    """
+    n = x.size
+    n_fft = padded_length(n, fs, pad_s)
+    lead = (n_fft - n) // 2
+    buf = np.pad(x, (lead, n_fft - n - lead), mode="reflect", reflect_type="odd")
+    f = np.fft.rfftfreq(n_fft, 1.0 / fs)
+    y = np.fft.irfft(np.fft.rfft(buf) * response(f), n=n_fft)
+    return y[lead : lead + n]

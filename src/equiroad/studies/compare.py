@@ -1,0 +1,155 @@
+"""Every estimator on the paper's verification suite and on noisy ISO 8608 roads.
+
+Cases:
+
+- sines of 3 mm at 1, 5, 12, 25 Hz, noise-free, measured at 10 kHz, 30 s long; the
+  maximum error in % of the amplitude over 12-18 s (the offline methods' regularisation
+  leaves end effects within a few seconds of each end; the causal loop has its start-up);
+- the chirp 0.1-30 Hz over 30 s: the largest |H1| - 1 over 1-25 Hz (%);
+- a class C road at 20 m/s, 200 s at 1 kHz, with white noise of 5 % of the
+  acceleration RMS, 4 seeds: the in-band (0.5-25 Hz) RMS error (the tuning metric), mean
+  over the seeds, beside the Wiener bound for the known road and noise spectra;
+- wall time of each method on 30 s of 1 kHz data.
+
+The Wiener bound is the error of the best linear estimator given the road's PSD S_h and
+the noise's S_n: S_e = S_h S_n / (S_h |H_a|^2 + S_n), H_a the acceleration response,
+weighted by the band filter's |B|^4 (it is applied forwards and backwards) and
+integrated over frequency.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+from scipy import signal
+
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.excitations import linear_chirp, sine
+from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
+from equiroad.analysis.spectra import transfer_h1
+from equiroad.methods.reconstruct import reconstruct
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate
+from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, road_excitation
+
+SINE_FS = 10_000.0
+SINE_DURATION_S = 30.0
+SINE_WINDOW_S = (12.0, 18.0)
+ROAD = {"iso_class": "C", "speed_m_s": 20.0, "duration_s": 200.0, "fs": 1000.0, "noise_pct": 5.0}
+SEEDS = (0, 1, 2, 3)
+
+#: The estimators compared, with their settings.
+ESTIMATORS: dict[str, dict] = {
+    "vrpc": {"method": "vrpc"},
+    "inverse": {"method": "inverse"},
+    "rpc": {"method": "rpc"},
+    "kalman": {"method": "kalman"},
+}
+
+
+def wiener_bound(
+    model: QuarterCar, gd_n0: float, speed: float, noise_rms: float, fs: float
+) -> float:
+    """Smallest in-band RMS excitation error (m) of any linear estimator."""
+    f = np.linspace(fs / 2e6, fs / 2, 400_000)
+    n = f / speed
+    s_h = np.where(
+        (n >= SPATIAL_BAND[0]) & (n <= SPATIAL_BAND[1]), displacement_psd(n, gd_n0) / speed, 0.0
+    )
+    s_n = 2 * noise_rms**2 / fs
+    gain = np.abs(model.frequency_response(f)["accel_unsprung"]) ** 2
+    s_e = s_h * s_n / (s_h * gain + s_n)
+    sos = signal.butter(BAND_FILTER_ORDER, USEFUL_BAND_HZ, btype="bandpass", fs=fs, output="sos")
+    _, b = signal.sosfreqz(sos, worN=f, fs=fs)
+    return float(np.sqrt(np.trapezoid(s_e * np.abs(b) ** 4, f)))
+
+
+def _run(name: str, settings: dict, accel: np.ndarray, fs: float, model, noise=None):
+    kwargs = dict(settings)
+    if kwargs["method"] == "kalman":
+        kwargs["noise"] = noise
+    start = time.perf_counter()
+    rec = reconstruct(accel, fs, model, **kwargs)
+    return rec, time.perf_counter() - start
+
+
+def run_comparison(
+    model: QuarterCar | None = None,
+    estimators: dict[str, dict] | None = None,
+    seeds=SEEDS,
+    progress: Callable[[str, int, int], None] | None = None,
+) -> dict:
+    """Run every case for every estimator; return the table as plain data."""
+    model = QuarterCar.paper() if model is None else model
+    estimators = ESTIMATORS if estimators is None else estimators
+    rows = {name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators}
+    total = len(estimators) * (4 + 1 + len(seeds) + 1)
+    done = 0
+
+    def tick(label: str) -> None:
+        nonlocal done
+        done += 1
+        if progress is not None:
+            progress(label, done, total)
+
+    window = None
+    for f in (1.0, 5.0, 12.0, 25.0):
+        t, h, hd = sine(0.003, f, SINE_DURATION_S, SINE_FS)
+        accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
+        window = (t >= SINE_WINDOW_S[0]) & (t <= SINE_WINDOW_S[1])
+        for name, settings in estimators.items():
+            rec, wall = _run(name, settings, accel, SINE_FS, model, noise=0.0)
+            err = 100 * float(np.max(np.abs(rec.excitation - h)[window])) / 0.003
+            rows[name]["cases"][f"sine {f:g} Hz max error %"] = err
+            rows[name]["wall_s"][f"sine {f:g} Hz"] = wall
+            tick(f"sine {f:g} Hz")
+    t, h, hd = linear_chirp(0.003, 0.1, 30.0, 30.0, SINE_FS)
+    accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
+    for name, settings in estimators.items():
+        rec, wall = _run(name, settings, accel, SINE_FS, model, noise=0.0)
+        freq, h1, _ = transfer_h1(h, rec.excitation, SINE_FS, segment_s=4.0)
+        band = (freq >= 1.0) & (freq <= 25.0)
+        rows[name]["cases"]["chirp max |H1|-1 % (1-25 Hz)"] = float(
+            np.max(np.abs(np.abs(h1[band]) - 1)) * 100
+        )
+        rows[name]["wall_s"]["chirp"] = wall
+        tick("chirp")
+
+    gd = gd_of_class(ROAD["iso_class"])
+    fs = ROAD["fs"]
+    errors = {name: [] for name in estimators}
+    bounds = []
+    for seed in seeds:
+        rng = np.random.default_rng(100 + seed)
+        t, h = road_excitation(ROAD["speed_m_s"], ROAD["duration_s"], fs, gd, seed=seed)
+        fade = np.clip(np.minimum(t, t[-1] - t), 0.0, 1.0)
+        h = h * (0.5 - 0.5 * np.cos(np.pi * fade))
+        clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+        noise_rms = ROAD["noise_pct"] / 100 * float(np.std(clean))
+        accel = clean + rng.standard_normal(clean.size) * noise_rms
+        bounds.append(wiener_bound(model, gd, ROAD["speed_m_s"], noise_rms, fs))
+        for name, settings in estimators.items():
+            rec, _ = _run(name, settings, accel, fs, model, noise=noise_rms)
+            errors[name].append(float(band_rms(rec.excitation - h, fs, settle_s=1.0)))
+            tick(f"road seed {seed}")
+    bound = float(np.mean(bounds))
+    label = f"class {ROAD['iso_class']} {ROAD['speed_m_s']:g} m/s, {ROAD['noise_pct']:g} % noise"
+    for name in estimators:
+        mean_error = float(np.mean(errors[name]))
+        rows[name]["cases"][f"{label}: in-band error mm"] = mean_error * 1e3
+        rows[name]["cases"][f"{label}: error / Wiener bound"] = mean_error / bound
+
+    timing = simulate(road_excitation(20.0, 30.0, 1000.0, gd, seed=9)[1], 1000.0, model)
+    for name, settings in estimators.items():
+        _, wall = _run(name, settings, timing.accel_unsprung, 1000.0, model, noise="1%")
+        rows[name]["wall_s"]["30 s at 1 kHz"] = wall
+        tick("timing")
+    return {
+        "estimators": list(rows.values()),
+        "wiener_bound_mm": bound * 1e3,
+        "road": ROAD,
+        "seeds": list(seeds),
+        "sine_window_s": list(SINE_WINDOW_S),
+    }

@@ -1,0 +1,101 @@
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.analysis.excitations import sine
+from equiroad.analysis.metrics import band_rms
+from equiroad.errors import InputError
+from equiroad.methods.inverse import model_inverse
+from equiroad.methods.kalman import kalman_smoother, parse_noise
+from equiroad.methods.rpc import iterative_rpc
+from equiroad.road.iso8608 import gd_of_class, road_excitation
+from equiroad.studies.compare import wiener_bound
+
+
+@pytest.fixture(scope="module")
+def sines():
+    fs = 5000.0
+    out = {}
+    for f in (1.0, 12.0, 25.0):
+        t, h, hd = sine(0.003, f, 30.0, fs)
+        out[f] = (t, h, equiroad.simulate(h, fs, excitation_rate=hd).accel_unsprung, fs)
+    return out
+
+
+@pytest.mark.parametrize("f", [1.0, 12.0, 25.0])
+def test_inverse_and_rpc_reach_a_tenth_of_a_percent(sines, f):
+    t, h, accel, fs = sines[f]
+    window = (t >= 12.0) & (t <= 18.0)
+    for rec in (model_inverse(accel, fs), iterative_rpc(accel, fs)):
+        assert np.max(np.abs(rec.excitation - h)[window]) < 1e-3 * 0.003, rec.method
+
+
+def test_rpc_history_and_convergence(sines):
+    _, _, accel, fs = sines[12.0]
+    rec = iterative_rpc(accel, fs)
+    history = rec.details["history"]
+    assert rec.details["converged"] and history[-1]["rms_error_pct"] <= 0.02
+    assert [e["iteration"] for e in history] == list(range(1, len(history) + 1))
+    stuck = iterative_rpc(accel, fs, max_iterations=1, tolerance_pct=1e-9)
+    assert not stuck.details["converged"]
+    assert "did not converge in 1 iterations" in stuck.details["message"]
+
+
+def test_rpc_works_with_any_simulator(sines):
+    t, h, accel, fs = sines[12.0]
+    model = equiroad.QuarterCar.paper()
+
+    def black_box(excitation):
+        return equiroad.simulate(excitation, fs, model).accel_unsprung
+
+    rec = iterative_rpc(accel, fs, simulator=black_box)
+    window = (t >= 12.0) & (t <= 18.0)
+    assert np.max(np.abs(rec.excitation - h)[window]) < 1e-3 * 0.003
+
+
+def test_kalman_near_the_wiener_bound():
+    fs, speed, gd = 1000.0, 20.0, gd_of_class("C")
+    t, h = road_excitation(speed, 60.0, fs, gd, seed=4)
+    h = h * (0.5 - 0.5 * np.cos(np.pi * np.clip(np.minimum(t, t[-1] - t), 0, 1)))
+    clean = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    noise = 0.05 * np.std(clean)
+    accel = clean + np.random.default_rng(1).standard_normal(clean.size) * noise
+    rec = kalman_smoother(accel, fs, noise=noise)
+    err = band_rms(rec.excitation - h, fs, settle_s=1.0)
+    bound = wiener_bound(equiroad.QuarterCar.paper(), gd, speed, noise, fs)
+    assert err / bound < 1.2  # compare's 4 seeds of 200 s: 1.05
+    estimated = kalman_smoother(accel, fs)
+    assert estimated.parameters["noise_estimated"]
+    assert estimated.parameters["noise_rms"] == pytest.approx(noise, rel=0.2)
+
+
+def test_wiener_bound_falls_with_noise():
+    model = equiroad.QuarterCar.paper()
+    gd = 256e-6
+    low, high = (wiener_bound(model, gd, 20.0, s, 1000.0) for s in (0.01, 0.1))
+    assert 0 < low < high
+
+
+@pytest.mark.parametrize(("text", "expected"), [("0.2", 0.2), ("10%", 0.1 * 2.0), (None, None)])
+def test_parse_noise(text, expected):
+    accel = np.full(10, 2.0)
+    assert parse_noise(text, accel) == expected
+
+
+def test_parse_noise_errors():
+    with pytest.raises(InputError, match="--noise: expected an RMS"):
+        parse_noise("lots", np.ones(10))
+    with pytest.raises(InputError, match="--noise: must be a non-negative"):
+        parse_noise("-1", np.ones(10))
+
+
+def test_linear_only_methods_refuse_a_black_box():
+    class BlackBox:
+        pass
+
+    for method in ("inverse", "kalman"):
+        with pytest.raises(
+            InputError,
+            match=f"method '{method}' needs a linear model; for this model use: vrpc, rpc",
+        ):
+            equiroad.reconstruct(np.zeros(100), 1000.0, BlackBox(), method=method)
