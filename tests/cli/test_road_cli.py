@@ -111,12 +111,20 @@ def test_iri_command(capsys, reference_data, tmp_path):
 
 def test_study_noise_json(capsys, tmp_path):
     code, out, err = run(
-        capsys, "study", "noise", "--json", "--duration", "6", "--out", str(tmp_path / "n")
-    )
+        capsys, "study", "noise", "--json", "--duration", "6", "--out", str(tmp_path / "n"),
+        "--estimators", "vrpc paper,inverse",
+    )  # fmt: skip
     assert code == 0, err
     summary = json.loads(out)
-    assert len(summary["cases"]) == 4 * 3 * 5 * 2 * 3
+    # per recording: vrpc off/0.1/0.3, inverse 0.1/0.3
+    assert len(summary["cases"]) == 4 * 3 * 5 * (3 + 2)
+    first = summary["summary"][0]
     assert {"noise_pct", "estimator", "highpass_hz", "mean_error_pct", "mean_correlation"} <= set(
-        summary["summary"][0]
+        first
     )
     assert (tmp_path / "n" / "noise_cases.csv").exists()
+
+
+def test_study_noise_unknown_estimator(capsys):
+    code, _, err = run(capsys, "study", "noise", "--estimators", "magic")
+    assert code == 2 and "--estimators: unknown 'magic'" in err

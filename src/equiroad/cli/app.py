@@ -645,18 +645,33 @@ def study_noise(
     ] = None,
     duration: Annotated[float, typer.Option("--duration", help="Record length (s).")] = 30.0,
     seed: Annotated[int, typer.Option("--seed", help="Seed of roads and noise.")] = 0,
+    methods: Annotated[
+        str | None,
+        typer.Option("--estimators", help="Comma-separated subset of the study's estimators."),
+    ] = None,
     model: ModelOption = None,
 ) -> None:
     """ISO 8608 roads A-D at 10/20/30 m/s with noise, offset and drift (paper Section 5)."""
     from equiroad.cli.progress import progress_bar
     from equiroad.studies.noise_study import (
         DRIFT_M_S3,
+        ESTIMATORS,
         OFFSET_M_S2,
         run_noise_study,
         summarise,
     )
 
     vehicle = _load_model(model)
+    chosen = ESTIMATORS
+    if methods is not None:
+        names = [m.strip() for m in methods.split(",") if m.strip()]
+        unknown = [m for m in names if m not in ESTIMATORS]
+        if unknown or not names:
+            raise InputError(
+                f"--estimators: unknown {unknown[0] if unknown else 'empty list'!r}; "
+                f"choose from: {', '.join(ESTIMATORS)}"
+            )
+        chosen = {m: ESTIMATORS[m] for m in names}
     cutoffs = (None, 0.1, 0.3) if not highpass else (None, *highpass)
     for value in cutoffs[1:]:
         if not (np.isfinite(value) and 0 < value < 25):
@@ -667,8 +682,9 @@ def study_noise(
         raise InputError(f"{out}: --out must be a folder in an existing folder")
     with progress_bar() as update:
         cases = run_noise_study(
-            vehicle, duration_s=duration, highpass_hz=cutoffs, seed=seed, progress=update
-        )
+            vehicle, duration_s=duration, highpass_hz=cutoffs, seed=seed, estimators=chosen,
+            progress=update,
+        )  # fmt: skip
     rows = summarise(cases)
     summary = {
         "offset_m_s2": OFFSET_M_S2,

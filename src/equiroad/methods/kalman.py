@@ -34,6 +34,7 @@ from scipy import linalg, optimize
 
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
+from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
@@ -71,9 +72,7 @@ def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
     Assumes the road's content there is negligible beside the noise (tyre enveloping);
     it overestimates the noise where the road still excites the wheel at those rates.
     """
-    from scipy.signal import welch
-
-    freq, psd = welch(accel, fs=fs, nperseg=min(accel.size, 4096))
+    freq, psd = welch_psd(accel, fs, segment_s=min(accel.size, 4096) / fs)
     high = (freq >= 0.3 * fs) & (freq <= 0.45 * fs)
     return float(np.sqrt(np.median(psd[high]) * fs / 2)) if np.any(high) else 0.0
 

@@ -22,7 +22,7 @@ import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import band_filter
-from equiroad.methods.vrpc import virtual_rpc
+from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class, road_excitation
@@ -35,11 +35,25 @@ OFFSET_M_S2 = 0.05
 DRIFT_M_S3 = 0.002
 SETTLE_S = 1.0
 
-#: The estimators compared: name -> keyword arguments of virtual_rpc.
+#: The estimators compared: name -> keyword arguments of equiroad.reconstruct. The
+#: high-pass is vrpc's drift removal and inverse/rpc's regularisation; kalman has none.
 ESTIMATORS: dict[str, dict] = {
-    "vrpc paper": {"kp": 25.0, "ki": 0.0, "kd": 0.194, "loop": "explicit"},
-    "vrpc kp 5000": {"kp": 5000.0, "ki": 0.0, "kd": 0.0, "loop": "implicit"},
+    "vrpc paper": {"method": "vrpc", "kp": 25.0, "ki": 0.0, "kd": 0.194, "loop": "explicit"},
+    "vrpc kp 5000": {"method": "vrpc", "kp": 5000.0, "ki": 0.0, "kd": 0.0, "loop": "implicit"},
+    "inverse": {"method": "inverse"},
+    "rpc": {"method": "rpc"},
+    "kalman": {"method": "kalman"},
 }
+
+
+def _highpass_settings(settings: dict, cutoffs) -> list:
+    """The high-pass settings that apply to an estimator (None means off/default)."""
+    method = settings.get("method", "vrpc")
+    if method == "kalman":
+        return [None]
+    if method in ("inverse", "rpc"):
+        return [c for c in cutoffs if c is not None] or [None]
+    return list(cutoffs)
 
 
 @dataclass(frozen=True)
@@ -88,13 +102,14 @@ def run_noise_study(
     classes, speeds, noise_levels : sequences
         The grid of cases.
     estimators : dict, optional
-        Name -> keyword arguments of :func:`equiroad.methods.vrpc.virtual_rpc`.
+        Name -> keyword arguments of :func:`equiroad.reconstruct`.
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators
     rng = np.random.default_rng(seed)
     scenarios = [("clean", 0.0, False)] + [(f"{p:g} %", p, True) for p in noise_levels]
-    total = len(classes) * len(speeds) * len(scenarios) * len(estimators) * len(highpass_hz)
+    per_recording = sum(len(_highpass_settings(v, highpass_hz)) for v in estimators.values())
+    total = len(classes) * len(speeds) * len(scenarios) * per_recording
     done = 0
     cases = []
     for k, letter in enumerate(classes):
@@ -110,9 +125,9 @@ def run_noise_study(
                 if disturbed:
                     accel = accel + OFFSET_M_S2 + DRIFT_M_S3 * t
                 for name, settings in estimators.items():
-                    for hp in highpass_hz:
+                    for hp in _highpass_settings(settings, highpass_hz):
                         start = time.perf_counter()
-                        rec = virtual_rpc(accel, fs, model, highpass_hz=hp, **settings)
+                        rec = reconstruct(accel, fs, model, highpass_hz=hp, **settings)
                         wall = time.perf_counter() - start
                         est = _in_band(rec.excitation, fs)
                         err = np.sqrt(np.mean((est - truth) ** 2)) / np.sqrt(np.mean(truth**2))
