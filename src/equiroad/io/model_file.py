@@ -6,15 +6,18 @@ import tomllib
 from pathlib import Path
 
 from equiroad.errors import ConfigError
+from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 
 
-def load_model(path: str | Path) -> QuarterCar:
-    """Load a :class:`QuarterCar` from a TOML file.
+def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
+    """Load a vehicle model from a TOML file.
 
     The file holds one ``[quarter_car]`` table with exactly the keys ``unsprung_mass``,
     ``sprung_mass`` (kg), ``tyre_stiffness``, ``suspension_stiffness`` (N/m),
-    ``tyre_damping``, ``suspension_damping`` (N s/m).
+    ``tyre_damping``, ``suspension_damping`` (N s/m), and optionally a ``[nonlinear]``
+    table (keys in :data:`equiroad.models.nonlinear.NONLINEAR_KEYS`) that makes it a
+    :class:`~equiroad.models.nonlinear.NonlinearQuarterCar`.
 
     Raises
     ------
@@ -34,7 +37,14 @@ def load_model(path: str | Path) -> QuarterCar:
     table = doc.get("quarter_car")
     if not isinstance(table, dict):
         raise ConfigError(f"{p}: missing [quarter_car] table")
-    others = [k for k in doc if k != "quarter_car"]
+    others = [k for k in doc if k not in ("quarter_car", "nonlinear")]
     if others:
-        raise ConfigError(f"{p}: unknown table or key {others[0]!r} (expected [quarter_car])")
-    return QuarterCar.from_mapping(table, source=f"{p}: [quarter_car]")
+        raise ConfigError(
+            f"{p}: unknown table or key {others[0]!r} (expected [quarter_car], [nonlinear])"
+        )
+    base = QuarterCar.from_mapping(table, source=f"{p}: [quarter_car]")
+    if "nonlinear" not in doc:
+        return base
+    if not isinstance(doc["nonlinear"], dict):
+        raise ConfigError(f"{p}: 'nonlinear' must be a table")
+    return NonlinearQuarterCar.from_mapping(base, doc["nonlinear"], source=f"{p}: [nonlinear]")

@@ -8,8 +8,6 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.models.quarter_car import QuarterCar
-
 #: Columns of a reconstruction CSV (stable surface).
 RECONSTRUCTION_COLUMNS = ("time", "excitation", "accel_simulated", "accel_measured")
 
@@ -34,8 +32,8 @@ class Reconstruction:
         Name of the estimator (``"vrpc"``, ``"inverse"``, ``"rpc"``, ``"kalman"``).
     parameters : dict
         The estimator's settings (gains, internal step ``dt`` in s, ...).
-    model : QuarterCar
-        The vehicle model used.
+    model : QuarterCar, NonlinearQuarterCar or None
+        The vehicle model used (None for a user's protocol model).
     details : dict
         Estimator-specific diagnostics (e.g. RPC's iteration history and convergence).
     """
@@ -47,7 +45,7 @@ class Reconstruction:
     preliminary_excitation: np.ndarray
     method: str
     parameters: dict[str, Any] = field(default_factory=dict)
-    model: QuarterCar | None = None
+    model: Any = None
     details: dict[str, Any] = field(default_factory=dict)
 
     @property

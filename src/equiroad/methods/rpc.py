@@ -34,6 +34,7 @@ from equiroad.errors import InputError
 from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ, check_highpass
 from equiroad.methods.result import Reconstruction
 from equiroad.methods.spectral import apply_response, highpass_weight, lowpass_weight
+from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
@@ -89,8 +90,8 @@ def iterative_rpc(
         Target: the measured unsprung acceleration (m/s^2).
     fs : float
         Sample rate (Hz).
-    model : QuarterCar, optional
-        Used when no ``simulator`` is given.
+    model : QuarterCar, NonlinearQuarterCar or VehicleModel, optional
+        Used when no ``simulator`` is given (a protocol model is stepped from Python).
     simulator : callable, optional
         ``simulator(excitation_m) -> accel_m_s2`` at ``fs``; any model, nonlinear too.
     gain : float
@@ -117,9 +118,15 @@ def iterative_rpc(
         raise InputError(f"max_iterations must be at least 1, got {max_iterations!r}")
     if simulator is None:
         model = QuarterCar.paper() if model is None else model
+        if isinstance(model, (QuarterCar, NonlinearQuarterCar)):
 
-        def simulator(h: np.ndarray) -> np.ndarray:
-            return simulate(h, fs, model).accel_unsprung
+            def simulator(h: np.ndarray) -> np.ndarray:
+                return simulate(h, fs, model).accel_unsprung
+        else:
+            from equiroad.models.protocol import simulate_model
+
+            def simulator(h: np.ndarray) -> np.ndarray:
+                return simulate_model(model, h, fs)
 
     lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
     lowpass_hz = check_highpass(min(lowpass_hz, 0.25 * fs), fs)

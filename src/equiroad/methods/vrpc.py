@@ -26,6 +26,7 @@ from equiroad.methods.result import Reconstruction
 from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
+from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import QuarterCar
 
 #: The paper's Table 2 gains.
@@ -119,6 +120,13 @@ def virtual_rpc(
         the measured peak); the error names the gains and the time.
     """
     model = QuarterCar.paper() if model is None else model
+    if not isinstance(model, (QuarterCar, NonlinearQuarterCar)):
+        from equiroad.methods.vrpc_model import virtual_rpc_model
+
+        return virtual_rpc_model(
+            accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass_hz,
+            progress=progress,
+        )  # fmt: skip
     a_meas, z_pre, v_pre = preliminary_excitation(
         check_signal(accel, fs, "measured acceleration"), fs, highpass_hz
     )
@@ -126,8 +134,26 @@ def virtual_rpc(
     implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
     step = 1.0 / (fs * n_sub)
-    a, b, c, d = model.state_space()
+    if isinstance(model, NonlinearQuarterCar):
+        if highpass_hz is not None:
+            raise InputError(
+                "--highpass with a nonlinear model is not supported yet: in our tests the "
+                "loop ran away (errors of metres) on the conditioned signal"
+            )
+        arr = model.arrays
+        kernel = nonlinear_vrpc_chunk
+        leading = (
+            arr["params"], arr["spring_x"], arr["spring_f"], arr["poly"], arr["damper_v"],
+            arr["damper_f"],
+        )  # fmt: skip
+        linear = model.base
+    else:
+        kernel = vrpc_chunk
+        linear = model
+    a, b, c, d = linear.state_space()
     phi, gam = zoh(a, b, step)
+    if kernel is vrpc_chunk:
+        leading = (phi, gam, c[0], d[0])
     n = a_meas.size
     out_h = np.empty(n)
     out_a = np.empty(n)
@@ -136,12 +162,12 @@ def virtual_rpc(
     chunk = max(1, _STEPS_PER_CHUNK // n_sub)
     for start in range(0, n, chunk):
         stop = min(n, start + chunk)
-        k = vrpc_chunk(
-            phi, gam, c[0], d[0], a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
+        k = kernel(
+            *leading, a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
             kp, ki, kd, implicit, state, start, stop, out_h, out_a, limit,
         )  # fmt: skip
         if k >= 0:
-            hint = _stability_hint(model, kd, implicit)
+            hint = _stability_hint(linear, kd, implicit)
             raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=hint)
         if progress is not None:
             progress(stop, n)
@@ -254,6 +280,11 @@ def virtual_rpc_batch(
         Sample index at which a set diverged, -1 for a stable one.
     """
     model = QuarterCar.paper() if model is None else model
+    if not isinstance(model, QuarterCar):
+        raise InputError(
+            "batch (grid) Virtual RPC runs the linear quarter car only in this version; "
+            "use virtual_rpc per gain set for other models"
+        )
     a_meas, z_pre, v_pre = preliminary_excitation(
         check_signal(accel, fs, "measured acceleration"), fs, highpass_hz
     )

@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from equiroad.models.discretize import foh
 from equiroad.models.kernels import propagate_foh
+from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_simulate
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+
+#: Largest internal step of the nonlinear model's forward simulation (s).
+NONLINEAR_STEP_S = 1e-5
 
 
 @dataclass(frozen=True)
@@ -45,7 +50,7 @@ class Responses:
 def simulate(
     excitation: np.ndarray,
     fs: float,
-    model: QuarterCar | None = None,
+    model: QuarterCar | NonlinearQuarterCar | None = None,
     excitation_rate: np.ndarray | None = None,
 ) -> Responses:
     """Simulate the quarter car from rest for a sampled excitation.
@@ -56,8 +61,9 @@ def simulate(
         Kinematic excitation h (m) at uniform samples, starting at t = 0.
     fs : float
         Sample rate (Hz).
-    model : QuarterCar, optional
-        Vehicle model; the paper's Table 1 by default.
+    model : QuarterCar or NonlinearQuarterCar, optional
+        Vehicle model; the paper's Table 1 by default. A nonlinear model is integrated
+        (semi-implicit Euler) at an internal step of at most 1e-5 s.
     excitation_rate : array_like, shape (N,), optional
         h' (m/s), which the tyre damper needs. When omitted it is estimated from
         ``excitation`` by second-order central differences (``numpy.gradient``).
@@ -82,11 +88,20 @@ def simulate(
         hd = np.asarray(excitation_rate, dtype=float)
         if hd.shape != h.shape:
             raise ValueError("excitation_rate must have the shape of excitation")
+    time = np.arange(h.size) / fs
+    if isinstance(model, NonlinearQuarterCar):
+        arrays = model.arrays
+        n_sub = max(1, math.ceil(1.0 / (fs * NONLINEAR_STEP_S) - 1e-9))
+        out = np.empty((h.size, 4))
+        nonlinear_simulate(
+            arrays["params"], arrays["spring_x"], arrays["spring_f"], arrays["poly"],
+            arrays["damper_v"], arrays["damper_f"], h, hd, 1.0 / fs, n_sub, out,
+        )  # fmt: skip
+        return Responses(time, h, hd, *(np.ascontiguousarray(out[:, i]) for i in range(4)))
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
     u = np.column_stack([h, hd])
     x = np.empty((h.size, 4))
     propagate_foh(phi, gam0, gam1, u, np.zeros(4), x)
     y = x @ c.T + u @ d.T
-    time = np.arange(h.size) / fs
     return Responses(time, h, hd, *(np.ascontiguousarray(y[:, i]) for i in range(4)))

@@ -120,7 +120,10 @@ class VerificationResult:
             "fs": self.fs,
             "loop": self.loop,
             "noise_pct": self.noise_pct,
-            "model": self.model.to_dict(),
+            "model": (
+                self.model if isinstance(self.model, QuarterCar) else self.model.base
+            ).to_dict(),
+            "nonlinear": not isinstance(self.model, QuarterCar),
         }
 
     def save_figures(self, directory) -> list:
@@ -167,6 +170,8 @@ def run_verification(
         ``progress(case_name, samples_done, samples_total)``.
     """
     model = QuarterCar.paper() if model is None else model
+    # the oracle is the linear loop's; for a nonlinear model, that of its linear base
+    linear = model if isinstance(model, QuarterCar) else model.base
     gains = {"kp": kp, "ki": ki, "kd": kd}
     rng = np.random.default_rng(seed)
 
@@ -192,7 +197,7 @@ def run_verification(
         start = t[-1] - steady_window_s
         steady = t >= start
         err = np.max(np.abs(steady_error(rec.excitation, h)[steady])) / AMPLITUDE_M * 100
-        oracle = abs(1 - closed_loop_response(model, f, kp, ki, kd)) * 100
+        oracle = abs(1 - closed_loop_response(linear, f, kp, ki, kd)) * 100
         sines.append(SineCase(f, float(err), float(oracle), t, h, rec, float(start)))
 
     t, h, hd = linear_chirp(AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S, fs)
@@ -207,7 +212,7 @@ def run_verification(
         frequency_hz=f,
         h1=h1,
         coherence=coh,
-        oracle=closed_loop_response(model, f, kp, ki, kd),
+        oracle=closed_loop_response(linear, f, kp, ki, kd),
         max_magnitude_error_pct=float(mag_err[worst]),
         at_frequency_hz=float(f[worst]),
         phase_deg_at_30hz=float(np.interp(30.0, f, phase)),

@@ -25,6 +25,7 @@ from scipy import optimize, signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
+from equiroad.errors import InputError
 from equiroad.methods.vrpc import (
     PAPER_DT,
     Loop,
@@ -190,6 +191,8 @@ def analytic_tune(
     AnalyticTuning
     """
     model = QuarterCar.paper() if model is None else model
+    if not isinstance(model, QuarterCar):
+        raise InputError("--analytic tuning needs a linear model (its closed-loop response)")
     check_loop(loop)
     ranges = [
         r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")

@@ -1,0 +1,74 @@
+import numpy as np
+from numpy.testing import assert_allclose
+
+import equiroad
+from equiroad.methods.rpc import iterative_rpc
+from equiroad.models.protocol import LinearQuarterCarModel, VehicleModel, simulate_model
+
+
+class UserQuarterCar:
+    """A user's model in plain Python: semi-implicit Euler, no wheel_motion()."""
+
+    def __init__(self, params):
+        self.p = params
+        self.reset()
+
+    def reset(self):
+        self.s = np.zeros(4)
+
+    def _acc(self, h, hd):
+        p = self.p
+        zs, vs, zu, vu = self.s
+        fs_ = p.suspension_stiffness * (zs - zu) + p.suspension_damping * (vs - vu)
+        ft = p.tyre_stiffness * (h - zu) + p.tyre_damping * (hd - vu)
+        return -fs_ / p.sprung_mass, (fs_ + ft) / p.unsprung_mass
+
+    def accel_unsprung(self, h, hd):
+        return self._acc(h, hd)[1]
+
+    def step(self, h, hd, dt):
+        a_s, a_u = self._acc(h, hd)
+        self.s[1] += a_s * dt
+        self.s[3] += a_u * dt
+        self.s[0] += self.s[1] * dt
+        self.s[2] += self.s[3] * dt
+
+    def get_state(self):
+        return self.s.copy()
+
+    def set_state(self, state):
+        self.s = np.array(state, float)
+
+
+def test_protocol_is_recognised():
+    assert isinstance(LinearQuarterCarModel(), VehicleModel)
+    assert isinstance(UserQuarterCar(equiroad.QuarterCar.paper()), VehicleModel)
+
+
+def test_linear_protocol_model_equals_the_compiled_loop():
+    fs = 1000.0
+    t = np.arange(1500) / fs
+    measured = equiroad.simulate(0.003 * np.sin(2 * np.pi * 7 * t), fs).accel_unsprung
+    compiled = equiroad.reconstruct(measured, fs, dt=1e-4)
+    python = equiroad.reconstruct(measured, fs, LinearQuarterCarModel(), dt=1e-4)
+    assert_allclose(python.excitation, compiled.excitation, rtol=0, atol=1e-12)
+    assert python.parameters["error_integral"].startswith("exact")
+
+
+def test_user_python_model_in_vrpc_and_rpc():
+    fs = 1000.0
+    t = np.arange(20000) / fs
+    h = 0.003 * np.sin(2 * np.pi * 4 * t)
+    measured = equiroad.simulate(h, fs).accel_unsprung
+    user = UserQuarterCar(equiroad.QuarterCar.paper())
+    simulated = simulate_model(user, h[:3000], fs, steps_per_sample=100)
+    assert_allclose(simulated, measured[:3000], atol=2e-3 * np.max(np.abs(measured)))
+    rec = equiroad.reconstruct(measured[:2000], fs, user, dt=1e-4)
+    assert rec.parameters["error_integral"] == "numerical"
+    compiled = equiroad.reconstruct(measured[:2000], fs, dt=1e-4)
+    assert np.max(np.abs(rec.excitation - compiled.excitation)[500:]) < 0.02 * 0.003
+    rpc = iterative_rpc(measured, fs, user, max_iterations=6)
+    window = (t > 6) & (t < 14)
+    # RPC inverts the user's model, whose Euler steps (10 per sample) differ from the
+    # exact model that made the measurement by 0.7 %: the estimate carries that
+    assert np.max(np.abs(rpc.excitation - h)[window]) < 0.02 * 0.003
