@@ -8,7 +8,8 @@ suspension deflection x = z_M - z_m (positive in rebound) and its rate v:
     F_t     =  k_m (h - z_m) + c_m (h' - z_m'),  with lift-off: F_t >= -(m + M) g
 
 F_s is a table (deflection m, force N; linear between points, extrapolated with the end
-slopes) or a polynomial F_s = c1 x + c2 x^2 + c3 x^3 + ..., else k_M x; F_d is a table of
+slopes) or a polynomial F_s = c1 x + c2 x^2 + c3 x^3 + ... (tabulated over +-0.3 m),
+else k_M x; F_d is a table of
 velocity (m/s, positive in rebound) and force (N), else c_M v. The bump stop pushes the
 masses apart by k_b (-x - clearance) once the compression -x exceeds its clearance, the
 rebound stop pulls them together by k_r (x - clearance) beyond its clearance. With
@@ -29,6 +30,9 @@ from equiroad.errors import ConfigError
 from equiroad.models.quarter_car import QuarterCar
 
 GRAVITY = 9.80665
+
+#: Deflection range (m) over which a spring polynomial is tabulated.
+POLYNOMIAL_RANGE_M = 0.3
 
 #: Keys of a model file's [nonlinear] table.
 NONLINEAR_KEYS = (
@@ -92,7 +96,12 @@ class NonlinearQuarterCar:
             value = getattr(self, key)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
                 raise ConfigError(f"[nonlinear]: key {key!r} must be >= 0, got {value!r}")
-        mode_spring = 1 if spring_x.size else (2 if poly.size else 0)
+        if poly.size:
+            # the polynomial is tabulated (0.5 mm steps over +-0.3 m, extrapolated with
+            # the end slopes): one table path in the compiled loop keeps it fast
+            spring_x = np.linspace(-POLYNOMIAL_RANGE_M, POLYNOMIAL_RANGE_M, 1201)
+            spring_f = np.polynomial.polynomial.polyval(spring_x, np.concatenate([[0.0], poly]))
+        mode_spring = 1 if spring_x.size else 0
         params = np.array(
             [
                 p.sprung_mass, p.unsprung_mass, p.tyre_stiffness, p.tyre_damping,
@@ -169,50 +178,80 @@ def _table(rows, name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, inline="always")
-def _interp(xs, ys, x):  # pragma: no cover - compiled
-    n = xs.size
-    if x <= xs[0]:
-        return ys[0] + (ys[1] - ys[0]) / (xs[1] - xs[0]) * (x - xs[0])
-    if x >= xs[n - 1]:
-        return ys[n - 1] + (ys[n - 1] - ys[n - 2]) / (xs[n - 1] - xs[n - 2]) * (x - xs[n - 1])
-    lo, hi = 0, n - 1
-    while hi - lo > 1:
-        mid = (lo + hi) >> 1
-        if xs[mid] <= x:
-            lo = mid
-        else:
-            hi = mid
-    return ys[lo] + (ys[hi] - ys[lo]) / (xs[hi] - xs[lo]) * (x - xs[lo])
+def _segment(xs, x, i):  # pragma: no cover - compiled
+    """Index i of the table segment [xs[i], xs[i+1]] for x, hunting from the last one
+    (the state moves little per step, so this is O(1)); clamped to the end segments,
+    which then extrapolate."""
+    last = xs.size - 2
+    while i < last and x >= xs[i + 1]:
+        i += 1
+    while i > 0 and x < xs[i]:
+        i -= 1
+    return i
 
 
 @njit(cache=True, inline="always")
-def _accelerations(p, sx, sf, poly, dv, df, zs, vs, zu, vu, h, hd):  # pragma: no cover
-    """(sprung, unsprung) accelerations and the dynamic tyre force."""
-    big_m, m, km, cm, k_lin, c_lin = p[0], p[1], p[2], p[3], p[4], p[5]
+def _forces(
+    mode_s,
+    mode_d,
+    k_lin,
+    c_lin,
+    km,
+    cm,
+    inv_big_m,
+    inv_m,
+    bump_c,
+    bump_k,
+    reb_c,
+    reb_k,
+    ft_min,
+    sx,
+    sf,
+    poly,
+    dv,
+    df,
+    zs,
+    vs,
+    zu,
+    vu,
+    h,
+    hd,
+    i_s,
+    i_d,
+):  # pragma: no cover - compiled
+    """Sprung and unsprung accelerations, dynamic tyre force, updated table segments.
+
+    The constants are unpacked once per kernel call (see :func:`_constants`) and passed
+    as scalars: a tuple of them unpacked here cost 6x the step time."""
     x = zs - zu
     v = vs - vu
-    if p[11] == 1.0:
-        fs_ = _interp(sx, sf, x)
-    elif p[11] == 2.0:
-        fs_ = 0.0
-        power = x
-        for c in poly:
-            fs_ += c * power
-            power *= x
+    if mode_s == 1:
+        i_s = _segment(sx, x, i_s)
+        fs_ = sf[i_s] + (sf[i_s + 1] - sf[i_s]) / (sx[i_s + 1] - sx[i_s]) * (x - sx[i_s])
     else:
         fs_ = k_lin * x
-    fd = _interp(dv, df, v) if p[12] == 1.0 else c_lin * v
+    if mode_d == 1:
+        i_d = _segment(dv, v, i_d)
+        fd = df[i_d] + (df[i_d + 1] - df[i_d]) / (dv[i_d + 1] - dv[i_d]) * (v - dv[i_d])
+    else:
+        fd = c_lin * v
     f_stop = 0.0
-    if -x > p[6]:
-        f_stop += p[7] * (-x - p[6])
-    if x > p[8]:
-        f_stop -= p[9] * (x - p[8])
+    if -x > bump_c:
+        f_stop += bump_k * (-x - bump_c)
+    if x > reb_c:
+        f_stop -= reb_k * (x - reb_c)
     ft = km * (h - zu) + cm * (hd - vu)
-    if ft < -p[10]:
-        ft = -p[10]
-    a_s = (-fs_ - fd + f_stop) / big_m
-    a_u = (fs_ + fd - f_stop + ft) / m
-    return a_s, a_u, ft
+    if ft < ft_min:
+        ft = ft_min
+    return (-fs_ - fd + f_stop) * inv_big_m, (fs_ + fd - f_stop + ft) * inv_m, ft, i_s, i_d
+
+
+@njit(cache=True, inline="always")
+def _constants(p):  # pragma: no cover - compiled
+    return (
+        int(p[11]), int(p[12]), p[4], p[5], p[2], p[3], 1.0 / p[0], 1.0 / p[1],
+        p[6], p[7], p[8], p[9], -p[10],
+    )  # fmt: skip
 
 
 @njit(cache=True, nogil=True)
@@ -249,8 +288,13 @@ def nonlinear_vrpc_chunk(
     dt = sample_dt / n_sub
     half_dt = 0.5 * dt
     dd = p[3] / p[1]
+    ms, md, k_lin, c_lin, km, cm, inv_big_m, inv_m, bump_c, bump_k, reb_c, reb_k, ft_min = (
+        _constants(p)
+    )
     zs, vs, zu, vu = state[0], state[1], state[2], state[3]
     ei, e_prev, edd_prev = state[4], state[5], state[6]
+    i_s = 0
+    i_d = 0
     diverged = -1
     for k in range(k_start, k_stop):
         a0 = accel[k]
@@ -268,14 +312,67 @@ def nonlinear_vrpc_chunk(
             ei += half_dt * (e_prev + e)
             h = zp + kp * e + ki * ei + kd * ed
             if implicit:
-                _, a_rest, _ = _accelerations(
-                    p, sx, sf, poly, dv, df, zs, vs, zu, vs * 0.0 + vu, h, vu
-                )
                 # a_S = a_rest + (c_m/m)(h' - z_m') while the tyre is on the ground
+                _, a_rest, _, i_s, i_d = _forces(
+                    ms,
+                    md,
+                    k_lin,
+                    c_lin,
+                    km,
+                    cm,
+                    inv_big_m,
+                    inv_m,
+                    bump_c,
+                    bump_k,
+                    reb_c,
+                    reb_k,
+                    ft_min,
+                    sx,
+                    sf,
+                    poly,
+                    dv,
+                    df,
+                    zs,
+                    vs,
+                    zu,
+                    vu,
+                    h,
+                    vu,
+                    i_s,
+                    i_d,
+                )
                 hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest + dd * vu)) / (1.0 + kd * dd)
             else:
                 hd = vp + kp * ed + ki * e + kd * edd_prev
-            a_s, a_sim, _ = _accelerations(p, sx, sf, poly, dv, df, zs, vs, zu, vu, h, hd)
+            # the force law written out here: as a call it was not inlined and cost 3.5x
+            x = zs - zu
+            v = vs - vu
+            if ms == 1:
+                while i_s < sx.size - 2 and x >= sx[i_s + 1]:
+                    i_s += 1
+                while i_s > 0 and x < sx[i_s]:
+                    i_s -= 1
+                fs_ = sf[i_s] + (sf[i_s + 1] - sf[i_s]) / (sx[i_s + 1] - sx[i_s]) * (x - sx[i_s])
+            else:
+                fs_ = k_lin * x
+            if md == 1:
+                while i_d < dv.size - 2 and v >= dv[i_d + 1]:
+                    i_d += 1
+                while i_d > 0 and v < dv[i_d]:
+                    i_d -= 1
+                fd = df[i_d] + (df[i_d + 1] - df[i_d]) / (dv[i_d + 1] - dv[i_d]) * (v - dv[i_d])
+            else:
+                fd = c_lin * v
+            f_stop = 0.0
+            if -x > bump_c:
+                f_stop += bump_k * (-x - bump_c)
+            if x > reb_c:
+                f_stop -= reb_k * (x - reb_c)
+            ft = km * (h - zu) + cm * (hd - vu)
+            if ft < ft_min:
+                ft = ft_min
+            a_s = (-fs_ - fd + f_stop) * inv_big_m
+            a_sim = (fs_ + fd - f_stop + ft) * inv_m
             edd = a_meas - a_sim
             if j == 0:
                 out_h[k] = h
@@ -304,14 +401,46 @@ def nonlinear_simulate(p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out):  
     suspension_deflection, tyre_force (dynamic) at the samples. Inputs are interpolated
     linearly onto the internal steps."""
     dt = sample_dt / n_sub
+    ms, md, k_lin, c_lin, km, cm, inv_big_m, inv_m, bump_c, bump_k, reb_c, reb_k, ft_min = (
+        _constants(p)
+    )
     zs = vs = zu = vu = 0.0
+    i_s = 0
+    i_d = 0
     n = h.size
     for k in range(n):
         for j in range(n_sub):
             w = j / n_sub
             hk = h[k] if k == n - 1 else (1 - w) * h[k] + w * h[k + 1]
             hdk = hd[k] if k == n - 1 else (1 - w) * hd[k] + w * hd[k + 1]
-            a_s, a_u, ft = _accelerations(p, sx, sf, poly, dv, df, zs, vs, zu, vu, hk, hdk)
+            a_s, a_u, ft, i_s, i_d = _forces(
+                ms,
+                md,
+                k_lin,
+                c_lin,
+                km,
+                cm,
+                inv_big_m,
+                inv_m,
+                bump_c,
+                bump_k,
+                reb_c,
+                reb_k,
+                ft_min,
+                sx,
+                sf,
+                poly,
+                dv,
+                df,
+                zs,
+                vs,
+                zu,
+                vu,
+                hk,
+                hdk,
+                i_s,
+                i_d,
+            )
             if j == 0:
                 out[k, 0] = a_u
                 out[k, 1] = a_s
