@@ -1,0 +1,66 @@
+import shutil
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import equiroad
+from equiroad.errors import ConfigError, InputError
+from equiroad.methods.rpc import iterative_rpc
+
+pytest.importorskip("fmpy", reason="needs the fmu extra (equiroad[fmu])")
+if shutil.which("gcc") is None:  # pragma: no cover
+    pytest.skip("building the test FMU needs gcc", allow_module_level=True)
+
+from equiroad.models.fmu import FmuModel, build_quarter_car_fmu
+from tests.conftest import OTHER_VEHICLES
+
+
+@pytest.fixture(scope="module")
+def fmu_path(tmp_path_factory):
+    return build_quarter_car_fmu(tmp_path_factory.mktemp("fmu"), OTHER_VEHICLES["suv"])
+
+
+def test_vrpc_through_the_fmu_agrees_with_the_built_in_model(fmu_path):
+    vehicle = OTHER_VEHICLES["suv"]
+    fs = 1000.0
+    t = np.arange(800) / fs
+    measured = equiroad.simulate(0.003 * np.sin(2 * np.pi * 6 * t), fs, vehicle).accel_unsprung
+    built_in = equiroad.reconstruct(measured, fs, vehicle, dt=1e-4)
+    through_fmu = equiroad.reconstruct(measured, fs, FmuModel(fmu_path), dt=1e-4)
+    # the FMU integrates with RK4 in 1e-5 s sub-steps, the kernel exactly
+    assert_allclose(through_fmu.excitation, built_in.excitation, rtol=0, atol=1e-9)
+    numerical = equiroad.reconstruct(measured, fs, FmuModel(fmu_path, wheel_outputs=None), dt=1e-4)
+    assert numerical.parameters["error_integral"] == "numerical"
+    assert np.max(np.abs(numerical.excitation - built_in.excitation)) < 0.02 * 0.003
+
+
+def test_rpc_through_the_fmu(fmu_path):
+    fs = 1000.0
+    t = np.arange(20000) / fs
+    h = 0.003 * np.sin(2 * np.pi * 5 * t)
+    measured = equiroad.simulate(h, fs, OTHER_VEHICLES["suv"]).accel_unsprung
+    rec = iterative_rpc(measured, fs, FmuModel(fmu_path), max_iterations=6)
+    window = (t > 6) & (t < 14)
+    assert np.max(np.abs(rec.excitation - h)[window]) < 0.02 * 0.003
+
+
+def test_state_save_and_restore(fmu_path):
+    model = FmuModel(fmu_path)
+    model.step(0.01, 0.0, 1e-3)
+    saved = model.get_state()
+    before = model.accel_unsprung(0.01, 0.0)
+    model.step(0.01, 0.0, 1e-2)
+    model.set_state(saved)
+    assert model.accel_unsprung(0.01, 0.0) == pytest.approx(before)
+
+
+def test_bad_fmu_input(fmu_path, tmp_path):
+    with pytest.raises(ConfigError, match="no variable 'wheel_accel'"):
+        FmuModel(fmu_path, output="wheel_accel")
+    with pytest.raises(InputError, match="no such FMU"):
+        FmuModel(tmp_path / "none.fmu")
+    bad = tmp_path / "bad.fmu"
+    bad.write_bytes(b"not a zip")
+    with pytest.raises(InputError, match="not a readable FMU"):
+        FmuModel(bad)
