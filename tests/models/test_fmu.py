@@ -16,9 +16,10 @@ from equiroad.models.fmu import FmuModel, build_quarter_car_fmu
 from tests.conftest import OTHER_VEHICLES
 
 
-@pytest.fixture(scope="module")
-def fmu_path(tmp_path_factory):
-    return build_quarter_car_fmu(tmp_path_factory.mktemp("fmu"), OTHER_VEHICLES["suv"])
+@pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
+def fmu_path(request, tmp_path_factory):
+    folder = tmp_path_factory.mktemp(f"fmu{request.param}")
+    return build_quarter_car_fmu(folder, OTHER_VEHICLES["suv"], fmi_version=request.param)
 
 
 def test_vrpc_through_the_fmu_agrees_with_the_built_in_model(fmu_path):
@@ -27,7 +28,9 @@ def test_vrpc_through_the_fmu_agrees_with_the_built_in_model(fmu_path):
     t = np.arange(800) / fs
     measured = equiroad.simulate(0.003 * np.sin(2 * np.pi * 6 * t), fs, vehicle).accel_unsprung
     built_in = equiroad.reconstruct(measured, fs, vehicle, dt=1e-4)
-    through_fmu = equiroad.reconstruct(measured, fs, FmuModel(fmu_path), dt=1e-4)
+    model = FmuModel(fmu_path)
+    assert model.fmi_version == int(fmu_path.stem[-1])
+    through_fmu = equiroad.reconstruct(measured, fs, model, dt=1e-4)
     # the FMU integrates with RK4 in 1e-5 s sub-steps, the kernel exactly
     assert_allclose(through_fmu.excitation, built_in.excitation, rtol=0, atol=1e-9)
     numerical = equiroad.reconstruct(measured, fs, FmuModel(fmu_path, wheel_outputs=None), dt=1e-4)

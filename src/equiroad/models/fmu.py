@@ -1,11 +1,12 @@
 """FMU vehicle models through fmpy (optional extra ``[fmu]``), behind the model protocol.
 
-:class:`FmuModel` wraps an FMI 2 co-simulation FMU: the excitation and its rate are set
+:class:`FmuModel` wraps an FMI 2 or FMI 3 co-simulation FMU: the excitation and its rate are set
 on two input variables, the wheel acceleration read from an output (names configurable),
 and each protocol step is one ``doStep``. When the FMU also outputs the wheel's
 displacement and velocity (``wheel_outputs``), Virtual RPC uses them for the exact error
-integral. :func:`build_quarter_car_fmu` compiles a small linear quarter-car FMU (C source
-shipped in ``fmu_source/``, FMI headers from fmpy, gcc) for tests and benchmarks.
+integral. :func:`build_quarter_car_fmu` compiles a small linear quarter-car FMU, FMI 2 or
+3 (C sources shipped in ``fmu_source/``, FMI headers from fmpy, gcc) for tests and
+benchmarks.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from pathlib import Path
 from equiroad.errors import ConfigError, InputError
 from equiroad.models.quarter_car import QuarterCar
 
-_SOURCE = Path(__file__).with_name("fmu_source") / "quarter_car_fmi2.c"
+_SOURCES = Path(__file__).with_name("fmu_source")
 _PARAMETER_REFS = {
     "unsprung_mass": 10,
     "sprung_mass": 11,
@@ -27,6 +28,41 @@ _PARAMETER_REFS = {
     "suspension_stiffness": 14,
     "suspension_damping": 15,
 }
+
+
+def _model_description_fmi3(params: QuarterCar) -> str:
+    def variable(name, ref, causality, variability="continuous", start=None):
+        start_attr = f' start="{start!r}"' if start is not None else ""
+        return (
+            f'    <Float64 name="{name}" valueReference="{ref}" causality="{causality}" '
+            f'variability="{variability}"{start_attr}/>\n'
+        )
+
+    variables = (
+        '    <Float64 name="time" valueReference="999" causality="independent" '
+        'variability="continuous"/>\n'
+        + variable("h", 0, "input", start=0.0)
+        + variable("hd", 1, "input", start=0.0)
+        + variable("accel_unsprung", 2, "output")
+        + variable("z_unsprung", 3, "output")
+        + variable("v_unsprung", 4, "output")
+        + "".join(
+            variable(name, ref, "parameter", "fixed", getattr(params, name))
+            for name, ref in _PARAMETER_REFS.items()
+        )
+    )
+    return (
+        '<?xml version="1.0" encoding="UTF-8"?>\n'
+        '<fmiModelDescription fmiVersion="3.0" modelName="QuarterCar" '
+        'instantiationToken="{equiroad-quarter-car-3}">\n'
+        '  <CoSimulation modelIdentifier="QuarterCar" '
+        'canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true"/>\n'
+        f"  <ModelVariables>\n{variables}  </ModelVariables>\n"
+        "  <ModelStructure>\n"
+        '    <Output valueReference="2"/>\n    <Output valueReference="3"/>\n'
+        '    <Output valueReference="4"/>\n'
+        "  </ModelStructure>\n</fmiModelDescription>\n"
+    )
 
 
 def _model_description(params: QuarterCar) -> str:
@@ -62,11 +98,15 @@ def _model_description(params: QuarterCar) -> str:
     )
 
 
-def build_quarter_car_fmu(folder: str | Path, params: QuarterCar | None = None) -> Path:
-    """Compile the reference quarter-car FMU (FMI 2 co-simulation) into ``folder``.
+def build_quarter_car_fmu(
+    folder: str | Path, params: QuarterCar | None = None, fmi_version: int = 2
+) -> Path:
+    """Compile the reference quarter-car FMU (FMI 2 or 3 co-simulation) into ``folder``.
 
     Needs gcc and fmpy (for the FMI headers). Returns the path of ``QuarterCar.fmu``.
     """
+    if fmi_version not in (2, 3):
+        raise InputError(f"fmi_version must be 2 or 3, got {fmi_version!r}")
     params = QuarterCar.paper() if params is None else params
     try:
         import fmpy
@@ -75,16 +115,18 @@ def build_quarter_car_fmu(folder: str | Path, params: QuarterCar | None = None) 
     if shutil.which("gcc") is None:
         raise InputError("building an FMU needs gcc")
     headers = Path(fmpy.__file__).parent / "c-code"
-    work = Path(folder) / "QuarterCar"
-    binaries = work / "binaries" / "linux64"
+    work = Path(folder) / f"QuarterCar{fmi_version}"
+    binaries = work / "binaries" / ("x86_64-linux" if fmi_version == 3 else "linux64")
     binaries.mkdir(parents=True, exist_ok=True)
     subprocess.run(
-        ["gcc", "-O2", "-shared", "-fPIC", f"-I{headers}", "-o",
-         str(binaries / "QuarterCar.so"), str(_SOURCE), "-lm"],
+        ["gcc", "-O2", "-shared", "-fPIC", f"-I{headers}", f"-I{_SOURCES}", "-o",
+         str(binaries / "QuarterCar.so"), str(_SOURCES / f"quarter_car_fmi{fmi_version}.c"),
+         "-lm"],
         check=True, capture_output=True,
     )  # fmt: skip
-    (work / "modelDescription.xml").write_text(_model_description(params))
-    fmu = Path(folder) / "QuarterCar.fmu"
+    describe = _model_description_fmi3 if fmi_version == 3 else _model_description
+    (work / "modelDescription.xml").write_text(describe(params))
+    fmu = Path(folder) / f"QuarterCar{fmi_version}.fmu"
     with zipfile.ZipFile(fmu, "w") as archive:
         for path in work.rglob("*"):
             if path.is_file():
@@ -117,6 +159,7 @@ class FmuModel:
         try:
             from fmpy import extract, read_model_description
             from fmpy.fmi2 import FMU2Slave
+            from fmpy.fmi3 import FMU3Slave
         except ImportError:
             raise InputError("FMU models need fmpy: pip install 'equiroad[fmu]'") from None
         p = Path(path)
@@ -140,29 +183,40 @@ class FmuModel:
         self._starts = [
             (v.valueReference, float(v.start))
             for v in description.modelVariables
-            if v.causality == "parameter" and v.type == "Real" and v.start is not None
+            if v.causality == "parameter" and v.type in ("Real", "Float64") and v.start is not None
         ]
         self._inputs = [refs[inputs[0]], refs[inputs[1]]]
         self._output = [refs[output]]
         self._wheel = [refs[n] for n in wheel_outputs] if wheel_outputs else None
         self._unzipped = extract(str(p))
-        self._fmu = FMU2Slave(
-            guid=description.guid,
+        self.fmi_version = 3 if description.fmiVersion.startswith("3") else 2
+        slave = FMU3Slave if self.fmi_version == 3 else FMU2Slave
+        token = description.instantiationToken if self.fmi_version == 3 else description.guid
+        self._fmu = slave(
+            guid=token,
             unzipDirectory=self._unzipped,
             modelIdentifier=description.coSimulation.modelIdentifier,
             instanceName="equiroad",
         )
         self._fmu.instantiate()
+        if self.fmi_version == 3:
+            self._set, self._get = self._fmu.setFloat64, self._fmu.getFloat64
+        else:
+            self._set, self._get = self._fmu.setReal, self._fmu.getReal
         self._time = 0.0
         self._initialise()
         if self._wheel is None:
             self.wheel_motion = None  # Virtual RPC then integrates the error numerically
 
     def _initialise(self) -> None:
-        self._fmu.setupExperiment(startTime=0.0)
+        if self.fmi_version == 2:
+            self._fmu.setupExperiment(startTime=0.0)
         if self._starts:
-            self._fmu.setReal([r for r, _ in self._starts], [v for _, v in self._starts])
-        self._fmu.enterInitializationMode()
+            self._set([r for r, _ in self._starts], [v for _, v in self._starts])
+        if self.fmi_version == 3:
+            self._fmu.enterInitializationMode(startTime=0.0)
+        else:
+            self._fmu.enterInitializationMode()
         self._fmu.exitInitializationMode()
         self._time = 0.0
 
@@ -173,27 +227,29 @@ class FmuModel:
 
     def step(self, excitation: float, excitation_rate: float, dt: float) -> None:
         """One ``doStep`` of ``dt`` with the inputs set."""
-        self._fmu.setReal(self._inputs, [excitation, excitation_rate])
+        self._set(self._inputs, [excitation, excitation_rate])
         self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=dt)
         self._time += dt
 
     def accel_unsprung(self, excitation: float, excitation_rate: float) -> float:
         """Set the inputs and read the wheel acceleration."""
-        self._fmu.setReal(self._inputs, [excitation, excitation_rate])
-        return self._fmu.getReal(self._output)[0]
+        self._set(self._inputs, [excitation, excitation_rate])
+        return self._get(self._output)[0]
 
     def wheel_motion(self) -> tuple[float, float]:
         """Wheel displacement and velocity from the FMU's outputs."""
-        z, v = self._fmu.getReal(self._wheel)
+        z, v = self._get(self._wheel)
         return z, v
 
     def get_state(self):
         """An FMU state (``fmi2GetFMUstate``) with the communication time."""
-        return (self._fmu.getFMUstate(), self._time)
+        get = self._fmu.getFMUState if self.fmi_version == 3 else self._fmu.getFMUstate
+        return (get(), self._time)
 
     def set_state(self, state) -> None:
         """Restore a state from :meth:`get_state`."""
-        self._fmu.setFMUstate(state[0])
+        put = self._fmu.setFMUState if self.fmi_version == 3 else self._fmu.setFMUstate
+        put(state[0])
         self._time = state[1]
 
     def close(self) -> None:
