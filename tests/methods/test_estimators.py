@@ -23,10 +23,14 @@ def sines():
 
 
 @pytest.mark.parametrize("f", [1.0, 12.0, 25.0])
-def test_inverse_and_rpc_reach_a_tenth_of_a_percent(sines, f):
+def test_inverse_rpc_kalman_reach_a_tenth_of_a_percent(sines, f):
     t, h, accel, fs = sines[f]
     window = (t >= 12.0) & (t <= 18.0)
-    for rec in (model_inverse(accel, fs), iterative_rpc(accel, fs)):
+    for rec in (
+        model_inverse(accel, fs),
+        iterative_rpc(accel, fs),
+        kalman_smoother(accel, fs, noise=0.0),
+    ):
         assert np.max(np.abs(rec.excitation - h)[window]) < 1e-3 * 0.003, rec.method
 
 

@@ -22,6 +22,13 @@ measurement's spectral floor between 0.3 and 0.45 times the sample rate, taken a
 tried and is degenerate here, because the excitation rate enters the acceleration
 directly (through the tyre damper) and, sampled, is nearly white itself, so the
 likelihood explains noise as road.
+
+The excitation's level and ramp are not observable from an acceleration (the response
+has a double zero at s = 0): the smoother's estimate of them rests on the prior, and a
+jump at the start (a sine starting with h' != 0) leaves an offset that fades only with
+the leak (measured: 0.7 % of a 12 Hz sine's amplitude, 10 s later). The smoothed
+excitation is therefore high-passed at ``highpass_hz`` (default 0.1 Hz; the zero-phase
+weight of :mod:`equiroad.methods.spectral`), well below the useful band.
 """
 
 from __future__ import annotations
@@ -36,13 +43,17 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
+from equiroad.methods.inverse import check_highpass
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.spectral import apply_response, highpass_weight
 from equiroad.models.quarter_car import QuarterCar
 
 #: Corner (Hz) of the excitation-rate shaping filter.
 SHAPING_CORNER_HZ = 60.0
 #: Leak (Hz) of the excitation state, below the useful band (see the module notes).
 LEAK_HZ = 0.05
+#: Cut-off (Hz) of the high-pass that removes the unobservable level (module notes).
+LEVEL_HIGHPASS_HZ = 0.1
 #: Lower bound of the noise variance relative to the measurement's variance.
 _R_FLOOR = 1e-14
 
@@ -164,6 +175,7 @@ def kalman_smoother(
     model: QuarterCar | None = None,
     noise: str | float | None = None,
     shaping_corner_hz: float = SHAPING_CORNER_HZ,
+    highpass_hz: float | None = LEVEL_HIGHPASS_HZ,
 ) -> Reconstruction:
     """Reconstruct the excitation with a Kalman filter and RTS smoother.
 
@@ -180,6 +192,9 @@ def kalman_smoother(
         estimated from the data (maximum likelihood) when omitted.
     shaping_corner_hz : float
         Corner of the excitation-rate shaping filter (Hz).
+    highpass_hz : float or None
+        Cut-off (Hz) of the zero-phase high-pass applied to the smoothed excitation
+        (see the module notes); None keeps the smoother's output as it is.
 
     Returns
     -------
@@ -233,9 +248,15 @@ def kalman_smoother(
     s, p_pred, closed_loop = run(log_q, r)
     x_smooth = np.empty((n, 6))
     _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth)
+    excitation = np.ascontiguousarray(x_smooth[:, 4])
+    if highpass_hz is not None:
+        highpass_hz = check_highpass(highpass_hz, fs)
+        excitation = apply_response(
+            excitation, fs, lambda f: highpass_weight(f, highpass_hz), 4.0 / highpass_hz
+        )
     return Reconstruction(
         time=np.arange(n) / fs,
-        excitation=np.ascontiguousarray(x_smooth[:, 4]),
+        excitation=excitation,
         accel_simulated=x_smooth @ h,
         accel_measured=y,
         preliminary_excitation=double_integrate(y, fs)[0],
@@ -245,6 +266,7 @@ def kalman_smoother(
             "noise_rms": math.sqrt(r),
             "noise_estimated": noise_estimated,
             "shaping_corner_hz": shaping_corner_hz,
+            "highpass_hz": highpass_hz,
         },
         model=model,
     )

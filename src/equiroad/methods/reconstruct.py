@@ -55,7 +55,8 @@ def reconstruct(
         derivative term's algebraic loop exactly (``"implicit"``, kd unbounded).
     highpass_hz : float, optional
         Low-frequency regularisation / drift removal (Hz): off by default for vrpc (as
-        in the paper), 0.3 Hz by default for inverse and rpc; unused by kalman.
+        in the paper), 0.3 Hz by default for inverse and rpc, 0.1 Hz for kalman (the
+        excitation's unobservable level).
     noise : float or str, optional
         Kalman measurement-noise RMS (m/s^2) or share ("3%"); estimated when omitted.
     progress : callable, optional
@@ -97,4 +98,6 @@ def reconstruct(
         return iterative_rpc(accel, fs, model, highpass_hz=highpass_hz or DEFAULT_HIGHPASS_HZ)
     from equiroad.methods.kalman import kalman_smoother
 
-    return kalman_smoother(accel, fs, model, noise=noise)
+    if highpass_hz is None:
+        return kalman_smoother(accel, fs, model, noise=noise)
+    return kalman_smoother(accel, fs, model, noise=noise, highpass_hz=highpass_hz)
