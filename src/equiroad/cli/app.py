@@ -394,16 +394,13 @@ def tune(
         analytic_tune,
         default_training_case,
         grid_tune,
-        parse_range,
         training_case_from_files,
     )
+    from equiroad.tuning.ranges import parse_ranges
 
     vehicle = _load_model(model)
     check_loop(loop)
-    ranges = [
-        parse_range(text, f"--{name}-range")
-        for name, text in (("kp", kp_range), ("ki", ki_range), ("kd", kd_range))
-    ]
+    ranges = parse_ranges(kp_range, ki_range, kd_range)
     if (excitation is None) != (measured is None):
         raise InputError("--excitation and --measured go together (a training pair)")
     if output is not None:

@@ -22,22 +22,16 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import apply_response, highpass_weight, lowpass_weight
+from equiroad.methods.spectral import (
+    apply_response,
+    check_highpass,
+    highpass_weight,
+    lowpass_weight,
+)
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
 DEFAULT_HIGHPASS_HZ = 0.3
-
-
-def check_highpass(highpass_hz: float | None, fs: float) -> float | None:
-    """Validate a regularisation cut-off (Hz)."""
-    if highpass_hz is None:
-        return None
-    if not (np.isfinite(highpass_hz) and 0 < highpass_hz < 0.5 * fs):
-        raise InputError(
-            f"--highpass: cut-off must be between 0 and {0.5 * fs:g} Hz, got {highpass_hz!r}"
-        )
-    return float(highpass_hz)
 
 
 def model_inverse(

@@ -43,9 +43,8 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
-from equiroad.methods.inverse import check_highpass
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import apply_response, highpass_weight
+from equiroad.methods.spectral import apply_response, check_highpass, highpass_weight
 from equiroad.models.quarter_car import QuarterCar
 
 #: Corner (Hz) of the excitation-rate shaping filter.

@@ -31,9 +31,14 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import InputError
-from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ, check_highpass
+from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import apply_response, highpass_weight, lowpass_weight
+from equiroad.methods.spectral import (
+    apply_response,
+    check_highpass,
+    highpass_weight,
+    lowpass_weight,
+)
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.errors import InputError
+
 #: Order of the Butterworth power response used as low-frequency regularisation.
 HIGHPASS_ORDER = 4
 
@@ -53,3 +55,14 @@ def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarr
     f = np.fft.rfftfreq(n_fft, 1.0 / fs)
     y = np.fft.irfft(np.fft.rfft(buf) * response(f), n=n_fft)
     return y[lead : lead + n]
+
+
+def check_highpass(cutoff_hz: float | None, fs: float, option: str = "--highpass") -> float | None:
+    """Validate a regularisation cut-off (Hz): None, or between 0 and Nyquist."""
+    if cutoff_hz is None:
+        return None
+    if not (np.isfinite(cutoff_hz) and 0 < cutoff_hz < 0.5 * fs):
+        raise InputError(
+            f"{option}: cut-off must be between 0 and {0.5 * fs:g} Hz, got {cutoff_hz!r}"
+        )
+    return float(cutoff_hz)

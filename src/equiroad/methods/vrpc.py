@@ -23,6 +23,7 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.spectral import check_highpass
 from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
@@ -219,10 +220,7 @@ def preliminary_excitation(
     if highpass_hz is None:
         z_pre, v_pre = double_integrate(accel, fs)
         return accel, z_pre, v_pre
-    if not (math.isfinite(highpass_hz) and 0 < highpass_hz < 0.5 * fs):
-        raise InputError(
-            f"--highpass: cut-off must be between 0 and {0.5 * fs:g} Hz, got {highpass_hz!r}"
-        )
+    check_highpass(highpass_hz, fs)
     sos = signal.butter(2, highpass_hz, btype="highpass", fs=fs, output="sos")
     filtered = signal.sosfiltfilt(sos, accel)
     z_pre, v_pre = double_integrate(filtered, fs)

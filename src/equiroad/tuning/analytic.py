@@ -41,7 +41,7 @@ from equiroad.methods.vrpc_response import (
 )
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.tuning.grid import SETTLE_S, GridResult
-from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_range
+from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 
 #: Frequencies at which the discrete loop response is evaluated, then interpolated.
@@ -194,10 +194,7 @@ def analytic_tune(
     if not isinstance(model, QuarterCar):
         raise InputError("--analytic tuning needs a linear model (its closed-loop response)")
     check_loop(loop)
-    ranges = [
-        r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")
-        for name, r in (("kp", kp_range), ("ki", ki_range), ("kd", kd_range))
-    ]
+    ranges = parse_ranges(kp_range, ki_range, kd_range)
     start = time.perf_counter()
     n_sub = internal_steps_per_sample(case.fs, dt)
     step = 1.0 / (case.fs * n_sub)

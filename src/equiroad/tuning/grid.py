@@ -31,7 +31,7 @@ from equiroad.methods.vrpc import (
     virtual_rpc_batch,
 )
 from equiroad.models.quarter_car import QuarterCar
-from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_range
+from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 
 #: Gain sets per job at most; and samples x sets per job at most (memory of a job).
@@ -201,10 +201,7 @@ def grid_tune(
 
     model = QuarterCar.paper() if model is None else model
     check_loop(loop)
-    ranges = [
-        r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")
-        for name, r in (("kp", kp_range), ("ki", ki_range), ("kd", kd_range))
-    ]
+    ranges = parse_ranges(kp_range, ki_range, kd_range)
     kp, ki, kd = (r.values() for r in ranges)
     grid = np.stack(np.meshgrid(kp, ki, kd, indexing="ij"), axis=-1).reshape(-1, 3)
     n = case.accel.size

@@ -58,3 +58,11 @@ def parse_range(text: str, name: str = "range") -> GainRange:
     if count == 1 and low != high:
         raise InputError(f"{name}: a count of 1 needs low == high, got {text!r}")
     return GainRange(low, high, count)
+
+
+def parse_ranges(kp, ki, kd) -> list[GainRange]:
+    """The three gain ranges, each a :class:`GainRange` or ``low:high:count`` text."""
+    return [
+        r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")
+        for name, r in (("kp", kp), ("ki", ki), ("kd", kd))
+    ]
