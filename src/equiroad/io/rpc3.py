@@ -1,0 +1,258 @@
+"""MTS RPC III time-history files (.rsp, .tim, .drv), read and written in-house.
+
+The format, from its public description: the file is a sequence of 512-byte blocks. The
+header is ``NUM_HEADER_BLOCKS`` blocks of 128-byte parameter records, each a 32-byte
+keyword and a 96-byte value (ASCII, NUL padded); the first three records are always
+FORMAT, NUM_HEADER_BLOCKS and NUM_PARAMS. Data follow the header, demultiplexed in groups:
+for each group of ``PTS_PER_GROUP`` points, every channel's points in turn; the record is
+``FRAMES x PTS_PER_FRAME`` points per channel, the last group padded. ``SHORT_INTEGER``
+data are int16 scaled per channel by ``SCALE.CHAN_n``; ``FLOATING_POINT`` data are
+float32 (also multiplied by the scale). FORMAT says the byte order: BINARY_IEEE_LITTLE_END
+or BINARY_IEEE_BIG_END (BINARY means little-endian too). The standard header has no exact
+sample count (records are whole frames); an optional SAMPLES parameter, which some tools
+write, gives it, and is read and written here (readers that do not know it ignore it).
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.atomic import atomic_write, check_output_path
+from equiroad.io.recording import Channel, Recording
+
+BLOCK = 512
+RECORD = 128
+KEY_LEN = 32
+PARAMS_PER_BLOCK = BLOCK // RECORD
+#: Largest integer used for full scale when writing SHORT_INTEGER data.
+INT_FULL_SCALE = 32752
+_FORMATS = {"BINARY_IEEE_LITTLE_END": "<", "BINARY": "<", "BINARY_IEEE_BIG_END": ">"}
+_DATA_TYPES = {"SHORT_INTEGER": "i2", "FLOATING_POINT": "f4"}
+_REQUIRED = ("CHANNELS", "DELTA_T", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES", "DATA_TYPE")
+
+
+def _parse_header(path: Path, raw: bytes) -> dict[str, str]:
+    if len(raw) < BLOCK:
+        raise InputError(f"{path}: {len(raw)} bytes, shorter than one 512-byte header block")
+
+    def record(index: int) -> tuple[str, str]:
+        chunk = raw[index * RECORD : (index + 1) * RECORD]
+        try:
+            key = chunk[:KEY_LEN].split(b"\0", 1)[0].decode("ascii").strip()
+        except UnicodeDecodeError:
+            raise InputError(f"{path}: header record {index + 1} has a non-ASCII keyword") from None
+        # values are text in the files' 8-bit code page (units like m/s², descriptions)
+        value = chunk[KEY_LEN:].split(b"\0", 1)[0].decode("latin-1").strip()
+        return key, value
+
+    expected = ("FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS")
+    first = [record(i) for i in range(3)]
+    for (key, _), want in zip(first, expected, strict=True):
+        if key != want:
+            raise InputError(f"{path}: header must start with {want}, found keyword {key!r}")
+    params = dict(first)
+    blocks = _integer(path, "NUM_HEADER_BLOCKS", params["NUM_HEADER_BLOCKS"], low=1)
+    count = _integer(path, "NUM_PARAMS", params["NUM_PARAMS"], low=3)
+    if count > blocks * PARAMS_PER_BLOCK:
+        raise InputError(
+            f"{path}: NUM_PARAMS {count} does not fit NUM_HEADER_BLOCKS {blocks} "
+            f"({PARAMS_PER_BLOCK} records per block)"
+        )
+    if len(raw) < blocks * BLOCK:
+        raise InputError(
+            f"{path}: NUM_HEADER_BLOCKS {blocks} needs {blocks * BLOCK} bytes, file has {len(raw)}"
+        )
+    for index in range(3, count):
+        key, value = record(index)
+        if not key or not all(33 <= ord(c) < 127 for c in key):
+            raise InputError(f"{path}: header record {index + 1} has a bad keyword {key!r}")
+        params[key] = value
+    return params
+
+
+def _integer(path: Path, key: str, value: str, low: int = 0) -> int:
+    try:
+        number = int(float(value))
+    except ValueError:
+        raise InputError(f"{path}: {key} must be a number, got {value!r}") from None
+    if number < low or number > 2**40:
+        raise InputError(f"{path}: {key} = {value!r} is out of range")
+    return number
+
+
+def _number(path: Path, key: str, value: str) -> float:
+    try:
+        number = float(value)
+    except ValueError:
+        raise InputError(f"{path}: {key} must be a number, got {value!r}") from None
+    if not math.isfinite(number):
+        raise InputError(f"{path}: {key} must be finite, got {value!r}")
+    return number
+
+
+def read_rpc3(path: str | Path) -> Recording:
+    """Read an RPC III time history.
+
+    Raises
+    ------
+    InputError
+        For a truncated or corrupted file (header order, block or parameter counts, bad
+        keywords, missing or invalid parameters, a channel count that the parameters do
+        not support, data shorter than the header announces), naming the file, the
+        field and the value.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such file")
+    size = p.stat().st_size
+    with p.open("rb") as handle:
+        head = handle.read(min(size, 64 * BLOCK))
+        params = _parse_header(p, head)
+        blocks = int(params["NUM_HEADER_BLOCKS"])
+        if len(head) < blocks * BLOCK:  # a long header
+            handle.seek(0)
+            params = _parse_header(p, handle.read(blocks * BLOCK))
+        order = _FORMATS.get(params["FORMAT"])
+        if order is None:
+            raise InputError(f"{p}: FORMAT {params['FORMAT']!r} is not supported")
+        missing = [k for k in _REQUIRED if k not in params]
+        if missing:
+            raise InputError(f"{p}: header has no {missing[0]}")
+        file_type = params.get("FILE_TYPE", "TIME_HISTORY")
+        if file_type != "TIME_HISTORY":
+            raise InputError(f"{p}: FILE_TYPE {file_type!r} is not a time history")
+        kind = _DATA_TYPES.get(params["DATA_TYPE"])
+        if kind is None:
+            raise InputError(f"{p}: DATA_TYPE {params['DATA_TYPE']!r} is not supported")
+        n_chan = _integer(p, "CHANNELS", params["CHANNELS"], low=1)
+        if n_chan > 4096:
+            raise InputError(f"{p}: CHANNELS = {n_chan} is out of range")
+        dt = _number(p, "DELTA_T", params["DELTA_T"])
+        if dt <= 0:
+            raise InputError(f"{p}: DELTA_T must be positive, got {params['DELTA_T']!r}")
+        per_frame = _integer(p, "PTS_PER_FRAME", params["PTS_PER_FRAME"], low=1)
+        per_group = _integer(p, "PTS_PER_GROUP", params["PTS_PER_GROUP"], low=1)
+        frames = _integer(p, "FRAMES", params["FRAMES"], low=0)
+        points = frames * per_frame
+        groups = math.ceil(points / per_group) if points else 0
+        samples = points
+        if "SAMPLES" in params:
+            samples = _integer(p, "SAMPLES", params["SAMPLES"], low=0)
+            if samples > points:
+                raise InputError(
+                    f"{p}: SAMPLES {samples} exceeds FRAMES x PTS_PER_FRAME = {points}"
+                )
+        itemsize = np.dtype(kind).itemsize
+        data_bytes = groups * per_group * n_chan * itemsize
+        if size < blocks * BLOCK + data_bytes:
+            raise InputError(
+                f"{p}: truncated: CHANNELS {n_chan} x FRAMES {frames} x PTS_PER_FRAME "
+                f"{per_frame} need {data_bytes} data bytes, file has {size - blocks * BLOCK}"
+            )
+        for i in range(1, n_chan + 1):
+            if f"SCALE.CHAN_{i}" not in params and kind == "i2":
+                raise InputError(f"{p}: header has no SCALE.CHAN_{i} (CHANNELS = {n_chan})")
+        handle.seek(blocks * BLOCK)
+        raw = np.frombuffer(handle.read(data_bytes), dtype=order + kind)
+    cube = raw.reshape(groups, n_chan, per_group) if groups else np.zeros((0, n_chan, per_group))
+    fs = 1.0 / dt
+    channels = []
+    for i in range(n_chan):
+        scale = _number(p, f"SCALE.CHAN_{i + 1}", params.get(f"SCALE.CHAN_{i + 1}", "1"))
+        values = cube[:, i, :].reshape(-1)[:samples].astype(float) * scale
+        name = params.get(f"DESC.CHAN_{i + 1}", f"CHAN_{i + 1}") or f"CHAN_{i + 1}"
+        channels.append(Channel(name, values, fs, params.get(f"UNITS.CHAN_{i + 1}", "")))
+    return Recording(channels, metadata=params, source=p)
+
+
+def write_rpc3(
+    path: str | Path,
+    recording: Recording,
+    data_type: str = "SHORT_INTEGER",
+    time_type: str = "RESPONSE",
+    byte_order: str = "little",
+    pts_per_frame: int = 1024,
+    frames_per_group: int = 1,
+    overwrite: bool = False,
+) -> Path:
+    """Write channels (one common sample rate) as an RPC III time history, atomically.
+
+    ``time_type="DRIVE"`` marks a rig drive file. SHORT_INTEGER data are scaled per
+    channel so the peak maps to 32752 counts (quantisation error <= SCALE / 2).
+    """
+    out = check_output_path(path, overwrite=overwrite)
+    chans = recording.channels
+    if not chans:
+        raise InputError(f"{out}: nothing to write (no channels)")
+    rates = {round(ch.fs, 9) for ch in chans}
+    if len(rates) != 1:
+        raise InputError(f"{out}: RPC III needs one sample rate; channels have {sorted(rates)} Hz")
+    n = max(ch.values.size for ch in chans)
+    if any(ch.values.size != n for ch in chans):
+        raise InputError(f"{out}: RPC III needs channels of one length")
+    if data_type not in _DATA_TYPES:
+        raise InputError(f"data type {data_type!r}: use SHORT_INTEGER or FLOATING_POINT")
+    order = {"little": "<", "big": ">"}[byte_order]
+    kind = _DATA_TYPES[data_type]
+    per_group = pts_per_frame * frames_per_group
+    frames = math.ceil(n / pts_per_frame)
+    groups = math.ceil(frames * pts_per_frame / per_group)
+    scales = []
+    params = {
+        "FORMAT": "BINARY_IEEE_LITTLE_END" if order == "<" else "BINARY_IEEE_BIG_END",
+        "NUM_HEADER_BLOCKS": "0",
+        "NUM_PARAMS": "0",
+        "FILE_TYPE": "TIME_HISTORY",
+        "TIME_TYPE": time_type,
+        "DATA_TYPE": data_type,
+        "CHANNELS": str(len(chans)),
+        "DELTA_T": repr(1.0 / chans[0].fs),
+        "PTS_PER_FRAME": str(pts_per_frame),
+        "PTS_PER_GROUP": str(per_group),
+        "FRAMES": str(frames),
+        "SAMPLES": str(n),
+        "INT_FULL_SCALE": str(INT_FULL_SCALE),
+        "REPEATS": "1",
+        "HALF_FRAMES": "0",
+        "BYPASS_FILTER": "0",
+        "PARTITIONS": "1",
+        "PART.CHAN_1": "1",
+        "PART.NCHAN_1": str(len(chans)),
+    }
+    for i, ch in enumerate(chans, start=1):
+        peak = float(np.max(np.abs(ch.values))) if ch.values.size else 0.0
+        scale = (peak / INT_FULL_SCALE if peak > 0 else 1.0) if kind == "i2" else 1.0
+        scales.append(scale)
+        params[f"DESC.CHAN_{i}"] = ch.name
+        params[f"UNITS.CHAN_{i}"] = ch.unit
+        params[f"SCALE.CHAN_{i}"] = repr(scale)
+        params[f"LOWER_LIMIT.CHAN_{i}"] = repr(float(np.min(ch.values)) if ch.values.size else 0.0)
+        params[f"UPPER_LIMIT.CHAN_{i}"] = repr(float(np.max(ch.values)) if ch.values.size else 0.0)
+        params[f"MAP.CHAN_{i}"] = str(i)
+    count = len(params)
+    blocks = math.ceil(count / PARAMS_PER_BLOCK)
+    params["NUM_HEADER_BLOCKS"] = str(blocks)
+    params["NUM_PARAMS"] = str(count)
+    header = bytearray(blocks * BLOCK)
+    for index, (key, value) in enumerate(params.items()):
+        value_bytes = value.encode("latin-1", "replace")
+        if len(key) > KEY_LEN or len(value_bytes) > RECORD - KEY_LEN:
+            raise InputError(f"{out}: header record {key}={value!r} does not fit 128 bytes")
+        start = index * RECORD
+        header[start : start + len(key)] = key.encode("ascii")
+        header[start + KEY_LEN : start + KEY_LEN + len(value_bytes)] = value_bytes
+    cube = np.zeros((groups, len(chans), per_group), dtype=order + kind)
+    for i, (ch, scale) in enumerate(zip(chans, scales, strict=True)):
+        padded = np.zeros(groups * per_group)
+        padded[: ch.values.size] = ch.values / scale
+        if kind == "i2":
+            padded = np.clip(np.rint(padded), -32768, 32767)
+        cube[:, i, :] = padded.reshape(groups, per_group)
+    with atomic_write(out, "wb") as handle:
+        handle.write(bytes(header))
+        handle.write(cube.tobytes())
+    return out
