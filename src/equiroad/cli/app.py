@@ -174,16 +174,23 @@ def reconstruct(
 
     from equiroad.cli.progress import progress_bar
     from equiroad.io.csv import check_output_path, read_csv, write_csv
+    from equiroad.io.formats import format_of, read_recording
     from equiroad.methods.reconstruct import reconstruct as run_reconstruction
 
     if units not in ACCEL_UNITS:
         raise InputError(f"--units: unknown unit {units!r}; use one of m/s2, g, mm/s2")
     vehicle = _load_model(model)
     kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
+    out_format = format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
-    table = read_csv(measured)
-    fs = table.sample_rate()
-    accel = table.column(column) * ACCEL_UNITS[units]
+    if format_of(measured) == "csv":
+        table = read_csv(measured)
+        fs = table.sample_rate()
+        accel = table.column(column) * ACCEL_UNITS[units]
+        time_values = table.column("time")
+    else:
+        channel = read_recording(measured).channel(column)
+        fs, accel, time_values = channel.fs, channel.values * ACCEL_UNITS[units], channel.time
     start = time.perf_counter()
     with progress_bar() as update:
         rec = run_reconstruction(
@@ -193,8 +200,21 @@ def reconstruct(
         )  # fmt: skip
     wall = time.perf_counter() - start
     columns = rec.columns()
-    columns["time"] = table.column("time")
-    write_csv(output, columns, overwrite=force, inputs=(measured,))
+    columns["time"] = time_values
+    if out_format == "csv":
+        write_csv(output, columns, overwrite=force, inputs=(measured,))
+    else:
+        from equiroad.io.formats import write_recording
+        from equiroad.io.recording import Channel, Recording
+
+        if out_format == "rpc3":  # a rig drive file: the excitation only
+            drive = Recording([Channel("excitation", rec.excitation, fs, "m")])
+            write_recording(output, drive, overwrite=force, time_type="DRIVE")
+        else:
+            names = [k for k in columns if k != "time"]
+            unit = {"excitation": "m"}
+            chans = [Channel(k, columns[k], fs, unit.get(k, "m/s2")) for k in names]
+            write_recording(output, Recording(chans), overwrite=force)
     summary = {
         "output": str(output),
         "method": rec.method,
@@ -762,6 +782,47 @@ def compare(
     for case in rows[0]["wall_s"]:
         table.add_row(f"wall s: {case}", *(f"{r['wall_s'][case]:.3g}" for r in rows))
     Console(width=140).print(table)
+
+
+@app.command()
+def info(
+    path: Annotated[Path, typer.Argument(help="A recording (csv, rsp/tim/drv, mat).")],
+    file_format: Annotated[
+        str | None, typer.Option("--format", help="csv, rpc3 or mat (default: by extension).")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """List a recording's channels, units, sample rates and durations."""
+    from equiroad.io.formats import describe, read_recording
+
+    summary = describe(read_recording(path, file_format))
+    if as_json:
+        _emit_json(summary)
+        return
+    for ch in summary["channels"]:
+        typer.echo(
+            f"{ch['name']:<24} {ch['unit'] or '-':<8} {ch['fs']:>10g} Hz "
+            f"{ch['samples']:>10} samples {ch['duration_s']:>10.4g} s"
+        )
+
+
+@app.command()
+def convert(
+    source: Annotated[Path, typer.Argument(help="Input recording.")],
+    target: Annotated[Path, typer.Argument(help="Output recording.")],
+    format_in: Annotated[str | None, typer.Option("--format-in", help="Input format.")] = None,
+    format_out: Annotated[str | None, typer.Option("--format-out", help="Output format.")] = None,
+    force: ForceOption = False,
+) -> None:
+    """Convert a recording between csv, RPC III and MAT."""
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.formats import format_of, read_recording, write_recording
+
+    format_of(target, format_out)
+    check_output_path(target, overwrite=force, inputs=(source,))
+    recording = read_recording(source, format_in)
+    write_recording(target, recording, format_out, overwrite=force)
+    typer.echo(f"wrote {target}: {len(recording.channels)} channels")
 
 
 def main(argv: list[str] | None = None) -> int:

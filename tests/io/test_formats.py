@@ -1,0 +1,66 @@
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from equiroad.cli.app import main
+from equiroad.errors import InputError
+from equiroad.io.formats import format_of, read_recording, write_recording
+from equiroad.io.recording import Channel, Recording
+
+
+def _rec():
+    t = np.arange(2000) / 500.0
+    return Recording(
+        [Channel("FL", np.sin(t * 7), 500.0, "m/s2"), Channel("FR", np.cos(t * 3), 500.0, "g")]
+    )
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".rsp", ".mat", ".drv"])
+def test_round_trip_every_format(tmp_path, suffix):
+    path = write_recording(tmp_path / f"a{suffix}", _rec())
+    back = read_recording(path)
+    assert back.names() == ["FL", "FR"]
+    for ours, original in zip(back.channels, _rec().channels, strict=True):
+        assert ours.fs == pytest.approx(500.0)
+        assert_allclose(ours.values, original.values, atol=1e-4)
+        if suffix in (".rsp", ".mat", ".drv"):
+            assert ours.unit == original.unit
+
+
+def test_format_errors(tmp_path):
+    with pytest.raises(InputError, match=r"unknown file extension .\.xyz."):
+        format_of(tmp_path / "a.xyz")
+    with pytest.raises(InputError, match="--format: unknown format 'tdms'"):
+        format_of(tmp_path / "a.csv", "tdms")
+    mixed = Recording([Channel("a", np.zeros(10), 100.0), Channel("b", np.zeros(10), 50.0)])
+    with pytest.raises(InputError, match="one time base needed"):
+        write_recording(tmp_path / "m.csv", mixed)
+    with pytest.raises(InputError, match="no channel 'RR' \\(channels: FL, FR\\)"):
+        _rec().channel("RR")
+
+
+def test_info_convert_and_drive_output(capsys, tmp_path):
+    src = write_recording(tmp_path / "in.csv", _rec())
+    assert main(["convert", str(src), str(tmp_path / "out.rsp")]) == 0
+    capsys.readouterr()
+    assert main(["info", str(tmp_path / "out.rsp"), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert [c["name"] for c in summary["channels"]] == ["FL", "FR"]
+    assert summary["channels"][0]["samples"] == 2000
+    # a reconstruction written as an RPC III drive file
+    import equiroad
+
+    t = np.arange(3000) / 1000.0
+    accel = equiroad.simulate(0.003 * np.sin(2 * np.pi * 4 * t), 1000.0).accel_unsprung
+    meas = write_recording(
+        tmp_path / "meas.rsp", Recording([Channel("accel_unsprung", accel, 1000.0, "m/s2")])
+    )
+    assert main(["reconstruct", str(meas), "-o", str(tmp_path / "road.drv")]) == 0
+    drive = read_recording(tmp_path / "road.drv")
+    assert drive.names() == ["excitation"] and drive.metadata["TIME_TYPE"] == "DRIVE"
+    assert drive.channels[0].unit == "m"
+    code = main(["convert", str(src), str(src), "--force"])
+    err = capsys.readouterr().err
+    assert code == 2 and "refusing to overwrite the input" in err
