@@ -117,7 +117,7 @@ def _bad_files(tmp_path):
         "missing file": (None, "no such file"),
         "missing column": (
             "time,other\n" + "".join(r.split(",", 1)[0] + ",1\n" for r in rows[1:]),
-            "missing column 'accel_unsprung'",
+            "no channel 'accel_unsprung' (channels: other)",
         ),
         "non-numeric": (
             "".join(rows[:5]) + "0.004,abc\n" + "".join(rows[6:]),

@@ -27,8 +27,6 @@ app = typer.Typer(
     rich_markup_mode=None,
 )
 
-#: Acceleration units accepted by --units, as factors to m/s^2.
-ACCEL_UNITS = {"m/s2": 1.0, "m/s^2": 1.0, "g": 9.80665, "mm/s2": 1e-3, "mm/s^2": 1e-3}
 
 ModelOption = Annotated[
     Path | None, typer.Option("--model", help="Model TOML file with a [quarter_car] table.")
@@ -138,14 +136,25 @@ def simulate(
 
 @app.command()
 def reconstruct(
-    measured: Annotated[Path, typer.Argument(help="CSV with time and the wheel acceleration.")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Excitation CSV to write.")],
+    measured: Annotated[
+        Path, typer.Argument(help="Recording: csv (time + columns), rsp/tim/drv or mat.")
+    ],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="Output: csv, mat, or rsp/drv (a drive file).")
+    ],
     column: Annotated[
-        str, typer.Option("--column", help="Acceleration column name.")
-    ] = "accel_unsprung",
+        list[str] | None,
+        typer.Option("--column", help="Acceleration channel (repeatable) [accel_unsprung]."),
+    ] = None,
+    all_channels: Annotated[bool, typer.Option("--all", help="Reconstruct every channel.")] = False,
     units: Annotated[
-        str, typer.Option("--units", help="Units of the acceleration column: m/s2, g, mm/s2.")
-    ] = "m/s2",
+        str | None,
+        typer.Option("--units", help="Override the channels' units: m/s2, g, mm/s2."),
+    ] = None,
+    resample: Annotated[
+        float | None,
+        typer.Option("--resample", help="Put channels on different rates onto this rate (Hz)."),
+    ] = None,
     model: ModelOption = None,
     kp: KpOption = None,
     ki: KiOption = None,
@@ -169,79 +178,118 @@ def reconstruct(
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Reconstruct the excitation from a measured wheel acceleration."""
+    """Reconstruct the excitation from measured wheel accelerations (one or more channels)."""
     import time
 
+    from equiroad.batch.job import reconstruct_recording
     from equiroad.cli.progress import progress_bar
-    from equiroad.io.csv import check_output_path, read_csv, write_csv
-    from equiroad.io.formats import format_of, read_recording
-    from equiroad.methods.reconstruct import reconstruct as run_reconstruction
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.formats import format_of
 
-    if units not in ACCEL_UNITS:
-        raise InputError(f"--units: unknown unit {units!r}; use one of m/s2, g, mm/s2")
-    vehicle = _load_model(model)
+    if units is not None:
+        from equiroad.io.units import ACCELERATION
+
+        if units not in ACCELERATION:
+            raise InputError(f"--units: unknown unit {units!r}; use one of m/s2, g, mm/s2")
+    if method == "kalman" and noise is not None:
+        from equiroad.methods.kalman import parse_noise
+
+        parse_noise(noise, np.ones(1))  # validate before any work
+    models = _load_models(model)
     kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
     out_format = format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
-    if format_of(measured) == "csv":
-        table = read_csv(measured)
-        fs = table.sample_rate()
-        accel = table.column(column) * ACCEL_UNITS[units]
-        time_values = table.column("time")
-    else:
-        channel = read_recording(measured).channel(column)
-        fs, accel, time_values = channel.fs, channel.values * ACCEL_UNITS[units], channel.time
+    settings = {"method": method, "kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
+    settings |= {"highpass_hz": highpass, "noise": noise}
     start = time.perf_counter()
     with progress_bar() as update:
-        rec = run_reconstruction(
-            accel, fs, vehicle, method=method, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop,
-            highpass_hz=highpass, noise=noise,
-            progress=lambda done, total: update("Virtual RPC", done, total),
-        )  # fmt: skip
+        settings["progress"] = lambda done, total: update("reconstruct", done, total)
+        t, results = reconstruct_recording(
+            measured, column, all_channels, units, resample, models, **settings
+        )
     wall = time.perf_counter() - start
-    columns = rec.columns()
-    columns["time"] = time_values
-    if out_format == "csv":
-        write_csv(output, columns, overwrite=force, inputs=(measured,))
-    else:
-        from equiroad.io.formats import write_recording
-        from equiroad.io.recording import Channel, Recording
-
-        if out_format == "rpc3":  # a rig drive file: the excitation only
-            drive = Recording([Channel("excitation", rec.excitation, fs, "m")])
-            write_recording(output, drive, overwrite=force, time_type="DRIVE")
-        else:
-            names = [k for k in columns if k != "time"]
-            unit = {"excitation": "m"}
-            chans = [Channel(k, columns[k], fs, unit.get(k, "m/s2")) for k in names]
-            write_recording(output, Recording(chans), overwrite=force)
+    _write_results(output, out_format, measured, t, results, force)
+    channels = []
+    for r in results:
+        rec = r.reconstruction
+        entry = {
+            "channel": r.name,
+            "rms_accel_error": rec.rms_accel_error,
+            "rms_accel_measured": float(np.sqrt(np.mean(rec.accel_measured**2))),
+            "rms_excitation": float(np.sqrt(np.mean(rec.excitation**2))),
+        }
+        if rec.details:
+            entry["details"] = rec.details
+        if method == "kalman":
+            entry["noise_rms"] = rec.parameters["noise_rms"]
+        channels.append(entry)
+    first = results[0].reconstruction
     summary = {
         "output": str(output),
-        "method": rec.method,
-        "samples": int(accel.size),
-        "fs": fs,
-        "rms_accel_error": rec.rms_accel_error,
-        "rms_accel_measured": float(np.sqrt(np.mean(accel**2))),
-        "rms_excitation": float(np.sqrt(np.mean(rec.excitation**2))),
+        "method": first.method,
+        "samples": int(t.size),
+        "fs": first.fs,
+        **{k: v for k, v in channels[0].items() if k != "channel"},
         "kp": kp,
         "ki": ki,
         "kd": kd,
         "loop": loop,
         "highpass_hz": highpass,
-        "dt": rec.parameters.get("dt"),
+        "dt": first.parameters.get("dt"),
         "wall_s": wall,
+        "channels": channels,
     }
-    if rec.details:
-        summary["details"] = rec.details
-    if method == "kalman":
-        summary["noise_rms"] = rec.parameters["noise_rms"]
     if as_json:
         _emit_json(summary)
-    else:
+        return
+    for entry in channels:
         typer.echo(
-            f"wrote {output}: {accel.size} samples at {fs:g} Hz, RMS acceleration error "
-            f"{rec.rms_accel_error:.4g} m/s² (measured RMS {summary['rms_accel_measured']:.4g})"
+            f"{entry['channel']}: RMS acceleration error {entry['rms_accel_error']:.4g} m/s² "
+            f"(measured RMS {entry['rms_accel_measured']:.4g}), excitation RMS "
+            f"{entry['rms_excitation'] * 1e3:.4g} mm"
         )
+    typer.echo(f"wrote {output}: {t.size} samples at {first.fs:g} Hz")
+
+
+def _load_models(path: Path | None) -> dict:
+    from equiroad.io.model_file import load_models
+    from equiroad.models.quarter_car import QuarterCar
+
+    return {"default": QuarterCar.paper()} if path is None else load_models(path)
+
+
+def _write_results(output, out_format, measured, t, results, force) -> None:
+    """One result: the stable four columns; several: per-channel columns or channels."""
+    from equiroad.io.csv import write_csv
+    from equiroad.io.formats import write_recording
+    from equiroad.io.recording import Channel, Recording
+
+    fs = results[0].reconstruction.fs
+    single = len(results) == 1
+    if out_format == "rpc3":  # a rig drive file: the excitations only
+        names = ["excitation"] if single else [r.name for r in results]
+        drive = [
+            Channel(n, r.reconstruction.excitation, fs, "m")
+            for n, r in zip(names, results, strict=True)
+        ]
+        write_recording(output, Recording(drive), overwrite=force, time_type="DRIVE")
+        return
+    columns = {"time": t}
+    for r in results:
+        suffix = "" if single else f"_{r.name}"
+        for key, value in r.reconstruction.columns().items():
+            if key != "time":
+                columns[key + suffix] = value
+    if out_format == "csv":
+        write_csv(output, columns, overwrite=force, inputs=(measured,))
+        return
+    units = {"excitation": "m"}
+    chans = [
+        Channel(k, v, fs, units.get(k.split("_")[0], "m/s2"))
+        for k, v in columns.items()
+        if k != "time"
+    ]
+    write_recording(output, Recording(chans), overwrite=force)
 
 
 def _run_verify(

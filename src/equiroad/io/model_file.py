@@ -10,6 +10,57 @@ from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 
 
+def load_models(path: str | Path) -> dict:
+    """All models of a file: ``{"default": model, "<channel>": model, ...}``.
+
+    Channel tables ``[quarter_car.FL]`` beside the shared ``[quarter_car]`` keys override
+    any of those keys for that channel (e.g. a heavier front corner).
+    """
+    p = Path(path)
+    doc = _document(p)
+    shared, per_channel = _split(p, doc)
+    default = _build(p, doc, shared, "[quarter_car]")
+    models = {"default": default}
+    for name, table in per_channel.items():
+        models[name] = _build(p, doc, shared | table, f"[quarter_car.{name}]")
+    return models
+
+
+def _split(p: Path, doc: dict) -> tuple[dict, dict]:
+    table = doc["quarter_car"]
+    shared = {k: v for k, v in table.items() if not isinstance(v, dict)}
+    per_channel = {k: v for k, v in table.items() if isinstance(v, dict)}
+    return shared, per_channel
+
+
+def _build(p: Path, doc: dict, table: dict, label: str):
+    base = QuarterCar.from_mapping(table, source=f"{p}: {label}")
+    if "nonlinear" not in doc:
+        return base
+    if not isinstance(doc["nonlinear"], dict):
+        raise ConfigError(f"{p}: 'nonlinear' must be a table")
+    return NonlinearQuarterCar.from_mapping(base, doc["nonlinear"], source=f"{p}: [nonlinear]")
+
+
+def _document(p: Path) -> dict:
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such model file")
+    try:
+        doc = tomllib.loads(p.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"{p}: cannot read ({exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
+    if not isinstance(doc.get("quarter_car"), dict):
+        raise ConfigError(f"{p}: missing [quarter_car] table")
+    others = [k for k in doc if k not in ("quarter_car", "nonlinear")]
+    if others:
+        raise ConfigError(
+            f"{p}: unknown table or key {others[0]!r} (expected [quarter_car], [nonlinear])"
+        )
+    return doc
+
+
 def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     """Load a vehicle model from a TOML file.
 
@@ -26,25 +77,6 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
         table, or any bad key (see :meth:`QuarterCar.from_mapping`).
     """
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such model file")
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: cannot read ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    table = doc.get("quarter_car")
-    if not isinstance(table, dict):
-        raise ConfigError(f"{p}: missing [quarter_car] table")
-    others = [k for k in doc if k not in ("quarter_car", "nonlinear")]
-    if others:
-        raise ConfigError(
-            f"{p}: unknown table or key {others[0]!r} (expected [quarter_car], [nonlinear])"
-        )
-    base = QuarterCar.from_mapping(table, source=f"{p}: [quarter_car]")
-    if "nonlinear" not in doc:
-        return base
-    if not isinstance(doc["nonlinear"], dict):
-        raise ConfigError(f"{p}: 'nonlinear' must be a table")
-    return NonlinearQuarterCar.from_mapping(base, doc["nonlinear"], source=f"{p}: [nonlinear]")
+    doc = _document(p)
+    shared, _ = _split(p, doc)
+    return _build(p, doc, shared, "[quarter_car]")

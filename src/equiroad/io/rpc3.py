@@ -210,7 +210,7 @@ def write_rpc3(
         "TIME_TYPE": time_type,
         "DATA_TYPE": data_type,
         "CHANNELS": str(len(chans)),
-        "DELTA_T": repr(1.0 / chans[0].fs),
+        "DELTA_T": repr(float(1.0 / chans[0].fs)),
         "PTS_PER_FRAME": str(pts_per_frame),
         "PTS_PER_GROUP": str(per_group),
         "FRAMES": str(frames),
@@ -229,7 +229,7 @@ def write_rpc3(
         scales.append(scale)
         params[f"DESC.CHAN_{i}"] = ch.name
         params[f"UNITS.CHAN_{i}"] = ch.unit
-        params[f"SCALE.CHAN_{i}"] = repr(scale)
+        params[f"SCALE.CHAN_{i}"] = repr(float(scale))
         params[f"LOWER_LIMIT.CHAN_{i}"] = repr(float(np.min(ch.values)) if ch.values.size else 0.0)
         params[f"UPPER_LIMIT.CHAN_{i}"] = repr(float(np.max(ch.values)) if ch.values.size else 0.0)
         params[f"MAP.CHAN_{i}"] = str(i)

@@ -1,0 +1,33 @@
+"""Units of measured channels, converted to SI."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from equiroad.errors import InputError
+
+STANDARD_GRAVITY = 9.80665
+#: Acceleration units and their factor to m/s^2.
+ACCELERATION = {
+    "m/s2": 1.0, "m/s^2": 1.0, "m/s²": 1.0, "m s-2": 1.0,
+    "g": STANDARD_GRAVITY, "G": STANDARD_GRAVITY,
+    "mm/s2": 1e-3, "mm/s^2": 1e-3, "mm/s²": 1e-3,
+}  # fmt: skip
+#: Length units and their factor to m.
+LENGTH = {"m": 1.0, "mm": 1e-3}
+
+
+def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray:
+    """An acceleration channel in m/s^2; an empty unit is taken as m/s^2.
+
+    Raises
+    ------
+    InputError
+        When the unit is not an acceleration (naming the source and the unit).
+    """
+    key = (unit or "m/s2").strip()
+    if key not in ACCELERATION:
+        raise InputError(
+            f"{source}: unit {unit!r} does not fit an acceleration (use m/s2, g or mm/s2)"
+        )
+    return np.asarray(values, dtype=float) * ACCELERATION[key]
