@@ -2,6 +2,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from equiroad.cli.app import main
@@ -17,23 +19,34 @@ def _rec():
     )
 
 
-@pytest.mark.parametrize("suffix", [".csv", ".rsp", ".mat", ".drv"])
+NEEDS = {".h5": "h5py", ".mf4": "asammdf", ".tdms": "nptdms", "mat73": "h5py"}
+SUFFIXES = [".csv", ".rsp", ".mat", ".drv", ".h5", ".mf4", ".tdms", "mat73"]
+
+
+def _require(suffix):
+    if suffix in NEEDS:
+        pytest.importorskip(NEEDS[suffix], reason=f"needs {NEEDS[suffix]} (an optional extra)")
+
+
+@pytest.mark.parametrize("suffix", SUFFIXES)
 def test_round_trip_every_format(tmp_path, suffix):
-    path = write_recording(tmp_path / f"a{suffix}", _rec())
+    _require(suffix)
+    fmt = "mat73" if suffix == "mat73" else None
+    path = write_recording(tmp_path / ("a.mat" if fmt else f"a{suffix}"), _rec(), fmt)
     back = read_recording(path)
     assert back.names() == ["FL", "FR"]
     for ours, original in zip(back.channels, _rec().channels, strict=True):
         assert ours.fs == pytest.approx(500.0)
         assert_allclose(ours.values, original.values, atol=1e-4)
-        if suffix in (".rsp", ".mat", ".drv"):
+        if suffix not in (".csv", "mat73"):  # csv and v7.3 store no units
             assert ours.unit == original.unit
 
 
 def test_format_errors(tmp_path):
     with pytest.raises(InputError, match=r"unknown file extension .\.xyz."):
         format_of(tmp_path / "a.xyz")
-    with pytest.raises(InputError, match="--format: unknown format 'tdms'"):
-        format_of(tmp_path / "a.csv", "tdms")
+    with pytest.raises(InputError, match="--format: unknown format 'xlsx'"):
+        format_of(tmp_path / "a.csv", "xlsx")
     mixed = Recording([Channel("a", np.zeros(10), 100.0), Channel("b", np.zeros(10), 50.0)])
     with pytest.raises(InputError, match="one time base needed"):
         write_recording(tmp_path / "m.csv", mixed)
@@ -64,3 +77,28 @@ def test_info_convert_and_drive_output(capsys, tmp_path):
     code = main(["convert", str(src), str(src), "--force"])
     err = capsys.readouterr().err
     assert code == 2 and "refusing to overwrite the input" in err
+
+
+@settings(
+    max_examples=40, deadline=5000, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    suffix=st.sampled_from(SUFFIXES),
+    edits=st.lists(st.tuples(st.integers(0, 4000), st.integers(0, 255)), min_size=1, max_size=10),
+    cut=st.one_of(st.none(), st.integers(0, 6000)),
+)
+def test_every_reader_survives_corrupted_bytes(tmp_path, suffix, edits, cut):
+    _require(suffix)
+    fmt = "mat73" if suffix == "mat73" else None
+    name = "f.mat" if fmt else f"f{suffix}"
+    raw = bytearray(write_recording(tmp_path / name, _rec(), fmt, overwrite=True).read_bytes())
+    for position, value in edits:
+        if position < len(raw):
+            raw[position] = value
+    if cut is not None:
+        raw = raw[:cut]
+    (tmp_path / name).write_bytes(bytes(raw))
+    try:
+        read_recording(tmp_path / name, fmt)
+    except InputError:
+        pass

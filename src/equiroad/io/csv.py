@@ -73,6 +73,8 @@ def read_csv(path: str | Path) -> CsvTable:
             data = np.loadtxt(
                 p, delimiter=",", skiprows=1, ndmin=2, dtype=float, encoding="utf-8-sig"
             )
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except ValueError:
         _locate_bad_cell(p, names)
         raise InputError(f"{p}: cannot parse the numeric data") from None

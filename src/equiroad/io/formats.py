@@ -6,6 +6,11 @@ The format is chosen by the file's extension or given explicitly:
 - ``rpc3`` (``.rsp``, ``.tim``, ``.drv``, ``.rpc``): MTS RPC III time history;
 - ``mat``: MATLAB v5 (scipy.io): one numeric vector per channel and either ``time`` (s)
   or a scalar ``fs`` (Hz); units in an optional ``units`` struct (channel name -> text).
+  v7.3 (HDF5-based) files are recognised and read; ``mat73`` writes one (h5py);
+- ``hdf5`` (``.h5``, ``.hdf5``): one dataset per channel with ``fs`` and ``unit``
+  attributes (h5py, extra ``[hdf5]``);
+- ``mdf`` (``.mf4``, ``.mdf``): ASAM MDF4 (asammdf, extra ``[mdf]``);
+- ``tdms`` (``.tdms``): NI TDMS waveforms (npTDMS, extra ``[tdms]``).
 """
 
 from __future__ import annotations
@@ -24,8 +29,13 @@ EXTENSIONS = {
     ".drv": "rpc3",
     ".rpc": "rpc3",
     ".mat": "mat",
+    ".h5": "hdf5",
+    ".hdf5": "hdf5",
+    ".mf4": "mdf",
+    ".mdf": "mdf",
+    ".tdms": "tdms",
 }
-FORMATS = ("csv", "rpc3", "mat")
+FORMATS = ("csv", "rpc3", "mat", "mat73", "hdf5", "mdf", "tdms")
 
 
 def format_of(path: str | Path, fmt: str | None = None) -> str:
@@ -50,8 +60,24 @@ def read_recording(path: str | Path, fmt: str | None = None) -> Recording:
         from equiroad.io.rpc3 import read_rpc3
 
         return read_rpc3(path)
-    if kind == "mat":
+    if kind in ("mat", "mat73"):
+        from equiroad.io.hdf5 import is_mat73, read_mat73
+
+        if kind == "mat73" or is_mat73(Path(path)):
+            return read_mat73(path)
         return _read_mat(Path(path))
+    if kind == "hdf5":
+        from equiroad.io.hdf5 import read_hdf5
+
+        return read_hdf5(path)
+    if kind == "mdf":
+        from equiroad.io.mdf import read_mdf
+
+        return read_mdf(path)
+    if kind == "tdms":
+        from equiroad.io.tdms import read_tdms
+
+        return read_tdms(path)
     from equiroad.io.csv import read_csv
 
     table = read_csv(path)
@@ -80,7 +106,17 @@ def write_recording(
         from equiroad.io.rpc3 import write_rpc3
 
         return write_rpc3(path, recording, overwrite=overwrite, **options)
+    writers = {"hdf5": "write_hdf5", "mdf": "write_mdf", "tdms": "write_tdms"}
+    if kind in writers:
+        import importlib
+
+        module = importlib.import_module(f"equiroad.io.{'hdf5' if kind == 'hdf5' else kind}")
+        return getattr(module, writers[kind])(path, recording, overwrite=overwrite)
     _common_time_base(path, recording)
+    if kind == "mat73":
+        from equiroad.io.hdf5 import write_mat73
+
+        return write_mat73(path, recording, overwrite=overwrite)
     if kind == "mat":
         return _write_mat(Path(path), recording, overwrite)
     from equiroad.io.csv import write_csv
