@@ -873,6 +873,85 @@ def convert(
     typer.echo(f"wrote {target}: {len(recording.channels)} channels")
 
 
+@app.command()
+def batch(
+    inputs: Annotated[list[Path], typer.Argument(help="Recordings to reconstruct.")],
+    out: Annotated[Path, typer.Option("-o", "--out", help="Output folder (created).")],
+    config: Annotated[
+        Path | None,
+        typer.Option("--config", help="TOML: model tables and a [reconstruct] table."),
+    ] = None,
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address (equiroad[dask]).")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """Reconstruct many recordings: progress, summary table, resumable, bad files skipped."""
+    from equiroad.batch.executors import open_executor
+    from equiroad.batch.run import run_batch
+    from equiroad.cli.progress import progress_bar
+
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: -o must be a folder")
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
+    out.mkdir(exist_ok=True)
+    with open_executor(scheduler) as pool, progress_bar() as update:
+        results = run_batch(
+            inputs, out, config, executor=pool,
+            progress=lambda done, total: update("batch", done, total),
+        )  # fmt: skip
+    rows = []
+    for r in results:
+        if r["channels"]:
+            for ch in r["channels"]:
+                rows.append({"file": r["file"], **ch, "status": r["status"]})
+        else:
+            rows.append({"file": r["file"], "channel": "", "status": r["status"]})
+    from equiroad.io.atomic import atomic_write
+
+    with atomic_write(out / "summary.csv") as handle:
+        names = ["file", "channel", "duration_s", "rms_accel_error", "rms_excitation", "status"]
+        handle.write(",".join(names) + "\n")
+        for row in rows:
+            handle.write(
+                ",".join(
+                    f'"{row.get(k, "")}"' if k in ("file", "status") else str(row.get(k, ""))
+                    for k in names
+                )
+                + "\n"
+            )
+    failed = sum(1 for r in results if r["status"].startswith("error"))
+    if as_json:
+        _emit_json({"files": results, "failed": failed, "summary": str(out / "summary.csv")})
+    else:
+        from rich.console import Console
+        from rich.table import Table
+
+        table = Table(title=f"batch: {len(results)} files, {failed} failed")
+        for name in (
+            "file",
+            "channel",
+            "duration s",
+            "RMS accel. error",
+            "excitation RMS",
+            "status",
+        ):
+            table.add_column(name)
+        for row in rows:
+            table.add_row(
+                Path(row["file"]).name,
+                row.get("channel", ""),
+                f"{row['duration_s']:.4g}" if "duration_s" in row else "",
+                f"{row['rms_accel_error']:.4g}" if "rms_accel_error" in row else "",
+                f"{row['rms_excitation'] * 1e3:.4g} mm" if "rms_excitation" in row else "",
+                row["status"],
+            )
+        Console(width=140).print(table)
+    if failed == len(results):
+        raise typer.Exit(1)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app and map errors to one line on stderr and an exit code."""
     args = sys.argv[1:] if argv is None else argv

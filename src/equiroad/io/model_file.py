@@ -53,10 +53,11 @@ def _document(p: Path) -> dict:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
     if not isinstance(doc.get("quarter_car"), dict):
         raise ConfigError(f"{p}: missing [quarter_car] table")
-    others = [k for k in doc if k not in ("quarter_car", "nonlinear")]
+    others = [k for k in doc if k not in ("quarter_car", "nonlinear", "reconstruct")]
     if others:
         raise ConfigError(
-            f"{p}: unknown table or key {others[0]!r} (expected [quarter_car], [nonlinear])"
+            f"{p}: unknown table or key {others[0]!r} "
+            "(expected [quarter_car], [nonlinear], [reconstruct])"
         )
     return doc
 

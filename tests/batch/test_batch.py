@@ -1,0 +1,96 @@
+import json
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.batch.run import run_batch
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+from equiroad.io.formats import read_recording
+
+CONFIG = """[quarter_car]
+unsprung_mass = 50
+sprung_mass = 400
+tyre_stiffness = 138200
+tyre_damping = 220
+suspension_stiffness = 19300
+suspension_damping = 2500
+[reconstruct]
+columns = ["FL", "FR"]
+kp = 40.0
+output_format = "{fmt}"
+"""
+
+
+@pytest.fixture
+def files(tmp_path):
+    fs = 500.0
+    t = np.arange(1500) / fs
+    paths = []
+    for i in range(3):
+        cols = {"time": t}
+        for j, name in enumerate(("FL", "FR")):
+            h = 0.002 * np.sin(2 * np.pi * (2 + i + j) * t)
+            cols[name] = equiroad.simulate(h, fs).accel_unsprung
+        paths.append(write_csv(tmp_path / f"run{i}.csv", cols))
+    bad = tmp_path / "broken.csv"
+    bad.write_text("time,FL,FR\n0,1\n")
+    return [*paths, bad]
+
+
+def test_batch_runs_resumes_and_skips_bad_files(capsys, files, tmp_path):
+    config = tmp_path / "batch.toml"
+    config.write_text(CONFIG.format(fmt="csv"))
+    out = tmp_path / "out"
+    args = ["batch", *map(str, files), "-o", str(out), "--config", str(config), "--json"]
+    assert main(args) == 0
+    first = json.loads(capsys.readouterr().out)
+    statuses = [f["status"] for f in first["files"]]
+    assert statuses[:3] == ["ok", "ok", "ok"] and statuses[3].startswith("error:")
+    assert "broken.csv" in statuses[3] and first["failed"] == 1
+    result = read_recording(out / "run0_excitation.csv")
+    assert "excitation_FL" in result.names() and "excitation_FR" in result.names()
+    summary = (out / "summary.csv").read_text().splitlines()
+    assert summary[0] == "file,channel,duration_s,rms_accel_error,rms_excitation,status"
+    assert len(summary) == 1 + 3 * 2 + 1
+    # second run: finished outputs are skipped
+    assert main(args) == 0
+    second = json.loads(capsys.readouterr().out)
+    assert [f["status"] for f in second["files"]][:3] == ["skipped (up to date)"] * 3
+    # a changed config is new work
+    config.write_text(CONFIG.format(fmt="csv").replace("kp = 40.0", "kp = 30.0"))
+    assert main(args) == 0
+    third = json.loads(capsys.readouterr().out)
+    assert [f["status"] for f in third["files"]][:3] == ["ok", "ok", "ok"]
+
+
+def test_batch_on_dask_equals_local(files, tmp_path):
+    distributed = pytest.importorskip("distributed", reason="needs the dask extra")
+    config = tmp_path / "batch.toml"
+    config.write_text(CONFIG.format(fmt="rpc3"))
+    from equiroad.batch.executors import open_executor
+
+    with open_executor(max_workers=2) as pool:
+        local = (
+            run_batch(files[:2], tmp_path / "local", config, executor=pool)
+            if (tmp_path / "local").mkdir() is None
+            else None
+        )
+    with distributed.LocalCluster(
+        n_workers=1, threads_per_worker=1, processes=False, dashboard_address=None
+    ) as cluster:
+        with open_executor(cluster.scheduler_address) as executor:
+            (tmp_path / "dask").mkdir()
+            remote = run_batch(files[:2], tmp_path / "dask", config, executor=executor)
+    for a, b in zip(local, remote, strict=True):
+        assert a["channels"] == b["channels"]
+    drive = read_recording(tmp_path / "dask" / "run0_excitation.drv")
+    assert drive.metadata["TIME_TYPE"] == "DRIVE" and drive.names() == ["FL", "FR"]
+
+
+def test_bad_config_is_a_clear_error(capsys, files, tmp_path):
+    config = tmp_path / "batch.toml"
+    config.write_text("[reconstruct]\nspeed = 3\n")
+    code = main(["batch", str(files[0]), "-o", str(tmp_path / "o"), "--config", str(config)])
+    assert code == 2 and "[reconstruct]: unknown key 'speed'" in capsys.readouterr().err
