@@ -74,6 +74,7 @@ def reconstruct_recording(
     units: str | None = None,
     resample_hz: float | None = None,
     models: dict | None = None,
+    file_format: str | None = None,
     **settings,
 ) -> tuple[np.ndarray, list[ChannelResult]]:
     """Read a recording and reconstruct the selected channels.
@@ -91,6 +92,8 @@ def reconstruct_recording(
         Common rate for channels on different rates.
     models : dict, optional
         ``{"default": model, "FL": model, ...}``.
+    file_format : str, optional
+        The input's format when its extension does not tell it.
     **settings
         Passed to :func:`equiroad.reconstruct` (method, gains, ...).
 
@@ -99,7 +102,7 @@ def reconstruct_recording(
     time, results
         The common sample times (s) and one :class:`ChannelResult` per channel.
     """
-    recording = read_recording(path)
+    recording = read_recording(path, file_format)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
     models = models or {}

@@ -155,6 +155,9 @@ def reconstruct(
         float | None,
         typer.Option("--resample", help="Put channels on different rates onto this rate (Hz)."),
     ] = None,
+    file_format: Annotated[
+        str | None, typer.Option("--format", help="Input format (default: by extension).")
+    ] = None,
     model: ModelOption = None,
     kp: KpOption = None,
     ki: KiOption = None,
@@ -205,7 +208,7 @@ def reconstruct(
     with progress_bar() as update:
         settings["progress"] = lambda done, total: update("reconstruct", done, total)
         t, results = reconstruct_recording(
-            measured, column, all_channels, units, resample, models, **settings
+            measured, column, all_channels, units, resample, models, file_format, **settings
         )
     wall = time.perf_counter() - start
     _write_results(output, out_format, measured, t, results, force)
