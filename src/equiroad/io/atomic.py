@@ -55,3 +55,19 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
+    """Yield a temporary path beside ``path`` for libraries that write by file name.
+
+    The temporary file is renamed onto ``path`` on success and removed on any error.
+    ``suffix`` keeps an extension some writers insist on.
+    """
+    target = Path(path)
+    tmp = target.with_name(f".{target.name}.tmp{suffix}")
+    try:
+        yield tmp
+        tmp.replace(target)
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_path
+from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 
 _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
@@ -70,16 +70,11 @@ def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) 
     """Write one dataset per channel with ``fs`` and ``unit`` attributes."""
     h5py = _h5py()
     out = check_output_path(path, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
-        with h5py.File(tmp, "w") as handle:
-            for ch in recording.channels:
-                dataset = handle.create_dataset(ch.name, data=ch.values)
-                dataset.attrs["fs"] = ch.fs
-                dataset.attrs["unit"] = ch.unit
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
+    with atomic_path(out) as tmp, h5py.File(tmp, "w") as handle:
+        for ch in recording.channels:
+            dataset = handle.create_dataset(ch.name, data=ch.values)
+            dataset.attrs["fs"] = ch.fs
+            dataset.attrs["unit"] = ch.unit
     return out
 
 
@@ -135,8 +130,7 @@ def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False)
     """Write a MATLAB v7.3 file: channel vectors and ``time`` (units are not stored)."""
     h5py = _h5py()
     out = check_output_path(path, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
+    with atomic_path(out) as tmp:
         with h5py.File(tmp, "w", userblock_size=512) as handle:
             variables = {ch.name: ch.values for ch in recording.channels}
             variables["time"] = recording.channels[0].time
@@ -145,7 +139,4 @@ def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False)
                 dataset.attrs["MATLAB_class"] = np.bytes_("double")
         with tmp.open("r+b") as raw:
             raw.write(_MAT73_HEADER.ljust(116, b" ") + b"\0" * 8 + b"\x00\x02IM")
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
     return out

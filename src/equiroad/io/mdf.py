@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_path
+from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 
 
@@ -65,11 +65,7 @@ def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -
     ]
     mdf = asammdf.MDF(version="4.10")
     mdf.append(signals)
-    tmp = out.with_name(f".{out.name}.tmp.mf4")
-    try:
+    with atomic_path(out, ".mf4") as tmp:
         mdf.save(str(tmp), overwrite=True)
         mdf.close()
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
     return out

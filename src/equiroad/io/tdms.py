@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_path
+from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 
 
@@ -56,19 +56,14 @@ def write_tdms(path: str | Path, recording: Recording, overwrite: bool = False) 
     """Write the channels as waveforms of one group, ``equiroad``."""
     nptdms = _nptdms()
     out = check_output_path(path, overwrite=overwrite)
-    tmp = out.with_name(f".{out.name}.tmp.tdms")
-    try:
-        with nptdms.TdmsWriter(str(tmp)) as writer:
-            objects = []
-            for ch in recording.channels:
-                properties = {
-                    "wf_increment": 1.0 / ch.fs,
-                    "unit_string": ch.unit,
-                    "wf_start_offset": ch.start_s,
-                }
-                objects.append(nptdms.ChannelObject("equiroad", ch.name, ch.values, properties))
-            writer.write_segment(objects)
-        tmp.replace(out)
-    finally:
-        tmp.unlink(missing_ok=True)
+    objects = []
+    for ch in recording.channels:
+        properties = {
+            "wf_increment": 1.0 / ch.fs,
+            "unit_string": ch.unit,
+            "wf_start_offset": ch.start_s,
+        }
+        objects.append(nptdms.ChannelObject("equiroad", ch.name, ch.values, properties))
+    with atomic_path(out, ".tdms") as tmp, nptdms.TdmsWriter(str(tmp)) as writer:
+        writer.write_segment(objects)
     return out
