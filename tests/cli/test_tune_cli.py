@@ -1,3 +1,4 @@
+import importlib.util
 import json
 
 import numpy as np
@@ -96,6 +97,8 @@ def test_verify_with_loop_noise_and_gains_file(capsys, tmp_path):
     ],
 )
 def test_tune_bad_input(capsys, tmp_path, args, message):
+    if "--scheduler" in args and importlib.util.find_spec("distributed") is None:
+        message = "Dask is not installed"  # the [dask] extra is absent: also a clear error
     code, stdout, err = run(capsys, "tune", *args, "--out", str(tmp_path / "t"))
     assert code == 2, err
     assert message in err and err.count("\n") == 1 and stdout == ""
