@@ -11,25 +11,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
-import time
 
 import numpy as np
+from timing import median_time
 
 import equiroad
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.protocol import LinearQuarterCarModel
 
 FS = 1000.0
-
-
-def median_time(func, repeats=5):
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -14,14 +14,13 @@ import argparse
 import ctypes
 import json
 import shutil
-import statistics
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 from scipy import signal
+from timing import median_time
 
 import equiroad
 from equiroad.analysis.integration import double_integrate
@@ -111,15 +110,6 @@ def build_c() -> ctypes.CDLL | None:
         ctypes.c_double, dbl, dbl, dbl, ctypes.c_double,
     ]  # fmt: skip
     return dll
-
-
-def median_time(func, repeats: int) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        func()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -14,8 +14,10 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.errors import InputError
+from equiroad.io.units import LENGTH
 
-_UNITS = {"": 1.0, "_m": 1.0, "_mm": 1e-3}
+# column suffixes: none or _m (metres), _mm (millimetres)
+_UNITS = {"": 1.0} | {f"_{unit}": factor for unit, factor in LENGTH.items()}
 
 
 @dataclass(frozen=True)
