@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.errors import ConfigError, EquiroadError
+from equiroad.io.digest import file_digest
 
 SETTING_KEYS = (
     "method", "columns", "all", "units", "resample_hz", "kp", "ki", "kd", "dt", "loop",
@@ -62,14 +63,6 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     return settings, hashlib.sha256(text).hexdigest()
 
 
-def _file_digest(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as handle:
-        for block in iter(lambda: handle.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
 def run_job(job: dict) -> dict:
     """Reconstruct one file (runs in a worker); never raises for a user's bad file."""
     from equiroad.batch.job import reconstruct_recording
@@ -83,11 +76,15 @@ def run_job(job: dict) -> dict:
     out = Path(job["output"])
     record = out.with_name(out.name + ".json")
     base = {"file": str(source), "output": str(out)}
+    if job.get("report"):
+        base["report"] = str(Path(job["report"]) / "index.html")
     try:
-        digest = _file_digest(source)
+        digest = file_digest(source)
     except OSError as exc:
         return base | {"status": f"error: {source}: cannot read ({exc.strerror})", "channels": []}
-    if out.exists() and record.exists():
+    report = Path(job["report"]) if job.get("report") else None
+    report_done = report is None or (report / "index.html").is_file()
+    if out.exists() and record.exists() and report_done:
         try:
             done = json.loads(record.read_text())
         except (OSError, json.JSONDecodeError):
@@ -119,6 +116,8 @@ def run_job(job: dict) -> dict:
                         unit = "m" if key == "excitation" else "m/s2"
                         chans.append(Channel(f"{key}_{r.name}", values, fs, unit, float(t[0])))
             write_recording(out, Recording(chans), fmt, overwrite=True)
+        if report is not None:
+            _write_report(job, source, report, results)
     except EquiroadError as exc:
         return base | {"status": f"error: {exc}", "channels": []}
     summary = [
@@ -139,14 +138,40 @@ def run_job(job: dict) -> dict:
     return base | {"status": "ok", "channels": summary}
 
 
+def _write_report(job: dict, source: Path, report: Path, results) -> None:
+    """This recording's own report (in the worker, where its arrays are)."""
+    from equiroad.report.pages import reconstruction_report, run_metadata
+
+    shown = {k: v for k, v in job["settings"].items()}
+    if job.get("speed_m_s") is not None:
+        shown["speed_m_s"] = job["speed_m_s"]
+    inputs = [source] + ([Path(job["config"])] if job.get("config") else [])
+    meta = run_metadata(
+        "batch", shown, {r.name: r.reconstruction.model for r in results}, inputs,
+        command_line=job.get("command_line"),
+    )  # fmt: skip
+    reconstruction_report(
+        report, [(r.name, r.reconstruction) for r in results], meta, job.get("speed_m_s"),
+        title=f"equiroad reconstruction: {source.name}",
+    )  # fmt: skip
+
+
 def run_batch(
     inputs: list[Path],
     out_dir: Path,
     config: Path | None = None,
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    report_dir: Path | None = None,
+    speed_m_s: float | None = None,
+    command_line: str | None = None,
 ) -> list[dict]:
-    """Run every input as a job; return the per-file results in input order."""
+    """Run every input as a job; return the per-file results in input order.
+
+    With ``report_dir`` every recording gets its own report in ``report_dir/<stem>/``
+    (the result's ``"report"`` names its ``index.html``); the summary page that links
+    them is the caller's (``equiroad batch --report``).
+    """
     from equiroad.batch.executors import open_executor
 
     settings, config_digest = load_config(config)
@@ -163,6 +188,9 @@ def run_batch(
                 "config": str(config) if config else None,
                 "config_digest": config_digest,
                 "has_models": has_models,
+                "report": str(Path(report_dir) / Path(path).stem) if report_dir else None,
+                "speed_m_s": speed_m_s,
+                "command_line": command_line,
             }
         )
     results: list[dict | None] = [None] * len(jobs)

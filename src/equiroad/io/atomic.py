@@ -12,6 +12,16 @@ from typing import IO
 from equiroad.errors import InputError
 
 
+def _read_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+#: mkstemp makes files private (0600); outputs get the usual mode the umask allows.
+_FILE_MODE = 0o666 & ~_read_umask()
+
+
 def check_output_path(
     path: str | Path, overwrite: bool = False, inputs: tuple[str | Path, ...] = ()
 ) -> Path:
@@ -49,6 +59,7 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
         with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
             yield handle
             handle.flush()
+            os.fchmod(handle.fileno(), _FILE_MODE)
             os.fsync(handle.fileno())
         os.replace(tmp, target)
     except BaseException:
