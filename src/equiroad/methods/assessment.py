@@ -1,0 +1,128 @@
+"""How good is a reconstruction: the figures an engineer checks before trusting it.
+
+The estimated excitation is fed back into the vehicle model *open loop* (a fresh forward
+simulation from rest, independent of the estimator's own internal signals) and the
+resulting wheel acceleration is compared with the measured one. Where the true
+excitation is known (verification, tuning, comparison), its error figures are added.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.spectra import welch_psd
+from equiroad.methods.result import Reconstruction
+
+#: Seconds ignored at the start of the in-band metrics (the loop's start-up transient).
+SETTLE_S = 1.0
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """A reconstruction, its open-loop re-simulation and its error metrics.
+
+    Attributes
+    ----------
+    reconstruction : Reconstruction
+    accel_resimulated : ndarray or None
+        Wheel acceleration (m/s^2) of the model driven by the estimated excitation
+        from rest; None where the model is a user's protocol object (not kept).
+    truth : ndarray or None
+        The true excitation (m), where known.
+    metrics : list of (name, value, unit)
+        Ordered metric table.
+    """
+
+    reconstruction: Reconstruction
+    accel_resimulated: np.ndarray | None
+    truth: np.ndarray | None
+    metrics: list[tuple[str, float, str]] = field(default_factory=list)
+
+    def as_dict(self) -> dict[str, float]:
+        """The metrics as ``{name (unit): value}``."""
+        return {f"{name} ({unit})" if unit else name: value for name, value, unit in self.metrics}
+
+
+def resimulate(rec: Reconstruction) -> np.ndarray | None:
+    """Wheel acceleration (m/s^2) of ``rec.model`` driven open loop by ``rec.excitation``.
+
+    The rate h' is taken by central differences of the estimate, as ``simulate`` does
+    for any sampled excitation. Returns None when the reconstruction carries no model.
+    """
+    if rec.model is None:
+        return None
+    from equiroad.models.simulate import simulate
+
+    return simulate(rec.excitation, rec.fs, rec.model).accel_unsprung
+
+
+def _rms(x: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def _band_rms_inside(x: np.ndarray, fs: float) -> float:
+    """RMS of ``x`` within the useful band, from its Welch PSD (after :data:`SETTLE_S`).
+
+    Integrating the PSD over the band avoids the end transients of a zero-phase band
+    filter on a record that stops mid-cycle: a 60 Hz error of a 20 s record read 3 % of
+    its RMS "in band" through ``sosfiltfilt``, here 0.03 %.
+    """
+    x = np.asarray(x[min(round(SETTLE_S * fs), x.size // 4) :], dtype=float)
+    f, pxx = welch_psd(x - np.mean(x), fs, segment_s=min(4.0, x.size / fs / 4))
+    low, high = USEFUL_BAND_HZ
+    sel = (f >= low) & (f <= high)
+    return float(np.sqrt(np.sum(pxx[sel]) * (f[1] - f[0])))
+
+
+def assess(rec: Reconstruction, truth: np.ndarray | None = None) -> Assessment:
+    """Re-simulate ``rec`` and compute its metric table (SI units, mm for excitations).
+
+    Parameters
+    ----------
+    rec : Reconstruction
+    truth : array_like, optional
+        True excitation (m) on the same samples as ``rec.excitation``.
+    """
+    fs = rec.fs
+    measured = rec.accel_measured
+    resim = resimulate(rec)
+    rms_measured = _rms(measured)
+    metrics: list[tuple[str, float, str]] = [
+        ("samples", float(rec.time.size), ""),
+        ("sample rate", fs, "Hz"),
+        ("duration", float(rec.time[-1] - rec.time[0]), "s"),
+        ("measured acceleration RMS", rms_measured, "m/s²"),
+        ("in-loop acceleration error RMS", rec.rms_accel_error, "m/s²"),
+    ]
+    if resim is not None:
+        err = measured - resim
+        metrics += [
+            ("re-simulated acceleration error RMS", _rms(err), "m/s²"),
+            ("re-simulated acceleration error RMS / measured RMS", 100 * _rms(err) / rms_measured
+             if rms_measured > 0 else float("nan"), "%"),
+            ("re-simulated acceleration error max", float(np.max(np.abs(err))), "m/s²"),
+        ]  # fmt: skip
+    h = rec.excitation
+    metrics += [
+        ("excitation RMS", 1e3 * _rms(h - np.mean(h)), "mm"),
+        ("excitation peak-to-peak", 1e3 * float(np.ptp(h)), "mm"),
+    ]
+    if truth is not None:
+        truth = np.asarray(truth, dtype=float)
+        if truth.shape != h.shape:
+            raise ValueError(f"truth has {truth.size} samples, the estimate {h.size}")
+        e = h - truth
+        band_error = _band_rms_inside(e, fs)
+        band_truth = _band_rms_inside(truth, fs)
+        low, high = USEFUL_BAND_HZ
+        metrics += [
+            ("excitation error RMS", 1e3 * _rms(e), "mm"),
+            ("excitation error max", 1e3 * float(np.max(np.abs(e))), "mm"),
+            (f"excitation error RMS {low:g}-{high:g} Hz (PSD)", 1e3 * band_error, "mm"),
+            (f"excitation error RMS {low:g}-{high:g} Hz / true in-band RMS",
+             100 * band_error / band_truth if band_truth > 0 else float("nan"), "%"),
+        ]  # fmt: skip
+    return Assessment(rec, resim, truth, metrics)
