@@ -1,4 +1,9 @@
-"""Figures of reconstructions and of the paper's verification (Figures 3-5)."""
+"""Figures of reconstructions: acceleration match, excitation, PSD with the ISO 8608
+class borders, transfer functions; tuning heat maps and profile classification.
+
+Every figure labels its axes with quantity and unit and is sized to be read at 100 %
+zoom (:mod:`equiroad.report.style`).
+"""
 
 from __future__ import annotations
 
@@ -7,27 +12,25 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from equiroad.io.atomic import atomic_write
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.spectra import transfer_h1, welch_psd
+from equiroad.report.style import envelope, figure_style, pyplot, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
+    from equiroad.methods.assessment import Assessment
     from equiroad.methods.result import Reconstruction
-    from equiroad.studies.paper_verification import VerificationResult
+
+#: Speed (m/s) at which the ISO 8608 borders are drawn on a temporal PSD when the
+#: vehicle's speed is not given; the figure says so.
+REFERENCE_SPEED_M_S = 20.0
 
 
 def _pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    return pyplot()
 
 
 def _save(fig, path: str | Path) -> Path:
-    out = Path(path)
-    with atomic_write(out, "wb") as handle:
-        fig.savefig(handle, format="png", dpi=120)
-    return out
+    return save_png(fig, path, close=False)
 
 
 def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
@@ -54,68 +57,6 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     if path is not None:
         _save(fig, path)
     return fig
-
-
-def verification_figures(result: VerificationResult, directory: str | Path) -> list[Path]:
-    """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``."""
-    from equiroad.studies.paper_verification import PAPER_REPORTED
-
-    plt = _pyplot()
-    out_dir = Path(directory)
-    written = []
-    paper_sines = {c["frequency_hz"]: c["max_error_pct"] for c in PAPER_REPORTED["sines"]}
-    for number, pair in ((3, result.sines[:2]), (4, result.sines[2:4])):
-        fig, axes = plt.subplots(2, len(pair), figsize=(11, 6), squeeze=False)
-        for col, case in enumerate(pair):
-            t = case.time
-            periods = max(3.0 / case.frequency_hz, 0.2)
-            window = t >= t[-1] - periods
-            est = case.reconstruction.excitation
-            ax = axes[0, col]
-            ax.plot(t[window], case.true_excitation[window] * 1e3, label="original")
-            ax.plot(t[window], est[window] * 1e3, ls="--", label="reconstructed")
-            ax.set_title(f"{case.frequency_hz:g} Hz sine (steady state)")
-            ax.set_ylabel("excitation (mm)")
-            ax.legend(loc="upper right")
-            ax = axes[1, col]
-            ax.plot(t[window], (est - case.true_excitation)[window] * 1e3, color="C3")
-            paper = paper_sines.get(case.frequency_hz)
-            paper_text = f", paper {paper:g} %" if paper is not None else ""
-            ax.set_title(f"error: max {case.max_error_pct:.2f} % of amplitude{paper_text}")
-            ax.set_ylabel("error (mm)")
-            ax.set_xlabel("time (s)")
-        fig.suptitle(f"Counterpart of the paper's Figure {number}")
-        fig.tight_layout()
-        names = "_".join(f"{c.frequency_hz:g}" for c in pair)
-        written.append(_save(fig, out_dir / f"sines_{names}hz.png"))
-        plt.close(fig)
-
-    chirp = result.chirp
-    paper = PAPER_REPORTED["chirp"]
-    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
-    ax1.plot(chirp.frequency_hz, (np.abs(chirp.h1) - 1) * 100, label="H1 estimate (ours)")
-    ax1.plot(
-        chirp.frequency_hz, (np.abs(chirp.oracle) - 1) * 100, ls="--", label="closed-loop oracle"
-    )
-    ax1.plot(
-        [paper["at_frequency_hz"]], [paper["max_magnitude_error_pct"]], "kx", label="paper: max"
-    )
-    ax1.set_ylabel("relative magnitude error (%)")
-    ax1.legend()
-    ax2.plot(chirp.frequency_hz, np.degrees(np.angle(chirp.h1)), label="H1 estimate (ours)")
-    ax2.plot(chirp.frequency_hz, np.degrees(np.angle(chirp.oracle)), ls="--", label="oracle")
-    ax2.plot([30.0], [-paper["phase_deg_at_30hz"]], "kx", label="paper: |phase| at 30 Hz")
-    ax2.set_ylabel("phase (deg)")
-    ax2.legend()
-    ax3.plot(chirp.frequency_hz, chirp.coherence)
-    ax3.set_ylabel("coherence")
-    ax3.set_xlabel("frequency (Hz)")
-    ax3.set_ylim(0, 1.05)
-    fig.suptitle("Counterpart of the paper's Figure 5: chirp 0.1-30 Hz, estimate / original")
-    fig.tight_layout()
-    written.append(_save(fig, out_dir / "chirp_transfer.png"))
-    plt.close(fig)
-    return written
 
 
 def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
@@ -193,3 +134,224 @@ def classification_figure(result, path: str | Path):
     _save(fig, path)
     plt.close(fig)
     return fig
+
+
+def _zoom_window(t: np.ndarray, x: np.ndarray, focus_s: float) -> np.ndarray:
+    """Samples of a short window around ``focus_s``: about eight periods of the local
+    frequency (from zero crossings of ``x`` near the focus), at most 2 s or a fifth of
+    the record."""
+    width = min(2.0, 0.2 * (t[-1] - t[0]))
+    near = np.abs(t - focus_s) <= width / 2
+    y = x[near] - np.mean(x[near])
+    crossings = np.count_nonzero(np.signbit(y[1:]) != np.signbit(y[:-1]))
+    span = float(np.ptp(t[near]))
+    if crossings >= 2 and span > 0:
+        local_hz = crossings / (2 * span)
+        width = float(np.clip(8.0 / local_hz, 20.0 / _fs(t), width))
+    lo = float(np.clip(focus_s - width / 2, t[0], t[-1] - width))
+    return (t >= lo) & (t <= lo + width)
+
+
+def _fs(t: np.ndarray) -> float:
+    return 1.0 / float(t[1] - t[0])
+
+
+def _worst_time(t: np.ndarray, error: np.ndarray, settle_s: float = 1.0) -> float:
+    """Time of the largest |error| after the start-up (for the zoom panel)."""
+    start = int(np.searchsorted(t, t[0] + min(settle_s, 0.25 * (t[-1] - t[0]))))
+    return float(t[start + int(np.argmax(np.abs(error[start:])))])
+
+
+def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
+    """Measured against re-simulated wheel acceleration: whole record, zoom, error.
+
+    The re-simulation is the model driven open loop by the estimated excitation; where
+    there is none (a protocol model) the estimator's in-loop acceleration is drawn.
+    """
+    rec = assessment.reconstruction
+    t = rec.time
+    measured = rec.accel_measured
+    if assessment.accel_resimulated is not None:
+        simulated, label = assessment.accel_resimulated, "re-simulated (model driven by estimate)"
+    else:
+        simulated, label = rec.accel_simulated, "simulated in the loop (no re-simulation)"
+    error = measured - simulated
+    zoom = _zoom_window(t, measured, _worst_time(t, error))
+    with figure_style() as plt:
+        fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8))
+        ax1.plot(*envelope(t, measured), color="C0", label="measured")
+        ax1.plot(*envelope(t, simulated), color="C1", ls="--", label=label)
+        ax1.set_xlabel("time t (s)")
+        ax1.set_ylabel("wheel acceleration (m/s²)")
+        ax1.set_title("Measured and re-simulated unsprung-mass acceleration")
+        ax1.legend(loc="upper right")
+        ax2.plot(t[zoom], measured[zoom], color="C0", label="measured")
+        ax2.plot(t[zoom], simulated[zoom], color="C1", ls="--", label=label)
+        ax2.set_xlabel("time t (s)")
+        ax2.set_ylabel("wheel acceleration (m/s²)")
+        ax2.set_title("Zoom on the largest error")
+        ax2.legend(loc="upper right")
+        rms = float(np.sqrt(np.mean(error**2)))
+        ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
+        ax3.set_xlabel("time t (s)")
+        ax3.set_ylabel("acceleration error (m/s²)")
+        ax3.legend(loc="upper right")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
+    """The excitation estimate (and its first guess, ∬a), the truth and the error."""
+    rec = assessment.reconstruction
+    t = rec.time
+    truth = assessment.truth
+    mm = 1e3
+    rows = 3 if truth is not None else 2
+    focus = _worst_time(t, rec.excitation - truth) if truth is not None else 0.5 * (t[0] + t[-1])
+    zoom = _zoom_window(t, rec.excitation, focus)
+    with figure_style() as plt:
+        fig, axes = plt.subplots(rows, 1, figsize=(9, 2.7 * rows + 0.4))
+        for ax, sel, title in (
+            (axes[0], slice(None), "Kinematic excitation h"),
+            (axes[1], zoom, "Zoom" + (" on the largest error" if truth is not None else "")),
+        ):
+            tt = t[sel]
+            if truth is not None:
+                ax.plot(*envelope(tt, truth[sel] * mm), color="k", lw=1.4, label="true")
+            ax.plot(*envelope(tt, rec.excitation[sel] * mm), color="C0", label=f"{rec.method}")
+            ax.plot(
+                *envelope(tt, rec.preliminary_excitation[sel] * mm),
+                color="C2", ls=":", label="first guess ∬a dt²",
+            )  # fmt: skip
+            ax.set_xlabel("time t (s)")
+            ax.set_ylabel("excitation h (mm)")
+            ax.set_title(title)
+            ax.legend(loc="upper right")
+        if truth is not None:
+            error = (rec.excitation - truth) * mm
+            axes[2].plot(*envelope(t, error), color="C3", label="estimate − true")
+            axes[2].set_xlabel("time t (s)")
+            axes[2].set_ylabel("excitation error (mm)")
+            axes[2].legend(loc="upper right")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def _iso_borders() -> list[tuple[str, float, float]]:
+    """(class, lower border, upper border) of G_d(n0) in m^3: half and twice the mean."""
+    from equiroad.road.iso8608 import ISO_CLASSES
+
+    return [(k, 0.5 * mean, 2.0 * mean) for k, mean in ISO_CLASSES.items()]
+
+
+def excitation_psd_figure(
+    series: dict[str, np.ndarray],
+    fs: float,
+    path: str | Path,
+    speed_m_s: float | None = None,
+) -> Path:
+    """Log-log PSD of excitations with the ISO 8608 class borders (dashed).
+
+    With the vehicle speed the PSD is spatial, G_d(n) in m^3 over n in cycles/m
+    (n = f / v, G_d = v G_t); without it, temporal, G_t(f) in m^2/Hz over f in Hz, and
+    the borders are drawn for :data:`REFERENCE_SPEED_M_S`, which the title states.
+    """
+    from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd
+
+    spatial = speed_m_s is not None
+    v = float(speed_m_s) if spatial else REFERENCE_SPEED_M_S
+    with figure_style() as plt:
+        fig, ax = plt.subplots(figsize=(9, 6))
+        lowest = np.inf
+        colour = 0
+        for label, x in series.items():
+            x = np.asarray(x, dtype=float)
+            duration = x.size / fs
+            f, g = welch_psd(x - np.mean(x), fs, segment_s=min(16.0, duration / 2))
+            sel = (f > 0) & (g > 0)
+            if not np.any(sel):
+                continue
+            f, g = f[sel], g[sel]
+            lowest = min(lowest, f[0])
+            xs, ys = (f / v, g * v) if spatial else (f, g)
+            if label == "true":  # the truth is black in every figure; estimates C0, C1, ...
+                ax.loglog(xs, ys, color="k", lw=1.4, label=label)
+            else:
+                ax.loglog(xs, ys, color=f"C{colour}", label=label)
+                colour += 1
+        n = np.geomspace(*SPATIAL_BAND, 60)
+        xb = n if spatial else n * v
+        scale = 1.0 if spatial else 1.0 / v
+        borders = _iso_borders()
+        edges = [borders[0][1]] + [upper for _, _, upper in borders]
+        for k, gd in enumerate(edges):
+            ax.loglog(xb, displacement_psd(n, gd) * scale, color="0.45", ls="--", lw=0.7,
+                      label="ISO 8608 class borders" if k == 0 else None)  # fmt: skip
+        for letter, lower, upper in borders:
+            gd_mid = np.sqrt(lower * upper)
+            ax.text(xb[-1] * 1.08, displacement_psd(n[-1], gd_mid) * scale, letter,
+                    va="center", fontsize=9, color="0.3")  # fmt: skip
+        if spatial:
+            ax.set_xlabel("spatial frequency n (cycles/m)")
+            ax.set_ylabel("displacement PSD G_d(n) (m³)")
+            title = f"Excitation PSD at v = {v:g} m/s with the ISO 8608 class borders"
+        else:
+            ax.set_xlabel("frequency f (Hz)")
+            ax.set_ylabel("displacement PSD G_t(f) (m²/Hz)")
+            title = (
+                f"Excitation PSD; ISO 8608 borders drawn for v = {v:g} m/s "
+                "(speed not given: assumed)"
+            )
+        ax.set_title(title)
+        # up to four times the ISO band's end (or Nyquist): above, a road has nothing
+        top = min(fs / 2 / (v if spatial else 1.0), 4 * xb[-1])
+        left = min(lowest / (v if spatial else 1.0), xb[0]) if np.isfinite(lowest) else xb[0]
+        ax.set_xlim(left, top)
+        gd_low, gd_high = borders[0][1], borders[-1][2]
+        ax.set_ylim(displacement_psd(n[-1], gd_low) * scale / 1e3,
+                    displacement_psd(n[0], gd_high) * scale * 10)  # fmt: skip
+        ax.legend(loc="lower left")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def transfer_figure(
+    truth: np.ndarray,
+    estimates: dict[str, np.ndarray],
+    fs: float,
+    path: str | Path,
+    segment_s: float = 4.0,
+) -> Path:
+    """H1 transfer function true → estimated excitation: magnitude, phase, coherence.
+
+    An exact estimate has |H| = 1 and zero phase; the shaded band is the useful band
+    0.5-25 Hz of the paper.
+    """
+    with figure_style() as plt:
+        fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)
+        top = min(fs / 2, 100.0)
+        for k, (label, estimate) in enumerate(estimates.items()):
+            f, h1, coh = transfer_h1(truth, estimate, fs, segment_s=segment_s)
+            # only where the truth has power: elsewhere H1 is a ratio of round-off
+            _, pxx = welch_psd(truth, fs, segment_s=segment_s)
+            sel = (f > 0) & (f <= top) & (pxx > 1e-8 * np.max(pxx))
+            mag = np.where(sel, np.abs(h1), np.nan)
+            phase = np.where(sel, np.degrees(np.angle(h1)), np.nan)
+            ax1.semilogx(f[1:], mag[1:], color=f"C{k}", label=label)
+            ax2.semilogx(f[1:], phase[1:], color=f"C{k}", label=label)
+            ax3.semilogx(f[1:], np.where(sel, coh, np.nan)[1:], color=f"C{k}", label=label)
+        for ax in (ax1, ax2, ax3):
+            ax.axvspan(*USEFUL_BAND_HZ, color="0.9", zorder=0)
+        ax1.axhline(1.0, color="k", lw=0.6)
+        ax1.set_ylabel("|H1| estimate / true (–)")
+        ax1.set_title("Transfer function from the true to the estimated excitation (H1)")
+        ax1.legend(loc="best")
+        ax2.axhline(0.0, color="k", lw=0.6)
+        ax2.set_ylabel("phase (deg)")
+        ax3.set_ylabel("coherence γ² (–)")
+        ax3.set_ylim(0, 1.05)
+        ax3.set_xlabel("frequency f (Hz)  (shaded: useful band 0.5-25 Hz)")
+        lowest = max(fs / (segment_s * fs), 0.05)
+        ax3.set_xlim(lowest, top)
+        fig.tight_layout()
+        return save_png(fig, path)

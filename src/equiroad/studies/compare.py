@@ -80,8 +80,14 @@ def run_comparison(
     estimators: dict[str, dict] | None = None,
     seeds=SEEDS,
     progress: Callable[[str, int, int], None] | None = None,
+    examples: dict | None = None,
 ) -> dict:
-    """Run every case for every estimator; return the table as plain data."""
+    """Run every case for every estimator; return the table as plain data.
+
+    When ``examples`` is a dict it receives the records behind the figures: ``"chirp"``
+    and ``"road"`` (the first seed), each ``{"truth", "fs", "estimates": {name: rec}}``,
+    the road also with ``"seed"`` and ``"speed_m_s"``.
+    """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators
     rows = {name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators}
@@ -107,8 +113,10 @@ def run_comparison(
             tick(f"sine {f:g} Hz")
     t, h, hd = linear_chirp(0.003, 0.1, 30.0, 30.0, SINE_FS)
     accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
+    chirp_records = {}
     for name, settings in estimators.items():
         rec, wall = _run(name, settings, accel, SINE_FS, model, noise=0.0)
+        chirp_records[name] = rec
         freq, h1, _ = transfer_h1(h, rec.excitation, SINE_FS, segment_s=4.0)
         band = (freq >= 1.0) & (freq <= 25.0)
         rows[name]["cases"]["chirp max |H1|-1 % (1-25 Hz)"] = float(
@@ -116,6 +124,8 @@ def run_comparison(
         )
         rows[name]["wall_s"]["chirp"] = wall
         tick("chirp")
+    if examples is not None:
+        examples["chirp"] = {"truth": h, "fs": SINE_FS, "estimates": chirp_records}
 
     gd = gd_of_class(ROAD["iso_class"])
     fs = ROAD["fs"]
@@ -130,10 +140,17 @@ def run_comparison(
         noise_rms = ROAD["noise_pct"] / 100 * float(np.std(clean))
         accel = clean + rng.standard_normal(clean.size) * noise_rms
         bounds.append(wiener_bound(model, gd, ROAD["speed_m_s"], noise_rms, fs))
+        road_records = {}
         for name, settings in estimators.items():
             rec, _ = _run(name, settings, accel, fs, model, noise=noise_rms)
+            road_records[name] = rec
             errors[name].append(float(band_rms(rec.excitation - h, fs, settle_s=1.0)))
             tick(f"road seed {seed}")
+        if examples is not None and "road" not in examples:
+            examples["road"] = {
+                "truth": h, "fs": fs, "estimates": road_records, "seed": seed,
+                "speed_m_s": ROAD["speed_m_s"],
+            }  # fmt: skip
     bound = float(np.mean(bounds))
     label = f"class {ROAD['iso_class']} {ROAD['speed_m_s']:g} m/s, {ROAD['noise_pct']:g} % noise"
     for name in estimators:

@@ -128,7 +128,7 @@ class VerificationResult:
 
     def save_figures(self, directory) -> list:
         """Write the Figure 3-5 counterparts as PNG files into ``directory``."""
-        from equiroad.report.figures import verification_figures
+        from equiroad.report.paper_figures import verification_figures
 
         return verification_figures(self, directory)
 

@@ -1,0 +1,453 @@
+"""The reports of ``reconstruct``, ``verify``, ``tune``, ``compare`` and ``batch``.
+
+Each writes its PNG figures and one self-contained ``index.html`` into a report folder:
+the acceleration measured against the re-simulated one, the excitation (with the truth
+and the error where known), its PSD with the ISO 8608 class borders, the transfer
+function true → estimate with coherence where a truth exists, a metrics table and the
+run's metadata (version, method, gains, model, input digests, date, command line).
+"""
+
+from __future__ import annotations
+
+import datetime as _dt
+import platform
+import re
+import shlex
+import sys
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.methods.assessment import Assessment, assess
+from equiroad.methods.result import Reconstruction
+from equiroad.report import figures
+from equiroad.report.html import Link, Report, format_value
+
+#: Marks a page as written by equiroad, so a later run may replace it.
+GENERATOR = "equiroad"
+
+
+def check_report_dir(path: str | Path) -> Path:
+    """Check a ``--report`` folder before any work (the report creates it).
+
+    The folder may be new, empty, or hold an earlier equiroad report (which is
+    replaced); anything else is refused, so no user's file is overwritten.
+    """
+    out = Path(path)
+    parent = out.parent if str(out.parent) else Path(".")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: --report must be a folder, this is a file")
+    if not parent.is_dir():
+        raise InputError(f"{out}: --report: parent folder '{parent}' does not exist")
+    if out.is_dir() and any(out.iterdir()):
+        index = out / "index.html"
+        if not (index.is_file() and _is_ours(index)):
+            raise InputError(
+                f"{out}: --report folder is not empty and holds no earlier equiroad report; "
+                "give a new or empty folder"
+            )
+    return out
+
+
+def _is_ours(index: Path) -> bool:
+    try:
+        head = index.read_text(encoding="utf-8", errors="replace")[:2000]
+    except OSError:
+        return False
+    return f'<meta name="generator" content="{GENERATOR}' in head
+
+
+def _version() -> str:
+    from equiroad import __version__
+
+    return __version__
+
+
+def model_description(model, label: str = "model") -> dict[str, str]:
+    """Model parameters with units, for the metadata table (keys start with ``label``)."""
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+    from equiroad.models.quarter_car import QuarterCar
+
+    units = {
+        "unsprung_mass": "kg", "sprung_mass": "kg", "tyre_stiffness": "N/m",
+        "tyre_damping": "N s/m", "suspension_stiffness": "N/m", "suspension_damping": "N s/m",
+    }  # fmt: skip
+    if model is None:
+        return {label: "user protocol model (parameters not known to equiroad)"}
+    base = model.base if isinstance(model, NonlinearQuarterCar) else model
+    out = {}
+    if isinstance(base, QuarterCar):
+        out = {f"{label}: {k}": f"{format_value(v)} {units[k]}" for k, v in base.to_dict().items()}
+    if isinstance(model, NonlinearQuarterCar):
+        features = []
+        if model.spring_table is not None:
+            features.append(f"spring table ({len(model.spring_table)} points)")
+        if model.spring_polynomial is not None:
+            features.append(f"spring polynomial (order {len(model.spring_polynomial)})")
+        if model.damper_table is not None:
+            features.append(f"damper table ({len(model.damper_table)} points)")
+        if np.isfinite(model.bump_stop_clearance):
+            features.append(f"bump stop at {model.bump_stop_clearance:g} m")
+        if np.isfinite(model.rebound_stop_clearance):
+            features.append(f"rebound stop at {model.rebound_stop_clearance:g} m")
+        if model.tyre_lift_off:
+            features.append("tyre lift-off")
+        out[f"{label}: nonlinear elements"] = ", ".join(features) or "none"
+    return out
+
+
+def run_metadata(
+    command: str,
+    settings: dict | None = None,
+    models: dict | None = None,
+    inputs: Iterable[str | Path] = (),
+    command_line: str | None = None,
+) -> dict[str, str]:
+    """Version, date, command line, settings, model parameters and input digests.
+
+    ``models`` maps a label (a channel name) to its model; one model is listed as
+    ``model: ...``, several as ``model NAME: ...``, each only once when shared.
+    """
+    from equiroad.io.digest import file_digest
+
+    meta = {
+        "equiroad version": _version(),
+        "command": command,
+        "command line": command_line or shlex.join(["equiroad", *sys.argv[1:]]),
+        "date (UTC)": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
+        "Python, numpy": f"{platform.python_version()}, {np.__version__}",
+    }
+    for key, value in (settings or {}).items():
+        if value is not None and not callable(value):
+            meta[key] = format_value(value)
+    distinct = []
+    for name, model in (models or {}).items():
+        if not any(model is m or model == m for _, m in distinct):
+            distinct.append((name, model))
+    for name, model in distinct:
+        meta |= model_description(model, "model" if len(distinct) == 1 else f"model {name}")
+    for path in inputs:
+        p = Path(path)
+        meta[f"input {p.name}"] = f"{p} (SHA-256 {file_digest(p)})"
+    return meta
+
+
+def _metadata_section(report: Report, meta: dict) -> None:
+    report.section("Run metadata").key_values(meta)
+
+
+def _slug(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9_.-]+", "_", name).strip("_") or "channel"
+
+
+def _estimator_rows(rec: Reconstruction) -> list[list]:
+    rows = [["method", rec.method]]
+    for key, value in rec.parameters.items():
+        if isinstance(value, int | float | str | bool) or value is None:
+            rows.append([key, value])
+    for key, value in rec.details.items():
+        if isinstance(value, list | tuple):
+            if value and all(isinstance(v, int | float) for v in value):
+                rows.append([key, f"{len(value)} values, last {format_value(value[-1])}"])
+        elif isinstance(value, int | float | str | bool):
+            rows.append([key, value])
+    return rows
+
+
+def add_assessment(
+    report: Report,
+    title: str,
+    assessment: Assessment,
+    directory: Path,
+    prefix: str = "",
+    speed_m_s: float | None = None,
+) -> list[Path]:
+    """One reconstruction's metrics, settings and its four (or three) figures."""
+    rec = assessment.reconstruction
+    section = report.section(title)
+    section.table([[n, v, u] for n, v, u in assessment.metrics], header=["metric", "value", "unit"])
+    section.table(_estimator_rows(rec), header=["estimator setting", "value"])
+    written = [figures.acceleration_figure(assessment, directory / f"{prefix}acceleration.png")]
+    caption = (
+        "Measured wheel acceleration against the model driven open loop by the estimated "
+        "excitation: whole record, zoom on the largest error, difference."
+    )
+    if assessment.accel_resimulated is None:
+        caption = "Measured against the estimator's in-loop acceleration (protocol model)."
+    section.figure(written[-1], caption)
+    written.append(figures.excitation_figure(assessment, directory / f"{prefix}excitation.png"))
+    section.figure(
+        written[-1],
+        "Estimated excitation, the first guess (measured acceleration integrated twice)"
+        + (", the true excitation and the error." if assessment.truth is not None else "."),
+    )
+    series = {rec.method: rec.excitation}
+    if assessment.truth is not None:
+        series = {"true": assessment.truth} | series
+    written.append(
+        figures.excitation_psd_figure(series, rec.fs, directory / f"{prefix}psd.png", speed_m_s)
+    )
+    section.figure(written[-1], "PSD of the excitation (Welch, Hann) with ISO 8608 class borders.")
+    if assessment.truth is not None:
+        written.append(
+            figures.transfer_figure(
+                assessment.truth, {rec.method: rec.excitation}, rec.fs,
+                directory / f"{prefix}transfer.png",
+            )
+        )  # fmt: skip
+        section.figure(
+            written[-1], "H1 transfer function from the true to the estimated excitation."
+        )
+    return written
+
+
+def _write(report: Report, directory: Path) -> Path:
+    report.generator = f"{GENERATOR} {_version()}"
+    return report.write(directory)
+
+
+def reconstruction_report(
+    directory: str | Path,
+    results: list[tuple[str, Reconstruction]],
+    metadata: dict,
+    speed_m_s: float | None = None,
+    truths: dict[str, np.ndarray] | None = None,
+    title: str = "equiroad reconstruction",
+) -> Path:
+    """Report of one recording's reconstructed channels; returns the ``index.html`` path."""
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report(title, subtitle=metadata.get("command line", ""))
+    overview = report.section("Summary")
+    rows = []
+    assessments = []
+    for name, rec in results:
+        truth = (truths or {}).get(name)
+        a = assess(rec, truth)
+        assessments.append((name, a))
+        m = a.as_dict()
+        rows.append(
+            [
+                name, rec.method,
+                m.get("re-simulated acceleration error RMS (m/s²)", rec.rms_accel_error),
+                m.get("re-simulated acceleration error RMS / measured RMS (%)", float("nan")),
+                m["excitation RMS (mm)"],
+            ]
+        )  # fmt: skip
+    overview.table(
+        rows,
+        header=["channel", "method", "re-sim. accel. error RMS (m/s²)", "… / measured RMS (%)",
+                "excitation RMS (mm)"],
+    )  # fmt: skip
+    if speed_m_s is None:
+        overview.text(
+            "No vehicle speed was given (--speed): the PSD is over time frequency and the "
+            f"ISO 8608 borders are drawn for an assumed {figures.REFERENCE_SPEED_M_S:g} m/s.",
+            "warn",
+        )
+    single = len(results) == 1
+    for name, a in assessments:
+        prefix = "" if single else f"{_slug(name)}_"
+        add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
+def verification_report(result, directory: str | Path, metadata: dict) -> Path:
+    """The paper's Section 4 suite: paper vs ours, Figures 3-5, per-case figures."""
+    from equiroad.report.paper_figures import verification_figures
+
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    summary = result.summary()
+    report = Report("equiroad verification against the paper (Section 4)",
+                    subtitle=metadata.get("command line", ""))  # fmt: skip
+    table = report.section("Paper vs ours")
+    rows = []
+    for ours, theirs in zip(summary["sines"], summary["paper"]["sines"], strict=True):
+        rows.append([f"sine {ours['frequency_hz']:g} Hz: max error (% of amplitude)",
+                     ours["max_error_pct"], ours["oracle_error_pct"],
+                     theirs["max_error_pct"] if theirs["max_error_pct"] is not None
+                     else "not stated"])  # fmt: skip
+    c, pc = summary["chirp"], summary["paper"]["chirp"]
+    rows.append(["chirp: max |H1| − 1 (%)", c["max_magnitude_error_pct"], "",
+                 pc["max_magnitude_error_pct"]])  # fmt: skip
+    rows.append(["chirp: at frequency (Hz)", c["at_frequency_hz"], "", pc["at_frequency_hz"]])
+    rows.append(["chirp: phase at 30 Hz (deg)", c["phase_deg_at_30hz"], "",
+                 f"|phase| ≈ {pc['phase_deg_at_30hz']:g}"])  # fmt: skip
+    table.table(rows, header=["case", "ours", "closed-loop oracle |1 − T|", "paper"])
+    table.text(
+        "The oracle is the loop's exact closed-loop response; ours agrees with it, so a gap "
+        "to the paper is not a numerical error of this implementation (see README)."
+    )
+    paper_figs = verification_figures(result, out)
+    captions = (
+        "Counterpart of the paper's Figure 3: original and reconstructed 1 Hz and 5 Hz sines "
+        "and their errors (last periods).",
+        "Counterpart of the paper's Figure 4: 12 Hz and 25 Hz sines.",
+        "Counterpart of the paper's Figure 5: relative error and phase shift over the chirp.",
+    )
+    figs = report.section("The paper's Figures 3-5")
+    for path, caption in zip(paper_figs, captions, strict=True):
+        figs.figure(path, caption)
+    sines = report.section("Sines: re-simulation and error metrics")
+    names = None
+    rows = []
+    for case in result.sines:
+        m = assess(case.reconstruction, case.true_excitation).metrics
+        names = names or [f"{n} ({u})" if u else n for n, _, u in m]
+        rows.append([f"{case.frequency_hz:g} Hz", *(v for _, v, _ in m)])
+    sines.table([[name, *(row[i + 1] for row in rows)] for i, name in enumerate(names)],
+                header=["metric", *(row[0] for row in rows)])  # fmt: skip
+    chirp = result.chirp
+    add_assessment(
+        report, "Chirp 0.1-30 Hz: reconstruction in detail",
+        assess(chirp.reconstruction, chirp.true_excitation), out, "chirp_detail_",
+    )  # fmt: skip
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
+def tuning_report(
+    grid, summary: dict, best: Reconstruction | None, truth: np.ndarray | None,
+    directory: str | Path, metadata: dict,
+) -> Path:  # fmt: skip
+    """Tuning: the best gains, the heat maps and the training case run with the best gains."""
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad PID tuning", subtitle=metadata.get("command line", ""))
+    b = summary["best"]
+    section = report.section("Best gains")
+    if b["kp"] is None:
+        section.text("Every gain set of the grid diverged.", "warn")
+    else:
+        rows = [["kp (–)", b["kp"]], ["ki (1/s)", b["ki"]], ["kd (s)", b["kd"]],
+                ["band RMS excitation error (mm)", b["error"] * 1e3],
+                ["… of the true band RMS (%)", b["error_pct"]]]  # fmt: skip
+        if "simulated_error" in summary:
+            rows.append(["simulated error with these gains (mm)", summary["simulated_error"] * 1e3])
+        for key, value in summary.get("margins", {}).items():
+            rows.append([key, value])
+        section.table(rows, header=["item", "value"])
+    section.table(
+        [["method", summary["method"]], ["loop", summary["loop"]], ["dt (s)", summary["dt"]],
+         ["training", summary["training"]],
+         ["grid shape", " × ".join(map(str, summary["grid_shape"]))],
+         ["unstable sets", summary["unstable_count"]], ["wall time (s)", summary["wall_s"]],
+         ["error definition", summary["error_definition"]]],
+        header=["setting", "value"],
+    )  # fmt: skip
+    maps = report.section("Error over the gain grid")
+    for path in figures.tuning_heatmaps(grid, out):
+        maps.figure(path, f"{path.stem}: band RMS error over kp and ki (grey ×: unstable).")
+    if best is not None:
+        add_assessment(report, "Training case with the best gains", assess(best, truth), out,
+                       "best_")  # fmt: skip
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
+def comparison_report(result: dict, examples: dict, directory: str | Path, metadata: dict) -> Path:
+    """Every estimator side by side: the table, the road case and the chirp."""
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad estimators compared", subtitle=metadata.get("command line", ""))
+    rows = result["estimators"]
+    section = report.section("Table")
+    section.table(
+        [[case, *(r["cases"][case] for r in rows)] for case in rows[0]["cases"]]
+        + [[f"wall time (s): {case}", *(r["wall_s"][case] for r in rows)]
+           for case in rows[0]["wall_s"]],
+        header=["case", *(r["method"] for r in rows)],
+    )  # fmt: skip
+    section.text(
+        f"Wiener bound of the road case: {result['wiener_bound_mm']:.4g} mm (in-band RMS "
+        "error of the best linear estimator for the known road and noise spectra)."
+    )
+    written = []
+    road = examples.get("road")
+    if road is not None:
+        sec = report.section(f"Road case (seed {road['seed']}): every estimator")
+        estimates = {k: r.excitation for k, r in road["estimates"].items()}
+        written.append(figures.excitation_psd_figure(
+            {"true": road["truth"], **estimates}, road["fs"], out / "road_psd.png",
+            road["speed_m_s"]))  # fmt: skip
+        sec.figure(written[-1], "Spatial PSD of the true and estimated excitations.")
+        written.append(
+            figures.transfer_figure(
+                road["truth"], estimates, road["fs"], out / "road_transfer.png", segment_s=8.0
+            )
+        )
+        sec.figure(written[-1], "H1 true → estimate with coherence (noise lowers it).")
+        for name, rec in road["estimates"].items():
+            add_assessment(report, f"Road case: {name}", assess(rec, road["truth"]), out,
+                           f"road_{name}_", road["speed_m_s"])  # fmt: skip
+    chirp = examples.get("chirp")
+    if chirp is not None:
+        sec = report.section("Chirp 0.1-30 Hz: every estimator")
+        estimates = {k: r.excitation for k, r in chirp["estimates"].items()}
+        written.append(figures.transfer_figure(chirp["truth"], estimates, chirp["fs"],
+                                               out / "chirp_transfer.png"))  # fmt: skip
+        sec.figure(written[-1], "H1 true → estimate over the chirp.")
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
+def batch_summary_report(
+    rows: list[dict], links: dict[str, str], directory: str | Path, metadata: dict
+) -> Path:
+    """One page that lists every recording and links its own report."""
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad batch", subtitle=metadata.get("command line", ""))
+    section = report.section("Recordings")
+    table = []
+    for row in rows:
+        href = links.get(row["file"])
+        name = Path(row["file"]).name
+        table.append([
+            Link(name, href) if href else name, row.get("channel", ""),
+            row.get("duration_s", ""), row.get("rms_accel_error", ""),
+            row["rms_excitation"] * 1e3 if "rms_excitation" in row else "", row["status"],
+        ])  # fmt: skip
+    section.table(table, header=["recording (report)", "channel", "duration (s)",
+                                 "in-loop accel. error RMS (m/s²)", "excitation RMS (mm)",
+                                 "status"])  # fmt: skip
+    ok = [r for r in rows if "rms_accel_error" in r]
+    if ok:
+        written = _batch_overview_figure(ok, out / "batch_overview.png")
+        section.figure(written, "RMS acceleration error and excitation RMS per channel.")
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
+def _batch_overview_figure(rows: list[dict], path: Path) -> Path:
+    from equiroad.report.style import figure_style, save_png
+
+    labels = [f"{Path(r['file']).stem}:{r.get('channel', '')}" for r in rows]
+    with figure_style() as plt:
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 2.0 + 0.25 * len(rows) * 2 + 2))
+        y = np.arange(len(rows))
+        ax1.barh(y, [r["rms_accel_error"] for r in rows], color="C3")
+        ax1.set_yticks(y, labels)
+        ax1.set_xlabel("in-loop acceleration error RMS (m/s²)")
+        ax2.barh(y, [r["rms_excitation"] * 1e3 for r in rows], color="C0")
+        ax2.set_yticks(y, labels)
+        ax2.set_xlabel("excitation RMS (mm)")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+__all__ = [
+    "add_assessment",
+    "batch_summary_report",
+    "check_report_dir",
+    "comparison_report",
+    "model_description",
+    "reconstruction_report",
+    "run_metadata",
+    "tuning_report",
+    "verification_report",
+]

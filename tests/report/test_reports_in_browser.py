@@ -1,0 +1,104 @@
+"""Every command's ``--report`` opened in a real headless Chromium.
+
+Checked per page: it loads with no console error and no failed or outside request,
+every image decodes, the screenshot is not blank; the batch summary's links lead to
+pages that pass the same checks.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+from equiroad.models.simulate import simulate
+from equiroad.road.iso8608 import gd_of_class, road_excitation
+from tests.report.browser import open_pages
+
+pytestmark = pytest.mark.browser
+
+FS = 1000.0
+
+
+def _road_recording(path, seed=0, duration=12.0):
+    t, h = road_excitation(15.0, duration, FS, gd_of_class("B"), seed=seed)
+    fade = np.clip(np.minimum(t, t[-1] - t), 0.0, 1.0)
+    h = h * (0.5 - 0.5 * np.cos(np.pi * fade))
+    a = simulate(h, FS).accel_unsprung
+    return write_csv(path, {"time": t, "accel_unsprung": a})
+
+
+def _check(index, images_at_least, follow_links=False):
+    checks = open_pages([index], follow_links=follow_links)
+    for check in checks:
+        check.assert_clean()
+        check.assert_not_blank()
+    assert checks[0].image_count_in_html >= images_at_least
+    return checks
+
+
+def _run(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    return json.loads(out)
+
+
+def test_reconstruct_report(capsys, tmp_path):
+    measured = _road_recording(tmp_path / "drive.csv")
+    summary = _run(
+        capsys, "reconstruct", str(measured), "-o", str(tmp_path / "h.csv"),
+        "--report", str(tmp_path / "report"), "--speed", "15", "--json",
+    )  # fmt: skip
+    assert summary["report"] == str(tmp_path / "report" / "index.html")
+    _check(tmp_path / "report" / "index.html", images_at_least=3)
+
+
+def test_tune_report(capsys, tmp_path):
+    summary = _run(
+        capsys, "tune", "--kp-range", "10:40:2", "--ki-range", "0:0:1", "--kd-range",
+        "0:0.1:2", "--duration", "4", "--out", str(tmp_path / "tune"),
+        "--report", str(tmp_path / "report"), "--json",
+    )  # fmt: skip
+    # 2 heat maps and the best set's acceleration, excitation, PSD and transfer function
+    _check(summary["report"], images_at_least=6)
+
+
+@pytest.mark.slow
+def test_verify_report(capsys, tmp_path):
+    summary = _run(capsys, "verify", "--report", str(tmp_path / "report"), "--json")
+    # Figures 3-5 and the chirp's four
+    _check(summary["report"], images_at_least=7)
+
+
+def test_compare_report(capsys, tmp_path, monkeypatch):
+    import equiroad.studies.compare as compare
+
+    full = compare.run_comparison
+
+    def small(model=None, progress=None, examples=None):  # two estimators, one road seed
+        chosen = {k: compare.ESTIMATORS[k] for k in ("vrpc", "inverse")}
+        return full(model, chosen, seeds=(0,), progress=progress, examples=examples)
+
+    monkeypatch.setattr(compare, "run_comparison", small)
+    summary = _run(capsys, "compare", "--report", str(tmp_path / "report"), "--json")
+    assert [r["method"] for r in summary["estimators"]] == ["vrpc", "inverse"]
+    # road PSD + transfer, 4 per estimator on the road, the chirp's transfer
+    _check(summary["report"], images_at_least=2 + 2 * 4 + 1)
+
+
+def test_batch_report_links_every_recording(capsys, tmp_path):
+    files = [_road_recording(tmp_path / f"run{k}.csv", seed=k, duration=6.0) for k in range(2)]
+    bad = tmp_path / "broken.csv"
+    bad.write_text("time,accel_unsprung\n0,1\n")
+    summary = _run(
+        capsys, "batch", *map(str, files), str(bad), "-o", str(tmp_path / "out"),
+        "--report", str(tmp_path / "report"), "--json",
+    )  # fmt: skip
+    assert summary["failed"] == 1
+    checks = _check(summary["report"], images_at_least=1, follow_links=True)
+    assert sorted(checks[0].links) == ["run0/index.html", "run1/index.html"]
+    assert len(checks) == 3  # the summary and both recordings' pages
