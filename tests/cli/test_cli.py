@@ -107,6 +107,11 @@ def test_demo_prints_table(capsys, tmp_path, monkeypatch):
     assert code == 0, err
     assert "ours vs the paper" in stdout and "25 Hz" in stdout
     assert (tmp_path / "equiroad-demo" / "verification.json").exists()
+    assert (tmp_path / "equiroad-demo" / "report" / "index.html").exists()
+    assert "report: equiroad-demo/report/index.html" in stdout
+    # a second demo replaces its own earlier report
+    code, stdout, err = run(capsys, "demo")
+    assert code == 0, err
 
 
 def _bad_files(tmp_path):

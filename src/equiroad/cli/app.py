@@ -7,6 +7,7 @@ that fails (an unstable loop) exits with 1; tracebacks only with ``--debug``.
 from __future__ import annotations
 
 import json
+import shlex
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -40,6 +41,14 @@ DtOption = Annotated[float, typer.Option("--dt", help="Largest internal step of 
 GainsOption = Annotated[
     Path | None,
     typer.Option("--gains", help="Gains JSON written by 'equiroad tune -o' (--kp/--ki/--kd win)."),
+]
+ReportOption = Annotated[
+    Path | None,
+    typer.Option("--report", help="Folder for an HTML report with figures (index.html)."),
+]
+SpeedOption = Annotated[
+    float | None,
+    typer.Option("--speed", help="Vehicle speed (m/s): report PSDs over cycles/m."),
 ]
 LoopOption = Annotated[
     str | None,
@@ -178,6 +187,8 @@ def reconstruct(
         typer.Option("--noise", help="kalman: noise RMS in m/s2 or share like 3% [estimated]."),
     ] = None,
     dt: DtOption = PAPER_DT,
+    report: ReportOption = None,
+    speed: SpeedOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -202,6 +213,7 @@ def reconstruct(
     kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
     out_format = format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
+    _check_report_options(report, speed)
     settings = {"method": method, "kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
     settings |= {"highpass_hz": highpass, "noise": noise}
     start = time.perf_counter()
@@ -242,6 +254,19 @@ def reconstruct(
         "wall_s": wall,
         "channels": channels,
     }
+    if report is not None:
+        from equiroad.report.pages import reconstruction_report, run_metadata
+
+        shown = {k: v for k, v in settings.items() if k != "progress"}
+        if method != "vrpc":
+            shown = {k: v for k, v in shown.items() if k not in ("kp", "ki", "kd", "loop", "dt")}
+        shown |= {"units": units, "resample_hz": resample, "speed_m_s": speed}
+        meta = run_metadata(
+            "reconstruct", shown, {r.name: r.reconstruction.model for r in results},
+            (measured,) if model is None else (measured, model),
+        )  # fmt: skip
+        pairs = [(r.name, r.reconstruction) for r in results]
+        summary["report"] = str(reconstruction_report(report, pairs, meta, speed))
     if as_json:
         _emit_json(summary)
         return
@@ -252,6 +277,18 @@ def reconstruct(
             f"{entry['rms_excitation'] * 1e3:.4g} mm"
         )
     typer.echo(f"wrote {output}: {t.size} samples at {first.fs:g} Hz")
+    if report is not None:
+        typer.echo(f"report: {summary['report']}")
+
+
+def _check_report_options(report: Path | None, speed: float | None) -> None:
+    """Validate ``--report`` and ``--speed`` before any work."""
+    if speed is not None and not (np.isfinite(speed) and speed > 0):
+        raise InputError(f"--speed: must be a positive speed in m/s, got {speed!r}")
+    if report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(report)
 
 
 def _load_models(path: Path | None) -> dict:
@@ -305,6 +342,7 @@ def _run_verify(
     out,
     loop: str = "explicit",
     noise_pct: float = 0.0,
+    report: Path | None = None,
 ):
     from equiroad.cli.progress import progress_bar
     from equiroad.studies.paper_verification import run_verification
@@ -316,6 +354,9 @@ def _run_verify(
             raise InputError(f"{out}: --out must be a folder")
         if not out.parent.is_dir():
             raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
+        if report is not None and report.parent == out:
+            out.mkdir(exist_ok=True)  # the demo's report lives inside its --out folder
+    _check_report_options(report, None)
     with progress_bar() as update:
         result = run_verification(
             vehicle, kp=kp, ki=ki, kd=kd, dt=dt, fs=fs, loop=loop, noise_pct=noise_pct,
@@ -330,6 +371,17 @@ def _run_verify(
         with atomic_write(out / "verification.json") as handle:
             json.dump(summary, handle, indent=2)
         summary["figures"] = [str(p) for p in figures]
+    if report is not None:
+        from equiroad.report.pages import run_metadata, verification_report
+
+        settings = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "fs": fs}
+        meta = run_metadata(
+            "verify",
+            settings | {"noise_pct": noise_pct},
+            {"model": vehicle},
+            () if model is None else (model,),
+        )
+        summary["report"] = str(verification_report(result, report, meta))
     return summary
 
 
@@ -374,6 +426,8 @@ def _print_table(summary: dict) -> None:
     )
     if "figures" in summary:
         typer.echo("figures: " + ", ".join(summary["figures"]))
+    if "report" in summary:
+        typer.echo(f"report: {summary['report']}")
 
 
 @app.command()
@@ -396,12 +450,13 @@ def verify(
     fs: Annotated[
         float, typer.Option("--fs", help="Sample rate of the simulated measurement (Hz).")
     ] = 10_000.0,
+    report: ReportOption = None,
 ) -> None:
     """Run the paper's Section 4 verification (sines 1/5/12/25 Hz, chirp 0.1-30 Hz)."""
     kp, ki, kd, loop = _resolve_gains(gains, kp, ki, kd, loop)
     if not (np.isfinite(noise) and noise >= 0):
         raise InputError(f"--noise: must be a non-negative percentage, got {noise!r}")
-    summary = _run_verify(model, kp, ki, kd, dt, fs, out, loop, noise)
+    summary = _run_verify(model, kp, ki, kd, dt, fs, out, loop, noise, report)
     if as_json:
         _emit_json(summary)
     else:
@@ -416,8 +471,9 @@ def demo(
 ) -> None:
     """The main job on the embedded default: verify into ./equiroad-demo/, print the table."""
     summary = _run_verify(
-        None, PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"], PAPER_DT, 10_000.0, out
-    )
+        None, PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"], PAPER_DT, 10_000.0, out,
+        report=out / "report",
+    )  # fmt: skip
     _print_table(summary)
 
 
@@ -454,6 +510,7 @@ def tune(
     duration: Annotated[
         float, typer.Option("--duration", help="Length of the default training road (s).")
     ] = 30.0,
+    report: ReportOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -482,6 +539,7 @@ def tune(
         raise InputError(f"{out}: --out must be a folder")
     if not out.parent.is_dir():
         raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
+    _check_report_options(report, None)
     if excitation is not None:
         case = training_case_from_files(excitation, measured)
     else:
@@ -516,9 +574,16 @@ def tune(
             output, best | {"loop": loop, "dt": grid.dt, "method": summary["method"]}, force
         )
         summary["output"] = str(output)
+    if report is not None:
+        inputs = [p for p in (excitation, measured, model) if p is not None]
+        summary["report"] = str(
+            _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs)
+        )
     if as_json:
         _emit_json(summary)
         return
+    if report is not None:
+        typer.echo(f"report: {summary['report']}")
     if best["kp"] is None:
         typer.echo("every gain set of the grid diverged")
     else:
@@ -538,6 +603,24 @@ def tune(
             f"{m['spectral_radius']:.7f}, gain margin {m['gain_margin']:.3g}, "
             f"phase margin {m['phase_margin_deg']:.3g} deg"
         )
+
+
+def _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs) -> Path:
+    """The training case run with the best gains, heat maps and metadata."""
+    from equiroad.methods.reconstruct import reconstruct
+    from equiroad.report.pages import run_metadata, tuning_report
+
+    best = summary["best"]
+    rec = None
+    if best["kp"] is not None:
+        rec = reconstruct(
+            case.accel, case.fs, vehicle, kp=best["kp"], ki=best["ki"], kd=best["kd"],
+            dt=dt, loop=loop,
+        )  # fmt: skip
+    settings = {"loop": loop, "dt": dt, "training": case.source}
+    settings |= {f"best {k}": best[k] for k in ("kp", "ki", "kd")}
+    meta = run_metadata("tune", settings, {"model": vehicle}, inputs)
+    return tuning_report(grid, summary, rec, case.excitation, report, meta)
 
 
 @app.command()
@@ -801,6 +884,7 @@ def compare(
     as_json: JsonOption = False,
     out: Annotated[Path | None, typer.Option("--out", help="Folder for compare.json.")] = None,
     model: ModelOption = None,
+    report: ReportOption = None,
 ) -> None:
     """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener bound."""
     from equiroad.cli.progress import progress_bar
@@ -809,8 +893,18 @@ def compare(
     vehicle = _load_model(model)
     if out is not None and ((out.exists() and not out.is_dir()) or not out.parent.is_dir()):
         raise InputError(f"{out}: --out must be a folder in an existing folder")
+    _check_report_options(report, None)
+    examples = {} if report is not None else None
     with progress_bar() as update:
-        result = run_comparison(vehicle, progress=update)
+        result = run_comparison(vehicle, progress=update, examples=examples)
+    if report is not None:
+        from equiroad.report.pages import comparison_report, run_metadata
+
+        meta = run_metadata(
+            "compare", {"estimators": ", ".join(r["method"] for r in result["estimators"])},
+            {"model": vehicle}, () if model is None else (model,),
+        )  # fmt: skip
+        index = comparison_report(result, examples, report, meta)
     if out is not None:
         from equiroad.io.atomic import atomic_write
 
@@ -818,7 +912,7 @@ def compare(
         with atomic_write(out / "compare.json") as handle:
             json.dump(result, handle, indent=2)
     if as_json:
-        _emit_json(result)
+        _emit_json(result | ({"report": str(index)} if report is not None else {}))
         return
     from rich.console import Console
     from rich.table import Table
@@ -833,6 +927,8 @@ def compare(
     for case in rows[0]["wall_s"]:
         table.add_row(f"wall s: {case}", *(f"{r['wall_s'][case]:.3g}" for r in rows))
     Console(width=140).print(table)
+    if report is not None:
+        typer.echo(f"report: {index}")
 
 
 @app.command()
@@ -887,6 +983,8 @@ def batch(
     scheduler: Annotated[
         str | None, typer.Option("--scheduler", help="Dask scheduler address (equiroad[dask]).")
     ] = None,
+    report: ReportOption = None,
+    speed: SpeedOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """Reconstruct many recordings: progress, summary table, resumable, bad files skipped."""
@@ -898,11 +996,16 @@ def batch(
         raise InputError(f"{out}: -o must be a folder")
     if not out.parent.is_dir():
         raise InputError(f"{out}: parent folder '{out.parent}' does not exist")
+    _check_report_options(report, speed)
     out.mkdir(exist_ok=True)
+    if report is not None:
+        report.mkdir(exist_ok=True)
+    command_line = shlex.join(["equiroad", *sys.argv[1:]])
     with open_executor(scheduler) as pool, progress_bar() as update:
         results = run_batch(
             inputs, out, config, executor=pool,
             progress=lambda done, total: update("batch", done, total),
+            report_dir=report, speed_m_s=speed, command_line=command_line,
         )  # fmt: skip
     rows = []
     for r in results:
@@ -925,8 +1028,12 @@ def batch(
                 + "\n"
             )
     failed = sum(1 for r in results if r["status"].startswith("error"))
+    index = None
+    if report is not None:
+        index = _batch_report(report, rows, results, config, command_line)
     if as_json:
-        _emit_json({"files": results, "failed": failed, "summary": str(out / "summary.csv")})
+        payload = {"files": results, "failed": failed, "summary": str(out / "summary.csv")}
+        _emit_json(payload | ({"report": str(index)} if index else {}))
     else:
         from rich.console import Console
         from rich.table import Table
@@ -951,8 +1058,26 @@ def batch(
                 row["status"],
             )
         Console(width=140).print(table)
+        if index is not None:
+            typer.echo(f"report: {index}")
     if failed == len(results):
         raise typer.Exit(1)
+
+
+def _batch_report(report: Path, rows, results, config, command_line) -> Path:
+    """The batch summary page, linking each recording's own report."""
+    from equiroad.report.pages import batch_summary_report, run_metadata
+
+    links = {}
+    for r in results:
+        page = Path(r["report"]) if r.get("report") else None
+        if page is not None and page.is_file():
+            links[r["file"]] = page.relative_to(report).as_posix()
+    inputs = [] if config is None else [config]
+    meta = run_metadata(
+        "batch", {"recordings": len(results)}, None, inputs, command_line=command_line
+    )
+    return batch_summary_report(rows, links, report, meta)
 
 
 def main(argv: list[str] | None = None) -> int:
