@@ -92,3 +92,25 @@ def test_report_folder_errors_are_one_line_and_touch_nothing(capsys, tmp_path, t
     err = capsys.readouterr().err
     assert code == 2 and "--speed" in err and "-3" in err
     assert not (tmp_path / "r").exists()
+
+
+def test_batch_report_survives_a_resumed_run(capsys, tmp_path, two_wheels):
+    args = ["batch", str(two_wheels), "-o", str(tmp_path / "out"), "--report",
+            str(tmp_path / "report"), "--json"]  # fmt: skip
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\ncolumns = ["FL"]\n')
+    args += ["--config", str(config)]
+    assert main(args) == 0
+    first = json.loads(capsys.readouterr().out)
+    page = tmp_path / "report" / "car" / "index.html"
+    assert first["files"][0]["status"] == "ok" and page.is_file()
+    assert main(args) == 0
+    second = json.loads(capsys.readouterr().out)
+    assert second["files"][0]["status"] == "skipped (up to date)"
+    summary = (tmp_path / "report" / "index.html").read_text()
+    assert 'href="car/index.html"' in summary
+    # a lost per-recording report is written again, not skipped
+    page.unlink()
+    assert main(args) == 0
+    third = json.loads(capsys.readouterr().out)
+    assert third["files"][0]["status"] == "ok" and page.is_file()

@@ -65,8 +65,11 @@ class Section:
         self.blocks.append(f"<p{cls}>{html.escape(paragraph)}</p>")
         return self
 
-    def table(self, rows: list[list], header: list[str] | None = None) -> Section:
-        """A table of rows; numbers are right-aligned and formatted to 4 digits."""
+    def table(
+        self, rows: list[list], header: list[str] | None = None, align_numbers: bool = True
+    ) -> Section:
+        """A table of rows; numbers are formatted to 4 digits and right-aligned (unless
+        ``align_numbers`` is false: a name/value list reads better all left-aligned)."""
         out = ["<table>"]
         if header:
             out.append("<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
@@ -75,7 +78,7 @@ class Section:
             for cell in row:
                 if isinstance(cell, Link):
                     cells.append(f"<td>{cell.render()}</td>")
-                elif isinstance(cell, int | float) and not isinstance(cell, bool):
+                elif align_numbers and isinstance(cell, int | float) and not isinstance(cell, bool):
                     cells.append(f'<td class="num">{format_value(cell)}</td>')
                 else:
                     cells.append(f"<td>{html.escape(format_value(cell))}</td>")
@@ -84,9 +87,10 @@ class Section:
         self.blocks.append("\n".join(out))
         return self
 
-    def key_values(self, items: dict) -> Section:
-        """A two-column table: name, value."""
-        return self.table([[k, v] for k, v in items.items()], header=["item", "value"])
+    def key_values(self, items: dict, header: tuple[str, str] = ("item", "value")) -> Section:
+        """A two-column table: name, value (left-aligned)."""
+        rows = [[k, v] for k, v in items.items()]
+        return self.table(rows, header=list(header), align_numbers=False)
 
     def figure(self, png: str | Path, caption: str) -> Section:
         """Embed a PNG file as a data URI, with a caption."""

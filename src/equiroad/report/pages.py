@@ -168,7 +168,7 @@ def add_assessment(
     rec = assessment.reconstruction
     section = report.section(title)
     section.table([[n, v, u] for n, v, u in assessment.metrics], header=["metric", "value", "unit"])
-    section.table(_estimator_rows(rec), header=["estimator setting", "value"])
+    section.table(_estimator_rows(rec), header=["estimator setting", "value"], align_numbers=False)
     written = [figures.acceleration_figure(assessment, directory / f"{prefix}acceleration.png")]
     caption = (
         "Measured wheel acceleration against the model driven open loop by the estimated "
@@ -331,13 +331,13 @@ def tuning_report(
         for key, value in summary.get("margins", {}).items():
             rows.append([key, value])
         section.table(rows, header=["item", "value"])
-    section.table(
-        [["method", summary["method"]], ["loop", summary["loop"]], ["dt (s)", summary["dt"]],
-         ["training", summary["training"]],
-         ["grid shape", " × ".join(map(str, summary["grid_shape"]))],
-         ["unstable sets", summary["unstable_count"]], ["wall time (s)", summary["wall_s"]],
-         ["error definition", summary["error_definition"]]],
-        header=["setting", "value"],
+    section.key_values(
+        {"method": summary["method"], "loop": summary["loop"], "dt (s)": summary["dt"],
+         "training": summary["training"],
+         "grid shape": " × ".join(map(str, summary["grid_shape"])),
+         "unstable sets": summary["unstable_count"], "wall time (s)": summary["wall_s"],
+         "error definition": summary["error_definition"]},
+        header=("setting", "value"),
     )  # fmt: skip
     maps = report.section("Error over the gain grid")
     for path in figures.tuning_heatmaps(grid, out):

@@ -21,7 +21,11 @@ if TYPE_CHECKING:  # pragma: no cover
 
 def verification_figures(result: VerificationResult, directory: str | Path) -> list[Path]:
     """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``."""
-    from equiroad.studies.paper_verification import PAPER_REPORTED
+    from equiroad.studies.paper_verification import (
+        CHIRP_BAND_HZ,
+        CHIRP_DURATION_S,
+        PAPER_REPORTED,
+    )
 
     out_dir = Path(directory)
     written = []
@@ -63,7 +67,14 @@ def verification_figures(result: VerificationResult, directory: str | Path) -> l
         ax1.plot([paper["at_frequency_hz"]], [paper["max_magnitude_error_pct"]], "rx", ms=9,
                  label=f"paper: max {paper['max_magnitude_error_pct']:g} %")  # fmt: skip
         ax1.set_ylabel("relative error |H| − 1 (%)")
-        ax1.set_title("Relative error of the estimated to the original excitation")
+        ax1.set_title("Relative error of the estimated to the original excitation", pad=28)
+        # the paper reads the chirp's time as its frequency: show both scales
+        (f0, f1), span = CHIRP_BAND_HZ, CHIRP_DURATION_S
+        top = ax1.secondary_xaxis(
+            "top",
+            functions=(lambda f: (f - f0) * span / (f1 - f0), lambda t: f0 + t * (f1 - f0) / span),
+        )
+        top.set_xlabel("time in the chirp t (s)")
         ax1.legend(loc="upper left")
         ax2.plot(f[band], np.degrees(np.angle(chirp.h1[band])), color="C0", label="ours (H1)")
         ax2.plot(f[band], np.degrees(np.angle(chirp.oracle[band])), color="k", ls="--",
