@@ -45,6 +45,8 @@ def main() -> None:
         equiroad.reconstruct(accel[:100], FS, model)  # compile / load caches
     t_lin = median_time(lambda: equiroad.reconstruct(accel, FS, base))
     t_nl = median_time(lambda: equiroad.reconstruct(accel, FS, nonlinear))
+    # forward simulation of the nonlinear model (what a report re-simulates), same steps
+    t_sim = median_time(lambda: equiroad.simulate(h, FS, nonlinear))
     short = accel[:300]
     t_py = median_time(lambda: equiroad.reconstruct(short, FS, LinearQuarterCarModel()), 3)
     out = {
@@ -52,6 +54,8 @@ def main() -> None:
         "linear_ns_per_step": t_lin / steps * 1e9,
         "nonlinear_ns_per_step": t_nl / steps * 1e9,
         "nonlinear_over_linear": t_nl / t_lin,
+        "nonlinear_simulate_ns_per_step": t_sim / steps * 1e9,
+        "nonlinear_simulate_over_linear_vrpc": t_sim / t_lin,
         "python_protocol_ns_per_step": t_py / ((short.size - 1) * 100 + 1) * 1e9,
     }
     try:
@@ -75,6 +79,10 @@ def main() -> None:
     print(
         f"  compiled nonlinear  {out['nonlinear_ns_per_step']:8.2f} ns/step "
         f"({out['nonlinear_over_linear']:.2f}x linear; target <= 2x)"
+    )
+    print(
+        f"  nonlinear forward simulation {out['nonlinear_simulate_ns_per_step']:.2f} ns/step "
+        f"({out['nonlinear_simulate_over_linear_vrpc']:.2f}x linear Virtual RPC)"
     )
     print(f"  Python protocol     {out['python_protocol_ns_per_step']:8.0f} ns/step")
     if out["fmu_ns_per_step"] is not None:

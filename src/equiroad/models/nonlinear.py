@@ -178,75 +178,6 @@ def _table(rows, name: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, inline="always")
-def _segment(xs, x, i):  # pragma: no cover - compiled
-    """Index i of the table segment [xs[i], xs[i+1]] for x, hunting from the last one
-    (the state moves little per step, so this is O(1)); clamped to the end segments,
-    which then extrapolate."""
-    last = xs.size - 2
-    while i < last and x >= xs[i + 1]:
-        i += 1
-    while i > 0 and x < xs[i]:
-        i -= 1
-    return i
-
-
-@njit(cache=True, inline="always")
-def _forces(
-    mode_s,
-    mode_d,
-    k_lin,
-    c_lin,
-    km,
-    cm,
-    inv_big_m,
-    inv_m,
-    bump_c,
-    bump_k,
-    reb_c,
-    reb_k,
-    ft_min,
-    sx,
-    sf,
-    poly,
-    dv,
-    df,
-    zs,
-    vs,
-    zu,
-    vu,
-    h,
-    hd,
-    i_s,
-    i_d,
-):  # pragma: no cover - compiled
-    """Sprung and unsprung accelerations, dynamic tyre force, updated table segments.
-
-    The constants are unpacked once per kernel call (see :func:`_constants`) and passed
-    as scalars: a tuple of them unpacked here cost 6x the step time."""
-    x = zs - zu
-    v = vs - vu
-    if mode_s == 1:
-        i_s = _segment(sx, x, i_s)
-        fs_ = sf[i_s] + (sf[i_s + 1] - sf[i_s]) / (sx[i_s + 1] - sx[i_s]) * (x - sx[i_s])
-    else:
-        fs_ = k_lin * x
-    if mode_d == 1:
-        i_d = _segment(dv, v, i_d)
-        fd = df[i_d] + (df[i_d + 1] - df[i_d]) / (dv[i_d + 1] - dv[i_d]) * (v - dv[i_d])
-    else:
-        fd = c_lin * v
-    f_stop = 0.0
-    if -x > bump_c:
-        f_stop += bump_k * (-x - bump_c)
-    if x > reb_c:
-        f_stop -= reb_k * (x - reb_c)
-    ft = km * (h - zu) + cm * (hd - vu)
-    if ft < ft_min:
-        ft = ft_min
-    return (-fs_ - fd + f_stop) * inv_big_m, (fs_ + fd - f_stop + ft) * inv_m, ft, i_s, i_d
-
-
-@njit(cache=True, inline="always")
 def _constants(p):  # pragma: no cover - compiled
     return (
         int(p[11]), int(p[12]), p[4], p[5], p[2], p[3], 1.0 / p[0], 1.0 / p[1],
@@ -311,40 +242,8 @@ def nonlinear_vrpc_chunk(
             ed = vp - vu
             ei += half_dt * (e_prev + e)
             h = zp + kp * e + ki * ei + kd * ed
-            if implicit:
-                # a_S = a_rest + (c_m/m)(h' - z_m') while the tyre is on the ground
-                _, a_rest, _, i_s, i_d = _forces(
-                    ms,
-                    md,
-                    k_lin,
-                    c_lin,
-                    km,
-                    cm,
-                    inv_big_m,
-                    inv_m,
-                    bump_c,
-                    bump_k,
-                    reb_c,
-                    reb_k,
-                    ft_min,
-                    sx,
-                    sf,
-                    poly,
-                    dv,
-                    df,
-                    zs,
-                    vs,
-                    zu,
-                    vu,
-                    h,
-                    vu,
-                    i_s,
-                    i_d,
-                )
-                hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest + dd * vu)) / (1.0 + kd * dd)
-            else:
-                hd = vp + kp * ed + ki * e + kd * edd_prev
             # the force law written out here: as a call it was not inlined and cost 3.5x
+            # (numba kept reference counting of the table arrays in the loop)
             x = zs - zu
             v = vs - vu
             if ms == 1:
@@ -368,6 +267,16 @@ def nonlinear_vrpc_chunk(
                 f_stop += bump_k * (-x - bump_c)
             if x > reb_c:
                 f_stop -= reb_k * (x - reb_c)
+            if implicit:
+                # a_S = a_rest + (c_m/m)(h' - z_m') while the tyre is on the ground, a_rest
+                # being a_S at h' = z_m'
+                ft_rest = km * (h - zu)
+                if ft_rest < ft_min:
+                    ft_rest = ft_min
+                a_rest = (fs_ + fd - f_stop + ft_rest) * inv_m
+                hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest + dd * vu)) / (1.0 + kd * dd)
+            else:
+                hd = vp + kp * ed + ki * e + kd * edd_prev
             ft = km * (h - zu) + cm * (hd - vu)
             if ft < ft_min:
                 ft = ft_min
@@ -413,34 +322,36 @@ def nonlinear_simulate(p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out):  
             w = j / n_sub
             hk = h[k] if k == n - 1 else (1 - w) * h[k] + w * h[k + 1]
             hdk = hd[k] if k == n - 1 else (1 - w) * hd[k] + w * hd[k + 1]
-            a_s, a_u, ft, i_s, i_d = _forces(
-                ms,
-                md,
-                k_lin,
-                c_lin,
-                km,
-                cm,
-                inv_big_m,
-                inv_m,
-                bump_c,
-                bump_k,
-                reb_c,
-                reb_k,
-                ft_min,
-                sx,
-                sf,
-                poly,
-                dv,
-                df,
-                zs,
-                vs,
-                zu,
-                vu,
-                hk,
-                hdk,
-                i_s,
-                i_d,
-            )
+            # the force law written out, as in nonlinear_vrpc_chunk: through a helper
+            # call numba kept reference counting of the table arrays in this loop (4.6x)
+            x = zs - zu
+            v = vs - vu
+            if ms == 1:
+                while i_s < sx.size - 2 and x >= sx[i_s + 1]:
+                    i_s += 1
+                while i_s > 0 and x < sx[i_s]:
+                    i_s -= 1
+                fs_ = sf[i_s] + (sf[i_s + 1] - sf[i_s]) / (sx[i_s + 1] - sx[i_s]) * (x - sx[i_s])
+            else:
+                fs_ = k_lin * x
+            if md == 1:
+                while i_d < dv.size - 2 and v >= dv[i_d + 1]:
+                    i_d += 1
+                while i_d > 0 and v < dv[i_d]:
+                    i_d -= 1
+                fd = df[i_d] + (df[i_d + 1] - df[i_d]) / (dv[i_d + 1] - dv[i_d]) * (v - dv[i_d])
+            else:
+                fd = c_lin * v
+            f_stop = 0.0
+            if -x > bump_c:
+                f_stop += bump_k * (-x - bump_c)
+            if x > reb_c:
+                f_stop -= reb_k * (x - reb_c)
+            ft = km * (hk - zu) + cm * (hdk - vu)
+            if ft < ft_min:
+                ft = ft_min
+            a_s = (-fs_ - fd + f_stop) * inv_big_m
+            a_u = (fs_ + fd - f_stop + ft) * inv_m
             if j == 0:
                 out[k, 0] = a_u
                 out[k, 1] = a_s

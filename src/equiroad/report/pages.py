@@ -230,15 +230,16 @@ def reconstruction_report(
         m = a.as_dict()
         rows.append(
             [
-                name, rec.method,
-                m.get("re-simulated acceleration error RMS (m/s²)", rec.rms_accel_error),
-                m.get("re-simulated acceleration error RMS / measured RMS (%)", float("nan")),
+                name, rec.method, rec.rms_accel_error,
+                m.get("re-simulated acceleration error RMS (m/s²)", "n/a (protocol model)"),
+                m.get("re-simulated acceleration error RMS / measured RMS (%)", "n/a"),
                 m["excitation RMS (mm)"],
             ]
         )  # fmt: skip
     overview.table(
         rows,
-        header=["channel", "method", "re-sim. accel. error RMS (m/s²)", "… / measured RMS (%)",
+        header=["channel", "method", "in-loop accel. error RMS (m/s²)",
+                "re-simulated accel. error RMS (m/s²)", "… / measured RMS (%)",
                 "excitation RMS (mm)"],
     )  # fmt: skip
     if speed_m_s is None:
