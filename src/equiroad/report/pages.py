@@ -167,6 +167,8 @@ def add_assessment(
     """One reconstruction's metrics, settings and its four (or three) figures."""
     rec = assessment.reconstruction
     section = report.section(title)
+    if rec.details.get("converged") is False:
+        section.text(f"Not converged: {rec.details.get('message', '')}", "warn")
     section.table([[n, v, u] for n, v, u in assessment.metrics], header=["metric", "value", "unit"])
     section.table(_estimator_rows(rec), header=["estimator setting", "value"], align_numbers=False)
     written = [figures.acceleration_figure(assessment, directory / f"{prefix}acceleration.png")]
