@@ -102,30 +102,37 @@ def _emit_json(payload: dict) -> None:
 
 @app.command()
 def simulate(
-    excitation: Annotated[Path, typer.Argument(help="CSV with columns time, excitation (m).")],
-    output: Annotated[Path, typer.Option("-o", "--output", help="Responses CSV to write.")],
+    excitation: Annotated[
+        Path, typer.Argument(help="Excitation: csv (time, excitation in m) or any recording.")
+    ],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="Responses: csv, rsp, mat, h5, mf4, tdms.")
+    ],
     model: ModelOption = None,
+    file_format: Annotated[
+        str | None, typer.Option("--format", help="Input format (default: by extension).")
+    ] = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """Simulate the quarter car: excitation in, wheel/body responses out.
 
-    An optional column excitation_rate (m/s) gives h' for the tyre damper; without it
-    h' is estimated by central differences.
+    An optional column (channel) excitation_rate (m/s) gives h' for the tyre damper;
+    without it h' is estimated by central differences. Channel units m or mm (m/s or
+    mm/s for the rate) are converted; none is taken as SI.
     """
-    from equiroad.io.csv import check_output_path, read_csv, write_csv
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.formats import format_of
     from equiroad.models.simulate import simulate as run_simulation
 
     vehicle = _load_model(model)
+    out_format = format_of(output)
     check_output_path(output, overwrite=force, inputs=(excitation,))
-    table = read_csv(excitation)
-    fs = table.sample_rate()
-    h = table.column("excitation")
-    rate = table.columns.get("excitation_rate")
+    t, h, rate, fs = _read_excitation(excitation, file_format)
     result = run_simulation(h, fs, vehicle, excitation_rate=rate)
     columns = result.columns()
-    columns["time"] = table.column("time")
-    write_csv(output, columns, overwrite=force, inputs=(excitation,))
+    columns["time"] = t
+    _write_responses(output, out_format, columns, fs, force, excitation)
     if as_json:
         _emit_json(
             {
@@ -141,6 +148,51 @@ def simulate(
         )
     else:
         typer.echo(f"wrote {output} ({h.size} samples at {fs:g} Hz)")
+
+
+def _read_excitation(path: Path, file_format: str | None):
+    """Time (s), excitation (m), its rate (m/s) or None, and the sample rate (Hz)."""
+    from equiroad.io.formats import format_of, read_recording
+    from equiroad.io.units import LENGTH, VELOCITY, to_si
+
+    if format_of(path, file_format) == "csv":
+        from equiroad.io.csv import read_csv
+
+        table = read_csv(path)
+        rate = table.columns.get("excitation_rate")
+        return table.column("time"), table.column("excitation"), rate, table.sample_rate()
+    recording = read_recording(path, file_format)
+    channel = recording.channel("excitation")
+    source = f"{path}: channel 'excitation'"
+    h = to_si(channel.values, channel.unit, LENGTH, "a length", source)
+    rate = None
+    if "excitation_rate" in recording.names():
+        ch = recording.channel("excitation_rate")
+        if ch.values.size != h.size or abs(ch.fs - channel.fs) > 1e-9 * channel.fs:
+            raise InputError(
+                f"{path}: channel 'excitation_rate' is not on the excitation's samples"
+            )
+        rate = to_si(ch.values, ch.unit, VELOCITY, "a velocity", f"{path}: 'excitation_rate'")
+    return channel.time, h, rate, channel.fs
+
+
+def _write_responses(output, out_format, columns, fs, force, source) -> None:
+    """The stable CSV columns, or one channel per response in another format."""
+    from equiroad.io.csv import write_csv
+    from equiroad.io.formats import write_recording
+    from equiroad.io.recording import Channel, Recording
+
+    if out_format == "csv":
+        write_csv(output, columns, overwrite=force, inputs=(source,))
+        return
+    units = {"accel_unsprung": "m/s2", "accel_sprung": "m/s2", "suspension_deflection": "m"}
+    start = float(columns["time"][0])
+    channels = [
+        Channel(name, values, fs, units.get(name, "N"), start)
+        for name, values in columns.items()
+        if name != "time"
+    ]
+    write_recording(output, Recording(channels), overwrite=force)
 
 
 @app.command()
@@ -625,7 +677,9 @@ def _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs) -> Pa
 
 @app.command()
 def road(
-    output: Annotated[Path, typer.Option("-o", "--output", help="CSV to write.")],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="csv; an excitation also rsp, mat, h5, ...")
+    ],
     iso_class: Annotated[
         str | None, typer.Option("--iso-class", help="ISO 8608 class A-H.")
     ] = None,
@@ -666,11 +720,16 @@ def road(
         raise InputError(f"--band: expected low:high in cycles/m, got {band!r}") from None
     temporal = [speed, duration, fs]
     spatial = [length, spacing]
+    from equiroad.io.formats import format_of
+
+    out_format = format_of(output)
     if all(v is not None for v in temporal) and all(v is None for v in spatial):
         check_output_path(output, overwrite=force)
         t, h = road_excitation(speed, duration, fs, gd_n0, waviness, (low, high), seed, envelope)
         columns = {"time": t, "excitation": h}
     elif all(v is not None for v in spatial) and all(v is None for v in temporal):
+        if out_format != "csv":
+            raise InputError(f"{output}: a profile (distance, elevation) is written as csv")
         check_output_path(output, overwrite=force)
         x, z = road_profile(length, spacing, gd_n0, waviness, (low, high), seed)
         if envelope:
@@ -681,7 +740,14 @@ def road(
             "give --speed, --duration and --fs (an excitation) or --length and --spacing "
             "(a profile)"
         )
-    write_csv(output, columns, overwrite=force)
+    if out_format == "csv":
+        write_csv(output, columns, overwrite=force)
+    else:
+        from equiroad.io.formats import write_recording
+        from equiroad.io.recording import Channel, Recording
+
+        channel = Channel("excitation", columns["excitation"], fs, "m")
+        write_recording(output, Recording([channel]), overwrite=force)
     values = list(columns.values())[1]
     summary = {
         "output": str(output),

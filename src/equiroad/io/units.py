@@ -15,6 +15,24 @@ ACCELERATION = {
 }  # fmt: skip
 #: Length units and their factor to m.
 LENGTH = {"m": 1.0, "mm": 1e-3}
+#: Velocity units and their factor to m/s.
+VELOCITY = {"m/s": 1.0, "m s-1": 1.0, "mm/s": 1e-3}
+
+
+def to_si(values: np.ndarray, unit: str, table: dict, quantity: str, source: str) -> np.ndarray:
+    """``values`` in SI by ``table`` (unit -> factor); an empty unit is taken as SI.
+
+    Raises
+    ------
+    InputError
+        When the unit is not one of the table's (naming the source and the unit).
+    """
+    key = (unit or next(iter(table))).strip()
+    if key not in table:
+        raise InputError(
+            f"{source}: unit {unit!r} does not fit {quantity} (use {', '.join(table)})"
+        )
+    return np.asarray(values, dtype=float) * table[key]
 
 
 def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray:
