@@ -94,3 +94,54 @@ def test_bad_config_is_a_clear_error(capsys, files, tmp_path):
     config.write_text("[reconstruct]\nspeed = 3\n")
     code = main(["batch", str(files[0]), "-o", str(tmp_path / "o"), "--config", str(config)])
     assert code == 2 and "[reconstruct]: unknown key 'speed'" in capsys.readouterr().err
+
+
+def test_batch_config_names_a_separate_model_file(capsys, files, tmp_path):
+    models = tmp_path / "cars"
+    models.mkdir()
+    car = models / "heavy.toml"
+    car.write_text(
+        CONFIG.split("[reconstruct]")[0].replace("sprung_mass = 400", "sprung_mass = 600")
+    )
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\ncolumns = ["FL"]\nmodel = "cars/heavy.toml"\n')
+    out = tmp_path / "out"
+    args = ["batch", str(files[0]), "-o", str(out), "--config", str(config), "--json"]
+    assert main(args) == 0
+    first = json.loads(capsys.readouterr().out)["files"][0]
+    # the same run with the model tables inside the config gives the same numbers
+    inline = tmp_path / "inline.toml"
+    inline.write_text(car.read_text() + '[reconstruct]\ncolumns = ["FL"]\n')
+    args2 = ["batch", str(files[0]), "-o", str(tmp_path / "out2"), "--config", str(inline)]
+    assert main([*args2, "--json"]) == 0
+    same = json.loads(capsys.readouterr().out)["files"][0]
+    assert first["channels"] == same["channels"]
+    # the paper's car gives other numbers: the model file was used
+    plain = tmp_path / "plain.toml"
+    plain.write_text('[reconstruct]\ncolumns = ["FL"]\n')
+    args3 = ["batch", str(files[0]), "-o", str(tmp_path / "out3"), "--config", str(plain)]
+    assert main([*args3, "--json"]) == 0
+    paper = json.loads(capsys.readouterr().out)["files"][0]
+    assert paper["channels"][0]["rms_accel_error"] != first["channels"][0]["rms_accel_error"]
+    # editing the model file is new work, not "up to date"
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["files"][0]["status"].startswith("skipped")
+    car.write_text(car.read_text().replace("sprung_mass = 600", "sprung_mass = 650"))
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["files"][0]["status"] == "ok"
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('[reconstruct]\nmodel = "nowhere.toml"\n', "model file 'nowhere.toml' not found"),
+        ("[reconstruct]\nmodel = 3\n", "model must be a file name"),
+        (CONFIG.format(fmt="csv") + 'model = "x.toml"\n', "give one"),
+    ],
+)
+def test_batch_model_key_errors(capsys, files, tmp_path, text, message):
+    config = tmp_path / "batch.toml"
+    config.write_text(text)
+    code = main(["batch", str(files[0]), "-o", str(tmp_path / "out"), "--config", str(config)])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and "batch.toml" in err

@@ -10,7 +10,9 @@ Config file (TOML): the model tables of a model file (``[quarter_car]``, optiona
 ``[quarter_car.NAME]`` and ``[nonlinear]``) and a ``[reconstruct]`` table with any of
 ``method``, ``columns`` (list), ``all`` (bool), ``units``, ``resample_hz``, ``kp``,
 ``ki``, ``kd``, ``dt``, ``loop``, ``highpass_hz``, ``noise``, ``output_format``
-(csv, mat, hdf5, rpc3; default csv).
+(csv, mat, hdf5, rpc3; default csv) and ``model``: a separate model file (relative to
+the config's folder) instead of model tables in the config itself. The model file's
+digest is part of the config digest, so editing it re-runs the batch.
 """
 
 from __future__ import annotations
@@ -30,13 +32,17 @@ from equiroad.io.digest import file_digest
 
 SETTING_KEYS = (
     "method", "columns", "all", "units", "resample_hz", "kp", "ki", "kd", "dt", "loop",
-    "highpass_hz", "noise", "output_format",
+    "highpass_hz", "noise", "output_format", "model",
 )  # fmt: skip
 _SUFFIX = {"csv": ".csv", "mat": ".mat", "hdf5": ".h5", "rpc3": ".drv"}
 
 
 def load_config(path: str | Path | None) -> tuple[dict, str]:
-    """Settings of a batch config file and a digest of its whole text."""
+    """Settings of a batch config file and a digest of its text (and of its model file).
+
+    ``settings["model"]``, when given, is resolved to an absolute path; a config with
+    model tables of its own has ``settings["model"]`` set to the config itself.
+    """
     if path is None:
         return {}, hashlib.sha256(b"").hexdigest()
     p = Path(path)
@@ -47,7 +53,7 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
         doc = tomllib.loads(text.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    settings = doc.get("reconstruct", {})
+    settings = dict(doc.get("reconstruct", {}))
     unknown = [k for k in settings if k not in SETTING_KEYS]
     if unknown:
         raise ConfigError(
@@ -56,11 +62,24 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     fmt = settings.get("output_format", "csv")
     if fmt not in _SUFFIX:
         raise ConfigError(f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(_SUFFIX)}")
-    if "quarter_car" in doc:
+    digest = hashlib.sha256(text)
+    if "model" in settings:
+        if "quarter_car" in doc:
+            raise ConfigError(f"{p}: [reconstruct]: 'model' and [quarter_car] tables: give one")
+        if not isinstance(settings["model"], str):
+            raise ConfigError(f"{p}: [reconstruct]: model must be a file name (text)")
+        model = (p.parent / settings["model"]).resolve()
+        if not model.is_file():
+            raise ConfigError(f"{p}: [reconstruct]: model file {settings['model']!r} not found")
+        digest.update(model.read_bytes())
+        settings["model"] = str(model)
+    elif "quarter_car" in doc:
+        settings["model"] = str(p.resolve())
+    if "model" in settings:
         from equiroad.io.model_file import load_models
 
-        load_models(p)  # validate the model tables now, not in every job
-    return settings, hashlib.sha256(text).hexdigest()
+        load_models(settings["model"])  # validate the model tables now, not in every job
+    return settings, digest.hexdigest()
 
 
 def run_job(job: dict) -> dict:
@@ -92,15 +111,14 @@ def run_job(job: dict) -> dict:
         if done.get("input_digest") == digest and done.get("config_digest") == job["config_digest"]:
             return base | {"status": "skipped (up to date)", "channels": done.get("channels", [])}
     settings = dict(job["settings"])
+    model_file = settings.pop("model", None)
     fmt = settings.pop("output_format", "csv")
     columns = settings.pop("columns", None)
     all_channels = settings.pop("all", False)
     units = settings.pop("units", None)
     resample_hz = settings.pop("resample_hz", None)
     try:
-        models = (
-            load_models(job["config"]) if job.get("has_models") else {"default": QuarterCar.paper()}
-        )
+        models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}
         t, results = reconstruct_recording(
             source, columns, all_channels, units, resample_hz, models, **settings
         )
@@ -145,7 +163,10 @@ def _write_report(job: dict, source: Path, report: Path, results) -> None:
     shown = {k: v for k, v in job["settings"].items()}
     if job.get("speed_m_s") is not None:
         shown["speed_m_s"] = job["speed_m_s"]
-    inputs = [source] + ([Path(job["config"])] if job.get("config") else [])
+    inputs = [source]
+    for extra in (job.get("config"), job["settings"].get("model")):
+        if extra and Path(extra).resolve() not in [p.resolve() for p in inputs]:
+            inputs.append(Path(extra))
     meta = run_metadata(
         "batch", shown, {r.name: r.reconstruction.model for r in results}, inputs,
         command_line=job.get("command_line"),
@@ -176,7 +197,6 @@ def run_batch(
 
     settings, config_digest = load_config(config)
     fmt = settings.get("output_format", "csv")
-    has_models = config is not None and "quarter_car" in tomllib.loads(Path(config).read_text())
     jobs = []
     for path in inputs:
         name = Path(path).stem + "_excitation" + _SUFFIX[fmt]
@@ -187,7 +207,6 @@ def run_batch(
                 "settings": settings,
                 "config": str(config) if config else None,
                 "config_digest": config_digest,
-                "has_models": has_models,
                 "report": str(Path(report_dir) / Path(path).stem) if report_dir else None,
                 "speed_m_s": speed_m_s,
                 "command_line": command_line,
