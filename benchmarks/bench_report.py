@@ -16,8 +16,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
-from timing import median_time
+from timing import band_limited_road, median_time
 
 import equiroad
 from equiroad.report.pages import reconstruction_report, run_metadata
@@ -32,8 +31,7 @@ def main() -> None:
     fs = 1000.0
     n = int(args.minutes * 60 * fs)
     rng = np.random.default_rng(5)
-    sos = signal.butter(2, [0.5, 25.0], btype="band", fs=fs, output="sos")
-    road = signal.sosfilt(sos, rng.standard_normal(n)) * 0.004
+    road = band_limited_road(n, fs, rng)
     accel = equiroad.simulate(road, fs).accel_unsprung
     equiroad.reconstruct(accel[:2000], fs)  # JIT outside the timing
     holder = {}

@@ -19,7 +19,7 @@ import time
 from pathlib import Path
 
 import numpy as np
-from scipy import signal
+from timing import band_limited_road
 
 import equiroad
 from equiroad.io.formats import write_recording
@@ -34,10 +34,9 @@ def main() -> None:
     fs = 1000.0
     n = int(args.minutes * 60 * fs)
     rng = np.random.default_rng(3)
-    sos = signal.butter(2, [0.5, 25.0], btype="band", fs=fs, output="sos")
     channels = []
     for name in ("FL", "FR", "RL", "RR"):
-        road = signal.sosfilt(sos, rng.standard_normal(n)) * 0.004
+        road = band_limited_road(n, fs, rng)
         channels.append(Channel(name, equiroad.simulate(road, fs).accel_unsprung, fs, "m/s2"))
     with tempfile.TemporaryDirectory() as folder:
         source = write_recording(Path(folder) / "drive.rsp", Recording(channels))
