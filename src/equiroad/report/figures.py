@@ -14,7 +14,7 @@ import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.spectra import transfer_h1, welch_psd
-from equiroad.report.style import envelope, figure_style, pyplot, save_png
+from equiroad.report.style import RC, envelope, figure_style, pyplot, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
     from equiroad.methods.assessment import Assessment
@@ -71,26 +71,27 @@ def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
         norm = LogNorm(vmin=float(np.min(finite)) * 1e3, vmax=float(np.max(finite)) * 1e3)
     best = result.best()
     written = []
-    for k, kd in enumerate(result.kd):
-        fig, ax = plt.subplots(figsize=(7, 5.5))
-        slice_mm = result.errors[:, :, k].T * 1e3  # rows: ki, columns: kp
-        mesh = ax.pcolormesh(
-            _edges(result.kp), _edges(result.ki), np.ma.masked_invalid(slice_mm),
-            norm=norm, cmap="viridis", shading="flat",
-        )  # fmt: skip
-        ax.set_facecolor("0.75")  # unstable cells (NaN) show as grey
-        for j, i in np.argwhere(~np.isfinite(slice_mm)):
-            ax.text(result.kp[i], result.ki[j], "×", ha="center", va="center", color="k")
-        if best["kd"] is not None and np.isclose(best["kd"], kd):
-            ax.plot(best["kp"], best["ki"], "r*", ms=14, label="grid minimum")
-            ax.legend(loc="upper right")
-        fig.colorbar(mesh, ax=ax, label="band RMS excitation error (mm)")
-        ax.set_xlabel("kp")
-        ax.set_ylabel("ki (1/s)")
-        ax.set_title(f"{result.method} error, kd = {kd:.4g} s  (× = unstable, grey)")
-        fig.tight_layout()
-        written.append(_save(fig, out_dir / f"tune_kd_{k:02d}.png"))
-        plt.close(fig)
+    with plt.rc_context(RC):
+        for k, kd in enumerate(result.kd):
+            fig, ax = plt.subplots(figsize=(7, 5.5))
+            slice_mm = result.errors[:, :, k].T * 1e3  # rows: ki, columns: kp
+            mesh = ax.pcolormesh(
+                _edges(result.kp), _edges(result.ki), np.ma.masked_invalid(slice_mm),
+                norm=norm, cmap="viridis", shading="flat",
+            )  # fmt: skip
+            ax.set_facecolor("0.75")  # unstable cells (NaN) show as grey
+            for j, i in np.argwhere(~np.isfinite(slice_mm)):
+                ax.text(result.kp[i], result.ki[j], "×", ha="center", va="center", color="k")
+            if best["kd"] is not None and np.isclose(best["kd"], kd):
+                ax.plot(best["kp"], best["ki"], "r*", ms=14, label="grid minimum")
+                ax.legend(loc="upper right")
+            fig.colorbar(mesh, ax=ax, label="band RMS excitation error (mm)")
+            ax.set_xlabel("proportional gain kp (–)")
+            ax.set_ylabel("integral gain ki (1/s)")
+            ax.set_title(f"{result.method} error, kd = {kd:.4g} s  (× = unstable, grey)")
+            fig.tight_layout()
+            written.append(_save(fig, out_dir / f"tune_kd_{k:02d}.png"))
+            plt.close(fig)
     return written
 
 
