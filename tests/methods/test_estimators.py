@@ -73,6 +73,37 @@ def test_kalman_near_the_wiener_bound():
     assert estimated.parameters["noise_rms"] == pytest.approx(noise, rel=0.2)
 
 
+def _noisy_road(seconds, noise_pct, offset=0.0, drift=0.0, seed=4):
+    fs, speed, gd = 1000.0, 20.0, gd_of_class("C")
+    t, h = road_excitation(speed, seconds, fs, gd, seed=seed)
+    h = h * (0.5 - 0.5 * np.cos(np.pi * np.clip(np.minimum(t, t[-1] - t), 0, 1)))
+    clean = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    noise = noise_pct / 100 * np.std(clean)
+    accel = clean + np.random.default_rng(1).standard_normal(clean.size) * noise
+    return fs, speed, gd, h, accel + offset + drift * t, noise
+
+
+def test_rpc_ignores_a_sensor_offset_and_drift():
+    """The noise study's offset (0.05 m/s^2) and drift (0.002 m/s^3): before the error's
+    line was taken off, the corrections integrated it into a parabola (54 % in band)."""
+    fs, _, _, h, accel, _ = _noisy_road(30.0, 0.0, offset=0.05, drift=0.002)
+    rec = iterative_rpc(accel, fs)
+    clean = iterative_rpc(_noisy_road(30.0, 0.0)[4], fs)  # same road, no offset or drift
+    err = band_rms(rec.excitation - h, fs, settle_s=1.0) / band_rms(h, fs, settle_s=1.0)
+    err_clean = band_rms(clean.excitation - h, fs, settle_s=1.0) / band_rms(h, fs, settle_s=1.0)
+    assert err < 0.08, (err, err_clean)  # clean: 1.9 %
+
+
+def test_rpc_near_the_wiener_bound_with_noise():
+    """The mean of white noise over the record, integrated twice, was 'fixed' by the
+    drive and overfitted the noise (1.74x the bound in compare, now 0.99x)."""
+    fs, speed, gd, h, accel, noise = _noisy_road(60.0, 5.0)
+    rec = iterative_rpc(accel, fs)
+    err = band_rms(rec.excitation - h, fs, settle_s=1.0)
+    bound = wiener_bound(equiroad.QuarterCar.paper(), gd, speed, noise, fs)
+    assert err / bound < 1.2
+
+
 def test_wiener_bound_falls_with_noise():
     model = equiroad.QuarterCar.paper()
     gd = 256e-6

@@ -7,7 +7,11 @@
    response), until the RMS error falls below ``tolerance_pct`` % of the target's RMS
    or ``max_iterations`` is reached. The iteration history is part of the result, and a
    run that did not converge says so.
-3. As on a rig, the drive starts and ends at rest: it is tapered (half cosine) over
+3. The error's least-squares line (offset and linear drift) is taken off before it is
+   judged and drives a correction: no drive that the high-pass regularisation allows
+   can produce it, and integrated twice it becomes a parabola (a sensor offset, or just
+   the mean of the noise over the record) whose residue spoiled the corrections.
+4. As on a rig, the drive starts and ends at rest: it is tapered (half cosine) over
    ``TAPER_S`` at each end; the error is judged, and drives corrections, only on the
    record less ``3 TAPER_S`` at each end (a half-cosine ramp between), where the taper
    and the start-up it causes sit.
@@ -73,6 +77,19 @@ def identify_frf(
     drive *= signal.windows.tukey(n, alpha=min(1.0, 4 * fs / n)) * rms_m / np.std(drive)
     displacement = double_integrate(simulator(drive), fs)[0]
     return transfer_h1(drive, displacement, fs, segment_s=8.0)
+
+
+def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
+    """``error`` less its least-squares line over the judged samples.
+
+    An offset or a linear drift of the measurement is beyond any drive that the high-pass
+    regularisation allows; left in, it is integrated twice into a parabola whose residue
+    through the regularisation wrecked the corrections (54 % in-band error on a class C
+    road with the noise study's offset and drift).
+    """
+    t = np.arange(error.size, dtype=float)
+    slope, offset = np.polyfit(t[judged], error[judged], 1)
+    return error - (offset + slope * t)
 
 
 def iterative_rpc(
@@ -166,7 +183,7 @@ def iterative_rpc(
     converged = False
     for iteration in range(1, int(max_iterations) + 1):
         response = simulator(drive)
-        error = a - response
+        error = _without_line(a - response, judged)
         rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
         corr = (
             float(np.corrcoef(a[judged], response[judged])[0, 1]) if np.std(response) > 0 else 0.0
