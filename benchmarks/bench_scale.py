@@ -2,9 +2,9 @@
 
 Writes the recording as RPC III, runs ``equiroad reconstruct --all`` on it in a child
 process and reports the wall time and the child's peak resident memory (target: at most
-1 GB).
+1 GB); with ``--report`` the run also writes its HTML report.
 
-    python benchmarks/bench_scale.py [--json] [--minutes 60]
+    python benchmarks/bench_scale.py [--json] [--minutes 60] [--report]
 """
 
 from __future__ import annotations
@@ -30,6 +30,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--minutes", type=float, default=60.0)
+    parser.add_argument("--report", action="store_true", help="also write the HTML report")
     args = parser.parse_args()
     fs = 1000.0
     n = int(args.minutes * 60 * fs)
@@ -44,13 +45,15 @@ def main() -> None:
         del channels
         start = time.perf_counter()
         command = [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(source)]
-        subprocess.run([*command, "-o", str(out), "--all"], check=True, capture_output=True)
+        extra = ["--report", str(Path(folder) / "report")] if args.report else []
+        subprocess.run([*command, "-o", str(out), "--all", *extra], check=True, capture_output=True)
         wall = time.perf_counter() - start
     peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     result = {
         "minutes": args.minutes,
         "channels": 4,
         "samples_per_channel": n,
+        "report": args.report,
         "wall_s": wall,
         "peak_rss_mb": peak_mb,
     }
@@ -58,7 +61,8 @@ def main() -> None:
         print(json.dumps(result))
     else:
         print(
-            f"{args.minutes:g} min x 4 channels at 1 kHz: {wall:.1f} s wall, "
+            f"{args.minutes:g} min x 4 channels at 1 kHz{' with report' if args.report else ''}: "
+            f"{wall:.1f} s wall, "
             f"peak RSS of the reconstruct process {peak_mb:.0f} MB (target <= 1024 MB)"
         )
 

@@ -28,3 +28,15 @@ def test_welch_integrates_to_variance(seed, std):
     x = np.random.default_rng(seed).standard_normal(40_000) * std
     f, pxx = welch_psd(x, fs, segment_s=2.0)
     assert_allclose(np.trapezoid(pxx, f), np.var(x), rtol=0.05)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 2**31 - 1), st.integers(0, 5000))
+def test_long_records_in_blocks_equal_scipy_welch(seed, extra):
+    """Above 64 segments the estimate is formed a block at a time: the same numbers."""
+    fs = 200.0
+    x = np.random.default_rng(seed).standard_normal(64 * 800 + 400 + extra)
+    f, pxx = welch_psd(x, fs, segment_s=4.0)  # 800-sample segments
+    f_ref, p_ref = signal.welch(x, fs=fs, window="hann", nperseg=800)
+    assert_allclose(f, f_ref, rtol=0, atol=0)
+    assert_allclose(pxx, p_ref, rtol=1e-10, atol=0)

@@ -71,3 +71,41 @@ def test_linearity(scale, seed):
 def test_columns_are_the_stable_surface():
     out = simulate(np.zeros(10), 100.0, QuarterCar.paper())
     assert list(out.columns()) == ["time", *RESPONSE_NAMES]
+
+
+def test_accel_only_equals_the_full_simulation():
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+    from equiroad.models.simulate import simulate_accel_unsprung
+
+    fs = 1000.0
+    t = np.arange(5000) / fs
+    h = 0.01 * np.sin(2 * np.pi * 1.7 * t) * np.clip(t, 0, 1)
+    base = QuarterCar.paper()
+    nonlinear = NonlinearQuarterCar(base, bump_stop_clearance=0.005, bump_stop_stiffness=2e5)
+    for model in (base, nonlinear):
+        full = simulate(h, fs, model).accel_unsprung
+        assert_allclose(simulate_accel_unsprung(h, fs, model), full, rtol=0, atol=1e-12)
+
+
+def test_blocked_propagation_equals_one_pass():
+    """Records longer than a block: the block boundaries leave no trace."""
+    from equiroad.models import simulate as simulate_module
+    from equiroad.models.discretize import foh
+    from equiroad.models.kernels import propagate_foh
+
+    fs = 2000.0
+    n = 3 * simulate_module._BLOCK + 17
+    t = np.arange(n) / fs
+    h = 0.004 * np.sin(2 * np.pi * 3.1 * t) + 0.001 * np.sin(2 * np.pi * 17.0 * t)
+    model = QuarterCar.paper()
+    a, b, c, d = model.state_space()
+    phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    u = np.column_stack([h, np.gradient(h, 1.0 / fs, edge_order=2)])
+    x = np.empty((n, 4))
+    propagate_foh(phi, gam0, gam1, u, np.zeros(4), x)
+    expected = x @ c.T + u @ d.T
+    got = simulate(h, fs, model)
+    for i, name in enumerate(RESPONSE_NAMES):
+        assert_allclose(
+            getattr(got, name), expected[:, i], rtol=0, atol=1e-12 * np.abs(expected[:, i]).max()
+        )

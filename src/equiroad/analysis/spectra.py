@@ -35,7 +35,34 @@ def welch_psd(
     """
     x = np.asarray(x, dtype=float)
     nper = _segment(x.shape[axis], fs, segment_s)
+    if x.ndim == 1 and x.size > _BLOCK_SEGMENTS * nper:
+        return _welch_in_blocks(x, fs, nper)
     return signal.welch(x, fs=fs, window="hann", nperseg=nper, axis=axis)
+
+
+#: Segments per block of a long record's Welch estimate.
+_BLOCK_SEGMENTS = 64
+
+
+def _welch_in_blocks(x: np.ndarray, fs: float, nper: int) -> tuple[np.ndarray, np.ndarray]:
+    """``signal.welch`` of a long record, a block of segments at a time.
+
+    The blocks hold whole segments of the one segmentation (half-overlapping), so the
+    mean of their means, weighted by their segment counts, is the same estimate; scipy
+    holds every segment, its window product and its FFT at once (an hour at 1 kHz:
+    about 170 MB).
+    """
+    step = nper - nper // 2
+    total = (x.size - nper) // step + 1
+    acc = None
+    for first in range(0, total, _BLOCK_SEGMENTS):
+        count = min(_BLOCK_SEGMENTS, total - first)
+        start = first * step
+        f, pxx = signal.welch(
+            x[start : start + (count - 1) * step + nper], fs=fs, window="hann", nperseg=nper
+        )
+        acc = pxx * count if acc is None else acc + pxx * count
+    return f, acc / total
 
 
 def transfer_h1(

@@ -54,9 +54,9 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
     """
     if rec.model is None:
         return None
-    from equiroad.models.simulate import simulate
+    from equiroad.models.simulate import simulate_accel_unsprung
 
-    return simulate(rec.excitation, rec.fs, rec.model).accel_unsprung
+    return simulate_accel_unsprung(rec.excitation, rec.fs, rec.model)
 
 
 def _rms(x: np.ndarray) -> float:

@@ -14,6 +14,8 @@ from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 
 #: Largest internal step of the nonlinear model's forward simulation (s).
 NONLINEAR_STEP_S = 1e-5
+#: Samples per block of the linear forward simulation.
+_BLOCK = 1 << 16
 
 
 @dataclass(frozen=True)
@@ -78,6 +80,29 @@ def simulate(
     for such inputs (first-order hold), so the result equals the continuous solution
     for that interpolated input; the model starts at rest in static equilibrium.
     """
+    model, h, hd = _inputs(excitation, fs, model, excitation_rate)
+    time = np.arange(h.size) / fs
+    y = _outputs(h, hd, fs, model, [0, 1, 2, 3])
+    return Responses(time, h, hd, *(np.ascontiguousarray(y[:, i]) for i in range(4)))
+
+
+def simulate_accel_unsprung(
+    excitation: np.ndarray,
+    fs: float,
+    model: QuarterCar | NonlinearQuarterCar | None = None,
+    excitation_rate: np.ndarray | None = None,
+) -> np.ndarray:
+    """Only the wheel acceleration (m/s^2) of :func:`simulate`, with less memory.
+
+    What a check of a long reconstruction needs: a third of the memory of the full
+    :class:`Responses` for the linear model (no four-column output, no copies).
+    """
+    model, h, hd = _inputs(excitation, fs, model, excitation_rate)
+    return np.ascontiguousarray(_outputs(h, hd, fs, model, [0])[:, 0])
+
+
+def _inputs(excitation, fs, model, excitation_rate):
+    """The model (Table 1 by default), h and h' as float arrays, checked."""
     model = QuarterCar.paper() if model is None else model
     h = np.asarray(excitation, dtype=float)
     if h.ndim != 1 or h.size < 2:
@@ -88,7 +113,11 @@ def simulate(
         hd = np.asarray(excitation_rate, dtype=float)
         if hd.shape != h.shape:
             raise ValueError("excitation_rate must have the shape of excitation")
-    time = np.arange(h.size) / fs
+    return model, h, hd
+
+
+def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
+    """The responses of ``RESPONSE_NAMES[rows]`` as columns, shape (N, len(rows))."""
     if isinstance(model, NonlinearQuarterCar):
         arrays = model.arrays
         n_sub = max(1, math.ceil(1.0 / (fs * NONLINEAR_STEP_S) - 1e-9))
@@ -97,11 +126,23 @@ def simulate(
             arrays["params"], arrays["spring_x"], arrays["spring_f"], arrays["poly"],
             arrays["damper_v"], arrays["damper_f"], h, hd, 1.0 / fs, n_sub, out,
         )  # fmt: skip
-        return Responses(time, h, hd, *(np.ascontiguousarray(out[:, i]) for i in range(4)))
+        return out[:, rows]
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
-    u = np.column_stack([h, hd])
-    x = np.empty((h.size, 4))
-    propagate_foh(phi, gam0, gam1, u, np.zeros(4), x)
-    y = x @ c.T + u @ d.T
-    return Responses(time, h, hd, *(np.ascontiguousarray(y[:, i]) for i in range(4)))
+    c_rows, d_rows = c[rows].T, d[rows].T
+    n = h.size
+    out = np.empty((n, len(rows)))
+    # in blocks that overlap by one sample, carrying the state: the same recurrence as
+    # one pass, without an (N, 4) state history (an hour at 1 kHz: 115 MB per copy)
+    states = np.empty((_BLOCK + 1, 4))
+    x0 = np.zeros(4)
+    for start in range(0, n, _BLOCK):
+        stop = min(n, start + _BLOCK)
+        end = min(n, stop + 1)
+        u = np.column_stack([h[start:end], hd[start:end]])
+        x = states[: end - start]
+        propagate_foh(phi, gam0, gam1, u, x0, x)
+        m = stop - start
+        out[start:stop] = x[:m] @ c_rows + u[:m] @ d_rows
+        x0 = x[end - start - 1].copy()
+    return out

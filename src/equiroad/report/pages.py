@@ -223,12 +223,17 @@ def reconstruction_report(
     out.mkdir(exist_ok=True)
     report = Report(title, subtitle=metadata.get("command line", ""))
     overview = report.section("Summary")
+    if speed_m_s is None:
+        overview.text(
+            "No vehicle speed was given (--speed): the PSD is over time frequency and the "
+            f"ISO 8608 borders are drawn for an assumed {figures.REFERENCE_SPEED_M_S:g} m/s.",
+            "warn",
+        )
     rows = []
-    assessments = []
+    single = len(results) == 1
+    # one channel at a time: its re-simulation is dropped before the next one is made
     for name, rec in results:
-        truth = (truths or {}).get(name)
-        a = assess(rec, truth)
-        assessments.append((name, a))
+        a = assess(rec, (truths or {}).get(name))
         m = a.as_dict()
         rows.append(
             [
@@ -238,22 +243,15 @@ def reconstruction_report(
                 m["excitation RMS (mm)"],
             ]
         )  # fmt: skip
+        prefix = "" if single else f"{_slug(name)}_"
+        add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
+        del a
     overview.table(
         rows,
         header=["channel", "method", "in-loop accel. error RMS (m/s²)",
                 "re-simulated accel. error RMS (m/s²)", "… / measured RMS (%)",
                 "excitation RMS (mm)"],
     )  # fmt: skip
-    if speed_m_s is None:
-        overview.text(
-            "No vehicle speed was given (--speed): the PSD is over time frequency and the "
-            f"ISO 8608 borders are drawn for an assumed {figures.REFERENCE_SPEED_M_S:g} m/s.",
-            "warn",
-        )
-    single = len(results) == 1
-    for name, a in assessments:
-        prefix = "" if single else f"{_slug(name)}_"
-        add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
     _metadata_section(report, metadata)
     return _write(report, out)
 
