@@ -63,6 +63,7 @@ class PageCheck:
     failed_requests: list[str] = field(default_factory=list)
     foreign_requests: list[str] = field(default_factory=list)
     images: list[tuple[int, int]] = field(default_factory=list)
+    displayed_widths: list[float] = field(default_factory=list)
     image_count_in_html: int = 0
     screenshot: np.ndarray | None = None
     links: list[str] = field(default_factory=list)
@@ -76,6 +77,9 @@ class PageCheck:
         assert self.image_count_in_html > 0
         assert len(self.images) == self.image_count_in_html
         assert all(w > 100 and h > 100 for w, h in self.images), self.images
+        # drawn at their own size in a 1200 px window: 100 % zoom shows every pixel
+        natural = [w for w, _ in self.images]
+        assert all(d >= w - 0.5 for d, w in zip(self.displayed_widths, natural, strict=True))
 
     def assert_not_blank(self) -> None:
         """The screenshot shows something: many colours and real contrast."""
@@ -86,7 +90,9 @@ class PageCheck:
 
 _DECODE_IMAGES = """
 () => Promise.all(Array.from(document.images).map(
-    img => img.decode().then(() => [img.naturalWidth, img.naturalHeight], () => [0, 0])))
+    img => img.decode().then(
+        () => [img.naturalWidth, img.naturalHeight, img.getBoundingClientRect().width],
+        () => [0, 0, 0])))
 """
 
 
@@ -142,7 +148,9 @@ def _load(context, path: Path) -> PageCheck:
     response = page.goto(check.url, wait_until="load")
     assert response is None or response.ok
     check.image_count_in_html = page.evaluate("document.images.length")
-    check.images = [tuple(x) for x in page.evaluate(_DECODE_IMAGES)]
+    decoded = page.evaluate(_DECODE_IMAGES)
+    check.images = [(w, h) for w, h, _ in decoded]
+    check.displayed_widths = [d for _, _, d in decoded]
     check.links = page.evaluate(
         "Array.from(document.querySelectorAll('a[href]')).map(a => a.getAttribute('href'))"
         ".filter(h => !h.startsWith('#'))"

@@ -17,7 +17,7 @@ from equiroad.io.atomic import atomic_write
 
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, Arial, sans-serif;
-       margin: 2em auto; max-width: 980px; padding: 0 1em; color: #1b1b1b;
+       margin: 2em auto; max-width: 1140px; padding: 0 1em; color: #1b1b1b;
        line-height: 1.45; }
 h1 { font-size: 1.6em; margin-bottom: 0.2em; }
 h2 { font-size: 1.25em; border-bottom: 1px solid #ccc; padding-bottom: 0.2em;
