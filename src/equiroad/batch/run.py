@@ -160,7 +160,7 @@ def _write_report(job: dict, source: Path, report: Path, results) -> None:
     """This recording's own report (in the worker, where its arrays are)."""
     from equiroad.report.pages import reconstruction_report, run_metadata
 
-    shown = {k: v for k, v in job["settings"].items()}
+    shown = dict(job["settings"])
     if job.get("speed_m_s") is not None:
         shown["speed_m_s"] = job["speed_m_s"]
     inputs = [source]

@@ -7,7 +7,6 @@ that fails (an unstable loop) exits with 1; tracebacks only with ``--debug``.
 from __future__ import annotations
 
 import json
-import shlex
 import sys
 from pathlib import Path
 from typing import Annotated
@@ -185,10 +184,11 @@ def _write_responses(output, out_format, columns, fs, force, source) -> None:
     if out_format == "csv":
         write_csv(output, columns, overwrite=force, inputs=(source,))
         return
-    units = {"accel_unsprung": "m/s2", "accel_sprung": "m/s2", "suspension_deflection": "m"}
+    from equiroad.models.quarter_car import RESPONSE_UNITS
+
     start = float(columns["time"][0])
     channels = [
-        Channel(name, values, fs, units.get(name, "N"), start)
+        Channel(name, values, fs, RESPONSE_UNITS[name], start)
         for name, values in columns.items()
         if name != "time"
     ]
@@ -708,6 +708,7 @@ def road(
     (--speed/--duration/--fs)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.csv import write_csv
+    from equiroad.io.formats import format_of
     from equiroad.road.envelope import envelope_moving_average
     from equiroad.road.iso8608 import gd_of_class, iso_class_of, road_excitation, road_profile
 
@@ -720,8 +721,6 @@ def road(
         raise InputError(f"--band: expected low:high in cycles/m, got {band!r}") from None
     temporal = [speed, duration, fs]
     spatial = [length, spacing]
-    from equiroad.io.formats import format_of
-
     out_format = format_of(output)
     if all(v is not None for v in temporal) and all(v is None for v in spatial):
         check_output_path(output, overwrite=force)
@@ -1066,7 +1065,9 @@ def batch(
     out.mkdir(exist_ok=True)
     if report is not None:
         report.mkdir(exist_ok=True)
-    command_line = shlex.join(["equiroad", *sys.argv[1:]])
+    from equiroad.report.pages import invocation
+
+    command_line = invocation()
     with open_executor(scheduler) as pool, progress_bar() as update:
         results = run_batch(
             inputs, out, config, executor=pool,

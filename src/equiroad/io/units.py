@@ -19,8 +19,12 @@ LENGTH = {"m": 1.0, "mm": 1e-3}
 VELOCITY = {"m/s": 1.0, "m s-1": 1.0, "mm/s": 1e-3}
 
 
-def to_si(values: np.ndarray, unit: str, table: dict, quantity: str, source: str) -> np.ndarray:
+def to_si(
+    values: np.ndarray, unit: str, table: dict, quantity: str, source: str, hint: str = ""
+) -> np.ndarray:
     """``values`` in SI by ``table`` (unit -> factor); an empty unit is taken as SI.
+
+    ``hint`` lists the units to suggest in the error (default: every key of ``table``).
 
     Raises
     ------
@@ -30,7 +34,7 @@ def to_si(values: np.ndarray, unit: str, table: dict, quantity: str, source: str
     key = (unit or next(iter(table))).strip()
     if key not in table:
         raise InputError(
-            f"{source}: unit {unit!r} does not fit {quantity} (use {', '.join(table)})"
+            f"{source}: unit {unit!r} does not fit {quantity} (use {hint or ', '.join(table)})"
         )
     return np.asarray(values, dtype=float) * table[key]
 
@@ -43,9 +47,4 @@ def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray
     InputError
         When the unit is not an acceleration (naming the source and the unit).
     """
-    key = (unit or "m/s2").strip()
-    if key not in ACCELERATION:
-        raise InputError(
-            f"{source}: unit {unit!r} does not fit an acceleration (use m/s2, g or mm/s2)"
-        )
-    return np.asarray(values, dtype=float) * ACCELERATION[key]
+    return to_si(values, unit, ACCELERATION, "an acceleration", source, "m/s2, g or mm/s2")

@@ -21,6 +21,11 @@ from equiroad.errors import ConfigError
 
 #: Names of the model's responses, in the order of :meth:`QuarterCar.state_space` outputs.
 RESPONSE_NAMES = ("accel_unsprung", "accel_sprung", "suspension_deflection", "tyre_force")
+#: SI unit of each response.
+RESPONSE_UNITS = {
+    "accel_unsprung": "m/s2", "accel_sprung": "m/s2", "suspension_deflection": "m",
+    "tyre_force": "N",
+}  # fmt: skip
 
 _POSITIVE = ("unsprung_mass", "sprung_mass", "tyre_stiffness", "suspension_stiffness")
 

@@ -25,17 +25,9 @@ if TYPE_CHECKING:  # pragma: no cover
 REFERENCE_SPEED_M_S = 20.0
 
 
-def _pyplot():
-    return pyplot()
-
-
-def _save(fig, path: str | Path) -> Path:
-    return save_png(fig, path, close=False)
-
-
 def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     """Excitation estimate and acceleration match of one reconstruction."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
     ax1.plot(rec.time, rec.excitation * 1e3, lw=0.8, label="estimated excitation h")
     ax1.plot(rec.time, rec.preliminary_excitation * 1e3, lw=0.8, ls="--", label="preliminary (∬a)")
@@ -55,13 +47,13 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     )
     fig.tight_layout()
     if path is not None:
-        _save(fig, path)
+        save_png(fig, path, close=False)
     return fig
 
 
 def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
     """One heat map of the error over (kp, ki) per kd slice: ``tune_kd_<i>.png``."""
-    plt = _pyplot()
+    plt = pyplot()
     from matplotlib.colors import LogNorm
 
     out_dir = Path(directory)
@@ -90,7 +82,7 @@ def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
             ax.set_ylabel("integral gain ki (1/s)")
             ax.set_title(f"{result.method} error, kd = {kd:.4g} s  (× = unstable, grey)")
             fig.tight_layout()
-            written.append(_save(fig, out_dir / f"tune_kd_{k:02d}.png"))
+            written.append(save_png(fig, out_dir / f"tune_kd_{k:02d}.png", close=False))
             plt.close(fig)
     return written
 
@@ -108,7 +100,7 @@ def classification_figure(result, path: str | Path):
     """Displacement PSD of a profile with the ISO 8608 class borders."""
     from equiroad.road.iso8608 import ISO_CLASSES, N0, SPATIAL_BAND, displacement_psd
 
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 6))
     sel = result.frequency > 0
     ax.loglog(result.frequency[sel], result.psd[sel], lw=0.8, label="Welch PSD")
@@ -132,7 +124,7 @@ def classification_figure(result, path: str | Path):
     ax.set_title("ISO 8608 classification (dashed: class borders; green: octave-band fits)")
     ax.legend(loc="lower left")
     fig.tight_layout()
-    _save(fig, path)
+    save_png(fig, path, close=False)
     plt.close(fig)
     return fig
 

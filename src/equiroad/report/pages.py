@@ -115,7 +115,7 @@ def run_metadata(
     meta = {
         "equiroad version": _version(),
         "command": command,
-        "command line": command_line or shlex.join(["equiroad", *sys.argv[1:]]),
+        "command line": command_line or invocation(),
         "date (UTC)": _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%d %H:%M:%S"),
         "Python, numpy": f"{platform.python_version()}, {np.__version__}",
     }
@@ -132,6 +132,11 @@ def run_metadata(
         p = Path(path)
         meta[f"input {p.name}"] = f"{p} (SHA-256 {file_digest(p)})"
     return meta
+
+
+def invocation() -> str:
+    """This process's command line, as the user would type it."""
+    return shlex.join(["equiroad", *sys.argv[1:]])
 
 
 def _metadata_section(report: Report, meta: dict) -> None:
@@ -215,7 +220,6 @@ def reconstruction_report(
     results: list[tuple[str, Reconstruction]],
     metadata: dict,
     speed_m_s: float | None = None,
-    truths: dict[str, np.ndarray] | None = None,
     title: str = "equiroad reconstruction",
 ) -> Path:
     """Report of one recording's reconstructed channels; returns the ``index.html`` path."""
@@ -233,7 +237,7 @@ def reconstruction_report(
     single = len(results) == 1
     # one channel at a time: its re-simulation is dropped before the next one is made
     for name, rec in results:
-        a = assess(rec, (truths or {}).get(name))
+        a = assess(rec)
         m = a.as_dict()
         rows.append(
             [
@@ -446,6 +450,7 @@ __all__ = [
     "batch_summary_report",
     "check_report_dir",
     "comparison_report",
+    "invocation",
     "model_description",
     "reconstruction_report",
     "run_metadata",
