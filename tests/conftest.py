@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from equiroad.models.quarter_car import QuarterCar
@@ -33,12 +35,11 @@ def vehicle(request) -> QuarterCar:
     return QuarterCar.paper() if request.param == "paper" else OTHER_VEHICLES[request.param]
 
 
-@pytest.fixture(scope="session")
-def reference_data():
-    """The shared reference data folder beside the clone (CI has it), or skip."""
-    from pathlib import Path
+#: Reference data vendored with the tests (see tests/data/README.md).
+VENDORED_DATA = Path(__file__).resolve().parent / "data"
 
-    folder = Path(__file__).resolve().parents[2] / "shared" / "reference-data"
-    if not folder.is_dir():
-        pytest.skip(f"reference data not found at {folder}")
-    return folder
+
+@pytest.fixture(scope="session")
+def reference_data() -> Path:
+    """The vendored copy of the public reference data (tests/data), always present."""
+    return VENDORED_DATA
