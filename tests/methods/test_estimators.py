@@ -91,7 +91,8 @@ def test_rpc_ignores_a_sensor_offset_and_drift():
     clean = iterative_rpc(_noisy_road(30.0, 0.0)[4], fs)  # same road, no offset or drift
     err = band_rms(rec.excitation - h, fs, settle_s=1.0) / band_rms(h, fs, settle_s=1.0)
     err_clean = band_rms(clean.excitation - h, fs, settle_s=1.0) / band_rms(h, fs, settle_s=1.0)
-    assert err < 0.08, (err, err_clean)  # clean: 1.9 %
+    assert err_clean < 0.03, err_clean  # measured 1.9 %
+    assert err < 0.08, (err, err_clean)
 
 
 def test_rpc_near_the_wiener_bound_with_noise():

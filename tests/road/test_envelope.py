@@ -1,9 +1,14 @@
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from scipy import optimize
 
 from equiroad.errors import InputError
-from equiroad.road.envelope import envelope_lowpass, envelope_moving_average
+from equiroad.road.envelope import (
+    MOVING_AVERAGE_CUTOFF,
+    envelope_lowpass,
+    envelope_moving_average,
+)
 
 
 @pytest.mark.parametrize("wavelength", [2.0, 0.8, 0.5])
@@ -26,7 +31,15 @@ def test_lowpass_has_the_moving_average_cutoff():
     out = envelope_lowpass(z, dx, length)
     inner = slice(2000, -2000)
     assert_allclose(np.max(np.abs(out[inner])), 1 / np.sqrt(2), atol=0.01)
-    assert_allclose(abs(np.sinc(cutoff * length)), 1 / np.sqrt(2), atol=0.005)
+    # and the moving average itself, run on the same sine, is at -3 dB there too
+    averaged = envelope_moving_average(z, dx, length)
+    assert_allclose(np.max(np.abs(averaged[inner])), 1 / np.sqrt(2), atol=0.01)
+
+
+def test_cutoff_constant_is_the_sinc_half_power_point():
+    # independent of the module's constant: the root of sinc(x) = 1/sqrt(2)
+    root = optimize.brentq(lambda x: np.sinc(x) - 1 / np.sqrt(2), 0.1, 0.9, xtol=1e-12)
+    assert_allclose(MOVING_AVERAGE_CUTOFF, root, atol=1e-4)
 
 
 def test_bad_length():
