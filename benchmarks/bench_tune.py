@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 import equiroad
-from equiroad.batch.executors import default_workers, open_executor
+from equiroad.executors import default_workers, open_executor
 from equiroad.tuning import default_training_case, grid_tune
 from equiroad.tuning.ranges import PAPER_RANGES, parse_range
 

@@ -69,7 +69,7 @@ def test_batch_on_dask_equals_local(files, tmp_path):
     distributed = pytest.importorskip("distributed", reason="needs the dask extra")
     config = tmp_path / "batch.toml"
     config.write_text(CONFIG.format(fmt="rpc3"))
-    from equiroad.batch.executors import open_executor
+    from equiroad.executors import open_executor
 
     with open_executor(max_workers=2) as pool:
         local = (

@@ -6,6 +6,7 @@ from scipy import signal
 import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.metrics import band_rms
+from equiroad.constants import SETTLE_S
 from equiroad.methods.vrpc import virtual_rpc
 from equiroad.methods.vrpc_response import (
     closed_loop_response,
@@ -15,7 +16,6 @@ from equiroad.methods.vrpc_response import (
     spectral_radius,
 )
 from equiroad.tuning import analytic_error, analytic_tune, default_training_case
-from equiroad.tuning.grid import SETTLE_S
 from tests.conftest import OTHER_VEHICLES
 
 

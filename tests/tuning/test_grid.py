@@ -6,11 +6,11 @@ from numpy.testing import assert_allclose
 
 import equiroad
 from equiroad.analysis.metrics import band_rms
+from equiroad.constants import SETTLE_S
 from equiroad.errors import InputError
 from equiroad.io.csv import write_csv
 from equiroad.methods.vrpc import virtual_rpc, virtual_rpc_batch
 from equiroad.tuning import default_training_case, grid_tune, training_case_from_files
-from equiroad.tuning.grid import SETTLE_S
 
 
 @pytest.fixture(scope="module")

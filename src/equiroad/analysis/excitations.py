@@ -4,6 +4,19 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.constants import FADE_S
+
+
+def fade_ends(time_s: np.ndarray, values: np.ndarray, fade_s: float = FADE_S) -> np.ndarray:
+    """``values`` faded in and out with half cosines over ``fade_s`` at each end.
+
+    A simulated road then starts and ends at rest (the car starts at rest, and the record
+    has no jump at either end). ``values`` is not modified.
+    """
+    t = np.asarray(time_s, dtype=float)
+    ramp = np.clip(np.minimum(t - t[0], t[-1] - t) / max(fade_s, 1e-12), 0.0, 1.0)
+    return np.asarray(values, dtype=float) * (0.5 - 0.5 * np.cos(np.pi * ramp))
+
 
 def sine(
     amplitude_m: float, frequency_hz: float, duration_s: float, fs: float

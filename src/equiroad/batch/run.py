@@ -193,7 +193,7 @@ def run_batch(
     (the result's ``"report"`` names its ``index.html``); the summary page that links
     them is the caller's (``equiroad batch --report``).
     """
-    from equiroad.batch.executors import open_executor
+    from equiroad.executors import open_executor
 
     settings, config_digest = load_config(config)
     fmt = settings.get("output_format", "csv")

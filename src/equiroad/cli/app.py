@@ -604,7 +604,7 @@ def tune(
         result = analytic_tune(case, vehicle, *ranges, dt=dt, loop=loop)
         grid, summary = result.grid, result.summary()
     else:
-        from equiroad.batch.executors import open_executor
+        from equiroad.executors import open_executor
 
         with (
             open_executor(scheduler, timeout_s=scheduler_timeout) as pool,
@@ -1053,9 +1053,9 @@ def batch(
     as_json: JsonOption = False,
 ) -> None:
     """Reconstruct many recordings: progress, summary table, resumable, bad files skipped."""
-    from equiroad.batch.executors import open_executor
     from equiroad.batch.run import run_batch
     from equiroad.cli.progress import progress_bar
+    from equiroad.executors import open_executor
 
     if out.exists() and not out.is_dir():
         raise InputError(f"{out}: -o must be a folder")

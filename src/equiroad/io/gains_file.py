@@ -6,10 +6,9 @@ import json
 import math
 from pathlib import Path
 
+from equiroad.constants import LOOPS
 from equiroad.errors import ConfigError
 from equiroad.io.atomic import atomic_write, check_output_path
-
-_LOOPS = ("explicit", "implicit")
 
 
 def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
@@ -50,7 +49,7 @@ def load_gains(path: str | Path) -> dict:
         out[key] = float(value)
     loop = doc.get("loop")
     if loop is not None:
-        if loop not in _LOOPS:
-            raise ConfigError(f"{p}: key 'loop' must be one of {', '.join(_LOOPS)}, got {loop!r}")
+        if loop not in LOOPS:
+            raise ConfigError(f"{p}: key 'loop' must be one of {', '.join(LOOPS)}, got {loop!r}")
         out["loop"] = loop
     return out

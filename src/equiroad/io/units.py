@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
 
-STANDARD_GRAVITY = 9.80665
 #: Acceleration units and their factor to m/s^2.
 ACCELERATION = {
     "m/s2": 1.0, "m/s^2": 1.0, "m/s²": 1.0, "m s-2": 1.0,
-    "g": STANDARD_GRAVITY, "G": STANDARD_GRAVITY,
+    "g": STANDARD_GRAVITY_M_S2, "G": STANDARD_GRAVITY_M_S2,
     "mm/s2": 1e-3, "mm/s^2": 1e-3, "mm/s²": 1e-3,
 }  # fmt: skip
 #: Length units and their factor to m.

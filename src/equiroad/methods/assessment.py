@@ -14,10 +14,10 @@ import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.spectra import welch_psd
+from equiroad.constants import SETTLE_S
 from equiroad.methods.result import Reconstruction
 
 #: Seconds ignored at the start of the in-band metrics (the loop's start-up transient).
-SETTLE_S = 1.0
 
 
 @dataclass(frozen=True)

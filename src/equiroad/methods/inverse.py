@@ -21,13 +21,13 @@ import numpy as np
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
-from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import (
+from equiroad.methods.regularisation import (
     apply_response,
     check_highpass,
     highpass_weight,
     lowpass_weight,
 )
+from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 

@@ -28,7 +28,7 @@ has a double zero at s = 0): the smoother's estimate of them rests on the prior,
 jump at the start (a sine starting with h' != 0) leaves an offset that fades only with
 the leak (measured: 0.7 % of a 12 Hz sine's amplitude, 10 s later). The smoothed
 excitation is therefore high-passed at ``highpass_hz`` (default 0.1 Hz; the zero-phase
-weight of :mod:`equiroad.methods.spectral`), well below the useful band.
+weight of :mod:`equiroad.methods.regularisation`), well below the useful band.
 """
 
 from __future__ import annotations
@@ -43,8 +43,8 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
+from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import apply_response, check_highpass, highpass_weight
 from equiroad.models.quarter_car import QuarterCar
 
 #: Corner (Hz) of the excitation-rate shaping filter.

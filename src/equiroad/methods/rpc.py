@@ -36,13 +36,13 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import InputError
 from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ
-from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import (
+from equiroad.methods.regularisation import (
     apply_response,
     check_highpass,
     highpass_weight,
     lowpass_weight,
 )
+from equiroad.methods.result import Reconstruction
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate

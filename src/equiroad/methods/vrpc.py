@@ -13,7 +13,8 @@ only, so memory scales with the number of samples.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
+from types import MappingProxyType
 from typing import Literal
 
 import numpy as np
@@ -21,30 +22,29 @@ from scipy import signal
 
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
+from equiroad.constants import FADE_S, LOOPS, PAPER_DT_S, PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import InputError, ReconstructionDiverged
+from equiroad.methods.regularisation import check_highpass
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.spectral import check_highpass
 from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import QuarterCar
 
-#: The paper's Table 2 gains.
-PAPER_GAINS = {"kp": 25.0, "ki": 0.0, "kd": 0.194}
+#: The paper's Table 2 gains (read-only).
+PAPER_GAINS: Mapping[str, float] = MappingProxyType(
+    {"kp": PAPER_KP, "ki": PAPER_KI, "kd": PAPER_KD}
+)
 #: The paper's internal step (s).
-PAPER_DT = 1e-5
+PAPER_DT = PAPER_DT_S
 #: Internal steps per kernel call, so progress can be reported on long records.
 _STEPS_PER_CHUNK = 250_000
-#: Fade-in (s) of the drift-removed preliminary excitation (see preliminary_excitation).
-DRIFT_FADE_S = 1.0
 #: A loop whose acceleration error exceeds this many times the measured peak diverged.
 _DIVERGENCE_FACTOR = 1e3
 
 ProgressCallback = Callable[[int, int], None]
 Loop = Literal["explicit", "implicit"]
-#: The loop variants: the paper's (explicit) and the algebraic-loop-free one (implicit).
-LOOPS: tuple[str, ...] = ("explicit", "implicit")
 
 
 def internal_steps_per_sample(fs: float, dt: float) -> int:
@@ -122,7 +122,7 @@ def virtual_rpc(
     """
     model = QuarterCar.paper() if model is None else model
     if not isinstance(model, (QuarterCar, NonlinearQuarterCar)):
-        from equiroad.methods.vrpc_model import virtual_rpc_model
+        from equiroad.methods.vrpc_protocol import virtual_rpc_model
 
         return virtual_rpc_model(
             accel, fs, model, kp=kp, ki=ki, kd=kd, dt=dt, loop=loop, highpass_hz=highpass_hz,
@@ -209,7 +209,7 @@ def preliminary_excitation(
     3. the least-squares line is removed from z_TE (and its slope from z_TE'): the zero-
        phase filter leaves the signal not at rest at t = 0, and the integration
        constants that follow would otherwise grow into a ramp;
-    4. z_TE is faded in over the first ``DRIFT_FADE_S`` seconds with a half cosine w(t),
+    4. z_TE is faded in over the first ``FADE_S`` seconds with a half cosine w(t),
        so the loop starts at rest (its model does), and z_TE', a_T become the exact
        derivatives of w z_TE (w z' + w' z and w a + 2 w' z' + w'' z).
 
@@ -228,7 +228,7 @@ def preliminary_excitation(
     slope, offset = np.polyfit(t, z_pre, 1)
     z_pre -= offset + slope * t
     v_pre -= slope
-    fade = min(DRIFT_FADE_S, 0.25 * t[-1])
+    fade = min(FADE_S, 0.25 * t[-1])
     phase = np.pi * np.minimum(t / fade, 1.0)
     w = 0.5 - 0.5 * np.cos(phase)
     w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)

@@ -26,10 +26,9 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
+from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import ConfigError
 from equiroad.models.quarter_car import QuarterCar
-
-GRAVITY = 9.80665
 
 #: Deflection range (m) over which a spring polynomial is tabulated.
 POLYNOMIAL_RANGE_M = 0.3
@@ -102,13 +101,14 @@ class NonlinearQuarterCar:
             spring_x = np.linspace(-POLYNOMIAL_RANGE_M, POLYNOMIAL_RANGE_M, 1201)
             spring_f = np.polynomial.polynomial.polyval(spring_x, np.concatenate([[0.0], poly]))
         mode_spring = 1 if spring_x.size else 0
+        static_load = (p.sprung_mass + p.unsprung_mass) * STANDARD_GRAVITY_M_S2
         params = np.array(
             [
                 p.sprung_mass, p.unsprung_mass, p.tyre_stiffness, p.tyre_damping,
                 p.suspension_stiffness, p.suspension_damping,
                 min(self.bump_stop_clearance, 1e30), self.bump_stop_stiffness,
                 min(self.rebound_stop_clearance, 1e30), self.rebound_stop_stiffness,
-                (p.sprung_mass + p.unsprung_mass) * GRAVITY if self.tyre_lift_off else 1e300,
+                static_load if self.tyre_lift_off else 1e300,
                 float(mode_spring), 1.0 if damper_v.size else 0.0,
             ]
         )  # fmt: skip

@@ -26,7 +26,7 @@ import numpy as np
 from scipy import signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
-from equiroad.analysis.excitations import linear_chirp, sine
+from equiroad.analysis.excitations import fade_ends, linear_chirp, sine
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.methods.reconstruct import reconstruct
@@ -134,8 +134,7 @@ def run_comparison(
     for seed in seeds:
         rng = np.random.default_rng(100 + seed)
         t, h = road_excitation(ROAD["speed_m_s"], ROAD["duration_s"], fs, gd, seed=seed)
-        fade = np.clip(np.minimum(t, t[-1] - t), 0.0, 1.0)
-        h = h * (0.5 - 0.5 * np.cos(np.pi * fade))
+        h = fade_ends(t, h)
         clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
         noise_rms = ROAD["noise_pct"] / 100 * float(np.std(clean))
         accel = clean + rng.standard_normal(clean.size) * noise_rms

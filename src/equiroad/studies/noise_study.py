@@ -21,7 +21,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.excitations import fade_ends
 from equiroad.analysis.metrics import band_filter
+from equiroad.constants import SETTLE_S
 from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
@@ -33,7 +35,6 @@ NOISE_PCT = (0.0, 1.0, 2.0, 5.0)
 #: Sensor offset (m/s^2) and drift rate (m/s^2 per s) of the noisy cases.
 OFFSET_M_S2 = 0.05
 DRIFT_M_S3 = 0.002
-SETTLE_S = 1.0
 
 #: The estimators compared: name -> keyword arguments of equiroad.reconstruct. The
 #: high-pass is vrpc's drift removal and inverse/rpc's regularisation; kalman has none.
@@ -115,8 +116,7 @@ def run_noise_study(
     for k, letter in enumerate(classes):
         for speed in speeds:
             t, h = road_excitation(speed, duration_s, fs, gd_of_class(letter), seed=seed + k)
-            fade = np.clip(np.minimum(t, t[-1] - t) / 1.0, 0.0, 1.0)
-            h = h * (0.5 - 0.5 * np.cos(np.pi * fade))  # start and end at rest
+            h = fade_ends(t, h)
             clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
             truth = _in_band(h, fs)
             settle = round(SETTLE_S * fs)

@@ -25,6 +25,7 @@ from scipy import optimize, signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
+from equiroad.constants import SETTLE_S
 from equiroad.errors import InputError
 from equiroad.methods.vrpc import (
     PAPER_DT,
@@ -40,7 +41,7 @@ from equiroad.methods.vrpc_response import (
     spectral_radius,
 )
 from equiroad.models.quarter_car import QuarterCar
-from equiroad.tuning.grid import SETTLE_S, GridResult
+from equiroad.tuning.grid import GridResult
 from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 

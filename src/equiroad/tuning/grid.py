@@ -23,6 +23,7 @@ import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import band_rms
+from equiroad.constants import SETTLE_S
 from equiroad.methods.vrpc import (
     PAPER_DT,
     Loop,
@@ -38,7 +39,6 @@ from equiroad.tuning.training import TrainingCase
 _MAX_SETS_PER_JOB = 250
 _MAX_VALUES_PER_JOB = 25_000_000
 #: Seconds at the start of the training record left out of the error (loop start-up).
-SETTLE_S = 1.0
 
 
 @dataclass(frozen=True)
@@ -197,7 +197,7 @@ def grid_tune(
     -------
     GridResult
     """
-    from equiroad.batch.executors import open_executor
+    from equiroad.executors import open_executor
 
     model = QuarterCar.paper() if model is None else model
     check_loop(loop)

@@ -9,6 +9,8 @@ import numpy as np
 from scipy import signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ, check_signal
+from equiroad.analysis.excitations import fade_ends
+from equiroad.constants import FADE_S
 from equiroad.errors import InputError
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
@@ -30,7 +32,7 @@ def road_like_excitation(
     amplitude_m: float = 0.01,
     band_hz: tuple[float, float] = USEFUL_BAND_HZ,
     seed: int = 0,
-    fade_in_s: float = 1.0,
+    fade_in_s: float = FADE_S,
 ) -> np.ndarray:
     """A seeded random road-like excitation.
 
@@ -46,9 +48,7 @@ def road_like_excitation(
     h = np.cumsum(rng.standard_normal(n)) / fs
     sos = signal.butter(4, band_hz, btype="bandpass", fs=fs, output="sos")
     h = signal.sosfiltfilt(sos, h)
-    t = np.arange(n) / fs
-    ramp = np.clip(np.minimum(t, t[-1] - t) / max(fade_in_s, 1e-12), 0.0, 1.0)
-    h *= 0.5 - 0.5 * np.cos(np.pi * ramp)
+    h = fade_ends(np.arange(n) / fs, h, fade_in_s)
     return h * (amplitude_m / np.max(np.abs(h)))
 
 

@@ -3,8 +3,8 @@ import time
 import numpy as np
 import pytest
 
-from equiroad.batch.executors import open_executor
 from equiroad.errors import InputError
+from equiroad.executors import open_executor
 from equiroad.tuning import default_training_case, grid_tune
 
 distributed = pytest.importorskip("distributed", reason="needs the dask extra (equiroad[dask])")
