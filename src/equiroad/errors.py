@@ -3,26 +3,84 @@
 Every error a user can cause by their input is an :class:`InputError` or
 :class:`ConfigError`; the command line turns these into one line on stderr and exit
 code 2. A computation that fails (an unstable reconstruction loop) raises
-:class:`ReconstructionDiverged`, exit code 1.
+:class:`ReconstructionDiverged`, exit code 1. An optional package that is not installed
+raises :class:`MissingDependency`, whose message gives the ``pip install`` line.
+
+Library messages name the Python parameter (``highpass_hz: ...``): an error raised for
+one parameter carries its name in ``parameter``, and the command line, which knows its
+own flags, puts the flag in its place (:func:`equiroad.cli.errors.user_message`).
 """
 
 from __future__ import annotations
 
+__all__ = [
+    "ConfigError",
+    "EquiroadError",
+    "InputError",
+    "MissingDependency",
+    "ReconstructionDiverged",
+    "TuningFailed",
+]
+
 
 class EquiroadError(Exception):
-    """Base class of every error equiroad raises on purpose."""
+    """Base class of every error equiroad raises on purpose.
+
+    Attributes
+    ----------
+    exit_code : int
+        The command line's exit code for this error (1 computation, 2 input).
+    """
 
     exit_code = 1
 
 
 class InputError(EquiroadError, ValueError):
-    """Bad input data or arguments: the message names the file, field and value."""
+    """Bad input data or arguments: the message names the file, field and value.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, with the value. Without ``parameter`` it names its subject itself
+        (a file and a field, say).
+    parameter : str, optional
+        The Python parameter at fault (``"highpass_hz"``); the message is then shown as
+        ``"highpass_hz: " + message``, and the command line shows its flag instead.
+    """
 
     exit_code = 2
+
+    def __init__(self, message: str, parameter: str | None = None):
+        self.parameter = parameter
+        self.detail = message
+        super().__init__(f"{parameter}: {message}" if parameter else message)
 
 
 class ConfigError(InputError):
     """A bad model or configuration file: the message names the file and key."""
+
+
+class MissingDependency(EquiroadError, ImportError):
+    """An optional package that this feature needs is not installed.
+
+    Parameters
+    ----------
+    package : str
+        The import name of the missing package (``"h5py"``).
+    extra : str
+        The equiroad extra that installs it (``"hdf5"``).
+    feature : str
+        What needs it (``"HDF5 files"``), said first.
+    display : str, optional
+        The package's name as people know it (``"Dask"`` for ``distributed``).
+    """
+
+    exit_code = 2
+
+    def __init__(self, package: str, extra: str, feature: str, display: str | None = None):
+        self.package, self.extra, self.feature = package, extra, feature
+        self.install = f'pip install "equiroad[{extra}]"'
+        super().__init__(f"{feature}: {display or package} is not installed ({self.install})")
 
 
 class ReconstructionDiverged(EquiroadError, ArithmeticError):
@@ -49,3 +107,9 @@ class ReconstructionDiverged(EquiroadError, ArithmeticError):
         if hint:
             message += f"; {hint}"
         super().__init__(message)
+
+
+class TuningFailed(EquiroadError, ArithmeticError):
+    """No gain set of a tuning grid gave a stable loop (exit code 1)."""
+
+    exit_code = 1

@@ -11,6 +11,7 @@ import os
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
 
+from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 
 #: How long to wait for a Dask scheduler before giving up (s).
@@ -53,18 +54,14 @@ def open_executor(
         with ProcessPoolExecutor(max_workers=max_workers or default_workers()) as pool:
             yield pool
         return
-    try:
-        from distributed import Client
-    except ImportError:
-        raise InputError(
-            f"--scheduler {scheduler}: Dask is not installed (pip install 'equiroad[dask]')"
-        ) from None
+    Client = optional_import("distributed", "dask", f"--scheduler {scheduler}", "Dask").Client
     try:
         client = Client(scheduler, timeout=timeout_s, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise InputError(
-            f"--scheduler {scheduler}: cannot connect within {timeout_s:g} s "
-            f"({type(exc).__name__}: {' '.join(str(exc).split())})"
+            f"{scheduler}: cannot connect within {timeout_s:g} s "
+            f"({type(exc).__name__}: {' '.join(str(exc).split())})",
+            "scheduler",
         ) from None
     try:
         yield client.get_executor()

@@ -45,7 +45,7 @@ def test_round_trip_every_format(tmp_path, suffix):
 def test_format_errors(tmp_path):
     with pytest.raises(InputError, match=r"unknown file extension .\.xyz."):
         format_of(tmp_path / "a.xyz")
-    with pytest.raises(InputError, match="--format: unknown format 'xlsx'"):
+    with pytest.raises(InputError, match="format: unknown format 'xlsx'"):
         format_of(tmp_path / "a.csv", "xlsx")
     mixed = Recording([Channel("a", np.zeros(10), 100.0), Channel("b", np.zeros(10), 50.0)])
     with pytest.raises(InputError, match="one time base needed"):

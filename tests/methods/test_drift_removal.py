@@ -49,5 +49,5 @@ def test_highpass_reconstruction_is_close_in_band(case):
 
 @pytest.mark.parametrize("cutoff", [0.0, -1.0, 600.0, float("nan")])
 def test_bad_cutoff(case, cutoff):
-    with pytest.raises(InputError, match="--highpass: cut-off must be between"):
+    with pytest.raises(InputError, match="highpass_hz: cut-off must be between"):
         preliminary_excitation(case.accel, case.fs, cutoff)

@@ -119,9 +119,9 @@ def test_parse_noise(text, expected):
 
 
 def test_parse_noise_errors():
-    with pytest.raises(InputError, match="--noise: expected an RMS"):
+    with pytest.raises(InputError, match="noise: expected an RMS"):
         parse_noise("lots", np.ones(10))
-    with pytest.raises(InputError, match="--noise: must be a non-negative"):
+    with pytest.raises(InputError, match="noise: must be a non-negative"):
         parse_noise("-1", np.ones(10))
 
 

@@ -4,9 +4,10 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 import equiroad
+from equiroad.constants import STANDARD_GRAVITY_M_S2 as GRAVITY
 from equiroad.errors import ConfigError, InputError
 from equiroad.io.model_file import load_model
-from equiroad.models.nonlinear import GRAVITY, NonlinearQuarterCar
+from equiroad.models.nonlinear import NonlinearQuarterCar
 
 BASE = equiroad.QuarterCar.paper()
 SPRING = ((-0.1, -2500.0), (0.0, 0.0), (0.05, 900.0), (0.1, 2600.0))
@@ -133,5 +134,5 @@ def test_linear_only_methods_refuse_the_nonlinear_model():
 
 
 def test_highpass_with_nonlinear_model_is_refused():
-    with pytest.raises(InputError, match="--highpass with a nonlinear model is not supported"):
+    with pytest.raises(InputError, match="highpass_hz: not supported with a nonlinear model"):
         equiroad.reconstruct(np.zeros(100), 1000.0, FULL, highpass_hz=0.3)

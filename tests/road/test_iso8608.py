@@ -103,9 +103,9 @@ def test_seed_reproducible():
     ("call", "message"),
     [
         (lambda: gd_of_class("Z"), "unknown class 'Z'"),
-        (lambda: road_profile(-1.0, 0.1, 1e-4), "--length: must be a positive number"),
-        (lambda: road_profile(10.0, 0.0, 1e-4), "--spacing: must be a positive number"),
-        (lambda: road_excitation(0.0, 10.0, 100.0, 1e-4), "--speed: must be a positive"),
+        (lambda: road_profile(-1.0, 0.1, 1e-4), "length_m: must be a positive number"),
+        (lambda: road_profile(10.0, 0.0, 1e-4), "spacing_m: must be a positive number"),
+        (lambda: road_excitation(0.0, 10.0, 100.0, 1e-4), "speed_m_s: must be a positive"),
     ],
 )
 def test_bad_input(call, message):

@@ -9,8 +9,9 @@ match is skipped. A bad file is reported and skipped; the others go on.
 Config file (TOML): the model tables of a model file (``[quarter_car]``, optional
 ``[quarter_car.NAME]`` and ``[nonlinear]``) and a ``[reconstruct]`` table with any of
 ``method``, ``columns`` (list), ``all`` (bool), ``units``, ``resample_hz``, ``kp``,
-``ki``, ``kd``, ``dt``, ``loop``, ``highpass_hz``, ``noise``, ``output_format``
-(csv, mat, hdf5, rpc3; default csv) and ``model``: a separate model file (relative to
+``ki``, ``kd``, ``dt``, ``loop``, ``highpass_hz``, ``noise`` (the chosen method's
+options: another method's is an error), ``output_format`` (any writable format; default
+csv) and ``model``: a separate model file (relative to
 the config's folder) instead of model tables in the config itself. The model file's
 digest is part of the config digest, so editing it re-runs the batch.
 """
@@ -30,11 +31,19 @@ import numpy as np
 from equiroad.errors import ConfigError, EquiroadError
 from equiroad.io.digest import file_digest
 
-SETTING_KEYS = (
-    "method", "columns", "all", "units", "resample_hz", "kp", "ki", "kd", "dt", "loop",
-    "highpass_hz", "noise", "output_format", "model",
-)  # fmt: skip
-_SUFFIX = {"csv": ".csv", "mat": ".mat", "hdf5": ".h5", "rpc3": ".drv"}
+#: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
+RECORDING_KEYS = ("method", "columns", "all", "units", "resample_hz", "output_format", "model")
+
+
+def output_suffix(format_name: str) -> str:
+    """File extension of a batch output in a format: ``.drv`` for a drive file."""
+    from equiroad.io.registry import file_format
+    from equiroad.io.results import DRIVE_FORMAT
+
+    if format_name == DRIVE_FORMAT:
+        return ".drv"
+    fmt = file_format(format_name)
+    return fmt.extensions[0] if fmt.extensions else f".{fmt.name}"
 
 
 def load_config(path: str | Path | None) -> tuple[dict, str]:
@@ -54,14 +63,26 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
     settings = dict(doc.get("reconstruct", {}))
-    unknown = [k for k in settings if k not in SETTING_KEYS]
+    from equiroad.io.registry import writable_format_names
+    from equiroad.methods.registry import estimator, estimator_names
+
+    method = settings.get("method", "vrpc")
+    if method not in estimator_names():
+        raise ConfigError(
+            f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
+        )
+    allowed = RECORDING_KEYS + estimator(method).option_names()
+    unknown = [k for k in settings if k not in allowed]
     if unknown:
         raise ConfigError(
-            f"{p}: [reconstruct]: unknown key {unknown[0]!r} (allowed: {', '.join(SETTING_KEYS)})"
+            f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
+            f"(allowed: {', '.join(allowed)})"
         )
     fmt = settings.get("output_format", "csv")
-    if fmt not in _SUFFIX:
-        raise ConfigError(f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(_SUFFIX)}")
+    if fmt not in writable_format_names():
+        raise ConfigError(
+            f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(writable_format_names())}"
+        )
     digest = hashlib.sha256(text)
     if "model" in settings:
         if "quarter_car" in doc:
@@ -84,12 +105,11 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
 
 def run_job(job: dict) -> dict:
     """Reconstruct one file (runs in a worker); never raises for a user's bad file."""
-    from equiroad.batch.job import reconstruct_recording
     from equiroad.io.atomic import atomic_write
-    from equiroad.io.formats import write_recording
     from equiroad.io.model_file import load_models
-    from equiroad.io.recording import Channel, Recording
+    from equiroad.io.results import write_reconstructions
     from equiroad.models.quarter_car import QuarterCar
+    from equiroad.workflows.reconstruction import reconstruct_recording
 
     source = Path(job["input"])
     out = Path(job["output"])
@@ -119,41 +139,38 @@ def run_job(job: dict) -> dict:
     resample_hz = settings.pop("resample_hz", None)
     try:
         models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}
-        t, results = reconstruct_recording(
+        done = reconstruct_recording(
             source, columns, all_channels, units, resample_hz, models, **settings
         )
-        fs = results[0].reconstruction.fs
-        if fmt == "rpc3":
-            chans = [Channel(r.name, r.reconstruction.excitation, fs, "m") for r in results]
-            write_recording(out, Recording(chans), "rpc3", overwrite=True, time_type="DRIVE")
-        else:
-            chans = []
-            for r in results:
-                for key, values in r.reconstruction.columns().items():
-                    if key != "time":
-                        unit = "m" if key == "excitation" else "m/s2"
-                        chans.append(Channel(f"{key}_{r.name}", values, fs, unit, float(t[0])))
-            write_recording(out, Recording(chans), fmt, overwrite=True)
+        results = list(done.channels)
+        named = [(r.name, r.reconstruction) for r in results]
+        write_reconstructions(out, named, done.time, fmt, overwrite=True, suffix_always=True)
         if report is not None:
             _write_report(job, source, report, results)
     except EquiroadError as exc:
         return base | {"status": f"error: {exc}", "channels": []}
-    summary = [
-        {
-            "channel": r.name,
-            "duration_s": float(t[-1] - t[0]),
-            "rms_accel_error": r.reconstruction.rms_accel_error,
-            "rms_excitation": float(np.sqrt(np.mean(r.reconstruction.excitation**2))),
-            "status": "ok",
-        }
-        for r in results
-    ]
+    summary = [batch_row(r.summary()) for r in results]
     with atomic_write(record) as handle:
         json.dump(
             {"input_digest": digest, "config_digest": job["config_digest"], "channels": summary},
             handle,
         )
     return base | {"status": "ok", "channels": summary}
+
+
+#: Columns of a batch's ``summary.csv`` and of each channel's row in ``--json``.
+SUMMARY_COLUMNS = ("file", "channel", "duration_s", "rms_accel_error", "rms_excitation", "status")
+
+
+def batch_row(channel_summary: dict) -> dict:
+    """A channel's row of the batch summary, from :meth:`ChannelResult.summary`."""
+    return {
+        "channel": channel_summary["channel"],
+        "duration_s": channel_summary["duration_s"],
+        "rms_accel_error": channel_summary["rms_accel_error_m_s2"],
+        "rms_excitation": channel_summary["rms_excitation_m"],
+        "status": "ok",
+    }
 
 
 def _write_report(job: dict, source: Path, report: Path, results) -> None:
@@ -199,7 +216,7 @@ def run_batch(
     fmt = settings.get("output_format", "csv")
     jobs = []
     for path in inputs:
-        name = Path(path).stem + "_excitation" + _SUFFIX[fmt]
+        name = Path(path).stem + "_excitation" + output_suffix(fmt)
         jobs.append(
             {
                 "input": str(path),
@@ -221,3 +238,119 @@ def run_batch(
             if progress is not None:
                 progress(done, len(jobs))
     return results  # type: ignore[return-value]
+
+
+def summary_rows(results: list[dict]) -> list[dict]:
+    """One row per channel of every file (one row for a file that failed)."""
+    rows = []
+    for r in results:
+        if r["channels"]:
+            for ch in r["channels"]:
+                rows.append({"file": r["file"], **ch, "status": r["status"]})
+        else:
+            rows.append({"file": r["file"], "channel": "", "status": r["status"]})
+    return rows
+
+
+def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
+    """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`), atomically."""
+    from equiroad.io.atomic import atomic_write
+
+    with atomic_write(path) as handle:
+        handle.write(",".join(SUMMARY_COLUMNS) + "\n")
+        for row in rows:
+            handle.write(
+                ",".join(
+                    f'"{row.get(k, "")}"' if k in ("file", "status") else str(row.get(k, ""))
+                    for k in SUMMARY_COLUMNS
+                )
+                + "\n"
+            )
+    return Path(path)
+
+
+def write_batch_report(
+    report: Path,
+    rows: list[dict],
+    results: list[dict],
+    config: Path | None,
+    command_line: str | None = None,
+) -> Path:
+    """The batch summary page, linking each recording's own report."""
+    from equiroad.report.pages import batch_summary_report, run_metadata
+
+    links = {}
+    for r in results:
+        page = Path(r["report"]) if r.get("report") else None
+        if page is not None and page.is_file():
+            links[r["file"]] = page.relative_to(report).as_posix()
+    inputs = [] if config is None else [config]
+    meta = run_metadata(
+        "batch", {"recordings": len(results)}, None, inputs, command_line=command_line
+    )
+    return batch_summary_report(rows, links, report, meta)
+
+
+def batch_to(
+    inputs: list[Path],
+    out_dir: Path,
+    config: Path | None = None,
+    executor: Executor | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    report_dir: Path | None = None,
+    speed_m_s: float | None = None,
+    command_line: str | None = None,
+) -> dict:
+    """Run a batch into ``out_dir``: outputs, ``summary.csv`` and the report pages.
+
+    Parameters
+    ----------
+    inputs : list of Path
+        Recordings.
+    out_dir : Path
+        Output folder (created; its parent must exist).
+    config : Path, optional
+        Batch config (TOML, see the module notes).
+    executor : Executor, optional
+        Where the jobs run (a local process pool by default).
+    progress : callable, optional
+        ``progress(files_done, files_total)``.
+    report_dir : Path, optional
+        Folder for one report per recording and the summary page.
+    speed_m_s : float, optional
+        Vehicle speed for the reports' PSDs over cycles/m.
+    command_line : str, optional
+        The command line to record in the reports.
+
+    Returns
+    -------
+    dict
+        ``files`` (per-file results), ``rows`` (the summary rows), ``failed`` (count),
+        ``summary`` (path of summary.csv) and ``report`` (the summary page, or None).
+    """
+    from equiroad.io.atomic import check_output_dir
+
+    check_output_dir(out_dir, "--out")
+    if speed_m_s is not None and not (np.isfinite(speed_m_s) and speed_m_s > 0):
+        from equiroad.errors import InputError
+
+        raise InputError(f"must be a positive speed in m/s, got {speed_m_s!r}", "speed_m_s")
+    if report_dir is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(report_dir)
+    load_config(config)  # a bad config fails before any folder is made
+    Path(out_dir).mkdir(exist_ok=True)
+    if report_dir is not None:
+        Path(report_dir).mkdir(exist_ok=True)
+    results = run_batch(
+        inputs, Path(out_dir), config, executor=executor, progress=progress,
+        report_dir=report_dir, speed_m_s=speed_m_s, command_line=command_line,
+    )  # fmt: skip
+    rows = summary_rows(results)
+    summary = write_summary_csv(Path(out_dir) / "summary.csv", rows)
+    failed = sum(1 for r in results if r["status"].startswith("error"))
+    index = None
+    if report_dir is not None:
+        index = write_batch_report(Path(report_dir), rows, results, config, command_line)
+    return {"files": results, "rows": rows, "failed": failed, "summary": summary, "report": index}

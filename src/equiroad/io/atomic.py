@@ -82,3 +82,40 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
         tmp.replace(target)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def check_output_dir(path: str | Path, name: str = "out", strict_parent: bool = False) -> Path:
+    """Validate an output folder before any work: a folder, or a new one in an existing one.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder (created later by the caller).
+    name : str
+        How the caller names it in messages (``"--out"`` on the command line).
+    strict_parent : bool
+        Say "must be a folder in an existing folder" for both faults (one message).
+
+    Raises
+    ------
+    InputError
+        When ``path`` is a file, or its parent folder does not exist.
+    """
+    out = Path(path)
+    parent = out.parent if str(out.parent) else Path(".")
+    if strict_parent and ((out.exists() and not out.is_dir()) or not parent.is_dir()):
+        raise InputError(f"{out}: {name} must be a folder in an existing folder")
+    if out.exists() and not out.is_dir():
+        raise InputError(f"{out}: {name} must be a folder")
+    if not parent.is_dir():
+        raise InputError(f"{out}: parent folder '{parent}' does not exist")
+    return out
+
+
+def write_json(path: str | Path, payload: object) -> Path:
+    """Write ``payload`` as indented JSON, atomically; return the path."""
+    import json
+
+    with atomic_write(path) as handle:
+        json.dump(payload, handle, indent=2)
+    return Path(path)

@@ -12,6 +12,8 @@ import numpy as np
 from equiroad.analysis.checks import MIN_SAMPLES, check_sample_rate
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write, check_output_path
+from equiroad.io.recording import Channel, Recording, check_one_time_base
+from equiroad.io.registry import FileFormat
 
 
 @dataclass(frozen=True)
@@ -157,3 +159,38 @@ def write_csv(
         handle.write(",".join(columns) + "\n")
         np.savetxt(handle, data, delimiter=",", fmt="%.12g")
     return out
+
+
+def read_recording(path: str | Path) -> Recording:
+    """A CSV file as a :class:`Recording`: one channel per column besides ``time``.
+
+    CSV carries no units, so every channel's unit is "" (taken as SI, or given by the
+    caller).
+    """
+    table = read_csv(path)
+    fs = table.sample_rate()
+    start = float(table.column("time")[0])
+    channels = [
+        Channel(name, values, fs, "", start)
+        for name, values in table.columns.items()
+        if name != "time"
+    ]
+    if not channels:
+        raise InputError(f"{path}: no channel columns besides 'time'")
+    return Recording(channels, {}, Path(path))
+
+
+def write_recording(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
+    """Write a :class:`Recording` on one time base as ``time`` and one column per channel."""
+    check_one_time_base(path, recording)
+    columns = {"time": recording.channels[0].time}
+    columns |= {ch.name: ch.values for ch in recording.channels}
+    return write_csv(path, columns, overwrite=overwrite)
+
+
+FORMATS = (
+    FileFormat(
+        "csv", "text, a header row, time (s) and one column per channel", (".csv",),
+        read_recording, write_recording, single_rate=True,
+    ),
+)  # fmt: skip

@@ -6,7 +6,7 @@ import json
 import math
 from pathlib import Path
 
-from equiroad.constants import LOOPS
+from equiroad.constants import LOOPS, PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import ConfigError
 from equiroad.io.atomic import atomic_write, check_output_path
 
@@ -53,3 +53,34 @@ def load_gains(path: str | Path) -> dict:
             raise ConfigError(f"{p}: key 'loop' must be one of {', '.join(LOOPS)}, got {loop!r}")
         out["loop"] = loop
     return out
+
+
+def resolve_gains(
+    path: str | Path | None = None,
+    kp: float | None = None,
+    ki: float | None = None,
+    kd: float | None = None,
+    loop: str | None = None,
+) -> dict:
+    """Virtual RPC gains and loop: each value given, else the gains file's, else the paper's.
+
+    Parameters
+    ----------
+    path : str or Path, optional
+        A gains file (:func:`load_gains`).
+    kp, ki, kd : float, optional
+        Gains that win over the file's.
+    loop : str, optional
+        ``"explicit"`` or ``"implicit"`` (case-insensitive), winning over the file's.
+
+    Returns
+    -------
+    dict
+        ``{"kp", "ki", "kd", "loop"}``; the loop is not validated here (the estimator
+        does it).
+    """
+    base = {"kp": PAPER_KP, "ki": PAPER_KI, "kd": PAPER_KD, "loop": "explicit"}
+    if path is not None:
+        base |= load_gains(path)
+    given = {"kp": kp, "ki": ki, "kd": kd, "loop": loop}
+    return base | {k: v for k, v in given.items() if v is not None}

@@ -6,17 +6,15 @@ from pathlib import Path
 
 import numpy as np
 
+from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
+from equiroad.io.registry import FileFormat
 
 
 def _asammdf():
-    try:
-        import asammdf
-    except ImportError:
-        raise InputError("MDF4 files need asammdf: pip install 'equiroad[mdf]'") from None
-    return asammdf
+    return optional_import("asammdf", "mdf", "MDF4 files")
 
 
 def read_mdf(path: str | Path) -> Recording:
@@ -69,3 +67,6 @@ def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -
         mdf.save(str(tmp), overwrite=True)
         mdf.close()
     return out
+
+
+FORMATS = (FileFormat("mdf", "ASAM MDF4", (".mf4", ".mdf"), read_mdf, write_mdf, extra="mdf"),)

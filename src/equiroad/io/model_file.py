@@ -81,3 +81,13 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     doc = _document(p)
     shared, _ = _split(p, doc)
     return _build(p, doc, shared, "[quarter_car]")
+
+
+def load_model_or_default(path: str | Path | None) -> QuarterCar | NonlinearQuarterCar:
+    """The model of a model file, or the paper's car (Table 1) when ``path`` is None."""
+    return QuarterCar.paper() if path is None else load_model(path)
+
+
+def load_models_or_default(path: str | Path | None) -> dict:
+    """Every model of a model file by channel name, or ``{"default": paper's car}``."""
+    return {"default": QuarterCar.paper()} if path is None else load_models(path)

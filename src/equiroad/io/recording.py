@@ -63,3 +63,66 @@ class Recording:
     def names(self) -> list[str]:
         """Channel names in file order."""
         return [ch.name for ch in self.channels]
+
+    def summary(self) -> dict:
+        """Channels, units, rates and durations as plain data (``equiroad info``).
+
+        Returns
+        -------
+        dict
+            ``{"file": str, "channels": [{"name", "unit", "fs", "samples",
+            "duration_s"}, ...]}``; ``fs`` in Hz.
+        """
+        return {
+            "file": str(self.source),
+            "channels": [
+                {
+                    "name": ch.name,
+                    "unit": ch.unit,
+                    "fs": ch.fs,
+                    "samples": int(ch.values.size),
+                    "duration_s": ch.duration_s,
+                }
+                for ch in self.channels
+            ],
+        }
+
+    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
+        """Write the recording in any writable format (by extension unless ``format``).
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file; written atomically.
+        format : str, optional
+            A registered format name (:func:`equiroad.io.registry.format_names`).
+        overwrite : bool
+            Replace an existing file.
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        from equiroad.io.formats import write_recording
+
+        return write_recording(path, self, format, overwrite=overwrite)
+
+
+def check_one_time_base(path: str | Path, recording: Recording) -> None:
+    """Refuse to write channels on different rates or lengths into a one-time-base file.
+
+    Raises
+    ------
+    InputError
+        When there are no channels, or one differs in rate or length from the first.
+    """
+    if not recording.channels:
+        raise InputError(f"{path}: nothing to write (no channels)")
+    first = recording.channels[0]
+    for ch in recording.channels[1:]:
+        if abs(ch.fs - first.fs) > 1e-9 * first.fs or ch.values.size != first.values.size:
+            raise InputError(
+                f"{path}: channel {ch.name!r} is at {ch.fs:g} Hz with {ch.values.size} samples, "
+                f"{first.name!r} at {first.fs:g} Hz with {first.values.size}: one time base needed"
+            )

@@ -23,6 +23,7 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording
+from equiroad.io.registry import FileFormat
 
 BLOCK = 512
 RECORD = 128
@@ -256,3 +257,11 @@ def write_rpc3(
         handle.write(bytes(header))
         handle.write(cube.tobytes())
     return out
+
+
+FORMATS = (
+    FileFormat(
+        "rpc3", "MTS RPC III time history (a drive file with time_type='DRIVE')",
+        (".rsp", ".tim", ".drv", ".rpc"), read_rpc3, write_rpc3,
+    ),
+)  # fmt: skip

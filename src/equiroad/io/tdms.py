@@ -10,17 +10,15 @@ from pathlib import Path
 
 import numpy as np
 
+from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
+from equiroad.io.registry import FileFormat
 
 
 def _nptdms():
-    try:
-        import nptdms
-    except ImportError:
-        raise InputError("TDMS files need npTDMS: pip install 'equiroad[tdms]'") from None
-    return nptdms
+    return optional_import("nptdms", "tdms", "TDMS files")
 
 
 def read_tdms(path: str | Path) -> Recording:
@@ -67,3 +65,8 @@ def write_tdms(path: str | Path, recording: Recording, overwrite: bool = False) 
     with atomic_path(out, ".tdms") as tmp, nptdms.TdmsWriter(str(tmp)) as writer:
         writer.write_segment(objects)
     return out
+
+
+FORMATS = (
+    FileFormat("tdms", "NI TDMS waveforms", (".tdms",), read_tdms, write_tdms, extra="tdms"),
+)

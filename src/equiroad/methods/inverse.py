@@ -16,11 +16,14 @@ low-pass weight at ``lowpass_hz`` (default a quarter of the sample rate) cuts it
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
+from equiroad.methods.registry import Estimator, option
 from equiroad.methods.regularisation import (
     apply_response,
     check_highpass,
@@ -73,7 +76,7 @@ def model_inverse(
         )
     pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
 
-    lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs)
+    lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")
 
     def inverse(f: np.ndarray) -> np.ndarray:
         weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
@@ -92,3 +95,29 @@ def model_inverse(
         parameters={"highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz, "pad_s": pad},
         model=model,
     )
+
+
+@dataclass(frozen=True)
+class InverseOptions:
+    """Options of the frequency-domain model inverse (``method="inverse"``)."""
+
+    highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
+    lowpass_hz: float | None = option(None, "Hz", "upper regularisation; fs / 4 by default")
+    pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
+
+
+def _run(accel, fs, model, options: InverseOptions, progress) -> Reconstruction:
+    return model_inverse(
+        accel, fs, model, highpass_hz=options.highpass_hz, pad_s=options.pad_s,
+        lowpass_hz=options.lowpass_hz,
+    )  # fmt: skip
+
+
+ESTIMATOR = Estimator(
+    name="inverse",
+    summary="the linear model inverted exactly in the frequency domain (offline)",
+    options=InverseOptions,
+    run=_run,
+    accepts_model=lambda model: isinstance(model, QuarterCar),
+    models="a linear model",
+)

@@ -34,6 +34,7 @@ weight of :mod:`equiroad.methods.regularisation`), well below the useful band.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -43,6 +44,7 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
+from equiroad.methods.registry import Estimator, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
@@ -69,10 +71,10 @@ def parse_noise(noise: str | float | None, accel: np.ndarray) -> float | None:
             value = float(text)
     except ValueError:
         raise InputError(
-            f"--noise: expected an RMS in m/s^2 or a percentage like 3%, got {noise!r}"
+            f"expected an RMS in m/s^2 or a percentage like 3%, got {noise!r}", "noise"
         ) from None
     if not (math.isfinite(value) and value >= 0):
-        raise InputError(f"--noise: must be a non-negative number, got {noise!r}")
+        raise InputError(f"must be a non-negative number, got {noise!r}", "noise")
     return value
 
 
@@ -269,3 +271,36 @@ def kalman_smoother(
         },
         model=model,
     )
+
+
+@dataclass(frozen=True)
+class KalmanOptions:
+    """Options of the Kalman filter and RTS smoother (``method="kalman"``)."""
+
+    noise: str | float | None = option(
+        None, "m/s^2", 'measurement-noise RMS, or a share like "3%"; estimated by default'
+    )
+    shaping_corner_hz: float = option(SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model")
+    highpass_hz: float | None = option(
+        LEVEL_HIGHPASS_HZ, "Hz", "high-pass of the unobservable level; None keeps it"
+    )
+
+    def __post_init__(self) -> None:
+        parse_noise(self.noise, np.ones(1))  # its form, before any file is read
+
+
+def _run(accel, fs, model, options: KalmanOptions, progress) -> Reconstruction:
+    return kalman_smoother(
+        accel, fs, model, noise=options.noise, shaping_corner_hz=options.shaping_corner_hz,
+        highpass_hz=options.highpass_hz,
+    )  # fmt: skip
+
+
+ESTIMATOR = Estimator(
+    name="kalman",
+    summary="a Kalman filter and RTS smoother on the quarter car with a road model (offline)",
+    options=KalmanOptions,
+    run=_run,
+    accepts_model=lambda model: isinstance(model, QuarterCar),
+    models="a linear model",
+)

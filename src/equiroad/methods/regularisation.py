@@ -57,12 +57,14 @@ def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarr
     return y[lead : lead + n]
 
 
-def check_highpass(cutoff_hz: float | None, fs: float, option: str = "--highpass") -> float | None:
+def check_highpass(
+    cutoff_hz: float | None, fs: float, parameter: str = "highpass_hz"
+) -> float | None:
     """Validate a regularisation cut-off (Hz): None, or between 0 and Nyquist."""
     if cutoff_hz is None:
         return None
     if not (np.isfinite(cutoff_hz) and 0 < cutoff_hz < 0.5 * fs):
         raise InputError(
-            f"{option}: cut-off must be between 0 and {0.5 * fs:g} Hz, got {cutoff_hz!r}"
+            f"cut-off must be between 0 and {0.5 * fs:g} Hz, got {cutoff_hz!r}", parameter
         )
     return float(cutoff_hz)

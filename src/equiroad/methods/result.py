@@ -10,6 +10,28 @@ import numpy as np
 
 #: Columns of a reconstruction CSV (stable surface).
 RECONSTRUCTION_COLUMNS = ("time", "excitation", "accel_simulated", "accel_measured")
+#: Summary keys without units (before the vocabulary of units in key names) and the keys
+#: that replace them; the old ones stay in summaries as deprecated aliases.
+DEPRECATED_SUMMARY_KEYS = {
+    "fs": "fs_hz",
+    "rms_accel_error": "rms_accel_error_m_s2",
+    "rms_accel_measured": "rms_accel_measured_m_s2",
+    "rms_excitation": "rms_excitation_m",
+    "noise_rms": "noise_rms_m_s2",
+}
+
+
+def _plain(value: Any) -> Any:
+    """``value`` with numpy scalars and arrays turned into JSON-ready Python values."""
+    if isinstance(value, dict):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    return value
 
 
 @dataclass(frozen=True)
@@ -55,12 +77,60 @@ class Reconstruction:
 
     @property
     def rms_accel_error(self) -> float:
-        """RMS of measured minus simulated unsprung acceleration (m/s^2)."""
+        """RMS of measured minus simulated unsprung acceleration (m/s^2), in the loop."""
         return float(np.sqrt(np.mean((self.accel_measured - self.accel_simulated) ** 2)))
+
+    @property
+    def rms_accel_measured(self) -> float:
+        """RMS of the measured acceleration (m/s^2)."""
+        return float(np.sqrt(np.mean(self.accel_measured**2)))
+
+    @property
+    def rms_excitation(self) -> float:
+        """RMS of the excitation about its mean (m).
+
+        About the mean, because an acceleration does not fix the excitation's level:
+        the level is the one part of the excitation that no estimator can know.
+        """
+        return float(np.std(self.excitation))
 
     def columns(self) -> dict[str, np.ndarray]:
         """The CSV columns of the stable surface."""
         return {name: getattr(self, name) for name in RECONSTRUCTION_COLUMNS}
+
+    def summary(self) -> dict[str, Any]:
+        """The figures of this reconstruction as plain data: one definition for the
+        terminal, ``--json``, batch summaries and reports.
+
+        Returns
+        -------
+        dict
+            ``method``, ``samples``, ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``
+            (in the loop), ``rms_accel_measured_m_s2``, ``rms_excitation_m`` (about the
+            mean), ``parameters`` (the estimator's settings), ``details`` when the
+            estimator has any, ``noise_rms_m_s2`` when it assumed a noise level. The
+            older key names without units (``fs``, ``rms_accel_error``,
+            ``rms_accel_measured``, ``rms_excitation``, ``noise_rms``) are there too, as
+            deprecated aliases with the same values.
+        """
+        out: dict[str, Any] = {
+            "method": self.method,
+            "samples": int(self.time.size),
+            "fs_hz": self.fs,
+            "duration_s": float(self.time[-1] - self.time[0]),
+            "rms_accel_error_m_s2": self.rms_accel_error,
+            "rms_accel_measured_m_s2": self.rms_accel_measured,
+            "rms_excitation_m": self.rms_excitation,
+            "parameters": _plain(self.parameters),
+        }
+        if self.details:
+            out["details"] = _plain(self.details)
+        if "noise_rms" in self.parameters:
+            out["noise_rms_m_s2"] = self.parameters["noise_rms"]
+        for old, new in DEPRECATED_SUMMARY_KEYS.items():
+            if new in out:
+                out[old] = out[new]
+        return out
 
     def to_frame(self):
         """Return the columns as a ``pandas.DataFrame`` (needs pandas)."""
@@ -68,11 +138,29 @@ class Reconstruction:
 
         return pd.DataFrame(self.columns())
 
-    def save(self, path: str | Path, overwrite: bool = False) -> Path:
-        """Write the reconstruction CSV atomically; see :func:`equiroad.io.csv.write_csv`."""
-        from equiroad.io.csv import write_csv
+    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
+        """Write the reconstruction atomically in any writable format.
 
-        return write_csv(path, self.columns(), overwrite=overwrite)
+        Parameters
+        ----------
+        path : str or Path
+            Output file; its extension gives the format unless ``format`` does.
+        format : str, optional
+            A registered format name (``equiroad formats``). CSV holds the stable
+            columns (``time``, ``excitation``, ``accel_simulated``, ``accel_measured``);
+            RPC III is a rig drive file of the excitation alone; other formats hold one
+            channel per column.
+        overwrite : bool
+            Replace an existing file (else an existing file is an error).
+
+        Returns
+        -------
+        Path
+            The file written.
+        """
+        from equiroad.io.results import write_reconstructions
+
+        return write_reconstructions(path, [("", self)], format=format, overwrite=overwrite)
 
     def plot(self, path: str | Path | None = None):
         """Plot excitation and acceleration match; return the matplotlib figure."""

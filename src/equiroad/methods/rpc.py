@@ -27,6 +27,7 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal
@@ -36,6 +37,7 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import InputError
 from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ
+from equiroad.methods.registry import Estimator, option
 from equiroad.methods.regularisation import (
     apply_response,
     check_highpass,
@@ -229,3 +231,32 @@ def iterative_rpc(
             "message": message,
         },
     )
+
+
+@dataclass(frozen=True)
+class RpcOptions:
+    """Options of iterative offline RPC (``method="rpc"``)."""
+
+    gain: float = option(1.0, "1", "relaxation factor of the drive update, in (0, 1.5]")
+    max_iterations: int = option(20, "", "iterations at most")
+    tolerance_pct: float = option(0.02, "%", "stop at this RMS error, % of the target RMS")
+    highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
+    lowpass_hz: float | None = option(None, "Hz", "upper regularisation; 100 Hz or fs / 4")
+    pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
+
+
+def _run(accel, fs, model, options: RpcOptions, progress) -> Reconstruction:
+    return iterative_rpc(
+        accel, fs, model, gain=options.gain, max_iterations=options.max_iterations,
+        tolerance_pct=options.tolerance_pct, highpass_hz=options.highpass_hz,
+        lowpass_hz=options.lowpass_hz, pad_s=options.pad_s,
+    )  # fmt: skip
+
+
+ESTIMATOR = Estimator(
+    name="rpc",
+    summary="iterative offline RPC against the model, as rigs do it",
+    options=RpcOptions,
+    run=_run,
+    models="any vehicle model that can be simulated",
+)

@@ -12,64 +12,63 @@ only, so memory scales with the number of samples.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable, Mapping
-from types import MappingProxyType
-from typing import Literal
+from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from equiroad.analysis.checks import check_signal
-from equiroad.analysis.integration import double_integrate
-from equiroad.constants import FADE_S, LOOPS, PAPER_DT_S, PAPER_KD, PAPER_KI, PAPER_KP
+from equiroad.constants import PAPER_DT_S, PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import InputError, ReconstructionDiverged
-from equiroad.methods.regularisation import check_highpass
+from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.vrpc_common import (
+    LOOPS,
+    PAPER_DT,
+    PAPER_GAINS,
+    Loop,
+    check_gains,
+    check_loop,
+    divergence_limit,
+    internal_steps_per_sample,
+    preliminary_excitation,
+)
 from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import QuarterCar
 
-#: The paper's Table 2 gains (read-only).
-PAPER_GAINS: Mapping[str, float] = MappingProxyType(
-    {"kp": PAPER_KP, "ki": PAPER_KI, "kd": PAPER_KD}
-)
-#: The paper's internal step (s).
-PAPER_DT = PAPER_DT_S
+__all__ = [
+    "ESTIMATOR",
+    "LOOPS",
+    "PAPER_DT",
+    "PAPER_GAINS",
+    "VrpcOptions",
+    "check_loop",
+    "preliminary_excitation",
+    "virtual_rpc",
+    "virtual_rpc_batch",
+]
+
 #: Internal steps per kernel call, so progress can be reported on long records.
 _STEPS_PER_CHUNK = 250_000
-#: A loop whose acceleration error exceeds this many times the measured peak diverged.
-_DIVERGENCE_FACTOR = 1e3
-
-ProgressCallback = Callable[[int, int], None]
-Loop = Literal["explicit", "implicit"]
 
 
-def internal_steps_per_sample(fs: float, dt: float) -> int:
-    """Number of internal steps per sample interval: the smallest with step <= ``dt``."""
-    if not (math.isfinite(dt) and dt > 0):
-        raise InputError(f"internal step dt must be a positive number of seconds, got {dt!r}")
-    ratio = 1.0 / (fs * dt)
-    n_sub = max(1, math.ceil(ratio - 1e-9 * ratio))
-    if n_sub > 10_000_000:
-        raise InputError(f"internal step dt={dt:g} s is too small for a {fs:g} Hz signal")
-    return n_sub
+@dataclass(frozen=True)
+class VrpcOptions:
+    """Options of the Virtual RPC estimator (``method="vrpc"``)."""
 
+    kp: float = option(PAPER_KP, "1", "proportional gain on the twice-integrated error")
+    ki: float = option(PAPER_KI, "1/s", "integral gain")
+    kd: float = option(PAPER_KD, "s", "derivative gain")
+    dt: float = option(PAPER_DT_S, "s", "largest internal step of the loop")
+    loop: str = option("explicit", "", "explicit (the paper's) or implicit (kd unbounded)")
+    highpass_hz: float | None = option(None, "Hz", "drift-removal cut-off; off (the paper's)")
 
-def check_gains(kp: float, ki: float, kd: float) -> tuple[float, float, float]:
-    """Validate PID gains (finite numbers) and return them as floats."""
-    out = []
-    for name, value in (("kp", kp), ("ki", ki), ("kd", kd)):
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            raise InputError(f"gain {name} must be a number, got {value!r}") from None
-        if not math.isfinite(number):
-            raise InputError(f"gain {name} must be finite, got {value!r}")
-        out.append(number)
-    return out[0], out[1], out[2]
+    def __post_init__(self) -> None:
+        # checked when the options are made, before any file is read
+        check_gains(self.kp, self.ki, self.kd)
+        object.__setattr__(self, "loop", check_loop(self.loop))
 
 
 def virtual_rpc(
@@ -138,8 +137,9 @@ def virtual_rpc(
     if isinstance(model, NonlinearQuarterCar):
         if highpass_hz is not None:
             raise InputError(
-                "--highpass with a nonlinear model is not supported yet: in our tests the "
-                "loop ran away (errors of metres) on the conditioned signal"
+                "not supported with a nonlinear model yet: in our tests the "
+                "loop ran away (errors of metres) on the conditioned signal",
+                "highpass_hz",
             )
         arr = model.arrays
         kernel = nonlinear_vrpc_chunk
@@ -159,7 +159,7 @@ def virtual_rpc(
     out_h = np.empty(n)
     out_a = np.empty(n)
     state = np.zeros(VRPC_STATE_SIZE)
-    limit = _DIVERGENCE_FACTOR * max(float(np.max(np.abs(a_meas))), 1.0)
+    limit = divergence_limit(a_meas)
     chunk = max(1, _STEPS_PER_CHUNK // n_sub)
     for start in range(0, n, chunk):
         stop = min(n, start + chunk)
@@ -185,63 +185,11 @@ def virtual_rpc(
             "kd": kd,
             "dt": step,
             "steps_per_sample": n_sub,
-            "loop": loop,
+            "loop": check_loop(loop),
             "highpass_hz": highpass_hz,
         },
         model=model,
     )
-
-
-def preliminary_excitation(
-    accel: np.ndarray, fs: float, highpass_hz: float | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The loop's measurement and first guess: ``(accel_used, z_TE, z_TE')``.
-
-    Without ``highpass_hz`` (the paper's method) z_TE is the measurement integrated twice
-    from rest. A measured acceleration carries an offset and a slow drift that this turns
-    into parabolas, which the loop then reproduces (its response is 1 at low frequency).
-    With ``highpass_hz`` (drift removal):
-
-    1. the measurement is high-passed by a Butterworth of order 2 run forwards and
-       backwards (zero phase; magnitude falling as f^4 below the cut-off, so the twice-
-       integrated result stays bounded);
-    2. it is integrated twice from rest;
-    3. the least-squares line is removed from z_TE (and its slope from z_TE'): the zero-
-       phase filter leaves the signal not at rest at t = 0, and the integration
-       constants that follow would otherwise grow into a ramp;
-    4. z_TE is faded in over the first ``FADE_S`` seconds with a half cosine w(t),
-       so the loop starts at rest (its model does), and z_TE', a_T become the exact
-       derivatives of w z_TE (w z' + w' z and w a + 2 w' z' + w'' z).
-
-    The loop then tracks this conditioned acceleration (the reconstruction's
-    ``accel_measured``), consistently with z_TE. The faded-in start is not a
-    reconstruction of the road and belongs to the settling time.
-    """
-    if highpass_hz is None:
-        z_pre, v_pre = double_integrate(accel, fs)
-        return accel, z_pre, v_pre
-    check_highpass(highpass_hz, fs)
-    sos = signal.butter(2, highpass_hz, btype="highpass", fs=fs, output="sos")
-    filtered = signal.sosfiltfilt(sos, accel)
-    z_pre, v_pre = double_integrate(filtered, fs)
-    t = np.arange(accel.size) / fs
-    slope, offset = np.polyfit(t, z_pre, 1)
-    z_pre -= offset + slope * t
-    v_pre -= slope
-    fade = min(FADE_S, 0.25 * t[-1])
-    phase = np.pi * np.minimum(t / fade, 1.0)
-    w = 0.5 - 0.5 * np.cos(phase)
-    w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)
-    w2 = np.where(t < fade, 0.5 * (np.pi / fade) ** 2 * np.cos(phase), 0.0)
-    a_used = w * filtered + 2 * w1 * v_pre + w2 * z_pre
-    return a_used, w * z_pre, w * v_pre + w1 * z_pre
-
-
-def check_loop(loop: str) -> str:
-    """Validate the loop variant name."""
-    if loop not in LOOPS:
-        raise InputError(f"unknown loop {loop!r}; use one of: {', '.join(LOOPS)}")
-    return loop
 
 
 def virtual_rpc_batch(
@@ -295,7 +243,7 @@ def virtual_rpc_batch(
     phi, gam = zoh(a, b, 1.0 / (fs * n_sub))
     out = np.empty((table.shape[0], a_meas.size))
     diverged_at = np.empty(table.shape[0], dtype=np.int64)
-    limit = _DIVERGENCE_FACTOR * max(float(np.max(np.abs(a_meas))), 1.0)
+    limit = divergence_limit(a_meas)
     kp, ki, kd = (np.ascontiguousarray(table[:, i]) for i in range(3))
     vrpc_batch(
         phi, gam, c[0], d[0], a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
@@ -312,3 +260,19 @@ def _stability_hint(model: QuarterCar, kd: float, implicit: bool) -> str:
             f"about m/c_m = {bound:.3g} for this model (loop='implicit' removes this bound)"
         )
     return "try smaller gains"
+
+
+def _run(accel, fs, model, options: VrpcOptions, progress) -> Reconstruction:
+    return virtual_rpc(
+        accel, fs, model, kp=options.kp, ki=options.ki, kd=options.kd, dt=options.dt,
+        loop=options.loop, highpass_hz=options.highpass_hz, progress=progress,
+    )  # fmt: skip
+
+
+ESTIMATOR = Estimator(
+    name="vrpc",
+    summary="the paper's Virtual RPC: a quarter car in closed loop with a PID controller",
+    options=VrpcOptions,
+    run=_run,
+    models="any vehicle model (linear, nonlinear or a protocol model)",
+)

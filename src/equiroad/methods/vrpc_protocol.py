@@ -13,14 +13,14 @@ import numpy as np
 
 from equiroad.analysis.checks import check_signal
 from equiroad.errors import ReconstructionDiverged
+from equiroad.methods.registry import ProgressCallback
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.vrpc import (
-    _DIVERGENCE_FACTOR,
+from equiroad.methods.vrpc_common import (
     PAPER_DT,
     PAPER_GAINS,
-    ProgressCallback,
     check_gains,
     check_loop,
+    divergence_limit,
     internal_steps_per_sample,
     preliminary_excitation,
 )
@@ -54,7 +54,7 @@ def virtual_rpc_model(
     step = 1.0 / (fs * n_sub)
     sample_dt = 1.0 / fs
     exact = callable(getattr(model, "wheel_motion", None))
-    limit = _DIVERGENCE_FACTOR * max(float(np.max(np.abs(a_meas))), 1.0)
+    limit = divergence_limit(a_meas)
     n = a_meas.size
     out_h = np.empty(n)
     out_a = np.empty(n)
@@ -113,7 +113,7 @@ def virtual_rpc_model(
             "kd": kd,
             "dt": step,
             "steps_per_sample": n_sub,
-            "loop": loop,
+            "loop": check_loop(loop),
             "highpass_hz": highpass_hz,
             "model": type(model).__name__,
             "error_integral": "exact (wheel_motion)" if exact else "numerical",

@@ -16,6 +16,7 @@ import subprocess
 import zipfile
 from pathlib import Path
 
+from equiroad.dependencies import optional_import
 from equiroad.errors import ConfigError, InputError
 from equiroad.models.quarter_car import QuarterCar
 
@@ -108,10 +109,7 @@ def build_quarter_car_fmu(
     if fmi_version not in (2, 3):
         raise InputError(f"fmi_version must be 2 or 3, got {fmi_version!r}")
     params = QuarterCar.paper() if params is None else params
-    try:
-        import fmpy
-    except ImportError:
-        raise InputError("building an FMU needs fmpy: pip install 'equiroad[fmu]'") from None
+    fmpy = optional_import("fmpy", "fmu", "building an FMU")
     if shutil.which("gcc") is None:
         raise InputError("building an FMU needs gcc")
     headers = Path(fmpy.__file__).parent / "c-code"
@@ -156,12 +154,11 @@ class FmuModel:
         output: str = "accel_unsprung",
         wheel_outputs: tuple[str, str] | None = ("z_unsprung", "v_unsprung"),
     ):
-        try:
-            from fmpy import extract, read_model_description
-            from fmpy.fmi2 import FMU2Slave
-            from fmpy.fmi3 import FMU3Slave
-        except ImportError:
-            raise InputError("FMU models need fmpy: pip install 'equiroad[fmu]'") from None
+        optional_import("fmpy", "fmu", "FMU models")
+        from fmpy import extract, read_model_description
+        from fmpy.fmi2 import FMU2Slave
+        from fmpy.fmi3 import FMU3Slave
+
         p = Path(path)
         if not p.is_file():
             raise InputError(f"{p}: no such FMU")

@@ -18,26 +18,28 @@ MOVING_AVERAGE_CUTOFF = 0.4429
 _LOWPASS_ORDER = 2
 
 
-def _window(spacing_m: float, length_m: float) -> int:
-    if not (np.isfinite(length_m) and length_m > 0):
-        raise InputError(f"--envelope: contact length must be positive, got {length_m!r}")
-    return max(1, round(length_m / spacing_m))
+def _window(spacing_m: float, contact_length_m: float) -> int:
+    if not (np.isfinite(contact_length_m) and contact_length_m > 0):
+        raise InputError(
+            f"contact length must be positive, got {contact_length_m!r}", "contact_length_m"
+        )
+    return max(1, round(contact_length_m / spacing_m))
 
 
 def envelope_moving_average(
-    elevation: np.ndarray, spacing_m: float, length_m: float, axis: int = -1
+    elevation: np.ndarray, spacing_m: float, contact_length_m: float, axis: int = -1
 ) -> np.ndarray:
-    """Centred moving average over ``length_m`` (edges: nearest value repeated)."""
-    size = _window(spacing_m, length_m)
+    """Centred moving average over ``contact_length_m`` (edges: nearest value repeated)."""
+    size = _window(spacing_m, contact_length_m)
     return uniform_filter1d(np.asarray(elevation, dtype=float), size, axis=axis, mode="nearest")
 
 
 def envelope_lowpass(
-    elevation: np.ndarray, spacing_m: float, length_m: float, axis: int = -1
+    elevation: np.ndarray, spacing_m: float, contact_length_m: float, axis: int = -1
 ) -> np.ndarray:
     """Zero-phase low-pass with the moving average's -3 dB point, 0.443 / length."""
-    _window(spacing_m, length_m)
-    cutoff = MOVING_AVERAGE_CUTOFF / length_m
+    _window(spacing_m, contact_length_m)
+    cutoff = MOVING_AVERAGE_CUTOFF / contact_length_m
     nyquist = 0.5 / spacing_m
     if cutoff >= nyquist:
         return np.array(elevation, dtype=float)

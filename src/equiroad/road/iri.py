@@ -162,7 +162,7 @@ def international_roughness_index(
     segments = []
     if segment_m is not None:
         if not (np.isfinite(segment_m) and segment_m > 0):
-            raise InputError(f"--segment: must be a positive length in m, got {segment_m!r}")
+            raise InputError(f"must be a positive length in m, got {segment_m!r}", "segment_m")
         start = x[0]
         while start < x[-1] - 1e-9:
             stop = start + segment_m

@@ -29,7 +29,7 @@ def gd_of_class(letter: str) -> float:
     """Geometric-mean G_d(n0) (m^3) of an ISO 8608 class letter A-H."""
     key = str(letter).strip().upper()
     if key not in ISO_CLASSES:
-        raise InputError(f"--iso-class: unknown class {letter!r}; use one of A-H")
+        raise InputError(f"unknown class {letter!r}; use one of A-H", "iso_class")
     return ISO_CLASSES[key]
 
 
@@ -50,7 +50,7 @@ def displacement_psd(n: np.ndarray, gd_n0: float, waviness: float = WAVINESS) ->
 
 def _check_positive(name: str, value: float) -> float:
     if not (np.isfinite(value) and value > 0):
-        raise InputError(f"{name}: must be a positive number, got {value!r}")
+        raise InputError(f"must be a positive number, got {value!r}", name)
     return float(value)
 
 
@@ -84,16 +84,18 @@ def road_profile(
     distance, elevation : ndarray
         Distance from 0 (m) and elevation (m).
     """
-    length_m = _check_positive("--length", length_m)
-    spacing_m = _check_positive("--spacing", spacing_m)
-    gd_n0 = _check_positive("--gd", gd_n0)
+    length_m = _check_positive("length_m", length_m)
+    spacing_m = _check_positive("spacing_m", spacing_m)
+    gd_n0 = _check_positive("gd_n0", gd_n0)
     if not (0 < band[0] < band[1]):
         raise InputError(f"band: expected 0 < low < high cycles/m, got {band!r}")
     n = round(length_m / spacing_m) + 1
     if n < 8:
-        raise InputError(f"--length {length_m:g} m at --spacing {spacing_m:g} m gives {n} samples")
+        raise InputError(
+            f"{length_m:g} m at a spacing of {spacing_m:g} m gives {n} samples", "length_m"
+        )
     if n > 200_000_000:
-        raise InputError(f"--length/--spacing: {n} samples is too many")
+        raise InputError(f"{n} samples at this spacing is too many", "length_m")
     freq = np.fft.rfftfreq(n, spacing_m)
     dn = 1.0 / (n * spacing_m)
     inside = (freq >= band[0]) & (freq <= band[1]) & (freq > 0)
@@ -130,9 +132,9 @@ def road_excitation(
     """
     from equiroad.road.envelope import envelope_moving_average
 
-    speed_m_s = _check_positive("--speed", speed_m_s)
-    duration_s = _check_positive("--duration", duration_s)
-    fs = _check_positive("--fs", fs)
+    speed_m_s = _check_positive("speed_m_s", speed_m_s)
+    duration_s = _check_positive("duration_s", duration_s)
+    fs = _check_positive("fs", fs)
     distance, elevation = road_profile(
         speed_m_s * duration_s, speed_m_s / fs, gd_n0, waviness, band, seed
     )

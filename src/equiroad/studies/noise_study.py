@@ -47,6 +47,27 @@ ESTIMATORS: dict[str, dict] = {
 }
 
 
+def estimators_of(methods: list[str]) -> dict[str, dict]:
+    """The study's estimator settings whose method is one of ``methods`` (registry names).
+
+    Raises
+    ------
+    InputError
+        For a name that is no estimator of the study, listing the ones it has.
+    """
+    from equiroad.errors import InputError
+
+    known = sorted({v["method"] for v in ESTIMATORS.values()})
+    chosen = {k: v for k, v in ESTIMATORS.items() if v["method"] in methods}
+    unknown = [m for m in methods if m not in known]
+    if unknown or not methods:
+        raise InputError(
+            f"unknown {unknown[0] if unknown else 'empty list'!r}; choose from: {', '.join(known)}",
+            "method",
+        )
+    return chosen
+
+
 def _highpass_settings(settings: dict, cutoffs) -> list:
     """The high-pass settings that apply to an estimator (None means off/default)."""
     method = settings.get("method", "vrpc")
@@ -127,7 +148,10 @@ def run_noise_study(
                 for name, settings in estimators.items():
                     for hp in _highpass_settings(settings, highpass_hz):
                         start = time.perf_counter()
-                        rec = reconstruct(accel, fs, model, highpass_hz=hp, **settings)
+                        options = dict(settings)
+                        if hp is not None:  # None: the estimator's own default
+                            options["highpass_hz"] = hp
+                        rec = reconstruct(accel, fs, model, **options)
                         wall = time.perf_counter() - start
                         est = _in_band(rec.excitation, fs)
                         err = np.sqrt(np.mean((est - truth) ** 2)) / np.sqrt(np.mean(truth**2))

@@ -126,12 +126,6 @@ class VerificationResult:
             "nonlinear": not isinstance(self.model, QuarterCar),
         }
 
-    def save_figures(self, directory) -> list:
-        """Write the Figure 3-5 counterparts as PNG files into ``directory``."""
-        from equiroad.report.paper_figures import verification_figures
-
-        return verification_figures(self, directory)
-
 
 def run_verification(
     model: QuarterCar | None = None,

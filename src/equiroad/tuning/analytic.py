@@ -26,7 +26,7 @@ from scipy import optimize, signal
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.constants import SETTLE_S
-from equiroad.errors import InputError
+from equiroad.errors import InputError, TuningFailed
 from equiroad.methods.vrpc import (
     PAPER_DT,
     Loop,
@@ -193,7 +193,7 @@ def analytic_tune(
     """
     model = QuarterCar.paper() if model is None else model
     if not isinstance(model, QuarterCar):
-        raise InputError("--analytic tuning needs a linear model (its closed-loop response)")
+        raise InputError("analytic tuning needs a linear model (its closed-loop response)", "model")
     check_loop(loop)
     ranges = parse_ranges(kp_range, ki_range, kd_range)
     start = time.perf_counter()
@@ -217,7 +217,10 @@ def analytic_tune(
         return float(_errors(spec, *gains)[0])
 
     if np.all(unstable):
-        raise ArithmeticError("every gain set of the grid is unstable")
+        raise TuningFailed(
+            "every gain set of the grid is unstable at this internal step: widen or lower the "
+            "gain ranges"
+        )
     i, j, k = np.unravel_index(np.nanargmin(errors), errors.shape)
     u0 = np.array(
         [

@@ -5,12 +5,12 @@ import pytest
 from numpy.testing import assert_allclose
 
 import equiroad
-from equiroad.batch.job import common_time_base, reconstruct_recording
 from equiroad.cli.app import main
 from equiroad.errors import InputError
 from equiroad.io.csv import write_csv
 from equiroad.io.formats import read_recording, write_recording
 from equiroad.io.recording import Channel, Recording
+from equiroad.workflows.reconstruction import common_time_base, reconstruct_recording
 
 WHEELS = ("FL", "FR", "RL", "RR")
 MODEL = """[quarter_car]
@@ -51,9 +51,9 @@ def test_four_channels_with_a_model_per_channel(capsys, four_wheels, tmp_path):
     table = read_recording(out)
     assert "excitation_FL" in table.names() and "accel_measured_RR" in table.names()
     # FR used the shared model, FL its own: the same data would give different roads
-    _t, results = reconstruct_recording(
+    results = reconstruct_recording(
         four_wheels, ["FL", "FR"], models={"default": equiroad.QuarterCar.paper()}
-    )
+    ).channels
     assert_allclose(
         table.channel("excitation_FR").values,
         results[1].reconstruction.excitation,
@@ -85,7 +85,7 @@ def test_units_from_the_file_and_override(capsys, tmp_path):
         Recording([Channel("accel_unsprung", accel / 9.80665, fs, "g")]),
         data_type="FLOATING_POINT",
     )
-    _, (result,) = reconstruct_recording(in_g)
+    (result,) = reconstruct_recording(in_g).channels
     reference = equiroad.reconstruct(accel, fs)
     # float32 samples in the file, integrated twice: agreement to 1e-6 m
     assert_allclose(result.reconstruction.excitation, reference.excitation, atol=1e-6)

@@ -1,0 +1,47 @@
+"""``equiroad compare``: every estimator beside the Wiener bound."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import JsonOption, ModelOption, ReportOption, command_app, emit_json
+
+app = command_app()
+
+
+@app.command()
+def compare(
+    as_json: JsonOption = False,
+    out: Annotated[Path | None, typer.Option("--out", help="Folder for compare.json.")] = None,
+    model: ModelOption = None,
+    report: ReportOption = None,
+) -> None:
+    """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener bound."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.io.model_file import load_model_or_default
+    from equiroad.workflows.studies import compare_to
+
+    vehicle = load_model_or_default(model)
+    with progress_bar() as update:
+        result = compare_to(vehicle, out, report, model, progress=update)
+    if as_json:
+        emit_json(result)
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    rows = result["estimators"]
+    table = Table(title=f"Estimators compared (Wiener bound {result['wiener_bound_mm']:.4g} mm)")
+    table.add_column("case")
+    for r in rows:
+        table.add_column(r["method"], justify="right")
+    for case in rows[0]["cases"]:
+        table.add_row(case, *(f"{r['cases'][case]:.4g}" for r in rows))
+    for case in rows[0]["wall_s"]:
+        table.add_row(f"wall s: {case}", *(f"{r['wall_s'][case]:.3g}" for r in rows))
+    Console(width=140).print(table)
+    if "report" in result:
+        typer.echo(f"report: {result['report']}")

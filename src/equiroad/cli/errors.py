@@ -1,0 +1,49 @@
+"""The command line's side of errors: library parameters shown as flags, one line each.
+
+Library errors name the Python parameter at fault (:class:`~equiroad.errors.InputError`
+``parameter``); :data:`FLAGS` is the one table that says which flag sets each of them.
+"""
+
+from __future__ import annotations
+
+from equiroad.errors import EquiroadError, InputError
+
+__all__ = ["FLAGS", "one_line", "user_message"]
+
+#: Python parameter -> the flag that sets it (the same in every command that has it).
+FLAGS: dict[str, str] = {
+    "contact_length_m": "--envelope",
+    "duration_s": "--duration",
+    "format": "--format",
+    "fs": "--fs",
+    "gd_n0": "--gd",
+    "highpass_hz": "--highpass",
+    "iso_class": "--iso-class",
+    "length_m": "--length",
+    "loop": "--loop",
+    "method": "--method",
+    "model": "--model",
+    "noise": "--noise",
+    "resample_hz": "--resample",
+    "scheduler": "--scheduler",
+    "segment_m": "--segment",
+    "spacing_m": "--spacing",
+    "speed_m_s": "--speed",
+    "units": "--units",
+    "kp": "--kp",
+    "ki": "--ki",
+    "kd": "--kd",
+    "dt": "--dt",
+}
+
+
+def one_line(message: str) -> str:
+    """``message`` with its line breaks and runs of spaces folded to single spaces."""
+    return " ".join(message.split())
+
+
+def user_message(exc: EquiroadError) -> str:
+    """The one-line message for the command line: a parameter shown as its flag."""
+    if isinstance(exc, InputError) and exc.parameter in FLAGS:
+        return one_line(f"{FLAGS[exc.parameter]}: {exc.detail}")
+    return one_line(str(exc))

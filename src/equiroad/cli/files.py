@@ -1,0 +1,69 @@
+"""``equiroad info``, ``convert`` and ``formats``: recordings in any registered format."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, format_help
+
+app = command_app()
+
+
+@app.command()
+def info(
+    path: Annotated[Path, typer.Argument(help="A recording, any readable format.")],
+    file_format: Annotated[
+        str | None, typer.Option("--format", help=format_help("Format (default: by extension)."))
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """List a recording's channels, units, sample rates and durations."""
+    from equiroad.io.formats import read_recording
+
+    summary = read_recording(path, file_format).summary()
+    if as_json:
+        emit_json(summary)
+        return
+    for ch in summary["channels"]:
+        typer.echo(
+            f"{ch['name']:<24} {ch['unit'] or '-':<8} {ch['fs']:>10g} Hz "
+            f"{ch['samples']:>10} samples {ch['duration_s']:>10.4g} s"
+        )
+
+
+@app.command()
+def convert(
+    source: Annotated[Path, typer.Argument(help="Input recording.")],
+    target: Annotated[Path, typer.Argument(help="Output recording.")],
+    format_in: Annotated[
+        str | None, typer.Option("--format-in", help=format_help("Input format."))
+    ] = None,
+    format_out: Annotated[
+        str | None, typer.Option("--format-out", help=format_help("Output format.", True))
+    ] = None,
+    force: ForceOption = False,
+) -> None:
+    """Convert a recording between file formats."""
+    from equiroad.workflows.files import convert_recording
+
+    recording = convert_recording(source, target, format_in, format_out, force)
+    typer.echo(f"wrote {target}: {len(recording.channels)} channels")
+
+
+@app.command()
+def formats(as_json: JsonOption = False) -> None:
+    """List the file formats (the format registry)."""
+    from equiroad.io.registry import describe_formats
+
+    rows = describe_formats()
+    if as_json:
+        emit_json({"formats": rows})
+        return
+    for row in rows:
+        mode = "read, write" if row["write"] else "read"
+        extra = f"  [needs equiroad[{row['extra']}]]" if row["extra"] else ""
+        exts = ", ".join(row["extensions"]) or "-"
+        typer.echo(f"{row['name']:<7} {exts:<24} {mode:<12} {row['description']}{extra}")

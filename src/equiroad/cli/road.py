@@ -1,0 +1,110 @@
+"""``equiroad road``, ``classify`` and ``iri``: ISO 8608 roads and the IRI."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, warn
+
+app = command_app()
+
+
+@app.command()
+def road(
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="csv; an excitation also rsp, mat, h5, ...")
+    ],
+    iso_class: Annotated[
+        str | None, typer.Option("--iso-class", help="ISO 8608 class A-H.")
+    ] = None,
+    gd: Annotated[
+        float | None, typer.Option("--gd", help="Explicit Gd(n0) in m^3 (n0 = 0.1 cycles/m).")
+    ] = None,
+    waviness: Annotated[float, typer.Option("--waviness", help="PSD exponent w.")] = 2.0,
+    speed: Annotated[
+        float | None, typer.Option("--speed", help="Speed (m/s): time output.")
+    ] = None,
+    duration: Annotated[float | None, typer.Option("--duration", help="Duration (s).")] = None,
+    fs: Annotated[float | None, typer.Option("--fs", help="Sample rate (Hz).")] = None,
+    length: Annotated[float | None, typer.Option("--length", help="Profile length (m).")] = None,
+    spacing: Annotated[float | None, typer.Option("--spacing", help="Profile spacing (m).")] = None,
+    band: Annotated[
+        str, typer.Option("--band", help="Spatial band low:high in cycles/m.")
+    ] = "0.011:2.83",
+    envelope: Annotated[
+        float | None, typer.Option("--envelope", help="Tyre contact length (m): moving average.")
+    ] = None,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed.")] = 1,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Synthesise an ISO 8608 road: a profile (--length/--spacing) or an excitation
+    (--speed/--duration/--fs)."""
+    from equiroad.workflows.roads import parse_band, synthesise_road
+
+    summary = synthesise_road(
+        output, iso_class, gd, waviness, speed, duration, fs, length, spacing,
+        parse_band(band), envelope, seed, force,
+    )  # fmt: skip
+    if as_json:
+        emit_json(summary)
+    else:
+        typer.echo(
+            f"wrote {output}: class {summary['class']} (Gd(n0) = {summary['gd_n0']:.4g} m^3), "
+            f"{summary['samples']} samples, RMS {summary['rms_m'] * 1e3:.3g} mm"
+        )
+
+
+@app.command()
+def classify(
+    path: Annotated[Path, typer.Argument(help="Profile (distance, elevation) or excitation.")],
+    speed: Annotated[
+        float | None, typer.Option("--speed", help="Speed (m/s) of an excitation file.")
+    ] = None,
+    figure: Annotated[
+        Path | None, typer.Option("--figure", help="PNG of the PSD with the class borders.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """ISO 8608 class of a road: Gd(n0) overall (w = 2 and w free) and per octave band."""
+    from equiroad.workflows.roads import classify_file
+
+    summary = classify_file(path, speed, figure)
+    if as_json:
+        emit_json(summary)
+        return
+    typer.echo(
+        f"{path}: class {summary['class']} (Gd(n0) = {summary['gd_n0']:.4g} m^3 with w = 2; "
+        f"free fit Gd(n0) = {summary['gd_n0_free_waviness']:.4g} m^3, "
+        f"w = {summary['waviness']:.3g})"
+    )
+    for b in summary["bands"]:
+        typer.echo(
+            f"  {b['n_low']:.3g}-{b['n_high']:.3g} cycles/m: Gd(n0) = {b['gd_n0']:.4g} m^3, "
+            f"class {b['class']}"
+        )
+
+
+@app.command()
+def iri(
+    path: Annotated[Path, typer.Argument(help="Profile: distance (m), elevation (m or mm).")],
+    segment: Annotated[
+        float | None, typer.Option("--segment", help="Segment length (m) for per-segment IRI.")
+    ] = None,
+    as_json: JsonOption = False,
+) -> None:
+    """International Roughness Index (Sayers 1986 / ASTM E1926), m/km."""
+    from equiroad.workflows.roads import iri_file
+
+    summary, warnings = iri_file(path, segment)
+    for message in warnings:
+        warn(message)
+    if as_json:
+        emit_json(summary)
+        return
+    typer.echo(f"{path}: IRI {summary['iri']:.4g} m/km")
+    for s in summary["segments"]:
+        typer.echo(f"  {s['start_m']:.6g}-{s['end_m']:.6g} m: {s['iri']:.4g} m/km")

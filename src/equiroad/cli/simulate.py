@@ -1,0 +1,43 @@
+"""``equiroad simulate``: excitation in, responses out."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import ForceOption, JsonOption, ModelOption, command_app, emit_json
+
+app = command_app()
+
+
+@app.command()
+def simulate(
+    excitation: Annotated[
+        Path, typer.Argument(help="Excitation: csv (time, excitation in m) or any recording.")
+    ],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help="Responses file, any writable format.")
+    ],
+    model: ModelOption = None,
+    file_format: Annotated[
+        str | None, typer.Option("--format", help="Input format (default: by extension).")
+    ] = None,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Simulate the quarter car: excitation in, wheel/body responses out.
+
+    An optional column (channel) excitation_rate (m/s) gives h' for the tyre damper;
+    without it h' is estimated by central differences. Channel units m or mm (m/s or
+    mm/s for the rate) are converted; none is taken as SI.
+    """
+    from equiroad.io.model_file import load_model_or_default
+    from equiroad.workflows.simulation import simulate_file
+
+    summary = simulate_file(excitation, output, load_model_or_default(model), file_format, force)
+    if as_json:
+        emit_json(summary)
+    else:
+        typer.echo(f"wrote {output} ({summary['samples']} samples at {summary['fs']:g} Hz)")

@@ -1,0 +1,117 @@
+"""``equiroad tune``: the PID gains of Virtual RPC, by grid or analytically."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import (
+    DtOption,
+    ForceOption,
+    JsonOption,
+    ModelOption,
+    ReportOption,
+    command_app,
+    emit_json,
+)
+
+app = command_app()
+
+
+@app.command()
+def tune(
+    excitation: Annotated[
+        Path | None, typer.Option("--excitation", help="Training pair: true excitation CSV.")
+    ] = None,
+    measured: Annotated[
+        Path | None, typer.Option("--measured", help="Training pair: measured acceleration CSV.")
+    ] = None,
+    model: ModelOption = None,
+    kp_range: Annotated[str, typer.Option("--kp-range", help="low:high:count")] = "1:91:10",
+    ki_range: Annotated[str, typer.Option("--ki-range", help="low:high:count")] = "0:100:10",
+    kd_range: Annotated[str, typer.Option("--kd-range", help="low:high:count")] = "0:0.2:10",
+    dt: DtOption = None,
+    analytic: Annotated[
+        bool, typer.Option("--analytic", help="Tune from the closed-loop response (linear model).")
+    ] = False,
+    loop: Annotated[str, typer.Option("--loop", help="explicit or implicit.")] = "explicit",
+    scheduler: Annotated[
+        str | None, typer.Option("--scheduler", help="Dask scheduler address (equiroad[dask]).")
+    ] = None,
+    scheduler_timeout: Annotated[
+        float, typer.Option("--scheduler-timeout", help="Seconds to wait for the scheduler.")
+    ] = 10.0,
+    output: Annotated[
+        Path | None, typer.Option("-o", "--output", help="Gains JSON to write (for --gains).")
+    ] = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for errors.npz, errors.csv and heat maps.")
+    ] = Path("equiroad-tune"),
+    seed: Annotated[int, typer.Option("--seed", help="Seed of the default training road.")] = 0,
+    duration: Annotated[
+        float, typer.Option("--duration", help="Length of the default training road (s).")
+    ] = 30.0,
+    report: ReportOption = None,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Tune kp, ki, kd: the paper's grid (fast, parallel) or analytically."""
+    import contextlib
+
+    from equiroad.cli.progress import progress_bar
+    from equiroad.constants import PAPER_DT_S
+    from equiroad.errors import InputError
+    from equiroad.executors import open_executor
+    from equiroad.io.model_file import load_model_or_default
+    from equiroad.workflows.tuning import tune_to
+
+    if analytic and scheduler is not None:
+        raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
+    vehicle = load_model_or_default(model)
+    settings = dict(
+        kp_range=kp_range, ki_range=ki_range, kd_range=kd_range,
+        dt=PAPER_DT_S if dt is None else dt, analytic=analytic, loop=loop,
+        excitation=excitation, measured=measured, duration_s=duration, seed=seed, out=out,
+        gains_file=output, overwrite=force, report=report, model_file=model,
+    )  # fmt: skip
+    from equiroad.tuning.ranges import parse_ranges
+
+    parse_ranges(kp_range, ki_range, kd_range)  # before a scheduler is contacted
+    pool = (
+        contextlib.nullcontext(None)
+        if analytic
+        else open_executor(scheduler, timeout_s=scheduler_timeout)
+    )
+    with pool as executor, progress_bar() as update:
+        summary = tune_to(
+            vehicle, executor=executor,
+            progress=lambda done, total: update("gain grid", done, total), **settings,
+        )  # fmt: skip
+    if as_json:
+        emit_json(summary)
+        return
+    if report is not None:
+        typer.echo(f"report: {summary['report']}")
+    best = summary["best"]
+    if best["kp"] is None:
+        typer.echo("every gain set of the grid diverged")
+    else:
+        typer.echo(
+            f"{summary['method']} tuning ({summary.get('loop', loop)} loop, "
+            f"{summary.get('training', 'training case')}): best kp={best['kp']:.6g} "
+            f"ki={best['ki']:.6g} kd={best['kd']:.6g}, error {best['error'] * 1e3:.4g} mm "
+            f"({best['error_pct']:.3g} % of the band RMS)"
+        )
+    typer.echo(
+        f"grid {'x'.join(map(str, summary['grid_shape']))}, {summary['unstable_count']} "
+        f"unstable, {summary['wall_s']:.2f} s; files in {out}"
+    )
+    if "margins" in summary:
+        m = summary["margins"]
+        typer.echo(
+            f"simulated error {summary['simulated_error'] * 1e3:.4g} mm; spectral radius "
+            f"{m['spectral_radius']:.7f}, gain margin {m['gain_margin']:.3g}, "
+            f"phase margin {m['phase_margin_deg']:.3g} deg"
+        )

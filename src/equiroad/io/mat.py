@@ -1,0 +1,166 @@
+"""MATLAB MAT files: v5 (scipy.io) and v7.3 (HDF5-based, h5py, extra ``[hdf5]``).
+
+Layout, both versions: one numeric vector per channel and either ``time`` (s) or a
+scalar ``fs`` (Hz). v5 files may carry the units in a ``units`` struct (channel name ->
+text). A v7.3 file is HDF5 behind a 512-byte MATLAB header, each vector a 1 x N dataset
+with a ``MATLAB_class`` attribute; its units are not stored. ``.mat`` files are read in
+either version (the content says which); they are written as v5 unless the format
+``mat73`` is asked for.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.atomic import atomic_path, atomic_write, check_output_path
+from equiroad.io.hdf5 import h5py_module
+from equiroad.io.recording import Channel, Recording, check_one_time_base
+from equiroad.io.registry import SNIFF_BYTES, FileFormat
+
+_MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
+_HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+
+
+def sniff_mat73(head: bytes) -> bool:
+    """True when a file's first bytes are those of an HDF5-based (v7.3) MAT file."""
+    return head.startswith(b"MATLAB 7.3") or head[512:520] == _HDF5_SIGNATURE
+
+
+def is_mat73(path: str | Path) -> bool:
+    """True for an HDF5-based (v7.3) MAT file."""
+    return sniff_mat73(_head(Path(path)))
+
+
+def _head(path: Path) -> bytes:
+    try:
+        with path.open("rb") as handle:
+            return handle.read(SNIFF_BYTES)
+    except OSError:
+        return b""
+
+
+def read_mat(path: str | Path) -> Recording:
+    """Read a MATLAB v5 file (a v7.3 file is read as one): vectors and ``time`` or ``fs``."""
+    path = Path(path)
+    if sniff_mat73(_head(path)):
+        return read_mat73(path)
+    from scipy import io
+
+    if not path.is_file():
+        raise InputError(f"{path}: no such file")
+    try:
+        data = io.loadmat(path, squeeze_me=True, struct_as_record=False)
+    except Exception as exc:  # scipy raises several kinds for a bad file
+        raise InputError(f"{path}: not a readable MAT file ({exc})") from None
+    units = {}
+    if "units" in data and hasattr(data["units"], "_fieldnames"):
+        for key in data["units"]._fieldnames:
+            value = getattr(data["units"], key)
+            units[key] = value if isinstance(value, str) else ""  # '' is saved as []
+    if "time" in data:
+        from equiroad.io.csv import uniform_sample_rate
+
+        time = np.atleast_1d(np.asarray(data["time"], dtype=float))
+        fs = uniform_sample_rate(time, f"{path}: variable 'time'")
+        start = float(time[0])
+    elif "fs" in data:
+        fs = float(data["fs"])
+        start = 0.0
+        if not (np.isfinite(fs) and fs > 0):
+            raise InputError(f"{path}: variable 'fs' must be a positive rate, got {data['fs']!r}")
+    else:
+        raise InputError(f"{path}: needs a 'time' vector or an 'fs' scalar")
+    channels = []
+    for name, value in data.items():
+        if name.startswith("__") or name in ("time", "fs", "units"):
+            continue
+        array = np.asarray(value)
+        if array.ndim == 1 and array.size > 1 and np.issubdtype(array.dtype, np.number):
+            channels.append(Channel(name, array.astype(float), fs, units.get(name, ""), start))
+    if not channels:
+        raise InputError(f"{path}: no numeric channel vectors")
+    return Recording(channels, {}, path)
+
+
+def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
+    """Write a MATLAB v5 file: channel vectors, ``time`` and a ``units`` struct."""
+    from scipy import io
+
+    out = check_output_path(path, overwrite=overwrite)
+    check_one_time_base(out, recording)
+    content = {ch.name: ch.values for ch in recording.channels}
+    content["time"] = recording.channels[0].time
+    content["units"] = {ch.name: ch.unit for ch in recording.channels}
+    with atomic_write(out, "wb") as handle:
+        io.savemat(handle, content)
+    return out
+
+
+def read_mat73(path: str | Path) -> Recording:
+    """Read a MATLAB v7.3 file holding channel vectors and ``time`` or ``fs``."""
+    h5py = h5py_module()
+    p = Path(path)
+    try:
+        data = _mat73_variables(h5py, p)
+    except InputError:
+        raise
+    except Exception as exc:  # h5py raises several kinds for a damaged file
+        raise InputError(f"{p}: not a readable MATLAB v7.3 file ({exc})") from None
+    return _mat73_recording(p, data)
+
+
+def _mat73_variables(h5py, p: Path) -> dict:
+    with h5py.File(p, "r") as handle:
+        return {
+            name: np.asarray(item[()]).ravel()
+            for name, item in handle.items()
+            if isinstance(item, h5py.Dataset) and np.issubdtype(item.dtype, np.number)
+            and item.attrs.get("MATLAB_class", b"double") != b"char"
+        }  # fmt: skip
+
+
+def _mat73_recording(p: Path, data: dict) -> Recording:
+    if "time" in data:
+        from equiroad.io.csv import uniform_sample_rate
+
+        fs = uniform_sample_rate(data.pop("time"), f"{p}: variable 'time'")
+    elif "fs" in data:
+        fs = float(data.pop("fs")[0])
+    else:
+        raise InputError(f"{p}: needs a 'time' vector or an 'fs' scalar")
+    channels = [Channel(k, v.astype(float), fs) for k, v in data.items() if v.size > 1]
+    if not channels:
+        raise InputError(f"{p}: no numeric channel vectors")
+    return Recording(channels, {}, p)
+
+
+def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
+    """Write a MATLAB v7.3 file: channel vectors and ``time`` (units are not stored)."""
+    h5py = h5py_module()
+    out = check_output_path(path, overwrite=overwrite)
+    check_one_time_base(out, recording)
+    with atomic_path(out) as tmp:
+        with h5py.File(tmp, "w", userblock_size=512) as handle:
+            variables = {ch.name: ch.values for ch in recording.channels}
+            variables["time"] = recording.channels[0].time
+            for name, values in variables.items():
+                dataset = handle.create_dataset(name, data=np.asarray(values, float)[None, :])
+                dataset.attrs["MATLAB_class"] = np.bytes_("double")
+        with tmp.open("r+b") as raw:
+            raw.write(_MAT73_HEADER.ljust(116, b" ") + b"\0" * 8 + b"\x00\x02IM")
+    return out
+
+
+FORMATS = (
+    FileFormat(
+        "mat", "MATLAB v5 (v7.3 files are read too)", (".mat",), read_mat, write_mat,
+        single_rate=True,
+    ),
+    FileFormat(
+        "mat73", "MATLAB v7.3 (HDF5-based)", (".mat",), read_mat73, write_mat73,
+        extra="hdf5", sniff=sniff_mat73, single_rate=True,
+    ),
+)  # fmt: skip

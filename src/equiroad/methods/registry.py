@@ -1,0 +1,262 @@
+"""The estimator registry: one module per estimator, one line per module here.
+
+An estimator is an :class:`Estimator`: its name, a one-line summary, its options (a
+frozen dataclass whose fields carry defaults, units and help), which vehicle models and
+which measured targets it accepts, and the function that runs it. A module holding an
+estimator defines it as a module-level ``ESTIMATOR``; the built-in modules are named in
+:data:`BUILTIN_MODULES`, and any other estimator is added at run time with
+:func:`register_estimator`. :func:`equiroad.reconstruct` looks the method up here and
+refuses an option that the method does not take.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from equiroad.errors import InputError
+
+__all__ = [
+    "BUILTIN_MODULES",
+    "Estimator",
+    "ProgressCallback",
+    "UnknownOption",
+    "describe_estimators",
+    "estimator",
+    "estimator_names",
+    "estimators",
+    "option",
+    "register_estimator",
+    "unregister_estimator",
+]
+
+#: Modules holding the built-in estimators (each with an ``ESTIMATOR``), in help order.
+#: Adding a built-in estimator: its module, and one line here.
+BUILTIN_MODULES: tuple[str, ...] = (
+    "equiroad.methods.vrpc",
+    "equiroad.methods.inverse",
+    "equiroad.methods.rpc",
+    "equiroad.methods.kalman",
+)
+
+
+class UnknownOption(InputError):
+    """An option that the chosen estimator does not take.
+
+    Attributes
+    ----------
+    method : str
+        The estimator.
+    option : str
+        The option given.
+    valid : tuple of str
+        The estimator's options.
+    """
+
+    def __init__(self, method: str, option: str, valid: tuple[str, ...]):
+        self.method, self.option, self.valid = method, option, valid
+        super().__init__(
+            f"method {method!r} takes no option {option!r}; its options: "
+            f"{', '.join(valid) or 'none'}",
+            parameter=option,
+        )
+
+
+#: ``progress(samples_done, samples_total)``, called while a long estimator runs.
+ProgressCallback = Callable[[int, int], None]
+
+
+def option(default: Any, unit: str, help: str) -> Any:
+    """A field of an options dataclass with its unit and one line of help.
+
+    Parameters
+    ----------
+    default : object
+        The default value (immutable).
+    unit : str
+        SI unit of the value ("" for a name or a pure number).
+    help : str
+        One line for help texts and the README.
+
+    Returns
+    -------
+    dataclasses.Field
+    """
+    return dataclasses.field(default=default, metadata={"unit": unit, "help": help})
+
+
+@dataclass(frozen=True)
+class Estimator:
+    """One estimator of the excitation.
+
+    Attributes
+    ----------
+    name : str
+        The ``method=`` / ``--method`` name (lower case).
+    summary : str
+        One line for help texts.
+    options : type
+        A frozen dataclass of the estimator's options, every field with a default
+        (declared with :func:`option`).
+    run : callable
+        ``run(accel, fs, model, options, progress) -> Reconstruction``: ``accel`` the
+        measured target (m/s^2) sampled at ``fs`` (Hz), ``model`` a vehicle model or
+        None for the default, ``options`` an instance of :attr:`options`, ``progress``
+        a :data:`ProgressCallback` or None.
+    accepts_model : callable
+        ``accepts_model(model) -> bool`` for a model that is not None.
+    models : str
+        The models it accepts, in words (for errors and help).
+    targets : tuple of str
+        The measured responses it can reconstruct from.
+    """
+
+    name: str
+    summary: str
+    options: type
+    run: Callable[..., Any]
+    accepts_model: Callable[[Any], bool] = lambda model: True
+    models: str = "any vehicle model"
+    targets: tuple[str, ...] = ("accel_unsprung",)
+
+    def option_names(self) -> tuple[str, ...]:
+        """Names of the options, in declaration order."""
+        return tuple(f.name for f in dataclasses.fields(self.options))
+
+    def defaults(self) -> dict[str, Any]:
+        """Option name -> default value."""
+        return {f.name: f.default for f in dataclasses.fields(self.options)}
+
+    def make_options(self, given: Mapping[str, Any] | None = None) -> Any:
+        """The options instance for ``given`` values (the rest at their defaults).
+
+        Raises
+        ------
+        InputError
+            For an option this estimator does not take; the message names the method
+            and lists its options. ``parameter`` is the option's name.
+        """
+        given = dict(given or {})
+        valid = self.option_names()
+        for name in given:
+            if name not in valid:
+                raise UnknownOption(self.name, name, valid)
+        return self.options(**given)
+
+    def check_model(self, model: Any) -> None:
+        """Refuse a model this estimator cannot use, naming the methods that can."""
+        if model is None or self.accepts_model(model):
+            return
+        usable = [e.name for e in estimators() if e.accepts_model(model)]
+        raise InputError(
+            f"method {self.name!r} needs {self.models}; for this model use: "
+            f"{', '.join(usable) or 'none'} (it is a {type(model).__name__})",
+            parameter="model",
+        )
+
+    def describe(self) -> dict[str, Any]:
+        """The estimator as plain data: name, summary, models, targets and options."""
+        return {
+            "name": self.name,
+            "summary": self.summary,
+            "models": self.models,
+            "targets": list(self.targets),
+            "options": [
+                {
+                    "name": f.name,
+                    "default": f.default,
+                    "unit": f.metadata.get("unit", ""),
+                    "help": f.metadata.get("help", ""),
+                }
+                for f in dataclasses.fields(self.options)
+            ],
+        }
+
+
+_REGISTRY: dict[str, Estimator] = {}
+_LOADED = False
+
+
+def _load_builtins() -> None:
+    global _LOADED
+    if _LOADED:
+        return
+    _LOADED = True
+    for module in BUILTIN_MODULES:
+        spec = importlib.import_module(module).ESTIMATOR
+        _REGISTRY.setdefault(spec.name, spec)
+
+
+def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
+    """Add an estimator to the registry.
+
+    Parameters
+    ----------
+    spec : Estimator
+        The estimator; its name must be new unless ``replace``.
+    replace : bool
+        Replace an estimator of the same name.
+
+    Returns
+    -------
+    Estimator
+        ``spec``.
+    """
+    _load_builtins()
+    if spec.name != spec.name.lower() or not spec.name.replace("-", "_").isidentifier():
+        raise InputError(f"must be a lower-case identifier, got {spec.name!r}", "name")
+    if not (dataclasses.is_dataclass(spec.options) and isinstance(spec.options, type)):
+        raise InputError("must be a dataclass type", parameter="options")
+    missing = [
+        f.name
+        for f in dataclasses.fields(spec.options)
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING
+    ]
+    if missing:
+        raise InputError(f"every option needs a default; {missing[0]!r} has none", "options")
+    if spec.name in _REGISTRY and not replace:
+        raise InputError(f"estimator {spec.name!r} is already registered", parameter="name")
+    _REGISTRY[spec.name] = spec
+    return spec
+
+
+def unregister_estimator(name: str) -> None:
+    """Remove an estimator registered at run time (for tests and plug-ins)."""
+    _load_builtins()
+    _REGISTRY.pop(name, None)
+
+
+def estimators() -> tuple[Estimator, ...]:
+    """Every registered estimator, built-in ones first."""
+    _load_builtins()
+    return tuple(_REGISTRY.values())
+
+
+def estimator_names() -> tuple[str, ...]:
+    """Names of every registered estimator."""
+    return tuple(e.name for e in estimators())
+
+
+def estimator(name: str) -> Estimator:
+    """The estimator called ``name`` (case-insensitive).
+
+    Raises
+    ------
+    InputError
+        For an unknown name (``parameter`` is ``"method"``), listing the registered ones.
+    """
+    _load_builtins()
+    key = str(name).strip().lower()
+    if key not in _REGISTRY:
+        raise InputError(
+            f"unknown method {name!r}; available: {', '.join(_REGISTRY)}", parameter="method"
+        )
+    return _REGISTRY[key]
+
+
+def describe_estimators() -> list[dict[str, Any]]:
+    """Every estimator as plain data (for ``equiroad methods`` and the README)."""
+    return [e.describe() for e in estimators()]

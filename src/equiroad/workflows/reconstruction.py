@@ -1,0 +1,335 @@
+"""Reconstruct the selected channels of one recording: what ``equiroad reconstruct`` and
+``equiroad batch`` run per file.
+
+Channels on different rates need an explicit ``resample_hz``; each channel may have its
+own vehicle model (``models={"default": car, "FL": front_left_car}``).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.formats import read_recording
+from equiroad.io.recording import Channel, Recording
+from equiroad.io.results import write_reconstructions
+from equiroad.io.units import ACCELERATION, acceleration_to_si
+from equiroad.methods.reconstruct import reconstruct
+from equiroad.methods.registry import estimator
+from equiroad.methods.result import Reconstruction
+
+__all__ = [
+    "DEFAULT_CHANNEL",
+    "ChannelResult",
+    "RecordingReconstruction",
+    "common_time_base",
+    "reconstruct_recording",
+    "resample",
+    "select_channels",
+]
+
+#: The channel reconstructed when none is named.
+DEFAULT_CHANNEL = "accel_unsprung"
+
+
+@dataclass(frozen=True)
+class ChannelResult:
+    """One channel's reconstruction.
+
+    Attributes
+    ----------
+    name : str
+        The channel's name in the recording.
+    reconstruction : Reconstruction
+    """
+
+    name: str
+    reconstruction: Reconstruction
+
+    def summary(self) -> dict[str, Any]:
+        """``{"channel": name}`` and :meth:`Reconstruction.summary`."""
+        return {"channel": self.name} | self.reconstruction.summary()
+
+
+@dataclass(frozen=True)
+class RecordingReconstruction:
+    """Every reconstructed channel of one recording, on one time base.
+
+    Attributes
+    ----------
+    source : Path
+        The recording read.
+    time : ndarray
+        Sample times (s) as in the recording (its start time kept).
+    channels : tuple of ChannelResult
+    method : str
+        The estimator.
+    options : dict
+        The options given to the estimator (the others were at its defaults).
+    wall_s : float
+        Wall-clock time (s) of the reconstruction, reading included.
+    """
+
+    source: Path
+    time: np.ndarray
+    channels: tuple[ChannelResult, ...]
+    method: str
+    options: dict[str, Any] = field(default_factory=dict)
+    wall_s: float = 0.0
+
+    @property
+    def fs(self) -> float:
+        """Sample rate (Hz)."""
+        return self.channels[0].reconstruction.fs
+
+    def summary(self) -> dict[str, Any]:
+        """Plain data for the terminal, ``--json``, batch and reports.
+
+        Returns
+        -------
+        dict
+            ``method``, ``samples``, ``fs_hz`` (and ``fs``), ``wall_s``, the first
+            channel's figures at the top level (as ``equiroad reconstruct --json`` has
+            always had them), the Virtual RPC settings ``kp``, ``ki``, ``kd``, ``loop``,
+            ``dt``, ``highpass_hz`` (None where the method has no such setting), and
+            ``channels``: one :meth:`ChannelResult.summary` each.
+        """
+        channels = [c.summary() for c in self.channels]
+        first = channels[0]
+        params = first["parameters"]
+        top = {k: v for k, v in first.items() if k not in ("channel", "method", "parameters")}
+        return {
+            "method": self.method,
+            "samples": int(self.time.size),
+            **top,
+            **{k: params.get(k) for k in ("kp", "ki", "kd", "loop", "highpass_hz", "dt")},
+            "wall_s": self.wall_s,
+            "channels": channels,
+        }
+
+    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
+        """Write every channel's reconstruction into one file, in any writable format.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file; its extension gives the format unless ``format`` does. One
+            channel gives the stable columns; several give columns suffixed ``_NAME``;
+            RPC III gives a rig drive file of the excitations.
+        format : str, optional
+            A registered format name.
+        overwrite : bool
+            Replace an existing file.
+
+        Returns
+        -------
+        Path
+        """
+        named = [(c.name, c.reconstruction) for c in self.channels]
+        return write_reconstructions(
+            path, named, self.time, format, overwrite=overwrite, inputs=(self.source,)
+        )
+
+
+def select_channels(
+    recording: Recording,
+    columns: Sequence[str] | None,
+    all_channels: bool,
+    default: str = DEFAULT_CHANNEL,
+) -> list[Channel]:
+    """The channels to reconstruct: the names in ``columns``, all, or ``default``.
+
+    Raises
+    ------
+    InputError
+        For a name the recording does not have, listing the channels it has.
+    """
+    if all_channels:
+        return list(recording.channels)
+    names = list(columns or [default])
+    return [recording.channel(name) for name in names]
+
+
+def resample(channel: Channel, fs: float) -> Channel:
+    """A channel resampled to ``fs`` (Hz): polyphase, anti-aliased.
+
+    Raises
+    ------
+    InputError
+        When ``fs`` is not a rational multiple of the channel's rate.
+    """
+    from scipy import signal
+
+    ratio = Fraction(fs / channel.fs).limit_denominator(10_000)
+    if abs(float(ratio) * channel.fs - fs) > 1e-9 * fs:
+        raise InputError(
+            f"{fs:g} Hz is not a rational multiple of {channel.fs:g} Hz", "resample_hz"
+        )
+    values = signal.resample_poly(channel.values, ratio.numerator, ratio.denominator)
+    return Channel(channel.name, values, fs, channel.unit, channel.start_s)
+
+
+def common_time_base(
+    channels: list[Channel], resample_hz: float | None, source: str | Path
+) -> list[Channel]:
+    """Put channels on one time base: only on request (``resample_hz``), never silently.
+
+    Raises
+    ------
+    InputError
+        For channels on different rates or lengths without ``resample_hz``.
+    """
+    if resample_hz is not None:
+        if not (np.isfinite(resample_hz) and resample_hz > 0):
+            raise InputError(f"must be a positive rate in Hz, got {resample_hz!r}", "resample_hz")
+        channels = [resample(ch, resample_hz) for ch in channels]
+        n = min(ch.values.size for ch in channels)
+        return [Channel(ch.name, ch.values[:n], ch.fs, ch.unit, ch.start_s) for ch in channels]
+    rates = {ch.name: ch.fs for ch in channels}
+    if len({round(v, 9) for v in rates.values()}) > 1:
+        listed = ", ".join(f"{k} {v:g} Hz" for k, v in rates.items())
+        raise InputError(f"{source}: channels on different rates ({listed}); give --resample HZ")
+    sizes = {ch.values.size for ch in channels}
+    if len(sizes) > 1:
+        raise InputError(f"{source}: channels of different lengths; give --resample HZ")
+    return channels
+
+
+def check_units(units: str | None) -> str | None:
+    """Validate a unit override for acceleration channels (m/s2, g, mm/s2)."""
+    if units is not None and units not in ACCELERATION:
+        raise InputError(f"unknown unit {units!r}; use one of m/s2, g, mm/s2", "units")
+    return units
+
+
+def reconstruct_recording(
+    path: str | Path,
+    columns: Sequence[str] | None = None,
+    all_channels: bool = False,
+    units: str | None = None,
+    resample_hz: float | None = None,
+    models: dict[str, Any] | None = None,
+    file_format: str | None = None,
+    method: str = "vrpc",
+    progress: Callable[[int, int], None] | None = None,
+    **options: Any,
+) -> RecordingReconstruction:
+    """Read a recording and reconstruct the selected channels.
+
+    Parameters
+    ----------
+    path : str or Path
+        The recording, in any registered format.
+    columns : sequence of str, optional
+        Channel names (default: ``accel_unsprung``).
+    all_channels : bool
+        Reconstruct every channel.
+    units : str, optional
+        Overrides the channels' units (m/s2, g, mm/s2); by default each channel's own
+        (an empty unit is taken as m/s^2).
+    resample_hz : float, optional
+        Common rate (Hz) for channels on different rates.
+    models : dict, optional
+        ``{"default": model, "FL": model, ...}``: a model per channel name, else the
+        default; the paper's car when there is none.
+    file_format : str, optional
+        The input's format when its extension does not tell it.
+    method : str
+        A registered estimator (:func:`equiroad.reconstruct`).
+    progress : callable, optional
+        ``progress(samples_done, samples_total)`` over all channels together.
+    **options
+        The estimator's options; one it does not take is an error before any file is
+        read.
+
+    Returns
+    -------
+    RecordingReconstruction
+        The common sample times and one :class:`ChannelResult` per channel.
+    """
+    start = _time.perf_counter()
+    estimator(method).make_options(options)  # an unknown option fails before any work
+    check_units(units)
+    recording = read_recording(path, file_format)
+    channels = select_channels(recording, columns, all_channels)
+    channels = common_time_base(channels, resample_hz, path)
+    models = models or {}
+    total = sum(ch.values.size for ch in channels)
+    results = []
+    done = 0
+    for ch in channels:
+        unit = units if units is not None else ch.unit
+        accel = acceleration_to_si(ch.values, unit, f"{path}: channel {ch.name!r}")
+        model = models.get(ch.name, models.get("default"))
+        offset = done
+
+        def channel_progress(k: int, n: int, offset: int = offset) -> None:
+            if progress is not None:
+                progress(offset + k, total)
+
+        rec = reconstruct(accel, ch.fs, model, method, progress=channel_progress, **options)
+        results.append(ChannelResult(ch.name, rec))
+        done += ch.values.size
+    return RecordingReconstruction(
+        Path(path),
+        channels[0].time,
+        tuple(results),
+        method,
+        dict(options),
+        _time.perf_counter() - start,
+    )
+
+
+def check_speed(speed_m_s: float | None) -> float | None:
+    """Validate a vehicle speed (m/s) given for a report: positive and finite, or None."""
+    if speed_m_s is not None and not (np.isfinite(speed_m_s) and speed_m_s > 0):
+        raise InputError(f"must be a positive speed in m/s, got {speed_m_s!r}", "speed_m_s")
+    return speed_m_s
+
+
+def write_reconstruction_report(
+    result: RecordingReconstruction,
+    report_dir: str | Path,
+    settings: dict[str, Any] | None = None,
+    model_file: str | Path | None = None,
+    speed_m_s: float | None = None,
+    command: str = "reconstruct",
+) -> Path:
+    """The HTML report of a recording's reconstruction (figures, metrics, metadata).
+
+    Parameters
+    ----------
+    result : RecordingReconstruction
+    report_dir : str or Path
+        A new or empty folder, or one holding an earlier equiroad report.
+    settings : dict, optional
+        Settings to list on the page (the estimator's own are added).
+    model_file : str or Path, optional
+        The model file used, listed with its digest among the inputs.
+    speed_m_s : float, optional
+        Vehicle speed: PSDs over cycles/m.
+    command : str
+        The command named on the page.
+
+    Returns
+    -------
+    Path
+        The report's ``index.html``.
+    """
+    from equiroad.report.pages import reconstruction_report, run_metadata
+
+    check_speed(speed_m_s)
+    shown = {"method": result.method} | result.options | dict(settings or {})
+    shown["speed_m_s"] = speed_m_s
+    inputs = (result.source,) if model_file is None else (result.source, Path(model_file))
+    models = {c.name: c.reconstruction.model for c in result.channels}
+    meta = run_metadata(command, shown, models, inputs)
+    pairs = [(c.name, c.reconstruction) for c in result.channels]
+    return reconstruction_report(report_dir, pairs, meta, speed_m_s)

@@ -1,0 +1,175 @@
+"""Road files: synthesis (``equiroad road``), ISO 8608 class (``classify``) and IRI (``iri``)."""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.atomic import check_output_path
+from equiroad.io.csv import write_csv
+from equiroad.io.formats import format_of, write_recording
+from equiroad.io.profile import read_series
+from equiroad.io.recording import Channel, Recording
+
+__all__ = ["classify_file", "iri_file", "parse_band", "synthesise_road"]
+
+
+def parse_band(text: str) -> tuple[float, float]:
+    """``"low:high"`` in cycles/m as two numbers."""
+    try:
+        low, high = (float(v) for v in str(text).split(":"))
+    except ValueError:
+        raise InputError(f"--band: expected low:high in cycles/m, got {text!r}") from None
+    return low, high
+
+
+def synthesise_road(
+    output: str | Path,
+    iso_class: str | None = None,
+    gd_n0: float | None = None,
+    waviness: float = 2.0,
+    speed_m_s: float | None = None,
+    duration_s: float | None = None,
+    fs: float | None = None,
+    length_m: float | None = None,
+    spacing_m: float | None = None,
+    band: tuple[float, float] = (0.011, 2.83),
+    envelope_m: float | None = None,
+    seed: int = 1,
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """Synthesise an ISO 8608 road into a file: a profile or a time excitation.
+
+    Parameters
+    ----------
+    output : str or Path
+        A profile (distance, elevation) is written as CSV; an excitation in any format.
+    iso_class : str, optional
+        ISO 8608 class A-H; give this or ``gd_n0``.
+    gd_n0 : float, optional
+        G_d(n0) in m^3 at n0 = 0.1 cycles/m.
+    waviness : float
+        PSD exponent w.
+    speed_m_s, duration_s, fs : float, optional
+        Together: a time excitation at that speed (m/s), length (s) and rate (Hz).
+    length_m, spacing_m : float, optional
+        Together: a profile of that length (m) and spacing (m).
+    band : (float, float)
+        Spatial band (cycles/m).
+    envelope_m : float, optional
+        Tyre contact length (m): moving average.
+    seed : int
+    overwrite : bool
+
+    Returns
+    -------
+    dict
+        ``output``, ``gd_n0`` (m^3), ``class``, ``samples``, ``rms_m``.
+    """
+    from equiroad.road.envelope import envelope_moving_average
+    from equiroad.road.iso8608 import gd_of_class, iso_class_of, road_excitation, road_profile
+
+    if (iso_class is None) == (gd_n0 is None):
+        raise InputError("give exactly one of --iso-class and --gd")
+    gd = gd_of_class(iso_class) if iso_class is not None else float(gd_n0)  # type: ignore[arg-type]
+    temporal = [speed_m_s, duration_s, fs]
+    spatial = [length_m, spacing_m]
+    out_format = format_of(output)
+    if all(v is not None for v in temporal) and all(v is None for v in spatial):
+        check_output_path(output, overwrite=overwrite)
+        t, h = road_excitation(speed_m_s, duration_s, fs, gd, waviness, band, seed, envelope_m)
+        columns = {"time": t, "excitation": h}
+    elif all(v is not None for v in spatial) and all(v is None for v in temporal):
+        if out_format != "csv":
+            raise InputError(f"{output}: a profile (distance, elevation) is written as csv")
+        check_output_path(output, overwrite=overwrite)
+        x, z = road_profile(length_m, spacing_m, gd, waviness, band, seed)
+        if envelope_m:
+            z = envelope_moving_average(z, spacing_m, envelope_m)
+        columns = {"distance": x, "elevation": z}
+    else:
+        raise InputError(
+            "give --speed, --duration and --fs (an excitation) or --length and --spacing "
+            "(a profile)"
+        )
+    if out_format == "csv":
+        write_csv(output, columns, overwrite=overwrite)
+    else:
+        channel = Channel("excitation", columns["excitation"], fs, "m")
+        write_recording(output, Recording([channel]), overwrite=overwrite)
+    values = list(columns.values())[1]
+    return {
+        "output": str(output),
+        "gd_n0": gd,
+        "class": iso_class_of(gd),
+        "samples": int(values.size),
+        "rms_m": float(np.std(values)),
+    }
+
+
+def classify_file(
+    path: str | Path, speed_m_s: float | None = None, figure: str | Path | None = None
+) -> dict[str, Any]:
+    """The ISO 8608 class of a profile file, or of an excitation file driven at a speed.
+
+    Parameters
+    ----------
+    path : str or Path
+        Profile (distance, elevation) or excitation (time, excitation).
+    speed_m_s : float, optional
+        Speed (m/s) of an excitation file (needed for one).
+    figure : str or Path, optional
+        PNG of the PSD with the class borders (replaced if it exists).
+
+    Returns
+    -------
+    dict
+        :meth:`Classification.summary`, with ``figure`` when written.
+    """
+    from equiroad.road.iri import uniform_profile
+    from equiroad.road.iso8608 import classify_profile
+
+    series = read_series(path)
+    if series.kind == "excitation":
+        if speed_m_s is None:
+            raise InputError(f"{path}: an excitation (time, excitation) needs --speed")
+        if not (np.isfinite(speed_m_s) and speed_m_s > 0):
+            raise InputError(f"must be positive, got {speed_m_s!r}", "speed_m_s")
+        x, y = series.x * speed_m_s, series.y
+    else:
+        x, y = series.x, series.y
+    x, y, _ = uniform_profile(x, y, str(path))
+    result = classify_profile(x, y)
+    summary = result.summary()
+    if figure is not None:
+        from equiroad.report.figures import classification_figure
+
+        check_output_path(figure, overwrite=True)
+        classification_figure(result, figure)
+        summary["figure"] = str(figure)
+    return summary
+
+
+def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str, Any], list[str]]:
+    """The IRI (m/km) of a profile file, overall and per segment, and the warnings raised.
+
+    Returns
+    -------
+    summary : dict
+        :meth:`IriResult.summary`.
+    warnings : list of str
+        What the computation warned about (a profile resampled, say).
+    """
+    from equiroad.road.iri import international_roughness_index
+
+    series = read_series(path)
+    if series.kind != "profile":
+        raise InputError(f"{path}: the IRI needs a profile (distance, elevation)")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        result = international_roughness_index(series.x, series.y, segment_m, str(path))
+    return result.summary(), [str(w.message) for w in caught]

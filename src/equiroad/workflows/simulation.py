@@ -1,0 +1,115 @@
+"""Simulate a vehicle from an excitation file into a responses file (``equiroad simulate``)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.atomic import check_output_path
+from equiroad.io.csv import read_csv, write_csv
+from equiroad.io.formats import format_of, read_recording, write_recording
+from equiroad.io.recording import Channel, Recording
+from equiroad.io.units import LENGTH, VELOCITY, to_si
+from equiroad.models.quarter_car import RESPONSE_UNITS, QuarterCar
+from equiroad.models.simulate import simulate
+
+__all__ = ["read_excitation", "simulate_file", "write_responses"]
+
+
+def read_excitation(
+    path: str | Path, format: str | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:
+    """An excitation from any recording: ``(time_s, excitation_m, rate_m_s or None, fs_hz)``.
+
+    The channel (CSV column) ``excitation`` in m or mm, and optionally
+    ``excitation_rate`` in m/s or mm/s on the same samples; no unit is taken as SI.
+
+    Raises
+    ------
+    InputError
+        For a missing channel, a unit that is not a length (velocity), or a rate channel
+        on other samples, naming the file and channel.
+    """
+    if format_of(path, format) == "csv":
+        table = read_csv(path)
+        rate = table.columns.get("excitation_rate")
+        return table.column("time"), table.column("excitation"), rate, table.sample_rate()
+    recording = read_recording(path, format)
+    channel = recording.channel("excitation")
+    source = f"{path}: channel 'excitation'"
+    h = to_si(channel.values, channel.unit, LENGTH, "a length", source)
+    rate = None
+    if "excitation_rate" in recording.names():
+        ch = recording.channel("excitation_rate")
+        if ch.values.size != h.size or abs(ch.fs - channel.fs) > 1e-9 * channel.fs:
+            raise InputError(
+                f"{path}: channel 'excitation_rate' is not on the excitation's samples"
+            )
+        rate = to_si(ch.values, ch.unit, VELOCITY, "a velocity", f"{path}: 'excitation_rate'")
+    return channel.time, h, rate, channel.fs
+
+
+def write_responses(
+    path: str | Path,
+    columns: dict[str, np.ndarray],
+    fs: float,
+    overwrite: bool = False,
+    inputs: tuple[str | Path, ...] = (),
+) -> Path:
+    """Write ``time`` and response columns: the stable CSV columns, or one channel per
+    response (with its SI unit) in any other format."""
+    if format_of(path) == "csv":
+        return write_csv(path, columns, overwrite=overwrite, inputs=inputs)
+    start = float(columns["time"][0])
+    channels = [
+        Channel(name, values, fs, RESPONSE_UNITS[name], start)
+        for name, values in columns.items()
+        if name != "time"
+    ]
+    return write_recording(path, Recording(channels), overwrite=overwrite)
+
+
+def simulate_file(
+    excitation: str | Path,
+    output: str | Path,
+    model: Any = None,
+    input_format: str | None = None,
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """Simulate the vehicle driven by an excitation file; write its responses.
+
+    Parameters
+    ----------
+    excitation : str or Path
+        Excitation file (see :func:`read_excitation`).
+    output : str or Path
+        Responses file, any writable format (by extension); checked before any work.
+    model : QuarterCar or NonlinearQuarterCar, optional
+        The paper's car by default.
+    input_format : str, optional
+        The excitation file's format when its extension does not tell it.
+    overwrite : bool
+        Replace an existing output.
+
+    Returns
+    -------
+    dict
+        ``output``, ``samples``, ``fs`` (Hz) and ``rms_NAME`` of each response in its
+        SI unit.
+    """
+    vehicle = QuarterCar.paper() if model is None else model
+    format_of(output)
+    check_output_path(output, overwrite=overwrite, inputs=(excitation,))
+    t, h, rate, fs = read_excitation(excitation, input_format)
+    columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
+    columns["time"] = t
+    write_responses(output, columns, fs, overwrite=overwrite, inputs=(excitation,))
+    return {
+        "output": str(output),
+        "samples": int(h.size),
+        "fs": fs,
+        **{f"rms_{k}": float(np.sqrt(np.mean(v**2))) for k, v in columns.items() if k != "time"},
+    }
