@@ -3,31 +3,94 @@
 The method of record is the "Virtual RPC" loop: the measured wheel acceleration
 integrated twice is the first guess, and a quarter-car model in closed loop with a PID
 tracking controller corrects it until the simulated wheel acceleration matches the
-measured one.
+measured one. Other estimators (an exact inverse, iterative RPC, a Kalman smoother) sit
+behind the same call.
+
+The index of the package, top layer first (imports point down only; the contract is in
+``pyproject.toml``):
+
+- :mod:`equiroad.cli` - the ``equiroad`` command: one short module per command.
+- :mod:`equiroad.batch` - many recordings on an Executor, resumable.
+- :mod:`equiroad.workflows` - what each command does, as library functions (read,
+  compute, write): :func:`reconstruct_recording`, ``simulate_file``, ``verify_to`` ...
+- :mod:`equiroad.report` - figures and self-contained HTML reports.
+- :mod:`equiroad.studies` - the paper's verification, comparisons, the noise study.
+- :mod:`equiroad.tuning` - PID tuning (grid and analytic).
+- :mod:`equiroad.methods` - the estimators behind one registry: :func:`reconstruct`,
+  :func:`register_estimator`; the result type :class:`Reconstruction`.
+- :mod:`equiroad.io` - recordings in every format behind one registry
+  (:func:`read_recording`, :func:`register_format`), model and gains files, units.
+- :mod:`equiroad.road`, :mod:`equiroad.models` - ISO 8608, IRI and enveloping; the
+  vehicle models (linear, nonlinear, protocol, FMU) and their compiled kernels.
+- :mod:`equiroad.analysis` - spectra, metrics, signal checks, integration.
+- :mod:`equiroad.errors` - one error hierarchy; :mod:`equiroad.constants`.
+
+Names are imported on first use, so ``import equiroad`` is quick.
 """
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
 
 from equiroad.errors import (
     ConfigError,
     EquiroadError,
     InputError,
+    MissingDependency,
     ReconstructionDiverged,
 )
-from equiroad.methods import PAPER_GAINS, Reconstruction, reconstruct
-from equiroad.models import QuarterCar
-from equiroad.models.simulate import Responses, simulate
 
-__version__ = "0.1.0"
+#: Public name -> the module that defines it (imported on first use).
+_LAZY = {
+    "__version__": "equiroad._version",
+    "PAPER_GAINS": "equiroad.methods.vrpc_common",
+    "QuarterCar": "equiroad.models.quarter_car",
+    "Recording": "equiroad.io.recording",
+    "RecordingReconstruction": "equiroad.workflows.reconstruction",
+    "Reconstruction": "equiroad.methods.result",
+    "Responses": "equiroad.models.simulate",
+    "describe_estimators": "equiroad.methods.registry",
+    "read_recording": "equiroad.io.formats",
+    "reconstruct": "equiroad.methods.reconstruct",
+    "reconstruct_recording": "equiroad.workflows.reconstruction",
+    "register_estimator": "equiroad.methods.registry",
+    "register_format": "equiroad.io.registry",
+    "simulate": "equiroad.models.simulate",
+    "write_recording": "equiroad.io.formats",
+}
 
 __all__ = [
     "PAPER_GAINS",
     "ConfigError",
     "EquiroadError",
     "InputError",
+    "MissingDependency",
     "QuarterCar",
     "Reconstruction",
     "ReconstructionDiverged",
+    "Recording",
+    "RecordingReconstruction",
     "Responses",
     "__version__",
+    "describe_estimators",
+    "read_recording",
     "reconstruct",
+    "reconstruct_recording",
+    "register_estimator",
+    "register_format",
     "simulate",
+    "write_recording",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'equiroad' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -23,7 +23,6 @@ try:  # typer vendors its click from 0.2x on; older releases use click itself
 except ImportError:  # pragma: no cover - older typer
     from click import exceptions as _click_errors  # type: ignore[no-redef]
 
-from equiroad._version import __version__
 
 __all__ = ["COMMANDS", "app", "main", "run"]
 
@@ -125,6 +124,8 @@ app = typer.Typer(
 
 def _version(value: bool) -> None:
     if value:
+        from equiroad._version import __version__
+
         typer.echo(f"equiroad {__version__}")
         raise typer.Exit()
 

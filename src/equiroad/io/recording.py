@@ -87,27 +87,6 @@ class Recording:
             ],
         }
 
-    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
-        """Write the recording in any writable format (by extension unless ``format``).
-
-        Parameters
-        ----------
-        path : str or Path
-            Output file; written atomically.
-        format : str, optional
-            A registered format name (:func:`equiroad.io.registry.format_names`).
-        overwrite : bool
-            Replace an existing file.
-
-        Returns
-        -------
-        Path
-            The file written.
-        """
-        from equiroad.io.formats import write_recording
-
-        return write_recording(path, self, format, overwrite=overwrite)
-
 
 def check_one_time_base(path: str | Path, recording: Recording) -> None:
     """Refuse to write channels on different rates or lengths into a one-time-base file.

@@ -60,7 +60,7 @@ def _is_ours(index: Path) -> bool:
 
 
 def _version() -> str:
-    from equiroad import __version__
+    from equiroad._version import __version__
 
     return __version__
 
