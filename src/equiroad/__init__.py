@@ -28,21 +28,10 @@ The index of the package, top layer first (imports point down only; the contract
 Names are imported on first use, so ``import equiroad`` is quick.
 """
 
-from __future__ import annotations
-
-import importlib
-from typing import Any
-
-from equiroad.errors import (
-    ConfigError,
-    EquiroadError,
-    InputError,
-    MissingDependency,
-    ReconstructionDiverged,
-)
+from equiroad._lazy import lazy_exports
 
 #: Public name -> the module that defines it (imported on first use).
-_LAZY = {
+_EXPORTS = {
     "__version__": "equiroad._version",
     "PAPER_GAINS": "equiroad.methods.vrpc_common",
     "QuarterCar": "equiroad.models.quarter_car",
@@ -58,39 +47,16 @@ _LAZY = {
     "register_format": "equiroad.io.registry",
     "simulate": "equiroad.models.simulate",
     "write_recording": "equiroad.io.formats",
+    **{
+        name: "equiroad.errors"
+        for name in (
+            "ConfigError",
+            "EquiroadError",
+            "InputError",
+            "MissingDependency",
+            "ReconstructionDiverged",
+        )
+    },
 }
-
-__all__ = [
-    "PAPER_GAINS",
-    "ConfigError",
-    "EquiroadError",
-    "InputError",
-    "MissingDependency",
-    "QuarterCar",
-    "Reconstruction",
-    "ReconstructionDiverged",
-    "Recording",
-    "RecordingReconstruction",
-    "Responses",
-    "__version__",
-    "describe_estimators",
-    "read_recording",
-    "reconstruct",
-    "reconstruct_recording",
-    "register_estimator",
-    "register_format",
-    "simulate",
-    "write_recording",
-]
-
-
-def __getattr__(name: str) -> Any:
-    if name in _LAZY:
-        value = getattr(importlib.import_module(_LAZY[name]), name)
-        globals()[name] = value
-        return value
-    raise AttributeError(f"module 'equiroad' has no attribute {name!r}")
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

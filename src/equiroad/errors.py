@@ -57,7 +57,15 @@ class InputError(EquiroadError, ValueError):
 
 
 class ConfigError(InputError):
-    """A bad model or configuration file: the message names the file and key."""
+    """A bad model or configuration file: the message names the file and key.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong, naming the file and key.
+    parameter : str, optional
+        The Python parameter at fault, as for :class:`InputError`.
+    """
 
 
 class MissingDependency(EquiroadError, ImportError):
@@ -94,6 +102,17 @@ class ReconstructionDiverged(EquiroadError, ArithmeticError):
         Time (s) of the measured signal at which the divergence was detected.
     dt : float
         Internal time step (s) of the loop.
+
+    Parameters
+    ----------
+    kp, ki, kd : float
+        The PID gains of the loop.
+    time_s : float
+        Time (s) at which the divergence was detected.
+    dt : float
+        Internal time step (s).
+    hint : str
+        What to try instead, appended to the message.
     """
 
     exit_code = 1

@@ -15,6 +15,15 @@ MIN_SAMPLES = 8
 def check_signal(values: np.ndarray, fs: float, name: str = "signal") -> np.ndarray:
     """Validate a uniformly sampled signal and return it as a float64 array.
 
+    Parameters
+    ----------
+    values : array_like, shape (N,)
+        The samples.
+    fs : float
+        Sample rate (Hz).
+    name : str
+        What the signal is, for the message.
+
     Raises
     ------
     InputError
@@ -37,7 +46,15 @@ def check_signal(values: np.ndarray, fs: float, name: str = "signal") -> np.ndar
 
 
 def check_sample_rate(fs: float, name: str = "signal") -> float:
-    """Validate a sample rate (Hz) against the 0.5-25 Hz band."""
+    """Validate a sample rate (Hz) against the 0.5-25 Hz band.
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate (Hz).
+    name : str
+        What the rate belongs to, for the message.
+    """
     if not (isinstance(fs, (int, float, np.floating)) and np.isfinite(fs) and fs > 0):
         raise InputError(f"{name}: sample rate must be a positive number, got {fs!r}")
     if fs < 2 * USEFUL_BAND_HZ[1]:

@@ -16,6 +16,17 @@ def band_filter(x: np.ndarray, fs: float, band_hz=USEFUL_BAND_HZ, axis: int = -1
     """Zero-phase Butterworth band-pass (order 4, forwards and backwards) of ``x``.
 
     The upper edge is dropped (high-pass only) when it is at or above Nyquist.
+
+    Parameters
+    ----------
+    x : array_like
+        Signal(s), sampled along ``axis``.
+    fs : float
+        Sample rate (Hz).
+    band_hz : (float, float)
+        Band edges (Hz).
+    axis : int
+        Time axis.
     """
     low, high = band_hz
     if high >= 0.5 * fs:
@@ -32,6 +43,19 @@ def band_rms(
 
     ``x`` is band-passed with :func:`band_filter` over the whole record, then the RMS is
     taken over the samples from ``settle_s`` on (the loop's start-up transient).
+
+    Parameters
+    ----------
+    x : array_like
+        Signal(s), sampled along ``axis``.
+    fs : float
+        Sample rate (Hz).
+    band_hz : (float, float)
+        Band edges (Hz).
+    settle_s : float
+        Leading time (s) left out of the RMS.
+    axis : int
+        Time axis.
     """
     filtered = np.moveaxis(band_filter(x, fs, band_hz, axis=axis), axis, -1)
     start = min(round(settle_s * fs), filtered.shape[-1] - 1)

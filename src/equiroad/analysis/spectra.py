@@ -73,6 +73,15 @@ def transfer_h1(
     H1 = P_xy / P_xx (Welch cross and auto spectra, Hann window, 50 % overlap); it is
     unbiased by noise on the output ``y``.
 
+    Parameters
+    ----------
+    x, y : array_like, shape (N,)
+        Input and output, on the same samples.
+    fs : float
+        Sample rate (Hz).
+    segment_s : float
+        Welch segment length (s).
+
     Returns
     -------
     f, h1, coherence : ndarray

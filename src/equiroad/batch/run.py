@@ -51,6 +51,11 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
 
     ``settings["model"]``, when given, is resolved to an absolute path; a config with
     model tables of its own has ``settings["model"]`` set to the config itself.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The config file (TOML); None gives the defaults and the digest of nothing.
     """
     if path is None:
         return {}, hashlib.sha256(b"").hexdigest()
@@ -104,7 +109,14 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
 
 
 def run_job(job: dict) -> dict:
-    """Reconstruct one file (runs in a worker); never raises for a user's bad file."""
+    """Reconstruct one file (runs in a worker); never raises for a user's bad file.
+
+    Parameters
+    ----------
+    job : dict
+        ``input``, ``output``, ``settings``, ``config``, ``config_digest``, ``report``,
+        ``speed_m_s``, ``command_line``: paths and settings, never arrays.
+    """
     from equiroad.io.atomic import atomic_write
     from equiroad.io.model_file import load_models
     from equiroad.io.results import write_reconstructions
@@ -209,6 +221,25 @@ def run_batch(
     With ``report_dir`` every recording gets its own report in ``report_dir/<stem>/``
     (the result's ``"report"`` names its ``index.html``); the summary page that links
     them is the caller's (``equiroad batch --report``).
+
+    Parameters
+    ----------
+    inputs : list of Path
+        Recordings, one job each.
+    out_dir : Path
+        Output folder (existing).
+    config : Path, optional
+        Batch config (TOML).
+    executor : Executor, optional
+        Where the jobs run (a local process pool by default).
+    progress : callable, optional
+        ``progress(files_done, files_total)``.
+    report_dir : Path, optional
+        Folder of the per-recording reports.
+    speed_m_s : float, optional
+        Vehicle speed for the reports' PSDs over cycles/m.
+    command_line : str, optional
+        The command line recorded in the reports.
     """
     from equiroad.executors import open_executor
 
@@ -241,7 +272,13 @@ def run_batch(
 
 
 def summary_rows(results: list[dict]) -> list[dict]:
-    """One row per channel of every file (one row for a file that failed)."""
+    """One row per channel of every file (one row for a file that failed).
+
+    Parameters
+    ----------
+    results : list of dict
+        Per-file results of :func:`run_batch`.
+    """
     rows = []
     for r in results:
         if r["channels"]:
@@ -253,7 +290,15 @@ def summary_rows(results: list[dict]) -> list[dict]:
 
 
 def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
-    """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`), atomically."""
+    """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    rows : list of dict
+        :func:`summary_rows`.
+    """
     from equiroad.io.atomic import atomic_write
 
     with atomic_write(path) as handle:
@@ -276,7 +321,21 @@ def write_batch_report(
     config: Path | None,
     command_line: str | None = None,
 ) -> Path:
-    """The batch summary page, linking each recording's own report."""
+    """The batch summary page, linking each recording's own report.
+
+    Parameters
+    ----------
+    report : Path
+        The report folder (holding the per-recording pages).
+    rows : list of dict
+        :func:`summary_rows`.
+    results : list of dict
+        Per-file results of :func:`run_batch`.
+    config : Path or None
+        The batch config, listed with its digest.
+    command_line : str, optional
+        The command line recorded on the page.
+    """
     from equiroad.report.pages import batch_summary_report, run_metadata
 
     links = {}

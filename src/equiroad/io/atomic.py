@@ -27,6 +27,15 @@ def check_output_path(
 ) -> Path:
     """Validate an output path before any work is done.
 
+    Parameters
+    ----------
+    path : str or Path
+        The output file.
+    overwrite : bool
+        Allow an existing file to be replaced.
+    inputs : tuple of path
+        Input files the output must not be.
+
     Raises
     ------
     InputError
@@ -52,6 +61,13 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
     """Open a temporary file beside ``path``; rename it onto ``path`` on success.
 
     On any error the temporary file is removed and ``path`` is left as it was.
+
+    Parameters
+    ----------
+    path : str or Path
+        The target file.
+    mode : str
+        ``"w"`` (text) or ``"wb"`` (bytes).
     """
     target = Path(path)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")

@@ -39,6 +39,11 @@ class CsvTable:
 def read_csv(path: str | Path) -> CsvTable:
     """Read a numeric CSV file with a header row.
 
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+
     Raises
     ------
     InputError
@@ -146,6 +151,17 @@ def write_csv(
     inputs: tuple[str | Path, ...] = (),
 ) -> Path:
     """Write equal-length columns with a header row, atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    columns : dict of str to array_like
+        Column name -> values, all of one length, in output order.
+    overwrite : bool
+        Replace an existing file.
+    inputs : tuple of path
+        Input files the output must not replace.
 
     Raises
     ------

@@ -12,7 +12,17 @@ from equiroad.io.atomic import atomic_write, check_output_path
 
 
 def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
-    """Write a gains file atomically: ``{"kp", "ki", "kd", "loop", ...}``."""
+    """Write a gains file atomically: ``{"kp", "ki", "kd", "loop", ...}``.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    gains : dict
+        ``kp``, ``ki``, ``kd``, ``loop`` and anything else to record.
+    overwrite : bool
+        Replace an existing file.
+    """
     out = check_output_path(path, overwrite=overwrite)
     with atomic_write(out) as handle:
         json.dump(gains, handle, indent=2)
@@ -22,6 +32,11 @@ def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
 
 def load_gains(path: str | Path) -> dict:
     """Read a gains file; return ``{"kp", "ki", "kd"}`` and ``"loop"`` when present.
+
+    Parameters
+    ----------
+    path : str or Path
+        The gains file (JSON).
 
     Raises
     ------

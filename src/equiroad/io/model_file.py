@@ -15,6 +15,11 @@ def load_models(path: str | Path) -> dict:
 
     Channel tables ``[quarter_car.FL]`` beside the shared ``[quarter_car]`` keys override
     any of those keys for that channel (e.g. a heavier front corner).
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file (TOML).
     """
     p = Path(path)
     doc = _document(p)
@@ -70,6 +75,11 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     ``tyre_damping``, ``suspension_damping`` (N s/m), and optionally a ``[nonlinear]``
     table (keys in :data:`equiroad.models.nonlinear.NONLINEAR_KEYS`) that makes it a
     :class:`~equiroad.models.nonlinear.NonlinearQuarterCar`.
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file (TOML).
 
     Raises
     ------

@@ -41,6 +41,11 @@ def _column(names: list[str], stem: str) -> tuple[int, float] | None:
 def read_series(path: str | Path) -> Series:
     """Read a profile (distance, elevation) or an excitation (time, excitation).
 
+    Parameters
+    ----------
+    path : str or Path
+        A CSV or whitespace-separated text file.
+
     Raises
     ------
     InputError

@@ -46,14 +46,30 @@ class Channel:
 
 @dataclass
 class Recording:
-    """Channels read from one file, with the file's metadata."""
+    """Channels read from one file, with the file's metadata.
+
+    Attributes
+    ----------
+    channels : list of Channel
+        The channels, in file order.
+    metadata : dict
+        The file's own header values (RPC III parameters, say).
+    source : Path or None
+        The file read.
+    """
 
     channels: list[Channel]
     metadata: dict = field(default_factory=dict)
     source: Path | None = None
 
     def channel(self, name: str) -> Channel:
-        """A channel by name, or an :class:`InputError` naming the file and the channels."""
+        """A channel by name, or an :class:`InputError` naming the file and the channels.
+
+        Parameters
+        ----------
+        name : str
+            The channel's name.
+        """
         for ch in self.channels:
             if ch.name == name:
                 return ch

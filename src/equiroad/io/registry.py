@@ -169,6 +169,11 @@ def extensions() -> dict[str, str]:
 def file_format(name: str) -> FileFormat:
     """The format called ``name`` (case-insensitive).
 
+    Parameters
+    ----------
+    name : str
+        A format name.
+
     Raises
     ------
     InputError

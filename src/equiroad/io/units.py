@@ -26,6 +26,21 @@ def to_si(
 
     ``hint`` lists the units to suggest in the error (default: every key of ``table``).
 
+    Parameters
+    ----------
+    values : array_like
+        Samples in ``unit``.
+    unit : str
+        Unit text; "" for the table's first (SI) unit.
+    table : dict
+        Unit -> factor to SI.
+    quantity : str
+        What the values are ("an acceleration"), for the message.
+    source : str
+        Where the values come from (file and channel), for the message.
+    hint : str
+        Units to suggest in the message.
+
     Raises
     ------
     InputError
@@ -41,6 +56,15 @@ def to_si(
 
 def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray:
     """An acceleration channel in m/s^2; an empty unit is taken as m/s^2.
+
+    Parameters
+    ----------
+    values : array_like
+        Samples in ``unit``.
+    unit : str
+        Unit text (m/s2, g, mm/s2 and spellings of them); "" for m/s^2.
+    source : str
+        Where the values come from (file and channel), for the message.
 
     Raises
     ------

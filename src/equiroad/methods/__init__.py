@@ -4,26 +4,26 @@
 with their options, units, and the models and targets they accept.
 """
 
-from equiroad.methods.reconstruct import reconstruct
-from equiroad.methods.registry import (
-    Estimator,
-    describe_estimators,
-    estimator,
-    estimator_names,
-    register_estimator,
-)
-from equiroad.methods.result import Reconstruction
-from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, virtual_rpc
+from equiroad._lazy import lazy_exports
 
-__all__ = [
-    "PAPER_DT",
-    "PAPER_GAINS",
-    "Estimator",
-    "Reconstruction",
-    "describe_estimators",
-    "estimator",
-    "estimator_names",
-    "reconstruct",
-    "register_estimator",
-    "virtual_rpc",
-]
+_EXPORTS = {
+    "PAPER_DT": "equiroad.methods.vrpc_common",
+    "PAPER_GAINS": "equiroad.methods.vrpc_common",
+    "Estimator": "equiroad.methods.registry",
+    "UnknownOption": "equiroad.methods.registry",
+    "describe_estimators": "equiroad.methods.registry",
+    "estimator": "equiroad.methods.registry",
+    "estimator_names": "equiroad.methods.registry",
+    "estimators": "equiroad.methods.registry",
+    "register_estimator": "equiroad.methods.registry",
+    "reconstruct": "equiroad.methods.reconstruct",
+    "Reconstruction": "equiroad.methods.result",
+    "virtual_rpc": "equiroad.methods.vrpc",
+    "model_inverse": "equiroad.methods.inverse",
+    "iterative_rpc": "equiroad.methods.rpc",
+    "kalman_smoother": "equiroad.methods.kalman",
+    "closed_loop_response": "equiroad.methods.vrpc_response",
+    "assess": "equiroad.methods.assessment",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -133,6 +133,11 @@ class Estimator:
     def make_options(self, given: Mapping[str, Any] | None = None) -> Any:
         """The options instance for ``given`` values (the rest at their defaults).
 
+        Parameters
+        ----------
+        given : mapping, optional
+            Option name -> value.
+
         Raises
         ------
         InputError
@@ -147,7 +152,13 @@ class Estimator:
         return self.options(**given)
 
     def check_model(self, model: Any) -> None:
-        """Refuse a model this estimator cannot use, naming the methods that can."""
+        """Refuse a model this estimator cannot use, naming the methods that can.
+
+        Parameters
+        ----------
+        model : object
+            A vehicle model, or None (the default model, always accepted).
+        """
         if model is None or self.accepts_model(model):
             return
         usable = [e.name for e in estimators() if e.accepts_model(model)]
@@ -242,6 +253,11 @@ def estimator_names() -> tuple[str, ...]:
 
 def estimator(name: str) -> Estimator:
     """The estimator called ``name`` (case-insensitive).
+
+    Parameters
+    ----------
+    name : str
+        A method name.
 
     Raises
     ------

@@ -163,7 +163,13 @@ class Reconstruction:
         return write_reconstructions(path, [("", self)], format=format, overwrite=overwrite)
 
     def plot(self, path: str | Path | None = None):
-        """Plot excitation and acceleration match; return the matplotlib figure."""
+        """Plot excitation and acceleration match; return the matplotlib figure.
+
+        Parameters
+        ----------
+        path : str or Path, optional
+            Also write the figure as a PNG file.
+        """
         from equiroad.report.figures import reconstruction_figure
 
         return reconstruction_figure(self, path)

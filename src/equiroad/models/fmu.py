@@ -223,13 +223,31 @@ class FmuModel:
         self._initialise()
 
     def step(self, excitation: float, excitation_rate: float, dt: float) -> None:
-        """One ``doStep`` of ``dt`` with the inputs set."""
+        """One ``doStep`` of ``dt`` with the inputs set.
+
+        Parameters
+        ----------
+        excitation : float
+            h (m), held over the step.
+        excitation_rate : float
+            h' (m/s), held over the step.
+        dt : float
+            Step (s).
+        """
         self._set(self._inputs, [excitation, excitation_rate])
         self._fmu.doStep(currentCommunicationPoint=self._time, communicationStepSize=dt)
         self._time += dt
 
     def accel_unsprung(self, excitation: float, excitation_rate: float) -> float:
-        """Set the inputs and read the wheel acceleration."""
+        """Set the inputs and read the wheel acceleration.
+
+        Parameters
+        ----------
+        excitation : float
+            h (m).
+        excitation_rate : float
+            h' (m/s).
+        """
         self._set(self._inputs, [excitation, excitation_rate])
         return self._get(self._output)[0]
 
@@ -244,7 +262,13 @@ class FmuModel:
         return (get(), self._time)
 
     def set_state(self, state) -> None:
-        """Restore a state from :meth:`get_state`."""
+        """Restore a state from :meth:`get_state`.
+
+        Parameters
+        ----------
+        state : object
+            A state from :meth:`get_state`.
+        """
         put = self._fmu.setFMUState if self.fmi_version == 3 else self._fmu.setFMUstate
         put(state[0])
         self._time = state[1]

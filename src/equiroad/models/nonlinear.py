@@ -65,6 +65,8 @@ class NonlinearQuarterCar:
         Stop stiffness (N/m).
     tyre_lift_off : bool
         Forbid tensile total tyre force.
+    arrays : dict, optional
+        Derived: the compiled kernels' parameter arrays (made on construction).
     """
 
     base: QuarterCar

@@ -31,16 +31,40 @@ class VehicleModel(Protocol):
         """Return to rest at static equilibrium."""
 
     def step(self, excitation: float, excitation_rate: float, dt: float) -> None:
-        """Advance ``dt`` seconds with h (m) and h' (m/s) held."""
+        """Advance ``dt`` seconds with h (m) and h' (m/s) held.
+
+        Parameters
+        ----------
+        excitation : float
+            h (m), held over the step.
+        excitation_rate : float
+            h' (m/s), held over the step.
+        dt : float
+            Step (s).
+        """
 
     def accel_unsprung(self, excitation: float, excitation_rate: float) -> float:
-        """Wheel acceleration (m/s^2) for the current state and these inputs."""
+        """Wheel acceleration (m/s^2) for the current state and these inputs.
+
+        Parameters
+        ----------
+        excitation : float
+            h (m).
+        excitation_rate : float
+            h' (m/s).
+        """
 
     def get_state(self) -> np.ndarray:
         """A copy of the state."""
 
     def set_state(self, state: np.ndarray) -> None:
-        """Restore a state from :meth:`get_state`."""
+        """Restore a state from :meth:`get_state`.
+
+        Parameters
+        ----------
+        state : ndarray
+            A state from :meth:`get_state`.
+        """
 
 
 class LinearQuarterCarModel:
@@ -63,14 +87,32 @@ class LinearQuarterCarModel:
         self.x = np.zeros(4)
 
     def step(self, excitation: float, excitation_rate: float, dt: float) -> None:
-        """Exact step with the inputs held over ``dt``."""
+        """Exact step with the inputs held over ``dt``.
+
+        Parameters
+        ----------
+        excitation : float
+            h (m), held over the step.
+        excitation_rate : float
+            h' (m/s), held over the step.
+        dt : float
+            Step (s).
+        """
         if dt not in self._cache:
             self._cache[dt] = zoh(self._a, self._b, dt)
         phi, gam = self._cache[dt]
         self.x = phi @ self.x + gam @ np.array([excitation, excitation_rate])
 
     def accel_unsprung(self, excitation: float, excitation_rate: float) -> float:
-        """Wheel acceleration (m/s^2)."""
+        """Wheel acceleration (m/s^2).
+
+        Parameters
+        ----------
+        excitation : float
+            h (m).
+        excitation_rate : float
+            h' (m/s).
+        """
         return float(self._c @ self.x + self._d[0] * excitation + self._d[1] * excitation_rate)
 
     def wheel_motion(self) -> tuple[float, float]:
@@ -82,7 +124,13 @@ class LinearQuarterCarModel:
         return self.x.copy()
 
     def set_state(self, state: np.ndarray) -> None:
-        """Restore [z_M, z_M', z_m, z_m']."""
+        """Restore [z_M, z_M', z_m, z_m'].
+
+        Parameters
+        ----------
+        state : ndarray, shape (4,)
+            [z_M, z_M', z_m, z_m'] (m, m/s).
+        """
         self.x = np.array(state, dtype=float)
 
 

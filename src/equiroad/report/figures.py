@@ -26,7 +26,15 @@ REFERENCE_SPEED_M_S = 20.0
 
 
 def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
-    """Excitation estimate and acceleration match of one reconstruction."""
+    """Excitation estimate and acceleration match of one reconstruction.
+
+    Parameters
+    ----------
+    rec : Reconstruction
+        The reconstruction to draw.
+    path : str or Path, optional
+        Also write the figure as a PNG file.
+    """
     plt = pyplot()
     fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
     ax1.plot(rec.time, rec.excitation * 1e3, lw=0.8, label="estimated excitation h")
@@ -52,7 +60,15 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
 
 
 def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
-    """One heat map of the error over (kp, ki) per kd slice: ``tune_kd_<i>.png``."""
+    """One heat map of the error over (kp, ki) per kd slice: ``tune_kd_<i>.png``.
+
+    Parameters
+    ----------
+    result : GridResult
+        The tuning grid.
+    directory : str or Path
+        Folder for the PNG files (existing).
+    """
     plt = pyplot()
     from matplotlib.colors import LogNorm
 
@@ -97,7 +113,15 @@ def _edges(values: np.ndarray) -> np.ndarray:
 
 
 def classification_figure(result, path: str | Path):
-    """Displacement PSD of a profile with the ISO 8608 class borders."""
+    """Displacement PSD of a profile with the ISO 8608 class borders.
+
+    Parameters
+    ----------
+    result : Classification
+        The classification of the profile.
+    path : str or Path
+        Output PNG file.
+    """
     from equiroad.road.iso8608 import ISO_CLASSES, N0, SPATIAL_BAND, displacement_psd
 
     plt = pyplot()

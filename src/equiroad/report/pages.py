@@ -34,6 +34,11 @@ def check_report_dir(path: str | Path) -> Path:
 
     The folder may be new, empty, or hold an earlier equiroad report (which is
     replaced); anything else is refused, so no user's file is overwritten.
+
+    Parameters
+    ----------
+    path : str or Path
+        The report folder.
     """
     out = Path(path)
     parent = out.parent if str(out.parent) else Path(".")
@@ -109,6 +114,19 @@ def run_metadata(
 
     ``models`` maps a label (a channel name) to its model; one model is listed as
     ``model: ...``, several as ``model NAME: ...``, each only once when shared.
+
+    Parameters
+    ----------
+    command : str
+        The command (or function) that made the page.
+    settings : dict, optional
+        Settings to list; None values and callables are left out.
+    models : dict, optional
+        Label -> vehicle model.
+    inputs : iterable of path
+        Input files, listed with their SHA-256.
+    command_line : str, optional
+        The command line; the running process's by default.
     """
     from equiroad.io.digest import file_digest
 
@@ -222,7 +240,21 @@ def reconstruction_report(
     speed_m_s: float | None = None,
     title: str = "equiroad reconstruction",
 ) -> Path:
-    """Report of one recording's reconstructed channels; returns the ``index.html`` path."""
+    """Report of one recording's reconstructed channels; returns the ``index.html`` path.
+
+    Parameters
+    ----------
+    directory : str or Path
+        The report folder.
+    results : list of (str, Reconstruction)
+        Channel name and reconstruction.
+    metadata : dict
+        :func:`run_metadata`.
+    speed_m_s : float, optional
+        Vehicle speed: PSDs over cycles/m instead of Hz.
+    title : str
+        The page's title.
+    """
     out = Path(directory)
     out.mkdir(exist_ok=True)
     report = Report(title, subtitle=metadata.get("command line", ""))
@@ -261,7 +293,17 @@ def reconstruction_report(
 
 
 def verification_report(result, directory: str | Path, metadata: dict) -> Path:
-    """The paper's Section 4 suite: paper vs ours, Figures 3-5, per-case figures."""
+    """The paper's Section 4 suite: paper vs ours, Figures 3-5, per-case figures.
+
+    Parameters
+    ----------
+    result : VerificationResult
+        The verification.
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
     from equiroad.report.paper_figures import verification_figures
 
     out = Path(directory)
@@ -319,7 +361,23 @@ def tuning_report(
     grid, summary: dict, best: Reconstruction | None, truth: np.ndarray | None,
     directory: str | Path, metadata: dict,
 ) -> Path:  # fmt: skip
-    """Tuning: the best gains, the heat maps and the training case run with the best gains."""
+    """Tuning: the best gains, the heat maps and the training case run with the best gains.
+
+    Parameters
+    ----------
+    grid : GridResult
+        The tuning grid.
+    summary : dict
+        The tuning summary (best gains, margins).
+    best : Reconstruction or None
+        The training case run with the best gains.
+    truth : ndarray or None
+        The training case's true excitation (m).
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
     out = Path(directory)
     out.mkdir(exist_ok=True)
     report = Report("equiroad PID tuning", subtitle=metadata.get("command line", ""))
@@ -355,7 +413,19 @@ def tuning_report(
 
 
 def comparison_report(result: dict, examples: dict, directory: str | Path, metadata: dict) -> Path:
-    """Every estimator side by side: the table, the road case and the chirp."""
+    """Every estimator side by side: the table, the road case and the chirp.
+
+    Parameters
+    ----------
+    result : dict
+        :func:`~equiroad.studies.compare.run_comparison`'s result.
+    examples : dict
+        The records behind the figures (``examples=`` of ``run_comparison``).
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
     out = Path(directory)
     out.mkdir(exist_ok=True)
     report = Report("equiroad estimators compared", subtitle=metadata.get("command line", ""))
@@ -403,7 +473,19 @@ def comparison_report(result: dict, examples: dict, directory: str | Path, metad
 def batch_summary_report(
     rows: list[dict], links: dict[str, str], directory: str | Path, metadata: dict
 ) -> Path:
-    """One page that lists every recording and links its own report."""
+    """One page that lists every recording and links its own report.
+
+    Parameters
+    ----------
+    rows : list of dict
+        One row per channel of every recording.
+    links : dict of str to str
+        Input file -> its own report, relative to ``directory``.
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
     out = Path(directory)
     out.mkdir(exist_ok=True)
     report = Report("equiroad batch", subtitle=metadata.get("command line", ""))

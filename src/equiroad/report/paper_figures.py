@@ -20,7 +20,15 @@ if TYPE_CHECKING:  # pragma: no cover
 
 
 def verification_figures(result: VerificationResult, directory: str | Path) -> list[Path]:
-    """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``."""
+    """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``.
+
+    Parameters
+    ----------
+    result : VerificationResult
+        The verification.
+    directory : str or Path
+        Folder for the PNG files (existing).
+    """
     from equiroad.studies.paper_verification import (
         CHIRP_BAND_HZ,
         CHIRP_DURATION_S,

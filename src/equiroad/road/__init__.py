@@ -1,27 +1,19 @@
 """Road tools: ISO 8608 synthesis and classification, IRI, tyre enveloping."""
 
-from equiroad.road.envelope import envelope_lowpass, envelope_moving_average
-from equiroad.road.iri import IriResult, international_roughness_index
-from equiroad.road.iso8608 import (
-    ISO_CLASSES,
-    Classification,
-    classify_profile,
-    gd_of_class,
-    iso_class_of,
-    road_excitation,
-    road_profile,
-)
+from equiroad._lazy import lazy_exports
 
-__all__ = [
-    "ISO_CLASSES",
-    "Classification",
-    "IriResult",
-    "classify_profile",
-    "envelope_lowpass",
-    "envelope_moving_average",
-    "gd_of_class",
-    "international_roughness_index",
-    "iso_class_of",
-    "road_excitation",
-    "road_profile",
-]
+_EXPORTS = {
+    "envelope_lowpass": "equiroad.road.envelope",
+    "envelope_moving_average": "equiroad.road.envelope",
+    "IriResult": "equiroad.road.iri",
+    "international_roughness_index": "equiroad.road.iri",
+    "ISO_CLASSES": "equiroad.road.iso8608",
+    "Classification": "equiroad.road.iso8608",
+    "classify_profile": "equiroad.road.iso8608",
+    "gd_of_class": "equiroad.road.iso8608",
+    "iso_class_of": "equiroad.road.iso8608",
+    "road_excitation": "equiroad.road.iso8608",
+    "road_profile": "equiroad.road.iso8608",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

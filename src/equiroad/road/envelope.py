@@ -29,7 +29,19 @@ def _window(spacing_m: float, contact_length_m: float) -> int:
 def envelope_moving_average(
     elevation: np.ndarray, spacing_m: float, contact_length_m: float, axis: int = -1
 ) -> np.ndarray:
-    """Centred moving average over ``contact_length_m`` (edges: nearest value repeated)."""
+    """Centred moving average over ``contact_length_m`` (edges: nearest value repeated).
+
+    Parameters
+    ----------
+    elevation : array_like
+        Profile heights (m), sampled along ``axis``.
+    spacing_m : float
+        Sample spacing (m).
+    contact_length_m : float
+        Tyre contact length (m).
+    axis : int
+        Distance axis.
+    """
     size = _window(spacing_m, contact_length_m)
     return uniform_filter1d(np.asarray(elevation, dtype=float), size, axis=axis, mode="nearest")
 
@@ -37,7 +49,19 @@ def envelope_moving_average(
 def envelope_lowpass(
     elevation: np.ndarray, spacing_m: float, contact_length_m: float, axis: int = -1
 ) -> np.ndarray:
-    """Zero-phase low-pass with the moving average's -3 dB point, 0.443 / length."""
+    """Zero-phase low-pass with the moving average's -3 dB point, 0.443 / length.
+
+    Parameters
+    ----------
+    elevation : array_like
+        Profile heights (m), sampled along ``axis``.
+    spacing_m : float
+        Sample spacing (m).
+    contact_length_m : float
+        Tyre contact length (m).
+    axis : int
+        Distance axis.
+    """
     _window(spacing_m, contact_length_m)
     cutoff = MOVING_AVERAGE_CUTOFF / contact_length_m
     nyquist = 0.5 / spacing_m

@@ -61,7 +61,23 @@ def _rectified_slope(st, pr, slope, z0):  # pragma: no cover - compiled
 
 @dataclass(frozen=True)
 class IriResult:
-    """IRI of a profile: overall, per segment and cumulative (m/km)."""
+    """IRI of a profile: overall, per segment and cumulative (m/km).
+
+    Attributes
+    ----------
+    iri : float
+        IRI over the whole profile (m/km).
+    segments : list of dict
+        ``start_m``, ``end_m``, ``iri`` (m/km) per segment.
+    distance : ndarray
+        Distance (m) of the cumulative IRI.
+    cumulative : ndarray
+        IRI (m/km) from the start to each distance.
+    spacing_m : float
+        Spacing (m) the IRI was computed at.
+    resampled : bool
+        True when the profile was resampled onto a uniform spacing.
+    """
 
     iri: float
     segments: list[dict]

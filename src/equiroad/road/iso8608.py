@@ -26,7 +26,13 @@ ISO_CLASSES = {letter: 16e-6 * 4.0**k for k, letter in enumerate("ABCDEFGH")}
 
 
 def gd_of_class(letter: str) -> float:
-    """Geometric-mean G_d(n0) (m^3) of an ISO 8608 class letter A-H."""
+    """Geometric-mean G_d(n0) (m^3) of an ISO 8608 class letter A-H.
+
+    Parameters
+    ----------
+    letter : str
+        A-H (case-insensitive).
+    """
     key = str(letter).strip().upper()
     if key not in ISO_CLASSES:
         raise InputError(f"unknown class {letter!r}; use one of A-H", "iso_class")
@@ -34,7 +40,13 @@ def gd_of_class(letter: str) -> float:
 
 
 def iso_class_of(gd_n0: float) -> str:
-    """The class whose borders (half and twice its mean) contain ``gd_n0`` (m^3)."""
+    """The class whose borders (half and twice its mean) contain ``gd_n0`` (m^3).
+
+    Parameters
+    ----------
+    gd_n0 : float
+        G_d(n0) (m^3) at n0 = 0.1 cycles/m.
+    """
     for letter, mean in ISO_CLASSES.items():
         if gd_n0 < 2.0 * mean:
             return letter
@@ -125,6 +137,25 @@ def road_excitation(
     with a moving average of ``envelope_m`` (tyre contact patch), then t = x / v; so
     f = n v and G_t(f) = G_d(n) / v.
 
+    Parameters
+    ----------
+    speed_m_s : float
+        Vehicle speed v (m/s).
+    duration_s : float
+        Length (s).
+    fs : float
+        Sample rate (Hz).
+    gd_n0 : float
+        G_d(n0) (m^3) at n0 = 0.1 cycles/m.
+    waviness : float
+        PSD exponent w.
+    band : (float, float)
+        Spatial band (cycles/m).
+    seed : int, optional
+        Random seed.
+    envelope_m : float, optional
+        Tyre contact length (m) of the moving average.
+
     Returns
     -------
     time, excitation : ndarray
@@ -145,7 +176,23 @@ def road_excitation(
 
 @dataclass(frozen=True)
 class Classification:
-    """ISO 8608 classification of a profile's PSD."""
+    """ISO 8608 classification of a profile's PSD.
+
+    Attributes
+    ----------
+    gd_n0 : float
+        G_d(n0) (m^3) fitted with w = 2.
+    iso_class : str
+        Its class, A-H.
+    gd_n0_free, waviness : float
+        G_d(n0) (m^3) and w fitted together.
+    bands : list of dict
+        Per octave band: ``n_low``, ``n_high`` (cycles/m), ``gd_n0`` (m^3), ``class``.
+    frequency, psd : ndarray
+        The Welch PSD: spatial frequency (cycles/m) and G_d (m^3).
+    fit_band : (float, float)
+        Band (cycles/m) the fit used.
+    """
 
     gd_n0: float
     iso_class: str
@@ -178,6 +225,13 @@ def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classificat
     resolves (from 4 Welch bins up) and to 80 % of Nyquist. Fitted: G_d(n0) with w = 2
     fixed (geometric mean of G (n/n0)^2), G_d(n0) and w free (least squares in log-log),
     and G_d(n0) with w = 2 per octave band, each with its class.
+
+    Parameters
+    ----------
+    distance : array_like, shape (N,)
+        Distance (m), uniform.
+    elevation : array_like, shape (N,)
+        Elevation (m).
     """
     x = np.asarray(distance, dtype=float)
     z = np.asarray(elevation, dtype=float)

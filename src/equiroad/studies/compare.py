@@ -52,7 +52,21 @@ ESTIMATORS: dict[str, dict] = {
 def wiener_bound(
     model: QuarterCar, gd_n0: float, speed: float, noise_rms: float, fs: float
 ) -> float:
-    """Smallest in-band RMS excitation error (m) of any linear estimator."""
+    """Smallest in-band RMS excitation error (m) of any linear estimator.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear model.
+    gd_n0 : float
+        Road G_d(n0) (m^3).
+    speed : float
+        Speed (m/s).
+    noise_rms : float
+        White measurement-noise RMS (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    """
     f = np.linspace(fs / 2e6, fs / 2, 400_000)
     n = f / speed
     s_h = np.where(
@@ -87,6 +101,19 @@ def run_comparison(
     When ``examples`` is a dict it receives the records behind the figures: ``"chirp"``
     and ``"road"`` (the first seed), each ``{"truth", "fs", "estimates": {name: rec}}``,
     the road also with ``"seed"`` and ``"speed_m_s"``.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+        The paper's car by default.
+    estimators : dict, optional
+        Name -> keyword arguments of :func:`equiroad.reconstruct`.
+    seeds : tuple of int
+        Seeds of the noisy road cases.
+    progress : callable, optional
+        ``progress(task, done, total)``.
+    examples : dict, optional
+        Filled with the records behind the figures (see above).
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators

@@ -50,6 +50,11 @@ ESTIMATORS: dict[str, dict] = {
 def estimators_of(methods: list[str]) -> dict[str, dict]:
     """The study's estimator settings whose method is one of ``methods`` (registry names).
 
+    Parameters
+    ----------
+    methods : list of str
+        Registry method names.
+
     Raises
     ------
     InputError
@@ -80,7 +85,31 @@ def _highpass_settings(settings: dict, cutoffs) -> list:
 
 @dataclass(frozen=True)
 class NoiseCase:
-    """One road, speed and noise level, reconstructed by one estimator setting."""
+    """One road, speed and noise level, reconstructed by one estimator setting.
+
+    Attributes
+    ----------
+    iso_class : str
+        Road class A-D.
+    speed_m_s : float
+        Speed (m/s).
+    noise_pct : float
+        Added white noise, % of the acceleration's RMS.
+    offset_drift : bool
+        A sensor offset and a linear drift were added too.
+    estimator : str
+        The study's label of the estimator setting.
+    highpass_hz : float or None
+        Drift-removal cut-off (Hz); None for off or the estimator's default.
+    error_pct : float
+        In-band RMS excitation error, % of the truth's in-band RMS.
+    correlation : float
+        Correlation of the band-passed estimate with the band-passed truth.
+    max_abs_error_m : float
+        Largest unfiltered excitation error (m) after the first second.
+    wall_s : float
+        Wall time (s) of the reconstruction.
+    """
 
     iso_class: str
     speed_m_s: float
@@ -115,6 +144,7 @@ def run_noise_study(
     Parameters
     ----------
     model : QuarterCar, optional
+        The paper's car by default.
     duration_s, fs : float
         Length (s) and sample rate (Hz) of each measurement.
     highpass_hz : tuple
@@ -125,6 +155,12 @@ def run_noise_study(
         The grid of cases.
     estimators : dict, optional
         Name -> keyword arguments of :func:`equiroad.reconstruct`.
+    progress : callable, optional
+        ``progress(task, done, total)``.
+
+    Returns
+    -------
+    list of NoiseCase
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators

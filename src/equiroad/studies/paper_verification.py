@@ -85,7 +85,27 @@ class ChirpCase:
 
 @dataclass(frozen=True)
 class VerificationResult:
-    """The whole Section 4 suite."""
+    """The whole Section 4 suite.
+
+    Attributes
+    ----------
+    sines : list of SineCase
+        The four sines' errors, ours and the oracle's.
+    chirp : ChirpCase
+        The chirp's transfer estimate and its figures.
+    gains : dict
+        ``kp``, ``ki``, ``kd``.
+    dt : float
+        Internal step (s).
+    fs : float
+        Sample rate (Hz) of the simulated measurements.
+    model : QuarterCar or NonlinearQuarterCar
+        The vehicle model.
+    loop : str
+        Loop variant.
+    noise_pct : float
+        Added noise, % of each measurement's RMS.
+    """
 
     sines: list[SineCase]
     chirp: ChirpCase
@@ -160,8 +180,14 @@ def run_verification(
         acceleration's RMS (seeded by ``seed``). With noise, the sine errors are taken
         after a zero-phase high-pass at 0.3 Hz (order 2) of the error: the random walk
         of the twice-integrated noise is not something any gain can remove.
+    seed : int
+        Seed of the added noise.
     progress : callable, optional
         ``progress(case_name, samples_done, samples_total)``.
+
+    Returns
+    -------
+    VerificationResult
     """
     model = QuarterCar.paper() if model is None else model
     # the oracle is the linear loop's; for a nonlinear model, that of its linear base

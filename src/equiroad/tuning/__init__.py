@@ -1,19 +1,18 @@
 """PID tuning of Virtual RPC: the paper's grid, fast, and analytic tuning."""
 
-from equiroad.tuning.analytic import AnalyticTuning, analytic_error, analytic_tune
-from equiroad.tuning.grid import GridResult, grid_tune
-from equiroad.tuning.ranges import GainRange, parse_range
-from equiroad.tuning.training import TrainingCase, default_training_case, training_case_from_files
+from equiroad._lazy import lazy_exports
 
-__all__ = [
-    "AnalyticTuning",
-    "GainRange",
-    "GridResult",
-    "TrainingCase",
-    "analytic_error",
-    "analytic_tune",
-    "default_training_case",
-    "grid_tune",
-    "parse_range",
-    "training_case_from_files",
-]
+_EXPORTS = {
+    "AnalyticTuning": "equiroad.tuning.analytic",
+    "analytic_error": "equiroad.tuning.analytic",
+    "analytic_tune": "equiroad.tuning.analytic",
+    "GridResult": "equiroad.tuning.grid",
+    "grid_tune": "equiroad.tuning.grid",
+    "GainRange": "equiroad.tuning.ranges",
+    "parse_range": "equiroad.tuning.ranges",
+    "TrainingCase": "equiroad.tuning.training",
+    "default_training_case": "equiroad.tuning.training",
+    "training_case_from_files": "equiroad.tuning.training",
+}
+__all__ = sorted(_EXPORTS)
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

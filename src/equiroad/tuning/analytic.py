@@ -116,6 +116,21 @@ def analytic_error(
 
     ``kp, ki, kd`` broadcast against each other; the result has their shape. With
     ``dt=None`` the continuous T(jw) is used instead of the loop stepped at ``dt``.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear model.
+    case : TrainingCase
+        The training excitation.
+    kp, ki, kd : array_like
+        Gain sets.
+    dt : float or None
+        Internal step (s) of the discrete loop; None for the continuous response.
+    loop : {"explicit", "implicit"}
+        Loop variant.
+    band_hz : (float, float)
+        Band (Hz) of the error.
     """
     return _errors(_spectrum(model, case, band_hz, dt, loop), kp, ki, kd)
 
@@ -149,7 +164,21 @@ def stability_margins(model: QuarterCar, kp: float, ki: float, kd: float, dt: fl
 
 @dataclass(frozen=True)
 class AnalyticTuning:
-    """Analytically tuned gains, the analytic error grid and the check by simulation."""
+    """Analytically tuned gains, the analytic error grid and the check by simulation.
+
+    Attributes
+    ----------
+    grid : GridResult
+        The analytic error over the grid.
+    gains : dict
+        The optimised ``kp``, ``ki``, ``kd``.
+    error : float
+        Their analytic band RMS error (m).
+    simulated_error : float
+        Their band RMS error (m) when the loop is simulated.
+    margins : dict
+        Spectral radius, kd against its bound, gain and phase margins.
+    """
 
     grid: GridResult
     gains: dict
@@ -186,6 +215,19 @@ def analytic_tune(
     L-BFGS-B inside the ranges' box from the best grid point. Gain sets whose discrete
     loop is unstable at ``dt`` (spectral radius >= 1) are excluded. The optimum is then
     simulated once to give its error in the time domain.
+
+    Parameters
+    ----------
+    case : TrainingCase
+        The training excitation and measurement.
+    model : QuarterCar, optional
+        The paper's car by default.
+    kp_range, ki_range, kd_range : GainRange or str
+        The box (``"low:high:count"``).
+    dt : float
+        Internal step (s).
+    loop : {"explicit", "implicit"}
+        Loop variant.
 
     Returns
     -------

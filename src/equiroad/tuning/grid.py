@@ -55,6 +55,18 @@ class GridResult:
         Time (s) at which a set diverged; NaN for stable sets.
     reference_rms : float
         Band RMS of the true excitation (m), the base of ``error_pct``.
+    loop : str
+        Loop variant.
+    dt : float
+        Internal step (s).
+    source : str
+        What the training case was.
+    wall_s : float
+        Wall time (s) of the grid.
+    method : str
+        ``"grid"`` or ``"analytic"``.
+    extra : dict
+        Further plain data for the summary.
     """
 
     kp: np.ndarray
@@ -122,7 +134,13 @@ class GridResult:
         }
 
     def save(self, directory: str | Path) -> list[Path]:
-        """Write ``errors.npz`` and ``errors.csv`` (long format) into ``directory``."""
+        """Write ``errors.npz`` and ``errors.csv`` (long format) into ``directory``.
+
+        Parameters
+        ----------
+        directory : str or Path
+            Existing folder.
+        """
         from equiroad.io.atomic import atomic_write
 
         out = Path(directory)

@@ -15,7 +15,15 @@ PAPER_RANGES = {"kp": "1:91:10", "ki": "0:100:10", "kd": "0:0.2:10"}
 
 @dataclass(frozen=True)
 class GainRange:
-    """``count`` evenly spaced values from ``low`` to ``high``, both included."""
+    """``count`` evenly spaced values from ``low`` to ``high``, both included.
+
+    Attributes
+    ----------
+    low, high : float
+        First and last value.
+    count : int
+        Number of values.
+    """
 
     low: float
     high: float
@@ -31,6 +39,13 @@ class GainRange:
 
 def parse_range(text: str, name: str = "range") -> GainRange:
     """Parse ``low:high:count``.
+
+    Parameters
+    ----------
+    text : str
+        ``low:high:count``.
+    name : str
+        The option's name, for the message.
 
     Raises
     ------

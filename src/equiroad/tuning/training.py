@@ -18,7 +18,19 @@ from equiroad.models.simulate import simulate
 
 @dataclass(frozen=True)
 class TrainingCase:
-    """A known excitation (m) and the measured wheel acceleration (m/s^2), same samples."""
+    """A known excitation (m) and the measured wheel acceleration (m/s^2), same samples.
+
+    Attributes
+    ----------
+    excitation : ndarray
+        True excitation (m).
+    accel : ndarray
+        Measured wheel acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    source : str
+        Where the case came from.
+    """
 
     excitation: np.ndarray
     accel: np.ndarray
@@ -59,7 +71,21 @@ def default_training_case(
     amplitude_m: float = 0.01,
     seed: int = 0,
 ) -> TrainingCase:
-    """The default training case: :func:`road_like_excitation` through the model."""
+    """The default training case: :func:`road_like_excitation` through the model.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+        The paper's car by default.
+    duration_s : float
+        Length (s).
+    fs : float
+        Sample rate (Hz).
+    amplitude_m : float
+        Peak excitation (m).
+    seed : int
+        Random seed.
+    """
     model = QuarterCar.paper() if model is None else model
     h = road_like_excitation(duration_s, fs, amplitude_m, seed=seed)
     accel = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
@@ -70,6 +96,15 @@ def training_case_from_files(
     excitation_path: str | Path, measured_path: str | Path, column: str = "accel_unsprung"
 ) -> TrainingCase:
     """A user's pair: the true excitation CSV and the measured acceleration CSV.
+
+    Parameters
+    ----------
+    excitation_path : str or Path
+        CSV with ``time`` and ``excitation`` (m).
+    measured_path : str or Path
+        CSV with ``time`` and the acceleration column (m/s^2).
+    column : str
+        The acceleration column.
 
     Raises
     ------

@@ -157,6 +157,13 @@ def classify_file(
 def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str, Any], list[str]]:
     """The IRI (m/km) of a profile file, overall and per segment, and the warnings raised.
 
+    Parameters
+    ----------
+    path : str or Path
+        Profile file (distance, elevation).
+    segment_m : float, optional
+        Segment length (m) for the per-segment IRI.
+
     Returns
     -------
     summary : dict

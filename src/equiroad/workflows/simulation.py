@@ -27,6 +27,13 @@ def read_excitation(
     The channel (CSV column) ``excitation`` in m or mm, and optionally
     ``excitation_rate`` in m/s or mm/s on the same samples; no unit is taken as SI.
 
+    Parameters
+    ----------
+    path : str or Path
+        Excitation file.
+    format : str, optional
+        Its format when the extension does not tell it.
+
     Raises
     ------
     InputError
