@@ -145,3 +145,34 @@ def test_batch_model_key_errors(capsys, files, tmp_path, text, message):
     code = main(["batch", str(files[0]), "-o", str(tmp_path / "out"), "--config", str(config)])
     err = capsys.readouterr().err
     assert code == 2 and message in err and "batch.toml" in err
+
+
+@pytest.mark.parametrize("fmt", ["csv", "rpc3", "mat", "mat73", "hdf5", "mdf", "tdms"])
+def test_batch_writes_every_writable_format(files, tmp_path, fmt):
+    """The config's output_format takes every format the registry can write."""
+    import importlib.util
+
+    from equiroad.io.registry import file_format, writable_format_names
+
+    assert fmt in writable_format_names()
+    extra_package = {"hdf5": "h5py", "mdf": "asammdf", "tdms": "nptdms"}.get(file_format(fmt).extra)
+    if extra_package and importlib.util.find_spec(extra_package) is None:
+        pytest.skip(f"needs {extra_package} (equiroad[{file_format(fmt).extra}])")
+    config = tmp_path / "batch.toml"
+    config.write_text(CONFIG.format(fmt=fmt))
+    out = tmp_path / "out"
+    out.mkdir()
+    (result,) = run_batch(files[:1], out, config)
+    assert result["status"] == "ok", result
+    written = read_recording(result["output"], fmt)
+    expected = ["FL", "FR"] if fmt == "rpc3" else ["excitation_FL", "excitation_FR"]
+    assert [n for n in written.names() if n.startswith("excitation") or fmt == "rpc3"] == expected
+
+
+def test_batch_config_refuses_an_option_of_another_method(files, tmp_path, capsys):
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\nmethod = "inverse"\nkp = 40.0\n')
+    code = main(["batch", str(files[0]), "--out", str(tmp_path / "o"), "--config", str(config)])
+    err = capsys.readouterr().err
+    assert code == 2 and "unknown key 'kp' for method 'inverse'" in err and "highpass_hz" in err
+    assert not (tmp_path / "o").exists()  # refused before any folder is made

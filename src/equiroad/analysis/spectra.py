@@ -5,6 +5,8 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+
+from equiroad.errors import InputError
 from scipy import signal
 
 
@@ -106,7 +108,9 @@ def octave_bands(low: float, high: float, fraction: int = 1) -> list[tuple[float
     or above ``high`` (within 1 %), so the bands cover ``[low, high]``.
     """
     if not (0 < low < high) or fraction < 1:
-        raise ValueError("octave_bands needs 0 < low < high and fraction >= 1")
+        raise InputError(
+            f"needs 0 < low < high and fraction >= 1, got {low!r}, {high!r}, {fraction!r}", "low"
+        )
     edges = [low]
     while edges[-1] < high / 1.01:
         edges.append(low * 2.0 ** (len(edges) / fraction))

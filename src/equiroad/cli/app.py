@@ -57,7 +57,9 @@ COMMANDS: dict[str, CommandEntry] = {
         "equiroad.cli.tune", "Tune kp, ki, kd: the paper's grid (fast, parallel) or analytically."
     ),
     "road": CommandEntry(
-        "equiroad.cli.road", "Synthesise an ISO 8608 road: a profile or an excitation."
+        "equiroad.cli.road",
+        "Synthesise an ISO 8608 road: a profile (--length/--spacing) or an excitation "
+        "(--speed/--duration/--fs).",
     ),
     "classify": CommandEntry(
         "equiroad.cli.road",

@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from equiroad.errors import InputError
+
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.spectra import welch_psd
 from equiroad.constants import SETTLE_S
@@ -113,7 +115,7 @@ def assess(rec: Reconstruction, truth: np.ndarray | None = None) -> Assessment:
     if truth is not None:
         truth = np.asarray(truth, dtype=float)
         if truth.shape != h.shape:
-            raise ValueError(f"truth has {truth.size} samples, the estimate {h.size}")
+            raise InputError(f"has {truth.size} samples, the estimate {h.size}", "truth")
         e = h - truth
         band_error = _band_rms_inside(e, fs)
         band_truth = _band_rms_inside(truth, fs)

@@ -7,6 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from equiroad.errors import InputError
+
 from equiroad.models.discretize import foh
 from equiroad.models.kernels import propagate_foh
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_simulate
@@ -106,13 +108,17 @@ def _inputs(excitation, fs, model, excitation_rate):
     model = QuarterCar.paper() if model is None else model
     h = np.asarray(excitation, dtype=float)
     if h.ndim != 1 or h.size < 2:
-        raise ValueError("excitation must be a 1-D array of at least 2 samples")
+        raise InputError(
+            f"must be a 1-D array of at least 2 samples, got shape {h.shape}", "excitation"
+        )
     if excitation_rate is None:
         hd = np.gradient(h, 1.0 / fs, edge_order=2) if h.size > 2 else np.gradient(h, 1.0 / fs)
     else:
         hd = np.asarray(excitation_rate, dtype=float)
         if hd.shape != h.shape:
-            raise ValueError("excitation_rate must have the shape of excitation")
+            raise InputError(
+                f"must have the shape of excitation {h.shape}, got {hd.shape}", "excitation_rate"
+            )
     return model, h, hd
 
 
