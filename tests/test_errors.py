@@ -83,7 +83,7 @@ def test_library_parameters_and_cli_flags(capsys):
     from equiroad.cli.app import main
     from equiroad.road.iso8608 import road_profile
 
-    with pytest.raises(InputError, match="^spacing_m: must be a positive number"):
+    with pytest.raises(InputError, match=r"^spacing_m: must be a positive number"):
         road_profile(10.0, 0.0, 1e-4)
     code = main(["road", "--gd", "1e-4", "--length", "10", "--spacing", "0", "-o", "x.csv"])
     assert code == 2

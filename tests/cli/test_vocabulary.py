@@ -54,8 +54,9 @@ def test_a_bad_number_gets_a_one_line_message(capsys, measured_csv, tmp_path):
 
 
 def test_names_as_values_are_case_insensitive(capsys, measured_csv, tmp_path):
-    code, out, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(tmp_path / "a.csv"),
-                         "--loop", "Implicit", "--kd", "0.5", "--method", "VRPC", "--json")  # fmt: skip
+    out_csv = str(tmp_path / "a.csv")
+    args = ["-o", out_csv, "--loop", "Implicit", "--kd", "0.5", "--method", "VRPC", "--json"]
+    code, out, err = run(capsys, "reconstruct", str(measured_csv), *args)
     assert code == 0, err
     assert json.loads(out)["loop"] == "implicit"
 

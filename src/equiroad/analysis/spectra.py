@@ -5,9 +5,9 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
+from scipy import signal
 
 from equiroad.errors import InputError
-from scipy import signal
 
 
 def _segment(n: int, fs: float, segment_s: float) -> int:

@@ -12,11 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from equiroad.errors import InputError
-
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.spectra import welch_psd
 from equiroad.constants import SETTLE_S
+from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 
 #: Seconds ignored at the start of the in-band metrics (the loop's start-up transient).

@@ -8,7 +8,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from equiroad.errors import InputError
-
 from equiroad.models.discretize import foh
 from equiroad.models.kernels import propagate_foh
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_simulate
