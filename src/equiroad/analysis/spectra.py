@@ -56,7 +56,7 @@ def _welch_in_blocks(x: np.ndarray, fs: float, nper: int) -> tuple[np.ndarray, n
     """
     step = nper - nper // 2
     total = (x.size - nper) // step + 1
-    acc = None
+    acc: np.ndarray | None = None
     for first in range(0, total, _BLOCK_SEGMENTS):
         count = min(_BLOCK_SEGMENTS, total - first)
         start = first * step
@@ -64,6 +64,7 @@ def _welch_in_blocks(x: np.ndarray, fs: float, nper: int) -> tuple[np.ndarray, n
             x[start : start + (count - 1) * step + nper], fs=fs, window="hann", nperseg=nper
         )
         acc = pxx * count if acc is None else acc + pxx * count
+    assert acc is not None  # total >= 1 segment
     return f, acc / total
 
 

@@ -70,8 +70,8 @@ def study_noise(
     from rich.table import Table
 
     table = Table(title="Noise study: mean over classes A-D and speeds 10/20/30 m/s")
-    names = ("noise", "offset, drift", "estimator", "high-pass", "in-band error", "corr.")
-    for name in (*names, "max |error|"):
+    headers = ("noise", "offset, drift", "estimator", "high-pass", "in-band error", "corr.")
+    for name in (*headers, "max |error|"):
         table.add_column(name)
     for r in summary["summary"]:
         table.add_row(

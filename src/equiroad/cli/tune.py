@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -70,7 +70,7 @@ def tune(
     if analytic and scheduler is not None:
         raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
     vehicle = load_model_or_default(model)
-    settings = dict(
+    settings: dict[str, Any] = dict(
         kp_range=kp_range, ki_range=ki_range, kd_range=kd_range,
         dt=PAPER_DT_S if dt is None else dt, analytic=analytic, loop=loop,
         excitation=excitation, measured=measured, duration_s=duration, seed=seed, out=out,

@@ -91,7 +91,7 @@ def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -
 
     out = check_output_path(path, overwrite=overwrite)
     check_one_time_base(out, recording)
-    content = {ch.name: ch.values for ch in recording.channels}
+    content: dict[str, object] = {ch.name: ch.values for ch in recording.channels}
     content["time"] = recording.channels[0].time
     content["units"] = {ch.name: ch.unit for ch in recording.channels}
     with atomic_write(out, "wb") as handle:

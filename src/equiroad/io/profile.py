@@ -68,9 +68,9 @@ def read_series(path: str | Path) -> Series:
         if dist is not None and elev is not None:
             x = data[:, dist[0]] * dist[1]
             return Series("profile", x, data[:, elev[0]] * elev[1], p)
-        time, exc = _column(names, "time"), _column(names, "excitation")
-        if time is not None and exc is not None:
-            return Series("excitation", data[:, time[0]], data[:, exc[0]] * exc[1], p)
+        time, excite = _column(names, "time"), _column(names, "excitation")
+        if time is not None and excite is not None:
+            return Series("excitation", data[:, time[0]], data[:, excite[0]] * excite[1], p)
         raise InputError(
             f"{p}: expected columns distance, elevation (a profile) or time, excitation; "
             f"found {', '.join(names)}"

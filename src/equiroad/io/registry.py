@@ -220,7 +220,7 @@ def format_for_path(path: str | Path, name: str | None = None, sniff: bool = Fal
         if claimants:
             head = _head(Path(path))
             for fmt in claimants:
-                if head and fmt.sniff(head):
+                if head and fmt.sniff is not None and fmt.sniff(head):
                     return fmt
     return default
 

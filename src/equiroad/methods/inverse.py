@@ -69,11 +69,12 @@ def model_inverse(
     """
     model = QuarterCar.paper() if model is None else model
     a = check_signal(accel, fs, "measured acceleration")
-    highpass_hz = check_highpass(highpass_hz, fs)
-    if highpass_hz is None:
+    cutoff = check_highpass(highpass_hz, fs)
+    if cutoff is None:
         raise InputError(
-            "method 'inverse' needs a --highpass cut-off (the inverse of s^2 grows at DC)"
+            "method 'inverse' needs a cut-off (the inverse of s^2 grows at DC)", "highpass_hz"
         )
+    highpass_hz = cutoff
     pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
 
     lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")

@@ -223,7 +223,7 @@ def kalman_smoother(
 
     def neg_log_likelihood(params: np.ndarray) -> float:
         log_q = params[0]
-        r = max(noise_rms**2, _R_FLOOR * var_y)
+        r = max(noise_level**2, _R_FLOOR * var_y)
         try:
             s, _, _ = run(log_q, r)
         except (np.linalg.LinAlgError, ValueError):
@@ -237,23 +237,23 @@ def kalman_smoother(
     velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
     log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
     noise_estimated = noise_rms is None
-    if noise_estimated:
-        noise_rms = estimate_noise_rms(y, fs)
+    noise_level = estimate_noise_rms(y, fs) if noise_rms is None else noise_rms
     start = np.array([log_q0])
     result = optimize.minimize(
         neg_log_likelihood, start, method="Nelder-Mead",
         options={"xatol": 1e-3, "fatol": 1e-6, "maxiter": 400},
     )  # fmt: skip
     log_q = float(result.x[0])
-    r = max(noise_rms**2, _R_FLOOR * var_y)
+    r = max(noise_level**2, _R_FLOOR * var_y)
     s, p_pred, closed_loop = run(log_q, r)
     x_smooth = np.empty((n, 6))
     _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth)
     excitation = np.ascontiguousarray(x_smooth[:, 4])
     if highpass_hz is not None:
-        highpass_hz = check_highpass(highpass_hz, fs)
+        cutoff = float(highpass_hz)
+        check_highpass(cutoff, fs)
         excitation = apply_response(
-            excitation, fs, lambda f: highpass_weight(f, highpass_hz), 4.0 / highpass_hz
+            excitation, fs, lambda f: highpass_weight(f, cutoff), 4.0 / cutoff
         )
     return Reconstruction(
         time=np.arange(n) / fs,

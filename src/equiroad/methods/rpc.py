@@ -133,9 +133,10 @@ def iterative_rpc(
         ``correlation``), ``converged``, ``iterations``, ``message``.
     """
     a = check_signal(accel, fs, "measured acceleration")
-    highpass_hz = check_highpass(highpass_hz, fs)
-    if highpass_hz is None:
-        raise InputError("method 'rpc' needs a --highpass cut-off")
+    cutoff = check_highpass(highpass_hz, fs)
+    if cutoff is None:
+        raise InputError("method 'rpc' needs a cut-off", "highpass_hz")
+    highpass_hz = cutoff
     if not (0 < gain <= 1.5):
         raise InputError(f"rpc gain must be in (0, 1.5], got {gain!r}")
     if int(max_iterations) < 1:

@@ -79,7 +79,7 @@ def virtual_rpc(
     ki: float = PAPER_GAINS["ki"],
     kd: float = PAPER_GAINS["kd"],
     dt: float = PAPER_DT,
-    loop: Loop = "explicit",
+    loop: str = "explicit",
     highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
 ) -> Reconstruction:

@@ -71,7 +71,7 @@ def virtual_rpc_model(
             zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
             vp = v0 + tau * (a0 + 0.5 * tau * slope)
             if exact:
-                z_m, v_m = model.wheel_motion()
+                z_m, v_m = model.wheel_motion()  # type: ignore[attr-defined]  # optional
                 e, ed = zp - z_m, vp - v_m
             ei += 0.5 * step * (e_prev + e)
             h = zp + kp * e + ki * ei + kd * ed

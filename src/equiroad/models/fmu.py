@@ -112,7 +112,7 @@ def build_quarter_car_fmu(
     fmpy = optional_import("fmpy", "fmu", "building an FMU")
     if shutil.which("gcc") is None:
         raise InputError("building an FMU needs gcc")
-    headers = Path(fmpy.__file__).parent / "c-code"
+    headers = Path(str(fmpy.__file__)).parent / "c-code"
     work = Path(folder) / f"QuarterCar{fmi_version}"
     binaries = work / "binaries" / ("x86_64-linux" if fmi_version == 3 else "linux64")
     binaries.mkdir(parents=True, exist_ok=True)
@@ -203,7 +203,7 @@ class FmuModel:
         self._time = 0.0
         self._initialise()
         if self._wheel is None:
-            self.wheel_motion = None  # Virtual RPC then integrates the error numerically
+            self.wheel_motion = None  # type: ignore[method-assign,assignment]  # no wheel outputs: Virtual RPC integrates the error
 
     def _initialise(self) -> None:
         if self.fmi_version == 2:

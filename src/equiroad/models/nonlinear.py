@@ -78,7 +78,7 @@ class NonlinearQuarterCar:
     rebound_stop_clearance: float = math.inf
     rebound_stop_stiffness: float = 0.0
     tyre_lift_off: bool = False
-    arrays: dict = field(default=None, repr=False, compare=False)
+    arrays: dict | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         if self.spring_table is not None and self.spring_polynomial is not None:

@@ -125,6 +125,7 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
     """The responses of ``RESPONSE_NAMES[rows]`` as columns, shape (N, len(rows))."""
     if isinstance(model, NonlinearQuarterCar):
         arrays = model.arrays
+        assert arrays is not None  # made on construction
         n_sub = max(1, math.ceil(1.0 / (fs * NONLINEAR_STEP_S) - 1e-9))
         out = np.empty((h.size, 4))
         nonlinear_simulate(

@@ -140,8 +140,8 @@ def classification_figure(result, path: str | Path):
     ax.axvline(N0, color="0.6", lw=0.5)
     ax.set_xlim(SPATIAL_BAND[0] / 2, SPATIAL_BAND[1] * 2)
     ax.set_ylim(
-        displacement_psd(SPATIAL_BAND[1], ISO_CLASSES["A"] / 2) / 10,
-        displacement_psd(SPATIAL_BAND[0], ISO_CLASSES["H"] * 2) * 10,
+        float(displacement_psd(np.array(SPATIAL_BAND[1]), ISO_CLASSES["A"] / 2)) / 10,
+        float(displacement_psd(np.array(SPATIAL_BAND[0]), ISO_CLASSES["H"] * 2)) * 10,
     )
     ax.set_xlabel("spatial frequency n (cycles/m)")
     ax.set_ylabel("displacement PSD Gd(n) (m³)")
@@ -276,7 +276,7 @@ def excitation_psd_figure(
     from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd
 
     spatial = speed_m_s is not None
-    v = float(speed_m_s) if spatial else REFERENCE_SPEED_M_S
+    v = float(speed_m_s) if speed_m_s is not None else REFERENCE_SPEED_M_S
     with figure_style() as plt:
         fig, ax = plt.subplots(figsize=(9, 6))
         lowest = np.inf

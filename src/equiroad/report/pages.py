@@ -16,6 +16,7 @@ import shlex
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -140,7 +141,7 @@ def run_metadata(
     for key, value in (settings or {}).items():
         if value is not None and not callable(value):
             meta[key] = format_value(value)
-    distinct = []
+    distinct: list[tuple[str, Any]] = []
     for name, model in (models or {}).items():
         if not any(model is m or model == m for _, m in distinct):
             distinct.append((name, model))
@@ -166,7 +167,7 @@ def _slug(name: str) -> str:
 
 
 def _estimator_rows(rec: Reconstruction) -> list[list]:
-    rows = [["method", rec.method]]
+    rows: list[list[Any]] = [["method", rec.method]]
     for key, value in rec.parameters.items():
         if isinstance(value, int | float | str | bool) or value is None:
             rows.append([key, value])
@@ -340,7 +341,7 @@ def verification_report(result, directory: str | Path, metadata: dict) -> Path:
     for path, caption in zip(paper_figs, captions, strict=True):
         figs.figure(path, caption)
     sines = report.section("Sines: re-simulation and error metrics")
-    names = None
+    names: list[str] = []
     rows = []
     for case in result.sines:
         m = assess(case.reconstruction, case.true_excitation).metrics

@@ -247,13 +247,14 @@ def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classificat
             "ISO band 0.011-2.83 cycles/m"
         )
     third = octave_bands(low, high, fraction=3)
-    centres, means = [], []
+    centre_list: list[float] = []
+    mean_list: list[float] = []
     for lo, hi in third:
         sel = (n >= lo) & (n < hi) & (g > 0)
         if np.any(sel):
-            centres.append(np.sqrt(lo * hi))
-            means.append(np.mean(g[sel]))
-    centres, means = np.array(centres), np.array(means)
+            centre_list.append(float(np.sqrt(lo * hi)))
+            mean_list.append(float(np.mean(g[sel])))
+    centres, means = np.array(centre_list), np.array(mean_list)
     if centres.size < 2:
         raise InputError("profile too short to fit an ISO 8608 PSD")
     gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))

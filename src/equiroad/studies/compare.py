@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 from scipy import signal
@@ -37,7 +38,13 @@ from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, r
 SINE_FS = 10_000.0
 SINE_DURATION_S = 30.0
 SINE_WINDOW_S = (12.0, 18.0)
-ROAD = {"iso_class": "C", "speed_m_s": 20.0, "duration_s": 200.0, "fs": 1000.0, "noise_pct": 5.0}
+ROAD: dict[str, Any] = {
+    "iso_class": "C",
+    "speed_m_s": 20.0,
+    "duration_s": 200.0,
+    "fs": 1000.0,
+    "noise_pct": 5.0,
+}
 SEEDS = (0, 1, 2, 3)
 
 #: The estimators compared, with their settings.
@@ -117,7 +124,9 @@ def run_comparison(
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators
-    rows = {name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators}
+    rows: dict[str, dict[str, Any]] = {
+        name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators
+    }
     total = len(estimators) * (4 + 1 + len(seeds) + 1)
     done = 0
 
@@ -156,7 +165,7 @@ def run_comparison(
 
     gd = gd_of_class(ROAD["iso_class"])
     fs = ROAD["fs"]
-    errors = {name: [] for name in estimators}
+    errors: dict[str, list[float]] = {name: [] for name in estimators}
     bounds = []
     for seed in seeds:
         rng = np.random.default_rng(100 + seed)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from scipy.signal import butter, sosfiltfilt
@@ -38,7 +39,7 @@ NOISE_HIGHPASS_HZ = 0.3
 CHIRP_EVALUATION_HZ = (0.5, 30.0)
 
 #: What the paper reports (Section 4 and 5); None where it gives no number.
-PAPER_REPORTED = {
+PAPER_REPORTED: dict[str, Any] = {
     "sines": [
         {"frequency_hz": 1.0, "max_error_pct": 0.7},
         {"frequency_hz": 5.0, "max_error_pct": None},
@@ -217,25 +218,25 @@ def run_verification(
         start = t[-1] - steady_window_s
         steady = t >= start
         err = np.max(np.abs(steady_error(rec.excitation, h)[steady])) / AMPLITUDE_M * 100
-        oracle = abs(1 - closed_loop_response(linear, f, kp, ki, kd)) * 100
+        oracle = abs(1 - complex(closed_loop_response(linear, np.asarray(f), kp, ki, kd))) * 100
         sines.append(SineCase(f, float(err), float(oracle), t, h, rec, float(start)))
 
     t, h, hd = linear_chirp(AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S, fs)
     rec = run("chirp", h, hd)
-    f, h1, coh = transfer_h1(h, rec.excitation, fs, segment_s=4.0)
-    band = (f >= CHIRP_EVALUATION_HZ[0]) & (f <= CHIRP_EVALUATION_HZ[1])
-    f, h1, coh = f[band], h1[band], coh[band]
+    freq, h1, coh = transfer_h1(h, rec.excitation, fs, segment_s=4.0)
+    band = (freq >= CHIRP_EVALUATION_HZ[0]) & (freq <= CHIRP_EVALUATION_HZ[1])
+    f_band, h1, coh = freq[band], h1[band], coh[band]
     mag_err = (np.abs(h1) - 1) * 100
     worst = int(np.argmax(np.abs(mag_err)))
     phase = np.degrees(np.angle(h1))
     chirp = ChirpCase(
-        frequency_hz=f,
+        frequency_hz=f_band,
         h1=h1,
         coherence=coh,
-        oracle=closed_loop_response(linear, f, kp, ki, kd),
+        oracle=closed_loop_response(linear, f_band, kp, ki, kd),
         max_magnitude_error_pct=float(mag_err[worst]),
-        at_frequency_hz=float(f[worst]),
-        phase_deg_at_30hz=float(np.interp(30.0, f, phase)),
+        at_frequency_hz=float(f_band[worst]),
+        phase_deg_at_30hz=float(np.interp(30.0, f_band, phase)),
         time=t,
         true_excitation=h,
         reconstruction=rec,

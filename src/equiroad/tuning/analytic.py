@@ -254,7 +254,7 @@ def analytic_tune(
 
     def cost(u: np.ndarray) -> float:
         gains = lows + u * spans
-        if spectral_radius(model, step, *gains, loop) >= 1.0:
+        if spectral_radius(model, step, gains[0], gains[1], gains[2], loop) >= 1.0:
             return 1e3 * reference
         return float(_errors(spec, *gains)[0])
 
@@ -275,10 +275,14 @@ def analytic_tune(
     gains = lows + best_u * spans
     best = {"kp": float(gains[0]), "ki": float(gains[1]), "kd": float(gains[2])}
     wall = time.perf_counter() - start
-    rec = virtual_rpc(case.accel, case.fs, model, dt=dt, loop=loop, **best)
+    rec = virtual_rpc(
+        case.accel, case.fs, model, kp=best["kp"], ki=best["ki"], kd=best["kd"], dt=dt, loop=loop
+    )
     simulated = float(band_rms(rec.excitation - case.excitation, case.fs, USEFUL_BAND_HZ, SETTLE_S))
     diverged = np.full(errors.shape, np.nan)
     grid = GridResult(kp, ki, kd, errors, diverged, reference, loop, float(rec.parameters["dt"]),
                       case.source, wall, method="analytic")  # fmt: skip
-    margins = stability_margins(model, *gains, float(rec.parameters["dt"]), loop)
+    margins = stability_margins(
+        model, gains[0], gains[1], gains[2], float(rec.parameters["dt"]), loop
+    )
     return AnalyticTuning(grid, best, float(cost(best_u)), simulated, margins)

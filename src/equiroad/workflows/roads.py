@@ -79,11 +79,17 @@ def synthesise_road(
     temporal = [speed_m_s, duration_s, fs]
     spatial = [length_m, spacing_m]
     out_format = format_of(output)
-    if all(v is not None for v in temporal) and all(v is None for v in spatial):
+    columns: dict[str, np.ndarray]
+    if (
+        speed_m_s is not None
+        and duration_s is not None
+        and fs is not None
+        and spatial == [None] * 2
+    ):
         check_output_path(output, overwrite=overwrite)
         t, h = road_excitation(speed_m_s, duration_s, fs, gd, waviness, band, seed, envelope_m)
         columns = {"time": t, "excitation": h}
-    elif all(v is not None for v in spatial) and all(v is None for v in temporal):
+    elif length_m is not None and spacing_m is not None and temporal == [None] * 3:
         if out_format != "csv":
             raise InputError(f"{output}: a profile (distance, elevation) is written as csv")
         check_output_path(output, overwrite=overwrite)
@@ -99,7 +105,7 @@ def synthesise_road(
     if out_format == "csv":
         write_csv(output, columns, overwrite=overwrite)
     else:
-        channel = Channel("excitation", columns["excitation"], fs, "m")
+        channel = Channel("excitation", columns["excitation"], float(fs or 0.0), "m")
         write_recording(output, Recording([channel]), overwrite=overwrite)
     values = list(columns.values())[1]
     return {

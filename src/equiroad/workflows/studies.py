@@ -56,7 +56,7 @@ def noise_study_to(
 
     cutoffs = (None, 0.1, 0.3) if not highpass_hz else (None, *highpass_hz)
     for value in cutoffs[1:]:
-        if not (np.isfinite(value) and 0 < value < 25):
+        if value is None or not (np.isfinite(value) and 0 < value < 25):
             raise InputError(f"cut-off must be between 0 and 25 Hz, got {value!r}", "highpass_hz")
     if not (np.isfinite(duration_s) and duration_s >= 5):
         raise InputError(f"at least 5 s are needed, got {duration_s!r}", "duration_s")
@@ -134,7 +134,7 @@ def compare_to(
             "compare", {"estimators": ", ".join(r["method"] for r in result["estimators"])},
             {"model": vehicle}, () if model_file is None else (model_file,),
         )  # fmt: skip
-        index = comparison_report(result, examples, report, meta)
+        index = comparison_report(result, examples or {}, report, meta)
     if out is not None:
         out.mkdir(exist_ok=True)
         write_json(out / "compare.json", result)
