@@ -35,7 +35,6 @@ def format_table() -> str:
     return "\n".join(lines) + "\n"
 
 
-
 def test_readme_lists_every_estimator_as_the_registry_does():
     assert estimator_table() in README.read_text()
 
