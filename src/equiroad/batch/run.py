@@ -26,8 +26,6 @@ from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
 from pathlib import Path
 
-import numpy as np
-
 from equiroad.errors import ConfigError, EquiroadError
 from equiroad.io.digest import file_digest
 
@@ -388,12 +386,10 @@ def batch_to(
         ``summary`` (path of summary.csv) and ``report`` (the summary page, or None).
     """
     from equiroad.io.atomic import check_output_dir
+    from equiroad.workflows.reconstruction import check_speed
 
     check_output_dir(out_dir, "--out")
-    if speed_m_s is not None and not (np.isfinite(speed_m_s) and speed_m_s > 0):
-        from equiroad.errors import InputError
-
-        raise InputError(f"must be a positive speed in m/s, got {speed_m_s!r}", "speed_m_s")
+    check_speed(speed_m_s)
     if report_dir is not None:
         from equiroad.report.pages import check_report_dir
 

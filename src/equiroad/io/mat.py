@@ -18,7 +18,7 @@ from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, atomic_write, check_output_path
 from equiroad.io.hdf5 import h5py_module
 from equiroad.io.recording import Channel, Recording, check_one_time_base
-from equiroad.io.registry import SNIFF_BYTES, FileFormat
+from equiroad.io.registry import FileFormat, read_head
 
 _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
@@ -31,21 +31,13 @@ def sniff_mat73(head: bytes) -> bool:
 
 def is_mat73(path: str | Path) -> bool:
     """True for an HDF5-based (v7.3) MAT file."""
-    return sniff_mat73(_head(Path(path)))
-
-
-def _head(path: Path) -> bytes:
-    try:
-        with path.open("rb") as handle:
-            return handle.read(SNIFF_BYTES)
-    except OSError:
-        return b""
+    return sniff_mat73(read_head(Path(path)))
 
 
 def read_mat(path: str | Path) -> Recording:
     """Read a MATLAB v5 file (a v7.3 file is read as one): vectors and ``time`` or ``fs``."""
     path = Path(path)
-    if sniff_mat73(_head(path)):
+    if sniff_mat73(read_head(path)):
         return read_mat73(path)
     from scipy import io
 

@@ -13,12 +13,12 @@ recognises the file's first bytes is taken instead.
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from equiroad._registry import Registry
 from equiroad.errors import InputError
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -32,6 +32,7 @@ __all__ = [
     "format_for_path",
     "format_names",
     "formats",
+    "read_head",
     "register_format",
     "writable_format_names",
 ]
@@ -93,8 +94,9 @@ class FileFormat:
         return f"{self.name}{exts}: {self.description}{mode}{extra}"
 
 
-_REGISTRY: dict[str, FileFormat] = {}
-_LOADED = False
+_REGISTRY: Registry[FileFormat] = Registry(
+    "format", BUILTIN_MODULES, lambda module: module.FORMATS, lambda fmt: fmt.name
+)
 
 
 def register_format(fmt: FileFormat, replace: bool = False) -> FileFormat:
@@ -110,41 +112,22 @@ def register_format(fmt: FileFormat, replace: bool = False) -> FileFormat:
     Returns
     -------
     FileFormat
-        ``fmt``, so a module can write ``FORMAT = register_format(FileFormat(...))``.
+        ``fmt``.
     """
-    _load_builtins()
-    name = fmt.name.lower()
-    if name != fmt.name or not name.isidentifier():
-        raise InputError(f"must be a lower-case identifier, got {fmt.name!r}", parameter="name")
-    if name in _REGISTRY and not replace:
-        raise InputError(f"format {name!r} is already registered", parameter="name")
     bad = [e for e in fmt.extensions if not e.startswith(".") or e != e.lower()]
     if bad:
         raise InputError(f"must be lower case and start with a dot, got {bad[0]!r}", "extensions")
-    _REGISTRY[name] = fmt
-    return fmt
+    return _REGISTRY.add(fmt, replace)
 
 
 def unregister_format(name: str) -> None:
     """Remove a format registered at run time (for tests and plug-ins)."""
-    _load_builtins()
-    _REGISTRY.pop(name, None)
-
-
-def _load_builtins() -> None:
-    global _LOADED
-    if _LOADED:
-        return
-    _LOADED = True
-    for module in BUILTIN_MODULES:
-        for fmt in importlib.import_module(module).FORMATS:
-            _REGISTRY.setdefault(fmt.name, fmt)
+    _REGISTRY.remove(name)
 
 
 def formats() -> tuple[FileFormat, ...]:
     """Every registered format, built-in ones first."""
-    _load_builtins()
-    return tuple(_REGISTRY.values())
+    return _REGISTRY.all()
 
 
 def format_names() -> tuple[str, ...]:
@@ -180,13 +163,7 @@ def file_format(name: str) -> FileFormat:
         For an unknown name; ``parameter`` is ``"format"`` and the message lists the
         registered names.
     """
-    key = str(name).strip().lower()
-    table = {f.name: f for f in formats()}
-    if key not in table:
-        raise InputError(
-            f"unknown format {name!r}; use one of {', '.join(table)}", parameter="format"
-        )
-    return table[key]
+    return _REGISTRY.get(name, "format")
 
 
 def format_for_path(path: str | Path, name: str | None = None, sniff: bool = False) -> FileFormat:
@@ -218,16 +195,17 @@ def format_for_path(path: str | Path, name: str | None = None, sniff: bool = Fal
     if sniff:
         claimants = [f for f in formats() if suffix in f.extensions and f.sniff is not None]
         if claimants:
-            head = _head(Path(path))
+            head = read_head(path)
             for fmt in claimants:
                 if head and fmt.sniff is not None and fmt.sniff(head):
                     return fmt
     return default
 
 
-def _head(path: Path) -> bytes:
+def read_head(path: str | Path) -> bytes:
+    """The first :data:`SNIFF_BYTES` bytes of a file (empty when it cannot be read)."""
     try:
-        with path.open("rb") as handle:
+        with Path(path).open("rb") as handle:
             return handle.read(SNIFF_BYTES)
     except OSError:
         return b""

@@ -12,11 +12,11 @@ refuses an option that the method does not take.
 from __future__ import annotations
 
 import dataclasses
-import importlib
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from equiroad._registry import Registry
 from equiroad.errors import InputError
 
 __all__ = [
@@ -187,18 +187,9 @@ class Estimator:
         }
 
 
-_REGISTRY: dict[str, Estimator] = {}
-_LOADED = False
-
-
-def _load_builtins() -> None:
-    global _LOADED
-    if _LOADED:
-        return
-    _LOADED = True
-    for module in BUILTIN_MODULES:
-        spec = importlib.import_module(module).ESTIMATOR
-        _REGISTRY.setdefault(spec.name, spec)
+_REGISTRY: Registry[Estimator] = Registry(
+    "method", BUILTIN_MODULES, lambda module: (module.ESTIMATOR,), lambda spec: spec.name
+)
 
 
 def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
@@ -216,9 +207,6 @@ def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
     Estimator
         ``spec``.
     """
-    _load_builtins()
-    if spec.name != spec.name.lower() or not spec.name.replace("-", "_").isidentifier():
-        raise InputError(f"must be a lower-case identifier, got {spec.name!r}", "name")
     if not (dataclasses.is_dataclass(spec.options) and isinstance(spec.options, type)):
         raise InputError("must be a dataclass type", parameter="options")
     missing = [
@@ -228,22 +216,17 @@ def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
     ]
     if missing:
         raise InputError(f"every option needs a default; {missing[0]!r} has none", "options")
-    if spec.name in _REGISTRY and not replace:
-        raise InputError(f"estimator {spec.name!r} is already registered", parameter="name")
-    _REGISTRY[spec.name] = spec
-    return spec
+    return _REGISTRY.add(spec, replace)
 
 
 def unregister_estimator(name: str) -> None:
     """Remove an estimator registered at run time (for tests and plug-ins)."""
-    _load_builtins()
-    _REGISTRY.pop(name, None)
+    _REGISTRY.remove(name)
 
 
 def estimators() -> tuple[Estimator, ...]:
     """Every registered estimator, built-in ones first."""
-    _load_builtins()
-    return tuple(_REGISTRY.values())
+    return _REGISTRY.all()
 
 
 def estimator_names() -> tuple[str, ...]:
@@ -264,13 +247,7 @@ def estimator(name: str) -> Estimator:
     InputError
         For an unknown name (``parameter`` is ``"method"``), listing the registered ones.
     """
-    _load_builtins()
-    key = str(name).strip().lower()
-    if key not in _REGISTRY:
-        raise InputError(
-            f"unknown method {name!r}; available: {', '.join(_REGISTRY)}", parameter="method"
-        )
-    return _REGISTRY[key]
+    return _REGISTRY.get(name, "method", "available:")
 
 
 def describe_estimators() -> list[dict[str, Any]]:
