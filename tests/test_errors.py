@@ -90,3 +90,20 @@ def test_library_parameters_and_cli_flags(capsys):
     assert capsys.readouterr().err == (
         "equiroad: error: --spacing: must be a positive number, got 0.0\n"
     )
+
+
+def test_the_library_says_overwrite_true_and_the_cli_says_force(tmp_path, capsys):
+    import numpy as np
+
+    import equiroad
+    from equiroad.cli.app import main
+
+    rec = equiroad.reconstruct(np.zeros(500), 500.0, method="inverse")
+    path = rec.save(tmp_path / "r.csv")
+    with pytest.raises(InputError, match=r"output file exists \(overwrite=True replaces it\)"):
+        rec.save(path)
+    rec.save(path, overwrite=True)
+    code = main(["road", "--iso-class", "C", "--length", "10", "--spacing", "0.1", "-o", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and err.endswith("output file exists (--force replaces it)\n")
+    assert "overwrite" not in err

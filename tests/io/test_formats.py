@@ -10,6 +10,7 @@ from equiroad.cli.app import main
 from equiroad.errors import InputError
 from equiroad.io.formats import format_of, read_recording, write_recording
 from equiroad.io.recording import Channel, Recording
+from equiroad.io.registry import file_format, format_names, formats
 
 
 def _rec():
@@ -19,26 +20,37 @@ def _rec():
     )
 
 
-NEEDS = {".h5": "h5py", ".mf4": "asammdf", ".tdms": "nptdms", "mat73": "h5py"}
-SUFFIXES = [".csv", ".rsp", ".mat", ".drv", ".h5", ".mf4", ".tdms", "mat73"]
+#: The package each optional extra brings.
+EXTRA_PACKAGES = {"hdf5": "h5py", "mdf": "asammdf", "tdms": "nptdms"}
+#: Every registered format with every extension it claims (from the registry).
+CASES = [(f.name, ext) for f in formats() for ext in f.extensions]
+#: Formats that store no units.
+NO_UNITS = ("csv", "mat73")
 
 
-def _require(suffix):
-    if suffix in NEEDS:
-        pytest.importorskip(NEEDS[suffix], reason=f"needs {NEEDS[suffix]} (an optional extra)")
+def _require(fmt):
+    extra = file_format(fmt).extra
+    if extra:
+        package = EXTRA_PACKAGES[extra]
+        pytest.importorskip(package, reason=f"needs {package} (equiroad[{extra}])")
 
 
-@pytest.mark.parametrize("suffix", SUFFIXES)
-def test_round_trip_every_format(tmp_path, suffix):
-    _require(suffix)
-    fmt = "mat73" if suffix == "mat73" else None
-    path = write_recording(tmp_path / ("a.mat" if fmt else f"a{suffix}"), _rec(), fmt)
-    back = read_recording(path)
+def test_every_extension_has_one_default_format():
+    assert len(CASES) >= 12 and {name for name, _ in CASES} == set(format_names())
+    for name, ext in CASES:
+        assert format_of(f"a{ext}") in {n for n, e in CASES if e == ext}
+
+
+@pytest.mark.parametrize(("fmt", "suffix"), CASES)
+def test_round_trip_every_format(tmp_path, fmt, suffix):
+    _require(fmt)
+    path = write_recording(tmp_path / f"a{suffix}", _rec(), fmt)
+    back = read_recording(path)  # by extension and content: mat73 is recognised
     assert back.names() == ["FL", "FR"]
     for ours, original in zip(back.channels, _rec().channels, strict=True):
         assert ours.fs == pytest.approx(500.0)
         assert_allclose(ours.values, original.values, atol=1e-4)
-        if suffix not in (".csv", "mat73"):  # csv and v7.3 store no units
+        if fmt not in NO_UNITS:
             assert ours.unit == original.unit
 
 
@@ -83,14 +95,14 @@ def test_info_convert_and_drive_output(capsys, tmp_path):
     max_examples=40, deadline=5000, suppress_health_check=[HealthCheck.function_scoped_fixture]
 )
 @given(
-    suffix=st.sampled_from(SUFFIXES),
+    case=st.sampled_from(CASES),
     edits=st.lists(st.tuples(st.integers(0, 4000), st.integers(0, 255)), min_size=1, max_size=10),
     cut=st.one_of(st.none(), st.integers(0, 6000)),
 )
-def test_every_reader_survives_corrupted_bytes(tmp_path, suffix, edits, cut):
-    _require(suffix)
-    fmt = "mat73" if suffix == "mat73" else None
-    name = "f.mat" if fmt else f"f{suffix}"
+def test_every_reader_survives_corrupted_bytes(tmp_path, case, edits, cut):
+    fmt, suffix = case
+    _require(fmt)
+    name = f"f{suffix}"
     raw = bytearray(write_recording(tmp_path / name, _rec(), fmt, overwrite=True).read_bytes())
     for position, value in edits:
         if position < len(raw):

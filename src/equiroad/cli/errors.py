@@ -42,8 +42,16 @@ def one_line(message: str) -> str:
     return " ".join(message.split())
 
 
+#: Python switches -> the flag that sets them; the message names them as ``name=True``,
+#: and says the flag in their place instead of a prefix.
+SWITCHES: dict[str, str] = {"overwrite": "--force"}
+
+
 def user_message(exc: EquiroadError) -> str:
     """The one-line message for the command line: a parameter shown as its flag."""
+    if isinstance(exc, InputError) and exc.parameter in SWITCHES:
+        switch = f"{exc.parameter}=True"
+        return one_line(exc.detail.replace(switch, f"{SWITCHES[exc.parameter]}"))
     if isinstance(exc, InputError) and exc.parameter in FLAGS:
         return one_line(f"{FLAGS[exc.parameter]}: {exc.detail}")
     return one_line(str(exc))

@@ -52,7 +52,7 @@ def check_output_path(
         if Path(source).exists() and out.exists() and os.path.samefile(out, source):
             raise InputError(f"{out}: refusing to overwrite the input file")
     if out.exists() and not overwrite:
-        raise InputError(f"{out}: output file exists (use --force to replace it)")
+        raise InputError(f"{out}: output file exists (overwrite=True replaces it)", "overwrite")
     return out
 
 

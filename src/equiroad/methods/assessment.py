@@ -108,7 +108,7 @@ def assess(rec: Reconstruction, truth: np.ndarray | None = None) -> Assessment:
         ]  # fmt: skip
     h = rec.excitation
     metrics += [
-        ("excitation RMS", 1e3 * _rms(h - np.mean(h)), "mm"),
+        ("excitation RMS", 1e3 * rec.rms_excitation, "mm"),
         ("excitation peak-to-peak", 1e3 * float(np.ptp(h)), "mm"),
     ]
     if truth is not None:
