@@ -1,6 +1,8 @@
-"""The vendored reference data is complete and, where ../shared is beside the clone,
-byte for byte the shared copy."""
+"""The vendored reference data is complete and unchanged: every file matches the digest
+recorded in tests/data/SHA256SUMS (taken from shared/reference-data when it was copied),
+and, where ../shared is beside the clone, the shared copy too."""
 
+import hashlib
 from pathlib import Path
 
 import pytest
@@ -27,11 +29,19 @@ def test_every_vendored_folder_carries_its_source_and_licence(folder):
     assert licences or any(w in source for w in ("License:", "compiled by us")), folder
 
 
+def _digests() -> dict[str, str]:
+    lines = (VENDORED_DATA / "SHA256SUMS").read_text().splitlines()
+    return {name: digest for digest, name in (line.split("  ", 1) for line in lines if line)}
+
+
 @pytest.mark.parametrize("folder", FOLDERS)
-def test_vendored_files_equal_the_shared_copy(folder):
-    if not (SHARED / folder).is_dir():
-        pytest.skip(f"no shared copy at {SHARED / folder} to compare with")
-    for vendored in (VENDORED_DATA / folder).iterdir():
+def test_vendored_files_match_their_recorded_digests(folder):
+    digests = _digests()
+    files = sorted((VENDORED_DATA / folder).iterdir())
+    assert files
+    for vendored in files:
+        name = f"{folder}/{vendored.name}"
+        assert hashlib.sha256(vendored.read_bytes()).hexdigest() == digests[name], name
         shared = SHARED / folder / vendored.name
-        if shared.exists():
-            assert vendored.read_bytes() == shared.read_bytes(), vendored.name
+        if shared.exists():  # CI has ../shared beside the clone: the same bytes there
+            assert vendored.read_bytes() == shared.read_bytes(), name

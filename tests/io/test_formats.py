@@ -37,7 +37,7 @@ def _require(fmt):
 
 def test_every_extension_has_one_default_format():
     assert len(CASES) >= 12 and {name for name, _ in CASES} == set(format_names())
-    for name, ext in CASES:
+    for _name, ext in CASES:
         assert format_of(f"a{ext}") in {n for n, e in CASES if e == ext}
 
 
