@@ -39,6 +39,7 @@ __all__ = [
     "deprecated",
     "emit_json",
     "format_help",
+    "output_help",
     "warn",
 ]
 
@@ -106,3 +107,11 @@ def format_help(text: str, writable: bool = False) -> str:
 
     names = writable_format_names() if writable else format_names()
     return f"{text} One of: {', '.join(names)} ('equiroad formats' lists them)."
+
+
+def output_help(text: str) -> str:
+    """``text`` followed by the extensions that choose a writable format."""
+    from equiroad.io.registry import formats
+
+    exts = [e for f in formats() if f.write is not None for e in f.extensions]
+    return f"{text} Its extension gives the format: {', '.join(dict.fromkeys(exts))}."

@@ -21,6 +21,8 @@ from equiroad.cli.common import (
     SpeedOption,
     command_app,
     emit_json,
+    format_help,
+    output_help,
 )
 
 app = command_app()
@@ -74,7 +76,9 @@ def reconstruct(
     output: Annotated[
         Path,
         typer.Option(
-            "-o", "--output", help="Output file: csv, rsp/drv (a rig drive file) or any format."
+            "-o",
+            "--output",
+            help=output_help("Output file (.rsp/.drv: a rig drive file of the excitation)."),
         ),
     ],
     column: Annotated[
@@ -91,7 +95,10 @@ def reconstruct(
         typer.Option("--resample", help="Put channels on different rates onto this rate (Hz)."),
     ] = None,
     file_format: Annotated[
-        str | None, typer.Option("--format", help="Input format (default: by extension).")
+        str | None,
+        typer.Option(
+            "--format", help=format_help("Input format (default: by extension and content).")
+        ),
     ] = None,
     model: ModelOption = None,
     kp: KpOption = None,

@@ -7,7 +7,14 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, warn
+from equiroad.cli.common import (
+    ForceOption,
+    JsonOption,
+    command_app,
+    emit_json,
+    output_help,
+    warn,
+)
 
 app = command_app()
 
@@ -15,7 +22,12 @@ app = command_app()
 @app.command()
 def road(
     output: Annotated[
-        Path, typer.Option("-o", "--output", help="csv; an excitation also rsp, mat, h5, ...")
+        Path,
+        typer.Option(
+            "-o",
+            "--output",
+            help=output_help("A profile is csv; an excitation any format."),
+        ),
     ],
     iso_class: Annotated[
         str | None, typer.Option("--iso-class", help="ISO 8608 class A-H.")

@@ -7,7 +7,15 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import ForceOption, JsonOption, ModelOption, command_app, emit_json
+from equiroad.cli.common import (
+    ForceOption,
+    JsonOption,
+    ModelOption,
+    command_app,
+    emit_json,
+    format_help,
+    output_help,
+)
 
 app = command_app()
 
@@ -17,12 +25,13 @@ def simulate(
     excitation: Annotated[
         Path, typer.Argument(help="Excitation: csv (time, excitation in m) or any recording.")
     ],
-    output: Annotated[
-        Path, typer.Option("-o", "--output", help="Responses file, any writable format.")
-    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help=output_help("Responses file."))],
     model: ModelOption = None,
     file_format: Annotated[
-        str | None, typer.Option("--format", help="Input format (default: by extension).")
+        str | None,
+        typer.Option(
+            "--format", help=format_help("Input format (default: by extension and content).")
+        ),
     ] = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
