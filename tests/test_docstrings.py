@@ -1,9 +1,10 @@
 """Every public function and class has a numpydoc docstring that documents its parameters.
 
-Public: what ``equiroad`` and each subpackage name in ``__all__`` (their public API),
-and the public methods of the classes among them. Checked with numpydoc's validator for
-these codes: GL08 (no docstring), SS01 (no summary), PR01 (a parameter not documented),
-PR02 (a documented parameter that does not exist).
+Public: what ``equiroad``, each subpackage and each module name in ``__all__`` (the
+command modules of ``equiroad.cli`` aside: their parameters are the command's options,
+documented in its help), and the public methods of the classes among them. Checked with
+numpydoc's validator for these codes: GL08 (no docstring), SS01 (no summary), PR01 (a
+parameter not documented), PR02 (a documented parameter that does not exist).
 """
 
 from __future__ import annotations
@@ -23,12 +24,30 @@ SUBPACKAGES = (
 CODES = {"GL08", "SS01", "PR01", "PR02"}
 
 
+def public_modules() -> list[str]:
+    """The package, its subpackages and every module but the command modules."""
+    import pkgutil
+
+    import equiroad
+
+    names = ["equiroad", *(f"equiroad.{p}" for p in SUBPACKAGES)]
+    for info in pkgutil.walk_packages(equiroad.__path__, "equiroad."):
+        command = info.name.startswith("equiroad.cli.") and info.name not in CLI_LIBRARY
+        if not (info.ispkg or command or "fmu_source" in info.name):
+            names.append(info.name)
+    return names
+
+
+#: Modules of equiroad.cli that are library code, not commands.
+CLI_LIBRARY = ("equiroad.cli.app", "equiroad.cli.errors", "equiroad.cli.progress")
+
+
 def public_objects() -> list[str]:
     """Qualified names of the public functions, classes and their public methods."""
     names = set()
-    for package in ("equiroad", *(f"equiroad.{p}" for p in SUBPACKAGES)):
+    for package in public_modules():
         module = importlib.import_module(package)
-        for name in module.__all__:
+        for name in getattr(module, "__all__", ()):
             obj = getattr(module, name)
             if not (inspect.isfunction(obj) or inspect.isclass(obj)):
                 continue
@@ -40,6 +59,18 @@ def public_objects() -> list[str]:
                     if not attr.startswith("_") and method:
                         names.add(f"{qual}.{attr}")
     return sorted(names)
+
+
+def test_every_module_names_its_public_api():
+    for name in public_modules():
+        module = importlib.import_module(name)
+        defined = [
+            n for n, obj in vars(module).items()
+            if (inspect.isfunction(obj) or inspect.isclass(obj))
+            and getattr(obj, "__module__", None) == name and not n.startswith("_")
+        ]  # fmt: skip
+        missing = [n for n in defined if n not in getattr(module, "__all__", ())]
+        assert not missing, (name, missing)  # public names are listed, private ones _named
 
 
 def test_every_subpackage_names_its_public_api():

@@ -7,6 +7,10 @@ import importlib
 from collections.abc import Callable
 from typing import Any
 
+__all__ = [
+    "lazy_exports",
+]
+
 
 def lazy_exports(
     package: str, table: dict[str, str]

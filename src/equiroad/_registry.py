@@ -9,6 +9,11 @@ from typing import Any, Generic, TypeVar
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "Registry",
+    "T",
+]
+
 T = TypeVar("T")
 
 
@@ -48,7 +53,15 @@ class Registry(Generic[T]):
                 self._items.setdefault(self._name_of(item), item)
 
     def add(self, item: T, replace: bool = False) -> T:
-        """Add ``item``; its name must be a new lower-case identifier unless ``replace``."""
+        """Add ``item``; its name must be a new lower-case identifier unless ``replace``.
+
+        Parameters
+        ----------
+        item : T
+            The item to add.
+        replace : bool
+            Replace an item of the same name.
+        """
         self._load()
         name = self._name_of(item)
         if name != name.lower() or not name.replace("-", "_").isidentifier():
@@ -59,7 +72,13 @@ class Registry(Generic[T]):
         return item
 
     def remove(self, name: str) -> None:
-        """Remove the item called ``name`` (nothing happens for an unknown name)."""
+        """Remove the item called ``name`` (nothing happens for an unknown name).
+
+        Parameters
+        ----------
+        name : str
+            The item's name.
+        """
         self._load()
         self._items.pop(name, None)
 
@@ -69,7 +88,17 @@ class Registry(Generic[T]):
         return tuple(self._items.values())
 
     def get(self, name: str, parameter: str, available: str = "use one of") -> T:
-        """The item called ``name`` (case-insensitive), or an InputError listing them."""
+        """The item called ``name`` (case-insensitive), or an InputError listing them.
+
+        Parameters
+        ----------
+        name : str
+            The item's name (case-insensitive).
+        parameter : str
+            The parameter named in the error.
+        available : str
+            The words before the list of names in the error.
+        """
         self._load()
         key = str(name).strip().lower()
         if key not in self._items:

@@ -3,6 +3,14 @@
 Only numbers and names live here, so every layer may import it (it imports nothing).
 """
 
+__all__ = [
+    "FADE_S",
+    "LOOPS",
+    "PAPER_DT_S",
+    "SETTLE_S",
+    "STANDARD_GRAVITY_M_S2",
+]
+
 #: Standard gravity (m/s^2), ISO 80000-3 / CGPM 1901.
 STANDARD_GRAVITY_M_S2 = 9.80665
 #: Start of a record (s) that estimators need to settle and metrics leave out.

@@ -14,6 +14,12 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 
+__all__ = [
+    "SCHEDULER_TIMEOUT_S",
+    "default_workers",
+    "open_executor",
+]
+
 #: How long to wait for a Dask scheduler before giving up (s).
 SCHEDULER_TIMEOUT_S = 10.0
 

@@ -6,6 +6,13 @@ import numpy as np
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "MIN_SAMPLES",
+    "USEFUL_BAND_HZ",
+    "check_sample_rate",
+    "check_signal",
+]
+
 #: The band the paper calls significant for ride comfort, safety and fatigue (Hz).
 USEFUL_BAND_HZ = (0.5, 25.0)
 #: Fewest samples a reconstruction accepts.

@@ -6,6 +6,12 @@ import numpy as np
 
 from equiroad.constants import FADE_S
 
+__all__ = [
+    "fade_ends",
+    "linear_chirp",
+    "sine",
+]
+
 
 def fade_ends(time_s: np.ndarray, values: np.ndarray, fade_s: float = FADE_S) -> np.ndarray:
     """``values`` faded in and out with half cosines over ``fade_s`` at each end.

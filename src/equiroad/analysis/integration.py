@@ -4,6 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = [
+    "double_integrate",
+]
+
 
 def double_integrate(accel: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """Integrate an acceleration twice from rest.

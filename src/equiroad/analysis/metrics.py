@@ -7,6 +7,12 @@ from scipy import signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 
+__all__ = [
+    "BAND_FILTER_ORDER",
+    "band_filter",
+    "band_rms",
+]
+
 #: Order of the Butterworth band-pass behind :func:`band_rms` (applied forwards and
 #: backwards, so the magnitude response is squared and the phase is zero).
 BAND_FILTER_ORDER = 4

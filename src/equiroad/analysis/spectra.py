@@ -9,6 +9,12 @@ from scipy import signal
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "octave_bands",
+    "transfer_h1",
+    "welch_psd",
+]
+
 
 def _segment(n: int, fs: float, segment_s: float) -> int:
     return int(min(n, max(16, round(segment_s * fs))))
@@ -107,6 +113,15 @@ def octave_bands(low: float, high: float, fraction: int = 1) -> list[tuple[float
 
     Band edges are ``low * 2**(k / fraction)``; the last band ends at the first edge at
     or above ``high`` (within 1 %), so the bands cover ``[low, high]``.
+
+    Parameters
+    ----------
+    low : float
+        Lowest band edge.
+    high : float
+        Highest frequency to cover.
+    fraction : int
+        Bands per octave.
     """
     if not (0 < low < high) or fraction < 1:
         raise InputError(

@@ -29,12 +29,32 @@ from pathlib import Path
 from equiroad.errors import ConfigError, EquiroadError
 from equiroad.io.digest import file_digest
 
+__all__ = [
+    "RECORDING_KEYS",
+    "SUMMARY_COLUMNS",
+    "batch_row",
+    "batch_to",
+    "load_config",
+    "output_suffix",
+    "run_batch",
+    "run_job",
+    "summary_rows",
+    "write_batch_report",
+    "write_summary_csv",
+]
+
 #: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
 RECORDING_KEYS = ("method", "columns", "all", "units", "resample_hz", "output_format", "model")
 
 
 def output_suffix(format_name: str) -> str:
-    """File extension of a batch output in a format: ``.drv`` for a drive file."""
+    """File extension of a batch output in a format: ``.drv`` for a drive file.
+
+    Parameters
+    ----------
+    format_name : str
+        A format name.
+    """
     from equiroad.io.registry import file_format
     from equiroad.io.results import DRIVE_FORMAT
 
@@ -173,7 +193,13 @@ SUMMARY_COLUMNS = ("file", "channel", "duration_s", "rms_accel_error", "rms_exci
 
 
 def batch_row(channel_summary: dict) -> dict:
-    """A channel's row of the batch summary, from :meth:`ChannelResult.summary`."""
+    """A channel's row of the batch summary, from :meth:`ChannelResult.summary`.
+
+    Parameters
+    ----------
+    channel_summary : dict
+        A :meth:`ChannelResult.summary`.
+    """
     return {
         "channel": channel_summary["channel"],
         "duration_s": channel_summary["duration_s"],

@@ -24,11 +24,19 @@ except ImportError:  # pragma: no cover - older typer
     from click import exceptions as _click_errors  # type: ignore[no-redef]
 
 
-__all__ = ["COMMANDS", "app", "main", "run"]
+__all__ = ["COMMANDS", "CommandEntry", "app", "load_command", "main", "run"]
 
 
 class CommandEntry(NamedTuple):
-    """Where a command lives and its one-line help (shown without importing it)."""
+    """Where a command lives and its one-line help (shown without importing it).
+
+    Attributes
+    ----------
+    module : str
+        The module holding the command's Typer ``app``.
+    summary : str
+        The first paragraph of the command's help.
+    """
 
     module: str
     summary: str
@@ -89,7 +97,18 @@ COMMANDS: dict[str, CommandEntry] = {
 
 
 def load_command(name: str) -> Any:
-    """The (click) command ``name``, its module imported now."""
+    """The (click) command ``name``, its module imported now.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`COMMANDS`.
+
+    Returns
+    -------
+    click command
+        What typer builds from the module's ``app``.
+    """
     module = importlib.import_module(COMMANDS[name].module)
     command = typer.main.get_command(module.app)
     inner = getattr(command, "commands", {})
@@ -99,7 +118,7 @@ def load_command(name: str) -> Any:
     return command
 
 
-class LazyGroup(TyperGroup):
+class _LazyGroup(TyperGroup):
     """The root group: commands listed from :data:`COMMANDS`, loaded when they run."""
 
     def list_commands(self, ctx: Any) -> list[str]:
@@ -115,7 +134,7 @@ class LazyGroup(TyperGroup):
 
 app = typer.Typer(
     name="equiroad",
-    cls=LazyGroup,
+    cls=_LazyGroup,
     help="Equivalent kinematic road excitation from measured wheel acceleration.",
     add_completion=False,
     no_args_is_help=True,

@@ -16,6 +16,10 @@ from equiroad.cli.common import (
     emit_json,
 )
 
+__all__ = [
+    "batch",
+]
+
 app = command_app()
 
 

@@ -9,6 +9,10 @@ import typer
 
 from equiroad.cli.common import JsonOption, ModelOption, ReportOption, command_app, emit_json
 
+__all__ = [
+    "compare",
+]
+
 app = command_app()
 
 

@@ -38,7 +38,13 @@ FLAGS: dict[str, str] = {
 
 
 def one_line(message: str) -> str:
-    """``message`` with its line breaks and runs of spaces folded to single spaces."""
+    """``message`` with its line breaks and runs of spaces folded to single spaces.
+
+    Parameters
+    ----------
+    message : str
+        The text.
+    """
     return " ".join(message.split())
 
 
@@ -48,7 +54,13 @@ SWITCHES: dict[str, str] = {"overwrite": "--force"}
 
 
 def user_message(exc: EquiroadError) -> str:
-    """The one-line message for the command line: a parameter shown as its flag."""
+    """The one-line message for the command line: a parameter shown as its flag.
+
+    Parameters
+    ----------
+    exc : EquiroadError
+        The error.
+    """
     if isinstance(exc, InputError) and exc.parameter in SWITCHES:
         switch = f"{exc.parameter}=True"
         return one_line(exc.detail.replace(switch, f"{SWITCHES[exc.parameter]}"))

@@ -9,6 +9,12 @@ import typer
 
 from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, format_help
 
+__all__ = [
+    "convert",
+    "formats",
+    "info",
+]
+
 app = command_app()
 
 

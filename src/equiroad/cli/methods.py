@@ -6,6 +6,10 @@ import typer
 
 from equiroad.cli.common import JsonOption, command_app, emit_json
 
+__all__ = [
+    "methods",
+]
+
 app = command_app()
 
 

@@ -7,10 +7,20 @@ import sys
 from collections.abc import Callable, Iterator
 from typing import Any
 
+__all__ = [
+    "progress_bar",
+]
+
 
 @contextlib.contextmanager
 def progress_bar(enabled: bool | None = None) -> Iterator[Callable[[str, int, int], None]]:
-    """Yield ``update(task_name, done, total)``; a rich bar on a terminal, else silent."""
+    """Yield ``update(task_name, done, total)``; a rich bar on a terminal, else silent.
+
+    Parameters
+    ----------
+    enabled : bool, optional
+        Show the bar (default: when stderr is a terminal).
+    """
     show = sys.stderr.isatty() if enabled is None else enabled
     if not show:
         yield lambda name, done, total: None

@@ -25,6 +25,11 @@ from equiroad.cli.common import (
     output_help,
 )
 
+__all__ = [
+    "estimator_options",
+    "reconstruct",
+]
+
 app = command_app()
 
 #: vrpc's options as flags (``--gains`` sets kp, ki, kd and the loop).

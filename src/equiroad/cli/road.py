@@ -16,6 +16,12 @@ from equiroad.cli.common import (
     warn,
 )
 
+__all__ = [
+    "classify",
+    "iri",
+    "road",
+]
+
 app = command_app()
 
 

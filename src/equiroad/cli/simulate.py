@@ -17,6 +17,10 @@ from equiroad.cli.common import (
     output_help,
 )
 
+__all__ = [
+    "simulate",
+]
+
 app = command_app()
 
 

@@ -9,6 +9,11 @@ import typer
 
 from equiroad.cli.common import JsonOption, ModelOption, command_app, deprecated, emit_json
 
+__all__ = [
+    "study",
+    "study_noise",
+]
+
 app = command_app(help="Studies beyond the paper.", group=True)
 
 

@@ -17,6 +17,10 @@ from equiroad.cli.common import (
     emit_json,
 )
 
+__all__ = [
+    "tune",
+]
+
 app = command_app()
 
 

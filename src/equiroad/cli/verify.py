@@ -22,6 +22,13 @@ from equiroad.cli.common import (
     emit_json,
 )
 
+__all__ = [
+    "demo",
+    "parse_percentage",
+    "print_table",
+    "verify",
+]
+
 app = command_app()
 
 

@@ -11,6 +11,14 @@ from typing import IO
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "atomic_path",
+    "atomic_write",
+    "check_output_dir",
+    "check_output_path",
+    "write_json",
+]
+
 
 def _read_umask() -> int:
     mask = os.umask(0)
@@ -90,6 +98,13 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
 
     The temporary file is renamed onto ``path`` on success and removed on any error.
     ``suffix`` keeps an extension some writers insist on.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    suffix : str
+        Extension the temporary name keeps.
     """
     target = Path(path)
     tmp = target.with_name(f".{target.name}.tmp{suffix}")
@@ -129,7 +144,15 @@ def check_output_dir(path: str | Path, name: str = "out", strict_parent: bool = 
 
 
 def write_json(path: str | Path, payload: object) -> Path:
-    """Write ``payload`` as indented JSON, atomically; return the path."""
+    """Write ``payload`` as indented JSON, atomically; return the path.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    payload : object
+        JSON-ready data.
+    """
     import json
 
     with atomic_write(path) as handle:

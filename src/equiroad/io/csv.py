@@ -15,16 +15,40 @@ from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording, check_one_time_base
 from equiroad.io.registry import FileFormat
 
+__all__ = [
+    "FORMATS",
+    "CsvTable",
+    "read_csv",
+    "read_recording",
+    "uniform_sample_rate",
+    "write_csv",
+    "write_recording",
+]
+
 
 @dataclass(frozen=True)
 class CsvTable:
-    """Columns of a CSV file, in file order."""
+    """Columns of a CSV file, in file order.
+
+    Attributes
+    ----------
+    path : Path
+        The file read.
+    columns : dict[str, ndarray]
+        Column name -> values, in file order.
+    """
 
     path: Path
     columns: dict[str, np.ndarray]
 
     def column(self, name: str) -> np.ndarray:
-        """Return a column, or raise :class:`InputError` naming the file and the columns."""
+        """Return a column, or raise :class:`InputError` naming the file and the columns.
+
+        Parameters
+        ----------
+        name : str
+            The column's name.
+        """
         if name not in self.columns:
             raise InputError(
                 f"{self.path}: missing column {name!r} (columns: {', '.join(self.columns)})"
@@ -123,6 +147,13 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     """Return the sample rate (Hz) of a uniformly spaced, increasing time column.
 
     The spacing may deviate from the median step by 0.1 % (rounding in files).
+
+    Parameters
+    ----------
+    time : ndarray
+        Sample times (s).
+    name : str
+        What the column is, for messages.
     """
     t = np.asarray(time, dtype=float)
     if t.size < 2:
@@ -182,6 +213,11 @@ def read_recording(path: str | Path) -> Recording:
 
     CSV carries no units, so every channel's unit is "" (taken as SI, or given by the
     caller).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
     """
     table = read_csv(path)
     fs = table.sample_rate()
@@ -197,7 +233,17 @@ def read_recording(path: str | Path) -> Recording:
 
 
 def write_recording(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write a :class:`Recording` on one time base as ``time`` and one column per channel."""
+    """Write a :class:`Recording` on one time base as ``time`` and one column per channel.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     check_one_time_base(path, recording)
     columns = {"time": recording.channels[0].time}
     columns |= {ch.name: ch.values for ch in recording.channels}

@@ -5,6 +5,10 @@ from __future__ import annotations
 import hashlib
 from pathlib import Path
 
+__all__ = [
+    "file_digest",
+]
+
 
 def file_digest(path: str | Path) -> str:
     """SHA-256 of a file's bytes, as hex; read in 1 MiB blocks.

@@ -84,5 +84,11 @@ def write_recording(
 
 
 def describe(recording: Recording) -> dict:
-    """Channels, units, rates and durations as plain data; see :meth:`Recording.summary`."""
+    """Channels, units, rates and durations as plain data; see :meth:`Recording.summary`.
+
+    Parameters
+    ----------
+    recording : Recording
+        The channels to write.
+    """
     return recording.summary()

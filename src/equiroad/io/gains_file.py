@@ -10,6 +10,12 @@ from equiroad.constants import LOOPS, PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import ConfigError
 from equiroad.io.atomic import atomic_write, check_output_path
 
+__all__ = [
+    "load_gains",
+    "resolve_gains",
+    "write_gains",
+]
+
 
 def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
     """Write a gains file atomically: ``{"kp", "ki", "kd", "loop", ...}``.

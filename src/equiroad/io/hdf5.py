@@ -17,6 +17,13 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
 
+__all__ = [
+    "FORMATS",
+    "h5py_module",
+    "read_hdf5",
+    "write_hdf5",
+]
+
 
 def h5py_module():
     """The h5py package, or :class:`~equiroad.errors.MissingDependency` with the extra."""
@@ -24,7 +31,13 @@ def h5py_module():
 
 
 def read_hdf5(path: str | Path) -> Recording:
-    """Read channels (1-D datasets with an ``fs`` attribute) from an HDF5 file."""
+    """Read channels (1-D datasets with an ``fs`` attribute) from an HDF5 file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     h5py = h5py_module()
     p = Path(path)
     if not p.is_file():
@@ -61,7 +74,17 @@ def _read_hdf5(h5py, p: Path) -> Recording:
 
 
 def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write one dataset per channel with ``fs`` and ``unit`` attributes."""
+    """Write one dataset per channel with ``fs`` and ``unit`` attributes.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)
     with atomic_path(out) as tmp, h5py.File(tmp, "w") as handle:

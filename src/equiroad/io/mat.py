@@ -20,22 +20,50 @@ from equiroad.io.hdf5 import h5py_module
 from equiroad.io.recording import Channel, Recording, check_one_time_base
 from equiroad.io.registry import FileFormat, read_head
 
+__all__ = [
+    "FORMATS",
+    "is_mat73",
+    "read_mat",
+    "read_mat73",
+    "sniff_mat73",
+    "write_mat",
+    "write_mat73",
+]
+
 _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 
 
 def sniff_mat73(head: bytes) -> bool:
-    """True when a file's first bytes are those of an HDF5-based (v7.3) MAT file."""
+    """True when a file's first bytes are those of an HDF5-based (v7.3) MAT file.
+
+    Parameters
+    ----------
+    head : bytes
+        A file's first bytes.
+    """
     return head.startswith(b"MATLAB 7.3") or head[512:520] == _HDF5_SIGNATURE
 
 
 def is_mat73(path: str | Path) -> bool:
-    """True for an HDF5-based (v7.3) MAT file."""
+    """True for an HDF5-based (v7.3) MAT file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     return sniff_mat73(read_head(Path(path)))
 
 
 def read_mat(path: str | Path) -> Recording:
-    """Read a MATLAB v5 file (a v7.3 file is read as one): vectors and ``time`` or ``fs``."""
+    """Read a MATLAB v5 file (a v7.3 file is read as one): vectors and ``time`` or ``fs``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     path = Path(path)
     if sniff_mat73(read_head(path)):
         return read_mat73(path)
@@ -78,7 +106,17 @@ def read_mat(path: str | Path) -> Recording:
 
 
 def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write a MATLAB v5 file: channel vectors, ``time`` and a ``units`` struct."""
+    """Write a MATLAB v5 file: channel vectors, ``time`` and a ``units`` struct.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     from scipy import io
 
     out = check_output_path(path, overwrite=overwrite)
@@ -92,7 +130,13 @@ def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -
 
 
 def read_mat73(path: str | Path) -> Recording:
-    """Read a MATLAB v7.3 file holding channel vectors and ``time`` or ``fs``."""
+    """Read a MATLAB v7.3 file holding channel vectors and ``time`` or ``fs``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     h5py = h5py_module()
     p = Path(path)
     try:
@@ -130,7 +174,17 @@ def _mat73_recording(p: Path, data: dict) -> Recording:
 
 
 def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write a MATLAB v7.3 file: channel vectors and ``time`` (units are not stored)."""
+    """Write a MATLAB v7.3 file: channel vectors and ``time`` (units are not stored).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)
     check_one_time_base(out, recording)

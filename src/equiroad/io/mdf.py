@@ -12,13 +12,25 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
 
+__all__ = [
+    "FORMATS",
+    "read_mdf",
+    "write_mdf",
+]
+
 
 def _asammdf():
     return optional_import("asammdf", "mdf", "MDF4 files")
 
 
 def read_mdf(path: str | Path) -> Recording:
-    """Read every channel (except time masters) of an MDF file; uniform time bases only."""
+    """Read every channel (except time masters) of an MDF file; uniform time bases only.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     asammdf = _asammdf()
     p = Path(path)
     if not p.is_file():
@@ -54,7 +66,17 @@ def read_mdf(path: str | Path) -> Recording:
 
 
 def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write the channels as one MDF 4.10 data group."""
+    """Write the channels as one MDF 4.10 data group.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     asammdf = _asammdf()
     out = check_output_path(path, overwrite=overwrite)
     signals = [

@@ -9,6 +9,13 @@ from equiroad.errors import ConfigError
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 
+__all__ = [
+    "load_model",
+    "load_model_or_default",
+    "load_models",
+    "load_models_or_default",
+]
+
 
 def load_models(path: str | Path) -> dict:
     """All models of a file: ``{"default": model, "<channel>": model, ...}``.
@@ -94,10 +101,22 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
 
 
 def load_model_or_default(path: str | Path | None) -> QuarterCar | NonlinearQuarterCar:
-    """The model of a model file, or the paper's car (Table 1) when ``path`` is None."""
+    """The model of a model file, or the paper's car (Table 1) when ``path`` is None.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The file.
+    """
     return QuarterCar.paper() if path is None else load_model(path)
 
 
 def load_models_or_default(path: str | Path | None) -> dict:
-    """Every model of a model file by channel name, or ``{"default": paper's car}``."""
+    """Every model of a model file by channel name, or ``{"default": paper's car}``.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The file.
+    """
     return {"default": QuarterCar.paper()} if path is None else load_models(path)

@@ -16,13 +16,30 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.units import LENGTH
 
+__all__ = [
+    "Series",
+    "read_series",
+]
+
 # column suffixes: none or _m (metres), _mm (millimetres)
 _UNITS = {"": 1.0} | {f"_{unit}": factor for unit, factor in LENGTH.items()}
 
 
 @dataclass(frozen=True)
 class Series:
-    """A two-column series: ``kind`` is "profile" (m, m) or "excitation" (s, m)."""
+    """A two-column series: ``kind`` is "profile" (m, m) or "excitation" (s, m).
+
+    Attributes
+    ----------
+    kind : str
+        "profile" or "excitation".
+    x : ndarray
+        Distance (m) or time (s).
+    y : ndarray
+        Elevation or excitation (m).
+    path : Path
+        The file read.
+    """
 
     kind: str
     x: np.ndarray

@@ -9,6 +9,12 @@ import numpy as np
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "Channel",
+    "Recording",
+    "check_one_time_base",
+]
+
 
 @dataclass
 class Channel:
@@ -106,6 +112,13 @@ class Recording:
 
 def check_one_time_base(path: str | Path, recording: Recording) -> None:
     """Refuse to write channels on different rates or lengths into a one-time-base file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
 
     Raises
     ------

@@ -28,12 +28,15 @@ __all__ = [
     "BUILTIN_MODULES",
     "SNIFF_BYTES",
     "FileFormat",
+    "describe_formats",
+    "extensions",
     "file_format",
     "format_for_path",
     "format_names",
     "formats",
     "read_head",
     "register_format",
+    "unregister_format",
     "writable_format_names",
 ]
 
@@ -121,7 +124,13 @@ def register_format(fmt: FileFormat, replace: bool = False) -> FileFormat:
 
 
 def unregister_format(name: str) -> None:
-    """Remove a format registered at run time (for tests and plug-ins)."""
+    """Remove a format registered at run time (for tests and plug-ins).
+
+    Parameters
+    ----------
+    name : str
+        The format's name; an unknown name is ignored.
+    """
     _REGISTRY.remove(name)
 
 
@@ -203,7 +212,13 @@ def format_for_path(path: str | Path, name: str | None = None, sniff: bool = Fal
 
 
 def read_head(path: str | Path) -> bytes:
-    """The first :data:`SNIFF_BYTES` bytes of a file (empty when it cannot be read)."""
+    """The first :data:`SNIFF_BYTES` bytes of a file (empty when it cannot be read).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     try:
         with Path(path).open("rb") as handle:
             return handle.read(SNIFF_BYTES)

@@ -25,6 +25,17 @@ from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
 
+__all__ = [
+    "BLOCK",
+    "FORMATS",
+    "INT_FULL_SCALE",
+    "KEY_LEN",
+    "PARAMS_PER_BLOCK",
+    "RECORD",
+    "read_rpc3",
+    "write_rpc3",
+]
+
 BLOCK = 512
 RECORD = 128
 KEY_LEN = 32
@@ -97,6 +108,11 @@ def _number(path: Path, key: str, value: str) -> float:
 
 def read_rpc3(path: str | Path) -> Recording:
     """Read an RPC III time history.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
 
     Raises
     ------
@@ -184,6 +200,25 @@ def write_rpc3(
 
     ``time_type="DRIVE"`` marks a rig drive file. SHORT_INTEGER data are scaled per
     channel so the peak maps to 32752 counts (quantisation error <= SCALE / 2).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    data_type : str
+        "SHORT_INTEGER" (scaled int16) or "FLOATING_POINT" (float32).
+    time_type : str
+        "RESPONSE", or "DRIVE" for a rig drive file.
+    byte_order : str
+        "little" or "big".
+    pts_per_frame : int
+        Points per frame.
+    frames_per_group : int
+        Frames per group.
+    overwrite : bool
+        Replace an existing file.
     """
     out = check_output_path(path, overwrite=overwrite)
     chans = recording.channels

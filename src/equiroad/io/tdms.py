@@ -16,13 +16,25 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
 
+__all__ = [
+    "FORMATS",
+    "read_tdms",
+    "write_tdms",
+]
+
 
 def _nptdms():
     return optional_import("nptdms", "tdms", "TDMS files")
 
 
 def read_tdms(path: str | Path) -> Recording:
-    """Read every waveform channel of a TDMS file."""
+    """Read every waveform channel of a TDMS file.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    """
     nptdms = _nptdms()
     p = Path(path)
     if not p.is_file():
@@ -51,7 +63,17 @@ def read_tdms(path: str | Path) -> Recording:
 
 
 def write_tdms(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
-    """Write the channels as waveforms of one group, ``equiroad``."""
+    """Write the channels as waveforms of one group, ``equiroad``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    overwrite : bool
+        Replace an existing file.
+    """
     nptdms = _nptdms()
     out = check_output_path(path, overwrite=overwrite)
     objects = []

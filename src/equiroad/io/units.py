@@ -7,6 +7,14 @@ import numpy as np
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
 
+__all__ = [
+    "ACCELERATION",
+    "LENGTH",
+    "VELOCITY",
+    "acceleration_to_si",
+    "to_si",
+]
+
 #: Acceleration units and their factor to m/s^2.
 ACCELERATION = {
     "m/s2": 1.0, "m/s^2": 1.0, "m/s²": 1.0, "m s-2": 1.0,

@@ -18,6 +18,12 @@ from equiroad.constants import SETTLE_S
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 
+__all__ = [
+    "Assessment",
+    "assess",
+    "resimulate",
+]
+
 #: Seconds ignored at the start of the in-band metrics (the loop's start-up transient).
 
 
@@ -52,6 +58,11 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
 
     The rate h' is taken by central differences of the estimate, as ``simulate`` does
     for any sampled excitation. Returns None when the reconstruction carries no model.
+
+    Parameters
+    ----------
+    rec : Reconstruction
+        A reconstruction whose ``model`` is known.
     """
     if rec.model is None:
         return None

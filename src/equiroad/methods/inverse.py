@@ -34,6 +34,13 @@ from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
+__all__ = [
+    "DEFAULT_HIGHPASS_HZ",
+    "ESTIMATOR",
+    "InverseOptions",
+    "model_inverse",
+]
+
 DEFAULT_HIGHPASS_HZ = 0.3
 
 
@@ -100,7 +107,17 @@ def model_inverse(
 
 @dataclass(frozen=True)
 class InverseOptions:
-    """Options of the frequency-domain model inverse (``method="inverse"``)."""
+    """Options of the frequency-domain model inverse (``method="inverse"``).
+
+    Attributes
+    ----------
+    highpass_hz : float
+        Low-frequency regularisation (Hz).
+    lowpass_hz : float | None
+        Upper regularisation; fs / 4 by default (Hz).
+    pad_s : float | None
+        Padding each side; 4 / highpass_hz by default (s).
+    """
 
     highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
     lowpass_hz: float | None = option(None, "Hz", "upper regularisation; fs / 4 by default")

@@ -49,6 +49,19 @@ from equiroad.methods.regularisation import apply_response, check_highpass, high
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
 
+__all__ = [
+    "ESTIMATOR",
+    "LEAK_HZ",
+    "LEVEL_HIGHPASS_HZ",
+    "SHAPING_CORNER_HZ",
+    "KalmanOptions",
+    "augmented_model",
+    "discretise",
+    "estimate_noise_rms",
+    "kalman_smoother",
+    "parse_noise",
+]
+
 #: Corner (Hz) of the excitation-rate shaping filter.
 SHAPING_CORNER_HZ = 60.0
 #: Leak (Hz) of the excitation state, below the useful band (see the module notes).
@@ -60,7 +73,15 @@ _R_FLOOR = 1e-14
 
 
 def parse_noise(noise: str | float | None, accel: np.ndarray) -> float | None:
-    """Measurement-noise RMS (m/s^2) from ``0.05`` (m/s^2) or ``"3%"`` (of the RMS)."""
+    """Measurement-noise RMS (m/s^2) from ``0.05`` (m/s^2) or ``"3%"`` (of the RMS).
+
+    Parameters
+    ----------
+    noise : str | float or None
+        An RMS in m/s^2, or a share of the acceleration RMS like "3%"; None.
+    accel : ndarray
+        Measured wheel acceleration (m/s^2).
+    """
     if noise is None:
         return None
     text = str(noise).strip()
@@ -83,6 +104,13 @@ def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
 
     Assumes the road's content there is negligible beside the noise (tyre enveloping);
     it overestimates the noise where the road still excites the wheel at those rates.
+
+    Parameters
+    ----------
+    accel : ndarray
+        Measured wheel acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
     """
     freq, psd = welch_psd(accel, fs, segment_s=min(accel.size, 4096) / fs)
     high = (freq >= 0.3 * fs) & (freq <= 0.45 * fs)
@@ -90,7 +118,17 @@ def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
 
 
 def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * LEAK_HZ):
-    """Continuous (F, L, H, D): x' = F x + L w, y = H x (acceleration)."""
+    """Continuous (F, L, H, D): x' = F x + L w, y = H x (acceleration).
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear quarter car.
+    beta : float
+        Shaping-filter rate (1/s).
+    alpha : float
+        Leak rate (1/s).
+    """
     a, b, c, d = model.state_space()
     f = np.zeros((6, 6))
     f[:4, :4] = a
@@ -106,7 +144,19 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
 
 
 def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
-    """Exact transition and process-noise covariance (Van Loan)."""
+    """Exact transition and process-noise covariance (Van Loan).
+
+    Parameters
+    ----------
+    f : ndarray
+        Continuous state matrix F.
+    l_vec : ndarray
+        Noise input vector L.
+    q : float
+        Process-noise spectral density.
+    dt : float
+        Internal step (s).
+    """
     n = f.shape[0]
     block = np.zeros((2 * n, 2 * n))
     block[:n, :n] = -f
@@ -275,7 +325,17 @@ def kalman_smoother(
 
 @dataclass(frozen=True)
 class KalmanOptions:
-    """Options of the Kalman filter and RTS smoother (``method="kalman"``)."""
+    """Options of the Kalman filter and RTS smoother (``method="kalman"``).
+
+    Attributes
+    ----------
+    noise : str | float | None
+        Measurement-noise RMS, or a share like "3%"; estimated by default (m/s^2).
+    shaping_corner_hz : float
+        Corner of the road-rate model (Hz).
+    highpass_hz : float | None
+        High-pass of the unobservable level; None keeps it (Hz).
+    """
 
     noise: str | float | None = option(
         None, "m/s^2", 'measurement-noise RMS, or a share like "3%"; estimated by default'

@@ -220,7 +220,13 @@ def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
 
 
 def unregister_estimator(name: str) -> None:
-    """Remove an estimator registered at run time (for tests and plug-ins)."""
+    """Remove an estimator registered at run time (for tests and plug-ins).
+
+    Parameters
+    ----------
+    name : str
+        The method's name.
+    """
     _REGISTRY.remove(name)
 
 

@@ -6,6 +6,15 @@ import numpy as np
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "HIGHPASS_ORDER",
+    "apply_response",
+    "check_highpass",
+    "highpass_weight",
+    "lowpass_weight",
+    "padded_length",
+]
+
 #: Order of the Butterworth power response used as low-frequency regularisation.
 HIGHPASS_ORDER = 4
 
@@ -15,6 +24,13 @@ def highpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.nda
 
     It is 0.5 at the cut-off, 1 - 6.6e-5 at 1 Hz for fc = 0.3 Hz, and falls as f^8 below
     the cut-off, which tames the 1/w^2 of inverting a double integration.
+
+    Parameters
+    ----------
+    frequency_hz : ndarray
+        Frequencies (Hz).
+    cutoff_hz : float or None
+        Cut-off (Hz); None for no weighting.
     """
     f = np.abs(np.asarray(frequency_hz, dtype=float))
     if cutoff_hz is None:
@@ -24,7 +40,15 @@ def highpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.nda
 
 
 def lowpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.ndarray:
-    """Zero-phase low-pass weight 1 / (1 + (f/fc)^(2 order)), the mirror of the high-pass."""
+    """Zero-phase low-pass weight 1 / (1 + (f/fc)^(2 order)), the mirror of the high-pass.
+
+    Parameters
+    ----------
+    frequency_hz : ndarray
+        Frequencies (Hz).
+    cutoff_hz : float or None
+        Cut-off (Hz); None for no weighting.
+    """
     f = np.abs(np.asarray(frequency_hz, dtype=float))
     if cutoff_hz is None:
         return np.ones(f.shape)
@@ -32,7 +56,17 @@ def lowpass_weight(frequency_hz: np.ndarray, cutoff_hz: float | None) -> np.ndar
 
 
 def padded_length(n: int, fs: float, pad_s: float) -> int:
-    """FFT length: the record plus ``pad_s`` of zeros each side, rounded up to 2^a 3^b 5^c."""
+    """FFT length: the record plus ``pad_s`` of zeros each side, rounded up to 2^a 3^b 5^c.
+
+    Parameters
+    ----------
+    n : int
+        Record length (samples).
+    fs : float
+        Sample rate (Hz).
+    pad_s : float
+        Padding (s) each side.
+    """
     from scipy.fft import next_fast_len
 
     return next_fast_len(n + 2 * int(np.ceil(pad_s * fs)))
@@ -47,6 +81,17 @@ def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarr
     the circular wrap fall in the padding. Used on displacements. A finite record still
     has end effects within a few seconds of each end (measured: < 0.1 % of a sine's
     amplitude from 2 s after the start to 4 s before the end at 0.3 Hz regularisation).
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal.
+    fs : float
+        Sample rate (Hz).
+    response : object
+        ``response(f_hz) -> complex``: the filter.
+    pad_s : float
+        Padding (s) each side.
     """
     n = x.size
     n_fft = padded_length(n, fs, pad_s)
@@ -60,7 +105,17 @@ def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarr
 def check_highpass(
     cutoff_hz: float | None, fs: float, parameter: str = "highpass_hz"
 ) -> float | None:
-    """Validate a regularisation cut-off (Hz): None, or between 0 and Nyquist."""
+    """Validate a regularisation cut-off (Hz): None, or between 0 and Nyquist.
+
+    Parameters
+    ----------
+    cutoff_hz : float or None
+        Cut-off (Hz); None for no weighting.
+    fs : float
+        Sample rate (Hz).
+    parameter : str
+        The parameter named in the error.
+    """
     if cutoff_hz is None:
         return None
     if not (np.isfinite(cutoff_hz) and 0 < cutoff_hz < 0.5 * fs):

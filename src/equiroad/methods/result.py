@@ -8,6 +8,12 @@ from typing import Any
 
 import numpy as np
 
+__all__ = [
+    "DEPRECATED_SUMMARY_KEYS",
+    "RECONSTRUCTION_COLUMNS",
+    "Reconstruction",
+]
+
 #: Columns of a reconstruction CSV (stable surface).
 RECONSTRUCTION_COLUMNS = ("time", "excitation", "accel_simulated", "accel_measured")
 #: Summary keys without units (before the vocabulary of units in key names) and the keys

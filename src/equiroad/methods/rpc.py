@@ -49,6 +49,16 @@ from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
+__all__ = [
+    "DEFAULT_LOWPASS_HZ",
+    "ESTIMATOR",
+    "MIN_COHERENCE",
+    "TAPER_S",
+    "RpcOptions",
+    "identify_frf",
+    "iterative_rpc",
+]
+
 Simulator = Callable[[np.ndarray], np.ndarray]
 #: Coherence below which an FRF bin is not inverted.
 MIN_COHERENCE = 0.5
@@ -69,6 +79,19 @@ def identify_frf(
     the FRF is flat (G(0) = 1), which keeps the window's leakage from the strong high-
     frequency accelerations out of the low-frequency bins (the acceleration FRF estimated
     directly was 3 % low at 1 Hz). Returns ``(frequency_hz, frf, coherence)``.
+
+    Parameters
+    ----------
+    simulator : Simulator
+        ``simulator(excitation_m) -> accel_m_s2`` at ``fs``.
+    fs : float
+        Sample rate (Hz).
+    duration_s : float
+        Length (s).
+    rms_m : float
+        RMS (m) of the drive.
+    seed : int
+        Random seed.
     """
     rng = np.random.default_rng(seed)
     n = round(duration_s * fs)
@@ -236,7 +259,23 @@ def iterative_rpc(
 
 @dataclass(frozen=True)
 class RpcOptions:
-    """Options of iterative offline RPC (``method="rpc"``)."""
+    """Options of iterative offline RPC (``method="rpc"``).
+
+    Attributes
+    ----------
+    gain : float
+        Relaxation factor of the drive update, in (0, 1.5] (1).
+    max_iterations : int
+        Iterations at most.
+    tolerance_pct : float
+        Stop at this RMS error, % of the target RMS (%).
+    highpass_hz : float
+        Low-frequency regularisation (Hz).
+    lowpass_hz : float | None
+        Upper regularisation; 100 Hz or fs / 4 (Hz).
+    pad_s : float | None
+        Padding each side; 4 / highpass_hz by default (s).
+    """
 
     gain: float = option(1.0, "1", "relaxation factor of the drive update, in (0, 1.5]")
     max_iterations: int = option(20, "", "iterations at most")

@@ -56,7 +56,23 @@ _STEPS_PER_CHUNK = 250_000
 
 @dataclass(frozen=True)
 class VrpcOptions:
-    """Options of the Virtual RPC estimator (``method="vrpc"``)."""
+    """Options of the Virtual RPC estimator (``method="vrpc"``).
+
+    Attributes
+    ----------
+    kp : float
+        Proportional gain on the twice-integrated error (1).
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    dt : float
+        Largest internal step of the loop (s).
+    loop : str
+        Explicit (the paper's) or implicit (kd unbounded).
+    highpass_hz : float | None
+        Drift-removal cut-off; off (the paper's) (Hz).
+    """
 
     kp: float = option(PAPER_KP, "1", "proportional gain on the twice-integrated error")
     ki: float = option(PAPER_KI, "1/s", "integral gain")

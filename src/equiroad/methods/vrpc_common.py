@@ -45,12 +45,26 @@ Loop = Literal["explicit", "implicit"]
 
 
 def divergence_limit(accel: np.ndarray) -> float:
-    """The acceleration error (m/s^2) beyond which a loop is taken to have diverged."""
+    """The acceleration error (m/s^2) beyond which a loop is taken to have diverged.
+
+    Parameters
+    ----------
+    accel : ndarray
+        Measured wheel acceleration (m/s^2).
+    """
     return DIVERGENCE_FACTOR * max(float(np.max(np.abs(accel))), 1.0)
 
 
 def internal_steps_per_sample(fs: float, dt: float) -> int:
-    """Number of internal steps per sample interval: the smallest with step <= ``dt``."""
+    """Number of internal steps per sample interval: the smallest with step <= ``dt``.
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate (Hz).
+    dt : float
+        Internal step (s).
+    """
     if not (math.isfinite(dt) and dt > 0):
         raise InputError(f"internal step dt must be a positive number of seconds, got {dt!r}")
     ratio = 1.0 / (fs * dt)
@@ -61,7 +75,17 @@ def internal_steps_per_sample(fs: float, dt: float) -> int:
 
 
 def check_gains(kp: float, ki: float, kd: float) -> tuple[float, float, float]:
-    """Validate PID gains (finite numbers) and return them as floats."""
+    """Validate PID gains (finite numbers) and return them as floats.
+
+    Parameters
+    ----------
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    """
     out = []
     for name, value in (("kp", kp), ("ki", ki), ("kd", kd)):
         try:
@@ -98,6 +122,15 @@ def preliminary_excitation(
     The loop then tracks this conditioned acceleration (the reconstruction's
     ``accel_measured``), consistently with z_TE. The faded-in start is not a
     reconstruction of the road and belongs to the settling time.
+
+    Parameters
+    ----------
+    accel : ndarray
+        Measured wheel acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    highpass_hz : float, optional
+        High-pass cut-off (Hz).
     """
     if highpass_hz is None:
         z_pre, v_pre = double_integrate(accel, fs)
@@ -122,7 +155,13 @@ def preliminary_excitation(
 
 
 def check_loop(loop: str) -> str:
-    """Validate the loop variant name (case-insensitive); return it in lower case."""
+    """Validate the loop variant name (case-insensitive); return it in lower case.
+
+    Parameters
+    ----------
+    loop : str
+        Loop variant, "explicit" or "implicit".
+    """
     key = str(loop).strip().lower()
     if key not in LOOPS:
         raise InputError(f"unknown loop {loop!r}; use one of: {', '.join(LOOPS)}", "loop")

@@ -26,6 +26,10 @@ from equiroad.methods.vrpc_common import (
 )
 from equiroad.models.protocol import VehicleModel
 
+__all__ = [
+    "virtual_rpc_model",
+]
+
 
 def virtual_rpc_model(
     accel: np.ndarray,
@@ -44,6 +48,29 @@ def virtual_rpc_model(
     Parameters as :func:`equiroad.methods.vrpc.virtual_rpc`. With ``loop="implicit"``
     the derivative term's algebraic loop is solved with one extra model evaluation per
     step (a secant on h', exact for models whose acceleration is affine in h').
+
+    Parameters
+    ----------
+    accel : ndarray
+        Measured wheel acceleration (m/s^2), from rest.
+    fs : float
+        Sample rate (Hz).
+    model : VehicleModel
+        Any object with the protocol's methods.
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    dt : float
+        Internal step (s).
+    loop : str
+        Loop variant, "explicit" or "implicit".
+    highpass_hz : float, optional
+        Drift-removal cut-off (Hz); off by default.
+    progress : ProgressCallback, optional
+        ``progress(samples_done, samples_total)``.
     """
     a_meas, z_pre, v_pre = preliminary_excitation(
         check_signal(accel, fs, "measured acceleration"), fs, highpass_hz

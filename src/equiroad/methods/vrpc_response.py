@@ -20,9 +20,30 @@ import numpy as np
 from equiroad.models.discretize import zoh
 from equiroad.models.quarter_car import QuarterCar
 
+__all__ = [
+    "closed_loop_response",
+    "derivative_gain_bound",
+    "discrete_closed_loop_response",
+    "discrete_loop",
+    "pid_response",
+    "spectral_radius",
+]
+
 
 def pid_response(frequency_hz: np.ndarray, kp: float, ki: float, kd: float) -> np.ndarray:
-    """C(jw) = kp + ki/(jw) + kd jw of the PID acting on the integrated error."""
+    """C(jw) = kp + ki/(jw) + kd jw of the PID acting on the integrated error.
+
+    Parameters
+    ----------
+    frequency_hz : ndarray
+        Frequencies (Hz).
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    """
     s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
         return kp + (ki / s if ki else 0.0) + kd * s
@@ -63,6 +84,21 @@ def discrete_loop(
     each internal step of ``dt`` seconds; outputs ``[h, a_S]`` (estimated excitation,
     simulated acceleration). Built from the recurrence documented in
     :func:`equiroad.models.kernels.vrpc_chunk`.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The vehicle model.
+    dt : float
+        Internal step (s).
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    loop : str
+        Loop variant, "explicit" or "implicit".
     """
     a, b, c, d = model.state_space()
     phi, gam = zoh(a, b, dt)
@@ -133,6 +169,23 @@ def discrete_closed_loop_response(
 
     The inputs are the exact preliminary excitation, its rate and the measured
     acceleration of a true excitation e^{jwt}: G, jw G and -w^2 G.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The vehicle model.
+    frequency_hz : ndarray
+        Frequencies (Hz).
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    dt : float
+        Internal step (s).
+    loop : str
+        Loop variant, "explicit" or "implicit".
     """
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     am, bm, cm, dm = discrete_loop(model, dt, kp, ki, kd, loop)
@@ -155,6 +208,21 @@ def spectral_radius(
     The double integration of the measurement happens before the loop (its poles at
     z = 1 are not in :func:`discrete_loop`). With ki = 0 the error integral is not fed
     back and leaves an unobservable pole at exactly 1, which is ignored here.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The vehicle model.
+    dt : float
+        Internal step (s).
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    loop : str
+        Loop variant, "explicit" or "implicit".
     """
     am = discrete_loop(model, dt, kp, ki, kd, loop)[0]
     if ki == 0.0:
@@ -169,5 +237,10 @@ def derivative_gain_bound(model: QuarterCar) -> float:
     damper returns it into the acceleration error with gain c_m/m, so the error obeys
     e''[n] ≈ -kd (c_m/m) e''[n-1] + ...; it grows when kd c_m / m > 1. The exact bound
     at a finite step follows from :func:`spectral_radius`.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The vehicle model.
     """
     return model.unsprung_mass / model.tyre_damping if model.tyre_damping > 0 else np.inf

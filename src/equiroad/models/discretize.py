@@ -5,11 +5,25 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import expm
 
+__all__ = [
+    "foh",
+    "zoh",
+]
+
 
 def zoh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
     """Zero-order-hold discretisation: ``x[n+1] = phi x[n] + gam u[n]``.
 
     Exact when the input is held constant over each step of ``dt`` seconds.
+
+    Parameters
+    ----------
+    a : ndarray
+        State matrix.
+    b : ndarray
+        Input matrix.
+    dt : float
+        Internal step (s).
     """
     n, m = b.shape
     block = np.zeros((n + m, n + m))
@@ -23,6 +37,15 @@ def foh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     """First-order-hold discretisation: ``x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1]``.
 
     Exact when the input is linear between samples ``dt`` seconds apart.
+
+    Parameters
+    ----------
+    a : ndarray
+        State matrix.
+    b : ndarray
+        Input matrix.
+    dt : float
+        Internal step (s).
     """
     n, m = b.shape
     block = np.zeros((n + 2 * m, n + 2 * m))

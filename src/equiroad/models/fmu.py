@@ -105,6 +105,15 @@ def build_quarter_car_fmu(
     """Compile the reference quarter-car FMU (FMI 2 or 3 co-simulation) into ``folder``.
 
     Needs gcc and fmpy (for the FMI headers). Returns the path of ``QuarterCar.fmu``.
+
+    Parameters
+    ----------
+    folder : str or Path
+        Output folder.
+    params : QuarterCar, optional
+        Model parameters; the paper's car by default.
+    fmi_version : int
+        2 or 3.
     """
     if fmi_version not in (2, 3):
         raise InputError(f"fmi_version must be 2 or 3, got {fmi_version!r}")

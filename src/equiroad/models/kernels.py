@@ -10,6 +10,14 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+__all__ = [
+    "VRPC_STATE",
+    "VRPC_STATE_SIZE",
+    "propagate_foh",
+    "vrpc_batch",
+    "vrpc_chunk",
+]
+
 #: Layout of the Virtual RPC loop state array: the model's states, the integral of the
 #: excitation error, the error and the acceleration error of the previous internal step.
 VRPC_STATE = ("z_sprung", "v_sprung", "z_unsprung", "v_unsprung", "e_int", "e_prev", "e_ddot_prev")

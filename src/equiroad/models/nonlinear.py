@@ -30,6 +30,15 @@ from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import ConfigError
 from equiroad.models.quarter_car import QuarterCar
 
+__all__ = [
+    "NONLINEAR_KEYS",
+    "POLYNOMIAL_RANGE_M",
+    "NonlinearQuarterCar",
+    "load_nonlinear",
+    "nonlinear_simulate",
+    "nonlinear_vrpc_chunk",
+]
+
 #: Deflection range (m) over which a spring polynomial is tabulated.
 POLYNOMIAL_RANGE_M = 0.3
 
@@ -368,5 +377,15 @@ def nonlinear_simulate(p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out):  
 
 
 def load_nonlinear(path: str | Path, base: QuarterCar, table: dict) -> NonlinearQuarterCar:
-    """The model of a file's ``[nonlinear]`` table (used by the model-file loader)."""
+    """The model of a file's ``[nonlinear]`` table (used by the model-file loader).
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file, for messages.
+    base : QuarterCar
+        The linear base model (masses and tyre).
+    table : dict
+        Its ``[nonlinear]`` table.
+    """
     return NonlinearQuarterCar.from_mapping(base, table, source=f"{path}: [nonlinear]")

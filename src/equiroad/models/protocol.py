@@ -22,6 +22,12 @@ import numpy as np
 from equiroad.models.discretize import zoh
 from equiroad.models.quarter_car import QuarterCar
 
+__all__ = [
+    "LinearQuarterCarModel",
+    "VehicleModel",
+    "simulate_model",
+]
+
 
 @runtime_checkable
 class VehicleModel(Protocol):
@@ -146,6 +152,19 @@ def simulate_model(
     Each sample interval is split into ``steps_per_sample`` steps; each step holds h and
     h' at their (linearly interpolated) values at its midpoint, which is second-order
     accurate in the step.
+
+    Parameters
+    ----------
+    model : VehicleModel
+        Any object with the protocol's methods.
+    excitation : ndarray
+        Excitation h (m).
+    fs : float
+        Sample rate (Hz).
+    excitation_rate : ndarray, optional
+        Its rate h' (m/s); by central differences when None.
+    steps_per_sample : int
+        Model steps per sample.
     """
     h = np.asarray(excitation, dtype=float)
     hd = np.gradient(h, 1.0 / fs) if excitation_rate is None else np.asarray(excitation_rate, float)

@@ -19,6 +19,12 @@ import numpy as np
 
 from equiroad.errors import ConfigError
 
+__all__ = [
+    "RESPONSE_NAMES",
+    "RESPONSE_UNITS",
+    "QuarterCar",
+]
+
 #: Names of the model's responses, in the order of :meth:`QuarterCar.state_space` outputs.
 RESPONSE_NAMES = ("accel_unsprung", "accel_sprung", "suspension_deflection", "tyre_force")
 #: SI unit of each response.

@@ -13,6 +13,13 @@ from equiroad.models.kernels import propagate_foh
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_simulate
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 
+__all__ = [
+    "NONLINEAR_STEP_S",
+    "Responses",
+    "simulate",
+    "simulate_accel_unsprung",
+]
+
 #: Largest internal step of the nonlinear model's forward simulation (s).
 NONLINEAR_STEP_S = 1e-5
 #: Samples per block of the linear forward simulation.
@@ -97,6 +104,17 @@ def simulate_accel_unsprung(
 
     What a check of a long reconstruction needs: a third of the memory of the full
     :class:`Responses` for the linear model (no four-column output, no copies).
+
+    Parameters
+    ----------
+    excitation : ndarray
+        Excitation h (m), sampled at ``fs``.
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar | NonlinearQuarterCar, optional
+        The vehicle model.
+    excitation_rate : ndarray, optional
+        Its rate h' (m/s); by central differences when None.
     """
     model, h, hd = _inputs(excitation, fs, model, excitation_rate)
     return np.ascontiguousarray(_outputs(h, hd, fs, model, [0])[:, 0])

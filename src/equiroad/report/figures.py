@@ -20,6 +20,17 @@ if TYPE_CHECKING:  # pragma: no cover
     from equiroad.methods.assessment import Assessment
     from equiroad.methods.result import Reconstruction
 
+__all__ = [
+    "REFERENCE_SPEED_M_S",
+    "acceleration_figure",
+    "classification_figure",
+    "excitation_figure",
+    "excitation_psd_figure",
+    "reconstruction_figure",
+    "transfer_figure",
+    "tuning_heatmaps",
+]
+
 #: Speed (m/s) at which the ISO 8608 borders are drawn on a temporal PSD when the
 #: vehicle's speed is not given; the figure says so.
 REFERENCE_SPEED_M_S = 20.0
@@ -184,6 +195,13 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
 
     The re-simulation is the model driven open loop by the estimated excitation; where
     there is none (a protocol model) the estimator's in-loop acceleration is drawn.
+
+    Parameters
+    ----------
+    assessment : Assessment
+        The reconstruction's assessment.
+    path : str or Path
+        Output PNG file.
     """
     rec = assessment.reconstruction
     t = rec.time
@@ -218,7 +236,15 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
 
 
 def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
-    """The excitation estimate (and its first guess, ∬a), the truth and the error."""
+    """The excitation estimate (and its first guess, ∬a), the truth and the error.
+
+    Parameters
+    ----------
+    assessment : Assessment
+        The reconstruction's assessment.
+    path : str or Path
+        Output PNG file.
+    """
     rec = assessment.reconstruction
     t = rec.time
     truth = assessment.truth
@@ -272,6 +298,17 @@ def excitation_psd_figure(
     With the vehicle speed the PSD is spatial, G_d(n) in m^3 over n in cycles/m
     (n = f / v, G_d = v G_t); without it, temporal, G_t(f) in m^2/Hz over f in Hz, and
     the borders are drawn for :data:`REFERENCE_SPEED_M_S`, which the title states.
+
+    Parameters
+    ----------
+    series : dict[str, ndarray]
+        Label -> excitation (m), on ``fs``.
+    fs : float
+        Sample rate (Hz).
+    path : str or Path
+        Output PNG file.
+    speed_m_s : float, optional
+        Vehicle speed (m/s); PSDs over cycles/m when given.
     """
     from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd
 
@@ -343,6 +380,19 @@ def transfer_figure(
 
     An exact estimate has |H| = 1 and zero phase; the shaded band is the useful band
     0.5-25 Hz of the paper.
+
+    Parameters
+    ----------
+    truth : ndarray
+        True excitation (m).
+    estimates : dict[str, ndarray]
+        Label -> estimated excitation (m).
+    fs : float
+        Sample rate (Hz).
+    path : str or Path
+        Output PNG file.
+    segment_s : float
+        Welch segment length (s).
     """
     with figure_style() as plt:
         fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8), sharex=True)

@@ -15,6 +15,13 @@ from pathlib import Path
 
 from equiroad.io.atomic import atomic_write
 
+__all__ = [
+    "Link",
+    "Report",
+    "Section",
+    "format_value",
+]
+
 _STYLE = """
 body { font-family: system-ui, -apple-system, "Segoe UI", Roboto, Arial, sans-serif;
        margin: 2em auto; max-width: 1140px; padding: 0 1em; color: #1b1b1b;
@@ -37,7 +44,13 @@ nav ul { columns: 2; }
 
 
 def format_value(value) -> str:
-    """A number to 4 significant digits (integers as they are); anything else as text."""
+    """A number to 4 significant digits (integers as they are); anything else as text.
+
+    Parameters
+    ----------
+    value : object
+        A number or anything printable.
+    """
     if isinstance(value, bool) or value is None:
         return "—" if value is None else str(value)
     if isinstance(value, int):
@@ -53,14 +66,32 @@ def format_value(value) -> str:
 
 @dataclass
 class Section:
-    """A titled part of the report; its blocks are rendered in the order added."""
+    """A titled part of the report; its blocks are rendered in the order added.
+
+    Attributes
+    ----------
+    title : str
+        The section's heading.
+    anchor : str
+        Its HTML id.
+    blocks : list[str]
+        Rendered HTML blocks, in order.
+    """
 
     title: str
     anchor: str
     blocks: list[str] = field(default_factory=list)
 
     def text(self, paragraph: str, css_class: str = "") -> Section:
-        """A paragraph of plain text (escaped)."""
+        """A paragraph of plain text (escaped).
+
+        Parameters
+        ----------
+        paragraph : str
+            Plain text.
+        css_class : str
+            CSS class of the paragraph.
+        """
         cls = f' class="{css_class}"' if css_class else ""
         self.blocks.append(f"<p{cls}>{html.escape(paragraph)}</p>")
         return self
@@ -69,7 +100,17 @@ class Section:
         self, rows: list[list], header: list[str] | None = None, align_numbers: bool = True
     ) -> Section:
         """A table of rows; numbers are formatted to 4 digits and right-aligned (unless
-        ``align_numbers`` is false: a name/value list reads better all left-aligned)."""
+        ``align_numbers`` is false: a name/value list reads better all left-aligned).
+
+        Parameters
+        ----------
+        rows : list[list]
+            Table rows.
+        header : list[str], optional
+            Column headings.
+        align_numbers : bool
+            Right-align numbers.
+        """
         out = ["<table>"]
         if header:
             out.append("<tr>" + "".join(f"<th>{html.escape(h)}</th>" for h in header) + "</tr>")
@@ -88,12 +129,28 @@ class Section:
         return self
 
     def key_values(self, items: dict, header: tuple[str, str] = ("item", "value")) -> Section:
-        """A two-column table: name, value (left-aligned)."""
+        """A two-column table: name, value (left-aligned).
+
+        Parameters
+        ----------
+        items : dict
+            Name -> value.
+        header : tuple[str, str]
+            Column headings.
+        """
         rows = [[k, v] for k, v in items.items()]
         return self.table(rows, header=list(header), align_numbers=False)
 
     def figure(self, png: str | Path, caption: str) -> Section:
-        """Embed a PNG file as a data URI, with a caption."""
+        """Embed a PNG file as a data URI, with a caption.
+
+        Parameters
+        ----------
+        png : str or Path
+            A PNG file.
+        caption : str
+            Text under the figure.
+        """
         data = base64.b64encode(Path(png).read_bytes()).decode("ascii")
         alt = html.escape(caption, quote=True)
         self.blocks.append(
@@ -105,17 +162,36 @@ class Section:
 
 @dataclass(frozen=True)
 class Link:
-    """A relative link to another local report page."""
+    """A relative link to another local report page.
+
+    Attributes
+    ----------
+    label : str
+        The link's text.
+    href : str
+        Relative address of the page.
+    """
 
     label: str
     href: str
 
     def render(self) -> str:
+        """The link as an HTML ``<a>`` element (label and address escaped)."""
         return f'<a href="{html.escape(self.href, quote=True)}">{html.escape(self.label)}</a>'
 
 
 class Report:
-    """An HTML report built section by section, written once with :meth:`write`."""
+    """An HTML report built section by section, written once with :meth:`write`.
+
+    Parameters
+    ----------
+    title : str
+        The page's title.
+    subtitle : str
+        A line under the title.
+    generator : str
+        The generator meta tag (marks an equiroad report).
+    """
 
     def __init__(self, title: str, subtitle: str = "", generator: str = "") -> None:
         self.title = title
@@ -124,7 +200,13 @@ class Report:
         self.sections: list[Section] = []
 
     def section(self, title: str) -> Section:
-        """Add and return a new section."""
+        """Add and return a new section.
+
+        Parameters
+        ----------
+        title : str
+            The section's heading.
+        """
         section = Section(title, f"s{len(self.sections) + 1}")
         self.sections.append(section)
         return section
@@ -154,7 +236,13 @@ class Report:
         )
 
     def write(self, directory: str | Path) -> Path:
-        """Write ``index.html`` into ``directory`` (atomically) and return its path."""
+        """Write ``index.html`` into ``directory`` (atomically) and return its path.
+
+        Parameters
+        ----------
+        directory : str or Path
+            Output folder (existing).
+        """
         path = Path(directory) / "index.html"
         with atomic_write(path, "w") as handle:
             handle.write(self.render())

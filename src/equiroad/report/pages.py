@@ -72,7 +72,15 @@ def _version() -> str:
 
 
 def model_description(model, label: str = "model") -> dict[str, str]:
-    """Model parameters with units, for the metadata table (keys start with ``label``)."""
+    """Model parameters with units, for the metadata table (keys start with ``label``).
+
+    Parameters
+    ----------
+    model : object
+        A QuarterCar or NonlinearQuarterCar.
+    label : str
+        Key prefix.
+    """
     from equiroad.models.nonlinear import NonlinearQuarterCar
     from equiroad.models.quarter_car import QuarterCar
 
@@ -188,7 +196,23 @@ def add_assessment(
     prefix: str = "",
     speed_m_s: float | None = None,
 ) -> list[Path]:
-    """One reconstruction's metrics, settings and its four (or three) figures."""
+    """One reconstruction's metrics, settings and its four (or three) figures.
+
+    Parameters
+    ----------
+    report : Report
+        The report being built.
+    title : str
+        The heading.
+    assessment : Assessment
+        The reconstruction's assessment.
+    directory : Path
+        The report folder (for the PNG files).
+    prefix : str
+        Prefix of the PNG file names.
+    speed_m_s : float, optional
+        Vehicle speed (m/s); PSDs over cycles/m when given.
+    """
     rec = assessment.reconstruction
     section = report.section(title)
     if rec.details.get("converged") is False:

@@ -18,6 +18,10 @@ from equiroad.report.style import figure_style, save_png
 if TYPE_CHECKING:  # pragma: no cover
     from equiroad.studies.paper_verification import VerificationResult
 
+__all__ = [
+    "verification_figures",
+]
+
 
 def verification_figures(result: VerificationResult, directory: str | Path) -> list[Path]:
     """Write ``sines_1_5hz.png``, ``sines_12_25hz.png`` and ``chirp_transfer.png``.

@@ -9,6 +9,15 @@ import numpy as np
 
 from equiroad.io.atomic import atomic_write
 
+__all__ = [
+    "DPI",
+    "RC",
+    "envelope",
+    "figure_style",
+    "pyplot",
+    "save_png",
+]
+
 #: Pixels per inch of every PNG: a 9 in wide figure is 900 px, sharp at 100 % zoom.
 DPI = 100
 
@@ -44,7 +53,17 @@ def figure_style():
 
 
 def save_png(fig, path: str | Path, close: bool = True) -> Path:
-    """Write ``fig`` as a PNG atomically; close it unless told otherwise."""
+    """Write ``fig`` as a PNG atomically; close it unless told otherwise.
+
+    Parameters
+    ----------
+    fig : object
+        A matplotlib figure.
+    path : str or Path
+        Output PNG file.
+    close : bool
+        Close the figure after writing.
+    """
     out = Path(path)
     with atomic_write(out, "wb") as handle:
         fig.savefig(handle, format="png", dpi=DPI)
@@ -58,6 +77,15 @@ def envelope(t: np.ndarray, x: np.ndarray, bins: int = 3000) -> tuple[np.ndarray
 
     A record of millions of samples drawn as-is is slow and no more readable than its
     envelope; short records are returned unchanged.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s).
+    x : ndarray
+        The signal.
+    bins : int
+        Number of bins.
     """
     t = np.asarray(t)
     x = np.asarray(x)

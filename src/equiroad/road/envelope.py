@@ -13,6 +13,12 @@ from scipy.ndimage import uniform_filter1d
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "MOVING_AVERAGE_CUTOFF",
+    "envelope_lowpass",
+    "envelope_moving_average",
+]
+
 #: -3 dB point of a moving average of unit length (cycles per length).
 MOVING_AVERAGE_CUTOFF = 0.4429
 _LOWPASS_ORDER = 2

@@ -20,6 +20,17 @@ from scipy.linalg import expm
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "BASE_LENGTH_M",
+    "GAP_FACTOR",
+    "INIT_LENGTH_M",
+    "SPEED_M_S",
+    "IriResult",
+    "golden_car_transition",
+    "international_roughness_index",
+    "uniform_profile",
+]
+
 K1, K2, C, MU = 653.0, 63.3, 6.0, 0.15
 SPEED_M_S = 80.0 / 3.6
 BASE_LENGTH_M = 0.25
@@ -29,7 +40,13 @@ GAP_FACTOR = 5.0
 
 
 def golden_car_transition(dx: float) -> tuple[np.ndarray, np.ndarray]:
-    """Exact discrete state transition ``ST`` and input vector ``PR`` for spacing ``dx``."""
+    """Exact discrete state transition ``ST`` and input vector ``PR`` for spacing ``dx``.
+
+    Parameters
+    ----------
+    dx : float
+        Profile spacing (m).
+    """
     a = np.array(
         [
             [0.0, 1.0, 0.0, 0.0],
@@ -100,6 +117,15 @@ def uniform_profile(
     distance: np.ndarray, elevation: np.ndarray, source: str = "profile"
 ) -> tuple[np.ndarray, np.ndarray, bool]:
     """Check a profile; resample irregular spacing onto the median spacing (warning).
+
+    Parameters
+    ----------
+    distance : ndarray
+        Distance (m).
+    elevation : ndarray
+        Elevation (m).
+    source : str
+        What the data is, for messages.
 
     Raises
     ------

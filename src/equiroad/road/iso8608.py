@@ -17,6 +17,20 @@ import numpy as np
 from equiroad.analysis.spectra import octave_bands, welch_psd
 from equiroad.errors import InputError
 
+__all__ = [
+    "ISO_CLASSES",
+    "N0",
+    "SPATIAL_BAND",
+    "WAVINESS",
+    "Classification",
+    "classify_profile",
+    "displacement_psd",
+    "gd_of_class",
+    "iso_class_of",
+    "road_excitation",
+    "road_profile",
+]
+
 N0 = 0.1  #: reference spatial frequency (cycles/m)
 WAVINESS = 2.0
 #: Spatial band of the synthesis by default (cycles/m): wavelengths 0.35 m to 90 m.
@@ -54,7 +68,17 @@ def iso_class_of(gd_n0: float) -> str:
 
 
 def displacement_psd(n: np.ndarray, gd_n0: float, waviness: float = WAVINESS) -> np.ndarray:
-    """G_d(n) = G_d(n0) (n/n0)^-w (m^3), for n in cycles/m."""
+    """G_d(n) = G_d(n0) (n/n0)^-w (m^3), for n in cycles/m.
+
+    Parameters
+    ----------
+    n : ndarray
+        Spatial frequencies (cycles/m).
+    gd_n0 : float
+        G_d(n0) (m^3) at n0 = 0.1 cycles/m.
+    waviness : float
+        PSD exponent w.
+    """
     n = np.asarray(n, dtype=float)
     with np.errstate(divide="ignore"):
         return gd_n0 * (n / N0) ** (-waviness)

@@ -35,6 +35,17 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, road_excitation
 
+__all__ = [
+    "ESTIMATORS",
+    "ROAD",
+    "SEEDS",
+    "SINE_DURATION_S",
+    "SINE_FS",
+    "SINE_WINDOW_S",
+    "run_comparison",
+    "wiener_bound",
+]
+
 SINE_FS = 10_000.0
 SINE_DURATION_S = 30.0
 SINE_WINDOW_S = (12.0, 18.0)

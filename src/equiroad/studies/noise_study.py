@@ -29,6 +29,19 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 
+__all__ = [
+    "CLASSES",
+    "DRIFT_M_S3",
+    "ESTIMATORS",
+    "NOISE_PCT",
+    "OFFSET_M_S2",
+    "SPEEDS_M_S",
+    "NoiseCase",
+    "estimators_of",
+    "run_noise_study",
+    "summarise",
+]
+
 CLASSES = ("A", "B", "C", "D")
 SPEEDS_M_S = (10.0, 20.0, 30.0)
 NOISE_PCT = (0.0, 1.0, 2.0, 5.0)
@@ -214,7 +227,13 @@ def run_noise_study(
 
 
 def summarise(cases: list[NoiseCase]) -> list[dict]:
-    """Mean error and correlation over roads and speeds, per scenario and estimator."""
+    """Mean error and correlation over roads and speeds, per scenario and estimator.
+
+    Parameters
+    ----------
+    cases : list[NoiseCase]
+        Every case of the study.
+    """
     keys = []
     for c in cases:
         key = (c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)

@@ -29,6 +29,20 @@ from equiroad.methods.vrpc_response import closed_loop_response
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
+__all__ = [
+    "AMPLITUDE_M",
+    "CHIRP_BAND_HZ",
+    "CHIRP_DURATION_S",
+    "CHIRP_EVALUATION_HZ",
+    "NOISE_HIGHPASS_HZ",
+    "PAPER_REPORTED",
+    "SINE_FREQUENCIES_HZ",
+    "ChirpCase",
+    "SineCase",
+    "VerificationResult",
+    "run_verification",
+]
+
 SINE_FREQUENCIES_HZ = (1.0, 5.0, 12.0, 25.0)
 AMPLITUDE_M = 0.003
 CHIRP_BAND_HZ = (0.1, 30.0)
@@ -57,7 +71,25 @@ PAPER_REPORTED: dict[str, Any] = {
 
 @dataclass(frozen=True)
 class SineCase:
-    """One constant-frequency case: truth, estimate and the error figures."""
+    """One constant-frequency case: truth, estimate and the error figures.
+
+    Attributes
+    ----------
+    frequency_hz : float
+        Frequency (Hz).
+    max_error_pct : float
+        Largest steady error, % of the amplitude.
+    oracle_error_pct : float
+        100 |1 - T| at that frequency.
+    time : ndarray
+        Sample times (s).
+    true_excitation : ndarray
+        The sine (m).
+    reconstruction : Reconstruction
+        Its reconstruction.
+    steady_start_s : float
+        Start (s) of the steady-state window.
+    """
 
     frequency_hz: float
     max_error_pct: float
@@ -70,7 +102,31 @@ class SineCase:
 
 @dataclass(frozen=True)
 class ChirpCase:
-    """The chirp case: H1 estimate from true to estimated excitation."""
+    """The chirp case: H1 estimate from true to estimated excitation.
+
+    Attributes
+    ----------
+    frequency_hz : ndarray
+        Frequencies (Hz) of the estimate.
+    h1 : ndarray
+        H1 estimate, true to estimated excitation.
+    coherence : ndarray
+        Its magnitude-squared coherence.
+    oracle : ndarray
+        The closed-loop response T(jw) there.
+    max_magnitude_error_pct : float
+        Largest |H1| - 1 (%).
+    at_frequency_hz : float
+        Where it is (Hz).
+    phase_deg_at_30hz : float
+        Phase of H1 at 30 Hz (deg).
+    time : ndarray
+        Sample times (s).
+    true_excitation : ndarray
+        The chirp (m).
+    reconstruction : Reconstruction
+        Its reconstruction.
+    """
 
     frequency_hz: np.ndarray = field(repr=False)
     h1: np.ndarray = field(repr=False)

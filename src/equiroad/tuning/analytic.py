@@ -45,6 +45,13 @@ from equiroad.tuning.grid import GridResult
 from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 
+__all__ = [
+    "AnalyticTuning",
+    "analytic_error",
+    "analytic_tune",
+    "stability_margins",
+]
+
 #: Frequencies at which the discrete loop response is evaluated, then interpolated.
 _RESPONSE_POINTS = 400
 
@@ -137,7 +144,23 @@ def analytic_error(
 
 def stability_margins(model: QuarterCar, kp: float, ki: float, kd: float, dt: float, loop: str):
     """Margins of a gain set: discrete spectral radius, kd against its bound, and the
-    gain and phase margins of the open loop C(jw) G(jw) (the loop is 1 + C G)."""
+    gain and phase margins of the open loop C(jw) G(jw) (the loop is 1 + C G).
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The vehicle model.
+    kp : float
+        Proportional gain.
+    ki : float
+        Integral gain (1/s).
+    kd : float
+        Derivative gain (s).
+    dt : float
+        Internal step (s).
+    loop : str
+        Loop variant, "explicit" or "implicit".
+    """
     f = np.logspace(-2, np.log10(0.45 / dt), 20_000)
     open_loop = pid_response(f, kp, ki, kd) * model.frequency_response(f)["unsprung_displacement"]
     phase = np.unwrap(np.angle(open_loop))

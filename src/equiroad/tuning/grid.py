@@ -35,6 +35,12 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 
+__all__ = [
+    "GridResult",
+    "grid_tune",
+    "simulate_block",
+]
+
 #: Gain sets per job at most; and samples x sets per job at most (memory of a job).
 _MAX_SETS_PER_JOB = 250
 _MAX_VALUES_PER_JOB = 25_000_000
@@ -172,7 +178,13 @@ class GridResult:
 
 
 def simulate_block(job: dict) -> tuple[np.ndarray, np.ndarray]:
-    """Job run by a worker: errors and divergence samples of a block of gain sets."""
+    """Job run by a worker: errors and divergence samples of a block of gain sets.
+
+    Parameters
+    ----------
+    job : dict
+        The block's gains, the case and the settings.
+    """
     model = QuarterCar(**job["model"])
     out, diverged_at = virtual_rpc_batch(
         job["accel"], job["fs"], job["gains"], model, dt=job["dt"], loop=job["loop"]

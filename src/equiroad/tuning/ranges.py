@@ -9,6 +9,13 @@ import numpy as np
 
 from equiroad.errors import InputError
 
+__all__ = [
+    "PAPER_RANGES",
+    "GainRange",
+    "parse_range",
+    "parse_ranges",
+]
+
 #: The paper's admissible intervals, 10 values each (Section 3).
 PAPER_RANGES = {"kp": "1:91:10", "ki": "0:100:10", "kd": "0:0.2:10"}
 
@@ -76,7 +83,17 @@ def parse_range(text: str, name: str = "range") -> GainRange:
 
 
 def parse_ranges(kp, ki, kd) -> list[GainRange]:
-    """The three gain ranges, each a :class:`GainRange` or ``low:high:count`` text."""
+    """The three gain ranges, each a :class:`GainRange` or ``low:high:count`` text.
+
+    Parameters
+    ----------
+    kp : object
+        Range of kp.
+    ki : object
+        Range of ki.
+    kd : object
+        Range of kd.
+    """
     return [
         r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")
         for name, r in (("kp", kp), ("ki", ki), ("kd", kd))

@@ -15,6 +15,13 @@ from equiroad.errors import InputError
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
+__all__ = [
+    "TrainingCase",
+    "default_training_case",
+    "road_like_excitation",
+    "training_case_from_files",
+]
+
 
 @dataclass(frozen=True)
 class TrainingCase:
@@ -54,6 +61,21 @@ def road_like_excitation(
     car starts at rest and the record has no jump at either end (which also keeps the
     analytic tuning's spectrum free of leakage), and scaled to a peak of
     ``amplitude_m``.
+
+    Parameters
+    ----------
+    duration_s : float
+        Length (s).
+    fs : float
+        Sample rate (Hz).
+    amplitude_m : float
+        Peak excitation (m).
+    band_hz : tuple[float, float]
+        Band (Hz).
+    seed : int
+        Random seed.
+    fade_in_s : float
+        Fade length (s) at each end.
     """
     rng = np.random.default_rng(seed)
     n = round(duration_s * fs) + 1

@@ -29,10 +29,13 @@ __all__ = [
     "DEFAULT_CHANNEL",
     "ChannelResult",
     "RecordingReconstruction",
+    "check_speed",
+    "check_units",
     "common_time_base",
     "reconstruct_recording",
     "resample",
     "select_channels",
+    "write_reconstruction_report",
 ]
 
 #: The channel reconstructed when none is named.
@@ -146,6 +149,17 @@ def select_channels(
 ) -> list[Channel]:
     """The channels to reconstruct: the names in ``columns``, all, or ``default``.
 
+    Parameters
+    ----------
+    recording : Recording
+        The recording read.
+    columns : Sequence[str] or None
+        Channel names; None for ``default``.
+    all_channels : bool
+        Take every channel.
+    default : str
+        The channel taken when none is named.
+
     Raises
     ------
     InputError
@@ -159,6 +173,13 @@ def select_channels(
 
 def resample(channel: Channel, fs: float) -> Channel:
     """A channel resampled to ``fs`` (Hz): polyphase, anti-aliased.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel.
+    fs : float
+        Sample rate (Hz).
 
     Raises
     ------
@@ -180,6 +201,15 @@ def common_time_base(
     channels: list[Channel], resample_hz: float | None, source: str | Path
 ) -> list[Channel]:
     """Put channels on one time base: only on request (``resample_hz``), never silently.
+
+    Parameters
+    ----------
+    channels : list[Channel]
+        The channels.
+    resample_hz : float or None
+        Common rate (Hz), or None: no resampling.
+    source : str or Path
+        The file, for messages.
 
     Raises
     ------
@@ -203,7 +233,18 @@ def common_time_base(
 
 
 def check_units(units: str | None) -> str | None:
-    """Validate a unit override for acceleration channels (m/s2, g, mm/s2)."""
+    """Validate a unit override for acceleration channels (m/s2, g, mm/s2).
+
+    Parameters
+    ----------
+    units : str or None
+        The override, or None for each channel's own unit.
+
+    Returns
+    -------
+    str or None
+        ``units``.
+    """
     if units is not None and units not in ACCELERATION:
         raise InputError(f"unknown unit {units!r}; use one of m/s2, g, mm/s2", "units")
     return units
@@ -288,7 +329,18 @@ def reconstruct_recording(
 
 
 def check_speed(speed_m_s: float | None) -> float | None:
-    """Validate a vehicle speed (m/s) given for a report: positive and finite, or None."""
+    """Validate a vehicle speed (m/s) given for a report: positive and finite, or None.
+
+    Parameters
+    ----------
+    speed_m_s : float or None
+        The speed.
+
+    Returns
+    -------
+    float or None
+        ``speed_m_s``.
+    """
     if speed_m_s is not None and not (np.isfinite(speed_m_s) and speed_m_s > 0):
         raise InputError(f"must be a positive speed in m/s, got {speed_m_s!r}", "speed_m_s")
     return speed_m_s

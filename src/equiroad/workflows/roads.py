@@ -19,7 +19,13 @@ __all__ = ["classify_file", "iri_file", "parse_band", "synthesise_road"]
 
 
 def parse_band(text: str) -> tuple[float, float]:
-    """``"low:high"`` in cycles/m as two numbers."""
+    """``"low:high"`` in cycles/m as two numbers.
+
+    Parameters
+    ----------
+    text : str
+        The text.
+    """
     try:
         low, high = (float(v) for v in str(text).split(":"))
     except ValueError:

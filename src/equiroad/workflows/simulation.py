@@ -67,7 +67,21 @@ def write_responses(
     inputs: tuple[str | Path, ...] = (),
 ) -> Path:
     """Write ``time`` and response columns: the stable CSV columns, or one channel per
-    response (with its SI unit) in any other format."""
+    response (with its SI unit) in any other format.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    columns : dict[str, ndarray]
+        ``time`` and the responses, in SI units.
+    fs : float
+        Sample rate (Hz).
+    overwrite : bool
+        Replace an existing file.
+    inputs : tuple of path
+        Input files the output must not replace.
+    """
     if format_of(path) == "csv":
         return write_csv(path, columns, overwrite=overwrite, inputs=inputs)
     start = float(columns["time"][0])
