@@ -52,9 +52,10 @@ def open_executor(
 
     Raises
     ------
+    MissingDependency
+        When Dask is not installed (the message gives the pip line).
     InputError
-        When Dask is not installed or the scheduler cannot be reached within
-        ``timeout_s``.
+        When the scheduler cannot be reached within ``timeout_s``.
     """
     if scheduler is None:
         with ProcessPoolExecutor(max_workers=max_workers or default_workers()) as pool:
