@@ -147,3 +147,16 @@ def test_tune_on_an_unstable_box_is_a_one_line_failure(capsys, tmp_path):
                             str(tmp_path / "t"))  # fmt: skip
     assert code == 1 and stdout == "" and err.count("\n") == 1
     assert "every gain set of the grid is unstable" in err and "Traceback" not in err
+
+
+def test_tune_and_batch_json_keys_carry_units(capsys, measured_csv, tmp_path):
+    code, out, err = run(capsys, "tune", "--analytic", "--kp-range", "10:40:3", "--ki-range",
+                         "0:0:1", "--kd-range", "0:0.1:3", "--duration", "3", "--out",
+                         str(tmp_path / "t"), "--json")  # fmt: skip
+    assert code == 0, err
+    best = json.loads(out)["best"]
+    assert best["error_m"] == best["error"] and 0 < best["error_m"] < 0.01
+    code, out, err = run(capsys, "batch", str(measured_csv), "--out", str(tmp_path / "b"), "--json")
+    row = json.loads(out)["files"][0]["channels"][0]
+    assert row["rms_excitation_m"] == row["rms_excitation"]
+    assert row["rms_accel_error_m_s2"] == row["rms_accel_error"]

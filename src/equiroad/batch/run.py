@@ -203,6 +203,8 @@ def batch_row(channel_summary: dict) -> dict:
     return {
         "channel": channel_summary["channel"],
         "duration_s": channel_summary["duration_s"],
+        "rms_accel_error_m_s2": channel_summary["rms_accel_error_m_s2"],
+        "rms_excitation_m": channel_summary["rms_excitation_m"],
         "rms_accel_error": channel_summary["rms_accel_error_m_s2"],
         "rms_excitation": channel_summary["rms_excitation_m"],
         "status": "ok",

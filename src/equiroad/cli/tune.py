@@ -105,7 +105,7 @@ def tune(
         typer.echo(
             f"{summary['method']} tuning ({summary.get('loop', loop)} loop, "
             f"{summary.get('training', 'training case')}): best kp={best['kp']:.6g} "
-            f"ki={best['ki']:.6g} kd={best['kd']:.6g}, error {best['error'] * 1e3:.4g} mm "
+            f"ki={best['ki']:.6g} kd={best['kd']:.6g}, error {best['error_m'] * 1e3:.4g} mm "
             f"({best['error_pct']:.3g} % of the band RMS)"
         )
     typer.echo(
@@ -115,7 +115,7 @@ def tune(
     if "margins" in summary:
         m = summary["margins"]
         typer.echo(
-            f"simulated error {summary['simulated_error'] * 1e3:.4g} mm; spectral radius "
+            f"simulated error {summary['simulated_error_m'] * 1e3:.4g} mm; spectral radius "
             f"{m['spectral_radius']:.7f}, gain margin {m['gain_margin']:.3g}, "
             f"phase margin {m['phase_margin_deg']:.3g} deg"
         )

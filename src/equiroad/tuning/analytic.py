@@ -213,10 +213,12 @@ class AnalyticTuning:
         """Plain data with ``best`` (the optimised gains), the grid's shape and margins."""
         out = self.grid.summary()
         out["best"] = self.gains | {
+            "error_m": self.error,
             "error": self.error,
             "error_pct": 100 * self.error / self.grid.reference_rms,
         }
         out["grid_best"] = self.grid.best()
+        out["simulated_error_m"] = self.simulated_error
         out["simulated_error"] = self.simulated_error
         out["simulated_error_pct"] = 100 * self.simulated_error / self.grid.reference_rms
         out["margins"] = self.margins

@@ -108,14 +108,18 @@ class GridResult:
     def best(self) -> dict:
         """The stable combination with the smallest error."""
         if np.all(self.unstable):
-            return {"kp": None, "ki": None, "kd": None, "error": None, "error_pct": None}
+            return {
+                "kp": None, "ki": None, "kd": None, "error_m": None, "error": None,
+                "error_pct": None,
+            }  # fmt: skip
         i, j, k = np.unravel_index(np.nanargmin(self.errors), self.errors.shape)
         error = float(self.errors[i, j, k])
         return {
             "kp": float(self.kp[i]),
             "ki": float(self.ki[j]),
             "kd": float(self.kd[k]),
-            "error": error,
+            "error_m": error,
+            "error": error,  # the older key, without its unit
             "error_pct": 100 * error / self.reference_rms,
         }
 
