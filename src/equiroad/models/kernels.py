@@ -14,6 +14,7 @@ __all__ = [
     "VRPC_STATE",
     "VRPC_STATE_SIZE",
     "propagate_foh",
+    "propagate_foh5",
     "vrpc_batch",
     "vrpc_chunk",
 ]
@@ -292,3 +293,34 @@ def vrpc_batch(
                         ei[g] = e_prev[g] = edd_prev[g] = 0.0
                 if last:
                     break
+
+
+@njit(cache=True)
+def propagate_foh5(phi, gam0, gam1, u, out_x):  # pragma: no cover - compiled
+    """x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1] from rest, for 5 states, one input.
+
+    ``phi`` has shape (5, 5), ``gam0`` and ``gam1`` (5,), ``u`` (N,), ``out_x`` (N, 5);
+    ``out_x[0]`` is zero. Written out (the state in locals) so nothing allocates and
+    the compiler keeps the state in registers.
+    """
+    n = u.shape[0]
+    x0 = x1 = x2 = x3 = x4 = 0.0
+    for k in range(n):
+        out_x[k, 0] = x0
+        out_x[k, 1] = x1
+        out_x[k, 2] = x2
+        out_x[k, 3] = x3
+        out_x[k, 4] = x4
+        if k == n - 1:
+            break
+        u0, u1 = u[k], u[k + 1]
+        n0 = phi[0, 0] * x0 + phi[0, 1] * x1 + phi[0, 2] * x2 + phi[0, 3] * x3 + phi[0, 4] * x4
+        n1 = phi[1, 0] * x0 + phi[1, 1] * x1 + phi[1, 2] * x2 + phi[1, 3] * x3 + phi[1, 4] * x4
+        n2 = phi[2, 0] * x0 + phi[2, 1] * x1 + phi[2, 2] * x2 + phi[2, 3] * x3 + phi[2, 4] * x4
+        n3 = phi[3, 0] * x0 + phi[3, 1] * x1 + phi[3, 2] * x2 + phi[3, 3] * x3 + phi[3, 4] * x4
+        n4 = phi[4, 0] * x0 + phi[4, 1] * x1 + phi[4, 2] * x2 + phi[4, 3] * x3 + phi[4, 4] * x4
+        x0 = n0 + gam0[0] * u0 + gam1[0] * u1
+        x1 = n1 + gam0[1] * u0 + gam1[1] * u1
+        x2 = n2 + gam0[2] * u0 + gam1[2] * u1
+        x3 = n3 + gam0[3] * u0 + gam1[3] * u1
+        x4 = n4 + gam0[4] * u0 + gam1[4] * u1

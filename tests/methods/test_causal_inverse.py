@@ -1,0 +1,95 @@
+"""The causal inverse: the quarter car's inverse run forward in time, one compiled pass."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from numpy.testing import assert_allclose
+
+import equiroad
+from equiroad.analysis.excitations import fade_ends
+from equiroad.methods.inverse import causal_inverse, inverse_state_space
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate
+
+AMPLITUDE_M = 0.004
+
+
+def _faded_sine(f_hz: float, fs: float, duration_s: float = 8.0):
+    """A sine faded in and out over 0.5 s: the car starts and ends at rest."""
+    t = np.arange(round(duration_s * fs) + 1) / fs
+    return t, fade_ends(t, AMPLITUDE_M * np.sin(2 * np.pi * f_hz * t), 0.5)
+
+
+@pytest.mark.parametrize("f_hz", [1.0, 2.0, 5.0, 12.0, 24.0])
+def test_exact_over_the_whole_record_for_every_car(vehicle, f_hz):
+    """Against the forward simulation (its own interpolation of h and h' is the rest):
+    measured 0.07 % of the amplitude at 2 kHz, the worst of 1-24 Hz and three cars."""
+    fs = 2000.0
+    _, h = _faded_sine(f_hz, fs)
+    accel = simulate(h, fs, vehicle, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    rec = causal_inverse(accel, fs, vehicle)
+    assert np.max(np.abs(rec.excitation - h)) < 1e-3 * AMPLITUDE_M  # every sample, ends too
+
+
+def test_error_falls_as_the_square_of_the_step():
+    """An interpolation error, not a model error: halving the step quarters it."""
+    errors = []
+    for fs in (1000.0, 2000.0, 4000.0):
+        _, h = _faded_sine(12.0, fs)
+        accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+        errors.append(np.max(np.abs(causal_inverse(accel, fs).excitation - h)))
+    assert_allclose(np.array(errors[:-1]) / np.array(errors[1:]), 4.0, rtol=0.15)
+
+
+def test_no_tyre_damping_is_the_algebraic_case():
+    car = QuarterCar(50.0, 400.0, 138200.0, 0.0, 19300.0, 2500.0)
+    a, b = inverse_state_space(car)
+    assert not np.any(a[4]) and b[4] == 0
+    fs = 2000.0
+    _, h = _faded_sine(5.0, fs)
+    accel = simulate(h, fs, car, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    assert np.max(np.abs(causal_inverse(accel, fs, car).excitation - h)) < 1e-3 * AMPLITUDE_M
+
+
+def test_a_one_second_record():
+    fs = 2000.0
+    _, h = _faded_sine(7.0, fs, duration_s=1.0)
+    accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    assert np.max(np.abs(causal_inverse(accel, fs).excitation - h)) < 1e-3 * AMPLITUDE_M
+
+
+def test_its_inverse_is_the_model():
+    """Re-simulating the estimate reproduces the measurement (to the interpolation)."""
+    fs = 2000.0
+    _, h = _faded_sine(10.0, fs)
+    accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    rec = causal_inverse(accel, fs)
+    assert np.sqrt(np.mean((rec.accel_simulated - accel) ** 2)) < 2e-3 * np.std(accel)
+
+
+@settings(max_examples=20, deadline=None)
+@given(
+    scale=st.floats(-10, 10, allow_nan=False),
+    seed=st.integers(0, 2**16),
+)
+def test_linear_in_the_measurement(scale, seed):
+    rng = np.random.default_rng(seed)
+    a1, a2 = rng.standard_normal((2, 400))
+    fs = 500.0
+    combined = causal_inverse(a1 + scale * a2, fs).excitation
+    parts = causal_inverse(a1, fs).excitation + scale * causal_inverse(a2, fs).excitation
+    assert_allclose(combined, parts, rtol=1e-9, atol=1e-12 * (1 + abs(scale)))
+
+
+def test_through_reconstruct_and_the_registry():
+    fs = 2000.0
+    _, h = _faded_sine(5.0, fs)
+    accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    rec = equiroad.reconstruct(accel, fs, method="inverse", form="causal")
+    assert rec.parameters["form"] == "causal"
+    assert_allclose(rec.excitation, causal_inverse(accel, fs).excitation)
+    with pytest.raises(equiroad.InputError, match="form: must be spectral or causal"):
+        equiroad.reconstruct(accel, fs, method="inverse", form="magic")
