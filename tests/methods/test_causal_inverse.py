@@ -93,3 +93,10 @@ def test_through_reconstruct_and_the_registry():
     assert_allclose(rec.excitation, causal_inverse(accel, fs).excitation)
     with pytest.raises(equiroad.InputError, match="form: must be spectral or causal"):
         equiroad.reconstruct(accel, fs, method="inverse", form="magic")
+
+
+def test_the_spectral_weights_are_refused_with_the_causal_form():
+    accel = np.zeros(1000)
+    for option in ({"pad_s": 2.0}, {"lowpass_hz": 100.0}, {"highpass_hz": 0.1}):
+        with pytest.raises(equiroad.InputError, match="does not apply to the causal inverse"):
+            equiroad.reconstruct(accel, 500.0, method="inverse", form="causal", **option)

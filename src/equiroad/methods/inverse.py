@@ -233,6 +233,10 @@ class InverseOptions:
 
 def _run(accel, fs, model, options: InverseOptions, progress) -> Reconstruction:
     if options.form == "causal":
+        given = [n for n in ("lowpass_hz", "pad_s") if getattr(options, n) is not None]
+        if given or options.highpass_hz != DEFAULT_HIGHPASS_HZ:
+            name = given[0] if given else "highpass_hz"
+            raise InputError("does not apply to the causal inverse (no weights, no padding)", name)
         return causal_inverse(accel, fs, model)
     return model_inverse(
         accel, fs, model, highpass_hz=options.highpass_hz, pad_s=options.pad_s,
