@@ -85,3 +85,27 @@ def test_convert_recording_round_trip(road_csv, tmp_path):
     assert_allclose(back.values, rec.channel("excitation").values, rtol=1e-12)
     with pytest.raises(InputError, match="refusing to overwrite the input"):
         convert_recording(road_csv, road_csv, overwrite=True)
+
+
+def test_info_shows_an_offset_as_the_mean(tmp_path, capsys):
+    """1 g of gravity left in an accelerometer shows as its mean (issue 13)."""
+    import json
+
+    from equiroad.cli.app import main
+    from equiroad.io.formats import write_recording
+    from equiroad.io.recording import Channel, Recording
+
+    t = np.arange(4000) / 1000.0
+    values = 1.0 + 0.2 * np.sin(2 * np.pi * 3 * t)  # in g
+    path = write_recording(tmp_path / "g.mat", Recording([Channel("FL", values, 1000.0, "g")]))
+    summary = read_recording(path).summary()["channels"][0]
+    assert_allclose(summary["mean"], np.mean(values), rtol=1e-12)
+    assert_allclose(summary["rms"], np.sqrt(np.mean(values**2)), rtol=1e-12)
+    assert (summary["min"], summary["max"]) == (np.min(values), np.max(values))
+    assert main(["info", str(path), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["channels"][0]["mean"] == pytest.approx(
+        1.0, abs=1e-3
+    )
+    assert main(["info", str(path)]) == 0
+    header, row = capsys.readouterr().out.splitlines()
+    assert header.split()[-4:] == ["mean", "RMS", "min", "max"] and row.split()[-4] == "1"

@@ -33,10 +33,18 @@ def info(
     if as_json:
         emit_json(summary)
         return
+    typer.echo(
+        f"{'channel':<24} {'unit':<8} {'rate':>13} {'samples':>18} {'duration':>12} "
+        f"{'mean':>11} {'RMS':>11} {'min':>11} {'max':>11}"
+    )
     for ch in summary["channels"]:
+        stats = " ".join(
+            f"{ch[k]:>11.4g}" if ch[k] is not None else f"{'-':>11}"
+            for k in ("mean", "rms", "min", "max")
+        )
         typer.echo(
             f"{ch['name']:<24} {ch['unit'] or '-':<8} {ch['fs']:>10g} Hz "
-            f"{ch['samples']:>10} samples {ch['duration_s']:>10.4g} s"
+            f"{ch['samples']:>10} samples {ch['duration_s']:>10.4g} s {stats}"
         )
 
 

@@ -93,7 +93,9 @@ class Recording:
         -------
         dict
             ``{"file": str, "channels": [{"name", "unit", "fs", "samples",
-            "duration_s"}, ...]}``; ``fs`` in Hz.
+            "duration_s", "mean", "rms", "min", "max"}, ...]}``; ``fs`` in Hz, the
+            statistics in the channel's own unit (so an offset, or 1 g of gravity in an
+            accelerometer, shows as a mean far from zero).
         """
         return {
             "file": str(self.source),
@@ -104,10 +106,25 @@ class Recording:
                     "fs": ch.fs,
                     "samples": int(ch.values.size),
                     "duration_s": ch.duration_s,
+                    **_statistics(ch.values),
                 }
                 for ch in self.channels
             ],
         }
+
+
+def _statistics(values: np.ndarray) -> dict[str, float | None]:
+    """Mean, RMS, minimum and maximum of the finite samples (None when there are none)."""
+    finite = np.asarray(values, dtype=float)
+    finite = finite[np.isfinite(finite)]
+    if finite.size == 0:
+        return {"mean": None, "rms": None, "min": None, "max": None}
+    return {
+        "mean": float(np.mean(finite)),
+        "rms": float(np.sqrt(np.mean(finite**2))),
+        "min": float(np.min(finite)),
+        "max": float(np.max(finite)),
+    }
 
 
 def check_one_time_base(path: str | Path, recording: Recording) -> None:
