@@ -100,3 +100,24 @@ def test_the_spectral_weights_are_refused_with_the_causal_form():
     for option in ({"pad_s": 2.0}, {"lowpass_hz": 100.0}, {"highpass_hz": 0.1}):
         with pytest.raises(equiroad.InputError, match="does not apply to the causal inverse"):
             equiroad.reconstruct(accel, 500.0, method="inverse", form="causal", **option)
+
+
+def test_the_cli_form_flag(tmp_path, capsys):
+    import json
+
+    from equiroad.cli.app import main
+    from equiroad.io.csv import read_csv, write_csv
+
+    fs = 2000.0
+    t, h = _faded_sine(5.0, fs, duration_s=2.0)
+    accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    src = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel})
+    out = tmp_path / "h.csv"
+    args = ["reconstruct", str(src), "-o", str(out), "--method", "inverse", "--form", "causal"]
+    assert main([*args, "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["channels"][0]["parameters"]["form"] == "causal"
+    as_read = read_csv(src).column("accel_unsprung")  # what the command saw (12 digits)
+    expected = causal_inverse(as_read, fs).excitation
+    assert_allclose(read_csv(out).column("excitation"), expected, rtol=1e-9, atol=1e-15)
+    code = main(["reconstruct", str(src), "-o", str(tmp_path / "x.csv"), "--form", "causal"])
+    assert code == 2 and "--form: does not apply to method 'vrpc'" in capsys.readouterr().err

@@ -14,6 +14,7 @@ __all__ = ["FLAGS", "one_line", "user_message"]
 FLAGS: dict[str, str] = {
     "contact_length_m": "--envelope",
     "duration_s": "--duration",
+    "form": "--form",
     "format": "--format",
     "fs": "--fs",
     "gd_n0": "--gd",

@@ -123,6 +123,12 @@ def reconstruct(
         typer.Option("--noise", help="kalman: noise RMS in m/s2 or share like 3% [estimated]."),
     ] = None,
     dt: DtOption = None,
+    form: Annotated[
+        str | None,
+        typer.Option(
+            "--form", help="inverse: spectral (frequency domain, default) or causal (one pass)."
+        ),
+    ] = None,
     report: ReportOption = None,
     speed: SpeedOption = None,
     force: ForceOption = False,
@@ -141,7 +147,7 @@ def reconstruct(
     )
 
     flags = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "highpass_hz": highpass}
-    options = estimator_options(method, flags | {"noise": noise}, gains)
+    options = estimator_options(method, flags | {"noise": noise, "form": form}, gains)
     check_units(units)
     models = load_models_or_default(model)
     format_of(output)
