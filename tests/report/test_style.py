@@ -27,3 +27,14 @@ def test_envelope_keeps_the_extremes_and_the_order_of_time(x, bins):
     # every point drawn is a sample of the record
     idx = np.rint(tt / 0.001).astype(int)
     assert np.array_equal(x[idx], xx)
+
+
+def test_titles_carry_each_methods_own_settings():
+    from equiroad.report.figures import method_title
+
+    vrpc = {"kp": 25.0, "ki": 0.0, "kd": 0.194, "dt": 1e-5, "steps_per_sample": 100,
+            "loop": "explicit", "highpass_hz": None}  # fmt: skip
+    assert method_title("vrpc", vrpc) == "vrpc: kp=25, ki=0, kd=0.194, dt=1e-05, loop=explicit"
+    kalman = {"noise_rms": 0.01, "shaping_corner_hz": 60.0, "highpass_hz": 0.1}
+    title = method_title("kalman", kalman)
+    assert "kp" not in title and "None" not in title and "shaping_corner_hz=60" in title

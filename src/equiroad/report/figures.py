@@ -26,6 +26,7 @@ __all__ = [
     "classification_figure",
     "excitation_figure",
     "excitation_psd_figure",
+    "method_title",
     "reconstruction_figure",
     "transfer_figure",
     "tuning_heatmaps",
@@ -59,15 +60,37 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     ax3.plot(rec.time, rec.accel_measured - rec.accel_simulated, lw=0.8, color="C3")
     ax3.set_ylabel("accel. error (m/s²)")
     ax3.set_xlabel("time (s)")
-    p = rec.parameters
     fig.suptitle(
-        f"{rec.method}: kp={p.get('kp')}, ki={p.get('ki')}, kd={p.get('kd')}, "
+        f"{method_title(rec.method, rec.parameters)}; "
         f"RMS accel. error {rec.rms_accel_error:.3g} m/s²"
     )
     fig.tight_layout()
     if path is not None:
         save_png(fig, path, close=False)
     return fig
+
+
+def method_title(method: str, parameters: dict) -> str:
+    """``method: name=value, ...`` of the method's own numeric and text settings.
+
+    Parameters
+    ----------
+    method : str
+        The estimator's name.
+    parameters : dict
+        Its settings (``Reconstruction.parameters``); None values and the internal step
+        count are left out, so each method shows only what it has.
+
+    Returns
+    -------
+    str
+    """
+    shown = [
+        f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+        for k, v in parameters.items()
+        if v is not None and k != "steps_per_sample" and isinstance(v, int | float | str)
+    ]
+    return f"{method}: {', '.join(shown)}" if shown else method
 
 
 def tuning_heatmaps(result, directory: str | Path) -> list[Path]:
