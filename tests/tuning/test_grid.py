@@ -93,3 +93,26 @@ def test_training_pair_from_files(tmp_path, case):
     slow = write_csv(tmp_path / "slow.csv", {"time": t * 2, "accel_unsprung": case.accel})
     with pytest.raises(InputError, match="sample rate 500 Hz but"):
         training_case_from_files(exc, slow)
+
+
+def test_an_optimum_on_the_border_of_the_box_is_said():
+    from equiroad.tuning.grid import on_border
+
+    kp, ki, kd = np.linspace(1, 91, 10), np.linspace(0, 100, 10), np.array([0.194])
+    best = {"kp": 91.0, "ki": 0.0, "kd": 0.194}
+    assert on_border(best, kp, ki, kd) == [
+        {"gain": "kp", "end": "high", "value": 91.0},
+        {"gain": "ki", "end": "low", "value": 0.0},
+    ]  # kd: a range of one value has no border
+    assert on_border({"kp": 46.0, "ki": 50.0, "kd": 0.194}, kp, ki, kd) == []
+    assert on_border({"kp": None, "ki": None, "kd": None}, kp, ki, kd) == []
+
+
+def test_tune_says_when_the_optimum_is_on_the_border(capsys, tmp_path):
+    from equiroad.cli.app import main
+
+    box = ["--kp-range", "1:10:4", "--ki-range", "0:0:1", "--kd-range", "0:0.1:3"]
+    code = main(["tune", "--analytic", *box, "--duration", "3", "--out", str(tmp_path / "t")])
+    out = capsys.readouterr().out
+    assert code == 0
+    assert "best kp is on the high end of its range (10)" in out and "widen --kp-range" in out

@@ -108,6 +108,11 @@ def tune(
             f"ki={best['ki']:.6g} kd={best['kd']:.6g}, error {best['error_m'] * 1e3:.4g} mm "
             f"({best['error_pct']:.3g} % of the band RMS)"
         )
+    for b in summary.get("on_border", []):
+        typer.echo(
+            f"best {b['gain']} is on the {b['end']} end of its range ({b['value']:g}): the "
+            f"optimum may lie outside; widen --{b['gain']}-range"
+        )
     typer.echo(
         f"grid {'x'.join(map(str, summary['grid_shape']))}, {summary['unstable_count']} "
         f"unstable, {summary['wall_s']:.2f} s; files in {out}"

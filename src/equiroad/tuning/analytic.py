@@ -41,7 +41,7 @@ from equiroad.methods.vrpc_response import (
     spectral_radius,
 )
 from equiroad.models.quarter_car import QuarterCar
-from equiroad.tuning.grid import GridResult
+from equiroad.tuning.grid import GridResult, on_border
 from equiroad.tuning.ranges import PAPER_RANGES, GainRange, parse_ranges
 from equiroad.tuning.training import TrainingCase
 
@@ -217,6 +217,7 @@ class AnalyticTuning:
             "error": self.error,
             "error_pct": 100 * self.error / self.grid.reference_rms,
         }
+        out["on_border"] = on_border(self.gains, self.grid.kp, self.grid.ki, self.grid.kd)
         out["grid_best"] = self.grid.best()
         out["simulated_error_m"] = self.simulated_error
         out["simulated_error"] = self.simulated_error

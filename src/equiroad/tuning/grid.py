@@ -38,6 +38,7 @@ from equiroad.tuning.training import TrainingCase
 __all__ = [
     "GridResult",
     "grid_tune",
+    "on_border",
     "simulate_block",
 ]
 
@@ -45,6 +46,35 @@ __all__ = [
 _MAX_SETS_PER_JOB = 250
 _MAX_VALUES_PER_JOB = 25_000_000
 #: Seconds at the start of the training record left out of the error (loop start-up).
+
+
+def on_border(best: dict, kp: np.ndarray, ki: np.ndarray, kd: np.ndarray) -> list[dict]:
+    """The best gains that sit on an end of their range: the optimum may lie outside.
+
+    Parameters
+    ----------
+    best : dict
+        ``kp``, ``ki``, ``kd`` of the optimum (None when every set diverged).
+    kp, ki, kd : ndarray
+        The values searched for each gain; a range of one value has no border.
+
+    Returns
+    -------
+    list of dict
+        ``{"gain", "end" ("low" or "high"), "value"}`` per gain on the border.
+    """
+    out = []
+    for name, values in (("kp", kp), ("ki", ki), ("kd", kd)):
+        value = best.get(name)
+        low, high = float(np.min(values)), float(np.max(values))
+        if value is None or high <= low:
+            continue
+        tol = 1e-9 * (high - low)
+        if abs(value - low) <= tol:
+            out.append({"gain": name, "end": "low", "value": low})
+        elif abs(value - high) <= tol:
+            out.append({"gain": name, "end": "high", "value": high})
+    return out
 
 
 @dataclass(frozen=True)
@@ -124,10 +154,12 @@ class GridResult:
         }
 
     def summary(self) -> dict:
-        """Plain data: ``best``, ``grid_shape``, ``unstable_count``, ``wall_s``, ..."""
+        """Plain data: ``best``, ``on_border``, ``grid_shape``, ``unstable_count``, ..."""
+        best = self.best()
         return {
             "method": self.method,
-            "best": self.best(),
+            "best": best,
+            "on_border": on_border(best, self.kp, self.ki, self.kd),
             "grid_shape": list(self.errors.shape),
             "unstable_count": int(np.sum(self.unstable)),
             "unstable": self.unstable_list(),
