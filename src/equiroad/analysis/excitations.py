@@ -7,6 +7,8 @@ import numpy as np
 from equiroad.constants import FADE_S
 
 __all__ = [
+    "event_excitation",
+    "event_profile",
     "fade_ends",
     "linear_chirp",
     "sine",
@@ -78,3 +80,112 @@ def linear_chirp(
     phase = 2 * np.pi * (f0_hz * t + 0.5 * rate * t * t)
     freq = f0_hz + rate * t
     return t, amplitude_m * np.sin(phase), amplitude_m * 2 * np.pi * freq * np.cos(phase)
+
+
+def _rounded_step(x: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
+    """0 -> 1 over ``length`` as a half cosine (0 for x < 0, 1 beyond), and its slope."""
+    if length <= 0:
+        return (x >= 0).astype(float), np.zeros_like(x)
+    phase = np.pi * np.clip(x / length, 0.0, 1.0)
+    inside = (x > 0) & (x < length)
+    return 0.5 - 0.5 * np.cos(phase), np.where(inside, 0.5 * np.pi / length * np.sin(phase), 0.0)
+
+
+def event_profile(
+    kind: str, x_m: np.ndarray, height_m: float, length_m: float, rounding_m: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """A durability event over distance: elevation (m) and its slope (m/m).
+
+    Parameters
+    ----------
+    kind : {"bump", "pothole", "kerb"}
+        ``"bump"``: a raised cosine, h = H (1 - cos(2 pi x / L)) / 2 over 0 <= x <= L.
+        ``"pothole"``: a dip of depth H and length L whose edges are rounded with half
+        cosines over ``rounding_m`` each (flat bottom between them).
+        ``"kerb"``: a step up of H at x = 0, its edge rounded with a half cosine over
+        ``rounding_m`` (the elevation stays H after it); ``length_m`` is not used.
+    x_m : array_like
+        Distance (m) from the event's start.
+    height_m : float
+        Height H (m) of the bump or kerb, depth of the pothole (positive).
+    length_m : float
+        Length L (m) of the bump or pothole.
+    rounding_m : float
+        Length (m) of each rounded edge of a pothole or kerb; 0 for a sharp edge.
+
+    Returns
+    -------
+    elevation, slope : ndarray
+        h(x) in m and dh/dx.
+    """
+    x = np.asarray(x_m, dtype=float)
+    if kind == "bump":
+        inside = (x >= 0) & (x <= length_m)
+        w = 2 * np.pi / length_m
+        h = np.where(inside, 0.5 * height_m * (1 - np.cos(w * x)), 0.0)
+        return h, np.where(inside, 0.5 * height_m * w * np.sin(w * x), 0.0)
+    if kind == "pothole":
+        r = min(rounding_m, 0.5 * length_m)
+        down, d_down = _rounded_step(x, r)
+        up, d_up = _rounded_step(x - (length_m - r), r)
+        return -height_m * (down - up), -height_m * (d_down - d_up)
+    if kind == "kerb":
+        step, d_step = _rounded_step(x, rounding_m)
+        return height_m * step, height_m * d_step
+    from equiroad.errors import InputError
+
+    raise InputError(f"unknown event {kind!r}; use bump, pothole or kerb", "kind")
+
+
+def event_excitation(
+    kind: str,
+    height_m: float,
+    length_m: float,
+    speed_m_s: float,
+    fs: float,
+    duration_s: float,
+    start_s: float = 1.0,
+    rounding_m: float = 0.0,
+    envelope_m: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A durability event driven over at a constant speed: ``(time, h, h')``.
+
+    Parameters
+    ----------
+    kind : {"bump", "pothole", "kerb"}
+        The event (see :func:`event_profile`).
+    height_m, length_m : float
+        Its height or depth (m) and length (m).
+    speed_m_s : float
+        Vehicle speed (m/s).
+    fs : float
+        Sample rate (Hz).
+    duration_s : float
+        Record length (s).
+    start_s : float
+        When the wheel reaches the event (s); the car is at rest before.
+    rounding_m : float
+        Edge rounding (m) of a pothole or kerb.
+    envelope_m : float, optional
+        Tyre contact length (m): the tyre sees the event averaged over it (a centred
+        moving average, applied to h and h' alike, so h' stays the rate of h).
+
+    Returns
+    -------
+    time, h, h_rate : ndarray
+        Time (s), excitation (m) and its rate (m/s), exact without enveloping.
+    """
+    t = np.arange(round(duration_s * fs) + 1) / fs
+    h, slope = event_profile(kind, speed_m_s * (t - start_s), height_m, length_m, rounding_m)
+    rate = speed_m_s * slope
+    if envelope_m:
+        from scipy.ndimage import uniform_filter1d
+
+        from equiroad.errors import InputError
+
+        if not (np.isfinite(envelope_m) and envelope_m > 0):
+            raise InputError(f"must be a positive length in m, got {envelope_m!r}", "envelope_m")
+        size = max(1, round(envelope_m * fs / speed_m_s))
+        h = uniform_filter1d(h, size, mode="nearest")
+        rate = uniform_filter1d(rate, size, mode="nearest")
+    return t, h, rate
