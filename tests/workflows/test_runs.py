@@ -90,3 +90,35 @@ def test_reconstruction_save_in_any_format(tmp_path):
     summary = rec.summary()
     assert summary["samples"] == 1500 and summary["fs_hz"] == pytest.approx(fs)
     assert summary["parameters"]["kp"] == 25.0 and json.dumps(summary)
+
+
+def test_the_quality_figure_is_the_resimulated_error(two_wheels, capsys):
+    """Kalman fits its own measurement in the loop (errors of 1e-14 m/s^2); the error of
+    the model driven open loop by its estimate is what tells the truth (issue 13)."""
+    from equiroad.cli.app import main
+    from equiroad.methods.assessment import resimulate
+
+    result = reconstruct_recording(two_wheels, all_channels=True, method="kalman")
+    channel = result.summary()["channels"][0]
+    rec = result.channels[0].reconstruction
+    expected = np.sqrt(np.mean((rec.accel_measured - resimulate(rec)) ** 2))
+    assert channel["resimulated_accel_error_m_s2"] == pytest.approx(expected, rel=1e-12)
+    assert channel["resimulated_accel_error_pct"] == pytest.approx(
+        100 * expected / channel["rms_accel_measured_m_s2"], rel=1e-12
+    )
+    assert channel["rms_accel_error_m_s2"] < 1e-6 < channel["resimulated_accel_error_m_s2"]
+    assert channel["excitation_ptp_m"] == pytest.approx(np.ptp(rec.excitation))
+    out = two_wheels.with_name("h.csv")
+    assert main(["reconstruct", str(two_wheels), "-o", str(out), "--all"]) == 0
+    text = capsys.readouterr().out
+    assert "re-simulated acceleration error" in text and "in-loop error" in text
+
+
+def test_no_resimulated_error_for_a_protocol_model(two_wheels):
+    from equiroad.models.protocol import LinearQuarterCarModel
+
+    models = {"default": LinearQuarterCarModel(equiroad.QuarterCar.paper())}
+    result = reconstruct_recording(two_wheels, ["FL"], models=models, dt=1e-4)
+    channel = result.summary()["channels"][0]
+    assert channel["resimulated_accel_error_m_s2"] is None
+    assert channel["resimulated_accel_error_pct"] is None

@@ -172,10 +172,13 @@ def reconstruct(
         emit_json(summary)
         return
     for entry in summary["channels"]:
+        resim = entry["resimulated_accel_error_pct"]
+        quality = "" if resim is None else f"re-simulated acceleration error {resim:.3g} % of "
         typer.echo(
-            f"{entry['channel']}: RMS acceleration error {entry['rms_accel_error_m_s2']:.4g} m/s² "
-            f"(measured RMS {entry['rms_accel_measured_m_s2']:.4g}), excitation RMS "
-            f"{entry['rms_excitation_m'] * 1e3:.4g} mm"
+            f"{entry['channel']}: {quality}measured RMS {entry['rms_accel_measured_m_s2']:.4g} "
+            f"m/s² (in-loop error {entry['rms_accel_error_m_s2']:.4g} m/s²), excitation RMS "
+            f"{entry['rms_excitation_m'] * 1e3:.4g} mm, peak to peak "
+            f"{entry['excitation_ptp_m'] * 1e3:.4g} mm"
         )
     typer.echo(f"wrote {output}: {summary['samples']} samples at {summary['fs_hz']:g} Hz")
     if report is not None:

@@ -113,9 +113,9 @@ class Reconstruction:
         dict
             ``method``, ``samples``, ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``
             (in the loop), ``rms_accel_measured_m_s2``, ``rms_excitation_m`` (about the
-            mean), ``parameters`` (the estimator's settings), ``details`` when the
-            estimator has any, ``noise_rms_m_s2`` when it assumed a noise level. The
-            older key names without units (``fs``, ``rms_accel_error``,
+            mean), ``excitation_ptp_m`` (peak to peak), ``parameters`` (the estimator's
+            settings), ``details`` when the estimator has any, ``noise_rms_m_s2`` when it
+            assumed a noise level. The older key names without units (``fs``, ``rms_accel_error``,
             ``rms_accel_measured``, ``rms_excitation``, ``noise_rms``) are there too, as
             deprecated aliases with the same values.
         """
@@ -127,6 +127,7 @@ class Reconstruction:
             "rms_accel_error_m_s2": self.rms_accel_error,
             "rms_accel_measured_m_s2": self.rms_accel_measured,
             "rms_excitation_m": self.rms_excitation,
+            "excitation_ptp_m": float(np.ptp(self.excitation)),
             "parameters": _plain(self.parameters),
         }
         if self.details:

@@ -34,6 +34,7 @@ __all__ = [
     "common_time_base",
     "reconstruct_recording",
     "resample",
+    "resimulated_error",
     "select_channels",
     "write_reconstruction_report",
 ]
@@ -51,14 +52,34 @@ class ChannelResult:
     name : str
         The channel's name in the recording.
     reconstruction : Reconstruction
+        Its reconstruction.
+    resimulated_error_m_s2 : float or None
+        RMS (m/s^2) of the measurement minus the model driven open loop by the estimate
+        (:func:`resimulated_error`); None for a protocol model.
     """
 
     name: str
     reconstruction: Reconstruction
+    resimulated_error_m_s2: float | None = None
 
     def summary(self) -> dict[str, Any]:
-        """``{"channel": name}`` and :meth:`Reconstruction.summary`."""
-        return {"channel": self.name} | self.reconstruction.summary()
+        """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
+
+        Returns
+        -------
+        dict
+            With ``resimulated_accel_error_m_s2`` (RMS of the measurement minus the
+            model driven open loop by the estimate) and ``resimulated_accel_error_pct``
+            (of the measured RMS), both None for a protocol model (no re-simulation).
+        """
+        out = {"channel": self.name} | self.reconstruction.summary()
+        error = self.resimulated_error_m_s2
+        measured = out["rms_accel_measured_m_s2"]
+        out["resimulated_accel_error_m_s2"] = error
+        out["resimulated_accel_error_pct"] = (
+            None if error is None or measured == 0 else 100 * error / measured
+        )
+        return out
 
 
 @dataclass(frozen=True)
@@ -316,7 +337,7 @@ def reconstruct_recording(
                 progress(offset + k, total)
 
         rec = reconstruct(accel, ch.fs, model, method, progress=channel_progress, **options)
-        results.append(ChannelResult(ch.name, rec))
+        results.append(ChannelResult(ch.name, rec, resimulated_error(rec)))
         done += ch.values.size
     return RecordingReconstruction(
         Path(path),
@@ -326,6 +347,30 @@ def reconstruct_recording(
         dict(options),
         _time.perf_counter() - start,
     )
+
+
+def resimulated_error(rec: Reconstruction) -> float | None:
+    """RMS (m/s^2) of the measurement minus the model driven open loop by the estimate.
+
+    Unlike the in-loop error, this is what a rig or a simulation driven by the drive
+    file would reproduce.
+
+    Parameters
+    ----------
+    rec : Reconstruction
+        The reconstruction.
+
+    Returns
+    -------
+    float or None
+        None when the reconstruction carries no model (a protocol model).
+    """
+    from equiroad.methods.assessment import resimulate
+
+    simulated = resimulate(rec)
+    if simulated is None:
+        return None
+    return float(np.sqrt(np.mean((rec.accel_measured - simulated) ** 2)))
 
 
 def check_speed(speed_m_s: float | None) -> float | None:
