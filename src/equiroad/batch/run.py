@@ -267,9 +267,27 @@ def run_batch(
     command_line : str, optional
         The command line recorded in the reports.
     """
+    return _run_jobs(
+        inputs, out_dir, config, load_config(config), executor, progress, report_dir,
+        speed_m_s, command_line,
+    )  # fmt: skip
+
+
+def _run_jobs(
+    inputs: list[Path],
+    out_dir: Path,
+    config: Path | None,
+    loaded: tuple[dict, str],
+    executor: Executor | None,
+    progress: Callable[[int, int], None] | None,
+    report_dir: Path | None,
+    speed_m_s: float | None,
+    command_line: str | None,
+) -> list[dict]:
+    """:func:`run_batch` with the config already read (``load_config``'s result)."""
     from equiroad.executors import open_executor
 
-    settings, config_digest = load_config(config)
+    settings, config_digest = loaded
     fmt = settings.get("output_format", "csv")
     jobs = []
     for path in inputs:
@@ -422,13 +440,13 @@ def batch_to(
         from equiroad.report.pages import check_report_dir
 
         check_report_dir(report_dir)
-    load_config(config)  # a bad config fails before any folder is made
+    loaded = load_config(config)  # a bad config fails before any folder is made
     Path(out_dir).mkdir(exist_ok=True)
     if report_dir is not None:
         Path(report_dir).mkdir(exist_ok=True)
-    results = run_batch(
-        inputs, Path(out_dir), config, executor=executor, progress=progress,
-        report_dir=report_dir, speed_m_s=speed_m_s, command_line=command_line,
+    results = _run_jobs(
+        inputs, Path(out_dir), config, loaded, executor, progress, report_dir, speed_m_s,
+        command_line,
     )  # fmt: skip
     rows = summary_rows(results)
     summary = write_summary_csv(Path(out_dir) / "summary.csv", rows)

@@ -12,6 +12,7 @@ __all__ = ["FLAGS", "one_line", "user_message"]
 
 #: Python parameter -> the flag that sets it (the same in every command that has it).
 FLAGS: dict[str, str] = {
+    "add_noise_pct": "--add-noise",
     "contact_length_m": "--envelope",
     "duration_s": "--duration",
     "form": "--form",

@@ -117,7 +117,6 @@ def verify(
     """Run the paper's Section 4 verification (sines 1/5/12/25 Hz, chirp 0.1-30 Hz)."""
     from equiroad.cli.progress import progress_bar
     from equiroad.constants import PAPER_DT_S
-    from equiroad.errors import InputError
     from equiroad.io.gains_file import resolve_gains
     from equiroad.io.model_file import load_model_or_default
     from equiroad.methods.vrpc_common import check_loop
@@ -130,11 +129,6 @@ def verify(
         noise_pct = old_noise
     if add_noise is not None:
         noise_pct = parse_percentage(add_noise, "--add-noise")
-    import math
-
-    if not (math.isfinite(noise_pct) and noise_pct >= 0):
-        flag = "--add-noise" if add_noise is not None else "--noise"
-        raise InputError(f"{flag}: must be a non-negative percentage, got {noise_pct!r}")
     vehicle = load_model_or_default(model)
     with progress_bar() as update:
         summary = verify_to(

@@ -12,7 +12,7 @@ from equiroad.errors import InputError
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["describe", "format_of", "read_recording", "write_recording"]
+__all__ = ["format_of", "read_recording", "write_recording"]
 
 
 def format_of(path: str | Path, format: str | None = None) -> str:
@@ -81,14 +81,3 @@ def write_recording(
     if kind.write is None:
         raise InputError(f"{path}: format {kind.name!r} cannot be written", parameter="format")
     return kind.write(path, recording, overwrite=overwrite, **options)
-
-
-def describe(recording: Recording) -> dict:
-    """Channels, units, rates and durations as plain data; see :meth:`Recording.summary`.
-
-    Parameters
-    ----------
-    recording : Recording
-        The channels to write.
-    """
-    return recording.summary()
