@@ -2,11 +2,19 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import pytest
 
+import equiroad
+from equiroad.methods.conditioning import Conditioning
 from equiroad.models.quarter_car import QuarterCar
+
+#: The paper's method as the paper runs it: vrpc on the record as it is, from rest.
+paper_reconstruct = functools.partial(
+    equiroad.reconstruct, method="vrpc", conditioning=Conditioning.as_measured()
+)
 
 #: A heavy SUV corner and a light city car: parameters far from Table 1.
 OTHER_VEHICLES = {

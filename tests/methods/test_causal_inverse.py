@@ -10,6 +10,7 @@ from numpy.testing import assert_allclose
 
 import equiroad
 from equiroad.analysis.excitations import fade_ends
+from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.inverse import causal_inverse, inverse_state_space
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
@@ -88,18 +89,44 @@ def test_through_reconstruct_and_the_registry():
     fs = 2000.0
     _, h = _faded_sine(5.0, fs)
     accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
-    rec = equiroad.reconstruct(accel, fs, method="inverse", form="causal")
+    as_it_is = Conditioning.as_measured()
+    rec = equiroad.reconstruct(accel, fs, method="inverse", form="causal", conditioning=as_it_is)
     assert rec.parameters["form"] == "causal"
     assert_allclose(rec.excitation, causal_inverse(accel, fs).excitation)
+    assert equiroad.reconstruct(accel, fs).parameters["form"] == "causal"  # the default
     with pytest.raises(equiroad.InputError, match="form: must be spectral or causal"):
         equiroad.reconstruct(accel, fs, method="inverse", form="magic")
 
 
 def test_the_spectral_weights_are_refused_with_the_causal_form():
     accel = np.zeros(1000)
-    for option in ({"pad_s": 2.0}, {"lowpass_hz": 100.0}, {"highpass_hz": 0.1}):
-        with pytest.raises(equiroad.InputError, match="does not apply to the causal inverse"):
+    for option in ({"pad_s": 2.0}, {"highpass_hz": 0.1}):
+        with pytest.raises(equiroad.InputError, match="applies to the spectral form only"):
             equiroad.reconstruct(accel, 500.0, method="inverse", form="causal", **option)
+    with pytest.raises(equiroad.InputError, match="lowpass_form: applies to the causal form"):
+        equiroad.reconstruct(accel, 500.0, form="spectral", lowpass_form="causal")
+
+
+@pytest.mark.parametrize("shape", ["zero-phase", "causal"])
+def test_the_optional_lowpass(shape):
+    """A 5 Hz sine with 40 Hz noise, the low-pass at 15 Hz: the noise in the estimate falls
+    by more than 10x; the zero-phase form keeps the sine within 0.1 % at every sample,
+    ends included (the causal form delays it)."""
+    fs = 2000.0
+    t, h = _faded_sine(5.0, fs)
+    accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    noise = fade_ends(t, 2.0 * np.sin(2 * np.pi * 40 * t), 0.5)
+    as_it_is = Conditioning.as_measured()
+
+    def run(a, **lowpass):
+        return equiroad.reconstruct(a, fs, conditioning=as_it_is, **lowpass).excitation
+
+    options = {"lowpass_hz": 15.0, "lowpass_form": shape}
+    noise_in = np.std(run(accel + noise) - run(accel))
+    noise_out = np.std(run(accel + noise, **options) - run(accel, **options))
+    assert noise_out < 0.1 * noise_in
+    if shape == "zero-phase":
+        assert np.max(np.abs(run(accel, **options) - h)) < 1e-3 * AMPLITUDE_M
 
 
 def test_the_cli_form_flag(tmp_path, capsys):
@@ -113,11 +140,13 @@ def test_the_cli_form_flag(tmp_path, capsys):
     accel = simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
     src = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel})
     out = tmp_path / "h.csv"
-    args = ["reconstruct", str(src), "-o", str(out), "--method", "inverse", "--form", "causal"]
+    args = ["reconstruct", str(src), "-o", str(out), "--method", "inverse", "--form", "causal",
+            "--record", "from-rest", "--keep-mean"]  # fmt: skip
     assert main([*args, "--json"]) == 0
     assert json.loads(capsys.readouterr().out)["channels"][0]["parameters"]["form"] == "causal"
     as_read = read_csv(src).column("accel_unsprung")  # what the command saw (12 digits)
     expected = causal_inverse(as_read, fs).excitation
     assert_allclose(read_csv(out).column("excitation"), expected, rtol=1e-9, atol=1e-15)
-    code = main(["reconstruct", str(src), "-o", str(tmp_path / "x.csv"), "--form", "causal"])
+    code = main(["reconstruct", str(src), "-o", str(tmp_path / "x.csv"), "--form", "causal",
+                 "--method", "vrpc"])  # fmt: skip
     assert code == 2 and "--form: does not apply to method 'vrpc'" in capsys.readouterr().err

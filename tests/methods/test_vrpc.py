@@ -21,7 +21,7 @@ from equiroad.methods.vrpc_response import (
     spectral_radius,
 )
 from equiroad.models.quarter_car import QuarterCar
-from tests.conftest import OTHER_VEHICLES
+from tests.conftest import OTHER_VEHICLES, paper_reconstruct
 
 GAIN_SETS = [(25.0, 0.0, 0.194), (10.0, 30.0, 0.05), (60.0, 5.0, 0.0)]
 
@@ -74,7 +74,7 @@ def test_steady_state_sine_matches_closed_loop_oracle(vehicle, frequency_hz):
     fs, amplitude, duration = 10_000.0, 0.003, 10.0
     t, h, hd = sine(amplitude, frequency_hz, duration, fs)
     measured = equiroad.simulate(h, fs, vehicle, excitation_rate=hd).accel_unsprung
-    rec = equiroad.reconstruct(measured, fs, vehicle, kp=kp, ki=ki, kd=kd)
+    rec = paper_reconstruct(measured, fs, vehicle, kp=kp, ki=ki, kd=kd)
     big_t = closed_loop_response(vehicle, frequency_hz, kp, ki, kd)
     w = 2 * np.pi * frequency_hz
     predicted = amplitude * np.abs(big_t) * np.sin(w * t + np.angle(big_t))
@@ -91,7 +91,7 @@ def test_oracle_with_integral_gain_in_time_domain():
     fs, amplitude, duration = 5000.0, 0.005, 12.0
     t, h, hd = sine(amplitude, f, duration, fs)
     measured = equiroad.simulate(h, fs, vehicle, excitation_rate=hd).accel_unsprung
-    rec = equiroad.reconstruct(measured, fs, vehicle, kp=kp, ki=ki, kd=kd)
+    rec = paper_reconstruct(measured, fs, vehicle, kp=kp, ki=ki, kd=kd)
     big_t = closed_loop_response(vehicle, f, kp, ki, kd)
     predicted = amplitude * np.abs(big_t) * np.sin(2 * np.pi * f * t + np.angle(big_t))
     steady = t >= duration - 2.0
@@ -117,14 +117,14 @@ def test_derivative_gain_bound_by_simulation(name):
 
 def test_unstable_gains_never_return_nan():
     with pytest.raises(ReconstructionDiverged, match=r"kp=25, ki=0, kd=0\.5"):
-        equiroad.reconstruct(_random_accel(500, 1000.0), 1000.0, kd=0.5)
+        paper_reconstruct(_random_accel(500, 1000.0), 1000.0, kd=0.5)
 
 
 def test_result_is_at_measured_samples_and_memory_scales_with_samples():
     fs = 1000.0
     accel = _random_accel(5000, fs)  # 5 s: 500 000 internal steps
     tracemalloc.start()
-    rec = equiroad.reconstruct(accel, fs)
+    rec = paper_reconstruct(accel, fs)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     assert rec.excitation.shape == accel.shape
@@ -137,10 +137,10 @@ def test_result_is_at_measured_samples_and_memory_scales_with_samples():
 def test_progress_and_chunking_do_not_change_the_result(monkeypatch):
     fs = 1000.0
     accel = _random_accel(3000, fs)
-    whole = equiroad.reconstruct(accel, fs)
+    whole = paper_reconstruct(accel, fs)
     monkeypatch.setattr(vrpc, "_STEPS_PER_CHUNK", 7 * 100)
     calls = []
-    chunked = equiroad.reconstruct(accel, fs, progress=lambda done, total: calls.append(done))
+    chunked = paper_reconstruct(accel, fs, progress=lambda done, total: calls.append(done))
     assert_allclose(chunked.excitation, whole.excitation, rtol=0, atol=0)
     assert calls == sorted(calls) and calls[-1] == accel.size and len(calls) > 10
 
@@ -183,4 +183,4 @@ def test_internal_step_divides_sample_interval(fs, dt, expected):
 def test_bad_input_is_a_clear_error(kwargs, message):
     args = {"accel": np.zeros(100), "fs": 1000.0} | kwargs
     with pytest.raises(InputError, match=message):
-        equiroad.reconstruct(**args)
+        paper_reconstruct(**args)

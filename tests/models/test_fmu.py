@@ -13,7 +13,7 @@ if shutil.which("gcc") is None:  # pragma: no cover
     pytest.skip("building the test FMU needs gcc", allow_module_level=True)
 
 from equiroad.models.fmu import FmuModel, build_quarter_car_fmu
-from tests.conftest import OTHER_VEHICLES
+from tests.conftest import OTHER_VEHICLES, paper_reconstruct
 
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
@@ -27,13 +27,13 @@ def test_vrpc_through_the_fmu_agrees_with_the_built_in_model(fmu_path):
     fs = 1000.0
     t = np.arange(800) / fs
     measured = equiroad.simulate(0.003 * np.sin(2 * np.pi * 6 * t), fs, vehicle).accel_unsprung
-    built_in = equiroad.reconstruct(measured, fs, vehicle, dt=1e-4)
+    built_in = paper_reconstruct(measured, fs, vehicle, dt=1e-4)
     model = FmuModel(fmu_path)
     assert model.fmi_version == int(fmu_path.stem[-1])
-    through_fmu = equiroad.reconstruct(measured, fs, model, dt=1e-4)
+    through_fmu = paper_reconstruct(measured, fs, model, dt=1e-4)
     # the FMU integrates with RK4 in 1e-5 s sub-steps, the kernel exactly
     assert_allclose(through_fmu.excitation, built_in.excitation, rtol=0, atol=1e-9)
-    numerical = equiroad.reconstruct(measured, fs, FmuModel(fmu_path, wheel_outputs=None), dt=1e-4)
+    numerical = paper_reconstruct(measured, fs, FmuModel(fmu_path, wheel_outputs=None), dt=1e-4)
     assert numerical.parameters["error_integral"] == "numerical"
     assert np.max(np.abs(numerical.excitation - built_in.excitation)) < 0.02 * 0.003
 

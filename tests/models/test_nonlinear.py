@@ -8,6 +8,7 @@ from equiroad.constants import STANDARD_GRAVITY_M_S2 as GRAVITY
 from equiroad.errors import ConfigError, InputError
 from equiroad.io.model_file import load_model
 from equiroad.models.nonlinear import NonlinearQuarterCar
+from tests.conftest import paper_reconstruct
 
 BASE = equiroad.QuarterCar.paper()
 SPRING = ((-0.1, -2500.0), (0.0, 0.0), (0.05, 900.0), (0.1, 2600.0))
@@ -79,11 +80,11 @@ def test_virtual_rpc_through_the_nonlinear_model(loop):
     h = 0.02 * np.sin(2 * np.pi * 3 * t) * np.minimum(t, 1.0)
     measured = equiroad.simulate(h, fs, FULL, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
     kd = 0.6 if loop == "implicit" else 0.194
-    rec = equiroad.reconstruct(measured, fs, FULL, kp=200, kd=kd, loop=loop)
+    rec = paper_reconstruct(measured, fs, FULL, kp=200, kd=kd, loop=loop)
     steady = t > 2.0
     # the same model in the loop: the estimate follows the truth closely
     assert np.max(np.abs(rec.excitation - h)[steady]) < 0.03 * 0.02
-    linear = equiroad.reconstruct(measured, fs, BASE, kp=200, kd=kd, loop=loop)
+    linear = paper_reconstruct(measured, fs, BASE, kp=200, kd=kd, loop=loop)
     assert np.max(np.abs(linear.excitation - h)[steady]) > 3 * np.max(
         np.abs(rec.excitation - h)[steady]
     )
@@ -130,9 +131,9 @@ def test_linear_only_methods_refuse_the_nonlinear_model():
     with pytest.raises(
         InputError, match="method 'inverse' needs a linear model; for this model use: vrpc, rpc"
     ):
-        equiroad.reconstruct(np.zeros(100), 1000.0, FULL, method="inverse")
+        paper_reconstruct(np.zeros(100), 1000.0, FULL, method="inverse")
 
 
 def test_highpass_with_nonlinear_model_is_refused():
     with pytest.raises(InputError, match="highpass_hz: not supported with a nonlinear model"):
-        equiroad.reconstruct(np.zeros(100), 1000.0, FULL, highpass_hz=0.3)
+        paper_reconstruct(np.zeros(100), 1000.0, FULL, highpass_hz=0.3)

@@ -4,6 +4,7 @@ from numpy.testing import assert_allclose
 import equiroad
 from equiroad.methods.rpc import iterative_rpc
 from equiroad.models.protocol import LinearQuarterCarModel, VehicleModel, simulate_model
+from tests.conftest import paper_reconstruct
 
 
 class UserQuarterCar:
@@ -49,8 +50,8 @@ def test_linear_protocol_model_equals_the_compiled_loop():
     fs = 1000.0
     t = np.arange(1500) / fs
     measured = equiroad.simulate(0.003 * np.sin(2 * np.pi * 7 * t), fs).accel_unsprung
-    compiled = equiroad.reconstruct(measured, fs, dt=1e-4)
-    python = equiroad.reconstruct(measured, fs, LinearQuarterCarModel(), dt=1e-4)
+    compiled = paper_reconstruct(measured, fs, dt=1e-4)
+    python = paper_reconstruct(measured, fs, LinearQuarterCarModel(), dt=1e-4)
     assert_allclose(python.excitation, compiled.excitation, rtol=0, atol=1e-12)
     assert python.parameters["error_integral"].startswith("exact")
 
@@ -63,9 +64,9 @@ def test_user_python_model_in_vrpc_and_rpc():
     user = UserQuarterCar(equiroad.QuarterCar.paper())
     simulated = simulate_model(user, h[:3000], fs, steps_per_sample=100)
     assert_allclose(simulated, measured[:3000], atol=2e-3 * np.max(np.abs(measured)))
-    rec = equiroad.reconstruct(measured[:2000], fs, user, dt=1e-4)
+    rec = paper_reconstruct(measured[:2000], fs, user, dt=1e-4)
     assert rec.parameters["error_integral"] == "numerical"
-    compiled = equiroad.reconstruct(measured[:2000], fs, dt=1e-4)
+    compiled = paper_reconstruct(measured[:2000], fs, dt=1e-4)
     assert np.max(np.abs(rec.excitation - compiled.excitation)[500:]) < 0.02 * 0.003
     rpc = iterative_rpc(measured, fs, user, max_iterations=6)
     window = (t > 6) & (t < 14)

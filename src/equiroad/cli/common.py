@@ -24,18 +24,24 @@ from typing import Annotated, Any
 import typer
 
 __all__ = [
+    "AllowImplausibleOption",
     "DtOption",
     "ForceOption",
     "GainsOption",
     "JsonOption",
     "KdOption",
+    "KeepMeanOption",
     "KiOption",
     "KpOption",
     "LoopOption",
+    "LowBandOption",
     "ModelOption",
+    "PaperOption",
+    "RecordOption",
     "ReportOption",
     "SpeedOption",
     "command_app",
+    "conditioning_from_flags",
     "deprecated",
     "emit_json",
     "format_help",
@@ -84,6 +90,67 @@ LoopOption = Annotated[
         "--loop", help="vrpc: explicit (the paper's, default) or implicit (kd unbounded)."
     ),
 ]
+
+
+RecordOption = Annotated[
+    str | None,
+    typer.Option(
+        "--record",
+        help="What the record's ends are: mid-drive (default: the wheel's state at the start "
+        "unknown; mean, trend and the low band removed), from-rest (a rig run or a "
+        "simulation), event (starts and ends at rest: a bump or kerb from a smooth road).",
+    ),
+]
+KeepMeanOption = Annotated[
+    bool,
+    typer.Option("--keep-mean", help="Keep the measurement's mean (by default removed; 1 g is "
+                 "reported as gravity)."),
+]  # fmt: skip
+LowBandOption = Annotated[
+    str | None,
+    typer.Option(
+        "--low-band",
+        help="Cut-off of the excitation's low band, Hz, or off [0.2 mid-drive, else off]; "
+        "the same for every method.",
+    ),
+]
+PaperOption = Annotated[
+    bool,
+    typer.Option(
+        "--paper",
+        help="The paper's method as published: vrpc with Table 2's gains on the record as it "
+        "is (no mean, trend or low band removed).",
+    ),
+]
+AllowImplausibleOption = Annotated[
+    bool,
+    typer.Option(
+        "--allow-implausible",
+        help="Write an excitation that no road can have (peak to peak or excursion over "
+        "0.5 m, or drift) with a warning, instead of refusing it (exit 1).",
+    ),
+]
+
+
+def conditioning_from_flags(record: str | None, keep_mean: bool, low_band: str | None, paper: bool):
+    """The :class:`~equiroad.methods.conditioning.Conditioning` the flags ask for.
+
+    ``--paper`` takes the record as it is; with it, ``--record``, ``--keep-mean`` and
+    ``--low-band`` are refused (they would not be the paper's method).
+    """
+    from equiroad.errors import InputError
+    from equiroad.methods.conditioning import Conditioning
+
+    if paper:
+        given = [f for f, v in (("--record", record), ("--low-band", low_band)) if v is not None]
+        if keep_mean:
+            given.append("--keep-mean")
+        if given:
+            raise InputError(f"{given[0]}: does not go with --paper (the record as it is)")
+        return Conditioning.as_measured()
+    return Conditioning(
+        record=record or "mid-drive", keep_mean=keep_mean, low_band_hz=low_band or "auto"
+    )
 
 
 def emit_json(payload: dict[str, Any]) -> None:

@@ -2,27 +2,35 @@
 
 from __future__ import annotations
 
+import sys
 from pathlib import Path
 from typing import Annotated, Any
 
 import typer
 
 from equiroad.cli.common import (
+    AllowImplausibleOption,
     DtOption,
     ForceOption,
     GainsOption,
     JsonOption,
     KdOption,
+    KeepMeanOption,
     KiOption,
     KpOption,
     LoopOption,
+    LowBandOption,
     ModelOption,
+    PaperOption,
+    RecordOption,
     ReportOption,
     SpeedOption,
     command_app,
+    conditioning_from_flags,
     emit_json,
     format_help,
     output_help,
+    warn,
 )
 
 __all__ = [
@@ -40,7 +48,10 @@ def _method_help() -> str:
     from equiroad.methods.registry import estimators
 
     names = "; ".join(f"{e.name}: {e.summary}" for e in estimators())
-    return f"Estimator ('equiroad methods' lists their options): {names}."
+    return (
+        f"Estimator ('equiroad methods' lists their options) [inverse for a linear model, "
+        f"vrpc for any other]: {names}."
+    )
 
 
 def estimator_options(method: str, given: dict[str, Any], gains: Path | None) -> dict[str, Any]:
@@ -114,10 +125,33 @@ def reconstruct(
     highpass: Annotated[
         float | None,
         typer.Option(
-            "--highpass", help="Drift removal / regularisation cut-off, Hz [vrpc off, else 0.3]."
+            "--highpass",
+            help="A method's own low-frequency filter, Hz [vrpc off; inverse --form spectral "
+            "and rpc 0.3; kalman 0.1]; the low band of every method is --low-band.",
         ),
     ] = None,
-    method: Annotated[str, typer.Option("--method", help=_method_help())] = "vrpc",
+    method: Annotated[str | None, typer.Option("--method", help=_method_help())] = None,
+    record: RecordOption = None,
+    keep_mean: KeepMeanOption = False,
+    low_band: LowBandOption = None,
+    paper: PaperOption = False,
+    lowpass: Annotated[
+        float | None,
+        typer.Option("--lowpass", help="inverse: low-pass of the estimate for noisy data, Hz."),
+    ] = None,
+    lowpass_form: Annotated[
+        str | None,
+        typer.Option("--lowpass-form", help="inverse: zero-phase (default) or causal low-pass."),
+    ] = None,
+    taper: Annotated[
+        float | None,
+        typer.Option(
+            "--taper",
+            help="Fade the written excitation in and out over this many seconds (half "
+            "cosine), for a rig drive file; the reported figures are of the estimate.",
+        ),
+    ] = None,
+    allow_implausible: AllowImplausibleOption = False,
     noise: Annotated[
         str | None,
         typer.Option("--noise", help="kalman: noise RMS in m/s2 or share like 3% [estimated]."),
@@ -125,9 +159,7 @@ def reconstruct(
     dt: DtOption = None,
     form: Annotated[
         str | None,
-        typer.Option(
-            "--form", help="inverse: spectral (frequency domain, default) or causal (one pass)."
-        ),
+        typer.Option("--form", help="inverse: causal (one pass in time, default) or spectral."),
     ] = None,
     report: ReportOption = None,
     speed: SpeedOption = None,
@@ -136,23 +168,35 @@ def reconstruct(
 ) -> None:
     """Reconstruct the excitation from measured wheel accelerations (one or more channels)."""
     from equiroad.cli.progress import progress_bar
+    from equiroad.errors import InputError
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
     from equiroad.io.model_file import load_models_or_default
+    from equiroad.methods.reconstruct import default_method
     from equiroad.workflows.reconstruction import (
         check_speed,
+        check_taper,
         check_units,
         reconstruct_recording,
         write_reconstruction_report,
     )
 
-    flags = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "highpass_hz": highpass}
-    options = estimator_options(method, flags | {"noise": noise, "form": form}, gains)
-    check_units(units)
+    conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     models = load_models_or_default(model)
+    if paper:
+        if method not in (None, "vrpc"):
+            raise InputError(f"--paper: is method vrpc, not {method!r}")
+        method = "vrpc"
+    elif method is None:
+        method = default_method(models.get("default"))
+    flags = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "highpass_hz": highpass}
+    more = {"noise": noise, "form": form, "lowpass_hz": lowpass, "lowpass_form": lowpass_form}
+    options = estimator_options(method, flags | more, gains)
+    check_units(units)
     format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
     check_speed(speed)
+    check_taper(taper)
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
@@ -160,9 +204,16 @@ def reconstruct(
     with progress_bar() as update:
         result = reconstruct_recording(
             measured, column, all_channels, units, resample, models, file_format, method,
-            progress=lambda done, total: update("reconstruct", done, total), **options,
+            progress=lambda done, total: update("reconstruct", done, total),
+            conditioning=conditioning, **options,
         )  # fmt: skip
-    result.save(output, overwrite=force)
+    for channel in result.channels:
+        for line in channel.notes():
+            warn(line)
+    failed = _report_failures(result, allow_implausible or force)
+    if failed and not (allow_implausible or force):
+        raise typer.Exit(1)
+    result.save(output, overwrite=force, taper_s=taper)
     summary = {"output": str(output)} | result.summary()
     if report is not None:
         settings = {"units": units, "resample_hz": resample}
@@ -170,16 +221,57 @@ def reconstruct(
         summary["report"] = str(index)
     if as_json:
         emit_json(summary)
-        return
-    for entry in summary["channels"]:
-        resim = entry["resimulated_accel_error_pct"]
-        quality = "" if resim is None else f"re-simulated acceleration error {resim:.3g} % of "
-        typer.echo(
-            f"{entry['channel']}: {quality}measured RMS {entry['rms_accel_measured_m_s2']:.4g} "
-            f"m/s² (in-loop error {entry['rms_accel_error_m_s2']:.4g} m/s²), excitation RMS "
-            f"{entry['rms_excitation_m'] * 1e3:.4g} mm, peak to peak "
-            f"{entry['excitation_ptp_m'] * 1e3:.4g} mm"
-        )
-    typer.echo(f"wrote {output}: {summary['samples']} samples at {summary['fs_hz']:g} Hz")
-    if report is not None:
-        typer.echo(f"report: {summary['report']}")
+    else:
+        for entry in summary["channels"]:
+            resim = entry["resimulated_accel_error_pct"]
+            quality = "" if resim is None else f"re-simulated acceleration error {resim:.3g} % of "
+            typer.echo(
+                f"{entry['channel']}: {quality}measured RMS "
+                f"{entry['rms_accel_measured_m_s2']:.4g} m/s²"
+                f"{_in_loop(entry)}, excitation RMS {entry['rms_excitation_m'] * 1e3:.4g} mm, "
+                f"peak to peak {entry['excitation_ptp_m'] * 1e3:.4g} mm"
+                f"{', DRIFT' if entry['drift'] else ''}"
+            )
+    if any(_rpc_failed(c.reconstruction) for c in result.channels):
+        raise typer.Exit(1)
+
+
+def _in_loop(entry: dict[str, Any]) -> str:
+    if entry["method"] != "vrpc":
+        return ""
+    return f" (in-loop error {entry['rms_accel_error_m_s2']:.4g} m/s²)"
+
+
+def _rpc_failed(rec: Any) -> bool:
+    return rec.method == "rpc" and not rec.details.get("converged", True)
+
+
+def _report_failures(result: Any, allowed: bool) -> bool:
+    """Warn on stderr about implausible channels and RPC that did not converge.
+
+    Returns whether any channel is implausible (the caller refuses to write it).
+    """
+    implausible = False
+    for channel in result.channels:
+        rec = channel.reconstruction
+        if _rpc_failed(rec):
+            warn(f"{channel.name}: rpc {rec.details['message']}")
+            for row in rec.details["history"]:
+                sys.stderr.write(
+                    f"  iteration {row['iteration']:3d}: RMS error {row['rms_error_pct']:.4g} %, "
+                    f"correlation {row['correlation']:.4f}\n"
+                )
+        problems = channel.implausibilities()
+        if problems:
+            implausible = True
+            action = (
+                "written anyway (--allow-implausible)"
+                if allowed
+                else ("not written (exit 1); --allow-implausible writes it")
+            )
+            warn(
+                f"{channel.name}: no road has this excitation: {'; '.join(problems)}; {action}. "
+                f"An offset or drift in the measurement, or a record that does not start "
+                f"mid-drive (--record), are the usual causes"
+            )
+    return implausible

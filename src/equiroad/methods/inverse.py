@@ -7,8 +7,8 @@ own stable equation; the tyre force is F = m a + k_s (z_m - z_M) + c_s (z_m' - z
 c_t u' + k_t u = F (time constant c_t / k_t, 1.6 ms for Table 1) gives u = h - z_m.
 These form one linear system of five states driven by the acceleration, discretised
 exactly (first-order hold), so the estimate is exact for a piecewise-linear measurement
-from rest, at every sample, the record's ends included. The frequency-domain form below
-is the default until the low band is defined for every estimator alike (issue 13).
+from rest, at every sample, the record's ends included. It is the default form; the
+frequency-domain form below is an option (``form="spectral"``).
 
 The frequency-domain form:
 
@@ -28,6 +28,7 @@ low-pass weight at ``lowpass_hz`` (default a quarter of the sample rate) cuts it
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -47,22 +48,29 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
 
 __all__ = [
-    "DEFAULT_HIGHPASS_HZ",
+    "DEFAULT_PAD_S",
     "ESTIMATOR",
+    "LOWPASS_FORMS",
+    "SPECTRAL_HIGHPASS_HZ",
     "InverseOptions",
     "causal_inverse",
     "inverse_state_space",
+    "lowpass",
     "model_inverse",
 ]
 
-DEFAULT_HIGHPASS_HZ = 0.3
+#: Padding (s) each side of the spectral form without a low weight of its own.
+DEFAULT_PAD_S = 8.0
+#: The spectral form's own low-frequency weight (Hz): it treats the record as if it
+#: went on, so without one it leaves a level and a ramp that no rest state pins.
+SPECTRAL_HIGHPASS_HZ = 0.3
 
 
 def model_inverse(
     accel: np.ndarray,
     fs: float,
     model: QuarterCar | None = None,
-    highpass_hz: float = DEFAULT_HIGHPASS_HZ,
+    highpass_hz: float | None = SPECTRAL_HIGHPASS_HZ,
     pad_s: float | None = None,
     lowpass_hz: float | None = None,
 ) -> Reconstruction:
@@ -76,10 +84,10 @@ def model_inverse(
         Sample rate (Hz).
     model : QuarterCar, optional
         A linear model (Table 1 by default).
-    highpass_hz : float
-        Regularisation cut-off (Hz); see the module notes.
+    highpass_hz : float, optional
+        The low-frequency weight's cut-off (Hz), see the module notes; None for none.
     pad_s : float, optional
-        Padding each side (s); 4 / highpass_hz by default.
+        Padding each side (s); :data:`DEFAULT_PAD_S`, or 4 / highpass_hz with a weight.
     lowpass_hz : float, optional
         Upper regularisation cut-off (Hz); fs / 4 by default.
 
@@ -90,13 +98,11 @@ def model_inverse(
     """
     model = QuarterCar.paper() if model is None else model
     a = check_signal(accel, fs, "measured acceleration")
-    cutoff = check_highpass(highpass_hz, fs)
-    if cutoff is None:
-        raise InputError(
-            "method 'inverse' needs a cut-off (the inverse of s^2 grows at DC)", "highpass_hz"
-        )
-    highpass_hz = cutoff
-    pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
+    highpass_hz = check_highpass(highpass_hz, fs)
+    if pad_s is not None:
+        pad = float(pad_s)
+    else:
+        pad = DEFAULT_PAD_S if highpass_hz is None else max(DEFAULT_PAD_S, 4.0 / highpass_hz)
 
     lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")
 
@@ -178,8 +184,12 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     a, b = inverse_state_space(model)
     phi, gam0, gam1 = foh(a, b[:, None], 1.0 / fs)
     states = np.empty((acc.size, 5))
+    # from rest. Mid-drive the body's state is not observable from the wheel (any one
+    # is matched by another road): its transient fades within about two seconds, and
+    # the tyre's within c_t / k_t (1.6 ms for Table 1).
+    x_init = np.zeros(5)
     propagate_foh5(phi, np.ascontiguousarray(gam0[:, 0]), np.ascontiguousarray(gam1[:, 0]),
-                   acc, states)  # fmt: skip
+                   acc, x_init, states)  # fmt: skip
     z_body, v_body, z_wheel, v_wheel = states[:, 0], states[:, 1], states[:, 2], states[:, 3]
     if model.tyre_damping > 0:
         u = states[:, 4]
@@ -200,53 +210,106 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     )
 
 
+#: How the causal inverse's optional low-pass runs.
+LOWPASS_FORMS = ("zero-phase", "causal")
+
+
+def lowpass(x: np.ndarray, fs: float, cutoff_hz: float, form: str = "zero-phase") -> np.ndarray:
+    """Low-pass an estimate for noisy data: zero-phase with no end transients, or causal.
+
+    ``"zero-phase"`` weights the spectrum by 1 / (1 + (f / f_c)^8) (the power response of
+    a Butterworth of order 4) on a record extended by odd reflection at both ends;
+    ``"causal"`` runs a Butterworth of order 4 forwards once, from the first value (for
+    a real-time chain; it delays the estimate by its group delay).
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal.
+    fs : float
+        Sample rate (Hz).
+    cutoff_hz : float
+        Cut-off (Hz).
+    form : str
+        ``"zero-phase"`` or ``"causal"``.
+    """
+    from scipy import signal
+
+    cutoff = check_highpass(cutoff_hz, fs, "lowpass_hz")
+    if form == "causal":
+        sos = signal.butter(4, cutoff, btype="lowpass", fs=fs, output="sos")
+        start = signal.sosfilt_zi(sos) * x[0]
+        return signal.sosfilt(sos, x, zi=start)[0]
+    return apply_response(x, fs, lambda f: lowpass_weight(f, cutoff), 4.0 / cutoff)
+
+
 @dataclass(frozen=True)
 class InverseOptions:
     """Options of the model inverse (``method="inverse"``).
 
     Attributes
     ----------
-    highpass_hz : float
-        Low-frequency regularisation (Hz).
-    lowpass_hz : float | None
-        Upper regularisation; fs / 4 by default (Hz).
-    pad_s : float | None
-        Padding each side; 4 / highpass_hz by default (s).
     form : str
-        ``"spectral"`` (frequency domain, regularised by the two weights) or ``"causal"``
-        (:func:`causal_inverse`: one pass in time from rest; the weights do not apply).
+        ``"causal"`` (default; :func:`causal_inverse`, one pass in time) or
+        ``"spectral"`` (:func:`model_inverse`, in the frequency domain).
+    lowpass_hz : float | None
+        Causal form: an optional low-pass of the estimate for noisy data (off by
+        default); spectral form: the upper regularisation, fs / 4 by default (Hz).
+    lowpass_form : str
+        Causal form: ``"zero-phase"`` (default) or ``"causal"`` low-pass.
+    highpass_hz : float | None
+        Spectral form only: its own low-frequency weight, 0.3 Hz by default (Hz).
+    pad_s : float | None
+        Spectral form only: padding each side; 8 s, or 4 / highpass_hz (s).
     """
 
-    highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
-    lowpass_hz: float | None = option(None, "Hz", "upper regularisation; fs / 4 by default")
-    pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
-    form: str = option(
-        "spectral", "", "spectral (frequency domain) or causal (one pass in time, from rest)"
+    form: str = option("causal", "", "causal (one pass in time) or spectral (frequency domain)")
+    lowpass_hz: float | None = option(
+        None, "Hz", "low-pass for noisy data; off (causal), fs / 4 (spectral)"
     )
+    lowpass_form: str = option("zero-phase", "", "zero-phase or causal low-pass (causal form)")
+    highpass_hz: float | None = option(None, "Hz", "spectral form: its own low weight; 0.3 Hz")
+    pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s")
 
     def __post_init__(self) -> None:
         form = str(self.form).strip().lower()
         if form not in ("spectral", "causal"):
             raise InputError(f"must be spectral or causal, got {self.form!r}", "form")
         object.__setattr__(self, "form", form)
+        shape = str(self.lowpass_form).strip().lower()
+        if shape not in LOWPASS_FORMS:
+            raise InputError(
+                f"must be {' or '.join(LOWPASS_FORMS)}, got {self.lowpass_form!r}", "lowpass_form"
+            )
+        object.__setattr__(self, "lowpass_form", shape)
 
 
 def _run(accel, fs, model, options: InverseOptions, progress) -> Reconstruction:
     if options.form == "causal":
-        given = [n for n in ("lowpass_hz", "pad_s") if getattr(options, n) is not None]
-        if given or options.highpass_hz != DEFAULT_HIGHPASS_HZ:
-            name = given[0] if given else "highpass_hz"
-            raise InputError("does not apply to the causal inverse (no weights, no padding)", name)
-        return causal_inverse(accel, fs, model)
+        given = [n for n in ("highpass_hz", "pad_s") if getattr(options, n) is not None]
+        if given:
+            raise InputError("applies to the spectral form only (--form spectral)", given[0])
+        rec = causal_inverse(accel, fs, model)
+        if options.lowpass_hz is None:
+            return rec
+        h = lowpass(rec.excitation, fs, options.lowpass_hz, options.lowpass_form)
+        return dataclasses.replace(
+            rec, excitation=h, accel_simulated=simulate_accel_unsprung(h, fs, rec.model),
+            parameters={**rec.parameters, "lowpass_hz": options.lowpass_hz,
+                        "lowpass_form": options.lowpass_form},
+        )  # fmt: skip
+    if options.lowpass_form != "zero-phase":
+        raise InputError("applies to the causal form only", "lowpass_form")
+    highpass = SPECTRAL_HIGHPASS_HZ if options.highpass_hz is None else options.highpass_hz
     return model_inverse(
-        accel, fs, model, highpass_hz=options.highpass_hz, pad_s=options.pad_s,
+        accel, fs, model, highpass_hz=highpass, pad_s=options.pad_s,
         lowpass_hz=options.lowpass_hz,
     )  # fmt: skip
 
 
 ESTIMATOR = Estimator(
     name="inverse",
-    summary="the linear model inverted exactly in the frequency domain (offline)",
+    summary="the linear model inverted exactly, in one causal pass in time (or spectral)",
     options=InverseOptions,
     run=_run,
     accepts_model=lambda model: isinstance(model, QuarterCar),

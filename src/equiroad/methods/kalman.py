@@ -26,9 +26,11 @@ likelihood explains noise as road.
 The excitation's level and ramp are not observable from an acceleration (the response
 has a double zero at s = 0): the smoother's estimate of them rests on the prior, and a
 jump at the start (a sine starting with h' != 0) leaves an offset that fades only with
-the leak (measured: 0.7 % of a 12 Hz sine's amplitude, 10 s later). The smoothed
-excitation is therefore high-passed at ``highpass_hz`` (default 0.1 Hz; the zero-phase
-weight of :mod:`equiroad.methods.regularisation`), well below the useful band.
+the leak (measured: 0.7 % of a 12 Hz sine's amplitude, 10 s later). Through
+:func:`equiroad.reconstruct` the level, trend and low band are fixed as for every other
+method (:mod:`equiroad.methods.conditioning`), and the smoother's own level is
+high-passed at ``highpass_hz`` (default 0.1 Hz, the zero-phase weight of
+:mod:`equiroad.methods.regularisation`) whatever the record.
 """
 
 from __future__ import annotations
@@ -334,7 +336,7 @@ class KalmanOptions:
     shaping_corner_hz : float
         Corner of the road-rate model (Hz).
     highpass_hz : float | None
-        High-pass of the unobservable level; None keeps it (Hz).
+        High-pass of its unobservable level; None keeps it (Hz).
     """
 
     noise: str | float | None = option(
@@ -342,7 +344,7 @@ class KalmanOptions:
     )
     shaping_corner_hz: float = option(SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model")
     highpass_hz: float | None = option(
-        LEVEL_HIGHPASS_HZ, "Hz", "high-pass of the unobservable level; None keeps it"
+        LEVEL_HIGHPASS_HZ, "Hz", "high-pass of its unobservable level; None keeps it"
     )
 
     def __post_init__(self) -> None:

@@ -1,24 +1,54 @@
 """One entry point for every estimator: :func:`reconstruct` looks the method up in the
-registry (:mod:`equiroad.methods.registry`) and passes it the options it takes."""
+registry (:mod:`equiroad.methods.registry`), passes it the options it takes, and fixes
+what no estimator can observe the same way for all of them
+(:mod:`equiroad.methods.conditioning`)."""
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
 
+from equiroad.analysis.checks import check_signal
+from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import ProgressCallback, estimator
 from equiroad.methods.result import Reconstruction
 
-__all__ = ["reconstruct"]
+__all__ = ["DEFAULT_METHOD", "FALLBACK_METHOD", "default_method", "reconstruct"]
+
+#: The estimator used when none is named: the causal model inverse (see the README,
+#: "Why the default is what it is").
+DEFAULT_METHOD = "inverse"
+#: The estimator for a model the default cannot invert (nonlinear, FMU, user's code).
+FALLBACK_METHOD = "vrpc"
+
+
+def default_method(model: Any = None) -> str:
+    """The estimator used for ``model`` when none is named.
+
+    Parameters
+    ----------
+    model : object, optional
+        A vehicle model, or None for Table 1.
+
+    Returns
+    -------
+    str
+        :data:`DEFAULT_METHOD` when it accepts the model, else :data:`FALLBACK_METHOD`.
+    """
+    if model is None or estimator(DEFAULT_METHOD).accepts_model(model):
+        return DEFAULT_METHOD
+    return FALLBACK_METHOD
 
 
 def reconstruct(
     accel: np.ndarray,
     fs: float,
     model: Any = None,
-    method: str = "vrpc",
+    method: str | None = None,
     *,
+    conditioning: Conditioning | None = None,
     progress: ProgressCallback | None = None,
     **options: Any,
 ) -> Reconstruction:
@@ -33,12 +63,20 @@ def reconstruct(
     model : QuarterCar, NonlinearQuarterCar or VehicleModel, optional
         Vehicle model; the paper's Table 1 by default. Each method says which models it
         accepts (:func:`equiroad.methods.registry.describe_estimators`).
-    method : str
-        A registered estimator: ``"vrpc"`` the paper's Virtual RPC loop (default);
-        ``"inverse"`` the exact frequency-domain inverse of the linear model; ``"rpc"``
-        iterative offline RPC against the model; ``"kalman"`` a Kalman filter and RTS
-        smoother on an augmented state; or one added with
-        :func:`~equiroad.methods.registry.register_estimator`.
+    method : str, optional
+        A registered estimator: ``"inverse"`` the exact inverse of the linear model
+        (the default for a linear model); ``"vrpc"`` the paper's Virtual RPC loop (the
+        default for any other model); ``"rpc"`` iterative offline RPC against the model;
+        ``"kalman"`` a Kalman filter and RTS smoother on an augmented state; or one added
+        with :func:`~equiroad.methods.registry.register_estimator`.
+    conditioning : Conditioning, optional
+        How the measurement's mean and the excitation's trend and low band are fixed,
+        the same for every method (:mod:`equiroad.methods.conditioning`). By default the
+        record is taken to start mid-drive: the mean is removed (gravity is detected),
+        the trend is removed and the low band is cut at 0.2 Hz. ``Conditioning(record=
+        "from-rest")`` for a record that starts at rest, ``"event"`` for one that starts
+        and ends at rest; ``Conditioning.as_measured()`` takes the record as it is, from
+        rest (the paper's way, as ``verify`` does).
     progress : callable, optional
         ``progress(samples_done, samples_total)`` for estimators that report it (vrpc).
     **options
@@ -51,7 +89,8 @@ def reconstruct(
     Returns
     -------
     Reconstruction
-        ``.time``, ``.excitation`` (m), ``.accel_simulated``, ``.accel_measured``, ...
+        ``.time``, ``.excitation`` (m), ``.accel_simulated``, ``.accel_measured`` (the
+        measurement the estimator saw: its mean removed unless kept), ``.conditioning``.
 
     Raises
     ------
@@ -71,7 +110,26 @@ def reconstruct(
     >>> bool(rec.rms_accel_error < 0.05 * np.std(meas))
     True
     """
-    spec = estimator(method)
+    spec = estimator(default_method(model) if method is None else method)
     chosen = spec.make_options(options)
     spec.check_model(model)
-    return spec.run(accel, fs, model, chosen, progress)
+    conditioning = Conditioning() if conditioning is None else conditioning
+    measured = check_signal(accel, fs, "measured acceleration")
+    used, mean = conditioning.condition_measurement(measured)
+    rec = spec.run(used, fs, model, chosen, progress)
+    info = {
+        **conditioning.describe(), "mean_m_s2": mean.mean_m_s2, "gravity": mean.gravity,
+        "mean_removed_m_s2": mean.removed_m_s2,
+    }  # fmt: skip
+    if conditioning.is_identity:
+        return dataclasses.replace(rec, conditioning=info)
+    excitation = conditioning.condition_excitation(rec.excitation, fs)
+    simulated = rec.accel_simulated
+    if not spec.in_loop and rec.model is not None:
+        # an offline estimate's own response is re-simulated for the conditioned estimate
+        from equiroad.models.simulate import simulate_accel_unsprung
+
+        simulated = simulate_accel_unsprung(excitation, fs, rec.model)
+    return dataclasses.replace(
+        rec, excitation=excitation, accel_simulated=simulated, conditioning=info
+    )

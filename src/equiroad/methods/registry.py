@@ -112,6 +112,9 @@ class Estimator:
         The models it accepts, in words (for errors and help).
     targets : tuple of str
         The measured responses it can reconstruct from.
+    in_loop : bool
+        Its ``accel_simulated`` comes from inside a closed loop (an in-loop figure, not
+        a re-simulation of the estimate).
     """
 
     name: str
@@ -121,6 +124,7 @@ class Estimator:
     accepts_model: Callable[[Any], bool] = lambda model: True
     models: str = "any vehicle model"
     targets: tuple[str, ...] = ("accel_unsprung",)
+    in_loop: bool = False
 
     def option_names(self) -> tuple[str, ...]:
         """Names of the options, in declaration order."""

@@ -51,7 +51,8 @@ class Reconstruction:
     excitation : ndarray
         Estimated kinematic excitation h (m).
     accel_simulated : ndarray
-        Unsprung acceleration (m/s^2) the model produces inside the loop.
+        Unsprung acceleration (m/s^2) of the model: inside the loop for a closed-loop
+        estimator (vrpc), else driven open loop by the final excitation.
     accel_measured : ndarray
         The measured unsprung acceleration (m/s^2) that was reproduced.
     preliminary_excitation : ndarray
@@ -64,6 +65,10 @@ class Reconstruction:
         The vehicle model used (None for a user's protocol model).
     details : dict
         Estimator-specific diagnostics (e.g. RPC's iteration history and convergence).
+    conditioning : dict
+        How :func:`equiroad.reconstruct` fixed the unobservable part: ``keep_mean``,
+        ``start``, ``low_band_hz``, ``trend_degree``, ``mean_m_s2`` (the measured mean)
+        and ``gravity`` (empty when an estimator was called directly).
     """
 
     time: np.ndarray
@@ -75,6 +80,7 @@ class Reconstruction:
     parameters: dict[str, Any] = field(default_factory=dict)
     model: Any = None
     details: dict[str, Any] = field(default_factory=dict)
+    conditioning: dict[str, Any] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
@@ -114,7 +120,8 @@ class Reconstruction:
             ``method``, ``samples``, ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``
             (in the loop), ``rms_accel_measured_m_s2``, ``rms_excitation_m`` (about the
             mean), ``excitation_ptp_m`` (peak to peak), ``parameters`` (the estimator's
-            settings), ``details`` when the estimator has any, ``noise_rms_m_s2`` when it
+            settings), ``details`` when the estimator has any, ``conditioning`` (see the
+            attribute) when :func:`equiroad.reconstruct` made it, ``noise_rms_m_s2`` when it
             assumed a noise level. The older key names without units (``fs``, ``rms_accel_error``,
             ``rms_accel_measured``, ``rms_excitation``, ``noise_rms``) are there too, as
             deprecated aliases with the same values.
@@ -132,6 +139,8 @@ class Reconstruction:
         }
         if self.details:
             out["details"] = _plain(self.details)
+        if self.conditioning:
+            out["conditioning"] = _plain(self.conditioning)
         if "noise_rms" in self.parameters:
             out["noise_rms_m_s2"] = self.parameters["noise_rms"]
         for old, new in DEPRECATED_SUMMARY_KEYS.items():

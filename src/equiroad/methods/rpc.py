@@ -6,7 +6,9 @@
 2. First drive = inverse FRF x target; then drive += gain x inverse FRF x (target -
    response), until the RMS error falls below ``tolerance_pct`` % of the target's RMS
    or ``max_iterations`` is reached. The iteration history is part of the result, and a
-   run that did not converge says so.
+   run that did not converge says so. An error that grows past ``DIVERGENCE_FACTOR``
+   times the best so far, twice in a row, stops the run as diverged; the best
+   iteration's drive is returned.
 3. The error's least-squares line (offset and linear drift) is taken off before it is
    judged and drives a correction: no drive that the high-pass regularisation allows
    can produce it, and integrated twice it becomes a parabola (a sensor offset, or just
@@ -36,7 +38,6 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import InputError
-from equiroad.methods.inverse import DEFAULT_HIGHPASS_HZ
 from equiroad.methods.registry import Estimator, option
 from equiroad.methods.regularisation import (
     apply_response,
@@ -50,7 +51,9 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
 __all__ = [
+    "DEFAULT_HIGHPASS_HZ",
     "DEFAULT_LOWPASS_HZ",
+    "DIVERGENCE_FACTOR",
     "ESTIMATOR",
     "MIN_COHERENCE",
     "TAPER_S",
@@ -66,6 +69,10 @@ MIN_COHERENCE = 0.5
 DEFAULT_LOWPASS_HZ = 100.0
 #: Length (s) of the cosine taper at each end of the error before a drive update.
 TAPER_S = 1.0
+#: Low-frequency regularisation (Hz) of the inverse FRF.
+DEFAULT_HIGHPASS_HZ = 0.3
+#: An error this many times the best so far, twice in a row, is divergence.
+DIVERGENCE_FACTOR = 1.5
 
 
 def identify_frf(
@@ -153,7 +160,8 @@ def iterative_rpc(
     -------
     Reconstruction
         ``details``: ``history`` (per iteration: ``iteration``, ``rms_error_pct``,
-        ``correlation``), ``converged``, ``iterations``, ``message``.
+        ``correlation``), ``converged``, ``diverged``, ``best_iteration`` (the drive
+        returned), ``iterations``, ``message``.
     """
     a = check_signal(accel, fs, "measured acceleration")
     cutoff = check_highpass(highpass_hz, fs)
@@ -206,7 +214,9 @@ def iterative_rpc(
     target_rms = float(np.sqrt(np.mean(a[judged] ** 2)))
     drive = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
     history = []
-    converged = False
+    converged = diverged = False
+    best = (np.inf, drive, None, 0)
+    growing = 0
     for iteration in range(1, int(max_iterations) + 1):
         response = simulator(drive)
         error = _without_line(a - response, judged)
@@ -216,7 +226,15 @@ def iterative_rpc(
         )
         history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
         if not np.isfinite(rms_pct):
+            diverged = True
             break
+        if rms_pct < best[0]:
+            best, growing = (rms_pct, drive, response, iteration), 0
+        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
+            growing += 1
+            if growing >= 2:
+                diverged = True
+                break
         if rms_pct <= tolerance_pct:
             converged = True
             break
@@ -227,12 +245,21 @@ def iterative_rpc(
             correction = apply_response(weighted, fs, inverse, pad)
             drive = drive + gain * correction * taper
     last = history[-1]
-    message = (
-        f"converged in {last['iteration']} iterations: RMS error {last['rms_error_pct']:.3g} %"
-        if converged
-        else f"did not converge in {last['iteration']} iterations: RMS error "
-        f"{last['rms_error_pct']:.3g} % (tolerance {tolerance_pct:g} %)"
-    )
+    best_pct, drive, best_response, best_iteration = best
+    response = response if best_response is None else best_response
+    if converged:
+        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
+    elif diverged:
+        message = (
+            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
+            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
+            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
+        )
+    else:
+        message = (
+            f"did not converge in {last['iteration']} iterations: RMS error "
+            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
+        )
     return Reconstruction(
         time=np.arange(a.size) / fs,
         excitation=drive,
@@ -251,6 +278,8 @@ def iterative_rpc(
         details={
             "history": history,
             "converged": converged,
+            "diverged": diverged,
+            "best_iteration": best_iteration,
             "iterations": last["iteration"],
             "message": message,
         },

@@ -291,4 +291,5 @@ ESTIMATOR = Estimator(
     options=VrpcOptions,
     run=_run,
     models="any vehicle model (linear, nonlinear or a protocol model)",
+    in_loop=True,
 )

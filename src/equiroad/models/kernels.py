@@ -296,15 +296,15 @@ def vrpc_batch(
 
 
 @njit(cache=True)
-def propagate_foh5(phi, gam0, gam1, u, out_x):  # pragma: no cover - compiled
-    """x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1] from rest, for 5 states, one input.
+def propagate_foh5(phi, gam0, gam1, u, x_init, out_x):  # pragma: no cover - compiled
+    """x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1] for 5 states and one input.
 
-    ``phi`` has shape (5, 5), ``gam0`` and ``gam1`` (5,), ``u`` (N,), ``out_x`` (N, 5);
-    ``out_x[0]`` is zero. Written out (the state in locals) so nothing allocates and
-    the compiler keeps the state in registers.
+    ``phi`` has shape (5, 5), ``gam0``, ``gam1`` and ``x_init`` (5,), ``u`` (N,),
+    ``out_x`` (N, 5); ``out_x[0] = x_init``. Written out (the state in locals) so nothing
+    allocates and the compiler keeps the state in registers.
     """
     n = u.shape[0]
-    x0 = x1 = x2 = x3 = x4 = 0.0
+    x0, x1, x2, x3, x4 = x_init[0], x_init[1], x_init[2], x_init[3], x_init[4]
     for k in range(n):
         out_x[k, 0] = x0
         out_x[k, 1] = x1

@@ -7,6 +7,7 @@ own vehicle model (``models={"default": car, "FL": front_left_car}``).
 
 from __future__ import annotations
 
+import dataclasses
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -16,12 +17,15 @@ from typing import Any
 
 import numpy as np
 
+from equiroad.analysis.excitations import fade_ends
 from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.results import write_reconstructions
 from equiroad.io.units import ACCELERATION, acceleration_to_si
-from equiroad.methods.reconstruct import reconstruct
+from equiroad.methods.conditioning import Conditioning, MeanRemoval
+from equiroad.methods.plausibility import drifts, implausibilities
+from equiroad.methods.reconstruct import default_method, reconstruct
 from equiroad.methods.registry import estimator
 from equiroad.methods.result import Reconstruction
 
@@ -30,6 +34,7 @@ __all__ = [
     "ChannelResult",
     "RecordingReconstruction",
     "check_speed",
+    "check_taper",
     "check_units",
     "common_time_base",
     "reconstruct_recording",
@@ -72,14 +77,33 @@ class ChannelResult:
             model driven open loop by the estimate) and ``resimulated_accel_error_pct``
             (of the measured RMS), both None for a protocol model (no re-simulation).
         """
-        out = {"channel": self.name} | self.reconstruction.summary()
+        rec = self.reconstruction
+        out = {"channel": self.name} | rec.summary()
         error = self.resimulated_error_m_s2
         measured = out["rms_accel_measured_m_s2"]
         out["resimulated_accel_error_m_s2"] = error
         out["resimulated_accel_error_pct"] = (
             None if error is None or measured == 0 else 100 * error / measured
         )
+        out["drift"] = drifts(rec.excitation, rec.fs)
+        out["implausible"] = self.implausibilities()
         return out
+
+    def implausibilities(self) -> list[str]:
+        """Why the excitation is no road's (:mod:`equiroad.methods.plausibility`)."""
+        return implausibilities(self.reconstruction.excitation, self.reconstruction.fs)
+
+    def notes(self) -> list[str]:
+        """Lines for the user: the measured mean (gravity, an offset), RPC's convergence."""
+        rec = self.reconstruction
+        lines = []
+        info = rec.conditioning
+        if info:
+            removal = MeanRemoval(info["mean_m_s2"], info["gravity"], info["mean_removed_m_s2"])
+            line = removal.message(float(np.std(rec.accel_measured)))
+            if line:
+                lines.append(f"{self.name}: {line}")
+        return lines
 
 
 @dataclass(frozen=True)
@@ -132,13 +156,20 @@ class RecordingReconstruction:
         return {
             "method": self.method,
             "samples": int(self.time.size),
+            "drift": any(c["drift"] for c in channels),
             **top,
             **{k: params.get(k) for k in ("kp", "ki", "kd", "loop", "highpass_hz", "dt")},
             "wall_s": self.wall_s,
             "channels": channels,
         }
 
-    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
+    def save(
+        self,
+        path: str | Path,
+        format: str | None = None,
+        overwrite: bool = False,
+        taper_s: float | None = None,
+    ) -> Path:
         """Write every channel's reconstruction into one file, in any writable format.
 
         Parameters
@@ -151,12 +182,27 @@ class RecordingReconstruction:
             A registered format name.
         overwrite : bool
             Replace an existing file.
+        taper_s : float, optional
+            Fade the written excitations in and out over this long (s, half cosine), so
+            that a rig drive starts and ends at rest. The estimate itself is not changed.
 
         Returns
         -------
         Path
         """
         named = [(c.name, c.reconstruction) for c in self.channels]
+        if taper_s:
+            duration = float(self.time[-1] - self.time[0])
+            if 2 * check_taper(taper_s) > duration:
+                raise InputError(
+                    f"tapers of {taper_s:g} s at both ends do not fit a {duration:.4g} s record",
+                    "taper_s",
+                )
+            named = [
+                (name, dataclasses.replace(rec, excitation=fade_ends(rec.time, rec.excitation,
+                                                                     taper_s)))
+                for name, rec in named
+            ]  # fmt: skip
         return write_reconstructions(
             path, named, self.time, format, overwrite=overwrite, inputs=(self.source,)
         )
@@ -279,8 +325,9 @@ def reconstruct_recording(
     resample_hz: float | None = None,
     models: dict[str, Any] | None = None,
     file_format: str | None = None,
-    method: str = "vrpc",
+    method: str | None = None,
     progress: Callable[[int, int], None] | None = None,
+    conditioning: Conditioning | None = None,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -303,10 +350,14 @@ def reconstruct_recording(
         default; the paper's car when there is none.
     file_format : str, optional
         The input's format when its extension does not tell it.
-    method : str
-        A registered estimator (:func:`equiroad.reconstruct`).
+    method : str, optional
+        A registered estimator (:func:`equiroad.reconstruct`); by default the one
+        recommended for the first channel's model.
     progress : callable, optional
         ``progress(samples_done, samples_total)`` over all channels together.
+    conditioning : Conditioning, optional
+        How the unobservable part is fixed (:mod:`equiroad.methods.conditioning`); by
+        default the record is taken to start mid-drive.
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -317,12 +368,14 @@ def reconstruct_recording(
         The common sample times and one :class:`ChannelResult` per channel.
     """
     start = _time.perf_counter()
+    models = models or {}
+    if method is None:
+        method = default_method(models.get("default"))
     estimator(method).make_options(options)  # an unknown option fails before any work
     check_units(units)
     recording = read_recording(path, file_format)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
-    models = models or {}
     total = sum(ch.values.size for ch in channels)
     results = []
     done = 0
@@ -336,7 +389,10 @@ def reconstruct_recording(
             if progress is not None:
                 progress(offset + k, total)
 
-        rec = reconstruct(accel, ch.fs, model, method, progress=channel_progress, **options)
+        rec = reconstruct(
+            accel, ch.fs, model, method, conditioning=conditioning, progress=channel_progress,
+            **options,
+        )  # fmt: skip
         results.append(ChannelResult(ch.name, rec, resimulated_error(rec)))
         done += ch.values.size
     return RecordingReconstruction(
@@ -371,6 +427,21 @@ def resimulated_error(rec: Reconstruction) -> float | None:
     if simulated is None:
         return None
     return float(np.sqrt(np.mean((rec.accel_measured - simulated) ** 2)))
+
+
+def check_taper(taper_s: float | None) -> float | None:
+    """Validate an output taper (s): positive and finite, or None.
+
+    Parameters
+    ----------
+    taper_s : float or None
+        Length of each half-cosine fade (s).
+    """
+    if taper_s is None:
+        return None
+    if not (np.isfinite(taper_s) and taper_s > 0):
+        raise InputError(f"must be a positive number of seconds, got {taper_s!r}", "taper_s")
+    return float(taper_s)
 
 
 def check_speed(speed_m_s: float | None) -> float | None:

@@ -1,0 +1,275 @@
+"""What no estimator can observe, fixed one way for every estimator.
+
+A wheel acceleration fixes the road beneath the wheel only up to what a double
+integration leaves open: the road's level, and its ramp (the wheel's vertical velocity
+when the record starts). A measured acceleration adds a sensor offset (or the 1 g of
+gravity, for a sensor that measures it), which integrates to a parabola, and a slow
+drift. None of these is a property of the road, and no estimator can tell them apart
+from one, so :func:`equiroad.reconstruct` fixes them the same way for every method,
+before and after the estimator runs (:class:`Conditioning`):
+
+The record is one of three kinds (``record``, :data:`RECORD_KINDS`):
+
+- ``"mid-drive"`` (the default): it starts mid-drive, the wheel's state unknown;
+- ``"from-rest"``: it starts at rest (a rig run, a simulation), its end anything;
+- ``"event"``: it starts and ends at rest (a bump or a kerb recorded from a smooth road).
+
+1. **Mean.** Mid-drive and for an event the measurement's mean is removed. For an event
+   the true acceleration's mean is zero (the wheel's velocity is zero at both ends), so
+   this is exact; over a drive of T seconds the true mean is (v_end - v_start) / T, a
+   parabola that step 2 removes. From rest the mean is a real part of the motion and is
+   kept, but a mean within :data:`GRAVITY_TOLERANCE` of 1 g is gravity and 1 g is
+   subtracted. ``keep_mean=True`` keeps the mean in every case. Gravity is reported.
+2. **Trend.** Mid-drive the least-squares polynomial of degree 1 (level and ramp) is
+   removed from the estimate, of degree 2 when the mean was removed (the offset's
+   parabola too). From rest and for an event the state at the start is known and
+   nothing is removed.
+3. **Low band.** With a cut-off ``low_band_hz`` (default :data:`DEFAULT_LOW_BAND_HZ`
+   mid-drive, off otherwise) the estimate is high-passed by the
+   zero-phase weight 1 / (1 + (f_c / f)^8), the power response of a Butterworth of
+   order 4 (:func:`~equiroad.methods.regularisation.highpass_weight`), on a record
+   extended at both ends by odd reflection (value and slope continue), so that the
+   filter leaves no transient at either end. This removes drift and the double-integrated
+   noise, which grow as 1/f^2 below the band.
+
+What it costs in the lowest band: the weight is 0.5 at f_c, 0.9993 at 2.5 f_c (0.5 Hz
+for the default 0.2 Hz) and 1 - 3e-6 at 5 f_c; the trend of a record T seconds long
+takes away content below about 2 / T (0.007 Hz for 5 min). What the estimator returns
+below f_c is not a measurement of the road.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from equiroad.constants import STANDARD_GRAVITY_M_S2
+from equiroad.errors import InputError
+from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
+
+__all__ = [
+    "DEFAULT_LOW_BAND_HZ",
+    "GRAVITY_TOLERANCE",
+    "RECORD_KINDS",
+    "Conditioning",
+    "MeanRemoval",
+    "detect_gravity",
+    "remove_trend",
+    "zero_phase_highpass",
+]
+
+#: Default cut-off (Hz) of the excitation's low band for a record that starts mid-drive.
+DEFAULT_LOW_BAND_HZ = 0.2
+#: A measured mean within this share of 1 g (either sign) is taken as gravity.
+GRAVITY_TOLERANCE = 0.05
+#: What is known of the record's ends (see the module notes).
+RECORD_KINDS = ("mid-drive", "from-rest", "event")
+#: Padding each side of the zero-phase high-pass, in periods of its cut-off.
+PAD_PERIODS = 4.0
+
+
+def detect_gravity(mean_m_s2: float) -> bool:
+    """Whether a measured mean acceleration (m/s^2) is 1 g of gravity, of either sign.
+
+    Parameters
+    ----------
+    mean_m_s2 : float
+        The mean of a measured acceleration (m/s^2).
+    """
+    return abs(abs(mean_m_s2) - STANDARD_GRAVITY_M_S2) <= GRAVITY_TOLERANCE * STANDARD_GRAVITY_M_S2
+
+
+@dataclass(frozen=True)
+class MeanRemoval:
+    """The measured mean and what was done with it.
+
+    Attributes
+    ----------
+    mean_m_s2 : float
+        Mean of the measured acceleration (m/s^2).
+    gravity : bool
+        The mean is 1 g within :data:`GRAVITY_TOLERANCE`.
+    removed_m_s2 : float
+        What was subtracted before the estimator ran (m/s^2): the mean, 1 g, or 0.
+    """
+
+    mean_m_s2: float
+    gravity: bool
+    removed_m_s2: float
+
+    @property
+    def removed(self) -> bool:
+        """Whether anything was subtracted."""
+        return self.removed_m_s2 != 0.0
+
+    def message(self, rms_m_s2: float) -> str | None:
+        """One line for the user when the mean matters, else None.
+
+        Parameters
+        ----------
+        rms_m_s2 : float
+            RMS of the measurement about its mean (m/s^2): a mean below 0.5 % of it is
+            not worth a line.
+        """
+        mean = self.mean_m_s2
+        in_g = mean / STANDARD_GRAVITY_M_S2
+        if self.gravity:
+            what = f"measured mean {mean:.4g} m/s^2 ({in_g:+.3f} g) is gravity"
+        elif abs(mean) > 0.005 * rms_m_s2:
+            what = f"measured mean {mean:.4g} m/s^2 (an offset)"
+        else:
+            return None
+        if self.removed:
+            return f"{what}: removed {self.removed_m_s2:.4g} m/s^2 (--keep-mean keeps it)"
+        return f"{what}: kept; it integrates to a parabola (--record mid-drive removes it)"
+
+
+def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
+    """``x`` less its least-squares polynomial of ``degree`` in time (none for -1).
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal.
+    fs : float
+        Sample rate (Hz).
+    degree : int
+        Polynomial degree; -1 removes nothing.
+    """
+    x = np.asarray(x, dtype=float)
+    if degree < 0 or x.size <= degree:
+        return x.copy()
+    # time scaled to [-1, 1]: a well-conditioned fit on records of any length
+    t = np.linspace(-1.0, 1.0, x.size)
+    fit = np.polynomial.Polynomial.fit(t, x, degree, domain=[-1.0, 1.0])
+    return x - fit(t)
+
+
+def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarray:
+    """Zero-phase high-pass of ``x`` with no end transients.
+
+    The weight is 1 / (1 + (f_c / f)^8) (Butterworth power response, order 4); the record
+    is extended by odd reflection at both ends by :data:`PAD_PERIODS` periods of the
+    cut-off, filtered and cut back.
+
+    Parameters
+    ----------
+    x : ndarray
+        The signal, free of polynomial trend (see :func:`remove_trend`): a trend's
+        reflection wraps round the padded record as a jump.
+    fs : float
+        Sample rate (Hz).
+    cutoff_hz : float
+        Cut-off (Hz), where the weight is 0.5.
+    """
+    cutoff = check_highpass(cutoff_hz, fs, "low_band_hz")
+    return apply_response(
+        np.asarray(x, dtype=float), fs, lambda f: highpass_weight(f, cutoff), PAD_PERIODS / cutoff
+    )
+
+
+@dataclass(frozen=True)
+class Conditioning:
+    """How the unobservable part of a measurement is fixed (see the module notes).
+
+    Attributes
+    ----------
+    record : str
+        ``"mid-drive"`` (default), ``"from-rest"`` or ``"event"``.
+    keep_mean : bool
+        Keep the measurement's mean, gravity included.
+    low_band_hz : float or None or "auto"
+        Cut-off (Hz) of the excitation's low band; ``"auto"`` (default) is
+        :data:`DEFAULT_LOW_BAND_HZ` mid-drive and off otherwise; None or ``"off"`` is off.
+    """
+
+    record: str = "mid-drive"
+    keep_mean: bool = False
+    low_band_hz: float | str | None = "auto"
+
+    def __post_init__(self) -> None:
+        record = str(self.record).strip().lower()
+        if record not in RECORD_KINDS:
+            raise InputError(f"must be {', '.join(RECORD_KINDS)}, got {self.record!r}", "record")
+        object.__setattr__(self, "record", record)
+        band = self.low_band_hz
+        if isinstance(band, str):
+            word = band.strip().lower()
+            if word in ("auto", ""):
+                band = DEFAULT_LOW_BAND_HZ if record == "mid-drive" else None
+            elif word in ("off", "none"):
+                band = None
+            else:
+                try:
+                    band = float(word)
+                except ValueError:
+                    raise InputError(
+                        f"must be a frequency in Hz, auto or off, got {self.low_band_hz!r}",
+                        "low_band_hz",
+                    ) from None
+        if band is not None:
+            band = float(band)
+            if not (np.isfinite(band) and band > 0):
+                raise InputError(f"must be a positive frequency in Hz, got {band!r}", "low_band_hz")
+        object.__setattr__(self, "low_band_hz", band)
+
+    @classmethod
+    def as_measured(cls) -> Conditioning:
+        """No conditioning: the record taken from rest as it is (the paper's way)."""
+        return cls(record="from-rest", keep_mean=True, low_band_hz=None)
+
+    @property
+    def trend_degree(self) -> int:
+        """Degree of the polynomial removed from the estimate (-1: none)."""
+        if self.record != "mid-drive":
+            return -1
+        return 1 if self.keep_mean else 2
+
+    @property
+    def is_identity(self) -> bool:
+        """Whether this conditioning changes nothing."""
+        return self.keep_mean and self.trend_degree < 0 and self.low_band_hz is None
+
+    def condition_measurement(self, accel: np.ndarray) -> tuple[np.ndarray, MeanRemoval]:
+        """The measurement the estimator sees, and what was done with its mean.
+
+        Parameters
+        ----------
+        accel : ndarray
+            Measured acceleration (m/s^2).
+        """
+        mean = float(np.mean(accel))
+        gravity = detect_gravity(mean)
+        if self.keep_mean:
+            removed = 0.0
+        elif self.record == "from-rest":
+            removed = float(np.copysign(STANDARD_GRAVITY_M_S2, mean)) if gravity else 0.0
+        else:
+            removed = mean
+        used = accel - removed if removed else accel
+        return used, MeanRemoval(mean, gravity, removed)
+
+    def condition_excitation(self, excitation: np.ndarray, fs: float) -> np.ndarray:
+        """The estimate with its trend removed and its low band filtered.
+
+        Parameters
+        ----------
+        excitation : ndarray
+            The estimator's excitation (m).
+        fs : float
+            Sample rate (Hz).
+        """
+        h = remove_trend(excitation, fs, self.trend_degree)
+        if self.low_band_hz is not None:
+            h = zero_phase_highpass(h, fs, self.low_band_hz)
+        return h
+
+    def describe(self) -> dict[str, object]:
+        """The settings as plain data (for summaries)."""
+        return {
+            "record": self.record,
+            "keep_mean": self.keep_mean,
+            "low_band_hz": self.low_band_hz,
+            "trend_degree": self.trend_degree,
+        }
