@@ -52,7 +52,10 @@ def test_batch_runs_resumes_and_skips_bad_files(capsys, files, tmp_path):
     result = read_recording(out / "run0_excitation.csv")
     assert "excitation_FL" in result.names() and "excitation_FR" in result.names()
     summary = (out / "summary.csv").read_text().splitlines()
-    assert summary[0] == "file,channel,duration_s,rms_accel_error,rms_excitation,status"
+    assert summary[0] == (
+        "file,channel,duration_s,rms_accel_error,rms_excitation,resimulated_accel_error_pct,"
+        "excitation_ptp_m,drift,status"
+    )
     assert len(summary) == 1 + 3 * 2 + 1
     # second run: finished outputs are skipped
     assert main(args) == 0

@@ -52,7 +52,9 @@ def test_simulate_writes_the_responses(capsys, excitation_csv, tmp_path):
 
 def test_reconstruct_roundtrip_and_json(capsys, measured_csv, tmp_path):
     out = tmp_path / "exc.csv"
-    code, stdout, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(out), "--json")
+    code, stdout, err = run(
+        capsys, "reconstruct", str(measured_csv), "-o", str(out), "--json", "--paper"
+    )
     assert code == 0, err
     assert err == ""  # no progress bar when stderr is not a terminal
     summary = json.loads(stdout)
@@ -183,7 +185,18 @@ def test_bad_outputs_and_options(capsys, measured_csv, tmp_path):
             ["-o", str(tmp_path / "x.csv"), "--model", str(tmp_path / "car.toml")],
             "no such model file",
         ),
-        (["-o", str(tmp_path / "x.csv"), "--dt", "-1"], "internal step dt must be a positive"),
+        (
+            ["-o", str(tmp_path / "x.csv"), "--dt", "-1", "--method", "vrpc"],
+            "internal step dt must be a positive",
+        ),
+        (
+            ["-o", str(tmp_path / "x.csv"), "--dt", "1e-4", "--method", "inverse"],
+            "--dt: does not apply to method 'inverse'",
+        ),
+        (["-o", str(tmp_path / "x.csv"), "--record", "sideways"], "--record: must be mid-drive"),
+        (["-o", str(tmp_path / "x.csv"), "--low-band", "-1"], "--low-band: must be a positive"),
+        (["-o", str(tmp_path / "x.csv"), "--paper", "--keep-mean"], "does not go with --paper"),
+        (["-o", str(tmp_path / "x.csv"), "--taper", "0"], "--taper: must be a positive"),
         (["-o", str(tmp_path / "x.csv"), "--kp", "abc"], "--kp"),
         ([], "Missing option '-o'"),
     ]
@@ -237,7 +250,9 @@ def test_model_option_changes_the_result(capsys, measured_csv, tmp_path):
 
 def test_divergence_is_exit_1_without_output(capsys, measured_csv, tmp_path):
     out = tmp_path / "x.csv"
-    code, _, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(out), "--kd", "0.5")
+    code, _, err = run(
+        capsys, "reconstruct", str(measured_csv), "-o", str(out), "--kd", "0.5", "--method", "vrpc"
+    )
     assert code == 1
     assert "diverged at t =" in err and "kd=0.5" in err and err.count("\n") == 1
     assert not out.exists()
@@ -272,11 +287,16 @@ def test_reconstruct_other_methods(capsys, measured_csv, tmp_path, method):
     code, stdout, err = run(
         capsys, "reconstruct", str(measured_csv), "-o", str(out), "--method", method, "--json"
     )
-    assert code == 0, err
     summary = json.loads(stdout)
     assert summary["method"] == method
     if method == "rpc":
-        assert "history" in summary["details"]
+        # judged over the whole record it stalls at 0.6 %: it says so, with its iterations,
+        # writes the best drive and exits 1 (issue 13)
+        assert "history" in summary["details"] and not summary["details"]["converged"]
+        assert code == 1 and "rpc did not converge" in err and "iteration   1:" in err
+        assert out.exists()
+        return
+    assert code == 0, err
     if method == "kalman":
         assert summary["noise_rms"] >= 0
     assert list(read_csv(out).columns) == [

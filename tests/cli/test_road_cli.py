@@ -117,7 +117,7 @@ def test_study_noise_json(capsys, tmp_path):
     assert code == 0, err
     summary = json.loads(out)
     # per recording: vrpc off/0.1/0.3, inverse 0.1/0.3
-    assert len(summary["cases"]) == 4 * 3 * 5 * (3 + 2)
+    assert len(summary["cases"]) == 4 * 3 * 5 * (3 + 1)  # vrpc's 3 high-passes, inverse's none
     first = summary["summary"][0]
     assert {"noise_pct", "estimator", "highpass_hz", "mean_error_pct", "mean_correlation"} <= set(
         first

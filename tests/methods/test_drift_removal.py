@@ -2,12 +2,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.metrics import band_rms
 from equiroad.errors import InputError
 from equiroad.methods.vrpc import preliminary_excitation
 from equiroad.tuning import default_training_case
+from tests.conftest import paper_reconstruct
 
 
 @pytest.fixture(scope="module")
@@ -38,10 +38,10 @@ def test_highpass_bounds_offset_and_drift_and_stays_consistent(case):
 
 
 def test_highpass_reconstruction_is_close_in_band(case):
-    rec = equiroad.reconstruct(case.accel, case.fs, highpass_hz=0.1)
+    rec = paper_reconstruct(case.accel, case.fs, highpass_hz=0.1)
     err = band_rms(rec.excitation - case.excitation, case.fs, settle_s=2.0)
     ref = band_rms(case.excitation, case.fs, settle_s=2.0)
-    plain = equiroad.reconstruct(case.accel, case.fs)
+    plain = paper_reconstruct(case.accel, case.fs)
     err_plain = band_rms(plain.excitation - case.excitation, case.fs, settle_s=2.0)
     assert err / ref < 0.05 and err < 3 * err_plain
     assert rec.parameters["highpass_hz"] == 0.1

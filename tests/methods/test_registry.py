@@ -13,6 +13,7 @@ from numpy.testing import assert_allclose
 import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
+from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import (
     BUILTIN_MODULES,
     Estimator,
@@ -60,7 +61,9 @@ def test_builtins_are_registered_in_order():
 def test_a_registered_estimator_runs_through_reconstruct(toy):
     fs = 500.0
     accel = np.sin(2 * np.pi * 3 * np.arange(1000) / fs)
-    rec = equiroad.reconstruct(accel, fs, method="toy", scale=2.0)
+    rec = equiroad.reconstruct(
+        accel, fs, method="toy", scale=2.0, conditioning=Conditioning.as_measured()
+    )
     assert_allclose(rec.excitation, 2.0 * double_integrate(accel, fs)[0], rtol=1e-12)
     assert rec.method == "toy" and "toy" in estimator_names()
 
@@ -73,7 +76,8 @@ def test_a_registered_estimator_runs_through_the_cli(toy, tmp_path, capsys):
     t = np.arange(1000) / fs
     src = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": np.sin(2 * np.pi * 3 * t)})
     out = tmp_path / "h.csv"
-    assert main(["reconstruct", str(src), "-o", str(out), "--method", "toy", "--json"]) == 0
+    args = ["reconstruct", str(src), "-o", str(out), "--method", "toy", "--json"]
+    assert main([*args, "--record", "from-rest", "--keep-mean", "--allow-implausible"]) == 0
     assert json.loads(capsys.readouterr().out)["method"] == "toy"
     expected = double_integrate(np.sin(2 * np.pi * 3 * t), fs)[0]
     assert_allclose(read_csv(out).column("excitation"), expected, rtol=1e-9, atol=1e-15)
@@ -88,7 +92,7 @@ def test_unknown_option_is_an_error_naming_the_valid_ones():
     fs = 500.0
     accel = np.zeros(1000)
     with pytest.raises(UnknownOption, match="method 'inverse' takes no option 'kp'; its options: "
-                       "highpass_hz, lowpass_hz, pad_s"):  # fmt: skip
+                       "form, lowpass_hz, lowpass_form, highpass_hz, pad_s"):  # fmt: skip
         equiroad.reconstruct(accel, fs, method="inverse", kp=30.0)
     with pytest.raises(InputError, match="takes no option 'noise'"):
         equiroad.reconstruct(accel, fs, method="vrpc", noise="3%")

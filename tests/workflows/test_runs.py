@@ -89,12 +89,14 @@ def test_reconstruction_save_in_any_format(tmp_path):
     assert_allclose(also.channel("excitation").values, rec.excitation, rtol=1e-10, atol=1e-15)
     summary = rec.summary()
     assert summary["samples"] == 1500 and summary["fs_hz"] == pytest.approx(fs)
-    assert summary["parameters"]["kp"] == 25.0 and json.dumps(summary)
+    assert summary["parameters"]["form"] == "causal" and json.dumps(summary)
+    assert summary["conditioning"]["record"] == "mid-drive"
 
 
 def test_the_quality_figure_is_the_resimulated_error(two_wheels, capsys):
-    """Kalman fits its own measurement in the loop (errors of 1e-14 m/s^2); the error of
-    the model driven open loop by its estimate is what tells the truth (issue 13)."""
+    """Kalman fits its own measurement (errors of 1e-14 m/s^2); the error of the model
+    driven open loop by its estimate is what tells the truth (issue 13), and it is what
+    the summary shows for every method but vrpc, whose in-loop error is labelled."""
     from equiroad.cli.app import main
     from equiroad.methods.assessment import resimulate
 
@@ -106,12 +108,16 @@ def test_the_quality_figure_is_the_resimulated_error(two_wheels, capsys):
     assert channel["resimulated_accel_error_pct"] == pytest.approx(
         100 * expected / channel["rms_accel_measured_m_s2"], rel=1e-12
     )
-    assert channel["rms_accel_error_m_s2"] < 1e-6 < channel["resimulated_accel_error_m_s2"]
+    assert channel["rms_accel_error_m_s2"] == pytest.approx(expected, rel=1e-9)
+    assert expected > 1e-6
     assert channel["excitation_ptp_m"] == pytest.approx(np.ptp(rec.excitation))
     out = two_wheels.with_name("h.csv")
     assert main(["reconstruct", str(two_wheels), "-o", str(out), "--all"]) == 0
     text = capsys.readouterr().out
-    assert "re-simulated acceleration error" in text and "in-loop error" in text
+    assert "re-simulated acceleration error" in text and "in-loop" not in text
+    args = ["reconstruct", str(two_wheels), "-o", str(out), "--force", "--all", "--method", "vrpc"]
+    assert main(args) == 0
+    assert "in-loop error" in capsys.readouterr().out
 
 
 def test_no_resimulated_error_for_a_protocol_model(two_wheels):

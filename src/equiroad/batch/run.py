@@ -10,9 +10,15 @@ Config file (TOML): the model tables of a model file (``[quarter_car]``, optiona
 ``[quarter_car.NAME]`` and ``[nonlinear]``) and a ``[reconstruct]`` table with any of
 ``method``, ``columns`` (list), ``all`` (bool), ``units``, ``resample_hz``, ``kp``,
 ``ki``, ``kd``, ``dt``, ``loop``, ``highpass_hz``, ``noise`` (the chosen method's
-options: another method's is an error), ``output_format`` (any writable format; default
-csv) and ``model``: a separate model file (relative to
-the config's folder) instead of model tables in the config itself. The model file's
+options: another method's is an error; without ``method``, Virtual RPC's gains choose
+vrpc, else the default, the causal inverse), ``record`` (mid-drive, from-rest, event),
+``keep_mean``, ``low_band_hz`` (:mod:`equiroad.methods.conditioning`),
+``output_format`` (any writable format; default csv) and ``model``: a separate model
+file (relative to the config's folder) instead of model tables in the config itself.
+
+A channel whose excitation no road can have (:mod:`equiroad.methods.plausibility`) or
+whose RPC did not converge gives the file a ``warning: ...`` status; its output is
+written. The model file's
 digest is part of the config digest, so editing it re-runs the batch.
 """
 
@@ -44,7 +50,12 @@ __all__ = [
 ]
 
 #: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
-RECORDING_KEYS = ("method", "columns", "all", "units", "resample_hz", "output_format", "model")
+RECORDING_KEYS = (
+    "method", "columns", "all", "units", "resample_hz", "output_format", "model", "record",
+    "keep_mean", "low_band_hz",
+)  # fmt: skip
+#: Options that are Virtual RPC's alone: without a ``method`` they choose it.
+_VRPC_KEYS = ("kp", "ki", "kd", "dt", "loop")
 
 
 def output_suffix(format_name: str) -> str:
@@ -89,7 +100,11 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     from equiroad.io.registry import writable_format_names
     from equiroad.methods.registry import estimator, estimator_names
 
-    method = settings.get("method", "vrpc")
+    from equiroad.methods.reconstruct import DEFAULT_METHOD
+
+    if "method" not in settings:
+        settings["method"] = "vrpc" if any(k in settings for k in _VRPC_KEYS) else DEFAULT_METHOD
+    method = settings["method"]
     if method not in estimator_names():
         raise ConfigError(
             f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
@@ -101,6 +116,14 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
             f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
             f"(allowed: {', '.join(allowed)})"
         )
+    from equiroad.errors import InputError
+    from equiroad.methods.conditioning import Conditioning
+
+    try:
+        Conditioning(**{k: settings[k] for k in ("record", "keep_mean", "low_band_hz")
+                        if k in settings})  # fmt: skip
+    except InputError as exc:
+        raise ConfigError(f"{p}: [reconstruct]: {exc}") from None
     fmt = settings.get("output_format", "csv")
     if fmt not in writable_format_names():
         raise ConfigError(
@@ -167,11 +190,16 @@ def run_job(job: dict) -> dict:
     all_channels = settings.pop("all", False)
     units = settings.pop("units", None)
     resample_hz = settings.pop("resample_hz", None)
+    kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
     try:
+        from equiroad.methods.conditioning import Conditioning
+
+        conditioning = Conditioning(**kind)
         models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}
         done = reconstruct_recording(
-            source, columns, all_channels, units, resample_hz, models, **settings
-        )
+            source, columns, all_channels, units, resample_hz, models,
+            conditioning=conditioning, **settings,
+        )  # fmt: skip
         results = list(done.channels)
         named = [(r.name, r.reconstruction) for r in results]
         write_reconstructions(out, named, done.time, fmt, overwrite=True, suffix_always=True)
@@ -180,16 +208,22 @@ def run_job(job: dict) -> dict:
     except EquiroadError as exc:
         return base | {"status": f"error: {exc}", "channels": []}
     summary = [batch_row(r.summary()) for r in results]
+    warnings = [f"{row['channel']}: {row['status'][len('warning: '):]}" for row in summary
+                if row["status"] != "ok"]  # fmt: skip
     with atomic_write(record) as handle:
         json.dump(
             {"input_digest": digest, "config_digest": job["config_digest"], "channels": summary},
             handle,
         )
-    return base | {"status": "ok", "channels": summary}
+    status = f"warning: {'; '.join(warnings)}" if warnings else "ok"
+    return base | {"status": status, "channels": summary}
 
 
 #: Columns of a batch's ``summary.csv`` and of each channel's row in ``--json``.
-SUMMARY_COLUMNS = ("file", "channel", "duration_s", "rms_accel_error", "rms_excitation", "status")
+SUMMARY_COLUMNS = (
+    "file", "channel", "duration_s", "rms_accel_error", "rms_excitation",
+    "resimulated_accel_error_pct", "excitation_ptp_m", "drift", "status",
+)  # fmt: skip
 
 
 def batch_row(channel_summary: dict) -> dict:
@@ -200,6 +234,10 @@ def batch_row(channel_summary: dict) -> dict:
     channel_summary : dict
         A :meth:`ChannelResult.summary`.
     """
+    problems = list(channel_summary.get("implausible", []))
+    details = channel_summary.get("details", {})
+    if channel_summary["method"] == "rpc" and not details.get("converged", True):
+        problems.append(f"rpc {details['message']}")
     return {
         "channel": channel_summary["channel"],
         "duration_s": channel_summary["duration_s"],
@@ -207,7 +245,10 @@ def batch_row(channel_summary: dict) -> dict:
         "rms_excitation_m": channel_summary["rms_excitation_m"],
         "rms_accel_error": channel_summary["rms_accel_error_m_s2"],
         "rms_excitation": channel_summary["rms_excitation_m"],
-        "status": "ok",
+        "resimulated_accel_error_pct": channel_summary["resimulated_accel_error_pct"],
+        "excitation_ptp_m": channel_summary["excitation_ptp_m"],
+        "drift": channel_summary["drift"],
+        "status": f"warning: {'; '.join(problems)}" if problems else "ok",
     }
 
 

@@ -188,7 +188,10 @@ def reconstruct(
             raise InputError(f"--paper: is method vrpc, not {method!r}")
         method = "vrpc"
     elif method is None:
-        method = default_method(models.get("default"))
+        vrpc_flags = (kp, ki, kd, loop, dt, gains)
+        # gains (a tune result, --kp ...) are Virtual RPC's: they choose it
+        method = "vrpc" if any(v is not None for v in vrpc_flags) else None
+        method = method or default_method(models.get("default"))
     flags = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "highpass_hz": highpass}
     more = {"noise": noise, "form": form, "lowpass_hz": lowpass, "lowpass_form": lowpass_form}
     options = estimator_options(method, flags | more, gains)

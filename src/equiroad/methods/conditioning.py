@@ -103,23 +103,13 @@ class MeanRemoval:
         """Whether anything was subtracted."""
         return self.removed_m_s2 != 0.0
 
-    def message(self, rms_m_s2: float) -> str | None:
-        """One line for the user when the mean matters, else None.
-
-        Parameters
-        ----------
-        rms_m_s2 : float
-            RMS of the measurement about its mean (m/s^2): a mean below 0.5 % of it is
-            not worth a line.
-        """
+    def message(self) -> str | None:
+        """One line for the user when the mean is gravity, else None (an offset is in the
+        summary's ``conditioning``, and ``equiroad info`` shows each channel's mean)."""
         mean = self.mean_m_s2
-        in_g = mean / STANDARD_GRAVITY_M_S2
-        if self.gravity:
-            what = f"measured mean {mean:.4g} m/s^2 ({in_g:+.3f} g) is gravity"
-        elif abs(mean) > 0.005 * rms_m_s2:
-            what = f"measured mean {mean:.4g} m/s^2 (an offset)"
-        else:
+        if not self.gravity:
             return None
+        what = f"measured mean {mean:.4g} m/s^2 ({mean / STANDARD_GRAVITY_M_S2:+.3f} g) is gravity"
         if self.removed:
             return f"{what}: removed {self.removed_m_s2:.4g} m/s^2 (--keep-mean keeps it)"
         return f"{what}: kept; it integrates to a parabola (--record mid-drive removes it)"

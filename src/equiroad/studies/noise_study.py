@@ -89,9 +89,9 @@ def estimators_of(methods: list[str]) -> dict[str, dict]:
 def _highpass_settings(settings: dict, cutoffs) -> list:
     """The high-pass settings that apply to an estimator (None means off/default)."""
     method = settings.get("method", "vrpc")
-    if method == "kalman":
+    if method in ("kalman", "inverse"):  # kalman's own is fixed; the causal inverse has none
         return [None]
-    if method in ("inverse", "rpc"):
+    if method == "rpc":
         return [c for c in cutoffs if c is not None] or [None]
     return list(cutoffs)
 

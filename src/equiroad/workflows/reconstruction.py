@@ -94,13 +94,13 @@ class ChannelResult:
         return implausibilities(self.reconstruction.excitation, self.reconstruction.fs)
 
     def notes(self) -> list[str]:
-        """Lines for the user: the measured mean (gravity, an offset), RPC's convergence."""
+        """Lines for the user: a measured mean that is gravity."""
         rec = self.reconstruction
         lines = []
         info = rec.conditioning
         if info:
             removal = MeanRemoval(info["mean_m_s2"], info["gravity"], info["mean_removed_m_s2"])
-            line = removal.message(float(np.std(rec.accel_measured)))
+            line = removal.message()
             if line:
                 lines.append(f"{self.name}: {line}")
         return lines
