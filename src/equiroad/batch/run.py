@@ -98,9 +98,8 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
     settings = dict(doc.get("reconstruct", {}))
     from equiroad.io.registry import writable_format_names
-    from equiroad.methods.registry import estimator, estimator_names
-
     from equiroad.methods.reconstruct import DEFAULT_METHOD
+    from equiroad.methods.registry import estimator, estimator_names
 
     if "method" not in settings:
         settings["method"] = "vrpc" if any(k in settings for k in _VRPC_KEYS) else DEFAULT_METHOD

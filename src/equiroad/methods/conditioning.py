@@ -28,9 +28,10 @@ The record is one of three kinds (``record``, :data:`RECORD_KINDS`):
    mid-drive, off otherwise) the estimate is high-passed by the
    zero-phase weight 1 / (1 + (f_c / f)^8), the power response of a Butterworth of
    order 4 (:func:`~equiroad.methods.regularisation.highpass_weight`), on a record
-   extended at both ends by odd reflection (value and slope continue), so that the
-   filter leaves no transient at either end. This removes drift and the double-integrated
-   noise, which grow as 1/f^2 below the band.
+   extended at both ends by its mirror image, so that the filter's own transients fall
+   outside the record (:func:`zero_phase_highpass` gives what the ends still cost).
+   This removes drift and the double-integrated noise, which grow as 1/f^2 below the
+   band.
 
 What it costs in the lowest band: the weight is 0.5 at f_c, 0.9993 at 2.5 f_c (0.5 Hz
 for the default 0.2 Hz) and 1 - 3e-6 at 5 f_c; the trend of a record T seconds long
@@ -116,7 +117,12 @@ class MeanRemoval:
 
 
 def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
-    """``x`` less its least-squares polynomial of ``degree`` in time (none for -1).
+    """``x`` less its polynomial trend of ``degree`` in time (none for -1).
+
+    The polynomial is fitted by least squares weighted with a Hann window over the
+    record: a polynomial is fitted exactly whatever the weights, and the partial cycles
+    at the record's ends, which an unweighted fit turns into a tilt of the whole record
+    (measured: 1.3 % of an 8 Hz sine's amplitude at the ends of 17 s), weigh nothing.
 
     Parameters
     ----------
@@ -132,7 +138,8 @@ def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
         return x.copy()
     # time scaled to [-1, 1]: a well-conditioned fit on records of any length
     t = np.linspace(-1.0, 1.0, x.size)
-    fit = np.polynomial.Polynomial.fit(t, x, degree, domain=[-1.0, 1.0])
+    weight = np.sqrt(0.5 + 0.5 * np.cos(np.pi * t))  # Polynomial.fit squares the weights
+    fit = np.polynomial.Polynomial.fit(t, x, degree, w=weight, domain=[-1.0, 1.0])
     return x - fit(t)
 
 
@@ -140,8 +147,12 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     """Zero-phase high-pass of ``x`` with no end transients.
 
     The weight is 1 / (1 + (f_c / f)^8) (Butterworth power response, order 4); the record
-    is extended by odd reflection at both ends by :data:`PAD_PERIODS` periods of the
-    cut-off, filtered and cut back.
+    is extended by its mirror image at both ends by :data:`PAD_PERIODS` periods of the
+    cut-off, filtered and cut back. (An odd reflection, which continues value and slope,
+    pins a high-pass to zero at both ends: the error there is then the signal itself.)
+    What the ends still cost is the low band's ambiguity there: measured at the last
+    sample, about 0.5 f_c / f of the amplitude of content at f (1.6 % at 40 f_c, 2.6 %
+    at 20 f_c, 5 % at 10 f_c), fading within about 1 / f_c.
 
     Parameters
     ----------
@@ -155,8 +166,9 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     """
     cutoff = check_highpass(cutoff_hz, fs, "low_band_hz")
     return apply_response(
-        np.asarray(x, dtype=float), fs, lambda f: highpass_weight(f, cutoff), PAD_PERIODS / cutoff
-    )
+        np.asarray(x, dtype=float), fs, lambda f: highpass_weight(f, cutoff),
+        PAD_PERIODS / cutoff, reflection="even",
+    )  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -46,7 +46,7 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
-from equiroad.methods.registry import Estimator, option
+from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import QuarterCar
@@ -55,6 +55,7 @@ __all__ = [
     "ESTIMATOR",
     "LEAK_HZ",
     "LEVEL_HIGHPASS_HZ",
+    "LIKELIHOOD_SAMPLES",
     "SHAPING_CORNER_HZ",
     "KalmanOptions",
     "augmented_model",
@@ -68,6 +69,8 @@ __all__ = [
 SHAPING_CORNER_HZ = 60.0
 #: Leak (Hz) of the excitation state, below the useful band (see the module notes).
 LEAK_HZ = 0.05
+#: Samples (at most) on which the likelihood of q is judged: 65 s at 2 kHz.
+LIKELIHOOD_SAMPLES = 2**17
 #: Cut-off (Hz) of the high-pass that removes the unobservable level (module notes).
 LEVEL_HIGHPASS_HZ = 0.1
 #: Lower bound of the noise variance relative to the measurement's variance.
@@ -229,6 +232,7 @@ def kalman_smoother(
     noise: str | float | None = None,
     shaping_corner_hz: float = SHAPING_CORNER_HZ,
     highpass_hz: float | None = LEVEL_HIGHPASS_HZ,
+    progress: ProgressCallback | None = None,
 ) -> Reconstruction:
     """Reconstruct the excitation with a Kalman filter and RTS smoother.
 
@@ -248,6 +252,9 @@ def kalman_smoother(
     highpass_hz : float or None
         Cut-off (Hz) of the zero-phase high-pass applied to the smoothed excitation
         (see the module notes); None keeps the smoother's output as it is.
+    progress : callable, optional
+        ``progress(samples_done, samples_total)``: the likelihood search, then the
+        filter and smoother.
 
     Returns
     -------
@@ -263,24 +270,31 @@ def kalman_smoother(
     dt = 1.0 / fs
     var_y = float(np.var(y)) or 1.0
     n = y.size
-    x_pred = np.empty((n, 6))
-    x_filt = np.empty((n, 6))
-    innov = np.empty(n)
+    # the likelihood of q is judged on a central stretch of at most LIKELIHOOD_SAMPLES,
+    # so that its search costs the same for any record and the whole cost is linear
+    take = min(n, LIKELIHOOD_SAMPLES)
+    first = (n - take) // 2
+    y_fit = np.ascontiguousarray(y[first : first + take])
+    fit_pred, fit_filt, fit_innov = np.empty((take, 6)), np.empty((take, 6)), np.empty(take)
+    evaluations = 0
 
-    def run(log_q: float, r: float):
+    def run(log_q: float, r: float, series, pred, filt, innov):
         phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
         gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
-        _filter(phi, gain, h, y, x_pred, x_filt, innov)
+        _filter(phi, gain, h, series, pred, filt, innov)
         return s, p_pred, closed_loop
 
-    def neg_log_likelihood(params: np.ndarray) -> float:
-        log_q = params[0]
+    def neg_log_likelihood(log_q: float) -> float:
+        nonlocal evaluations
+        evaluations += 1
+        if progress is not None:  # the search takes about 30 evaluations
+            progress(min(evaluations, 30) * n // 40, n)
         r = max(noise_level**2, _R_FLOOR * var_y)
         try:
-            s, _, _ = run(log_q, r)
+            s, _, _ = run(log_q, r, y_fit, fit_pred, fit_filt, fit_innov)
         except (np.linalg.LinAlgError, ValueError):
             return 1e300
-        value = 0.5 * (n * math.log(s) + float(np.dot(innov, innov)) / s)
+        value = 0.5 * (take * math.log(s) + float(np.dot(fit_innov, fit_innov)) / s)
         return value if math.isfinite(value) else 1e300
 
     # first guess: the wheel's velocity stands for the excitation rate u, whose variance
@@ -290,17 +304,22 @@ def kalman_smoother(
     log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
     noise_estimated = noise_rms is None
     noise_level = estimate_noise_rms(y, fs) if noise_rms is None else noise_rms
-    start = np.array([log_q0])
-    result = optimize.minimize(
-        neg_log_likelihood, start, method="Nelder-Mead",
-        options={"xatol": 1e-3, "fatol": 1e-6, "maxiter": 400},
+    # one parameter: a bounded scalar search (Nelder-Mead took 1170 evaluations here)
+    result = optimize.minimize_scalar(
+        neg_log_likelihood, bounds=(log_q0 - 25.0, log_q0 + 25.0), method="bounded",
+        options={"xatol": 1e-3},
     )  # fmt: skip
-    log_q = float(result.x[0])
+    log_q = float(result.x)
     r = max(noise_level**2, _R_FLOOR * var_y)
-    s, p_pred, closed_loop = run(log_q, r)
+    x_pred, x_filt, innov = np.empty((n, 6)), np.empty((n, 6)), np.empty(n)
+    s, p_pred, closed_loop = run(log_q, r, y, x_pred, x_filt, innov)
+    if progress is not None:
+        progress(7 * n // 8, n)
     x_smooth = np.empty((n, 6))
     _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth)
     excitation = np.ascontiguousarray(x_smooth[:, 4])
+    if progress is not None:
+        progress(n, n)
     if highpass_hz is not None:
         cutoff = float(highpass_hz)
         check_highpass(cutoff, fs)
@@ -354,7 +373,7 @@ class KalmanOptions:
 def _run(accel, fs, model, options: KalmanOptions, progress) -> Reconstruction:
     return kalman_smoother(
         accel, fs, model, noise=options.noise, shaping_corner_hz=options.shaping_corner_hz,
-        highpass_hz=options.highpass_hz,
+        highpass_hz=options.highpass_hz, progress=progress,
     )  # fmt: skip
 
 

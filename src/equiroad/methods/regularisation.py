@@ -72,7 +72,9 @@ def padded_length(n: int, fs: float, pad_s: float) -> int:
     return next_fast_len(n + 2 * int(np.ceil(pad_s * fs)))
 
 
-def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarray:
+def apply_response(
+    x: np.ndarray, fs: float, response, pad_s: float, reflection: str = "odd"
+) -> np.ndarray:
     """Filter ``x`` by a frequency response, non-causally, on a padded record.
 
     ``response(f)`` gives the complex response at the FFT frequencies (Hz). The record
@@ -92,11 +94,18 @@ def apply_response(x: np.ndarray, fs: float, response, pad_s: float) -> np.ndarr
         ``response(f_hz) -> complex``: the filter.
     pad_s : float
         Padding (s) each side.
+    reflection : str
+        ``"odd"`` (value and slope continue: for a filter that passes the low band) or
+        ``"even"`` (a mirror image: for a high-pass, which an odd reflection pins to zero
+        at the record's ends).
     """
     n = x.size
     n_fft = padded_length(n, fs, pad_s)
     lead = (n_fft - n) // 2
-    buf = np.pad(x, (lead, n_fft - n - lead), mode="reflect", reflect_type="odd")
+    if reflection == "even":
+        buf = np.pad(x, (lead, n_fft - n - lead), mode="symmetric")
+    else:
+        buf = np.pad(x, (lead, n_fft - n - lead), mode="reflect", reflect_type="odd")
     f = np.fft.rfftfreq(n_fft, 1.0 / fs)
     y = np.fft.irfft(np.fft.rfft(buf) * response(f), n=n_fft)
     return y[lead : lead + n]

@@ -2,10 +2,14 @@
 
 Cases:
 
-- sines of 3 mm at 1, 5, 12, 25 Hz, noise-free, measured at 10 kHz, 30 s long; the
-  maximum error in % of the amplitude over 12-18 s (the offline methods' regularisation
-  leaves end effects within a few seconds of each end; the causal loop has its start-up);
+- sines of 3 mm at 1, 5, 12, 25 Hz, noise-free, measured at 10 kHz, 30 s long, simulated
+  from rest and reconstructed as such (``record="from-rest"``: nothing detrended); the
+  maximum error in % of the amplitude over the whole record after its first second,
+  the last seconds included;
 - the chirp 0.1-30 Hz over 30 s: the largest |H1| - 1 over 1-25 Hz (%);
+- "measured as it comes" and the durability events (:mod:`equiroad.studies.measured`):
+  a mid-drive record of another car with noise, an offset and gravity, judged over the
+  whole record; a bump, a pothole and a kerb at 10 and 20 m/s;
 - a class C road at 20 m/s, 200 s at 1 kHz, with white noise of 5 % of the
   acceleration RMS, 4 seeds: the in-band (0.5-25 Hz) RMS error (the tuning metric), mean
   over the seeds, beside the Wiener bound for the known road and noise spectra;
@@ -30,10 +34,18 @@ from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.excitations import fade_ends, linear_chirp, sine
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.analysis.spectra import transfer_h1
+from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, road_excitation
+from equiroad.studies.measured import (
+    EVENT_SPEEDS_M_S,
+    EVENTS,
+    MEASURED,
+    event_errors,
+    measured_as_it_comes,
+)
 
 __all__ = [
     "ESTIMATORS",
@@ -41,14 +53,15 @@ __all__ = [
     "SEEDS",
     "SINE_DURATION_S",
     "SINE_FS",
-    "SINE_WINDOW_S",
+    "SINE_JUDGED_FROM_S",
     "run_comparison",
     "wiener_bound",
 ]
 
 SINE_FS = 10_000.0
 SINE_DURATION_S = 30.0
-SINE_WINDOW_S = (12.0, 18.0)
+#: The sines are judged from this time (s) to the end of the record.
+SINE_JUDGED_FROM_S = 1.0
 ROAD: dict[str, Any] = {
     "iso_class": "C",
     "speed_m_s": 20.0,
@@ -57,6 +70,7 @@ ROAD: dict[str, Any] = {
     "noise_pct": 5.0,
 }
 SEEDS = (0, 1, 2, 3)
+OTHER_CAR_LABEL = "SUV corner, class C, 20 m/s, 2 kHz, 0.5 % noise, 0.1 m/s² offset"
 
 #: The estimators compared, with their settings.
 ESTIMATORS: dict[str, dict] = {
@@ -98,12 +112,14 @@ def wiener_bound(
     return float(np.sqrt(np.trapezoid(s_e * np.abs(b) ** 4, f)))
 
 
-def _run(name: str, settings: dict, accel: np.ndarray, fs: float, model, noise=None):
-    kwargs = dict(settings)
-    if kwargs["method"] == "kalman":
-        kwargs["noise"] = noise
+def _with_noise(settings: dict, noise) -> dict:
+    """Kalman told the noise level (as the Wiener bound is)."""
+    return settings | {"noise": noise} if settings["method"] == "kalman" else dict(settings)
+
+
+def _run(name: str, settings: dict, accel: np.ndarray, fs: float, model, noise=None, **more):
     start = time.perf_counter()
-    rec = reconstruct(accel, fs, model, **kwargs)
+    rec = reconstruct(accel, fs, model, **_with_noise(settings, noise), **more)
     return rec, time.perf_counter() - start
 
 
@@ -113,6 +129,7 @@ def run_comparison(
     seeds=SEEDS,
     progress: Callable[[str, int, int], None] | None = None,
     examples: dict | None = None,
+    measured_s: float = MEASURED["duration_s"],
 ) -> dict:
     """Run every case for every estimator; return the table as plain data.
 
@@ -132,13 +149,15 @@ def run_comparison(
         ``progress(task, done, total)``.
     examples : dict, optional
         Filled with the records behind the figures (see above).
+    measured_s : float
+        Length (s) of the "measured as it comes" record (5 min by default).
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators
     rows: dict[str, dict[str, Any]] = {
         name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators
     }
-    total = len(estimators) * (4 + 1 + len(seeds) + 1)
+    total = len(estimators) * (4 + 1 + len(seeds) + 1 + 1) + len(EVENTS) * len(EVENT_SPEEDS_M_S)
     done = 0
 
     def tick(label: str) -> None:
@@ -147,22 +166,22 @@ def run_comparison(
         if progress is not None:
             progress(label, done, total)
 
-    window = None
+    from_rest = Conditioning(record="from-rest")
     for f in (1.0, 5.0, 12.0, 25.0):
         t, h, hd = sine(0.003, f, SINE_DURATION_S, SINE_FS)
         accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
-        window = (t >= SINE_WINDOW_S[0]) & (t <= SINE_WINDOW_S[1])
+        judged = t >= SINE_JUDGED_FROM_S
         for name, settings in estimators.items():
-            rec, wall = _run(name, settings, accel, SINE_FS, model, noise=0.0)
-            err = 100 * float(np.max(np.abs(rec.excitation - h)[window])) / 0.003
-            rows[name]["cases"][f"sine {f:g} Hz max error %"] = err
+            rec, wall = _run(name, settings, accel, SINE_FS, model, 0.0, conditioning=from_rest)
+            err = 100 * float(np.max(np.abs(rec.excitation - h)[judged])) / 0.003
+            rows[name]["cases"][f"sine {f:g} Hz max error % (after 1 s)"] = err
             rows[name]["wall_s"][f"sine {f:g} Hz"] = wall
             tick(f"sine {f:g} Hz")
     t, h, hd = linear_chirp(0.003, 0.1, 30.0, 30.0, SINE_FS)
     accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
     chirp_records = {}
     for name, settings in estimators.items():
-        rec, wall = _run(name, settings, accel, SINE_FS, model, noise=0.0)
+        rec, wall = _run(name, settings, accel, SINE_FS, model, 0.0, conditioning=from_rest)
         chirp_records[name] = rec
         freq, h1, _ = transfer_h1(h, rec.excitation, SINE_FS, segment_s=4.0)
         band = (freq >= 1.0) & (freq <= 25.0)
@@ -204,6 +223,23 @@ def run_comparison(
         rows[name]["cases"][f"{label}: in-band error mm"] = mean_error * 1e3
         rows[name]["cases"][f"{label}: error / Wiener bound"] = mean_error / bound
 
+    for name, row in measured_as_it_comes(
+        estimators, measured_s, progress=lambda name: tick("measured as it comes")
+    ).items():
+        label = f"measured as it comes ({measured_s:g} s, {OTHER_CAR_LABEL})"
+        rows[name]["cases"][f"{label}: in-band error %"] = row["in_band_error_pct"]
+        rows[name]["cases"][f"{label}: peak to peak / true"] = row["ptp_ratio"]
+        rows[name]["cases"][f"{label}: with gravity, largest difference mm"] = (
+            1e3 * row["gravity_difference_m"]
+        )
+        rows[name]["wall_s"]["measured as it comes"] = row["wall_s"]
+    noise_free = {name: _with_noise(settings, 0.0) for name, settings in estimators.items()}
+    events = event_errors(noise_free, model, progress=lambda label: tick(label))
+    for label, by_name in events.items():
+        for name, row in by_name.items():
+            rows[name]["cases"][f"{label}: peak error % of height"] = row["peak_error_pct"]
+            rows[name]["cases"][f"{label}: RMS error mm"] = row["rms_error_mm"]
+
     timing = simulate(road_excitation(20.0, 30.0, 1000.0, gd, seed=9)[1], 1000.0, model)
     for name, settings in estimators.items():
         _, wall = _run(name, settings, timing.accel_unsprung, 1000.0, model, noise="1%")
@@ -214,5 +250,9 @@ def run_comparison(
         "wiener_bound_mm": bound * 1e3,
         "road": ROAD,
         "seeds": list(seeds),
-        "sine_window_s": list(SINE_WINDOW_S),
+        "sine_judged_from_s": SINE_JUDGED_FROM_S,
+        "measured": MEASURED | {"duration_s": measured_s},
+        "events": {
+            k: {"height_m": v[0], "length_m": v[1], "rounding_m": v[2]} for k, v in EVENTS.items()
+        },
     }

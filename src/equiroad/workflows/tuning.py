@@ -136,15 +136,17 @@ def tune_to(
 
 def _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs) -> Path:
     """The training case run with the best gains, heat maps and metadata."""
+    from equiroad.methods.conditioning import Conditioning
     from equiroad.methods.reconstruct import reconstruct
     from equiroad.report.pages import run_metadata, tuning_report
 
     best = summary["best"]
     rec = None
     if best["kp"] is not None:
+        # as the grid judged it: Virtual RPC on the training record as it is, from rest
         rec = reconstruct(
-            case.accel, case.fs, vehicle, kp=best["kp"], ki=best["ki"], kd=best["kd"],
-            dt=dt, loop=loop,
+            case.accel, case.fs, vehicle, "vrpc", conditioning=Conditioning.as_measured(),
+            kp=best["kp"], ki=best["ki"], kd=best["kd"], dt=dt, loop=loop,
         )  # fmt: skip
     settings = {"loop": loop, "dt": dt, "training": case.source}
     settings |= {f"best {k}": best[k] for k in ("kp", "ki", "kd")}
