@@ -49,32 +49,44 @@ def print_table(summary: dict) -> None:
     from rich.table import Table
 
     paper = summary["paper"]
+    best = summary.get("recommended")
     table = Table(title="Paper Section 4 verification: ours vs the paper")
-    for name in ("case", "ours", "oracle |1-T|", "paper"):
+    columns = ["case", "ours", "oracle |1-T|", "paper"]
+    if best is not None:
+        columns.append(f"recommended ({best['method']})")
+    for name in columns:
         table.add_column(name, justify="right" if name != "case" else "left")
 
     def fmt(value, unit=""):
         return "not stated" if value is None else f"{value:.2f}{unit}"
 
-    for ours, theirs in zip(summary["sines"], paper["sines"], strict=True):
+    def extra(text: str) -> list[str]:
+        return [] if best is None else [text]
+
+    for k, (ours, theirs) in enumerate(zip(summary["sines"], paper["sines"], strict=True)):
         table.add_row(
             f"sine {ours['frequency_hz']:g} Hz: max error",
             fmt(ours["max_error_pct"], " %"),
             fmt(ours["oracle_error_pct"], " %"),
             fmt(theirs["max_error_pct"], " %"),
+            *extra(f"{best['sines'][k]['max_error_pct']:.3f} %" if best else ""),
         )
     c, pc = summary["chirp"], paper["chirp"]
+    bc = best["chirp"] if best else {}
     table.add_row(
         "chirp: max |magnitude error|",
         f"{c['max_magnitude_error_pct']:.2f} % at {c['at_frequency_hz']:.2f} Hz",
         "",
         f"{pc['max_magnitude_error_pct']:.2f} % at {pc['at_frequency_hz']:.2f} Hz",
-    )
+        *extra(f"{bc['max_magnitude_error_pct']:.3f} % at {bc['at_frequency_hz']:.2f} Hz"
+               if best else ""),
+    )  # fmt: skip
     table.add_row(
         "chirp: phase at 30 Hz",
         f"{c['phase_deg_at_30hz']:.2f} deg",
         "",
         f"|phase| ≈ {pc['phase_deg_at_30hz']:.0f} deg",
+        *extra(f"{bc['phase_deg_at_30hz']:.3f} deg" if best else ""),
     )
     Console().print(table)
     typer.echo(
@@ -83,6 +95,11 @@ def print_table(summary: dict) -> None:
         f"{summary['fs']:g} Hz"
         + (f", noise {summary['noise_pct']:g} %" if summary["noise_pct"] else "")
     )
+    if best is not None:
+        typer.echo(
+            f"recommended: equiroad's default, the causal model inverse ({best['method']}), on "
+            "the same records (from rest); --method vrpc or --paper gives the paper's loop"
+        )
     if "figures" in summary:
         typer.echo("figures: " + ", ".join(summary["figures"]))
     if "report" in summary:
@@ -153,5 +170,5 @@ def demo(
     from equiroad.workflows.verification import verify_to
 
     with progress_bar() as update:
-        summary = verify_to(out=out, report=out / "report", progress=update)
+        summary = verify_to(out=out, report=out / "report", progress=update, recommended=True)
     print_table(summary)

@@ -40,6 +40,7 @@ __all__ = [
     "ChirpCase",
     "SineCase",
     "VerificationResult",
+    "recommended_on_the_suite",
     "run_verification",
 ]
 
@@ -300,3 +301,68 @@ def run_verification(
     return VerificationResult(
         sines, chirp, gains, float(rec.parameters["dt"]), fs, model, loop, noise_pct
     )
+
+
+def recommended_on_the_suite(
+    model: QuarterCar | None = None,
+    fs: float = 10_000.0,
+    sine_duration_s: float = 10.0,
+    steady_window_s: float = 2.0,
+) -> dict:
+    """What equiroad recommends (the default method) on the paper's own suite.
+
+    The same sines and chirp as :func:`run_verification`, simulated from rest and
+    reconstructed with :func:`equiroad.reconstruct`'s default method, told the record
+    starts at rest (``record="from-rest"``: nothing detrended). The sine errors are given
+    over the paper's window (the last ``steady_window_s``) and over the whole record after
+    its first second.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+        Table 1 by default.
+    fs : float
+        Sample rate (Hz) of the simulated measurement.
+    sine_duration_s, steady_window_s : float
+        As for :func:`run_verification`.
+
+    Returns
+    -------
+    dict
+        ``method``, ``sines`` (``frequency_hz``, ``max_error_pct``,
+        ``max_error_after_1s_pct``) and ``chirp`` (``max_magnitude_error_pct``,
+        ``at_frequency_hz``, ``phase_deg_at_30hz``).
+    """
+    from equiroad.methods.conditioning import Conditioning
+    from equiroad.methods.reconstruct import default_method, reconstruct
+
+    model = QuarterCar.paper() if model is None else model
+    method = default_method(model)
+    from_rest = Conditioning(record="from-rest")
+    sines = []
+    for f in SINE_FREQUENCIES_HZ:
+        t, h, hd = sine(AMPLITUDE_M, f, sine_duration_s, fs)
+        measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+        error = np.abs(reconstruct(measured, fs, model, method, conditioning=from_rest)
+                       .excitation - h) / AMPLITUDE_M * 100  # fmt: skip
+        sines.append({
+            "frequency_hz": f,
+            "max_error_pct": float(np.max(error[t >= t[-1] - steady_window_s])),
+            "max_error_after_1s_pct": float(np.max(error[t >= 1.0])),
+        })  # fmt: skip
+    t, h, hd = linear_chirp(AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S, fs)
+    measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+    estimate = reconstruct(measured, fs, model, method, conditioning=from_rest).excitation
+    freq, h1, _ = transfer_h1(h, estimate, fs, segment_s=4.0)
+    band = (freq >= CHIRP_EVALUATION_HZ[0]) & (freq <= CHIRP_EVALUATION_HZ[1])
+    mag_err = (np.abs(h1[band]) - 1) * 100
+    worst = int(np.argmax(np.abs(mag_err)))
+    return {
+        "method": method,
+        "sines": sines,
+        "chirp": {
+            "max_magnitude_error_pct": float(mag_err[worst]),
+            "at_frequency_hz": float(freq[band][worst]),
+            "phase_deg_at_30hz": float(np.interp(30.0, freq[band], np.degrees(np.angle(h1[band])))),
+        },
+    }

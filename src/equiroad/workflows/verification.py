@@ -30,6 +30,7 @@ def verify_to(
     report: str | Path | None = None,
     model_file: str | Path | None = None,
     progress: Callable[[str, int, int], None] | None = None,
+    recommended: bool = False,
 ) -> dict[str, Any]:
     """Run the verification; write its figures, JSON and report where asked.
 
@@ -83,6 +84,10 @@ def verify_to(
         progress=progress,
     )  # fmt: skip
     summary = result.summary()
+    if recommended:
+        from equiroad.studies.paper_verification import recommended_on_the_suite
+
+        summary["recommended"] = recommended_on_the_suite(vehicle, fs)
     if out is not None:
         from equiroad.report.paper_figures import verification_figures
 
