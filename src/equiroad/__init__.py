@@ -33,6 +33,7 @@ from equiroad._lazy import lazy_exports
 #: Public name -> the module that defines it (imported on first use).
 _EXPORTS = {
     "__version__": "equiroad._version",
+    "Conditioning": "equiroad.methods.conditioning",
     "PAPER_GAINS": "equiroad.methods.vrpc_common",
     "QuarterCar": "equiroad.models.quarter_car",
     "Recording": "equiroad.io.recording",

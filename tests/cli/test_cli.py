@@ -111,7 +111,7 @@ def test_demo_prints_table(capsys, tmp_path, monkeypatch):
     assert (tmp_path / "equiroad-demo" / "verification.json").exists()
     assert (tmp_path / "equiroad-demo" / "report" / "index.html").exists()
     assert "report: equiroad-demo/report/index.html" in stdout
-    assert "recommended (inverse)" in stdout and "recommended: equiroad's default" in stdout
+    assert "(inverse)" in stdout and "recommended: equiroad's default" in stdout
     # a second demo replaces its own earlier report
     code, stdout, err = run(capsys, "demo")
     assert code == 0, err

@@ -24,6 +24,9 @@ _EXPORTS = {
     "kalman_smoother": "equiroad.methods.kalman",
     "closed_loop_response": "equiroad.methods.vrpc_response",
     "assess": "equiroad.methods.assessment",
+    "causal_inverse": "equiroad.methods.inverse",
+    "Conditioning": "equiroad.methods.conditioning",
+    "implausibilities": "equiroad.methods.plausibility",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

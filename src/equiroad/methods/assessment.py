@@ -19,8 +19,10 @@ from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 
 __all__ = [
+    "LEAD_IN_S",
     "Assessment",
     "assess",
+    "open_loop_accel",
     "resimulate",
 ]
 
@@ -54,7 +56,8 @@ class Assessment:
 
 
 def resimulate(rec: Reconstruction) -> np.ndarray | None:
-    """Wheel acceleration (m/s^2) of ``rec.model`` driven open loop by ``rec.excitation``.
+    """Wheel acceleration (m/s^2) of ``rec.model`` driven open loop by ``rec.excitation``
+    (:func:`open_loop_accel`: the model riding the estimate's first value and slope).
 
     The rate h' is taken by central differences of the estimate, as ``simulate`` does
     for any sampled excitation. Returns None when the reconstruction carries no model.
@@ -66,9 +69,46 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
     """
     if rec.model is None:
         return None
+
+    moving = rec.conditioning.get("record") == "mid-drive"  # an estimator alone: from rest
+    return open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving)
+
+
+#: Lead-in (s) before a re-simulated estimate: the model settles onto its first slope.
+LEAD_IN_S = 3.0
+
+
+def open_loop_accel(excitation: np.ndarray, fs: float, model, moving: bool = True) -> np.ndarray:
+    """Wheel acceleration (m/s^2) of ``model`` driven open loop by ``excitation``.
+
+    ``moving`` (a record that starts mid-drive): the car is moving at the record's start;
+    the model, from rest, would begin with a step of h(0) (a spike of k_t h(0) / m) and
+    the transient of catching up with h'(0), which are the check's, not the estimate's.
+    So the estimate is preceded by :data:`LEAD_IN_S` of the straight line through its
+    first value with its first slope, the model starts at rest on that line's start, and
+    the lead-in is cut off. Otherwise the plain simulation from rest.
+
+    Parameters
+    ----------
+    excitation : ndarray
+        The estimate (m).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar or NonlinearQuarterCar
+        The model.
+    moving : bool
+        The record starts mid-drive (see above).
+    """
     from equiroad.models.simulate import simulate_accel_unsprung
 
-    return simulate_accel_unsprung(rec.excitation, rec.fs, rec.model)
+    h = np.asarray(excitation, dtype=float)
+    if not moving:
+        return simulate_accel_unsprung(h, fs, model)
+    lead = round(LEAD_IN_S * fs)
+    slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
+    line = h[0] + slope * (np.arange(-lead, 0) / fs)
+    extended = np.concatenate([line, h]) - line[0] if lead else h - h[0]
+    return simulate_accel_unsprung(extended, fs, model)[lead:]
 
 
 def _rms(x: np.ndarray) -> float:

@@ -164,7 +164,7 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     cutoff_hz : float
         Cut-off (Hz), where the weight is 0.5.
     """
-    cutoff = check_highpass(cutoff_hz, fs, "low_band_hz")
+    cutoff = float(check_highpass(cutoff_hz, fs, "low_band_hz"))  # type: ignore[arg-type]
     return apply_response(
         np.asarray(x, dtype=float), fs, lambda f: highpass_weight(f, cutoff),
         PAD_PERIODS / cutoff, reflection="even",
@@ -264,7 +264,7 @@ class Conditioning:
         """
         h = remove_trend(excitation, fs, self.trend_degree)
         if self.low_band_hz is not None:
-            h = zero_phase_highpass(h, fs, self.low_band_hz)
+            h = zero_phase_highpass(h, fs, float(self.low_band_hz))
         return h
 
     def describe(self) -> dict[str, object]:

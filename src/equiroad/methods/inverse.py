@@ -235,7 +235,7 @@ def lowpass(x: np.ndarray, fs: float, cutoff_hz: float, form: str = "zero-phase"
     """
     from scipy import signal
 
-    cutoff = check_highpass(cutoff_hz, fs, "lowpass_hz")
+    cutoff = float(check_highpass(cutoff_hz, fs, "lowpass_hz"))  # type: ignore[arg-type]
     if form == "causal":
         sos = signal.butter(4, cutoff, btype="lowpass", fs=fs, output="sos")
         start = signal.sosfilt_zi(sos) * x[0]

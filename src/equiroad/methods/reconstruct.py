@@ -127,9 +127,10 @@ def reconstruct(
     simulated = rec.accel_simulated
     if not spec.in_loop and rec.model is not None:
         # an offline estimate's own response is re-simulated for the conditioned estimate
-        from equiroad.models.simulate import simulate_accel_unsprung
+        from equiroad.methods.assessment import open_loop_accel
 
-        simulated = simulate_accel_unsprung(excitation, fs, rec.model)
+        moving = conditioning.record == "mid-drive"
+        simulated = open_loop_accel(excitation, fs, rec.model, moving=moving)
     return dataclasses.replace(
         rec, excitation=excitation, accel_simulated=simulated, conditioning=info
     )

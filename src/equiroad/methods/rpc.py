@@ -215,7 +215,7 @@ def iterative_rpc(
     drive = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
     history = []
     converged = diverged = False
-    best = (np.inf, drive, None, 0)
+    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
     growing = 0
     for iteration in range(1, int(max_iterations) + 1):
         response = simulator(drive)

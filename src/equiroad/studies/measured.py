@@ -151,7 +151,7 @@ def event_errors(
     fs: float = 2000.0,
     duration_s: float = 4.0,
     progress: Callable[[str], None] | None = None,
-) -> dict[str, dict[str, float]]:
+) -> dict[str, dict[str, dict[str, float]]]:
     """Every estimator on every event at every speed (see the module notes).
 
     Parameters
@@ -173,7 +173,7 @@ def event_errors(
     """
     model = QuarterCar.paper() if model is None else model
     event = Conditioning(record="event")
-    table: dict[str, dict[str, float]] = {}
+    table: dict[str, dict[str, dict[str, float]]] = {}
     for kind, (height, length, rounding) in EVENTS.items():
         for speed in EVENT_SPEEDS_M_S:
             _, h, rate = event_excitation(
@@ -181,7 +181,7 @@ def event_errors(
             )
             accel = simulate(h, fs, model, excitation_rate=rate).accel_unsprung
             label = f"{kind} {speed:g} m/s"
-            row = {}
+            row: dict[str, dict[str, float]] = {}
             for name, settings in estimators.items():
                 rec = reconstruct(accel, fs, model, conditioning=event, **settings)
                 error = rec.excitation - h

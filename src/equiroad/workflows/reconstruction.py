@@ -191,16 +191,17 @@ class RecordingReconstruction:
         Path
         """
         named = [(c.name, c.reconstruction) for c in self.channels]
-        if taper_s:
+        taper = check_taper(taper_s)
+        if taper is not None:
             duration = float(self.time[-1] - self.time[0])
-            if 2 * check_taper(taper_s) > duration:
+            if 2 * taper > duration:
                 raise InputError(
-                    f"tapers of {taper_s:g} s at both ends do not fit a {duration:.4g} s record",
+                    f"tapers of {taper:g} s at both ends do not fit a {duration:.4g} s record",
                     "taper_s",
                 )
             named = [
                 (name, dataclasses.replace(rec, excitation=fade_ends(rec.time, rec.excitation,
-                                                                     taper_s)))
+                                                                     taper)))
                 for name, rec in named
             ]  # fmt: skip
         return write_reconstructions(

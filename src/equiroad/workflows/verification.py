@@ -53,6 +53,9 @@ def verify_to(
         Folder for the HTML report (may lie inside ``out``).
     model_file : str or Path, optional
         The file the model came from, listed in the report with its digest.
+    recommended : bool
+        Also run equiroad's default method on the same suite (``summary["recommended"]``,
+        :func:`~equiroad.studies.paper_verification.recommended_on_the_suite`).
     progress : callable, optional
         ``progress(task, done, total)``.
 
