@@ -68,6 +68,20 @@ def test_mid_drive_start_offset_and_gravity_leave_no_drift(mid_drive, method):
     assert_allclose(plain.excitation, rec.excitation, atol=1e-6 * np.ptp(h))
 
 
+@pytest.mark.parametrize("method", METHODS)
+def test_a_sensor_drift_leaves_no_drift(mid_drive, method):
+    """An offset drifting linearly (0.002 m/s^3, the noise study's): its double integral is
+    a cubic, which the trend takes off. Measured in band: inverse 1.4 %, vrpc 2.5 %,
+    kalman 1.0 %, rpc 7 %."""
+    accel, h = mid_drive
+    t = np.arange(accel.size) / FS
+    rec = equiroad.reconstruct(accel + 0.05 + 0.002 * t, FS, SUV, method=method,
+                               **_options(method))  # fmt: skip
+    in_band = float(band_rms(rec.excitation - h, FS)) / float(band_rms(h, FS))
+    assert in_band < {"rpc": 0.10, "vrpc": 0.04}.get(method, 0.02), in_band
+    assert not implausibilities(rec.excitation, FS)
+
+
 def test_without_conditioning_the_offset_drifts(mid_drive):
     """The oracle for the test above: as it is, the same record drifts by metres."""
     accel, _ = mid_drive
@@ -89,8 +103,8 @@ def test_the_low_band_filter_has_no_end_transients(cutoff):
     amplitude = 0.01
     wave = amplitude * np.sin(2 * np.pi * 20 * cutoff * t + 0.7)
     trend = 3.0 + 0.4 * t - 0.05 * t**2
-    out = zero_phase_highpass(remove_trend(wave + trend, fs, 2), fs, cutoff)
-    assert_allclose(out, zero_phase_highpass(remove_trend(wave, fs, 2), fs, cutoff), atol=1e-9)
+    out = zero_phase_highpass(remove_trend(wave + trend, fs, 3), fs, cutoff)
+    assert_allclose(out, zero_phase_highpass(remove_trend(wave, fs, 3), fs, cutoff), atol=1e-9)
     error = np.abs(out - wave)
     inner = round(3 / cutoff * fs)
     assert np.max(error) < 0.03 * amplitude
@@ -99,7 +113,7 @@ def test_the_low_band_filter_has_no_end_transients(cutoff):
 
     from equiroad.methods.regularisation import apply_response, highpass_weight
 
-    pinned = apply_response(remove_trend(wave, fs, 2), fs,
+    pinned = apply_response(remove_trend(wave, fs, 3), fs,
                             lambda f: highpass_weight(f, cutoff), 4 / cutoff)  # fmt: skip
     assert abs(pinned[-1]) < 1e-3 * amplitude  # the odd reflection's zero at the end
     sos = signal.butter(4, cutoff, btype="highpass", fs=fs, output="sos")
@@ -185,7 +199,7 @@ def test_remove_trend_removes_polynomials_up_to_its_degree(degree, coefficients)
 
 def test_conditioning_settings_and_errors():
     assert Conditioning().low_band_hz == DEFAULT_LOW_BAND_HZ
-    assert Conditioning().trend_degree == 2 and Conditioning(keep_mean=True).trend_degree == 1
+    assert Conditioning().trend_degree == 3 and Conditioning(keep_mean=True).trend_degree == 1
     assert Conditioning(record="event").low_band_hz is None
     assert Conditioning(record="from-rest", low_band_hz="0.3").low_band_hz == 0.3
     assert Conditioning(low_band_hz="off").low_band_hz is None

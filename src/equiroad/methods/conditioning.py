@@ -21,9 +21,10 @@ The record is one of three kinds (``record``, :data:`RECORD_KINDS`):
    kept, but a mean within :data:`GRAVITY_TOLERANCE` of 1 g is gravity and 1 g is
    subtracted. ``keep_mean=True`` keeps the mean in every case. Gravity is reported.
 2. **Trend.** Mid-drive the least-squares polynomial of degree 1 (level and ramp) is
-   removed from the estimate, of degree 2 when the mean was removed (the offset's
-   parabola too). From rest and for an event the state at the start is known and
-   nothing is removed.
+   removed from the estimate, of degree 3 when the mean was removed: the offset's
+   parabola and the cubic of a sensor drift linear in time (with degree 2 the noise
+   study's drift of 0.002 m/s^3 left 10.9 % in band; with 3, 0.09 %). From rest and for
+   an event the state at the start is known and nothing is removed.
 3. **Low band.** With a cut-off ``low_band_hz`` (default :data:`DEFAULT_LOW_BAND_HZ`
    mid-drive, off otherwise) the estimate is high-passed by the
    zero-phase weight 1 / (1 + (f_c / f)^8), the power response of a Butterworth of
@@ -226,7 +227,7 @@ class Conditioning:
         """Degree of the polynomial removed from the estimate (-1: none)."""
         if self.record != "mid-drive":
             return -1
-        return 1 if self.keep_mean else 2
+        return 1 if self.keep_mean else 3
 
     @property
     def is_identity(self) -> bool:
