@@ -223,3 +223,13 @@ def test_plausibility_rule():
     kerb = np.where(t > 10, 0.03, 0.0) + 0.01 * np.sin(2 * np.pi * 1.3 * t)
     assert not drifts(kerb, fs)
     assert implausibilities(np.full(10, np.nan), fs) == ["it is not finite"]
+
+
+def test_vrpc_settings_choose_vrpc_and_the_default_is_the_inverse(mid_drive):
+    accel, _ = mid_drive
+    assert equiroad.reconstruct(accel[:3000], FS).method == "inverse"
+    assert equiroad.reconstruct(accel[:3000], FS, kp=40.0).method == "vrpc"
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+
+    nonlinear = NonlinearQuarterCar(equiroad.QuarterCar.paper(), tyre_lift_off=True)
+    assert equiroad.reconstruct(accel[:3000], FS, nonlinear).method == "vrpc"

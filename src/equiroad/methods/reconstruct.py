@@ -15,13 +15,21 @@ from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import ProgressCallback, estimator
 from equiroad.methods.result import Reconstruction
 
-__all__ = ["DEFAULT_METHOD", "FALLBACK_METHOD", "default_method", "reconstruct"]
+__all__ = [
+    "DEFAULT_METHOD",
+    "FALLBACK_METHOD",
+    "VRPC_ONLY_OPTIONS",
+    "default_method",
+    "reconstruct",
+]
 
 #: The estimator used when none is named: the causal model inverse (see the README,
 #: "Why the default is what it is").
 DEFAULT_METHOD = "inverse"
 #: The estimator for a model the default cannot invert (nonlinear, FMU, user's code).
 FALLBACK_METHOD = "vrpc"
+#: Options only Virtual RPC takes: given without a method, they choose it.
+VRPC_ONLY_OPTIONS = ("kp", "ki", "kd", "dt", "loop")
 
 
 def default_method(model: Any = None) -> str:
@@ -66,7 +74,8 @@ def reconstruct(
     method : str, optional
         A registered estimator: ``"inverse"`` the exact inverse of the linear model
         (the default for a linear model); ``"vrpc"`` the paper's Virtual RPC loop (the
-        default for any other model); ``"rpc"`` iterative offline RPC against the model;
+        default for any other model, and when Virtual RPC's own options ``kp``, ``ki``,
+        ``kd``, ``dt`` or ``loop`` are given); ``"rpc"`` iterative offline RPC against the model;
         ``"kalman"`` a Kalman filter and RTS smoother on an augmented state; or one added
         with :func:`~equiroad.methods.registry.register_estimator`.
     conditioning : Conditioning, optional
@@ -105,12 +114,16 @@ def reconstruct(
     >>> import numpy as np, equiroad
     >>> fs = 1000.0
     >>> t = np.arange(2000) / fs
-    >>> meas = equiroad.simulate(0.003 * np.sin(2 * np.pi * 5 * t), fs).accel_unsprung
-    >>> rec = equiroad.reconstruct(meas, fs)
-    >>> bool(rec.rms_accel_error < 0.05 * np.std(meas))
-    True
+    >>> truth = 0.003 * np.sin(2 * np.pi * 5 * t)
+    >>> meas = equiroad.simulate(truth, fs).accel_unsprung  # simulated from rest
+    >>> rec = equiroad.reconstruct(meas, fs, conditioning=equiroad.Conditioning("from-rest"))
+    >>> rec.method, bool(np.max(np.abs(rec.excitation - truth)) < 0.005 * 0.003)
+    ('inverse', True)
     """
-    spec = estimator(default_method(model) if method is None else method)
+    if method is None:
+        # Virtual RPC's own settings (gains, internal step, loop) choose it
+        method = "vrpc" if set(options) & set(VRPC_ONLY_OPTIONS) else default_method(model)
+    spec = estimator(method)
     chosen = spec.make_options(options)
     spec.check_model(model)
     conditioning = Conditioning() if conditioning is None else conditioning
