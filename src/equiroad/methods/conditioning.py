@@ -14,7 +14,9 @@ The record is one of three kinds (``record``, :data:`RECORD_KINDS`):
 - ``"from-rest"``: it starts at rest (a rig run, a simulation), its end anything;
 - ``"event"``: it starts and ends at rest (a bump or a kerb recorded from a smooth road).
 
-1. **Mean.** Mid-drive and for an event the measurement's mean is removed. For an event
+1. **Mean.** Mid-drive and for an event the measurement's mean is removed (mid-drive
+   with its linear drift: the Hann-weighted line of step 2, before the estimator, as a
+   parabola of metres is not kept polynomial by every estimator). For an event
    the true acceleration's mean is zero (the wheel's velocity is zero at both ends), so
    this is exact; over a drive of T seconds the true mean is (v_end - v_start) / T, a
    parabola that step 2 removes. From rest the mean is a real part of the motion and is
@@ -251,6 +253,11 @@ class Conditioning:
         else:
             removed = mean
         used = accel - removed if removed else accel
+        if self.record == "mid-drive" and not self.keep_mean:
+            # the offset's drift too, before the estimator: a parabola or cubic of metres
+            # in the double integral is not kept polynomial by every estimator (Kalman's
+            # leak and level high-pass bend it: 172 % on an 8 s sine before this)
+            used = remove_trend(used, 1.0, 1)
         return used, MeanRemoval(mean, gravity, removed)
 
     def condition_excitation(self, excitation: np.ndarray, fs: float) -> np.ndarray:
