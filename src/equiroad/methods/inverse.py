@@ -184,10 +184,15 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     a, b = inverse_state_space(model)
     phi, gam0, gam1 = foh(a, b[:, None], 1.0 / fs)
     states = np.empty((acc.size, 5))
-    # from rest. Mid-drive the body's state is not observable from the wheel (any one
-    # is matched by another road): its transient fades within about two seconds, and
-    # the tyre's within c_t / k_t (1.6 ms for Table 1).
+    # the car at rest, the tyre's deflection u carrying the wheel's inertia m a(0) / k_t:
+    # from rest a(0) = 0 (unless h' jumps at t = 0: then u(0) is off by c_t h'(0) / k_t
+    # for c_t / k_t, 1.6 ms for Table 1); mid-drive it saves a jump of u in the first
+    # millisecond, which re-simulated was a spike of 92 m/s^2. The body's state is not
+    # observable from the wheel (any one is matched by another road) and starts at rest:
+    # its transient fades within about two seconds.
     x_init = np.zeros(5)
+    if model.tyre_damping > 0:
+        x_init[4] = model.unsprung_mass * acc[0] / model.tyre_stiffness
     propagate_foh5(phi, np.ascontiguousarray(gam0[:, 0]), np.ascontiguousarray(gam1[:, 0]),
                    acc, x_init, states)  # fmt: skip
     z_body, v_body, z_wheel, v_wheel = states[:, 0], states[:, 1], states[:, 2], states[:, 3]
