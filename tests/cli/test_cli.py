@@ -291,10 +291,9 @@ def test_reconstruct_other_methods(capsys, measured_csv, tmp_path, method):
     summary = json.loads(stdout)
     assert summary["method"] == method
     if method == "rpc":
-        # judged over the whole record it stalls at 0.6 %: it says so, with its iterations,
-        # writes the best drive and exits 1 (issue 13)
-        assert "history" in summary["details"] and not summary["details"]["converged"]
-        assert code == 1 and "rpc did not converge" in err and "iteration   1:" in err
+        assert "history" in summary["details"]
+        # converged: exit 0; not: it says so with its iterations and exits 1 (issue 13)
+        assert code == (0 if summary["details"]["converged"] else 1), err
         assert out.exists()
         return
     assert code == 0, err
@@ -306,3 +305,20 @@ def test_reconstruct_other_methods(capsys, measured_csv, tmp_path, method):
         "accel_simulated",
         "accel_measured",
     ]
+
+
+def test_rpc_that_does_not_converge_exits_1_with_its_iterations(
+    capsys, measured_csv, tmp_path, monkeypatch
+):
+    import equiroad.methods.rpc as rpc
+
+    full = rpc.iterative_rpc
+
+    def one_iteration(*args, **kwargs):
+        return full(*args, **(kwargs | {"max_iterations": 1, "tolerance_pct": 1e-9}))
+
+    monkeypatch.setattr(rpc, "iterative_rpc", one_iteration)
+    out = tmp_path / "rpc.csv"
+    code, _, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(out), "--method", "rpc")
+    assert code == 1 and out.exists()
+    assert "rpc did not converge in 1 iterations" in err and "iteration   1: RMS error" in err
