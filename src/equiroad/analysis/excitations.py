@@ -11,6 +11,7 @@ __all__ = [
     "event_profile",
     "fade_ends",
     "linear_chirp",
+    "profile_excitation",
     "sine",
 ]
 
@@ -179,13 +180,68 @@ def event_excitation(
     h, slope = event_profile(kind, speed_m_s * (t - start_s), height_m, length_m, rounding_m)
     rate = speed_m_s * slope
     if envelope_m:
-        from scipy.ndimage import uniform_filter1d
-
-        from equiroad.errors import InputError
-
-        if not (np.isfinite(envelope_m) and envelope_m > 0):
-            raise InputError(f"must be a positive length in m, got {envelope_m!r}", "envelope_m")
-        size = max(1, round(envelope_m * fs / speed_m_s))
-        h = uniform_filter1d(h, size, mode="nearest")
-        rate = uniform_filter1d(rate, size, mode="nearest")
+        h, rate = _envelope(h, rate, envelope_m, speed_m_s, fs)
     return t, h, rate
+
+
+def profile_excitation(
+    distance_m: np.ndarray,
+    elevation_m: np.ndarray,
+    speed_m_s: float,
+    fs: float,
+    duration_s: float,
+    start_s: float = 1.0,
+    envelope_m: float | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A measured elevation profile driven over at a constant speed: ``(time, h, h')``.
+
+    The profile is taken as linear between its points (as OpenCRG evaluates it) and
+    relative to its first point; before it the road is flat at that level (the car
+    rests), after it flat at the last one.
+
+    Parameters
+    ----------
+    distance_m, elevation_m : array_like
+        The profile: increasing distances (m) and elevations (m).
+    speed_m_s : float
+        Vehicle speed (m/s).
+    fs : float
+        Sample rate (Hz).
+    duration_s : float
+        Record length (s).
+    start_s : float
+        When the wheel reaches the profile's start (s).
+    envelope_m : float, optional
+        Tyre contact length (m): a centred moving average of h and h' alike, as in
+        :func:`event_excitation`.
+
+    Returns
+    -------
+    time, h, h_rate : ndarray
+        Time (s), excitation (m), and its rate (m/s): the speed times the slope of the
+        segment the wheel is on.
+    """
+    x = np.asarray(distance_m, dtype=float)
+    z = np.asarray(elevation_m, dtype=float) - float(elevation_m[0])
+    t = np.arange(round(duration_s * fs) + 1) / fs
+    along = speed_m_s * (t - start_s)
+    h = np.interp(along, x, z)
+    segment = np.clip(np.searchsorted(x, along, side="right") - 1, 0, x.size - 2)
+    slope = (z[segment + 1] - z[segment]) / (x[segment + 1] - x[segment])
+    inside = (along >= x[0]) & (along < x[-1])
+    rate = np.where(inside, speed_m_s * slope, 0.0)
+    if envelope_m:
+        return (t, *_envelope(h, rate, envelope_m, speed_m_s, fs))
+    return t, h, rate
+
+
+def _envelope(h: np.ndarray, rate: np.ndarray, envelope_m: float, speed_m_s: float, fs: float):
+    """h and h' averaged over the tyre's contact length (a centred moving average)."""
+    from scipy.ndimage import uniform_filter1d
+
+    from equiroad.errors import InputError
+
+    if not (np.isfinite(envelope_m) and envelope_m > 0):
+        raise InputError(f"must be a positive length in m, got {envelope_m!r}", "envelope_m")
+    size = max(1, round(envelope_m * fs / speed_m_s))
+    return uniform_filter1d(h, size, mode="nearest"), uniform_filter1d(rate, size, mode="nearest")

@@ -157,7 +157,9 @@ def run_comparison(
     rows: dict[str, dict[str, Any]] = {
         name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators
     }
-    total = len(estimators) * (4 + 1 + len(seeds) + 1 + 1) + len(EVENTS) * len(EVENT_SPEEDS_M_S)
+    total = len(estimators) * (4 + 1 + len(seeds) + 1 + 1) + (len(EVENTS) + 1) * len(
+        EVENT_SPEEDS_M_S
+    )
     done = 0
 
     def tick(label: str) -> None:

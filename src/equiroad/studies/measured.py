@@ -12,10 +12,12 @@ in-band RMS, the estimate's peak-to-peak over the true road's, and the largest d
 between the results with and without gravity.
 
 **Events** (:func:`event_errors`): a 30 mm raised-cosine bump 0.5 m long, a 20 mm
-pothole 0.6 m long and a 30 mm kerb, both with 50 mm rounded edges, driven at 10 and
-20 m/s, 4 s records at 2 kHz that start and end at rest (``record="event"``), on the
-paper's car. Judged over the whole record: the peak error in % of the event's height and
-the RMS error (mm).
+pothole 0.6 m long and a 30 mm kerb, both with 50 mm rounded edges, and the 10 m
+Belgian-block section of ASAM OpenCRG (its centre line, seen through a tyre contact of
+0.1 m; with the ``opencrg`` extra), driven at 10 and 20 m/s, 4 s records at 2 kHz that
+start and end at rest (``record="event"``), on the paper's car. Judged over the whole
+record: the peak error in % of the event's height (the Belgian block's: its peak to
+peak, 105 mm) and the RMS error (mm).
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.excitations import event_excitation, fade_ends
+from equiroad.analysis.excitations import event_excitation, fade_ends, profile_excitation
 from equiroad.analysis.metrics import band_rms
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.methods.conditioning import Conditioning
@@ -36,10 +38,12 @@ from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 
 __all__ = [
+    "BELGIAN_BLOCK_ENVELOPE_M",
     "EVENTS",
     "EVENT_SPEEDS_M_S",
     "MEASURED",
     "OTHER_CAR",
+    "belgian_block_profile",
     "event_errors",
     "measured_as_it_comes",
     "measured_recording",
@@ -70,6 +74,8 @@ EVENTS: dict[str, tuple[float, float, float]] = {
     "kerb": (0.030, 0.0, 0.05),
 }
 EVENT_SPEEDS_M_S = (10.0, 20.0)
+#: The Belgian block's tyre contact length (m) for the events table.
+BELGIAN_BLOCK_ENVELOPE_M = 0.1
 
 
 def measured_recording(
@@ -174,22 +180,43 @@ def event_errors(
     model = QuarterCar.paper() if model is None else model
     event = Conditioning(record="event")
     table: dict[str, dict[str, dict[str, float]]] = {}
+    cases = []
     for kind, (height, length, rounding) in EVENTS.items():
         for speed in EVENT_SPEEDS_M_S:
             _, h, rate = event_excitation(
                 kind, height, length, speed, fs, duration_s, rounding_m=rounding
             )
-            accel = simulate(h, fs, model, excitation_rate=rate).accel_unsprung
-            label = f"{kind} {speed:g} m/s"
-            row: dict[str, dict[str, float]] = {}
-            for name, settings in estimators.items():
-                rec = reconstruct(accel, fs, model, conditioning=event, **settings)
-                error = rec.excitation - h
-                row[name] = {
-                    "peak_error_pct": 100 * float(np.max(np.abs(error))) / height,
-                    "rms_error_mm": 1e3 * float(np.sqrt(np.mean(error**2))),
-                }
-            table[label] = row
-            if progress is not None:
-                progress(label)
+            cases.append((f"{kind} {speed:g} m/s", h, rate, height))
+    profile = belgian_block_profile()
+    if profile is not None:
+        for speed in EVENT_SPEEDS_M_S:
+            _, h, rate = profile_excitation(
+                *profile, speed, fs, duration_s, envelope_m=BELGIAN_BLOCK_ENVELOPE_M
+            )
+            cases.append((f"belgian block {speed:g} m/s", h, rate, float(np.ptp(h))))
+    for label, h, rate, height in cases:
+        accel = simulate(h, fs, model, excitation_rate=rate).accel_unsprung
+        row: dict[str, dict[str, float]] = {}
+        for name, settings in estimators.items():
+            rec = reconstruct(accel, fs, model, conditioning=event, **settings)
+            error = rec.excitation - h
+            row[name] = {
+                "peak_error_pct": 100 * float(np.max(np.abs(error))) / height,
+                "rms_error_mm": 1e3 * float(np.sqrt(np.mean(error**2))),
+            }
+        table[label] = row
+        if progress is not None:
+            progress(label)
     return table
+
+
+def belgian_block_profile() -> tuple[np.ndarray, np.ndarray] | None:
+    """The shipped Belgian block's centre line ``(distance_m, elevation_m)``, or None
+    without the ``opencrg`` extra."""
+    from equiroad.errors import MissingDependency
+    from equiroad.io.opencrg import belgian_block_path, read_crg_profile
+
+    try:
+        return read_crg_profile(belgian_block_path())
+    except MissingDependency:
+        return None
