@@ -13,7 +13,7 @@ from equiroad.errors import InputError
 
 pytest.importorskip("pyopencrg", reason="needs the opencrg extra (pip install equiroad[opencrg])")
 
-from equiroad.io.opencrg import belgian_block_path, read_crg_profile  # noqa: E402
+from equiroad.io.opencrg import belgian_block_path, read_crg_profile
 
 
 @pytest.fixture(scope="module")
@@ -42,7 +42,7 @@ def test_bad_files_are_one_line_errors(tmp_path):
         read_crg_profile(tmp_path / "none.crg")
     bad = tmp_path / "bad.crg"
     bad.write_text("not a crg\\n")
-    with pytest.raises(InputError, match="bad.crg: not a readable OpenCRG file"):
+    with pytest.raises(InputError, match=r"bad\.crg: not a readable OpenCRG file"):
         read_crg_profile(bad)
 
 
