@@ -117,3 +117,17 @@ def test_bad_gains_file(capsys, tmp_path):
     gains.write_text('{"kp": 1, "ki": "x", "kd": 0}')
     code, _, err = run(capsys, "verify", "--gains", str(gains))
     assert code == 2 and "g.json: key 'ki' must be a number" in err
+
+
+def test_tune_analytic_searches_its_own_default_box(capsys, tmp_path):
+    """Without ranges --analytic searches kp 0-5000, ki 0-1000, kd 0-50 (the paper's box
+    gave 9.8 % at 25 Hz there, this one 0.19 %); the optimum is on the box's border and
+    the summary says so (issue 13)."""
+    code, stdout, err = run(
+        capsys, "tune", "--analytic", "--duration", "3", "--out", str(tmp_path / "a"), "--json"
+    )
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["grid_shape"] == [11, 3, 11]
+    assert summary["best"]["kp"] > 1000
+    assert any(b["gain"] == "kp" and b["end"] == "high" for b in summary["on_border"])

@@ -23,6 +23,11 @@ __all__ = [
 
 app = command_app()
 
+#: The paper's grid: kp, ki, kd ranges (low:high:count).
+GRID_BOX = ("1:91:10", "0:100:10", "0:0.2:10")
+#: The default box of ``--analytic``: wide, as a gain set costs milliseconds there.
+ANALYTIC_BOX = ("0:5000:11", "0:1000:3", "0:50:11")
+
 
 @app.command()
 def tune(
@@ -33,9 +38,18 @@ def tune(
         Path | None, typer.Option("--measured", help="Training pair: measured acceleration CSV.")
     ] = None,
     model: ModelOption = None,
-    kp_range: Annotated[str, typer.Option("--kp-range", help="low:high:count")] = "1:91:10",
-    ki_range: Annotated[str, typer.Option("--ki-range", help="low:high:count")] = "0:100:10",
-    kd_range: Annotated[str, typer.Option("--kd-range", help="low:high:count")] = "0:0.2:10",
+    kp_range: Annotated[
+        str | None,
+        typer.Option("--kp-range", help="low:high:count [1:91:10; --analytic 0:5000:11]"),
+    ] = None,
+    ki_range: Annotated[
+        str | None,
+        typer.Option("--ki-range", help="low:high:count [0:100:10; --analytic 0:1000:3]"),
+    ] = None,
+    kd_range: Annotated[
+        str | None,
+        typer.Option("--kd-range", help="low:high:count [0:0.2:10; --analytic 0:50:11]"),
+    ] = None,
     dt: DtOption = None,
     analytic: Annotated[
         bool, typer.Option("--analytic", help="Tune from the closed-loop response (linear model).")
@@ -74,6 +88,13 @@ def tune(
     if analytic and scheduler is not None:
         raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
     vehicle = load_model_or_default(model)
+    # the paper's box for the grid; a box that suits analytic tuning for --analytic (the
+    # paper's box gives 9.8 % at 25 Hz there, this one 0.19 %: README, "Tuning")
+    box = ANALYTIC_BOX if analytic else GRID_BOX
+    kp_range, ki_range, kd_range = (
+        given if given is not None else default
+        for given, default in zip((kp_range, ki_range, kd_range), box, strict=True)
+    )
     settings: dict[str, Any] = dict(
         kp_range=kp_range, ki_range=ki_range, kd_range=kd_range,
         dt=PAPER_DT_S if dt is None else dt, analytic=analytic, loop=loop,
