@@ -315,7 +315,8 @@ def test_rpc_that_does_not_converge_exits_1_with_its_iterations(
     full = rpc.iterative_rpc
 
     def one_iteration(*args, **kwargs):
-        return full(*args, **(kwargs | {"max_iterations": 1, "tolerance_pct": 1e-9}))
+        stuck = {"max_iterations": 1, "tolerance_pct": 1e-9, "update": "frf"}
+        return full(*args, **(kwargs | stuck))
 
     monkeypatch.setattr(rpc, "iterative_rpc", one_iteration)
     out = tmp_path / "rpc.csv"

@@ -121,16 +121,7 @@ def test_the_low_band_filter_has_no_end_transients(cutoff):
     assert max(old[0], old[-1]) > 5 * max(error[0], error[-1])
 
 
-@pytest.mark.parametrize(
-    "method",
-    [
-        *METHODS[:2],
-        pytest.param("rpc", marks=pytest.mark.xfail(
-            strict=True, reason="rpc still tapers its drive and judges its error inside the "
-            "record: 38 % in band in the last second (issue 13, item 5, open)")),
-        "kalman",
-    ],
-)  # fmt: skip
+@pytest.mark.parametrize("method", METHODS)
 def test_the_ends_of_the_record_are_as_good_as_its_middle(mid_drive, method):
     """The first and the last second of the record: the in-band error there is no more
     than about that of the whole record (the body's unknown initial state costs the

@@ -28,7 +28,7 @@ def test_inverse_rpc_kalman_reach_a_tenth_of_a_percent(sines, f):
     window = (t >= 12.0) & (t <= 18.0)
     for rec in (
         model_inverse(accel, fs),
-        iterative_rpc(accel, fs),
+        iterative_rpc(accel, fs, update="frf"),  # the model update: see below
         kalman_smoother(accel, fs, noise=0.0),
     ):
         assert np.max(np.abs(rec.excitation - h)[window]) < 1e-3 * 0.003, rec.method
@@ -36,11 +36,11 @@ def test_inverse_rpc_kalman_reach_a_tenth_of_a_percent(sines, f):
 
 def test_rpc_history_and_convergence(sines):
     _, _, accel, fs = sines[12.0]
-    rec = iterative_rpc(accel, fs)
+    rec = iterative_rpc(accel, fs, update="frf")
     history = rec.details["history"]
     assert rec.details["converged"] and history[-1]["rms_error_pct"] <= 0.02
     assert [e["iteration"] for e in history] == list(range(1, len(history) + 1))
-    stuck = iterative_rpc(accel, fs, max_iterations=1, tolerance_pct=1e-9)
+    stuck = iterative_rpc(accel, fs, max_iterations=1, tolerance_pct=1e-9, update="frf")
     assert not stuck.details["converged"]
     assert "did not converge in 1 iterations" in stuck.details["message"]
 
@@ -135,3 +135,40 @@ def test_linear_only_methods_refuse_a_black_box():
             match=f"method '{method}' needs a linear model; for this model use: vrpc, rpc",
         ):
             equiroad.reconstruct(np.zeros(100), 1000.0, BlackBox(), method=method)
+
+
+def test_rpc_corrected_by_the_model_judges_the_whole_record(sines):
+    """update="model" (the default for a quarter car): the linear model's first drive is
+    its exact causal inverse, so the whole record is right, its ends too (the FRF update
+    tapers them to rest: 100 % there). On this 30 s record at 5 kHz that starts with
+    h' != 0 the causal inverse's error grows as a ramp, to 0.18 % at its end (measured;
+    a record taken as mid-drive has its ramp removed)."""
+    t, h, accel, fs = sines[12.0]
+    rec = iterative_rpc(accel, fs)
+    assert rec.parameters["update"] == "model" and rec.details["converged"]
+    assert "exact for the linear model" in rec.details["message"]
+    judged = t >= 1.0
+    assert np.max(np.abs(rec.excitation - h)[judged]) < 3e-3 * 0.003
+    frf = iterative_rpc(accel, fs, update="frf")
+    assert np.max(np.abs(frf.excitation - h)[judged]) > 0.5 * 0.003
+
+
+def test_rpc_corrected_by_the_model_converges_on_a_nonlinear_car():
+    """Bump stops 10 mm away: Newton steps with the linear part's inverse converge
+    (measured 19 iterations, 0.075 % of the amplitude after 1 s); the FRF update diverged
+    (57 %)."""
+    from equiroad.analysis.excitations import fade_ends
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+
+    fs = 2000.0
+    t = np.arange(16001) / fs
+    h = fade_ends(t, 0.02 * np.sin(2 * np.pi * 3 * t) + 0.005 * np.sin(2 * np.pi * 11 * t), 0.5)
+    car = NonlinearQuarterCar(
+        equiroad.QuarterCar.paper(), bump_stop_clearance=0.01, bump_stop_stiffness=2e5
+    )
+    accel = equiroad.simulate(h, fs, car, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    rec = iterative_rpc(accel, fs, car)
+    assert rec.details["converged"] and rec.details["iterations"] > 1
+    assert np.max(np.abs(rec.excitation - h)[t >= 1.0]) < 2e-3 * 0.025
+    with pytest.raises(InputError, match="update: must be auto, model, frf"):
+        iterative_rpc(accel, fs, car, update="guess")

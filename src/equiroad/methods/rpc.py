@@ -18,6 +18,15 @@
    record less ``3 TAPER_S`` at each end (a half-cosine ramp between), where the taper
    and the start-up it causes sit.
 
+That is ``update="frf"``, the way for a model known only by simulating it (a protocol
+model, an FMU, ``simulator=``). For a quarter car, linear or nonlinear, the default
+``update="auto"`` corrects the drive with the causal inverse of its linear part instead
+(``"model"``): drive += gain x inverse(target - response), the inverse run forward in time
+from rest, so the whole record is judged and corrected and nothing is tapered or padded
+(a frequency-domain correction on a finite record needed the taper). For the linear
+model the first drive is already the exact inverse; for a nonlinear one it is a Newton
+iteration with the linear part's inverse.
+
 The inverse FRF is applied in the displacement domain, as the inverse method does:
 target and error are integrated twice from rest, divided by FRF / (jw)^2, regularised
 by the same high-pass (default 0.3 Hz) weight and a low-pass weight at 100 Hz (or fs/4),
@@ -111,6 +120,109 @@ def identify_frf(
     return transfer_h1(drive, displacement, fs, segment_s=8.0)
 
 
+#: How a drive is corrected: see :func:`iterative_rpc`.
+UPDATES = ("auto", "model", "frf")
+
+
+def _linear_part(model) -> QuarterCar | None:
+    """The quarter car whose causal inverse corrects the drive, if the model has one."""
+    if model is None:
+        return QuarterCar.paper()
+    if isinstance(model, QuarterCar):
+        return model
+    if isinstance(model, NonlinearQuarterCar):
+        return model.base
+    return None
+
+
+def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tolerance_pct):
+    """RPC whose drive is corrected by the model's causal inverse, over the whole record.
+
+    drive_0 = inverse(target); drive_k+1 = drive_k + gain * inverse(target - response_k).
+    The inverse runs forward in time from rest (:func:`equiroad.methods.inverse.
+    causal_inverse`), so no correction has an end effect and nothing is tapered: for the
+    linear model it converges at once (to the sampling), for a nonlinear one as a Newton
+    iteration with its linear part's inverse.
+    """
+    from equiroad.methods.inverse import causal_inverse
+
+    def invert(target: np.ndarray) -> np.ndarray:
+        return causal_inverse(target, fs, linear).excitation
+
+    target_rms = float(np.sqrt(np.mean(a**2)))
+    drive = invert(a)
+    history = []
+    converged = diverged = False
+    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
+    growing = 0
+    response = np.zeros_like(a)
+    for iteration in range(1, max_iterations + 1):
+        response = simulator(drive)
+        error = a - response
+        rms_pct = 100 * float(np.sqrt(np.mean(error**2))) / max(target_rms, 1e-300)
+        corr = float(np.corrcoef(a, response)[0, 1]) if np.std(response) > 0 else 0.0
+        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
+        if not np.isfinite(rms_pct):
+            diverged = True
+            break
+        if rms_pct < best[0]:
+            best, growing = (rms_pct, drive, response, iteration), 0
+        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
+            growing += 1
+            if growing >= 2:
+                diverged = True
+                break
+        if rms_pct <= tolerance_pct or linear is model:
+            # for the linear model the first drive is its exact inverse: further steps
+            # would fit the simulator's own sampling of h' (0.1 % at 12 Hz, 5 kHz), not
+            # the road
+            converged = True
+            break
+        if iteration < max_iterations:
+            drive = drive + gain * invert(error)
+    best_pct, drive, best_response, best_iteration = best
+    response = response if best_response is None else best_response
+    last = history[-1]
+    if converged and linear is model:
+        message = f"exact for the linear model (its causal inverse): RMS error {best_pct:.3g} %"
+    elif converged:
+        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
+    elif diverged:
+        message = (
+            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
+            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
+            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
+        )
+    else:
+        message = (
+            f"did not converge in {last['iteration']} iterations: RMS error "
+            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
+        )
+    return Reconstruction(
+        time=np.arange(a.size) / fs,
+        excitation=drive,
+        accel_simulated=response,
+        accel_measured=a,
+        preliminary_excitation=double_integrate(a, fs)[0],
+        method="rpc",
+        parameters={
+            "gain": gain,
+            "max_iterations": max_iterations,
+            "tolerance_pct": tolerance_pct,
+            "update": "model",
+        },
+        model=model,
+        details={
+            "history": history,
+            "converged": converged,
+            "diverged": diverged,
+            "best_iteration": best_iteration,
+            "iterations": last["iteration"],
+            "message": message,
+        },
+    )
+
+
 def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
     """``error`` less its least-squares line over the judged samples.
 
@@ -135,6 +247,7 @@ def iterative_rpc(
     highpass_hz: float = DEFAULT_HIGHPASS_HZ,
     lowpass_hz: float | None = None,
     pad_s: float | None = None,
+    update: str = "auto",
 ) -> Reconstruction:
     """Reconstruct the excitation by iterative RPC against a simulated vehicle.
 
@@ -155,6 +268,11 @@ def iterative_rpc(
         Stop when RMS(target - response) <= tolerance_pct % of RMS(target).
     highpass_hz, lowpass_hz, pad_s : float
         Regularisation and padding of the inverse FRF (see :mod:`equiroad.methods.inverse`).
+    update : str
+        How a drive is corrected from its error (module notes): ``"model"`` (the causal
+        inverse of the quarter car, or of a nonlinear one's linear part: the whole record
+        judged and corrected, nothing tapered), ``"frf"`` (the identified FRF, as a rig
+        does it), ``"auto"`` (model where there is a quarter car, else FRF).
 
     Returns
     -------
@@ -184,6 +302,15 @@ def iterative_rpc(
             def simulator(h: np.ndarray) -> np.ndarray:
                 return simulate_model(model, h, fs)
 
+    update = str(update).strip().lower()
+    if update not in UPDATES:
+        raise InputError(f"must be {', '.join(UPDATES)}, got {update!r}", "update")
+    linear = _linear_part(model) if simulator is None or model is not None else None
+    if update == "model" and linear is None:
+        raise InputError("needs a quarter car (linear or nonlinear) to invert", "update")
+    if update in ("auto", "model") and linear is not None:
+        return _model_update_rpc(a, fs, model, simulator, linear, gain, int(max_iterations),
+                                 tolerance_pct)  # fmt: skip
     lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
     lowpass_hz = check_highpass(min(lowpass_hz, 0.25 * fs), fs)
     pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
@@ -304,6 +431,9 @@ class RpcOptions:
         Upper regularisation; 100 Hz or fs / 4 (Hz).
     pad_s : float | None
         Padding each side; 4 / highpass_hz by default (s).
+    update : str
+        How a drive is corrected: ``"model"`` (the quarter car's causal inverse, the
+        whole record), ``"frf"`` (the identified FRF, tapered ends), ``"auto"``.
     """
 
     gain: float = option(1.0, "1", "relaxation factor of the drive update, in (0, 1.5]")
@@ -312,13 +442,14 @@ class RpcOptions:
     highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
     lowpass_hz: float | None = option(None, "Hz", "upper regularisation; 100 Hz or fs / 4")
     pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
+    update: str = option("auto", "", "drive correction: model (causal inverse), frf, auto")
 
 
 def _run(accel, fs, model, options: RpcOptions, progress) -> Reconstruction:
     return iterative_rpc(
         accel, fs, model, gain=options.gain, max_iterations=options.max_iterations,
         tolerance_pct=options.tolerance_pct, highpass_hz=options.highpass_hz,
-        lowpass_hz=options.lowpass_hz, pad_s=options.pad_s,
+        lowpass_hz=options.lowpass_hz, pad_s=options.pad_s, update=options.update,
     )  # fmt: skip
 
 
