@@ -48,11 +48,15 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
         Also write the figure as a PNG file.
     """
     plt = pyplot()
-    fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 7.5), sharex=True)
+    fig, (ax1, ax0, ax2, ax3) = plt.subplots(4, 1, figsize=(9, 9.5), sharex=True)
     ax1.plot(rec.time, rec.excitation * 1e3, lw=0.8, label="estimated excitation h")
-    ax1.plot(rec.time, rec.preliminary_excitation * 1e3, lw=0.8, ls="--", label="preliminary (∬a)")
     ax1.set_ylabel("excitation (mm)")
     ax1.legend(loc="upper right")
+    # the first guess on its own scale: mid-drive it drifts by metres
+    ax0.plot(rec.time, rec.preliminary_excitation * 1e3, lw=0.8, color="C2",
+             label="first guess (∬a)")  # fmt: skip
+    ax0.set_ylabel("∬a (mm)")
+    ax0.legend(loc="upper right")
     ax2.plot(rec.time, rec.accel_measured, lw=0.8, label="measured")
     ax2.plot(rec.time, rec.accel_simulated, lw=0.8, ls="--", label="simulated")
     ax2.set_ylabel("wheel accel. (m/s²)")
@@ -60,9 +64,10 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     ax3.plot(rec.time, rec.accel_measured - rec.accel_simulated, lw=0.8, color="C3")
     ax3.set_ylabel("accel. error (m/s²)")
     ax3.set_xlabel("time (s)")
+    kind = "in-loop" if rec.method == "vrpc" else "open-loop"
     fig.suptitle(
         f"{method_title(rec.method, rec.parameters)}; "
-        f"RMS accel. error {rec.rms_accel_error:.3g} m/s²"
+        f"RMS {kind} accel. error {rec.rms_accel_error:.3g} m/s²"
     )
     fig.tight_layout()
     if path is not None:
@@ -207,6 +212,11 @@ def _fs(t: np.ndarray) -> float:
     return 1.0 / float(t[1] - t[0])
 
 
+def _largest_excursion_time(t: np.ndarray, x: np.ndarray) -> float:
+    """Time of the largest |x - mean(x)| (for the zoom panel without a truth)."""
+    return float(t[int(np.argmax(np.abs(x - np.mean(x))))])
+
+
 def _worst_time(t: np.ndarray, error: np.ndarray, settle_s: float = 1.0) -> float:
     """Time of the largest |error| after the start-up (for the zoom panel)."""
     start = int(np.searchsorted(t, t[0] + min(settle_s, 0.25 * (t[-1] - t[0]))))
@@ -259,7 +269,12 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
 
 
 def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
-    """The excitation estimate (and its first guess, ∬a), the truth and the error.
+    """The excitation estimate, a zoom, the first guess ∬a in its own panel, the error.
+
+    The estimate's panels are scaled to the estimate (and the truth): the first guess,
+    the measurement integrated twice, drifts by metres on a record that starts
+    mid-drive, so it has its own panel. The zoom sits on the largest error where the
+    truth is known, else on the estimate's largest excursion.
 
     Parameters
     ----------
@@ -272,33 +287,40 @@ def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
     t = rec.time
     truth = assessment.truth
     mm = 1e3
-    rows = 3 if truth is not None else 2
-    focus = _worst_time(t, rec.excitation - truth) if truth is not None else 0.5 * (t[0] + t[-1])
+    rows = 4 if truth is not None else 3
+    if truth is not None:
+        focus, where = _worst_time(t, rec.excitation - truth), "Zoom on the largest error"
+    else:
+        focus = _largest_excursion_time(t, rec.excitation)
+        where = "Zoom on the largest excursion"
     zoom = _zoom_window(t, rec.excitation, focus)
     with figure_style() as plt:
-        fig, axes = plt.subplots(rows, 1, figsize=(9, 2.7 * rows + 0.4))
+        fig, axes = plt.subplots(rows, 1, figsize=(9, 2.5 * rows + 0.4))
+        settings = method_title(rec.method, rec.parameters)
         for ax, sel, title in (
-            (axes[0], slice(None), "Kinematic excitation h"),
-            (axes[1], zoom, "Zoom" + (" on the largest error" if truth is not None else "")),
+            (axes[0], slice(None), f"Kinematic excitation h ({settings})"),
+            (axes[1], zoom, where),
         ):
             tt = t[sel]
             if truth is not None:
                 ax.plot(*envelope(tt, truth[sel] * mm), color="k", lw=1.4, label="true")
             ax.plot(*envelope(tt, rec.excitation[sel] * mm), color="C0", label=f"{rec.method}")
-            ax.plot(
-                *envelope(tt, rec.preliminary_excitation[sel] * mm),
-                color="C2", ls=":", label="first guess ∬a dt²",
-            )  # fmt: skip
             ax.set_xlabel("time t (s)")
             ax.set_ylabel("excitation h (mm)")
             ax.set_title(title)
             ax.legend(loc="upper right")
+        axes[2].plot(*envelope(t, rec.preliminary_excitation * mm), color="C2",
+                     label="first guess ∬a dt²")  # fmt: skip
+        axes[2].set_xlabel("time t (s)")
+        axes[2].set_ylabel("∬a dt² (mm)")
+        axes[2].set_title("The measurement integrated twice (the first guess; its own scale)")
+        axes[2].legend(loc="upper right")
         if truth is not None:
             error = (rec.excitation - truth) * mm
-            axes[2].plot(*envelope(t, error), color="C3", label="estimate − true")
-            axes[2].set_xlabel("time t (s)")
-            axes[2].set_ylabel("excitation error (mm)")
-            axes[2].legend(loc="upper right")
+            axes[3].plot(*envelope(t, error), color="C3", label="estimate − true")
+            axes[3].set_xlabel("time t (s)")
+            axes[3].set_ylabel("excitation error (mm)")
+            axes[3].legend(loc="upper right")
         fig.tight_layout()
         return save_png(fig, path)
 
