@@ -179,3 +179,28 @@ def test_batch_config_refuses_an_option_of_another_method(files, tmp_path, capsy
     err = capsys.readouterr().err
     assert code == 2 and "unknown key 'kp' for method 'inverse'" in err and "highpass_hz" in err
     assert not (tmp_path / "o").exists()  # refused before any folder is made
+
+
+def test_the_default_method_follows_the_model(tmp_path):
+    """Without a method: the causal inverse for a linear car, vrpc for a nonlinear one or
+    when vrpc's gains are given (issue 13)."""
+    from equiroad.batch.run import load_config
+    from equiroad.errors import ConfigError
+
+    car = (
+        "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
+        "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
+    )
+    linear = tmp_path / "linear.toml"
+    linear.write_text(car + '[reconstruct]\nrecord = "from-rest"\n')
+    assert load_config(linear)[0]["method"] == "inverse"
+    gains = tmp_path / "gains.toml"
+    gains.write_text(car + "[reconstruct]\nkp = 40.0\n")
+    assert load_config(gains)[0]["method"] == "vrpc"
+    nonlinear = tmp_path / "nonlinear.toml"
+    nonlinear.write_text(car + "[nonlinear]\ntyre_lift_off = true\n")
+    assert load_config(nonlinear)[0]["method"] == "vrpc"
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[reconstruct]\nrecord = "parked"\n')
+    with pytest.raises(ConfigError, match=r"bad\.toml: \[reconstruct\]: record: must be"):
+        load_config(bad)

@@ -97,25 +97,8 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
     settings = dict(doc.get("reconstruct", {}))
-    from equiroad.io.registry import writable_format_names
-    from equiroad.methods.reconstruct import DEFAULT_METHOD
-    from equiroad.methods.registry import estimator, estimator_names
-
-    if "method" not in settings:
-        settings["method"] = "vrpc" if any(k in settings for k in _VRPC_KEYS) else DEFAULT_METHOD
-    method = settings["method"]
-    if method not in estimator_names():
-        raise ConfigError(
-            f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
-        )
-    allowed = RECORDING_KEYS + estimator(method).option_names()
-    unknown = [k for k in settings if k not in allowed]
-    if unknown:
-        raise ConfigError(
-            f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
-            f"(allowed: {', '.join(allowed)})"
-        )
     from equiroad.errors import InputError
+    from equiroad.io.registry import writable_format_names
     from equiroad.methods.conditioning import Conditioning
 
     try:
@@ -141,10 +124,29 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
         settings["model"] = str(model)
     elif "quarter_car" in doc:
         settings["model"] = str(p.resolve())
+    vehicle = None
     if "model" in settings:
         from equiroad.io.model_file import load_models
 
-        load_models(settings["model"])  # validate the model tables now, not in every job
+        vehicle = load_models(settings["model"])["default"]  # validated now, not per job
+    from equiroad.methods.reconstruct import default_method
+    from equiroad.methods.registry import estimator, estimator_names
+
+    if "method" not in settings:  # vrpc's settings choose it; else the model's default
+        vrpc = any(k in settings for k in _VRPC_KEYS)
+        settings["method"] = "vrpc" if vrpc else default_method(vehicle)
+    method = settings["method"]
+    if method not in estimator_names():
+        raise ConfigError(
+            f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
+        )
+    allowed = RECORDING_KEYS + estimator(method).option_names()
+    unknown = [k for k in settings if k not in allowed]
+    if unknown:
+        raise ConfigError(
+            f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
+            f"(allowed: {', '.join(allowed)})"
+        )
     return settings, digest.hexdigest()
 
 
