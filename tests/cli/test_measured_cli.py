@@ -125,3 +125,18 @@ def test_info_shows_the_offset_and_gravity(capsys, logger_file):
     channel = json.loads(stdout)["channels"][0]
     mean = channel.get("mean", channel.get("mean_value"))
     assert mean == pytest.approx(1.0 + 0.1 / G, abs=5e-3)  # in the file's unit, g
+
+
+@pytest.mark.parametrize("method", ["inverse", "vrpc", "rpc", "kalman"])
+def test_the_plausibility_rule_judges_every_method(capsys, tmp_path, logger_file, method):
+    """The record taken as it is (from rest, its mean kept): 1 g integrates to a parabola
+    and every method's estimate is refused, exit 1, nothing written (Kalman's own 0.1 Hz
+    level high-pass still leaves 6.5 m peak to peak)."""
+    path, _ = logger_file
+    out = tmp_path / f"{method}.csv"
+    code, stdout, err = _run(
+        capsys, "reconstruct", str(path), "-o", str(out), "--units", "g", "--method", method,
+        "--record", "from-rest", "--keep-mean", "--json",
+    )  # fmt: skip
+    assert code == 1 and not out.exists() and stdout == ""
+    assert "no road has this excitation" in err
