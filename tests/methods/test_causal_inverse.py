@@ -150,3 +150,19 @@ def test_the_cli_form_flag(tmp_path, capsys):
     code = main(["reconstruct", str(src), "-o", str(tmp_path / "x.csv"), "--form", "causal",
                  "--method", "vrpc"])  # fmt: skip
     assert code == 2 and "--form: does not apply to method 'vrpc'" in capsys.readouterr().err
+
+
+def test_an_event_edge_is_a_sampling_limit():
+    """A 30 mm kerb with a 50 mm rounded edge at 20 m/s (2.5 ms): the peak error falls as
+    the step squared, measured 2.01 / 0.505 / 0.132 % of the height at 2 / 4 / 8 kHz,
+    within issue 13's 0.2 % from 8 kHz."""
+    from equiroad.analysis.excitations import event_excitation
+
+    errors = []
+    for fs in (2000.0, 4000.0, 8000.0):
+        _, h, rate = event_excitation("kerb", 0.03, 0.0, 20.0, fs, 4.0, rounding_m=0.05)
+        accel = simulate(h, fs, excitation_rate=rate).accel_unsprung
+        rec = equiroad.reconstruct(accel, fs, conditioning=Conditioning(record="event"))
+        errors.append(np.max(np.abs(rec.excitation - h)) / 0.03)
+    assert_allclose(np.array(errors[:-1]) / np.array(errors[1:]), 4.0, rtol=0.1)
+    assert errors[-1] < 2e-3
