@@ -140,3 +140,15 @@ def test_the_plausibility_rule_judges_every_method(capsys, tmp_path, logger_file
     )  # fmt: skip
     assert code == 1 and not out.exists() and stdout == ""
     assert "no road has this excitation" in err
+
+
+def test_a_short_record_taken_as_mid_drive_is_warned_about(capsys, tmp_path):
+    t = np.arange(2000) / FS
+    h = 0.003 * np.sin(2 * np.pi * 7 * t)
+    accel = equiroad.simulate(h, FS, excitation_rate=np.gradient(h, 1 / FS)).accel_unsprung
+    src = write_csv(tmp_path / "short.csv", {"time": t, "accel_unsprung": accel})
+    code, _, err = _run(capsys, "reconstruct", str(src), "-o", str(tmp_path / "h.csv"))
+    assert code == 0 and "a 2 s record taken as mid-drive" in err and "--record event" in err
+    code, _, err = _run(capsys, "reconstruct", str(src), "-o", str(tmp_path / "r.csv"),
+                        "--record", "from-rest")  # fmt: skip
+    assert code == 0 and err == ""

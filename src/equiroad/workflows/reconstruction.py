@@ -31,6 +31,7 @@ from equiroad.methods.result import Reconstruction
 
 __all__ = [
     "DEFAULT_CHANNEL",
+    "SHORT_MID_DRIVE_S",
     "ChannelResult",
     "RecordingReconstruction",
     "check_speed",
@@ -44,6 +45,8 @@ __all__ = [
     "write_reconstruction_report",
 ]
 
+#: Shorter than this (s), a record taken as mid-drive gets a warning (ChannelResult.notes).
+SHORT_MID_DRIVE_S = 5.0
 #: The channel reconstructed when none is named.
 DEFAULT_CHANNEL = "accel_unsprung"
 
@@ -94,7 +97,8 @@ class ChannelResult:
         return implausibilities(self.reconstruction.excitation, self.reconstruction.fs)
 
     def notes(self) -> list[str]:
-        """Lines for the user: a measured mean that is gravity."""
+        """Lines for the user: a measured mean that is gravity; a short record taken as
+        mid-drive."""
         rec = self.reconstruction
         lines = []
         info = rec.conditioning
@@ -103,6 +107,14 @@ class ChannelResult:
             line = removal.message()
             if line:
                 lines.append(f"{self.name}: {line}")
+            duration = float(rec.time[-1] - rec.time[0])
+            if info.get("record") == "mid-drive" and duration < SHORT_MID_DRIVE_S:
+                lines.append(
+                    f"{self.name}: a {duration:.3g} s record taken as mid-drive: its level, "
+                    f"ramp and trend cannot be told from the road's own waves this short "
+                    f"(measured: 13 % of a 7 Hz sine on 1 s); --record event or from-rest "
+                    f"if it starts at rest"
+                )
         return lines
 
 
