@@ -68,8 +68,17 @@ def test_user_python_model_in_vrpc_and_rpc():
     assert rec.parameters["error_integral"] == "numerical"
     compiled = paper_reconstruct(measured[:2000], fs, dt=1e-4)
     assert np.max(np.abs(rec.excitation - compiled.excitation)[500:]) < 0.02 * 0.003
-    rpc = iterative_rpc(measured, fs, user, max_iterations=6)
+    rpc = iterative_rpc(measured, fs, user, max_iterations=6, update="frf")
     window = (t > 6) & (t < 14)
     # RPC inverts the user's model, whose Euler steps (10 per sample) differ from the
     # exact model that made the measurement by 0.7 %: the estimate carries that
     assert np.max(np.abs(rpc.excitation - h)[window]) < 0.02 * 0.003
+    # the default update: the causal inverse of a quarter car fitted to the user model's
+    # FRF, over the whole record (measured: 3 iterations, 2.5 % in the window, 3.5 %
+    # after 1 s, where the FRF update tapers the ends to rest)
+    model_update = iterative_rpc(measured, fs, user, max_iterations=6)
+    assert model_update.details["converged"] and model_update.parameters["update"] == "model"
+    assert np.max(np.abs(model_update.excitation - h)[t > 1]) < 0.04 * 0.003
+    # and through reconstruct: a protocol model is not re-simulated (no crash, no figure)
+    rec = equiroad.reconstruct(measured[:4000], fs, user, method="rpc", max_iterations=3)
+    assert rec.method == "rpc"

@@ -22,6 +22,7 @@ __all__ = [
     "LEAD_IN_S",
     "Assessment",
     "assess",
+    "can_resimulate",
     "open_loop_accel",
     "resimulate",
 ]
@@ -65,13 +66,28 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
     Parameters
     ----------
     rec : Reconstruction
-        A reconstruction whose ``model`` is known.
+        A reconstruction; None is returned unless its ``model`` is a quarter car
+        (:func:`can_resimulate`).
     """
-    if rec.model is None:
+    if not can_resimulate(rec.model):
         return None
-
     moving = rec.conditioning.get("record") == "mid-drive"  # an estimator alone: from rest
     return open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving)
+
+
+def can_resimulate(model) -> bool:
+    """Whether the package can simulate ``model`` itself (a quarter car, linear or not);
+    a user's protocol model is not re-simulated (its state would be stepped from Python).
+
+    Parameters
+    ----------
+    model : object
+        A vehicle model or None.
+    """
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+    from equiroad.models.quarter_car import QuarterCar
+
+    return isinstance(model, (QuarterCar, NonlinearQuarterCar))
 
 
 #: Lead-in (s) before a re-simulated estimate: the model settles onto its first slope.

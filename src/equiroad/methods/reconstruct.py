@@ -138,10 +138,10 @@ def reconstruct(
         return dataclasses.replace(rec, conditioning=info)
     excitation = conditioning.condition_excitation(rec.excitation, fs)
     simulated = rec.accel_simulated
-    if not spec.in_loop and rec.model is not None:
-        # an offline estimate's own response is re-simulated for the conditioned estimate
-        from equiroad.methods.assessment import open_loop_accel
+    from equiroad.methods.assessment import can_resimulate, open_loop_accel
 
+    if not spec.in_loop and can_resimulate(rec.model):
+        # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving)
     return dataclasses.replace(

@@ -18,14 +18,15 @@
    record less ``3 TAPER_S`` at each end (a half-cosine ramp between), where the taper
    and the start-up it causes sit.
 
-That is ``update="frf"``, the way for a model known only by simulating it (a protocol
-model, an FMU, ``simulator=``). For a quarter car, linear or nonlinear, the default
-``update="auto"`` corrects the drive with the causal inverse of its linear part instead
-(``"model"``): drive += gain x inverse(target - response), the inverse run forward in time
-from rest, so the whole record is judged and corrected and nothing is tapered or padded
-(a frequency-domain correction on a finite record needed the taper). For the linear
-model the first drive is already the exact inverse; for a nonlinear one it is a Newton
-iteration with the linear part's inverse.
+That is ``update="frf"``, the rig's way. The default (``"auto"``, the same as
+``"model"``) corrects the drive with a causal inverse instead: drive += gain x
+inverse(target - response), the inverse run forward in time from rest, so the whole
+record is judged and corrected and nothing is tapered or padded (a frequency-domain
+correction on a finite record needed the taper). The inverse is the quarter car's, a
+nonlinear car's linear part's, or, for a model known only by simulating it (a protocol
+model, an FMU, ``simulator=``), that of the linear quarter car fitted to the identified
+FRF (:func:`fit_quarter_car`). For the linear model the first drive is already the exact
+inverse; otherwise it is a Newton-like iteration with an approximate inverse.
 
 The inverse FRF is applied in the displacement domain, as the inverse method does:
 target and error are integrated twice from rest, divided by FRF / (jw)^2, regularised
@@ -67,6 +68,7 @@ __all__ = [
     "MIN_COHERENCE",
     "TAPER_S",
     "RpcOptions",
+    "fit_quarter_car",
     "identify_frf",
     "iterative_rpc",
 ]
@@ -122,6 +124,47 @@ def identify_frf(
 
 #: How a drive is corrected: see :func:`iterative_rpc`.
 UPDATES = ("auto", "model", "frf")
+
+
+def fit_quarter_car(
+    frequency_hz: np.ndarray, frf: np.ndarray, coherence: np.ndarray, fs: float
+) -> QuarterCar:
+    """The linear quarter car whose wheel-displacement FRF z_m / h fits an identified one.
+
+    Least squares (Levenberg-Marquardt, on the logarithms) of the complex difference over
+    the coherent bins from 0.3 Hz to min(0.35 fs, 200 Hz), from Table 1's ratios. The FRF
+    fixes the five ratios to the wheel mass, not the masses: the wheel mass is set to 1 kg,
+    which the inverse does not see. Measured on the quarter cars of the tests, stepped as
+    protocol models: every ratio within 2 % (the tyre damping), the others within 0.5 %.
+
+    Parameters
+    ----------
+    frequency_hz, frf, coherence : ndarray
+        :func:`identify_frf`'s result.
+    fs : float
+        Sample rate (Hz).
+    """
+    from scipy import optimize
+
+    band = (coherence >= MIN_COHERENCE) & (frequency_hz > 0.3)
+    band &= frequency_hz < min(0.35 * fs, 200.0)
+    f, target = frequency_hz[band], frf[band]
+    if f.size < 6:
+        raise InputError("the identified FRF has too few coherent bins to fit a quarter car")
+    start = QuarterCar.paper()
+    ratios = np.array([
+        start.sprung_mass, start.tyre_stiffness, start.tyre_damping,
+        start.suspension_stiffness, start.suspension_damping,
+    ]) / start.unsprung_mass  # fmt: skip
+
+    def car(log_ratios: np.ndarray) -> QuarterCar:
+        return QuarterCar(1.0, *np.exp(log_ratios))
+
+    def residual(log_ratios: np.ndarray) -> np.ndarray:
+        d = car(log_ratios).frequency_response(f)["unsprung_displacement"] - target
+        return np.concatenate([d.real, d.imag])
+
+    return car(optimize.least_squares(residual, np.log(ratios), method="lm").x)
 
 
 def _linear_part(model) -> QuarterCar | None:
@@ -269,10 +312,11 @@ def iterative_rpc(
     highpass_hz, lowpass_hz, pad_s : float
         Regularisation and padding of the inverse FRF (see :mod:`equiroad.methods.inverse`).
     update : str
-        How a drive is corrected from its error (module notes): ``"model"`` (the causal
-        inverse of the quarter car, or of a nonlinear one's linear part: the whole record
-        judged and corrected, nothing tapered), ``"frf"`` (the identified FRF, as a rig
-        does it), ``"auto"`` (model where there is a quarter car, else FRF).
+        How a drive is corrected from its error (module notes): ``"model"`` (default,
+        ``"auto"`` is the same): the causal inverse of the quarter car, of a nonlinear
+        one's linear part, or of a quarter car fitted to the identified FRF for a model
+        known only by simulation; the whole record judged and corrected, nothing
+        tapered. ``"frf"``: the identified FRF itself, as a rig does it (tapered ends).
 
     Returns
     -------
@@ -306,9 +350,9 @@ def iterative_rpc(
     if update not in UPDATES:
         raise InputError(f"must be {', '.join(UPDATES)}, got {update!r}", "update")
     linear = _linear_part(model) if simulator is None or model is not None else None
-    if update == "model" and linear is None:
-        raise InputError("needs a quarter car (linear or nonlinear) to invert", "update")
-    if update in ("auto", "model") and linear is not None:
+    if update in ("auto", "model"):
+        if linear is None:  # known only by simulation: a quarter car fitted to its FRF
+            linear = fit_quarter_car(*identify_frf(simulator, fs), fs)
         return _model_update_rpc(a, fs, model, simulator, linear, gain, int(max_iterations),
                                  tolerance_pct)  # fmt: skip
     lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
