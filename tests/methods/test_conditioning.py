@@ -224,3 +224,20 @@ def test_vrpc_settings_choose_vrpc_and_the_default_is_the_inverse(mid_drive):
 
     nonlinear = NonlinearQuarterCar(equiroad.QuarterCar.paper(), tyre_lift_off=True)
     assert equiroad.reconstruct(accel[:3000], FS, nonlinear).method == "vrpc"
+
+
+@pytest.mark.parametrize(
+    ("method", "bound_pct"), [("inverse", 0.05), ("rpc", 0.05), ("kalman", 0.4), ("vrpc", 12.0)]
+)
+def test_a_bump_for_every_estimator(method, bound_pct):
+    """A 30 mm raised-cosine bump, 0.5 m at 10 m/s, 4 s at 2 kHz from rest to rest, with a
+    0.05 m/s^2 offset, record="event". Measured peak errors (compare's events table):
+    inverse and rpc 0.023 %, kalman 0.25 %, vrpc 8.6 % (its loop's tracking)."""
+    fs = 2000.0
+    _, h, rate = event_excitation("bump", 0.03, 0.5, 10.0, fs, 4.0)
+    accel = equiroad.simulate(h, fs, excitation_rate=rate).accel_unsprung
+    options = {"noise": 0.0} if method == "kalman" else {}
+    rec = equiroad.reconstruct(
+        accel + 0.05, fs, method=method, conditioning=Conditioning(record="event"), **options
+    )
+    assert 100 * np.max(np.abs(rec.excitation - h)) / 0.03 < bound_pct
