@@ -352,7 +352,8 @@ def iterative_rpc(
     linear = _linear_part(model) if simulator is None or model is not None else None
     if update in ("auto", "model"):
         if linear is None:  # known only by simulation: a quarter car fitted to its FRF
-            linear = fit_quarter_car(*identify_frf(simulator, fs), fs)
+            f_id, frf_z, coh = identify_frf(simulator, fs)
+            linear = fit_quarter_car(f_id, frf_z, coh, fs)
         return _model_update_rpc(a, fs, model, simulator, linear, gain, int(max_iterations),
                                  tolerance_pct)  # fmt: skip
     lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
