@@ -192,55 +192,13 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
     def invert(target: np.ndarray) -> np.ndarray:
         return causal_inverse(target, fs, linear).excitation
 
-    target_rms = float(np.sqrt(np.mean(a**2)))
-    drive = invert(a)
-    history = []
-    converged = diverged = False
-    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
-    growing = 0
-    response = np.zeros_like(a)
-    for iteration in range(1, max_iterations + 1):
-        response = simulator(drive)
-        error = a - response
-        rms_pct = 100 * float(np.sqrt(np.mean(error**2))) / max(target_rms, 1e-300)
-        corr = float(np.corrcoef(a, response)[0, 1]) if np.std(response) > 0 else 0.0
-        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
-        if not np.isfinite(rms_pct):
-            diverged = True
-            break
-        if rms_pct < best[0]:
-            best, growing = (rms_pct, drive, response, iteration), 0
-        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
-            growing += 1
-            if growing >= 2:
-                diverged = True
-                break
-        if rms_pct <= tolerance_pct or linear is model:
-            # for the linear model the first drive is its exact inverse: further steps
-            # would fit the simulator's own sampling of h' (0.1 % at 12 Hz, 5 kHz), not
-            # the road
-            converged = True
-            break
-        if iteration < max_iterations:
-            drive = drive + gain * invert(error)
-    best_pct, drive, best_response, best_iteration = best
-    response = response if best_response is None else best_response
-    last = history[-1]
-    if converged and linear is model:
-        message = f"exact for the linear model (its causal inverse): RMS error {best_pct:.3g} %"
-    elif converged:
-        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
-    elif diverged:
-        message = (
-            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
-            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
-            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
-        )
-    else:
-        message = (
-            f"did not converge in {last['iteration']} iterations: RMS error "
-            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
-        )
+    drive, response, details = _iterate(
+        a, invert(a), simulator, slice(None), lambda drive, error: drive + gain * invert(error),
+        max_iterations, tolerance_pct, remove_line=False,
+        # for the linear model the first drive is its exact inverse: further steps would
+        # fit the simulator's own sampling of h' (0.1 % at 12 Hz, 5 kHz), not the road
+        exact=linear is model,
+    )  # fmt: skip
     return Reconstruction(
         time=np.arange(a.size) / fs,
         excitation=drive,
@@ -255,15 +213,76 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
             "update": "model",
         },
         model=model,
-        details={
-            "history": history,
-            "converged": converged,
-            "diverged": diverged,
-            "best_iteration": best_iteration,
-            "iterations": last["iteration"],
-            "message": message,
-        },
+        details=details,
     )
+
+
+def _iterate(target, drive, simulator, judged, correct, max_iterations, tolerance_pct,
+             remove_line=True, exact=False):  # fmt: skip
+    """The iteration both drive updates share: simulate, judge, keep the best, stop.
+
+    The error is ``target - response`` (less its line over the ``judged`` samples with
+    ``remove_line``), judged in % of the target's RMS there; ``correct(drive, error)``
+    gives the next drive. It stops at ``tolerance_pct``, after the first iteration when
+    that drive is ``exact``, or as diverged when the error grows past
+    :data:`DIVERGENCE_FACTOR` times the best twice in a row. Returns the best drive, its
+    response and the ``details`` of :func:`iterative_rpc`.
+    """
+    target_rms = float(np.sqrt(np.mean(target[judged] ** 2)))
+    history = []
+    converged = diverged = False
+    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
+    growing = 0
+    response = np.zeros_like(target)
+    for iteration in range(1, max_iterations + 1):
+        response = simulator(drive)
+        error = target - response
+        if remove_line:
+            error = _without_line(error, judged)
+        rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
+        corr = (
+            float(np.corrcoef(target[judged], response[judged])[0, 1])
+            if np.std(response) > 0 else 0.0
+        )  # fmt: skip
+        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
+        if not np.isfinite(rms_pct):
+            diverged = True
+            break
+        if rms_pct < best[0]:
+            best, growing = (rms_pct, drive, response, iteration), 0
+        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
+            growing += 1
+            if growing >= 2:
+                diverged = True
+                break
+        if rms_pct <= tolerance_pct or exact:
+            converged = True
+            break
+        if iteration < max_iterations:
+            drive = correct(drive, error)
+    best_pct, drive, best_response, best_iteration = best
+    response = response if best_response is None else best_response
+    last = history[-1]
+    if converged and exact:
+        message = f"exact for the linear model (its causal inverse): RMS error {best_pct:.3g} %"
+    elif converged:
+        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
+    elif diverged:
+        message = (
+            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
+            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
+            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
+        )
+    else:
+        message = (
+            f"did not converge in {last['iteration']} iterations: RMS error "
+            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
+        )
+    details = {
+        "history": history, "converged": converged, "diverged": diverged,
+        "best_iteration": best_iteration, "iterations": last["iteration"], "message": message,
+    }  # fmt: skip
+    return drive, response, details
 
 
 def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
@@ -383,55 +402,17 @@ def iterative_rpc(
     error_weight[edge : edge + ramp] = rise
     error_weight[a.size - edge - ramp : a.size - edge] = rise[::-1]
     judged = slice(edge + ramp, a.size - edge - ramp)
-    target_rms = float(np.sqrt(np.mean(a[judged] ** 2)))
-    drive = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
-    history = []
-    converged = diverged = False
-    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
-    growing = 0
-    for iteration in range(1, int(max_iterations) + 1):
-        response = simulator(drive)
-        error = _without_line(a - response, judged)
-        rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
-        corr = (
-            float(np.corrcoef(a[judged], response[judged])[0, 1]) if np.std(response) > 0 else 0.0
-        )
-        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
-        if not np.isfinite(rms_pct):
-            diverged = True
-            break
-        if rms_pct < best[0]:
-            best, growing = (rms_pct, drive, response, iteration), 0
-        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
-            growing += 1
-            if growing >= 2:
-                diverged = True
-                break
-        if rms_pct <= tolerance_pct:
-            converged = True
-            break
-        if iteration < max_iterations:
-            # taper the error's ends, as rig RPC does, so the correction's end effects
-            # cannot feed back and grow from one iteration to the next
-            weighted = double_integrate(error * error_weight, fs)[0]
-            correction = apply_response(weighted, fs, inverse, pad)
-            drive = drive + gain * correction * taper
-    last = history[-1]
-    best_pct, drive, best_response, best_iteration = best
-    response = response if best_response is None else best_response
-    if converged:
-        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
-    elif diverged:
-        message = (
-            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
-            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
-            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
-        )
-    else:
-        message = (
-            f"did not converge in {last['iteration']} iterations: RMS error "
-            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
-        )
+
+    def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
+        # taper the error's ends, as rig RPC does, so the correction's end effects
+        # cannot feed back and grow from one iteration to the next
+        weighted = double_integrate(error * error_weight, fs)[0]
+        return drive + gain * apply_response(weighted, fs, inverse, pad) * taper
+
+    first = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
+    drive, response, details = _iterate(
+        a, first, simulator, judged, correct, int(max_iterations), tolerance_pct
+    )
     return Reconstruction(
         time=np.arange(a.size) / fs,
         excitation=drive,
@@ -447,14 +428,7 @@ def iterative_rpc(
             "lowpass_hz": lowpass_hz,
         },
         model=model,
-        details={
-            "history": history,
-            "converged": converged,
-            "diverged": diverged,
-            "best_iteration": best_iteration,
-            "iterations": last["iteration"],
-            "message": message,
-        },
+        details=details,
     )
 
 
