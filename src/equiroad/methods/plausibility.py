@@ -55,7 +55,7 @@ def drifts(excitation: np.ndarray, fs: float) -> bool:
     return apart > DRIFT_RATIO * rough
 
 
-def implausibilities(excitation: np.ndarray, fs: float) -> list[str]:
+def implausibilities(excitation: np.ndarray, fs: float, drift: bool | None = None) -> list[str]:
     """What makes an excitation implausible as a road, one phrase each (empty: none).
 
     Parameters
@@ -64,6 +64,8 @@ def implausibilities(excitation: np.ndarray, fs: float) -> list[str]:
         The estimate (m).
     fs : float
         Sample rate (Hz).
+    drift : bool, optional
+        :func:`drifts` of it, when the caller has it already (it filters the record).
     """
     h = np.asarray(excitation, dtype=float)
     problems = []
@@ -74,6 +76,6 @@ def implausibilities(excitation: np.ndarray, fs: float) -> list[str]:
         problems.append(f"peak to peak {ptp:.4g} m > {MAX_ROAD_PTP_M:g} m")
     elif peak > MAX_ROAD_PTP_M:
         problems.append(f"largest excursion {peak:.4g} m > {MAX_ROAD_PTP_M:g} m")
-    if drifts(h, fs):
+    if drifts(h, fs) if drift is None else drift:
         problems.append("it drifts (its ends sit apart by more than the road is rough)")
     return problems

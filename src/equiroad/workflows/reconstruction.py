@@ -8,6 +8,7 @@ own vehicle model (``models={"default": car, "FL": front_left_car}``).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time as _time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
@@ -88,13 +89,23 @@ class ChannelResult:
         out["resimulated_accel_error_pct"] = (
             None if error is None or measured == 0 else 100 * error / measured
         )
-        out["drift"] = drifts(rec.excitation, rec.fs)
+        out["drift"] = self.drift
         out["implausible"] = self.implausibilities()
         return out
 
+    @functools.cached_property
+    def drift(self) -> bool:
+        """Whether the excitation drifts (:func:`~equiroad.methods.plausibility.drifts`)."""
+        return drifts(self.reconstruction.excitation, self.reconstruction.fs)
+
     def implausibilities(self) -> list[str]:
         """Why the excitation is no road's (:mod:`equiroad.methods.plausibility`)."""
-        return implausibilities(self.reconstruction.excitation, self.reconstruction.fs)
+        return list(self._implausibilities)
+
+    @functools.cached_property
+    def _implausibilities(self) -> tuple[str, ...]:
+        rec = self.reconstruction
+        return tuple(implausibilities(rec.excitation, rec.fs, drift=self.drift))
 
     def notes(self) -> list[str]:
         """Lines for the user: a measured mean that is gravity; a short record taken as
