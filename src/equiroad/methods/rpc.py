@@ -199,22 +199,9 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
         # fit the simulator's own sampling of h' (0.1 % at 12 Hz, 5 kHz), not the road
         exact=linear is model,
     )  # fmt: skip
-    return Reconstruction(
-        time=np.arange(a.size) / fs,
-        excitation=drive,
-        accel_simulated=response,
-        accel_measured=a,
-        preliminary_excitation=double_integrate(a, fs)[0],
-        method="rpc",
-        parameters={
-            "gain": gain,
-            "max_iterations": max_iterations,
-            "tolerance_pct": tolerance_pct,
-            "update": "model",
-        },
-        model=model,
-        details=details,
-    )
+    parameters = {"gain": gain, "max_iterations": max_iterations,
+                  "tolerance_pct": tolerance_pct, "update": "model"}  # fmt: skip
+    return _result(a, fs, drive, response, model, parameters, details)
 
 
 def _iterate(target, drive, simulator, judged, correct, max_iterations, tolerance_pct,
@@ -283,6 +270,21 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
         "best_iteration": best_iteration, "iterations": last["iteration"], "message": message,
     }  # fmt: skip
     return drive, response, details
+
+
+def _result(a, fs, drive, response, model, parameters, details) -> Reconstruction:
+    """The Reconstruction of an RPC run (both drive updates)."""
+    return Reconstruction(
+        time=np.arange(a.size) / fs,
+        excitation=drive,
+        accel_simulated=response,
+        accel_measured=a,
+        preliminary_excitation=double_integrate(a, fs)[0],
+        method="rpc",
+        parameters=parameters,
+        model=model,
+        details=details,
+    )
 
 
 def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
@@ -413,23 +415,11 @@ def iterative_rpc(
     drive, response, details = _iterate(
         a, first, simulator, judged, correct, int(max_iterations), tolerance_pct
     )
-    return Reconstruction(
-        time=np.arange(a.size) / fs,
-        excitation=drive,
-        accel_simulated=response,
-        accel_measured=a,
-        preliminary_excitation=double_integrate(a, fs)[0],
-        method="rpc",
-        parameters={
-            "gain": gain,
-            "max_iterations": int(max_iterations),
-            "tolerance_pct": tolerance_pct,
-            "highpass_hz": highpass_hz,
-            "lowpass_hz": lowpass_hz,
-        },
-        model=model,
-        details=details,
-    )
+    parameters = {
+        "gain": gain, "max_iterations": int(max_iterations), "tolerance_pct": tolerance_pct,
+        "highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz,
+    }  # fmt: skip
+    return _result(a, fs, drive, response, model, parameters, details)
 
 
 @dataclass(frozen=True)
