@@ -130,8 +130,7 @@ def test_info_shows_the_offset_and_gravity(capsys, logger_file):
 @pytest.mark.parametrize("method", ["inverse", "vrpc", "rpc", "kalman"])
 def test_the_plausibility_rule_judges_every_method(capsys, tmp_path, logger_file, method):
     """The record taken as it is (from rest, its mean kept): 1 g integrates to a parabola
-    and every method's estimate is refused, exit 1, nothing written (Kalman's own 0.1 Hz
-    level high-pass still leaves 6.5 m peak to peak)."""
+    and every method's estimate is refused, exit 1, nothing written."""
     path, _ = logger_file
     out = tmp_path / f"{method}.csv"
     code, stdout, err = _run(

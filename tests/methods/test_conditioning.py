@@ -51,7 +51,7 @@ def _options(method):
 def test_mid_drive_start_offset_and_gravity_leave_no_drift(mid_drive, method):
     """Before issue 13 a mid-drive start drifted by 285 mm (vrpc) and an offset by metres;
     now the whole record is right in band and bounded, for every method. Measured in-band
-    errors over the whole record: inverse 1.3 %, vrpc 2.5 %, rpc 7 %, kalman 1.0 %."""
+    errors over the whole record: inverse 1.6 %, vrpc 2.5 %, rpc 7 %, kalman 1.2 %."""
     accel, h = mid_drive
     offset = 0.1 + G  # a sensor offset and gravity
     rec = equiroad.reconstruct(accel + offset, FS, SUV, method=method, **_options(method))
@@ -71,8 +71,8 @@ def test_mid_drive_start_offset_and_gravity_leave_no_drift(mid_drive, method):
 @pytest.mark.parametrize("method", METHODS)
 def test_a_sensor_drift_leaves_no_drift(mid_drive, method):
     """An offset drifting linearly (0.002 m/s^3, the noise study's): its double integral is
-    a cubic, which the trend takes off. Measured in band: inverse 1.4 %, vrpc 2.5 %,
-    kalman 1.0 %, rpc 7 %."""
+    a cubic, which the trend takes off. Measured in band: inverse 1.6 %, vrpc 2.5 %,
+    kalman 1.2 %, rpc 7 %."""
     accel, h = mid_drive
     t = np.arange(accel.size) / FS
     rec = equiroad.reconstruct(accel + 0.05 + 0.002 * t, FS, SUV, method=method,
@@ -156,6 +156,25 @@ def test_events_from_rest_to_rest(vehicle, kind):
         assert np.max(np.abs(tilted.excitation - h)) > 0.1 * 0.03
 
 
+@pytest.mark.parametrize("method", ["inverse", "rpc", "kalman"])
+def test_a_kerb_keeps_its_step_for_every_offline_estimator(method):
+    """A 30 mm kerb, 50 mm edge, 10 m/s, 2 kHz, record="event". Measured peak errors
+    (compare's events table): inverse and rpc 0.44 %, kalman 0.39 %. Kalman's own level
+    (level="prior") with the 0.1 Hz high-pass it had by default erased the step: 100 %."""
+    fs = 2000.0
+    _, h, rate = event_excitation("kerb", 0.03, 0.0, 10.0, fs, 4.0, rounding_m=0.05)
+    accel = equiroad.simulate(h, fs, excitation_rate=rate).accel_unsprung
+    event = Conditioning(record="event")
+    options = {"noise": 0.0} if method == "kalman" else {}
+    rec = equiroad.reconstruct(accel, fs, method=method, conditioning=event, **options)
+    assert np.max(np.abs(rec.excitation - h)) < 0.006 * 0.03
+    assert rec.excitation[-1] == pytest.approx(0.03, rel=0.006)
+    if method == "kalman":
+        own = equiroad.reconstruct(accel, fs, method=method, conditioning=event, noise=0.0,
+                                   level="prior", highpass_hz=0.1)  # fmt: skip
+        assert abs(own.excitation[-1]) < 0.1 * 0.03
+
+
 def test_from_rest_keeps_the_mean_but_not_gravity():
     fs = 1000.0
     t = np.arange(4000) / fs
@@ -227,12 +246,12 @@ def test_vrpc_settings_choose_vrpc_and_the_default_is_the_inverse(mid_drive):
 
 
 @pytest.mark.parametrize(
-    ("method", "bound_pct"), [("inverse", 0.05), ("rpc", 0.05), ("kalman", 0.4), ("vrpc", 12.0)]
+    ("method", "bound_pct"), [("inverse", 0.05), ("rpc", 0.05), ("kalman", 0.05), ("vrpc", 12.0)]
 )
 def test_a_bump_for_every_estimator(method, bound_pct):
     """A 30 mm raised-cosine bump, 0.5 m at 10 m/s, 4 s at 2 kHz from rest to rest, with a
     0.05 m/s^2 offset, record="event". Measured peak errors (compare's events table):
-    inverse and rpc 0.023 %, kalman 0.25 %, vrpc 8.6 % (its loop's tracking)."""
+    inverse and rpc 0.023 %, kalman 0.011 %, vrpc 8.6 % (its loop's tracking)."""
     fs = 2000.0
     _, h, rate = event_excitation("bump", 0.03, 0.5, 10.0, fs, 4.0)
     accel = equiroad.simulate(h, fs, excitation_rate=rate).accel_unsprung

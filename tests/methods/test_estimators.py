@@ -29,7 +29,10 @@ def test_inverse_rpc_kalman_reach_a_tenth_of_a_percent(sines, f):
     for rec in (
         model_inverse(accel, fs),
         iterative_rpc(accel, fs, update="frf"),  # the model update: see below
-        kalman_smoother(accel, fs, noise=0.0),
+        # the smoother's own level, high-passed: right mid-record; the default takes the level
+        # and ramp from the double integral, which an abrupt start from rest tilts at
+        # 5 kHz (see test_continuous_oracle)
+        kalman_smoother(accel, fs, noise=0.0, level="prior", highpass_hz=0.1, start="rest"),
     ):
         assert np.max(np.abs(rec.excitation - h)[window]) < 1e-3 * 0.003, rec.method
 

@@ -29,7 +29,7 @@ def compare(
     from equiroad.workflows.studies import compare_to
 
     vehicle = load_model_or_default(model)
-    with progress_bar() as update:
+    with progress_bar(title="compare") as update:
         result = compare_to(vehicle, out, report, model, progress=update)
     if as_json:
         emit_json(result)

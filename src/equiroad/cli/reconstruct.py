@@ -127,7 +127,7 @@ def reconstruct(
         typer.Option(
             "--highpass",
             help="A method's own low-frequency filter, Hz [vrpc off; inverse --form spectral "
-            "and rpc 0.3; kalman 0.1]; the low band of every method is --low-band.",
+            "and rpc 0.3; kalman none]; the low band of every method is --low-band.",
         ),
     ] = None,
     method: Annotated[str | None, typer.Option("--method", help=_method_help())] = None,

@@ -64,7 +64,7 @@ def study_noise(
     if method:
         chosen = (chosen or {}) | estimators_of([m.strip().lower() for m in method])
     vehicle = load_model_or_default(model)
-    with progress_bar() as update:
+    with progress_bar(title="study noise") as update:
         summary = noise_study_to(
             vehicle, duration, tuple(highpass or ()), seed, chosen, out, progress=update
         )

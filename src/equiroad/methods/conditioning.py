@@ -256,7 +256,7 @@ class Conditioning:
         if self.record == "mid-drive" and not self.keep_mean:
             # the offset's drift too, before the estimator: a parabola or cubic of metres
             # in the double integral is not kept polynomial by every estimator (Kalman's
-            # leak and level high-pass bend it: 172 % on an 8 s sine before this)
+            # own level, level="prior", bent it: 172 % on an 8 s sine before this)
             used = remove_trend(used, 1.0, 1)
         return used, MeanRemoval(mean, gravity, removed)
 

@@ -14,7 +14,15 @@ c_m u / m), with white noise of variance r.
 The model is discretised exactly at the sample rate (matrix exponential; Van Loan for the
 process noise). The system is time-invariant, so the filter runs on its steady-state gain
 (discrete algebraic Riccati equation) and the smoother on the matching steady-state RTS
-gain; both passes are compiled loops. With the noise level given (an RMS in m/s^2 or a
+gain; both passes are compiled loops. The record's start: from rest (``start="rest"``)
+the filter starts from the zero state on its steady-state gain; mid-drive
+(``start="moving"``, the default) the state is unknown, taken as a draw from the motion's
+own covariance (the discrete Lyapunov solution, not the filter's much tighter steady
+state), and the filter runs time-varying over the first :data:`START_S` seconds, with its
+covariance, gain and innovation variance kept per step for the smoother, then on the
+steady-state gain. Measured on compare's mid-drive record, first 2 s in band: 3.9 %
+against 9.7 % from a zero state (a wider prior, 10^6 times the steady state, gave 31 %:
+it frees the road states as much as the car's). With the noise level given (an RMS in m/s^2 or a
 share of the acceleration RMS like "3%") or without it, q is estimated by maximum
 likelihood of the innovations. Without it the noise level is estimated first, from the
 measurement's spectral floor between 0.3 and 0.45 times the sample rate, taken as white
@@ -24,13 +32,21 @@ directly (through the tyre damper) and, sampled, is nearly white itself, so the
 likelihood explains noise as road.
 
 The excitation's level and ramp are not observable from an acceleration (the response
-has a double zero at s = 0): the smoother's estimate of them rests on the prior, and a
-jump at the start (a sine starting with h' != 0) leaves an offset that fades only with
-the leak (measured: 0.7 % of a 12 Hz sine's amplitude, 10 s later). Through
-:func:`equiroad.reconstruct` the level, trend and low band are fixed as for every other
-method (:mod:`equiroad.methods.conditioning`), and the smoother's own level is
-high-passed at ``highpass_hz`` (default 0.1 Hz, the zero-phase weight of
-:mod:`equiroad.methods.regularisation`) whatever the record.
+has a double zero at s = 0): the smoother's own estimate of them rests on its prior, and
+a jump at the start (a sine starting with h' != 0) leaves a slow bowl that the leak
+shapes (measured, noise-free: -8 % of a 25 Hz sine's amplitude at the start, +1.6 % at
+10 s, -16 % at 30 s). By default (``level="measured"``) they come from the measurement
+instead, as for every other estimator: the excitation is the wheel's displacement z_m,
+the measurement integrated twice exactly as the causal inverse does
+(:func:`~equiroad.methods.inverse.causal_inverse`), plus the smoother's estimate of the
+tyre deflection h - z_m, which the acceleration does observe. The conditioning of
+:func:`equiroad.reconstruct` then fixes the level, trend and low band as for every
+method (:mod:`equiroad.methods.conditioning`); a kerb's step survives, and the record's
+known start from rest is used. Noise-free, what is left is 0.05 % of a sine's amplitude
+(an offset of the smoothed deflection) on top of the inverse's own error. With
+``level="prior"`` the smoother's own h is returned, optionally high-passed at
+``highpass_hz`` (the zero-phase weight of :mod:`equiroad.methods.regularisation`; 0.1 Hz
+was the default before: it erased a kerb's step, 100 % of its height).
 """
 
 from __future__ import annotations
@@ -46,6 +62,7 @@ from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
+from equiroad.methods.inverse import causal_inverse
 from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
@@ -54,9 +71,12 @@ from equiroad.models.quarter_car import QuarterCar
 __all__ = [
     "ESTIMATOR",
     "LEAK_HZ",
+    "LEVELS",
     "LEVEL_HIGHPASS_HZ",
     "LIKELIHOOD_SAMPLES",
     "SHAPING_CORNER_HZ",
+    "STARTS",
+    "START_S",
     "KalmanOptions",
     "augmented_model",
     "discretise",
@@ -71,8 +91,15 @@ SHAPING_CORNER_HZ = 60.0
 LEAK_HZ = 0.05
 #: Samples (at most) on which the likelihood of q is judged: 65 s at 2 kHz.
 LIKELIHOOD_SAMPLES = 2**17
-#: Cut-off (Hz) of the high-pass that removes the unobservable level (module notes).
+#: A cut-off (Hz) for the optional high-pass of ``level="prior"`` (module notes).
 LEVEL_HIGHPASS_HZ = 0.1
+#: Length (s) of the time-varying start of the filter (module notes).
+START_S = 10.0
+START_INFLATION = 1.0
+#: Where the excitation's level and ramp come from (module notes).
+LEVELS = ("measured", "prior")
+#: What the filter assumes of the state at the record's start (``start``).
+STARTS = ("moving", "rest")
 #: Lower bound of the noise variance relative to the measurement's variance.
 _R_FLOOR = 1e-14
 
@@ -136,15 +163,18 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
     """
     a, b, c, d = model.state_space()
     f = np.zeros((6, 6))
+    # the car's inputs are h and h' = u - alpha h: with u alone as the rate, the tyre
+    # damper saw an extra c_t alpha h, which the smoother matched with a tyre deflection
+    # off by (c_t / k_t) alpha h (0.05 % of the amplitude at every frequency, measured)
     f[:4, :4] = a
-    f[:4, 4] = b[:, 0]
+    f[:4, 4] = b[:, 0] - alpha * b[:, 1]
     f[:4, 5] = b[:, 1]
     f[4, 4] = -alpha
     f[4, 5] = 1.0
     f[5, 5] = -beta
     l_vec = np.zeros(6)
     l_vec[5] = 1.0
-    h = np.concatenate([c[0], d[0]])
+    h = np.concatenate([c[0], [d[0, 0] - alpha * d[0, 1], d[0, 1]]])
     return f, l_vec, h
 
 
@@ -174,11 +204,12 @@ def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
 
 
 @njit(cache=True, nogil=True)
-def _filter(phi, gain, h, y, x_pred, x_filt, innov):  # pragma: no cover - compiled
+def _filter(phi, gain, h, y, x_pred, x_filt, innov, x0, start):  # pragma: no cover
+    # steady-state filter from sample ``start`` on, x0 the filtered state before it
     n = phi.shape[0]
-    x = np.zeros(n)
+    x = x0.copy()
     xp = np.zeros(n)
-    for k in range(y.size):
+    for k in range(start, y.size):
         for i in range(n):
             acc = 0.0
             for j in range(n):
@@ -195,25 +226,109 @@ def _filter(phi, gain, h, y, x_pred, x_filt, innov):  # pragma: no cover - compi
 
 
 @njit(cache=True, nogil=True)
-def _smooth(closed_loop, h, s_inv, p_pred, x_pred, innov, x_smooth):  # pragma: no cover
-    # modified Bryson-Frazier smoother: lambda_k = H' nu_k / S + L' lambda_(k+1) with
-    # L = phi (I - K H); x_k|N = x_k|k-1 + P lambda_k (no inverse of P is needed)
+def _filter_start(phi, qd, h, r, p0, y, x_pred, innov, p_store, gains, s_store):  # pragma: no cover
+    # the time-varying filter over the first p_store.shape[0] samples, from x = 0 with
+    # covariance p0; stores each step's P_pred, gain and innovation variance and returns
+    # the last filtered state
+    n = phi.shape[0]
+    m = p_store.shape[0]
+    x = np.zeros(n)
+    xp = np.zeros(n)
+    p = p0.copy()
+    ph = np.zeros(n)
+    pf = np.zeros((n, n))
+    tmp = np.zeros((n, n))
+    for k in range(m):
+        if k > 0:
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += phi[i, j] * x[j]
+                xp[i] = acc
+        s = r
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += p[i, j] * h[j]
+            ph[i] = acc
+            s += h[i] * acc
+        s_store[k] = s
+        nu = y[k]
+        for i in range(n):
+            nu -= h[i] * xp[i]
+        innov[k] = nu
+        for i in range(n):
+            x_pred[k, i] = xp[i]
+            gains[k, i] = ph[i] / s
+            x[i] = xp[i] + gains[k, i] * nu
+            for j in range(n):
+                p_store[k, i, j] = p[i, j]
+        # P_filt = P - P h h' P / S, then P_pred = phi P_filt phi' + Qd
+        for i in range(n):
+            for j in range(n):
+                pf[i, j] = p[i, j] - ph[i] * ph[j] / s
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for c in range(n):
+                    acc += phi[i, c] * pf[c, j]
+                tmp[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = qd[i, j]
+                for c in range(n):
+                    acc += tmp[i, c] * phi[j, c]
+                p[i, j] = acc
+    return x
+
+
+@njit(cache=True, nogil=True)
+def _smooth(closed_loop, h, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
+            s_store):  # pragma: no cover  # fmt: skip
+    # modified Bryson-Frazier smoother: lambda_k = H' nu_k / S_k + L_k' lambda_(k+1) with
+    # L_k = phi (I - K_k H); x_k|N = x_k|k-1 + P_k lambda_k (no inverse of P is needed).
+    # Steady state (closed_loop = L, p_pred, s_inv) after the first p_store.shape[0]
+    # samples, whose own K_k, P_k and S_k are stored.
     n_steps, n = x_pred.shape
+    m = p_store.shape[0]
     lam = np.zeros(n)
     nxt = np.zeros(n)
+    w = np.zeros(n)
     for k in range(n_steps - 1, -1, -1):
-        for i in range(n):
-            acc = h[i] * innov[k] * s_inv
-            for j in range(n):
-                acc += closed_loop[j, i] * lam[j]
-            nxt[i] = acc
+        if k >= m:
+            for i in range(n):
+                acc = h[i] * innov[k] * s_inv
+                for j in range(n):
+                    acc += closed_loop[j, i] * lam[j]
+                nxt[i] = acc
+        else:
+            # L_k' lam = (I - K_k h)' phi' lam = w - h (K_k . w), w = phi' lam
+            kw = 0.0
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += phi[j, i] * lam[j]
+                w[i] = acc
+                kw += gains[k, i] * acc
+            for i in range(n):
+                nxt[i] = h[i] * (innov[k] / s_store[k] - kw) + w[i]
         for i in range(n):
             lam[i] = nxt[i]
         for i in range(n):
             acc = x_pred[k, i]
-            for j in range(n):
-                acc += p_pred[i, j] * lam[j]
+            if k >= m:
+                for j in range(n):
+                    acc += p_pred[i, j] * lam[j]
+            else:
+                for j in range(n):
+                    acc += p_store[k, i, j] * lam[j]
             x_smooth[k, i] = acc
+
+
+def _stationary(phi, qd):
+    """The state's covariance in steady motion (the process's own, not the filter's)."""
+    p = linalg.solve_discrete_lyapunov(phi, qd)
+    return 0.5 * (p + p.T)
 
 
 def _steady_state(phi, qd, h, r):
@@ -231,8 +346,10 @@ def kalman_smoother(
     model: QuarterCar | None = None,
     noise: str | float | None = None,
     shaping_corner_hz: float = SHAPING_CORNER_HZ,
-    highpass_hz: float | None = LEVEL_HIGHPASS_HZ,
+    highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
+    level: str = "measured",
+    start: str = "moving",
 ) -> Reconstruction:
     """Reconstruct the excitation with a Kalman filter and RTS smoother.
 
@@ -250,11 +367,22 @@ def kalman_smoother(
     shaping_corner_hz : float
         Corner of the excitation-rate shaping filter (Hz).
     highpass_hz : float or None
-        Cut-off (Hz) of the zero-phase high-pass applied to the smoothed excitation
-        (see the module notes); None keeps the smoother's output as it is.
+        With ``level="prior"``: the cut-off (Hz) of a zero-phase high-pass applied to
+        the smoothed excitation (see the module notes); None keeps it as it is.
     progress : callable, optional
         ``progress(samples_done, samples_total)``: the likelihood search, then the
         filter and smoother.
+    level : str
+        ``"measured"`` (default): the excitation is the wheel's displacement integrated
+        from the measurement (as :func:`~equiroad.methods.inverse.causal_inverse` does)
+        plus the smoothed tyre deflection h - z_m; ``"prior"``: the smoother's own h,
+        whose level and ramp rest on its road model (module notes).
+    start : str
+        ``"moving"`` (default): the state at the start is unknown, a draw from the
+        motion's own covariance, and the filter runs time-varying over the first
+        :data:`START_S`; ``"rest"``: the car starts at rest (zero state, steady-state
+        gain from the first sample). :func:`equiroad.reconstruct` sets it from the
+        record's kind (mid-drive: moving; from rest and events: rest).
 
     Returns
     -------
@@ -265,6 +393,12 @@ def kalman_smoother(
     model = QuarterCar.paper() if model is None else model
     y = check_signal(accel, fs, "measured acceleration")
     noise_rms = parse_noise(noise, y)
+    if level not in LEVELS:
+        raise InputError(f"must be {' or '.join(LEVELS)}, got {level!r}", "level")
+    if level == "measured" and highpass_hz is not None:
+        raise InputError("applies to level=prior only (the measured level has none)", "highpass_hz")
+    if start not in STARTS:
+        raise InputError(f"must be {' or '.join(STARTS)}, got {start!r}", "start")
     beta = 2 * np.pi * shaping_corner_hz
     f, l_vec, h = augmented_model(model, beta)
     dt = 1.0 / fs
@@ -281,7 +415,7 @@ def kalman_smoother(
     def run(log_q: float, r: float, series, pred, filt, innov):
         phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
         gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
-        _filter(phi, gain, h, series, pred, filt, innov)
+        _filter(phi, gain, h, series, pred, filt, innov, np.zeros(6), 0)
         return s, p_pred, closed_loop
 
     def neg_log_likelihood(log_q: float) -> float:
@@ -312,12 +446,28 @@ def kalman_smoother(
     log_q = float(result.x)
     r = max(noise_level**2, _R_FLOOR * var_y)
     x_pred, x_filt, innov = np.empty((n, 6)), np.empty((n, 6)), np.empty(n)
-    s, p_pred, closed_loop = run(log_q, r, y, x_pred, x_filt, innov)
+    phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
+    gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
+    # the state at the start is unknown (a record from mid-drive): the filter starts from
+    # a wide prior and runs time-varying until its covariance has settled, then on the
+    # steady-state gain (module notes)
+    m = min(n, max(1, round(START_S * fs))) if start == "moving" else 0
+    p_store, gains, s_store = np.empty((m, 6, 6)), np.empty((m, 6)), np.empty(m)
+    x_last = np.zeros(6)
+    if m:
+        x_last = _filter_start(phi, qd, h, r, _stationary(phi, qd), y, x_pred, innov,
+                               p_store, gains, s_store)  # fmt: skip
+    _filter(phi, gain, h, y, x_pred, x_filt, innov, x_last, m)
     if progress is not None:
         progress(7 * n // 8, n)
     x_smooth = np.empty((n, 6))
-    _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth)
-    excitation = np.ascontiguousarray(x_smooth[:, 4])
+    _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
+            s_store)  # fmt: skip
+    if level == "measured":
+        wheel = causal_inverse(y, fs, model).preliminary_excitation
+        excitation = wheel + (x_smooth[:, 4] - x_smooth[:, 2])
+    else:
+        excitation = np.ascontiguousarray(x_smooth[:, 4])
     if progress is not None:
         progress(n, n)
     if highpass_hz is not None:
@@ -339,6 +489,8 @@ def kalman_smoother(
             "noise_estimated": noise_estimated,
             "shaping_corner_hz": shaping_corner_hz,
             "highpass_hz": highpass_hz,
+            "level": level,
+            "start": start,
         },
         model=model,
     )
@@ -355,7 +507,13 @@ class KalmanOptions:
     shaping_corner_hz : float
         Corner of the road-rate model (Hz).
     highpass_hz : float | None
-        High-pass of its unobservable level; None keeps it (Hz).
+        With ``level="prior"``: a high-pass of its unobservable level; off (Hz).
+    level : str
+        ``"measured"`` (the wheel's displacement from the measurement, as for the causal
+        inverse, plus the smoothed tyre deflection) or ``"prior"`` (the smoother's own).
+    start : str | None
+        ``"moving"`` (the initial state unknown) or ``"rest"``; None: ``"moving"``, and
+        :func:`equiroad.reconstruct` sets it from the record's kind.
     """
 
     noise: str | float | None = option(
@@ -363,17 +521,33 @@ class KalmanOptions:
     )
     shaping_corner_hz: float = option(SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model")
     highpass_hz: float | None = option(
-        LEVEL_HIGHPASS_HZ, "Hz", "high-pass of its unobservable level; None keeps it"
+        None, "Hz", "level=prior: a high-pass of its unobservable level; off"
+    )
+    level: str = option("measured", "", "measured (double integral, as inverse) or prior")
+    start: str | None = option(
+        None, "", "moving (unknown state) or rest; from the record kind by default"
     )
 
     def __post_init__(self) -> None:
         parse_noise(self.noise, np.ones(1))  # its form, before any file is read
+        level = str(self.level).strip().lower()
+        if level not in LEVELS:
+            raise InputError(f"must be {' or '.join(LEVELS)}, got {self.level!r}", "level")
+        object.__setattr__(self, "level", level)
+        if level == "measured" and self.highpass_hz is not None:
+            raise InputError("applies to level=prior only", "highpass_hz")
+        if self.start is not None:
+            start = str(self.start).strip().lower()
+            if start not in STARTS:
+                raise InputError(f"must be {' or '.join(STARTS)}, got {self.start!r}", "start")
+            object.__setattr__(self, "start", start)
 
 
 def _run(accel, fs, model, options: KalmanOptions, progress) -> Reconstruction:
     return kalman_smoother(
         accel, fs, model, noise=options.noise, shaping_corner_hz=options.shaping_corner_hz,
-        highpass_hz=options.highpass_hz, progress=progress,
+        highpass_hz=options.highpass_hz, progress=progress, level=options.level,
+        start=options.start or "moving",
     )  # fmt: skip
 
 

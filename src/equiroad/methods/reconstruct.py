@@ -124,9 +124,13 @@ def reconstruct(
         # Virtual RPC's own settings (gains, internal step, loop) choose it
         method = "vrpc" if set(options) & set(VRPC_ONLY_OPTIONS) else default_method(model)
     spec = estimator(method)
+    conditioning = Conditioning() if conditioning is None else conditioning
+    if "start" in spec.option_names() and options.get("start") is None:
+        # an estimator that can use the record's start state gets it from its kind
+        moving = conditioning.record == "mid-drive"
+        options = {**options, "start": "moving" if moving else "rest"}
     chosen = spec.make_options(options)
     spec.check_model(model)
-    conditioning = Conditioning() if conditioning is None else conditioning
     measured = check_signal(accel, fs, "measured acceleration")
     used, mean = conditioning.condition_measurement(measured)
     rec = spec.run(used, fs, model, chosen, progress)

@@ -40,6 +40,8 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, road_excitation
 from equiroad.studies.measured import (
+    EVENT_DURATION_S,
+    EVENT_FS,
     EVENT_SPEEDS_M_S,
     EVENTS,
     MEASURED,
@@ -157,14 +159,22 @@ def run_comparison(
     rows: dict[str, dict[str, Any]] = {
         name: {"method": name, "cases": {}, "wall_s": {}} for name in estimators
     }
-    total = len(estimators) * (4 + 1 + len(seeds) + 1 + 1) + (len(EVENTS) + 1) * len(
-        EVENT_SPEEDS_M_S
+    # progress counts samples processed (each estimator's cost is about linear in them),
+    # so that an estimate of the whole run's time from its first cases holds
+    sine_n = SINE_DURATION_S * SINE_FS
+    road_n = ROAD["duration_s"] * ROAD["fs"]
+    measured_n = 2 * measured_s * MEASURED["fs"]  # with and without gravity
+    event_n = EVENT_DURATION_S * EVENT_FS * len(estimators)
+    timing_n = 30.0 * 1000.0
+    total = round(
+        len(estimators) * (5 * sine_n + len(seeds) * road_n + measured_n + timing_n)
+        + (len(EVENTS) + 1) * len(EVENT_SPEEDS_M_S) * event_n
     )
     done = 0
 
-    def tick(label: str) -> None:
+    def tick(label: str, samples: float) -> None:
         nonlocal done
-        done += 1
+        done = min(done + round(samples), total)
         if progress is not None:
             progress(label, done, total)
 
@@ -178,7 +188,7 @@ def run_comparison(
             err = 100 * float(np.max(np.abs(rec.excitation - h)[judged])) / 0.003
             rows[name]["cases"][f"sine {f:g} Hz max error % (after 1 s)"] = err
             rows[name]["wall_s"][f"sine {f:g} Hz"] = wall
-            tick(f"sine {f:g} Hz")
+            tick(f"sine {f:g} Hz", sine_n)
     t, h, hd = linear_chirp(0.003, 0.1, 30.0, 30.0, SINE_FS)
     accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
     chirp_records = {}
@@ -191,7 +201,7 @@ def run_comparison(
             np.max(np.abs(np.abs(h1[band]) - 1)) * 100
         )
         rows[name]["wall_s"]["chirp"] = wall
-        tick("chirp")
+        tick("chirp", sine_n)
     if examples is not None:
         examples["chirp"] = {"truth": h, "fs": SINE_FS, "estimates": chirp_records}
 
@@ -212,7 +222,7 @@ def run_comparison(
             rec, _ = _run(name, settings, accel, fs, model, noise=noise_rms)
             road_records[name] = rec
             errors[name].append(float(band_rms(rec.excitation - h, fs, settle_s=1.0)))
-            tick(f"road seed {seed}")
+            tick(f"road seed {seed}", road_n)
         if examples is not None and "road" not in examples:
             examples["road"] = {
                 "truth": h, "fs": fs, "estimates": road_records, "seed": seed,
@@ -226,7 +236,7 @@ def run_comparison(
         rows[name]["cases"][f"{label}: error / Wiener bound"] = mean_error / bound
 
     for name, row in measured_as_it_comes(
-        estimators, measured_s, progress=lambda name: tick("measured as it comes")
+        estimators, measured_s, progress=lambda name: tick("measured as it comes", measured_n)
     ).items():
         label = f"measured as it comes ({measured_s:g} s, {OTHER_CAR_LABEL})"
         rows[name]["cases"][f"{label}: in-band error %"] = row["in_band_error_pct"]
@@ -236,7 +246,7 @@ def run_comparison(
         )
         rows[name]["wall_s"]["measured as it comes"] = row["wall_s"]
     noise_free = {name: _with_noise(settings, 0.0) for name, settings in estimators.items()}
-    events = event_errors(noise_free, model, progress=lambda label: tick(label))
+    events = event_errors(noise_free, model, progress=lambda label: tick(label, event_n))
     for label, by_name in events.items():
         for name, row in by_name.items():
             rows[name]["cases"][f"{label}: peak error % of height"] = row["peak_error_pct"]
@@ -246,7 +256,7 @@ def run_comparison(
     for name, settings in estimators.items():
         _, wall = _run(name, settings, timing.accel_unsprung, 1000.0, model, noise="1%")
         rows[name]["wall_s"]["30 s at 1 kHz"] = wall
-        tick("timing")
+        tick("timing", timing_n)
     return {
         "estimators": list(rows.values()),
         "wiener_bound_mm": bound * 1e3,

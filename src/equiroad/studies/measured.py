@@ -40,6 +40,8 @@ from equiroad.road.iso8608 import gd_of_class, road_excitation
 __all__ = [
     "BELGIAN_BLOCK_ENVELOPE_M",
     "EVENTS",
+    "EVENT_DURATION_S",
+    "EVENT_FS",
     "EVENT_SPEEDS_M_S",
     "MEASURED",
     "OTHER_CAR",
@@ -74,6 +76,9 @@ EVENTS: dict[str, tuple[float, float, float]] = {
     "kerb": (0.030, 0.0, 0.05),
 }
 EVENT_SPEEDS_M_S = (10.0, 20.0)
+#: Sample rate (Hz) and length (s) of the event records.
+EVENT_FS = 2000.0
+EVENT_DURATION_S = 4.0
 #: The Belgian block's tyre contact length (m) for the events table.
 BELGIAN_BLOCK_ENVELOPE_M = 0.1
 
@@ -154,8 +159,8 @@ def measured_as_it_comes(
 def event_errors(
     estimators: dict[str, dict],
     model: QuarterCar | None = None,
-    fs: float = 2000.0,
-    duration_s: float = 4.0,
+    fs: float = EVENT_FS,
+    duration_s: float = EVENT_DURATION_S,
     progress: Callable[[str], None] | None = None,
 ) -> dict[str, dict[str, dict[str, float]]]:
     """Every estimator on every event at every speed (see the module notes).

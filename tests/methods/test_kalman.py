@@ -1,0 +1,128 @@
+"""The Kalman smoother: its compiled passes against a textbook one, its start and level."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy import linalg, signal
+
+import equiroad
+from equiroad.analysis.checks import USEFUL_BAND_HZ
+from equiroad.analysis.excitations import fade_ends
+from equiroad.errors import InputError
+from equiroad.methods import kalman
+from equiroad.methods.conditioning import Conditioning
+from equiroad.road.iso8608 import gd_of_class, road_excitation
+from tests.conftest import OTHER_VEHICLES
+
+
+def _textbook_rts(phi, qd, h, r, p0, y):
+    """Time-varying Kalman filter and Rauch-Tung-Striebel smoother, covariance form."""
+    n, dim = y.size, phi.shape[0]
+    x_f, p_f = np.zeros((n, dim)), np.zeros((n, dim, dim))
+    x_p, p_p = np.zeros((n, dim)), np.zeros((n, dim, dim))
+    x, p = np.zeros(dim), p0.copy()
+    for k in range(n):
+        if k:
+            x, p = phi @ x_f[k - 1], phi @ p_f[k - 1] @ phi.T + qd
+        x_p[k], p_p[k] = x, p
+        gain = p @ h / (h @ p @ h + r)
+        x_f[k] = x + gain * (y[k] - h @ x)
+        p_f[k] = p - np.outer(gain, h @ p)
+    x_s = x_f.copy()
+    for k in range(n - 2, -1, -1):
+        c = p_f[k] @ phi.T @ linalg.inv(p_p[k + 1])
+        x_s[k] = x_f[k] + c @ (x_s[k + 1] - x_p[k + 1])
+    return x_s
+
+
+def _road_accel(fs, seconds, car=None, seed=2):
+    t, h = road_excitation(20.0, seconds, fs, gd_of_class("C"), seed=seed)
+    h = fade_ends(t, h)
+    rate = np.gradient(h, 1 / fs)
+    return h, equiroad.simulate(h, fs, car, excitation_rate=rate).accel_unsprung
+
+
+def test_the_compiled_start_and_smoother_are_the_textbook_ones(monkeypatch):
+    """The whole record in the time-varying start (START_S longer than it): the compiled
+    Bryson-Frazier passes give the covariance-form RTS smoother's states."""
+    fs = 200.0
+    _, accel = _road_accel(fs, 3.0)
+    accel = accel + 0.01 * np.std(accel) * np.random.default_rng(0).standard_normal(accel.size)
+    monkeypatch.setattr(kalman, "START_S", 10.0)
+    rec = kalman.kalman_smoother(accel, fs, noise="1%", level="prior", start="moving")
+    f, l_vec, h = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
+    phi, qd = kalman.discretise(f, l_vec, rec.parameters["q"], 1 / fs)
+    r = rec.parameters["noise_rms"] ** 2
+    x_s = _textbook_rts(phi, qd, h, r, kalman._stationary(phi, qd), accel)
+    assert_allclose(rec.excitation, x_s[:, 4], rtol=0, atol=1e-9 * np.ptp(x_s[:, 4]))
+    assert_allclose(rec.accel_simulated, x_s @ h, rtol=0, atol=1e-8 * np.ptp(accel))
+
+
+def test_a_start_from_the_steady_state_covariance_is_the_steady_filter():
+    """The time-varying start with P0 = the filter's own steady state stays there."""
+    fs = 500.0
+    _, accel = _road_accel(fs, 4.0)
+    f, l_vec, h = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
+    phi, qd = kalman.discretise(f, l_vec, 0.05, 1 / fs)
+    r = 1e-4
+    gain, s, p_pred, _ = kalman._steady_state(phi, qd, h, r)
+    n, m = accel.size, 300
+    steady = [np.empty((n, 6)), np.empty((n, 6)), np.empty(n)]
+    kalman._filter(phi, gain, h, accel, *steady, np.zeros(6), 0)
+    pred, innov = np.empty((n, 6)), np.empty(n)
+    stores = np.empty((m, 6, 6)), np.empty((m, 6)), np.empty(m)
+    kalman._filter_start(phi, qd, h, r, p_pred, accel, pred, innov, *stores)
+    assert_allclose(pred[:m], steady[0][:m], atol=1e-10 * np.ptp(steady[0]))
+    assert_allclose(stores[1], np.broadcast_to(gain, (m, 6)), rtol=1e-6, atol=1e-12)
+    assert_allclose(stores[2], s, rtol=1e-9)
+
+
+def _first_seconds_error(rec, h, fs, seconds=2.0):
+    sos = signal.butter(4, USEFUL_BAND_HZ, btype="bandpass", fs=fs, output="sos")
+    error = signal.sosfiltfilt(sos, rec.excitation - h)[: round(seconds * fs)]
+    truth = signal.sosfiltfilt(sos, h)[: round(seconds * fs)]
+    return math.sqrt(np.mean(error**2) / np.mean(truth**2))
+
+
+def test_a_mid_drive_start_is_taken_as_moving():
+    """10 s cut off a drive on the SUV, 0.5 % noise: the start "moving" (the unknown state a
+    draw from the motion's covariance) beats a start from rest over the first 2 s
+    (measured on compare's 5 min record: 3.9 % against 9.7 % in band; the causal inverse
+    4.7 %), and equiroad.reconstruct chooses it for a mid-drive record."""
+    fs, suv = 1000.0, OTHER_VEHICLES["suv"]
+    h, accel = _road_accel(fs, 40.0, suv, seed=5)
+    cut = round(10 * fs)
+    accel, h = accel[cut:], h[cut:]
+    accel = accel + 0.005 * np.std(accel) * np.random.default_rng(3).standard_normal(accel.size)
+    moving = equiroad.reconstruct(accel, fs, suv, method="kalman")
+    assert moving.parameters["start"] == "moving"
+    rest = equiroad.reconstruct(accel, fs, suv, method="kalman", start="rest")
+    first_moving = _first_seconds_error(moving, h, fs)
+    first_rest = _first_seconds_error(rest, h, fs)
+    assert first_moving < 0.8 * first_rest, (first_moving, first_rest)
+
+
+def test_records_from_rest_start_at_rest():
+    fs = 1000.0
+    h, accel = _road_accel(fs, 5.0)
+    for record in ("from-rest", "event"):
+        rec = equiroad.reconstruct(accel, fs, method="kalman", noise=0.0,
+                                   conditioning=Conditioning(record=record))  # fmt: skip
+        assert rec.parameters["start"] == "rest"
+        if record == "from-rest":  # (an event's mean is removed: this road is none)
+            assert np.max(np.abs(rec.excitation - h)) < 2e-3 * np.ptp(h)
+
+
+def test_bad_options_are_named():
+    with pytest.raises(InputError, match="moving or rest") as err:
+        equiroad.reconstruct(np.zeros(1000), 1000.0, method="kalman", start="later")
+    assert err.value.parameter == "start"
+    with pytest.raises(InputError, match="level=prior") as err:
+        equiroad.reconstruct(np.zeros(1000), 1000.0, method="kalman", highpass_hz=0.1)
+    assert err.value.parameter == "highpass_hz"
+    with pytest.raises(InputError, match="measured or prior"):
+        equiroad.reconstruct(np.zeros(1000), 1000.0, method="kalman", level="both")
