@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 
 import equiroad
-from equiroad.analysis.excitations import sine
+from equiroad.analysis.excitations import fade_ends, sine
 from equiroad.analysis.metrics import band_rms
 from equiroad.errors import InputError
 from equiroad.methods.inverse import model_inverse
@@ -10,6 +10,7 @@ from equiroad.methods.kalman import kalman_smoother, parse_noise
 from equiroad.methods.rpc import iterative_rpc
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 from equiroad.studies.compare import wiener_bound
+from equiroad.studies.sampling import sampled_measurement
 
 
 @pytest.fixture(scope="module")
@@ -17,8 +18,9 @@ def sines():
     fs = 5000.0
     out = {}
     for f in (1.0, 12.0, 25.0):
-        t, h, hd = sine(0.003, f, 30.0, fs)
-        out[f] = (t, h, equiroad.simulate(h, fs, excitation_rate=hd).accel_unsprung, fs)
+        # measured as a sensor samples the continuous car (the sine starts abruptly)
+        t, h, accel = sampled_measurement(lambda rate, f=f: sine(0.003, f, 30.0, rate), fs)
+        out[f] = (t, h, accel, fs)
     return out
 
 
@@ -48,8 +50,19 @@ def test_rpc_history_and_convergence(sines):
     assert "did not converge in 1 iterations" in stuck.details["message"]
 
 
-def test_rpc_works_with_any_simulator(sines):
-    t, h, accel, fs = sines[12.0]
+def test_rpc_works_with_any_simulator():
+    """A black-box simulator (simulate, which differs from the continuous car that made
+    the measurement by its interpolation): the sine faded in from rest, as an abrupt start
+    leaves a velocity error from the simulator's first steps, a ramp that no response
+    shows (measured 0.065 % per second on the abrupt 12 Hz sine)."""
+    fs = 5000.0
+
+    def faded(rate):
+        t, h, _ = sine(0.003, 12.0, 30.0, rate)
+        h = fade_ends(t, h, 1.0)
+        return t, h, np.gradient(h, t)
+
+    t, h, accel = sampled_measurement(faded, fs)
     model = equiroad.QuarterCar.paper()
 
     def black_box(excitation):
@@ -144,14 +157,14 @@ def test_rpc_corrected_by_the_model_judges_the_whole_record(sines):
     """update="model" (the default for a quarter car): the linear model's first drive is
     its exact causal inverse, so the whole record is right, its ends too (the FRF update
     tapers them to rest: 100 % there). On this 30 s record at 5 kHz that starts with
-    h' != 0 the causal inverse's error grows as a ramp, to 0.18 % at its end (measured;
-    a record taken as mid-drive has its ramp removed)."""
+    h' != 0, measured from the continuous car, the error is at most 0.0052 % after 1 s
+    (measured; against simulate's own interpolation it grew as a ramp to 0.18 %)."""
     t, h, accel, fs = sines[12.0]
     rec = iterative_rpc(accel, fs)
     assert rec.parameters["update"] == "model" and rec.details["converged"]
     assert "exact for the linear model" in rec.details["message"]
     judged = t >= 1.0
-    assert np.max(np.abs(rec.excitation - h)[judged]) < 3e-3 * 0.003
+    assert np.max(np.abs(rec.excitation - h)[judged]) < 1e-4 * 0.003
     frf = iterative_rpc(accel, fs, update="frf")
     assert np.max(np.abs(frf.excitation - h)[judged]) > 0.5 * 0.003
 

@@ -5,8 +5,10 @@ import pytest
 from numpy.testing import assert_allclose
 
 import equiroad
+from equiroad.analysis.excitations import fade_ends, sine
 from equiroad.errors import ConfigError, InputError
 from equiroad.methods.rpc import iterative_rpc
+from equiroad.studies.sampling import sampled_measurement
 
 pytest.importorskip("fmpy", reason="needs the fmu extra (equiroad[fmu])")
 if shutil.which("gcc") is None:  # pragma: no cover
@@ -14,6 +16,13 @@ if shutil.which("gcc") is None:  # pragma: no cover
 
 from equiroad.models.fmu import FmuModel, build_quarter_car_fmu
 from tests.conftest import OTHER_VEHICLES, paper_reconstruct
+
+
+def _faded(signal):
+    """(t, h, h') of a signal faded in and out over 1 s (h' of the faded h)."""
+    t, h, _ = signal
+    faded = fade_ends(t, h, 1.0)
+    return t, faded, np.gradient(faded, t)
 
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["fmi2", "fmi3"])
@@ -40,9 +49,11 @@ def test_vrpc_through_the_fmu_agrees_with_the_built_in_model(fmu_path):
 
 def test_rpc_through_the_fmu(fmu_path):
     fs = 1000.0
-    t = np.arange(20000) / fs
-    h = 0.003 * np.sin(2 * np.pi * 5 * t)
-    measured = equiroad.simulate(h, fs, OTHER_VEHICLES["suv"]).accel_unsprung
+    # measured as a sensor samples the continuous car, the sine faded in from rest (an
+    # abrupt start leaves a velocity error from any simulator's first steps, a ramp that
+    # no response shows and so no iteration removes)
+    t, h, measured = sampled_measurement(lambda rate: _faded(sine(0.003, 5.0, 19.999, rate)),
+                                         fs, OTHER_VEHICLES["suv"])  # fmt: skip
     rec = iterative_rpc(measured, fs, FmuModel(fmu_path), max_iterations=6)
     window = (t > 6) & (t < 14)
     assert np.max(np.abs(rec.excitation - h)[window]) < 0.02 * 0.003

@@ -2,8 +2,10 @@ import numpy as np
 from numpy.testing import assert_allclose
 
 import equiroad
+from equiroad.analysis.excitations import fade_ends, sine
 from equiroad.methods.rpc import iterative_rpc
 from equiroad.models.protocol import LinearQuarterCarModel, VehicleModel, simulate_model
+from equiroad.studies.sampling import sampled_measurement
 from tests.conftest import paper_reconstruct
 
 
@@ -58,9 +60,13 @@ def test_linear_protocol_model_equals_the_compiled_loop():
 
 def test_user_python_model_in_vrpc_and_rpc():
     fs = 1000.0
-    t = np.arange(20000) / fs
-    h = 0.003 * np.sin(2 * np.pi * 4 * t)
-    measured = equiroad.simulate(h, fs).accel_unsprung
+
+    def faded(rate):  # from rest: an abrupt start would leave a ramp (see test_fmu)
+        t, h, _ = sine(0.003, 4.0, 19.999, rate)
+        h = fade_ends(t, h, 1.0)
+        return t, h, np.gradient(h, t)
+
+    t, h, measured = sampled_measurement(faded, fs)
     user = UserQuarterCar(equiroad.QuarterCar.paper())
     simulated = simulate_model(user, h[:3000], fs, steps_per_sample=100)
     assert_allclose(simulated, measured[:3000], atol=2e-3 * np.max(np.abs(measured)))
@@ -74,11 +80,11 @@ def test_user_python_model_in_vrpc_and_rpc():
     # exact model that made the measurement by 0.7 %: the estimate carries that
     assert np.max(np.abs(rpc.excitation - h)[window]) < 0.02 * 0.003
     # the default update: the causal inverse of a quarter car fitted to the user model's
-    # FRF, over the whole record (measured: 3 iterations, 2.5 % in the window, 3.5 %
-    # after 1 s, where the FRF update tapers the ends to rest)
+    # FRF, over the whole record (measured: 2 iterations, 0.69 % in the window and after
+    # 1 s, the user model's Euler error, as for the FRF update's 0.68 % in the window)
     model_update = iterative_rpc(measured, fs, user, max_iterations=6)
     assert model_update.details["converged"] and model_update.parameters["update"] == "model"
-    assert np.max(np.abs(model_update.excitation - h)[t > 1]) < 0.04 * 0.003
+    assert np.max(np.abs(model_update.excitation - h)[t > 1]) < 0.01 * 0.003
     # and through reconstruct: a protocol model is not re-simulated (no crash, no figure)
     rec = equiroad.reconstruct(measured[:4000], fs, user, method="rpc", max_iterations=3)
     assert rec.method == "rpc"

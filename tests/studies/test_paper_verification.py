@@ -36,14 +36,14 @@ def test_summary_shape_matches_paper_shape(result):
 
 
 def test_the_recommended_method_on_the_paper_suite():
-    """The default (the causal inverse) on the paper's own records at 10 kHz, from rest:
-    measured 0.001-0.034 % of the amplitude over the whole record after 1 s (at 2 kHz
-    0.036-0.84 %: the abrupt start's interpolation error, as the step squared)."""
+    """The default (the causal inverse) on the paper's own records at 10 kHz, from rest,
+    measured from the continuous car: 0.00002-0.0003 % of the amplitude over the whole
+    record after 1 s (against simulate's own interpolation it was 0.001-0.034 %)."""
     from equiroad.studies.paper_verification import recommended_on_the_suite
 
     best = recommended_on_the_suite()
     assert best["method"] == "inverse"
     for case in best["sines"]:
-        assert case["max_error_after_1s_pct"] < 0.05, case
+        assert case["max_error_after_1s_pct"] < 0.005, case
         assert case["max_error_pct"] <= case["max_error_after_1s_pct"]
     assert abs(best["chirp"]["max_magnitude_error_pct"]) < 0.1

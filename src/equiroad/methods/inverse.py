@@ -7,7 +7,10 @@ own stable equation; the tyre force is F = m a + k_s (z_m - z_M) + c_s (z_m' - z
 c_t u' + k_t u = F (time constant c_t / k_t, 1.6 ms for Table 1) gives u = h - z_m.
 These form one linear system of five states driven by the acceleration, discretised
 exactly (first-order hold), so the estimate is exact for a piecewise-linear measurement
-from rest, at every sample, the record's ends included. It is the default form; the
+from rest, at every sample, the record's ends included. A sampled measurement is not
+piecewise linear: its linear interpolant loses (w dt)^2 / 12 of a sine's amplitude, so
+the samples are first corrected by a three-tap filter (:func:`interpolation_corrected`),
+which makes the error fourth order in the step. It is the default form; the
 frequency-domain form below is an option (``form="spectral"``).
 
 The frequency-domain form:
@@ -54,6 +57,7 @@ __all__ = [
     "SPECTRAL_HIGHPASS_HZ",
     "InverseOptions",
     "causal_inverse",
+    "interpolation_corrected",
     "inverse_state_space",
     "lowpass",
     "model_inverse",
@@ -159,6 +163,29 @@ def inverse_state_space(model: QuarterCar) -> tuple[np.ndarray, np.ndarray]:
     return a, b
 
 
+def interpolation_corrected(accel: np.ndarray) -> np.ndarray:
+    """Samples whose linear interpolant has the sampled signal's own amplitude.
+
+    A signal's samples joined by straight lines lose (w dt)^2 / 12 of a sine's amplitude
+    (the first-order hold's sinc^2): 0.05 % at 25 Hz and 2 kHz, which the twice
+    integrated wheel displacement keeps. The symmetric filter [-1, 14, -1] / 12 has the
+    gain 1 + (w dt)^2 / 12 + O((w dt)^4) and restores it; it looks one sample ahead and
+    leaves the first and last samples as they are. Measured against the continuous car
+    (scipy's DOP853, tests/methods/test_continuous_oracle.py): 0.051 % -> 0.001 % at
+    25 Hz, 2 kHz. It raises white noise near the Nyquist rate by up to a third.
+
+    Parameters
+    ----------
+    accel : ndarray
+        Samples (any unit).
+    """
+    x = np.asarray(accel, dtype=float)
+    out = x.copy()
+    if x.size > 2:
+        out[1:-1] += (2.0 * x[1:-1] - x[:-2] - x[2:]) / 12.0
+    return out
+
+
 def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None) -> Reconstruction:
     """Reconstruct the excitation by running the model's inverse forward in time.
 
@@ -183,7 +210,21 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     acc = check_signal(accel, fs, "measured acceleration")
     a, b = inverse_state_space(model)
     phi, gam0, gam1 = foh(a, b[:, None], 1.0 / fs)
-    states = np.empty((acc.size, 5))
+    m, kt, ct = model.unsprung_mass, model.tyre_stiffness, model.tyre_damping
+    ks, cs = model.suspension_stiffness, model.suspension_damping
+    # outputs from the state and the (corrected) acceleration: z_m, h = z_m + u and
+    # h' = z_m' + u'; without tyre damping u = F / k_t is algebraic and h' is left to
+    # the re-simulation's differences
+    out_c, out_d = np.zeros((3, 5)), np.zeros(3)
+    out_c[0, 2] = 1.0
+    if ct > 0:
+        out_c[1, 2] = out_c[1, 4] = 1.0
+        out_c[2] = a[4]
+        out_c[2, 3] += 1.0
+        out_d[2] = b[4]
+    else:
+        out_c[1] = [-ks / kt, -cs / kt, 1.0 + ks / kt, cs / kt, 0.0]
+        out_d[1] = m / kt
     # the car at rest, the tyre's deflection u carrying the wheel's inertia m a(0) / k_t:
     # from rest a(0) = 0 (unless h' jumps at t = 0: then u(0) is off by c_t h'(0) / k_t
     # for c_t / k_t, 1.6 ms for Table 1); mid-drive it saves a jump of u in the first
@@ -191,24 +232,19 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     # observable from the wheel (any one is matched by another road) and starts at rest:
     # its transient fades within about two seconds.
     x_init = np.zeros(5)
-    if model.tyre_damping > 0:
-        x_init[4] = model.unsprung_mass * acc[0] / model.tyre_stiffness
+    if ct > 0:
+        x_init[4] = m * acc[0] / kt
+    outputs = np.empty((3, acc.size))
     propagate_foh5(phi, np.ascontiguousarray(gam0[:, 0]), np.ascontiguousarray(gam1[:, 0]),
-                   acc, x_init, states)  # fmt: skip
-    z_body, v_body, z_wheel, v_wheel = states[:, 0], states[:, 1], states[:, 2], states[:, 3]
-    if model.tyre_damping > 0:
-        u = states[:, 4]
-    else:  # no tyre damping: u = F / k_t
-        ks, cs = model.suspension_stiffness, model.suspension_damping
-        force = model.unsprung_mass * acc + ks * (z_wheel - z_body) + cs * (v_wheel - v_body)
-        u = force / model.tyre_stiffness
-    h = z_wheel + u
+                   acc, x_init, out_c, out_d, outputs)  # fmt: skip
+    z_wheel, h = outputs[0], outputs[1]
+    rate = outputs[2] if ct > 0 else None
     return Reconstruction(
         time=np.arange(acc.size) / fs,
         excitation=h,
-        accel_simulated=simulate_accel_unsprung(h, fs, model),
+        accel_simulated=simulate_accel_unsprung(h, fs, model, excitation_rate=rate),
         accel_measured=acc,
-        preliminary_excitation=z_wheel.copy(),
+        preliminary_excitation=z_wheel,
         method="inverse",
         parameters={"form": "causal"},
         model=model,

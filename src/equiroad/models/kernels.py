@@ -296,31 +296,38 @@ def vrpc_batch(
 
 
 @njit(cache=True)
-def propagate_foh5(phi, gam0, gam1, u, x_init, out_x):  # pragma: no cover - compiled
-    """x[n+1] = phi x[n] + gam0 u[n] + gam1 u[n+1] for 5 states and one input.
+def propagate_foh5(phi, gam0, gam1, u, x_init, out_c, out_d, out_y):  # pragma: no cover
+    """x[n+1] = phi x[n] + gam0 v[n] + gam1 v[n+1] for 5 states and one input, with the
+    outputs y[n] = C x[n] + D v[n] (3 of them).
 
-    ``phi`` has shape (5, 5), ``gam0``, ``gam1`` and ``x_init`` (5,), ``u`` (N,),
-    ``out_x`` (N, 5); ``out_x[0] = x_init``. Written out (the state in locals) so nothing
-    allocates and the compiler keeps the state in registers.
+    v is ``u`` corrected for its straight-line interpolation, [-1, 14, -1] / 12 (the
+    first and last samples as they are; see ``methods.inverse.interpolation_corrected``),
+    computed on the fly. ``phi`` has shape (5, 5), ``gam0``, ``gam1`` and ``x_init`` (5,),
+    ``u`` (N,), ``out_c`` (3, 5), ``out_d`` (3,), ``out_y`` (3, N); ``x[0] = x_init``.
+    Written out (the state in locals) so nothing allocates and the compiler keeps the
+    state in registers; only the outputs are stored.
     """
     n = u.shape[0]
     x0, x1, x2, x3, x4 = x_init[0], x_init[1], x_init[2], x_init[3], x_init[4]
+    v1 = u[0]
     for k in range(n):
-        out_x[k, 0] = x0
-        out_x[k, 1] = x1
-        out_x[k, 2] = x2
-        out_x[k, 3] = x3
-        out_x[k, 4] = x4
+        v0 = v1
+        if k + 1 < n - 1:
+            v1 = u[k + 1] + (2.0 * u[k + 1] - u[k] - u[k + 2]) / 12.0
+        elif k + 1 == n - 1:
+            v1 = u[k + 1]
+        for r in range(3):
+            out_y[r, k] = (out_c[r, 0] * x0 + out_c[r, 1] * x1 + out_c[r, 2] * x2
+                           + out_c[r, 3] * x3 + out_c[r, 4] * x4 + out_d[r] * v0)  # fmt: skip
         if k == n - 1:
             break
-        u0, u1 = u[k], u[k + 1]
         n0 = phi[0, 0] * x0 + phi[0, 1] * x1 + phi[0, 2] * x2 + phi[0, 3] * x3 + phi[0, 4] * x4
         n1 = phi[1, 0] * x0 + phi[1, 1] * x1 + phi[1, 2] * x2 + phi[1, 3] * x3 + phi[1, 4] * x4
         n2 = phi[2, 0] * x0 + phi[2, 1] * x1 + phi[2, 2] * x2 + phi[2, 3] * x3 + phi[2, 4] * x4
         n3 = phi[3, 0] * x0 + phi[3, 1] * x1 + phi[3, 2] * x2 + phi[3, 3] * x3 + phi[3, 4] * x4
         n4 = phi[4, 0] * x0 + phi[4, 1] * x1 + phi[4, 2] * x2 + phi[4, 3] * x3 + phi[4, 4] * x4
-        x0 = n0 + gam0[0] * u0 + gam1[0] * u1
-        x1 = n1 + gam0[1] * u0 + gam1[1] * u1
-        x2 = n2 + gam0[2] * u0 + gam1[2] * u1
-        x3 = n3 + gam0[3] * u0 + gam1[3] * u1
-        x4 = n4 + gam0[4] * u0 + gam1[4] * u1
+        x0 = n0 + gam0[0] * v0 + gam1[0] * v1
+        x1 = n1 + gam0[1] * v0 + gam1[1] * v1
+        x2 = n2 + gam0[2] * v0 + gam1[2] * v1
+        x3 = n3 + gam0[3] * v0 + gam1[3] * v1
+        x4 = n4 + gam0[4] * v0 + gam1[4] * v1

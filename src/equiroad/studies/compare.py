@@ -2,11 +2,13 @@
 
 Cases:
 
-- sines of 3 mm at 1, 5, 12, 25 Hz, noise-free, measured at 10 kHz, 30 s long, simulated
-  from rest and reconstructed as such (``record="from-rest"``: nothing detrended); the
-  maximum error in % of the amplitude over the whole record after its first second,
-  the last seconds included;
+- sines of 3 mm at 1, 5, 12, 25 Hz, noise-free, measured at 10 kHz, 30 s long, starting
+  abruptly from rest and reconstructed as such (``record="from-rest"``: nothing
+  detrended); the maximum error in % of the amplitude over the whole record after its
+  first second, the last seconds included;
 - the chirp 0.1-30 Hz over 30 s: the largest |H1| - 1 over 1-25 Hz (%);
+- the sines, the chirp and the events are measured as a sensor samples the continuous
+  car (:mod:`equiroad.studies.sampling`), not with ``simulate``'s own interpolation;
 - "measured as it comes" and the durability events (:mod:`equiroad.studies.measured`):
   a mid-drive record of another car with noise, an offset and gravity, judged over the
   whole record; a bump, a pothole and a kerb at 10 and 20 m/s;
@@ -25,6 +27,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -48,6 +51,7 @@ from equiroad.studies.measured import (
     event_errors,
     measured_as_it_comes,
 )
+from equiroad.studies.sampling import sampled_measurement
 
 __all__ = [
     "ESTIMATORS",
@@ -180,8 +184,7 @@ def run_comparison(
 
     from_rest = Conditioning(record="from-rest")
     for f in (1.0, 5.0, 12.0, 25.0):
-        t, h, hd = sine(0.003, f, SINE_DURATION_S, SINE_FS)
-        accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
+        t, h, accel = sampled_measurement(partial(sine, 0.003, f, SINE_DURATION_S), SINE_FS, model)
         judged = t >= SINE_JUDGED_FROM_S
         for name, settings in estimators.items():
             rec, wall = _run(name, settings, accel, SINE_FS, model, 0.0, conditioning=from_rest)
@@ -189,8 +192,7 @@ def run_comparison(
             rows[name]["cases"][f"sine {f:g} Hz max error % (after 1 s)"] = err
             rows[name]["wall_s"][f"sine {f:g} Hz"] = wall
             tick(f"sine {f:g} Hz", sine_n)
-    t, h, hd = linear_chirp(0.003, 0.1, 30.0, 30.0, SINE_FS)
-    accel = simulate(h, SINE_FS, model, excitation_rate=hd).accel_unsprung
+    t, h, accel = sampled_measurement(partial(linear_chirp, 0.003, 0.1, 30.0, 30.0), SINE_FS, model)
     chirp_records = {}
     for name, settings in estimators.items():
         rec, wall = _run(name, settings, accel, SINE_FS, model, 0.0, conditioning=from_rest)

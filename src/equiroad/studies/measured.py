@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -36,6 +37,7 @@ from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class, road_excitation
+from equiroad.studies.sampling import sampled_measurement
 
 __all__ = [
     "BELGIAN_BLOCK_ENVELOPE_M",
@@ -188,19 +190,18 @@ def event_errors(
     cases = []
     for kind, (height, length, rounding) in EVENTS.items():
         for speed in EVENT_SPEEDS_M_S:
-            _, h, rate = event_excitation(
-                kind, height, length, speed, fs, duration_s, rounding_m=rounding
-            )
-            cases.append((f"{kind} {speed:g} m/s", h, rate, height))
+            drive_over = partial(event_excitation, kind, height, length, speed,
+                                 duration_s=duration_s, rounding_m=rounding)  # fmt: skip
+            _, h, accel = sampled_measurement(drive_over, fs, model)
+            cases.append((f"{kind} {speed:g} m/s", h, accel, height))
     profile = belgian_block_profile()
     if profile is not None:
         for speed in EVENT_SPEEDS_M_S:
-            _, h, rate = profile_excitation(
-                *profile, speed, fs, duration_s, envelope_m=BELGIAN_BLOCK_ENVELOPE_M
-            )
-            cases.append((f"belgian block {speed:g} m/s", h, rate, float(np.ptp(h))))
-    for label, h, rate, height in cases:
-        accel = simulate(h, fs, model, excitation_rate=rate).accel_unsprung
+            block = partial(profile_excitation, *profile, speed, duration_s=duration_s,
+                            envelope_m=BELGIAN_BLOCK_ENVELOPE_M)  # fmt: skip
+            _, h, accel = sampled_measurement(block, fs, model)
+            cases.append((f"belgian block {speed:g} m/s", h, accel, float(np.ptp(h))))
+    for label, h, accel, height in cases:
         row: dict[str, dict[str, float]] = {}
         for name, settings in estimators.items():
             rec = reconstruct(accel, fs, model, conditioning=event, **settings)

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -311,11 +312,12 @@ def recommended_on_the_suite(
 ) -> dict:
     """What equiroad recommends (the default method) on the paper's own suite.
 
-    The same sines and chirp as :func:`run_verification`, simulated from rest and
-    reconstructed with :func:`equiroad.reconstruct`'s default method, told the record
-    starts at rest (``record="from-rest"``: nothing detrended). The sine errors are given
-    over the paper's window (the last ``steady_window_s``) and over the whole record after
-    its first second.
+    The same sines and chirp as :func:`run_verification`, from rest, measured as a sensor
+    samples the continuous car (:mod:`equiroad.studies.sampling`) and reconstructed with
+    :func:`equiroad.reconstruct`'s default method, told the record starts at rest
+    (``record="from-rest"``: nothing detrended). The sine errors are given over the
+    paper's window (the last ``steady_window_s``) and over the whole record after its
+    first second.
 
     Parameters
     ----------
@@ -335,14 +337,16 @@ def recommended_on_the_suite(
     """
     from equiroad.methods.conditioning import Conditioning
     from equiroad.methods.reconstruct import default_method, reconstruct
+    from equiroad.studies.sampling import sampled_measurement
 
     model = QuarterCar.paper() if model is None else model
     method = default_method(model)
     from_rest = Conditioning(record="from-rest")
     sines = []
     for f in SINE_FREQUENCIES_HZ:
-        t, h, hd = sine(AMPLITUDE_M, f, sine_duration_s, fs)
-        measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+        t, h, measured = sampled_measurement(
+            partial(sine, AMPLITUDE_M, f, sine_duration_s), fs, model
+        )
         error = np.abs(reconstruct(measured, fs, model, method, conditioning=from_rest)
                        .excitation - h) / AMPLITUDE_M * 100  # fmt: skip
         sines.append({
@@ -350,8 +354,8 @@ def recommended_on_the_suite(
             "max_error_pct": float(np.max(error[t >= t[-1] - steady_window_s])),
             "max_error_after_1s_pct": float(np.max(error[t >= 1.0])),
         })  # fmt: skip
-    t, h, hd = linear_chirp(AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S, fs)
-    measured = simulate(h, fs, model, excitation_rate=hd).accel_unsprung
+    chirp = partial(linear_chirp, AMPLITUDE_M, *CHIRP_BAND_HZ, CHIRP_DURATION_S)
+    t, h, measured = sampled_measurement(chirp, fs, model)
     estimate = reconstruct(measured, fs, model, method, conditioning=from_rest).excitation
     freq, h1, _ = transfer_h1(h, estimate, fs, segment_s=4.0)
     band = (freq >= CHIRP_EVALUATION_HZ[0]) & (freq <= CHIRP_EVALUATION_HZ[1])
