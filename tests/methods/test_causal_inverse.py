@@ -198,3 +198,27 @@ def test_an_event_edge_is_a_sampling_limit():
         errors.append(np.max(np.abs(rec.excitation - h)) / 0.03)
     assert_allclose(np.array(errors[:-1]) / np.array(errors[1:]), 4.0, rtol=0.1)
     assert errors[-1] < 0.012
+
+
+@pytest.mark.parametrize("f_hz", [2.0, 5.0, 12.0, 24.0])
+def test_the_spectral_form_against_the_causal_one(f_hz):
+    """Mid-record (5-15 s of 20 s, 2 kHz, measured from the continuous car) the two forms
+    agree to the spectral form's own error: it integrates the samples as straight lines,
+    (w dt)^2 / 12 of the amplitude, and its weights and padding leave about 0.015 %
+    (measured 0.015 / 0.0045 / 0.015 / 0.048 % at 2 / 5 / 12 / 24 Hz); the causal form is
+    within 0.0002 % of the truth there."""
+    fs = 2000.0
+
+    def faded(rate):
+        t = np.arange(round(20 * rate) + 1) / rate
+        h = fade_ends(t, AMPLITUDE_M * np.sin(2 * np.pi * f_hz * t), 1.0)
+        return t, h, np.gradient(h, t)
+
+    t, h, accel = sampled_measurement(faded, fs)
+    causal = causal_inverse(accel, fs).excitation
+    spectral = equiroad.reconstruct(accel, fs, form="spectral",
+                                    conditioning=Conditioning.as_measured()).excitation  # fmt: skip
+    middle = (t > 5) & (t < 15)
+    interpolation = (2 * np.pi * f_hz / fs) ** 2 / 12
+    assert np.max(np.abs(spectral - causal)[middle]) < (1.2 * interpolation + 2e-4) * AMPLITUDE_M
+    assert np.max(np.abs(causal - h)[middle]) < 5e-6 * AMPLITUDE_M

@@ -69,7 +69,7 @@ def print_table(summary: dict) -> None:
             fmt(ours["max_error_pct"], " %"),
             fmt(ours["oracle_error_pct"], " %"),
             fmt(theirs["max_error_pct"], " %"),
-            *extra(f"{best['sines'][k]['max_error_pct']:.3f} %" if best else ""),
+            *extra(f"{best['sines'][k]['max_error_pct']:.2g} %" if best else ""),
         )
     c, pc = summary["chirp"], paper["chirp"]
     bc = best["chirp"] if best else {}
@@ -78,7 +78,7 @@ def print_table(summary: dict) -> None:
         f"{c['max_magnitude_error_pct']:.2f} % at {c['at_frequency_hz']:.2f} Hz",
         "",
         f"{pc['max_magnitude_error_pct']:.2f} % at {pc['at_frequency_hz']:.2f} Hz",
-        *extra(f"{bc['max_magnitude_error_pct']:.3f} % at {bc['at_frequency_hz']:.2f} Hz"
+        *extra(f"{bc['max_magnitude_error_pct']:.2g} % at {bc['at_frequency_hz']:.2f} Hz"
                if best else ""),
     )  # fmt: skip
     table.add_row(
@@ -86,7 +86,7 @@ def print_table(summary: dict) -> None:
         f"{c['phase_deg_at_30hz']:.2f} deg",
         "",
         f"|phase| ≈ {pc['phase_deg_at_30hz']:.0f} deg",
-        *extra(f"{bc['phase_deg_at_30hz']:.3f} deg" if best else ""),
+        *extra(f"{bc['phase_deg_at_30hz']:.2g} deg" if best else ""),
     )
     Console().print(table)
     typer.echo(
@@ -98,7 +98,8 @@ def print_table(summary: dict) -> None:
     if best is not None:
         typer.echo(
             f"recommended: equiroad's default, the causal model inverse ({best['method']}), on "
-            "the same records (from rest); --method vrpc or --paper gives the paper's loop"
+            "the same records from rest, measured as a sensor samples the continuous car; "
+            "--method vrpc or --paper gives the paper's loop"
         )
     if "figures" in summary:
         typer.echo("figures: " + ", ".join(summary["figures"]))
