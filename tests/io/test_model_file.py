@@ -28,7 +28,10 @@ def test_load_paper_model(tmp_path):
         (GOOD.replace("= 400.0", '= "heavy"'), "key 'sprung_mass' must be a number"),
         (GOOD.replace("= 138200", "= 0"), "key 'tyre_stiffness' must be positive"),
         (GOOD.replace("= 2500", "= -1"), "key 'suspension_damping' must not be negative"),
-        (GOOD.replace("[quarter_car]", "[car]"), r"missing \[quarter_car\] table"),
+        (
+            GOOD.replace("[quarter_car]", "[car]"),
+            r"missing \[quarter_car\] \(or \[golden_car\]\) table",
+        ),
         ("[quarter_car\n", "invalid TOML"),
     ],
 )

@@ -1,4 +1,5 @@
-"""Vehicle model files (TOML) with a ``[quarter_car]`` table."""
+"""Vehicle model files (TOML) with a ``[quarter_car]`` table (SI) or a ``[golden_car]``
+table (the parameters per unit sprung mass, optionally with ``sprung_mass``)."""
 
 from __future__ import annotations
 
@@ -39,14 +40,18 @@ def load_models(path: str | Path) -> dict:
 
 
 def _split(p: Path, doc: dict) -> tuple[dict, dict]:
-    table = doc["quarter_car"]
+    table = doc.get("quarter_car", doc.get("golden_car"))
     shared = {k: v for k, v in table.items() if not isinstance(v, dict)}
     per_channel = {k: v for k, v in table.items() if isinstance(v, dict)}
     return shared, per_channel
 
 
 def _build(p: Path, doc: dict, table: dict, label: str):
-    base = QuarterCar.from_mapping(table, source=f"{p}: {label}")
+    if "golden_car" in doc:
+        label = label.replace("quarter_car", "golden_car")
+        base = QuarterCar.from_golden_car_mapping(table, source=f"{p}: {label}")
+    else:
+        base = QuarterCar.from_mapping(table, source=f"{p}: {label}")
     if "nonlinear" not in doc:
         return base
     if not isinstance(doc["nonlinear"], dict):
@@ -63,13 +68,17 @@ def _document(p: Path) -> dict:
         raise ConfigError(f"{p}: cannot read ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    if not isinstance(doc.get("quarter_car"), dict):
-        raise ConfigError(f"{p}: missing [quarter_car] table")
-    others = [k for k in doc if k not in ("quarter_car", "nonlinear", "reconstruct")]
+    tables = [k for k in ("quarter_car", "golden_car") if k in doc]
+    if len(tables) == 2:
+        raise ConfigError(f"{p}: both [quarter_car] and [golden_car]; give one of them")
+    if not tables or not isinstance(doc[tables[0]], dict):
+        raise ConfigError(f"{p}: missing [quarter_car] (or [golden_car]) table")
+    known = ("quarter_car", "golden_car", "nonlinear", "reconstruct")
+    others = [k for k in doc if k not in known]
     if others:
         raise ConfigError(
             f"{p}: unknown table or key {others[0]!r} "
-            "(expected [quarter_car], [nonlinear], [reconstruct])"
+            "(expected [quarter_car] or [golden_car], [nonlinear], [reconstruct])"
         )
     return doc
 

@@ -20,6 +20,8 @@ import numpy as np
 from equiroad.errors import ConfigError
 
 __all__ = [
+    "GOLDEN_CAR",
+    "NORMALISED_KEYS",
     "RESPONSE_NAMES",
     "RESPONSE_UNITS",
     "QuarterCar",
@@ -34,6 +36,14 @@ RESPONSE_UNITS = {
 }  # fmt: skip
 
 _POSITIVE = ("unsprung_mass", "sprung_mass", "tyre_stiffness", "suspension_stiffness")
+
+#: The normalised (per unit sprung mass) parameters: k1 = k_m/M (1/s^2), k2 = k_M/M
+#: (1/s^2), c = c_M/M (1/s), u = m/M (-), ct = c_m/M (1/s).
+NORMALISED_KEYS = ("k1", "k2", "c", "u", "ct")
+#: The Golden Car of the IRI (Sayers, Gillespie and Queiroz 1986, World Bank Technical
+#: Paper 45; ASTM E1926): k1 = 653, k2 = 63.3, c = 6, u = 0.15, no tyre damping.
+GOLDEN_CAR = {"k1": 653.0, "k2": 63.3, "c": 6.0, "u": 0.15, "ct": 0.0}
+_NORMALISED_POSITIVE = ("k1", "k2", "u")
 
 
 @dataclass(frozen=True)
@@ -120,6 +130,92 @@ class QuarterCar:
         """Return the six parameters as a plain dict (SI units)."""
         return asdict(self)
 
+    @classmethod
+    def from_normalised(
+        cls, k1: float, k2: float, c: float, u: float, ct: float = 0.0, sprung_mass: float = 1.0
+    ) -> QuarterCar:
+        """Build a model from the parameters per unit sprung mass (the Golden-Car form).
+
+        Kinematic signals (accelerations, travel, the road) fix only these ratios; a
+        sprung mass (kg) makes the model SI, which only a force channel can tell.
+
+        Parameters
+        ----------
+        k1 : float
+            Tyre stiffness over the sprung mass, k_m / M (1/s^2), > 0.
+        k2 : float
+            Suspension stiffness over the sprung mass, k_M / M (1/s^2), > 0.
+        c : float
+            Suspension damping over the sprung mass, c_M / M (1/s), >= 0.
+        u : float
+            Unsprung over sprung mass, m / M, > 0.
+        ct : float
+            Tyre damping over the sprung mass, c_m / M (1/s), >= 0.
+        sprung_mass : float
+            M (kg); 1 gives the normalised model itself.
+        """
+        values = {"k1": k1, "k2": k2, "c": c, "u": u, "ct": ct, "sprung_mass": sprung_mass}
+        for key, value in values.items():
+            values[key] = _checked_normalised(key, value, "golden car")
+        big_m = values["sprung_mass"]
+        return cls(
+            unsprung_mass=values["u"] * big_m, sprung_mass=big_m,
+            tyre_stiffness=values["k1"] * big_m, tyre_damping=values["ct"] * big_m,
+            suspension_stiffness=values["k2"] * big_m, suspension_damping=values["c"] * big_m,
+        )  # fmt: skip
+
+    @classmethod
+    def golden_car(cls, sprung_mass: float = 1.0) -> QuarterCar:
+        """The IRI's reference quarter car (:data:`GOLDEN_CAR`), per unit sprung mass.
+
+        Parameters
+        ----------
+        sprung_mass : float
+            M (kg); 1 by default (the normalised car).
+        """
+        return cls.from_normalised(**GOLDEN_CAR, sprung_mass=sprung_mass)
+
+    @classmethod
+    def from_golden_car_mapping(
+        cls, table: Mapping[str, object], source: str = "golden_car"
+    ) -> QuarterCar:
+        """Build a model from a ``[golden_car]`` table.
+
+        Parameters
+        ----------
+        table : mapping
+            Keys ``k1``, ``k2``, ``c``, ``u`` and optionally ``ct`` (0) and
+            ``sprung_mass`` (kg, 1): see :meth:`from_normalised`.
+        source : str
+            Where the table came from, for error messages.
+
+        Raises
+        ------
+        ConfigError
+            On a missing or unknown key or a bad value, naming ``source`` and the key.
+        """
+        allowed = (*NORMALISED_KEYS, "sprung_mass")
+        unknown = [k for k in table if k not in allowed]
+        if unknown:
+            raise ConfigError(
+                f"{source}: unknown key {unknown[0]!r} (expected k1, k2, c, u and optionally "
+                "ct, sprung_mass)"
+            )
+        missing = [k for k in ("k1", "k2", "c", "u") if k not in table]
+        if missing:
+            raise ConfigError(f"{source}: missing key {missing[0]!r}")
+        values = {k: _checked_normalised(k, v, source) for k, v in table.items()}
+        return cls.from_normalised(**values)
+
+    def normalised(self) -> dict[str, float]:
+        """The parameters per unit sprung mass: ``k1``, ``k2``, ``c``, ``u``, ``ct``."""
+        big_m = self.sprung_mass
+        return {
+            "k1": self.tyre_stiffness / big_m, "k2": self.suspension_stiffness / big_m,
+            "c": self.suspension_damping / big_m, "u": self.unsprung_mass / big_m,
+            "ct": self.tyre_damping / big_m,
+        }  # fmt: skip
+
     # ------------------------------------------------------------------ linear algebra
     def state_space(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Continuous state-space matrices ``(A, B, C, D)``.
@@ -199,6 +295,20 @@ class QuarterCar:
                 math.sqrt((kM + km) / m) / (2 * math.pi),
             )
         return freqs[0], freqs[-1]
+
+
+def _checked_normalised(key: str, value: object, source: str) -> float:
+    """Validate one normalised parameter (or the sprung mass) and return it as a float."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ConfigError(f"{source}: key {key!r} must be a number, got {value!r}")
+    number = float(value)
+    if not math.isfinite(number):
+        raise ConfigError(f"{source}: key {key!r} must be finite, got {value!r}")
+    if key in (*_NORMALISED_POSITIVE, "sprung_mass") and number <= 0:
+        raise ConfigError(f"{source}: key {key!r} must be positive, got {value!r}")
+    if number < 0:
+        raise ConfigError(f"{source}: key {key!r} must not be negative, got {value!r}")
+    return number
 
 
 def _checked(key: str, value: object, source: str) -> float:
