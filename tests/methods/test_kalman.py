@@ -19,9 +19,9 @@ from equiroad.road.iso8608 import gd_of_class, road_excitation
 from tests.conftest import OTHER_VEHICLES
 
 
-def _textbook_rts(phi, qd, h, r, p0, y):
+def _textbook_rts(phi, qd, hm, r, p0, y):
     """Time-varying Kalman filter and Rauch-Tung-Striebel smoother, covariance form."""
-    n, dim = y.size, phi.shape[0]
+    n, dim = y.shape[0], phi.shape[0]
     x_f, p_f = np.zeros((n, dim)), np.zeros((n, dim, dim))
     x_p, p_p = np.zeros((n, dim)), np.zeros((n, dim, dim))
     x, p = np.zeros(dim), p0.copy()
@@ -29,9 +29,9 @@ def _textbook_rts(phi, qd, h, r, p0, y):
         if k:
             x, p = phi @ x_f[k - 1], phi @ p_f[k - 1] @ phi.T + qd
         x_p[k], p_p[k] = x, p
-        gain = p @ h / (h @ p @ h + r)
-        x_f[k] = x + gain * (y[k] - h @ x)
-        p_f[k] = p - np.outer(gain, h @ p)
+        gain = p @ hm.T @ linalg.inv(hm @ p @ hm.T + r)
+        x_f[k] = x + gain @ (y[k] - hm @ x)
+        p_f[k] = p - gain @ hm @ p
     x_s = x_f.copy()
     for k in range(n - 2, -1, -1):
         c = p_f[k] @ phi.T @ linalg.inv(p_p[k + 1])
@@ -53,32 +53,43 @@ def test_the_compiled_start_and_smoother_are_the_textbook_ones(monkeypatch):
     _, accel = _road_accel(fs, 3.0)
     accel = accel + 0.01 * np.std(accel) * np.random.default_rng(0).standard_normal(accel.size)
     monkeypatch.setattr(kalman, "START_S", 10.0)
+    monkeypatch.setattr(kalman, "START_TOLERANCE", 0.0)
     rec = kalman.kalman_smoother(accel, fs, noise="1%", level="prior", start="moving")
     f, l_vec, h = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
     phi, qd = kalman.discretise(f, l_vec, rec.parameters["q"], 1 / fs)
     r = rec.parameters["noise_rms"] ** 2
-    x_s = _textbook_rts(phi, qd, h, r, kalman._stationary(phi, qd), accel)
+    x_s = _textbook_rts(phi, qd, h[None, :], np.array([[r]]), kalman._stationary(phi, qd),
+                        accel[:, None])  # fmt: skip
     assert_allclose(rec.excitation, x_s[:, 4], rtol=0, atol=1e-9 * np.ptp(x_s[:, 4]))
     assert_allclose(rec.accel_simulated, x_s @ h, rtol=0, atol=1e-8 * np.ptp(accel))
 
 
 def test_a_start_from_the_steady_state_covariance_is_the_steady_filter():
-    """The time-varying start with P0 = the filter's own steady state stays there."""
+    """The time-varying start with P0 = the filter's own steady state stays there (one
+    channel and two)."""
     fs = 500.0
-    _, accel = _road_accel(fs, 4.0)
-    f, l_vec, h = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
+    h, accel = _road_accel(fs, 4.0)
+    body = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_sprung
+    f, l_vec, _ = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
     phi, qd = kalman.discretise(f, l_vec, 0.05, 1 / fs)
-    r = 1e-4
-    gain, s, p_pred, _ = kalman._steady_state(phi, qd, h, r)
-    n, m = accel.size, 300
-    steady = [np.empty((n, 6)), np.empty((n, 6)), np.empty(n)]
-    kalman._filter(phi, gain, h, accel, *steady, np.zeros(6), 0)
-    pred, innov = np.empty((n, 6)), np.empty(n)
-    stores = np.empty((m, 6, 6)), np.empty((m, 6)), np.empty(m)
-    kalman._filter_start(phi, qd, h, r, p_pred, accel, pred, innov, *stores)
-    assert_allclose(pred[:m], steady[0][:m], atol=1e-10 * np.ptp(steady[0]))
-    assert_allclose(stores[1], np.broadcast_to(gain, (m, 6)), rtol=1e-6, atol=1e-12)
-    assert_allclose(stores[2], s, rtol=1e-9)
+    for names, y in (
+        (("accel_unsprung",), accel[:, None]),
+        (("accel_unsprung", "accel_sprung"), np.column_stack([accel, body])),
+    ):
+        hm = kalman.measurement_rows(equiroad.QuarterCar.paper(), names)
+        r = np.full(len(names), 1e-4)
+        gain, _, s_inv, p_pred, _ = kalman._steady_state(phi, qd, hm, r)
+        n, m, p = y.shape[0], 300, len(names)
+        steady_pred, steady_innov = np.empty((n, 6)), np.empty((n, p))
+        kalman.filter_steady(phi, gain, hm, y, steady_pred, steady_innov, np.zeros(6), 0)
+        pred, innov = np.empty((n, 6)), np.empty((n, p))
+        stores = np.empty((m, 6, 6)), np.empty((m, 6, p)), np.empty((m, p, p))
+        _, ran = kalman.filter_start(phi, qd, hm, r, p_pred, y, pred, innov, *stores, p_pred,
+                                     0.0)  # fmt: skip
+        assert ran == m  # (a zero tolerance: it runs its whole length)
+        assert_allclose(pred[:m], steady_pred[:m], atol=1e-10 * np.ptp(steady_pred))
+        assert_allclose(stores[1], np.broadcast_to(gain, (m, 6, p)), rtol=1e-6, atol=1e-12)
+        assert_allclose(stores[2], np.broadcast_to(s_inv, (m, p, p)), rtol=1e-6)
 
 
 def _first_seconds_error(rec, h, fs, seconds=2.0):
@@ -86,6 +97,28 @@ def _first_seconds_error(rec, h, fs, seconds=2.0):
     error = signal.sosfiltfilt(sos, rec.excitation - h)[: round(seconds * fs)]
     truth = signal.sosfiltfilt(sos, h)[: round(seconds * fs)]
     return math.sqrt(np.mean(error**2) / np.mean(truth**2))
+
+
+def test_two_channels_are_the_textbook_smoother(monkeypatch):
+    """Wheel and body accelerations, the whole record time-varying: the compiled passes
+    give the covariance-form RTS smoother's states."""
+    fs = 200.0
+    h, accel = _road_accel(fs, 3.0)
+    body = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_sprung
+    rng = np.random.default_rng(1)
+    y = np.column_stack([accel, body]) + 0.02 * rng.standard_normal((accel.size, 2))
+    monkeypatch.setattr(kalman, "START_S", 10.0)
+    monkeypatch.setattr(kalman, "START_TOLERANCE", 0.0)
+    names = ("accel_unsprung", "accel_sprung")
+    rec = kalman.kalman_smoother(y, fs, noise=[0.02, 0.02], level="prior", target=names)
+    f, l_vec, _ = kalman.augmented_model(equiroad.QuarterCar.paper(), 2 * np.pi * 60.0)
+    phi, qd = kalman.discretise(f, l_vec, rec.parameters["q"], 1 / fs)
+    hm = kalman.measurement_rows(equiroad.QuarterCar.paper(), names)
+    x_s = _textbook_rts(phi, qd, hm, np.diag([0.02**2] * 2), kalman._stationary(phi, qd), y)
+    # (the textbook form inverts P_pred, whose condition number is about 4e8 here)
+    assert_allclose(rec.excitation, x_s[:, 4], rtol=0, atol=1e-7 * np.ptp(x_s[:, 4]))
+    assert np.max(np.abs(rec.excitation - h)) < 0.05 * np.ptp(h)
+    assert rec.parameters["targets"] == list(names)
 
 
 def test_a_mid_drive_start_is_taken_as_moving():

@@ -177,7 +177,7 @@ def test_internal_step_divides_sample_interval(fs, dt, expected):
         ({"dt": 0.0}, "internal step dt must be a positive number"),
         ({"kp": float("nan")}, "gain kp must be finite"),
         ({"method": "magic"}, "unknown method 'magic'; available: vrpc"),
-        ({"accel": np.zeros((10, 2))}, "expected a 1-D signal"),
+        ({"accel": np.zeros((10, 2))}, r"has shape \(10, 2\): expected one column per target"),
     ],
 )
 def test_bad_input_is_a_clear_error(kwargs, message):

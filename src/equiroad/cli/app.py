@@ -55,7 +55,7 @@ COMMANDS: dict[str, CommandEntry] = {
     ),
     "reconstruct": CommandEntry(
         "equiroad.cli.reconstruct",
-        "Reconstruct the excitation from measured wheel accelerations (one or more channels).",
+        "Reconstruct the excitation from wheel accelerations, or other responses (--target).",
     ),
     "verify": CommandEntry(
         "equiroad.cli.verify",

@@ -99,7 +99,20 @@ def reconstruct(
     ],
     column: Annotated[
         list[str] | None,
-        typer.Option("--column", help="Acceleration channel (repeatable) [accel_unsprung]."),
+        typer.Option(
+            "--column",
+            help="Acceleration channel (repeatable) [accel_unsprung]; with --target, "
+            "TARGET=COLUMN names a target's channel.",
+        ),
+    ] = None,
+    target: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--target",
+            help="Measured response to reconstruct from (repeatable, together): "
+            "accel_unsprung, accel_sprung, suspension_deflection (m), tyre_force (N) "
+            "[accel_unsprung; another chooses kalman].",
+        ),
     ] = None,
     all_channels: Annotated[bool, typer.Option("--all", help="Reconstruct every channel.")] = False,
     units: Annotated[
@@ -154,7 +167,11 @@ def reconstruct(
     allow_implausible: AllowImplausibleOption = False,
     noise: Annotated[
         str | None,
-        typer.Option("--noise", help="kalman: noise RMS in m/s2 or share like 3% [estimated]."),
+        typer.Option(
+            "--noise",
+            help="kalman: noise RMS in the target's unit or share like 3% [estimated]; with "
+            "several targets one for all, or TARGET=VALUE (comma-separated).",
+        ),
     ] = None,
     dt: DtOption = None,
     form: Annotated[
@@ -166,7 +183,7 @@ def reconstruct(
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Reconstruct the excitation from measured wheel accelerations (one or more channels)."""
+    """Reconstruct the excitation from wheel accelerations, or other responses (--target)."""
     from equiroad.cli.progress import progress_bar
     from equiroad.errors import InputError
     from equiroad.io.atomic import check_output_path
@@ -183,6 +200,7 @@ def reconstruct(
 
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     models = load_models_or_default(model)
+    targets, target_columns, column = _targets_from_flags(target, column, all_channels)
     if paper:
         if method not in (None, "vrpc"):
             raise InputError(f"--paper: is method vrpc, not {method!r}")
@@ -191,9 +209,10 @@ def reconstruct(
         vrpc_flags = (kp, ki, kd, loop, dt, gains)
         # gains (a tune result, --kp ...) are Virtual RPC's: they choose it
         method = "vrpc" if any(v is not None for v in vrpc_flags) else None
-        method = method or default_method(models.get("default"))
+        method = method or default_method(models.get("default"), targets or ("accel_unsprung",))
     flags = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt, "highpass_hz": highpass}
-    more = {"noise": noise, "form": form, "lowpass_hz": lowpass, "lowpass_form": lowpass_form}
+    more = {"noise": _noise_flag(noise), "form": form, "lowpass_hz": lowpass,
+            "lowpass_form": lowpass_form}  # fmt: skip
     options = estimator_options(method, flags | more, gains)
     check_units(units)
     format_of(output)
@@ -208,7 +227,8 @@ def reconstruct(
         result = reconstruct_recording(
             measured, column, all_channels, units, resample, models, file_format, method,
             progress=lambda done, total: update("reconstruct", done, total),
-            conditioning=conditioning, **options,
+            conditioning=conditioning, targets=targets, target_columns=target_columns,
+            **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():
@@ -227,7 +247,8 @@ def reconstruct(
     else:
         for entry in summary["channels"]:
             resim = entry["resimulated_accel_error_pct"]
-            quality = "" if resim is None else f"re-simulated acceleration error {resim:.3g} % of "
+            what = entry.get("target", "accel_unsprung").replace("accel_unsprung", "acceleration")
+            quality = "" if resim is None else f"re-simulated {what} error {resim:.3g} % of "
             typer.echo(
                 f"{entry['channel']}: {quality}measured RMS "
                 f"{entry['rms_accel_measured_m_s2']:.4g} m/s²"
@@ -237,6 +258,47 @@ def reconstruct(
             )
     if any(_rpc_failed(c.reconstruction) for c in result.channels):
         raise typer.Exit(1)
+
+
+def _noise_flag(noise: str | None) -> Any:
+    """--noise as given, or ``{target: level}`` from ``TARGET=VALUE,TARGET=VALUE``."""
+    if noise is None or "=" not in noise:
+        return noise
+    from equiroad.errors import InputError
+
+    levels = {}
+    for part in noise.split(","):
+        key, sep, value = part.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InputError(f"--noise: {part!r} is not TARGET=VALUE")
+        levels[key.strip()] = value.strip()
+    return levels
+
+
+def _targets_from_flags(target, column, all_channels):
+    """``(targets, {target: column}, columns)`` from --target and --column flags."""
+    from equiroad.errors import InputError
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
+    if not target:
+        mapped = [c for c in column or [] if "=" in c]
+        if mapped:
+            raise InputError(f"--column {mapped[0]}: TARGET=COLUMN needs --target TARGET")
+        return None, None, column
+    for name in target:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"--target: unknown {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
+            )
+    if all_channels:
+        raise InputError("--all: reconstructs each wheel on its own; not with --target")
+    mapping = {}
+    for entry in column or []:
+        key, sep, value = entry.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InputError(f"--column {entry}: with --target give TARGET=COLUMN")
+        mapping[key.strip()] = value.strip()
+    return tuple(target), mapping, None
 
 
 def _in_loop(entry: dict[str, Any]) -> str:

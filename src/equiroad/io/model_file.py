@@ -40,7 +40,7 @@ def load_models(path: str | Path) -> dict:
 
 
 def _split(p: Path, doc: dict) -> tuple[dict, dict]:
-    table = doc.get("quarter_car", doc.get("golden_car"))
+    table = doc["quarter_car"] if "quarter_car" in doc else doc["golden_car"]
     shared = {k: v for k, v in table.items() if not isinstance(v, dict)}
     per_channel = {k: v for k, v in table.items() if isinstance(v, dict)}
     return shared, per_channel

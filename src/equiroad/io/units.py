@@ -9,9 +9,11 @@ from equiroad.errors import InputError
 
 __all__ = [
     "ACCELERATION",
+    "FORCE",
     "LENGTH",
     "VELOCITY",
     "acceleration_to_si",
+    "response_to_si",
     "to_si",
 ]
 
@@ -23,6 +25,8 @@ ACCELERATION = {
 }  # fmt: skip
 #: Length units and their factor to m.
 LENGTH = {"m": 1.0, "mm": 1e-3}
+#: Force units and their factor to N.
+FORCE = {"N": 1.0, "kN": 1e3}
 #: Velocity units and their factor to m/s.
 VELOCITY = {"m/s": 1.0, "m s-1": 1.0, "mm/s": 1e-3}
 
@@ -80,3 +84,25 @@ def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray
         When the unit is not an acceleration (naming the source and the unit).
     """
     return to_si(values, unit, ACCELERATION, "an acceleration", source, "m/s2, g or mm/s2")
+
+
+def response_to_si(values: np.ndarray, unit: str, response: str, source: str) -> np.ndarray:
+    """A measured response channel in SI, by what it is.
+
+    Parameters
+    ----------
+    values : array_like
+        Samples in ``unit``.
+    unit : str
+        Unit text; "" for the SI unit.
+    response : str
+        ``accel_unsprung`` or ``accel_sprung`` (m/s^2), ``suspension_deflection`` (m) or
+        ``tyre_force`` (N).
+    source : str
+        Where the values come from (file and channel), for the message.
+    """
+    if response.startswith("accel"):
+        return acceleration_to_si(values, unit, source)
+    if response == "suspension_deflection":
+        return to_si(values, unit, LENGTH, "a travel", source)
+    return to_si(values, unit, FORCE, "a force", source)

@@ -57,8 +57,9 @@ class Assessment:
 
 
 def resimulate(rec: Reconstruction) -> np.ndarray | None:
-    """Wheel acceleration (m/s^2) of ``rec.model`` driven open loop by ``rec.excitation``
-    (:func:`open_loop_accel`: the model riding the estimate's first value and slope).
+    """Wheel acceleration (m/s^2), or the first target (``rec.target``), of ``rec.model``
+    driven open loop by ``rec.excitation`` (:func:`open_loop_accel`: the model riding the
+    estimate's first value and slope).
 
     The rate h' is taken by central differences of the estimate, as ``simulate`` does
     for any sampled excitation. Returns None when the reconstruction carries no model.
@@ -72,7 +73,7 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
     if not can_resimulate(rec.model):
         return None
     moving = rec.conditioning.get("record") == "mid-drive"  # an estimator alone: from rest
-    return open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving)
+    return open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving, target=rec.target)
 
 
 def can_resimulate(model) -> bool:
@@ -94,8 +95,11 @@ def can_resimulate(model) -> bool:
 LEAD_IN_S = 3.0
 
 
-def open_loop_accel(excitation: np.ndarray, fs: float, model, moving: bool = True) -> np.ndarray:
-    """Wheel acceleration (m/s^2) of ``model`` driven open loop by ``excitation``.
+def open_loop_accel(
+    excitation: np.ndarray, fs: float, model, moving: bool = True, target: str = "accel_unsprung"
+) -> np.ndarray:
+    """Wheel acceleration (m/s^2), or ``target``, of ``model`` driven open loop by
+    ``excitation``.
 
     ``moving`` (a record that starts mid-drive): the car is moving at the record's start;
     the model, from rest, would begin with a step of h(0) (a spike of k_t h(0) / m) and
@@ -114,17 +118,25 @@ def open_loop_accel(excitation: np.ndarray, fs: float, model, moving: bool = Tru
         The model.
     moving : bool
         The record starts mid-drive (see above).
+    target : str
+        The response to return (``accel_unsprung`` by default; any of
+        :data:`~equiroad.models.quarter_car.RESPONSE_NAMES`).
     """
-    from equiroad.models.simulate import simulate_accel_unsprung
+    from equiroad.models.simulate import simulate, simulate_accel_unsprung
+
+    def response(x: np.ndarray) -> np.ndarray:
+        if target == "accel_unsprung":
+            return simulate_accel_unsprung(x, fs, model)
+        return np.asarray(getattr(simulate(x, fs, model), target))
 
     h = np.asarray(excitation, dtype=float)
     if not moving:
-        return simulate_accel_unsprung(h, fs, model)
+        return response(h)
     lead = round(LEAD_IN_S * fs)
     slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
     line = h[0] + slope * (np.arange(-lead, 0) / fs)
     extended = np.concatenate([line, h]) - line[0] if lead else h - h[0]
-    return simulate_accel_unsprung(extended, fs, model)[lead:]
+    return response(extended)[lead:]
 
 
 def _rms(x: np.ndarray) -> float:

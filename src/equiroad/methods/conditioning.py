@@ -236,16 +236,21 @@ class Conditioning:
         """Whether this conditioning changes nothing."""
         return self.keep_mean and self.trend_degree < 0 and self.low_band_hz is None
 
-    def condition_measurement(self, accel: np.ndarray) -> tuple[np.ndarray, MeanRemoval]:
+    def condition_measurement(
+        self, accel: np.ndarray, acceleration: bool = True
+    ) -> tuple[np.ndarray, MeanRemoval]:
         """The measurement the estimator sees, and what was done with its mean.
 
         Parameters
         ----------
         accel : ndarray
-            Measured acceleration (m/s^2).
+            Measured acceleration (m/s^2), or another response (``acceleration`` False:
+            a travel or a force, whose mean is a static offset and never gravity).
+        acceleration : bool
+            Whether ``accel`` is an acceleration (1 g in its mean is then gravity).
         """
         mean = float(np.mean(accel))
-        gravity = detect_gravity(mean)
+        gravity = acceleration and detect_gravity(mean)
         if self.keep_mean:
             removed = 0.0
         elif self.record == "from-rest":

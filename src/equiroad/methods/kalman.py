@@ -18,12 +18,16 @@ gain; both passes are compiled loops. The record's start: from rest (``start="re
 the filter starts from the zero state on its steady-state gain; mid-drive
 (``start="moving"``, the default) the state is unknown, taken as a draw from the motion's
 own covariance (the discrete Lyapunov solution, not the filter's much tighter steady
-state), and the filter runs time-varying over the first :data:`START_S` seconds, with its
-covariance, gain and innovation variance kept per step for the smoother, then on the
-steady-state gain. Measured on compare's mid-drive record, first 2 s in band: 3.9 %
-against 9.7 % from a zero state (a wider prior, 10^6 times the steady state, gave 31 %:
-it frees the road states as much as the car's). With the noise level given (an RMS in m/s^2 or a
-share of the acceleration RMS like "3%") or without it, q is estimated by maximum
+state), and the filter runs time-varying, with its covariance, gain and innovation
+variance kept per step for the smoother, until its covariance is within
+:data:`START_TOLERANCE` of the steady state (at most :data:`START_S` seconds), then on the
+steady-state gain. (A fixed 10 s switched too early for a body acceleration, whose level
+converges slowly: the steady smoother after the switch assumed a covariance the filter
+did not have, 12 % in band against 0.19 %.) Measured on compare's mid-drive record,
+first 2 s in band: 3.9 % against 9.7 % from a zero state (a wider prior, 10^6 times the
+steady state, gave 31 %: it frees the road states as much as the car's). With the noise
+level given (an RMS in m/s^2 or a share of the acceleration RMS like "3%") or without
+it, q is estimated by maximum
 likelihood of the innovations. Without it the noise level is estimated first, from the
 measurement's spectral floor between 0.3 and 0.45 times the sample rate, taken as white
 (see :func:`estimate_noise_rms`): a joint maximum-likelihood estimate of q and r was
@@ -52,10 +56,10 @@ was the default before: it erased a kerb's step, 100 % of its height).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 from scipy import linalg, optimize
 
 from equiroad.analysis.checks import check_signal
@@ -63,10 +67,11 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
 from equiroad.methods.inverse import causal_inverse
+from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth
 from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
-from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 
 __all__ = [
     "ESTIMATOR",
@@ -77,11 +82,13 @@ __all__ = [
     "SHAPING_CORNER_HZ",
     "STARTS",
     "START_S",
+    "START_TOLERANCE",
     "KalmanOptions",
     "augmented_model",
     "discretise",
     "estimate_noise_rms",
     "kalman_smoother",
+    "measurement_rows",
     "parse_noise",
 ]
 
@@ -93,8 +100,10 @@ LEAK_HZ = 0.05
 LIKELIHOOD_SAMPLES = 2**17
 #: A cut-off (Hz) for the optional high-pass of ``level="prior"`` (module notes).
 LEVEL_HIGHPASS_HZ = 0.1
-#: Length (s) of the time-varying start of the filter (module notes).
-START_S = 10.0
+#: Longest time-varying start of the filter (s), and how close (relative) to the steady
+#: state its covariance must come to end it sooner (module notes).
+START_S = 60.0
+START_TOLERANCE = 1e-6
 START_INFLATION = 1.0
 #: Where the excitation's level and ramp come from (module notes).
 LEVELS = ("measured", "prior")
@@ -161,7 +170,7 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
     alpha : float
         Leak rate (1/s).
     """
-    a, b, c, d = model.state_space()
+    a, b, _, _ = model.state_space()
     f = np.zeros((6, 6))
     # the car's inputs are h and h' = u - alpha h: with u alone as the rate, the tyre
     # damper saw an extra c_t alpha h, which the smoother matched with a tyre deflection
@@ -174,8 +183,7 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
     f[5, 5] = -beta
     l_vec = np.zeros(6)
     l_vec[5] = 1.0
-    h = np.concatenate([c[0], [d[0, 0] - alpha * d[0, 1], d[0, 1]]])
-    return f, l_vec, h
+    return f, l_vec, measurement_rows(model, ("accel_unsprung",), alpha)[0]
 
 
 def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
@@ -203,167 +211,110 @@ def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
     return phi, 0.5 * (qd + qd.T)
 
 
-@njit(cache=True, nogil=True)
-def _filter(phi, gain, h, y, x_pred, x_filt, innov, x0, start):  # pragma: no cover
-    # steady-state filter from sample ``start`` on, x0 the filtered state before it
-    n = phi.shape[0]
-    x = x0.copy()
-    xp = np.zeros(n)
-    for k in range(start, y.size):
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += phi[i, j] * x[j]
-            xp[i] = acc
-        nu = y[k]
-        for i in range(n):
-            nu -= h[i] * xp[i]
-        innov[k] = nu
-        for i in range(n):
-            x_pred[k, i] = xp[i]
-            x[i] = xp[i] + gain[i] * nu
-            x_filt[k, i] = x[i]
-
-
-@njit(cache=True, nogil=True)
-def _filter_start(phi, qd, h, r, p0, y, x_pred, innov, p_store, gains, s_store):  # pragma: no cover
-    # the time-varying filter over the first p_store.shape[0] samples, from x = 0 with
-    # covariance p0; stores each step's P_pred, gain and innovation variance and returns
-    # the last filtered state
-    n = phi.shape[0]
-    m = p_store.shape[0]
-    x = np.zeros(n)
-    xp = np.zeros(n)
-    p = p0.copy()
-    ph = np.zeros(n)
-    pf = np.zeros((n, n))
-    tmp = np.zeros((n, n))
-    for k in range(m):
-        if k > 0:
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += phi[i, j] * x[j]
-                xp[i] = acc
-        s = r
-        for i in range(n):
-            acc = 0.0
-            for j in range(n):
-                acc += p[i, j] * h[j]
-            ph[i] = acc
-            s += h[i] * acc
-        s_store[k] = s
-        nu = y[k]
-        for i in range(n):
-            nu -= h[i] * xp[i]
-        innov[k] = nu
-        for i in range(n):
-            x_pred[k, i] = xp[i]
-            gains[k, i] = ph[i] / s
-            x[i] = xp[i] + gains[k, i] * nu
-            for j in range(n):
-                p_store[k, i, j] = p[i, j]
-        # P_filt = P - P h h' P / S, then P_pred = phi P_filt phi' + Qd
-        for i in range(n):
-            for j in range(n):
-                pf[i, j] = p[i, j] - ph[i] * ph[j] / s
-        for i in range(n):
-            for j in range(n):
-                acc = 0.0
-                for c in range(n):
-                    acc += phi[i, c] * pf[c, j]
-                tmp[i, j] = acc
-        for i in range(n):
-            for j in range(n):
-                acc = qd[i, j]
-                for c in range(n):
-                    acc += tmp[i, c] * phi[j, c]
-                p[i, j] = acc
-    return x
-
-
-@njit(cache=True, nogil=True)
-def _smooth(closed_loop, h, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-            s_store):  # pragma: no cover  # fmt: skip
-    # modified Bryson-Frazier smoother: lambda_k = H' nu_k / S_k + L_k' lambda_(k+1) with
-    # L_k = phi (I - K_k H); x_k|N = x_k|k-1 + P_k lambda_k (no inverse of P is needed).
-    # Steady state (closed_loop = L, p_pred, s_inv) after the first p_store.shape[0]
-    # samples, whose own K_k, P_k and S_k are stored.
-    n_steps, n = x_pred.shape
-    m = p_store.shape[0]
-    lam = np.zeros(n)
-    nxt = np.zeros(n)
-    w = np.zeros(n)
-    for k in range(n_steps - 1, -1, -1):
-        if k >= m:
-            for i in range(n):
-                acc = h[i] * innov[k] * s_inv
-                for j in range(n):
-                    acc += closed_loop[j, i] * lam[j]
-                nxt[i] = acc
-        else:
-            # L_k' lam = (I - K_k h)' phi' lam = w - h (K_k . w), w = phi' lam
-            kw = 0.0
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += phi[j, i] * lam[j]
-                w[i] = acc
-                kw += gains[k, i] * acc
-            for i in range(n):
-                nxt[i] = h[i] * (innov[k] / s_store[k] - kw) + w[i]
-        for i in range(n):
-            lam[i] = nxt[i]
-        for i in range(n):
-            acc = x_pred[k, i]
-            if k >= m:
-                for j in range(n):
-                    acc += p_pred[i, j] * lam[j]
-            else:
-                for j in range(n):
-                    acc += p_store[k, i, j] * lam[j]
-            x_smooth[k, i] = acc
-
-
 def _stationary(phi, qd):
     """The state's covariance in steady motion (the process's own, not the filter's)."""
     p = linalg.solve_discrete_lyapunov(phi, qd)
     return 0.5 * (p + p.T)
 
 
-def _steady_state(phi, qd, h, r):
-    p_pred = linalg.solve_discrete_are(phi.T, h[:, None], qd, np.array([[r]]))
+def _steady_state(phi, qd, hm, r_diag):
+    """Steady-state gain (n, p), innovation covariance inverse (p, p), P_pred, L."""
+    r = np.diag(r_diag)
+    p_pred = linalg.solve_discrete_are(phi.T, hm.T, qd, r)
     p_pred = 0.5 * (p_pred + p_pred.T)
-    s = float(h @ p_pred @ h + r)
-    gain = p_pred @ h / s
-    closed_loop = phi @ (np.eye(phi.shape[0]) - np.outer(gain, h))
-    return gain, s, p_pred, closed_loop
+    s = hm @ p_pred @ hm.T + r
+    s_inv = np.linalg.inv(s)
+    gain = p_pred @ hm.T @ s_inv
+    closed_loop = phi @ (np.eye(phi.shape[0]) - gain @ hm)
+    return gain, s, s_inv, p_pred, closed_loop
+
+
+def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK_HZ) -> np.ndarray:
+    """Rows (p, 6) of the augmented state's measurement for each target response.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear quarter car.
+    targets : sequence of str
+        Names from :data:`~equiroad.models.quarter_car.RESPONSE_NAMES`.
+    alpha : float
+        Leak rate (1/s) of the road model (the car's input rate is u - alpha h).
+    """
+    _, _, c, d = model.state_space()
+    rows = []
+    for name in targets:
+        i = RESPONSE_NAMES.index(name)
+        rows.append(np.concatenate([c[i], [d[i, 0] - alpha * d[i, 1], d[i, 1]]]))
+    return np.array(rows)
+
+
+def _targets(target) -> tuple[str, ...]:
+    names = (target,) if isinstance(target, str) else tuple(target)
+    if not names:
+        raise InputError("give at least one measured response", "target")
+    for name in names:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", "target"
+            )
+    if len(set(names)) != len(names):
+        raise InputError(f"a response is given twice: {', '.join(names)}", "target")
+    return names
+
+
+def _noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
+    """Noise RMS of each channel (in its unit): given, or from its spectral floor."""
+    if isinstance(noise, Mapping):
+        unknown = [k for k in noise if k not in names]
+        if unknown:
+            raise InputError(f"no measured channel {unknown[0]!r} (targets: {', '.join(names)})",
+                             "noise")  # fmt: skip
+        given = [noise.get(name) for name in names]
+    elif isinstance(noise, (list, tuple)):
+        if len(noise) != len(names):
+            raise InputError(f"{len(noise)} levels for {len(names)} targets", "noise")
+        given = list(noise)
+    else:
+        given = [noise] * len(names)
+    levels, estimated = [], False
+    for value, column in zip(given, columns, strict=True):
+        level = parse_noise(value, column)
+        if level is None:
+            level, estimated = estimate_noise_rms(column, fs), True
+        levels.append(level)
+    return levels, estimated
 
 
 def kalman_smoother(
     accel: np.ndarray,
     fs: float,
     model: QuarterCar | None = None,
-    noise: str | float | None = None,
+    noise=None,
     shaping_corner_hz: float = SHAPING_CORNER_HZ,
     highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
-    level: str = "measured",
+    level: str | None = None,
     start: str = "moving",
+    target: str | tuple[str, ...] = "accel_unsprung",
 ) -> Reconstruction:
     """Reconstruct the excitation with a Kalman filter and RTS smoother.
 
     Parameters
     ----------
-    accel : array_like, shape (N,)
-        Measured unsprung acceleration (m/s^2).
+    accel : array_like, shape (N,) or (N, p)
+        The measured target response(s), one column per name in ``target``: by default
+        the unsprung acceleration (m/s^2); ``accel_sprung`` (m/s^2),
+        ``suspension_deflection`` (m, z_M - z_m) and ``tyre_force`` (N, dynamic, +
+        compression) are the others.
     fs : float
         Sample rate (Hz).
     model : QuarterCar, optional
         A linear model (Table 1 by default).
-    noise : float or str, optional
-        Measurement-noise RMS in m/s^2, or a share of the acceleration RMS ("3%");
-        estimated from the data (maximum likelihood) when omitted.
+    noise : float or str or sequence or mapping, optional
+        Measurement-noise RMS in each channel's unit, or a share of its RMS ("3%"); one
+        for all, one per target, or ``{target: level}``; estimated from each channel's
+        spectral floor when omitted.
     shaping_corner_hz : float
         Corner of the excitation-rate shaping filter (Hz).
     highpass_hz : float or None
@@ -372,102 +323,128 @@ def kalman_smoother(
     progress : callable, optional
         ``progress(samples_done, samples_total)``: the likelihood search, then the
         filter and smoother.
-    level : str
-        ``"measured"`` (default): the excitation is the wheel's displacement integrated
-        from the measurement (as :func:`~equiroad.methods.inverse.causal_inverse` does)
-        plus the smoothed tyre deflection h - z_m; ``"prior"``: the smoother's own h,
-        whose level and ramp rest on its road model (module notes).
+    level : str, optional
+        ``"measured"``: the excitation is the wheel's displacement integrated from the
+        measured wheel acceleration (as :func:`~equiroad.methods.inverse.causal_inverse`
+        does) plus the smoothed tyre deflection h - z_m; ``"prior"``: the smoother's own
+        h, whose level and ramp rest on its road model (module notes). By default
+        ``"measured"`` when the wheel acceleration is the only target, else
+        ``"prior"``.
     start : str
         ``"moving"`` (default): the state at the start is unknown, a draw from the
-        motion's own covariance, and the filter runs time-varying over the first
-        :data:`START_S`; ``"rest"``: the car starts at rest (zero state, steady-state
+        motion's own covariance, and the filter runs time-varying until it has settled
+        (module notes); ``"rest"``: the car starts at rest (zero state, steady-state
         gain from the first sample). :func:`equiroad.reconstruct` sets it from the
         record's kind (mid-drive: moving; from rest and events: rest).
+    target : str or tuple of str
+        The measured response(s), in the order of ``accel``'s columns.
 
     Returns
     -------
     Reconstruction
-        ``parameters``: ``q`` (m^2/s^3 per rad/s ... the shaping noise density),
-        ``noise_rms`` (m/s^2, given or estimated), ``noise_estimated``.
+        ``accel_measured`` and ``accel_simulated`` are the first target's measured and
+        smoothed signals (in its unit). ``parameters``: ``q`` (the shaping noise
+        density), ``noise_rms`` (the first target's, given or estimated),
+        ``noise_by_target``, ``noise_estimated``, ``targets``.
     """
     model = QuarterCar.paper() if model is None else model
-    y = check_signal(accel, fs, "measured acceleration")
-    noise_rms = parse_noise(noise, y)
+    names = _targets(target)
+    values = np.asarray(accel, dtype=float)
+    if values.ndim == 1:
+        values = values[:, None]
+    if values.ndim != 2 or values.shape[1] != len(names):
+        raise InputError(
+            f"has shape {np.shape(accel)}: expected one column per target ({len(names)})",
+            "measured",
+        )
+    columns = [check_signal(values[:, k], fs, f"measured {names[k]}") for k in range(len(names))]
+    y = np.ascontiguousarray(np.column_stack(columns))
+    if level is None:
+        # the wheel's double integral is the best level only when nothing else is
+        # measured: a body acceleration sees the low band better (class C, 1 % noise,
+        # in band: wheel and body 0.015 mm with the smoother's own level, 0.129 mm with
+        # the wheel's double integral; the body alone 0.017 mm)
+        level = "measured" if names == ("accel_unsprung",) else "prior"
     if level not in LEVELS:
         raise InputError(f"must be {' or '.join(LEVELS)}, got {level!r}", "level")
+    if level == "measured" and "accel_unsprung" not in names:
+        raise InputError("needs the wheel acceleration (accel_unsprung) as a target", "level")
     if level == "measured" and highpass_hz is not None:
         raise InputError("applies to level=prior only (the measured level has none)", "highpass_hz")
     if start not in STARTS:
         raise InputError(f"must be {' or '.join(STARTS)}, got {start!r}", "start")
+    levels, noise_estimated = _noise_levels(noise, names, columns, fs)
     beta = 2 * np.pi * shaping_corner_hz
-    f, l_vec, h = augmented_model(model, beta)
+    f, l_vec, _ = augmented_model(model, beta)
+    hm = measurement_rows(model, names)
     dt = 1.0 / fs
-    var_y = float(np.var(y)) or 1.0
-    n = y.size
+    n, p = y.shape
+    r_diag = np.array([max(lv**2, _R_FLOOR * (float(np.var(c)) or 1.0))
+                       for lv, c in zip(levels, columns, strict=True)])  # fmt: skip
     # the likelihood of q is judged on a central stretch of at most LIKELIHOOD_SAMPLES,
     # so that its search costs the same for any record and the whole cost is linear
     take = min(n, LIKELIHOOD_SAMPLES)
     first = (n - take) // 2
     y_fit = np.ascontiguousarray(y[first : first + take])
-    fit_pred, fit_filt, fit_innov = np.empty((take, 6)), np.empty((take, 6)), np.empty(take)
+    fit_pred, fit_innov = np.empty((take, 6)), np.empty((take, p))
     evaluations = 0
-
-    def run(log_q: float, r: float, series, pred, filt, innov):
-        phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
-        gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
-        _filter(phi, gain, h, series, pred, filt, innov, np.zeros(6), 0)
-        return s, p_pred, closed_loop
 
     def neg_log_likelihood(log_q: float) -> float:
         nonlocal evaluations
         evaluations += 1
         if progress is not None:  # the search takes about 30 evaluations
             progress(min(evaluations, 30) * n // 40, n)
-        r = max(noise_level**2, _R_FLOOR * var_y)
         try:
-            s, _, _ = run(log_q, r, y_fit, fit_pred, fit_filt, fit_innov)
+            phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
+            gain, s, s_inv, _, _ = _steady_state(phi, qd, hm, r_diag)
         except (np.linalg.LinAlgError, ValueError):
             return 1e300
-        value = 0.5 * (take * math.log(s) + float(np.dot(fit_innov, fit_innov)) / s)
+        filter_steady(phi, gain, hm, y_fit, fit_pred, fit_innov, np.zeros(6), 0)
+        sign, log_det = np.linalg.slogdet(s)
+        if sign <= 0:
+            return 1e300
+        value = 0.5 * (take * log_det + float(np.sum((fit_innov @ s_inv) * fit_innov)))
         return value if math.isfinite(value) else 1e300
 
     # first guess: the wheel's velocity stands for the excitation rate u, whose variance
-    # is q / (2 beta) for the shaping filter; noise 1 % of the acceleration RMS
-    velocity = double_integrate(y - np.mean(y), fs)[1]
+    # is q / (2 beta) for the shaping filter (any target's integral serves for a guess)
+    guide = columns[names.index("accel_unsprung")] if "accel_unsprung" in names else columns[0]
+    velocity = double_integrate(guide - np.mean(guide), fs)[1]
     velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
     log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
-    noise_estimated = noise_rms is None
-    noise_level = estimate_noise_rms(y, fs) if noise_rms is None else noise_rms
     # one parameter: a bounded scalar search (Nelder-Mead took 1170 evaluations here)
     result = optimize.minimize_scalar(
         neg_log_likelihood, bounds=(log_q0 - 25.0, log_q0 + 25.0), method="bounded",
         options={"xatol": 1e-3},
     )  # fmt: skip
     log_q = float(result.x)
-    r = max(noise_level**2, _R_FLOOR * var_y)
-    x_pred, x_filt, innov = np.empty((n, 6)), np.empty((n, 6)), np.empty(n)
+    x_pred, innov = np.empty((n, 6)), np.empty((n, p))
     phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
-    gain, s, p_pred, closed_loop = _steady_state(phi, qd, h, r)
+    gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
     # the state at the start is unknown (a record from mid-drive): the filter starts from
-    # a wide prior and runs time-varying until its covariance has settled, then on the
-    # steady-state gain (module notes)
+    # the motion's own covariance and runs time-varying until its covariance has settled,
+    # then on the steady-state gain (module notes)
     m = min(n, max(1, round(START_S * fs))) if start == "moving" else 0
-    p_store, gains, s_store = np.empty((m, 6, 6)), np.empty((m, 6)), np.empty(m)
+    p_store, gains, s_inv_store = np.empty((m, 6, 6)), np.empty((m, 6, p)), np.empty((m, p, p))
     x_last = np.zeros(6)
     if m:
-        x_last = _filter_start(phi, qd, h, r, _stationary(phi, qd), y, x_pred, innov,
-                               p_store, gains, s_store)  # fmt: skip
-    _filter(phi, gain, h, y, x_pred, x_filt, innov, x_last, m)
+        x_last, m = filter_start(phi, qd, hm, r_diag, _stationary(phi, qd), y, x_pred, innov,
+                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE)  # fmt: skip
+        p_store, gains, s_inv_store = p_store[:m], gains[:m], s_inv_store[:m]
+    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m)
     if progress is not None:
         progress(7 * n // 8, n)
     x_smooth = np.empty((n, 6))
-    _smooth(closed_loop, h, 1.0 / s, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-            s_store)  # fmt: skip
+    smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
+           s_inv_store)  # fmt: skip
     if level == "measured":
-        wheel = causal_inverse(y, fs, model).preliminary_excitation
+        wheel_accel = columns[names.index("accel_unsprung")]
+        wheel = causal_inverse(wheel_accel, fs, model).preliminary_excitation
         excitation = wheel + (x_smooth[:, 4] - x_smooth[:, 2])
+        preliminary = wheel
     else:
         excitation = np.ascontiguousarray(x_smooth[:, 4])
+        preliminary = double_integrate(columns[0], fs)[0]
     if progress is not None:
         progress(n, n)
     if highpass_hz is not None:
@@ -479,18 +456,20 @@ def kalman_smoother(
     return Reconstruction(
         time=np.arange(n) / fs,
         excitation=excitation,
-        accel_simulated=x_smooth @ h,
-        accel_measured=y,
-        preliminary_excitation=double_integrate(y, fs)[0],
+        accel_simulated=x_smooth @ hm[0],
+        accel_measured=columns[0],
+        preliminary_excitation=preliminary,
         method="kalman",
         parameters={
             "q": math.exp(log_q),
-            "noise_rms": math.sqrt(r),
+            "noise_rms": math.sqrt(r_diag[0]),
+            "noise_by_target": {nm: math.sqrt(v) for nm, v in zip(names, r_diag, strict=True)},
             "noise_estimated": noise_estimated,
             "shaping_corner_hz": shaping_corner_hz,
             "highpass_hz": highpass_hz,
             "level": level,
             "start": start,
+            "targets": list(names),
         },
         model=model,
     )
@@ -503,38 +482,46 @@ class KalmanOptions:
     Attributes
     ----------
     noise : str | float | None
-        Measurement-noise RMS, or a share like "3%"; estimated by default (m/s^2).
+        Measurement-noise RMS in the target's unit, or a share like "3%" (or one per
+        target, or ``{target: level}``); estimated by default.
     shaping_corner_hz : float
         Corner of the road-rate model (Hz).
     highpass_hz : float | None
         With ``level="prior"``: a high-pass of its unobservable level; off (Hz).
-    level : str
+    level : str | None
         ``"measured"`` (the wheel's displacement from the measurement, as for the causal
-        inverse, plus the smoothed tyre deflection) or ``"prior"`` (the smoother's own).
+        inverse, plus the smoothed tyre deflection) or ``"prior"`` (the smoother's own);
+        None: measured when the wheel acceleration is the only target, else prior.
     start : str | None
         ``"moving"`` (the initial state unknown) or ``"rest"``; None: ``"moving"``, and
         :func:`equiroad.reconstruct` sets it from the record's kind.
     """
 
     noise: str | float | None = option(
-        None, "m/s^2", 'measurement-noise RMS, or a share like "3%"; estimated by default'
+        None, "unit", 'noise RMS in the target\'s unit, or a share like "3%"; estimated'
     )
     shaping_corner_hz: float = option(SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model")
     highpass_hz: float | None = option(
         None, "Hz", "level=prior: a high-pass of its unobservable level; off"
     )
-    level: str = option("measured", "", "measured (double integral, as inverse) or prior")
+    level: str | None = option(
+        None, "", "measured (double integral, as inverse) or prior; measured for the wheel alone"
+    )
     start: str | None = option(
         None, "", "moving (unknown state) or rest; from the record kind by default"
     )
 
     def __post_init__(self) -> None:
-        parse_noise(self.noise, np.ones(1))  # its form, before any file is read
-        level = str(self.level).strip().lower()
-        if level not in LEVELS:
-            raise InputError(f"must be {' or '.join(LEVELS)}, got {self.level!r}", "level")
-        object.__setattr__(self, "level", level)
-        if level == "measured" and self.highpass_hz is not None:
+        if not isinstance(self.noise, (Mapping, list, tuple)):
+            parse_noise(self.noise, np.ones(1))  # its form, before any file is read
+        if self.level is not None:
+            level = str(self.level).strip().lower()
+            if level not in LEVELS:
+                raise InputError(f"must be {' or '.join(LEVELS)}, got {self.level!r}", "level")
+            object.__setattr__(self, "level", level)
+            if level == "measured" and self.highpass_hz is not None:
+                raise InputError("applies to level=prior only", "highpass_hz")
+        elif self.highpass_hz is not None:
             raise InputError("applies to level=prior only", "highpass_hz")
         if self.start is not None:
             start = str(self.start).strip().lower()
@@ -543,11 +530,11 @@ class KalmanOptions:
             object.__setattr__(self, "start", start)
 
 
-def _run(accel, fs, model, options: KalmanOptions, progress) -> Reconstruction:
+def _run(accel, fs, model, options: KalmanOptions, progress, target=("accel_unsprung",)):
     return kalman_smoother(
         accel, fs, model, noise=options.noise, shaping_corner_hz=options.shaping_corner_hz,
         highpass_hz=options.highpass_hz, progress=progress, level=options.level,
-        start=options.start or "moving",
+        start=options.start or "moving", target=target,
     )  # fmt: skip
 
 
@@ -558,4 +545,6 @@ ESTIMATOR = Estimator(
     run=_run,
     accepts_model=lambda model: isinstance(model, QuarterCar),
     models="a linear model",
+    targets=RESPONSE_NAMES,
+    multi_target=True,
 )

@@ -6,18 +6,22 @@ what no estimator can observe the same way for all of them
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from equiroad.analysis.checks import check_signal
+from equiroad.errors import InputError
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import ProgressCallback, estimator
 from equiroad.methods.result import Reconstruction
+from equiroad.models.quarter_car import RESPONSE_NAMES
 
 __all__ = [
     "DEFAULT_METHOD",
     "FALLBACK_METHOD",
+    "TARGET_METHOD",
     "VRPC_ONLY_OPTIONS",
     "default_method",
     "reconstruct",
@@ -28,34 +32,95 @@ __all__ = [
 DEFAULT_METHOD = "inverse"
 #: The estimator for a model the default cannot invert (nonlinear, FMU, user's code).
 FALLBACK_METHOD = "vrpc"
+#: The default target: the wheel's (unsprung mass's) acceleration alone.
+WHEEL = ("accel_unsprung",)
 #: Options only Virtual RPC takes: given without a method, they choose it.
 VRPC_ONLY_OPTIONS = ("kp", "ki", "kd", "dt", "loop")
 
 
-def default_method(model: Any = None) -> str:
-    """The estimator used for ``model`` when none is named.
+#: The estimator used when the target is not the wheel acceleration alone.
+TARGET_METHOD = "kalman"
+
+
+def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:
+    """The estimator used for ``model`` and ``targets`` when none is named.
 
     Parameters
     ----------
     model : object, optional
         A vehicle model, or None for Table 1.
+    targets : tuple of str
+        The measured responses (the wheel acceleration by default).
 
     Returns
     -------
     str
-        :data:`DEFAULT_METHOD` when it accepts the model, else :data:`FALLBACK_METHOD`.
+        :data:`DEFAULT_METHOD` when it accepts the model (and the targets), else
+        :data:`TARGET_METHOD` for other targets and :data:`FALLBACK_METHOD` for other
+        models.
     """
-    if model is None or estimator(DEFAULT_METHOD).accepts_model(model):
-        return DEFAULT_METHOD
-    return FALLBACK_METHOD
+    linear = model is None or estimator(DEFAULT_METHOD).accepts_model(model)
+    if tuple(targets) != WHEEL:
+        return TARGET_METHOD
+    return DEFAULT_METHOD if linear else FALLBACK_METHOD
+
+
+def _target_names(target: str | Sequence[str]) -> tuple[str, ...]:
+    names = (target,) if isinstance(target, str) else tuple(target)
+    if not names:
+        raise InputError("give at least one measured response", "target")
+    for name in names:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", "target"
+            )
+    return names
+
+
+def _columns(measured: Any, names: tuple[str, ...]) -> list[np.ndarray]:
+    """One array per target, from an array (N,) or (N, p) or a mapping by name."""
+    if isinstance(measured, Mapping):
+        missing = [n for n in names if n not in measured]
+        if missing:
+            raise InputError(f"no measured channel for target {missing[0]!r}", "measured")
+        return [np.asarray(measured[n], dtype=float) for n in names]
+    values = np.asarray(measured, dtype=float)
+    if values.ndim == 1 and len(names) == 1:
+        return [values]
+    if values.ndim == 2 and values.shape[1] == len(names):
+        return [values[:, k] for k in range(len(names))]
+    raise InputError(
+        f"has shape {values.shape}: expected one column per target ({', '.join(names)})",
+        "measured",
+    )
+
+
+def _check_targets(spec: Any, names: tuple[str, ...]) -> None:
+    if names == WHEEL:
+        return
+    from equiroad.methods.registry import estimator_names
+
+    able = [m for m in estimator_names() if set(names) <= set(estimator(m).targets)
+            and (len(names) == 1 or estimator(m).multi_target)]  # fmt: skip
+    if not set(names) <= set(spec.targets):
+        other = next(n for n in names if n not in spec.targets)
+        raise InputError(
+            f"method {spec.name!r} cannot use {other!r}; for these targets use: "
+            f"{', '.join(able) or 'none'}", "target",
+        )  # fmt: skip
+    if len(names) > 1 and not spec.multi_target:
+        raise InputError(
+            f"method {spec.name!r} takes one target; for several use: {', '.join(able)}", "target"
+        )
 
 
 def reconstruct(
-    accel: np.ndarray,
+    accel: Any,
     fs: float,
     model: Any = None,
     method: str | None = None,
     *,
+    target: str | Sequence[str] = "accel_unsprung",
     conditioning: Conditioning | None = None,
     progress: ProgressCallback | None = None,
     **options: Any,
@@ -64,8 +129,10 @@ def reconstruct(
 
     Parameters
     ----------
-    accel : array_like, shape (N,)
-        Measured unsprung vertical acceleration (m/s^2), uniformly sampled from t = 0.
+    accel : array_like, shape (N,) or (N, p), or mapping
+        Measured unsprung vertical acceleration (m/s^2), uniformly sampled from t = 0;
+        or the measured ``target`` response(s): one column per target, or a mapping
+        from target name to its array.
     fs : float
         Sample rate (Hz), at least 50 Hz.
     model : QuarterCar, NonlinearQuarterCar or VehicleModel, optional
@@ -78,6 +145,11 @@ def reconstruct(
         ``kd``, ``dt`` or ``loop`` are given); ``"rpc"`` iterative offline RPC against the model;
         ``"kalman"`` a Kalman filter and RTS smoother on an augmented state; or one added
         with :func:`~equiroad.methods.registry.register_estimator`.
+    target : str or sequence of str
+        What was measured: ``"accel_unsprung"`` (default), ``"accel_sprung"`` (m/s^2),
+        ``"suspension_deflection"`` (m, z_M - z_m) or ``"tyre_force"`` (N, dynamic, +
+        in compression), or several at once (``kalman``). Another target than the wheel
+        acceleration chooses ``kalman`` when no method is named.
     conditioning : Conditioning, optional
         How the measurement's mean and the excitation's trend and low band are fixed,
         the same for every method (:mod:`equiroad.methods.conditioning`). By default the
@@ -120,10 +192,13 @@ def reconstruct(
     >>> rec.method, bool(np.max(np.abs(rec.excitation - truth)) < 0.005 * 0.003)
     ('inverse', True)
     """
+    names = _target_names(target)
     if method is None:
         # Virtual RPC's own settings (gains, internal step, loop) choose it
-        method = "vrpc" if set(options) & set(VRPC_ONLY_OPTIONS) else default_method(model)
+        vrpc_settings = set(options) & set(VRPC_ONLY_OPTIONS)
+        method = "vrpc" if vrpc_settings else default_method(model, names)
     spec = estimator(method)
+    _check_targets(spec, names)
     conditioning = Conditioning() if conditioning is None else conditioning
     if "start" in spec.option_names() and options.get("start") is None:
         # an estimator that can use the record's start state gets it from its kind
@@ -131,13 +206,28 @@ def reconstruct(
         options = {**options, "start": "moving" if moving else "rest"}
     chosen = spec.make_options(options)
     spec.check_model(model)
-    measured = check_signal(accel, fs, "measured acceleration")
-    used, mean = conditioning.condition_measurement(measured)
-    rec = spec.run(used, fs, model, chosen, progress)
-    info = {
+    columns = [check_signal(c, fs, f"measured {n}".replace("accel_unsprung", "acceleration"))
+               for c, n in zip(_columns(accel, names), names, strict=True)]  # fmt: skip
+    sizes = {c.size for c in columns}
+    if len(sizes) > 1:
+        raise InputError(f"the targets have different lengths: {sorted(sizes)}", "measured")
+    conditioned = [conditioning.condition_measurement(c, n.startswith("accel"))
+                   for c, n in zip(columns, names, strict=True)]  # fmt: skip
+    used, mean = conditioned[0]
+    if names == WHEEL:
+        rec = spec.run(used, fs, model, chosen, progress)
+    else:
+        stacked = np.column_stack([u for u, _ in conditioned])
+        rec = spec.run(stacked if len(names) > 1 else used, fs, model, chosen, progress,
+                       target=names)  # fmt: skip
+    info: dict[str, Any] = {
         **conditioning.describe(), "mean_m_s2": mean.mean_m_s2, "gravity": mean.gravity,
         "mean_removed_m_s2": mean.removed_m_s2,
     }  # fmt: skip
+    if names != WHEEL:
+        info["targets"] = list(names)
+        info["mean_by_target"] = {n: m.mean_m_s2 for n, (_, m) in zip(names, conditioned,
+                                                                       strict=True)}  # fmt: skip
     if conditioning.is_identity:
         return dataclasses.replace(rec, conditioning=info)
     excitation = conditioning.condition_excitation(rec.excitation, fs)
@@ -147,7 +237,7 @@ def reconstruct(
     if not spec.in_loop and can_resimulate(rec.model):
         # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
-        simulated = open_loop_accel(excitation, fs, rec.model, moving=moving)
+        simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
     return dataclasses.replace(
         rec, excitation=excitation, accel_simulated=simulated, conditioning=info
     )

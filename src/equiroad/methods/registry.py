@@ -112,6 +112,10 @@ class Estimator:
         The models it accepts, in words (for errors and help).
     targets : tuple of str
         The measured responses it can reconstruct from.
+    multi_target : bool
+        It takes several targets at once (``run(..., target=names)`` with one column of
+        ``accel`` per name); otherwise one, passed as ``target=`` when it is not the
+        wheel acceleration.
     in_loop : bool
         Its ``accel_simulated`` comes from inside a closed loop (an in-loop figure, not
         a re-simulation of the estimate).
@@ -124,6 +128,7 @@ class Estimator:
     accepts_model: Callable[[Any], bool] = lambda model: True
     models: str = "any vehicle model"
     targets: tuple[str, ...] = ("accel_unsprung",)
+    multi_target: bool = False
     in_loop: bool = False
 
     def option_names(self) -> tuple[str, ...]:

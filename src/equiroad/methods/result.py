@@ -83,6 +83,13 @@ class Reconstruction:
     conditioning: dict[str, Any] = field(default_factory=dict)
 
     @property
+    def target(self) -> str:
+        """The response ``accel_measured`` and ``accel_simulated`` hold: the first target
+        (``accel_unsprung`` unless another was measured)."""
+        targets = self.parameters.get("targets") or ["accel_unsprung"]
+        return str(targets[0])
+
+    @property
     def fs(self) -> float:
         """Sample rate (Hz)."""
         return 1.0 / (self.time[1] - self.time[0])

@@ -31,17 +31,16 @@ from functools import partial
 from typing import Any
 
 import numpy as np
-from scipy import signal
 
-from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.excitations import fade_ends, linear_chirp, sine
-from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
+from equiroad.analysis.metrics import band_rms
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
-from equiroad.road.iso8608 import SPATIAL_BAND, displacement_psd, gd_of_class, road_excitation
+from equiroad.road.iso8608 import gd_of_class, road_excitation
+from equiroad.studies.bounds import wiener_bound_for
 from equiroad.studies.measured import (
     EVENT_DURATION_S,
     EVENT_FS,
@@ -90,7 +89,8 @@ ESTIMATORS: dict[str, dict] = {
 def wiener_bound(
     model: QuarterCar, gd_n0: float, speed: float, noise_rms: float, fs: float
 ) -> float:
-    """Smallest in-band RMS excitation error (m) of any linear estimator.
+    """Smallest in-band RMS excitation error (m) of any linear estimator from the wheel
+    acceleration (:func:`equiroad.studies.bounds.wiener_bound_for` for that target).
 
     Parameters
     ----------
@@ -105,17 +105,7 @@ def wiener_bound(
     fs : float
         Sample rate (Hz).
     """
-    f = np.linspace(fs / 2e6, fs / 2, 400_000)
-    n = f / speed
-    s_h = np.where(
-        (n >= SPATIAL_BAND[0]) & (n <= SPATIAL_BAND[1]), displacement_psd(n, gd_n0) / speed, 0.0
-    )
-    s_n = 2 * noise_rms**2 / fs
-    gain = np.abs(model.frequency_response(f)["accel_unsprung"]) ** 2
-    s_e = s_h * s_n / (s_h * gain + s_n)
-    sos = signal.butter(BAND_FILTER_ORDER, USEFUL_BAND_HZ, btype="bandpass", fs=fs, output="sos")
-    _, b = signal.sosfreqz(sos, worN=f, fs=fs)
-    return float(np.sqrt(np.trapezoid(s_e * np.abs(b) ** 4, f)))
+    return wiener_bound_for(model, ("accel_unsprung",), [noise_rms], fs, gd_n0, speed)
 
 
 def _with_noise(settings: dict, noise) -> dict:

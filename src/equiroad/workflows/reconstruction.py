@@ -10,7 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import time as _time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from fractions import Fraction
 from pathlib import Path
@@ -23,7 +23,7 @@ from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.results import write_reconstructions
-from equiroad.io.units import ACCELERATION, acceleration_to_si
+from equiroad.io.units import ACCELERATION, acceleration_to_si, response_to_si
 from equiroad.methods.conditioning import Conditioning, MeanRemoval
 from equiroad.methods.plausibility import drifts, implausibilities
 from equiroad.methods.reconstruct import default_method, reconstruct
@@ -80,6 +80,9 @@ class ChannelResult:
             With ``resimulated_accel_error_m_s2`` (RMS of the measurement minus the
             model driven open loop by the estimate) and ``resimulated_accel_error_pct``
             (of the measured RMS), both None for a protocol model (no re-simulation).
+            With other targets than the wheel acceleration, ``target`` and ``targets``:
+            the measured and re-simulated figures are then the first target's, in its
+            unit.
         """
         rec = self.reconstruction
         out = {"channel": self.name} | rec.summary()
@@ -91,6 +94,11 @@ class ChannelResult:
         )
         out["drift"] = self.drift
         out["implausible"] = self.implausibilities()
+        targets = rec.parameters.get("targets")
+        if targets:
+            # the "accel" figures above are of the first target, in its own unit
+            out["target"] = rec.target
+            out["targets"] = list(targets)
         return out
 
     @functools.cached_property
@@ -352,6 +360,8 @@ def reconstruct_recording(
     method: str | None = None,
     progress: Callable[[int, int], None] | None = None,
     conditioning: Conditioning | None = None,
+    targets: Sequence[str] | None = None,
+    target_columns: Mapping[str, str] | None = None,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -382,6 +392,13 @@ def reconstruct_recording(
     conditioning : Conditioning, optional
         How the unobservable part is fixed (:mod:`equiroad.methods.conditioning`); by
         default the record is taken to start mid-drive.
+    targets : sequence of str, optional
+        The measured responses to reconstruct from together (``accel_unsprung``,
+        ``accel_sprung``, ``suspension_deflection``, ``tyre_force``): one result, from
+        the channels of those names or of ``target_columns``. By default each selected
+        channel is a wheel acceleration of its own.
+    target_columns : mapping, optional
+        Target name -> channel name, where a channel is not named as its target.
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -389,14 +406,21 @@ def reconstruct_recording(
     Returns
     -------
     RecordingReconstruction
-        The common sample times and one :class:`ChannelResult` per channel.
+        The common sample times and one :class:`ChannelResult` per channel (one for all
+        the targets together).
     """
     start = _time.perf_counter()
     models = models or {}
+    names = tuple(targets or ("accel_unsprung",))
     if method is None:
-        method = default_method(models.get("default"))
+        method = default_method(models.get("default"), names)
     estimator(method).make_options(options)  # an unknown option fails before any work
     check_units(units)
+    if names != ("accel_unsprung",) or target_columns:
+        return _reconstruct_targets(
+            path, names, dict(target_columns or {}), resample_hz, models, file_format, method,
+            progress, conditioning, start, options,
+        )  # fmt: skip
     recording = read_recording(path, file_format)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
@@ -427,6 +451,36 @@ def reconstruct_recording(
         dict(options),
         _time.perf_counter() - start,
     )
+
+
+def _reconstruct_targets(
+    path, names, target_columns, resample_hz, models, file_format, method, progress,
+    conditioning, start, options,
+) -> RecordingReconstruction:  # fmt: skip
+    """Several measured responses of one wheel, reconstructed from together."""
+    unknown = [t for t in target_columns if t not in names]
+    if unknown:
+        raise InputError(
+            f"--column {unknown[0]}=...: {unknown[0]!r} is not a --target "
+            f"(targets: {', '.join(names)})", "column",
+        )  # fmt: skip
+    recording = read_recording(path, file_format)
+    wanted = [target_columns.get(t, t) for t in names]
+    channels = common_time_base(select_channels(recording, wanted, False), resample_hz, path)
+    measured = {
+        t: response_to_si(ch.values, ch.unit, t, f"{path}: channel {ch.name!r}")
+        for t, ch in zip(names, channels, strict=True)
+    }
+    model = models.get(channels[0].name, models.get("default"))
+    rec = reconstruct(
+        measured, channels[0].fs, model, method, target=names, conditioning=conditioning,
+        progress=progress, **options,
+    )  # fmt: skip
+    label = "+".join(ch.name for ch in channels)
+    return RecordingReconstruction(
+        Path(path), channels[0].time, (ChannelResult(label, rec, resimulated_error(rec)),),
+        method, dict(options), _time.perf_counter() - start,
+    )  # fmt: skip
 
 
 def resimulated_error(rec: Reconstruction) -> float | None:

@@ -1,0 +1,228 @@
+"""Compiled passes of the Kalman filter and smoother for p measured channels.
+
+State dimension n (6 for the augmented quarter car), p measured channels (1 to 4). The
+measurement matrix ``hm`` is (p, n), gains (n, p), innovation variances (p, p). Every
+array is allocated by the caller; the loops allocate nothing per step.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["filter_start", "filter_steady", "smooth"]
+
+
+@njit(cache=True, nogil=True)
+def _invert_spd(a, out, work):  # pragma: no cover - compiled
+    # Gauss-Jordan on a small symmetric positive definite matrix (no pivoting needed)
+    p = a.shape[0]
+    for i in range(p):
+        for j in range(p):
+            work[i, j] = a[i, j]
+            out[i, j] = 1.0 if i == j else 0.0
+    for c in range(p):
+        pivot = work[c, c]
+        for j in range(p):
+            work[c, j] /= pivot
+            out[c, j] /= pivot
+        for i in range(p):
+            if i != c:
+                factor = work[i, c]
+                for j in range(p):
+                    work[i, j] -= factor * work[c, j]
+                    out[i, j] -= factor * out[c, j]
+
+
+@njit(cache=True, nogil=True)
+def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start):  # pragma: no cover
+    """Steady-state filter from sample ``start`` on; ``x0`` is the filtered state before it.
+
+    Stores the predicted states ``x_pred`` (N, n) and innovations ``innov`` (N, p).
+    """
+    n = phi.shape[0]
+    p = hm.shape[0]
+    x = x0.copy()
+    xp = np.zeros(n)
+    for k in range(start, y.shape[0]):
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += phi[i, j] * x[j]
+            xp[i] = acc
+        for r in range(p):
+            nu = y[k, r]
+            for i in range(n):
+                nu -= hm[r, i] * xp[i]
+            innov[k, r] = nu
+        for i in range(n):
+            x_pred[k, i] = xp[i]
+            acc = xp[i]
+            for r in range(p):
+                acc += gain[i, r] * innov[k, r]
+            x[i] = acc
+
+
+@njit(cache=True, nogil=True)
+def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_inv_store,
+                 p_steady, tolerance):  # pragma: no cover  # fmt: skip
+    """The time-varying filter from x = 0 with covariance ``p0``, for at most
+    ``p_store.shape[0]`` samples: it stops once P_pred is within ``tolerance`` (relative,
+    largest element) of ``p_steady``, so that the steady-state filter and smoother that
+    follow are consistent with it. Stores each step's P_pred (m, n, n), gain (m, n, p)
+    and inverse innovation covariance (m, p, p). Returns the last filtered state and the
+    number of samples it ran."""
+    n = phi.shape[0]
+    p = hm.shape[0]
+    m = p_store.shape[0]
+    x = np.zeros(n)
+    xp = np.zeros(n)
+    cov = p0.copy()
+    ph = np.zeros((n, p))
+    s = np.zeros((p, p))
+    s_inv = np.zeros((p, p))
+    work = np.zeros((p, p))
+    pf = np.zeros((n, n))
+    tmp = np.zeros((n, n))
+    scale = 0.0
+    for i in range(n):
+        for j in range(n):
+            scale = max(scale, abs(p_steady[i, j]))
+    for k in range(m):
+        if k > 0:
+            gap = 0.0
+            for i in range(n):
+                for j in range(n):
+                    gap = max(gap, abs(cov[i, j] - p_steady[i, j]))
+            if gap <= tolerance * scale:
+                return x, k
+        if k > 0:
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += phi[i, j] * x[j]
+                xp[i] = acc
+        # P H' (n, p) and S = H P H' + R
+        for i in range(n):
+            for r in range(p):
+                acc = 0.0
+                for j in range(n):
+                    acc += cov[i, j] * hm[r, j]
+                ph[i, r] = acc
+        for a in range(p):
+            for b in range(p):
+                acc = r_diag[a] if a == b else 0.0
+                for i in range(n):
+                    acc += hm[a, i] * ph[i, b]
+                s[a, b] = acc
+        _invert_spd(s, s_inv, work)
+        for a in range(p):
+            nu = y[k, a]
+            for i in range(n):
+                nu -= hm[a, i] * xp[i]
+            innov[k, a] = nu
+        for i in range(n):
+            x_pred[k, i] = xp[i]
+            for j in range(n):
+                p_store[k, i, j] = cov[i, j]
+            for r in range(p):
+                acc = 0.0
+                for b in range(p):
+                    acc += ph[i, b] * s_inv[b, r]
+                gains[k, i, r] = acc
+            acc = xp[i]
+            for r in range(p):
+                acc += gains[k, i, r] * innov[k, r]
+            x[i] = acc
+        for a in range(p):
+            for b in range(p):
+                s_inv_store[k, a, b] = s_inv[a, b]
+        # P_filt = P - K (P H')', then P_pred = phi P_filt phi' + Qd
+        for i in range(n):
+            for j in range(n):
+                acc = cov[i, j]
+                for r in range(p):
+                    acc -= gains[k, i, r] * ph[j, r]
+                pf[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for c in range(n):
+                    acc += phi[i, c] * pf[c, j]
+                tmp[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = qd[i, j]
+                for c in range(n):
+                    acc += tmp[i, c] * phi[j, c]
+                cov[i, j] = acc
+        # kept symmetric: the rounding of P - K H P otherwise grows an antisymmetric part
+        # that, with two channels, took the recursion away within a few hundred steps
+        for i in range(n):
+            for j in range(i + 1, n):
+                mean = 0.5 * (cov[i, j] + cov[j, i])
+                cov[i, j] = mean
+                cov[j, i] = mean
+    return x, m
+
+
+@njit(cache=True, nogil=True)
+def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
+           s_inv_store):  # pragma: no cover  # fmt: skip
+    """Modified Bryson-Frazier smoother.
+
+    lambda_k = H' S_k^-1 nu_k + L_k' lambda_(k+1), L_k = phi (I - K_k H), and
+    x_k|N = x_k|k-1 + P_k lambda_k (no inverse of P is needed). Steady state
+    (``closed_loop`` = L, ``p_pred``, ``s_inv``) after the first ``p_store.shape[0]``
+    samples, whose own K_k, P_k and S_k^-1 are stored.
+    """
+    n_steps, n = x_pred.shape
+    p = hm.shape[0]
+    m = p_store.shape[0]
+    lam = np.zeros(n)
+    nxt = np.zeros(n)
+    w = np.zeros(n)
+    weighted = np.zeros(p)
+    kw = np.zeros(p)
+    for k in range(n_steps - 1, -1, -1):
+        for a in range(p):
+            acc = 0.0
+            for b in range(p):
+                acc += (s_inv[a, b] if k >= m else s_inv_store[k, a, b]) * innov[k, b]
+            weighted[a] = acc
+        if k >= m:
+            for i in range(n):
+                acc = 0.0
+                for a in range(p):
+                    acc += hm[a, i] * weighted[a]
+                for j in range(n):
+                    acc += closed_loop[j, i] * lam[j]
+                nxt[i] = acc
+        else:
+            # L_k' lam = (I - K_k H)' phi' lam = w - H' (K_k' w), w = phi' lam
+            for i in range(n):
+                acc = 0.0
+                for j in range(n):
+                    acc += phi[j, i] * lam[j]
+                w[i] = acc
+            for a in range(p):
+                acc = 0.0
+                for i in range(n):
+                    acc += gains[k, i, a] * w[i]
+                kw[a] = acc
+            for i in range(n):
+                acc = w[i]
+                for a in range(p):
+                    acc += hm[a, i] * (weighted[a] - kw[a])
+                nxt[i] = acc
+        for i in range(n):
+            lam[i] = nxt[i]
+        for i in range(n):
+            acc = x_pred[k, i]
+            if k >= m:
+                for j in range(n):
+                    acc += p_pred[i, j] * lam[j]
+            else:
+                for j in range(n):
+                    acc += p_store[k, i, j] * lam[j]
+            x_smooth[k, i] = acc
