@@ -16,6 +16,7 @@ FOLDERS = (
     "sroubek-iri-profiles",
     "mo-asmo-profile-iri737b",
     "opencrg-belgian-block",
+    "riva-golden-car-synthetic",
 )
 
 
