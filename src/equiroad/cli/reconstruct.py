@@ -105,6 +105,18 @@ def reconstruct(
             "TARGET=COLUMN names a target's channel.",
         ),
     ] = None,
+    validate: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--validate",
+            help="Held-out check: a measured response that is not a target (accel_sprung, "
+            "suspension_deflection, tyre_force, accel_unsprung), or NAME=COLUMN; repeatable.",
+        ),
+    ] = None,
+    damage_slope: Annotated[
+        float,
+        typer.Option("--damage-slope", help="Basquin slope of --validate's pseudo-damage ratio."),
+    ] = 5.0,
     target: Annotated[
         list[str] | None,
         typer.Option(
@@ -201,6 +213,7 @@ def reconstruct(
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     models = load_models_or_default(model)
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
+    validate_channels = _validate_from_flags(validate, damage_slope)
     if paper:
         if method not in (None, "vrpc"):
             raise InputError(f"--paper: is method vrpc, not {method!r}")
@@ -228,7 +241,7 @@ def reconstruct(
             measured, column, all_channels, units, resample, models, file_format, method,
             progress=lambda done, total: update("reconstruct", done, total),
             conditioning=conditioning, targets=targets, target_columns=target_columns,
-            **options,
+            validate_channels=validate_channels, damage_slope=damage_slope, **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():
@@ -256,6 +269,14 @@ def reconstruct(
                 f"peak to peak {entry['excitation_ptp_m'] * 1e3:.4g} mm"
                 f"{', DRIFT' if entry['drift'] else ''}"
             )
+        for entry in summary["channels"]:
+            for name, v in (entry.get("validation") or {}).items():
+                band = v["in_band_error_pct"]
+                typer.echo(
+                    f"  held out {name}: RMS error {v['rms_error']:.4g}, correlation "
+                    f"{v['correlation']:.4f}, in band {'-' if band is None else f'{band:.3g} %'}, "
+                    f"damage ratio {v['damage_ratio']:.3g} (slope {damage_slope:g})"
+                )
     if any(_rpc_failed(c.reconstruction) for c in result.channels):
         raise typer.Exit(1)
 
@@ -273,6 +294,27 @@ def _noise_flag(noise: str | None) -> Any:
             raise InputError(f"--noise: {part!r} is not TARGET=VALUE")
         levels[key.strip()] = value.strip()
     return levels
+
+
+def _validate_from_flags(validate: list[str] | None, slope: float) -> dict[str, str] | None:
+    """``{response: column}`` from --validate NAME or NAME=COLUMN."""
+    from equiroad.errors import InputError
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
+    if not (slope > 0 and slope < 1e3):
+        raise InputError(f"--damage-slope: must be a positive number, got {slope!r}")
+    if not validate:
+        return None
+    out = {}
+    for entry in validate:
+        name, _, column = entry.partition("=")
+        name = name.strip()
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"--validate: unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
+            )
+        out[name] = column.strip() or name
+    return out
 
 
 def _targets_from_flags(target, column, all_channels):

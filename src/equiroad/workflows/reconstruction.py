@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.analysis.excitations import fade_ends
+from equiroad.analysis.fatigue import DEFAULT_DAMAGE_SLOPE
 from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
@@ -65,11 +66,15 @@ class ChannelResult:
     resimulated_error_m_s2 : float or None
         RMS (m/s^2) of the measurement minus the model driven open loop by the estimate
         (:func:`resimulated_error`); None for a protocol model.
+    validation : dict or None
+        The held-out check (:func:`equiroad.methods.validation.validate`): channel ->
+        ``rms_error``, ``correlation``, ``in_band_error_pct``, ``damage_ratio``.
     """
 
     name: str
     reconstruction: Reconstruction
     resimulated_error_m_s2: float | None = None
+    validation: dict[str, dict[str, float]] | None = None
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -94,6 +99,8 @@ class ChannelResult:
         )
         out["drift"] = self.drift
         out["implausible"] = self.implausibilities()
+        if self.validation is not None:
+            out["validation"] = self.validation
         targets = rec.parameters.get("targets")
         if targets:
             # the "accel" figures above are of the first target, in its own unit
@@ -362,6 +369,8 @@ def reconstruct_recording(
     conditioning: Conditioning | None = None,
     targets: Sequence[str] | None = None,
     target_columns: Mapping[str, str] | None = None,
+    validate_channels: Mapping[str, str] | None = None,
+    damage_slope: float = DEFAULT_DAMAGE_SLOPE,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -399,6 +408,12 @@ def reconstruct_recording(
         channel is a wheel acceleration of its own.
     target_columns : mapping, optional
         Target name -> channel name, where a channel is not named as its target.
+    validate_channels : mapping, optional
+        Response name -> channel name of measured channels that were not targets, each
+        re-simulated from the estimate and compared (the held-out check) for the first
+        (or only) reconstruction.
+    damage_slope : float
+        Basquin slope of the validation's pseudo-damage ratio.
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -417,10 +432,11 @@ def reconstruct_recording(
     estimator(method).make_options(options)  # an unknown option fails before any work
     check_units(units)
     if names != ("accel_unsprung",) or target_columns:
-        return _reconstruct_targets(
+        result = _reconstruct_targets(
             path, names, dict(target_columns or {}), resample_hz, models, file_format, method,
             progress, conditioning, start, options,
         )  # fmt: skip
+        return _validated(result, path, file_format, resample_hz, validate_channels, damage_slope)
     recording = read_recording(path, file_format)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
@@ -443,13 +459,37 @@ def reconstruct_recording(
         )  # fmt: skip
         results.append(ChannelResult(ch.name, rec, resimulated_error(rec)))
         done += ch.values.size
-    return RecordingReconstruction(
+    result = RecordingReconstruction(
         Path(path),
         channels[0].time,
         tuple(results),
         method,
         dict(options),
         _time.perf_counter() - start,
+    )
+    return _validated(result, path, file_format, resample_hz, validate_channels, damage_slope)
+
+
+def _validated(result, path, file_format, resample_hz, validate_channels, damage_slope):
+    """``result`` with the held-out check of its first channel, when channels are given."""
+    if not validate_channels:
+        return result
+    from equiroad.methods.validation import validate
+
+    recording = read_recording(path, file_format)
+    names = list(validate_channels)
+    channels = common_time_base(
+        select_channels(recording, [validate_channels[n] for n in names], False), resample_hz,
+        path,
+    )  # fmt: skip
+    held_out = {
+        n: response_to_si(ch.values, ch.unit, n, f"{path}: channel {ch.name!r}")
+        for n, ch in zip(names, channels, strict=True)
+    }
+    first = result.channels[0]
+    checked = validate(first.reconstruction, held_out, damage_slope)
+    return dataclasses.replace(
+        result, channels=(dataclasses.replace(first, validation=checked), *result.channels[1:])
     )
 
 
