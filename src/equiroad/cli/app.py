@@ -57,6 +57,10 @@ COMMANDS: dict[str, CommandEntry] = {
         "equiroad.cli.reconstruct",
         "Reconstruct the excitation from wheel accelerations, or other responses (--target).",
     ),
+    "identify": CommandEntry(
+        "equiroad.cli.identify",
+        "Identify the quarter car (k1, k2, c, u, ct per unit sprung mass) from measurements.",
+    ),
     "verify": CommandEntry(
         "equiroad.cli.verify",
         "Run the paper's Section 4 verification (sines 1/5/12/25 Hz, chirp 0.1-30 Hz).",

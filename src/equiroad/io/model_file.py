@@ -11,6 +11,7 @@ from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
+    "golden_car_text",
     "load_model",
     "load_model_or_default",
     "load_models",
@@ -129,3 +130,22 @@ def load_models_or_default(path: str | Path | None) -> dict:
         The file.
     """
     return {"default": QuarterCar.paper()} if path is None else load_models(path)
+
+
+def golden_car_text(parameters: dict[str, float], comments: list[str] | None = None) -> str:
+    """A model file's text with a ``[golden_car]`` table (``k1``, ``k2``, ``c``, ``u``,
+    ``ct`` and, when given, ``sprung_mass``), ``#`` comment lines first.
+
+    Parameters
+    ----------
+    parameters : dict
+        The normalised parameters, and optionally ``sprung_mass`` (kg).
+    comments : list of str, optional
+        Lines for the file's head (what was fitted, from what).
+    """
+    lines = [f"# {c}" for c in comments or []]
+    lines.append("[golden_car]")
+    for key in ("k1", "k2", "c", "u", "ct", "sprung_mass"):
+        if key in parameters:
+            lines.append(f"{key} = {float(parameters[key])!r}")
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,73 @@
+"""``equiroad identify``: the car's parameters per unit sprung mass, from measurements."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, output_help
+
+__all__ = ["identify"]
+
+app = command_app()
+
+
+@app.command()
+def identify(
+    measured: Annotated[Path, typer.Argument(help="Recording with the measured responses.")],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help=output_help("Model file to write (.toml)."))
+    ],
+    excitation: Annotated[
+        Path | None,
+        typer.Option("--excitation", help="The known excitation (time, excitation in m)."),
+    ] = None,
+    target: Annotated[
+        list[str] | None,
+        typer.Option("--target", help="Response to use (repeatable) [every one the file has]."),
+    ] = None,
+    column: Annotated[
+        list[str] | None, typer.Option("--column", help="TARGET=COLUMN: a response's channel.")
+    ] = None,
+    prior: Annotated[
+        Path | None,
+        typer.Option("--prior", help="Model file for what the data cannot give [Golden Car]."),
+    ] = None,
+    sprung_mass: Annotated[
+        float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
+    ] = None,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Identify the quarter car (k1, k2, c, u, ct per unit sprung mass) from measurements."""
+    from equiroad.errors import InputError
+    from equiroad.io.atomic import check_output_path
+    from equiroad.methods.identification import IdentificationFailed
+    from equiroad.workflows.identification import identify_to
+
+    check_output_path(output, overwrite=force, inputs=(measured,))
+    columns = {}
+    for entry in column or []:
+        key, sep, value = entry.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InputError(f"--column {entry}: give TARGET=COLUMN")
+        columns[key.strip()] = value.strip()
+    try:
+        result, summary = identify_to(measured, output, excitation, target, columns, prior,
+                                      sprung_mass)  # fmt: skip
+    except IdentificationFailed as exc:
+        typer.echo(f"equiroad: identify failed: {exc}", err=True)
+        raise typer.Exit(1) from None
+    if as_json:
+        emit_json(summary)
+        return
+    typer.echo(f"wrote {output} (from {', '.join(result.responses)})")
+    for key in ("k1", "k2", "c", "u", "ct", "sprung_mass"):
+        if key not in result.parameters:
+            continue
+        how = "fitted" if key in result.fitted else "assumed"
+        error = f" ± {result.std_errors[key]:.3g}" if key in result.fitted else ""
+        typer.echo(f"  {key:12s} {result.parameters[key]:.6g}{error} ({how})")
+    typer.echo(f"  residual {result.residual:.3g} (weighted RMS, relative)")

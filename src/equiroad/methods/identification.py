@@ -1,0 +1,391 @@
+"""The quarter car identified from measurements: its parameters per unit sprung mass.
+
+Kinematic signals (accelerations, travel, the road) fix the model only up to a mass
+scale, so what is fitted is the Golden-Car form k1 = k_t/M, k2 = k_s/M, c = c_s/M,
+u = m/M and ct = c_t/M (:meth:`~equiroad.models.quarter_car.QuarterCar.from_normalised`);
+a tyre-force channel fixes M as well.
+
+- **Known excitation** (a rig run, a known road, a simulated pair): each response's
+  frequency response to the excitation is estimated (H1, Welch) and the model's fitted
+  to it by weighted least squares over the band: residuals relative to the measured
+  response, weighted by the coherence, gamma^2 / (1 - gamma^2) (the inverse of the H1
+  estimate's relative variance, Bendat and Piersol), in log parameters within physical
+  bounds; then refined in the time domain, the model simulated with the excitation and
+  its responses fitted to the measured ones (each scaled by its RMS, after the first
+  :data:`SETTLE_S`). Standard errors come from that fit's Jacobian and residual (white
+  measurement noise), and the correlations from the same covariance.
+- **Wheel and body accelerations only** (no road): the body's transmissibility
+  a_M / a_m = (c s + k2) / (s^2 + c s + k2) gives k2 and c; the others are taken from a
+  prior (the Golden Car by default) and reported as assumed.
+
+Bad input is refused with the parameter named: too short a record, too little coherence
+in the band, parameters the data cannot tell apart (a rank-deficient Jacobian: named),
+and a fit that ends on a bound.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+from equiroad.analysis.spectra import transfer_h1
+from equiroad.errors import EquiroadError, InputError
+from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, RESPONSE_NAMES, QuarterCar
+
+__all__ = [
+    "IDENTIFY_BAND_HZ",
+    "MIN_COHERENCE",
+    "MIN_DURATION_S",
+    "IdentificationFailed",
+    "Identified",
+    "identify",
+]
+
+#: The band (Hz) the frequency responses are fitted over (capped at 0.4 fs).
+IDENTIFY_BAND_HZ = (0.5, 30.0)
+#: Shortest record (s): a few dozen Welch segments of 4 s.
+MIN_DURATION_S = 30.0
+#: Least median coherence in the band for a response to be used.
+MIN_COHERENCE = 0.5
+#: Seconds left out of the time-domain residual (a record's start transient).
+SETTLE_S = 3.0
+#: Physical bounds of the normalised parameters (a passenger car to a truck corner).
+BOUNDS = {
+    "k1": (50.0, 5000.0), "k2": (5.0, 500.0), "c": (0.2, 60.0), "u": (0.02, 0.6),
+    "ct": (0.0, 20.0), "sprung_mass": (10.0, 20000.0),
+}  # fmt: skip
+_SEGMENT_S = 4.0
+
+
+class IdentificationFailed(EquiroadError):
+    """The fit did not give a model one can trust (exit code 1): it ended on a bound or
+    the data cannot tell some parameters apart."""
+
+
+@dataclass(frozen=True)
+class Identified:
+    """An identified quarter car.
+
+    Attributes
+    ----------
+    parameters : dict
+        ``k1``, ``k2``, ``c``, ``u``, ``ct`` (per unit sprung mass), and ``sprung_mass``
+        (kg) when a force fixed it or it was given.
+    std_errors : dict
+        Standard errors of the fitted ones (same keys; 0 for assumed ones).
+    correlations : dict
+        ``"a/b"`` -> correlation of two fitted estimates.
+    fitted, assumed : list of str
+        Which parameters the data gave and which a prior did.
+    residual : float
+        The fit's weighted RMS relative residual (1 = as large as the response).
+    responses : list of str
+        The responses used.
+    frf : dict
+        Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), for a figure.
+    model : QuarterCar
+        The model (SI with ``sprung_mass``, else per unit sprung mass).
+    """
+
+    parameters: dict[str, float]
+    std_errors: dict[str, float]
+    correlations: dict[str, float]
+    fitted: list[str]
+    assumed: list[str]
+    residual: float
+    responses: list[str]
+    frf: dict[str, dict[str, Any]] = field(repr=False)
+    model: QuarterCar = field(repr=False)
+
+    def summary(self) -> dict[str, Any]:
+        """Plain data (the JSON of ``equiroad identify``)."""
+        return {
+            "parameters": dict(self.parameters), "std_errors": dict(self.std_errors),
+            "correlations": dict(self.correlations), "fitted": list(self.fitted),
+            "assumed": list(self.assumed), "residual": self.residual,
+            "responses": list(self.responses),
+        }  # fmt: skip
+
+
+def _car(values: Mapping[str, float], sprung_mass: float | None) -> QuarterCar:
+    normalised = {k: float(values[k]) for k in NORMALISED_KEYS}
+    return QuarterCar.from_normalised(**normalised, sprung_mass=sprung_mass or 1.0)
+
+
+def _checked_record(signals: Mapping[str, np.ndarray], fs: float) -> int:
+    sizes = {np.asarray(v).size for v in signals.values()}
+    if len(sizes) != 1:
+        raise InputError(f"the channels have different lengths: {sorted(sizes)}", "measured")
+    n = sizes.pop()
+    if n / fs < MIN_DURATION_S:
+        raise InputError(
+            f"{n / fs:.3g} s is too short to identify a car (at least {MIN_DURATION_S:g} s)",
+            "measured",
+        )
+    for name, values in signals.items():
+        if not np.all(np.isfinite(values)):
+            raise InputError(f"{name}: has non-finite samples", "measured")
+    return n
+
+
+def _band(fs: float) -> tuple[float, float]:
+    return IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
+
+
+def identify(
+    measured: Mapping[str, np.ndarray],
+    fs: float,
+    excitation: np.ndarray | None = None,
+    prior: QuarterCar | None = None,
+    sprung_mass: float | None = None,
+) -> Identified:
+    """Identify the quarter car's normalised parameters from measurements.
+
+    Parameters
+    ----------
+    measured : mapping
+        Response name (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`) -> its
+        history in SI, on uniform samples.
+    fs : float
+        Sample rate (Hz).
+    excitation : ndarray, optional
+        The known excitation h (m) on the same samples; without it only the body's
+        transmissibility is used (``accel_unsprung`` and ``accel_sprung`` needed).
+    prior : QuarterCar, optional
+        Where the parameters the data cannot give come from (the Golden Car by default).
+    sprung_mass : float, optional
+        M (kg) for an SI model; fitted instead when ``tyre_force`` is measured.
+
+    Returns
+    -------
+    Identified
+
+    Raises
+    ------
+    InputError
+        Too short a record, unknown or missing channels, too little coherence.
+    IdentificationFailed
+        A fit on a bound, or parameters the data cannot tell apart (named).
+    """
+    unknown = [k for k in measured if k not in RESPONSE_NAMES]
+    if unknown:
+        raise InputError(
+            f"unknown response {unknown[0]!r}; choose from: {', '.join(RESPONSE_NAMES)}",
+            "measured",
+        )
+    if not measured:
+        raise InputError("give at least one measured response", "measured")
+    signals = {k: np.asarray(v, dtype=float) for k, v in measured.items()}
+    if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
+        raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
+    prior_values = prior.normalised() if prior is not None else dict(GOLDEN_CAR)
+    if excitation is None:
+        return _from_transmissibility(signals, fs, prior_values, sprung_mass)
+    h = np.asarray(excitation, dtype=float)
+    _checked_record({**signals, "excitation": h}, fs)
+    return _from_known_excitation(signals, h, fs, prior_values, sprung_mass)
+
+
+def _measured_frfs(h, signals, fs):
+    low, high = _band(fs)
+    frfs = {}
+    for name, y in signals.items():
+        f, h1, coherence = transfer_h1(h, y, fs, segment_s=_SEGMENT_S)
+        band = (f >= low) & (f <= high)
+        if np.median(coherence[band]) < MIN_COHERENCE:
+            raise InputError(
+                f"{name}: median coherence {np.median(coherence[band]):.2f} with the "
+                f"excitation in {low:g}-{high:g} Hz (at least {MIN_COHERENCE:g})", "measured",
+            )  # fmt: skip
+        gamma = np.clip(coherence[band], 0.0, 0.999)
+        frfs[name] = (f[band], h1[band], gamma / (1.0 - gamma))
+    return frfs
+
+
+def _from_known_excitation(signals, h, fs, prior_values, sprung_mass):
+    frfs = _measured_frfs(h, signals, fs)
+    names = list(NORMALISED_KEYS)
+    with_mass = "tyre_force" in signals
+    if with_mass:
+        names.append("sprung_mass")
+    start = {**prior_values, "sprung_mass": sprung_mass or 500.0}
+    start["ct"] = max(start.get("ct", 0.0), 0.05)  # the log parameter needs it above 0
+    x0 = np.log([min(max(start[k], BOUNDS[k][0] * 1.01 + 1e-6), BOUNDS[k][1] * 0.99)
+                 for k in names])  # fmt: skip
+    lower = np.log([max(BOUNDS[k][0], 1e-4) for k in names])
+    upper = np.log([BOUNDS[k][1] for k in names])
+
+    def residuals(logs):
+        values = dict(zip(names, np.exp(logs), strict=True))
+        car = _car(values, values.get("sprung_mass", sprung_mass))
+        parts = []
+        for name, (f, measured_frf, weight) in frfs.items():
+            model_frf = car.frequency_response(f)[name]
+            relative = (model_frf - measured_frf) / np.abs(measured_frf)
+            w = np.sqrt(weight / np.sum(weight))
+            parts += [w * relative.real, w * relative.imag]
+        return np.concatenate(parts)
+
+    fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
+                                 xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)  # fmt: skip
+    # refined in the time domain: the spectral estimate carries Welch's leakage bias near
+    # the resonances (measured 0.3-2 % noise-free), the responses themselves do not
+    from equiroad.models.simulate import simulate
+
+    settle = min(round(SETTLE_S * fs), h.size // 4)
+    scale = {k: float(np.std(v[settle:])) or 1.0 for k, v in signals.items()}
+    count = h.size - settle
+
+    def time_residuals(logs):
+        values = dict(zip(names, np.exp(logs), strict=True))
+        car = _car(values, values.get("sprung_mass", sprung_mass))
+        sim = simulate(h, fs, car)
+        return np.concatenate([
+            (getattr(sim, k)[settle:] - v[settle:]) / (scale[k] * math.sqrt(count))
+            for k, v in signals.items()
+        ])  # fmt: skip
+
+    x_frf = np.clip(fit.x, lower + 1e-9, upper - 1e-9)
+    refined = optimize.least_squares(time_residuals, x_frf, bounds=(lower, upper),
+                                     x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-12,
+                                     max_nfev=200)  # fmt: skip
+    return _result(refined, names, frfs, sprung_mass, fitted=names, assumed=[],
+                   prior_values=prior_values, residuals=time_residuals)  # fmt: skip
+
+
+def _from_transmissibility(signals, fs, prior_values, sprung_mass):
+    need = [k for k in ("accel_unsprung", "accel_sprung") if k not in signals]
+    if need:
+        raise InputError(
+            f"without the excitation, the wheel and body accelerations are needed (no {need[0]})",
+            "measured",
+        )  # fmt: skip
+    _checked_record(signals, fs)
+    wheel, body = signals["accel_unsprung"], signals["accel_sprung"]
+    low, high = _band(fs)
+    f, h1, coherence = transfer_h1(wheel, body, fs, segment_s=_SEGMENT_S)
+    band = (f >= low) & (f <= high)
+    if np.median(coherence[band]) < MIN_COHERENCE:
+        raise InputError(
+            f"accel_sprung: median coherence {np.median(coherence[band]):.2f} with the wheel "
+            f"in {low:g}-{high:g} Hz (at least {MIN_COHERENCE:g})", "measured",
+        )  # fmt: skip
+    gamma = np.clip(coherence[band], 0.0, 0.999)
+    frfs = {"transmissibility": (f[band], h1[band], gamma / (1.0 - gamma))}
+    names = ["k2", "c"]
+    x0 = np.log([prior_values["k2"], max(prior_values["c"], 0.5)])
+    lower = np.log([BOUNDS[k][0] for k in names])
+    upper = np.log([BOUNDS[k][1] for k in names])
+
+    def residuals(logs):
+        k2, c = np.exp(logs)
+        fb, measured_frf, weight = frfs["transmissibility"]
+        s = 2j * np.pi * fb
+        model_frf = (c * s + k2) / (s**2 + c * s + k2)
+        relative = (model_frf - measured_frf) / np.abs(measured_frf)
+        w = np.sqrt(weight / np.sum(weight))
+        return np.concatenate([w * relative.real, w * relative.imag])
+
+    fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
+                                 xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
+    # refined in the time domain, as for a known excitation: the measured wheel
+    # acceleration through the transmissibility (first-order hold) against the body's
+    from scipy import signal as sig
+
+    settle = min(round(SETTLE_S * fs), wheel.size // 4)
+    scale = (float(np.std(body[settle:])) or 1.0) * math.sqrt(wheel.size - settle)
+
+    def time_residuals(logs):
+        k2, c = np.exp(logs)
+        num, den, _ = sig.cont2discrete(([c, k2], [1.0, c, k2]), 1.0 / fs, method="foh")
+        predicted = sig.lfilter(np.ravel(num), den, wheel)
+        return (predicted[settle:] - body[settle:]) / scale
+
+    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
+                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
+                                     ftol=1e-12, gtol=1e-12, max_nfev=200)  # fmt: skip
+    assumed = [k for k in NORMALISED_KEYS if k not in names]
+    return _result(refined, names, frfs, sprung_mass, fitted=names, assumed=assumed,
+                   prior_values=prior_values, residuals=time_residuals)  # fmt: skip
+
+
+def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
+    """1 + 2 sum of the residual's autocorrelation up to its first lag below 0.05."""
+    r = residual - residual.mean()
+    power = float(np.dot(r, r))
+    if power == 0 or r.size < 10:
+        return 1.0
+    spectrum = np.fft.rfft(r, 2 * r.size)
+    rho = np.fft.irfft(np.abs(spectrum) ** 2)[: min(max_lag, r.size // 4)] / power
+    below = np.nonzero(rho[1:] < 0.05)[0]
+    last = int(below[0]) + 1 if below.size else rho.size
+    return max(1.0, 1.0 + 2.0 * float(np.sum(rho[1:last])))
+
+
+def _result(fit, names, frfs, sprung_mass, fitted, assumed, prior_values, residuals):
+    values = dict(zip(names, np.exp(fit.x), strict=True))
+    lower, upper = fit.active_mask < 0, fit.active_mask > 0
+    # tyre damping at its floor is a car without it (the Golden Car has none), not a fit
+    # that failed
+    on_bound = [n for n, lo, hi in zip(names, lower, upper, strict=True)
+                if hi or (lo and n != "ct")]  # fmt: skip
+    if "ct" in names and lower[names.index("ct")]:
+        values["ct"] = 0.0
+    if on_bound:
+        raise IdentificationFailed(
+            f"the fit of {', '.join(on_bound)} ended on its bound "
+            f"({', '.join(f'{n} = {values[n]:.4g}' for n in on_bound)}): the data do not "
+            "determine it, or the car is outside the physical range"
+        )
+    jac = fit.jac
+    dof = max(jac.shape[0] - jac.shape[1], 1)
+    sigma2 = float(np.sum(fit.fun**2)) / dof
+    singular = np.linalg.svd(jac, compute_uv=False)
+    if singular[-1] < 1e-9 * singular[0]:
+        _, _, vt = np.linalg.svd(jac)
+        null = np.abs(vt[-1])
+        involved = [names[i] for i in np.argsort(null)[::-1] if null[i] > 0.3]
+        raise IdentificationFailed(
+            f"the data cannot tell {', '.join(involved)} apart (the fit's Jacobian is rank "
+            "deficient): give a response that sees them, or fix them with --prior"
+        )
+    # the residual of a time-domain fit is coloured (noise through the model): its
+    # samples are worth fewer independent ones, n / (1 + 2 sum rho_k)
+    cov_log = sigma2 * _correlation_factor(fit.fun) * np.linalg.inv(jac.T @ jac)
+    std_log = np.sqrt(np.diag(cov_log))
+    parameters = {k: float(prior_values.get(k, 0.0)) for k in NORMALISED_KEYS}
+    std_errors = {k: 0.0 for k in NORMALISED_KEYS}
+    for i, name in enumerate(names):
+        parameters[name] = float(values[name])
+        std_errors[name] = float(values[name] * std_log[i])  # d exp(x) = exp(x) dx
+    correlations = {}
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            correlations[f"{names[i]}/{names[j]}"] = float(
+                cov_log[i, j] / (std_log[i] * std_log[j])
+            )
+    mass = parameters.get("sprung_mass", sprung_mass)
+    if "sprung_mass" not in names and sprung_mass is not None:
+        parameters["sprung_mass"] = float(sprung_mass)
+    car = _car(parameters, mass)
+    frf_figure = {}
+    for name, (f, measured_frf, _) in frfs.items():
+        if name == "transmissibility":
+            s = 2j * np.pi * f
+            model = (parameters["c"] * s + parameters["k2"]) / (
+                s**2 + parameters["c"] * s + parameters["k2"]
+            )
+        else:
+            model = car.frequency_response(f)[name]
+        frf_figure[name] = {"frequency_hz": f, "measured": measured_frf, "model": model}
+    return Identified(
+        parameters=parameters, std_errors=std_errors, correlations=correlations,
+        fitted=list(fitted), assumed=list(assumed),
+        residual=float(np.sqrt(np.mean(fit.fun**2) * fit.fun.size / 2)),
+        responses=[n for n in frfs], frf=frf_figure, model=car,
+    )  # fmt: skip

@@ -1,0 +1,109 @@
+"""``equiroad identify``: read measurements, identify the car, write a model file."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.atomic import atomic_write
+from equiroad.io.formats import read_recording
+from equiroad.io.model_file import golden_car_text, load_model
+from equiroad.io.units import LENGTH, response_to_si, to_si
+from equiroad.methods.identification import Identified, identify
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+from equiroad.workflows.reconstruction import common_time_base, select_channels
+
+__all__ = ["identify_to"]
+
+
+def identify_to(
+    measured_path: str | Path,
+    output: str | Path,
+    excitation_path: str | Path | None = None,
+    targets: Sequence[str] | None = None,
+    columns: Mapping[str, str] | None = None,
+    prior_path: str | Path | None = None,
+    sprung_mass: float | None = None,
+) -> tuple[Identified, dict[str, Any]]:
+    """Identify the car from a recording (and the known excitation) and write its model.
+
+    Parameters
+    ----------
+    measured_path : str or Path
+        A recording with response channels (named as ``simulate`` writes them, or mapped
+        by ``columns``).
+    output : str or Path
+        The model file (TOML, a ``[golden_car]`` table) to write.
+    excitation_path : str or Path, optional
+        A recording with ``excitation`` (m) on the same samples: the known excitation.
+    targets : sequence of str, optional
+        The responses to use (default: every response channel the file has).
+    columns : mapping, optional
+        Response name -> channel name.
+    prior_path : str or Path, optional
+        A model file for the parameters the data cannot give (Golden Car by default).
+    sprung_mass : float, optional
+        M (kg) for an SI model.
+
+    Returns
+    -------
+    (Identified, dict)
+        The identification and the summary (``--json``).
+    """
+    columns = dict(columns or {})
+    recording = read_recording(measured_path)
+    available = {ch.name for ch in recording.channels}
+    if targets:
+        names = list(targets)
+    else:
+        names = [n for n in RESPONSE_NAMES if columns.get(n, n) in available]
+    if not names:
+        raise InputError(
+            f"{measured_path}: no response channel ({', '.join(RESPONSE_NAMES)}); name them "
+            "with --target and --column TARGET=COLUMN"
+        )
+    for name in names:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"--target: unknown {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
+            )
+    channels = common_time_base(
+        select_channels(recording, [columns.get(n, n) for n in names], False), None, measured_path
+    )  # fmt: skip
+    measured = {
+        n: response_to_si(ch.values, ch.unit, n, f"{measured_path}: channel {ch.name!r}")
+        for n, ch in zip(names, channels, strict=True)
+    }
+    fs = channels[0].fs
+    excitation = None
+    if excitation_path is not None:
+        road = read_recording(excitation_path)
+        (channel,) = select_channels(road, ["excitation"], False)
+        if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
+            raise InputError(
+                f"{excitation_path}: excitation has {channel.values.size} samples at "
+                f"{channel.fs:g} Hz, the measurement {channels[0].values.size} at {fs:g} Hz"
+            )
+        excitation = to_si(channel.values, channel.unit, LENGTH, "a length",
+                           f"{excitation_path}: channel 'excitation'")  # fmt: skip
+    prior = load_model(prior_path) if prior_path is not None else None
+    if prior is not None and not isinstance(prior, QuarterCar):
+        raise InputError(f"{prior_path}: the prior must be a linear quarter car")
+    result = identify(measured, fs, excitation, prior, sprung_mass)
+    out = Path(output)
+    comments = [
+        "identified by equiroad identify from "
+        + str(measured_path)
+        + (f" and {excitation_path}" if excitation_path else ""),
+        f"fitted: {', '.join(result.fitted)}; assumed (prior): {', '.join(result.assumed) or '-'}",
+        "standard errors: " + ", ".join(f"{k} {result.std_errors[k]:.3g}" for k in result.fitted),
+    ]
+    with atomic_write(out) as handle:
+        handle.write(golden_car_text(result.parameters, comments))
+    summary = result.summary() | {"output": str(out), "fs_hz": fs,
+                                  "samples": int(np.asarray(channels[0].values).size)}  # fmt: skip
+    return result, summary
