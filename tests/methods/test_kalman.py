@@ -159,3 +159,33 @@ def test_bad_options_are_named():
     assert err.value.parameter == "highpass_hz"
     with pytest.raises(InputError, match="measured or prior"):
         equiroad.reconstruct(np.zeros(1000), 1000.0, method="kalman", level="both")
+
+
+@pytest.mark.slow
+def test_the_excitation_std_is_calibrated():
+    """Monte Carlo: 20 records of 30 s at 500 Hz drawn from the smoother's own road and
+    car model (wheel and body, 2 % noise, q estimated): the share of samples whose error
+    is within 1 and 2 of the reported standard deviations. Measured 71.1 % and 98.7 %
+    (68.3 % and 95.4 % for a Gaussian)."""
+    fs, car = 500.0, equiroad.QuarterCar.paper()
+    n = round(30 * fs)
+    f, l_vec, _ = kalman.augmented_model(car, 2 * np.pi * 60.0)
+    phi, qd = kalman.discretise(f, l_vec, 1.0, 1 / fs)
+    names = ("accel_unsprung", "accel_sprung")
+    hm = kalman.measurement_rows(car, names)
+    root, start = np.linalg.cholesky(qd), np.linalg.cholesky(kalman._stationary(phi, qd))
+    within = []
+    for seed in range(20):
+        rng = np.random.default_rng(seed)
+        x, states = start @ rng.standard_normal(6), np.empty((n, 6))
+        for k in range(n):
+            states[k] = x
+            x = phi @ x + root @ rng.standard_normal(6)
+        clean = states @ hm.T
+        sigma = 0.02 * np.std(clean, axis=0)
+        y = clean + sigma * rng.standard_normal(clean.shape)
+        rec = kalman.kalman_smoother(y, fs, car, noise=list(sigma), target=names, level="prior")
+        ratio = np.abs(rec.excitation - states[:, 4]) / rec.details["excitation_std"]
+        within.append((np.mean(ratio < 1.0), np.mean(ratio < 2.0)))
+    one, two = np.mean(within, axis=0)
+    assert 0.63 < one < 0.75 and 0.92 < two < 0.99, (one, two)

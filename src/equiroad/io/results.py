@@ -29,6 +29,7 @@ __all__ = ["DRIVE_FORMAT", "RESULT_UNITS", "write_reconstructions"]
 #: Units of the reconstruction's columns.
 RESULT_UNITS = {
     "excitation": "m",
+    "excitation_std": "m",
     "accel_simulated": "m/s2",
     "accel_measured": "m/s2",
 }

@@ -58,6 +58,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy import linalg, optimize
@@ -67,7 +68,7 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
 from equiroad.methods.inverse import causal_inverse
-from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth
+from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth, smoothed_variance
 from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
@@ -343,9 +344,14 @@ def kalman_smoother(
     -------
     Reconstruction
         ``accel_measured`` and ``accel_simulated`` are the first target's measured and
-        smoothed signals (in its unit). ``parameters``: ``q`` (the shaping noise
-        density), ``noise_rms`` (the first target's, given or estimated),
-        ``noise_by_target``, ``noise_estimated``, ``targets``.
+        smoothed signals (in its unit). With ``level="prior"``,
+        ``details["excitation_std"]`` is the smoother's standard deviation of h at each
+        sample (m; P_k|N from the backward information recursion), a column
+        ``excitation_std`` in the output: of the smoother's own h, before any
+        conditioning (so it includes the unobservable level that a low band removes).
+        ``parameters``: ``q`` (the shaping noise density), ``noise_rms`` (the first
+        target's, given or estimated), ``noise_by_target``, ``noise_estimated``,
+        ``targets``.
     """
     model = QuarterCar.paper() if model is None else model
     names = _targets(target)
@@ -437,6 +443,13 @@ def kalman_smoother(
     x_smooth = np.empty((n, 6))
     smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
            s_inv_store)  # fmt: skip
+    details: dict[str, Any] = {}
+    if level == "prior":
+        # the smoother's own standard deviation of h at each sample (module notes)
+        variance = np.empty(n)
+        smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store, 4,
+                          variance)  # fmt: skip
+        details["excitation_std"] = np.sqrt(np.maximum(variance, 0.0))
     if level == "measured":
         wheel_accel = columns[names.index("accel_unsprung")]
         wheel = causal_inverse(wheel_accel, fs, model).preliminary_excitation
@@ -472,6 +485,7 @@ def kalman_smoother(
             "targets": list(names),
         },
         model=model,
+        details=details,
     )
 
 

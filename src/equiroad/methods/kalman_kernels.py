@@ -226,3 +226,70 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
                 for j in range(n):
                     acc += p_store[k, i, j] * lam[j]
             x_smooth[k, i] = acc
+
+
+@njit(cache=True, nogil=True)
+def smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store,
+                      index, out_var):  # pragma: no cover  # fmt: skip
+    """Variance of state ``index`` under the smoother, at every sample (``out_var``).
+
+    Lambda_k = H' S_k^-1 H + L_k' Lambda_(k+1) L_k (backward from 0) and
+    P_k|N = P_k - P_k Lambda_k P_k, with the steady state after the stored start.
+    """
+    n_steps = out_var.shape[0]
+    n = phi.shape[0]
+    p = hm.shape[0]
+    m = p_store.shape[0]
+    lam = np.zeros((n, n))
+    nxt = np.zeros((n, n))
+    lmat = np.zeros((n, n))
+    tmp = np.zeros((n, n))
+    hsh = np.zeros((n, n))
+    column = np.zeros(n)
+    for k in range(n_steps - 1, -1, -1):
+        # L_k = phi (I - K_k H) (the steady closed loop after the start)
+        if k >= m:
+            for i in range(n):
+                for j in range(n):
+                    lmat[i, j] = closed_loop[i, j]
+        else:
+            for i in range(n):
+                for j in range(n):
+                    acc = phi[i, j]
+                    for c in range(n):
+                        kh = 0.0
+                        for a in range(p):
+                            kh += gains[k, c, a] * hm[a, j]
+                        acc -= phi[i, c] * kh
+                    lmat[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for a in range(p):
+                    for b in range(p):
+                        sv = s_inv[a, b] if k >= m else s_inv_store[k, a, b]
+                        acc += hm[a, i] * sv * hm[b, j]
+                hsh[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = 0.0
+                for c in range(n):
+                    acc += lam[i, c] * lmat[c, j]
+                tmp[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                acc = hsh[i, j]
+                for c in range(n):
+                    acc += lmat[c, i] * tmp[c, j]
+                nxt[i, j] = acc
+        for i in range(n):
+            for j in range(n):
+                lam[i, j] = nxt[i, j]
+        # P_k|N[index, index] = P[index, index] - (P Lambda P)[index, index]
+        for c in range(n):
+            column[c] = p_pred[c, index] if k >= m else p_store[k, c, index]
+        quad = 0.0
+        for i in range(n):
+            for j in range(n):
+                quad += column[i] * lam[i, j] * column[j]
+        out_var[k] = column[index] - quad

@@ -114,8 +114,12 @@ class Reconstruction:
         return float(np.std(self.excitation))
 
     def columns(self) -> dict[str, np.ndarray]:
-        """The CSV columns of the stable surface."""
-        return {name: getattr(self, name) for name in RECONSTRUCTION_COLUMNS}
+        """The CSV columns of the stable surface, and ``excitation_std`` (m) where the
+        estimator gives one (kalman with its own level)."""
+        out = {name: getattr(self, name) for name in RECONSTRUCTION_COLUMNS}
+        if "excitation_std" in self.details:
+            out["excitation_std"] = np.asarray(self.details["excitation_std"])
+        return out
 
     def summary(self) -> dict[str, Any]:
         """The figures of this reconstruction as plain data: one definition for the
