@@ -204,3 +204,27 @@ def test_the_default_method_follows_the_model(tmp_path):
     bad.write_text('[reconstruct]\nrecord = "parked"\n')
     with pytest.raises(ConfigError, match=r"bad\.toml: \[reconstruct\]: record: must be"):
         load_config(bad)
+
+
+def test_batch_carries_the_held_out_check_into_the_summary(tmp_path):
+    """``validate`` in the config: each file's first channel re-simulated against its body
+    channel, the figures as columns of summary.csv (validate_<response>_<figure>)."""
+    fs = 500.0
+    t = np.arange(6000) / fs
+    h = 0.003 * np.sin(2 * np.pi * 3 * t) * np.clip(t, 0, 1) * np.clip(t[-1] - t, 0, 1)
+    r = equiroad.simulate(h, fs)
+    src = write_csv(tmp_path / "drive.csv", {"time": t, "accel_unsprung": r.accel_unsprung,
+                                             "body": r.accel_sprung})  # fmt: skip
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\nrecord = "from-rest"\nvalidate = ["accel_sprung=body"]\n'
+                      "damage_slope = 4\n")  # fmt: skip
+    assert main(["batch", str(src), "-o", str(tmp_path / "out"), "--config", str(config)]) == 0
+    lines = (tmp_path / "out" / "summary.csv").read_text().splitlines()
+    header = lines[0].split(",")
+    assert "validate_accel_sprung_in_band_error_pct" in header
+    row = dict(zip(header, lines[1].split(","), strict=True))
+    assert float(row["validate_accel_sprung_correlation"]) > 0.9999
+    assert float(row["validate_accel_sprung_damage_ratio"]) == pytest.approx(1.0, abs=0.01)
+    config.write_text('[reconstruct]\nvalidate = ["body"]\n')
+    with pytest.raises(equiroad.ConfigError, match="validate: unknown response 'body'"):
+        run_batch([src], tmp_path / "out2", config)

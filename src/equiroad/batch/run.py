@@ -31,6 +31,7 @@ import tomllib
 from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
 from pathlib import Path
+from typing import Any
 
 from equiroad.errors import ConfigError, EquiroadError
 from equiroad.io.digest import file_digest
@@ -52,7 +53,7 @@ __all__ = [
 #: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
 RECORDING_KEYS = (
     "method", "columns", "all", "units", "resample_hz", "output_format", "model", "record",
-    "keep_mean", "low_band_hz",
+    "keep_mean", "low_band_hz", "validate", "damage_slope",
 )  # fmt: skip
 #: Options that are Virtual RPC's alone: without a ``method`` they choose it.
 _VRPC_KEYS = ("kp", "ki", "kd", "dt", "loop")
@@ -111,6 +112,13 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
         raise ConfigError(
             f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(writable_format_names())}"
         )
+    settings["validate"] = _validate_setting(p, settings.get("validate"))
+    if settings["validate"] is None:
+        settings.pop("validate")
+    slope = settings.get("damage_slope", 5.0)
+    if isinstance(slope, bool) or not isinstance(slope, (int, float)) or not 0 < slope < 1e3:
+        raise ConfigError(f"{p}: [reconstruct]: damage_slope must be a positive number, "
+                          f"got {slope!r}")  # fmt: skip
     digest = hashlib.sha256(text)
     if "model" in settings:
         if "quarter_car" in doc:
@@ -148,6 +156,28 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
             f"(allowed: {', '.join(allowed)})"
         )
     return settings, digest.hexdigest()
+
+
+def _validate_setting(p: Path, value: Any) -> dict[str, str] | None:
+    """``validate = ["accel_sprung", "tyre_force=FL_force"]`` as ``{response: column}``."""
+    if value is None:
+        return None
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
+    if isinstance(value, str):
+        value = [value]
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise ConfigError(f"{p}: [reconstruct]: validate must be a list of channel names")
+    out = {}
+    for entry in value:
+        name, _, column = entry.partition("=")
+        if name.strip() not in RESPONSE_NAMES:
+            raise ConfigError(
+                f"{p}: [reconstruct]: validate: unknown response {name.strip()!r} "
+                f"(choose from {', '.join(RESPONSE_NAMES)})"
+            )
+        out[name.strip()] = column.strip() or name.strip()
+    return out
 
 
 def run_job(job: dict) -> dict:
@@ -192,6 +222,8 @@ def run_job(job: dict) -> dict:
     units = settings.pop("units", None)
     resample_hz = settings.pop("resample_hz", None)
     kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
+    held_out = settings.pop("validate", None)
+    slope = settings.pop("damage_slope", 5.0)
     try:
         from equiroad.methods.conditioning import Conditioning
 
@@ -199,7 +231,8 @@ def run_job(job: dict) -> dict:
         models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}
         done = reconstruct_recording(
             source, columns, all_channels, units, resample_hz, models,
-            conditioning=conditioning, **settings,
+            conditioning=conditioning, validate_channels=held_out, damage_slope=slope,
+            **settings,
         )  # fmt: skip
         results = list(done.channels)
         named = [(r.name, r.reconstruction) for r in results]
@@ -225,6 +258,8 @@ SUMMARY_COLUMNS = (
     "file", "channel", "duration_s", "rms_accel_error", "rms_excitation",
     "resimulated_accel_error_pct", "excitation_ptp_m", "drift", "status",
 )  # fmt: skip
+#: The held-out check's columns (``validate`` in the config), per validated response.
+VALIDATION_COLUMNS = ("in_band_error_pct", "correlation", "damage_ratio")
 
 
 def batch_row(channel_summary: dict) -> dict:
@@ -250,6 +285,10 @@ def batch_row(channel_summary: dict) -> dict:
         "excitation_ptp_m": channel_summary["excitation_ptp_m"],
         "drift": channel_summary["drift"],
         "status": f"warning: {'; '.join(problems)}" if problems else "ok",
+    } | {
+        f"validate_{name}_{key}": figures[key]
+        for name, figures in (channel_summary.get("validation") or {}).items()
+        for key in VALIDATION_COLUMNS
     }
 
 
@@ -376,7 +415,8 @@ def summary_rows(results: list[dict]) -> list[dict]:
 
 
 def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
-    """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`), atomically.
+    """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`, then any held-out
+    check's ``validate_<response>_<figure>`` columns), atomically.
 
     Parameters
     ----------
@@ -387,13 +427,15 @@ def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
     """
     from equiroad.io.atomic import atomic_write
 
+    extra = sorted({k for row in rows for k in row if k.startswith("validate_")})
+    columns = (*SUMMARY_COLUMNS, *extra)
     with atomic_write(path) as handle:
-        handle.write(",".join(SUMMARY_COLUMNS) + "\n")
+        handle.write(",".join(columns) + "\n")
         for row in rows:
             handle.write(
                 ",".join(
                     f'"{row.get(k, "")}"' if k in ("file", "status") else str(row.get(k, ""))
-                    for k in SUMMARY_COLUMNS
+                    for k in columns
                 )
                 + "\n"
             )
