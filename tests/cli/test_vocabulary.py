@@ -64,7 +64,7 @@ def test_names_as_values_are_case_insensitive(capsys, measured_csv, tmp_path):
 def test_an_option_of_another_method_is_an_error(capsys, measured_csv, tmp_path):
     code, _, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(tmp_path / "a.csv"),
                        "--noise", "3%")  # fmt: skip
-    assert code == 2 and "--noise: does not apply to method 'inverse'" in err
+    assert code == 2 and "--noise: weighs several targets (--target): not for the wheel" in err
     code, _, err = run(capsys, "reconstruct", str(measured_csv), "-o", str(tmp_path / "a.csv"),
                        "--method", "kalman", "--gains", str(tmp_path / "g.json"))  # fmt: skip
     assert code == 2 and "--gains: does not apply to method 'kalman'" in err

@@ -59,11 +59,28 @@ def test_a_mapping_of_several(drive):
     assert _in_band_pct(rec, h) < 0.5
 
 
+@pytest.mark.parametrize(
+    ("target", "bound_pct"),
+    [(("accel_sprung",), 1.5), (("suspension_deflection",), 7.0), (("tyre_force",), 1.5),
+     (("accel_unsprung", "accel_sprung"), 1.5)],
+)  # fmt: skip
+def test_the_inverse_of_any_target(drive, target, bound_pct):
+    """The spectral form with the target's frequency response, channels weighted by their
+    noise. Measured in band (mid-drive, its own 0.3 Hz weight): body 1.08 %, travel
+    5.3 %, tyre force 1.12 %, wheel and body 1.08 % (kalman 0.22 / 0.81 / 0.21 / 0.17 %)."""
+    _, h, measured = drive
+    rec = equiroad.reconstruct(measured, FS, method="inverse", target=target)
+    assert rec.parameters["form"] == "spectral" and rec.parameters["targets"] == list(target)
+    assert _in_band_pct(rec, h) < bound_pct
+
+
 def test_targets_are_checked():
     accel = np.zeros(1000)
     with pytest.raises(InputError, match="cannot use 'accel_sprung'; for these targets use: "
-                       "kalman"):  # fmt: skip
-        equiroad.reconstruct(accel, FS, method="inverse", target="accel_sprung")
+                       "inverse, kalman"):  # fmt: skip
+        equiroad.reconstruct(accel, FS, method="vrpc", target="accel_sprung")
+    with pytest.raises(InputError, match="noise: weighs several targets"):
+        equiroad.reconstruct(accel, FS, method="inverse", noise="1%")
     with pytest.raises(InputError, match="unknown response 'body'"):
         equiroad.reconstruct(accel, FS, target="body")
     with pytest.raises(InputError, match="one column per target"):

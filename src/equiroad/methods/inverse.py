@@ -47,7 +47,7 @@ from equiroad.methods.regularisation import (
     lowpass_weight,
 )
 from equiroad.methods.result import Reconstruction
-from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
 
 __all__ = [
@@ -61,6 +61,7 @@ __all__ = [
     "inverse_state_space",
     "lowpass",
     "model_inverse",
+    "target_inverse",
 ]
 
 #: Padding (s) each side of the spectral form without a low weight of its own.
@@ -127,6 +128,79 @@ def model_inverse(
         parameters={"highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz, "pad_s": pad},
         model=model,
     )
+
+
+def target_inverse(
+    measured: np.ndarray,
+    fs: float,
+    model: QuarterCar,
+    targets: tuple[str, ...],
+    noise_rms: list[float],
+    highpass_hz: float | None = SPECTRAL_HIGHPASS_HZ,
+    lowpass_hz: float | None = None,
+    pad_s: float | None = None,
+) -> Reconstruction:
+    """The spectral inverse from any measured response(s): per frequency the weighted
+    least-squares estimate H = sum_i T_i* Y_i / s_i^2 / sum_i |T_i|^2 / s_i^2, with each
+    channel's transfer T_i = response / h of the model and white-noise weights s_i^2, and
+    the same regularisation weights as :func:`model_inverse` (a high-pass for the level
+    no acceleration or travel sees, a low-pass above the band).
+
+    Parameters
+    ----------
+    measured : ndarray, shape (N,) or (N, p)
+        The measured responses, one column per target (SI).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar
+        The linear model.
+    targets : tuple of str
+        The responses measured.
+    noise_rms : list of float
+        Each one's noise RMS (its unit): only their ratios weigh the channels.
+    highpass_hz, lowpass_hz, pad_s : float, optional
+        As for :func:`model_inverse`.
+    """
+    y = np.asarray(measured, dtype=float)
+    y = y[:, None] if y.ndim == 1 else y
+    columns = [check_signal(y[:, k], fs, f"measured {name}") for k, name in enumerate(targets)]
+    highpass_hz = check_highpass(highpass_hz, fs)
+    lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")
+    if pad_s is not None:
+        pad = float(pad_s)
+    else:
+        pad = DEFAULT_PAD_S if highpass_hz is None else max(DEFAULT_PAD_S, 4.0 / highpass_hz)
+    weights = [1.0 / max(float(s) ** 2, 1e-300) for s in noise_rms]
+
+    def channel_filter(k: int):
+        def response(f: np.ndarray) -> np.ndarray:
+            frf = model.frequency_response(f)
+            total = sum(w * np.abs(frf[name]) ** 2 for w, name in zip(weights, targets,
+                                                                     strict=True))  # fmt: skip
+            weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out = weight * weights[k] * np.conj(frf[targets[k]]) / total
+            return np.where(np.isfinite(out), out, 0.0)
+
+        return response
+
+    h = sum(apply_response(c, fs, channel_filter(k), pad) for k, c in enumerate(columns))
+    h = np.asarray(h, dtype=float)
+    from equiroad.models.simulate import simulate
+
+    first = np.asarray(getattr(simulate(h, fs, model), targets[0]))
+    return Reconstruction(
+        time=np.arange(h.size) / fs,
+        excitation=h,
+        accel_simulated=first,
+        accel_measured=columns[0],
+        preliminary_excitation=double_integrate(columns[0], fs)[0],
+        method="inverse",
+        parameters={"form": "spectral", "highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz,
+                    "pad_s": pad, "targets": list(targets),
+                    "noise_by_target": dict(zip(targets, map(float, noise_rms), strict=True))},
+        model=model,
+    )  # fmt: skip
 
 
 def inverse_state_space(model: QuarterCar) -> tuple[np.ndarray, np.ndarray]:
@@ -302,6 +376,10 @@ class InverseOptions:
         Spectral form only: its own low-frequency weight, 0.3 Hz by default (Hz).
     pad_s : float | None
         Spectral form only: padding each side; 8 s, or 4 / highpass_hz (s).
+    noise : str | float | sequence | mapping | None
+        With other targets than the wheel acceleration (always the spectral form,
+        :func:`target_inverse`): each channel's noise RMS or share, which weighs them;
+        estimated from each one's spectral floor by default.
     """
 
     form: str = option("causal", "", "causal (one pass in time) or spectral (frequency domain)")
@@ -311,6 +389,9 @@ class InverseOptions:
     lowpass_form: str = option("zero-phase", "", "zero-phase or causal low-pass (causal form)")
     highpass_hz: float | None = option(None, "Hz", "spectral form: its own low weight; 0.3 Hz")
     pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s")
+    noise: str | float | None = option(
+        None, "unit", "other targets: each one's noise RMS (or a share), for their weights"
+    )
 
     def __post_init__(self) -> None:
         form = str(self.form).strip().lower()
@@ -325,7 +406,22 @@ class InverseOptions:
         object.__setattr__(self, "lowpass_form", shape)
 
 
-def _run(accel, fs, model, options: InverseOptions, progress) -> Reconstruction:
+def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",)):
+    if tuple(target) != ("accel_unsprung",):
+        # another target than the wheel acceleration: the spectral form, by that
+        # response's frequency response (the causal form is the wheel's)
+        from equiroad.methods.kalman import _noise_levels
+
+        y = np.asarray(accel, dtype=float)
+        y = y[:, None] if y.ndim == 1 else y
+        model = QuarterCar.paper() if model is None else model
+        levels, _ = _noise_levels(options.noise, tuple(target),
+                                  [y[:, k] for k in range(y.shape[1])], fs)  # fmt: skip
+        highpass = SPECTRAL_HIGHPASS_HZ if options.highpass_hz is None else options.highpass_hz
+        return target_inverse(y, fs, model, tuple(target), levels, highpass,
+                              options.lowpass_hz, options.pad_s)  # fmt: skip
+    if options.noise is not None:
+        raise InputError("weighs several targets (--target): not for the wheel alone", "noise")
     if options.form == "causal":
         given = [n for n in ("highpass_hz", "pad_s") if getattr(options, n) is not None]
         if given:
@@ -355,4 +451,6 @@ ESTIMATOR = Estimator(
     run=_run,
     accepts_model=lambda model: isinstance(model, QuarterCar),
     models="a linear model",
+    targets=RESPONSE_NAMES,
+    multi_target=True,
 )
