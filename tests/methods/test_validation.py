@@ -77,7 +77,35 @@ def test_the_cli_validates(tmp_path, capsys, drive):
             "accel_sprung=body", "--damage-slope", "3", "--json"]  # fmt: skip
     assert main(args) == 0
     checked = json.loads(capsys.readouterr().out)["channels"][0]["validation"]["accel_sprung"]
-    assert set(checked) == {"rms_error", "correlation", "in_band_error_pct", "damage_ratio"}
+    assert set(checked) >= {"rms_error", "correlation", "in_band_error_pct", "damage_ratio"}
+    assert checked["judged_from_s"] == 0.0  # from rest: the whole record
     assert checked["correlation"] > 0.9999
     bad = ["reconstruct", str(src), "-o", str(tmp_path / "x.csv"), "--validate", "body"]
     assert main(bad) == 2 and "--validate: unknown response 'body'" in capsys.readouterr().err
+
+
+def test_a_mid_drive_check_leaves_out_the_re_simulation_s_start(drive):
+    """Taken as mid-drive, the re-simulation starts on a lead-in, not in the car's state:
+    the first 2 s are left out. Measured in band: 0.036 % (0.065 % with them). On a
+    record of `equiroad road` (not faded in, so its own start is a step the body rings
+    from), 0.038 % against 6.6 %."""
+    _, _, r = drive
+    rec = equiroad.reconstruct(r.accel_unsprung, FS)
+    checked = validate(rec, {"accel_sprung": r.accel_sprung})["accel_sprung"]
+    assert checked["judged_from_s"] == 2.0
+    assert checked["in_band_error_pct"] < 0.5
+
+
+def test_the_report_shows_the_check(tmp_path, capsys, drive):
+    from equiroad.cli.app import main
+    from equiroad.io.csv import write_csv
+
+    t, _, r = drive
+    src = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": r.accel_unsprung,
+                                         "accel_sprung": r.accel_sprung})  # fmt: skip
+    report = tmp_path / "report"
+    assert main(["reconstruct", str(src), "-o", str(tmp_path / "h.csv"), "--validate",
+                 "accel_sprung", "--report", str(report)]) == 0  # fmt: skip
+    page = (report / "index.html").read_text()
+    assert "Held-out check: accel_unsprung" in page and "pseudo-damage ratio" in page
+    assert (report / "held_out_accel_sprung.png").stat().st_size > 10_000

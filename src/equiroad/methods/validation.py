@@ -7,7 +7,9 @@ same model) gives every response, and each held-out channel is compared with its
 measurement, both with their means removed (a static load, an offset or gravity is
 not what the estimate predicts): RMS error, correlation, the in-band (0.5-25 Hz) error
 in % of the measured in-band RMS, and the pseudo-damage ratio (rainflow, a Basquin
-slope) that rig software reports for a drive.
+slope) that rig software reports for a drive. A mid-drive record is judged after its
+first :data:`MID_DRIVE_SETTLE_S` seconds: the re-simulation starts from a lead-in, not in
+the car's state, and its start-up transient is not the estimate's.
 """
 
 from __future__ import annotations
@@ -23,13 +25,18 @@ from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES
 
-__all__ = ["validate"]
+__all__ = ["MID_DRIVE_SETTLE_S", "validate"]
+
+#: Seconds left out at the start of a mid-drive record's check (the re-simulation's own
+#: start-up: the body's transient lasts about two of its periods).
+MID_DRIVE_SETTLE_S = 2.0
 
 
 def validate(
     rec: Reconstruction,
     held_out: Mapping[str, np.ndarray],
     damage_slope: float = DEFAULT_DAMAGE_SLOPE,
+    series: dict[str, tuple[np.ndarray, np.ndarray]] | None = None,
 ) -> dict[str, dict[str, float]]:
     """Re-simulate ``rec`` and compare it with measured channels it did not use.
 
@@ -42,12 +49,17 @@ def validate(
         measured history in SI (on the reconstruction's samples).
     damage_slope : float
         Basquin slope of the pseudo-damage ratio.
+    series : dict, optional
+        When given, filled with name -> ``(measured, re-simulated)``, both with their
+        means removed (for a figure).
 
     Returns
     -------
     dict
         Name -> ``rms_error`` (the channel's unit), ``correlation``,
-        ``in_band_error_pct``, ``damage_ratio`` (re-simulated over measured).
+        ``in_band_error_pct``, ``damage_ratio`` (re-simulated over measured) and
+        ``judged_from_s`` (mid-drive the first :data:`MID_DRIVE_SETTLE_S` are left out:
+        the re-simulation's start-up transient).
 
     Raises
     ------
@@ -77,8 +89,14 @@ def validate(
                 f"{name}: {measured.size} samples, the estimate {rec.excitation.size}", "validate"
             )
         simulated = open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving, target=name)
-        out[name] = _compare(simulated - simulated.mean(), measured - measured.mean(), rec.fs,
-                             damage_slope)  # fmt: skip
+        simulated, measured = simulated - simulated.mean(), measured - measured.mean()
+        # mid-drive the re-simulation starts on a lead-in, not in the car's real state:
+        # its start-up transient is the check's, not the estimate's, and is left out
+        start = min(round(MID_DRIVE_SETTLE_S * rec.fs), measured.size // 4) if moving else 0
+        out[name] = _compare(simulated[start:], measured[start:], rec.fs, damage_slope)
+        out[name]["judged_from_s"] = float(start / rec.fs)
+        if series is not None:
+            series[name] = (measured, simulated)
     return out
 
 

@@ -26,6 +26,7 @@ __all__ = [
     "classification_figure",
     "excitation_figure",
     "excitation_psd_figure",
+    "held_out_figure",
     "method_title",
     "reconstruction_figure",
     "transfer_figure",
@@ -263,6 +264,48 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
         ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
         ax3.set_xlabel("time t (s)")
         ax3.set_ylabel("acceleration error (m/s²)")
+        ax3.legend(loc="upper right")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def held_out_figure(
+    t: np.ndarray, measured: np.ndarray, simulated: np.ndarray, response: str, path: str | Path
+) -> Path:
+    """A held-out channel, measured against re-simulated: whole record, zoom, error.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s).
+    measured, simulated : ndarray
+        The channel's measured and re-simulated histories (SI, means removed).
+    response : str
+        Its name (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`).
+    path : str or Path
+        Output PNG file.
+    """
+    from equiroad.models.quarter_car import RESPONSE_UNITS
+
+    unit = RESPONSE_UNITS.get(response, "").replace("m/s2", "m/s²")
+    error = measured - simulated
+    zoom = _zoom_window(t, measured, _worst_time(t, error))
+    with figure_style() as plt:
+        fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8))
+        ax1.plot(*envelope(t, measured), color="C0", label="measured")
+        ax1.plot(*envelope(t, simulated), color="C1", ls="--", label="re-simulated")
+        ax2.plot(t[zoom], measured[zoom], color="C0", label="measured")
+        ax2.plot(t[zoom], simulated[zoom], color="C1", ls="--", label="re-simulated")
+        for ax in (ax1, ax2):
+            ax.set_xlabel("time t (s)")
+            ax.set_ylabel(f"{response} ({unit})")
+            ax.legend(loc="upper right")
+        ax1.set_title(f"Held out: {response}, measured and re-simulated from the estimate")
+        ax2.set_title("Zoom on the largest error")
+        rms = float(np.sqrt(np.mean(error**2)))
+        ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
+        ax3.set_xlabel("time t (s)")
+        ax3.set_ylabel(f"error ({unit})")
         ax3.legend(loc="upper right")
         fig.tight_layout()
         return save_png(fig, path)

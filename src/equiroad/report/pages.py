@@ -253,6 +253,26 @@ def add_assessment(
     return written
 
 
+def _held_out_section(report, name, rec, checked, series, directory: Path, prefix: str) -> None:
+    """The held-out check of one channel: its figures and one figure per response."""
+    section = report.section(f"Held-out check: {name}")
+    section.text(
+        "Measured channels that were not targets, against the model driven open loop by "
+        "the estimated excitation (means removed). With no true road, this is how a "
+        "reconstruction of a real drive is judged."
+    )
+    section.table(
+        [[response, v["rms_error"], v["correlation"], v["in_band_error_pct"], v["damage_ratio"]]
+         for response, v in checked.items()],
+        header=["response", "RMS error (its unit)", "correlation", "in-band error (%)",
+                "pseudo-damage ratio"],
+    )  # fmt: skip
+    for response, (measured, simulated) in series.items():
+        path = figures.held_out_figure(rec.time, measured, simulated, response,
+                                       directory / f"{prefix}held_out_{response}.png")  # fmt: skip
+        section.figure(path, f"Held out {response}: measured and re-simulated, and the error.")
+
+
 def _write(report: Report, directory: Path) -> Path:
     report.generator = f"{GENERATOR} {_version()}"
     return report.write(directory)
@@ -264,6 +284,7 @@ def reconstruction_report(
     metadata: dict,
     speed_m_s: float | None = None,
     title: str = "equiroad reconstruction",
+    held_out: dict | None = None,
 ) -> Path:
     """Report of one recording's reconstructed channels; returns the ``index.html`` path.
 
@@ -279,6 +300,9 @@ def reconstruction_report(
         Vehicle speed: PSDs over cycles/m instead of Hz.
     title : str
         The page's title.
+    held_out : dict, optional
+        Channel -> ``(figures, series)`` of its held-out check (``--validate``): a
+        section with a table and a figure per validated response.
     """
     out = Path(directory)
     out.mkdir(exist_ok=True)
@@ -306,6 +330,9 @@ def reconstruction_report(
         )  # fmt: skip
         prefix = "" if single else f"{_slug(name)}_"
         add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
+        if held_out and name in held_out:
+            checked, series = held_out[name]
+            _held_out_section(report, name, rec, checked, series, out, prefix)
         del a
     overview.table(
         rows,

@@ -69,12 +69,17 @@ class ChannelResult:
     validation : dict or None
         The held-out check (:func:`equiroad.methods.validation.validate`): channel ->
         ``rms_error``, ``correlation``, ``in_band_error_pct``, ``damage_ratio``.
+    validation_series : dict or None
+        Its measured and re-simulated histories (means removed), for the report.
     """
 
     name: str
     reconstruction: Reconstruction
     resimulated_error_m_s2: float | None = None
     validation: dict[str, dict[str, float]] | None = None
+    validation_series: dict[str, tuple[np.ndarray, np.ndarray]] | None = field(
+        default=None, repr=False
+    )
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -487,10 +492,10 @@ def _validated(result, path, file_format, resample_hz, validate_channels, damage
         for n, ch in zip(names, channels, strict=True)
     }
     first = result.channels[0]
-    checked = validate(first.reconstruction, held_out, damage_slope)
-    return dataclasses.replace(
-        result, channels=(dataclasses.replace(first, validation=checked), *result.channels[1:])
-    )
+    series: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+    checked = validate(first.reconstruction, held_out, damage_slope, series)
+    validated = dataclasses.replace(first, validation=checked, validation_series=series)
+    return dataclasses.replace(result, channels=(validated, *result.channels[1:]))
 
 
 def _reconstruct_targets(
@@ -618,4 +623,8 @@ def write_reconstruction_report(
     models = {c.name: c.reconstruction.model for c in result.channels}
     meta = run_metadata(command, shown, models, inputs)
     pairs = [(c.name, c.reconstruction) for c in result.channels]
-    return reconstruction_report(report_dir, pairs, meta, speed_m_s)
+    held_out = {
+        c.name: (c.validation, c.validation_series) for c in result.channels
+        if c.validation and c.validation_series
+    }  # fmt: skip
+    return reconstruction_report(report_dir, pairs, meta, speed_m_s, held_out=held_out)
