@@ -122,6 +122,14 @@ def test_the_cli(tmp_path, capsys):
     written = load_model(out)
     assert written.sprung_mass == 350.0
     assert written.normalised() == pytest.approx(car.normalised(), rel=1e-3)
+    report = tmp_path / "report"
+    assert main(["identify", str(src), "-o", str(tmp_path / "car2.toml"), "--excitation",
+                 str(road), "--column", "accel_unsprung=wheel", "--target", "accel_unsprung",
+                 "--target", "accel_sprung", "--report", str(report)]) == 0  # fmt: skip
+    page = (report / "index.html").read_text()
+    assert "Identified parameters" in page and "standard error" in page
+    assert (report / "frf.png").stat().st_size > 10_000
+    capsys.readouterr()
     short = write_csv(tmp_path / "s.csv", {"time": t[:5000], "accel_unsprung": h[:5000]})
     short_road = write_csv(tmp_path / "sr.csv", {"time": t[:5000], "excitation": h[:5000]})
     assert main(["identify", str(short), "-o", str(tmp_path / "x.toml"), "--excitation",

@@ -7,7 +7,14 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, output_help
+from equiroad.cli.common import (
+    ForceOption,
+    JsonOption,
+    ReportOption,
+    command_app,
+    emit_json,
+    output_help,
+)
 
 __all__ = ["identify"]
 
@@ -38,6 +45,7 @@ def identify(
     sprung_mass: Annotated[
         float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
     ] = None,
+    report: ReportOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -48,6 +56,10 @@ def identify(
     from equiroad.workflows.identification import identify_to
 
     check_output_path(output, overwrite=force, inputs=(measured,))
+    if report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(report)
     columns = {}
     for entry in column or []:
         key, sep, value = entry.partition("=")
@@ -60,6 +72,13 @@ def identify(
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None
+    if report is not None:
+        from equiroad.report.pages import identification_report, run_metadata
+
+        inputs = [p for p in (measured, excitation, prior) if p is not None]
+        meta = run_metadata("identify", {"targets": target, "sprung_mass_kg": sprung_mass},
+                            {"identified": result.model}, inputs)  # fmt: skip
+        summary["report"] = str(identification_report(result, report, meta))
     if as_json:
         emit_json(summary)
         return
@@ -71,3 +90,5 @@ def identify(
         error = f" ± {result.std_errors[key]:.3g}" if key in result.fitted else ""
         typer.echo(f"  {key:12s} {result.parameters[key]:.6g}{error} ({how})")
     typer.echo(f"  residual {result.residual:.3g} (weighted RMS, relative)")
+    if "report" in summary:
+        typer.echo(f"report: {summary['report']}")

@@ -27,6 +27,7 @@ __all__ = [
     "excitation_figure",
     "excitation_psd_figure",
     "held_out_figure",
+    "identification_figure",
     "method_title",
     "reconstruction_figure",
     "transfer_figure",
@@ -307,6 +308,35 @@ def held_out_figure(
         ax3.set_xlabel("time t (s)")
         ax3.set_ylabel(f"error ({unit})")
         ax3.legend(loc="upper right")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def identification_figure(frf: dict, path: str | Path) -> Path:
+    """Measured against identified frequency responses: magnitude and phase per response.
+
+    Parameters
+    ----------
+    frf : dict
+        Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), as
+        :class:`~equiroad.methods.identification.Identified` holds them.
+    path : str or Path
+        Output PNG file.
+    """
+    with figure_style() as plt:
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+        for k, (name, data) in enumerate(frf.items()):
+            f = np.asarray(data["frequency_hz"])
+            measured, model = np.asarray(data["measured"]), np.asarray(data["model"])
+            ax1.loglog(f, np.abs(measured), color=f"C{k}", lw=1.0, label=f"{name} measured (H1)")
+            ax1.loglog(f, np.abs(model), color=f"C{k}", ls="--", label=f"{name} model")
+            ax2.semilogx(f, np.degrees(np.angle(measured)), color=f"C{k}", lw=1.0)
+            ax2.semilogx(f, np.degrees(np.angle(model)), color=f"C{k}", ls="--")
+        ax1.set_ylabel("|response / excitation| (SI per m)")
+        ax1.set_title("Frequency responses: measured (H1, Welch) and of the identified model")
+        ax1.legend(loc="best", fontsize=8)
+        ax2.set_ylabel("phase (deg)")
+        ax2.set_xlabel("frequency f (Hz)")
         fig.tight_layout()
         return save_png(fig, path)
 

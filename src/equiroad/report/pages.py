@@ -409,6 +409,45 @@ def verification_report(result, directory: str | Path, metadata: dict) -> Path:
     return _write(report, out)
 
 
+def identification_report(result, directory: str | Path, metadata: dict) -> Path:
+    """The identified car: its parameters with standard errors, and the FRF figure.
+
+    Parameters
+    ----------
+    result : Identified
+        :func:`equiroad.methods.identification.identify`'s result.
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad identify", subtitle=metadata.get("command line", ""))
+    section = report.section("Identified parameters (per unit sprung mass)")
+    rows = [
+        [
+            key,
+            result.parameters[key],
+            result.std_errors.get(key, 0.0),
+            "fitted" if key in result.fitted else "assumed (prior)",
+        ]
+        for key in ("k1", "k2", "c", "u", "ct", "sprung_mass")
+        if key in result.parameters
+    ]
+    section.table(rows, header=["parameter", "value", "standard error", "from"])  # fmt: skip
+    if result.correlations:
+        section.table([[k, v] for k, v in result.correlations.items()],
+                      header=["pair", "correlation"])  # fmt: skip
+    section.key_values({"responses": ", ".join(result.responses),
+                        "residual (weighted RMS, relative)": result.residual},
+                       header=("item", "value"))  # fmt: skip
+    path = figures.identification_figure(result.frf, out / "frf.png")
+    section.figure(path, "Measured (H1) and identified frequency responses, the band fitted.")
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
 def tuning_report(
     grid, summary: dict, best: Reconstruction | None, truth: np.ndarray | None,
     directory: str | Path, metadata: dict,
