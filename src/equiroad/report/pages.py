@@ -623,6 +623,7 @@ __all__ = [
     "batch_summary_report",
     "check_report_dir",
     "comparison_report",
+    "identification_report",
     "invocation",
     "model_description",
     "reconstruction_report",
