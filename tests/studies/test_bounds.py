@@ -90,3 +90,20 @@ def test_kalman_on_the_body_and_on_both_near_their_bounds(drive):
         errors[targets] = error
     both = errors[("accel_unsprung", "accel_sprung")]
     assert both < errors[("accel_sprung",)] and both < errors[("accel_unsprung",)]
+
+
+@pytest.mark.slow
+def test_compare_s_table_of_targets():
+    """compare's per-target table (class C, 20 m/s, 120 s at 1 kHz, 1 % noise, seed 3).
+    Measured kalman / bound: wheel 0.99, body 1.00, travel 1.23, tyre force 1.00, wheel
+    and body 1.01; the spectral inverse, with no road prior and its 0.3 Hz weight,
+    1.00 for the wheel (the causal form) and 4.6-6.8 for the others."""
+    from equiroad.studies.compare import target_comparison
+
+    rows = {" + ".join(r["targets"]): r for r in target_comparison()}
+    for name in ("accel_unsprung", "accel_sprung", "tyre_force",
+                 "accel_unsprung + accel_sprung"):  # fmt: skip
+        assert rows[name]["kalman_over_bound"] < 1.10, name
+    assert rows["suspension_deflection"]["kalman_over_bound"] < 1.35
+    assert rows["accel_unsprung"]["inverse_over_bound"] < 1.10
+    assert all(r["kalman_mm"] >= 0.9 * r["wiener_bound_mm"] for r in rows.values())

@@ -47,5 +47,19 @@ def compare(
     for case in rows[0]["wall_s"]:
         table.add_row(f"wall s: {case}", *(f"{r['wall_s'][case]:.3g}" for r in rows))
     Console(width=140).print(table)
+    if result.get("targets"):
+        by_target = Table(title="Each target against its own Wiener bound (class C, 20 m/s, "
+                          "120 s at 1 kHz, 1 % noise each, in its useful band)")  # fmt: skip
+        for name in ("targets", "useful band (Hz)", "bound (mm)", "kalman (mm)", "/ bound",
+                     "inverse (mm)", "/ bound"):  # fmt: skip
+            by_target.add_column(name, justify="left" if name == "targets" else "right")
+        for r in result["targets"]:
+            low, high = r["useful_band_hz"]
+            by_target.add_row(
+                " + ".join(r["targets"]), f"{low:.3g}-{high:.3g}", f"{r['wiener_bound_mm']:.4g}",
+                f"{r['kalman_mm']:.4g}", f"{r['kalman_over_bound']:.3g}",
+                f"{r['inverse_mm']:.4g}", f"{r['inverse_over_bound']:.3g}",
+            )  # fmt: skip
+        Console(width=140).print(by_target)
     if "report" in result:
         typer.echo(f"report: {result['report']}")

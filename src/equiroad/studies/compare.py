@@ -59,7 +59,10 @@ __all__ = [
     "SINE_DURATION_S",
     "SINE_FS",
     "SINE_JUDGED_FROM_S",
+    "TARGET_CASE",
+    "TARGET_SETS",
     "run_comparison",
+    "target_comparison",
     "wiener_bound",
 ]
 
@@ -106,6 +109,69 @@ def wiener_bound(
         Sample rate (Hz).
     """
     return wiener_bound_for(model, ("accel_unsprung",), [noise_rms], fs, gd_n0, speed)
+
+
+#: The targets compared (kalman and the spectral inverse on each, with its own bound).
+TARGET_SETS = (
+    ("accel_unsprung",), ("accel_sprung",), ("suspension_deflection",), ("tyre_force",),
+    ("accel_unsprung", "accel_sprung"),
+)  # fmt: skip
+#: Their road and noise: class C at 20 m/s, 120 s at 1 kHz from rest, 1 % noise each.
+TARGET_CASE: dict[str, Any] = {"iso_class": "C", "speed_m_s": 20.0, "duration_s": 120.0,
+                               "fs": 1000.0, "noise_pct": 1.0, "seed": 3}  # fmt: skip
+
+
+def target_comparison(model: QuarterCar | None = None) -> list[dict[str, Any]]:
+    """Every target set of :data:`TARGET_SETS` on :data:`TARGET_CASE`: kalman's and the
+    inverse's in-band error (within the set's useful band) beside its Wiener bound.
+
+    Parameters
+    ----------
+    model : QuarterCar, optional
+        The paper's car by default.
+
+    Returns
+    -------
+    list of dict
+        ``targets``, ``useful_band_hz``, ``wiener_bound_mm``, ``kalman_mm``,
+        ``kalman_over_bound``, ``inverse_mm``, ``inverse_over_bound``.
+    """
+    from equiroad.studies.bounds import useful_band
+
+    model = QuarterCar.paper() if model is None else model
+    case = TARGET_CASE
+    fs, gd = case["fs"], gd_of_class(case["iso_class"])
+    t, h = road_excitation(case["speed_m_s"], case["duration_s"], fs, gd, seed=case["seed"])
+    h = fade_ends(t, h)
+    clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs))
+    rng = np.random.default_rng(case["seed"])
+    sigma = {}
+    measured = {}
+    for name in ("accel_unsprung", "accel_sprung", "suspension_deflection", "tyre_force"):
+        y = getattr(clean, name)
+        sigma[name] = case["noise_pct"] / 100 * float(np.std(y))
+        measured[name] = y + sigma[name] * rng.standard_normal(y.size)
+    from_rest = Conditioning(record="from-rest")
+    out = []
+    for targets in TARGET_SETS:
+        noise = [sigma[n] for n in targets]
+        band = useful_band(model, targets, noise, fs, gd, case["speed_m_s"])
+        if band is None:
+            continue
+        bound = wiener_bound_for(model, targets, noise, fs, gd, case["speed_m_s"], band_hz=band)
+        row: dict[str, Any] = {"targets": list(targets), "useful_band_hz": list(band),
+                               "wiener_bound_mm": 1e3 * bound}  # fmt: skip
+        for method in ("kalman", "inverse"):
+            # (the wheel alone is the causal inverse, which weighs no channels)
+            weights = {} if method == "inverse" and targets == ("accel_unsprung",) else {
+                "noise": noise}  # fmt: skip
+            rec = reconstruct(measured, fs, model, method, target=targets,
+                              conditioning=from_rest, **weights)  # fmt: skip
+            error = float(band_rms(rec.excitation - h, fs, band_hz=band, settle_s=1.0))
+            row[f"{method}_mm"] = 1e3 * error
+            row[f"{method}_over_bound"] = error / bound
+        out.append(row)
+    return out
 
 
 def _with_noise(settings: dict, noise) -> dict:
@@ -249,8 +315,11 @@ def run_comparison(
         _, wall = _run(name, settings, timing.accel_unsprung, 1000.0, model, noise="1%")
         rows[name]["wall_s"]["30 s at 1 kHz"] = wall
         tick("timing", timing_n)
+    target_rows = target_comparison(model)
+    tick("targets", 0)
     return {
         "estimators": list(rows.values()),
+        "targets": target_rows,
         "wiener_bound_mm": bound * 1e3,
         "road": ROAD,
         "seeds": list(seeds),
