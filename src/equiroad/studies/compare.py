@@ -163,8 +163,9 @@ def target_comparison(model: QuarterCar | None = None) -> list[dict[str, Any]]:
                                "wiener_bound_mm": 1e3 * bound}  # fmt: skip
         for method in ("kalman", "inverse"):
             # (the wheel alone is the causal inverse, which weighs no channels)
-            weights = {} if method == "inverse" and targets == ("accel_unsprung",) else {
-                "noise": noise}  # fmt: skip
+            weights: dict[str, Any] = (
+                {} if method == "inverse" and targets == ("accel_unsprung",) else {"noise": noise}
+            )
             rec = reconstruct(measured, fs, model, method, target=targets,
                               conditioning=from_rest, **weights)  # fmt: skip
             error = float(band_rms(rec.excitation - h, fs, band_hz=band, settle_s=1.0))
