@@ -35,7 +35,7 @@ from scipy import optimize
 
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import EquiroadError, InputError
-from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, RESPONSE_NAMES, QuarterCar
+from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar, response_names
 
 __all__ = [
     "IDENTIFY_BAND_HZ",
@@ -172,12 +172,8 @@ def identify(
     IdentificationFailed
         A fit on a bound, or parameters the data cannot tell apart (named).
     """
-    unknown = [k for k in measured if k not in RESPONSE_NAMES]
-    if unknown:
-        raise InputError(
-            f"unknown response {unknown[0]!r}; choose from: {', '.join(RESPONSE_NAMES)}",
-            "measured",
-        )
+    if measured:
+        response_names(list(measured), "measured")
     if not measured:
         raise InputError("give at least one measured response", "measured")
     signals = {k: np.asarray(v, dtype=float) for k, v in measured.items()}

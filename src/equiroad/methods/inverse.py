@@ -410,12 +410,12 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
     if tuple(target) != ("accel_unsprung",):
         # another target than the wheel acceleration: the spectral form, by that
         # response's frequency response (the causal form is the wheel's)
-        from equiroad.methods.kalman import _noise_levels
+        from equiroad.methods.kalman import noise_levels
 
         y = np.asarray(accel, dtype=float)
         y = y[:, None] if y.ndim == 1 else y
         model = QuarterCar.paper() if model is None else model
-        levels, _ = _noise_levels(options.noise, tuple(target),
+        levels, _ = noise_levels(options.noise, tuple(target),
                                   [y[:, k] for k in range(y.shape[1])], fs)  # fmt: skip
         highpass = SPECTRAL_HIGHPASS_HZ if options.highpass_hz is None else options.highpass_hz
         return target_inverse(y, fs, model, tuple(target), levels, highpass,

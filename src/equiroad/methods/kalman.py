@@ -72,13 +72,12 @@ from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth,
 from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
-from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar, response_names
 
 __all__ = [
     "ESTIMATOR",
     "LEAK_HZ",
     "LEVELS",
-    "LEVEL_HIGHPASS_HZ",
     "LIKELIHOOD_SAMPLES",
     "SHAPING_CORNER_HZ",
     "STARTS",
@@ -90,6 +89,7 @@ __all__ = [
     "estimate_noise_rms",
     "kalman_smoother",
     "measurement_rows",
+    "noise_levels",
     "parse_noise",
 ]
 
@@ -99,8 +99,6 @@ SHAPING_CORNER_HZ = 60.0
 LEAK_HZ = 0.05
 #: Samples (at most) on which the likelihood of q is judged: 65 s at 2 kHz.
 LIKELIHOOD_SAMPLES = 2**17
-#: A cut-off (Hz) for the optional high-pass of ``level="prior"`` (module notes).
-LEVEL_HIGHPASS_HZ = 0.1
 #: Longest time-varying start of the filter (s), and how close (relative) to the steady
 #: state its covariance must come to end it sooner (module notes).
 START_S = 60.0
@@ -250,22 +248,22 @@ def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK
     return np.array(rows)
 
 
-def _targets(target) -> tuple[str, ...]:
-    names = (target,) if isinstance(target, str) else tuple(target)
-    if not names:
-        raise InputError("give at least one measured response", "target")
-    for name in names:
-        if name not in RESPONSE_NAMES:
-            raise InputError(
-                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", "target"
-            )
-    if len(set(names)) != len(names):
-        raise InputError(f"a response is given twice: {', '.join(names)}", "target")
-    return names
+def noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
+    """Noise RMS of each measured channel (in its unit), and whether any was estimated.
 
-
-def _noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
-    """Noise RMS of each channel (in its unit): given, or from its spectral floor."""
+    Parameters
+    ----------
+    noise : str or float or sequence or mapping or None
+        One level for all, one per channel, or ``{name: level}``; each an RMS or a share
+        of the channel's RMS ("3%"); None: from the channel's spectral floor
+        (:func:`estimate_noise_rms`).
+    names : sequence of str
+        The channels' response names.
+    columns : sequence of ndarray
+        The channels.
+    fs : float
+        Sample rate (Hz).
+    """
     if isinstance(noise, Mapping):
         unknown = [k for k in noise if k not in names]
         if unknown:
@@ -354,7 +352,7 @@ def kalman_smoother(
         ``targets``.
     """
     model = QuarterCar.paper() if model is None else model
-    names = _targets(target)
+    names = response_names(target)
     values = np.asarray(accel, dtype=float)
     if values.ndim == 1:
         values = values[:, None]
@@ -379,7 +377,7 @@ def kalman_smoother(
         raise InputError("applies to level=prior only (the measured level has none)", "highpass_hz")
     if start not in STARTS:
         raise InputError(f"must be {' or '.join(STARTS)}, got {start!r}", "start")
-    levels, noise_estimated = _noise_levels(noise, names, columns, fs)
+    levels, noise_estimated = noise_levels(noise, names, columns, fs)
     beta = 2 * np.pi * shaping_corner_hz
     f, l_vec, _ = augmented_model(model, beta)
     hm = measurement_rows(model, names)

@@ -16,7 +16,7 @@ from equiroad.errors import InputError
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import ProgressCallback, estimator
 from equiroad.methods.result import Reconstruction
-from equiroad.models.quarter_car import RESPONSE_NAMES
+from equiroad.models.quarter_car import response_names
 
 __all__ = [
     "DEFAULT_METHOD",
@@ -63,18 +63,6 @@ def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:
     if tuple(targets) != WHEEL:
         return TARGET_METHOD
     return DEFAULT_METHOD if linear else FALLBACK_METHOD
-
-
-def _target_names(target: str | Sequence[str]) -> tuple[str, ...]:
-    names = (target,) if isinstance(target, str) else tuple(target)
-    if not names:
-        raise InputError("give at least one measured response", "target")
-    for name in names:
-        if name not in RESPONSE_NAMES:
-            raise InputError(
-                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", "target"
-            )
-    return names
 
 
 def _columns(measured: Any, names: tuple[str, ...]) -> list[np.ndarray]:
@@ -192,7 +180,7 @@ def reconstruct(
     >>> rec.method, bool(np.max(np.abs(rec.excitation - truth)) < 0.005 * 0.003)
     ('inverse', True)
     """
-    names = _target_names(target)
+    names = response_names(target)
     if method is None:
         # Virtual RPC's own settings (gains, internal step, loop) choose it
         vrpc_settings = set(options) & set(VRPC_ONLY_OPTIONS)

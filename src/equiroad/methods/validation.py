@@ -23,7 +23,7 @@ from equiroad.analysis.fatigue import DEFAULT_DAMAGE_SLOPE, damage_ratio
 from equiroad.analysis.metrics import band_rms
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
-from equiroad.models.quarter_car import RESPONSE_NAMES
+from equiroad.models.quarter_car import response_names
 
 __all__ = ["MID_DRIVE_SETTLE_S", "validate"]
 
@@ -77,10 +77,7 @@ def validate(
     moving = rec.conditioning.get("record") == "mid-drive"
     out: dict[str, dict[str, float]] = {}
     for name, values in held_out.items():
-        if name not in RESPONSE_NAMES:
-            raise InputError(
-                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", "validate"
-            )
+        response_names(name, "validate")
         if name in targets:
             raise InputError(f"{name!r} is a target: validate against another channel", "validate")
         measured = np.asarray(values, dtype=float)

@@ -17,7 +17,7 @@ from dataclasses import asdict, dataclass, fields
 
 import numpy as np
 
-from equiroad.errors import ConfigError
+from equiroad.errors import ConfigError, InputError
 
 __all__ = [
     "GOLDEN_CAR",
@@ -25,6 +25,7 @@ __all__ = [
     "RESPONSE_NAMES",
     "RESPONSE_UNITS",
     "QuarterCar",
+    "response_names",
 ]
 
 #: Names of the model's responses, in the order of :meth:`QuarterCar.state_space` outputs.
@@ -36,6 +37,34 @@ RESPONSE_UNITS = {
 }  # fmt: skip
 
 _POSITIVE = ("unsprung_mass", "sprung_mass", "tyre_stiffness", "suspension_stiffness")
+
+
+def response_names(names, parameter: str = "target") -> tuple[str, ...]:
+    """``names`` (one name or several) checked against :data:`RESPONSE_NAMES`.
+
+    Parameters
+    ----------
+    names : str or iterable of str
+        Response names.
+    parameter : str
+        The argument they came from, named in the error.
+
+    Raises
+    ------
+    InputError
+        For none, an unknown one or one given twice.
+    """
+    out = (names,) if isinstance(names, str) else tuple(names)
+    if not out:
+        raise InputError("give at least one measured response", parameter)
+    for name in out:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"unknown response {name!r}; choose from: {', '.join(RESPONSE_NAMES)}", parameter
+            )
+    if len(set(out)) != len(out):
+        raise InputError(f"a response is given twice: {', '.join(out)}", parameter)
+    return out
 
 #: The normalised (per unit sprung mass) parameters: k1 = k_m/M (1/s^2), k2 = k_M/M
 #: (1/s^2), c = c_M/M (1/s), u = m/M (-), ct = c_m/M (1/s).
