@@ -66,6 +66,7 @@ def response_names(names, parameter: str = "target") -> tuple[str, ...]:
         raise InputError(f"a response is given twice: {', '.join(out)}", parameter)
     return out
 
+
 #: The normalised (per unit sprung mass) parameters: k1 = k_m/M (1/s^2), k2 = k_M/M
 #: (1/s^2), c = c_M/M (1/s), u = m/M (-), ct = c_m/M (1/s).
 NORMALISED_KEYS = ("k1", "k2", "c", "u", "ct")

@@ -436,13 +436,19 @@ def reconstruct_recording(
         method = default_method(models.get("default"), names)
     estimator(method).make_options(options)  # an unknown option fails before any work
     check_units(units)
+    unknown = [t for t in target_columns or {} if t not in names]
+    if unknown:
+        raise InputError(
+            f"--column {unknown[0]}=...: {unknown[0]!r} is not a --target "
+            f"(targets: {', '.join(names)})", "column",
+        )  # fmt: skip
+    recording = read_recording(path, file_format)
     if names != ("accel_unsprung",) or target_columns:
         result = _reconstruct_targets(
-            path, names, dict(target_columns or {}), resample_hz, models, file_format, method,
+            recording, path, names, dict(target_columns or {}), resample_hz, models, method,
             progress, conditioning, start, options,
         )  # fmt: skip
-        return _validated(result, path, file_format, resample_hz, validate_channels, damage_slope)
-    recording = read_recording(path, file_format)
+        return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
     total = sum(ch.values.size for ch in channels)
@@ -472,16 +478,16 @@ def reconstruct_recording(
         dict(options),
         _time.perf_counter() - start,
     )
-    return _validated(result, path, file_format, resample_hz, validate_channels, damage_slope)
+    return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
 
 
-def _validated(result, path, file_format, resample_hz, validate_channels, damage_slope):
-    """``result`` with the held-out check of its first channel, when channels are given."""
+def _validated(result, recording, path, resample_hz, validate_channels, damage_slope):
+    """``result`` with the held-out check of its first channel, when channels are given
+    (from the ``recording`` already read)."""
     if not validate_channels:
         return result
     from equiroad.methods.validation import validate
 
-    recording = read_recording(path, file_format)
     names = list(validate_channels)
     channels = common_time_base(
         select_channels(recording, [validate_channels[n] for n in names], False), resample_hz,
@@ -499,17 +505,10 @@ def _validated(result, path, file_format, resample_hz, validate_channels, damage
 
 
 def _reconstruct_targets(
-    path, names, target_columns, resample_hz, models, file_format, method, progress,
+    recording, path, names, target_columns, resample_hz, models, method, progress,
     conditioning, start, options,
 ) -> RecordingReconstruction:  # fmt: skip
     """Several measured responses of one wheel, reconstructed from together."""
-    unknown = [t for t in target_columns if t not in names]
-    if unknown:
-        raise InputError(
-            f"--column {unknown[0]}=...: {unknown[0]!r} is not a --target "
-            f"(targets: {', '.join(names)})", "column",
-        )  # fmt: skip
-    recording = read_recording(path, file_format)
     wanted = [target_columns.get(t, t) for t in names]
     channels = common_time_base(select_channels(recording, wanted, False), resample_hz, path)
     measured = {
