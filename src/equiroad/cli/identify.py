@@ -89,6 +89,6 @@ def identify(
         how = "fitted" if key in result.fitted else "assumed"
         error = f" ± {result.std_errors[key]:.3g}" if key in result.fitted else ""
         typer.echo(f"  {key:12s} {result.parameters[key]:.6g}{error} ({how})")
-    typer.echo(f"  residual {result.residual:.3g} (weighted RMS, relative)")
+    typer.echo(f"  residual {result.residual:.3g} (RMS error / response RMS)")
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")

@@ -83,7 +83,8 @@ class Identified:
     fitted, assumed : list of str
         Which parameters the data gave and which a prior did.
     residual : float
-        The fit's weighted RMS relative residual (1 = as large as the response).
+        The time-domain fit's RMS error relative to each response's RMS, in power mean
+        over the responses used (1 = as large as the response).
     responses : list of str
         The responses used.
     frf : dict
@@ -219,13 +220,10 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass):
     def residuals(logs):
         values = dict(zip(names, np.exp(logs), strict=True))
         car = _car(values, values.get("sprung_mass", sprung_mass))
-        parts = []
-        for name, (f, measured_frf, weight) in frfs.items():
-            model_frf = car.frequency_response(f)[name]
-            relative = (model_frf - measured_frf) / np.abs(measured_frf)
-            w = np.sqrt(weight / np.sum(weight))
-            parts += [w * relative.real, w * relative.imag]
-        return np.concatenate(parts)
+        return np.concatenate([
+            _relative_residual(car.frequency_response(f)[name], measured_frf, weight)
+            for name, (f, measured_frf, weight) in frfs.items()
+        ])  # fmt: skip
 
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)  # fmt: skip
@@ -250,8 +248,8 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass):
     refined = optimize.least_squares(time_residuals, x_frf, bounds=(lower, upper),
                                      x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-12,
                                      max_nfev=200)  # fmt: skip
-    return _result(refined, names, frfs, sprung_mass, fitted=names, assumed=[],
-                   prior_values=prior_values, residuals=time_residuals)  # fmt: skip
+    return _result(refined, names, frfs, sprung_mass, assumed=[], prior_values=prior_values,
+                   channels=len(signals))  # fmt: skip
 
 
 def _from_transmissibility(signals, fs, prior_values, sprung_mass):
@@ -281,11 +279,7 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass):
     def residuals(logs):
         k2, c = np.exp(logs)
         fb, measured_frf, weight = frfs["transmissibility"]
-        s = 2j * np.pi * fb
-        model_frf = (c * s + k2) / (s**2 + c * s + k2)
-        relative = (model_frf - measured_frf) / np.abs(measured_frf)
-        w = np.sqrt(weight / np.sum(weight))
-        return np.concatenate([w * relative.real, w * relative.imag])
+        return _relative_residual(_transmissibility(fb, k2, c), measured_frf, weight)
 
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
@@ -306,8 +300,22 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass):
                                      bounds=(lower, upper), x_scale="jac", xtol=1e-10,
                                      ftol=1e-12, gtol=1e-12, max_nfev=200)  # fmt: skip
     assumed = [k for k in NORMALISED_KEYS if k not in names]
-    return _result(refined, names, frfs, sprung_mass, fitted=names, assumed=assumed,
-                   prior_values=prior_values, residuals=time_residuals)  # fmt: skip
+    return _result(refined, names, frfs, sprung_mass, assumed=assumed,
+                   prior_values=prior_values, channels=1)  # fmt: skip
+
+
+def _relative_residual(model_frf, measured_frf, weight) -> np.ndarray:
+    """Real and imaginary parts of (model - measured) / |measured|, each bin weighted by
+    the square root of its share of the coherence weights."""
+    relative = (model_frf - measured_frf) / np.abs(measured_frf)
+    w = np.sqrt(weight / np.sum(weight))
+    return np.concatenate([w * relative.real, w * relative.imag])
+
+
+def _transmissibility(f: np.ndarray, k2: float, c: float) -> np.ndarray:
+    """a_M / a_m = (c s + k2) / (s^2 + c s + k2) per unit sprung mass, at ``f`` (Hz)."""
+    s = 2j * np.pi * f
+    return (c * s + k2) / (s**2 + c * s + k2)
 
 
 def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
@@ -323,7 +331,7 @@ def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
     return max(1.0, 1.0 + 2.0 * float(np.sum(rho[1:last])))
 
 
-def _result(fit, names, frfs, sprung_mass, fitted, assumed, prior_values, residuals):
+def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
     values = dict(zip(names, np.exp(fit.x), strict=True))
     lower, upper = fit.active_mask < 0, fit.active_mask > 0
     # tyre damping at its floor is a car without it (the Golden Car has none), not a fit
@@ -372,16 +380,14 @@ def _result(fit, names, frfs, sprung_mass, fitted, assumed, prior_values, residu
     frf_figure = {}
     for name, (f, measured_frf, _) in frfs.items():
         if name == "transmissibility":
-            s = 2j * np.pi * f
-            model = (parameters["c"] * s + parameters["k2"]) / (
-                s**2 + parameters["c"] * s + parameters["k2"]
-            )
+            model = _transmissibility(f, parameters["k2"], parameters["c"])
         else:
             model = car.frequency_response(f)[name]
         frf_figure[name] = {"frequency_hz": f, "measured": measured_frf, "model": model}
     return Identified(
         parameters=parameters, std_errors=std_errors, correlations=correlations,
-        fitted=list(fitted), assumed=list(assumed),
-        residual=float(np.sqrt(np.mean(fit.fun**2) * fit.fun.size / 2)),
+        fitted=list(names), assumed=list(assumed),
+        # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
+        residual=float(np.sqrt(np.sum(fit.fun**2) / channels)),
         responses=[n for n in frfs], frf=frf_figure, model=car,
     )  # fmt: skip

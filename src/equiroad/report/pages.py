@@ -440,7 +440,7 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
         section.table([[k, v] for k, v in result.correlations.items()],
                       header=["pair", "correlation"])  # fmt: skip
     section.key_values({"responses": ", ".join(result.responses),
-                        "residual (weighted RMS, relative)": result.residual},
+                        "residual (RMS error / response RMS)": result.residual},
                        header=("item", "value"))  # fmt: skip
     path = figures.identification_figure(result.frf, out / "frf.png")
     section.figure(path, "Measured (H1) and identified frequency responses, the band fitted.")
