@@ -76,9 +76,10 @@ def test_the_inverse_of_any_target(drive, target, bound_pct):
 
 def test_targets_are_checked():
     accel = np.zeros(1000)
-    with pytest.raises(InputError, match="cannot use 'accel_sprung'; for these targets use: "
-                       "inverse, kalman"):  # fmt: skip
-        equiroad.reconstruct(accel, FS, method="vrpc", target="accel_sprung")
+    both = ("accel_unsprung", "accel_sprung")
+    with pytest.raises(InputError, match="'vrpc' takes one target; for several use: "
+                       "inverse, rpc, kalman"):  # fmt: skip
+        equiroad.reconstruct(np.zeros((1000, 2)), FS, method="vrpc", target=both)
     with pytest.raises(InputError, match="noise: weighs several targets"):
         equiroad.reconstruct(accel, FS, method="inverse", noise="1%")
     with pytest.raises(InputError, match="unknown response 'body'"):

@@ -109,3 +109,25 @@ def test_blocked_propagation_equals_one_pass():
         assert_allclose(
             getattr(got, name), expected[:, i], rtol=0, atol=1e-12 * np.abs(expected[:, i]).max()
         )
+
+
+def test_the_discrete_frequency_response_is_simulate_s():
+    """An impulse through simulate, transformed, is discrete_frequency_response (to the
+    truncation of a 16 s record), and both tend to the continuous response at low f."""
+    from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+    from equiroad.models.simulate import discrete_frequency_response, simulate
+
+    car, fs, n, at = QuarterCar.paper(), 1000.0, 16384, 100
+    h = np.zeros(n)
+    h[at] = 1.0
+    responses = simulate(h, fs, car)
+    f = np.fft.rfftfreq(n, 1 / fs)
+    pick = np.searchsorted(f, [0.5, 5.0, 50.0, 250.0, 450.0])
+    exact = discrete_frequency_response(car, fs, f[pick])
+    continuous = car.frequency_response(f[pick[:2]])
+    for name in RESPONSE_NAMES:
+        measured = np.fft.rfft(getattr(responses, name))[pick] * np.exp(
+            2j * np.pi * f[pick] * at / fs
+        )
+        np.testing.assert_allclose(measured, exact[name], rtol=1e-4)
+        np.testing.assert_allclose(exact[name][:2], continuous[name], rtol=1e-3)

@@ -181,8 +181,8 @@ def reconstruct(
         str | None,
         typer.Option(
             "--noise",
-            help="kalman: noise RMS in the target's unit or share like 3% [estimated]; with "
-            "several targets one for all, or TARGET=VALUE (comma-separated).",
+            help="kalman, inverse, rpc: noise RMS in the target's unit or share like 3% "
+            "[estimated]; with several targets one for all, or TARGET=VALUE (comma-separated).",
         ),
     ] = None,
     dt: DtOption = None,

@@ -24,6 +24,7 @@ __all__ = [
     "assess",
     "can_resimulate",
     "open_loop_accel",
+    "open_loop_responses",
     "resimulate",
 ]
 
@@ -122,21 +123,49 @@ def open_loop_accel(
         The response to return (``accel_unsprung`` by default; any of
         :data:`~equiroad.models.quarter_car.RESPONSE_NAMES`).
     """
-    from equiroad.models.simulate import simulate, simulate_accel_unsprung
+    from equiroad.models.simulate import simulate_accel_unsprung
 
-    def response(x: np.ndarray) -> np.ndarray:
-        if target == "accel_unsprung":
-            return simulate_accel_unsprung(x, fs, model)
-        return np.asarray(getattr(simulate(x, fs, model), target))
+    if target == "accel_unsprung":
+        h, lead = _lead_in(excitation, fs, moving)
+        return simulate_accel_unsprung(h, fs, model)[lead:]
+    return open_loop_responses(excitation, fs, model, moving, (target,))[0]
 
+
+def open_loop_responses(
+    excitation: np.ndarray, fs: float, model, moving: bool, targets: tuple[str, ...]
+) -> list[np.ndarray]:
+    """Every response of ``targets`` (SI) of ``model`` driven open loop by ``excitation``,
+    with the lead-in of :func:`open_loop_accel` when ``moving``.
+
+    Parameters
+    ----------
+    excitation : ndarray
+        The estimate (m).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar or NonlinearQuarterCar
+        The model.
+    moving : bool
+        The record starts mid-drive.
+    targets : tuple of str
+        Names of :data:`~equiroad.models.quarter_car.RESPONSE_NAMES`.
+    """
+    from equiroad.models.simulate import simulate
+
+    h, lead = _lead_in(excitation, fs, moving)
+    responses = simulate(h, fs, model)
+    return [np.asarray(getattr(responses, name))[lead:] for name in targets]
+
+
+def _lead_in(excitation: np.ndarray, fs: float, moving: bool) -> tuple[np.ndarray, int]:
+    """The excitation preceded by its straight-line lead-in (``moving``), and its length."""
     h = np.asarray(excitation, dtype=float)
     if not moving:
-        return response(h)
+        return h, 0
     lead = round(LEAD_IN_S * fs)
     slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
     line = h[0] + slope * (np.arange(-lead, 0) / fs)
-    extended = np.concatenate([line, h]) - line[0] if lead else h - h[0]
-    return response(extended)[lead:]
+    return (np.concatenate([line, h]) - line[0] if lead else h - h[0]), lead
 
 
 def _rms(x: np.ndarray) -> float:

@@ -32,6 +32,7 @@ low-pass weight at ``lowpass_hz`` (default a quarter of the sample rate) cuts it
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,6 +140,7 @@ def target_inverse(
     highpass_hz: float | None = SPECTRAL_HIGHPASS_HZ,
     lowpass_hz: float | None = None,
     pad_s: float | None = None,
+    transfer: Callable[[np.ndarray], Mapping[str, np.ndarray]] | None = None,
 ) -> Reconstruction:
     """The spectral inverse from any measured response(s): per frequency the weighted
     least-squares estimate H = sum_i T_i* Y_i / s_i^2 / sum_i |T_i|^2 / s_i^2, with each
@@ -160,7 +162,11 @@ def target_inverse(
         Each one's noise RMS (its unit): only their ratios weigh the channels.
     highpass_hz, lowpass_hz, pad_s : float, optional
         As for :func:`model_inverse`.
+    transfer : callable, optional
+        ``transfer(f_hz) -> {name: response}``: the T_i inverted; the model's continuous
+        :meth:`~equiroad.models.quarter_car.QuarterCar.frequency_response` by default.
     """
+    transfer = model.frequency_response if transfer is None else transfer
     y = np.asarray(measured, dtype=float)
     y = y[:, None] if y.ndim == 1 else y
     columns = [check_signal(y[:, k], fs, f"measured {name}") for k, name in enumerate(targets)]
@@ -174,7 +180,7 @@ def target_inverse(
 
     def channel_filter(k: int):
         def response(f: np.ndarray) -> np.ndarray:
-            frf = model.frequency_response(f)
+            frf = transfer(f)
             total = sum(w * np.abs(frf[name]) ** 2 for w, name in zip(weights, targets,
                                                                      strict=True))  # fmt: skip
             weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)

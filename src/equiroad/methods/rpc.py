@@ -57,7 +57,7 @@ from equiroad.methods.regularisation import (
 )
 from equiroad.methods.result import Reconstruction
 from equiroad.models.nonlinear import NonlinearQuarterCar
-from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate
 
 __all__ = [
@@ -205,7 +205,8 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
 
 
 def _iterate(target, drive, simulator, judged, correct, max_iterations, tolerance_pct,
-             remove_line=True, exact=False):  # fmt: skip
+             remove_line=True, exact=False,
+             exact_message="exact for the linear model (its causal inverse)"):  # fmt: skip
     """The iteration both drive updates share: simulate, judge, keep the best, stop.
 
     The error is ``target - response`` (less its line over the ``judged`` samples with
@@ -251,7 +252,7 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
     response = response if best_response is None else best_response
     last = history[-1]
     if converged and exact:
-        message = f"exact for the linear model (its causal inverse): RMS error {best_pct:.3g} %"
+        message = f"{exact_message}: RMS error {best_pct:.3g} %"
     elif converged:
         message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
     elif diverged:
@@ -428,8 +429,9 @@ class RpcOptions:
 
     Attributes
     ----------
-    gain : float
-        Relaxation factor of the drive update, in (0, 1.5] (1).
+    gain : float | None
+        Relaxation factor of the drive update, in (0, 1.5]: 1 for the wheel acceleration,
+        :data:`~equiroad.methods.rpc_targets.TARGET_GAIN` for other targets by default.
     max_iterations : int
         Iterations at most.
     tolerance_pct : float
@@ -443,22 +445,64 @@ class RpcOptions:
     update : str
         How a drive is corrected: ``"model"`` (the quarter car's causal inverse, the
         whole record), ``"frf"`` (the identified FRF, tapered ends), ``"auto"``.
+    noise : str | float | None
+        Other targets: each one's noise RMS (or a share of its RMS), for their weights
+        and the residual at which the iteration stops; estimated when None.
+    start : str | None
+        Other targets: ``"moving"`` (a mid-drive record, simulated from a lead-in and
+        judged after 2 s) or ``"rest"``; from the record kind by default. (The wheel's
+        causal inverse runs from rest.)
     """
 
-    gain: float = option(1.0, "1", "relaxation factor of the drive update, in (0, 1.5]")
+    gain: float | None = option(
+        None, "1", "relaxation of the drive update, in (0, 1.5]; 1, or 0.5 for other targets"
+    )
     max_iterations: int = option(20, "", "iterations at most")
     tolerance_pct: float = option(0.02, "%", "stop at this RMS error, % of the target RMS")
     highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
     lowpass_hz: float | None = option(None, "Hz", "upper regularisation; 100 Hz or fs / 4")
     pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
     update: str = option("auto", "", "drive correction: model (causal inverse), frf, auto")
+    noise: str | float | None = option(
+        None, "unit", "other targets: each one's noise RMS (or a share), for their weights"
+    )
+    start: str | None = option(
+        None, "", "other targets: moving (mid-drive) or rest; from the record kind"
+    )
 
 
-def _run(accel, fs, model, options: RpcOptions, progress) -> Reconstruction:
+def _run(accel, fs, model, options: RpcOptions, progress, target=("accel_unsprung",)):
+    if tuple(target) != ("accel_unsprung",):
+        return _run_targets(accel, fs, model, options, tuple(target))
+    if options.noise is not None:
+        raise InputError("weighs several targets (--target): not for the wheel alone", "noise")
     return iterative_rpc(
-        accel, fs, model, gain=options.gain, max_iterations=options.max_iterations,
+        accel, fs, model, gain=1.0 if options.gain is None else options.gain,
+        max_iterations=options.max_iterations,
         tolerance_pct=options.tolerance_pct, highpass_hz=options.highpass_hz,
         lowpass_hz=options.lowpass_hz, pad_s=options.pad_s, update=options.update,
+    )  # fmt: skip
+
+
+def _run_targets(accel, fs, model, options: RpcOptions, target: tuple[str, ...]):
+    """RPC on other targets than the wheel acceleration (:mod:`equiroad.methods.rpc_targets`)."""
+    from equiroad.methods.kalman import noise_levels
+    from equiroad.methods.rpc_targets import TARGET_GAIN, target_rpc
+
+    if options.update == "frf":
+        raise InputError("is the wheel acceleration's only: other targets are corrected by "
+                         "the model's weighted inverse", "update")  # fmt: skip
+    y = np.asarray(accel, dtype=float)
+    y = y[:, None] if y.ndim == 1 else y
+    levels, _ = noise_levels(options.noise, target, [y[:, k] for k in range(y.shape[1])], fs)
+    start = options.start or "moving"
+    if start not in ("moving", "rest"):
+        raise InputError(f"must be moving or rest, got {options.start!r}", "start")
+    return target_rpc(
+        y, fs, model, target, levels, moving=start == "moving",
+        gain=TARGET_GAIN if options.gain is None else options.gain,
+        max_iterations=options.max_iterations, tolerance_pct=options.tolerance_pct,
+        highpass_hz=options.highpass_hz, lowpass_hz=options.lowpass_hz, pad_s=options.pad_s,
     )  # fmt: skip
 
 
@@ -468,4 +512,6 @@ ESTIMATOR = Estimator(
     options=RpcOptions,
     run=_run,
     models="any vehicle model that can be simulated",
+    targets=RESPONSE_NAMES,
+    multi_target=True,
 )

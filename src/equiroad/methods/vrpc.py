@@ -12,6 +12,7 @@ only, so memory scales with the number of samples.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,7 +37,7 @@ from equiroad.methods.vrpc_response import derivative_gain_bound
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
-from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 
 __all__ = [
     "ESTIMATOR",
@@ -98,6 +99,7 @@ def virtual_rpc(
     loop: str = "explicit",
     highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
+    target: str = "accel_unsprung",
 ) -> Reconstruction:
     """Reconstruct the excitation with the paper's Virtual RPC loop.
 
@@ -124,10 +126,15 @@ def virtual_rpc(
         See :func:`preliminary_excitation`.
     progress : callable, optional
         Called as ``progress(samples_done, samples_total)`` while the loop runs.
+    target : str
+        What ``accel`` is: the wheel acceleration (the paper's), or ``accel_sprung``
+        (m/s^2), ``suspension_deflection`` (m) or ``tyre_force`` (N) for the linear
+        quarter car (:mod:`equiroad.methods.vrpc_targets`).
 
     Returns
     -------
     Reconstruction
+        ``accel_simulated`` and ``accel_measured`` in the target's unit.
 
     Raises
     ------
@@ -136,6 +143,9 @@ def virtual_rpc(
         the measured peak); the error names the gains and the time.
     """
     model = QuarterCar.paper() if model is None else model
+    if target != "accel_unsprung":
+        return _target_loop(accel, fs, model, (kp, ki, kd), dt, loop, highpass_hz, progress,
+                            target)  # fmt: skip
     if not isinstance(model, (QuarterCar, NonlinearQuarterCar)):
         from equiroad.methods.vrpc_protocol import virtual_rpc_model
 
@@ -171,23 +181,9 @@ def virtual_rpc(
     phi, gam = zoh(a, b, step)
     if kernel is vrpc_chunk:
         leading = (phi, gam, c[0], d[0])
+    out_h, out_a = _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, (kp, ki, kd),
+                         implicit, linear, progress)  # fmt: skip
     n = a_meas.size
-    out_h = np.empty(n)
-    out_a = np.empty(n)
-    state = np.zeros(VRPC_STATE_SIZE)
-    limit = divergence_limit(a_meas)
-    chunk = max(1, _STEPS_PER_CHUNK // n_sub)
-    for start in range(0, n, chunk):
-        stop = min(n, start + chunk)
-        k = kernel(
-            *leading, a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
-            kp, ki, kd, implicit, state, start, stop, out_h, out_a, limit,
-        )  # fmt: skip
-        if k >= 0:
-            hint = _stability_hint(linear, kd, implicit)
-            raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=hint)
-        if progress is not None:
-            progress(stop, n)
     return Reconstruction(
         time=np.arange(n) / fs,
         excitation=out_h,
@@ -206,6 +202,81 @@ def virtual_rpc(
         },
         model=model,
     )
+
+
+def _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, gains, implicit, linear,
+          progress):  # fmt: skip
+    """Run a compiled loop over the record in chunks; the excitation and P'' sampled."""
+    kp, ki, kd = gains
+    n = a_meas.size
+    out_h = np.empty(n)
+    out_a = np.empty(n)
+    state = np.zeros(VRPC_STATE_SIZE)
+    limit = divergence_limit(a_meas)
+    chunk = max(1, _STEPS_PER_CHUNK // n_sub)
+    for start in range(0, n, chunk):
+        stop = min(n, start + chunk)
+        k = kernel(
+            *leading, a_meas, z_pre, v_pre, 1.0 / fs, n_sub,
+            kp, ki, kd, implicit, state, start, stop, out_h, out_a, limit,
+        )  # fmt: skip
+        if k >= 0:
+            hint = _stability_hint(linear, kd, implicit)
+            raise ReconstructionDiverged(kp, ki, kd, k / fs, 1.0 / (fs * n_sub), hint=hint)
+        if progress is not None:
+            progress(stop, n)
+    return out_h, out_a
+
+
+def _target_loop(accel, fs, model, gains, dt, loop, highpass_hz, progress, target):
+    """The loop on another target than the wheel acceleration (module
+    :mod:`equiroad.methods.vrpc_targets`)."""
+    from equiroad.methods.vrpc_targets import target_coordinates, tracked_measurement
+    from equiroad.models.simulate import simulate
+
+    if not isinstance(model, QuarterCar):
+        raise InputError(
+            f"method 'vrpc' tracks {target!r} for the linear quarter car only, not a "
+            f"{type(model).__name__}; use rpc for this model", "target",
+        )  # fmt: skip
+    measured = check_signal(accel, fs, f"measured {target}")
+    kind, values = tracked_measurement(measured, fs, model, target)
+    if kind == "acceleration":
+        a_meas, z_pre, v_pre = preliminary_excitation(values, fs, highpass_hz)
+    else:
+        if highpass_hz is not None:
+            raise InputError("applies to acceleration targets only", "highpass_hz")
+        # the measured travel is the position itself; its derivatives by differences
+        z_pre = values
+        v_pre = np.gradient(z_pre, 1.0 / fs)
+        a_meas = np.gradient(v_pre, 1.0 / fs)
+    kp, ki, kd = check_gains(*gains)
+    implicit = check_loop(loop) == "implicit"
+    n_sub = internal_steps_per_sample(fs, dt)
+    a, b, c, d = model.state_space()
+    leading = target_coordinates(*zoh(a, b, 1.0 / (fs * n_sub)), c, d, model, target)
+    out_h, out_p = _loop(vrpc_chunk, leading, a_meas, z_pre, v_pre, fs, n_sub, (kp, ki, kd),
+                         implicit, model, progress)  # fmt: skip
+    if target == "tyre_force":
+        simulated = out_p * (model.sprung_mass + model.unsprung_mass)
+    elif target == "suspension_deflection":
+        # the loop's own variable is P'' = -(travel)''; the travel is the estimate's
+        simulated = simulate(out_h, fs, model).suspension_deflection
+    else:
+        simulated = out_p
+    return Reconstruction(
+        time=np.arange(measured.size) / fs,
+        excitation=out_h,
+        accel_simulated=simulated,
+        accel_measured=measured,
+        preliminary_excitation=z_pre,
+        method="vrpc",
+        parameters={
+            "kp": kp, "ki": ki, "kd": kd, "dt": 1.0 / (fs * n_sub), "steps_per_sample": n_sub,
+            "loop": check_loop(loop), "highpass_hz": highpass_hz, "targets": [target],
+        },
+        model=model,
+    )  # fmt: skip
 
 
 def virtual_rpc_batch(
@@ -278,11 +349,27 @@ def _stability_hint(model: QuarterCar, kd: float, implicit: bool) -> str:
     return "try smaller gains"
 
 
-def _run(accel, fs, model, options: VrpcOptions, progress) -> Reconstruction:
-    return virtual_rpc(
-        accel, fs, model, kp=options.kp, ki=options.ki, kd=options.kd, dt=options.dt,
-        loop=options.loop, highpass_hz=options.highpass_hz, progress=progress,
+def _run(accel, fs, model, options: VrpcOptions, progress, target=("accel_unsprung",)):
+    (name,) = tuple(target)
+    gains = (options.kp, options.ki, options.kd)
+    note = None
+    if name != "accel_unsprung" and gains == (PAPER_KP, PAPER_KI, PAPER_KD):
+        # Table 2's gains are the wheel's: for another target they are scaled to a
+        # stable loop (module equiroad.methods.vrpc_targets)
+        from equiroad.methods.vrpc_targets import GAIN_MARGIN, target_gains
+
+        car = QuarterCar.paper() if model is None else model
+        if isinstance(car, QuarterCar):
+            gains, halvings = target_gains(car, name, *gains)
+            note = (f"Table 2's gains halved {halvings} times for {name}: a stable loop "
+                    f"with {GAIN_MARGIN:g} times them")  # fmt: skip
+    rec = virtual_rpc(
+        accel, fs, model, kp=gains[0], ki=gains[1], kd=gains[2], dt=options.dt,
+        loop=options.loop, highpass_hz=options.highpass_hz, progress=progress, target=name,
     )  # fmt: skip
+    if note is None:
+        return rec
+    return dataclasses.replace(rec, parameters={**rec.parameters, "gains_from": note})
 
 
 ESTIMATOR = Estimator(
@@ -291,5 +378,6 @@ ESTIMATOR = Estimator(
     options=VrpcOptions,
     run=_run,
     models="any vehicle model (linear, nonlinear or a protocol model)",
+    targets=RESPONSE_NAMES,
     in_loop=True,
 )

@@ -16,6 +16,7 @@ from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 __all__ = [
     "NONLINEAR_STEP_S",
     "Responses",
+    "discrete_frequency_response",
     "simulate",
     "simulate_accel_unsprung",
 ]
@@ -170,3 +171,43 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
         out[start:stop] = x[:m] @ c_rows + u[:m] @ d_rows
         x0 = x[end - start - 1].copy()
     return out
+
+
+def discrete_frequency_response(
+    model: QuarterCar, fs: float, frequency_hz: np.ndarray
+) -> dict[str, np.ndarray]:
+    """The exact frequency responses of :func:`simulate` at ``fs``, excitation to output.
+
+    :func:`simulate` is a linear time-invariant discrete system away from the record's
+    two end samples: h' by central differences, (h'_(k+1) - h'_(k-1)) / (2 dt), and the
+    first-order-hold step x_(k+1) = phi x_k + gam0 u_k + gam1 u_(k+1). Its response at
+    z = exp(j w dt) is therefore ``C (z I - phi)^-1 (gam0 + z gam1) U + D U`` with
+    U = (1, (z - 1/z) / (2 dt)). It tends to :meth:`QuarterCar.frequency_response` as
+    f dt -> 0 and differs from it near the Nyquist frequency (by 34 % in magnitude for
+    the tyre force at fs / 4 for Table 1's car): what an iteration that corrects a
+    simulated response must invert to stay stable there.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear quarter car.
+    fs : float
+        Sample rate (Hz).
+    frequency_hz : array_like
+        Frequencies (Hz), up to fs / 2.
+
+    Returns
+    -------
+    dict
+        Every name of :data:`RESPONSE_NAMES`: complex response per metre of excitation.
+    """
+    a, b, c, d = model.state_space()
+    dt = 1.0 / fs
+    phi, gam0, gam1 = foh(a, b, dt)
+    z = np.exp(2j * np.pi * np.asarray(frequency_hz, dtype=float) * dt)
+    u = np.stack([np.ones_like(z), (z - 1.0 / z) / (2 * dt)], axis=-1)  # (F, 2)
+    drive = np.einsum("ij,fj->fi", gam0, u) + z[:, None] * np.einsum("ij,fj->fi", gam1, u)
+    system = z[:, None, None] * np.eye(a.shape[0]) - phi
+    x = np.linalg.solve(system, drive[..., None])[..., 0]
+    y = np.einsum("ri,fi->fr", c, x) + np.einsum("rj,fj->fr", d, u)
+    return {name: y[:, k] for k, name in enumerate(RESPONSE_NAMES)}

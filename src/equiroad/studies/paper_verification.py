@@ -260,7 +260,8 @@ def run_verification(
             rms = np.sqrt(np.mean(measured**2))
             measured = measured + rng.standard_normal(measured.size) * rms * noise_pct / 100
         report = None if progress is None else (lambda done, total: progress(name, done, total))
-        return virtual_rpc(measured, fs, model, dt=dt, loop=loop, progress=report, **gains)
+        return virtual_rpc(measured, fs, model, gains["kp"], gains["ki"], gains["kd"], dt=dt,
+                           loop=loop, progress=report)  # fmt: skip
 
     def steady_error(estimate: np.ndarray, truth: np.ndarray) -> np.ndarray:
         error = estimate - truth
