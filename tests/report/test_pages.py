@@ -114,3 +114,27 @@ def test_batch_report_survives_a_resumed_run(capsys, tmp_path, two_wheels):
     assert main(args) == 0
     third = json.loads(capsys.readouterr().out)
     assert third["files"][0]["status"] == "ok" and page.is_file()
+
+
+def test_the_figures_shade_kalman_s_uncertainty():
+    """kalman with its level from the road prior gives excitation_std: the estimate's
+    panel shades ±2σ (4 std wide); the inverse gives none, and nothing is shaded."""
+    from matplotlib.collections import PolyCollection
+
+    import equiroad
+    from equiroad.report.figures import reconstruction_figure
+
+    t = np.arange(6000) / FS
+    h = np.clip(t, 0, 1) * 0.003 * np.sin(2 * np.pi * 2.0 * t)
+    accel = simulate(h, FS).accel_unsprung
+    accel = accel + 0.05 * np.random.default_rng(0).standard_normal(t.size)
+    for method, shaded in (("kalman", True), ("inverse", False)):
+        options = {"level": "prior", "noise": 0.05} if method == "kalman" else {}
+        rec = equiroad.reconstruct(accel, FS, method=method, **options)
+        fig = reconstruction_figure(rec)
+        bands = [c for c in fig.axes[0].collections if isinstance(c, PolyCollection)]
+        assert bool(bands) == shaded
+        if shaded:
+            vertices = bands[0].get_paths()[0].vertices[:, 1]
+            width = vertices.max() - vertices.min()
+            assert width >= 4e3 * float(np.min(rec.details["excitation_std"]))

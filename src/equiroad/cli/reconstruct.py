@@ -270,6 +270,12 @@ def reconstruct(
                 f"{', DRIFT' if entry['drift'] else ''}"
             )
         for entry in summary["channels"]:
+            band = entry.get("trusted_band_hz", False)
+            if band is not False:
+                trusted = (
+                    "nowhere: the noise" if band is None else f"{band[0]:.3g}-{band[1]:.3g} Hz"
+                )
+                typer.echo(f"  trusted band (measured SNR >= 1): {trusted}")
             for name, v in (entry.get("validation") or {}).items():
                 band = v["in_band_error_pct"]
                 typer.echo(

@@ -159,7 +159,10 @@ def reconstruct(
     -------
     Reconstruction
         ``.time``, ``.excitation`` (m), ``.accel_simulated``, ``.accel_measured`` (the
-        measurement the estimator saw: its mean removed unless kept), ``.conditioning``.
+        measurement the estimator saw: its mean removed unless kept), ``.conditioning``;
+        ``.details["trusted_band_hz"]``: the band (Hz) where the measured channels stand
+        above their noise (SNR >= 1, :mod:`equiroad.methods.band`), the band the result
+        trusts, with ``trusted_band_noise`` (each channel's noise RMS, given or estimated).
 
     Raises
     ------
@@ -216,6 +219,8 @@ def reconstruct(
         info["targets"] = list(names)
         info["mean_by_target"] = {n: m.mean_m_s2 for n, (_, m) in zip(names, conditioned,
                                                                        strict=True)}  # fmt: skip
+    rec = _with_trusted_band(rec, [u for u, _ in conditioned], names, fs, options.get("noise"),
+                             conditioning.describe()["low_band_hz"])  # fmt: skip
     if conditioning.is_identity:
         return dataclasses.replace(rec, conditioning=info)
     excitation = conditioning.condition_excitation(rec.excitation, fs)
@@ -229,3 +234,18 @@ def reconstruct(
     return dataclasses.replace(
         rec, excitation=excitation, accel_simulated=simulated, conditioning=info
     )
+
+
+def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz) -> Reconstruction:
+    """``rec`` with ``details["trusted_band_hz"]``: where the measured channels see the
+    road (:func:`equiroad.methods.band.trusted_band`), their noise given or estimated;
+    None where they see it nowhere."""
+    from equiroad.methods.band import trusted_band
+    from equiroad.methods.kalman import noise_levels
+
+    levels, estimated = noise_levels(noise, names, columns, fs)
+    band = trusted_band(columns, levels, fs, low_cut_hz if isinstance(low_cut_hz, float) else None)
+    details = {**rec.details, "trusted_band_hz": None if band is None else list(band),
+               "trusted_band_noise": dict(zip(names, levels, strict=True)),
+               "trusted_band_noise_estimated": estimated}  # fmt: skip
+    return dataclasses.replace(rec, details=details)

@@ -52,6 +52,7 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     plt = pyplot()
     fig, (ax1, ax0, ax2, ax3) = plt.subplots(4, 1, figsize=(9, 9.5), sharex=True)
     ax1.plot(rec.time, rec.excitation * 1e3, lw=0.8, label="estimated excitation h")
+    _std_band(ax1, rec, slice(None))
     ax1.set_ylabel("excitation (mm)")
     ax1.legend(loc="upper right")
     # the first guess on its own scale: mid-drive it drifts by metres
@@ -75,6 +76,23 @@ def reconstruction_figure(rec: Reconstruction, path: str | Path | None = None):
     if path is not None:
         save_png(fig, path, close=False)
     return fig
+
+
+#: Points at most of the shaded uncertainty band (a long record is drawn decimated).
+_BAND_POINTS = 20_000
+
+
+def _std_band(ax, rec: Reconstruction, sel) -> None:
+    """Shade the estimate ±2 standard deviations where the estimator gives them (kalman's
+    ``excitation_std``): 95 % of the true excitation lies inside (calibrated by Monte
+    Carlo, tests/methods/test_kalman.py)."""
+    std = rec.details.get("excitation_std")
+    if std is None:
+        return
+    t, h, s = rec.time[sel], rec.excitation[sel], np.asarray(std)[sel]
+    step = max(1, t.size // _BAND_POINTS)
+    ax.fill_between(t[::step], (h - 2 * s)[::step] * 1e3, (h + 2 * s)[::step] * 1e3,
+                    color="C0", alpha=0.25, lw=0, label="±2σ (smoother)")  # fmt: skip
 
 
 def method_title(method: str, parameters: dict) -> str:
@@ -378,6 +396,7 @@ def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
             if truth is not None:
                 ax.plot(*envelope(tt, truth[sel] * mm), color="k", lw=1.4, label="true")
             ax.plot(*envelope(tt, rec.excitation[sel] * mm), color="C0", label=f"{rec.method}")
+            _std_band(ax, rec, sel)
             ax.set_xlabel("time t (s)")
             ax.set_ylabel("excitation h (mm)")
             ax.set_title(title)

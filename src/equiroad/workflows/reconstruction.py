@@ -92,7 +92,8 @@ class ChannelResult:
             (of the measured RMS), both None for a protocol model (no re-simulation).
             With other targets than the wheel acceleration, ``target`` and ``targets``:
             the measured and re-simulated figures are then the first target's, in its
-            unit.
+            unit. ``trusted_band_hz``: where the measurement stands above its noise
+            (:mod:`equiroad.methods.band`), None where nowhere.
         """
         rec = self.reconstruction
         out = {"channel": self.name} | rec.summary()
@@ -103,6 +104,8 @@ class ChannelResult:
             None if error is None or measured == 0 else 100 * error / measured
         )
         out["drift"] = self.drift
+        if "trusted_band_hz" in rec.details:
+            out["trusted_band_hz"] = rec.details["trusted_band_hz"]
         out["implausible"] = self.implausibilities()
         if self.validation is not None:
             out["validation"] = self.validation

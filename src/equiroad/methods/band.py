@@ -1,0 +1,87 @@
+"""The band a reconstruction can be trusted in, from the measurement itself.
+
+A measured response is y_i = T_i h + n_i. Where its PSD stands above its noise floor,
+S_yi - S_ni = |T_i|^2 S_h, so SNR_i(f) = (S_yi - S_ni) / S_ni is the channel's signal-to-
+noise ratio without knowing the road or trusting the model. Together the channels see
+the road with SNR = sum_i SNR_i (the weighted least-squares combination), and the band
+where SNR >= 1 is where the best linear estimate keeps at least half of the road's power:
+the band the result trusts. It is the data's version of the useful band that
+:mod:`equiroad.studies.bounds` computes from a road class and the model
+(``tests/methods/test_band.py`` compares the two).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from equiroad.analysis.spectra import welch_psd
+
+__all__ = ["TRUSTED_WITHIN_HZ", "measured_snr", "trusted_band"]
+
+#: The band searched: from 0.1 Hz (no shorter record resolves less) to 0.45 fs.
+TRUSTED_WITHIN_HZ = (0.1, None)
+#: Bins (0.125 Hz each) over which the SNR is averaged before its band is read.
+_SMOOTH_BINS = 9
+#: Welch segment (s) of the PSDs: 0.125 Hz resolution, 2 s records still give 3 segments.
+_SEGMENT_S = 8.0
+
+
+def measured_snr(
+    columns: Sequence[np.ndarray], noise_rms: Sequence[float], fs: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Frequencies (Hz) and sum_i (S_yi - S_ni) / S_ni of the measured channels.
+
+    Parameters
+    ----------
+    columns : sequence of ndarray
+        The measured channels (each in its unit), equally long.
+    noise_rms : sequence of float
+        Each one's white-noise RMS (its unit).
+    fs : float
+        Sample rate (Hz).
+    """
+    total = None
+    f = np.zeros(0)
+    for y, sigma in zip(columns, noise_rms, strict=True):
+        y = np.asarray(y, dtype=float)
+        f, s_y = welch_psd(y - np.mean(y), fs, segment_s=min(_SEGMENT_S, y.size / fs / 3))
+        s_n = max(2.0 * float(sigma) ** 2 / fs, 1e-300)
+        ratio = np.maximum(s_y - s_n, 0.0) / s_n
+        total = ratio if total is None else total + ratio
+    assert total is not None
+    return f, total
+
+
+def trusted_band(
+    columns: Sequence[np.ndarray], noise_rms: Sequence[float], fs: float,
+    low_cut_hz: float | None = None,
+) -> tuple[float, float] | None:  # fmt: skip
+    """The lowest and highest frequency (Hz) where the channels together see the road
+    (SNR >= 1), or None where they see it nowhere.
+
+    Parameters
+    ----------
+    columns, noise_rms, fs
+        As for :func:`measured_snr`.
+    low_cut_hz : float, optional
+        The reconstruction's own low cut (its conditioning): nothing below is trusted.
+    """
+    f, ratio = measured_snr(columns, noise_rms, fs)
+    # a Welch estimate of a noise floor scatters by ~20 % per bin: smoothed over
+    # _SMOOTH_BINS and taken as the run of SNR >= 1 around its peak, a bin of noise far
+    # above the band does not stretch it (one did, to 163 Hz, on a band ending at 57 Hz)
+    ratio = np.convolve(ratio, np.ones(_SMOOTH_BINS) / _SMOOTH_BINS, mode="same")
+    low = max(TRUSTED_WITHIN_HZ[0], low_cut_hz or 0.0, f[1] if f.size > 1 else 0.0)
+    inside = (f >= low) & (f <= 0.45 * fs)
+    seen = inside & (ratio >= 1.0)
+    if not np.any(seen):
+        return None
+    peak = int(np.argmax(np.where(inside, ratio, -np.inf)))
+    first, last = peak, peak
+    while first > 0 and seen[first - 1]:
+        first -= 1
+    while last < f.size - 1 and seen[last + 1]:
+        last += 1
+    return float(f[first]), float(f[last])
