@@ -99,16 +99,22 @@ def test_the_quality_figure_is_the_resimulated_error(two_wheels, capsys):
     the summary shows for every method but vrpc, whose in-loop error is labelled."""
     from equiroad.cli.app import main
     from equiroad.methods.assessment import resimulate
+    from equiroad.workflows.reconstruction import resimulation_judged_from
 
     result = reconstruct_recording(two_wheels, all_channels=True, method="kalman")
     channel = result.summary()["channels"][0]
     rec = result.channels[0].reconstruction
-    expected = np.sqrt(np.mean((rec.accel_measured - resimulate(rec)) ** 2))
+    # a mid-drive record is judged after its first 2 s (the re-simulation's lead-in)
+    start = resimulation_judged_from(rec)
+    assert start == min(round(2.0 * rec.fs), rec.accel_measured.size // 4)
+    expected = np.sqrt(np.mean((rec.accel_measured - resimulate(rec))[start:] ** 2))
     assert channel["resimulated_accel_error_m_s2"] == pytest.approx(expected, rel=1e-12)
     assert channel["resimulated_accel_error_pct"] == pytest.approx(
         100 * expected / channel["rms_accel_measured_m_s2"], rel=1e-12
     )
-    assert channel["rms_accel_error_m_s2"] == pytest.approx(expected, rel=1e-9)
+    # the result's own figure stays over the whole record
+    whole = np.sqrt(np.mean((rec.accel_measured - resimulate(rec)) ** 2))
+    assert channel["rms_accel_error_m_s2"] == pytest.approx(whole, rel=1e-9)
     assert expected > 1e-6
     assert channel["excitation_ptp_m"] == pytest.approx(np.ptp(rec.excitation))
     out = two_wheels.with_name("h.csv")

@@ -80,6 +80,10 @@ COMMANDS: dict[str, CommandEntry] = {
     "iri": CommandEntry(
         "equiroad.cli.road", "International Roughness Index (Sayers 1986 / ASTM E1926), m/km."
     ),
+    "drive": CommandEntry(
+        "equiroad.cli.road",
+        "Drive a profile at a speed or a speed history: the time excitation with its rate.",
+    ),
     "study": CommandEntry("equiroad.cli.study", "Studies beyond the paper."),
     "compare": CommandEntry(
         "equiroad.cli.compare",

@@ -192,6 +192,35 @@ def reconstruct(
     ] = None,
     report: ReportOption = None,
     speed: SpeedOption = None,
+    speed_channel: Annotated[
+        str | None,
+        typer.Option(
+            "--speed-channel",
+            help="Vehicle speed channel of the recording (m/s, km/h or mph by its "
+            "unit; a CSV column in m/s unless named *_kmh or *_mph).",
+        ),
+    ] = None,
+    speed_file: Annotated[
+        Path | None,
+        typer.Option("--speed-file", help="A separate file of time and speed (a speed column)."),
+    ] = None,
+    profile_out: Annotated[
+        Path | None,
+        typer.Option(
+            "--profile-out",
+            help="Also write the excitation over distance (CSV: distance, elevation; "
+            "needs a speed).",
+        ),
+    ] = None,
+    spacing: Annotated[
+        float, typer.Option("--spacing", help="--profile-out: its spacing (m).")
+    ] = 0.05,
+    low_speed: Annotated[
+        float,
+        typer.Option(
+            "--low-speed", help="--profile-out: below this speed (m/s) a section gives no profile."
+        ),
+    ] = 1.0,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -231,6 +260,15 @@ def reconstruct(
     format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
     check_speed(speed)
+    speed_given = [f for f, v in (("--speed", speed), ("--speed-channel", speed_channel),
+                                  ("--speed-file", speed_file)) if v is not None]  # fmt: skip
+    if len(speed_given) > 1:
+        raise InputError(f"{speed_given[1]}: give one speed, not {' and '.join(speed_given)}")
+    if profile_out is not None:
+        if not speed_given:
+            raise InputError("--profile-out: needs a speed (--speed, --speed-channel or "
+                             "--speed-file)")  # fmt: skip
+        check_output_path(profile_out, overwrite=force, inputs=(measured, output))
     check_taper(taper)
     if report is not None:
         from equiroad.report.pages import check_report_dir
@@ -241,7 +279,8 @@ def reconstruct(
             measured, column, all_channels, units, resample, models, file_format, method,
             progress=lambda done, total: update("reconstruct", done, total),
             conditioning=conditioning, targets=targets, target_columns=target_columns,
-            validate_channels=validate_channels, damage_slope=damage_slope, **options,
+            validate_channels=validate_channels, damage_slope=damage_slope,
+            speed_channel=speed_channel, **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():
@@ -249,8 +288,15 @@ def reconstruct(
     failed = _report_failures(result, allow_implausible or force)
     if failed and not (allow_implausible or force):
         raise typer.Exit(1)
+    # the profiles before any file is written: a bad speed channel must leave nothing
+    profiles = None if profile_out is None else _profiles(
+        result, speed, speed_file, spacing, low_speed, speed_channel
+    )  # fmt: skip
     result.save(output, overwrite=force, taper_s=taper)
     summary = {"output": str(output)} | result.summary()
+    if profiles is not None and profile_out is not None:
+        summary["profile"] = _write_profiles(profiles, profile_out, low_speed, force,
+                                             (measured, output))  # fmt: skip
     if report is not None:
         settings = {"units": units, "resample_hz": resample}
         index = write_reconstruction_report(result, report, settings, model, speed)
@@ -388,3 +434,33 @@ def _report_failures(result: Any, allowed: bool) -> bool:
                 f"mid-drive (--record), are the usual causes"
             )
     return implausible
+
+
+def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel) -> dict:
+    """--profile-out: every channel's excitation over distance, on one grid."""
+    from equiroad.methods.profile import to_profile
+    from equiroad.workflows.profiles import read_speed_file
+
+    if speed_file is not None:
+        t, v = read_speed_file(speed_file)
+        track: Any = (t - result.time[0], v)
+        name = f"--speed-file {speed_file}"
+    elif speed is not None:
+        track, name = speed, "--speed"
+    else:
+        track, name = result.speed, f"{result.source}: channel {speed_channel!r}"
+    return {c.name: to_profile(c.reconstruction, track, spacing, low_speed, name)
+            for c in result.channels}  # fmt: skip
+
+
+def _write_profiles(profiles: dict, path, low_speed, force, inputs) -> dict:
+    """Write --profile-out; its summary for --json (standstills also as warnings)."""
+    from equiroad.workflows.profiles import write_profiles
+
+    written = write_profiles(path, profiles, overwrite=force, inputs=inputs)
+    first = next(iter(profiles.values()))
+    for stop in first.standstills:
+        warn(f"--profile-out: below {low_speed:g} m/s from {stop.start_s:.4g} to "
+             f"{stop.end_s:.4g} s ({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there "
+             f"(interpolated across)")  # fmt: skip
+    return {"output": str(written)} | first.summary()

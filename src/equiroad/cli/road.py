@@ -18,6 +18,7 @@ from equiroad.cli.common import (
 
 __all__ = [
     "classify",
+    "drive",
     "iri",
     "road",
 ]
@@ -126,3 +127,41 @@ def iri(
     typer.echo(f"{path}: IRI {summary['iri']:.4g} m/km")
     for s in summary["segments"]:
         typer.echo(f"  {s['start_m']:.6g}-{s['end_m']:.6g} m: {s['iri']:.4g} m/km")
+
+
+@app.command()
+def drive(
+    path: Annotated[Path, typer.Argument(help="Profile: distance (m), elevation (m or mm).")],
+    output: Annotated[
+        Path,
+        typer.Option(
+            "-o", "--output", help=output_help("Excitation: time, excitation, excitation_rate.")
+        ),
+    ],
+    speed: Annotated[float | None, typer.Option("--speed", help="Constant speed (m/s).")] = None,
+    speed_file: Annotated[
+        Path | None,
+        typer.Option("--speed-file", help="A speed history: time and a speed column."),
+    ] = None,
+    fs: Annotated[float, typer.Option("--fs", help="Sample rate (Hz).")] = 1000.0,
+    envelope: Annotated[
+        float | None, typer.Option("--envelope", help="Tyre contact length (m).")
+    ] = None,
+    envelope_form: Annotated[
+        str,
+        typer.Option("--envelope-form", help="moving-average (default) or lowpass (its twin)."),
+    ] = "moving-average",
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Drive a profile at a speed or a speed history: the time excitation with its rate."""
+    from equiroad.workflows.roads import drive_file
+
+    summary = drive_file(path, output, speed, speed_file, fs, envelope, envelope_form, force)
+    if as_json:
+        emit_json(summary)
+    else:
+        typer.echo(
+            f"wrote {output}: {summary['duration_s']:.6g} s at {fs:g} Hz over "
+            f"{summary['distance_m']:.6g} m of {path}"
+        )

@@ -11,6 +11,7 @@ __all__ = [
     "ACCELERATION",
     "FORCE",
     "LENGTH",
+    "SPEED",
     "VELOCITY",
     "acceleration_to_si",
     "response_to_si",
@@ -29,6 +30,9 @@ LENGTH = {"m": 1.0, "mm": 1e-3}
 FORCE = {"N": 1.0, "kN": 1e3}
 #: Velocity units and their factor to m/s.
 VELOCITY = {"m/s": 1.0, "m s-1": 1.0, "mm/s": 1e-3}
+#: Vehicle speed units (GPS, CAN) and their factor to m/s.
+SPEED = {"m/s": 1.0, "m s-1": 1.0, "km/h": 1 / 3.6, "kmh": 1 / 3.6, "kph": 1 / 3.6,
+         "mph": 0.44704}  # fmt: skip
 
 
 def to_si(

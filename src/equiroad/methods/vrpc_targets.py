@@ -78,8 +78,24 @@ def position_combination(model: QuarterCar, target: str) -> tuple[float, float]:
 def tracked_measurement(measured: np.ndarray, fs: float, model: QuarterCar, target: str):
     """What the loop compares with P'' (m/s^2), or with P itself for the travel.
 
-    Returns ``(kind, values)``: ``"acceleration"`` with P'' (the measured acceleration,
-    or the tyre force over M + m), or ``"position"`` with P = minus the deflection (m).
+    Parameters
+    ----------
+    measured : ndarray
+        The measured target (SI).
+    fs : float
+        Sample rate (Hz).
+    model : QuarterCar
+        The car (its masses for the tyre force).
+    target : str
+        The target.
+
+    Returns
+    -------
+    kind : str
+        ``"acceleration"`` with P'' (the measured acceleration, or the tyre force over
+        M + m), or ``"position"`` with P = minus the deflection (m).
+    values : ndarray
+        Those values.
     """
     y = np.asarray(measured, dtype=float)
     if target == "tyre_force":
@@ -157,6 +173,22 @@ def closed_loop_stable(model: QuarterCar, target: str, kp: float, ki: float, kd:
 def target_gains(model: QuarterCar, target: str, kp: float, ki: float, kd: float):
     """The gains for ``target``: ``(kp, ki, kd)`` halved until the loop is stable with
     :data:`GAIN_MARGIN` times them, and the number of halvings.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear car.
+    target : str
+        The target.
+    kp, ki, kd : float
+        The gains to start from (Table 2's by default in the estimator).
+
+    Returns
+    -------
+    gains : tuple of float
+        ``(kp, ki, kd)`` used.
+    halvings : int
+        How many times they were halved.
 
     Raises
     ------

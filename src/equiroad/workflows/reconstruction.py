@@ -43,6 +43,7 @@ __all__ = [
     "reconstruct_recording",
     "resample",
     "resimulated_error",
+    "resimulation_judged_from",
     "select_channels",
     "write_reconstruction_report",
 ]
@@ -169,6 +170,12 @@ class RecordingReconstruction:
         The options given to the estimator (the others were at its defaults).
     wall_s : float
         Wall-clock time (s) of the reconstruction, reading included.
+    speed : (ndarray, ndarray) or None
+        A speed channel read with it (``speed_channel``): times (s) from ``time[0]`` and
+        the speed (m/s), at the channel's own rate.
+    auxiliary : dict
+        Channels read with it and not reconstructed (``auxiliary_channels``: GPS latitude
+        and longitude, say), by name, as in the file.
     """
 
     source: Path
@@ -177,6 +184,8 @@ class RecordingReconstruction:
     method: str
     options: dict[str, Any] = field(default_factory=dict)
     wall_s: float = 0.0
+    speed: tuple[np.ndarray, np.ndarray] | None = None
+    auxiliary: dict[str, Channel] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
@@ -379,6 +388,8 @@ def reconstruct_recording(
     target_columns: Mapping[str, str] | None = None,
     validate_channels: Mapping[str, str] | None = None,
     damage_slope: float = DEFAULT_DAMAGE_SLOPE,
+    speed_channel: str | None = None,
+    auxiliary_channels: Sequence[str] = (),
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -422,6 +433,13 @@ def reconstruct_recording(
         (or only) reconstruction.
     damage_slope : float
         Basquin slope of the validation's pseudo-damage ratio.
+    speed_channel : str, optional
+        A channel of vehicle speed (m/s, km/h or mph by its unit), at its own rate: kept
+        as the result's ``speed`` (times from the result's start, m/s) and never
+        reconstructed (not even with ``all_channels``).
+    auxiliary_channels : sequence of str
+        Channels to keep as they are in the result's ``auxiliary`` (GPS latitude and
+        longitude, say), never reconstructed.
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -446,12 +464,36 @@ def reconstruct_recording(
             f"(targets: {', '.join(names)})", "column",
         )  # fmt: skip
     recording = read_recording(path, file_format)
+    speed = None
+    if speed_channel is not None:
+        from equiroad.workflows.profiles import speed_of_channel
+
+        speed = speed_of_channel(recording.channel(speed_channel),
+                                 f"{path}: channel {speed_channel!r}")  # fmt: skip
+    auxiliary = {name: recording.channel(name) for name in auxiliary_channels}
+    if all_channels:
+        kept = {speed_channel, *auxiliary}
+        recording = dataclasses.replace(
+            recording, channels=[c for c in recording.channels if c.name not in kept]
+        )
+    result = _reconstructed(recording, path, names, columns, all_channels, units, resample_hz,
+                            models, method, progress, conditioning, target_columns, start,
+                            options)  # fmt: skip
+    if speed is not None:
+        result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
+    if auxiliary:
+        result = dataclasses.replace(result, auxiliary=auxiliary)
+    return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
+
+
+def _reconstructed(recording, path, names, columns, all_channels, units, resample_hz, models,
+                   method, progress, conditioning, target_columns, start, options):  # fmt: skip
+    """The channels (or the targets together) of a recording read, reconstructed."""
     if names != ("accel_unsprung",) or target_columns:
-        result = _reconstruct_targets(
+        return _reconstruct_targets(
             recording, path, names, dict(target_columns or {}), resample_hz, models, method,
             progress, conditioning, start, options,
         )  # fmt: skip
-        return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
     channels = select_channels(recording, columns, all_channels)
     channels = common_time_base(channels, resample_hz, path)
     total = sum(ch.values.size for ch in channels)
@@ -473,7 +515,7 @@ def reconstruct_recording(
         )  # fmt: skip
         results.append(ChannelResult(ch.name, rec, resimulated_error(rec)))
         done += ch.values.size
-    result = RecordingReconstruction(
+    return RecordingReconstruction(
         Path(path),
         channels[0].time,
         tuple(results),
@@ -481,7 +523,6 @@ def reconstruct_recording(
         dict(options),
         _time.perf_counter() - start,
     )
-    return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
 
 
 def _validated(result, recording, path, resample_hz, validate_channels, damage_slope):
@@ -534,7 +575,8 @@ def resimulated_error(rec: Reconstruction) -> float | None:
     """RMS (m/s^2) of the measurement minus the model driven open loop by the estimate.
 
     Unlike the in-loop error, this is what a rig or a simulation driven by the drive
-    file would reproduce.
+    file would reproduce. A mid-drive record is judged after its first 2 s
+    (:func:`resimulation_judged_from`), as the held-out check is.
 
     Parameters
     ----------
@@ -551,7 +593,26 @@ def resimulated_error(rec: Reconstruction) -> float | None:
     simulated = resimulate(rec)
     if simulated is None:
         return None
-    return float(np.sqrt(np.mean((rec.accel_measured - simulated) ** 2)))
+    start = resimulation_judged_from(rec)
+    return float(np.sqrt(np.mean((rec.accel_measured - simulated)[start:] ** 2)))
+
+
+def resimulation_judged_from(rec: Reconstruction) -> int:
+    """The first sample the re-simulated error is judged on: mid-drive after
+    :data:`~equiroad.methods.validation.MID_DRIVE_SETTLE_S` (the re-simulation starts on
+    a lead-in, not in the car's state: a body-acceleration target's figure on 40 s read
+    14.6 % with its start, 0.88 % without), else the first.
+
+    Parameters
+    ----------
+    rec : Reconstruction
+        The reconstruction (its ``conditioning`` names the record's kind).
+    """
+    from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+
+    if (rec.conditioning or {}).get("record") != "mid-drive":
+        return 0
+    return min(round(MID_DRIVE_SETTLE_S * rec.fs), rec.accel_measured.size // 4)
 
 
 def check_taper(taper_s: float | None) -> float | None:

@@ -15,7 +15,7 @@ from equiroad.io.formats import format_of, write_recording
 from equiroad.io.profile import read_series
 from equiroad.io.recording import Channel, Recording
 
-__all__ = ["classify_file", "iri_file", "parse_band", "synthesise_road"]
+__all__ = ["classify_file", "drive_file", "iri_file", "parse_band", "synthesise_road"]
 
 
 def parse_band(text: str) -> tuple[float, float]:
@@ -192,3 +192,69 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
         warnings.simplefilter("always")
         result = international_roughness_index(series.x, series.y, segment_m, str(path))
     return result.summary(), [str(w.message) for w in caught]
+
+
+def drive_file(
+    path: str | Path,
+    output: str | Path,
+    speed_m_s: float | None,
+    speed_file: str | Path | None,
+    fs: float,
+    envelope_m: float | None = None,
+    envelope: str = "moving-average",
+    overwrite: bool = False,
+) -> dict[str, Any]:
+    """``equiroad drive``: a profile file driven at a speed or a speed history, written as
+    ``time``, ``excitation``, ``excitation_rate`` (a CSV) or an excitation channel.
+
+    Parameters
+    ----------
+    path : str or Path
+        The profile (distance, elevation).
+    output : str or Path
+        The excitation file.
+    speed_m_s : float, optional
+        A constant speed (m/s).
+    speed_file : str or Path, optional
+        A speed history (time, speed), instead.
+    fs : float
+        Sample rate (Hz).
+    envelope_m : float, optional
+        Tyre contact length (m).
+    envelope : str
+        ``"moving-average"`` or ``"lowpass"``.
+    overwrite : bool
+        Replace an existing output.
+    """
+    from equiroad.road.drive import drive_profile
+
+    if (speed_m_s is None) == (speed_file is None):
+        raise InputError("give one speed: --speed or --speed-file")
+    out_format = format_of(output)
+    check_output_path(output, overwrite=overwrite, inputs=(path,))
+    series = read_series(path)
+    if series.kind != "profile":
+        raise InputError(f"{path}: is an excitation over time; drive takes a profile "
+                         "(distance, elevation)")  # fmt: skip
+    if speed_file is not None:
+        from equiroad.workflows.profiles import read_speed_file
+
+        speed: Any = read_speed_file(speed_file)
+    else:
+        speed = speed_m_s
+    driven = drive_profile(series.x, series.y, fs, speed, envelope_m, envelope)
+    if driven.time.size < 2:
+        raise InputError(f"{path}: the drive covers less than two samples")
+    if out_format == "csv":
+        write_csv(output, driven.columns(), overwrite=overwrite)
+    else:
+        channel = Channel("excitation", driven.excitation, float(fs), "m")
+        write_recording(output, Recording([channel]), overwrite=overwrite)
+    return {
+        "output": str(output),
+        "samples": int(driven.time.size),
+        "duration_s": float(driven.time[-1]),
+        "distance_m": float(driven.distance[-1]),
+        "envelope_m": envelope_m,
+        "envelope": envelope if envelope_m else None,
+    }

@@ -1,0 +1,291 @@
+"""Speed and distance: from a drive's time excitation to a road profile over distance.
+
+A speed is a constant (m/s) or a channel sampled at its own rate (GPS, CAN). A channel
+is checked before it is used, each fault named by its time:
+
+- a gap (an interval more than :data:`MAX_GAP_FACTOR` times the median interval, and
+  more than 0.5 s) is an error: what the car did there is unknown;
+- a speed below -:data:`REVERSE_TOLERANCE_M_S` is reversing, an error: a road profile
+  has one direction; values between are GPS noise at a standstill and are read as 0;
+- a step faster than :data:`MAX_ACCELERATION_M_S2` (3 g) is a jump, an error: no car
+  brakes or accelerates that hard, a unit change or a dropout does.
+
+It is then interpolated linearly onto the measurement's samples (linear interpolation
+cannot overshoot the channel's own values) and integrated (trapezoids) into distance.
+
+Where the speed is below ``low_speed_m_s`` (:data:`LOW_SPEED_M_S` by default) the car
+stands or crawls: the excitation there is the tyre standing on one spot, not a profile.
+Such a section contributes no profile; it is reported with its times and distances,
+the profile's grid points inside it are interpolated straight across, and the profile
+resumes at the distance the integral of speed gives.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import signal
+from scipy.interpolate import CubicSpline
+
+from equiroad.errors import InputError
+
+__all__ = [
+    "DEFAULT_SPACING_M",
+    "LOW_SPEED_M_S",
+    "MAX_ACCELERATION_M_S2",
+    "MAX_GAP_FACTOR",
+    "REVERSE_TOLERANCE_M_S",
+    "RoadProfile",
+    "Standstill",
+    "distance_travelled",
+    "speed_at_samples",
+    "to_profile",
+]
+
+#: Below this speed (m/s) a section contributes no profile.
+LOW_SPEED_M_S = 1.0
+#: The profile's default spacing (m).
+DEFAULT_SPACING_M = 0.05
+#: An interval of a speed channel this many times its median interval is a gap.
+MAX_GAP_FACTOR = 5.0
+#: Speeds down to minus this (m/s) are a standstill's noise, read as 0; below, reversing.
+REVERSE_TOLERANCE_M_S = 0.3
+#: A change of speed faster than this (m/s^2, 3 g) is a jump in the channel.
+MAX_ACCELERATION_M_S2 = 30.0
+#: Fine grid per output spacing, on which the excitation is averaged before the
+#: anti-alias filter.
+_OVERSAMPLE = 4
+
+
+@dataclass(frozen=True)
+class Standstill:
+    """A section below the low-speed threshold: it contributes no profile.
+
+    Attributes
+    ----------
+    start_s, end_s : float
+        Its times (s).
+    start_m, end_m : float
+        The distances (m) at its ends.
+    """
+
+    start_s: float
+    end_s: float
+    start_m: float
+    end_m: float
+
+
+@dataclass(frozen=True)
+class RoadProfile:
+    """An excitation mapped onto distance.
+
+    Attributes
+    ----------
+    distance : ndarray
+        Distance (m), uniform at ``spacing_m``, from 0.
+    elevation : ndarray
+        The excitation (m) at each distance: the *enveloped* profile (what the tyre
+        felt, filtered by its contact patch), not the surface itself.
+    spacing_m : float
+        The grid's spacing (m).
+    standstills : list of Standstill
+        Sections below the low-speed threshold (interpolated straight across).
+    anti_aliased : bool
+        Whether the spacing was coarser than the drive's spacing speed / fs somewhere,
+        so the profile was low-passed at 0.8 of its Nyquist wavenumber first.
+    """
+
+    distance: np.ndarray
+    elevation: np.ndarray
+    spacing_m: float
+    standstills: list[Standstill] = field(default_factory=list)
+    anti_aliased: bool = False
+
+    def columns(self) -> dict[str, np.ndarray]:
+        """The ``--profile-out`` columns: ``distance`` and ``elevation`` (m)."""
+        return {"distance": self.distance, "elevation": self.elevation}
+
+    def summary(self) -> dict:
+        """Plain data for ``--json``."""
+        return {
+            "length_m": float(self.distance[-1]) if self.distance.size else 0.0,
+            "spacing_m": self.spacing_m,
+            "points": int(self.distance.size),
+            "anti_aliased": self.anti_aliased,
+            "standstills": [vars(s) for s in self.standstills],
+            "what": "the enveloped profile: the excitation the tyre felt, over distance",
+        }
+
+
+def speed_at_samples(
+    speed: float | tuple[np.ndarray, np.ndarray], fs: float, n: int, name: str = "speed"
+) -> np.ndarray:
+    """The speed (m/s) at each of ``n`` samples at ``fs`` from t = 0.
+
+    Parameters
+    ----------
+    speed : float or (time_s, speed_m_s)
+        A constant speed, or a channel at its own rate.
+    fs : float
+        The measurement's sample rate (Hz).
+    n : int
+        Its number of samples.
+    name : str
+        The channel's name, for errors.
+
+    Raises
+    ------
+    InputError
+        For a constant that is not positive and finite, or a channel with a gap, a jump,
+        reversing, or a time span that does not cover the measurement (each naming the
+        time).
+    """
+    if not isinstance(speed, tuple):
+        value = float(speed)
+        if not (np.isfinite(value) and value > 0):
+            raise InputError(f"must be a positive speed in m/s, got {speed!r}", name)
+        return np.full(n, value)
+    t, v = (np.asarray(a, dtype=float) for a in speed)
+    if t.ndim != 1 or t.shape != v.shape or t.size < 2:
+        raise InputError("needs at least two samples of time and speed", name)
+    bad = ~(np.isfinite(t) & np.isfinite(v))
+    if np.any(bad):
+        raise InputError(f"is not a number at t = {t[np.argmax(bad)]:.6g} s", name)
+    steps = np.diff(t)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0))
+        raise InputError(f"time does not increase at t = {t[k + 1]:.6g} s", name)
+    gap = np.flatnonzero((steps > MAX_GAP_FACTOR * np.median(steps)) & (steps > 0.5))
+    if gap.size:
+        k = int(gap[0])
+        raise InputError(f"has a gap of {steps[k]:.3g} s from t = {t[k]:.6g} s", name)
+    reverse = np.flatnonzero(v < -REVERSE_TOLERANCE_M_S)
+    if reverse.size:
+        k = int(reverse[0])
+        raise InputError(
+            f"is negative ({v[k]:.3g} m/s) at t = {t[k]:.6g} s: reversing; a profile "
+            f"has one direction (cut the record there)", name,
+        )  # fmt: skip
+    rate = np.abs(np.diff(v)) / steps
+    jump = np.flatnonzero(rate > MAX_ACCELERATION_M_S2)
+    if jump.size:
+        k = int(jump[0])
+        raise InputError(
+            f"jumps from {v[k]:.4g} to {v[k + 1]:.4g} m/s at t = {t[k + 1]:.6g} s (faster "
+            f"than {MAX_ACCELERATION_M_S2:g} m/s²: a dropout or a unit change?)", name,
+        )  # fmt: skip
+    end = (n - 1) / fs
+    slack = float(np.median(steps))
+    if t[0] > slack or t[-1] < end - slack:
+        raise InputError(f"covers {t[0]:.6g}-{t[-1]:.6g} s, the measurement 0-{end:.6g} s", name)
+    return np.maximum(np.interp(np.arange(n) / fs, t, v), 0.0)
+
+
+def distance_travelled(speed_m_s: np.ndarray, fs: float) -> np.ndarray:
+    """Distance (m) at each sample: the trapezoidal integral of speed from 0.
+
+    Parameters
+    ----------
+    speed_m_s : ndarray
+        Speed at each sample (m/s).
+    fs : float
+        Sample rate (Hz).
+    """
+    v = np.asarray(speed_m_s, dtype=float)
+    out = np.zeros(v.size)
+    np.cumsum(0.5 * (v[1:] + v[:-1]) / fs, out=out[1:])
+    return out
+
+
+def _standstills(moving: np.ndarray, fs: float, distance: np.ndarray) -> list[Standstill]:
+    """The runs of samples that are not moving."""
+    edges = np.diff(np.concatenate([[0], (~moving).astype(np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+    return [Standstill(a / fs, (b - 1) / fs, float(distance[a]), float(distance[b - 1]))
+            for a, b in zip(starts, stops, strict=True)]  # fmt: skip
+
+
+def to_profile(
+    excitation: np.ndarray,
+    fs: float,
+    speed: float | tuple[np.ndarray, np.ndarray] | np.ndarray,
+    spacing_m: float = DEFAULT_SPACING_M,
+    low_speed_m_s: float = LOW_SPEED_M_S,
+    speed_name: str = "speed",
+) -> RoadProfile:
+    """Map a time excitation onto distance at a uniform spacing.
+
+    The samples where the car moves (speed at least ``low_speed_m_s``) are placed at
+    their distance; on a grid :data:`_OVERSAMPLE` times finer than ``spacing_m`` the
+    samples of each cell are averaged (value and position: a box filter where samples
+    are denser than the grid) and the grid interpolated between the averages by a cubic
+    spline.
+    Where the spacing is coarser than the drive's own (speed / fs), the fine profile is
+    low-passed (Butterworth, order 8, zero phase) at 0.8 of the output's Nyquist
+    wavenumber, 1 / (2 spacing), before every :data:`_OVERSAMPLE`-th point is kept.
+
+    Parameters
+    ----------
+    excitation : ndarray
+        The excitation (m) at ``fs`` from t = 0.
+    fs : float
+        Sample rate (Hz).
+    speed : float, (time_s, speed_m_s) or ndarray
+        A constant (m/s), a channel at its own rate (:func:`speed_at_samples`), or the
+        speed at each sample.
+    spacing_m : float
+        The profile's spacing (m).
+    low_speed_m_s : float
+        Below this a section contributes no profile.
+    speed_name : str
+        Where the speed comes from (a file and channel), for errors.
+
+    Returns
+    -------
+    RoadProfile
+    """
+    h = np.asarray(excitation, dtype=float)
+    if not (np.isfinite(spacing_m) and spacing_m > 0):
+        raise InputError(f"must be a positive length in m, got {spacing_m!r}", "spacing")
+    if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
+        v = np.maximum(speed.astype(float), 0.0)
+    else:
+        v = speed_at_samples(speed, fs, h.size, speed_name)  # type: ignore[arg-type]
+    distance = distance_travelled(v, fs)
+    moving = v >= low_speed_m_s
+    if np.count_nonzero(moving) < 2:
+        raise InputError(f"is below {low_speed_m_s:g} m/s all along: no profile to map", speed_name)
+    stops = _standstills(moving, fs, distance)
+    d, y = distance[moving], h[moving]
+    fine = spacing_m / _OVERSAMPLE
+    # no point past the last sample's distance (nothing is extrapolated)
+    grid = fine * np.arange(int(np.floor(distance[-1] / fine + 1e-9)) + 1)
+    cell = np.clip(np.rint(d / fine).astype(np.int64), 0, grid.size - 1)
+    count = np.bincount(cell, minlength=grid.size)
+    dense = count > 0
+    # each cell's samples averaged, in value *and* in position: a box filter where the
+    # samples are denser than the grid, the samples themselves where they are sparser,
+    # and no error from a sample sitting off its cell's centre
+    where = np.bincount(cell, weights=d, minlength=grid.size)[dense] / count[dense]
+    value = np.bincount(cell, weights=y, minlength=grid.size)[dense] / count[dense]
+    # cubic, not linear, between them: a linear interpolant's images (at 2 x 50 - 15
+    # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
+    # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
+    profile = CubicSpline(where, value)(grid) if where.size > 3 else np.interp(grid, where, value)
+    local = v[moving] / fs
+    anti_aliased = bool(np.any(local < spacing_m))
+    if anti_aliased and grid.size > 64:
+        sos = signal.butter(8, 0.8 / _OVERSAMPLE, output="sos")
+        profile = signal.sosfiltfilt(sos, profile)
+    for stop in stops:
+        # straight across a standstill: it felt one spot, not a profile
+        inside = (grid > stop.start_m) & (grid < stop.end_m)
+        if np.any(inside):
+            a, b = np.searchsorted(grid, [stop.start_m, stop.end_m])
+            left, right = max(a - 1, 0), min(b, grid.size - 1)
+            profile[inside] = np.interp(grid[inside], [grid[left], grid[right]],
+                                        [profile[left], profile[right]])  # fmt: skip
+    keep = slice(None, None, _OVERSAMPLE)
+    return RoadProfile(grid[keep].copy(), profile[keep].copy(), float(spacing_m), stops,
+                       anti_aliased)  # fmt: skip
