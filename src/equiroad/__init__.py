@@ -47,6 +47,7 @@ _EXPORTS = {
     "register_estimator": "equiroad.methods.registry",
     "register_format": "equiroad.io.registry",
     "simulate": "equiroad.models.simulate",
+    "survey": "equiroad.workflows.survey",
     "to_profile": "equiroad.methods.profile",
     "write_recording": "equiroad.io.formats",
     **{

@@ -102,3 +102,21 @@ def test_batch_report_links_every_recording(capsys, tmp_path):
     checks = _check(summary["report"], images_at_least=1, follow_links=True)
     assert sorted(checks[0].links) == ["run0/index.html", "run1/index.html"]
     assert len(checks) == 3  # the summary and both recordings' pages
+
+
+def test_survey_report(capsys, tmp_path):
+    """A drive with a speed channel and GPS: the road along the route and the route."""
+    t, h = road_excitation(15.0, 20.0, FS, gd_of_class("C"), seed=2)
+    a = simulate(h, FS).accel_unsprung
+    distance = 15.0 * t
+    measured = write_csv(tmp_path / "drive.csv", {
+        "time": t, "accel_unsprung": a, "speed_kmh": np.full(t.size, 54.0),
+        "lat": 48.1 + 9e-6 * distance, "lon": 11.5 + 6e-6 * distance,
+    })  # fmt: skip
+    summary = _run(
+        capsys, "survey", str(measured), "-o", str(tmp_path / "segments.csv"),
+        "--speed-channel", "speed_kmh", "--lat", "lat", "--lon", "lon",
+        "--report", str(tmp_path / "report"), "--json",
+    )  # fmt: skip
+    assert len(summary["segments"]) == 3
+    _check(tmp_path / "report" / "index.html", images_at_least=2)

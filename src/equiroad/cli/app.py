@@ -84,6 +84,10 @@ COMMANDS: dict[str, CommandEntry] = {
         "equiroad.cli.road",
         "Drive a profile at a speed or a speed history: the time excitation with its rate.",
     ),
+    "survey": CommandEntry(
+        "equiroad.cli.survey",
+        "Survey a drive: IRI, ISO 8608 class and speed per segment along the route.",
+    ),
     "study": CommandEntry("equiroad.cli.study", "Studies beyond the paper."),
     "compare": CommandEntry(
         "equiroad.cli.compare",

@@ -448,6 +448,45 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
     return _write(report, out)
 
 
+def survey_report(result, directory: str | Path, metadata: dict) -> Path:
+    """A surveyed drive: the segment table, the road along the route and, with GPS, the
+    route coloured by IRI.
+
+    Parameters
+    ----------
+    result : Survey
+        :func:`equiroad.workflows.survey.survey`'s result.
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    """
+    from equiroad.report.survey_figures import route_figure, survey_figure
+
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad survey", subtitle=metadata.get("command line", ""))
+    section = report.section("The road along the route")
+    section.key_values({"length (m)": float(result.profile.distance[-1]),
+                        "IRI, whole profile (m/km)": result.total_iri,
+                        "channel": result.channel, "method": result.reconstruction.method,
+                        "what": "the enveloped profile: what the tyre felt, not the surface"},
+                       header=("item", "value"))  # fmt: skip
+    caption = "Profile over distance, IRI per segment, ISO 8608 class, mean speed."
+    section.figure(survey_figure(result, out / "survey.png"), caption)
+    if result.segments and "lat_start" in result.segments[0]:
+        section.figure(route_figure(result, out / "route.png"),
+                       "The route coloured by IRI (plain projection, no map tiles).")  # fmt: skip
+    rows = [[f"{r['start_m']:.6g}-{r['end_m']:.6g}", r["iri"], r["iso_class"] or "-",
+             "-" if r["speed_m_s"] is None else r["speed_m_s"], "yes" if r["standstill"] else ""]
+            for r in result.segments]  # fmt: skip
+    report.section("Segments").table(
+        rows, header=["distance (m)", "IRI (m/km)", "ISO 8608 class", "speed (m/s)", "stop"]
+    )
+    _metadata_section(report, metadata)
+    return _write(report, out)
+
+
 def tuning_report(
     grid, summary: dict, best: Reconstruction | None, truth: np.ndarray | None,
     directory: str | Path, metadata: dict,
@@ -628,6 +667,7 @@ __all__ = [
     "model_description",
     "reconstruction_report",
     "run_metadata",
+    "survey_report",
     "tuning_report",
     "verification_report",
 ]

@@ -1,0 +1,107 @@
+"""``equiroad survey``: a drive to its road per segment: IRI, ISO 8608 class, speed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from equiroad.cli.common import (
+    ForceOption,
+    JsonOption,
+    KeepMeanOption,
+    LowBandOption,
+    ModelOption,
+    RecordOption,
+    ReportOption,
+    command_app,
+    conditioning_from_flags,
+    emit_json,
+    output_help,
+    warn,
+)
+
+__all__ = ["survey"]
+
+app = command_app()
+
+
+@app.command()
+def survey(
+    measured: Annotated[Path, typer.Argument(help="Recording of the drive, any readable format.")],
+    output: Annotated[
+        Path, typer.Option("-o", "--output", help=output_help("Segment table (CSV)."))
+    ],
+    speed_channel: Annotated[
+        str | None,
+        typer.Option("--speed-channel", help="Speed channel (m/s, km/h or mph by its unit)."),
+    ] = None,
+    speed: Annotated[float | None, typer.Option("--speed", help="Constant speed (m/s).")] = None,
+    speed_file: Annotated[
+        Path | None, typer.Option("--speed-file", help="A file of time and speed.")
+    ] = None,
+    column: Annotated[
+        str | None, typer.Option("--column", help="Wheel acceleration channel [accel_unsprung].")
+    ] = None,
+    model: ModelOption = None,
+    method: Annotated[str | None, typer.Option("--method", help="Estimator [the default].")] = None,
+    segment: Annotated[float, typer.Option("--segment", help="Segment length (m).")] = 100.0,
+    spacing: Annotated[float, typer.Option("--spacing", help="Profile spacing (m).")] = 0.05,
+    low_speed: Annotated[
+        float, typer.Option("--low-speed", help="Below this speed (m/s) no profile.")
+    ] = 1.0,
+    lat: Annotated[str | None, typer.Option("--lat", help="GPS latitude channel (°).")] = None,
+    lon: Annotated[str | None, typer.Option("--lon", help="GPS longitude channel (°).")] = None,
+    record: RecordOption = None,
+    keep_mean: KeepMeanOption = False,
+    low_band: LowBandOption = None,
+    report: ReportOption = None,
+    force: ForceOption = False,
+    as_json: JsonOption = False,
+) -> None:
+    """Survey a drive: IRI, ISO 8608 class and speed per segment along the route."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.model_file import load_models_or_default
+    from equiroad.workflows.survey import survey as run_survey
+    from equiroad.workflows.survey import write_segments
+
+    conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
+    models = load_models_or_default(model)
+    check_output_path(output, overwrite=force, inputs=(measured,))
+    if report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(report)
+    with progress_bar() as update:
+        result = run_survey(
+            measured, speed=speed, speed_channel=speed_channel, speed_file=speed_file,
+            column=column, models=models, method=method, segment_m=segment, spacing_m=spacing,
+            low_speed_m_s=low_speed, latitude=lat, longitude=lon, conditioning=conditioning,
+            progress=lambda done, total: update("reconstruct", done, total),
+        )  # fmt: skip
+    for stop in result.profile.standstills:
+        warn(f"below {low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
+             f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there")  # fmt: skip
+    write_segments(output, result, overwrite=force, inputs=(measured,))
+    summary = {"output": str(output)} | result.summary()
+    if report is not None:
+        from equiroad.report.pages import run_metadata, survey_report
+
+        meta = run_metadata("survey", {"segment_m": segment, "spacing_m": spacing,
+                                       "speed_channel": speed_channel, "method": method},
+                            models, [measured])  # fmt: skip
+        summary["report"] = str(survey_report(result, report, meta))
+    if as_json:
+        emit_json(summary)
+        return
+    typer.echo(f"{measured}: {summary['length_m']:.6g} m, IRI {result.total_iri:.3g} m/km "
+               f"({result.channel}, {result.reconstruction.method}); wrote {output}")  # fmt: skip
+    for row in result.segments:
+        speed_text = "-" if row["speed_m_s"] is None else f"{row['speed_m_s']:.3g} m/s"
+        typer.echo(f"  {row['start_m']:8.6g}-{row['end_m']:<8.6g} m  IRI {row['iri']:6.3g} "
+                   f"m/km  class {row['iso_class'] or '-'}  {speed_text}"
+                   f"{'  (stop)' if row['standstill'] else ''}")  # fmt: skip
+    if "report" in summary:
+        typer.echo(f"report: {summary['report']}")

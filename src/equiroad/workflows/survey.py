@@ -1,0 +1,227 @@
+"""``equiroad survey``: a drive to its road, summarised along the route.
+
+Reconstruct a wheel's excitation, map it onto distance with the drive's speed, and per
+segment give the IRI, the ISO 8608 class (overall and per octave band) and the speed;
+with GPS latitude and longitude channels, each segment's start and end position.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.profile import to_profile
+from equiroad.road.iri import international_roughness_index
+from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_table
+from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, distance_travelled
+from equiroad.workflows.reconstruction import RecordingReconstruction, reconstruct_recording
+
+__all__ = ["SEGMENT_COLUMNS", "Survey", "survey", "write_segments"]
+
+#: The columns of the segment CSV (one row a segment), units in their names.
+SEGMENT_COLUMNS = ("start_m", "end_m", "iri_m_km", "gd_n0_m3", "iso_class", "speed_m_s",
+                   "standstill", "lat_start", "lon_start", "lat_end", "lon_end")  # fmt: skip
+
+
+@dataclass(frozen=True)
+class Survey:
+    """A surveyed drive.
+
+    Attributes
+    ----------
+    channel : str
+        The wheel channel surveyed.
+    segments : list of dict
+        One per segment (:func:`~equiroad.road.segments.segment_table`).
+    total_iri : float
+        The IRI (m/km) of the whole profile.
+    profile : RoadProfile
+        The profile over distance (the enveloped one).
+    reconstruction : RecordingReconstruction
+        The reconstruction it came from (with the speed channel).
+    route : (ndarray, ndarray) or None
+        Latitude and longitude (degrees) at each profile point, with GPS channels.
+    """
+
+    channel: str
+    segments: list[dict]
+    total_iri: float
+    profile: RoadProfile
+    reconstruction: RecordingReconstruction
+    route: tuple[np.ndarray, np.ndarray] | None = field(default=None)
+
+    def summary(self) -> dict[str, Any]:
+        """The stable ``--json``: ``segments``, ``total_iri``, and what was surveyed."""
+        rows = [{k: v for k, v in row.items() if k != "bands"} | {"bands": row["bands"]}
+                for row in self.segments]  # fmt: skip
+        return {
+            "channel": self.channel,
+            "segments": rows,
+            "total_iri": self.total_iri,
+            "length_m": float(self.profile.distance[-1]),
+            "profile": self.profile.summary(),
+            "method": self.reconstruction.method,
+            "source": str(self.reconstruction.source),
+        }
+
+
+def _clock(result: RecordingReconstruction, speed: Any, fs: float):
+    """The speed at each sample and ``time_at_distance``: distance integrates the speed;
+    inverted where the car moves (a stop's flat distance would not invert)."""
+    n = result.time.size
+    from equiroad.road.speed import speed_at_samples
+
+    v = speed_at_samples(speed, fs, n)
+    distance = distance_travelled(v, fs)
+    t = np.arange(n) / fs
+    # strictly increasing: a stop adds 1e-12 m per sample, nothing a segment sees
+    along = distance + 1e-12 * np.arange(n)
+
+    def time_at_distance(d: float) -> float:
+        return float(np.interp(d, along, t))
+
+    return v, time_at_distance
+
+
+def survey(
+    path: str | Path,
+    *,
+    speed: float | None = None,
+    speed_channel: str | None = None,
+    speed_file: str | Path | None = None,
+    column: str | None = None,
+    models: Mapping[str, Any] | None = None,
+    method: str | None = None,
+    segment_m: float = DEFAULT_SEGMENT_M,
+    spacing_m: float = DEFAULT_SPACING_M,
+    low_speed_m_s: float = LOW_SPEED_M_S,
+    latitude: str | None = None,
+    longitude: str | None = None,
+    conditioning: Conditioning | None = None,
+    progress: Callable[[int, int], None] | None = None,
+    **options: Any,
+) -> Survey:
+    """Survey a drive: its road per segment along the route.
+
+    Parameters
+    ----------
+    path : str or Path
+        The recording.
+    speed, speed_channel, speed_file
+        One speed: a constant (m/s), a channel of the recording, or a file of time and
+        speed (as ``reconstruct --profile-out`` takes them).
+    column : str, optional
+        The wheel-acceleration channel (``accel_unsprung`` by default).
+    models : mapping, optional
+        ``{"default": model, ...}`` as :func:`~equiroad.workflows.reconstruction.
+        reconstruct_recording` takes them.
+    method : str, optional
+        The estimator (the default for the model when None).
+    segment_m : float
+        Segment length (m).
+    spacing_m : float
+        The profile's spacing (m).
+    low_speed_m_s : float
+        Below this speed a section gives no profile.
+    latitude, longitude : str, optional
+        GPS channels (degrees), both or neither.
+    conditioning : Conditioning, optional
+        As for ``reconstruct`` (mid-drive by default).
+    progress : callable, optional
+        ``progress(done, total)`` of the reconstruction.
+    **options
+        The estimator's options.
+
+    Returns
+    -------
+    Survey
+    """
+    given = [n for n, v in (("speed", speed), ("speed_channel", speed_channel),
+                            ("speed_file", speed_file)) if v is not None]  # fmt: skip
+    if len(given) != 1:
+        raise InputError("give one speed: --speed, --speed-channel or --speed-file", "speed")
+    if (latitude is None) != (longitude is None):
+        raise InputError("give both --lat and --lon, or neither", "lat")
+    gps = tuple(n for n in (latitude, longitude) if n is not None)
+    result = reconstruct_recording(
+        path, [column] if column else None, models=dict(models or {}), method=method,
+        progress=progress, conditioning=conditioning, speed_channel=speed_channel,
+        auxiliary_channels=gps, **options,
+    )  # fmt: skip
+    if speed_file is not None:
+        from equiroad.workflows.profiles import read_speed_file
+
+        t, v = read_speed_file(speed_file)
+        track: Any = (t - result.time[0], v)
+        name = f"--speed-file {speed_file}"
+    elif speed is not None:
+        track, name = float(speed), "--speed"
+    else:
+        track, name = result.speed, f"{path}: channel {speed_channel!r}"
+    channel = result.channels[0]
+    fs = channel.reconstruction.fs
+    profile = to_profile(channel.reconstruction, track, spacing_m, low_speed_m_s, name)
+    _, time_at_distance = _clock(result, track, fs)
+    coordinates = None
+    route = None
+    if latitude is not None and longitude is not None:
+        lat, lon = result.auxiliary[latitude], result.auxiliary[longitude]
+        start = float(result.time[0])
+
+        def coordinates(t_s: float) -> tuple[float, float]:
+            return (float(np.interp(t_s + start, lat.time, lat.values)),
+                    float(np.interp(t_s + start, lon.time, lon.values)))  # fmt: skip
+
+        when = np.array([time_at_distance(d) for d in profile.distance[:: max(1, round(
+            1.0 / spacing_m))]]) + start  # fmt: skip
+        route = (np.interp(when, lat.time, lat.values), np.interp(when, lon.time, lon.values))
+    rows = segment_table(profile, segment_m, time_at_distance, coordinates)
+    total = international_roughness_index(profile.distance, profile.elevation).iri
+    return Survey(channel.name, rows, float(total), profile, result, route)
+
+
+def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
+                   inputs: tuple[str | Path, ...] = ()) -> Path:  # fmt: skip
+    """The segment table as CSV, one row a segment (:data:`SEGMENT_COLUMNS`; the GPS
+    columns only with GPS; an empty cell where a value does not exist).
+
+    Parameters
+    ----------
+    path : str or Path
+        The CSV file.
+    result : Survey
+        The survey.
+    overwrite : bool
+        Replace an existing file.
+    inputs : tuple of path
+        Files it must not replace.
+    """
+    import csv
+
+    from equiroad.io.atomic import atomic_write, check_output_path
+
+    out = check_output_path(path, overwrite=overwrite, inputs=inputs)
+    rows = result.segments
+    has_gps = bool(rows) and "lat_start" in rows[0]
+    names = [c for c in SEGMENT_COLUMNS if has_gps or not c.startswith(("lat", "lon"))]
+    source = {"iri_m_km": "iri", "gd_n0_m3": "gd_n0"}
+
+    def cell(value: Any) -> str:
+        if value is None:
+            return ""
+        if isinstance(value, bool):
+            return "1" if value else "0"
+        return value if isinstance(value, str) else f"{value:.10g}"
+
+    with atomic_write(out) as handle:
+        writer = csv.writer(handle, lineterminator="\n")
+        writer.writerow(names)
+        for row in rows:
+            writer.writerow([cell(row.get(source.get(n, n))) for n in names])
+    return out

@@ -1,0 +1,106 @@
+"""The survey of a drive at a varying speed with a stop, against the true profile's
+IRI and class per 100 m; the CLI's table, JSON, report and errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+from equiroad.road.drive import drive_profile
+from equiroad.road.envelope import envelope_moving_average
+from equiroad.road.iso8608 import gd_of_class, road_profile
+from equiroad.road.segments import segment_table
+from equiroad.road.speed import RoadProfile
+from equiroad.workflows.survey import survey
+
+FS = 1000.0
+#: Not Table 1: an SUV-like car.
+CAR = equiroad.QuarterCar(45.0, 550.0, 2.1e5, 150.0, 3.3e4, 3100.0)
+
+
+@pytest.fixture(scope="module")
+def drive():
+    """2 km of class C, enveloped over 0.2 m, driven 10 -> 30 -> 0 (4 s stop) -> 20 ->
+    30 m/s: the wheel acceleration at 1 kHz, the speed, and the true segments."""
+    x, z = road_profile(2000.0, 0.05, gd_of_class("C"), seed=4)
+    t = np.arange(0.0, 140.0, 0.1)
+    v = np.interp(t, [0, 20, 30, 40, 44, 50, 80, 140], [10, 10, 30, 0, 0, 20, 30, 30])
+    driven = drive_profile(x, z, FS, (t, v), envelope_m=0.2)
+    accel = equiroad.simulate(driven.excitation, FS, CAR,
+                              excitation_rate=driven.excitation_rate).accel_unsprung  # fmt: skip
+    enveloped = envelope_moving_average(z - z[0], 0.05, 0.2)
+    truth = segment_table(RoadProfile(x - x[0], enveloped, 0.05), 100.0)
+    time = np.arange(accel.size) / FS
+    return time, accel, np.interp(time, t, v), truth
+
+
+def _write(tmp_path, time, accel, speed, name="drive.csv"):
+    distance = np.cumsum(speed) / FS
+    return write_csv(tmp_path / name, {"time": time, "accel_unsprung": accel, "v": speed,
+                                       "lat": 48.1 + 9e-6 * distance,
+                                       "lon": 11.5 + 6e-6 * distance})  # fmt: skip
+
+
+@pytest.mark.parametrize(("noise", "bound_pct"), [(0.0, 3.0), (0.02, 8.0)])
+def test_iri_and_class_per_100_m(tmp_path, drive, noise, bound_pct):
+    """Measured (the default: mid-drive, the inverse, the true car): noise-free the IRI
+    of every segment within 1.38 % (the stop's segment; the others 0.1-0.23 %), with 2 %
+    noise within 1.81 %; every class right (C). The table is in README."""
+    time, accel, speed, truth = drive
+    noisy = accel + noise * np.std(accel) * np.random.default_rng(1).standard_normal(accel.size)
+    result = survey(_write(tmp_path, time, noisy, speed), speed_channel="v",
+                    models={"default": CAR})  # fmt: skip
+    assert len(result.segments) == len(truth) == 20
+    for got, true in zip(result.segments, truth, strict=True):
+        assert got["start_m"] == true["start_m"]
+        assert got["iri"] == pytest.approx(true["iri"], rel=bound_pct / 100)
+        assert got["iso_class"] == true["iso_class"] == "C"
+    stops = [row["start_m"] for row in result.segments if row["standstill"]]
+    assert stops == [500.0]
+    assert result.segments[0]["speed_m_s"] == pytest.approx(10.0, rel=1e-6)
+    assert result.segments[-1]["speed_m_s"] == pytest.approx(30.0, rel=1e-6)
+
+
+def test_the_command_writes_the_table_the_json_and_the_report(tmp_path, drive, capsys):
+    time, accel, speed, _ = drive
+    source = _write(tmp_path, time, accel, speed)
+    out, report = tmp_path / "segments.csv", tmp_path / "report"
+    args = ["survey", str(source), "-o", str(out), "--speed-channel", "v", "--lat", "lat",
+            "--lon", "lon", "--report", str(report), "--json"]  # fmt: skip
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert "no profile there" in captured.err
+    assert summary["output"] == str(out) and summary["total_iri"] > 0
+    first = summary["segments"][0]
+    for key in ("start_m", "end_m", "iri", "iso_class", "gd_n0", "speed_m_s", "lat_start"):
+        assert key in first
+    lines = out.read_text().splitlines()
+    assert lines[0].split(",")[:7] == ["start_m", "end_m", "iri_m_km", "gd_n0_m3", "iso_class",
+                                        "speed_m_s", "standstill"]  # fmt: skip
+    assert len(lines) == 21 and lines[1].split(",")[4] in "ABCDEFGH"
+    assert {p.name for p in report.iterdir()} >= {"index.html", "survey.png", "route.png"}
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [(["--speed-channel", "speed"], "speed"),
+     (["--speed-channel", "v", "--lat", "lat"], "give both --lat and --lon"),
+     ([], "give one speed"),
+     (["--speed-channel", "v", "--segment", "0"], "segment: must be a positive length")],
+)  # fmt: skip
+def test_bad_survey_input_is_one_line_and_writes_nothing(tmp_path, drive, capsys, flags,
+                                                         message):  # fmt: skip
+    time, accel, speed, _ = drive
+    n = 20000
+    source = _write(tmp_path, time[:n], accel[:n], speed[:n])
+    out = tmp_path / "segments.csv"
+    assert main(["survey", str(source), "-o", str(out), *flags]) == 2
+    err = capsys.readouterr().err
+    assert message in err and len(err.strip().splitlines()) == 1
+    assert not out.exists()
