@@ -84,7 +84,11 @@ def test_the_command_writes_the_table_the_json_and_the_report(tmp_path, drive, c
     assert lines[0].split(",")[:7] == ["start_m", "end_m", "iri_m_km", "gd_n0_m3", "iso_class",
                                         "speed_m_s", "standstill"]  # fmt: skip
     assert len(lines) == 21 and lines[1].split(",")[4] in "ABCDEFGH"
-    assert {p.name for p in report.iterdir()} >= {"index.html", "survey.png", "route.png"}
+    assert {p.name for p in report.iterdir()} >= {
+        "index.html",
+        "survey_accel_unsprung.png",
+        "route.png",
+    }
 
 
 @pytest.mark.parametrize(
@@ -104,3 +108,27 @@ def test_bad_survey_input_is_one_line_and_writes_nothing(tmp_path, drive, capsys
     err = capsys.readouterr().err
     assert message in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_four_wheels_and_the_mean_roughness(tmp_path, drive):
+    """--all surveys every wheel (never the speed or GPS channels); the route's IRI is
+    the mean of the wheels' (the Mean Roughness Index of left and right tracks)."""
+    time, accel, speed, _ = drive
+    n = 40000
+    distance = np.cumsum(speed[:n]) / FS
+    source = write_csv(tmp_path / "car.csv", {
+        "time": time[:n], "FL": accel[:n], "FR": 0.5 * accel[:n], "v": speed[:n],
+        "lat": 48.1 + 9e-6 * distance, "lon": 11.5 + 6e-6 * distance,
+    })  # fmt: skip
+    result = survey(source, speed_channel="v", all_channels=True, latitude="lat",
+                    longitude="lon", models={"default": CAR})  # fmt: skip
+    assert [c.channel for c in result.channels] == ["FL", "FR"]
+    fl, fr = (c.total_iri for c in result.channels)
+    assert fr == pytest.approx(0.5 * fl, rel=0.02)  # a linear chain: half the road
+    assert result.total_iri == pytest.approx(0.5 * (fl + fr))
+    from equiroad.workflows.survey import write_segments
+
+    out = write_segments(tmp_path / "s.csv", result)
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("channel,start_m") and lines[1].startswith("FL,")
+    assert sum(line.startswith("FR,") for line in lines) == len(result.channels[1].segments)

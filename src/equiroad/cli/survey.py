@@ -42,8 +42,12 @@ def survey(
         Path | None, typer.Option("--speed-file", help="A file of time and speed.")
     ] = None,
     column: Annotated[
-        str | None, typer.Option("--column", help="Wheel acceleration channel [accel_unsprung].")
+        list[str] | None,
+        typer.Option("--column", help="Wheel acceleration channel (repeatable) [accel_unsprung]."),
     ] = None,
+    all_channels: Annotated[
+        bool, typer.Option("--all", help="Every channel but the speed and GPS ones.")
+    ] = False,
     model: ModelOption = None,
     method: Annotated[str | None, typer.Option("--method", help="Estimator [the default].")] = None,
     segment: Annotated[float, typer.Option("--segment", help="Segment length (m).")] = 100.0,
@@ -77,7 +81,8 @@ def survey(
     with progress_bar() as update:
         result = run_survey(
             measured, speed=speed, speed_channel=speed_channel, speed_file=speed_file,
-            column=column, models=models, method=method, segment_m=segment, spacing_m=spacing,
+            column=column, all_channels=all_channels, models=models, method=method,
+            segment_m=segment, spacing_m=spacing,
             low_speed_m_s=low_speed, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
         )  # fmt: skip
@@ -98,9 +103,11 @@ def survey(
         return
     typer.echo(f"{measured}: {summary['length_m']:.6g} m, IRI {result.total_iri:.3g} m/km "
                f"({result.channel}, {result.reconstruction.method}); wrote {output}")  # fmt: skip
-    for row in result.segments:
+    several = len(result.channels) > 1
+    for row in (r | {"channel": c.channel} for c in result.channels for r in c.segments):
         speed_text = "-" if row["speed_m_s"] is None else f"{row['speed_m_s']:.3g} m/s"
-        typer.echo(f"  {row['start_m']:8.6g}-{row['end_m']:<8.6g} m  IRI {row['iri']:6.3g} "
+        prefix = f"{row['channel']}: " if several else ""
+        typer.echo(f"  {prefix}{row['start_m']:8.6g}-{row['end_m']:<8.6g} m  IRI {row['iri']:6.3g} "
                    f"m/km  class {row['iso_class'] or '-'}  {speed_text}"
                    f"{'  (stop)' if row['standstill'] else ''}")  # fmt: skip
     if "report" in summary:

@@ -468,21 +468,25 @@ def survey_report(result, directory: str | Path, metadata: dict) -> Path:
     report = Report("equiroad survey", subtitle=metadata.get("command line", ""))
     section = report.section("The road along the route")
     section.key_values({"length (m)": float(result.profile.distance[-1]),
-                        "IRI, whole profile (m/km)": result.total_iri,
-                        "channel": result.channel, "method": result.reconstruction.method,
+                        "IRI, whole route (m/km; the mean of the wheels')": result.total_iri,
+                        "channels": ", ".join(c.channel for c in result.channels),
+                        "method": result.reconstruction.method,
                         "what": "the enveloped profile: what the tyre felt, not the surface"},
                        header=("item", "value"))  # fmt: skip
     caption = "Profile over distance, IRI per segment, ISO 8608 class, mean speed."
-    section.figure(survey_figure(result, out / "survey.png"), caption)
+    for one in result.channels:
+        path = survey_figure(one, result.reconstruction.method, out / f"survey_{one.channel}.png")
+        section.figure(path, f"{one.channel}: {caption}")
     if result.segments and "lat_start" in result.segments[0]:
         section.figure(route_figure(result, out / "route.png"),
                        "The route coloured by IRI (plain projection, no map tiles).")  # fmt: skip
-    rows = [[f"{r['start_m']:.6g}-{r['end_m']:.6g}", r["iri"], r["iso_class"] or "-",
+    rows = [[c.channel, f"{r['start_m']:.6g}-{r['end_m']:.6g}", r["iri"], r["iso_class"] or "-",
              "-" if r["speed_m_s"] is None else r["speed_m_s"], "yes" if r["standstill"] else ""]
-            for r in result.segments]  # fmt: skip
+            for c in result.channels for r in c.segments]  # fmt: skip
     report.section("Segments").table(
-        rows, header=["distance (m)", "IRI (m/km)", "ISO 8608 class", "speed (m/s)", "stop"]
-    )
+        rows, header=["channel", "distance (m)", "IRI (m/km)", "ISO 8608 class", "speed (m/s)",
+                      "stop"],
+    )  # fmt: skip
     _metadata_section(report, metadata)
     return _write(report, out)
 

@@ -17,13 +17,15 @@ _CLASS_COLOURS = dict(zip("ABCDEFGH", ("#1a9850", "#66bd63", "#a6d96a", "#fee08b
 _EARTH_RADIUS_M = 6_371_000.0
 
 
-def survey_figure(result, path: str | Path) -> Path:
+def survey_figure(result, method: str, path: str | Path) -> Path:
     """The profile over distance, the IRI per segment, the ISO class strip and the speed.
 
     Parameters
     ----------
-    result : Survey
-        :func:`equiroad.workflows.survey.survey`'s result.
+    result : ChannelSurvey
+        One wheel of :func:`equiroad.workflows.survey.survey`'s result.
+    method : str
+        The estimator, for the title.
     path : str or Path
         Output PNG file.
     """
@@ -39,7 +41,7 @@ def survey_figure(result, path: str | Path) -> Path:
             axes[0].axvspan(stop.start_m, max(stop.end_m, stop.start_m + 1.0), color="0.8",
                             label="stop: no profile")  # fmt: skip
         axes[0].set_ylabel("elevation (mm)")
-        axes[0].set_title(f"Enveloped profile ({result.channel}, {result.reconstruction.method}); "
+        axes[0].set_title(f"Enveloped profile ({result.channel}, {method}); "
                           f"IRI {result.total_iri:.3g} m/km")  # fmt: skip
         iri = np.array([r["iri"] for r in rows])
         axes[1].bar(starts, iri, width=widths, align="edge", color="C0", edgecolor="white")

@@ -7,7 +7,7 @@ with GPS latitude and longitude channels, each segment's start and end position.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -22,7 +22,7 @@ from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_table
 from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, distance_travelled
 from equiroad.workflows.reconstruction import RecordingReconstruction, reconstruct_recording
 
-__all__ = ["SEGMENT_COLUMNS", "Survey", "survey", "write_segments"]
+__all__ = ["SEGMENT_COLUMNS", "ChannelSurvey", "Survey", "survey", "write_segments"]
 
 #: The columns of the segment CSV (one row a segment), units in their names.
 SEGMENT_COLUMNS = ("start_m", "end_m", "iri_m_km", "gd_n0_m3", "iso_class", "speed_m_s",
@@ -30,40 +30,75 @@ SEGMENT_COLUMNS = ("start_m", "end_m", "iri_m_km", "gd_n0_m3", "iso_class", "spe
 
 
 @dataclass(frozen=True)
-class Survey:
-    """A surveyed drive.
+class ChannelSurvey:
+    """One wheel's road along the route.
 
     Attributes
     ----------
     channel : str
-        The wheel channel surveyed.
+        The wheel channel.
     segments : list of dict
         One per segment (:func:`~equiroad.road.segments.segment_table`).
     total_iri : float
-        The IRI (m/km) of the whole profile.
+        The IRI (m/km) of its whole profile.
     profile : RoadProfile
-        The profile over distance (the enveloped one).
-    reconstruction : RecordingReconstruction
-        The reconstruction it came from (with the speed channel).
-    route : (ndarray, ndarray) or None
-        Latitude and longitude (degrees) at each profile point, with GPS channels.
+        Its profile over distance (the enveloped one).
     """
 
     channel: str
     segments: list[dict]
     total_iri: float
     profile: RoadProfile
+
+
+@dataclass(frozen=True)
+class Survey:
+    """A surveyed drive: one :class:`ChannelSurvey` per wheel channel.
+
+    Attributes
+    ----------
+    channels : tuple of ChannelSurvey
+        The wheels surveyed, in the recording's order.
+    reconstruction : RecordingReconstruction
+        The reconstruction they came from (with the speed channel).
+    route : (ndarray, ndarray) or None
+        Latitude and longitude (degrees) along the route (one point a metre), with GPS.
+    """
+
+    channels: tuple[ChannelSurvey, ...]
     reconstruction: RecordingReconstruction
     route: tuple[np.ndarray, np.ndarray] | None = field(default=None)
 
+    @property
+    def channel(self) -> str:
+        """The first wheel channel."""
+        return self.channels[0].channel
+
+    @property
+    def segments(self) -> list[dict]:
+        """The first wheel's segments."""
+        return self.channels[0].segments
+
+    @property
+    def profile(self) -> RoadProfile:
+        """The first wheel's profile."""
+        return self.channels[0].profile
+
+    @property
+    def total_iri(self) -> float:
+        """The IRI (m/km) of the whole route: one wheel's, or with several the mean of
+        the wheels' (the Mean Roughness Index of a left and a right track)."""
+        return float(np.mean([c.total_iri for c in self.channels]))
+
     def summary(self) -> dict[str, Any]:
-        """The stable ``--json``: ``segments``, ``total_iri``, and what was surveyed."""
-        rows = [{k: v for k, v in row.items() if k != "bands"} | {"bands": row["bands"]}
-                for row in self.segments]  # fmt: skip
+        """The stable ``--json``: ``segments`` (each with its ``channel``),
+        ``total_iri``, the channels' own, and what was surveyed."""
+        rows = [{"channel": c.channel} | row for c in self.channels for row in c.segments]
         return {
             "channel": self.channel,
             "segments": rows,
             "total_iri": self.total_iri,
+            "channels": [{"channel": c.channel, "total_iri": c.total_iri} for c in self.channels],
             "length_m": float(self.profile.distance[-1]),
             "profile": self.profile.summary(),
             "method": self.reconstruction.method,
@@ -95,7 +130,8 @@ def survey(
     speed: float | None = None,
     speed_channel: str | None = None,
     speed_file: str | Path | None = None,
-    column: str | None = None,
+    column: str | Sequence[str] | None = None,
+    all_channels: bool = False,
     models: Mapping[str, Any] | None = None,
     method: str | None = None,
     segment_m: float = DEFAULT_SEGMENT_M,
@@ -116,8 +152,10 @@ def survey(
     speed, speed_channel, speed_file
         One speed: a constant (m/s), a channel of the recording, or a file of time and
         speed (as ``reconstruct --profile-out`` takes them).
-    column : str, optional
-        The wheel-acceleration channel (``accel_unsprung`` by default).
+    column : str or sequence of str, optional
+        The wheel-acceleration channel(s) (``accel_unsprung`` by default).
+    all_channels : bool
+        Every channel but the speed and GPS ones.
     models : mapping, optional
         ``{"default": model, ...}`` as :func:`~equiroad.workflows.reconstruction.
         reconstruct_recording` takes them.
@@ -149,8 +187,9 @@ def survey(
     if (latitude is None) != (longitude is None):
         raise InputError("give both --lat and --lon, or neither", "lat")
     gps = tuple(n for n in (latitude, longitude) if n is not None)
+    columns = [column] if isinstance(column, str) else (list(column) if column else None)
     result = reconstruct_recording(
-        path, [column] if column else None, models=dict(models or {}), method=method,
+        path, columns, all_channels, models=dict(models or {}), method=method,
         progress=progress, conditioning=conditioning, speed_channel=speed_channel,
         auxiliary_channels=gps, **options,
     )  # fmt: skip
@@ -164,10 +203,11 @@ def survey(
         track, name = float(speed), "--speed"
     else:
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
-    channel = result.channels[0]
-    fs = channel.reconstruction.fs
-    profile = to_profile(channel.reconstruction, track, spacing_m, low_speed_m_s, name)
+    fs = result.channels[0].reconstruction.fs
     _, time_at_distance = _clock(result, track, fs)
+    profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name)
+                for c in result.channels]  # fmt: skip
+    profile = profiles[0]
     coordinates = None
     route = None
     if latitude is not None and longitude is not None:
@@ -181,15 +221,19 @@ def survey(
         when = np.array([time_at_distance(d) for d in profile.distance[:: max(1, round(
             1.0 / spacing_m))]]) + start  # fmt: skip
         route = (np.interp(when, lat.time, lat.values), np.interp(when, lon.time, lon.values))
-    rows = segment_table(profile, segment_m, time_at_distance, coordinates)
-    total = international_roughness_index(profile.distance, profile.elevation).iri
-    return Survey(channel.name, rows, float(total), profile, result, route)
+    surveyed = []
+    for channel, one in zip(result.channels, profiles, strict=True):
+        rows = segment_table(one, segment_m, time_at_distance, coordinates)
+        total = international_roughness_index(one.distance, one.elevation).iri
+        surveyed.append(ChannelSurvey(channel.name, rows, float(total), one))
+    return Survey(tuple(surveyed), result, route)
 
 
 def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
                    inputs: tuple[str | Path, ...] = ()) -> Path:  # fmt: skip
     """The segment table as CSV, one row a segment (:data:`SEGMENT_COLUMNS`; the GPS
-    columns only with GPS; an empty cell where a value does not exist).
+    columns only with GPS; with several wheels a first column ``channel``; an empty cell
+    where a value does not exist).
 
     Parameters
     ----------
@@ -207,9 +251,11 @@ def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
     from equiroad.io.atomic import atomic_write, check_output_path
 
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
-    rows = result.segments
+    several = len(result.channels) > 1
+    rows = [{"channel": c.channel} | row for c in result.channels for row in c.segments]
     has_gps = bool(rows) and "lat_start" in rows[0]
     names = [c for c in SEGMENT_COLUMNS if has_gps or not c.startswith(("lat", "lon"))]
+    names = ["channel", *names] if several else names
     source = {"iri_m_km": "iri", "gd_n0_m3": "gd_n0"}
 
     def cell(value: Any) -> str:
