@@ -208,13 +208,20 @@ def reconstruct(
         Path | None,
         typer.Option(
             "--profile-out",
-            help="Also write the excitation over distance (CSV: distance, elevation; "
-            "needs a speed).",
+            help="Also write the excitation over distance: .csv (distance, elevation), "
+            ".crg (OpenCRG) or .rdf (Adams 2-D road); needs a speed.",
         ),
     ] = None,
     spacing: Annotated[
         float, typer.Option("--spacing", help="--profile-out: its spacing (m).")
     ] = 0.05,
+    track_width: Annotated[
+        float,
+        typer.Option(
+            "--track-width",
+            help="--profile-out .crg: distance between the left and right tracks (m).",
+        ),
+    ] = 1.5,
     low_speed: Annotated[
         float,
         typer.Option(
@@ -268,6 +275,11 @@ def reconstruct(
         if not speed_given:
             raise InputError("--profile-out: needs a speed (--speed, --speed-channel or "
                              "--speed-file)")  # fmt: skip
+        from equiroad.workflows.profiles import PROFILE_SUFFIXES
+
+        if profile_out.suffix.lower() not in PROFILE_SUFFIXES:
+            raise InputError(f"--profile-out {profile_out}: a profile is written as "
+                             f"{', '.join(PROFILE_SUFFIXES)}")  # fmt: skip
         check_output_path(profile_out, overwrite=force, inputs=(measured, output))
     check_taper(taper)
     if report is not None:
@@ -296,7 +308,7 @@ def reconstruct(
     summary = {"output": str(output)} | result.summary()
     if profiles is not None and profile_out is not None:
         summary["profile"] = _write_profiles(profiles, profile_out, low_speed, force,
-                                             (measured, output))  # fmt: skip
+                                             (measured, output), track_width)  # fmt: skip
     if report is not None:
         settings = {"units": units, "resample_hz": resample}
         index = write_reconstruction_report(result, report, settings, model, speed)
@@ -453,11 +465,13 @@ def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel) -> d
             for c in result.channels}  # fmt: skip
 
 
-def _write_profiles(profiles: dict, path, low_speed, force, inputs) -> dict:
+def _write_profiles(profiles: dict, path, low_speed, force, inputs, track_width) -> dict:
     """Write --profile-out; its summary for --json (standstills also as warnings)."""
     from equiroad.workflows.profiles import write_profiles
 
-    written = write_profiles(path, profiles, overwrite=force, inputs=inputs)
+    written = write_profiles(
+        path, profiles, overwrite=force, inputs=inputs, track_width_m=track_width
+    )
     first = next(iter(profiles.values()))
     for stop in first.standstills:
         warn(f"--profile-out: below {low_speed:g} m/s from {stop.start_s:.4g} to "

@@ -131,13 +131,21 @@ def iri(
 
 @app.command()
 def drive(
-    path: Annotated[Path, typer.Argument(help="Profile: distance (m), elevation (m or mm).")],
+    path: Annotated[
+        Path, typer.Argument(help="Profile: distance, elevation (CSV); or .crg or .rdf.")
+    ],
     output: Annotated[
         Path,
         typer.Option(
             "-o", "--output", help=output_help("Excitation: time, excitation, excitation_rate.")
         ),
     ],
+    lateral: Annotated[
+        float | None, typer.Option("--lateral", help=".crg: the track's lateral position (m).")
+    ] = None,
+    track: Annotated[
+        str | None, typer.Option("--track", help=".rdf: the left (default) or right track.")
+    ] = None,
     speed: Annotated[float | None, typer.Option("--speed", help="Constant speed (m/s).")] = None,
     speed_file: Annotated[
         Path | None,
@@ -157,7 +165,8 @@ def drive(
     """Drive a profile at a speed or a speed history: the time excitation with its rate."""
     from equiroad.workflows.roads import drive_file
 
-    summary = drive_file(path, output, speed, speed_file, fs, envelope, envelope_form, force)
+    summary = drive_file(path, output, speed, speed_file, fs, envelope, envelope_form, force,
+                         lateral, track)  # fmt: skip
     if as_json:
         emit_json(summary)
     else:

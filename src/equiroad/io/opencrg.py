@@ -1,9 +1,14 @@
-"""ASAM OpenCRG road surfaces (``.crg``): a longitudinal section as an elevation profile.
+"""ASAM OpenCRG road surfaces (``.crg``): a longitudinal section as an elevation profile,
+and profiles written as a surface for simulation tools.
 
-Read with the maintained ``pyopencrg`` package (the ``equiroad[opencrg]`` extra), which
-reads every OpenCRG body (binary KRBI / KDBI, text LRFI / LDFI) and applies the file's
-modifiers. OpenCRG gives heights z over the reference line's length u and the lateral
-position v; a wheel track is the section at one v.
+Read and written with the maintained ``pyopencrg`` package (the ``equiroad[opencrg]``
+extra), pure Python, which reads every OpenCRG body (binary KRBI / KDBI, text LRFI /
+LDFI) and applies the file's modifiers; chosen over the C API's bindings (``pycrg``)
+because it writes as well as reads, needs no compiled library and is tested against the
+C API by its authors. The tests compare our reading with ``pycrg`` where it is installed.
+OpenCRG gives heights z over the reference line's length u and the lateral position v; a
+wheel track is the section at one v, and between two long sections the format
+interpolates linearly in v.
 """
 
 from __future__ import annotations
@@ -16,7 +21,17 @@ import numpy as np
 from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 
-__all__ = ["BELGIAN_BLOCK", "belgian_block_path", "read_crg_profile"]
+__all__ = [
+    "BELGIAN_BLOCK",
+    "EDGE_MARGIN_M",
+    "belgian_block_path",
+    "read_crg_profile",
+    "write_crg",
+]
+
+#: How far (m) the surface written runs on flat beyond its outermost tracks, so a wheel
+#: a little off its track still finds road.
+EDGE_MARGIN_M = 0.5
 
 #: The Belgian-block surface shipped with equiroad (Apache-2.0, ASAM OpenCRG; see
 #: ``equiroad/data/README.md``).
@@ -61,6 +76,11 @@ def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarr
         raise InputError(f"{p}: not a readable OpenCRG file ({exc})") from None
     if getattr(road, "read_errors", None):
         raise InputError(f"{p}: not a readable OpenCRG file ({road.read_errors[0]})")
+    v_min, v_max = float(road.v_min), float(road.v_max)
+    if not (v_min - 1e-9 <= float(lateral_m) <= v_max + 1e-9):
+        # the reader would hold the edge's section: a track off the surface is an error
+        raise InputError(f"{p}: no section at v = {lateral_m!r} m (the surface spans "
+                         f"{v_min:g} to {v_max:g} m)", "lateral_m")  # fmt: skip
     try:
         u, z = road.long_section(float(lateral_m))
     except Exception as exc:
@@ -72,3 +92,49 @@ def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarr
     if not valid.all():  # OpenCRG allows NaN at a surface's edges: bridge them linearly
         z = np.interp(u, u[valid], z[valid])
     return u - u[0], z
+
+
+def write_crg(
+    path: str | Path,
+    spacing_m: float,
+    tracks: dict[float, np.ndarray],
+    overwrite: bool = False,
+    comments: tuple[str, ...] = (),
+) -> Path:
+    """Write profiles as an OpenCRG surface: one long section per track.
+
+    The surface is the tracks at their lateral positions v (m, positive to the left),
+    linear between them (the format's lateral interpolation) and flat for
+    :data:`EDGE_MARGIN_M` beyond the outermost ones. One track gives a surface that is
+    the same profile across its width. Written in full precision (``KDBI``), atomically.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.crg`` file.
+    spacing_m : float
+        The profiles' spacing (m), their first point at u = 0.
+    tracks : dict
+        Lateral position v (m) -> elevation (m), all of one length.
+    overwrite : bool
+        Replace an existing file.
+    comments : tuple of str
+        Lines for the file's comment block.
+    """
+    from equiroad.io.atomic import atomic_path, check_output_path
+
+    crg = optional_import("pyopencrg", "opencrg", "OpenCRG road surfaces")
+    out = check_output_path(path, overwrite=overwrite)
+    if not tracks:
+        raise InputError("no track to write", "tracks")
+    lateral = sorted(float(v) for v in tracks)
+    lengths = {np.asarray(tracks[v]).size for v in tracks}
+    if len(lengths) != 1 or min(lengths) < 2:
+        raise InputError(f"the tracks must have one length of at least 2, got {sorted(lengths)}")
+    columns = [np.asarray(tracks[v], dtype=float) for v in sorted(tracks)]
+    v = [lateral[0] - EDGE_MARGIN_M, *lateral, lateral[-1] + EDGE_MARGIN_M]
+    z = np.column_stack([columns[0], *columns, columns[-1]])
+    road = crg.CrgRoad(z, u_inc=float(spacing_m), v=np.array(v), comments=list(comments))
+    with atomic_path(out, suffix=".crg") as tmp:
+        road.save(str(tmp), fmt="KDBI")
+    return out

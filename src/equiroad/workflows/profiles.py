@@ -17,7 +17,16 @@ from equiroad.io.recording import Channel
 from equiroad.io.units import SPEED, to_si
 from equiroad.road.speed import RoadProfile
 
-__all__ = ["read_speed_file", "speed_of_channel", "write_profiles"]
+__all__ = [
+    "DEFAULT_TRACK_WIDTH_M",
+    "LEFT_NAMES",
+    "PROFILE_SUFFIXES",
+    "RIGHT_NAMES",
+    "left_and_right",
+    "read_speed_file",
+    "speed_of_channel",
+    "write_profiles",
+]
 
 #: Name endings that give a unitless CSV column its speed unit.
 _NAME_UNITS = {"_kmh": "km/h", "_kph": "km/h", "_mph": "mph", "_ms": "m/s"}
@@ -82,28 +91,94 @@ def _speed_name(path, names: list[str]) -> str:
     return chosen
 
 
+#: Channel names read as a left and a right track (front first).
+LEFT_NAMES = ("FL", "RL", "L", "LEFT")
+RIGHT_NAMES = ("FR", "RR", "R", "RIGHT")
+#: The default track width (m) between a left and a right track in a road file.
+DEFAULT_TRACK_WIDTH_M = 1.5
+#: The profile files by suffix.
+PROFILE_SUFFIXES = (".csv", ".crg", ".rdf")
+
+
+def left_and_right(names: list[str]) -> tuple[str, str] | None:
+    """The left and right tracks among channel names (front first), or None.
+
+    Parameters
+    ----------
+    names : list of str
+        Channel names (``FL``, ``FR``, ``RL``, ``RR``, ``L``, ``R``, ``left``, ``right``
+        in any case).
+    """
+    upper = {n.upper(): n for n in names}
+    left = next((upper[n] for n in LEFT_NAMES if n in upper), None)
+    right = next((upper[n] for n in RIGHT_NAMES if n in upper), None)
+    return (left, right) if left and right else None
+
+
 def write_profiles(
     path: str | Path, profiles: dict[str, RoadProfile], overwrite: bool = False,
-    inputs: tuple[str | Path, ...] = (),
+    inputs: tuple[str | Path, ...] = (), track_width_m: float = DEFAULT_TRACK_WIDTH_M,
 ) -> Path:  # fmt: skip
-    """Write profiles on one distance grid: ``distance``, ``elevation`` (one channel) or
-    ``elevation_<channel>`` (several), in m.
+    """Write profiles on one distance grid, by the file's suffix.
+
+    - ``.csv``: ``distance``, ``elevation`` (one channel) or ``elevation_<channel>``.
+    - ``.crg`` (ASAM OpenCRG, :func:`~equiroad.io.opencrg.write_crg`) and ``.rdf``
+      (Adams 2-D road, :func:`~equiroad.io.rdf.write_rdf`): one track, or a left and a
+      right one (channels ``FL`` and ``FR``, else ``RL`` and ``RR``), ``track_width_m``
+      apart in the OpenCRG file.
 
     Parameters
     ----------
     path : str or Path
-        The CSV file.
+        The file.
     profiles : dict
         Channel name -> its profile (all from one speed, so on one grid).
     overwrite : bool
         Replace an existing file.
     inputs : tuple of path
         Files the output must not replace.
+    track_width_m : float
+        Distance (m) between a left and a right track (OpenCRG).
     """
+    suffix = Path(path).suffix.lower()
+    if suffix not in PROFILE_SUFFIXES:
+        raise InputError(f"{path}: a profile is written as {', '.join(PROFILE_SUFFIXES)}",
+                         "profile-out")  # fmt: skip
     first = next(iter(profiles.values()))
-    if len(profiles) == 1:
-        return write_csv(path, first.columns(), overwrite=overwrite, inputs=inputs)
     n = min(p.distance.size for p in profiles.values())
-    columns = {"distance": first.distance[:n]}
-    columns |= {f"elevation_{name}": p.elevation[:n] for name, p in profiles.items()}
-    return write_csv(path, columns, overwrite=overwrite, inputs=inputs)
+    if suffix == ".csv":
+        if len(profiles) == 1:
+            return write_csv(path, first.columns(), overwrite=overwrite, inputs=inputs)
+        columns = {"distance": first.distance[:n]}
+        columns |= {f"elevation_{name}": p.elevation[:n] for name, p in profiles.items()}
+        return write_csv(path, columns, overwrite=overwrite, inputs=inputs)
+    from equiroad.io.atomic import check_output_path
+
+    check_output_path(path, overwrite=overwrite, inputs=inputs)
+    if len(profiles) == 1:
+        tracks = {"centre": first.elevation}
+    else:
+        pair = left_and_right(list(profiles))
+        if pair is None:
+            raise InputError(
+                f"{path}: a road file takes one track or a left and a right one (FL and FR, "
+                f"or RL and RR); the channels are {', '.join(profiles)}", "profile-out",
+            )  # fmt: skip
+        tracks = {"left": profiles[pair[0]].elevation[:n],
+                  "right": profiles[pair[1]].elevation[:n]}  # fmt: skip
+    comment = "the enveloped profile (what the tyre felt), from equiroad"
+    if suffix == ".rdf":
+        from equiroad.io.rdf import write_rdf
+
+        left = tracks.get("left", tracks.get("centre"))
+        assert left is not None
+        return write_rdf(path, first.distance[: left.size], left, tracks.get("right"),
+                         overwrite=overwrite, comment=comment)  # fmt: skip
+    from equiroad.io.opencrg import write_crg
+
+    if not (np.isfinite(track_width_m) and track_width_m > 0):
+        raise InputError(f"must be a positive length in m, got {track_width_m!r}", "track-width")
+    half = 0.5 * track_width_m
+    lateral = ({0.0: tracks["centre"]} if "centre" in tracks
+               else {half: tracks["left"], -half: tracks["right"]})  # fmt: skip
+    return write_crg(path, first.spacing_m, lateral, overwrite=overwrite, comments=(comment,))

@@ -15,7 +15,8 @@ from equiroad.io.formats import format_of, write_recording
 from equiroad.io.profile import read_series
 from equiroad.io.recording import Channel, Recording
 
-__all__ = ["classify_file", "drive_file", "iri_file", "parse_band", "synthesise_road"]
+__all__ = ["classify_file", "drive_file", "iri_file", "parse_band", "read_road",
+           "synthesise_road"]  # fmt: skip
 
 
 def parse_band(text: str) -> tuple[float, float]:
@@ -203,6 +204,8 @@ def drive_file(
     envelope_m: float | None = None,
     envelope: str = "moving-average",
     overwrite: bool = False,
+    lateral_m: float | None = None,
+    track: str | None = None,
 ) -> dict[str, Any]:
     """``equiroad drive``: a profile file driven at a speed or a speed history, written as
     ``time``, ``excitation``, ``excitation_rate`` (a CSV) or an excitation channel.
@@ -210,7 +213,9 @@ def drive_file(
     Parameters
     ----------
     path : str or Path
-        The profile (distance, elevation).
+        The profile: distance and elevation (CSV or two columns of text), an OpenCRG
+        surface (``.crg``: the track at ``lateral_m``) or an Adams 2-D road (``.rdf``:
+        its ``track``, left or right).
     output : str or Path
         The excitation file.
     speed_m_s : float, optional
@@ -225,6 +230,10 @@ def drive_file(
         ``"moving-average"`` or ``"lowpass"``.
     overwrite : bool
         Replace an existing output.
+    lateral_m : float, optional
+        ``.crg``: the track's lateral position v (m, + left; 0 by default).
+    track : str, optional
+        ``.rdf``: ``"left"`` (default) or ``"right"``.
     """
     from equiroad.road.drive import drive_profile
 
@@ -232,17 +241,14 @@ def drive_file(
         raise InputError("give one speed: --speed or --speed-file")
     out_format = format_of(output)
     check_output_path(output, overwrite=overwrite, inputs=(path,))
-    series = read_series(path)
-    if series.kind != "profile":
-        raise InputError(f"{path}: is an excitation over time; drive takes a profile "
-                         "(distance, elevation)")  # fmt: skip
+    distance, elevation = read_road(path, lateral_m, track)
     if speed_file is not None:
         from equiroad.workflows.profiles import read_speed_file
 
         speed: Any = read_speed_file(speed_file)
     else:
         speed = speed_m_s
-    driven = drive_profile(series.x, series.y, fs, speed, envelope_m, envelope)
+    driven = drive_profile(distance, elevation, fs, speed, envelope_m, envelope)
     if driven.time.size < 2:
         raise InputError(f"{path}: the drive covers less than two samples")
     if out_format == "csv":
@@ -258,3 +264,41 @@ def drive_file(
         "envelope_m": envelope_m,
         "envelope": envelope if envelope_m else None,
     }
+
+
+def read_road(
+    path: str | Path, lateral_m: float | None = None, track: str | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """A profile from any road file: ``(distance_m, elevation_m)``.
+
+    Parameters
+    ----------
+    path : str or Path
+        A profile CSV or text file, an OpenCRG ``.crg`` or an Adams ``.rdf``.
+    lateral_m : float, optional
+        ``.crg``: the track's lateral position (m); 0 by default.
+    track : str, optional
+        ``.rdf``: ``"left"`` (default) or ``"right"``.
+    """
+    suffix = Path(path).suffix.lower()
+    if lateral_m is not None and suffix != ".crg":
+        raise InputError(f"{path}: --lateral is for an OpenCRG surface (.crg)", "lateral")
+    if track is not None and suffix != ".rdf":
+        raise InputError(f"{path}: --track is for an Adams road (.rdf)", "track")
+    if suffix == ".crg":
+        from equiroad.io.opencrg import read_crg_profile
+
+        return read_crg_profile(path, 0.0 if lateral_m is None else float(lateral_m))
+    if suffix == ".rdf":
+        from equiroad.io.rdf import read_rdf
+
+        side = "left" if track is None else str(track).strip().lower()
+        if side not in ("left", "right"):
+            raise InputError(f"must be left or right, got {track!r}", "track")
+        x, left, right = read_rdf(path)
+        return x - x[0], left if side == "left" else right
+    series = read_series(path)
+    if series.kind != "profile":
+        raise InputError(f"{path}: is an excitation over time; a profile is distance and "
+                         "elevation")  # fmt: skip
+    return series.x, series.y
