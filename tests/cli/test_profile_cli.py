@@ -157,3 +157,14 @@ def test_drive_errors(capsys, tmp_path, flags, message):
     code, _, err = run(capsys, "drive", profile, "-o", tmp_path / "d.csv", *flags)
     assert code == 2 and message in err and len(err.strip().splitlines()) == 1
     assert not (tmp_path / "d.csv").exists()
+
+
+def test_deenvelope_is_stated(capsys, tmp_path, drive):
+    path, _, _ = drive
+    road = tmp_path / "road.csv"
+    code, stdout, err = run(capsys, "reconstruct", path, "-o", tmp_path / "h.csv", "--column",
+                            "FL", "--speed-channel", "speed_kmh", "--profile-out", road,
+                            "--deenvelope", "0.2", "--json")  # fmt: skip
+    assert code == 0, err
+    profile = json.loads(stdout)["profile"]
+    assert profile["deenveloped_m"] == 0.2 and "0.2 m moving average inverted" in profile["what"]

@@ -45,3 +45,19 @@ def test_cutoff_constant_is_the_sinc_half_power_point():
 def test_bad_length():
     with pytest.raises(InputError, match="contact length must be positive"):
         envelope_moving_average(np.zeros(10), 0.1, 0.0)
+
+
+def test_the_moving_average_is_inverted_within_its_band():
+    """0.5 and 2 cycles/m through a 0.25 m average (n L = 0.125, 0.5: responses 0.97 and
+    0.64) come back within 2.4e-6 m of 10 mm (measured; the discrete average is not
+    quite the continuous sinc); 4 cycles/m (n L = 1, the first zero) stays gone."""
+    from equiroad.road.envelope import deenvelope_moving_average
+
+    dx, length = 0.01, 0.25
+    x = np.arange(0.0, 200.0, dx)
+    z = 0.01 * np.sin(2 * np.pi * 0.5 * x) + 0.003 * np.sin(2 * np.pi * 2.0 * x)
+    enveloped = envelope_moving_average(z + 0.002 * np.sin(2 * np.pi * 4.0 * x), dx, length)
+    back = deenvelope_moving_average(enveloped, dx, length)
+    inner = slice(1000, -1000)
+    assert np.max(np.abs(enveloped - z)[inner]) > 1e-3
+    np.testing.assert_allclose(back[inner], z[inner], atol=1e-5)

@@ -215,6 +215,14 @@ def reconstruct(
     spacing: Annotated[
         float, typer.Option("--spacing", help="--profile-out: its spacing (m).")
     ] = 0.05,
+    deenvelope: Annotated[
+        float | None,
+        typer.Option(
+            "--deenvelope",
+            help="--profile-out: invert a moving-average tyre envelope of this "
+            "contact length (m), within its invertible band.",
+        ),
+    ] = None,
     track_width: Annotated[
         float,
         typer.Option(
@@ -302,7 +310,7 @@ def reconstruct(
         raise typer.Exit(1)
     # the profiles before any file is written: a bad speed channel must leave nothing
     profiles = None if profile_out is None else _profiles(
-        result, speed, speed_file, spacing, low_speed, speed_channel
+        result, speed, speed_file, spacing, low_speed, speed_channel, deenvelope
     )  # fmt: skip
     result.save(output, overwrite=force, taper_s=taper)
     summary = {"output": str(output)} | result.summary()
@@ -448,7 +456,7 @@ def _report_failures(result: Any, allowed: bool) -> bool:
     return implausible
 
 
-def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel) -> dict:
+def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel, deenvelope) -> dict:
     """--profile-out: every channel's excitation over distance, on one grid."""
     from equiroad.methods.profile import to_profile
     from equiroad.workflows.profiles import read_speed_file
@@ -461,7 +469,7 @@ def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel) -> d
         track, name = speed, "--speed"
     else:
         track, name = result.speed, f"{result.source}: channel {speed_channel!r}"
-    return {c.name: to_profile(c.reconstruction, track, spacing, low_speed, name)
+    return {c.name: to_profile(c.reconstruction, track, spacing, low_speed, name, deenvelope)
             for c in result.channels}  # fmt: skip
 
 

@@ -55,6 +55,12 @@ def survey(
     low_speed: Annotated[
         float, typer.Option("--low-speed", help="Below this speed (m/s) no profile.")
     ] = 1.0,
+    deenvelope: Annotated[
+        float | None,
+        typer.Option(
+            "--deenvelope", help="Invert a moving-average tyre envelope of this length (m) first."
+        ),
+    ] = None,
     lat: Annotated[str | None, typer.Option("--lat", help="GPS latitude channel (°).")] = None,
     lon: Annotated[str | None, typer.Option("--lon", help="GPS longitude channel (°).")] = None,
     record: RecordOption = None,
@@ -82,8 +88,8 @@ def survey(
         result = run_survey(
             measured, speed=speed, speed_channel=speed_channel, speed_file=speed_file,
             column=column, all_channels=all_channels, models=models, method=method,
-            segment_m=segment, spacing_m=spacing,
-            low_speed_m_s=low_speed, latitude=lat, longitude=lon, conditioning=conditioning,
+            segment_m=segment, spacing_m=spacing, low_speed_m_s=low_speed,
+            deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
         )  # fmt: skip
     for stop in result.profile.standstills:

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from equiroad.methods.result import Reconstruction
@@ -17,6 +19,7 @@ def to_profile(
     spacing_m: float = DEFAULT_SPACING_M,
     low_speed_m_s: float = LOW_SPEED_M_S,
     speed_name: str = "speed",
+    deenvelope_m: float | None = None,
 ) -> RoadProfile:
     """The reconstructed excitation over distance, at a uniform spacing.
 
@@ -33,6 +36,9 @@ def to_profile(
         Below this speed (1 m/s by default) a section contributes no profile.
     speed_name : str
         Where the speed comes from, for errors.
+    deenvelope_m : float, optional
+        A tyre contact length (m): its moving average is inverted within its invertible
+        band (:func:`~equiroad.road.envelope.deenvelope_moving_average`).
 
     Returns
     -------
@@ -52,6 +58,12 @@ def to_profile(
     >>> round(float(road.distance[-1]), 1), road.spacing_m
     (199.9, 0.1)
     """
-    return _excitation_to_profile(
+    profile = _excitation_to_profile(
         result.excitation, result.fs, speed, spacing_m, low_speed_m_s, speed_name
     )
+    if deenvelope_m is None:
+        return profile
+    from equiroad.road.envelope import deenvelope_moving_average
+
+    elevation = deenvelope_moving_average(profile.elevation, spacing_m, deenvelope_m)
+    return dataclasses.replace(profile, elevation=elevation, deenveloped_m=float(deenvelope_m))

@@ -14,7 +14,9 @@ from scipy.ndimage import uniform_filter1d
 from equiroad.errors import InputError
 
 __all__ = [
+    "DEENVELOPE_BAND",
     "MOVING_AVERAGE_CUTOFF",
+    "deenvelope_moving_average",
     "envelope_lowpass",
     "envelope_moving_average",
 ]
@@ -22,6 +24,11 @@ __all__ = [
 #: -3 dB point of a moving average of unit length (cycles per length).
 MOVING_AVERAGE_CUTOFF = 0.4429
 _LOWPASS_ORDER = 2
+#: The moving average is inverted up to DEENVELOPE_BAND[0] / L, where its response is
+#: still 0.5 (a gain of 2 at most), and the inverse fades out (half cosine) to zero at
+#: DEENVELOPE_BAND[1] / L, short of its first zero at 1 / L: past that the response is
+#: too small to invert without amplifying whatever noise lies there.
+DEENVELOPE_BAND = (0.6, 0.8)
 
 
 def _window(spacing_m: float, contact_length_m: float) -> int:
@@ -80,3 +87,35 @@ def envelope_lowpass(
         return np.array(elevation, dtype=float)
     sos = signal.butter(_LOWPASS_ORDER, design, fs=1.0 / spacing_m, output="sos")
     return signal.sosfiltfilt(sos, np.asarray(elevation, dtype=float), axis=axis)
+
+
+def deenvelope_moving_average(
+    elevation: np.ndarray, spacing_m: float, contact_length_m: float
+) -> np.ndarray:
+    """Invert a moving average over ``contact_length_m`` within its invertible band.
+
+    Per wavenumber n the profile is divided by the average's response sinc(n L) up to
+    :data:`DEENVELOPE_BAND` [0] / L (a gain of at most 2) and faded to nothing by
+    DEENVELOPE_BAND[1] / L: the result is the profile the tyre enveloped, band-limited
+    to waves longer than about 1.25 L. The record is mirrored at its ends (no step in
+    the FFT's period).
+
+    Parameters
+    ----------
+    elevation : array_like
+        The enveloped profile (m) at ``spacing_m``.
+    spacing_m : float
+        Sample spacing (m).
+    contact_length_m : float
+        The moving average's length L (m): the tyre's contact length.
+    """
+    _window(spacing_m, contact_length_m)
+    z = np.asarray(elevation, dtype=float)
+    mirrored = np.concatenate([z, z[::-1]])
+    n = np.fft.rfftfreq(mirrored.size, spacing_m)
+    x = n * contact_length_m
+    low, high = DEENVELOPE_BAND
+    fade = np.clip((x - low) / (high - low), 0.0, 1.0)
+    weight = 0.5 + 0.5 * np.cos(np.pi * fade)
+    inverse = np.where(x < high, weight / np.sinc(np.minimum(x, high)), 0.0)
+    return np.fft.irfft(np.fft.rfft(mirrored) * inverse, n=mirrored.size)[: z.size]

@@ -94,6 +94,9 @@ class RoadProfile:
     anti_aliased : bool
         Whether the spacing was coarser than the drive's spacing speed / fs somewhere,
         so the profile was low-passed at 0.8 of its Nyquist wavenumber first.
+    deenveloped_m : float or None
+        The contact length (m) whose moving average was inverted
+        (:func:`~equiroad.road.envelope.deenvelope_moving_average`), if any.
     """
 
     distance: np.ndarray
@@ -101,6 +104,7 @@ class RoadProfile:
     spacing_m: float
     standstills: list[Standstill] = field(default_factory=list)
     anti_aliased: bool = False
+    deenveloped_m: float | None = None
 
     def columns(self) -> dict[str, np.ndarray]:
         """The ``--profile-out`` columns: ``distance`` and ``elevation`` (m)."""
@@ -114,7 +118,13 @@ class RoadProfile:
             "points": int(self.distance.size),
             "anti_aliased": self.anti_aliased,
             "standstills": [vars(s) for s in self.standstills],
-            "what": "the enveloped profile: the excitation the tyre felt, over distance",
+            "deenveloped_m": self.deenveloped_m,
+            "what": (
+                "the enveloped profile: the excitation the tyre felt, over distance"
+                if self.deenveloped_m is None
+                else f"the profile with a {self.deenveloped_m:g} m moving average inverted, "
+                f"band-limited to waves longer than {self.deenveloped_m / 0.8:.3g} m"
+            ),
         }
 
 

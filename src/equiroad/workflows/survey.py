@@ -137,6 +137,7 @@ def survey(
     segment_m: float = DEFAULT_SEGMENT_M,
     spacing_m: float = DEFAULT_SPACING_M,
     low_speed_m_s: float = LOW_SPEED_M_S,
+    deenvelope_m: float | None = None,
     latitude: str | None = None,
     longitude: str | None = None,
     conditioning: Conditioning | None = None,
@@ -167,6 +168,9 @@ def survey(
         The profile's spacing (m).
     low_speed_m_s : float
         Below this speed a section gives no profile.
+    deenvelope_m : float, optional
+        Invert a moving-average tyre envelope of this contact length (m) before the IRI
+        and the class (the IRI is defined on the surface's profile).
     latitude, longitude : str, optional
         GPS channels (degrees), both or neither.
     conditioning : Conditioning, optional
@@ -205,7 +209,7 @@ def survey(
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
     _, time_at_distance = _clock(result, track, fs)
-    profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name)
+    profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name, deenvelope_m)
                 for c in result.channels]  # fmt: skip
     profile = profiles[0]
     coordinates = None
