@@ -35,8 +35,9 @@ def drive():
                               excitation_rate=driven.excitation_rate).accel_unsprung  # fmt: skip
     enveloped = envelope_moving_average(z - z[0], 0.05, 0.2)
     truth = segment_table(RoadProfile(x - x[0], enveloped, 0.05), 100.0)
+    surface = segment_table(RoadProfile(x - x[0], z - z[0], 0.05), 100.0)
     time = np.arange(accel.size) / FS
-    return time, accel, np.interp(time, t, v), truth
+    return time, accel, np.interp(time, t, v), truth, surface
 
 
 def _write(tmp_path, time, accel, speed, name="drive.csv"):
@@ -51,7 +52,7 @@ def test_iri_and_class_per_100_m(tmp_path, drive, noise, bound_pct):
     """Measured (the default: mid-drive, the inverse, the true car): noise-free the IRI
     of every segment within 1.38 % (the stop's segment; the others 0.1-0.23 %), with 2 %
     noise within 1.81 %; every class right (C). The table is in README."""
-    time, accel, speed, truth = drive
+    time, accel, speed, truth, _ = drive
     noisy = accel + noise * np.std(accel) * np.random.default_rng(1).standard_normal(accel.size)
     result = survey(_write(tmp_path, time, noisy, speed), speed_channel="v",
                     models={"default": CAR})  # fmt: skip
@@ -67,7 +68,7 @@ def test_iri_and_class_per_100_m(tmp_path, drive, noise, bound_pct):
 
 
 def test_the_command_writes_the_table_the_json_and_the_report(tmp_path, drive, capsys):
-    time, accel, speed, _ = drive
+    time, accel, speed, _, _ = drive
     source = _write(tmp_path, time, accel, speed)
     out, report = tmp_path / "segments.csv", tmp_path / "report"
     args = ["survey", str(source), "-o", str(out), "--speed-channel", "v", "--lat", "lat",
@@ -100,7 +101,7 @@ def test_the_command_writes_the_table_the_json_and_the_report(tmp_path, drive, c
 )  # fmt: skip
 def test_bad_survey_input_is_one_line_and_writes_nothing(tmp_path, drive, capsys, flags,
                                                          message):  # fmt: skip
-    time, accel, speed, _ = drive
+    time, accel, speed, _, _ = drive
     n = 20000
     source = _write(tmp_path, time[:n], accel[:n], speed[:n])
     out = tmp_path / "segments.csv"
@@ -113,7 +114,7 @@ def test_bad_survey_input_is_one_line_and_writes_nothing(tmp_path, drive, capsys
 def test_four_wheels_and_the_mean_roughness(tmp_path, drive):
     """--all surveys every wheel (never the speed or GPS channels); the route's IRI is
     the mean of the wheels' (the Mean Roughness Index of left and right tracks)."""
-    time, accel, speed, _ = drive
+    time, accel, speed, _, _ = drive
     n = 40000
     distance = np.cumsum(speed[:n]) / FS
     source = write_csv(tmp_path / "car.csv", {
@@ -132,3 +133,18 @@ def test_four_wheels_and_the_mean_roughness(tmp_path, drive):
     lines = out.read_text().splitlines()
     assert lines[0].startswith("channel,start_m") and lines[1].startswith("FL,")
     assert sum(line.startswith("FR,") for line in lines) == len(result.channels[1].segments)
+
+
+def test_deenveloped_against_the_surface(tmp_path, drive):
+    """The enveloped profile's IRI reads 1.40 % below the surface's on average (2.69 %
+    at most); with the 0.2 m average inverted, -0.16 % (1.27 % at most), measured."""
+    time, accel, speed, _, surface = drive
+    source = _write(tmp_path, time, accel, speed)
+    errors = {}
+    for deenvelope in (None, 0.2):
+        result = survey(source, speed_channel="v", models={"default": CAR},
+                        deenvelope_m=deenvelope)  # fmt: skip
+        errors[deenvelope] = np.array([got["iri"] / true["iri"] - 1 for got, true
+                                       in zip(result.segments, surface, strict=True)])  # fmt: skip
+    assert np.mean(errors[None]) < -0.01
+    assert abs(np.mean(errors[0.2])) < 0.004 and np.max(np.abs(errors[0.2])) < 0.015
