@@ -223,6 +223,14 @@ def reconstruct(
             "contact length (m), within its invertible band.",
         ),
     ] = None,
+    wheelbase: Annotated[
+        float | None,
+        typer.Option(
+            "--wheelbase",
+            help="--profile-out with FL, FR, RL, RR: check each rear track against "
+            "its front one this far ahead (m).",
+        ),
+    ] = None,
     track_width: Annotated[
         float,
         typer.Option(
@@ -283,6 +291,8 @@ def reconstruct(
         if not speed_given:
             raise InputError("--profile-out: needs a speed (--speed, --speed-channel or "
                              "--speed-file)")  # fmt: skip
+    if wheelbase is not None and profile_out is None:
+        raise InputError("--wheelbase: checks the tracks of --profile-out; give it too")
         from equiroad.workflows.profiles import PROFILE_SUFFIXES
 
         if profile_out.suffix.lower() not in PROFILE_SUFFIXES:
@@ -312,11 +322,14 @@ def reconstruct(
     profiles = None if profile_out is None else _profiles(
         result, speed, speed_file, spacing, low_speed, speed_channel, deenvelope
     )  # fmt: skip
+    axles = None if profiles is None or wheelbase is None else _axles(profiles, wheelbase)
     result.save(output, overwrite=force, taper_s=taper)
     summary = {"output": str(output)} | result.summary()
     if profiles is not None and profile_out is not None:
         summary["profile"] = _write_profiles(profiles, profile_out, low_speed, force,
                                              (measured, output), track_width)  # fmt: skip
+        if axles is not None:
+            summary["profile"]["axles"] = axles
     if report is not None:
         settings = {"units": units, "resample_hz": resample}
         index = write_reconstruction_report(result, report, settings, model, speed)
@@ -335,6 +348,11 @@ def reconstruct(
                 f"peak to peak {entry['excitation_ptp_m'] * 1e3:.4g} mm"
                 f"{', DRIFT' if entry['drift'] else ''}"
             )
+        for side, check in (summary.get("profile", {}).get("axles") or {}).items():
+            typer.echo(f"{side} track: {check['rear']} against {check['front']} "
+                       f"{check['wheelbase_m']:g} m ahead: correlation {check['correlation']:.4f},"
+                       f" RMS difference {check['relative_difference']:.3g} of the front's; "
+                       f"best shift {check['best_shift_m']:.3g} m")  # fmt: skip
         for entry in summary["channels"]:
             band = entry.get("trusted_band_hz", False)
             if band is not False:
@@ -486,3 +504,22 @@ def _write_profiles(profiles: dict, path, low_speed, force, inputs, track_width)
              f"{stop.end_s:.4g} s ({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there "
              f"(interpolated across)")  # fmt: skip
     return {"output": str(written)} | first.summary()
+
+
+def _axles(profiles: dict, wheelbase: float) -> dict:
+    """Each rear track against its front one (:func:`equiroad.road.tracks.axle_agreement`)."""
+    from equiroad.errors import InputError
+    from equiroad.road.tracks import axle_agreement
+
+    upper = {name.upper(): name for name in profiles}
+    pairs = {"left": ("FL", "RL"), "right": ("FR", "RR")}
+    found = {side: (upper[f], upper[r]) for side, (f, r) in pairs.items()
+             if f in upper and r in upper}  # fmt: skip
+    if not found:
+        raise InputError(f"--wheelbase: needs channels FL and RL or FR and RR; the channels "
+                         f"are {', '.join(profiles)}")  # fmt: skip
+    out = {}
+    for side, (front, rear) in found.items():
+        check = axle_agreement(profiles[front], profiles[rear], wheelbase)
+        out[side] = {"front": front, "rear": rear} | check
+    return out
