@@ -117,7 +117,10 @@ def test_study_noise_json(capsys, tmp_path):
     assert code == 0, err
     summary = json.loads(out)
     # per recording: vrpc off/0.1/0.3, inverse 0.1/0.3
-    assert len(summary["cases"]) == 4 * 3 * 5 * (3 + 1)  # vrpc's 3 high-passes, inverse's none
+    # 4 classes x (3 constant speeds and the varying drive) x 5 scenarios x (vrpc's 3
+    # high-passes and the inverse's none)
+    assert len(summary["cases"]) == 4 * 4 * 5 * (3 + 1)
+    assert {c["speed_profile"] for c in summary["cases"]} == {"constant", "5-30-0"}
     first = summary["summary"][0]
     assert {"noise_pct", "estimator", "highpass_hz", "mean_error_pct", "mean_correlation"} <= set(
         first

@@ -78,9 +78,13 @@ def test_wavelengths_below_the_spacing_are_filtered_not_folded():
 
 
 def test_gps_noise_at_a_standstill_is_read_as_zero():
+    """A documented repair, said: the profile's notes carry it (the CLI warns)."""
     t = np.arange(0, 10.01, 0.1)
     v = np.where(t < 5, -0.2, np.minimum(10.0, 0.2 + 2.0 * (t - 5)))
     np.testing.assert_array_equal(speed_at_samples((t, v), FS, 10001)[:4000], 0.0)
+    road = to_profile(np.zeros(10001), FS, (t, v), speed_name="gps.csv: column 'v'")
+    (note,) = road.notes
+    assert note.startswith("gps.csv: column 'v': 50 samples between -0.3 and 0 m/s read as 0")
 
 
 @pytest.mark.parametrize(

@@ -61,7 +61,7 @@ def test_the_rear_repeats_the_front_a_wheelbase_later(car_drive, tmp_path, capsy
 
 
 def test_a_wrong_wheelbase_shows(car_drive):
-    path, time, speed = car_drive
+    path, _, speed = car_drive
     from equiroad.io.csv import read_csv
 
     columns = read_csv(path).columns

@@ -21,3 +21,22 @@ def test_noise_study_small_grid():
     assert rows[(0.0, True, 0.3)]["max_abs_error_m"] < 0.2
     # more noise, more in-band error
     assert rows[(5.0, True, 0.3)]["mean_error_pct"] > rows[(0.0, True, 0.3)]["mean_error_pct"]
+
+
+def test_the_varying_speed_drive():
+    """5 -> 30 m/s, braking to a stop and standing, class C: noise-free the inverse's
+    profile over distance is within 0.37 % (measured) of the truth's in 0.05-2 cycles/m;
+    with 2 % noise (of the whole record's RMS) 16.7 %: the slow sections carry little
+    acceleration (a = w^2 h) and the same noise, so their profile is noise-dominated."""
+    from equiroad.studies.noise_study import VARYING
+
+    cases = run_noise_study(duration_s=30.0, classes=("C",), speeds=(VARYING,),
+                            noise_levels=(2.0,), highpass_hz=(None,),
+                            estimators={"inverse": ESTIMATORS["inverse"]})  # fmt: skip
+    by = {(c.noise_pct, c.offset_drift): c for c in cases}
+    clean, noisy = by[(0.0, False)], by[(2.0, True)]
+    assert clean.speed_profile == VARYING and 10.0 < clean.speed_m_s < 20.0
+    assert clean.profile_error_pct < 1.0 and clean.error_pct < 0.5
+    assert noisy.profile_error_pct > 5 * clean.profile_error_pct
+    (row,) = [r for r in summarise(cases) if r["noise_pct"] == 0.0 and not r["offset_drift"]]
+    assert row["speed_profile"] == VARYING and row["mean_profile_error_pct"] < 1.0

@@ -499,6 +499,8 @@ def _write_profiles(profiles: dict, path, low_speed, force, inputs, track_width)
         path, profiles, overwrite=force, inputs=inputs, track_width_m=track_width
     )
     first = next(iter(profiles.values()))
+    for note in first.notes:
+        warn(f"--profile-out: {note}")
     for stop in first.standstills:
         warn(f"--profile-out: below {low_speed:g} m/s from {stop.start_s:.4g} to "
              f"{stop.end_s:.4g} s ({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there "

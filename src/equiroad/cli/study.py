@@ -74,12 +74,16 @@ def study_noise(
     from rich.console import Console
     from rich.table import Table
 
-    table = Table(title="Noise study: mean over classes A-D and speeds 10/20/30 m/s")
-    headers = ("noise", "offset, drift", "estimator", "high-pass", "in-band error", "corr.")
-    for name in (*headers, "max |error|"):
+    table = Table(title="Noise study: mean over classes A-D, at 10/20/30 m/s (constant) and "
+                        "on a 5 -> 30 -> 0 m/s drive with a stop")  # fmt: skip
+    headers = ("speed", "noise", "offset, drift", "estimator", "high-pass", "in-band error",
+               "corr.", "max |error|", "profile error")  # fmt: skip
+    for name in headers:
         table.add_column(name)
     for r in summary["summary"]:
+        profile = r.get("mean_profile_error_pct")
         table.add_row(
+            r.get("speed_profile", "constant"),
             f"{r['noise_pct']:g} %",
             "yes" if r["offset_drift"] else "no",
             r["estimator"],
@@ -87,5 +91,6 @@ def study_noise(
             f"{r['mean_error_pct']:.2f} %",
             f"{r['mean_correlation']:.5f}",
             f"{r['max_abs_error_m']:.3g} m",
+            "-" if profile is None else f"{profile:.2f} %",
         )
     Console().print(table)

@@ -92,6 +92,8 @@ def survey(
             deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
         )  # fmt: skip
+    for note in result.profile.notes:
+        warn(note)
     for stop in result.profile.standstills:
         warn(f"below {low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
              f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there")  # fmt: skip

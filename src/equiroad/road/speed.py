@@ -97,6 +97,9 @@ class RoadProfile:
     deenveloped_m : float or None
         The contact length (m) whose moving average was inverted
         (:func:`~equiroad.road.envelope.deenvelope_moving_average`), if any.
+    notes : list of str
+        Documented repairs of the speed (a standstill's slightly negative GPS speeds
+        read as 0), for the user.
     """
 
     distance: np.ndarray
@@ -105,6 +108,7 @@ class RoadProfile:
     standstills: list[Standstill] = field(default_factory=list)
     anti_aliased: bool = False
     deenveloped_m: float | None = None
+    notes: list[str] = field(default_factory=list)
 
     def columns(self) -> dict[str, np.ndarray]:
         """The ``--profile-out`` columns: ``distance`` and ``elevation`` (m)."""
@@ -119,6 +123,7 @@ class RoadProfile:
             "anti_aliased": self.anti_aliased,
             "standstills": [vars(s) for s in self.standstills],
             "deenveloped_m": self.deenveloped_m,
+            "notes": list(self.notes),
             "what": (
                 "the enveloped profile: the excitation the tyre felt, over distance"
                 if self.deenveloped_m is None
@@ -267,6 +272,16 @@ def to_profile(
     if np.count_nonzero(moving) < 2:
         raise InputError(f"is below {low_speed_m_s:g} m/s all along: no profile to map", speed_name)
     stops = _standstills(moving, fs, distance)
+    notes = []
+    if isinstance(speed, tuple):
+        t_raw, v_raw = (np.asarray(a, dtype=float) for a in speed)
+        small = np.flatnonzero(v_raw < 0)
+        if small.size:
+            notes.append(
+                f"{speed_name}: {small.size} samples between -{REVERSE_TOLERANCE_M_S:g} and "
+                f"0 m/s read as 0 (a standstill's GPS noise), the first at t = "
+                f"{t_raw[small[0]]:.6g} s"
+            )
     d, y = distance[moving], h[moving]
     fine = spacing_m / _OVERSAMPLE
     # no point past the last sample's distance (nothing is extrapolated)
@@ -298,4 +313,4 @@ def to_profile(
                                         [profile[left], profile[right]])  # fmt: skip
     keep = slice(None, None, _OVERSAMPLE)
     return RoadProfile(grid[keep].copy(), profile[keep].copy(), float(spacing_m), stops,
-                       anti_aliased)  # fmt: skip
+                       anti_aliased, notes=notes)  # fmt: skip

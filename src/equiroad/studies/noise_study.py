@@ -10,6 +10,13 @@ correlation of the band-passed estimate with the band-passed truth (first second
 out, as in tuning), and the largest unfiltered error: the in-band figures are blind to
 drift by construction (the band-pass removes it), the largest error is not. A clean case
 (no noise, offset or drift) is the reference.
+
+Beside the constant speeds, one drive at a varying speed (:data:`VARYING`): 5 → 30 m/s,
+braking to a stop and standing, over an ISO profile of the same class. The linear model
+does not care about speed; the estimators' conditioning does, because its drift removal
+and low band are defined in time. For that drive the case also carries the profile's
+error over distance (``profile_error_pct``: the estimate and the truth mapped onto
+distance, 0.05-2 cycles/m, 10 m around the stop and at the ends left out).
 """
 
 from __future__ import annotations
@@ -35,7 +42,10 @@ __all__ = [
     "ESTIMATORS",
     "NOISE_PCT",
     "OFFSET_M_S2",
+    "PROFILE_BAND",
     "SPEEDS_M_S",
+    "VARYING",
+    "VARYING_KNOTS",
     "NoiseCase",
     "estimators_of",
     "run_noise_study",
@@ -43,7 +53,13 @@ __all__ = [
 ]
 
 CLASSES = ("A", "B", "C", "D")
-SPEEDS_M_S = (10.0, 20.0, 30.0)
+#: The varying-speed drive: knots of time (fractions of the record) and speed (m/s):
+#: 5 -> 30 m/s over the first third, braking to a stop by 80 %, standing to the end.
+VARYING = "5-30-0"
+VARYING_KNOTS = ((0.0, 1 / 3, 0.8, 1.0), (5.0, 30.0, 0.0, 0.0))
+SPEEDS_M_S: tuple[float | str, ...] = (10.0, 20.0, 30.0, VARYING)
+#: The band (cycles/m) of the varying drive's profile error.
+PROFILE_BAND = (0.05, 2.0)
 NOISE_PCT = (0.0, 1.0, 2.0, 5.0)
 #: Sensor offset (m/s^2) and drift rate (m/s^2 per s) of the noisy cases.
 OFFSET_M_S2 = 0.05
@@ -105,7 +121,7 @@ class NoiseCase:
     iso_class : str
         Road class A-D.
     speed_m_s : float
-        Speed (m/s).
+        Speed (m/s); for the varying drive its mean.
     noise_pct : float
         Added white noise, % of the acceleration's RMS.
     offset_drift : bool
@@ -122,6 +138,11 @@ class NoiseCase:
         Largest unfiltered excitation error (m) after the first second.
     wall_s : float
         Wall time (s) of the reconstruction.
+    speed_profile : str
+        ``"constant"`` or :data:`VARYING`.
+    profile_error_pct : float or None
+        The varying drive's profile error over distance, % of the true profile's RMS in
+        :data:`PROFILE_BAND`; None at a constant speed.
     """
 
     iso_class: str
@@ -134,6 +155,8 @@ class NoiseCase:
     correlation: float
     max_abs_error_m: float
     wall_s: float
+    speed_profile: str = "constant"
+    profile_error_pct: float | None = None
 
 
 def _in_band(x: np.ndarray, fs: float) -> np.ndarray:
@@ -185,9 +208,8 @@ def run_noise_study(
     cases = []
     for k, letter in enumerate(classes):
         for speed in speeds:
-            t, h = road_excitation(speed, duration_s, fs, gd_of_class(letter), seed=seed + k)
-            h = fade_ends(t, h)
-            clean = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+            t, h, rate, v = _drive(speed, duration_s, fs, gd_of_class(letter), seed + k)
+            clean = simulate(h, fs, model, excitation_rate=rate).accel_unsprung
             truth = _in_band(h, fs)
             settle = round(SETTLE_S * fs)
             for _, noise, disturbed in scenarios:
@@ -206,10 +228,11 @@ def run_noise_study(
                         err = np.sqrt(np.mean((est - truth) ** 2)) / np.sqrt(np.mean(truth**2))
                         corr = float(np.corrcoef(est, truth)[0, 1])
                         worst = float(np.max(np.abs(rec.excitation - h)[settle:]))
+                        varying = isinstance(speed, str)
                         cases.append(
                             NoiseCase(
                                 letter,
-                                speed,
+                                float(np.mean(v)),
                                 noise,
                                 disturbed,
                                 name,
@@ -218,12 +241,62 @@ def run_noise_study(
                                 corr,
                                 worst,
                                 wall,
+                                VARYING if varying else "constant",
+                                _profile_error(rec.excitation, h, v, fs) if varying else None,
                             )
                         )
                         done += 1
                         if progress is not None:
                             progress("noise study", done, total)
     return cases
+
+
+def _drive(speed, duration_s, fs, gd, seed):
+    """``(time, h, h', speed)`` of one road: at a constant speed, or the varying drive
+    over an ISO profile of the same class (:func:`equiroad.road.drive.drive_profile`)."""
+    if not isinstance(speed, str):
+        t, h = road_excitation(float(speed), duration_s, fs, gd, seed=seed)
+        h = fade_ends(t, h)
+        return t, h, np.gradient(h, 1 / fs), np.full(t.size, float(speed))
+    if speed != VARYING:
+        from equiroad.errors import InputError
+
+        raise InputError(f"must be a speed in m/s or {VARYING!r}, got {speed!r}", "speeds")
+    from equiroad.road.drive import drive_profile
+    from equiroad.road.iso8608 import road_profile
+
+    knots_t = np.array(VARYING_KNOTS[0]) * duration_s
+    knots_v = np.array(VARYING_KNOTS[1])
+    t_speed = np.linspace(0.0, duration_s, round(10 * duration_s) + 1)
+    v_speed = np.interp(t_speed, knots_t, knots_v)
+    length = float(np.trapezoid(v_speed, t_speed)) + 1.0
+    x, z = road_profile(length, 0.01, gd, seed=seed)
+    z = z * np.clip(x / 5.0, 0.0, 1.0)  # from rest: the first 5 m fade in
+    driven = drive_profile(x, z, fs, (t_speed, v_speed))
+    v = np.interp(driven.time, t_speed, v_speed)
+    return driven.time, driven.excitation, driven.excitation_rate, v
+
+
+def _profile_error(estimate, truth, speed, fs) -> float:
+    """RMS of the estimate's profile error over distance in :data:`PROFILE_BAND`, % of the
+    true profile's (10 m at the ends and around stops left out)."""
+    from scipy import signal
+
+    from equiroad.road.speed import to_profile
+
+    spacing = 0.05
+    est, true = to_profile(estimate, fs, speed, spacing), to_profile(truth, fs, speed, spacing)
+    sos = signal.butter(4, PROFILE_BAND, btype="bandpass", fs=1 / spacing, output="sos")
+    n = min(est.distance.size, true.distance.size)
+    error = signal.sosfiltfilt(sos, est.elevation[:n] - true.elevation[:n])
+    reference = signal.sosfiltfilt(sos, true.elevation[:n])
+    x = true.distance[:n]
+    keep = (x > 10.0) & (x < x[-1] - 10.0)
+    for stop in true.standstills:
+        keep &= (x < stop.start_m - 10.0) | (x > stop.end_m + 10.0)
+    if not np.any(keep):
+        return float("nan")
+    return float(100 * np.sqrt(np.mean(error[keep] ** 2) / np.mean(reference[keep] ** 2)))
 
 
 def summarise(cases: list[NoiseCase]) -> list[dict]:
@@ -236,19 +309,23 @@ def summarise(cases: list[NoiseCase]) -> list[dict]:
     """
     keys = []
     for c in cases:
-        key = (c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
+        key = (c.speed_profile, c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
         if key not in keys:
             keys.append(key)
     rows = []
-    for noise, disturbed, name, hp in keys:
+    for profile, noise, disturbed, name, hp in keys:
         sel = [
             c
             for c in cases
-            if (c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
-            == (noise, disturbed, name, hp)
+            if (c.speed_profile, c.noise_pct, c.offset_drift, c.estimator, c.highpass_hz)
+            == (profile, noise, disturbed, name, hp)
         ]
+        profile_errors = [c.profile_error_pct for c in sel if c.profile_error_pct is not None]
+        mean_profile_error = float(np.mean(profile_errors)) if profile_errors else None
         rows.append(
             {
+                "speed_profile": profile,
+                "mean_profile_error_pct": mean_profile_error,
                 "noise_pct": noise,
                 "offset_drift": disturbed,
                 "estimator": name,
