@@ -287,12 +287,12 @@ def reconstruct(
                                   ("--speed-file", speed_file)) if v is not None]  # fmt: skip
     if len(speed_given) > 1:
         raise InputError(f"{speed_given[1]}: give one speed, not {' and '.join(speed_given)}")
+    if wheelbase is not None and profile_out is None:
+        raise InputError("--wheelbase: checks the tracks of --profile-out; give it too")
     if profile_out is not None:
         if not speed_given:
             raise InputError("--profile-out: needs a speed (--speed, --speed-channel or "
                              "--speed-file)")  # fmt: skip
-    if wheelbase is not None and profile_out is None:
-        raise InputError("--wheelbase: checks the tracks of --profile-out; give it too")
         from equiroad.workflows.profiles import PROFILE_SUFFIXES
 
         if profile_out.suffix.lower() not in PROFILE_SUFFIXES:
