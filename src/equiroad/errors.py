@@ -17,6 +17,7 @@ __all__ = [
     "ConfigError",
     "EquiroadError",
     "InputError",
+    "InputWarning",
     "MissingDependency",
     "ReconstructionDiverged",
     "TuningFailed",
@@ -132,3 +133,12 @@ class TuningFailed(EquiroadError, ArithmeticError):
     """No gain set of a tuning grid gave a stable loop (exit code 1)."""
 
     exit_code = 1
+
+
+class InputWarning(UserWarning):
+    """A documented repair or assumption in a user's data (a header value that wins over
+    a contradicting one, a default applied): ``warnings.warn(InputWarning(message))``.
+
+    The command line prints each as one ``equiroad: warning: ...`` line; a library user
+    sees it as a Python warning, and can make it an error with ``warnings.simplefilter``.
+    """

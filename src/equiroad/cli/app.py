@@ -13,10 +13,13 @@ from __future__ import annotations
 
 import importlib
 import sys
+import warnings
 from typing import Annotated, Any, NamedTuple
 
 import typer
 from typer.core import TyperGroup
+
+from equiroad.errors import InputWarning
 
 try:  # typer vendors its click from 0.2x on; older releases use click itself
     from typer._click import exceptions as _click_errors
@@ -204,11 +207,34 @@ def main(argv: list[str] | None = None) -> int:
     int
         The exit code: 0 success, 1 a failed computation, 2 bad input or usage.
     """
+    args = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in args
+    with warnings.catch_warnings():
+        # our own warnings are one line each; a library's (npTDMS, numpy) stay out of
+        # stderr unless --debug: what they say that matters is an error or our warning
+        warnings.simplefilter("always", InputWarning)
+        warnings.showwarning = _warning_printer(debug)
+        return _run(args, debug)
+
+
+def _warning_printer(debug: bool):
+    """``warnings.showwarning`` for the command line."""
+    from equiroad.cli.errors import one_line
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        if issubclass(category, InputWarning):
+            sys.stderr.write(f"equiroad: warning: {one_line(str(message))}\n")
+        elif debug:
+            sys.stderr.write(warnings.formatwarning(message, category, filename, lineno, line))
+
+    return show
+
+
+def _run(args: list[str], debug: bool) -> int:
+    """Run the app and map errors to one line on stderr and an exit code."""
     from equiroad.cli.errors import one_line, user_message
     from equiroad.errors import EquiroadError
 
-    args = sys.argv[1:] if argv is None else argv
-    debug = "--debug" in args
     try:
         result = app(args=args, prog_name="equiroad", standalone_mode=False)
         return result if isinstance(result, int) else 0

@@ -46,6 +46,10 @@ def info(
             f"{ch['name']:<24} {ch['unit'] or '-':<8} {ch['fs']:>10g} Hz "
             f"{ch['samples']:>10} samples {ch['duration_s']:>10.4g} s {stats}"
         )
+    if summary["metadata"]:
+        typer.echo("file header:")
+        for key, value in summary["metadata"].items():
+            typer.echo(f"  {key:<32} {value}")
 
 
 @app.command()

@@ -92,13 +92,15 @@ class Recording:
         Returns
         -------
         dict
-            ``{"file": str, "channels": [{"name", "unit", "fs", "samples",
-            "duration_s", "mean", "rms", "min", "max"}, ...]}``; ``fs`` in Hz, the
+            ``{"file": str, "metadata": {key: text}, "channels": [{"name", "unit", "fs",
+            "samples", "duration_s", "mean", "rms", "min", "max"}, ...]}``: the file's own
+            header values (an RPC III file's keywords, a vendor's included); ``fs`` in Hz, the
             statistics in the channel's own unit (so an offset, or 1 g of gravity in an
             accelerometer, shows as a mean far from zero).
         """
         return {
             "file": str(self.source),
+            "metadata": {str(k): str(v) for k, v in self.metadata.items()},
             "channels": [
                 {
                     "name": ch.name,

@@ -11,16 +11,29 @@ float32 (also multiplied by the scale). FORMAT says the byte order: BINARY_IEEE_
 or BINARY_IEEE_BIG_END (BINARY means little-endian too). The standard header has no exact
 sample count (records are whole frames); an optional SAMPLES parameter, which some tools
 write, gives it, and is read and written here (readers that do not know it ignore it).
+
+As the field writes it (nCode GlyphWorks, RPC Pro and Connect, Tecware): every optional
+keyword has the public description's default. ``DATA_TYPE`` absent is SHORT_INTEGER;
+``INT_FULL_SCALE``, ``PARTITIONS`` and ``PART.*``, ``REPEATS``, ``HALF_FRAMES``,
+``BYPASS_FILTER``, ``UPPER_LIMIT``/``LOWER_LIMIT`` and ``MAP`` are optional and not needed
+to read the data (partitions group channels for a rig's controller; the data are laid
+out by group whatever the partitions). ``TIME_TYPE`` may be anything a time history
+carries (RESPONSE, DRIVE, MULT_DRIVE, none). The last group may be written padded or cut
+to the frames it holds: both read. Where a header contradicts itself the data layout
+wins, with an :class:`~equiroad.errors.InputWarning` saying which value was used. Every
+other keyword, a vendor's included, is kept in ``Recording.metadata`` and written back.
 """
 
 from __future__ import annotations
 
 import math
+import re
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from equiroad.errors import InputError
+from equiroad.errors import InputError, InputWarning
 from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
@@ -44,7 +57,20 @@ PARAMS_PER_BLOCK = BLOCK // RECORD
 INT_FULL_SCALE = 32752
 _FORMATS = {"BINARY_IEEE_LITTLE_END": "<", "BINARY": "<", "BINARY_IEEE_BIG_END": ">"}
 _DATA_TYPES = {"SHORT_INTEGER": "i2", "FLOATING_POINT": "f4"}
-_REQUIRED = ("CHANNELS", "DELTA_T", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES", "DATA_TYPE")
+_REQUIRED = ("CHANNELS", "DELTA_T", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES")
+#: The public description's default for a missing DATA_TYPE.
+DEFAULT_DATA_TYPE = "SHORT_INTEGER"
+#: Keywords the writer computes from the channels (never copied from metadata).
+_STRUCTURAL = frozenset({
+    "FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS", "FILE_TYPE", "TIME_TYPE", "DATA_TYPE",
+    "CHANNELS", "DELTA_T", "PTS_PER_FRAME", "PTS_PER_GROUP", "FRAMES", "SAMPLES",
+    "INT_FULL_SCALE", "REPEATS", "HALF_FRAMES", "BYPASS_FILTER", "PARTITIONS",
+})  # fmt: skip
+#: ``KEY.CHAN_n`` per-channel keywords and ``PART.KEY_n`` partition ones.
+_CHANNEL_KEY = re.compile(r"^(?P<stem>.+)\.CHAN_(?P<index>\d+)$")
+#: Per-channel keywords the writer computes.
+_WRITTEN_PER_CHANNEL = frozenset({"DESC", "UNITS", "SCALE", "LOWER_LIMIT", "UPPER_LIMIT", "MAP"})
+_PARTITION_KEY = re.compile(r"^PART\.(CHAN|NCHAN)_\d+$")
 
 
 def _parse_header(path: Path, raw: bytes) -> dict[str, str]:
@@ -142,9 +168,10 @@ def read_rpc3(path: str | Path) -> Recording:
         file_type = params.get("FILE_TYPE", "TIME_HISTORY")
         if file_type != "TIME_HISTORY":
             raise InputError(f"{p}: FILE_TYPE {file_type!r} is not a time history")
-        kind = _DATA_TYPES.get(params["DATA_TYPE"])
+        data_type = params.get("DATA_TYPE", DEFAULT_DATA_TYPE) or DEFAULT_DATA_TYPE
+        kind = _DATA_TYPES.get(data_type)
         if kind is None:
-            raise InputError(f"{p}: DATA_TYPE {params['DATA_TYPE']!r} is not supported")
+            raise InputError(f"{p}: DATA_TYPE {data_type!r} is not supported")
         n_chan = _integer(p, "CHANNELS", params["CHANNELS"], low=1)
         if n_chan > 4096:
             raise InputError(f"{p}: CHANNELS = {n_chan} is out of range")
@@ -164,18 +191,31 @@ def read_rpc3(path: str | Path) -> Recording:
                     f"{p}: SAMPLES {samples} exceeds FRAMES x PTS_PER_FRAME = {points}"
                 )
         itemsize = np.dtype(kind).itemsize
+        _check_partitions(p, params, n_chan)
         data_bytes = groups * per_group * n_chan * itemsize
-        if size < blocks * BLOCK + data_bytes:
+        # the last group cut to the points it holds instead of padded: some writers do
+        tail = points - (groups - 1) * per_group if groups else 0
+        cut_bytes = ((groups - 1) * per_group + tail) * n_chan * itemsize if groups else 0
+        available = size - blocks * BLOCK
+        cut_last = available < data_bytes and available >= cut_bytes and tail < per_group
+        if available < data_bytes and not cut_last:
             raise InputError(
                 f"{p}: truncated: CHANNELS {n_chan} x FRAMES {frames} x PTS_PER_FRAME "
-                f"{per_frame} need {data_bytes} data bytes, file has {size - blocks * BLOCK}"
+                f"{per_frame} need {cut_bytes} data bytes, file has {available}"
             )
         for i in range(1, n_chan + 1):
             if f"SCALE.CHAN_{i}" not in params and kind == "i2":
                 raise InputError(f"{p}: header has no SCALE.CHAN_{i} (CHANNELS = {n_chan})")
         handle.seek(blocks * BLOCK)
-        raw = np.frombuffer(handle.read(data_bytes), dtype=order + kind)
-    cube = raw.reshape(groups, n_chan, per_group) if groups else np.zeros((0, n_chan, per_group))
+        raw = np.frombuffer(handle.read(cut_bytes if cut_last else data_bytes), dtype=order + kind)
+    if cut_last:
+        full = (groups - 1) * per_group * n_chan
+        last = np.zeros((1, n_chan, per_group), dtype=raw.dtype)
+        last[0, :, :tail] = raw[full:].reshape(n_chan, tail)
+        cube = np.concatenate([raw[:full].reshape(groups - 1, n_chan, per_group), last])
+    else:
+        cube = (raw.reshape(groups, n_chan, per_group) if groups
+                else np.zeros((0, n_chan, per_group)))  # fmt: skip
     fs = 1.0 / dt
     channels = []
     for i in range(n_chan):
@@ -184,6 +224,52 @@ def read_rpc3(path: str | Path) -> Recording:
         name = params.get(f"DESC.CHAN_{i + 1}", f"CHAN_{i + 1}") or f"CHAN_{i + 1}"
         channels.append(Channel(name, values, fs, params.get(f"UNITS.CHAN_{i + 1}", "")))
     return Recording(channels, metadata=params, source=p)
+
+
+def _check_partitions(path: Path, params: dict[str, str], n_chan: int) -> None:
+    """Partitions that do not add up to CHANNELS: the channels win, with a warning."""
+    if "PARTITIONS" not in params:
+        return
+    try:
+        count = int(float(params["PARTITIONS"]))
+        sizes = [int(float(params.get(f"PART.NCHAN_{k}", "0"))) for k in range(1, count + 1)]
+    except ValueError:
+        message = (f"{path}: PARTITIONS/PART.NCHAN_n are not numbers: ignored (they do not "
+                   f"change the data's layout)")  # fmt: skip
+        warnings.warn(InputWarning(message), stacklevel=3)
+        return
+    if sum(sizes) != n_chan:
+        message = (f"{path}: PARTITIONS {count} with PART.NCHAN_n {sizes} do not add up to "
+                   f"CHANNELS {n_chan}: CHANNELS wins (the data's layout does not depend on "
+                   f"partitions)")  # fmt: skip
+        warnings.warn(InputWarning(message), stacklevel=3)
+
+
+def _passed_through(recording: Recording) -> dict[str, str]:
+    """The source file's own keywords to write back: a vendor's, DATE, OPERATION ...
+
+    Only from an RPC III source (its metadata holds NUM_HEADER_BLOCKS). Per-channel ones
+    (``KEY.CHAN_n``) only where channel n still has the source's name there; partitions
+    and structural keywords are the writer's own.
+    """
+    source = recording.metadata
+    if "NUM_HEADER_BLOCKS" not in source:
+        return {}
+    kept = {}
+    for key, value in source.items():
+        if key in _STRUCTURAL or _PARTITION_KEY.match(key):
+            continue
+        match = _CHANNEL_KEY.match(key)
+        if match is not None:
+            index = int(match.group("index"))
+            stem = match.group("stem")
+            name = source.get(f"DESC.CHAN_{index}", f"CHAN_{index}")
+            same = 1 <= index <= len(recording.channels)
+            same = same and recording.channels[index - 1].name == name
+            if stem in _WRITTEN_PER_CHANNEL or not same:
+                continue
+        kept[key] = str(value)
+    return kept
 
 
 def write_rpc3(
@@ -269,6 +355,8 @@ def write_rpc3(
         params[f"LOWER_LIMIT.CHAN_{i}"] = repr(float(np.min(ch.values)) if ch.values.size else 0.0)
         params[f"UPPER_LIMIT.CHAN_{i}"] = repr(float(np.max(ch.values)) if ch.values.size else 0.0)
         params[f"MAP.CHAN_{i}"] = str(i)
+    # the source's own keywords (a vendor's): a round trip keeps them
+    params |= {k: v for k, v in _passed_through(recording).items() if k not in params}
     count = len(params)
     blocks = math.ceil(count / PARAMS_PER_BLOCK)
     params["NUM_HEADER_BLOCKS"] = str(blocks)
