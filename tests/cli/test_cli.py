@@ -123,9 +123,10 @@ def _bad_files(tmp_path):
     rows = ok.splitlines(keepends=True)
     return {
         "missing file": (None, "no such file"),
+        # one channel of another name is taken (issue 16); two leave the choice open
         "missing column": (
-            "time,other\n" + "".join(r.split(",", 1)[0] + ",1\n" for r in rows[1:]),
-            "no channel 'accel_unsprung' (channels: other)",
+            "time,other,more\n" + "".join(r.split(",", 1)[0] + ",1,2\n" for r in rows[1:]),
+            "no channel 'accel_unsprung' (channels: other, more)",
         ),
         "non-numeric": (
             "".join(rows[:5]) + "0.004,abc\n" + "".join(rows[6:]),

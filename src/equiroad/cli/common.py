@@ -25,6 +25,8 @@ import typer
 
 __all__ = [
     "AllowImplausibleOption",
+    "DecimalOption",
+    "DelimiterOption",
     "DtOption",
     "ForceOption",
     "GainsOption",
@@ -40,8 +42,10 @@ __all__ = [
     "RecordOption",
     "ReportOption",
     "SpeedOption",
+    "TimeColumnOption",
     "command_app",
     "conditioning_from_flags",
+    "csv_options",
     "deprecated",
     "emit_json",
     "format_help",
@@ -80,6 +84,26 @@ ReportOption = Annotated[
     Path | None,
     typer.Option("--report", help="Folder for an HTML report with figures (index.html)."),
 ]
+DelimiterOption = Annotated[
+    str | None,
+    typer.Option("--delimiter", help="CSV: the delimiter, , ; or tab [sniffed]."),
+]
+DecimalOption = Annotated[
+    str | None, typer.Option("--decimal", help="CSV: the decimal mark, . or , [sniffed].")
+]
+TimeColumnOption = Annotated[
+    str | None,
+    typer.Option("--time-column", help="CSV: the time column [the one named time, any case]."),
+]
+
+
+def csv_options(delimiter: str | None, decimal: str | None, time_column: str | None) -> dict:
+    """The CSV reader's options from the flags (``tab`` is a tab)."""
+    if delimiter is not None and delimiter.strip().lower() in ("tab", "\\t"):
+        delimiter = "\t"
+    return {"delimiter": delimiter, "decimal": decimal, "time_column": time_column}
+
+
 SpeedOption = Annotated[
     float | None,
     typer.Option("--speed", help="Vehicle speed (m/s): report PSDs over cycles/m."),

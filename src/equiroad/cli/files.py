@@ -7,7 +7,17 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import ForceOption, JsonOption, command_app, emit_json, format_help
+from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
+    ForceOption,
+    JsonOption,
+    TimeColumnOption,
+    command_app,
+    csv_options,
+    emit_json,
+    format_help,
+)
 
 __all__ = [
     "convert",
@@ -24,12 +34,16 @@ def info(
     file_format: Annotated[
         str | None, typer.Option("--format", help=format_help("Format (default: by extension)."))
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """List a recording's channels, units, sample rates and durations."""
     from equiroad.io.formats import read_recording
 
-    summary = read_recording(path, file_format).summary()
+    options = csv_options(delimiter, decimal, time_column)
+    summary = read_recording(path, file_format, **options).summary()
     if as_json:
         emit_json(summary)
         return
@@ -62,12 +76,16 @@ def convert(
     format_out: Annotated[
         str | None, typer.Option("--format-out", help=format_help("Output format.", True))
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     force: ForceOption = False,
 ) -> None:
     """Convert a recording between file formats."""
     from equiroad.workflows.files import convert_recording
 
-    recording = convert_recording(source, target, format_in, format_out, force)
+    options = csv_options(delimiter, decimal, time_column)
+    recording = convert_recording(source, target, format_in, format_out, force, options)
     typer.echo(f"wrote {target}: {len(recording.channels)} channels")
 
 

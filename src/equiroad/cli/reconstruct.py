@@ -10,6 +10,8 @@ import typer
 
 from equiroad.cli.common import (
     AllowImplausibleOption,
+    DecimalOption,
+    DelimiterOption,
     DtOption,
     ForceOption,
     GainsOption,
@@ -25,8 +27,10 @@ from equiroad.cli.common import (
     RecordOption,
     ReportOption,
     SpeedOption,
+    TimeColumnOption,
     command_app,
     conditioning_from_flags,
+    csv_options,
     emit_json,
     format_help,
     output_help,
@@ -141,6 +145,9 @@ def reconstruct(
             "--format", help=format_help("Input format (default: by extension and content).")
         ),
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     model: ModelOption = None,
     kp: KpOption = None,
     ki: KiOption = None,
@@ -310,7 +317,8 @@ def reconstruct(
             progress=lambda done, total: update("reconstruct", done, total),
             conditioning=conditioning, targets=targets, target_columns=target_columns,
             validate_channels=validate_channels, damage_slope=damage_slope,
-            speed_channel=speed_channel, **options,
+            speed_channel=speed_channel,
+            read_options=csv_options(delimiter, decimal, time_column), **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():

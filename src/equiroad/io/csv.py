@@ -1,10 +1,19 @@
-"""CSV time histories: one header row, numeric columns, ``time`` in seconds."""
+"""CSV time histories: a header row, numeric columns, a time column.
+
+Read as people export them (:mod:`equiroad.io.csv_dialect`): the delimiter (``,`` ``;``
+tab) and the decimal mark sniffed or given, quoted numbers, the time column found by its
+name in any case and with a unit (``Time``, ``time [s]``, ``Time (ms)``, or
+``time_column``), units from header decorations (``FL [g]``) or a row of units. Written
+with ``,`` and ``.``, ``time`` in seconds; a recording's channels carry their units as
+``name [unit]``.
+"""
 
 from __future__ import annotations
 
 import csv as _csv
+import io
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -35,11 +44,15 @@ class CsvTable:
     path : Path
         The file read.
     columns : dict[str, ndarray]
-        Column name -> values, in file order.
+        Column name -> values, in file order; names without their unit decorations, the
+        time column as ``time`` in seconds.
+    units : dict[str, str]
+        Column name -> its unit from the header or the unit row ("" when none).
     """
 
     path: Path
     columns: dict[str, np.ndarray]
+    units: dict[str, str] = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
         """Return a column, or raise :class:`InputError` naming the file and the columns.
@@ -60,13 +73,23 @@ class CsvTable:
         return uniform_sample_rate(self.column("time"), f"{self.path}: column 'time'")
 
 
-def read_csv(path: str | Path) -> CsvTable:
+def read_csv(
+    path: str | Path,
+    delimiter: str | None = None,
+    decimal: str | None = None,
+    time_column: str | None = None,
+) -> CsvTable:
     """Read a numeric CSV file with a header row.
 
     Parameters
     ----------
     path : str or Path
         The CSV file.
+    delimiter, decimal : str, optional
+        ``,`` ``;`` or a tab, and ``.`` or ``,``; sniffed when not given.
+    time_column : str, optional
+        The time column's name; by default the column named ``time`` in any case, with
+        or without a unit (s, ms, us, min).
 
     Raises
     ------
@@ -75,6 +98,8 @@ def read_csv(path: str | Path) -> CsvTable:
         a row of the wrong length, a non-numeric or empty cell (naming line and column),
         NaN or inf values, or fewer than the minimum number of samples.
     """
+    from equiroad.io.csv_dialect import TIME_UNITS, sniff
+
     p = Path(path)
     if not p.exists():
         raise InputError(f"{p}: no such file")
@@ -82,33 +107,24 @@ def read_csv(path: str | Path) -> CsvTable:
         raise InputError(f"{p}: is a folder, not a CSV file")
     try:
         with p.open(newline="", encoding="utf-8-sig") as handle:
-            header = next(_csv.reader(handle), None)
+            first = [line for _, line in zip(range(8), handle, strict=False)]
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: cannot read as text CSV ({exc})") from None
-    if not header or not any(h.strip() for h in header):
+    if not first or not first[0].strip():
         raise InputError(f"{p}: empty file or missing header row")
-    names = [h.strip() for h in header]
+    dialect = sniff(first, str(p), delimiter, decimal)
+    names = dialect.names
     for i, name in enumerate(names):
         if not name:
             raise InputError(f"{p}: header column {i + 1} has no name")
         if name in names[:i]:
             raise InputError(f"{p}: duplicate column {name!r} in header")
         try:
-            float(name)
+            float(name.replace(",", "."))
         except ValueError:
             continue
         raise InputError(f"{p}: header row looks numeric ({name!r}); a header row is required")
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)  # "no data": reported below
-            data = np.loadtxt(
-                p, delimiter=",", skiprows=1, ndmin=2, dtype=float, encoding="utf-8-sig"
-            )
-    except UnicodeDecodeError as exc:
-        raise InputError(f"{p}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
-    except ValueError:
-        _locate_bad_cell(p, names)
-        raise InputError(f"{p}: cannot parse the numeric data") from None
+    data = _numbers(p, dialect)
     if data.size == 0:
         raise InputError(f"{p}: no data rows below the header")
     if data.shape[1] != len(names):
@@ -117,18 +133,64 @@ def read_csv(path: str | Path) -> CsvTable:
     if bad.size:
         row, col = bad[0]
         value = float(data[row, col])
-        raise InputError(f"{p}: line {row + 2}, column {names[col]!r}: value {value} is not finite")
+        line = row + dialect.data_start + 1
+        raise InputError(f"{p}: line {line}, column {names[col]!r}: value {value} is not finite")
     if data.shape[0] < MIN_SAMPLES:
         raise InputError(f"{p}: {data.shape[0]} rows, at least {MIN_SAMPLES} are needed")
-    return CsvTable(p, {n: np.ascontiguousarray(data[:, i]) for i, n in enumerate(names)})
+    columns = {n: np.ascontiguousarray(data[:, i]) for i, n in enumerate(names)}
+    units = dict(zip(names, dialect.units, strict=True))
+    wanted = time_column.strip().lower() if time_column else "time"
+    found = [n for n in names if n.lower() == wanted]
+    if time_column and not found:
+        raise InputError(f"{p}: no column {time_column!r} (columns: {', '.join(names)})",
+                         "time-column")  # fmt: skip
+    if found:
+        name = found[0]
+        unit = units.pop(name) or "s"
+        if unit not in TIME_UNITS:
+            raise InputError(f"{p}: column {name!r}: unit {unit!r} is not a time unit "
+                             f"({', '.join(TIME_UNITS)})")  # fmt: skip
+        if "time" in columns and name != "time":
+            raise InputError(f"{p}: two time columns, {name!r} and 'time'")
+        values = columns.pop(name) * TIME_UNITS[unit]
+        columns = {"time": values, **columns}
+    return CsvTable(p, columns, units)
 
 
-def _locate_bad_cell(path: Path, names: list[str]) -> None:
+def _numbers(path: Path, dialect) -> np.ndarray:
+    """The data rows as floats: numpy's reader on the file, or on its text made plain
+    (quotes off, decimal commas made points) for another dialect."""
+    plain = dialect.delimiter == "," and dialect.decimal == "."
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)  # "no data": reported below
+            if plain:
+                try:
+                    return np.loadtxt(path, delimiter=",", skiprows=dialect.data_start, ndmin=2,
+                                      dtype=float, encoding="utf-8-sig")  # fmt: skip
+                except ValueError:
+                    pass  # quoted numbers, say: the slower way below
+            text = path.read_text(encoding="utf-8-sig")
+            body = text.split("\n", dialect.data_start)[-1].replace('"', "")
+            if dialect.decimal == ",":
+                body = body.replace(",", ".")
+            return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2,
+                              dtype=float)  # fmt: skip
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    except ValueError:
+        _locate_bad_cell(path, dialect)
+        raise InputError(f"{path}: cannot parse the numeric data") from None
+
+
+def _locate_bad_cell(path: Path, dialect) -> None:
     """Find the first bad cell with the slow reader and raise an error naming it."""
+    names = dialect.names
     with path.open(newline="", encoding="utf-8-sig") as handle:
-        reader = _csv.reader(handle)
-        next(reader)
-        for line, row in enumerate(reader, start=2):
+        reader = _csv.reader(handle, delimiter=dialect.delimiter)
+        for _ in range(dialect.data_start):
+            next(reader, None)
+        for line, row in enumerate(reader, start=dialect.data_start + 1):
             if not row or all(not c.strip() for c in row):
                 raise InputError(f"{path}: line {line} is empty")
             if len(row) != len(names):
@@ -136,8 +198,9 @@ def _locate_bad_cell(path: Path, names: list[str]) -> None:
                     f"{path}: line {line} has {len(row)} values, the header has {len(names)}"
                 )
             for name, cell in zip(names, row, strict=True):
+                text = cell.strip().replace(",", ".") if dialect.decimal == "," else cell
                 try:
-                    float(cell)
+                    float(text)
                 except ValueError:
                     what = "empty cell" if not cell.strip() else f"non-numeric value {cell!r}"
                     raise InputError(f"{path}: line {line}, column {name!r}: {what}") from None
@@ -202,28 +265,45 @@ def write_csv(
     """
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     data = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
+    # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
+    formats = ["%.6f" if name == "time" and data.size and np.max(np.abs(data[:, k])) >= 1e5
+               else "%.12g" for k, name in enumerate(columns)]  # fmt: skip
     with atomic_write(out) as handle:
-        handle.write(",".join(columns) + "\n")
-        np.savetxt(handle, data, delimiter=",", fmt="%.12g")
+        handle.write(",".join(_quoted(name) for name in columns) + "\n")
+        np.savetxt(handle, data, delimiter=",", fmt=formats)
     return out
 
 
-def read_recording(path: str | Path) -> Recording:
+def _quoted(name: str) -> str:
+    """A header cell, quoted (RFC 4180) when it holds a comma, a quote or a newline."""
+    if any(c in name for c in ',"\n\r'):
+        return '"' + name.replace('"', '""') + '"'
+    return name
+
+
+def read_recording(
+    path: str | Path,
+    delimiter: str | None = None,
+    decimal: str | None = None,
+    time_column: str | None = None,
+) -> Recording:
     """A CSV file as a :class:`Recording`: one channel per column besides ``time``.
 
-    CSV carries no units, so every channel's unit is "" (taken as SI, or given by the
-    caller).
+    A channel's unit is the header's decoration or the unit row's entry, else "" (taken
+    as SI, or given by the caller).
 
     Parameters
     ----------
     path : str or Path
         The file.
+    delimiter, decimal, time_column : str, optional
+        As for :func:`read_csv`.
     """
-    table = read_csv(path)
+    table = read_csv(path, delimiter, decimal, time_column)
     fs = table.sample_rate()
     start = float(table.column("time")[0])
     channels = [
-        Channel(name, values, fs, "", start)
+        Channel(name, values, fs, table.units.get(name, ""), start)
         for name, values in table.columns.items()
         if name != "time"
     ]
@@ -245,8 +325,17 @@ def write_recording(path: str | Path, recording: Recording, overwrite: bool = Fa
         Replace an existing file.
     """
     check_one_time_base(path, recording)
+    names = [f"{ch.name} [{ch.unit}]" if ch.unit else ch.name for ch in recording.channels]
+    clash = [ch.name for ch in recording.channels if ch.name.lower() == "time"]
+    if clash:
+        raise InputError(f"{path}: a channel named {clash[0]!r} would be read as the time "
+                         f"column; rename it")  # fmt: skip
+    if len(set(names)) != len(names):
+        twice = next(n for n in names if names.count(n) > 1)
+        raise InputError(f"{path}: two channels named {twice!r}: a CSV column each needs its "
+                         f"own name")  # fmt: skip
     columns = {"time": recording.channels[0].time}
-    columns |= {ch.name: ch.values for ch in recording.channels}
+    columns |= {name: ch.values for name, ch in zip(names, recording.channels, strict=True)}
     return write_csv(path, columns, overwrite=overwrite)
 
 

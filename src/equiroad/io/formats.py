@@ -33,7 +33,7 @@ def format_of(path: str | Path, format: str | None = None) -> str:
     return format_for_path(path, format).name
 
 
-def read_recording(path: str | Path, format: str | None = None) -> Recording:
+def read_recording(path: str | Path, format: str | None = None, **options) -> Recording:
     """Read a file into a :class:`Recording`.
 
     Parameters
@@ -42,12 +42,25 @@ def read_recording(path: str | Path, format: str | None = None) -> Recording:
         The file.
     format : str, optional
         Its format name; by default the extension's, or the one its content shows.
+    **options
+        The reader's options, None for its default (CSV: ``delimiter``, ``decimal``,
+        ``time_column``); one the format does not take is an error naming it.
 
     Returns
     -------
     Recording
     """
-    return format_for_path(path, format, sniff=True).read(Path(path))
+    import inspect
+
+    kind = format_for_path(path, format, sniff=True)
+    given = {k: v for k, v in options.items() if v is not None}
+    if given:
+        accepted = inspect.signature(kind.read).parameters
+        unknown = [k for k in given if k not in accepted]
+        if unknown:
+            raise InputError(f"{path}: applies to CSV files only, this is {kind.name}",
+                             unknown[0].replace("_", "-"))  # fmt: skip
+    return kind.read(Path(path), **given)
 
 
 def write_recording(

@@ -23,6 +23,8 @@ __all__ = [
 
 # column suffixes: none or _m (metres), _mm (millimetres)
 _UNITS = {"": 1.0} | {f"_{unit}": factor for unit, factor in LENGTH.items()}
+#: Units a decorated header may give a length (``elevation [mm]``).
+_UNITS_BY_NAME = dict(LENGTH)
 
 
 @dataclass(frozen=True)
@@ -47,10 +49,26 @@ class Series:
     path: Path
 
 
-def _column(names: list[str], stem: str) -> tuple[int, float] | None:
-    for i, name in enumerate(names):
+def _column(names: list[str], stem: str, path: Path | None = None) -> tuple[int, float] | None:
+    """The column of ``stem`` (``elevation``, ``elevation_mm``, ``Elevation [mm]``) and its
+    factor to metres; a unit that is not a length is an error naming it."""
+    from equiroad.io.csv_dialect import base_and_unit
+
+    for i, header in enumerate(names):
+        base, unit = base_and_unit(header)
+        base = base.lower()
+        if unit and base == stem:
+            if stem == "time":
+                from equiroad.io.csv_dialect import TIME_UNITS
+
+                if unit in TIME_UNITS:
+                    return i, TIME_UNITS[unit]
+            elif unit in _UNITS_BY_NAME:
+                return i, _UNITS_BY_NAME[unit]
+            raise InputError(f"{path}: column {header!r}: unit {unit!r} is not "
+                             f"{'a time' if stem == 'time' else 'a length (m, mm)'}")  # fmt: skip
         for suffix, factor in _UNITS.items():
-            if name == stem + suffix:
+            if base == stem + suffix:
                 return i, factor
     return None
 
@@ -77,15 +95,15 @@ def read_series(path: str | Path) -> Series:
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: cannot read as text ({exc})") from None
     if "," in first and not _is_numeric_row(first.replace(",", " ")):
-        names = [h.strip().lower() for h in first.strip().split(",")]
+        names = [h.strip() for h in first.strip().split(",")]
         data = _load(p, delimiter=",", skiprows=1)
         if data.shape[1] != len(names):
             raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
-        dist, elev = _column(names, "distance"), _column(names, "elevation")
+        dist, elev = _column(names, "distance", p), _column(names, "elevation", p)
         if dist is not None and elev is not None:
             x = data[:, dist[0]] * dist[1]
             return Series("profile", x, data[:, elev[0]] * elev[1], p)
-        time, excite = _column(names, "time"), _column(names, "excitation")
+        time, excite = _column(names, "time", p), _column(names, "excitation", p)
         if time is not None and excite is not None:
             return Series("excitation", data[:, time[0]], data[:, excite[0]] * excite[1], p)
         raise InputError(

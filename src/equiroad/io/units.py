@@ -20,8 +20,9 @@ __all__ = [
 
 #: Acceleration units and their factor to m/s^2.
 ACCELERATION = {
-    "m/s2": 1.0, "m/s^2": 1.0, "m/s²": 1.0, "m s-2": 1.0,
-    "g": STANDARD_GRAVITY_M_S2, "G": STANDARD_GRAVITY_M_S2,
+    "m/s2": 1.0, "m/s^2": 1.0, "m/s²": 1.0, "m s-2": 1.0, "m/s/s": 1.0, "m*s^-2": 1.0,
+    "g": STANDARD_GRAVITY_M_S2, "G": STANDARD_GRAVITY_M_S2, "g0": STANDARD_GRAVITY_M_S2,
+    "mg": 1e-3 * STANDARD_GRAVITY_M_S2, "mG": 1e-3 * STANDARD_GRAVITY_M_S2,
     "mm/s2": 1e-3, "mm/s^2": 1e-3, "mm/s²": 1e-3,
 }  # fmt: skip
 #: Length units and their factor to m.
@@ -87,7 +88,7 @@ def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray
     InputError
         When the unit is not an acceleration (naming the source and the unit).
     """
-    return to_si(values, unit, ACCELERATION, "an acceleration", source, "m/s2, g or mm/s2")
+    return to_si(values, unit, ACCELERATION, "an acceleration", source, "m/s2, g, mg or mm/s2")
 
 
 def response_to_si(values: np.ndarray, unit: str, response: str, source: str) -> np.ndarray:

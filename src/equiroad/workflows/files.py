@@ -17,6 +17,7 @@ def convert_recording(
     format_in: str | None = None,
     format_out: str | None = None,
     overwrite: bool = False,
+    read_options: dict | None = None,
 ) -> Recording:
     """Read a recording in one format and write it in another, atomically.
 
@@ -28,6 +29,8 @@ def convert_recording(
         Format names when the extensions do not tell them.
     overwrite : bool
         Replace an existing output.
+    read_options : dict, optional
+        The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
 
     Returns
     -------
@@ -36,6 +39,6 @@ def convert_recording(
     """
     format_of(target, format_out)
     check_output_path(target, overwrite=overwrite, inputs=(source,))
-    recording = read_recording(source, format_in)
+    recording = read_recording(source, format_in, **(read_options or {}))
     write_recording(target, recording, format_out, overwrite=overwrite)
     return recording

@@ -270,7 +270,8 @@ def select_channels(
     all_channels: bool,
     default: str = DEFAULT_CHANNEL,
 ) -> list[Channel]:
-    """The channels to reconstruct: the names in ``columns``, all, or ``default``.
+    """The channels to reconstruct: the names in ``columns``, all, or ``default`` (or
+    the recording's only channel, whatever its name).
 
     Parameters
     ----------
@@ -290,6 +291,8 @@ def select_channels(
     """
     if all_channels:
         return list(recording.channels)
+    if not columns and default not in recording.names() and len(recording.channels) == 1:
+        return list(recording.channels)  # the only channel: no --column needed
     names = list(columns or [default])
     return [recording.channel(name) for name in names]
 
@@ -390,6 +393,7 @@ def reconstruct_recording(
     damage_slope: float = DEFAULT_DAMAGE_SLOPE,
     speed_channel: str | None = None,
     auxiliary_channels: Sequence[str] = (),
+    read_options: Mapping[str, Any] | None = None,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -440,6 +444,8 @@ def reconstruct_recording(
     auxiliary_channels : sequence of str
         Channels to keep as they are in the result's ``auxiliary`` (GPS latitude and
         longitude, say), never reconstructed.
+    read_options : mapping, optional
+        The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -463,7 +469,7 @@ def reconstruct_recording(
             f"--column {unknown[0]}=...: {unknown[0]!r} is not a --target "
             f"(targets: {', '.join(names)})", "column",
         )  # fmt: skip
-    recording = read_recording(path, file_format)
+    recording = read_recording(path, file_format, **dict(read_options or {}))
     speed = None
     if speed_channel is not None:
         from equiroad.workflows.profiles import speed_of_channel

@@ -15,8 +15,14 @@ from equiroad.io.formats import format_of, write_recording
 from equiroad.io.profile import read_series
 from equiroad.io.recording import Channel, Recording
 
-__all__ = ["classify_file", "drive_file", "iri_file", "parse_band", "read_road",
-           "synthesise_road"]  # fmt: skip
+__all__ = ["IMPLAUSIBLE_IRI_M_KM", "classify_file", "drive_file", "iri_file", "parse_band",
+           "read_road", "synthesise_road"]  # fmt: skip
+
+
+#: Above this IRI (m/km) a profile is no road's: the IRI scale of Sayers et al. (1986)
+#: reaches about 20 m/km for rough unpaved roads; 50 leaves room and still catches
+#: millimetres read as metres (a factor of 1000).
+IMPLAUSIBLE_IRI_M_KM = 50.0
 
 
 def parse_band(text: str) -> tuple[float, float]:
@@ -192,7 +198,14 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         result = international_roughness_index(series.x, series.y, segment_m, str(path))
-    return result.summary(), [str(w.message) for w in caught]
+    notes = [str(w.message) for w in caught]
+    if result.iri > IMPLAUSIBLE_IRI_M_KM:
+        notes.append(
+            f"{path}: IRI {result.iri:.4g} m/km is no road's (even unpaved ones stay below "
+            f"{IMPLAUSIBLE_IRI_M_KM:g}): is the elevation in mm? Name the column "
+            f"elevation_mm or 'elevation [mm]'"
+        )
+    return result.summary(), notes
 
 
 def drive_file(
