@@ -12,7 +12,7 @@ from numpy.testing import assert_allclose
 from equiroad.cli.app import main
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
-from equiroad.io.csv import read_csv, read_recording, write_csv
+from equiroad.io.csv import read_csv, read_recording
 from equiroad.io.recording import Channel, Recording
 
 FS = 1000.0
