@@ -75,7 +75,7 @@ def test_a_named_time_column_and_its_errors(tmp_path):
     text = "Zeit;a\n" + _rows(";", ",", zip(T, WHEEL, strict=True))
     path = _write(tmp_path / "zeit.csv", text)
     assert_allclose(read_csv(path, time_column="Zeit").columns["time"], T, atol=1e-12)
-    with pytest.raises(InputError, match="time-column: .*no column 'Uhr'"):
+    with pytest.raises(InputError, match=r"time-column: .*no column 'Uhr'"):
         read_csv(path, time_column="Uhr")
     bad = _write(tmp_path / "h.csv", "time [h],a\n" + _rows(",", ".", zip(T, WHEEL, strict=True)))
     with pytest.raises(InputError, match="unit 'h' is not a time unit"):
@@ -84,7 +84,7 @@ def test_a_named_time_column_and_its_errors(tmp_path):
 
 def test_a_delimiter_that_does_not_fit_is_named(tmp_path):
     path = _write(tmp_path / "bad.csv", "time;a\n0;1\n0,001;2,5;7\n")
-    with pytest.raises(InputError, match="no delimiter .* give --delimiter"):
+    with pytest.raises(InputError, match=r"no delimiter .* give --delimiter"):
         read_csv(path)
     with pytest.raises(InputError, match="delimiter: must be one of"):
         read_csv(path, delimiter="|")
