@@ -79,13 +79,29 @@ def convert(
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
+    units: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--units",
+            help="NAME=UNIT: give a channel its unit (repeatable; the "
+            "values are kept as they are).",
+        ),
+    ] = None,
     force: ForceOption = False,
 ) -> None:
     """Convert a recording between file formats."""
+    from equiroad.errors import InputError
     from equiroad.workflows.files import convert_recording
 
     options = csv_options(delimiter, decimal, time_column)
-    recording = convert_recording(source, target, format_in, format_out, force, options)
+    given = {}
+    for entry in units or []:
+        for part in entry.split(","):
+            name, sep, unit = part.partition("=")
+            if not sep or not name.strip():
+                raise InputError(f"--units {part}: give NAME=UNIT")
+            given[name.strip()] = unit.strip()
+    recording = convert_recording(source, target, format_in, format_out, force, options, given)
     typer.echo(f"wrote {target}: {len(recording.channels)} channels")
 
 

@@ -362,6 +362,12 @@ def reconstruct(
                        f" RMS difference {check['relative_difference']:.3g} of the front's; "
                        f"best shift {check['best_shift_m']:.3g} m")  # fmt: skip
         for entry in summary["channels"]:
+            used = entry.get("model") or {}
+            where = used.get("table", "default")
+            table = "the shared one" if where == "default" else f"[quarter_car.{where}]"
+            if where.startswith("Table 1"):
+                table = where
+            typer.echo(f"  model: {used.get('type', '?')}, {table}")
             band = entry.get("trusted_band_hz", False)
             if band is not False:
                 trusted = (
@@ -421,7 +427,9 @@ def _targets_from_flags(target, column, all_channels):
     from equiroad.models.quarter_car import RESPONSE_NAMES
 
     if not target:
-        mapped = [c for c in column or [] if "=" in c]
+        # ALIAS=CHANNEL renames a wheel's channel; a response's name there is a target
+        mapped = [c for c in column or [] if c.partition("=")[0].strip() in RESPONSE_NAMES
+                  and c.partition("=")[0].strip() != "accel_unsprung"]  # fmt: skip
         if mapped:
             raise InputError(f"--column {mapped[0]}: TARGET=COLUMN needs --target TARGET")
         return None, None, column

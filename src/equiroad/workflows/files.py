@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from equiroad.errors import InputError
 from equiroad.io.atomic import check_output_path
 from equiroad.io.formats import format_of, read_recording, write_recording
 from equiroad.io.recording import Recording
@@ -18,6 +19,7 @@ def convert_recording(
     format_out: str | None = None,
     overwrite: bool = False,
     read_options: dict | None = None,
+    units: dict[str, str] | None = None,
 ) -> Recording:
     """Read a recording in one format and write it in another, atomically.
 
@@ -31,6 +33,9 @@ def convert_recording(
         Replace an existing output.
     read_options : dict, optional
         The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
+    units : dict, optional
+        Channel name -> the unit to give it (the values stay as they are: a unit the
+        source did not carry, a CSV's ``FL`` that is in g).
 
     Returns
     -------
@@ -40,5 +45,16 @@ def convert_recording(
     format_of(target, format_out)
     check_output_path(target, overwrite=overwrite, inputs=(source,))
     recording = read_recording(source, format_in, **(read_options or {}))
+    if units:
+        import dataclasses
+
+        unknown = [name for name in units if name not in recording.names()]
+        if unknown:
+            names = ", ".join(recording.names())
+            raise InputError(f"--units {unknown[0]}=...: {source} has no channel "
+                             f"{unknown[0]!r} (channels: {names})")  # fmt: skip
+        recording = dataclasses.replace(recording, channels=[
+            dataclasses.replace(ch, unit=units.get(ch.name, ch.unit)) for ch in recording.channels
+        ])  # fmt: skip
     write_recording(target, recording, format_out, overwrite=overwrite)
     return recording

@@ -22,7 +22,7 @@ from equiroad.analysis.excitations import fade_ends
 from equiroad.analysis.fatigue import DEFAULT_DAMAGE_SLOPE
 from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
-from equiroad.io.recording import Channel, Recording
+from equiroad.io.recording import Channel
 from equiroad.io.results import write_reconstructions
 from equiroad.io.units import ACCELERATION, acceleration_to_si, response_to_si
 from equiroad.methods.conditioning import Conditioning, MeanRemoval
@@ -30,6 +30,13 @@ from equiroad.methods.plausibility import drifts, implausibilities
 from equiroad.methods.reconstruct import default_method, reconstruct
 from equiroad.methods.registry import estimator
 from equiroad.methods.result import Reconstruction
+from equiroad.workflows.channels import (
+    DEFAULT_CHANNEL,
+    check_model_tables,
+    model_for,
+    model_summary,
+    select_channels,
+)
 
 __all__ = [
     "DEFAULT_CHANNEL",
@@ -50,8 +57,6 @@ __all__ = [
 
 #: Shorter than this (s), a record taken as mid-drive gets a warning (ChannelResult.notes).
 SHORT_MID_DRIVE_S = 5.0
-#: The channel reconstructed when none is named.
-DEFAULT_CHANNEL = "accel_unsprung"
 
 
 @dataclass(frozen=True)
@@ -72,6 +77,8 @@ class ChannelResult:
         ``rms_error``, ``correlation``, ``in_band_error_pct``, ``damage_ratio``.
     validation_series : dict or None
         Its measured and re-simulated histories (means removed), for the report.
+    table : str
+        The model file's table its model came from (``"default"``: the shared one).
     """
 
     name: str
@@ -81,6 +88,7 @@ class ChannelResult:
     validation_series: dict[str, tuple[np.ndarray, np.ndarray]] | None = field(
         default=None, repr=False
     )
+    table: str = "default"
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -94,10 +102,12 @@ class ChannelResult:
             With other targets than the wheel acceleration, ``target`` and ``targets``:
             the measured and re-simulated figures are then the first target's, in its
             unit. ``trusted_band_hz``: where the measurement stands above its noise
-            (:mod:`equiroad.methods.band`), None where nowhere.
+            (:mod:`equiroad.methods.band`), None where nowhere. ``model``: the model it
+            used and its table (:func:`~equiroad.workflows.channels.model_summary`).
         """
         rec = self.reconstruction
         out = {"channel": self.name} | rec.summary()
+        out["model"] = model_summary(rec.model, self.table)
         error = self.resimulated_error_m_s2
         measured = out["rms_accel_measured_m_s2"]
         out["resimulated_accel_error_m_s2"] = error
@@ -262,39 +272,6 @@ class RecordingReconstruction:
         return write_reconstructions(
             path, named, self.time, format, overwrite=overwrite, inputs=(self.source,)
         )
-
-
-def select_channels(
-    recording: Recording,
-    columns: Sequence[str] | None,
-    all_channels: bool,
-    default: str = DEFAULT_CHANNEL,
-) -> list[Channel]:
-    """The channels to reconstruct: the names in ``columns``, all, or ``default`` (or
-    the recording's only channel, whatever its name).
-
-    Parameters
-    ----------
-    recording : Recording
-        The recording read.
-    columns : Sequence[str] or None
-        Channel names; None for ``default``.
-    all_channels : bool
-        Take every channel.
-    default : str
-        The channel taken when none is named.
-
-    Raises
-    ------
-    InputError
-        For a name the recording does not have, listing the channels it has.
-    """
-    if all_channels:
-        return list(recording.channels)
-    if not columns and default not in recording.names() and len(recording.channels) == 1:
-        return list(recording.channels)  # the only channel: no --column needed
-    names = list(columns or [default])
-    return [recording.channel(name) for name in names]
 
 
 def resample(channel: Channel, fs: float) -> Channel:
@@ -501,6 +478,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
             progress, conditioning, start, options,
         )  # fmt: skip
     channels = select_channels(recording, columns, all_channels)
+    check_model_tables(models, [ch.name for ch in channels], str(path))
     channels = common_time_base(channels, resample_hz, path)
     total = sum(ch.values.size for ch in channels)
     results = []
@@ -508,7 +486,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     for ch in channels:
         unit = units if units is not None else ch.unit
         accel = acceleration_to_si(ch.values, unit, f"{path}: channel {ch.name!r}")
-        model = models.get(ch.name, models.get("default"))
+        model, table = model_for(models, ch.name)
         offset = done
 
         def channel_progress(k: int, n: int, offset: int = offset) -> None:
@@ -519,7 +497,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
             accel, ch.fs, model, method, conditioning=conditioning, progress=channel_progress,
             **options,
         )  # fmt: skip
-        results.append(ChannelResult(ch.name, rec, resimulated_error(rec)))
+        results.append(ChannelResult(ch.name, rec, resimulated_error(rec), table=table))
         done += ch.values.size
     return RecordingReconstruction(
         Path(path),
@@ -565,7 +543,7 @@ def _reconstruct_targets(
         t: response_to_si(ch.values, ch.unit, t, f"{path}: channel {ch.name!r}")
         for t, ch in zip(names, channels, strict=True)
     }
-    model = models.get(channels[0].name, models.get("default"))
+    model, _ = model_for(models, channels[0].name)
     rec = reconstruct(
         measured, channels[0].fs, model, method, target=names, conditioning=conditioning,
         progress=progress, **options,
