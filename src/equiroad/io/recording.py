@@ -74,11 +74,20 @@ class Recording:
         Parameters
         ----------
         name : str
-            The channel's name.
+            The channel's name; a channel read as ``GROUP/NAME`` also by ``NAME`` alone
+            where that is unique.
         """
         for ch in self.channels:
             if ch.name == name:
                 return ch
+        # a name that repeats across a file's groups is read as GROUP/NAME
+        grouped = [ch for ch in self.channels if ch.name.rpartition("/")[2] == name]
+        if len(grouped) == 1:
+            return grouped[0]
+        if grouped:
+            which = ", ".join(ch.name for ch in grouped)
+            raise InputError(f"{self.source}: channel {name!r} is in several groups: give one "
+                             f"of {which}")  # fmt: skip
         names = ", ".join(ch.name for ch in self.channels) or "none"
         raise InputError(f"{self.source}: no channel {name!r} (channels: {names})")
 

@@ -1,18 +1,20 @@
 """NI TDMS files through npTDMS (optional extra ``[tdms]``).
 
-Channels are waveforms: ``wf_increment`` gives the sample interval and ``unit_string``
-the unit, as LabVIEW writes them.
+Channels are waveforms: ``wf_increment`` gives the sample interval, ``wf_start_offset`` the
+first sample's time and ``unit_string`` the unit, as LabVIEW writes them.
 """
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from equiroad.dependencies import optional_import
-from equiroad.errors import InputError
+from equiroad.errors import InputError, InputWarning
 from equiroad.io.atomic import atomic_path, check_output_path
+from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import FileFormat
 
@@ -30,6 +32,12 @@ def _nptdms():
 def read_tdms(path: str | Path) -> Recording:
     """Read every waveform channel of a TDMS file.
 
+    Several groups are read; a channel name that repeats across them is given as
+    ``GROUP/NAME``. ``wf_increment`` (s) and ``wf_start_offset`` (s) must be finite
+    numbers, the increment positive. A file shorter than its segments announce is read
+    as far as it holds data, with a warning saying so (npTDMS's own warning stays out).
+    The file's properties are the recording's metadata.
+
     Parameters
     ----------
     path : str or Path
@@ -40,26 +48,55 @@ def read_tdms(path: str | Path) -> Recording:
     if not p.is_file():
         raise InputError(f"{p}: no such file")
     try:
-        tdms = nptdms.TdmsFile.read(str(p))
+        with warnings.catch_warnings(record=True) as caught, library_log("nptdms") as logged:
+            warnings.simplefilter("always")
+            tdms = nptdms.TdmsFile.read(str(p))
     except Exception as exc:  # npTDMS raises several kinds for a bad file
-        raise InputError(f"{p}: not a readable TDMS file ({exc})") from None
+        raise InputError(f"{p}: not a readable TDMS file ({' '.join(str(exc).split())})") from None
+    # npTDMS says a file is cut short through logging, to stderr: said once, our way
+    told = [" ".join(str(w.message).split()) for w in caught] + logged
+    if told:
+        warnings.warn(InputWarning(f"{p}: shorter than its segments announce, read as far "
+                                   f"as it holds data ({told[0]})"), stacklevel=2)  # fmt: skip
+    found = [(group, ch) for group in tdms.groups() for ch in group.channels()]
+    counts: dict[str, int] = {}
+    for _, ch in found:
+        counts[ch.name] = counts.get(ch.name, 0) + 1
     channels = []
-    for group in tdms.groups():
-        for ch in group.channels():
-            values = np.asarray(ch[:])
-            if values.ndim != 1 or not np.issubdtype(values.dtype, np.number) or values.size < 2:
-                continue
-            increment = ch.properties.get("wf_increment")
-            if increment is None or not float(increment) > 0:
-                raise InputError(f"{p}: channel {ch.name!r} has no positive wf_increment")
-            unit = str(ch.properties.get("unit_string", ""))
-            start = float(ch.properties.get("wf_start_offset", 0.0))
-            channels.append(
-                Channel(ch.name, values.astype(float), 1.0 / float(increment), unit, start)
-            )
+    for group, ch in found:
+        values = np.asarray(ch[:])
+        label = ch.name if counts[ch.name] == 1 else f"{group.name}/{ch.name}"
+        if values.ndim != 1 or not np.issubdtype(values.dtype, np.number):
+            continue
+        if values.size < 2:
+            # a channel the file announces but holds no data for (cut short): said
+            warnings.warn(InputWarning(f"{p}: channel {label!r} holds {values.size} samples: "
+                                       f"left out"), stacklevel=2)  # fmt: skip
+            continue
+        increment = _property(p, label, ch.properties, "wf_increment", None)
+        if increment is None or not increment > 0:
+            raise InputError(f"{p}: channel {label!r} has no positive wf_increment")
+        start = _property(p, label, ch.properties, "wf_start_offset", 0.0)
+        unit = str(ch.properties.get("unit_string", ""))
+        channels.append(Channel(label, values.astype(float), 1.0 / increment, unit, start))
     if not channels:
         raise InputError(f"{p}: no waveform channels")
-    return Recording(channels, {}, p)
+    metadata = {str(k): str(v) for k, v in tdms.properties.items()}
+    return Recording(channels, metadata, p)
+
+
+def _property(path: Path, label: str, properties, key: str, default):
+    """A waveform property as a finite float, or ``default`` when absent."""
+    if key not in properties:
+        return default
+    value = properties[key]
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        raise InputError(f"{path}: channel {label!r}: {key} {value!r} is not a number") from None
+    if not np.isfinite(number):
+        raise InputError(f"{path}: channel {label!r}: {key} {value!r} is not finite")
+    return number
 
 
 def write_tdms(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
