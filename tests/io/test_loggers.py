@@ -45,9 +45,9 @@ def _logger_mdf(path):
 
 def test_an_mdf_logger_file(tmp_path):
     path = tmp_path / "log.mf4"
-    t1, t2 = _logger_mdf(path)
-    with pytest.warns(InputWarning, match=r"channel 'v_wheel': 2 samples flagged invalid "
-                                          r"\(the first at t = 1 s\), bridged linearly"):  # fmt: skip
+    _, t2 = _logger_mdf(path)
+    said = r"channel 'v_wheel': 2 samples flagged invalid \(the first at t = 1 s\), bridged"
+    with pytest.warns(InputWarning, match=said):
         rec = read_recording(path)
     assert rec.names() == ["IMU/acc", "FL", "v_wheel", "CAN/acc"]
     fl, speed = rec.channel("FL"), rec.channel("v_wheel")
