@@ -16,7 +16,6 @@ The vocabulary (README, "Command-line conventions"):
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 from typing import Annotated, Any
@@ -178,8 +177,11 @@ def conditioning_from_flags(record: str | None, keep_mean: bool, low_band: str |
 
 
 def emit_json(payload: dict[str, Any]) -> None:
-    """One JSON object on stdout, and nothing else."""
-    sys.stdout.write(json.dumps(payload) + "\n")
+    """One JSON object on stdout, and nothing else: standard JSON (a non-finite number
+    is ``null``, never ``Infinity``)."""
+    from equiroad.io.json_safe import json_text
+
+    sys.stdout.write(json_text(payload) + "\n")
 
 
 def warn(message: str) -> None:

@@ -78,7 +78,11 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
         ``"w"`` (text) or ``"wb"`` (bytes).
     """
     target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
+                                   dir=target.parent or ".")  # fmt: skip
+    except OSError as exc:
+        raise _write_error(target, exc) from None
     try:
         with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
             yield handle
@@ -86,10 +90,20 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
             os.fchmod(handle.fileno(), _FILE_MODE)
             os.fsync(handle.fileno())
         os.replace(tmp, target)
+    except OSError as exc:  # a full disk, a read-only or special file system
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise _write_error(target, exc) from None
     except BaseException:
-        with contextlib.suppress(FileNotFoundError):
+        with contextlib.suppress(OSError):
             os.unlink(tmp)
         raise
+
+
+def _write_error(target: Path, exc: OSError) -> InputError:
+    """A write that the file system refused, as one line naming the file."""
+    reason = exc.strerror or str(exc) or type(exc).__name__
+    return InputError(f"{target}: cannot write ({reason}); nothing was written")
 
 
 @contextlib.contextmanager
@@ -111,8 +125,11 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     try:
         yield tmp
         tmp.replace(target)
+    except OSError as exc:  # the library's write, or the rename, refused
+        raise _write_error(target, exc) from None
     finally:
-        tmp.unlink(missing_ok=True)
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
 
 
 def check_output_dir(path: str | Path, name: str = "out", strict_parent: bool = False) -> Path:
@@ -153,8 +170,8 @@ def write_json(path: str | Path, payload: object) -> Path:
     payload : object
         JSON-ready data.
     """
-    import json
+    from equiroad.io.json_safe import json_text
 
     with atomic_write(path) as handle:
-        json.dump(payload, handle, indent=2)
+        handle.write(json_text(payload, indent=2))
     return Path(path)

@@ -26,6 +26,7 @@ from equiroad.io.registry import FileFormat
 
 __all__ = [
     "FORMATS",
+    "MAX_LINE",
     "CsvTable",
     "read_csv",
     "read_recording",
@@ -33,6 +34,10 @@ __all__ = [
     "write_csv",
     "write_recording",
 ]
+
+
+#: The longest header or data line read (characters).
+MAX_LINE = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -99,15 +104,17 @@ def read_csv(
         NaN or inf values, or fewer than the minimum number of samples.
     """
     from equiroad.io.csv_dialect import TIME_UNITS, sniff
+    from equiroad.io.inputs import check_input_file
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such file")
-    if p.is_dir():
-        raise InputError(f"{p}: is a folder, not a CSV file")
+    p = check_input_file(path, text=True)
     try:
         with p.open(newline="", encoding="utf-8-sig") as handle:
-            first = [line for _, line in zip(range(8), handle, strict=False)]
+            # a line is read to at most MAX_LINE characters: a 50 MB header is no header
+            first = [handle.readline(MAX_LINE + 1) for _ in range(8)]
+        first = [line for line in first if line]
+        if any(len(line) > MAX_LINE for line in first):
+            raise InputError(f"{p}: a line of its first eight is longer than {MAX_LINE} "
+                             f"characters: not a CSV table")  # fmt: skip
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: cannot read as text CSV ({exc})") from None
     if not first or not first[0].strip():

@@ -8,11 +8,17 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from equiroad.errors import InputError
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["format_of", "read_recording", "write_recording"]
+__all__ = ["MAX_RATE_HZ", "format_of", "read_recording", "write_recording"]
+
+#: The highest sample rate (Hz) a recording's channel may have: above, the file's time
+#: base is wrong (an RPC III DELTA_T of 1e-320 gave an infinite rate).
+MAX_RATE_HZ = 1e7
 
 
 def format_of(path: str | Path, format: str | None = None) -> str:
@@ -52,6 +58,9 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
     """
     import inspect
 
+    from equiroad.io.inputs import check_input_file
+
+    check_input_file(path)
     kind = format_for_path(path, format, sniff=True)
     given = {k: v for k, v in options.items() if v is not None}
     if given:
@@ -60,7 +69,12 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
         if unknown:
             raise InputError(f"{path}: applies to CSV files only, this is {kind.name}",
                              unknown[0].replace("_", "-"))  # fmt: skip
-    return kind.read(Path(path), **given)
+    recording = kind.read(Path(path), **given)
+    for ch in recording.channels:
+        if not (np.isfinite(ch.fs) and 0 < ch.fs <= MAX_RATE_HZ):
+            raise InputError(f"{path}: channel {ch.name!r}: sample rate {ch.fs!r} Hz is out of "
+                             f"range (0 to {MAX_RATE_HZ:g} Hz)")  # fmt: skip
+    return recording
 
 
 def write_recording(

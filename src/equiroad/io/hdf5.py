@@ -87,6 +87,14 @@ def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) 
     """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)
+    names = [ch.name for ch in recording.channels]
+    for name in names:
+        # a / is a group separator in HDF5: "a/b" would be a dataset b in a group a
+        if not name or "/" in name or name in (".", ".."):
+            raise InputError(f"{out}: channel {name!r} cannot be an HDF5 dataset name "
+                             f"(no '/', not empty): rename it")  # fmt: skip
+        if names.count(name) > 1:
+            raise InputError(f"{out}: two channels named {name!r}")
     with atomic_path(out) as tmp, h5py.File(tmp, "w") as handle:
         for ch in recording.channels:
             dataset = handle.create_dataset(ch.name, data=ch.values)

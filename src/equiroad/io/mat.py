@@ -10,6 +10,7 @@ either version (the content says which); they are written as v5 unless the forma
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import numpy as np
@@ -32,6 +33,10 @@ __all__ = [
 
 _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
+#: A MATLAB variable name.
+_MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
+#: The highest sample rate (Hz) a file's fs may give.
+MAX_RATE_HZ = 1e7
 
 
 def sniff_mat73(head: bytes) -> bool:
@@ -80,29 +85,61 @@ def read_mat(path: str | Path) -> Recording:
         for key in data["units"]._fieldnames:
             value = getattr(data["units"], key)
             units[key] = value if isinstance(value, str) else ""  # '' is saved as []
-    if "time" in data:
-        from equiroad.io.csv import uniform_sample_rate
-
-        time = np.atleast_1d(np.asarray(data["time"], dtype=float))
-        fs = uniform_sample_rate(time, f"{path}: variable 'time'")
-        start = float(time[0])
-    elif "fs" in data:
-        fs = float(data["fs"])
-        start = 0.0
-        if not (np.isfinite(fs) and fs > 0):
-            raise InputError(f"{path}: variable 'fs' must be a positive rate, got {data['fs']!r}")
-    else:
-        raise InputError(f"{path}: needs a 'time' vector or an 'fs' scalar")
+    fs, start = _time_base(path, data)
     channels = []
     for name, value in data.items():
         if name.startswith("__") or name in ("time", "fs", "units"):
             continue
         array = np.asarray(value)
         if array.ndim == 1 and array.size > 1 and np.issubdtype(array.dtype, np.number):
+            if np.iscomplexobj(array):
+                raise InputError(f"{path}: variable {name!r} is complex: a measured channel "
+                                 f"is real (give its real part or magnitude)")  # fmt: skip
             channels.append(Channel(name, array.astype(float), fs, units.get(name, ""), start))
     if not channels:
         raise InputError(f"{path}: no numeric channel vectors")
     return Recording(channels, {}, path)
+
+
+def _time_base(path: Path, data: dict) -> tuple[float, float]:
+    """``(fs, start)`` from a ``time`` vector or an ``fs`` scalar, each checked."""
+    if "time" in data:
+        from equiroad.io.csv import uniform_sample_rate
+
+        try:
+            time = np.atleast_1d(np.asarray(data["time"], dtype=float))
+        except (TypeError, ValueError):
+            raise InputError(f"{path}: variable 'time' is not a vector of numbers") from None
+        if time.ndim != 1 or time.size < 2:
+            raise InputError(f"{path}: variable 'time' must be a vector of at least 2 times, "
+                             f"got shape {time.shape}")  # fmt: skip
+        return uniform_sample_rate(time, f"{path}: variable 'time'"), float(time[0])
+    if "fs" in data:
+        value = np.asarray(data["fs"])
+        try:
+            fs = float(value) if value.size == 1 else float("nan")
+        except (TypeError, ValueError):
+            fs = float("nan")
+        if not (np.isfinite(fs) and 0 < fs <= MAX_RATE_HZ):
+            shown = value.tolist() if value.size < 5 else f"an array of shape {value.shape}"
+            raise InputError(f"{path}: variable 'fs' must be one positive rate in Hz, got "
+                             f"{shown!r}")  # fmt: skip
+        return fs, 0.0
+    raise InputError(f"{path}: needs a 'time' vector or an 'fs' scalar")
+
+
+def _check_names(out: Path, recording: Recording) -> None:
+    """MATLAB variable names: a letter first, letters, digits and _ (63 at most), none of
+    the file's own (time, fs, units), each once."""
+    seen: set[str] = set()
+    for ch in recording.channels:
+        if not _MATLAB_NAME.match(ch.name) or ch.name in ("time", "fs", "units"):
+            raise InputError(f"{out}: channel {ch.name!r} is no MATLAB variable name (a "
+                             f"letter, then letters, digits or _, not time, fs or units): "
+                             f"rename it")  # fmt: skip
+        if ch.name in seen:
+            raise InputError(f"{out}: two channels named {ch.name!r}")
+        seen.add(ch.name)
 
 
 def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
@@ -121,6 +158,7 @@ def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -
 
     out = check_output_path(path, overwrite=overwrite)
     check_one_time_base(out, recording)
+    _check_names(out, recording)
     content: dict[str, object] = {ch.name: ch.values for ch in recording.channels}
     content["time"] = recording.channels[0].time
     content["units"] = {ch.name: ch.unit for ch in recording.channels}
@@ -159,15 +197,12 @@ def _mat73_variables(h5py, p: Path) -> dict:
 
 
 def _mat73_recording(p: Path, data: dict) -> Recording:
-    if "time" in data:
-        from equiroad.io.csv import uniform_sample_rate
-
-        fs = uniform_sample_rate(data.pop("time"), f"{p}: variable 'time'")
-    elif "fs" in data:
-        fs = float(data.pop("fs")[0])
-    else:
-        raise InputError(f"{p}: needs a 'time' vector or an 'fs' scalar")
-    channels = [Channel(k, v.astype(float), fs) for k, v in data.items() if v.size > 1]
+    fs, start = _time_base(p, data)
+    data = {k: v for k, v in data.items() if k not in ("time", "fs")}
+    complex_ = [k for k, v in data.items() if np.iscomplexobj(v)]
+    if complex_:
+        raise InputError(f"{p}: variable {complex_[0]!r} is complex: a measured channel is real")
+    channels = [Channel(k, v.astype(float), fs, "", start) for k, v in data.items() if v.size > 1]
     if not channels:
         raise InputError(f"{p}: no numeric channel vectors")
     return Recording(channels, {}, p)
@@ -188,6 +223,7 @@ def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False)
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)
     check_one_time_base(out, recording)
+    _check_names(out, recording)
     with atomic_path(out) as tmp:
         with h5py.File(tmp, "w", userblock_size=512) as handle:
             variables = {ch.name: ch.values for ch in recording.channels}
