@@ -59,7 +59,7 @@ def identify(
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
-        check_report_dir(report)
+        check_report_dir(report, (output, measured))
     columns = {}
     for entry in column or []:
         key, sep, value = entry.partition("=")

@@ -310,7 +310,7 @@ def reconstruct(
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
-        check_report_dir(report)
+        check_report_dir(report, (output, profile_out, measured))
     with progress_bar() as update:
         result = reconstruct_recording(
             measured, column, all_channels, units, resample, models, file_format, method,

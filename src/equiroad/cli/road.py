@@ -86,12 +86,13 @@ def classify(
     figure: Annotated[
         Path | None, typer.Option("--figure", help="PNG of the PSD with the class borders.")
     ] = None,
+    force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """ISO 8608 class of a road: Gd(n0) overall (w = 2 and w free) and per octave band."""
     from equiroad.workflows.roads import classify_file
 
-    summary = classify_file(path, speed, figure)
+    summary = classify_file(path, speed, figure, force)
     if as_json:
         emit_json(summary)
         return

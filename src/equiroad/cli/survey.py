@@ -83,7 +83,7 @@ def survey(
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
-        check_report_dir(report)
+        check_report_dir(report, (output, measured))
     with progress_bar() as update:
         result = run_survey(
             measured, speed=speed, speed_channel=speed_channel, speed_file=speed_file,

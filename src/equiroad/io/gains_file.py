@@ -57,6 +57,8 @@ def load_gains(path: str | Path) -> dict:
         doc = json.loads(p.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ConfigError(f"{p}: not a JSON gains file ({exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{p}: not a JSON gains file (nested too deep)") from None
     if not isinstance(doc, dict):
         raise ConfigError(f"{p}: expected a JSON object with kp, ki, kd")
     gains = doc.get("best", doc) if isinstance(doc.get("best"), dict) else doc
@@ -64,7 +66,9 @@ def load_gains(path: str | Path) -> dict:
     for key in ("kp", "ki", "kd"):
         value = gains.get(key)
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{p}: key {key!r} must be a number, got {value!r}")
+            raise ConfigError(f"{p}: key {key!r} must be a number, got {str(value)[:40]!r}")
+        if isinstance(value, int) and abs(value) > 1e300:
+            raise ConfigError(f"{p}: key {key!r}: {str(value)[:12]}... is too large a number")
         if not math.isfinite(value):
             raise ConfigError(f"{p}: key {key!r} must be finite, got {value!r}")
         out[key] = float(value)

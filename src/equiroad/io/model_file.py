@@ -60,6 +60,18 @@ def _build(p: Path, doc: dict, table: dict, label: str):
     return NonlinearQuarterCar.from_mapping(base, doc["nonlinear"], source=f"{p}: [nonlinear]")
 
 
+def _check_numbers(p: Path, value, key: str = "") -> None:
+    """Every number a float can hold (a 400-digit integer cannot)."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            _check_numbers(p, v, f"{key}.{k}" if key else str(k))
+    elif isinstance(value, list):
+        for v in value:
+            _check_numbers(p, v, key)
+    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
+        raise ConfigError(f"{p}: key {key!r}: {str(value)[:12]}... is too large a number")
+
+
 def _document(p: Path) -> dict:
     if not p.is_file():
         raise ConfigError(f"{p}: no such model file")
@@ -69,6 +81,9 @@ def _document(p: Path) -> dict:
         raise ConfigError(f"{p}: cannot read ({exc})") from None
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
+    except RecursionError:
+        raise ConfigError(f"{p}: invalid TOML (values nested too deep)") from None
+    _check_numbers(p, doc)
     tables = [k for k in ("quarter_car", "golden_car") if k in doc]
     if len(tables) == 2:
         raise ConfigError(f"{p}: both [quarter_car] and [golden_car]; give one of them")

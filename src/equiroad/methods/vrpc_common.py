@@ -22,6 +22,7 @@ from equiroad.methods.regularisation import check_highpass
 __all__ = [
     "DIVERGENCE_FACTOR",
     "LOOPS",
+    "MAX_STEPS_PER_SAMPLE",
     "PAPER_DT",
     "PAPER_GAINS",
     "Loop",
@@ -38,6 +39,9 @@ PAPER_GAINS: Mapping[str, float] = MappingProxyType(
 )
 #: The paper's internal step (s).
 PAPER_DT = PAPER_DT_S
+#: Internal steps per sample at most: 1e4 is dt = 1e-7 s at 1 kHz, 100 times finer than
+#: the paper's step, past which the loop changes by rounding only.
+MAX_STEPS_PER_SAMPLE = 10_000
 #: A loop whose acceleration error exceeds this many times the measured peak diverged.
 DIVERGENCE_FACTOR = 1e3
 
@@ -69,8 +73,12 @@ def internal_steps_per_sample(fs: float, dt: float) -> int:
         raise InputError(f"internal step dt must be a positive number of seconds, got {dt!r}")
     ratio = 1.0 / (fs * dt)
     n_sub = max(1, math.ceil(ratio - 1e-9 * ratio))
-    if n_sub > 10_000_000:
-        raise InputError(f"internal step dt={dt:g} s is too small for a {fs:g} Hz signal")
+    if n_sub > MAX_STEPS_PER_SAMPLE:
+        smallest = 1 / (fs * MAX_STEPS_PER_SAMPLE)
+        raise InputError(
+            f"internal step dt={dt:g} s is {n_sub} steps per {fs:g} Hz sample, more than "
+            f"{MAX_STEPS_PER_SAMPLE}: hours of work for nothing; give dt >= {smallest:.3g} s"
+        )
     return n_sub
 
 

@@ -30,7 +30,7 @@ from equiroad.report.html import Link, Report, format_value
 GENERATOR = "equiroad"
 
 
-def check_report_dir(path: str | Path) -> Path:
+def check_report_dir(path: str | Path, files: tuple[str | Path | None, ...] = ()) -> Path:
     """Check a ``--report`` folder before any work (the report creates it).
 
     The folder may be new, empty, or hold an earlier equiroad report (which is
@@ -40,8 +40,15 @@ def check_report_dir(path: str | Path) -> Path:
     ----------
     path : str or Path
         The report folder.
+    files : tuple of path
+        The command's other inputs and outputs (``-o``, the recording): the folder must
+        be none of them (an output written first would leave no room for it).
     """
     out = Path(path)
+    for other in files:
+        if other is not None and Path(other).absolute() == out.absolute():
+            raise InputError(f"{out}: --report is a folder of its own, not the same path as "
+                             f"an input or an output")  # fmt: skip
     parent = out.parent if str(out.parent) else Path(".")
     if out.exists() and not out.is_dir():
         raise InputError(f"{out}: --report must be a folder, this is a file")

@@ -90,6 +90,21 @@ def _check_positive(name: str, value: float) -> float:
     return float(value)
 
 
+#: The largest ISO 8608 road synthesised: points (of a profile or an excitation).
+MAX_POINTS = 200_000_000
+
+
+def _check_road(waviness: float, seed: int | None, points: float) -> None:
+    """A waviness in (0, 10], a seed that numpy takes (None or >= 0), a size that fits."""
+    if not (np.isfinite(waviness) and 0 < waviness <= 10):
+        raise InputError(f"must be a number in (0, 10], got {waviness!r}", "waviness")
+    if seed is not None and not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise InputError(f"must be a whole number >= 0, got {seed!r}", "seed")
+    if not points <= MAX_POINTS:
+        raise InputError(f"{points:.3g} points are more than {MAX_POINTS:.0e}: shorten it or "
+                         f"sample it coarser")  # fmt: skip
+
+
 def road_profile(
     length_m: float,
     spacing_m: float,
@@ -123,6 +138,7 @@ def road_profile(
     length_m = _check_positive("length_m", length_m)
     spacing_m = _check_positive("spacing_m", spacing_m)
     gd_n0 = _check_positive("gd_n0", gd_n0)
+    _check_road(waviness, seed, length_m / spacing_m)
     if not (0 < band[0] < band[1]):
         raise InputError(f"band: expected 0 < low < high cycles/m, got {band!r}")
     n = round(length_m / spacing_m) + 1
@@ -190,6 +206,7 @@ def road_excitation(
     speed_m_s = _check_positive("speed_m_s", speed_m_s)
     duration_s = _check_positive("duration_s", duration_s)
     fs = _check_positive("fs", fs)
+    _check_road(waviness, seed, duration_s * fs)
     distance, elevation = road_profile(
         speed_m_s * duration_s, speed_m_s / fs, gd_n0, waviness, band, seed
     )

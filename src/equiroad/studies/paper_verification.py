@@ -24,6 +24,7 @@ from scipy.signal import butter, sosfiltfilt
 
 from equiroad.analysis.excitations import linear_chirp, sine
 from equiroad.analysis.spectra import transfer_h1
+from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, virtual_rpc
 from equiroad.methods.vrpc_response import closed_loop_response
@@ -206,6 +207,10 @@ class VerificationResult:
         }
 
 
+#: The highest sample rate of the verification's records (Hz): the paper's 10 kHz, 100x.
+MAX_VERIFY_FS_HZ = 1e6
+
+
 def run_verification(
     model: QuarterCar | None = None,
     kp: float = PAPER_GAINS["kp"],
@@ -248,6 +253,12 @@ def run_verification(
     -------
     VerificationResult
     """
+    from equiroad.analysis.checks import check_sample_rate
+
+    check_sample_rate(fs, "fs")
+    if not fs <= MAX_VERIFY_FS_HZ:
+        raise InputError(f"must be at most {MAX_VERIFY_FS_HZ:g} Hz (the paper's is 10 kHz), "
+                         f"got {fs!r}", "fs")  # fmt: skip
     model = QuarterCar.paper() if model is None else model
     # the oracle is the linear loop's; for a nonlinear model, that of its linear base
     linear = model if isinstance(model, QuarterCar) else model.base

@@ -82,6 +82,10 @@ def parse_range(text: str, name: str = "range") -> GainRange:
     return GainRange(low, high, count)
 
 
+#: The largest gain grid (gain sets): the paper's is 1000; 1e5 takes about an hour here.
+MAX_GAIN_SETS = 100_000
+
+
 def parse_ranges(kp, ki, kd) -> list[GainRange]:
     """The three gain ranges, each a :class:`GainRange` or ``low:high:count`` text.
 
@@ -94,7 +98,14 @@ def parse_ranges(kp, ki, kd) -> list[GainRange]:
     kd : object
         Range of kd.
     """
-    return [
+    ranges = [
         r if isinstance(r, GainRange) else parse_range(r, f"--{name}-range")
         for name, r in (("kp", kp), ("ki", ki), ("kd", kd))
     ]
+    total = 1
+    for r in ranges:
+        total *= len(r.values())
+    if total > MAX_GAIN_SETS:
+        raise InputError(f"a grid of {total:.3g} gain sets is more than {MAX_GAIN_SETS:g} "
+                         f"(days of work); fewer values per range, or --analytic")  # fmt: skip
+    return ranges

@@ -45,6 +45,10 @@ class TrainingCase:
     source: str
 
 
+#: The longest training case (s): a grid runs it once per gain set.
+MAX_TRAINING_S = 600.0
+
+
 def road_like_excitation(
     duration_s: float = 30.0,
     fs: float = 1000.0,
@@ -109,6 +113,12 @@ def default_training_case(
         Random seed.
     """
     model = QuarterCar.paper() if model is None else model
+    import math
+
+    if not (math.isfinite(duration_s) and 2.0 <= duration_s <= MAX_TRAINING_S):
+        raise InputError(f"must be 2 to {MAX_TRAINING_S:g} s, got {duration_s!r}", "duration_s")
+    if not (isinstance(seed, (int, np.integer)) and seed >= 0):
+        raise InputError(f"must be a whole number >= 0, got {seed!r}", "seed")
     h = road_like_excitation(duration_s, fs, amplitude_m, seed=seed)
     accel = simulate(h, fs, model, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
     return TrainingCase(h, accel, fs, f"road-like random, seed {seed}, {duration_s:g} s")

@@ -55,6 +55,8 @@ __all__ = [
     "write_reconstruction_report",
 ]
 
+#: The highest common rate --resample may ask for (Hz).
+MAX_RESAMPLE_HZ = 1e6
 #: Shorter than this (s), a record taken as mid-drive gets a warning (ChannelResult.notes).
 SHORT_MID_DRIVE_S = 5.0
 
@@ -320,8 +322,12 @@ def common_time_base(
         For channels on different rates or lengths without ``resample_hz``.
     """
     if resample_hz is not None:
-        if not (np.isfinite(resample_hz) and resample_hz > 0):
-            raise InputError(f"must be a positive rate in Hz, got {resample_hz!r}", "resample_hz")
+        from equiroad.analysis.checks import check_sample_rate
+
+        if not (np.isfinite(resample_hz) and 0 < resample_hz <= MAX_RESAMPLE_HZ):
+            raise InputError(f"must be a rate in Hz up to {MAX_RESAMPLE_HZ:g}, got "
+                             f"{resample_hz!r}", "resample_hz")  # fmt: skip
+        check_sample_rate(resample_hz, "resample_hz")
         channels = [resample(ch, resample_hz) for ch in channels]
         n = min(ch.values.size for ch in channels)
         return [Channel(ch.name, ch.values[:n], ch.fs, ch.unit, ch.start_s) for ch in channels]

@@ -131,8 +131,9 @@ def synthesise_road(
 
 
 def classify_file(
-    path: str | Path, speed_m_s: float | None = None, figure: str | Path | None = None
-) -> dict[str, Any]:
+    path: str | Path, speed_m_s: float | None = None, figure: str | Path | None = None,
+    overwrite: bool = False,
+) -> dict[str, Any]:  # fmt: skip
     """The ISO 8608 class of a profile file, or of an excitation file driven at a speed.
 
     Parameters
@@ -142,7 +143,10 @@ def classify_file(
     speed_m_s : float, optional
         Speed (m/s) of an excitation file (needed for one).
     figure : str or Path, optional
-        PNG of the PSD with the class borders (replaced if it exists).
+        PNG of the PSD with the class borders; an existing file is replaced only with
+        ``overwrite``, the input never.
+    overwrite : bool
+        Replace an existing figure.
 
     Returns
     -------
@@ -152,6 +156,8 @@ def classify_file(
     from equiroad.road.iri import uniform_profile
     from equiroad.road.iso8608 import classify_profile
 
+    if figure is not None:
+        check_output_path(figure, overwrite=overwrite, inputs=(path,))
     series = read_series(path)
     if series.kind == "excitation":
         if speed_m_s is None:
@@ -167,7 +173,6 @@ def classify_file(
     if figure is not None:
         from equiroad.report.figures import classification_figure
 
-        check_output_path(figure, overwrite=True)
         classification_figure(result, figure)
         summary["figure"] = str(figure)
     return summary

@@ -96,12 +96,13 @@ def tune_to(
     if (excitation is None) != (measured is None):
         raise InputError("--excitation and --measured go together (a training pair)")
     if gains_file is not None:
-        check_output_path(gains_file, overwrite=overwrite)
+        sources = tuple(p for p in (excitation, measured, model_file) if p is not None)
+        check_output_path(gains_file, overwrite=overwrite, inputs=sources)
     out = check_output_dir(out, "--out")
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
-        check_report_dir(report)
+        check_report_dir(report, (gains_file, excitation, measured))
     if excitation is not None:
         case = training_case_from_files(excitation, measured)
     else:
