@@ -1,0 +1,176 @@
+"""The input and output contract, over every command: a catalogue of bad and awkward
+inputs and outputs. Each case must end with its exit code and exactly one line on
+stderr, no traceback, and every file that was there before unchanged, none added.
+
+A case is (command line, exit code, a text the error line holds). ``{name}`` in a
+command line is a file of the fixture folder (made below); ``{tmp}`` is the folder.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+
+import numpy as np
+import pytest
+
+from equiroad.cli.app import main
+
+FS = 1000.0
+
+
+def _files(folder):
+    out = {}
+    import stat
+
+    for root, _, names in os.walk(folder):
+        for name in names:
+            path = os.path.join(root, name)
+            if not stat.S_ISREG(os.stat(path).st_mode):
+                out[path] = "not a regular file"  # a FIFO: opening it would wait
+                continue
+            with open(path, "rb") as handle:
+                out[path] = hashlib.sha256(handle.read()).hexdigest()
+    return out
+
+
+@pytest.fixture
+def folder(tmp_path):
+    """Good and bad inputs, and files a careless command would overwrite."""
+    import equiroad
+    from equiroad.io.csv import write_csv
+
+    t = np.arange(3000) / FS
+    h = 0.003 * np.sin(2 * np.pi * 3 * t) * np.clip(t / 0.5, 0, 1)
+    accel = equiroad.simulate(h, FS).accel_unsprung
+    write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel})
+    write_csv(tmp_path / "road.csv", {"time": t, "excitation": h})
+    x = np.arange(0.0, 200.0, 0.05)
+    write_csv(tmp_path / "profile.csv", {"distance": x, "elevation": 0.01 * np.sin(x)})
+    (tmp_path / "existing.csv").write_text("precious\n")
+    (tmp_path / "existing.png").write_bytes(b"precious")
+    (tmp_path / "text.csv").write_text("hello world\n")
+    (tmp_path / "empty.csv").write_text("")
+    (tmp_path / "header_only.csv").write_text("time,accel_unsprung\n")
+    (tmp_path / "ragged.csv").write_text("time,a\n0,1\n0.001\n0.002,3\n" * 5)
+    (tmp_path / "long_header.csv").write_text("a" * 2_000_000 + "\n1\n")
+    (tmp_path / "big.toml").write_text("[quarter_car]\nunsprung_mass = " + "9" * 400 + "\n")
+    (tmp_path / "deep.json").write_text("[" * 100_000 + "]" * 100_000)
+    (tmp_path / "nonsense.rsp").write_bytes(b"\x00" * 2048)
+    (tmp_path / "broken.mat").write_bytes(b"MATLAB 5.0 MAT-file" + b"\x00" * 200)
+    from equiroad.io.recording import Channel, Recording
+    from equiroad.io.rpc3 import write_rpc3
+
+    write_rpc3(tmp_path / "ok.rsp", Recording([Channel("FL", accel, FS, "m/s2")]))
+    raw = bytearray((tmp_path / "ok.rsp").read_bytes())
+    key = raw.find(b"DELTA_T")
+    raw[key + 32 : key + 128] = b"1e-320".ljust(96, b"\x00")
+    (tmp_path / "tiny_dt.rsp").write_bytes(bytes(raw))
+    fifo = tmp_path / "fifo.csv"
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(fifo)
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "verification.json").write_text("{}")
+    return tmp_path
+
+
+CASES = [
+    # files lost or overwritten
+    ("reconstruct {m.csv} -o {existing.csv}", 2, "output file exists"),
+    ("reconstruct {m.csv} -o {m.csv} --force", 2, "refusing to overwrite the input file"),
+    ("classify {profile.csv} --figure {existing.png}", 2, "output file exists"),
+    ("classify {profile.csv} --figure {profile.csv} --force", 2, "refusing to overwrite the input"),
+    ("simulate {road.csv} -o {road.csv} --force", 2, "refusing to overwrite the input file"),
+    ("convert {m.csv} {existing.csv}", 2, "output file exists"),
+    (
+        "reconstruct {m.csv} -o {tmp}/h.csv --report {tmp}/h.csv",
+        2,
+        "--report is a folder of its own",
+    ),
+    ("drive {profile.csv} -o {existing.csv} --speed 10", 2, "output file exists"),
+    # bad inputs: one line each
+    ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
+    ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),
+    ("reconstruct {empty.csv} -o {tmp}/h.csv", 2, "empty file"),
+    ("reconstruct {header_only.csv} -o {tmp}/h.csv", 2, "no data rows"),
+    ("reconstruct {ragged.csv} -o {tmp}/h.csv", 2, "ragged.csv"),
+    ("info {long_header.csv}", 2, "longer than"),
+    ("info {nonsense.rsp}", 2, "nonsense.rsp"),
+    ("info {broken.mat}", 2, "broken.mat"),
+    ("info {tiny_dt.rsp}", 2, "tiny_dt.rsp"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --model {big.toml}", 2, "too large a number"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --gains {deep.json}", 2, "nested too deep"),
+    ("iri {road.csv}", 2, "the IRI needs a profile"),
+    # option values out of range, for every command that takes them
+    ("verify --fs 0", 2, "sample rate"),
+    ("verify --fs 1e9", 2, "at most"),
+    ("road --iso-class C --length 100 --spacing 0.05 --seed -1 -o {tmp}/r.csv", 2, "seed"),
+    ("road --iso-class C --length 100 --spacing 0.05 --waviness nan -o {tmp}/r.csv", 2, "waviness"),
+    ("tune --seed -1", 2, "seed"),
+    ("tune --duration 1e9", 2, "--duration"),
+    ("tune --kp-range 1:100:1000 --ki-range 0:10:100 --kd-range 0:0.2:1000", 2, "gain sets"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --resample 1e9", 2, "--resample"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --method vrpc --dt 1e-9", 2, "steps per"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --speed 10 --profile-out {tmp}/p.xyz", 2, ".csv, .crg"),
+    ("survey {m.csv} -o {tmp}/s.csv", 2, "give one speed"),
+    ("drive {profile.csv} -o {tmp}/d.csv", 2, "give one speed"),
+    # writes the file system refuses
+    ("reconstruct {m.csv} -o /proc/equiroad-test.csv", 2, "cannot write"),
+]
+if hasattr(os, "mkfifo"):
+    CASES.append(("info {fifo.csv}", 2, "is a FIFO"))
+
+
+def _expand(text, folder):
+    out = []
+    for part in text.split():
+        if part.startswith("{") and "}" in part:
+            inner, _, rest = part[1:].partition("}")
+            part = str(folder if inner == "tmp" else folder / inner) + rest
+        elif "{tmp}" in part:
+            part = part.replace("{tmp}", str(folder))
+        out.append(part)
+    return out
+
+
+@pytest.mark.parametrize(("command", "code", "says"), CASES, ids=[c[0] for c in CASES])
+def test_the_contract(folder, capsys, command, code, says):
+    args = _expand(command, folder)
+    before = _files(folder)
+    result = main(args)
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    errors = [line for line in lines if line.startswith("equiroad: error: ")]
+    assert result == code, err
+    assert "Traceback" not in err
+    assert len(errors) == 1 and says in errors[0], err
+    assert all(line.startswith("equiroad: warning: ") for line in lines if line not in errors)
+    assert _files(folder) == before  # nothing changed, nothing half-written, nothing added
+
+
+def test_a_json_never_holds_infinity(folder, capsys):
+    """An RPC III DELTA_T of 1e-320 was an infinite rate that info --json printed as
+    `Infinity`; now the file is refused, and JSON is standard everywhere."""
+    import json
+
+    from equiroad.cli.common import emit_json
+
+    emit_json({"rate": float("inf"), "nested": [float("nan"), 1.0]})
+    text = capsys.readouterr().out
+    assert json.loads(text) == {"rate": None, "nested": [None, 1.0]}
+    assert "Infinity" not in text and "NaN" not in text
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="uses /proc")
+def test_a_failed_write_leaves_no_temporary_file(folder):
+    """The atomic writer removes its temporary file when the write fails."""
+    from equiroad.errors import InputError
+    from equiroad.io.atomic import atomic_write
+
+    target = folder / "x.csv"
+    with pytest.raises(InputError, match="cannot write"), atomic_write(target) as handle:
+        handle.write("a")
+        raise OSError(28, "No space left on device")
+    assert not target.exists()
+    assert not [p for p in folder.iterdir() if p.name.startswith(".x.csv")]
