@@ -139,7 +139,7 @@ def test_the_contract(folder, capsys, command, code, says):
     args = _expand(command, folder)
     before = _files(folder)
     result = main(args)
-    out, err = capsys.readouterr()
+    _, err = capsys.readouterr()
     lines = err.strip().splitlines()
     errors = [line for line in lines if line.startswith("equiroad: error: ")]
     assert result == code, err
