@@ -70,6 +70,11 @@ def folder(tmp_path):
     fifo = tmp_path / "fifo.csv"
     if hasattr(os, "mkfifo"):
         os.mkfifo(fifo)
+    (tmp_path / "nonlinear.toml").write_text(
+        "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
+        "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
+        "[nonlinear]\ntyre_lift_off = true\n"
+    )
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "verification.json").write_text("{}")
     return tmp_path
@@ -89,6 +94,9 @@ CASES = [
         "--report is a folder of its own",
     ),
     ("drive {profile.csv} -o {existing.csv} --speed 10", 2, "output file exists"),
+    ("verify --out {out}", 2, "holds files equiroad did not write (verification.json)"),
+    ("tune --out {out} --duration 2", 2, "holds files equiroad did not write"),
+    ("tune --model {nonlinear.toml} --duration 2", 2, "the gain grid runs the linear quarter"),
     # bad inputs: one line each
     ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
     ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),

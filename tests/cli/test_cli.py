@@ -7,6 +7,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from equiroad.cli.app import main
+from equiroad.io.atomic import OUT_MARKER
 from equiroad.io.csv import read_csv, write_csv
 from equiroad.models.simulate import simulate
 
@@ -98,7 +99,7 @@ def test_verify_json_and_figures(capsys, tmp_path):
     assert summary["paper"]["chirp"]["max_magnitude_error_pct"] == 6.1
     for sine in summary["sines"]:
         assert sine["max_error_pct"] == pytest.approx(sine["oracle_error_pct"], abs=0.25)
-    assert sorted(p.name for p in out.iterdir()) == [
+    assert sorted(p.name for p in out.iterdir() if p.name != OUT_MARKER) == [
         "chirp_transfer.png", "sines_12_25hz.png", "sines_1_5hz.png", "verification.json",
     ]  # fmt: skip
 

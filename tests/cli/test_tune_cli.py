@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from equiroad.cli.app import main
+from equiroad.io.atomic import OUT_MARKER
 from equiroad.io.csv import write_csv
 from equiroad.tuning import default_training_case
 
@@ -36,7 +37,7 @@ def test_tune_json_files_and_gains(capsys, tmp_path):
     assert set(summary["best"]) >= {"kp", "ki", "kd", "error"}
     assert summary["grid_shape"] == [3, 2, 2] and summary["unstable_count"] == 0
     assert summary["wall_s"] > 0
-    assert sorted(p.name for p in out.iterdir()) == [
+    assert sorted(p.name for p in out.iterdir() if p.name != OUT_MARKER) == [
         "errors.csv", "errors.npz", "tune_kd_00.png", "tune_kd_01.png",
     ]  # fmt: skip
     saved = json.loads(gains.read_text())

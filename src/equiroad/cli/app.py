@@ -248,7 +248,9 @@ def _run(args: list[str], debug: bool) -> int:
         sys.stderr.write("equiroad: aborted\n")
         return 130
     except KeyboardInterrupt:
-        sys.stderr.write("equiroad: interrupted\n")
+        # outputs are written whole (a temporary file renamed) or not at all
+        sys.stderr.write("equiroad: interrupted: the file being written was not written; "
+                         "files already complete were kept\n")  # fmt: skip
         return 130
     except EquiroadError as exc:
         if debug:

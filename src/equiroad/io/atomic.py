@@ -12,10 +12,12 @@ from typing import IO
 from equiroad.errors import InputError
 
 __all__ = [
+    "OUT_MARKER",
     "atomic_path",
     "atomic_write",
     "check_output_dir",
     "check_output_path",
+    "make_output_dir",
     "write_json",
 ]
 
@@ -132,22 +134,50 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
             tmp.unlink(missing_ok=True)
 
 
-def check_output_dir(path: str | Path, name: str = "out", strict_parent: bool = False) -> Path:
+#: The file that marks a folder as equiroad's output folder (written by
+#: :func:`make_output_dir`): a non-empty folder without it holds someone else's files.
+OUT_MARKER = ".equiroad-out"
+
+
+def make_output_dir(path: str | Path) -> Path:
+    """Create an output folder (if new) and mark it as equiroad's (:data:`OUT_MARKER`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder, checked before with :func:`check_output_dir`.
+    """
+    out = Path(path)
+    try:
+        out.mkdir(exist_ok=True)
+        (out / OUT_MARKER).touch()
+    except OSError as exc:
+        raise _write_error(out, exc) from None
+    return out
+
+
+def check_output_dir(
+    path: str | Path, name: str = "out", strict_parent: bool = False, overwrite: bool = False
+) -> Path:
     """Validate an output folder before any work: a folder, or a new one in an existing one.
 
     Parameters
     ----------
     path : str or Path
-        The folder (created later by the caller).
+        The folder (created later by the caller, with :func:`make_output_dir`).
     name : str
         How the caller names it in messages (``"--out"`` on the command line).
     strict_parent : bool
         Say "must be a folder in an existing folder" for both faults (one message).
+    overwrite : bool
+        Allow a folder that holds files equiroad did not write (their names may be
+        replaced).
 
     Raises
     ------
     InputError
-        When ``path`` is a file, or its parent folder does not exist.
+        When ``path`` is a file, its parent folder does not exist, or it holds files
+        and is not an equiroad output folder (without ``overwrite``).
     """
     out = Path(path)
     parent = out.parent if str(out.parent) else Path(".")
@@ -157,6 +187,12 @@ def check_output_dir(path: str | Path, name: str = "out", strict_parent: bool = 
         raise InputError(f"{out}: {name} must be a folder")
     if not parent.is_dir():
         raise InputError(f"{out}: parent folder '{parent}' does not exist")
+    if out.is_dir() and not overwrite and not (out / OUT_MARKER).exists():
+        held = sorted(p.name for p in out.iterdir())
+        if held:
+            raise InputError(f"{out}: {name} folder holds files equiroad did not write "
+                             f"({held[0]}{', ...' if len(held) > 1 else ''}): give a new or "
+                             f"empty folder")  # fmt: skip
     return out
 
 

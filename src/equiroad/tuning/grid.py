@@ -266,6 +266,13 @@ def grid_tune(
     from equiroad.executors import open_executor
 
     model = QuarterCar.paper() if model is None else model
+    if not isinstance(model, QuarterCar):
+        from equiroad.errors import InputError
+
+        raise InputError(
+            f"the gain grid runs the linear quarter car, not a {type(model).__name__}: tune "
+            f"on its [quarter_car] table alone and check the gains with reconstruct", "model",
+        )  # fmt: skip
     check_loop(loop)
     ranges = parse_ranges(kp_range, ki_range, kd_range)
     kp, ki, kd = (r.values() for r in ranges)

@@ -115,8 +115,8 @@ def default_training_case(
     model = QuarterCar.paper() if model is None else model
     import math
 
-    if not (math.isfinite(duration_s) and 2.0 <= duration_s <= MAX_TRAINING_S):
-        raise InputError(f"must be 2 to {MAX_TRAINING_S:g} s, got {duration_s!r}", "duration_s")
+    if not (math.isfinite(duration_s) and 0 < duration_s <= MAX_TRAINING_S):
+        raise InputError(f"must be up to {MAX_TRAINING_S:g} s, got {duration_s!r}", "duration_s")
     if not (isinstance(seed, (int, np.integer)) and seed >= 0):
         raise InputError(f"must be a whole number >= 0, got {seed!r}", "seed")
     h = road_like_excitation(duration_s, fs, amplitude_m, seed=seed)

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.atomic import atomic_write, check_output_dir, write_json
+from equiroad.io.atomic import atomic_write, check_output_dir, make_output_dir, write_json
 
 __all__ = ["compare_to", "noise_study_to"]
 
@@ -68,7 +68,7 @@ def noise_study_to(
     )  # fmt: skip
     rows = summarise(cases)
     if out is not None:
-        out.mkdir(exist_ok=True)
+        make_output_dir(out)
         with atomic_write(out / "noise_cases.csv") as handle:
             names = list(cases[0].__dict__)
             handle.write(",".join(names) + "\n")
@@ -136,6 +136,6 @@ def compare_to(
         )  # fmt: skip
         index = comparison_report(result, examples or {}, report, meta)
     if out is not None:
-        out.mkdir(exist_ok=True)
+        make_output_dir(out)
         write_json(out / "compare.json", result)
     return result | ({"report": str(index)} if index is not None else {})

@@ -10,7 +10,7 @@ from typing import Any
 
 from equiroad.constants import PAPER_DT_S
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_dir, check_output_path
+from equiroad.io.atomic import check_output_dir, check_output_path, make_output_dir
 from equiroad.io.gains_file import write_gains
 from equiroad.methods.vrpc_common import check_loop
 
@@ -98,7 +98,7 @@ def tune_to(
     if gains_file is not None:
         sources = tuple(p for p in (excitation, measured, model_file) if p is not None)
         check_output_path(gains_file, overwrite=overwrite, inputs=sources)
-    out = check_output_dir(out, "--out")
+    out = check_output_dir(out, "--out", overwrite=overwrite)
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
@@ -117,7 +117,7 @@ def tune_to(
             case, vehicle, *ranges, dt=dt, loop=loop, executor=executor, progress=progress
         )
         summary = grid.summary()
-    out.mkdir(exist_ok=True)
+    make_output_dir(out)
     files = grid.save(out) + tuning_heatmaps(grid, out)
     summary["files"] = [str(p) for p in files]
     best = summary["best"]

@@ -8,7 +8,7 @@ from typing import Any
 
 from equiroad.constants import PAPER_DT_S, PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_dir, write_json
+from equiroad.io.atomic import check_output_dir, make_output_dir, write_json
 from equiroad.studies.paper_verification import run_verification
 
 __all__ = ["DEMO_FS_HZ", "verify_to"]
@@ -77,7 +77,7 @@ def verify_to(
     if out is not None:
         out = check_output_dir(out, "--out")
         if report is not None and Path(report).parent == out:
-            out.mkdir(exist_ok=True)  # the demo's report lives inside its --out folder
+            make_output_dir(out)  # the demo's report lives inside its --out folder
     if report is not None:
         from equiroad.report.pages import check_report_dir
 
@@ -94,7 +94,7 @@ def verify_to(
     if out is not None:
         from equiroad.report.paper_figures import verification_figures
 
-        out.mkdir(exist_ok=True)
+        make_output_dir(out)
         figures = verification_figures(result, out)
         write_json(out / "verification.json", summary)
         summary["figures"] = [str(p) for p in figures]
