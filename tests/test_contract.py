@@ -75,6 +75,12 @@ def folder(tmp_path):
         "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
         "[nonlinear]\ntyre_lift_off = true\n"
     )
+    (tmp_path / "d1").mkdir()
+    (tmp_path / "d1" / "m.csv").write_bytes((tmp_path / "m.csv").read_bytes())
+    (tmp_path / "notable.toml").write_text("reconstruct = 5\n")
+    (tmp_path / "letters.toml").write_text('[reconstruct]\ncolumns = "accel_unsprung"\n')
+    (tmp_path / "dt.toml").write_text('[reconstruct]\ndt = "x"\n')
+    (tmp_path / "loop.toml").write_text('[reconstruct]\nloop = ["explicit"]\n')
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "verification.json").write_text("{}")
     return tmp_path
@@ -97,6 +103,11 @@ CASES = [
     ("verify --out {out}", 2, "holds files equiroad did not write (verification.json)"),
     ("tune --out {out} --duration 2", 2, "holds files equiroad did not write"),
     ("tune --model {nonlinear.toml} --duration 2", 2, "the gain grid runs the linear quarter"),
+    ("batch {m.csv} {d1}/m.csv --out {tmp}/b", 2, "would both be written to"),
+    ("batch {m.csv} --out {tmp}/b --config {notable.toml}", 2, "reconstruct must be a table"),
+    ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns must be a list"),
+    ("batch {m.csv} --out {tmp}/b --config {dt.toml}", 2, "dt must be a number"),
+    ("batch {m.csv} --out {tmp}/b --config {loop.toml}", 2, "loop must be text"),
     # bad inputs: one line each
     ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
     ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),

@@ -33,7 +33,7 @@ from concurrent.futures import Executor, as_completed
 from pathlib import Path
 from typing import Any
 
-from equiroad.errors import ConfigError, EquiroadError
+from equiroad.errors import ConfigError, EquiroadError, InputError
 from equiroad.io.digest import file_digest
 
 __all__ = [
@@ -97,7 +97,11 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
         doc = tomllib.loads(text.decode("utf-8"))
     except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
         raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    settings = dict(doc.get("reconstruct", {}))
+    table = doc.get("reconstruct", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{p}: reconstruct must be a table ([reconstruct]), got {table!r}")
+    settings = dict(table)
+    _check_types(p, settings)
     from equiroad.errors import InputError
     from equiroad.io.registry import writable_format_names
     from equiroad.methods.conditioning import Conditioning
@@ -155,7 +159,81 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
             f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
             f"(allowed: {', '.join(allowed)})"
         )
+    _check_options(p, estimator(method), settings)
     return settings, digest.hexdigest()
+
+
+#: The type each recording key of a config must have, in words and as a check.
+_KEY_TYPES: dict[str, tuple[str, Any]] = {
+    "method": ("a method name (text)", lambda v: isinstance(v, str)),
+    "columns": ("a list of channel names", lambda v: isinstance(v, list)
+                and all(isinstance(c, str) for c in v)),
+    "all": ("true or false", lambda v: isinstance(v, bool)),
+    "units": ("a unit (text)", lambda v: isinstance(v, str)),
+    "resample_hz": ("a rate in Hz (a number)", lambda v: _is_number(v)),
+    "output_format": ("a format name (text)", lambda v: isinstance(v, str)),
+    "model": ("a file name (text)", lambda v: isinstance(v, str)),
+    "record": ("mid-drive, from-rest or event (text)", lambda v: isinstance(v, str)),
+    "keep_mean": ("true or false", lambda v: isinstance(v, bool)),
+    "low_band_hz": ("a cut-off in Hz or \"off\"", lambda v: _is_number(v) or v == "off"),
+    "damage_slope": ("a number", lambda v: _is_number(v)),
+}  # fmt: skip
+
+
+def _check_outputs(inputs, out_dir, fmt: str) -> None:
+    """Outputs that two inputs would share (``d1/a.csv``, ``d2/a.csv``), or that are an
+    input: refused before any job runs."""
+    from equiroad.errors import InputError
+
+    seen: dict[Path, str] = {}
+    sources = {Path(p).resolve() for p in inputs}
+    for path in inputs:
+        output = (Path(out_dir) / (Path(path).stem + "_excitation" + output_suffix(fmt))).resolve()
+        if output in seen:
+            raise InputError(f"{path} and {seen[output]} would both be written to {output}: "
+                             f"give inputs of different names, or batch them apart")  # fmt: skip
+        if output in sources:
+            raise InputError(f"{output}: an output would replace an input")
+        seen[output] = str(path)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _check_types(p: Path, settings: dict) -> None:
+    """Every recording key of the right type, before anything reads it (``columns =
+    "accel_unsprung"`` was split into letters)."""
+    for key, (words, fits) in _KEY_TYPES.items():
+        if key in settings and not fits(settings[key]):
+            raise ConfigError(f"{p}: [reconstruct]: {key} must be {words}, got "
+                              f"{settings[key]!r}")  # fmt: skip
+
+
+def _check_options(p: Path, spec, settings: dict) -> None:
+    """The method's own options, checked as the estimator checks them, once here (a bad
+    value would otherwise fail in every job, or exit 1 with no message)."""
+    import dataclasses
+
+    given = {k: settings[k] for k in spec.option_names() if k in settings}
+    for field in dataclasses.fields(spec.options):
+        if field.name not in given:
+            continue
+        value, default = given[field.name], field.default
+        numeric = _is_number(default) or field.metadata.get("unit") not in ("", None)
+        if isinstance(default, bool):
+            numeric = False
+        if numeric and not _is_number(value) and not (default is None and value is None):
+            if not (isinstance(value, str) and default is None and field.metadata.get("unit")
+                    in ("unit",)):  # fmt: skip
+                raise ConfigError(f"{p}: [reconstruct]: {field.name} must be a number, got "
+                                  f"{value!r}")  # fmt: skip
+        if isinstance(default, str) and not isinstance(value, str):
+            raise ConfigError(f"{p}: [reconstruct]: {field.name} must be text, got {value!r}")
+    try:
+        spec.make_options(given)
+    except (InputError, TypeError, ValueError) as exc:
+        raise ConfigError(f"{p}: [reconstruct]: {exc}") from None
 
 
 def _validate_setting(p: Path, value: Any) -> dict[str, str] | None:
@@ -515,7 +593,7 @@ def batch_to(
         ``files`` (per-file results), ``rows`` (the summary rows), ``failed`` (count),
         ``summary`` (path of summary.csv) and ``report`` (the summary page, or None).
     """
-    from equiroad.io.atomic import check_output_dir
+    from equiroad.io.atomic import check_output_dir, make_output_dir
     from equiroad.workflows.reconstruction import check_speed
 
     check_output_dir(out_dir, "--out")
@@ -525,7 +603,8 @@ def batch_to(
 
         check_report_dir(report_dir)
     loaded = load_config(config)  # a bad config fails before any folder is made
-    Path(out_dir).mkdir(exist_ok=True)
+    _check_outputs(inputs, out_dir, loaded[0].get("output_format", "csv"))
+    make_output_dir(out_dir)
     if report_dir is not None:
         Path(report_dir).mkdir(exist_ok=True)
     results = _run_jobs(
