@@ -193,3 +193,51 @@ def test_a_failed_write_leaves_no_temporary_file(folder):
         raise OSError(28, "No space left on device")
     assert not target.exists()
     assert not [p for p in folder.iterdir() if p.name.startswith(".x.csv")]
+
+
+@pytest.fixture
+def small_disk(tmp_path):
+    """A 64 KB file system (tmpfs), mounted for the test; skipped where mounting is not
+    allowed (not root, or a container that forbids it)."""
+    import subprocess
+
+    mount = tmp_path / "small"
+    mount.mkdir()
+    done = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(mount)],
+                          capture_output=True)  # fmt: skip
+    if done.returncode != 0:
+        pytest.skip(f"cannot mount a small file system here ({done.stderr.decode().strip()})")
+    try:
+        yield mount
+    finally:
+        subprocess.run(["umount", str(mount)], capture_output=True)
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".rsp", ".mat", ".h5"])
+def test_a_full_disk_is_one_line_and_leaves_nothing(folder, small_disk, capsys, suffix):
+    """60 s at 1 kHz does not fit in 64 KB, in any format."""
+    if suffix == ".h5":
+        pytest.importorskip("h5py", reason="needs the hdf5 extra")
+    import equiroad
+    from equiroad.io.csv import write_csv
+
+    t = np.arange(60_000) / FS
+    accel = equiroad.simulate(0.003 * np.sin(2 * np.pi * 3 * t) * np.clip(t, 0, 1), FS)
+    source = write_csv(folder / "long.csv", {"time": t, "accel_unsprung": accel.accel_unsprung})
+    code = main(["reconstruct", str(source), "-o", str(small_disk / f"h{suffix}"), "--record",
+                 "from-rest"])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    errors = [line for line in err if line.startswith("equiroad: error: ")]
+    assert code == 2 and len(errors) == 1 and "cannot write" in errors[0], err
+    assert list(small_disk.iterdir()) == []  # nothing partial left behind
+
+
+def test_a_read_only_file_system_is_one_line(folder, small_disk, capsys):
+    import subprocess
+
+    subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
+    code = main(["reconstruct", str(folder / "m.csv"), "-o", str(small_disk / "h.csv")])
+    err = capsys.readouterr().err.strip().splitlines()
+    errors = [line for line in err if line.startswith("equiroad: error: ")]
+    assert code == 2 and len(errors) == 1, err
+    assert "Read-only file system" in errors[0] or "cannot write" in errors[0]
