@@ -7,6 +7,7 @@ import numpy as np
 from equiroad.errors import InputError
 
 __all__ = [
+    "MAX_RATE_HZ",
     "MIN_SAMPLES",
     "USEFUL_BAND_HZ",
     "check_sample_rate",
@@ -15,6 +16,9 @@ __all__ = [
 
 #: The band the paper calls significant for ride comfort, safety and fatigue (Hz).
 USEFUL_BAND_HZ = (0.5, 25.0)
+#: The highest sample rate (Hz) a file may give a channel: above, its time base is wrong
+#: (an RPC III DELTA_T of 1e-320 gave an infinite rate).
+MAX_RATE_HZ = 1e7
 #: Fewest samples a reconstruction accepts.
 MIN_SAMPLES = 8
 

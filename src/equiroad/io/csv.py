@@ -21,7 +21,7 @@ import numpy as np
 from equiroad.analysis.checks import MIN_SAMPLES, check_sample_rate
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write, check_output_path
-from equiroad.io.recording import Channel, Recording, check_one_time_base
+from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat
 
 __all__ = [
@@ -337,10 +337,7 @@ def write_recording(path: str | Path, recording: Recording, overwrite: bool = Fa
     if clash:
         raise InputError(f"{path}: a channel named {clash[0]!r} would be read as the time "
                          f"column; rename it")  # fmt: skip
-    if len(set(names)) != len(names):
-        twice = next(n for n in names if names.count(n) > 1)
-        raise InputError(f"{path}: two channels named {twice!r}: a CSV column each needs its "
-                         f"own name")  # fmt: skip
+    check_unique_names(path, recording, "a CSV column")
     columns = {"time": recording.channels[0].time}
     columns |= {name: ch.values for name, ch in zip(names, recording.channels, strict=True)}
     return write_csv(path, columns, overwrite=overwrite)

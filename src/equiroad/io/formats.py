@@ -10,15 +10,12 @@ from pathlib import Path
 
 import numpy as np
 
+from equiroad.analysis.checks import MAX_RATE_HZ
 from equiroad.errors import InputError
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["MAX_RATE_HZ", "format_of", "read_recording", "write_recording"]
-
-#: The highest sample rate (Hz) a recording's channel may have: above, the file's time
-#: base is wrong (an RPC III DELTA_T of 1e-320 gave an infinite rate).
-MAX_RATE_HZ = 1e7
+__all__ = ["format_of", "read_recording", "write_recording"]
 
 
 def format_of(path: str | Path, format: str | None = None) -> str:

@@ -14,7 +14,7 @@ import numpy as np
 from equiroad.dependencies import optional_import
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, check_output_path
-from equiroad.io.recording import Channel, Recording
+from equiroad.io.recording import Channel, Recording, check_unique_names
 from equiroad.io.registry import FileFormat
 
 __all__ = [
@@ -87,14 +87,12 @@ def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) 
     """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)
-    names = [ch.name for ch in recording.channels]
-    for name in names:
+    check_unique_names(out, recording, "an HDF5 dataset")
+    for name in recording.names():
         # a / is a group separator in HDF5: "a/b" would be a dataset b in a group a
         if not name or "/" in name or name in (".", ".."):
             raise InputError(f"{out}: channel {name!r} cannot be an HDF5 dataset name "
                              f"(no '/', not empty): rename it")  # fmt: skip
-        if names.count(name) > 1:
-            raise InputError(f"{out}: two channels named {name!r}")
     with atomic_path(out) as tmp, h5py.File(tmp, "w") as handle:
         for ch in recording.channels:
             dataset = handle.create_dataset(ch.name, data=ch.values)

@@ -15,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
+from equiroad.analysis.checks import MAX_RATE_HZ
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, atomic_write, check_output_path
 from equiroad.io.hdf5 import h5py_module
-from equiroad.io.recording import Channel, Recording, check_one_time_base
+from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat, read_head
 
 __all__ = [
@@ -35,8 +36,6 @@ _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad H
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 #: A MATLAB variable name.
 _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
-#: The highest sample rate (Hz) a file's fs may give.
-MAX_RATE_HZ = 1e7
 
 
 def sniff_mat73(head: bytes) -> bool:
@@ -131,15 +130,12 @@ def _time_base(path: Path, data: dict) -> tuple[float, float]:
 def _check_names(out: Path, recording: Recording) -> None:
     """MATLAB variable names: a letter first, letters, digits and _ (63 at most), none of
     the file's own (time, fs, units), each once."""
-    seen: set[str] = set()
+    check_unique_names(out, recording, "a MATLAB variable")
     for ch in recording.channels:
         if not _MATLAB_NAME.match(ch.name) or ch.name in ("time", "fs", "units"):
             raise InputError(f"{out}: channel {ch.name!r} is no MATLAB variable name (a "
                              f"letter, then letters, digits or _, not time, fs or units): "
                              f"rename it")  # fmt: skip
-        if ch.name in seen:
-            raise InputError(f"{out}: two channels named {ch.name!r}")
-        seen.add(ch.name)
 
 
 def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:

@@ -13,7 +13,7 @@ from equiroad.dependencies import optional_import
 from equiroad.errors import InputError, InputWarning
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
-from equiroad.io.recording import Channel, Recording
+from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
 
 __all__ = [
@@ -69,11 +69,9 @@ def read_mdf(path: str | Path) -> Recording:
     with mdf:
         occurrences = [(name, g, i) for name, where in mdf.channels_db.items() for g, i in where
                        if mdf.masters_db.get(g) != i and not name.startswith("$")]  # fmt: skip
-        counts: dict[str, int] = {}
-        for name, _, _ in occurrences:
-            counts[name] = counts.get(name, 0) + 1
-        for name, group, index in sorted(occurrences, key=lambda o: (o[1], o[2])):
-            label = name if counts[name] == 1 else f"{_group_name(mdf, group)}/{name}"
+        occurrences.sort(key=lambda o: (o[1], o[2]))
+        labels = grouped_names([(_group_name(mdf, g), name) for name, g, _ in occurrences])
+        for (name, group, index), label in zip(occurrences, labels, strict=True):
             channel = _channel(p, mdf, name, group, index, label)
             if channel is not None:
                 channels.append(channel)

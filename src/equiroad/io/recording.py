@@ -13,6 +13,8 @@ __all__ = [
     "Channel",
     "Recording",
     "check_one_time_base",
+    "check_unique_names",
+    "grouped_names",
 ]
 
 
@@ -136,6 +138,37 @@ def _statistics(values: np.ndarray) -> dict[str, float | None]:
         "min": float(np.min(finite)),
         "max": float(np.max(finite)),
     }
+
+
+def grouped_names(pairs: list[tuple[str, str]]) -> list[str]:
+    """Channel names of a file with groups (MDF4 channel groups, TDMS groups): a name as
+    it is where it is unique, ``GROUP/NAME`` where it repeats across groups.
+
+    Parameters
+    ----------
+    pairs : list of (str, str)
+        Each channel's group and name, in file order.
+    """
+    names = [name for _, name in pairs]
+    return [name if names.count(name) == 1 else f"{group}/{name}" for group, name in pairs]
+
+
+def check_unique_names(path: str | Path, recording: Recording, what: str = "channel") -> None:
+    """Refuse to write two channels of one name (a file keeps one of them).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    recording : Recording
+        The channels to write.
+    what : str
+        What each channel becomes in the file, for the message ("a CSV column").
+    """
+    names = recording.names()
+    twice = next((n for n in names if names.count(n) > 1), None)
+    if twice is not None:
+        raise InputError(f"{path}: two channels named {twice!r}: {what} each needs its own name")
 
 
 def check_one_time_base(path: str | Path, recording: Recording) -> None:

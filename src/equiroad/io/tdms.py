@@ -15,7 +15,7 @@ from equiroad.dependencies import optional_import
 from equiroad.errors import InputError, InputWarning
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
-from equiroad.io.recording import Channel, Recording
+from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
 
 __all__ = [
@@ -59,13 +59,10 @@ def read_tdms(path: str | Path) -> Recording:
         warnings.warn(InputWarning(f"{p}: shorter than its segments announce, read as far "
                                    f"as it holds data ({told[0]})"), stacklevel=2)  # fmt: skip
     found = [(group, ch) for group in tdms.groups() for ch in group.channels()]
-    counts: dict[str, int] = {}
-    for _, ch in found:
-        counts[ch.name] = counts.get(ch.name, 0) + 1
+    labels = grouped_names([(group.name, ch.name) for group, ch in found])
     channels = []
-    for group, ch in found:
+    for (_, ch), label in zip(found, labels, strict=True):
         values = np.asarray(ch[:])
-        label = ch.name if counts[ch.name] == 1 else f"{group.name}/{ch.name}"
         if values.ndim != 1 or not np.issubdtype(values.dtype, np.number):
             continue
         if values.size < 2:

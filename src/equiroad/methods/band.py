@@ -18,10 +18,10 @@ import numpy as np
 
 from equiroad.analysis.spectra import welch_psd
 
-__all__ = ["TRUSTED_WITHIN_HZ", "measured_snr", "trusted_band"]
+__all__ = ["TRUSTED_FROM_HZ", "measured_snr", "trusted_band"]
 
-#: The band searched: from 0.1 Hz (no shorter record resolves less) to 0.45 fs.
-TRUSTED_WITHIN_HZ = (0.1, None)
+#: The band searched starts here (Hz) and ends at 0.45 fs.
+TRUSTED_FROM_HZ = 0.1
 #: Bins (0.125 Hz each) over which the SNR is averaged before its band is read.
 _SMOOTH_BINS = 9
 #: Welch segment (s) of the PSDs: 0.125 Hz resolution, 2 s records still give 3 segments.
@@ -73,7 +73,7 @@ def trusted_band(
     # _SMOOTH_BINS and taken as the run of SNR >= 1 around its peak, a bin of noise far
     # above the band does not stretch it (one did, to 163 Hz, on a band ending at 57 Hz)
     ratio = np.convolve(ratio, np.ones(_SMOOTH_BINS) / _SMOOTH_BINS, mode="same")
-    low = max(TRUSTED_WITHIN_HZ[0], low_cut_hz or 0.0, f[1] if f.size > 1 else 0.0)
+    low = max(TRUSTED_FROM_HZ, low_cut_hz or 0.0, f[1] if f.size > 1 else 0.0)
     inside = (f >= low) & (f <= 0.45 * fs)
     seen = inside & (ratio >= 1.0)
     if not np.any(seen):

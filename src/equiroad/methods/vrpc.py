@@ -240,7 +240,7 @@ def _target_loop(accel, fs, model, gains, dt, loop, highpass_hz, progress, targe
             f"{type(model).__name__}; use rpc for this model", "target",
         )  # fmt: skip
     measured = check_signal(accel, fs, f"measured {target}")
-    kind, values = tracked_measurement(measured, fs, model, target)
+    kind, values = tracked_measurement(measured, model, target)
     if kind == "acceleration":
         a_meas, z_pre, v_pre = preliminary_excitation(values, fs, highpass_hz)
     else:

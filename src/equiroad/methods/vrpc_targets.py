@@ -75,15 +75,13 @@ def position_combination(model: QuarterCar, target: str) -> tuple[float, float]:
     }[target]
 
 
-def tracked_measurement(measured: np.ndarray, fs: float, model: QuarterCar, target: str):
+def tracked_measurement(measured: np.ndarray, model: QuarterCar, target: str):
     """What the loop compares with P'' (m/s^2), or with P itself for the travel.
 
     Parameters
     ----------
     measured : ndarray
         The measured target (SI).
-    fs : float
-        Sample rate (Hz).
     model : QuarterCar
         The car (its masses for the tyre force).
     target : str
