@@ -148,3 +148,39 @@ def test_deenveloped_against_the_surface(tmp_path, drive):
                                        in zip(result.segments, surface, strict=True)])  # fmt: skip
     assert np.mean(errors[None]) < -0.01
     assert abs(np.mean(errors[0.2])) < 0.004 and np.max(np.abs(errors[0.2])) < 0.015
+
+
+def test_a_drive_as_a_logger_writes_it(tmp_path, drive, capsys):
+    """The drive cut 15 s in (mid-drive) and ending abruptly 3.3 s early, 1 g of gravity
+    and a 0.05 m/s² offset on it, in g, 2 % noise, speed in km/h, exported with
+    semicolons and decimal commas under a German time header; surveyed with the car's
+    model file. Measured: every whole segment's IRI within 1.15 % of the true profile's
+    (the stop's), the record's last, a 50 m stub cut off mid-wave, +9.7 %; every class
+    C. The speed and the acceleration are told apart without --column."""
+    time, accel, speed, _, _ = drive
+    from equiroad.road.iso8608 import gd_of_class, road_profile
+
+    start, stop = 15000, accel.size - 3333
+    a = accel[start:stop]
+    rng = np.random.default_rng(3)
+    in_g = (a + 9.80665 + 0.05 + 0.02 * np.std(a) * rng.standard_normal(a.size)) / 9.80665
+    rows = [f"{t:.6f};{g:.8f};{v:.4f}".replace(".", ",") for t, g, v in
+            zip(time[: a.size], in_g, 3.6 * speed[start:stop], strict=True)]  # fmt: skip
+    source = tmp_path / "logger.csv"
+    source.write_text("Zeit [s];Rad VL [g];v_kmh\n" + "\n".join(rows) + "\n")
+    model = tmp_path / "car.toml"
+    keys = ("unsprung_mass", "sprung_mass", "tyre_stiffness", "tyre_damping",
+            "suspension_stiffness", "suspension_damping")  # fmt: skip
+    model.write_text("[quarter_car]\n" + "".join(f"{k} = {float(getattr(CAR, k))}\n" for k in keys))
+    out = tmp_path / "segments.csv"
+    assert main(["survey", str(source), "-o", str(out), "--speed-channel", "v_kmh",
+                 "--time-column", "Zeit", "--model", str(model), "--json"]) == 0  # fmt: skip
+    rows_out = json.loads(capsys.readouterr().out)["segments"]
+    x, z = road_profile(2000.0, 0.05, gd_of_class("C"), seed=4)
+    keep = x >= 150.0  # 15 s at 10 m/s
+    truth = segment_table(RoadProfile(x[keep] - 150.0, envelope_moving_average(
+        z[keep] - z[keep][0], 0.05, 0.2), 0.05), 100.0)  # fmt: skip
+    errors = [got["iri"] / true["iri"] - 1 for got, true in zip(rows_out, truth, strict=False)]
+    assert all(abs(e) < 0.02 for e in errors[:-1])
+    assert abs(errors[-1]) < 0.15
+    assert {row["iso_class"] for row in rows_out} == {"C"}

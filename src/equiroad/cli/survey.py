@@ -8,6 +8,8 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
     ForceOption,
     JsonOption,
     KeepMeanOption,
@@ -15,8 +17,10 @@ from equiroad.cli.common import (
     ModelOption,
     RecordOption,
     ReportOption,
+    TimeColumnOption,
     command_app,
     conditioning_from_flags,
+    csv_options,
     emit_json,
     output_help,
     warn,
@@ -63,6 +67,9 @@ def survey(
     ] = None,
     lat: Annotated[str | None, typer.Option("--lat", help="GPS latitude channel (°).")] = None,
     lon: Annotated[str | None, typer.Option("--lon", help="GPS longitude channel (°).")] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     record: RecordOption = None,
     keep_mean: KeepMeanOption = False,
     low_band: LowBandOption = None,
@@ -91,6 +98,7 @@ def survey(
             segment_m=segment, spacing_m=spacing, low_speed_m_s=low_speed,
             deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
+            read_options=csv_options(delimiter, decimal, time_column),
         )  # fmt: skip
     for note in result.profile.notes:
         warn(note)

@@ -460,12 +460,15 @@ def reconstruct_recording(
         speed = speed_of_channel(recording.channel(speed_channel),
                                  f"{path}: channel {speed_channel!r}")  # fmt: skip
     auxiliary = {name: recording.channel(name) for name in auxiliary_channels}
-    if all_channels:
-        kept = {speed_channel, *auxiliary}
-        recording = dataclasses.replace(
+    kept = {speed_channel, *auxiliary} - {None}
+    # the speed and GPS channels are never reconstructed: not with --all, and a file's
+    # only other channel is its wheel's without --column
+    wheels = recording
+    if kept:
+        wheels = dataclasses.replace(
             recording, channels=[c for c in recording.channels if c.name not in kept]
         )
-    result = _reconstructed(recording, path, names, columns, all_channels, units, resample_hz,
+    result = _reconstructed(wheels, path, names, columns, all_channels, units, resample_hz,
                             models, method, progress, conditioning, target_columns, start,
                             options)  # fmt: skip
     if speed is not None:

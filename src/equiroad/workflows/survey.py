@@ -142,6 +142,7 @@ def survey(
     longitude: str | None = None,
     conditioning: Conditioning | None = None,
     progress: Callable[[int, int], None] | None = None,
+    read_options: Mapping[str, Any] | None = None,
     **options: Any,
 ) -> Survey:
     """Survey a drive: its road per segment along the route.
@@ -177,6 +178,8 @@ def survey(
         As for ``reconstruct`` (mid-drive by default).
     progress : callable, optional
         ``progress(done, total)`` of the reconstruction.
+    read_options : mapping, optional
+        The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
     **options
         The estimator's options.
 
@@ -195,7 +198,7 @@ def survey(
     result = reconstruct_recording(
         path, columns, all_channels, models=dict(models or {}), method=method,
         progress=progress, conditioning=conditioning, speed_channel=speed_channel,
-        auxiliary_channels=gps, **options,
+        auxiliary_channels=gps, read_options=read_options, **options,
     )  # fmt: skip
     if speed_file is not None:
         from equiroad.workflows.profiles import read_speed_file
