@@ -105,9 +105,9 @@ CASES = [
     ("tune --model {nonlinear.toml} --duration 2", 2, "the gain grid runs the linear quarter"),
     ("batch {m.csv} {d1}/m.csv --out {tmp}/b", 2, "would both be written to"),
     ("batch {m.csv} --out {tmp}/b --config {notable.toml}", 2, "reconstruct must be a table"),
-    ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns must be a list"),
-    ("batch {m.csv} --out {tmp}/b --config {dt.toml}", 2, "dt must be a number"),
-    ("batch {m.csv} --out {tmp}/b --config {loop.toml}", 2, "loop must be text"),
+    ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns: must be a list of channel names"),
+    ("batch {m.csv} --out {tmp}/b --config {dt.toml}", 2, "dt: must be a number above 0"),
+    ("batch {m.csv} --out {tmp}/b --config {loop.toml}", 2, "loop: must be explicit or implicit"),
     # bad inputs: one line each
     ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
     ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),

@@ -138,7 +138,7 @@ def test_batch_config_names_a_separate_model_file(capsys, files, tmp_path):
     ("text", "message"),
     [
         ('[reconstruct]\nmodel = "nowhere.toml"\n', "model file 'nowhere.toml' not found"),
-        ("[reconstruct]\nmodel = 3\n", "model must be a file name"),
+        ("[reconstruct]\nmodel = 3\n", "model: must be a file name"),
         (CONFIG.format(fmt="csv") + 'model = "x.toml"\n', "give one"),
     ],
 )

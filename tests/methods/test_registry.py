@@ -110,7 +110,7 @@ def test_options_carry_defaults_units_and_help():
 
 
 def test_option_values_are_checked_when_made():
-    with pytest.raises(InputError, match="unknown loop 'sideways'"):
+    with pytest.raises(InputError, match="loop: must be explicit or implicit, got 'sideways'"):
         estimator("vrpc").make_options({"loop": "sideways"})
     assert estimator("vrpc").make_options({"loop": "Implicit"}).loop == "implicit"
     with pytest.raises(InputError, match="noise: expected an RMS"):

@@ -231,7 +231,7 @@ def profile_excitation(
     inside = (along >= x[0]) & (along < x[-1])
     rate = np.where(inside, speed_m_s * slope, 0.0)
     if envelope_m:
-        return (t, *_envelope(h, rate, envelope_m, speed_m_s, fs))
+        h, rate = _envelope(h, rate, envelope_m, speed_m_s, fs)
     return t, h, rate
 
 

@@ -6,7 +6,7 @@ _EXPORTS = {
     "batch_to": "equiroad.batch.run",
     "run_batch": "equiroad.batch.run",
     "run_job": "equiroad.batch.run",
-    "load_config": "equiroad.batch.run",
+    "load_config": "equiroad.batch.config",
     "summary_rows": "equiroad.batch.run",
     "write_summary_csv": "equiroad.batch.run",
     "write_batch_report": "equiroad.batch.run",

@@ -25,15 +25,13 @@ digest is part of the config digest, so editing it re-runs the batch.
 from __future__ import annotations
 
 import contextlib
-import hashlib
 import json
-import tomllib
 from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
 from pathlib import Path
-from typing import Any
 
-from equiroad.errors import ConfigError, EquiroadError, InputError
+from equiroad.batch.config import RECORDING_KEYS, load_config
+from equiroad.errors import EquiroadError, InputError
 from equiroad.io.digest import file_digest
 
 __all__ = [
@@ -49,14 +47,6 @@ __all__ = [
     "write_batch_report",
     "write_summary_csv",
 ]
-
-#: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
-RECORDING_KEYS = (
-    "method", "columns", "all", "units", "resample_hz", "output_format", "model", "record",
-    "keep_mean", "low_band_hz", "validate", "damage_slope",
-)  # fmt: skip
-#: Options that are Virtual RPC's alone: without a ``method`` they choose it.
-_VRPC_KEYS = ("kp", "ki", "kd", "dt", "loop")
 
 
 def output_suffix(format_name: str) -> str:
@@ -76,114 +66,9 @@ def output_suffix(format_name: str) -> str:
     return fmt.extensions[0] if fmt.extensions else f".{fmt.name}"
 
 
-def load_config(path: str | Path | None) -> tuple[dict, str]:
-    """Settings of a batch config file and a digest of its text (and of its model file).
-
-    ``settings["model"]``, when given, is resolved to an absolute path; a config with
-    model tables of its own has ``settings["model"]`` set to the config itself.
-
-    Parameters
-    ----------
-    path : str or Path or None
-        The config file (TOML); None gives the defaults and the digest of nothing.
-    """
-    if path is None:
-        return {}, hashlib.sha256(b"").hexdigest()
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such config file")
-    text = p.read_bytes()
-    try:
-        doc = tomllib.loads(text.decode("utf-8"))
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    table = doc.get("reconstruct", {})
-    if not isinstance(table, dict):
-        raise ConfigError(f"{p}: reconstruct must be a table ([reconstruct]), got {table!r}")
-    settings = dict(table)
-    _check_types(p, settings)
-    from equiroad.errors import InputError
-    from equiroad.io.registry import writable_format_names
-    from equiroad.methods.conditioning import Conditioning
-
-    try:
-        Conditioning(**{k: settings[k] for k in ("record", "keep_mean", "low_band_hz")
-                        if k in settings})  # fmt: skip
-    except InputError as exc:
-        raise ConfigError(f"{p}: [reconstruct]: {exc}") from None
-    fmt = settings.get("output_format", "csv")
-    if fmt not in writable_format_names():
-        raise ConfigError(
-            f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(writable_format_names())}"
-        )
-    settings["validate"] = _validate_setting(p, settings.get("validate"))
-    if settings["validate"] is None:
-        settings.pop("validate")
-    slope = settings.get("damage_slope", 5.0)
-    if isinstance(slope, bool) or not isinstance(slope, (int, float)) or not 0 < slope < 1e3:
-        raise ConfigError(f"{p}: [reconstruct]: damage_slope must be a positive number, "
-                          f"got {slope!r}")  # fmt: skip
-    digest = hashlib.sha256(text)
-    if "model" in settings:
-        if "quarter_car" in doc:
-            raise ConfigError(f"{p}: [reconstruct]: 'model' and [quarter_car] tables: give one")
-        if not isinstance(settings["model"], str):
-            raise ConfigError(f"{p}: [reconstruct]: model must be a file name (text)")
-        model = (p.parent / settings["model"]).resolve()
-        if not model.is_file():
-            raise ConfigError(f"{p}: [reconstruct]: model file {settings['model']!r} not found")
-        digest.update(model.read_bytes())
-        settings["model"] = str(model)
-    elif "quarter_car" in doc:
-        settings["model"] = str(p.resolve())
-    vehicle = None
-    if "model" in settings:
-        from equiroad.io.model_file import load_models
-
-        vehicle = load_models(settings["model"])["default"]  # validated now, not per job
-    from equiroad.methods.reconstruct import default_method
-    from equiroad.methods.registry import estimator, estimator_names
-
-    if "method" not in settings:  # vrpc's settings choose it; else the model's default
-        vrpc = any(k in settings for k in _VRPC_KEYS)
-        settings["method"] = "vrpc" if vrpc else default_method(vehicle)
-    method = settings["method"]
-    if method not in estimator_names():
-        raise ConfigError(
-            f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
-        )
-    allowed = RECORDING_KEYS + estimator(method).option_names()
-    unknown = [k for k in settings if k not in allowed]
-    if unknown:
-        raise ConfigError(
-            f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
-            f"(allowed: {', '.join(allowed)})"
-        )
-    _check_options(p, estimator(method), settings)
-    return settings, digest.hexdigest()
-
-
-#: The type each recording key of a config must have, in words and as a check.
-_KEY_TYPES: dict[str, tuple[str, Any]] = {
-    "method": ("a method name (text)", lambda v: isinstance(v, str)),
-    "columns": ("a list of channel names", lambda v: isinstance(v, list)
-                and all(isinstance(c, str) for c in v)),
-    "all": ("true or false", lambda v: isinstance(v, bool)),
-    "units": ("a unit (text)", lambda v: isinstance(v, str)),
-    "resample_hz": ("a rate in Hz (a number)", lambda v: _is_number(v)),
-    "output_format": ("a format name (text)", lambda v: isinstance(v, str)),
-    "model": ("a file name (text)", lambda v: isinstance(v, str)),
-    "record": ("mid-drive, from-rest or event (text)", lambda v: isinstance(v, str)),
-    "keep_mean": ("true or false", lambda v: isinstance(v, bool)),
-    "low_band_hz": ("a cut-off in Hz or \"off\"", lambda v: _is_number(v) or v == "off"),
-    "damage_slope": ("a number", lambda v: _is_number(v)),
-}  # fmt: skip
-
-
 def _check_outputs(inputs, out_dir, fmt: str) -> None:
     """Outputs that two inputs would share (``d1/a.csv``, ``d2/a.csv``), or that are an
     input: refused before any job runs."""
-    from equiroad.errors import InputError
 
     seen: dict[Path, str] = {}
     sources = {Path(p).resolve() for p in inputs}
@@ -195,67 +80,6 @@ def _check_outputs(inputs, out_dir, fmt: str) -> None:
         if output in sources:
             raise InputError(f"{output}: an output would replace an input")
         seen[output] = str(path)
-
-
-def _is_number(value: Any) -> bool:
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
-def _check_types(p: Path, settings: dict) -> None:
-    """Every recording key of the right type, before anything reads it (``columns =
-    "accel_unsprung"`` was split into letters)."""
-    for key, (words, fits) in _KEY_TYPES.items():
-        if key in settings and not fits(settings[key]):
-            raise ConfigError(f"{p}: [reconstruct]: {key} must be {words}, got "
-                              f"{settings[key]!r}")  # fmt: skip
-
-
-def _check_options(p: Path, spec, settings: dict) -> None:
-    """The method's own options, checked as the estimator checks them, once here (a bad
-    value would otherwise fail in every job, or exit 1 with no message)."""
-    import dataclasses
-
-    given = {k: settings[k] for k in spec.option_names() if k in settings}
-    for field in dataclasses.fields(spec.options):
-        if field.name not in given:
-            continue
-        value, default = given[field.name], field.default
-        numeric = _is_number(default) or field.metadata.get("unit") not in ("", None)
-        if isinstance(default, bool):
-            numeric = False
-        if numeric and not _is_number(value) and not (default is None and value is None):
-            if not (isinstance(value, str) and default is None and field.metadata.get("unit")
-                    in ("unit",)):  # fmt: skip
-                raise ConfigError(f"{p}: [reconstruct]: {field.name} must be a number, got "
-                                  f"{value!r}")  # fmt: skip
-        if isinstance(default, str) and not isinstance(value, str):
-            raise ConfigError(f"{p}: [reconstruct]: {field.name} must be text, got {value!r}")
-    try:
-        spec.make_options(given)
-    except (InputError, TypeError, ValueError) as exc:
-        raise ConfigError(f"{p}: [reconstruct]: {exc}") from None
-
-
-def _validate_setting(p: Path, value: Any) -> dict[str, str] | None:
-    """``validate = ["accel_sprung", "tyre_force=FL_force"]`` as ``{response: column}``."""
-    if value is None:
-        return None
-    from equiroad.models.quarter_car import RESPONSE_NAMES
-
-    if isinstance(value, str):
-        value = [value]
-    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
-        raise ConfigError(f"{p}: [reconstruct]: validate must be a list of channel names")
-    out = {}
-    for entry in value:
-        name, _, column = entry.partition("=")
-        if name.strip() not in RESPONSE_NAMES:
-            raise ConfigError(
-                f"{p}: [reconstruct]: validate: unknown response {name.strip()!r} "
-                f"(choose from {', '.join(RESPONSE_NAMES)})"
-            )
-        out[name.strip()] = column.strip() or name.strip()
-    return out
 
 
 def run_job(job: dict) -> dict:

@@ -332,7 +332,7 @@ def reconstruct(
     )  # fmt: skip
     axles = None if profiles is None or wheelbase is None else _axles(profiles, wheelbase)
     result.save(output, overwrite=force, taper_s=taper)
-    summary = {"output": str(output)} | result.summary()
+    summary: dict[str, Any] = {"output": str(output)} | result.summary()
     if profiles is not None and profile_out is not None:
         summary["profile"] = _write_profiles(profiles, profile_out, low_speed, force,
                                              (measured, output), track_width)  # fmt: skip

@@ -51,6 +51,7 @@ import numpy as np
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
+from equiroad.options import check_instance, option
 
 __all__ = [
     "DEFAULT_LOW_BAND_HZ",
@@ -189,15 +190,21 @@ class Conditioning:
         :data:`DEFAULT_LOW_BAND_HZ` mid-drive and off otherwise; None or ``"off"`` is off.
     """
 
-    record: str = "mid-drive"
-    keep_mean: bool = False
-    low_band_hz: float | str | None = "auto"
+    record: str = option(
+        "mid-drive", "", "what is known of the record's ends", choices=RECORD_KINDS
+    )
+    keep_mean: bool = option(False, "", "keep the measurement's mean, gravity included")
+    low_band_hz: float | str | None = option(
+        "auto",
+        "Hz",
+        "cut-off of the excitation's low band; auto or off",
+        above=0.0,
+        accepts="a frequency in Hz above 0, auto or off",
+    )
 
     def __post_init__(self) -> None:
-        record = str(self.record).strip().lower()
-        if record not in RECORD_KINDS:
-            raise InputError(f"must be {', '.join(RECORD_KINDS)}, got {self.record!r}", "record")
-        object.__setattr__(self, "record", record)
+        check_instance(self)
+        record = self.record
         band = self.low_band_hz
         if isinstance(band, str):
             word = band.strip().lower()

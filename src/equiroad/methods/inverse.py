@@ -32,7 +32,7 @@ low-pass weight at ``lowpass_hz`` (default a quarter of the sample rate) cuts it
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +50,7 @@ from equiroad.methods.regularisation import (
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
+from equiroad.options import check_instance
 
 __all__ = [
     "DEFAULT_PAD_S",
@@ -388,28 +389,31 @@ class InverseOptions:
         estimated from each one's spectral floor by default.
     """
 
-    form: str = option("causal", "", "causal (one pass in time) or spectral (frequency domain)")
-    lowpass_hz: float | None = option(
-        None, "Hz", "low-pass for noisy data; off (causal), fs / 4 (spectral)"
+    form: str = option(
+        "causal",
+        "",
+        "causal (one pass in time) or spectral (frequency domain)",
+        choices=("causal", "spectral"),
     )
-    lowpass_form: str = option("zero-phase", "", "zero-phase or causal low-pass (causal form)")
-    highpass_hz: float | None = option(None, "Hz", "spectral form: its own low weight; 0.3 Hz")
-    pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s")
-    noise: str | float | None = option(
-        None, "unit", "other targets: each one's noise RMS (or a share), for their weights"
+    lowpass_hz: float | None = option(
+        None, "Hz", "low-pass for noisy data; off (causal), fs / 4 (spectral)", above=0.0
+    )
+    lowpass_form: str = option(
+        "zero-phase", "", "zero-phase or causal low-pass (causal form)", choices=LOWPASS_FORMS
+    )
+    highpass_hz: float | None = option(
+        None, "Hz", "spectral form: its own low weight; 0.3 Hz", above=0.0
+    )
+    pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s", minimum=0.0)
+    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
+        None,
+        "unit",
+        "other targets: each one's noise RMS (or a share), for their weights",
+        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
     )
 
     def __post_init__(self) -> None:
-        form = str(self.form).strip().lower()
-        if form not in ("spectral", "causal"):
-            raise InputError(f"must be spectral or causal, got {self.form!r}", "form")
-        object.__setattr__(self, "form", form)
-        shape = str(self.lowpass_form).strip().lower()
-        if shape not in LOWPASS_FORMS:
-            raise InputError(
-                f"must be {' or '.join(LOWPASS_FORMS)}, got {self.lowpass_form!r}", "lowpass_form"
-            )
-        object.__setattr__(self, "lowpass_form", shape)
+        check_instance(self)
 
 
 def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",)):

@@ -56,7 +56,7 @@ was the default before: it erased a kerb's step, 100 % of its height).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -73,6 +73,7 @@ from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar, response_names
+from equiroad.options import check_field, check_instance
 
 __all__ = [
     "ESTIMATOR",
@@ -369,14 +370,12 @@ def kalman_smoother(
         # in band: wheel and body 0.015 mm with the smoother's own level, 0.129 mm with
         # the wheel's double integral; the body alone 0.017 mm)
         level = "measured" if names == ("accel_unsprung",) else "prior"
-    if level not in LEVELS:
-        raise InputError(f"must be {' or '.join(LEVELS)}, got {level!r}", "level")
+    level = check_field(KalmanOptions, "level", level)
     if level == "measured" and "accel_unsprung" not in names:
         raise InputError("needs the wheel acceleration (accel_unsprung) as a target", "level")
     if level == "measured" and highpass_hz is not None:
         raise InputError("applies to level=prior only (the measured level has none)", "highpass_hz")
-    if start not in STARTS:
-        raise InputError(f"must be {' or '.join(STARTS)}, got {start!r}", "start")
+    start = check_field(KalmanOptions, "start", start)
     levels, noise_estimated = noise_levels(noise, names, columns, fs)
     beta = 2 * np.pi * shaping_corner_hz
     f, l_vec, _ = augmented_model(model, beta)
@@ -509,37 +508,37 @@ class KalmanOptions:
         :func:`equiroad.reconstruct` sets it from the record's kind.
     """
 
-    noise: str | float | None = option(
-        None, "unit", 'noise RMS in the target\'s unit, or a share like "3%"; estimated'
+    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
+        None,
+        "unit",
+        'noise RMS in the target\'s unit, or a share like "3%"; estimated',
+        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
     )
-    shaping_corner_hz: float = option(SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model")
+    shaping_corner_hz: float = option(
+        SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model", above=0.0
+    )
     highpass_hz: float | None = option(
-        None, "Hz", "level=prior: a high-pass of its unobservable level; off"
+        None, "Hz", "level=prior: a high-pass of its unobservable level; off", above=0.0
     )
     level: str | None = option(
-        None, "", "measured (double integral, as inverse) or prior; measured for the wheel alone"
+        None,
+        "",
+        "measured (double integral, as inverse) or prior; measured for the wheel alone",
+        choices=LEVELS,
     )
     start: str | None = option(
-        None, "", "moving (unknown state) or rest; from the record kind by default"
+        None,
+        "",
+        "moving (unknown state) or rest; from the record kind by default",
+        choices=STARTS,
     )
 
     def __post_init__(self) -> None:
-        if not isinstance(self.noise, (Mapping, list, tuple)):
+        check_instance(self)
+        if self.noise is None or isinstance(self.noise, (str, int, float)):
             parse_noise(self.noise, np.ones(1))  # its form, before any file is read
-        if self.level is not None:
-            level = str(self.level).strip().lower()
-            if level not in LEVELS:
-                raise InputError(f"must be {' or '.join(LEVELS)}, got {self.level!r}", "level")
-            object.__setattr__(self, "level", level)
-            if level == "measured" and self.highpass_hz is not None:
-                raise InputError("applies to level=prior only", "highpass_hz")
-        elif self.highpass_hz is not None:
+        if self.highpass_hz is not None and self.level != "prior":
             raise InputError("applies to level=prior only", "highpass_hz")
-        if self.start is not None:
-            start = str(self.start).strip().lower()
-            if start not in STARTS:
-                raise InputError(f"must be {' or '.join(STARTS)}, got {self.start!r}", "start")
-            object.__setattr__(self, "start", start)
 
 
 def _run(accel, fs, model, options: KalmanOptions, progress, target=("accel_unsprung",)):

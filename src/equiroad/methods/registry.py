@@ -18,6 +18,7 @@ from typing import Any
 
 from equiroad._registry import Registry
 from equiroad.errors import InputError
+from equiroad.options import check_options, describe_option, option
 
 __all__ = [
     "BUILTIN_MODULES",
@@ -67,25 +68,6 @@ class UnknownOption(InputError):
 
 #: ``progress(samples_done, samples_total)``, called while a long estimator runs.
 ProgressCallback = Callable[[int, int], None]
-
-
-def option(default: Any, unit: str, help: str) -> Any:
-    """A field of an options dataclass with its unit and one line of help.
-
-    Parameters
-    ----------
-    default : object
-        The default value (immutable).
-    unit : str
-        SI unit of the value ("" for a name or a pure number).
-    help : str
-        One line for help texts and the README.
-
-    Returns
-    -------
-    dataclasses.Field
-    """
-    return dataclasses.field(default=default, metadata={"unit": unit, "help": help})
 
 
 @dataclass(frozen=True)
@@ -158,7 +140,7 @@ class Estimator:
         for name in given:
             if name not in valid:
                 raise UnknownOption(self.name, name, valid)
-        return self.options(**given)
+        return self.options(**check_options(self.options, given))
 
     def check_model(self, model: Any) -> None:
         """Refuse a model this estimator cannot use, naming the methods that can.
@@ -184,15 +166,7 @@ class Estimator:
             "summary": self.summary,
             "models": self.models,
             "targets": list(self.targets),
-            "options": [
-                {
-                    "name": f.name,
-                    "default": f.default,
-                    "unit": f.metadata.get("unit", ""),
-                    "help": f.metadata.get("help", ""),
-                }
-                for f in dataclasses.fields(self.options)
-            ],
+            "options": [describe_option(f) for f in dataclasses.fields(self.options)],
         }
 
 

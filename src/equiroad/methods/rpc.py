@@ -38,7 +38,7 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -59,6 +59,7 @@ from equiroad.methods.result import Reconstruction
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate
+from equiroad.options import check_field, check_instance
 
 __all__ = [
     "DEFAULT_HIGHPASS_HZ",
@@ -352,10 +353,9 @@ def iterative_rpc(
     if cutoff is None:
         raise InputError("method 'rpc' needs a cut-off", "highpass_hz")
     highpass_hz = cutoff
-    if not (0 < gain <= 1.5):
-        raise InputError(f"rpc gain must be in (0, 1.5], got {gain!r}")
-    if int(max_iterations) < 1:
-        raise InputError(f"max_iterations must be at least 1, got {max_iterations!r}")
+    gain = check_field(RpcOptions, "gain", gain)  # the options' one definition
+    max_iterations = check_field(RpcOptions, "max_iterations", max_iterations)
+    tolerance_pct = check_field(RpcOptions, "tolerance_pct", tolerance_pct)
     if simulator is None:
         model = QuarterCar.paper() if model is None else model
         if isinstance(model, (QuarterCar, NonlinearQuarterCar)):
@@ -368,9 +368,7 @@ def iterative_rpc(
             def simulator(h: np.ndarray) -> np.ndarray:
                 return simulate_model(model, h, fs)
 
-    update = str(update).strip().lower()
-    if update not in UPDATES:
-        raise InputError(f"must be {', '.join(UPDATES)}, got {update!r}", "update")
+    update = check_field(RpcOptions, "update", update)
     linear = _linear_part(model) if simulator is None or model is not None else None
     if update in ("auto", "model"):
         if linear is None:  # known only by simulation: a quarter car fitted to its FRF
@@ -455,20 +453,43 @@ class RpcOptions:
     """
 
     gain: float | None = option(
-        None, "1", "relaxation of the drive update, in (0, 1.5]; 1, or 0.5 for other targets"
+        None,
+        "1",
+        "relaxation of the drive update; 1, or 0.5 for other targets",
+        above=0.0,
+        maximum=1.5,
     )
-    max_iterations: int = option(20, "", "iterations at most")
-    tolerance_pct: float = option(0.02, "%", "stop at this RMS error, % of the target RMS")
-    highpass_hz: float = option(DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation")
-    lowpass_hz: float | None = option(None, "Hz", "upper regularisation; 100 Hz or fs / 4")
-    pad_s: float | None = option(None, "s", "padding each side; 4 / highpass_hz by default")
-    update: str = option("auto", "", "drive correction: model (causal inverse), frf, auto")
-    noise: str | float | None = option(
-        None, "unit", "other targets: each one's noise RMS (or a share), for their weights"
+    max_iterations: int = option(20, "", "iterations at most", minimum=1, maximum=10_000)
+    tolerance_pct: float = option(
+        0.02, "%", "stop at this RMS error, % of the target RMS", above=0.0, maximum=100.0
+    )
+    highpass_hz: float = option(
+        DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation", above=0.0
+    )
+    lowpass_hz: float | None = option(
+        None, "Hz", "upper regularisation; 100 Hz or fs / 4", above=0.0
+    )
+    pad_s: float | None = option(
+        None, "s", "padding each side; 4 / highpass_hz by default", minimum=0.0
+    )
+    update: str = option(
+        "auto", "", "drive correction: model (causal inverse), frf, auto", choices=UPDATES
+    )
+    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
+        None,
+        "unit",
+        "other targets: each one's noise RMS (or a share), for their weights",
+        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
     )
     start: str | None = option(
-        None, "", "other targets: moving (mid-drive) or rest; from the record kind"
+        None,
+        "",
+        "other targets: moving (mid-drive) or rest; from the record kind",
+        choices=("moving", "rest"),
     )
+
+    def __post_init__(self) -> None:
+        check_instance(self)
 
 
 def _run(accel, fs, model, options: RpcOptions, progress, target=("accel_unsprung",)):
@@ -496,8 +517,6 @@ def _run_targets(accel, fs, model, options: RpcOptions, target: tuple[str, ...])
     y = y[:, None] if y.ndim == 1 else y
     levels, _ = noise_levels(options.noise, target, [y[:, k] for k in range(y.shape[1])], fs)
     start = options.start or "moving"
-    if start not in ("moving", "rest"):
-        raise InputError(f"must be moving or rest, got {options.start!r}", "start")
     return target_rpc(
         y, fs, model, target, levels, moving=start == "moving",
         gain=TARGET_GAIN if options.gain is None else options.gain,

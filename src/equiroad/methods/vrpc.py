@@ -38,6 +38,7 @@ from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+from equiroad.options import check_instance
 
 __all__ = [
     "ESTIMATOR",
@@ -78,14 +79,16 @@ class VrpcOptions:
     kp: float = option(PAPER_KP, "1", "proportional gain on the twice-integrated error")
     ki: float = option(PAPER_KI, "1/s", "integral gain")
     kd: float = option(PAPER_KD, "s", "derivative gain")
-    dt: float = option(PAPER_DT_S, "s", "largest internal step of the loop")
-    loop: str = option("explicit", "", "explicit (the paper's) or implicit (kd unbounded)")
-    highpass_hz: float | None = option(None, "Hz", "drift-removal cut-off; off (the paper's)")
+    dt: float = option(PAPER_DT_S, "s", "largest internal step of the loop", above=0.0)
+    loop: str = option(
+        "explicit", "", "explicit (the paper's) or implicit (kd unbounded)", choices=LOOPS
+    )
+    highpass_hz: float | None = option(
+        None, "Hz", "drift-removal cut-off; off (the paper's)", above=0.0
+    )
 
     def __post_init__(self) -> None:
-        # checked when the options are made, before any file is read
-        check_gains(self.kp, self.ki, self.kd)
-        object.__setattr__(self, "loop", check_loop(self.loop))
+        check_instance(self)  # when the options are made, before any file is read
 
 
 def virtual_rpc(

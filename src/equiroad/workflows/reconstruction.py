@@ -108,7 +108,7 @@ class ChannelResult:
             used and its table (:func:`~equiroad.workflows.channels.model_summary`).
         """
         rec = self.reconstruction
-        out = {"channel": self.name} | rec.summary()
+        out: dict[str, Any] = {"channel": self.name} | rec.summary()
         out["model"] = model_summary(rec.model, self.table)
         error = self.resimulated_error_m_s2
         measured = out["rms_accel_measured_m_s2"]

@@ -1,0 +1,181 @@
+"""A batch's config file: its ``[reconstruct]`` table and the model it names.
+
+Every key has one definition (:func:`equiroad.options.option`), checked before any job
+runs, with the words the Python API and the command line use: the recording's keys in
+:class:`BatchSettings`, the conditioning's in
+:class:`~equiroad.methods.conditioning.Conditioning`, and the chosen method's in its
+options (:mod:`equiroad.methods.registry`). A bad value would otherwise fail in every
+job, or not at all (``columns = "accel_unsprung"`` was split into letters).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import tomllib
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from equiroad.errors import ConfigError, InputError
+from equiroad.methods.conditioning import Conditioning
+from equiroad.options import check_options, option
+
+__all__ = [
+    "RECORDING_KEYS",
+    "BatchSettings",
+    "load_config",
+]
+
+
+@dataclass(frozen=True)
+class BatchSettings:
+    """The ``[reconstruct]`` keys of a batch config besides the conditioning's
+    (``record``, ``keep_mean``, ``low_band_hz``) and the method's own options."""
+
+    method: str | None = option(
+        None, "", "the estimator; from its options and the model", accepts="a method name (text)"
+    )
+    columns: Sequence[str] | None = option(
+        None, "", "the channels to reconstruct", accepts="a list of channel names"
+    )
+    all: bool = option(False, "", "every wheel-acceleration channel")
+    units: str | None = option(
+        None, "", "the channels' unit, where the file has none", accepts="a unit (text)"
+    )
+    resample_hz: float | None = option(
+        None, "Hz", "one rate for channels on different rates", above=0.0
+    )
+    output_format: str = option(
+        "csv", "", "any writable format (equiroad formats)", accepts="a format name (text)"
+    )
+    model: str | None = option(
+        None, "", "a model file, relative to the config's folder", accepts="a file name (text)"
+    )
+    validate: str | Sequence[str] | None = option(
+        None,
+        "",
+        "responses to check against measured channels: name or name=column",
+        accepts="a list of channel names",
+    )
+    damage_slope: float = option(
+        5.0, "1", "Basquin slope of the validation's pseudo-damage ratio", above=0.0,
+        maximum=1e3,
+    )  # fmt: skip
+
+
+#: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
+RECORDING_KEYS: tuple[str, ...] = tuple(
+    f.name for f in dataclasses.fields(BatchSettings) + dataclasses.fields(Conditioning)
+)
+#: Options that are Virtual RPC's alone: without a ``method`` they choose it.
+_VRPC_KEYS = ("kp", "ki", "kd", "dt", "loop")
+
+
+def load_config(path: str | Path | None) -> tuple[dict, str]:
+    """Settings of a batch config file and a digest of its text (and of its model file).
+
+    ``settings["model"]``, when given, is resolved to an absolute path; a config with
+    model tables of its own has ``settings["model"]`` set to the config itself.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The config file (TOML); None gives the defaults and the digest of nothing.
+    """
+    if path is None:
+        return {}, hashlib.sha256(b"").hexdigest()
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(f"{p}: no such config file")
+    text = p.read_bytes()
+    try:
+        doc = tomllib.loads(text.decode("utf-8"))
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
+    table = doc.get("reconstruct", {})
+    if not isinstance(table, dict):
+        raise ConfigError(f"{p}: reconstruct must be a table ([reconstruct]), got {table!r}")
+    settings = dict(table)
+    _check(p, BatchSettings, settings)
+    _check(p, Conditioning, settings)
+    from equiroad.io.registry import writable_format_names
+
+    fmt = settings.get("output_format", "csv")
+    if fmt not in writable_format_names():
+        raise ConfigError(
+            f"{p}: [reconstruct]: output_format {fmt!r}: use {', '.join(writable_format_names())}"
+        )
+    settings["validate"] = _validate_setting(p, settings.get("validate"))
+    if settings["validate"] is None:
+        settings.pop("validate")
+    digest = hashlib.sha256(text)
+    if "model" in settings:
+        if "quarter_car" in doc:
+            raise ConfigError(f"{p}: [reconstruct]: 'model' and [quarter_car] tables: give one")
+        model = (p.parent / settings["model"]).resolve()
+        if not model.is_file():
+            raise ConfigError(f"{p}: [reconstruct]: model file {settings['model']!r} not found")
+        digest.update(model.read_bytes())
+        settings["model"] = str(model)
+    elif "quarter_car" in doc:
+        settings["model"] = str(p.resolve())
+    vehicle = None
+    if "model" in settings:
+        from equiroad.io.model_file import load_models
+
+        vehicle = load_models(settings["model"])["default"]  # validated now, not per job
+    from equiroad.methods.reconstruct import default_method
+    from equiroad.methods.registry import estimator, estimator_names
+
+    if "method" not in settings:  # vrpc's settings choose it; else the model's default
+        vrpc = any(k in settings for k in _VRPC_KEYS)
+        settings["method"] = "vrpc" if vrpc else default_method(vehicle)
+    method = settings["method"]
+    if method not in estimator_names():
+        raise ConfigError(
+            f"{p}: [reconstruct]: method {method!r}: use one of {', '.join(estimator_names())}"
+        )
+    allowed = RECORDING_KEYS + estimator(method).option_names()
+    unknown = [k for k in settings if k not in allowed]
+    if unknown:
+        raise ConfigError(
+            f"{p}: [reconstruct]: unknown key {unknown[0]!r} for method {method!r} "
+            f"(allowed: {', '.join(allowed)})"
+        )
+    _check(p, estimator(method).options, settings)
+    return settings, digest.hexdigest()
+
+
+def _check(p: Path, definitions: type, settings: dict) -> None:
+    """The keys of ``definitions`` in ``settings``, each checked against its definition,
+    then together (a dataclass's own rules: kalman's ``highpass_hz`` needs
+    ``level = "prior"``)."""
+    names = {f.name for f in dataclasses.fields(definitions)}
+    try:
+        given = check_options(definitions, {k: v for k, v in settings.items() if k in names})
+        definitions(**given)
+        settings.update(given)
+    except InputError as exc:
+        raise ConfigError(f"{p}: [reconstruct]: {exc}") from None
+
+
+def _validate_setting(p: Path, value: Any) -> dict[str, str] | None:
+    """``validate = ["accel_sprung", "tyre_force=FL_force"]`` as ``{response: column}``."""
+    if value is None:
+        return None
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
+    if isinstance(value, str):
+        value = [value]
+    out = {}
+    for entry in value:
+        name, _, column = entry.partition("=")
+        if name.strip() not in RESPONSE_NAMES:
+            raise ConfigError(
+                f"{p}: [reconstruct]: validate: unknown response {name.strip()!r} "
+                f"(choose from {', '.join(RESPONSE_NAMES)})"
+            )
+        out[name.strip()] = column.strip() or name.strip()
+    return out
