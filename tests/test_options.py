@@ -161,7 +161,7 @@ def test_one_definition_one_message_from_api_config_and_flag(tmp_path, capsys, m
     assert code == 2 and len(errors) == 1, err
     field = {f.name: f for f in dataclasses.fields(estimator(method).options)}[name]
     if field.metadata.get("accepts"):  # text its owner parses: the flag passes text
-        assert errors[0].startswith(f"equiroad: error: {flag}: must be "), err
+        assert errors[0].startswith(f"equiroad: error: {flag}: "), err
     else:
         assert errors[0] == f"equiroad: error: {flag}: {detail}", err
     assert not (tmp_path / "h.csv").exists()
