@@ -12,10 +12,15 @@ def estimator_table() -> str:
     """Markdown table of every registered estimator and its options."""
     from equiroad.methods.registry import describe_estimators
 
-    lines = ["| method | what it is | models | options (default, unit) |", "|---|---|---|---|"]
+    lines = [
+        "| method | what it is | models | options (default, unit: what it accepts) |",
+        "|---|---|---|---|",
+    ]
     for e in describe_estimators():
         options = "; ".join(
-            f"`{o['name']}` = {o['default']!r}" + (f" {o['unit']}" if o["unit"] else "")
+            f"`{o['name']}` = {o['default']!r}"
+            + (f" {o['unit']}" if o["unit"] else "")
+            + (f": {o['accepts']}" if o["range"] or o["choices"] else "")
             for o in e["options"]
         )
         lines.append(f"| `{e['name']}` | {e['summary']} | {e['models']} | {options} |")

@@ -31,4 +31,5 @@ def methods(as_json: JsonOption = False) -> None:
             unit = f" [{opt['unit']}]" if opt["unit"] else ""
             typer.echo(
                 f"  {opt['name']:<18} {flag:<14} default {opt['default']!r}{unit}: {opt['help']}"
+                f" ({opt['accepts']})"
             )
