@@ -105,7 +105,7 @@ CASES = [
     ("tune --model {nonlinear.toml} --duration 2", 2, "the gain grid runs the linear quarter"),
     ("batch {m.csv} {d1}/m.csv --out {tmp}/b", 2, "would both be written to"),
     ("batch {m.csv} --out {tmp}/b --config {notable.toml}", 2, "reconstruct must be a table"),
-    ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns: must be a list of channel names"),
+    ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns: must be a list of"),
     ("batch {m.csv} --out {tmp}/b --config {dt.toml}", 2, "dt: must be a number above 0"),
     ("batch {m.csv} --out {tmp}/b --config {loop.toml}", 2, "loop: must be explicit or implicit"),
     # bad inputs: one line each

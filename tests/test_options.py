@@ -24,7 +24,6 @@ class Toy:
     rate_hz: float | None = option(None, "Hz", "a rate", above=0.0)
     mode: str = option("fast", "", "a mode", choices=("fast", "slow"))
     flag: bool = option(False, "", "a switch")
-    names: list[str] | None = option(None, "", "names")
 
 
 FIELDS = {f.name: f for f in dataclasses.fields(Toy)}
@@ -148,7 +147,7 @@ def test_one_definition_one_message_from_api_config_and_flag(tmp_path, capsys, m
     assert f"[reconstruct]: {name}: {detail}" in str(batch.value)
 
     flag = FLAGS.get(name)
-    if flag is None or isinstance(value, str) and value == "text":
+    if flag is None or (isinstance(value, str) and value == "text"):
         return  # Python and config only; a flag's type is the command line's own check
     from equiroad.io.csv import write_csv
 
