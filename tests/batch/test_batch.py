@@ -228,3 +228,46 @@ def test_batch_carries_the_held_out_check_into_the_summary(tmp_path):
     config.write_text('[reconstruct]\nvalidate = ["body"]\n')
     with pytest.raises(equiroad.ConfigError, match="validate: unknown response 'body'"):
         run_batch([src], tmp_path / "out2", config)
+
+
+def test_a_foreign_file_with_an_outputs_name_is_kept(capsys, files, tmp_path):
+    """In a folder of ours, a file with an output's name that equiroad did not write
+    (no record beside it) is that job's error and stays as it was; --force replaces it."""
+    out, config = tmp_path / "out", tmp_path / "batch.toml"
+    config.write_text(CONFIG.format(fmt="csv"))
+    args = ["batch", str(files[0]), str(files[1]), "--out", str(out), "--json", "--config",
+            str(config)]  # fmt: skip
+    assert main(args) == 0
+    capsys.readouterr()
+    foreign = out / "run1_excitation.csv"
+    (out / "run1_excitation.csv.json").unlink()
+    foreign.write_text("someone else's\n")
+    assert main(args) == 0  # one of two failed (exit policy: issue 17)
+    statuses = [f["status"] for f in json.loads(capsys.readouterr().out)["files"]]
+    assert statuses[0] == "skipped (up to date)"
+    assert statuses[1].startswith("error:") and "did not write" in statuses[1]
+    assert "--force" in statuses[1]
+    assert foreign.read_text() == "someone else's\n"
+    assert main([*args, "--force"]) == 0
+    statuses = [f["status"] for f in json.loads(capsys.readouterr().out)["files"]]
+    assert statuses == ["skipped (up to date)", "ok"]
+    assert "excitation_FL" in read_recording(foreign).names()
+
+
+def test_an_output_killed_before_its_final_record_is_still_ours(capsys, files, tmp_path):
+    """The record is written, marked pending, before the output: a kill between the
+    output's rename and the final record leaves an output that is known as ours, and
+    the next run redoes that job instead of refusing or skipping it."""
+    out, config = tmp_path / "out", tmp_path / "batch.toml"
+    config.write_text(CONFIG.format(fmt="csv"))
+    args = ["batch", str(files[0]), "--out", str(out), "--json", "--config", str(config)]
+    assert main(args) == 0
+    capsys.readouterr()
+    record = out / "run0_excitation.csv.json"
+    done = json.loads(record.read_text())
+    record.write_text(json.dumps({k: done[k] for k in ("input_digest", "config_digest")}
+                                 | {"pending": True}))  # fmt: skip
+    assert main(args) == 0
+    statuses = [f["status"] for f in json.loads(capsys.readouterr().out)["files"]]
+    assert statuses == ["ok"]
+    assert "pending" not in json.loads(record.read_text())

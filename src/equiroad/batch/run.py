@@ -91,7 +91,7 @@ def run_job(job: dict) -> dict:
         ``input``, ``output``, ``settings``, ``config``, ``config_digest``, ``report``,
         ``speed_m_s``, ``command_line``: paths and settings, never arrays.
     """
-    from equiroad.io.atomic import atomic_write
+    from equiroad.io.atomic import atomic_write, write_json
     from equiroad.io.model_file import load_models
     from equiroad.io.results import write_reconstructions
     from equiroad.models.quarter_car import QuarterCar
@@ -109,12 +109,18 @@ def run_job(job: dict) -> dict:
         return base | {"status": f"error: {source}: cannot read ({exc.strerror})", "channels": []}
     report = Path(job["report"]) if job.get("report") else None
     report_done = report is None or (report / "index.html").is_file()
+    if out.exists() and not record.exists() and not job.get("overwrite"):
+        # every output of ours has its record (written before the output, see below):
+        # this file is someone else's
+        foreign = f"{out}: a file equiroad did not write has this output's name"
+        return base | {"status": f"error: {foreign} (--force replaces it)", "channels": []}
     if out.exists() and record.exists() and report_done:
         try:
             done = json.loads(record.read_text())
         except (OSError, json.JSONDecodeError):
             done = {}
-        if done.get("input_digest") == digest and done.get("config_digest") == job["config_digest"]:
+        current = done.get("input_digest") == digest and not done.get("pending")
+        if current and done.get("config_digest") == job["config_digest"]:
             return base | {"status": "skipped (up to date)", "channels": done.get("channels", [])}
     settings = dict(job["settings"])
     model_file = settings.pop("model", None)
@@ -138,6 +144,10 @@ def run_job(job: dict) -> dict:
         )  # fmt: skip
         results = list(done.channels)
         named = [(r.name, r.reconstruction) for r in results]
+        # the record first, marked pending: killed after the output is renamed into
+        # place and before the final record, the output is still known as ours
+        write_json(record, {"input_digest": digest, "config_digest": job["config_digest"],
+                            "pending": True})  # fmt: skip
         write_reconstructions(out, named, done.time, fmt, overwrite=True, suffix_always=True)
         if report is not None:
             _write_report(job, source, report, results)
@@ -224,6 +234,7 @@ def run_batch(
     report_dir: Path | None = None,
     speed_m_s: float | None = None,
     command_line: str | None = None,
+    overwrite: bool = False,
 ) -> list[dict]:
     """Run every input as a job; return the per-file results in input order.
 
@@ -249,10 +260,12 @@ def run_batch(
         Vehicle speed for the reports' PSDs over cycles/m.
     command_line : str, optional
         The command line recorded in the reports.
+    overwrite : bool
+        Replace a file equiroad did not write that has an output's name.
     """
     return _run_jobs(
         inputs, out_dir, config, load_config(config), executor, progress, report_dir,
-        speed_m_s, command_line,
+        speed_m_s, command_line, overwrite,
     )  # fmt: skip
 
 
@@ -266,6 +279,7 @@ def _run_jobs(
     report_dir: Path | None,
     speed_m_s: float | None,
     command_line: str | None,
+    overwrite: bool = False,
 ) -> list[dict]:
     """:func:`run_batch` with the config already read (``load_config``'s result)."""
     from equiroad.executors import open_executor
@@ -285,6 +299,7 @@ def _run_jobs(
                 "report": str(Path(report_dir) / Path(path).stem) if report_dir else None,
                 "speed_m_s": speed_m_s,
                 "command_line": command_line,
+                "overwrite": overwrite,
             }
         )
     results: list[dict | None] = [None] * len(jobs)
@@ -389,6 +404,7 @@ def batch_to(
     report_dir: Path | None = None,
     speed_m_s: float | None = None,
     command_line: str | None = None,
+    overwrite: bool = False,
 ) -> dict:
     """Run a batch into ``out_dir``: outputs, ``summary.csv`` and the report pages.
 
@@ -410,6 +426,10 @@ def batch_to(
         Vehicle speed for the reports' PSDs over cycles/m.
     command_line : str, optional
         The command line to record in the reports.
+    overwrite : bool
+        Replace files equiroad did not write that have an output's name, in a folder
+        that holds others' files (``--force``); without it such a file is that job's
+        error and stays as it was.
 
     Returns
     -------
@@ -420,7 +440,7 @@ def batch_to(
     from equiroad.io.atomic import check_output_dir, make_output_dir
     from equiroad.workflows.reconstruction import check_speed
 
-    check_output_dir(out_dir, "--out")
+    check_output_dir(out_dir, "--out", overwrite=overwrite)
     check_speed(speed_m_s)
     if report_dir is not None:
         from equiroad.report.pages import check_report_dir
@@ -433,7 +453,7 @@ def batch_to(
         Path(report_dir).mkdir(exist_ok=True)
     results = _run_jobs(
         inputs, Path(out_dir), config, loaded, executor, progress, report_dir, speed_m_s,
-        command_line,
+        command_line, overwrite,
     )  # fmt: skip
     rows = summary_rows(results)
     summary = write_summary_csv(Path(out_dir) / "summary.csv", rows)

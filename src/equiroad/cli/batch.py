@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    ForceOption,
     JsonOption,
     ReportOption,
     SpeedOption,
@@ -41,6 +42,7 @@ def batch(
     ] = None,
     report: ReportOption = None,
     speed: SpeedOption = None,
+    force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """Reconstruct many recordings: progress, summary table, resumable, bad files skipped."""
@@ -62,7 +64,7 @@ def batch(
         done = batch_to(
             inputs, out, config, executor=pool,
             progress=lambda k, total: update("batch", k, total),
-            report_dir=report, speed_m_s=speed, command_line=command_line,
+            report_dir=report, speed_m_s=speed, command_line=command_line, overwrite=force,
         )  # fmt: skip
     results, rows, failed, index = done["files"], done["rows"], done["failed"], done["report"]
     if as_json:
