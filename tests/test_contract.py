@@ -27,6 +27,9 @@ def _files(folder):
     for root, _, names in os.walk(folder):
         for name in names:
             path = os.path.join(root, name)
+            if os.path.islink(path):
+                out[path] = f"link to {os.readlink(path)}"  # perhaps to nowhere
+                continue
             if not stat.S_ISREG(os.stat(path).st_mode):
                 out[path] = "not a regular file"  # a FIFO: opening it would wait
                 continue
@@ -133,6 +136,7 @@ CASES = [
     ("reconstruct {m.csv} -o {tmp}/h.csv --method vrpc --dt 1e-9", 2, "steps per"),
     ("reconstruct {m.csv} -o {tmp}/h.csv --speed 10 --profile-out {tmp}/p.xyz", 2, ".csv, .crg"),
     ("survey {m.csv} -o {tmp}/s.csv", 2, "give one speed"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --speed-file {road.csv}", 2, "give it too"),
     ("drive {profile.csv} -o {tmp}/d.csv", 2, "give one speed"),
     # writes the file system refuses
     ("reconstruct {m.csv} -o /proc/equiroad-test.csv", 2, "cannot write"),

@@ -190,7 +190,7 @@ def test_bad_outputs_and_options(capsys, measured_csv, tmp_path):
         ),
         (
             ["-o", str(tmp_path / "x.csv"), "--dt", "-1", "--method", "vrpc"],
-            "internal step dt must be a positive",
+            "--dt: must be a number above 0, got -1.0",
         ),
         (
             ["-o", str(tmp_path / "x.csv"), "--dt", "1e-4", "--method", "inverse"],

@@ -131,3 +131,20 @@ def test_study_noise_json(capsys, tmp_path):
 def test_study_noise_unknown_estimator(capsys):
     code, _, err = run(capsys, "study", "noise", "--estimators", "magic")
     assert code == 2 and "--estimators: unknown 'magic'" in err
+
+
+def test_a_synthesised_profile_as_opencrg_and_adams_gives_the_csvs_iri(tmp_path, capsys):
+    """``road -o`` writes a profile as .csv, .crg or .rdf; ``iri`` and ``classify`` read
+    all three, and the three IRIs agree (each format keeps full precision)."""
+    common = ["road", "--iso-class", "C", "--length", "200", "--spacing", "0.05", "--seed", "3"]
+    iri = {}
+    for suffix in (".csv", ".crg", ".rdf"):
+        path = tmp_path / f"r{suffix}"
+        assert main([*common, "-o", str(path)]) == 0
+        capsys.readouterr()
+        assert main(["iri", str(path), "--json"]) == 0
+        iri[suffix] = json.loads(capsys.readouterr().out)["iri"]
+        assert main(["classify", str(path), "--json"]) == 0
+        assert json.loads(capsys.readouterr().out)["class"] == "C"
+    assert iri[".crg"] == pytest.approx(iri[".csv"], rel=1e-9)
+    assert iri[".rdf"] == pytest.approx(iri[".csv"], rel=1e-6)  # text in 8 digits

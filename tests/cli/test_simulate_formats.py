@@ -71,4 +71,4 @@ def test_road_writes_an_excitation_in_any_format_and_a_profile_as_csv(capsys, tm
     capsys.readouterr()
     profile = ["road", "--iso-class", "B", "--length", "100", "--spacing", "0.1"]
     assert main([*profile, "-o", str(tmp_path / "p.mat")]) == 2
-    assert "written as csv" in capsys.readouterr().err
+    assert "is written as .csv" in capsys.readouterr().err

@@ -46,3 +46,29 @@ def test_errors_name_file_and_key(tmp_path, text, message):
 def test_missing_file(tmp_path):
     with pytest.raises(ConfigError, match="no such model file"):
         load_model(tmp_path / "none.toml")
+
+
+def test_a_one_model_command_checks_and_names_the_channel_tables(tmp_path):
+    """``load_model`` (simulate, verify, tune) checks every table, and says which channel
+    tables it does not use; a bad one is an error even there."""
+    import warnings
+
+    from equiroad.errors import ConfigError, InputWarning
+    from equiroad.io.model_file import load_model
+
+    text = (
+        "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
+        "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
+    )
+    path = tmp_path / "car.toml"
+    path.write_text(text + "[quarter_car.FL]\nsprung_mass = 450.0\n")
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        model = load_model(path)
+    assert model.sprung_mass == 400.0
+    assert [w.category for w in caught] == [InputWarning] and "(FL)" in str(caught[0].message)
+    path.write_text(text + "[quarter_car.FL]\nsprung_mass = -1.0\n")
+    with pytest.raises(
+        ConfigError, match=r"\[quarter_car.FL\]: key 'sprung_mass' must be positive"
+    ):
+        load_model(path)

@@ -84,9 +84,7 @@ def estimator_options(method: str, given: dict[str, Any], gains: Path | None) ->
     if "kp" in valid:
         from equiroad.io.gains_file import resolve_gains
 
-        chosen |= resolve_gains(
-            chosen.pop("gains", None), *(chosen.get(k) for k in _VRPC_FLAGS[:4])
-        )
+        chosen |= resolve_gains(chosen.pop("gains", None), *(chosen.get(k) for k in _VRPC_FLAGS))
     return chosen
 
 
@@ -296,6 +294,10 @@ def reconstruct(
         raise InputError(f"{speed_given[1]}: give one speed, not {' and '.join(speed_given)}")
     if wheelbase is not None and profile_out is None:
         raise InputError("--wheelbase: checks the tracks of --profile-out; give it too")
+    if speed_file is not None and profile_out is None:
+        raise InputError("--speed-file: maps the result onto distance for --profile-out; "
+                         "give it too (--speed alone sets the report's spatial PSD)")  # fmt: skip
+    speed_history = None
     if profile_out is not None:
         if not speed_given:
             raise InputError("--profile-out: needs a speed (--speed, --speed-channel or "
@@ -306,6 +308,10 @@ def reconstruct(
             raise InputError(f"--profile-out {profile_out}: a profile is written as "
                              f"{', '.join(PROFILE_SUFFIXES)}")  # fmt: skip
         check_output_path(profile_out, overwrite=force, inputs=(measured, output))
+        if speed_file is not None:  # read before the work: a bad file must cost nothing
+            from equiroad.workflows.profiles import read_speed_file
+
+            speed_history = read_speed_file(speed_file)
     check_taper(taper)
     if report is not None:
         from equiroad.report.pages import check_report_dir
@@ -328,7 +334,7 @@ def reconstruct(
         raise typer.Exit(1)
     # the profiles before any file is written: a bad speed channel must leave nothing
     profiles = None if profile_out is None else _profiles(
-        result, speed, speed_file, spacing, low_speed, speed_channel, deenvelope
+        result, speed, speed_file, speed_history, spacing, low_speed, speed_channel, deenvelope
     )  # fmt: skip
     axles = None if profiles is None or wheelbase is None else _axles(profiles, wheelbase)
     result.save(output, overwrite=force, taper_s=taper)
@@ -490,13 +496,14 @@ def _report_failures(result: Any, allowed: bool) -> bool:
     return implausible
 
 
-def _profiles(result, speed, speed_file, spacing, low_speed, speed_channel, deenvelope) -> dict:
+def _profiles(
+    result, speed, speed_file, speed_history, spacing, low_speed, speed_channel, deenvelope
+) -> dict:
     """--profile-out: every channel's excitation over distance, on one grid."""
     from equiroad.methods.profile import to_profile
-    from equiroad.workflows.profiles import read_speed_file
 
-    if speed_file is not None:
-        t, v = read_speed_file(speed_file)
+    if speed_history is not None:
+        t, v = speed_history
         track: Any = (t - result.time[0], v)
         name = f"--speed-file {speed_file}"
     elif speed is not None:

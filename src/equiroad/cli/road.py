@@ -33,7 +33,7 @@ def road(
         typer.Option(
             "-o",
             "--output",
-            help=output_help("A profile is csv; an excitation any format."),
+            help=output_help("A profile is .csv, .crg or .rdf; an excitation any format."),
         ),
     ],
     iso_class: Annotated[

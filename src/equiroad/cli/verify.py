@@ -140,7 +140,7 @@ def verify(
     from equiroad.methods.vrpc_common import check_loop
     from equiroad.workflows.verification import verify_to
 
-    chosen = resolve_gains(gains, kp, ki, kd, loop)
+    chosen = resolve_gains(gains, kp, ki, kd, loop, dt)
     noise_pct = 0.0
     if old_noise is not None:
         deprecated("verify --noise PCT", "--add-noise PCT")
@@ -151,7 +151,7 @@ def verify(
     with progress_bar() as update:
         summary = verify_to(
             vehicle, chosen["kp"], chosen["ki"], chosen["kd"],
-            PAPER_DT_S if dt is None else dt, fs, check_loop(chosen["loop"]), noise_pct, out,
+            chosen.get("dt", PAPER_DT_S), fs, check_loop(chosen["loop"]), noise_pct, out,
             report, model, progress=update,
         )  # fmt: skip
     if as_json:

@@ -37,7 +37,8 @@ def write_gains(path: str | Path, gains: dict, overwrite: bool = False) -> Path:
 
 
 def load_gains(path: str | Path) -> dict:
-    """Read a gains file; return ``{"kp", "ki", "kd"}`` and ``"loop"`` when present.
+    """Read a gains file; return ``{"kp", "ki", "kd"}``, and ``"loop"`` and ``"dt"`` (the
+    step the gains were tuned at, s) when present.
 
     Parameters
     ----------
@@ -72,6 +73,14 @@ def load_gains(path: str | Path) -> dict:
         if not math.isfinite(value):
             raise ConfigError(f"{p}: key {key!r} must be finite, got {value!r}")
         out[key] = float(value)
+    dt = doc.get("dt")
+    if dt is not None:  # the step the gains were tuned at: an explicit loop's depend on it
+        if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt):
+            raise ConfigError(f"{p}: key 'dt' must be a step in s, got {str(dt)[:40]!r}")
+        if not 0 < dt <= 1.0:
+            raise ConfigError(f"{p}: key 'dt' must be a step in s above 0 and at most 1, "
+                              f"got {dt!r}")  # fmt: skip
+        out["dt"] = float(dt)
     loop = doc.get("loop")
     if loop is not None:
         if loop not in LOOPS:
@@ -86,8 +95,10 @@ def resolve_gains(
     ki: float | None = None,
     kd: float | None = None,
     loop: str | None = None,
+    dt: float | None = None,
 ) -> dict:
-    """Virtual RPC gains and loop: each value given, else the gains file's, else the paper's.
+    """Virtual RPC gains, loop and step: each value given, else the gains file's, else the
+    paper's (the step only when given or in the file).
 
     Parameters
     ----------
@@ -97,15 +108,17 @@ def resolve_gains(
         Gains that win over the file's.
     loop : str, optional
         ``"explicit"`` or ``"implicit"`` (case-insensitive), winning over the file's.
+    dt : float, optional
+        The loop's step (s), winning over the file's.
 
     Returns
     -------
     dict
-        ``{"kp", "ki", "kd", "loop"}``; the loop is not validated here (the estimator
-        does it).
+        ``{"kp", "ki", "kd", "loop"}`` and ``"dt"`` when given or in the file; the loop
+        and step are not validated here (the estimator does it).
     """
     base = {"kp": PAPER_KP, "ki": PAPER_KI, "kd": PAPER_KD, "loop": "explicit"}
     if path is not None:
         base |= load_gains(path)
-    given = {"kp": kp, "ki": ki, "kd": kd, "loop": loop}
+    given = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt}
     return base | {k: v for k, v in given.items() if v is not None}

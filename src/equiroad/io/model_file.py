@@ -113,16 +113,28 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     path : str or Path
         The model file (TOML).
 
+    Channel tables (``[quarter_car.FL]``) are checked as :func:`load_models` checks them,
+    and a warning says they are not used: a one-model command takes ``[quarter_car]``.
+
     Raises
     ------
     ConfigError
         Naming the file and key for a missing file, a TOML syntax error, a missing
-        table, or any bad key (see :meth:`QuarterCar.from_mapping`).
+        table, or any bad key (see :meth:`QuarterCar.from_mapping`), in any table.
     """
-    p = Path(path)
-    doc = _document(p)
-    shared, _ = _split(p, doc)
-    return _build(p, doc, shared, "[quarter_car]")
+    models = load_models(path)
+    extra = [name for name in models if name != "default"]
+    if extra:
+        import warnings
+
+        from equiroad.errors import InputWarning
+
+        warnings.warn(
+            f"{path}: one model is used, [quarter_car]; the channel tables "
+            f"({', '.join(extra)}) are for per-channel commands (reconstruct, batch)",
+            InputWarning, stacklevel=2,
+        )  # fmt: skip
+    return models["default"]
 
 
 def load_model_or_default(path: str | Path | None) -> QuarterCar | NonlinearQuarterCar:

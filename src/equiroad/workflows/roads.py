@@ -12,7 +12,7 @@ from equiroad.errors import InputError
 from equiroad.io.atomic import check_output_path
 from equiroad.io.csv import write_csv
 from equiroad.io.formats import format_of, write_recording
-from equiroad.io.profile import read_series
+from equiroad.io.profile import Series, read_series
 from equiroad.io.recording import Channel, Recording
 
 __all__ = ["IMPLAUSIBLE_IRI_M_KM", "classify_file", "drive_file", "iri_file", "parse_band",
@@ -60,7 +60,8 @@ def synthesise_road(
     Parameters
     ----------
     output : str or Path
-        A profile (distance, elevation) is written as CSV; an excitation in any format.
+        A profile (distance, elevation) is written as .csv, .crg (OpenCRG) or .rdf
+        (Adams road); an excitation in any format.
     iso_class : str, optional
         ISO 8608 class A-H; give this or ``gd_n0``.
     gd_n0 : float, optional
@@ -91,7 +92,9 @@ def synthesise_road(
     gd = gd_of_class(iso_class) if iso_class is not None else float(gd_n0)  # type: ignore[arg-type]
     temporal = [speed_m_s, duration_s, fs]
     spatial = [length_m, spacing_m]
-    out_format = format_of(output)
+    suffix = Path(output).suffix.lower()
+    profile = length_m is not None and spacing_m is not None and temporal == [None] * 3
+    out_format = "csv" if profile and suffix in (".crg", ".rdf") else format_of(output)
     columns: dict[str, np.ndarray]
     if (
         speed_m_s is not None
@@ -102,9 +105,10 @@ def synthesise_road(
         check_output_path(output, overwrite=overwrite)
         t, h = road_excitation(speed_m_s, duration_s, fs, gd, waviness, band, seed, envelope_m)
         columns = {"time": t, "excitation": h}
-    elif length_m is not None and spacing_m is not None and temporal == [None] * 3:
+    elif profile:
         if out_format != "csv":
-            raise InputError(f"{output}: a profile (distance, elevation) is written as csv")
+            raise InputError(f"{output}: a profile (distance, elevation) is written as "
+                             f".csv, .crg (OpenCRG) or .rdf (Adams road)")  # fmt: skip
         check_output_path(output, overwrite=overwrite)
         x, z = road_profile(length_m, spacing_m, gd, waviness, band, seed)
         if envelope_m:
@@ -115,7 +119,19 @@ def synthesise_road(
             "give --speed, --duration and --fs (an excitation) or --length and --spacing "
             "(a profile)"
         )
-    if out_format == "csv":
+    if suffix in (".crg", ".rdf") and profile:
+        comment = f"ISO 8608 road, Gd(n0) = {gd:.4g} m^3, synthesised by equiroad"
+        if suffix == ".crg":
+            from equiroad.io.opencrg import write_crg
+
+            write_crg(output, float(spacing_m), {0.0: columns["elevation"]},  # type: ignore[arg-type]
+                      overwrite=overwrite, comments=(comment,))  # fmt: skip
+        else:
+            from equiroad.io.rdf import write_rdf
+
+            write_rdf(output, columns["distance"], columns["elevation"], overwrite=overwrite,
+                      comment=comment)  # fmt: skip
+    elif out_format == "csv":
         write_csv(output, columns, overwrite=overwrite)
     else:
         channel = Channel("excitation", columns["excitation"], float(fs or 0.0), "m")
@@ -158,7 +174,7 @@ def classify_file(
 
     if figure is not None:
         check_output_path(figure, overwrite=overwrite, inputs=(path,))
-    series = read_series(path)
+    series = _read_profile_or_excitation(path)
     if series.kind == "excitation":
         if speed_m_s is None:
             raise InputError(f"{path}: an excitation (time, excitation) needs --speed")
@@ -197,7 +213,7 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
     """
     from equiroad.road.iri import international_roughness_index
 
-    series = read_series(path)
+    series = _read_profile_or_excitation(path)
     if series.kind != "profile":
         raise InputError(f"{path}: the IRI needs a profile (distance, elevation)")
     with warnings.catch_warnings(record=True) as caught:
@@ -282,6 +298,17 @@ def drive_file(
         "envelope_m": envelope_m,
         "envelope": envelope if envelope_m else None,
     }
+
+
+def _read_profile_or_excitation(path: str | Path) -> Series:
+    """A profile or excitation text file, or a road file's (centre or left) track."""
+    if Path(path).suffix.lower() in (".crg", ".rdf"):
+        from equiroad.io.inputs import check_input_file
+
+        check_input_file(path)
+        distance, elevation = read_road(path)
+        return Series("profile", distance, elevation, Path(path))
+    return read_series(path)
 
 
 def read_road(
