@@ -106,6 +106,7 @@ def synthesise_road(
         t, h = road_excitation(speed_m_s, duration_s, fs, gd, waviness, band, seed, envelope_m)
         columns = {"time": t, "excitation": h}
     elif profile:
+        assert length_m is not None and spacing_m is not None  # what ``profile`` says
         if out_format != "csv":
             raise InputError(f"{output}: a profile (distance, elevation) is written as "
                              f".csv, .crg (OpenCRG) or .rdf (Adams road)")  # fmt: skip
@@ -124,7 +125,7 @@ def synthesise_road(
         if suffix == ".crg":
             from equiroad.io.opencrg import write_crg
 
-            write_crg(output, float(spacing_m), {0.0: columns["elevation"]},  # type: ignore[arg-type]
+            write_crg(output, float(spacing_m or 0.0), {0.0: columns["elevation"]},
                       overwrite=overwrite, comments=(comment,))  # fmt: skip
         else:
             from equiroad.io.rdf import write_rdf
