@@ -18,9 +18,11 @@ BLOCK, RECORD, KEY = 512, 128, 32
 
 
 def build(path, records, channels, per_frame, per_group, kind="<i2", scales=None,
-          cut_last=False):  # fmt: skip
+          cut_last=False, encoding="latin-1", count_padding=False):  # fmt: skip
     """An RPC III file: the three leading records, then ``records`` in order, then the data
-    demultiplexed by group (each group: every channel's PTS_PER_GROUP points in turn)."""
+    demultiplexed by group (each group: every channel's PTS_PER_GROUP points in turn).
+    ``encoding``: the code page of the values; ``count_padding``: NUM_PARAMS counts the
+    empty records that fill the last header block, as some writers count them."""
     n = max(c.size for c in channels)
     frames = -(-n // per_frame)
     points = frames * per_frame
@@ -28,11 +30,13 @@ def build(path, records, channels, per_frame, per_group, kind="<i2", scales=None
     body = [*records, ("FRAMES", str(frames))]
     count = len(body) + 3
     blocks = -(-count // 4)
+    if count_padding:
+        count = 4 * blocks
     head = [("FORMAT", "BINARY"), ("NUM_HEADER_BLOCKS", str(blocks)), ("NUM_PARAMS", str(count))]
     header = bytearray(blocks * BLOCK)
     for i, (key, value) in enumerate(head + body):
         header[i * RECORD : i * RECORD + len(key)] = key.encode()
-        raw = value.encode("latin-1")
+        raw = value.encode(encoding)
         header[i * RECORD + KEY : i * RECORD + KEY + len(raw)] = raw
     scales = scales or [1.0] * len(channels)
     padded = np.zeros((len(channels), groups * per_group))
@@ -198,3 +202,26 @@ def test_info_shows_the_header_keys(tmp_path, capsys):
     assert main(["info", str(path)]) == 0
     text = capsys.readouterr().out
     assert "file header:" in text and "NCODE_STATS" in text
+
+
+def test_padding_records_counted_in_num_params_and_windows_text(tmp_path):
+    """Two layouts of Windows tools: NUM_PARAMS counting the empty records that fill the
+    last 512-byte block (a public reader skips empty records for this reason), and
+    descriptions in code page 1252 (an en dash and an umlaut; m/s² is the same byte in
+    1252 and Latin-1)."""
+    fs = 512.0
+    values = [np.sin(np.arange(1024) / 40.0), np.cos(np.arange(1024) / 25.0)]
+    records = [("CHANNELS", "2"), ("DELTA_T", repr(1 / fs)), ("PTS_PER_FRAME", "128"),
+               ("PTS_PER_GROUP", "256"), ("DATA_TYPE", "FLOATING_POINT"),
+               ("DESC.CHAN_1", "Radträger – vorne links"), ("UNITS.CHAN_1", "m/s²"),
+               ("DESC.CHAN_2", "Radträger – vorne rechts"), ("UNITS.CHAN_2", "m/s²")]  # fmt: skip
+    path = build(tmp_path / "win.rsp", records, values, 128, 256, kind="<f4",
+                 encoding="cp1252", count_padding=True)  # fmt: skip
+    assert path.read_bytes()[2 * RECORD + KEY : 2 * RECORD + KEY + 2] == b"16"  # 4 x 4 records
+    rec = read_rpc3(path)
+    assert rec.names() == ["Radträger – vorne links", "Radträger – vorne rechts"]
+    assert [c.unit for c in rec.channels] == ["m/s²", "m/s²"]
+    for channel, expected in zip(rec.channels, values, strict=True):
+        assert_allclose(channel.values, expected, rtol=1e-6, atol=1e-7)
+    write_rpc3(tmp_path / "back.rsp", rec)  # and back, in the same code page
+    assert read_rpc3(tmp_path / "back.rsp").names() == rec.names()

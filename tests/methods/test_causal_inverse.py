@@ -121,7 +121,7 @@ def test_through_reconstruct_and_the_registry():
     assert rec.parameters["form"] == "causal"
     assert_allclose(rec.excitation, causal_inverse(accel, fs).excitation)
     assert equiroad.reconstruct(accel, fs).parameters["form"] == "causal"  # the default
-    with pytest.raises(equiroad.InputError, match="form: must be spectral or causal"):
+    with pytest.raises(equiroad.InputError, match="form: must be causal or spectral"):
         equiroad.reconstruct(accel, fs, method="inverse", form="magic")
 
 

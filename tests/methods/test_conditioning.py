@@ -214,11 +214,11 @@ def test_conditioning_settings_and_errors():
     assert Conditioning(record="from-rest", low_band_hz="0.3").low_band_hz == 0.3
     assert Conditioning(low_band_hz="off").low_band_hz is None
     assert Conditioning.as_measured().is_identity
-    with pytest.raises(InputError, match="record: must be mid-drive, from-rest, event"):
+    with pytest.raises(InputError, match="record: must be mid-drive, from-rest or event"):
         Conditioning(record="parked")
     with pytest.raises(InputError, match="low_band_hz: must be a frequency in Hz"):
         Conditioning(low_band_hz="low")
-    with pytest.raises(InputError, match="low_band_hz: must be a positive frequency"):
+    with pytest.raises(InputError, match="low_band_hz: must be a frequency in Hz above 0"):
         Conditioning(low_band_hz=-0.2)
 
 

@@ -186,5 +186,5 @@ def test_rpc_corrected_by_the_model_converges_on_a_nonlinear_car():
     rec = iterative_rpc(accel, fs, car)
     assert rec.details["converged"] and rec.details["iterations"] > 1
     assert np.max(np.abs(rec.excitation - h)[t >= 1.0]) < 2e-3 * 0.025
-    with pytest.raises(InputError, match="update: must be auto, model, frf"):
+    with pytest.raises(InputError, match="update: must be auto, model or frf"):
         iterative_rpc(accel, fs, car, update="guess")

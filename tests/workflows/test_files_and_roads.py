@@ -63,7 +63,7 @@ def test_synthesise_road_profile_and_excitation(tmp_path):
     assert exc["samples"] == read_recording(tmp_path / "e.rsp").channel("excitation").values.size
     with pytest.raises(InputError, match="give exactly one of --iso-class and --gd"):
         synthesise_road(tmp_path / "x.csv", length_m=10.0, spacing_m=0.1)
-    with pytest.raises(InputError, match="is written as csv"):
+    with pytest.raises(InputError, match=r"is written as \.csv"):
         synthesise_road(tmp_path / "x.rsp", iso_class="C", length_m=10.0, spacing_m=0.1)
 
 

@@ -32,7 +32,29 @@ __all__ = [
 @dataclass(frozen=True)
 class BatchSettings:
     """The ``[reconstruct]`` keys of a batch config besides the conditioning's
-    (``record``, ``keep_mean``, ``low_band_hz``) and the method's own options."""
+    (``record``, ``keep_mean``, ``low_band_hz``) and the method's own options.
+
+    Parameters
+    ----------
+    method : str, optional
+        The estimator; chosen from its options and the model when absent.
+    columns : list of str, optional
+        The channels to reconstruct.
+    all : bool
+        Every wheel-acceleration channel.
+    units : str, optional
+        The channels' unit, where the file gives none.
+    resample_hz : float, optional
+        One rate (Hz) for channels on different rates.
+    output_format : str
+        Any writable format.
+    model : str, optional
+        A model file, relative to the config's folder.
+    validate : str or list of str, optional
+        Responses to check against measured channels: ``name`` or ``name=column``.
+    damage_slope : float
+        Basquin slope of the validation's pseudo-damage ratio.
+    """
 
     method: str | None = option(
         None, "", "the estimator; from its options and the model", accepts="a method name (text)"

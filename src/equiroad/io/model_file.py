@@ -106,15 +106,14 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     ``sprung_mass`` (kg), ``tyre_stiffness``, ``suspension_stiffness`` (N/m),
     ``tyre_damping``, ``suspension_damping`` (N s/m), and optionally a ``[nonlinear]``
     table (keys in :data:`equiroad.models.nonlinear.NONLINEAR_KEYS`) that makes it a
-    :class:`~equiroad.models.nonlinear.NonlinearQuarterCar`.
+    :class:`~equiroad.models.nonlinear.NonlinearQuarterCar`. Channel tables
+    (``[quarter_car.FL]``) are checked as :func:`load_models` checks them, and a warning
+    says they are not used: a one-model command takes ``[quarter_car]``.
 
     Parameters
     ----------
     path : str or Path
         The model file (TOML).
-
-    Channel tables (``[quarter_car.FL]``) are checked as :func:`load_models` checks them,
-    and a warning says they are not used: a one-model command takes ``[quarter_car]``.
 
     Raises
     ------

@@ -83,8 +83,14 @@ def _parse_header(path: Path, raw: bytes) -> dict[str, str]:
             key = chunk[:KEY_LEN].split(b"\0", 1)[0].decode("ascii").strip()
         except UnicodeDecodeError:
             raise InputError(f"{path}: header record {index + 1} has a non-ASCII keyword") from None
-        # values are text in the files' 8-bit code page (units like m/s², descriptions)
-        value = chunk[KEY_LEN:].split(b"\0", 1)[0].decode("latin-1").strip()
+        # values are text in the writer's 8-bit code page (units like m/s², descriptions):
+        # Windows tools write code page 1252, which is Latin-1 but for 0x80-0x9F (the en
+        # dash, euro, quotes); a byte 1252 leaves undefined is read as Latin-1
+        raw_value = chunk[KEY_LEN:].split(b"\0", 1)[0]
+        try:
+            value = raw_value.decode("cp1252").strip()
+        except UnicodeDecodeError:
+            value = raw_value.decode("latin-1").strip()
         return key, value
 
     expected = ("FORMAT", "NUM_HEADER_BLOCKS", "NUM_PARAMS")
@@ -106,6 +112,8 @@ def _parse_header(path: Path, raw: bytes) -> dict[str, str]:
         )
     for index in range(3, count):
         key, value = record(index)
+        if not key and not value:
+            continue  # an empty record: some writers count the last block's padding
         if not key or not all(33 <= ord(c) < 127 for c in key):
             raise InputError(f"{path}: header record {index + 1} has a bad keyword {key!r}")
         params[key] = value
@@ -363,7 +371,7 @@ def write_rpc3(
     params["NUM_PARAMS"] = str(count)
     header = bytearray(blocks * BLOCK)
     for index, (key, value) in enumerate(params.items()):
-        value_bytes = value.encode("latin-1", "replace")
+        value_bytes = value.encode("cp1252", "replace")  # as Windows tools read it
         if len(key) > KEY_LEN or len(value_bytes) > RECORD - KEY_LEN:
             raise InputError(f"{out}: header record {key}={value!r} does not fit 128 bytes")
         start = index * RECORD
