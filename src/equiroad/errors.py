@@ -18,6 +18,7 @@ __all__ = [
     "EquiroadError",
     "InputError",
     "InputWarning",
+    "Interrupted",
     "MissingDependency",
     "ReconstructionDiverged",
     "TuningFailed",
@@ -126,6 +127,26 @@ class ReconstructionDiverged(EquiroadError, ArithmeticError):
         )
         if hint:
             message += f"; {hint}"
+        super().__init__(message)
+
+
+class Interrupted(EquiroadError):
+    """Work stopped by a signal (SIGINT, SIGTERM) after what it finished was kept.
+
+    The exit code is 128 + the signal's number (130 for SIGINT, 143 for SIGTERM), as a
+    shell reports a process a signal ended.
+
+    Parameters
+    ----------
+    message : str
+        What was interrupted, what was kept and how to go on.
+    signum : int
+        The signal.
+    """
+
+    def __init__(self, message: str, signum: int):
+        self.signum = signum
+        self.exit_code = 128 + signum
         super().__init__(message)
 
 

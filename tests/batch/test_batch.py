@@ -44,7 +44,7 @@ def test_batch_runs_resumes_and_skips_bad_files(capsys, files, tmp_path):
     config.write_text(CONFIG.format(fmt="csv"))
     out = tmp_path / "out"
     args = ["batch", *map(str, files), "-o", str(out), "--config", str(config), "--json"]
-    assert main(args) == 0
+    assert main(args) == 1  # one file failed: every file tried, the exit code says it
     first = json.loads(capsys.readouterr().out)
     statuses = [f["status"] for f in first["files"]]
     assert statuses[:3] == ["ok", "ok", "ok"] and statuses[3].startswith("error:")
@@ -53,19 +53,23 @@ def test_batch_runs_resumes_and_skips_bad_files(capsys, files, tmp_path):
     assert "excitation_FL" in result.names() and "excitation_FR" in result.names()
     summary = (out / "summary.csv").read_text().splitlines()
     assert summary[0] == (
-        "file,channel,duration_s,rms_accel_error,rms_excitation,resimulated_accel_error_pct,"
-        "excitation_ptp_m,drift,status"
+        "file,config,config_digest,channel,duration_s,rms_accel_error_m_s2,rms_excitation_m,"
+        "resimulated_accel_error_pct,excitation_ptp_m,drift,status"
     )
     assert len(summary) == 1 + 3 * 2 + 1
-    # second run: finished outputs are skipped
-    assert main(args) == 0
+    # second run: finished outputs are skipped, and the summary keeps their statuses
+    assert main(args) == 1
     second = json.loads(capsys.readouterr().out)
     assert [f["status"] for f in second["files"]][:3] == ["skipped (up to date)"] * 3
-    # a changed config is new work
+    assert (out / "summary.csv").read_text().splitlines() == summary
+    # a changed config is new work, and its rows join the first config's
     config.write_text(CONFIG.format(fmt="csv").replace("kp = 40.0", "kp = 30.0"))
-    assert main(args) == 0
+    assert main(args) == 1
     third = json.loads(capsys.readouterr().out)
     assert [f["status"] for f in third["files"]][:3] == ["ok", "ok", "ok"]
+    accumulated = (out / "summary.csv").read_text().splitlines()
+    assert len(accumulated) == 1 + 2 * (3 * 2 + 1)
+    assert len({line.split(",")[2] for line in accumulated[1:]}) == 2  # two config digests
 
 
 def test_batch_on_dask_equals_local(files, tmp_path):
@@ -242,7 +246,7 @@ def test_a_foreign_file_with_an_outputs_name_is_kept(capsys, files, tmp_path):
     foreign = out / "run1_excitation.csv"
     (out / "run1_excitation.csv.json").unlink()
     foreign.write_text("someone else's\n")
-    assert main(args) == 0  # one of two failed (exit policy: issue 17)
+    assert main(args) == 1  # one of two failed
     statuses = [f["status"] for f in json.loads(capsys.readouterr().out)["files"]]
     assert statuses[0] == "skipped (up to date)"
     assert statuses[1].startswith("error:") and "did not write" in statuses[1]

@@ -40,10 +40,10 @@ def _check(index, images_at_least, follow_links=False):
     return checks
 
 
-def _run(capsys, *args):
-    code = main(list(args))
+def _run(capsys, *args, code=0):
+    got = main(list(args))
     out, err = capsys.readouterr()
-    assert code == 0, err
+    assert got == code, err
     return json.loads(out)
 
 
@@ -96,7 +96,7 @@ def test_batch_report_links_every_recording(capsys, tmp_path):
     bad.write_text("time,accel_unsprung\n0,1\n")
     summary = _run(
         capsys, "batch", *map(str, files), str(bad), "-o", str(tmp_path / "out"),
-        "--report", str(tmp_path / "report"), "--json",
+        "--report", str(tmp_path / "report"), "--json", code=1,
     )  # fmt: skip
     assert summary["failed"] == 1
     checks = _check(summary["report"], images_at_least=1, follow_links=True)

@@ -31,7 +31,7 @@ from concurrent.futures import Executor, as_completed
 from pathlib import Path
 
 from equiroad.batch.config import RECORDING_KEYS, load_config
-from equiroad.errors import EquiroadError, InputError
+from equiroad.errors import EquiroadError, InputError, Interrupted
 from equiroad.io.digest import file_digest
 
 __all__ = [
@@ -40,7 +40,9 @@ __all__ = [
     "batch_row",
     "batch_to",
     "load_config",
+    "merge_summary",
     "output_suffix",
+    "read_summary_csv",
     "run_batch",
     "run_job",
     "summary_rows",
@@ -85,13 +87,38 @@ def _check_outputs(inputs, out_dir, fmt: str) -> None:
 def run_job(job: dict) -> dict:
     """Reconstruct one file (runs in a worker); never raises for a user's bad file.
 
+    What the readers warn of (a file shorter than its header says, channels skipped or
+    bridged) makes the status a warning naming it; an unexpected exception (a bug) is
+    that file's error, not the batch's end.
+
     Parameters
     ----------
     job : dict
         ``input``, ``output``, ``settings``, ``config``, ``config_digest``, ``report``,
         ``speed_m_s``, ``command_line``: paths and settings, never arrays.
     """
-    from equiroad.io.atomic import atomic_write, write_json
+    import warnings
+
+    from equiroad.errors import InputWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", InputWarning)
+        try:
+            result = _run_job(job)
+        except Exception as exc:  # a bug must cost one file, not the batch
+            result = {"file": job["input"], "output": job["output"], "channels": [],
+                      "status": f"error: unexpected {type(exc).__name__}: {exc} (a bug: "
+                                f"please report it)"}  # fmt: skip
+    heard = [str(w.message) for w in caught if issubclass(w.category, InputWarning)]
+    if heard and not result["status"].startswith(("error", "skipped")):
+        said = "; ".join(dict.fromkeys(heard))
+        result["status"] = (f"{result['status']}; {said}" if result["status"].startswith(
+            "warning") else f"warning: {said}")  # fmt: skip
+    return result
+
+
+def _run_job(job: dict) -> dict:
+    from equiroad.io.atomic import write_json
     from equiroad.io.model_file import load_models
     from equiroad.io.results import write_reconstructions
     from equiroad.models.quarter_car import QuarterCar
@@ -121,7 +148,8 @@ def run_job(job: dict) -> dict:
             done = {}
         current = done.get("input_digest") == digest and not done.get("pending")
         if current and done.get("config_digest") == job["config_digest"]:
-            return base | {"status": "skipped (up to date)", "channels": done.get("channels", [])}
+            return base | {"status": "skipped (up to date)", "channels": done.get("channels", []),
+                           "recorded_status": done.get("status", "ok")}  # fmt: skip
     settings = dict(job["settings"])
     model_file = settings.pop("model", None)
     fmt = settings.pop("output_format", "csv")
@@ -154,21 +182,21 @@ def run_job(job: dict) -> dict:
     except EquiroadError as exc:
         return base | {"status": f"error: {exc}", "channels": []}
     summary = [batch_row(r.summary()) for r in results]
-    warnings = [f"{row['channel']}: {row['status'][len('warning: '):]}" for row in summary
+    problems = [f"{row['channel']}: {row['status'][len('warning: '):]}" for row in summary
                 if row["status"] != "ok"]  # fmt: skip
-    with atomic_write(record) as handle:
-        json.dump(
-            {"input_digest": digest, "config_digest": job["config_digest"], "channels": summary},
-            handle,
-        )
-    status = f"warning: {'; '.join(warnings)}" if warnings else "ok"
+    status = f"warning: {'; '.join(problems)}" if problems else "ok"
+    write_json(record, {"input_digest": digest, "config_digest": job["config_digest"],
+                        "channels": summary, "status": status})  # fmt: skip
     return base | {"status": status, "channels": summary}
 
 
-#: Columns of a batch's ``summary.csv`` and of each channel's row in ``--json``.
+#: Columns of a batch's ``summary.csv`` (and of the text table), units in their names.
+#: ``config`` names the config file ("defaults" without one) and ``config_digest`` is
+#: its digest's first 12 hex digits: the summary holds one row per input, channel and
+#: config, accumulated across runs.
 SUMMARY_COLUMNS = (
-    "file", "channel", "duration_s", "rms_accel_error", "rms_excitation",
-    "resimulated_accel_error_pct", "excitation_ptp_m", "drift", "status",
+    "file", "config", "config_digest", "channel", "duration_s", "rms_accel_error_m_s2",
+    "rms_excitation_m", "resimulated_accel_error_pct", "excitation_ptp_m", "drift", "status",
 )  # fmt: skip
 #: The held-out check's columns (``validate`` in the config), per validated response.
 VALIDATION_COLUMNS = ("in_band_error_pct", "correlation", "damage_ratio")
@@ -263,10 +291,20 @@ def run_batch(
     overwrite : bool
         Replace a file equiroad did not write that has an output's name.
     """
-    return _run_jobs(
+    results, stopped_by = _run_jobs(
         inputs, out_dir, config, load_config(config), executor, progress, report_dir,
         speed_m_s, command_line, overwrite,
     )  # fmt: skip
+    if stopped_by is not None:
+        raise Interrupted(_interrupted_message(results, None), stopped_by)
+    return results
+
+
+def _interrupted_message(results: list[dict], summary: Path | None) -> str:
+    finished = sum(1 for r in results if not r["status"].startswith("not run"))
+    where = f"; {summary} lists them" if summary is not None else ""
+    return (f"{finished} of {len(results)} files finished and kept, the others not run"
+            f"{where}; the same command goes on from there")  # fmt: skip
 
 
 def _run_jobs(
@@ -280,12 +318,20 @@ def _run_jobs(
     speed_m_s: float | None,
     command_line: str | None,
     overwrite: bool = False,
-) -> list[dict]:
-    """:func:`run_batch` with the config already read (``load_config``'s result)."""
+    keep_going: bool = True,
+) -> tuple[list[dict], int | None]:
+    """:func:`run_batch` with the config already read (``load_config``'s result).
+
+    Returns the per-file results in input order, and the signal that stopped the work
+    (None when it ran to its end): on SIGINT or SIGTERM the jobs not started are
+    cancelled, the workers are stopped, and what finished before is kept.
+    """
+    from equiroad.batch.guard import Signalled
     from equiroad.executors import open_executor
 
     settings, config_digest = loaded
     fmt = settings.get("output_format", "csv")
+    label = {"config": str(config) if config else "defaults", "config_digest": config_digest[:12]}
     jobs = []
     for path in inputs:
         name = Path(path).stem + "_excitation" + output_suffix(fmt)
@@ -303,18 +349,58 @@ def _run_jobs(
             }
         )
     results: list[dict | None] = [None] * len(jobs)
+    stopped_by: int | None = None
+    failed_first = False
     context = open_executor() if executor is None else contextlib.nullcontext(executor)
     with context as pool:
         futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
-        for done, future in enumerate(as_completed(futures), start=1):
-            results[futures[future]] = future.result()
-            if progress is not None:
-                progress(done, len(jobs))
-    return results  # type: ignore[return-value]
+        try:
+            for done, future in enumerate(as_completed(futures), start=1):
+                if not future.cancelled():
+                    results[futures[future]] = future.result()
+                    failed = results[futures[future]]["status"].startswith("error")  # type: ignore[index]
+                    if failed and not keep_going and not failed_first:
+                        failed_first = True
+                        for other in futures:
+                            other.cancel()
+                if progress is not None:
+                    progress(done, len(jobs))
+        except (KeyboardInterrupt, Signalled) as exc:
+            import signal
+
+            stopped_by = exc.signum if isinstance(exc, Signalled) else int(signal.SIGINT)
+            for other in futures:
+                other.cancel()
+            _stop_workers(pool)
+            for future, i in futures.items():  # what finished before the stop is kept
+                if results[i] is None and future.done() and not future.cancelled():
+                    with contextlib.suppress(BaseException):
+                        results[i] = future.result(timeout=0)
+    why = "not run: the batch was interrupted"
+    if stopped_by is None:
+        why = "not run: the batch stopped at the first failure (--keep-going runs every file)"
+    out = []
+    for job, result in zip(jobs, results, strict=True):
+        if result is None:
+            result = {"file": job["input"], "output": job["output"], "status": why,
+                      "channels": []}  # fmt: skip
+        out.append(result | label)
+    return out, stopped_by
+
+
+def _stop_workers(pool: Executor) -> None:
+    """End a local pool's worker processes now (a job in a worker may run for minutes);
+    a Dask executor's tasks are cancelled with their futures."""
+    processes = getattr(pool, "_processes", None) or {}
+    for process in list(processes.values()):
+        with contextlib.suppress(Exception):
+            process.kill()
 
 
 def summary_rows(results: list[dict]) -> list[dict]:
-    """One row per channel of every file (one row for a file that failed).
+    """One row per channel of every file (one row for a file that failed or did not run).
+
+    A file skipped as up to date has the status its run recorded.
 
     Parameters
     ----------
@@ -323,39 +409,89 @@ def summary_rows(results: list[dict]) -> list[dict]:
     """
     rows = []
     for r in results:
+        label = {"config": r.get("config", ""), "config_digest": r.get("config_digest", "")}
+        status = r.get("recorded_status", r["status"])
         if r["channels"]:
             for ch in r["channels"]:
-                rows.append({"file": r["file"], **ch, "status": r["status"]})
+                rows.append({"file": r["file"], **label, **ch, "status": status})
         else:
-            rows.append({"file": r["file"], "channel": "", "status": r["status"]})
+            rows.append({"file": r["file"], **label, "channel": "", "status": status})
     return rows
+
+
+#: summary.csv columns of earlier versions, by the names they have now.
+_LEGACY_COLUMNS = {"rms_accel_error": "rms_accel_error_m_s2", "rms_excitation": "rms_excitation_m"}
+
+
+def read_summary_csv(path: str | Path) -> list[dict]:
+    """The rows of an existing ``summary.csv`` (none for a missing file).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+
+    Raises
+    ------
+    InputError
+        For a file that is not a batch summary (it is never replaced then).
+    """
+    import csv
+
+    p = Path(path)
+    if not p.exists():
+        return []
+    try:
+        with p.open(newline="", encoding="utf-8") as handle:
+            rows = list(csv.DictReader(handle))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{p}: cannot read the batch summary ({exc})") from None
+    if rows and not {"file", "status"} <= set(rows[0]):
+        raise InputError(f"{p}: is not a batch summary (no file and status columns): move it")
+    return [{_LEGACY_COLUMNS.get(k, k): v for k, v in row.items()} for row in rows]
+
+
+def merge_summary(earlier: list[dict], rows: list[dict]) -> list[dict]:
+    """``rows`` of this run over the ``earlier`` rows: one row set per input and config
+    digest, this run's replacing earlier ones (a file this run did not get to keeps its
+    earlier rows).
+
+    Parameters
+    ----------
+    earlier : list of dict
+        Rows of the summary as it was.
+    rows : list of dict
+        This run's :func:`summary_rows`.
+    """
+    key = lambda row: (row.get("file", ""), row.get("config_digest", ""))  # noqa: E731
+    ran = [r for r in rows if not str(r.get("status", "")).startswith("not run")]
+    have = {key(r) for r in earlier}
+    kept_out = [r for r in rows if r not in ran and key(r) not in have]
+    replaced = {key(r) for r in ran}
+    return [r for r in earlier if key(r) not in replaced] + ran + kept_out
 
 
 def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
     """Write the batch's ``summary.csv`` (:data:`SUMMARY_COLUMNS`, then any held-out
-    check's ``validate_<response>_<figure>`` columns), atomically.
+    check's ``validate_<response>_<figure>`` columns), atomically, as RFC 4180 CSV.
 
     Parameters
     ----------
     path : str or Path
         Output file.
     rows : list of dict
-        :func:`summary_rows`.
+        The rows (:func:`merge_summary` of the earlier ones and :func:`summary_rows`).
     """
+    import csv
+
     from equiroad.io.atomic import atomic_write
 
     extra = sorted({k for row in rows for k in row if k.startswith("validate_")})
     columns = (*SUMMARY_COLUMNS, *extra)
     with atomic_write(path) as handle:
-        handle.write(",".join(columns) + "\n")
-        for row in rows:
-            handle.write(
-                ",".join(
-                    f'"{row.get(k, "")}"' if k in ("file", "status") else str(row.get(k, ""))
-                    for k in columns
-                )
-                + "\n"
-            )
+        writer = csv.DictWriter(handle, columns, extrasaction="ignore", lineterminator="\n")
+        writer.writeheader()
+        writer.writerows({k: row.get(k, "") for k in columns} for row in rows)
     return Path(path)
 
 
@@ -405,6 +541,7 @@ def batch_to(
     speed_m_s: float | None = None,
     command_line: str | None = None,
     overwrite: bool = False,
+    keep_going: bool = True,
 ) -> dict:
     """Run a batch into ``out_dir``: outputs, ``summary.csv`` and the report pages.
 
@@ -430,6 +567,9 @@ def batch_to(
         Replace files equiroad did not write that have an output's name, in a folder
         that holds others' files (``--force``); without it such a file is that job's
         error and stays as it was.
+    keep_going : bool
+        Run every file whatever fails (the default); False stops starting new ones at
+        the first failure. Either way ``failed`` counts the files that failed.
 
     Returns
     -------
@@ -449,16 +589,25 @@ def batch_to(
     loaded = load_config(config)  # a bad config fails before any folder is made
     _check_outputs(inputs, out_dir, loaded[0].get("output_format", "csv"))
     make_output_dir(out_dir)
-    if report_dir is not None:
-        Path(report_dir).mkdir(exist_ok=True)
-    results = _run_jobs(
-        inputs, Path(out_dir), config, loaded, executor, progress, report_dir, speed_m_s,
-        command_line, overwrite,
-    )  # fmt: skip
-    rows = summary_rows(results)
-    summary = write_summary_csv(Path(out_dir) / "summary.csv", rows)
-    failed = sum(1 for r in results if r["status"].startswith("error"))
-    index = None
-    if report_dir is not None:
-        index = write_batch_report(Path(report_dir), rows, results, config, command_line)
+    from equiroad.batch.guard import folder_lock, remove_temporaries, signals_stop_work
+
+    summary_path = Path(out_dir) / "summary.csv"
+    with folder_lock(out_dir), signals_stop_work():
+        earlier = read_summary_csv(summary_path)  # an alien summary.csv: refused now
+        remove_temporaries(out_dir, report_dir)  # a killed run's; the lock says none is live
+        if report_dir is not None:
+            Path(report_dir).mkdir(exist_ok=True)
+        results, stopped_by = _run_jobs(
+            inputs, Path(out_dir), config, loaded, executor, progress, report_dir, speed_m_s,
+            command_line, overwrite, keep_going,
+        )  # fmt: skip
+        remove_temporaries(out_dir, report_dir)  # of workers stopped mid-write
+        rows = summary_rows(results)
+        summary = write_summary_csv(summary_path, merge_summary(earlier, rows))
+        failed = sum(1 for r in results if r["status"].startswith("error"))
+        if stopped_by is not None:
+            raise Interrupted(_interrupted_message(results, summary), stopped_by)
+        index = None
+        if report_dir is not None:
+            index = write_batch_report(Path(report_dir), rows, results, config, command_line)
     return {"files": results, "rows": rows, "failed": failed, "summary": summary, "report": index}

@@ -106,7 +106,7 @@ COMMANDS: dict[str, CommandEntry] = {
     ),
     "batch": CommandEntry(
         "equiroad.cli.batch",
-        "Reconstruct many recordings: progress, summary table, resumable, bad files skipped.",
+        "Reconstruct many recordings: progress, summary table, resumable, safe to kill.",
     ),
 }
 
@@ -233,7 +233,7 @@ def _warning_printer(debug: bool):
 def _run(args: list[str], debug: bool) -> int:
     """Run the app and map errors to one line on stderr and an exit code."""
     from equiroad.cli.errors import one_line, user_message
-    from equiroad.errors import EquiroadError
+    from equiroad.errors import EquiroadError, Interrupted
 
     try:
         result = app(args=args, prog_name="equiroad", standalone_mode=False)
@@ -252,6 +252,9 @@ def _run(args: list[str], debug: bool) -> int:
         sys.stderr.write("equiroad: interrupted: the file being written was not written; "
                          "files already complete were kept\n")  # fmt: skip
         return 130
+    except Interrupted as exc:
+        sys.stderr.write(f"equiroad: interrupted: {one_line(str(exc))}\n")
+        return exc.exit_code
     except EquiroadError as exc:
         if debug:
             raise

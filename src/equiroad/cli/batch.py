@@ -23,6 +23,19 @@ __all__ = [
 
 app = command_app()
 
+#: The text table's columns: summary.csv's, by the same names, in the same units.
+TABLE_COLUMNS = ("file", "channel", "duration_s", "rms_accel_error_m_s2", "rms_excitation_m",
+                 "status")  # fmt: skip
+
+
+def _cell(row: dict, name: str) -> str:
+    value = row.get(name, "")
+    if name == "file":
+        return Path(str(value)).name
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
+
 
 @app.command()
 def batch(
@@ -42,10 +55,23 @@ def batch(
     ] = None,
     report: ReportOption = None,
     speed: SpeedOption = None,
+    keep_going: Annotated[
+        bool,
+        typer.Option(
+            "--keep-going/--fail-fast",
+            help="Every file is tried whatever fails (default), or none is started after "
+            "the first failure. Either way the exit code is 1 when any file failed.",
+        ),
+    ] = True,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Reconstruct many recordings: progress, summary table, resumable, bad files skipped."""
+    """Reconstruct many recordings: progress, summary table, resumable, safe to kill.
+
+    Exit code 0 when every file is ok (or has a warning), 1 when any failed; on Ctrl-C
+    or SIGTERM, 130 or 143 after what finished is kept and summary.csv written. One
+    batch at a time writes a folder (a lock file names it).
+    """
     from equiroad.batch.run import batch_to
     from equiroad.cli.progress import progress_bar
     from equiroad.errors import InputError
@@ -65,6 +91,7 @@ def batch(
             inputs, out, config, executor=pool,
             progress=lambda k, total: update("batch", k, total),
             report_dir=report, speed_m_s=speed, command_line=command_line, overwrite=force,
+            keep_going=keep_going,
         )  # fmt: skip
     results, rows, failed, index = done["files"], done["rows"], done["failed"], done["report"]
     if as_json:
@@ -75,20 +102,12 @@ def batch(
         from rich.table import Table
 
         table = Table(title=f"batch: {len(results)} files, {failed} failed")
-        for name in ("file", "channel", "duration s", "RMS accel. error", "excitation RMS"):
+        for name in TABLE_COLUMNS:
             table.add_column(name)
-        table.add_column("status")
         for row in rows:
-            table.add_row(
-                Path(row["file"]).name,
-                row.get("channel", ""),
-                f"{row['duration_s']:.4g}" if "duration_s" in row else "",
-                f"{row['rms_accel_error']:.4g}" if "rms_accel_error" in row else "",
-                f"{row['rms_excitation'] * 1e3:.4g} mm" if "rms_excitation" in row else "",
-                row["status"],
-            )
+            table.add_row(*(_cell(row, name) for name in TABLE_COLUMNS))
         Console(width=140).print(table)
         if index is not None:
             typer.echo(f"report: {index}")
-    if failed == len(results):
+    if failed:
         raise typer.Exit(1)

@@ -637,13 +637,13 @@ def batch_summary_report(
         name = Path(row["file"]).name
         table.append([
             Link(name, href) if href else name, row.get("channel", ""),
-            row.get("duration_s", ""), row.get("rms_accel_error", ""),
-            row["rms_excitation"] * 1e3 if "rms_excitation" in row else "", row["status"],
+            row.get("duration_s", ""), row.get("rms_accel_error_m_s2", ""),
+            row["rms_excitation_m"] * 1e3 if "rms_excitation_m" in row else "", row["status"],
         ])  # fmt: skip
     section.table(table, header=["recording (report)", "channel", "duration (s)",
                                  "in-loop accel. error RMS (m/s²)", "excitation RMS (mm)",
                                  "status"])  # fmt: skip
-    ok = [r for r in rows if "rms_accel_error" in r]
+    ok = [r for r in rows if "rms_accel_error_m_s2" in r]
     if ok:
         written = _batch_overview_figure(ok, out / "batch_overview.png")
         section.figure(written, "RMS acceleration error and excitation RMS per channel.")
@@ -658,10 +658,10 @@ def _batch_overview_figure(rows: list[dict], path: Path) -> Path:
     with figure_style() as plt:
         fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 2.0 + 0.25 * len(rows) * 2 + 2))
         y = np.arange(len(rows))
-        ax1.barh(y, [r["rms_accel_error"] for r in rows], color="C3")
+        ax1.barh(y, [r["rms_accel_error_m_s2"] for r in rows], color="C3")
         ax1.set_yticks(y, labels)
         ax1.set_xlabel("in-loop acceleration error RMS (m/s²)")
-        ax2.barh(y, [r["rms_excitation"] * 1e3 for r in rows], color="C0")
+        ax2.barh(y, [r["rms_excitation_m"] * 1e3 for r in rows], color="C0")
         ax2.set_yticks(y, labels)
         ax2.set_xlabel("excitation RMS (mm)")
         fig.tight_layout()

@@ -1,0 +1,296 @@
+"""Batches that survive faults: killed at random moments, stopped by SIGINT or SIGTERM,
+two on one folder, a Dask worker lost mid-job, a disk that refuses a write; and a status
+that tells the truth about truncated, partial and implausible inputs."""
+
+from __future__ import annotations
+
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+
+FS = 1000.0
+#: Virtual RPC at a fine step: a job takes about a second, long enough to be killed in.
+SLOW = '[reconstruct]\nmethod = "vrpc"\ndt = 1e-6\n'
+
+
+def _drives(folder, count, seconds=60.0):
+    t = np.arange(int(seconds * FS)) / FS
+    paths = []
+    for i in range(count):
+        h = 0.003 * np.sin(2 * np.pi * (2 + i) * t) * np.clip(t, 0, 1)
+        accel = equiroad.simulate(h, FS).accel_unsprung
+        paths.append(write_csv(folder / f"r{i}.csv", {"time": t, "accel_unsprung": accel}))
+    return paths
+
+
+def _batch(args, **kwargs):
+    """``equiroad batch`` in a process (group) of its own."""
+    command = [sys.executable, "-m", "equiroad.cli.app", "batch", *map(str, args)]
+    return subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True, text=True, **kwargs)  # fmt: skip
+
+
+def _wait_for(predicate, timeout_s=60.0):
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        if predicate():
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def _tree(folder):
+    """Every file below ``folder``: name -> bytes."""
+    return {
+        p.relative_to(folder).as_posix(): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+@pytest.fixture(scope="module")
+def drives(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("drives")
+    config = folder / "slow.toml"
+    config.write_text(SLOW)
+    return folder, _drives(folder, 12, seconds=20.0), config
+
+
+def test_killed_at_random_moments_it_ends_with_the_uninterrupted_outputs(drives, tmp_path):
+    """SIGKILL of the batch and its workers at random moments, then the same command
+    again, until one run ends: the folder then holds exactly what one uninterrupted run
+    writes, byte for byte (summary rows in any order), no temporary file, no lock. The
+    loop is bounded to about a minute."""
+    _, inputs, config = drives
+    reference = tmp_path / "reference"
+    done = _batch([*inputs, "--out", reference, "--config", config])
+    assert done.wait(timeout=120) == 0, done.stderr.read()
+    out = tmp_path / "out"
+    rng = random.Random(17)
+    kills, budget = 0, time.monotonic() + 50.0
+    while True:
+        run = _batch([*inputs, "--out", out, "--config", config])
+        if time.monotonic() > budget:
+            assert run.wait(timeout=120) == 0, run.stderr.read()
+            break
+        try:
+            code = run.wait(timeout=rng.uniform(0.3, 3.5))
+        except subprocess.TimeoutExpired:
+            os.killpg(run.pid, signal.SIGKILL)
+            run.wait()
+            kills += 1
+            continue
+        assert code == 0, run.stderr.read()
+        break
+    assert kills >= 2  # the loop did kill
+    got, want = _tree(out), _tree(reference)
+    assert sorted(got) == sorted(want)
+    for name in want:
+        if name == "summary.csv":
+            assert sorted(got[name].splitlines()) == sorted(want[name].splitlines())
+        else:
+            assert got[name] == want[name], name
+
+
+def _finished(record):
+    try:
+        return "pending" not in json.loads(record.read_text())
+    except (OSError, ValueError):
+        return False
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_stops_within_two_seconds_and_keeps_what_finished(drives, tmp_path, signum,
+                                                                   code):  # fmt: skip
+    _, inputs, config = drives
+    out = tmp_path / "out"
+    run = _batch([*inputs, "--out", out, "--config", config])
+    assert _wait_for(lambda: any(_finished(p) for p in out.glob("*_excitation.csv.json")))
+    os.kill(run.pid, signum)  # the batch's own process, as `kill` or a scheduler sends it
+    sent = time.monotonic()
+    assert run.wait(timeout=10) == code
+    assert time.monotonic() - sent < 2.0
+    err = run.stderr.read().strip().splitlines()
+    assert err[-1].startswith("equiroad: interrupted: ") and "files finished and kept" in err[-1]
+    names = [p.name for p in out.iterdir()]
+    assert not [n for n in names if ".tmp" in n] and ".equiroad-lock" not in names
+    rows = (out / "summary.csv").read_text().splitlines()[1:]
+    assert len(rows) == len(inputs)
+    finished = [r for r in rows if r.endswith(",ok")]
+    assert finished and len(finished) + sum("not run" in r for r in rows) == len(inputs)
+    for row in finished:  # every one it says finished is there, whole
+        stem = row.split(",")[0].rsplit("/", 1)[-1].removesuffix(".csv")
+        assert (out / f"{stem}_excitation.csv.json").is_file()
+    # and the same command goes on from there
+    again = _batch([*inputs, "--out", out, "--config", config, "--json"])
+    stdout, stderr = again.communicate(timeout=120)
+    assert again.returncode == 0, stderr
+    statuses = [f["status"] for f in json.loads(stdout)["files"]]
+    assert statuses.count("skipped (up to date)") >= len(finished)
+    assert set(statuses) <= {"ok", "skipped (up to date)"}
+
+
+def test_one_batch_at_a_time_and_a_stale_lock_is_taken_over(drives, tmp_path, capsys):
+    import socket
+
+    _, inputs, _ = drives
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / ".equiroad-out").touch()
+    lock = out / ".equiroad-lock"
+    host = socket.gethostname()
+    lock.write_text(json.dumps({"pid": os.getpid(), "host": host, "started": "now"}))
+    assert main(["batch", str(inputs[0]), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and f"another batch (PID {os.getpid()}" in err[0]
+    lock.write_text(json.dumps({"pid": 1, "host": "elsewhere", "started": "then"}))
+    assert main(["batch", str(inputs[0]), "--out", str(out)]) == 2
+    assert "a batch on host elsewhere" in capsys.readouterr().err
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    lock.write_text(json.dumps({"pid": dead.pid, "host": host, "started": "then"}))
+    (out / ".r0_excitation.csv.abc123.tmp").write_text("half")  # a killed run's
+    assert main(["batch", str(inputs[0]), "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert f"took over the lock of a batch that is no longer running (PID {dead.pid})" in err
+    assert not lock.exists() and not list(out.glob(".*.tmp"))
+
+
+def test_a_lost_dask_worker_costs_time_not_files(tmp_path):
+    """A LocalCluster's worker killed while it runs a job: the job runs again on a worker
+    (the nanny starts a new one) and every file comes out."""
+    distributed = pytest.importorskip("distributed", reason="needs the dask extra")
+    from equiroad.batch.run import batch_to
+
+    inputs = _drives(tmp_path, 4)
+    config = tmp_path / "slow.toml"
+    config.write_text(SLOW)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:  # fmt: skip
+        import threading
+
+        box = {}
+        worker = threading.Thread(
+            target=lambda: box.update(done=batch_to(inputs, tmp_path / "out", config,
+                                                    executor=client.get_executor())))  # fmt: skip
+        worker.start()
+        assert _wait_for(lambda: any(client.processing().values()), 60)
+        busy = next(addr for addr, tasks in client.processing().items() if tasks)
+        pid = client.run(os.getpid, workers=[busy])[busy]
+        os.kill(pid, signal.SIGKILL)
+        worker.join(timeout=180)
+    statuses = [r["status"] for r in box["done"]["files"]]
+    assert statuses == ["ok"] * 4
+
+
+def test_a_disk_that_refuses_the_summary_is_one_line_and_leaves_no_part(
+    drives, tmp_path, capsys, monkeypatch
+):
+    """A write that fails with ENOSPC (a fault injected into the atomic rename): one line
+    naming the file, exit 2, no temporary file; the outputs written before are whole."""
+    import equiroad.io.atomic as atomic
+
+    _, inputs, _ = drives
+    real = os.replace
+
+    def full(src, dst):
+        if str(dst).endswith("summary.csv"):
+            raise OSError(28, "No space left on device")
+        return real(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", full)
+    out = tmp_path / "out"
+    assert main(["batch", str(inputs[0]), "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "summary.csv: cannot write (No space left on device)" in err[0]
+    names = sorted(p.name for p in out.iterdir())
+    assert names == [".equiroad-out", "r0_excitation.csv", "r0_excitation.csv.json"]
+
+
+def test_a_read_only_output_folder_is_one_line(drives, tmp_path, capsys):
+    if os.geteuid() == 0:
+        pytest.skip("root writes into read-only folders (the tmpfs tests cover it)")
+    _, inputs, _ = drives
+    out = tmp_path / "ro"
+    out.mkdir()
+    out.chmod(0o555)
+    try:
+        assert main(["batch", str(inputs[0]), "--out", str(out)]) == 2
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and "cannot write" in err[0]
+    finally:
+        out.chmod(0o755)
+    assert list(out.iterdir()) == []
+
+
+# -- honest status ---------------------------------------------------------------------
+
+
+def _statuses(capsys, args):
+    code = main(["batch", *map(str, args), "--json"])
+    payload = json.loads(capsys.readouterr().out)
+    return code, {os.path.basename(f["file"]): f["status"] for f in payload["files"]}, payload
+
+
+def test_truncated_partial_and_implausible_inputs_are_not_ok(tmp_path, capsys):
+    pytest.importorskip("nptdms", reason="needs the tdms extra")
+    from equiroad.io.formats import write_recording
+    from equiroad.io.recording import Channel, Recording
+
+    t = np.arange(20_000) / FS
+    accel = equiroad.simulate(0.003 * np.sin(2 * np.pi * 3 * t) * np.clip(t, 0, 1), FS)
+    wheels = {name: accel.accel_unsprung * (1 + 0.1 * k)
+              for k, name in enumerate(("FL", "FR", "RL", "RR"))}  # fmt: skip
+    good = tmp_path / "good.tdms"
+    write_recording(good, Recording([Channel(n, v, FS, "m/s2") for n, v in wheels.items()]))
+    cut = tmp_path / "cut.tdms"
+    cut.write_bytes(good.read_bytes()[: int(0.6 * good.stat().st_size)])
+    partial = write_csv(tmp_path / "partial.csv", {"time": t, "FL": wheels["FL"]})
+    wild = write_csv(tmp_path / "wild.csv", {"time": t, "FL": 300.0 * np.sign(np.sin(40 * t))})
+    config = tmp_path / "four.toml"
+    config.write_text('[reconstruct]\ncolumns = ["FL", "FR", "RL", "RR"]\n')
+    out = tmp_path / "out"
+    code, status, _ = _statuses(capsys, [good, cut, partial, "--out", out, "--config", config])
+    assert code == 1
+    assert status["good.tdms"] == "ok"
+    assert status["cut.tdms"].startswith(("warning:", "error:"))
+    assert "shorter than" in status["cut.tdms"] or "no channel" in status["cut.tdms"]
+    assert status["partial.csv"].startswith("error:") and "no channel 'FR'" in status["partial.csv"]
+    summary = (out / "summary.csv").read_text()
+    assert "no channel 'FR'" in summary  # the reason is in the table and the CSV
+    code, status, _ = _statuses(capsys, [wild, "--out", tmp_path / "out2", "--config",
+                                         _columns(tmp_path, ["FL"])])  # fmt: skip
+    assert status["wild.csv"].startswith("warning:"), status
+
+
+def _columns(folder, names):
+    path = folder / "cols.toml"
+    path.write_text(f"[reconstruct]\ncolumns = {json.dumps(names)}\n")
+    return path
+
+
+def test_fail_fast_starts_nothing_after_the_first_failure(tmp_path, capsys):
+    inputs = _drives(tmp_path, 3, seconds=3.0)
+    bad = tmp_path / "a_broken.csv"
+    bad.write_text("time,accel_unsprung\n0,1\n")
+    args = [bad, *inputs, "--out", tmp_path / "out", "--fail-fast"]
+    from equiroad.executors import open_executor
+
+    code, status, payload = _statuses(capsys, args)
+    assert code == 1 and status["a_broken.csv"].startswith("error:")
+    assert payload["failed"] == 1
+    assert all(s in ("ok",) or s.startswith("not run: the batch stopped at the first failure")
+               for name, s in status.items() if name != "a_broken.csv")  # fmt: skip
+    del open_executor
