@@ -31,6 +31,7 @@ def main() -> None:
     parser.add_argument("--json", action="store_true")
     parser.add_argument("--minutes", type=float, default=60.0)
     parser.add_argument("--report", action="store_true", help="also write the HTML report")
+    parser.add_argument("--method", default=None, help="estimator (default: the model's)")
     args = parser.parse_args()
     fs = 1000.0
     n = int(args.minutes * 60 * fs)
@@ -46,6 +47,8 @@ def main() -> None:
         start = time.perf_counter()
         command = [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(source)]
         extra = ["--report", str(Path(folder) / "report")] if args.report else []
+        if args.method:
+            extra += ["--method", args.method]
         subprocess.run([*command, "-o", str(out), "--all", *extra], check=True, capture_output=True)
         wall = time.perf_counter() - start
     peak_mb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
@@ -54,6 +57,7 @@ def main() -> None:
         "channels": 4,
         "samples_per_channel": n,
         "report": args.report,
+        "method": args.method or "default",
         "wall_s": wall,
         "peak_rss_mb": peak_mb,
     }

@@ -260,3 +260,15 @@ def test_a_bump_for_every_estimator(method, bound_pct):
         accel + 0.05, fs, method=method, conditioning=Conditioning(record="event"), **options
     )
     assert 100 * np.max(np.abs(rec.excitation - h)) / 0.03 < bound_pct
+
+
+@pytest.mark.parametrize("degree", [0, 1, 2, 3])
+def test_remove_trend_is_numpys_hann_weighted_least_squares(degree):
+    """The one-pass Legendre fit is the weighted least-squares fit numpy computes through
+    its Vandermonde matrix (the oracle), on a signal that is not a polynomial."""
+    rng = np.random.default_rng(degree)
+    x = np.cumsum(rng.normal(size=4001)) + 3.0 * np.sin(np.linspace(0, 40, 4001))
+    t = np.linspace(-1.0, 1.0, x.size)
+    weight = np.sqrt(0.5 + 0.5 * np.cos(np.pi * t))  # numpy squares the weights
+    oracle = np.polynomial.Polynomial.fit(t, x, degree, w=weight, domain=[-1.0, 1.0])
+    assert_allclose(remove_trend(x, 1000.0, degree), x - oracle(t), rtol=0, atol=1e-9)

@@ -47,6 +47,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
@@ -137,14 +138,64 @@ def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
     degree : int
         Polynomial degree; -1 removes nothing.
     """
-    x = np.asarray(x, dtype=float)
+    x = np.ascontiguousarray(x, dtype=float)
     if degree < 0 or x.size <= degree:
         return x.copy()
-    # time scaled to [-1, 1]: a well-conditioned fit on records of any length
-    t = np.linspace(-1.0, 1.0, x.size)
-    weight = np.sqrt(0.5 + 0.5 * np.cos(np.pi * t))  # Polynomial.fit squares the weights
-    fit = np.polynomial.Polynomial.fit(t, x, degree, w=weight, domain=[-1.0, 1.0])
-    return x - fit(t)
+    if degree > _MAX_TREND_DEGREE:  # pragma: no cover - the conditioning uses 1 and 3
+        raise ValueError(f"trend degree at most {_MAX_TREND_DEGREE}, got {degree}")
+    # the normal equations in the Legendre basis on t in [-1, 1] (well conditioned on
+    # records of any length), summed in one pass with no temporary arrays: an hour at
+    # 1 kHz took 2.5 s through a Vandermonde matrix
+    gram = np.zeros((degree + 1, degree + 1))
+    rhs = np.zeros(degree + 1)
+    _legendre_moments(x, degree, gram, rhs)
+    coefficients = np.linalg.solve(gram, rhs)
+    out = np.empty_like(x)
+    _subtract_legendre(x, coefficients, out)
+    return out
+
+
+_MAX_TREND_DEGREE = 3
+
+
+@njit(cache=True, nogil=True)
+def _legendre(t, out):  # pragma: no cover - compiled
+    """P0..P3 at ``t`` into ``out``."""
+    out[0] = 1.0
+    out[1] = t
+    out[2] = 0.5 * (3.0 * t * t - 1.0)
+    out[3] = 0.5 * t * (5.0 * t * t - 3.0)
+
+
+@njit(cache=True, nogil=True)
+def _legendre_moments(x, degree, gram, rhs):  # pragma: no cover - compiled
+    """Sums of W P_i P_j and W P_i x over the record, W the Hann weight on t in [-1, 1]
+    (zero at both ends: the partial cycles there weigh nothing)."""
+    n = x.shape[0]
+    p = np.empty(4)
+    for k in range(n):
+        t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
+        w = 0.5 + 0.5 * np.cos(np.pi * t)
+        _legendre(t, p)
+        for i in range(degree + 1):
+            wp = w * p[i]
+            rhs[i] += wp * x[k]
+            for j in range(degree + 1):
+                gram[i, j] += wp * p[j]
+
+
+@njit(cache=True, nogil=True)
+def _subtract_legendre(x, coefficients, out):  # pragma: no cover - compiled
+    n = x.shape[0]
+    m = coefficients.shape[0]
+    p = np.empty(4)
+    for k in range(n):
+        t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
+        _legendre(t, p)
+        fit = 0.0
+        for i in range(m):
+            fit += coefficients[i] * p[i]
+        out[k] = x[k] - fit
 
 
 def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarray:
