@@ -25,6 +25,7 @@ __all__ = [
     "VRPC_ONLY_OPTIONS",
     "default_method",
     "reconstruct",
+    "reconstruct_channels",
 ]
 
 #: The estimator used when none is named: the causal model inverse (see the README,
@@ -183,6 +184,24 @@ def reconstruct(
     >>> rec.method, bool(np.max(np.abs(rec.excitation - truth)) < 0.005 * 0.003)
     ('inverse', True)
     """
+    prepared = _prepare(accel, fs, model, method, target, conditioning, options)
+    return _finish(prepared, _estimate(prepared, fs, model, progress), fs)
+
+
+@dataclasses.dataclass(frozen=True)
+class _Prepared:
+    """A channel ready for its estimator: the method, its options, the conditioned
+    measurements and what the conditioning found."""
+
+    spec: Any
+    chosen: Any
+    names: tuple[str, ...]
+    conditioning: Conditioning
+    conditioned: list
+    noise: Any
+
+
+def _prepare(accel, fs, model, method, target, conditioning, options) -> _Prepared:
     names = response_names(target)
     if method is None:
         # Virtual RPC's own settings (gains, internal step, loop) choose it
@@ -204,13 +223,23 @@ def reconstruct(
         raise InputError(f"the targets have different lengths: {sorted(sizes)}", "measured")
     conditioned = [conditioning.condition_measurement(c, n.startswith("accel"))
                    for c, n in zip(columns, names, strict=True)]  # fmt: skip
-    used, mean = conditioned[0]
-    if names == WHEEL:
-        rec = spec.run(used, fs, model, chosen, progress)
-    else:
-        stacked = np.column_stack([u for u, _ in conditioned])
-        rec = spec.run(stacked if len(names) > 1 else used, fs, model, chosen, progress,
-                       target=names)  # fmt: skip
+    return _Prepared(spec, chosen, names, conditioning, conditioned, options.get("noise"))
+
+
+def _estimate(p: _Prepared, fs, model, progress) -> Reconstruction:
+    used = p.conditioned[0][0]
+    if p.names == WHEEL:
+        return p.spec.run(used, fs, model, p.chosen, progress)
+    stacked = np.column_stack([u for u, _ in p.conditioned])
+    return p.spec.run(stacked if len(p.names) > 1 else used, fs, model, p.chosen, progress,
+                      target=p.names)  # fmt: skip
+
+
+def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
+    """The estimate conditioned (its unobservable part fixed), its trusted band and,
+    for an offline estimate, its response re-simulated."""
+    names, conditioning, conditioned = p.names, p.conditioning, p.conditioned
+    mean = conditioned[0][1]
     info: dict[str, Any] = {
         **conditioning.describe(), "mean_m_s2": mean.mean_m_s2, "gravity": mean.gravity,
         "mean_removed_m_s2": mean.removed_m_s2,
@@ -219,7 +248,7 @@ def reconstruct(
         info["targets"] = list(names)
         info["mean_by_target"] = {n: m.mean_m_s2 for n, (_, m) in zip(names, conditioned,
                                                                        strict=True)}  # fmt: skip
-    rec = _with_trusted_band(rec, [u for u, _ in conditioned], names, fs, options.get("noise"),
+    rec = _with_trusted_band(rec, [u for u, _ in conditioned], names, fs, p.noise,
                              conditioning.describe()["low_band_hz"])  # fmt: skip
     if conditioning.is_identity:
         return dataclasses.replace(rec, conditioning=info)
@@ -227,13 +256,74 @@ def reconstruct(
     simulated = rec.accel_simulated
     from equiroad.methods.assessment import can_resimulate, open_loop_accel
 
-    if not spec.in_loop and can_resimulate(rec.model):
+    if not p.spec.in_loop and can_resimulate(rec.model):
         # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
     return dataclasses.replace(
         rec, excitation=excitation, accel_simulated=simulated, conditioning=info
     )
+
+
+def reconstruct_channels(
+    accels: Sequence[Any],
+    fs: float,
+    models: Sequence[Any],
+    method: str | None = None,
+    *,
+    conditioning: Conditioning | None = None,
+    progress: ProgressCallback | None = None,
+    **options: Any,
+) -> list[Reconstruction]:
+    """The wheel accelerations of one record (one rate, one length), each with its own
+    model, reconstructed with one method: :func:`reconstruct` for each, except that an
+    estimator that can step them together (Virtual RPC's lanes,
+    :mod:`equiroad.methods.vrpc_lanes`) does, with the same result to rounding.
+
+    Parameters
+    ----------
+    accels : sequence of array_like, each shape (N,)
+        The measured wheel accelerations (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    models : sequence
+        Each channel's vehicle model (None for Table 1's).
+    method : str, optional
+        As for :func:`reconstruct`.
+    conditioning : Conditioning, optional
+        As for :func:`reconstruct`, the same for every channel.
+    progress : callable, optional
+        ``progress(samples_done, samples_total)`` over all channels.
+    **options
+        The method's options, as for :func:`reconstruct`.
+
+    Returns
+    -------
+    list of Reconstruction
+        One per channel, in order.
+    """
+    if len(accels) != len(models):
+        raise InputError(f"{len(accels)} channels and {len(models)} models", "models")
+    prepared = [_prepare(a, fs, m, method, WHEEL, conditioning, options)
+                for a, m in zip(accels, models, strict=True)]  # fmt: skip
+    spec = prepared[0].spec
+    together = None
+    if spec.run_many is not None and len(prepared) > 1 and all(p.spec is spec for p in prepared):
+        together = spec.run_many([p.conditioned[0][0] for p in prepared], fs, list(models),
+                                 prepared[0].chosen, progress)  # fmt: skip
+    if together is None:
+        total = sum(p.conditioned[0][0].size for p in prepared)
+        together, done = [], 0
+        for p, model in zip(prepared, models, strict=True):
+            offset = done
+
+            def one(k: int, n: int, offset: int = offset) -> None:
+                if progress is not None:
+                    progress(offset + k, total)
+
+            together.append(_estimate(p, fs, model, one))
+            done += p.conditioned[0][0].size
+    return [_finish(p, rec, fs) for p, rec in zip(prepared, together, strict=True)]
 
 
 def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz) -> Reconstruction:

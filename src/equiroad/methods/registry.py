@@ -101,6 +101,11 @@ class Estimator:
     in_loop : bool
         Its ``accel_simulated`` comes from inside a closed loop (an in-loop figure, not
         a re-simulation of the estimate).
+    run_many : callable, optional
+        ``run_many(accels, fs, models, options, progress) -> list of Reconstruction`` or
+        None: the wheel channels of one record (one rate, one length) estimated
+        together, each as ``run`` would (to rounding); None where it cannot (then each
+        channel runs alone).
     """
 
     name: str
@@ -112,6 +117,7 @@ class Estimator:
     targets: tuple[str, ...] = ("accel_unsprung",)
     multi_target: bool = False
     in_loop: bool = False
+    run_many: Callable[..., Any] | None = None
 
     def option_names(self) -> tuple[str, ...]:
         """Names of the options, in declaration order."""

@@ -375,6 +375,19 @@ def _run(accel, fs, model, options: VrpcOptions, progress, target=("accel_unspru
     return dataclasses.replace(rec, parameters={**rec.parameters, "gains_from": note})
 
 
+def _run_many(accels, fs, models, options: VrpcOptions, progress):
+    """The wheels of one record stepped together (:mod:`equiroad.methods.vrpc_lanes`):
+    linear quarter cars only, else None (each channel then runs alone)."""
+    cars = [QuarterCar.paper() if m is None else m for m in models]
+    if not all(type(car) is QuarterCar for car in cars):
+        return None
+    from equiroad.methods.vrpc_lanes import virtual_rpc_lanes
+
+    gains = [(options.kp, options.ki, options.kd)] * len(cars)
+    return virtual_rpc_lanes(accels, fs, cars, gains, options.dt, options.loop,
+                             options.highpass_hz, progress)  # fmt: skip
+
+
 ESTIMATOR = Estimator(
     name="vrpc",
     summary="the paper's Virtual RPC: a quarter car in closed loop with a PID controller",
@@ -383,4 +396,5 @@ ESTIMATOR = Estimator(
     models="any vehicle model (linear, nonlinear or a protocol model)",
     targets=RESPONSE_NAMES,
     in_loop=True,
+    run_many=_run_many,
 )

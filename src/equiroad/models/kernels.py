@@ -11,12 +11,14 @@ import numpy as np
 from numba import njit
 
 __all__ = [
+    "LANE_PARAMS",
     "VRPC_STATE",
     "VRPC_STATE_SIZE",
     "propagate_foh",
     "propagate_foh5",
     "vrpc_batch",
     "vrpc_chunk",
+    "vrpc_lanes",
 ]
 
 #: Layout of the Virtual RPC loop state array: the model's states, the integral of the
@@ -293,6 +295,123 @@ def vrpc_batch(
                         ei[g] = e_prev[g] = edd_prev[g] = 0.0
                 if last:
                     break
+
+
+#: Columns of a lane's row in the parameter array of :func:`vrpc_lanes`: the ZOH
+#: matrices (phi row-major, then gam), the acceleration output row (c, then d), the
+#: gains and the implicit loop's scale 1 / (1 + kd d_hd).
+LANE_PHI, LANE_GAM, LANE_C, LANE_D, LANE_GAINS, LANE_SCALE = 0, 16, 24, 28, 30, 33
+LANE_PARAMS = 34
+
+
+# FMA contraction only, as in vrpc_batch: the lanes differ from vrpc_chunk by rounding.
+@njit(cache=True, nogil=True, fastmath={"contract"})
+def vrpc_lanes(
+    params,
+    accel,
+    z_pre,
+    v_pre,
+    accel_next,
+    record_ends,
+    sample_dt,
+    n_sub,
+    implicit,
+    state,
+    out_h,
+    out_accel,
+    accel_limit,
+    diverged_at,
+    k_offset,
+):  # pragma: no cover - compiled
+    """The loop of :func:`vrpc_chunk` for L channels at once (lanes), each with its own
+    model and gains, over one block of M samples.
+
+    One channel's internal step is about fifty dependent multiply-adds; independent
+    lanes in one loop keep more of them in flight (measured: 11 ns per step for one
+    lane, 8.3 ns per lane-step for four). Lanes are rows (a lane's parameters and state
+    together); the compiler does not vectorise across so few lanes, so callers give each
+    core a group of lanes.
+
+    Shapes: ``params`` (L, :data:`LANE_PARAMS`), a lane per row (see :data:`LANE_PHI`);
+    ``accel``, ``z_pre``, ``v_pre``, ``out_h``, ``out_accel`` (M, L); ``accel_next``
+    (L,) the measurement at the sample after the block (for the last sample's slope),
+    unused when ``record_ends`` (the block ends the record); ``accel_limit`` (L,);
+    ``state`` (L, 7) in the layout of :data:`VRPC_STATE`, updated in place.
+    ``diverged_at`` (L,) receives the record's sample index (block index +
+    ``k_offset``) at which a lane's acceleration error exceeded its limit; that lane is
+    then frozen (states and gains zeroed in a private copy) so it cannot overflow.
+    """
+    n_samples, n_lanes = accel.shape
+    dt = sample_dt / n_sub
+    half_dt = 0.5 * dt
+    p = params.copy()
+    x = state.copy()
+    for g in range(n_lanes):
+        if diverged_at[g] >= 0:
+            p[g, LANE_GAINS : LANE_GAINS + 3] = 0.0
+            p[g, LANE_SCALE] = 1.0
+    a0 = np.empty(n_lanes)
+    z0 = np.empty(n_lanes)
+    v0 = np.empty(n_lanes)
+    slope = np.empty(n_lanes)
+    for k in range(n_samples):
+        last = record_ends and k == n_samples - 1
+        for g in range(n_lanes):
+            a0[g] = accel[k, g]
+            z0[g] = z_pre[k, g]
+            v0[g] = v_pre[k, g]
+            if last:
+                slope[g] = 0.0
+            elif k == n_samples - 1:
+                slope[g] = (accel_next[g] - a0[g]) / sample_dt
+            else:
+                slope[g] = (accel[k + 1, g] - a0[g]) / sample_dt
+        for j in range(n_sub):
+            tau = j * dt
+            for g in range(n_lanes):
+                q = p[g]
+                xs = x[g]
+                sl = slope[g]
+                a_meas = a0[g] + sl * tau
+                zp = z0[g] + tau * (v0[g] + tau * (0.5 * a0[g] + tau * sl / 6.0))
+                vp = v0[g] + tau * (a0[g] + 0.5 * tau * sl)
+                y0, y1, y2, y3 = xs[0], xs[1], xs[2], xs[3]
+                kp, ki, kd = q[LANE_GAINS], q[LANE_GAINS + 1], q[LANE_GAINS + 2]
+                e = zp - y2
+                ed = vp - y3
+                eig = xs[4] + half_dt * (xs[5] + e)
+                h = zp + kp * e + ki * eig + kd * ed
+                a_rest = (q[LANE_C] * y0 + q[LANE_C + 1] * y1 + q[LANE_C + 2] * y2
+                          + q[LANE_C + 3] * y3 + q[LANE_D] * h)  # fmt: skip
+                if implicit:  # the same branch every step: predicted
+                    hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest)) * q[LANE_SCALE]
+                else:
+                    hd = vp + kp * ed + ki * e + kd * xs[6]
+                a_sim = a_rest + q[LANE_D + 1] * hd
+                if j == 0:
+                    out_h[k, g] = h
+                    out_accel[k, g] = a_sim
+                xs[0] = (q[0] * y0 + q[1] * y1 + q[2] * y2 + q[3] * y3
+                         + q[16] * h + q[17] * hd)  # fmt: skip
+                xs[1] = (q[4] * y0 + q[5] * y1 + q[6] * y2 + q[7] * y3
+                         + q[18] * h + q[19] * hd)  # fmt: skip
+                xs[2] = (q[8] * y0 + q[9] * y1 + q[10] * y2 + q[11] * y3
+                         + q[20] * h + q[21] * hd)  # fmt: skip
+                xs[3] = (q[12] * y0 + q[13] * y1 + q[14] * y2 + q[15] * y3
+                         + q[22] * h + q[23] * hd)  # fmt: skip
+                xs[4] = eig
+                xs[5] = e
+                xs[6] = a_meas - a_sim
+            if j == 0:
+                for g in range(n_lanes):
+                    if diverged_at[g] < 0 and not (abs(x[g, 6]) <= accel_limit[g]):
+                        diverged_at[g] = k + k_offset
+                        p[g, LANE_GAINS : LANE_GAINS + 3] = 0.0
+                        p[g, LANE_SCALE] = 1.0
+                        x[g, :] = 0.0
+                if last:
+                    break
+    state[:, :] = x
 
 
 @njit(cache=True)

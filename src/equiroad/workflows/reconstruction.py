@@ -27,7 +27,7 @@ from equiroad.io.results import write_reconstructions
 from equiroad.io.units import ACCELERATION, acceleration_to_si, response_to_si
 from equiroad.methods.conditioning import Conditioning, MeanRemoval
 from equiroad.methods.plausibility import drifts, implausibilities
-from equiroad.methods.reconstruct import default_method, reconstruct
+from equiroad.methods.reconstruct import default_method, reconstruct, reconstruct_channels
 from equiroad.methods.registry import estimator
 from equiroad.methods.result import Reconstruction
 from equiroad.workflows.channels import (
@@ -489,25 +489,17 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     channels = select_channels(recording, columns, all_channels)
     check_model_tables(models, [ch.name for ch in channels], str(path))
     channels = common_time_base(channels, resample_hz, path)
-    total = sum(ch.values.size for ch in channels)
-    results = []
-    done = 0
-    for ch in channels:
-        unit = units if units is not None else ch.unit
-        accel = acceleration_to_si(ch.values, unit, f"{path}: channel {ch.name!r}")
-        model, table = model_for(models, ch.name)
-        offset = done
-
-        def channel_progress(k: int, n: int, offset: int = offset) -> None:
-            if progress is not None:
-                progress(offset + k, total)
-
-        rec = reconstruct(
-            accel, ch.fs, model, method, conditioning=conditioning, progress=channel_progress,
-            **options,
-        )  # fmt: skip
-        results.append(ChannelResult(ch.name, rec, resimulated_error(rec), table=table))
-        done += ch.values.size
+    accels = [acceleration_to_si(ch.values, units if units is not None else ch.unit,
+                                 f"{path}: channel {ch.name!r}") for ch in channels]  # fmt: skip
+    chosen = [model_for(models, ch.name) for ch in channels]
+    # one rate and length (common_time_base): the channels step together where the
+    # estimator can (Virtual RPC's lanes), else one after another
+    recs = reconstruct_channels(
+        accels, channels[0].fs, [model for model, _ in chosen], method,
+        conditioning=conditioning, progress=progress, **options,
+    )  # fmt: skip
+    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table)
+               for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
     return RecordingReconstruction(
         Path(path),
         channels[0].time,

@@ -1,0 +1,87 @@
+"""Virtual RPC on the channels of one record at once (lanes), against the per-channel
+loop it must equal (the reference kernel), for other cars, gains, loops, block
+boundaries, thread groupings and a diverging lane."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import equiroad
+import equiroad.methods.vrpc_lanes as lanes_module
+from equiroad.errors import ReconstructionDiverged
+from equiroad.methods.reconstruct import reconstruct_channels
+from equiroad.methods.vrpc import virtual_rpc
+from equiroad.methods.vrpc_lanes import virtual_rpc_lanes
+from equiroad.models.quarter_car import QuarterCar
+from tests.conftest import OTHER_VEHICLES
+
+FS = 1000.0
+
+
+def _accels(count, n=6000, seed=0):
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(count):
+        road = np.cumsum(rng.normal(size=n)) * 1e-5 * (1 + 0.2 * k)
+        out.append(equiroad.simulate(road - road[0], FS).accel_unsprung)
+    return out
+
+
+CARS = [QuarterCar.paper(), *OTHER_VEHICLES.values()]
+CARS.append(QuarterCar(unsprung_mass=45.0, sprung_mass=350.0, tyre_stiffness=200000.0,
+                       tyre_damping=100.0, suspension_stiffness=25000.0,
+                       suspension_damping=1800.0))  # fmt: skip
+GAINS = [(25.0, 0.0, 0.194), (10.0, 30.0, 0.05), (60.0, 5.0, 0.0), (25.0, 1.0, 0.1)]
+
+
+@pytest.mark.parametrize("loop", ["explicit", "implicit"])
+@pytest.mark.parametrize("highpass_hz", [None, 0.3])
+def test_each_lane_is_its_channels_own_loop(loop, highpass_hz):
+    accels = _accels(4)
+    together = virtual_rpc_lanes(accels, FS, CARS, GAINS, 1e-5, loop, highpass_hz)
+    for accel, car, gains, rec in zip(accels, CARS, GAINS, together, strict=True):
+        alone = virtual_rpc(accel, FS, car, *gains, dt=1e-5, loop=loop, highpass_hz=highpass_hz)
+        scale = np.max(np.abs(alone.excitation))
+        assert_allclose(rec.excitation, alone.excitation, rtol=0, atol=1e-11 * scale)
+        assert_allclose(rec.accel_simulated, alone.accel_simulated, rtol=0,
+                        atol=1e-10 * np.max(np.abs(alone.accel_simulated)))  # fmt: skip
+        assert {k: rec.parameters[k] for k in alone.parameters} == alone.parameters
+
+
+def test_blocks_and_thread_groups_do_not_change_the_result(monkeypatch):
+    """Blocks of 7 samples (the slope across a block's end) and one group or three give
+    the same numbers, bit for bit."""
+    accels = _accels(3, n=2003)
+    cars, gains = CARS[:3], GAINS[:3]
+    reference = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=1)
+    monkeypatch.setattr(lanes_module, "_STEPS_PER_BLOCK", 7 * 10)
+    for threads in (1, 3):
+        again = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=threads)
+        for a, b in zip(reference, again, strict=True):
+            assert np.array_equal(a.excitation, b.excitation)
+
+
+def test_a_diverging_lane_raises_as_its_channel_alone_does():
+    accels = _accels(3)
+    gains = [GAINS[0], (400.0, 0.0, 2.0), GAINS[0]]  # kd far beyond m/c_m: unstable
+    with pytest.raises(ReconstructionDiverged) as alone:
+        virtual_rpc(accels[1], FS, CARS[0], *gains[1], dt=1e-5)
+    with pytest.raises(ReconstructionDiverged) as together:
+        virtual_rpc_lanes(accels, FS, [CARS[0]] * 3, gains, 1e-5)
+    assert str(together.value) == str(alone.value)
+
+
+def test_reconstruct_channels_equals_reconstruct_per_channel():
+    """Through the public entry point, conditioning and all: vrpc steps the channels
+    together, inverse runs them one by one, and both equal reconstruct per channel."""
+    accels = _accels(4)
+    for method in ("vrpc", "inverse"):
+        many = reconstruct_channels(accels, FS, CARS, method)
+        for accel, car, rec in zip(accels, CARS, many, strict=True):
+            one = equiroad.reconstruct(accel, FS, car, method)
+            assert_allclose(rec.excitation, one.excitation, rtol=0,
+                            atol=1e-10 * np.max(np.abs(one.excitation)))  # fmt: skip
+            assert rec.conditioning == one.conditioning
+        assert ("lanes" in many[0].parameters) == (method == "vrpc")
