@@ -142,7 +142,7 @@ def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
     if degree < 0 or x.size <= degree:
         return x.copy()
     if degree > _MAX_TREND_DEGREE:  # pragma: no cover - the conditioning uses 1 and 3
-        raise ValueError(f"trend degree at most {_MAX_TREND_DEGREE}, got {degree}")
+        raise InputError(f"must be at most {_MAX_TREND_DEGREE}, got {degree}", "degree")
     # the normal equations in the Legendre basis on t in [-1, 1] (well conditioned on
     # records of any length), summed in one pass with no temporary arrays: an hour at
     # 1 kHz took 2.5 s through a Vandermonde matrix
