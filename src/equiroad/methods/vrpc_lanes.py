@@ -154,9 +154,10 @@ def virtual_rpc_lanes(
         kp, ki, kd = checked[g]
         hint = _stability_hint(models[g], kd, implicit)
         raise ReconstructionDiverged(kp, ki, kd, diverged[g] / fs, step, hint=hint)
+    time = np.arange(n) / fs  # one array for every lane (an hour at 1 kHz is 29 MB)
     return [
         Reconstruction(
-            time=np.arange(n) / fs,
+            time=time,
             excitation=out_h[g],
             accel_simulated=out_a[g],
             accel_measured=prepared[g][0],
