@@ -233,7 +233,18 @@ def _make_output(folder, kind, ext, command):
     return path, command
 
 
-WRITE_CASES = [(c, ext, kind) for c, exts in WRITERS for ext in exts for kind in BAD_OUTPUTS]
+#: Commands whose input can be their output (the same format): the others read no file,
+#: or none of the output's format.
+READS_ITS_OUTPUT_FORMAT = ("reconstruct", "convert", "simulate", "drive", "survey")
+
+
+def _is_input_case(command: str, ext: str) -> bool:
+    name = command.split()[0]
+    return name in READS_ITS_OUTPUT_FORMAT and (name not in ("drive", "survey") or ext == ".csv")
+
+
+WRITE_CASES = [(c, ext, kind) for c, exts in WRITERS for ext in exts for kind in BAD_OUTPUTS
+               if kind != "is-input" or _is_input_case(c, ext)]  # fmt: skip
 
 
 @pytest.mark.parametrize(
