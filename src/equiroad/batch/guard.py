@@ -147,9 +147,16 @@ def remove_temporaries(*folders: str | Path | None) -> int:
 
 
 @contextlib.contextmanager
-def signals_stop_work() -> Iterator[None]:
-    """SIGTERM raises :class:`Signalled` in the main thread while the block runs (SIGINT
-    raises KeyboardInterrupt as always); the previous handler is restored after."""
+def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
+    """SIGTERM raises :class:`Signalled` in the main thread while the block runs, and so
+    does SIGINT with ``interrupt`` (else it raises KeyboardInterrupt as always, which
+    the command-line library turns into a silent exit); the handlers are restored after.
+
+    Parameters
+    ----------
+    interrupt : bool
+        SIGINT too (the command line's own handling).
+    """
     if threading.current_thread() is not threading.main_thread():
         yield  # signals reach the main thread only
         return
@@ -157,8 +164,10 @@ def signals_stop_work() -> Iterator[None]:
     def stop(signum, frame):
         raise Signalled(signum)
 
-    previous = signal.signal(signal.SIGTERM, stop)
+    caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
+    previous = {s: signal.signal(s, stop) for s in caught}
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for s, handler in previous.items():
+            signal.signal(s, handler)

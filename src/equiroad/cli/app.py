@@ -214,7 +214,10 @@ def main(argv: list[str] | None = None) -> int:
         # stderr unless --debug: what they say that matters is an error or our warning
         warnings.simplefilter("always", InputWarning)
         warnings.showwarning = _warning_printer(debug)
-        return _run(args, debug)
+        from equiroad.batch.guard import signals_stop_work
+
+        with signals_stop_work(interrupt=True):  # SIGTERM and Ctrl-C: no temporary file left
+            return _run(args, debug)
 
 
 def _warning_printer(debug: bool):
@@ -230,8 +233,21 @@ def _warning_printer(debug: bool):
     return show
 
 
+def _interrupted(signum: int) -> int:
+    """One line for work a signal stopped; the exit code 128 + the signal."""
+    import signal
+
+    name = signal.Signals(signum).name
+    sys.stderr.write(f"equiroad: interrupted ({name}): the file being written was not "
+                     f"written; files already complete were kept\n")  # fmt: skip
+    return 128 + signum
+
+
 def _run(args: list[str], debug: bool) -> int:
     """Run the app and map errors to one line on stderr and an exit code."""
+    import signal
+
+    from equiroad.batch.guard import Signalled
     from equiroad.cli.errors import one_line, user_message
     from equiroad.errors import EquiroadError, Interrupted
 
@@ -244,14 +260,10 @@ def _run(args: list[str], debug: bool) -> int:
         # bare ``equiroad`` or ``equiroad study``: the help, as asked for
         sys.stdout.write(exc.ctx.get_help() + "\n" if exc.ctx else "")
         return 0
-    except typer.Abort:
-        sys.stderr.write("equiroad: aborted\n")
-        return 130
-    except KeyboardInterrupt:
-        # outputs are written whole (a temporary file renamed) or not at all
-        sys.stderr.write("equiroad: interrupted: the file being written was not written; "
-                         "files already complete were kept\n")  # fmt: skip
-        return 130
+    except (typer.Abort, KeyboardInterrupt, Signalled) as exc:
+        # Ctrl-C (click turns it into Abort) or SIGTERM: outputs are written whole (a
+        # temporary file renamed) or not at all, and the temporary file is removed
+        return _interrupted(exc.signum if isinstance(exc, Signalled) else int(signal.SIGINT))
     except Interrupted as exc:
         sys.stderr.write(f"equiroad: interrupted: {one_line(str(exc))}\n")
         return exc.exit_code
