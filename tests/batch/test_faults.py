@@ -79,20 +79,27 @@ def test_killed_at_random_moments_it_ends_with_the_uninterrupted_outputs(drives,
     out = tmp_path / "out"
     rng = random.Random(17)
     kills, budget = 0, time.monotonic() + 50.0
-    while True:
+
+    def finished():
+        return sum(_finished(p) for p in out.glob("*_excitation.csv.json"))
+
+    while kills < 4 and time.monotonic() < budget:
         run = _batch([*inputs, "--out", out, "--config", config])
-        if time.monotonic() > budget:
-            assert run.wait(timeout=120) == 0, run.stderr.read()
+        if kills == 0:  # the first kill at any moment, start-up included
+            time.sleep(rng.uniform(0.1, 2.0))
+        else:  # the others some way into a job: after one more finished, at random
+            before = finished()
+            _wait_for(lambda b=before, r=run: finished() > b or r.poll() is not None, 60)
+            time.sleep(rng.uniform(0.0, 0.6))
+        if run.poll() is not None:
+            assert run.returncode == 0, run.stderr.read()
             break
-        try:
-            code = run.wait(timeout=rng.uniform(0.3, 3.5))
-        except subprocess.TimeoutExpired:
-            os.killpg(run.pid, signal.SIGKILL)
-            run.wait()
-            kills += 1
-            continue
-        assert code == 0, run.stderr.read()
-        break
+        os.killpg(run.pid, signal.SIGKILL)
+        run.wait()
+        kills += 1
+    else:
+        run = _batch([*inputs, "--out", out, "--config", config])
+        assert run.wait(timeout=120) == 0, run.stderr.read()
     assert kills >= 2  # the loop did kill
     got, want = _tree(out), _tree(reference)
     assert sorted(got) == sorted(want)

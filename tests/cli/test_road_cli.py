@@ -136,6 +136,9 @@ def test_study_noise_unknown_estimator(capsys):
 def test_a_synthesised_profile_as_opencrg_and_adams_gives_the_csvs_iri(tmp_path, capsys):
     """``road -o`` writes a profile as .csv, .crg or .rdf; ``iri`` and ``classify`` read
     all three, and the three IRIs agree (each format keeps full precision)."""
+    pytest.importorskip(
+        "pyopencrg", reason="needs the opencrg extra (pip install equiroad[opencrg])"
+    )
     common = ["road", "--iso-class", "C", "--length", "200", "--spacing", "0.05", "--seed", "3"]
     iri = {}
     for suffix in (".csv", ".crg", ".rdf"):
