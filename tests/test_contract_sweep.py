@@ -54,6 +54,24 @@ GAINS_READERS = (
 )
 
 
+#: The package each optional format needs (its extra's).
+_EXTRA_PACKAGES = {".h5": ("h5py", "hdf5"), ".mf4": ("asammdf", "mdf"), ".tdms": ("nptdms", "tdms"),
+                   ".crg": ("pyopencrg", "opencrg")}  # fmt: skip
+
+
+def _available(ext: str) -> bool:
+    import importlib.util
+
+    package = _EXTRA_PACKAGES.get(ext)
+    return package is None or importlib.util.find_spec(package[0]) is not None
+
+
+def _skip_without_its_extra(ext: str) -> None:
+    if not _available(ext):
+        package, extra = _EXTRA_PACKAGES[ext]
+        pytest.skip(f"{ext} needs the {extra} extra ({package}); CI installs it")
+
+
 def _recording(folder):
     import equiroad
     from equiroad.io.recording import Channel, Recording
@@ -76,11 +94,9 @@ def folder(tmp_path_factory):
     good = root / "good"
     good.mkdir()
     h, recording = _recording(root)
-    for ext in RECORDING_EXTENSIONS:
-        if ext in (".h5", ".mf4", ".tdms"):
-            pytest.importorskip({".h5": "h5py", ".mf4": "asammdf", ".tdms": "nptdms"}[ext])
+    for ext in filter(_available, RECORDING_EXTENSIONS):
         write_recording(good / f"m{ext}", recording)
-    for ext in RECORDING_EXTENSIONS:
+    for ext in filter(_available, RECORDING_EXTENSIONS):
         write_recording(good / f"road{ext}", Recording([Channel("excitation", h, FS, "m")]))
     x = np.arange(0.0, 100.0, 0.05)
     write_csv(good / "profile.csv", {"distance": x, "elevation": 0.01 * np.sin(x)})
@@ -180,6 +196,7 @@ READ_CASES = (
     ("command", "ext", "kind"), READ_CASES, ids=[f"{c} <{k}{e}>" for c, e, k in READ_CASES]
 )
 def test_a_bad_input_is_one_line_naming_it(folder, capsys, command, ext, kind):
+    _skip_without_its_extra(ext)
     bad = _make_bad(folder, kind, ext)
     # the file is named by its path, or by its name where the path is long
     _run(folder, capsys, _expand(command, folder, bad), (str(bad), bad.name))
@@ -251,8 +268,7 @@ WRITE_CASES = [(c, ext, kind) for c, exts in WRITERS for ext in exts for kind in
     ("command", "ext", "kind"), WRITE_CASES, ids=[f"{c} <{k}{e}>" for c, e, k in WRITE_CASES]
 )
 def test_a_bad_output_is_one_line_and_touches_nothing(folder, capsys, command, ext, kind):
-    if ext in (".h5", ".mf4", ".tdms"):
-        pytest.importorskip({".h5": "h5py", ".mf4": "asammdf", ".tdms": "nptdms"}[ext])
+    _skip_without_its_extra(ext)
     out, command = _make_output(folder, kind, ext, command)
     args = [part.replace("{OUT}", str(out)).replace("{tmp}", str(folder))
             for part in command.split()]  # fmt: skip
