@@ -75,8 +75,35 @@ def test_a_missing_reader_package_is_that_error(tmp_path, monkeypatch):
 
     monkeypatch.setitem(sys.modules, "nptdms", None)  # import fails as if not installed
     (tmp_path / "x.tdms").write_bytes(b"TDSm")
-    with pytest.raises(MissingDependency, match="TDMS files: nptdms is not installed"):
+    with pytest.raises(MissingDependency, match=r"x\.tdms: TDMS files: nptdms is not installed"):
         read_recording(tmp_path / "x.tdms")
+
+
+@pytest.mark.parametrize("suffix", [".h5", ".mf4", ".tdms"])
+def test_a_missing_writer_package_names_the_file(tmp_path, monkeypatch, suffix):
+    import sys
+
+    import numpy as np
+
+    from equiroad.io.formats import write_recording
+    from equiroad.io.recording import Channel, Recording
+
+    for package in ("h5py", "asammdf", "nptdms"):
+        monkeypatch.setitem(sys.modules, package, None)
+    with pytest.raises(MissingDependency, match=rf"out{suffix}: .* is not installed") as caught:
+        write_recording(tmp_path / f"out{suffix}", Recording([Channel("a", np.zeros(10), 10.0)]))
+    assert caught.value.install.startswith("pip install")
+    assert not list(tmp_path.iterdir())
+
+
+def test_a_missing_opencrg_names_the_road_file(tmp_path, monkeypatch):
+    import sys
+
+    from equiroad.io.opencrg import read_crg_profile
+
+    monkeypatch.setitem(sys.modules, "pyopencrg", None)
+    with pytest.raises(MissingDependency, match=r"road.crg: OpenCRG road surfaces: pyopencrg"):
+        read_crg_profile(tmp_path / "road.crg")
 
 
 def test_library_parameters_and_cli_flags(capsys):

@@ -88,9 +88,22 @@ class MissingDependency(EquiroadError, ImportError):
     exit_code = 2
 
     def __init__(self, package: str, extra: str, feature: str, display: str | None = None):
-        self.package, self.extra, self.feature = package, extra, feature
+        self.package, self.extra, self.feature, self.display = package, extra, feature, display
         self.install = f'pip install "equiroad[{extra}]"'
         super().__init__(f"{feature}: {display or package} is not installed ({self.install})")
+
+    def about(self, path: object) -> MissingDependency:
+        """The same error, its message naming the file that needs the package.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file.
+        """
+        named = MissingDependency(self.package, self.extra, f"{path}: {self.feature}",
+                                  self.display)  # fmt: skip
+        named.feature = self.feature
+        return named
 
 
 class ReconstructionDiverged(EquiroadError, ArithmeticError):

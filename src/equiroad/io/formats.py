@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.analysis.checks import MAX_RATE_HZ
-from equiroad.errors import InputError
+from equiroad.errors import InputError, MissingDependency
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
@@ -66,7 +66,10 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
         if unknown:
             raise InputError(f"{path}: applies to CSV files only, this is {kind.name}",
                              unknown[0].replace("_", "-"))  # fmt: skip
-    recording = kind.read(Path(path), **given)
+    try:
+        recording = kind.read(Path(path), **given)
+    except MissingDependency as exc:  # the file its message names
+        raise exc.about(path) from None
     for ch in recording.channels:
         if not (np.isfinite(ch.fs) and 0 < ch.fs <= MAX_RATE_HZ):
             raise InputError(f"{path}: channel {ch.name!r}: sample rate {ch.fs!r} Hz is out of "
@@ -104,4 +107,7 @@ def write_recording(
     kind = format_for_path(path, format)
     if kind.write is None:
         raise InputError(f"{path}: format {kind.name!r} cannot be written", parameter="format")
-    return kind.write(path, recording, overwrite=overwrite, **options)
+    try:
+        return kind.write(path, recording, overwrite=overwrite, **options)
+    except MissingDependency as exc:
+        raise exc.about(path) from None

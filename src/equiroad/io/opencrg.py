@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.dependencies import optional_import
-from equiroad.errors import InputError
+from equiroad.errors import InputError, MissingDependency
 
 __all__ = [
     "BELGIAN_BLOCK",
@@ -41,6 +41,14 @@ BELGIAN_BLOCK = "belgian_block.crg"
 def belgian_block_path() -> Path:
     """The shipped Belgian-block OpenCRG file (10 m of a measured pavé track)."""
     return Path(str(resources.files("equiroad") / "data" / BELGIAN_BLOCK))
+
+
+def _pyopencrg(path: str | Path):
+    """The pyopencrg module; its absence named with the file that needs it."""
+    try:
+        return optional_import("pyopencrg", "opencrg", "OpenCRG road surfaces")
+    except MissingDependency as exc:
+        raise exc.about(path) from None
 
 
 def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +74,7 @@ def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarr
     MissingDependency
         Without ``pyopencrg`` (``pip install "equiroad[opencrg]"``).
     """
-    crg = optional_import("pyopencrg", "opencrg", "OpenCRG road surfaces")
+    crg = _pyopencrg(path)
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such OpenCRG file")
@@ -123,7 +131,7 @@ def write_crg(
     """
     from equiroad.io.atomic import atomic_path, check_output_path
 
-    crg = optional_import("pyopencrg", "opencrg", "OpenCRG road surfaces")
+    crg = _pyopencrg(path)
     out = check_output_path(path, overwrite=overwrite)
     if not tracks:
         raise InputError("no track to write", "tracks")
