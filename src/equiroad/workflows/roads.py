@@ -327,6 +327,10 @@ def read_road(
         ``.rdf``: ``"left"`` (default) or ``"right"``.
     """
     suffix = Path(path).suffix.lower()
+    if suffix in (".crg", ".rdf"):
+        from equiroad.io.inputs import check_input_file
+
+        check_input_file(path)  # a missing file is said before a missing package
     if lateral_m is not None and suffix != ".crg":
         raise InputError(f"{path}: --lateral is for an OpenCRG surface (.crg)", "lateral")
     if track is not None and suffix != ".rdf":
