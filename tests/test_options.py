@@ -54,6 +54,8 @@ def test_a_good_value_passes_normalised(name, value, expected):
         ("count", True, "a whole number"),  # bool is not a number here
         ("count", "3", "a whole number"),
         ("count", None, "got None"),
+        ("count", math.inf, "finite"),  # a whole number's test must not overflow
+        ("count", math.nan, "finite"),
         ("rate_hz", 0.0, "above 0"),
         ("rate_hz", math.nan, "finite"),
         ("rate_hz", math.inf, "finite"),
@@ -68,6 +70,21 @@ def test_a_bad_value_is_one_message_naming_the_option(name, value, says):
         check_value(FIELDS[name], value)
     assert caught.value.parameter == name
     assert str(caught.value).startswith(f"{name}: must be ")
+
+
+def test_annotations_as_objects_are_read_as_their_text():
+    """A plug-in's options without postponed annotations: real types, not strings."""
+    plain = dataclasses.make_dataclass(
+        "Plain",
+        [("rate_hz", float | None, option(None, "Hz", "a rate", above=0.0)),
+         ("count", int, option(3, "", "a count", minimum=1))],
+        frozen=True,
+    )  # fmt: skip
+    fields = {f.name: f for f in dataclasses.fields(plain)}
+    assert check_value(fields["rate_hz"], None) is None
+    assert check_value(fields["count"], 4.0) == 4
+    with pytest.raises(InputError, match="rate_hz: must be a number above 0, got 0"):
+        check_value(fields["rate_hz"], 0)
 
 
 def test_describe_says_what_an_option_accepts():

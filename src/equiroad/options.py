@@ -69,15 +69,24 @@ def option(
     return dataclasses.field(default=default, metadata=meta)
 
 
+def _annotation(field: dataclasses.Field) -> str:
+    """The field's annotation as text: as written under postponed annotations, else
+    the type's name (``float``) or the union's text (``float | None``)."""
+    if isinstance(field.type, str):
+        return field.type
+    if isinstance(field.type, type):
+        return field.type.__name__
+    return str(field.type).replace("typing.", "").replace("collections.abc.", "")
+
+
 def _kinds(field: dataclasses.Field) -> set[str]:
-    """The type names of the field's annotation (a string under postponed annotations)."""
-    annotation = field.type if isinstance(field.type, str) else getattr(field.type, "__name__", "")
-    return {part.strip().split("[")[0] for part in str(annotation).split("|")}
+    """The type names of the field's annotation."""
+    return {part.strip().split("[")[0] for part in _annotation(field).split("|")}
 
 
 def _element_kind(field: dataclasses.Field) -> str | None:
     """The element type of a ``Sequence[...]`` annotation (``"str"``, ``"float"``)."""
-    annotation = str(field.type)
+    annotation = _annotation(field)
     start = annotation.find("Sequence[")
     if start < 0:
         return None
@@ -174,10 +183,10 @@ def check_value(field: dataclasses.Field, value: Any) -> Any:
         raise InputError(f"must be {_expected(field)}, got {value!r}", field.name)
     if not _is_number(value) or not kinds & {"int", "float"}:
         raise InputError(f"must be {_expected(field)}, got {value!r}", field.name)
+    if not math.isfinite(value):  # before the whole-number test: int(inf) raises
+        raise InputError(f"must be a finite number, got {value!r}", field.name)
     if "float" not in kinds and float(value) != int(value):
         raise InputError(f"must be {_expected(field)}, got {value!r}", field.name)
-    if not math.isfinite(value):
-        raise InputError(f"must be a finite number, got {value!r}", field.name)
     low, above, high = meta.get("minimum"), meta.get("above"), meta.get("maximum")
     if (
         (low is not None and value < low)
