@@ -357,8 +357,9 @@ def _run_jobs(
         try:
             for done, future in enumerate(as_completed(futures), start=1):
                 if not future.cancelled():
-                    results[futures[future]] = future.result()
-                    failed = results[futures[future]]["status"].startswith("error")  # type: ignore[index]
+                    result = future.result()
+                    results[futures[future]] = result
+                    failed = result["status"].startswith("error")
                     if failed and not keep_going and not failed_first:
                         failed_first = True
                         for other in futures:
@@ -379,12 +380,9 @@ def _run_jobs(
     why = "not run: the batch was interrupted"
     if stopped_by is None:
         why = "not run: the batch stopped at the first failure (--keep-going runs every file)"
-    out = []
-    for job, result in zip(jobs, results, strict=True):
-        if result is None:
-            result = {"file": job["input"], "output": job["output"], "status": why,
-                      "channels": []}  # fmt: skip
-        out.append(result | label)
+    missing = {"status": why, "channels": []}
+    out = [(r if r is not None else {"file": j["input"], "output": j["output"]} | missing) | label
+           for j, r in zip(jobs, results, strict=True)]  # fmt: skip
     return out, stopped_by
 
 
@@ -463,12 +461,17 @@ def merge_summary(earlier: list[dict], rows: list[dict]) -> list[dict]:
     rows : list of dict
         This run's :func:`summary_rows`.
     """
-    key = lambda row: (row.get("file", ""), row.get("config_digest", ""))  # noqa: E731
-    ran = [r for r in rows if not str(r.get("status", "")).startswith("not run")]
-    have = {key(r) for r in earlier}
-    kept_out = [r for r in rows if r not in ran and key(r) not in have]
-    replaced = {key(r) for r in ran}
-    return [r for r in earlier if key(r) not in replaced] + ran + kept_out
+
+    def key(row: dict) -> tuple[str, str]:
+        return row.get("file", ""), row.get("config_digest", "")
+
+    ran: list[dict] = []
+    not_run: list[dict] = []
+    for row in rows:
+        (not_run if str(row.get("status", "")).startswith("not run") else ran).append(row)
+    replaced, have = {key(r) for r in ran}, {key(r) for r in earlier}
+    return ([r for r in earlier if key(r) not in replaced] + ran
+            + [r for r in not_run if key(r) not in have])  # fmt: skip
 
 
 def write_summary_csv(path: str | Path, rows: list[dict]) -> Path:
