@@ -118,6 +118,7 @@ def left_and_right(names: list[str]) -> tuple[str, str] | None:
 def write_profiles(
     path: str | Path, profiles: dict[str, RoadProfile], overwrite: bool = False,
     inputs: tuple[str | Path, ...] = (), track_width_m: float = DEFAULT_TRACK_WIDTH_M,
+    comment: str = "the enveloped profile (what the tyre felt), from equiroad",
 ) -> Path:  # fmt: skip
     """Write profiles on one distance grid, by the file's suffix.
 
@@ -139,6 +140,8 @@ def write_profiles(
         Files the output must not replace.
     track_width_m : float
         Distance (m) between a left and a right track (OpenCRG).
+    comment : str
+        What the profile is, for the road files' comment.
     """
     suffix = Path(path).suffix.lower()
     if suffix not in PROFILE_SUFFIXES:
@@ -166,7 +169,6 @@ def write_profiles(
             )  # fmt: skip
         tracks = {"left": profiles[pair[0]].elevation[:n],
                   "right": profiles[pair[1]].elevation[:n]}  # fmt: skip
-    comment = "the enveloped profile (what the tyre felt), from equiroad"
     if suffix == ".rdf":
         from equiroad.io.rdf import write_rdf
 

@@ -92,9 +92,13 @@ def synthesise_road(
     gd = gd_of_class(iso_class) if iso_class is not None else float(gd_n0)  # type: ignore[arg-type]
     temporal = [speed_m_s, duration_s, fs]
     spatial = [length_m, spacing_m]
-    suffix = Path(output).suffix.lower()
+    from equiroad.workflows.profiles import PROFILE_SUFFIXES
+
     profile = length_m is not None and spacing_m is not None and temporal == [None] * 3
-    out_format = "csv" if profile and suffix in (".crg", ".rdf") else format_of(output)
+    if profile and Path(output).suffix.lower() not in PROFILE_SUFFIXES:
+        raise InputError(f"{output}: a profile (distance, elevation) is written as "
+                         f".csv, .crg (OpenCRG) or .rdf (Adams road)")  # fmt: skip
+    out_format = None if profile else format_of(output)
     columns: dict[str, np.ndarray]
     if (
         speed_m_s is not None
@@ -107,9 +111,6 @@ def synthesise_road(
         columns = {"time": t, "excitation": h}
     elif profile:
         assert length_m is not None and spacing_m is not None  # what ``profile`` says
-        if out_format != "csv":
-            raise InputError(f"{output}: a profile (distance, elevation) is written as "
-                             f".csv, .crg (OpenCRG) or .rdf (Adams road)")  # fmt: skip
         check_output_path(output, overwrite=overwrite)
         x, z = road_profile(length_m, spacing_m, gd, waviness, band, seed)
         if envelope_m:
@@ -120,18 +121,13 @@ def synthesise_road(
             "give --speed, --duration and --fs (an excitation) or --length and --spacing "
             "(a profile)"
         )
-    if suffix in (".crg", ".rdf") and profile:
+    if profile:
+        from equiroad.road.speed import RoadProfile
+        from equiroad.workflows.profiles import write_profiles
+
+        road = RoadProfile(columns["distance"], columns["elevation"], float(spacing_m or 0.0))
         comment = f"ISO 8608 road, Gd(n0) = {gd:.4g} m^3, synthesised by equiroad"
-        if suffix == ".crg":
-            from equiroad.io.opencrg import write_crg
-
-            write_crg(output, float(spacing_m or 0.0), {0.0: columns["elevation"]},
-                      overwrite=overwrite, comments=(comment,))  # fmt: skip
-        else:
-            from equiroad.io.rdf import write_rdf
-
-            write_rdf(output, columns["distance"], columns["elevation"], overwrite=overwrite,
-                      comment=comment)  # fmt: skip
+        write_profiles(output, {"road": road}, overwrite=overwrite, comment=comment)
     elif out_format == "csv":
         write_csv(output, columns, overwrite=overwrite)
     else:
@@ -304,9 +300,6 @@ def drive_file(
 def _read_profile_or_excitation(path: str | Path) -> Series:
     """A profile or excitation text file, or a road file's (centre or left) track."""
     if Path(path).suffix.lower() in (".crg", ".rdf"):
-        from equiroad.io.inputs import check_input_file
-
-        check_input_file(path)
         distance, elevation = read_road(path)
         return Series("profile", distance, elevation, Path(path))
     return read_series(path)
