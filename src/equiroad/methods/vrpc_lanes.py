@@ -2,9 +2,10 @@
 together in one compiled kernel (:func:`equiroad.models.kernels.vrpc_lanes`), one lane
 per channel with its own model and gains.
 
-One channel's loop is a chain of dependent operations, so a core spends most of each
-internal step waiting on the previous one; the lanes are independent chains that fill
-those waits. The result is the per-channel loop's (:func:`equiroad.methods.vrpc.
+One channel's loop is a chain of dependent operations; lanes are independent chains a
+core can overlap (measured, ``benchmarks/bench_lanes.py``: 1.5 times the per-channel
+throughput on one core), and each core takes a group of lanes. The result is the
+per-channel loop's (:func:`equiroad.methods.vrpc.
 virtual_rpc`, the reference it is tested against) to rounding: the lanes contract
 multiply-adds, as the tuning grid's kernel does.
 """
@@ -29,7 +30,17 @@ from equiroad.methods.vrpc_common import (
     preliminary_excitation,
 )
 from equiroad.models.discretize import zoh
-from equiroad.models.kernels import LANE_PARAMS, VRPC_STATE_SIZE, vrpc_lanes
+from equiroad.models.kernels import (
+    LANE_C,
+    LANE_D,
+    LANE_GAINS,
+    LANE_GAM,
+    LANE_PARAMS,
+    LANE_PHI,
+    LANE_SCALE,
+    VRPC_STATE_SIZE,
+    vrpc_lanes,
+)
 from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
@@ -104,10 +115,12 @@ def virtual_rpc_lanes(
     for g, (model, (kp, ki, kd)) in enumerate(zip(models, checked, strict=True)):
         a, b, c, d = model.state_space()
         phi, gam = zoh(a, b, step)
-        params[g, :16], params[g, 16:24] = phi.ravel(), gam.ravel()
-        params[g, 24:28], params[g, 28:30] = c[0], d[0]
-        params[g, 30:33] = kp, ki, kd
-        params[g, 33] = 1.0 / (1.0 + kd * d[0][1]) if implicit else 1.0
+        params[g, LANE_PHI : LANE_PHI + 16] = phi.ravel()
+        params[g, LANE_GAM : LANE_GAM + 8] = gam.ravel()
+        params[g, LANE_C : LANE_C + 4] = c[0]
+        params[g, LANE_D : LANE_D + 2] = d[0]
+        params[g, LANE_GAINS : LANE_GAINS + 3] = kp, ki, kd
+        params[g, LANE_SCALE] = 1.0 / (1.0 + kd * d[0][1]) if implicit else 1.0
     limits = np.array([divergence_limit(p[0]) for p in prepared])
     out_h = [np.empty(n) for _ in range(lanes)]
     out_a = [np.empty(n) for _ in range(lanes)]
