@@ -1,6 +1,6 @@
 """What keeps a batch's output folder whole: one batch at a time in it (a lock file
-naming its holder), no temporary file of a killed run left behind, and SIGTERM turned
-into the same orderly stop as Ctrl-C.
+naming its holder), and no temporary file of a killed run left behind (SIGTERM as an
+orderly stop is :mod:`equiroad.interrupts`).
 
 A batch killed with SIGKILL leaves its lock; the next batch on the folder finds the
 holder dead (same host, no such process) and takes the lock over, saying so. A lock
@@ -12,9 +12,7 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import signal
 import socket
-import threading
 import time
 import warnings
 from collections.abc import Iterator
@@ -24,28 +22,12 @@ from equiroad.errors import InputError, InputWarning
 
 __all__ = [
     "LOCK_NAME",
-    "Signalled",
     "folder_lock",
     "remove_temporaries",
-    "signals_stop_work",
 ]
 
 #: The lock file in a batch's output folder.
 LOCK_NAME = ".equiroad-lock"
-
-
-class Signalled(BaseException):
-    """SIGTERM arrived (a BaseException, so that no job's error handling swallows it).
-
-    Parameters
-    ----------
-    signum : int
-        The signal.
-    """
-
-    def __init__(self, signum: int):
-        self.signum = signum
-        super().__init__(signal.Signals(signum).name)
 
 
 def _alive(pid: int) -> bool:
@@ -144,30 +126,3 @@ def remove_temporaries(*folders: str | Path | None) -> int:
                     path.unlink()
                     removed += 1
     return removed
-
-
-@contextlib.contextmanager
-def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
-    """SIGTERM raises :class:`Signalled` in the main thread while the block runs, and so
-    does SIGINT with ``interrupt`` (else it raises KeyboardInterrupt as always, which
-    the command-line library turns into a silent exit); the handlers are restored after.
-
-    Parameters
-    ----------
-    interrupt : bool
-        SIGINT too (the command line's own handling).
-    """
-    if threading.current_thread() is not threading.main_thread():
-        yield  # signals reach the main thread only
-        return
-
-    def stop(signum, frame):
-        raise Signalled(signum)
-
-    caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
-    previous = {s: signal.signal(s, stop) for s in caught}
-    try:
-        yield
-    finally:
-        for s, handler in previous.items():
-            signal.signal(s, handler)

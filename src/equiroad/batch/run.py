@@ -326,8 +326,8 @@ def _run_jobs(
     (None when it ran to its end): on SIGINT or SIGTERM the jobs not started are
     cancelled, the workers are stopped, and what finished before is kept.
     """
-    from equiroad.batch.guard import Signalled
     from equiroad.executors import open_executor
+    from equiroad.interrupts import Signalled
 
     settings, config_digest = loaded
     fmt = settings.get("output_format", "csv")
@@ -592,7 +592,8 @@ def batch_to(
     loaded = load_config(config)  # a bad config fails before any folder is made
     _check_outputs(inputs, out_dir, loaded[0].get("output_format", "csv"))
     make_output_dir(out_dir)
-    from equiroad.batch.guard import folder_lock, remove_temporaries, signals_stop_work
+    from equiroad.batch.guard import folder_lock, remove_temporaries
+    from equiroad.interrupts import signals_stop_work
 
     summary_path = Path(out_dir) / "summary.csv"
     with folder_lock(out_dir), signals_stop_work():

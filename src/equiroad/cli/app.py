@@ -214,7 +214,7 @@ def main(argv: list[str] | None = None) -> int:
         # stderr unless --debug: what they say that matters is an error or our warning
         warnings.simplefilter("always", InputWarning)
         warnings.showwarning = _warning_printer(debug)
-        from equiroad.batch.guard import signals_stop_work
+        from equiroad.interrupts import signals_stop_work
 
         with signals_stop_work(interrupt=True):  # SIGTERM and Ctrl-C: no temporary file left
             return _run(args, debug)
@@ -247,9 +247,9 @@ def _run(args: list[str], debug: bool) -> int:
     """Run the app and map errors to one line on stderr and an exit code."""
     import signal
 
-    from equiroad.batch.guard import Signalled
     from equiroad.cli.errors import one_line, user_message
     from equiroad.errors import EquiroadError, Interrupted
+    from equiroad.interrupts import Signalled
 
     try:
         result = app(args=args, prog_name="equiroad", standalone_mode=False)
