@@ -288,16 +288,22 @@ def _columns(folder, names):
     return path
 
 
-def test_fail_fast_starts_nothing_after_the_first_failure(tmp_path, capsys):
-    inputs = _drives(tmp_path, 3, seconds=3.0)
+def test_fail_fast_starts_nothing_after_the_first_failure(tmp_path):
+    """One worker, the broken file first: with --fail-fast the files still waiting are
+    not run (the one the worker took meanwhile may be); with --keep-going all run."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from equiroad.batch.run import batch_to
+
+    inputs = _drives(tmp_path, 4, seconds=3.0)
     bad = tmp_path / "a_broken.csv"
     bad.write_text("time,accel_unsprung\n0,1\n")
-    args = [bad, *inputs, "--out", tmp_path / "out", "--fail-fast"]
-    from equiroad.executors import open_executor
-
-    code, status, payload = _statuses(capsys, args)
-    assert code == 1 and status["a_broken.csv"].startswith("error:")
-    assert payload["failed"] == 1
-    assert all(s in ("ok",) or s.startswith("not run: the batch stopped at the first failure")
-               for name, s in status.items() if name != "a_broken.csv")  # fmt: skip
-    del open_executor
+    for keep_going in (False, True):
+        with ThreadPoolExecutor(max_workers=1) as pool:
+            done = batch_to([bad, *inputs], tmp_path / f"out_{keep_going}", executor=pool,
+                            keep_going=keep_going)  # fmt: skip
+        statuses = [f["status"] for f in done["files"]]
+        assert statuses[0].startswith("error:") and done["failed"] == 1
+        not_run = [s for s in statuses[1:] if s.startswith("not run: the batch stopped")]
+        assert set(statuses[1:]) <= {"ok", *not_run}
+        assert (len(not_run) >= 2) if not keep_going else not not_run

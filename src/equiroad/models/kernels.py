@@ -327,8 +327,8 @@ def vrpc_lanes(
     model and gains, over one block of M samples.
 
     One channel's internal step is about fifty dependent multiply-adds; independent
-    lanes in one loop keep more of them in flight (measured: 11 ns per step for one
-    lane, 8.3 ns per lane-step for four). Lanes are rows (a lane's parameters and state
+    lanes in one loop keep more of them in flight (measured: 12.2 ns per step for one
+    lane, 9.7 for two, 9.0 per lane-step for four). Lanes are rows (a lane's parameters and state
     together); the compiler does not vectorise across so few lanes, so callers give each
     core a group of lanes.
 
