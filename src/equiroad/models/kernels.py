@@ -328,9 +328,9 @@ def vrpc_lanes(
 
     One channel's internal step is about fifty dependent multiply-adds; independent
     lanes in one loop keep more of them in flight (measured: 12.2 ns per step for one
-    lane, 9.7 for two, 9.0 per lane-step for four). Lanes are rows (a lane's parameters and state
-    together); the compiler does not vectorise across so few lanes, so callers give each
-    core a group of lanes.
+    lane, 9.7 for two, 9.0 per lane-step for four). Lanes are rows (a lane's parameters
+    and state together); the compiler does not vectorise across so few lanes, so callers
+    give each core a group of lanes.
 
     Shapes: ``params`` (L, :data:`LANE_PARAMS`), a lane per row (see :data:`LANE_PHI`);
     ``accel``, ``z_pre``, ``v_pre``, ``out_h``, ``out_accel`` (M, L); ``accel_next``
