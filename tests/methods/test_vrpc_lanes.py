@@ -85,3 +85,59 @@ def test_reconstruct_channels_equals_reconstruct_per_channel():
                             atol=1e-10 * np.max(np.abs(one.excitation)))  # fmt: skip
             assert rec.conditioning == one.conditioning
         assert ("lanes" in many[0].parameters) == (method == "vrpc")
+
+
+def test_four_wheels_as_a_logger_writes_them(tmp_path, capsys):
+    """``reconstruct --all --method vrpc`` on a record as the field has it: cut 15 s into
+    the drive, ending abruptly, 1 g of gravity and a 0.05 m/s² offset, in g, 1 % noise,
+    RPC III, the rear axle a heavier car from the model file's tables. Judged over the
+    whole record in 0.5-30 Hz against the true excitation (measured on 80 s: 4.1-4.7 %,
+    3.2-3.5 % after the first 2 s; here 40 s), and each lane equal to its channel
+    reconstructed alone."""
+    import dataclasses
+
+    from scipy import signal
+
+    from equiroad.cli.app import main
+    from equiroad.io.formats import read_recording, write_recording
+    from equiroad.io.recording import Channel, Recording
+    from equiroad.road.iso8608 import gd_of_class, road_excitation
+
+    car = QuarterCar.paper()
+    rear = dataclasses.replace(car, sprung_mass=1.3 * car.sprung_mass,
+                               suspension_stiffness=1.2 * car.suspension_stiffness)  # fmt: skip
+    cars = {"FL": car, "FR": car, "RL": rear, "RR": rear}
+    rng = np.random.default_rng(7)
+    start, stop = 15000, 40000 - 2300
+    truth, measured = {}, []
+    for k, (name, model) in enumerate(cars.items()):
+        _, h = road_excitation(20.0, 40.0, FS, gd_of_class("C"), seed=10 + k)
+        a = equiroad.simulate(h, FS, model).accel_unsprung[start:stop]
+        truth[name] = h[start:stop]
+        noisy = a + 9.80665 + 0.05 + 0.01 * np.std(a) * rng.standard_normal(a.size)
+        measured.append(Channel(name, noisy / 9.80665, FS, "g"))
+    source = write_recording(tmp_path / "drive.rsp", Recording(measured))
+    keys = ("unsprung_mass", "sprung_mass", "tyre_stiffness", "tyre_damping",
+            "suspension_stiffness", "suspension_damping")  # fmt: skip
+    text = "[quarter_car]\n" + "".join(f"{k} = {float(getattr(car, k))}\n" for k in keys)
+    for name in ("RL", "RR"):
+        text += f"[quarter_car.{name}]\n" + "".join(f"{k} = {float(getattr(rear, k))}\n"
+                                                    for k in keys)  # fmt: skip
+    (tmp_path / "cars.toml").write_text(text)
+    common = ["--method", "vrpc", "--model", str(tmp_path / "cars.toml")]
+    assert main(["reconstruct", str(source), "-o", str(tmp_path / "all.csv"), "--all",
+                 *common]) == 0  # fmt: skip
+    together = read_recording(tmp_path / "all.csv")
+    sos = signal.butter(4, [0.5, 30.0], btype="band", fs=FS, output="sos")
+    for name in cars:
+        estimate = together.channel(f"excitation_{name}").values
+        error = signal.sosfiltfilt(sos, estimate - truth[name])
+        band = signal.sosfiltfilt(sos, truth[name])
+        assert np.sqrt(np.mean(error**2)) < 0.06 * np.sqrt(np.mean(band**2)), name
+    for name in ("FL", "RL"):  # one of each car
+        assert main(["reconstruct", str(source), "-o", str(tmp_path / f"{name}.csv"),
+                     "--column", name, *common]) == 0  # fmt: skip
+        alone = read_recording(tmp_path / f"{name}.csv").channel("excitation").values
+        estimate = together.channel(f"excitation_{name}").values
+        assert_allclose(estimate, alone, rtol=0, atol=1e-9 * np.max(np.abs(alone)))
+    capsys.readouterr()
