@@ -1,6 +1,7 @@
 """Virtual RPC on the channels of one record at once (lanes), against the per-channel
 loop it must equal (the reference kernel), for other cars, gains, loops, block
-boundaries, thread groupings and a diverging lane."""
+boundaries, thread groupings and a diverging lane; both lane kernels (each sample as one
+map, and every internal step)."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ import equiroad.methods.vrpc_lanes as lanes_module
 from equiroad.errors import ReconstructionDiverged
 from equiroad.methods.reconstruct import reconstruct_channels
 from equiroad.methods.vrpc import virtual_rpc
-from equiroad.methods.vrpc_lanes import virtual_rpc_lanes
+from equiroad.methods.vrpc_lanes import KERNELS, sample_maps, virtual_rpc_lanes
 from equiroad.models.quarter_car import QuarterCar
 from tests.conftest import OTHER_VEHICLES
 
@@ -36,11 +37,12 @@ CARS.append(QuarterCar(unsprung_mass=45.0, sprung_mass=350.0, tyre_stiffness=200
 GAINS = [(25.0, 0.0, 0.194), (10.0, 30.0, 0.05), (60.0, 5.0, 0.0), (25.0, 1.0, 0.1)]
 
 
+@pytest.mark.parametrize("kernel", KERNELS)
 @pytest.mark.parametrize("loop", ["explicit", "implicit"])
 @pytest.mark.parametrize("highpass_hz", [None, 0.3])
-def test_each_lane_is_its_channels_own_loop(loop, highpass_hz):
+def test_each_lane_is_its_channels_own_loop(loop, highpass_hz, kernel):
     accels = _accels(4)
-    together = virtual_rpc_lanes(accels, FS, CARS, GAINS, 1e-5, loop, highpass_hz)
+    together = virtual_rpc_lanes(accels, FS, CARS, GAINS, 1e-5, loop, highpass_hz, kernel=kernel)
     for accel, car, gains, rec in zip(accels, CARS, GAINS, together, strict=True):
         alone = virtual_rpc(accel, FS, car, *gains, dt=1e-5, loop=loop, highpass_hz=highpass_hz)
         scale = np.max(np.abs(alone.excitation))
@@ -48,28 +50,55 @@ def test_each_lane_is_its_channels_own_loop(loop, highpass_hz):
         assert_allclose(rec.accel_simulated, alone.accel_simulated, rtol=0,
                         atol=1e-10 * np.max(np.abs(alone.accel_simulated)))  # fmt: skip
         assert {k: rec.parameters[k] for k in alone.parameters} == alone.parameters
+        assert rec.parameters["kernel"] == kernel
 
 
-def test_blocks_and_thread_groups_do_not_change_the_result(monkeypatch):
+def test_the_sample_map_is_the_loop_over_one_sample_from_any_state():
+    """The map read off the basis, applied to a random state and input, gives what the
+    stepping kernel gives from them (linearity, not only the zero state)."""
+    from equiroad.models.kernels import MAP_MM, MAP_MN, MAP_OC, MAP_OD, vrpc_lanes
+
+    rng = np.random.default_rng(4)
+    params = lanes_module._lane_params(CARS[:2], GAINS[:2], 1e-4, FS, False)
+    maps = sample_maps(params, 1 / FS, 10, False)
+    for g in range(2):
+        x = rng.normal(size=(1, 7))
+        a0, slope, z0, v0 = rng.normal(size=4)
+        h, acc = np.empty((1, 1)), np.empty((1, 1))
+        stepped = x.copy()
+        vrpc_lanes(params[g : g + 1], np.array([[a0]]), np.array([[z0]]), np.array([[v0]]),
+                   np.array([a0 + slope / FS]), False, 1 / FS, 10, False, stepped, h, acc,
+                   np.array([np.inf]), np.array([-1]), 0)  # fmt: skip
+        m = maps[g]
+        u = np.array([a0, slope, z0, v0])
+        mm, mn = m[MAP_MM:MAP_MN].reshape(7, 7), m[MAP_MN:MAP_OC].reshape(7, 4)
+        oc, od = m[MAP_OC:MAP_OD].reshape(2, 7), m[MAP_OD:].reshape(2, 4)
+        assert_allclose(mm @ x[0] + mn @ u, stepped[0], rtol=1e-12, atol=1e-12)
+        assert_allclose(oc @ x[0] + od @ u, [h[0, 0], acc[0, 0]], rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_blocks_and_thread_groups_do_not_change_the_result(monkeypatch, kernel):
     """Blocks of 7 samples (the slope across a block's end) and one group or three give
     the same numbers, bit for bit."""
     accels = _accels(3, n=2003)
     cars, gains = CARS[:3], GAINS[:3]
-    reference = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=1)
-    monkeypatch.setattr(lanes_module, "_STEPS_PER_BLOCK", 7 * 10)
+    reference = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=1, kernel=kernel)
+    monkeypatch.setattr(lanes_module, "_STEPS_PER_BLOCK", 7 * (10 if kernel == "steps" else 100))
     for threads in (1, 3):
-        again = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=threads)
+        again = virtual_rpc_lanes(accels, FS, cars, gains, 1e-4, threads=threads, kernel=kernel)
         for a, b in zip(reference, again, strict=True):
             assert np.array_equal(a.excitation, b.excitation)
 
 
-def test_a_diverging_lane_raises_as_its_channel_alone_does():
+@pytest.mark.parametrize("kernel", KERNELS)
+def test_a_diverging_lane_raises_as_its_channel_alone_does(kernel):
     accels = _accels(3)
     gains = [GAINS[0], (400.0, 0.0, 2.0), GAINS[0]]  # kd far beyond m/c_m: unstable
     with pytest.raises(ReconstructionDiverged) as alone:
         virtual_rpc(accels[1], FS, CARS[0], *gains[1], dt=1e-5)
     with pytest.raises(ReconstructionDiverged) as together:
-        virtual_rpc_lanes(accels, FS, [CARS[0]] * 3, gains, 1e-5)
+        virtual_rpc_lanes(accels, FS, [CARS[0]] * 3, gains, 1e-5, kernel=kernel)
     assert str(together.value) == str(alone.value)
 
 

@@ -1,13 +1,16 @@
 """Virtual RPC on the channels of one record at once: the wheels of ``--all`` step
-together in one compiled kernel (:func:`equiroad.models.kernels.vrpc_lanes`), one lane
-per channel with its own model and gains.
+together in one compiled kernel, one lane per channel with its own model and gains.
 
-One channel's loop is a chain of dependent operations; lanes are independent chains a
-core can overlap (measured, ``benchmarks/bench_lanes.py``: 1.5 times the per-channel
-throughput on one core), and each core takes a group of lanes. The result is the
-per-channel loop's (:func:`equiroad.methods.vrpc.
-virtual_rpc`, the reference it is tested against) to rounding: the lanes contract
-multiply-adds, as the tuning grid's kernel does.
+A linear model's loop is linear in its state and in each sample's input (the
+measurement, its slope to the next sample, the first guess and its rate), so the
+``n_sub`` internal steps of one sample are one affine map, the same at every sample.
+The default kernel (:func:`~equiroad.models.kernels.vrpc_lanes_mapped`) applies that map
+once per sample, read off the stepping kernel on a basis (:func:`sample_maps`); the
+stepping kernel (:func:`~equiroad.models.kernels.vrpc_lanes`, ``kernel="steps"``) takes
+every internal step. Both equal the per-channel loop (:func:`equiroad.methods.vrpc.
+virtual_rpc`, the reference they are tested against) to rounding. Measured,
+``benchmarks/bench_lanes.py``, 10 min x 4 channels at dt = 1e-5 s: one by one 5.13 s,
+every internal step 2.07 s, the map 0.22 s (23x the reference).
 """
 
 from __future__ import annotations
@@ -38,14 +41,26 @@ from equiroad.models.kernels import (
     LANE_PARAMS,
     LANE_PHI,
     LANE_SCALE,
+    MAP_MM,
+    MAP_MN,
+    MAP_OC,
+    MAP_OD,
+    MAP_PARAMS,
     VRPC_STATE_SIZE,
     vrpc_lanes,
+    vrpc_lanes_mapped,
 )
 from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
+    "KERNELS",
+    "sample_maps",
     "virtual_rpc_lanes",
 ]
+
+#: How the lanes step: ``"mapped"`` (default) each sample's internal steps composed into
+#: one linear map (:func:`sample_maps`), ``"steps"`` every internal step.
+KERNELS = ("mapped", "steps")
 
 #: Internal steps per lane between progress reports (and the size of the blocks the
 #: channels are interleaved in: a few hundred kB, whatever the record's length).
@@ -62,6 +77,7 @@ def virtual_rpc_lanes(
     highpass_hz: float | None = None,
     progress: ProgressCallback | None = None,
     threads: int | None = None,
+    kernel: str = "mapped",
 ) -> list[Reconstruction]:
     """Virtual RPC on L wheel accelerations of one record, stepped together.
 
@@ -85,6 +101,10 @@ def virtual_rpc_lanes(
         ``progress(samples_done, samples_total)`` over all the lanes' samples.
     threads : int, optional
         How many groups of lanes run side by side (one per core by default).
+    kernel : {"mapped", "steps"}
+        ``"mapped"``: each sample's internal steps as one linear map
+        (:func:`sample_maps`; the same result to rounding, in a fraction of the time);
+        ``"steps"``: every internal step, as the per-channel loop takes them.
 
     Returns
     -------
@@ -111,30 +131,24 @@ def virtual_rpc_lanes(
     implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
     step = 1.0 / (fs * n_sub)
-    params = np.empty((lanes, LANE_PARAMS))
-    for g, (model, (kp, ki, kd)) in enumerate(zip(models, checked, strict=True)):
-        a, b, c, d = model.state_space()
-        phi, gam = zoh(a, b, step)
-        params[g, LANE_PHI : LANE_PHI + 16] = phi.ravel()
-        params[g, LANE_GAM : LANE_GAM + 8] = gam.ravel()
-        params[g, LANE_C : LANE_C + 4] = c[0]
-        params[g, LANE_D : LANE_D + 2] = d[0]
-        params[g, LANE_GAINS : LANE_GAINS + 3] = kp, ki, kd
-        params[g, LANE_SCALE] = 1.0 / (1.0 + kd * d[0][1]) if implicit else 1.0
+    params = _lane_params(models, checked, step, fs, implicit)
+    if kernel not in KERNELS:
+        raise InputError(f"unknown kernel {kernel!r}; use one of: {', '.join(KERNELS)}", "kernel")
+    maps = sample_maps(params, 1.0 / fs, n_sub, implicit) if kernel == "mapped" else None
     limits = np.array([divergence_limit(p[0]) for p in prepared])
     out_h = [np.empty(n) for _ in range(lanes)]
     out_a = [np.empty(n) for _ in range(lanes)]
     diverged = np.full(lanes, -1, dtype=np.int64)
     groups = np.array_split(np.arange(lanes), min(lanes, threads or default_workers()))
     done = np.zeros(len(groups), dtype=np.int64)
-    block = max(1, _STEPS_PER_BLOCK // n_sub)
+    block = max(1, _STEPS_PER_BLOCK // (n_sub if maps is None else 100))
 
     def run_group(index: int, lanes_of: np.ndarray) -> None:
         """One core's lanes, block by block (the kernel releases the GIL)."""
         group = [prepared[g] for g in lanes_of]
         state = np.zeros((lanes_of.size, VRPC_STATE_SIZE))
         stuck = np.full(lanes_of.size, -1, dtype=np.int64)
-        mine = np.ascontiguousarray(params[lanes_of])
+        mine = np.ascontiguousarray((params if maps is None else maps)[lanes_of])
         for start in range(0, n, block):
             stop = min(n, start + block)
             a_blk, z_blk, v_blk = (np.stack([p[i][start:stop] for p in group], axis=1)
@@ -142,8 +156,12 @@ def virtual_rpc_lanes(
             after = np.array([p[0][stop] if stop < n else 0.0 for p in group])
             h_blk = np.empty_like(a_blk)
             s_blk = np.empty_like(a_blk)
-            vrpc_lanes(mine, a_blk, z_blk, v_blk, after, stop == n, 1.0 / fs, n_sub, implicit,
-                       state, h_blk, s_blk, limits[lanes_of], stuck, start)  # fmt: skip
+            if maps is None:
+                vrpc_lanes(mine, a_blk, z_blk, v_blk, after, stop == n, 1.0 / fs, n_sub, implicit,
+                           state, h_blk, s_blk, limits[lanes_of], stuck, start)  # fmt: skip
+            else:
+                vrpc_lanes_mapped(mine, a_blk, z_blk, v_blk, after, stop == n, 1.0 / fs, state,
+                                  h_blk, s_blk, limits[lanes_of], stuck, start)  # fmt: skip
             for column, g in enumerate(lanes_of):
                 out_h[g][start:stop] = h_blk[:, column]
                 out_a[g][start:stop] = s_blk[:, column]
@@ -185,8 +203,73 @@ def virtual_rpc_lanes(
                 "loop": check_loop(loop),
                 "highpass_hz": highpass_hz,
                 "lanes": lanes,
+                "kernel": kernel,
             },
             model=models[g],
         )
         for g in range(lanes)
     ]
+
+
+def sample_maps(params: np.ndarray, sample_dt: float, n_sub: int, implicit: bool) -> np.ndarray:
+    """Each lane's loop over one sample as a linear map (rows of
+    :func:`~equiroad.models.kernels.vrpc_lanes_mapped`).
+
+    The map is read off the stepping kernel itself (:func:`~equiroad.models.kernels.
+    vrpc_lanes`), one sample from each of the eleven unit vectors of (state, input): the
+    loop of a linear model is linear, so these columns are the map, to rounding.
+
+    Parameters
+    ----------
+    params : ndarray, shape (L, LANE_PARAMS)
+        The lanes' rows for :func:`~equiroad.models.kernels.vrpc_lanes`.
+    sample_dt : float
+        Sample interval (s).
+    n_sub : int
+        Internal steps per sample.
+    implicit : bool
+        The implicit loop.
+
+    Returns
+    -------
+    ndarray, shape (L, MAP_PARAMS)
+    """
+    n_state, n_in = VRPC_STATE_SIZE, 4
+    basis = n_state + n_in
+    maps = np.empty((params.shape[0], MAP_PARAMS))
+    for g in range(params.shape[0]):
+        rows = np.repeat(params[g : g + 1], basis, axis=0)
+        state = np.zeros((basis, n_state))
+        state[:n_state, :n_state] = np.eye(n_state)
+        accel, z_pre, v_pre, after = (np.zeros((1, basis)) for _ in range(4))
+        # the inputs (a, a', z, z') one at a time: a' through the next sample's value
+        accel[0, n_state] = after[0, n_state] = 1.0
+        after[0, n_state + 1] = sample_dt
+        z_pre[0, n_state + 2] = 1.0
+        v_pre[0, n_state + 3] = 1.0
+        h, a = np.empty((1, basis)), np.empty((1, basis))
+        vrpc_lanes(rows, accel, z_pre, v_pre, after[0], False, sample_dt, n_sub, implicit,
+                   state, h, a, np.full(basis, np.inf), np.full(basis, -1, dtype=np.int64),
+                   0)  # fmt: skip
+        maps[g, MAP_MM:MAP_MN] = state[:n_state].T.ravel()
+        maps[g, MAP_MN:MAP_OC] = state[n_state:].T.ravel()
+        maps[g, MAP_OC:MAP_OD] = np.concatenate([h[0, :n_state], a[0, :n_state]])
+        maps[g, MAP_OD:] = np.concatenate([h[0, n_state:], a[0, n_state:]])
+    return maps
+
+
+def _lane_params(models, gains, step: float, fs: float, implicit: bool) -> np.ndarray:
+    """The lanes' rows for :func:`~equiroad.models.kernels.vrpc_lanes` (internal step
+    ``step`` s): each model's ZOH matrices and acceleration output, its gains and the
+    implicit loop's scale."""
+    params = np.empty((len(models), LANE_PARAMS))
+    for g, (model, (kp, ki, kd)) in enumerate(zip(models, gains, strict=True)):
+        a, b, c, d = model.state_space()
+        phi, gam = zoh(a, b, step)
+        params[g, LANE_PHI : LANE_PHI + 16] = phi.ravel()
+        params[g, LANE_GAM : LANE_GAM + 8] = gam.ravel()
+        params[g, LANE_C : LANE_C + 4] = c[0]
+        params[g, LANE_D : LANE_D + 2] = d[0]
+        params[g, LANE_GAINS : LANE_GAINS + 3] = kp, ki, kd
+        params[g, LANE_SCALE] = 1.0 / (1.0 + kd * d[0][1]) if implicit else 1.0
+    return params

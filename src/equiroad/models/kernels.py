@@ -19,6 +19,7 @@ __all__ = [
     "vrpc_batch",
     "vrpc_chunk",
     "vrpc_lanes",
+    "vrpc_lanes_mapped",
 ]
 
 #: Layout of the Virtual RPC loop state array: the model's states, the integral of the
@@ -412,6 +413,92 @@ def vrpc_lanes(
                 if last:
                     break
     state[:, :] = x
+
+
+#: Columns of a lane's row in the parameter array of :func:`vrpc_lanes_mapped`: the
+#: loop's map over one sample, state to state (7 x 7, row-major), input to state (7 x 4),
+#: state to outputs (2 x 7) and input to outputs (2 x 4). The input is the sample's
+#: (a, a', z, z'): its measurement, the measurement's slope to the next sample and the
+#: first guess with its rate; the outputs are the excitation and the simulated
+#: acceleration at the sample.
+MAP_MM, MAP_MN, MAP_OC, MAP_OD = 0, 49, 77, 91
+MAP_PARAMS = 99
+
+
+@njit(cache=True, nogil=True)
+def vrpc_lanes_mapped(
+    maps,
+    accel,
+    z_pre,
+    v_pre,
+    accel_next,
+    record_ends,
+    sample_dt,
+    state,
+    out_h,
+    out_accel,
+    accel_limit,
+    diverged_at,
+    k_offset,
+):  # pragma: no cover - compiled
+    """:func:`vrpc_lanes` with each lane's internal steps over a sample composed into one
+    linear map (``maps`` (L, :data:`MAP_PARAMS`), see :data:`MAP_MM`).
+
+    A linear model's loop is linear in its state and in the sample's (a, a', z, z')
+    (the measurement is linear between samples, the first guess its cubic), so its
+    ``n_sub`` internal steps are one affine map, the same at every sample: about 100
+    multiply-adds per sample in place of 50 per internal step. Shapes and the
+    divergence rule as for :func:`vrpc_lanes`; a diverged lane's later outputs are zero.
+    """
+    n_samples, n_lanes = accel.shape
+    u = np.empty(4)
+    x = np.empty(7)
+    for g in range(n_lanes):
+        m = maps[g]
+        for i in range(7):
+            x[i] = state[g, i]
+        frozen = diverged_at[g] >= 0
+        for k in range(n_samples):
+            if frozen:
+                out_h[k, g] = 0.0
+                out_accel[k, g] = 0.0
+                continue
+            a0 = accel[k, g]
+            u[0] = a0
+            if record_ends and k == n_samples - 1:
+                u[1] = 0.0
+            elif k == n_samples - 1:
+                u[1] = (accel_next[g] - a0) / sample_dt
+            else:
+                u[1] = (accel[k + 1, g] - a0) / sample_dt
+            u[2] = z_pre[k, g]
+            u[3] = v_pre[k, g]
+            for r in range(2):
+                acc = 0.0
+                for i in range(7):
+                    acc += m[MAP_OC + 7 * r + i] * x[i]
+                for i in range(4):
+                    acc += m[MAP_OD + 4 * r + i] * u[i]
+                if r == 0:
+                    out_h[k, g] = acc
+                else:
+                    out_accel[k, g] = acc
+            if not (abs(a0 - out_accel[k, g]) <= accel_limit[g]):
+                diverged_at[g] = k + k_offset
+                frozen = True
+                for i in range(7):
+                    x[i] = 0.0
+                continue
+            x0, x1, x2, x3, x4, x5, x6 = x[0], x[1], x[2], x[3], x[4], x[5], x[6]
+            for r in range(7):
+                row = MAP_MM + 7 * r
+                acc = (m[row] * x0 + m[row + 1] * x1 + m[row + 2] * x2 + m[row + 3] * x3
+                       + m[row + 4] * x4 + m[row + 5] * x5 + m[row + 6] * x6)  # fmt: skip
+                col = MAP_MN + 4 * r
+                x[r] = (acc + m[col] * u[0] + m[col + 1] * u[1] + m[col + 2] * u[2]
+                        + m[col + 3] * u[3])  # fmt: skip
+        for i in range(7):
+            state[g, i] = x[i]
 
 
 @njit(cache=True)
