@@ -168,34 +168,40 @@ def _legendre(t, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _legendre_moments(x, degree, gram, rhs):  # pragma: no cover - compiled
+def _legendre_moments(x, degree, gram, rhs, start=0, total=-1):  # pragma: no cover - compiled
     """Sums of W P_i P_j and W P_i x over the record, W the Hann weight on t in [-1, 1]
-    (zero at both ends: the partial cycles there weigh nothing)."""
-    n = x.shape[0]
+    (zero at both ends: the partial cycles there weigh nothing), added to ``gram`` and
+    ``rhs``. ``x`` may be a block: its first sample the record's ``start``, of ``total``
+    samples in all (-1: the block is the record)."""
+    n = x.shape[0] if total < 0 else total
     p = np.empty(4)
-    for k in range(n):
+    for i in range(x.shape[0]):
+        k = start + i
         t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
         w = 0.5 + 0.5 * np.cos(np.pi * t)
         _legendre(t, p)
-        for i in range(degree + 1):
-            wp = w * p[i]
-            rhs[i] += wp * x[k]
-            for j in range(degree + 1):
-                gram[i, j] += wp * p[j]
+        for a in range(degree + 1):
+            wp = w * p[a]
+            rhs[a] += wp * x[i]
+            for b in range(degree + 1):
+                gram[a, b] += wp * p[b]
 
 
 @njit(cache=True, nogil=True)
-def _subtract_legendre(x, coefficients, out):  # pragma: no cover - compiled
-    n = x.shape[0]
+def _subtract_legendre(x, coefficients, out, start=0, total=-1):  # pragma: no cover - compiled
+    """``x`` less the Legendre series of ``coefficients``; a block as for
+    :func:`_legendre_moments`."""
+    n = x.shape[0] if total < 0 else total
     m = coefficients.shape[0]
     p = np.empty(4)
-    for k in range(n):
+    for i in range(x.shape[0]):
+        k = start + i
         t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
         _legendre(t, p)
         fit = 0.0
-        for i in range(m):
-            fit += coefficients[i] * p[i]
-        out[k] = x[k] - fit
+        for a in range(m):
+            fit += coefficients[a] * p[a]
+        out[i] = x[i] - fit
 
 
 def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarray:

@@ -57,6 +57,7 @@ __all__ = [
     "ESTIMATOR",
     "LOWPASS_FORMS",
     "SPECTRAL_HIGHPASS_HZ",
+    "CausalInverse",
     "InverseOptions",
     "causal_inverse",
     "interpolation_corrected",
@@ -284,42 +285,12 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     Reconstruction
         ``accel_simulated`` is the model's response to the estimate.
     """
-    from equiroad.models.discretize import foh
-    from equiroad.models.kernels import propagate_foh5
-
-    model = QuarterCar.paper() if model is None else model
     acc = check_signal(accel, fs, "measured acceleration")
-    a, b = inverse_state_space(model)
-    phi, gam0, gam1 = foh(a, b[:, None], 1.0 / fs)
-    m, kt, ct = model.unsprung_mass, model.tyre_stiffness, model.tyre_damping
-    ks, cs = model.suspension_stiffness, model.suspension_damping
-    # outputs from the state and the (corrected) acceleration: z_m, h = z_m + u and
-    # h' = z_m' + u'; without tyre damping u = F / k_t is algebraic and h' is left to
-    # the re-simulation's differences
-    out_c, out_d = np.zeros((3, 5)), np.zeros(3)
-    out_c[0, 2] = 1.0
-    if ct > 0:
-        out_c[1, 2] = out_c[1, 4] = 1.0
-        out_c[2] = a[4]
-        out_c[2, 3] += 1.0
-        out_d[2] = b[4]
-    else:
-        out_c[1] = [-ks / kt, -cs / kt, 1.0 + ks / kt, cs / kt, 0.0]
-        out_d[1] = m / kt
-    # the car at rest, the tyre's deflection u carrying the wheel's inertia m a(0) / k_t:
-    # from rest a(0) = 0 (unless h' jumps at t = 0: then u(0) is off by c_t h'(0) / k_t
-    # for c_t / k_t, 1.6 ms for Table 1); mid-drive it saves a jump of u in the first
-    # millisecond, which re-simulated was a spike of 92 m/s^2. The body's state is not
-    # observable from the wheel (any one is matched by another road) and starts at rest:
-    # its transient fades within about two seconds.
-    x_init = np.zeros(5)
-    if ct > 0:
-        x_init[4] = m * acc[0] / kt
-    outputs = np.empty((3, acc.size))
-    propagate_foh5(phi, np.ascontiguousarray(gam0[:, 0]), np.ascontiguousarray(gam1[:, 0]),
-                   acc, x_init, out_c, out_d, outputs)  # fmt: skip
+    stepper = CausalInverse(model, fs, acc.size)
+    outputs = stepper.step(acc, np.zeros(0))
+    model = stepper.model
     z_wheel, h = outputs[0], outputs[1]
-    rate = outputs[2] if ct > 0 else None
+    rate = outputs[2] if stepper.has_rate else None
     return Reconstruction(
         time=np.arange(acc.size) / fs,
         excitation=h,
@@ -330,6 +301,94 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
         parameters={"form": "causal"},
         model=model,
     )
+
+
+class CausalInverse:
+    """The causal inverse (:func:`causal_inverse`) over a record given block by block:
+    the same recurrence, its state carried from block to block.
+
+    Parameters
+    ----------
+    model : QuarterCar or None
+        A linear model (Table 1 by default).
+    fs : float
+        Sample rate (Hz).
+    n : int
+        Samples in the whole record (its last one is not corrected, as the first is not).
+    """
+
+    def __init__(self, model: QuarterCar | None, fs: float, n: int) -> None:
+        from equiroad.models.discretize import foh
+
+        model = QuarterCar.paper() if model is None else model
+        a, b = inverse_state_space(model)
+        phi, gam0, gam1 = foh(a, b[:, None], 1.0 / fs)
+        self.model, self.n, self.done = model, n, 0
+        self._phi = phi
+        self._gam0 = np.ascontiguousarray(gam0[:, 0])
+        self._gam1 = np.ascontiguousarray(gam1[:, 0])
+        m, kt, ct = model.unsprung_mass, model.tyre_stiffness, model.tyre_damping
+        ks, cs = model.suspension_stiffness, model.suspension_damping
+        # outputs from the state and the (corrected) acceleration: z_m, h = z_m + u and
+        # h' = z_m' + u'; without tyre damping u = F / k_t is algebraic and h' is left to
+        # the re-simulation's differences
+        out_c, out_d = np.zeros((3, 5)), np.zeros(3)
+        out_c[0, 2] = 1.0
+        if ct > 0:
+            out_c[1, 2] = out_c[1, 4] = 1.0
+            out_c[2] = a[4]
+            out_c[2, 3] += 1.0
+            out_d[2] = b[4]
+        else:
+            out_c[1] = [-ks / kt, -cs / kt, 1.0 + ks / kt, cs / kt, 0.0]
+            out_d[1] = m / kt
+        self._out_c, self._out_d = out_c, out_d
+        self._inertia = m / kt if ct > 0 else 0.0
+        self._state = np.zeros(5)
+        self._before = 0.0
+
+    @property
+    def has_rate(self) -> bool:
+        """Whether the third output is the excitation's rate h' (the tyre is damped)."""
+        return self._inertia > 0
+
+    def step(self, accel: np.ndarray, after: np.ndarray) -> np.ndarray:
+        """The outputs (z_m, h, h') at the block's samples, shape (3, M).
+
+        Parameters
+        ----------
+        accel : ndarray, shape (M,)
+            The block's measured acceleration (m/s^2).
+        after : ndarray
+            The next two samples (fewer at the record's end): the correction looks one
+            sample ahead, and the state steps to the next block's first sample.
+        """
+        from equiroad.models.kernels import propagate_foh5
+
+        u = np.asarray(accel, dtype=float)
+        start, m = self.done, u.size
+        if start == 0:
+            # the car at rest, the tyre's deflection u carrying the wheel's inertia
+            # m a(0) / k_t: from rest a(0) = 0 (unless h' jumps at t = 0: then u(0) is
+            # off by c_t h'(0) / k_t for c_t / k_t, 1.6 ms for Table 1); mid-drive it
+            # saves a jump of u in the first millisecond, which re-simulated was a spike
+            # of 92 m/s^2. The body's state is not observable from the wheel (any one is
+            # matched by another road) and starts at rest: its transient fades within
+            # about two seconds.
+            self._state[4] = self._inertia * u[0]
+        ext = np.concatenate([[self._before if start else 0.0], u, after[:2], np.zeros(2)])
+        count = min(m + 1, self.n - start)  # the block and the next sample, where there is one
+        v = ext[1 : 1 + count].copy()
+        k = start + np.arange(count)
+        inner = (k > 0) & (k < self.n - 1)
+        v[inner] += (2.0 * ext[1:][:count][inner] - ext[:-1][:count][inner]
+                     - ext[2:][:count][inner]) / 12.0  # fmt: skip
+        out = np.empty((3, m))
+        propagate_foh5(self._phi, self._gam0, self._gam1, v, self._state, self._out_c,
+                       self._out_d, out)  # fmt: skip
+        self._before = float(u[-1])
+        self.done += m
+        return out
 
 
 #: How the causal inverse's optional low-pass runs.

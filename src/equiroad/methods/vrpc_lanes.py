@@ -54,6 +54,7 @@ from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
     "KERNELS",
+    "LaneStepper",
     "sample_maps",
     "virtual_rpc_lanes",
 ]
@@ -117,8 +118,6 @@ def virtual_rpc_lanes(
         For the first channel whose loop became unstable, as the per-channel loop
         raises it.
     """
-    from equiroad.methods.vrpc import _stability_hint
-
     lanes = len(accels)
     if not (lanes == len(models) == len(gains)) or lanes == 0:
         raise InputError(f"{lanes} channels, {len(models)} models and {len(gains)} gain sets")
@@ -180,11 +179,7 @@ def virtual_rpc_lanes(
             if progress is not None:
                 progress(int(sum(done[i] * groups[i].size for i in range(len(groups)))),
                          n * lanes)  # fmt: skip
-    if (diverged >= 0).any():
-        g = int(np.flatnonzero(diverged >= 0)[0])
-        kp, ki, kd = checked[g]
-        hint = _stability_hint(models[g], kd, implicit)
-        raise ReconstructionDiverged(kp, ki, kd, diverged[g] / fs, step, hint=hint)
+    _raise_diverged(diverged, checked, models, implicit, fs, step)
     time = np.arange(n) / fs  # one array for every lane (an hour at 1 kHz is 29 MB)
     return [
         Reconstruction(
@@ -194,17 +189,7 @@ def virtual_rpc_lanes(
             accel_measured=prepared[g][0],
             preliminary_excitation=prepared[g][1],
             method="vrpc",
-            parameters={
-                "kp": checked[g][0],
-                "ki": checked[g][1],
-                "kd": checked[g][2],
-                "dt": step,
-                "steps_per_sample": n_sub,
-                "loop": check_loop(loop),
-                "highpass_hz": highpass_hz,
-                "lanes": lanes,
-                "kernel": kernel,
-            },
+            parameters=_parameters(checked[g], step, n_sub, loop, highpass_hz, lanes, kernel),
             model=models[g],
         )
         for g in range(lanes)
@@ -273,3 +258,85 @@ def _lane_params(models, gains, step: float, fs: float, implicit: bool) -> np.nd
         params[g, LANE_GAINS : LANE_GAINS + 3] = kp, ki, kd
         params[g, LANE_SCALE] = 1.0 / (1.0 + kd * d[0][1]) if implicit else 1.0
     return params
+
+
+def _parameters(gains, step, n_sub, loop, highpass_hz, lanes, kernel) -> dict:
+    """A lane's ``Reconstruction.parameters``."""
+    kp, ki, kd = gains
+    return {"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub,
+            "loop": check_loop(loop), "highpass_hz": highpass_hz, "lanes": lanes,
+            "kernel": kernel}  # fmt: skip
+
+
+def _raise_diverged(diverged, gains, models, implicit, fs, step) -> None:
+    """ReconstructionDiverged for the first lane that diverged, if any did."""
+    from equiroad.methods.vrpc import _stability_hint
+
+    if (diverged >= 0).any():
+        g = int(np.flatnonzero(diverged >= 0)[0])
+        kp, ki, kd = gains[g]
+        hint = _stability_hint(models[g], kd, implicit)
+        raise ReconstructionDiverged(kp, ki, kd, diverged[g] / fs, step, hint=hint)
+
+
+class LaneStepper:
+    """The lanes' loop (the mapped kernel) over a record given block by block, its state
+    carried: what :func:`virtual_rpc_lanes` computes, for a record read in blocks.
+
+    Parameters
+    ----------
+    models : sequence of QuarterCar
+        Each lane's linear model.
+    gains : sequence of (kp, ki, kd)
+        Each lane's PID gains.
+    fs : float
+        Sample rate (Hz).
+    dt : float
+        Largest internal step (s).
+    loop : {"explicit", "implicit"}
+        The loop variant.
+    limits : sequence of float
+        Each lane's divergence limit (m/s^2,
+        :func:`~equiroad.methods.vrpc_common.divergence_limit` of its whole measurement).
+    """
+
+    def __init__(self, models: Sequence[QuarterCar], gains, fs: float, dt: float,
+                 loop: str, limits) -> None:  # fmt: skip
+        self.models = list(models)
+        self.gains = [check_gains(*g) for g in gains]
+        self.implicit = check_loop(loop) == "implicit"
+        self.loop = check_loop(loop)
+        self.fs = fs
+        self.n_sub = internal_steps_per_sample(fs, dt)
+        self.step_s = 1.0 / (fs * self.n_sub)
+        params = _lane_params(self.models, self.gains, self.step_s, fs, self.implicit)
+        self._maps = sample_maps(params, 1.0 / fs, self.n_sub, self.implicit)
+        lanes = len(self.models)
+        self._state = np.zeros((lanes, VRPC_STATE_SIZE))
+        self._stuck = np.full(lanes, -1, dtype=np.int64)
+        self._limits = np.asarray(limits, dtype=float)
+        self.done = 0
+
+    def parameters(self, lane: int) -> dict:
+        """The lane's ``Reconstruction.parameters``."""
+        return _parameters(self.gains[lane], self.step_s, self.n_sub, self.loop, None,
+                           len(self.models), "mapped")  # fmt: skip
+
+    def step(self, accel, z_pre, v_pre, after, ends: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The excitation and the in-loop acceleration of the block's samples, (M, L)
+        each, from its measurement and first guess (M, L) and the measurement at the
+        next sample (``after``, (L,); unused when the block ``ends`` the record).
+
+        Raises
+        ------
+        ReconstructionDiverged
+            When a lane's loop became unstable.
+        """
+        h, sim = np.empty_like(accel), np.empty_like(accel)
+        vrpc_lanes_mapped(self._maps, np.ascontiguousarray(accel), np.ascontiguousarray(z_pre),
+                          np.ascontiguousarray(v_pre), np.asarray(after, dtype=float), ends,
+                          1.0 / self.fs, self._state, h, sim, self._limits, self._stuck,
+                          self.done)  # fmt: skip
+        self.done += accel.shape[0]
+        _raise_diverged(self._stuck, self.gains, self.models, self.implicit, self.fs, self.step_s)
+        return h, sim

@@ -501,32 +501,27 @@ def vrpc_lanes_mapped(
             state[g, i] = x[i]
 
 
-@njit(cache=True)
-def propagate_foh5(phi, gam0, gam1, u, x_init, out_c, out_d, out_y):  # pragma: no cover
+@njit(cache=True, nogil=True)
+def propagate_foh5(phi, gam0, gam1, v, x_state, out_c, out_d, out_y):  # pragma: no cover
     """x[n+1] = phi x[n] + gam0 v[n] + gam1 v[n+1] for 5 states and one input, with the
-    outputs y[n] = C x[n] + D v[n] (3 of them).
+    outputs y[n] = C x[n] + D v[n] (3 of them), over a block of M samples.
 
-    v is ``u`` corrected for its straight-line interpolation, [-1, 14, -1] / 12 (the
-    first and last samples as they are; see ``methods.inverse.interpolation_corrected``),
-    computed on the fly. ``phi`` has shape (5, 5), ``gam0``, ``gam1`` and ``x_init`` (5,),
-    ``u`` (N,), ``out_c`` (3, 5), ``out_d`` (3,), ``out_y`` (3, N); ``x[0] = x_init``.
-    Written out (the state in locals) so nothing allocates and the compiler keeps the
-    state in registers; only the outputs are stored.
+    ``phi`` has shape (5, 5), ``gam0``, ``gam1`` (5,), ``out_c`` (3, 5), ``out_d`` (3,),
+    ``out_y`` (3, M); ``v`` has M + 1 values (the block and the next sample) or M (the
+    block ends the record). ``x_state`` (5,) is x at the block's first sample, and
+    becomes x at the next block's (unchanged past the record's end). Written out (the
+    state in locals) so nothing allocates and the compiler keeps the state in registers.
     """
-    n = u.shape[0]
-    x0, x1, x2, x3, x4 = x_init[0], x_init[1], x_init[2], x_init[3], x_init[4]
-    v1 = u[0]
-    for k in range(n):
-        v0 = v1
-        if k + 1 < n - 1:
-            v1 = u[k + 1] + (2.0 * u[k + 1] - u[k] - u[k + 2]) / 12.0
-        elif k + 1 == n - 1:
-            v1 = u[k + 1]
+    m = out_y.shape[1]
+    x0, x1, x2, x3, x4 = x_state[0], x_state[1], x_state[2], x_state[3], x_state[4]
+    for k in range(m):
+        v0 = v[k]
         for r in range(3):
             out_y[r, k] = (out_c[r, 0] * x0 + out_c[r, 1] * x1 + out_c[r, 2] * x2
                            + out_c[r, 3] * x3 + out_c[r, 4] * x4 + out_d[r] * v0)  # fmt: skip
-        if k == n - 1:
+        if k + 1 >= v.shape[0]:
             break
+        v1 = v[k + 1]
         n0 = phi[0, 0] * x0 + phi[0, 1] * x1 + phi[0, 2] * x2 + phi[0, 3] * x3 + phi[0, 4] * x4
         n1 = phi[1, 0] * x0 + phi[1, 1] * x1 + phi[1, 2] * x2 + phi[1, 3] * x3 + phi[1, 4] * x4
         n2 = phi[2, 0] * x0 + phi[2, 1] * x1 + phi[2, 2] * x2 + phi[2, 3] * x3 + phi[2, 4] * x4
@@ -537,3 +532,4 @@ def propagate_foh5(phi, gam0, gam1, u, x_init, out_c, out_d, out_y):  # pragma: 
         x2 = n2 + gam0[2] * v0 + gam1[2] * v1
         x3 = n3 + gam0[3] * v0 + gam1[3] * v1
         x4 = n4 + gam0[4] * v0 + gam1[4] * v1
+    x_state[0], x_state[1], x_state[2], x_state[3], x_state[4] = x0, x1, x2, x3, x4

@@ -1,0 +1,424 @@
+"""Block-by-block counterparts of the whole-record numerics, for records too long to
+hold: each takes a record a block at a time, in order, and gives what its whole-record
+counterpart gives, to rounding (tests/methods/test_streaming.py holds each against it).
+
+- :class:`TrendFit`: the Hann-weighted Legendre trend of
+  :func:`~equiroad.methods.conditioning.remove_trend`, its normal equations summed.
+- :class:`DoubleIntegral`: :func:`~equiroad.analysis.integration.double_integrate`, its
+  two sums carried.
+- :class:`OpenLoop`: :func:`~equiroad.methods.assessment.open_loop_accel` (the linear
+  quarter car driven by an estimate, with its lead-in), its state and the central
+  differences of h' carried.
+- :class:`HighpassWindows`: :func:`~equiroad.methods.conditioning.zero_phase_highpass`,
+  window by window: the whole-record filter is a circular convolution of the record
+  padded by its mirror image; each window reads that padded record some margin
+  (:data:`HIGHPASS_MARGIN_PERIODS`) beyond its ends, where the filter's impulse response
+  has fallen below rounding.
+- :class:`BandWindows`: the zero-phase band filter of
+  :func:`~equiroad.analysis.metrics.band_filter`, window by window likewise (the drift
+  rule's roughness).
+- :class:`WelchSum`: :func:`~equiroad.analysis.spectra.welch_psd`, its segments'
+  periodograms summed.
+- :class:`RunningStats`: RMS, standard deviation (Chan's pairwise update), extremes.
+
+What cannot be streamed: the offline estimators (``rpc``, ``kalman``, the spectral
+inverse) see the whole record at once, and a nonlinear model's re-simulation is stepped
+in Python's sight of the whole record; those run in memory.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from equiroad.methods.conditioning import _legendre_moments, _subtract_legendre
+from equiroad.methods.regularisation import highpass_weight, padded_length
+
+__all__ = [
+    "BAND_MARGIN_PERIODS",
+    "HIGHPASS_MARGIN_PERIODS",
+    "BandWindows",
+    "DoubleIntegral",
+    "HighpassWindows",
+    "OpenLoop",
+    "RunningStats",
+    "TrendFit",
+    "WelchSum",
+]
+
+#: Margin (periods of the cut-off) each side of a high-pass window. The weight's impulse
+#: response decays as exp(-2 pi sin(pi / 8) f_c |t|), 2.40 e-folds per period: 16
+#: periods leave 2e-17 of it outside the window.
+HIGHPASS_MARGIN_PERIODS = 16.0
+#: Margin (periods of the lower edge) each side of a band-filter window: the
+#: Butterworth of order 4 forwards and backwards decays as fast.
+BAND_MARGIN_PERIODS = 16.0
+
+
+class TrendFit:
+    """The Hann-weighted least-squares Legendre trend of a record given in blocks.
+
+    Parameters
+    ----------
+    total : int
+        Samples in the whole record.
+    degree : int
+        Polynomial degree (0 to 3).
+    """
+
+    def __init__(self, total: int, degree: int) -> None:
+        self.total, self.degree = total, degree
+        self._gram = np.zeros((degree + 1, degree + 1))
+        self._rhs = np.zeros(degree + 1)
+
+    def add(self, x: np.ndarray, start: int) -> None:
+        """Add the block ``x`` whose first sample is the record's ``start``."""
+        _legendre_moments(np.ascontiguousarray(x, dtype=float), self.degree, self._gram,
+                          self._rhs, start, self.total)  # fmt: skip
+
+    def coefficients(self, less: float = 0.0) -> np.ndarray:
+        """The trend's Legendre coefficients, of the record less the constant ``less``.
+
+        The moments are linear in the record, and the constant's are the Gram matrix's
+        first column (P0 = 1), so a mean found in the same pass can be taken off after.
+        """
+        return np.linalg.solve(self._gram, self._rhs - less * self._gram[:, 0])
+
+    def subtract(self, x: np.ndarray, start: int, coefficients: np.ndarray) -> np.ndarray:
+        """The block ``x`` (from the record's ``start``) less the trend ``coefficients``."""
+        out = np.empty(x.shape[0])
+        _subtract_legendre(np.ascontiguousarray(x, dtype=float), coefficients, out, start,
+                           self.total)  # fmt: skip
+        return out
+
+
+class DoubleIntegral:
+    """:func:`~equiroad.analysis.integration.double_integrate` of (M, L) blocks, each
+    column a channel, from rest at the record's first sample.
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate (Hz).
+    lanes : int
+        Columns.
+    """
+
+    def __init__(self, fs: float, lanes: int) -> None:
+        self._t = 1.0 / fs
+        self._last: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+        self._lanes = lanes
+
+    def step(self, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Displacement and velocity at the block's samples, shape (M, L) each."""
+        a = np.asarray(accel, dtype=float).reshape(-1, self._lanes)
+        t = self._t
+        first = self._last is None
+        if self._last is None:
+            a_all, v_start, z_start = a, np.zeros(self._lanes), np.zeros(self._lanes)
+        else:
+            a_prev, v_start, z_start = self._last
+            a_all = np.concatenate([a_prev[None], a])
+        # each sum carried as its first term: the additions of one pass, in its order
+        v_all = np.cumsum(np.concatenate([v_start[None], 0.5 * t * (a_all[:-1] + a_all[1:])]),
+                          axis=0)  # fmt: skip
+        increments = t * v_all[:-1] + t * t * (2.0 * a_all[:-1] + a_all[1:]) / 6.0
+        z_all = np.cumsum(np.concatenate([z_start[None], increments]), axis=0)
+        v_out, z_out = (v_all, z_all) if first else (v_all[1:], z_all[1:])
+        self._last = (a[-1].copy(), v_out[-1].copy(), z_out[-1].copy())
+        return z_out, v_out
+
+
+class OpenLoop:
+    """The linear quarter car's wheel acceleration (m/s^2) driven by an excitation given
+    in blocks: :func:`~equiroad.methods.assessment.open_loop_accel` (``rate`` None), or
+    :func:`~equiroad.models.simulate.simulate_accel_unsprung` with the rate given.
+
+    Outputs lag the input by two samples (h' by central differences, and the first-order
+    hold's step to the next sample): :meth:`push` returns what is complete,
+    :meth:`finish` the rest.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear model.
+    fs : float
+        Sample rate (Hz).
+    moving : bool
+        Precede the record by the lead-in of :func:`~equiroad.methods.assessment.
+        open_loop_accel` (a record that starts mid-drive).
+    with_rate : bool
+        The rate h' is pushed with h (no differences, no lead-in).
+    """
+
+    def __init__(self, model, fs: float, moving: bool, with_rate: bool = False) -> None:
+        from equiroad.methods.assessment import LEAD_IN_S
+        from equiroad.models.discretize import foh
+
+        a, b, c, d = model.state_space()
+        self._phi, self._gam0, self._gam1 = foh(a, b, 1.0 / fs)
+        self._c, self._d = c[[0]].T, d[[0]].T
+        self._fs, self._dx = fs, 1.0 / fs
+        self._lead = round(LEAD_IN_S * fs) if moving and not with_rate else 0
+        self._with_rate = with_rate
+        self._moving = moving and not with_rate
+        self._pending = np.zeros(0)  # h not yet output (with its rate, when given)
+        self._pending_rate = np.zeros(0)
+        self._history = np.zeros(0)  # the (up to) two samples before the pending ones
+        self._shift: float | None = None  # the lead-in line's start, taken off
+        self._dropped = 0
+        self._x = np.zeros(4)
+
+    def push(self, h: np.ndarray, rate: np.ndarray | None = None) -> np.ndarray:
+        """Add a block of the excitation (m) (and its rate, m/s); the accelerations now
+        complete."""
+        h = np.asarray(h, dtype=float)
+        if self._shift is None:
+            h = self._start(h)
+        else:
+            h = h - self._shift
+        self._pending = np.concatenate([self._pending, h])
+        if self._with_rate:
+            self._pending_rate = np.concatenate([self._pending_rate, np.asarray(rate, float)])
+        ready = self._pending.size - 2
+        return self._emit(ready, final=False) if ready > 0 else np.zeros(0)
+
+    def finish(self) -> np.ndarray:
+        """The accelerations of the samples still pending (the record has ended)."""
+        return self._emit(self._pending.size, final=True)
+
+    def _start(self, h: np.ndarray) -> np.ndarray:
+        """The first block: the lead-in line before it, the line's start taken off."""
+        if h.size < 3 and self._lead:
+            raise ValueError("the first block needs three samples")
+        if not self._lead:
+            self._shift = float(h[0]) if self._moving else 0.0
+            return h - self._shift
+        step = min(2, h.size - 1)
+        slope = (h[step] - h[0]) * self._fs / max(step, 1)
+        line = h[0] + slope * (np.arange(-self._lead, 0) / self._fs)
+        self._shift = float(line[0])
+        if self._with_rate:  # pragma: no cover - a rate is pushed without a lead-in
+            raise ValueError("a lead-in needs the rate from differences")
+        return np.concatenate([line, h]) - self._shift
+
+    def _rates(self, f: np.ndarray, count: int, final: bool) -> np.ndarray:
+        """h' at the first ``count`` pending samples ``f``, as np.gradient (edge_order=2)
+        takes it over the whole signal: central differences, one-sided of second order
+        at the signal's first and last samples."""
+        dx = self._dx
+        ext = np.concatenate([self._history, f])
+        e = self._history.size + np.arange(count)
+        inner = e[(e >= 1) & (e + 1 < ext.size)]
+        out = np.empty(count)
+        out[inner - self._history.size] = (ext[inner + 1] - ext[inner - 1]) / (2.0 * dx)
+        if self._history.size == 0:
+            out[0] = -1.5 / dx * ext[0] + 2.0 / dx * ext[1] + -0.5 / dx * ext[2]
+        if final:
+            last = ext.size - 1
+            out[count - 1] = (0.5 / dx * ext[last - 2] + -2.0 / dx * ext[last - 1]
+                              + 1.5 / dx * ext[last])  # fmt: skip
+        return out
+
+    def _emit(self, count: int, final: bool) -> np.ndarray:
+        from equiroad.models.kernels import propagate_foh
+
+        f = self._pending
+        if count <= 0:
+            return np.zeros(0)
+        if self._with_rate:
+            rate = self._pending_rate[: count + (0 if final else 1)]
+        else:
+            rate = self._rates(f, count + (0 if final else 1), final)
+        steps = count + (0 if final else 1)  # the block and the sample it steps to
+        u = np.column_stack([f[:steps], rate[:steps]])
+        x = np.empty((steps, 4))
+        propagate_foh(self._phi, self._gam0, self._gam1, u, self._x, x)
+        out = (x[:count] @ self._c + u[:count] @ self._d)[:, 0]
+        if not final:
+            self._x = x[count].copy()
+        self._history = np.concatenate([self._history, f[:count]])[-2:]
+        self._pending = f[count:]
+        if self._with_rate:
+            self._pending_rate = self._pending_rate[count:]
+        drop = min(self._lead - self._dropped, out.size)
+        self._dropped += drop
+        return out[drop:]
+
+
+class HighpassWindows:
+    """:func:`~equiroad.methods.conditioning.zero_phase_highpass` window by window.
+
+    The whole-record filter pads the record by its mirror image to an FFT length and
+    filters that circularly; a window reads the same padded, circular record
+    (:meth:`runs`) from a margin before its first sample to a margin after its last,
+    filters it and keeps its middle (:meth:`apply`).
+
+    Parameters
+    ----------
+    total : int
+        Samples in the record.
+    fs : float
+        Sample rate (Hz).
+    cutoff_hz : float
+        Cut-off (Hz).
+    """
+
+    def __init__(self, total: int, fs: float, cutoff_hz: float) -> None:
+        from equiroad.methods.conditioning import PAD_PERIODS
+
+        self.total, self.fs, self.cutoff = total, fs, float(cutoff_hz)
+        self.n_fft = padded_length(total, fs, PAD_PERIODS / self.cutoff)
+        self.lead = (self.n_fft - total) // 2
+        if self.lead > total or self.n_fft - total - self.lead > total:
+            raise ValueError("a record shorter than its padding is filtered whole")
+        self.margin = int(np.ceil(HIGHPASS_MARGIN_PERIODS / self.cutoff * fs))
+
+    def runs(self, start: int, stop: int) -> list[tuple[int, int, bool]]:
+        """The record's ranges ``(first, last + 1, reversed)`` that, read in order (a
+        reversed one backwards), make the window of the output samples [start, stop)."""
+        lo, hi = start - self.margin, stop + self.margin
+        padded = (np.arange(lo, hi) + self.lead) % self.n_fft
+        index = np.where(padded < self.lead, self.lead - 1 - padded, padded - self.lead)
+        tail = padded >= self.lead + self.total
+        index[tail] = self.total - 1 - (padded[tail] - self.lead - self.total)
+        runs: list[tuple[int, int, bool]] = []
+        cut = np.flatnonzero(np.abs(np.diff(index)) != 1) + 1
+        pieces = np.split(index, cut)
+        for piece in pieces:
+            if piece.size == 1 or piece[-1] > piece[0]:
+                runs.append((int(piece[0]), int(piece[-1]) + 1, False))
+            else:
+                runs.append((int(piece[-1]), int(piece[0]) + 1, True))
+        return runs
+
+    def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
+        """The output samples [start, stop) from the window :meth:`runs` described."""
+        n = window.size
+        f = np.fft.rfftfreq(n, 1.0 / self.fs)
+        y = np.fft.irfft(np.fft.rfft(window) * highpass_weight(f, self.cutoff), n=n)
+        return y[self.margin : self.margin + stop - start]
+
+
+class BandWindows:
+    """The zero-phase band filter of :func:`~equiroad.analysis.metrics.band_filter`,
+    window by window: each window reaches a margin beyond its block (not beyond the
+    record, whose ends the filter pads as it would the whole).
+
+    Parameters
+    ----------
+    total : int
+        Samples in the record.
+    fs : float
+        Sample rate (Hz).
+    band_hz : (float, float)
+        The band edges (Hz), as for ``band_filter``.
+    """
+
+    def __init__(self, total: int, fs: float, band_hz: tuple[float, float]) -> None:
+        self.total, self.fs, self.band = total, fs, band_hz
+        self.margin = int(np.ceil(BAND_MARGIN_PERIODS / band_hz[0] * fs))
+
+    def span(self, start: int, stop: int) -> tuple[int, int]:
+        """The record's range to read for the output samples [start, stop)."""
+        return max(0, start - self.margin), min(self.total, stop + self.margin)
+
+    def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
+        """The filtered samples [start, stop) from the window of :meth:`span`."""
+        from equiroad.analysis.metrics import band_filter
+
+        first, _ = self.span(start, stop)
+        return band_filter(window, self.fs, self.band)[start - first : stop - first]
+
+
+class WelchSum:
+    """:func:`~equiroad.analysis.spectra.welch_psd` of a record given in blocks: the
+    periodograms of its half-overlapping Hann segments, summed.
+
+    Parameters
+    ----------
+    nper : int
+        Segment length (samples), as ``welch_psd`` chooses it for the whole record.
+    fs : float
+        Sample rate (Hz).
+    """
+
+    def __init__(self, nper: int, fs: float) -> None:
+        self.nper, self.fs = nper, fs
+        self._step = nper - nper // 2
+        self._buffer = np.zeros(0)
+        self._sum: np.ndarray | None = None
+        self._count = 0
+        self._f = np.zeros(0)
+
+    def add(self, x: np.ndarray) -> None:
+        """Add the next block."""
+        from scipy import signal
+
+        buf = np.concatenate([self._buffer, np.asarray(x, dtype=float)])
+        if buf.size >= self.nper:
+            count = (buf.size - self.nper) // self._step + 1
+            used = (count - 1) * self._step + self.nper
+            self._f, pxx = signal.welch(buf[:used], fs=self.fs, window="hann", nperseg=self.nper)
+            self._sum = pxx * count if self._sum is None else self._sum + pxx * count
+            self._count += count
+            buf = buf[count * self._step :]
+        self._buffer = buf
+
+    def result(self) -> tuple[np.ndarray, np.ndarray]:
+        """Frequencies (Hz) and the PSD (mean of the segments')."""
+        if self._sum is None:
+            raise ValueError("no whole segment yet")
+        return self._f, self._sum / self._count
+
+
+class RunningStats:
+    """Count, mean, spread and extremes of a record given in blocks (Chan's pairwise
+    update of the sum of squared deviations: no cancellation of a large mean)."""
+
+    def __init__(self) -> None:
+        self.count = 0
+        self.mean = 0.0
+        self._m2 = 0.0
+        self.sum_squares = 0.0
+        self.minimum = np.inf
+        self.maximum = -np.inf
+        self.finite = True
+
+    def add(self, x: np.ndarray) -> None:
+        """Add the next block."""
+        x = np.asarray(x, dtype=float)
+        if x.size == 0:
+            return
+        if not np.all(np.isfinite(x)):
+            self.finite = False
+        m = x.size
+        mean = float(np.mean(x))
+        m2 = float(np.sum((x - mean) ** 2))
+        total = self.count + m
+        delta = mean - self.mean
+        self._m2 += m2 + delta * delta * self.count * m / total
+        self.mean += delta * m / total
+        self.count = total
+        self.sum_squares += float(np.sum(x * x))
+        self.minimum = min(self.minimum, float(np.min(x)))
+        self.maximum = max(self.maximum, float(np.max(x)))
+
+    @property
+    def rms(self) -> float:
+        """Root mean square."""
+        return float(np.sqrt(self.sum_squares / self.count)) if self.count else 0.0
+
+    @property
+    def std(self) -> float:
+        """Standard deviation about the mean (population)."""
+        return float(np.sqrt(self._m2 / self.count)) if self.count else 0.0
+
+    @property
+    def ptp(self) -> float:
+        """Peak to peak."""
+        return self.maximum - self.minimum
+
+    @property
+    def peak(self) -> float:
+        """Largest absolute value."""
+        return max(abs(self.minimum), abs(self.maximum))

@@ -1,0 +1,150 @@
+"""Each block-by-block counterpart (:mod:`equiroad.methods.streaming`) against its
+whole-record original, over blocks of awkward sizes (the record's ends inside a block,
+blocks shorter than a filter margin)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import equiroad
+from equiroad.analysis.integration import double_integrate
+from equiroad.analysis.metrics import band_filter
+from equiroad.analysis.spectra import _segment, welch_psd
+from equiroad.methods.assessment import open_loop_accel
+from equiroad.methods.conditioning import remove_trend, zero_phase_highpass
+from equiroad.methods.streaming import (
+    BandWindows,
+    DoubleIntegral,
+    HighpassWindows,
+    OpenLoop,
+    RunningStats,
+    TrendFit,
+    WelchSum,
+)
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.simulate import simulate_accel_unsprung
+
+FS = 200.0
+
+
+def _blocks(n, size):
+    return [(s, min(n, s + size)) for s in range(0, n, size)]
+
+
+def _road(n, seed=0):
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / FS
+    return (np.cumsum(rng.normal(size=n)) * 1e-4 + 0.01 * np.sin(2 * np.pi * 0.05 * t)
+            + 0.002 * t)  # fmt: skip
+
+
+@pytest.mark.parametrize("degree", [1, 3])
+@pytest.mark.parametrize("size", [37, 1000, 5000])
+def test_trend_fit_in_blocks_is_the_whole_records(degree, size):
+    x = _road(4321) + 3.0
+    fit = TrendFit(x.size, degree)
+    for s, e in _blocks(x.size, size):
+        fit.add(x[s:e], s)
+    mean = float(np.mean(x))
+    coefficients = fit.coefficients(less=mean)
+    out = np.concatenate([fit.subtract(x[s:e] - mean, s, coefficients)
+                          for s, e in _blocks(x.size, size)])  # fmt: skip
+    assert_allclose(out, remove_trend(x - mean, FS, degree), rtol=0, atol=1e-12)
+
+
+def test_double_integral_in_blocks_is_bit_for_bit_one_pass():
+    a = np.random.default_rng(1).normal(size=(3001, 2))
+    integral = DoubleIntegral(FS, 2)
+    parts = [integral.step(a[s:e]) for s, e in _blocks(3001, 250)]
+    z = np.concatenate([p[0] for p in parts])
+    v = np.concatenate([p[1] for p in parts])
+    for lane in range(2):
+        z1, v1 = double_integrate(a[:, lane], FS)
+        assert np.array_equal(z[:, lane], z1) and np.array_equal(v[:, lane], v1)
+
+
+@pytest.mark.parametrize("moving", [True, False])
+@pytest.mark.parametrize("size", [3, 100, 2500])
+def test_open_loop_in_blocks_is_the_whole_records(moving, size):
+    car = QuarterCar.paper()
+    h = _road(5003)
+    loop = OpenLoop(car, FS, moving)
+    out = np.concatenate([loop.push(h[s:e]) for s, e in _blocks(h.size, size)] + [loop.finish()])
+    expected = open_loop_accel(h, FS, car, moving=moving)
+    assert out.shape == expected.shape
+    assert_allclose(out, expected, rtol=0, atol=1e-9 * np.max(np.abs(expected)))
+
+
+def test_open_loop_with_the_rate_given_is_simulate_with_it():
+    car = QuarterCar.paper()
+    h = _road(3000)
+    rate = np.gradient(h, 1 / FS) * 1.1
+    loop = OpenLoop(car, FS, moving=False, with_rate=True)
+    out = np.concatenate([loop.push(h[s:e], rate[s:e]) for s, e in _blocks(h.size, 700)]
+                         + [loop.finish()])  # fmt: skip
+    expected = simulate_accel_unsprung(h, FS, car, excitation_rate=rate)
+    assert_allclose(out, expected, rtol=0, atol=1e-9 * np.max(np.abs(expected)))
+
+
+@pytest.mark.parametrize("cutoff", [0.2, 1.0])
+@pytest.mark.parametrize("size", [1000, 7777])
+def test_highpass_windows_are_the_whole_records_filter(cutoff, size):
+    x = remove_trend(_road(40_000), FS, 3)
+    windows = HighpassWindows(x.size, FS, cutoff)
+    parts = []
+    for s, e in _blocks(x.size, size):
+        window = np.concatenate([x[a:b][::-1] if rev else x[a:b] for a, b, rev in windows.runs(s, e)])
+        parts.append(windows.apply(window, s, e))
+    expected = zero_phase_highpass(x, FS, cutoff)
+    assert_allclose(np.concatenate(parts), expected, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+
+
+def test_band_windows_are_the_whole_records_filter():
+    x = _road(30_000)
+    band = (0.5, 0.5 * FS)
+    windows = BandWindows(x.size, FS, band)
+    parts = []
+    for s, e in _blocks(x.size, 4000):
+        a, b = windows.span(s, e)
+        parts.append(windows.apply(x[a:b], s, e))
+    expected = band_filter(x, FS, band)
+    assert_allclose(np.concatenate(parts), expected, rtol=0, atol=1e-10 * np.max(np.abs(expected)))
+
+
+@pytest.mark.parametrize("size", [100, 3333, 50_000])
+def test_welch_sum_is_welch_psd(size):
+    x = np.random.default_rng(2).normal(size=60_000)
+    nper = _segment(x.size, FS, 8.0)
+    acc = WelchSum(nper, FS)
+    for s, e in _blocks(x.size, size):
+        acc.add(x[s:e])
+    f, pxx = acc.result()
+    f1, p1 = welch_psd(x, FS, segment_s=8.0)
+    assert_allclose(f, f1)
+    assert_allclose(pxx, p1, rtol=1e-10)
+
+
+def test_running_stats_of_a_record_with_a_large_mean():
+    x = 1e6 + np.random.default_rng(3).normal(size=10_001)
+    stats = RunningStats()
+    for s, e in _blocks(x.size, 999):
+        stats.add(x[s:e])
+    assert_allclose(stats.std, np.std(x), rtol=1e-9)
+    assert_allclose(stats.rms, np.sqrt(np.mean(x**2)), rtol=1e-12)
+    assert stats.ptp == np.ptp(x) and stats.peak == np.max(np.abs(x)) and stats.finite
+    stats.add(np.array([np.nan]))
+    assert not stats.finite
+
+
+def test_the_causal_inverse_in_blocks_is_bit_for_bit_one_pass():
+    from equiroad.methods.inverse import CausalInverse, causal_inverse
+
+    a = equiroad.simulate(_road(4000), FS).accel_unsprung
+    whole = causal_inverse(a, FS)
+    stepper = CausalInverse(None, FS, a.size)
+    parts = [stepper.step(a[s:e], a[e : e + 2]) for s, e in _blocks(a.size, 333)]
+    out = np.concatenate(parts, axis=1)
+    assert np.array_equal(out[1], whole.excitation)
+    assert np.array_equal(out[0], whole.preliminary_excitation)
