@@ -13,6 +13,7 @@ from __future__ import annotations
 import csv as _csv
 import io
 import warnings
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,6 +33,7 @@ __all__ = [
     "read_recording",
     "uniform_sample_rate",
     "write_csv",
+    "write_csv_blocks",
     "write_recording",
 ]
 
@@ -270,14 +272,45 @@ def write_csv(
         When the output folder is missing, the path is an input, or the file exists and
         ``overwrite`` is false.
     """
-    out = check_output_path(path, overwrite=overwrite, inputs=inputs)
+    check_output_path(path, overwrite=overwrite, inputs=inputs)
     data = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
+    time = np.asarray(columns.get("time", ()), dtype=float)
+    largest_time = float(np.max(np.abs(time))) if time.size else 0.0
+    return write_csv_blocks(path, list(columns), [data], largest_time, overwrite, inputs)
+
+
+def write_csv_blocks(
+    path: str | Path,
+    names: list[str],
+    blocks: Iterable[np.ndarray],
+    largest_time_s: float,
+    overwrite: bool = False,
+    inputs: tuple[str | Path, ...] = (),
+) -> Path:
+    """Write columns given as blocks of rows, atomically: :func:`write_csv` for a table
+    too long to hold.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    names : list of str
+        Column names; a ``time`` column is written with microseconds when
+        ``largest_time_s`` is an absolute (epoch) time.
+    blocks : iterable of ndarray, each shape (M, len(names))
+        The rows, in order.
+    largest_time_s : float
+        The largest absolute time in the ``time`` column (s).
+    overwrite, inputs
+        As for :func:`write_csv`.
+    """
+    out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
-    formats = ["%.6f" if name == "time" and data.size and np.max(np.abs(data[:, k])) >= 1e5
-               else "%.12g" for k, name in enumerate(columns)]  # fmt: skip
+    formats = ["%.6f" if name == "time" and largest_time_s >= 1e5 else "%.12g" for name in names]
     with atomic_write(out) as handle:
-        handle.write(",".join(_quoted(name) for name in columns) + "\n")
-        np.savetxt(handle, data, delimiter=",", fmt=formats)
+        handle.write(",".join(_quoted(name) for name in names) + "\n")
+        for block in blocks:
+            np.savetxt(handle, block, delimiter=",", fmt=formats)
     return out
 
 

@@ -29,6 +29,8 @@ from __future__ import annotations
 import math
 import re
 import warnings
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -45,8 +47,11 @@ __all__ = [
     "KEY_LEN",
     "PARAMS_PER_BLOCK",
     "RECORD",
+    "Rpc3Layout",
+    "Rpc3Output",
     "read_rpc3",
     "write_rpc3",
+    "write_rpc3_blocks",
 ]
 
 BLOCK = 512
@@ -156,17 +161,75 @@ def read_rpc3(path: str | Path) -> Recording:
         not support, data shorter than the header announces), naming the file, the
         field and the value.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such file")
-    size = p.stat().st_size
-    with p.open("rb") as handle:
-        head = handle.read(min(size, 64 * BLOCK))
-        params = _parse_header(p, head)
-        blocks = int(params["NUM_HEADER_BLOCKS"])
-        if len(head) < blocks * BLOCK:  # a long header
-            handle.seek(0)
-            params = _parse_header(p, handle.read(blocks * BLOCK))
+    layout = Rpc3Layout.open(path)
+    cube = layout.groups_of(0, layout.groups)
+    channels = []
+    for i, (name, unit) in enumerate(zip(layout.names, layout.units, strict=True)):
+        values = cube[:, i, :].reshape(-1)[: layout.samples].astype(float) * layout.scales[i]
+        channels.append(Channel(name, values, layout.fs, unit))
+    return Recording(channels, metadata=layout.params, source=layout.path)
+
+
+@dataclass(frozen=True)
+class Rpc3Layout:
+    """Where an RPC III file's samples are, checked: what :func:`read_rpc3` reads, and
+    what lets a long file be read a block of samples at a time (:meth:`read`).
+
+    Attributes
+    ----------
+    path : Path
+    params : dict
+        The header's keywords.
+    dtype : str
+        The samples' numpy type (byte order and kind).
+    channels : int
+    per_group : int
+        Points per group (each group holds every channel's points in turn).
+    groups : int
+    samples : int
+        Samples per channel.
+    cut_last : bool
+        The last group is cut to the points it holds (``tail``) instead of padded.
+    tail : int
+        Points in the last group.
+    data_offset : int
+        Bytes before the first group.
+    scales, names, units : tuple
+        Per channel.
+    fs : float
+        Sample rate (Hz).
+    """
+
+    path: Path
+    params: dict[str, str]
+    dtype: str
+    channels: int
+    per_group: int
+    groups: int
+    samples: int
+    cut_last: bool
+    tail: int
+    data_offset: int
+    scales: tuple[float, ...]
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    fs: float
+
+    @classmethod
+    def open(cls, path: str | Path) -> Rpc3Layout:
+        """The layout of the file at ``path`` (its header read and checked, as
+        :func:`read_rpc3` checks it)."""
+        p = Path(path)
+        if not p.is_file():
+            raise InputError(f"{p}: no such file")
+        size = p.stat().st_size
+        with p.open("rb") as handle:
+            head = handle.read(min(size, 64 * BLOCK))
+            params = _parse_header(p, head)
+            blocks = int(params["NUM_HEADER_BLOCKS"])
+            if len(head) < blocks * BLOCK:  # a long header
+                handle.seek(0)
+                params = _parse_header(p, handle.read(blocks * BLOCK))
         order = _FORMATS.get(params["FORMAT"])
         if order is None:
             raise InputError(f"{p}: FORMAT {params['FORMAT']!r} is not supported")
@@ -214,24 +277,48 @@ def read_rpc3(path: str | Path) -> Recording:
         for i in range(1, n_chan + 1):
             if f"SCALE.CHAN_{i}" not in params and kind == "i2":
                 raise InputError(f"{p}: header has no SCALE.CHAN_{i} (CHANNELS = {n_chan})")
-        handle.seek(blocks * BLOCK)
-        raw = np.frombuffer(handle.read(cut_bytes if cut_last else data_bytes), dtype=order + kind)
-    if cut_last:
-        full = (groups - 1) * per_group * n_chan
-        last = np.zeros((1, n_chan, per_group), dtype=raw.dtype)
-        last[0, :, :tail] = raw[full:].reshape(n_chan, tail)
-        cube = np.concatenate([raw[:full].reshape(groups - 1, n_chan, per_group), last])
-    else:
-        cube = (raw.reshape(groups, n_chan, per_group) if groups
-                else np.zeros((0, n_chan, per_group)))  # fmt: skip
-    fs = 1.0 / dt
-    channels = []
-    for i in range(n_chan):
-        scale = _number(p, f"SCALE.CHAN_{i + 1}", params.get(f"SCALE.CHAN_{i + 1}", "1"))
-        values = cube[:, i, :].reshape(-1)[:samples].astype(float) * scale
-        name = params.get(f"DESC.CHAN_{i + 1}", f"CHAN_{i + 1}") or f"CHAN_{i + 1}"
-        channels.append(Channel(name, values, fs, params.get(f"UNITS.CHAN_{i + 1}", "")))
-    return Recording(channels, metadata=params, source=p)
+        scales = tuple(_number(p, f"SCALE.CHAN_{i}", params.get(f"SCALE.CHAN_{i}", "1"))
+                       for i in range(1, n_chan + 1))  # fmt: skip
+        names = tuple(params.get(f"DESC.CHAN_{i}", f"CHAN_{i}") or f"CHAN_{i}"
+                      for i in range(1, n_chan + 1))  # fmt: skip
+        units = tuple(params.get(f"UNITS.CHAN_{i}", "") for i in range(1, n_chan + 1))
+        return cls(p, params, order + kind, n_chan, per_group, groups, samples, cut_last, tail,
+                   blocks * BLOCK, scales, names, units, 1.0 / dt)  # fmt: skip
+
+    def read(self, start: int, stop: int) -> np.ndarray:
+        """Samples [start, stop) of every channel, scaled, shape (stop - start, channels).
+
+        Only the groups that hold them are read.
+        """
+        stop = min(stop, self.samples)
+        if stop <= start:
+            return np.zeros((0, self.channels))
+        first, last = start // self.per_group, (stop - 1) // self.per_group + 1
+        cube = self.groups_of(first, last)
+        values = cube.transpose(0, 2, 1).reshape(-1, self.channels)
+        offset = start - first * self.per_group
+        out = values[offset : offset + stop - start].astype(float)
+        out *= np.asarray(self.scales)
+        return out
+
+    def groups_of(self, first: int, last: int) -> np.ndarray:
+        """Groups [first, last) as stored, shape (groups, channels, per_group); a cut
+        last group padded with zeros."""
+        itemsize = np.dtype(self.dtype).itemsize
+        group_bytes = self.per_group * self.channels * itemsize
+        cut = self.cut_last and last == self.groups and last > first
+        whole = last - first - (1 if cut else 0)
+        with self.path.open("rb") as handle:
+            handle.seek(self.data_offset + first * group_bytes)
+            raw = np.frombuffer(handle.read(whole * group_bytes), dtype=self.dtype)
+            cube = raw.reshape(whole, self.channels, self.per_group)
+            if cut:
+                end = np.frombuffer(handle.read(self.tail * self.channels * itemsize),
+                                    dtype=self.dtype)  # fmt: skip
+                padded = np.zeros((1, self.channels, self.per_group), dtype=self.dtype)
+                padded[0, :, : self.tail] = end.reshape(self.channels, self.tail)
+                cube = np.concatenate([cube, padded])
+        return cube
 
 
 def _check_partitions(path: Path, params: dict[str, str], n_chan: int) -> None:
@@ -324,70 +411,158 @@ def write_rpc3(
     n = max(ch.values.size for ch in chans)
     if any(ch.values.size != n for ch in chans):
         raise InputError(f"{out}: RPC III needs channels of one length")
-    if data_type not in _DATA_TYPES:
-        raise InputError(f"data type {data_type!r}: use SHORT_INTEGER or FLOATING_POINT")
-    order = {"little": "<", "big": ">"}[byte_order]
-    kind = _DATA_TYPES[data_type]
-    per_group = pts_per_frame * frames_per_group
-    frames = math.ceil(n / pts_per_frame)
-    groups = math.ceil(frames * pts_per_frame / per_group)
-    scales = []
-    params = {
-        "FORMAT": "BINARY_IEEE_LITTLE_END" if order == "<" else "BINARY_IEEE_BIG_END",
-        "NUM_HEADER_BLOCKS": "0",
-        "NUM_PARAMS": "0",
-        "FILE_TYPE": "TIME_HISTORY",
-        "TIME_TYPE": time_type,
-        "DATA_TYPE": data_type,
-        "CHANNELS": str(len(chans)),
-        "DELTA_T": repr(float(1.0 / chans[0].fs)),
-        "PTS_PER_FRAME": str(pts_per_frame),
-        "PTS_PER_GROUP": str(per_group),
-        "FRAMES": str(frames),
-        "SAMPLES": str(n),
-        "INT_FULL_SCALE": str(INT_FULL_SCALE),
-        "REPEATS": "1",
-        "HALF_FRAMES": "0",
-        "BYPASS_FILTER": "0",
-        "PARTITIONS": "1",
-        "PART.CHAN_1": "1",
-        "PART.NCHAN_1": str(len(chans)),
-    }
-    for i, ch in enumerate(chans, start=1):
-        peak = float(np.max(np.abs(ch.values))) if ch.values.size else 0.0
-        scale = (peak / INT_FULL_SCALE if peak > 0 else 1.0) if kind == "i2" else 1.0
-        scales.append(scale)
-        params[f"DESC.CHAN_{i}"] = ch.name
-        params[f"UNITS.CHAN_{i}"] = ch.unit
-        params[f"SCALE.CHAN_{i}"] = repr(float(scale))
-        params[f"LOWER_LIMIT.CHAN_{i}"] = repr(float(np.min(ch.values)) if ch.values.size else 0.0)
-        params[f"UPPER_LIMIT.CHAN_{i}"] = repr(float(np.max(ch.values)) if ch.values.size else 0.0)
-        params[f"MAP.CHAN_{i}"] = str(i)
-    # the source's own keywords (a vendor's): a round trip keeps them
-    params |= {k: v for k, v in _passed_through(recording).items() if k not in params}
-    count = len(params)
-    blocks = math.ceil(count / PARAMS_PER_BLOCK)
-    params["NUM_HEADER_BLOCKS"] = str(blocks)
-    params["NUM_PARAMS"] = str(count)
-    header = bytearray(blocks * BLOCK)
-    for index, (key, value) in enumerate(params.items()):
-        value_bytes = value.encode("cp1252", "replace")  # as Windows tools read it
-        if len(key) > KEY_LEN or len(value_bytes) > RECORD - KEY_LEN:
-            raise InputError(f"{out}: header record {key}={value!r} does not fit 128 bytes")
-        start = index * RECORD
-        header[start : start + len(key)] = key.encode("ascii")
-        header[start + KEY_LEN : start + KEY_LEN + len(value_bytes)] = value_bytes
-    cube = np.zeros((groups, len(chans), per_group), dtype=order + kind)
-    for i, (ch, scale) in enumerate(zip(chans, scales, strict=True)):
-        padded = np.zeros(groups * per_group)
-        padded[: ch.values.size] = ch.values / scale
-        if kind == "i2":
-            padded = np.clip(np.rint(padded), -32768, 32767)
-        cube[:, i, :] = padded.reshape(groups, per_group)
-    with atomic_write(out, "wb") as handle:
-        handle.write(bytes(header))
-        handle.write(cube.tobytes())
-    return out
+    limits = [(float(np.min(ch.values)), float(np.max(ch.values))) if ch.values.size
+              else (0.0, 0.0) for ch in chans]  # fmt: skip
+    columns = [ch.values for ch in chans]
+    layout = Rpc3Output([ch.name for ch in chans], [ch.unit for ch in chans], chans[0].fs, n,
+                        limits, data_type, time_type, byte_order, pts_per_frame,
+                        frames_per_group, _passed_through(recording))  # fmt: skip
+    step = layout.per_group * 64
+    blocks = (np.column_stack([c[s : s + step] for c in columns]) for s in range(0, n, step))
+    return layout.write(out, blocks)
+
+
+def write_rpc3_blocks(
+    path: str | Path,
+    names: Sequence[str],
+    units: Sequence[str],
+    fs: float,
+    samples: int,
+    limits: Sequence[tuple[float, float]],
+    blocks: Iterable[np.ndarray],
+    time_type: str = "RESPONSE",
+    data_type: str = "SHORT_INTEGER",
+    overwrite: bool = False,
+) -> Path:
+    """Write an RPC III time history from blocks of samples, atomically, holding one
+    block at a time: what :func:`write_rpc3` writes for channels too long to hold.
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    names, units : sequence of str
+        Per channel.
+    fs : float
+        Sample rate (Hz).
+    samples : int
+        Samples per channel, in all.
+    limits : sequence of (float, float)
+        Each channel's lowest and highest value (the header's limits, and the scale of
+        SHORT_INTEGER data, come before the data).
+    blocks : iterable of ndarray, each shape (M, channels)
+        The samples in order, ``samples`` in all.
+    time_type, data_type, overwrite
+        As for :func:`write_rpc3`.
+    """
+    out = check_output_path(path, overwrite=overwrite)
+    layout = Rpc3Output(list(names), list(units), fs, samples, list(limits), data_type,
+                        time_type)  # fmt: skip
+    return layout.write(out, blocks)
+
+
+class Rpc3Output:
+    """An RPC III file's header and layout, made before its data (see :func:`write_rpc3`)."""
+
+    def __init__(self, names, units, fs, samples, limits, data_type="SHORT_INTEGER",
+                 time_type="RESPONSE", byte_order="little", pts_per_frame=1024,
+                 frames_per_group=1, passed_through=None) -> None:  # fmt: skip
+        if data_type not in _DATA_TYPES:
+            raise InputError(f"data type {data_type!r}: use SHORT_INTEGER or FLOATING_POINT")
+        order = {"little": "<", "big": ">"}[byte_order]
+        kind = _DATA_TYPES[data_type]
+        self.dtype = order + kind
+        self.channels = len(names)
+        self.samples = samples
+        self.per_group = pts_per_frame * frames_per_group
+        frames = math.ceil(samples / pts_per_frame)
+        self.groups = math.ceil(frames * pts_per_frame / self.per_group)
+        params = {
+            "FORMAT": "BINARY_IEEE_LITTLE_END" if order == "<" else "BINARY_IEEE_BIG_END",
+            "NUM_HEADER_BLOCKS": "0",
+            "NUM_PARAMS": "0",
+            "FILE_TYPE": "TIME_HISTORY",
+            "TIME_TYPE": time_type,
+            "DATA_TYPE": data_type,
+            "CHANNELS": str(len(names)),
+            "DELTA_T": repr(float(1.0 / fs)),
+            "PTS_PER_FRAME": str(pts_per_frame),
+            "PTS_PER_GROUP": str(self.per_group),
+            "FRAMES": str(frames),
+            "SAMPLES": str(samples),
+            "INT_FULL_SCALE": str(INT_FULL_SCALE),
+            "REPEATS": "1",
+            "HALF_FRAMES": "0",
+            "BYPASS_FILTER": "0",
+            "PARTITIONS": "1",
+            "PART.CHAN_1": "1",
+            "PART.NCHAN_1": str(len(names)),
+        }
+        scales = []
+        for i, (name, unit, (low, high)) in enumerate(zip(names, units, limits, strict=True),
+                                                      start=1):  # fmt: skip
+            peak = max(abs(low), abs(high))
+            scale = (peak / INT_FULL_SCALE if peak > 0 else 1.0) if kind == "i2" else 1.0
+            scales.append(scale)
+            params[f"DESC.CHAN_{i}"] = name
+            params[f"UNITS.CHAN_{i}"] = unit
+            params[f"SCALE.CHAN_{i}"] = repr(float(scale))
+            params[f"LOWER_LIMIT.CHAN_{i}"] = repr(float(low))
+            params[f"UPPER_LIMIT.CHAN_{i}"] = repr(float(high))
+            params[f"MAP.CHAN_{i}"] = str(i)
+        # the source's own keywords (a vendor's): a round trip keeps them
+        params |= {k: v for k, v in (passed_through or {}).items() if k not in params}
+        self.scales = np.array(scales)
+        self.params = params
+
+    def header(self, out: Path) -> bytes:
+        """The header blocks."""
+        params = dict(self.params)
+        count = len(params)
+        blocks = math.ceil(count / PARAMS_PER_BLOCK)
+        params["NUM_HEADER_BLOCKS"] = str(blocks)
+        params["NUM_PARAMS"] = str(count)
+        header = bytearray(blocks * BLOCK)
+        for index, (key, value) in enumerate(params.items()):
+            value_bytes = value.encode("cp1252", "replace")  # as Windows tools read it
+            if len(key) > KEY_LEN or len(value_bytes) > RECORD - KEY_LEN:
+                raise InputError(f"{out}: header record {key}={value!r} does not fit 128 bytes")
+            start = index * RECORD
+            header[start : start + len(key)] = key.encode("ascii")
+            header[start + KEY_LEN : start + KEY_LEN + len(value_bytes)] = value_bytes
+        return bytes(header)
+
+    def _groups(self, values: np.ndarray) -> bytes:
+        """Whole groups of (M, channels) samples, M a multiple of the group, as stored."""
+        scaled = values / self.scales
+        if self.dtype.endswith("i2"):
+            scaled = np.clip(np.rint(scaled), -32768, 32767)
+        cube = scaled.reshape(-1, self.per_group, self.channels).transpose(0, 2, 1)
+        return np.ascontiguousarray(cube, dtype=self.dtype).tobytes()
+
+    def write(self, out: Path, blocks: Iterable[np.ndarray]) -> Path:
+        """Write the header and the blocks' samples (padded to whole groups) to ``out``."""
+        header = self.header(out)
+        written = 0
+        pending = np.zeros((0, self.channels))
+        with atomic_write(out, "wb") as handle:
+            handle.write(header)
+            for block in blocks:
+                block = np.asarray(block, dtype=float).reshape(-1, self.channels)
+                written += block.shape[0]
+                pending = np.concatenate([pending, block]) if pending.size else block
+                whole = pending.shape[0] // self.per_group * self.per_group
+                if whole:
+                    handle.write(self._groups(pending[:whole]))
+                    pending = pending[whole:]
+            if written != self.samples:
+                raise InputError(f"{out}: {written} samples given, the header says {self.samples}")
+            padded = self.groups * self.per_group - (written - pending.shape[0])
+            if padded:
+                tail = np.zeros((padded, self.channels))
+                tail[: pending.shape[0]] = pending
+                handle.write(self._groups(tail))
+        return out
 
 
 FORMATS = (
