@@ -18,7 +18,14 @@ import numpy as np
 
 from equiroad.analysis.spectra import welch_psd
 
-__all__ = ["TRUSTED_FROM_HZ", "measured_snr", "trusted_band"]
+__all__ = [
+    "TRUSTED_FROM_HZ",
+    "band_of_snr",
+    "measured_snr",
+    "segment_s",
+    "snr_of_spectra",
+    "trusted_band",
+]
 
 #: The band searched starts here (Hz) and ends at 0.45 fs.
 TRUSTED_FROM_HZ = 0.1
@@ -42,11 +49,36 @@ def measured_snr(
     fs : float
         Sample rate (Hz).
     """
-    total = None
-    f = np.zeros(0)
-    for y, sigma in zip(columns, noise_rms, strict=True):
+    spectra = []
+    for y in columns:
         y = np.asarray(y, dtype=float)
-        f, s_y = welch_psd(y - np.mean(y), fs, segment_s=min(_SEGMENT_S, y.size / fs / 3))
+        spectra.append(welch_psd(y - np.mean(y), fs, segment_s=segment_s(y.size, fs)))
+    return snr_of_spectra(spectra, noise_rms, fs)
+
+
+def segment_s(samples: int, fs: float) -> float:
+    """The Welch segment (s) of a record of ``samples`` for the SNR."""
+    return min(_SEGMENT_S, samples / fs / 3)
+
+
+def snr_of_spectra(
+    spectra: Sequence[tuple[np.ndarray, np.ndarray]], noise_rms: Sequence[float], fs: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`measured_snr` from the channels' Welch PSDs ``(f, S_y)`` (each with the
+    segment of :func:`segment_s`).
+
+    Parameters
+    ----------
+    spectra : sequence of (ndarray, ndarray)
+        Each channel's frequencies (Hz) and PSD.
+    noise_rms : sequence of float
+        Each one's white-noise RMS (its unit).
+    fs : float
+        Sample rate (Hz).
+    """
+    total = None
+    f = spectra[0][0]
+    for (_, s_y), sigma in zip(spectra, noise_rms, strict=True):
         s_n = max(2.0 * float(sigma) ** 2 / fs, 1e-300)
         ratio = np.maximum(s_y - s_n, 0.0) / s_n
         total = ratio if total is None else total + ratio
@@ -68,7 +100,24 @@ def trusted_band(
     low_cut_hz : float, optional
         The reconstruction's own low cut (its conditioning): nothing below is trusted.
     """
-    f, ratio = measured_snr(columns, noise_rms, fs)
+    return band_of_snr(*measured_snr(columns, noise_rms, fs), fs, low_cut_hz)
+
+
+def band_of_snr(
+    f: np.ndarray, ratio: np.ndarray, fs: float, low_cut_hz: float | None = None
+) -> tuple[float, float] | None:
+    """:func:`trusted_band` from the SNR of :func:`measured_snr` (or
+    :func:`snr_of_spectra`).
+
+    Parameters
+    ----------
+    f, ratio : ndarray
+        Frequencies (Hz) and the summed SNR.
+    fs : float
+        Sample rate (Hz).
+    low_cut_hz : float, optional
+        As for :func:`trusted_band`.
+    """
     # a Welch estimate of a noise floor scatters by ~20 % per bin: smoothed over
     # _SMOOTH_BINS and taken as the run of SNR >= 1 around its peak, a bin of noise far
     # above the band does not stretch it (one did, to 163 Hz, on a band ending at 57 Hz)

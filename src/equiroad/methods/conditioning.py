@@ -313,7 +313,32 @@ class Conditioning:
         acceleration : bool
             Whether ``accel`` is an acceleration (1 g in its mean is then gravity).
         """
-        mean = float(np.mean(accel))
+        removal = self.mean_removal(float(np.mean(accel)), acceleration)
+        removed = removal.removed_m_s2
+        used = accel - removed if removed else accel
+        if self.detrends_measurement:
+            used = remove_trend(used, 1.0, 1)
+        return used, removal
+
+    @property
+    def detrends_measurement(self) -> bool:
+        """Whether the measurement's line (level and drift) is removed before the
+        estimator: mid-drive with its mean removed. The offset's drift goes too, as a
+        parabola or cubic of metres in the double integral is not kept polynomial by
+        every estimator (Kalman's own level, level="prior", bent it: 172 % on an 8 s sine
+        before this)."""
+        return self.record == "mid-drive" and not self.keep_mean
+
+    def mean_removal(self, mean: float, acceleration: bool = True) -> MeanRemoval:
+        """What is done with a measured mean (see the module notes).
+
+        Parameters
+        ----------
+        mean : float
+            The measurement's mean (its unit).
+        acceleration : bool
+            Whether it is an acceleration (1 g in its mean is then gravity).
+        """
         gravity = acceleration and detect_gravity(mean)
         if self.keep_mean:
             removed = 0.0
@@ -321,13 +346,7 @@ class Conditioning:
             removed = float(np.copysign(STANDARD_GRAVITY_M_S2, mean)) if gravity else 0.0
         else:
             removed = mean
-        used = accel - removed if removed else accel
-        if self.record == "mid-drive" and not self.keep_mean:
-            # the offset's drift too, before the estimator: a parabola or cubic of metres
-            # in the double integral is not kept polynomial by every estimator (Kalman's
-            # own level, level="prior", bent it: 172 % on an 8 s sine before this)
-            used = remove_trend(used, 1.0, 1)
-        return used, MeanRemoval(mean, gravity, removed)
+        return MeanRemoval(mean, bool(gravity), removed)
 
     def condition_excitation(self, excitation: np.ndarray, fs: float) -> np.ndarray:
         """The estimate with its trend removed and its low band filtered.

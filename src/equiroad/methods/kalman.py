@@ -91,6 +91,8 @@ __all__ = [
     "kalman_smoother",
     "measurement_rows",
     "noise_levels",
+    "noise_rms_of_psd",
+    "noise_segment",
     "parse_noise",
 ]
 
@@ -153,7 +155,25 @@ def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
     fs : float
         Sample rate (Hz).
     """
-    freq, psd = welch_psd(accel, fs, segment_s=min(accel.size, 4096) / fs)
+    return noise_rms_of_psd(*welch_psd(accel, fs, segment_s=noise_segment(accel.size) / fs), fs)
+
+
+def noise_segment(samples: int) -> int:
+    """The Welch segment (samples) :func:`estimate_noise_rms` takes on a record."""
+    return min(samples, 4096)
+
+
+def noise_rms_of_psd(freq: np.ndarray, psd: np.ndarray, fs: float) -> float:
+    """:func:`estimate_noise_rms` from the record's Welch PSD (segment
+    :func:`noise_segment`).
+
+    Parameters
+    ----------
+    freq, psd : ndarray
+        Frequencies (Hz) and PSD ((m/s^2)^2/Hz).
+    fs : float
+        Sample rate (Hz).
+    """
     high = (freq >= 0.3 * fs) & (freq <= 0.45 * fs)
     return float(np.sqrt(np.median(psd[high]) * fs / 2)) if np.any(high) else 0.0
 

@@ -12,6 +12,7 @@ __all__ = [
     "DEPRECATED_SUMMARY_KEYS",
     "RECONSTRUCTION_COLUMNS",
     "Reconstruction",
+    "StoredReconstruction",
 ]
 
 #: Columns of a reconstruction CSV (stable surface).
@@ -95,6 +96,16 @@ class Reconstruction:
         return 1.0 / (self.time[1] - self.time[0])
 
     @property
+    def duration_s(self) -> float:
+        """From the first sample to the last (s)."""
+        return float(self.time[-1] - self.time[0])
+
+    @property
+    def excitation_ptp(self) -> float:
+        """Peak to peak of the excitation (m)."""
+        return float(np.ptp(self.excitation))
+
+    @property
     def rms_accel_error(self) -> float:
         """RMS of measured minus simulated unsprung acceleration (m/s^2), in the loop."""
         return float(np.sqrt(np.mean((self.accel_measured - self.accel_simulated) ** 2)))
@@ -141,11 +152,11 @@ class Reconstruction:
             "method": self.method,
             "samples": int(self.time.size),
             "fs_hz": self.fs,
-            "duration_s": float(self.time[-1] - self.time[0]),
+            "duration_s": self.duration_s,
             "rms_accel_error_m_s2": self.rms_accel_error,
             "rms_accel_measured_m_s2": self.rms_accel_measured,
             "rms_excitation_m": self.rms_excitation,
-            "excitation_ptp_m": float(np.ptp(self.excitation)),
+            "excitation_ptp_m": self.excitation_ptp,
             "parameters": _plain(self.parameters),
         }
         if self.details:
@@ -200,3 +211,67 @@ class Reconstruction:
         from equiroad.report.figures import reconstruction_figure
 
         return reconstruction_figure(self, path)
+
+
+@dataclass(frozen=True)
+class StoredReconstruction(Reconstruction):
+    """A reconstruction of a long record, computed block by block
+    (:mod:`equiroad.workflows.streamed`): its series are mapped read-only from working
+    files (:class:`~equiroad.io.series_store.SeriesStore`), and its figures were
+    computed as the blocks went by, so that a summary reads none of them again.
+
+    Attributes
+    ----------
+    figures : dict
+        ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``, ``rms_accel_measured_m_s2``,
+        ``rms_excitation_m``, ``excitation_ptp_m``; the re-simulation's
+        ``resimulated_error_m_s2`` (judged as
+        :func:`~equiroad.workflows.reconstruction.resimulated_error` judges it),
+        ``resimulated_error_all_m_s2`` and ``resimulated_error_max_m_s2`` (the whole
+        record); ``drift`` and ``implausible`` (:mod:`equiroad.methods.plausibility`).
+    resimulated : ndarray or None
+        The model driven open loop by the estimate
+        (:func:`~equiroad.methods.assessment.resimulate`).
+    """
+
+    figures: dict[str, Any] = field(default_factory=dict)
+    resimulated: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def fs(self) -> float:
+        """Sample rate (Hz)."""
+        return float(self.figures["fs_hz"])
+
+    @property
+    def duration_s(self) -> float:
+        """From the first sample to the last (s)."""
+        return float(self.figures["duration_s"])
+
+    @property
+    def excitation_ptp(self) -> float:
+        """Peak to peak of the excitation (m)."""
+        return float(self.figures["excitation_ptp_m"])
+
+    @property
+    def rms_accel_error(self) -> float:
+        """RMS of measured minus simulated acceleration (m/s^2)."""
+        return float(self.figures["rms_accel_error_m_s2"])
+
+    @property
+    def rms_accel_measured(self) -> float:
+        """RMS of the measured acceleration (m/s^2)."""
+        return float(self.figures["rms_accel_measured_m_s2"])
+
+    @property
+    def rms_excitation(self) -> float:
+        """RMS of the excitation about its mean (m)."""
+        return float(self.figures["rms_excitation_m"])
+
+    def release(self) -> None:
+        """Give back the memory of the series read so far (they stay readable)."""
+        from equiroad.io.series_store import release
+
+        for values in (self.time, self.excitation, self.accel_simulated, self.accel_measured,
+                       self.preliminary_excitation, self.resimulated):  # fmt: skip
+            if values is not None:
+                release(values)
