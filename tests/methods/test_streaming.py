@@ -95,7 +95,8 @@ def test_highpass_windows_are_the_whole_records_filter(cutoff, size):
     windows = HighpassWindows(x.size, FS, cutoff)
     parts = []
     for s, e in _blocks(x.size, size):
-        window = np.concatenate([x[a:b][::-1] if rev else x[a:b] for a, b, rev in windows.runs(s, e)])
+        runs = windows.runs(s, e)
+        window = np.concatenate([x[a:b][::-1] if rev else x[a:b] for a, b, rev in runs])
         parts.append(windows.apply(window, s, e))
     expected = zero_phase_highpass(x, FS, cutoff)
     assert_allclose(np.concatenate(parts), expected, rtol=0, atol=1e-12 * np.max(np.abs(x)))

@@ -249,6 +249,16 @@ def reconstruct(
             "--low-speed", help="--profile-out: below this speed (m/s) a section gives no profile."
         ),
     ] = 1.0,
+    stream: Annotated[
+        bool | None,
+        typer.Option(
+            "--stream/--in-memory",
+            help="Block by block in bounded memory (the same result to rounding), or whole "
+            "in memory [default: block by block from 35 min of one channel at 1 kHz, "
+            "where the method can].",
+            show_default=False,
+        ),
+    ] = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -324,7 +334,7 @@ def reconstruct(
             conditioning=conditioning, targets=targets, target_columns=target_columns,
             validate_channels=validate_channels, damage_slope=damage_slope,
             speed_channel=speed_channel,
-            read_options=csv_options(delimiter, decimal, time_column), **options,
+            read_options=csv_options(delimiter, decimal, time_column), stream=stream, **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():

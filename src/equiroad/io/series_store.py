@@ -18,7 +18,7 @@ import mmap
 import shutil
 import tempfile
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import numpy as np
 
@@ -115,7 +115,7 @@ def release(array: np.ndarray) -> None:
         A series from :meth:`SeriesStore.map`, or any array.
     """
     mapped = None
-    node = array
+    node: Any = array
     while isinstance(node, np.ndarray) and mapped is None:
         mapped = getattr(node, "_mmap", None)
         node = node.base

@@ -195,6 +195,10 @@ def assess(rec: Reconstruction, truth: np.ndarray | None = None) -> Assessment:
     truth : array_like, optional
         True excitation (m) on the same samples as ``rec.excitation``.
     """
+    from equiroad.methods.result import StoredReconstruction
+
+    if isinstance(rec, StoredReconstruction) and truth is None:
+        return _stored_assessment(rec)
     fs = rec.fs
     measured = rec.accel_measured
     resim = resimulate(rec)
@@ -235,3 +239,24 @@ def assess(rec: Reconstruction, truth: np.ndarray | None = None) -> Assessment:
              100 * band_error / band_truth if band_truth > 0 else float("nan"), "%"),
         ]  # fmt: skip
     return Assessment(rec, resim, truth, metrics)
+
+
+def _stored_assessment(rec) -> Assessment:
+    """:func:`assess` of a streamed reconstruction, from the figures its blocks gave."""
+    f = rec.figures
+    rms_measured = f["rms_accel_measured_m_s2"]
+    error = f["resimulated_error_all_m_s2"]
+    metrics: list[tuple[str, float, str]] = [
+        ("samples", float(rec.time.size), ""),
+        ("sample rate", rec.fs, "Hz"),
+        ("duration", rec.duration_s, "s"),
+        ("measured acceleration RMS", rms_measured, "m/s²"),
+        ("in-loop acceleration error RMS", rec.rms_accel_error, "m/s²"),
+        ("re-simulated acceleration error RMS", error, "m/s²"),
+        ("re-simulated acceleration error RMS / measured RMS",
+         100 * error / rms_measured if rms_measured > 0 else float("nan"), "%"),
+        ("re-simulated acceleration error max", f["resimulated_error_max_m_s2"], "m/s²"),
+        ("excitation RMS", 1e3 * rec.rms_excitation, "mm"),
+        ("excitation peak-to-peak", 1e3 * rec.excitation_ptp, "mm"),
+    ]  # fmt: skip
+    return Assessment(rec, rec.resimulated, None, metrics)

@@ -188,6 +188,25 @@ def _legendre_moments(x, degree, gram, rhs, start=0, total=-1):  # pragma: no co
 
 
 @njit(cache=True, nogil=True)
+def _legendre_moments_lanes(x, degree, gram, rhs, start, total):  # pragma: no cover - compiled
+    """:func:`_legendre_moments` of the L columns of a block ``x`` (M, L) at once: the
+    weight and the polynomials once per sample for every column; ``rhs`` (L, degree + 1)."""
+    n = total
+    p = np.empty(4)
+    for i in range(x.shape[0]):
+        k = start + i
+        t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
+        w = 0.5 + 0.5 * np.cos(np.pi * t)
+        _legendre(t, p)
+        for a in range(degree + 1):
+            wp = w * p[a]
+            for g in range(x.shape[1]):
+                rhs[g, a] += wp * x[i, g]
+            for b in range(degree + 1):
+                gram[a, b] += wp * p[b]
+
+
+@njit(cache=True, nogil=True)
 def _subtract_legendre(x, coefficients, out, start=0, total=-1):  # pragma: no cover - compiled
     """``x`` less the Legendre series of ``coefficients``; a block as for
     :func:`_legendre_moments`."""

@@ -224,7 +224,8 @@ class StoredReconstruction(Reconstruction):
     ----------
     figures : dict
         ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``, ``rms_accel_measured_m_s2``,
-        ``rms_excitation_m``, ``excitation_ptp_m``; the re-simulation's
+        ``rms_excitation_m``, ``excitation_ptp_m``, ``excitation_range_m`` (its lowest
+        and highest value); the re-simulation's
         ``resimulated_error_m_s2`` (judged as
         :func:`~equiroad.workflows.reconstruction.resimulated_error` judges it),
         ``resimulated_error_all_m_s2`` and ``resimulated_error_max_m_s2`` (the whole

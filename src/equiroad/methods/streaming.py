@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from equiroad.methods.conditioning import _legendre_moments, _subtract_legendre
+from equiroad.methods.conditioning import _legendre_moments_lanes, _subtract_legendre
 from equiroad.methods.regularisation import highpass_weight, padded_length
 
 __all__ = [
@@ -55,7 +55,8 @@ BAND_MARGIN_PERIODS = 16.0
 
 
 class TrendFit:
-    """The Hann-weighted least-squares Legendre trend of a record given in blocks.
+    """The Hann-weighted least-squares Legendre trend of a record given in blocks, for
+    one channel or the L columns of (M, L) blocks at once.
 
     Parameters
     ----------
@@ -63,28 +64,33 @@ class TrendFit:
         Samples in the whole record.
     degree : int
         Polynomial degree (0 to 3).
+    lanes : int, optional
+        Columns of the blocks; None for 1-D blocks of one channel.
     """
 
-    def __init__(self, total: int, degree: int) -> None:
-        self.total, self.degree = total, degree
+    def __init__(self, total: int, degree: int, lanes: int | None = None) -> None:
+        self.total, self.degree, self.lanes = total, degree, lanes
         self._gram = np.zeros((degree + 1, degree + 1))
-        self._rhs = np.zeros(degree + 1)
+        self._rhs = np.zeros((lanes or 1, degree + 1))
 
     def add(self, x: np.ndarray, start: int) -> None:
         """Add the block ``x`` whose first sample is the record's ``start``."""
-        _legendre_moments(np.ascontiguousarray(x, dtype=float), self.degree, self._gram,
-                          self._rhs, start, self.total)  # fmt: skip
+        block = np.asarray(x, dtype=float)
+        block = np.ascontiguousarray(block[:, None] if block.ndim == 1 else block)
+        _legendre_moments_lanes(block, self.degree, self._gram, self._rhs, start, self.total)
 
-    def coefficients(self, less: float = 0.0) -> np.ndarray:
-        """The trend's Legendre coefficients, of the record less the constant ``less``.
+    def coefficients(self, less: float = 0.0, lane: int = 0) -> np.ndarray:
+        """The trend's Legendre coefficients, of the record (or its column ``lane``) less
+        the constant ``less``.
 
         The moments are linear in the record, and the constant's are the Gram matrix's
         first column (P0 = 1), so a mean found in the same pass can be taken off after.
         """
-        return np.linalg.solve(self._gram, self._rhs - less * self._gram[:, 0])
+        return np.linalg.solve(self._gram, self._rhs[lane] - less * self._gram[:, 0])
 
     def subtract(self, x: np.ndarray, start: int, coefficients: np.ndarray) -> np.ndarray:
-        """The block ``x`` (from the record's ``start``) less the trend ``coefficients``."""
+        """The 1-D block ``x`` (from the record's ``start``) less the trend
+        ``coefficients``."""
         out = np.empty(x.shape[0])
         _subtract_legendre(np.ascontiguousarray(x, dtype=float), coefficients, out, start,
                            self.total)  # fmt: skip
@@ -233,7 +239,9 @@ class OpenLoop:
         u = np.column_stack([f[:steps], rate[:steps]])
         x = np.empty((steps, 4))
         propagate_foh(self._phi, self._gam0, self._gam1, u, self._x, x)
-        out = (x[:count] @ self._c + u[:count] @ self._d)[:, 0]
+        c, d = self._c[:, 0], self._d[:, 0]  # written out: no BLAS beside the caller's threads
+        out = (x[:count, 0] * c[0] + x[:count, 1] * c[1] + x[:count, 2] * c[2]
+               + x[:count, 3] * c[3] + u[:count, 0] * d[0] + u[:count, 1] * d[1])  # fmt: skip
         if not final:
             self._x = x[count].copy()
         self._history = np.concatenate([self._history, f[:count]])[-2:]
@@ -276,26 +284,36 @@ class HighpassWindows:
     def runs(self, start: int, stop: int) -> list[tuple[int, int, bool]]:
         """The record's ranges ``(first, last + 1, reversed)`` that, read in order (a
         reversed one backwards), make the window of the output samples [start, stop)."""
-        lo, hi = start - self.margin, stop + self.margin
-        padded = (np.arange(lo, hi) + self.lead) % self.n_fft
-        index = np.where(padded < self.lead, self.lead - 1 - padded, padded - self.lead)
-        tail = padded >= self.lead + self.total
-        index[tail] = self.total - 1 - (padded[tail] - self.lead - self.total)
+        n, lead = self.total, self.lead
+        trail_end = lead + n + (self.n_fft - n - lead)  # = n_fft
         runs: list[tuple[int, int, bool]] = []
-        cut = np.flatnonzero(np.abs(np.diff(index)) != 1) + 1
-        pieces = np.split(index, cut)
-        for piece in pieces:
-            if piece.size == 1 or piece[-1] > piece[0]:
-                runs.append((int(piece[0]), int(piece[-1]) + 1, False))
-            else:
-                runs.append((int(piece[-1]), int(piece[0]) + 1, True))
+        j, hi = start - self.margin, stop + self.margin
+        while j < hi:
+            p = (j + lead) % self.n_fft  # where the padded, circular record is
+            if p < lead:  # the mirror before the record: x[lead - 1 - p] downwards
+                length = min(hi - j, lead - p)
+                runs.append((lead - 1 - p - length + 1, lead - p, True))
+            elif p < lead + n:
+                length = min(hi - j, lead + n - p)
+                runs.append((p - lead, p - lead + length, False))
+            else:  # the mirror after it: x[n - 1 - q] downwards
+                q = p - lead - n
+                length = min(hi - j, trail_end - p)
+                runs.append((n - q - length, n - q, True))
+            j += length
         return runs
 
     def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
-        """The output samples [start, stop) from the window :meth:`runs` described."""
-        n = window.size
+        """The output samples [start, stop) from the window :meth:`runs` described.
+
+        The window is filtered circularly, zero-padded to a fast FFT length: its wrap and
+        its padding fall in its margins, beyond the impulse response's reach.
+        """
+        from scipy import fft
+
+        n = fft.next_fast_len(window.size, real=True)
         f = np.fft.rfftfreq(n, 1.0 / self.fs)
-        y = np.fft.irfft(np.fft.rfft(window) * highpass_weight(f, self.cutoff), n=n)
+        y = fft.irfft(fft.rfft(window, n=n) * highpass_weight(f, self.cutoff), n=n)
         return y[self.margin : self.margin + stop - start]
 
 
@@ -348,21 +366,40 @@ class WelchSum:
         self._buffer = np.zeros(0)
         self._sum: np.ndarray | None = None
         self._count = 0
-        self._f = np.zeros(0)
+        self._f: np.ndarray = np.zeros(0)
+        self._window: np.ndarray | None = None
+        self._scale = 1.0
 
     def add(self, x: np.ndarray) -> None:
         """Add the next block."""
-        from scipy import signal
-
         buf = np.concatenate([self._buffer, np.asarray(x, dtype=float)])
         if buf.size >= self.nper:
             count = (buf.size - self.nper) // self._step + 1
-            used = (count - 1) * self._step + self.nper
-            self._f, pxx = signal.welch(buf[:used], fs=self.fs, window="hann", nperseg=self.nper)
-            self._sum = pxx * count if self._sum is None else self._sum + pxx * count
+            pxx = self._periodograms(buf, count)
+            self._sum = pxx if self._sum is None else self._sum + pxx
             self._count += count
             buf = buf[count * self._step :]
         self._buffer = buf
+
+    def _periodograms(self, buf: np.ndarray, count: int) -> np.ndarray:
+        """The sum of ``count`` segments' one-sided periodograms, as ``scipy.signal.welch``
+        makes each (periodic Hann window, each segment's mean removed, density)."""
+        from numpy.lib.stride_tricks import sliding_window_view
+        from scipy import fft, signal
+
+        if self._window is None:
+            self._window = signal.get_window("hann", self.nper)
+            self._scale = 1.0 / (self.fs * float(np.sum(self._window**2)))
+            self._f = np.fft.rfftfreq(self.nper, 1.0 / self.fs)
+        segments = sliding_window_view(buf, self.nper)[: (count - 1) * self._step + 1 : self._step]
+        total = np.zeros(self._f.size)
+        for first in range(0, count, 64):  # a few MB at a time
+            part = segments[first : first + 64]
+            spectra = fft.rfft((part - part.mean(axis=1, keepdims=True)) * self._window, axis=1)
+            total += np.sum(spectra.real**2 + spectra.imag**2, axis=0)
+        total *= self._scale
+        total[1 : -1 if self.nper % 2 == 0 else None] *= 2.0
+        return total
 
     def result(self) -> tuple[np.ndarray, np.ndarray]:
         """Frequencies (Hz) and the PSD (mean of the segments')."""

@@ -341,6 +341,9 @@ def reconstruction_report(
             checked, series = held_out[name]
             _held_out_section(report, name, rec, checked, series, out, prefix)
         del a
+        release = getattr(rec, "release", None)
+        if release is not None:  # a streamed result's series, read for its figures
+            release()
     overview.table(
         rows,
         header=["channel", "method", "in-loop accel. error RMS (m/s²)",

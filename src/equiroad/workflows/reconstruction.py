@@ -29,7 +29,7 @@ from equiroad.methods.conditioning import Conditioning, MeanRemoval
 from equiroad.methods.plausibility import drifts, implausibilities
 from equiroad.methods.reconstruct import default_method, reconstruct, reconstruct_channels
 from equiroad.methods.registry import estimator
-from equiroad.methods.result import Reconstruction
+from equiroad.methods.result import Reconstruction, StoredReconstruction
 from equiroad.workflows.channels import (
     DEFAULT_CHANNEL,
     check_model_tables,
@@ -132,7 +132,10 @@ class ChannelResult:
     @functools.cached_property
     def drift(self) -> bool:
         """Whether the excitation drifts (:func:`~equiroad.methods.plausibility.drifts`)."""
-        return drifts(self.reconstruction.excitation, self.reconstruction.fs)
+        rec = self.reconstruction
+        if isinstance(rec, StoredReconstruction):  # judged as its blocks went by
+            return bool(rec.figures["drift"])
+        return drifts(rec.excitation, rec.fs)
 
     def implausibilities(self) -> list[str]:
         """Why the excitation is no road's (:mod:`equiroad.methods.plausibility`)."""
@@ -141,6 +144,8 @@ class ChannelResult:
     @functools.cached_property
     def _implausibilities(self) -> tuple[str, ...]:
         rec = self.reconstruction
+        if isinstance(rec, StoredReconstruction):
+            return tuple(rec.figures["implausible"])
         return tuple(implausibilities(rec.excitation, rec.fs, drift=self.drift))
 
     def notes(self) -> list[str]:
@@ -154,7 +159,7 @@ class ChannelResult:
             line = removal.message()
             if line:
                 lines.append(f"{self.name}: {line}")
-            duration = float(rec.time[-1] - rec.time[0])
+            duration = rec.duration_s
             if info.get("record") == "mid-drive" and duration < SHORT_MID_DRIVE_S:
                 lines.append(
                     f"{self.name}: a {duration:.3g} s record taken as mid-drive: its level, "
@@ -260,12 +265,21 @@ class RecordingReconstruction:
         named = [(c.name, c.reconstruction) for c in self.channels]
         taper = check_taper(taper_s)
         if taper is not None:
-            duration = float(self.time[-1] - self.time[0])
+            duration = self.channels[0].reconstruction.duration_s
             if 2 * taper > duration:
                 raise InputError(
                     f"tapers of {taper:g} s at both ends do not fit a {duration:.4g} s record",
                     "taper_s",
                 )
+        stored = [(name, rec) for name, rec in named if isinstance(rec, StoredReconstruction)]
+        if len(stored) == len(named):
+            from equiroad.workflows.streamed import save_in_blocks
+
+            written = save_in_blocks(path, stored, self.time, format, overwrite, taper,
+                                     (self.source,))  # fmt: skip
+            if written is not None:
+                return written
+        if taper is not None:
             named = [
                 (name, dataclasses.replace(rec, excitation=fade_ends(rec.time, rec.excitation,
                                                                      taper)))
@@ -377,6 +391,7 @@ def reconstruct_recording(
     speed_channel: str | None = None,
     auxiliary_channels: Sequence[str] = (),
     read_options: Mapping[str, Any] | None = None,
+    stream: bool | None = None,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -429,6 +444,11 @@ def reconstruct_recording(
         longitude, say), never reconstructed.
     read_options : mapping, optional
         The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
+    stream : bool, optional
+        Reconstruct block by block in bounded memory (:mod:`equiroad.workflows.streamed`;
+        the same result to rounding): True asks for it (an error where it cannot),
+        False never; by default a long record (:data:`~equiroad.workflows.streamed.
+        STREAM_FROM_SAMPLES` samples in all) streams where its estimator can.
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -452,30 +472,94 @@ def reconstruct_recording(
             f"--column {unknown[0]}=...: {unknown[0]!r} is not a --target "
             f"(targets: {', '.join(names)})", "column",
         )  # fmt: skip
-    recording = read_recording(path, file_format, **dict(read_options or {}))
+    from equiroad.workflows.streamed import OpenedRecording
+
+    may_stream = stream is not False and names == ("accel_unsprung",) and not target_columns \
+        and not validate_channels and resample_hz is None  # fmt: skip
+    if stream and not may_stream:
+        raise InputError("streams the wheel accelerations alone, without --target, --validate "
+                         "or --resample", "stream")  # fmt: skip
+    read = dict(read_options or {})
+    opened = (OpenedRecording.open(path, file_format, read) if may_stream
+              else OpenedRecording(read_recording(path, file_format, **read)))  # fmt: skip
+    recording = opened.recording
     speed = None
     if speed_channel is not None:
         from equiroad.workflows.profiles import speed_of_channel
 
-        speed = speed_of_channel(recording.channel(speed_channel),
+        speed = speed_of_channel(opened.whole(recording.channel(speed_channel)),
                                  f"{path}: channel {speed_channel!r}")  # fmt: skip
-    auxiliary = {name: recording.channel(name) for name in auxiliary_channels}
+    auxiliary = {name: opened.whole(recording.channel(name)) for name in auxiliary_channels}
     kept = {speed_channel, *auxiliary} - {None}
-    # the speed and GPS channels are never reconstructed: not with --all, and a file's
-    # only other channel is its wheel's without --column
-    wheels = recording
-    if kept:
-        wheels = dataclasses.replace(
-            recording, channels=[c for c in recording.channels if c.name not in kept]
-        )
-    result = _reconstructed(wheels, path, names, columns, all_channels, units, resample_hz,
-                            models, method, progress, conditioning, target_columns, start,
-                            options)  # fmt: skip
+    result = None
+    if may_stream:
+        wheels = _wheels(recording, kept)
+        result = _streamed(opened, wheels, path, columns, all_channels, units, models, method,
+                           progress, conditioning, start, options, stream)  # fmt: skip
+    if result is None:
+        if opened.layout is not None:  # opened to stream, and run in memory after all
+            recording = read_recording(path, file_format, **read)
+        result = _reconstructed(_wheels(recording, kept), path, names, columns, all_channels,
+                                units, resample_hz, models, method, progress, conditioning,
+                                target_columns, start, options)  # fmt: skip
     if speed is not None:
         result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
     if auxiliary:
         result = dataclasses.replace(result, auxiliary=auxiliary)
     return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
+
+
+def _wheels(recording, kept: set) -> Any:
+    """The recording less its speed and GPS channels, which are never reconstructed: not
+    with --all, and a file's only other channel is its wheel's without --column."""
+    if not kept:
+        return recording
+    return dataclasses.replace(
+        recording, channels=[c for c in recording.channels if c.name not in kept]
+    )
+
+
+def _streamed(opened, wheels, path, columns, all_channels, units, models, method, progress,
+              conditioning, start, options, stream) -> RecordingReconstruction | None:  # fmt: skip
+    """The wheels reconstructed block by block (:mod:`equiroad.workflows.streamed`), when
+    the record is long enough (or ``stream`` asks) and its estimator can; else None."""
+    import warnings
+
+    from equiroad.workflows.streamed import (
+        STREAM_FROM_SAMPLES,
+        mapped_time,
+        reconstruct_streamed,
+        stream_refusal,
+    )
+
+    with warnings.catch_warnings(record=True) as caught:  # said once, by the path taken
+        warnings.simplefilter("always")
+        channels = select_channels(wheels, columns, all_channels)
+    check_model_tables(models, [ch.name for ch in channels], str(path))
+    chosen = [model_for(models, ch.name) for ch in channels]
+    refusal = stream_refusal(method, estimator(method).make_options(options),
+                             [model for model, _ in chosen])  # fmt: skip
+    sizes = {opened.samples(ch) for ch in channels}
+    rates = {round(ch.fs, 9) for ch in channels}
+    if len(sizes) > 1 or len(rates) > 1:
+        refusal = refusal or "the channels differ in rate or length (--resample)"
+    if stream and refusal:
+        raise InputError(f"cannot stream: {refusal} (--in-memory runs it whole)", "stream")
+    samples = sizes.pop()
+    if refusal or not (stream or samples * len(channels) >= STREAM_FROM_SAMPLES):
+        return None
+    for warning in caught:
+        warnings.warn_explicit(warning.message, warning.category, warning.filename,
+                               warning.lineno)  # fmt: skip
+    check_units(units)
+    source = opened.source(channels, units)
+    recs = reconstruct_streamed(source, [model for model, _ in chosen], method, options,
+                                conditioning, progress)  # fmt: skip
+    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table)
+               for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
+    time = recs[0].time if source.start_s == 0 else mapped_time(samples, source.fs, source.start_s)
+    return RecordingReconstruction(Path(path), time, tuple(results), method, dict(options),
+                                   _time.perf_counter() - start)  # fmt: skip
 
 
 def _reconstructed(recording, path, names, columns, all_channels, units, resample_hz, models,
@@ -575,6 +659,8 @@ def resimulated_error(rec: Reconstruction) -> float | None:
     """
     from equiroad.methods.assessment import resimulate
 
+    if isinstance(rec, StoredReconstruction):  # summed as its blocks went by
+        return float(rec.figures["resimulated_error_m_s2"])
     simulated = resimulate(rec)
     if simulated is None:
         return None

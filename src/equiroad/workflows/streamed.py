@@ -1,0 +1,761 @@
+"""Long records reconstructed block by block, in bounded memory.
+
+:func:`reconstruct_streamed` gives what :func:`~equiroad.methods.reconstruct.
+reconstruct_channels` gives for the wheels of one record (the same conditioning, the
+same estimate, the same figures, to rounding: tests/workflows/test_streamed.py), without
+holding any channel whole: the record is read a block at a time (an RPC III file by its
+groups; another format is read whole first), and every stage runs over blocks in order,
+its state carried, with its series kept in working files
+(:class:`~equiroad.io.series_store.SeriesStore`):
+
+1. the measurement's mean and line (the conditioning's mean removal and trend,
+   :mod:`equiroad.methods.conditioning`): one pass summing them;
+2. the conditioned measurement, its peak (the loop's divergence limit) and its spectra
+   (the trusted band and the noise floor): a second;
+3. the estimator, causal: Virtual RPC's lanes (:class:`~equiroad.methods.vrpc_lanes.
+   LaneStepper`) or the causal inverse (:class:`~equiroad.methods.inverse.
+   CausalInverse`), with the excitation's trend summed as it goes;
+4. per channel, the excitation's trend removed and its low band filtered, window by
+   window (:class:`~equiroad.methods.streaming.HighpassWindows`), the model re-driven
+   open loop by the result (:class:`~equiroad.methods.streaming.OpenLoop`), and the
+   figures and the plausibility rule summed.
+
+What streams: the wheel accelerations (``--all`` or named channels, one rate and
+length), with ``vrpc`` (a linear model, no ``highpass_hz``) or the causal ``inverse``
+(no ``lowpass_hz``). Other estimators see the whole record at once (``rpc`` iterates
+over it, ``kalman`` smooths it backwards, the spectral inverse transforms it), as do
+other targets, a held-out check and resampling: those run in memory
+(:func:`stream_refusal` says why).
+"""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.series_store import SeriesStore
+from equiroad.io.units import acceleration_to_si
+from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.result import StoredReconstruction
+from equiroad.models.quarter_car import QuarterCar
+
+__all__ = [
+    "BLOCK_SAMPLES",
+    "STREAM_FROM_SAMPLES",
+    "BlockSource",
+    "reconstruct_streamed",
+    "stream_refusal",
+]
+
+#: Records of at least this many samples in all (channels x samples) stream by default:
+#: 35 min of one channel at 1 kHz, 9 min of four.
+STREAM_FROM_SAMPLES = 2**21
+#: Samples per block and channel (4.4 min at 1 kHz; 2 MB a channel).
+BLOCK_SAMPLES = 2**18
+
+ProgressCallback = Callable[[int, int], None]
+
+
+@dataclass(frozen=True)
+class BlockSource:
+    """The selected channels of a recording, read a block of samples at a time.
+
+    Attributes
+    ----------
+    path : Path
+        The file, for messages.
+    names : tuple of str
+        The channels, as the result names them.
+    units : tuple of str
+        Their units (converted to m/s^2 as read).
+    fs : float
+        Sample rate (Hz).
+    samples : int
+        Samples per channel.
+    reader : callable
+        ``reader(start, stop)`` -> the channels' samples [start, stop), shape (M, L),
+        in their own units.
+    start_s : float
+        Time of the first sample (s).
+    """
+
+    path: Path
+    names: tuple[str, ...]
+    units: tuple[str, ...]
+    fs: float
+    samples: int
+    reader: Callable[[int, int], np.ndarray]
+    start_s: float = 0.0
+
+    def read(self, start: int, stop: int) -> np.ndarray:
+        """Samples [start, stop) in m/s^2, shape (M, L), checked finite."""
+        raw = self.reader(start, stop)
+        out = np.empty(raw.shape)
+        for g, (name, unit) in enumerate(zip(self.names, self.units, strict=True)):
+            where = f"{self.path}: channel {name!r}"
+            out[:, g] = acceleration_to_si(raw[:, g], unit, where)
+            bad = np.flatnonzero(~np.isfinite(out[:, g]))
+            if bad.size:
+                k = int(bad[0])
+                raise InputError(f"{where}: sample {start + k} is {float(raw[k, g])} "
+                                 f"(NaN or inf)")  # fmt: skip
+        return out
+
+
+def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | None:
+    """Why the wheels cannot stream with ``method`` (None: they can).
+
+    Parameters
+    ----------
+    method : str
+        The estimator.
+    options : object
+        Its options (made by its :meth:`~equiroad.methods.registry.Estimator.make_options`).
+    models : sequence
+        Each channel's model.
+    """
+    if method not in ("vrpc", "inverse"):
+        return f"{method} sees the whole record at once"
+    if not all(m is None or type(m) is QuarterCar for m in models):
+        return "a nonlinear or protocol model is run in memory"
+    if method == "vrpc" and options.highpass_hz is not None:
+        return "vrpc's highpass_hz filters the whole record forwards and backwards"
+    if method == "inverse" and (options.form != "causal" or options.lowpass_hz is not None):
+        return "the spectral inverse and the low-pass filter see the whole record"
+    return None
+
+
+def _spans(n: int, block: int) -> list[tuple[int, int]]:
+    return [(s, min(n, s + block)) for s in range(0, n, block)]
+
+
+class _Progress:
+    """Progress over the stages, in samples of every channel (from any thread)."""
+
+    def __init__(self, callback: ProgressCallback | None, samples: int, stages: int) -> None:
+        import threading
+
+        self.callback, self.total, self.done = callback, samples * stages, 0
+        self._lock = threading.Lock()
+
+    def add(self, samples: int) -> None:
+        with self._lock:
+            self.done += samples
+            done = min(self.done, self.total)
+        if self.callback is not None:
+            self.callback(done, self.total)
+
+
+def reconstruct_streamed(
+    source: BlockSource,
+    models: Sequence[Any],
+    method: str,
+    options: dict[str, Any],
+    conditioning: Conditioning | None = None,
+    progress: ProgressCallback | None = None,
+    block: int = BLOCK_SAMPLES,
+) -> list[StoredReconstruction]:
+    """The wheel accelerations of ``source`` reconstructed block by block (module notes).
+
+    Parameters
+    ----------
+    source : BlockSource
+        The channels.
+    models : sequence
+        Each channel's linear model (None: Table 1's).
+    method : str
+        ``"vrpc"`` or ``"inverse"``.
+    options : dict
+        The estimator's options.
+    conditioning : Conditioning, optional
+        As for :func:`equiroad.reconstruct` (mid-drive by default).
+    progress : callable, optional
+        ``progress(done, total)``.
+    block : int
+        Samples per block and channel.
+
+    Returns
+    -------
+    list of StoredReconstruction
+        One per channel, its series mapped from working files that are already removed.
+
+    Raises
+    ------
+    InputError
+        For what cannot stream (:func:`stream_refusal`), bad samples, or a full disk.
+    """
+    from equiroad.analysis.checks import MIN_SAMPLES, check_sample_rate
+    from equiroad.methods.registry import estimator
+
+    spec = estimator(method)
+    chosen = spec.make_options(options)
+    cars = [QuarterCar.paper() if m is None else m for m in models]
+    refusal = stream_refusal(spec.name, chosen, cars)
+    if refusal:
+        raise InputError(f"cannot stream: {refusal}", "method")
+    check_sample_rate(source.fs, f"{source.path}")
+    if source.samples < MIN_SAMPLES:
+        raise InputError(f"{source.path}: {source.samples} samples, at least {MIN_SAMPLES} "
+                         f"are needed")  # fmt: skip
+    conditioning = conditioning or Conditioning()
+    if conditioning.low_band_hz is not None:
+        from equiroad.methods.streaming import HighpassWindows
+
+        try:
+            HighpassWindows(source.samples, source.fs, float(conditioning.low_band_hz))
+        except ValueError:
+            message = (f"{source.path}: {source.samples} samples are shorter than the low "
+                       f"band's padding: run it in memory")  # fmt: skip
+            raise InputError(message, "stream") from None
+    run = _Run(source, cars, spec, chosen, conditioning, progress, block)
+    try:
+        return run.all()
+    finally:
+        run.store.close()
+
+
+class _Run:
+    """One streamed reconstruction's stages (see the module notes)."""
+
+    def __init__(self, source, cars, spec, chosen, conditioning, progress, block) -> None:
+        self.source, self.cars, self.spec, self.chosen = source, cars, spec, chosen
+        self.conditioning = conditioning
+        self.block = max(int(block), 16)
+        self.n, self.fs, self.lanes = source.samples, source.fs, len(cars)
+        self.spans = _spans(self.n, self.block)
+        self.store = SeriesStore()
+        self.progress = _Progress(progress, self.n * self.lanes, 4)
+        import threading
+
+        self.stopping = threading.Event()
+
+    def all(self) -> list[StoredReconstruction]:
+        from concurrent.futures import ThreadPoolExecutor
+
+        from equiroad.executors import default_workers
+
+        # the channels share the cores: FFTs, filters and kernels release the GIL
+        self.pool = ThreadPoolExecutor(min(self.lanes, default_workers()))
+        try:
+            removals, lines = self._measurement()
+            spectra, peaks, measured_rms = self._conditioned(removals, lines)
+            parameters, fits = self._estimate(peaks)
+            self._time()
+            futures = [self.pool.submit(self._channel, g, removals[g], spectra[g],
+                                        measured_rms[g], parameters[g], fits[g])
+                       for g in range(self.lanes)]  # fmt: skip
+            return [future.result() for future in futures]
+        except BaseException:
+            self.stopping.set()  # an interrupt or an error: the other channels stop too
+            raise
+        finally:
+            self.pool.shutdown(wait=True, cancel_futures=True)
+
+    def _each_lane(self, work: Callable[[int], Any]) -> list[Any]:
+        """``work(g)`` for every lane, side by side."""
+        return list(self.pool.map(work, range(self.lanes)))
+
+    # stage 1: the measurement's mean and line
+    def _measurement(self):
+        from equiroad.methods.streaming import TrendFit
+
+        sums = np.zeros(self.lanes)
+        fit = TrendFit(self.n, 1, self.lanes)
+        detrend = self.conditioning.detrends_measurement
+        for s, e in self.spans:
+            a = self.source.read(s, e)
+            sums += np.sum(a, axis=0)
+            if detrend:
+                fit.add(a, s)
+            self.progress.add((e - s) * self.lanes)
+        removals = [self.conditioning.mean_removal(float(total / self.n)) for total in sums]
+        lines = [fit.coefficients(less=r.removed_m_s2, lane=g) if detrend else None
+                 for g, r in enumerate(removals)]  # fmt: skip
+        return removals, lines
+
+    # stage 2: the conditioned measurement, its peak and spectra
+    def _conditioned(self, removals, lines):
+        from equiroad.analysis.spectra import _segment
+        from equiroad.methods.band import segment_s
+        from equiroad.methods.kalman import noise_segment
+        from equiroad.methods.streaming import TrendFit, WelchSum
+
+        band_nper = _segment(self.n, self.fs, segment_s(self.n, self.fs))
+        noise_nper = _segment(self.n, self.fs, noise_segment(self.n) / self.fs)
+        band = [WelchSum(band_nper, self.fs) for _ in range(self.lanes)]
+        noise = [WelchSum(noise_nper, self.fs) for _ in range(self.lanes)]
+        peaks, squares = np.zeros(self.lanes), np.zeros(self.lanes)
+        line = TrendFit(self.n, 1)
+
+        def condition(g: int, a: np.ndarray, s: int) -> None:
+            removed = removals[g].removed_m_s2
+            used = a[:, g] - removed if removed else a[:, g]
+            if lines[g] is not None:
+                used = line.subtract(used, s, lines[g])
+            self.store.append(f"measured{g}", used)
+            peaks[g] = max(peaks[g], float(np.max(np.abs(used))))
+            squares[g] += float(np.sum(np.square(used)))
+            band[g].add(used)
+            noise[g].add(used)
+
+        for s, e in self.spans:
+            a = self.source.read(s, e)
+            self._each_lane(lambda g, a=a, s=s: condition(g, a, s))
+            self.progress.add((e - s) * self.lanes)
+        spectra = [(b.result(), w.result()) for b, w in zip(band, noise, strict=True)]
+        return spectra, list(peaks), list(np.sqrt(squares / self.n))
+
+    def _measured_block(self, s: int, e: int, lanes: Sequence[int]) -> np.ndarray:
+        return np.column_stack([self.store.read(f"measured{g}", s, e) for g in lanes])
+
+    # stage 3: the estimator, causal, with the excitation's trend summed
+    def _estimate(self, peaks):
+        from equiroad.methods.streaming import TrendFit
+
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        if self.spec.name == "vrpc":
+            parameters = self._vrpc(peaks, fits)
+        else:
+            parameters = self._inverse(fits)
+        return parameters, fits
+
+    def _keep(self, g: int, s: int, h: np.ndarray, fits) -> None:
+        self.store.append(f"raw{g}", h)
+        if fits[g] is not None:
+            fits[g].add(h, s)
+
+    def _vrpc(self, peaks, fits):
+        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+        from equiroad.methods.vrpc_common import DIVERGENCE_FACTOR
+        from equiroad.methods.vrpc_lanes import LaneStepper
+
+        o = self.chosen
+        limits = [DIVERGENCE_FACTOR * max(peak, 1.0) for peak in peaks]
+        # the lanes in groups, one per core, each group stepped together
+        groups = [list(g) for g in np.array_split(np.arange(self.lanes), self.pool._max_workers)
+                  if g.size]  # fmt: skip
+        steppers = [LaneStepper([self.cars[g] for g in group], [(o.kp, o.ki, o.kd)] * len(group),
+                                self.fs, o.dt, o.loop, [limits[g] for g in group])
+                    for group in groups]  # fmt: skip
+        integrals = [DoubleIntegral(self.fs, len(group)) for group in groups]
+        degree = self.conditioning.trend_degree
+        group_fits = [TrendFit(self.n, degree, len(group)) if degree >= 0 else None
+                      for group in groups]  # fmt: skip
+
+        def step(k: int, s: int, e: int) -> None:
+            group = groups[k]
+            u = self._measured_block(s, e, group)
+            after = self._measured_block(e, e + 1, group)
+            z, v = integrals[k].step(u)
+            h, simulated = steppers[k].step(u, z, v, after[0] if e < self.n else
+                                            np.zeros(len(group)), ends=e == self.n)  # fmt: skip
+            if group_fits[k] is not None:  # the group's trends summed together
+                group_fits[k].add(h, s)
+            for column, g in enumerate(group):
+                self.store.append(f"raw{g}", h[:, column])
+                self.store.append(f"simulated{g}", simulated[:, column])
+                self.store.append(f"preliminary{g}", z[:, column])
+
+        for s, e in self.spans:
+            list(self.pool.map(lambda k, s=s, e=e: step(k, s, e), range(len(groups))))
+            self.progress.add((e - s) * self.lanes)
+        for k, group in enumerate(groups):
+            for column, g in enumerate(group):
+                fits[g] = None if group_fits[k] is None else _Column(group_fits[k], column)
+        parameters = []
+        for g in range(self.lanes):
+            k = next(k for k, group in enumerate(groups) if g in group)
+            parameters.append(steppers[k].parameters(groups[k].index(g)) | {"lanes": self.lanes})
+        return parameters
+
+    def _inverse(self, fits):
+        from equiroad.methods.inverse import CausalInverse
+
+        steppers = [CausalInverse(car, self.fs, self.n) for car in self.cars]
+        own_simulation = self.conditioning.is_identity
+
+        def step(g: int, s: int, e: int) -> None:
+            stepper = steppers[g]
+            u = self.store.read(f"measured{g}", s, e)
+            out = stepper.step(u, self.store.read(f"measured{g}", e, e + 2))
+            self._keep(g, s, out[1], fits)
+            self.store.append(f"preliminary{g}", out[0])
+            if own_simulation and stepper.has_rate:
+                self.store.append(f"rate{g}", out[2])
+
+        for s, e in self.spans:
+            self._each_lane(lambda g, s=s, e=e: step(g, s, e))
+            self.progress.add((e - s) * self.lanes)
+        return [{"form": "causal"} for _ in range(self.lanes)]
+
+    # stage 4: one channel's excitation conditioned, re-simulated and judged
+    def _channel(self, g, removal, spectra, measured_rms, parameters, fit) -> StoredReconstruction:
+        from equiroad.methods.plausibility import DRIFT_BAND_HZ, DRIFT_RATIO, MAX_ROAD_PTP_M
+        from equiroad.methods.streaming import BandWindows, OpenLoop, RunningStats
+
+        n, fs, car = self.n, self.fs, self.cars[g]
+        conditioning = self.conditioning
+        coefficients = fit.coefficients() if fit is not None else None
+        low_band = conditioning.low_band_hz
+        identity = conditioning.is_identity
+        moving = conditioning.record == "mid-drive"
+        resim = OpenLoop(car, fs, moving)
+        offline = not self.spec.in_loop
+        # an offline estimate's acceleration is the conditioned estimate's re-simulation;
+        # unconditioned, the inverse's own (from rest, its rate where the tyre is damped)
+        own = None
+        if offline and identity and self.store.size(f"rate{g}"):
+            own = OpenLoop(car, fs, moving=False, with_rate=True)
+        excitation = RunningStats()
+        for s, e in self._final_excitation(g, coefficients, low_band, fit):
+            h = self.store.read(f"excitation{g}", s, e)
+            excitation.add(h)
+            self.store.append(f"resimulated{g}", resim.push(h))
+            if own is not None:
+                self.store.append(f"simulated{g}", own.push(h, self.store.read(f"rate{g}", s, e)))
+            self.progress.add(e - s)
+        self.store.append(f"resimulated{g}", resim.finish())
+        if own is not None:
+            self.store.append(f"simulated{g}", own.finish())
+        self.store.drop(f"raw{g}")
+        self.store.drop(f"rate{g}")
+        simulated_key = f"resimulated{g}" if offline and own is None else f"simulated{g}"
+        judged = _judged_from(conditioning, fs, n)
+        in_loop, resimulated, judged_error = RunningStats(), RunningStats(), RunningStats()
+        for s, e in self.spans:
+            u = self.store.read(f"measured{g}", s, e)
+            in_loop.add(u - self.store.read(simulated_key, s, e))
+            error = u - self.store.read(f"resimulated{g}", s, e)
+            resimulated.add(error)
+            judged_error.add(error[max(0, judged - s) :] if e > judged else error[:0])
+        drift = self._drifts(g, DRIFT_BAND_HZ, DRIFT_RATIO, BandWindows)
+        problems = []
+        if not excitation.finite:
+            problems = ["it is not finite"]
+        else:
+            if excitation.ptp > MAX_ROAD_PTP_M:
+                problems.append(f"peak to peak {excitation.ptp:.4g} m > {MAX_ROAD_PTP_M:g} m")
+            elif excitation.peak > MAX_ROAD_PTP_M:
+                problems.append(f"largest excursion {excitation.peak:.4g} m > "
+                                f"{MAX_ROAD_PTP_M:g} m")  # fmt: skip
+            if drift:
+                problems.append("it drifts (its ends sit apart by more than the road is rough)")
+        figures = {
+            "fs_hz": fs,
+            "duration_s": (n - 1) / fs,
+            "rms_accel_error_m_s2": in_loop.rms,
+            "rms_accel_measured_m_s2": measured_rms,
+            "rms_excitation_m": excitation.std,
+            "excitation_ptp_m": excitation.ptp,
+            "excitation_range_m": [excitation.minimum, excitation.maximum],
+            "resimulated_error_m_s2": judged_error.rms,
+            "resimulated_error_all_m_s2": resimulated.rms,
+            "resimulated_error_max_m_s2": resimulated.peak,
+            "drift": drift,
+            "implausible": problems,
+        }
+        details = self._trusted_band(spectra, low_band)
+        info: dict[str, Any] = {
+            **conditioning.describe(), "mean_m_s2": removal.mean_m_s2,
+            "gravity": removal.gravity, "mean_removed_m_s2": removal.removed_m_s2,
+        }  # fmt: skip
+        time = self._time()
+        return StoredReconstruction(
+            time=time,
+            excitation=self.store.map(f"excitation{g}"),
+            accel_simulated=self.store.map(simulated_key),
+            accel_measured=self.store.map(f"measured{g}"),
+            preliminary_excitation=self.store.map(f"preliminary{g}"),
+            method=self.spec.name,
+            parameters=parameters,
+            model=car,
+            details=details,
+            conditioning=info,
+            figures=figures,
+            resimulated=self.store.map(f"resimulated{g}"),
+        )
+
+    def _time(self) -> np.ndarray:
+        if self.store.size("time") == 0:
+            for s, e in self.spans:
+                self.store.append("time", np.arange(s, e) / self.fs)
+        return self.store.map("time")
+
+    def _final_excitation(self, g, coefficients, low_band, fit):
+        """The excitation's blocks, each written to the store before it is yielded:
+        the trend removed and the low band filtered."""
+        from equiroad.methods.streaming import HighpassWindows
+
+        windows = HighpassWindows(self.n, self.fs, low_band) if low_band is not None else None
+
+        def detrended(a: int, b: int) -> np.ndarray:
+            values = self.store.read(f"raw{g}", a, b)
+            return values if coefficients is None else fit.subtract(values, a, coefficients)
+
+        for s, e in self.spans:
+            if self.stopping.is_set():
+                raise InputError("stopped", "stream")  # pragma: no cover - another's error
+            if windows is None:
+                h = detrended(s, e)
+            else:
+                window = np.concatenate([detrended(a, b)[::-1] if reverse else detrended(a, b)
+                                         for a, b, reverse in windows.runs(s, e)])  # fmt: skip
+                h = windows.apply(window, s, e)
+            self.store.append(f"excitation{g}", h)
+            yield s, e
+
+    def _drifts(self, g, band_low_hz, ratio, band_windows) -> bool:
+        """:func:`~equiroad.methods.plausibility.drifts` over the stored excitation."""
+        n, fs = self.n, self.fs
+        if n < 20:
+            return False
+        tenth = max(n // 10, 1)
+        first = self._mean_of(f"excitation{g}", 0, tenth)
+        last = self._mean_of(f"excitation{g}", n - tenth, n)
+        windows = band_windows(n, fs, (min(band_low_hz, 0.2 * fs), 0.5 * fs))
+        low, high = np.inf, -np.inf
+        for s, e in self.spans:
+            a, b = windows.span(s, e)
+            y = windows.apply(self.store.read(f"excitation{g}", a, b), s, e)
+            low, high = min(low, float(np.min(y))), max(high, float(np.max(y)))
+        return abs(last - first) > ratio * (high - low)
+
+    def _mean_of(self, key: str, start: int, stop: int) -> float:
+        total = 0.0
+        for s in range(start, stop, self.block):
+            total += float(np.sum(self.store.read(key, s, min(stop, s + self.block))))
+        return total / (stop - start)
+
+    def _trusted_band(self, spectra, low_band) -> dict[str, Any]:
+        """The details :func:`equiroad.methods.reconstruct` adds: the trusted band."""
+        from equiroad.methods.band import band_of_snr, snr_of_spectra
+        from equiroad.methods.kalman import noise_rms_of_psd
+
+        (f_band, psd_band), (f_noise, psd_noise) = spectra
+        level = noise_rms_of_psd(f_noise, psd_noise, self.fs)
+        band = band_of_snr(*snr_of_spectra([(f_band, psd_band)], [level], self.fs), self.fs,
+                           low_band if isinstance(low_band, float) else None)  # fmt: skip
+        return {"trusted_band_hz": None if band is None else list(band),
+                "trusted_band_noise": {"accel_unsprung": level},
+                "trusted_band_noise_estimated": True}  # fmt: skip
+
+
+@dataclass(frozen=True)
+class _Column:
+    """One column of a trend fit made over several (its channel's)."""
+
+    fit: Any
+    column: int
+
+    def coefficients(self) -> np.ndarray:
+        return self.fit.coefficients(lane=self.column)
+
+    def subtract(self, x: np.ndarray, start: int, coefficients: np.ndarray) -> np.ndarray:
+        return self.fit.subtract(x, start, coefficients)
+
+
+def _judged_from(conditioning: Conditioning, fs: float, n: int) -> int:
+    """:func:`~equiroad.workflows.reconstruction.resimulation_judged_from`'s sample."""
+    from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+
+    if conditioning.record != "mid-drive":
+        return 0
+    return min(round(MID_DRIVE_SETTLE_S * fs), n // 4)
+
+
+@dataclass(frozen=True)
+class OpenedRecording:
+    """A recording opened for streaming: an RPC III file's channels named but not read
+    (``layout``, their values empty), or any other file read whole.
+
+    Attributes
+    ----------
+    recording : Recording
+        Its channels (empty values where ``layout`` reads them).
+    layout : Rpc3Layout or None
+        The RPC III file's layout, or None for a recording read whole.
+    """
+
+    recording: Any
+    layout: Any = None
+
+    @classmethod
+    def open(cls, path: str | Path, file_format: str | None, read_options: dict) -> OpenedRecording:
+        """Open ``path``: RPC III lazily (when no reader option is given), else whole."""
+        from equiroad.io.formats import read_recording
+        from equiroad.io.inputs import check_input_file
+        from equiroad.io.recording import Channel, Recording
+        from equiroad.io.registry import format_for_path
+        from equiroad.io.rpc3 import Rpc3Layout
+
+        check_input_file(path)
+        given = {k: v for k, v in read_options.items() if v is not None}
+        if format_for_path(path, file_format, sniff=True).name != "rpc3" or given:
+            return cls(read_recording(path, file_format, **read_options))
+        layout = Rpc3Layout.open(path)
+        channels = [Channel(name, np.zeros(0), layout.fs, unit)
+                    for name, unit in zip(layout.names, layout.units, strict=True)]  # fmt: skip
+        return cls(Recording(channels, metadata=layout.params, source=layout.path), layout)
+
+    def samples(self, channel: Any) -> int:
+        """Samples of a channel of :attr:`recording`."""
+        return self.layout.samples if self.layout is not None else int(channel.values.size)
+
+    def _column(self, channel: Any) -> int:
+        for k, own in enumerate(self.recording.channels):
+            if own.values is channel.values:  # renamed by --column ALIAS=NAME: the same array
+                return k
+        raise KeyError(channel.name)
+
+    def whole(self, channel: Any) -> Any:
+        """``channel`` with its values (read, by blocks, from a lazily opened file)."""
+        import dataclasses
+
+        if self.layout is None:
+            return channel
+        k = self._column(channel)
+        spans = _spans(self.layout.samples, BLOCK_SAMPLES)
+        values = np.concatenate([self.layout.read(s, e)[:, k] for s, e in spans])
+        return dataclasses.replace(channel, values=values)
+
+    def source(self, channels: Sequence[Any], units: str | None) -> BlockSource:
+        """The block source of ``channels`` (chosen from :attr:`recording`), in ``units``
+        or each its own."""
+        first = channels[0]
+        names = tuple(ch.name for ch in channels)
+        unit_of = tuple(units if units is not None else ch.unit for ch in channels)
+        if self.layout is None:
+            data = [ch.values for ch in channels]
+
+            def reader(start: int, stop: int) -> np.ndarray:
+                return np.column_stack([np.asarray(v[start:stop], dtype=float) for v in data])
+
+            n = int(first.values.size)
+        else:
+            columns = [self._column(ch) for ch in channels]
+            layout = self.layout
+
+            def reader(start: int, stop: int) -> np.ndarray:
+                return layout.read(start, stop)[:, columns]
+
+            n = layout.samples
+        return BlockSource(Path(self.recording.source or "recording"), names, unit_of, first.fs,
+                           n, reader, first.start_s)  # fmt: skip
+
+
+def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
+    """Sample times (s), ``start_s + k / fs``, as a mapped series (not held in memory).
+
+    Parameters
+    ----------
+    samples : int
+        How many.
+    fs : float
+        Sample rate (Hz).
+    start_s : float
+        The first one's (s).
+    """
+    store = SeriesStore()
+    try:
+        for s, e in _spans(samples, BLOCK_SAMPLES):
+            store.append("time", start_s + np.arange(s, e) / fs)
+        return store.map("time")
+    finally:
+        store.close()
+
+
+def save_in_blocks(
+    path: str | Path,
+    named: Sequence[tuple[str, StoredReconstruction]],
+    time: np.ndarray,
+    format: str | None,
+    overwrite: bool,
+    taper_s: float | None,
+    inputs: tuple[str | Path, ...] = (),
+) -> Path | None:
+    """Write streamed reconstructions as :func:`~equiroad.io.results.write_reconstructions`
+    writes them, a block at a time: RPC III (a drive file of the excitations) and CSV.
+    Other formats take their channels whole: None is returned, for the caller to.
+
+    Parameters
+    ----------
+    path : str or Path
+        Output file.
+    named : sequence of (str, StoredReconstruction)
+        Channel name and reconstruction.
+    time : ndarray
+        The record's sample times (s), for the CSV.
+    format : str or None
+        A registered format name, else the extension's.
+    overwrite : bool
+        Replace an existing file.
+    taper_s : float or None
+        Fade the written excitations in and out over this long (s), as
+        :func:`~equiroad.analysis.excitations.fade_ends` does.
+    inputs : tuple of path
+        Files the output must not replace.
+    """
+    from equiroad.io.csv import write_csv_blocks
+    from equiroad.io.registry import format_for_path
+    from equiroad.io.results import DRIVE_FORMAT
+    from equiroad.io.rpc3 import write_rpc3_blocks
+    from equiroad.io.series_store import release
+
+    kind = format_for_path(path, format)
+    if kind.name not in (DRIVE_FORMAT, "csv"):
+        return None
+    recs = [rec for _, rec in named]
+    n, fs = int(recs[0].excitation.size), recs[0].fs
+    suffixed = len(named) > 1
+
+    def faded(rec: StoredReconstruction, s: int, e: int) -> np.ndarray:
+        h = np.array(rec.excitation[s:e], dtype=float)
+        if taper_s is None:
+            return h
+        t = np.arange(s, e) / fs
+        ramp = np.clip(np.minimum(t, (n - 1) / fs - t) / max(taper_s, 1e-12), 0.0, 1.0)
+        return h * (0.5 - 0.5 * np.cos(np.pi * ramp))
+
+    def rows(columns: Sequence[Callable[[int, int], np.ndarray]]):
+        for s, e in _spans(n, BLOCK_SAMPLES):
+            yield np.column_stack([column(s, e) for column in columns])
+            for rec in recs:
+                rec.release()
+            release(time)
+
+    if kind.name == DRIVE_FORMAT:
+        excitations = [functools.partial(faded, rec) for rec in recs]
+        limits = []
+        for rec, column in zip(recs, excitations, strict=True):
+            if taper_s is None:  # summed as the blocks went by
+                limits.append(tuple(rec.figures["excitation_range_m"]))
+                continue
+            low, high = np.inf, -np.inf
+            for block in rows([column]):
+                low, high = min(low, float(np.min(block))), max(high, float(np.max(block)))
+            limits.append((low, high))
+        names = [name if suffixed else "excitation" for name, _ in named]
+        return write_rpc3_blocks(path, names, ["m"] * len(names), fs, n, limits, rows(excitations),
+                                 time_type="DRIVE", overwrite=overwrite)  # fmt: skip
+
+    def part(values: np.ndarray) -> Callable[[int, int], np.ndarray]:
+        return lambda s, e: np.asarray(values[s:e], dtype=float)
+
+    headers, columns = ["time"], [part(time)]
+    for name, rec in named:
+        for key in ("excitation", "accel_simulated", "accel_measured"):
+            headers.append(f"{key}_{name}" if suffixed else key)
+            if key == "excitation":
+                columns.append(functools.partial(faded, rec))
+            else:
+                columns.append(part(rec.accel_simulated if key == "accel_simulated"
+                                    else rec.accel_measured))  # fmt: skip
+    largest = max(abs(float(time[0])), abs(float(time[-1])))
+    return write_csv_blocks(path, headers, rows(columns), largest, overwrite, inputs)

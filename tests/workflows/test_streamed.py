@@ -1,0 +1,288 @@
+"""Long records block by block (:mod:`equiroad.workflows.streamed`) against the same
+records whole in memory: every series, every figure of the summary, the written files
+and the report, for both streaming estimators and every kind of record, on data as a
+logger writes it (mid-drive, an offset, gravity, in g, an abrupt end). Blocks are made
+small here so that a short record spans many, with filter margins longer than a block.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import equiroad
+import equiroad.workflows.streamed as streamed
+from equiroad.errors import InputError, ReconstructionDiverged
+from equiroad.io.formats import read_recording, write_recording
+from equiroad.io.recording import Channel, Recording
+from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.result import StoredReconstruction
+from equiroad.models.nonlinear import NonlinearQuarterCar
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.workflows.reconstruction import reconstruct_recording, write_reconstruction_report
+
+FS = 400.0
+SERIES = ("excitation", "accel_simulated", "accel_measured", "preliminary_excitation")
+
+
+@pytest.fixture(autouse=True)
+def small_blocks(monkeypatch, tmp_path):
+    """Blocks of 3001 samples (7.5 s: shorter than the low band's 80 s margins), and the
+    working files in this test's own folder, to see them go."""
+    monkeypatch.setattr(streamed, "BLOCK_SAMPLES", 3001)
+    work = tmp_path / "work"
+    work.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(work))
+    return work
+
+
+def _logger_record(path, seconds=150.0, channels=("FL", "FR", "RL", "RR"), seed=0):
+    """Wheel accelerations as a logger writes them: cut from a longer drive (mid-drive),
+    in g with gravity and an offset, ending abruptly."""
+    rng = np.random.default_rng(seed)
+    n = int(seconds * FS)
+    out = []
+    for k, name in enumerate(channels):
+        t = np.arange(n + 4000) / FS
+        road = (np.cumsum(rng.normal(size=t.size)) * 1.5e-5 + 0.004 * np.sin(2 * np.pi * 1.3 * t)
+                + 0.003 * np.sin(2 * np.pi * 11 * t + k))  # fmt: skip
+        accel = equiroad.simulate(road - road[0], FS).accel_unsprung[4000:]
+        accel = accel + 0.05 * (k + 1) + (9.80665 if k % 2 else 0.0)
+        out.append(Channel(name, accel / 9.80665, FS, "g"))
+    return write_recording(path, Recording(out), overwrite=True)
+
+
+def _compare(whole, streamed_result, rtol=1e-9):
+    assert len(whole.channels) == len(streamed_result.channels)
+    for a, b in zip(whole.channels, streamed_result.channels, strict=True):
+        assert isinstance(b.reconstruction, StoredReconstruction)
+        assert not isinstance(a.reconstruction, StoredReconstruction)
+        car = a.reconstruction.model
+        # an acceleration's rounding: eps of the excitation through the tyre's k_t / m
+        # (an as-measured record keeps 1 g, whose double integral reaches 1e5 m)
+        rounding = (
+            1e-14
+            * np.max(np.abs(a.reconstruction.excitation))
+            * (car.tyre_stiffness / car.unsprung_mass)
+        )
+        for name in SERIES:
+            x, y = getattr(a.reconstruction, name), getattr(b.reconstruction, name)
+            scale = np.max(np.abs(x))
+            # Virtual RPC one channel alone takes every internal step, the stream maps them
+            atol = 1e-9 * scale + (rounding if name.startswith("accel") else 0.0)
+            assert_allclose(y, x, rtol=0, atol=atol, err_msg=f"{a.name} {name}")
+        _same_summary(a.summary(), b.summary(), rtol, rounding)
+    assert_allclose(streamed_result.time, whole.time, rtol=0, atol=1e-12)
+
+
+def _same_summary(a, b, rtol, rounding):
+    """The same keys and values; an acceleration error (of an exact inverse, rounding
+    itself) within the rounding of the record's accelerations."""
+    assert a.keys() == b.keys()
+    for key in a:
+        x, y = a[key], b[key]
+        if isinstance(x, dict):
+            _same_summary(x, y, rtol, rounding)
+        elif isinstance(x, float) and not isinstance(x, bool):
+            floor = rounding if "error" in key and "pct" not in key else 1e-15
+            if "error" in key and "pct" in key:
+                floor = 100 * rounding / a["rms_accel_measured_m_s2"]
+            assert y == pytest.approx(x, rel=rtol, abs=floor), key
+        elif isinstance(x, list) and x and isinstance(x[0], float):
+            assert_allclose(y, x, rtol=rtol)
+        elif key == "parameters":
+            continue  # the lanes' own keys
+        else:
+            assert x == y, key
+
+
+@pytest.mark.parametrize("method", ["vrpc", "inverse"])
+@pytest.mark.parametrize(
+    "conditioning",
+    [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
+     Conditioning(keep_mean=True), Conditioning(low_band_hz=0.5)],
+    ids=["mid-drive", "from-rest", "event", "as-measured", "keep-mean", "band-0.5"],
+)  # fmt: skip
+def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method, conditioning):
+    path = _logger_record(tmp_path / "drive.rsp", channels=("FL", "FR"))
+    kwargs = {"all_channels": True, "method": method, "conditioning": conditioning}
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result)
+
+
+def test_four_wheels_of_a_csv_file_with_a_start_time_stream_as_read_whole(tmp_path):
+    rsp = _logger_record(tmp_path / "drive.rsp", seconds=100.0)
+    rec = read_recording(rsp)
+    for ch in rec.channels:
+        ch.start_s = 1.7e9  # an epoch time, as a logger's CSV has it
+    path = write_recording(tmp_path / "drive.csv", rec)
+    whole = reconstruct_recording(path, all_channels=True, stream=False)
+    result = reconstruct_recording(path, all_channels=True, stream=True)
+    _compare(whole, result)
+    assert float(result.time[0]) == pytest.approx(1.7e9)
+
+
+@pytest.mark.parametrize("suffix", [".drv", ".csv", ".mat"])
+@pytest.mark.parametrize("taper_s", [None, 2.0])
+def test_the_written_files_are_the_whole_records(tmp_path, suffix, taper_s):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "RR"))
+    whole = reconstruct_recording(path, all_channels=True, method="inverse", stream=False)
+    result = reconstruct_recording(path, all_channels=True, method="inverse", stream=True)
+    a = read_recording(whole.save(tmp_path / f"whole{suffix}", taper_s=taper_s))
+    b = read_recording(result.save(tmp_path / f"streamed{suffix}", taper_s=taper_s))
+    assert [c.name for c in a.channels] == [c.name for c in b.channels]
+    for x, y in zip(a.channels, b.channels, strict=True):
+        assert_allclose(y.values, x.values, rtol=0, atol=1e-9 * np.max(np.abs(x.values)))
+    if suffix == ".drv":  # a rig drive file: the header's limits and scales agree too
+        for key, value in a.metadata.items():
+            if key.startswith(("SCALE", "LOWER_LIMIT", "UPPER_LIMIT")):
+                assert float(b.metadata[key]) == pytest.approx(float(value), rel=1e-9)
+
+
+def test_the_report_of_a_streamed_record_reads_as_the_whole_records(tmp_path):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "FR"))
+    pages = []
+    for stream in (False, True):
+        result = reconstruct_recording(path, all_channels=True, method="vrpc", stream=stream)
+        index = write_reconstruction_report(result, tmp_path / f"report_{stream}")
+        text = index.read_text()
+        pages.append([line for line in text.splitlines() if "2026-" not in line
+                      and "wall" not in line.lower()])  # fmt: skip
+        assert (index.parent / "FL_psd.png").stat().st_size > 10_000
+    assert pages[0] == pages[1]
+
+
+def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypatch):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=40.0, channels=("FL", "FR"))
+    samples = 2 * int(40.0 * FS)
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", samples)
+    channels = reconstruct_recording(path, all_channels=True).channels
+    assert {type(c.reconstruction) for c in channels} == {StoredReconstruction}
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", samples + 1)
+    channels = reconstruct_recording(path, all_channels=True).channels
+    assert StoredReconstruction not in {type(c.reconstruction) for c in channels}
+    # what cannot stream runs whole, however long
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
+    result = reconstruct_recording(path, all_channels=True, method="kalman")
+    assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "reason"),
+    [({"method": "kalman"}, "kalman sees the whole record"),
+     ({"method": "rpc"}, "rpc sees the whole record"),
+     ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
+     ({"method": "inverse", "lowpass_hz": 30.0}, "low-pass"),
+     ({"method": "vrpc", "highpass_hz": 0.3}, "highpass_hz"),
+     ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate"),
+     ({"resample_hz": 200.0}, "--resample")],
+)  # fmt: skip
+def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL", "FR"))
+    with pytest.raises(InputError, match=reason):
+        reconstruct_recording(path, columns=["FL"], stream=True, **kwargs)
+
+
+def test_a_nonlinear_model_is_refused_when_asked_for(tmp_path):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
+    car = NonlinearQuarterCar(QuarterCar.paper(), tyre_lift_off=True)
+    with pytest.raises(InputError, match="nonlinear"):
+        reconstruct_recording(path, columns=["FL"], stream=True, method="vrpc",
+                              models={"default": car})  # fmt: skip
+
+
+def test_a_bad_sample_is_named_with_its_file_channel_and_index(tmp_path):
+    values = np.sin(np.arange(20_000) / FS * 2 * np.pi * 3.0)
+    values[12_345] = np.nan
+    path = write_recording(tmp_path / "bad.rsp",
+                           Recording([Channel("FL", values, FS, "m/s2")]),
+                           data_type="FLOATING_POINT")  # fmt: skip
+    with pytest.raises(InputError) as raised:
+        reconstruct_recording(path, columns=["FL"], stream=True)
+    assert f"{path}: channel 'FL': sample 12345 is nan" in str(raised.value)
+
+
+def test_a_diverging_loop_raises_as_in_memory(tmp_path):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
+    errors = []
+    for stream in (False, True):
+        with pytest.raises(ReconstructionDiverged) as raised:
+            reconstruct_recording(path, columns=["FL"], stream=stream, method="vrpc", kp=400.0,
+                                  kd=2.0)  # fmt: skip
+        errors.append(str(raised.value))
+    assert errors[0] == errors[1]
+
+
+def test_a_full_disk_is_one_error_and_leaves_no_working_file(tmp_path, small_blocks, monkeypatch):
+    """The working files hit ENOSPC: an InputError naming the file and TMPDIR; the folder
+    of working files is gone, and no output was written."""
+    import errno
+
+    import equiroad.io.series_store as store_module
+
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
+    real_open = store_module.Path.open
+    written = {"bytes": 0}
+
+    class Full:
+        def __init__(self, handle):
+            self.handle = handle
+
+        def write(self, data):
+            written["bytes"] += len(data)
+            if written["bytes"] > 200_000:
+                raise OSError(errno.ENOSPC, "No space left on device")
+            return self.handle.write(data)
+
+        def __getattr__(self, name):
+            return getattr(self.handle, name)
+
+    def opening(self, mode="r", *args, **kwargs):
+        handle = real_open(self, mode, *args, **kwargs)
+        return Full(handle) if mode == "wb" and self.suffix == ".f8" else handle
+
+    monkeypatch.setattr(store_module.Path, "open", opening)
+    with pytest.raises(InputError, match=r"No space left on device.*TMPDIR"):
+        reconstruct_recording(path, columns=["FL"], stream=True)
+    assert list(small_blocks.iterdir()) == []
+
+
+def test_the_working_files_are_gone_once_the_result_is_made(tmp_path, small_blocks):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL", "FR"))
+    result = reconstruct_recording(path, all_channels=True, stream=True)
+    assert list(small_blocks.iterdir()) == []
+    # and the mapped series stay readable
+    assert math.isfinite(float(np.sum(result.channels[1].reconstruction.excitation)))
+
+
+def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "FR"))
+    outputs = []
+    for flag in ("--stream", "--in-memory"):
+        out = tmp_path / f"road{flag}.drv"
+        done = subprocess.run(
+            [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(path), "-o", str(out),
+             "--all", flag, "--json"],
+            capture_output=True, text=True, env={**os.environ, "TMPDIR": str(tmp_path)},
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+        outputs.append(read_recording(out).channels)
+    for a, b in zip(*outputs, strict=True):
+        assert_allclose(a.values, b.values, rtol=0, atol=1e-9 * np.max(np.abs(b.values)))
+    refused = subprocess.run(
+        [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(path), "-o",
+         str(tmp_path / "k.drv"), "--all", "--stream", "--method", "kalman"],
+        capture_output=True, text=True,
+    )  # fmt: skip
+    assert refused.returncode == 2
+    assert "kalman sees the whole record at once" in refused.stderr
+    assert "Traceback" not in refused.stderr
+    assert not (tmp_path / "k.drv").exists()
