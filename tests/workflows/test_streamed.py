@@ -286,3 +286,17 @@ def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
     assert "kalman sees the whole record at once" in refused.stderr
     assert "Traceback" not in refused.stderr
     assert not (tmp_path / "k.drv").exists()
+
+
+@pytest.mark.parametrize("stream", [None, True])
+def test_a_warning_of_the_channel_choice_is_said_once_whichever_path_runs(tmp_path, stream):
+    """Opened to stream, a record may run whole after all (short): what choosing its
+    channels warns of is said once, by the path that runs."""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL", "FR"))
+    rec = read_recording(path)
+    rec.channels.append(Channel("speed", np.full(rec.channels[0].values.size, 20.0), FS, "m/s"))
+    path = write_recording(tmp_path / "with_speed.rsp", rec)
+    with pytest.warns(equiroad.errors.InputWarning) as caught:
+        reconstruct_recording(path, all_channels=True, stream=stream)
+    said = [str(w.message) for w in caught if "--all takes" in str(w.message)]
+    assert len(said) == 1

@@ -289,6 +289,11 @@ class Rpc3Layout:
         """Samples [start, stop) of every channel, scaled, shape (stop - start, channels).
 
         Only the groups that hold them are read.
+
+        Parameters
+        ----------
+        start, stop : int
+            The samples (per channel).
         """
         stop = min(stop, self.samples)
         if stop <= start:
@@ -303,7 +308,13 @@ class Rpc3Layout:
 
     def groups_of(self, first: int, last: int) -> np.ndarray:
         """Groups [first, last) as stored, shape (groups, channels, per_group); a cut
-        last group padded with zeros."""
+        last group padded with zeros.
+
+        Parameters
+        ----------
+        first, last : int
+            The groups.
+        """
         itemsize = np.dtype(self.dtype).itemsize
         group_bytes = self.per_group * self.channels * itemsize
         cut = self.cut_last and last == self.groups and last > first
@@ -462,7 +473,23 @@ def write_rpc3_blocks(
 
 
 class Rpc3Output:
-    """An RPC III file's header and layout, made before its data (see :func:`write_rpc3`)."""
+    """An RPC III file's header and layout, made before its data (see :func:`write_rpc3`).
+
+    Parameters
+    ----------
+    names, units : sequence of str
+        Per channel.
+    fs : float
+        Sample rate (Hz).
+    samples : int
+        Samples per channel.
+    limits : sequence of (float, float)
+        Each channel's lowest and highest value.
+    data_type, time_type, byte_order, pts_per_frame, frames_per_group
+        As for :func:`write_rpc3`.
+    passed_through : dict, optional
+        A source file's own keywords, kept.
+    """
 
     def __init__(self, names, units, fs, samples, limits, data_type="SHORT_INTEGER",
                  time_type="RESPONSE", byte_order="little", pts_per_frame=1024,
@@ -516,7 +543,13 @@ class Rpc3Output:
         self.params = params
 
     def header(self, out: Path) -> bytes:
-        """The header blocks."""
+        """The header blocks.
+
+        Parameters
+        ----------
+        out : Path
+            The file, for messages.
+        """
         params = dict(self.params)
         count = len(params)
         blocks = math.ceil(count / PARAMS_PER_BLOCK)
@@ -541,7 +574,15 @@ class Rpc3Output:
         return np.ascontiguousarray(cube, dtype=self.dtype).tobytes()
 
     def write(self, out: Path, blocks: Iterable[np.ndarray]) -> Path:
-        """Write the header and the blocks' samples (padded to whole groups) to ``out``."""
+        """Write the header and the blocks' samples (padded to whole groups).
+
+        Parameters
+        ----------
+        out : Path
+            The file, written atomically.
+        blocks : iterable of ndarray, each shape (M, channels)
+            The samples in order.
+        """
         header = self.header(out)
         written = 0
         pending = np.zeros((0, self.channels))

@@ -24,7 +24,7 @@ import numpy as np
 
 from equiroad.errors import InputError
 
-__all__ = ["SeriesStore", "release"]
+__all__ = ["SeriesStore", "release", "trim_heap"]
 
 _ITEM = np.dtype(float).itemsize
 
@@ -41,7 +41,15 @@ class SeriesStore:
         return self.folder / f"{key}.f8"
 
     def append(self, key: str, values: np.ndarray) -> None:
-        """Append ``values`` to the series ``key`` (made on first use)."""
+        """Append to a series (made on first use).
+
+        Parameters
+        ----------
+        key : str
+            The series.
+        values : ndarray
+            Its next samples.
+        """
         data = np.ascontiguousarray(values, dtype=float)
         try:
             handle = self._handles.get(key)
@@ -60,7 +68,13 @@ class SeriesStore:
         return _ITEM * sum(self._sizes.values())
 
     def size(self, key: str) -> int:
-        """Samples in the series."""
+        """Samples in a series.
+
+        Parameters
+        ----------
+        key : str
+            The series.
+        """
         return self._sizes.get(key, 0)
 
     def _flush(self, key: str) -> None:
@@ -69,7 +83,15 @@ class SeriesStore:
             handle.flush()
 
     def read(self, key: str, start: int, stop: int) -> np.ndarray:
-        """Samples [start, stop) of the series, read (not mapped)."""
+        """Samples [start, stop) of a series, read (not mapped).
+
+        Parameters
+        ----------
+        key : str
+            The series.
+        start, stop : int
+            The samples.
+        """
         self._flush(key)
         stop = min(stop, self.size(key))
         if stop <= start:
@@ -79,7 +101,13 @@ class SeriesStore:
             return np.frombuffer(handle.read((stop - start) * _ITEM), dtype=float).copy()
 
     def drop(self, key: str) -> None:
-        """Remove a series no longer needed (its disk space back)."""
+        """Remove a series no longer needed (its disk space back).
+
+        Parameters
+        ----------
+        key : str
+            The series.
+        """
         handle = self._handles.pop(key, None)
         if handle is not None:
             handle.close()
@@ -88,7 +116,13 @@ class SeriesStore:
             self._path(key).unlink()
 
     def map(self, key: str) -> np.ndarray:
-        """The whole series as a read-only array mapped from its file."""
+        """A whole series as a read-only array mapped from its file.
+
+        Parameters
+        ----------
+        key : str
+            The series.
+        """
         handle = self._handles.pop(key, None)
         if handle is not None:
             handle.close()
@@ -122,3 +156,21 @@ def release(array: np.ndarray) -> None:
     if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
         with contextlib.suppress(OSError, ValueError):
             mapped.madvise(mmap.MADV_DONTNEED)
+
+
+def trim_heap() -> None:
+    """Give the C heap's free memory back to the system (glibc's ``malloc_trim``; a no-op
+    elsewhere). Arrays of a few MB to 32 MB are carved from the heap, and what they
+    leave when freed stays resident unless trimmed."""
+    global _MALLOC_TRIM
+    if _MALLOC_TRIM is None:
+        _MALLOC_TRIM = False
+        with contextlib.suppress(OSError, AttributeError):
+            import ctypes
+
+            _MALLOC_TRIM = ctypes.CDLL("libc.so.6").malloc_trim
+    if _MALLOC_TRIM:
+        _MALLOC_TRIM(0)
+
+
+_MALLOC_TRIM: Any = None

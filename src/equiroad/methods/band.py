@@ -57,7 +57,15 @@ def measured_snr(
 
 
 def segment_s(samples: int, fs: float) -> float:
-    """The Welch segment (s) of a record of ``samples`` for the SNR."""
+    """The Welch segment (s) of a record for the SNR.
+
+    Parameters
+    ----------
+    samples : int
+        The record's length.
+    fs : float
+        Sample rate (Hz).
+    """
     return min(_SEGMENT_S, samples / fs / 3)
 
 

@@ -159,7 +159,13 @@ def estimate_noise_rms(accel: np.ndarray, fs: float) -> float:
 
 
 def noise_segment(samples: int) -> int:
-    """The Welch segment (samples) :func:`estimate_noise_rms` takes on a record."""
+    """The Welch segment (samples) :func:`estimate_noise_rms` takes on a record.
+
+    Parameters
+    ----------
+    samples : int
+        The record's length.
+    """
     return min(samples, 4096)
 
 

@@ -222,6 +222,10 @@ class StoredReconstruction(Reconstruction):
 
     Attributes
     ----------
+    time, excitation, accel_simulated, accel_measured, preliminary_excitation : ndarray
+        As for :class:`Reconstruction`, mapped.
+    method, parameters, model, details, conditioning
+        As for :class:`Reconstruction`.
     figures : dict
         ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``, ``rms_accel_measured_m_s2``,
         ``rms_excitation_m``, ``excitation_ptp_m``, ``excitation_range_m`` (its lowest

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.errors import InputError
 from equiroad.methods.conditioning import _legendre_moments_lanes, _subtract_legendre
 from equiroad.methods.regularisation import highpass_weight, padded_length
 
@@ -74,7 +75,15 @@ class TrendFit:
         self._rhs = np.zeros((lanes or 1, degree + 1))
 
     def add(self, x: np.ndarray, start: int) -> None:
-        """Add the block ``x`` whose first sample is the record's ``start``."""
+        """Add a block.
+
+        Parameters
+        ----------
+        x : ndarray, shape (M,) or (M, L)
+            The block.
+        start : int
+            The record's index of its first sample.
+        """
         block = np.asarray(x, dtype=float)
         block = np.ascontiguousarray(block[:, None] if block.ndim == 1 else block)
         _legendre_moments_lanes(block, self.degree, self._gram, self._rhs, start, self.total)
@@ -85,12 +94,28 @@ class TrendFit:
 
         The moments are linear in the record, and the constant's are the Gram matrix's
         first column (P0 = 1), so a mean found in the same pass can be taken off after.
+
+        Parameters
+        ----------
+        less : float
+            A constant taken off the record first (its mean, say).
+        lane : int
+            The column.
         """
         return np.linalg.solve(self._gram, self._rhs[lane] - less * self._gram[:, 0])
 
     def subtract(self, x: np.ndarray, start: int, coefficients: np.ndarray) -> np.ndarray:
-        """The 1-D block ``x`` (from the record's ``start``) less the trend
-        ``coefficients``."""
+        """A block less a trend.
+
+        Parameters
+        ----------
+        x : ndarray, shape (M,)
+            The block.
+        start : int
+            The record's index of its first sample.
+        coefficients : ndarray
+            The trend (:meth:`coefficients`).
+        """
         out = np.empty(x.shape[0])
         _subtract_legendre(np.ascontiguousarray(x, dtype=float), coefficients, out, start,
                            self.total)  # fmt: skip
@@ -115,7 +140,13 @@ class DoubleIntegral:
         self._lanes = lanes
 
     def step(self, accel: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Displacement and velocity at the block's samples, shape (M, L) each."""
+        """Displacement and velocity at the block's samples, shape (M, L) each.
+
+        Parameters
+        ----------
+        accel : ndarray, shape (M, L) or (M,)
+            The next block of accelerations (m/s^2).
+        """
         a = np.asarray(accel, dtype=float).reshape(-1, self._lanes)
         t = self._t
         first = self._last is None
@@ -175,8 +206,15 @@ class OpenLoop:
         self._x = np.zeros(4)
 
     def push(self, h: np.ndarray, rate: np.ndarray | None = None) -> np.ndarray:
-        """Add a block of the excitation (m) (and its rate, m/s); the accelerations now
-        complete."""
+        """The accelerations complete once this block is added.
+
+        Parameters
+        ----------
+        h : ndarray
+            The next block of the excitation (m).
+        rate : ndarray, optional
+            Its rate (m/s), when the rate is given (``with_rate``).
+        """
         h = np.asarray(h, dtype=float)
         if self._shift is None:
             h = self._start(h)
@@ -195,7 +233,7 @@ class OpenLoop:
     def _start(self, h: np.ndarray) -> np.ndarray:
         """The first block: the lead-in line before it, the line's start taken off."""
         if h.size < 3 and self._lead:
-            raise ValueError("the first block needs three samples")
+            raise InputError("the first block needs three samples", "h")
         if not self._lead:
             self._shift = float(h[0]) if self._moving else 0.0
             return h - self._shift
@@ -203,8 +241,6 @@ class OpenLoop:
         slope = (h[step] - h[0]) * self._fs / max(step, 1)
         line = h[0] + slope * (np.arange(-self._lead, 0) / self._fs)
         self._shift = float(line[0])
-        if self._with_rate:  # pragma: no cover - a rate is pushed without a lead-in
-            raise ValueError("a lead-in needs the rate from differences")
         return np.concatenate([line, h]) - self._shift
 
     def _rates(self, f: np.ndarray, count: int, final: bool) -> np.ndarray:
@@ -278,12 +314,19 @@ class HighpassWindows:
         self.n_fft = padded_length(total, fs, PAD_PERIODS / self.cutoff)
         self.lead = (self.n_fft - total) // 2
         if self.lead > total or self.n_fft - total - self.lead > total:
-            raise ValueError("a record shorter than its padding is filtered whole")
+            raise InputError(f"{total} samples: a record shorter than its padding is filtered "
+                             f"whole", "total")  # fmt: skip
         self.margin = int(np.ceil(HIGHPASS_MARGIN_PERIODS / self.cutoff * fs))
 
     def runs(self, start: int, stop: int) -> list[tuple[int, int, bool]]:
         """The record's ranges ``(first, last + 1, reversed)`` that, read in order (a
-        reversed one backwards), make the window of the output samples [start, stop)."""
+        reversed one backwards), make the window of the output samples [start, stop).
+
+        Parameters
+        ----------
+        start, stop : int
+            The output samples.
+        """
         n, lead = self.total, self.lead
         trail_end = lead + n + (self.n_fft - n - lead)  # = n_fft
         runs: list[tuple[int, int, bool]] = []
@@ -308,6 +351,13 @@ class HighpassWindows:
 
         The window is filtered circularly, zero-padded to a fast FFT length: its wrap and
         its padding fall in its margins, beyond the impulse response's reach.
+
+        Parameters
+        ----------
+        window : ndarray
+            The samples of :meth:`runs`, in order.
+        start, stop : int
+            The output samples.
         """
         from scipy import fft
 
@@ -337,11 +387,25 @@ class BandWindows:
         self.margin = int(np.ceil(BAND_MARGIN_PERIODS / band_hz[0] * fs))
 
     def span(self, start: int, stop: int) -> tuple[int, int]:
-        """The record's range to read for the output samples [start, stop)."""
+        """The record's range to read for the output samples [start, stop).
+
+        Parameters
+        ----------
+        start, stop : int
+            The output samples.
+        """
         return max(0, start - self.margin), min(self.total, stop + self.margin)
 
     def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
-        """The filtered samples [start, stop) from the window of :meth:`span`."""
+        """The filtered samples [start, stop) from the window of :meth:`span`.
+
+        Parameters
+        ----------
+        window : ndarray
+            The record's samples in :meth:`span`.
+        start, stop : int
+            The output samples.
+        """
         from equiroad.analysis.metrics import band_filter
 
         first, _ = self.span(start, stop)
@@ -371,7 +435,13 @@ class WelchSum:
         self._scale = 1.0
 
     def add(self, x: np.ndarray) -> None:
-        """Add the next block."""
+        """Add the next block.
+
+        Parameters
+        ----------
+        x : ndarray
+            The block.
+        """
         buf = np.concatenate([self._buffer, np.asarray(x, dtype=float)])
         if buf.size >= self.nper:
             count = (buf.size - self.nper) // self._step + 1
@@ -404,7 +474,7 @@ class WelchSum:
     def result(self) -> tuple[np.ndarray, np.ndarray]:
         """Frequencies (Hz) and the PSD (mean of the segments')."""
         if self._sum is None:
-            raise ValueError("no whole segment yet")
+            raise InputError(f"fewer than {self.nper} samples: no whole segment yet", "x")
         return self._f, self._sum / self._count
 
 
@@ -422,7 +492,13 @@ class RunningStats:
         self.finite = True
 
     def add(self, x: np.ndarray) -> None:
-        """Add the next block."""
+        """Add the next block.
+
+        Parameters
+        ----------
+        x : ndarray
+            The block.
+        """
         x = np.asarray(x, dtype=float)
         if x.size == 0:
             return

@@ -318,14 +318,30 @@ class LaneStepper:
         self.done = 0
 
     def parameters(self, lane: int) -> dict:
-        """The lane's ``Reconstruction.parameters``."""
+        """A lane's ``Reconstruction.parameters``.
+
+        Parameters
+        ----------
+        lane : int
+            The lane.
+        """
         return _parameters(self.gains[lane], self.step_s, self.n_sub, self.loop, None,
                            len(self.models), "mapped")  # fmt: skip
 
     def step(self, accel, z_pre, v_pre, after, ends: bool) -> tuple[np.ndarray, np.ndarray]:
         """The excitation and the in-loop acceleration of the block's samples, (M, L)
-        each, from its measurement and first guess (M, L) and the measurement at the
-        next sample (``after``, (L,); unused when the block ``ends`` the record).
+        each.
+
+        Parameters
+        ----------
+        accel : ndarray, shape (M, L)
+            The block's measurement (m/s^2).
+        z_pre, v_pre : ndarray, shape (M, L)
+            The first guess (m) and its rate (m/s).
+        after : ndarray, shape (L,)
+            The measurement at the next sample (unused when the block ends the record).
+        ends : bool
+            The block ends the record.
 
         Raises
         ------

@@ -195,6 +195,18 @@ def _estimator_rows(rec: Reconstruction) -> list[list]:
     return rows
 
 
+def _give_back(rec) -> None:
+    """After a figure: a streamed result's series read for it, and the heap's free
+    memory, go back to the system (a long record's figures then need one figure's
+    series at a time)."""
+    from equiroad.io.series_store import trim_heap
+
+    release = getattr(rec, "release", None)
+    if release is not None:
+        release()
+        trim_heap()
+
+
 def add_assessment(
     report: Report,
     title: str,
@@ -234,7 +246,9 @@ def add_assessment(
     if assessment.accel_resimulated is None:
         caption = "Measured against the estimator's in-loop acceleration (protocol model)."
     section.figure(written[-1], caption)
+    _give_back(rec)
     written.append(figures.excitation_figure(assessment, directory / f"{prefix}excitation.png"))
+    _give_back(rec)
     section.figure(
         written[-1],
         "Estimated excitation, the first guess (measured acceleration integrated twice)"
@@ -341,9 +355,7 @@ def reconstruction_report(
             checked, series = held_out[name]
             _held_out_section(report, name, rec, checked, series, out, prefix)
         del a
-        release = getattr(rec, "release", None)
-        if release is not None:  # a streamed result's series, read for its figures
-            release()
+        _give_back(rec)
     overview.table(
         rows,
         header=["channel", "method", "in-loop accel. error RMS (m/s²)",

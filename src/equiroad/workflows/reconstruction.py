@@ -535,7 +535,7 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
     with warnings.catch_warnings(record=True) as caught:  # said once, by the path taken
         warnings.simplefilter("always")
         channels = select_channels(wheels, columns, all_channels)
-    check_model_tables(models, [ch.name for ch in channels], str(path))
+        check_model_tables(models, [ch.name for ch in channels], str(path))
     chosen = [model_for(models, ch.name) for ch in channels]
     refusal = stream_refusal(method, estimator(method).make_options(options),
                              [model for model, _ in chosen])  # fmt: skip

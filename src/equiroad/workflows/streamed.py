@@ -49,7 +49,10 @@ __all__ = [
     "BLOCK_SAMPLES",
     "STREAM_FROM_SAMPLES",
     "BlockSource",
+    "OpenedRecording",
+    "mapped_time",
     "reconstruct_streamed",
+    "save_in_blocks",
     "stream_refusal",
 ]
 
@@ -94,7 +97,13 @@ class BlockSource:
     start_s: float = 0.0
 
     def read(self, start: int, stop: int) -> np.ndarray:
-        """Samples [start, stop) in m/s^2, shape (M, L), checked finite."""
+        """Samples [start, stop) in m/s^2, shape (M, L), checked finite.
+
+        Parameters
+        ----------
+        start, stop : int
+            The samples.
+        """
         raw = self.reader(start, stop)
         out = np.empty(raw.shape)
         for g, (name, unit) in enumerate(zip(self.names, self.units, strict=True)):
@@ -588,7 +597,17 @@ class OpenedRecording:
 
     @classmethod
     def open(cls, path: str | Path, file_format: str | None, read_options: dict) -> OpenedRecording:
-        """Open ``path``: RPC III lazily (when no reader option is given), else whole."""
+        """Open a recording: RPC III lazily (when no reader option is given), else whole.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file.
+        file_format : str or None
+            Its format, when its extension does not tell it.
+        read_options : dict
+            The reader's options (CSV's).
+        """
         from equiroad.io.formats import read_recording
         from equiroad.io.inputs import check_input_file
         from equiroad.io.recording import Channel, Recording
@@ -605,17 +624,29 @@ class OpenedRecording:
         return cls(Recording(channels, metadata=layout.params, source=layout.path), layout)
 
     def samples(self, channel: Any) -> int:
-        """Samples of a channel of :attr:`recording`."""
+        """Samples of a channel of :attr:`recording`.
+
+        Parameters
+        ----------
+        channel : Channel
+            The channel.
+        """
         return self.layout.samples if self.layout is not None else int(channel.values.size)
 
     def _column(self, channel: Any) -> int:
         for k, own in enumerate(self.recording.channels):
             if own.values is channel.values:  # renamed by --column ALIAS=NAME: the same array
                 return k
-        raise KeyError(channel.name)
+        raise InputError(f"{self.recording.source}: no channel {channel.name!r}")
 
     def whole(self, channel: Any) -> Any:
-        """``channel`` with its values (read, by blocks, from a lazily opened file)."""
+        """A channel with its values (read, by blocks, from a lazily opened file).
+
+        Parameters
+        ----------
+        channel : Channel
+            A channel of :attr:`recording`.
+        """
         import dataclasses
 
         if self.layout is None:
@@ -626,8 +657,15 @@ class OpenedRecording:
         return dataclasses.replace(channel, values=values)
 
     def source(self, channels: Sequence[Any], units: str | None) -> BlockSource:
-        """The block source of ``channels`` (chosen from :attr:`recording`), in ``units``
-        or each its own."""
+        """The block source of channels chosen from :attr:`recording`.
+
+        Parameters
+        ----------
+        channels : sequence of Channel
+            The channels (renamed ones too).
+        units : str or None
+            Their unit, or None for each its own.
+        """
         first = channels[0]
         names = tuple(ch.name for ch in channels)
         unit_of = tuple(units if units is not None else ch.unit for ch in channels)
