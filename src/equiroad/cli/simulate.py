@@ -40,16 +40,18 @@ def simulate(
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
-    """Simulate the quarter car: excitation in, wheel/body responses out.
+    """Simulate the vehicle: excitation in, wheel/body responses out.
 
     An optional column (channel) excitation_rate (m/s) gives h' for the tyre damper;
     without it h' is estimated by central differences. Channel units m or mm (m/s or
-    mm/s for the rate) are converted; none is taken as SI.
+    mm/s for the rate) are converted; none is taken as SI. A [half_car] or [full_car]
+    model reads a road per corner (excitation_FL, ... or excitation_F, excitation_R).
     """
-    from equiroad.io.model_file import load_model_or_default
+    from equiroad.io.model_file import load_vehicle_or_default
     from equiroad.workflows.simulation import simulate_file
 
-    summary = simulate_file(excitation, output, load_model_or_default(model), file_format, force)
+    summary = simulate_file(excitation, output, load_vehicle_or_default(model), file_format,
+                            force)  # fmt: skip
     if as_json:
         emit_json(summary)
     else:

@@ -5,18 +5,25 @@ from __future__ import annotations
 
 import tomllib
 from pathlib import Path
+from typing import Any
 
 from equiroad.errors import ConfigError
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
+    "VEHICLE_TABLES",
     "golden_car_text",
     "load_model",
     "load_model_or_default",
     "load_models",
     "load_models_or_default",
+    "load_vehicle",
+    "load_vehicle_or_default",
 ]
+
+#: The tables that each hold a vehicle (a file holds one).
+VEHICLE_TABLES = ("quarter_car", "golden_car", "half_car", "full_car")
 
 
 def load_models(path: str | Path) -> dict:
@@ -32,6 +39,11 @@ def load_models(path: str | Path) -> dict:
     """
     p = Path(path)
     doc = _document(p)
+    if "half_car" in doc or "full_car" in doc:
+        kind = "half_car" if "half_car" in doc else "full_car"
+        raise ConfigError(f"{p}: a [{kind}] is simulated (equiroad simulate); reconstructing "
+                          f"the whole car is not built yet: give a [quarter_car] per corner "
+                          f"([quarter_car.FL]...)")  # fmt: skip
     shared, per_channel = _split(p, doc)
     default = _build(p, doc, shared, "[quarter_car]")
     models = {"default": default}
@@ -84,18 +96,22 @@ def _document(p: Path) -> dict:
     except RecursionError:
         raise ConfigError(f"{p}: invalid TOML (values nested too deep)") from None
     _check_numbers(p, doc)
-    tables = [k for k in ("quarter_car", "golden_car") if k in doc]
-    if len(tables) == 2:
-        raise ConfigError(f"{p}: both [quarter_car] and [golden_car]; give one of them")
+    tables = [k for k in VEHICLE_TABLES if k in doc]
+    if len(tables) > 1:
+        raise ConfigError(f"{p}: both [{tables[0]}] and [{tables[1]}]; give one vehicle")
     if not tables or not isinstance(doc[tables[0]], dict):
-        raise ConfigError(f"{p}: missing [quarter_car] (or [golden_car]) table")
-    known = ("quarter_car", "golden_car", "nonlinear", "reconstruct")
+        raise ConfigError(f"{p}: missing [quarter_car] (or [golden_car], [half_car], "
+                          f"[full_car]) table")  # fmt: skip
+    known = (*VEHICLE_TABLES, "nonlinear", "reconstruct")
     others = [k for k in doc if k not in known]
     if others:
         raise ConfigError(
             f"{p}: unknown table or key {others[0]!r} "
-            "(expected [quarter_car] or [golden_car], [nonlinear], [reconstruct])"
+            "(expected [quarter_car], [golden_car], [half_car] or [full_car], [nonlinear], "
+            "[reconstruct])"
         )
+    if tables[0] in ("half_car", "full_car") and "nonlinear" in doc:
+        raise ConfigError(f"{p}: [nonlinear] is a quarter car's; a {tables[0]} is linear")
     return doc
 
 
@@ -134,6 +150,38 @@ def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
             InputWarning, stacklevel=2,
         )  # fmt: skip
     return models["default"]
+
+
+def load_vehicle(path: str | Path) -> Any:
+    """The vehicle of a model file: a quarter car (as :func:`load_model`), or a
+    :class:`~equiroad.models.vehicle.HalfCar` or :class:`~equiroad.models.vehicle.FullCar`
+    from a ``[half_car]`` or ``[full_car]`` table.
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file (TOML).
+    """
+    from equiroad.models.vehicle import FullCar, HalfCar
+
+    p = Path(path)
+    doc = _document(p)
+    if "full_car" in doc:
+        return FullCar.from_mapping(doc["full_car"], str(p))
+    if "half_car" in doc:
+        return HalfCar.from_mapping(doc["half_car"], str(p))
+    return load_model(p)
+
+
+def load_vehicle_or_default(path: str | Path | None) -> Any:
+    """:func:`load_vehicle`, or the paper's car (Table 1) when ``path`` is None.
+
+    Parameters
+    ----------
+    path : str or Path or None
+        The file.
+    """
+    return QuarterCar.paper() if path is None else load_vehicle(path)
 
 
 def load_model_or_default(path: str | Path | None) -> QuarterCar | NonlinearQuarterCar:

@@ -16,6 +16,7 @@ __all__ = [
     "VRPC_STATE_SIZE",
     "propagate_foh",
     "propagate_foh5",
+    "propagate_foh_outputs",
     "vrpc_batch",
     "vrpc_chunk",
     "vrpc_lanes",
@@ -533,3 +534,41 @@ def propagate_foh5(phi, gam0, gam1, v, x_state, out_c, out_d, out_y):  # pragma:
         x3 = n3 + gam0[3] * v0 + gam1[3] * v1
         x4 = n4 + gam0[4] * v0 + gam1[4] * v1
     x_state[0], x_state[1], x_state[2], x_state[3], x_state[4] = x0, x1, x2, x3, x4
+
+
+@njit(cache=True, nogil=True)
+def propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_state, out_y):  # pragma: no cover
+    """x[k+1] = phi x[k] + gam0 u[k] + gam1 u[k+1] and y[k] = C x[k] + D u[k], for any
+    number of states, inputs and outputs, over a block of M samples.
+
+    ``u`` has M + 1 rows (the block and the next sample) or M (the block ends the
+    record); ``out_y`` (M, outputs); ``x_state`` (n,) is x at the block's first sample and
+    becomes x at the next block's. Only the outputs are stored (no state history).
+    """
+    m = out_y.shape[0]
+    n = x_state.shape[0]
+    n_in = u.shape[1]
+    n_out = out_y.shape[1]
+    x = x_state.copy()
+    nxt = np.empty(n)
+    for k in range(m):
+        for r in range(n_out):
+            acc = 0.0
+            for i in range(n):
+                acc += c[r, i] * x[i]
+            for j in range(n_in):
+                acc += d[r, j] * u[k, j]
+            out_y[k, r] = acc
+        if k + 1 >= u.shape[0]:
+            break
+        for r in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += phi[r, i] * x[i]
+            for j in range(n_in):
+                acc += gam0[r, j] * u[k, j] + gam1[r, j] * u[k + 1, j]
+            nxt[r] = acc
+        for r in range(n):
+            x[r] = nxt[r]
+    for r in range(n):
+        x_state[r] = x[r]

@@ -108,8 +108,11 @@ def simulate_file(
         Excitation file (see :func:`read_excitation`).
     output : str or Path
         Responses file, any writable format (by extension); checked before any work.
-    model : QuarterCar or NonlinearQuarterCar, optional
-        The paper's car by default.
+    model : QuarterCar, NonlinearQuarterCar, HalfCar or FullCar, optional
+        The paper's car by default. A half or full car reads a road per corner, channels
+        ``excitation_FL`` and so on (``excitation_F``, ``excitation_R``), each with an
+        optional ``excitation_rate_FL``; its responses are named by corner and
+        accelerometer (:meth:`~equiroad.models.vehicle.FullCar.response_names`).
     input_format : str, optional
         The excitation file's format when its extension does not tell it.
     overwrite : bool
@@ -124,6 +127,8 @@ def simulate_file(
     vehicle = QuarterCar.paper() if model is None else model
     format_of(output)
     check_output_path(output, overwrite=overwrite, inputs=(excitation,))
+    if hasattr(vehicle, "corner_names"):  # a half or full car: a road per corner
+        return _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite)
     t, h, rate, fs = read_excitation(excitation, input_format)
     columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
     columns["time"] = t
@@ -133,4 +138,58 @@ def simulate_file(
         "samples": int(h.size),
         "fs": fs,
         **{f"rms_{k}": float(np.sqrt(np.mean(v**2))) for k, v in columns.items() if k != "time"},
+    }
+
+
+def _unit_of(name: str) -> str:
+    """A vehicle response's SI unit, by its kind."""
+    for kind, unit in RESPONSE_UNITS.items():
+        if name.startswith(kind):
+            return unit
+    return "m/s2"  # a body accelerometer
+
+
+def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite) -> dict:
+    """:func:`simulate_file` for a half or full car."""
+    from equiroad.models.vehicle_simulate import simulate_vehicle
+
+    recording = read_recording(excitation, input_format)
+    roads, rates = {}, {}
+    fs = start = None
+    for corner in vehicle.corner_names:
+        name = f"excitation_{corner}"
+        channel = recording.channel(name)
+        roads[corner] = to_si(channel.values, channel.unit, LENGTH, "a length",
+                              f"{excitation}: channel {name!r}")  # fmt: skip
+        if fs is None:
+            fs, start = channel.fs, channel.start_s
+        elif abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != roads[
+                vehicle.corner_names[0]].size:  # fmt: skip
+            raise InputError(f"{excitation}: channel {name!r} is not on the other roads' samples")
+        rate_name = f"excitation_rate_{corner}"
+        if rate_name in recording.names():
+            ch = recording.channel(rate_name)
+            if ch.values.size != channel.values.size:
+                raise InputError(f"{excitation}: channel {rate_name!r} is not on the road's "
+                                 f"samples")  # fmt: skip
+            rates[corner] = to_si(ch.values, ch.unit, VELOCITY, "a velocity",
+                                  f"{excitation}: {rate_name!r}")  # fmt: skip
+    if rates and len(rates) != len(roads):
+        raise InputError(f"{excitation}: give every corner's excitation_rate, or none")
+    assert fs is not None and start is not None
+    responses = simulate_vehicle(roads, fs, vehicle, rates or None)
+    n = roads[vehicle.corner_names[0]].size
+    time = start + np.arange(n) / fs
+    if format_of(output) == "csv":
+        write_csv(output, {"time": time} | responses, overwrite=overwrite, inputs=(excitation,))
+    else:
+        channels = [Channel(name, values, fs, _unit_of(name), start)
+                    for name, values in responses.items()]  # fmt: skip
+        write_recording(output, Recording(channels), overwrite=overwrite)
+    return {
+        "output": str(output),
+        "samples": int(n),
+        "fs": fs,
+        "model": type(vehicle).__name__,
+        **{f"rms_{k}": float(np.sqrt(np.mean(v**2))) for k, v in responses.items()},
     }

@@ -1,0 +1,150 @@
+"""``equiroad simulate`` with a half or a full car from a model file: a road per corner
+in, every corner's and accelerometer's response out; the model file's errors; and
+``reconstruct``'s plain refusal of a whole car (not built yet)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from equiroad.cli.app import main
+from equiroad.io.csv import read_csv
+from equiroad.io.formats import read_recording, write_recording
+from equiroad.io.model_file import load_vehicle
+from equiroad.io.recording import Channel, Recording
+from equiroad.models.vehicle import FullCar, HalfCar
+from equiroad.models.vehicle_simulate import simulate_vehicle
+
+FULL_CAR = """
+[full_car]
+sprung_mass = 1500.0
+pitch_inertia = 2400.0
+roll_inertia = 550.0
+wheelbase = 2.70
+cg_to_front_axle = 1.20
+track_front = 1.55
+track_rear = 1.55
+antiroll_front = 8000.0
+unsprung_mass = 40.0
+tyre_stiffness = 250000.0
+tyre_damping = 200.0
+suspension_stiffness = 30000.0
+suspension_damping = 3000.0
+[full_car.RL]
+suspension_stiffness = 26000.0
+[full_car.RR]
+suspension_stiffness = 26000.0
+[[full_car.accelerometer]]
+name = "body_FL"
+x = 1.0
+y = 0.6
+"""
+
+HALF_CAR = """
+[half_car]
+sprung_mass = 750.0
+pitch_inertia = 1200.0
+wheelbase = 2.70
+cg_to_front_axle = 1.20
+unsprung_mass = 40.0
+tyre_stiffness = 250000.0
+tyre_damping = 200.0
+suspension_stiffness = 30000.0
+suspension_damping = 3000.0
+[half_car.R]
+unsprung_mass = 45.0
+[[half_car.accelerometer]]
+name = "dash"
+x = 0.8
+"""
+
+
+def run(capsys, *args):
+    code = main(list(args))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def _roads(path, corners, fs=500.0, n=4000, unit="m"):
+    rng = np.random.default_rng(2)
+    scale = 1e3 if unit == "mm" else 1.0
+    channels = [Channel(f"excitation_{c}", np.cumsum(rng.normal(size=n)) * 1e-4 * scale, fs, unit)
+                for c in corners]  # fmt: skip
+    return write_recording(path, Recording(channels))
+
+
+@pytest.mark.parametrize(("text", "corners", "kind"),
+                         [(FULL_CAR, ("FL", "FR", "RL", "RR"), FullCar),
+                          (HALF_CAR, ("F", "R"), HalfCar)], ids=["full", "half"])  # fmt: skip
+def test_simulate_a_whole_car_from_its_model_file(capsys, tmp_path, text, corners, kind):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(text)
+    car = load_vehicle(model_file)
+    assert isinstance(car, kind)
+    roads = _roads(tmp_path / "roads.rsp", corners, unit="mm")
+    out = tmp_path / "responses.csv"
+    code, stdout, err = run(capsys, "simulate", str(roads), "-o", str(out), "--model",
+                            str(model_file), "--json")  # fmt: skip
+    assert code == 0, err
+    assert json.loads(stdout)["model"] == kind.__name__
+    table = read_csv(out)
+    assert list(table.columns) == ["time", *car.response_names()]
+    recording = read_recording(roads)
+    expected = simulate_vehicle(
+        {c: recording.channel(f"excitation_{c}").values / 1e3 for c in corners}, 500.0, car
+    )
+    for name, values in expected.items():  # the CSV's twelve digits
+        assert_allclose(table.column(name), values, rtol=0, atol=1e-9 * np.max(np.abs(values)))
+
+
+def test_the_responses_carry_their_units_in_a_recording(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL", "RR"))
+    out = tmp_path / "responses.mat"
+    code, _, err = run(capsys, "simulate", str(roads), "-o", str(out), "--model", str(model_file))
+    assert code == 0, err
+    units = {c.name: c.unit for c in read_recording(out).channels}
+    assert units["accel_unsprung_FL"] == "m/s2" and units["tyre_force_RR"] == "N"
+    assert units["suspension_deflection_RL"] == "m" and units["body_FL"] == "m/s2"
+
+
+def test_a_missing_corner_is_one_line_naming_the_file_and_channel(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL"))
+    code, _, err = run(capsys, "simulate", str(roads), "-o", str(tmp_path / "o.csv"), "--model",
+                       str(model_file))  # fmt: skip
+    assert code == 2
+    assert "no channel 'excitation_RR'" in err and str(roads) in err
+    assert "Traceback" not in err and not (tmp_path / "o.csv").exists()
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [(FULL_CAR + "\n[quarter_car]\nsprung_mass = 1.0\n", "give one vehicle"),
+     (FULL_CAR.replace("roll_inertia = 550.0\n", ""), "[full_car]: missing key 'roll_inertia'"),
+     (FULL_CAR + "\n[nonlinear]\ntyre_lift_off = true\n", "a full_car is linear"),
+     (HALF_CAR.replace("x = 0.8", "x = 0.8\ny = 0.3"), "unknown key 'y'")],
+)  # fmt: skip
+def test_a_bad_whole_car_file_names_the_file_and_key(capsys, tmp_path, text, message):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(text)
+    roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL", "RR"))
+    code, _, err = run(capsys, "simulate", str(roads), "-o", str(tmp_path / "o.csv"), "--model",
+                       str(model_file))  # fmt: skip
+    assert code == 2
+    assert str(model_file) in err and message in err
+
+
+def test_reconstruct_says_a_whole_car_is_not_reconstructed_yet(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL", "RR"))
+    code, _, err = run(capsys, "reconstruct", str(roads), "-o", str(tmp_path / "d.drv"),
+                       "--model", str(model_file), "--all")  # fmt: skip
+    assert code == 2
+    assert "not built yet" in err and "[quarter_car.FL]" in err

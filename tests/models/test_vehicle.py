@@ -1,0 +1,199 @@
+"""The half and full cars against independent oracles: their state space against their
+second-order equations, each against scipy.signal.lsim, the reductions to quarter cars
+(the paper's closed-form one) where the physics has them, the warp that keeps one
+corner coupled, and the anti-roll bar's energy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy import signal
+
+from equiroad.errors import ConfigError, InputError
+from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.vehicle import Accelerometer, Corner, FullCar, HalfCar
+from equiroad.models.vehicle_simulate import simulate_vehicle
+
+FRONT = Corner(40.0, 250_000.0, 200.0, 30_000.0, 3000.0)
+REAR = Corner(45.0, 260_000.0, 150.0, 26_000.0, 2600.0)
+FREQS = np.geomspace(0.3, 60.0, 40)
+
+
+def _full(dynamic_index=None, bars=(0.0, 0.0), **kw):
+    mass, length, a = 1500.0, 2.7, 1.2
+    pitch = 2400.0 if dynamic_index is None else dynamic_index * mass * a * (length - a)
+    corners = {"FL": FRONT, "FR": FRONT, "RL": REAR, "RR": REAR}
+    return FullCar(mass, pitch, 550.0, length, a, 1.55, 1.50, *bars, corners=corners,
+                   accelerometers=(Accelerometer("body_FL", 1.0, 0.6),
+                                   Accelerometer("seat", -0.3, 0.35)), **kw)  # fmt: skip
+
+
+def _half(dynamic_index=None):
+    mass, length, a = 750.0, 2.7, 1.2
+    pitch = 1200.0 if dynamic_index is None else dynamic_index * mass * a * (length - a)
+    return HalfCar(mass, pitch, length, a, {"F": FRONT, "R": REAR},
+                   (Accelerometer("dash", 0.8),))  # fmt: skip
+
+
+def _state_space_response(model, freqs):
+    a, b, c, d = model.state_space()
+    nc = len(model.corner_names)
+    out = np.zeros((freqs.size, c.shape[0], nc), complex)
+    for k, f in enumerate(freqs):
+        s = 2j * np.pi * f
+        g = c @ np.linalg.solve(s * np.eye(a.shape[0]) - a, b) + d  # (outputs, 2 nc)
+        out[k] = g[:, :nc] + s * g[:, nc:]  # h' = s h
+    return out
+
+
+@pytest.mark.parametrize("make", [lambda: _half(), lambda: _full(bars=(8000.0, 3000.0))],
+                         ids=["half", "full"])  # fmt: skip
+def test_the_state_space_is_the_second_order_equations(make):
+    model = make()
+    direct = model.frequency_response(FREQS)
+    via = _state_space_response(model, FREQS)
+    for k, name in enumerate(model.response_names()):
+        assert_allclose(via[:, k], direct[name], rtol=1e-9, atol=1e-12, err_msg=name)
+
+
+def test_a_half_car_of_dynamic_index_one_is_two_quarter_cars():
+    car = _half(dynamic_index=1.0)
+    response = car.frequency_response(FREQS)
+    quarters = car.quarter_cars()
+    for k, corner in enumerate(("F", "R")):
+        qc = quarters[corner].frequency_response(FREQS)
+        for name in ("accel_unsprung", "suspension_deflection", "tyre_force"):
+            assert_allclose(response[f"{name}_{corner}"][:, k], qc[name], rtol=1e-9)
+        # the body over the axle moves as the quarter car's sprung mass
+        assert_allclose(response[f"accel_sprung_{corner}"][:, k], qc["accel_sprung"], rtol=1e-9)
+        other = 1 - k  # and the other axle does not move at all
+        assert np.max(np.abs(response[f"accel_unsprung_{corner}"][:, other])) < 1e-9
+
+
+def test_a_half_car_of_another_index_couples_its_axles():
+    car = _half(dynamic_index=0.8)
+    response = car.frequency_response(FREQS)
+    assert np.max(np.abs(response["accel_unsprung_R"][:, 0])) > 1e-3
+
+
+def test_a_full_car_without_bars_is_two_quarter_cars_for_equal_roads_on_each_axle():
+    car = _full(dynamic_index=1.0)
+    response = car.frequency_response(FREQS)
+    length, a = car.wheelbase, car.cg_to_front_axle
+    load = {"F": car.sprung_mass * (length - a) / length / 2,
+            "R": car.sprung_mass * a / length / 2}  # fmt: skip
+    for axle, (left, right), corner in (("F", (0, 1), FRONT), ("R", (2, 3), REAR)):
+        qc = QuarterCar(sprung_mass=load[axle], **vars(corner)).frequency_response(FREQS)
+        for side in ("L", "R"):
+            name = f"{axle}{side}"
+            both = response[f"accel_unsprung_{name}"][:, left] + \
+                response[f"accel_unsprung_{name}"][:, right]  # fmt: skip
+            assert_allclose(both, qc["accel_unsprung"], rtol=1e-9)
+
+
+def test_one_corner_alone_stays_coupled_through_the_warp():
+    """Four corners on a rigid body of three degrees of freedom: a road under FL alone
+    moves RR, whatever the inertias."""
+    response = _full(dynamic_index=1.0).frequency_response(FREQS)
+    assert np.max(np.abs(response["accel_unsprung_RR"][:, 0])) > 1e-3
+
+
+def test_an_anti_roll_bar_stores_its_rate_times_the_relative_roll_squared():
+    """Its energy, independent of how the matrices are assembled: k_b / 2 (d_L - d_R)^2
+    / t^2 per axle, d a corner's compression."""
+    bars = (8000.0, 3000.0)
+    with_bars, without = _full(bars=bars), _full()
+    k1, k0 = with_bars.second_order()[2], without.second_order()[2]
+    rng = np.random.default_rng(0)
+    q = rng.normal(size=7) * 0.01
+    z, pitch, roll = q[:3]
+    extra = 0.0
+    axles = (((0, 1), bars[0], 1.2, 1.55), ((2, 3), bars[1], -1.5, 1.50))
+    for (left, right), rate, x, track in axles:
+        d_left = q[3 + left] - (z - x * pitch + track / 2 * roll)
+        d_right = q[3 + right] - (z - x * pitch - track / 2 * roll)
+        extra += 0.5 * rate * (d_left - d_right) ** 2 / track**2
+    assert 0.5 * q @ (k1 - k0) @ q == pytest.approx(extra, rel=1e-12)
+
+
+@pytest.mark.parametrize("make", [lambda: _half(), lambda: _full(bars=(8000.0, 3000.0))],
+                         ids=["half", "full"])  # fmt: skip
+def test_simulate_vehicle_is_scipy_lsim(make):
+    model = make()
+    fs = 500.0
+    n = 3000
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(1)
+    roads = {c: np.cumsum(rng.normal(size=n)) * 1e-4 * (1 + k)
+             for k, c in enumerate(model.corner_names)}  # fmt: skip
+    rates = {c: np.gradient(h, 1 / fs, edge_order=2) for c, h in roads.items()}
+    ours = simulate_vehicle(roads, fs, model)
+    a, b, c, d = model.state_space()
+    u = np.column_stack([roads[k] for k in model.corner_names] +
+                        [rates[k] for k in model.corner_names])  # fmt: skip
+    _, y, _ = signal.lsim((a, b, c, d), u, t, interp=True)
+    for k, name in enumerate(model.response_names()):
+        scale = np.max(np.abs(y[:, k]))
+        assert_allclose(ours[name], y[:, k], rtol=0, atol=1e-7 * scale, err_msg=name)
+
+
+def test_a_full_car_from_its_table_with_shared_and_own_corner_keys():
+    table = {
+        "sprung_mass": 1500.0, "pitch_inertia": 2400.0, "roll_inertia": 550.0,
+        "wheelbase": 2.7, "cg_to_front_axle": 1.2, "track_front": 1.55, "track_rear": 1.5,
+        "antiroll_front": 8000.0,
+        **vars(FRONT),
+        "RL": vars(REAR), "RR": {**vars(REAR)},
+        "accelerometer": [{"name": "body_FL", "x": 1.0, "y": 0.6}],
+    }  # fmt: skip
+    car = FullCar.from_mapping(table, "car.toml")
+    assert car.corners["FR"] == FRONT and car.corners["RR"] == REAR
+    assert car.antiroll_rear == 0.0 and car.accelerometers[0] == Accelerometer("body_FL", 1.0, 0.6)
+    assert "body_FL" in car.response_names()
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [({"sprung_mass": -1.0}, "car.toml: [full_car]: key 'sprung_mass' must be positive"),
+     ({"wheelbase": "long"}, "key 'wheelbase' must be a number"),
+     ({"mass": 1.0}, "unknown key 'mass'"),
+     ({"FL": {"tyre_stiffness": 0.0}}, "[full_car.FL]: key 'tyre_stiffness' must be positive"),
+     ({"cg_to_front_axle": 3.0}, "less than the wheelbase"),
+     ({"accelerometer": [{"x": 1.0}]}, "needs a name"),
+     ({"accelerometer": [{"name": "a", "x": 1.0, "z": 2.0}]}, "unknown key 'z'")],
+)  # fmt: skip
+def test_a_bad_table_names_the_file_table_and_key(change, message):
+    table = {
+        "sprung_mass": 1500.0, "pitch_inertia": 2400.0, "roll_inertia": 550.0,
+        "wheelbase": 2.7, "cg_to_front_axle": 1.2, "track_front": 1.55, "track_rear": 1.5,
+        **vars(FRONT),
+    }  # fmt: skip
+    for key, value in change.items():
+        if isinstance(value, dict):
+            table[key] = value
+        else:
+            table[key] = value
+    with pytest.raises(ConfigError) as raised:
+        FullCar.from_mapping(table, "car.toml")
+    assert message in str(raised.value)
+
+
+def test_a_missing_corner_key_is_named():
+    with pytest.raises(ConfigError, match=r"\[half_car.R\]: missing key 'tyre_damping'"):
+        HalfCar.from_mapping({"sprung_mass": 750.0, "pitch_inertia": 1200.0, "wheelbase": 2.7,
+                              "cg_to_front_axle": 1.2, "F": vars(FRONT),
+                              "R": {k: v for k, v in vars(REAR).items()
+                                    if k != "tyre_damping"}}, "car.toml")  # fmt: skip
+
+
+def test_simulate_vehicle_refuses_a_missing_corner():
+    with pytest.raises(InputError, match="no road for 'RR'"):
+        simulate_vehicle({c: np.zeros(100) for c in ("FL", "FR", "RL")}, 200.0, _full())
+
+
+def test_the_modes_are_a_cars():
+    """Body modes near 1-1.5 Hz, wheel hop near 12-14 Hz (these corners)."""
+    modes = _full().natural_frequencies_hz()
+    assert len(modes) == 7
+    assert 0.8 < modes[0] < 2.0 and 10.0 < modes[-1] < 16.0
