@@ -140,11 +140,58 @@ def test_a_bad_whole_car_file_names_the_file_and_key(capsys, tmp_path, text, mes
     assert str(model_file) in err and message in err
 
 
-def test_reconstruct_says_a_whole_car_is_not_reconstructed_yet(capsys, tmp_path):
+def _mid_drive_record(path, car, seconds=60.0, fs=1000.0):
+    """The car's wheels and its body accelerometer as a logger writes them: cut from a
+    longer drive, the wheels in g with gravity, the body in m/s^2 with gravity."""
+    from scipy import signal
+
+    n, cut = int(seconds * fs), 10_000
+    rng = np.random.default_rng(5)
+    sos = signal.butter(2, 0.3, "highpass", fs=fs, output="sos")
+    roads = {c: signal.sosfiltfilt(sos, np.cumsum(rng.normal(size=n + cut)) * 2e-5)
+             for c in car.corner_names}  # fmt: skip
+    responses = simulate_vehicle(roads, fs, car)
+    channels = [Channel(f"accel_unsprung_{c}", responses[f"accel_unsprung_{c}"][cut:] / 9.80665
+                        + 1.0, fs, "g") for c in car.corner_names]  # fmt: skip
+    channels.append(Channel("body_FL", responses["body_FL"][cut:] + 9.80665, fs, "m/s2"))
+    write_recording(path, Recording(channels))
+    return {c: h[cut:] for c, h in roads.items()}
+
+
+def test_reconstruct_a_full_car_into_a_four_poster_drive_file(capsys, tmp_path):
+    """Every corner together, from a mid-drive record in g: a drive file of four
+    channels FL..RR, each road within 0.5 % of the truth in 0.5-25 Hz (measured:
+    0.12-0.13 %), and the body accelerometer re-simulated against its measurement."""
+    from equiroad.analysis.metrics import band_rms
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    car = load_vehicle(model_file)
+    truth = _mid_drive_record(tmp_path / "drive.rsp", car)
+    out = tmp_path / "four_poster.drv"
+    code, stdout, err = run(capsys, "reconstruct", str(tmp_path / "drive.rsp"), "-o", str(out),
+                            "--model", str(model_file), "--all", "--json")  # fmt: skip
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["model"] == "FullCar" and [c["channel"] for c in summary["channels"]] == [
+        "FL", "FR", "RL", "RR"]  # fmt: skip
+    assert summary["body"][0]["accelerometer"] == "body_FL"
+    assert summary["body"][0]["resimulated_error_pct"] < 2.0  # measured 0.44 %
+    drive = read_recording(out)
+    assert drive.metadata["TIME_TYPE"] == "DRIVE" and drive.names() == ["FL", "FR", "RL", "RR"]
+    for channel in drive.channels:
+        error = band_rms(channel.values - truth[channel.name], 1000.0, (0.5, 25.0), settle_s=2.0)
+        assert error < 5e-3 * band_rms(truth[channel.name], 1000.0, (0.5, 25.0), settle_s=2.0)
+
+
+@pytest.mark.parametrize("flag", [["--report", "r"], ["--column", "FL"], ["--method", "kalman"],
+                                  ["--validate", "body_FL"]])  # fmt: skip
+def test_what_a_whole_car_does_not_take_yet_is_one_line(capsys, tmp_path, flag):
     model_file = tmp_path / "car.toml"
     model_file.write_text(FULL_CAR)
     roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL", "RR"))
     code, _, err = run(capsys, "reconstruct", str(roads), "-o", str(tmp_path / "d.drv"),
-                       "--model", str(model_file), "--all")  # fmt: skip
+                       "--model", str(model_file), *flag)  # fmt: skip
     assert code == 2
-    assert "not built yet" in err and "[quarter_car.FL]" in err
+    assert flag[0] in err and "Traceback" not in err
+    assert not (tmp_path / "d.drv").exists()

@@ -278,6 +278,27 @@ def reconstruct(
     )
 
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
+    car = _whole_car(model)
+    if car is not None:  # a [half_car] or [full_car]: every corner together
+        given = {"--column": column, "--validate": validate, "--target": target,
+                 "--resample": resample, "--kp": kp, "--ki": ki, "--kd": kd, "--gains": gains,
+                 "--loop": loop, "--highpass": highpass, "--paper": paper or None,
+                 "--lowpass": lowpass, "--taper": taper, "--noise": noise, "--dt": dt,
+                 "--form": form, "--report": report, "--speed": speed,
+                 "--speed-channel": speed_channel, "--speed-file": speed_file,
+                 "--profile-out": profile_out, "--wheelbase": wheelbase,
+                 "--stream": stream}  # fmt: skip
+        unused = [flag for flag, value in given.items() if value not in (None, [], False)]
+        if unused:
+            raise InputError(f"{unused[0]}: not for a whole car yet (its corners are "
+                             f"reconstructed together by the causal inverse)")  # fmt: skip
+        if method not in (None, "inverse"):
+            raise InputError(f"--method {method}: a whole car is reconstructed by the causal "
+                             f"inverse so far")  # fmt: skip
+        reading = csv_options(delimiter, decimal, time_column)
+        _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
+                                  reading, force, as_json)  # fmt: skip
+        return
     models = load_models_or_default(model)
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
     validate_channels = _validate_from_flags(validate, damage_slope)
@@ -399,6 +420,46 @@ def reconstruct(
                 )
     if any(_rpc_failed(c.reconstruction) for c in result.channels):
         raise typer.Exit(1)
+
+
+def _whole_car(model: Path | None) -> Any:
+    """The half or full car of a model file, or None (a quarter car, or no file)."""
+    if model is None:
+        return None
+    from equiroad.io.model_file import load_vehicle
+    from equiroad.models.vehicle import FullCar, HalfCar
+
+    vehicle = load_vehicle(model)
+    return vehicle if isinstance(vehicle, (HalfCar, FullCar)) else None
+
+
+def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
+                              read_options, force, as_json) -> None:  # fmt: skip
+    """Every corner of a whole car, the roads written together (a four-poster's drive)."""
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.formats import format_of
+    from equiroad.workflows.reconstruction import check_units
+    from equiroad.workflows.vehicle_reconstruction import reconstruct_vehicle_recording
+
+    check_units(units)
+    format_of(output)
+    check_output_path(output, overwrite=force, inputs=(measured,))
+    result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
+                                           read_options)  # fmt: skip
+    result.save(output, overwrite=force)
+    summary = {"output": str(output)} | result.summary()
+    if as_json:
+        emit_json(summary)
+        return
+    for entry in summary["channels"]:
+        typer.echo(f"{entry['channel']}: re-simulated acceleration error "
+                   f"{entry['resimulated_error_pct']:.3g} % of measured RMS "
+                   f"{entry['rms_measured_m_s2']:.4g} m/s², excitation RMS "
+                   f"{entry['rms_excitation_m'] * 1e3:.4g} mm")  # fmt: skip
+    for entry in summary["body"]:
+        typer.echo(f"body {entry['accelerometer']}: re-simulated error "
+                   f"{entry['resimulated_error_pct']:.3g} % of measured RMS "
+                   f"{entry['rms_measured_m_s2']:.4g} m/s²")  # fmt: skip
 
 
 def _noise_flag(noise: str | None) -> Any:
