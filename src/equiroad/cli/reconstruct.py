@@ -447,7 +447,7 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
                                            read_options)  # fmt: skip
     result.save(output, overwrite=force)
-    summary = {"output": str(output)} | result.summary()
+    summary: dict[str, Any] = {"output": str(output)} | result.summary()
     if as_json:
         emit_json(summary)
         return

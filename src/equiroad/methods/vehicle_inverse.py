@@ -38,7 +38,7 @@ __all__ = ["vehicle_inverse", "vehicle_inverse_system"]
 _BLOCK = 2**16
 
 
-def vehicle_inverse_system(model: Any) -> tuple[np.ndarray, ...]:
+def vehicle_inverse_system(model: Any) -> tuple[Any, ...]:
     """The inverse as a linear system ``(A, B, C, D, x_rest)`` driven by the wheels'
     accelerations (one per corner, in :attr:`corner_names` order).
 
@@ -83,21 +83,21 @@ def vehicle_inverse_system(model: Any) -> tuple[np.ndarray, ...]:
     f_x[:, iv:ip] = damping[nb:, nb:] - np.diag(c_t)
     f_a = mass[nb:, nb:]
     del bk, bc
-    for j, i in enumerate(damped):  # u' = (F - k_t u) / c_t
-        a[iu + j] = f_x[i] / c_t[i]
-        a[iu + j, iu + j] -= k_t[i] / c_t[i]
-        b[iu + j] = f_a[i] / c_t[i]
+    for j, tyre in enumerate(damped.tolist()):  # u' = (F - k_t u) / c_t
+        a[iu + j] = f_x[tyre] / c_t[tyre]
+        a[iu + j, iu + j] -= k_t[tyre] / c_t[tyre]
+        b[iu + j] = f_a[tyre] / c_t[tyre]
     c_out = np.zeros((3 * nc, size))
     d_out = np.zeros((3 * nc, nc))
     for i in range(nc):
         c_out[i, iz + i] = 1.0
         c_out[2 * nc + i, iz + i] = 1.0
         if i in damped:
-            j = int(np.flatnonzero(damped == i)[0])
-            c_out[i, iu + j] = 1.0  # h = z + u
-            c_out[nc + i] = a[iu + j]  # h' = z' + u'
+            where = int(np.flatnonzero(damped == i)[0])
+            c_out[i, iu + where] = 1.0  # h = z + u
+            c_out[nc + i] = a[iu + where]  # h' = z' + u'
             c_out[nc + i, iv + i] += 1.0
-            d_out[nc + i] = b[iu + j]
+            d_out[nc + i] = b[iu + where]
         else:  # h = z + F / k_t, algebraic
             c_out[i] += f_x[i] / k_t[i]
             d_out[i] = f_a[i] / k_t[i]
