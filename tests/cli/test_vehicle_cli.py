@@ -125,7 +125,7 @@ def test_a_missing_corner_is_one_line_naming_the_file_and_channel(capsys, tmp_pa
 
 @pytest.mark.parametrize(
     ("text", "message"),
-    [(FULL_CAR + "\n[quarter_car]\nsprung_mass = 1.0\n", "give one vehicle"),
+    [(FULL_CAR + "\n[quarter_car]\nsprung_mass = 1.0\n", "give one of them"),
      (FULL_CAR.replace("roll_inertia = 550.0\n", ""), "[full_car]: missing key 'roll_inertia'"),
      (FULL_CAR + "\n[nonlinear]\ntyre_lift_off = true\n", "a full_car is linear"),
      (HALF_CAR.replace("x = 0.8", "x = 0.8\ny = 0.3"), "unknown key 'y'")],

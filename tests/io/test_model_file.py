@@ -30,7 +30,7 @@ def test_load_paper_model(tmp_path):
         (GOOD.replace("= 2500", "= -1"), "key 'suspension_damping' must not be negative"),
         (
             GOOD.replace("[quarter_car]", "[car]"),
-            r"missing \[quarter_car\] \(or \[golden_car\]\) table",
+            r"missing \[quarter_car\] \(or \[golden_car\], \[half_car\], \[full_car\]\) table",
         ),
         ("[quarter_car\n", "invalid TOML"),
     ],

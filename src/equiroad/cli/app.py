@@ -54,7 +54,7 @@ COMMANDS: dict[str, CommandEntry] = {
     ),
     "simulate": CommandEntry(
         "equiroad.cli.simulate",
-        "Simulate the quarter car: excitation in, wheel/body responses out.",
+        "Simulate the vehicle: excitation in, wheel/body responses out.",
     ),
     "reconstruct": CommandEntry(
         "equiroad.cli.reconstruct",

@@ -98,7 +98,7 @@ def _document(p: Path) -> dict:
     _check_numbers(p, doc)
     tables = [k for k in VEHICLE_TABLES if k in doc]
     if len(tables) > 1:
-        raise ConfigError(f"{p}: both [{tables[0]}] and [{tables[1]}]; give one vehicle")
+        raise ConfigError(f"{p}: both [{tables[0]}] and [{tables[1]}]; give one of them")
     if not tables or not isinstance(doc[tables[0]], dict):
         raise ConfigError(f"{p}: missing [quarter_car] (or [golden_car], [half_car], "
                           f"[full_car]) table")  # fmt: skip
