@@ -1,6 +1,7 @@
 """Benchmark: the whole car's causal inverse on an hour at 1 kHz (target: under 5 s),
-beside the quarter car's causal inverse on the same four wheels one after another,
-timed in the same run (the ratio is the figure on a shared machine).
+beside the quarter car's causal inverse on the same four wheels one after another (each
+with its own re-simulation, which the whole car's inverse does not make), timed in the
+same run (the ratio is the figure on a shared machine).
 
     python benchmarks/bench_vehicle.py [--json] [--minutes 60]
 """
