@@ -195,3 +195,50 @@ def test_what_a_whole_car_does_not_take_yet_is_one_line(capsys, tmp_path, flag):
     assert code == 2
     assert flag[0] in err and "Traceback" not in err
     assert not (tmp_path / "d.drv").exists()
+
+
+def test_a_full_car_by_virtual_rpc_with_a_loop_per_wheel(capsys, tmp_path):
+    """--kd chooses Virtual RPC, as for a quarter car. On a mid-drive record of the
+    coupled car each road is within 3 % in 0.5-25 Hz (measured 1.5-2.2 %; the inverse
+    0.11-0.22 %), where the front-left wheel's own quarter car, run alone on its channel
+    with the same loop, reads 8.2 %: the coupling is what the quarter car misses."""
+    from equiroad.analysis.metrics import band_rms
+    from equiroad.models.quarter_car import QuarterCar
+    from equiroad.workflows.reconstruction import reconstruct_recording
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    car = load_vehicle(model_file)
+    record = tmp_path / "drive.rsp"
+    truth = _mid_drive_record(record, car, seconds=30.0)
+    out = tmp_path / "four_poster.csv"
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(out),
+                            "--model", str(model_file), "--kd", "0.1", "--json")  # fmt: skip
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["method"] == "vrpc"
+    assert all(entry["rms_accel_error_m_s2"] >= 0 for entry in summary["channels"])
+    table = read_csv(out)
+
+    def in_band(estimate, road):
+        band = (0.5, 25.0)
+        return band_rms(estimate - road, 1000.0, band, settle_s=2.0) / band_rms(
+            road, 1000.0, band, settle_s=2.0)  # fmt: skip
+
+    errors = {c: in_band(table.column(f"excitation_{c}"), road) for c, road in truth.items()}
+    assert max(errors.values()) < 0.03, errors
+    length, a = car.wheelbase, car.cg_to_front_axle
+    quarter = QuarterCar(sprung_mass=car.sprung_mass * (length - a) / length / 2,
+                         **vars(car.corners["FL"]))  # fmt: skip
+    alone = reconstruct_recording(record, columns=["accel_unsprung_FL"], method="vrpc",
+                                  models={"default": quarter}, kd=0.1)  # fmt: skip
+    assert in_band(alone.channels[0].reconstruction.excitation, truth["FL"]) > 2 * errors["FL"]
+
+
+def test_a_loop_gain_with_the_inverse_is_one_line(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    roads = _roads(tmp_path / "roads.csv", ("FL", "FR", "RL", "RR"))
+    code, _, err = run(capsys, "reconstruct", str(roads), "-o", str(tmp_path / "d.drv"),
+                       "--model", str(model_file), "--method", "inverse", "--kp", "10")  # fmt: skip
+    assert code == 2 and "--kp: Virtual RPC's" in err

@@ -281,9 +281,9 @@ def reconstruct(
     car = _whole_car(model)
     if car is not None:  # a [half_car] or [full_car]: every corner together
         given = {"--column": column, "--validate": validate, "--target": target,
-                 "--resample": resample, "--kp": kp, "--ki": ki, "--kd": kd, "--gains": gains,
-                 "--loop": loop, "--highpass": highpass, "--paper": paper or None,
-                 "--lowpass": lowpass, "--taper": taper, "--noise": noise, "--dt": dt,
+                 "--resample": resample, "--gains": gains,
+                 "--highpass": highpass, "--paper": paper or None,
+                 "--lowpass": lowpass, "--taper": taper, "--noise": noise,
                  "--form": form, "--report": report, "--speed": speed,
                  "--speed-channel": speed_channel, "--speed-file": speed_file,
                  "--profile-out": profile_out, "--wheelbase": wheelbase,
@@ -292,12 +292,18 @@ def reconstruct(
         if unused:
             raise InputError(f"{unused[0]}: not for a whole car yet (its corners are "
                              f"reconstructed together by the causal inverse)")  # fmt: skip
-        if method not in (None, "inverse"):
-            raise InputError(f"--method {method}: a whole car is reconstructed by the causal "
-                             f"inverse so far")  # fmt: skip
+        loop_flags = {"kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
+        loop_given = {k: v for k, v in loop_flags.items() if v is not None}
+        if method is None:  # Virtual RPC's own settings choose it, as for a quarter car
+            method = "vrpc" if loop_given else "inverse"
+        if method not in ("inverse", "vrpc"):
+            raise InputError(f"--method {method}: a whole car is reconstructed by inverse or "
+                             f"vrpc so far")  # fmt: skip
+        if method == "inverse" and loop_given:
+            raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
         reading = csv_options(delimiter, decimal, time_column)
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
-                                  reading, force, as_json)  # fmt: skip
+                                  reading, force, as_json, method, loop_given)  # fmt: skip
         return
     models = load_models_or_default(model)
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
@@ -434,7 +440,7 @@ def _whole_car(model: Path | None) -> Any:
 
 
 def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
-                              read_options, force, as_json) -> None:  # fmt: skip
+                              read_options, force, as_json, method, options) -> None:  # fmt: skip
     """Every corner of a whole car, the roads written together (a four-poster's drive)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
@@ -445,7 +451,7 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
-                                           read_options)  # fmt: skip
+                                           read_options, method, **options)  # fmt: skip
     result.save(output, overwrite=force)
     summary: dict[str, Any] = {"output": str(output)} | result.summary()
     if as_json:

@@ -71,6 +71,11 @@ class VehicleReconstruction:
         the recording holds.
     conditioning : Conditioning
     wall_s : float
+    method : str
+        ``inverse`` or ``vrpc``.
+    in_loop : dict
+        Virtual RPC's in-loop wheel accelerations (m/s^2) by corner; empty for the
+        inverse.
     """
 
     source: Path
@@ -82,6 +87,8 @@ class VehicleReconstruction:
     body_measured: dict[str, np.ndarray] = field(default_factory=dict)
     conditioning: Conditioning = field(default_factory=Conditioning)
     wall_s: float = 0.0
+    method: str = "inverse"
+    in_loop: dict[str, np.ndarray] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
@@ -103,8 +110,9 @@ class VehicleReconstruction:
         dict
             ``method``, ``model``, ``samples``, ``fs_hz``, ``wall_s``; ``channels``: per
             corner its measured RMS, the re-simulated wheel acceleration's error (RMS,
-            m/s^2 and % of the measured, judged after 2 s of a mid-drive record) and the
-            road's RMS and peak to peak (m); ``body``: per measured accelerometer the
+            m/s^2 and % of the measured, judged after 2 s of a mid-drive record), the
+            road's RMS and peak to peak (m), and for vrpc the in-loop error
+            (``rms_accel_error_m_s2``); ``body``: per measured accelerometer the
             same figures of the re-simulated body acceleration.
         """
         start = self._judged_from()
@@ -120,11 +128,14 @@ class VehicleReconstruction:
             entry: dict[str, Any] = {"channel": corner}
             entry |= figures(self.measured[corner], self.resimulated[f"accel_unsprung_{corner}"])
             entry |= {"rms_excitation_m": float(np.std(h)), "excitation_ptp_m": float(np.ptp(h))}
+            if corner in self.in_loop:
+                error = self.measured[corner] - self.in_loop[corner]
+                entry["rms_accel_error_m_s2"] = float(np.sqrt(np.mean(error**2)))
             channels.append(entry)
         body = [{"accelerometer": name} | figures(values, self.resimulated[name])
                 for name, values in self.body_measured.items()]  # fmt: skip
         return {
-            "method": "inverse",
+            "method": self.method,
             "model": type(self.model).__name__,
             "samples": int(self.time.size),
             "fs_hz": self.fs,
@@ -174,6 +185,8 @@ def reconstruct_vehicle_recording(
     units: str | None = None,
     conditioning: Conditioning | None = None,
     read_options: dict[str, Any] | None = None,
+    method: str = "inverse",
+    **options: Any,
 ) -> VehicleReconstruction:
     """Every corner's road of a half or full car from one recording (module notes).
 
@@ -192,6 +205,11 @@ def reconstruct_vehicle_recording(
         As for :func:`equiroad.reconstruct`; mid-drive by default.
     read_options : dict, optional
         The reader's options (CSV's).
+    method : {"inverse", "vrpc"}
+        The whole car's causal inverse (:mod:`equiroad.methods.vehicle_inverse`), or
+        Virtual RPC with a loop per wheel (:mod:`equiroad.methods.vehicle_vrpc`).
+    **options
+        Virtual RPC's ``kp``, ``ki``, ``kd``, ``dt``, ``loop``.
 
     Returns
     -------
@@ -216,7 +234,20 @@ def reconstruct_vehicle_recording(
         accel = acceleration_to_si(channel.values, units if units is not None else channel.unit,
                                    f"{path}: channel {channel.name!r}")  # fmt: skip
         measured[corner], _ = conditioning.condition_measurement(accel)
-    raw = vehicle_inverse(measured, fs, model)
+    if method == "inverse":
+        if options:
+            raise InputError(f"the inverse takes no {next(iter(options))}", next(iter(options)))
+        raw = vehicle_inverse(measured, fs, model)
+    elif method == "vrpc":
+        from equiroad.methods.vehicle_vrpc import vehicle_vrpc
+
+        unknown = [k for k in options if k not in ("kp", "ki", "kd", "dt", "loop")]
+        if unknown:
+            raise InputError(f"vrpc takes no {unknown[0]}", unknown[0])
+        raw = vehicle_vrpc(measured, fs, model, **options)
+    else:
+        raise InputError(f"a whole car is reconstructed by inverse or vrpc, not {method!r}",
+                         "method")  # fmt: skip
     if conditioning.is_identity:
         roads = {c: raw[f"excitation_{c}"] for c in model.corner_names}
     else:
@@ -244,5 +275,8 @@ def reconstruct_vehicle_recording(
                                         f"{path}: channel {channel.name!r}")  # fmt: skip
             if values.size == first.values.size:
                 body[accelerometer.name] = values - np.mean(values)
+    in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
+               if f"accel_simulated_{c}" in raw}  # fmt: skip
     return VehicleReconstruction(Path(path), model, first.time, roads, measured, resimulated,
-                                 body, conditioning, _time.perf_counter() - start)  # fmt: skip
+                                 body, conditioning, _time.perf_counter() - start, method,
+                                 in_loop)  # fmt: skip

@@ -1,0 +1,302 @@
+"""Virtual RPC on the whole car: the paper's loop with one PID controller per wheel, all
+wheels on the one coupled model (:mod:`equiroad.models.vehicle`).
+
+Each wheel's loop is the quarter car's (:func:`equiroad.methods.vrpc.virtual_rpc`): its
+first guess z_TE is its measured acceleration integrated twice, its error the first
+guess less the model's wheel, its excitation h = z_TE + kp e + ki int(e) + kd e', its
+rate likewise (explicit: the derivative term one internal step late, as the paper's;
+implicit: the algebraic loop solved). The model is the whole car, stepped by zero-order
+hold at the internal step, so each wheel's excitation moves the others through the body.
+
+The coupled loop is linear in its state (the car's, and each wheel's integral, error and
+acceleration error) and in each sample's input (per wheel the measurement, its slope to
+the next sample, the first guess and its rate), so a sample's internal steps are one
+affine map, read off by running the loop on a basis (:func:`coupled_sample_map`), as
+the quarter car's lanes do. :func:`vehicle_vrpc_steps` takes every internal step: the
+reference the map is tested against.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from equiroad.analysis.checks import check_signal
+from equiroad.analysis.integration import double_integrate
+from equiroad.errors import InputError, ReconstructionDiverged
+from equiroad.methods.vrpc_common import (
+    DIVERGENCE_FACTOR,
+    check_gains,
+    check_loop,
+    internal_steps_per_sample,
+)
+
+__all__ = [
+    "coupled_sample_map",
+    "loop_radius",
+    "spectral_radius",
+    "vehicle_vrpc",
+    "vehicle_vrpc_steps",
+]
+
+
+class _Loop:
+    """The coupled loop's pieces: the car's ZOH step and output rows, the gains."""
+
+    def __init__(self, model, gains, fs: float, dt: float, loop: str) -> None:
+        from equiroad.models.discretize import zoh
+
+        self.model = model
+        self.gains = check_gains(*gains)
+        self.implicit = check_loop(loop) == "implicit"
+        self.n_sub = internal_steps_per_sample(fs, dt)
+        self.sample_dt = 1.0 / fs
+        self.dt = self.sample_dt / self.n_sub
+        a, b, c, d = model.state_space()
+        self.phi, self.gam = zoh(a, b, self.dt)
+        self.nc = len(model.corner_names)
+        n = a.shape[0] // 2
+        self.wheel_pos = np.arange(n - self.nc, n)  # the wheels' z in the state
+        self.wheel_vel = self.wheel_pos + n
+        # the wheels' accelerations: their rows of C, D (D: their own h and h' only)
+        self.c_acc, self.d_acc = c[: self.nc], d[: self.nc]
+        self.size = a.shape[0]
+
+    def substep(self, x, loop_state, inputs, tau):
+        """One internal step from ``x`` (car, n x B), ``loop_state`` (3 nc x B: each
+        wheel's integral, error, acceleration error) and the sample's ``inputs``
+        (4 nc x B: a, a', z, z' per wheel), at ``tau`` s into the sample; every column
+        a separate loop (B of them). Returns (x, loop_state, h, a_sim)."""
+        nc = self.nc
+        kp, ki, kd = self.gains
+        a0, slope, z0, v0 = (inputs[k * nc : (k + 1) * nc] for k in range(4))
+        a_meas = a0 + slope * tau
+        zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
+        vp = v0 + tau * (a0 + 0.5 * tau * slope)
+        e_int, e_prev, e_dd = (loop_state[k * nc : (k + 1) * nc] for k in range(3))
+        e = zp - x[self.wheel_pos]
+        ed = vp - x[self.wheel_vel]
+        eig = e_int + 0.5 * self.dt * (e_prev + e)
+        h = zp + kp * e + ki * eig + kd * ed
+        d_h = np.diag(self.d_acc[:, :nc])[:, None]
+        d_hd = np.diag(self.d_acc[:, nc:])[:, None]
+        a_rest = self.c_acc @ x + d_h * h
+        if self.implicit:
+            hd = (vp + kp * ed + ki * e + kd * (a_meas - a_rest)) / (1.0 + kd * d_hd)
+        else:
+            hd = vp + kp * ed + ki * e + kd * e_dd
+        a_sim = a_rest + d_hd * hd
+        x_next = self.phi @ x + self.gam @ np.concatenate([h, hd])
+        state_next = np.concatenate([eig, e, a_meas - a_sim])
+        return x_next, state_next, h, a_sim
+
+
+def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit"):
+    """The coupled loop over one sample as ``(M, N, C, D)``: the state
+    ``[car; per wheel integral, error, acceleration error]`` steps as ``M s + N u`` and
+    the sample's outputs (every wheel's h, then its simulated acceleration) are
+    ``C s + D u``, with u per wheel (a, a', z, z').
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    gains : (kp, ki, kd)
+        Every wheel's PID gains.
+    fs : float
+        Sample rate (Hz).
+    dt : float
+        Largest internal step (s).
+    loop : {"explicit", "implicit"}
+        The loop variant.
+    """
+    run = _Loop(model, gains, fs, dt, loop)
+    n, nc = run.size, run.nc
+    size, inputs = n + 3 * nc, 4 * nc
+    basis = np.eye(size + inputs)
+    x, state, u = basis[:n], basis[n:size], basis[size:]
+    outputs = None
+    for j in range(run.n_sub):
+        x, state, h, a_sim = run.substep(x, state, u, j * run.dt)
+        if j == 0:
+            outputs = np.concatenate([h, a_sim])
+    assert outputs is not None
+    stepped = np.concatenate([x, state])
+    return stepped[:, :size], stepped[:, size:], outputs[:, :size], outputs[:, size:]
+
+
+def loop_radius(model, gains, fs: float, dt: float = 1e-5, loop: str = "explicit") -> float:
+    """The largest eigenvalue modulus of the loop's map over a sample, less the unit
+    eigenvalues of states that feed nothing back (an unused integral): below 1 the loop
+    settles, by that factor per sample; at or above 1 it diverges. Works for a quarter
+    car's map too, given its matrix.
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    gains : (kp, ki, kd)
+        Every wheel's gains.
+    fs : float
+        Sample rate (Hz).
+    dt : float
+        Largest internal step (s).
+    loop : {"explicit", "implicit"}
+        The loop variant.
+    """
+    m = coupled_sample_map(model, gains, fs, dt, loop)[0]
+    return spectral_radius(m)
+
+
+def spectral_radius(m: np.ndarray) -> float:
+    """The largest eigenvalue modulus of a loop's map ``m``, less its unit eigenvalues.
+
+    Parameters
+    ----------
+    m : ndarray
+        The map over one sample (state to state).
+    """
+    eig = np.linalg.eigvals(m)
+    moving = eig[np.abs(eig - 1.0) > 1e-7]
+    return float(np.max(np.abs(moving))) if moving.size else 0.0
+
+
+def _inputs(accels: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample (a, a', z, z') of every wheel, (N, 4 nc), and the first guesses z."""
+    nc = accels.shape[1]
+    slope = np.zeros_like(accels)
+    slope[:-1] = (accels[1:] - accels[:-1]) * fs
+    z = np.empty_like(accels)
+    v = np.empty_like(accels)
+    for i in range(nc):
+        z[:, i], v[:, i] = double_integrate(accels[:, i], fs)
+    return np.concatenate([accels, slope, z, v], axis=1), z
+
+
+def _columns(accels: Mapping[str, Any], fs: float, model) -> np.ndarray:
+    corners = model.corner_names
+    missing = [c for c in corners if c not in accels]
+    if missing:
+        raise InputError(f"no acceleration for {missing[0]!r}; the corners are "
+                         f"{', '.join(corners)}", "accels")  # fmt: skip
+    columns = [check_signal(accels[c], fs, f"wheel acceleration {c}") for c in corners]
+    if len({x.size for x in columns}) > 1:
+        raise InputError("the wheels' accelerations differ in length", "accels")
+    return np.column_stack(columns)
+
+
+def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: np.ndarray,
+            gains, fs: float, step: float) -> dict[str, np.ndarray]:  # fmt: skip
+    peak = np.max(np.abs(accels), axis=0)
+    limit = DIVERGENCE_FACTOR * np.maximum(peak, 1.0)
+    error = np.abs(accels - simulated)
+    bad = ~(error <= limit)
+    if bad.any():
+        k = int(np.argwhere(bad)[0][0])
+        kp, ki, kd = gains
+        ratios = [c.unsprung_mass / c.tyre_damping for c in model.corners.values()
+                  if c.tyre_damping > 0]  # fmt: skip
+        bound = min(ratios) if ratios else float("inf")
+        hint = (f"the derivative term reaches each tyre damper one step late, which bounds "
+                f"kd below about the smallest m/c_t = {bound:.3g} of this car (the coupled "
+                f"loop's bound is its corners' own; loop='implicit' removes it)")  # fmt: skip
+        raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=hint)
+    out = {}
+    for i, corner in enumerate(model.corner_names):
+        out[f"excitation_{corner}"] = np.ascontiguousarray(h[:, i])
+        out[f"accel_simulated_{corner}"] = np.ascontiguousarray(simulated[:, i])
+        out[f"preliminary_{corner}"] = np.ascontiguousarray(z[:, i])
+    return out
+
+
+def vehicle_vrpc(
+    accels: Mapping[str, Any],
+    fs: float,
+    model: Any,
+    kp: float = 25.0,
+    ki: float = 0.0,
+    kd: float = 0.194,
+    dt: float = 1e-5,
+    loop: str = "explicit",
+) -> dict[str, np.ndarray]:
+    """Virtual RPC with one PID loop per wheel on the whole car (module notes), from rest.
+
+    Parameters
+    ----------
+    accels : mapping
+        Corner -> its wheel's measured acceleration (m/s^2), all of one length.
+    fs : float
+        Sample rate (Hz).
+    model : HalfCar or FullCar
+        The car.
+    kp, ki, kd : float
+        Every wheel's gains (the paper's by default).
+    dt : float
+        Largest internal step (s).
+    loop : {"explicit", "implicit"}
+        The loop variant.
+
+    Returns
+    -------
+    dict
+        Per corner ``excitation_<corner>`` (m), ``accel_simulated_<corner>`` (m/s^2, in
+        the loop) and ``preliminary_<corner>`` (the first guess, m).
+
+    Raises
+    ------
+    ReconstructionDiverged
+        When a wheel's acceleration error exceeds 1000 times its measured peak.
+    """
+    from equiroad.models.kernels import propagate_foh_outputs
+
+    data = _columns(accels, fs, model)
+    m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
+    u, z = _inputs(data, fs)
+    n, nc = data.shape
+    out = np.empty((n, 2 * nc))
+    state = np.zeros(m.shape[0])
+    zero = np.zeros_like(n_map)
+    block = 2**16
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        propagate_foh_outputs(m, n_map, zero, c, d, u[start : min(n, stop + 1)], state,
+                              out[start:stop])  # fmt: skip
+    step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
+    return _result(model, out[:, :nc], out[:, nc:], z, data, check_gains(kp, ki, kd), fs, step)
+
+
+def vehicle_vrpc_steps(
+    accels: Mapping[str, Any],
+    fs: float,
+    model: Any,
+    kp: float = 25.0,
+    ki: float = 0.0,
+    kd: float = 0.194,
+    dt: float = 1e-5,
+    loop: str = "explicit",
+) -> dict[str, np.ndarray]:
+    """:func:`vehicle_vrpc` taking every internal step (the reference; slow: for tests).
+
+    Parameters
+    ----------
+    accels, fs, model, kp, ki, kd, dt, loop
+        As for :func:`vehicle_vrpc`.
+    """
+    data = _columns(accels, fs, model)
+    run = _Loop(model, (kp, ki, kd), fs, dt, loop)
+    u, z = _inputs(data, fs)
+    n, nc = data.shape
+    x = np.zeros((run.size, 1))
+    state = np.zeros((3 * nc, 1))
+    h_out, a_out = np.empty((n, nc)), np.empty((n, nc))
+    for k in range(n):
+        inputs = u[k][:, None]
+        for j in range(run.n_sub):
+            x, state, h, a_sim = run.substep(x, state, inputs, j * run.dt)
+            if j == 0:
+                h_out[k], a_out[k] = h[:, 0], a_sim[:, 0]
+                if k == n - 1:
+                    break
+    return _result(model, h_out, a_out, z, data, run.gains, fs, run.dt)
