@@ -249,7 +249,7 @@ def vehicle_vrpc(
     ReconstructionDiverged
         When a wheel's acceleration error exceeds 1000 times its measured peak.
     """
-    from equiroad.models.kernels import propagate_foh_outputs
+    from equiroad.models.kernels import propagate_map_outputs
 
     data = _columns(accels, fs, model)
     m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
@@ -257,12 +257,10 @@ def vehicle_vrpc(
     n, nc = data.shape
     out = np.empty((n, 2 * nc))
     state = np.zeros(m.shape[0])
-    zero = np.zeros_like(n_map)
     block = 2**16
     for start in range(0, n, block):
         stop = min(n, start + block)
-        propagate_foh_outputs(m, n_map, zero, c, d, u[start : min(n, stop + 1)], state,
-                              out[start:stop])  # fmt: skip
+        propagate_map_outputs(m, n_map, c, d, u[start:stop], state, out[start:stop])
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
     return _result(model, out[:, :nc], out[:, nc:], z, data, check_gains(kp, ki, kd), fs, step)
 

@@ -17,6 +17,7 @@ __all__ = [
     "propagate_foh",
     "propagate_foh5",
     "propagate_foh_outputs",
+    "propagate_map_outputs",
     "vrpc_batch",
     "vrpc_chunk",
     "vrpc_lanes",
@@ -571,4 +572,37 @@ def propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_state, out_y):  # pragma: 
         for r in range(n):
             x[r] = nxt[r]
     for r in range(n):
+        x_state[r] = x[r]
+
+
+@njit(cache=True, nogil=True)
+def propagate_map_outputs(m, n, c, d, u, x_state, out_y):  # pragma: no cover - compiled
+    """x[k+1] = M x[k] + N u[k] and y[k] = C x[k] + D u[k] over a block of samples: a
+    loop's map over one sample (:func:`propagate_foh_outputs` without the next sample's
+    input). Shapes as there; ``u`` has the block's rows.
+    """
+    rows = out_y.shape[0]
+    size = x_state.shape[0]
+    n_in = u.shape[1]
+    n_out = out_y.shape[1]
+    x = x_state.copy()
+    nxt = np.empty(size)
+    for k in range(rows):
+        for r in range(n_out):
+            acc = 0.0
+            for i in range(size):
+                acc += c[r, i] * x[i]
+            for j in range(n_in):
+                acc += d[r, j] * u[k, j]
+            out_y[k, r] = acc
+        for r in range(size):
+            acc = 0.0
+            for i in range(size):
+                acc += m[r, i] * x[i]
+            for j in range(n_in):
+                acc += n[r, j] * u[k, j]
+            nxt[r] = acc
+        for r in range(size):
+            x[r] = nxt[r]
+    for r in range(size):
         x_state[r] = x[r]
