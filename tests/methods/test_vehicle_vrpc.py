@@ -14,7 +14,6 @@ from equiroad.methods.vehicle_vrpc import (
     loop_radius,
     spectral_radius,
     vehicle_vrpc,
-    vehicle_vrpc_steps,
 )
 from equiroad.methods.vrpc import virtual_rpc
 from equiroad.methods.vrpc_lanes import _lane_params, sample_maps
@@ -39,7 +38,7 @@ def test_the_sample_map_is_every_internal_step(make, loop):
     car = make()
     accels = _accels(car.corner_names)
     mapped = vehicle_vrpc(accels, FS, car, kd=0.1, dt=1e-4, loop=loop)
-    stepped = vehicle_vrpc_steps(accels, FS, car, kd=0.1, dt=1e-4, loop=loop)
+    stepped = vehicle_vrpc(accels, FS, car, kd=0.1, dt=1e-4, loop=loop, kernel="steps")
     for key, values in stepped.items():
         assert_allclose(mapped[key], values, rtol=0, atol=1e-8 * np.max(np.abs(values)),
                         err_msg=key)  # fmt: skip

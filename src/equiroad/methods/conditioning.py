@@ -147,9 +147,9 @@ def remove_trend(x: np.ndarray, fs: float, degree: int) -> np.ndarray:
     # records of any length), summed in one pass with no temporary arrays: an hour at
     # 1 kHz took 2.5 s through a Vandermonde matrix
     gram = np.zeros((degree + 1, degree + 1))
-    rhs = np.zeros(degree + 1)
-    _legendre_moments(x, degree, gram, rhs)
-    coefficients = np.linalg.solve(gram, rhs)
+    rhs = np.zeros((1, degree + 1))
+    _legendre_moments(x[:, None], degree, gram, rhs, 0, x.size)
+    coefficients = np.linalg.solve(gram, rhs[0])
     out = np.empty_like(x)
     _subtract_legendre(x, coefficients, out)
     return out
@@ -168,29 +168,12 @@ def _legendre(t, out):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def _legendre_moments(x, degree, gram, rhs, start=0, total=-1):  # pragma: no cover - compiled
-    """Sums of W P_i P_j and W P_i x over the record, W the Hann weight on t in [-1, 1]
-    (zero at both ends: the partial cycles there weigh nothing), added to ``gram`` and
-    ``rhs``. ``x`` may be a block: its first sample the record's ``start``, of ``total``
-    samples in all (-1: the block is the record)."""
-    n = x.shape[0] if total < 0 else total
-    p = np.empty(4)
-    for i in range(x.shape[0]):
-        k = start + i
-        t = -1.0 + 2.0 * k / (n - 1) if n > 1 else 0.0
-        w = 0.5 + 0.5 * np.cos(np.pi * t)
-        _legendre(t, p)
-        for a in range(degree + 1):
-            wp = w * p[a]
-            rhs[a] += wp * x[i]
-            for b in range(degree + 1):
-                gram[a, b] += wp * p[b]
-
-
-@njit(cache=True, nogil=True)
-def _legendre_moments_lanes(x, degree, gram, rhs, start, total):  # pragma: no cover - compiled
-    """:func:`_legendre_moments` of the L columns of a block ``x`` (M, L) at once: the
-    weight and the polynomials once per sample for every column; ``rhs`` (L, degree + 1)."""
+def _legendre_moments(x, degree, gram, rhs, start, total):  # pragma: no cover - compiled
+    """Sums of W P_i P_j (into ``gram``) and W P_i x (into ``rhs``, (L, degree + 1)) over
+    the L columns of ``x`` (M, L), W the Hann weight on t in [-1, 1] (zero at both ends:
+    the partial cycles there weigh nothing). ``x`` may be a block: its first sample the
+    record's ``start``, of ``total`` samples in all; the weight and the polynomials are
+    computed once per sample for every column."""
     n = total
     p = np.empty(4)
     for i in range(x.shape[0]):
@@ -208,8 +191,8 @@ def _legendre_moments_lanes(x, degree, gram, rhs, start, total):  # pragma: no c
 
 @njit(cache=True, nogil=True)
 def _subtract_legendre(x, coefficients, out, start=0, total=-1):  # pragma: no cover - compiled
-    """``x`` less the Legendre series of ``coefficients``; a block as for
-    :func:`_legendre_moments`."""
+    """``x`` less the Legendre series of ``coefficients``; a block (from ``start`` of
+    ``total``) as for :func:`_legendre_moments`."""
     n = x.shape[0] if total < 0 else total
     m = coefficients.shape[0]
     p = np.empty(4)

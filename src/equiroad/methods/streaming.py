@@ -31,7 +31,7 @@ from __future__ import annotations
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import _legendre_moments_lanes, _subtract_legendre
+from equiroad.methods.conditioning import _legendre_moments, _subtract_legendre
 from equiroad.methods.regularisation import highpass_weight, padded_length
 
 __all__ = [
@@ -86,7 +86,7 @@ class TrendFit:
         """
         block = np.asarray(x, dtype=float)
         block = np.ascontiguousarray(block[:, None] if block.ndim == 1 else block)
-        _legendre_moments_lanes(block, self.degree, self._gram, self._rhs, start, self.total)
+        _legendre_moments(block, self.degree, self._gram, self._rhs, start, self.total)
 
     def coefficients(self, less: float = 0.0, lane: int = 0) -> np.ndarray:
         """The trend's Legendre coefficients, of the record (or its column ``lane``) less

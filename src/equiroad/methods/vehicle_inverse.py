@@ -28,14 +28,9 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.checks import check_signal
-from equiroad.errors import InputError
 from equiroad.methods.inverse import interpolation_corrected
 
 __all__ = ["vehicle_inverse", "vehicle_inverse_system"]
-
-#: Samples per kernel call.
-_BLOCK = 2**16
 
 
 def vehicle_inverse_system(model: Any) -> tuple[Any, ...]:
@@ -131,28 +126,15 @@ def vehicle_inverse(accels: Mapping[str, Any], fs: float, model: Any) -> dict[st
         for an undamped tyre) and ``wheel_<corner>`` (the twice-integrated wheel, m).
     """
     from equiroad.models.discretize import foh
-    from equiroad.models.kernels import propagate_foh_outputs
+    from equiroad.models.vehicle_simulate import propagate_outputs
 
     corners = model.corner_names
-    missing = [c for c in corners if c not in accels]
-    unknown = [c for c in accels if c not in corners]
-    if missing or unknown:
-        which = (f"no acceleration for {missing[0]!r}" if missing
-                 else f"unknown corner {unknown[0]!r}")  # fmt: skip
-        raise InputError(f"{which}; the corners are {', '.join(corners)}", "accels")
-    columns = [check_signal(accels[c], fs, f"wheel acceleration {c}") for c in corners]
-    if len({x.size for x in columns}) > 1:
-        raise InputError("the wheels' accelerations differ in length", "accels")
+    accel = model.corner_columns(accels, fs, "acceleration", "accels")
     a, b, c, d, x_rest = vehicle_inverse_system(model)
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
-    u = np.column_stack([interpolation_corrected(x) for x in columns])
-    n, nc = u.shape
-    out = np.empty((n, 3 * nc))
-    state = x_rest(np.array([x[0] for x in columns]))
-    for start in range(0, n, _BLOCK):
-        stop = min(n, start + _BLOCK)
-        propagate_foh_outputs(phi, gam0, gam1, c, d, u[start : min(n, stop + 1)], state,
-                              out[start:stop])  # fmt: skip
+    u = np.column_stack([interpolation_corrected(x) for x in accel.T])
+    nc = u.shape[1]
+    out = propagate_outputs(phi, gam0, gam1, c, d, u, x_rest(accel[0]))
     result = {}
     for i, corner in enumerate(corners):
         result[f"excitation_{corner}"] = np.ascontiguousarray(out[:, i])

@@ -12,8 +12,8 @@ The coupled loop is linear in its state (the car's, and each wheel's integral, e
 acceleration error) and in each sample's input (per wheel the measurement, its slope to
 the next sample, the first guess and its rate), so a sample's internal steps are one
 affine map, read off by running the loop on a basis (:func:`coupled_sample_map`), as
-the quarter car's lanes do. :func:`vehicle_vrpc_steps` takes every internal step: the
-reference the map is tested against.
+the quarter car's lanes do. ``kernel="steps"`` takes every internal step: the reference
+the map is tested against.
 """
 
 from __future__ import annotations
@@ -23,7 +23,6 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.methods.vrpc_common import (
@@ -34,11 +33,11 @@ from equiroad.methods.vrpc_common import (
 )
 
 __all__ = [
+    "KERNELS",
     "coupled_sample_map",
     "loop_radius",
     "spectral_radius",
     "vehicle_vrpc",
-    "vehicle_vrpc_steps",
 ]
 
 
@@ -163,6 +162,10 @@ def spectral_radius(m: np.ndarray) -> float:
     return float(np.max(np.abs(moving))) if moving.size else 0.0
 
 
+#: No first-order-hold term: the loop's map over a sample needs only the sample's input.
+_NO_HOLD = np.zeros((0, 0))
+
+
 def _inputs(accels: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     """Per sample (a, a', z, z') of every wheel, (N, 4 nc), and the first guesses z."""
     nc = accels.shape[1]
@@ -173,18 +176,6 @@ def _inputs(accels: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
     for i in range(nc):
         z[:, i], v[:, i] = double_integrate(accels[:, i], fs)
     return np.concatenate([accels, slope, z, v], axis=1), z
-
-
-def _columns(accels: Mapping[str, Any], fs: float, model) -> np.ndarray:
-    corners = model.corner_names
-    missing = [c for c in corners if c not in accels]
-    if missing:
-        raise InputError(f"no acceleration for {missing[0]!r}; the corners are "
-                         f"{', '.join(corners)}", "accels")  # fmt: skip
-    columns = [check_signal(accels[c], fs, f"wheel acceleration {c}") for c in corners]
-    if len({x.size for x in columns}) > 1:
-        raise InputError("the wheels' accelerations differ in length", "accels")
-    return np.column_stack(columns)
 
 
 def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: np.ndarray,
@@ -211,6 +202,10 @@ def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: 
     return out
 
 
+#: How the loop steps: each sample as one map (default), or every internal step.
+KERNELS = ("mapped", "steps")
+
+
 def vehicle_vrpc(
     accels: Mapping[str, Any],
     fs: float,
@@ -220,6 +215,7 @@ def vehicle_vrpc(
     kd: float = 0.194,
     dt: float = 1e-5,
     loop: str = "explicit",
+    kernel: str = "mapped",
 ) -> dict[str, np.ndarray]:
     """Virtual RPC with one PID loop per wheel on the whole car (module notes), from rest.
 
@@ -237,6 +233,9 @@ def vehicle_vrpc(
         Largest internal step (s).
     loop : {"explicit", "implicit"}
         The loop variant.
+    kernel : {"mapped", "steps"}
+        ``"mapped"``: each sample's internal steps as one map (:func:`coupled_sample_map`);
+        ``"steps"``: every internal step, in Python (the reference; slow: for tests).
 
     Returns
     -------
@@ -249,43 +248,26 @@ def vehicle_vrpc(
     ReconstructionDiverged
         When a wheel's acceleration error exceeds 1000 times its measured peak.
     """
-    from equiroad.models.kernels import propagate_map_outputs
+    from equiroad.models.vehicle_simulate import propagate_outputs
 
-    data = _columns(accels, fs, model)
-    m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
+    if kernel not in KERNELS:
+        raise InputError(f"unknown kernel {kernel!r}; use one of: {', '.join(KERNELS)}", "kernel")
+    data = model.corner_columns(accels, fs, "acceleration", "accels")
     u, z = _inputs(data, fs)
-    n, nc = data.shape
-    out = np.empty((n, 2 * nc))
-    state = np.zeros(m.shape[0])
-    block = 2**16
-    for start in range(0, n, block):
-        stop = min(n, start + block)
-        propagate_map_outputs(m, n_map, c, d, u[start:stop], state, out[start:stop])
+    nc = data.shape[1]
+    if kernel == "steps":
+        run = _Loop(model, (kp, ki, kd), fs, dt, loop)
+        h, simulated = _stepped(run, u)
+        return _result(model, h, simulated, z, data, run.gains, fs, run.dt)
+    m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
+    out = propagate_outputs(m, n_map, _NO_HOLD, c, d, u, np.zeros(m.shape[0]))
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
     return _result(model, out[:, :nc], out[:, nc:], z, data, check_gains(kp, ki, kd), fs, step)
 
 
-def vehicle_vrpc_steps(
-    accels: Mapping[str, Any],
-    fs: float,
-    model: Any,
-    kp: float = 25.0,
-    ki: float = 0.0,
-    kd: float = 0.194,
-    dt: float = 1e-5,
-    loop: str = "explicit",
-) -> dict[str, np.ndarray]:
-    """:func:`vehicle_vrpc` taking every internal step (the reference; slow: for tests).
-
-    Parameters
-    ----------
-    accels, fs, model, kp, ki, kd, dt, loop
-        As for :func:`vehicle_vrpc`.
-    """
-    data = _columns(accels, fs, model)
-    run = _Loop(model, (kp, ki, kd), fs, dt, loop)
-    u, z = _inputs(data, fs)
-    n, nc = data.shape
+def _stepped(run: _Loop, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Every wheel's h and in-loop acceleration, taking every internal step."""
+    n, nc = u.shape[0], run.nc
     x = np.zeros((run.size, 1))
     state = np.zeros((3 * nc, 1))
     h_out, a_out = np.empty((n, nc)), np.empty((n, nc))
@@ -297,4 +279,4 @@ def vehicle_vrpc_steps(
                 h_out[k], a_out[k] = h[:, 0], a_sim[:, 0]
                 if k == n - 1:
                     break
-    return _result(model, h_out, a_out, z, data, run.gains, fs, run.dt)
+    return h_out, a_out

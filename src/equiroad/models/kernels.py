@@ -17,7 +17,6 @@ __all__ = [
     "propagate_foh",
     "propagate_foh5",
     "propagate_foh_outputs",
-    "propagate_map_outputs",
     "vrpc_batch",
     "vrpc_chunk",
     "vrpc_lanes",
@@ -544,12 +543,16 @@ def propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_state, out_y):  # pragma: 
 
     ``u`` has M + 1 rows (the block and the next sample) or M (the block ends the
     record); ``out_y`` (M, outputs); ``x_state`` (n,) is x at the block's first sample and
-    becomes x at the next block's. Only the outputs are stored (no state history).
+    becomes x at the next block's. Only the outputs are stored (no state history). An
+    empty ``gam1`` (shape (0, 0)) makes it a plain map over a sample, x[k+1] = phi x[k] +
+    gam0 u[k] (a loop's, :mod:`equiroad.methods.vehicle_vrpc`): ``u`` then has the
+    block's M rows and the state steps past each.
     """
     m = out_y.shape[0]
     n = x_state.shape[0]
     n_in = u.shape[1]
     n_out = out_y.shape[1]
+    hold = gam1.shape[0] > 0
     x = x_state.copy()
     nxt = np.empty(n)
     for k in range(m):
@@ -560,49 +563,20 @@ def propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_state, out_y):  # pragma: 
             for j in range(n_in):
                 acc += d[r, j] * u[k, j]
             out_y[k, r] = acc
-        if k + 1 >= u.shape[0]:
+        if hold and k + 1 >= u.shape[0]:
             break
         for r in range(n):
             acc = 0.0
             for i in range(n):
                 acc += phi[r, i] * x[i]
-            for j in range(n_in):
-                acc += gam0[r, j] * u[k, j] + gam1[r, j] * u[k + 1, j]
+            if hold:
+                for j in range(n_in):
+                    acc += gam0[r, j] * u[k, j] + gam1[r, j] * u[k + 1, j]
+            else:
+                for j in range(n_in):
+                    acc += gam0[r, j] * u[k, j]
             nxt[r] = acc
         for r in range(n):
             x[r] = nxt[r]
     for r in range(n):
-        x_state[r] = x[r]
-
-
-@njit(cache=True, nogil=True)
-def propagate_map_outputs(m, n, c, d, u, x_state, out_y):  # pragma: no cover - compiled
-    """x[k+1] = M x[k] + N u[k] and y[k] = C x[k] + D u[k] over a block of samples: a
-    loop's map over one sample (:func:`propagate_foh_outputs` without the next sample's
-    input). Shapes as there; ``u`` has the block's rows.
-    """
-    rows = out_y.shape[0]
-    size = x_state.shape[0]
-    n_in = u.shape[1]
-    n_out = out_y.shape[1]
-    x = x_state.copy()
-    nxt = np.empty(size)
-    for k in range(rows):
-        for r in range(n_out):
-            acc = 0.0
-            for i in range(size):
-                acc += c[r, i] * x[i]
-            for j in range(n_in):
-                acc += d[r, j] * u[k, j]
-            out_y[k, r] = acc
-        for r in range(size):
-            acc = 0.0
-            for i in range(size):
-                acc += m[r, i] * x[i]
-            for j in range(n_in):
-                acc += n[r, j] * u[k, j]
-            nxt[r] = acc
-        for r in range(size):
-            x[r] = nxt[r]
-    for r in range(size):
         x_state[r] = x[r]

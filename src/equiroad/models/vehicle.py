@@ -35,6 +35,7 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
+from typing import Any
 
 import numpy as np
 
@@ -146,6 +147,8 @@ class _RigidBodyCar(ABC):
     corners: dict[str, Corner]
     accelerometers: tuple[Accelerometer, ...]
     sprung_mass: float
+    wheelbase: float
+    cg_to_front_axle: float
 
     # provided by each model
     @abstractmethod
@@ -164,6 +167,62 @@ class _RigidBodyCar(ABC):
     def corner_names(self) -> tuple[str, ...]:
         """The corners, in the order of every per-corner array."""
         return tuple(self.corners)
+
+    def _check(self, kind: str, positive: Sequence[str], nonnegative: Sequence[str],
+               corners: Sequence[str]) -> None:  # fmt: skip
+        """The body's numbers checked (and made floats), the CG between the axles, the
+        corners the model's own."""
+        for key in (*positive, *nonnegative):
+            value = _number(key, getattr(self, key), kind, key in positive)
+            object.__setattr__(self, key, value)
+        wheelbase, front = self.wheelbase, self.cg_to_front_axle
+        if front >= wheelbase:
+            raise InputError(f"must be less than the wheelbase {wheelbase:g} m, got "
+                             f"{front!r}", "cg_to_front_axle")  # fmt: skip
+        if tuple(self.corners) != tuple(corners):
+            raise InputError(f"a {kind} has corners {', '.join(corners)}, got "
+                             f"{', '.join(self.corners) or 'none'}", "corners")  # fmt: skip
+
+    @classmethod
+    def _from_table(cls, table, source, label, keys, corners, roll):
+        """A model from its table: the body's keys, the corners, the accelerometers; an
+        error of the model's own named with the file and table."""
+        body = _body_keys(table, keys, source, label)
+        parsed = _corners(table, corners, source, label)
+        points = _accelerometers(table, source, label, roll=roll)
+        try:
+            return cls(**body, corners=parsed, accelerometers=points)
+        except InputError as exc:
+            raise ConfigError(f"{source}: [{label}]: {exc}") from None
+
+    def corner_columns(self, values: Mapping[str, Any], fs: float, what: str,
+                       parameter: str) -> np.ndarray:  # fmt: skip
+        """One column per corner, in :attr:`corner_names` order, of a signal per corner,
+        each checked (:func:`~equiroad.analysis.checks.check_signal`) and all of one length.
+
+        Parameters
+        ----------
+        values : mapping
+            Corner -> its samples.
+        fs : float
+            Sample rate (Hz).
+        what : str
+            What they are (``road``, ``acceleration``), for messages.
+        parameter : str
+            The argument they came in, for messages.
+        """
+        from equiroad.analysis.checks import check_signal
+
+        corners = self.corner_names
+        missing = [c for c in corners if c not in values]
+        unknown = [c for c in values if c not in corners]
+        if missing or unknown:
+            which = f"no {what} for {missing[0]!r}" if missing else f"unknown corner {unknown[0]!r}"
+            raise InputError(f"{which}; the corners are {', '.join(corners)}", parameter)
+        columns = [check_signal(values[c], fs, f"{what} {c}") for c in corners]
+        if len({x.size for x in columns}) > 1:
+            raise InputError(f"the corners' {what}s differ in length", parameter)
+        return np.column_stack(columns)
 
     def attachment(self, x: float, y: float) -> np.ndarray:
         """The body point (x, y)'s vertical displacement per body coordinate."""
@@ -388,14 +447,8 @@ class HalfCar(_RigidBodyCar):
     accelerometers: tuple[Accelerometer, ...] = ()
 
     def __post_init__(self) -> None:
-        for key in ("sprung_mass", "pitch_inertia", "wheelbase", "cg_to_front_axle"):
-            object.__setattr__(self, key, _number(key, getattr(self, key), "half car", True))
-        if self.cg_to_front_axle >= self.wheelbase:
-            raise InputError(f"must be less than the wheelbase {self.wheelbase:g} m, got "
-                             f"{self.cg_to_front_axle!r}", "cg_to_front_axle")  # fmt: skip
-        if tuple(self.corners) != HALF_CAR_CORNERS:
-            raise InputError(f"a half car has corners {', '.join(HALF_CAR_CORNERS)}, got "
-                             f"{', '.join(self.corners) or 'none'}", "corners")  # fmt: skip
+        self._check("half car", ("sprung_mass", "pitch_inertia", "wheelbase",
+                                 "cg_to_front_axle"), (), HALF_CAR_CORNERS)  # fmt: skip
 
     def _positions(self) -> list[tuple[float, float]]:
         a = self.cg_to_front_axle
@@ -419,13 +472,7 @@ class HalfCar(_RigidBodyCar):
         """
         keys = {"sprung_mass": (None, True), "pitch_inertia": (None, True),
                 "wheelbase": (None, True), "cg_to_front_axle": (None, True)}  # fmt: skip
-        body = _body_keys(table, keys, source, "half_car")
-        corners = _corners(table, HALF_CAR_CORNERS, source, "half_car")
-        points = _accelerometers(table, source, "half_car", roll=False)
-        try:
-            return cls(**body, corners=corners, accelerometers=points)
-        except InputError as exc:
-            raise ConfigError(f"{source}: [half_car]: {exc}") from None
+        return cls._from_table(table, source, "half_car", keys, HALF_CAR_CORNERS, roll=False)
 
     def quarter_cars(self) -> dict[str, object]:
         """The two quarter cars of the same corners, carrying the axle loads M b / L and
@@ -478,17 +525,9 @@ class FullCar(_RigidBodyCar):
     accelerometers: tuple[Accelerometer, ...] = ()
 
     def __post_init__(self) -> None:
-        for key in ("sprung_mass", "pitch_inertia", "roll_inertia", "wheelbase",
-                    "cg_to_front_axle", "track_front", "track_rear"):  # fmt: skip
-            object.__setattr__(self, key, _number(key, getattr(self, key), "full car", True))
-        for key in ("antiroll_front", "antiroll_rear"):
-            object.__setattr__(self, key, _number(key, getattr(self, key), "full car", False))
-        if self.cg_to_front_axle >= self.wheelbase:
-            raise InputError(f"must be less than the wheelbase {self.wheelbase:g} m, got "
-                             f"{self.cg_to_front_axle!r}", "cg_to_front_axle")  # fmt: skip
-        if tuple(self.corners) != FULL_CAR_CORNERS:
-            raise InputError(f"a full car has corners {', '.join(FULL_CAR_CORNERS)}, got "
-                             f"{', '.join(self.corners) or 'none'}", "corners")  # fmt: skip
+        self._check("full car", ("sprung_mass", "pitch_inertia", "roll_inertia", "wheelbase",
+                                 "cg_to_front_axle", "track_front", "track_rear"),
+                    ("antiroll_front", "antiroll_rear"), FULL_CAR_CORNERS)  # fmt: skip
 
     def _positions(self) -> list[tuple[float, float]]:
         a = self.cg_to_front_axle
@@ -520,13 +559,7 @@ class FullCar(_RigidBodyCar):
                 "cg_to_front_axle": (None, True), "track_front": (None, True),
                 "track_rear": (None, True), "antiroll_front": (0.0, False),
                 "antiroll_rear": (0.0, False)}  # fmt: skip
-        body = _body_keys(table, keys, source, "full_car")
-        corners = _corners(table, FULL_CAR_CORNERS, source, "full_car")
-        points = _accelerometers(table, source, "full_car", roll=True)
-        try:
-            return cls(**body, corners=corners, accelerometers=points)
-        except InputError as exc:
-            raise ConfigError(f"{source}: [full_car]: {exc}") from None
+        return cls._from_table(table, source, "full_car", keys, FULL_CAR_CORNERS, roll=True)
 
     def half_car(self, side_mass_share: float = 0.5) -> HalfCar:
         """The side view of a car symmetric left to right: half its body (mass and pitch

@@ -9,10 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.checks import check_signal
-from equiroad.errors import InputError
-
-__all__ = ["simulate_vehicle"]
+__all__ = ["propagate_outputs", "simulate_vehicle"]
 
 #: Samples per kernel call: the outputs of a block at a time, no state history.
 _BLOCK = 2**16
@@ -50,29 +47,42 @@ def simulate_vehicle(
         For a missing or unknown corner, or roads of different lengths.
     """
     from equiroad.models.discretize import foh
-    from equiroad.models.kernels import propagate_foh_outputs
 
-    corners = model.corner_names
-    unknown = [c for c in excitations if c not in corners]
-    missing = [c for c in corners if c not in excitations]
-    if unknown or missing:
-        which = f"unknown corner {unknown[0]!r}" if unknown else f"no road for {missing[0]!r}"
-        raise InputError(f"{which}; the corners are {', '.join(corners)}", "excitations")
-    roads = [check_signal(excitations[c], fs, f"road {c}") for c in corners]
-    if len({h.size for h in roads}) > 1:
-        raise InputError("the corners' roads differ in length", "excitations")
+    roads = model.corner_columns(excitations, fs, "road", "excitations")
     if rates is None:
-        speeds = [np.gradient(h, 1.0 / fs, edge_order=2) for h in roads]
+        speeds = np.gradient(roads, 1.0 / fs, axis=0, edge_order=2)
     else:
-        speeds = [check_signal(rates[c], fs, f"rate {c}") for c in corners]
-    u = np.column_stack(roads + speeds)
+        speeds = model.corner_columns(rates, fs, "rate", "rates")
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    out = propagate_outputs(phi, gam0, gam1, c, d, np.hstack([roads, speeds]),
+                            np.zeros(a.shape[0]))  # fmt: skip
+    return {name: np.ascontiguousarray(out[:, k]) for k, name in enumerate(model.response_names())}
+
+
+def propagate_outputs(phi, gam0, gam1, c, d, u: np.ndarray, state: np.ndarray) -> np.ndarray:
+    """The outputs (N, outputs) of :func:`~equiroad.models.kernels.propagate_foh_outputs`
+    over a whole record of inputs ``u`` (N, inputs), a block at a time from ``state``
+    (updated): the one loop over blocks the whole car's simulation, inverse and Virtual
+    RPC share.
+
+    Parameters
+    ----------
+    phi, gam0, gam1, c, d : ndarray
+        As for the kernel (an empty ``gam1``: a plain map over a sample).
+    u : ndarray, shape (N, inputs)
+        The inputs.
+    state : ndarray
+        The state at the first sample.
+    """
+    from equiroad.models.kernels import propagate_foh_outputs
+
     n = u.shape[0]
     out = np.empty((n, c.shape[0]))
-    state = np.zeros(a.shape[0])
+    hold = gam1.shape[0] > 0
     for start in range(0, n, _BLOCK):
         stop = min(n, start + _BLOCK)
-        propagate_foh_outputs(phi, gam0, gam1, c, d, u[start : min(n, stop + 1)], state,
+        rows = u[start : min(n, stop + 1)] if hold else u[start:stop]
+        propagate_foh_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(rows), state,
                               out[start:stop])  # fmt: skip
-    return {name: np.ascontiguousarray(out[:, k]) for k, name in enumerate(model.response_names())}
+    return out

@@ -325,22 +325,10 @@ class _Run:
 
     # stage 3: the estimator, causal, with the excitation's trend summed
     def _estimate(self, peaks):
-        from equiroad.methods.streaming import TrendFit
+        """The estimator's parameters and each lane's excitation trend (None: none)."""
+        return self._vrpc(peaks) if self.spec.name == "vrpc" else self._inverse()
 
-        degree = self.conditioning.trend_degree
-        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
-        if self.spec.name == "vrpc":
-            parameters = self._vrpc(peaks, fits)
-        else:
-            parameters = self._inverse(fits)
-        return parameters, fits
-
-    def _keep(self, g: int, s: int, h: np.ndarray, fits) -> None:
-        self.store.append(f"raw{g}", h)
-        if fits[g] is not None:
-            fits[g].add(h, s)
-
-    def _vrpc(self, peaks, fits):
+    def _vrpc(self, peaks):
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
         from equiroad.methods.vrpc_common import DIVERGENCE_FACTOR
         from equiroad.methods.vrpc_lanes import LaneStepper
@@ -375,18 +363,21 @@ class _Run:
         for s, e in self.spans:
             list(self.pool.map(lambda k, s=s, e=e: step(k, s, e), range(len(groups))))
             self.progress.add((e - s) * self.lanes)
+        fits: list[Any] = [None] * self.lanes
+        parameters: list[dict] = [{}] * self.lanes
         for k, group in enumerate(groups):
             for column, g in enumerate(group):
                 fits[g] = None if group_fits[k] is None else _Column(group_fits[k], column)
-        parameters = []
-        for g in range(self.lanes):
-            k = next(k for k, group in enumerate(groups) if g in group)
-            parameters.append(steppers[k].parameters(groups[k].index(g)) | {"lanes": self.lanes})
-        return parameters
+                parameters[g] = steppers[k].parameters(column) | {"lanes": self.lanes}
+        return parameters, fits
 
-    def _inverse(self, fits):
+    def _inverse(self):
         from equiroad.methods.inverse import CausalInverse
+        from equiroad.methods.streaming import TrendFit
 
+        degree = self.conditioning.trend_degree
+        # one fit per lane: the lanes run in threads
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         steppers = [CausalInverse(car, self.fs, self.n) for car in self.cars]
         own_simulation = self.conditioning.is_identity
 
@@ -394,7 +385,9 @@ class _Run:
             stepper = steppers[g]
             u = self.store.read(f"measured{g}", s, e)
             out = stepper.step(u, self.store.read(f"measured{g}", e, e + 2))
-            self._keep(g, s, out[1], fits)
+            self.store.append(f"raw{g}", out[1])
+            if fits[g] is not None:
+                fits[g].add(out[1], s)
             self.store.append(f"preliminary{g}", out[0])
             if own_simulation and stepper.has_rate:
                 self.store.append(f"rate{g}", out[2])
@@ -402,7 +395,7 @@ class _Run:
         for s, e in self.spans:
             self._each_lane(lambda g, s=s, e=e: step(g, s, e))
             self.progress.add((e - s) * self.lanes)
-        return [{"form": "causal"} for _ in range(self.lanes)]
+        return [{"form": "causal"} for _ in range(self.lanes)], fits
 
     # stage 4: one channel's excitation conditioned, re-simulated and judged
     def _channel(self, g, removal, spectra, measured_rms, parameters, fit) -> StoredReconstruction:
