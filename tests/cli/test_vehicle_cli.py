@@ -1,6 +1,7 @@
 """``equiroad simulate`` with a half or a full car from a model file: a road per corner
 in, every corner's and accelerometer's response out; the model file's errors; and
-``reconstruct``'s plain refusal of a whole car (not built yet)."""
+``reconstruct`` of a whole car: the inverse, Virtual RPC and the Kalman smoother, its
+targets and held-out checks, and what it refuses."""
 
 from __future__ import annotations
 
@@ -184,8 +185,8 @@ def test_reconstruct_a_full_car_into_a_four_poster_drive_file(capsys, tmp_path):
         assert error < 5e-3 * band_rms(truth[channel.name], 1000.0, (0.5, 25.0), settle_s=2.0)
 
 
-@pytest.mark.parametrize("flag", [["--report", "r"], ["--column", "FL"], ["--method", "kalman"],
-                                  ["--validate", "body_FL"]])  # fmt: skip
+@pytest.mark.parametrize("flag", [["--report", "r"], ["--column", "FL"], ["--lowpass", "20"],
+                                  ["--noise", "1%", "--method", "inverse"]])  # fmt: skip
 def test_what_a_whole_car_does_not_take_yet_is_one_line(capsys, tmp_path, flag):
     model_file = tmp_path / "car.toml"
     model_file.write_text(FULL_CAR)
@@ -242,3 +243,93 @@ def test_a_loop_gain_with_the_inverse_is_one_line(capsys, tmp_path):
     code, _, err = run(capsys, "reconstruct", str(roads), "-o", str(tmp_path / "d.drv"),
                        "--model", str(model_file), "--method", "inverse", "--kp", "10")  # fmt: skip
     assert code == 2 and "--kp: Virtual RPC's" in err
+
+
+def _record_with_more(path, car, seconds=30.0, noise=0.01):
+    """A mid-drive record of every wheel (g), the body accelerometer and the front left
+    suspension's travel in mm, each with white noise of ``noise`` times its RMS."""
+    from scipy import signal
+
+    fs, cut = 1000.0, 5000
+    n = round(seconds * fs)
+    rng = np.random.default_rng(7)
+    sos = signal.butter(2, 0.3, "highpass", fs=fs, output="sos")
+    roads = {c: signal.sosfiltfilt(sos, np.cumsum(rng.normal(size=n + cut)) * 2e-5)
+             for c in car.corner_names}  # fmt: skip
+    responses = simulate_vehicle(roads, fs, car)
+
+    def noisy(x):
+        return x + noise * np.std(x) * rng.normal(size=x.size)
+
+    channels = [Channel(f"accel_unsprung_{c}", noisy(responses[f"accel_unsprung_{c}"][cut:])
+                        / 9.80665 + 1.0, fs, "g") for c in car.corner_names]  # fmt: skip
+    channels.append(Channel("body_FL", noisy(responses["body_FL"][cut:]) + 9.80665, fs, "m/s2"))
+    travel = noisy(responses["suspension_deflection_FL"][cut:]) * 1e3 + 12.0  # static, mm
+    channels.append(Channel("suspension_deflection_FL", travel, fs, "mm"))
+    write_recording(path, Recording(channels))
+    return {c: h[cut:] for c, h in roads.items()}
+
+
+def test_a_full_car_by_its_kalman_smoother_with_a_held_out_travel(capsys, tmp_path):
+    """--noise chooses the Kalman smoother; its targets are the wheels and the body
+    accelerometer the record holds; the front left travel, held out in mm with a
+    static offset, is re-simulated against its measurement."""
+    from equiroad.analysis.metrics import band_rms
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    car = load_vehicle(model_file)
+    record = tmp_path / "drive.rsp"
+    truth = _record_with_more(record, car)
+    out = tmp_path / "roads.csv"
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(out), "--model",
+                            str(model_file), "--noise", "1%", "--validate",
+                            "suspension_deflection_FL", "--json")  # fmt: skip
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["method"] == "kalman"
+    assert summary["targets"] == ["accel_unsprung_FL", "accel_unsprung_FR", "accel_unsprung_RL",
+                                  "accel_unsprung_RR", "body_FL"]  # fmt: skip
+    roles = {r["response"]: r for r in summary["responses"]}
+    travel = roles["suspension_deflection_FL"]
+    assert travel["role"] == "held-out" and travel["unit"] == "m"
+    assert travel["resimulated_error_pct"] < 15.0  # measured 8.1 %
+    assert roles["body_FL"]["role"] == "target" and summary["parameters"]["q"] > 0
+    table = read_csv(out)
+    errors = {}
+    for corner, road in truth.items():
+        error = band_rms(table.column(f"excitation_{corner}") - road, 1000.0, (0.5, 25.0),
+                         settle_s=2.0)  # fmt: skip
+        errors[corner] = error / band_rms(road, 1000.0, (0.5, 25.0), settle_s=2.0)
+    assert max(errors.values()) < 0.05, errors  # measured 1.7-3.5 %
+
+
+@pytest.mark.parametrize(("flags", "message"), [
+    (["--method", "inverse", "--target", "body_FL"], "--target: inverse is driven by"),
+    (["--method", "kalman", "--target", "accel_FL"], "unknown response 'accel_FL'"),
+    (["--validate", "seat"], "unknown response 'seat'"),
+    (["--method", "kalman", "--target", "body_FL", "--validate", "body_FL"], "body_FL is a target"),
+])  # fmt: skip
+def test_a_whole_cars_targets_and_checks_are_refused_in_one_line(capsys, tmp_path, flags,
+                                                                  message):  # fmt: skip
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    _record_with_more(record, load_vehicle(model_file), seconds=5.0)
+    code, _, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
+                       "--model", str(model_file), *flags)  # fmt: skip
+    assert code == 2 and message in err and "Traceback" not in err, err
+    assert not (tmp_path / "d.csv").exists()
+
+
+def test_the_inverse_checks_a_held_out_travel_too(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    _record_with_more(record, load_vehicle(model_file), seconds=10.0, noise=0.0)
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
+                            "--model", str(model_file), "--validate",
+                            "suspension_deflection_FL")  # fmt: skip
+    assert code == 0, err
+    assert "suspension_deflection_FL (held-out): re-simulated error" in stdout
+    assert "body_FL (held-out)" in stdout

@@ -280,30 +280,39 @@ def reconstruct(
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     car = _whole_car(model)
     if car is not None:  # a [half_car] or [full_car]: every corner together
-        given = {"--column": column, "--validate": validate, "--target": target,
-                 "--resample": resample, "--gains": gains,
+        given = {"--column": column, "--resample": resample, "--gains": gains,
                  "--highpass": highpass, "--paper": paper or None,
-                 "--lowpass": lowpass, "--taper": taper, "--noise": noise,
-                 "--form": form, "--report": report, "--speed": speed,
-                 "--speed-channel": speed_channel, "--speed-file": speed_file,
-                 "--profile-out": profile_out, "--wheelbase": wheelbase,
-                 "--stream": stream}  # fmt: skip
+                 "--lowpass": lowpass, "--taper": taper, "--form": form,
+                 "--report": report, "--speed-channel": speed_channel,
+                 "--speed-file": speed_file, "--profile-out": profile_out,
+                 "--wheelbase": wheelbase, "--stream": stream}  # fmt: skip
         unused = [flag for flag, value in given.items() if value not in (None, [], False)]
         if unused:
             raise InputError(f"{unused[0]}: not for a whole car yet (its corners are "
-                             f"reconstructed together by the causal inverse)")  # fmt: skip
+                             f"reconstructed together)")  # fmt: skip
         loop_flags = {"kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
         loop_given = {k: v for k, v in loop_flags.items() if v is not None}
-        if method is None:  # Virtual RPC's own settings choose it, as for a quarter car
-            method = "vrpc" if loop_given else "inverse"
-        if method not in ("inverse", "vrpc"):
-            raise InputError(f"--method {method}: a whole car is reconstructed by inverse or "
-                             f"vrpc so far")  # fmt: skip
-        if method == "inverse" and loop_given:
+        kalman_given = {k: v for k, v in (("noise", _noise_flag(noise)), ("speed_m_s", speed))
+                        if v is not None}  # fmt: skip
+        if method is None:  # a method's own settings choose it, as for a quarter car
+            method = "vrpc" if loop_given else "kalman" if kalman_given or target else "inverse"
+        if method not in ("inverse", "vrpc", "kalman"):
+            raise InputError(f"--method {method}: a whole car is reconstructed by inverse, "
+                             f"vrpc or kalman so far")  # fmt: skip
+        if method != "vrpc" and loop_given:
             raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
+        if method != "kalman" and kalman_given:
+            flag = "--noise" if "noise" in kalman_given else "--speed"
+            raise InputError(f"{flag}: the whole car's Kalman smoother's (--method kalman)")
+        if method != "kalman" and target:
+            raise InputError(f"--target: {method} is driven by the wheels' accelerations; "
+                             f"other targets are --method kalman's")  # fmt: skip
         reading = csv_options(delimiter, decimal, time_column)
+        options = loop_given | kalman_given
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
-                                  reading, force, as_json, method, loop_given)  # fmt: skip
+                                  reading, force, as_json, method, options,
+                                  tuple(target) if target else None,
+                                  tuple(validate) if validate else None)  # fmt: skip
         return
     models = load_models_or_default(model)
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
@@ -440,7 +449,8 @@ def _whole_car(model: Path | None) -> Any:
 
 
 def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
-                              read_options, force, as_json, method, options) -> None:  # fmt: skip
+                              read_options, force, as_json, method, options, targets,
+                              validate) -> None:  # fmt: skip
     """Every corner of a whole car, the roads written together (a four-poster's drive)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
@@ -450,22 +460,23 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     check_units(units)
     format_of(output)
     check_output_path(output, overwrite=force, inputs=(measured,))
+    if validate:
+        validate = tuple(name.partition("=")[0].strip() for name in validate)
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
-                                           read_options, method, **options)  # fmt: skip
+                                           read_options, method, targets, validate,
+                                           **options)  # fmt: skip
     result.save(output, overwrite=force)
     summary: dict[str, Any] = {"output": str(output)} | result.summary()
     if as_json:
         emit_json(summary)
         return
     for entry in summary["channels"]:
-        typer.echo(f"{entry['channel']}: re-simulated acceleration error "
-                   f"{entry['resimulated_error_pct']:.3g} % of measured RMS "
-                   f"{entry['rms_measured_m_s2']:.4g} m/s², excitation RMS "
-                   f"{entry['rms_excitation_m'] * 1e3:.4g} mm")  # fmt: skip
-    for entry in summary["body"]:
-        typer.echo(f"body {entry['accelerometer']}: re-simulated error "
-                   f"{entry['resimulated_error_pct']:.3g} % of measured RMS "
-                   f"{entry['rms_measured_m_s2']:.4g} m/s²")  # fmt: skip
+        typer.echo(f"{entry['channel']}: excitation RMS {entry['rms_excitation_m'] * 1e3:.4g} mm")
+    for entry in summary["responses"]:
+        pct = entry["resimulated_error_pct"]
+        typer.echo(f"{entry['response']} ({entry['role']}): re-simulated error "
+                   f"{'n/a' if pct is None else f'{pct:.3g} %'} of measured RMS "
+                   f"{entry['rms_measured']:.4g} {entry['unit']}")  # fmt: skip
 
 
 def _noise_flag(noise: str | None) -> Any:

@@ -94,6 +94,7 @@ __all__ = [
     "noise_rms_of_psd",
     "noise_segment",
     "parse_noise",
+    "smooth_state_model",
 ]
 
 #: Corner (Hz) of the excitation-rate shaping filter.
@@ -220,7 +221,7 @@ def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
     f : ndarray
         Continuous state matrix F.
     l_vec : ndarray
-        Noise input vector L.
+        Noise input vector L, or the (n, n) spectral density per unit q (L L').
     q : float
         Process-noise spectral density.
     dt : float
@@ -229,7 +230,8 @@ def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
     n = f.shape[0]
     block = np.zeros((2 * n, 2 * n))
     block[:n, :n] = -f
-    block[:n, n:] = q * np.outer(l_vec, l_vec)
+    shape = np.outer(l_vec, l_vec) if l_vec.ndim == 1 else l_vec
+    block[:n, n:] = q * shape
     block[n:, n:] = f.T
     e = linalg.expm(block * dt)
     phi = e[n:, n:].T
@@ -406,72 +408,16 @@ def kalman_smoother(
     beta = 2 * np.pi * shaping_corner_hz
     f, l_vec, _ = augmented_model(model, beta)
     hm = measurement_rows(model, names)
-    dt = 1.0 / fs
-    n, p = y.shape
     r_diag = np.array([max(lv**2, _R_FLOOR * (float(np.var(c)) or 1.0))
                        for lv, c in zip(levels, columns, strict=True)])  # fmt: skip
-    # the likelihood of q is judged on a central stretch of at most LIKELIHOOD_SAMPLES,
-    # so that its search costs the same for any record and the whole cost is linear
-    take = min(n, LIKELIHOOD_SAMPLES)
-    first = (n - take) // 2
-    y_fit = np.ascontiguousarray(y[first : first + take])
-    fit_pred, fit_innov = np.empty((take, 6)), np.empty((take, p))
-    evaluations = 0
-
-    def neg_log_likelihood(log_q: float) -> float:
-        nonlocal evaluations
-        evaluations += 1
-        if progress is not None:  # the search takes about 30 evaluations
-            progress(min(evaluations, 30) * n // 40, n)
-        try:
-            phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
-            gain, s, s_inv, _, _ = _steady_state(phi, qd, hm, r_diag)
-        except (np.linalg.LinAlgError, ValueError):
-            return 1e300
-        filter_steady(phi, gain, hm, y_fit, fit_pred, fit_innov, np.zeros(6), 0)
-        sign, log_det = np.linalg.slogdet(s)
-        if sign <= 0:
-            return 1e300
-        value = 0.5 * (take * log_det + float(np.sum((fit_innov @ s_inv) * fit_innov)))
-        return value if math.isfinite(value) else 1e300
-
-    # first guess: the wheel's velocity stands for the excitation rate u, whose variance
-    # is q / (2 beta) for the shaping filter (any target's integral serves for a guess)
     guide = columns[names.index("accel_unsprung")] if "accel_unsprung" in names else columns[0]
-    velocity = double_integrate(guide - np.mean(guide), fs)[1]
-    velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
-    log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
-    # one parameter: a bounded scalar search (Nelder-Mead took 1170 evaluations here)
-    result = optimize.minimize_scalar(
-        neg_log_likelihood, bounds=(log_q0 - 25.0, log_q0 + 25.0), method="bounded",
-        options={"xatol": 1e-3},
+    x_smooth, q, variance = smooth_state_model(
+        y, fs, f, np.outer(l_vec, l_vec), hm, r_diag, beta, guide, start, progress,
+        variance_of=4 if level == "prior" else None,
     )  # fmt: skip
-    log_q = float(result.x)
-    x_pred, innov = np.empty((n, 6)), np.empty((n, p))
-    phi, qd = discretise(f, l_vec, math.exp(log_q), dt)
-    gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
-    # the state at the start is unknown (a record from mid-drive): the filter starts from
-    # the motion's own covariance and runs time-varying until its covariance has settled,
-    # then on the steady-state gain (module notes)
-    m = min(n, max(1, round(START_S * fs))) if start == "moving" else 0
-    p_store, gains, s_inv_store = np.empty((m, 6, 6)), np.empty((m, 6, p)), np.empty((m, p, p))
-    x_last = np.zeros(6)
-    if m:
-        x_last, m = filter_start(phi, qd, hm, r_diag, _stationary(phi, qd), y, x_pred, innov,
-                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE)  # fmt: skip
-        p_store, gains, s_inv_store = p_store[:m], gains[:m], s_inv_store[:m]
-    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m)
-    if progress is not None:
-        progress(7 * n // 8, n)
-    x_smooth = np.empty((n, 6))
-    smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-           s_inv_store)  # fmt: skip
+    n = y.shape[0]
     details: dict[str, Any] = {}
-    if level == "prior":
-        # the smoother's own standard deviation of h at each sample (module notes)
-        variance = np.empty(n)
-        smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store, 4,
-                          variance)  # fmt: skip
+    if variance is not None:  # the smoother's own standard deviation of h (module notes)
         details["excitation_std"] = np.sqrt(np.maximum(variance, 0.0))
     if level == "measured":
         wheel_accel = columns[names.index("accel_unsprung")]
@@ -497,7 +443,7 @@ def kalman_smoother(
         preliminary_excitation=preliminary,
         method="kalman",
         parameters={
-            "q": math.exp(log_q),
+            "q": q,
             "noise_rms": math.sqrt(r_diag[0]),
             "noise_by_target": {nm: math.sqrt(v) for nm, v in zip(names, r_diag, strict=True)},
             "noise_estimated": noise_estimated,
@@ -510,6 +456,127 @@ def kalman_smoother(
         model=model,
         details=details,
     )
+
+
+def smooth_state_model(
+    y: np.ndarray,
+    fs: float,
+    f: np.ndarray,
+    noise_shape: np.ndarray,
+    hm: np.ndarray,
+    r_diag: np.ndarray,
+    beta: float,
+    guide: np.ndarray,
+    start: str,
+    progress: ProgressCallback | None = None,
+    variance_of: int | None = None,
+) -> tuple[np.ndarray, float, np.ndarray | None]:
+    """The smoothed states of a linear model x' = F x + w, y = H x + v: the process
+    noise's level q by maximum likelihood, then the filter (time-varying from the
+    motion's covariance for a record ``start="moving"``) and the smoother (module notes).
+    The quarter car's and the whole car's Kalman estimators share it.
+
+    Parameters
+    ----------
+    y : ndarray, shape (N, p)
+        The measured channels.
+    fs : float
+        Sample rate (Hz).
+    f : ndarray, shape (n, n)
+        The continuous state matrix.
+    noise_shape : ndarray, shape (n, n)
+        The process noise's spectral density per unit q (L L' for one white input).
+    hm : ndarray, shape (p, n)
+        The measurement rows.
+    r_diag : ndarray, shape (p,)
+        The channels' noise variances.
+    beta : float
+        The road-rate shaping filter's rate (1/s), for the search's first guess.
+    guide : ndarray
+        A wheel acceleration (m/s^2) whose velocity's variance guesses q.
+    start : {"moving", "rest"}
+        What the filter assumes of the record's start.
+    progress : callable, optional
+        ``progress(samples_done, samples_total)``.
+    variance_of : int, optional
+        A state whose smoothed variance is returned too.
+
+    Returns
+    -------
+    x_smooth : ndarray, shape (N, n)
+    q : float
+        The process noise's level found.
+    variance : ndarray or None
+        The smoothed variance of state ``variance_of`` at each sample.
+    """
+    dt = 1.0 / fs
+    n, p = y.shape
+    size = f.shape[0]
+    # the likelihood of q is judged on a central stretch of at most LIKELIHOOD_SAMPLES,
+    # so that its search costs the same for any record and the whole cost is linear
+    take = min(n, LIKELIHOOD_SAMPLES)
+    first = (n - take) // 2
+    y_fit = np.ascontiguousarray(y[first : first + take])
+    fit_pred, fit_innov = np.empty((take, size)), np.empty((take, p))
+    evaluations = 0
+
+    def neg_log_likelihood(log_q: float) -> float:
+        nonlocal evaluations
+        evaluations += 1
+        if progress is not None:  # the search takes about 30 evaluations
+            progress(min(evaluations, 30) * n // 40, n)
+        try:
+            phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
+            gain, s, s_inv, _, _ = _steady_state(phi, qd, hm, r_diag)
+        except (np.linalg.LinAlgError, ValueError):
+            return 1e300
+        filter_steady(phi, gain, hm, y_fit, fit_pred, fit_innov, np.zeros(size), 0)
+        sign, log_det = np.linalg.slogdet(s)
+        if sign <= 0:
+            return 1e300
+        value = 0.5 * (take * log_det + float(np.sum((fit_innov @ s_inv) * fit_innov)))
+        return value if math.isfinite(value) else 1e300
+
+    # first guess: the wheel's velocity stands for the excitation rate u, whose variance
+    # is q / (2 beta) for the shaping filter (any target's integral serves for a guess)
+    velocity = double_integrate(guide - np.mean(guide), fs)[1]
+    velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
+    log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
+    # one parameter: a bounded scalar search (Nelder-Mead took 1170 evaluations here)
+    result = optimize.minimize_scalar(
+        neg_log_likelihood, bounds=(log_q0 - 25.0, log_q0 + 25.0), method="bounded",
+        options={"xatol": 1e-3},
+    )  # fmt: skip
+    log_q = float(result.x)
+    x_pred, innov = np.empty((n, size)), np.empty((n, p))
+    phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
+    gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
+    # the state at the start is unknown (a record from mid-drive): the filter starts from
+    # the motion's own covariance and runs time-varying until its covariance has settled,
+    # then on the steady-state gain (module notes)
+    m = min(n, max(1, round(START_S * fs))) if start == "moving" else 0
+    p_store, gains, s_inv_store = (
+        np.empty((m, size, size)),
+        np.empty((m, size, p)),
+        np.empty((m, p, p)),
+    )
+    x_last = np.zeros(size)
+    if m:
+        x_last, m = filter_start(phi, qd, hm, r_diag, _stationary(phi, qd), y, x_pred, innov,
+                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE)  # fmt: skip
+        p_store, gains, s_inv_store = p_store[:m], gains[:m], s_inv_store[:m]
+    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m)
+    if progress is not None:
+        progress(7 * n // 8, n)
+    x_smooth = np.empty((n, size))
+    smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
+           s_inv_store)  # fmt: skip
+    variance = None
+    if variance_of is not None:
+        variance = np.empty(n)
+        smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store,
+                          variance_of, variance)  # fmt: skip
+    return x_smooth, math.exp(log_q), variance
 
 
 @dataclass(frozen=True)

@@ -2,12 +2,16 @@
 accelerations in, a road per corner out (``equiroad reconstruct --model car.toml`` with
 a ``[full_car]`` or ``[half_car]`` table).
 
-The corners are reconstructed together by the whole car's causal inverse
-(:mod:`equiroad.methods.vehicle_inverse`), with each corner's measurement and estimate
-conditioned as the quarter car's are (:mod:`equiroad.methods.conditioning`). The result
-is re-simulated open loop on the whole car (each road preceded by the quarter car's
-lead-in when the record starts mid-drive): each wheel's acceleration, and each body
-accelerometer the recording also holds, against its measurement.
+The corners are reconstructed together: by the whole car's causal inverse
+(:mod:`equiroad.methods.vehicle_inverse`) or Virtual RPC
+(:mod:`equiroad.methods.vehicle_vrpc`) from the wheels' accelerations, or by its Kalman
+smoother (:mod:`equiroad.methods.vehicle_kalman`) from any set of measured responses
+(the targets: wheel and body accelerations, deflections, tyre forces). Each measured
+channel and each estimate is conditioned as the quarter car's are
+(:mod:`equiroad.methods.conditioning`). The result is re-simulated open loop on the
+whole car (each road preceded by the quarter car's lead-in when the record starts
+mid-drive): every measured response, the targets and the held-out ones
+(``validate``), against its measurement.
 """
 
 from __future__ import annotations
@@ -22,10 +26,47 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
-from equiroad.io.units import acceleration_to_si
+from equiroad.io.units import acceleration_to_si, response_to_si
 from equiroad.methods.conditioning import Conditioning
 
-__all__ = ["VehicleReconstruction", "corner_channel", "reconstruct_vehicle_recording"]
+__all__ = [
+    "METHODS",
+    "VehicleReconstruction",
+    "corner_channel",
+    "reconstruct_vehicle_recording",
+    "response_kind",
+]
+
+#: How a whole car is reconstructed, and the options each takes.
+METHODS = {
+    "inverse": (),
+    "vrpc": ("kp", "ki", "kd", "dt", "loop"),
+    "kalman": ("noise", "lateral_correlation", "speed_m_s", "level", "shaping_corner_hz"),
+}
+
+
+def response_kind(model: Any, name: str) -> str:
+    """What a response of the car is: ``accel_unsprung``, ``suspension_deflection``,
+    ``tyre_force`` or ``accel_sprung`` (a corner's top mount or a named accelerometer).
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    name : str
+        A name of :meth:`~equiroad.models.vehicle.FullCar.response_names`.
+    """
+    if name in {a.name for a in model.accelerometers}:
+        return "accel_sprung"
+    for kind in ("accel_unsprung", "suspension_deflection", "tyre_force", "accel_sprung"):
+        if name.startswith(kind + "_") and name[len(kind) + 1 :] in model.corner_names:
+            return kind
+    raise InputError(f"unknown response {name!r} of the car (its responses: "
+                     f"{', '.join(model.response_names())})")  # fmt: skip
+
+
+def _unit(kind: str) -> str:
+    return {"suspension_deflection": "m", "tyre_force": "N"}.get(kind, "m/s^2")
 
 
 def corner_channel(recording: Recording, corner: str) -> Channel:
@@ -76,6 +117,11 @@ class VehicleReconstruction:
     in_loop : dict
         Virtual RPC's in-loop wheel accelerations (m/s^2) by corner; empty for the
         inverse.
+    responses : dict
+        Every measured response the result is judged on (SI, conditioned) -> its role,
+        ``target`` or ``held-out``.
+    parameters : dict
+        The estimator's own figures (Kalman's q and noise levels).
     """
 
     source: Path
@@ -89,6 +135,8 @@ class VehicleReconstruction:
     wall_s: float = 0.0
     method: str = "inverse"
     in_loop: dict[str, np.ndarray] = field(default_factory=dict)
+    responses: dict[str, tuple[np.ndarray, str]] = field(default_factory=dict)
+    parameters: dict[str, Any] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
@@ -113,7 +161,10 @@ class VehicleReconstruction:
             m/s^2 and % of the measured, judged after 2 s of a mid-drive record), the
             road's RMS and peak to peak (m), and for vrpc the in-loop error
             (``rms_accel_error_m_s2``); ``body``: per measured accelerometer the
-            same figures of the re-simulated body acceleration.
+            same figures of the re-simulated body acceleration; ``responses``: every
+            measured response, its ``role`` (``target`` or ``held-out``), ``unit``,
+            ``rms_measured``, ``resimulated_error`` and ``resimulated_error_pct``;
+            ``targets``; ``parameters``.
         """
         start = self._judged_from()
 
@@ -126,7 +177,9 @@ class VehicleReconstruction:
         channels = []
         for corner, h in self.excitations.items():
             entry: dict[str, Any] = {"channel": corner}
-            entry |= figures(self.measured[corner], self.resimulated[f"accel_unsprung_{corner}"])
+            if corner in self.measured:
+                entry |= figures(self.measured[corner],
+                                 self.resimulated[f"accel_unsprung_{corner}"])  # fmt: skip
             entry |= {"rms_excitation_m": float(np.std(h)), "excitation_ptp_m": float(np.ptp(h))}
             if corner in self.in_loop:
                 error = self.measured[corner] - self.in_loop[corner]
@@ -134,6 +187,19 @@ class VehicleReconstruction:
             channels.append(entry)
         body = [{"accelerometer": name} | figures(values, self.resimulated[name])
                 for name, values in self.body_measured.items()]  # fmt: skip
+        responses = []
+        for name, (values, role) in self.responses.items():
+            kind = response_kind(self.model, name)
+            simulated = self.resimulated[name]
+            if not kind.startswith("accel"):  # a travel's or a load's static zero is unknown
+                values = values - np.mean(values[start:])
+                simulated = simulated - np.mean(simulated[start:])
+            got = figures(values, simulated)
+            unit = _unit(kind)
+            responses.append({"response": name, "role": role, "unit": unit,
+                              "rms_measured": got["rms_measured_m_s2"],
+                              "resimulated_error": got["resimulated_error_m_s2"],
+                              "resimulated_error_pct": got["resimulated_error_pct"]})  # fmt: skip
         return {
             "method": self.method,
             "model": type(self.model).__name__,
@@ -143,6 +209,9 @@ class VehicleReconstruction:
             "wall_s": self.wall_s,
             "channels": channels,
             "body": body,
+            "responses": responses,
+            "targets": [n for n, (_, role) in self.responses.items() if role == "target"],
+            "parameters": self.parameters,
         }
 
     def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
@@ -186,6 +255,8 @@ def reconstruct_vehicle_recording(
     conditioning: Conditioning | None = None,
     read_options: dict[str, Any] | None = None,
     method: str = "inverse",
+    targets: tuple[str, ...] | None = None,
+    validate: tuple[str, ...] | None = None,
     **options: Any,
 ) -> VehicleReconstruction:
     """Every corner's road of a half or full car from one recording (module notes).
@@ -193,61 +264,96 @@ def reconstruct_vehicle_recording(
     Parameters
     ----------
     path : str or Path
-        The recording: a wheel acceleration per corner (``accel_unsprung_FL`` or ``FL``
-        ...), and optionally the model's body accelerometers by name.
+        The recording: its channels named as the car's responses (``accel_unsprung_FL``
+        or ``FL`` for a wheel, an accelerometer's name, ``suspension_deflection_FL``,
+        ``tyre_force_FL``, ``accel_sprung_FL``).
     model : HalfCar or FullCar
         The vehicle.
     file_format : str, optional
         The input's format when its extension does not tell it.
     units : str, optional
-        Overrides the channels' units (m/s2, g, mm/s2).
+        Overrides the acceleration channels' units (m/s2, g, mm/s2).
     conditioning : Conditioning, optional
         As for :func:`equiroad.reconstruct`; mid-drive by default.
     read_options : dict, optional
         The reader's options (CSV's).
-    method : {"inverse", "vrpc"}
-        The whole car's causal inverse (:mod:`equiroad.methods.vehicle_inverse`), or
-        Virtual RPC with a loop per wheel (:mod:`equiroad.methods.vehicle_vrpc`).
+    method : {"inverse", "vrpc", "kalman"}
+        The whole car's causal inverse, Virtual RPC with a loop per wheel, or its
+        Kalman smoother (module notes).
+    targets : tuple of str, optional
+        The measured responses the estimate is made from: the inverse and Virtual RPC
+        take every wheel's acceleration (the default); Kalman any set, by default every
+        wheel's acceleration and every accelerometer of the model the recording holds.
+    validate : tuple of str, optional
+        Held-out responses, re-simulated against their measurement and not used; the
+        model's accelerometers the recording holds that are not targets always are. A
+        travel's or a tyre force's mean is left out of its figures (its static zero).
     **options
-        Virtual RPC's ``kp``, ``ki``, ``kd``, ``dt``, ``loop``.
+        The method's options (:data:`METHODS`).
 
     Returns
     -------
     VehicleReconstruction
     """
     from equiroad.methods.assessment import LEAD_IN_S
-    from equiroad.methods.vehicle_inverse import vehicle_inverse
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
     start = _time.perf_counter()
     conditioning = conditioning or Conditioning()
+    if method not in METHODS:
+        raise InputError(f"a whole car is reconstructed by {', '.join(METHODS)}, not "
+                         f"{method!r}", "method")  # fmt: skip
+    unknown = [k for k in options if k not in METHODS[method]]
+    if unknown:
+        takes = ", ".join(METHODS[method]) or "no options"
+        raise InputError(f"{method} takes {takes}, not {unknown[0]}", unknown[0])
     recording = read_recording(path, file_format, **(read_options or {}))
-    channels = {c: corner_channel(recording, c) for c in model.corner_names}
-    first = next(iter(channels.values()))
+    wheels = tuple(f"accel_unsprung_{c}" for c in model.corner_names)
+    present = set(recording.names())
+    points = [a.name for a in model.accelerometers if a.name in present]
+    if targets is None:
+        targets = wheels + tuple(points) if method == "kalman" else wheels
+    elif method != "kalman" and tuple(targets) != wheels:
+        raise InputError(f"{method} is driven by every wheel's acceleration; other targets "
+                         f"are the Kalman smoother's (method kalman)", "targets")  # fmt: skip
+    # the model's accelerometers the recording holds are always judged, with those asked
+    validate = tuple(dict.fromkeys([*(validate or ()), *(p for p in points if p not in targets)]))
+    both = [name for name in validate if name in targets]
+    if both:
+        raise InputError(f"{both[0]} is a target: a held-out check must not be one", "validate")
+    channels = {name: _response_channel(recording, model, name) for name in (*targets, *validate)}
+    first = channels[targets[0]]
     for channel in channels.values():
         if channel.values.size != first.values.size or abs(channel.fs - first.fs) > 1e-9 * first.fs:
-            raise InputError(f"{path}: channel {channel.name!r} is not on the other wheels' "
+            raise InputError(f"{path}: channel {channel.name!r} is not on the other channels' "
                              f"samples; the corners are reconstructed together")  # fmt: skip
     fs = first.fs
-    measured = {}
-    for corner, channel in channels.items():
-        accel = acceleration_to_si(channel.values, units if units is not None else channel.unit,
-                                   f"{path}: channel {channel.name!r}")  # fmt: skip
-        measured[corner], _ = conditioning.condition_measurement(accel)
+    signals = {}
+    for name, channel in channels.items():
+        kind = response_kind(model, name)
+        given = units if units is not None and kind.startswith("accel") else channel.unit
+        values = response_to_si(channel.values, given, kind,
+                                f"{path}: channel {channel.name!r}")  # fmt: skip
+        signals[name], _ = conditioning.condition_measurement(values, kind.startswith("accel"))
+    measured = {c: signals[w] for c, w in zip(model.corner_names, wheels, strict=True)
+                if w in signals}  # fmt: skip
+    parameters: dict[str, Any] = {}
+    raw: dict[str, Any]
     if method == "inverse":
-        if options:
-            raise InputError(f"the inverse takes no {next(iter(options))}", next(iter(options)))
+        from equiroad.methods.vehicle_inverse import vehicle_inverse
+
         raw = vehicle_inverse(measured, fs, model)
     elif method == "vrpc":
         from equiroad.methods.vehicle_vrpc import vehicle_vrpc
 
-        unknown = [k for k in options if k not in ("kp", "ki", "kd", "dt", "loop")]
-        if unknown:
-            raise InputError(f"vrpc takes no {unknown[0]}", unknown[0])
         raw = vehicle_vrpc(measured, fs, model, **options)
     else:
-        raise InputError(f"a whole car is reconstructed by inverse or vrpc, not {method!r}",
-                         "method")  # fmt: skip
+        from equiroad.methods.vehicle_kalman import vehicle_kalman
+
+        start_kind = "moving" if conditioning.record == "mid-drive" else "rest"
+        raw = vehicle_kalman({n: signals[n] for n in targets}, fs, model, start=start_kind,
+                             **options)  # fmt: skip
+        parameters = raw["parameters"]
     if conditioning.is_identity:
         roads = {c: raw[f"excitation_{c}"] for c in model.corner_names}
     else:
@@ -264,19 +370,30 @@ def reconstruct_vehicle_recording(
         else:
             driven[corner] = h
     responses = simulate_vehicle(driven, fs, model)
-    wanted = [f"accel_unsprung_{c}" for c in model.corner_names]
-    wanted += [a.name for a in model.accelerometers]
+    wanted = list(dict.fromkeys([*wheels, *(a.name for a in model.accelerometers), *signals]))
     resimulated = {name: responses[name][lead:] for name in wanted}
-    body = {}
-    for accelerometer in model.accelerometers:
-        if accelerometer.name in recording.names():
-            channel = recording.channel(accelerometer.name)
-            values = acceleration_to_si(channel.values, channel.unit,
-                                        f"{path}: channel {channel.name!r}")  # fmt: skip
-            if values.size == first.values.size:
-                body[accelerometer.name] = values - np.mean(values)
+    body = {name: signals[name] for name in points if name in signals}
+    for name in points:  # an accelerometer the recording holds, judged even if not asked
+        if name not in body:
+            channel = recording.channel(name)
+            if channel.values.size == first.values.size:
+                values = acceleration_to_si(channel.values, channel.unit,
+                                            f"{path}: channel {channel.name!r}")  # fmt: skip
+                body[name] = values - np.mean(values)
+    roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
     in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
                if f"accel_simulated_{c}" in raw}  # fmt: skip
     return VehicleReconstruction(Path(path), model, first.time, roads, measured, resimulated,
                                  body, conditioning, _time.perf_counter() - start, method,
-                                 in_loop)  # fmt: skip
+                                 in_loop, roles, parameters)  # fmt: skip
+
+
+def _response_channel(recording: Recording, model: Any, name: str) -> Channel:
+    """The recording's channel of a response (a wheel's by its corner's name too)."""
+    kind = response_kind(model, name)
+    if kind == "accel_unsprung":
+        return corner_channel(recording, name[len(kind) + 1 :])
+    if name not in recording.names():
+        raise InputError(f"{recording.source}: no channel {name} (channels: "
+                         f"{', '.join(recording.names())})")  # fmt: skip
+    return recording.channel(name)
