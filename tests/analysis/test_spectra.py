@@ -40,3 +40,30 @@ def test_long_records_in_blocks_equal_scipy_welch(seed, extra):
     f_ref, p_ref = signal.welch(x, fs=fs, window="hann", nperseg=800)
     assert_allclose(f, f_ref, rtol=0, atol=0)
     assert_allclose(pxx, p_ref, rtol=1e-10, atol=0)
+
+
+def test_the_mimo_h1_is_the_filters_frequency_responses():
+    """Two uncorrelated inputs through four known FIR filters into two outputs, with
+    noise on the outputs: H1 against scipy.signal.freqz, and each output's multiple
+    coherence against S / (S + N)."""
+    from scipy import signal as sps
+
+    from equiroad.analysis.spectra import transfer_h1_mimo
+
+    fs, n = 100.0, 400_000
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=(n, 2))
+    taps = {(0, 0): [1.0, 0.5], (0, 1): [0.2, -0.3, 0.1], (1, 0): [0.0, 0.7], (1, 1): [0.4]}
+    clean = np.zeros((n, 2))
+    for (out, inp), b in taps.items():
+        clean[:, out] += sps.lfilter(b, [1.0], x[:, inp])
+    noise = 0.3 * rng.normal(size=(n, 2))
+    f, h1, coherence = transfer_h1_mimo(x, clean + noise, fs, segment_s=2.56)
+    for (out, inp), b in taps.items():
+        _, expected = sps.freqz(b, worN=f, fs=fs)
+        np.testing.assert_allclose(h1[:, out, inp], expected, atol=0.03)
+    for out in range(2):
+        signal_power = sum(np.abs(sps.freqz(taps[(out, i)], worN=f, fs=fs)[1]) ** 2
+                           for i in range(2))  # fmt: skip
+        expected = signal_power / (signal_power + 0.09)
+        np.testing.assert_allclose(coherence[1:-1, out], expected[1:-1], atol=0.03)

@@ -333,3 +333,37 @@ def test_the_inverse_checks_a_held_out_travel_too(capsys, tmp_path):
     assert code == 0, err
     assert "suspension_deflection_FL (held-out): re-simulated error" in stdout
     assert "body_FL (held-out)" in stdout
+
+
+@pytest.mark.parametrize("targets", [[], ["--target", "body_FL", "--target",
+                                          "suspension_deflection_FL", "--target",
+                                          "accel_unsprung_RR", "--target", "accel_unsprung_RL",
+                                          "--target", "accel_unsprung_FR"]],
+                         ids=["wheels", "mixed"])  # fmt: skip
+def test_a_full_car_by_mimo_rpc(capsys, tmp_path, targets):
+    """--method rpc: from the wheels it corrects with the causal inverse (exact at once);
+    from a mix without the front left wheel, by the rig's FRF matrix. Noise-free, each
+    road within 1 % in 0.5-25 Hz past the first and before the last 3 s (measured
+    0.47-0.83 %). The rig's iteration does not meet its tolerance here (19 % after 20
+    iterations): 30 % of these rough roads' wheel acceleration RMS lies above the
+    inverse's 100 Hz low-pass, and the message says so."""
+    from equiroad.analysis.metrics import band_rms
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    truth = _record_with_more(record, load_vehicle(model_file), seconds=20.0, noise=0.0)
+    out = tmp_path / "roads.csv"
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(out), "--model",
+                            str(model_file), "--method", "rpc", *targets, "--json")  # fmt: skip
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["method"] == "rpc"
+    assert summary["parameters"]["update"] == ("frf" if targets else "model")
+    assert summary["parameters"]["message"]
+    table = read_csv(out)
+    middle = slice(3000, -3000)
+    for corner, road in truth.items():
+        error = band_rms((table.column(f"excitation_{corner}") - road)[middle], 1000.0,
+                         (0.5, 25.0))  # fmt: skip
+        assert error < 0.01 * band_rms(road[middle], 1000.0, (0.5, 25.0)), corner

@@ -12,6 +12,7 @@ from equiroad.errors import InputError
 __all__ = [
     "octave_bands",
     "transfer_h1",
+    "transfer_h1_mimo",
     "welch_psd",
 ]
 
@@ -131,3 +132,67 @@ def octave_bands(low: float, high: float, fraction: int = 1) -> list[tuple[float
     while edges[-1] < high / 1.01:
         edges.append(low * 2.0 ** (len(edges) / fraction))
     return list(itertools.pairwise(edges))
+
+
+def transfer_h1_mimo(
+    x: np.ndarray, y: np.ndarray, fs: float, segment_s: float = 4.0
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """H1 estimate of the transfer matrix from inputs ``x`` to outputs ``y``, and each
+    output's multiple coherence.
+
+    H1 = S_yx S_xx^-1 per frequency (Welch cross spectra, Hann window, 50 % overlap),
+    unbiased by noise on the outputs; the inputs must not be fully correlated (a rig's
+    uncorrelated random drives). The multiple coherence of output i is
+    (H S_xx H^H)_ii / S_yy,ii: the share of its power the inputs explain.
+
+    Parameters
+    ----------
+    x : array_like, shape (N, m)
+        Inputs, one column each.
+    y : array_like, shape (N, p)
+        Outputs, on the same samples.
+    fs : float
+        Sample rate (Hz).
+    segment_s : float
+        Welch segment length (s).
+
+    Returns
+    -------
+    f : ndarray
+        Frequencies (Hz).
+    h1 : ndarray, shape (frequencies, p, m)
+        Complex transfer matrix.
+    coherence : ndarray, shape (frequencies, p)
+        Multiple coherence of each output.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    nper = _segment(x.shape[0], fs, segment_s)
+    m, p = x.shape[1], y.shape[1]
+
+    def cross(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        return signal.csd(a, b, fs=fs, window="hann", nperseg=nper)
+
+    f, _ = cross(x[:, 0], x[:, 0])
+    sxx = np.empty((f.size, m, m), complex)
+    syx = np.empty((f.size, p, m), complex)
+    syy = np.empty((f.size, p))
+    for i in range(m):
+        for j in range(m):
+            sxx[:, i, j] = cross(x[:, j], x[:, i])[1]  # E[X_i X_j^*]
+        for k in range(p):
+            syx[:, k, i] = cross(x[:, i], y[:, k])[1]  # E[Y_k X_i^*]
+    for k in range(p):
+        syy[:, k] = cross(y[:, k], y[:, k])[1].real
+    h1 = np.empty_like(syx)
+    coherence = np.zeros((f.size, p))
+    for b in range(f.size):
+        try:
+            h1[b] = np.linalg.solve(sxx[b].T, syx[b].T).T
+        except np.linalg.LinAlgError:
+            h1[b] = np.nan
+            continue
+        explained = np.einsum("pi,ij,pj->p", h1[b], sxx[b], h1[b].conj()).real
+        with np.errstate(divide="ignore", invalid="ignore"):
+            coherence[b] = np.where(syy[b] > 0, explained / syy[b], 0.0)
+    return f, h1, coherence

@@ -296,17 +296,17 @@ def reconstruct(
                         if v is not None}  # fmt: skip
         if method is None:  # a method's own settings choose it, as for a quarter car
             method = "vrpc" if loop_given else "kalman" if kalman_given or target else "inverse"
-        if method not in ("inverse", "vrpc", "kalman"):
+        if method not in ("inverse", "vrpc", "kalman", "rpc"):
             raise InputError(f"--method {method}: a whole car is reconstructed by inverse, "
-                             f"vrpc or kalman so far")  # fmt: skip
+                             f"vrpc, kalman or rpc")  # fmt: skip
         if method != "vrpc" and loop_given:
             raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
         if method != "kalman" and kalman_given:
             flag = "--noise" if "noise" in kalman_given else "--speed"
             raise InputError(f"{flag}: the whole car's Kalman smoother's (--method kalman)")
-        if method != "kalman" and target:
+        if method in ("inverse", "vrpc") and target:
             raise InputError(f"--target: {method} is driven by the wheels' accelerations; "
-                             f"other targets are --method kalman's")  # fmt: skip
+                             f"other targets are --method kalman's and rpc's")  # fmt: skip
         reading = csv_options(delimiter, decimal, time_column)
         options = loop_given | kalman_given
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
@@ -470,6 +470,8 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     if as_json:
         emit_json(summary)
         return
+    if "message" in summary["parameters"]:  # an iteration's outcome (rpc)
+        typer.echo(f"rpc: {summary['parameters']['message']}")
     for entry in summary["channels"]:
         typer.echo(f"{entry['channel']}: excitation RMS {entry['rms_excitation_m'] * 1e3:.4g} mm")
     for entry in summary["responses"]:

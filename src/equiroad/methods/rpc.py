@@ -72,6 +72,8 @@ __all__ = [
     "fit_quarter_car",
     "identify_frf",
     "iterative_rpc",
+    "random_drive",
+    "rig_windows",
 ]
 
 Simulator = Callable[[np.ndarray], np.ndarray]
@@ -112,15 +114,33 @@ def identify_frf(
     seed : int
         Random seed.
     """
-    rng = np.random.default_rng(seed)
-    n = round(duration_s * fs)
-    sos = signal.butter(4, [0.1, min(0.35 * fs, 200.0)], btype="bandpass", fs=fs, output="sos")
-    # road-like (integrated white noise): the response is then not dominated by high
-    # frequencies, whose window leakage would spoil the low-frequency bins
-    drive = signal.sosfiltfilt(sos, np.cumsum(rng.standard_normal(n)))
-    drive *= signal.windows.tukey(n, alpha=min(1.0, 4 * fs / n)) * rms_m / np.std(drive)
+    drive = random_drive(round(duration_s * fs), fs, rms_m, np.random.default_rng(seed))
     displacement = double_integrate(simulator(drive), fs)[0]
     return transfer_h1(drive, displacement, fs, segment_s=8.0)
+
+
+def random_drive(n: int, fs: float, rms_m: float, rng: np.random.Generator) -> np.ndarray:
+    """A rig's random identification drive: integrated white noise band-passed to
+    0.1 Hz .. min(0.35 fs, 200 Hz), faded in and out (Tukey, 2 s each end), of RMS
+    ``rms_m``.
+
+    Road-like (integrated white noise), so the response is not dominated by high
+    frequencies, whose window leakage would spoil the low-frequency bins.
+
+    Parameters
+    ----------
+    n : int
+        Samples.
+    fs : float
+        Sample rate (Hz).
+    rms_m : float
+        The drive's RMS (m).
+    rng : numpy.random.Generator
+        The random numbers.
+    """
+    sos = signal.butter(4, [0.1, min(0.35 * fs, 200.0)], btype="bandpass", fs=fs, output="sos")
+    drive = signal.sosfiltfilt(sos, np.cumsum(rng.standard_normal(n)))
+    return drive * signal.windows.tukey(n, alpha=min(1.0, 4 * fs / n)) * rms_m / np.std(drive)
 
 
 #: How a drive is corrected: see :func:`iterative_rpc`.
@@ -230,7 +250,7 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
             error = _without_line(error, judged)
         rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
         corr = (
-            float(np.corrcoef(target[judged], response[judged])[0, 1])
+            float(np.corrcoef(target[judged].ravel(), response[judged].ravel())[0, 1])
             if np.std(response) > 0 else 0.0
         )  # fmt: skip
         history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
@@ -289,6 +309,32 @@ def _result(a, fs, drive, response, model, parameters, details) -> Reconstructio
     )
 
 
+def rig_windows(n: int, fs: float) -> tuple[np.ndarray, np.ndarray, slice]:
+    """The drive's taper, the error's weight and the judged stretch of a rig's
+    iteration on ``n`` samples (module notes, point 4).
+
+    The error drives corrections only where it is judged (past the drive's taper and
+    the start-up it causes), ramping in over :data:`TAPER_S`: an error the drive cannot
+    fix near the ends must not leak into the record's middle through the inverse.
+
+    Parameters
+    ----------
+    n : int
+        Samples.
+    fs : float
+        Sample rate (Hz).
+    """
+    taper = signal.windows.tukey(n, alpha=min(1.0, 2 * TAPER_S * fs / n))
+    edge = min(round(2 * TAPER_S * fs), n // 4)
+    ramp = min(round(TAPER_S * fs), n // 8)
+    error_weight = np.zeros(n)
+    error_weight[edge : n - edge] = 1.0
+    rise = 0.5 - 0.5 * np.cos(np.pi * np.arange(ramp) / max(ramp, 1))
+    error_weight[edge : edge + ramp] = rise
+    error_weight[n - edge - ramp : n - edge] = rise[::-1]
+    return taper, error_weight, slice(edge + ramp, n - edge - ramp)
+
+
 def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
     """``error`` less its least-squares line over the judged samples.
 
@@ -297,8 +343,10 @@ def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
     through the regularisation wrecked the corrections (54 % in-band error on a class C
     road with the noise study's offset and drift).
     """
-    t = np.arange(error.size, dtype=float)
+    t = np.arange(error.shape[0], dtype=float)
     slope, offset = np.polyfit(t[judged], error[judged], 1)
+    if error.ndim == 2:  # one line per channel
+        t = t[:, None]
     return error - (offset + slope * t)
 
 
@@ -391,18 +439,7 @@ def iterative_rpc(
         out[ok] = weight[ok] / (re[ok] + 1j * im[ok])
         return out
 
-    taper = signal.windows.tukey(a.size, alpha=min(1.0, 2 * TAPER_S * fs / a.size))
-    # the error drives corrections only where it is judged (past the drive's taper and
-    # the start-up it causes), ramping in over TAPER_S: an error the drive cannot fix
-    # near the ends must not leak into the record's middle through the inverse
-    edge = min(round(2 * TAPER_S * fs), a.size // 4)
-    ramp = min(round(TAPER_S * fs), a.size // 8)
-    error_weight = np.zeros(a.size)
-    error_weight[edge : a.size - edge] = 1.0
-    rise = 0.5 - 0.5 * np.cos(np.pi * np.arange(ramp) / max(ramp, 1))
-    error_weight[edge : edge + ramp] = rise
-    error_weight[a.size - edge - ramp : a.size - edge] = rise[::-1]
-    judged = slice(edge + ramp, a.size - edge - ramp)
+    taper, error_weight, judged = rig_windows(a.size, fs)
 
     def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
         # taper the error's ends, as rig RPC does, so the correction's end effects

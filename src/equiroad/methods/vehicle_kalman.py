@@ -259,15 +259,9 @@ def vehicle_kalman(
         ``noise_estimated``, ``targets``, ``level``, ``lateral_correlation``,
         ``speed_m_s``).
     """
-    from equiroad.analysis.checks import check_signal
-
-    if not measured:
-        raise InputError("no measured channel: give the wheels' or body's responses", "measured")
-    names = tuple(measured)
+    names, y = model.response_columns(measured, fs)
     hm = vehicle_measurement_rows(model, names)
-    columns = [check_signal(measured[name], fs, f"measured {name}") for name in names]
-    if len({c.size for c in columns}) > 1:
-        raise InputError("the measured channels differ in length", "measured")
+    columns = list(y.T)
     wheels = tuple(f"accel_unsprung_{c}" for c in model.corner_names)
     if level is None:
         level = "measured" if set(names) == set(wheels) else "prior"
@@ -283,7 +277,7 @@ def vehicle_kalman(
     beta = 2 * np.pi * shaping_corner_hz
     f, shape = vehicle_augmented_model(model, beta, lateral_correlation=lateral_correlation)
     guide = columns[names.index(wheels[0])] if wheels[0] in names else columns[0]
-    y = np.ascontiguousarray(np.column_stack(columns))
+    y = np.ascontiguousarray(y)
     x_smooth, q, _ = smooth_state_model(y, fs, f, shape, hm, r_diag, beta, guide, start,
                                         progress)  # fmt: skip
     simulated = {name: np.ascontiguousarray(x_smooth @ hm[k]) for k, name in enumerate(names)}

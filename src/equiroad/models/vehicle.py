@@ -224,6 +224,41 @@ class _RigidBodyCar(ABC):
             raise InputError(f"the corners' {what}s differ in length", parameter)
         return np.column_stack(columns)
 
+    def response_columns(
+        self, values: Mapping[str, Any], fs: float
+    ) -> tuple[tuple[str, ...], np.ndarray]:
+        """Measured responses by name as one column each, checked: known names, finite,
+        all of one length.
+
+        Parameters
+        ----------
+        values : mapping
+            Response name (:meth:`response_names`) -> its samples (SI).
+        fs : float
+            Sample rate (Hz).
+
+        Returns
+        -------
+        names : tuple of str
+            The responses, in the order given.
+        columns : ndarray, shape (N, responses)
+        """
+        from equiroad.analysis.checks import check_signal
+
+        if not values:
+            raise InputError("no measured channel: give the wheels' or body's responses",
+                             "measured")  # fmt: skip
+        known = self.response_names()
+        names = tuple(values)
+        for name in names:
+            if name not in known:
+                raise InputError(f"unknown response {name!r} (the car's: {', '.join(known)})",
+                                 "targets")  # fmt: skip
+        columns = [check_signal(values[name], fs, f"measured {name}") for name in names]
+        if len({c.size for c in columns}) > 1:
+            raise InputError("the measured channels differ in length", "measured")
+        return names, np.column_stack(columns)
+
     def attachment(self, x: float, y: float) -> np.ndarray:
         """The body point (x, y)'s vertical displacement per body coordinate."""
         row = [1.0, -x, y]

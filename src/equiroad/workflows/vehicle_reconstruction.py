@@ -5,8 +5,9 @@ a ``[full_car]`` or ``[half_car]`` table).
 The corners are reconstructed together: by the whole car's causal inverse
 (:mod:`equiroad.methods.vehicle_inverse`) or Virtual RPC
 (:mod:`equiroad.methods.vehicle_vrpc`) from the wheels' accelerations, or by its Kalman
-smoother (:mod:`equiroad.methods.vehicle_kalman`) from any set of measured responses
-(the targets: wheel and body accelerations, deflections, tyre forces). Each measured
+smoother (:mod:`equiroad.methods.vehicle_kalman`) or iterative MIMO RPC
+(:mod:`equiroad.methods.vehicle_rpc`) from any set of measured responses (the targets:
+wheel and body accelerations, deflections, tyre forces). Each measured
 channel and each estimate is conditioned as the quarter car's are
 (:mod:`equiroad.methods.conditioning`). The result is re-simulated open loop on the
 whole car (each road preceded by the quarter car's lead-in when the record starts
@@ -42,6 +43,15 @@ METHODS = {
     "inverse": (),
     "vrpc": ("kp", "ki", "kd", "dt", "loop"),
     "kalman": ("noise", "lateral_correlation", "speed_m_s", "level", "shaping_corner_hz"),
+    "rpc": (
+        "gain",
+        "max_iterations",
+        "tolerance_pct",
+        "update",
+        "regularisation",
+        "highpass_hz",
+        "lowpass_hz",
+    ),
 }
 
 
@@ -113,7 +123,7 @@ class VehicleReconstruction:
     conditioning : Conditioning
     wall_s : float
     method : str
-        ``inverse`` or ``vrpc``.
+        ``inverse``, ``vrpc``, ``kalman`` or ``rpc``.
     in_loop : dict
         Virtual RPC's in-loop wheel accelerations (m/s^2) by corner; empty for the
         inverse.
@@ -277,13 +287,14 @@ def reconstruct_vehicle_recording(
         As for :func:`equiroad.reconstruct`; mid-drive by default.
     read_options : dict, optional
         The reader's options (CSV's).
-    method : {"inverse", "vrpc", "kalman"}
-        The whole car's causal inverse, Virtual RPC with a loop per wheel, or its
-        Kalman smoother (module notes).
+    method : {"inverse", "vrpc", "kalman", "rpc"}
+        The whole car's causal inverse, Virtual RPC with a loop per wheel, its Kalman
+        smoother, or iterative MIMO RPC (module notes).
     targets : tuple of str, optional
         The measured responses the estimate is made from: the inverse and Virtual RPC
-        take every wheel's acceleration (the default); Kalman any set, by default every
-        wheel's acceleration and every accelerometer of the model the recording holds.
+        take every wheel's acceleration (the default, and RPC's); Kalman and RPC any
+        set, Kalman's by default every wheel's acceleration and every accelerometer of
+        the model the recording holds.
     validate : tuple of str, optional
         Held-out responses, re-simulated against their measurement and not used; the
         model's accelerometers the recording holds that are not targets always are. A
@@ -311,11 +322,13 @@ def reconstruct_vehicle_recording(
     wheels = tuple(f"accel_unsprung_{c}" for c in model.corner_names)
     present = set(recording.names())
     points = [a.name for a in model.accelerometers if a.name in present]
+    any_targets = method in ("kalman", "rpc")
     if targets is None:
         targets = wheels + tuple(points) if method == "kalman" else wheels
-    elif method != "kalman" and tuple(targets) != wheels:
+    elif not any_targets and tuple(targets) != wheels:
         raise InputError(f"{method} is driven by every wheel's acceleration; other targets "
-                         f"are the Kalman smoother's (method kalman)", "targets")  # fmt: skip
+                         f"are the Kalman smoother's and RPC's (method kalman, rpc)",
+                         "targets")  # fmt: skip
     # the model's accelerometers the recording holds are always judged, with those asked
     validate = tuple(dict.fromkeys([*(validate or ()), *(p for p in points if p not in targets)]))
     both = [name for name in validate if name in targets]
@@ -347,6 +360,13 @@ def reconstruct_vehicle_recording(
         from equiroad.methods.vehicle_vrpc import vehicle_vrpc
 
         raw = vehicle_vrpc(measured, fs, model, **options)
+    elif method == "rpc":
+        from equiroad.methods.vehicle_rpc import vehicle_rpc
+
+        raw = vehicle_rpc({n: signals[n] for n in targets}, fs, model, **options)
+        parameters = {k: v for k, v in raw["details"].items() if k != "history"}
+        parameters["iterations_rms_error_pct"] = [h["rms_error_pct"]
+                                                  for h in raw["details"]["history"]]  # fmt: skip
     else:
         from equiroad.methods.vehicle_kalman import vehicle_kalman
 
