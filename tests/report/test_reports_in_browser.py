@@ -81,11 +81,13 @@ def test_compare_report(capsys, tmp_path, monkeypatch):
 
     def small(model=None, progress=None, examples=None):  # two estimators, one road seed
         chosen = {k: compare.ESTIMATORS[k] for k in ("vrpc", "inverse")}
-        return full(model, chosen, seeds=(0,), progress=progress, examples=examples)
+        return full(model, chosen, seeds=(0,), progress=progress, examples=examples,
+                    whole_car_s=20.0)  # fmt: skip
 
     monkeypatch.setattr(compare, "run_comparison", small)
     summary = _run(capsys, "compare", "--report", str(tmp_path / "report"), "--json")
     assert [r["method"] for r in summary["estimators"]] == ["vrpc", "inverse"]
+    assert summary["whole_car"]["ratios"]["kalman_road_error_over_independent"] > 0
     # road PSD + transfer, 4 per estimator on the road, the chirp's transfer
     _check(summary["report"], images_at_least=2 + 2 * 4 + 1)
 

@@ -61,5 +61,15 @@ def compare(
                 f"{r['inverse_mm']:.4g}", f"{r['inverse_over_bound']:.3g}",
             )  # fmt: skip
         Console(width=140).print(by_target)
+    if result.get("whole_car"):
+        from equiroad.studies.whole_car import whole_car_tables
+
+        for title, header, body in whole_car_tables(result["whole_car"]):
+            car_table = Table(title=title)
+            for k, name in enumerate(header):
+                car_table.add_column(name, justify="left" if k == 0 else "right")
+            for row in body:
+                car_table.add_row(*row)
+            Console(width=140).print(car_table)
     if "report" in result:
         typer.echo(f"report: {result['report']}")

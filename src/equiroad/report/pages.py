@@ -615,6 +615,11 @@ def comparison_report(result: dict, examples: dict, directory: str | Path, metad
         for name, rec in road["estimates"].items():
             add_assessment(report, f"Road case: {name}", assess(rec, road["truth"]), out,
                            f"road_{name}_", road["speed_m_s"])  # fmt: skip
+    if result.get("whole_car"):
+        from equiroad.studies.whole_car import whole_car_tables
+
+        for title, header, body in whole_car_tables(result["whole_car"]):
+            report.section(title).table(body, header=header)
     chirp = examples.get("chirp")
     if chirp is not None:
         sec = report.section("Chirp 0.1-30 Hz: every estimator")

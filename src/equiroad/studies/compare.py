@@ -15,7 +15,9 @@ Cases:
 - a class C road at 20 m/s, 200 s at 1 kHz, with white noise of 5 % of the
   acceleration RMS, 4 seeds: the in-band (0.5-25 Hz) RMS error (the tuning metric), mean
   over the seeds, beside the Wiener bound for the known road and noise spectra;
-- wall time of each method on 30 s of 1 kHz data.
+- wall time of each method on 30 s of 1 kHz data;
+- the whole car against four independent quarter cars
+  (:mod:`equiroad.studies.whole_car`).
 
 The Wiener bound is the error of the best linear estimator given the road's PSD S_h and
 the noise's S_n: S_e = S_h S_n / (S_h |H_a|^2 + S_n), H_a the acceleration response,
@@ -193,6 +195,7 @@ def run_comparison(
     progress: Callable[[str, int, int], None] | None = None,
     examples: dict | None = None,
     measured_s: float = MEASURED["duration_s"],
+    whole_car_s: float | None = None,
 ) -> dict:
     """Run every case for every estimator; return the table as plain data.
 
@@ -214,6 +217,10 @@ def run_comparison(
         Filled with the records behind the figures (see above).
     measured_s : float
         Length (s) of the "measured as it comes" record (5 min by default).
+    whole_car_s : float, optional
+        Length (s) of the whole car's noisy drive
+        (:func:`~equiroad.studies.whole_car.whole_car_comparison`; its own by default);
+        0 leaves the whole car out.
     """
     model = QuarterCar.paper() if model is None else model
     estimators = ESTIMATORS if estimators is None else estimators
@@ -227,9 +234,15 @@ def run_comparison(
     measured_n = 2 * measured_s * MEASURED["fs"]  # with and without gravity
     event_n = EVENT_DURATION_S * EVENT_FS * len(estimators)
     timing_n = 30.0 * 1000.0
+    from equiroad.studies.whole_car import WHOLE_CAR_CASE
+
+    car_s = WHOLE_CAR_CASE["duration_s"] if whole_car_s is None else float(whole_car_s)
+    # the whole car's estimators cost about ten quarter-car runs of its record
+    car_n = 10 * car_s * WHOLE_CAR_CASE["fs"]
     total = round(
         len(estimators) * (5 * sine_n + len(seeds) * road_n + measured_n + timing_n)
         + (len(EVENTS) + 1) * len(EVENT_SPEEDS_M_S) * event_n
+        + car_n
     )
     done = 0
 
@@ -318,9 +331,18 @@ def run_comparison(
         tick("timing", timing_n)
     target_rows = target_comparison(model)
     tick("targets", 0)
+    whole_car = None
+    if car_s > 0:
+        from equiroad.studies.whole_car import whole_car_comparison
+
+        whole_car = whole_car_comparison(
+            duration_s=car_s,
+            progress=lambda label, k, n: tick(label, car_n / n),
+        )  # fmt: skip
     return {
         "estimators": list(rows.values()),
         "targets": target_rows,
+        "whole_car": whole_car,
         "wiener_bound_mm": bound * 1e3,
         "road": ROAD,
         "seeds": list(seeds),

@@ -1,0 +1,439 @@
+"""The whole car reconstructed from measured responses in memory: the estimator run on
+its targets, each channel and estimate conditioned as the quarter car's are
+(:mod:`equiroad.methods.conditioning`), the roads re-simulated open loop on the whole
+car (each preceded by the quarter car's lead-in when the record starts mid-drive), and
+every measured response, target or held out, judged against its measurement.
+
+The estimators: the whole car's causal inverse (:mod:`equiroad.methods.vehicle_inverse`)
+and Virtual RPC (:mod:`equiroad.methods.vehicle_vrpc`) from the wheels' accelerations,
+its Kalman smoother (:mod:`equiroad.methods.vehicle_kalman`) and iterative MIMO RPC
+(:mod:`equiroad.methods.vehicle_rpc`) from any set of measured responses (wheel and body
+accelerations, deflections, tyre forces).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from equiroad.errors import InputError
+from equiroad.io.recording import Channel, Recording
+from equiroad.methods.conditioning import Conditioning
+
+__all__ = [
+    "METHODS",
+    "VehicleReconstruction",
+    "check_method",
+    "choose_targets",
+    "reconstruct_vehicle",
+    "resimulate_roads",
+    "response_kind",
+]
+
+#: How a whole car is reconstructed, and the options each takes.
+METHODS = {
+    "inverse": (),
+    "vrpc": ("kp", "ki", "kd", "dt", "loop"),
+    "kalman": ("noise", "lateral_correlation", "speed_m_s", "level", "shaping_corner_hz"),
+    "rpc": (
+        "gain",
+        "max_iterations",
+        "tolerance_pct",
+        "update",
+        "regularisation",
+        "highpass_hz",
+        "lowpass_hz",
+    ),
+}
+
+
+def response_kind(model: Any, name: str) -> str:
+    """What a response of the car is: ``accel_unsprung``, ``suspension_deflection``,
+    ``tyre_force`` or ``accel_sprung`` (a corner's top mount or a named accelerometer).
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    name : str
+        A name of :meth:`~equiroad.models.vehicle.FullCar.response_names`.
+    """
+    if name in {a.name for a in model.accelerometers}:
+        return "accel_sprung"
+    for kind in ("accel_unsprung", "suspension_deflection", "tyre_force", "accel_sprung"):
+        if name.startswith(kind + "_") and name[len(kind) + 1 :] in model.corner_names:
+            return kind
+    raise InputError(f"unknown response {name!r} of the car (its responses: "
+                     f"{', '.join(model.response_names())})")  # fmt: skip
+
+
+def _unit(kind: str) -> str:
+    return {"suspension_deflection": "m", "tyre_force": "N"}.get(kind, "m/s^2")
+
+
+@dataclass(frozen=True)
+class VehicleReconstruction:
+    """Every corner's road of one recording.
+
+    Attributes
+    ----------
+    source : Path
+        The recording.
+    model : HalfCar or FullCar
+        The vehicle.
+    time : ndarray
+        Sample times (s), the recording's.
+    excitations : dict
+        Corner -> its road (m), conditioned.
+    measured : dict
+        Corner -> the wheel acceleration the inverse saw (m/s^2, conditioned).
+    resimulated : dict
+        Response -> the whole car driven open loop by the roads: every wheel's
+        ``accel_unsprung_<corner>``, and each body accelerometer's name.
+    body_measured : dict
+        Accelerometer -> its measured acceleration (m/s^2, its mean removed), for those
+        the recording holds.
+    conditioning : Conditioning
+    wall_s : float
+    method : str
+        ``inverse``, ``vrpc``, ``kalman`` or ``rpc``.
+    in_loop : dict
+        Virtual RPC's in-loop wheel accelerations (m/s^2) by corner; empty for the
+        inverse.
+    responses : dict
+        Every measured response the result is judged on (SI, conditioned) -> its role,
+        ``target`` or ``held-out``.
+    parameters : dict
+        The estimator's own figures (Kalman's q and noise levels).
+    """
+
+    source: Path
+    model: Any
+    time: np.ndarray
+    excitations: dict[str, np.ndarray]
+    measured: dict[str, np.ndarray]
+    resimulated: dict[str, np.ndarray]
+    body_measured: dict[str, np.ndarray] = field(default_factory=dict)
+    conditioning: Conditioning = field(default_factory=Conditioning)
+    wall_s: float = 0.0
+    method: str = "inverse"
+    in_loop: dict[str, np.ndarray] = field(default_factory=dict)
+    responses: dict[str, tuple[np.ndarray, str]] = field(default_factory=dict)
+    parameters: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def fs(self) -> float:
+        """Sample rate (Hz)."""
+        return 1.0 / float(self.time[1] - self.time[0])
+
+    def _judged_from(self) -> int:
+        from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+
+        if self.conditioning.record != "mid-drive":
+            return 0
+        return min(round(MID_DRIVE_SETTLE_S * self.fs), self.time.size // 4)
+
+    def summary(self) -> dict[str, Any]:
+        """Plain data for the terminal and ``--json``.
+
+        Returns
+        -------
+        dict
+            ``method``, ``model``, ``samples``, ``fs_hz``, ``wall_s``; ``channels``: per
+            corner its measured RMS, the re-simulated wheel acceleration's error (RMS,
+            m/s^2 and % of the measured, judged after 2 s of a mid-drive record), the
+            road's RMS and peak to peak (m), and for vrpc the in-loop error
+            (``rms_accel_error_m_s2``); ``body``: per measured accelerometer the
+            same figures of the re-simulated body acceleration; ``responses``: every
+            measured response, its ``role`` (``target`` or ``held-out``), ``unit``,
+            ``rms_measured``, ``resimulated_error`` and ``resimulated_error_pct``;
+            ``targets``; ``parameters``.
+        """
+        start = self._judged_from()
+
+        def figures(measured: np.ndarray, simulated: np.ndarray) -> dict[str, float | None]:
+            rms = float(np.sqrt(np.mean(measured[start:] ** 2)))
+            error = float(np.sqrt(np.mean((measured - simulated)[start:] ** 2)))
+            return {"rms_measured_m_s2": rms, "resimulated_error_m_s2": error,
+                    "resimulated_error_pct": 100 * error / rms if rms > 0 else None}  # fmt: skip
+
+        channels = []
+        for corner, h in self.excitations.items():
+            entry: dict[str, Any] = {"channel": corner}
+            if corner in self.measured:
+                entry |= figures(self.measured[corner],
+                                 self.resimulated[f"accel_unsprung_{corner}"])  # fmt: skip
+            entry |= {"rms_excitation_m": float(np.std(h)), "excitation_ptp_m": float(np.ptp(h))}
+            if corner in self.in_loop:
+                error = self.measured[corner] - self.in_loop[corner]
+                entry["rms_accel_error_m_s2"] = float(np.sqrt(np.mean(error**2)))
+            channels.append(entry)
+        body = [{"accelerometer": name} | figures(values, self.resimulated[name])
+                for name, values in self.body_measured.items()]  # fmt: skip
+        responses = []
+        for name, (values, role) in self.responses.items():
+            kind = response_kind(self.model, name)
+            simulated = self.resimulated[name]
+            if not kind.startswith("accel"):  # a travel's or a load's static zero is unknown
+                values = values - np.mean(values[start:])
+                simulated = simulated - np.mean(simulated[start:])
+            got = figures(values, simulated)
+            unit = _unit(kind)
+            responses.append({"response": name, "role": role, "unit": unit,
+                              "rms_measured": got["rms_measured_m_s2"],
+                              "resimulated_error": got["resimulated_error_m_s2"],
+                              "resimulated_error_pct": got["resimulated_error_pct"]})  # fmt: skip
+        return {
+            "method": self.method,
+            "model": type(self.model).__name__,
+            "samples": int(self.time.size),
+            "fs_hz": self.fs,
+            "conditioning": self.conditioning.describe(),
+            "wall_s": self.wall_s,
+            "channels": channels,
+            "body": body,
+            "responses": responses,
+            "targets": [n for n, (_, role) in self.responses.items() if role == "target"],
+            "parameters": self.parameters,
+        }
+
+    def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
+        """Write the roads: an RPC III drive file of one channel per corner (``FL``...,
+        TIME_TYPE DRIVE, for a four-poster), or ``excitation_<corner>`` channels (CSV:
+        columns, with ``time``) in any other format.
+
+        Parameters
+        ----------
+        path : str or Path
+            Output file; its extension gives the format unless ``format`` does.
+        format : str, optional
+            A registered format name.
+        overwrite : bool
+            Replace an existing file.
+        """
+        from equiroad.io.csv import write_csv
+        from equiroad.io.formats import write_recording
+        from equiroad.io.registry import format_for_path
+
+        kind = format_for_path(path, format)
+        fs = self.fs
+        if kind.name == "rpc3":
+            drive = [Channel(corner, h, fs, "m") for corner, h in self.excitations.items()]
+            return write_recording(path, Recording(drive), kind.name, overwrite=overwrite,
+                                   time_type="DRIVE")  # fmt: skip
+        columns = {f"excitation_{c}": h for c, h in self.excitations.items()}
+        if kind.name == "csv":
+            return write_csv(path, {"time": self.time} | columns, overwrite=overwrite,
+                             inputs=(self.source,))  # fmt: skip
+        start = float(self.time[0])
+        channels = [Channel(name, h, fs, "m", start) for name, h in columns.items()]
+        return write_recording(path, Recording(channels), kind.name, overwrite=overwrite)
+
+
+def resimulate_roads(roads: Mapping[str, np.ndarray], fs: float, model: Any,
+                     mid_drive: bool) -> dict[str, np.ndarray]:  # fmt: skip
+    """Every response of the car driven open loop by the roads; mid-drive, each road
+    preceded by the quarter car's lead-in line (:data:`~equiroad.methods.assessment.
+    LEAD_IN_S`, its first slope back to rest), which is cut off again.
+
+    Parameters
+    ----------
+    roads : mapping
+        Corner -> its road (m).
+    fs : float
+        Sample rate (Hz).
+    model : HalfCar or FullCar
+        The car.
+    mid_drive : bool
+        Whether the record starts mid-drive (the car moving).
+    """
+    from equiroad.methods.assessment import LEAD_IN_S
+    from equiroad.models.vehicle_simulate import simulate_vehicle
+
+    lead = round(LEAD_IN_S * fs) if mid_drive else 0
+    driven = {}
+    for corner, h in roads.items():
+        if lead:
+            slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
+            line = h[0] + slope * (np.arange(-lead, 0) / fs)
+            driven[corner] = np.concatenate([line, h]) - line[0]
+        else:
+            driven[corner] = np.asarray(h, dtype=float)
+    return {name: values[lead:] for name, values in simulate_vehicle(driven, fs, model).items()}
+
+
+def check_method(method: str, options: Mapping[str, Any]) -> None:
+    """A whole car's method and its options checked (:data:`METHODS`).
+
+    Parameters
+    ----------
+    method : str
+        The method's name.
+    options : mapping
+        Its options.
+    """
+    if method not in METHODS:
+        raise InputError(f"a whole car is reconstructed by {', '.join(METHODS)}, not "
+                         f"{method!r}", "method")  # fmt: skip
+    unknown = [k for k in options if k not in METHODS[method]]
+    if unknown:
+        takes = ", ".join(METHODS[method]) or "no options"
+        raise InputError(f"{method} takes {takes}, not {unknown[0]}", unknown[0])
+
+
+def choose_targets(
+    model: Any,
+    method: str,
+    present: set[str],
+    targets: tuple[str, ...] | None,
+    validate: tuple[str, ...] | None,
+) -> tuple[tuple[str, ...], tuple[str, ...]]:
+    """The targets and the held-out checks: as given, or the method's defaults (those
+    of :func:`reconstruct_vehicle`).
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    method : str
+        The method.
+    present : set of str
+        The responses measured.
+    targets, validate : tuple of str or None
+        As asked.
+    """
+    wheels = tuple(f"accel_unsprung_{c}" for c in model.corner_names)
+    points = [a.name for a in model.accelerometers if a.name in present]
+    if targets is None:
+        targets = wheels + tuple(points) if method == "kalman" else wheels
+    elif method not in ("kalman", "rpc") and tuple(targets) != wheels:
+        raise InputError(f"{method} is driven by every wheel's acceleration; other targets "
+                         f"are the Kalman smoother's and RPC's (method kalman, rpc)",
+                         "targets")  # fmt: skip
+    targets = tuple(targets)
+    if not targets:
+        raise InputError("no target: give the responses to reconstruct from", "targets")
+    for name in (*targets, *(validate or ())):
+        response_kind(model, name)
+    # the model's accelerometers the recording holds are always judged, with those asked
+    checks = tuple(dict.fromkeys([*(validate or ()), *(p for p in points if p not in targets)]))
+    both = [name for name in checks if name in targets]
+    if both:
+        raise InputError(f"{both[0]} is a target: a held-out check must not be one", "validate")
+    return targets, checks
+
+
+def reconstruct_vehicle(
+    measured: Mapping[str, Any],
+    fs: float,
+    model: Any,
+    method: str = "inverse",
+    targets: tuple[str, ...] | None = None,
+    validate: tuple[str, ...] | None = None,
+    conditioning: Conditioning | None = None,
+    time: np.ndarray | None = None,
+    source: str | Path = "measured",
+    **options: Any,
+) -> VehicleReconstruction:
+    """Every corner's road of a half or full car from measured responses in memory
+    (module notes): what :func:`reconstruct_vehicle_recording` does after reading.
+
+    Parameters
+    ----------
+    measured : mapping
+        Response name -> its samples in SI units (m/s^2, m, N), all on the same samples;
+        more may be given than are used.
+    fs : float
+        Sample rate (Hz).
+    model : HalfCar or FullCar
+        The vehicle.
+    method : {"inverse", "vrpc", "kalman", "rpc"}
+        The whole car's causal inverse, Virtual RPC with a loop per wheel, its Kalman
+        smoother, or iterative MIMO RPC (module notes).
+    targets : tuple of str, optional
+        The measured responses the estimate is made from: the inverse and Virtual RPC
+        take every wheel's acceleration (the default, and RPC's); Kalman and RPC any
+        set, Kalman's by default every wheel's acceleration and every accelerometer of
+        the model that is measured.
+    validate : tuple of str, optional
+        Held-out responses, re-simulated against their measurement and not used; the
+        model's measured accelerometers that are not targets always are. A travel's or
+        a tyre force's mean is left out of its figures (its static zero).
+    conditioning : Conditioning, optional
+        As for :func:`equiroad.reconstruct`; mid-drive by default.
+    time : ndarray, optional
+        The samples' times (s); from 0 by default.
+    source : str or Path
+        Where the data came from, for the result.
+    **options
+        The method's options (:data:`METHODS`).
+
+    Returns
+    -------
+    VehicleReconstruction
+    """
+
+    start = _time.perf_counter()
+    conditioning = conditioning or Conditioning()
+    check_method(method, options)
+    targets, validate = choose_targets(model, method, set(measured), targets, validate)
+    missing = [name for name in (*targets, *validate) if name not in measured]
+    if missing:
+        raise InputError(f"no measured {missing[0]} (given: {', '.join(measured)})", "measured")
+    wheels = tuple(f"accel_unsprung_{c}" for c in model.corner_names)
+    signals = {}
+    for name in (*targets, *validate):
+        kind = response_kind(model, name)
+        values = np.asarray(measured[name], dtype=float)
+        signals[name], _ = conditioning.condition_measurement(values, kind.startswith("accel"))
+    if len({v.size for v in signals.values()}) > 1:
+        raise InputError("the measured channels differ in length", "measured")
+    corner_accels = {c: signals[w] for c, w in zip(model.corner_names, wheels, strict=True)
+                     if w in signals}  # fmt: skip
+    parameters: dict[str, Any] = {}
+    raw: dict[str, Any]
+    if method == "inverse":
+        from equiroad.methods.vehicle_inverse import vehicle_inverse
+
+        raw = vehicle_inverse(corner_accels, fs, model)
+    elif method == "vrpc":
+        from equiroad.methods.vehicle_vrpc import vehicle_vrpc
+
+        raw = vehicle_vrpc(corner_accels, fs, model, **options)
+    elif method == "rpc":
+        from equiroad.methods.vehicle_rpc import vehicle_rpc
+
+        raw = vehicle_rpc({n: signals[n] for n in targets}, fs, model, **options)
+        parameters = {k: v for k, v in raw["details"].items() if k != "history"}
+        parameters["iterations_rms_error_pct"] = [h["rms_error_pct"]
+                                                  for h in raw["details"]["history"]]  # fmt: skip
+    else:
+        from equiroad.methods.vehicle_kalman import vehicle_kalman
+
+        start_kind = "moving" if conditioning.record == "mid-drive" else "rest"
+        raw = vehicle_kalman({n: signals[n] for n in targets}, fs, model, start=start_kind,
+                             **options)  # fmt: skip
+        parameters = raw["parameters"]
+    if conditioning.is_identity:
+        roads = {c: raw[f"excitation_{c}"] for c in model.corner_names}
+    else:
+        roads = {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs)
+                 for c in model.corner_names}  # fmt: skip
+    n = next(iter(roads.values())).size
+    wanted = list(dict.fromkeys([*wheels, *(a.name for a in model.accelerometers), *signals]))
+    responses = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive")
+    resimulated = {name: responses[name] for name in wanted}
+    points = {a.name for a in model.accelerometers}
+    body = {name: values for name, values in signals.items() if name in points}
+    roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
+    in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
+               if f"accel_simulated_{c}" in raw}  # fmt: skip
+    times = np.arange(n) / fs if time is None else np.asarray(time, dtype=float)
+    return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,
+                                 body, conditioning, _time.perf_counter() - start, method,
+                                 in_loop, roles, parameters)  # fmt: skip
