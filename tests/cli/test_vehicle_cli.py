@@ -185,7 +185,7 @@ def test_reconstruct_a_full_car_into_a_four_poster_drive_file(capsys, tmp_path):
         assert error < 5e-3 * band_rms(truth[channel.name], 1000.0, (0.5, 25.0), settle_s=2.0)
 
 
-@pytest.mark.parametrize("flag", [["--report", "r"], ["--column", "FL"], ["--lowpass", "20"],
+@pytest.mark.parametrize("flag", [["--taper", "1"], ["--column", "FL"], ["--lowpass", "20"],
                                   ["--noise", "1%", "--method", "inverse"]])  # fmt: skip
 def test_what_a_whole_car_does_not_take_yet_is_one_line(capsys, tmp_path, flag):
     model_file = tmp_path / "car.toml"
@@ -367,3 +367,41 @@ def test_a_full_car_by_mimo_rpc(capsys, tmp_path, targets):
         error = band_rms((table.column(f"excitation_{corner}") - road)[middle], 1000.0,
                          (0.5, 25.0))  # fmt: skip
         assert error < 0.01 * band_rms(road[middle], 1000.0, (0.5, 25.0)), corner
+
+
+def test_a_whole_cars_report_holds_every_response(capsys, tmp_path):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    _record_with_more(record, load_vehicle(model_file), seconds=8.0)
+    report = tmp_path / "report"
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
+                            "--model", str(model_file), "--validate",
+                            "suspension_deflection_FL", "--report", str(report))  # fmt: skip
+    assert code == 0, err
+    assert f"report: {report / 'index.html'}" in stdout
+    html = (report / "index.html").read_text()
+    for name in ("roads.png", "roads_psd.png", "accel_unsprung_RR.png", "body_FL.png",
+                 "suspension_deflection_FL.png"):  # fmt: skip
+        assert (report / name).is_file(), name
+    for title in ("Roads", "accel_unsprung_RR (target)", "body_FL (held-out)",
+                  "suspension_deflection_FL (held-out)"):  # fmt: skip
+        assert title in html, title
+    assert "FullCar" in html and "corner RL" in html
+
+
+@pytest.mark.parametrize(("flags", "message"), [
+    (["--wheelbase-prior"], "--wheelbase-prior: the whole car's Kalman smoother's"),
+    (["--method", "kalman", "--wheelbase-prior"], "at a known --speed"),
+    (["--report", "r", "--stream"], "--stream: not for a whole car yet"),
+])  # fmt: skip
+def test_a_whole_cars_prior_and_streaming_are_refused_in_one_line(capsys, tmp_path, flags,
+                                                                 message):  # fmt: skip
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    _record_with_more(record, load_vehicle(model_file), seconds=4.0)
+    code, _, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
+                       "--model", str(model_file), *flags)  # fmt: skip
+    assert code == 2 and message in err and "Traceback" not in err, err
+    assert not (tmp_path / "d.csv").exists() and not (tmp_path / "r").exists()

@@ -122,3 +122,20 @@ def test_survey_report(capsys, tmp_path):
     )  # fmt: skip
     assert len(summary["segments"]) == 3
     _check(tmp_path / "report" / "index.html", images_at_least=2)
+
+
+def test_whole_car_report(capsys, tmp_path):
+    from equiroad.io.model_file import load_vehicle
+    from tests.cli.test_vehicle_cli import FULL_CAR, _record_with_more
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    _record_with_more(record, load_vehicle(model_file), seconds=8.0)
+    summary = _run(
+        capsys, "reconstruct", str(record), "-o", str(tmp_path / "drive.drv"), "--model",
+        str(model_file), "--noise", "1%", "--validate", "suspension_deflection_FL", "--report",
+        str(tmp_path / "report"), "--speed", "20", "--json",
+    )  # fmt: skip
+    # the roads and their PSD, then the four wheels, the body point and the travel
+    _check(summary["report"], images_at_least=2 + 6)

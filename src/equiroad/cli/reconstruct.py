@@ -259,6 +259,14 @@ def reconstruct(
             show_default=False,
         ),
     ] = None,
+    wheelbase_prior: Annotated[
+        bool,
+        typer.Option(
+            "--wheelbase-prior",
+            help="kalman on a whole car: the rear wheels roll over the front wheels' tracks "
+            "a wheelbase later, at --speed.",
+        ),
+    ] = False,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -283,37 +291,51 @@ def reconstruct(
         given = {"--column": column, "--resample": resample, "--gains": gains,
                  "--highpass": highpass, "--paper": paper or None,
                  "--lowpass": lowpass, "--taper": taper, "--form": form,
-                 "--report": report, "--speed-channel": speed_channel,
-                 "--speed-file": speed_file, "--profile-out": profile_out,
-                 "--wheelbase": wheelbase, "--stream": stream}  # fmt: skip
+                 "--speed-channel": speed_channel, "--speed-file": speed_file,
+                 "--profile-out": profile_out, "--wheelbase": wheelbase,
+                 "--stream": stream}  # fmt: skip
         unused = [flag for flag, value in given.items() if value not in (None, [], False)]
         if unused:
             raise InputError(f"{unused[0]}: not for a whole car yet (its corners are "
                              f"reconstructed together)")  # fmt: skip
         loop_flags = {"kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
         loop_given = {k: v for k, v in loop_flags.items() if v is not None}
-        kalman_given = {k: v for k, v in (("noise", _noise_flag(noise)), ("speed_m_s", speed))
-                        if v is not None}  # fmt: skip
+        noise_given = _noise_flag(noise)
         if method is None:  # a method's own settings choose it, as for a quarter car
-            method = "vrpc" if loop_given else "kalman" if kalman_given or target else "inverse"
+            method = ("vrpc" if loop_given else
+                      "kalman" if noise_given is not None or target else "inverse")  # fmt: skip
         if method not in ("inverse", "vrpc", "kalman", "rpc"):
             raise InputError(f"--method {method}: a whole car is reconstructed by inverse, "
                              f"vrpc, kalman or rpc")  # fmt: skip
         if method != "vrpc" and loop_given:
             raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
-        if method != "kalman" and kalman_given:
-            flag = "--noise" if "noise" in kalman_given else "--speed"
-            raise InputError(f"{flag}: the whole car's Kalman smoother's (--method kalman)")
+        if method != "kalman" and noise_given is not None:
+            raise InputError("--noise: the whole car's Kalman smoother's (--method kalman)")
         if method in ("inverse", "vrpc") and target:
             raise InputError(f"--target: {method} is driven by the wheels' accelerations; "
                              f"other targets are --method kalman's and rpc's")  # fmt: skip
+        check_speed(speed)
+        if wheelbase_prior and (method != "kalman" or speed is None):
+            raise InputError("--wheelbase-prior: the whole car's Kalman smoother's "
+                             "(--method kalman), at a known --speed")  # fmt: skip
+        prior = speed if wheelbase_prior else None
+        kalman_given = {k: v for k, v in (("noise", noise_given), ("speed_m_s", prior))
+                        if v is not None and method == "kalman"}  # fmt: skip
+        if report is not None:
+            from equiroad.report.pages import check_report_dir
+
+            check_report_dir(report, (output, measured))
         reading = csv_options(delimiter, decimal, time_column)
         options = loop_given | kalman_given
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                                   reading, force, as_json, method, options,
                                   tuple(target) if target else None,
-                                  tuple(validate) if validate else None)  # fmt: skip
+                                  tuple(validate) if validate else None, report, model,
+                                  speed)  # fmt: skip
         return
+    if wheelbase_prior:
+        raise InputError("--wheelbase-prior: for a whole car (--model with [full_car] or "
+                         "[half_car]) and --method kalman")  # fmt: skip
     models = load_models_or_default(model)
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
     validate_channels = _validate_from_flags(validate, damage_slope)
@@ -450,7 +472,7 @@ def _whole_car(model: Path | None) -> Any:
 
 def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                               read_options, force, as_json, method, options, targets,
-                              validate) -> None:  # fmt: skip
+                              validate, report, model_file, speed) -> None:  # fmt: skip
     """Every corner of a whole car, the roads written together (a four-poster's drive)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
@@ -467,9 +489,15 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
                                            **options)  # fmt: skip
     result.save(output, overwrite=force)
     summary: dict[str, Any] = {"output": str(output)} | result.summary()
+    if report is not None:
+        from equiroad.workflows.vehicle_reconstruction import write_vehicle_report
+
+        summary["report"] = str(write_vehicle_report(result, report, options, model_file, speed))
     if as_json:
         emit_json(summary)
         return
+    if "report" in summary:
+        typer.echo(f"report: {summary['report']}")
     if "message" in summary["parameters"]:  # an iteration's outcome (rpc)
         typer.echo(f"rpc: {summary['parameters']['message']}")
     for entry in summary["channels"]:

@@ -32,6 +32,7 @@ __all__ = [
     "reconstruction_figure",
     "transfer_figure",
     "tuning_heatmaps",
+    "vehicle_roads_figure",
 ]
 
 #: Speed (m/s) at which the ISO 8608 borders are drawn on a temporal PSD when the
@@ -289,7 +290,13 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
 
 
 def held_out_figure(
-    t: np.ndarray, measured: np.ndarray, simulated: np.ndarray, response: str, path: str | Path
+    t: np.ndarray,
+    measured: np.ndarray,
+    simulated: np.ndarray,
+    response: str,
+    path: str | Path,
+    unit: str | None = None,
+    role: str = "held out",
 ) -> Path:
     """A held-out channel, measured against re-simulated: whole record, zoom, error.
 
@@ -300,13 +307,17 @@ def held_out_figure(
     measured, simulated : ndarray
         The channel's measured and re-simulated histories (SI, means removed).
     response : str
-        Its name (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`).
+        Its name (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`, or a whole car's).
     path : str or Path
         Output PNG file.
+    unit : str, optional
+        Its unit; the quarter car's response's by default.
+    role : str
+        What the channel was to the estimate (``held out``, ``target``), for the title.
     """
     from equiroad.models.quarter_car import RESPONSE_UNITS
 
-    unit = RESPONSE_UNITS.get(response, "").replace("m/s2", "m/s²")
+    unit = (RESPONSE_UNITS.get(response, "") if unit is None else unit).replace("m/s2", "m/s²")
     error = measured - simulated
     zoom = _zoom_window(t, measured, _worst_time(t, error))
     with figure_style() as plt:
@@ -319,7 +330,8 @@ def held_out_figure(
             ax.set_xlabel("time t (s)")
             ax.set_ylabel(f"{response} ({unit})")
             ax.legend(loc="upper right")
-        ax1.set_title(f"Held out: {response}, measured and re-simulated from the estimate")
+        ax1.set_title(f"{role.capitalize()}: {response}, measured and re-simulated from the "
+                      f"estimate")  # fmt: skip
         ax2.set_title("Zoom on the largest error")
         rms = float(np.sqrt(np.mean(error**2)))
         ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
@@ -557,5 +569,29 @@ def transfer_figure(
         ax3.set_xlabel("frequency f (Hz)  (shaded: useful band 0.5-25 Hz)")
         lowest = max(fs / (segment_s * fs), 0.05)
         ax3.set_xlim(lowest, top)
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str | Path) -> Path:
+    """Every corner's road over the record, one panel each, on one scale.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s).
+    roads : dict
+        Corner -> its road (m).
+    path : str or Path
+        Output PNG file.
+    """
+    with figure_style() as plt:
+        fig, axes = plt.subplots(len(roads), 1, figsize=(9, 1.9 * len(roads) + 0.8),
+                                 sharex=True, sharey=True, squeeze=False)  # fmt: skip
+        for k, (ax, (corner, h)) in enumerate(zip(axes[:, 0], roads.items(), strict=True)):
+            ax.plot(*envelope(t, 1e3 * np.asarray(h)), color=f"C{k}", lw=0.8)
+            ax.set_ylabel(f"{corner} (mm)")
+        axes[0, 0].set_title("The roads under each corner (the drive file's channels)")
+        axes[-1, 0].set_xlabel("time t (s)")
         fig.tight_layout()
         return save_png(fig, path)

@@ -97,6 +97,8 @@ def model_description(model, label: str = "model") -> dict[str, str]:
     }  # fmt: skip
     if model is None:
         return {label: "user protocol model (parameters not known to equiroad)"}
+    if hasattr(model, "corners"):  # a half or full car
+        return _vehicle_description(model, label)
     base = model.base if isinstance(model, NonlinearQuarterCar) else model
     out = {}
     if isinstance(base, QuarterCar):
@@ -117,6 +119,94 @@ def model_description(model, label: str = "model") -> dict[str, str]:
             features.append("tyre lift-off")
         out[f"{label}: nonlinear elements"] = ", ".join(features) or "none"
     return out
+
+
+def _vehicle_description(car, label: str) -> dict[str, str]:
+    """A half or full car's parameters: the body's, each corner's, the accelerometers."""
+    from dataclasses import fields
+
+    units = {"sprung_mass": "kg", "pitch_inertia": "kg m²", "roll_inertia": "kg m²",
+             "antiroll_front": "N m/rad", "antiroll_rear": "N m/rad"}  # fmt: skip
+    out = {f"{label}": type(car).__name__}
+    for f in fields(car):
+        value = getattr(car, f.name)
+        if isinstance(value, float):
+            out[f"{label}: {f.name}"] = f"{format_value(value)} {units.get(f.name, 'm')}"
+    for corner, parts in car.corners.items():
+        out[f"{label}: corner {corner}"] = ", ".join(
+            f"{k} {format_value(v)}" for k, v in vars(parts).items())  # fmt: skip
+    for point in car.accelerometers:
+        out[f"{label}: accelerometer {point.name}"] = f"x {point.x:g} m, y {point.y:g} m"
+    return out
+
+
+def vehicle_report(result, directory: str | Path, metadata: dict,
+                   speed_m_s: float | None = None) -> Path:  # fmt: skip
+    """The report of a whole car's reconstruction: the figures per corner and per
+    measured response, the tables, the metadata.
+
+    Parameters
+    ----------
+    result : VehicleReconstruction
+        :func:`~equiroad.methods.vehicle_reconstruct.reconstruct_vehicle`'s result.
+    directory : str or Path
+        The report folder.
+    metadata : dict
+        :func:`run_metadata`.
+    speed_m_s : float, optional
+        Vehicle speed: the roads' PSD over cycles/m.
+
+    Returns
+    -------
+    Path
+        The report's ``index.html``.
+    """
+    from equiroad.methods.vehicle_reconstruct import response_kind
+
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    summary = result.summary()
+    report = Report(f"equiroad whole car ({summary['model']}, {summary['method']})",
+                    subtitle=metadata.get("command line", ""))  # fmt: skip
+    overview = report.section("Summary")
+    if "message" in summary["parameters"]:
+        overview.text(f"RPC: {summary['parameters']['message']}")
+    overview.table(
+        [[c["channel"], 1e3 * c["rms_excitation_m"], 1e3 * c["excitation_ptp_m"],
+          c.get("resimulated_error_pct", "not measured")] for c in summary["channels"]],
+        header=["corner", "road RMS (mm)", "road peak to peak (mm)",
+                "wheel acceleration re-simulated: error / measured RMS (%)"],
+    )  # fmt: skip
+    overview.table(
+        [[r["response"], r["role"], r["unit"], r["rms_measured"], r["resimulated_error"],
+          "n/a" if r["resimulated_error_pct"] is None else r["resimulated_error_pct"]]
+         for r in summary["responses"]],
+        header=["response", "role", "unit", "measured RMS", "re-simulated error RMS",
+                "… / measured RMS (%)"],
+    )  # fmt: skip
+    overview.text("Each response is re-simulated on the whole car from the roads, open loop, "
+                  "and compared with its measurement (a travel's and a force's mean left out); "
+                  "a mid-drive record is judged after its first 2 s.")  # fmt: skip
+    roads = report.section("Roads")
+    t = result.time - result.time[0]
+    roads.figure(figures.vehicle_roads_figure(t, result.excitations, out / "roads.png"),
+                 "Every corner's road.")  # fmt: skip
+    roads.figure(figures.excitation_psd_figure(result.excitations, result.fs,
+                                               out / "roads_psd.png", speed_m_s),
+                 "PSD of the roads, with the ISO 8608 class borders.")  # fmt: skip
+    start = result._judged_from()
+    for name, (measured, role) in result.responses.items():
+        kind = response_kind(result.model, name)
+        simulated = result.resimulated[name]
+        if not kind.startswith("accel"):
+            measured = measured - np.mean(measured[start:])
+            simulated = simulated - np.mean(simulated[start:])
+        unit = {"suspension_deflection": "m", "tyre_force": "N"}.get(kind, "m/s2")
+        path = figures.held_out_figure(t, measured, simulated, name, out / f"{_slug(name)}.png",
+                                       unit=unit, role=role)  # fmt: skip
+        report.section(f"{name} ({role})").figure(path, f"{name}: measured and re-simulated.")
+    _metadata_section(report, metadata)
+    return _write(report, out)
 
 
 def run_metadata(
@@ -700,5 +790,6 @@ __all__ = [
     "run_metadata",
     "survey_report",
     "tuning_report",
+    "vehicle_report",
     "verification_report",
 ]

@@ -33,7 +33,7 @@ from equiroad.methods.vehicle_reconstruct import (
     response_kind,
 )
 
-__all__ = ["corner_channel", "reconstruct_vehicle_recording"]
+__all__ = ["corner_channel", "reconstruct_vehicle_recording", "write_vehicle_report"]
 
 
 def corner_channel(recording: Recording, corner: str) -> Channel:
@@ -122,3 +122,42 @@ def _response_channel(recording: Recording, model: Any, name: str) -> Channel:
         raise InputError(f"{recording.source}: no channel {name} (channels: "
                          f"{', '.join(recording.names())})")  # fmt: skip
     return recording.channel(name)
+
+
+def write_vehicle_report(
+    result: VehicleReconstruction,
+    report_dir: str | Path,
+    settings: dict[str, Any] | None = None,
+    model_file: str | Path | None = None,
+    speed_m_s: float | None = None,
+) -> Path:
+    """The HTML report of a whole car's reconstruction (figures, tables, metadata).
+
+    Parameters
+    ----------
+    result : VehicleReconstruction
+        The reconstruction.
+    report_dir : str or Path
+        A new or empty folder, or one holding an earlier equiroad report.
+    settings : dict, optional
+        Settings to list on the page (the method's are added).
+    model_file : str or Path, optional
+        The model file used, listed with its digest among the inputs.
+    speed_m_s : float, optional
+        Vehicle speed: the roads' PSD over cycles/m.
+
+    Returns
+    -------
+    Path
+        The report's ``index.html``.
+    """
+    from equiroad.report.pages import run_metadata, vehicle_report
+
+    shown: dict[str, Any] = {"method": result.method, "targets": ", ".join(
+        n for n, (_, role) in result.responses.items() if role == "target")}  # fmt: skip
+    shown |= dict(settings or {}) | {"speed_m_s": speed_m_s}
+    inputs = [result.source] if result.source.is_file() else []
+    if model_file is not None:
+        inputs.append(Path(model_file))
+    meta = run_metadata("reconstruct", shown, {"car": result.model}, inputs)
+    return vehicle_report(result, report_dir, meta, speed_m_s)
