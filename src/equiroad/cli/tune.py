@@ -87,6 +87,14 @@ def tune(
 
     if analytic and scheduler is not None:
         raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
+    from equiroad.cli.reconstruct import _whole_car
+
+    car = _whole_car(model)
+    if car is not None:
+        _tune_whole_car(car, analytic, (kp_range, ki_range, kd_range), dt, loop,
+                        {"--excitation": excitation, "--measured": measured, "-o": output,
+                         "--report": report, "--scheduler": scheduler}, seed, as_json)  # fmt: skip
+        return
     vehicle = load_model_or_default(model)
     # the paper's box for the grid; a box that suits analytic tuning for --analytic (the
     # paper's box gives 9.8 % at 25 Hz there, this one 0.19 %: README, "Tuning")
@@ -145,3 +153,44 @@ def tune(
             f"{m['spectral_radius']:.7f}, gain margin {m['gain_margin']:.3g}, "
             f"phase margin {m['phase_margin_deg']:.3g} deg"
         )
+
+
+def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json) -> None:
+    """Each wheel's loop of a half or full car, tuned analytically on the coupled model."""
+    from equiroad.constants import PAPER_DT_S
+    from equiroad.errors import InputError
+    from equiroad.tuning.ranges import parse_range
+    from equiroad.tuning.vehicle_tuning import PAPER_BOX, tune_vehicle_loops
+
+    if not analytic:
+        raise InputError("a whole car is tuned analytically (--analytic); its grid is not "
+                         "built")  # fmt: skip
+    given = [flag for flag, value in unused.items() if value is not None]
+    if given:
+        raise InputError(f"{given[0]}: not for a whole car yet (it is tuned on its road "
+                         f"model)")  # fmt: skip
+    box = tuple((parse_range(text, name).low, parse_range(text, name).high)
+                if text is not None else default
+                for text, name, default in zip(ranges, ("kp", "ki", "kd"), PAPER_BOX,
+                                               strict=True))  # fmt: skip
+    result = tune_vehicle_loops(car, dt=PAPER_DT_S if dt is None else dt, loop=loop, seed=seed,
+                                box=box)  # fmt: skip
+    summary = {"method": "analytic, coupled", "model": type(car).__name__,
+               "common": result.common, "per_wheel": result.per_wheel,
+               "paper_error_pct": result.paper_error_pct,
+               "simulated_error_pct": result.simulated_error_pct,
+               "spectral_radius": result.spectral_radius, "on_border": result.on_border,
+               "box": [list(b) for b in box], "wall_s": result.wall_s}  # fmt: skip
+    summary |= result.settings
+    if as_json:
+        emit_json(summary)
+        return
+    for corner, row in result.per_wheel.items():
+        typer.echo(f"{corner}: kp={row['kp']:.6g} ki={row['ki']:.6g} kd={row['kd']:.6g}, "
+                   f"predicted in-band error {row['error_pct']:.3g} % (simulated "
+                   f"{result.simulated_error_pct[corner]:.3g} %; the paper's gains "
+                   f"{result.paper_error_pct[corner]:.3g} %)")  # fmt: skip
+    typer.echo(f"spectral radius {result.spectral_radius:.7f}; {result.wall_s:.2f} s")
+    for gain in result.on_border:
+        typer.echo(f"best {gain} is on the edge of its range for some wheel: the optimum may "
+                   f"lie outside; widen --{gain}-range")  # fmt: skip

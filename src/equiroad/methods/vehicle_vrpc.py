@@ -18,7 +18,7 @@ the map is tested against.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -34,6 +34,7 @@ from equiroad.methods.vrpc_common import (
 
 __all__ = [
     "KERNELS",
+    "corner_gains",
     "coupled_sample_map",
     "loop_radius",
     "spectral_radius",
@@ -48,7 +49,7 @@ class _Loop:
         from equiroad.models.discretize import zoh
 
         self.model = model
-        self.gains = check_gains(*gains)
+        self.gains = corner_gains(gains, len(model.corner_names))
         self.implicit = check_loop(loop) == "implicit"
         self.n_sub = internal_steps_per_sample(fs, dt)
         self.sample_dt = 1.0 / fs
@@ -69,7 +70,7 @@ class _Loop:
         (4 nc x B: a, a', z, z' per wheel), at ``tau`` s into the sample; every column
         a separate loop (B of them). Returns (x, loop_state, h, a_sim)."""
         nc = self.nc
-        kp, ki, kd = self.gains
+        kp, ki, kd = (g[:, None] for g in self.gains)
         a0, slope, z0, v0 = (inputs[k * nc : (k + 1) * nc] for k in range(4))
         a_meas = a0 + slope * tau
         zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
@@ -92,6 +93,31 @@ class _Loop:
         return x_next, state_next, h, a_sim
 
 
+def corner_gains(gains, corners: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(kp, ki, kd)``, each one for every wheel or one per wheel (in corner order), as
+    three arrays of one gain per wheel, checked.
+
+    Parameters
+    ----------
+    gains : (kp, ki, kd)
+        Each a number or a sequence of ``corners`` numbers.
+    corners : int
+        The car's corners.
+    """
+    out = []
+    for name, value in zip(("kp", "ki", "kd"), gains, strict=True):
+        values = np.atleast_1d(np.asarray(value, dtype=object))
+        if values.size == 1:
+            values = np.repeat(values, corners)
+        if values.ndim != 1 or values.size != corners:
+            raise InputError(f"gain {name} must be one number or one per corner ({corners}), "
+                             f"got {value!r}")  # fmt: skip
+        out.append(values)
+    checked = [check_gains(p, i, d) for p, i, d in zip(*out, strict=True)]
+    kp, ki, kd = (np.array(column) for column in zip(*checked, strict=True))
+    return kp, ki, kd
+
+
 def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit"):
     """The coupled loop over one sample as ``(M, N, C, D)``: the state
     ``[car; per wheel integral, error, acceleration error]`` steps as ``M s + N u`` and
@@ -103,7 +129,7 @@ def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit
     model : HalfCar or FullCar
         The car.
     gains : (kp, ki, kd)
-        Every wheel's PID gains.
+        Every wheel's PID gains, each one number or one per wheel.
     fs : float
         Sample rate (Hz).
     dt : float
@@ -186,7 +212,7 @@ def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: 
     bad = ~(error <= limit)
     if bad.any():
         k = int(np.argwhere(bad)[0][0])
-        kp, ki, kd = gains
+        kp, ki, kd = (float(np.max(g)) for g in gains)
         ratios = [c.unsprung_mass / c.tyre_damping for c in model.corners.values()
                   if c.tyre_damping > 0]  # fmt: skip
         bound = min(ratios) if ratios else float("inf")
@@ -210,9 +236,9 @@ def vehicle_vrpc(
     accels: Mapping[str, Any],
     fs: float,
     model: Any,
-    kp: float = 25.0,
-    ki: float = 0.0,
-    kd: float = 0.194,
+    kp: float | Sequence[float] = 25.0,
+    ki: float | Sequence[float] = 0.0,
+    kd: float | Sequence[float] = 0.194,
     dt: float = 1e-5,
     loop: str = "explicit",
     kernel: str = "mapped",
@@ -227,8 +253,9 @@ def vehicle_vrpc(
         Sample rate (Hz).
     model : HalfCar or FullCar
         The car.
-    kp, ki, kd : float
-        Every wheel's gains (the paper's by default).
+    kp, ki, kd : float or sequence of float
+        Every wheel's gains (the paper's by default), or one per wheel in corner order
+        (:func:`~equiroad.tuning.vehicle_tuning.tune_vehicle_loops`).
     dt : float
         Largest internal step (s).
     loop : {"explicit", "implicit"}
@@ -262,7 +289,8 @@ def vehicle_vrpc(
     m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
     out = propagate_outputs(m, n_map, _NO_HOLD, c, d, u, np.zeros(m.shape[0]))
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
-    return _result(model, out[:, :nc], out[:, nc:], z, data, check_gains(kp, ki, kd), fs, step)
+    gains = corner_gains((kp, ki, kd), nc)
+    return _result(model, out[:, :nc], out[:, nc:], z, data, gains, fs, step)
 
 
 def _stepped(run: _Loop, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
