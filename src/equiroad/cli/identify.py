@@ -66,9 +66,23 @@ def identify(
         if not sep or not key.strip() or not value.strip():
             raise InputError(f"--column {entry}: give TARGET=COLUMN")
         columns[key.strip()] = value.strip()
+    from equiroad.cli.reconstruct import _whole_car
+
+    car = _whole_car(prior)
+    if car is not None and (excitation is None or columns):
+        raise InputError("--prior with a whole car: give the roads (--excitation with "
+                         "excitation_FL ...); its channels are named as simulate writes "
+                         "them (no --column)")  # fmt: skip
     try:
-        result, summary = identify_to(measured, output, excitation, target, columns, prior,
-                                      sprung_mass)  # fmt: skip
+        if car is not None:
+            from equiroad.workflows.identification import identify_vehicle_to
+
+            assert excitation is not None and prior is not None  # checked above
+            result, summary = identify_vehicle_to(measured, output, excitation, car, prior,
+                                                  target, sprung_mass)  # fmt: skip
+        else:
+            result, summary = identify_to(measured, output, excitation, target, columns, prior,
+                                          sprung_mass)  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None
@@ -83,12 +97,13 @@ def identify(
         emit_json(summary)
         return
     typer.echo(f"wrote {output} (from {', '.join(result.responses)})")
-    for key in ("k1", "k2", "c", "u", "ct", "sprung_mass"):
+    keys = result.fitted if car is not None else ("k1", "k2", "c", "u", "ct", "sprung_mass")
+    for key in keys:
         if key not in result.parameters:
             continue
         how = "fitted" if key in result.fitted else "assumed"
         error = f" ± {result.std_errors[key]:.3g}" if key in result.fitted else ""
-        typer.echo(f"  {key:12s} {result.parameters[key]:.6g}{error} ({how})")
+        typer.echo(f"  {key:24s} {result.parameters[key]:.6g}{error} ({how})")
     typer.echo(f"  residual {result.residual:.3g} (RMS error / response RMS)")
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")

@@ -20,6 +20,7 @@ __all__ = [
     "load_models_or_default",
     "load_vehicle",
     "load_vehicle_or_default",
+    "vehicle_model_text",
 ]
 
 #: The tables that each hold a vehicle (a file holds one).
@@ -222,4 +223,38 @@ def golden_car_text(parameters: dict[str, float], comments: list[str] | None = N
     for key in ("k1", "k2", "c", "u", "ct", "sprung_mass"):
         if key in parameters:
             lines.append(f"{key} = {float(parameters[key])!r}")
+    return "\n".join(lines) + "\n"
+
+
+def vehicle_model_text(car: Any, comments: list[str] | None = None) -> str:
+    """A model file's text with a ``[half_car]`` or ``[full_car]`` table: the body's
+    keys, each corner's own table, the accelerometers; ``#`` comment lines first.
+
+    Parameters
+    ----------
+    car : HalfCar or FullCar
+        The car.
+    comments : list of str, optional
+        Lines for the file's head.
+    """
+    import json
+    from dataclasses import fields
+
+    from equiroad.models.vehicle import FullCar
+
+    label = "full_car" if isinstance(car, FullCar) else "half_car"
+    lines = [f"# {c}" for c in comments or []]
+    lines.append(f"[{label}]")
+    for f in fields(car):
+        value = getattr(car, f.name)
+        if isinstance(value, float):
+            lines.append(f"{f.name} = {value!r}")
+    for corner, parts in car.corners.items():
+        lines.append(f"[{label}.{corner}]")
+        lines += [f"{key} = {float(value)!r}" for key, value in vars(parts).items()]
+    for point in car.accelerometers:
+        lines += [f"[[{label}.accelerometer]]", f"name = {json.dumps(point.name)}",
+                  f"x = {point.x!r}"]  # fmt: skip
+        if label == "full_car":
+            lines.append(f"y = {point.y!r}")
     return "\n".join(lines) + "\n"

@@ -536,7 +536,10 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
     out = Path(directory)
     out.mkdir(exist_ok=True)
     report = Report("equiroad identify", subtitle=metadata.get("command line", ""))
-    section = report.section("Identified parameters (per unit sprung mass)")
+    whole_car = hasattr(result.model, "corners")
+    section = report.section("Identified parameters (SI)" if whole_car else
+                             "Identified parameters (per unit sprung mass)")  # fmt: skip
+    keys = result.fitted if whole_car else ("k1", "k2", "c", "u", "ct", "sprung_mass")
     rows = [
         [
             key,
@@ -544,9 +547,11 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
             result.std_errors.get(key, 0.0),
             "fitted" if key in result.fitted else "assumed (prior)",
         ]
-        for key in ("k1", "k2", "c", "u", "ct", "sprung_mass")
+        for key in keys
         if key in result.parameters
     ]
+    if whole_car:
+        rows += [[key, "", "", "assumed (prior)"] for key in result.assumed]
     section.table(rows, header=["parameter", "value", "standard error", "from"])  # fmt: skip
     if result.correlations:
         section.table([[k, v] for k, v in result.correlations.items()],

@@ -17,7 +17,7 @@ from equiroad.methods.identification import Identified, identify
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.workflows.reconstruction import common_time_base, select_channels
 
-__all__ = ["identify_to"]
+__all__ = ["identify_to", "identify_vehicle_to"]
 
 
 def identify_to(
@@ -106,4 +106,77 @@ def identify_to(
         handle.write(golden_car_text(result.parameters, comments))
     summary = result.summary() | {"output": str(out), "fs_hz": fs,
                                   "samples": int(np.asarray(channels[0].values).size)}  # fmt: skip
+    return result, summary
+
+
+def identify_vehicle_to(
+    measured_path: str | Path,
+    output: str | Path,
+    excitation_path: str | Path,
+    prior: Any,
+    prior_path: str | Path,
+    targets: Sequence[str] | None = None,
+    sprung_mass: float | None = None,
+) -> tuple[Any, dict[str, Any]]:
+    """Identify a half or full car from a recording of its responses and a recording of
+    the roads under its corners, and write its model file.
+
+    Parameters
+    ----------
+    measured_path : str or Path
+        A recording with the car's response channels (named as ``simulate`` writes them).
+    output : str or Path
+        The model file (TOML, a ``[full_car]`` or ``[half_car]`` table) to write.
+    excitation_path : str or Path
+        A recording with ``excitation_FL`` ... (m) on the same samples.
+    prior : HalfCar or FullCar
+        The geometry, the start and what the data cannot give.
+    prior_path : str or Path
+        Its file, for the output's comments.
+    targets : sequence of str, optional
+        The responses to use (default: every response of the car the file has).
+    sprung_mass : float, optional
+        M (kg); the prior's by default.
+
+    Returns
+    -------
+    (VehicleIdentified, dict)
+        The identification and the summary (``--json``).
+    """
+    from equiroad.io.model_file import vehicle_model_text
+    from equiroad.methods.vehicle_identification import identify_vehicle
+    from equiroad.methods.vehicle_reconstruct import response_kind
+
+    recording = read_recording(measured_path)
+    available = set(recording.names())
+    names = list(targets) if targets else [n for n in prior.response_names() if n in available]
+    if not names:
+        raise InputError(f"{measured_path}: no response channel of the car (such as "
+                         f"accel_unsprung_{prior.corner_names[0]})")  # fmt: skip
+    channels = common_time_base(select_channels(recording, names, False), None, measured_path)
+    measured = {n: response_to_si(ch.values, ch.unit, response_kind(prior, n),
+                                  f"{measured_path}: channel {ch.name!r}")
+                for n, ch in zip(names, channels, strict=True)}  # fmt: skip
+    fs = channels[0].fs
+    road = read_recording(excitation_path)
+    wanted = [f"excitation_{c}" for c in prior.corner_names]
+    road_channels = select_channels(road, wanted, False)
+    roads = {}
+    for corner, channel in zip(prior.corner_names, road_channels, strict=True):
+        if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
+            raise InputError(f"{excitation_path}: {channel.name} has {channel.values.size} "
+                             f"samples at {channel.fs:g} Hz, the measurement "
+                             f"{channels[0].values.size} at {fs:g} Hz")  # fmt: skip
+        roads[corner] = to_si(channel.values, channel.unit, LENGTH, "a length",
+                              f"{excitation_path}: channel {channel.name!r}")  # fmt: skip
+    result = identify_vehicle(measured, roads, fs, prior, sprung_mass)
+    out = Path(output)
+    comments = [f"identified by equiroad identify from {measured_path} and {excitation_path}, "
+                f"prior {prior_path}",
+                f"fitted: {', '.join(result.fitted)}; assumed (prior): "
+                f"{', '.join(result.assumed)}"]  # fmt: skip
+    with atomic_write(out) as handle:
+        handle.write(vehicle_model_text(result.model, comments))
+    summary = result.summary() | {"output": str(out), "fs_hz": fs,
+                                  "samples": int(channels[0].values.size)}  # fmt: skip
     return result, summary

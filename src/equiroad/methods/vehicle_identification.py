@@ -1,0 +1,296 @@
+"""The half or full car identified from a known excitation: a four-poster run, or a
+simulated one, with the road under every corner known and any responses measured.
+
+What is fitted, with the geometry (wheelbase, CG position, tracks) and the
+accelerometers' positions taken from the prior (they are measured on the car, not
+identified): the body's pitch and roll inertias, the anti-roll bars (where the prior has
+one), and per axle (``symmetric=True``, the default: left and right alike) or per
+corner the wheel mass, tyre stiffness and damping, suspension stiffness and damping.
+As for the quarter car (:mod:`equiroad.methods.identification`), kinematic signals fix
+the car only up to a mass scale: every parameter is fitted relative to the sprung mass,
+which is the prior's (or given) unless a tyre force is measured, when it is fitted too.
+
+1. Each response's frequency responses to the four roads (a MIMO H1, the roads being
+   partly correlated on a real road, uncorrelated on a rig;
+   :func:`~equiroad.analysis.spectra.transfer_h1_mimo`) are fitted by weighted least
+   squares in log parameters within physical bounds: residuals relative to each
+   response's largest measured magnitude, weighted by its multiple coherence,
+   gamma^2 / (1 - gamma^2).
+2. Refined in the time domain: the car simulated with the roads, its responses fitted to
+   the measured ones (each scaled by its RMS, after the first 3 s).
+
+Standard errors and correlations come from that fit's Jacobian and residual, as for the
+quarter car; a fit that ends on a bound, or parameters the data cannot tell apart, fail
+with the parameters named.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from scipy import optimize
+
+from equiroad.errors import InputError
+from equiroad.methods.identification import (
+    IDENTIFY_BAND_HZ,
+    MIN_COHERENCE,
+    MIN_DURATION_S,
+    SETTLE_S,
+    IdentificationFailed,
+)
+from equiroad.models.vehicle import CORNER_KEYS, Corner
+
+__all__ = ["VehicleIdentified", "identify_vehicle"]
+
+#: Physical bounds per unit sprung mass of a corner's keys (a small car to a van) and
+#: of the body's (inertias in m^2, bars in N m / rad / kg).
+_BOUNDS = {
+    "unsprung_mass": (0.005, 0.2), "tyre_stiffness": (20.0, 2000.0),
+    "tyre_damping": (0.0, 5.0), "suspension_stiffness": (2.0, 200.0),
+    "suspension_damping": (0.1, 20.0), "pitch_inertia": (0.1, 10.0),
+    "roll_inertia": (0.02, 5.0), "antiroll_front": (0.1, 200.0), "antiroll_rear": (0.1, 200.0),
+    "sprung_mass": (50.0, 20000.0),
+}  # fmt: skip
+_SEGMENT_S = 8.0
+
+
+@dataclass(frozen=True)
+class VehicleIdentified:
+    """An identified half or full car.
+
+    Attributes
+    ----------
+    parameters : dict
+        Fitted name (``FL.tyre_stiffness``, ``F.suspension_damping`` per axle,
+        ``pitch_inertia``...) -> value in SI.
+    std_errors : dict
+        The same names -> standard error (SI).
+    correlations : dict
+        ``"a/b"`` -> correlation of two fitted estimates (the larger ones, above 0.5).
+    fitted, assumed : list of str
+        What the data gave, and what the prior did (the geometry; the sprung mass
+        without a tyre force).
+    residual : float
+        The time-domain fit's RMS error relative to each response's RMS, in power mean
+        over the responses.
+    responses : list of str
+        The responses used.
+    model : HalfCar or FullCar
+        The identified car.
+    frf : dict
+        Response -> ``frequency_hz``, ``measured`` and ``model`` (complex, per metre of
+        the first corner's road), for a figure.
+    """
+
+    parameters: dict[str, float]
+    std_errors: dict[str, float]
+    correlations: dict[str, float]
+    fitted: list[str]
+    assumed: list[str]
+    residual: float
+    responses: list[str]
+    model: Any = field(repr=False)
+    frf: dict[str, dict[str, Any]] = field(repr=False, default_factory=dict)
+
+    def summary(self) -> dict[str, Any]:
+        """Plain data (the JSON of ``equiroad identify``)."""
+        return {"parameters": dict(self.parameters), "std_errors": dict(self.std_errors),
+                "correlations": dict(self.correlations), "fitted": list(self.fitted),
+                "assumed": list(self.assumed), "residual": self.residual,
+                "responses": list(self.responses), "model": type(self.model).__name__}  # fmt: skip
+
+
+class _Parameters:
+    """The fitted names, their place in the car, and the car made from their values."""
+
+    def __init__(self, prior: Any, symmetric: bool, with_mass: bool) -> None:
+        self.prior = prior
+        corners = prior.corner_names
+        self.groups = ({c[0]: [x for x in corners if x[0] == c[0]] for c in corners}
+                       if symmetric else {c: [c] for c in corners})  # fmt: skip
+        self.names = [f"{g}.{k}" for g in self.groups for k in CORNER_KEYS]
+        self.names.append("pitch_inertia")
+        if hasattr(prior, "roll_inertia"):
+            self.names.append("roll_inertia")
+            self.names += [b for b in ("antiroll_front", "antiroll_rear") if getattr(prior, b) > 0]
+        self.with_mass = with_mass
+        if with_mass:
+            self.names.append("sprung_mass")
+
+    def key(self, name: str) -> str:
+        return name.rsplit(".", 1)[-1]
+
+    def start(self) -> np.ndarray:
+        """The prior's values, per unit mass, as log parameters."""
+        mass = self.prior.sprung_mass
+        out = []
+        for name in self.names:
+            key = self.key(name)
+            if "." in name:
+                value = getattr(self.prior.corners[self.groups[name.split(".")[0]][0]], key)
+            else:
+                value = getattr(self.prior, key)
+            value = value if key == "sprung_mass" else value / mass
+            low, high = _BOUNDS[key]
+            out.append(math.log(min(max(value, max(low, 1e-4) * 1.01), high * 0.99)))
+        return np.array(out)
+
+    def bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        low = np.log([max(_BOUNDS[self.key(n)][0], 1e-4) for n in self.names])
+        high = np.log([_BOUNDS[self.key(n)][1] for n in self.names])
+        return low, high
+
+    def car(self, logs: np.ndarray, mass: float) -> Any:
+        values = dict(zip(self.names, np.exp(logs), strict=True))
+        mass = values.get("sprung_mass", mass)
+        corners = dict(self.prior.corners)
+        for group, members in self.groups.items():
+            keys = {k: values[f"{group}.{k}"] * mass for k in CORNER_KEYS}
+            for corner in members:
+                corners[corner] = Corner(**keys)
+        body = {k: values[k] * mass for k in ("pitch_inertia", "roll_inertia", "antiroll_front",
+                                              "antiroll_rear") if k in values}  # fmt: skip
+        return replace(self.prior, sprung_mass=mass, corners=corners, **body)
+
+    def si(self, name: str, value: float, mass: float) -> float:
+        return value if self.key(name) == "sprung_mass" else value * mass
+
+
+def identify_vehicle(
+    measured: Mapping[str, Any],
+    roads: Mapping[str, Any],
+    fs: float,
+    prior: Any,
+    sprung_mass: float | None = None,
+    symmetric: bool = True,
+) -> VehicleIdentified:
+    """Identify a half or full car from its measured responses to known roads.
+
+    Parameters
+    ----------
+    measured : mapping
+        Response name (:meth:`~equiroad.models.vehicle.FullCar.response_names`) -> its
+        history in SI.
+    roads : mapping
+        Corner -> its known road (m), on the same samples.
+    fs : float
+        Sample rate (Hz).
+    prior : HalfCar or FullCar
+        The geometry, the start and what the data cannot give.
+    sprung_mass : float, optional
+        M (kg); the prior's by default; fitted when a tyre force is measured.
+    symmetric : bool
+        Left and right corners of an axle alike.
+
+    Returns
+    -------
+    VehicleIdentified
+
+    Raises
+    ------
+    InputError
+        Too short a record, unknown channels, too little coherence.
+    IdentificationFailed
+        A fit on a bound, or parameters the data cannot tell apart (named).
+    """
+    from equiroad.analysis.spectra import transfer_h1_mimo
+    from equiroad.models.vehicle_simulate import simulate_vehicle
+
+    names, y = prior.response_columns(measured, fs)
+    h = prior.corner_columns(roads, fs, "road", "roads")
+    if h.shape[0] != y.shape[0]:
+        raise InputError("the roads and the responses differ in length", "roads")
+    if h.shape[0] < MIN_DURATION_S * fs:
+        raise InputError(f"{h.shape[0] / fs:.3g} s is too short to identify a car (at least "
+                         f"{MIN_DURATION_S:g} s)", "measured")  # fmt: skip
+    if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
+        raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
+    mass = float(sprung_mass or prior.sprung_mass)
+    with_mass = any(n.startswith("tyre_force") for n in names)
+    params = _Parameters(replace(prior, sprung_mass=mass), symmetric, with_mass)
+    low, high = IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
+    f, h1, coherence = transfer_h1_mimo(h, y, fs, segment_s=_SEGMENT_S)
+    band = (f >= low) & (f <= high)
+    f, h1, coherence = f[band], h1[band], coherence[band]
+    for k, name in enumerate(names):
+        if np.median(coherence[:, k]) < MIN_COHERENCE:
+            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
+                             f"with the roads in {low:g}-{high:g} Hz (at least "
+                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
+    gamma = np.clip(coherence, 0.0, 0.999)
+    weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
+    scale = np.max(np.abs(h1), axis=(0, 2))[None, :, None]
+
+    def frf_residuals(logs: np.ndarray) -> np.ndarray:
+        response = params.car(logs, mass).frequency_response(f)
+        model = np.stack([response[n] for n in names], axis=1)
+        gap = (model - h1) / scale * weight
+        return np.concatenate([gap.real.ravel(), gap.imag.ravel()]) / math.sqrt(gap.size)
+
+    lower, upper = params.bounds()
+    x0 = np.clip(params.start(), lower + 1e-9, upper - 1e-9)
+    fit = optimize.least_squares(frf_residuals, x0, bounds=(lower, upper), x_scale="jac",
+                                 xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)  # fmt: skip
+    settle = min(round(SETTLE_S * fs), h.shape[0] // 4)
+    y_scale = np.std(y[settle:], axis=0)
+    y_scale = np.where(y_scale > 0, y_scale, 1.0)
+    count = (h.shape[0] - settle) * len(names)
+    road_map = {c: h[:, i] for i, c in enumerate(prior.corner_names)}
+
+    def time_residuals(logs: np.ndarray) -> np.ndarray:
+        out = simulate_vehicle(road_map, fs, params.car(logs, mass))
+        sim = np.column_stack([out[n] for n in names])
+        return ((sim - y)[settle:] / y_scale).ravel() / math.sqrt(count)
+
+    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
+                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
+                                     ftol=1e-12, gtol=1e-12, max_nfev=60)  # fmt: skip
+    return _result(refined, params, mass, names, f, h1)
+
+
+def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdentified:
+    values = np.exp(fit.x)
+    on_bound = [n for n, flag in zip(params.names, fit.active_mask, strict=True)
+                if flag != 0 and not (flag < 0 and params.key(n) == "tyre_damping")]  # fmt: skip
+    if on_bound:
+        raise IdentificationFailed(
+            f"the fit of {', '.join(on_bound)} ended on its bound: the data do not determine "
+            f"it, or the car is outside the physical range")  # fmt: skip
+    jac = fit.jac
+    singular = np.linalg.svd(jac, compute_uv=False)
+    if singular[-1] < 1e-9 * singular[0]:
+        null = np.abs(np.linalg.svd(jac)[2][-1])
+        involved = [params.names[i] for i in np.argsort(null)[::-1] if null[i] > 0.3]
+        raise IdentificationFailed(f"the data cannot tell {', '.join(involved)} apart (the "
+                                   f"fit's Jacobian is rank deficient): give a response that "
+                                   f"sees them")  # fmt: skip
+    dof = max(jac.shape[0] - jac.shape[1], 1)
+    sigma2 = float(np.sum(fit.fun**2)) / dof
+    from equiroad.methods.identification import _correlation_factor
+
+    cov = sigma2 * _correlation_factor(fit.fun) * np.linalg.inv(jac.T @ jac)
+    std = np.sqrt(np.diag(cov))
+    fitted_mass = float(values[params.names.index("sprung_mass")]) if params.with_mass else mass
+    parameters = {n: params.si(n, float(v), fitted_mass)
+                  for n, v in zip(params.names, values, strict=True)}  # fmt: skip
+    std_errors = {n: parameters[n] * float(s) for n, s in zip(params.names, std, strict=True)}
+    correlations = {}
+    for i in range(len(params.names)):
+        for j in range(i + 1, len(params.names)):
+            rho = float(cov[i, j] / (std[i] * std[j]))
+            if abs(rho) > 0.5:
+                correlations[f"{params.names[i]}/{params.names[j]}"] = rho
+    car = params.car(fit.x, mass)
+    response = car.frequency_response(f)
+    frf = {n: {"frequency_hz": f, "measured": h1[:, k, 0], "model": response[n][:, 0]}
+           for k, n in enumerate(names)}  # fmt: skip
+    assumed = ["wheelbase", "cg_to_front_axle", "tracks", "accelerometer positions"]
+    if not params.with_mass:
+        assumed.append("sprung_mass")
+    # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
+    return VehicleIdentified(parameters, std_errors, correlations, list(params.names), assumed,
+                             float(np.sqrt(np.sum(fit.fun**2))), list(names), car, frf)  # fmt: skip

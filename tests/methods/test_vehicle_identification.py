@@ -1,0 +1,130 @@
+"""The half and full car identified from a simulated four-poster run: every parameter
+back within its standard errors, the model file's round trip, and the refusals."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+from equiroad.cli.app import main
+from equiroad.errors import InputError
+from equiroad.io.csv import write_csv
+from equiroad.io.model_file import load_vehicle, vehicle_model_text
+from equiroad.methods.rpc import random_drive
+from equiroad.methods.vehicle_identification import identify_vehicle
+from equiroad.models.vehicle import Corner
+from equiroad.models.vehicle_simulate import simulate_vehicle
+from tests.models.test_vehicle import _full, _half
+
+FS = 500.0
+
+
+def _rig_run(car, seconds=60.0, noise=0.01, seed=0):
+    """Uncorrelated random drives at every corner; wheels, body points and travels
+    measured with white noise of ``noise`` times each one's RMS."""
+    n = round(seconds * FS)
+    streams = np.random.default_rng(seed).spawn(len(car.corner_names))
+    roads = {c: random_drive(n, FS, 0.003, rng) for c, rng in zip(car.corner_names, streams,
+                                                                   strict=True)}  # fmt: skip
+    responses = simulate_vehicle(roads, FS, car)
+    names = [f"accel_unsprung_{c}" for c in car.corner_names]
+    names += [a.name for a in car.accelerometers]
+    names += [f"suspension_deflection_{c}" for c in car.corner_names]
+    rng = np.random.default_rng(seed + 1)
+    measured = {m: responses[m] + noise * np.std(responses[m]) * rng.normal(size=n)
+                for m in names}  # fmt: skip
+    return roads, measured
+
+
+def _off(car):
+    """The prior: every corner 15 % stiffer and heavier, the inertias and bars off."""
+    corners = {c: Corner(**{k: v * 1.15 for k, v in vars(p).items()})
+               for c, p in car.corners.items()}  # fmt: skip
+    body = {"pitch_inertia": car.pitch_inertia * 1.2}
+    if hasattr(car, "roll_inertia"):
+        body |= {"roll_inertia": car.roll_inertia * 0.8, "antiroll_front": car.antiroll_front * 1.3,
+                 "antiroll_rear": car.antiroll_rear * 0.7}  # fmt: skip
+    return dataclasses.replace(car, corners=corners, **body)
+
+
+def _true_value(car, name):
+    if "." not in name:
+        return getattr(car, name)
+    axle, key = name.split(".")
+    corner = next(c for c in car.corner_names if c.startswith(axle))
+    return getattr(car.corners[corner], key)
+
+
+@pytest.mark.parametrize("make", [lambda: _full(bars=(8000.0, 3000.0)), _half],
+                         ids=["full", "half"])  # fmt: skip
+def test_every_parameter_comes_back_within_its_standard_errors(make):
+    """1 % noise, 60 s at 500 Hz: each fitted parameter within 0.5 % of the truth and
+    within five of its standard errors (measured on the full car: the corners and
+    inertias within 0.04 %, at most 2.2 standard errors; the bars, which only the
+    roll of a warp sees, 0.11 and 0.29 %, 1.4 and 1.6), and the residual is the noise
+    (0.01)."""
+    car = make()
+    roads, measured = _rig_run(car)
+    result = identify_vehicle(measured, roads, FS, _off(car))
+    assert result.residual == pytest.approx(0.01, rel=0.05)
+    for name, value in result.parameters.items():
+        true = _true_value(car, name)
+        assert abs(value - true) < 5e-3 * true, name
+        assert abs(value - true) < 5 * result.std_errors[name] + 1e-12, name
+    assert "sprung_mass" in result.assumed and "wheelbase" in result.assumed
+
+
+def test_the_model_file_round_trip_is_exact():
+    car = _full(bars=(8000.0, 3000.0))
+    text = vehicle_model_text(car, ["a comment"])
+    assert text.startswith("# a comment\n[full_car]\n")
+    path = __import__("pathlib").Path(__import__("tempfile").mkdtemp()) / "car.toml"
+    path.write_text(text)
+    assert load_vehicle(path) == car
+    half = _half()
+    path.write_text(vehicle_model_text(half))
+    assert load_vehicle(path) == half
+
+
+def test_too_short_or_incoherent_is_refused():
+    car = _half()
+    roads, measured = _rig_run(car, seconds=20.0)
+    with pytest.raises(InputError, match="too short"):
+        identify_vehicle(measured, roads, FS, car)
+    roads, measured = _rig_run(car, seconds=40.0)
+    measured["accel_unsprung_F"] = np.random.default_rng(9).normal(size=roads["F"].size)
+    with pytest.raises(InputError, match="accel_unsprung_F: median multiple coherence"):
+        identify_vehicle(measured, roads, FS, car)
+
+
+def test_identify_a_full_car_from_the_command_line(capsys, tmp_path):
+    car = _full(bars=(8000.0, 3000.0))
+    roads, measured = _rig_run(car)
+    t = np.arange(roads["FL"].size) / FS
+    write_csv(tmp_path / "responses.csv", {"time": t} | measured)
+    write_csv(tmp_path / "roads.csv", {"time": t} | {f"excitation_{c}": h
+                                                     for c, h in roads.items()})  # fmt: skip
+    prior = tmp_path / "prior.toml"
+    prior.write_text(vehicle_model_text(_off(car)))
+    out = tmp_path / "identified.toml"
+    code = main(["identify", str(tmp_path / "responses.csv"), "-o", str(out), "--excitation",
+                 str(tmp_path / "roads.csv"), "--prior", str(prior), "--report",
+                 str(tmp_path / "report"), "--json"])  # fmt: skip
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["model"] == "FullCar" and summary["output"] == str(out)
+    page = (tmp_path / "report" / "index.html").read_text()
+    assert "Identified parameters (SI)" in page and "R.suspension_stiffness" in page
+    assert (tmp_path / "report" / "frf.png").is_file()
+    identified = load_vehicle(out)
+    assert identified.corners["RL"].suspension_stiffness == pytest.approx(26_000.0, rel=2e-3)
+    assert identified.antiroll_front == pytest.approx(8000.0, rel=5e-3)
+    code = main(["identify", str(tmp_path / "responses.csv"), "-o", str(tmp_path / "x.toml"),
+                 "--prior", str(prior)])  # fmt: skip
+    _, err = capsys.readouterr()
+    assert code == 2 and "--excitation with excitation_FL" in err
+    assert not (tmp_path / "x.toml").exists()
