@@ -305,7 +305,8 @@ def test_a_full_car_by_its_kalman_smoother_with_a_held_out_travel(capsys, tmp_pa
 
 
 @pytest.mark.parametrize(("flags", "message"), [
-    (["--method", "inverse", "--target", "body_FL"], "--target: inverse is driven by"),
+    (["--kd", "0.1", "--target", "body_FL"], "--target: vrpc is driven by"),
+    (["--method", "kalman", "--form", "spectral"], "--form: the inverse's"),
     (["--method", "kalman", "--target", "accel_FL"], "unknown response 'accel_FL'"),
     (["--validate", "seat"], "unknown response 'seat'"),
     (["--method", "kalman", "--target", "body_FL", "--validate", "body_FL"], "body_FL is a target"),
@@ -405,3 +406,33 @@ def test_a_whole_cars_prior_and_streaming_are_refused_in_one_line(capsys, tmp_pa
                        "--model", str(model_file), *flags)  # fmt: skip
     assert code == 2 and message in err and "Traceback" not in err, err
     assert not (tmp_path / "d.csv").exists() and not (tmp_path / "r").exists()
+
+
+def test_the_spectral_inverse_of_a_whole_car_from_the_body_and_travels(capsys, tmp_path):
+    """--method inverse with targets other than the wheels is the spectral inverse:
+    from three wheels, the body point and a travel, noise-free, each road within 2 % in
+    0.5-25 Hz past the first and before the last 3 s (measured 0.24-1.3 % on these rough
+    roads; the rig's RPC, iterating, 0.47-0.83 %)."""
+    from equiroad.analysis.metrics import band_rms
+
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    record = tmp_path / "drive.rsp"
+    truth = _record_with_more(record, load_vehicle(model_file), seconds=20.0, noise=0.0)
+    out = tmp_path / "roads.csv"
+    targets = ["body_FL", "suspension_deflection_FL", "accel_unsprung_FR", "accel_unsprung_RL",
+               "accel_unsprung_RR"]  # fmt: skip
+    flags = [x for name in targets for x in ("--target", name)]
+    code, stdout, err = run(capsys, "reconstruct", str(record), "-o", str(out), "--model",
+                            str(model_file), "--method", "inverse", *flags, "--json")  # fmt: skip
+    assert code == 0, err
+    summary = json.loads(stdout)
+    assert summary["method"] == "inverse" and summary["parameters"]["form"] == "spectral"
+    table = read_csv(out)
+    middle = slice(3000, -3000)
+    errors = {}
+    for corner, road in truth.items():
+        error = band_rms((table.column(f"excitation_{corner}") - road)[middle], 1000.0,
+                         (0.5, 25.0))  # fmt: skip
+        errors[corner] = error / band_rms(road[middle], 1000.0, (0.5, 25.0))
+    assert max(errors.values()) < 0.02, errors

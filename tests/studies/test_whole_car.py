@@ -53,4 +53,4 @@ def test_the_tables_hold_every_row(result):
     (title, header, rows), (_, noise_header, noise_rows) = whole_car_tables(result)
     assert "class C" in title and len(header) == 5
     assert len(rows) == len(result["coupled"]) + len(result["independent"]) + 1
-    assert noise_header[1:5] == ["FL", "FR", "RL", "RR"] and len(noise_rows) == 5
+    assert noise_header[1:5] == ["FL", "FR", "RL", "RR"] and len(noise_rows) == 6

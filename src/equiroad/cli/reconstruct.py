@@ -290,7 +290,7 @@ def reconstruct(
     if car is not None:  # a [half_car] or [full_car]: every corner together
         given = {"--column": column, "--resample": resample, "--gains": gains,
                  "--highpass": highpass, "--paper": paper or None,
-                 "--lowpass": lowpass, "--taper": taper, "--form": form,
+                 "--lowpass": lowpass, "--taper": taper,
                  "--speed-channel": speed_channel, "--speed-file": speed_file,
                  "--profile-out": profile_out, "--wheelbase": wheelbase,
                  "--stream": stream}  # fmt: skip
@@ -311,9 +311,12 @@ def reconstruct(
             raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
         if method != "kalman" and noise_given is not None:
             raise InputError("--noise: the whole car's Kalman smoother's (--method kalman)")
-        if method in ("inverse", "vrpc") and target:
-            raise InputError(f"--target: {method} is driven by the wheels' accelerations; "
-                             f"other targets are --method kalman's and rpc's")  # fmt: skip
+        if method == "vrpc" and target:
+            raise InputError("--target: vrpc is driven by the wheels' accelerations; other "
+                             "targets are --method inverse's (spectral), kalman's and "
+                             "rpc's")  # fmt: skip
+        if form is not None and method != "inverse":
+            raise InputError(f"--form: the inverse's (causal or spectral), not {method}'s")
         check_speed(speed)
         if wheelbase_prior and (method != "kalman" or speed is None):
             raise InputError("--wheelbase-prior: the whole car's Kalman smoother's "
@@ -326,7 +329,7 @@ def reconstruct(
 
             check_report_dir(report, (output, measured))
         reading = csv_options(delimiter, decimal, time_column)
-        options = loop_given | kalman_given
+        options = loop_given | kalman_given | ({"form": form} if form is not None else {})
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                                   reading, force, as_json, method, options,
                                   tuple(target) if target else None,

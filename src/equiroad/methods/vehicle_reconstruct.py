@@ -37,7 +37,7 @@ __all__ = [
 
 #: How a whole car is reconstructed, and the options each takes.
 METHODS = {
-    "inverse": (),
+    "inverse": ("form", "highpass_hz", "lowpass_hz", "regularisation"),
     "vrpc": ("kp", "ki", "kd", "dt", "loop"),
     "kalman": ("noise", "lateral_correlation", "speed_m_s", "level", "shaping_corner_hz"),
     "rpc": (
@@ -311,9 +311,9 @@ def choose_targets(
     points = [a.name for a in model.accelerometers if a.name in present]
     if targets is None:
         targets = wheels + tuple(points) if method == "kalman" else wheels
-    elif method not in ("kalman", "rpc") and tuple(targets) != wheels:
-        raise InputError(f"{method} is driven by every wheel's acceleration; other targets "
-                         f"are the Kalman smoother's and RPC's (method kalman, rpc)",
+    elif method == "vrpc" and tuple(targets) != wheels:
+        raise InputError("vrpc is driven by every wheel's acceleration; other targets are "
+                         "the inverse's (spectral), the Kalman smoother's and RPC's",
                          "targets")  # fmt: skip
     targets = tuple(targets)
     if not targets:
@@ -353,8 +353,10 @@ def reconstruct_vehicle(
     model : HalfCar or FullCar
         The vehicle.
     method : {"inverse", "vrpc", "kalman", "rpc"}
-        The whole car's causal inverse, Virtual RPC with a loop per wheel, its Kalman
-        smoother, or iterative MIMO RPC (module notes).
+        The whole car's inverse (causal from the wheels, or ``form="spectral"``, the
+        default with other targets, from any: :mod:`equiroad.methods.vehicle_spectral`),
+        Virtual RPC with a loop per wheel, its Kalman smoother, or iterative MIMO RPC
+        (module notes).
     targets : tuple of str, optional
         The measured responses the estimate is made from: the inverse and Virtual RPC
         take every wheel's acceleration (the default, and RPC's); Kalman and RPC any
@@ -398,9 +400,22 @@ def reconstruct_vehicle(
     parameters: dict[str, Any] = {}
     raw: dict[str, Any]
     if method == "inverse":
-        from equiroad.methods.vehicle_inverse import vehicle_inverse
+        form = options.pop("form", None) or ("causal" if targets == wheels else "spectral")
+        if form == "causal":
+            from equiroad.methods.vehicle_inverse import vehicle_inverse
 
-        raw = vehicle_inverse(corner_accels, fs, model)
+            if targets != wheels or options:
+                raise InputError("the causal inverse takes every wheel's acceleration and no "
+                                 "regularisation; form=spectral takes any targets",
+                                 "form")  # fmt: skip
+            raw = vehicle_inverse(corner_accels, fs, model)
+        elif form == "spectral":
+            from equiroad.methods.vehicle_spectral import vehicle_spectral_inverse
+
+            raw = vehicle_spectral_inverse({n: signals[n] for n in targets}, fs, model, **options)
+        else:
+            raise InputError(f"must be causal or spectral, got {form!r}", "form")
+        parameters = {"form": form}
     elif method == "vrpc":
         from equiroad.methods.vehicle_vrpc import vehicle_vrpc
 

@@ -46,19 +46,23 @@ import numpy as np
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
 from equiroad.methods.regularisation import (
-    apply_response,
     check_highpass,
     highpass_weight,
     lowpass_weight,
-    padded_length,
 )
 from equiroad.methods.rpc import (
     DEFAULT_HIGHPASS_HZ,
     DEFAULT_LOWPASS_HZ,
-    MIN_COHERENCE,
     _iterate,
     random_drive,
     rig_windows,
+)
+from equiroad.methods.vehicle_spectral import (
+    _is_acceleration,
+    apply_matrix,
+    highpassed_rms,
+    interpolated,
+    least_squares_inverse,
 )
 
 __all__ = ["REGULARISATION", "UPDATES", "identify_vehicle_frf", "vehicle_rpc"]
@@ -69,10 +73,6 @@ UPDATES = ("auto", "model", "frf")
 REGULARISATION = 1e-3
 #: Welch segment (s) of the identification.
 _SEGMENT_S = 8.0
-
-
-def _is_acceleration(model: Any, name: str) -> bool:
-    return name.startswith("accel") or name in {a.name for a in model.accelerometers}
 
 
 def _domain(model: Any, names: tuple[str, ...], y: np.ndarray, fs: float) -> np.ndarray:
@@ -131,35 +131,6 @@ def identify_vehicle_frf(
     y = _domain(model, targets, np.column_stack([responses[t] for t in targets]), fs)
     x = np.column_stack(list(drives.values()))
     return transfer_h1_mimo(x, y, fs, segment_s=_SEGMENT_S)
-
-
-def _least_squares_inverse(frf: np.ndarray, coherence: np.ndarray, scale: np.ndarray,
-                           regularisation: float) -> np.ndarray:  # fmt: skip
-    """Per frequency (drives x responses): the regularised weighted least-squares
-    inverse of ``frf``, responses below the least coherence left out."""
-    weighted = frf / scale[None, :, None]
-    weighted = np.where((coherence >= MIN_COHERENCE)[:, :, None], weighted, 0.0)
-    weighted = np.nan_to_num(weighted)
-    gram = np.einsum("fpi,fpj->fij", weighted.conj(), weighted)
-    power = np.trace(gram, axis1=1, axis2=2).real / frf.shape[2]
-    eye = np.eye(frf.shape[2])
-    lam = regularisation * np.maximum(power, 1e-300)
-    rhs = weighted.conj().transpose(0, 2, 1) / scale[None, None, :]
-    return np.linalg.solve(gram + lam[:, None, None] * eye, rhs)
-
-
-def _apply(inverse_at, values: np.ndarray, fs: float, pad_s: float) -> np.ndarray:
-    """Drives (N, corners) from responses (N, p) by a matrix per frequency, non-causal,
-    on a record padded by odd reflection (as
-    :func:`~equiroad.methods.regularisation.apply_response`)."""
-    n = values.shape[0]
-    n_fft = padded_length(n, fs, pad_s)
-    lead = (n_fft - n) // 2
-    buf = np.pad(values, ((lead, n_fft - n - lead), (0, 0)), mode="reflect", reflect_type="odd")
-    f = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    spectrum = np.fft.rfft(buf, axis=0)
-    drives = np.einsum("fij,fj->fi", inverse_at(f), spectrum)
-    return np.fft.irfft(drives, n=n_fft, axis=0)[lead : lead + n]
 
 
 def vehicle_rpc(
@@ -258,29 +229,22 @@ def vehicle_rpc(
         top = check_highpass(min(given, 0.25 * fs), fs, "lowpass_hz") or 0.25 * fs
         f_id, frf, coherence = identify_vehicle_frf(model, fs, names, seed=seed)
         in_domain = _domain(model, names, target, fs)
-        # each channel's weight from its content above the high-pass: a mid-drive
-        # acceleration integrated twice from rest drifts, and that drift is no drive's
-        in_band = np.column_stack([
-            apply_response(col, fs, lambda f: highpass_weight(f, cutoff), 4.0 / cutoff, "even")
-            for col in in_domain.T])  # fmt: skip
-        domain_scale = np.sqrt(np.mean(in_band**2, axis=0))
-        domain_scale = np.where(domain_scale > 0, domain_scale, 1.0)
-        matrix = _least_squares_inverse(frf, coherence, domain_scale, regularisation)
+        # each channel's weight from its content above the high-pass (a mid-drive
+        # acceleration integrated twice from rest drifts, and that drift is no drive's)
+        domain_scale = highpassed_rms(in_domain, fs, cutoff)
+        matrix = least_squares_inverse(frf, coherence, domain_scale, regularisation)
         weights = highpass_weight(f_id, cutoff) * lowpass_weight(f_id, top)
         matrix = matrix * weights[:, None, None]
 
-        def inverse_at(f: np.ndarray) -> np.ndarray:
-            k = np.clip(np.searchsorted(f_id, f), 1, f_id.size - 1)
-            w = ((f - f_id[k - 1]) / (f_id[k] - f_id[k - 1]))[:, None, None]
-            return matrix[k - 1] * (1 - w) + matrix[k] * w  # linear between bins
+        inverse_at = interpolated(f_id, matrix)
 
         pad = 4.0 / cutoff
         taper, error_weight, judged = rig_windows(target.shape[0], fs)
-        first = _apply(inverse_at, in_domain, fs, pad) * taper[:, None]
+        first = apply_matrix(inverse_at, in_domain, fs, pad) * taper[:, None]
 
         def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
             weighted = _domain(model, names, error * scale * error_weight[:, None], fs)
-            return drive + gain * _apply(inverse_at, weighted, fs, pad) * taper[:, None]
+            return drive + gain * apply_matrix(inverse_at, weighted, fs, pad) * taper[:, None]
 
         drive, response, details = _iterate(target / scale, first, simulator, judged, correct,
                                             max_iterations, tolerance_pct)  # fmt: skip

@@ -86,6 +86,7 @@ WHOLE_CAR_BAND_HZ = (0.5, 25.0)
 #: The coupled estimators of the noisy drive: label -> (method, targets, options).
 COUPLED: dict[str, tuple[str, str, dict[str, Any]]] = {
     "inverse": ("inverse", "wheels", {}),
+    "inverse (spectral), wheels + body": ("inverse", "all", {"form": "spectral"}),
     "vrpc": ("vrpc", "wheels", {}),
     "kalman, wheels": ("kalman", "wheels", {}),
     "kalman, wheels + body": ("kalman", "all", {}),
@@ -187,7 +188,7 @@ def whole_car_comparison(
         sigma[name] = case["noise_pct"] / 100 * float(np.std(responses[name]))
         measured[name] = responses[name] + sigma[name] * rng.standard_normal(responses[name].size)
     mid_drive = Conditioning()
-    total = len(COUPLED) + len(INDEPENDENT) + 5
+    total = len(COUPLED) + len(INDEPENDENT) + 6
     done = 0
 
     def tick(label: str) -> None:
@@ -251,7 +252,8 @@ def _noise_free(car: FullCar, case: dict[str, Any], tick) -> list[dict[str, Any]
     from_rest = Conditioning(record="from-rest")
     rows = []
     runs: tuple[tuple[str, str, dict[str, Any]], ...] = (
-        ("inverse", "inverse", {}), ("kalman", "kalman", {}), ("rpc", "rpc", {}),
+        ("inverse", "inverse", {}), ("inverse (spectral)", "inverse", {"form": "spectral"}),
+        ("kalman", "kalman", {}), ("rpc", "rpc", {}),
         ("rpc (frf)", "rpc", {"update": "frf"}), ("vrpc", "vrpc", {}),
     )  # fmt: skip
     for label, method, options in runs:
