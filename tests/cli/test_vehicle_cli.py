@@ -305,7 +305,7 @@ def test_a_full_car_by_its_kalman_smoother_with_a_held_out_travel(capsys, tmp_pa
 
 
 @pytest.mark.parametrize(("flags", "message"), [
-    (["--kd", "0.1", "--target", "body_FL"], "--target: vrpc is driven by"),
+    (["--kd", "0.1", "--target", "body_FL"], "vrpc runs a loop per corner on one response"),
     (["--method", "kalman", "--form", "spectral"], "--form: the inverse's"),
     (["--method", "kalman", "--target", "accel_FL"], "unknown response 'accel_FL'"),
     (["--validate", "seat"], "unknown response 'seat'"),

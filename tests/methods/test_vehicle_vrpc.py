@@ -130,3 +130,47 @@ def test_the_map_has_the_shapes_of_its_state_and_inputs():
     m, n, c, d = coupled_sample_map(car, (25.0, 0.0, 0.194), FS, 1e-4)
     assert m.shape == (14 + 12, 14 + 12) and n.shape == (26, 16)
     assert c.shape == (8, 26) and d.shape == (8, 16)
+
+
+@pytest.mark.parametrize("kind", ["accel_sprung", "suspension_deflection"])
+def test_a_loop_per_corner_on_the_body_or_the_travel(kind):
+    """Each corner's loop on the body over it or its travel: the sample map is every
+    internal step. As the quarter car's other targets, the body's default gains are
+    Table 2's halved until the loop is stable with twice them (6.25, 0, 0.0485, as for
+    the quarter car); at them the loop follows the body's acceleration loosely (its
+    error 0.38 of the body's RMS over this 3 s record): the body barely sees the road."""
+    from equiroad.methods.vehicle_vrpc import _default_gains, tracked_rows
+
+    car = _full(bars=(8000.0, 3000.0))
+    roads = _roads(car.corner_names, seconds=3.0)
+    fs = 1000.0
+    responses = simulate_vehicle(roads, fs, car)
+    measured = {c: responses[f"{kind}_{c}"] for c in car.corner_names}
+    tracked = dict.fromkeys(car.corner_names, kind)
+    mapped = vehicle_vrpc(measured, fs, car, dt=1e-4, tracked=tracked)
+    stepped = vehicle_vrpc(measured, fs, car, dt=1e-4, tracked=tracked, kernel="steps")
+    for corner in car.corner_names:
+        assert_allclose(mapped[f"excitation_{corner}"], stepped[f"excitation_{corner}"],
+                        rtol=1e-9, atol=1e-12)  # fmt: skip
+    rows = tracked_rows(car, (kind,) * 4)
+    assert rows.shape == (4, 7)
+    if kind == "accel_sprung":
+        gains = _default_gains((None, None, None), car, fs, 1e-5, "explicit", (kind,) * 4)
+        assert_allclose(gains, (6.25, 0.0, 0.0485))
+        simulated = mapped["accel_simulated_FL"]
+        error = np.sqrt(np.mean((simulated - measured["FL"])[500:] ** 2))
+        assert error < 0.5 * np.sqrt(np.mean(measured["FL"][500:] ** 2))
+
+
+def test_vrpc_targets_must_be_one_per_corner():
+    from equiroad.errors import InputError
+    from equiroad.methods.vehicle_reconstruct import reconstruct_vehicle
+
+    car = _full()
+    data = {f"accel_unsprung_{c}": np.zeros(2000) for c in car.corner_names}
+    data["body_FL"] = np.zeros(2000)
+    with pytest.raises(InputError, match="a loop per corner on one response"):
+        targets = ("body_FL", "accel_unsprung_FR", "accel_unsprung_RL", "accel_unsprung_RR")
+        reconstruct_vehicle(data, 1000.0, car, "vrpc", targets)
+    with pytest.raises(InputError, match="none at FL"):
+        reconstruct_vehicle(data, 1000.0, car, "vrpc", ("accel_unsprung_FR",))

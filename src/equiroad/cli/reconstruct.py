@@ -311,10 +311,6 @@ def reconstruct(
             raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
         if method != "kalman" and noise_given is not None:
             raise InputError("--noise: the whole car's Kalman smoother's (--method kalman)")
-        if method == "vrpc" and target:
-            raise InputError("--target: vrpc is driven by the wheels' accelerations; other "
-                             "targets are --method inverse's (spectral), kalman's and "
-                             "rpc's")  # fmt: skip
         if form is not None and method != "inverse":
             raise InputError(f"--form: the inverse's (causal or spectral), not {method}'s")
         check_speed(speed)

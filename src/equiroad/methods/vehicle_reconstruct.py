@@ -267,6 +267,26 @@ def resimulate_roads(roads: Mapping[str, np.ndarray], fs: float, model: Any,
     return {name: values[lead:] for name, values in simulate_vehicle(driven, fs, model).items()}
 
 
+def _loop_targets(model: Any, targets: tuple[str, ...]) -> dict[str, str]:
+    """Corner -> the kind of response its Virtual RPC loop tracks: one target per corner,
+    each a wheel, the body over it or its travel."""
+    from equiroad.methods.vehicle_vrpc import TRACKABLE
+
+    kinds = {}
+    for name in targets:
+        kind = response_kind(model, name)
+        corner = name[len(kind) + 1 :]
+        if kind not in TRACKABLE or corner not in model.corner_names or corner in kinds:
+            raise InputError(f"vrpc runs a loop per corner on one response at that corner "
+                             f"({', '.join(f'{k}_<corner>' for k in TRACKABLE)}); got "
+                             f"{', '.join(targets)}", "targets")  # fmt: skip
+        kinds[corner] = kind
+    missing = [c for c in model.corner_names if c not in kinds]
+    if missing:
+        raise InputError(f"vrpc needs a target at every corner; none at {missing[0]}", "targets")
+    return kinds
+
+
 def check_method(method: str, options: Mapping[str, Any]) -> None:
     """A whole car's method and its options checked (:data:`METHODS`).
 
@@ -311,10 +331,8 @@ def choose_targets(
     points = [a.name for a in model.accelerometers if a.name in present]
     if targets is None:
         targets = wheels + tuple(points) if method == "kalman" else wheels
-    elif method == "vrpc" and tuple(targets) != wheels:
-        raise InputError("vrpc is driven by every wheel's acceleration; other targets are "
-                         "the inverse's (spectral), the Kalman smoother's and RPC's",
-                         "targets")  # fmt: skip
+    elif method == "vrpc":
+        _loop_targets(model, tuple(targets))
     targets = tuple(targets)
     if not targets:
         raise InputError("no target: give the responses to reconstruct from", "targets")
@@ -419,7 +437,11 @@ def reconstruct_vehicle(
     elif method == "vrpc":
         from equiroad.methods.vehicle_vrpc import vehicle_vrpc
 
-        raw = vehicle_vrpc(corner_accels, fs, model, **options)
+        kinds = _loop_targets(model, targets)
+        by_corner = {c: signals[f"{kinds[c]}_{c}"] for c in model.corner_names}
+        raw = vehicle_vrpc(by_corner, fs, model, tracked=kinds, **options)
+        if any(kind != "accel_unsprung" for kind in kinds.values()):
+            raw = {k: v for k, v in raw.items() if not k.startswith("accel_simulated_")}
     elif method == "rpc":
         from equiroad.methods.vehicle_rpc import vehicle_rpc
 

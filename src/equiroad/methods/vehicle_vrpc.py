@@ -27,17 +27,21 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.methods.vrpc_common import (
     DIVERGENCE_FACTOR,
+    PAPER_GAINS,
     check_gains,
     check_loop,
     internal_steps_per_sample,
 )
 
 __all__ = [
+    "GAIN_MARGIN",
     "KERNELS",
+    "TRACKABLE",
     "corner_gains",
     "coupled_sample_map",
     "loop_radius",
     "spectral_radius",
+    "tracked_rows",
     "vehicle_vrpc",
 ]
 
@@ -45,7 +49,8 @@ __all__ = [
 class _Loop:
     """The coupled loop's pieces: the car's ZOH step and output rows, the gains."""
 
-    def __init__(self, model, gains, fs: float, dt: float, loop: str) -> None:
+    def __init__(self, model, gains, fs: float, dt: float, loop: str,
+                 tracked: tuple[str, ...] | None = None) -> None:  # fmt: skip
         from equiroad.models.discretize import zoh
 
         self.model = model
@@ -54,14 +59,16 @@ class _Loop:
         self.n_sub = internal_steps_per_sample(fs, dt)
         self.sample_dt = 1.0 / fs
         self.dt = self.sample_dt / self.n_sub
-        a, b, c, d = model.state_space()
+        a, b, _, _ = model.state_space()
         self.phi, self.gam = zoh(a, b, self.dt)
         self.nc = len(model.corner_names)
         n = a.shape[0] // 2
-        self.wheel_pos = np.arange(n - self.nc, n)  # the wheels' z in the state
-        self.wheel_vel = self.wheel_pos + n
-        # the wheels' accelerations: their rows of C, D (D: their own h and h' only)
-        self.c_acc, self.d_acc = c[: self.nc], d[: self.nc]
+        # each loop's tracked position P = S q (the wheel's by default), and its
+        # acceleration's rows of the state space (D: its own corner's h and h' only)
+        self.track = tracked_rows(model, tracked)
+        self.c_acc = self.track @ a[n:]
+        self.d_acc = self.track @ b[n:]
+        self.n = n
         self.size = a.shape[0]
 
     def substep(self, x, loop_state, inputs, tau):
@@ -76,8 +83,8 @@ class _Loop:
         zp = z0 + tau * (v0 + tau * (0.5 * a0 + tau * slope / 6.0))
         vp = v0 + tau * (a0 + 0.5 * tau * slope)
         e_int, e_prev, e_dd = (loop_state[k * nc : (k + 1) * nc] for k in range(3))
-        e = zp - x[self.wheel_pos]
-        ed = vp - x[self.wheel_vel]
+        e = zp - self.track @ x[: self.n]
+        ed = vp - self.track @ x[self.n :]
         eig = e_int + 0.5 * self.dt * (e_prev + e)
         h = zp + kp * e + ki * eig + kd * ed
         d_h = np.diag(self.d_acc[:, :nc])[:, None]
@@ -91,6 +98,40 @@ class _Loop:
         x_next = self.phi @ x + self.gam @ np.concatenate([h, hd])
         state_next = np.concatenate([eig, e, a_meas - a_sim])
         return x_next, state_next, h, a_sim
+
+
+#: What a corner's loop can track, and the sign of P against the response: a travel
+#: z_b - z_w is followed as z_w - z_b, which follows the road above the body's mode.
+TRACKABLE = {"accel_unsprung": 1.0, "accel_sprung": 1.0, "suspension_deflection": -1.0}
+
+
+def tracked_rows(model, tracked: tuple[str, ...] | None) -> np.ndarray:
+    """The matrix S (corners x positions) of each corner's tracked position P = S q.
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car.
+    tracked : tuple of str, optional
+        Per corner (in corner order) the kind of response its loop tracks
+        (:data:`TRACKABLE`); every wheel by default.
+    """
+    corners = model.corner_names
+    nc = len(corners)
+    nb = len(model._body_inertias())
+    tracked = tracked or ("accel_unsprung",) * nc
+    if len(tracked) != nc or any(kind not in TRACKABLE for kind in tracked):
+        raise InputError(f"a loop per corner tracks one of {', '.join(TRACKABLE)} at its "
+                         f"corner, got {tracked!r}", "targets")  # fmt: skip
+    rows = np.zeros((nc, nb + nc))
+    for i, ((x, y), kind) in enumerate(zip(model._positions(), tracked, strict=True)):
+        body = np.zeros(nb + nc)
+        body[:nb] = model.attachment(x, y)
+        wheel = np.zeros(nb + nc)
+        wheel[nb + i] = 1.0
+        rows[i] = {"accel_unsprung": wheel, "accel_sprung": body,
+                   "suspension_deflection": wheel - body}[kind]  # fmt: skip
+    return rows
 
 
 def corner_gains(gains, corners: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -118,7 +159,8 @@ def corner_gains(gains, corners: int) -> tuple[np.ndarray, np.ndarray, np.ndarra
     return kp, ki, kd
 
 
-def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit"):
+def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit",
+                       tracked: tuple[str, ...] | None = None):  # fmt: skip
     """The coupled loop over one sample as ``(M, N, C, D)``: the state
     ``[car; per wheel integral, error, acceleration error]`` steps as ``M s + N u`` and
     the sample's outputs (every wheel's h, then its simulated acceleration) are
@@ -136,8 +178,10 @@ def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit
         Largest internal step (s).
     loop : {"explicit", "implicit"}
         The loop variant.
+    tracked : tuple of str, optional
+        What each corner's loop tracks (:func:`tracked_rows`).
     """
-    run = _Loop(model, gains, fs, dt, loop)
+    run = _Loop(model, gains, fs, dt, loop, tracked)
     n, nc = run.size, run.nc
     size, inputs = n + 3 * nc, 4 * nc
     basis = np.eye(size + inputs)
@@ -152,7 +196,8 @@ def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit
     return stepped[:, :size], stepped[:, size:], outputs[:, :size], outputs[:, size:]
 
 
-def loop_radius(model, gains, fs: float, dt: float = 1e-5, loop: str = "explicit") -> float:
+def loop_radius(model, gains, fs: float, dt: float = 1e-5, loop: str = "explicit",
+                tracked: tuple[str, ...] | None = None) -> float:  # fmt: skip
     """The largest eigenvalue modulus of the loop's map over a sample, less the unit
     eigenvalues of states that feed nothing back (an unused integral): below 1 the loop
     settles, by that factor per sample; at or above 1 it diverges. Works for a quarter
@@ -170,8 +215,10 @@ def loop_radius(model, gains, fs: float, dt: float = 1e-5, loop: str = "explicit
         Largest internal step (s).
     loop : {"explicit", "implicit"}
         The loop variant.
+    tracked : tuple of str, optional
+        What each corner's loop tracks (:func:`tracked_rows`).
     """
-    m = coupled_sample_map(model, gains, fs, dt, loop)[0]
+    m = coupled_sample_map(model, gains, fs, dt, loop, tracked)[0]
     return spectral_radius(m)
 
 
@@ -192,16 +239,26 @@ def spectral_radius(m: np.ndarray) -> float:
 _NO_HOLD = np.zeros((0, 0))
 
 
-def _inputs(accels: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray]:
-    """Per sample (a, a', z, z') of every wheel, (N, 4 nc), and the first guesses z."""
-    nc = accels.shape[1]
+def _inputs(measured: np.ndarray, fs: float, tracked: tuple[str, ...] | None = None):
+    """Per sample (a, a', z, z') of every loop, (N, 4 nc), the first guesses z and the
+    tracked accelerations: an acceleration integrated twice, a travel (as P, its sign
+    turned) differenced twice (:data:`TRACKABLE`)."""
+    nc = measured.shape[1]
+    tracked = tracked or ("accel_unsprung",) * nc
+    accels = np.empty_like(measured)
+    z = np.empty_like(measured)
+    v = np.empty_like(measured)
+    for i, kind in enumerate(tracked):
+        if kind == "suspension_deflection":
+            z[:, i] = TRACKABLE[kind] * measured[:, i]
+            v[:, i] = np.gradient(z[:, i], 1.0 / fs, edge_order=2)
+            accels[:, i] = np.gradient(v[:, i], 1.0 / fs, edge_order=2)
+        else:
+            accels[:, i] = measured[:, i]
+            z[:, i], v[:, i] = double_integrate(measured[:, i], fs)
     slope = np.zeros_like(accels)
     slope[:-1] = (accels[1:] - accels[:-1]) * fs
-    z = np.empty_like(accels)
-    v = np.empty_like(accels)
-    for i in range(nc):
-        z[:, i], v[:, i] = double_integrate(accels[:, i], fs)
-    return np.concatenate([accels, slope, z, v], axis=1), z
+    return np.concatenate([accels, slope, z, v], axis=1), z, accels
 
 
 def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: np.ndarray,
@@ -236,26 +293,31 @@ def vehicle_vrpc(
     accels: Mapping[str, Any],
     fs: float,
     model: Any,
-    kp: float | Sequence[float] = 25.0,
-    ki: float | Sequence[float] = 0.0,
-    kd: float | Sequence[float] = 0.194,
+    kp: float | Sequence[float] | None = None,
+    ki: float | Sequence[float] | None = None,
+    kd: float | Sequence[float] | None = None,
     dt: float = 1e-5,
     loop: str = "explicit",
     kernel: str = "mapped",
+    tracked: Mapping[str, str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Virtual RPC with one PID loop per wheel on the whole car (module notes), from rest.
 
     Parameters
     ----------
     accels : mapping
-        Corner -> its wheel's measured acceleration (m/s^2), all of one length.
+        Corner -> its loop's measured response: its wheel's acceleration (m/s^2) by
+        default, or what ``tracked`` names; all of one length.
     fs : float
         Sample rate (Hz).
     model : HalfCar or FullCar
         The car.
-    kp, ki, kd : float or sequence of float
-        Every wheel's gains (the paper's by default), or one per wheel in corner order
-        (:func:`~equiroad.tuning.vehicle_tuning.tune_vehicle_loops`).
+    kp, ki, kd : float or sequence of float, optional
+        Every wheel's gains, or one per wheel in corner order
+        (:func:`~equiroad.tuning.vehicle_tuning.tune_vehicle_loops`). By default the
+        paper's (25, 0, 0.194); with a loop tracking other than its wheel, the paper's
+        halved until the loop is stable with twice them (:data:`GAIN_MARGIN`), as the
+        quarter car's other targets are.
     dt : float
         Largest internal step (s).
     loop : {"explicit", "implicit"}
@@ -263,6 +325,10 @@ def vehicle_vrpc(
     kernel : {"mapped", "steps"}
         ``"mapped"``: each sample's internal steps as one map (:func:`coupled_sample_map`);
         ``"steps"``: every internal step, in Python (the reference; slow: for tests).
+    tracked : mapping, optional
+        Corner -> the kind of response its loop tracks at that corner
+        (:data:`TRACKABLE`: ``accel_unsprung``, the default; ``accel_sprung``, the body
+        over the corner; ``suspension_deflection``, its travel, m).
 
     Returns
     -------
@@ -279,18 +345,49 @@ def vehicle_vrpc(
 
     if kernel not in KERNELS:
         raise InputError(f"unknown kernel {kernel!r}; use one of: {', '.join(KERNELS)}", "kernel")
-    data = model.corner_columns(accels, fs, "acceleration", "accels")
-    u, z = _inputs(data, fs)
+    kinds = None
+    if tracked is not None:
+        unknown = [c for c in tracked if c not in model.corner_names]
+        if unknown:
+            raise InputError(f"unknown corner {unknown[0]!r}", "tracked")
+        kinds = tuple(tracked.get(c, "accel_unsprung") for c in model.corner_names)
+        tracked_rows(model, kinds)  # checked before any work
+    data = model.corner_columns(accels, fs, "response", "accels")
+    u, z, tracked_accels = _inputs(data, fs, kinds)
     nc = data.shape[1]
+    gains = _default_gains((kp, ki, kd), model, fs, dt, loop, kinds)
     if kernel == "steps":
-        run = _Loop(model, (kp, ki, kd), fs, dt, loop)
+        run = _Loop(model, gains, fs, dt, loop, kinds)
         h, simulated = _stepped(run, u)
-        return _result(model, h, simulated, z, data, run.gains, fs, run.dt)
-    m, n_map, c, d = coupled_sample_map(model, (kp, ki, kd), fs, dt, loop)
+        return _result(model, h, simulated, z, tracked_accels, run.gains, fs, run.dt)
+    m, n_map, c, d = coupled_sample_map(model, gains, fs, dt, loop, kinds)
     out = propagate_outputs(m, n_map, _NO_HOLD, c, d, u, np.zeros(m.shape[0]))
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
-    gains = corner_gains((kp, ki, kd), nc)
-    return _result(model, out[:, :nc], out[:, nc:], z, data, gains, fs, step)
+    checked = corner_gains(gains, nc)
+    return _result(model, out[:, :nc], out[:, nc:], z, tracked_accels, checked, fs, step)
+
+
+#: Other targets' default gains: the paper's halved until the loop is stable with this
+#: many times them.
+GAIN_MARGIN = 2.0
+
+
+def _default_gains(gains, model, fs, dt, loop, kinds):
+    """The gains given, or the defaults (see :func:`vehicle_vrpc`)."""
+    paper = (PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"])
+    if all(g is not None for g in gains):
+        return gains
+    if any(g is not None for g in gains):  # those given, the paper's for the rest
+        return tuple(p if g is None else g for g, p in zip(gains, paper, strict=True))
+    if kinds is None or all(k == "accel_unsprung" for k in kinds):
+        return paper
+    scale = 1.0
+    for _ in range(30):
+        trial = tuple(scale * GAIN_MARGIN * p for p in paper)
+        if loop_radius(model, trial, fs, dt, loop, kinds) < 1.0:
+            return tuple(scale * p for p in paper)
+        scale *= 0.5
+    raise InputError("no stable default gains for these targets: give kp, ki, kd", "targets")
 
 
 def _stepped(run: _Loop, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
