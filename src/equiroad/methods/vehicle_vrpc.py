@@ -40,6 +40,7 @@ __all__ = [
     "corner_gains",
     "coupled_sample_map",
     "loop_radius",
+    "reduced_map",
     "spectral_radius",
     "tracked_rows",
     "vehicle_vrpc",
@@ -194,6 +195,27 @@ def coupled_sample_map(model, gains, fs: float, dt: float, loop: str = "explicit
     assert outputs is not None
     stepped = np.concatenate([x, state])
     return stepped[:, :size], stepped[:, size:], outputs[:, :size], outputs[:, size:]
+
+
+def reduced_map(m: np.ndarray, n: np.ndarray, c: np.ndarray, d: np.ndarray):
+    """The map without the states no output depends on: exact, since they never reach
+    one. With ki = 0 (the paper's) each wheel's integral and the previous error that
+    only feeds it drop out, 8 of the full car's 26 states, a third of a sample's cost.
+
+    Parameters
+    ----------
+    m, n, c, d : ndarray
+        The map of :func:`coupled_sample_map`.
+    """
+    used = np.any(c != 0.0, axis=0)
+    while True:  # a state is used if a used state or an output reads it
+        grown = used | np.any(m[used] != 0.0, axis=0)
+        if np.array_equal(grown, used):
+            break
+        used = grown
+    keep = np.flatnonzero(used)
+    return (np.ascontiguousarray(m[np.ix_(keep, keep)]), np.ascontiguousarray(n[keep]),
+            np.ascontiguousarray(c[:, keep]), d)  # fmt: skip
 
 
 def loop_radius(model, gains, fs: float, dt: float = 1e-5, loop: str = "explicit",
@@ -360,7 +382,7 @@ def vehicle_vrpc(
         run = _Loop(model, gains, fs, dt, loop, kinds)
         h, simulated = _stepped(run, u)
         return _result(model, h, simulated, z, tracked_accels, run.gains, fs, run.dt)
-    m, n_map, c, d = coupled_sample_map(model, gains, fs, dt, loop, kinds)
+    m, n_map, c, d = reduced_map(*coupled_sample_map(model, gains, fs, dt, loop, kinds))
     out = propagate_outputs(m, n_map, _NO_HOLD, c, d, u, np.zeros(m.shape[0]))
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
     checked = corner_gains(gains, nc)
