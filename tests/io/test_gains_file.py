@@ -25,3 +25,25 @@ def test_a_bad_step_names_the_file_and_key(tmp_path, dt, says):
     path.write_text(json.dumps({"kp": 25.0, "ki": 0.0, "kd": 0.194, "dt": dt}))
     with pytest.raises(ConfigError, match=f"g.json: key 'dt' must be .*{says}"):
         load_gains(path)
+
+
+def test_a_whole_cars_gains_file_gives_a_set_per_wheel(tmp_path):
+    import json
+
+    from equiroad.errors import ConfigError
+    from equiroad.io.gains_file import load_corner_gains
+
+    path = tmp_path / "car.json"
+    rows = {"F": {"kp": 91.0, "ki": 0.0, "kd": 0.197}, "R": {"kp": 91.0, "ki": 0.0, "kd": 0.2}}
+    path.write_text(json.dumps({"per_wheel": rows, "loop": "explicit", "dt": 1e-5}))
+    assert load_corner_gains(path, ("F", "R")) == {"kp": [91.0, 91.0], "ki": [0.0, 0.0],
+                                                   "kd": [0.197, 0.2], "loop": "explicit",
+                                                   "dt": 1e-5}  # fmt: skip
+    path.write_text(json.dumps({"per_wheel": {"F": rows["F"]}}))
+    with pytest.raises(ConfigError, match=r"car.json: key 'per_wheel' must give every corner"):
+        load_corner_gains(path, ("F", "R"))
+    path.write_text(json.dumps({"per_wheel": rows | {"R": {"kp": "fast", "ki": 0, "kd": 0}}}))
+    with pytest.raises(ConfigError, match=r"per_wheel R: key 'kp' must be a number"):
+        load_corner_gains(path, ("F", "R"))
+    path.write_text(json.dumps({"kp": 10.0, "ki": 1.0, "kd": 0.1}))  # one set for all
+    assert load_corner_gains(path, ("F", "R"))["kp"] == 10.0

@@ -78,13 +78,47 @@ def test_the_tuned_loops_predict_their_simulated_error():
 
 
 def test_tune_a_half_car_from_the_command_line(capsys, tmp_path):
+    """tune -o writes a gains file of a set per wheel, which reconstruct --gains runs."""
+    from equiroad.io.csv import write_csv
+
     model_file = tmp_path / "half.toml"
     model_file.write_text(HALF_CAR)
-    code = main(["tune", "--model", str(model_file), "--analytic", "--json"])
+    gains = tmp_path / "gains.json"
+    code = main(["tune", "--model", str(model_file), "--analytic", "-o", str(gains), "--json"])
     out, err = capsys.readouterr()
     assert code == 0, err
     summary = json.loads(out)
     assert set(summary["per_wheel"]) == {"F", "R"} and summary["spectral_radius"] < 1.0
+    written = json.loads(gains.read_text())
+    assert written["per_wheel"]["R"]["kd"] == summary["per_wheel"]["R"]["kd"]
+    car = _half()
+    t = np.arange(3000) / FS
+    roads = {c: 1e-3 * np.sin(2 * np.pi * 3.0 * t) * np.minimum(t, 1.0) for c in car.corner_names}
+    responses = simulate_vehicle(roads, FS, car)
+    write_csv(tmp_path / "drive.csv", {"time": t} | {f"accel_unsprung_{c}":
+                                                     responses[f"accel_unsprung_{c}"]
+                                                     for c in car.corner_names})  # fmt: skip
+    code = main(["reconstruct", str(tmp_path / "drive.csv"), "-o", str(tmp_path / "h.csv"),
+                 "--model", str(model_file), "--gains", str(gains), "--json"])  # fmt: skip
+    out, err = capsys.readouterr()
+    assert code == 0, err
+    assert json.loads(out)["method"] == "vrpc"
+    code = main(
+        [
+            "reconstruct",
+            str(tmp_path / "drive.csv"),
+            "-o",
+            str(tmp_path / "i.csv"),
+            "--model",
+            str(model_file),
+            "--gains",
+            str(gains),
+            "--method",
+            "inverse",
+        ]
+    )
+    _, err = capsys.readouterr()
+    assert code == 2 and "--gains: Virtual RPC's" in err
     code = main(["tune", "--model", str(model_file)])
     _, err = capsys.readouterr()
     assert code == 2 and "tuned analytically (--analytic)" in err

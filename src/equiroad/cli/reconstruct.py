@@ -288,7 +288,7 @@ def reconstruct(
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     car = _whole_car(model)
     if car is not None:  # a [half_car] or [full_car]: every corner together
-        given = {"--column": column, "--resample": resample, "--gains": gains,
+        given = {"--column": column, "--resample": resample,
                  "--highpass": highpass, "--paper": paper or None,
                  "--lowpass": lowpass, "--taper": taper,
                  "--speed-channel": speed_channel, "--speed-file": speed_file,
@@ -300,6 +300,10 @@ def reconstruct(
                              f"reconstructed together)")  # fmt: skip
         loop_flags = {"kp": kp, "ki": ki, "kd": kd, "dt": dt, "loop": loop}
         loop_given = {k: v for k, v in loop_flags.items() if v is not None}
+        if gains is not None:  # a tune result, a set per wheel or one for all
+            from equiroad.io.gains_file import load_corner_gains
+
+            loop_given = load_corner_gains(gains, car.corner_names) | loop_given
         noise_given = _noise_flag(noise)
         if method is None:  # a method's own settings choose it, as for a quarter car
             method = ("vrpc" if loop_given else
@@ -308,7 +312,8 @@ def reconstruct(
             raise InputError(f"--method {method}: a whole car is reconstructed by inverse, "
                              f"vrpc, kalman or rpc")  # fmt: skip
         if method != "vrpc" and loop_given:
-            raise InputError(f"--{next(iter(loop_given))}: Virtual RPC's (--method vrpc)")
+            flag = "--gains" if gains is not None else f"--{next(iter(loop_given))}"
+            raise InputError(f"{flag}: Virtual RPC's (--method vrpc)")
         if method != "kalman" and noise_given is not None:
             raise InputError("--noise: the whole car's Kalman smoother's (--method kalman)")
         if form is not None and method != "inverse":

@@ -92,8 +92,9 @@ def tune(
     car = _whole_car(model)
     if car is not None:
         _tune_whole_car(car, analytic, (kp_range, ki_range, kd_range), dt, loop,
-                        {"--excitation": excitation, "--measured": measured, "-o": output,
-                         "--report": report, "--scheduler": scheduler}, seed, as_json)  # fmt: skip
+                        {"--excitation": excitation, "--measured": measured,
+                         "--report": report, "--scheduler": scheduler}, seed, as_json,
+                        output, force)  # fmt: skip
         return
     vehicle = load_model_or_default(model)
     # the paper's box for the grid; a box that suits analytic tuning for --analytic (the
@@ -155,7 +156,8 @@ def tune(
         )
 
 
-def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json) -> None:
+def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json, output,
+                    force) -> None:  # fmt: skip
     """Each wheel's loop of a half or full car, tuned analytically on the coupled model."""
     from equiroad.constants import PAPER_DT_S
     from equiroad.errors import InputError
@@ -169,6 +171,10 @@ def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json) -> N
     if given:
         raise InputError(f"{given[0]}: not for a whole car yet (it is tuned on its road "
                          f"model)")  # fmt: skip
+    if output is not None:
+        from equiroad.io.atomic import check_output_path
+
+        check_output_path(output, overwrite=force)
     box = tuple((parse_range(text, name).low, parse_range(text, name).high)
                 if text is not None else default
                 for text, name, default in zip(ranges, ("kp", "ki", "kd"), PAPER_BOX,
@@ -182,6 +188,11 @@ def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json) -> N
                "spectral_radius": result.spectral_radius, "on_border": result.on_border,
                "box": [list(b) for b in box], "wall_s": result.wall_s}  # fmt: skip
     summary |= result.settings
+    if output is not None:  # a gains file reconstruct --gains reads, a set per wheel
+        from equiroad.io.gains_file import write_gains
+
+        write_gains(output, summary, overwrite=force)
+        summary["gains_file"] = str(output)
     if as_json:
         emit_json(summary)
         return

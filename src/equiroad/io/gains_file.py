@@ -11,6 +11,7 @@ from equiroad.errors import ConfigError
 from equiroad.io.atomic import atomic_write, check_output_path
 
 __all__ = [
+    "load_corner_gains",
     "load_gains",
     "resolve_gains",
     "write_gains",
@@ -52,6 +53,11 @@ def load_gains(path: str | Path) -> dict:
         loop, naming the file and key.
     """
     p = Path(path)
+    return _gains_of(_read(p), p)
+
+
+def _read(p: Path) -> dict:
+    """A gains file's JSON object."""
     if not p.is_file():
         raise ConfigError(f"{p}: no such gains file")
     try:
@@ -62,17 +68,22 @@ def load_gains(path: str | Path) -> dict:
         raise ConfigError(f"{p}: not a JSON gains file (nested too deep)") from None
     if not isinstance(doc, dict):
         raise ConfigError(f"{p}: expected a JSON object with kp, ki, kd")
-    gains = doc.get("best", doc) if isinstance(doc.get("best"), dict) else doc
+    return doc
+
+
+def _number(p: Path, where: str, key: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{p}: {where}key {key!r} must be a number, got {str(value)[:40]!r}")
+    if isinstance(value, int) and abs(value) > 1e300:
+        raise ConfigError(f"{p}: {where}key {key!r}: {str(value)[:12]}... is too large a number")
+    if not math.isfinite(value):
+        raise ConfigError(f"{p}: {where}key {key!r} must be finite, got {value!r}")
+    return float(value)
+
+
+def _loop_and_step(doc: dict, p: Path) -> dict:
+    """The document's ``dt`` and ``loop``, checked."""
     out: dict = {}
-    for key in ("kp", "ki", "kd"):
-        value = gains.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{p}: key {key!r} must be a number, got {str(value)[:40]!r}")
-        if isinstance(value, int) and abs(value) > 1e300:
-            raise ConfigError(f"{p}: key {key!r}: {str(value)[:12]}... is too large a number")
-        if not math.isfinite(value):
-            raise ConfigError(f"{p}: key {key!r} must be finite, got {value!r}")
-        out[key] = float(value)
     dt = doc.get("dt")
     if dt is not None:  # the step the gains were tuned at: an explicit loop's depend on it
         if isinstance(dt, bool) or not isinstance(dt, (int, float)) or not math.isfinite(dt):
@@ -87,6 +98,13 @@ def load_gains(path: str | Path) -> dict:
             raise ConfigError(f"{p}: key 'loop' must be one of {', '.join(LOOPS)}, got {loop!r}")
         out["loop"] = loop
     return out
+
+
+def _gains_of(doc: dict, p: Path) -> dict:
+    """One gain set of a parsed gains file, checked."""
+    gains = doc.get("best", doc) if isinstance(doc.get("best"), dict) else doc
+    out = {key: _number(p, "", key, gains.get(key)) for key in ("kp", "ki", "kd")}
+    return out | _loop_and_step(doc, p)
 
 
 def resolve_gains(
@@ -122,3 +140,43 @@ def resolve_gains(
         base |= load_gains(path)
     given = {"kp": kp, "ki": ki, "kd": kd, "loop": loop, "dt": dt}
     return base | {k: v for k, v in given.items() if v is not None}
+
+
+def load_corner_gains(path: str | Path, corners: tuple[str, ...]) -> dict:
+    """A whole car's gains file: ``per_wheel`` (corner -> its kp, ki, kd), as ``equiroad
+    tune --model car.toml --analytic -o`` writes it, or one set for every wheel (a
+    quarter car's file, :func:`load_gains`).
+
+    Parameters
+    ----------
+    path : str or Path
+        The gains file (JSON).
+    corners : tuple of str
+        The car's corners, in its order.
+
+    Returns
+    -------
+    dict
+        ``kp``, ``ki``, ``kd``: one number each, or a list in corner order; ``loop`` and
+        ``dt`` when present.
+
+    Raises
+    ------
+    ConfigError
+        As :func:`load_gains`, and for a corner missing or unknown in ``per_wheel``.
+    """
+    p = Path(path)
+    doc = _read(p)
+    if "per_wheel" not in doc:
+        return _gains_of(doc, p)
+    wheels = doc["per_wheel"]
+    if not isinstance(wheels, dict) or set(wheels) != set(corners):
+        got = ", ".join(map(str, wheels)) if isinstance(wheels, dict) else repr(wheels)[:40]
+        raise ConfigError(f"{p}: key 'per_wheel' must give every corner ({', '.join(corners)}), "
+                          f"got {got}")  # fmt: skip
+    out: dict = {key: [] for key in ("kp", "ki", "kd")}
+    for corner in corners:
+        row = wheels[corner] if isinstance(wheels[corner], dict) else {}
+        for key in out:
+            out[key].append(_number(p, f"per_wheel {corner}: ", key, row.get(key)))
+    return out | _loop_and_step(doc, p)
