@@ -310,6 +310,9 @@ def test_a_full_car_by_its_kalman_smoother_with_a_held_out_travel(capsys, tmp_pa
     (["--method", "kalman", "--target", "accel_FL"], "unknown response 'accel_FL'"),
     (["--validate", "seat"], "unknown response 'seat'"),
     (["--method", "kalman", "--target", "body_FL", "--validate", "body_FL"], "body_FL is a target"),
+    (["--wheelbase-prior"], "--wheelbase-prior: the whole car's Kalman smoother's"),
+    (["--method", "kalman", "--wheelbase-prior"], "at a known --speed"),
+    (["--report", "r", "--stream"], "--stream: not for a whole car yet"),
 ])  # fmt: skip
 def test_a_whole_cars_targets_and_checks_are_refused_in_one_line(capsys, tmp_path, flags,
                                                                   message):  # fmt: skip
@@ -320,7 +323,7 @@ def test_a_whole_cars_targets_and_checks_are_refused_in_one_line(capsys, tmp_pat
     code, _, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
                        "--model", str(model_file), *flags)  # fmt: skip
     assert code == 2 and message in err and "Traceback" not in err, err
-    assert not (tmp_path / "d.csv").exists()
+    assert not (tmp_path / "d.csv").exists() and not (tmp_path / "r").exists()
 
 
 def test_the_inverse_checks_a_held_out_travel_too(capsys, tmp_path):
@@ -389,23 +392,6 @@ def test_a_whole_cars_report_holds_every_response(capsys, tmp_path):
                   "suspension_deflection_FL (held-out)"):  # fmt: skip
         assert title in html, title
     assert "FullCar" in html and "corner RL" in html
-
-
-@pytest.mark.parametrize(("flags", "message"), [
-    (["--wheelbase-prior"], "--wheelbase-prior: the whole car's Kalman smoother's"),
-    (["--method", "kalman", "--wheelbase-prior"], "at a known --speed"),
-    (["--report", "r", "--stream"], "--stream: not for a whole car yet"),
-])  # fmt: skip
-def test_a_whole_cars_prior_and_streaming_are_refused_in_one_line(capsys, tmp_path, flags,
-                                                                 message):  # fmt: skip
-    model_file = tmp_path / "car.toml"
-    model_file.write_text(FULL_CAR)
-    record = tmp_path / "drive.rsp"
-    _record_with_more(record, load_vehicle(model_file), seconds=4.0)
-    code, _, err = run(capsys, "reconstruct", str(record), "-o", str(tmp_path / "d.csv"),
-                       "--model", str(model_file), *flags)  # fmt: skip
-    assert code == 2 and message in err and "Traceback" not in err, err
-    assert not (tmp_path / "d.csv").exists() and not (tmp_path / "r").exists()
 
 
 def test_the_spectral_inverse_of_a_whole_car_from_the_body_and_travels(capsys, tmp_path):
