@@ -12,8 +12,14 @@ The coupled loop is linear in its state (the car's, and each wheel's integral, e
 acceleration error) and in each sample's input (per wheel the measurement, its slope to
 the next sample, the first guess and its rate), so a sample's internal steps are one
 affine map, read off by running the loop on a basis (:func:`coupled_sample_map`), as
-the quarter car's lanes do. ``kernel="steps"`` takes every internal step: the reference
-the map is tested against.
+the quarter car's lanes do, and without the states no output reads
+(:func:`reduced_map`). ``kernel="steps"`` takes every internal step: the reference the
+map is tested against.
+
+A corner's loop may track another response at its corner than its wheel
+(``tracked``): the body over it, or its travel (:data:`TRACKABLE`); its tracked position
+is then another row of the car's coordinates (:func:`tracked_rows`) and the same map
+runs.
 """
 
 from __future__ import annotations
