@@ -124,7 +124,51 @@ def test_identify_a_full_car_from_the_command_line(capsys, tmp_path):
     assert identified.corners["RL"].suspension_stiffness == pytest.approx(26_000.0, rel=2e-3)
     assert identified.antiroll_front == pytest.approx(8000.0, rel=5e-3)
     code = main(["identify", str(tmp_path / "responses.csv"), "-o", str(tmp_path / "x.toml"),
-                 "--prior", str(prior)])  # fmt: skip
+                 "--prior", str(prior), "--column", "FL=a"])  # fmt: skip
     _, err = capsys.readouterr()
-    assert code == 2 and "--excitation with excitation_FL" in err
+    assert code == 2 and "--column: a whole car's channels" in err
     assert not (tmp_path / "x.toml").exists()
+
+
+def test_without_the_roads_the_body_gives_the_suspension_inertias_and_bars(capsys, tmp_path):
+    """From the wheels' and two body points' accelerations alone (1 % noise each, 60 s):
+    the body's response to the wheels fixes the suspension, the inertias and the bars
+    per unit mass; the tyres and wheel masses stay the prior's. Measured: suspension and
+    inertias within 0.54 % (at most 2.8 standard errors), the bars within 3.2 %. The
+    noise on the wheels, the fit's inputs, biases it (the travels, whose double
+    integrals carry that noise, are left out here: with them the suspension is 0.55 %
+    off at 34 standard errors)."""
+    car = _full(bars=(8000.0, 3000.0))
+    roads, measured = _rig_run(car)
+    accelerations = {k: v for k, v in measured.items() if not k.startswith("suspension")}
+    result = identify_vehicle(accelerations, None, FS, _off(car))
+    for name, value in result.parameters.items():
+        true = _true_value(car, name)
+        tolerance = 0.05 if name.startswith("antiroll") else 0.01
+        assert abs(value - true) < tolerance * true, name
+        assert abs(value - true) < 4 * result.std_errors[name], name
+    assert "F.tyre_stiffness" in result.assumed and "F.unsprung_mass" in result.assumed
+    t = np.arange(roads["FL"].size) / FS
+    write_csv(tmp_path / "accels.csv", {"time": t} | accelerations)
+    prior = tmp_path / "prior.toml"
+    prior.write_text(vehicle_model_text(_off(car)))
+    out = tmp_path / "car.toml"
+    code = main(["identify", str(tmp_path / "accels.csv"), "-o", str(out), "--prior",
+                 str(prior)])  # fmt: skip
+    stdout, err = capsys.readouterr()
+    assert code == 0, err
+    assert "F.suspension_stiffness" in stdout and "(fitted)" in stdout
+    identified = load_vehicle(out)
+    assert identified.corners["FL"].tyre_stiffness == _off(car).corners["FL"].tyre_stiffness
+    assert identified.roll_inertia == pytest.approx(550.0, rel=0.01)
+
+
+def test_without_the_roads_every_wheel_and_a_body_response_are_needed():
+    car = _half()
+    _, measured = _rig_run(car, seconds=40.0)
+    with pytest.raises(InputError, match="no accel_unsprung_R"):
+        identify_vehicle({"accel_unsprung_F": measured["accel_unsprung_F"],
+                          "dash": measured["dash"]}, None, FS, car)  # fmt: skip
+    with pytest.raises(InputError, match="no body acceleration or travel"):
+        identify_vehicle({k: v for k, v in measured.items() if k.startswith("accel_unsprung")},
+                         None, FS, car)  # fmt: skip

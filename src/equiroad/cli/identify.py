@@ -69,15 +69,13 @@ def identify(
     from equiroad.cli.reconstruct import _whole_car
 
     car = _whole_car(prior)
-    if car is not None and (excitation is None or columns):
-        raise InputError("--prior with a whole car: give the roads (--excitation with "
-                         "excitation_FL ...); its channels are named as simulate writes "
-                         "them (no --column)")  # fmt: skip
+    if car is not None and columns:
+        raise InputError("--column: a whole car's channels are named as simulate writes them")
     try:
         if car is not None:
             from equiroad.workflows.identification import identify_vehicle_to
 
-            assert excitation is not None and prior is not None  # checked above
+            assert prior is not None  # a car came from it
             result, summary = identify_vehicle_to(measured, output, excitation, car, prior,
                                                   target, sprung_mass)  # fmt: skip
         else:

@@ -22,6 +22,17 @@ which is the prior's (or given) unless a tyre force is measured, when it is fitt
 Standard errors and correlations come from that fit's Jacobian and residual, as for the
 quarter car; a fit that ends on a bound, or parameters the data cannot tell apart, fail
 with the parameters named.
+
+**Without the roads** (``roads=None``): the body's response to the wheels, as the
+quarter car's transmissibility. The whole car's inverse system
+(:mod:`equiroad.methods.vehicle_inverse`), whose body follows the wheels' measured
+accelerations, gives every body acceleration and travel from them; its MIMO H1 from the
+four wheels is fitted, then the time histories (both in the fitted band, as the wheels'
+double integrals drift with their noise). It fixes the suspension (per axle), the
+inertias and the bars per unit mass; the tyres and the wheel masses stay the prior's.
+The wheels are the fit's inputs, so their noise biases it (errors in variables): with
+1 % noise the suspension came back 0.5 % off, a travel among the outputs (its double
+integral carrying that noise) 0.55 % at 34 standard errors.
 """
 
 from __future__ import annotations
@@ -107,12 +118,14 @@ class VehicleIdentified:
 class _Parameters:
     """The fitted names, their place in the car, and the car made from their values."""
 
-    def __init__(self, prior: Any, symmetric: bool, with_mass: bool) -> None:
+    def __init__(self, prior: Any, symmetric: bool, with_mass: bool,
+                 keys: tuple[str, ...] = CORNER_KEYS) -> None:  # fmt: skip
         self.prior = prior
         corners = prior.corner_names
         self.groups = ({c[0]: [x for x in corners if x[0] == c[0]] for c in corners}
                        if symmetric else {c: [c] for c in corners})  # fmt: skip
-        self.names = [f"{g}.{k}" for g in self.groups for k in CORNER_KEYS]
+        self.keys = keys
+        self.names = [f"{g}.{k}" for g in self.groups for k in keys]
         self.names.append("pitch_inertia")
         if hasattr(prior, "roll_inertia"):
             self.names.append("roll_inertia")
@@ -149,9 +162,10 @@ class _Parameters:
         mass = values.get("sprung_mass", mass)
         corners = dict(self.prior.corners)
         for group, members in self.groups.items():
-            keys = {k: values[f"{group}.{k}"] * mass for k in CORNER_KEYS}
             for corner in members:
-                corners[corner] = Corner(**keys)
+                own = vars(self.prior.corners[corner]) | {
+                    k: values[f"{group}.{k}"] * mass for k in self.keys}  # fmt: skip
+                corners[corner] = Corner(**own)
         body = {k: values[k] * mass for k in ("pitch_inertia", "roll_inertia", "antiroll_front",
                                               "antiroll_rear") if k in values}  # fmt: skip
         return replace(self.prior, sprung_mass=mass, corners=corners, **body)
@@ -162,7 +176,7 @@ class _Parameters:
 
 def identify_vehicle(
     measured: Mapping[str, Any],
-    roads: Mapping[str, Any],
+    roads: Mapping[str, Any] | None,
     fs: float,
     prior: Any,
     sprung_mass: float | None = None,
@@ -175,8 +189,9 @@ def identify_vehicle(
     measured : mapping
         Response name (:meth:`~equiroad.models.vehicle.FullCar.response_names`) -> its
         history in SI.
-    roads : mapping
-        Corner -> its known road (m), on the same samples.
+    roads : mapping or None
+        Corner -> its known road (m), on the same samples; None: from the wheels' and
+        the body's accelerations alone (module notes: the body's transmissibility).
     fs : float
         Sample rate (Hz).
     prior : HalfCar or FullCar
@@ -201,6 +216,8 @@ def identify_vehicle(
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
     names, y = prior.response_columns(measured, fs)
+    if roads is None:
+        return _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric)
     h = prior.corner_columns(roads, fs, "road", "roads")
     if h.shape[0] != y.shape[0]:
         raise InputError("the roads and the responses differ in length", "roads")
@@ -294,3 +311,116 @@ def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdent
     # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
     return VehicleIdentified(parameters, std_errors, correlations, list(params.names), assumed,
                              float(np.sqrt(np.sum(fit.fun**2))), list(names), car, frf)  # fmt: skip
+
+
+#: What the body's transmissibility fixes: the suspension, the inertias and the bars.
+_BODY_KEYS = ("suspension_stiffness", "suspension_damping")
+
+
+def _body_system(car: Any, outputs: tuple[str, ...]):
+    """``(A, B, C, D)`` from the wheels' accelerations to body accelerations and
+    travels: the whole car's inverse system (:mod:`equiroad.methods.vehicle_inverse`),
+    whose body follows the wheels, with the body's rows as outputs."""
+    from equiroad.methods.vehicle_inverse import vehicle_inverse_system
+
+    a, b, _, _, _ = vehicle_inverse_system(car)
+    nc, nb = len(car.corner_names), len(car._body_inertias())
+    ip, iw = 2 * nc, 2 * nc + nb  # the body's coordinates, then their rates
+    points = {p.name: (p.x, p.y) for p in car.accelerometers}
+    points |= {f"accel_sprung_{c}": xy for c, xy in zip(car.corner_names, car._positions(),
+                                                       strict=True)}  # fmt: skip
+    rows_c, rows_d = [], []
+    for name in outputs:
+        if name in points:  # g . p''
+            g = car.attachment(*points[name])
+            rows_c.append(g @ a[iw : iw + nb])
+            rows_d.append(g @ b[iw : iw + nb])
+        else:  # a travel z_b - z_w
+            corner = name[len("suspension_deflection_") :]
+            i = car.corner_names.index(corner)
+            row = np.zeros(a.shape[0])
+            row[ip : ip + nb] = car.attachment(*car._positions()[i])
+            row[i] = -1.0
+            rows_c.append(row)
+            rows_d.append(np.zeros(nc))
+    return a, b, np.array(rows_c), np.array(rows_d)
+
+
+def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> VehicleIdentified:
+    """The suspension, inertias and bars from the body's response to the wheels."""
+    from equiroad.analysis.spectra import transfer_h1_mimo
+    from equiroad.models.discretize import foh
+    from equiroad.models.vehicle_simulate import propagate_outputs
+
+    wheels = [f"accel_unsprung_{c}" for c in prior.corner_names]
+    missing = [w for w in wheels if w not in names]
+    outputs = tuple(n for n in names if n not in wheels)
+    bad = [n for n in outputs if not (n.startswith(("accel_sprung_", "suspension_deflection_"))
+                                      or n in {p.name for p in prior.accelerometers})]  # fmt: skip
+    if missing or not outputs or bad:
+        why = (f"no {missing[0]}" if missing else f"{bad[0]} is neither" if bad
+               else "no body acceleration or travel")  # fmt: skip
+        raise InputError(f"without the roads, every wheel's acceleration and some body "
+                         f"accelerations or travels are needed ({why})", "measured")  # fmt: skip
+    if y.shape[0] < MIN_DURATION_S * fs:
+        raise InputError(f"{y.shape[0] / fs:.3g} s is too short to identify a car (at least "
+                         f"{MIN_DURATION_S:g} s)", "measured")  # fmt: skip
+    mass = float(sprung_mass or prior.sprung_mass)
+    params = _Parameters(replace(prior, sprung_mass=mass), symmetric, False, _BODY_KEYS)
+    x_in = y[:, [names.index(w) for w in wheels]]
+    y_out = y[:, [names.index(o) for o in outputs]]
+    low, high = IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
+    f, h1, coherence = transfer_h1_mimo(x_in, y_out, fs, segment_s=_SEGMENT_S)
+    band = (f >= low) & (f <= high)
+    f, h1, coherence = f[band], h1[band], coherence[band]
+    for k, name in enumerate(outputs):
+        if np.median(coherence[:, k]) < MIN_COHERENCE:
+            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
+                             f"with the wheels in {low:g}-{high:g} Hz (at least "
+                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
+    gamma = np.clip(coherence, 0.0, 0.999)
+    weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
+    scale = np.max(np.abs(h1), axis=(0, 2))[None, :, None]
+    s_values = 2j * np.pi * f
+
+    def model_frf(logs: np.ndarray) -> np.ndarray:
+        a, b, c, d = _body_system(params.car(logs, mass), outputs)
+        eye = np.eye(a.shape[0])
+        return np.stack([c @ np.linalg.solve(sv * eye - a, b) + d for sv in s_values])
+
+    def residuals(logs: np.ndarray) -> np.ndarray:
+        gap = (model_frf(logs) - h1) / scale * weight
+        return np.concatenate([gap.real.ravel(), gap.imag.ravel()]) / math.sqrt(gap.size)
+
+    lower, upper = params.bounds()
+    x0 = np.clip(params.start(), lower + 1e-9, upper - 1e-9)
+    fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
+                                 xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)  # fmt: skip
+    # refined in the time domain: the measured wheels through the body's system, both
+    # sides in the fitted band (the wheels' double integrals drift from their noise)
+    from equiroad.analysis.metrics import band_filter
+
+    settle = min(round(SETTLE_S * fs), y.shape[0] // 4)
+    y_out = band_filter(y_out, fs, (low, high), axis=0)
+    y_scale = np.std(y_out[settle:], axis=0)
+    y_scale = np.where(y_scale > 0, y_scale, 1.0)
+    count = (y.shape[0] - settle) * len(outputs)
+
+    def time_residuals(logs: np.ndarray) -> np.ndarray:
+        a, b, c, d = _body_system(params.car(logs, mass), outputs)
+        phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+        sim = propagate_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(x_in),
+                                np.zeros(a.shape[0]))  # fmt: skip
+        gap = (band_filter(sim, fs, (low, high), axis=0) - y_out)[settle:]
+        return (gap / y_scale).ravel() / math.sqrt(count)
+
+    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
+                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
+                                     ftol=1e-12, gtol=1e-12, max_nfev=60)  # fmt: skip
+    result = _result(refined, params, mass, list(outputs), f, h1)
+    assumed = result.assumed + [f"{g}.{k}" for g in params.groups
+                                for k in CORNER_KEYS if k not in _BODY_KEYS]  # fmt: skip
+    frf_model = model_frf(refined.x)
+    frf = {n: {"frequency_hz": f, "measured": h1[:, k, 0], "model": frf_model[:, k, 0]}
+           for k, n in enumerate(outputs)}  # fmt: skip
+    return replace(result, assumed=assumed, responses=list(names), frf=frf)

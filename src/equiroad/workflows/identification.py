@@ -112,7 +112,7 @@ def identify_to(
 def identify_vehicle_to(
     measured_path: str | Path,
     output: str | Path,
-    excitation_path: str | Path,
+    excitation_path: str | Path | None,
     prior: Any,
     prior_path: str | Path,
     targets: Sequence[str] | None = None,
@@ -127,8 +127,9 @@ def identify_vehicle_to(
         A recording with the car's response channels (named as ``simulate`` writes them).
     output : str or Path
         The model file (TOML, a ``[full_car]`` or ``[half_car]`` table) to write.
-    excitation_path : str or Path
-        A recording with ``excitation_FL`` ... (m) on the same samples.
+    excitation_path : str or Path or None
+        A recording with ``excitation_FL`` ... (m) on the same samples; None: from the
+        wheels' and the body's accelerations alone (the body's transmissibility).
     prior : HalfCar or FullCar
         The geometry, the start and what the data cannot give.
     prior_path : str or Path
@@ -158,20 +159,23 @@ def identify_vehicle_to(
                                   f"{measured_path}: channel {ch.name!r}")
                 for n, ch in zip(names, channels, strict=True)}  # fmt: skip
     fs = channels[0].fs
-    road = read_recording(excitation_path)
-    wanted = [f"excitation_{c}" for c in prior.corner_names]
-    road_channels = select_channels(road, wanted, False)
-    roads = {}
-    for corner, channel in zip(prior.corner_names, road_channels, strict=True):
-        if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
-            raise InputError(f"{excitation_path}: {channel.name} has {channel.values.size} "
-                             f"samples at {channel.fs:g} Hz, the measurement "
-                             f"{channels[0].values.size} at {fs:g} Hz")  # fmt: skip
-        roads[corner] = to_si(channel.values, channel.unit, LENGTH, "a length",
-                              f"{excitation_path}: channel {channel.name!r}")  # fmt: skip
+    roads: dict[str, Any] | None = None
+    if excitation_path is not None:
+        road = read_recording(excitation_path)
+        wanted = [f"excitation_{c}" for c in prior.corner_names]
+        roads = {}
+        for corner, channel in zip(prior.corner_names, select_channels(road, wanted, False),
+                                   strict=True):  # fmt: skip
+            if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
+                raise InputError(f"{excitation_path}: {channel.name} has {channel.values.size} "
+                                 f"samples at {channel.fs:g} Hz, the measurement "
+                                 f"{channels[0].values.size} at {fs:g} Hz")  # fmt: skip
+            roads[corner] = to_si(channel.values, channel.unit, LENGTH, "a length",
+                                  f"{excitation_path}: channel {channel.name!r}")  # fmt: skip
     result = identify_vehicle(measured, roads, fs, prior, sprung_mass)
     out = Path(output)
-    comments = [f"identified by equiroad identify from {measured_path} and {excitation_path}, "
+    source = f" and {excitation_path}" if excitation_path is not None else " (no roads)"
+    comments = [f"identified by equiroad identify from {measured_path}{source}, "
                 f"prior {prior_path}",
                 f"fitted: {', '.join(result.fitted)}; assumed (prior): "
                 f"{', '.join(result.assumed)}"]  # fmt: skip
