@@ -293,7 +293,11 @@ def test_a_full_car_by_its_kalman_smoother_with_a_held_out_travel(capsys, tmp_pa
     roles = {r["response"]: r for r in summary["responses"]}
     travel = roles["suspension_deflection_FL"]
     assert travel["role"] == "held-out" and travel["unit"] == "m"
-    assert travel["resimulated_error_pct"] < 15.0  # measured 8.1 %
+    assert travel["resimulated_error_pct"] < 15.0  # measured 7.2 %
+    # the re-simulation takes the smoother's own road rates, not differences of the
+    # roads: each wheel then within 1 % (measured 0.18-0.51 %; by differences 17-20 %)
+    for corner in ("FL", "FR", "RL", "RR"):
+        assert roles[f"accel_unsprung_{corner}"]["resimulated_error_pct"] < 1.0, corner
     assert roles["body_FL"]["role"] == "target" and summary["parameters"]["q"] > 0
     table = read_csv(out)
     errors = {}

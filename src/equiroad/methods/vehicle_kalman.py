@@ -254,7 +254,8 @@ def vehicle_kalman(
     Returns
     -------
     dict
-        ``excitation_<corner>`` (m), ``simulated`` (response -> the smoother's estimate
+        ``excitation_<corner>`` (m), ``excitation_rate_<corner>`` (m/s, the inverse's or
+        the road model's), ``simulated`` (response -> the smoother's estimate
         of each measured channel), ``parameters`` (``q``, ``noise_by_target``,
         ``noise_estimated``, ``targets``, ``level``, ``lateral_correlation``,
         ``speed_m_s``).
@@ -291,12 +292,20 @@ def vehicle_kalman(
         smoothed = {c: simulated[w] for c, w in zip(model.corner_names, wheels, strict=True)}
         inverse = vehicle_inverse(smoothed, fs, model)
         roads = {c: inverse[f"excitation_{c}"] for c in model.corner_names}
+        rates = {c: inverse[f"excitation_rate_{c}"] for c in model.corner_names}
     else:
+        alpha = 2 * np.pi * LEAK_HZ
         roads = {c: np.ascontiguousarray(x_smooth[:, n_car + 2 * j])
                  for j, c in enumerate(model.corner_names)}  # fmt: skip
+        # the road model's own rate, h' = u - alpha h
+        rates = {c: x_smooth[:, n_car + 2 * j + 1] - alpha * roads[c]
+                 for j, c in enumerate(model.corner_names)}  # fmt: skip
     if speed_m_s is not None:
-        roads = fuse_wheelbase_delay(roads, fs, model, speed_m_s)
+        fused = fuse_wheelbase_delay(roads, fs, model, speed_m_s)
+        rates = {c: rates[c] + np.gradient(fused[c] - roads[c], 1.0 / fs) for c in roads}
+        roads = fused
     out: dict[str, Any] = {f"excitation_{c}": h for c, h in roads.items()}
+    out |= {f"excitation_rate_{c}": np.ascontiguousarray(r) for c, r in rates.items()}
     out["simulated"] = {
         name: np.ascontiguousarray(x_smooth @ hm[k]) for k, name in enumerate(names)
     }

@@ -235,8 +235,13 @@ class VehicleReconstruction:
         return write_recording(path, Recording(channels), kind.name, overwrite=overwrite)
 
 
-def resimulate_roads(roads: Mapping[str, np.ndarray], fs: float, model: Any,
-                     mid_drive: bool) -> dict[str, np.ndarray]:  # fmt: skip
+def resimulate_roads(
+    roads: Mapping[str, np.ndarray],
+    fs: float,
+    model: Any,
+    mid_drive: bool,
+    rates: Mapping[str, np.ndarray] | None = None,
+) -> dict[str, np.ndarray]:
     """Every response of the car driven open loop by the roads; mid-drive, each road
     preceded by the quarter car's lead-in line (:data:`~equiroad.methods.assessment.
     LEAD_IN_S`, its first slope back to rest), which is cut off again.
@@ -251,20 +256,41 @@ def resimulate_roads(roads: Mapping[str, np.ndarray], fs: float, model: Any,
         The car.
     mid_drive : bool
         Whether the record starts mid-drive (the car moving).
+    rates : mapping, optional
+        Corner -> its road's rate h' (m/s) where the estimator gives it; by central
+        differences of h otherwise (:func:`~equiroad.models.vehicle_simulate.
+        simulate_vehicle`), which near Nyquist is not the rate the tyre damper saw.
     """
     from equiroad.methods.assessment import LEAD_IN_S
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
     lead = round(LEAD_IN_S * fs) if mid_drive else 0
-    driven = {}
+    driven, driven_rates = {}, {}
     for corner, h in roads.items():
+        slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
         if lead:
-            slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
             line = h[0] + slope * (np.arange(-lead, 0) / fs)
             driven[corner] = np.concatenate([line, h]) - line[0]
         else:
             driven[corner] = np.asarray(h, dtype=float)
-    return {name: values[lead:] for name, values in simulate_vehicle(driven, fs, model).items()}
+        if rates is not None:
+            driven_rates[corner] = np.concatenate([np.full(lead, slope), rates[corner]])
+    responses = simulate_vehicle(driven, fs, model, driven_rates if rates is not None else None)
+    return {name: values[lead:] for name, values in responses.items()}
+
+
+def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], model: Any,
+                       fs: float) -> dict[str, np.ndarray] | None:  # fmt: skip
+    """The estimator's own road rates, less the rate of what the conditioning took off
+    (a smooth trend and low band, so its differences are its rate); None when the
+    estimator gives none, or gives none for a tyre without damping."""
+    if not all(f"excitation_rate_{c}" in raw for c in model.corner_names):
+        return None
+    out = {}
+    for corner in model.corner_names:
+        removed = np.asarray(raw[f"excitation_{corner}"]) - roads[corner]
+        out[corner] = np.asarray(raw[f"excitation_rate_{corner}"]) - np.gradient(removed, 1.0 / fs)
+    return out
 
 
 def _loop_targets(model: Any, targets: tuple[str, ...]) -> dict[str, str]:
@@ -463,7 +489,8 @@ def reconstruct_vehicle(
                  for c in model.corner_names}  # fmt: skip
     n = next(iter(roads.values())).size
     wanted = list(dict.fromkeys([*wheels, *(a.name for a in model.accelerometers), *signals]))
-    responses = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive")
+    rates = _conditioned_rates(raw, roads, model, fs)
+    responses = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive", rates)
     resimulated = {name: responses[name] for name in wanted}
     points = {a.name for a in model.accelerometers}
     body = {name: values for name, values in signals.items() if name in points}
