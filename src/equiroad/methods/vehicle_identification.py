@@ -115,6 +115,29 @@ class VehicleIdentified:
                 "responses": list(self.responses), "model": type(self.model).__name__}  # fmt: skip
 
 
+def _band(fs: float) -> tuple[float, float]:
+    return IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
+
+
+def _measured_frfs(x, y, names, fs, inputs):
+    """The MIMO H1 in the band, each response's weight from its multiple coherence and
+    its scale; a response the inputs hardly explain refused by name."""
+    from equiroad.analysis.spectra import transfer_h1_mimo
+
+    low, high = _band(fs)
+    f, h1, coherence = transfer_h1_mimo(x, y, fs, segment_s=_SEGMENT_S)
+    band = (f >= low) & (f <= high)
+    f, h1, coherence = f[band], h1[band], coherence[band]
+    for k, name in enumerate(names):
+        if np.median(coherence[:, k]) < MIN_COHERENCE:
+            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
+                             f"with {inputs} in {low:g}-{high:g} Hz (at least "
+                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
+    gamma = np.clip(coherence, 0.0, 0.999)
+    weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
+    return f, h1, weight, np.max(np.abs(h1), axis=(0, 2))[None, :, None]
+
+
 class _Parameters:
     """The fitted names, their place in the car, and the car made from their values."""
 
@@ -212,7 +235,6 @@ def identify_vehicle(
     IdentificationFailed
         A fit on a bound, or parameters the data cannot tell apart (named).
     """
-    from equiroad.analysis.spectra import transfer_h1_mimo
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
     names, y = prior.response_columns(measured, fs)
@@ -229,18 +251,7 @@ def identify_vehicle(
     mass = float(sprung_mass or prior.sprung_mass)
     with_mass = any(n.startswith("tyre_force") for n in names)
     params = _Parameters(replace(prior, sprung_mass=mass), symmetric, with_mass)
-    low, high = IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
-    f, h1, coherence = transfer_h1_mimo(h, y, fs, segment_s=_SEGMENT_S)
-    band = (f >= low) & (f <= high)
-    f, h1, coherence = f[band], h1[band], coherence[band]
-    for k, name in enumerate(names):
-        if np.median(coherence[:, k]) < MIN_COHERENCE:
-            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
-                             f"with the roads in {low:g}-{high:g} Hz (at least "
-                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
-    gamma = np.clip(coherence, 0.0, 0.999)
-    weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
-    scale = np.max(np.abs(h1), axis=(0, 2))[None, :, None]
+    f, h1, weight, scale = _measured_frfs(h, y, names, fs, "the roads")
 
     def frf_residuals(logs: np.ndarray) -> np.ndarray:
         response = params.car(logs, mass).frequency_response(f)
@@ -348,7 +359,6 @@ def _body_system(car: Any, outputs: tuple[str, ...]):
 
 def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> VehicleIdentified:
     """The suspension, inertias and bars from the body's response to the wheels."""
-    from equiroad.analysis.spectra import transfer_h1_mimo
     from equiroad.models.discretize import foh
     from equiroad.models.vehicle_simulate import propagate_outputs
 
@@ -369,18 +379,8 @@ def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> Vehic
     params = _Parameters(replace(prior, sprung_mass=mass), symmetric, False, _BODY_KEYS)
     x_in = y[:, [names.index(w) for w in wheels]]
     y_out = y[:, [names.index(o) for o in outputs]]
-    low, high = IDENTIFY_BAND_HZ[0], min(IDENTIFY_BAND_HZ[1], 0.4 * fs)
-    f, h1, coherence = transfer_h1_mimo(x_in, y_out, fs, segment_s=_SEGMENT_S)
-    band = (f >= low) & (f <= high)
-    f, h1, coherence = f[band], h1[band], coherence[band]
-    for k, name in enumerate(outputs):
-        if np.median(coherence[:, k]) < MIN_COHERENCE:
-            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
-                             f"with the wheels in {low:g}-{high:g} Hz (at least "
-                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
-    gamma = np.clip(coherence, 0.0, 0.999)
-    weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
-    scale = np.max(np.abs(h1), axis=(0, 2))[None, :, None]
+    low, high = _band(fs)
+    f, h1, weight, scale = _measured_frfs(x_in, y_out, outputs, fs, "the wheels")
     s_values = 2j * np.pi * f
 
     def model_frf(logs: np.ndarray) -> np.ndarray:
