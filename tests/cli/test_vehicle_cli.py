@@ -426,3 +426,16 @@ def test_the_spectral_inverse_of_a_whole_car_from_the_body_and_travels(capsys, t
                          (0.5, 25.0))  # fmt: skip
         errors[corner] = error / band_rms(road[middle], 1000.0, (0.5, 25.0))
     assert max(errors.values()) < 0.02, errors
+
+
+@pytest.mark.parametrize("command", [["verify"], ["survey", "x.rsp", "-o", "out",
+                                                  "--speed-channel", "v"]])  # fmt: skip
+def test_commands_that_run_quarter_cars_say_where_a_whole_car_goes(capsys, tmp_path, command):
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    (tmp_path / "x.rsp").write_bytes(b"")
+    args = [a if a != "x.rsp" else str(tmp_path / "x.rsp") for a in command]
+    args = [a if a != "out" else str(tmp_path / "out") for a in args]
+    code, _, err = run(capsys, *args, "--model", str(model_file))
+    assert code == 2 and "Traceback" not in err
+    assert "[full_car] is taken by simulate, reconstruct" in err and "quarter_car" in err

@@ -42,9 +42,9 @@ def load_models(path: str | Path) -> dict:
     doc = _document(p)
     if "half_car" in doc or "full_car" in doc:
         kind = "half_car" if "half_car" in doc else "full_car"
-        raise ConfigError(f"{p}: a [{kind}] is simulated (equiroad simulate); reconstructing "
-                          f"the whole car is not built yet: give a [quarter_car] per corner "
-                          f"([quarter_car.FL]...)")  # fmt: skip
+        raise ConfigError(f"{p}: a [{kind}] is taken by simulate, reconstruct, tune "
+                          f"--analytic and identify --prior; this command runs quarter cars: "
+                          f"give a [quarter_car] per corner ([quarter_car.FL]...)")  # fmt: skip
     shared, per_channel = _split(p, doc)
     default = _build(p, doc, shared, "[quarter_car]")
     models = {"default": default}
