@@ -307,3 +307,31 @@ def test_fail_fast_starts_nothing_after_the_first_failure(tmp_path):
         not_run = [s for s in statuses[1:] if s.startswith("not run: the batch stopped")]
         assert set(statuses[1:]) <= {"ok", *not_run}
         assert (len(not_run) >= 2) if not keep_going else not not_run
+
+
+def test_a_file_finished_while_its_result_was_in_flight_is_not_called_not_run(tmp_path):
+    """The stop can come after a worker wrote a file's final record and before its
+    result reached the batch (CI saw it once, under load): the summary then takes the
+    record, written in this run, complete and of this config; not a pending one, an
+    older one or another config's."""
+    import time as _time
+
+    from equiroad.batch.run import _finished_record
+
+    out = tmp_path / "r0_excitation.csv"
+    record = tmp_path / "r0_excitation.csv.json"
+    job = {"input": str(tmp_path / "r0.csv"), "output": str(out), "config_digest": "abc"}
+    since = _time.time() - 1.0
+    out.write_text("time,excitation\n")
+    record.write_text(json.dumps({"config_digest": "abc", "status": "ok",
+                                  "channels": [{"channel": "accel_unsprung"}]}))  # fmt: skip
+    got = _finished_record(job, since)
+    assert got is not None and got["status"] == "ok" and got["channels"]
+    record.write_text(json.dumps({"config_digest": "abc", "pending": True}))
+    assert _finished_record(job, since) is None
+    record.write_text(json.dumps({"config_digest": "other", "status": "ok"}))
+    assert _finished_record(job, since) is None
+    record.write_text(json.dumps({"config_digest": "abc", "status": "ok"}))
+    assert _finished_record(job, _time.time() + 10.0) is None  # written before this run
+    out.unlink()
+    assert _finished_record(job, since) is None

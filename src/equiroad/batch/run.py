@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import time
 from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
 from pathlib import Path
@@ -349,6 +350,7 @@ def _run_jobs(
             }
         )
     results: list[dict | None] = [None] * len(jobs)
+    started = time.time()
     stopped_by: int | None = None
     failed_first = False
     context = open_executor() if executor is None else contextlib.nullcontext(executor)
@@ -377,6 +379,8 @@ def _run_jobs(
                 if results[i] is None and future.done() and not future.cancelled():
                     with contextlib.suppress(BaseException):
                         results[i] = future.result(timeout=0)
+                if results[i] is None:  # finished in a worker, its result still in flight
+                    results[i] = _finished_record(jobs[i], started)
     why = "not run: the batch was interrupted"
     if stopped_by is None:
         why = "not run: the batch stopped at the first failure (--keep-going runs every file)"
@@ -384,6 +388,24 @@ def _run_jobs(
     out = [(r if r is not None else {"file": j["input"], "output": j["output"]} | missing) | label
            for j, r in zip(jobs, results, strict=True)]  # fmt: skip
     return out, stopped_by
+
+
+def _finished_record(job: dict, since: float) -> dict | None:
+    """A job's result from its record, when its worker finished it during this run
+    (the record written since ``since``, complete, of this config) but the stop came
+    before the result reached the batch: the summary must not call it not run."""
+    out = Path(job["output"])
+    record = out.with_name(out.name + ".json")
+    try:
+        if not out.exists() or record.stat().st_mtime < since:
+            return None
+        done = json.loads(record.read_text())
+    except (OSError, ValueError):
+        return None
+    if done.get("pending") or done.get("config_digest") != job["config_digest"]:
+        return None
+    return {"file": job["input"], "output": job["output"],
+            "status": done.get("status", "ok"), "channels": done.get("channels", [])}  # fmt: skip
 
 
 def _stop_workers(pool: Executor) -> None:
