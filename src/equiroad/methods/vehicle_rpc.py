@@ -43,7 +43,6 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
 from equiroad.methods.regularisation import (
     check_highpass,
@@ -58,8 +57,8 @@ from equiroad.methods.rpc import (
     rig_windows,
 )
 from equiroad.methods.vehicle_spectral import (
-    _is_acceleration,
     apply_matrix,
+    displacement_domain,
     highpassed_rms,
     interpolated,
     least_squares_inverse,
@@ -73,15 +72,6 @@ UPDATES = ("auto", "model", "frf")
 REGULARISATION = 1e-3
 #: Welch segment (s) of the identification.
 _SEGMENT_S = 8.0
-
-
-def _domain(model: Any, names: tuple[str, ...], y: np.ndarray, fs: float) -> np.ndarray:
-    """The responses in the domain G is taken in: accelerations integrated twice."""
-    out = np.array(y, dtype=float)
-    for k, name in enumerate(names):
-        if _is_acceleration(model, name):
-            out[:, k] = double_integrate(out[:, k], fs)[0]
-    return out
 
 
 def identify_vehicle_frf(
@@ -128,7 +118,7 @@ def identify_vehicle_frf(
     drives = {c: random_drive(n, fs, rms_m, rng) for c, rng in zip(model.corner_names, streams,
                                                                     strict=True)}  # fmt: skip
     responses = simulate_vehicle(drives, fs, model)
-    y = _domain(model, targets, np.column_stack([responses[t] for t in targets]), fs)
+    y = displacement_domain(model, targets, np.column_stack([responses[t] for t in targets]), fs)
     x = np.column_stack(list(drives.values()))
     return transfer_h1_mimo(x, y, fs, segment_s=_SEGMENT_S)
 
@@ -228,7 +218,7 @@ def vehicle_rpc(
         given = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
         top = check_highpass(min(given, 0.25 * fs), fs, "lowpass_hz") or 0.25 * fs
         f_id, frf, coherence = identify_vehicle_frf(model, fs, names, seed=seed)
-        in_domain = _domain(model, names, target, fs)
+        in_domain = displacement_domain(model, names, target, fs)
         # each channel's weight from its content above the high-pass (a mid-drive
         # acceleration integrated twice from rest drifts, and that drift is no drive's)
         domain_scale = highpassed_rms(in_domain, fs, cutoff)
@@ -243,7 +233,7 @@ def vehicle_rpc(
         first = apply_matrix(inverse_at, in_domain, fs, pad) * taper[:, None]
 
         def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
-            weighted = _domain(model, names, error * scale * error_weight[:, None], fs)
+            weighted = displacement_domain(model, names, error * scale * error_weight[:, None], fs)
             return drive + gain * apply_matrix(inverse_at, weighted, fs, pad) * taper[:, None]
 
         drive, response, details = _iterate(target / scale, first, simulator, judged, correct,

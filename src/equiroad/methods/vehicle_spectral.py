@@ -41,6 +41,7 @@ __all__ = [
     "DEFAULT_REGULARISATION",
     "GRID_POINTS",
     "apply_matrix",
+    "displacement_domain",
     "highpassed_rms",
     "interpolated",
     "least_squares_inverse",
@@ -63,6 +64,30 @@ MIN_COHERENCE = 0.5
 
 def _is_acceleration(model: Any, name: str) -> bool:
     return name.startswith("accel") or name in {a.name for a in model.accelerometers}
+
+
+def displacement_domain(model: Any, names: tuple[str, ...], values: np.ndarray,
+                        fs: float) -> np.ndarray:  # fmt: skip
+    """The responses with each acceleration integrated twice from the record's start
+    (a travel or a force as it is): the domain the whole car's FRF matrices are
+    inverted in.
+
+    Parameters
+    ----------
+    model : HalfCar or FullCar
+        The car (its accelerometers' names).
+    names : tuple of str
+        The responses, one per column.
+    values : ndarray, shape (N, responses)
+        Their samples (SI).
+    fs : float
+        Sample rate (Hz).
+    """
+    out = np.array(values, dtype=float)
+    for k, name in enumerate(names):
+        if _is_acceleration(model, name):
+            out[:, k] = double_integrate(out[:, k], fs)[0]
+    return out
 
 
 def least_squares_inverse(frf: np.ndarray, coherence: np.ndarray | None, scale: np.ndarray,
@@ -212,10 +237,7 @@ def vehicle_spectral_inverse(
     # start, as the quarter car's inverse takes them: their FRF is then flat at low
     # frequency, and a mid-drive record's unknown start is a line the reflection keeps
     accelerations = [_is_acceleration(model, n) for n in names]
-    y = np.array(y, dtype=float)
-    for k, is_acceleration in enumerate(accelerations):
-        if is_acceleration:
-            y[:, k] = double_integrate(y[:, k], fs)[0]
+    y = displacement_domain(model, names, y, fs)
     scale = highpassed_rms(y, fs, cutoff)
     grid = np.concatenate([[0.0], np.geomspace(min(0.01, 0.1 * cutoff), fs / 2, GRID_POINTS)])
     response = model.frequency_response(grid[1:])

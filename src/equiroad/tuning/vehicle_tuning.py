@@ -37,6 +37,7 @@ from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.errors import InputError
 from equiroad.methods.vehicle_vrpc import coupled_sample_map, spectral_radius, vehicle_vrpc
+from equiroad.methods.vrpc_common import PAPER_GAINS
 from equiroad.road.car_roads import track_coherence, vehicle_roads
 from equiroad.road.iso8608 import displacement_psd, gd_of_class
 
@@ -82,10 +83,20 @@ def coupled_loop_response(model: Any, gains: Any, fs: float, dt: float, loop: st
         T[f, i, j]: corner i's estimate per metre of corner j's road.
     """
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
-    m, n_map, c, d = coupled_sample_map(model, gains, fs, dt, loop)
-    nc = len(model.corner_names)
+    sample_map = coupled_sample_map(model, gains, fs, dt, loop)
+    return _map_response(sample_map, _wheel_response(model, f), f, fs)
+
+
+def _wheel_response(model: Any, f: np.ndarray) -> np.ndarray:
+    """The wheels' accelerations per metre of each corner's road, (f, wheels, roads)."""
     response = model.frequency_response(f)
-    accel = np.stack([response[f"accel_unsprung_{c}"] for c in model.corner_names], axis=1)
+    return np.stack([response[f"accel_unsprung_{c}"] for c in model.corner_names], axis=1)
+
+
+def _map_response(sample_map, accel: np.ndarray, f: np.ndarray, fs: float) -> np.ndarray:
+    """T(f) of a loop's sample map driven by the wheels' accelerations ``accel``."""
+    m, n_map, c, d = sample_map
+    nc = accel.shape[1]
     eye = np.eye(m.shape[0])
     out = np.empty((f.size, nc, nc), complex)
     for k, freq in enumerate(f):
@@ -154,6 +165,8 @@ class _Spectra:
         self.df = np.gradient(self.f)
         self.weight = _band_weight(self.f, fs) * self.df
         self.s_h = road_cross_spectrum(model, self.f, speed_m_s, gd_n0)
+        self.accel = _wheel_response(model, self.f)  # the car's, whatever the gains
+        self.fs = fs
         diag = np.einsum("fii->fi", self.s_h).real
         self.road_rms = np.sqrt(np.sum(diag * self.weight[:, None], axis=0))
 
@@ -185,7 +198,12 @@ def vehicle_loop_errors(model: Any, gains: Any, fs: float, dt: float = 1e-5,
         Reused between calls (internal).
     """
     spec = spectra or _Spectra(model, fs, speed_m_s, gd_n0 or gd_of_class("C"))
-    t = coupled_loop_response(model, gains, fs, dt, loop, spec.f)
+    return _map_errors(coupled_sample_map(model, gains, fs, dt, loop), spec)
+
+
+def _map_errors(sample_map, spec: _Spectra) -> np.ndarray:
+    """:func:`vehicle_loop_errors` of a loop's sample map."""
+    t = _map_response(sample_map, spec.accel, spec.f, spec.fs)
     gap = np.eye(t.shape[1])[None] - t
     s_e = np.einsum("fij,fjk,flk->fil", gap, spec.s_h, gap.conj())
     power = np.einsum("fii->fi", s_e).real
@@ -283,13 +301,12 @@ def tune_vehicle_loops(
         return g[0], g[1], g[2]
 
     def cost(u: np.ndarray) -> float:
-        gains = gains_of(u)
-        m = coupled_sample_map(model, gains, fs, dt, loop)[0]
-        if spectral_radius(m) >= 1.0:
+        sample_map = coupled_sample_map(model, gains_of(u), fs, dt, loop)
+        if spectral_radius(sample_map[0]) >= 1.0:
             return 1e3
-        return float(np.mean(vehicle_loop_errors(model, gains, fs, dt, loop, spectra=spec)))
+        return float(np.mean(_map_errors(sample_map, spec)))
 
-    paper = np.array([25.0, 0.0, 0.194])
+    paper = np.array([PAPER_GAINS["kp"], PAPER_GAINS["ki"], PAPER_GAINS["kd"]])
     with np.errstate(divide="ignore", invalid="ignore"):
         u_paper = np.nan_to_num(np.clip((paper - lows) / spans, 0.0, 1.0))
     # the paper's gains, then a coarse look along kp and kd, start the common search
