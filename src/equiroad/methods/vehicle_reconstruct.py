@@ -95,9 +95,6 @@ class VehicleReconstruction:
     resimulated : dict
         Response -> the whole car driven open loop by the roads: every wheel's
         ``accel_unsprung_<corner>``, and each body accelerometer's name.
-    body_measured : dict
-        Accelerometer -> its measured acceleration (m/s^2, its mean removed), for those
-        the recording holds.
     conditioning : Conditioning
     wall_s : float
     method : str
@@ -118,7 +115,6 @@ class VehicleReconstruction:
     excitations: dict[str, np.ndarray]
     measured: dict[str, np.ndarray]
     resimulated: dict[str, np.ndarray]
-    body_measured: dict[str, np.ndarray] = field(default_factory=dict)
     conditioning: Conditioning = field(default_factory=Conditioning)
     wall_s: float = 0.0
     method: str = "inverse"
@@ -130,6 +126,32 @@ class VehicleReconstruction:
     def fs(self) -> float:
         """Sample rate (Hz)."""
         return 1.0 / float(self.time[1] - self.time[0])
+
+    @property
+    def body_measured(self) -> dict[str, np.ndarray]:
+        """Accelerometer -> its measured acceleration (m/s^2, conditioned), for those
+        measured (targets or held out)."""
+        points = {a.name for a in self.model.accelerometers}
+        return {name: values for name, (values, _) in self.responses.items() if name in points}
+
+    def compared(self, name: str) -> tuple[np.ndarray, np.ndarray, str]:
+        """A measured response and its re-simulation as they are judged, and its unit:
+        a travel's or a tyre force's mean left out of both after the judged start (its
+        static zero is not measured).
+
+        Parameters
+        ----------
+        name : str
+            A response in :attr:`responses`.
+        """
+        measured = self.responses[name][0]
+        simulated = self.resimulated[name]
+        kind = response_kind(self.model, name)
+        if not kind.startswith("accel"):
+            start = self._judged_from()
+            measured = measured - np.mean(measured[start:])
+            simulated = simulated - np.mean(simulated[start:])
+        return measured, simulated, _unit(kind)
 
     def _judged_from(self) -> int:
         from equiroad.methods.validation import MID_DRIVE_SETTLE_S
@@ -176,14 +198,9 @@ class VehicleReconstruction:
         body = [{"accelerometer": name} | figures(values, self.resimulated[name])
                 for name, values in self.body_measured.items()]  # fmt: skip
         responses = []
-        for name, (values, role) in self.responses.items():
-            kind = response_kind(self.model, name)
-            simulated = self.resimulated[name]
-            if not kind.startswith("accel"):  # a travel's or a load's static zero is unknown
-                values = values - np.mean(values[start:])
-                simulated = simulated - np.mean(simulated[start:])
+        for name, (_, role) in self.responses.items():
+            values, simulated, unit = self.compared(name)
             got = figures(values, simulated)
-            unit = _unit(kind)
             responses.append({"response": name, "role": role, "unit": unit,
                               "rms_measured": got["rms_measured_m_s2"],
                               "resimulated_error": got["resimulated_error_m_s2"],
@@ -492,12 +509,10 @@ def reconstruct_vehicle(
     rates = _conditioned_rates(raw, roads, model, fs)
     responses = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive", rates)
     resimulated = {name: responses[name] for name in wanted}
-    points = {a.name for a in model.accelerometers}
-    body = {name: values for name, values in signals.items() if name in points}
     roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
     in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
                if f"accel_simulated_{c}" in raw}  # fmt: skip
     times = np.arange(n) / fs if time is None else np.asarray(time, dtype=float)
     return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,
-                                 body, conditioning, _time.perf_counter() - start, method,
-                                 in_loop, roles, parameters)  # fmt: skip
+                                 conditioning, _time.perf_counter() - start, method, in_loop,
+                                 roles, parameters)  # fmt: skip

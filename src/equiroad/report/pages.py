@@ -161,7 +161,6 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
     Path
         The report's ``index.html``.
     """
-    from equiroad.methods.vehicle_reconstruct import response_kind
 
     out = Path(directory)
     out.mkdir(exist_ok=True)
@@ -194,16 +193,10 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
     roads.figure(figures.excitation_psd_figure(result.excitations, result.fs,
                                                out / "roads_psd.png", speed_m_s),
                  "PSD of the roads, with the ISO 8608 class borders.")  # fmt: skip
-    start = result._judged_from()
-    for name, (measured, role) in result.responses.items():
-        kind = response_kind(result.model, name)
-        simulated = result.resimulated[name]
-        if not kind.startswith("accel"):
-            measured = measured - np.mean(measured[start:])
-            simulated = simulated - np.mean(simulated[start:])
-        unit = {"suspension_deflection": "m", "tyre_force": "N"}.get(kind, "m/s2")
+    for name, (_, role) in result.responses.items():
+        measured, simulated, unit = result.compared(name)
         path = figures.held_out_figure(t, measured, simulated, name, out / f"{_slug(name)}.png",
-                                       unit=unit, role=role)  # fmt: skip
+                                       unit=unit.replace("^2", "²"), role=role)  # fmt: skip
         report.section(f"{name} ({role})").figure(path, f"{name}: measured and re-simulated.")
     _metadata_section(report, metadata)
     return _write(report, out)
