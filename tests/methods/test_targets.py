@@ -40,8 +40,9 @@ def _in_band_pct(rec, h):
     [("accel_sprung", 0.5), ("suspension_deflection", 1.5), ("tyre_force", 0.5)],
 )
 def test_each_response_alone(drive, target, bound_pct):
-    """Taken as mid-drive (the default). Measured in band: body 0.20 %, travel 0.75 %,
-    tyre force 0.20 % (the wheel acceleration 1.3 %)."""
+    """Taken as mid-drive (the default). Measured in band: body 0.22 %, travel 0.84 %,
+    tyre force 0.21 % (the wheel acceleration 1.3 %). The travel read 2.6 % where scipy's
+    Riccati solver refused some noise levels of the likelihood search (methods.riccati)."""
     _, h, measured = drive
     rec = equiroad.reconstruct(measured[target], FS, target=target)
     assert rec.method == "kalman" and rec.target == target

@@ -72,6 +72,7 @@ from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth,
 from equiroad.methods.registry import Estimator, ProgressCallback, option
 from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.riccati import filter_riccati
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar, response_names
 from equiroad.options import check_field, check_instance
 
@@ -248,8 +249,7 @@ def _stationary(phi, qd):
 def _steady_state(phi, qd, hm, r_diag):
     """Steady-state gain (n, p), innovation covariance inverse (p, p), P_pred, L."""
     r = np.diag(r_diag)
-    p_pred = linalg.solve_discrete_are(phi.T, hm.T, qd, r)
-    p_pred = 0.5 * (p_pred + p_pred.T)
+    p_pred = filter_riccati(phi, hm, qd, r)
     s = hm @ p_pred @ hm.T + r
     s_inv = np.linalg.inv(s)
     gain = p_pred @ hm.T @ s_inv
@@ -458,6 +458,25 @@ def kalman_smoother(
     )
 
 
+def _likelihood_search(neg_log_likelihood, log_q0: float, half_width: float = 25.0) -> float:
+    """The log q that minimises ``neg_log_likelihood`` within ``log_q0`` +- ``half_width``.
+
+    A coarse scan first (every 5 in log q), then a bounded scalar search between the
+    best point's neighbours: a search over the whole range alone ends in whichever
+    valley its first points fall into when a level cannot be evaluated (returns 1e300)
+    or the likelihood has a second valley. (Nelder-Mead took 1170 evaluations here.)
+    """
+    grid = np.linspace(log_q0 - half_width, log_q0 + half_width, 11)
+    values = [neg_log_likelihood(float(x)) for x in grid]
+    best = int(np.argmin(values))
+    low, high = grid[max(best - 1, 0)], grid[min(best + 1, grid.size - 1)]
+    result = optimize.minimize_scalar(
+        neg_log_likelihood, bounds=(float(low), float(high)), method="bounded",
+        options={"xatol": 1e-3},
+    )  # fmt: skip
+    return float(result.x) if result.fun <= values[best] else float(grid[best])
+
+
 def smooth_state_model(
     y: np.ndarray,
     fs: float,
@@ -542,12 +561,7 @@ def smooth_state_model(
     velocity = double_integrate(guide - np.mean(guide), fs)[1]
     velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
     log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
-    # one parameter: a bounded scalar search (Nelder-Mead took 1170 evaluations here)
-    result = optimize.minimize_scalar(
-        neg_log_likelihood, bounds=(log_q0 - 25.0, log_q0 + 25.0), method="bounded",
-        options={"xatol": 1e-3},
-    )  # fmt: skip
-    log_q = float(result.x)
+    log_q = _likelihood_search(neg_log_likelihood, log_q0)
     x_pred, innov = np.empty((n, size)), np.empty((n, p))
     phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
     gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
