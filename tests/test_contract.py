@@ -49,6 +49,12 @@ def folder(tmp_path):
     accel = equiroad.simulate(h, FS).accel_unsprung
     write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel})
     write_csv(tmp_path / "road.csv", {"time": t, "excitation": h})
+    write_csv(tmp_path / "speed.csv", {"time": t, "speed": np.full(t.size, 15.0)})
+    both = equiroad.simulate(h, FS)
+    write_csv(tmp_path / "both.csv", {"time": t, "accel_unsprung": both.accel_unsprung,
+                                      "accel_sprung": both.accel_sprung})  # fmt: skip
+    os.symlink(tmp_path / "speed.csv", tmp_path / "speed_link.csv")
+    os.link(tmp_path / "road.csv", tmp_path / "road_hard.csv")
     x = np.arange(0.0, 200.0, 0.05)
     write_csv(tmp_path / "profile.csv", {"distance": x, "elevation": 0.01 * np.sin(x)})
     (tmp_path / "existing.csv").write_text("precious\n")
@@ -96,6 +102,43 @@ CASES = [
     ("classify {profile.csv} --figure {existing.png}", 2, "output file exists"),
     ("classify {profile.csv} --figure {profile.csv} --force", 2, "refusing to overwrite the input"),
     ("simulate {road.csv} -o {road.csv} --force", 2, "refusing to overwrite the input file"),
+    # every input, not only the measured file: the speed file, the excitation, the model
+    (
+        "reconstruct {m.csv} -o {speed.csv} --speed-file {speed.csv} --force",
+        2,
+        "refusing to overwrite the input file",
+    ),
+    (
+        "reconstruct {m.csv} -o {tmp}/h.csv --speed-file {speed.csv} --profile-out {speed.csv} "
+        "--force",
+        2,
+        "refusing to overwrite the input file",
+    ),
+    (
+        "reconstruct {m.csv} -o {speed_link.csv} --speed-file {speed.csv} --force",
+        2,
+        "refusing to overwrite the input file (",
+    ),
+    (
+        "survey {m.csv} -o {speed.csv} --speed-file {speed.csv} --force",
+        2,
+        "refusing to overwrite the input file",
+    ),
+    (
+        "drive {profile.csv} -o {speed.csv} --speed-file {speed.csv} --force",
+        2,
+        "refusing to overwrite the input file",
+    ),
+    (
+        "identify {both.csv} --excitation {road.csv} -o {road.csv} --force",
+        2,
+        "refusing to overwrite the input file",
+    ),
+    (
+        "identify {both.csv} --excitation {road.csv} -o {road_hard.csv} --force",
+        2,
+        "refusing to overwrite the input file (",
+    ),
     ("convert {m.csv} {existing.csv}", 2, "output file exists"),
     (
         "reconstruct {m.csv} -o {tmp}/h.csv --report {tmp}/h.csv",

@@ -167,7 +167,7 @@ def test_one_batch_at_a_time_and_a_stale_lock_is_taken_over(drives, tmp_path, ca
     dead = subprocess.Popen([sys.executable, "-c", "pass"])
     dead.wait()
     lock.write_text(json.dumps({"pid": dead.pid, "host": host, "started": "then"}))
-    (out / ".r0_excitation.csv.abc123.tmp").write_text("half")  # a killed run's
+    (out / ".r0_excitation.csv.equiroad-abc12345.tmp").write_text("half")  # a killed run's
     assert main(["batch", str(inputs[0]), "--out", str(out)]) == 0
     err = capsys.readouterr().err
     assert f"took over the lock of a batch that is no longer running (PID {dead.pid})" in err

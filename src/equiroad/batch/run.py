@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import os
 import time
 from collections.abc import Callable
 from concurrent.futures import Executor, as_completed
@@ -118,6 +119,36 @@ def run_job(job: dict) -> dict:
     return result
 
 
+def _identity(path: str | Path) -> list[int] | None:
+    """A file's size and modification time (ns): cheap, and a different file has others."""
+    try:
+        info = os.stat(path)
+    except OSError:
+        return None
+    return [info.st_size, info.st_mtime_ns]
+
+
+def _elsewhere(job: dict) -> str | None:
+    """Why this worker does not see the batch's files, or None when it does."""
+    import socket
+
+    from equiroad.batch.guard import lock_token
+
+    where = job["where"]
+    host = socket.gethostname()
+    token = where.get("out_token")
+    out_dir = Path(where["output"]).parent
+    if token is not None and lock_token(out_dir) != token:
+        return (f"the worker on {host} does not see this batch's output folder {out_dir} "
+                f"(its lock is not this run's): start the workers where the batch's paths "
+                f"name the same files")  # fmt: skip
+    identity = where.get("input_identity")
+    if identity is not None and _identity(where["input"]) != identity:
+        return (f"the worker on {host} sees another file (or none) at {where['input']}: "
+                f"start the workers where the batch's paths name the same files")  # fmt: skip
+    return None
+
+
 def _run_job(job: dict) -> dict:
     from equiroad.io.atomic import write_json
     from equiroad.io.model_file import load_models
@@ -125,17 +156,21 @@ def _run_job(job: dict) -> dict:
     from equiroad.models.quarter_car import QuarterCar
     from equiroad.workflows.reconstruction import reconstruct_recording
 
-    source = Path(job["input"])
-    out = Path(job["output"])
+    where = job.get("where") or {"input": job["input"], "output": job["output"],
+                                 "report": job.get("report")}  # fmt: skip
+    source = Path(where["input"])
+    out = Path(where["output"])
     record = out.with_name(out.name + ".json")
-    base = {"file": str(source), "output": str(out)}
+    base = {"file": job["input"], "output": job["output"]}
     if job.get("report"):
         base["report"] = str(Path(job["report"]) / "index.html")
+    if job.get("where") and (problem := _elsewhere(job)):
+        return base | {"status": f"error: {problem}", "channels": []}
     try:
         digest = file_digest(source)
     except OSError as exc:
         return base | {"status": f"error: {source}: cannot read ({exc.strerror})", "channels": []}
-    report = Path(job["report"]) if job.get("report") else None
+    report = Path(where["report"]) if where.get("report") else None
     report_done = report is None or (report / "index.html").is_file()
     if out.exists() and not record.exists() and not job.get("overwrite"):
         # every output of ours has its record (written before the output, see below):
@@ -333,20 +368,33 @@ def _run_jobs(
     settings, config_digest = loaded
     fmt = settings.get("output_format", "csv")
     label = {"config": str(config) if config else "defaults", "config_digest": config_digest[:12]}
+    from equiroad.batch.guard import lock_token
+
+    token = lock_token(out_dir)
     jobs = []
     for path in inputs:
         name = Path(path).stem + "_excitation" + output_suffix(fmt)
+        report = Path(report_dir) / Path(path).stem if report_dir else None
         jobs.append(
             {
                 "input": str(path),
                 "output": str(Path(out_dir) / name),
                 "settings": settings,
-                "config": str(config) if config else None,
+                "config": os.path.abspath(config) if config else None,
                 "config_digest": config_digest,
-                "report": str(Path(report_dir) / Path(path).stem) if report_dir else None,
+                "report": str(report) if report else None,
                 "speed_m_s": speed_m_s,
                 "command_line": command_line,
                 "overwrite": overwrite,
+                # what a worker reads and writes: absolute, and checked there to be the
+                # files this process sees (a worker started in another folder or host)
+                "where": {
+                    "input": os.path.abspath(path),
+                    "output": os.path.abspath(Path(out_dir) / name),
+                    "report": os.path.abspath(report) if report else None,
+                    "input_identity": _identity(path),
+                    "out_token": token,
+                },
             }
         )
     results: list[dict | None] = [None] * len(jobs)

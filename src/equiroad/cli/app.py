@@ -27,7 +27,16 @@ except ImportError:  # pragma: no cover - older typer
     from click import exceptions as _click_errors  # type: ignore[no-redef]
 
 
-__all__ = ["COMMANDS", "CommandEntry", "app", "load_command", "main", "run"]
+__all__ = [
+    "COMMANDS",
+    "INPUT_PARAMETERS",
+    "OUTPUT_PARAMETERS",
+    "CommandEntry",
+    "app",
+    "load_command",
+    "main",
+    "run",
+]
 
 
 class CommandEntry(NamedTuple):
@@ -111,6 +120,36 @@ COMMANDS: dict[str, CommandEntry] = {
 }
 
 
+#: Every path option of every command is an input or an output (a test holds every
+#: command to this). An input is registered before the command runs, so that no output
+#: of the command can replace it (:func:`equiroad.io.atomic.protecting_inputs`).
+INPUT_PARAMETERS = frozenset(
+    {"measured", "excitation", "model", "gains", "speed_file", "path", "source", "config",
+     "inputs"}
+)  # fmt: skip
+OUTPUT_PARAMETERS = frozenset(
+    {"output", "out", "old_out", "report", "profile_out", "figure", "target"}
+)
+
+
+def _guarding_inputs(callback: Any) -> Any:
+    """``callback`` registering its input options' files before it runs."""
+    import functools
+
+    @functools.wraps(callback)
+    def guarded(*args: Any, **kwargs: Any) -> Any:
+        from equiroad.io.atomic import protect_input
+
+        for key in INPUT_PARAMETERS.intersection(kwargs):
+            value = kwargs[key]
+            for path in value if isinstance(value, list | tuple) else [value]:
+                if path is not None and not isinstance(path, bool):
+                    protect_input(path)
+        return callback(*args, **kwargs)
+
+    return guarded
+
+
 def load_command(name: str) -> Any:
     """The (click) command ``name``, its module imported now.
 
@@ -130,6 +169,9 @@ def load_command(name: str) -> Any:
     if name in inner:
         command = inner[name]  # a module holding several commands
     command.name = name
+    for leaf in [command, *getattr(command, "commands", {}).values()]:
+        if leaf.callback is not None:
+            leaf.callback = _guarding_inputs(leaf.callback)
     return command
 
 
@@ -215,8 +257,10 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("always", InputWarning)
         warnings.showwarning = _warning_printer(debug)
         from equiroad.interrupts import signals_stop_work
+        from equiroad.io.atomic import protecting_inputs
 
-        with signals_stop_work(interrupt=True):  # SIGTERM and Ctrl-C: no temporary file left
+        # SIGTERM and Ctrl-C: no temporary file left; no output replaces an input
+        with signals_stop_work(interrupt=True), protecting_inputs():
             return _run(args, debug)
 
 

@@ -1,9 +1,25 @@
-"""Atomic output files: write to a temporary file beside the target, then rename."""
+"""Atomic output files: write to a temporary file beside the target, then rename.
+
+No output ever replaces an input. A command's inputs are known in two ways: what its
+caller names (``inputs=``), and every file read while a :func:`protecting_inputs` scope
+is open (the command line opens one per command and registers each input option, and the
+readers register what they open, see :func:`protect_input`). Both the early check
+(:func:`check_output_path`) and the rename itself refuse a target that is one of them,
+compared as files (device and inode), so a symbolic or hard link to an input is refused
+too.
+
+Temporary files carry :data:`TEMP_TAG` in their names (``.NAME.equiroad-XXXXXXXX.tmp``):
+what a killed run left is told apart from a user's own ``.tmp`` files by it
+(:func:`is_our_temporary`), and two writers of one target never share a temporary name.
+"""
 
 from __future__ import annotations
 
 import contextlib
+import contextvars
 import os
+import re
+import secrets
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
@@ -13,13 +29,85 @@ from equiroad.errors import InputError
 
 __all__ = [
     "OUT_MARKER",
+    "TEMP_TAG",
     "atomic_path",
     "atomic_write",
     "check_output_dir",
     "check_output_path",
+    "is_our_temporary",
     "make_output_dir",
+    "protect_input",
+    "protecting_inputs",
     "write_json",
 ]
+
+#: What every temporary file of ours has in its name.
+TEMP_TAG = "equiroad-"
+_TEMP_NAME = re.compile(r"^\..+\.equiroad-[0-9A-Za-z_]{6,}\.tmp(\.[0-9A-Za-z]{1,8})?$")
+
+#: (device, inode) -> path of the files this scope's command reads; None outside a scope.
+_PROTECTED: contextvars.ContextVar[dict[tuple[int, int], str] | None] = contextvars.ContextVar(
+    "equiroad_protected_inputs", default=None
+)
+
+
+@contextlib.contextmanager
+def protecting_inputs() -> Iterator[None]:
+    """A scope (one command) in which every input registered is never written over."""
+    token = _PROTECTED.set({})
+    try:
+        yield
+    finally:
+        _PROTECTED.reset(token)
+
+
+def protect_input(path: str | Path | None) -> None:
+    """Register ``path`` as an input of the current scope (a no-op outside one, or for a
+    path that is no existing file).
+
+    Parameters
+    ----------
+    path : str or Path or None
+        A file the command reads.
+    """
+    held = _PROTECTED.get()
+    if held is None or path is None:
+        return
+    try:
+        info = os.stat(path)
+    except (OSError, ValueError):
+        return
+    held[(info.st_dev, info.st_ino)] = str(path)
+
+
+def _refuse_inputs(out: Path, inputs: tuple[str | Path, ...] = ()) -> None:
+    """Refuse ``out`` when it is (the same file as) a registered or a given input."""
+    try:
+        info = os.stat(out)
+    except (OSError, ValueError):
+        return  # no such file yet: it is nobody's input
+    key = (info.st_dev, info.st_ino)
+    held = _PROTECTED.get() or {}
+    named = key in held
+    for source in inputs:
+        with contextlib.suppress(OSError, ValueError):
+            other = os.stat(source)
+            named = named or (other.st_dev, other.st_ino) == key
+    if named:
+        which = held.get(key)
+        also = f" ({which})" if which and Path(which) != out else ""
+        raise InputError(f"{out}: refusing to overwrite the input file{also}")
+
+
+def is_our_temporary(name: str) -> bool:
+    """Whether a file name is one of equiroad's temporary files (:data:`TEMP_TAG`).
+
+    Parameters
+    ----------
+    name : str
+        A file name (no folder).
+    """
+    return bool(_TEMP_NAME.match(name))
 
 
 def _read_umask() -> int:
@@ -44,7 +132,8 @@ def check_output_path(
     overwrite : bool
         Allow an existing file to be replaced.
     inputs : tuple of path
-        Input files the output must not be.
+        Input files the output must not be (besides those registered in the current
+        :func:`protecting_inputs` scope).
 
     Raises
     ------
@@ -58,9 +147,7 @@ def check_output_path(
         raise InputError(f"{out}: output folder '{parent}' does not exist")
     if out.is_dir():
         raise InputError(f"{out}: output path is a folder")
-    for source in inputs:
-        if Path(source).exists() and out.exists() and os.path.samefile(out, source):
-            raise InputError(f"{out}: refusing to overwrite the input file")
+    _refuse_inputs(out, inputs)
     if out.exists() and not overwrite:
         raise InputError(f"{out}: output file exists (overwrite=True replaces it)", "overwrite")
     return out
@@ -81,7 +168,7 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
     """
     target = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp",
+        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{TEMP_TAG}", suffix=".tmp",
                                    dir=target.parent or ".")  # fmt: skip
     except OSError as exc:
         raise _write_error(target, exc) from None
@@ -91,6 +178,7 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
             handle.flush()
             os.fchmod(handle.fileno(), _FILE_MODE)
             os.fsync(handle.fileno())
+        _refuse_inputs(target)  # an input read after the early check (a speed file)
         os.replace(tmp, target)
     except OSError as exc:  # a full disk, a read-only or special file system
         with contextlib.suppress(OSError):
@@ -123,9 +211,11 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
         Extension the temporary name keeps.
     """
     target = Path(path)
-    tmp = target.with_name(f".{target.name}.tmp{suffix}")
+    # unique: two writers of one target must not write one temporary file
+    tmp = target.with_name(f".{target.name}.{TEMP_TAG}{secrets.token_hex(4)}.tmp{suffix}")
     try:
         yield tmp
+        _refuse_inputs(target)
         tmp.replace(target)
     except OSError as exc:  # the library's write, or the rename, refused
         raise _write_error(target, exc) from None
@@ -142,6 +232,10 @@ OUT_MARKER = ".equiroad-out"
 def make_output_dir(path: str | Path) -> Path:
     """Create an output folder (if new) and mark it as equiroad's (:data:`OUT_MARKER`).
 
+    A folder that already holds others' files (given with ``overwrite``) is written
+    into but not marked: it stays someone else's, and the next run needs ``overwrite``
+    again.
+
     Parameters
     ----------
     path : str or Path
@@ -150,7 +244,8 @@ def make_output_dir(path: str | Path) -> Path:
     out = Path(path)
     try:
         out.mkdir(exist_ok=True)
-        (out / OUT_MARKER).touch()
+        if (out / OUT_MARKER).exists() or not any(out.iterdir()):
+            (out / OUT_MARKER).touch()
     except OSError as exc:
         raise _write_error(out, exc) from None
     return out

@@ -47,6 +47,9 @@ def check_input_file(path: str | Path, text: bool = False) -> Path:
         raise InputError(f"{p}: is {kind}, not a regular file (it could be read forever)")
     if not os.access(p, os.R_OK):
         raise InputError(f"{p}: cannot read (permission denied)")
+    from equiroad.io.atomic import protect_input
+
+    protect_input(p)  # no output of this command may replace it
     if text:
         if info.st_size > MAX_TEXT_BYTES:
             limit = MAX_TEXT_BYTES / 1024**3
