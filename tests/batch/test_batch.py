@@ -53,7 +53,7 @@ def test_batch_runs_resumes_and_skips_bad_files(capsys, files, tmp_path):
     assert "excitation_FL" in result.names() and "excitation_FR" in result.names()
     summary = (out / "summary.csv").read_text().splitlines()
     assert summary[0] == (
-        "file,config,config_digest,channel,duration_s,rms_accel_error_m_s2,rms_excitation_m,"
+        "file,config,config_digest,channel,evidence,duration_s,rms_accel_error_m_s2,rms_excitation_m,"
         "resimulated_accel_error_pct,excitation_ptp_m,drift,status"
     )
     assert len(summary) == 1 + 3 * 2 + 1

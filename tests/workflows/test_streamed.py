@@ -97,6 +97,10 @@ def _same_summary(a, b, rtol, rounding):
             assert y == pytest.approx(x, rel=rtol, abs=floor), key
         elif isinstance(x, list) and x and isinstance(x[0], float):
             assert_allclose(y, x, rtol=rtol)
+        elif isinstance(x, list) and x and isinstance(x[0], dict):  # the evidence's checks
+            assert len(x) == len(y), key
+            for one, other in zip(x, y, strict=True):
+                _same_summary(one, other, rtol, rounding)
         elif key == "parameters":
             continue  # the lanes' own keys
         else:

@@ -51,7 +51,8 @@ class BatchSettings:
     model : str, optional
         A model file, relative to the config's folder.
     validate : str or list of str, optional
-        Responses to check against measured channels: ``name`` or ``name=column``.
+        Responses to check against measured channels: ``name`` or ``name=column``;
+        ``"none"`` for none (by default every channel named as a response).
     damage_slope : float
         Basquin slope of the validation's pseudo-damage ratio.
     """
@@ -78,7 +79,7 @@ class BatchSettings:
     validate: str | Sequence[str] | None = option(
         None,
         "",
-        "responses to check against measured channels: name or name=column",
+        "responses to check against measured channels: name or name=column; none for none",
         accepts="a list of channel names",
     )
     damage_slope: float = option(
@@ -184,11 +185,14 @@ def _check(p: Path, definitions: type, settings: dict) -> None:
 
 
 def _validate_setting(p: Path, value: Any) -> dict[str, str] | None:
-    """``validate = ["accel_sprung", "tyre_force=FL_force"]`` as ``{response: column}``."""
+    """``validate = ["accel_sprung", "tyre_force=FL_force"]`` as ``{response: column}``;
+    ``"none"`` as ``{}``; absent as None (every channel named as a response)."""
     if value is None:
         return None
     from equiroad.models.quarter_car import RESPONSE_NAMES
 
+    if isinstance(value, str) and value.strip().lower() == "none":
+        return {}  # no held-out check (by default every channel named as a response)
     if isinstance(value, str):
         value = [value]
     out = {}

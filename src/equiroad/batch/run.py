@@ -194,7 +194,8 @@ def _run_job(job: dict) -> dict:
     units = settings.pop("units", None)
     resample_hz = settings.pop("resample_hz", None)
     kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
-    held_out = settings.pop("validate", None)
+    # absent: every channel named as a response is held out; {} ("none"): none
+    held_out = settings.pop("validate", "auto") or None
     slope = settings.pop("damage_slope", 5.0)
     try:
         from equiroad.methods.conditioning import Conditioning
@@ -231,8 +232,9 @@ def _run_job(job: dict) -> dict:
 #: its digest's first 12 hex digits: the summary holds one row per input, channel and
 #: config, accumulated across runs.
 SUMMARY_COLUMNS = (
-    "file", "config", "config_digest", "channel", "duration_s", "rms_accel_error_m_s2",
-    "rms_excitation_m", "resimulated_accel_error_pct", "excitation_ptp_m", "drift", "status",
+    "file", "config", "config_digest", "channel", "evidence", "duration_s",
+    "rms_accel_error_m_s2", "rms_excitation_m", "resimulated_accel_error_pct",
+    "excitation_ptp_m", "drift", "status",
 )  # fmt: skip
 #: The held-out check's columns (``validate`` in the config), per validated response.
 VALIDATION_COLUMNS = ("in_band_error_pct", "correlation", "damage_ratio")
@@ -250,8 +252,10 @@ def batch_row(channel_summary: dict) -> dict:
     details = channel_summary.get("details", {})
     if channel_summary["method"] == "rpc" and not details.get("converged", True):
         problems.append(f"rpc {details['message']}")
+    evidence = channel_summary.get("evidence")
     return {
         "channel": channel_summary["channel"],
+        "evidence": evidence["verdict"] if evidence else None,
         "duration_s": channel_summary["duration_s"],
         "rms_accel_error_m_s2": channel_summary["rms_accel_error_m_s2"],
         "rms_excitation_m": channel_summary["rms_excitation_m"],

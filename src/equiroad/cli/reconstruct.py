@@ -112,7 +112,8 @@ def reconstruct(
         typer.Option(
             "--validate",
             help="Held-out check: a measured response that is not a target (accel_sprung, "
-            "suspension_deflection, tyre_force, accel_unsprung), or NAME=COLUMN; repeatable.",
+            "suspension_deflection, tyre_force, accel_unsprung), or NAME=COLUMN; repeatable. "
+            "By default every channel named as a response is checked; 'none' checks none.",
         ),
     ] = None,
     damage_slope: Annotated[
@@ -423,10 +424,18 @@ def reconstruct(
     if as_json:
         emit_json(summary)
     else:
+        from equiroad.methods.evidence import headline
+
+        for entry in summary["channels"]:
+            typer.echo(f"{entry['channel']}: {headline(entry['evidence'])}")
         for entry in summary["channels"]:
             resim = entry["resimulated_accel_error_pct"]
             what = entry.get("target", "accel_unsprung").replace("accel_unsprung", "acceleration")
-            quality = "" if resim is None else f"re-simulated {what} error {resim:.3g} % of "
+            quality = (
+                ""
+                if resim is None
+                else (f"numerical consistency: re-simulated {what} error {resim:.3g} % of ")
+            )
             typer.echo(
                 f"{entry['channel']}: {quality}measured RMS "
                 f"{entry['rms_accel_measured_m_s2']:.4g} m/s²"
@@ -529,13 +538,18 @@ def _noise_flag(noise: str | None) -> Any:
 
 
 def _validate_from_flags(validate: list[str] | None, slope: float) -> dict[str, str] | None:
-    """``{response: column}`` from --validate NAME or NAME=COLUMN."""
+    """``{response: column}`` from --validate NAME or NAME=COLUMN; "auto" without it,
+    None for ``--validate none``."""
     from equiroad.errors import InputError
     from equiroad.models.quarter_car import RESPONSE_NAMES
 
     if not (slope > 0 and slope < 1e3):
         raise InputError(f"--damage-slope: must be a positive number, got {slope!r}")
     if not validate:
+        from equiroad.workflows.reconstruction import AUTO_VALIDATE
+
+        return AUTO_VALIDATE  # type: ignore[return-value]
+    if [v.strip().lower() for v in validate] == ["none"]:
         return None
     out = {}
     for entry in validate:

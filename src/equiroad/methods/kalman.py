@@ -81,6 +81,8 @@ __all__ = [
     "LEAK_HZ",
     "LEVELS",
     "LIKELIHOOD_SAMPLES",
+    "NOISE_OVER_FLOOR",
+    "NOISE_UNDER_FLOOR",
     "SHAPING_CORNER_HZ",
     "STARTS",
     "START_S",
@@ -277,8 +279,12 @@ def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK
     return np.array(rows)
 
 
-def noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
+def noise_levels(noise, names, columns, fs, warn: bool = True) -> tuple[list[float], bool]:
     """Noise RMS of each measured channel (in its unit), and whether any was estimated.
+
+    A level given that is more than :data:`NOISE_OVER_FLOOR` times, or less than
+    :data:`NOISE_UNDER_FLOOR` of, the channel's spectral floor (the estimate it would
+    have) is warned of (an :class:`~equiroad.errors.InputWarning`), with ``warn``.
 
     Parameters
     ----------
@@ -292,6 +298,8 @@ def noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
         The channels.
     fs : float
         Sample rate (Hz).
+    warn : bool
+        Warn of given levels that disagree with the data.
     """
     if isinstance(noise, Mapping):
         unknown = [k for k in noise if k not in names]
@@ -306,12 +314,58 @@ def noise_levels(noise, names, columns, fs) -> tuple[list[float], bool]:
     else:
         given = [noise] * len(names)
     levels, estimated = [], False
-    for value, column in zip(given, columns, strict=True):
+    for name, value, column in zip(names, given, columns, strict=True):
         level = parse_noise(value, column)
         if level is None:
             level, estimated = estimate_noise_rms(column, fs), True
+        elif warn:
+            _check_given_noise(name, value, level, column, fs)
         levels.append(level)
     return levels, estimated
+
+
+#: A given noise level this many times the spectral floor of its channel, or less than
+#: :data:`NOISE_UNDER_FLOOR` of it, is warned of (:func:`noise_levels`). The floor holds
+#: the noise and whatever road is left at 0.3-0.45 fs, so a level above it cannot be the
+#: noise; one far below it is wrong only where the floor is white (else the road is still
+#: there, at a low sample rate). 1.6 rather than 2: the case that called for this warning
+#: (1 % given for 0.5 %) sits at 2.0, and right levels read 0.01-1.17 of the floor (ISO
+#: classes A-E, 10 and 30 m/s, 0.5-5 % noise, 100 Hz-2 kHz, every response).
+NOISE_OVER_FLOOR = 1.6
+NOISE_UNDER_FLOOR = 0.5
+
+
+def _check_given_noise(name: str, given, level: float, column: np.ndarray, fs: float) -> None:
+    """Warn when a given noise level disagrees with the channel's own spectral floor."""
+    import warnings
+
+    from equiroad.errors import InputWarning
+
+    freq, psd = welch_psd(column, fs, segment_s=noise_segment(column.size) / fs)
+    floor = noise_rms_of_psd(freq, psd, fs)
+    rms = float(np.sqrt(np.mean(column**2)))
+    if not (floor > 0 and math.isfinite(floor) and rms > 0):
+        return
+    ratio = level / floor
+    if ratio < NOISE_UNDER_FLOOR:
+        # below the floor is wrong only where the floor is the noise's, flat (white):
+        # where it falls across its band, it is the road's (a low sample rate)
+        low = np.median(psd[(freq >= 0.3 * fs) & (freq <= 0.35 * fs)])
+        high = np.median(psd[(freq >= 0.4 * fs) & (freq <= 0.45 * fs)])
+        if not (high > 0 and low / high < 1.5):
+            return
+    elif ratio <= NOISE_OVER_FLOOR:
+        return
+    said = (f"{name}: the noise given ({given}) is {ratio:.2g}x the noise floor its data "
+            f"show at 0.3-0.45 of the sample rate ({100 * floor / rms:.3g} % of its RMS, "
+            f"{floor:.3g} in its unit)")  # fmt: skip
+    if ratio > NOISE_OVER_FLOOR:
+        why = "it cannot be the noise: leave the noise level out to have it estimated"
+    else:
+        why = (
+            "the floor is white, so it is the noise: leave the noise level out to have it estimated"
+        )
+    warnings.warn(f"{said}: {why}", InputWarning, stacklevel=4)
 
 
 def kalman_smoother(

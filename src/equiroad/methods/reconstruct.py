@@ -251,7 +251,8 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
     rec = _with_trusted_band(rec, [u for u, _ in conditioned], names, fs, p.noise,
                              conditioning.describe()["low_band_hz"])  # fmt: skip
     if conditioning.is_identity:
-        return dataclasses.replace(rec, conditioning=info)
+        return _with_model_check(dataclasses.replace(rec, conditioning=info), conditioned[0][0],
+                                 fs, names)  # fmt: skip
     excitation = conditioning.condition_excitation(rec.excitation, fs)
     simulated = rec.accel_simulated
     from equiroad.methods.assessment import can_resimulate, open_loop_accel
@@ -260,9 +261,27 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
         # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
-    return dataclasses.replace(
+    rec = dataclasses.replace(
         rec, excitation=excitation, accel_simulated=simulated, conditioning=info
     )
+    return _with_model_check(rec, conditioned[0][0], fs, names)
+
+
+def _with_model_check(rec: Reconstruction, measured, fs, names) -> Reconstruction:
+    """``rec`` with ``details["model_check"]``: the model's resonance in the estimated
+    road's spectrum (:func:`equiroad.methods.evidence.resonance_check`), from one target."""
+    from equiroad.methods.evidence import resonance_check
+
+    figures: dict[str, Any] | None
+    reason: str | None
+    if len(names) != 1:
+        figures, reason = None, "several targets at once (each target's own check is not run)"
+    else:
+        noise = (rec.details.get("trusted_band_noise") or {}).get(names[0])
+        figures, reason = resonance_check(rec.excitation, measured, fs, rec.model, names[0],
+                                          noise)  # fmt: skip
+    check = figures if figures is not None else {"not_run": reason}
+    return dataclasses.replace(rec, details={**rec.details, "model_check": check})
 
 
 def reconstruct_channels(
@@ -333,7 +352,7 @@ def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz) -> Reconstruc
     from equiroad.methods.band import trusted_band
     from equiroad.methods.kalman import noise_levels
 
-    levels, estimated = noise_levels(noise, names, columns, fs)
+    levels, estimated = noise_levels(noise, names, columns, fs, warn=False)
     band = trusted_band(columns, levels, fs, low_cut_hz if isinstance(low_cut_hz, float) else None)
     details = {**rec.details, "trusted_band_hz": None if band is None else list(band),
                "trusted_band_noise": dict(zip(names, levels, strict=True)),

@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from equiroad.methods.evidence import Evidence
 
 __all__ = [
     "DEPRECATED_SUMMARY_KEYS",
@@ -39,6 +42,20 @@ def _plain(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def _figures_only(details: dict[str, Any], samples: int) -> dict[str, Any]:
+    """``details`` without its per-sample series (arrays as long as the record): those
+    are columns of the output file (:meth:`Reconstruction.columns`), never figures."""
+    out = {}
+    for key, value in details.items():
+        if isinstance(value, dict):
+            out[key] = _figures_only(value, samples)
+        elif isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == samples:
+            continue
+        else:
+            out[key] = value
+    return out
 
 
 @dataclass(frozen=True)
@@ -142,7 +159,10 @@ class Reconstruction:
             ``method``, ``samples``, ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``
             (in the loop), ``rms_accel_measured_m_s2``, ``rms_excitation_m`` (about the
             mean), ``excitation_ptp_m`` (peak to peak), ``parameters`` (the estimator's
-            settings), ``details`` when the estimator has any, ``conditioning`` (see the
+            settings), ``details`` when the estimator has any (figures only: a
+            per-sample series such as ``excitation_std`` is a column of the output file,
+            summarised here by its median and maximum), ``evidence`` (:meth:`evidence`,
+            where :func:`equiroad.reconstruct` checked the model), ``conditioning`` (see the
             attribute) when :func:`equiroad.reconstruct` made it, ``noise_rms_m_s2`` when it
             assumed a noise level. The older key names without units (``fs``, ``rms_accel_error``,
             ``rms_accel_measured``, ``rms_excitation``, ``noise_rms``) are there too, as
@@ -160,15 +180,35 @@ class Reconstruction:
             "parameters": _plain(self.parameters),
         }
         if self.details:
-            out["details"] = _plain(self.details)
+            out["details"] = _plain(_figures_only(self.details, self.time.size))
+            if "excitation_std" in self.details:
+                std = np.asarray(self.details["excitation_std"], dtype=float)
+                out["details"]["excitation_std_median_m"] = float(np.median(std))
+                out["details"]["excitation_std_max_m"] = float(np.max(std))
         if self.conditioning:
             out["conditioning"] = _plain(self.conditioning)
+        if "model_check" in self.details:
+            out["evidence"] = self.evidence().as_dict()
         if "noise_rms" in self.parameters:
             out["noise_rms_m_s2"] = self.parameters["noise_rms"]
         for old, new in DEPRECATED_SUMMARY_KEYS.items():
             if new in out:
                 out[old] = out[new]
         return out
+
+    def evidence(self, validation: dict | None = None) -> Evidence:
+        """What checks this estimate's model (:mod:`equiroad.methods.evidence`): the
+        model's resonance in the road, and ``validation`` (held-out channels' figures
+        from :func:`~equiroad.methods.validation.validate`) when given.
+
+        Parameters
+        ----------
+        validation : dict, optional
+            Response -> its held-out figures.
+        """
+        from equiroad.methods.evidence import evidence_of
+
+        return evidence_of(self.details, validation)
 
     def to_frame(self):
         """Return the columns as a ``pandas.DataFrame`` (needs pandas)."""

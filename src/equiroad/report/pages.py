@@ -270,7 +270,9 @@ def _estimator_rows(rec: Reconstruction) -> list[list]:
         if isinstance(value, int | float | str | bool) or value is None:
             rows.append([key, value])
     for key, value in rec.details.items():
-        if isinstance(value, list | tuple):
+        if key == "trusted_band_hz":
+            rows.append(["trusted band", _band_text(value)])
+        elif isinstance(value, list | tuple):
             if value and all(isinstance(v, int | float) for v in value):
                 rows.append([key, f"{len(value)} values, last {format_value(value[-1])}"])
         elif isinstance(value, int | float | str | bool):
@@ -389,6 +391,7 @@ def reconstruction_report(
     speed_m_s: float | None = None,
     title: str = "equiroad reconstruction",
     held_out: dict | None = None,
+    summaries: dict[str, dict] | None = None,
 ) -> Path:
     """Report of one recording's reconstructed channels; returns the ``index.html`` path.
 
@@ -407,6 +410,11 @@ def reconstruction_report(
     held_out : dict, optional
         Channel -> ``(figures, series)`` of its held-out check (``--validate``): a
         section with a table and a figure per validated response.
+    summaries : dict, optional
+        Channel -> its summary as the terminal and ``--json`` give it
+        (:meth:`~equiroad.workflows.reconstruction.ChannelResult.summary`): the first
+        table then shows the evidence, the same re-simulated figure, the conditioning
+        and the trusted band as they do.
     """
     out = Path(directory)
     out.mkdir(exist_ok=True)
@@ -418,20 +426,34 @@ def reconstruction_report(
             f"ISO 8608 borders are drawn for an assumed {figures.REFERENCE_SPEED_M_S:g} m/s.",
             "warn",
         )
-    rows = []
+    rows, evidence_rows = [], []
     single = len(results) == 1
     # one channel at a time: its re-simulation is dropped before the next one is made
     for name, rec in results:
         a = assess(rec)
         m = a.as_dict()
-        rows.append(
-            [
-                name, rec.method, rec.rms_accel_error,
-                m.get("re-simulated acceleration error RMS (m/s²)", "n/a (protocol model)"),
-                m.get("re-simulated acceleration error RMS / measured RMS (%)", "n/a"),
-                m["excitation RMS (mm)"],
-            ]
-        )  # fmt: skip
+        given = (summaries or {}).get(name)
+        if given is not None:
+            from equiroad.methods.evidence import headline
+
+            evidence_rows.append([name, given["evidence"]["verdict"],
+                                  headline(given["evidence"]).split(": ", 2)[-1]])  # fmt: skip
+            pct = given.get("resimulated_accel_error_pct")
+            rows.append([name, rec.method, given.get("resimulated_accel_error_m_s2"),
+                         "n/a (protocol model)" if pct is None else pct,
+                         _band_text(given.get("trusted_band_hz", False)),
+                         _conditioning_text(given.get("conditioning") or {}),
+                         m["excitation RMS (mm)"]])  # fmt: skip
+        else:
+            rows.append(
+                [
+                    name, rec.method,
+                    m.get("re-simulated acceleration error RMS (m/s²)", "n/a (protocol model)"),
+                    m.get("re-simulated acceleration error RMS / measured RMS (%)", "n/a"),
+                    _band_text(rec.details.get("trusted_band_hz", False)),
+                    _conditioning_text(rec.conditioning or {}), m["excitation RMS (mm)"],
+                ]
+            )  # fmt: skip
         prefix = "" if single else f"{_slug(name)}_"
         add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
         if held_out and name in held_out:
@@ -439,14 +461,49 @@ def reconstruction_report(
             _held_out_section(report, name, rec, checked, series, out, prefix)
         del a
         _give_back(rec)
+    if evidence_rows:
+        overview.table(evidence_rows, header=["channel", "evidence", "the check it rests on"],
+                       align_numbers=False)  # fmt: skip
+        if any(r[1] == "unchecked" for r in evidence_rows):
+            from equiroad.methods.evidence import UNCHECKED_ADVICE
+
+            overview.text(f"Unchecked: {UNCHECKED_ADVICE}. The re-simulated error below is "
+                          f"numerical consistency, not evidence: an exact inverse reproduces "
+                          f"the measurement through any model.", "warn")  # fmt: skip
     overview.table(
         rows,
-        header=["channel", "method", "in-loop accel. error RMS (m/s²)",
-                "re-simulated accel. error RMS (m/s²)", "… / measured RMS (%)",
+        header=["channel", "method", "re-simulated accel. error RMS (m/s²): numerical "
+                "consistency", "… / measured RMS (%)", "trusted band", "conditioning",
                 "excitation RMS (mm)"],
     )  # fmt: skip
     _metadata_section(report, metadata)
     return _write(report, out)
+
+
+def _band_text(band: Any) -> str:
+    """A trusted band as the terminal gives it: ``0.25-27.6 Hz``."""
+    if band is False:
+        return "n/a"
+    if band is None:
+        return "nowhere: the noise"
+    return f"{band[0]:.3g}-{band[1]:.3g} Hz"
+
+
+def _conditioning_text(info: dict) -> str:
+    """What the conditioning did, in a few words."""
+    if not info:
+        return "none"
+    parts = [str(info.get("record", "?"))]
+    if info.get("gravity"):
+        parts.append(f"gravity removed ({info.get('mean_removed_m_s2', 0.0):.4g} m/s²)")
+    elif info.get("mean_removed_m_s2"):
+        parts.append(f"mean {info['mean_removed_m_s2']:.3g} removed")
+    if info.get("trend_degree") is not None and info.get("trend_degree", -1) >= 0:
+        parts.append(f"trend of degree {info['trend_degree']} removed")
+    low = info.get("low_band_hz")
+    if isinstance(low, int | float):
+        parts.append(f"low band cut at {low:g} Hz")
+    return ", ".join(parts)
 
 
 def verification_report(result, directory: str | Path, metadata: dict) -> Path:

@@ -20,12 +20,14 @@ import numpy as np
 
 from equiroad.analysis.excitations import fade_ends
 from equiroad.analysis.fatigue import DEFAULT_DAMAGE_SLOPE
+from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel
 from equiroad.io.results import write_reconstructions
 from equiroad.io.units import ACCELERATION, acceleration_to_si, response_to_si
 from equiroad.methods.conditioning import Conditioning, MeanRemoval
+from equiroad.methods.evidence import Evidence, evidence_of
 from equiroad.methods.plausibility import drifts, implausibilities
 from equiroad.methods.reconstruct import default_method, reconstruct, reconstruct_channels
 from equiroad.methods.registry import estimator
@@ -39,6 +41,7 @@ from equiroad.workflows.channels import (
 )
 
 __all__ = [
+    "AUTO_VALIDATE",
     "DEFAULT_CHANNEL",
     "SHORT_MID_DRIVE_S",
     "ChannelResult",
@@ -57,6 +60,10 @@ __all__ = [
 
 #: The highest common rate --resample may ask for (Hz).
 MAX_RESAMPLE_HZ = 1e6
+#: A channel without a unit whose mean is 1 within this share is asked "in g?".
+G_UNIT_TOLERANCE = 0.05
+#: ``validate_channels`` that validates every channel named as a response, not used.
+AUTO_VALIDATE = "auto"
 #: Shorter than this (s), a record taken as mid-drive gets a warning (ChannelResult.notes).
 SHORT_MID_DRIVE_S = 5.0
 
@@ -81,6 +88,8 @@ class ChannelResult:
         Its measured and re-simulated histories (means removed), for the report.
     table : str
         The model file's table its model came from (``"default"``: the shared one).
+    unit_assumed : bool
+        The channel had no unit (in the file or given) and was read as m/s^2.
     """
 
     name: str
@@ -91,6 +100,7 @@ class ChannelResult:
         default=None, repr=False
     )
     table: str = "default"
+    unit_assumed: bool = False
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -117,6 +127,7 @@ class ChannelResult:
             None if error is None or measured == 0 else 100 * error / measured
         )
         out["drift"] = self.drift
+        out["evidence"] = self.evidence().as_dict()
         if "trusted_band_hz" in rec.details:
             out["trusted_band_hz"] = rec.details["trusted_band_hz"]
         out["implausible"] = self.implausibilities()
@@ -128,6 +139,15 @@ class ChannelResult:
             out["target"] = rec.target
             out["targets"] = list(targets)
         return out
+
+    def evidence(self) -> Evidence:
+        """What checks this channel's model: its held-out channels and the model's
+        resonance in the road; the re-simulated error as numerical consistency only
+        (:mod:`equiroad.methods.evidence`)."""
+        rec = self.reconstruction
+        error, measured = self.resimulated_error_m_s2, rec.rms_accel_measured
+        pct = None if error is None or not measured else 100 * error / measured
+        return evidence_of(rec.details, self.validation, pct)
 
     @functools.cached_property
     def drift(self) -> bool:
@@ -159,6 +179,13 @@ class ChannelResult:
             line = removal.message()
             if line:
                 lines.append(f"{self.name}: {line}")
+            mean = info["mean_m_s2"]
+            if self.unit_assumed and abs(abs(mean) - 1.0) <= G_UNIT_TOLERANCE:
+                lines.append(
+                    f"{self.name}: in g? it has no unit and was read as m/s², but its mean "
+                    f"is {mean:.3g} m/s², as 1 g of gravity in g would be (the road would be "
+                    f"{STANDARD_GRAVITY_M_S2:.3g}x too small): give its unit (--units g)"
+                )  # fmt: skip
             duration = rec.duration_s
             if info.get("record") == "mid-drive" and duration < SHORT_MID_DRIVE_S:
                 lines.append(
@@ -386,7 +413,7 @@ def reconstruct_recording(
     conditioning: Conditioning | None = None,
     targets: Sequence[str] | None = None,
     target_columns: Mapping[str, str] | None = None,
-    validate_channels: Mapping[str, str] | None = None,
+    validate_channels: Mapping[str, str] | str | None = AUTO_VALIDATE,
     damage_slope: float = DEFAULT_DAMAGE_SLOPE,
     speed_channel: str | None = None,
     auxiliary_channels: Sequence[str] = (),
@@ -429,10 +456,13 @@ def reconstruct_recording(
         channel is a wheel acceleration of its own.
     target_columns : mapping, optional
         Target name -> channel name, where a channel is not named as its target.
-    validate_channels : mapping, optional
+    validate_channels : mapping or "auto" or None
         Response name -> channel name of measured channels that were not targets, each
         re-simulated from the estimate and compared (the held-out check) for the first
-        (or only) reconstruction.
+        (or only) reconstruction. ``"auto"`` (the default): every channel named as a
+        response (``accel_sprung``, ``suspension_deflection``, ``tyre_force``,
+        ``accel_unsprung``) that is not reconstructed, where one wheel is reconstructed
+        in memory (a streamed record is not checked: its evidence says so); None: none.
     damage_slope : float
         Basquin slope of the validation's pseudo-damage ratio.
     speed_channel : str, optional
@@ -474,8 +504,13 @@ def reconstruct_recording(
         )  # fmt: skip
     from equiroad.workflows.streamed import OpenedRecording
 
+    auto = isinstance(validate_channels, str) and validate_channels == AUTO_VALIDATE
+    if isinstance(validate_channels, str) and not auto:
+        raise InputError(f"must be a mapping, {AUTO_VALIDATE!r} or None, got "
+                         f"{validate_channels!r}", "validate_channels")  # fmt: skip
+    given = None if auto else validate_channels
     may_stream = stream is not False and names == ("accel_unsprung",) and not target_columns \
-        and not validate_channels and resample_hz is None  # fmt: skip
+        and not given and resample_hz is None  # fmt: skip
     if stream and not may_stream:
         raise InputError("streams the wheel accelerations alone, without --target, --validate "
                          "or --resample", "stream")  # fmt: skip
@@ -506,7 +541,23 @@ def reconstruct_recording(
         result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
     if auxiliary:
         result = dataclasses.replace(result, auxiliary=auxiliary)
-    return _validated(result, recording, path, resample_hz, validate_channels, damage_slope)
+    if auto:
+        given = _held_out_by_name(result, recording, kept, names, target_columns)
+    return _validated(result, recording, path, resample_hz, given, damage_slope)
+
+
+def _held_out_by_name(result, recording, kept, names, target_columns) -> dict[str, str] | None:
+    """The channels named as responses that were not reconstructed (``"auto"``): one
+    wheel reconstructed in memory, or none."""
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
+    if len(result.channels) != 1 or isinstance(result.channels[0].reconstruction,
+                                               StoredReconstruction):  # fmt: skip
+        return None
+    used = {result.channels[0].name, *names, *(target_columns or {}).values(), *kept}
+    present = {ch.name for ch in recording.channels}
+    held = {n: n for n in RESPONSE_NAMES if n in present and n not in used}
+    return held or None
 
 
 def _wheels(recording, kept: set) -> Any:
@@ -555,7 +606,8 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
     source = opened.source(channels, units)
     recs = reconstruct_streamed(source, [model for model, _ in chosen], method, options,
                                 conditioning, progress)  # fmt: skip
-    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table)
+    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
+                             unit_assumed=units is None and not ch.unit.strip())
                for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
     time = recs[0].time if source.start_s == 0 else mapped_time(samples, source.fs, source.start_s)
     return RecordingReconstruction(Path(path), time, tuple(results), method, dict(options),
@@ -582,7 +634,8 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
         accels, channels[0].fs, [model for model, _ in chosen], method,
         conditioning=conditioning, progress=progress, **options,
     )  # fmt: skip
-    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table)
+    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
+                             unit_assumed=units is None and not ch.unit.strip())
                for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
     return RecordingReconstruction(
         Path(path),
@@ -761,4 +814,6 @@ def write_reconstruction_report(
         c.name: (c.validation, c.validation_series) for c in result.channels
         if c.validation and c.validation_series
     }  # fmt: skip
-    return reconstruction_report(report_dir, pairs, meta, speed_m_s, held_out=held_out)
+    summaries = {c.name: c.summary() for c in result.channels}
+    return reconstruction_report(report_dir, pairs, meta, speed_m_s, held_out=held_out,
+                                 summaries=summaries)  # fmt: skip

@@ -464,6 +464,14 @@ class _Run:
             "implausible": problems,
         }
         details = self._trusted_band(spectra, low_band)
+        from equiroad.methods.evidence import resonance_check
+
+        # the road's spectrum read a few segments at a time from the mapped series
+        checked, reason = resonance_check(
+            self.store.map(f"excitation{g}"), self.store.map(f"measured{g}"), fs, car,
+            "accel_unsprung", details["trusted_band_noise"]["accel_unsprung"],
+        )  # fmt: skip
+        details["model_check"] = checked if checked is not None else {"not_run": reason}
         info: dict[str, Any] = {
             **conditioning.describe(), "mean_m_s2": removal.mean_m_s2,
             "gravity": removal.gravity, "mean_removed_m_s2": removal.removed_m_s2,
