@@ -662,8 +662,11 @@ def _write_profiles(profiles: dict, path, low_speed, force, inputs, track_width)
         warn(f"--profile-out: {note}")
     for stop in first.standstills:
         warn(f"--profile-out: below {low_speed:g} m/s from {stop.start_s:.4g} to "
-             f"{stop.end_s:.4g} s ({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there "
-             f"(interpolated across)")  # fmt: skip
+             f"{stop.end_s:.4g} s ({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
+             f"{stop.treatment()}")  # fmt: skip
+    for name, profile in profiles.items():
+        for problem in profile.problems:
+            warn(f"--profile-out: {name}: the profile is no road's: {problem}")
     return {"output": str(written)} | first.summary()
 
 

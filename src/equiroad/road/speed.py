@@ -6,7 +6,8 @@ is checked before it is used, each fault named by its time:
 - a gap (an interval more than :data:`MAX_GAP_FACTOR` times the median interval, and
   more than 0.5 s) is an error: what the car did there is unknown;
 - a speed below -:data:`REVERSE_TOLERANCE_M_S` is reversing, an error: a road profile
-  has one direction; values between are GPS noise at a standstill and are read as 0;
+  has one direction; values between are GPS noise at a standstill and are read as 0
+  (the positive ones are kept: a dead zone would shorten every braking's last metres);
 - a step faster than :data:`MAX_ACCELERATION_M_S2` (3 g) is a jump, an error: no car
   brakes or accelerates that hard, a unit change or a dropout does.
 
@@ -68,12 +69,23 @@ class Standstill:
         Its times (s).
     start_m, end_m : float
         The distances (m) at its ends.
+    kind : str
+        ``start`` (the record starts standing), ``end`` (it ends standing) or ``stop``.
     """
 
     start_s: float
     end_s: float
     start_m: float
     end_m: float
+    kind: str = "stop"
+
+    def treatment(self) -> str:
+        """What the profile does there, in words."""
+        if self.kind == "start":
+            return "a standing start: the profile is held flat up to where the car moves"
+        if self.kind == "end":
+            return "a standing end: the profile is held flat from where the car stops"
+        return "a stop: the profile is interpolated straight across"
 
 
 @dataclass(frozen=True)
@@ -100,6 +112,9 @@ class RoadProfile:
     notes : list of str
         Documented repairs of the speed (a standstill's slightly negative GPS speeds
         read as 0), for the user.
+    problems : list of str
+        Why the profile is no road's (:func:`~equiroad.road.profile_checks.
+        profile_problems`: a slope, a range), each naming where and the likely cause.
     """
 
     distance: np.ndarray
@@ -109,6 +124,7 @@ class RoadProfile:
     anti_aliased: bool = False
     deenveloped_m: float | None = None
     notes: list[str] = field(default_factory=list)
+    problems: list[str] = field(default_factory=list)
 
     def columns(self) -> dict[str, np.ndarray]:
         """The ``--profile-out`` columns: ``distance`` and ``elevation`` (m)."""
@@ -124,6 +140,7 @@ class RoadProfile:
             "standstills": [vars(s) for s in self.standstills],
             "deenveloped_m": self.deenveloped_m,
             "notes": list(self.notes),
+            "problems": list(self.problems),
             "what": (
                 "the enveloped profile: the excitation the tyre felt, over distance"
                 if self.deenveloped_m is None
@@ -217,7 +234,9 @@ def _standstills(moving: np.ndarray, fs: float, distance: np.ndarray) -> list[St
     """The runs of samples that are not moving."""
     edges = np.diff(np.concatenate([[0], (~moving).astype(np.int8), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    return [Standstill(a / fs, (b - 1) / fs, float(distance[a]), float(distance[b - 1]))
+    n = moving.size
+    return [Standstill(a / fs, (b - 1) / fs, float(distance[a]), float(distance[b - 1]),
+                       "start" if a == 0 else "end" if b == n else "stop")
             for a, b in zip(starts, stops, strict=True)]  # fmt: skip
 
 
@@ -298,6 +317,12 @@ def to_profile(
     # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
     # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
     profile = CubicSpline(where, value)(grid) if where.size > 3 else np.interp(grid, where, value)
+    # nothing extrapolated: before the first moving sample and after the last the profile
+    # is held at their values (a standing start or end, and a GPS speed's creep while the
+    # car stands, put them metres from the grid's ends; a cubic's extrapolation there
+    # reached 16 m). A flat run-up is what a rig or a driving simulator takes best.
+    profile[grid < where[0]] = value[0]
+    profile[grid > where[-1]] = value[-1]
     local = v[moving] / fs
     anti_aliased = bool(np.any(local < spacing_m))
     if anti_aliased and grid.size > 64:
@@ -312,5 +337,9 @@ def to_profile(
             profile[inside] = np.interp(grid[inside], [grid[left], grid[right]],
                                         [profile[left], profile[right]])  # fmt: skip
     keep = slice(None, None, _OVERSAMPLE)
-    return RoadProfile(grid[keep].copy(), profile[keep].copy(), float(spacing_m), stops,
-                       anti_aliased, notes=notes)  # fmt: skip
+    from equiroad.road.profile_checks import profile_problems
+
+    x, z = grid[keep].copy(), profile[keep].copy()
+    problems = profile_problems(x, z, stops=[(st.start_m, st.end_m) for st in stops])
+    return RoadProfile(x, z, float(spacing_m), stops, anti_aliased, notes=notes,
+                       problems=problems)  # fmt: skip

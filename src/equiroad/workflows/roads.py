@@ -218,10 +218,18 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
         result = international_roughness_index(series.x, series.y, segment_m, str(path))
     notes = [str(w.message) for w in caught]
     if result.iri > IMPLAUSIBLE_IRI_M_KM:
+        from equiroad.road.profile_checks import profile_problems
+
+        # the real cause: a spike or a step (a standing start mapped onto distance) is
+        # named where it is; only a profile that is steep everywhere reads as mm
+        spikes = profile_problems(series.x, series.y, reconstructed=False)
+        step = np.abs(np.diff(np.asarray(series.y, dtype=float))) / np.diff(series.x)
+        everywhere = float(np.median(step)) > 0.1  # steep all along: a unit, not a spike
+        why = (f"{spikes[0]}" if spikes and not everywhere else "is the elevation in mm? "
+               "Name the column elevation_mm or 'elevation [mm]'")  # fmt: skip
         notes.append(
             f"{path}: IRI {result.iri:.4g} m/km is no road's (even unpaved ones stay below "
-            f"{IMPLAUSIBLE_IRI_M_KM:g}): is the elevation in mm? Name the column "
-            f"elevation_mm or 'elevation [mm]'"
+            f"{IMPLAUSIBLE_IRI_M_KM:g}): {why}"
         )
     return result.summary(), notes
 
