@@ -10,12 +10,14 @@ from typing import Any
 from equiroad.errors import ConfigError
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
+from equiroad.models.uncertainty import ModelUncertainty
 
 __all__ = [
     "VEHICLE_TABLES",
     "golden_car_text",
     "load_model",
     "load_model_or_default",
+    "load_model_uncertainty",
     "load_models",
     "load_models_or_default",
     "load_vehicle",
@@ -103,17 +105,41 @@ def _document(p: Path) -> dict:
     if not tables or not isinstance(doc[tables[0]], dict):
         raise ConfigError(f"{p}: missing [quarter_car] (or [golden_car], [half_car], "
                           f"[full_car]) table")  # fmt: skip
-    known = (*VEHICLE_TABLES, "nonlinear", "reconstruct")
+    known = (*VEHICLE_TABLES, "nonlinear", "reconstruct", "uncertainty")
     others = [k for k in doc if k not in known]
     if others:
         raise ConfigError(
             f"{p}: unknown table or key {others[0]!r} "
             "(expected [quarter_car], [golden_car], [half_car] or [full_car], [nonlinear], "
-            "[reconstruct])"
+            "[uncertainty], [reconstruct])"
         )
     if tables[0] in ("half_car", "full_car") and "nonlinear" in doc:
         raise ConfigError(f"{p}: [nonlinear] is a quarter car's; a {tables[0]} is linear")
+    if "uncertainty" in doc:
+        if tables[0] != "golden_car" or not isinstance(doc["uncertainty"], dict):
+            raise ConfigError(f"{p}: [uncertainty] is a table of a [golden_car]'s parameters")
+        ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
     return doc
+
+
+def load_model_uncertainty(path: str | Path) -> ModelUncertainty | None:
+    """The ``[uncertainty]`` table of a model file, or None where it has none.
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file.
+
+    Returns
+    -------
+    ModelUncertainty or None
+        :class:`~equiroad.models.uncertainty.ModelUncertainty`.
+    """
+    p = Path(path)
+    doc = _document(p)
+    if "uncertainty" not in doc:
+        return None
+    return ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
 
 
 def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
@@ -207,9 +233,12 @@ def load_models_or_default(path: str | Path | None) -> dict:
     return {"default": QuarterCar.paper()} if path is None else load_models(path)
 
 
-def golden_car_text(parameters: dict[str, float], comments: list[str] | None = None) -> str:
+def golden_car_text(
+    parameters: dict[str, float], comments: list[str] | None = None, uncertainty: Any = None
+) -> str:
     """A model file's text with a ``[golden_car]`` table (``k1``, ``k2``, ``c``, ``u``,
-    ``ct`` and, when given, ``sprung_mass``), ``#`` comment lines first.
+    ``ct`` and, when given, ``sprung_mass``), ``#`` comment lines first, and an
+    ``[uncertainty]`` table when given.
 
     Parameters
     ----------
@@ -217,12 +246,28 @@ def golden_car_text(parameters: dict[str, float], comments: list[str] | None = N
         The normalised parameters, and optionally ``sprung_mass`` (kg).
     comments : list of str, optional
         Lines for the file's head (what was fitted, from what).
+    uncertainty : ModelUncertainty, optional
+        The fitted parameters' log covariance and the assumed ones' ranges.
     """
     lines = [f"# {c}" for c in comments or []]
     lines.append("[golden_car]")
     for key in ("k1", "k2", "c", "u", "ct", "sprung_mass"):
         if key in parameters:
             lines.append(f"{key} = {float(parameters[key])!r}")
+    if uncertainty is not None:
+        table = uncertainty.as_mapping()
+        lines += ["", "# the fitted parameters' covariance, of their natural logarithms, and",
+                  "# the range each assumed one may take (passenger car to light truck)",
+                  "[uncertainty]",
+                  "parameters = [" + ", ".join(f'"{n}"' for n in table["parameters"]) + "]",
+                  "log_covariance = ["]  # fmt: skip
+        lines += [
+            "    [" + ", ".join(f"{v!r}" for v in row) + "]," for row in table["log_covariance"]
+        ]
+        lines.append("]")
+        if table["assumed"]:
+            lines.append("[uncertainty.assumed]")
+            lines += [f"{k} = [{lo!r}, {hi!r}]" for k, (lo, hi) in table["assumed"].items()]
     return "\n".join(lines) + "\n"
 
 

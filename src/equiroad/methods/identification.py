@@ -36,6 +36,7 @@ from scipy import optimize
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import EquiroadError, InputError
 from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar, response_names
+from equiroad.models.uncertainty import ModelUncertainty, ranges_for
 
 __all__ = [
     "IDENTIFY_BAND_HZ",
@@ -91,6 +92,9 @@ class Identified:
         Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), for a figure.
     model : QuarterCar
         The model (SI with ``sprung_mass``, else per unit sprung mass).
+    log_covariance : ndarray
+        Covariance of the natural logarithms of the fitted parameters (``fitted``'s
+        order), from the fit's Jacobian and its coloured residual.
     """
 
     parameters: dict[str, float]
@@ -102,6 +106,16 @@ class Identified:
     responses: list[str]
     frf: dict[str, dict[str, Any]] = field(repr=False)
     model: QuarterCar = field(repr=False)
+    log_covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+
+    def uncertainty(self) -> ModelUncertainty:
+        """The fitted parameters' covariance and the assumed ones' physical range
+        (:class:`~equiroad.models.uncertainty.ModelUncertainty`), for the model file."""
+        keep = [i for i, n in enumerate(self.fitted) if n in NORMALISED_KEYS]
+        names = tuple(self.fitted[i] for i in keep)
+        covariance = self.log_covariance[np.ix_(keep, keep)] if keep else np.zeros((0, 0))
+        assumed = [n for n in self.assumed if n in NORMALISED_KEYS]
+        return ModelUncertainty(names, covariance, ranges_for(assumed))
 
     def summary(self) -> dict[str, Any]:
         """Plain data (the JSON of ``equiroad identify``)."""
@@ -389,5 +403,5 @@ def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
         fitted=list(names), assumed=list(assumed),
         # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
         residual=float(np.sqrt(np.sum(fit.fun**2) / channels)),
-        responses=[n for n in frfs], frf=frf_figure, model=car,
+        responses=[n for n in frfs], frf=frf_figure, model=car, log_covariance=cov_log,
     )  # fmt: skip

@@ -103,7 +103,7 @@ def identify_to(
         "standard errors: " + ", ".join(f"{k} {result.std_errors[k]:.3g}" for k in result.fitted),
     ]
     with atomic_write(out) as handle:
-        handle.write(golden_car_text(result.parameters, comments))
+        handle.write(golden_car_text(result.parameters, comments, result.uncertainty()))
     summary = result.summary() | {"output": str(out), "fs_hz": fs,
                                   "samples": int(np.asarray(channels[0].values).size)}  # fmt: skip
     return result, summary
