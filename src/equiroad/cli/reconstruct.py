@@ -342,6 +342,9 @@ def reconstruct(
         raise InputError("--wheelbase-prior: for a whole car (--model with [full_car] or "
                          "[half_car]) and --method kalman")  # fmt: skip
     models = load_models_or_default(model)
+    from equiroad.io.model_file import load_model_uncertainty
+
+    uncertainty = load_model_uncertainty(model) if model is not None else None
     targets, target_columns, column = _targets_from_flags(target, column, all_channels)
     validate_channels = _validate_from_flags(validate, damage_slope)
     if paper:
@@ -397,11 +400,21 @@ def reconstruct(
             conditioning=conditioning, targets=targets, target_columns=target_columns,
             validate_channels=validate_channels, damage_slope=damage_slope,
             speed_channel=speed_channel,
-            read_options=csv_options(delimiter, decimal, time_column), stream=stream, **options,
+            read_options=csv_options(delimiter, decimal, time_column), stream=stream,
+            model_uncertainty=uncertainty if targets is None else None, **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():
             warn(line)
+        parts = channel.reconstruction.details.get("excitation_std_parts")
+        if parts is not None:
+            warn(f"{channel.name}: band (excitation_std, in the trusted band): the model's "
+                 f"uncertainty {parts['model_median_m'] * 1e3:.3g} mm, the noise "
+                 f"{parts['noise_median_m'] * 1e3:.3g} mm, the low band "
+                 f"{parts['low_band_median_m'] * 1e3:.3g} mm (medians of one sigma)")  # fmt: skip
+        elif model is not None and uncertainty is None:
+            warn(f"{channel.name}: the model file gives no [uncertainty]: any band is the "
+                 f"noise's only (identify writes one)")  # fmt: skip
     failed = _report_failures(result, allow_implausible or force)
     if failed and not (allow_implausible or force):
         raise typer.Exit(1)

@@ -112,6 +112,7 @@ def reconstruct(
     target: str | Sequence[str] = "accel_unsprung",
     conditioning: Conditioning | None = None,
     progress: ProgressCallback | None = None,
+    model_uncertainty: Any = None,
     **options: Any,
 ) -> Reconstruction:
     """Reconstruct the kinematic road excitation from a measured wheel acceleration.
@@ -149,6 +150,12 @@ def reconstruct(
         rest (the paper's way, as ``verify`` does).
     progress : callable, optional
         ``progress(samples_done, samples_total)`` for estimators that report it (vrpc).
+    model_uncertainty : ModelUncertainty, optional
+        What is known of the model's parameters (a model file's ``[uncertainty]``,
+        :func:`~equiroad.io.model_file.load_model_uncertainty`): ``details
+        ["excitation_std"]`` then holds the model's, the noise's and the conditioning's
+        parts in the trusted band (:mod:`equiroad.methods.model_band`); the wheel
+        acceleration as the target only.
     **options
         The method's options, each with a default: for ``"vrpc"`` ``kp``, ``ki``, ``kd``
         (paper Table 2: 25, 0, 0.194), ``dt`` (s, 1e-5), ``loop`` ("explicit" or
@@ -185,7 +192,21 @@ def reconstruct(
     ('inverse', True)
     """
     prepared = _prepare(accel, fs, model, method, target, conditioning, options)
-    return _finish(prepared, _estimate(prepared, fs, model, progress), fs)
+    rec = _finish(prepared, _estimate(prepared, fs, model, progress), fs)
+    return _with_band(rec, accel, fs, prepared, model_uncertainty)
+
+
+def _with_band(rec: Reconstruction, accel, fs, prepared: _Prepared, uncertainty) -> Reconstruction:
+    """``rec`` with the model's uncertainty in its band, when given."""
+    if uncertainty is None:
+        return rec
+    if prepared.names != WHEEL:
+        raise InputError("propagates into the band from the wheel acceleration alone",
+                         "model_uncertainty")  # fmt: skip
+    from equiroad.methods.model_band import with_model_band
+
+    return with_model_band(rec, np.asarray(accel, dtype=float), fs, uncertainty,
+                           prepared.conditioning)  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -292,6 +313,7 @@ def reconstruct_channels(
     *,
     conditioning: Conditioning | None = None,
     progress: ProgressCallback | None = None,
+    model_uncertainty: Any = None,
     **options: Any,
 ) -> list[Reconstruction]:
     """The wheel accelerations of one record (one rate, one length), each with its own
@@ -313,6 +335,8 @@ def reconstruct_channels(
         As for :func:`reconstruct`, the same for every channel.
     progress : callable, optional
         ``progress(samples_done, samples_total)`` over all channels.
+    model_uncertainty : ModelUncertainty, optional
+        As for :func:`reconstruct`, for every channel.
     **options
         The method's options, as for :func:`reconstruct`.
 
@@ -342,7 +366,8 @@ def reconstruct_channels(
 
             together.append(_estimate(p, fs, model, one))
             done += p.conditioned[0][0].size
-    return [_finish(p, rec, fs) for p, rec in zip(prepared, together, strict=True)]
+    return [_with_band(_finish(p, rec, fs), a, fs, p, model_uncertainty)
+            for a, p, rec in zip(accels, prepared, together, strict=True)]  # fmt: skip
 
 
 def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz) -> Reconstruction:

@@ -28,10 +28,12 @@ from equiroad.models.quarter_car import NORMALISED_KEYS, QuarterCar
 __all__ = ["ASSUMED_RANGES", "ModelUncertainty", "ranges_for"]
 
 #: Each normalised parameter's range, passenger car to light truck (per unit sprung
-#: mass): Table 1's car (k1 346, k2 48, c 6.3, u 0.125, ct 0.55), a 42/395.5 kg
-#: passenger car (607, 71, 7.1, 0.106, 0.38), a 45/550 kg SUV (382, 60, 5.6, 0.082,
+#: mass): the span of Table 1's car (k1 346, k2 48, c 6.3, u 0.125, ct 0.55), a 42/395.5
+#: kg passenger car (607, 71, 7.1, 0.106, 0.38), a 45/550 kg SUV (382, 60, 5.6, 0.082,
 #: 0.27), a 100/1000 kg light truck (600, 100, 8, 0.1, 0.5) and the Golden Car (653,
-#: 63.3, 6, 0.15, 0), each widened by a quarter.
+#: 63.3, 6, 0.15, 0), widened by a quarter for cars beyond these. Without the widening
+#: a car at the far end from the Golden-Car prior (Table 1's, k1 346 against 653) was
+#: covered 75 % of the time by its +-2 sigma band; with it 94.7 % (README).
 ASSUMED_RANGES: dict[str, tuple[float, float]] = {
     "k1": (250.0, 820.0),
     "k2": (35.0, 125.0),

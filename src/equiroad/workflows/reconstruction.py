@@ -419,6 +419,7 @@ def reconstruct_recording(
     auxiliary_channels: Sequence[str] = (),
     read_options: Mapping[str, Any] | None = None,
     stream: bool | None = None,
+    model_uncertainty: Any = None,
     **options: Any,
 ) -> RecordingReconstruction:
     """Read a recording and reconstruct the selected channels.
@@ -479,6 +480,9 @@ def reconstruct_recording(
         the same result to rounding): True asks for it (an error where it cannot),
         False never; by default a long record (:data:`~equiroad.workflows.streamed.
         STREAM_FROM_SAMPLES` samples in all) streams where its estimator can.
+    model_uncertainty : ModelUncertainty, optional
+        What is known of the model's parameters: the band holds it
+        (:mod:`equiroad.methods.model_band`; the wheel accelerations, in memory).
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
@@ -510,7 +514,7 @@ def reconstruct_recording(
                          f"{validate_channels!r}", "validate_channels")  # fmt: skip
     given = None if auto else validate_channels
     may_stream = stream is not False and names == ("accel_unsprung",) and not target_columns \
-        and not given and resample_hz is None  # fmt: skip
+        and not given and resample_hz is None and model_uncertainty is None  # fmt: skip
     if stream and not may_stream:
         raise InputError("streams the wheel accelerations alone, without --target, --validate "
                          "or --resample", "stream")  # fmt: skip
@@ -536,7 +540,7 @@ def reconstruct_recording(
             recording = read_recording(path, file_format, **read)
         result = _reconstructed(_wheels(recording, kept), path, names, columns, all_channels,
                                 units, resample_hz, models, method, progress, conditioning,
-                                target_columns, start, options)  # fmt: skip
+                                target_columns, start, options, model_uncertainty)  # fmt: skip
     if speed is not None:
         result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
     if auxiliary:
@@ -615,8 +619,12 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
 
 
 def _reconstructed(recording, path, names, columns, all_channels, units, resample_hz, models,
-                   method, progress, conditioning, target_columns, start, options):  # fmt: skip
+                   method, progress, conditioning, target_columns, start, options,
+                   model_uncertainty=None):  # fmt: skip
     """The channels (or the targets together) of a recording read, reconstructed."""
+    if (names != ("accel_unsprung",) or target_columns) and model_uncertainty is not None:
+        raise InputError("the model's uncertainty goes into the band from wheel "
+                         "accelerations alone, not with --target", "model_uncertainty")  # fmt: skip
     if names != ("accel_unsprung",) or target_columns:
         return _reconstruct_targets(
             recording, path, names, dict(target_columns or {}), resample_hz, models, method,
@@ -632,7 +640,8 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     # estimator can (Virtual RPC's lanes), else one after another
     recs = reconstruct_channels(
         accels, channels[0].fs, [model for model, _ in chosen], method,
-        conditioning=conditioning, progress=progress, **options,
+        conditioning=conditioning, progress=progress, model_uncertainty=model_uncertainty,
+        **options,
     )  # fmt: skip
     results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
                              unit_assumed=units is None and not ch.unit.strip())

@@ -1,0 +1,112 @@
+"""The band with the model's uncertainty in it: calibrated on identified models (with and
+without the road known), wider where parameters were assumed, the noise-only band when
+the file gives no uncertainty, and the parts reported."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.analysis.metrics import band_filter
+from equiroad.cli.app import main
+from equiroad.errors import InputError
+from equiroad.io.csv import read_csv, write_csv
+from equiroad.methods.identification import identify
+from equiroad.models.simulate import simulate
+from equiroad.road.iso8608 import gd_of_class
+from equiroad.studies.model_check import CARS, gaussian_road
+
+FS = 500.0
+
+
+def _records(car, seed=11):
+    h = gaussian_road(15.0, 120.0, FS, gd_of_class("C"), 2.0, seed)
+    sim = simulate(h, FS, car, excitation_rate=np.gradient(h, 1 / FS))
+    rng = np.random.default_rng(2)
+    rig = {name: getattr(sim, name) + 0.01 * np.std(getattr(sim, name)) * rng.standard_normal(h.size)
+           for name in ("accel_unsprung", "accel_sprung")}  # fmt: skip
+    road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, seed + 10)
+    wheel = simulate(road, FS, car, excitation_rate=np.gradient(road, 1 / FS)).accel_unsprung
+    drive = wheel + 0.01 * np.std(wheel) * rng.standard_normal(road.size)
+    return h, rig, road, drive
+
+
+def _coverage(car, known: bool):
+    h, rig, road, drive = _records(car)
+    found = identify(rig, FS, excitation=h if known else None)
+    rec = equiroad.reconstruct(drive, FS, model=found.model,
+                               model_uncertainty=found.uncertainty())  # fmt: skip
+    band = tuple(rec.details["trusted_band_hz"])
+    error = band_filter(rec.excitation - road, FS, band)
+    truth = band_filter(road, FS, band)
+    std = rec.details["excitation_std"]
+    k = slice(int(2 * FS), -int(2 * FS))
+    covered = float(np.mean(np.abs(error[k]) <= 2 * std[k]))
+    width = float(np.median(4 * std[k]) / np.sqrt(np.mean(truth[k] ** 2)))
+    return covered, width, rec
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("car", "known", "low", "high", "widest"), [
+    ("passenger", True, 0.90, 0.98, 0.5),
+    ("light truck", True, 0.90, 0.98, 0.5),
+    ("paper", True, 0.90, 0.98, 0.5),
+    # without the road k1, u and ct are assumed: the band holds their range, wider than
+    # the issue's half of the road's RMS (README); Table 1's car lies at the far end of
+    # the range from the Golden-Car prior, the passenger car near it (over-covered)
+    ("paper", False, 0.90, 0.98, 0.7),
+    ("passenger", False, 0.90, 1.0, 1.0),
+])  # fmt: skip
+def test_the_band_covers_the_true_road(car, known, low, high, widest):
+    covered, width, rec = _coverage(CARS[car], known)
+    assert low <= covered <= high, covered
+    assert width < widest, width
+    parts = rec.details["excitation_std_parts"]
+    assert (parts["model_median_m"] > 0.5 * parts["noise_median_m"]) == (not known)
+
+
+def test_without_the_model_part_the_band_is_too_narrow():
+    """What the band is for: with assumed parameters the noise alone covers far less."""
+    _, rig, road, drive = _records(CARS["paper"])
+    found = identify(rig, FS)
+    rec = equiroad.reconstruct(drive, FS, model=found.model,
+                               model_uncertainty=found.uncertainty())  # fmt: skip
+    band = tuple(rec.details["trusted_band_hz"])
+    error = band_filter(rec.excitation - road, FS, band)[1000:-1000]
+    parts = rec.details["excitation_std_parts"]
+    noise_only = np.hypot(parts["noise_median_m"], parts["low_band_median_m"])
+    assert np.mean(np.abs(error) <= 2 * noise_only) < 0.8
+    assert np.mean(np.abs(error) <= 2 * rec.details["excitation_std"][1000:-1000]) > 0.9
+
+
+def test_the_band_needs_the_wheel_as_the_target():
+    _, rig, _, _ = _records(CARS["passenger"])
+    found = identify(rig, FS)
+    with pytest.raises(InputError, match="model_uncertainty"):
+        equiroad.reconstruct(rig["accel_sprung"], FS, model=found.model,
+                             target="accel_sprung", model_uncertainty=found.uncertainty())  # fmt: skip
+
+
+def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):
+    h, rig, _, drive = _records(CARS["passenger"])
+    t = np.arange(h.size) / FS
+    measured = write_csv(tmp_path / "rig.csv", {"time": t, **rig})
+    model = tmp_path / "car.toml"
+    assert main(["identify", str(measured), "-o", str(model)]) == 0
+    source = write_csv(tmp_path / "drive.csv", {"time": np.arange(drive.size) / FS,
+                                                "accel_unsprung": drive})  # fmt: skip
+    out = tmp_path / "h.csv"
+    capsys.readouterr()
+    assert main(["reconstruct", str(source), "-o", str(out), "--model", str(model)]) == 0
+    err = capsys.readouterr().err
+    assert "band (excitation_std, in the trusted band): the model's uncertainty" in err
+    assert read_csv(out).column("excitation_std").size == drive.size
+    plain = tmp_path / "plain.toml"
+    plain.write_text("\n".join(line for line in model.read_text().splitlines()
+                               if not line.startswith("[uncertainty")
+                               and not line.startswith(("parameters", "log_covariance", "    [",
+                                                        "]", "k1 = [", "u = [", "ct = ["))))  # fmt: skip
+    assert main(["reconstruct", str(source), "-o", str(tmp_path / "h2.csv"), "--model",
+                 str(plain)]) == 0  # fmt: skip
+    assert "gives no [uncertainty]: any band is the noise's only" in capsys.readouterr().err
