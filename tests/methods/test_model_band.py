@@ -24,8 +24,10 @@ def _records(car, seed=11):
     h = gaussian_road(15.0, 120.0, FS, gd_of_class("C"), 2.0, seed)
     sim = simulate(h, FS, car, excitation_rate=np.gradient(h, 1 / FS))
     rng = np.random.default_rng(2)
-    rig = {name: getattr(sim, name) + 0.01 * np.std(getattr(sim, name)) * rng.standard_normal(h.size)
-           for name in ("accel_unsprung", "accel_sprung")}  # fmt: skip
+    rig = {}
+    for name in ("accel_unsprung", "accel_sprung"):
+        clean = getattr(sim, name)
+        rig[name] = clean + 0.01 * np.std(clean) * rng.standard_normal(h.size)
     road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, seed + 10)
     wheel = simulate(road, FS, car, excitation_rate=np.gradient(road, 1 / FS)).accel_unsprung
     drive = wheel + 0.01 * np.std(wheel) * rng.standard_normal(road.size)
@@ -84,8 +86,8 @@ def test_the_band_needs_the_wheel_as_the_target():
     _, rig, _, _ = _records(CARS["passenger"])
     found = identify(rig, FS)
     with pytest.raises(InputError, match="model_uncertainty"):
-        equiroad.reconstruct(rig["accel_sprung"], FS, model=found.model,
-                             target="accel_sprung", model_uncertainty=found.uncertainty())  # fmt: skip
+        equiroad.reconstruct(rig["accel_sprung"], FS, model=found.model, target="accel_sprung",
+                             model_uncertainty=found.uncertainty())  # fmt: skip
 
 
 def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):
@@ -103,10 +105,8 @@ def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):
     assert "band (excitation_std, in the trusted band): the model's uncertainty" in err
     assert read_csv(out).column("excitation_std").size == drive.size
     plain = tmp_path / "plain.toml"
-    plain.write_text("\n".join(line for line in model.read_text().splitlines()
-                               if not line.startswith("[uncertainty")
-                               and not line.startswith(("parameters", "log_covariance", "    [",
-                                                        "]", "k1 = [", "u = [", "ct = ["))))  # fmt: skip
+    text = model.read_text()
+    plain.write_text(text[: text.index("[uncertainty]")])
     assert main(["reconstruct", str(source), "-o", str(tmp_path / "h2.csv"), "--model",
                  str(plain)]) == 0  # fmt: skip
     assert "gives no [uncertainty]: any band is the noise's only" in capsys.readouterr().err
