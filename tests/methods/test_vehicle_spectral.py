@@ -58,3 +58,24 @@ def test_bad_options_are_named(drive):
     with pytest.raises(InputError, match="form=spectral takes any targets"):
         reconstruct_vehicle(short, 1000.0, COMPARE_CAR, "inverse", (*WHEELS[:3], "body_FL"),
                             form="causal")  # fmt: skip
+
+
+def test_the_whole_cars_evidence_rests_on_its_held_out_responses(drive):
+    """The wheels as targets, the body points and travels held out: the right car is
+    checked by them, a car with half the suspension damping is suspect; with nothing
+    held out the verdict is unchecked."""
+    from dataclasses import replace
+
+    _, responses = drive
+    held = (*WHEELS, "body_FL", "seat")
+    wanted = {n: responses[n] for n in held}
+    right = reconstruct_vehicle(wanted, 1000.0, COMPARE_CAR, "inverse", WHEELS)
+    assert right.summary()["evidence"]["verdict"] == "checked"
+    soft = replace(COMPARE_CAR, corners={
+        name: replace(c, suspension_damping=0.5 * c.suspension_damping)
+        for name, c in COMPARE_CAR.corners.items()})  # fmt: skip
+    wrong = reconstruct_vehicle(wanted, 1000.0, soft, "inverse", WHEELS)
+    assert wrong.evidence().verdict == "suspect"
+    alone = reconstruct_vehicle({n: responses[n] for n in WHEELS}, 1000.0, COMPARE_CAR,
+                                "inverse", WHEELS)  # fmt: skip
+    assert alone.evidence().verdict == "unchecked"

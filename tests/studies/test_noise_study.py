@@ -25,9 +25,11 @@ def test_noise_study_small_grid():
 
 def test_the_varying_speed_drive():
     """5 -> 30 m/s, braking to a stop and standing, class C: noise-free the inverse's
-    profile over distance is within 0.37 % (measured) of the truth's in 0.05-2 cycles/m;
-    with 2 % noise (of the whole record's RMS) 16.7 %: the slow sections carry little
-    acceleration (a = w^2 h) and the same noise, so their profile is noise-dominated."""
+    profile over distance is within 0.44 % (measured) of the truth's in 0.05-2 cycles/m;
+    with 2 % noise (of the whole record's RMS) 1.8 %. It read 16.7 % while the profile's
+    end past the last moving sample was extrapolated (a cubic through the noisy slow
+    samples; now held flat): the slow sections carry little acceleration (a = w^2 h) and
+    the same noise."""
     from equiroad.studies.noise_study import VARYING
 
     cases = run_noise_study(duration_s=30.0, classes=("C",), speeds=(VARYING,),
@@ -37,6 +39,6 @@ def test_the_varying_speed_drive():
     clean, noisy = by[(0.0, False)], by[(2.0, True)]
     assert clean.speed_profile == VARYING and 10.0 < clean.speed_m_s < 20.0
     assert clean.profile_error_pct < 1.0 and clean.error_pct < 0.5
-    assert noisy.profile_error_pct > 5 * clean.profile_error_pct
+    assert clean.profile_error_pct < noisy.profile_error_pct < 3.0
     (row,) = [r for r in summarise(cases) if r["noise_pct"] == 0.0 and not r["offset_drift"]]
     assert row["speed_profile"] == VARYING and row["mean_profile_error_pct"] < 1.0

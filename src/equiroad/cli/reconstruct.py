@@ -522,6 +522,9 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     if as_json:
         emit_json(summary)
         return
+    from equiroad.methods.evidence import headline
+
+    typer.echo(f"car: {headline(summary['evidence'])}")
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")
     if "message" in summary["parameters"]:  # an iteration's outcome (rpc)

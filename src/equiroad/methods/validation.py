@@ -25,7 +25,7 @@ from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import response_names
 
-__all__ = ["MID_DRIVE_SETTLE_S", "validate"]
+__all__ = ["MID_DRIVE_SETTLE_S", "compare_series", "validate"]
 
 #: Seconds left out at the start of a mid-drive record's check (the re-simulation's own
 #: start-up: the body's transient lasts about two of its periods).
@@ -90,14 +90,33 @@ def validate(
         # mid-drive the re-simulation starts on a lead-in, not in the car's real state:
         # its start-up transient is the check's, not the estimate's, and is left out
         start = min(round(MID_DRIVE_SETTLE_S * rec.fs), measured.size // 4) if moving else 0
-        out[name] = _compare(simulated[start:], measured[start:], rec.fs, damage_slope)
+        out[name] = compare_series(simulated[start:], measured[start:], rec.fs, damage_slope)
         out[name]["judged_from_s"] = float(start / rec.fs)
         if series is not None:
             series[name] = (measured, simulated)
     return out
 
 
-def _compare(simulated: np.ndarray, measured: np.ndarray, fs: float, slope: float) -> dict:
+def compare_series(
+    simulated: np.ndarray, measured: np.ndarray, fs: float, slope: float = DEFAULT_DAMAGE_SLOPE
+) -> dict[str, Any]:
+    """A held-out channel's figures: its re-simulation against its measurement.
+
+    Parameters
+    ----------
+    simulated, measured : ndarray
+        The two histories, as judged (means removed, start left out).
+    fs : float
+        Sample rate (Hz).
+    slope : float
+        Basquin slope of the pseudo-damage ratio.
+
+    Returns
+    -------
+    dict
+        ``rms_error``, ``correlation``, ``in_band_error_pct`` (0.5-25 Hz) and
+        ``damage_ratio``.
+    """
     error = simulated - measured
     in_band = float(band_rms(measured, fs))
     spread = float(np.std(simulated) * np.std(measured))

@@ -17,13 +17,16 @@ import time as _time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.io.recording import Channel, Recording
 from equiroad.methods.conditioning import Conditioning
+
+if TYPE_CHECKING:
+    from equiroad.methods.evidence import Evidence
 
 __all__ = [
     "METHODS",
@@ -160,8 +163,28 @@ class VehicleReconstruction:
             return 0
         return min(round(MID_DRIVE_SETTLE_S * self.fs), self.time.size // 4)
 
+    def evidence(self) -> Evidence:
+        """What checks the car's model: every held-out response, re-simulated on the whole
+        car from the roads and compared as :func:`~equiroad.methods.validation.validate`
+        compares a quarter car's (:mod:`equiroad.methods.evidence`)."""
+        from equiroad.methods.evidence import Evidence, held_out_checks
+        from equiroad.methods.validation import compare_series
+
+        start = self._judged_from()
+        checked = {}
+        for name, (_, role) in self.responses.items():
+            if role == "held-out":
+                measured, simulated, _ = self.compared(name)
+                m, s = measured[start:], simulated[start:]
+                checked[name] = compare_series(s - s.mean(), m - m.mean(), self.fs)
+        not_run = ["model's resonance in the road: a quarter car's check (run per corner "
+                   "with a quarter-car model)"]  # fmt: skip
+        if not checked:
+            not_run.append("held-out channels: every measured response is a target")
+        return Evidence(tuple(held_out_checks(checked)), tuple(not_run))
+
     def summary(self) -> dict[str, Any]:
-        """Plain data for the terminal and ``--json``.
+        """Plain data for the terminal and ``--json`` (``evidence``: :meth:`evidence`).
 
         Returns
         -------
@@ -208,6 +231,7 @@ class VehicleReconstruction:
         return {
             "method": self.method,
             "model": type(self.model).__name__,
+            "evidence": self.evidence().as_dict(),
             "samples": int(self.time.size),
             "fs_hz": self.fs,
             "conditioning": self.conditioning.describe(),
