@@ -90,6 +90,18 @@ def folder(tmp_path):
     (tmp_path / "letters.toml").write_text('[reconstruct]\ncolumns = "accel_unsprung"\n')
     (tmp_path / "dt.toml").write_text('[reconstruct]\ndt = "x"\n')
     (tmp_path / "loop.toml").write_text('[reconstruct]\nloop = ["explicit"]\n')
+    car = (
+        "[quarter_car]\nunsprung_mass = {m}\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
+        "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
+    )
+    (tmp_path / "tiny.toml").write_text(car.format(m="1e-300"))
+    (tmp_path / "scalars.toml").write_text(
+        car.format(m="50.0") + "[nonlinear]\nspring_table = [1.0, 2.0, 3.0]\n"
+    )
+    (tmp_path / "huge_kp.json").write_text('{"kp": ' + "9" * 5000 + ', "ki": 0, "kd": 0.1}')
+    (tmp_path / "deep.toml").write_text(
+        "[reconstruct]\ncolumns = " + "[" * 100_000 + "]" * 100_000 + "\n"
+    )
     (tmp_path / "out").mkdir()
     (tmp_path / "out" / "verification.json").write_text("{}")
     return tmp_path
@@ -154,6 +166,12 @@ CASES = [
     ("batch {m.csv} --out {tmp}/b --config {letters.toml}", 2, "columns: must be a list of"),
     ("batch {m.csv} --out {tmp}/b --config {dt.toml}", 2, "dt: must be a number above 0"),
     ("batch {m.csv} --out {tmp}/b --config {loop.toml}", 2, "loop: must be explicit or implicit"),
+    # bad numbers and nested structures, whatever the file (issue 31)
+    ("simulate {road.csv} -o {tmp}/s.csv --model {tiny.toml}", 2, "no vehicle's"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --model {scalars.toml}", 2, "[x, force] pairs"),
+    ("reconstruct {m.csv} -o {tmp}/h.csv --gains {huge_kp.json}", 2, "not a JSON gains file"),
+    ("batch {m.csv} --out {tmp}/b --config {deep.toml}", 2, "nested too deep"),
+    ("tune --scheduler not-an-address --duration 2", 2, "cannot connect"),
     # bad inputs: one line each
     ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
     ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),
@@ -288,3 +306,30 @@ def test_a_read_only_file_system_is_one_line(folder, small_disk, capsys):
     errors = [line for line in err if line.startswith("equiroad: error: ")]
     assert code == 2 and len(errors) == 1, err
     assert "Read-only file system" in errors[0] or "cannot write" in errors[0]
+
+
+def test_a_record_of_eight_samples_is_reconstructed_not_a_traceback(folder, capsys):
+    from equiroad.io.csv import write_csv
+
+    t = np.arange(8) / FS
+    short = write_csv(folder / "eight.csv", {"time": t, "accel_unsprung": np.sin(t)})
+    code = main(["reconstruct", str(short), "-o", str(folder / "e.csv")])
+    out, err = capsys.readouterr()
+    assert code == 0 and "Traceback" not in err, err
+    assert "evidence: unchecked" in out  # 8 ms say nothing of the model
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="needs FIFOs")
+def test_a_batch_with_a_fifo_does_not_wait_for_it(folder, capsys):
+    """The FIFO is that file's error; the other file is reconstructed; exit 1."""
+    import threading
+
+    done = {}
+    worker = threading.Thread(target=lambda: done.setdefault("code", main(
+        ["batch", str(folder / "m.csv"), str(folder / "fifo.csv"), "--out",
+         str(folder / "b")])), daemon=True)  # fmt: skip
+    worker.start()
+    worker.join(120)
+    assert not worker.is_alive(), "the batch waited on the FIFO"
+    assert done["code"] == 1
+    assert "is a FIFO" in capsys.readouterr().out

@@ -32,6 +32,19 @@ def default_workers() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def _reach(scheduler: str, timeout_s: float) -> None:
+    """Raise OSError or ValueError when a TCP scheduler's address is malformed or its
+    port does not answer within ``timeout_s``."""
+    import socket
+
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    scheme, location = parse_address(scheduler)
+    if scheme in ("tcp", "tls"):
+        host, port = parse_host_port(location)
+        socket.create_connection((host, port), timeout=timeout_s).close()
+
+
 @contextlib.contextmanager
 def open_executor(
     scheduler: str | None = None,
@@ -63,6 +76,9 @@ def open_executor(
         return
     Client = optional_import("distributed", "dask", f"--scheduler {scheduler}", "Dask").Client
     try:
+        # the address and the port first: a Client that fails in its constructor is
+        # left half-made, and its finaliser blocks 20 s and prints a traceback
+        _reach(scheduler, timeout_s)
         client = Client(scheduler, timeout=timeout_s, set_as_default=False)
     except (OSError, TimeoutError, ValueError, TypeError) as exc:
         raise InputError(

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-import tomllib
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -109,14 +108,11 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     """
     if path is None:
         return {}, hashlib.sha256(b"").hexdigest()
+    from equiroad.io.documents import read_toml
+
     p = Path(path)
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such config file")
+    doc = read_toml(p, "config file")
     text = p.read_bytes()
-    try:
-        doc = tomllib.loads(text.decode("utf-8"))
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
     table = doc.get("reconstruct", {})
     if not isinstance(table, dict):
         raise ConfigError(f"{p}: reconstruct must be a table ([reconstruct]), got {table!r}")

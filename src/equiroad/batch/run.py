@@ -166,6 +166,12 @@ def _run_job(job: dict) -> dict:
         base["report"] = str(Path(job["report"]) / "index.html")
     if job.get("where") and (problem := _elsewhere(job)):
         return base | {"status": f"error: {problem}", "channels": []}
+    from equiroad.io.inputs import check_input_file
+
+    try:  # a FIFO or a device would block the digest for ever
+        check_input_file(source)
+    except InputError as exc:
+        return base | {"status": f"error: {exc}", "channels": []}
     try:
         digest = file_digest(source)
     except OSError as exc:

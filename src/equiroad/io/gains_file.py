@@ -58,14 +58,9 @@ def load_gains(path: str | Path) -> dict:
 
 def _read(p: Path) -> dict:
     """A gains file's JSON object."""
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such gains file")
-    try:
-        doc = json.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
-        raise ConfigError(f"{p}: not a JSON gains file ({exc})") from None
-    except RecursionError:
-        raise ConfigError(f"{p}: not a JSON gains file (nested too deep)") from None
+    from equiroad.io.documents import read_json
+
+    doc = read_json(p, "gains file")
     if not isinstance(doc, dict):
         raise ConfigError(f"{p}: expected a JSON object with kp, ki, kd")
     return doc

@@ -3,7 +3,6 @@ table (the parameters per unit sprung mass, optionally with ``sprung_mass``)."""
 
 from __future__ import annotations
 
-import tomllib
 from pathlib import Path
 from typing import Any
 
@@ -75,30 +74,10 @@ def _build(p: Path, doc: dict, table: dict, label: str):
     return NonlinearQuarterCar.from_mapping(base, doc["nonlinear"], source=f"{p}: [nonlinear]")
 
 
-def _check_numbers(p: Path, value, key: str = "") -> None:
-    """Every number a float can hold (a 400-digit integer cannot)."""
-    if isinstance(value, dict):
-        for k, v in value.items():
-            _check_numbers(p, v, f"{key}.{k}" if key else str(k))
-    elif isinstance(value, list):
-        for v in value:
-            _check_numbers(p, v, key)
-    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > 1e300:
-        raise ConfigError(f"{p}: key {key!r}: {str(value)[:12]}... is too large a number")
-
-
 def _document(p: Path) -> dict:
-    if not p.is_file():
-        raise ConfigError(f"{p}: no such model file")
-    try:
-        doc = tomllib.loads(p.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError(f"{p}: cannot read ({exc})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
-    except RecursionError:
-        raise ConfigError(f"{p}: invalid TOML (values nested too deep)") from None
-    _check_numbers(p, doc)
+    from equiroad.io.documents import read_toml
+
+    doc = read_toml(p, "model file")
     tables = [k for k in VEHICLE_TABLES if k in doc]
     if len(tables) > 1:
         raise ConfigError(f"{p}: both [{tables[0]}] and [{tables[1]}]; give one of them")

@@ -129,7 +129,8 @@ def band_of_snr(
     # a Welch estimate of a noise floor scatters by ~20 % per bin: smoothed over
     # _SMOOTH_BINS and taken as the run of SNR >= 1 around its peak, a bin of noise far
     # above the band does not stretch it (one did, to 163 Hz, on a band ending at 57 Hz)
-    ratio = np.convolve(ratio, np.ones(_SMOOTH_BINS) / _SMOOTH_BINS, mode="same")
+    bins = max(1, min(_SMOOTH_BINS, ratio.size))  # a record of a few samples has fewer
+    ratio = np.convolve(ratio, np.ones(bins) / bins, mode="same")
     low = max(TRUSTED_FROM_HZ, low_cut_hz or 0.0, f[1] if f.size > 1 else 0.0)
     inside = (f >= low) & (f <= 0.45 * fs)
     seen = inside & (ratio >= 1.0)

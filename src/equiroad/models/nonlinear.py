@@ -147,9 +147,11 @@ class NonlinearQuarterCar:
         kwargs: dict = {}
         for key, value in table.items():
             if key in ("spring_table", "damper_table"):
-                kwargs[key] = (
-                    tuple(tuple(row) for row in value) if isinstance(value, list) else value
-                )
+                rows = value if isinstance(value, list) else None
+                if rows is None or not all(isinstance(row, list) for row in rows):
+                    raise ConfigError(f"{source}: key {key!r} must be a list of [x, force] "
+                                      f"pairs, got {str(value)[:40]}")  # fmt: skip
+                kwargs[key] = tuple(tuple(row) for row in rows)
             elif key == "spring_polynomial":
                 if not isinstance(value, list) or not all(
                     isinstance(v, (int, float)) and not isinstance(v, bool) for v in value

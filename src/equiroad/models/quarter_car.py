@@ -113,6 +113,7 @@ class QuarterCar:
     def __post_init__(self) -> None:
         for f in fields(self):
             object.__setattr__(self, f.name, _checked(f.name, getattr(self, f.name), "quarter car"))
+        _check_physical(asdict(self), "quarter car")
 
     @classmethod
     def paper(cls) -> QuarterCar:
@@ -154,6 +155,7 @@ class QuarterCar:
         if missing:
             raise ConfigError(f"{source}: missing key {missing[0]!r}")
         values = {key: _checked(key, table[key], source) for key in names}
+        _check_physical(values, source)
         return cls(**values)
 
     def to_dict(self) -> dict[str, float]:
@@ -325,6 +327,27 @@ class QuarterCar:
                 math.sqrt((kM + km) / m) / (2 * math.pi),
             )
         return freqs[0], freqs[-1]
+
+
+#: The undamped wheel-hop and body frequencies (Hz) a vehicle's quarter car has between:
+#: outside, a mass or a stiffness is off by orders of magnitude (a simulation with an
+#: unsprung mass of 1e-300 kg gave NaN), whatever the vehicle.
+NATURAL_HZ_RANGE = (1e-3, 1e4)
+
+
+def _check_physical(values: Mapping[str, float], source: str) -> None:
+    """Refuse parameters whose natural frequencies no vehicle has, naming the mass."""
+    low, high = NATURAL_HZ_RANGE
+    km, kM = values["tyre_stiffness"], values["suspension_stiffness"]
+    for mass_key, stiffness, mode in (("unsprung_mass", km + kM, "wheel-hop"),
+                                      ("sprung_mass", kM * km / (kM + km), "body")):  # fmt: skip
+        mass = values[mass_key]
+        with np.errstate(all="ignore"):
+            hz = math.sqrt(stiffness / mass) / (2 * math.pi) if mass > 0 else math.inf
+        if not (low <= hz <= high):
+            raise ConfigError(f"{source}: key {mass_key!r} = {mass!r} kg makes the {mode} "
+                              f"frequency {hz:.3g} Hz, no vehicle's ({low:g}-{high:g} Hz): "
+                              f"check its unit and value")  # fmt: skip
 
 
 def _checked_normalised(key: str, value: object, source: str) -> float:
