@@ -45,18 +45,7 @@ def read_json(path: str | Path, what: str = "JSON file") -> Any:
     what : str
         What it is, for the messages ("gains file").
     """
-    p = Path(path)
-    text = _text(p, what)
-    try:
-        doc = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ConfigError(f"{p}: not a JSON {what} ({exc})") from None
-    except RecursionError:
-        raise ConfigError(f"{p}: not a JSON {what} (nested too deep)") from None
-    except ValueError as exc:  # an integer of thousands of digits
-        raise ConfigError(f"{p}: not a JSON {what} ({_short(exc)})") from None
-    check_numbers(p, doc)
-    return doc
+    return _parsed(Path(path), what, json.loads, json.JSONDecodeError, f"not a JSON {what}")
 
 
 def read_toml(path: str | Path, what: str = "TOML file") -> dict[str, Any]:
@@ -69,16 +58,20 @@ def read_toml(path: str | Path, what: str = "TOML file") -> dict[str, Any]:
     what : str
         What it is, for the messages ("model file").
     """
-    p = Path(path)
+    return _parsed(Path(path), what, tomllib.loads, tomllib.TOMLDecodeError, "invalid TOML")
+
+
+def _parsed(p: Path, what: str, loads, syntax_error, said: str) -> Any:
+    """``loads`` of the file's text; every way it fails one line starting ``said``."""
     text = _text(p, what)
     try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError(f"{p}: invalid TOML ({exc})") from None
+        doc = loads(text)
+    except syntax_error as exc:
+        raise ConfigError(f"{p}: {said} ({exc})") from None
     except RecursionError:
-        raise ConfigError(f"{p}: invalid TOML (values nested too deep)") from None
-    except ValueError as exc:
-        raise ConfigError(f"{p}: invalid TOML ({_short(exc)})") from None
+        raise ConfigError(f"{p}: {said} (values nested too deep)") from None
+    except ValueError as exc:  # an integer of thousands of digits
+        raise ConfigError(f"{p}: {said} ({_short(exc)})") from None
     check_numbers(p, doc)
     return doc
 
