@@ -138,3 +138,30 @@ def test_the_figures_shade_kalman_s_uncertainty():
             vertices = bands[0].get_paths()[0].vertices[:, 1]
             width = vertices.max() - vertices.min()
             assert width >= 4e3 * float(np.min(rec.details["excitation_std"]))
+
+
+def test_the_report_reads_the_terminals_figures(tmp_path, capsys):
+    """One value per figure: the report's re-simulated error is the one --json gives
+    (judged after the lead-in of a mid-drive record), its first table the evidence, the
+    trusted band a range and the conditioning stated."""
+    import equiroad
+    from equiroad.io.csv import write_csv
+    from equiroad.road.iso8608 import gd_of_class, road_excitation
+
+    fs = 500.0
+    t, h = road_excitation(20.0, 30.0, fs, gd_of_class("C"), seed=1)
+    accel = equiroad.simulate(h, fs).accel_unsprung
+    measured = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel})
+    report = tmp_path / "report"
+    assert main(["reconstruct", str(measured), "-o", str(tmp_path / "h.csv"), "--report",
+                 str(report), "--json"]) == 0  # fmt: skip
+    summary = json.loads(capsys.readouterr().out)["channels"][0]
+    page = (report / "index.html").read_text()
+    found = re.findall(r"re-simulated acceleration error RMS / measured RMS</td><td[^>]*>"
+                       r"([0-9.e+-]+)", page)  # fmt: skip
+    assert found and all(float(v) == pytest.approx(summary["resimulated_accel_error_pct"],
+                                                   rel=1e-3) for v in found)  # fmt: skip
+    assert f">{summary['evidence']['verdict']}<" in page
+    low, high = summary["trusted_band_hz"]
+    assert f"{low:.3g}-{high:.3g} Hz" in page and "2 values, last" not in page
+    assert "low band cut at 0.2 Hz" in page

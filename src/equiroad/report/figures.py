@@ -84,16 +84,19 @@ _BAND_POINTS = 20_000
 
 
 def _std_band(ax, rec: Reconstruction, sel) -> None:
-    """Shade the estimate ±2 standard deviations where the estimator gives them (kalman's
-    ``excitation_std``): 95 % of the true excitation lies inside (calibrated by Monte
-    Carlo, tests/methods/test_kalman.py)."""
+    """Shade the estimate ±2 standard deviations where it has them: kalman's
+    ``excitation_std`` (95 % of the true excitation inside, calibrated by Monte Carlo,
+    tests/methods/test_kalman.py), or the model's, the noise's and the low band's
+    (:mod:`equiroad.methods.model_band`, calibrated in tests/methods/test_model_band.py)."""
     std = rec.details.get("excitation_std")
     if std is None:
         return
+    label = ("±2σ (model, noise, low band)" if "excitation_std_parts" in rec.details
+             else "±2σ (smoother)")  # fmt: skip
     t, h, s = rec.time[sel], rec.excitation[sel], np.asarray(std)[sel]
     step = max(1, t.size // _BAND_POINTS)
     ax.fill_between(t[::step], (h - 2 * s)[::step] * 1e3, (h + 2 * s)[::step] * 1e3,
-                    color="C0", alpha=0.25, lw=0, label="±2σ (smoother)")  # fmt: skip
+                    color="C0", alpha=0.25, lw=0, label=label)  # fmt: skip
 
 
 def method_title(method: str, parameters: dict) -> str:

@@ -455,6 +455,8 @@ def reconstruction_report(
                 ]
             )  # fmt: skip
         prefix = "" if single else f"{_slug(name)}_"
+        if given is not None:
+            a = _as_summarised(a, given)
         add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
         if held_out and name in held_out:
             checked, series = held_out[name]
@@ -478,6 +480,26 @@ def reconstruction_report(
     )  # fmt: skip
     _metadata_section(report, metadata)
     return _write(report, out)
+
+
+def _as_summarised(a: Assessment, given: dict) -> Assessment:
+    """``a`` with the terminal's re-simulated figures (judged as it judges them: after
+    the lead-in of a mid-drive record), one value per figure wherever it is read."""
+    import dataclasses
+
+    judged = {
+        "re-simulated acceleration error RMS": given.get("resimulated_accel_error_m_s2"),
+        "re-simulated acceleration error RMS / measured RMS":
+            given.get("resimulated_accel_error_pct"),
+    }  # fmt: skip
+    metrics = []
+    for name, value, unit in a.metrics:
+        if name in judged and judged[name] is not None:
+            value = judged[name]
+        elif name == "re-simulated acceleration error max":
+            name = "re-simulated acceleration error max (whole record, lead-in included)"
+        metrics.append((name, value, unit))
+    return dataclasses.replace(a, metrics=metrics)
 
 
 def _band_text(band: Any) -> str:
