@@ -112,3 +112,26 @@ def test_iri_names_a_spike_not_a_unit(tmp_path, capsys):
     assert "slope" in err and "in mm?" not in err
     assert main(["iri", str(in_mm)]) == 0
     assert "in mm?" in capsys.readouterr().err
+
+
+def test_a_survey_names_a_segment_no_road_has_and_its_standstill(tmp_path, capsys):
+    """A wheel channel in g read as m/s^2 would be mild; one whose trend is a ramp of
+    metres (a spike where the car crawls) makes a segment's IRI no road's: the survey
+    names the segment and the standstill beside it."""
+    fs = 200.0
+    t = np.arange(int(80 * fs)) / fs
+    v = np.interp(t, [0, 10, 12, 40, 42, 80], [0, 0, 15, 15, 0, 0])
+    x = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) / fs)])
+    dist, elev = road_profile(x[-1] + 20, 0.01, gd_of_class("C"), seed=2)
+    h = np.interp(x, dist, elev)
+    h[(t > 41.0) & (t < 42.0)] += np.linspace(0.0, 2.0, int(np.count_nonzero((t > 41) & (t < 42))))
+    wheel = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_unsprung
+    measured = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": wheel})
+    speed = write_csv(tmp_path / "v.csv", {"time": t, "speed": v})
+    code = main(["survey", str(measured), "-o", str(tmp_path / "s.csv"), "--speed-file",
+                 str(speed), "--record", "from-rest"])  # fmt: skip
+    err = capsys.readouterr().err
+    assert code in (0, 1), err
+    said = [line for line in err.splitlines() if "no road's" in line]
+    assert said, err
+    assert any("standstill" in line or "a standing end" in line for line in said), said

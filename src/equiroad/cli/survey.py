@@ -106,8 +106,9 @@ def survey(
         warn(f"below {low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
              f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
              f"{stop.treatment()}")  # fmt: skip
-    for problem in result.profile.problems:
-        warn(f"the profile is no road's: {problem}")
+    for surveyed in result.channels:
+        for problem in surveyed.profile.problems:
+            warn(f"the profile is no road's: {problem}")
     write_segments(output, result, overwrite=force, inputs=(measured,))
     summary = {"output": str(output)} | result.summary()
     if report is not None:

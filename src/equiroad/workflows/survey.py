@@ -232,8 +232,30 @@ def survey(
     for channel, one in zip(result.channels, profiles, strict=True):
         rows = segment_table(one, segment_m, time_at_distance, coordinates)
         total = international_roughness_index(one.distance, one.elevation).iri
+        one = _with_segment_problems(one, rows, channel.name)
         surveyed.append(ChannelSurvey(channel.name, rows, float(total), one))
     return Survey(tuple(surveyed), result, route)
+
+
+def _with_segment_problems(profile: RoadProfile, rows: list[dict], name: str) -> RoadProfile:
+    """``profile`` with a problem for each segment whose IRI no road has, naming the
+    segment and a standstill in or beside it as the likely cause."""
+    import dataclasses
+
+    from equiroad.road.profile_checks import NEAR_STOP_M
+    from equiroad.workflows.roads import IMPLAUSIBLE_IRI_M_KM
+
+    problems = list(profile.problems)
+    for row in rows:
+        if row["iri"] > IMPLAUSIBLE_IRI_M_KM:
+            near = [s for s in profile.standstills if s.start_m - NEAR_STOP_M <= row["end_m"]
+                    and s.end_m + NEAR_STOP_M >= row["start_m"]]  # fmt: skip
+            why = (f": {near[0].treatment()} at {near[0].start_m:.6g}-{near[0].end_m:.6g} m, "
+                   f"where the car stood or crawled" if near else "")  # fmt: skip
+            problems.append(f"{name}: segment {row['start_m']:.6g}-{row['end_m']:.6g} m has "
+                            f"an IRI of {row['iri']:.4g} m/km, no road's (above "
+                            f"{IMPLAUSIBLE_IRI_M_KM:g}){why}")  # fmt: skip
+    return dataclasses.replace(profile, problems=problems)
 
 
 def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
