@@ -492,10 +492,11 @@ def _as_summarised(a: Assessment, given: dict) -> Assessment:
         "re-simulated acceleration error RMS / measured RMS":
             given.get("resimulated_accel_error_pct"),
     }  # fmt: skip
-    metrics = []
+    metrics: list[tuple[str, float, str]] = []
     for name, value, unit in a.metrics:
-        if name in judged and judged[name] is not None:
-            value = judged[name]
+        figure = judged.get(name)
+        if figure is not None:
+            value = float(figure)
         elif name == "re-simulated acceleration error max":
             name = "re-simulated acceleration error max (whole record, lead-in included)"
         metrics.append((name, value, unit))
