@@ -333,3 +333,16 @@ def test_a_batch_with_a_fifo_does_not_wait_for_it(folder, capsys):
     assert not worker.is_alive(), "the batch waited on the FIFO"
     assert done["code"] == 1
     assert "is a FIFO" in capsys.readouterr().out
+
+
+def test_tune_on_a_full_disk_leaves_no_half_folder(small_disk, capsys):
+    """The grid's errors fit in 64 KB and its heat maps do not: one line, and neither
+    errors.csv nor errors.npz is left in a half-written folder."""
+    pytest.importorskip("matplotlib")
+    out = small_disk / "tuned"
+    code = main(["tune", "--out", str(out), "--duration", "2", "--kp-range", "10:30:3",
+                 "--ki-range", "0:0:1", "--kd-range", "0.1:0.19:3"])  # fmt: skip
+    err = capsys.readouterr().err.strip().splitlines()
+    errors = [line for line in err if line.startswith("equiroad: error: ")]
+    assert code == 2 and len(errors) == 1 and "cannot write" in errors[0], err
+    assert list(small_disk.iterdir()) == []

@@ -30,6 +30,7 @@ from equiroad.errors import InputError
 __all__ = [
     "OUT_MARKER",
     "TEMP_TAG",
+    "all_or_nothing",
     "atomic_path",
     "atomic_write",
     "check_output_dir",
@@ -222,6 +223,36 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     finally:
         with contextlib.suppress(OSError):
             tmp.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def all_or_nothing(folder: str | Path) -> Iterator[Path]:
+    """Write a set of files into ``folder``: on any error (a full disk at the third of
+    them, an interrupt) the files the block added are removed again, and the folder too
+    if the block made it, so no half-set is left. (Each file is written atomically
+    itself; a file the block replaced is not brought back.)
+
+    Parameters
+    ----------
+    folder : str or Path
+        The output folder (made inside the block, or existing).
+    """
+    out = Path(folder)
+    existed = out.is_dir()
+    before = {p.name for p in out.iterdir()} if existed else set()
+    try:
+        yield out
+    except BaseException:
+        if out.is_dir():
+            for path in out.iterdir():
+                if path.name not in before and path.is_file() and not path.is_symlink():
+                    with contextlib.suppress(OSError):
+                        path.unlink()
+            if not existed:
+                with contextlib.suppress(OSError):
+                    (out / OUT_MARKER).unlink(missing_ok=True)
+                    out.rmdir()
+        raise
 
 
 #: The file that marks a folder as equiroad's output folder (written by

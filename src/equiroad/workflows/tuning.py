@@ -10,7 +10,12 @@ from typing import Any
 
 from equiroad.constants import PAPER_DT_S
 from equiroad.errors import InputError
-from equiroad.io.atomic import check_output_dir, check_output_path, make_output_dir
+from equiroad.io.atomic import (
+    all_or_nothing,
+    check_output_dir,
+    check_output_path,
+    make_output_dir,
+)
 from equiroad.io.gains_file import write_gains
 from equiroad.methods.vrpc_common import check_loop
 
@@ -117,8 +122,9 @@ def tune_to(
             case, vehicle, *ranges, dt=dt, loop=loop, executor=executor, progress=progress
         )
         summary = grid.summary()
-    make_output_dir(out)
-    files = grid.save(out) + tuning_heatmaps(grid, out)
+    with all_or_nothing(out):  # a full disk at the figure: no errors.csv left alone
+        make_output_dir(out)
+        files = grid.save(out) + tuning_heatmaps(grid, out)
     summary["files"] = [str(p) for p in files]
     best = summary["best"]
     if gains_file is not None and best["kp"] is not None:
