@@ -18,6 +18,7 @@ __all__ = [
     "SCHEDULER_TIMEOUT_S",
     "default_workers",
     "open_executor",
+    "quiet_worker",
 ]
 
 #: How long to wait for a Dask scheduler before giving up (s).
@@ -30,6 +31,24 @@ def default_workers() -> int:
         return max(1, len(os.sched_getaffinity(0)))
     except AttributeError:  # pragma: no cover - not on Linux
         return max(1, os.cpu_count() or 1)
+
+
+def quiet_worker() -> None:
+    """A pool worker's start: SIGINT and SIGTERM end it at once and quietly.
+
+    A forked worker inherits the command line's handlers, which raise in the main thread
+    (:mod:`equiroad.interrupts`): a Ctrl-C to the process group then printed a traceback
+    per worker. The parent says what was interrupted and what was kept; a worker stopped
+    mid-write leaves only a tagged temporary file, which the batch removes.
+    """
+    import os
+    import signal
+
+    def leave(signum, frame):  # pragma: no cover - runs in a worker
+        os._exit(128 + signum)
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, leave)
 
 
 def _reach(scheduler: str, timeout_s: float) -> None:
@@ -71,7 +90,8 @@ def open_executor(
         When the scheduler cannot be reached within ``timeout_s``.
     """
     if scheduler is None:
-        with ProcessPoolExecutor(max_workers=max_workers or default_workers()) as pool:
+        with ProcessPoolExecutor(max_workers=max_workers or default_workers(),
+                                 initializer=quiet_worker) as pool:  # fmt: skip
             yield pool
         return
     Client = optional_import("distributed", "dask", f"--scheduler {scheduler}", "Dask").Client

@@ -35,3 +35,25 @@ def test_reconstruct_stopped_by_a_signal_leaves_nothing(tmp_path, signum, code):
     assert err[-1].startswith(f"equiroad: interrupted ({signal.Signals(signum).name}): ")
     assert not [line for line in err if "Traceback" in line]
     assert sorted(p.name for p in tmp_path.iterdir()) == ["m.csv"]  # no output, no .tmp
+
+
+@pytest.mark.parametrize(("signum", "code"), [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_tune_stopped_in_its_process_group_says_one_line(tmp_path, signum, code):
+    """Ctrl-C reaches the pool's workers too: they end quietly (they printed a traceback
+    each), the command says one line, and no half folder is left."""
+    import os
+
+    out = tmp_path / "tuned"
+    command = [sys.executable, "-m", "equiroad.cli.app", "tune", "--out", str(out),
+               "--duration", "30"]  # fmt: skip
+    run = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    time.sleep(6.0)
+    os.killpg(run.pid, signum)
+    assert run.wait(timeout=60) == code
+    err = [line for line in run.stderr.read().strip().splitlines()
+           if not line.startswith("gain grid:")]  # fmt: skip
+    assert err == [
+        f"equiroad: interrupted ({signal.Signals(signum).name}): the file being "
+        f"written was not written; files already complete were kept"
+    ], err
+    assert not out.exists()
