@@ -82,7 +82,7 @@ def with_model_band(
         model's and the noise's medians, m), ``model_draws``.
     """
     from equiroad.analysis.metrics import band_filter
-    from equiroad.methods.reconstruct import reconstruct
+    from equiroad.methods.reconstruct import conditioned_excitation
 
     model = rec.model
     accel = np.asarray(measured, dtype=float)
@@ -91,10 +91,10 @@ def with_model_band(
     def in_band(x: np.ndarray) -> np.ndarray:
         return band_filter(x, fs, tuple(band)) if band else x
 
-    centre = reconstruct(accel, fs, model, "inverse", conditioning=conditioning).excitation
+    centre = conditioned_excitation(accel, fs, model, "inverse", conditioning)
     model_var = np.zeros(accel.size)
     for drawn in uncertainty.draws(model, draws, seed):
-        other = reconstruct(accel, fs, drawn, "inverse", conditioning=conditioning).excitation
+        other = conditioned_excitation(accel, fs, drawn, "inverse", conditioning)
         model_var += in_band(other - centre) ** 2
     model_var /= max(draws, 1)
     if "excitation_std" in rec.details:
@@ -110,8 +110,8 @@ def with_model_band(
         noise_var = np.zeros(accel.size)
         for _ in range(NOISE_DRAWS):
             noise = float(level) * rng.standard_normal(accel.size)
-            through = reconstruct(noise, fs, model, "inverse", conditioning=conditioning)
-            noise_var += in_band(through.excitation) ** 2
+            through = conditioned_excitation(noise, fs, model, "inverse", conditioning)
+            noise_var += in_band(through) ** 2
         noise_var /= NOISE_DRAWS
         noise_from = "the measurement's noise through the inverse"
     low_var = _conditioning_variance(rec.excitation, fs, conditioning, in_band, seed + 2)

@@ -23,6 +23,7 @@ __all__ = [
     "FALLBACK_METHOD",
     "TARGET_METHOD",
     "VRPC_ONLY_OPTIONS",
+    "conditioned_excitation",
     "default_method",
     "reconstruct",
     "reconstruct_channels",
@@ -245,6 +246,29 @@ def _prepare(accel, fs, model, method, target, conditioning, options) -> _Prepar
     conditioned = [conditioning.condition_measurement(c, n.startswith("accel"))
                    for c, n in zip(columns, names, strict=True)]  # fmt: skip
     return _Prepared(spec, chosen, names, conditioning, conditioned, options.get("noise"))
+
+
+def conditioned_excitation(accel: Any, fs: float, model: Any, method: str,
+                           conditioning: Conditioning) -> np.ndarray:  # fmt: skip
+    """The excitation :func:`reconstruct` gives for a wheel acceleration, without its
+    figures (trusted band, model check, re-simulation): for draws of models or noise.
+
+    Parameters
+    ----------
+    accel : array_like
+        Measured wheel acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    model : object
+        The vehicle model.
+    method : str
+        A registered estimator (its default options).
+    conditioning : Conditioning
+        As for :func:`reconstruct`.
+    """
+    p = _prepare(accel, fs, model, method, WHEEL, conditioning, {})
+    raw = _estimate(p, fs, model, None).excitation
+    return raw if p.conditioning.is_identity else p.conditioning.condition_excitation(raw, fs)
 
 
 def _estimate(p: _Prepared, fs, model, progress) -> Reconstruction:
