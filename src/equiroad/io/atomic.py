@@ -1,9 +1,10 @@
 """Atomic output files: write to a temporary file beside the target, then rename.
 
 No output ever replaces an input. A command's inputs are known in two ways: what its
-caller names (``inputs=``), and every file read while a :func:`protecting_inputs` scope
-is open (the command line opens one per command and registers each input option, and the
-readers register what they open, see :func:`protect_input`). Both the early check
+caller names (``inputs=``), and every file registered while a :func:`protecting_inputs`
+scope is open (:func:`protect_input`): the command line opens one per command and
+registers each input option, and :func:`~equiroad.io.inputs.check_input_file` registers
+every file it checks. Both the early check
 (:func:`check_output_path`) and the rename itself refuse a target that is one of them,
 compared as files (device and inode), so a symbolic or hard link to an input is refused
 too.

@@ -138,14 +138,6 @@ class Evidence:
             return "suspect"
         return "checked" if judged else "unchecked"
 
-    def strongest(self) -> Check | None:
-        """The check the verdict rests on: the first failed model check, else the first
-        passed one, else the numerical one."""
-        judged = [c for c in self.checks if c.tests_model]
-        failed = [c for c in judged if not c.passed]
-        ranked = failed or judged or list(self.checks)
-        return ranked[0] if ranked else None
-
     def headline(self) -> str:
         """One line: the verdict and its strongest figure (:func:`headline`)."""
         return headline(self.as_dict())

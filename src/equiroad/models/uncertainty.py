@@ -11,8 +11,8 @@ ones as exact is a band of the noise only. :class:`ModelUncertainty` carries bot
   passenger car to light truck (:data:`ASSUMED_RANGES`), drawn uniformly.
 
 A model file holds it in an ``[uncertainty]`` table (:mod:`equiroad.io.model_file`).
-:meth:`ModelUncertainty.draws` gives models to propagate; the propagation into a
-reconstruction's band is not built yet (issue 27, item 2).
+:meth:`ModelUncertainty.draws` gives the models :mod:`equiroad.methods.model_band`
+propagates into a reconstruction's band.
 """
 
 from __future__ import annotations
