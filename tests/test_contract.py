@@ -171,7 +171,6 @@ CASES = [
     ("reconstruct {m.csv} -o {tmp}/h.csv --model {scalars.toml}", 2, "[x, force] pairs"),
     ("reconstruct {m.csv} -o {tmp}/h.csv --gains {huge_kp.json}", 2, "not a JSON gains file"),
     ("batch {m.csv} --out {tmp}/b --config {deep.toml}", 2, "nested too deep"),
-    ("tune --scheduler not-an-address --duration 2", 2, "cannot connect"),
     # bad inputs: one line each
     ("reconstruct {tmp}/missing.csv -o {tmp}/h.csv", 2, "no such file"),
     ("reconstruct {text.csv} -o {tmp}/h.csv", 2, "text.csv"),
@@ -204,6 +203,12 @@ CASES = [
 ]
 if hasattr(os, "mkfifo"):
     CASES.append(("info {fifo.csv}", 2, "is a FIFO"))
+try:  # the scheduler's address is checked with Dask's own parser (the dask extra)
+    import distributed  # noqa: F401
+
+    CASES.append(("tune --scheduler not-an-address --duration 2", 2, "cannot connect"))
+except ImportError:
+    CASES.append(("tune --scheduler not-an-address --duration 2", 2, "pip install"))
 
 
 def _expand(text, folder):
