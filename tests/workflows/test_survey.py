@@ -137,7 +137,9 @@ def test_four_wheels_and_the_mean_roughness(tmp_path, drive):
 
 def test_deenveloped_against_the_surface(tmp_path, drive):
     """The enveloped profile's IRI reads 1.40 % below the surface's on average (2.69 %
-    at most); with the 0.2 m average inverted, -0.16 % (1.27 % at most), measured."""
+    at most); with the 0.2 m average inverted, -0.18 % (1.62 % at most, the stop's two
+    segments; 1.27 % with the low band cut in time only, which loses the long waves
+    there: tests/road/test_drive.py), measured."""
     time, accel, speed, _, surface = drive
     source = _write(tmp_path, time, accel, speed)
     errors = {}
@@ -147,7 +149,7 @@ def test_deenveloped_against_the_surface(tmp_path, drive):
         errors[deenvelope] = np.array([got["iri"] / true["iri"] - 1 for got, true
                                        in zip(result.segments, surface, strict=True)])  # fmt: skip
     assert np.mean(errors[None]) < -0.01
-    assert abs(np.mean(errors[0.2])) < 0.004 and np.max(np.abs(errors[0.2])) < 0.015
+    assert abs(np.mean(errors[0.2])) < 0.004 and np.max(np.abs(errors[0.2])) < 0.02
 
 
 def test_a_drive_as_a_logger_writes_it(tmp_path, drive, capsys):

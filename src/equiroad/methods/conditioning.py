@@ -36,6 +36,18 @@ The record is one of three kinds (``record``, :data:`RECORD_KINDS`):
    This removes drift and the double-integrated noise, which grow as 1/f^2 below the
    band.
 
+Over distance (``--profile-out``, :func:`equiroad.to_profile` with a speed that varies)
+the band is applied after the mapping instead: near a stop a wave of 20 m passes the car
+at 0.1 Hz, below a time cut of 0.2 Hz, though it is a wave the band means to keep. The
+result keeps what the time cut took out (:class:`LowBandPart`), and the profile puts it
+back, cuts the time record at half ``low_band_hz`` (:data:`PROFILE_TIME_CUT_SHARE`: the
+drift of double-integrated noise over a stop kept in bounds) and the profile at
+``low_band_hz`` over the median moving speed (cycles/m; the same cut as in time at that
+speed). Measured on a class C drive with a 4 s stop (``tests/road/test_drive.py``): the
+error above 0.05 cycles/m in the 200 m either side of the stop 2.3-2.4 %, where the time
+cut left 3.2-4.6 %. A quarter gave 0.8 %, but with 2 % noise the stop's 100 m segment's
+IRI 9.4 % off (1.5 % at a half, 1.15 % with the time cut alone).
+
 What it costs in the lowest band: the weight is 0.5 at f_c, 0.9993 at 2.5 f_c (0.5 Hz
 for the default 0.2 Hz) and 1 - 3e-6 at 5 f_c; the trend of a record T seconds long
 takes away content below about 2 / T (0.007 Hz for 5 min). What the estimator returns
@@ -59,6 +71,7 @@ __all__ = [
     "GRAVITY_TOLERANCE",
     "RECORD_KINDS",
     "Conditioning",
+    "LowBandPart",
     "MeanRemoval",
     "detect_gravity",
     "remove_trend",
@@ -234,6 +247,74 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     )  # fmt: skip
 
 
+#: The profile's time cut, as a share of the low band's cut-off (module notes).
+PROFILE_TIME_CUT_SHARE = 0.5
+#: The low band's removed part is kept at this many samples per period of its cut-off.
+_LOW_BAND_SAMPLES_PER_PERIOD = 40.0
+
+
+@dataclass(frozen=True)
+class LowBandPart:
+    """What the low band took out of an estimate, kept at a coarse rate.
+
+    Below 2.5 f_c the band removes content, above it almost nothing (weight 0.9993), so
+    the removed part is smooth and is kept at 40 samples per period of the cut-off (8 Hz
+    for 0.2 Hz) and interpolated back by a cubic (:meth:`at`).
+
+    Attributes
+    ----------
+    cutoff_hz : float
+        The low band's cut-off (Hz).
+    fs : float
+        The estimate's sample rate (Hz).
+    size : int
+        The estimate's number of samples.
+    index : ndarray
+        The samples kept (their indices in the estimate; the last sample included).
+    values : ndarray
+        The removed part (m) at those samples.
+    """
+
+    cutoff_hz: float
+    fs: float
+    size: int
+    index: np.ndarray
+    values: np.ndarray
+
+    @classmethod
+    def between(cls, before: np.ndarray, after: np.ndarray, fs: float,
+                cutoff_hz: float) -> LowBandPart:  # fmt: skip
+        """The part ``before - after`` that a cut at ``cutoff_hz`` took out.
+
+        Parameters
+        ----------
+        before, after : ndarray
+            The estimate (m) before and after the low band.
+        fs : float
+            Sample rate (Hz).
+        cutoff_hz : float
+            The cut-off (Hz).
+        """
+        stride = max(1, int(fs / (_LOW_BAND_SAMPLES_PER_PERIOD * cutoff_hz)))
+        index = np.arange(0, before.size, stride)
+        if index[-1] != before.size - 1:
+            index = np.append(index, before.size - 1)
+        return cls(float(cutoff_hz), float(fs), int(before.size), index,
+                   before[index] - after[index])  # fmt: skip
+
+    def at_samples(self) -> np.ndarray:
+        """The removed part (m) at every sample of the estimate."""
+        if self.index.size < 4:
+            return np.interp(np.arange(self.size), self.index, self.values)
+        from scipy.interpolate import CubicSpline
+
+        return CubicSpline(self.index, self.values)(np.arange(self.size))
+
+    def unbanded(self, excitation: np.ndarray) -> np.ndarray:
+        """``excitation`` with the removed part put back (m)."""
+        return np.asarray(excitation, dtype=float) + self.at_samples()
+
+
 @dataclass(frozen=True)
 class Conditioning:
     """How the unobservable part of a measurement is fixed (see the module notes).
@@ -360,10 +441,25 @@ class Conditioning:
         fs : float
             Sample rate (Hz).
         """
+        return self.condition_excitation_parts(excitation, fs)[0]
+
+    def condition_excitation_parts(
+        self, excitation: np.ndarray, fs: float
+    ) -> tuple[np.ndarray, LowBandPart | None]:
+        """The conditioned estimate, and what its low band took out (None with no band).
+
+        Parameters
+        ----------
+        excitation : ndarray
+            The estimator's excitation (m).
+        fs : float
+            Sample rate (Hz).
+        """
         h = remove_trend(excitation, fs, self.trend_degree)
-        if self.low_band_hz is not None:
-            h = zero_phase_highpass(h, fs, float(self.low_band_hz))
-        return h
+        if self.low_band_hz is None:
+            return h, None
+        banded = zero_phase_highpass(h, fs, float(self.low_band_hz))
+        return banded, LowBandPart.between(h, banded, fs, float(self.low_band_hz))
 
     def describe(self) -> dict[str, object]:
         """The settings as plain data (for summaries)."""

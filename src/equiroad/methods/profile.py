@@ -6,8 +6,10 @@ import dataclasses
 
 import numpy as np
 
+from equiroad.methods.conditioning import PROFILE_TIME_CUT_SHARE, zero_phase_highpass
 from equiroad.methods.result import Reconstruction
-from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile
+from equiroad.road.profile_checks import profile_problems
+from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, speed_at_samples
 from equiroad.road.speed import to_profile as _excitation_to_profile
 
 __all__ = ["to_profile"]
@@ -44,7 +46,10 @@ def to_profile(
     -------
     RoadProfile
         ``distance``, ``elevation`` (the enveloped profile: what the tyre felt),
-        ``standstills``, ``anti_aliased`` (:mod:`equiroad.road.speed`).
+        ``standstills``, ``anti_aliased`` (:mod:`equiroad.road.speed`), and
+        ``low_band_per_m``: where the estimate had a low band (mid-drive), it is applied
+        over distance instead, at ``low_band_hz`` over the median moving speed, so that
+        near a stop the profile keeps its long waves (:mod:`equiroad.methods.conditioning`).
 
     Examples
     --------
@@ -58,12 +63,44 @@ def to_profile(
     >>> round(float(road.distance[-1]), 1), road.spacing_m
     (199.9, 0.1)
     """
-    profile = _excitation_to_profile(
-        result.excitation, result.fs, speed, spacing_m, low_speed_m_s, speed_name
-    )
+    part = result.low_band
+    if part is None:
+        profile = _excitation_to_profile(
+            result.excitation, result.fs, speed, spacing_m, low_speed_m_s, speed_name
+        )
+    else:
+        profile = _band_over_distance(result, speed, spacing_m, low_speed_m_s, speed_name)
     if deenvelope_m is None:
         return profile
     from equiroad.road.envelope import deenvelope_moving_average
 
     elevation = deenvelope_moving_average(profile.elevation, spacing_m, deenvelope_m)
     return dataclasses.replace(profile, elevation=elevation, deenveloped_m=float(deenvelope_m))
+
+
+def _band_over_distance(result: Reconstruction, speed, spacing_m: float, low_speed_m_s: float,
+                        speed_name: str) -> RoadProfile:  # fmt: skip
+    """The profile with the low band applied over distance: the time record's own band
+    put back, cut at a quarter of it in time (the drift over a stop kept in bounds),
+    mapped, and cut at the band over the median moving speed."""
+    part, fs = result.low_band, result.fs
+    h = zero_phase_highpass(part.unbanded(result.excitation), fs,
+                            PROFILE_TIME_CUT_SHARE * part.cutoff_hz)  # fmt: skip
+    profile = _excitation_to_profile(h, fs, speed, spacing_m, low_speed_m_s, speed_name)
+    if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
+        v = np.maximum(speed.astype(float), 0.0)
+    else:
+        v = speed_at_samples(speed, fs, h.size, speed_name)
+    per_m = part.cutoff_hz / float(np.median(v[v >= low_speed_m_s]))
+    if profile.distance.size * spacing_m * per_m < 1.0:
+        # shorter than one period of the cut: the time record's band is all there is
+        return _excitation_to_profile(result.excitation, fs, speed, spacing_m, low_speed_m_s,
+                                      speed_name)  # fmt: skip
+    z = zero_phase_highpass(profile.elevation, 1.0 / spacing_m, per_m)
+    stops = [(st.start_m, st.end_m) for st in profile.standstills]
+    return dataclasses.replace(
+        profile,
+        elevation=z,
+        low_band_per_m=per_m,
+        problems=profile_problems(profile.distance, z, stops=stops),
+    )

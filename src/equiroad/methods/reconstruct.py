@@ -298,7 +298,7 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
     if conditioning.is_identity:
         return _with_model_check(dataclasses.replace(rec, conditioning=info), conditioned[0][0],
                                  fs, names)  # fmt: skip
-    excitation = conditioning.condition_excitation(rec.excitation, fs)
+    excitation, low_band = conditioning.condition_excitation_parts(rec.excitation, fs)
     simulated = rec.accel_simulated
     from equiroad.methods.assessment import can_resimulate, open_loop_accel
 
@@ -306,9 +306,8 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
         # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
-    rec = dataclasses.replace(
-        rec, excitation=excitation, accel_simulated=simulated, conditioning=info
-    )
+    rec = dataclasses.replace(rec, excitation=excitation, accel_simulated=simulated,
+                              conditioning=info, low_band=low_band)  # fmt: skip
     return _with_model_check(rec, conditioned[0][0], fs, names)
 
 

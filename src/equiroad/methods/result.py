@@ -87,6 +87,10 @@ class Reconstruction:
         How :func:`equiroad.reconstruct` fixed the unobservable part: ``keep_mean``,
         ``start``, ``low_band_hz``, ``trend_degree``, ``mean_m_s2`` (the measured mean)
         and ``gravity`` (empty when an estimator was called directly).
+    low_band : LowBandPart or None
+        What the conditioning's low band took out of ``excitation``
+        (:class:`~equiroad.methods.conditioning.LowBandPart`), for a profile over distance
+        to apply the band there instead; None with no low band.
     """
 
     time: np.ndarray
@@ -99,6 +103,7 @@ class Reconstruction:
     model: Any = None
     details: dict[str, Any] = field(default_factory=dict)
     conditioning: dict[str, Any] = field(default_factory=dict)
+    low_band: Any = None
 
     @property
     def target(self) -> str:

@@ -115,6 +115,9 @@ class RoadProfile:
     problems : list of str
         Why the profile is no road's (:func:`~equiroad.road.profile_checks.
         profile_problems`: a slope, a range), each naming where and the likely cause.
+    low_band_per_m : float or None
+        The low band's cut-off over distance (cycles/m) where it was applied after the
+        mapping (:func:`equiroad.to_profile`), else None.
     """
 
     distance: np.ndarray
@@ -125,6 +128,7 @@ class RoadProfile:
     deenveloped_m: float | None = None
     notes: list[str] = field(default_factory=list)
     problems: list[str] = field(default_factory=list)
+    low_band_per_m: float | None = None
 
     def columns(self) -> dict[str, np.ndarray]:
         """The ``--profile-out`` columns: ``distance`` and ``elevation`` (m)."""
@@ -141,6 +145,7 @@ class RoadProfile:
             "deenveloped_m": self.deenveloped_m,
             "notes": list(self.notes),
             "problems": list(self.problems),
+            "low_band_per_m": self.low_band_per_m,
             "what": (
                 "the enveloped profile: the excitation the tyre felt, over distance"
                 if self.deenveloped_m is None
