@@ -10,7 +10,6 @@ import pytest
 import equiroad
 from equiroad.analysis.metrics import band_filter
 from equiroad.cli.app import main
-from equiroad.errors import InputError
 from equiroad.io.csv import read_csv, write_csv
 from equiroad.methods.identification import identify
 from equiroad.models.simulate import simulate
@@ -82,12 +81,38 @@ def test_without_the_model_part_the_band_is_too_narrow():
     assert np.mean(np.abs(error) <= 2 * rec.details["excitation_std"][1000:-1000]) > 0.9
 
 
-def test_the_band_needs_the_wheel_as_the_target():
-    _, rig, _, _ = _records(CARS["passenger"])
-    found = identify(rig, FS)
-    with pytest.raises(InputError, match="model_uncertainty"):
-        equiroad.reconstruct(rig["accel_sprung"], FS, model=found.model, target="accel_sprung",
-                             model_uncertainty=found.uncertainty())  # fmt: skip
+def _body_band(car, known):
+    h, rig, road, _ = _records(car)
+    found = identify(rig, FS, excitation=h if known else None)
+    body = simulate(road, FS, car, excitation_rate=np.gradient(road, 1 / FS)).accel_sprung
+    body = body + 0.01 * np.std(body) * np.random.default_rng(4).standard_normal(body.size)
+    rec = equiroad.reconstruct(body, FS, model=found.model, target="accel_sprung",
+                               model_uncertainty=found.uncertainty())  # fmt: skip
+    band = tuple(rec.details["trusted_band_hz"])
+    error = band_filter(rec.excitation - road, FS, band)
+    truth = band_filter(road, FS, band)
+    k = slice(int(2 * FS), -int(2 * FS))
+    return rec, np.abs(error[k]), np.sqrt(np.mean(truth[k] ** 2)), k
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("known", "low", "widest"), [(True, 0.88, 0.5), (False, 0.90, 0.7)])
+def test_the_band_of_another_target_covers_the_true_road(known, low, widest):
+    """The body's acceleration as the target (the Kalman smoother, Table 1's car): the
+    band is drawn through that target's inverse. Measured with the road known 89.9 %
+    covered (the passenger car 90.6 %), median width 0.16 of the road's RMS, the model
+    part negligible; without the road 91.5 %, width 0.55, the model part the largest,
+    and the noise-only band covers far less."""
+    rec, error, road_rms, k = _body_band(CARS["paper"], known)
+    parts = rec.details["excitation_std_parts"]
+    assert parts["from_target"] == "accel_sprung" and rec.method == "kalman"
+    std = rec.details["excitation_std"][k]
+    covered = float(np.mean(error <= 2 * std))
+    width = float(np.median(4 * std) / road_rms)
+    assert low <= covered <= 0.98 and width < widest, (covered, width)
+    if not known:
+        noise_only = np.hypot(parts["noise_median_m"], parts["low_band_median_m"])
+        assert np.mean(error <= 2 * noise_only) < 0.8
 
 
 def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):

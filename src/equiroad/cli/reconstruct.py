@@ -401,7 +401,7 @@ def reconstruct(
             validate_channels=validate_channels, damage_slope=damage_slope,
             speed_channel=speed_channel,
             read_options=csv_options(delimiter, decimal, time_column), stream=stream,
-            model_uncertainty=uncertainty if targets is None else None, **options,
+            model_uncertainty=uncertainty, **options,
         )  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():

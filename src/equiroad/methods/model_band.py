@@ -7,9 +7,10 @@ causal inverse (0.1 s a pass for an hour at 1 kHz, so draws are cheap) and condi
 the estimate was; the model part's variance at each sample is the mean square of the
 draws' differences from the reconstruction through the identified model itself (so a
 prior's offset from the middle of its range counts as well as its spread). The noise part
-is the estimator's own where it gives one (the Kalman smoother's), else the measurement's
-noise (given or estimated from its spectral floor) propagated through the same inverse and
-conditioning by draws of white noise. Both parts are added in variance: ``excitation_std``.
+is the measurement's noise (given or estimated from its spectral floor) propagated through
+the same inverse, conditioning and band by draws of white noise (for every method: the
+Kalman smoother's own posterior spans every frequency, not the trusted band). Both parts
+are added in variance: ``excitation_std``.
 
 A third part is the conditioning's own: its trend removal and low band take from the
 road what lies near and below the low band, which no estimate can see; its variance is
@@ -17,7 +18,7 @@ found by draws of roads of the estimate's own spectrum (``low_band_median_m``).
 
 The model part is taken through the causal inverse whatever the method: every estimator
 inverts the same model, and the model's error moves their roads alike (it is the road seen
-through G_true / G_model); the noise part is each method's own where it has one.
+through G_true / G_model).
 """
 
 from __future__ import annotations
@@ -55,15 +56,17 @@ def with_model_band(
     conditioning: Any,
     draws: int = MODEL_DRAWS,
     seed: int = 0,
+    target: str = "accel_unsprung",
 ) -> Reconstruction:
     """``rec`` with ``details["excitation_std"]`` holding the model's and the noise's parts.
 
     Parameters
     ----------
     rec : Reconstruction
-        A reconstruction of the wheel acceleration by :func:`equiroad.reconstruct`.
+        A reconstruction by :func:`equiroad.reconstruct`.
     measured : ndarray
-        The measurement it was made from, as given (m/s^2).
+        The measurement it was made from, as given: the wheel acceleration (m/s^2) or
+        the response ``target`` names (its first target, where it had several).
     fs : float
         Sample rate (Hz).
     uncertainty : ModelUncertainty
@@ -74,6 +77,8 @@ def with_model_band(
         Models drawn.
     seed : int
         Random seed (the band is reproducible).
+    target : str
+        The response ``measured`` is.
 
     Returns
     -------
@@ -91,36 +96,35 @@ def with_model_band(
     def in_band(x: np.ndarray) -> np.ndarray:
         return band_filter(x, fs, tuple(band)) if band else x
 
-    centre = conditioned_excitation(accel, fs, model, "inverse", conditioning)
+    centre = conditioned_excitation(accel, fs, model, "inverse", conditioning, target)
     model_var = np.zeros(accel.size)
     for drawn in uncertainty.draws(model, draws, seed):
-        other = conditioned_excitation(accel, fs, drawn, "inverse", conditioning)
+        other = conditioned_excitation(accel, fs, drawn, "inverse", conditioning, target)
         model_var += in_band(other - centre) ** 2
     model_var /= max(draws, 1)
-    if "excitation_std" in rec.details:
-        noise_var = np.asarray(rec.details["excitation_std"], dtype=float) ** 2
-        noise_from = "the estimator's own"
-    else:
-        level = (rec.details.get("trusted_band_noise") or {}).get("accel_unsprung")
-        if level is None:
-            from equiroad.methods.kalman import estimate_noise_rms
+    # the noise's part by draws through the same inverse and band, whatever the method:
+    # an estimator's own posterior (the Kalman smoother's) spans every frequency, the
+    # band the trusted band only (it read 15 mm for a body target where the road's
+    # in-band error was a tenth of that)
+    level = (rec.details.get("trusted_band_noise") or {}).get(target)
+    if level is None:
+        from equiroad.methods.kalman import estimate_noise_rms
 
-            level = estimate_noise_rms(accel, fs)
-        rng = np.random.default_rng(seed + 1)
-        noise_var = np.zeros(accel.size)
-        for _ in range(NOISE_DRAWS):
-            noise = float(level) * rng.standard_normal(accel.size)
-            through = conditioned_excitation(noise, fs, model, "inverse", conditioning)
-            noise_var += in_band(through) ** 2
-        noise_var /= NOISE_DRAWS
-        noise_from = "the measurement's noise through the inverse"
+        level = estimate_noise_rms(accel, fs)
+    rng = np.random.default_rng(seed + 1)
+    noise_var = np.zeros(accel.size)
+    for _ in range(NOISE_DRAWS):
+        noise = float(level) * rng.standard_normal(accel.size)
+        through = conditioned_excitation(noise, fs, model, "inverse", conditioning, target)
+        noise_var += in_band(through) ** 2
+    noise_var /= NOISE_DRAWS
+    noise_from = "the measurement's noise through the inverse"
     low_var = _conditioning_variance(rec.excitation, fs, conditioning, in_band, seed + 2)
     # a few draws give each sample's variance to +-30-60 %: averaged over time (the noise
     # and the low band are stationary; the model's part follows the road, so over less)
     model_var = _moving_mean(model_var, round(SMOOTH_MODEL_S * fs))
     low_var = _moving_mean(low_var, round(SMOOTH_STATIONARY_S * fs))
-    if noise_from != "the estimator's own":
-        noise_var = _moving_mean(noise_var, round(SMOOTH_STATIONARY_S * fs))
+    noise_var = _moving_mean(noise_var, round(SMOOTH_STATIONARY_S * fs))
     std = np.sqrt(model_var + noise_var + low_var)
     details = {
         **rec.details,
@@ -131,6 +135,7 @@ def with_model_band(
             "low_band_median_m": float(np.median(np.sqrt(low_var))),
             "noise_from": noise_from,
             "model_draws": int(draws),
+            "from_target": target,
         },
     }
     return dataclasses.replace(rec, details=details)

@@ -155,8 +155,8 @@ def reconstruct(
         What is known of the model's parameters (a model file's ``[uncertainty]``,
         :func:`~equiroad.io.model_file.load_model_uncertainty`): ``details
         ["excitation_std"]`` then holds the model's, the noise's and the conditioning's
-        parts in the trusted band (:mod:`equiroad.methods.model_band`); the wheel
-        acceleration as the target only.
+        parts in the trusted band (:mod:`equiroad.methods.model_band`), drawn through
+        the causal inverse of the target (of the first, for several).
     **options
         The method's options, each with a default: for ``"vrpc"`` ``kp``, ``ki``, ``kd``
         (paper Table 2: 25, 0, 0.194), ``dt`` (s, 1e-5), ``loop`` ("explicit" or
@@ -201,13 +201,13 @@ def _with_band(rec: Reconstruction, accel, fs, prepared: _Prepared, uncertainty)
     """``rec`` with the model's uncertainty in its band, when given."""
     if uncertainty is None:
         return rec
-    if prepared.names != WHEEL:
-        raise InputError("propagates into the band from the wheel acceleration alone",
-                         "model_uncertainty")  # fmt: skip
     from equiroad.methods.model_band import with_model_band
 
-    return with_model_band(rec, np.asarray(accel, dtype=float), fs, uncertainty,
-                           prepared.conditioning)  # fmt: skip
+    # several targets at once: the band through the first one's causal inverse (the
+    # model's error moves every estimate alike; said in excitation_std_parts)
+    first = np.asarray(_columns(accel, prepared.names)[0], dtype=float)
+    return with_model_band(rec, first, fs, uncertainty, prepared.conditioning,
+                           target=prepared.names[0])  # fmt: skip
 
 
 @dataclasses.dataclass(frozen=True)
@@ -249,14 +249,16 @@ def _prepare(accel, fs, model, method, target, conditioning, options) -> _Prepar
 
 
 def conditioned_excitation(accel: Any, fs: float, model: Any, method: str,
-                           conditioning: Conditioning) -> np.ndarray:  # fmt: skip
-    """The excitation :func:`reconstruct` gives for a wheel acceleration, without its
+                           conditioning: Conditioning,
+                           target: str = "accel_unsprung") -> np.ndarray:  # fmt: skip
+    """The excitation :func:`reconstruct` gives for one measured response, without its
     figures (trusted band, model check, re-simulation): for draws of models or noise.
 
     Parameters
     ----------
     accel : array_like
-        Measured wheel acceleration (m/s^2).
+        The measured response: the wheel acceleration (m/s^2) unless ``target`` says
+        otherwise.
     fs : float
         Sample rate (Hz).
     model : object
@@ -265,8 +267,10 @@ def conditioned_excitation(accel: Any, fs: float, model: Any, method: str,
         A registered estimator (its default options).
     conditioning : Conditioning
         As for :func:`reconstruct`.
+    target : str
+        The response measured (:data:`~equiroad.models.responses.RESPONSE_NAMES`).
     """
-    p = _prepare(accel, fs, model, method, WHEEL, conditioning, {})
+    p = _prepare(accel, fs, model, method, target, conditioning, {})
     raw = _estimate(p, fs, model, None).excitation
     return raw if p.conditioning.is_identity else p.conditioning.condition_excitation(raw, fs)
 

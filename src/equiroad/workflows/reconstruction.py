@@ -482,7 +482,8 @@ def reconstruct_recording(
         STREAM_FROM_SAMPLES` samples in all) streams where its estimator can.
     model_uncertainty : ModelUncertainty, optional
         What is known of the model's parameters: the band holds it
-        (:mod:`equiroad.methods.model_band`; the wheel accelerations, in memory).
+        (:mod:`equiroad.methods.model_band`; any target, in memory: such a record is
+        not streamed).
     **options
         The estimator's options; one it does not take is an error before any file is
         read.
