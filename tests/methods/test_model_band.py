@@ -129,6 +129,10 @@ def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "band (excitation_std, in the trusted band): the model's uncertainty" in err
     assert read_csv(out).column("excitation_std").size == drive.size
+    # another target: its band too
+    assert main(["reconstruct", str(measured), "-o", str(tmp_path / "body.csv"), "--model",
+                 str(model), "--target", "accel_sprung"]) == 0  # fmt: skip
+    assert "accel_sprung: band (excitation_std, in the trusted band)" in capsys.readouterr().err
     plain = tmp_path / "plain.toml"
     text = model.read_text()
     plain.write_text(text[: text.index("[uncertainty]")])

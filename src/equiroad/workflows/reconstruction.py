@@ -623,13 +623,10 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
                    method, progress, conditioning, target_columns, start, options,
                    model_uncertainty=None):  # fmt: skip
     """The channels (or the targets together) of a recording read, reconstructed."""
-    if (names != ("accel_unsprung",) or target_columns) and model_uncertainty is not None:
-        raise InputError("the model's uncertainty goes into the band from wheel "
-                         "accelerations alone, not with --target", "model_uncertainty")  # fmt: skip
     if names != ("accel_unsprung",) or target_columns:
         return _reconstruct_targets(
             recording, path, names, dict(target_columns or {}), resample_hz, models, method,
-            progress, conditioning, start, options,
+            progress, conditioning, start, options, model_uncertainty,
         )  # fmt: skip
     channels = select_channels(recording, columns, all_channels)
     check_model_tables(models, [ch.name for ch in channels], str(path))
@@ -682,7 +679,7 @@ def _validated(result, recording, path, resample_hz, validate_channels, damage_s
 
 def _reconstruct_targets(
     recording, path, names, target_columns, resample_hz, models, method, progress,
-    conditioning, start, options,
+    conditioning, start, options, model_uncertainty=None,
 ) -> RecordingReconstruction:  # fmt: skip
     """Several measured responses of one wheel, reconstructed from together."""
     wanted = [target_columns.get(t, t) for t in names]
@@ -694,7 +691,7 @@ def _reconstruct_targets(
     model, _ = model_for(models, channels[0].name)
     rec = reconstruct(
         measured, channels[0].fs, model, method, target=names, conditioning=conditioning,
-        progress=progress, **options,
+        progress=progress, model_uncertainty=model_uncertainty, **options,
     )  # fmt: skip
     label = "+".join(ch.name for ch in channels)
     return RecordingReconstruction(
