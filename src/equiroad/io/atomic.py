@@ -9,6 +9,11 @@ every file it checks. Both the early check
 compared as files (device and inode), so a symbolic or hard link to an input is refused
 too.
 
+An output checked as new (:func:`check_output_path` without ``overwrite``) is published
+without replacing anything: the temporary file is hard-linked to its name, which fails if
+another run made that file meanwhile, so of two runs that write one new file the second
+says so and leaves the first's (a rename would replace it silently).
+
 Temporary files carry :data:`TEMP_TAG` in their names (``.NAME.equiroad-XXXXXXXX.tmp``):
 what a killed run left is told apart from a user's own ``.tmp`` files by it
 (:func:`is_our_temporary`), and two writers of one target never share a temporary name.
@@ -51,16 +56,48 @@ _TEMP_NAME = re.compile(r"^\..+\.equiroad-[0-9A-Za-z_]{6,}\.tmp(\.[0-9A-Za-z]{1,
 _PROTECTED: contextvars.ContextVar[dict[tuple[int, int], str] | None] = contextvars.ContextVar(
     "equiroad_protected_inputs", default=None
 )
+#: The outputs this scope checked as new: published without replacing a file.
+_NEW_OUTPUTS: contextvars.ContextVar[set[str] | None] = contextvars.ContextVar(
+    "equiroad_new_outputs", default=None
+)
 
 
 @contextlib.contextmanager
 def protecting_inputs() -> Iterator[None]:
-    """A scope (one command) in which every input registered is never written over."""
+    """A scope (one command) in which every input registered is never written over, and
+    every output checked as new replaces no file another run made meanwhile."""
     token = _PROTECTED.set({})
+    new = _NEW_OUTPUTS.set(set())
     try:
         yield
     finally:
+        _NEW_OUTPUTS.reset(new)
         _PROTECTED.reset(token)
+
+
+def _publish(tmp: str | Path, target: Path) -> None:
+    """Move the finished temporary file onto ``target``: no-clobber for a new output."""
+    _refuse_inputs(target)  # an input read after the early check (a speed file)
+    new = _NEW_OUTPUTS.get() or set()
+    if os.path.abspath(target) not in new:
+        os.replace(tmp, target)
+        return
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        raise InputError(
+            f"{target}: output file appeared while this run worked (another run writing "
+            f"it?): kept as it is, nothing was written (overwrite=True replaces it)",
+            "overwrite",
+        ) from None
+    except OSError:  # a file system without hard links: the check, then the rename
+        if os.path.lexists(target):
+            raise InputError(f"{target}: output file appeared while this run worked; kept "
+                             f"as it is, nothing was written", "overwrite") from None  # fmt: skip
+        os.replace(tmp, target)
+        return
+    os.unlink(tmp)
+    new.discard(os.path.abspath(target))  # ours now: a second write of it replaces it
 
 
 def protect_input(path: str | Path | None) -> None:
@@ -152,6 +189,9 @@ def check_output_path(
     _refuse_inputs(out, inputs)
     if out.exists() and not overwrite:
         raise InputError(f"{out}: output file exists (overwrite=True replaces it)", "overwrite")
+    new = _NEW_OUTPUTS.get()
+    if new is not None and not overwrite:
+        new.add(os.path.abspath(out))
     return out
 
 
@@ -180,8 +220,7 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
             handle.flush()
             os.fchmod(handle.fileno(), _FILE_MODE)
             os.fsync(handle.fileno())
-        _refuse_inputs(target)  # an input read after the early check (a speed file)
-        os.replace(tmp, target)
+        _publish(tmp, target)
     except OSError as exc:  # a full disk, a read-only or special file system
         with contextlib.suppress(OSError):
             os.unlink(tmp)
@@ -217,8 +256,7 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     tmp = target.with_name(f".{target.name}.{TEMP_TAG}{secrets.token_hex(4)}.tmp{suffix}")
     try:
         yield tmp
-        _refuse_inputs(target)
-        tmp.replace(target)
+        _publish(tmp, target)
     except OSError as exc:  # the library's write, or the rename, refused
         raise _write_error(target, exc) from None
     finally:
