@@ -103,3 +103,18 @@ def test_a_worker_that_sees_other_files_refuses(tmp_path):
     status = done["files"][0]["status"]
     assert status.startswith("error: the worker on ") and "sees another file" in status
     assert not (tmp_path / "out" / "r_excitation.csv").exists()
+
+
+def test_an_input_whose_name_is_not_utf8_is_listed_as_it_is_and_resumes(tmp_path, capsys):
+    """summary.csv raised UnicodeEncodeError (a traceback, no summary); read back, the
+    resume refused the summary it had written."""
+    folder = tmp_path / "in"
+    folder.mkdir()
+    name = os.fsdecode(b"r\xe9cord.csv")
+    source = _drive(folder / name)
+    out = tmp_path / "out"
+    assert main(["batch", str(source), "--out", str(out)]) == 0, capsys.readouterr().err
+    summary = (out / "summary.csv").read_bytes()
+    assert b"r\xe9cord.csv" in summary
+    assert main(["batch", str(source), "--out", str(out)]) == 0, capsys.readouterr().err
+    assert (out / "summary.csv").read_bytes().count(b"r\xe9cord.csv") == 1

@@ -27,3 +27,39 @@ def test_two_runs_writing_one_new_file_the_second_says_so_and_keeps_the_first(tm
         with atomic_path(target) as path:
             path.write_text("third\n")
     assert target.read_text() == "third\n"
+
+
+def _measured(folder):
+    import numpy as np
+
+    from equiroad.io.csv import write_csv
+
+    t = np.arange(4000) / 200.0
+    return write_csv(folder / "m.csv", {"time": t, "accel_unsprung": np.sin(2 * np.pi * 3 * t)})
+
+
+def test_an_output_name_over_the_limit_is_one_line_and_one_just_under_it_is_written(
+    tmp_path, capsys
+):
+    """Over 255 bytes: a traceback before. A 250-byte name fits, though its temporary
+    file's name (40 bytes longer) would not: the temporary name is cut to fit."""
+    from equiroad.cli.app import main
+
+    measured = _measured(tmp_path)
+    too_long = tmp_path / ("a" * 300 + ".csv")
+    assert main(["reconstruct", str(measured), "-o", str(too_long)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "cannot be an output (File name too long)" in err
+    just_fits = tmp_path / ("b" * 246 + ".csv")
+    assert main(["reconstruct", str(measured), "-o", str(just_fits)]) == 0
+    assert just_fits.is_file()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["m.csv", just_fits.name])
+
+
+def test_a_path_the_file_system_refuses_anywhere_is_one_line_exit_2(tmp_path, capsys):
+    """An input name over the limit reached the reader as an OSError."""
+    from equiroad.cli.app import main
+
+    assert main(["info", str(tmp_path / ("c" * 300 + ".csv"))]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("equiroad: error: ") and err.count("\n") == 1

@@ -520,7 +520,7 @@ def read_summary_csv(path: str | Path) -> list[dict]:
     if not p.exists():
         return []
     try:
-        with p.open(newline="", encoding="utf-8") as handle:
+        with p.open(newline="", encoding="utf-8", errors="surrogateescape") as handle:
             rows = list(csv.DictReader(handle))
     except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise InputError(f"{p}: cannot read the batch summary ({exc})") from None

@@ -321,6 +321,15 @@ def _run(args: list[str], debug: bool) -> int:
             raise
         sys.stderr.write(f"equiroad: error: {one_line(_usage_message(exc, args))}\n")
         return int(exc.exit_code)
+    except OSError as exc:
+        # the file system refused a path no check foresaw (a name over the file system's
+        # limit, a loop of links, a full or read-only disk): one line naming it, not a
+        # traceback; an error with no file named is ours, and stays a traceback
+        if debug or exc.filename is None:
+            raise
+        reason = exc.strerror or type(exc).__name__
+        sys.stderr.write(f"equiroad: error: {one_line(f'{exc.filename}: {reason}')}\n")
+        return 2
 
 
 def run() -> None:  # pragma: no cover - console-script shim

@@ -31,7 +31,10 @@ TABLE_COLUMNS = ("file", "channel", "duration_s", "rms_accel_error_m_s2", "rms_e
 def _cell(row: dict, name: str) -> str:
     value = row.get(name, "")
     if name == "file":
-        return Path(str(value)).name
+        # a name that is not UTF-8 shown with a replacement character (the terminal's
+        # encoding refuses the escapes Python keeps it in); summary.csv has its bytes
+        shown = Path(str(value)).name
+        return shown.encode("utf-8", "surrogateescape").decode("utf-8", "replace")
     if isinstance(value, float):
         return f"{value:.4g}"
     return str(value)

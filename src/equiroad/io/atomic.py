@@ -75,6 +75,22 @@ def protecting_inputs() -> Iterator[None]:
         _PROTECTED.reset(token)
 
 
+#: Bytes a temporary name adds to its target's (``.``, ``.equiroad-``, 8 random, ``.tmp``
+#: and a suffix), and the longest name most file systems take.
+_TEMP_EXTRA_BYTES = 40
+_NAME_MAX_BYTES = 255
+
+
+def _temp_stem(target: Path) -> str:
+    """The target's name as its temporary file carries it: cut so that the temporary
+    name fits the file system's limit where the target's own name just does."""
+    room = _NAME_MAX_BYTES - _TEMP_EXTRA_BYTES
+    name = target.name
+    while len(os.fsencode(name)) > room:
+        name = name[:-1]
+    return name
+
+
 def _publish(tmp: str | Path, target: Path) -> None:
     """Move the finished temporary file onto ``target``: no-clobber for a new output."""
     _refuse_inputs(target)  # an input read after the early check (a speed file)
@@ -184,6 +200,13 @@ def check_output_path(
     parent = out.parent if str(out.parent) else Path(".")
     if not parent.is_dir():
         raise InputError(f"{out}: output folder '{parent}' does not exist")
+    try:
+        os.lstat(out)
+    except FileNotFoundError:
+        pass
+    except OSError as exc:  # a name over the file system's limit, a loop of links
+        raise InputError(f"{out}: cannot be an output ({exc.strerror or exc})") from None
+    # the temporary name beside it is longer: it must fit the file system's limit too
     if out.is_dir():
         raise InputError(f"{out}: output path is a folder")
     _refuse_inputs(out, inputs)
@@ -210,12 +233,15 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
     """
     target = Path(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.{TEMP_TAG}", suffix=".tmp",
+        fd, tmp = tempfile.mkstemp(prefix=f".{_temp_stem(target)}.{TEMP_TAG}", suffix=".tmp",
                                    dir=target.parent or ".")  # fmt: skip
     except OSError as exc:
         raise _write_error(target, exc) from None
     try:
-        with os.fdopen(fd, mode, newline="" if "b" not in mode else None) as handle:
+        # text as UTF-8 whatever the locale; a file name that is not UTF-8 (a batch
+        # input's, in summary.csv) written back as the bytes it is, not a traceback
+        text = {"encoding": "utf-8", "errors": "surrogateescape", "newline": ""}
+        with os.fdopen(fd, mode, **({} if "b" in mode else text)) as handle:
             yield handle
             handle.flush()
             os.fchmod(handle.fileno(), _FILE_MODE)
@@ -253,7 +279,7 @@ def atomic_path(path: str | Path, suffix: str = "") -> Iterator[Path]:
     """
     target = Path(path)
     # unique: two writers of one target must not write one temporary file
-    tmp = target.with_name(f".{target.name}.{TEMP_TAG}{secrets.token_hex(4)}.tmp{suffix}")
+    tmp = target.with_name(f".{_temp_stem(target)}.{TEMP_TAG}{secrets.token_hex(4)}.tmp{suffix}")
     try:
         yield tmp
         _publish(tmp, target)
