@@ -29,6 +29,9 @@ Names are imported on first use, so ``import equiroad`` is quick.
 """
 
 from equiroad._lazy import lazy_exports
+from equiroad._numba_cache import choose_numba_cache
+
+choose_numba_cache()  # before any kernel is compiled
 
 #: Public name -> the module that defines it (imported on first use).
 _EXPORTS = {
