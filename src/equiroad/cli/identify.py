@@ -91,6 +91,14 @@ def identify(
         meta = run_metadata("identify", {"targets": target, "sprung_mass_kg": sprung_mass},
                             {"identified": result.model}, inputs)  # fmt: skip
         summary["report"] = str(identification_report(result, report, meta))
+    if getattr(result, "conditioning", None):
+        from equiroad.cli.common import warn
+
+        warn(f"identify: {result.conditioning_text()}")
+        if result.residual_verdict == "poor":
+            warn(f"identify: the residual is {100 * result.residual:.3g} % of the responses' "
+                 f"RMS (poor): the model is written; check a channel's unit or sign, or "
+                 f"whether the car is a passive quarter car")  # fmt: skip
     if as_json:
         emit_json(summary)
         return
@@ -102,6 +110,8 @@ def identify(
         how = "fitted" if key in result.fitted else "assumed"
         error = f" ± {result.std_errors[key]:.3g}" if key in result.fitted else ""
         typer.echo(f"  {key:24s} {result.parameters[key]:.6g}{error} ({how})")
-    typer.echo(f"  residual {result.residual:.3g} (RMS error / response RMS)")
+    verdict = getattr(result, "residual_verdict", None)
+    said = f", {verdict}" if verdict else ""
+    typer.echo(f"  residual {100 * result.residual:.3g} % of the responses' RMS{said}")
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")

@@ -18,13 +18,22 @@ a tyre-force channel fixes M as well.
   a_M / a_m = (c s + k2) / (s^2 + c s + k2) gives k2 and c; the others are taken from a
   prior (the Golden Car by default) and reported as assumed.
 
+The inputs are conditioned first as :func:`equiroad.reconstruct` conditions a record
+taken mid-drive (:class:`~equiroad.methods.conditioning.Conditioning`): each response's
+mean (gravity, a sensor's offset, a static deflection or load) and drift are removed,
+and the excitation's level; ``Identified.conditioning`` says what was removed.
+
 Bad input is refused with the parameter named: too short a record, too little coherence
 in the band, parameters the data cannot tell apart (a rank-deficient Jacobian: named),
-and a fit that ends on a bound.
+a fit that ends on a bound, a residual larger than the responses (:data:`MAX_RESIDUAL`)
+and a standard error larger than its parameter (:data:`MAX_RELATIVE_STD_ERROR`); the
+residual's verdict is ``good`` up to 5 % of the responses' RMS, ``fair`` to 20 %, then
+``poor``.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -55,6 +64,12 @@ MIN_DURATION_S = 30.0
 MIN_COHERENCE = 0.5
 #: Seconds left out of the time-domain residual (a record's start transient).
 SETTLE_S = 3.0
+#: A residual above this share of the responses' RMS is no model (exit 1).
+MAX_RESIDUAL = 1.0
+#: A standard error above this share of its parameter is no estimate (exit 1).
+MAX_RELATIVE_STD_ERROR = 1.0
+#: Verdicts of the residual (share of the responses' RMS): the worst that reads as each.
+RESIDUAL_VERDICTS = ((0.05, "good"), (0.2, "fair"), (MAX_RESIDUAL, "poor"))
 #: Physical bounds of the normalised parameters (a passenger car to a truck corner).
 BOUNDS = {
     "k1": (50.0, 5000.0), "k2": (5.0, 500.0), "c": (0.2, 60.0), "u": (0.02, 0.6),
@@ -107,6 +122,26 @@ class Identified:
     frf: dict[str, dict[str, Any]] = field(repr=False)
     model: QuarterCar = field(repr=False)
     log_covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
+    conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def residual_verdict(self) -> str:
+        """``good`` (up to 5 % of the responses' RMS), ``fair`` (20 %), ``poor``."""
+        return next((word for limit, word in RESIDUAL_VERDICTS if self.residual <= limit),
+                    "no model")  # fmt: skip
+
+    def conditioning_text(self) -> str:
+        """One line: what was removed from each input before the fit."""
+        parts = []
+        for name, what in self.conditioning.items():
+            unit = "m" if name == "excitation" else ("m/s^2" if name.startswith("accel")
+                                                     else "SI")  # fmt: skip
+            mean = what["mean"]
+            if name.startswith("accel") and what["gravity"]:
+                parts.append(f"{name} mean {mean:.4g} {unit} ({mean / 9.80665:+.4f} g: gravity)")
+            else:
+                parts.append(f"{name} mean {mean:.4g} {unit}")
+        return "removed before the fit (with each response's drift): " + "; ".join(parts)
 
     def uncertainty(self) -> ModelUncertainty:
         """The fitted parameters' covariance and the assumed ones' physical range
@@ -123,7 +158,8 @@ class Identified:
             "parameters": dict(self.parameters), "std_errors": dict(self.std_errors),
             "correlations": dict(self.correlations), "fitted": list(self.fitted),
             "assumed": list(self.assumed), "residual": self.residual,
-            "responses": list(self.responses),
+            "residual_pct": 100.0 * self.residual, "residual_verdict": self.residual_verdict,
+            "responses": list(self.responses), "conditioning": dict(self.conditioning),
         }  # fmt: skip
 
 
@@ -191,15 +227,63 @@ def identify(
         response_names(list(measured), "measured")
     if not measured:
         raise InputError("give at least one measured response", "measured")
-    signals = {k: np.asarray(v, dtype=float) for k, v in measured.items()}
+    signals, removed = _conditioned(measured)
     if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
         raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
     prior_values = prior.normalised() if prior is not None else dict(GOLDEN_CAR)
     if excitation is None:
-        return _from_transmissibility(signals, fs, prior_values, sprung_mass)
-    h = np.asarray(excitation, dtype=float)
-    _checked_record({**signals, "excitation": h}, fs)
-    return _from_known_excitation(signals, h, fs, prior_values, sprung_mass)
+        found = _from_transmissibility(signals, fs, prior_values, sprung_mass)
+    else:
+        h = np.asarray(excitation, dtype=float)
+        _checked_record({**signals, "excitation": h}, fs)
+        level = float(np.mean(h)) if h.size else 0.0
+        removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
+        found = _from_known_excitation(signals, h - level, fs, prior_values, sprung_mass)
+    found = dataclasses.replace(found, conditioning=removed)
+    _refuse_untrustworthy(found)
+    return found
+
+
+def _conditioned(measured: Mapping[str, Any]) -> tuple[dict[str, np.ndarray], dict]:
+    """Each response with its mean and drift removed as :func:`equiroad.reconstruct`
+    removes them from a record taken mid-drive (:class:`~equiroad.methods.conditioning.
+    Conditioning`): gravity, a sensor's offset, a static deflection or load are no part of
+    the dynamics the model is fitted to (with them in, a rig run in g gave a residual 7
+    times the response and standard errors 5-800 times the parameters)."""
+    from equiroad.methods.conditioning import Conditioning
+
+    mid_drive = Conditioning()
+    signals, removed = {}, {}
+    for name, values in measured.items():
+        x = np.asarray(values, dtype=float)
+        if x.size == 0 or not np.all(np.isfinite(x)):
+            signals[name] = x  # refused with its name by the record's check
+            continue
+        used, mean = mid_drive.condition_measurement(x, name.startswith("accel"))
+        signals[name] = used
+        removed[name] = {"mean": mean.mean_m_s2, "gravity": mean.gravity,
+                         "removed": mean.removed_m_s2}  # fmt: skip
+    return signals, removed
+
+
+def _refuse_untrustworthy(found: Identified) -> None:
+    """A residual larger than the response, or a standard error larger than its
+    parameter, is no model (exit 1, named)."""
+    if found.residual > MAX_RESIDUAL:
+        raise IdentificationFailed(
+            f"the model's residual is {100 * found.residual:.3g} % of the responses' RMS "
+            f"(at most {100 * MAX_RESIDUAL:g} %): the model does not reproduce the data "
+            f"({', '.join(found.responses)}); is it a passive quarter car?"
+        )
+    limit = MAX_RELATIVE_STD_ERROR
+    loose = [k for k in found.fitted if found.std_errors[k] > limit * abs(found.parameters[k])]
+    if loose:
+        said = ", ".join(f"{k} = {found.parameters[k]:.4g} ± {found.std_errors[k]:.3g}"
+                         for k in loose)  # fmt: skip
+        raise IdentificationFailed(
+            f"the data do not fix {said} (a standard error larger than the parameter): "
+            f"give a response that sees them, or fix them with --prior"
+        )
 
 
 def _measured_frfs(h, signals, fs):

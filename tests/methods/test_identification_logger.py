@@ -1,0 +1,106 @@
+"""identify on records as loggers write them: in g, with gravity and offsets on each
+channel, conditioned as reconstruct conditions them; and what it cannot trust refused.
+
+Before the conditioning, the rig run below (150 s at 500 Hz, known road) gave a residual
+734 % of the responses' RMS and standard errors up to 830 on k1 = 345, with exit 0."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from equiroad.cli.app import main
+from equiroad.methods.identification import IdentificationFailed, Identified, identify
+from equiroad.models.simulate import simulate
+from equiroad.road.iso8608 import gd_of_class
+from equiroad.studies.model_check import CARS, gaussian_road
+
+FS = 500.0
+G = 9.80665
+
+
+@pytest.fixture(scope="module")
+def rig():
+    car = CARS["paper"]
+    h = gaussian_road(15.0, 150.0, FS, gd_of_class("C"), 2.0, 11)
+    sim = simulate(h, FS, car, excitation_rate=np.gradient(h, 1 / FS))
+    rng = np.random.default_rng(2)
+
+    def logged(clean, offset_g):
+        noisy = clean + 0.005 * np.std(clean) * rng.standard_normal(clean.size)
+        return noisy / G + 1.0 + offset_g  # in g, gravity and an offset
+
+    return car, h, logged(sim.accel_unsprung, 0.007), logged(sim.accel_sprung, -0.003)
+
+
+def _write(folder, rig):
+    _, h, wheel, body = rig
+    t = np.arange(h.size) / FS
+    measured = folder / "rig.csv"
+    measured.write_text("time,accel_unsprung [g],accel_sprung [g]\n" + "\n".join(
+        f"{a:.6f},{b:.9f},{c:.9f}" for a, b, c in zip(t, wheel, body, strict=True)))  # fmt: skip
+    road = folder / "road.csv"
+    road.write_text(
+        "time,excitation\n"
+        + "\n".join(f"{a:.6f},{b:.9e}" for a, b in zip(t, h + 0.012, strict=True))
+    )  # a rig's level: fmt: skip
+    return measured, road
+
+
+@pytest.mark.parametrize("known", [True, False])
+def test_a_logger_form_rig_run_gives_the_car(tmp_path, rig, capsys, known):
+    """Measured: with the road every normalised parameter within 0.005 % (errors within
+    1.1 standard errors); from the transmissibility alone k2 +0.073 % and c +0.087 %
+    (3.6 and 5.2 standard errors: the wheel's own noise, the fit's input, biases them)."""
+    car, _, _, _ = rig
+    measured, road = _write(tmp_path, rig)
+    out = tmp_path / "car.toml"
+    extra = ["--excitation", str(road)] if known else []
+    assert main(["identify", str(measured), "-o", str(out), "--json", *extra]) == 0
+    captured = capsys.readouterr()
+    assert "accel_unsprung mean 9.875 m/s^2 (+1.0070 g: gravity)" in captured.err
+    import json
+
+    summary = json.loads(captured.out)
+    true = car.normalised()
+    for key in summary["fitted"]:
+        error = summary["parameters"][key] - true[key]
+        assert abs(error) < 0.005 * true[key], key
+        if known:
+            assert abs(error) < 3 * summary["std_errors"][key], key
+    assert summary["residual_pct"] < 1.0 and summary["residual_verdict"] == "good"
+    assert summary["conditioning"]["accel_sprung"]["gravity"] is True
+    if known:
+        assert summary["conditioning"]["excitation"]["removed"] == pytest.approx(0.012, abs=1e-4)
+
+
+def test_a_wheel_channel_out_of_step_is_refused(rig):
+    """The wheel's channel 0.1 s late against the body's: no passive car maps one onto
+    the other (a fit on its bound, or a residual of 105 % of the responses' RMS)."""
+    _, _, wheel, body = rig
+    with pytest.raises(IdentificationFailed):
+        identify({"accel_unsprung": np.roll(wheel, 50) * G, "accel_sprung": body * G}, FS)
+
+
+def test_a_poor_fit_is_written_with_a_warning(tmp_path, rig, capsys):
+    """The body channel 3x too large (a unit): a car fits, badly (34 % with the road)."""
+    car, h, wheel, body = rig
+    measured, road = _write(tmp_path, (car, h, wheel, 3 * body))
+    assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"),
+                 "--excitation", str(road)]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    assert "poor" in captured.out and "(poor): the model is written" in captured.err
+
+
+def test_a_standard_error_or_a_residual_larger_than_allowed_is_refused_by_name(rig):
+    _, h, wheel, body = rig
+    found = identify({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, excitation=h)
+    from equiroad.methods.identification import _refuse_untrustworthy
+
+    _refuse_untrustworthy(found)  # the right car passes
+    loose = Identified(**{**vars(found), "std_errors": {**found.std_errors, "u": 0.3}})
+    with pytest.raises(IdentificationFailed, match=r"do not fix u = 0.125 ± 0.3"):
+        _refuse_untrustworthy(loose)
+    worse = Identified(**{**vars(found), "residual": 1.05})
+    with pytest.raises(IdentificationFailed, match=r"residual is 105 % of the responses' RMS"):
+        _refuse_untrustworthy(worse)
