@@ -104,3 +104,39 @@ def test_a_standard_error_or_a_residual_larger_than_allowed_is_refused_by_name(r
     worse = Identified(**{**vars(found), "residual": 1.05})
     with pytest.raises(IdentificationFailed, match=r"residual is 105 % of the responses' RMS"):
         _refuse_untrustworthy(worse)
+
+
+def test_every_reader_option_and_jittered_stamps(tmp_path, rig, capsys):
+    """Semicolons, decimal commas, a German time header, no units (in g: --units g),
+    stamps rounded to 0.1 ms with 0.4 ms of jitter: refused without --resample (which it
+    names), and with it the same car as from the clean file (within 0.01 %)."""
+    car, h, wheel, body = rig
+    t = np.arange(h.size) / FS
+    stamps = np.round(t + np.random.default_rng(7).uniform(-4e-4, 4e-4, t.size), 4)
+
+    def german(path, columns):
+        rows = [
+            ";".join(f"{v:.9g}" for v in row).replace(".", ",")
+            for row in zip(*columns, strict=True)
+        ]
+        path.write_text("Zeit [s];" + ";".join(columns_names[path.name]) + "\n"
+                        + "\n".join(rows) + "\n")  # fmt: skip
+        return path
+
+    columns_names = {"rig.csv": ["accel_unsprung", "accel_sprung"], "road.csv": ["excitation"]}
+    measured = german(tmp_path / "rig.csv", [stamps, wheel, body])
+    road = german(tmp_path / "road.csv", [stamps, h])
+    args = ["identify", str(measured), "-o", str(tmp_path / "car.toml"), "--excitation",
+            str(road), "--time-column", "Zeit", "--units", "g", "--delimiter", ";",
+            "--decimal", ",", "--json"]  # fmt: skip
+    assert main(args) == 2
+    assert "--resample HZ puts jittered" in capsys.readouterr().err
+    assert main([*args, "--resample", "500"]) == 0
+    captured = capsys.readouterr()
+    assert "time stamps within 0.4" in captured.err and "uniform 500 Hz clock" in captured.err
+    import json
+
+    summary = json.loads(captured.out)
+    true = car.normalised()
+    for key in summary["fitted"]:
+        assert abs(summary["parameters"][key] / true[key] - 1) < 1e-4, key

@@ -8,10 +8,14 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
     ForceOption,
     JsonOption,
     ReportOption,
+    TimeColumnOption,
     command_app,
+    csv_options,
     emit_json,
     output_help,
 )
@@ -45,6 +49,20 @@ def identify(
     sprung_mass: Annotated[
         float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
     ] = None,
+    units: Annotated[
+        str | None,
+        typer.Option("--units", help="Override the accelerations' units: m/s2, g, mm/s2."),
+    ] = None,
+    resample: Annotated[
+        float | None,
+        typer.Option(
+            "--resample",
+            help="Put channels on their own rates, or jittered time stamps, onto this rate (Hz).",
+        ),
+    ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     report: ReportOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
@@ -80,7 +98,8 @@ def identify(
                                                   target, sprung_mass)  # fmt: skip
         else:
             result, summary = identify_to(measured, output, excitation, target, columns, prior,
-                                          sprung_mass)  # fmt: skip
+                                          sprung_mass, units, resample,
+                                          csv_options(delimiter, decimal, time_column))  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None

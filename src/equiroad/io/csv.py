@@ -239,9 +239,11 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     off = np.flatnonzero(np.abs(step - median) > 1e-3 * median)
     if off.size:
         i = off[0]
+        rate = (t.size - 1) / (t[-1] - t[0]) if t[-1] > t[0] else float("nan")
         raise InputError(
             f"{name}: not uniformly sampled at line {i + 3} (step {step[i]:.6g} s, "
-            f"usual step {median:.6g} s)"
+            f"usual step {median:.6g} s; mean rate {rate:.6g} Hz): --resample HZ puts "
+            f"jittered or irregular time stamps onto a uniform grid"
         )
     fs = (t.size - 1) / (t[-1] - t[0])
     return check_sample_rate(float(fs), name)
@@ -326,6 +328,7 @@ def read_recording(
     delimiter: str | None = None,
     decimal: str | None = None,
     time_column: str | None = None,
+    resample_hz: float | None = None,
 ) -> Recording:
     """A CSV file as a :class:`Recording`: one channel per column besides ``time``.
 
@@ -338,15 +341,33 @@ def read_recording(
         The file.
     delimiter, decimal, time_column : str, optional
         As for :func:`read_csv`.
+    resample_hz : float, optional
+        Where the time stamps are not uniform (a logger's jitter, an irregular channel),
+        the rate (Hz) of the uniform grid they are put onto
+        (:func:`~equiroad.analysis.resampling.uniform_from_irregular`); without it such
+        a file is refused, saying so.
     """
     table = read_csv(path, delimiter, decimal, time_column)
-    fs = table.sample_rate()
-    start = float(table.column("time")[0])
-    channels = [
-        Channel(name, values, fs, table.units.get(name, ""), start)
-        for name, values in table.columns.items()
-        if name != "time"
-    ]
+    time = table.column("time")
+    values = {name: v for name, v in table.columns.items() if name != "time"}
+    try:
+        fs = table.sample_rate()
+    except InputError as exc:
+        if resample_hz is None or "not uniformly sampled" not in str(exc):
+            raise
+        # jittered or irregular time stamps, resampled as asked (--resample)
+        from equiroad.analysis.resampling import uniform_from_irregular
+
+        fs = check_sample_rate(float(resample_hz), "resample_hz")
+        done = uniform_from_irregular(time, values, fs, f"{path}: column 'time'")
+        start, values = done.start_s, done.columns
+        from equiroad.errors import InputWarning
+
+        warnings.warn(f"{path}: {done.describe(fs)}", InputWarning, stacklevel=2)
+    else:
+        start = float(time[0])
+    channels = [Channel(name, v, fs, table.units.get(name, ""), start)
+                for name, v in values.items()]  # fmt: skip
     if not channels:
         raise InputError(f"{path}: no channel columns besides 'time'")
     return Recording(channels, {}, Path(path))

@@ -36,6 +36,11 @@ def format_of(path: str | Path, format: str | None = None) -> str:
     return format_for_path(path, format).name
 
 
+#: Reader options that apply to every format: a reader that does not take one leaves it
+#: to the caller (``resample_hz``: :func:`~equiroad.workflows.reconstruction.common_time_base`).
+_FOR_ALL = frozenset({"resample_hz"})
+
+
 def read_recording(path: str | Path, format: str | None = None, **options) -> Recording:
     """Read a file into a :class:`Recording`.
 
@@ -62,6 +67,9 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
     given = {k: v for k, v in options.items() if v is not None}
     if given:
         accepted = inspect.signature(kind.read).parameters
+        # a rate to resample to is every command's (common_time_base): the reader takes
+        # it where its times can be irregular (CSV), the others leave it to that
+        given = {k: v for k, v in given.items() if k in accepted or k not in _FOR_ALL}
         unknown = [k for k in given if k not in accepted]
         if unknown:
             raise InputError(f"{path}: applies to CSV files only, this is {kind.name}",

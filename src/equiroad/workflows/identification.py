@@ -28,6 +28,9 @@ def identify_to(
     columns: Mapping[str, str] | None = None,
     prior_path: str | Path | None = None,
     sprung_mass: float | None = None,
+    units: str | None = None,
+    resample_hz: float | None = None,
+    read_options: Mapping[str, Any] | None = None,
 ) -> tuple[Identified, dict[str, Any]]:
     """Identify the car from a recording (and the known excitation) and write its model.
 
@@ -48,14 +51,27 @@ def identify_to(
         A model file for the parameters the data cannot give (Golden Car by default).
     sprung_mass : float, optional
         M (kg) for an SI model.
+    units : str, optional
+        The accelerations' unit where the file gives none or a wrong one (m/s2, g,
+        mm/s2), as for ``reconstruct --units``.
+    resample_hz : float, optional
+        Put the channels (and the excitation) onto this rate: channels at their own
+        rates, or jittered time stamps (:mod:`equiroad.analysis.resampling`).
+    read_options : mapping, optional
+        The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``), for the
+        measurement and the excitation.
 
     Returns
     -------
     (Identified, dict)
         The identification and the summary (``--json``).
     """
+    from equiroad.workflows.reconstruction import check_units
+
+    check_units(units)
     columns = dict(columns or {})
-    recording = read_recording(measured_path)
+    read = dict(read_options or {}) | {"resample_hz": resample_hz}
+    recording = read_recording(measured_path, **read)
     available = {ch.name for ch in recording.channels}
     if targets:
         names = list(targets)
@@ -72,17 +88,24 @@ def identify_to(
                 f"--target: unknown {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
             )
     channels = common_time_base(
-        select_channels(recording, [columns.get(n, n) for n in names], False), None, measured_path
+        select_channels(recording, [columns.get(n, n) for n in names], False), resample_hz,
+        measured_path,
     )  # fmt: skip
     measured = {
-        n: response_to_si(ch.values, ch.unit, n, f"{measured_path}: channel {ch.name!r}")
+        n: response_to_si(
+            ch.values,
+            units if units and n.startswith("accel") else ch.unit,
+            n,
+            f"{measured_path}: channel {ch.name!r}",
+        )
         for n, ch in zip(names, channels, strict=True)
     }
     fs = channels[0].fs
     excitation = None
     if excitation_path is not None:
-        road = read_recording(excitation_path)
-        (channel,) = select_channels(road, ["excitation"], False)
+        road = read_recording(excitation_path, **read)
+        (channel,) = common_time_base(select_channels(road, ["excitation"], False), resample_hz,
+                                      excitation_path)  # fmt: skip
         if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
             raise InputError(
                 f"{excitation_path}: excitation has {channel.values.size} samples at "

@@ -519,7 +519,7 @@ def reconstruct_recording(
     if stream and not may_stream:
         raise InputError("streams the wheel accelerations alone, without --target, --validate "
                          "or --resample", "stream")  # fmt: skip
-    read = dict(read_options or {})
+    read = dict(read_options or {}) | {"resample_hz": resample_hz}
     opened = (OpenedRecording.open(path, file_format, read) if may_stream
               else OpenedRecording(read_recording(path, file_format, **read)))  # fmt: skip
     recording = opened.recording
