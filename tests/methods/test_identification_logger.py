@@ -140,3 +140,37 @@ def test_every_reader_option_and_jittered_stamps(tmp_path, rig, capsys):
     true = car.normalised()
     for key in summary["fitted"]:
         assert abs(summary["parameters"][key] / true[key] - 1) < 1e-4, key
+
+
+def test_the_held_out_end_is_predicted_and_a_wrong_model_is_caught(tmp_path, rig, capsys):
+    """The model fitted to the first 120 s predicts the last 30 s: in-band error 0.22 %
+    and 0.16 % (wheel, body), measured; with the body channel 3x too large the fit is
+    poor and the held-out body 48.6 % off (correlation 0.896): said, the model written."""
+    car, h, wheel, body = rig
+    found = identify({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, excitation=h)
+    held = found.validation
+    assert held["start_s"] == pytest.approx(120.0) and held["duration_s"] == pytest.approx(30.0)
+    for got in held["responses"].values():
+        assert got["in_band_error_pct"] < 1.0 and got["correlation"] > 0.999
+    assert found.validation_problems() == []
+    measured, road = _write(tmp_path, (car, h, wheel, 3 * body))
+    assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"),
+                 "--excitation", str(road), "--report", str(tmp_path / "rep")]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    assert "does not predict its held-out end: accel_sprung: in-band error" in captured.err
+    assert "held out (last 30 s): accel_sprung" in captured.out
+    page = (tmp_path / "rep" / "index.html").read_text()
+    assert "Held-out validation: the last 30 s" in page and "Not predicted: accel_sprung" in page
+
+
+def test_the_holdout_share_is_checked_and_zero_validates_nothing(rig):
+    _, h, wheel, body = rig
+    meas = {"accel_unsprung": wheel * G, "accel_sprung": body * G}
+    from equiroad.errors import InputError
+
+    with pytest.raises(InputError, match=r"holdout: must be a share from 0 to 0\.5"):
+        identify(meas, FS, excitation=h, holdout=0.6)
+    short = {k: v[: int(35 * FS)] for k, v in meas.items()}
+    with pytest.raises(InputError, match=r"35 s less the held-out 20 % leaves 28 s to fit"):
+        identify(short, FS, excitation=h[: int(35 * FS)])
+    assert identify(short, FS, holdout=0.0).validation == {}

@@ -60,6 +60,14 @@ def identify(
             help="Put channels on their own rates, or jittered time stamps, onto this rate (Hz).",
         ),
     ] = None,
+    holdout: Annotated[
+        float,
+        typer.Option(
+            "--holdout",
+            help="Share of the record at its end held out of the fit "
+            "and predicted by the model (0 fits it all) [0.2].",
+        ),
+    ] = 0.2,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
@@ -99,7 +107,8 @@ def identify(
         else:
             result, summary = identify_to(measured, output, excitation, target, columns, prior,
                                           sprung_mass, units, resample,
-                                          csv_options(delimiter, decimal, time_column))  # fmt: skip
+                                          csv_options(delimiter, decimal, time_column),
+                                          holdout)  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None
@@ -114,6 +123,9 @@ def identify(
         from equiroad.cli.common import warn
 
         warn(f"identify: {result.conditioning_text()}")
+        for problem in result.validation_problems():
+            warn(f"identify: the model fitted to the record's start does not predict its "
+                 f"held-out end: {problem}; the model is written, check it")  # fmt: skip
         if result.residual_verdict == "poor":
             warn(f"identify: the residual is {100 * result.residual:.3g} % of the responses' "
                  f"RMS (poor): the model is written; check a channel's unit or sign, or "
@@ -132,5 +144,10 @@ def identify(
     verdict = getattr(result, "residual_verdict", None)
     said = f", {verdict}" if verdict else ""
     typer.echo(f"  residual {100 * result.residual:.3g} % of the responses' RMS{said}")
+    validation = getattr(result, "validation", None) or {}
+    for name, got in (validation.get("responses") or {}).items():
+        error, corr = got["in_band_error_pct"], got["correlation"]
+        typer.echo(f"  held out (last {validation['duration_s']:.4g} s): {name} in-band error "
+                   f"{error:.3g} %, correlation {corr:.4f}")  # fmt: skip
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")

@@ -48,6 +48,7 @@ from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar,
 from equiroad.models.uncertainty import ModelUncertainty, ranges_for
 
 __all__ = [
+    "DEFAULT_HOLDOUT",
     "IDENTIFY_BAND_HZ",
     "MIN_COHERENCE",
     "MIN_DURATION_S",
@@ -64,6 +65,11 @@ MIN_DURATION_S = 30.0
 MIN_COHERENCE = 0.5
 #: Seconds left out of the time-domain residual (a record's start transient).
 SETTLE_S = 3.0
+#: The share of the record held out by default, and the largest one.
+DEFAULT_HOLDOUT = 0.2
+MAX_HOLDOUT = 0.5
+#: A held-out part shorter than this (s) is not judged.
+MIN_HOLDOUT_S = 5.0
 #: A residual above this share of the responses' RMS is no model (exit 1).
 MAX_RESIDUAL = 1.0
 #: A standard error above this share of its parameter is no estimate (exit 1).
@@ -123,6 +129,21 @@ class Identified:
     model: QuarterCar = field(repr=False)
     log_covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)), repr=False)
     conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
+    validation: dict[str, Any] = field(default_factory=dict)
+
+    def validation_problems(self) -> list[str]:
+        """Each held-out response the model does not predict (the thresholds of
+        :mod:`equiroad.methods.evidence`), in words."""
+        from equiroad.methods.evidence import HELD_OUT_CORRELATION_MIN, HELD_OUT_IN_BAND_MAX_PCT
+
+        said = []
+        for name, got in (self.validation.get("responses") or {}).items():
+            error, corr = got["in_band_error_pct"], got["correlation"]
+            if error > HELD_OUT_IN_BAND_MAX_PCT or corr < HELD_OUT_CORRELATION_MIN:
+                said.append(f"{name}: in-band error {error:.3g} % (at most "
+                            f"{HELD_OUT_IN_BAND_MAX_PCT:g} %), correlation {corr:.3f} (at "
+                            f"least {HELD_OUT_CORRELATION_MIN:g})")  # fmt: skip
+        return said
 
     @property
     def residual_verdict(self) -> str:
@@ -160,6 +181,7 @@ class Identified:
             "assumed": list(self.assumed), "residual": self.residual,
             "residual_pct": 100.0 * self.residual, "residual_verdict": self.residual_verdict,
             "responses": list(self.responses), "conditioning": dict(self.conditioning),
+            "validation": dict(self.validation),
         }  # fmt: skip
 
 
@@ -194,6 +216,7 @@ def identify(
     excitation: np.ndarray | None = None,
     prior: QuarterCar | None = None,
     sprung_mass: float | None = None,
+    holdout: float = DEFAULT_HOLDOUT,
 ) -> Identified:
     """Identify the quarter car's normalised parameters from measurements.
 
@@ -211,6 +234,10 @@ def identify(
         Where the parameters the data cannot give come from (the Golden Car by default).
     sprung_mass : float, optional
         M (kg) for an SI model; fitted instead when ``tyre_force`` is measured.
+    holdout : float
+        The share of the record at its end left out of the fit and predicted by the
+        model fitted to the rest (``Identified.validation``); 0 fits the whole record
+        and validates nothing.
 
     Returns
     -------
@@ -231,17 +258,69 @@ def identify(
     if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
         raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
     prior_values = prior.normalised() if prior is not None else dict(GOLDEN_CAR)
-    if excitation is None:
-        found = _from_transmissibility(signals, fs, prior_values, sprung_mass)
+    share = float(holdout)
+    if not (math.isfinite(share) and 0.0 <= share <= MAX_HOLDOUT):
+        raise InputError(f"must be a share from 0 to {MAX_HOLDOUT:g} of the record, got "
+                         f"{holdout!r}", "holdout")  # fmt: skip
+    h = None if excitation is None else np.asarray(excitation, dtype=float)
+    n = _checked_record(signals if h is None else {**signals, "excitation": h}, fs)
+    fitted_n = n - round(share * n)
+    if fitted_n / fs < MIN_DURATION_S:
+        raise InputError(
+            f"{n / fs:.3g} s less the held-out {100 * share:.3g} % leaves {fitted_n / fs:.3g} "
+            f"s to fit, at least {MIN_DURATION_S:g} s are needed (a longer record, or a "
+            f"smaller --holdout)", "measured",
+        )  # fmt: skip
+    calibration = {k: v[:fitted_n] for k, v in signals.items()}
+    if h is None:
+        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass)
     else:
-        h = np.asarray(excitation, dtype=float)
-        _checked_record({**signals, "excitation": h}, fs)
-        level = float(np.mean(h)) if h.size else 0.0
+        level = float(np.mean(h))
+        h = h - level
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
-        found = _from_known_excitation(signals, h - level, fs, prior_values, sprung_mass)
-    found = dataclasses.replace(found, conditioning=removed)
+        found = _from_known_excitation(calibration, h[:fitted_n], fs, prior_values,
+                                       sprung_mass)  # fmt: skip
+    validation = _held_out(found, signals, h, fs, fitted_n) if fitted_n < n else {}
+    found = dataclasses.replace(found, conditioning=removed, validation=validation)
     _refuse_untrustworthy(found)
     return found
+
+
+def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[str, Any]:
+    """The model fitted to the record's start, predicting its held-out end: each
+    response's in-band error and correlation (the model run over the whole record, so
+    that its state at the held-out part's start is the data's)."""
+    from equiroad.analysis.metrics import band_filter
+
+    n = next(iter(signals.values())).size
+    band = _band(fs)
+    out: dict[str, Any] = {"start_s": fitted_n / fs, "duration_s": (n - fitted_n) / fs,
+                           "share": (n - fitted_n) / n, "band_hz": list(band),
+                           "responses": {}}  # fmt: skip
+    if (n - fitted_n) / fs < MIN_HOLDOUT_S:
+        out["not_run"] = f"the held-out part is shorter than {MIN_HOLDOUT_S:g} s"
+        return out
+    if h is None:
+        from scipy import signal as sig
+
+        k2, c = found.parameters["k2"], found.parameters["c"]
+        num, den, _ = sig.cont2discrete(([c, k2], [1.0, c, k2]), 1.0 / fs, method="foh")
+        predicted = {"accel_sprung": sig.lfilter(np.ravel(num), den, signals["accel_unsprung"])}
+    else:
+        from equiroad.models.simulate import simulate
+
+        sim = simulate(h, fs, found.model)
+        predicted = {k: getattr(sim, k) for k in signals if hasattr(sim, k)}
+    part = slice(fitted_n, n)
+    for name, model in predicted.items():
+        a = band_filter(model, fs, band)[part]
+        b = band_filter(signals[name], fs, band)[part]
+        scale = float(np.sqrt(np.mean(b**2))) or 1.0
+        out["responses"][name] = {
+            "in_band_error_pct": 100.0 * float(np.sqrt(np.mean((a - b) ** 2))) / scale,
+            "correlation": float(np.corrcoef(a, b)[0, 1]),
+        }
+    return out
 
 
 def _conditioned(measured: Mapping[str, Any]) -> tuple[dict[str, np.ndarray], dict]:

@@ -629,9 +629,27 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
     if result.correlations:
         section.table([[k, v] for k, v in result.correlations.items()],
                       header=["pair", "correlation"])  # fmt: skip
+    verdict = getattr(result, "residual_verdict", "")
     section.key_values({"responses": ", ".join(result.responses),
-                        "residual (RMS error / response RMS)": result.residual},
+                        "residual (% of the responses' RMS)":
+                            f"{100 * result.residual:.4g} % {verdict}".strip()},
                        header=("item", "value"))  # fmt: skip
+    conditioning = getattr(result, "conditioning", None)
+    if conditioning:
+        section.text(result.conditioning_text())
+    validation = getattr(result, "validation", None) or {}
+    if validation.get("responses"):
+        low, high = validation["band_hz"]
+        held = report.section(
+            f"Held-out validation: the last {validation['duration_s']:.4g} s "
+            f"({100 * validation['share']:.3g} %), predicted by the model fitted to the rest, "
+            f"in {low:g}-{high:g} Hz"
+        )  # fmt: skip
+        held.table([[name, got["in_band_error_pct"], got["correlation"]]
+                    for name, got in validation["responses"].items()],
+                   header=["response", "in-band error (%)", "correlation"])  # fmt: skip
+        for problem in result.validation_problems():
+            held.text(f"Not predicted: {problem}.")
     path = figures.identification_figure(result.frf, out / "frf.png")
     section.figure(path, "Measured (H1) and identified frequency responses, the band fitted.")
     _metadata_section(report, metadata)

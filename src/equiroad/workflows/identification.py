@@ -13,7 +13,7 @@ from equiroad.io.atomic import atomic_write
 from equiroad.io.formats import read_recording
 from equiroad.io.model_file import golden_car_text, load_model
 from equiroad.io.units import LENGTH, response_to_si, to_si
-from equiroad.methods.identification import Identified, identify
+from equiroad.methods.identification import DEFAULT_HOLDOUT, Identified, identify
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.workflows.reconstruction import common_time_base, select_channels
 
@@ -31,6 +31,7 @@ def identify_to(
     units: str | None = None,
     resample_hz: float | None = None,
     read_options: Mapping[str, Any] | None = None,
+    holdout: float = DEFAULT_HOLDOUT,
 ) -> tuple[Identified, dict[str, Any]]:
     """Identify the car from a recording (and the known excitation) and write its model.
 
@@ -60,6 +61,9 @@ def identify_to(
     read_options : mapping, optional
         The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``), for the
         measurement and the excitation.
+    holdout : float
+        The share of the record at its end held out and predicted
+        (:func:`~equiroad.methods.identification.identify`).
 
     Returns
     -------
@@ -116,7 +120,7 @@ def identify_to(
     prior = load_model(prior_path) if prior_path is not None else None
     if prior is not None and not isinstance(prior, QuarterCar):
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
-    result = identify(measured, fs, excitation, prior, sprung_mass)
+    result = identify(measured, fs, excitation, prior, sprung_mass, holdout)
     out = Path(output)
     comments = [
         "identified by equiroad identify from "
