@@ -94,7 +94,7 @@ def test_what_cannot_be_identified_is_refused():
     with pytest.raises(InputError, match="unknown response 'body'"):
         identify({"body": measured["accel_sprung"]}, FS, excitation=h)
     noise = np.random.default_rng(0).standard_normal(h.size)
-    with pytest.raises(InputError, match="coherence"):
+    with pytest.raises(InputError, match=r"excitation \(gamma\^2 >= 0.5, smoothed\) nowhere"):
         identify({"accel_unsprung": noise}, FS, excitation=h)
     stiff = equiroad.QuarterCar(**(car.to_dict() | {"tyre_stiffness": 4.0e6}))  # k1 = 10^4
     _, h, measured = _run(stiff, seconds=40.0)

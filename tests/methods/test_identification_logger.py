@@ -174,3 +174,36 @@ def test_the_holdout_share_is_checked_and_zero_validates_nothing(rig):
     with pytest.raises(InputError, match=r"35 s less the held-out 20 % leaves 28 s to fit"):
         identify(short, FS, excitation=h[: int(35 * FS)])
     assert identify(short, FS, holdout=0.0).validation == {}
+
+
+def test_the_band_is_the_datas_and_can_be_given(tmp_path, rig, capsys):
+    """The body sampled at 100 Hz (simulated at 1 kHz, anti-aliased down): from the
+    transmissibility alone k2 and c within 0.1 % (a first-order hold's own error had
+    put them 2.5 % and 4.9 % off); the band it used is said, and --band sets it."""
+    from scipy import signal
+
+    car = CARS["passenger"]
+    h = gaussian_road(15.0, 300.0, 1000.0, gd_of_class("C"), 2.0, 3)
+    sim = simulate(h, 1000.0, car, excitation_rate=np.gradient(h, 1e-3))
+    rng = np.random.default_rng(4)
+    down = {k: signal.resample_poly(getattr(sim, k), 1, 10) for k in ("accel_unsprung",
+                                                                       "accel_sprung")}  # fmt: skip
+    share = {"accel_unsprung": 0.01, "accel_sprung": 0.02}  # of each one's RMS
+    measured = {k: v + share[k] * np.std(v) * rng.standard_normal(v.size) for k, v in down.items()}
+    found = identify(measured, 100.0)
+    true = car.normalised()
+    for key in ("k2", "c"):
+        assert abs(found.parameters[key] / true[key] - 1) < 1e-3, key
+    assert found.bands["transmissibility"] == pytest.approx((0.5, 30.0))
+    given = identify(measured, 100.0, band_hz=(0.5, 8.0))
+    assert given.bands["transmissibility"] == pytest.approx((0.5, 8.0))
+    assert given.validation["responses"]["accel_sprung"]["band_hz"] == pytest.approx([0.5, 8.0])
+    from equiroad.errors import InputError
+
+    with pytest.raises(InputError, match=r"band: must be 0 < LO < HI <= 50 Hz"):
+        identify(measured, 100.0, band_hz=(8.0, 60.0))
+    # noise only in the body above the wheel's coherence: less than an octave is refused
+    noise = 3.0 * np.std(down["accel_sprung"]) * rng.standard_normal(h.size // 10)
+    fuzzy = dict(measured, accel_sprung=down["accel_sprung"] + noise)
+    with pytest.raises(InputError, match=r"accel_sprung: coherent with the wheel"):
+        identify(fuzzy, 100.0)

@@ -10,6 +10,8 @@ from scipy import signal
 from equiroad.errors import InputError
 
 __all__ = [
+    "COHERENT_GAMMA2",
+    "coherent_band",
     "octave_bands",
     "transfer_h1",
     "transfer_h1_mimo",
@@ -107,6 +109,53 @@ def transfer_h1(
         h1 = pxy / pxx
         coherence = np.abs(pxy) ** 2 / (pxx * pyy)
     return f, h1, coherence
+
+
+#: The coherence a bin must reach (smoothed) to be in the coherent band, and the bins a
+#: running median smooths over.
+COHERENT_GAMMA2 = 0.5
+COHERENCE_SMOOTH_BINS = 5
+
+
+def coherent_band(
+    frequency_hz: np.ndarray,
+    coherence: np.ndarray,
+    limits_hz: tuple[float, float] = (0.0, np.inf),
+    threshold: float = COHERENT_GAMMA2,
+) -> tuple[float, float] | None:
+    """The band where a frequency response is coherent: the one rule of every command.
+
+    The coherence is smoothed by a running median of :data:`COHERENCE_SMOOTH_BINS` bins (a
+    single bin's dip or spike is the estimate's scatter, not the system), and the band is
+    the widest run, in octaves, of bins at or above ``threshold`` within ``limits_hz``.
+
+    Parameters
+    ----------
+    frequency_hz, coherence : ndarray
+        The bins and their magnitude-squared coherence.
+    limits_hz : (float, float)
+        Where the band may lie (Hz).
+    threshold : float
+        The least smoothed coherence (0.5: half the output's power is the input's).
+
+    Returns
+    -------
+    (float, float) or None
+        The band's edges (Hz), or None where no bin is coherent.
+    """
+    from scipy.ndimage import median_filter
+
+    f = np.asarray(frequency_hz, dtype=float)
+    gamma = np.nan_to_num(np.asarray(coherence, dtype=float), nan=0.0)
+    smooth = median_filter(gamma, size=COHERENCE_SMOOTH_BINS, mode="nearest")
+    inside = (f >= limits_hz[0]) & (f <= limits_hz[1]) & (f > 0) & (smooth >= threshold)
+    edges = np.diff(np.concatenate([[0], inside.astype(np.int8), [0]]))
+    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    if starts.size == 0:
+        return None
+    widths = np.log2(f[stops] / f[starts]) + 1e-9 * (stops - starts)
+    k = int(np.argmax(widths))
+    return float(f[starts[k]]), float(f[stops[k]])
 
 
 def octave_bands(low: float, high: float, fraction: int = 1) -> list[tuple[float, float]]:

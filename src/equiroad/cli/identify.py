@@ -60,6 +60,14 @@ def identify(
             help="Put channels on their own rates, or jittered time stamps, onto this rate (Hz).",
         ),
     ] = None,
+    band: Annotated[
+        tuple[float, float] | None,
+        typer.Option(
+            "--band",
+            help="LO HI: the band (Hz) fitted and judged [each response's "
+            "coherent band, gamma^2 >= 0.5].",
+        ),
+    ] = None,
     holdout: Annotated[
         float,
         typer.Option(
@@ -108,7 +116,7 @@ def identify(
             result, summary = identify_to(measured, output, excitation, target, columns, prior,
                                           sprung_mass, units, resample,
                                           csv_options(delimiter, decimal, time_column),
-                                          holdout)  # fmt: skip
+                                          holdout, band)  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None
@@ -144,6 +152,11 @@ def identify(
     verdict = getattr(result, "residual_verdict", None)
     said = f", {verdict}" if verdict else ""
     typer.echo(f"  residual {100 * result.residual:.3g} % of the responses' RMS{said}")
+    bands = getattr(result, "bands", None) or {}
+    if bands:
+        how = "given" if band is not None else "coherent, gamma^2 >= 0.5"
+        listed = ", ".join(f"{k} {lo:.3g}-{hi:.3g} Hz" for k, (lo, hi) in bands.items())
+        typer.echo(f"  band ({how}): {listed}")
     validation = getattr(result, "validation", None) or {}
     for name, got in (validation.get("responses") or {}).items():
         error, corr = got["in_band_error_pct"], got["correlation"]

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
-from equiroad.analysis.spectra import transfer_h1
+from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
 from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar, response_names
 from equiroad.models.uncertainty import ModelUncertainty, ranges_for
@@ -61,8 +61,11 @@ __all__ = [
 IDENTIFY_BAND_HZ = (0.5, 30.0)
 #: Shortest record (s): a few dozen Welch segments of 4 s.
 MIN_DURATION_S = 30.0
-#: Least median coherence in the band for a response to be used.
-MIN_COHERENCE = 0.5
+#: The coherence (smoothed) a response's band must reach: the one rule of every command
+#: (:data:`~equiroad.analysis.spectra.COHERENT_GAMMA2`).
+MIN_COHERENCE = COHERENT_GAMMA2
+#: The narrowest coherent band a response is fitted over (octaves).
+MIN_BAND_OCTAVES = 1.0
 #: Seconds left out of the time-domain residual (a record's start transient).
 SETTLE_S = 3.0
 #: The share of the record held out by default, and the largest one.
@@ -131,6 +134,12 @@ class Identified:
     conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
     validation: dict[str, Any] = field(default_factory=dict)
 
+    @property
+    def bands(self) -> dict[str, tuple[float, float]]:
+        """Each response's band (Hz) the fit used: its coherent band, or the one given."""
+        return {name: (float(got["frequency_hz"][0]), float(got["frequency_hz"][-1]))
+                for name, got in self.frf.items() if len(got["frequency_hz"])}  # fmt: skip
+
     def validation_problems(self) -> list[str]:
         """Each held-out response the model does not predict (the thresholds of
         :mod:`equiroad.methods.evidence`), in words."""
@@ -182,6 +191,7 @@ class Identified:
             "residual_pct": 100.0 * self.residual, "residual_verdict": self.residual_verdict,
             "responses": list(self.responses), "conditioning": dict(self.conditioning),
             "validation": dict(self.validation),
+            "bands_hz": {k: list(v) for k, v in self.bands.items()},
         }  # fmt: skip
 
 
@@ -217,6 +227,7 @@ def identify(
     prior: QuarterCar | None = None,
     sprung_mass: float | None = None,
     holdout: float = DEFAULT_HOLDOUT,
+    band_hz: tuple[float, float] | None = None,
 ) -> Identified:
     """Identify the quarter car's normalised parameters from measurements.
 
@@ -238,6 +249,11 @@ def identify(
         The share of the record at its end left out of the fit and predicted by the
         model fitted to the rest (``Identified.validation``); 0 fits the whole record
         and validates nothing.
+    band_hz : (float, float), optional
+        The band (Hz) the frequency responses are fitted over and the held-out part is
+        judged in; by default each response's coherent band (gamma^2 >= 0.5, smoothed:
+        :func:`~equiroad.analysis.spectra.coherent_band`) within
+        :data:`IDENTIFY_BAND_HZ`.
 
     Returns
     -------
@@ -271,15 +287,16 @@ def identify(
             f"s to fit, at least {MIN_DURATION_S:g} s are needed (a longer record, or a "
             f"smaller --holdout)", "measured",
         )  # fmt: skip
+    band_hz = _check_band(band_hz, fs)
     calibration = {k: v[:fitted_n] for k, v in signals.items()}
     if h is None:
-        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass)
+        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz)
     else:
         level = float(np.mean(h))
         h = h - level
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
         found = _from_known_excitation(calibration, h[:fitted_n], fs, prior_values,
-                                       sprung_mass)  # fmt: skip
+                                       sprung_mass, band_hz)  # fmt: skip
     validation = _held_out(found, signals, h, fs, fitted_n) if fitted_n < n else {}
     found = dataclasses.replace(found, conditioning=removed, validation=validation)
     _refuse_untrustworthy(found)
@@ -293,19 +310,15 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
     from equiroad.analysis.metrics import band_filter
 
     n = next(iter(signals.values())).size
-    band = _band(fs)
+    bands = found.bands
     out: dict[str, Any] = {"start_s": fitted_n / fs, "duration_s": (n - fitted_n) / fs,
-                           "share": (n - fitted_n) / n, "band_hz": list(band),
-                           "responses": {}}  # fmt: skip
+                           "share": (n - fitted_n) / n, "responses": {}}  # fmt: skip
     if (n - fitted_n) / fs < MIN_HOLDOUT_S:
         out["not_run"] = f"the held-out part is shorter than {MIN_HOLDOUT_S:g} s"
         return out
     if h is None:
-        from scipy import signal as sig
-
         k2, c = found.parameters["k2"], found.parameters["c"]
-        num, den, _ = sig.cont2discrete(([c, k2], [1.0, c, k2]), 1.0 / fs, method="foh")
-        predicted = {"accel_sprung": sig.lfilter(np.ravel(num), den, signals["accel_unsprung"])}
+        predicted = {"accel_sprung": transmitted(signals["accel_unsprung"], fs, k2, c)}
     else:
         from equiroad.models.simulate import simulate
 
@@ -313,10 +326,12 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
         predicted = {k: getattr(sim, k) for k in signals if hasattr(sim, k)}
     part = slice(fitted_n, n)
     for name, model in predicted.items():
+        band = bands.get(name) or bands.get("transmissibility") or _band(fs)
         a = band_filter(model, fs, band)[part]
         b = band_filter(signals[name], fs, band)[part]
         scale = float(np.sqrt(np.mean(b**2))) or 1.0
         out["responses"][name] = {
+            "band_hz": [float(band[0]), float(band[1])],
             "in_band_error_pct": 100.0 * float(np.sqrt(np.mean((a - b) ** 2))) / scale,
             "correlation": float(np.corrcoef(a, b)[0, 1]),
         }
@@ -365,24 +380,53 @@ def _refuse_untrustworthy(found: Identified) -> None:
         )
 
 
-def _measured_frfs(h, signals, fs):
+def _fit_band(f, coherence, fs, name, band_hz, against) -> tuple[float, float]:
+    """The band a response's frequency response is fitted over: the one given, else its
+    coherent band (:func:`~equiroad.analysis.spectra.coherent_band`) within
+    :data:`IDENTIFY_BAND_HZ`, at least :data:`MIN_BAND_OCTAVES` wide."""
+    if band_hz is not None:
+        return band_hz
     low, high = _band(fs)
+    found = coherent_band(f, coherence, (low, high), MIN_COHERENCE)
+    if found is None or found[1] < found[0] * 2.0**MIN_BAND_OCTAVES:
+        where = "nowhere" if found is None else f"only in {found[0]:g}-{found[1]:g} Hz"
+        inside = (f >= low) & (f <= high)
+        raise InputError(
+            f"{name}: coherent with {against} (gamma^2 >= {MIN_COHERENCE:g}, smoothed) "
+            f"{where} in {low:g}-{high:g} Hz (median {np.median(coherence[inside]):.2f}); at "
+            f"least {MIN_BAND_OCTAVES:g} octave is needed (--band LO HI sets the band)",
+            "measured",
+        )  # fmt: skip
+    return found
+
+
+def _check_band(band_hz, fs) -> tuple[float, float] | None:
+    """A band given by the user: two frequencies, low below high, within Nyquist."""
+    if band_hz is None:
+        return None
+    try:
+        low, high = (float(v) for v in band_hz)
+    except (TypeError, ValueError):
+        raise InputError(f"must be two frequencies LO HI in Hz, got {band_hz!r}", "band") from None
+    if not (math.isfinite(low) and math.isfinite(high) and 0 < low < high <= fs / 2):
+        raise InputError(f"must be 0 < LO < HI <= {fs / 2:g} Hz (half the sample rate), got "
+                         f"{low:g} {high:g}", "band")  # fmt: skip
+    return low, high
+
+
+def _measured_frfs(h, signals, fs, band_hz=None):
     frfs = {}
     for name, y in signals.items():
         f, h1, coherence = transfer_h1(h, y, fs, segment_s=_SEGMENT_S)
+        low, high = _fit_band(f, coherence, fs, name, band_hz, "the excitation")
         band = (f >= low) & (f <= high)
-        if np.median(coherence[band]) < MIN_COHERENCE:
-            raise InputError(
-                f"{name}: median coherence {np.median(coherence[band]):.2f} with the "
-                f"excitation in {low:g}-{high:g} Hz (at least {MIN_COHERENCE:g})", "measured",
-            )  # fmt: skip
         gamma = np.clip(coherence[band], 0.0, 0.999)
         frfs[name] = (f[band], h1[band], gamma / (1.0 - gamma))
     return frfs
 
 
-def _from_known_excitation(signals, h, fs, prior_values, sprung_mass):
-    frfs = _measured_frfs(h, signals, fs)
+def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=None):
+    frfs = _measured_frfs(h, signals, fs, band_hz)
     names = list(NORMALISED_KEYS)
     with_mass = "tyre_force" in signals
     if with_mass:
@@ -429,7 +473,7 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass):
                    channels=len(signals))  # fmt: skip
 
 
-def _from_transmissibility(signals, fs, prior_values, sprung_mass):
+def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None):
     need = [k for k in ("accel_unsprung", "accel_sprung") if k not in signals]
     if need:
         raise InputError(
@@ -438,14 +482,9 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass):
         )  # fmt: skip
     _checked_record(signals, fs)
     wheel, body = signals["accel_unsprung"], signals["accel_sprung"]
-    low, high = _band(fs)
     f, h1, coherence = transfer_h1(wheel, body, fs, segment_s=_SEGMENT_S)
+    low, high = _fit_band(f, coherence, fs, "accel_sprung", band_hz, "the wheel")
     band = (f >= low) & (f <= high)
-    if np.median(coherence[band]) < MIN_COHERENCE:
-        raise InputError(
-            f"accel_sprung: median coherence {np.median(coherence[band]):.2f} with the wheel "
-            f"in {low:g}-{high:g} Hz (at least {MIN_COHERENCE:g})", "measured",
-        )  # fmt: skip
     gamma = np.clip(coherence[band], 0.0, 0.999)
     frfs = {"transmissibility": (f[band], h1[band], gamma / (1.0 - gamma))}
     names = ["k2", "c"]
@@ -461,16 +500,16 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass):
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
     # refined in the time domain, as for a known excitation: the measured wheel
-    # acceleration through the transmissibility (first-order hold) against the body's
-    from scipy import signal as sig
-
+    # acceleration through the transmissibility against the body's. The filter is applied
+    # in frequency (exact for a band-limited record): a first-order hold's own error at
+    # 100 Hz put k2 2.5 % and c 4.9 % off
     settle = min(round(SETTLE_S * fs), wheel.size // 4)
     scale = (float(np.std(body[settle:])) or 1.0) * math.sqrt(wheel.size - settle)
+    spectrum, freqs, size = _padded_spectrum(wheel, fs)
 
     def time_residuals(logs):
         k2, c = np.exp(logs)
-        num, den, _ = sig.cont2discrete(([c, k2], [1.0, c, k2]), 1.0 / fs, method="foh")
-        predicted = sig.lfilter(np.ravel(num), den, wheel)
+        predicted = np.fft.irfft(spectrum * _transmissibility(freqs, k2, c), size)[: wheel.size]
         return (predicted[settle:] - body[settle:]) / scale
 
     refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
@@ -479,6 +518,20 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass):
     assumed = [k for k in NORMALISED_KEYS if k not in names]
     return _result(refined, names, frfs, sprung_mass, assumed=assumed,
                    prior_values=prior_values, channels=1)  # fmt: skip
+
+
+def _padded_spectrum(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray, int]:
+    """``x``'s spectrum zero-padded to twice its length or more (a filter's response
+    to it then does not wrap round), its frequencies (Hz) and the padded length."""
+    size = 1 << int(np.ceil(np.log2(2 * x.size)))
+    return np.fft.rfft(x, size), np.fft.rfftfreq(size, 1.0 / fs), size
+
+
+def transmitted(wheel: np.ndarray, fs: float, k2: float, c: float) -> np.ndarray:
+    """The body's acceleration (m/s^2) a wheel acceleration gives through the
+    transmissibility of k2 and c (per unit sprung mass), from rest."""
+    spectrum, freqs, size = _padded_spectrum(np.asarray(wheel, dtype=float), fs)
+    return np.fft.irfft(spectrum * _transmissibility(freqs, k2, c), size)[: np.size(wheel)]
 
 
 def _relative_residual(model_frf, measured_frf, weight) -> np.ndarray:

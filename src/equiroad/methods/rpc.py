@@ -153,7 +153,8 @@ def fit_quarter_car(
     """The linear quarter car whose wheel-displacement FRF z_m / h fits an identified one.
 
     Least squares (Levenberg-Marquardt, on the logarithms) of the complex difference over
-    the coherent bins from 0.3 Hz to min(0.35 fs, 200 Hz), from Table 1's ratios. The FRF
+    the coherent band (:func:`~equiroad.analysis.spectra.coherent_band`, the rule
+    ``identify`` uses) within 0.3 Hz to min(0.35 fs, 200 Hz), from Table 1's ratios. The FRF
     fixes the five ratios to the wheel mass, not the masses: the wheel mass is set to 1 kg,
     which the inverse does not see. Measured on the quarter cars of the tests, stepped as
     protocol models: every ratio within 2 % (the tyre damping), the others within 0.5 %.
@@ -167,8 +168,12 @@ def fit_quarter_car(
     """
     from scipy import optimize
 
-    band = (coherence >= MIN_COHERENCE) & (frequency_hz > 0.3)
-    band &= frequency_hz < min(0.35 * fs, 200.0)
+    from equiroad.analysis.spectra import coherent_band
+
+    # the one band rule of every command: the widest run of smoothed coherence >= 0.5
+    found = coherent_band(frequency_hz, coherence, (0.3, min(0.35 * fs, 200.0)), MIN_COHERENCE)
+    band = np.zeros(frequency_hz.shape, dtype=bool) if found is None else (
+        (frequency_hz >= found[0]) & (frequency_hz <= found[1]))  # fmt: skip
     f, target = frequency_hz[band], frf[band]
     if f.size < 6:
         raise InputError("the identified FRF has too few coherent bins to fit a quarter car")

@@ -639,15 +639,14 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
         section.text(result.conditioning_text())
     validation = getattr(result, "validation", None) or {}
     if validation.get("responses"):
-        low, high = validation["band_hz"]
         held = report.section(
             f"Held-out validation: the last {validation['duration_s']:.4g} s "
-            f"({100 * validation['share']:.3g} %), predicted by the model fitted to the rest, "
-            f"in {low:g}-{high:g} Hz"
+            f"({100 * validation['share']:.3g} %), predicted by the model fitted to the rest"
         )  # fmt: skip
-        held.table([[name, got["in_band_error_pct"], got["correlation"]]
-                    for name, got in validation["responses"].items()],
-                   header=["response", "in-band error (%)", "correlation"])  # fmt: skip
+        header = ["response", "band (Hz)", "in-band error (%)", "correlation"]
+        held.table([[name, "{:g}-{:g}".format(*got["band_hz"]), got["in_band_error_pct"],
+                     got["correlation"]] for name, got in validation["responses"].items()],
+                   header=header)  # fmt: skip
         for problem in result.validation_problems():
             held.text(f"Not predicted: {problem}.")
     path = figures.identification_figure(result.frf, out / "frf.png")

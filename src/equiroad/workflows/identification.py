@@ -32,6 +32,7 @@ def identify_to(
     resample_hz: float | None = None,
     read_options: Mapping[str, Any] | None = None,
     holdout: float = DEFAULT_HOLDOUT,
+    band_hz: tuple[float, float] | None = None,
 ) -> tuple[Identified, dict[str, Any]]:
     """Identify the car from a recording (and the known excitation) and write its model.
 
@@ -64,6 +65,8 @@ def identify_to(
     holdout : float
         The share of the record at its end held out and predicted
         (:func:`~equiroad.methods.identification.identify`).
+    band_hz : (float, float), optional
+        The band fitted and judged (Hz); by default each response's coherent band.
 
     Returns
     -------
@@ -120,7 +123,7 @@ def identify_to(
     prior = load_model(prior_path) if prior_path is not None else None
     if prior is not None and not isinstance(prior, QuarterCar):
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
-    result = identify(measured, fs, excitation, prior, sprung_mass, holdout)
+    result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz)
     out = Path(output)
     comments = [
         "identified by equiroad identify from "
