@@ -61,7 +61,13 @@ class Resampled:
     jitter_s: float
 
     def describe(self, fs: float) -> str:
-        """One line for the user."""
+        """One line for the user.
+
+        Parameters
+        ----------
+        fs : float
+            The rate (Hz) the columns were put onto.
+        """
         if self.clock_rate_hz is not None:
             return (f"time stamps within {self.jitter_s * 1e3:.3g} ms of a uniform "
                     f"{self.clock_rate_hz:.6g} Hz clock: read as uniform there, resampled "

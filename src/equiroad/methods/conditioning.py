@@ -311,7 +311,13 @@ class LowBandPart:
         return CubicSpline(self.index, self.values)(np.arange(self.size))
 
     def unbanded(self, excitation: np.ndarray) -> np.ndarray:
-        """``excitation`` with the removed part put back (m)."""
+        """``excitation`` with the removed part put back (m).
+
+        Parameters
+        ----------
+        excitation : ndarray
+            The conditioned estimate (m) the part was taken from.
+        """
         return np.asarray(excitation, dtype=float) + self.at_samples()
 
 

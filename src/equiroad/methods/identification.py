@@ -55,6 +55,7 @@ __all__ = [
     "IdentificationFailed",
     "Identified",
     "identify",
+    "transmitted",
 ]
 
 #: The band (Hz) the frequency responses are fitted over (capped at 0.4 fs).
@@ -119,6 +120,11 @@ class Identified:
     log_covariance : ndarray
         Covariance of the natural logarithms of the fitted parameters (``fitted``'s
         order), from the fit's Jacobian and its coloured residual.
+    conditioning : dict
+        Input -> ``mean``, ``gravity`` and ``removed``: what was removed before the fit.
+    validation : dict
+        The held-out part: ``start_s``, ``duration_s``, ``share`` and per response its
+        ``band_hz``, ``in_band_error_pct`` and ``correlation`` (empty with no holdout).
     """
 
     parameters: dict[str, float]
@@ -529,7 +535,17 @@ def _padded_spectrum(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray, 
 
 def transmitted(wheel: np.ndarray, fs: float, k2: float, c: float) -> np.ndarray:
     """The body's acceleration (m/s^2) a wheel acceleration gives through the
-    transmissibility of k2 and c (per unit sprung mass), from rest."""
+    transmissibility of k2 and c (per unit sprung mass), from rest.
+
+    Parameters
+    ----------
+    wheel : ndarray
+        The wheel's acceleration (m/s^2).
+    fs : float
+        Sample rate (Hz).
+    k2, c : float
+        Suspension stiffness and damping per unit sprung mass (1/s^2, 1/s).
+    """
     spectrum, freqs, size = _padded_spectrum(np.asarray(wheel, dtype=float), fs)
     return np.fft.irfft(spectrum * _transmissibility(freqs, k2, c), size)[: np.size(wheel)]
 

@@ -269,7 +269,7 @@ class StoredReconstruction(Reconstruction):
     ----------
     time, excitation, accel_simulated, accel_measured, preliminary_excitation : ndarray
         As for :class:`Reconstruction`, mapped.
-    method, parameters, model, details, conditioning
+    method, parameters, model, details, conditioning, low_band
         As for :class:`Reconstruction`.
     figures : dict
         ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``, ``rms_accel_measured_m_s2``,
