@@ -207,3 +207,11 @@ def test_the_band_is_the_datas_and_can_be_given(tmp_path, rig, capsys):
     fuzzy = dict(measured, accel_sprung=down["accel_sprung"] + noise)
     with pytest.raises(InputError, match=r"accel_sprung: coherent with the wheel"):
         identify(fuzzy, 100.0)
+
+
+def test_progress_goes_through_the_stages(rig):
+    _, h, wheel, body = rig
+    calls = []
+    identify({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, excitation=h,
+             progress=lambda done, total: calls.append((done, total)))  # fmt: skip
+    assert calls == [(0, 3), (1, 3), (2, 3), (3, 3)]

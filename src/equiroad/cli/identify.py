@@ -113,10 +113,14 @@ def identify(
             result, summary = identify_vehicle_to(measured, output, excitation, car, prior,
                                                   target, sprung_mass)  # fmt: skip
         else:
-            result, summary = identify_to(measured, output, excitation, target, columns, prior,
-                                          sprung_mass, units, resample,
-                                          csv_options(delimiter, decimal, time_column),
-                                          holdout, band)  # fmt: skip
+            from equiroad.cli.progress import progress_bar
+
+            with progress_bar(title="identify") as update:
+                result, summary = identify_to(
+                    measured, output, excitation, target, columns, prior, sprung_mass, units,
+                    resample, csv_options(delimiter, decimal, time_column), holdout, band,
+                    lambda done, total: update("identify", done, total),
+                )  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None

@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -86,6 +86,8 @@ BOUNDS = {
     "ct": (0.0, 20.0), "sprung_mass": (10.0, 20000.0),
 }  # fmt: skip
 _SEGMENT_S = 4.0
+#: Stages progress counts: the frequency-response fit, the refinement, the validation.
+_STAGES = 3
 
 
 class IdentificationFailed(EquiroadError):
@@ -234,6 +236,7 @@ def identify(
     sprung_mass: float | None = None,
     holdout: float = DEFAULT_HOLDOUT,
     band_hz: tuple[float, float] | None = None,
+    progress: Callable[[int, int], None] | None = None,
 ) -> Identified:
     """Identify the quarter car's normalised parameters from measurements.
 
@@ -260,6 +263,9 @@ def identify(
         judged in; by default each response's coherent band (gamma^2 >= 0.5, smoothed:
         :func:`~equiroad.analysis.spectra.coherent_band`) within
         :data:`IDENTIFY_BAND_HZ`.
+    progress : callable, optional
+        ``progress(done, total)`` over the stages (the frequency-response fit, the
+        time-domain refinement, the held-out validation).
 
     Returns
     -------
@@ -295,15 +301,19 @@ def identify(
         )  # fmt: skip
     band_hz = _check_band(band_hz, fs)
     calibration = {k: v[:fitted_n] for k, v in signals.items()}
+    say = progress or (lambda done, total: None)
+    say(0, _STAGES)
     if h is None:
-        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz)
+        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
     else:
         level = float(np.mean(h))
         h = h - level
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
         found = _from_known_excitation(calibration, h[:fitted_n], fs, prior_values,
-                                       sprung_mass, band_hz)  # fmt: skip
+                                       sprung_mass, band_hz, say)  # fmt: skip
+    say(2, _STAGES)
     validation = _held_out(found, signals, h, fs, fitted_n) if fitted_n < n else {}
+    say(_STAGES, _STAGES)
     found = dataclasses.replace(found, conditioning=removed, validation=validation)
     _refuse_untrustworthy(found)
     return found
@@ -431,7 +441,8 @@ def _measured_frfs(h, signals, fs, band_hz=None):
     return frfs
 
 
-def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=None):
+def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=None,
+                           say=lambda done, total: None):  # fmt: skip
     frfs = _measured_frfs(h, signals, fs, band_hz)
     names = list(NORMALISED_KEYS)
     with_mass = "tyre_force" in signals
@@ -454,6 +465,7 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=No
 
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=2000)  # fmt: skip
+    say(1, _STAGES)
     # refined in the time domain: the spectral estimate carries Welch's leakage bias near
     # the resonances (measured 0.3-2 % noise-free), the responses themselves do not
     from equiroad.models.simulate import simulate
@@ -479,7 +491,8 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=No
                    channels=len(signals))  # fmt: skip
 
 
-def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None):
+def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
+                           say=lambda done, total: None):  # fmt: skip
     need = [k for k in ("accel_unsprung", "accel_sprung") if k not in signals]
     if need:
         raise InputError(
@@ -505,6 +518,7 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None)
 
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
+    say(1, _STAGES)
     # refined in the time domain, as for a known excitation: the measured wheel
     # acceleration through the transmissibility against the body's. The filter is applied
     # in frequency (exact for a band-limited record): a first-order hold's own error at

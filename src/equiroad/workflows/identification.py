@@ -33,6 +33,7 @@ def identify_to(
     read_options: Mapping[str, Any] | None = None,
     holdout: float = DEFAULT_HOLDOUT,
     band_hz: tuple[float, float] | None = None,
+    progress: Any = None,
 ) -> tuple[Identified, dict[str, Any]]:
     """Identify the car from a recording (and the known excitation) and write its model.
 
@@ -67,6 +68,8 @@ def identify_to(
         (:func:`~equiroad.methods.identification.identify`).
     band_hz : (float, float), optional
         The band fitted and judged (Hz); by default each response's coherent band.
+    progress : callable, optional
+        ``progress(done, total)`` over the identification's stages.
 
     Returns
     -------
@@ -123,7 +126,8 @@ def identify_to(
     prior = load_model(prior_path) if prior_path is not None else None
     if prior is not None and not isinstance(prior, QuarterCar):
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
-    result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz)
+    result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz,
+                      progress)  # fmt: skip
     out = Path(output)
     comments = [
         "identified by equiroad identify from "
