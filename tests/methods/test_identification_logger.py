@@ -95,15 +95,15 @@ def test_a_poor_fit_is_written_with_a_warning(tmp_path, rig, capsys):
 def test_a_standard_error_or_a_residual_larger_than_allowed_is_refused_by_name(rig):
     _, h, wheel, body = rig
     found = identify({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, excitation=h)
-    from equiroad.methods.identification import _refuse_untrustworthy
+    from equiroad.methods.identification import refuse_untrustworthy
 
-    _refuse_untrustworthy(found)  # the right car passes
+    refuse_untrustworthy(found)  # the right car passes
     loose = Identified(**{**vars(found), "std_errors": {**found.std_errors, "u": 0.3}})
     with pytest.raises(IdentificationFailed, match=r"do not fix u = 0.125 ± 0.3"):
-        _refuse_untrustworthy(loose)
+        refuse_untrustworthy(loose)
     worse = Identified(**{**vars(found), "residual": 1.05})
     with pytest.raises(IdentificationFailed, match=r"residual is 105 % of the responses' RMS"):
-        _refuse_untrustworthy(worse)
+        refuse_untrustworthy(worse)
 
 
 def test_every_reader_option_and_jittered_stamps(tmp_path, rig, capsys):

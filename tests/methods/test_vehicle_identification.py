@@ -96,7 +96,7 @@ def test_too_short_or_incoherent_is_refused():
         identify_vehicle(measured, roads, FS, car)
     roads, measured = _rig_run(car, seconds=40.0)
     measured["accel_unsprung_F"] = np.random.default_rng(9).normal(size=roads["F"].size)
-    with pytest.raises(InputError, match="accel_unsprung_F: median multiple coherence"):
+    with pytest.raises(InputError, match=r"accel_unsprung_F: coherent with the roads .* nowhere"):
         identify_vehicle(measured, roads, FS, car)
 
 
@@ -172,3 +172,23 @@ def test_without_the_roads_every_wheel_and_a_body_response_are_needed():
     with pytest.raises(InputError, match="no body acceleration or travel"):
         identify_vehicle({k: v for k, v in measured.items() if k.startswith("accel_unsprung")},
                          None, FS, car)  # fmt: skip
+
+
+def test_a_logger_form_rig_run_gives_the_whole_car():
+    """Every acceleration with 1 g of gravity and an offset of 0 or +-0.005 g, every
+    travel 10 mm off its static zero, the roads 12 mm up: before the conditioning the
+    residual read 25 (2500 %) and a parameter 41 % off, with exit 0; conditioned as a
+    corner is, the clean run's figures (each within 0.31 %, measured)."""
+    car = _full(bars=(8000.0, 3000.0))
+    roads, measured = _rig_run(car)
+    g = 9.80665
+    offsets = {k: (g * (1.0 + 0.005 * (i % 3 - 1)) if not k.startswith("suspension") else 0.01)
+               for i, k in enumerate(measured)}  # fmt: skip
+    logged = {k: v + offsets[k] for k, v in measured.items()}
+    result = identify_vehicle(logged, {c: v + 0.012 for c, v in roads.items()}, FS, _off(car))
+    assert result.residual == pytest.approx(0.01, rel=0.05)
+    for name, value in result.parameters.items():
+        assert abs(value / _true_value(car, name) - 1) < 0.02, name
+    assert result.conditioning["accel_unsprung_FL"]["gravity"] is True
+    assert "gravity" in result.conditioning_text()
+    assert result.conditioning["excitation_FL"]["removed"] == pytest.approx(0.012, abs=1e-3)

@@ -110,8 +110,10 @@ def identify(
             from equiroad.workflows.identification import identify_vehicle_to
 
             assert prior is not None  # a car came from it
-            result, summary = identify_vehicle_to(measured, output, excitation, car, prior,
-                                                  target, sprung_mass)  # fmt: skip
+            result, summary = identify_vehicle_to(
+                measured, output, excitation, car, prior, target, sprung_mass, units, resample,
+                csv_options(delimiter, decimal, time_column),
+            )  # fmt: skip
         else:
             from equiroad.cli.progress import progress_bar
 

@@ -54,7 +54,10 @@ __all__ = [
     "MIN_DURATION_S",
     "IdentificationFailed",
     "Identified",
+    "conditioned_inputs",
+    "conditioning_text",
     "identify",
+    "refuse_untrustworthy",
     "transmitted",
 ]
 
@@ -170,16 +173,7 @@ class Identified:
 
     def conditioning_text(self) -> str:
         """One line: what was removed from each input before the fit."""
-        parts = []
-        for name, what in self.conditioning.items():
-            unit = "m" if name == "excitation" else ("m/s^2" if name.startswith("accel")
-                                                     else "SI")  # fmt: skip
-            mean = what["mean"]
-            if name.startswith("accel") and what["gravity"]:
-                parts.append(f"{name} mean {mean:.4g} {unit} ({mean / 9.80665:+.4f} g: gravity)")
-            else:
-                parts.append(f"{name} mean {mean:.4g} {unit}")
-        return "removed before the fit (with each response's drift): " + "; ".join(parts)
+        return conditioning_text(self.conditioning)
 
     def uncertainty(self) -> ModelUncertainty:
         """The fitted parameters' covariance and the assumed ones' physical range
@@ -201,6 +195,28 @@ class Identified:
             "validation": dict(self.validation),
             "bands_hz": {k: list(v) for k, v in self.bands.items()},
         }  # fmt: skip
+
+
+def conditioning_text(removed: Mapping[str, Mapping[str, Any]]) -> str:
+    """One line: what was removed from each input before a fit.
+
+    Parameters
+    ----------
+    removed : mapping
+        Input -> ``mean``, ``gravity`` (:func:`conditioned_inputs`).
+    """
+    parts = []
+    for name, what in removed.items():
+        mean = what["mean"]
+        if what["gravity"]:
+            parts.append(f"{name} mean {mean:.4g} m/s^2 ({mean / 9.80665:+.4f} g: gravity)")
+        elif name.startswith("accel"):
+            parts.append(f"{name} mean {mean:.4g} m/s^2")
+        elif name.startswith("excitation"):
+            parts.append(f"{name} mean {mean:.4g} m")
+        else:
+            parts.append(f"{name} mean {mean:.4g}")
+    return "removed before the fit (with each response's drift): " + "; ".join(parts)
 
 
 def _car(values: Mapping[str, float], sprung_mass: float | None) -> QuarterCar:
@@ -282,7 +298,7 @@ def identify(
         response_names(list(measured), "measured")
     if not measured:
         raise InputError("give at least one measured response", "measured")
-    signals, removed = _conditioned(measured)
+    signals, removed = conditioned_inputs(measured)
     if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
         raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
     prior_values = prior.normalised() if prior is not None else dict(GOLDEN_CAR)
@@ -315,7 +331,7 @@ def identify(
     validation = _held_out(found, signals, h, fs, fitted_n) if fitted_n < n else {}
     say(_STAGES, _STAGES)
     found = dataclasses.replace(found, conditioning=removed, validation=validation)
-    _refuse_untrustworthy(found)
+    refuse_untrustworthy(found)
     return found
 
 
@@ -354,13 +370,31 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
     return out
 
 
-def _conditioned(measured: Mapping[str, Any]) -> tuple[dict[str, np.ndarray], dict]:
+def conditioned_inputs(
+    measured: Mapping[str, Any], is_acceleration: Callable[[str], bool] | None = None
+) -> tuple[dict[str, np.ndarray], dict]:
     """Each response with its mean and drift removed as :func:`equiroad.reconstruct`
     removes them from a record taken mid-drive (:class:`~equiroad.methods.conditioning.
     Conditioning`): gravity, a sensor's offset, a static deflection or load are no part of
     the dynamics the model is fitted to (with them in, a rig run in g gave a residual 7
-    times the response and standard errors 5-800 times the parameters)."""
+    times the response and standard errors 5-800 times the parameters).
+
+    Parameters
+    ----------
+    measured : mapping
+        Response name -> its history (SI).
+    is_acceleration : callable, optional
+        Whether a response is an acceleration (its mean may be gravity); by default its
+        name starts with ``accel``.
+
+    Returns
+    -------
+    (dict, dict)
+        The conditioned responses, and per response ``mean``, ``gravity``, ``removed``.
+    """
     from equiroad.methods.conditioning import Conditioning
+
+    accel = is_acceleration or (lambda name: name.startswith("accel"))
 
     mid_drive = Conditioning()
     signals, removed = {}, {}
@@ -369,16 +403,28 @@ def _conditioned(measured: Mapping[str, Any]) -> tuple[dict[str, np.ndarray], di
         if x.size == 0 or not np.all(np.isfinite(x)):
             signals[name] = x  # refused with its name by the record's check
             continue
-        used, mean = mid_drive.condition_measurement(x, name.startswith("accel"))
+        used, mean = mid_drive.condition_measurement(x, accel(name))
         signals[name] = used
         removed[name] = {"mean": mean.mean_m_s2, "gravity": mean.gravity,
                          "removed": mean.removed_m_s2}  # fmt: skip
     return signals, removed
 
 
-def _refuse_untrustworthy(found: Identified) -> None:
+def refuse_untrustworthy(found: Any) -> None:
     """A residual larger than the response, or a standard error larger than its
-    parameter, is no model (exit 1, named)."""
+    parameter, is no model (exit 1, named).
+
+    Parameters
+    ----------
+    found : Identified or VehicleIdentified
+        An identification (its ``residual``, ``responses``, ``fitted``, ``parameters``
+        and ``std_errors``).
+
+    Raises
+    ------
+    IdentificationFailed
+        Naming the residual, or each parameter the data do not fix.
+    """
     if found.residual > MAX_RESIDUAL:
         raise IdentificationFailed(
             f"the model's residual is {100 * found.residual:.3g} % of the responses' RMS "

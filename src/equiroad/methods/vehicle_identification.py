@@ -95,6 +95,8 @@ class VehicleIdentified:
     frf : dict
         Response -> ``frequency_hz``, ``measured`` and ``model`` (complex, per metre of
         the first corner's road), for a figure.
+    conditioning : dict
+        Input -> ``mean``, ``gravity``, ``removed``: what was removed before the fit.
     """
 
     parameters: dict[str, float]
@@ -106,13 +108,35 @@ class VehicleIdentified:
     responses: list[str]
     model: Any = field(repr=False)
     frf: dict[str, dict[str, Any]] = field(repr=False, default_factory=dict)
+    conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+    @property
+    def residual_verdict(self) -> str:
+        """``good``, ``fair`` or ``poor`` (the corner's rule,
+        :data:`~equiroad.methods.identification.RESIDUAL_VERDICTS`)."""
+        from equiroad.methods.identification import RESIDUAL_VERDICTS
+
+        return next((word for limit, word in RESIDUAL_VERDICTS if self.residual <= limit),
+                    "no model")  # fmt: skip
+
+    def conditioning_text(self) -> str:
+        """One line: what was removed from each input before the fit."""
+        from equiroad.methods.identification import conditioning_text
+
+        return conditioning_text(self.conditioning)
+
+    def validation_problems(self) -> list[str]:
+        """No held-out part is judged for a whole car yet: nothing to say."""
+        return []
 
     def summary(self) -> dict[str, Any]:
         """Plain data (the JSON of ``equiroad identify``)."""
         return {"parameters": dict(self.parameters), "std_errors": dict(self.std_errors),
                 "correlations": dict(self.correlations), "fitted": list(self.fitted),
                 "assumed": list(self.assumed), "residual": self.residual,
-                "responses": list(self.responses), "model": type(self.model).__name__}  # fmt: skip
+                "residual_pct": 100.0 * self.residual, "residual_verdict": self.residual_verdict,
+                "responses": list(self.responses), "model": type(self.model).__name__,
+                "conditioning": dict(self.conditioning)}  # fmt: skip
 
 
 def _band(fs: float) -> tuple[float, float]:
@@ -122,18 +146,24 @@ def _band(fs: float) -> tuple[float, float]:
 def _measured_frfs(x, y, names, fs, inputs):
     """The MIMO H1 in the band, each response's weight from its multiple coherence and
     its scale; a response the inputs hardly explain refused by name."""
-    from equiroad.analysis.spectra import transfer_h1_mimo
+    from equiroad.analysis.spectra import coherent_band, transfer_h1_mimo
 
     low, high = _band(fs)
     f, h1, coherence = transfer_h1_mimo(x, y, fs, segment_s=_SEGMENT_S)
     band = (f >= low) & (f <= high)
     f, h1, coherence = f[band], h1[band], coherence[band]
+    inside = np.zeros(coherence.shape, dtype=bool)
     for k, name in enumerate(names):
-        if np.median(coherence[:, k]) < MIN_COHERENCE:
-            raise InputError(f"{name}: median multiple coherence {np.median(coherence[:, k]):.2f} "
-                             f"with {inputs} in {low:g}-{high:g} Hz (at least "
-                             f"{MIN_COHERENCE:g})", "measured")  # fmt: skip
-    gamma = np.clip(coherence, 0.0, 0.999)
+        # the one band rule (identify's for a corner): each response over its own band
+        found = coherent_band(f, coherence[:, k], (low, high), MIN_COHERENCE)
+        if found is None or found[1] < 2.0 * found[0]:
+            where = "nowhere" if found is None else f"only in {found[0]:g}-{found[1]:g} Hz"
+            raise InputError(f"{name}: coherent with {inputs} (multiple gamma^2 >= "
+                             f"{MIN_COHERENCE:g}, smoothed) {where} in {low:g}-{high:g} Hz "
+                             f"(median {np.median(coherence[:, k]):.2f}); at least an octave "
+                             f"is needed", "measured")  # fmt: skip
+        inside[:, k] = (f >= found[0]) & (f <= found[1])
+    gamma = np.where(inside, np.clip(coherence, 0.0, 0.999), 0.0)
     weight = np.sqrt(gamma / (1.0 - gamma))[:, :, None]
     return f, h1, weight, np.max(np.abs(h1), axis=(0, 2))[None, :, None]
 
@@ -235,11 +265,23 @@ def identify_vehicle(
     IdentificationFailed
         A fit on a bound, or parameters the data cannot tell apart (named).
     """
+    from equiroad.methods.identification import conditioned_inputs, refuse_untrustworthy
+    from equiroad.methods.vehicle_reconstruct import response_kind
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
+    # gravity, offsets and drift out, as identify does for a corner (conditioned_inputs)
+    measured, removed = conditioned_inputs(
+        measured, lambda n: _kind(prior, n, response_kind).startswith("accel"))
     names, y = prior.response_columns(measured, fs)
     if roads is None:
-        return _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric)
+        found = _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric)
+        found = replace(found, conditioning=removed)
+        refuse_untrustworthy(found)
+        return found
+    levels = {c: float(np.mean(np.asarray(v, dtype=float))) for c, v in roads.items()}
+    roads = {c: np.asarray(v, dtype=float) - levels[c] for c, v in roads.items()}
+    removed |= {f"excitation_{c}": {"mean": m, "gravity": False, "removed": m}
+                for c, m in levels.items()}  # fmt: skip
     h = prior.corner_columns(roads, fs, "road", "roads")
     if h.shape[0] != y.shape[0]:
         raise InputError("the roads and the responses differ in length", "roads")
@@ -277,7 +319,17 @@ def identify_vehicle(
     refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
                                      bounds=(lower, upper), x_scale="jac", xtol=1e-10,
                                      ftol=1e-12, gtol=1e-12, max_nfev=60)  # fmt: skip
-    return _result(refined, params, mass, names, f, h1)
+    found = replace(_result(refined, params, mass, names, f, h1), conditioning=removed)
+    refuse_untrustworthy(found)
+    return found
+
+
+def _kind(prior, name, response_kind) -> str:
+    """A response's kind, or "" for a name that is none of the car's (refused later)."""
+    try:
+        return response_kind(prior, name)
+    except InputError:  # an unknown name: the column check refuses it by name
+        return ""
 
 
 def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdentified:

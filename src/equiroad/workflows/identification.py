@@ -151,6 +151,9 @@ def identify_vehicle_to(
     prior_path: str | Path,
     targets: Sequence[str] | None = None,
     sprung_mass: float | None = None,
+    units: str | None = None,
+    resample_hz: float | None = None,
+    read_options: Mapping[str, Any] | None = None,
 ) -> tuple[Any, dict[str, Any]]:
     """Identify a half or full car from a recording of its responses and a recording of
     the roads under its corners, and write its model file.
@@ -172,6 +175,8 @@ def identify_vehicle_to(
         The responses to use (default: every response of the car the file has).
     sprung_mass : float, optional
         M (kg); the prior's by default.
+    units, resample_hz, read_options
+        As for :func:`identify_to`.
 
     Returns
     -------
@@ -181,25 +186,35 @@ def identify_vehicle_to(
     from equiroad.io.model_file import vehicle_model_text
     from equiroad.methods.vehicle_identification import identify_vehicle
     from equiroad.methods.vehicle_reconstruct import response_kind
+    from equiroad.workflows.reconstruction import check_units
 
-    recording = read_recording(measured_path)
+    check_units(units)
+    read = dict(read_options or {}) | {"resample_hz": resample_hz}
+    recording = read_recording(measured_path, **read)
     available = set(recording.names())
     names = list(targets) if targets else [n for n in prior.response_names() if n in available]
     if not names:
         raise InputError(f"{measured_path}: no response channel of the car (such as "
                          f"accel_unsprung_{prior.corner_names[0]})")  # fmt: skip
-    channels = common_time_base(select_channels(recording, names, False), None, measured_path)
-    measured = {n: response_to_si(ch.values, ch.unit, response_kind(prior, n),
+    channels = common_time_base(select_channels(recording, names, False), resample_hz,
+                                measured_path)  # fmt: skip
+
+    def unit_of(name, channel):
+        accel = response_kind(prior, name).startswith("accel")
+        return units if units and accel else channel.unit
+
+    measured = {n: response_to_si(ch.values, unit_of(n, ch), response_kind(prior, n),
                                   f"{measured_path}: channel {ch.name!r}")
                 for n, ch in zip(names, channels, strict=True)}  # fmt: skip
     fs = channels[0].fs
     roads: dict[str, Any] | None = None
     if excitation_path is not None:
-        road = read_recording(excitation_path)
+        road = read_recording(excitation_path, **read)
         wanted = [f"excitation_{c}" for c in prior.corner_names]
         roads = {}
-        for corner, channel in zip(prior.corner_names, select_channels(road, wanted, False),
-                                   strict=True):  # fmt: skip
+        corners = common_time_base(select_channels(road, wanted, False), resample_hz,
+                                   excitation_path)  # fmt: skip
+        for corner, channel in zip(prior.corner_names, corners, strict=True):
             if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
                 raise InputError(f"{excitation_path}: {channel.name} has {channel.values.size} "
                                  f"samples at {channel.fs:g} Hz, the measurement "
