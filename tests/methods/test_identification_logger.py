@@ -87,9 +87,13 @@ def test_a_poor_fit_is_written_with_a_warning(tmp_path, rig, capsys):
     car, h, wheel, body = rig
     measured, road = _write(tmp_path, (car, h, wheel, 3 * body))
     assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"),
-                 "--excitation", str(road)]) == 0  # fmt: skip
+                 "--excitation", str(road), "--form", "passive"]) == 0  # fmt: skip
     captured = capsys.readouterr()
     assert "poor" in captured.out and "(poor): the model is written" in captured.err
+    # by default a model from data is fitted instead, the passive car's fault said
+    assert main(["identify", str(measured), "-o", str(tmp_path / "d.toml"),
+                 "--excitation", str(road)]) == 0  # fmt: skip
+    assert "a passive quarter car does not fit" in capsys.readouterr().err
 
 
 def test_a_standard_error_or_a_residual_larger_than_allowed_is_refused_by_name(rig):
@@ -154,8 +158,8 @@ def test_the_held_out_end_is_predicted_and_a_wrong_model_is_caught(tmp_path, rig
         assert got["in_band_error_pct"] < 1.0 and got["correlation"] > 0.999
     assert found.validation_problems() == []
     measured, road = _write(tmp_path, (car, h, wheel, 3 * body))
-    assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"),
-                 "--excitation", str(road), "--report", str(tmp_path / "rep")]) == 0  # fmt: skip
+    args = ["--excitation", str(road), "--report", str(tmp_path / "rep"), "--form", "passive"]
+    assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"), *args]) == 0
     captured = capsys.readouterr()
     assert "does not predict its held-out end: accel_sprung: in-band error" in captured.err
     assert "held out (last 30 s): accel_sprung" in captured.out

@@ -60,6 +60,15 @@ def identify(
             help="Put channels on their own rates, or jittered time stamps, onto this rate (Hz).",
         ),
     ] = None,
+    form: Annotated[
+        str,
+        typer.Option(
+            "--form",
+            help="passive (the quarter car), black-box (a model from data: "
+            "needs --excitation) or auto: the quarter car, else a model from data "
+            "[auto].",
+        ),
+    ] = "auto",
     band: Annotated[
         tuple[float, float] | None,
         typer.Option(
@@ -103,6 +112,9 @@ def identify(
     from equiroad.cli.reconstruct import _whole_car
 
     car = _whole_car(prior)
+    if car is not None and form == "black-box":
+        raise InputError("--form black-box: a model from data is fitted to a corner's "
+                         "responses; a whole car's prior is passive")  # fmt: skip
     if car is not None and columns:
         raise InputError("--column: a whole car's channels are named as simulate writes them")
     try:
@@ -121,11 +133,14 @@ def identify(
                 result, summary = identify_to(
                     measured, output, excitation, target, columns, prior, sprung_mass, units,
                     resample, csv_options(delimiter, decimal, time_column), holdout, band,
-                    lambda done, total: update("identify", done, total),
+                    lambda done, total: update("identify", done, total), form,
                 )  # fmt: skip
     except IdentificationFailed as exc:
         typer.echo(f"equiroad: identify failed: {exc}", err=True)
         raise typer.Exit(1) from None
+    if summary.get("form") == "black-box":
+        _said_black_box(result, summary, output, report, as_json)
+        return
     if report is not None:
         from equiroad.report.pages import identification_report, run_metadata
 
@@ -168,5 +183,34 @@ def identify(
         error, corr = got["in_band_error_pct"], got["correlation"]
         typer.echo(f"  held out (last {validation['duration_s']:.4g} s): {name} in-band error "
                    f"{error:.3g} %, correlation {corr:.4f}")  # fmt: skip
+    if "report" in summary:
+        typer.echo(f"report: {summary['report']}")
+
+
+def _said_black_box(fit, summary: dict, output: Path, report, as_json: bool) -> None:
+    """What a model from data says: why, its order, its held-out error by order."""
+    from equiroad.cli.common import warn
+    from equiroad.methods.identification import conditioning_text
+
+    if summary.get("passive_failure"):
+        warn(f"identify: a passive quarter car does not fit ({summary['passive_failure']}): "
+             f"a model from data is written instead ([state_space], --form passive keeps "
+             f"the quarter car)")  # fmt: skip
+    warn(f"identify: {conditioning_text(summary['conditioning'])}")
+    if report is not None:
+        from equiroad.report.pages import black_box_report
+
+        summary["report"] = str(black_box_report(fit, report))
+    if as_json:
+        emit_json(summary)
+        return
+    model = fit.model
+    typer.echo(f"wrote {output} (a model from data, order {fit.order}, from "
+               f"{', '.join(model.responses)}; valid in {model.band_hz[0]:g}-"
+               f"{model.band_hz[1]:g} Hz)")  # fmt: skip
+    for order, errors in fit.held_out.items():
+        mark = " <- chosen" if order == fit.order else ""
+        listed = ", ".join(f"{k} {v:.3g} %" for k, v in errors.items())
+        typer.echo(f"  order {order}: held-out in-band error {listed}{mark}")
     if "report" in summary:
         typer.echo(f"report: {summary['report']}")

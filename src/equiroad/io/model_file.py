@@ -6,6 +6,8 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from equiroad.errors import ConfigError
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
@@ -21,11 +23,13 @@ __all__ = [
     "load_models_or_default",
     "load_vehicle",
     "load_vehicle_or_default",
+    "state_space_of",
+    "state_space_text",
     "vehicle_model_text",
 ]
 
 #: The tables that each hold a vehicle (a file holds one).
-VEHICLE_TABLES = ("quarter_car", "golden_car", "half_car", "full_car")
+VEHICLE_TABLES = ("quarter_car", "golden_car", "half_car", "full_car", "state_space")
 
 
 def load_models(path: str | Path) -> dict:
@@ -55,6 +59,8 @@ def load_models(path: str | Path) -> dict:
 
 
 def _split(p: Path, doc: dict) -> tuple[dict, dict]:
+    if "state_space" in doc:
+        return doc["state_space"], {}
     table = doc["quarter_car"] if "quarter_car" in doc else doc["golden_car"]
     shared = {k: v for k, v in table.items() if not isinstance(v, dict)}
     per_channel = {k: v for k, v in table.items() if isinstance(v, dict)}
@@ -62,6 +68,8 @@ def _split(p: Path, doc: dict) -> tuple[dict, dict]:
 
 
 def _build(p: Path, doc: dict, table: dict, label: str):
+    if "state_space" in doc:
+        return state_space_of(p, table)
     if "golden_car" in doc:
         label = label.replace("quarter_car", "golden_car")
         base = QuarterCar.from_golden_car_mapping(table, source=f"{p}: {label}")
@@ -92,6 +100,8 @@ def _document(p: Path) -> dict:
             "(expected [quarter_car], [golden_car], [half_car] or [full_car], [nonlinear], "
             "[uncertainty], [reconstruct])"
         )
+    if tables[0] == "state_space" and "nonlinear" in doc:
+        raise ConfigError(f"{p}: [nonlinear] is a quarter car's; a [state_space] is linear")
     if tables[0] in ("half_car", "full_car") and "nonlinear" in doc:
         raise ConfigError(f"{p}: [nonlinear] is a quarter car's; a {tables[0]} is linear")
     if "uncertainty" in doc:
@@ -99,6 +109,80 @@ def _document(p: Path) -> dict:
             raise ConfigError(f"{p}: [uncertainty] is a table of a [golden_car]'s parameters")
         ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
     return doc
+
+
+#: The keys of a ``[state_space]`` table, and those it may leave out.
+STATE_SPACE_KEYS = ("A", "B", "C", "D", "E", "responses", "band_hz", "error_pct")
+_STATE_SPACE_OPTIONAL = ("E", "error_pct")
+
+
+def state_space_of(p: Path, table: dict) -> Any:
+    """A ``[state_space]`` table as a :class:`~equiroad.models.state_space.StateSpaceModel`,
+    every fault one line naming the file and the key.
+
+    Parameters
+    ----------
+    p : Path
+        The file, for messages.
+    table : dict
+        The table.
+    """
+    from equiroad.errors import InputError
+    from equiroad.models.state_space import StateSpaceModel
+
+    unknown = [k for k in table if k not in STATE_SPACE_KEYS]
+    missing = [k for k in STATE_SPACE_KEYS if k not in table and k not in _STATE_SPACE_OPTIONAL]
+    if unknown or missing:
+        what = f"unknown key {unknown[0]!r}" if unknown else f"missing key {missing[0]!r}"
+        raise ConfigError(f"{p}: [state_space]: {what} (keys: {', '.join(STATE_SPACE_KEYS)})")
+    try:
+        arrays = {k: np.asarray(table[k], dtype=float) for k in ("A", "B", "C", "D")}
+        rate = np.asarray(table["E"], dtype=float) if "E" in table else None
+        band = tuple(float(v) for v in table["band_hz"])
+        errors = {str(k): float(v) for k, v in dict(table.get("error_pct", {})).items()}
+        responses = tuple(str(r) for r in table["responses"])
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{p}: [state_space]: not numbers of the right shape ({exc})") from None
+    if len(band) != 2:
+        raise ConfigError(f"{p}: [state_space]: band_hz must be [LO, HI] in Hz")
+    try:
+        return StateSpaceModel(arrays["A"], arrays["B"], arrays["C"], arrays["D"], responses,
+                               band, errors, e=rate)  # fmt: skip
+    except InputError as exc:
+        raise ConfigError(f"{p}: [state_space] {exc}") from None
+
+
+def state_space_text(model: Any, comments: list[str] | None = None) -> str:
+    """A model file's text with a ``[state_space]`` table: the model from data.
+
+    Parameters
+    ----------
+    model : StateSpaceModel
+        The model.
+    comments : list of str, optional
+        Lines of provenance, written as TOML comments.
+    """
+    import json
+
+    def row(values) -> str:
+        return "[" + ", ".join(repr(float(v)) for v in values) + "]"
+
+    table = model.to_dict()
+    lines = [f"# {c}" for c in comments or []]
+    lines.append("# x' = A x + B h, y = C x + D h + E h' (SI; rows in the order of responses);")
+    lines.append("# valid in band_hz; error_pct: each response's held-out in-band error (%)")
+    lines.append("[state_space]")
+    lines.append("responses = " + json.dumps(table["responses"]))
+    lines.append("band_hz = " + row(table["band_hz"]))
+    for key in ("A", "C"):
+        lines.append(f"{key} = [")
+        lines += [f"    {row(r)}," for r in table[key]]
+        lines.append("]")
+    for key in ("B", "D", "E"):
+        lines.append(f"{key} = {row(table[key])}")
+    errors = ", ".join(f"{json.dumps(k)} = {float(v)!r}" for k, v in table["error_pct"].items())
+    lines.append("error_pct = {" + errors + "}")
+    return "\n".join(lines) + "\n"
 
 
 def load_model_uncertainty(path: str | Path) -> ModelUncertainty | None:

@@ -476,9 +476,21 @@ class InverseOptions:
 
 
 def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",)):
-    if tuple(target) != ("accel_unsprung",):
-        # another target than the wheel acceleration: the spectral form, by that
-        # response's frequency response (the causal form is the wheel's)
+    from equiroad.models.state_space import StateSpaceModel
+
+    from_data = isinstance(model, StateSpaceModel)
+    if from_data:
+        for name in target:
+            model.row(name)  # a response the model from data does not map: refused
+        low, high = model.band_hz
+        if high > fs / 2:
+            raise InputError(f"the model from data is valid in {low:g}-{high:g} Hz, above the "
+                             f"record's Nyquist frequency {fs / 2:g} Hz: identify it at this "
+                             f"rate, or --resample the record", "model")  # fmt: skip
+    if tuple(target) != ("accel_unsprung",) or from_data:
+        # another target than the wheel acceleration, or a model from data: the spectral
+        # form, by the response's frequency response (the causal form is the quarter
+        # car's wheel's)
         from equiroad.methods.kalman import noise_levels
 
         y = np.asarray(accel, dtype=float)
@@ -518,8 +530,14 @@ ESTIMATOR = Estimator(
     summary="the linear model inverted exactly, in one causal pass in time (or spectral)",
     options=InverseOptions,
     run=_run,
-    accepts_model=lambda model: isinstance(model, QuarterCar),
+    accepts_model=lambda model: isinstance(model, QuarterCar) or _from_data(model),
     models="a linear model",
     targets=RESPONSE_NAMES,
     multi_target=True,
 )
+
+
+def _from_data(model) -> bool:
+    from equiroad.models.state_space import StateSpaceModel
+
+    return isinstance(model, StateSpaceModel)

@@ -62,6 +62,10 @@ def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:
         models.
     """
     linear = model is None or estimator(DEFAULT_METHOD).accepts_model(model)
+    from equiroad.models.state_space import StateSpaceModel
+
+    if isinstance(model, StateSpaceModel):
+        return "inverse"  # its spectral form: what a model from data answers
     if tuple(targets) != WHEEL:
         return TARGET_METHOD
     return DEFAULT_METHOD if linear else FALLBACK_METHOD

@@ -271,7 +271,8 @@ def identify_vehicle(
 
     # gravity, offsets and drift out, as identify does for a corner (conditioned_inputs)
     measured, removed = conditioned_inputs(
-        measured, lambda n: _kind(prior, n, response_kind).startswith("accel"))
+        measured, lambda n: _kind(prior, n, response_kind).startswith("accel")
+    )
     names, y = prior.response_columns(measured, fs)
     if roads is None:
         found = _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric)

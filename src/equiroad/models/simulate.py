@@ -154,6 +154,17 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
         return out[:, rows]
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    mapped = getattr(model, "responses", None)
+    if mapped is not None:  # a model from data: its order, and NaN for what it does not map
+        from equiroad.models.vehicle_simulate import propagate_outputs
+
+        u = np.ascontiguousarray(np.column_stack([h, hd]))
+        out = propagate_outputs(phi, gam0, gam1, np.ascontiguousarray(c[rows]),
+                                np.ascontiguousarray(d[rows]), u, np.zeros(a.shape[0]))  # fmt: skip
+        for k, i in enumerate(rows):
+            if RESPONSE_NAMES[i] not in mapped:
+                out[:, k] = np.nan
+        return out
     c_rows, d_rows = c[rows].T, d[rows].T
     n = h.size
     out = np.empty((n, len(rows)))

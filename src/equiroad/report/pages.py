@@ -655,6 +655,32 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
     return _write(report, out)
 
 
+def black_box_report(fit, directory: str | Path) -> Path:
+    """A model from data: its order, the held-out error by order, and the measured
+    against the fitted frequency responses.
+
+    Parameters
+    ----------
+    fit : BlackBoxFit
+        :func:`equiroad.methods.black_box.identify_black_box`'s fit.
+    directory : str or Path
+        The report folder.
+    """
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    model = fit.model
+    report = Report("equiroad identify: a model from data")
+    section = report.section(f"A stable linear model of order {fit.order}, valid in "
+                             f"{model.band_hz[0]:g}-{model.band_hz[1]:g} Hz")  # fmt: skip
+    names = list(model.responses)
+    header = ["order", *(f"{n}: held-out in-band error (%)" for n in names)]
+    section.table([[order, *(errors.get(n, float("nan")) for n in names)]
+                   for order, errors in fit.held_out.items()], header=header)  # fmt: skip
+    path = figures.identification_figure(fit.frf, out / "frf.png")
+    section.figure(path, "Measured (H1) and fitted frequency responses, the band fitted.")
+    return _write(report, out)
+
+
 def survey_report(result, directory: str | Path, metadata: dict) -> Path:
     """A surveyed drive: the segment table, the road along the route and, with GPS, the
     route coloured by IRI.
@@ -876,6 +902,7 @@ def _batch_overview_figure(rows: list[dict], path: Path) -> Path:
 __all__ = [
     "add_assessment",
     "batch_summary_report",
+    "black_box_report",
     "check_report_dir",
     "comparison_report",
     "identification_report",

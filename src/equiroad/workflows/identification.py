@@ -6,18 +6,23 @@ from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write
 from equiroad.io.formats import read_recording
 from equiroad.io.model_file import golden_car_text, load_model
 from equiroad.io.units import LENGTH, response_to_si, to_si
-from equiroad.methods.identification import DEFAULT_HOLDOUT, Identified, identify
+from equiroad.methods.identification import (
+    DEFAULT_HOLDOUT,
+    IdentificationFailed,
+    identify,
+)
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.workflows.reconstruction import common_time_base, select_channels
 
-__all__ = ["identify_to", "identify_vehicle_to"]
+__all__ = ["FORMS", "identify_to", "identify_vehicle_to"]
+
+#: What identify fits: the passive quarter car, a model from data, or the first that fits.
+FORMS = ("auto", "passive", "black-box")
 
 
 def identify_to(
@@ -34,7 +39,8 @@ def identify_to(
     holdout: float = DEFAULT_HOLDOUT,
     band_hz: tuple[float, float] | None = None,
     progress: Any = None,
-) -> tuple[Identified, dict[str, Any]]:
+    form: str = "auto",
+) -> tuple[Any, dict[str, Any]]:
     """Identify the car from a recording (and the known excitation) and write its model.
 
     Parameters
@@ -70,6 +76,12 @@ def identify_to(
         The band fitted and judged (Hz); by default each response's coherent band.
     progress : callable, optional
         ``progress(done, total)`` over the identification's stages.
+    form : str
+        ``"passive"`` (the quarter car), ``"black-box"`` (a model from data, a
+        ``[state_space]`` file: :mod:`equiroad.methods.black_box`) or ``"auto"``
+        (default): the quarter car, and a model from data where, with the excitation
+        known, it does not fit (a bound, a poor residual, a held-out part it does not
+        predict), said in the summary's ``passive_failure``.
 
     Returns
     -------
@@ -126,8 +138,49 @@ def identify_to(
     prior = load_model(prior_path) if prior_path is not None else None
     if prior is not None and not isinstance(prior, QuarterCar):
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
-    result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz,
-                      progress)  # fmt: skip
+    if form not in FORMS:
+        raise InputError(f"must be one of {', '.join(FORMS)}, got {form!r}", "form")
+    if form != "passive" and excitation is None and form == "black-box":
+        raise InputError("a model from data needs the excitation (--excitation)", "form")
+    passive_failure = None
+    if form != "black-box":
+        try:
+            result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz,
+                              progress)  # fmt: skip
+        except IdentificationFailed as exc:
+            if form == "passive" or excitation is None:
+                raise
+            passive_failure = str(exc)
+        else:
+            poor = result.validation_problems() or result.residual_verdict == "poor"
+            if form == "passive" or excitation is None or not poor:
+                return _write_passive(result, measured_path, excitation_path, output, fs,
+                                      channels[0].values.size)  # fmt: skip
+            passive_failure = "; ".join(result.validation_problems()) or (
+                f"the residual is {100 * result.residual:.3g} % of the responses' RMS"
+            )
+    from equiroad.methods.black_box import identify_black_box
+
+    assert excitation is not None
+    fit, removed = identify_black_box(measured, fs, excitation, holdout, band_hz)
+    out = Path(output)
+    from equiroad.io.model_file import state_space_text
+
+    comments = [f"identified by equiroad identify --form black-box from {measured_path} and "
+                f"{excitation_path}: order {fit.order}, chosen by the held-out "
+                f"{100 * holdout:.3g} %"]  # fmt: skip
+    if passive_failure:
+        comments.append(f"a passive quarter car did not fit: {passive_failure}")
+    with atomic_write(out) as handle:
+        handle.write(state_space_text(fit.model, comments))
+    summary = fit.summary() | {"output": str(out), "fs_hz": fs, "conditioning": removed,
+                               "samples": int(channels[0].values.size),
+                               "passive_failure": passive_failure}  # fmt: skip
+    return fit, summary
+
+
+def _write_passive(result, measured_path, excitation_path, output, fs, samples):
+    """The passive quarter car's model file and summary."""
     out = Path(output)
     comments = [
         "identified by equiroad identify from "
@@ -138,8 +191,8 @@ def identify_to(
     ]
     with atomic_write(out) as handle:
         handle.write(golden_car_text(result.parameters, comments, result.uncertainty()))
-    summary = result.summary() | {"output": str(out), "fs_hz": fs,
-                                  "samples": int(np.asarray(channels[0].values).size)}  # fmt: skip
+    summary = result.summary() | {"output": str(out), "fs_hz": fs, "form": "passive",
+                                  "samples": int(samples)}  # fmt: skip
     return result, summary
 
 

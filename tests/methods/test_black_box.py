@@ -1,0 +1,186 @@
+"""A model from data for a car that is not a passive quarter car (an actively damped
+body: skyhook), and the model file that holds it.
+
+The car below keeps the body's transmissibility at 0.84 at 0.3 Hz, where a passive
+quarter car's tends to 1: every passive fit is refused or poor on it."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.analysis.metrics import band_filter
+from equiroad.analysis.spectra import welch_psd
+from equiroad.cli.app import main
+from equiroad.errors import InputError
+from equiroad.io.csv import write_csv
+from equiroad.io.model_file import load_model, state_space_text
+from equiroad.methods.black_box import rational_fit
+from equiroad.models.state_space import StateSpaceModel
+from equiroad.road.iso8608 import gd_of_class
+from equiroad.studies.model_check import gaussian_road
+
+FS = 500.0
+#: wheel and body mass (kg), tyre stiffness and damping, suspension stiffness and
+#: damping, and a skyhook damper on the body (N s/m)
+M_W, M_B, K_T, C_T, K_S, C_S, C_SKY = 45.0, 400.0, 2.2e5, 50.0, 2.6e4, 1200.0, 9000.0
+
+
+def active_frf(f):
+    """Wheel and body acceleration per metre of h (the equations of motion solved)."""
+    s = 2j * np.pi * np.asarray(f, dtype=float)
+    body = M_B * s**2 + (C_S + C_SKY) * s + K_S
+    coupling = -(C_S * s + K_S)
+    wheel = M_W * s**2 + (C_S + C_T) * s + K_S + K_T
+    det = body * wheel - coupling**2
+    tyre = C_T * s + K_T
+    return {"accel_sprung": s**2 * (-coupling * tyre / det),
+            "accel_unsprung": s**2 * (body * tyre / det)}  # fmt: skip
+
+
+def respond(h):
+    """The active car's exact responses (band-limited, in frequency)."""
+    size = 1 << int(np.ceil(np.log2(2 * h.size)))
+    spectrum = np.fft.rfft(h, size)
+    frf = active_frf(np.fft.rfftfreq(size, 1 / FS))
+    return {k: np.fft.irfft(spectrum * np.nan_to_num(v), size)[: h.size] for k, v in frf.items()}
+
+
+def _noisy(y, share, seed):
+    rng = np.random.default_rng(seed)
+    return {k: v + share * np.std(v) * rng.standard_normal(v.size) for k, v in y.items()}
+
+
+def wiener_bound(h, frf, noise_rms, band):
+    """The in-band error of the best linear estimate of h from y = G h + white noise."""
+    f, s_h = welch_psd(h, FS, segment_s=8.0)
+    s_n = noise_rms**2 / (FS / 2)
+    s_e = s_h * s_n / (np.abs(frf(f)) ** 2 * s_h + s_n)
+    inside = (f >= band[0]) & (f <= band[1])
+    return float(np.sqrt(np.sum(s_e[inside]) / np.sum(s_h[inside])))
+
+
+def test_a_rational_fit_of_exact_responses_is_exact_and_stable():
+    f = np.linspace(0.5, 30.0, 120)
+    frf = active_frf(f)
+    names = ["accel_unsprung", "accel_sprung"]
+    den, nums = rational_fit([f, f], [frf[n] for n in names], [np.ones(f.size)] * 2, 4)
+    assert np.all(np.roots(den).real < 0)
+    for k, name in enumerate(names):
+        got = np.polyval(nums[k], 2j * np.pi * f) / np.polyval(den, 2j * np.pi * f)
+        np.testing.assert_allclose(got, frf[name], rtol=1e-8)
+
+
+@pytest.fixture(scope="module")
+def calibration(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("active")
+    h = gaussian_road(15.0, 120.0, FS, gd_of_class("C"), 2.0, 11)
+    body = _noisy({"accel_sprung": respond(h)["accel_sprung"]}, 0.01, 1)["accel_sprung"]
+    t = np.arange(h.size) / FS
+    rig = write_csv(folder / "rig.csv", {"time": t, "accel_sprung": body})
+    road = write_csv(folder / "road.csv", {"time": t, "excitation": h})
+    return folder, rig, road
+
+
+def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, capsys):
+    """A 120 s run with the road known, the body's acceleration at 500 Hz with 1 % noise:
+    the quarter car does not fit and says so; the model from data (order 4 chosen by the
+    held-out 20 %) predicts the held-out body within 0.61 % in band, measured."""
+    folder, rig, road = calibration
+    out = folder / "car.toml"
+    assert main(["identify", str(rig), "--excitation", str(road), "-o", str(out),
+                 "--json"]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    summary = json.loads(captured.out)
+    assert "a passive quarter car does not fit" in captured.err
+    assert summary["form"] == "black-box" and summary["passive_failure"]
+    assert summary["error_pct"]["accel_sprung"] < 1.0
+    model = load_model(out)
+    assert isinstance(model, StateSpaceModel) and model.responses == ("accel_sprung",)
+    f = np.linspace(1.0, 30.0, 60)
+    error = np.abs(model.frequency_response(f)["accel_sprung"] / active_frf(f)["accel_sprung"] - 1)
+    assert np.max(error) < 0.02
+    assert main(["identify", str(rig), "--excitation", str(road), "-o", str(folder / "p.toml"),
+                 "--form", "passive"]) == 1  # fmt: skip
+    capsys.readouterr()
+
+
+def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
+    """Another drive (class C, 60 s, 1 % noise on the body) reconstructed from the body's
+    acceleration: in 0.5-8 Hz, measured, the model from data 1.89 %, the true car through
+    the same spectral inverse 1.78 %, the Golden Car 79 %; the Wiener bound of the true
+    car 0.55 % (the inverse's own 0.3 Hz weight is most of the gap: with --highpass 0.2
+    the model from data reads 1.30 %, 2.4 times the bound)."""
+    folder, _, _ = calibration
+    model = load_model(folder / "car.toml")
+    road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, 21)
+    clean = respond(road)["accel_sprung"]
+    noise = 0.01 * np.std(clean)
+    body = clean + noise * np.random.default_rng(1).standard_normal(road.size)
+    band, k = (0.5, 8.0), slice(int(2 * FS), -int(2 * FS))
+
+    def error(found):
+        e = band_filter(found.excitation - road, FS, band)[k]
+        return float(np.sqrt(np.mean(e**2)) / np.sqrt(np.mean(band_filter(road, FS, band)[k] ** 2)))
+
+    ours = error(equiroad.reconstruct(body, FS, model=model, target="accel_sprung"))
+    golden = error(equiroad.reconstruct(body, FS, model=equiroad.QuarterCar.from_normalised(
+        k1=653.0, k2=63.3, c=6.0, u=0.15, ct=0.0), target="accel_sprung"))  # fmt: skip
+    bound = wiener_bound(road, lambda f: active_frf(f)["accel_sprung"], noise, band)
+    assert ours < 0.025 and golden > 0.5
+    assert ours < 5 * bound
+
+
+def test_the_model_file_round_trip_and_its_bad_input(tmp_path):
+    f = np.linspace(0.5, 30.0, 120)
+    frf = active_frf(f)
+    den, nums = rational_fit([f], [frf["accel_sprung"]], [np.ones(f.size)], 4)
+    from equiroad.methods.black_box import _realise
+
+    model = _realise(den, nums, ["accel_sprung"], (0.5, 30.0))
+    path = tmp_path / "m.toml"
+    path.write_text(state_space_text(model, ["a test"]))
+    again = load_model(path)
+    np.testing.assert_allclose(again.frequency_response(f)["accel_sprung"],
+                               model.frequency_response(f)["accel_sprung"], rtol=1e-12)  # fmt: skip
+    text = path.read_text()
+    one = ('[state_space]\nresponses = ["accel_sprung"]\nband_hz = [0.5, 30.0]\n'
+           "A = [[{a}]]\nB = [1.0]\nC = [{c}]\nD = [0.0]\n")  # fmt: skip
+    cases = {
+        "key": (text.replace("band_hz", "band_hz_x"), r"unknown key 'band_hz_x'"),
+        "ragged": (
+            text.replace("A = [\n    [", "A = [\n    [1.0, ", 1),
+            "not numbers of the right",
+        ),
+        "unstable": (one.format(a="0.5", c="[1.0]"), r"\[state_space\] A: is not stable"),
+        "shape": (one.format(a="-1.0", c="[1.0, 2.0]"), r"C: must be 1 x 1"),
+        "band": (
+            one.format(a="-1.0", c="[1.0]").replace("[0.5, 30.0]", "[30.0, 0.5]"),
+            "band_hz: must be 0 <= LO < HI",
+        ),
+    }
+    for name, (body, said) in cases.items():
+        bad = tmp_path / f"{name}.toml"
+        bad.write_text(body)
+        with pytest.raises(InputError, match=said):
+            load_model(bad)
+    with pytest.raises(InputError, match="is not stable"):
+        StateSpaceModel(np.array([[0.5]]), [1.0], [[1.0]], [0.0], ("accel_sprung",), (0.5, 30.0))
+    with pytest.raises(InputError, match="must be 1 x 2"):
+        StateSpaceModel(-np.eye(2), [1.0, 1.0], [[1.0]], [0.0], ("accel_sprung",), (0.5, 30.0))
+    with pytest.raises(InputError, match="not to 'tyre_force'"):
+        model.row("tyre_force")
+
+
+def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, capsys):
+    """The model from data is valid in 0.5-30 Hz; a record at 50 Hz cannot carry it."""
+    folder, _, _ = calibration
+    t = np.arange(5000) / 50.0
+    slow = write_csv(tmp_path / "slow.csv", {"time": t, "accel_sprung": np.sin(t)})
+    assert main(["reconstruct", str(slow), "-o", str(tmp_path / "h.csv"), "--model",
+                 str(folder / "car.toml"), "--target", "accel_sprung"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "valid in 0.5-30 Hz, above the record's Nyquist" in err
