@@ -110,10 +110,11 @@ def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, 
 
 def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
     """Another drive (class C, 60 s, 1 % noise on the body) reconstructed from the body's
-    acceleration: in 0.5-8 Hz, measured, the model from data 1.89 %, the true car through
-    the same spectral inverse 1.78 %, the Golden Car 79 %; the Wiener bound of the true
-    car 0.55 % (the inverse's own 0.3 Hz weight is most of the gap: with --highpass 0.2
-    the model from data reads 1.30 %, 2.4 times the bound)."""
+    acceleration with the default for such a model (the Kalman smoother): in 0.5-8 Hz,
+    measured, the model from data 0.94 %, 1.71 times the true car's Wiener bound (0.55
+    %, from the drive's Welch spectrum; the true car through the same smoother 0.51 %);
+    the Golden Car 79 %. Through the spectral inverse the model from data reads 1.83 %
+    (its own 0.3 Hz weight)."""
     folder, _, _ = calibration
     model = load_model(folder / "car.toml")
     road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, 21)
@@ -130,8 +131,7 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
     golden = error(equiroad.reconstruct(body, FS, model=equiroad.QuarterCar.from_normalised(
         k1=653.0, k2=63.3, c=6.0, u=0.15, ct=0.0), target="accel_sprung"))  # fmt: skip
     bound = wiener_bound(road, lambda f: active_frf(f)["accel_sprung"], noise, band)
-    assert ours < 0.025 and golden > 0.5
-    assert ours < 5 * bound
+    assert ours < 2.0 * bound and golden > 0.5
 
 
 def test_the_model_file_round_trip_and_its_bad_input(tmp_path):
@@ -184,3 +184,12 @@ def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, ca
                  str(folder / "car.toml"), "--target", "accel_sprung"]) == 2  # fmt: skip
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "valid in 0.5-30 Hz, above the record's Nyquist" in err
+
+
+def test_the_loop_methods_refuse_a_model_from_data(calibration):
+    folder, _, _ = calibration
+    model = load_model(folder / "car.toml")
+    for method in ("rpc", "vrpc"):
+        with pytest.raises(InputError, match=rf"method '{method}' does not take a model from data"):
+            equiroad.reconstruct(np.zeros(5000), FS, model=model, target="accel_sprung",
+                                 method=method)  # fmt: skip

@@ -4,8 +4,10 @@ black-box``).
 
 An actively controlled suspension keeps the body's transmissibility near 0.6 down to
 0.3 Hz; no passive quarter car does (T(0) = 1), so every passive fit ends on a bound.
-What is fitted instead is a rational model with one denominator for every response,
-from the excitation h to each measured response y_k:
+What is fitted instead is a rational model for each response, from the excitation h to
+each measured response y_k (one denominator for all of them is what the physics says,
+but the body's poles, which the wheel hardly sees, then pulled the wheel's response 37 %
+off at 0.5 Hz; each its own, the states side by side):
 
     Y_k(s) / H(s) = N_k(s) / D(s),   deg N_k <= deg D + 1, deg D = n,
 
@@ -25,7 +27,8 @@ balanced (``scipy.linalg.matrix_balance``).
 
 The order is chosen by the held-out part of the record (the last 20 % by default): each
 candidate fitted to the rest predicts it, and the lowest order within 10 % of the best
-held-out in-band error wins. The model carries that error as its uncertainty.
+on both the held-out frequency response (relative, coherence-weighted) and the held-out
+in-band error wins. The model carries that error as its uncertainty.
 """
 
 from __future__ import annotations
@@ -62,9 +65,10 @@ class BlackBoxFit:
     model : StateSpaceModel
         The model chosen (its ``error_pct``: the held-out in-band error per response).
     order : int
-        Its order.
+        Its order (the states of every response's model).
     held_out : dict
-        Order -> response -> held-out in-band error (%).
+        Order tried -> response -> held-out in-band error (%); each response's own
+        order is in ``frf[response]["order"]``.
     frf : dict
         Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), for a figure.
     """
@@ -207,6 +211,35 @@ def _realise(den: np.ndarray, nums: list[np.ndarray], responses, band) -> StateS
                            e=np.array(rates))  # fmt: skip
 
 
+def _prewhitened_frf(h, y, fs, band):
+    """H1 from the excitation's second difference, turned back into the response to h
+    (a road's displacement falls as 1/f^2 and more: the Hann window's leakage from
+    below put the body's H1 23 % off in 0.5-1 Hz), with its coherence; within ``band``
+    when given."""
+    h = np.asarray(h, dtype=float)
+    curvature = (h[2:] - 2.0 * h[1:-1] + h[:-2]) * fs**2
+    segment = min(_SEGMENT_S, h.size / fs / 3.0)
+    f, h1, gamma = transfer_h1(curvature, np.asarray(y, dtype=float)[1:-1], fs,
+                               segment_s=segment)  # fmt: skip
+    h1 = h1 * -((2.0 * fs * np.sin(np.pi * f / fs)) ** 2)
+    if band is None:
+        return f, h1, gamma
+    inside = (f >= band[0]) & (f <= band[1])
+    return f[inside], h1[inside], gamma[inside]
+
+
+def _relative_misfit(model: StateSpaceModel, judged) -> float:
+    """The model's relative error against held-out frequency responses, each bin
+    weighted by its coherence, in power mean over the responses."""
+    total = []
+    for name, (f, h1, gamma) in judged.items():
+        g = np.clip(gamma, 0.0, 0.999)
+        w = g / (1.0 - g)
+        gap = np.abs(model.frequency_response(f)[name] / h1 - 1.0) ** 2
+        total.append(float(np.sum(w * gap) / np.sum(w)))
+    return float(np.sqrt(np.mean(total)))
+
+
 def fit_black_box(
     excitation: np.ndarray,
     measured: Mapping[str, np.ndarray],
@@ -245,15 +278,11 @@ def fit_black_box(
     h = np.asarray(excitation, dtype=float)
     fit_f, fit_h, fit_w = [], [], []
     figures = {}
-    # the frequency responses from the excitation's second difference (a road's
-    # displacement falls as 1/f^2 and over: the Hann window's leakage from below put
-    # the body's H1 23 % off in 0.5-1 Hz, 4 % from its acceleration over 8 s segments),
-    # turned back into responses to h by the difference's own response
-    curvature = (h[2:fitted_n] - 2.0 * h[1 : fitted_n - 1] + h[: fitted_n - 2]) * fs**2
+    n = h.size
+    judged = {name: _prewhitened_frf(h[fitted_n:], measured[name][fitted_n:], fs, bands[name])
+              for name in names} if n - fitted_n > 4 * fs else {}  # fmt: skip
     for name in names:
-        y = np.asarray(measured[name], dtype=float)[1 : fitted_n - 1]
-        f, h1, gamma = transfer_h1(curvature, y, fs, segment_s=_SEGMENT_S)
-        h1 = h1 * -((2.0 * fs * np.sin(np.pi * f / fs)) ** 2)
+        f, h1, gamma = _prewhitened_frf(h[:fitted_n], measured[name][:fitted_n], fs, None)
         low, high = bands[name]
         inside = (f >= low) & (f <= high)
         g = np.clip(gamma[inside], 0.0, 0.999)
@@ -262,39 +291,64 @@ def fit_black_box(
         fit_w.append(g / (1.0 - g))
         figures[name] = {"frequency_hz": f[inside], "measured": h1[inside]}
     band = (min(b[0] for b in bands.values()), max(b[1] for b in bands.values()))
-    n = h.size
     held: dict[int, dict[str, float]] = {}
-    models: dict[int, StateSpaceModel] = {}
-    for order in orders:
-        try:
-            den, nums = rational_fit(fit_f, fit_h, fit_w, order)
-            model = _realise(den, nums, names, band)
-        except (InputError, np.linalg.LinAlgError, ValueError):
-            continue  # an order the data cannot carry
-        sim = simulate(h, fs, model)
-        errors = {}
-        for name in names:
-            lo, hi = bands[name]
-            part = slice(fitted_n, n) if fitted_n < n else slice(0, n)
-            a = band_filter(getattr(sim, name), fs, (lo, hi))[part]
-            b = band_filter(np.asarray(measured[name], dtype=float), fs, (lo, hi))[part]
-            errors[name] = 100.0 * float(np.sqrt(np.mean((a - b) ** 2))
-                                         / (np.sqrt(np.mean(b**2)) or 1.0))  # fmt: skip
-        if all(np.isfinite(v) for v in errors.values()):
-            held[order], models[order] = errors, model
-    if not models:
-        raise InputError("no model from data of orders " + ", ".join(map(str, orders))
-                         + " fits these responses", "measured")  # fmt: skip
-    score = {k: float(np.sqrt(np.mean(np.square(list(v.values()))))) for k, v in held.items()}
-    best = min(score.values())
-    order = min(k for k, v in score.items() if v <= best * (1 + _ORDER_TOLERANCE))
-    chosen = models[order]
-    chosen = StateSpaceModel(chosen.a, chosen.b, chosen.c, chosen.d, chosen.responses,
-                             chosen.band_hz, held[order])  # fmt: skip
+    parts: list[StateSpaceModel] = []
+    part = slice(fitted_n, n) if fitted_n < n else slice(0, n)
+    for k, name in enumerate(names):
+        # each response its own rational model: a common denominator let the body's
+        # poles, which the wheel hardly sees, pull the wheel's response 37 % off at
+        # 0.5 Hz, where the road is
+        found: dict[int, tuple[StateSpaceModel, float]] = {}
+        for order in orders:
+            try:
+                den, nums = rational_fit([fit_f[k]], [fit_h[k]], [fit_w[k]], order)
+                model = _realise(den, nums, [name], bands[name])
+            except (InputError, np.linalg.LinAlgError, ValueError):
+                continue  # an order the data cannot carry
+            a = band_filter(getattr(simulate(h, fs, model), name), fs, bands[name])[part]
+            b = band_filter(np.asarray(measured[name], dtype=float), fs, bands[name])[part]
+            error = 100.0 * float(np.sqrt(np.mean((a - b) ** 2)) / (np.sqrt(np.mean(b**2)) or 1.0))
+            if not np.isfinite(error):
+                continue
+            held.setdefault(order, {})[name] = error
+            # judged on the held-out part twice: its own frequency response, relative
+            # over the band (the in-band error in time is the resonance's), and that
+            # in-band error (the misfit alone sits on the held-out H1's noise: order 3
+            # passed it within 8 % of order 4 and put the body's road 3.3 % off, not 0.9)
+            misfit = _relative_misfit(model, {name: judged[name]}) if judged else error
+            found[order] = (model, misfit, error)
+        if not found:
+            raise InputError(f"{name}: no model from data of orders "
+                             f"{', '.join(map(str, orders))} fits it", "measured")  # fmt: skip
+        best_misfit = min(v[1] for v in found.values())
+        best_error = min(v[2] for v in found.values())
+        top = 1 + _ORDER_TOLERANCE
+        order = min(o for o, (_, misfit, error) in found.items()
+                    if misfit <= best_misfit * top and error <= best_error * top)  # fmt: skip
+        parts.append(found[order][0])
+        figures[name]["order"] = order
+    chosen = _stacked(parts, band, {m.responses[0]: held[figures[m.responses[0]]["order"]]
+                                    [m.responses[0]] for m in parts})  # fmt: skip
     response = chosen.frequency_response
     for name, got in figures.items():
         got["model"] = response(got["frequency_hz"])[name]
-    return BlackBoxFit(chosen, order, held, figures)
+    return BlackBoxFit(chosen, chosen.order, held, figures)
+
+
+def _stacked(parts: list[StateSpaceModel], band, errors) -> StateSpaceModel:
+    """One system of several single-response models: their states side by side."""
+    from scipy import linalg
+
+    a = linalg.block_diag(*(m.a for m in parts))
+    b = np.concatenate([m.b for m in parts])
+    c = np.zeros((len(parts), a.shape[0]))
+    start = 0
+    for k, m in enumerate(parts):
+        c[k, start : start + m.order] = m.c[0]
+        start += m.order
+    return StateSpaceModel(a, b, c, np.array([m.d[0] for m in parts]),
+                           tuple(m.responses[0] for m in parts), band, errors,
+                           e=np.array([m.e[0] for m in parts]))  # fmt: skip
 
 
 def identify_black_box(

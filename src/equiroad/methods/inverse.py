@@ -482,11 +482,7 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
     if from_data:
         for name in target:
             model.row(name)  # a response the model from data does not map: refused
-        low, high = model.band_hz
-        if high > fs / 2:
-            raise InputError(f"the model from data is valid in {low:g}-{high:g} Hz, above the "
-                             f"record's Nyquist frequency {fs / 2:g} Hz: identify it at this "
-                             f"rate, or --resample the record", "model")  # fmt: skip
+
     if tuple(target) != ("accel_unsprung",) or from_data:
         # another target than the wheel acceleration, or a model from data: the spectral
         # form, by the response's frequency response (the causal form is the quarter

@@ -201,19 +201,26 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
         Leak rate (1/s).
     """
     a, b, _, _ = model.state_space()
-    f = np.zeros((6, 6))
+    n = a.shape[0]  # 4 for the quarter car; a model from data's own order
+    f = np.zeros((n + 2, n + 2))
     # the car's inputs are h and h' = u - alpha h: with u alone as the rate, the tyre
     # damper saw an extra c_t alpha h, which the smoother matched with a tyre deflection
     # off by (c_t / k_t) alpha h (0.05 % of the amplitude at every frequency, measured)
-    f[:4, :4] = a
-    f[:4, 4] = b[:, 0] - alpha * b[:, 1]
-    f[:4, 5] = b[:, 1]
-    f[4, 4] = -alpha
-    f[4, 5] = 1.0
-    f[5, 5] = -beta
-    l_vec = np.zeros(6)
-    l_vec[5] = 1.0
-    return f, l_vec, measurement_rows(model, ("accel_unsprung",), alpha)[0]
+    f[:n, :n] = a
+    f[:n, n] = b[:, 0] - alpha * b[:, 1]
+    f[:n, n + 1] = b[:, 1]
+    f[n, n] = -alpha
+    f[n, n + 1] = 1.0
+    f[n + 1, n + 1] = -beta
+    l_vec = np.zeros(n + 2)
+    l_vec[n + 1] = 1.0
+    first = "accel_unsprung" if _maps(model, "accel_unsprung") else model.responses[0]
+    return f, l_vec, measurement_rows(model, (first,), alpha)[0]
+
+
+def _maps(model, name: str) -> bool:
+    """Whether the model gives a response (a model from data maps some only)."""
+    return name in getattr(model, "responses", RESPONSE_NAMES)
 
 
 def discretise(f: np.ndarray, l_vec: np.ndarray, q: float, dt: float):
@@ -260,7 +267,7 @@ def _steady_state(phi, qd, hm, r_diag):
 
 
 def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK_HZ) -> np.ndarray:
-    """Rows (p, 6) of the augmented state's measurement for each target response.
+    """Rows (p, n + 2) of the augmented state's measurement for each target response.
 
     Parameters
     ----------
@@ -274,6 +281,8 @@ def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK
     _, _, c, d = model.state_space()
     rows = []
     for name in targets:
+        if not _maps(model, name):
+            model.row(name)  # refused, naming what the model from data maps
         i = RESPONSE_NAMES.index(name)
         rows.append(np.concatenate([c[i], [d[i, 0] - alpha * d[i, 1], d[i, 1]]]))
     return np.array(rows)
@@ -436,6 +445,8 @@ def kalman_smoother(
     """
     model = QuarterCar.paper() if model is None else model
     names = response_names(target)
+    from_data = hasattr(model, "responses")  # a StateSpaceModel
+    states = model.state_space()[0].shape[0]
     values = np.asarray(accel, dtype=float)
     if values.ndim == 1:
         values = values[:, None]
@@ -451,8 +462,11 @@ def kalman_smoother(
         # measured: a body acceleration sees the low band better (class C, 1 % noise,
         # in band: wheel and body 0.015 mm with the smoother's own level, 0.129 mm with
         # the wheel's double integral; the body alone 0.017 mm)
-        level = "measured" if names == ("accel_unsprung",) else "prior"
+        level = "measured" if names == ("accel_unsprung",) and not from_data else "prior"
     level = check_field(KalmanOptions, "level", level)
+    if level == "measured" and from_data:
+        raise InputError("needs the quarter car's tyre deflection; a model from data takes "
+                         "level=prior", "level")  # fmt: skip
     if level == "measured" and "accel_unsprung" not in names:
         raise InputError("needs the wheel acceleration (accel_unsprung) as a target", "level")
     if level == "measured" and highpass_hz is not None:
@@ -467,7 +481,7 @@ def kalman_smoother(
     guide = columns[names.index("accel_unsprung")] if "accel_unsprung" in names else columns[0]
     x_smooth, q, variance = smooth_state_model(
         y, fs, f, np.outer(l_vec, l_vec), hm, r_diag, beta, guide, start, progress,
-        variance_of=4 if level == "prior" else None,
+        variance_of=states if level == "prior" else None,
     )  # fmt: skip
     n = y.shape[0]
     details: dict[str, Any] = {}
@@ -479,7 +493,7 @@ def kalman_smoother(
         excitation = wheel + (x_smooth[:, 4] - x_smooth[:, 2])
         preliminary = wheel
     else:
-        excitation = np.ascontiguousarray(x_smooth[:, 4])
+        excitation = np.ascontiguousarray(x_smooth[:, states])
         preliminary = double_integrate(columns[0], fs)[0]
     if progress is not None:
         progress(n, n)
@@ -715,7 +729,7 @@ ESTIMATOR = Estimator(
     summary="a Kalman filter and RTS smoother on the quarter car with a road model (offline)",
     options=KalmanOptions,
     run=_run,
-    accepts_model=lambda model: isinstance(model, QuarterCar),
+    accepts_model=lambda model: isinstance(model, QuarterCar) or hasattr(model, "responses"),
     models="a linear model",
     targets=RESPONSE_NAMES,
     multi_target=True,

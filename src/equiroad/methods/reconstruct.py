@@ -21,6 +21,7 @@ from equiroad.models.quarter_car import response_names
 __all__ = [
     "DEFAULT_METHOD",
     "FALLBACK_METHOD",
+    "FROM_DATA_METHODS",
     "TARGET_METHOD",
     "VRPC_ONLY_OPTIONS",
     "conditioned_excitation",
@@ -42,6 +43,8 @@ VRPC_ONLY_OPTIONS = ("kp", "ki", "kd", "dt", "loop")
 
 #: The estimator used when the target is not the wheel acceleration alone.
 TARGET_METHOD = "kalman"
+#: The estimators that take a model from data (a ``[state_space]`` file).
+FROM_DATA_METHODS = ("kalman", "inverse")
 
 
 def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:
@@ -62,10 +65,10 @@ def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:
         models.
     """
     linear = model is None or estimator(DEFAULT_METHOD).accepts_model(model)
-    from equiroad.models.state_space import StateSpaceModel
-
-    if isinstance(model, StateSpaceModel):
-        return "inverse"  # its spectral form: what a model from data answers
+    if hasattr(model, "responses"):
+        # a model from data (StateSpaceModel): the smoother, whose road model holds the
+        # level below the band (the spectral inverse's wheel road read 85 % off there)
+        return TARGET_METHOD
     if tuple(targets) != WHEEL:
         return TARGET_METHOD
     return DEFAULT_METHOD if linear else FALLBACK_METHOD
@@ -241,7 +244,16 @@ def _prepare(accel, fs, model, method, target, conditioning, options) -> _Prepar
         moving = conditioning.record == "mid-drive"
         options = {**options, "start": "moving" if moving else "rest"}
     chosen = spec.make_options(options)
+    if hasattr(model, "responses") and spec.name not in FROM_DATA_METHODS:
+        which = " or ".join(FROM_DATA_METHODS)
+        raise InputError(f"method {spec.name!r} does not take a model from data "
+                         f"([state_space]); use {which}", "method")  # fmt: skip
     spec.check_model(model)
+    band = getattr(model, "band_hz", None)  # a model from data is valid in its band only
+    if band is not None and band[1] > fs / 2:
+        raise InputError(f"the model from data is valid in {band[0]:g}-{band[1]:g} Hz, above "
+                         f"the record's Nyquist frequency {fs / 2:g} Hz: identify it at this "
+                         f"rate, or --resample the record", "model")  # fmt: skip
     columns = [check_signal(c, fs, f"measured {n}".replace("accel_unsprung", "acceleration"))
                for c, n in zip(_columns(accel, names), names, strict=True)]  # fmt: skip
     sizes = {c.size for c in columns}
