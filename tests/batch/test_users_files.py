@@ -118,3 +118,22 @@ def test_an_input_whose_name_is_not_utf8_is_listed_as_it_is_and_resumes(tmp_path
     assert b"r\xe9cord.csv" in summary
     assert main(["batch", str(source), "--out", str(out)]) == 0, capsys.readouterr().err
     assert (out / "summary.csv").read_bytes().count(b"r\xe9cord.csv") == 1
+
+
+def test_a_resume_redoes_an_output_cut_short(tmp_path, capsys):
+    """A truncated output was kept as up to date (its record matched the input)."""
+    source = _drive(tmp_path / "r.csv")
+    out = tmp_path / "out"
+    assert main(["batch", str(source), "--out", str(out), "--json"]) == 0
+    capsys.readouterr()
+    written = out / "r_excitation.csv"
+    whole = written.read_bytes()
+    written.write_bytes(whole[: len(whole) // 2])
+    assert main(["batch", str(source), "--out", str(out), "--json"]) == 0
+    import json
+
+    (row,) = json.loads(capsys.readouterr().out)["files"]
+    assert row["status"] == "ok" and written.read_bytes() == whole
+    assert main(["batch", str(source), "--out", str(out), "--json"]) == 0
+    (row,) = json.loads(capsys.readouterr().out)["files"]
+    assert row["status"] == "skipped (up to date)"

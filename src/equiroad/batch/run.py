@@ -189,7 +189,9 @@ def _run_job(job: dict) -> dict:
         except (OSError, json.JSONDecodeError):
             done = {}
         current = done.get("input_digest") == digest and not done.get("pending")
-        if current and done.get("config_digest") == job["config_digest"]:
+        # the output as it was written: a truncated or edited one is redone, not kept
+        intact = done.get("output_digest") in (None, _digest_or_none(out))
+        if current and intact and done.get("config_digest") == job["config_digest"]:
             return base | {"status": "skipped (up to date)", "channels": done.get("channels", []),
                            "recorded_status": done.get("status", "ok")}  # fmt: skip
     settings = dict(job["settings"])
@@ -229,8 +231,17 @@ def _run_job(job: dict) -> dict:
                 if row["status"] != "ok"]  # fmt: skip
     status = f"warning: {'; '.join(problems)}" if problems else "ok"
     write_json(record, {"input_digest": digest, "config_digest": job["config_digest"],
-                        "channels": summary, "status": status})  # fmt: skip
+                        "output_digest": _digest_or_none(out), "channels": summary,
+                        "status": status})  # fmt: skip
     return base | {"status": status, "channels": summary}
+
+
+def _digest_or_none(path: Path) -> str | None:
+    """A file's digest, or None where it cannot be read."""
+    try:
+        return file_digest(path)
+    except OSError:
+        return None
 
 
 #: Columns of a batch's ``summary.csv`` (and of the text table), units in their names.
