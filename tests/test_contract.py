@@ -351,3 +351,20 @@ def test_tune_on_a_full_disk_leaves_no_half_folder(small_disk, capsys):
     errors = [line for line in err if line.startswith("equiroad: error: ")]
     assert code == 2 and len(errors) == 1 and "cannot write" in errors[0], err
     assert list(small_disk.iterdir()) == []
+
+
+def test_a_read_only_report_folder_is_refused_before_the_output_is_written(
+    folder, small_disk, capsys
+):
+    """--report on a read-only file system: a traceback, and -o was written by the
+    command that then failed."""
+    import subprocess
+
+    report = small_disk / "rep"
+    report.mkdir()
+    subprocess.run(["mount", "-o", "remount,ro", str(small_disk)], check=True)
+    out = folder / "h_ro.csv"
+    code = main(["reconstruct", str(folder / "m.csv"), "-o", str(out), "--report", str(report)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert code == 2 and len(err) == 1 and "--report: cannot write there" in err[0], err
+    assert not out.exists()

@@ -10,6 +10,7 @@ run's metadata (version, method, gains, model, input digests, date, command line
 from __future__ import annotations
 
 import datetime as _dt
+import os
 import platform
 import re
 import shlex
@@ -61,7 +62,23 @@ def check_report_dir(path: str | Path, files: tuple[str | Path | None, ...] = ()
                 f"{out}: --report folder is not empty and holds no earlier equiroad report; "
                 "give a new or empty folder"
             )
+    _check_writable(out if out.is_dir() else parent, out)
     return out
+
+
+def _check_writable(folder: Path, out: Path) -> None:
+    """A file can be made in ``folder``: found before any work, so that a read-only file
+    system does not stop the report after the command's other outputs are written."""
+    import tempfile
+
+    from equiroad.io.atomic import TEMP_TAG
+
+    try:
+        handle, probe = tempfile.mkstemp(prefix=f".{TEMP_TAG}probe", suffix=".tmp", dir=folder)
+    except OSError as exc:
+        raise InputError(f"{out}: --report: cannot write there ({exc.strerror or exc})") from None
+    os.close(handle)
+    os.unlink(probe)
 
 
 def _is_ours(index: Path) -> bool:
