@@ -368,3 +368,23 @@ def test_a_read_only_report_folder_is_refused_before_the_output_is_written(
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and len(err) == 1 and "--report: cannot write there" in err[0], err
     assert not out.exists()
+
+
+def test_a_full_disk_when_the_batch_takes_its_lock_is_one_line(folder, small_disk, capsys):
+    """The lock could not be written: a traceback, and an empty lock file left."""
+    fd = os.open(small_disk / "filler", os.O_WRONLY | os.O_CREAT)
+    try:  # fill the 64 KB
+        while os.write(fd, b"\0" * 4096):
+            pass
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+    out = small_disk / "out"
+    code = main(["batch", str(folder / "m.csv"), "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    errors = [line for line in err if line.startswith("equiroad: error: ")]
+    assert code == 2 and len(errors) == 1, err
+    assert "Traceback" not in "\n".join(err)
+    left = [p.name for p in out.rglob("*")] if out.exists() else []
+    assert not [n for n in left if "lock" in n], left
