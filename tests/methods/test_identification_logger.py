@@ -176,7 +176,10 @@ def test_the_holdout_share_is_checked_and_zero_validates_nothing(rig):
         identify(meas, FS, excitation=h, holdout=0.6)
     short = {k: v[: int(35 * FS)] for k, v in meas.items()}
     with pytest.raises(InputError, match=r"35 s less the held-out 20 % leaves 28 s to fit"):
-        identify(short, FS, excitation=h[: int(35 * FS)])
+        identify(short, FS, excitation=h[: int(35 * FS)], holdout=0.2)
+    # by default a short record holds out what it can spare: 5 s of 35
+    spared = identify(short, FS, excitation=h[: int(35 * FS)]).validation
+    assert spared["start_s"] == pytest.approx(30.0) and spared["responses"]
     assert identify(short, FS, holdout=0.0).validation == {}
 
 

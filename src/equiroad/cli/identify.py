@@ -78,13 +78,13 @@ def identify(
         ),
     ] = None,
     holdout: Annotated[
-        float,
+        float | None,
         typer.Option(
             "--holdout",
             help="Share of the record at its end held out of the fit "
-            "and predicted by the model (0 fits it all) [0.2].",
+            "and predicted by the model (0 fits it all) [0.2, less for a short record].",
         ),
-    ] = 0.2,
+    ] = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,

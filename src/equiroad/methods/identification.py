@@ -250,7 +250,7 @@ def identify(
     excitation: np.ndarray | None = None,
     prior: QuarterCar | None = None,
     sprung_mass: float | None = None,
-    holdout: float = DEFAULT_HOLDOUT,
+    holdout: float | None = None,
     band_hz: tuple[float, float] | None = None,
     progress: Callable[[int, int], None] | None = None,
 ) -> Identified:
@@ -270,10 +270,12 @@ def identify(
         Where the parameters the data cannot give come from (the Golden Car by default).
     sprung_mass : float, optional
         M (kg) for an SI model; fitted instead when ``tyre_force`` is measured.
-    holdout : float
+    holdout : float, optional
         The share of the record at its end left out of the fit and predicted by the
         model fitted to the rest (``Identified.validation``); 0 fits the whole record
-        and validates nothing.
+        and validates nothing. By default :data:`DEFAULT_HOLDOUT`, less where the record
+        cannot spare it (the fit keeps :data:`MIN_DURATION_S`); a share given is kept or
+        refused.
     band_hz : (float, float), optional
         The band (Hz) the frequency responses are fitted over and the held-out part is
         judged in; by default each response's coherent band (gamma^2 >= 0.5, smoothed:
@@ -302,13 +304,16 @@ def identify(
     if sprung_mass is not None and not (math.isfinite(sprung_mass) and sprung_mass > 0):
         raise InputError(f"must be a positive mass in kg, got {sprung_mass!r}", "sprung_mass")
     prior_values = prior.normalised() if prior is not None else dict(GOLDEN_CAR)
-    share = float(holdout)
+    share = DEFAULT_HOLDOUT if holdout is None else float(holdout)
     if not (math.isfinite(share) and 0.0 <= share <= MAX_HOLDOUT):
         raise InputError(f"must be a share from 0 to {MAX_HOLDOUT:g} of the record, got "
                          f"{holdout!r}", "holdout")  # fmt: skip
     h = None if excitation is None else np.asarray(excitation, dtype=float)
     n = _checked_record(signals if h is None else {**signals, "excitation": h}, fs)
     fitted_n = n - round(share * n)
+    if holdout is None and fitted_n / fs < MIN_DURATION_S:
+        # by default a short record holds out what it can spare, down to none
+        fitted_n = max(min(n, math.ceil(MIN_DURATION_S * fs)), fitted_n)
     if fitted_n / fs < MIN_DURATION_S:
         raise InputError(
             f"{n / fs:.3g} s less the held-out {100 * share:.3g} % leaves {fitted_n / fs:.3g} "

@@ -36,7 +36,7 @@ def identify_to(
     units: str | None = None,
     resample_hz: float | None = None,
     read_options: Mapping[str, Any] | None = None,
-    holdout: float = DEFAULT_HOLDOUT,
+    holdout: float | None = None,
     band_hz: tuple[float, float] | None = None,
     progress: Any = None,
     form: str = "auto",
@@ -162,13 +162,14 @@ def identify_to(
     from equiroad.methods.black_box import identify_black_box
 
     assert excitation is not None
-    fit, removed = identify_black_box(measured, fs, excitation, holdout, band_hz)
+    share = DEFAULT_HOLDOUT if holdout is None else holdout
+    fit, removed = identify_black_box(measured, fs, excitation, share, band_hz)
     out = Path(output)
     from equiroad.io.model_file import state_space_text
 
     comments = [f"identified by equiroad identify --form black-box from {measured_path} and "
                 f"{excitation_path}: order {fit.order}, chosen by the held-out "
-                f"{100 * holdout:.3g} %"]  # fmt: skip
+                f"{100 * (DEFAULT_HOLDOUT if holdout is None else holdout):.3g} %"]  # fmt: skip
     if passive_failure:
         comments.append(f"a passive quarter car did not fit: {passive_failure}")
     with atomic_write(out) as handle:
