@@ -90,6 +90,9 @@ class ChannelResult:
         The model file's table its model came from (``"default"``: the shared one).
     unit_assumed : bool
         The channel had no unit (in the file or given) and was read as m/s^2.
+    bad_samples : tuple of str
+        What in the channel no sensor measured, one line each with its times
+        (:mod:`equiroad.analysis.sample_checks`: a dropout, a held value, clipping).
     """
 
     name: str
@@ -101,6 +104,7 @@ class ChannelResult:
     )
     table: str = "default"
     unit_assumed: bool = False
+    bad_samples: tuple[str, ...] = ()
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -194,6 +198,7 @@ class ChannelResult:
                     f"(measured: 13 % of a 7 Hz sine on 1 s); --record event or from-rest "
                     f"if it starts at rest"
                 )
+        lines.extend(self.bad_samples)
         return lines
 
 
@@ -619,6 +624,18 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
                                    _time.perf_counter() - start)  # fmt: skip
 
 
+def _bad_samples(channel: Channel, accel: np.ndarray, path) -> tuple[str, ...]:
+    """What in a channel no sensor measured, as lines; a dead channel refused."""
+    from equiroad.analysis.sample_checks import bad_samples
+
+    found = bad_samples(accel, channel.fs, channel.start_s)
+    lines = tuple(found.lines(f"{path}: channel {channel.name!r}"))
+    if found.dead:
+        raise InputError(f"{lines[0]}: no road to reconstruct (a sensor unplugged, or the "
+                         f"wrong channel)")  # fmt: skip
+    return lines
+
+
 def _reconstructed(recording, path, names, columns, all_channels, units, resample_hz, models,
                    method, progress, conditioning, target_columns, start, options,
                    model_uncertainty=None):  # fmt: skip
@@ -633,6 +650,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     channels = common_time_base(channels, resample_hz, path)
     accels = [acceleration_to_si(ch.values, units if units is not None else ch.unit,
                                  f"{path}: channel {ch.name!r}") for ch in channels]  # fmt: skip
+    flagged = [_bad_samples(ch, a, path) for ch, a in zip(channels, accels, strict=True)]
     chosen = [model_for(models, ch.name) for ch in channels]
     # one rate and length (common_time_base): the channels step together where the
     # estimator can (Virtual RPC's lanes), else one after another
@@ -642,8 +660,9 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
         **options,
     )  # fmt: skip
     results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
-                             unit_assumed=units is None and not ch.unit.strip())
-               for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
+                             unit_assumed=units is None and not ch.unit.strip(), bad_samples=bad)
+               for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
+                                                   strict=True)]  # fmt: skip
     return RecordingReconstruction(
         Path(path),
         channels[0].time,

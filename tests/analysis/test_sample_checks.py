@@ -1,0 +1,59 @@
+"""Samples no sensor measured, found with their times; and as reconstruct says them."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.analysis.sample_checks import bad_samples
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+
+FS = 500.0
+
+
+@pytest.fixture(scope="module")
+def wheel():
+    t = np.arange(int(60 * FS)) / FS
+    h = 0.004 * np.sin(2 * np.pi * 1.3 * t) + 0.002 * np.sin(2 * np.pi * 7.1 * t)
+    accel = equiroad.simulate(h, FS).accel_unsprung
+    noise = 0.01 * np.std(accel) * np.random.default_rng(2).standard_normal(t.size)
+    return t, accel + noise
+
+
+def test_a_measured_channel_has_none(wheel):
+    _, accel = wheel
+    assert not bad_samples(accel, FS).found
+
+
+def test_a_dropout_a_held_value_and_clipping_are_found_with_their_times(wheel):
+    """The issue's cases: a 0.5 s dropout of zeros, a clip at 1.5x the RMS."""
+    t, accel = wheel
+    x = accel.copy()
+    x[(t >= 20.0) & (t < 20.5)] = 0.0
+    x[(t >= 31.0) & (t < 31.3)] = x[np.searchsorted(t, 31.0) - 1]
+    found = bad_samples(x, FS, start_s=100.0)
+    kinds = [(k, round(a, 3), round(b, 3)) for k, a, b, _ in found.held]
+    # the held run starts at the sample whose value it holds
+    assert ("zeros", 120.0, 120.498) in kinds and ("held", 130.998, 131.298) in kinds
+    limit = 1.5 * np.std(accel)
+    clipped = bad_samples(np.clip(accel, -limit, limit), FS)
+    assert {round(v, 9) for v, _ in clipped.clipped} == {round(limit, 9), round(-limit, 9)}
+    lines = found.lines("f.csv: channel 'a'")
+    assert any("held at 0 (a dropout), 0.498 s in all: 120-120.498 s" in s for s in lines)
+    assert bad_samples(np.zeros(100), FS).dead
+
+
+def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsys):
+    t, accel = wheel
+    x = accel.copy()
+    x[(t >= 20.0) & (t < 20.5)] = 0.0
+    cut = write_csv(tmp_path / "cut.csv", {"time": t, "accel_unsprung": x})
+    assert main(["reconstruct", str(cut), "-o", str(tmp_path / "h.csv")]) == 0
+    assert "held at 0 (a dropout)" in capsys.readouterr().err
+    dead = write_csv(tmp_path / "dead.csv", {"time": t, "accel_unsprung": np.zeros(t.size)})
+    assert main(["reconstruct", str(dead), "-o", str(tmp_path / "d.csv")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "a dead channel" in err
+    assert not (tmp_path / "d.csv").exists()
