@@ -383,7 +383,7 @@ def identify_black_box(
 
     signals, removed = passive.conditioned_inputs(measured)
     h = np.asarray(excitation, dtype=float)
-    n = passive._checked_record({**signals, "excitation": h}, fs)
+    n = passive.checked_record({**signals, "excitation": h}, fs)
     level = float(np.mean(h))
     removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
     h = h - level
@@ -392,9 +392,9 @@ def identify_black_box(
         raise InputError(f"must be above 0 (the order is chosen by the held-out part) and at "
                          f"most {passive.MAX_HOLDOUT:g}, got {holdout!r}", "holdout")  # fmt: skip
     fitted_n = n - round(share * n)
-    band_hz = passive._check_band(band_hz, fs)
+    band_hz = passive.check_band(band_hz, fs)
     bands = {}
     for name, y in signals.items():
         f, _, gamma = transfer_h1(h[:fitted_n], y[:fitted_n], fs, segment_s=_SEGMENT_S)
-        bands[name] = passive._fit_band(f, gamma, fs, name, band_hz, "the excitation")
+        bands[name] = passive.fit_band(f, gamma, fs, name, band_hz, "the excitation")
     return fit_black_box(h, signals, fs, bands, fitted_n), removed

@@ -54,8 +54,11 @@ __all__ = [
     "MIN_DURATION_S",
     "IdentificationFailed",
     "Identified",
+    "check_band",
+    "checked_record",
     "conditioned_inputs",
     "conditioning_text",
+    "fit_band",
     "identify",
     "refuse_untrustworthy",
     "transmitted",
@@ -224,7 +227,16 @@ def _car(values: Mapping[str, float], sprung_mass: float | None) -> QuarterCar:
     return QuarterCar.from_normalised(**normalised, sprung_mass=sprung_mass or 1.0)
 
 
-def _checked_record(signals: Mapping[str, np.ndarray], fs: float) -> int:
+def checked_record(signals: Mapping[str, np.ndarray], fs: float) -> int:
+    """The record's length, its channels checked: one length, finite, long enough.
+
+    Parameters
+    ----------
+    signals : mapping
+        Name -> samples.
+    fs : float
+        Sample rate (Hz).
+    """
     sizes = {np.asarray(v).size for v in signals.values()}
     if len(sizes) != 1:
         raise InputError(f"the channels have different lengths: {sorted(sizes)}", "measured")
@@ -309,7 +321,7 @@ def identify(
         raise InputError(f"must be a share from 0 to {MAX_HOLDOUT:g} of the record, got "
                          f"{holdout!r}", "holdout")  # fmt: skip
     h = None if excitation is None else np.asarray(excitation, dtype=float)
-    n = _checked_record(signals if h is None else {**signals, "excitation": h}, fs)
+    n = checked_record(signals if h is None else {**signals, "excitation": h}, fs)
     fitted_n = n - round(share * n)
     if holdout is None and fitted_n / fs < MIN_DURATION_S:
         # by default a short record holds out what it can spare, down to none
@@ -320,7 +332,7 @@ def identify(
             f"s to fit, at least {MIN_DURATION_S:g} s are needed (a longer record, or a "
             f"smaller --holdout)", "measured",
         )  # fmt: skip
-    band_hz = _check_band(band_hz, fs)
+    band_hz = check_band(band_hz, fs)
     calibration = {k: v[:fitted_n] for k, v in signals.items()}
     say = progress or (lambda done, total: None)
     say(0, _STAGES)
@@ -447,10 +459,31 @@ def refuse_untrustworthy(found: Any) -> None:
         )
 
 
-def _fit_band(f, coherence, fs, name, band_hz, against) -> tuple[float, float]:
+def fit_band(
+    f: np.ndarray,
+    coherence: np.ndarray,
+    fs: float,
+    name: str,
+    band_hz: tuple[float, float] | None,
+    against: str,
+) -> tuple[float, float]:
     """The band a response's frequency response is fitted over: the one given, else its
     coherent band (:func:`~equiroad.analysis.spectra.coherent_band`) within
-    :data:`IDENTIFY_BAND_HZ`, at least :data:`MIN_BAND_OCTAVES` wide."""
+    :data:`IDENTIFY_BAND_HZ`, at least :data:`MIN_BAND_OCTAVES` wide.
+
+    Parameters
+    ----------
+    f, coherence : ndarray
+        The bins (Hz) and the response's coherence with its input.
+    fs : float
+        Sample rate (Hz).
+    name : str
+        The response, for the refusal.
+    band_hz : (float, float) or None
+        A band given (checked by :func:`check_band`), taken as it is.
+    against : str
+        What the input is, for the refusal ("the excitation", "the wheel").
+    """
     if band_hz is not None:
         return band_hz
     low, high = _band(fs)
@@ -467,8 +500,16 @@ def _fit_band(f, coherence, fs, name, band_hz, against) -> tuple[float, float]:
     return found
 
 
-def _check_band(band_hz, fs) -> tuple[float, float] | None:
-    """A band given by the user: two frequencies, low below high, within Nyquist."""
+def check_band(band_hz: Any, fs: float) -> tuple[float, float] | None:
+    """A band given by the user: two frequencies, low below high, within Nyquist.
+
+    Parameters
+    ----------
+    band_hz : pair of float or None
+        The band (Hz), or None.
+    fs : float
+        Sample rate (Hz).
+    """
     if band_hz is None:
         return None
     try:
@@ -485,7 +526,7 @@ def _measured_frfs(h, signals, fs, band_hz=None):
     frfs = {}
     for name, y in signals.items():
         f, h1, coherence = transfer_h1(h, y, fs, segment_s=_SEGMENT_S)
-        low, high = _fit_band(f, coherence, fs, name, band_hz, "the excitation")
+        low, high = fit_band(f, coherence, fs, name, band_hz, "the excitation")
         band = (f >= low) & (f <= high)
         gamma = np.clip(coherence[band], 0.0, 0.999)
         frfs[name] = (f[band], h1[band], gamma / (1.0 - gamma))
@@ -550,10 +591,10 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
             f"without the excitation, the wheel and body accelerations are needed (no {need[0]})",
             "measured",
         )  # fmt: skip
-    _checked_record(signals, fs)
+    checked_record(signals, fs)
     wheel, body = signals["accel_unsprung"], signals["accel_sprung"]
     f, h1, coherence = transfer_h1(wheel, body, fs, segment_s=_SEGMENT_S)
-    low, high = _fit_band(f, coherence, fs, "accel_sprung", band_hz, "the wheel")
+    low, high = fit_band(f, coherence, fs, "accel_sprung", band_hz, "the wheel")
     band = (f >= low) & (f <= high)
     gamma = np.clip(coherence[band], 0.0, 0.999)
     frfs = {"transmissibility": (f[band], h1[band], gamma / (1.0 - gamma))}
