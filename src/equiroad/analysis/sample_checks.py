@@ -121,7 +121,8 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
             continue
         value = float(x[first])
         kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
-        held.append((kind, start_s + first / fs, start_s + (first + length - 1) / fs, value))
+        held.append((kind, float(start_s + first / fs),
+                     float(start_s + (first + length - 1) / fs), value))  # fmt: skip
     clipped = []
     for extreme in (high, low):
         on = x == extreme

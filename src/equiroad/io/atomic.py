@@ -240,8 +240,10 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
     try:
         # text as UTF-8 whatever the locale; a file name that is not UTF-8 (a batch
         # input's, in summary.csv) written back as the bytes it is, not a traceback
-        text = {"encoding": "utf-8", "errors": "surrogateescape", "newline": ""}
-        with os.fdopen(fd, mode, **({} if "b" in mode else text)) as handle:
+        text = "b" not in mode
+        with os.fdopen(fd, mode, encoding="utf-8" if text else None,
+                       errors="surrogateescape" if text else None,
+                       newline="" if text else None) as handle:  # fmt: skip
             yield handle
             handle.flush()
             os.fchmod(handle.fileno(), _FILE_MODE)

@@ -298,14 +298,15 @@ def fit_black_box(
         # each response its own rational model: a common denominator let the body's
         # poles, which the wheel hardly sees, pull the wheel's response 37 % off at
         # 0.5 Hz, where the road is
-        found: dict[int, tuple[StateSpaceModel, float]] = {}
+        found: dict[int, tuple[StateSpaceModel, float, float]] = {}
         for order in orders:
             try:
                 den, nums = rational_fit([fit_f[k]], [fit_h[k]], [fit_w[k]], order)
                 model = _realise(den, nums, [name], bands[name])
             except (InputError, np.linalg.LinAlgError, ValueError):
                 continue  # an order the data cannot carry
-            a = band_filter(getattr(simulate(h, fs, model), name), fs, bands[name])[part]
+            sim = simulate(h, fs, model)  # type: ignore[arg-type]
+            a = band_filter(getattr(sim, name), fs, bands[name])[part]
             b = band_filter(np.asarray(measured[name], dtype=float), fs, bands[name])[part]
             error = 100.0 * float(np.sqrt(np.mean((a - b) ** 2)) / (np.sqrt(np.mean(b**2)) or 1.0))
             if not np.isfinite(error):

@@ -214,7 +214,7 @@ def augmented_model(model: QuarterCar, beta: float, alpha: float = 2 * np.pi * L
     f[n + 1, n + 1] = -beta
     l_vec = np.zeros(n + 2)
     l_vec[n + 1] = 1.0
-    first = "accel_unsprung" if _maps(model, "accel_unsprung") else model.responses[0]
+    first = "accel_unsprung" if _maps(model, "accel_unsprung") else model.responses[0]  # type: ignore[attr-defined]
     return f, l_vec, measurement_rows(model, (first,), alpha)[0]
 
 
@@ -282,7 +282,7 @@ def measurement_rows(model: QuarterCar, targets, alpha: float = 2 * np.pi * LEAK
     rows = []
     for name in targets:
         if not _maps(model, name):
-            model.row(name)  # refused, naming what the model from data maps
+            model.row(name)  # type: ignore[attr-defined]  # refused, naming what it maps
         i = RESPONSE_NAMES.index(name)
         rows.append(np.concatenate([c[i], [d[i, 0] - alpha * d[i, 1], d[i, 1]]]))
     return np.array(rows)

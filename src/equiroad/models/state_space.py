@@ -19,6 +19,7 @@ not map a zero row, refused by name where it is asked for:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -64,7 +65,7 @@ class StateSpaceModel:
     responses: tuple[str, ...]
     band_hz: tuple[float, float]
     error_pct: dict[str, float] = field(default_factory=dict)
-    e: np.ndarray | None = None
+    e: Any = None
 
     def __post_init__(self) -> None:
         a = np.atleast_2d(np.asarray(self.a, dtype=float))
@@ -102,9 +103,10 @@ class StateSpaceModel:
         if not (np.isfinite(low) and np.isfinite(high) and 0 <= low < high):
             raise InputError(f"must be 0 <= LO < HI in Hz, got {self.band_hz!r}", "band_hz")
         errors = {str(k): float(v) for k, v in dict(self.error_pct).items()}
-        for key, value in (("a", a), ("b", b), ("c", c), ("d", d), ("e", e),
-                           ("responses", responses), ("band_hz", (low, high)),
-                           ("error_pct", errors)):  # fmt: skip
+        fields: dict[str, Any] = {"a": a, "b": b, "c": c, "d": d, "e": e,
+                                  "responses": responses, "band_hz": (low, high),
+                                  "error_pct": errors}  # fmt: skip
+        for key, value in fields.items():
             object.__setattr__(self, key, value)
 
     @property

@@ -92,7 +92,7 @@ def identify_to(
 
     check_units(units)
     columns = dict(columns or {})
-    read = dict(read_options or {}) | {"resample_hz": resample_hz}
+    read: dict[str, Any] = dict(read_options or {}) | {"resample_hz": resample_hz}
     recording = read_recording(measured_path, **read)
     available = {ch.name for ch in recording.channels}
     if targets:
@@ -243,7 +243,7 @@ def identify_vehicle_to(
     from equiroad.workflows.reconstruction import check_units
 
     check_units(units)
-    read = dict(read_options or {}) | {"resample_hz": resample_hz}
+    read: dict[str, Any] = dict(read_options or {}) | {"resample_hz": resample_hz}
     recording = read_recording(measured_path, **read)
     available = set(recording.names())
     names = list(targets) if targets else [n for n in prior.response_names() if n in available]
