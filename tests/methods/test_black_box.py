@@ -106,6 +106,17 @@ def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, 
     assert main(["identify", str(rig), "--excitation", str(road), "-o", str(folder / "p.toml"),
                  "--form", "passive"]) == 1  # fmt: skip
     capsys.readouterr()
+    # the report: the held-out error by order, the measured response beside the model
+    # from data and the quarter car the user would be left with (the prior here)
+    from equiroad.workflows.identification import identify_to
+
+    fit, _ = identify_to(rig, folder / "again.toml", road)
+    assert "passive" in fit.frf["accel_sprung"] and fit.frf["accel_sprung"]["passive_label"]
+    report = folder / "rep"
+    assert main(["identify", str(rig), "--excitation", str(road), "-o", str(folder / "r.toml"),
+                 "--report", str(report)]) == 0  # fmt: skip
+    assert "A stable linear model of order 4" in (report / "index.html").read_text()
+    assert (report / "frf.png").stat().st_size > 10_000
 
 
 def test_reconstructed_from_the_body_with_the_model_from_data(calibration):

@@ -352,7 +352,8 @@ def identification_figure(frf: dict, path: str | Path) -> Path:
     ----------
     frf : dict
         Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), as
-        :class:`~equiroad.methods.identification.Identified` holds them.
+        :class:`~equiroad.methods.identification.Identified` holds them; with
+        ``passive`` (and ``passive_label``), a quarter car's beside them (dotted).
     path : str or Path
         Output PNG file.
     """
@@ -365,6 +366,11 @@ def identification_figure(frf: dict, path: str | Path) -> Path:
             ax1.loglog(f, np.abs(model), color=f"C{k}", ls="--", label=f"{name} model")
             ax2.semilogx(f, np.degrees(np.angle(measured)), color=f"C{k}", lw=1.0)
             ax2.semilogx(f, np.degrees(np.angle(model)), color=f"C{k}", ls="--")
+            if "passive" in data:  # a model from data's report: the quarter car beside it
+                passive = np.asarray(data["passive"])
+                label = data.get("passive_label", "passive quarter car")
+                ax1.loglog(f, np.abs(passive), color=f"C{k}", ls=":", label=f"{name} {label}")
+                ax2.semilogx(f, np.degrees(np.angle(passive)), color=f"C{k}", ls=":")
         ax1.set_ylabel("|response / excitation| (SI per m)")
         ax1.set_title("Frequency responses: measured (H1, Welch) and of the identified model")
         ax1.legend(loc="best", fontsize=8)

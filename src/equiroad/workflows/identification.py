@@ -16,7 +16,7 @@ from equiroad.methods.identification import (
     IdentificationFailed,
     identify,
 )
-from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
+from equiroad.models.quarter_car import GOLDEN_CAR, RESPONSE_NAMES, QuarterCar
 from equiroad.workflows.reconstruction import common_time_base, select_channels
 
 __all__ = ["FORMS", "identify_to", "identify_vehicle_to"]
@@ -142,7 +142,7 @@ def identify_to(
         raise InputError(f"must be one of {', '.join(FORMS)}, got {form!r}", "form")
     if form != "passive" and excitation is None and form == "black-box":
         raise InputError("a model from data needs the excitation (--excitation)", "form")
-    passive_failure = None
+    passive_failure, passive_model, passive_label = None, None, "the prior (Golden Car)"
     if form != "black-box":
         try:
             result = identify(measured, fs, excitation, prior, sprung_mass, holdout, band_hz,
@@ -159,11 +159,19 @@ def identify_to(
             passive_failure = "; ".join(result.validation_problems()) or (
                 f"the residual is {100 * result.residual:.3g} % of the responses' RMS"
             )
+            passive_model, passive_label = result.model, "passive fit"
     from equiroad.methods.black_box import identify_black_box
 
     assert excitation is not None
     share = DEFAULT_HOLDOUT if holdout is None else holdout
     fit, removed = identify_black_box(measured, fs, excitation, share, band_hz)
+    # the quarter car the user would be left with, beside the model from data (report)
+    shown = passive_model or prior or QuarterCar.from_normalised(**GOLDEN_CAR)
+    if passive_model is None and prior is not None:
+        passive_label = "the prior"
+    for name, got in fit.frf.items():
+        got["passive"] = shown.frequency_response(got["frequency_hz"])[name]
+        got["passive_label"] = passive_label
     out = Path(output)
     from equiroad.io.model_file import state_space_text
 
