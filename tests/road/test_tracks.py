@@ -77,7 +77,7 @@ def test_a_wrong_wheelbase_shows(car_drive):
 
 def test_wheelbase_needs_the_corners(tmp_path, capsys):
     t = np.arange(5000) / FS
-    path = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": np.zeros(t.size)})
+    path = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": np.sin(2 * np.pi * 3 * t)})
     args = ["reconstruct", str(path), "-o", str(tmp_path / "h.csv"), "--speed", "10",
             "--profile-out", str(tmp_path / "road.csv"), "--wheelbase", "2.7"]  # fmt: skip
     assert main(args) == 2
