@@ -140,7 +140,7 @@ def identify_to(
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
     if form not in FORMS:
         raise InputError(f"must be one of {', '.join(FORMS)}, got {form!r}", "form")
-    if form != "passive" and excitation is None and form == "black-box":
+    if form == "black-box" and excitation is None:
         raise InputError("a model from data needs the excitation (--excitation)", "form")
     passive_failure, passive_model, passive_label = None, None, "the prior (Golden Car)"
     if form != "black-box":
