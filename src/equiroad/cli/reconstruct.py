@@ -292,9 +292,7 @@ def reconstruct(
         given = {"--column": column, "--resample": resample,
                  "--highpass": highpass, "--paper": paper or None,
                  "--lowpass": lowpass, "--taper": taper,
-                 "--speed-channel": speed_channel, "--speed-file": speed_file,
-                 "--profile-out": profile_out, "--wheelbase": wheelbase,
-                 "--stream": stream}  # fmt: skip
+                 "--speed-channel": speed_channel, "--stream": stream}  # fmt: skip
         unused = [flag for flag, value in given.items() if value not in (None, [], False)]
         if unused:
             raise InputError(f"{unused[0]}: not for a whole car yet (its corners are "
@@ -326,17 +324,20 @@ def reconstruct(
         prior = speed if wheelbase_prior else None
         kalman_given = {k: v for k, v in (("noise", noise_given), ("speed_m_s", prior))
                         if v is not None and method == "kalman"}  # fmt: skip
+        profile = _whole_car_profile_flags(profile_out, speed, speed_file, wheelbase, spacing,
+                                           low_speed, deenvelope, track_width, force,
+                                           (measured, output))  # fmt: skip
         if report is not None:
             from equiroad.report.pages import check_report_dir
 
-            check_report_dir(report, (output, measured))
+            check_report_dir(report, (output, measured, profile_out))
         reading = csv_options(delimiter, decimal, time_column)
         options = loop_given | kalman_given | ({"form": form} if form is not None else {})
         _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                                   reading, force, as_json, method, options,
                                   tuple(target) if target else None,
                                   tuple(validate) if validate else None, report, model,
-                                  speed)  # fmt: skip
+                                  speed, profile)  # fmt: skip
         return
     if wheelbase_prior:
         raise InputError("--wheelbase-prior: for a whole car (--model with [full_car] or "
@@ -456,11 +457,7 @@ def reconstruct(
                 f"peak to peak {entry['excitation_ptp_m'] * 1e3:.4g} mm"
                 f"{', DRIFT' if entry['drift'] else ''}"
             )
-        for side, check in (summary.get("profile", {}).get("axles") or {}).items():
-            typer.echo(f"{side} track: {check['rear']} against {check['front']} "
-                       f"{check['wheelbase_m']:g} m ahead: correlation {check['correlation']:.4f},"
-                       f" RMS difference {check['relative_difference']:.3g} of the front's; "
-                       f"best shift {check['best_shift_m']:.3g} m")  # fmt: skip
+        _echo_axles(summary)
         for entry in summary["channels"]:
             used = entry.get("model") or {}
             where = used.get("table", "default")
@@ -485,6 +482,15 @@ def reconstruct(
         raise typer.Exit(1)
 
 
+def _echo_axles(summary: dict) -> None:
+    """Each rear track's agreement with its front one, a line per side."""
+    for side, check in (summary.get("profile", {}).get("axles") or {}).items():
+        typer.echo(f"{side} track: {check['rear']} against {check['front']} "
+                   f"{check['wheelbase_m']:g} m ahead: correlation {check['correlation']:.4f},"
+                   f" RMS difference {check['relative_difference']:.3g} of the front's; "
+                   f"best shift {check['best_shift_m']:.3g} m")  # fmt: skip
+
+
 def _whole_car(model: Path | None) -> Any:
     """The half or full car of a model file, or None (a quarter car, or no file)."""
     if model is None:
@@ -496,9 +502,37 @@ def _whole_car(model: Path | None) -> Any:
     return vehicle if isinstance(vehicle, (HalfCar, FullCar)) else None
 
 
+def _whole_car_profile_flags(profile_out, speed, speed_file, wheelbase, spacing, low_speed,
+                             deenvelope, track_width, force, inputs) -> dict | None:  # fmt: skip
+    """--profile-out for a whole car, checked before the work (None without it): its
+    speed is --speed or --speed-file (a speed channel is read for a quarter car only)."""
+    from equiroad.errors import InputError
+    from equiroad.io.atomic import check_output_path
+
+    if profile_out is None:
+        for flag, value in (("--wheelbase", wheelbase), ("--speed-file", speed_file)):
+            if value is not None:
+                raise InputError(f"{flag}: is --profile-out's; give it too")
+        return None
+    if (speed is None) == (speed_file is None):
+        raise InputError("--profile-out: a whole car's needs one speed: --speed or "
+                         "--speed-file (--speed-channel is a quarter car's yet)")  # fmt: skip
+    from equiroad.workflows.profiles import PROFILE_SUFFIXES, read_speed_file
+
+    if profile_out.suffix.lower() not in PROFILE_SUFFIXES:
+        raise InputError(f"--profile-out {profile_out}: a profile is written as "
+                         f"{', '.join(PROFILE_SUFFIXES)}")  # fmt: skip
+    check_output_path(profile_out, overwrite=force, inputs=inputs)
+    history = None if speed_file is None else read_speed_file(speed_file)
+    return {"path": profile_out, "speed": speed, "speed_file": speed_file, "history": history,
+            "wheelbase": wheelbase, "spacing": spacing, "low_speed": low_speed,
+            "deenvelope": deenvelope, "track_width": track_width}  # fmt: skip
+
+
 def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                               read_options, force, as_json, method, options, targets,
-                              validate, report, model_file, speed) -> None:  # fmt: skip
+                              validate, report, model_file, speed,
+                              profile=None) -> None:  # fmt: skip
     """Every corner of a whole car, the roads written together (a four-poster's drive)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
@@ -510,11 +544,32 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     check_output_path(output, overwrite=force, inputs=(measured,))
     if validate:
         validate = tuple(name.partition("=")[0].strip() for name in validate)
+    from equiroad.io.model_file import load_vehicle_uncertainty
+
+    uncertainty = load_vehicle_uncertainty(model_file)
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
                                            read_options, method, targets, validate,
-                                           **options)  # fmt: skip
+                                           uncertainty, **options)  # fmt: skip
+    profiles = axles = None
+    if profile is not None:  # before any file is written: a bad speed leaves nothing
+        if profile["history"] is not None:
+            t, v = profile["history"]
+            track: Any = (t - result.time[0], v)
+            name = f"--speed-file {profile['speed_file']}"
+        else:
+            track, name = profile["speed"], "--speed"
+        profiles = result.profiles(track, profile["spacing"], profile["low_speed"], name,
+                                   profile["deenvelope"])  # fmt: skip
+        if profile["wheelbase"] is not None:
+            axles = _axles(profiles, profile["wheelbase"])
     result.save(output, overwrite=force)
     summary: dict[str, Any] = {"output": str(output)} | result.summary()
+    if profiles is not None and profile is not None:
+        summary["profile"] = _write_profiles(profiles, profile["path"], profile["low_speed"],
+                                             force, (measured, output),
+                                             profile["track_width"])  # fmt: skip
+        if axles is not None:
+            summary["profile"]["axles"] = axles
     if report is not None:
         from equiroad.workflows.vehicle_reconstruction import write_vehicle_report
 
@@ -530,7 +585,17 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     if "message" in summary["parameters"]:  # an iteration's outcome (rpc)
         typer.echo(f"rpc: {summary['parameters']['message']}")
     for entry in summary["channels"]:
-        typer.echo(f"{entry['channel']}: excitation RMS {entry['rms_excitation_m'] * 1e3:.4g} mm")
+        line = f"{entry['channel']}: excitation RMS {entry['rms_excitation_m'] * 1e3:.4g} mm"
+        if "band_median_m" in entry:
+            band = entry["trusted_band_hz"]
+            where = "nowhere" if band is None else f"{band[0]:.3g}-{band[1]:.3g} Hz"
+            line += (f", band +-{entry['band_median_m'] * 1e3:.3g} mm (one sigma, median; "
+                     f"trusted {where})")  # fmt: skip
+        typer.echo(line)
+    typer.echo(f"band: {summary['band']}")
+    if "profile" in summary:
+        typer.echo(f"profile: {summary['profile']['output']}")
+        _echo_axles(summary)
     for entry in summary["responses"]:
         pct = entry["resimulated_error_pct"]
         typer.echo(f"{entry['response']} ({entry['role']}): re-simulated error "

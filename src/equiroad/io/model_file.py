@@ -23,6 +23,7 @@ __all__ = [
     "load_models_or_default",
     "load_vehicle",
     "load_vehicle_or_default",
+    "load_vehicle_uncertainty",
     "state_space_of",
     "state_space_text",
     "vehicle_model_text",
@@ -105,9 +106,13 @@ def _document(p: Path) -> dict:
     if tables[0] in ("half_car", "full_car") and "nonlinear" in doc:
         raise ConfigError(f"{p}: [nonlinear] is a quarter car's; a {tables[0]} is linear")
     if "uncertainty" in doc:
-        if tables[0] != "golden_car" or not isinstance(doc["uncertainty"], dict):
-            raise ConfigError(f"{p}: [uncertainty] is a table of a [golden_car]'s parameters")
-        ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
+        if tables[0] not in ("golden_car", "half_car", "full_car") or not isinstance(
+            doc["uncertainty"], dict
+        ):
+            raise ConfigError(f"{p}: [uncertainty] is a table of a [golden_car]'s, "
+                              f"[half_car]'s or [full_car]'s parameters")  # fmt: skip
+        if tables[0] == "golden_car":
+            ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
     return doc
 
 
@@ -205,6 +210,36 @@ def load_model_uncertainty(path: str | Path) -> ModelUncertainty | None:
     return ModelUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]")
 
 
+def load_vehicle_uncertainty(path: str | Path) -> Any:
+    """The ``[uncertainty]`` table of a half or full car's model file, or None where it
+    has none.
+
+    Parameters
+    ----------
+    path : str or Path
+        The model file.
+
+    Returns
+    -------
+    VehicleUncertainty or None
+        :class:`~equiroad.models.vehicle_uncertainty.VehicleUncertainty`.
+
+    Raises
+    ------
+    ConfigError
+        One line naming the file for a bad table, or a name that is no parameter of its
+        car.
+    """
+    from equiroad.models.vehicle_uncertainty import VehicleUncertainty
+
+    p = Path(path)
+    doc = _document(p)
+    if "uncertainty" not in doc:
+        return None
+    car = load_vehicle(p)
+    return VehicleUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]", car)
+
+
 def load_model(path: str | Path) -> QuarterCar | NonlinearQuarterCar:
     """Load a vehicle model from a TOML file.
 
@@ -256,11 +291,15 @@ def load_vehicle(path: str | Path) -> Any:
 
     p = Path(path)
     doc = _document(p)
-    if "full_car" in doc:
-        return FullCar.from_mapping(doc["full_car"], str(p))
-    if "half_car" in doc:
-        return HalfCar.from_mapping(doc["half_car"], str(p))
-    return load_model(p)
+    if "full_car" not in doc and "half_car" not in doc:
+        return load_model(p)
+    car = (FullCar.from_mapping(doc["full_car"], str(p)) if "full_car" in doc
+           else HalfCar.from_mapping(doc["half_car"], str(p)))  # fmt: skip
+    if "uncertainty" in doc:  # checked against the car it describes
+        from equiroad.models.vehicle_uncertainty import VehicleUncertainty
+
+        VehicleUncertainty.from_mapping(doc["uncertainty"], f"{p}: [uncertainty]", car)
+    return car
 
 
 def load_vehicle_or_default(path: str | Path | None) -> Any:
@@ -318,25 +357,32 @@ def golden_car_text(
         if key in parameters:
             lines.append(f"{key} = {float(parameters[key])!r}")
     if uncertainty is not None:
-        table = uncertainty.as_mapping()
-        lines += ["", "# the fitted parameters' covariance, of their natural logarithms, and",
-                  "# the range each assumed one may take (passenger car to light truck)",
-                  "[uncertainty]",
-                  "parameters = [" + ", ".join(f'"{n}"' for n in table["parameters"]) + "]",
-                  "log_covariance = ["]  # fmt: skip
-        lines += [
-            "    [" + ", ".join(f"{v!r}" for v in row) + "]," for row in table["log_covariance"]
-        ]
-        lines.append("]")
-        if table["assumed"]:
-            lines.append("[uncertainty.assumed]")
-            lines += [f"{k} = [{lo!r}, {hi!r}]" for k, (lo, hi) in table["assumed"].items()]
+        lines += _uncertainty_lines(uncertainty, "(passenger car to light truck)")
     return "\n".join(lines) + "\n"
 
 
-def vehicle_model_text(car: Any, comments: list[str] | None = None) -> str:
+def _uncertainty_lines(uncertainty: Any, ranges: str) -> list[str]:
+    """An ``[uncertainty]`` table's lines (its names quoted: a car's hold dots)."""
+    import json
+
+    table = uncertainty.as_mapping()
+    lines = ["", "# the fitted parameters' covariance, of their natural logarithms, and",
+             f"# the range each assumed one may take {ranges}",
+             "[uncertainty]",
+             "parameters = [" + ", ".join(json.dumps(n) for n in table["parameters"]) + "]",
+             "log_covariance = ["]  # fmt: skip
+    lines += ["    [" + ", ".join(f"{v!r}" for v in row) + "]," for row in table["log_covariance"]]
+    lines.append("]")
+    if table["assumed"]:
+        lines.append("[uncertainty.assumed]")
+        lines += [f"{json.dumps(k)} = [{lo!r}, {hi!r}]" for k, (lo, hi) in table["assumed"].items()]
+    return lines
+
+
+def vehicle_model_text(car: Any, comments: list[str] | None = None, uncertainty: Any = None) -> str:
     """A model file's text with a ``[half_car]`` or ``[full_car]`` table: the body's
-    keys, each corner's own table, the accelerometers; ``#`` comment lines first.
+    keys, each corner's own table, the accelerometers; ``#`` comment lines first, and an
+    ``[uncertainty]`` table when given.
 
     Parameters
     ----------
@@ -344,6 +390,9 @@ def vehicle_model_text(car: Any, comments: list[str] | None = None) -> str:
         The car.
     comments : list of str, optional
         Lines for the file's head.
+    uncertainty : VehicleUncertainty, optional
+        The fitted parameters' log covariance (per unit sprung mass) and the assumed
+        ones' ranges (SI).
     """
     import json
     from dataclasses import fields
@@ -365,4 +414,9 @@ def vehicle_model_text(car: Any, comments: list[str] | None = None) -> str:
                   f"x = {point.x!r}"]  # fmt: skip
         if label == "full_car":
             lines.append(f"y = {point.y!r}")
+    if uncertainty is not None:
+        lines += _uncertainty_lines(
+            uncertainty,
+            "(SI: a passenger car's to a light truck's per unit mass, times the corner's load)",
+        )
     return "\n".join(lines) + "\n"

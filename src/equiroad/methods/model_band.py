@@ -30,7 +30,15 @@ import numpy as np
 
 from equiroad.methods.result import Reconstruction
 
-__all__ = ["MODEL_DRAWS", "NOISE_DRAWS", "SMOOTH_MODEL_S", "SMOOTH_STATIONARY_S", "with_model_band"]
+__all__ = [
+    "MODEL_DRAWS",
+    "NOISE_DRAWS",
+    "SMOOTH_MODEL_S",
+    "SMOOTH_STATIONARY_S",
+    "conditioning_variance",
+    "moving_mean",
+    "with_model_band",
+]
 
 #: Models drawn for the model part.
 MODEL_DRAWS = 24
@@ -42,7 +50,8 @@ SMOOTH_MODEL_S = 1.0
 SMOOTH_STATIONARY_S = 4.0
 
 
-def _moving_mean(x: np.ndarray, window: int) -> np.ndarray:
+def moving_mean(x: np.ndarray, window: int) -> np.ndarray:
+    """``x`` averaged over ``window`` samples (at most its length), edges held."""
     from scipy.ndimage import uniform_filter1d
 
     return uniform_filter1d(x, size=max(1, min(window, x.size)), mode="nearest")
@@ -119,12 +128,12 @@ def with_model_band(
         noise_var += in_band(through) ** 2
     noise_var /= NOISE_DRAWS
     noise_from = "the measurement's noise through the inverse"
-    low_var = _conditioning_variance(rec.excitation, fs, conditioning, in_band, seed + 2)
+    low_var = conditioning_variance(rec.excitation, fs, conditioning, in_band, seed + 2)
     # a few draws give each sample's variance to +-30-60 %: averaged over time (the noise
     # and the low band are stationary; the model's part follows the road, so over less)
-    model_var = _moving_mean(model_var, round(SMOOTH_MODEL_S * fs))
-    low_var = _moving_mean(low_var, round(SMOOTH_STATIONARY_S * fs))
-    noise_var = _moving_mean(noise_var, round(SMOOTH_STATIONARY_S * fs))
+    model_var = moving_mean(model_var, round(SMOOTH_MODEL_S * fs))
+    low_var = moving_mean(low_var, round(SMOOTH_STATIONARY_S * fs))
+    noise_var = moving_mean(noise_var, round(SMOOTH_STATIONARY_S * fs))
     std = np.sqrt(model_var + noise_var + low_var)
     details = {
         **rec.details,
@@ -141,11 +150,32 @@ def with_model_band(
     return dataclasses.replace(rec, details=details)
 
 
-def _conditioning_variance(estimate, fs, conditioning, in_band, seed) -> np.ndarray:
+def conditioning_variance(
+    estimate: np.ndarray, fs: float, conditioning: Any, in_band: Any, seed: int
+) -> np.ndarray:
     """The conditioning's own error in the trusted band: what its trend removal and low
     band do to a road of the estimate's spectrum (continued below the low band along the
     power law of the octave above it), by draws. Near the low band's edge this is the
-    largest part: noise-free, 84 % of the in-band error lay below 0.3 Hz."""
+    largest part: noise-free, 84 % of the in-band error lay below 0.3 Hz.
+
+    Parameters
+    ----------
+    estimate : ndarray
+        The conditioned estimate (m).
+    fs : float
+        Sample rate (Hz).
+    conditioning : Conditioning
+        What the estimate had.
+    in_band : callable
+        The trusted band's filter.
+    seed : int
+        Random seed.
+
+    Returns
+    -------
+    ndarray
+        The variance (m^2) at each sample.
+    """
     from scipy import signal
 
     n = estimate.size

@@ -6,13 +6,17 @@ import dataclasses
 
 import numpy as np
 
-from equiroad.methods.conditioning import PROFILE_TIME_CUT_SHARE, zero_phase_highpass
+from equiroad.methods.conditioning import (
+    PROFILE_TIME_CUT_SHARE,
+    LowBandPart,
+    zero_phase_highpass,
+)
 from equiroad.methods.result import Reconstruction
 from equiroad.road.profile_checks import profile_problems
 from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, speed_at_samples
 from equiroad.road.speed import to_profile as _excitation_to_profile
 
-__all__ = ["to_profile"]
+__all__ = ["profile_of", "to_profile"]
 
 
 def to_profile(
@@ -63,13 +67,39 @@ def to_profile(
     >>> round(float(road.distance[-1]), 1), road.spacing_m
     (199.9, 0.1)
     """
-    part = result.low_band
-    if part is None:
-        profile = _excitation_to_profile(
-            result.excitation, result.fs, speed, spacing_m, low_speed_m_s, speed_name
-        )
+    return profile_of(result.excitation, result.fs, result.low_band, speed, spacing_m,
+                      low_speed_m_s, speed_name, deenvelope_m)  # fmt: skip
+
+
+def profile_of(
+    excitation: np.ndarray,
+    fs: float,
+    low_band: LowBandPart | None,
+    speed: float | tuple[np.ndarray, np.ndarray] | np.ndarray,
+    spacing_m: float = DEFAULT_SPACING_M,
+    low_speed_m_s: float = LOW_SPEED_M_S,
+    speed_name: str = "speed",
+    deenvelope_m: float | None = None,
+) -> RoadProfile:
+    """:func:`to_profile` of an excitation given by its parts: a whole car's corner.
+
+    Parameters
+    ----------
+    excitation : ndarray
+        The conditioned estimate (m).
+    fs : float
+        Sample rate (Hz).
+    low_band : LowBandPart or None
+        What the conditioning's low band took out (None: no low band).
+    speed, spacing_m, low_speed_m_s, speed_name, deenvelope_m
+        As for :func:`to_profile`.
+    """
+    if low_band is None:
+        profile = _excitation_to_profile(excitation, fs, speed, spacing_m, low_speed_m_s,
+                                         speed_name)  # fmt: skip
     else:
-        profile = _band_over_distance(result, speed, spacing_m, low_speed_m_s, speed_name)
+        profile = _band_over_distance(excitation, fs, low_band, speed, spacing_m,
+                                      low_speed_m_s, speed_name)  # fmt: skip
     if deenvelope_m is None:
         return profile
     from equiroad.road.envelope import deenvelope_moving_average
@@ -78,13 +108,13 @@ def to_profile(
     return dataclasses.replace(profile, elevation=elevation, deenveloped_m=float(deenvelope_m))
 
 
-def _band_over_distance(result: Reconstruction, speed, spacing_m: float, low_speed_m_s: float,
+def _band_over_distance(excitation: np.ndarray, fs: float, part: LowBandPart, speed,
+                        spacing_m: float, low_speed_m_s: float,
                         speed_name: str) -> RoadProfile:  # fmt: skip
     """The profile with the low band applied over distance: the time record's own band
-    put back, cut at a quarter of it in time (the drift over a stop kept in bounds),
+    put back, cut at a share of it in time (the drift over a stop kept in bounds),
     mapped, and cut at the band over the median moving speed."""
-    part, fs = result.low_band, result.fs
-    h = zero_phase_highpass(part.unbanded(result.excitation), fs,
+    h = zero_phase_highpass(part.unbanded(excitation), fs,
                             PROFILE_TIME_CUT_SHARE * part.cutoff_hz)  # fmt: skip
     profile = _excitation_to_profile(h, fs, speed, spacing_m, low_speed_m_s, speed_name)
     if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
@@ -94,7 +124,7 @@ def _band_over_distance(result: Reconstruction, speed, spacing_m: float, low_spe
     per_m = part.cutoff_hz / float(np.median(v[v >= low_speed_m_s]))
     if profile.distance.size * spacing_m * per_m < 1.0:
         # shorter than one period of the cut: the time record's band is all there is
-        return _excitation_to_profile(result.excitation, fs, speed, spacing_m, low_speed_m_s,
+        return _excitation_to_profile(excitation, fs, speed, spacing_m, low_speed_m_s,
                                       speed_name)  # fmt: skip
     z = zero_phase_highpass(profile.elevation, 1.0 / spacing_m, per_m)
     stops = [(st.start_m, st.end_m) for st in profile.standstills]

@@ -97,6 +97,9 @@ class VehicleIdentified:
         the first corner's road), for a figure.
     conditioning : dict
         Input -> ``mean``, ``gravity``, ``removed``: what was removed before the fit.
+    log_covariance : ndarray, optional
+        The fit's covariance of the logarithms of the ``fitted`` values per unit sprung
+        mass (its variables), in their order.
     """
 
     parameters: dict[str, float]
@@ -109,6 +112,23 @@ class VehicleIdentified:
     model: Any = field(repr=False)
     frf: dict[str, dict[str, Any]] = field(repr=False, default_factory=dict)
     conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
+    log_covariance: np.ndarray | None = field(repr=False, default=None)
+
+    def uncertainty(self) -> Any:
+        """What the car is known to, for the band of a reconstruction through it: the
+        fitted parameters' log covariance (the sprung mass left out: the roads depend on
+        the parameters per unit mass only) and the assumed corner parameters' ranges
+        (:class:`~equiroad.models.vehicle_uncertainty.VehicleUncertainty`)."""
+        from equiroad.models.vehicle_uncertainty import VehicleUncertainty, assumed_corner_ranges
+
+        keep = [i for i, name in enumerate(self.fitted) if name != "sprung_mass"]
+        if self.log_covariance is None:
+            covariance = np.zeros((len(keep), len(keep)))
+        else:
+            covariance = self.log_covariance[np.ix_(keep, keep)]
+        fitted = tuple(self.fitted[i] for i in keep)
+        return VehicleUncertainty(fitted, covariance,
+                                  assumed_corner_ranges(self.model, self.assumed))  # fmt: skip
 
     @property
     def residual_verdict(self) -> str:
@@ -374,7 +394,8 @@ def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdent
         assumed.append("sprung_mass")
     # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
     return VehicleIdentified(parameters, std_errors, correlations, list(params.names), assumed,
-                             float(np.sqrt(np.sum(fit.fun**2))), list(names), car, frf)  # fmt: skip
+                             float(np.sqrt(np.sum(fit.fun**2))), list(names), car, frf,
+                             log_covariance=cov)  # fmt: skip
 
 
 #: What the body's transmissibility fixes: the suspension, the inertias and the bars.

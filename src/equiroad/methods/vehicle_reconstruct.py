@@ -110,6 +110,16 @@ class VehicleReconstruction:
         ``target`` or ``held-out``.
     parameters : dict
         The estimator's own figures (Kalman's q and noise levels).
+    excitation_std : dict
+        Corner -> its road's one-sigma band (m, per sample;
+        :mod:`equiroad.methods.vehicle_band`); empty where no band was found.
+    band : dict
+        Corner -> what its band is made of (``trusted_band_hz``, the parts' medians);
+        ``note``: what the band holds, or why there is none.
+    low_bands : dict
+        Corner -> what the conditioning's low band took out of its road
+        (:class:`~equiroad.methods.conditioning.LowBandPart`), for :meth:`profiles`;
+        empty without a low band.
     """
 
     source: Path
@@ -124,6 +134,9 @@ class VehicleReconstruction:
     in_loop: dict[str, np.ndarray] = field(default_factory=dict)
     responses: dict[str, tuple[np.ndarray, str]] = field(default_factory=dict)
     parameters: dict[str, Any] = field(default_factory=dict)
+    excitation_std: dict[str, np.ndarray] = field(default_factory=dict)
+    band: dict[str, Any] = field(default_factory=dict)
+    low_bands: dict[str, Any] = field(default_factory=dict)
 
     @property
     def fs(self) -> float:
@@ -155,6 +168,30 @@ class VehicleReconstruction:
             measured = measured - np.mean(measured[start:])
             simulated = simulated - np.mean(simulated[start:])
         return measured, simulated, _unit(kind)
+
+    def profiles(self, speed: Any, spacing_m: float | None = None,
+                 low_speed_m_s: float | None = None, speed_name: str = "speed",
+                 deenvelope_m: float | None = None) -> dict[str, Any]:  # fmt: skip
+        """Every corner's road over distance (:func:`equiroad.methods.profile.profile_of`):
+        its low band applied over distance, as a quarter car's is.
+
+        Parameters
+        ----------
+        speed, spacing_m, low_speed_m_s, speed_name, deenvelope_m
+            As for :func:`equiroad.to_profile` (its defaults where None).
+
+        Returns
+        -------
+        dict
+            Corner -> :class:`~equiroad.road.speed.RoadProfile`.
+        """
+        from equiroad.methods.profile import profile_of
+        from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S
+
+        spacing = DEFAULT_SPACING_M if spacing_m is None else spacing_m
+        low = LOW_SPEED_M_S if low_speed_m_s is None else low_speed_m_s
+        return {c: profile_of(h, self.fs, self.low_bands.get(c), speed, spacing, low, speed_name,
+                              deenvelope_m) for c, h in self.excitations.items()}  # fmt: skip
 
     def _judged_from(self) -> int:
         from equiroad.methods.validation import MID_DRIVE_SETTLE_S
@@ -214,6 +251,11 @@ class VehicleReconstruction:
                 entry |= figures(self.measured[corner],
                                  self.resimulated[f"accel_unsprung_{corner}"])  # fmt: skip
             entry |= {"rms_excitation_m": float(np.std(h)), "excitation_ptp_m": float(np.ptp(h))}
+            if corner in self.excitation_std:
+                entry["trusted_band_hz"] = self.band[corner]["trusted_band_hz"]
+                entry["band_median_m"] = float(np.median(self.excitation_std[corner]))
+                entry["band_parts"] = {k: v for k, v in self.band[corner].items()
+                                       if k != "trusted_band_hz"}  # fmt: skip
             if corner in self.in_loop:
                 error = self.measured[corner] - self.in_loop[corner]
                 entry["rms_accel_error_m_s2"] = float(np.sqrt(np.mean(error**2)))
@@ -241,6 +283,7 @@ class VehicleReconstruction:
             "responses": responses,
             "targets": [n for n, (_, role) in self.responses.items() if role == "target"],
             "parameters": self.parameters,
+            "band": self.band.get("note", "no band"),
         }
 
     def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:
@@ -268,6 +311,7 @@ class VehicleReconstruction:
             return write_recording(path, Recording(drive), kind.name, overwrite=overwrite,
                                    time_type="DRIVE")  # fmt: skip
         columns = {f"excitation_{c}": h for c, h in self.excitations.items()}
+        columns |= {f"excitation_std_{c}": std for c, std in self.excitation_std.items()}
         if kind.name == "csv":
             return write_csv(path, {"time": self.time} | columns, overwrite=overwrite,
                              inputs=(self.source,))  # fmt: skip
@@ -423,6 +467,7 @@ def reconstruct_vehicle(
     conditioning: Conditioning | None = None,
     time: np.ndarray | None = None,
     source: str | Path = "measured",
+    uncertainty: Any = None,
     **options: Any,
 ) -> VehicleReconstruction:
     """Every corner's road of a half or full car from measured responses in memory
@@ -457,6 +502,10 @@ def reconstruct_vehicle(
         The samples' times (s); from 0 by default.
     source : str or Path
         Where the data came from, for the result.
+    uncertainty : VehicleUncertainty, optional
+        What the car's parameters are known to: its part goes into the band
+        (:mod:`equiroad.methods.vehicle_band`); without it the band holds the noise's
+        and the conditioning's parts only.
     **options
         The method's options (:data:`METHODS`).
 
@@ -523,11 +572,15 @@ def reconstruct_vehicle(
         raw = vehicle_kalman({n: signals[n] for n in targets}, fs, model, start=start_kind,
                              **options)  # fmt: skip
         parameters = raw["parameters"]
+    low_bands = {}
     if conditioning.is_identity:
         roads = {c: raw[f"excitation_{c}"] for c in model.corner_names}
     else:
-        roads = {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs)
-                 for c in model.corner_names}  # fmt: skip
+        roads = {}
+        for c in model.corner_names:
+            roads[c], part = conditioning.condition_excitation_parts(raw[f"excitation_{c}"], fs)
+            if part is not None:
+                low_bands[c] = part
     n = next(iter(roads.values())).size
     wanted = list(dict.fromkeys([*wheels, *(a.name for a in model.accelerometers), *signals]))
     rates = _conditioned_rates(raw, roads, model, fs)
@@ -537,6 +590,23 @@ def reconstruct_vehicle(
     in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
                if f"accel_simulated_{c}" in raw}  # fmt: skip
     times = np.arange(n) / fs if time is None else np.asarray(time, dtype=float)
+    std, band = _band(corner_accels, roads, fs, model, conditioning, uncertainty)
     return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,
                                  conditioning, _time.perf_counter() - start, method, in_loop,
-                                 roles, parameters)  # fmt: skip
+                                 roles, parameters, std, band, low_bands)  # fmt: skip
+
+
+def _band(wheels, roads, fs, model, conditioning, uncertainty) -> tuple[dict, dict]:
+    """The band, through the wheels' inverse (it needs them all), and what it holds."""
+    if len(wheels) < len(model.corner_names):
+        note = ("no band: it is taken through the whole car's inverse from every wheel's "
+                "acceleration, and not every wheel is a target")  # fmt: skip
+        return {}, {"note": note}
+    from equiroad.methods.vehicle_band import vehicle_band
+
+    std, parts = vehicle_band(wheels, roads, fs, model, conditioning, uncertainty)
+    note = ("the model's uncertainty (the file's [uncertainty]), the noise's and the "
+            "conditioning's, in each corner's trusted band" if uncertainty is not None else
+            "the noise's and the conditioning's only: the model file gives no uncertainty "
+            "(equiroad identify writes one)")  # fmt: skip
+    return std, {"note": note} | parts

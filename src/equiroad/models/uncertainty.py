@@ -25,7 +25,7 @@ import numpy as np
 from equiroad.errors import ConfigError
 from equiroad.models.quarter_car import NORMALISED_KEYS, QuarterCar
 
-__all__ = ["ASSUMED_RANGES", "ModelUncertainty", "ranges_for"]
+__all__ = ["ASSUMED_RANGES", "ModelUncertainty", "check_log_covariance", "ranges_for"]
 
 #: Each normalised parameter's range, passenger car to light truck (per unit sprung
 #: mass): the span of Table 1's car (k1 346, k2 48, c 6.3, u 0.125, ct 0.55), a 42/395.5
@@ -98,7 +98,7 @@ class ModelUncertainty:
             raise ConfigError(f"{source}: log_covariance: must be a {len(names)} x "
                               f"{len(names)} table of numbers for parameters "
                               f"{names}, got {shape}") from None  # fmt: skip
-        _check_covariance(covariance, source)
+        check_log_covariance(covariance, source)
         assumed_table = table.get("assumed", {})
         if not isinstance(assumed_table, Mapping):
             raise ConfigError(f"{source}: assumed: must be a table of name = [low, high]")
@@ -156,7 +156,21 @@ class ModelUncertainty:
         return out
 
 
-def _check_covariance(covariance: np.ndarray, source: str) -> None:
+def check_log_covariance(covariance: np.ndarray, source: str) -> None:
+    """Refuse, in one line naming ``source``, a covariance that is not finite, symmetric
+    and positive semi-definite.
+
+    Parameters
+    ----------
+    covariance : ndarray
+        A square matrix.
+    source : str
+        The file and table, for messages.
+
+    Raises
+    ------
+    ConfigError
+    """
     if not np.all(np.isfinite(covariance)):
         raise ConfigError(f"{source}: log_covariance: not every entry is a finite number")
     if covariance.size == 0:

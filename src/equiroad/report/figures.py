@@ -582,8 +582,10 @@ def transfer_figure(
         return save_png(fig, path)
 
 
-def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str | Path) -> Path:
-    """Every corner's road over the record, one panel each, on one scale.
+def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str | Path,
+                         std: dict[str, np.ndarray] | None = None) -> Path:  # fmt: skip
+    """Every corner's road over the record, one panel each, on one scale, its band
+    shaded where it has one.
 
     Parameters
     ----------
@@ -593,12 +595,19 @@ def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str 
         Corner -> its road (m).
     path : str or Path
         Output PNG file.
+    std : dict, optional
+        Corner -> the road's one-sigma band (m; :mod:`equiroad.methods.vehicle_band`).
     """
     with figure_style() as plt:
         fig, axes = plt.subplots(len(roads), 1, figsize=(9, 1.9 * len(roads) + 0.8),
                                  sharex=True, sharey=True, squeeze=False)  # fmt: skip
         for k, (ax, (corner, h)) in enumerate(zip(axes[:, 0], roads.items(), strict=True)):
             ax.plot(*envelope(t, 1e3 * np.asarray(h)), color=f"C{k}", lw=0.8)
+            if std and corner in std:
+                step = max(1, t.size // _BAND_POINTS)
+                hs, ss = np.asarray(h)[::step], np.asarray(std[corner])[::step]
+                ax.fill_between(t[::step], (hs - 2 * ss) * 1e3, (hs + 2 * ss) * 1e3,
+                                color=f"C{k}", alpha=0.25, lw=0, label="±2σ")  # fmt: skip
             ax.set_ylabel(f"{corner} (mm)")
         axes[0, 0].set_title("The roads under each corner (the drive file's channels)")
         axes[-1, 0].set_xlabel("time t (s)")

@@ -187,12 +187,20 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
     overview = report.section("Summary")
     if "message" in summary["parameters"]:
         overview.text(f"RPC: {summary['parameters']['message']}")
+
+    def trusted(c: dict) -> str:
+        band = c.get("trusted_band_hz")
+        return "-" if band is None else f"{band[0]:.3g}-{band[1]:.3g} Hz"
+
     overview.table(
         [[c["channel"], 1e3 * c["rms_excitation_m"], 1e3 * c["excitation_ptp_m"],
+          1e3 * c["band_median_m"] if "band_median_m" in c else "-", trusted(c),
           c.get("resimulated_error_pct", "not measured")] for c in summary["channels"]],
         header=["corner", "road RMS (mm)", "road peak to peak (mm)",
+                "band, one sigma, median (mm)", "trusted band",
                 "wheel acceleration re-simulated: error / measured RMS (%)"],
     )  # fmt: skip
+    overview.text(f"Band: {summary['band']}.")
     overview.table(
         [[r["response"], r["role"], r["unit"], r["rms_measured"], r["resimulated_error"],
           "n/a" if r["resimulated_error_pct"] is None else r["resimulated_error_pct"]]
@@ -205,8 +213,9 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
                   "a mid-drive record is judged after its first 2 s.")  # fmt: skip
     roads = report.section("Roads")
     t = result.time - result.time[0]
-    roads.figure(figures.vehicle_roads_figure(t, result.excitations, out / "roads.png"),
-                 "Every corner's road.")  # fmt: skip
+    roads.figure(figures.vehicle_roads_figure(t, result.excitations, out / "roads.png",
+                                              result.excitation_std),
+                 "Every corner's road, shaded ±2σ where it has a band.")  # fmt: skip
     roads.figure(figures.excitation_psd_figure(result.excitations, result.fs,
                                                out / "roads_psd.png", speed_m_s),
                  "PSD of the roads, with the ISO 8608 class borders.")  # fmt: skip

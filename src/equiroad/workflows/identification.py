@@ -291,7 +291,7 @@ def identify_vehicle_to(
                 f"fitted: {', '.join(result.fitted)}; assumed (prior): "
                 f"{', '.join(result.assumed)}"]  # fmt: skip
     with atomic_write(out) as handle:
-        handle.write(vehicle_model_text(result.model, comments))
+        handle.write(vehicle_model_text(result.model, comments, result.uncertainty()))
     summary = result.summary() | {"output": str(out), "fs_hz": fs,
                                   "samples": int(channels[0].values.size)}  # fmt: skip
     return result, summary

@@ -65,6 +65,7 @@ def reconstruct_vehicle_recording(
     method: str = "inverse",
     targets: tuple[str, ...] | None = None,
     validate: tuple[str, ...] | None = None,
+    uncertainty: Any = None,
     **options: Any,
 ) -> VehicleReconstruction:
     """Every corner's road of a half or full car from one recording (module notes).
@@ -85,7 +86,7 @@ def reconstruct_vehicle_recording(
         As for :func:`equiroad.reconstruct`; mid-drive by default.
     read_options : dict, optional
         The reader's options (CSV's).
-    method, targets, validate, **options
+    method, targets, validate, uncertainty, **options
         As for :func:`reconstruct_vehicle`.
 
     Returns
@@ -110,7 +111,8 @@ def reconstruct_vehicle_recording(
         signals[name] = response_to_si(channel.values, given, kind,
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
     return reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
-                               conditioning, first.time, Path(path), **options)  # fmt: skip
+                               conditioning, first.time, Path(path), uncertainty,
+                               **options)  # fmt: skip
 
 
 def _response_channel(recording: Recording, model: Any, name: str) -> Channel:
