@@ -139,3 +139,76 @@ def test_the_command_line_writes_the_band_and_says_its_parts(tmp_path, capsys):
     assert main(["reconstruct", str(source), "-o", str(tmp_path / "h2.csv"), "--model",
                  str(plain)]) == 0  # fmt: skip
     assert "gives no [uncertainty]: any band is the noise's only" in capsys.readouterr().err
+
+
+def _sheet_prior(car, spread=0.15, k1_share=0.95):
+    """A prior from the tyre's and wheel's data sheets: k1 ``k1_share`` of the car's, u 5 %
+    high and ct 20 % low, each known to +-``spread`` (ct to +-50 %): a [golden_car]
+    file's ``[uncertainty.assumed]``."""
+    from equiroad.models.quarter_car import QuarterCar
+    from equiroad.models.uncertainty import ModelUncertainty
+
+    sheet = car.normalised()
+    sheet = sheet | {"k1": k1_share * sheet["k1"], "u": 1.05 * sheet["u"],
+                     "ct": 0.8 * sheet["ct"]}  # fmt: skip
+    ranges = {"k1": (sheet["k1"] * (1 - spread), sheet["k1"] * (1 + spread)),
+              "u": (sheet["u"] * (1 - spread), sheet["u"] * (1 + spread)),
+              "ct": (0.5 * sheet["ct"], 1.5 * sheet["ct"])}  # fmt: skip
+    prior = QuarterCar.from_normalised(**sheet, sprung_mass=car.sprung_mass)
+    return prior, ModelUncertainty((), np.zeros((0, 0)), ranges)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("car", ["paper", "passenger", "light truck"])
+@pytest.mark.parametrize("k1_share", [0.95, 0.6], ids=["sheet right", "sheet wrong"])
+def test_without_the_road_a_data_sheet_prior_gives_a_calibrated_narrow_band(car, k1_share):
+    """Without the road, with k1, u and ct from a prior file that says what they are known
+    to (a data sheet's +-15 %; its k1 5 % low, u 5 % high, ct 20 % low): measured
+    96.4-97.9 % covered at a median width of 0.31-0.38 of the road's RMS (the issue's
+    target: 90-98 %, under 0.5), where the passenger-car-to-light-truck range gives
+    92-100 % at 0.57-0.91. A sheet that is wrong (k1 40 % low, still claiming +-15 %)
+    covers 57-66 %: the band is as good as what the prior file says."""
+    prior, sheet = _sheet_prior(CARS[car], k1_share=k1_share)
+    _, rig, road, drive = _records(CARS[car])
+    found = identify(rig, FS, prior=prior)
+    assert set(found.assumed) >= {"k1", "u", "ct"}
+    uncertainty = found.uncertainty(sheet)
+    assert uncertainty.assumed == {k: sheet.assumed[k] for k in ("k1", "u", "ct")}
+    rec = equiroad.reconstruct(drive, FS, model=found.model, model_uncertainty=uncertainty)
+    band = tuple(rec.details["trusted_band_hz"])
+    k = slice(int(2 * FS), -int(2 * FS))
+    error = np.abs(band_filter(rec.excitation - road, FS, band)[k])
+    rms = np.sqrt(np.mean(band_filter(road, FS, band)[k] ** 2))
+    std = rec.details["excitation_std"][k]
+    covered, width = float(np.mean(error <= 2 * std)), float(np.median(4 * std) / rms)
+    if k1_share == 0.95:
+        assert 0.90 <= covered <= 0.98 and width < 0.5, (covered, width)
+    else:
+        assert covered < 0.75, covered
+
+
+def test_a_prior_files_own_uncertainty_reaches_the_identified_model(tmp_path, capsys):
+    """A prior file's [uncertainty] is what its parameters are known to: identify carries
+    its ranges (and its covariance, for what it fitted) to the assumed parameters and
+    says so in the file; without one, the passenger-car-to-light-truck range."""
+    from equiroad.io.model_file import golden_car_text, load_model_uncertainty
+    from equiroad.models.uncertainty import ASSUMED_RANGES, ModelUncertainty
+
+    car = CARS["passenger"]
+    h, rig, _, _ = _records(car)
+    measured = write_csv(tmp_path / "rig.csv", {"time": np.arange(h.size) / FS, **rig})
+    prior, sheet = _sheet_prior(car)
+    with_k1 = ModelUncertainty(("k1",), np.array([[0.0004]]), {"u": sheet.assumed["u"]})
+    prior_file = tmp_path / "prior.toml"
+    prior_file.write_text(golden_car_text(prior.normalised(), uncertainty=with_k1))
+    model = tmp_path / "car.toml"
+    assert main(["identify", str(measured), "-o", str(model), "--prior", str(prior_file),
+                 "--json"]) == 0  # fmt: skip
+    summary = __import__("json").loads(capsys.readouterr().out)
+    assert summary["assumed_spread"] == {"k1": "the prior's covariance", "u": "the prior's range",
+                                         "ct": "passenger car to light truck"}  # fmt: skip
+    got = load_model_uncertainty(model)
+    assert got.fitted[-1] == "k1" and got.log_covariance[-1, -1] == pytest.approx(0.0004)
+    assert got.log_covariance[-1, :-1] == pytest.approx(0.0)
+    assert got.assumed == {"u": sheet.assumed["u"], "ct": ASSUMED_RANGES["ct"]}
+    assert "the assumed ones' spread: k1 the prior's covariance" in model.read_text()

@@ -175,3 +175,23 @@ def test_with_a_wheel_missing_from_the_targets_there_is_no_band_and_it_says_why(
                               FS, car, method="kalman",
                               targets=("accel_unsprung_F", "dash"))  # fmt: skip
     assert rec.excitation_std == {} and "not every wheel is a target" in rec.summary()["band"]
+
+
+def test_a_prior_files_own_uncertainty_reaches_the_identified_car():
+    """Without the roads the tyres are the prior's: a prior that says what they are
+    known to (a range, or a covariance from an earlier rig run) gives them that spread,
+    not the passenger-car-to-light-truck range."""
+    from equiroad.models.vehicle_uncertainty import VehicleUncertainty, assumed_corner_ranges
+
+    car = _half()
+    _, measured = _rig_run(car, seconds=40.0)
+    accelerations = {k: v for k, v in measured.items() if not k.startswith("suspension")}
+    found = identify_vehicle(accelerations, None, FS, _off(car))
+    prior = VehicleUncertainty(("F.tyre_stiffness",), np.array([[0.0009]]),
+                               {"R.tyre_stiffness": (1.9e5, 2.1e5)})  # fmt: skip
+    got = found.uncertainty(prior)
+    assert got.fitted[-1] == "F.tyre_stiffness" and got.log_covariance[-1, -1] == 0.0009
+    assert got.assumed["R.tyre_stiffness"] == (1.9e5, 2.1e5)
+    assert got.assumed["F.unsprung_mass"] == assumed_corner_ranges(
+        found.model, ["F.unsprung_mass"])["F.unsprung_mass"]  # fmt: skip
+    assert "F.tyre_stiffness" not in got.assumed

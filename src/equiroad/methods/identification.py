@@ -45,7 +45,7 @@ from scipy import optimize
 from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
 from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar, response_names
-from equiroad.models.uncertainty import ModelUncertainty, ranges_for
+from equiroad.models.uncertainty import ASSUMED_RANGES, ModelUncertainty, ranges_for
 
 __all__ = [
     "DEFAULT_HOLDOUT",
@@ -178,14 +178,37 @@ class Identified:
         """One line: what was removed from each input before the fit."""
         return conditioning_text(self.conditioning)
 
-    def uncertainty(self) -> ModelUncertainty:
-        """The fitted parameters' covariance and the assumed ones' physical range
-        (:class:`~equiroad.models.uncertainty.ModelUncertainty`), for the model file."""
+    def uncertainty(self, prior: ModelUncertainty | None = None) -> ModelUncertainty:
+        """The fitted parameters' covariance and the assumed ones' spread
+        (:class:`~equiroad.models.uncertainty.ModelUncertainty`), for the model file.
+
+        Parameters
+        ----------
+        prior : ModelUncertainty, optional
+            What the prior's file says of its own parameters (its ``[uncertainty]``: a
+            tyre's data sheet, or an earlier identification with the road known). An
+            assumed parameter takes the prior's log variance where the prior fitted it,
+            else the prior's range; the passenger-car-to-light-truck range
+            (:data:`~equiroad.models.uncertainty.ASSUMED_RANGES`) only where the prior
+            says nothing of it.
+        """
         keep = [i for i, n in enumerate(self.fitted) if n in NORMALISED_KEYS]
         names = tuple(self.fitted[i] for i in keep)
         covariance = self.log_covariance[np.ix_(keep, keep)] if keep else np.zeros((0, 0))
         assumed = [n for n in self.assumed if n in NORMALISED_KEYS]
-        return ModelUncertainty(names, covariance, ranges_for(assumed))
+        if prior is None:
+            return ModelUncertainty(names, covariance, ranges_for(assumed))
+        carried = [n for n in assumed if n in prior.fitted]
+        if carried:  # the prior's covariance of what it fitted, beside the new fit's
+            at = [prior.fitted.index(n) for n in carried]
+            block = prior.log_covariance[np.ix_(at, at)]
+            size = len(names) + len(carried)
+            joined = np.zeros((size, size))
+            joined[: len(names), : len(names)] = covariance
+            joined[len(names) :, len(names) :] = block
+            names, covariance = names + tuple(carried), joined
+        ranges = {n: prior.assumed.get(n) or ASSUMED_RANGES[n] for n in assumed if n not in carried}
+        return ModelUncertainty(names, covariance, ranges)
 
     def summary(self) -> dict[str, Any]:
         """Plain data (the JSON of ``equiroad identify``)."""

@@ -114,11 +114,19 @@ class VehicleIdentified:
     conditioning: dict[str, dict[str, Any]] = field(default_factory=dict)
     log_covariance: np.ndarray | None = field(repr=False, default=None)
 
-    def uncertainty(self) -> Any:
+    def uncertainty(self, prior: Any = None) -> Any:
         """What the car is known to, for the band of a reconstruction through it: the
         fitted parameters' log covariance (the sprung mass left out: the roads depend on
-        the parameters per unit mass only) and the assumed corner parameters' ranges
-        (:class:`~equiroad.models.vehicle_uncertainty.VehicleUncertainty`)."""
+        the parameters per unit mass only) and the assumed corner parameters' spread
+        (:class:`~equiroad.models.vehicle_uncertainty.VehicleUncertainty`).
+
+        Parameters
+        ----------
+        prior : VehicleUncertainty, optional
+            The prior file's own ``[uncertainty]``: an assumed parameter takes its log
+            variance where the prior fitted it, else its range; the passenger-car-to-
+            light-truck range times the corner's load only where it says nothing.
+        """
         from equiroad.models.vehicle_uncertainty import VehicleUncertainty, assumed_corner_ranges
 
         keep = [i for i, name in enumerate(self.fitted) if name != "sprung_mass"]
@@ -127,8 +135,19 @@ class VehicleIdentified:
         else:
             covariance = self.log_covariance[np.ix_(keep, keep)]
         fitted = tuple(self.fitted[i] for i in keep)
-        return VehicleUncertainty(fitted, covariance,
-                                  assumed_corner_ranges(self.model, self.assumed))  # fmt: skip
+        ranges = assumed_corner_ranges(self.model, self.assumed)
+        if prior is None:
+            return VehicleUncertainty(fitted, covariance, ranges)
+        carried = [n for n in ranges if n in prior.fitted]
+        if carried:  # the prior's covariance of what it fitted, beside the new fit's
+            at = [prior.fitted.index(n) for n in carried]
+            size = len(fitted) + len(carried)
+            joined = np.zeros((size, size))
+            joined[: len(fitted), : len(fitted)] = covariance
+            joined[len(fitted) :, len(fitted) :] = prior.log_covariance[np.ix_(at, at)]
+            fitted, covariance = fitted + tuple(carried), joined
+        spread = {n: prior.assumed.get(n, r) for n, r in ranges.items() if n not in carried}
+        return VehicleUncertainty(fitted, covariance, spread)
 
     @property
     def residual_verdict(self) -> str:

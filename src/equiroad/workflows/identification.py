@@ -154,8 +154,11 @@ def identify_to(
         else:
             poor = result.validation_problems() or result.residual_verdict == "poor"
             if form == "passive" or excitation is None or not poor:
+                from equiroad.io.model_file import load_model_uncertainty
+
+                known = load_model_uncertainty(prior_path) if prior_path is not None else None
                 return _write_passive(result, measured_path, excitation_path, output, fs,
-                                      channels[0].values.size)  # fmt: skip
+                                      channels[0].values.size, known)  # fmt: skip
             passive_failure = "; ".join(result.validation_problems()) or (
                 f"the residual is {100 * result.residual:.3g} % of the responses' RMS"
             )
@@ -188,9 +191,16 @@ def identify_to(
     return fit, summary
 
 
-def _write_passive(result, measured_path, excitation_path, output, fs, samples):
-    """The passive quarter car's model file and summary."""
+def _write_passive(result, measured_path, excitation_path, output, fs, samples,
+                   prior_uncertainty=None):  # fmt: skip
+    """The passive quarter car's model file and summary; the assumed parameters' spread
+    the prior file's own where it gives one."""
     out = Path(output)
+    uncertainty = result.uncertainty(prior_uncertainty)
+    spread = {n: ("the prior's covariance" if n in uncertainty.fitted else
+                  "the prior's range" if prior_uncertainty is not None
+                  and n in prior_uncertainty.assumed else
+                  "passenger car to light truck") for n in result.assumed}  # fmt: skip
     comments = [
         "identified by equiroad identify from "
         + str(measured_path)
@@ -198,10 +208,13 @@ def _write_passive(result, measured_path, excitation_path, output, fs, samples):
         f"fitted: {', '.join(result.fitted)}; assumed (prior): {', '.join(result.assumed) or '-'}",
         "standard errors: " + ", ".join(f"{k} {result.std_errors[k]:.3g}" for k in result.fitted),
     ]
+    if spread:
+        comments.append("the assumed ones' spread: " + ", ".join(f"{k} {v}" for k, v in
+                                                                  spread.items()))  # fmt: skip
     with atomic_write(out) as handle:
-        handle.write(golden_car_text(result.parameters, comments, result.uncertainty()))
+        handle.write(golden_car_text(result.parameters, comments, uncertainty))
     summary = result.summary() | {"output": str(out), "fs_hz": fs, "form": "passive",
-                                  "samples": int(samples)}  # fmt: skip
+                                  "samples": int(samples), "assumed_spread": spread}  # fmt: skip
     return result, summary
 
 
@@ -290,8 +303,11 @@ def identify_vehicle_to(
                 f"prior {prior_path}",
                 f"fitted: {', '.join(result.fitted)}; assumed (prior): "
                 f"{', '.join(result.assumed)}"]  # fmt: skip
+    from equiroad.io.model_file import load_vehicle_uncertainty
+
+    uncertainty = result.uncertainty(load_vehicle_uncertainty(prior_path))
     with atomic_write(out) as handle:
-        handle.write(vehicle_model_text(result.model, comments, result.uncertainty()))
+        handle.write(vehicle_model_text(result.model, comments, uncertainty))
     summary = result.summary() | {"output": str(out), "fs_hz": fs,
                                   "samples": int(channels[0].values.size)}  # fmt: skip
     return result, summary
