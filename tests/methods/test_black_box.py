@@ -125,7 +125,7 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
     measured, the model from data 0.94 %, 1.71 times the true car's Wiener bound (0.55
     %, from the drive's Welch spectrum; the true car through the same smoother 0.51 %);
     the Golden Car 79 %. Through the spectral inverse the model from data reads 1.83 %
-    (its own 0.3 Hz weight)."""
+    (its own 0.3 Hz weight), and so does rpc, whose first drive is that inverse."""
     folder, _, _ = calibration
     model = load_model(folder / "car.toml")
     road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, 21)
@@ -143,6 +143,13 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
         k1=653.0, k2=63.3, c=6.0, u=0.15, ct=0.0), target="accel_sprung"))  # fmt: skip
     bound = wiener_bound(road, lambda f: active_frf(f)["accel_sprung"], noise, band)
     assert ours < 2.0 * bound and golden > 0.5
+    # rpc takes it: the drive corrected by its weighted inverse, exact for a linear model
+    # at the first drive (measured 1.82 %, as the spectral inverse)
+    rpc = equiroad.reconstruct(body, FS, model=model, target="accel_sprung", method="rpc")
+    assert rpc.method == "rpc" and "exact for the linear model" in rpc.details["message"]
+    assert error(rpc) < 4.0 * bound
+    with pytest.raises(InputError, match="not to 'accel_unsprung'"):
+        equiroad.reconstruct(body, FS, model=model, method="rpc")
 
 
 def test_the_model_file_round_trip_and_its_bad_input(tmp_path):
@@ -200,7 +207,7 @@ def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, ca
 def test_the_loop_methods_refuse_a_model_from_data(calibration):
     folder, _, _ = calibration
     model = load_model(folder / "car.toml")
-    for method in ("rpc", "vrpc"):
+    for method in ("vrpc",):
         with pytest.raises(InputError, match=rf"method '{method}' does not take a model from data"):
             equiroad.reconstruct(np.zeros(5000), FS, model=model, target="accel_sprung",
                                  method=method)  # fmt: skip

@@ -78,4 +78,9 @@ def test_the_whole_cars_evidence_rests_on_its_held_out_responses(drive):
     assert wrong.evidence().verdict == "suspect"
     alone = reconstruct_vehicle({n: responses[n] for n in WHEELS}, 1000.0, COMPARE_CAR,
                                 "inverse", WHEELS)  # fmt: skip
-    assert alone.evidence().verdict == "unchecked"
+    # the wheels alone: each corner's resonance check (tests/methods/test_vehicle_evidence.py)
+    assert alone.evidence().verdict == "checked"
+    assert all("resonance" in c.name for c in alone.evidence().checks if c.tests_model)
+    short = {n: responses[n][:5000] for n in WHEELS}
+    brief = reconstruct_vehicle(short, 1000.0, COMPARE_CAR, "inverse", WHEELS)
+    assert brief.evidence().verdict == "unchecked"

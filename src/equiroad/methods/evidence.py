@@ -50,6 +50,7 @@ __all__ = [
     "headline",
     "held_out_checks",
     "resonance_check",
+    "resonance_checks",
     "welch_in_blocks",
 ]
 
@@ -337,6 +338,31 @@ def held_out_checks(validation: dict[str, dict[str, Any]] | None) -> list[Check]
     return out
 
 
+def resonance_checks(figures: dict[str, dict[str, Any]]) -> tuple[list[Check], list[str]]:
+    """The resonance check's figures as checks, and why it did not run where it did not.
+
+    Parameters
+    ----------
+    figures : dict
+        Where (a corner, or "" for the one road) -> :func:`resonance_check`'s figures, or
+        ``{"not_run": reason}``.
+    """
+    checks, not_run = [], []
+    for where, got in figures.items():
+        at = f" at {where}" if where else ""
+        if "beta" in got:
+            checks.append(Check(
+                f"model's resonance in the road{at} (beta)", float(got["beta"]),
+                f"|beta| <= {RESONANCE_BETA_LIMIT:g} or |t| <= {RESONANCE_T_LIMIT:g}",
+                bool(got["passed"]),
+                f"a wrong model leaves its own frequency response in the road's spectrum "
+                f"({got['band_hz'][0]:.3g}-{got['band_hz'][1]:.3g} Hz, t = {got['t']:.3g})",
+            ))  # fmt: skip
+        elif got.get("not_run"):
+            not_run.append(f"model's resonance in the road{at}: {got['not_run']}")
+    return checks, not_run
+
+
 def evidence_of(
     details: dict[str, Any],
     validation: dict[str, dict[str, Any]] | None = None,
@@ -360,18 +386,9 @@ def evidence_of(
     """
     checks = held_out_checks(validation)
     not_run = []
-    figures = details.get("model_check") or {}
-    if "beta" in figures:
-        checks.append(Check(
-            "model's resonance in the road (beta)", float(figures["beta"]),
-            f"|beta| <= {RESONANCE_BETA_LIMIT:g} or |t| <= {RESONANCE_T_LIMIT:g}",
-            bool(figures["passed"]),
-            f"a wrong model leaves its own frequency response in the road's spectrum "
-            f"({figures['band_hz'][0]:.3g}-{figures['band_hz'][1]:.3g} Hz, "
-            f"t = {figures['t']:.3g})",
-        ))  # fmt: skip
-    elif figures.get("not_run"):
-        not_run.append(f"model's resonance in the road: {figures['not_run']}")
+    resonance, skipped = resonance_checks({"": details.get("model_check") or {}})
+    checks += resonance
+    not_run += skipped
     if not validation:
         not_run.append("held-out channels: none measured besides the targets")
     if resimulated_error_pct is not None:

@@ -535,7 +535,9 @@ class RpcOptions:
 
 
 def _run(accel, fs, model, options: RpcOptions, progress, target=("accel_unsprung",)):
-    if tuple(target) != ("accel_unsprung",):
+    if tuple(target) != ("accel_unsprung",) or hasattr(model, "responses"):
+        # other targets, or a model from data (any of its responses, the wheel's too):
+        # the drive corrected by the model's weighted inverse
         return _run_targets(accel, fs, model, options, tuple(target))
     if options.noise is not None:
         raise InputError("weighs several targets (--target): not for the wheel alone", "noise")
@@ -553,8 +555,12 @@ def _run_targets(accel, fs, model, options: RpcOptions, target: tuple[str, ...])
     from equiroad.methods.rpc_targets import TARGET_GAIN, target_rpc
 
     if options.update == "frf":
-        raise InputError("is the wheel acceleration's only: other targets are corrected by "
-                         "the model's weighted inverse", "update")  # fmt: skip
+        raise InputError("is the wheel acceleration's on a quarter car only: other targets, "
+                         "and a model from data, are corrected by the model's weighted "
+                         "inverse", "update")  # fmt: skip
+    if hasattr(model, "responses"):
+        for name in target:
+            model.row(name)  # a response the model from data does not map: refused
     y = np.asarray(accel, dtype=float)
     y = y[:, None] if y.ndim == 1 else y
     levels, _ = noise_levels(options.noise, target, [y[:, k] for k in range(y.shape[1])], fs)

@@ -59,7 +59,7 @@ TARGET_GAIN = 0.5
 def target_rpc(
     measured: np.ndarray,
     fs: float,
-    model: QuarterCar | NonlinearQuarterCar | None,
+    model: Any,
     targets: tuple[str, ...],
     noise_rms: list[float],
     *,
@@ -79,7 +79,7 @@ def target_rpc(
         The measured responses, one column per target (SI), their means removed.
     fs : float
         Sample rate (Hz).
-    model : QuarterCar or NonlinearQuarterCar, optional
+    model : QuarterCar, NonlinearQuarterCar or StateSpaceModel, optional
         The vehicle model (Table 1 by default).
     targets : tuple of str
         The responses measured (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`).
@@ -109,16 +109,17 @@ def target_rpc(
     """
     from equiroad.methods.inverse import SPECTRAL_HIGHPASS_HZ, target_inverse
     from equiroad.methods.rpc import _iterate
+    from equiroad.models.state_space import StateSpaceModel
 
     model = QuarterCar.paper() if model is None else model
     if isinstance(model, NonlinearQuarterCar):
         linear = model.base
-    elif isinstance(model, QuarterCar):
+    elif isinstance(model, (QuarterCar, StateSpaceModel)):
         linear = model
     else:
         raise InputError(
-            f"method 'rpc' takes targets other than the wheel acceleration for a quarter car "
-            f"or a nonlinear one, not a {type(model).__name__}", "target",
+            f"method 'rpc' takes targets other than the wheel acceleration for a quarter car, "
+            f"a nonlinear one or a model from data, not a {type(model).__name__}", "target",
         )  # fmt: skip
     if not (0 < gain <= 1.5):
         raise InputError(f"must be in (0, 1.5], got {gain!r}", "gain")

@@ -203,8 +203,15 @@ class VehicleReconstruction:
     def evidence(self) -> Evidence:
         """What checks the car's model: every held-out response, re-simulated on the whole
         car from the roads and compared as :func:`~equiroad.methods.validation.validate`
-        compares a quarter car's (:mod:`equiroad.methods.evidence`)."""
-        from equiroad.methods.evidence import Evidence, held_out_checks
+        compares a quarter car's, and at every corner whose wheel is measured the model's
+        resonance in its road (:func:`~equiroad.methods.evidence.resonance_check`, with
+        the corner's own response to its road: :class:`CornerView`)."""
+        from equiroad.methods.evidence import (
+            Evidence,
+            held_out_checks,
+            resonance_check,
+            resonance_checks,
+        )
         from equiroad.methods.validation import compare_series
 
         start = self._judged_from()
@@ -214,11 +221,17 @@ class VehicleReconstruction:
                 measured, simulated, _ = self.compared(name)
                 m, s = measured[start:], simulated[start:]
                 checked[name] = compare_series(s - s.mean(), m - m.mean(), self.fs)
-        not_run = ["model's resonance in the road: a quarter car's check (run per corner "
-                   "with a quarter-car model)"]  # fmt: skip
+        not_run = []
+        figures = {}
+        for corner, wheel in self.measured.items():
+            view = CornerView(self.model, corner)
+            found, why = resonance_check(self.excitations[corner], wheel, self.fs, view)
+            figures[corner] = found if found is not None else {"not_run": why}
+        checks, skipped = resonance_checks(figures)
+        not_run += skipped
         if not checked:
             not_run.append("held-out channels: every measured response is a target")
-        return Evidence(tuple(held_out_checks(checked)), tuple(not_run))
+        return Evidence(tuple(held_out_checks(checked) + checks), tuple(not_run))
 
     def summary(self) -> dict[str, Any]:
         """Plain data for the terminal and ``--json`` (``evidence``: :meth:`evidence`).
@@ -318,6 +331,37 @@ class VehicleReconstruction:
         start = float(self.time[0])
         channels = [Channel(name, h, fs, "m", start) for name, h in columns.items()]
         return write_recording(path, Recording(channels), kind.name, overwrite=overwrite)
+
+
+class CornerView:
+    """One corner of a half or full car as the resonance check sees a quarter car: the
+    wheel's response to its own road on the whole car, and the corner's natural
+    frequencies (its quarter car's, carrying the corner's load).
+
+    Parameters
+    ----------
+    car : HalfCar or FullCar
+    corner : str
+        One of its corners.
+    """
+
+    def __init__(self, car: Any, corner: str) -> None:
+        self.car, self.corner = car, corner
+        self.index = list(car.corner_names).index(corner)
+
+    def frequency_response(self, frequency_hz: np.ndarray) -> dict[str, np.ndarray]:
+        """``accel_unsprung``: the wheel's acceleration per metre of its own road."""
+        response = self.car.frequency_response(frequency_hz)[f"accel_unsprung_{self.corner}"]
+        return {"accel_unsprung": response[:, self.index]}
+
+    def natural_frequencies_hz(self) -> list[float]:
+        """The corner's quarter car's body and wheel-hop frequencies (Hz)."""
+        from equiroad.models.quarter_car import QuarterCar
+        from equiroad.models.vehicle_uncertainty import corner_loads
+
+        load = corner_loads(self.car)[self.corner]
+        quarter = QuarterCar(sprung_mass=load, **vars(self.car.corners[self.corner]))
+        return list(quarter.natural_frequencies_hz())
 
 
 def resimulate_roads(
