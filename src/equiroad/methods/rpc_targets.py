@@ -112,6 +112,7 @@ def target_rpc(
     from equiroad.models.state_space import StateSpaceModel
 
     model = QuarterCar.paper() if model is None else model
+    linear: Any
     if isinstance(model, NonlinearQuarterCar):
         linear = model.base
     elif isinstance(model, (QuarterCar, StateSpaceModel)):
