@@ -125,7 +125,8 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
     measured, the model from data 0.94 %, 1.71 times the true car's Wiener bound (0.55
     %, from the drive's Welch spectrum; the true car through the same smoother 0.51 %);
     the Golden Car 79 %. Through the spectral inverse the model from data reads 1.83 %
-    (its own 0.3 Hz weight), and so does rpc, whose first drive is that inverse."""
+    (its own 0.3 Hz weight), and so does rpc, whose first drive is that inverse; vrpc
+    43.6 %, a loop's figure on a body target."""
     folder, _, _ = calibration
     model = load_model(folder / "car.toml")
     road = gaussian_road(20.0, 60.0, FS, gd_of_class("C"), 2.0, 21)
@@ -150,6 +151,12 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
     assert error(rpc) < 4.0 * bound
     with pytest.raises(InputError, match="not to 'accel_unsprung'"):
         equiroad.reconstruct(body, FS, model=model, method="rpc")
+    # vrpc takes it where its loop is stable (Table 2's gains halved twice: 6.25, 0,
+    # 0.0485): measured 43.6 %, as a loop on the body reads on any car (the README's
+    # 43-47 % on the whole car): the loop barely tracks where the body barely moves
+    vrpc = equiroad.reconstruct(body, FS, model=model, target="accel_sprung", method="vrpc")
+    assert vrpc.parameters["kp"] == 6.25 and vrpc.parameters["slowest_pole_1_s"] < 0
+    assert 0.3 < error(vrpc) < 0.6
 
 
 def test_the_model_file_round_trip_and_its_bad_input(tmp_path):
@@ -204,10 +211,13 @@ def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, ca
     assert err.count("\n") == 1 and "valid in 0.5-30 Hz, above the record's Nyquist" in err
 
 
-def test_the_loop_methods_refuse_a_model_from_data(calibration):
-    folder, _, _ = calibration
-    model = load_model(folder / "car.toml")
-    for method in ("vrpc",):
-        with pytest.raises(InputError, match=rf"method '{method}' does not take a model from data"):
-            equiroad.reconstruct(np.zeros(5000), FS, model=model, target="accel_sprung",
-                                 method=method)  # fmt: skip
+def test_a_loop_that_is_not_stable_is_one_line(calibration, tmp_path, capsys):
+    """vrpc through the model from data with gains whose loop has a pole in the right
+    half-plane: refused before any work, naming the pole."""
+    folder, rig, _ = calibration
+    out = tmp_path / "h.csv"
+    assert main(["reconstruct", str(rig), "-o", str(out), "--model", str(folder / "car.toml"),
+                 "--target", "accel_sprung", "--method", "vrpc", "--kp", "50"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "the loop through the model from data is not stable" in err
+    assert not out.exists()

@@ -44,7 +44,7 @@ VRPC_ONLY_OPTIONS = ("kp", "ki", "kd", "dt", "loop")
 #: The estimator used when the target is not the wheel acceleration alone.
 TARGET_METHOD = "kalman"
 #: The estimators that take a model from data (a ``[state_space]`` file).
-FROM_DATA_METHODS = ("kalman", "inverse", "rpc")
+FROM_DATA_METHODS = ("kalman", "inverse", "rpc", "vrpc")
 
 
 def default_method(model: Any = None, targets: tuple[str, ...] = WHEEL) -> str:

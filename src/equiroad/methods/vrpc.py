@@ -356,6 +356,12 @@ def _run(accel, fs, model, options: VrpcOptions, progress, target=("accel_unspru
     (name,) = tuple(target)
     gains = (options.kp, options.ki, options.kd)
     note = None
+    if hasattr(model, "responses"):  # a model from data: where its loop is stable
+        from equiroad.methods.vrpc_state_space import virtual_rpc_state_space
+
+        chosen, note = _state_space_gains(model, name, gains)
+        return virtual_rpc_state_space(accel, fs, model, name, chosen, options.highpass_hz,
+                                       note)  # fmt: skip
     if name != "accel_unsprung" and gains == (PAPER_KP, PAPER_KI, PAPER_KD):
         # Table 2's gains are the wheel's: for another target they are scaled to a
         # stable loop (module equiroad.methods.vrpc_targets)
@@ -373,6 +379,19 @@ def _run(accel, fs, model, options: VrpcOptions, progress, target=("accel_unspru
     if note is None:
         return rec
     return dataclasses.replace(rec, parameters={**rec.parameters, "gains_from": note})
+
+
+def _state_space_gains(model, target: str, gains: tuple[float, float, float]):
+    """The gains for a model from data and where they came from: Table 2's halved to a
+    stable loop with a margin when not given (:mod:`equiroad.methods.vrpc_state_space`)."""
+    if gains != (PAPER_KP, PAPER_KI, PAPER_KD):
+        return gains, "given"
+    from equiroad.methods.vrpc_state_space import stable_gains
+    from equiroad.methods.vrpc_targets import GAIN_MARGIN
+
+    found, halvings = stable_gains(model, target, *gains, GAIN_MARGIN)
+    return found, (f"Table 2's gains halved {halvings} times for {target}: a stable loop "
+                   f"through the model from data with {GAIN_MARGIN:g} times them")  # fmt: skip
 
 
 def _run_many(accels, fs, models, options: VrpcOptions, progress):
