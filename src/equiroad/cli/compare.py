@@ -22,8 +22,31 @@ def compare(
     out: Annotated[Path | None, typer.Option("--out", help="Folder for compare.json.")] = None,
     model: ModelOption = None,
     report: ReportOption = None,
+    frf: Annotated[
+        Path | None,
+        typer.Option(
+            "--frf",
+            help="A calibration record: its measured frequency responses "
+            "beside the passive fit, a model from data and --model (with "
+            "--excitation).",
+        ),
+    ] = None,
+    excitation: Annotated[
+        Path | None, typer.Option("--excitation", help="--frf's known excitation (m).")
+    ] = None,
+    units: Annotated[
+        str | None, typer.Option("--units", help="--frf: the accelerations' unit (m/s2, g).")
+    ] = None,
 ) -> None:
-    """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener bound."""
+    """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener
+    bound; or, with --frf, models against a measured frequency response."""
+    if frf is not None or excitation is not None:
+        _compare_frfs(frf, excitation, model, report, units, as_json)
+        return
+    if units is not None:
+        from equiroad.errors import InputError
+
+        raise InputError("--units: is --frf's")
     from equiroad.cli.progress import progress_bar
     from equiroad.io.model_file import load_model_or_default
     from equiroad.workflows.studies import compare_to
@@ -71,5 +94,34 @@ def compare(
             for row in body:
                 car_table.add_row(*row)
             Console(width=140).print(car_table)
+    if "report" in result:
+        typer.echo(f"report: {result['report']}")
+
+
+def _compare_frfs(frf, excitation, model, report, units, as_json) -> None:
+    """``compare --frf``: the table of each model's error against the measured response."""
+    from equiroad.errors import InputError
+    from equiroad.workflows.frf_comparison import compare_frfs_to
+
+    if frf is None or excitation is None:
+        raise InputError("--frf and --excitation: give both (the record and its known "
+                         "excitation)")  # fmt: skip
+    if report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(report, (frf, excitation, model))
+    result = compare_frfs_to(frf, excitation, model, report, units)
+    if as_json:
+        emit_json(result)
+        return
+    for label, why in result["not_fitted"].items():
+        typer.echo(f"{label}: not fitted: {why}", err=True)
+    for name, got in result["responses"].items():
+        low, high = got["band_hz"]
+        typer.echo(f"{name} ({low:.3g}-{high:.3g} Hz, coherent):")
+        for label, v in got["models"].items():
+            mark = "  <- best" if result["best"].get(name) == label else ""
+            typer.echo(f"  {label}: {v['relative_error_pct']:.3g} % relative error, largest "
+                       f"{v['max_error_db']:.3g} dB{mark}")  # fmt: skip
     if "report" in result:
         typer.echo(f"report: {result['report']}")

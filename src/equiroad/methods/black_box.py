@@ -45,7 +45,14 @@ from equiroad.errors import InputError
 from equiroad.models.quarter_car import RESPONSE_NAMES
 from equiroad.models.state_space import StateSpaceModel
 
-__all__ = ["BLACK_BOX_ORDERS", "BlackBoxFit", "fit_black_box", "identify_black_box", "rational_fit"]
+__all__ = [
+    "BLACK_BOX_ORDERS",
+    "BlackBoxFit",
+    "fit_black_box",
+    "identify_black_box",
+    "prewhitened_frf",
+    "rational_fit",
+]
 
 #: The orders tried.
 BLACK_BOX_ORDERS = (2, 3, 4, 5, 6, 8)
@@ -211,11 +218,30 @@ def _realise(den: np.ndarray, nums: list[np.ndarray], responses, band) -> StateS
                            e=np.array(rates))  # fmt: skip
 
 
-def _prewhitened_frf(h, y, fs, band):
+def prewhitened_frf(
+    h: np.ndarray, y: np.ndarray, fs: float, band: tuple[float, float] | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """H1 from the excitation's second difference, turned back into the response to h
     (a road's displacement falls as 1/f^2 and more: the Hann window's leakage from
     below put the body's H1 23 % off in 0.5-1 Hz), with its coherence; within ``band``
-    when given."""
+    when given.
+
+    Parameters
+    ----------
+    h : ndarray
+        The excitation (m).
+    y : ndarray
+        The response, on the same samples.
+    fs : float
+        Sample rate (Hz).
+    band : (float, float) or None
+        The bins kept (Hz); all without.
+
+    Returns
+    -------
+    f, h1, gamma : ndarray
+        Bins (Hz), the response per metre of h (complex) and the coherence.
+    """
     h = np.asarray(h, dtype=float)
     curvature = (h[2:] - 2.0 * h[1:-1] + h[:-2]) * fs**2
     segment = min(_SEGMENT_S, h.size / fs / 3.0)
@@ -277,12 +303,12 @@ def fit_black_box(
         raise InputError("give at least one measured response", "measured")
     h = np.asarray(excitation, dtype=float)
     fit_f, fit_h, fit_w = [], [], []
-    figures = {}
+    figures: dict[str, dict[str, Any]] = {}
     n = h.size
-    judged = {name: _prewhitened_frf(h[fitted_n:], measured[name][fitted_n:], fs, bands[name])
+    judged = {name: prewhitened_frf(h[fitted_n:], measured[name][fitted_n:], fs, bands[name])
               for name in names} if n - fitted_n > 4 * fs else {}  # fmt: skip
     for name in names:
-        f, h1, gamma = _prewhitened_frf(h[:fitted_n], measured[name][:fitted_n], fs, None)
+        f, h1, gamma = prewhitened_frf(h[:fitted_n], measured[name][:fitted_n], fs, None)
         low, high = bands[name]
         inside = (f >= low) & (f <= high)
         g = np.clip(gamma[inside], 0.0, 0.999)

@@ -26,6 +26,7 @@ __all__ = [
     "classification_figure",
     "excitation_figure",
     "excitation_psd_figure",
+    "frf_comparison_figure",
     "held_out_figure",
     "identification_figure",
     "method_title",
@@ -373,6 +374,37 @@ def identification_figure(frf: dict, path: str | Path) -> Path:
                 ax2.semilogx(f, np.degrees(np.angle(passive)), color=f"C{k}", ls=":")
         ax1.set_ylabel("|response / excitation| (SI per m)")
         ax1.set_title("Frequency responses: measured (H1, Welch) and of the identified model")
+        ax1.legend(loc="best", fontsize=8)
+        ax2.set_ylabel("phase (deg)")
+        ax2.set_xlabel("frequency f (Hz)")
+        fig.tight_layout()
+        return save_png(fig, path)
+
+
+def frf_comparison_figure(name: str, compared: dict, path: str | Path) -> Path:
+    """One response's measured frequency response and every model's: magnitude and phase.
+
+    Parameters
+    ----------
+    name : str
+        The response.
+    compared : dict
+        Its entry of :func:`equiroad.methods.frf_comparison.compare_frfs`.
+    path : str or Path
+        Output PNG file.
+    """
+    with figure_style() as plt:
+        fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 7), sharex=True)
+        f = np.asarray(compared["frequency_hz"])
+        measured = np.asarray(compared["measured"])
+        ax1.loglog(f, np.abs(measured), color="k", lw=1.2, label="measured (H1)")
+        ax2.semilogx(f, np.degrees(np.angle(measured)), color="k", lw=1.2)
+        for k, (label, curve) in enumerate(compared["curves"].items()):
+            error = compared["figures"][label]["relative_error_pct"]
+            ax1.loglog(f, np.abs(curve), color=f"C{k}", ls="--", label=f"{label} ({error:.3g} %)")
+            ax2.semilogx(f, np.degrees(np.angle(curve)), color=f"C{k}", ls="--")
+        ax1.set_ylabel(f"|{name} / excitation| (SI per m)")
+        ax1.set_title(f"{name}: the measured frequency response and the models'")
         ax1.legend(loc="best", fontsize=8)
         ax2.set_ylabel("phase (deg)")
         ax2.set_xlabel("frequency f (Hz)")

@@ -707,6 +707,38 @@ def black_box_report(fit, directory: str | Path) -> Path:
     return _write(report, out)
 
 
+def frf_comparison_report(compared: dict, not_fitted: dict, directory: str | Path) -> Path:
+    """Models against the measured frequency responses: per response the table of each
+    model's error in the coherent band and the figure.
+
+    Parameters
+    ----------
+    compared : dict
+        :func:`equiroad.methods.frf_comparison.compare_frfs`'s result.
+    not_fitted : dict
+        A model that could not be fitted -> why.
+    directory : str or Path
+        The report folder.
+    """
+    out = Path(directory)
+    out.mkdir(exist_ok=True)
+    report = Report("equiroad compare: models against the measured frequency response")
+    for name, got in compared.items():
+        low, high = got["band_hz"]
+        section = report.section(f"{name} ({low:.3g}-{high:.3g} Hz, its coherent band)")
+        section.table([[label, v["relative_error_pct"], v["max_error_db"]]
+                       for label, v in got["figures"].items()],
+                      header=["model", "relative error, coherence-weighted RMS (%)",
+                              "largest error (dB)"])  # fmt: skip
+        path = figures.frf_comparison_figure(name, got, out / f"frf_{name}.png")
+        section.figure(path, f"{name}: measured (H1) and every model's response.")
+    if not_fitted:
+        section = report.section("Not fitted")
+        for label, why in not_fitted.items():
+            section.text(f"{label}: {why}")
+    return _write(report, out)
+
+
 def survey_report(result, directory: str | Path, metadata: dict) -> Path:
     """A surveyed drive: the segment table, the road along the route and, with GPS, the
     route coloured by IRI.
@@ -931,6 +963,7 @@ __all__ = [
     "black_box_report",
     "check_report_dir",
     "comparison_report",
+    "frf_comparison_report",
     "identification_report",
     "invocation",
     "model_description",

@@ -19,10 +19,86 @@ from equiroad.methods.identification import (
 from equiroad.models.quarter_car import GOLDEN_CAR, RESPONSE_NAMES, QuarterCar
 from equiroad.workflows.reconstruction import common_time_base, select_channels
 
-__all__ = ["FORMS", "identify_to", "identify_vehicle_to"]
+__all__ = ["FORMS", "identify_to", "identify_vehicle_to", "read_calibration"]
 
 #: What identify fits: the passive quarter car, a model from data, or the first that fits.
 FORMS = ("auto", "passive", "black-box")
+
+
+def read_calibration(
+    measured_path: str | Path,
+    excitation_path: str | Path | None = None,
+    targets: Sequence[str] | None = None,
+    columns: Mapping[str, str] | None = None,
+    units: str | None = None,
+    resample_hz: float | None = None,
+    read_options: Mapping[str, Any] | None = None,
+) -> tuple[dict[str, Any], float, Any]:
+    """A calibration record's responses in SI and its known excitation, as ``identify``
+    reads them.
+
+    Parameters
+    ----------
+    measured_path, excitation_path, targets, columns, units, resample_hz, read_options
+        As for :func:`identify_to`.
+
+    Returns
+    -------
+    measured : dict
+        Response -> its samples (SI).
+    fs : float
+        Sample rate (Hz).
+    excitation : ndarray or None
+        The excitation (m), on the same samples.
+    """
+    from equiroad.workflows.reconstruction import check_units
+
+    check_units(units)
+    columns = dict(columns or {})
+    read: dict[str, Any] = dict(read_options or {}) | {"resample_hz": resample_hz}
+    recording = read_recording(measured_path, **read)
+    available = {ch.name for ch in recording.channels}
+    if targets:
+        names = list(targets)
+    else:
+        names = [n for n in RESPONSE_NAMES if columns.get(n, n) in available]
+    if not names:
+        raise InputError(
+            f"{measured_path}: no response channel ({', '.join(RESPONSE_NAMES)}); name them "
+            "with --target and --column TARGET=COLUMN"
+        )
+    for name in names:
+        if name not in RESPONSE_NAMES:
+            raise InputError(
+                f"--target: unknown {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
+            )
+    channels = common_time_base(
+        select_channels(recording, [columns.get(n, n) for n in names], False), resample_hz,
+        measured_path,
+    )  # fmt: skip
+    measured = {
+        n: response_to_si(
+            ch.values,
+            units if units and n.startswith("accel") else ch.unit,
+            n,
+            f"{measured_path}: channel {ch.name!r}",
+        )
+        for n, ch in zip(names, channels, strict=True)
+    }
+    fs = channels[0].fs
+    excitation = None
+    if excitation_path is not None:
+        road = read_recording(excitation_path, **read)
+        (channel,) = common_time_base(select_channels(road, ["excitation"], False), resample_hz,
+                                      excitation_path)  # fmt: skip
+        if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
+            raise InputError(
+                f"{excitation_path}: excitation has {channel.values.size} samples at "
+                f"{channel.fs:g} Hz, the measurement {channels[0].values.size} at {fs:g} Hz"
+            )
+        excitation = to_si(channel.values, channel.unit, LENGTH, "a length",
+                           f"{excitation_path}: channel 'excitation'")  # fmt: skip
+    return measured, fs, excitation
 
 
 def identify_to(
@@ -88,53 +164,10 @@ def identify_to(
     (Identified, dict)
         The identification and the summary (``--json``).
     """
-    from equiroad.workflows.reconstruction import check_units
-
-    check_units(units)
-    columns = dict(columns or {})
-    read: dict[str, Any] = dict(read_options or {}) | {"resample_hz": resample_hz}
-    recording = read_recording(measured_path, **read)
-    available = {ch.name for ch in recording.channels}
-    if targets:
-        names = list(targets)
-    else:
-        names = [n for n in RESPONSE_NAMES if columns.get(n, n) in available]
-    if not names:
-        raise InputError(
-            f"{measured_path}: no response channel ({', '.join(RESPONSE_NAMES)}); name them "
-            "with --target and --column TARGET=COLUMN"
-        )
-    for name in names:
-        if name not in RESPONSE_NAMES:
-            raise InputError(
-                f"--target: unknown {name!r}; choose from: {', '.join(RESPONSE_NAMES)}"
-            )
-    channels = common_time_base(
-        select_channels(recording, [columns.get(n, n) for n in names], False), resample_hz,
-        measured_path,
-    )  # fmt: skip
-    measured = {
-        n: response_to_si(
-            ch.values,
-            units if units and n.startswith("accel") else ch.unit,
-            n,
-            f"{measured_path}: channel {ch.name!r}",
-        )
-        for n, ch in zip(names, channels, strict=True)
-    }
-    fs = channels[0].fs
-    excitation = None
-    if excitation_path is not None:
-        road = read_recording(excitation_path, **read)
-        (channel,) = common_time_base(select_channels(road, ["excitation"], False), resample_hz,
-                                      excitation_path)  # fmt: skip
-        if abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != channels[0].values.size:
-            raise InputError(
-                f"{excitation_path}: excitation has {channel.values.size} samples at "
-                f"{channel.fs:g} Hz, the measurement {channels[0].values.size} at {fs:g} Hz"
-            )
-        excitation = to_si(channel.values, channel.unit, LENGTH, "a length",
-                           f"{excitation_path}: channel 'excitation'")  # fmt: skip
+    measured, fs, excitation = read_calibration(measured_path, excitation_path, targets,
+                                                columns, units, resample_hz,
+                                                read_options)  # fmt: skip
+    samples = next(iter(measured.values())).size
     prior = load_model(prior_path) if prior_path is not None else None
     if prior is not None and not isinstance(prior, QuarterCar):
         raise InputError(f"{prior_path}: the prior must be a linear quarter car")
@@ -158,7 +191,7 @@ def identify_to(
 
                 known = load_model_uncertainty(prior_path) if prior_path is not None else None
                 return _write_passive(result, measured_path, excitation_path, output, fs,
-                                      channels[0].values.size, known)  # fmt: skip
+                                      samples, known)  # fmt: skip
             passive_failure = "; ".join(result.validation_problems()) or (
                 f"the residual is {100 * result.residual:.3g} % of the responses' RMS"
             )
@@ -186,7 +219,7 @@ def identify_to(
     with atomic_write(out) as handle:
         handle.write(state_space_text(fit.model, comments))
     summary = fit.summary() | {"output": str(out), "fs_hz": fs, "conditioning": removed,
-                               "samples": int(channels[0].values.size),
+                               "samples": int(samples),
                                "passive_failure": passive_failure}  # fmt: skip
     return fit, summary
 
