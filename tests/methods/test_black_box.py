@@ -221,3 +221,37 @@ def test_a_loop_that_is_not_stable_is_one_line(calibration, tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "the loop through the model from data is not stable" in err
     assert not out.exists()
+
+
+def test_from_the_wheel_the_model_from_data_is_at_the_wiener_bound(calibration, tmp_path):
+    """The wheel's acceleration on another drive, mid-drive (the road going on before the
+    record: a drive simulated from rest puts a step of h(0) at its start, which the
+    non-causal inverse spreads over the record), 1 % noise; the model from data fitted
+    to both responses. Measured in 0.5-8 Hz: Kalman 5.4 % against the true car's Wiener
+    bound of 6.5 %; the spectral inverse 26.8 %, all of it the noise it amplifies below
+    2 Hz (72 % in 0.5-1 Hz, the bound there 8 %; 0.76 % in 4-8 Hz): it has no noise
+    weight, which is why Kalman is the default for a model from data."""
+    h = gaussian_road(15.0, 120.0, FS, gd_of_class("C"), 2.0, 11)
+    t = np.arange(h.size) / FS
+    rig = write_csv(tmp_path / "rig.csv", {"time": t, **_noisy(respond(h), 0.01, 1)})
+    road_file = write_csv(tmp_path / "road.csv", {"time": t, "excitation": h})
+    assert main(["identify", str(rig), "--excitation", str(road_file), "-o",
+                 str(tmp_path / "car.toml"), "--form", "black-box"]) == 0  # fmt: skip
+    model = load_model(tmp_path / "car.toml")
+    road = gaussian_road(20.0, 64.0, FS, gd_of_class("C"), 2.0, 21)
+    cut = int(4 * FS)
+    clean = respond(road)["accel_unsprung"][cut:]
+    road = road[cut:]
+    noise = 0.01 * np.std(clean)
+    wheel = clean + noise * np.random.default_rng(1).standard_normal(road.size)
+    k = slice(int(2 * FS), -int(2 * FS))
+
+    def error(found, band):
+        e = band_filter(found.excitation - road, FS, band)[k]
+        return float(np.std(e) / np.std(band_filter(road, FS, band)[k]))
+
+    bound = wiener_bound(road, lambda f: active_frf(f)["accel_unsprung"], noise, (0.5, 8.0))
+    kalman = equiroad.reconstruct(wheel, FS, model=model)
+    assert kalman.method == "kalman" and error(kalman, (0.5, 8.0)) < 1.2 * bound
+    inverse = equiroad.reconstruct(wheel, FS, model=model, method="inverse")
+    assert error(inverse, (0.5, 8.0)) > 2 * bound and error(inverse, (4.0, 8.0)) < 0.02

@@ -83,17 +83,31 @@ def test_a_wheel_channel_out_of_step_is_refused(rig):
 
 
 def test_a_poor_fit_is_written_with_a_warning(tmp_path, rig, capsys):
-    """The body channel 3x too large (a unit): a car fits, badly (34 % with the road)."""
+    """The body channel 3x too large (a unit): a passive car fits, badly (34 % with the
+    road), written with a warning when asked for; the default refuses it as a unit
+    question rather than fit a model from data to it."""
     car, h, wheel, body = rig
     measured, road = _write(tmp_path, (car, h, wheel, 3 * body))
     assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"),
                  "--excitation", str(road), "--form", "passive"]) == 0  # fmt: skip
     captured = capsys.readouterr()
     assert "poor" in captured.out and "(poor): the model is written" in captured.err
-    # by default a model from data is fitted instead, the passive car's fault said
+    # by default (auto) no model from data is fitted to it: its scale is no car's (4.8
+    # times the road's acceleration at 0.5-1 Hz, measured; the right body 1.6, the
+    # passenger car's and the light truck's 1.4 and 1.3, their wheels 1.05-1.11, the
+    # actively damped body 0.49), said as a unit question
     assert main(["identify", str(measured), "-o", str(tmp_path / "d.toml"),
-                 "--excitation", str(road)]) == 0  # fmt: skip
-    assert "a passive quarter car does not fit" in capsys.readouterr().err
+                 "--excitation", str(road)]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "accel_sprung: " in err and "is its unit or sensitivity right" in err, err
+    assert err.count("\n") == 1 and not (tmp_path / "d.toml").exists()
+    # the right body passes the check (the passive car fits, no switch either)
+    from equiroad.methods.identification import SCALE_RANGE, low_band_scale
+
+    scales = low_band_scale({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, h)
+    assert all(SCALE_RANGE[0] <= v <= SCALE_RANGE[1] for v, _ in scales.values()), scales
+    assert not SCALE_RANGE[0] <= low_band_scale({"accel_sprung": 3 * G * body}, FS, h)[
+        "accel_sprung"][0] <= SCALE_RANGE[1]  # fmt: skip
 
 
 def test_a_standard_error_or_a_residual_larger_than_allowed_is_refused_by_name(rig):

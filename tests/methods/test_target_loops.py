@@ -79,7 +79,9 @@ def test_rpc_on_the_linear_car_is_its_weighted_inverse():
 
 def test_rpc_target_options_are_checked():
     accel = np.zeros(4000)
-    with pytest.raises(InputError, match="update: is the wheel acceleration's on a quarter car only"):
+    with pytest.raises(
+        InputError, match="update: is the wheel acceleration's on a quarter car only"
+    ):
         equiroad.reconstruct(accel, FS, method="rpc", target="accel_sprung", update="frf")
     with pytest.raises(InputError, match="noise: weighs several targets"):
         equiroad.reconstruct(accel, FS, method="rpc", noise="1%")

@@ -60,6 +60,7 @@ __all__ = [
     "conditioning_text",
     "fit_band",
     "identify",
+    "low_band_scale",
     "refuse_untrustworthy",
     "transmitted",
 ]
@@ -75,6 +76,12 @@ MIN_COHERENCE = COHERENT_GAMMA2
 MIN_BAND_OCTAVES = 1.0
 #: Seconds left out of the time-domain residual (a record's start transient).
 SETTLE_S = 3.0
+#: An acceleration's low-band scale (its response over the excitation's acceleration in
+#: the lowest octave of its coherent band) outside this range is no car's: measured in
+#: 0.5-1 Hz 1.3-1.6 for the body of Table 1's car, the passenger car and the light truck,
+#: 1.05-1.11 for their wheels, 0.49 for the actively damped body of
+#: tests/methods/test_black_box.py; a body channel 3x too large 3.9-4.8
+SCALE_RANGE = (0.25, 2.5)
 #: The share of the record held out by default, and the largest one.
 DEFAULT_HOLDOUT = 0.2
 MAX_HOLDOUT = 0.5
@@ -407,6 +414,50 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
             "in_band_error_pct": 100.0 * float(np.sqrt(np.mean((a - b) ** 2))) / scale,
             "correlation": float(np.corrcoef(a, b)[0, 1]),
         }
+    return out
+
+
+def low_band_scale(
+    measured: Mapping[str, np.ndarray], fs: float, excitation: np.ndarray
+) -> dict[str, tuple[float, tuple[float, float]]]:
+    """Each acceleration's scale against the excitation's own acceleration where the
+    car follows the road: the median of |H1| / (2 pi f)^2 over the lowest octave of its
+    coherent band. Any car's is near 1 there (:data:`SCALE_RANGE`); a unit or
+    sensitivity error is not (a body channel 3x too large: 3.9-4.8).
+
+    Parameters
+    ----------
+    measured : mapping
+        Response -> its history (SI); only accelerations are judged.
+    fs : float
+        Sample rate (Hz).
+    excitation : ndarray
+        The known excitation (m).
+
+    Returns
+    -------
+    dict
+        Acceleration -> (scale, (low, high) Hz): the octave judged.
+    """
+    from equiroad.methods.black_box import prewhitened_frf
+
+    signals, _ = conditioned_inputs(measured)
+    h = np.asarray(excitation, dtype=float)
+    h = h - float(np.mean(h))
+    out = {}
+    for name, y in signals.items():
+        if not name.startswith("accel"):
+            continue
+        f, h1, gamma = prewhitened_frf(h, y, fs, None)
+        found = coherent_band(f, gamma)
+        if found is None:
+            continue
+        low = max(found[0], IDENTIFY_BAND_HZ[0])
+        octave = (f >= low) & (f <= 2.0 * low)
+        if not np.any(octave):
+            continue
+        ratio = np.abs(h1[octave]) / (2.0 * np.pi * f[octave]) ** 2
+        out[name] = (float(np.median(ratio)), (float(low), float(2.0 * low)))
     return out
 
 

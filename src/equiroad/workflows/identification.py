@@ -196,6 +196,8 @@ def identify_to(
                 f"the residual is {100 * result.residual:.3g} % of the responses' RMS"
             )
             passive_model, passive_label = result.model, "passive fit"
+    if form == "auto":
+        _check_scales(measured, fs, excitation, measured_path, passive_failure)
     from equiroad.methods.black_box import identify_black_box
 
     assert excitation is not None
@@ -222,6 +224,23 @@ def identify_to(
                                "samples": int(samples),
                                "passive_failure": passive_failure}  # fmt: skip
     return fit, summary
+
+
+def _check_scales(measured, fs, excitation, measured_path, passive_failure) -> None:
+    """Before a model from data is fitted where the passive car failed: an acceleration
+    whose scale no car has is a unit or sensitivity error, not an active car (a body
+    channel 3x too large was fitted as one)."""
+    from equiroad.methods.identification import SCALE_RANGE, low_band_scale
+
+    low, high = SCALE_RANGE
+    for name, (scale, (f_lo, f_hi)) in low_band_scale(measured, fs, excitation).items():
+        if not low <= scale <= high:
+            raise InputError(f"{measured_path}: {name}: {scale:.3g} times the excitation's "
+                             f"acceleration in {f_lo:.3g}-{f_hi:.3g} Hz, where any car's is "
+                             f"near 1 ({low:g}-{high:g}): is its unit or sensitivity right "
+                             f"(--units)? The passive car did not fit ({passive_failure}), and "
+                             f"no model from data is fitted to this; --form black-box fits one "
+                             f"anyway")  # fmt: skip
 
 
 def _write_passive(result, measured_path, excitation_path, output, fs, samples,
