@@ -73,8 +73,8 @@ def test_time_checks():
     jitter[10] += 0.004
     with pytest.raises(InputError, match="not uniformly sampled at line 12"):
         uniform_sample_rate(jitter)
-    with pytest.raises(InputError, match="too low"):
-        uniform_sample_rate(np.arange(20) / 10.0)
+    # any positive rate reads: the band's floor is the reconstruction's
+    assert uniform_sample_rate(np.arange(20) / 10.0) == pytest.approx(10.0)
 
 
 def test_write_refuses_existing_input_and_missing_folder(tmp_path):

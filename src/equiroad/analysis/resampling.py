@@ -30,7 +30,14 @@ import numpy as np
 
 from equiroad.errors import InputError
 
-__all__ = ["CLOCK_JITTER_SHARE", "MAX_GAP_STEPS", "Resampled", "uniform_from_irregular"]
+__all__ = [
+    "CLOCK_JITTER_SHARE",
+    "MAX_GAP_STEPS",
+    "Resampled",
+    "clock_line",
+    "rounded_clock",
+    "uniform_from_irregular",
+]
 
 #: A step longer than this many median steps is a gap (a dropout).
 MAX_GAP_STEPS = 5.0
@@ -74,6 +81,53 @@ class Resampled:
                     f"to {fs:g} Hz")  # fmt: skip
         return (f"irregular time stamps (up to {self.jitter_s * 1e3:.3g} ms off a uniform "
                 f"clock): interpolated at their times onto {fs:g} Hz")  # fmt: skip
+
+
+def clock_line(time_s: np.ndarray) -> tuple[float, float, float] | None:
+    """Where increasing stamps are a clock's rounding of uniform samples (every one within
+    :data:`CLOCK_JITTER_SHARE` of a step of the least-squares line through them, no gap):
+    the line's rate (Hz), its first time (s) and the stamps' largest distance from it
+    (s); else None.
+
+    Parameters
+    ----------
+    time_s : ndarray
+        The stamps (s).
+    """
+    t = np.asarray(time_s, dtype=float)
+    if t.size < 4:
+        return None
+    step = np.diff(t)
+    median = float(np.median(step))
+    if np.any(step <= 0) or median <= 0 or np.any(step > MAX_GAP_STEPS * median):
+        return None
+    index = np.arange(t.size, dtype=float)
+    slope, intercept = np.polyfit(index, t, 1)
+    jitter = float(np.max(np.abs(t - (intercept + slope * index))))
+    if slope <= 0 or jitter > CLOCK_JITTER_SHARE * slope:
+        return None
+    return 1.0 / float(slope), float(intercept), jitter
+
+
+def rounded_clock(time_s: np.ndarray) -> tuple[float, float, float] | None:
+    """:func:`clock_line` where the stamps are a clock's *rounding* and nothing else: their
+    steps take a few values a quantum apart (9 and 10 ms: 1 ms) and none is further from
+    the line than 0.6 of that quantum (a rounding is at most half of it). A glitch or a
+    drift is not rounding, and is left to ``--resample``. Read without resampling.
+
+    Parameters
+    ----------
+    time_s : ndarray
+        The stamps (s).
+    """
+    line = clock_line(time_s)
+    if line is None:
+        return None
+    values = np.unique(np.round(np.diff(np.asarray(time_s, dtype=float)), 9))
+    if values.size > 8:
+        return None  # no quantum: stamps of their own times
+    quantum = float(np.min(np.diff(values))) if values.size > 1 else float(values[0])
+    return line if line[2] <= 0.6 * quantum else None
 
 
 def uniform_from_irregular(

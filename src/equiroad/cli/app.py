@@ -103,7 +103,8 @@ COMMANDS: dict[str, CommandEntry] = {
     "study": CommandEntry("equiroad.cli.study", "Studies beyond the paper."),
     "compare": CommandEntry(
         "equiroad.cli.compare",
-        "Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener bound.",
+        "Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener "
+        "bound; or, with --frf, models against a measured frequency response.",
     ),
     "info": CommandEntry(
         "equiroad.cli.files", "List a recording's channels, units, sample rates and durations."

@@ -55,11 +55,14 @@ class CsvTable:
         time column as ``time`` in seconds.
     units : dict[str, str]
         Column name -> its unit from the header or the unit row ("" when none).
+    time_name : str
+        The time column's name in the file (``time``, ``Zeit``, ``time_offset``).
     """
 
     path: Path
     columns: dict[str, np.ndarray]
     units: dict[str, str] = field(default_factory=dict)
+    time_name: str = "time"
 
     def column(self, name: str) -> np.ndarray:
         """Return a column, or raise :class:`InputError` naming the file and the columns.
@@ -77,7 +80,7 @@ class CsvTable:
 
     def sample_rate(self) -> float:
         """Sample rate (Hz) from the ``time`` column, which must be uniform and increasing."""
-        return uniform_sample_rate(self.column("time"), f"{self.path}: column 'time'")
+        return uniform_sample_rate(self.column("time"), f"{self.path}: column {self.time_name!r}")
 
 
 def read_csv(
@@ -163,6 +166,7 @@ def read_csv(
             raise InputError(f"{p}: two time columns, {name!r} and 'time'")
         values = columns.pop(name) * TIME_UNITS[unit]
         columns = {"time": values, **columns}
+        return CsvTable(p, columns, units, name)
     return CsvTable(p, columns, units)
 
 
@@ -188,31 +192,70 @@ def _numbers(path: Path, dialect) -> np.ndarray:
     except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except ValueError:
-        _locate_bad_cell(path, dialect)
-        raise InputError(f"{path}: cannot parse the numeric data") from None
+        cut = _locate_bad_cell(path, dialect)
+        if cut is None:
+            raise InputError(f"{path}: cannot parse the numeric data") from None
+    # the last line cut short (a logger stopped mid-write): read up to the line before
+    line, values = cut
+    from equiroad.errors import InputWarning
+
+    warnings.warn(f"{path}: line {line} is cut short ({values} of {len(dialect.names)} "
+                  f"values) and is the file's last: the file ends mid-line (a logger "
+                  f"stopped mid-write?); read up to line {line - 1}", InputWarning,
+                  stacklevel=3)  # fmt: skip
+    text = path.read_text(encoding="utf-8-sig")
+    body = text.split("\n", dialect.data_start)[-1].replace('"', "")
+    if dialect.decimal == ",":
+        body = body.replace(",", ".")
+    return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2, dtype=float,
+                      max_rows=line - 1 - dialect.data_start)  # fmt: skip
 
 
-def _locate_bad_cell(path: Path, dialect) -> None:
-    """Find the first bad cell with the slow reader and raise an error naming it."""
+def _locate_bad_cell(path: Path, dialect) -> tuple[int, int] | None:
+    """Find the first bad cell with the slow reader and raise an error naming it; or,
+    where the bad line is the file's last and short of cells (cut mid-write), return
+    (its line, its values)."""
     names = dialect.names
     with path.open(newline="", encoding="utf-8-sig") as handle:
-        reader = _csv.reader(handle, delimiter=dialect.delimiter)
+        rows = enumerate(_csv.reader(handle, delimiter=dialect.delimiter), start=1)
         for _ in range(dialect.data_start):
-            next(reader, None)
-        for line, row in enumerate(reader, start=dialect.data_start + 1):
-            if not row or all(not c.strip() for c in row):
-                raise InputError(f"{path}: line {line} is empty")
-            if len(row) != len(names):
-                raise InputError(
-                    f"{path}: line {line} has {len(row)} values, the header has {len(names)}"
-                )
-            for name, cell in zip(names, row, strict=True):
-                text = cell.strip().replace(",", ".") if dialect.decimal == "," else cell
-                try:
-                    float(text)
-                except ValueError:
-                    what = "empty cell" if not cell.strip() else f"non-numeric value {cell!r}"
-                    raise InputError(f"{path}: line {line}, column {name!r}: {what}") from None
+            next(rows, None)
+        for line, row in rows:
+            problem = _row_problem(row, names, dialect.decimal)
+            if problem is None:
+                continue
+            cells = [c.strip() for c in row]
+            cut = (
+                any(cells)
+                and len(row) <= len(names)
+                and line > dialect.data_start + 1
+                and (len(row) < len(names) or not _numeric(cells[-1], dialect.decimal))
+            )
+            if cut and all(not any(c.strip() for c in rest) for _, rest in rows):
+                return line, sum(1 for c in cells if c)
+            raise InputError(f"{path}: line {line}{problem}")
+    return None
+
+
+def _row_problem(row: list[str], names: list[str], decimal: str) -> str | None:
+    """What is wrong with a data row, as the end of a message after its line, or None."""
+    if not row or all(not c.strip() for c in row):
+        return " is empty"
+    if len(row) != len(names):
+        return f" has {len(row)} values, the header has {len(names)}"
+    for name, cell in zip(names, row, strict=True):
+        if not _numeric(cell.strip(), decimal):
+            what = "empty cell" if not cell.strip() else f"non-numeric value {cell!r}"
+            return f", column {name!r}: {what}"
+    return None
+
+
+def _numeric(cell: str, decimal: str) -> bool:
+    try:
+        float(cell.replace(",", ".") if decimal == "," else cell)
+    except ValueError:
+        return False
+    return True
 
 
 def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
@@ -246,7 +289,11 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
             f"jittered or irregular time stamps onto a uniform grid"
         )
     fs = (t.size - 1) / (t[-1] - t[0])
-    return check_sample_rate(float(fs), name)
+    # any positive rate reads (info, convert, a 1 Hz channel written back); the band's
+    # floor is the reconstruction's, checked where one is made (check_signal)
+    if not (np.isfinite(fs) and fs > 0):
+        raise InputError(f"{name}: sample rate must be a positive number, got {fs!r}")
+    return float(fs)
 
 
 def write_csv(
@@ -350,20 +397,30 @@ def read_recording(
     table = read_csv(path, delimiter, decimal, time_column)
     time = table.column("time")
     values = {name: v for name, v in table.columns.items() if name != "time"}
+    source = f"{path}: column {table.time_name!r}"
     try:
         fs = table.sample_rate()
     except InputError as exc:
-        if resample_hz is None or "not uniformly sampled" not in str(exc):
+        if "not uniformly sampled" not in str(exc):
             raise
-        # jittered or irregular time stamps, resampled as asked (--resample)
-        from equiroad.analysis.resampling import uniform_from_irregular
-
-        fs = check_sample_rate(float(resample_hz), "resample_hz")
-        done = uniform_from_irregular(time, values, fs, f"{path}: column 'time'")
-        start, values = done.start_s, done.columns
+        from equiroad.analysis.resampling import rounded_clock, uniform_from_irregular
         from equiroad.errors import InputWarning
 
-        warnings.warn(f"{path}: {done.describe(fs)}", InputWarning, stacklevel=2)
+        line = rounded_clock(time)
+        if resample_hz is None and line is not None:
+            # a clock's rounding of uniform samples (stamps to 1 ms at 105 Hz): read at
+            # the clock's rate, said
+            fs, start, jitter = line
+            warnings.warn(f"{source}: time stamps within {jitter * 1e3:.3g} ms of a uniform "
+                          f"{fs:.6g} Hz clock (rounded as they were logged): read as uniform "
+                          f"at {fs:.6g} Hz", InputWarning, stacklevel=2)  # fmt: skip
+        elif resample_hz is None:
+            raise
+        else:  # jittered or irregular time stamps, resampled as asked (--resample)
+            fs = check_sample_rate(float(resample_hz), "resample_hz")
+            done = uniform_from_irregular(time, values, fs, source)
+            start, values = done.start_s, done.columns
+            warnings.warn(f"{path}: {done.describe(fs)}", InputWarning, stacklevel=2)
     else:
         start = float(time[0])
     channels = [Channel(name, v, fs, table.units.get(name, ""), start)

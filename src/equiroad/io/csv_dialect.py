@@ -48,6 +48,8 @@ class Dialect:
         Each column's unit from its decoration or the unit row ("" when none).
     unit_row : bool
         A row of units follows the header.
+    preamble : int
+        Lines before the header (Excel's ``sep=,`` line).
     """
 
     delimiter: str
@@ -55,11 +57,12 @@ class Dialect:
     names: list[str]
     units: list[str]
     unit_row: bool
+    preamble: int = 0
 
     @property
     def data_start(self) -> int:
         """Lines before the first data row."""
-        return 2 if self.unit_row else 1
+        return self.preamble + (2 if self.unit_row else 1)
 
 
 def base_and_unit(header: str) -> tuple[str, str]:
@@ -119,6 +122,14 @@ def sniff(lines: list[str], source: str, delimiter: str | None = None,
     rows = [line.rstrip("\r\n") for line in lines if line.strip()]
     if not rows:
         raise InputError(f"{source}: empty file or missing header row")
+    preamble = 0
+    excel = re.fullmatch(r'"?sep=(.)"?', rows[0].strip(), flags=re.IGNORECASE)
+    if excel:  # Excel's first line naming the delimiter (Xsens DOT exports, say)
+        preamble = 1
+        rows = rows[1:]
+        delimiter = delimiter or excel.group(1)
+        if not rows:
+            raise InputError(f"{source}: a 'sep=' line and no header row")
     if delimiter is not None and delimiter not in DELIMITERS:
         shown = {"\t": "tab"}.get(delimiter, delimiter)
         raise InputError(f"must be one of , ; tab, got {shown!r}", "delimiter")
@@ -156,4 +167,11 @@ def sniff(lines: list[str], source: str, delimiter: str | None = None,
             unit = body[0][k].strip().strip("[]()").strip()
         names.append(name)
         units.append(unit)
-    return Dialect(chosen, decimal, names, units, unit_row)
+    # one name with two units (speed (m/s) and speed (km/h)): each keeps its unit in its
+    # name, rather than the two becoming one duplicate
+    for name in list(names):
+        twins = [j for j, other in enumerate(names) if other == name]
+        if len(twins) > 1 and len({units[j] for j in twins}) == len(twins):
+            for j in twins:
+                names[j] = f"{name} ({units[j]})" if units[j] else name
+    return Dialect(chosen, decimal, names, units, unit_row, preamble)

@@ -648,6 +648,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     channels = select_channels(recording, columns, all_channels)
     check_model_tables(models, [ch.name for ch in channels], str(path))
     channels = common_time_base(channels, resample_hz, path)
+    _check_rates(channels, path)
     accels = [acceleration_to_si(ch.values, units if units is not None else ch.unit,
                                  f"{path}: channel {ch.name!r}") for ch in channels]  # fmt: skip
     flagged = [_bad_samples(ch, a, path) for ch, a in zip(channels, accels, strict=True)]
@@ -696,6 +697,15 @@ def _validated(result, recording, path, resample_hz, validate_channels, damage_s
     return dataclasses.replace(result, channels=(validated, *result.channels[1:]))
 
 
+def _check_rates(channels, path) -> None:
+    """A reconstruction's floor on the rate (the band), naming the file and the channel:
+    the readers take any rate (info and convert read a 1 Hz channel)."""
+    from equiroad.analysis.checks import check_sample_rate
+
+    for ch in channels:
+        check_sample_rate(ch.fs, f"{path}: channel {ch.name!r}")
+
+
 def _reconstruct_targets(
     recording, path, names, target_columns, resample_hz, models, method, progress,
     conditioning, start, options, model_uncertainty=None,
@@ -703,6 +713,7 @@ def _reconstruct_targets(
     """Several measured responses of one wheel, reconstructed from together."""
     wanted = [target_columns.get(t, t) for t in names]
     channels = common_time_base(select_channels(recording, wanted, False), resample_hz, path)
+    _check_rates(channels, path)
     measured = {
         t: response_to_si(ch.values, ch.unit, t, f"{path}: channel {ch.name!r}")
         for t, ch in zip(names, channels, strict=True)
