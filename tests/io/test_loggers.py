@@ -162,3 +162,24 @@ def test_a_truncated_mdf_file_is_one_line_at_any_length(tmp_path):
         lines = run.stderr.strip().splitlines()
         assert run.returncode == 2, run.stderr
         assert len(lines) == 1 and "not a readable MDF file" in lines[0], run.stderr
+
+
+def test_a_tdms_group_without_waveform_timing_does_not_block_the_others(tmp_path):
+    """NI DAQmx logs: a group of scalars without wf_increment beside the waveforms is left
+    out, said; a group that carries its own time channel is read on it."""
+    wave = {"wf_increment": 0.001, "unit_string": "g"}
+    t = 2.0 + np.arange(500) / 50.0
+    path = _tdms(tmp_path / "daq.tdms", {
+        "Waveforms": [("FL", np.sin(np.arange(3000) / 9), wave)],
+        "Scalars": [("fix_type", np.ones(40), {})],
+        "GNSS": [("Time", t, {}), ("speed", np.full(500, 12.0), {"unit_string": "m/s"})],
+    })  # fmt: skip
+    with pytest.warns(InputWarning, match=r"1 channel\(s\) without waveform timing .* fix_type"):
+        rec = read_recording(path)
+    assert sorted(rec.names()) == ["FL", "speed"]
+    speed = rec.channel("speed")
+    assert speed.fs == pytest.approx(50.0) and speed.start_s == pytest.approx(2.0)
+    only = _tdms(tmp_path / "scalars.tdms", {"Scalars": [("fix_type", np.ones(40), {})]})
+    with pytest.raises(InputError, match=r"no waveform channels: 'fix_type' .* no positive "
+                                         r"wf_increment and its group no time channel"):  # fmt: skip
+        read_recording(only)

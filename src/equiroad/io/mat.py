@@ -84,35 +84,53 @@ def read_mat(path: str | Path) -> Recording:
         for key in data["units"]._fieldnames:
             value = getattr(data["units"], key)
             units[key] = value if isinstance(value, str) else ""  # '' is saved as []
-    fs, start = _time_base(path, data)
+    fs, start, time_name, time_matrix = _time_base(path, data)
     channels = []
     for name, value in data.items():
-        if name.startswith("__") or name in ("time", "fs", "units"):
+        if name.startswith("__") or name in ("fs", "units", time_name):
             continue
         array = np.asarray(value)
-        if array.ndim == 1 and array.size > 1 and np.issubdtype(array.dtype, np.number):
-            if np.iscomplexobj(array):
-                raise InputError(f"{path}: variable {name!r} is complex: a measured channel "
-                                 f"is real (give its real part or magnitude)")  # fmt: skip
+        if not (np.issubdtype(array.dtype, np.number) and array.size > 1):
+            continue
+        if np.iscomplexobj(array):
+            raise InputError(f"{path}: variable {name!r} is complex: a measured channel "
+                             f"is real (give its real part or magnitude)")  # fmt: skip
+        if array.ndim == 1:
             channels.append(Channel(name, array.astype(float), fs, units.get(name, ""), start))
+        elif array.ndim == 2 and min(array.shape) <= _MAX_MATRIX_COLUMNS < max(array.shape):
+            # a matrix of channels, one per column (its first the time where it was one)
+            columns = array if array.shape[0] > array.shape[1] else array.T
+            first = 1 if name == time_matrix else 0
+            for j in range(first, columns.shape[1]):
+                channels.append(Channel(f"{name}_{j + 1}", columns[:, j].astype(float), fs,
+                                        "", start))  # fmt: skip
     if not channels:
         raise InputError(f"{path}: no numeric channel vectors")
     return Recording(channels, {}, path)
 
 
-def _time_base(path: Path, data: dict) -> tuple[float, float]:
-    """``(fs, start)`` from a ``time`` vector or an ``fs`` scalar, each checked."""
-    if "time" in data:
-        from equiroad.io.csv import uniform_sample_rate
+#: Variables a time vector goes by (any case).
+TIME_NAMES = ("time", "t", "timestamps", "timestamp", "time_s")
+#: A matrix of at most this many columns (or rows) is a set of channels.
+_MAX_MATRIX_COLUMNS = 64
 
+
+def _time_base(path: Path, data: dict) -> tuple[float, float, str | None, str | None]:
+    """``(fs, start, time_name, time_matrix)`` from a time vector (by name, any case:
+    :data:`TIME_NAMES`), an ``fs`` scalar, or a matrix's first column that is increasing;
+    the time vector's name, or the matrix whose first column it is."""
+    named = {k.lower(): k for k in data if not k.startswith("__")}
+    found = [named[n] for n in TIME_NAMES if n in named]
+    if found:
+        key = found[0]
         try:
-            time = np.atleast_1d(np.asarray(data["time"], dtype=float))
+            time = np.atleast_1d(np.squeeze(np.asarray(data[key], dtype=float)))
         except (TypeError, ValueError):
-            raise InputError(f"{path}: variable 'time' is not a vector of numbers") from None
+            raise InputError(f"{path}: variable {key!r} is not a vector of numbers") from None
         if time.ndim != 1 or time.size < 2:
-            raise InputError(f"{path}: variable 'time' must be a vector of at least 2 times, "
+            raise InputError(f"{path}: variable {key!r} must be a vector of at least 2 times, "
                              f"got shape {time.shape}")  # fmt: skip
-        return uniform_sample_rate(time, f"{path}: variable 'time'"), float(time[0])
+        return (*_rate_of(time, f"{path}: variable {key!r}"), key, None)
     if "fs" in data:
         value = np.asarray(data["fs"])
         try:
@@ -123,8 +141,43 @@ def _time_base(path: Path, data: dict) -> tuple[float, float]:
             shown = value.tolist() if value.size < 5 else f"an array of shape {value.shape}"
             raise InputError(f"{path}: variable 'fs' must be one positive rate in Hz, got "
                              f"{shown!r}")  # fmt: skip
-        return fs, 0.0
-    raise InputError(f"{path}: needs a 'time' vector or an 'fs' scalar")
+        return fs, 0.0, None, None
+    for key, value in data.items():
+        array = np.asarray(value)
+        if key.startswith("__") or array.ndim != 2 or not np.issubdtype(array.dtype, np.number):
+            continue
+        columns = array if array.shape[0] > array.shape[1] else array.T
+        if columns.shape[1] < 2 or columns.shape[1] > _MAX_MATRIX_COLUMNS:
+            continue
+        first = columns[:, 0].astype(float)
+        if first.size > 2 and np.all(np.diff(first) > 0):
+            return (*_rate_of(first, f"{path}: variable {key!r}, column 1"), None, key)
+    raise InputError(f"{path}: needs a time vector (a variable named "
+                     f"{', '.join(TIME_NAMES)}, any case), an 'fs' scalar, or a matrix whose "
+                     f"first column is the time")  # fmt: skip
+
+
+def _rate_of(time: np.ndarray, source: str) -> tuple[float, float]:
+    """A time vector's rate and start: uniform, or a clock's rounding (said)."""
+    from equiroad.io.csv import uniform_sample_rate
+
+    try:
+        return uniform_sample_rate(time, source), float(time[0])
+    except InputError as exc:
+        from equiroad.analysis.resampling import rounded_clock
+
+        line = rounded_clock(time) if "not uniformly sampled" in str(exc) else None
+        if line is None:
+            raise
+        import warnings
+
+        from equiroad.errors import InputWarning
+
+        fs, start, jitter = line
+        warnings.warn(f"{source}: time stamps within {jitter * 1e3:.3g} ms of a uniform "
+                      f"{fs:.6g} Hz clock (rounded as they were logged): read as uniform at "
+                      f"{fs:.6g} Hz", InputWarning, stacklevel=3)  # fmt: skip
+        return fs, start
 
 
 def _check_names(out: Path, recording: Recording) -> None:
@@ -193,8 +246,8 @@ def _mat73_variables(h5py, p: Path) -> dict:
 
 
 def _mat73_recording(p: Path, data: dict) -> Recording:
-    fs, start = _time_base(p, data)
-    data = {k: v for k, v in data.items() if k not in ("time", "fs")}
+    fs, start, time_name, _ = _time_base(p, data)  # v7.3 vectors are read flat
+    data = {k: v for k, v in data.items() if k not in (time_name, "fs")}
     complex_ = [k for k, v in data.items() if np.iscomplexobj(v)]
     if complex_:
         raise InputError(f"{p}: variable {complex_[0]!r} is complex: a measured channel is real")

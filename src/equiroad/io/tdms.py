@@ -60,6 +60,8 @@ def read_tdms(path: str | Path) -> Recording:
                                    f"as it holds data ({told[0]})"), stacklevel=2)  # fmt: skip
     found = [(group, ch) for group in tdms.groups() for ch in group.channels()]
     labels = grouped_names([(group.name, ch.name) for group, ch in found])
+    group_of = {label: group for (group, _), label in zip(found, labels, strict=True)}
+    untimed: list[str] = []
     channels = []
     for (_, ch), label in zip(found, labels, strict=True):
         values = np.asarray(ch[:])
@@ -71,15 +73,53 @@ def read_tdms(path: str | Path) -> Recording:
                                        f"left out"), stacklevel=2)  # fmt: skip
             continue
         increment = _property(p, label, ch.properties, "wf_increment", None)
-        if increment is None or not increment > 0:
-            raise InputError(f"{p}: channel {label!r} has no positive wf_increment")
         start = _property(p, label, ch.properties, "wf_start_offset", 0.0)
+        if increment is None or not increment > 0:
+            # no waveform timing: the group's own time channel gives it, else the channel
+            # is left out, said (a group of scalars must not block the waveforms)
+            timed = _group_time(group_of[label], values.size)
+            if timed is None:
+                untimed.append(label)
+                continue
+            increment, start = timed
+            if ch.name.lower() in _TIME_NAMES:
+                continue
         unit = str(ch.properties.get("unit_string", ""))
         channels.append(Channel(label, values.astype(float), 1.0 / increment, unit, start))
     if not channels:
+        if untimed:
+            raise InputError(f"{p}: no waveform channels: {untimed[0]!r} (and "
+                             f"{len(untimed) - 1} more) has no positive wf_increment and its "
+                             f"group no time channel")  # fmt: skip
         raise InputError(f"{p}: no waveform channels")
+    if untimed:
+        shown = ", ".join(untimed[:5]) + (" ..." if len(untimed) > 5 else "")
+        warnings.warn(InputWarning(f"{p}: {len(untimed)} channel(s) without waveform timing "
+                                   f"(no wf_increment, no time channel in their group) left "
+                                   f"out: {shown}"), stacklevel=2)  # fmt: skip
     metadata = {str(k): str(v) for k, v in tdms.properties.items()}
     return Recording(channels, metadata, p)
+
+
+#: A group's channel of these names (any case) is its time base.
+_TIME_NAMES = ("time", "t", "timestamp", "timestamps")
+
+
+def _group_time(group, size: int) -> tuple[float, float] | None:
+    """(increment, start) from a group's time channel of ``size`` uniform samples, or None."""
+    for ch in group.channels():
+        if ch.name.lower() not in _TIME_NAMES:
+            continue
+        try:
+            t = np.asarray(ch[:], dtype=float)
+        except (TypeError, ValueError):
+            return None  # a time of day as a timestamp, say: no seconds to read
+        if t.ndim != 1 or t.size != size or t.size < 2:
+            return None
+        step = np.diff(t)
+        if np.all(step > 0) and np.allclose(step, step.mean(), rtol=1e-3):
+            return float((t[-1] - t[0]) / (t.size - 1)), float(t[0])
+    return None
 
 
 def _property(path: Path, label: str, properties, key: str, default):
