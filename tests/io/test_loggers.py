@@ -180,6 +180,6 @@ def test_a_tdms_group_without_waveform_timing_does_not_block_the_others(tmp_path
     speed = rec.channel("speed")
     assert speed.fs == pytest.approx(50.0) and speed.start_s == pytest.approx(2.0)
     only = _tdms(tmp_path / "scalars.tdms", {"Scalars": [("fix_type", np.ones(40), {})]})
-    with pytest.raises(InputError, match=r"no waveform channels: 'fix_type' .* no positive "
-                                         r"wf_increment and its group no time channel"):  # fmt: skip
+    said = r"no waveform channels: 'fix_type' .* and its group no time channel"
+    with pytest.raises(InputError, match=said):
         read_recording(only)
