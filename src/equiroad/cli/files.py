@@ -17,6 +17,7 @@ from equiroad.cli.common import (
     csv_options,
     emit_json,
     format_help,
+    warn,
 )
 
 __all__ = [
@@ -43,7 +44,12 @@ def info(
     from equiroad.io.formats import read_recording
 
     options = csv_options(delimiter, decimal, time_column)
-    summary = read_recording(path, file_format, **options).summary()
+    summary = read_recording(path, file_format, non_finite="keep", **options).summary()
+    for ch in summary["channels"]:
+        if ch["non_finite"]:
+            warn(f"{path}: channel {ch['name']!r}: {ch['non_finite']} of {ch['samples']} "
+                 f"samples are not finite (NaN or inf): its statistics are of the others; "
+                 f"every command but info and convert refuses it")  # fmt: skip
     if as_json:
         emit_json(summary)
         return
@@ -87,6 +93,14 @@ def convert(
             "values are kept as they are).",
         ),
     ] = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option("--column", help="A channel to write (repeatable, in this order) [all]."),
+    ] = None,
+    rename: Annotated[
+        list[str] | None,
+        typer.Option("--rename", help="OLD=NEW: write a channel under another name (repeatable)."),
+    ] = None,
     force: ForceOption = False,
 ) -> None:
     """Convert a recording between file formats."""
@@ -101,7 +115,21 @@ def convert(
             if not sep or not name.strip():
                 raise InputError(f"--units {part}: give NAME=UNIT")
             given[name.strip()] = unit.strip()
-    recording = convert_recording(source, target, format_in, format_out, force, options, given)
+    renamed = {}
+    for entry in rename or []:
+        old, sep, new = entry.partition("=")
+        if not sep or not old.strip() or not new.strip():
+            raise InputError(f"--rename {entry}: give OLD=NEW")
+        renamed[old.strip()] = new.strip()
+    recording = convert_recording(source, target, format_in, format_out, force, options, given,
+                                  list(column) if column else None, renamed)  # fmt: skip
+    import numpy as np
+
+    for ch in recording.channels:
+        count = int(np.count_nonzero(~np.isfinite(np.asarray(ch.values, dtype=float))))
+        if count:
+            warn(f"{source}: channel {ch.name!r}: {count} non-finite samples kept as they "
+                 f"are (every command but info and convert refuses them)")  # fmt: skip
     typer.echo(f"wrote {target}: {len(recording.channels)} channels")
 
 

@@ -88,6 +88,7 @@ def read_csv(
     delimiter: str | None = None,
     decimal: str | None = None,
     time_column: str | None = None,
+    non_finite: str = "refuse",
 ) -> CsvTable:
     """Read a numeric CSV file with a header row.
 
@@ -100,6 +101,9 @@ def read_csv(
     time_column : str, optional
         The time column's name; by default the column named ``time`` in any case, with
         or without a unit (s, ms, us, min).
+    non_finite : {"refuse", "keep"}
+        A NaN or inf value: refused naming its line and column (the default), or kept
+        in a channel (``info`` lists them; the time column never holds one).
 
     Raises
     ------
@@ -142,6 +146,9 @@ def read_csv(
     if data.shape[1] != len(names):
         raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
     bad = np.argwhere(~np.isfinite(data))
+    if bad.size and non_finite == "keep":
+        timed = [i for i, n in enumerate(names) if n.lower() == (time_column or "time").lower()]
+        bad = bad[np.isin(bad[:, 1], timed)]  # a time must be finite all the same
     if bad.size:
         row, col = bad[0]
         value = float(data[row, col])
@@ -376,6 +383,7 @@ def read_recording(
     decimal: str | None = None,
     time_column: str | None = None,
     resample_hz: float | None = None,
+    non_finite: str = "refuse",
 ) -> Recording:
     """A CSV file as a :class:`Recording`: one channel per column besides ``time``.
 
@@ -393,8 +401,10 @@ def read_recording(
         the rate (Hz) of the uniform grid they are put onto
         (:func:`~equiroad.analysis.resampling.uniform_from_irregular`); without it such
         a file is refused, saying so.
+    non_finite : {"refuse", "keep"}
+        As for :func:`read_csv`.
     """
-    table = read_csv(path, delimiter, decimal, time_column)
+    table = read_csv(path, delimiter, decimal, time_column, non_finite)
     time = table.column("time")
     values = {name: v for name, v in table.columns.items() if name != "time"}
     source = f"{path}: column {table.time_name!r}"

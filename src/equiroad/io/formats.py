@@ -7,6 +7,7 @@ by name; the formats themselves, one module each, are in :mod:`equiroad.io.regis
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -38,7 +39,9 @@ def format_of(path: str | Path, format: str | None = None) -> str:
 
 #: Reader options that apply to every format: a reader that does not take one leaves it
 #: to the caller (``resample_hz``: :func:`~equiroad.workflows.reconstruction.common_time_base`).
-_FOR_ALL = frozenset({"resample_hz"})
+_FOR_ALL = frozenset({"resample_hz", "non_finite"})
+#: What a reader does with non-finite samples: the one policy of every format.
+NON_FINITE = ("refuse", "keep")
 
 
 def read_recording(path: str | Path, format: str | None = None, **options) -> Recording:
@@ -52,7 +55,10 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
         Its format name; by default the extension's, or the one its content shows.
     **options
         The reader's options, None for its default (CSV: ``delimiter``, ``decimal``,
-        ``time_column``); one the format does not take is an error naming it.
+        ``time_column``); one the format does not take is an error naming it. Every
+        format takes ``non_finite``: ``"refuse"`` (the default: a NaN or inf sample is
+        refused in one line naming the channel, how many and the first one's time) or
+        ``"keep"`` (``info`` lists them, ``convert`` keeps them).
 
     Returns
     -------
@@ -64,6 +70,7 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
 
     check_input_file(path)
     kind = format_for_path(path, format, sniff=True)
+    policy = options.pop("non_finite", None) or "refuse"
     given = {k: v for k, v in options.items() if v is not None}
     if given:
         accepted = inspect.signature(kind.read).parameters
@@ -74,6 +81,10 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
         if unknown:
             raise InputError(f"{path}: applies to CSV files only, this is {kind.name}",
                              unknown[0].replace("_", "-"))  # fmt: skip
+    if policy not in NON_FINITE:
+        raise InputError(f"must be {' or '.join(NON_FINITE)}, got {policy!r}", "non_finite")
+    if "non_finite" in inspect.signature(kind.read).parameters:
+        given["non_finite"] = policy
     try:
         recording = kind.read(Path(path), **given)
     except MissingDependency as exc:  # the file its message names
@@ -82,7 +93,34 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
         if not (np.isfinite(ch.fs) and 0 < ch.fs <= MAX_RATE_HZ):
             raise InputError(f"{path}: channel {ch.name!r}: sample rate {ch.fs!r} Hz is out of "
                              f"range (0 to {MAX_RATE_HZ:g} Hz)")  # fmt: skip
+        if policy == "refuse":
+            refuse_non_finite(path, ch)
     return recording
+
+
+def refuse_non_finite(path: str | Path, channel: Any) -> None:
+    """One line for a channel holding NaN or inf samples: how many, of which kind, and the
+    first one's time (every format's policy; ``info`` lists them instead).
+
+    Parameters
+    ----------
+    path : str or Path
+        The file.
+    channel : Channel
+        A channel read from it.
+    """
+    values = np.asarray(channel.values)
+    if not np.issubdtype(values.dtype, np.floating):
+        return
+    bad = np.flatnonzero(~np.isfinite(values))
+    if bad.size == 0:
+        return
+    kinds = sorted({"NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf") for v in values[bad]})
+    first = channel.start_s + bad[0] / channel.fs
+    raise InputError(f"{path}: channel {channel.name!r}: {bad.size} of {values.size} samples "
+                     f"are not finite ({', '.join(kinds)}), the first at t = {first:.6g} s; "
+                     f"equiroad refuses them in every command (equiroad info lists them): cut "
+                     f"or fill them")  # fmt: skip
 
 
 def write_recording(

@@ -27,7 +27,7 @@ def _asammdf():
     return optional_import("asammdf", "mdf", "MDF4 files")
 
 
-def read_mdf(path: str | Path) -> Recording:
+def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
     """Read every numeric channel (the time masters excepted) of an MDF file.
 
     As loggers write them: several channel groups at their own rates, each channel with
@@ -39,10 +39,20 @@ def read_mdf(path: str | Path) -> Recording:
     count and the first time. A channel with fewer than 2 samples or no increasing time
     base is an error naming it.
 
+    A display name (an ASAP2 alias) is no channel of its own: each channel is read once,
+    under its own name. A complex channel is split into ``NAME.re`` and ``NAME.im``,
+    said. A channel sampled irregularly (a CAN message's, a GNSS fix's) never blocks the
+    others: stamps that are a clock's rounding are read at its rate, said; other
+    irregular channels are resampled onto ``resample_hz`` where given, else left out
+    with a warning naming them and the way on.
+
     Parameters
     ----------
     path : str or Path
         The file.
+    resample_hz : float, optional
+        The rate (Hz) an irregular channel is put onto
+        (:func:`~equiroad.analysis.resampling.uniform_from_irregular`).
     """
     asammdf = _asammdf()
     p = Path(path)
@@ -65,19 +75,43 @@ def read_mdf(path: str | Path) -> Recording:
         sys.unraisablehook = hook
     if failure is not None:
         raise InputError(f"{p}: not a readable MDF file ({failure})")
-    channels = []
+    channels: list[Channel] = []
+    irregular: list[str] = []
     with mdf:
-        occurrences = [(name, g, i) for name, where in mdf.channels_db.items() for g, i in where
-                       if mdf.masters_db.get(g) != i and not name.startswith("$")]  # fmt: skip
-        occurrences.sort(key=lambda o: (o[1], o[2]))
+        # a channel once, under its own name: channels_db also lists display names
+        found: dict[tuple[int, int], str] = {}
+        for name, where in mdf.channels_db.items():
+            for g, i in where:
+                if mdf.masters_db.get(g) == i or name.startswith("$"):
+                    continue
+                own = _own_name(mdf, g, i)
+                if (g, i) not in found or name == own:
+                    found[(g, i)] = name
+        occurrences = sorted(((name, g, i) for (g, i), name in found.items()),
+                             key=lambda o: (o[1], o[2]))  # fmt: skip
         labels = grouped_names([(_group_name(mdf, g), name) for name, g, _ in occurrences])
         for (name, group, index), label in zip(occurrences, labels, strict=True):
-            channel = _channel(p, mdf, name, group, index, label)
-            if channel is not None:
-                channels.append(channel)
+            got = _channel(p, mdf, name, group, index, label, resample_hz)
+            if got == "irregular":
+                irregular.append(label)
+            elif got is not None:
+                channels.extend(got)
+    if irregular:
+        shown = ", ".join(irregular[:5]) + (" ..." if len(irregular) > 5 else "")
+        warnings.warn(InputWarning(f"{p}: {len(irregular)} irregularly sampled channel(s) "
+                                   f"left out ({shown}): --resample HZ reads them onto a "
+                                   f"uniform grid"), stacklevel=2)  # fmt: skip
     if not channels:
-        raise InputError(f"{p}: no numeric channels")
+        raise InputError(f"{p}: no numeric channels" + (f" sampled uniformly ({shown}: "
+                         f"--resample HZ)" if irregular else ""))  # fmt: skip
     return Recording(channels, {}, p)
+
+
+def _own_name(mdf, group: int, index: int) -> str | None:
+    try:
+        return str(mdf.groups[group].channels[index].name)
+    except (AttributeError, IndexError):
+        return None
 
 
 def _folded(exc: Exception) -> str:
@@ -90,8 +124,10 @@ def _group_name(mdf, group: int) -> str:
     return str(name) if name else f"group{group}"
 
 
-def _channel(p: Path, mdf, name: str, group: int, index: int, label: str) -> Channel | None:
-    """One channel, checked; None for one that is not a numeric time series."""
+def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
+             resample_hz: float | None = None):  # fmt: skip
+    """One channel, checked (two for a complex one, its parts); None for one that is not
+    a numeric time series, ``"irregular"`` for one sampled irregularly."""
     try:
         with warnings.catch_warnings(), library_log("asammdf"):
             warnings.simplefilter("ignore")
@@ -109,11 +145,32 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str) -> Cha
         k = int(np.argmax(~(step > 0)))
         raise InputError(f"{p}: channel {label!r}: time does not increase at sample {k + 1} "
                          f"(t = {t[k + 1]!r} s after {t[k]!r} s)")  # fmt: skip
+    fs = float((t.size - 1) / (t[-1] - t[0]))
+    start = float(t[0])
+    resampled = None
     if np.any(np.abs(step - np.median(step)) > 1e-3 * np.median(step)):
-        raise InputError(
-            f"{p}: channel {label!r} is not uniformly sampled (use --resample after "
-            "converting it to a uniform base)"
-        )
+        from equiroad.analysis.resampling import rounded_clock, uniform_from_irregular
+
+        line = rounded_clock(t)
+        if line is not None:
+            fs, start, jitter = line
+            said = (
+                f"{p}: channel {label!r}: time stamps within {jitter * 1e3:.3g} ms of a "
+                f"uniform {fs:.6g} Hz clock: read as uniform at {fs:.6g} Hz"
+            )
+            warnings.warn(InputWarning(said), stacklevel=3)
+        elif resample_hz is None or np.iscomplexobj(values):
+            return "irregular"
+        else:
+            resampled = (t, float(resample_hz))
+    if np.iscomplexobj(values):
+        warnings.warn(InputWarning(f"{p}: channel {label!r} is complex: read as its parts "
+                                   f"{label}.re and {label}.im"), stacklevel=3)  # fmt: skip
+        unit = signal.unit or ""
+        return [
+            Channel(f"{label}.re", values.real.astype(float), fs, unit, start),
+            Channel(f"{label}.im", values.imag.astype(float), fs, unit, start),
+        ]
     values = values.astype(float)
     invalid = signal.invalidation_bits
     if invalid is not None:
@@ -127,8 +184,15 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str) -> Cha
             warnings.warn(InputWarning(
                 f"{p}: channel {label!r}: {int(flags.sum())} samples flagged invalid (the "
                 f"first at t = {first:.6g} s), bridged linearly"), stacklevel=3)  # fmt: skip
-    fs = float((t.size - 1) / (t[-1] - t[0]))
-    return Channel(label, values, fs, signal.unit or "", float(t[0]))
+    if resampled is not None:
+        from equiroad.analysis.resampling import uniform_from_irregular
+
+        times, fs = resampled
+        done = uniform_from_irregular(times, {"x": values}, fs, f"{p}: channel {label!r}")
+        warnings.warn(InputWarning(f"{p}: channel {label!r}: {done.describe(fs)}"),
+                      stacklevel=3)  # fmt: skip
+        values, start = done.columns["x"], done.start_s
+    return [Channel(label, values, fs, signal.unit or "", start)]
 
 
 def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:

@@ -104,10 +104,12 @@ class Recording:
         -------
         dict
             ``{"file": str, "metadata": {key: text}, "channels": [{"name", "unit", "fs",
-            "samples", "duration_s", "mean", "rms", "min", "max"}, ...]}``: the file's own
+            "samples", "duration_s", "mean", "rms", "min", "max", "non_finite"}, ...]}``: the
+            file's own
             header values (an RPC III file's keywords, a vendor's included); ``fs`` in Hz, the
             statistics in the channel's own unit (so an offset, or 1 g of gravity in an
-            accelerometer, shows as a mean far from zero).
+            accelerometer, shows as a mean far from zero), of its finite samples; how
+            many are NaN or inf in ``non_finite``.
         """
         return {
             "file": str(self.source),
@@ -126,17 +128,21 @@ class Recording:
         }
 
 
-def _statistics(values: np.ndarray) -> dict[str, float | None]:
-    """Mean, RMS, minimum and maximum of the finite samples (None when there are none)."""
-    finite = np.asarray(values, dtype=float)
-    finite = finite[np.isfinite(finite)]
+def _statistics(values: np.ndarray) -> dict[str, float | int | None]:
+    """Mean, RMS, minimum and maximum of the finite samples (None when there are none),
+    and how many are not finite (``non_finite``)."""
+    x = np.asarray(values, dtype=float)
+    ok = np.isfinite(x)
+    finite = x[ok]
+    count = int(x.size - finite.size)
     if finite.size == 0:
-        return {"mean": None, "rms": None, "min": None, "max": None}
+        return {"mean": None, "rms": None, "min": None, "max": None, "non_finite": count}
     return {
         "mean": float(np.mean(finite)),
         "rms": float(np.sqrt(np.mean(finite**2))),
         "min": float(np.min(finite)),
         "max": float(np.max(finite)),
+        "non_finite": count,
     }
 
 

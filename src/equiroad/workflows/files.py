@@ -20,6 +20,8 @@ def convert_recording(
     overwrite: bool = False,
     read_options: dict | None = None,
     units: dict[str, str] | None = None,
+    columns: list[str] | None = None,
+    rename: dict[str, str] | None = None,
 ) -> Recording:
     """Read a recording in one format and write it in another, atomically.
 
@@ -36,6 +38,14 @@ def convert_recording(
     units : dict, optional
         Channel name -> the unit to give it (the values stay as they are: a unit the
         source did not carry, a CSV's ``FL`` that is in g).
+    columns : list of str, optional
+        The channels to write, in this order (all by default).
+    rename : dict, optional
+        Channel name -> its name in the output (a name the target format cannot hold,
+        ``GNSS/speed`` for HDF5, say).
+
+    Non-finite samples are kept as the source holds them (a faithful conversion); every
+    other command refuses them.
 
     Returns
     -------
@@ -44,10 +54,21 @@ def convert_recording(
     """
     format_of(target, format_out)
     check_output_path(target, overwrite=overwrite, inputs=(source,))
-    recording = read_recording(source, format_in, **(read_options or {}))
-    if units:
-        import dataclasses
+    recording = read_recording(source, format_in, non_finite="keep", **(read_options or {}))
+    import dataclasses
 
+    for given, flag in ((columns or [], "--column"), (rename or {}, "--rename")):
+        unknown = [name for name in given if name not in recording.names()]
+        if unknown:
+            raise InputError(f"{flag} {unknown[0]}: {source} has no channel {unknown[0]!r} "
+                             f"(channels: {', '.join(recording.names())})")  # fmt: skip
+    if columns:
+        recording = dataclasses.replace(recording, channels=[recording.channel(n) for n in columns])
+    if rename:
+        recording = dataclasses.replace(recording, channels=[
+            dataclasses.replace(ch, name=rename.get(ch.name, ch.name)) for ch in recording.channels
+        ])  # fmt: skip
+    if units:
         unknown = [name for name in units if name not in recording.names()]
         if unknown:
             names = ", ".join(recording.names())

@@ -1,0 +1,57 @@
+"""MDF4 files as loggers and tools write them (issue 29): display-name aliases, complex
+channels, and CAN or GNSS channels sampled irregularly beside uniform ones."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from equiroad.cli.app import main
+from equiroad.errors import InputWarning
+from equiroad.io.formats import read_recording
+
+asammdf = pytest.importorskip("asammdf", reason="needs the mdf extra (pip install equiroad[mdf])")
+
+
+def _logger(path):
+    t = np.arange(1000) / 100.0
+    mdf = asammdf.MDF(version="4.10")
+    mdf.append([asammdf.Signal(np.sin(t), t, name="ASAM.M.SCALAR.UBYTE", unit="g",
+                               display_names={"Wheel FL": "display"}),
+                asammdf.Signal(np.cos(t), t, name="speed", unit="m/s")])  # fmt: skip
+    # a GNSS fix type when the receiver sent one: irregular
+    fixes = np.cumsum(np.random.default_rng(0).uniform(0.05, 0.15, 100))
+    mdf.append([asammdf.Signal(np.ones(100), fixes, name="fix_type")])
+    mdf.append([asammdf.Signal(np.exp(1j * t), t, name="phasor")])
+    mdf.save(str(path), overwrite=True)
+    return path
+
+
+def test_aliases_complex_and_irregular_channels(tmp_path, capsys):
+    path = _logger(tmp_path / "can.mf4")
+    with pytest.warns(InputWarning) as said:
+        rec = read_recording(path)
+    messages = " | ".join(str(w.message) for w in said)
+    # one channel per signal, under its own name: the display name is no second channel
+    assert rec.names() == ["ASAM.M.SCALAR.UBYTE", "speed", "phasor.re", "phasor.im"]
+    assert "channel 'phasor' is complex: read as its parts phasor.re and phasor.im" in messages
+    assert "1 irregularly sampled channel(s) left out (fix_type): --resample HZ" in messages
+    np.testing.assert_allclose(rec.channel("phasor.im").values[:5], np.sin(np.arange(5) / 100))
+    # asked for, the irregular channel is put onto the grid
+    with pytest.warns(InputWarning, match="channel 'fix_type': irregular time stamps"):
+        again = read_recording(path, resample_hz=20.0)
+    assert again.channel("fix_type").fs == 20.0
+    capsys.readouterr()
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "Wheel FL" not in out and out.count("ASAM.M.SCALAR.UBYTE") == 1
+
+
+def test_a_clocks_rounded_stamps_read_at_its_rate(tmp_path):
+    true_t = np.arange(3000) / 104.7
+    mdf = asammdf.MDF(version="4.10")
+    mdf.append([asammdf.Signal(np.sin(true_t), np.round(true_t, 3), name="acc")])
+    mdf.save(str(tmp_path / "imu.mf4"), overwrite=True)
+    with pytest.warns(InputWarning, match="uniform 104.7 Hz clock"):
+        (channel,) = read_recording(tmp_path / "imu.mf4").channels
+    assert channel.fs == pytest.approx(104.7, rel=1e-5)
