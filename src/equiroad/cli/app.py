@@ -107,7 +107,9 @@ COMMANDS: dict[str, CommandEntry] = {
         "bound; or, with --frf, models against a measured frequency response.",
     ),
     "info": CommandEntry(
-        "equiroad.cli.files", "List a recording's channels, units, sample rates and durations."
+        "equiroad.cli.files",
+        "List a recording's channels, units, sample rates and durations (an OpenCRG road "
+        "surface's extent and heights).",
     ),
     "convert": CommandEntry("equiroad.cli.files", "Convert a recording between file formats."),
     "formats": CommandEntry("equiroad.cli.files", "List the file formats (the format registry)."),

@@ -23,6 +23,7 @@ from typing import Annotated, Any
 import typer
 
 __all__ = [
+    "READING",
     "AllowImplausibleOption",
     "DecimalOption",
     "DelimiterOption",
@@ -40,8 +41,10 @@ __all__ = [
     "PaperOption",
     "RecordOption",
     "ReportOption",
+    "ResampleOption",
     "SpeedOption",
     "TimeColumnOption",
+    "UnitsOption",
     "command_app",
     "conditioning_from_flags",
     "csv_options",
@@ -65,7 +68,12 @@ def command_app(help: str | None = None, group: bool = False) -> typer.Typer:
 
 
 ModelOption = Annotated[
-    Path | None, typer.Option("--model", help="Model TOML file with a [quarter_car] table.")
+    Path | None,
+    typer.Option(
+        "--model",
+        help="Model TOML file: [quarter_car], [golden_car], [half_car], "
+        "[full_car] or [state_space].",
+    ),
 ]
 JsonOption = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
 ForceOption = Annotated[bool, typer.Option("--force", help="Replace an existing output file.")]
@@ -83,16 +91,44 @@ ReportOption = Annotated[
     Path | None,
     typer.Option("--report", help="Folder for an HTML report with figures (index.html)."),
 ]
+#: The reader's options: one definition for every command, shown in one help group.
+READING = "Reading the file"
 DelimiterOption = Annotated[
     str | None,
-    typer.Option("--delimiter", help="CSV: the delimiter, , ; or tab [sniffed]."),
+    typer.Option(
+        "--delimiter", help="CSV: the delimiter, , ; or tab [sniffed].", rich_help_panel=READING
+    ),
 ]
 DecimalOption = Annotated[
-    str | None, typer.Option("--decimal", help="CSV: the decimal mark, . or , [sniffed].")
+    str | None,
+    typer.Option(
+        "--decimal", help="CSV: the decimal mark, . or , [sniffed].", rich_help_panel=READING
+    ),
 ]
 TimeColumnOption = Annotated[
     str | None,
-    typer.Option("--time-column", help="CSV: the time column [the one named time, any case]."),
+    typer.Option(
+        "--time-column",
+        help="CSV: the time column [the one named time, any case].",
+        rich_help_panel=READING,
+    ),
+]
+UnitsOption = Annotated[
+    str | None,
+    typer.Option(
+        "--units",
+        help="Override the accelerations' units: m/s2, g, mm/s2.",
+        rich_help_panel=READING,
+    ),
+]
+ResampleOption = Annotated[
+    float | None,
+    typer.Option(
+        "--resample",
+        help="Put channels on their own rates, or jittered or "
+        "irregular time stamps, onto this rate (Hz).",
+        rich_help_panel=READING,
+    ),
 ]
 
 

@@ -40,10 +40,26 @@ def info(
     time_column: TimeColumnOption = None,
     as_json: JsonOption = False,
 ) -> None:
-    """List a recording's channels, units, sample rates and durations."""
+    """List a recording's channels, units, sample rates and durations (an OpenCRG road
+    surface's extent and heights)."""
     from equiroad.io.formats import read_recording
 
     options = csv_options(delimiter, decimal, time_column)
+    if path.suffix.lower() == ".crg" and file_format is None:  # a road surface, not a record
+        from equiroad.io.opencrg import describe_crg
+
+        road = describe_crg(path)
+        if as_json:
+            emit_json(road)
+            return
+        typer.echo(f"OpenCRG road surface: {road['length_m']:.6g} m long, {road['width_m']:.4g} "
+                   f"m wide (v {road['v_min_m']:g} to {road['v_max_m']:g} m), "
+                   f"{road['points'][0]} x {road['points'][1]} points at "
+                   f"{road['spacing_m'][0]:.4g} x {road['spacing_m'][1]:.4g} m")  # fmt: skip
+        typer.echo(f"heights: {road['min_m']:.6g} to {road['max_m']:.6g} m, mean "
+                   f"{road['mean_m']:.6g} m, std {road['std_m'] * 1e3:.4g} mm; "
+                   f"{100 * road['nan_share']:.3g} % undefined (NaN)")  # fmt: skip
+        return
     summary = read_recording(path, file_format, non_finite="keep", **options).summary()
     for ch in summary["channels"]:
         if ch["non_finite"]:

@@ -13,11 +13,12 @@ from equiroad.cli.common import (
     ForceOption,
     JsonOption,
     ReportOption,
+    ResampleOption,
     TimeColumnOption,
+    UnitsOption,
     command_app,
     csv_options,
     emit_json,
-    output_help,
 )
 
 __all__ = ["identify"]
@@ -29,7 +30,7 @@ app = command_app()
 def identify(
     measured: Annotated[Path, typer.Argument(help="Recording with the measured responses.")],
     output: Annotated[
-        Path, typer.Option("-o", "--output", help=output_help("Model file to write (.toml)."))
+        Path, typer.Option("-o", "--output", help="Model file to write (TOML, .toml).")
     ],
     excitation: Annotated[
         Path | None,
@@ -49,17 +50,8 @@ def identify(
     sprung_mass: Annotated[
         float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
     ] = None,
-    units: Annotated[
-        str | None,
-        typer.Option("--units", help="Override the accelerations' units: m/s2, g, mm/s2."),
-    ] = None,
-    resample: Annotated[
-        float | None,
-        typer.Option(
-            "--resample",
-            help="Put channels on their own rates, or jittered time stamps, onto this rate (Hz).",
-        ),
-    ] = None,
+    units: UnitsOption = None,
+    resample: ResampleOption = None,
     form: Annotated[
         str,
         typer.Option(
@@ -98,6 +90,11 @@ def identify(
     from equiroad.methods.identification import IdentificationFailed
     from equiroad.workflows.identification import identify_to
 
+    if output.suffix.lower() != ".toml":
+        from equiroad.errors import InputError
+
+        raise InputError(f"-o {output}: a model file is TOML (.toml), not "
+                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
     check_output_path(output, overwrite=force, inputs=(measured,))
     if report is not None:
         from equiroad.report.pages import check_report_dir

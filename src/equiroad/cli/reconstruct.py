@@ -26,8 +26,10 @@ from equiroad.cli.common import (
     PaperOption,
     RecordOption,
     ReportOption,
+    ResampleOption,
     SpeedOption,
     TimeColumnOption,
+    UnitsOption,
     command_app,
     conditioning_from_flags,
     csv_options,
@@ -130,14 +132,8 @@ def reconstruct(
         ),
     ] = None,
     all_channels: Annotated[bool, typer.Option("--all", help="Reconstruct every channel.")] = False,
-    units: Annotated[
-        str | None,
-        typer.Option("--units", help="Override the channels' units: m/s2, g, mm/s2."),
-    ] = None,
-    resample: Annotated[
-        float | None,
-        typer.Option("--resample", help="Put channels on different rates onto this rate (Hz)."),
-    ] = None,
+    units: UnitsOption = None,
+    resample: ResampleOption = None,
     file_format: Annotated[
         str | None,
         typer.Option(
@@ -478,8 +474,17 @@ def reconstruct(
                     f"{v['correlation']:.4f}, in band {'-' if band is None else f'{band:.3g} %'}, "
                     f"damage ratio {v['damage_ratio']:.3g} (slope {damage_slope:g})"
                 )
+    if not as_json:
+        _echo_written(summary)
     if any(_rpc_failed(c.reconstruction) for c in result.channels):
         raise typer.Exit(1)
+
+
+def _echo_written(summary: dict) -> None:
+    """The files written, a line each, as every command says them."""
+    typer.echo(f"wrote {summary['output']}")
+    if "profile" in summary:
+        typer.echo(f"wrote {summary['profile']['output']} (the road over distance)")
 
 
 def _echo_axles(summary: dict) -> None:
@@ -594,8 +599,8 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
         typer.echo(line)
     typer.echo(f"band: {summary['band']}")
     if "profile" in summary:
-        typer.echo(f"profile: {summary['profile']['output']}")
         _echo_axles(summary)
+    _echo_written(summary)
     for entry in summary["responses"]:
         pct = entry["resimulated_error_pct"]
         typer.echo(f"{entry['response']} ({entry['role']}): re-simulated error "

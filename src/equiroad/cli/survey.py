@@ -17,12 +17,13 @@ from equiroad.cli.common import (
     ModelOption,
     RecordOption,
     ReportOption,
+    ResampleOption,
     TimeColumnOption,
+    UnitsOption,
     command_app,
     conditioning_from_flags,
     csv_options,
     emit_json,
-    output_help,
     warn,
 )
 
@@ -34,9 +35,7 @@ app = command_app()
 @app.command()
 def survey(
     measured: Annotated[Path, typer.Argument(help="Recording of the drive, any readable format.")],
-    output: Annotated[
-        Path, typer.Option("-o", "--output", help=output_help("Segment table (CSV)."))
-    ],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Segment table: .csv (or .json).")],
     speed_channel: Annotated[
         str | None,
         typer.Option("--speed-channel", help="Speed channel (m/s, km/h or mph by its unit)."),
@@ -70,6 +69,8 @@ def survey(
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
+    units: UnitsOption = None,
+    resample: ResampleOption = None,
     record: RecordOption = None,
     keep_mean: KeepMeanOption = False,
     low_band: LowBandOption = None,
@@ -79,11 +80,17 @@ def survey(
 ) -> None:
     """Survey a drive: IRI, ISO 8608 class and speed per segment along the route."""
     from equiroad.cli.progress import progress_bar
+    from equiroad.errors import InputError
     from equiroad.io.atomic import check_output_path
     from equiroad.io.model_file import load_models_or_default
+    from equiroad.workflows.reconstruction import check_units
     from equiroad.workflows.survey import survey as run_survey
     from equiroad.workflows.survey import write_segments
 
+    if output.suffix.lower() not in (".csv", ".json"):
+        raise InputError(f"-o {output}: the segment table is written as .csv or .json, not "
+                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
+    check_units(units)
     conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
     models = load_models_or_default(model)
     check_output_path(output, overwrite=force, inputs=(measured,))
@@ -98,7 +105,8 @@ def survey(
             segment_m=segment, spacing_m=spacing, low_speed_m_s=low_speed,
             deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
-            read_options=csv_options(delimiter, decimal, time_column),
+            read_options=csv_options(delimiter, decimal, time_column), units=units,
+            resample_hz=resample,
         )  # fmt: skip
     for note in result.profile.notes:
         warn(note)

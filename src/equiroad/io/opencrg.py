@@ -25,6 +25,7 @@ __all__ = [
     "BELGIAN_BLOCK",
     "EDGE_MARGIN_M",
     "belgian_block_path",
+    "describe_crg",
     "read_crg_profile",
     "write_crg",
 ]
@@ -49,6 +50,42 @@ def _pyopencrg(path: str | Path):
         return optional_import("pyopencrg", "opencrg", "OpenCRG road surfaces")
     except MissingDependency as exc:
         raise exc.about(path) from None
+
+
+def describe_crg(path: str | Path) -> dict:
+    """An OpenCRG surface's extent and heights, for ``equiroad info``.
+
+    Parameters
+    ----------
+    path : str or Path
+        The ``.crg`` file.
+
+    Returns
+    -------
+    dict
+        ``file``, ``length_m``, ``width_m`` (``v_min_m``, ``v_max_m``), ``points`` (along,
+        across), ``spacing_m`` (along, across), and the heights' ``min_m``, ``max_m``,
+        ``mean_m``, ``std_m`` and ``nan_share`` (OpenCRG allows NaN at a surface's edges).
+    """
+    crg = _pyopencrg(path)
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such OpenCRG file")
+    try:
+        road = crg.read(str(p))
+        stats = road.stats()
+    except Exception as exc:  # the reader's own errors differ by body type
+        raise InputError(f"{p}: not a readable OpenCRG file ({exc})") from None
+    if getattr(road, "read_errors", None):
+        raise InputError(f"{p}: not a readable OpenCRG file ({road.read_errors[0]})")
+    nu, nv = int(road.nu), int(road.nv)
+    length, v_min, v_max = float(road.length), float(road.v_min), float(road.v_max)
+    return {"file": str(p), "length_m": length, "v_min_m": v_min, "v_max_m": v_max,
+            "width_m": v_max - v_min, "points": [nu, nv],
+            "spacing_m": [length / max(nu - 1, 1), (v_max - v_min) / max(nv - 1, 1)],
+            "min_m": float(stats["min"]), "max_m": float(stats["max"]),
+            "mean_m": float(stats["mean"]), "std_m": float(stats["std"]),
+            "nan_share": float(stats["nan_ratio"])}  # fmt: skip
 
 
 def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarray, np.ndarray]:

@@ -4,7 +4,8 @@
   ``accel_measured``; with several channels (or ``suffix_always``) each but ``time``
   suffixed ``_NAME``.
 - RPC III: a rig drive file (``TIME_TYPE = DRIVE``) of the excitations alone, one channel
-  ``excitation`` or one per channel name.
+  per channel, under its channel's name (:func:`drive_channel_name`: ``excitation`` for
+  a channel named only for what it measures, ``accel_unsprung``).
 - Any other format: one channel per column, with its unit (m, m/s2).
 
 The reconstructions are taken by their attributes (``fs``, ``excitation``,
@@ -24,7 +25,8 @@ from equiroad.io.formats import write_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["DRIVE_FORMAT", "RESULT_UNITS", "write_reconstructions"]
+__all__ = ["DRIVE_FORMAT", "RESULT_UNITS", "drive_channel_name", "write_reconstructions"]
+
 
 #: Units of the reconstruction's columns.
 RESULT_UNITS = {
@@ -80,10 +82,7 @@ def write_reconstructions(
     t = first.time if time is None else np.asarray(time, dtype=float)
     suffixed = suffix_always or len(named) > 1
     if kind.name == DRIVE_FORMAT:
-        drive = [
-            Channel(name if suffixed else "excitation", rec.excitation, fs, "m")
-            for name, rec in named
-        ]
+        drive = [Channel(drive_channel_name(name), rec.excitation, fs, "m") for name, rec in named]
         return write_recording(
             path, Recording(drive), kind.name, overwrite=overwrite, time_type="DRIVE"
         )
@@ -99,3 +98,21 @@ def write_reconstructions(
     start = float(t[0])
     channels = [Channel(column, values, fs, unit, start) for column, unit, values in columns]
     return write_recording(path, Recording(channels), kind.name, overwrite=overwrite)
+
+
+#: Channel names that say what was measured, not where: a drive channel of such a name
+#: is the excitation.
+_GENERIC = ("accel_unsprung", "accel_sprung", "suspension_deflection", "tyre_force", "excitation")
+
+
+def drive_channel_name(name: str) -> str:
+    """A drive file's channel name for a reconstructed channel: its own (``FL``), one
+    channel or several alike, or ``excitation`` where it was named only for what it
+    measures.
+
+    Parameters
+    ----------
+    name : str
+        The measured channel's name.
+    """
+    return "excitation" if name in _GENERIC else name

@@ -780,7 +780,9 @@ def save_in_blocks(
             for block in rows([column]):
                 low, high = min(low, float(np.min(block))), max(high, float(np.max(block)))
             limits.append((low, high))
-        names = [name if suffixed else "excitation" for name, _ in named]
+        from equiroad.io.results import drive_channel_name
+
+        names = [drive_channel_name(name) for name, _ in named]
         return write_rpc3_blocks(path, names, ["m"] * len(names), fs, n, limits, rows(excitations),
                                  time_type="DRIVE", overwrite=overwrite)  # fmt: skip
 

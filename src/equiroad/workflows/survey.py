@@ -143,6 +143,8 @@ def survey(
     conditioning: Conditioning | None = None,
     progress: Callable[[int, int], None] | None = None,
     read_options: Mapping[str, Any] | None = None,
+    units: str | None = None,
+    resample_hz: float | None = None,
     **options: Any,
 ) -> Survey:
     """Survey a drive: its road per segment along the route.
@@ -180,6 +182,10 @@ def survey(
         ``progress(done, total)`` of the reconstruction.
     read_options : mapping, optional
         The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``).
+    units : str, optional
+        The accelerations' unit where the file gives none or a wrong one.
+    resample_hz : float, optional
+        The rate (Hz) channels at their own rates, or irregular time stamps, are put on.
     **options
         The estimator's options.
 
@@ -196,7 +202,7 @@ def survey(
     gps = tuple(n for n in (latitude, longitude) if n is not None)
     columns = [column] if isinstance(column, str) else (list(column) if column else None)
     result = reconstruct_recording(
-        path, columns, all_channels, models=dict(models or {}), method=method,
+        path, columns, all_channels, units, resample_hz, models=dict(models or {}), method=method,
         progress=progress, conditioning=conditioning, speed_channel=speed_channel,
         auxiliary_channels=gps, read_options=read_options, **options,
     )  # fmt: skip
@@ -262,7 +268,8 @@ def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
                    inputs: tuple[str | Path, ...] = ()) -> Path:  # fmt: skip
     """The segment table as CSV, one row a segment (:data:`SEGMENT_COLUMNS`; the GPS
     columns only with GPS; with several wheels a first column ``channel``; an empty cell
-    where a value does not exist).
+    where a value does not exist), or as JSON (``segments``: the rows, null for an empty
+    cell) where the file's extension is ``.json``.
 
     Parameters
     ----------
@@ -294,6 +301,13 @@ def write_segments(path: str | Path, result: Survey, overwrite: bool = False,
             return "1" if value else "0"
         return value if isinstance(value, str) else f"{value:.10g}"
 
+    if out.suffix.lower() == ".json":  # the same table, a list of rows
+        from equiroad.io.json_safe import json_text
+
+        table = [{n: row.get(source.get(n, n)) for n in names} for row in rows]
+        with atomic_write(out) as handle:
+            handle.write(json_text({"segments": table}, indent=1) + "\n")
+        return out
     with atomic_write(out) as handle:
         writer = csv.writer(handle, lineterminator="\n")
         writer.writerow(names)

@@ -1,0 +1,75 @@
+"""Every command's outputs as its help says them and its reader options (issue 29): a
+model file is TOML, a survey table CSV or JSON (a wrong extension refused), a drive file
+keeps its channels' names, every output gets a "wrote" line, info opens a .crg, survey
+takes --units."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import equiroad
+from equiroad.cli.app import main
+from equiroad.io.csv import write_csv
+from equiroad.io.formats import read_recording
+from equiroad.road.iso8608 import gd_of_class
+from equiroad.studies.model_check import gaussian_road
+
+FS = 500.0
+
+
+@pytest.fixture(scope="module")
+def wheel():
+    h = gaussian_road(15.0, 40.0, FS, gd_of_class("C"), 2.0, 3)
+    return equiroad.simulate(h, FS).accel_unsprung
+
+
+def test_a_wrong_output_extension_is_refused_before_any_work(tmp_path, wheel, capsys):
+    source = write_csv(tmp_path / "drive.csv", {"time": np.arange(wheel.size) / FS,
+                                                "accel_unsprung": wheel, "v": np.full(wheel.size,
+                                                                                      15.0)})  # fmt: skip
+    for argv, said in (
+        (["identify", str(source), "-o", str(tmp_path / "car.rsp")], "a model file is TOML"),
+        (["survey", str(source), "-o", str(tmp_path / "seg.rsp"), "--speed", "15"],
+         "the segment table is written as .csv or .json"),
+    ):  # fmt: skip
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert said in err and err.count("\n") == 1, err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["drive.csv"]
+
+
+def test_survey_takes_units_and_writes_json(tmp_path, wheel, capsys):
+    in_g = wheel / 9.80665
+    source = write_csv(tmp_path / "drive.csv", {"time": np.arange(wheel.size) / FS,
+                                                "accel_unsprung": in_g})  # fmt: skip
+    out = tmp_path / "seg.json"
+    assert main(["survey", str(source), "-o", str(out), "--speed", "15", "--units", "g"]) == 0
+    rows = json.loads(out.read_text())["segments"]
+    assert len(rows) >= 5 and all(row["iso_class"] in "BCD" for row in rows)
+    assert f"wrote {out}" in capsys.readouterr().out
+
+
+def test_a_drive_file_keeps_its_channel_names_and_reconstruct_says_what_it_wrote(
+    tmp_path, wheel, capsys
+):
+    t = np.arange(wheel.size) / FS
+    for columns, expected in (({"FL": wheel}, ["FL"]), ({"accel_unsprung": wheel},
+                                                        ["excitation"])):  # fmt: skip
+        source = write_csv(tmp_path / "drive.csv", {"time": t, **columns}, overwrite=True)
+        out = tmp_path / "drive.rsp"
+        assert main(["reconstruct", str(source), "-o", str(out), "--force"]) == 0
+        assert f"wrote {out}" in capsys.readouterr().out
+        assert read_recording(out).names() == expected
+
+
+def test_info_opens_an_opencrg_surface(capsys):
+    pytest.importorskip("pyopencrg", reason="needs the opencrg extra")
+    from equiroad.io.opencrg import belgian_block_path
+
+    assert main(["info", str(belgian_block_path()), "--json"]) == 0
+    road = json.loads(capsys.readouterr().out)
+    assert road["length_m"] == pytest.approx(10.0) and road["width_m"] == pytest.approx(3.4)
+    assert road["points"] == [1001, 341]
