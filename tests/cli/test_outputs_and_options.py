@@ -27,9 +27,8 @@ def wheel():
 
 
 def test_a_wrong_output_extension_is_refused_before_any_work(tmp_path, wheel, capsys):
-    source = write_csv(tmp_path / "drive.csv", {"time": np.arange(wheel.size) / FS,
-                                                "accel_unsprung": wheel, "v": np.full(wheel.size,
-                                                                                      15.0)})  # fmt: skip
+    columns = {"time": np.arange(wheel.size) / FS, "accel_unsprung": wheel}
+    source = write_csv(tmp_path / "drive.csv", columns)
     for argv, said in (
         (["identify", str(source), "-o", str(tmp_path / "car.rsp")], "a model file is TOML"),
         (["survey", str(source), "-o", str(tmp_path / "seg.rsp"), "--speed", "15"],
@@ -38,7 +37,7 @@ def test_a_wrong_output_extension_is_refused_before_any_work(tmp_path, wheel, ca
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert said in err and err.count("\n") == 1, err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["drive.csv"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["drive.csv"]  # nothing written
 
 
 def test_survey_takes_units_and_writes_json(tmp_path, wheel, capsys):
