@@ -137,3 +137,26 @@ def test_a_resume_redoes_an_output_cut_short(tmp_path, capsys):
     assert main(["batch", str(source), "--out", str(out), "--json"]) == 0
     (row,) = json.loads(capsys.readouterr().out)["files"]
     assert row["status"] == "skipped (up to date)"
+
+
+def test_a_config_reads_a_loggers_csv_by_its_own_time_column(tmp_path, capsys):
+    """A German logger's CSV (semicolons, decimal commas, the time column ``Zeit``): the
+    config's time_column, delimiter and decimal read it, as the command line's flags do;
+    a misspelt key is refused by its name."""
+    t = np.arange(2000) / FS
+    h = 0.003 * np.sin(2 * np.pi * 3.0 * t) * np.clip(t / 0.5, 0, 1)
+    accel = equiroad.simulate(h, FS).accel_unsprung
+    rows = [f"{a:.6f};{b:.8f}".replace(".", ",") for a, b in zip(t, accel, strict=True)]
+    source = tmp_path / "fahrt.csv"
+    source.write_text("Zeit;accel_unsprung\n" + "\n".join(rows) + "\n")
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\ntime_column = "Zeit"\ndelimiter = ";"\ndecimal = ","\n')
+    out = tmp_path / "out"
+    assert main(["batch", str(source), "-o", str(out), "--config", str(config)]) == 0, (
+        capsys.readouterr().err
+    )
+    written = read_csv(out / "fahrt_excitation.csv")
+    assert written.columns["excitation_accel_unsprung"].size == 2000
+    config.write_text('[reconstruct]\ntime_colum = "Zeit"\n')
+    assert main(["batch", str(source), "-o", str(tmp_path / "o2"), "--config", str(config)]) == 2
+    assert "time_colum" in capsys.readouterr().err

@@ -44,7 +44,10 @@ class BatchSettings:
     units : str, optional
         The channels' unit, where the file gives none.
     resample_hz : float, optional
-        One rate (Hz) for channels on different rates.
+        One rate (Hz) for channels on different rates, or jittered or irregular time
+        stamps.
+    time_column, delimiter, decimal : str, optional
+        The CSV reader's options, as ``--time-column``, ``--delimiter``, ``--decimal``.
     output_format : str
         Any writable format.
     model : str, optional
@@ -67,7 +70,18 @@ class BatchSettings:
         None, "", "the channels' unit, where the file has none", accepts="a unit (text)"
     )
     resample_hz: float | None = option(
-        None, "Hz", "one rate for channels on different rates", above=0.0
+        None, "Hz", "one rate for channels on different rates, or irregular time stamps",
+        above=0.0,
+    )  # fmt: skip
+    time_column: str | None = option(
+        None, "", "CSV: the time column (the one named time by default)",
+        accepts="a column name (text)",
+    )  # fmt: skip
+    delimiter: str | None = option(
+        None, "", "CSV: the delimiter, , ; or tab (sniffed by default)", accepts="a delimiter"
+    )
+    decimal: str | None = option(
+        None, "", "CSV: the decimal mark, . or , (sniffed by default)", accepts="a decimal mark"
     )
     output_format: str = option(
         "csv", "", "any writable format (equiroad formats)", accepts="a format name (text)"

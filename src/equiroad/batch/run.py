@@ -201,6 +201,8 @@ def _run_job(job: dict) -> dict:
     all_channels = settings.pop("all", False)
     units = settings.pop("units", None)
     resample_hz = settings.pop("resample_hz", None)
+    reading = {k: settings.pop(k) for k in ("time_column", "delimiter", "decimal")
+               if settings.get(k) is not None}  # fmt: skip
     kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
     # absent: every channel named as a response is held out; {} ("none"): none
     held_out = settings.pop("validate", "auto") or None
@@ -213,7 +215,7 @@ def _run_job(job: dict) -> dict:
         done = reconstruct_recording(
             source, columns, all_channels, units, resample_hz, models,
             conditioning=conditioning, validate_channels=held_out, damage_slope=slope,
-            **settings,
+            read_options=reading, **settings,
         )  # fmt: skip
         results = list(done.channels)
         named = [(r.name, r.reconstruction) for r in results]
