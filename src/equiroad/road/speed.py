@@ -11,6 +11,12 @@ is checked before it is used, each fault named by its time:
 - a step faster than :data:`MAX_ACCELERATION_M_S2` (3 g) is a jump, an error: no car
   brakes or accelerates that hard, a unit change or a dropout does.
 
+A channel held in stair steps at the logger's rate (a 10 Hz GPS speed written at
+2 kHz, each value repeated until the next) is read at its real rate first
+(:func:`held_samples`): its samples are where its value changes, and within a plateau
+longer than its usual one (a car standing at exactly 0) one every usual plateau. The
+checks judge those samples, not the logger's.
+
 It is then interpolated linearly onto the measurement's samples (linear interpolation
 cannot overshoot the channel's own values) and integrated (trapezoids) into distance.
 
@@ -40,6 +46,7 @@ __all__ = [
     "RoadProfile",
     "Standstill",
     "distance_travelled",
+    "held_samples",
     "speed_at_samples",
     "to_profile",
 ]
@@ -187,6 +194,8 @@ def speed_at_samples(
     if t.ndim != 1 or t.shape != v.shape or t.size < 2:
         raise InputError("needs at least two samples of time and speed", name)
     bad = ~(np.isfinite(t) & np.isfinite(v))
+    if not np.any(bad):
+        t, v = held_samples(t, v)
     if np.any(bad):
         raise InputError(f"is not a number at t = {t[np.argmax(bad)]:.6g} s", name)
     steps = np.diff(t)
@@ -217,6 +226,46 @@ def speed_at_samples(
     if t[0] > slack or t[-1] < end - slack:
         raise InputError(f"covers {t[0]:.6g}-{t[-1]:.6g} s, the measurement 0-{end:.6g} s", name)
     return np.maximum(np.interp(np.arange(n) / fs, t, v), 0.0)
+
+
+#: A channel whose value changes at fewer than this share of its samples, on plateaus of
+#: at least 3 samples, is held in stair steps (a slow channel written at a fast rate).
+HELD_CHANGE_SHARE = 0.2
+
+
+def held_samples(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A channel's real samples where it is held in stair steps at the logger's rate; the
+    channel as it is otherwise (module notes).
+
+    Parameters
+    ----------
+    time_s, values : ndarray
+        The channel as logged.
+
+    Returns
+    -------
+    time_s, values : ndarray
+        Its samples: the first of each plateau, and within a plateau longer than 1.5
+        times the median one a sample every median plateau.
+    """
+    t, v = np.asarray(time_s, dtype=float), np.asarray(values, dtype=float)
+    if v.size < 8:
+        return t, v
+    starts = np.concatenate([[0], np.flatnonzero(np.diff(v) != 0) + 1])
+    if starts.size < 3 or starts.size > HELD_CHANGE_SHARE * v.size:
+        return t, v
+    lengths = np.diff(np.concatenate([starts, [v.size]]))
+    usual = int(np.median(lengths))
+    if usual < 3:
+        return t, v
+    keep = []
+    for start, length in zip(starts, lengths, strict=True):
+        count = max(1, int(round(length / usual))) if length > 1.5 * usual else 1
+        keep.extend(start + usual * np.arange(count))
+    index = np.asarray(keep, dtype=int)
+    if index[-1] != v.size - 1:  # the record's end: the last value held to it
+        index = np.append(index, v.size - 1)
+    return t[index], v[index]
 
 
 def distance_travelled(speed_m_s: np.ndarray, fs: float) -> np.ndarray:
