@@ -260,7 +260,7 @@ def held_samples(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np
         return t, v
     keep = []
     for start, length in zip(starts, lengths, strict=True):
-        count = max(1, int(round(length / usual))) if length > 1.5 * usual else 1
+        count = max(1, round(float(length) / usual)) if length > 1.5 * usual else 1
         keep.extend(start + usual * np.arange(count))
     index = np.asarray(keep, dtype=int)
     if index[-1] != v.size - 1:  # the record's end: the last value held to it
