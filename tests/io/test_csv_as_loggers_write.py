@@ -82,3 +82,24 @@ def test_a_low_rate_csv_reads_and_only_a_reconstruction_refuses_it(tmp_path, cap
     capsys.readouterr()
     assert main(["reconstruct", str(path), "-o", str(tmp_path / "h.csv")]) == 2
     assert "sample rate 1 Hz is too low" in capsys.readouterr().err
+
+
+def test_a_channel_written_only_on_some_rows_is_a_channel_of_its_own(tmp_path):
+    """A 2 kHz logger's CSV with a 10 Hz GPS speed written on every 200th row, its other
+    cells empty: the speed is a 10 Hz channel, the rest as they were."""
+    t = np.arange(4000) / 2000.0
+    accel = np.sin(2 * np.pi * 3 * t)
+    rows = [f"{a:.6f},{b:.6f},{(15 + k / 200) if k % 200 == 0 else ''}"
+            for k, (a, b) in enumerate(zip(t, accel, strict=True))]  # fmt: skip
+    path = tmp_path / "logger.csv"
+    path.write_text("time,accel_unsprung,speed (m/s)\n" + "\n".join(rows) + "\n")
+    with pytest.warns(InputWarning, match=r"column 'speed': written on 20 of 4000 rows: read as "
+                                          r"a channel of its own at 10 Hz"):  # fmt: skip
+        rec = read_recording(path)
+    speed = rec.channel("speed")
+    assert speed.fs == pytest.approx(10.0) and speed.unit == "m/s" and speed.values[3] == 18.0
+    assert rec.channel("accel_unsprung").fs == pytest.approx(2000.0)
+    # an empty time, or an empty cell with a real fault elsewhere, is still one line
+    path.write_text("time,a\n0,1\n,2\n" + "".join(f"{k / 100},{k}\n" for k in range(2, 50)))
+    with pytest.raises(InputError, match=r"line 3, column 'time': empty cell"):
+        read_recording(path)

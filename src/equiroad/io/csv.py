@@ -57,12 +57,16 @@ class CsvTable:
         Column name -> its unit from the header or the unit row ("" when none).
     time_name : str
         The time column's name in the file (``time``, ``Zeit``, ``time_offset``).
+    missing : dict[str, ndarray]
+        A column with empty cells -> where they are (bool per row): a channel written
+        only on the rows where it has a sample; its values there are NaN.
     """
 
     path: Path
     columns: dict[str, np.ndarray]
     units: dict[str, str] = field(default_factory=dict)
     time_name: str = "time"
+    missing: dict[str, np.ndarray] = field(default_factory=dict)
 
     def column(self, name: str) -> np.ndarray:
         """Return a column, or raise :class:`InputError` naming the file and the columns.
@@ -140,12 +144,20 @@ def read_csv(
         except ValueError:
             continue
         raise InputError(f"{p}: header row looks numeric ({name!r}); a header row is required")
-    data = _numbers(p, dialect)
+    data, empty = _numbers(p, dialect)
     if data.size == 0:
         raise InputError(f"{p}: no data rows below the header")
     if data.shape[1] != len(names):
         raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
-    bad = np.argwhere(~np.isfinite(data))
+    wanted_time = (time_column or "time").strip().lower()
+    if empty is not None:
+        timed = [i for i, n in enumerate(names) if n.lower() == wanted_time]
+        if timed and np.any(empty[:, timed[0]]):
+            row = int(np.argmax(empty[:, timed[0]]))
+            line = row + dialect.data_start + 1
+            raise InputError(f"{p}: line {line}, column {names[timed[0]]!r}: empty cell (every "
+                             f"row needs its time)")  # fmt: skip
+    bad = np.argwhere(~np.isfinite(data) & (True if empty is None else ~empty))
     if bad.size and non_finite == "keep":
         timed = [i for i, n in enumerate(names) if n.lower() == (time_column or "time").lower()]
         bad = bad[np.isin(bad[:, 1], timed)]  # a time must be finite all the same
@@ -157,6 +169,15 @@ def read_csv(
     if data.shape[0] < MIN_SAMPLES:
         raise InputError(f"{p}: {data.shape[0]} rows, at least {MIN_SAMPLES} are needed")
     columns = {n: np.ascontiguousarray(data[:, i]) for i, n in enumerate(names)}
+    missing = {}
+    if empty is not None:
+        missing = {n: empty[:, i].copy() for i, n in enumerate(names) if np.any(empty[:, i])}
+    for name, cells in missing.items():
+        # most rows filled: an empty cell is a dropout, not a slower channel's row
+        if np.count_nonzero(cells) < 0.5 * cells.size:
+            row = int(np.argmax(cells))
+            raise InputError(f"{p}: line {row + dialect.data_start + 1}, column {name!r}: "
+                             f"empty cell")  # fmt: skip
     units = dict(zip(names, dialect.units, strict=True))
     wanted = time_column.strip().lower() if time_column else "time"
     found = [n for n in names if n.lower() == wanted]
@@ -173,13 +194,15 @@ def read_csv(
             raise InputError(f"{p}: two time columns, {name!r} and 'time'")
         values = columns.pop(name) * TIME_UNITS[unit]
         columns = {"time": values, **columns}
-        return CsvTable(p, columns, units, name)
-    return CsvTable(p, columns, units)
+        return CsvTable(p, columns, units, name, missing)
+    return CsvTable(p, columns, units, missing=missing)
 
 
-def _numbers(path: Path, dialect) -> np.ndarray:
-    """The data rows as floats: numpy's reader on the file, or on its text made plain
-    (quotes off, decimal commas made points) for another dialect."""
+def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
+    """The data rows as floats, and where a cell is empty (None: no empty cell): numpy's
+    reader on the file, or on its text made plain (quotes off, decimal commas made points)
+    for another dialect; a file with empty cells (a channel written only where it has a
+    sample) row by row."""
     plain = dialect.delimiter == "," and dialect.decimal == "."
     try:
         with warnings.catch_warnings():
@@ -187,7 +210,7 @@ def _numbers(path: Path, dialect) -> np.ndarray:
             if plain:
                 try:
                     return np.loadtxt(path, delimiter=",", skiprows=dialect.data_start, ndmin=2,
-                                      dtype=float, encoding="utf-8-sig")  # fmt: skip
+                                      dtype=float, encoding="utf-8-sig"), None  # fmt: skip
                 except ValueError:
                     pass  # quoted numbers, say: the slower way below
             text = path.read_text(encoding="utf-8-sig")
@@ -195,13 +218,15 @@ def _numbers(path: Path, dialect) -> np.ndarray:
             if dialect.decimal == ",":
                 body = body.replace(",", ".")
             return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2,
-                              dtype=float)  # fmt: skip
+                              dtype=float), None  # fmt: skip
     except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except ValueError:
         cut = _locate_bad_cell(path, dialect)
         if cut is None:
             raise InputError(f"{path}: cannot parse the numeric data") from None
+    if isinstance(cut, str):  # "sparse"
+        return _sparse_numbers(path, dialect)
     # the last line cut short (a logger stopped mid-write): read up to the line before
     line, values = cut
     from equiroad.errors import InputWarning
@@ -215,13 +240,56 @@ def _numbers(path: Path, dialect) -> np.ndarray:
     if dialect.decimal == ",":
         body = body.replace(",", ".")
     return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2, dtype=float,
-                      max_rows=line - 1 - dialect.data_start)  # fmt: skip
+                      max_rows=line - 1 - dialect.data_start), None  # fmt: skip
 
 
-def _locate_bad_cell(path: Path, dialect) -> tuple[int, int] | None:
+def _sparse_numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray]:
+    """Every data row, an empty cell NaN and marked: a channel written only on the rows
+    where it has a sample (a 10 Hz GPS among 2 kHz rows). Any other fault is one line
+    naming its line (a last line cut short: read up to the line before, said)."""
+    names = dialect.names
+    values, empty = [], []
+    with path.open(newline="", encoding="utf-8-sig") as handle:
+        rows = enumerate(_csv.reader(handle, delimiter=dialect.delimiter), start=1)
+        for _ in range(dialect.data_start):
+            next(rows, None)
+        for line, row in rows:
+            if not row or all(not c.strip() for c in row):
+                continue
+            if len(row) != len(names):
+                if all(not any(c.strip() for c in rest) for _, rest in rows):
+                    from equiroad.errors import InputWarning
+
+                    warnings.warn(f"{path}: line {line} is cut short ({len(row)} of "
+                                  f"{len(names)} values) and is the file's last; read up to "
+                                  f"line {line - 1}", InputWarning, stacklevel=4)  # fmt: skip
+                    break
+                raise InputError(f"{path}: line {line} has {len(row)} values, the header has "
+                                 f"{len(names)}")  # fmt: skip
+            cells = [c.strip() for c in row]
+            numbers = []
+            for name, cell in zip(names, cells, strict=True):
+                if not cell:
+                    numbers.append(np.nan)
+                    continue
+                try:
+                    numbers.append(
+                        float(cell.replace(",", ".") if dialect.decimal == "," else cell)
+                    )
+                except ValueError:
+                    raise InputError(f"{path}: line {line}, column {name!r}: non-numeric value "
+                                     f"{cell!r}") from None  # fmt: skip
+            values.append(numbers)
+            empty.append([not cell for cell in cells])
+    return np.asarray(values, dtype=float).reshape(-1, len(names)), np.asarray(
+        empty, dtype=bool
+    ).reshape(-1, len(names))
+
+
+def _locate_bad_cell(path: Path, dialect) -> tuple[int, int] | str | None:
     """Find the first bad cell with the slow reader and raise an error naming it; or,
     where the bad line is the file's last and short of cells (cut mid-write), return
-    (its line, its values)."""
+    (its line, its values); ``"sparse"`` where the first fault is an empty cell."""
     names = dialect.names
     with path.open(newline="", encoding="utf-8-sig") as handle:
         rows = enumerate(_csv.reader(handle, delimiter=dialect.delimiter), start=1)
@@ -231,6 +299,8 @@ def _locate_bad_cell(path: Path, dialect) -> tuple[int, int] | None:
             problem = _row_problem(row, names, dialect.decimal)
             if problem is None:
                 continue
+            if problem.endswith(": empty cell"):
+                return "sparse"  # a channel with samples on some rows only
             cells = [c.strip() for c in row]
             cut = (
                 any(cells)
@@ -406,7 +476,11 @@ def read_recording(
     """
     table = read_csv(path, delimiter, decimal, time_column, non_finite)
     time = table.column("time")
-    values = {name: v for name, v in table.columns.items() if name != "time"}
+    values = {name: v for name, v in table.columns.items()
+              if name != "time" and name not in table.missing}  # fmt: skip
+    sparse = [_sparse_channel(path, name, time, table.columns[name], ~empty,
+                              table.units.get(name, ""), resample_hz)
+              for name, empty in table.missing.items()]  # fmt: skip
     source = f"{path}: column {table.time_name!r}"
     try:
         fs = table.sample_rate()
@@ -435,9 +509,44 @@ def read_recording(
         start = float(time[0])
     channels = [Channel(name, v, fs, table.units.get(name, ""), start)
                 for name, v in values.items()]  # fmt: skip
+    channels += [ch for ch in sparse if ch is not None]
     if not channels:
         raise InputError(f"{path}: no channel columns besides 'time'")
     return Recording(channels, {}, Path(path))
+
+
+def _sparse_channel(path, name: str, time: np.ndarray, values: np.ndarray, present: np.ndarray,
+                    unit: str, resample_hz: float | None) -> Channel | None:  # fmt: skip
+    """A column written only on some rows: a channel of its own at the rate of its rows
+    (said), resampled where they are irregular and a rate is given, else left out (said)."""
+    from equiroad.errors import InputWarning
+
+    t, v = time[present], values[present]
+    source = f"{path}: column {name!r}"
+    if t.size < 2:
+        warnings.warn(f"{source}: {t.size} sample(s) among its empty cells: left out",
+                      InputWarning, stacklevel=3)  # fmt: skip
+        return None
+    try:
+        fs = uniform_sample_rate(t, source)
+        start = float(t[0])
+    except InputError:
+        from equiroad.analysis.resampling import rounded_clock, uniform_from_irregular
+
+        line = rounded_clock(t)
+        if line is not None:
+            fs, start, _ = line
+        elif resample_hz is not None:
+            done = uniform_from_irregular(t, {name: v}, float(resample_hz), source)
+            fs, start, v = float(resample_hz), done.start_s, done.columns[name]
+        else:
+            warnings.warn(f"{source}: its samples (the rows that are not empty) are not "
+                          f"evenly spaced: left out; --resample HZ reads it", InputWarning,
+                          stacklevel=3)  # fmt: skip
+            return None
+    warnings.warn(f"{source}: written on {t.size} of {time.size} rows: read as a channel of "
+                  f"its own at {fs:.6g} Hz", InputWarning, stacklevel=3)  # fmt: skip
+    return Channel(name, np.ascontiguousarray(v), fs, unit, start)
 
 
 def write_recording(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
