@@ -45,6 +45,9 @@ def test_aliases_complex_and_irregular_channels(tmp_path, capsys):
     assert main(["info", str(path)]) == 0
     out = capsys.readouterr().out
     assert "Wheel FL" not in out and out.count("ASAM.M.SCALAR.UBYTE") == 1
+    assert main(["info", str(path), "--resample", "20"]) == 0  # info takes it too
+    assert any(line.startswith("fix_type") and "20 Hz" in line
+               for line in capsys.readouterr().out.splitlines())  # fmt: skip
 
 
 def test_a_clocks_rounded_stamps_read_at_its_rate(tmp_path):

@@ -12,6 +12,7 @@ from equiroad.cli.common import (
     DelimiterOption,
     ForceOption,
     JsonOption,
+    ResampleOption,
     TimeColumnOption,
     command_app,
     csv_options,
@@ -38,6 +39,7 @@ def info(
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
+    resample: ResampleOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """List a recording's channels, units, sample rates and durations (an OpenCRG road
@@ -60,7 +62,8 @@ def info(
                    f"{road['mean_m']:.6g} m, std {road['std_m'] * 1e3:.4g} mm; "
                    f"{100 * road['nan_share']:.3g} % undefined (NaN)")  # fmt: skip
         return
-    summary = read_recording(path, file_format, non_finite="keep", **options).summary()
+    summary = read_recording(path, file_format, non_finite="keep", resample_hz=resample,
+                             **options).summary()  # fmt: skip
     for ch in summary["channels"]:
         if ch["non_finite"]:
             warn(f"{path}: channel {ch['name']!r}: {ch['non_finite']} of {ch['samples']} "
@@ -101,6 +104,7 @@ def convert(
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
+    resample: ResampleOption = None,
     units: Annotated[
         list[str] | None,
         typer.Option(
@@ -123,7 +127,7 @@ def convert(
     from equiroad.errors import InputError
     from equiroad.workflows.files import convert_recording
 
-    options = csv_options(delimiter, decimal, time_column)
+    options = csv_options(delimiter, decimal, time_column) | {"resample_hz": resample}
     given = {}
     for entry in units or []:
         for part in entry.split(","):
