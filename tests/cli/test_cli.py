@@ -281,7 +281,7 @@ def test_verify_out_must_be_a_folder(capsys, tmp_path):
 
 def test_simulate_missing_excitation_column(capsys, measured_csv, tmp_path):
     code, _, err = run(capsys, "simulate", str(measured_csv), "-o", str(tmp_path / "r.csv"))
-    assert code == 2 and "missing column 'excitation'" in err
+    assert code == 2 and "no channel 'excitation' (channels: accel_unsprung" in err
 
 
 @pytest.mark.parametrize("method", ["inverse", "rpc", "kalman"])

@@ -72,3 +72,21 @@ def test_info_opens_an_opencrg_surface(capsys):
     road = json.loads(capsys.readouterr().out)
     assert road["length_m"] == pytest.approx(10.0) and road["width_m"] == pytest.approx(3.4)
     assert road["points"] == [1001, 341]
+
+
+def test_simulate_reads_a_csv_as_every_command_does(tmp_path, capsys):
+    """An excitation in mm under a German header: its unit counts (the CSV path used to
+    take the column as metres whatever its header said) and the reader options read it."""
+    t = np.arange(2000) / FS
+    h_mm = 3.0 * np.sin(2 * np.pi * 2.0 * t)
+    rows = [f"{a:.4f};{b:.6f}".replace(".", ",") for a, b in zip(t, h_mm, strict=True)]
+    source = tmp_path / "weg.csv"
+    source.write_text("Zeit;excitation [mm]\n" + "\n".join(rows) + "\n")
+    out = tmp_path / "responses.csv"
+    assert main(["simulate", str(source), "-o", str(out), "--time-column", "Zeit",
+                 "--delimiter", ";", "--decimal", ","]) == 0  # fmt: skip
+    capsys.readouterr()
+    expected = equiroad.simulate(h_mm / 1000.0, FS).accel_unsprung
+    got = read_recording(out).channel("accel_unsprung").values
+    # within the file's 6 decimals of a mm; in metres it would be 1000 times off
+    np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-5 * np.max(np.abs(expected)))

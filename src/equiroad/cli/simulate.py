@@ -8,10 +8,15 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
     ForceOption,
     JsonOption,
     ModelOption,
+    ResampleOption,
+    TimeColumnOption,
     command_app,
+    csv_options,
     emit_json,
     format_help,
     output_help,
@@ -37,6 +42,10 @@ def simulate(
             "--format", help=format_help("Input format (default: by extension and content).")
         ),
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
+    resample: ResampleOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -50,8 +59,9 @@ def simulate(
     from equiroad.io.model_file import load_vehicle_or_default
     from equiroad.workflows.simulation import simulate_file
 
+    reading = csv_options(delimiter, decimal, time_column) | {"resample_hz": resample}
     summary = simulate_file(excitation, output, load_vehicle_or_default(model), file_format,
-                            force)  # fmt: skip
+                            force, reading)  # fmt: skip
     if as_json:
         emit_json(summary)
     else:

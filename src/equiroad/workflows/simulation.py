@@ -9,7 +9,7 @@ import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.io.atomic import check_output_path
-from equiroad.io.csv import read_csv, write_csv
+from equiroad.io.csv import write_csv
 from equiroad.io.formats import format_of, read_recording, write_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.units import LENGTH, VELOCITY, to_si
@@ -20,7 +20,7 @@ __all__ = ["read_excitation", "simulate_file", "write_responses"]
 
 
 def read_excitation(
-    path: str | Path, format: str | None = None
+    path: str | Path, format: str | None = None, read_options: dict | None = None
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:
     """An excitation from any recording: ``(time_s, excitation_m, rate_m_s or None, fs_hz)``.
 
@@ -33,6 +33,9 @@ def read_excitation(
         Excitation file.
     format : str, optional
         Its format when the extension does not tell it.
+    read_options : dict, optional
+        The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``;
+        ``resample_hz``), as every command takes them.
 
     Raises
     ------
@@ -40,11 +43,9 @@ def read_excitation(
         For a missing channel, a unit that is not a length (velocity), or a rate channel
         on other samples, naming the file and channel.
     """
-    if format_of(path, format) == "csv":
-        table = read_csv(path)
-        rate = table.columns.get("excitation_rate")
-        return table.column("time"), table.column("excitation"), rate, table.sample_rate()
-    recording = read_recording(path, format)
+    # every format through one reader: a CSV's units (excitation (mm)) count as any
+    # other format's do
+    recording = read_recording(path, format, **(read_options or {}))
     channel = recording.channel("excitation")
     source = f"{path}: channel 'excitation'"
     h = to_si(channel.values, channel.unit, LENGTH, "a length", source)
@@ -99,6 +100,7 @@ def simulate_file(
     model: Any = None,
     input_format: str | None = None,
     overwrite: bool = False,
+    read_options: dict | None = None,
 ) -> dict[str, Any]:
     """Simulate the vehicle driven by an excitation file; write its responses.
 
@@ -117,6 +119,8 @@ def simulate_file(
         The excitation file's format when its extension does not tell it.
     overwrite : bool
         Replace an existing output.
+    read_options : dict, optional
+        The reader's options (:func:`read_excitation`).
 
     Returns
     -------
@@ -128,8 +132,9 @@ def simulate_file(
     format_of(output)
     check_output_path(output, overwrite=overwrite, inputs=(excitation,))
     if hasattr(vehicle, "corner_names"):  # a half or full car: a road per corner
-        return _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite)
-    t, h, rate, fs = read_excitation(excitation, input_format)
+        return _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
+                                      read_options)  # fmt: skip
+    t, h, rate, fs = read_excitation(excitation, input_format, read_options)
     columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
     columns["time"] = t
     write_responses(output, columns, fs, overwrite=overwrite, inputs=(excitation,))
@@ -149,11 +154,12 @@ def _unit_of(name: str) -> str:
     return "m/s2"  # a body accelerometer
 
 
-def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite) -> dict:
+def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
+                           read_options=None) -> dict:  # fmt: skip
     """:func:`simulate_file` for a half or full car."""
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
-    recording = read_recording(excitation, input_format)
+    recording = read_recording(excitation, input_format, **(read_options or {}))
     roads, rates = {}, {}
     fs = start = None
     for corner in vehicle.corner_names:
