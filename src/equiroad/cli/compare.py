@@ -7,7 +7,19 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import JsonOption, ModelOption, ReportOption, command_app, emit_json
+from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
+    JsonOption,
+    ModelOption,
+    ReportOption,
+    ResampleOption,
+    TimeColumnOption,
+    UnitsOption,
+    command_app,
+    csv_options,
+    emit_json,
+)
 
 __all__ = [
     "compare",
@@ -34,19 +46,24 @@ def compare(
     excitation: Annotated[
         Path | None, typer.Option("--excitation", help="--frf's known excitation (m).")
     ] = None,
-    units: Annotated[
-        str | None, typer.Option("--units", help="--frf: the accelerations' unit (m/s2, g).")
-    ] = None,
+    units: UnitsOption = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
+    resample: ResampleOption = None,
 ) -> None:
     """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener
     bound; or, with --frf, models against a measured frequency response."""
+    reading = {"--units": units, "--delimiter": delimiter, "--decimal": decimal,
+               "--time-column": time_column, "--resample": resample}  # fmt: skip
     if frf is not None or excitation is not None:
-        _compare_frfs(frf, excitation, model, report, units, as_json)
+        _compare_frfs(frf, excitation, model, report, as_json, reading)
         return
-    if units is not None:
+    given = [flag for flag, value in reading.items() if value is not None]
+    if given:
         from equiroad.errors import InputError
 
-        raise InputError("--units: is --frf's")
+        raise InputError(f"{given[0]}: is --frf's (the calibration record's reader)")
     from equiroad.cli.progress import progress_bar
     from equiroad.io.model_file import load_model_or_default
     from equiroad.workflows.studies import compare_to
@@ -98,7 +115,7 @@ def compare(
         typer.echo(f"report: {result['report']}")
 
 
-def _compare_frfs(frf, excitation, model, report, units, as_json) -> None:
+def _compare_frfs(frf, excitation, model, report, as_json, reading) -> None:
     """``compare --frf``: the table of each model's error against the measured response."""
     from equiroad.errors import InputError
     from equiroad.workflows.frf_comparison import compare_frfs_to
@@ -110,7 +127,9 @@ def _compare_frfs(frf, excitation, model, report, units, as_json) -> None:
         from equiroad.report.pages import check_report_dir
 
         check_report_dir(report, (frf, excitation, model))
-    result = compare_frfs_to(frf, excitation, model, report, units)
+    options = csv_options(reading["--delimiter"], reading["--decimal"], reading["--time-column"])
+    result = compare_frfs_to(frf, excitation, model, report, reading["--units"],
+                             reading["--resample"], options)  # fmt: skip
     if as_json:
         emit_json(result)
         return
