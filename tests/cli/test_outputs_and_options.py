@@ -90,3 +90,18 @@ def test_simulate_reads_a_csv_as_every_command_does(tmp_path, capsys):
     got = read_recording(out).channel("accel_unsprung").values
     # within the file's 6 decimals of a mm; in metres it would be 1000 times off
     np.testing.assert_allclose(got, expected, rtol=1e-4, atol=1e-5 * np.max(np.abs(expected)))
+
+
+def test_units_per_channel(tmp_path, wheel, capsys):
+    """--units FL=g: that channel in g, the other in the file's unit (m/s2)."""
+    t = np.arange(wheel.size) / FS
+    source = write_csv(tmp_path / "two.csv", {"time": t, "FL": wheel / 9.80665, "FR": wheel})
+    out = tmp_path / "roads.csv"
+    assert main(["reconstruct", str(source), "-o", str(out), "--all", "--units", "FL=g",
+                 "--json"]) == 0  # fmt: skip
+    channels = {c["channel"]: c for c in json.loads(capsys.readouterr().out)["channels"]}
+    assert channels["FL"]["rms_excitation_m"] == pytest.approx(
+        channels["FR"]["rms_excitation_m"], rel=1e-6)  # fmt: skip
+    assert main(["reconstruct", str(source), "-o", str(out), "--all", "--units", "FL=furlong",
+                 "--force"]) == 2  # fmt: skip
+    assert "unknown unit 'FL=furlong'" in capsys.readouterr().err

@@ -17,7 +17,7 @@ from equiroad.methods.identification import (
     identify,
 )
 from equiroad.models.quarter_car import GOLDEN_CAR, RESPONSE_NAMES, QuarterCar
-from equiroad.workflows.reconstruction import common_time_base, select_channels
+from equiroad.workflows.reconstruction import common_time_base, select_channels, unit_for
 
 __all__ = ["FORMS", "identify_to", "identify_vehicle_to", "read_calibration"]
 
@@ -79,7 +79,7 @@ def read_calibration(
     measured = {
         n: response_to_si(
             ch.values,
-            units if units and n.startswith("accel") else ch.unit,
+            unit_for(units, ch.name, ch.unit) if n.startswith("accel") else ch.unit,
             n,
             f"{measured_path}: channel {ch.name!r}",
         )
@@ -328,7 +328,7 @@ def identify_vehicle_to(
 
     def unit_of(name, channel):
         accel = response_kind(prior, name).startswith("accel")
-        return units if units and accel else channel.unit
+        return unit_for(units, channel.name, channel.unit) if accel else channel.unit
 
     measured = {n: response_to_si(ch.values, unit_of(n, ch), response_kind(prior, n),
                                   f"{measured_path}: channel {ch.name!r}")

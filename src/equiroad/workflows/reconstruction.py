@@ -388,7 +388,8 @@ def common_time_base(
 
 
 def check_units(units: str | None) -> str | None:
-    """Validate a unit override for acceleration channels (m/s2, g, mm/s2).
+    """Validate a unit override for acceleration channels: one unit for all (m/s2, g,
+    mm/s2), or ``NAME=UNIT`` per channel, comma-separated.
 
     Parameters
     ----------
@@ -400,9 +401,46 @@ def check_units(units: str | None) -> str | None:
     str or None
         ``units``.
     """
-    if units is not None and units not in ACCELERATION:
-        raise InputError(f"unknown unit {units!r}; use one of m/s2, g, mm/s2", "units")
+    if units is None:
+        return None
+    for name, unit in _unit_pairs(units).items():
+        if unit not in ACCELERATION:
+            shown = f"{name}={unit}" if name else unit
+            raise InputError(f"unknown unit {shown!r}; use one of m/s2, g, mm/s2 (or "
+                             f"NAME=UNIT per channel)", "units")  # fmt: skip
     return units
+
+
+def _unit_pairs(units: str) -> dict[str, str]:
+    """``{"": unit}`` for one unit, ``{name: unit}`` for ``NAME=UNIT,NAME=UNIT``."""
+    if "=" not in units:
+        return {"": units.strip()}
+    pairs = {}
+    for part in units.split(","):
+        name, sep, unit = part.partition("=")
+        if not sep or not name.strip() or not unit.strip():
+            raise InputError(f"{part!r} is not NAME=UNIT", "units")
+        pairs[name.strip()] = unit.strip()
+    return pairs
+
+
+def unit_for(units: str | None, name: str, own: str) -> str:
+    """The unit a channel is read in: the override for all, or the channel's own entry
+    of a ``NAME=UNIT`` list, else the file's.
+
+    Parameters
+    ----------
+    units : str or None
+        ``--units`` as given.
+    name : str
+        The channel.
+    own : str
+        Its unit in the file.
+    """
+    if units is None:
+        return own
+    pairs = _unit_pairs(units)
+    return pairs.get("", pairs.get(name, own))
 
 
 def reconstruct_recording(
@@ -649,7 +687,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     check_model_tables(models, [ch.name for ch in channels], str(path))
     channels = common_time_base(channels, resample_hz, path)
     _check_rates(channels, path)
-    accels = [acceleration_to_si(ch.values, units if units is not None else ch.unit,
+    accels = [acceleration_to_si(ch.values, unit_for(units, ch.name, ch.unit),
                                  f"{path}: channel {ch.name!r}") for ch in channels]  # fmt: skip
     flagged = [_bad_samples(ch, a, path) for ch, a in zip(channels, accels, strict=True)]
     chosen = [model_for(models, ch.name) for ch in channels]

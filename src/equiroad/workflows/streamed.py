@@ -669,7 +669,9 @@ class OpenedRecording:
         """
         first = channels[0]
         names = tuple(ch.name for ch in channels)
-        unit_of = tuple(units if units is not None else ch.unit for ch in channels)
+        from equiroad.workflows.reconstruction import unit_for
+
+        unit_of = tuple(unit_for(units, ch.name, ch.unit) for ch in channels)
         if self.layout is None:
             data = [ch.values for ch in channels]
 

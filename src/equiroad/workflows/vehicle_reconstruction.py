@@ -107,7 +107,10 @@ def reconstruct_vehicle_recording(
     signals = {}
     for name, channel in channels.items():
         kind = response_kind(model, name)
-        given = units if units is not None and kind.startswith("accel") else channel.unit
+        from equiroad.workflows.reconstruction import unit_for
+
+        accel = kind.startswith("accel")
+        given = unit_for(units, channel.name, channel.unit) if accel else channel.unit
         signals[name] = response_to_si(channel.values, given, kind,
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
     return reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
