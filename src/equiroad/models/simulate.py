@@ -165,7 +165,8 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
             if RESPONSE_NAMES[i] not in mapped:
                 out[:, k] = np.nan
         return out
-    c_rows, d_rows = c[rows].T, d[rows].T
+    # contiguous copies: a matmul on the transposed view was 6.8x slower (issue 30)
+    c_rows, d_rows = np.ascontiguousarray(c[rows].T), np.ascontiguousarray(d[rows].T)
     n = h.size
     out = np.empty((n, len(rows)))
     # in blocks that overlap by one sample, carrying the state: the same recurrence as
