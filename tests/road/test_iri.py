@@ -92,3 +92,26 @@ def test_bad_profiles_name_the_position(mutate, message):
     y = np.zeros_like(x)
     with pytest.raises(InputError, match=message):
         international_roughness_index(*mutate(x, y))
+
+
+def test_per_segment_iri_is_the_mean_of_its_rectified_slopes():
+    """The segments by cumulative sums and bisection against their definition, a mask
+    and a mean per segment (the quadratic way it was done), on 2 km at 0.05 m."""
+    from equiroad.road.iri import international_roughness_index
+    from equiroad.road.iso8608 import gd_of_class, road_profile
+
+    x, z = road_profile(2000.0, 0.05, gd_of_class("C"), seed=8)
+    result = international_roughness_index(x, z, 30.0)
+    # the rectified slopes back from the cumulative mean
+    n = np.arange(1, result.cumulative.size + 1)
+    rectified = np.diff(np.concatenate([[0.0], result.cumulative * n / 1e3]))
+    start = x[0]
+    expected = []
+    while start < x[-1] - 1e-9:
+        sel = (result.distance > start + 1e-9) & (result.distance <= start + 30.0 + 1e-9)
+        if np.any(sel):
+            expected.append(float(np.mean(rectified[sel]) * 1e3))
+        start += 30.0
+    got = [s["iri"] for s in result.segments]
+    np.testing.assert_allclose(got, expected, rtol=1e-9)
+    assert len(got) == 67 and result.segments[-1]["end_m"] == pytest.approx(x[-1])

@@ -11,6 +11,8 @@ rectified suspension slope |Z1 - Z3|, in m/km.
 
 from __future__ import annotations
 
+import math
+
 import warnings
 from dataclasses import dataclass, field
 
@@ -205,17 +207,16 @@ def international_roughness_index(
     if segment_m is not None:
         if not (np.isfinite(segment_m) and segment_m > 0):
             raise InputError(f"must be a positive length in m, got {segment_m!r}", "segment_m")
-        start = x[0]
-        while start < x[-1] - 1e-9:
-            stop = start + segment_m
-            sel = (ends > start + 1e-9) & (ends <= stop + 1e-9)
-            if np.any(sel):
-                segments.append(
-                    {
-                        "start_m": float(start),
-                        "end_m": float(min(stop, x[-1])),
-                        "iri": float(np.mean(rectified[sel]) * 1e3),
-                    }
-                )
-            start = stop
+        # one cumulative sum and the segments' edges by bisection: linear in the
+        # segments (a mask per segment was 41x the whole profile's IRI on 100 km)
+        total = np.concatenate([[0.0], np.cumsum(rectified)])
+        count = max(1, math.ceil((x[-1] - x[0]) / segment_m - 1e-9))
+        starts = x[0] + segment_m * np.arange(count)
+        first = np.searchsorted(ends, starts + 1e-9, side="right")
+        last = np.searchsorted(ends, starts + segment_m + 1e-9, side="right")
+        for start, i, j in zip(starts, first, last, strict=True):
+            if j > i:
+                segments.append({"start_m": float(start),
+                                 "end_m": float(min(start + segment_m, x[-1])),
+                                 "iri": float((total[j] - total[i]) / (j - i) * 1e3)})  # fmt: skip
     return IriResult(float(cumulative[-1]), segments, ends, cumulative, dx, resampled)

@@ -65,7 +65,11 @@ def segment_table(
     rows = []
     for seg in iri.segments:
         start, end = seg["start_m"], seg["end_m"]
-        inside = (x >= start - 1e-9) & (x <= end + 1e-9)
+        # the segment's samples by bisection (x increases): a mask over the whole
+        # profile per segment grew the table quadratically with the record
+        lo = int(np.searchsorted(x, start - 1e-9, side="left"))
+        hi = int(np.searchsorted(x, end + 1e-9, side="right"))
+        inside = slice(lo, hi)
         row: dict = {"start_m": start, "end_m": end, "iri": seg["iri"]}
         try:
             fit = classify_profile(x[inside], z[inside])
