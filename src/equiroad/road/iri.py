@@ -12,7 +12,6 @@ rectified suspension slope |Z1 - Z3|, in m/km.
 from __future__ import annotations
 
 import math
-
 import warnings
 from dataclasses import dataclass, field
 
