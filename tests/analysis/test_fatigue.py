@@ -27,3 +27,32 @@ def test_the_ratio_scales_as_the_slope(scale, seed):
     x = np.random.default_rng(seed).standard_normal(300)
     assert damage_ratio(scale * x, x, 5.0) == pytest.approx(scale**5, rel=1e-9)
     assert damage_ratio(x + 3.0, x) == pytest.approx(1.0, rel=1e-12)  # a mean changes nothing
+
+
+def _package_damage(x, slope):
+    """The maintained rainflow package's count, summed: the oracle of the compiled one."""
+    import rainflow
+
+    return sum(count * float(rng) ** slope for rng, count in rainflow.count_cycles(x))
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**16), n=st.integers(2, 400), levels=st.integers(0, 6),
+       slope=st.sampled_from([1.0, 3.0, 5.0]))  # fmt: skip
+def test_the_compiled_count_is_the_packages(seed, n, levels, slope):
+    """Random histories, some on a few levels (plateaus and repeated values, where
+    reversals are easy to get wrong), from 2 points up."""
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(n)
+    if levels:
+        x = np.round(x * levels) / levels
+    expected = _package_damage(x, slope)
+    assert pseudo_damage(x, slope) == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_edge_histories_and_a_long_one():
+    for x in ([1.0, 1.0], [0.0, 2.0], [1.0, 1.0, 1.0, 3.0, 3.0], [0.0, 1.0, 0.0, 1.0, 0.0]):
+        assert pseudo_damage(np.array(x)) == pytest.approx(_package_damage(x, 5.0), abs=1e-12)
+    assert pseudo_damage(np.array([2.0])) == 0.0
+    long = np.cumsum(np.random.default_rng(1).standard_normal(200_000))
+    assert pseudo_damage(long, 3.0) == pytest.approx(_package_damage(long, 3.0), rel=1e-9)
