@@ -105,3 +105,25 @@ def test_units_per_channel(tmp_path, wheel, capsys):
     assert main(["reconstruct", str(source), "-o", str(out), "--all", "--units", "FL=furlong",
                  "--force"]) == 2  # fmt: skip
     assert "unknown unit 'FL=furlong'" in capsys.readouterr().err
+
+
+def test_bad_samples_can_be_refused(tmp_path, wheel, capsys):
+    """A 0.5 s dropout of zeros: warned and written by default; refused with
+    --bad-samples refuse (exit 2, nothing written), and in a batch with bad_samples."""
+    dropped = wheel.copy()
+    dropped[5000:5250] = 0.0
+    source = write_csv(tmp_path / "drop.csv", {"time": np.arange(wheel.size) / FS,
+                                               "accel_unsprung": dropped})  # fmt: skip
+    out = tmp_path / "h.csv"
+    assert main(["reconstruct", str(source), "-o", str(out), "--bad-samples", "refuse"]) == 2
+    err = capsys.readouterr().err
+    assert "refused (--bad-samples refuse); nothing written" in err and "10-10.498 s" in err
+    assert not out.exists()
+    assert main(["reconstruct", str(source), "-o", str(out)]) == 0
+    assert "held at 0 (a dropout)" in capsys.readouterr().err and out.exists()
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\nbad_samples = "refuse"\n')
+    assert main(["batch", str(source), "-o", str(tmp_path / "b"), "--config", str(config),
+                 "--json"]) == 1  # fmt: skip
+    (row,) = json.loads(capsys.readouterr().out)["files"]
+    assert row["status"].startswith("error:") and "refused (bad_samples = refuse)" in row["status"]

@@ -48,6 +48,9 @@ class BatchSettings:
         stamps.
     time_column, delimiter, decimal : str, optional
         The CSV reader's options, as ``--time-column``, ``--delimiter``, ``--decimal``.
+    bad_samples : str
+        ``warn`` (the default) or ``refuse``: a file with a stretch no sensor measured
+        is then an error row, as ``--bad-samples refuse``.
     output_format : str
         Any writable format.
     model : str, optional
@@ -83,6 +86,10 @@ class BatchSettings:
     decimal: str | None = option(
         None, "", "CSV: the decimal mark, . or , (sniffed by default)", accepts="a decimal mark"
     )
+    bad_samples: str = option(
+        "warn", "", "a stretch no sensor measured: warn, or refuse the file",
+        choices=("warn", "refuse"),
+    )  # fmt: skip
     output_format: str = option(
         "csv", "", "any writable format (equiroad formats)", accepts="a format name (text)"
     )

@@ -203,6 +203,7 @@ def _run_job(job: dict) -> dict:
     resample_hz = settings.pop("resample_hz", None)
     reading = {k: settings.pop(k) for k in ("time_column", "delimiter", "decimal")
                if settings.get(k) is not None}  # fmt: skip
+    refuse_bad = settings.pop("bad_samples", "warn") == "refuse"
     kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
     # absent: every channel named as a response is held out; {} ("none"): none
     held_out = settings.pop("validate", "auto") or None
@@ -218,6 +219,9 @@ def _run_job(job: dict) -> dict:
             read_options=reading, **settings,
         )  # fmt: skip
         results = list(done.channels)
+        flagged = [line for r in results for line in r.bad_samples]
+        if refuse_bad and flagged:
+            raise InputError(f"{flagged[0]}: refused (bad_samples = refuse)")
         named = [(r.name, r.reconstruction) for r in results]
         # the record first, marked pending: killed after the output is renamed into
         # place and before the final record, the output is still known as ours

@@ -256,6 +256,14 @@ def reconstruct(
             show_default=False,
         ),
     ] = None,
+    bad_samples: Annotated[
+        str,
+        typer.Option(
+            "--bad-samples",
+            help="A stretch no sensor measured (held, zeros, "
+            "clipped): warn (and write) or refuse (exit 2, nothing written).",
+        ),
+    ] = "warn",
     wheelbase_prior: Annotated[
         bool,
         typer.Option(
@@ -282,6 +290,8 @@ def reconstruct(
         write_reconstruction_report,
     )
 
+    if bad_samples not in ("warn", "refuse"):
+        raise InputError(f"--bad-samples: warn or refuse, got {bad_samples!r}")
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     car = _whole_car(model)
     if car is not None:  # a [half_car] or [full_car]: every corner together
@@ -400,6 +410,10 @@ def reconstruct(
             read_options=csv_options(delimiter, decimal, time_column), stream=stream,
             model_uncertainty=uncertainty, **options,
         )  # fmt: skip
+    flagged = [line for channel in result.channels for line in channel.bad_samples]
+    if flagged and bad_samples == "refuse":
+        more = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
+        raise InputError(f"{flagged[0]}{more}: refused (--bad-samples refuse); nothing written")
     for channel in result.channels:
         for line in channel.notes():
             warn(line)
