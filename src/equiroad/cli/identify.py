@@ -90,12 +90,16 @@ def identify(
     from equiroad.methods.identification import IdentificationFailed
     from equiroad.workflows.identification import identify_to
 
+    check_output_path(
+        output,
+        overwrite=force,
+        inputs=tuple(p for p in (measured, excitation, prior) if p is not None),
+    )
     if output.suffix.lower() != ".toml":
         from equiroad.errors import InputError
 
         raise InputError(f"-o {output}: a model file is TOML (.toml), not "
                          f"{output.suffix or 'a file without an extension'}")  # fmt: skip
-    check_output_path(output, overwrite=force, inputs=(measured,))
     if report is not None:
         from equiroad.report.pages import check_report_dir
 

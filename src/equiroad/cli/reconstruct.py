@@ -412,8 +412,9 @@ def reconstruct(
         )  # fmt: skip
     flagged = [line for channel in result.channels for line in channel.bad_samples]
     if flagged and bad_samples == "refuse":
-        more = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
-        raise InputError(f"{flagged[0]}{more}: refused (--bad-samples refuse); nothing written")
+        others = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
+        raise InputError(f"{flagged[0]}{others}: refused (--bad-samples refuse); nothing "
+                         f"written")  # fmt: skip
     for channel in result.channels:
         for line in channel.notes():
             warn(line)
