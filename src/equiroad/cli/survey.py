@@ -87,12 +87,12 @@ def survey(
     from equiroad.workflows.survey import survey as run_survey
     from equiroad.workflows.survey import write_segments
 
-    if output.suffix.lower() not in (".csv", ".json"):
-        raise InputError(f"-o {output}: the segment table is written as .csv or .json, not "
-                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
     check_units(units)
     conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
     models = load_models_or_default(model)
+    if output.suffix.lower() not in (".csv", ".json"):
+        raise InputError(f"-o {output}: the segment table is written as .csv or .json, not "
+                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
     check_output_path(output, overwrite=force, inputs=(measured,))
     if report is not None:
         from equiroad.report.pages import check_report_dir

@@ -16,7 +16,7 @@ from equiroad.errors import InputError, MissingDependency
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["format_of", "read_recording", "write_recording"]
+__all__ = ["NON_FINITE", "format_of", "read_recording", "refuse_non_finite", "write_recording"]
 
 
 def format_of(path: str | Path, format: str | None = None) -> str:

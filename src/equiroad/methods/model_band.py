@@ -51,7 +51,15 @@ SMOOTH_STATIONARY_S = 4.0
 
 
 def moving_mean(x: np.ndarray, window: int) -> np.ndarray:
-    """``x`` averaged over ``window`` samples (at most its length), edges held."""
+    """``x`` averaged over ``window`` samples (at most its length), edges held.
+
+    Parameters
+    ----------
+    x : ndarray
+        The series.
+    window : int
+        Samples averaged over.
+    """
     from scipy.ndimage import uniform_filter1d
 
     return uniform_filter1d(x, size=max(1, min(window, x.size)), mode="nearest")

@@ -30,6 +30,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "METHODS",
+    "CornerView",
     "VehicleReconstruction",
     "check_method",
     "choose_targets",

@@ -121,6 +121,17 @@ def stable_gains(model: Any, target: str, kp: float, ki: float, kd: float,
     """``(kp, ki, kd)`` halved until the loop is stable with ``margin`` times them, and
     the number of halvings.
 
+    Parameters
+    ----------
+    model : StateSpaceModel
+        The model from data.
+    target : str
+        The tracked acceleration.
+    kp, ki, kd : float
+        The gains to start from.
+    margin : float
+        The loop must be stable at this many times the gains returned.
+
     Raises
     ------
     InputError

@@ -42,10 +42,8 @@ def convert_recording(
         The channels to write, in this order (all by default).
     rename : dict, optional
         Channel name -> its name in the output (a name the target format cannot hold,
-        ``GNSS/speed`` for HDF5, say).
-
-    Non-finite samples are kept as the source holds them (a faithful conversion); every
-    other command refuses them.
+        ``GNSS/speed`` for HDF5, say); non-finite samples are kept as the source holds
+        them (a faithful conversion), where every other command refuses them.
 
     Returns
     -------
