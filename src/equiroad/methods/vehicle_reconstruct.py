@@ -351,7 +351,13 @@ class CornerView:
         self.index = list(car.corner_names).index(corner)
 
     def frequency_response(self, frequency_hz: np.ndarray) -> dict[str, np.ndarray]:
-        """``accel_unsprung``: the wheel's acceleration per metre of its own road."""
+        """``accel_unsprung``: the wheel's acceleration per metre of its own road.
+
+        Parameters
+        ----------
+        frequency_hz : ndarray
+            Frequencies (Hz).
+        """
         response = self.car.frequency_response(frequency_hz)[f"accel_unsprung_{self.corner}"]
         return {"accel_unsprung": response[:, self.index]}
 

@@ -55,6 +55,7 @@ __all__ = [
     "resimulated_error",
     "resimulation_judged_from",
     "select_channels",
+    "unit_for",
     "write_reconstruction_report",
 ]
 
