@@ -95,10 +95,12 @@ def vehicle_band(
         return {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs) for c in corners}
 
     n = next(iter(wheels.values())).size
-    model_var = {c: np.zeros(n) for c in corners}
+    # no model's part without an uncertainty: a zero, not a record of zeros per corner
+    model_var: dict[str, Any] = {c: 0.0 for c in corners}
     drawn = uncertainty.draws(model, draws, seed) if uncertainty is not None else []
     if drawn:
         centre = through(model, wheels)
+        model_var = {c: np.zeros(n) for c in corners}
         for car in drawn:
             other = through(car, wheels)
             for c in corners:
@@ -126,7 +128,7 @@ def vehicle_band(
         parts[c] = {
             "trusted_band_hz": None if band is None else [float(v) for v in band],
             "noise_rms_m_s2": levels[c],
-            "model_median_m": float(np.median(np.sqrt(model_var[c]))),
+            "model_median_m": float(np.median(np.sqrt(model_var[c]))) if drawn else 0.0,
             "noise_median_m": float(np.median(np.sqrt(noise_c))),
             "low_band_median_m": float(np.median(np.sqrt(low_c))),
             "model_draws": len(drawn),
