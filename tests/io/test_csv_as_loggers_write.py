@@ -78,7 +78,7 @@ def test_a_low_rate_csv_reads_and_only_a_reconstruction_refuses_it(tmp_path, cap
     path.write_text("time,accel_unsprung\n" + "".join(f"{k},{np.sin(k)}\n" for k in range(60)))
     assert main(["info", str(path)]) == 0
     assert "1 Hz" in capsys.readouterr().out
-    assert main(["convert", str(path), str(tmp_path / "slow.h5")]) == 0
+    assert main(["convert", str(path), str(tmp_path / "slow.mat")]) == 0
     capsys.readouterr()
     assert main(["reconstruct", str(path), "-o", str(tmp_path / "h.csv")]) == 2
     assert "sample rate 1 Hz is too low" in capsys.readouterr().err
