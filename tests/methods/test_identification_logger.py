@@ -236,3 +236,22 @@ def test_progress_goes_through_the_stages(rig):
     identify({"accel_unsprung": wheel * G, "accel_sprung": body * G}, FS, excitation=h,
              progress=lambda done, total: calls.append((done, total)))  # fmt: skip
     assert calls == [(0, 3), (1, 3), (2, 3), (3, 3)]
+
+
+def test_a_dropout_in_the_calibration_record_is_said_and_a_dead_channel_refused(tmp_path, rig,
+                                                                                capsys):  # fmt: skip
+    car, h, wheel, body = rig
+    dropped = body.copy()
+    dropped[20000:20250] = dropped[20000]  # the logger held one value for 0.5 s
+    measured, road = _write(tmp_path, (car, h, wheel, dropped))
+    assert main(["identify", str(measured), "-o", str(tmp_path / "c.toml"), "--excitation",
+                 str(road)]) == 0  # fmt: skip
+    err = capsys.readouterr().err
+    assert (
+        "channel 'accel_sprung': 1 stretch holding one value" in err and "the fit takes it" in err
+    )
+    measured, road = _write(tmp_path, (car, h, wheel, np.zeros_like(body)))
+    assert main(["identify", str(measured), "-o", str(tmp_path / "d.toml"), "--excitation",
+                 str(road), "--force"]) == 2  # fmt: skip
+    err = capsys.readouterr().err
+    assert "nothing to identify accel_sprung from" in err and not (tmp_path / "d.toml").exists()

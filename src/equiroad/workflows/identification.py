@@ -85,6 +85,7 @@ def read_calibration(
         )
         for n, ch in zip(names, channels, strict=True)
     }
+    _say_bad_samples(measured, channels, measured_path)
     fs = channels[0].fs
     excitation = None
     if excitation_path is not None:
@@ -99,6 +100,24 @@ def read_calibration(
         excitation = to_si(channel.values, channel.unit, LENGTH, "a length",
                            f"{excitation_path}: channel 'excitation'")  # fmt: skip
     return measured, fs, excitation
+
+
+def _say_bad_samples(measured, channels, path) -> None:
+    """A stretch no sensor measured biases a fit as it does a road: said, a dead
+    channel refused (:mod:`equiroad.analysis.sample_checks`)."""
+    import warnings
+
+    from equiroad.analysis.sample_checks import bad_samples
+    from equiroad.errors import InputWarning
+
+    for (name, values), ch in zip(measured.items(), channels, strict=True):
+        found = bad_samples(values, ch.fs, ch.start_s)
+        lines = list(found.lines(f"{path}: channel {ch.name!r}"))
+        if found.dead:
+            raise InputError(f"{lines[0]}: nothing to identify {name} from (a sensor "
+                             f"unplugged, or the wrong channel)")  # fmt: skip
+        for line in lines:
+            warnings.warn(f"{line}: the fit takes it as measured", InputWarning, stacklevel=3)
 
 
 def identify_to(
