@@ -238,8 +238,7 @@ def test_progress_goes_through_the_stages(rig):
     assert calls == [(0, 3), (1, 3), (2, 3), (3, 3)]
 
 
-def test_a_dropout_in_the_calibration_record_is_said_and_a_dead_channel_refused(tmp_path, rig,
-                                                                                capsys):  # fmt: skip
+def test_a_dropout_in_calibration_is_said_and_a_dead_channel_refused(tmp_path, rig, capsys):
     car, h, wheel, body = rig
     dropped = body.copy()
     dropped[20000:20250] = dropped[20000]  # the logger held one value for 0.5 s
