@@ -213,12 +213,8 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
                                       dtype=float, encoding="utf-8-sig"), None  # fmt: skip
                 except ValueError:
                     pass  # quoted numbers, say: the slower way below
-            text = path.read_text(encoding="utf-8-sig")
-            body = text.split("\n", dialect.data_start)[-1].replace('"', "")
-            if dialect.decimal == ",":
-                body = body.replace(",", ".")
-            return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2,
-                              dtype=float), None  # fmt: skip
+            return np.loadtxt(_plain_body(path, dialect), delimiter=dialect.delimiter,
+                              ndmin=2, dtype=float), None  # fmt: skip
     except UnicodeDecodeError as exc:
         raise InputError(f"{path}: not UTF-8 text ({exc.reason} at byte {exc.start})") from None
     except ValueError:
@@ -235,12 +231,18 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
                   f"values) and is the file's last: the file ends mid-line (a logger "
                   f"stopped mid-write?); read up to line {line - 1}", InputWarning,
                   stacklevel=3)  # fmt: skip
+    return np.loadtxt(_plain_body(path, dialect), delimiter=dialect.delimiter, ndmin=2,
+                      dtype=float, max_rows=line - 1 - dialect.data_start), None  # fmt: skip
+
+
+def _plain_body(path: Path, dialect) -> io.StringIO:
+    """The data rows' text made plain for numpy's reader: quotes off, decimal commas
+    made points."""
     text = path.read_text(encoding="utf-8-sig")
     body = text.split("\n", dialect.data_start)[-1].replace('"', "")
     if dialect.decimal == ",":
         body = body.replace(",", ".")
-    return np.loadtxt(io.StringIO(body), delimiter=dialect.delimiter, ndmin=2, dtype=float,
-                      max_rows=line - 1 - dialect.data_start), None  # fmt: skip
+    return io.StringIO(body)
 
 
 def _sparse_numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray]:

@@ -149,7 +149,7 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
     start = float(t[0])
     resampled = None
     if np.any(np.abs(step - np.median(step)) > 1e-3 * np.median(step)):
-        from equiroad.analysis.resampling import rounded_clock, uniform_from_irregular
+        from equiroad.analysis.resampling import rounded_clock
 
         line = rounded_clock(t)
         if line is not None:

@@ -52,6 +52,21 @@ def _pyopencrg(path: str | Path):
         raise exc.about(path) from None
 
 
+def _read_road(path: str | Path):
+    """The file's path and pyopencrg's road of it; each fault one line naming the file."""
+    crg = _pyopencrg(path)
+    p = Path(path)
+    if not p.is_file():
+        raise InputError(f"{p}: no such OpenCRG file")
+    try:
+        road = crg.read(str(p))
+    except Exception as exc:  # the reader's own errors differ by body type
+        raise InputError(f"{p}: not a readable OpenCRG file ({exc})") from None
+    if getattr(road, "read_errors", None):
+        raise InputError(f"{p}: not a readable OpenCRG file ({road.read_errors[0]})")
+    return p, road
+
+
 def describe_crg(path: str | Path) -> dict:
     """An OpenCRG surface's extent and heights, for ``equiroad info``.
 
@@ -67,17 +82,11 @@ def describe_crg(path: str | Path) -> dict:
         across), ``spacing_m`` (along, across), and the heights' ``min_m``, ``max_m``,
         ``mean_m``, ``std_m`` and ``nan_share`` (OpenCRG allows NaN at a surface's edges).
     """
-    crg = _pyopencrg(path)
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such OpenCRG file")
+    p, road = _read_road(path)
     try:
-        road = crg.read(str(p))
         stats = road.stats()
     except Exception as exc:  # the reader's own errors differ by body type
         raise InputError(f"{p}: not a readable OpenCRG file ({exc})") from None
-    if getattr(road, "read_errors", None):
-        raise InputError(f"{p}: not a readable OpenCRG file ({road.read_errors[0]})")
     nu, nv = int(road.nu), int(road.nv)
     length, v_min, v_max = float(road.length), float(road.v_min), float(road.v_max)
     return {"file": str(p), "length_m": length, "v_min_m": v_min, "v_max_m": v_max,
@@ -111,16 +120,7 @@ def read_crg_profile(path: str | Path, lateral_m: float = 0.0) -> tuple[np.ndarr
     MissingDependency
         Without ``pyopencrg`` (``pip install "equiroad[opencrg]"``).
     """
-    crg = _pyopencrg(path)
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such OpenCRG file")
-    try:
-        road = crg.read(str(p))
-    except Exception as exc:  # the reader's own errors differ by body type
-        raise InputError(f"{p}: not a readable OpenCRG file ({exc})") from None
-    if getattr(road, "read_errors", None):
-        raise InputError(f"{p}: not a readable OpenCRG file ({road.read_errors[0]})")
+    p, road = _read_road(path)
     v_min, v_max = float(road.v_min), float(road.v_max)
     if not (v_min - 1e-9 <= float(lateral_m) <= v_max + 1e-9):
         # the reader would hold the edge's section: a track off the surface is an error

@@ -17,7 +17,7 @@ propagates into a reconstruction's band.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -25,7 +25,15 @@ import numpy as np
 from equiroad.errors import ConfigError
 from equiroad.models.quarter_car import NORMALISED_KEYS, QuarterCar
 
-__all__ = ["ASSUMED_RANGES", "ModelUncertainty", "check_log_covariance", "ranges_for"]
+__all__ = [
+    "ASSUMED_RANGES",
+    "ModelUncertainty",
+    "check_log_covariance",
+    "drawn_values",
+    "ranges_for",
+    "read_uncertainty_table",
+    "uncertainty_mapping",
+]
 
 #: Each normalised parameter's range, passenger car to light truck (per unit sprung
 #: mass): the span of Table 1's car (k1 346, k2 48, c 6.3, u 0.125, ct 0.55), a 42/395.5
@@ -79,52 +87,24 @@ class ModelUncertainty:
             For an unknown key or parameter, a covariance that does not match its
             parameters or is not symmetric positive semi-definite, or a bad range.
         """
-        unknown = [k for k in table if k not in ("parameters", "log_covariance", "assumed")]
-        if unknown:
-            raise ConfigError(f"{source}: unknown key {unknown[0]!r} (expected parameters, "
-                              f"log_covariance, assumed)")  # fmt: skip
-        names = table.get("parameters", [])
-        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-            raise ConfigError(f"{source}: parameters: must be a list of parameter names")
-        bad = [n for n in names if n not in NORMALISED_KEYS]
-        if bad or len(set(names)) != len(names):
-            raise ConfigError(f"{source}: parameters: {bad[0] if bad else 'a repeated name'!r} "
-                              f"(choose from {', '.join(NORMALISED_KEYS)}, each once)")  # fmt: skip
-        rows = table.get("log_covariance", [])
-        try:
-            covariance = np.array(rows, dtype=float).reshape(len(names), len(names))
-        except (TypeError, ValueError):
-            shape = np.shape(rows) if isinstance(rows, list) else type(rows).__name__
-            raise ConfigError(f"{source}: log_covariance: must be a {len(names)} x "
-                              f"{len(names)} table of numbers for parameters "
-                              f"{names}, got {shape}") from None  # fmt: skip
-        check_log_covariance(covariance, source)
-        assumed_table = table.get("assumed", {})
-        if not isinstance(assumed_table, Mapping):
-            raise ConfigError(f"{source}: assumed: must be a table of name = [low, high]")
-        assumed: dict[str, tuple[float, float]] = {}
-        for key, pair in assumed_table.items():
+
+        def check_names(names: list[str]) -> None:
+            bad = [n for n in names if n not in NORMALISED_KEYS]
+            if bad or len(set(names)) != len(names):
+                raise ConfigError(f"{source}: parameters: "
+                                  f"{bad[0] if bad else 'a repeated name'!r} (choose from "
+                                  f"{', '.join(NORMALISED_KEYS)}, each once)")  # fmt: skip
+
+        def check_assumed(key: str, names: list[str]) -> None:
             if key not in NORMALISED_KEYS or key in names:
                 why = "is also fitted" if key in names else "is no parameter"
                 raise ConfigError(f"{source}: assumed: {key!r} {why}")
-            try:
-                low, high = (float(v) for v in pair)  # type: ignore[union-attr]
-            except (TypeError, ValueError):
-                raise ConfigError(f"{source}: assumed: {key}: must be [low, high], got "
-                                  f"{pair!r}") from None  # fmt: skip
-            if not (np.isfinite(low) and np.isfinite(high) and 0 <= low <= high):
-                raise ConfigError(f"{source}: assumed: {key}: [{low:g}, {high:g}] is no range "
-                                  f"(0 <= low <= high)")  # fmt: skip
-            assumed[key] = (low, high)
-        return cls(tuple(names), covariance, assumed)
+
+        return cls(*read_uncertainty_table(table, source, check_names, check_assumed))
 
     def as_mapping(self) -> dict[str, object]:
         """The ``[uncertainty]`` table's content (:meth:`from_mapping` reads it back)."""
-        return {
-            "parameters": list(self.fitted),
-            "log_covariance": [[float(v) for v in row] for row in self.log_covariance],
-            "assumed": {k: [float(lo), float(hi)] for k, (lo, hi) in self.assumed.items()},
-        }
+        return uncertainty_mapping(self.fitted, self.log_covariance, self.assumed)
 
     def draws(self, model: QuarterCar, count: int, seed: int = 0) -> list[QuarterCar]:
         """``count`` models drawn about ``model``: the fitted parameters from their log
@@ -144,16 +124,116 @@ class ModelUncertainty:
         mass = model.sprung_mass
         out = []
         for _ in range(count):
-            values = dict(centre)
-            if self.fitted:
-                shift = rng.multivariate_normal(np.zeros(len(self.fitted)), self.log_covariance,
-                                                method="eigh")  # fmt: skip
-                for name, step in zip(self.fitted, shift, strict=True):
-                    values[name] = centre[name] * float(np.exp(step))
-            for name, (low, high) in self.assumed.items():
-                values[name] = float(rng.uniform(low, high))
+            values = centre | drawn_values(rng, centre, self.fitted, self.log_covariance,
+                                           self.assumed)  # fmt: skip
             out.append(QuarterCar.from_normalised(**values, sprung_mass=mass))
         return out
+
+
+def read_uncertainty_table(
+    table: Mapping[str, object],
+    source: str,
+    check_names: Callable[[list[str]], None],
+    check_assumed: Callable[[str, list[str]], None],
+) -> tuple[tuple[str, ...], np.ndarray, dict[str, tuple[float, float]]]:
+    """An ``[uncertainty]`` table's fitted names, log covariance and assumed ranges, each
+    fault one line naming ``source``: what a quarter car's and a whole car's share.
+
+    Parameters
+    ----------
+    table : mapping
+        ``parameters``, ``log_covariance`` and optionally ``assumed``.
+    source : str
+        The file and table, for messages.
+    check_names : callable
+        ``check_names(names)`` refuses fitted names that are not the model's.
+    check_assumed : callable
+        ``check_assumed(key, names)`` refuses an assumed name that is not the model's, or
+        is fitted too.
+
+    Raises
+    ------
+    ConfigError
+    """
+    unknown = [k for k in table if k not in ("parameters", "log_covariance", "assumed")]
+    if unknown:
+        raise ConfigError(f"{source}: unknown key {unknown[0]!r} (expected parameters, "
+                          f"log_covariance, assumed)")  # fmt: skip
+    names = table.get("parameters", [])
+    if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
+        raise ConfigError(f"{source}: parameters: must be a list of parameter names")
+    check_names(names)
+    rows = table.get("log_covariance", [])
+    try:
+        covariance = np.array(rows, dtype=float).reshape(len(names), len(names))
+    except (TypeError, ValueError):
+        shape = np.shape(rows) if isinstance(rows, list) else type(rows).__name__
+        raise ConfigError(f"{source}: log_covariance: must be a {len(names)} x "
+                          f"{len(names)} table of numbers for parameters "
+                          f"{names}, got {shape}") from None  # fmt: skip
+    check_log_covariance(covariance, source)
+    assumed_table = table.get("assumed", {})
+    if not isinstance(assumed_table, Mapping):
+        raise ConfigError(f"{source}: assumed: must be a table of name = [low, high]")
+    assumed: dict[str, tuple[float, float]] = {}
+    for key, pair in assumed_table.items():
+        check_assumed(key, names)
+        try:
+            low, high = (float(v) for v in pair)  # type: ignore[union-attr]
+        except (TypeError, ValueError):
+            raise ConfigError(f"{source}: assumed: {key}: must be [low, high], got "
+                              f"{pair!r}") from None  # fmt: skip
+        if not (np.isfinite(low) and np.isfinite(high) and 0 <= low <= high):
+            raise ConfigError(f"{source}: assumed: {key}: [{low:g}, {high:g}] is no range "
+                              f"(0 <= low <= high)")  # fmt: skip
+        assumed[key] = (low, high)
+    return tuple(names), covariance, assumed
+
+
+def uncertainty_mapping(
+    fitted: Sequence[str], log_covariance: np.ndarray, assumed: Mapping[str, tuple[float, float]]
+) -> dict[str, object]:
+    """An ``[uncertainty]`` table's content (:func:`read_uncertainty_table` reads it back).
+
+    Parameters
+    ----------
+    fitted, log_covariance, assumed
+        The fitted names, their log covariance and the assumed ranges.
+    """
+    return {
+        "parameters": list(fitted),
+        "log_covariance": [[float(v) for v in row] for row in log_covariance],
+        "assumed": {k: [float(lo), float(hi)] for k, (lo, hi) in assumed.items()},
+    }
+
+
+def drawn_values(
+    rng: np.random.Generator,
+    centre: Mapping[str, float],
+    fitted: Sequence[str],
+    log_covariance: np.ndarray,
+    assumed: Mapping[str, tuple[float, float]],
+) -> dict[str, float]:
+    """One draw: the fitted parameters about ``centre`` from their log covariance, the
+    assumed ones uniformly over their range.
+
+    Parameters
+    ----------
+    rng : Generator
+        The random source.
+    centre : mapping
+        The fitted parameters' values at the centre.
+    fitted, log_covariance, assumed
+        As for :func:`uncertainty_mapping`.
+    """
+    values: dict[str, float] = {}
+    if fitted:
+        shift = rng.multivariate_normal(np.zeros(len(fitted)), log_covariance, method="eigh")
+        for name, step in zip(fitted, shift, strict=True):
+            values[name] = centre[name] * float(np.exp(step))
+    for name, (low, high) in assumed.items():
+        values[name] = float(rng.uniform(low, high))
+    return values
 
 
 def check_log_covariance(covariance: np.ndarray, source: str) -> None:

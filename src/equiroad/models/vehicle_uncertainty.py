@@ -26,7 +26,12 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import ConfigError
-from equiroad.models.uncertainty import ASSUMED_RANGES, check_log_covariance
+from equiroad.models.uncertainty import (
+    ASSUMED_RANGES,
+    drawn_values,
+    read_uncertainty_table,
+    uncertainty_mapping,
+)
 from equiroad.models.vehicle import CORNER_KEYS, Corner
 
 __all__ = ["VehicleUncertainty", "assumed_corner_ranges", "corner_loads", "parameter_value"]
@@ -166,55 +171,29 @@ class VehicleUncertainty:
             For an unknown key or parameter, a covariance that does not match its
             parameters or is not symmetric positive semi-definite, or a bad range.
         """
-        unknown = [k for k in table if k not in ("parameters", "log_covariance", "assumed")]
-        if unknown:
-            raise ConfigError(f"{source}: unknown key {unknown[0]!r} (expected parameters, "
-                              f"log_covariance, assumed)")  # fmt: skip
-        names = table.get("parameters", [])
-        if not isinstance(names, list) or not all(isinstance(n, str) for n in names):
-            raise ConfigError(f"{source}: parameters: must be a list of parameter names")
-        if len(set(names)) != len(names):
-            raise ConfigError(f"{source}: parameters: a name is repeated")
-        for name in names:
-            _check_name(car, name, f"{source}: parameters")
-        rows = table.get("log_covariance", [])
-        try:
-            covariance = np.array(rows, dtype=float).reshape(len(names), len(names))
-        except (TypeError, ValueError):
-            shape = np.shape(rows) if isinstance(rows, list) else type(rows).__name__
-            raise ConfigError(f"{source}: log_covariance: must be a {len(names)} x "
-                              f"{len(names)} table of numbers for parameters "
-                              f"{names}, got {shape}") from None  # fmt: skip
-        check_log_covariance(covariance, source)
-        assumed_table = table.get("assumed", {})
-        if not isinstance(assumed_table, Mapping):
-            raise ConfigError(f"{source}: assumed: must be a table of name = [low, high]")
-        assumed: dict[str, tuple[float, float]] = {}
-        for key, pair in assumed_table.items():
+
+        def check_names(names: list[str]) -> None:
+            if len(set(names)) != len(names):
+                raise ConfigError(f"{source}: parameters: a name is repeated")
+            for name in names:
+                _check_name(car, name, f"{source}: parameters")
+
+        def check_assumed(key: str, names: list[str]) -> None:
             _check_name(car, key, f"{source}: assumed")
             if key in names:
                 raise ConfigError(f"{source}: assumed: {key!r} is also fitted")
-            try:
-                low, high = (float(v) for v in pair)  # type: ignore[union-attr]
-            except (TypeError, ValueError):
-                raise ConfigError(f"{source}: assumed: {key}: must be [low, high], got "
-                                  f"{pair!r}") from None  # fmt: skip
-            if not (np.isfinite(low) and np.isfinite(high) and 0 <= low <= high):
-                raise ConfigError(f"{source}: assumed: {key}: [{low:g}, {high:g}] is no range "
-                                  f"(0 <= low <= high)")  # fmt: skip
+
+        fitted, covariance, assumed = read_uncertainty_table(table, source, check_names,
+                                                             check_assumed)  # fmt: skip
+        for key, (low, high) in assumed.items():
             if low == 0 and not key.endswith("damping"):
                 raise ConfigError(f"{source}: assumed: {key}: [{low:g}, {high:g}] reaches 0; "
                                   f"only a damping may")  # fmt: skip
-            assumed[key] = (low, high)
-        return cls(tuple(names), covariance, assumed)
+        return cls(fitted, covariance, assumed)
 
     def as_mapping(self) -> dict[str, object]:
         """The ``[uncertainty]`` table's content (:meth:`from_mapping` reads it back)."""
-        return {
-            "parameters": list(self.fitted),
-            "log_covariance": [[float(v) for v in row] for row in self.log_covariance],
-            "assumed": {k: [float(lo), float(hi)] for k, (lo, hi) in self.assumed.items()},
-        }
+        return uncertainty_mapping(self.fitted, self.log_covariance, self.assumed)
 
     def draws(self, car: Any, count: int, seed: int = 0) -> list[Any]:
         """``count`` cars drawn about ``car``: the fitted parameters from their log
@@ -232,15 +211,5 @@ class VehicleUncertainty:
         """
         rng = np.random.default_rng(seed)
         centre = {name: parameter_value(car, name) for name in self.fitted}
-        out = []
-        for _ in range(count):
-            values: dict[str, float] = {}
-            if self.fitted:
-                shift = rng.multivariate_normal(np.zeros(len(self.fitted)), self.log_covariance,
-                                                method="eigh")  # fmt: skip
-                for name, step in zip(self.fitted, shift, strict=True):
-                    values[name] = centre[name] * float(np.exp(step))
-            for name, (low, high) in self.assumed.items():
-                values[name] = float(rng.uniform(low, high))
-            out.append(_with_values(car, values))
-        return out
+        return [_with_values(car, drawn_values(rng, centre, self.fitted, self.log_covariance,
+                                               self.assumed)) for _ in range(count)]  # fmt: skip
