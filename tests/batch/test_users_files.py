@@ -160,3 +160,24 @@ def test_a_config_reads_a_loggers_csv_by_its_own_time_column(tmp_path, capsys):
     config.write_text('[reconstruct]\ntime_colum = "Zeit"\n')
     assert main(["batch", str(source), "-o", str(tmp_path / "o2"), "--config", str(config)]) == 2
     assert "time_colum" in capsys.readouterr().err
+
+
+def test_a_config_gives_the_files_format(tmp_path, capsys):
+    """A logger's CSV named .txt: the config's input_format reads it, as --format does;
+    a format no reader has is refused by its name."""
+    t = np.arange(2000) / FS
+    h = 0.003 * np.sin(2 * np.pi * 3.0 * t) * np.clip(t / 0.5, 0, 1)
+    accel = equiroad.simulate(h, FS).accel_unsprung
+    source = tmp_path / "drive.txt"
+    source.write_text("time,accel_unsprung\n" + "\n".join(
+        f"{a:.6f},{b:.8f}" for a, b in zip(t, accel, strict=True)) + "\n")  # fmt: skip
+    config = tmp_path / "batch.toml"
+    config.write_text('[reconstruct]\ninput_format = "csv"\nrecord = "from-rest"\n')
+    out = tmp_path / "out"
+    assert main(["batch", str(source), "-o", str(out), "--config", str(config)]) == 0, (
+        capsys.readouterr().err
+    )
+    assert read_csv(out / "drive_excitation.csv").columns["excitation_accel_unsprung"].size == 2000
+    config.write_text('[reconstruct]\ninput_format = "xls"\n')
+    assert main(["batch", str(source), "-o", str(tmp_path / "o2"), "--config", str(config)]) == 2
+    assert "input_format 'xls'" in capsys.readouterr().err

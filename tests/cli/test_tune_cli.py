@@ -110,7 +110,7 @@ def test_tune_training_pair_mismatch(capsys, tmp_path):
     exc = write_csv(tmp_path / "true.csv", {"time": t, "excitation": np.sin(t)})
     meas = write_csv(tmp_path / "meas.csv", {"time": t[:400], "accel_unsprung": np.sin(t[:400])})
     code, _, err = run(capsys, "tune", "--excitation", str(exc), "--measured", str(meas))
-    assert code == 2 and "400 samples but" in err
+    assert code == 2 and "excitation has 500 samples at 1000 Hz, the measurement 400" in err
 
 
 def test_bad_gains_file(capsys, tmp_path):

@@ -58,3 +58,29 @@ def test_a_clocks_rounded_stamps_read_at_its_rate(tmp_path):
     with pytest.warns(InputWarning, match="uniform 104.7 Hz clock"):
         (channel,) = read_recording(tmp_path / "imu.mf4").channels
     assert channel.fs == pytest.approx(104.7, rel=1e-5)
+
+
+def test_a_display_name_chooses_its_channel_and_a_shared_one_none(tmp_path, capsys):
+    t = np.arange(1000) / 100.0
+    mdf = asammdf.MDF(version="4.10")
+    mdf.append([asammdf.Signal(np.sin(t), t, name="ASAM.M.SCALAR.UBYTE", unit="m/s2",
+                               display_names={"accel_unsprung": "display"}),
+                asammdf.Signal(np.cos(t), t, name="ASAM.M.A", display_names={"shared": "display"}),
+                asammdf.Signal(2 * np.cos(t), t, name="ASAM.M.B",
+                               display_names={"shared": "display"})])  # fmt: skip
+    mdf.save(str(tmp_path / "a2l.mf4"), overwrite=True)
+    rec = read_recording(tmp_path / "a2l.mf4")
+    assert rec.names() == ["ASAM.M.SCALAR.UBYTE", "ASAM.M.A", "ASAM.M.B"]
+    np.testing.assert_array_equal(rec.channel("accel_unsprung").values, np.sin(t))
+    with pytest.raises(Exception, match="'shared' is the display name of several channels: "
+                                        "give one of ASAM.M.A, ASAM.M.B"):  # fmt: skip
+        rec.channel("shared")
+    # the display name as --column, on a command
+    out = tmp_path / "road.csv"
+    code = main(["reconstruct", str(tmp_path / "a2l.mf4"), "-o", str(out), "--column",
+                 "accel_unsprung", "--record", "from-rest", "--allow-implausible"])  # fmt: skip
+    assert code == 0, capsys.readouterr().err
+    capsys.readouterr()
+    assert main(["convert", str(tmp_path / "a2l.mf4"), str(tmp_path / "a.csv"), "--column",
+                 "shared"]) == 2  # fmt: skip
+    assert "display name of several channels" in capsys.readouterr().err

@@ -48,6 +48,8 @@ class BatchSettings:
         stamps.
     time_column, delimiter, decimal : str, optional
         The CSV reader's options, as ``--time-column``, ``--delimiter``, ``--decimal``.
+    input_format : str, optional
+        The files' format, as ``--format``.
     bad_samples : str
         ``warn`` (the default) or ``refuse``: a file with a stretch no sensor measured
         is then an error row, as ``--bad-samples refuse``.
@@ -86,6 +88,10 @@ class BatchSettings:
     decimal: str | None = option(
         None, "", "CSV: the decimal mark, . or , (sniffed by default)", accepts="a decimal mark"
     )
+    input_format: str | None = option(
+        None, "", "the files' format (by extension and content by default), as --format",
+        accepts="a format name (text)",
+    )  # fmt: skip
     bad_samples: str = option(
         "warn", "", "a stretch no sensor measured: warn, or refuse the file",
         choices=("warn", "refuse"),
@@ -140,8 +146,12 @@ def load_config(path: str | Path | None) -> tuple[dict, str]:
     settings = dict(table)
     _check(p, BatchSettings, settings)
     _check(p, Conditioning, settings)
-    from equiroad.io.registry import writable_format_names
+    from equiroad.io.registry import format_names, writable_format_names
 
+    given = settings.get("input_format")
+    if given is not None and str(given).lower() not in format_names():
+        raise ConfigError(f"{p}: [reconstruct]: input_format {given!r}: use "
+                          f"{', '.join(format_names())}")  # fmt: skip
     fmt = settings.get("output_format", "csv")
     if fmt not in writable_format_names():
         raise ConfigError(

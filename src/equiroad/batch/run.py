@@ -203,6 +203,7 @@ def _run_job(job: dict) -> dict:
     resample_hz = settings.pop("resample_hz", None)
     reading = {k: settings.pop(k) for k in ("time_column", "delimiter", "decimal")
                if settings.get(k) is not None}  # fmt: skip
+    input_format = settings.pop("input_format", None)
     refuse_bad = settings.pop("bad_samples", "warn") == "refuse"
     kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
     # absent: every channel named as a response is held out; {} ("none"): none
@@ -216,7 +217,7 @@ def _run_job(job: dict) -> dict:
         done = reconstruct_recording(
             source, columns, all_channels, units, resample_hz, models,
             conditioning=conditioning, validate_channels=held_out, damage_slope=slope,
-            read_options=reading, **settings,
+            read_options=reading, file_format=input_format, **settings,
         )  # fmt: skip
         results = list(done.channels)
         flagged = [line for r in results for line in r.bad_samples]

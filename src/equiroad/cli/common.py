@@ -20,7 +20,9 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
+import click
 import typer
+from typer.core import TyperCommand
 
 __all__ = [
     "READING",
@@ -29,6 +31,7 @@ __all__ = [
     "DelimiterOption",
     "DtOption",
     "ForceOption",
+    "FormatOption",
     "GainsOption",
     "JsonOption",
     "KdOption",
@@ -38,6 +41,7 @@ __all__ = [
     "LoopOption",
     "LowBandOption",
     "ModelOption",
+    "PanelledCommand",
     "PaperOption",
     "RecordOption",
     "ReportOption",
@@ -45,6 +49,7 @@ __all__ = [
     "SpeedOption",
     "TimeColumnOption",
     "UnitsOption",
+    "column_option",
     "command_app",
     "conditioning_from_flags",
     "csv_options",
@@ -52,13 +57,49 @@ __all__ = [
     "emit_json",
     "format_help",
     "output_help",
+    "target_columns",
     "warn",
 ]
 
 
+class PanelledCommand(TyperCommand):
+    """A command whose ``--help`` lists its options in their groups (an option's
+    ``rich_help_panel``), in plain text: the ungrouped ones first, as "Options", then each
+    group in the order its first option comes."""
+
+    def format_options(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        arguments: list[tuple[str, str]] = []
+        groups: dict[str, list[tuple[str, str]]] = {"Options": []}
+        for param in self.get_params(ctx):
+            record = param.get_help_record(ctx)
+            if record is None:
+                continue
+            if param.param_type_name == "argument":
+                arguments.append(record)
+            else:
+                panel = getattr(param, "rich_help_panel", None) or "Options"
+                groups.setdefault(panel, []).append(record)
+        if arguments:
+            with formatter.section("Arguments"):
+                formatter.write_dl(arguments)
+        for title, records in groups.items():
+            if records:
+                with formatter.section(title):
+                    formatter.write_dl(records)
+
+
+class _CommandApp(typer.Typer):
+    """A Typer app whose commands are :class:`PanelledCommand`."""
+
+    def command(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
+        kwargs.setdefault("cls", PanelledCommand)
+        return super().command(*args, **kwargs)
+
+
 def command_app(help: str | None = None, group: bool = False) -> typer.Typer:
-    """A Typer app for one command module, styled as the root."""
-    return typer.Typer(
+    """A Typer app for one command module, styled as the root; its commands' help shows
+    the reader's options in their own group (:data:`READING`)."""
+    return _CommandApp(
         help=help,
         add_completion=False,
         no_args_is_help=group,
@@ -117,10 +158,30 @@ UnitsOption = Annotated[
     str | None,
     typer.Option(
         "--units",
-        help="Override the accelerations' units: m/s2, g, mm/s2.",
+        help="Units the file does not give, or gives wrongly: one for the channels the "
+        "command reads (accelerations m/s2, g, mm/s2; a road m, mm), or NAME=UNIT,NAME=UNIT "
+        "per channel.",
         rich_help_panel=READING,
     ),
 ]
+FormatOption = Annotated[
+    str | None,
+    typer.Option(
+        "--format",
+        help="The file's format [by its extension and content]: csv, rpc3, mat, mat73, "
+        "hdf5, mdf, tdms, or a plug-in's ('equiroad formats' lists them).",
+        rich_help_panel=READING,
+    ),
+]
+
+
+def column_option(text: str) -> Any:
+    """The ``--column`` option (repeatable) with a command's own ``text``, in the
+    reader's group: which channels a command takes, by name, display name or
+    ``NAME=CHANNEL``."""
+    return Annotated[list[str] | None, typer.Option("--column", help=text, rich_help_panel=READING)]
+
+
 ResampleOption = Annotated[
     float | None,
     typer.Option(
@@ -132,11 +193,30 @@ ResampleOption = Annotated[
 ]
 
 
-def csv_options(delimiter: str | None, decimal: str | None, time_column: str | None) -> dict:
-    """The CSV reader's options from the flags (``tab`` is a tab)."""
+def csv_options(
+    delimiter: str | None, decimal: str | None, time_column: str | None,
+    file_format: str | None = None,
+) -> dict:  # fmt: skip
+    """The reader's options from the flags (``tab`` is a tab); ``format`` only where
+    given (a workflow that takes the format apart passes it itself)."""
     if delimiter is not None and delimiter.strip().lower() in ("tab", "\\t"):
         delimiter = "\t"
-    return {"delimiter": delimiter, "decimal": decimal, "time_column": time_column}
+    options = {"delimiter": delimiter, "decimal": decimal, "time_column": time_column}
+    return options | ({"format": file_format} if file_format is not None else {})
+
+
+def target_columns(entries: list[str] | None) -> dict[str, str]:
+    """``--column TARGET=COLUMN`` entries as ``{target: column}``; a bare name is an
+    error naming it."""
+    from equiroad.errors import InputError
+
+    columns = {}
+    for entry in entries or []:
+        key, sep, value = entry.partition("=")
+        if not sep or not key.strip() or not value.strip():
+            raise InputError(f"--column {entry}: give TARGET=COLUMN")
+        columns[key.strip()] = value.strip()
+    return columns
 
 
 SpeedOption = Annotated[

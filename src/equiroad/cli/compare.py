@@ -10,15 +10,18 @@ import typer
 from equiroad.cli.common import (
     DecimalOption,
     DelimiterOption,
+    FormatOption,
     JsonOption,
     ModelOption,
     ReportOption,
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
+    column_option,
     command_app,
     csv_options,
     emit_json,
+    target_columns,
 )
 
 __all__ = [
@@ -46,7 +49,9 @@ def compare(
     excitation: Annotated[
         Path | None, typer.Option("--excitation", help="--frf's known excitation (m).")
     ] = None,
+    column: column_option("--frf: TARGET=COLUMN, a response's channel (repeatable).") = None,
     units: UnitsOption = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
@@ -54,8 +59,9 @@ def compare(
 ) -> None:
     """Every estimator on the paper's suite and on noisy ISO roads, beside the Wiener
     bound; or, with --frf, models against a measured frequency response."""
-    reading = {"--units": units, "--delimiter": delimiter, "--decimal": decimal,
-               "--time-column": time_column, "--resample": resample}  # fmt: skip
+    reading = {"--column": column, "--units": units, "--format": file_format,
+               "--delimiter": delimiter, "--decimal": decimal, "--time-column": time_column,
+               "--resample": resample}  # fmt: skip
     if frf is not None or excitation is not None:
         _compare_frfs(frf, excitation, model, report, as_json, reading)
         return
@@ -127,9 +133,11 @@ def _compare_frfs(frf, excitation, model, report, as_json, reading) -> None:
         from equiroad.report.pages import check_report_dir
 
         check_report_dir(report, (frf, excitation, model))
-    options = csv_options(reading["--delimiter"], reading["--decimal"], reading["--time-column"])
+    options = csv_options(reading["--delimiter"], reading["--decimal"], reading["--time-column"],
+                          reading["--format"])  # fmt: skip
     result = compare_frfs_to(frf, excitation, model, report, reading["--units"],
-                             reading["--resample"], options)  # fmt: skip
+                             reading["--resample"], options,
+                             columns=target_columns(reading["--column"]))  # fmt: skip
     if as_json:
         emit_json(result)
         return

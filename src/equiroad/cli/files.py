@@ -8,12 +8,16 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     ForceOption,
+    FormatOption,
     JsonOption,
     ResampleOption,
     TimeColumnOption,
+    UnitsOption,
+    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -33,13 +37,12 @@ app = command_app()
 @app.command()
 def info(
     path: Annotated[Path, typer.Argument(help="A recording, any readable format.")],
-    file_format: Annotated[
-        str | None, typer.Option("--format", help=format_help("Format (default: by extension)."))
-    ] = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
     resample: ResampleOption = None,
+    units: UnitsOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """List a recording's channels, units, sample rates and durations (an OpenCRG road
@@ -62,8 +65,16 @@ def info(
                    f"{road['mean_m']:.6g} m, std {road['std_m'] * 1e3:.4g} mm; "
                    f"{100 * road['nan_share']:.3g} % undefined (NaN)")  # fmt: skip
         return
-    summary = read_recording(path, file_format, non_finite="keep", resample_hz=resample,
-                             **options).summary()  # fmt: skip
+    recording = read_recording(path, file_format, non_finite="keep", resample_hz=resample,
+                               **options)  # fmt: skip
+    if units is not None:  # shown as the commands would read them
+        import dataclasses
+
+        from equiroad.workflows.reconstruction import unit_for
+
+        recording.channels = [dataclasses.replace(ch, unit=unit_for(units, ch.name, ch.unit))
+                              for ch in recording.channels]  # fmt: skip
+    summary = recording.summary()
     for ch in summary["channels"]:
         if ch["non_finite"]:
             warn(f"{path}: channel {ch['name']!r}: {ch['non_finite']} of {ch['samples']} "
@@ -96,7 +107,10 @@ def convert(
     source: Annotated[Path, typer.Argument(help="Input recording.")],
     target: Annotated[Path, typer.Argument(help="Output recording.")],
     format_in: Annotated[
-        str | None, typer.Option("--format-in", help=format_help("Input format."))
+        str | None,
+        typer.Option(
+            "--format-in", "--format", help=format_help("Input format."), rich_help_panel=READING
+        ),
     ] = None,
     format_out: Annotated[
         str | None, typer.Option("--format-out", help=format_help("Output format.", True))
@@ -111,15 +125,17 @@ def convert(
             "--units",
             help="NAME=UNIT: give a channel its unit (repeatable; the "
             "values are kept as they are).",
+            rich_help_panel=READING,
         ),
     ] = None,
-    column: Annotated[
-        list[str] | None,
-        typer.Option("--column", help="A channel to write (repeatable, in this order) [all]."),
-    ] = None,
+    column: column_option("A channel to write (repeatable, in this order) [all].") = None,
     rename: Annotated[
         list[str] | None,
-        typer.Option("--rename", help="OLD=NEW: write a channel under another name (repeatable)."),
+        typer.Option(
+            "--rename",
+            help="OLD=NEW: write a channel under another name (repeatable).",
+            rich_help_panel=READING,
+        ),
     ] = None,
     force: ForceOption = False,
 ) -> None:

@@ -11,14 +11,17 @@ from equiroad.cli.common import (
     DecimalOption,
     DelimiterOption,
     ForceOption,
+    FormatOption,
     JsonOption,
     ReportOption,
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
+    column_option,
     command_app,
     csv_options,
     emit_json,
+    target_columns,
 )
 
 __all__ = ["identify"]
@@ -40,9 +43,7 @@ def identify(
         list[str] | None,
         typer.Option("--target", help="Response to use (repeatable) [every one the file has]."),
     ] = None,
-    column: Annotated[
-        list[str] | None, typer.Option("--column", help="TARGET=COLUMN: a response's channel.")
-    ] = None,
+    column: column_option("TARGET=COLUMN: a response's channel (repeatable).") = None,
     prior: Annotated[
         Path | None,
         typer.Option("--prior", help="Model file for what the data cannot give [Golden Car]."),
@@ -77,6 +78,7 @@ def identify(
             "and predicted by the model (0 fits it all) [0.2, less for a short record].",
         ),
     ] = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
@@ -104,12 +106,7 @@ def identify(
         from equiroad.report.pages import check_report_dir
 
         check_report_dir(report, (output, measured))
-    columns = {}
-    for entry in column or []:
-        key, sep, value = entry.partition("=")
-        if not sep or not key.strip() or not value.strip():
-            raise InputError(f"--column {entry}: give TARGET=COLUMN")
-        columns[key.strip()] = value.strip()
+    columns = target_columns(column)
     from equiroad.cli.reconstruct import _whole_car
 
     car = _whole_car(prior)
@@ -125,7 +122,7 @@ def identify(
             assert prior is not None  # a car came from it
             result, summary = identify_vehicle_to(
                 measured, output, excitation, car, prior, target, sprung_mass, units, resample,
-                csv_options(delimiter, decimal, time_column),
+                csv_options(delimiter, decimal, time_column, file_format),
             )  # fmt: skip
         else:
             from equiroad.cli.progress import progress_bar
@@ -133,7 +130,8 @@ def identify(
             with progress_bar(title="identify") as update:
                 result, summary = identify_to(
                     measured, output, excitation, target, columns, prior, sprung_mass, units,
-                    resample, csv_options(delimiter, decimal, time_column), holdout, band,
+                    resample, csv_options(delimiter, decimal, time_column, file_format), holdout,
+                    band,
                     lambda done, total: update("identify", done, total), form,
                 )  # fmt: skip
     except IdentificationFailed as exc:

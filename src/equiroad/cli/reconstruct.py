@@ -14,6 +14,7 @@ from equiroad.cli.common import (
     DelimiterOption,
     DtOption,
     ForceOption,
+    FormatOption,
     GainsOption,
     JsonOption,
     KdOption,
@@ -30,11 +31,11 @@ from equiroad.cli.common import (
     SpeedOption,
     TimeColumnOption,
     UnitsOption,
+    column_option,
     command_app,
     conditioning_from_flags,
     csv_options,
     emit_json,
-    format_help,
     output_help,
     warn,
 )
@@ -101,14 +102,10 @@ def reconstruct(
             help=output_help("Output file (.rsp/.drv: a rig drive file of the excitation)."),
         ),
     ],
-    column: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--column",
-            help="Acceleration channel (repeatable) [accel_unsprung]; with --target, "
-            "TARGET=COLUMN names a target's channel.",
-        ),
-    ] = None,
+    column: column_option(
+        "Acceleration channel (repeatable) [accel_unsprung], or a pattern (FL_*); with "
+        "--target, TARGET=COLUMN names a target's channel."
+    ) = None,
     validate: Annotated[
         list[str] | None,
         typer.Option(
@@ -134,12 +131,7 @@ def reconstruct(
     all_channels: Annotated[bool, typer.Option("--all", help="Reconstruct every channel.")] = False,
     units: UnitsOption = None,
     resample: ResampleOption = None,
-    file_format: Annotated[
-        str | None,
-        typer.Option(
-            "--format", help=format_help("Input format (default: by extension and content).")
-        ),
-    ] = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,

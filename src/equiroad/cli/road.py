@@ -8,9 +8,12 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
     ForceOption,
     JsonOption,
     command_app,
+    csv_options,
     emit_json,
     output_help,
     warn,
@@ -86,13 +89,15 @@ def classify(
     figure: Annotated[
         Path | None, typer.Option("--figure", help="PNG of the PSD with the class borders.")
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """ISO 8608 class of a road: Gd(n0) overall (w = 2 and w free) and per octave band."""
     from equiroad.workflows.roads import classify_file
 
-    summary = classify_file(path, speed, figure, force)
+    summary = classify_file(path, speed, figure, force, _text(delimiter, decimal))
     if as_json:
         emit_json(summary)
         return
@@ -114,12 +119,14 @@ def iri(
     segment: Annotated[
         float | None, typer.Option("--segment", help="Segment length (m) for per-segment IRI.")
     ] = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
     as_json: JsonOption = False,
 ) -> None:
     """International Roughness Index (Sayers 1986 / ASTM E1926), m/km."""
     from equiroad.workflows.roads import iri_file
 
-    summary, warnings = iri_file(path, segment)
+    summary, warnings = iri_file(path, segment, _text(delimiter, decimal))
     for message in warnings:
         warn(message)
     if as_json:
@@ -160,6 +167,8 @@ def drive(
         str,
         typer.Option("--envelope-form", help="moving-average (default) or lowpass (its twin)."),
     ] = "moving-average",
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -167,7 +176,7 @@ def drive(
     from equiroad.workflows.roads import drive_file
 
     summary = drive_file(path, output, speed, speed_file, fs, envelope, envelope_form, force,
-                         lateral, track)  # fmt: skip
+                         lateral, track, _text(delimiter, decimal))  # fmt: skip
     if as_json:
         emit_json(summary)
     else:
@@ -175,3 +184,10 @@ def drive(
             f"wrote {output}: {summary['duration_s']:.6g} s at {fs:g} Hz over "
             f"{summary['distance_m']:.6g} m of {path}"
         )
+
+
+def _text(delimiter: str | None, decimal: str | None) -> dict:
+    """A text profile's reader options, as every command spells them."""
+    options = csv_options(delimiter, decimal, None)
+    del options["time_column"]  # a profile's columns are found by their names
+    return options

@@ -11,14 +11,16 @@ from equiroad.cli.common import (
     DecimalOption,
     DelimiterOption,
     ForceOption,
+    FormatOption,
     JsonOption,
     ModelOption,
     ResampleOption,
     TimeColumnOption,
+    UnitsOption,
+    column_option,
     command_app,
     csv_options,
     emit_json,
-    format_help,
     output_help,
 )
 
@@ -36,16 +38,13 @@ def simulate(
     ],
     output: Annotated[Path, typer.Option("-o", "--output", help=output_help("Responses file."))],
     model: ModelOption = None,
-    file_format: Annotated[
-        str | None,
-        typer.Option(
-            "--format", help=format_help("Input format (default: by extension and content).")
-        ),
-    ] = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
     resample: ResampleOption = None,
+    column: column_option("The excitation's channel [excitation] (a quarter car).") = None,
+    units: UnitsOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -60,8 +59,12 @@ def simulate(
     from equiroad.workflows.simulation import simulate_file
 
     reading = csv_options(delimiter, decimal, time_column) | {"resample_hz": resample}
+    if column is not None and len(column) > 1:
+        from equiroad.errors import InputError
+
+        raise InputError(f"give one excitation channel, got {', '.join(column)}", "column")
     summary = simulate_file(excitation, output, load_vehicle_or_default(model), file_format,
-                            force, reading)  # fmt: skip
+                            force, reading, column[0] if column else None, units)  # fmt: skip
     if as_json:
         emit_json(summary)
     else:

@@ -11,6 +11,7 @@ from equiroad.cli.common import (
     DecimalOption,
     DelimiterOption,
     ForceOption,
+    FormatOption,
     JsonOption,
     KeepMeanOption,
     LowBandOption,
@@ -20,6 +21,7 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
+    column_option,
     command_app,
     conditioning_from_flags,
     csv_options,
@@ -44,10 +46,7 @@ def survey(
     speed_file: Annotated[
         Path | None, typer.Option("--speed-file", help="A file of time and speed.")
     ] = None,
-    column: Annotated[
-        list[str] | None,
-        typer.Option("--column", help="Wheel acceleration channel (repeatable) [accel_unsprung]."),
-    ] = None,
+    column: column_option("Wheel acceleration channel (repeatable) [accel_unsprung].") = None,
     all_channels: Annotated[
         bool, typer.Option("--all", help="Every channel but the speed and GPS ones.")
     ] = False,
@@ -66,6 +65,7 @@ def survey(
     ] = None,
     lat: Annotated[str | None, typer.Option("--lat", help="GPS latitude channel (°).")] = None,
     lon: Annotated[str | None, typer.Option("--lon", help="GPS longitude channel (°).")] = None,
+    file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
@@ -106,7 +106,7 @@ def survey(
             deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
             progress=lambda done, total: update("reconstruct", done, total),
             read_options=csv_options(delimiter, decimal, time_column), units=units,
-            resample_hz=resample,
+            resample_hz=resample, file_format=file_format,
         )  # fmt: skip
     for note in result.profile.notes:
         warn(note)

@@ -8,12 +8,20 @@ from typing import Annotated, Any
 import typer
 
 from equiroad.cli.common import (
+    DecimalOption,
+    DelimiterOption,
     DtOption,
     ForceOption,
+    FormatOption,
     JsonOption,
     ModelOption,
     ReportOption,
+    ResampleOption,
+    TimeColumnOption,
+    UnitsOption,
+    column_option,
     command_app,
+    csv_options,
     emit_json,
 )
 
@@ -32,10 +40,16 @@ ANALYTIC_BOX = ("0:5000:11", "0:1000:3", "0:50:11")
 @app.command()
 def tune(
     excitation: Annotated[
-        Path | None, typer.Option("--excitation", help="Training pair: true excitation CSV.")
+        Path | None,
+        typer.Option("--excitation", help="Training pair: the true excitation (m), any format."),
     ] = None,
     measured: Annotated[
-        Path | None, typer.Option("--measured", help="Training pair: measured acceleration CSV.")
+        Path | None,
+        typer.Option(
+            "--measured",
+            help="Training pair: the measured wheel acceleration, any "
+            "format, on the excitation's samples.",
+        ),
     ] = None,
     model: ModelOption = None,
     kp_range: Annotated[
@@ -72,6 +86,13 @@ def tune(
         float, typer.Option("--duration", help="Length of the default training road (s).")
     ] = 30.0,
     report: ReportOption = None,
+    column: column_option("The training pair's acceleration channel [accel_unsprung].") = None,
+    units: UnitsOption = None,
+    resample: ResampleOption = None,
+    file_format: FormatOption = None,
+    delimiter: DelimiterOption = None,
+    decimal: DecimalOption = None,
+    time_column: TimeColumnOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
@@ -89,6 +110,12 @@ def tune(
         raise InputError("--scheduler has no effect with --analytic (nothing to distribute)")
     from equiroad.cli.reconstruct import _whole_car
 
+    reading = {"--column": column, "--units": units, "--resample": resample,
+               "--format": file_format, "--delimiter": delimiter, "--decimal": decimal,
+               "--time-column": time_column}  # fmt: skip
+    given = next((flag for flag, value in reading.items() if value is not None), None)
+    if given is not None and excitation is None:
+        raise InputError(f"{given}: reads a training pair (--excitation and --measured)")
     car = _whole_car(model)
     if car is not None:
         _tune_whole_car(car, analytic, (kp_range, ki_range, kd_range), dt, loop,
@@ -109,6 +136,8 @@ def tune(
         dt=PAPER_DT_S if dt is None else dt, analytic=analytic, loop=loop,
         excitation=excitation, measured=measured, duration_s=duration, seed=seed, out=out,
         gains_file=output, overwrite=force, report=report, model_file=model,
+        column=_one_column(column), units=units, resample_hz=resample,
+        read_options=csv_options(delimiter, decimal, time_column, file_format),
     )  # fmt: skip
     from equiroad.tuning.ranges import parse_ranges
 
@@ -205,3 +234,12 @@ def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json, outp
     for gain in result.on_border:
         typer.echo(f"best {gain} is on the edge of its range for some wheel: the optimum may "
                    f"lie outside; widen --{gain}-range")  # fmt: skip
+
+
+def _one_column(column: list[str] | None) -> str | None:
+    """``--column`` given once (the training pair has one acceleration)."""
+    if column and len(column) > 1:
+        from equiroad.errors import InputError
+
+        raise InputError(f"give one acceleration channel, got {', '.join(column)}", "column")
+    return column[0] if column else None

@@ -40,11 +40,12 @@ def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
     base is an error naming it.
 
     A display name (an ASAP2 alias) is no channel of its own: each channel is read once,
-    under its own name. A complex channel is split into ``NAME.re`` and ``NAME.im``,
-    said. A channel sampled irregularly (a CAN message's, a GNSS fix's) never blocks the
-    others: stamps that are a clock's rounding are read at its rate, said; other
-    irregular channels are resampled onto ``resample_hz`` where given, else left out
-    with a warning naming them and the way on.
+    under its own name, and ``--column`` takes the display name too where it labels one
+    channel (:attr:`Recording.aliases`). A complex channel is split into ``NAME.re`` and
+    ``NAME.im``, said. A channel sampled irregularly (a CAN message's, a GNSS fix's)
+    never blocks the others: stamps that are a clock's rounding are read at its rate,
+    said; other irregular channels are resampled onto ``resample_hz`` where given, else
+    left out with a warning naming them and the way on.
 
     Parameters
     ----------
@@ -90,12 +91,20 @@ def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
         occurrences = sorted(((name, g, i) for (g, i), name in found.items()),
                              key=lambda o: (o[1], o[2]))  # fmt: skip
         labels = grouped_names([(_group_name(mdf, g), name) for name, g, _ in occurrences])
+        label_of: dict[tuple[int, int], str] = {}
         for (name, group, index), label in zip(occurrences, labels, strict=True):
             got = _channel(p, mdf, name, group, index, label, resample_hz)
             if got == "irregular":
                 irregular.append(label)
             elif got is not None:
                 channels.extend(got)
+                if len(got) == 1:
+                    label_of[(group, index)] = label
+        aliases: dict[str, list[str]] = {}
+        for name, where in mdf.channels_db.items():
+            for g, i in where:
+                if (g, i) in label_of and name != found[(g, i)]:
+                    aliases.setdefault(name, []).append(label_of[(g, i)])
     if irregular:
         shown = ", ".join(irregular[:5]) + (" ..." if len(irregular) > 5 else "")
         warnings.warn(InputWarning(f"{p}: {len(irregular)} irregularly sampled channel(s) "
@@ -104,7 +113,13 @@ def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
     if not channels:
         raise InputError(f"{p}: no numeric channels" + (f" sampled uniformly ({shown}: "
                          f"--resample HZ)" if irregular else ""))  # fmt: skip
-    return Recording(channels, {}, p)
+    taken = {ch.name for ch in channels}
+    return Recording(
+        channels,
+        {},
+        p,
+        {a: tuple(dict.fromkeys(labels)) for a, labels in aliases.items() if a not in taken},
+    )
 
 
 def _own_name(mdf, group: int, index: int) -> str | None:

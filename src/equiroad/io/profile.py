@@ -73,13 +73,21 @@ def _column(names: list[str], stem: str, path: Path | None = None) -> tuple[int,
     return None
 
 
-def read_series(path: str | Path) -> Series:
+def read_series(
+    path: str | Path, delimiter: str | None = None, decimal: str | None = None
+) -> Series:
     """Read a profile (distance, elevation) or an excitation (time, excitation).
 
     Parameters
     ----------
     path : str or Path
-        A CSV or whitespace-separated text file.
+        A CSV or whitespace-separated text file; an Excel ``sep=`` first line is read as
+        the delimiter.
+    delimiter : str, optional
+        The delimiter of a file with a header [the first of ``,``, ``;`` or a tab in
+        it]; whitespace without a header.
+    decimal : str, optional
+        The decimal mark, ``.`` (the default) or ``,``.
 
     Raises
     ------
@@ -90,13 +98,26 @@ def read_series(path: str | Path) -> Series:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such file")
+    if decimal not in (None, ".", ","):
+        raise InputError(f"{p}: the decimal mark is . or ,, got {decimal!r}", "decimal")
     try:
-        first = p.open(encoding="utf-8-sig").readline()
+        with p.open(encoding="utf-8-sig") as handle:
+            first = handle.readline()
+            skip = 0
+            if first.strip().lower().startswith("sep=") and len(first.strip()) == 5:
+                delimiter, skip = delimiter or first.strip()[4], 1
+                first = handle.readline()
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(f"{p}: cannot read as text ({exc})") from None
-    if "," in first and not _is_numeric_row(first.replace(",", " ")):
-        names = [h.strip() for h in first.strip().split(",")]
-        data = _load(p, delimiter=",", skiprows=1)
+    if delimiter is not None and delimiter == decimal:
+        raise InputError(f"{p}: the delimiter and the decimal mark are both {delimiter!r}")
+    # a header is a row that is not numbers, whatever separates them
+    headed = not _is_numeric_row(first.replace(",", " ").replace(";", " "))
+    if headed:
+        delimiter = delimiter or next((d for d in (",", ";", "\t") if d in first), None)
+    if headed and delimiter is not None:
+        names = [h.strip() for h in first.strip().split(delimiter)]
+        data = _load(p, delimiter, skip + 1, decimal)
         if data.shape[1] != len(names):
             raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
         dist, elev = _column(names, "distance", p), _column(names, "elevation", p)
@@ -110,7 +131,7 @@ def read_series(path: str | Path) -> Series:
             f"{p}: expected columns distance, elevation (a profile) or time, excitation; "
             f"found {', '.join(names)}"
         )
-    data = _load(p, delimiter=None, skiprows=0)
+    data = _load(p, delimiter, skip, decimal)
     if data.shape[1] != 2:
         raise InputError(
             f"{p}: expected two columns (distance m, elevation m), found {data.shape[1]}"
@@ -126,11 +147,12 @@ def _is_numeric_row(text: str) -> bool:
     return bool(text.split())
 
 
-def _load(path: Path, delimiter: str | None, skiprows: int) -> np.ndarray:
+def _load(path: Path, delimiter: str | None, skiprows: int, decimal: str | None = None
+          ) -> np.ndarray:  # fmt: skip
+    comma = None if decimal != "," else (lambda cell: float(cell.replace(",", ".")))
     try:
-        data = np.loadtxt(
-            path, delimiter=delimiter, skiprows=skiprows, ndmin=2, encoding="utf-8-sig"
-        )
+        data = np.loadtxt(path, delimiter=delimiter, skiprows=skiprows, ndmin=2,
+                          encoding="utf-8-sig", converters=comma)  # fmt: skip
     except ValueError:
         with path.open(encoding="utf-8-sig") as handle:
             for line, row in enumerate(handle, start=1):
@@ -139,7 +161,7 @@ def _load(path: Path, delimiter: str | None, skiprows: int) -> np.ndarray:
                 cells = row.strip().split(delimiter) if delimiter else row.split()
                 for cell in cells:
                     try:
-                        float(cell)
+                        float(cell.replace(",", ".") if comma else cell)
                     except ValueError:
                         raise InputError(
                             f"{path}: line {line}: non-numeric value {cell.strip()!r}"

@@ -64,11 +64,16 @@ class Recording:
         The file's own header values (RPC III parameters, say).
     source : Path or None
         The file read.
+    aliases : dict
+        Other names channels are known by in the file (an MDF channel's display name,
+        an ASAP2 label) -> the names of the channels it labels (one, or several: then it
+        chooses none).
     """
 
     channels: list[Channel]
     metadata: dict = field(default_factory=dict)
     source: Path | None = None
+    aliases: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def channel(self, name: str) -> Channel:
         """A channel by name, or an :class:`InputError` naming the file and the channels.
@@ -77,11 +82,17 @@ class Recording:
         ----------
         name : str
             The channel's name; a channel read as ``GROUP/NAME`` also by ``NAME`` alone
-            where that is unique.
+            where that is unique; one with a display name (:attr:`aliases`) also by that.
         """
         for ch in self.channels:
             if ch.name == name:
                 return ch
+        labelled = self.aliases.get(name, ())
+        if len(labelled) == 1:
+            return self.channel(labelled[0])
+        if labelled:
+            raise InputError(f"{self.source}: {name!r} is the display name of several "
+                             f"channels: give one of {', '.join(labelled)}")  # fmt: skip
         # a name that repeats across a file's groups is read as GROUP/NAME
         grouped = [ch for ch in self.channels if ch.name.rpartition("/")[2] == name]
         if len(grouped) == 1:

@@ -56,13 +56,15 @@ def convert_recording(
     import dataclasses
 
     for given, flag in ((columns or [], "--column"), (rename or {}, "--rename")):
-        unknown = [name for name in given if name not in recording.names()]
+        unknown = [name for name in given if name not in recording.names()
+                   and name not in recording.aliases]  # fmt: skip
         if unknown:
             raise InputError(f"{flag} {unknown[0]}: {source} has no channel {unknown[0]!r} "
                              f"(channels: {', '.join(recording.names())})")  # fmt: skip
-    if columns:
+    if columns:  # a display name chooses its channel, under the channel's own name
         recording = dataclasses.replace(recording, channels=[recording.channel(n) for n in columns])
     if rename:
+        rename = {recording.channel(old).name: new for old, new in rename.items()}
         recording = dataclasses.replace(recording, channels=[
             dataclasses.replace(ch, name=rename.get(ch.name, ch.name)) for ch in recording.channels
         ])  # fmt: skip

@@ -22,6 +22,7 @@ def compare_frfs_to(
     resample_hz: float | None = None,
     read_options: Mapping[str, Any] | None = None,
     band_hz: tuple[float, float] | None = None,
+    columns: Mapping[str, str] | None = None,
 ) -> dict[str, Any]:
     """The measured frequency responses beside the passive fit (the Golden Car where it
     fails, said in ``not_fitted``), the model from data and a model file, with each
@@ -37,8 +38,9 @@ def compare_frfs_to(
         A linear model file to show too (a quarter car or a ``[state_space]``).
     report_dir : str or Path, optional
         A report folder: the table and a figure per response.
-    units, resample_hz, read_options, band_hz
-        As for :func:`~equiroad.workflows.identification.identify_to`.
+    units, resample_hz, read_options, band_hz, columns
+        As for :func:`~equiroad.workflows.identification.identify_to` (``columns``:
+        response -> its channel).
 
     Returns
     -------
@@ -54,7 +56,7 @@ def compare_frfs_to(
     from equiroad.models.quarter_car import GOLDEN_CAR, QuarterCar
     from equiroad.workflows.identification import read_calibration
 
-    measured, fs, excitation = read_calibration(measured_path, excitation_path, None, None,
+    measured, fs, excitation = read_calibration(measured_path, excitation_path, None, columns,
                                                 units, resample_hz, read_options)  # fmt: skip
     models: dict[str, Any] = {}
     not_fitted: dict[str, str] = {}

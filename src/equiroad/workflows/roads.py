@@ -145,7 +145,7 @@ def synthesise_road(
 
 def classify_file(
     path: str | Path, speed_m_s: float | None = None, figure: str | Path | None = None,
-    overwrite: bool = False,
+    overwrite: bool = False, read_options: dict[str, Any] | None = None,
 ) -> dict[str, Any]:  # fmt: skip
     """The ISO 8608 class of a profile file, or of an excitation file driven at a speed.
 
@@ -160,6 +160,8 @@ def classify_file(
         ``overwrite``, the input never.
     overwrite : bool
         Replace an existing figure.
+    read_options : dict, optional
+        A text file's ``delimiter`` and ``decimal`` (:func:`~equiroad.io.profile.read_series`).
 
     Returns
     -------
@@ -171,7 +173,7 @@ def classify_file(
 
     if figure is not None:
         check_output_path(figure, overwrite=overwrite, inputs=(path,))
-    series = _read_profile_or_excitation(path)
+    series = _read_profile_or_excitation(path, read_options)
     if series.kind == "excitation":
         if speed_m_s is None:
             raise InputError(f"{path}: an excitation (time, excitation) needs --speed")
@@ -191,7 +193,9 @@ def classify_file(
     return summary
 
 
-def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str, Any], list[str]]:
+def iri_file(
+    path: str | Path, segment_m: float | None = None, read_options: dict[str, Any] | None = None
+) -> tuple[dict[str, Any], list[str]]:
     """The IRI (m/km) of a profile file, overall and per segment, and the warnings raised.
 
     Parameters
@@ -200,6 +204,8 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
         Profile file (distance, elevation).
     segment_m : float, optional
         Segment length (m) for the per-segment IRI.
+    read_options : dict, optional
+        A text file's ``delimiter`` and ``decimal`` (:func:`~equiroad.io.profile.read_series`).
 
     Returns
     -------
@@ -210,7 +216,7 @@ def iri_file(path: str | Path, segment_m: float | None = None) -> tuple[dict[str
     """
     from equiroad.road.iri import international_roughness_index
 
-    series = _read_profile_or_excitation(path)
+    series = _read_profile_or_excitation(path, read_options)
     if series.kind != "profile":
         raise InputError(f"{path}: the IRI needs a profile (distance, elevation)")
     with warnings.catch_warnings(record=True) as caught:
@@ -245,6 +251,7 @@ def drive_file(
     overwrite: bool = False,
     lateral_m: float | None = None,
     track: str | None = None,
+    read_options: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """``equiroad drive``: a profile file driven at a speed or a speed history, written as
     ``time``, ``excitation``, ``excitation_rate`` (a CSV) or an excitation channel.
@@ -273,6 +280,9 @@ def drive_file(
         ``.crg``: the track's lateral position v (m, + left; 0 by default).
     track : str, optional
         ``.rdf``: ``"left"`` (default) or ``"right"``.
+    read_options : dict, optional
+        A text profile's ``delimiter`` and ``decimal``
+        (:func:`~equiroad.io.profile.read_series`).
     """
     from equiroad.road.drive import drive_profile
 
@@ -280,7 +290,7 @@ def drive_file(
         raise InputError("give one speed: --speed or --speed-file")
     out_format = format_of(output)
     check_output_path(output, overwrite=overwrite, inputs=(path,))
-    distance, elevation = read_road(path, lateral_m, track)
+    distance, elevation = read_road(path, lateral_m, track, read_options)
     if speed_file is not None:
         from equiroad.workflows.profiles import read_speed_file
 
@@ -305,17 +315,29 @@ def drive_file(
     }
 
 
-def _read_profile_or_excitation(path: str | Path) -> Series:
+def _read_profile_or_excitation(path: str | Path, read_options: dict | None = None) -> Series:
     """A profile or excitation text file, or a road file's (centre or left) track."""
     if Path(path).suffix.lower() in (".crg", ".rdf"):
-        distance, elevation = read_road(path)
+        distance, elevation = read_road(path, read_options=read_options)
         return Series("profile", distance, elevation, Path(path))
-    return read_series(path)
+    return read_series(path, **_text_options(path, read_options))
+
+
+def _text_options(path: str | Path, read_options: dict | None) -> dict[str, Any]:
+    """The options a profile's text file takes: its delimiter and decimal mark; any other
+    reader option is refused, naming it."""
+    given = {k: v for k, v in (read_options or {}).items() if v is not None}
+    other = [k for k in given if k not in ("delimiter", "decimal")]
+    if other:
+        raise InputError(f"{path}: a profile file takes --delimiter and --decimal, not "
+                         f"--{other[0].replace('_', '-')}", other[0])  # fmt: skip
+    return given
 
 
 def read_road(
-    path: str | Path, lateral_m: float | None = None, track: str | None = None
-) -> tuple[np.ndarray, np.ndarray]:
+    path: str | Path, lateral_m: float | None = None, track: str | None = None,
+    read_options: dict[str, Any] | None = None,
+) -> tuple[np.ndarray, np.ndarray]:  # fmt: skip
     """A profile from any road file: ``(distance_m, elevation_m)``.
 
     Parameters
@@ -326,8 +348,14 @@ def read_road(
         ``.crg``: the track's lateral position (m); 0 by default.
     track : str, optional
         ``.rdf``: ``"left"`` (default) or ``"right"``.
+    read_options : dict, optional
+        A text profile's ``delimiter`` and ``decimal``; refused for a road file.
     """
     suffix = Path(path).suffix.lower()
+    options = _text_options(path, read_options)
+    if options and suffix in (".crg", ".rdf"):
+        raise InputError(f"{path}: --{next(iter(options))} is for a text profile, not a road "
+                         "file", next(iter(options)))  # fmt: skip
     if suffix in (".crg", ".rdf"):
         from equiroad.io.inputs import check_input_file
 
@@ -348,7 +376,7 @@ def read_road(
             raise InputError(f"must be left or right, got {track!r}", "track")
         x, left, right = read_rdf(path)
         return x - x[0], left if side == "left" else right
-    series = read_series(path)
+    series = read_series(path, **options)
     if series.kind != "profile":
         raise InputError(f"{path}: is an excitation over time; a profile is distance and "
                          "elevation")  # fmt: skip

@@ -20,8 +20,9 @@ __all__ = ["read_excitation", "simulate_file", "write_responses"]
 
 
 def read_excitation(
-    path: str | Path, format: str | None = None, read_options: dict | None = None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:
+    path: str | Path, format: str | None = None, read_options: dict | None = None,
+    column: str | None = None, units: str | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:  # fmt: skip
     """An excitation from any recording: ``(time_s, excitation_m, rate_m_s or None, fs_hz)``.
 
     The channel (CSV column) ``excitation`` in m or mm, and optionally
@@ -36,6 +37,12 @@ def read_excitation(
     read_options : dict, optional
         The reader's options (CSV: ``delimiter``, ``decimal``, ``time_column``;
         ``resample_hz``), as every command takes them.
+    column : str, optional
+        The excitation's channel when it is not named ``excitation`` (a name or a
+        display name).
+    units : str, optional
+        ``--units``: the excitation's unit (``mm``), or ``NAME=UNIT`` pairs
+        (:func:`~equiroad.workflows.reconstruction.unit_for`).
 
     Raises
     ------
@@ -45,10 +52,13 @@ def read_excitation(
     """
     # every format through one reader: a CSV's units (excitation (mm)) count as any
     # other format's do
+    from equiroad.workflows.reconstruction import unit_for
+
     recording = read_recording(path, format, **(read_options or {}))
-    channel = recording.channel("excitation")
-    source = f"{path}: channel 'excitation'"
-    h = to_si(channel.values, channel.unit, LENGTH, "a length", source)
+    channel = recording.channel(column or "excitation")
+    source = f"{path}: channel {channel.name!r}"
+    h = to_si(channel.values, unit_for(units, channel.name, channel.unit), LENGTH,
+              "a length", source)  # fmt: skip
     rate = None
     if "excitation_rate" in recording.names():
         ch = recording.channel("excitation_rate")
@@ -56,7 +66,8 @@ def read_excitation(
             raise InputError(
                 f"{path}: channel 'excitation_rate' is not on the excitation's samples"
             )
-        rate = to_si(ch.values, ch.unit, VELOCITY, "a velocity", f"{path}: 'excitation_rate'")
+        unit = unit_for(units, ch.name, ch.unit) if units and "=" in units else ch.unit
+        rate = to_si(ch.values, unit, VELOCITY, "a velocity", f"{path}: 'excitation_rate'")
     return channel.time, h, rate, channel.fs
 
 
@@ -101,6 +112,8 @@ def simulate_file(
     input_format: str | None = None,
     overwrite: bool = False,
     read_options: dict | None = None,
+    column: str | None = None,
+    units: str | None = None,
 ) -> dict[str, Any]:
     """Simulate the vehicle driven by an excitation file; write its responses.
 
@@ -119,8 +132,10 @@ def simulate_file(
         The excitation file's format when its extension does not tell it.
     overwrite : bool
         Replace an existing output.
-    read_options : dict, optional
-        The reader's options (:func:`read_excitation`).
+    read_options, column, units : optional
+        The reader's options, the excitation's channel and units
+        (:func:`read_excitation`); a half or full car reads its roads by their names
+        (``column`` is refused), ``units`` as ``NAME=UNIT`` or one for every road.
 
     Returns
     -------
@@ -132,9 +147,12 @@ def simulate_file(
     format_of(output)
     check_output_path(output, overwrite=overwrite, inputs=(excitation,))
     if hasattr(vehicle, "corner_names"):  # a half or full car: a road per corner
+        if column is not None:
+            raise InputError("a half or full car reads its roads as excitation_<corner>: "
+                             "name them so with 'equiroad convert --rename'", "column")  # fmt: skip
         return _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
-                                      read_options)  # fmt: skip
-    t, h, rate, fs = read_excitation(excitation, input_format, read_options)
+                                      read_options, units)  # fmt: skip
+    t, h, rate, fs = read_excitation(excitation, input_format, read_options, column, units)
     columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
     columns["time"] = t
     write_responses(output, columns, fs, overwrite=overwrite, inputs=(excitation,))
@@ -155,9 +173,10 @@ def _unit_of(name: str) -> str:
 
 
 def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
-                           read_options=None) -> dict:  # fmt: skip
+                           read_options=None, units=None) -> dict:  # fmt: skip
     """:func:`simulate_file` for a half or full car."""
     from equiroad.models.vehicle_simulate import simulate_vehicle
+    from equiroad.workflows.reconstruction import unit_for
 
     recording = read_recording(excitation, input_format, **(read_options or {}))
     roads, rates = {}, {}
@@ -165,8 +184,8 @@ def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
     for corner in vehicle.corner_names:
         name = f"excitation_{corner}"
         channel = recording.channel(name)
-        roads[corner] = to_si(channel.values, channel.unit, LENGTH, "a length",
-                              f"{excitation}: channel {name!r}")  # fmt: skip
+        roads[corner] = to_si(channel.values, unit_for(units, name, channel.unit), LENGTH,
+                              "a length", f"{excitation}: channel {name!r}")  # fmt: skip
         if fs is None:
             fs, start = channel.fs, channel.start_s
         elif abs(channel.fs - fs) > 1e-9 * fs or channel.values.size != roads[
@@ -178,7 +197,8 @@ def _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
             if ch.values.size != channel.values.size:
                 raise InputError(f"{excitation}: channel {rate_name!r} is not on the road's "
                                  f"samples")  # fmt: skip
-            rates[corner] = to_si(ch.values, ch.unit, VELOCITY, "a velocity",
+            own = unit_for(units, rate_name, ch.unit) if units and "=" in units else ch.unit
+            rates[corner] = to_si(ch.values, own, VELOCITY, "a velocity",
                                   f"{excitation}: {rate_name!r}")  # fmt: skip
     if rates and len(rates) != len(roads):
         raise InputError(f"{excitation}: give every corner's excitation_rate, or none")

@@ -41,6 +41,10 @@ def tune_to(
     model_file: str | Path | None = None,
     executor: Executor | None = None,
     progress: Callable[[int, int], None] | None = None,
+    column: str | None = None,
+    units: str | None = None,
+    resample_hz: float | None = None,
+    read_options: dict[str, Any] | None = None,
 ) -> dict[str, Any]:
     """Tune kp, ki, kd on a training case; write errors, heat maps, gains and a report.
 
@@ -76,6 +80,10 @@ def tune_to(
         Where the grid runs (a local process pool by default).
     progress : callable, optional
         ``progress(done, total)`` over the grid.
+    column, units, resample_hz, read_options : optional
+        How the training pair is read, as every command reads a recording: the
+        acceleration's channel [``accel_unsprung``], ``--units``, ``--resample`` and the
+        reader's options (:func:`~equiroad.workflows.identification.read_calibration`).
 
     Returns
     -------
@@ -91,7 +99,6 @@ def tune_to(
         analytic_tune,
         default_training_case,
         grid_tune,
-        training_case_from_files,
     )
     from equiroad.tuning.ranges import parse_ranges
 
@@ -109,7 +116,8 @@ def tune_to(
 
         check_report_dir(report, (gains_file, excitation, measured))
     if excitation is not None:
-        case = training_case_from_files(excitation, measured)
+        assert measured is not None  # checked above: a pair
+        case = _training_pair(excitation, measured, column, units, resample_hz, read_options)
     else:
         if not (math.isfinite(duration_s) and duration_s >= 2.0):
             raise InputError(f"at least 2 s are needed, got {duration_s!r}", "duration_s")
@@ -159,3 +167,17 @@ def _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs) -> Pa
     settings |= {f"best {k}": best[k] for k in ("kp", "ki", "kd")}
     meta = run_metadata("tune", settings, {"model": vehicle}, inputs)
     return tuning_report(grid, summary, rec, case.excitation, report, meta)
+
+
+def _training_pair(excitation, measured, column, units, resample_hz, read_options):
+    """A user's training pair, read as ``identify`` reads a calibration record."""
+    from equiroad.analysis.checks import check_signal
+    from equiroad.tuning.training import TrainingCase
+    from equiroad.workflows.identification import read_calibration
+
+    name = "accel_unsprung"
+    responses, fs, road = read_calibration(measured, excitation, [name],
+                                           {name: column} if column else None, units,
+                                           resample_hz, read_options)  # fmt: skip
+    check_signal(responses[name], fs, f"{measured}: channel {column or name!r}")
+    return TrainingCase(road, responses[name], fs, f"{excitation} + {measured}")
