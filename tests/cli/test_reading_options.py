@@ -86,7 +86,8 @@ def _pair(tmp_path):
 def _german(path, names, columns):
     """A German spreadsheet's CSV: ``sep=;`` first, ``;`` between, ``,`` as the mark."""
     rows = ["sep=;", ";".join(names)]
-    rows += [";".join(f"{v:.10g}".replace(".", ",") for v in row) for row in zip(*columns)]
+    rows += [";".join(f"{v:.10g}".replace(".", ",") for v in row)
+             for row in zip(*columns, strict=True)]  # fmt: skip
     path.write_text("\n".join(rows) + "\n", encoding="utf-8")
     return path
 
@@ -95,8 +96,10 @@ def test_tune_reads_a_pair_as_every_command_does(tmp_path, capsys):
     t, road, accel = _pair(tmp_path)
     plain = (write_csv(tmp_path / "e.csv", {"time": t, "excitation": road}),
              write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel}))  # fmt: skip
-    german = (_german(tmp_path / "e_de.csv", ["Zeit", "excitation"], [t, road]),
-              _german(tmp_path / "m_de.csv", ["Zeit", "wheel (g)"], [t, accel / 9.80665]))
+    german = (
+        _german(tmp_path / "e_de.csv", ["Zeit", "excitation"], [t, road]),
+        _german(tmp_path / "m_de.csv", ["Zeit", "wheel (g)"], [t, accel / 9.80665]),
+    )
     small = ["--analytic", "--kp-range", "10:50:3", "--ki-range", "0:10:2", "--kd-range",
              "0:0.2:2", "--json"]  # fmt: skip
     runs = []

@@ -9,6 +9,7 @@ import warnings
 
 import pytest
 
+from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from tests.conftest import VENDORED_DATA
 
@@ -19,6 +20,12 @@ CATALOGUE = tomllib.loads((FOLDER / "catalogue.toml").read_text())
 @pytest.mark.parametrize("case", sorted(CATALOGUE))
 def test_a_field_file_reads_as_its_tool_reads_it(case):
     entry = CATALOGUE[case]
+    if "refused" in entry:  # refused in one line that names the file and the way on
+        with pytest.raises(InputError) as refused:
+            read_recording(FOLDER / entry["file"], **entry.get("options", {}))
+        assert entry["refused"] in str(refused.value) and entry["file"] in str(refused.value)
+        assert "\n" not in str(refused.value)
+        return
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         rec = read_recording(FOLDER / entry["file"], **entry.get("options", {}))

@@ -3,6 +3,8 @@ channels, and CAN or GNSS channels sampled irregularly beside uniform ones."""
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import pytest
 
@@ -72,8 +74,12 @@ def test_a_display_name_chooses_its_channel_and_a_shared_one_none(tmp_path, caps
     rec = read_recording(tmp_path / "a2l.mf4")
     assert rec.names() == ["ASAM.M.SCALAR.UBYTE", "ASAM.M.A", "ASAM.M.B"]
     np.testing.assert_array_equal(rec.channel("accel_unsprung").values, np.sin(t))
-    with pytest.raises(Exception, match="'shared' is the display name of several channels: "
-                                        "give one of ASAM.M.A, ASAM.M.B"):  # fmt: skip
+    with pytest.raises(
+        Exception,
+        match=re.escape(
+            "'shared' is the display name of several channels: give one of ASAM.M.A, ASAM.M.B"
+        ),
+    ):
         rec.channel("shared")
     # the display name as --column, on a command
     out = tmp_path / "road.csv"

@@ -11,6 +11,7 @@ with ``,`` and ``.``, ``time`` in seconds; a recording's channels carry their un
 from __future__ import annotations
 
 import csv as _csv
+import dataclasses
 import io
 import warnings
 from collections.abc import Iterable
@@ -77,9 +78,9 @@ class CsvTable:
             The column's name.
         """
         if name not in self.columns:
-            raise InputError(
-                f"{self.path}: missing column {name!r} (columns: {', '.join(self.columns)})"
-            )
+            hint = "; --time-column NAME names the time column" if name == "time" else ""
+            raise InputError(f"{self.path}: missing column {name!r} (columns: "
+                             f"{', '.join(self.columns)}){hint}")  # fmt: skip
         return self.columns[name]
 
     def sample_rate(self) -> float:
@@ -118,10 +119,12 @@ def read_csv(
     """
     from equiroad.io.csv_dialect import TIME_UNITS, sniff
     from equiroad.io.inputs import check_input_file
+    from equiroad.io.text_encoding import text_encoding
 
     p = check_input_file(path, text=True)
+    encoding = text_encoding(p)
     try:
-        with p.open(newline="", encoding="utf-8-sig") as handle:
+        with p.open(newline="", encoding=encoding) as handle:
             # a line is read to at most MAX_LINE characters: a 50 MB header is no header
             first = [handle.readline(MAX_LINE + 1) for _ in range(8)]
         first = [line for line in first if line]
@@ -132,7 +135,7 @@ def read_csv(
         raise InputError(f"{p}: cannot read as text CSV ({exc})") from None
     if not first or not first[0].strip():
         raise InputError(f"{p}: empty file or missing header row")
-    dialect = sniff(first, str(p), delimiter, decimal)
+    dialect = dataclasses.replace(sniff(first, str(p), delimiter, decimal), encoding=encoding)
     names = dialect.names
     for i, name in enumerate(names):
         if not name:
@@ -210,7 +213,7 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
             if plain:
                 try:
                     return np.loadtxt(path, delimiter=",", skiprows=dialect.data_start, ndmin=2,
-                                      dtype=float, encoding="utf-8-sig"), None  # fmt: skip
+                                      dtype=float, encoding=dialect.encoding), None  # fmt: skip
                 except ValueError:
                     pass  # quoted numbers, say: the slower way below
             return np.loadtxt(_plain_body(path, dialect), delimiter=dialect.delimiter,
@@ -238,7 +241,7 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
 def _plain_body(path: Path, dialect) -> io.StringIO:
     """The data rows' text made plain for numpy's reader: quotes off, decimal commas
     made points."""
-    text = path.read_text(encoding="utf-8-sig")
+    text = path.read_text(encoding=dialect.encoding)
     body = text.split("\n", dialect.data_start)[-1].replace('"', "")
     if dialect.decimal == ",":
         body = body.replace(",", ".")
@@ -251,7 +254,7 @@ def _sparse_numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray]:
     naming its line (a last line cut short: read up to the line before, said)."""
     names = dialect.names
     values, empty = [], []
-    with path.open(newline="", encoding="utf-8-sig") as handle:
+    with path.open(newline="", encoding=dialect.encoding) as handle:
         rows = enumerate(_csv.reader(handle, delimiter=dialect.delimiter), start=1)
         for _ in range(dialect.data_start):
             next(rows, None)
@@ -293,7 +296,7 @@ def _locate_bad_cell(path: Path, dialect) -> tuple[int, int] | str | None:
     where the bad line is the file's last and short of cells (cut mid-write), return
     (its line, its values); ``"sparse"`` where the first fault is an empty cell."""
     names = dialect.names
-    with path.open(newline="", encoding="utf-8-sig") as handle:
+    with path.open(newline="", encoding=dialect.encoding) as handle:
         rows = enumerate(_csv.reader(handle, delimiter=dialect.delimiter), start=1)
         for _ in range(dialect.data_start):
             next(rows, None)

@@ -50,6 +50,8 @@ class Dialect:
         A row of units follows the header.
     preamble : int
         Lines before the header (Excel's ``sep=,`` line).
+    encoding : str
+        The codec the file is read with (:func:`~equiroad.io.text_encoding.text_encoding`).
     """
 
     delimiter: str
@@ -58,6 +60,7 @@ class Dialect:
     units: list[str]
     unit_row: bool
     preamble: int = 0
+    encoding: str = "utf-8-sig"
 
     @property
     def data_start(self) -> int:

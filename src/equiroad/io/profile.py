@@ -100,8 +100,11 @@ def read_series(
         raise InputError(f"{p}: no such file")
     if decimal not in (None, ".", ","):
         raise InputError(f"{p}: the decimal mark is . or ,, got {decimal!r}", "decimal")
+    from equiroad.io.text_encoding import text_encoding
+
+    encoding = text_encoding(p)
     try:
-        with p.open(encoding="utf-8-sig") as handle:
+        with p.open(encoding=encoding) as handle:
             first = handle.readline()
             skip = 0
             if first.strip().lower().startswith("sep=") and len(first.strip()) == 5:
@@ -117,7 +120,7 @@ def read_series(
         delimiter = delimiter or next((d for d in (",", ";", "\t") if d in first), None)
     if headed and delimiter is not None:
         names = [h.strip() for h in first.strip().split(delimiter)]
-        data = _load(p, delimiter, skip + 1, decimal)
+        data = _load(p, delimiter, skip + 1, decimal, encoding)
         if data.shape[1] != len(names):
             raise InputError(f"{p}: {data.shape[1]} values per row but {len(names)} header names")
         dist, elev = _column(names, "distance", p), _column(names, "elevation", p)
@@ -131,7 +134,7 @@ def read_series(
             f"{p}: expected columns distance, elevation (a profile) or time, excitation; "
             f"found {', '.join(names)}"
         )
-    data = _load(p, delimiter, skip, decimal)
+    data = _load(p, delimiter, skip, decimal, encoding)
     if data.shape[1] != 2:
         raise InputError(
             f"{p}: expected two columns (distance m, elevation m), found {data.shape[1]}"
@@ -147,14 +150,14 @@ def _is_numeric_row(text: str) -> bool:
     return bool(text.split())
 
 
-def _load(path: Path, delimiter: str | None, skiprows: int, decimal: str | None = None
-          ) -> np.ndarray:  # fmt: skip
+def _load(path: Path, delimiter: str | None, skiprows: int, decimal: str | None = None,
+          encoding: str = "utf-8-sig") -> np.ndarray:  # fmt: skip
     comma = None if decimal != "," else (lambda cell: float(cell.replace(",", ".")))
     try:
         data = np.loadtxt(path, delimiter=delimiter, skiprows=skiprows, ndmin=2,
-                          encoding="utf-8-sig", converters=comma)  # fmt: skip
+                          encoding=encoding, converters=comma)  # fmt: skip
     except ValueError:
-        with path.open(encoding="utf-8-sig") as handle:
+        with path.open(encoding=encoding) as handle:
             for line, row in enumerate(handle, start=1):
                 if line <= skiprows:
                     continue

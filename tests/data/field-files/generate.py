@@ -54,6 +54,25 @@ def main() -> None:
         "time,speed (m/s),speed (km/h)\n"
         + "".join(f"{x:g},{10 + x:g},{3.6 * (10 + x):g}\n" for x in t),
     )
+    # phyphox's "Linear Acceleration" export: quoted headers with units, E notation, a
+    # phone's own clock jittering about 0.46 % (not a rounding: resampled on request)
+    jitter = np.random.default_rng(1).uniform(-1.0, 1.0, 500)
+    phone_t = np.concatenate([[0.0], np.cumsum(0.01 * (1 + 0.0046 * jitter[1:]))])
+    header = ",".join(f'"{n}"' for n in ("Time (s)", "Linear Acceleration x (m/s^2)",
+                                          "Linear Acceleration z (m/s^2)"))  # fmt: skip
+    _write("phyphox_linear_acceleration.csv", header + "\n" + "".join(
+        f"{x:.9E},{np.sin(x):.9E},{0.5 * np.cos(x):.9E}\n" for x in phone_t))  # fmt: skip
+    # a row of units under the header (nCode's and Dewesoft's exports)
+    _write("units_row_under_header.csv", "time,FL,FR\ns,g,m/s^2\n" + "".join(
+        f"{x:g},{y:g},{-y:g}\n" for x, y in zip(t, a, strict=True)))  # fmt: skip
+    # Excel's "Unicode text": UTF-16 with its byte-order mark, tabs, CRLF
+    text = "time\tacc_z\r\n" + "".join(f"{x:g}\t{y:g}\r\n" for x, y in zip(t, a, strict=True))
+    (HERE / "excel_unicode_text.csv").write_bytes(b"\xff\xfe" + text.encode("utf-16-le"))
+    # Excel's "CSV" in Germany: Windows-1252 (the ² of m/s² one byte), ; and decimal commas
+    rows = "".join(f"{x:g};{y:g}\r\n".replace(".", ",") for x, y in zip(t, a, strict=True))
+    (HERE / "excel_windows_1252.csv").write_bytes(
+        ("time [s];Beschleunigung [m/s²]\r\n" + rows).encode("cp1252")
+    )
 
 
 if __name__ == "__main__":
