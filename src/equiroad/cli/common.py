@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 from typing import Annotated, Any
 
-import click
 import typer
 from typer.core import TyperCommand
 
@@ -49,7 +48,6 @@ __all__ = [
     "SpeedOption",
     "TimeColumnOption",
     "UnitsOption",
-    "column_option",
     "command_app",
     "conditioning_from_flags",
     "csv_options",
@@ -67,7 +65,7 @@ class PanelledCommand(TyperCommand):
     ``rich_help_panel``), in plain text: the ungrouped ones first, as "Options", then each
     group in the order its first option comes."""
 
-    def format_options(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+    def format_options(self, ctx: Any, formatter: Any) -> None:  # typer's own click types
         arguments: list[tuple[str, str]] = []
         groups: dict[str, list[tuple[str, str]]] = {"Options": []}
         for param in self.get_params(ctx):
@@ -173,13 +171,6 @@ FormatOption = Annotated[
         rich_help_panel=READING,
     ),
 ]
-
-
-def column_option(text: str) -> Any:
-    """The ``--column`` option (repeatable) with a command's own ``text``, in the
-    reader's group: which channels a command takes, by name, display name or
-    ``NAME=CHANNEL``."""
-    return Annotated[list[str] | None, typer.Option("--column", help=text, rich_help_panel=READING)]
 
 
 ResampleOption = Annotated[

@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     FormatOption,
@@ -17,7 +18,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -49,7 +49,14 @@ def compare(
     excitation: Annotated[
         Path | None, typer.Option("--excitation", help="--frf's known excitation (m).")
     ] = None,
-    column: column_option("--frf: TARGET=COLUMN, a response's channel (repeatable).") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="--frf: TARGET=COLUMN, a response's channel (repeatable).",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     units: UnitsOption = None,
     file_format: FormatOption = None,
     delimiter: DelimiterOption = None,

@@ -17,7 +17,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -128,7 +127,14 @@ def convert(
             rich_help_panel=READING,
         ),
     ] = None,
-    column: column_option("A channel to write (repeatable, in this order) [all].") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="A channel to write (repeatable, in this order) [all].",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     rename: Annotated[
         list[str] | None,
         typer.Option(

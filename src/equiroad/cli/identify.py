@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     ForceOption,
@@ -17,7 +18,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -43,7 +43,14 @@ def identify(
         list[str] | None,
         typer.Option("--target", help="Response to use (repeatable) [every one the file has]."),
     ] = None,
-    column: column_option("TARGET=COLUMN: a response's channel (repeatable).") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="TARGET=COLUMN: a response's channel (repeatable).",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     prior: Annotated[
         Path | None,
         typer.Option("--prior", help="Model file for what the data cannot give [Golden Car]."),

@@ -9,6 +9,7 @@ from typing import Annotated, Any
 import typer
 
 from equiroad.cli.common import (
+    READING,
     AllowImplausibleOption,
     DecimalOption,
     DelimiterOption,
@@ -31,7 +32,6 @@ from equiroad.cli.common import (
     SpeedOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     conditioning_from_flags,
     csv_options,
@@ -102,10 +102,15 @@ def reconstruct(
             help=output_help("Output file (.rsp/.drv: a rig drive file of the excitation)."),
         ),
     ],
-    column: column_option(
-        "Acceleration channel (repeatable) [accel_unsprung], or a pattern (FL_*); with "
-        "--target, TARGET=COLUMN names a target's channel."
-    ) = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="Acceleration channel (repeatable) [accel_unsprung], or a pattern (FL_*); with "
+            "--target, TARGET=COLUMN names a target's channel.",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     validate: Annotated[
         list[str] | None,
         typer.Option(

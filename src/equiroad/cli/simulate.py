@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     ForceOption,
@@ -17,7 +18,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -43,7 +43,14 @@ def simulate(
     decimal: DecimalOption = None,
     time_column: TimeColumnOption = None,
     resample: ResampleOption = None,
-    column: column_option("The excitation's channel [excitation] (a quarter car).") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="The excitation's channel [excitation] (a quarter car).",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     units: UnitsOption = None,
     force: ForceOption = False,
     as_json: JsonOption = False,

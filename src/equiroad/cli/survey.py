@@ -8,6 +8,7 @@ from typing import Annotated
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     ForceOption,
@@ -21,7 +22,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     conditioning_from_flags,
     csv_options,
@@ -46,7 +46,14 @@ def survey(
     speed_file: Annotated[
         Path | None, typer.Option("--speed-file", help="A file of time and speed.")
     ] = None,
-    column: column_option("Wheel acceleration channel (repeatable) [accel_unsprung].") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="Wheel acceleration channel (repeatable) [accel_unsprung].",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     all_channels: Annotated[
         bool, typer.Option("--all", help="Every channel but the speed and GPS ones.")
     ] = False,

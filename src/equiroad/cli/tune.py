@@ -8,6 +8,7 @@ from typing import Annotated, Any
 import typer
 
 from equiroad.cli.common import (
+    READING,
     DecimalOption,
     DelimiterOption,
     DtOption,
@@ -19,7 +20,6 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
-    column_option,
     command_app,
     csv_options,
     emit_json,
@@ -86,7 +86,14 @@ def tune(
         float, typer.Option("--duration", help="Length of the default training road (s).")
     ] = 30.0,
     report: ReportOption = None,
-    column: column_option("The training pair's acceleration channel [accel_unsprung].") = None,
+    column: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--column",
+            help="The training pair's acceleration channel [accel_unsprung].",
+            rich_help_panel=READING,
+        ),
+    ] = None,
     units: UnitsOption = None,
     resample: ResampleOption = None,
     file_format: FormatOption = None,
