@@ -1,10 +1,12 @@
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy import signal
 
 from equiroad.analysis.spectra import transfer_h1, welch_psd
+from equiroad.errors import InputError
 
 
 def test_h1_recovers_a_known_filter():
@@ -67,3 +69,16 @@ def test_the_mimo_h1_is_the_filters_frequency_responses():
                            for i in range(2))  # fmt: skip
         expected = signal_power / (signal_power + 0.09)
         np.testing.assert_allclose(coherence[1:-1, out], expected[1:-1], atol=0.03)
+
+
+@pytest.mark.parametrize("segment", [4000, 4001, 257, 50_003])
+def test_welch_in_blocks_is_scipys(segment):
+    from equiroad.analysis.spectra import welch_in_blocks
+
+    x = np.random.default_rng(0).standard_normal(50_003) + 3.0  # a mean each segment loses
+    freq, psd = signal.welch(x, 1000.0, nperseg=segment)
+    got_f, got = welch_in_blocks(x, 1000.0, segment, segments_per_block=5)
+    assert_allclose(got_f, freq, rtol=0, atol=0)
+    assert_allclose(got, psd, rtol=1e-12, atol=1e-30)
+    with pytest.raises(InputError, match="at most the record's 50003 samples"):
+        welch_in_blocks(x, 1000.0, 50_004)

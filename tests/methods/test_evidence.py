@@ -9,7 +9,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from scipy import signal
 
 import equiroad
 from equiroad.methods.evidence import (
@@ -19,7 +18,6 @@ from equiroad.methods.evidence import (
     evidence_of,
     headline,
     held_out_checks,
-    welch_in_blocks,
 )
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
@@ -100,15 +98,6 @@ def test_the_resimulated_error_never_decides():
     assert evidence_of({}, None, 0.144).verdict == "unchecked"
     failing = Check("beta", -0.4, "|beta| <= 0.12", False, "resonance")
     assert Evidence((numerical, failing)).verdict == "suspect"
-
-
-@pytest.mark.parametrize("segment", [4000, 4001, 257])
-def test_welch_in_blocks_is_scipys(segment):
-    x = np.random.default_rng(0).standard_normal(50_003)
-    freq, psd = signal.welch(x, FS, nperseg=segment)
-    got_f, got = welch_in_blocks(x, FS, segment, segments_per_block=5)
-    assert_allclose(got_f, freq, rtol=0, atol=0)
-    assert_allclose(got, psd, rtol=1e-12, atol=0)
 
 
 def test_a_mass_scale_is_no_model_error_from_the_wheel():

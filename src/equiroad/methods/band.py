@@ -52,7 +52,8 @@ def measured_snr(
     spectra = []
     for y in columns:
         y = np.asarray(y, dtype=float)
-        spectra.append(welch_psd(y - np.mean(y), fs, segment_s=segment_s(y.size, fs)))
+        # each segment's mean is removed by the estimate: the record's needs no removing
+        spectra.append(welch_psd(y, fs, segment_s=segment_s(y.size, fs)))
     return snr_of_spectra(spectra, noise_rms, fs)
 
 

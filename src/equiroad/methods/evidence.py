@@ -51,7 +51,6 @@ __all__ = [
     "held_out_checks",
     "resonance_check",
     "resonance_checks",
-    "welch_in_blocks",
 ]
 
 #: |beta| above this (and :data:`RESONANCE_T_LIMIT` standard errors) fails the check.
@@ -173,44 +172,6 @@ def headline(evidence: dict[str, Any]) -> str:
             f"({'within' if check['passed'] else 'beyond'} {check['threshold']})")  # fmt: skip
 
 
-def welch_in_blocks(
-    x: np.ndarray, fs: float, segment: int, segments_per_block: int = 32
-) -> tuple[np.ndarray, np.ndarray]:
-    """Welch's PSD (Hann, half overlap, each segment's mean removed, one-sided density)
-    read a few segments at a time: the same as ``scipy.signal.welch`` to rounding, in
-    memory that does not grow with ``x`` (a long record's mapped series).
-
-    Parameters
-    ----------
-    x : ndarray
-        The signal (a mapped array is read block by block).
-    fs : float
-        Sample rate (Hz).
-    segment : int
-        Samples per segment.
-    segments_per_block : int
-        Segments transformed at once.
-
-    Returns
-    -------
-    freq, psd : ndarray
-    """
-    from scipy.signal import get_window
-
-    window = get_window("hann", segment)
-    step = segment - segment // 2  # scipy's default overlap
-    starts = np.arange(0, x.shape[0] - segment + 1, step)
-    total = np.zeros(segment // 2 + 1)
-    for k in range(0, starts.size, segments_per_block):
-        chunk = np.stack([np.asarray(x[s : s + segment], dtype=float)
-                          for s in starts[k : k + segments_per_block]])  # fmt: skip
-        chunk -= chunk.mean(axis=1, keepdims=True)
-        total += np.sum(np.abs(np.fft.rfft(chunk * window, axis=1)) ** 2, axis=0)
-    psd = total / max(starts.size, 1) / (fs * float(np.sum(window**2)))
-    psd[1 : -1 if segment % 2 == 0 else None] *= 2.0
-    return np.fft.rfftfreq(segment, 1 / fs), psd
-
-
 def resonance_check(
     excitation: np.ndarray,
     measured: np.ndarray,
@@ -218,6 +179,7 @@ def resonance_check(
     model: Any,
     target: str = "accel_unsprung",
     noise_rms: float | None = None,
+    measured_psd: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> tuple[dict[str, Any] | None, str | None]:
     """The model's own resonance in the estimated road's spectrum (module notes).
 
@@ -236,6 +198,9 @@ def resonance_check(
         The measured response.
     noise_rms : float, optional
         The target's noise RMS; estimated from its spectral floor when None.
+    measured_psd : (ndarray, ndarray), optional
+        The target's Welch PSD ``(f, S)`` where the caller holds it (the trusted band's):
+        used where its segment is this check's, else computed.
 
     Returns
     -------
@@ -245,6 +210,7 @@ def resonance_check(
     reason : str or None
         Why it could not run.
     """
+    from equiroad.analysis.spectra import welch_in_blocks
     from equiroad.methods.kalman import estimate_noise_rms
 
     if not (hasattr(model, "frequency_response") and hasattr(model, "natural_frequencies_hz")):
@@ -258,7 +224,10 @@ def resonance_check(
     except (IndexError, TypeError, ValueError):
         return None, "the model has no wheel-hop frequency"
     freq, road = welch_in_blocks(h, fs, segment)
-    _, response = welch_in_blocks(y, fs, segment)
+    if measured_psd is not None and measured_psd[1].size == freq.size:
+        response = measured_psd[1]
+    else:
+        _, response = welch_in_blocks(y, fs, segment)
     noise = estimate_noise_rms(y, fs) if noise_rms is None else float(noise_rms)
     floor = noise**2 / (fs / 2)
     low = max(0.5, _MIN_SEGMENTS * fs / segment)

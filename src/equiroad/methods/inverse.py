@@ -378,11 +378,13 @@ class CausalInverse:
             self._state[4] = self._inertia * u[0]
         ext = np.concatenate([[self._before if start else 0.0], u, after[:2], np.zeros(2)])
         count = min(m + 1, self.n - start)  # the block and the next sample, where there is one
-        v = ext[1 : 1 + count].copy()
-        k = start + np.arange(count)
-        inner = (k > 0) & (k < self.n - 1)
-        v[inner] += (2.0 * ext[1:][:count][inner] - ext[:-1][:count][inner]
-                     - ext[2:][:count][inner]) / 12.0  # fmt: skip
+        # the correction of every sample but the record's first and last, in slices (a
+        # boolean mask of the samples took half the inverse's time)
+        v = ext[1 : 1 + count] * (7.0 / 6.0)
+        v -= (ext[:count] + ext[2 : 2 + count]) * (1.0 / 12.0)
+        for j in (0 - start, self.n - 1 - start):
+            if 0 <= j < count:
+                v[j] = ext[1 + j]
         out = np.empty((3, m))
         propagate_foh5(self._phi, self._gam0, self._gam1, v, self._state, self._out_c,
                        self._out_d, out)  # fmt: skip

@@ -313,11 +313,17 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
         info["targets"] = list(names)
         info["mean_by_target"] = {n: m.mean_m_s2 for n, (_, m) in zip(names, conditioned,
                                                                        strict=True)}  # fmt: skip
+    from equiroad.analysis.spectra import welch_psd
+    from equiroad.methods.band import segment_s
+
+    # each measured channel's PSD once: the trusted band's, and the model check's where
+    # its segment is the same (a record of 24 s or more)
+    spectra = [welch_psd(u, fs, segment_s=segment_s(u.size, fs)) for u, _ in conditioned]
     rec = _with_trusted_band(rec, [u for u, _ in conditioned], names, fs, p.noise,
-                             conditioning.describe()["low_band_hz"])  # fmt: skip
+                             conditioning.describe()["low_band_hz"], spectra)  # fmt: skip
     if conditioning.is_identity:
         return _with_model_check(dataclasses.replace(rec, conditioning=info), conditioned[0][0],
-                                 fs, names)  # fmt: skip
+                                 fs, names, spectra[0])  # fmt: skip
     excitation, low_band = conditioning.condition_excitation_parts(rec.excitation, fs)
     simulated = rec.accel_simulated
     from equiroad.methods.assessment import can_resimulate, open_loop_accel
@@ -328,10 +334,10 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
     rec = dataclasses.replace(rec, excitation=excitation, accel_simulated=simulated,
                               conditioning=info, low_band=low_band)  # fmt: skip
-    return _with_model_check(rec, conditioned[0][0], fs, names)
+    return _with_model_check(rec, conditioned[0][0], fs, names, spectra[0])
 
 
-def _with_model_check(rec: Reconstruction, measured, fs, names) -> Reconstruction:
+def _with_model_check(rec: Reconstruction, measured, fs, names, spectrum=None) -> Reconstruction:
     """``rec`` with ``details["model_check"]``: the model's resonance in the estimated
     road's spectrum (:func:`equiroad.methods.evidence.resonance_check`), from one target."""
     from equiroad.methods.evidence import resonance_check
@@ -343,7 +349,7 @@ def _with_model_check(rec: Reconstruction, measured, fs, names) -> Reconstructio
     else:
         noise = (rec.details.get("trusted_band_noise") or {}).get(names[0])
         figures, reason = resonance_check(rec.excitation, measured, fs, rec.model, names[0],
-                                          noise)  # fmt: skip
+                                          noise, spectrum)  # fmt: skip
     check = figures if figures is not None else {"not_run": reason}
     return dataclasses.replace(rec, details={**rec.details, "model_check": check})
 
@@ -413,15 +419,16 @@ def reconstruct_channels(
             for a, p, rec in zip(accels, prepared, together, strict=True)]  # fmt: skip
 
 
-def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz) -> Reconstruction:
+def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz, spectra) -> Reconstruction:
     """``rec`` with ``details["trusted_band_hz"]``: where the measured channels see the
-    road (:func:`equiroad.methods.band.trusted_band`), their noise given or estimated;
-    None where they see it nowhere."""
-    from equiroad.methods.band import trusted_band
+    road (:func:`equiroad.methods.band.trusted_band`, from their ``spectra``), their noise
+    given or estimated; None where they see it nowhere."""
+    from equiroad.methods.band import band_of_snr, snr_of_spectra
     from equiroad.methods.kalman import noise_levels
 
     levels, estimated = noise_levels(noise, names, columns, fs, warn=False)
-    band = trusted_band(columns, levels, fs, low_cut_hz if isinstance(low_cut_hz, float) else None)
+    band = band_of_snr(*snr_of_spectra(spectra, levels, fs), fs,
+                       low_cut_hz if isinstance(low_cut_hz, float) else None)  # fmt: skip
     details = {**rec.details, "trusted_band_hz": None if band is None else list(band),
                "trusted_band_noise": dict(zip(names, levels, strict=True)),
                "trusted_band_noise_estimated": estimated}  # fmt: skip

@@ -73,8 +73,9 @@ def padded_length(n: int, fs: float, pad_s: float) -> int:
 
 
 def apply_response(
-    x: np.ndarray, fs: float, response, pad_s: float, reflection: str = "odd"
-) -> np.ndarray:
+    x: np.ndarray, fs: float, response, pad_s: float, reflection: str = "odd",
+    passes_above_hz: float | None = None,
+) -> np.ndarray:  # fmt: skip
     """Filter ``x`` by a frequency response, non-causally, on a padded record.
 
     ``response(f)`` gives the complex response at the FFT frequencies (Hz). The record
@@ -98,7 +99,12 @@ def apply_response(
         ``"odd"`` (value and slope continue: for a filter that passes the low band) or
         ``"even"`` (a mirror image: for a high-pass, which an odd reflection pins to zero
         at the record's ends).
+    passes_above_hz : float, optional
+        Where the response is 1 to rounding above this frequency (a high-pass), only
+        the bins below are weighted (the response is not evaluated on the others).
     """
+    from scipy import fft
+
     n = x.size
     n_fft = padded_length(n, fs, pad_s)
     lead = (n_fft - n) // 2
@@ -106,9 +112,18 @@ def apply_response(
         buf = np.pad(x, (lead, n_fft - n - lead), mode="symmetric")
     else:
         buf = np.pad(x, (lead, n_fft - n - lead), mode="reflect", reflect_type="odd")
+    spectrum = fft.rfft(buf, overwrite_x=True, workers=_WORKERS)
     f = np.fft.rfftfreq(n_fft, 1.0 / fs)
-    y = np.fft.irfft(np.fft.rfft(buf) * response(f), n=n_fft)
-    return y[lead : lead + n]
+    if passes_above_hz is None:
+        spectrum *= response(f)
+    else:
+        k = int(np.searchsorted(f, passes_above_hz))
+        spectrum[:k] *= response(f[:k])
+    return fft.irfft(spectrum, n=n_fft, overwrite_x=True, workers=_WORKERS)[lead : lead + n]
+
+
+#: Threads of one FFT (the machines have two cores).
+_WORKERS = 2
 
 
 def check_highpass(
