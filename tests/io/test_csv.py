@@ -1,7 +1,10 @@
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 
 from equiroad.errors import InputError
@@ -96,3 +99,24 @@ def test_failed_write_leaves_nothing_behind(tmp_path):
     with pytest.raises(ValueError):
         write_csv(tmp_path / "c.csv", {"a": np.zeros(3), "b": np.zeros(4)})
     assert os.listdir(tmp_path) == []
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=2,
+                max_size=400))  # fmt: skip
+def test_written_rows_are_numpys_savetxt_bytes(values):
+    """The fast writer's bytes are np.savetxt's with the same formats, for any double
+    (NaN, inf, -0, subnormals, huge exponents)."""
+    import io
+    import tempfile
+
+    from equiroad.io.csv import write_csv
+
+    n = len(values)
+    data = {"time": np.arange(n) / 1000.0, "x": np.asarray(values)}
+    reference = io.StringIO()
+    np.savetxt(reference, np.column_stack([data["time"], data["x"]]), delimiter=",",
+               fmt=["%.12g", "%.12g"])  # fmt: skip
+    with tempfile.TemporaryDirectory() as folder:
+        path = write_csv(Path(folder) / "t.csv", data)
+        assert path.read_text() == "time,x\n" + reference.getvalue()

@@ -272,3 +272,30 @@ def test_remove_trend_is_numpys_hann_weighted_least_squares(degree):
     weight = np.sqrt(0.5 + 0.5 * np.cos(np.pi * t))  # numpy squares the weights
     oracle = np.polynomial.Polynomial.fit(t, x, degree, w=weight, domain=[-1.0, 1.0])
     assert_allclose(remove_trend(x, 1000.0, degree), x - oracle(t), rtol=0, atol=1e-9)
+
+
+@settings(max_examples=20, deadline=None)
+@given(n=st.integers(3_000, 120_000), cutoff=st.sampled_from([0.1, 0.2, 0.5, 1.0, 4.0]),
+       seed=st.integers(0, 2**31 - 1))  # fmt: skip
+def test_the_high_pass_is_the_whole_spectrum_weighted(n, cutoff, seed):
+    """The removed part inverted on a coarse grid and interpolated back (one FFT of the
+    record) is the whole padded spectrum weighted and inverted, to rounding."""
+    from equiroad.methods.conditioning import PAD_PERIODS, zero_phase_highpass
+    from equiroad.methods.regularisation import apply_response, highpass_weight
+
+    fs = 1000.0
+    t = np.arange(n) / fs
+    rng = np.random.default_rng(seed)
+    x = np.cumsum(rng.standard_normal(n)) * 1e-3 + 0.01 * np.sin(2 * np.pi * 0.15 * t)
+    whole = apply_response(x, fs, lambda f: highpass_weight(f, cutoff), PAD_PERIODS / cutoff,
+                           reflection="even")  # fmt: skip
+    assert_allclose(zero_phase_highpass(x, fs, cutoff), whole, rtol=0,
+                    atol=1e-11 * np.max(np.abs(x)))  # fmt: skip
+
+
+@pytest.mark.parametrize(("n", "lead", "tail"), [(10, 3, 4), (10, 10, 10), (10, 0, 2), (5, 7, 1)])
+def test_the_mirror_is_numpys_symmetric_pad(n, lead, tail):
+    from equiroad.methods.conditioning import _mirrored
+
+    x = np.arange(n, dtype=float)
+    assert_allclose(_mirrored(x, lead, n + lead + tail), np.pad(x, (lead, tail), "symmetric"))

@@ -438,11 +438,21 @@ def write_csv_blocks(
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
     formats = ["%.6f" if name == "time" and largest_time_s >= 1e5 else "%.12g" for name in names]
+    row = ",".join(formats) + "\n"
     with atomic_write(out) as handle:
         handle.write(",".join(_quoted(name) for name in names) + "\n")
         for block in blocks:
-            np.savetxt(handle, block, delimiter=",", fmt=formats)
+            block = np.asarray(block, dtype=float).reshape(-1, len(names))
+            # the rows of a chunk in one % of one format (np.savetxt's bytes: it applies
+            # the same format row by row, from Python, four times slower)
+            for first in range(0, block.shape[0], _ROWS_PER_WRITE):
+                part = block[first : first + _ROWS_PER_WRITE]
+                handle.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
     return out
+
+
+#: Rows formatted at once by :func:`write_csv_blocks`.
+_ROWS_PER_WRITE = 1 << 15
 
 
 def _quoted(name: str) -> str:

@@ -63,7 +63,13 @@ from numba import njit
 
 from equiroad.constants import STANDARD_GRAVITY_M_S2
 from equiroad.errors import InputError
-from equiroad.methods.regularisation import apply_response, check_highpass, highpass_weight
+from equiroad.methods.regularisation import (
+    HIGHPASS_ORDER,
+    apply_response,
+    check_highpass,
+    highpass_weight,
+    padded_length,
+)
 from equiroad.options import check_instance, option
 
 __all__ = [
@@ -268,11 +274,88 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
         Cut-off (Hz), where the weight is 0.5.
     """
     cutoff = float(check_highpass(cutoff_hz, fs, "low_band_hz"))  # type: ignore[arg-type]
-    # the weight is 1 to rounding above 100 f_c ((1/100)^8 = 1e-16): only the bins below
-    return apply_response(
-        np.asarray(x, dtype=float), fs, lambda f: highpass_weight(f, cutoff),
-        PAD_PERIODS / cutoff, reflection="even", passes_above_hz=100.0 * cutoff,
-    )  # fmt: skip
+    x = np.asarray(x, dtype=float)
+    n_fft = padded_length(x.size, fs, PAD_PERIODS / cutoff)
+    # the part removed, 1 - w = 1 / (1 + (f / f_c)^8), is below 1e-16 above 100 f_c: its
+    # spectrum's inverse on a grid of 200 f_c is the part at those samples, exactly, and
+    # a 6-point Lagrange interpolation puts it back on every sample (its error at f_c is
+    # 4e-12 of the part; measured against the whole spectrum's inverse: 2e-13 of the
+    # record's peak). One forward FFT of the record then, where there were two.
+    top = int(fs / (_COARSE_PER_CUTOFF * cutoff))
+    factor = next(d for d in range(max(top, 1), 0, -1) if n_fft % d == 0)
+    if factor < _MIN_FACTOR:
+        return apply_response(x, fs, lambda f: highpass_weight(f, cutoff), PAD_PERIODS / cutoff,
+                              reflection="even", passes_above_hz=100.0 * cutoff)  # fmt: skip
+    from scipy import fft
+
+    lead = (n_fft - x.size) // 2
+    spectrum = fft.rfft(_mirrored(x, lead, n_fft), overwrite_x=True)
+    coarse = n_fft // factor
+    f = np.arange(coarse // 2 + 1) * (fs / n_fft)
+    removed = spectrum[: coarse // 2 + 1] / (1.0 + (f / cutoff) ** (2 * HIGHPASS_ORDER))
+    part = fft.irfft(removed, n=coarse) / factor
+    out = x.copy()
+    _subtract_interpolated(part, factor, lead, _lagrange_weights(factor), out)
+    return out
+
+
+#: The coarse grid of the removed part, in samples per unit of f_c (Nyquist at 100 f_c).
+_COARSE_PER_CUTOFF = 200.0
+#: Below this decimation the whole spectrum is weighted instead.
+_MIN_FACTOR = 4
+
+
+def _mirrored(x: np.ndarray, lead: int, n_fft: int) -> np.ndarray:
+    """``x`` extended by its mirror images to ``n_fft`` samples, ``lead`` before it (as
+    ``np.pad(mode="symmetric")``, in two copies where a mirror fits in ``x``)."""
+    n, tail = x.size, n_fft - x.size - lead
+    if lead > n or tail > n:
+        return np.pad(x, (lead, tail), mode="symmetric")
+    buf = np.empty(n_fft)
+    buf[lead : lead + n] = x
+    buf[:lead] = x[:lead][::-1]
+    buf[lead + n :] = x[::-1][:tail]
+    return buf
+
+
+def _lagrange_weights(factor: int) -> np.ndarray:
+    """The 6-point Lagrange weights (nodes -2..3) at the ``factor`` fractions r / factor."""
+    nodes = np.arange(-2, 4)
+    fraction = np.arange(factor) / factor
+    weights = np.ones((factor, 6))
+    for m in range(6):
+        for other in range(6):
+            if other != m:
+                weights[:, m] *= (fraction - nodes[other]) / (nodes[m] - nodes[other])
+    return weights
+
+
+@njit(cache=True, nogil=True)
+def _subtract_interpolated(coarse, factor, offset, weights, out):  # pragma: no cover - compiled
+    """``out`` less ``coarse`` (a periodic series on every ``factor``-th sample of the
+    padded record, ``offset`` samples before ``out``'s first) interpolated to its samples."""
+    n_c = coarse.size
+    q = offset // factor
+    r = offset - q * factor
+    for i in range(out.size):
+        if 2 <= q < n_c - 3:  # inside: no wrap (the padding is far longer than 3 nodes)
+            out[i] -= (
+                weights[r, 0] * coarse[q - 2]
+                + weights[r, 1] * coarse[q - 1]
+                + weights[r, 2] * coarse[q]
+                + weights[r, 3] * coarse[q + 1]
+                + weights[r, 4] * coarse[q + 2]
+                + weights[r, 5] * coarse[q + 3]
+            )
+        else:
+            acc = 0.0
+            for m in range(6):
+                acc += weights[r, m] * coarse[(q - 2 + m) % n_c]
+            out[i] -= acc
+        r += 1
+        if r == factor:
+            r = 0
+            q += 1
 
 
 #: The profile's time cut, as a share of the low band's cut-off (module notes).

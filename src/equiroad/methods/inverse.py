@@ -32,6 +32,7 @@ low-pass weight at ``lowpass_hz`` (default a quarter of the sample rate) cuts it
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -268,7 +269,9 @@ def interpolation_corrected(accel: np.ndarray) -> np.ndarray:
     return out
 
 
-def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None) -> Reconstruction:
+def causal_inverse(
+    accel: np.ndarray, fs: float, model: QuarterCar | None = None, resimulate: bool = True
+) -> Reconstruction:
     """Reconstruct the excitation by running the model's inverse forward in time.
 
     Parameters
@@ -279,6 +282,9 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
         Sample rate (Hz).
     model : QuarterCar, optional
         A linear model (Table 1 by default).
+    resimulate : bool
+        Re-simulate the estimate for ``accel_simulated``; without, it is NaN (for a
+        caller that re-simulates the estimate it conditions: :func:`equiroad.reconstruct`).
 
     Returns
     -------
@@ -294,7 +300,11 @@ def causal_inverse(accel: np.ndarray, fs: float, model: QuarterCar | None = None
     return Reconstruction(
         time=np.arange(acc.size) / fs,
         excitation=h,
-        accel_simulated=simulate_accel_unsprung(h, fs, model, excitation_rate=rate),
+        accel_simulated=(
+            simulate_accel_unsprung(h, fs, model, excitation_rate=rate)
+            if resimulate
+            else np.full(acc.size, np.nan)
+        ),
         accel_measured=acc,
         preliminary_excitation=z_wheel,
         method="inverse",
@@ -477,7 +487,8 @@ class InverseOptions:
         check_instance(self)
 
 
-def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",)):
+def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",),
+         resimulate=True):  # fmt: skip
     from equiroad.models.state_space import StateSpaceModel
 
     from_data = isinstance(model, StateSpaceModel)
@@ -505,12 +516,13 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
         given = [n for n in ("highpass_hz", "pad_s") if getattr(options, n) is not None]
         if given:
             raise InputError("applies to the spectral form only (--form spectral)", given[0])
-        rec = causal_inverse(accel, fs, model)
+        rec = causal_inverse(accel, fs, model, resimulate and options.lowpass_hz is None)
         if options.lowpass_hz is None:
             return rec
         h = lowpass(rec.excitation, fs, options.lowpass_hz, options.lowpass_form)
         return dataclasses.replace(
-            rec, excitation=h, accel_simulated=simulate_accel_unsprung(h, fs, rec.model),
+            rec, excitation=h, accel_simulated=simulate_accel_unsprung(h, fs, rec.model)
+            if resimulate else rec.accel_simulated,
             parameters={**rec.parameters, "lowpass_hz": options.lowpass_hz,
                         "lowpass_form": options.lowpass_form},
         )  # fmt: skip
@@ -528,6 +540,7 @@ ESTIMATOR = Estimator(
     summary="the linear model inverted exactly, in one causal pass in time (or spectral)",
     options=InverseOptions,
     run=_run,
+    run_unsimulated=functools.partial(_run, resimulate=False),
     accepts_model=lambda model: isinstance(model, QuarterCar) or _from_data(model),
     models="a linear model",
     targets=RESPONSE_NAMES,

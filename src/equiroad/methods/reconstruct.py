@@ -294,10 +294,23 @@ def conditioned_excitation(accel: Any, fs: float, model: Any, method: str,
 def _estimate(p: _Prepared, fs, model, progress) -> Reconstruction:
     used = p.conditioned[0][0]
     if p.names == WHEEL:
-        return p.spec.run(used, fs, model, p.chosen, progress)
+        run = p.spec.run
+        if p.spec.run_unsimulated is not None and _resimulated_after(p, model):
+            run = p.spec.run_unsimulated  # its response is re-simulated once conditioned
+        return run(used, fs, model, p.chosen, progress)
     stacked = np.column_stack([u for u, _ in p.conditioned])
     return p.spec.run(stacked if len(p.names) > 1 else used, fs, model, p.chosen, progress,
                       target=p.names)  # fmt: skip
+
+
+def _resimulated_after(p: _Prepared, model) -> bool:
+    """Whether :func:`_finish` re-simulates the conditioned estimate (so the estimator's
+    own re-simulation would be thrown away)."""
+    from equiroad.methods.assessment import can_resimulate
+    from equiroad.models.quarter_car import QuarterCar
+
+    car = QuarterCar.paper() if model is None else model
+    return not p.conditioning.is_identity and not p.spec.in_loop and can_resimulate(car)
 
 
 def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:

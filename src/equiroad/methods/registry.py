@@ -106,6 +106,10 @@ class Estimator:
         None: the wheel channels of one record (one rate, one length) estimated
         together, each as ``run`` would (to rounding); None where it cannot (then each
         channel runs alone).
+    run_unsimulated : callable, optional
+        ``run`` without the re-simulation of the estimate (``accel_simulated`` NaN, the
+        causal path of the wheel's target), for a caller that re-simulates the estimate
+        it conditions (:func:`equiroad.reconstruct`); None where ``run`` serves.
     """
 
     name: str
@@ -118,6 +122,7 @@ class Estimator:
     multi_target: bool = False
     in_loop: bool = False
     run_many: Callable[..., Any] | None = None
+    run_unsimulated: Callable[..., Any] | None = None
 
     def option_names(self) -> tuple[str, ...]:
         """Names of the options, in declaration order."""
