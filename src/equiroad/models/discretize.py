@@ -54,4 +54,7 @@ def foh(a: np.ndarray, b: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray
     block[n : n + m, n + m :] = np.eye(m)
     e = expm(block)
     phi, f_u, f_v = e[:n, :n], e[:n, n : n + m], e[:n, n + m :]
-    return phi, f_u - f_v, f_v
+    # C-contiguous copies: the compiled passes index them every sample (a view of the
+    # block, in expm's F order, made the causal inverse's pass 1.5x slower)
+    contiguous = np.ascontiguousarray
+    return contiguous(phi), contiguous(f_u - f_v), contiguous(f_v)
