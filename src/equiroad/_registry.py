@@ -4,7 +4,7 @@ checked, items added and removed at run time."""
 from __future__ import annotations
 
 import importlib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from typing import Any, Generic, TypeVar
 
 from equiroad.errors import InputError
@@ -30,6 +30,9 @@ class Registry(Generic[T]):
         ``items_of(module) -> iterable of items`` (the module's declaration).
     name_of : callable
         ``name_of(item) -> str``.
+    module_of : mapping, optional
+        A built-in item's name -> its module, so that :meth:`get` imports that module
+        alone (the others, with their compiled kernels and libraries, when listed).
     """
 
     def __init__(
@@ -38,19 +41,36 @@ class Registry(Generic[T]):
         modules: tuple[str, ...],
         items_of: Callable[[Any], Iterable[T]],
         name_of: Callable[[T], str],
+        module_of: Mapping[str, str] | None = None,
     ):
         self.kind, self.modules = kind, modules
         self._items_of, self._name_of = items_of, name_of
+        self._module_of = dict(module_of or {})
         self._items: dict[str, T] = {}
         self._loaded = False
+        self._imported: set[str] = set()
 
     def _load(self) -> None:
         if self._loaded:
             return
         self._loaded = True
+        # in declaration order: a built-in's place is its module's, however loaded before
+        earlier = dict(self._items)
+        self._items.clear()
         for module in self.modules:
             for item in self._items_of(importlib.import_module(module)):
                 self._items.setdefault(self._name_of(item), item)
+        for name, item in earlier.items():
+            self._items.setdefault(name, item)
+
+    def _load_one(self, key: str) -> None:
+        """Import the one built-in module that holds ``key``, where it is known."""
+        module = self._module_of.get(key)
+        if self._loaded or module is None or module in self._imported:
+            return
+        self._imported.add(module)
+        for item in self._items_of(importlib.import_module(module)):
+            self._items.setdefault(self._name_of(item), item)
 
     def add(self, item: T, replace: bool = False) -> T:
         """Add ``item``; its name must be a new lower-case identifier unless ``replace``.
@@ -99,8 +119,10 @@ class Registry(Generic[T]):
         available : str
             The words before the list of names in the error.
         """
-        self._load()
         key = str(name).strip().lower()
+        self._load_one(key)
+        if key not in self._items:
+            self._load()
         if key not in self._items:
             raise InputError(
                 f"unknown {self.kind} {name!r}; {available} {', '.join(self._items)}", parameter

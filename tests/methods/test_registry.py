@@ -16,10 +16,12 @@ from equiroad.errors import InputError
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.registry import (
     BUILTIN_MODULES,
+    BUILTIN_SUMMARIES,
     Estimator,
     UnknownOption,
     estimator,
     estimator_names,
+    estimators,
     option,
     register_estimator,
     unregister_estimator,
@@ -137,3 +139,24 @@ def test_model_check_names_usable_methods():
     car = NonlinearQuarterCar(equiroad.QuarterCar.paper(), tyre_lift_off=True)
     with pytest.raises(InputError, match="needs a linear model; for this model use: vrpc, rpc"):
         equiroad.reconstruct(np.zeros(1000), 500.0, car, method="kalman")
+
+
+def test_the_summaries_known_without_importing_are_the_modules():
+    builtin = [e for e in estimators() if e.name in BUILTIN_SUMMARIES]
+    assert [e.name for e in builtin] == list(BUILTIN_SUMMARIES)
+    assert {e.name: e.summary for e in builtin} == BUILTIN_SUMMARIES
+
+
+def test_a_commands_help_imports_no_estimator():
+    """Loading ``reconstruct`` (its --method help) imports no estimator module (each
+    brings its kernels and scipy.signal: 2 s of every start)."""
+    import subprocess
+    import sys
+
+    probe = (
+        "import sys; from equiroad.cli.app import load_command; load_command('reconstruct');"
+        " print(sorted(m for m in sys.modules if m.startswith('equiroad.methods.')"
+        " and m.rsplit('.', 1)[1] in ('vrpc', 'rpc', 'kalman', 'inverse')))"
+    )
+    done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]", done.stdout

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from scipy import signal
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 
@@ -34,6 +33,8 @@ def band_filter(x: np.ndarray, fs: float, band_hz=USEFUL_BAND_HZ, axis: int = -1
     axis : int
         Time axis.
     """
+    from scipy import signal  # here: it costs a second to import, and few need it
+
     low, high = band_hz
     if high >= 0.5 * fs:
         sos = signal.butter(BAND_FILTER_ORDER, low, btype="highpass", fs=fs, output="sos")

@@ -116,9 +116,10 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     high, low = float(np.max(x)), float(np.min(x))
     longest = max(MIN_HELD_SAMPLES, int(np.ceil(MIN_HELD_S * fs)))
     held = []
-    for first, length in zip(change, lengths, strict=True):
-        if length < longest:
-            continue
+    # only the long runs reach Python (a measured channel has none; every sample is a
+    # run of one, and looping over them took half a second an hour)
+    long_runs = lengths >= longest
+    for first, length in zip(change[long_runs], lengths[long_runs], strict=True):
         value = float(x[first])
         kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
         held.append((kind, float(start_s + first / fs),

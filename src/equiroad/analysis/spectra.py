@@ -5,13 +5,13 @@ from __future__ import annotations
 import itertools
 
 import numpy as np
-from scipy import signal
 
 from equiroad.errors import InputError
 
 __all__ = [
     "COHERENT_GAMMA2",
     "coherent_band",
+    "hann_window",
     "octave_bands",
     "transfer_h1",
     "transfer_h1_mimo",
@@ -49,7 +49,23 @@ def welch_psd(
     nper = _segment(x.shape[axis], fs, segment_s)
     if x.ndim == 1:
         return welch_in_blocks(x, fs, nper)
+    from scipy import signal
+
     return signal.welch(x, fs=fs, window="hann", nperseg=nper, axis=axis)
+
+
+def hann_window(n: int) -> np.ndarray:
+    """The periodic Hann window of ``n`` samples, ``scipy.signal.get_window("hann", n)``
+    (without importing scipy.signal: a second of a command's start).
+
+    Parameters
+    ----------
+    n : int
+        Its length.
+    """
+    if n == 1:
+        return np.ones(1)
+    return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
 
 
 #: Segments per block of a long record's Welch estimate.
@@ -85,7 +101,7 @@ def welch_in_blocks(
     from numpy.lib.stride_tricks import sliding_window_view
     from scipy import fft
 
-    window = signal.get_window("hann", segment)
+    window = hann_window(segment)
     step = segment - segment // 2  # scipy's default overlap
     count = (x.shape[0] - segment) // step + 1
     if count < 1:
@@ -126,6 +142,8 @@ def transfer_h1(
     f, h1, coherence : ndarray
         Frequencies (Hz), complex transfer estimate, magnitude-squared coherence.
     """
+    from scipy import signal
+
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     nper = _segment(x.size, fs, segment_s)
@@ -241,6 +259,8 @@ def transfer_h1_mimo(
     coherence : ndarray, shape (frequencies, p)
         Multiple coherence of each output.
     """
+    from scipy import signal
+
     x = np.asarray(x, dtype=float)
     y = np.asarray(y, dtype=float)
     nper = _segment(x.shape[0], fs, segment_s)

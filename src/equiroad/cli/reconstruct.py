@@ -52,9 +52,11 @@ _VRPC_FLAGS = ("kp", "ki", "kd", "loop", "dt")
 
 
 def _method_help() -> str:
-    from equiroad.methods.registry import estimators
+    # the built-ins' summaries without importing them (each with its kernels and scipy
+    # took 2 s of every reconstruct's start)
+    from equiroad.methods.registry import BUILTIN_SUMMARIES
 
-    names = "; ".join(f"{e.name}: {e.summary}" for e in estimators())
+    names = "; ".join(f"{name}: {summary}" for name, summary in BUILTIN_SUMMARIES.items())
     return (
         f"Estimator ('equiroad methods' lists their options) [inverse for a linear model, "
         f"vrpc for any other]: {names}."

@@ -211,7 +211,7 @@ def resonance_check(
         Why it could not run.
     """
     from equiroad.analysis.spectra import welch_in_blocks
-    from equiroad.methods.kalman import estimate_noise_rms
+    from equiroad.methods.noise import estimate_noise_rms
 
     if not (hasattr(model, "frequency_response") and hasattr(model, "natural_frequencies_hz")):
         return None, "the model's frequency response is not known (a nonlinear or user model)"

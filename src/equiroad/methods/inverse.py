@@ -500,7 +500,7 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
         # another target than the wheel acceleration, or a model from data: the spectral
         # form, by the response's frequency response (the causal form is the quarter
         # car's wheel's)
-        from equiroad.methods.kalman import noise_levels
+        from equiroad.methods.noise import noise_levels
 
         y = np.asarray(accel, dtype=float)
         y = y[:, None] if y.ndim == 1 else y

@@ -125,7 +125,7 @@ def with_model_band(
     # in-band error was a tenth of that)
     level = (rec.details.get("trusted_band_noise") or {}).get(target)
     if level is None:
-        from equiroad.methods.kalman import estimate_noise_rms
+        from equiroad.methods.noise import estimate_noise_rms
 
         level = estimate_noise_rms(accel, fs)
     rng = np.random.default_rng(seed + 1)

@@ -18,8 +18,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from equiroad.analysis.metrics import band_filter
-
 __all__ = [
     "DRIFT_BAND_HZ",
     "DRIFT_RATIO",
@@ -51,7 +49,13 @@ def drifts(excitation: np.ndarray, fs: float) -> bool:
     if h.size < 20:
         return False
     apart = abs(float(np.mean(h[-tenth:]) - np.mean(h[:tenth])))
-    rough = float(np.ptp(band_filter(h, fs, (min(DRIFT_BAND_HZ, 0.2 * fs), 0.5 * fs))))
+    from equiroad.methods.conditioning import remove_trend, zero_phase_highpass
+
+    # the band above DRIFT_BAND_HZ (the magnitude of a zero-phase order-4 Butterworth,
+    # as sosfiltfilt's; the line through the record off first, as its odd padding takes
+    # it off): the conditioning's own filter, without importing scipy.signal for it
+    cut = min(DRIFT_BAND_HZ, 0.2 * fs)
+    rough = float(np.ptp(zero_phase_highpass(remove_trend(h, fs, 1), fs, cut)))
     return apart > DRIFT_RATIO * rough
 
 

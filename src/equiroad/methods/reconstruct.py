@@ -437,7 +437,7 @@ def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz, spectra) -> R
     road (:func:`equiroad.methods.band.trusted_band`, from their ``spectra``), their noise
     given or estimated; None where they see it nowhere."""
     from equiroad.methods.band import band_of_snr, snr_of_spectra
-    from equiroad.methods.kalman import noise_levels
+    from equiroad.methods.noise import noise_levels
 
     levels, estimated = noise_levels(noise, names, columns, fs, warn=False)
     band = band_of_snr(*snr_of_spectra(spectra, levels, fs), fs,

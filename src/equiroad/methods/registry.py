@@ -22,6 +22,7 @@ from equiroad.options import check_options, describe_option, option
 
 __all__ = [
     "BUILTIN_MODULES",
+    "BUILTIN_SUMMARIES",
     "Estimator",
     "ProgressCallback",
     "UnknownOption",
@@ -42,6 +43,14 @@ BUILTIN_MODULES: tuple[str, ...] = (
     "equiroad.methods.rpc",
     "equiroad.methods.kalman",
 )
+#: The built-in estimators' one-line summaries, known without importing them (a command's
+#: help; each module is imported when its method runs). A test holds them to the modules'.
+BUILTIN_SUMMARIES: dict[str, str] = {
+    "vrpc": "the paper's Virtual RPC: a quarter car in closed loop with a PID controller",
+    "inverse": "the linear model inverted exactly, in one causal pass in time (or spectral)",
+    "rpc": "iterative offline RPC against the model, as rigs do it",
+    "kalman": "a Kalman filter and RTS smoother on the quarter car with a road model (offline)",
+}
 
 
 class UnknownOption(InputError):
@@ -182,7 +191,11 @@ class Estimator:
 
 
 _REGISTRY: Registry[Estimator] = Registry(
-    "method", BUILTIN_MODULES, lambda module: (module.ESTIMATOR,), lambda spec: spec.name
+    "method",
+    BUILTIN_MODULES,
+    lambda module: (module.ESTIMATOR,),
+    lambda spec: spec.name,
+    {module.rsplit(".", 1)[1]: module for module in BUILTIN_MODULES},  # a module per name
 )
 
 

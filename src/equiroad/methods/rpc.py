@@ -551,7 +551,7 @@ def _run(accel, fs, model, options: RpcOptions, progress, target=("accel_unsprun
 
 def _run_targets(accel, fs, model, options: RpcOptions, target: tuple[str, ...]):
     """RPC on other targets than the wheel acceleration (:mod:`equiroad.methods.rpc_targets`)."""
-    from equiroad.methods.kalman import noise_levels
+    from equiroad.methods.noise import noise_levels
     from equiroad.methods.rpc_targets import TARGET_GAIN, target_rpc
 
     if options.update == "frf":

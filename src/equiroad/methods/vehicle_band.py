@@ -77,7 +77,7 @@ def vehicle_band(
     """
     from equiroad.analysis.metrics import band_filter
     from equiroad.methods.band import trusted_band
-    from equiroad.methods.kalman import estimate_noise_rms
+    from equiroad.methods.noise import estimate_noise_rms
     from equiroad.methods.vehicle_inverse import vehicle_inverse
 
     corners = tuple(model.corner_names)

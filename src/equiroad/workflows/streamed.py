@@ -292,7 +292,7 @@ class _Run:
     def _conditioned(self, removals, lines):
         from equiroad.analysis.spectra import _segment
         from equiroad.methods.band import segment_s
-        from equiroad.methods.kalman import noise_segment
+        from equiroad.methods.noise import noise_segment
         from equiroad.methods.streaming import TrendFit, WelchSum
 
         band_nper = _segment(self.n, self.fs, segment_s(self.n, self.fs))
@@ -546,7 +546,7 @@ class _Run:
     def _trusted_band(self, spectra, low_band) -> dict[str, Any]:
         """The details :func:`equiroad.methods.reconstruct` adds: the trusted band."""
         from equiroad.methods.band import band_of_snr, snr_of_spectra
-        from equiroad.methods.kalman import noise_rms_of_psd
+        from equiroad.methods.noise import noise_rms_of_psd
 
         (f_band, psd_band), (f_noise, psd_noise) = spectra
         level = noise_rms_of_psd(f_noise, psd_noise, self.fs)
