@@ -290,7 +290,7 @@ def test_the_high_pass_is_the_whole_spectrum_weighted(n, cutoff, seed):
     whole = apply_response(x, fs, lambda f: highpass_weight(f, cutoff), PAD_PERIODS / cutoff,
                            reflection="even")  # fmt: skip
     assert_allclose(zero_phase_highpass(x, fs, cutoff), whole, rtol=0,
-                    atol=1e-11 * np.max(np.abs(x)))  # fmt: skip
+                    atol=1e-13 * np.max(np.abs(x)))  # fmt: skip
 
 
 @pytest.mark.parametrize(("n", "lead", "tail"), [(10, 3, 4), (10, 10, 10), (10, 0, 2), (5, 7, 1)])

@@ -206,6 +206,14 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
     reader on the file, or on its text made plain (quotes off, decimal commas made points)
     for another dialect; a file with empty cells (a channel written only where it has a
     sample) row by row."""
+    if dialect.encoding == "utf-8-sig":
+        from equiroad.io.csv_numbers import parse_numbers
+
+        # the compiled pass (numpy's numbers, bit for bit); None for anything else
+        fast = parse_numbers(path, dialect.data_start, len(dialect.names), dialect.delimiter,
+                             dialect.decimal)  # fmt: skip
+        if fast is not None:
+            return fast, None
     plain = dialect.delimiter == "," and dialect.decimal == "."
     try:
         with warnings.catch_warnings():

@@ -277,10 +277,9 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     x = np.asarray(x, dtype=float)
     n_fft = padded_length(x.size, fs, PAD_PERIODS / cutoff)
     # the part removed, 1 - w = 1 / (1 + (f / f_c)^8), is below 1e-16 above 100 f_c: its
-    # spectrum's inverse on a grid of 200 f_c is the part at those samples, exactly, and
-    # a 6-point Lagrange interpolation puts it back on every sample (its error at f_c is
-    # 4e-12 of the part; measured against the whole spectrum's inverse: 2e-13 of the
-    # record's peak). One forward FFT of the record then, where there were two.
+    # spectrum's inverse on a grid of 400 f_c is the part at those samples, exactly, and
+    # an 8-point Lagrange interpolation puts it back on every sample (its error at f_c
+    # is (pi / 400)^8 of the part). One forward FFT of the record, where there were two.
     top = int(fs / (_COARSE_PER_CUTOFF * cutoff))
     factor = next(d for d in range(max(top, 1), 0, -1) if n_fft % d == 0)
     if factor < _MIN_FACTOR:
@@ -299,8 +298,8 @@ def zero_phase_highpass(x: np.ndarray, fs: float, cutoff_hz: float) -> np.ndarra
     return out
 
 
-#: The coarse grid of the removed part, in samples per unit of f_c (Nyquist at 100 f_c).
-_COARSE_PER_CUTOFF = 200.0
+#: The coarse grid of the removed part, in samples per unit of f_c (Nyquist at 200 f_c).
+_COARSE_PER_CUTOFF = 400.0
 #: Below this decimation the whole spectrum is weighted instead.
 _MIN_FACTOR = 4
 
@@ -319,39 +318,38 @@ def _mirrored(x: np.ndarray, lead: int, n_fft: int) -> np.ndarray:
 
 
 def _lagrange_weights(factor: int) -> np.ndarray:
-    """The 6-point Lagrange weights (nodes -2..3) at the ``factor`` fractions r / factor."""
-    nodes = np.arange(-2, 4)
+    """The Lagrange weights on nodes -3..4 at the ``factor`` fractions r / factor."""
+    nodes = np.arange(-_HALF + 1, _HALF + 1)
     fraction = np.arange(factor) / factor
-    weights = np.ones((factor, 6))
-    for m in range(6):
-        for other in range(6):
+    weights = np.ones((factor, nodes.size))
+    for m in range(nodes.size):
+        for other in range(nodes.size):
             if other != m:
                 weights[:, m] *= (fraction - nodes[other]) / (nodes[m] - nodes[other])
     return weights
 
 
+#: Half the interpolation's nodes (8: its error at f_c is (pi / 400)^8, 1e-17 of the part).
+_HALF = 4
+
+
 @njit(cache=True, nogil=True)
 def _subtract_interpolated(coarse, factor, offset, weights, out):  # pragma: no cover - compiled
     """``out`` less ``coarse`` (a periodic series on every ``factor``-th sample of the
-    padded record, ``offset`` samples before ``out``'s first) interpolated to its samples."""
+    padded record, ``offset`` samples before ``out``'s first) interpolated to its samples
+    by the weights on its nodes -3..4."""
     n_c = coarse.size
     q = offset // factor
     r = offset - q * factor
     for i in range(out.size):
-        if 2 <= q < n_c - 3:  # inside: no wrap (the padding is far longer than 3 nodes)
-            out[i] -= (
-                weights[r, 0] * coarse[q - 2]
-                + weights[r, 1] * coarse[q - 1]
-                + weights[r, 2] * coarse[q]
-                + weights[r, 3] * coarse[q + 1]
-                + weights[r, 4] * coarse[q + 2]
-                + weights[r, 5] * coarse[q + 3]
-            )
+        acc = 0.0
+        if 3 <= q < n_c - 4:  # inside: no wrap (the padding is far longer than 4 nodes)
+            for m in range(8):
+                acc += weights[r, m] * coarse[q - 3 + m]
         else:
-            acc = 0.0
-            for m in range(6):
-                acc += weights[r, m] * coarse[(q - 2 + m) % n_c]
-            out[i] -= acc
+            for m in range(8):
+                acc += weights[r, m] * coarse[(q - 3 + m) % n_c]
+        out[i] -= acc
         r += 1
         if r == factor:
             r = 0

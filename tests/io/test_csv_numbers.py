@@ -1,0 +1,83 @@
+"""The compiled pass over a CSV's numbers (io.csv_numbers): numpy's reader's values, bit
+for bit, for any double in any of the usual spellings; None for what is not a table."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from equiroad.io.csv_numbers import parse_numbers
+
+SPELLINGS = ("%.12g", "%.17g", "%.18e", "%r", "%.6f", "%g", "%.3E")
+
+
+def _spelt(value: float, spelling: str) -> str:
+    return repr(value) if spelling == "%r" else spelling % value
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    values=st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=1,
+                    max_size=60),
+    spelling=st.sampled_from(SPELLINGS),
+    german=st.booleans(),
+    crlf=st.booleans(),
+)  # fmt: skip
+def test_the_numbers_are_numpys(tmp_path_factory, values, spelling, german, crlf):
+    rows = [(_spelt(v, spelling), _spelt(-v / 3, "%.17g")) for v in values]
+    delimiter, decimal = (";", ",") if german else (",", ".")
+    end = "\r\n" if crlf else "\n"
+    text = (
+        "a"
+        + delimiter
+        + "b"
+        + end
+        + "".join(delimiter.join(cell.replace(".", decimal) for cell in row) + end for row in rows)
+    )
+    path = tmp_path_factory.mktemp("n") / "t.csv"
+    path.write_text(text, newline="")
+    got = parse_numbers(path, 1, 2, delimiter, decimal)
+    expected = np.array([[float(a), float(b)] for a, b in rows])
+    assert got is not None
+    assert got.shape == expected.shape
+    # bit for bit (NaN's payload aside)
+    same = (got == expected) | (np.isnan(got) & np.isnan(expected))
+    assert same.all() and (np.signbit(got) == np.signbit(expected))[~np.isnan(got)].all()
+
+
+def test_numpys_own_reader_agrees(tmp_path):
+    rng = np.random.default_rng(5)
+    data = np.column_stack([np.arange(5000) / 1000.0, rng.standard_normal(5000) * 1e-3,
+                            rng.standard_normal(5000) * 1e5])  # fmt: skip
+    path = tmp_path / "t.csv"
+    np.savetxt(path, data, delimiter=",", fmt=["%.12g", "%.15g", "%.6e"], header="t,a,b",
+               comments="")  # fmt: skip
+    got = parse_numbers(path, 1, 3, ",", ".")
+    assert got is not None
+    assert np.array_equal(got, np.loadtxt(path, delimiter=",", skiprows=1))
+    # numpy's default (19 digits): too many cells for float(); numpy's reader reads it
+    np.savetxt(path, data, delimiter=",", header="t,a,b", comments="")
+    assert parse_numbers(path, 1, 3, ",", ".") is None
+    from equiroad.io.csv import read_csv
+
+    table = read_csv(path, time_column="t")
+    assert np.array_equal(table.columns["b"], np.loadtxt(path, delimiter=",", skiprows=1)[:, 2])
+
+
+@pytest.mark.parametrize(
+    "body",
+    ['"1.5",2\n', "1.5,\n", "1.5\n", "1.5,2,3\n", "1.5,x\n", "1.5,2e\n", "1.5,-\n",
+     "1.5,2\n3,4,\n", "1,5;2\n"],
+)  # fmt: skip
+def test_what_is_not_a_table_of_numbers_is_left_to_the_reader(tmp_path, body):
+    path = tmp_path / "t.csv"
+    path.write_text("a,b\n" + body)
+    assert parse_numbers(path, 1, 2, ",", ".") is None
+
+
+def test_blank_lines_and_a_missing_last_newline(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("a,b\n1,2\n\n 3 , 4 \n5,6")
+    assert parse_numbers(path, 1, 2, ",", ".").tolist() == [[1, 2], [3, 4], [5, 6]]
