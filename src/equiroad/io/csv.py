@@ -446,16 +446,23 @@ def write_csv_blocks(
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
     formats = ["%.6f" if name == "time" and largest_time_s >= 1e5 else "%.12g" for name in names]
+    from equiroad.io.csv_format import format_rows
+
     row = ",".join(formats) + "\n"
+    compiled = all(f == "%.12g" for f in formats)
     with atomic_write(out) as handle:
         handle.write(",".join(_quoted(name) for name in names) + "\n")
         for block in blocks:
             block = np.asarray(block, dtype=float).reshape(-1, len(names))
-            # the rows of a chunk in one % of one format (np.savetxt's bytes: it applies
-            # the same format row by row, from Python, four times slower)
+            # np.savetxt's bytes: by the compiled formatting (io.csv_format), else the
+            # rows of a chunk in one % of one format (savetxt applies it row by row)
             for first in range(0, block.shape[0], _ROWS_PER_WRITE):
                 part = block[first : first + _ROWS_PER_WRITE]
-                handle.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
+                if compiled:  # ASCII bytes, past the text layer (flushed first)
+                    handle.flush()
+                    handle.buffer.write(format_rows(part))  # type: ignore[attr-defined]
+                else:
+                    handle.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
     return out
 
 
