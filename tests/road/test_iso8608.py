@@ -111,3 +111,33 @@ def test_seed_reproducible():
 def test_bad_input(call, message):
     with pytest.raises(InputError, match=message):
         call()
+
+
+@pytest.mark.parametrize(("length_m", "seed"), [(100.0, 1), (250.0, 2), (1000.0, 3)])
+def test_the_band_fits_are_the_masked_means_and_numpys_line(length_m, seed):
+    """The fits from prefix sums are those of masks over the PSD per band and of
+    np.polyfit, to rounding."""
+    from equiroad.analysis.spectra import octave_bands as bands_of
+    from equiroad.road.iso8608 import N0, SPATIAL_BAND, WAVINESS, classify_profile, gd_of_class
+
+    x, z = road_profile(length_m, 0.05, gd_of_class("C"), seed=seed)
+    fit = classify_profile(x, z)
+    n, g = fit.frequency, fit.psd
+    low, high = fit.fit_band
+    centres, means = [], []
+    for lo, hi in bands_of(low, high, fraction=3):
+        sel = (n >= lo) & (n < hi) & (g > 0)
+        if np.any(sel):
+            centres.append(np.sqrt(lo * hi))
+            means.append(np.mean(g[sel]))
+    centres, means = np.array(centres), np.array(means)
+    slope, intercept = np.polyfit(np.log(centres / N0), np.log(means), 1)
+    assert_allclose(fit.gd_n0, np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))),
+                    rtol=1e-12)  # fmt: skip
+    assert_allclose([fit.waviness, fit.gd_n0_free], [-slope, np.exp(intercept)], rtol=1e-10)
+    expected = []
+    for lo, hi in bands_of(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1):
+        sel = (n >= max(lo, low)) & (n < min(hi, high)) & (g > 0)
+        if np.any(sel):
+            expected.append(np.exp(np.mean(np.log(g[sel] * (n[sel] / N0) ** WAVINESS))))
+    assert_allclose([b["gd_n0"] for b in fit.bands], expected, rtol=1e-12)

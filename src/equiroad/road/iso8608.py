@@ -287,25 +287,39 @@ def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classificat
             f"profile of {x[-1] - x[0]:g} m at {spacing:g} m spacing resolves no part of the "
             "ISO band 0.011-2.83 cycles/m"
         )
-    third = octave_bands(low, high, fraction=3)
+    # band sums from prefix sums over the (sorted) bins: a loop of masks over the whole
+    # PSD per band made a survey's segment tables a sixth of its time
+    positive = (g > 0) & (n > 0)  # no band reaches the mean's bin (n = 0)
+    log_weighted = np.zeros_like(g)
+    log_weighted[positive] = np.log(g[positive] * (n[positive] / N0) ** WAVINESS)
+    counts = np.concatenate([[0], np.cumsum(positive)])
+    sums = np.concatenate([[0.0], np.cumsum(np.where(positive, g, 0.0))])
+    logs = np.concatenate([[0.0], np.cumsum(log_weighted)])
+
+    def span(lo: float, hi: float) -> tuple[int, int]:
+        return int(np.searchsorted(n, lo, "left")), int(np.searchsorted(n, hi, "left"))
+
     centre_list: list[float] = []
     mean_list: list[float] = []
-    for lo, hi in third:
-        sel = (n >= lo) & (n < hi) & (g > 0)
-        if np.any(sel):
+    for lo, hi in octave_bands(low, high, fraction=3):
+        a, b = span(lo, hi)
+        if counts[b] > counts[a]:
             centre_list.append(float(np.sqrt(lo * hi)))
-            mean_list.append(float(np.mean(g[sel])))
+            mean_list.append(float((sums[b] - sums[a]) / (counts[b] - counts[a])))
     centres, means = np.array(centre_list), np.array(mean_list)
     if centres.size < 2:
         raise InputError("profile too short to fit an ISO 8608 PSD")
     gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))
-    slope, intercept = np.polyfit(np.log(centres / N0), np.log(means), 1)
+    # the least-squares line in log-log (np.polyfit's, in closed form)
+    u, v = np.log(centres / N0), np.log(means)
+    slope = float(np.sum((u - u.mean()) * (v - v.mean())) / np.sum((u - u.mean()) ** 2))
+    intercept = float(v.mean() - slope * u.mean())
     bands = []
     for lo, hi in octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1):
-        sel = (n >= max(lo, low)) & (n < min(hi, high)) & (g > 0)
-        if not np.any(sel):
+        a, b = span(max(lo, low), min(hi, high))
+        if not (b > a and counts[b] > counts[a]):
             continue
-        gd = float(np.exp(np.mean(np.log(g[sel] * (n[sel] / N0) ** WAVINESS))))
+        gd = float(np.exp((logs[b] - logs[a]) / (counts[b] - counts[a])))
         bands.append({"n_low": lo, "n_high": hi, "gd_n0": gd, "class": iso_class_of(gd)})
     return Classification(
         gd_n0=gd_fixed,
