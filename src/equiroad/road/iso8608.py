@@ -296,30 +296,27 @@ def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classificat
     sums = np.concatenate([[0.0], np.cumsum(np.where(positive, g, 0.0))])
     logs = np.concatenate([[0.0], np.cumsum(log_weighted)])
 
-    def span(lo: float, hi: float) -> tuple[int, int]:
-        return int(np.searchsorted(n, lo, "left")), int(np.searchsorted(n, hi, "left"))
-
-    centre_list: list[float] = []
-    mean_list: list[float] = []
-    for lo, hi in octave_bands(low, high, fraction=3):
-        a, b = span(lo, hi)
-        if counts[b] > counts[a]:
-            centre_list.append(float(np.sqrt(lo * hi)))
-            mean_list.append(float((sums[b] - sums[a]) / (counts[b] - counts[a])))
-    centres, means = np.array(centre_list), np.array(mean_list)
-    if centres.size < 2:
+    thirds = octave_bands(low, high, fraction=3)
+    edges = np.searchsorted(n, np.array(thirds, dtype=float).reshape(-1), "left").reshape(-1, 2)
+    has = counts[edges[:, 1]] > counts[edges[:, 0]]
+    if np.count_nonzero(has) < 2:
         raise InputError("profile too short to fit an ISO 8608 PSD")
+    a, b = edges[has, 0], edges[has, 1]
+    centres = np.sqrt(np.prod(np.array(thirds, dtype=float)[has], axis=1))
+    means = (sums[b] - sums[a]) / (counts[b] - counts[a])
     gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))
     # the least-squares line in log-log (np.polyfit's, in closed form)
     u, v = np.log(centres / N0), np.log(means)
     slope = float(np.sum((u - u.mean()) * (v - v.mean())) / np.sum((u - u.mean()) ** 2))
     intercept = float(v.mean() - slope * u.mean())
+    octaves = octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1)
+    limits = np.clip(np.array(octaves, dtype=float), low, high)
+    spans = np.searchsorted(n, limits.reshape(-1), "left").reshape(-1, 2)
     bands = []
-    for lo, hi in octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1):
-        a, b = span(max(lo, low), min(hi, high))
-        if not (b > a and counts[b] > counts[a]):
+    for (lo, hi), (a_k, b_k) in zip(octaves, spans.tolist(), strict=True):
+        if not (b_k > a_k and counts[b_k] > counts[a_k]):
             continue
-        gd = float(np.exp((logs[b] - logs[a]) / (counts[b] - counts[a])))
+        gd = float(np.exp((logs[b_k] - logs[a_k]) / (counts[b_k] - counts[a_k])))
         bands.append({"n_low": lo, "n_high": hi, "gd_n0": gd, "class": iso_class_of(gd)})
     return Classification(
         gd_n0=gd_fixed,
