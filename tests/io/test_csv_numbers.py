@@ -81,3 +81,31 @@ def test_blank_lines_and_a_missing_last_newline(tmp_path):
     path = tmp_path / "t.csv"
     path.write_text("a,b\n1,2\n\n 3 , 4 \n5,6")
     assert parse_numbers(path, 1, 2, ",", ".").tolist() == [[1, 2], [3, 4], [5, 6]]
+
+
+def test_every_catalogued_file_reads_the_same_either_way(monkeypatch):
+    """The field catalogue's CSVs (sep= lines, unit rows, decimal commas, sparse and cut
+    files, both Excel encodings) read the same by the compiled pass as by numpy's."""
+    import warnings
+
+    import equiroad.io.csv as module
+    from tests.conftest import VENDORED_DATA
+
+    def read(path):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            options = {"time_column": "time_offset"} if "1ms" in path.name else {}
+            if "Zeit" in path.read_text(encoding="utf-8", errors="ignore"):
+                options = {"time_column": "Zeit"}
+            return module.read_csv(path, **options)
+
+    files = sorted((VENDORED_DATA / "field-files").glob("*.csv"))
+    assert len(files) >= 8
+    for path in files:
+        monkeypatch.setattr(module, "COMPILED_FROM_BYTES", 1 << 60)
+        slow = read(path)
+        monkeypatch.setattr(module, "COMPILED_FROM_BYTES", 0)
+        fast = read(path)
+        assert fast.columns.keys() == slow.columns.keys(), path.name
+        for name in slow.columns:
+            assert np.array_equal(fast.columns[name], slow.columns[name], equal_nan=True), name

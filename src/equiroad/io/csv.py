@@ -27,6 +27,8 @@ from equiroad.io.recording import Channel, Recording, check_one_time_base, check
 from equiroad.io.registry import FileFormat
 
 __all__ = [
+    "COMPILED_FROM_BYTES",
+    "COMPILED_FROM_VALUES",
     "FORMATS",
     "MAX_LINE",
     "CsvTable",
@@ -206,7 +208,9 @@ def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
     reader on the file, or on its text made plain (quotes off, decimal commas made points)
     for another dialect; a file with empty cells (a channel written only where it has a
     sample) row by row."""
-    if dialect.encoding == "utf-8-sig":
+    if dialect.encoding == "utf-8-sig" and path.stat().st_size >= _compiled_from(
+        COMPILED_FROM_BYTES
+    ):
         from equiroad.io.csv_numbers import parse_numbers
 
         # the compiled pass (numpy's numbers, bit for bit); None for anything else
@@ -446,8 +450,6 @@ def write_csv_blocks(
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
     formats = ["%.6f" if name == "time" and largest_time_s >= 1e5 else "%.12g" for name in names]
-    from equiroad.io.csv_format import format_rows
-
     row = ",".join(formats) + "\n"
     compiled = all(f == "%.12g" for f in formats)
     with atomic_write(out) as handle:
@@ -458,12 +460,29 @@ def write_csv_blocks(
             # rows of a chunk in one % of one format (savetxt applies it row by row)
             for first in range(0, block.shape[0], _ROWS_PER_WRITE):
                 part = block[first : first + _ROWS_PER_WRITE]
-                if compiled:  # ASCII bytes, past the text layer (flushed first)
-                    handle.flush()
+                if compiled and block.size >= _compiled_from(COMPILED_FROM_VALUES):
+                    from equiroad.io.csv_format import format_rows
+
+                    handle.flush()  # ASCII bytes, past the text layer
                     handle.buffer.write(format_rows(part))  # type: ignore[attr-defined]
                 else:
                     handle.write((row * part.shape[0]) % tuple(part.ravel().tolist()))
     return out
+
+
+#: The compiled reader and writer take a file from this size, a block from this many
+#: values, where numba is loaded already (a reconstruction's kernels); numba's first load
+#: and the pass's (0.8 s) are worth it only from :data:`_UNLOADED_FACTOR` times as much
+#: (numpy's reader takes 0.5 us a row, Python's % 0.4 us a value). Below, those.
+COMPILED_FROM_BYTES = 1 << 20
+COMPILED_FROM_VALUES = 1 << 15
+_UNLOADED_FACTOR = 32
+
+
+def _compiled_from(size: int) -> int:
+    import sys
+
+    return size if "numba" in sys.modules else size * _UNLOADED_FACTOR
 
 
 #: Rows formatted at once by :func:`write_csv_blocks`.
