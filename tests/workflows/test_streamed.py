@@ -233,7 +233,7 @@ def test_a_full_disk_is_one_error_and_leaves_no_working_file(tmp_path, small_blo
     import equiroad.io.series_store as store_module
 
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
-    real_open = store_module.Path.open
+    real_file = store_module.tempfile.TemporaryFile
     written = {"bytes": 0}
 
     class Full:
@@ -249,11 +249,8 @@ def test_a_full_disk_is_one_error_and_leaves_no_working_file(tmp_path, small_blo
         def __getattr__(self, name):
             return getattr(self.handle, name)
 
-    def opening(self, mode="r", *args, **kwargs):
-        handle = real_open(self, mode, *args, **kwargs)
-        return Full(handle) if mode == "wb" and self.suffix == ".f8" else handle
-
-    monkeypatch.setattr(store_module.Path, "open", opening)
+    monkeypatch.setattr(store_module.tempfile, "TemporaryFile",
+                        lambda *a, **k: Full(real_file(*a, **k)))  # fmt: skip
     with pytest.raises(InputError, match=r"No space left on device.*TMPDIR"):
         reconstruct_recording(path, columns=["FL"], stream=True)
     assert list(small_blocks.iterdir()) == []
@@ -304,3 +301,45 @@ def test_a_warning_of_the_channel_choice_is_said_once_whichever_path_runs(tmp_pa
         reconstruct_recording(path, all_channels=True, stream=stream)
     said = [str(w.message) for w in caught if "--all takes" in str(w.message)]
     assert len(said) == 1
+
+
+def test_a_killed_stream_leaves_no_working_file(tmp_path):
+    """SIGKILL in the middle of a streamed reconstruction: its working files are unnamed,
+    so the system frees them with the process; the temporary folder is as it was (they
+    took 665-788 MB of it for an hour of four channels)."""
+    import contextlib
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    path = _logger_record(tmp_path / "drive.rsp", seconds=600.0)
+    work = tmp_path / "tmp"
+    work.mkdir()
+    child = subprocess.Popen(
+        [sys.executable, "-c", "from equiroad.cli.app import run; run()", "reconstruct",
+         str(path), "-o", str(tmp_path / "road.drv"), "--all", "--stream"],
+        env={**os.environ, "TMPDIR": str(work)}, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+
+    def working_files() -> list[str]:
+        found = []
+        with contextlib.suppress(OSError):
+            for fd in os.listdir(f"/proc/{child.pid}/fd"):
+                with contextlib.suppress(OSError):
+                    target = os.readlink(f"/proc/{child.pid}/fd/{fd}")
+                    if target.startswith(str(work)):
+                        found.append(target)
+        return found
+
+    deadline = time.monotonic() + 90.0
+    while time.monotonic() < deadline and child.poll() is None and not working_files():
+        time.sleep(0.05)
+    held = working_files()
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    assert held, "the run ended before it held a working file"
+    assert list(work.iterdir()) == []
+    assert not (tmp_path / "road.drv").exists()

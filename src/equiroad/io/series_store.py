@@ -2,11 +2,13 @@
 files, read back by range, or mapped into memory for the result.
 
 A streamed reconstruction (:mod:`equiroad.workflows.streamed`) keeps its intermediate
-and final series here instead of in memory. Mapped series are read-only, and their
-files are removed as soon as they are mapped (POSIX keeps a mapped file's data until it
-is unmapped), so nothing is left behind, whatever ends the process. Pages of a mapped
-series that were read stay resident until :func:`release` gives them back, which a
-consumer reading a whole series a part at a time calls as it goes.
+and final series here instead of in memory. Each series is an unnamed temporary file
+(``tempfile.TemporaryFile``: on Linux one that never has a name, elsewhere one whose
+name is removed at once), so nothing is left behind whatever ends the process, SIGKILL
+included: the system frees a file no process holds. Mapped series are read-only and stay
+readable after the store closes (a mapping keeps its file). Pages of a mapped series that
+were read stay resident until :func:`release` gives them back, which a consumer reading a
+whole series a part at a time calls as it goes.
 
 The files go to the system's temporary folder (``TMPDIR`` sets it).
 """
@@ -15,7 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import mmap
-import shutil
+import os
 import tempfile
 from pathlib import Path
 from typing import IO, Any
@@ -33,12 +35,15 @@ class SeriesStore:
     """Named float64 series on disk, each appended to in order."""
 
     def __init__(self) -> None:
-        self.folder = Path(tempfile.mkdtemp(prefix="equiroad-"))
+        self.folder = Path(tempfile.gettempdir())
         self._handles: dict[str, IO[bytes]] = {}
         self._sizes: dict[str, int] = {}
 
-    def _path(self, key: str) -> Path:
-        return self.folder / f"{key}.f8"
+    def _handle(self, key: str) -> IO[bytes]:
+        handle = self._handles.get(key)
+        if handle is None:
+            handle = self._handles[key] = tempfile.TemporaryFile(prefix="equiroad-")
+        return handle
 
     def append(self, key: str, values: np.ndarray) -> None:
         """Append to a series (made on first use).
@@ -52,13 +57,12 @@ class SeriesStore:
         """
         data = np.ascontiguousarray(values, dtype=float)
         try:
-            handle = self._handles.get(key)
-            if handle is None:
-                handle = self._handles[key] = self._path(key).open("wb")
+            handle = self._handle(key)
+            handle.seek(0, os.SEEK_END)
             handle.write(data.tobytes())
         except OSError as exc:
             raise InputError(
-                f"{self._path(key)}: {exc.strerror or exc} (the working files of a long "
+                f"{self.folder}: {exc.strerror or exc} (the working files of a long "
                 f"record: {self.bytes_used() / 1e6:.0f} MB so far; TMPDIR sets their folder)"
             ) from None
         self._sizes[key] = self._sizes.get(key, 0) + data.size
@@ -77,11 +81,6 @@ class SeriesStore:
         """
         return self._sizes.get(key, 0)
 
-    def _flush(self, key: str) -> None:
-        handle = self._handles.get(key)
-        if handle is not None:
-            handle.flush()
-
     def read(self, key: str, start: int, stop: int) -> np.ndarray:
         """Samples [start, stop) of a series, read (not mapped).
 
@@ -92,13 +91,13 @@ class SeriesStore:
         start, stop : int
             The samples.
         """
-        self._flush(key)
         stop = min(stop, self.size(key))
         if stop <= start:
             return np.zeros(0)
-        with self._path(key).open("rb") as handle:
-            handle.seek(start * _ITEM)
-            return np.frombuffer(handle.read((stop - start) * _ITEM), dtype=float).copy()
+        handle = self._handles[key]
+        handle.flush()
+        data = os.pread(handle.fileno(), (stop - start) * _ITEM, start * _ITEM)
+        return np.frombuffer(data, dtype=float).copy()
 
     def drop(self, key: str) -> None:
         """Remove a series no longer needed (its disk space back).
@@ -110,33 +109,31 @@ class SeriesStore:
         """
         handle = self._handles.pop(key, None)
         if handle is not None:
-            handle.close()
+            with contextlib.suppress(OSError):
+                handle.close()
         self._sizes.pop(key, None)
-        with contextlib.suppress(OSError):
-            self._path(key).unlink()
 
     def map(self, key: str) -> np.ndarray:
-        """A whole series as a read-only array mapped from its file.
+        """A whole series as a read-only array mapped from its file (readable after the
+        store closes: the mapping keeps the file).
 
         Parameters
         ----------
         key : str
             The series.
         """
-        handle = self._handles.pop(key, None)
-        if handle is not None:
-            handle.close()
         if self.size(key) == 0:
             return np.zeros(0)
-        return np.memmap(self._path(key), dtype=float, mode="r", shape=(self.size(key),))
+        handle = self._handles[key]
+        handle.flush()
+        return np.memmap(handle, dtype=float, mode="r", shape=(self.size(key),))
 
     def close(self) -> None:
-        """Close and remove every file (mapped series stay readable)."""
+        """Close every file; their space comes back as their mappings go."""
         for handle in self._handles.values():
             with contextlib.suppress(OSError):
                 handle.close()
         self._handles.clear()
-        shutil.rmtree(self.folder, ignore_errors=True)
 
 
 def release(array: np.ndarray) -> None:
