@@ -698,7 +698,9 @@ def batch_to(
         earlier = read_summary_csv(summary_path)  # an alien summary.csv: refused now
         remove_temporaries(out_dir, report_dir)  # a killed run's; the lock says none is live
         if report_dir is not None:
-            Path(report_dir).mkdir(exist_ok=True)
+            from equiroad.report.pages import make_report_dir
+
+            make_report_dir(report_dir)
         results, stopped_by = _run_jobs(
             inputs, Path(out_dir), config, loaded, executor, progress, report_dir, speed_m_s,
             command_line, overwrite, keep_going,

@@ -57,12 +57,36 @@ def check_report_dir(path: str | Path, files: tuple[str | Path | None, ...] = ()
         raise InputError(f"{out}: --report: parent folder '{parent}' does not exist")
     if out.is_dir() and any(out.iterdir()):
         index = out / "index.html"
-        if not (index.is_file() and _is_ours(index)):
+        # ours: a finished report, or one an interrupt stopped (its marker comes first)
+        if not ((index.is_file() and _is_ours(index)) or (out / REPORT_MARKER).is_file()):
             raise InputError(
                 f"{out}: --report folder is not empty and holds no earlier equiroad report; "
                 "give a new or empty folder"
             )
     _check_writable(out if out.is_dir() else parent, out)
+    return out
+
+
+#: The file a report folder gets before anything else: a report an interrupt stopped is
+#: then still known as equiroad's, and the rerun replaces it.
+REPORT_MARKER = ".equiroad-report"
+
+
+def make_report_dir(path: str | Path) -> Path:
+    """Create a report folder (checked before with :func:`check_report_dir`) and mark it
+    as equiroad's (:data:`REPORT_MARKER`), before any figure is written.
+
+    Parameters
+    ----------
+    path : str or Path
+        The folder.
+    """
+    out = Path(path)
+    try:
+        out.mkdir(exist_ok=True)
+        (out / REPORT_MARKER).touch()
+    except OSError as exc:
+        raise InputError(f"{out}: --report: cannot write there ({exc.strerror or exc})") from None
     return out
 
 
@@ -180,7 +204,7 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
     """
 
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     summary = result.summary()
     report = Report(f"equiroad whole car ({summary['model']}, {summary['method']})",
                     subtitle=metadata.get("command line", ""))  # fmt: skip
@@ -443,7 +467,7 @@ def reconstruction_report(
         and the trusted band as they do.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report(title, subtitle=metadata.get("command line", ""))
     overview = report.section("Summary")
     if speed_m_s is None:
@@ -570,7 +594,7 @@ def verification_report(result, directory: str | Path, metadata: dict) -> Path:
     from equiroad.report.paper_figures import verification_figures
 
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     summary = result.summary()
     report = Report("equiroad verification against the paper (Section 4)",
                     subtitle=metadata.get("command line", ""))  # fmt: skip
@@ -633,7 +657,7 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
         :func:`run_metadata`.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad identify", subtitle=metadata.get("command line", ""))
     whole_car = hasattr(result.model, "corners")
     section = report.section("Identified parameters (SI)" if whole_car else
@@ -693,7 +717,7 @@ def black_box_report(fit, directory: str | Path) -> Path:
         The report folder.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     model = fit.model
     report = Report("equiroad identify: a model from data")
     section = report.section(f"A stable linear model of order {fit.order}, valid in "
@@ -721,7 +745,7 @@ def frf_comparison_report(compared: dict, not_fitted: dict, directory: str | Pat
         The report folder.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad compare: models against the measured frequency response")
     for name, got in compared.items():
         low, high = got["band_hz"]
@@ -755,7 +779,7 @@ def survey_report(result, directory: str | Path, metadata: dict) -> Path:
     from equiroad.report.survey_figures import route_figure, survey_figure
 
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad survey", subtitle=metadata.get("command line", ""))
     section = report.section("The road along the route")
     section.key_values({"length (m)": float(result.profile.distance[-1]),
@@ -804,7 +828,7 @@ def tuning_report(
         :func:`run_metadata`.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad PID tuning", subtitle=metadata.get("command line", ""))
     b = summary["best"]
     section = report.section("Best gains")
@@ -852,7 +876,7 @@ def comparison_report(result: dict, examples: dict, directory: str | Path, metad
         :func:`run_metadata`.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad estimators compared", subtitle=metadata.get("command line", ""))
     rows = result["estimators"]
     section = report.section("Table")
@@ -917,7 +941,7 @@ def batch_summary_report(
         :func:`run_metadata`.
     """
     out = Path(directory)
-    out.mkdir(exist_ok=True)
+    make_report_dir(out)
     report = Report("equiroad batch", subtitle=metadata.get("command line", ""))
     section = report.section("Recordings")
     table = []
@@ -958,6 +982,7 @@ def _batch_overview_figure(rows: list[dict], path: Path) -> Path:
 
 
 __all__ = [
+    "REPORT_MARKER",
     "add_assessment",
     "batch_summary_report",
     "black_box_report",
@@ -966,6 +991,7 @@ __all__ = [
     "frf_comparison_report",
     "identification_report",
     "invocation",
+    "make_report_dir",
     "model_description",
     "reconstruction_report",
     "run_metadata",
