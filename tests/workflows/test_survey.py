@@ -186,3 +186,31 @@ def test_a_drive_as_a_logger_writes_it(tmp_path, drive, capsys):
     assert all(abs(e) < 0.02 for e in errors[:-1])
     assert abs(errors[-1]) < 0.15
     assert {row["iso_class"] for row in rows_out} == {"C"}
+
+
+def test_a_dropout_is_said_with_its_segment_and_marks_it(tmp_path, drive, capsys):
+    """Half a second of zeros at 100 s (the logger dropped out): the warning names its
+    times, its distance and the segment it lies in; the JSON marks that segment and no
+    other; --bad-samples refuse writes nothing, exit 2."""
+    time, accel, speed, _, _ = drive
+    dropped = accel.copy()
+    at = int(100.0 * FS)
+    dropped[at : at + 500] = 0.0
+    source = _write(tmp_path, time, dropped, speed)
+    out = tmp_path / "segments.csv"
+    assert main(["survey", str(source), "-o", str(out), "--speed-channel", "v",
+                 "--json"]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    rows = json.loads(captured.out)["segments"]
+    distance = np.cumsum(speed) / FS
+    d0, d1 = distance[at], distance[at + 499]
+    marked = [r for r in rows if r["bad_samples"]]
+    assert marked and all(r["start_m"] <= d1 and r["end_m"] >= d0 for r in marked)
+    assert len(marked) <= 2
+    assert "zeros samples at 100-100.499 s" in captured.err
+    assert f"{marked[0]['start_m']:.6g}-{marked[0]['end_m']:.6g} m" in captured.err
+    refused = tmp_path / "refused.csv"
+    assert main(["survey", str(source), "-o", str(refused), "--speed-channel", "v",
+                 "--bad-samples", "refuse"]) == 2  # fmt: skip
+    assert "refused (--bad-samples refuse)" in capsys.readouterr().err
+    assert not refused.exists()

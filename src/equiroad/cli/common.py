@@ -26,6 +26,7 @@ from typer.core import TyperCommand
 __all__ = [
     "READING",
     "AllowImplausibleOption",
+    "BadSamplesOption",
     "DecimalOption",
     "DelimiterOption",
     "DtOption",
@@ -194,6 +195,16 @@ def csv_options(
         delimiter = "\t"
     options = {"delimiter": delimiter, "decimal": decimal, "time_column": time_column}
     return options | ({"format": file_format} if file_format is not None else {})
+
+
+BadSamplesOption = Annotated[
+    str,
+    typer.Option(
+        "--bad-samples",
+        help="A stretch no sensor measured (held, zeros, clipped): warn (and write, the "
+        "segments or figures it lies in said) or refuse (exit 2, nothing written).",
+    ),
+]
 
 
 def target_columns(entries: list[str] | None) -> dict[str, str]:

@@ -11,6 +11,7 @@ import typer
 from equiroad.cli.common import (
     READING,
     AllowImplausibleOption,
+    BadSamplesOption,
     DecimalOption,
     DelimiterOption,
     DtOption,
@@ -255,14 +256,7 @@ def reconstruct(
             show_default=False,
         ),
     ] = None,
-    bad_samples: Annotated[
-        str,
-        typer.Option(
-            "--bad-samples",
-            help="A stretch no sensor measured (held, zeros, "
-            "clipped): warn (and write) or refuse (exit 2, nothing written).",
-        ),
-    ] = "warn",
+    bad_samples: BadSamplesOption = "warn",
     wheelbase_prior: Annotated[
         bool,
         typer.Option(

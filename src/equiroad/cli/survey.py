@@ -9,6 +9,7 @@ import typer
 
 from equiroad.cli.common import (
     READING,
+    BadSamplesOption,
     DecimalOption,
     DelimiterOption,
     ForceOption,
@@ -78,6 +79,7 @@ def survey(
     time_column: TimeColumnOption = None,
     units: UnitsOption = None,
     resample: ResampleOption = None,
+    bad_samples: BadSamplesOption = "warn",
     record: RecordOption = None,
     keep_mean: KeepMeanOption = False,
     low_band: LowBandOption = None,
@@ -95,6 +97,8 @@ def survey(
     from equiroad.workflows.survey import write_segments
 
     check_units(units)
+    if bad_samples not in ("warn", "refuse"):
+        raise InputError(f"--bad-samples: warn or refuse, got {bad_samples!r}")
     conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
     models = load_models_or_default(model)
     if output.suffix.lower() not in (".csv", ".json"):
@@ -121,6 +125,13 @@ def survey(
         warn(f"below {low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
              f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
              f"{stop.treatment()}")  # fmt: skip
+    flagged = [line for surveyed in result.channels for line in surveyed.bad_samples]
+    if flagged and bad_samples == "refuse":
+        others = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
+        raise InputError(f"{flagged[0]}{others}: refused (--bad-samples refuse); nothing "
+                         f"written")  # fmt: skip
+    for line in flagged:
+        warn(line)
     for surveyed in result.channels:
         for problem in surveyed.profile.problems:
             warn(f"the profile is no road's: {problem}")

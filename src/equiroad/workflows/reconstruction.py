@@ -94,6 +94,9 @@ class ChannelResult:
     bad_samples : tuple of str
         What in the channel no sensor measured, one line each with its times
         (:mod:`equiroad.analysis.sample_checks`: a dropout, a held value, clipping).
+    bad_stretches : tuple of (str, float, float)
+        Those of them that are stretches: ``(kind, start_s, end_s)`` in the recording's
+        time (a held run; clipping is spread over the record and has none).
     """
 
     name: str
@@ -106,6 +109,7 @@ class ChannelResult:
     table: str = "default"
     unit_assumed: bool = False
     bad_samples: tuple[str, ...] = ()
+    bad_stretches: tuple[tuple[str, float, float], ...] = ()
 
     def summary(self) -> dict[str, Any]:
         """``{"channel": name}``, :meth:`Reconstruction.summary` and the re-simulated error.
@@ -663,8 +667,10 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
                                    _time.perf_counter() - start)  # fmt: skip
 
 
-def _bad_samples(channel: Channel, accel: np.ndarray, path) -> tuple[str, ...]:
-    """What in a channel no sensor measured, as lines; a dead channel refused."""
+def _bad_samples(channel: Channel, accel: np.ndarray, path
+                 ) -> tuple[tuple[str, ...], tuple[tuple[str, float, float], ...]]:  # fmt: skip
+    """What in a channel no sensor measured, as lines and as stretches; a dead channel
+    refused."""
     from equiroad.analysis.sample_checks import bad_samples
 
     found = bad_samples(accel, channel.fs, channel.start_s)
@@ -672,7 +678,7 @@ def _bad_samples(channel: Channel, accel: np.ndarray, path) -> tuple[str, ...]:
     if found.dead:
         raise InputError(f"{lines[0]}: no road to reconstruct (a sensor unplugged, or the "
                          f"wrong channel)")  # fmt: skip
-    return lines
+    return lines, tuple((kind, start, end) for kind, start, end, _ in found.held)
 
 
 def _reconstructed(recording, path, names, columns, all_channels, units, resample_hz, models,
@@ -700,7 +706,8 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
         **options,
     )  # fmt: skip
     results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
-                             unit_assumed=units is None and not ch.unit.strip(), bad_samples=bad)
+                             unit_assumed=units is None and not ch.unit.strip(),
+                             bad_samples=bad[0], bad_stretches=bad[1])
                for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
                                                    strict=True)]  # fmt: skip
     return RecordingReconstruction(

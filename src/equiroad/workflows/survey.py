@@ -43,12 +43,16 @@ class ChannelSurvey:
         The IRI (m/km) of its whole profile.
     profile : RoadProfile
         Its profile over distance (the enveloped one).
+    bad_samples : tuple of str
+        What no sensor measured in the channel, one line each with its times and the
+        segments it lies in (those segments' ``bad_samples`` is true).
     """
 
     channel: str
     segments: list[dict]
     total_iri: float
     profile: RoadProfile
+    bad_samples: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -121,7 +125,10 @@ def _clock(result: RecordingReconstruction, speed: Any, fs: float):
     def time_at_distance(d: float) -> float:
         return float(np.interp(d, along, t))
 
-    return v, time_at_distance
+    def distance_at_time(time_s: float) -> float:
+        return float(np.interp(time_s, t, distance))
+
+    return v, time_at_distance, distance_at_time
 
 
 def survey(
@@ -217,7 +224,7 @@ def survey(
     else:
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
-    _, time_at_distance = _clock(result, track, fs)
+    _, time_at_distance, distance_at_time = _clock(result, track, fs)
     profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name, deenvelope_m)
                 for c in result.channels]  # fmt: skip
     profile = profiles[0]
@@ -239,8 +246,30 @@ def survey(
         rows = segment_table(one, segment_m, time_at_distance, coordinates)
         total = international_roughness_index(one.distance, one.elevation).iri
         one = _with_segment_problems(one, rows, channel.name)
-        surveyed.append(ChannelSurvey(channel.name, rows, float(total), one))
+        said = _bad_segments(channel, rows, distance_at_time, float(result.time[0]))
+        surveyed.append(ChannelSurvey(channel.name, rows, float(total), one, said))
     return Survey(tuple(surveyed), result, route)
+
+
+def _bad_segments(channel, rows: list[dict], distance_at_time, start_s: float
+                  ) -> tuple[str, ...]:  # fmt: skip
+    """The channel's bad-sample lines, each stretch with the segments it lies in, and
+    those segments marked (``bad_samples``): their IRI and class are of no measurement."""
+    for row in rows:
+        row["bad_samples"] = False
+    lines = list(channel.bad_samples)
+    for kind, first_s, last_s in channel.bad_stretches:
+        d0, d1 = distance_at_time(first_s - start_s), distance_at_time(last_s - start_s)
+        hit = [row for row in rows if row["start_m"] <= d1 and row["end_m"] >= d0]
+        for row in hit:
+            row["bad_samples"] = True
+        if hit:
+            where = ", ".join(f"{r['start_m']:.6g}-{r['end_m']:.6g} m" for r in hit[:3])
+            lines.append(f"{channel.name}: {kind} samples at {first_s:.6g}-{last_s:.6g} s "
+                         f"({d0:.6g}-{d1:.6g} m) lie in the segment(s) {where}"
+                         f"{' and more' if len(hit) > 3 else ''}: their IRI and class are no "
+                         f"measurement's")  # fmt: skip
+    return tuple(lines)
 
 
 def _with_segment_problems(profile: RoadProfile, rows: list[dict], name: str) -> RoadProfile:
