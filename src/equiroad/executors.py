@@ -49,6 +49,28 @@ def quiet_worker() -> None:
 
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, leave)
+    _end_with_parent()
+
+
+def _end_with_parent() -> None:
+    """Linux: the worker gets SIGTERM (and so ends) when its parent dies; a batch killed
+    with SIGKILL left its workers running, writing outputs and then hanging for ever."""
+    import ctypes
+    import os
+    import signal
+
+    parent = os.getppid()
+    try:
+        libc = ctypes.CDLL("libc.so.6", use_errno=True)
+    except OSError:  # pragma: no cover - not glibc
+        return
+    libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGTERM))
+    if os.getppid() != parent:  # pragma: no cover - the parent died before the call
+        os._exit(128 + int(signal.SIGTERM))
+
+
+#: prctl's option that sends the calling process a signal when its parent dies.
+_PR_SET_PDEATHSIG = 1
 
 
 def _reach(scheduler: str, timeout_s: float) -> None:

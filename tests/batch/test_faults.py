@@ -335,3 +335,41 @@ def test_a_file_finished_while_its_result_was_in_flight_is_not_called_not_run(tm
     assert _finished_record(job, _time.time() + 10.0) is None  # written before this run
     out.unlink()
     assert _finished_record(job, since) is None
+
+
+def _children_of(pid: int) -> list[int]:
+    """The processes whose parent is ``pid`` (from /proc)."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as stat:
+                    fields = stat.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as stat:
+            return stat.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def test_a_batch_killed_by_its_pid_takes_its_workers_with_it(drives, tmp_path):
+    """SIGKILL of the batch process alone (its PID, as a user's kill does, not its group):
+    the pool's workers end with it (they went on writing outputs, then hung for ever at
+    about 188 MB each)."""
+    _, inputs, config = drives
+    run = _batch([*inputs, "--out", tmp_path / "out", "--config", config])
+    assert _wait_for(lambda: len(_children_of(run.pid)) >= 2 or run.poll() is not None, 60)
+    workers = _children_of(run.pid)
+    assert run.poll() is None and workers, "the batch ended before its pool started"
+    os.kill(run.pid, signal.SIGKILL)
+    run.wait()
+    assert _wait_for(lambda: not any(_alive(w) for w in workers), 10), [
+        w for w in workers if _alive(w)]  # fmt: skip
