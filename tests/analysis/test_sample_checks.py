@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import equiroad
 from equiroad.analysis.sample_checks import bad_samples
@@ -57,3 +59,46 @@ def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsy
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "a dead channel" in err
     assert not (tmp_path / "d.csv").exists()
+
+
+def _reference(x, fs, start_s=0.0):
+    """The check written with numpy's whole-array operations (the former implementation):
+    the oracle of the compiled pass."""
+    from equiroad.analysis.sample_checks import CLIP_RUNS, CLIP_SHARE, MIN_HELD_S, MIN_HELD_SAMPLES
+
+    same = np.concatenate([[False], x[1:] == x[:-1]])
+    change = np.flatnonzero(~same)
+    lengths = np.diff(np.concatenate([change, [x.size]]))
+    high, low = float(np.max(x)), float(np.min(x))
+    longest = max(MIN_HELD_SAMPLES, int(np.ceil(MIN_HELD_S * fs)))
+    held = []
+    for first, length in zip(change, lengths, strict=True):
+        if length >= longest:
+            value = float(x[first])
+            kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
+            held.append((kind, start_s + first / fs, start_s + (first + length - 1) / fs, value))
+    clipped = []
+    for extreme in (high, low):
+        count = int(np.count_nonzero(x == extreme))
+        runs = int(np.count_nonzero((lengths >= 2) & (x[change] == extreme)))
+        if count >= max(CLIP_SHARE * x.size, 2 * CLIP_RUNS) and runs >= CLIP_RUNS:
+            clipped.append((extreme, count))
+    return held, clipped
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(50, 5000), clip=st.booleans(),
+       holds=st.integers(0, 4))  # fmt: skip
+def test_the_compiled_pass_is_the_array_check(seed, n, clip, holds):
+    from equiroad.analysis.sample_checks import bad_samples
+
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(n)
+    if clip:
+        x = np.clip(x, -1.2, 1.5)
+    for _ in range(holds):
+        at, length = int(rng.integers(0, n)), int(rng.integers(5, 200))
+        x[at : at + length] = rng.choice([0.0, x[at], 1.5])
+    found = bad_samples(x, 100.0, 2.5)
+    held, clipped = _reference(x, 100.0, 2.5)
+    assert found.held == held and found.clipped == clipped

@@ -7,6 +7,7 @@ small here so that a short record spans many, with filter margins longer than a 
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import subprocess
@@ -343,3 +344,22 @@ def test_a_killed_stream_leaves_no_working_file(tmp_path):
     assert held, "the run ended before it held a working file"
     assert list(work.iterdir()) == []
     assert not (tmp_path / "road.drv").exists()
+
+
+def test_a_streamed_record_says_its_bad_samples_as_in_memory(tmp_path):
+    """A dropout of zeros in one wheel of a streamed record: the same lines and stretches
+    as the whole record's reconstruction gives (it was not checked when streamed)."""
+    from equiroad.io.formats import read_recording
+
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "FR"))
+    recording = read_recording(path)
+    values = recording.channel("FR").values.copy()
+    values[8000:8400] = 0.0
+    recording.channels[1] = dataclasses.replace(recording.channels[1], values=values)
+    dropped = write_recording(tmp_path / "dropped.rsp", recording)
+    streamed_result = reconstruct_recording(dropped, all_channels=True, stream=True)
+    whole = reconstruct_recording(dropped, all_channels=True, stream=False)
+    for a, b in zip(whole.channels, streamed_result.channels, strict=True):
+        assert a.bad_samples == b.bad_samples and a.bad_stretches == b.bad_stretches
+    assert streamed_result.channels[1].bad_stretches == (("zeros", 20.0, 20.9975),)
+    assert not streamed_result.channels[0].bad_samples

@@ -21,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 __all__ = ["CLIP_RUNS", "CLIP_SHARE", "MIN_HELD_S", "MIN_HELD_SAMPLES", "BadSamples",
            "bad_samples"]  # fmt: skip
@@ -91,6 +92,9 @@ class BadSamples:
 def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSamples:
     """Find the samples of a channel that no sensor measured (module notes).
 
+    One compiled pass over the channel, with no temporary of its length (a mapped series
+    is read as it goes).
+
     Parameters
     ----------
     values : ndarray
@@ -107,28 +111,54 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     x = np.asarray(values, dtype=float)
     if x.size == 0:
         return BadSamples(False, [], [])
-    if np.all(x == x[0]):
-        return BadSamples(True, [("held", start_s, start_s + (x.size - 1) / fs, float(x[0]))], [])
-    same = np.concatenate([[False], x[1:] == x[:-1]])
-    # runs of one value: starts where a sample differs from the one before
-    change = np.flatnonzero(~same)
-    lengths = np.diff(np.concatenate([change, [x.size]]))
-    high, low = float(np.max(x)), float(np.min(x))
     longest = max(MIN_HELD_SAMPLES, int(np.ceil(MIN_HELD_S * fs)))
+    high, low = float(np.max(x)), float(np.min(x))
+    if high == low:
+        return BadSamples(True, [("held", start_s, start_s + (x.size - 1) / fs, float(x[0]))], [])
+    runs = np.empty((_MAX_RUNS, 2), dtype=np.int64)
+    found, on_extreme, extreme_runs = _runs(x, longest, high, low, runs)
     held = []
-    # only the long runs reach Python (a measured channel has none; every sample is a
-    # run of one, and looping over them took half a second an hour)
-    long_runs = lengths >= longest
-    for first, length in zip(change[long_runs], lengths[long_runs], strict=True):
+    for first, length in runs[: min(found, _MAX_RUNS)].tolist():
         value = float(x[first])
         kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
         held.append((kind, float(start_s + first / fs),
                      float(start_s + (first + length - 1) / fs), value))  # fmt: skip
     clipped = []
-    for extreme in (high, low):
-        on = x == extreme
-        count = int(np.count_nonzero(on))
-        runs = int(np.count_nonzero((lengths >= 2) & (x[change] == extreme)))
-        if count >= max(CLIP_SHARE * x.size, 2 * CLIP_RUNS) and runs >= CLIP_RUNS:
+    for k, extreme in enumerate((high, low)):
+        count, count_runs = int(on_extreme[k]), int(extreme_runs[k])
+        if count >= max(CLIP_SHARE * x.size, 2 * CLIP_RUNS) and count_runs >= CLIP_RUNS:
             clipped.append((extreme, count))
     return BadSamples(False, held, clipped)
+
+
+#: Long runs kept at most (their count is still known: the lines say the first ones).
+_MAX_RUNS = 10_000
+
+
+@njit(cache=True, nogil=True)
+def _runs(x, longest, high, low, runs):  # pragma: no cover - compiled
+    """The runs of one value at least ``longest`` long (first sample, length) into
+    ``runs``; how many samples sit on the largest and the smallest value, and in how many
+    runs of two or more. Returns (long runs found, on_extreme, extreme_runs)."""
+    found = 0
+    on_extreme = np.zeros(2, dtype=np.int64)
+    extreme_runs = np.zeros(2, dtype=np.int64)
+    first = 0
+    n = x.size
+    for i in range(1, n + 1):
+        if i < n and x[i] == x[first]:
+            continue
+        length = i - first
+        value = x[first]
+        if length >= longest:
+            if found < runs.shape[0]:
+                runs[found, 0] = first
+                runs[found, 1] = length
+            found += 1
+        for k in range(2):
+            if value == (high if k == 0 else low):
+                on_extreme[k] += length
+                if length >= 2:
+                    extreme_runs[k] += 1
+        first = i
+    return found, on_extreme, extreme_runs

@@ -656,12 +656,23 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
         warnings.warn_explicit(warning.message, warning.category, warning.filename,
                                warning.lineno)  # fmt: skip
     check_units(units)
+    # the bad samples a channel at a time (one compiled pass each; a lazily opened file's
+    # channel read whole for it, then let go)
+    flagged = []
+    for ch in channels:
+        whole = opened.whole(ch)
+        accel = acceleration_to_si(whole.values, unit_for(units, ch.name, ch.unit),
+                                   f"{path}: channel {ch.name!r}")  # fmt: skip
+        flagged.append(_bad_samples(whole, accel, path))
+        del whole, accel
     source = opened.source(channels, units)
     recs = reconstruct_streamed(source, [model for model, _ in chosen], method, options,
                                 conditioning, progress)  # fmt: skip
     results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
-                             unit_assumed=units is None and not ch.unit.strip())
-               for ch, rec, (_, table) in zip(channels, recs, chosen, strict=True)]  # fmt: skip
+                             unit_assumed=units is None and not ch.unit.strip(),
+                             bad_samples=bad[0], bad_stretches=bad[1])
+               for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
+                                                   strict=True)]  # fmt: skip
     time = recs[0].time if source.start_s == 0 else mapped_time(samples, source.fs, source.start_s)
     return RecordingReconstruction(Path(path), time, tuple(results), method, dict(options),
                                    _time.perf_counter() - start)  # fmt: skip
