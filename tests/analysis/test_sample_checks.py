@@ -52,8 +52,19 @@ def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsy
     x = accel.copy()
     x[(t >= 20.0) & (t < 20.5)] = 0.0
     cut = write_csv(tmp_path / "cut.csv", {"time": t, "accel_unsprung": x})
-    assert main(["reconstruct", str(cut), "-o", str(tmp_path / "h.csv")]) == 0
-    assert "held at 0 (a dropout)" in capsys.readouterr().err
+    assert main(["reconstruct", str(cut), "-o", str(tmp_path / "h.csv"), "--json",
+                 "--report", str(tmp_path / "report")]) == 0  # fmt: skip
+    captured = capsys.readouterr()
+    assert "held at 0 (a dropout)" in captured.err
+    # in the JSON, with the stretch's times, and on the report's first page
+    import json
+
+    summary = json.loads(captured.out)
+    last = float(t[t < 20.5][-1])
+    assert summary["bad_stretches_s"] == [["zeros", 20.0, last]]
+    assert "held at 0 (a dropout)" in summary["bad_samples"][0]
+    page = (tmp_path / "report" / "index.html").read_text()
+    assert f"20-{last:.6g} s: the figures there show no measurement" in page
     dead = write_csv(tmp_path / "dead.csv", {"time": t, "accel_unsprung": np.zeros(t.size)})
     assert main(["reconstruct", str(dead), "-o", str(tmp_path / "d.csv")]) == 2
     err = capsys.readouterr().err

@@ -505,6 +505,8 @@ def reconstruction_report(
                 ]
             )  # fmt: skip
         prefix = "" if single else f"{_slug(name)}_"
+        for line in (given or {}).get("bad_samples", []):
+            overview.text(f"{line}: the figures there show no measurement", "warn")
         if given is not None:
             a = _as_summarised(a, given)
         add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)

@@ -125,6 +125,8 @@ class ChannelResult:
             unit. ``trusted_band_hz``: where the measurement stands above its noise
             (:mod:`equiroad.methods.band`), None where nowhere. ``model``: the model it
             used and its table (:func:`~equiroad.workflows.channels.model_summary`).
+            ``bad_samples``: what no sensor measured, one line each, and
+            ``bad_stretches_s``: ``[kind, start_s, end_s]`` of each stretch.
         """
         rec = self.reconstruction
         out: dict[str, Any] = {"channel": self.name} | rec.summary()
@@ -140,6 +142,8 @@ class ChannelResult:
         if "trusted_band_hz" in rec.details:
             out["trusted_band_hz"] = rec.details["trusted_band_hz"]
         out["implausible"] = self.implausibilities()
+        out["bad_samples"] = list(self.bad_samples)
+        out["bad_stretches_s"] = [list(stretch) for stretch in self.bad_stretches]
         if self.validation is not None:
             out["validation"] = self.validation
         targets = rec.parameters.get("targets")
