@@ -5,6 +5,7 @@ targets and held-out checks, and what it refuses."""
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -439,3 +440,29 @@ def test_commands_that_run_quarter_cars_say_where_a_whole_car_goes(capsys, tmp_p
     code, _, err = run(capsys, *args, "--model", str(model_file))
     assert code == 2 and "Traceback" not in err
     assert "[full_car] is taken by simulate, reconstruct" in err and "quarter_car" in err
+
+
+def test_a_whole_cars_dropout_is_said_and_refused_on_request(capsys, tmp_path):
+    """Half a second of zeros in the rear-left wheel: said with its times (it was read
+    silently for a whole car), in the JSON too; --bad-samples refuse writes nothing."""
+    model_file = tmp_path / "car.toml"
+    model_file.write_text(FULL_CAR)
+    car = load_vehicle(model_file)
+    _mid_drive_record(tmp_path / "drive.rsp", car, seconds=30.0)
+    recording = read_recording(tmp_path / "drive.rsp")
+    k = recording.names().index("accel_unsprung_RL")
+    values = recording.channels[k].values.copy()
+    values[10_000:10_500] = 0.0
+    recording.channels[k] = dataclasses.replace(recording.channels[k], values=values)
+    source = write_recording(tmp_path / "dropped.rsp", recording)
+    code, stdout, err = run(capsys, "reconstruct", str(source), "-o", str(tmp_path / "d.drv"),
+                            "--model", str(model_file), "--json")  # fmt: skip
+    assert code == 0, err
+    assert "channel 'accel_unsprung_RL': 1 stretch held at 0 (a dropout)" in err
+    assert "10-10.499 s" in err
+    assert json.loads(stdout)["bad_samples"] and "accel_unsprung_FL" not in err
+    refused = tmp_path / "refused.drv"
+    code, _, err = run(capsys, "reconstruct", str(source), "-o", str(refused), "--model",
+                       str(model_file), "--bad-samples", "refuse")  # fmt: skip
+    assert code == 2 and "refused (--bad-samples refuse)" in err
+    assert not refused.exists()

@@ -336,7 +336,7 @@ def reconstruct(
                                   reading, force, as_json, method, options,
                                   tuple(target) if target else None,
                                   tuple(validate) if validate else None, report, model,
-                                  speed, profile)  # fmt: skip
+                                  speed, profile, bad_samples)  # fmt: skip
         return
     if wheelbase_prior:
         raise InputError("--wheelbase-prior: for a whole car (--model with [full_car] or "
@@ -545,7 +545,7 @@ def _whole_car_profile_flags(profile_out, speed, speed_file, wheelbase, spacing,
 def _whole_car_reconstruction(measured, output, car, file_format, units, conditioning,
                               read_options, force, as_json, method, options, targets,
                               validate, report, model_file, speed,
-                              profile=None) -> None:  # fmt: skip
+                              profile=None, bad_samples="warn") -> None:  # fmt: skip
     """Every corner of a whole car, the roads written together (a four-poster's drive)."""
     from equiroad.io.atomic import check_output_path
     from equiroad.io.formats import format_of
@@ -563,6 +563,15 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
                                            read_options, method, targets, validate,
                                            uncertainty, **options)  # fmt: skip
+    if result.bad_samples and bad_samples == "refuse":
+        from equiroad.errors import InputError
+
+        more = len(result.bad_samples) - 1
+        others = f" (and {more} more)" if more else ""
+        raise InputError(f"{result.bad_samples[0]}{others}: refused (--bad-samples refuse); "
+                         f"nothing written")  # fmt: skip
+    for line in result.bad_samples:
+        warn(line)
     profiles = axles = None
     if profile is not None:  # before any file is written: a bad speed leaves nothing
         if profile["history"] is not None:

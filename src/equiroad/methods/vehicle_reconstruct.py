@@ -121,6 +121,9 @@ class VehicleReconstruction:
         Corner -> what the conditioning's low band took out of its road
         (:class:`~equiroad.methods.conditioning.LowBandPart`), for :meth:`profiles`;
         empty without a low band.
+    bad_samples : tuple of str
+        What no sensor measured in the responses read (a dropout, a held value,
+        clipping), one line each with its times.
     """
 
     source: Path
@@ -138,6 +141,7 @@ class VehicleReconstruction:
     excitation_std: dict[str, np.ndarray] = field(default_factory=dict)
     band: dict[str, Any] = field(default_factory=dict)
     low_bands: dict[str, Any] = field(default_factory=dict)
+    bad_samples: tuple[str, ...] = ()
 
     @property
     def fs(self) -> float:
@@ -248,7 +252,7 @@ class VehicleReconstruction:
             same figures of the re-simulated body acceleration; ``responses``: every
             measured response, its ``role`` (``target`` or ``held-out``), ``unit``,
             ``rms_measured``, ``resimulated_error`` and ``resimulated_error_pct``;
-            ``targets``; ``parameters``.
+            ``targets``; ``parameters``; ``bad_samples``.
         """
         start = self._judged_from()
 
@@ -298,6 +302,7 @@ class VehicleReconstruction:
             "targets": [n for n, (_, role) in self.responses.items() if role == "target"],
             "parameters": self.parameters,
             "band": self.band.get("note", "no band"),
+            "bad_samples": list(self.bad_samples),
         }
 
     def save(self, path: str | Path, format: str | None = None, overwrite: bool = False) -> Path:

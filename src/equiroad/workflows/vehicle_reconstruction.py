@@ -17,6 +17,7 @@ mid-drive): every measured response, the targets and the held-out ones
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 from typing import Any
 
@@ -104,18 +105,21 @@ def reconstruct_vehicle_recording(
         if channel.values.size != first.values.size or abs(channel.fs - first.fs) > 1e-9 * first.fs:
             raise InputError(f"{path}: channel {channel.name!r} is not on the other channels' "
                              f"samples; the corners are reconstructed together")  # fmt: skip
-    signals = {}
+    from equiroad.workflows.reconstruction import _bad_samples, unit_for
+
+    signals, flagged = {}, []
     for name, channel in channels.items():
         kind = response_kind(model, name)
-        from equiroad.workflows.reconstruction import unit_for
-
         accel = kind.startswith("accel")
         given = unit_for(units, channel.name, channel.unit) if accel else channel.unit
         signals[name] = response_to_si(channel.values, given, kind,
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
-    return reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
-                               conditioning, first.time, Path(path), uncertainty,
-                               **options)  # fmt: skip
+        # what no sensor measured, as for a quarter car (a dead channel refused)
+        flagged.extend(_bad_samples(channel, signals[name], path)[0])
+    result = reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
+                                 conditioning, first.time, Path(path), uncertainty,
+                                 **options)  # fmt: skip
+    return dataclasses.replace(result, bad_samples=tuple(flagged))
 
 
 def _response_channel(recording: Recording, model: Any, name: str) -> Channel:
