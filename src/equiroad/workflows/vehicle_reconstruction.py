@@ -107,7 +107,8 @@ def reconstruct_vehicle_recording(
                              f"samples; the corners are reconstructed together")  # fmt: skip
     from equiroad.workflows.reconstruction import _bad_samples, unit_for
 
-    signals, flagged = {}, []
+    signals: dict[str, Any] = {}
+    flagged: list[str] = []
     for name, channel in channels.items():
         kind = response_kind(model, name)
         accel = kind.startswith("accel")
