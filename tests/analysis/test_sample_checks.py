@@ -77,6 +77,8 @@ def _reference(x, fs, start_s=0.0):
     the oracle of the compiled pass."""
     from equiroad.analysis.sample_checks import CLIP_RUNS, CLIP_SHARE, MIN_HELD_S, MIN_HELD_SAMPLES
 
+    if np.all(x == x[0]):  # a dead channel: one run, all along
+        return [("held", start_s, start_s + (x.size - 1) / fs, float(x[0]))], []
     same = np.concatenate([[False], x[1:] == x[:-1]])
     change = np.flatnonzero(~same)
     lengths = np.diff(np.concatenate([change, [x.size]]))
