@@ -24,6 +24,7 @@ import typer
 from typer.core import TyperCommand
 
 __all__ = [
+    "BAD_SAMPLES_CHOICES",
     "READING",
     "AllowImplausibleOption",
     "BadSamplesOption",
@@ -49,6 +50,7 @@ __all__ = [
     "SpeedOption",
     "TimeColumnOption",
     "UnitsOption",
+    "check_bad_samples",
     "command_app",
     "conditioning_from_flags",
     "csv_options",
@@ -56,6 +58,8 @@ __all__ = [
     "emit_json",
     "format_help",
     "output_help",
+    "refuse_bad_samples",
+    "single_column",
     "target_columns",
     "warn",
 ]
@@ -205,6 +209,55 @@ BadSamplesOption = Annotated[
         "segments or figures it lies in said) or refuse (exit 2, nothing written).",
     ),
 ]
+
+
+#: What ``--bad-samples`` takes.
+BAD_SAMPLES_CHOICES = ("warn", "refuse")
+
+
+def check_bad_samples(choice: str) -> str:
+    """``--bad-samples`` checked before any work."""
+    from equiroad.errors import InputError
+
+    if choice not in BAD_SAMPLES_CHOICES:
+        raise InputError(f"--bad-samples: warn or refuse, got {choice!r}")
+    return choice
+
+
+def refuse_bad_samples(lines: list[str] | tuple[str, ...], choice: str) -> None:
+    """With ``--bad-samples refuse``, one line for what no sensor measured (the first
+    finding and how many more), before anything is written.
+
+    Parameters
+    ----------
+    lines : sequence of str
+        The findings, one line each.
+    choice : str
+        ``--bad-samples``.
+    """
+    from equiroad.errors import InputError
+
+    if lines and choice == "refuse":
+        others = f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""
+        raise InputError(f"{lines[0]}{others}: refused (--bad-samples refuse); nothing "
+                         f"written")  # fmt: skip
+
+
+def single_column(column: list[str] | None, what: str) -> str | None:
+    """``--column`` where a command takes one channel (``what``, for the error).
+
+    Parameters
+    ----------
+    column : list of str or None
+        ``--column`` as given.
+    what : str
+        The channel it names ("excitation", "acceleration").
+    """
+    if column and len(column) > 1:
+        from equiroad.errors import InputError
+
+        raise InputError(f"give one {what} channel, got {', '.join(column)}", "column")
+    return column[0] if column else None
 
 
 def target_columns(entries: list[str] | None) -> dict[str, str]:

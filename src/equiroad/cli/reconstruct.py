@@ -33,11 +33,13 @@ from equiroad.cli.common import (
     SpeedOption,
     TimeColumnOption,
     UnitsOption,
+    check_bad_samples,
     command_app,
     conditioning_from_flags,
     csv_options,
     emit_json,
     output_help,
+    refuse_bad_samples,
     warn,
 )
 
@@ -283,8 +285,7 @@ def reconstruct(
         write_reconstruction_report,
     )
 
-    if bad_samples not in ("warn", "refuse"):
-        raise InputError(f"--bad-samples: warn or refuse, got {bad_samples!r}")
+    check_bad_samples(bad_samples)
     conditioning = conditioning_from_flags(record, keep_mean, low_band, paper)
     car = _whole_car(model)
     if car is not None:  # a [half_car] or [full_car]: every corner together
@@ -403,11 +404,7 @@ def reconstruct(
             read_options=csv_options(delimiter, decimal, time_column), stream=stream,
             model_uncertainty=uncertainty, **options,
         )  # fmt: skip
-    flagged = [line for channel in result.channels for line in channel.bad_samples]
-    if flagged and bad_samples == "refuse":
-        others = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
-        raise InputError(f"{flagged[0]}{others}: refused (--bad-samples refuse); nothing "
-                         f"written")  # fmt: skip
+    refuse_bad_samples([line for ch in result.channels for line in ch.bad_samples], bad_samples)
     for channel in result.channels:
         for line in channel.notes():
             warn(line)
@@ -563,13 +560,7 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     result = reconstruct_vehicle_recording(measured, car, file_format, units, conditioning,
                                            read_options, method, targets, validate,
                                            uncertainty, **options)  # fmt: skip
-    if result.bad_samples and bad_samples == "refuse":
-        from equiroad.errors import InputError
-
-        more = len(result.bad_samples) - 1
-        others = f" (and {more} more)" if more else ""
-        raise InputError(f"{result.bad_samples[0]}{others}: refused (--bad-samples refuse); "
-                         f"nothing written")  # fmt: skip
+    refuse_bad_samples(result.bad_samples, bad_samples)
     for line in result.bad_samples:
         warn(line)
     profiles = axles = None

@@ -22,6 +22,7 @@ from equiroad.cli.common import (
     csv_options,
     emit_json,
     output_help,
+    single_column,
 )
 
 __all__ = [
@@ -66,12 +67,9 @@ def simulate(
     from equiroad.workflows.simulation import simulate_file
 
     reading = csv_options(delimiter, decimal, time_column) | {"resample_hz": resample}
-    if column is not None and len(column) > 1:
-        from equiroad.errors import InputError
-
-        raise InputError(f"give one excitation channel, got {', '.join(column)}", "column")
     summary = simulate_file(excitation, output, load_vehicle_or_default(model), file_format,
-                            force, reading, column[0] if column else None, units)  # fmt: skip
+                            force, reading, single_column(column, "excitation"),
+                            units)  # fmt: skip
     if as_json:
         emit_json(summary)
     else:

@@ -23,10 +23,12 @@ from equiroad.cli.common import (
     ResampleOption,
     TimeColumnOption,
     UnitsOption,
+    check_bad_samples,
     command_app,
     conditioning_from_flags,
     csv_options,
     emit_json,
+    refuse_bad_samples,
     warn,
 )
 
@@ -97,8 +99,7 @@ def survey(
     from equiroad.workflows.survey import write_segments
 
     check_units(units)
-    if bad_samples not in ("warn", "refuse"):
-        raise InputError(f"--bad-samples: warn or refuse, got {bad_samples!r}")
+    check_bad_samples(bad_samples)
     conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
     models = load_models_or_default(model)
     if output.suffix.lower() not in (".csv", ".json"):
@@ -126,10 +127,7 @@ def survey(
              f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
              f"{stop.treatment()}")  # fmt: skip
     flagged = [line for surveyed in result.channels for line in surveyed.bad_samples]
-    if flagged and bad_samples == "refuse":
-        others = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
-        raise InputError(f"{flagged[0]}{others}: refused (--bad-samples refuse); nothing "
-                         f"written")  # fmt: skip
+    refuse_bad_samples(flagged, bad_samples)
     for line in flagged:
         warn(line)
     for surveyed in result.channels:

@@ -23,6 +23,7 @@ from equiroad.cli.common import (
     command_app,
     csv_options,
     emit_json,
+    single_column,
 )
 
 __all__ = [
@@ -143,7 +144,7 @@ def tune(
         dt=PAPER_DT_S if dt is None else dt, analytic=analytic, loop=loop,
         excitation=excitation, measured=measured, duration_s=duration, seed=seed, out=out,
         gains_file=output, overwrite=force, report=report, model_file=model,
-        column=_one_column(column), units=units, resample_hz=resample,
+        column=single_column(column, "acceleration"), units=units, resample_hz=resample,
         read_options=csv_options(delimiter, decimal, time_column, file_format),
     )  # fmt: skip
     from equiroad.tuning.ranges import parse_ranges
@@ -241,12 +242,3 @@ def _tune_whole_car(car, analytic, ranges, dt, loop, unused, seed, as_json, outp
     for gain in result.on_border:
         typer.echo(f"best {gain} is on the edge of its range for some wheel: the optimum may "
                    f"lie outside; widen --{gain}-range")  # fmt: skip
-
-
-def _one_column(column: list[str] | None) -> str | None:
-    """``--column`` given once (the training pair has one acceleration)."""
-    if column and len(column) > 1:
-        from equiroad.errors import InputError
-
-        raise InputError(f"give one acceleration channel, got {', '.join(column)}", "column")
-    return column[0] if column else None

@@ -104,18 +104,14 @@ def read_calibration(
 
 def _say_bad_samples(measured, channels, path) -> None:
     """A stretch no sensor measured biases a fit as it does a road: said, a dead
-    channel refused (:mod:`equiroad.analysis.sample_checks`)."""
+    channel refused (:func:`~equiroad.workflows.reconstruction.channel_bad_samples`)."""
     import warnings
 
-    from equiroad.analysis.sample_checks import bad_samples
     from equiroad.errors import InputWarning
+    from equiroad.workflows.reconstruction import channel_bad_samples
 
     for (name, values), ch in zip(measured.items(), channels, strict=True):
-        found = bad_samples(values, ch.fs, ch.start_s)
-        lines = list(found.lines(f"{path}: channel {ch.name!r}"))
-        if found.dead:
-            raise InputError(f"{lines[0]}: nothing to identify {name} from (a sensor "
-                             f"unplugged, or the wrong channel)")  # fmt: skip
+        lines, _ = channel_bad_samples(ch, values, path, f"nothing to identify {name} from")
         for line in lines:
             warnings.warn(f"{line}: the fit takes it as measured", InputWarning, stacklevel=3)
 

@@ -46,6 +46,7 @@ __all__ = [
     "SHORT_MID_DRIVE_S",
     "ChannelResult",
     "RecordingReconstruction",
+    "channel_bad_samples",
     "check_speed",
     "check_taper",
     "check_units",
@@ -667,7 +668,7 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
         whole = opened.whole(ch)
         accel = acceleration_to_si(whole.values, unit_for(units, ch.name, ch.unit),
                                    f"{path}: channel {ch.name!r}")  # fmt: skip
-        flagged.append(_bad_samples(whole, accel, path))
+        flagged.append(channel_bad_samples(whole, accel, path))
         del whole, accel
     source = opened.source(channels, units)
     recs = reconstruct_streamed(source, [model for model, _ in chosen], method, options,
@@ -682,17 +683,29 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
                                    _time.perf_counter() - start)  # fmt: skip
 
 
-def _bad_samples(channel: Channel, accel: np.ndarray, path
-                 ) -> tuple[tuple[str, ...], tuple[tuple[str, float, float], ...]]:  # fmt: skip
-    """What in a channel no sensor measured, as lines and as stretches; a dead channel
-    refused."""
+def channel_bad_samples(
+    channel: Channel, values: np.ndarray, path, dead: str = "no road to reconstruct"
+) -> tuple[tuple[str, ...], tuple[tuple[str, float, float], ...]]:
+    """What in a channel no sensor measured (:mod:`equiroad.analysis.sample_checks`), as
+    lines and as stretches ``(kind, start_s, end_s)``; a dead channel refused.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel read (its name, rate and start).
+    values : ndarray
+        Its samples (SI), the ones the command uses.
+    path : str or Path
+        The file, for the lines.
+    dead : str
+        What a dead channel leaves the command without, for its refusal.
+    """
     from equiroad.analysis.sample_checks import bad_samples
 
-    found = bad_samples(accel, channel.fs, channel.start_s)
+    found = bad_samples(values, channel.fs, channel.start_s)
     lines = tuple(found.lines(f"{path}: channel {channel.name!r}"))
     if found.dead:
-        raise InputError(f"{lines[0]}: no road to reconstruct (a sensor unplugged, or the "
-                         f"wrong channel)")  # fmt: skip
+        raise InputError(f"{lines[0]}: {dead} (a sensor unplugged, or the wrong channel)")
     return lines, tuple((kind, start, end) for kind, start, end, _ in found.held)
 
 
@@ -711,7 +724,7 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
     _check_rates(channels, path)
     accels = [acceleration_to_si(ch.values, unit_for(units, ch.name, ch.unit),
                                  f"{path}: channel {ch.name!r}") for ch in channels]  # fmt: skip
-    flagged = [_bad_samples(ch, a, path) for ch, a in zip(channels, accels, strict=True)]
+    flagged = [channel_bad_samples(ch, a, path) for ch, a in zip(channels, accels, strict=True)]
     chosen = [model_for(models, ch.name) for ch in channels]
     # one rate and length (common_time_base): the channels step together where the
     # estimator can (Virtual RPC's lanes), else one after another

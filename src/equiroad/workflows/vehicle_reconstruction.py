@@ -105,7 +105,7 @@ def reconstruct_vehicle_recording(
         if channel.values.size != first.values.size or abs(channel.fs - first.fs) > 1e-9 * first.fs:
             raise InputError(f"{path}: channel {channel.name!r} is not on the other channels' "
                              f"samples; the corners are reconstructed together")  # fmt: skip
-    from equiroad.workflows.reconstruction import _bad_samples, unit_for
+    from equiroad.workflows.reconstruction import channel_bad_samples, unit_for
 
     signals: dict[str, Any] = {}
     flagged: list[str] = []
@@ -116,7 +116,7 @@ def reconstruct_vehicle_recording(
         signals[name] = response_to_si(channel.values, given, kind,
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
         # what no sensor measured, as for a quarter car (a dead channel refused)
-        flagged.extend(_bad_samples(channel, signals[name], path)[0])
+        flagged.extend(channel_bad_samples(channel, signals[name], path)[0])
     result = reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
                                  conditioning, first.time, Path(path), uncertainty,
                                  **options)  # fmt: skip
