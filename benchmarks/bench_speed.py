@@ -6,6 +6,8 @@ machine: read the ratios, not the seconds). Sections:
 - ``api``: ``equiroad.reconstruct(a, fs)`` with the defaults, and kalman and rpc, against
   the floor, a bare numba pass of the quarter car's 4-state update over the same
   samples (targets: defaults at most 4x on 30 min and 1 h; kalman and rpc at most 8x).
+- ``stages``: the default call's stages, each against the same floor (where the time
+  goes; their sum is the call less its glue).
 - ``cli``: ``equiroad reconstruct rec.csv -o out.csv`` (and ``-o out.rsp``) against the
   API call on the same samples (targets: 5x and 2x).
 - ``simulate``: ``equiroad.simulate`` (all four responses) against ``scipy.signal.lfilter``
@@ -41,7 +43,7 @@ from timing import band_limited_road, median_time
 import equiroad
 
 FS = 1000.0
-SECTIONS = ("api", "cli", "simulate", "iri", "survey", "damage", "startup", "tune")
+SECTIONS = ("api", "stages", "cli", "simulate", "iri", "survey", "damage", "startup", "tune")
 
 
 @njit(cache=True, nogil=True)
@@ -122,6 +124,62 @@ def api(args) -> None:
                 _line(f"reconstruct, method={method}",
                       median_time(lambda a=accel, m=method: equiroad.reconstruct(a, FS, method=m),
                                   1), floor, "target <= 8x")  # fmt: skip
+
+
+#: The default call's stages: (label, module, attribute), wrapped in a timer in turn.
+_STAGES = (
+    ("measurement conditioned (mean, trend)", "equiroad.methods.reconstruct", "_prepare"),
+    ("estimator (the causal inverse)", "equiroad.methods.reconstruct", "_estimate"),
+    ("measured PSD (band and model check)", "equiroad.analysis.spectra", "welch_psd"),
+    ("trusted band (with the noise floor)", "equiroad.methods.reconstruct",
+     "_with_trusted_band"),
+    ("excitation conditioned (trend, low band)", "equiroad.methods.conditioning",
+     "Conditioning.condition_excitation_parts"),
+    ("re-simulation (open loop)", "equiroad.methods.assessment", "open_loop_accel"),
+    ("model check (resonance)", "equiroad.methods.reconstruct", "_with_model_check"),
+)  # fmt: skip
+
+
+def stages(args) -> None:
+    import importlib
+
+    minutes = 2 * args.minutes
+    _, accel = _record(minutes)
+    equiroad.reconstruct(accel[:20_000], FS)
+    floor = _floor(accel, args.repeats, _four_state_loops)
+    spent: dict[str, float] = {}
+    patched = []
+    for label, module_name, attribute in _STAGES:
+        owner = importlib.import_module(module_name)
+        if "." in attribute:
+            cls, attribute = attribute.split(".")
+            owner = getattr(owner, cls)
+        original = getattr(owner, attribute)
+
+        def timed(*a, _f=original, _label=label, **k):
+            start = time.perf_counter()
+            try:
+                return _f(*a, **k)
+            finally:
+                spent[_label] = spent.get(_label, 0.0) + time.perf_counter() - start
+
+        setattr(owner, attribute, timed)
+        patched.append((owner, attribute, original))
+    try:
+        runs = max(1, args.repeats)
+        start = time.perf_counter()
+        for _ in range(runs):
+            equiroad.reconstruct(accel, FS)
+        whole = (time.perf_counter() - start) / runs
+    finally:
+        for owner, attribute, original in patched:
+            setattr(owner, attribute, original)
+    print(f"stages, the default call on {minutes:g} min: {whole:.3f} s, "
+          f"{whole / floor:.2f}x the floor ({floor:.3f} s)")  # fmt: skip
+    for label, _, _ in _STAGES:
+        _line(label, spent.get(label, 0.0) / runs, floor)
+    glue = whole - sum(spent.values()) / runs
+    _line("the rest (checks, glue)", glue, floor)
 
 
 def _cli(*command: str) -> float:

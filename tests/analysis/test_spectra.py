@@ -73,6 +73,7 @@ def test_the_mimo_h1_is_the_filters_frequency_responses():
 
 @pytest.mark.parametrize("segment", [4000, 4001, 257, 50_003])
 def test_welch_in_blocks_is_scipys(segment):
+    from equiroad.analysis import spectra
     from equiroad.analysis.spectra import welch_in_blocks
 
     x = np.random.default_rng(0).standard_normal(50_003) + 3.0  # a mean each segment loses
@@ -80,5 +81,12 @@ def test_welch_in_blocks_is_scipys(segment):
     got_f, got = welch_in_blocks(x, 1000.0, segment, segments_per_block=5)
     assert_allclose(got_f, freq, rtol=0, atol=0)
     assert_allclose(got, psd, rtol=1e-12, atol=1e-30)
+    # the compiled passes (a long record's path) give the same estimate
+    spectra._COMPILED_FROM, was = 0, spectra._COMPILED_FROM
+    try:
+        compiled = welch_in_blocks(x, 1000.0, segment, segments_per_block=5)[1]
+    finally:
+        spectra._COMPILED_FROM = was
+    assert_allclose(compiled, psd, rtol=1e-12, atol=1e-30)
     with pytest.raises(InputError, match="at most the record's 50003 samples"):
         welch_in_blocks(x, 1000.0, 50_004)

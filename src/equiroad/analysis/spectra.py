@@ -98,7 +98,6 @@ def welch_in_blocks(
     -------
     freq, psd : ndarray
     """
-    from numpy.lib.stride_tricks import sliding_window_view
     from scipy import fft
 
     window = hann_window(segment)
@@ -108,6 +107,35 @@ def welch_in_blocks(
         raise InputError(f"must be at most the record's {x.shape[0]} samples, got {segment}",
                          "segment")  # fmt: skip
     total = np.zeros(segment // 2 + 1)
+    if count * segment < _COMPILED_FROM:
+        _sum_power(x, step, count, window, segments_per_block, total)
+    else:
+        from equiroad.analysis.welch_kernels import add_power, window_segments
+
+        buffer = np.empty((min(segments_per_block, count), segment))
+        for first in range(0, count, segments_per_block):
+            last = min(first + segments_per_block, count)
+            block = np.ascontiguousarray(x[first * step : (last - 1) * step + segment],
+                                         dtype=float)  # fmt: skip
+            windowed = buffer[: last - first]
+            window_segments(block, step, window, windowed)
+            add_power(fft.rfft(windowed, axis=1), total)
+    psd = total / (count * fs * float(np.sum(window**2)))
+    psd[1 : -1 if segment % 2 == 0 else None] *= 2.0
+    return fft.rfftfreq(segment, 1 / fs), psd
+
+
+#: Samples transformed (segments times their length) from which the compiled passes
+#: pay for loading them.
+_COMPILED_FROM = 1 << 20
+
+
+def _sum_power(x, step, count, window, segments_per_block, total) -> None:
+    """:func:`welch_in_blocks`'s power sum in numpy (a short record)."""
+    from numpy.lib.stride_tricks import sliding_window_view
+    from scipy import fft
+
+    segment = window.size
     for first in range(0, count, segments_per_block):
         last = min(first + segments_per_block, count)
         block = np.asarray(x[first * step : (last - 1) * step + segment], dtype=float)
@@ -115,9 +143,6 @@ def welch_in_blocks(
         windowed = (segments - segments.mean(axis=1, keepdims=True)) * window
         spectrum = fft.rfft(windowed, axis=1, overwrite_x=True)
         total += np.sum(spectrum.real**2 + spectrum.imag**2, axis=0)
-    psd = total / (count * fs * float(np.sum(window**2)))
-    psd[1 : -1 if segment % 2 == 0 else None] *= 2.0
-    return fft.rfftfreq(segment, 1 / fs), psd
 
 
 def transfer_h1(
