@@ -7,6 +7,7 @@ same job functions run unchanged on both, so results do not depend on where they
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 from collections.abc import Iterator
 from concurrent.futures import Executor, ProcessPoolExecutor
@@ -17,6 +18,7 @@ from equiroad.errors import InputError
 __all__ = [
     "SCHEDULER_TIMEOUT_S",
     "default_workers",
+    "executor_gone",
     "open_executor",
     "quiet_worker",
 ]
@@ -128,7 +130,40 @@ def open_executor(
             f"({type(exc).__name__}: {' '.join(str(exc).split())})",
             "scheduler",
         ) from None
+    quiet = _QuietTracebacks()
+    handlers = logging.getLogger("distributed").handlers
+    for handler in handlers:
+        handler.addFilter(quiet)
     try:
         yield client.get_executor()
     finally:
-        client.close()
+        with contextlib.suppress(Exception):  # a scheduler gone: nothing is left to close
+            client.close(timeout=timeout_s)
+        for handler in handlers:
+            handler.removeFilter(quiet)
+
+
+def executor_gone(executor: Executor) -> bool:
+    """Whether ``executor`` can no longer give results: a Dask executor whose client
+    closed (its scheduler went away and did not come back within its timeout). A local
+    pool that lost a worker says so in its futures (BrokenProcessPool).
+
+    Parameters
+    ----------
+    executor : Executor
+        What :func:`open_executor` gave.
+    """
+    client = getattr(executor, "_client", None)
+    return client is not None and str(getattr(client, "status", "running")) in _CLOSED
+
+
+#: A Dask client's states once it has given up.
+_CLOSED = ("closing", "closed", "failed")
+
+
+class _QuietTracebacks(logging.Filter):
+    """Drop Dask's logged tracebacks (a lost scheduler's reconnection, logged as it goes):
+    the batch says what was lost, in one line, in its status."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return record.exc_info is None and "Traceback" not in record.getMessage()

@@ -202,6 +202,79 @@ def test_a_lost_dask_worker_costs_time_not_files(tmp_path):
     assert statuses == ["ok"] * 4
 
 
+def _free_port():
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _finished(record):
+    try:
+        return not json.loads(record.read_text()).get("pending")
+    except (OSError, ValueError):
+        return False
+
+
+def _answers(address):
+    import socket
+
+    host, port = address.removeprefix("tcp://").rsplit(":", 1)
+    try:
+        socket.create_connection((host, int(port)), timeout=1).close()
+    except OSError:
+        return False
+    return True
+
+
+@pytest.mark.slow
+def test_a_lost_dask_scheduler_is_an_honest_status_and_the_rerun_goes_on(tmp_path):
+    """A scheduler and a worker in processes of their own; the scheduler SIGKILLed while
+    the batch runs: the files it finished are ok, the others "error: no result" (it said
+    "0 failed", exit 0, with a traceback), one line says so, exit 1; the same command on
+    a local pool then runs only those."""
+    pytest.importorskip("distributed", reason="needs the dask extra")
+    inputs = _drives(tmp_path, 6)
+    config = tmp_path / "slow.toml"
+    config.write_text(SLOW)
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_scheduler",
+                                  "--host", "127.0.0.1", "--port", address.rsplit(":", 1)[1],
+                                  "--no-dashboard"], **quiet)  # fmt: skip
+    worker = subprocess.Popen([sys.executable, "-m", "distributed.cli.dask_worker", address,
+                               "--nthreads", "1", "--no-dashboard", "--no-nanny"],
+                              cwd=tmp_path, **quiet)  # fmt: skip
+    out = tmp_path / "out"
+    try:
+        assert _wait_for(lambda: _answers(address), 60), "the scheduler did not start"
+        run = _batch([*inputs, "--out", out, "--config", config, "--scheduler", address,
+                      "--json"])  # fmt: skip
+        assert _wait_for(lambda: _finished(out / "r0_excitation.csv.json"), 120), \
+            run.communicate(timeout=60)  # fmt: skip
+        scheduler.kill()
+        stdout, stderr = run.communicate(timeout=120)
+    finally:
+        for process in (scheduler, worker):
+            process.kill()
+            process.wait()
+    assert run.returncode == 1, stderr
+    assert "Traceback" not in stderr
+    statuses = [f["status"] for f in json.loads(stdout)["files"]]
+    lost = [s for s in statuses if s != "ok"]
+    assert statuses[0] == "ok" and lost, statuses
+    assert all(s == "error: no result: the Dask scheduler went away; the same command runs it"
+               for s in lost), statuses  # fmt: skip
+    assert f"{len(lost)} of 6 files have no result: the Dask scheduler went away" in stderr
+    again = _batch([*inputs, "--out", out, "--config", config, "--json"])
+    stdout, stderr = again.communicate(timeout=300)
+    assert again.returncode == 0, stderr
+    statuses = [f["status"] for f in json.loads(stdout)["files"]]
+    assert statuses.count("ok") >= len(lost) - 1  # the job the worker held may be done
+    assert all(s in ("ok", "skipped (up to date)") for s in statuses), statuses
+
+
 def test_a_disk_that_refuses_the_summary_is_one_line_and_leaves_no_part(
     drives, tmp_path, capsys, monkeypatch
 ):
@@ -335,6 +408,33 @@ def test_a_file_finished_while_its_result_was_in_flight_is_not_called_not_run(tm
     assert _finished_record(job, _time.time() + 10.0) is None  # written before this run
     out.unlink()
     assert _finished_record(job, since) is None
+
+
+def test_a_pool_worker_killed_as_out_of_memory_is_an_honest_status(drives, tmp_path):
+    """SIGKILL of one pool worker (what the kernel's out-of-memory killer does): the pool
+    breaks; the files finished are ok, the others "error: no result" in one line, exit
+    1, no traceback; the same command then runs only those."""
+    _, inputs, config = drives
+    out = tmp_path / "out"
+    run = _batch([*inputs, "--out", out, "--config", config, "--json"])
+    assert _wait_for(lambda: _finished(out / "r0_excitation.csv.json"), 120)
+    workers = _children_of(run.pid)
+    assert run.poll() is None and workers, "the batch ended before its pool started"
+    os.kill(workers[0], signal.SIGKILL)
+    stdout, stderr = run.communicate(timeout=120)
+    assert run.returncode == 1, stderr
+    assert "Traceback" not in stderr
+    statuses = [f["status"] for f in json.loads(stdout)["files"]]
+    lost = [s for s in statuses if s != "ok"]
+    assert "ok" in statuses and lost, statuses
+    assert set(lost) == {"error: no result: a worker of the pool was killed (out of memory?) "
+                         "and the pool with it; the same command runs it"}, statuses  # fmt: skip
+    assert f"{len(lost)} of {len(inputs)} files have no result: a worker" in stderr
+    again = _batch([*inputs, "--out", out, "--config", config, "--json"])
+    stdout, stderr = again.communicate(timeout=300)
+    assert again.returncode == 0, stderr
+    statuses = [f["status"] for f in json.loads(stdout)["files"]]
+    assert all(s in ("ok", "skipped (up to date)") for s in statuses), statuses
 
 
 def _children_of(pid: int) -> list[int]:

@@ -29,11 +29,11 @@ import json
 import os
 import time
 from collections.abc import Callable
-from concurrent.futures import Executor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from pathlib import Path
 
 from equiroad.batch.config import RECORDING_KEYS, load_config
-from equiroad.errors import EquiroadError, InputError, Interrupted
+from equiroad.errors import EquiroadError, InputError, InputWarning, Interrupted
 from equiroad.io.digest import file_digest
 
 __all__ = [
@@ -429,13 +429,25 @@ def _run_jobs(
     started = time.time()
     stopped_by: int | None = None
     failed_first = False
+    lost: str | None = None  # why the executor lost jobs (its scheduler or a worker gone)
     context = open_executor() if executor is None else contextlib.nullcontext(executor)
     with context as pool:
         futures = {pool.submit(run_job, job): i for i, job in enumerate(jobs)}
         try:
-            for done, future in enumerate(as_completed(futures), start=1):
-                if not future.cancelled():
-                    result = future.result()
+            for done, future in enumerate(_completed(futures, pool), start=1):
+                if future is None:  # the executor is gone with the jobs it held
+                    lost = lost or "the Dask scheduler went away"
+                    break
+                if future.cancelled():
+                    # cancelled by nobody here: the scheduler went away with it
+                    if not failed_first and lost is None:
+                        lost = "the Dask scheduler went away"
+                else:
+                    try:
+                        result = future.result()
+                    except Exception as exc:  # run_job catches a job's own errors
+                        lost = lost or _lost_reason(exc)
+                        continue
                     results[futures[future]] = result
                     failed = result["status"].startswith("error")
                     if failed and not keep_going and not failed_first:
@@ -457,13 +469,57 @@ def _run_jobs(
                         results[i] = future.result(timeout=0)
                 if results[i] is None:  # finished in a worker, its result still in flight
                     results[i] = _finished_record(jobs[i], started)
+    if lost is not None:  # a worker may have finished a job whose result never came back
+        for i, job in enumerate(jobs):
+            if results[i] is None:
+                results[i] = _finished_record(job, started)
     why = "not run: the batch was interrupted"
-    if stopped_by is None:
+    if stopped_by is None and lost is not None:
+        why = f"{_LOST}{lost}; the same command runs it"
+    elif stopped_by is None:
         why = "not run: the batch stopped at the first failure (--keep-going runs every file)"
     missing = {"status": why, "channels": []}
     out = [(r if r is not None else {"file": j["input"], "output": j["output"]} | missing) | label
            for j, r in zip(jobs, results, strict=True)]  # fmt: skip
     return out, stopped_by
+
+
+#: The status of a job its executor lost.
+_LOST = "error: no result: "
+
+
+#: How often (s) a wait for results asks whether the executor is still there.
+_POLL_S = 1.0
+
+
+def _completed(futures, pool: Executor):
+    """``futures`` as they complete, then None if the executor went away with some
+    (a Dask client that closed after its scheduler went: its futures may never
+    resolve)."""
+    from equiroad.executors import executor_gone
+
+    pending = set(futures)
+    while pending:
+        finished, pending = wait(pending, timeout=_POLL_S, return_when=FIRST_COMPLETED)
+        yield from finished
+        if not finished and executor_gone(pool):
+            yield None
+            return
+
+
+def _lost_reason(exc: BaseException) -> str:
+    """Why an executor gave an exception for a job (run_job returns a job's own errors):
+    its scheduler, or a worker, went away."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    said = " ".join(str(exc).split())[:200]
+    if isinstance(exc, BrokenProcessPool):
+        return "a worker of the pool was killed (out of memory?) and the pool with it"
+    name = type(exc).__name__
+    if type(exc).__module__.startswith("distributed") or isinstance(exc, (OSError,
+                                                                          TimeoutError)):
+        return f"the Dask scheduler or its worker went away ({name}: {said})"
+    return f"the executor lost it ({name}: {said})"
 
 
 def _finished_record(job: dict, since: float) -> dict | None:
@@ -709,6 +765,14 @@ def batch_to(
         rows = summary_rows(results)
         summary = write_summary_csv(summary_path, merge_summary(earlier, rows))
         failed = sum(1 for r in results if r["status"].startswith("error"))
+        lost = [r["status"] for r in results if r["status"].startswith(_LOST)]
+        if lost:
+            import warnings
+
+            warnings.warn(f"{len(lost)} of {len(results)} files have no result: "
+                          f"{lost[0][len(_LOST):].split('; the same')[0]}; {summary} lists "
+                          f"them; the same command goes on from there", InputWarning,
+                          stacklevel=2)  # fmt: skip
         if stopped_by is not None:
             raise Interrupted(_interrupted_message(results, summary), stopped_by)
         index = None
