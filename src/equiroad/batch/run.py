@@ -516,8 +516,7 @@ def _lost_reason(exc: BaseException) -> str:
     if isinstance(exc, BrokenProcessPool):
         return "a worker of the pool was killed (out of memory?) and the pool with it"
     name = type(exc).__name__
-    if type(exc).__module__.startswith("distributed") or isinstance(exc, (OSError,
-                                                                          TimeoutError)):
+    if type(exc).__module__.startswith("distributed") or isinstance(exc, (OSError, TimeoutError)):
         return f"the Dask scheduler or its worker went away ({name}: {said})"
     return f"the executor lost it ({name}: {said})"
 
