@@ -93,8 +93,8 @@ def _same_summary(a, b, rtol, rounding):
             _same_summary(x, y, rtol, rounding)
         elif isinstance(x, float) and not isinstance(x, bool):
             floor = rounding if "error" in key and "pct" not in key else 1e-15
-            if "error" in key and "pct" in key:
-                floor = 100 * rounding / a["rms_accel_measured_m_s2"]
+            if "error" in key and "pct" in key:  # of the channel's RMS (an RPC history's own)
+                floor = 100 * rounding / a.get("rms_accel_measured_m_s2", rounding)
             assert y == pytest.approx(x, rel=rtol, abs=floor), key
         elif isinstance(x, list) and x and isinstance(x[0], float):
             assert_allclose(y, x, rtol=rtol)
@@ -121,6 +121,30 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
     _compare(whole, result)
+
+
+@pytest.mark.parametrize("method", ["kalman", "rpc"])
+def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
+    tmp_path, monkeypatch, method
+):
+    """A long record of several wheels for an estimator that sees the whole record: the
+    wheels one after another, each result moved to working files (bounded by one wheel's
+    work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
+    same summary, the same file written, as all wheels whole in memory."""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "FR", "RR"))
+    whole = reconstruct_recording(path, all_channels=True, method=method, stream=False)
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
+    result = reconstruct_recording(path, all_channels=True, method=method)
+    _compare(whole, result, rtol=1e-12)
+    for a, b in zip(whole.channels, result.channels, strict=True):
+        for name in SERIES:  # the same computation: the same numbers
+            assert_allclose(getattr(b.reconstruction, name), getattr(a.reconstruction, name),
+                            rtol=0, atol=0)  # fmt: skip
+        assert b.resimulated_error_m_s2 == a.resimulated_error_m_s2
+        assert b.drift == a.drift and b.implausibilities() == a.implausibilities()
+    written = [read_recording(r.save(tmp_path / f"{k}.csv")) for k, r in enumerate((whole, result))]
+    for x, y in zip(*(w.channels for w in written), strict=True):
+        assert_allclose(y.values, x.values, rtol=0, atol=0)
 
 
 def test_four_wheels_of_a_csv_file_with_a_start_time_stream_as_read_whole(tmp_path):
@@ -174,10 +198,13 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", samples + 1)
     channels = reconstruct_recording(path, all_channels=True).channels
     assert StoredReconstruction not in {type(c.reconstruction) for c in channels}
-    # what cannot stream runs whole, however long
+    # what cannot stream runs in memory, however long: one wheel whole; several one
+    # after another, each result moved to working files
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    result = reconstruct_recording(path, all_channels=True, method="kalman")
+    result = reconstruct_recording(path, columns=["FL"], method="kalman")
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
+    result = reconstruct_recording(path, all_channels=True, method="kalman")
+    assert {type(c.reconstruction) for c in result.channels} == {StoredReconstruction}
 
 
 @pytest.mark.parametrize(

@@ -102,7 +102,9 @@ def run_job(job: dict) -> dict:
     import warnings
 
     from equiroad.errors import InputWarning
+    from equiroad.io.heap import map_large_arrays
 
+    map_large_arrays()  # in the worker: a job's record-length arrays freed as they go
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", InputWarning)
         try:

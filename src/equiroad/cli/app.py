@@ -252,6 +252,9 @@ def main(argv: list[str] | None = None) -> int:
     int
         The exit code: 0 success, 1 a failed computation, 2 bad input or usage.
     """
+    from equiroad.io.heap import map_large_arrays
+
+    map_large_arrays()  # a freed record-length array back to the system at once
     args = sys.argv[1:] if argv is None else argv
     debug = "--debug" in args
     with warnings.catch_warnings():

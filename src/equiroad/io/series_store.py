@@ -25,6 +25,7 @@ from typing import IO, Any
 import numpy as np
 
 from equiroad.errors import InputError
+from equiroad.io.heap import trim_heap
 
 __all__ = ["SeriesStore", "release", "trim_heap"]
 
@@ -153,21 +154,3 @@ def release(array: np.ndarray) -> None:
     if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
         with contextlib.suppress(OSError, ValueError):
             mapped.madvise(mmap.MADV_DONTNEED)
-
-
-def trim_heap() -> None:
-    """Give the C heap's free memory back to the system (glibc's ``malloc_trim``; a no-op
-    elsewhere). Arrays of a few MB to 32 MB are carved from the heap, and what they
-    leave when freed stays resident unless trimmed."""
-    global _MALLOC_TRIM
-    if _MALLOC_TRIM is None:
-        _MALLOC_TRIM = False
-        with contextlib.suppress(OSError, AttributeError):
-            import ctypes
-
-            _MALLOC_TRIM = ctypes.CDLL("libc.so.6").malloc_trim
-    if _MALLOC_TRIM:
-        _MALLOC_TRIM(0)
-
-
-_MALLOC_TRIM: Any = None

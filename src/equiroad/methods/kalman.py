@@ -306,7 +306,9 @@ def kalman_smoother(
             "measured",
         )
     columns = [check_signal(values[:, k], fs, f"measured {names[k]}") for k in range(len(names))]
-    y = np.ascontiguousarray(np.column_stack(columns))
+    # one target: its column as it is (a copy of the record less)
+    y = columns[0][:, None] if len(columns) == 1 else np.column_stack(columns)
+    y = np.ascontiguousarray(y)
     if level is None:
         # the wheel's double integral is the best level only when nothing else is
         # measured: a body acceleration sees the low band better (class C, 1 % noise,
@@ -337,13 +339,21 @@ def kalman_smoother(
     details: dict[str, Any] = {}
     if variance is not None:  # the smoother's own standard deviation of h (module notes)
         details["excitation_std"] = np.sqrt(np.maximum(variance, 0.0))
+    # what the result keeps of the states, taken before the next step's arrays are made
+    # (the states are six copies of the record)
+    simulated = x_smooth @ hm[0]
     if level == "measured":
+        tyre = x_smooth[:, 4] - x_smooth[:, 2]
+        del x_smooth
         wheel_accel = columns[names.index("accel_unsprung")]
-        wheel = causal_inverse(wheel_accel, fs, model).preliminary_excitation
-        excitation = wheel + (x_smooth[:, 4] - x_smooth[:, 2])
-        preliminary = wheel
+        wheel = causal_inverse(wheel_accel, fs, model, resimulate=False).preliminary_excitation
+        preliminary = np.array(wheel)  # a copy: the inverse's other outputs are let go
+        del wheel
+        tyre += preliminary
+        excitation = tyre
     else:
         excitation = np.ascontiguousarray(x_smooth[:, states])
+        del x_smooth
         preliminary = double_integrate(columns[0], fs)[0]
     if progress is not None:
         progress(n, n)
@@ -356,7 +366,7 @@ def kalman_smoother(
     return Reconstruction(
         time=np.arange(n) / fs,
         excitation=excitation,
-        accel_simulated=x_smooth @ hm[0],
+        accel_simulated=simulated,
         accel_measured=columns[0],
         preliminary_excitation=preliminary,
         method="kalman",
@@ -479,6 +489,7 @@ def smooth_state_model(
     velocity = double_integrate(guide - np.mean(guide), fs)[1]
     velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
     log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
+    del velocity
     log_q = _likelihood_search(neg_log_likelihood, log_q0)
     x_pred, innov = np.empty((n, size)), np.empty((n, p))
     phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
@@ -500,9 +511,11 @@ def smooth_state_model(
     filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m)
     if progress is not None:
         progress(7 * n // 8, n)
-    x_smooth = np.empty((n, size))
+    # x_k|N = x_k|k-1 + P_k lambda_k needs x_k|k-1 at k alone: smoothed in place
+    x_smooth = x_pred
     smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
            s_inv_store)  # fmt: skip
+    del innov
     variance = None
     if variance_of is not None:
         variance = np.empty(n)

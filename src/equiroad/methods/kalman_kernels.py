@@ -174,7 +174,8 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
     lambda_k = H' S_k^-1 nu_k + L_k' lambda_(k+1), L_k = phi (I - K_k H), and
     x_k|N = x_k|k-1 + P_k lambda_k (no inverse of P is needed). Steady state
     (``closed_loop`` = L, ``p_pred``, ``s_inv``) after the first ``p_store.shape[0]``
-    samples, whose own K_k, P_k and S_k^-1 are stored.
+    samples, whose own K_k, P_k and S_k^-1 are stored. ``x_smooth`` may be ``x_pred``
+    itself (each sample's smoothed state needs its own prediction alone).
     """
     n_steps, n = x_pred.shape
     p = hm.shape[0]

@@ -38,6 +38,7 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -58,7 +59,7 @@ from equiroad.methods.regularisation import (
 from equiroad.methods.result import Reconstruction
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
-from equiroad.models.simulate import simulate
+from equiroad.models.simulate import simulate_accel_unsprung
 from equiroad.options import check_field, check_instance
 
 __all__ = [
@@ -216,7 +217,8 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
     from equiroad.methods.inverse import causal_inverse
 
     def invert(target: np.ndarray) -> np.ndarray:
-        return causal_inverse(target, fs, linear).excitation
+        # a copy of h alone: the inverse's other outputs (z_m, h') are let go with it
+        return np.array(causal_inverse(target, fs, linear, resimulate=False).excitation)
 
     drive, response, details = _iterate(
         a, invert(a), simulator, slice(None), lambda drive, error: drive + gain * invert(error),
@@ -242,22 +244,19 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
     :data:`DIVERGENCE_FACTOR` times the best twice in a row. Returns the best drive, its
     response and the ``details`` of :func:`iterative_rpc`.
     """
-    target_rms = float(np.sqrt(np.mean(target[judged] ** 2)))
+    target_rms = _rms(target[judged])
     history = []
     converged = diverged = False
     best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
     growing = 0
-    response = np.zeros_like(target)
+    response = target
     for iteration in range(1, max_iterations + 1):
         response = simulator(drive)
         error = target - response
         if remove_line:
             error = _without_line(error, judged)
-        rms_pct = 100 * float(np.sqrt(np.mean(error[judged] ** 2))) / max(target_rms, 1e-300)
-        corr = (
-            float(np.corrcoef(target[judged].ravel(), response[judged].ravel())[0, 1])
-            if np.std(response) > 0 else 0.0
-        )  # fmt: skip
+        rms_pct = 100 * _rms(error[judged]) / max(target_rms, 1e-300)
+        corr = _correlation(target[judged], response[judged])
         history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
         if not np.isfinite(rms_pct):
             diverged = True
@@ -297,6 +296,28 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
         "best_iteration": best_iteration, "iterations": last["iteration"], "message": message,
     }  # fmt: skip
     return drive, response, details
+
+
+def _rms(x: np.ndarray) -> float:
+    """RMS of every value of ``x`` (a dot product: no temporary of its size)."""
+    flat = np.ravel(x)
+    return math.sqrt(float(np.dot(flat, flat)) / max(flat.size, 1))
+
+
+def _correlation(a: np.ndarray, b: np.ndarray) -> float:
+    """Pearson's correlation of every value of ``a`` and ``b`` (0 where either is flat),
+    from dot products, each about its mean: ``np.corrcoef`` stacked two copies."""
+    x, y = np.ravel(a), np.ravel(b)
+    n = x.size
+    if n == 0:
+        return 0.0
+    mx, my = float(np.mean(x)), float(np.mean(y))
+    sxy = float(np.dot(x, y)) / n - mx * my
+    sxx = float(np.dot(x, x)) / n - mx * mx
+    syy = float(np.dot(y, y)) / n - my * my
+    if not (sxx > 0 and syy > 0):
+        return 0.0
+    return max(-1.0, min(1.0, sxy / math.sqrt(sxx * syy)))
 
 
 def _result(a, fs, drive, response, model, parameters, details) -> Reconstruction:
@@ -414,7 +435,8 @@ def iterative_rpc(
         if isinstance(model, (QuarterCar, NonlinearQuarterCar)):
 
             def simulator(h: np.ndarray) -> np.ndarray:
-                return simulate(h, fs, model).accel_unsprung
+                # the wheel alone: the four responses were ten copies of the record
+                return simulate_accel_unsprung(h, fs, model)
         else:
             from equiroad.models.protocol import simulate_model
 

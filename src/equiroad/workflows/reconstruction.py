@@ -655,7 +655,14 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
     if stream and refusal:
         raise InputError(f"cannot stream: {refusal} (--in-memory runs it whole)", "stream")
     samples = sizes.pop()
-    if refusal or not (stream or samples * len(channels) >= STREAM_FROM_SAMPLES):
+    if not (stream or samples * len(channels) >= STREAM_FROM_SAMPLES):
+        return None
+    cars = [model for model, _ in chosen]
+    # an estimator that sees the whole record: the wheels one after another, each in
+    # memory, each result moved to working files (bounded by one wheel's work)
+    by_wheel = refusal is not None and len(sizes | {samples}) == 1 and len(rates) == 1 \
+        and _one_wheel_at_a_time(channels, cars, method)  # fmt: skip
+    if refusal and not by_wheel:
         return None
     for warning in caught:
         warnings.warn_explicit(warning.message, warning.category, warning.filename,
@@ -670,17 +677,33 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
                                    f"{path}: channel {ch.name!r}")  # fmt: skip
         flagged.append(channel_bad_samples(whole, accel, path))
         del whole, accel
-    source = opened.source(channels, units)
-    recs = reconstruct_streamed(source, [model for model, _ in chosen], method, options,
-                                conditioning, progress)  # fmt: skip
-    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
-                             unit_assumed=units is None and not ch.unit.strip(),
-                             bad_samples=bad[0], bad_stretches=bad[1])
-               for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
-                                                   strict=True)]  # fmt: skip
-    time = recs[0].time if source.start_s == 0 else mapped_time(samples, source.fs, source.start_s)
-    return RecordingReconstruction(Path(path), time, tuple(results), method, dict(options),
-                                   _time.perf_counter() - start)  # fmt: skip
+    fs, start_s = channels[0].fs, channels[0].start_s
+    if by_wheel:
+
+        def accel_of(ch: Channel) -> np.ndarray:
+            return acceleration_to_si(opened.whole(ch).values, unit_for(units, ch.name, ch.unit),
+                                      f"{path}: channel {ch.name!r}")  # fmt: skip
+
+        recs = _stored_one_by_one(channels, accel_of, cars, samples, method, conditioning,
+                                  progress, options, mapped_time(samples, fs))  # fmt: skip
+    else:
+        source = opened.source(channels, units)
+        recs = reconstruct_streamed(source, cars, method, options, conditioning, progress)
+        fs, start_s = source.fs, source.start_s
+    time = recs[0].time if start_s == 0 else mapped_time(samples, fs, start_s)
+    return RecordingReconstruction(Path(path), time, _channel_results(channels, recs, chosen,
+                                                                      flagged, units),
+                                   method, dict(options), _time.perf_counter() - start)  # fmt: skip
+
+
+def _channel_results(channels, recs, chosen, flagged, units) -> tuple[ChannelResult, ...]:
+    """Each channel's result: its reconstruction, the re-simulated error, its model's
+    table, its unit and its bad samples."""
+    return tuple(ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
+                               unit_assumed=units is None and not ch.unit.strip(),
+                               bad_samples=bad[0], bad_stretches=bad[1])
+                 for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
+                                                     strict=True))  # fmt: skip
 
 
 def channel_bad_samples(
@@ -733,19 +756,54 @@ def _reconstructed(recording, path, names, columns, all_channels, units, resampl
         conditioning=conditioning, progress=progress, model_uncertainty=model_uncertainty,
         **options,
     )  # fmt: skip
-    results = [ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
-                             unit_assumed=units is None and not ch.unit.strip(),
-                             bad_samples=bad[0], bad_stretches=bad[1])
-               for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
-                                                   strict=True)]  # fmt: skip
     return RecordingReconstruction(
         Path(path),
         channels[0].time,
-        tuple(results),
+        _channel_results(channels, recs, chosen, flagged, units),
         method,
         dict(options),
         _time.perf_counter() - start,
     )
+
+
+def _one_wheel_at_a_time(channels, cars, method) -> bool:
+    """Whether the wheels of a long record that cannot stream run one after another in
+    memory, each result moved to working files (:mod:`equiroad.workflows.stored`):
+    several wheels that their estimator cannot step together, each a quarter car that
+    can be re-simulated."""
+    from equiroad.methods.assessment import can_resimulate
+    from equiroad.models.quarter_car import QuarterCar
+
+    return (len(channels) > 1 and estimator(method).run_many is None
+            and all(can_resimulate(QuarterCar.paper() if car is None else car)
+                    for car in cars))  # fmt: skip
+
+
+def _stored_one_by_one(channels, accel_of, cars, samples, method, conditioning, progress,
+                       options, time) -> list[StoredReconstruction]:  # fmt: skip
+    """Each wheel reconstructed in memory in turn (``accel_of(channel)`` reads it), its
+    result moved to working files before the next one is read."""
+    from equiroad.io.series_store import SeriesStore, trim_heap
+    from equiroad.workflows.stored import store_reconstruction
+
+    store = SeriesStore()
+    total = samples * len(channels)
+    recs = []
+    for g, (ch, car) in enumerate(zip(channels, cars, strict=True)):
+        done = g * samples
+
+        def each(k: int, n: int, done: int = done) -> None:
+            if progress is not None:
+                progress(done + k, total)
+
+        rec = reconstruct_channels([accel_of(ch)], ch.fs, [car], method,
+                                   conditioning=conditioning, progress=each,
+                                   **options)[0]  # fmt: skip
+        recs.append(store_reconstruction(rec, store, f"{g}.", time))
+        del rec
+        trim_heap()  # the wheel's arrays freed: their heap back before the next one's
+    store.close()
+    return recs
 
 
 def _validated(result, recording, path, resample_hz, validate_channels, damage_slope):
