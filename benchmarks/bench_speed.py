@@ -185,9 +185,29 @@ def stages(args) -> None:
 def _cli(*command: str) -> float:
     start = time.perf_counter()
     done = subprocess.run([sys.executable, "-c", _RUN, *command], capture_output=True,
-                          text=True)  # fmt: skip
+                          text=True, env=_AS_INSTALLED)  # fmt: skip
     if done.returncode != 0:
         raise SystemExit(f"equiroad {' '.join(command)} failed: {done.stderr[-800:]}")
+    return time.perf_counter() - start
+
+
+#: A child's environment as an installed package runs: with its modules' bytecode
+#: (``PYTHONDONTWRITEBYTECODE``, set on some machines, recompiled every module of an
+#: editable install at each start: 0.12 s of a command).
+_AS_INSTALLED = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+#: What any computing command's process costs before its work: the interpreter,
+#: numpy, numba with one cached kernel loaded, scipy.fft and scipy.linalg.
+_PROCESS_FLOOR = (
+    "import numpy, scipy.fft, scipy.linalg\n"
+    "from equiroad.analysis.sample_checks import bad_samples\n"
+    "bad_samples(numpy.zeros(10), 100.0)\n"
+)
+
+
+def _child(code: str) -> float:
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", code], check=True, env=_AS_INSTALLED)
     return time.perf_counter() - start
 
 
@@ -205,11 +225,15 @@ def cli(args) -> None:
         )
         equiroad.reconstruct(accel[:20_000], FS)
         call = median_time(lambda: equiroad.reconstruct(accel, FS), args.repeats)
-        print(f"cli, {args.minutes:g} min: the API call {call:.3f} s")
+        floor = min(_child(_PROCESS_FLOOR) for _ in range(3))
+        print(f"cli, {args.minutes:g} min: the API call {call:.3f} s; a process's floor "
+              f"(Python, numpy, numba and one cached kernel, scipy.fft and .linalg) "
+              f"{floor:.3f} s")  # fmt: skip
         for out, target in (("out.csv", "target <= 5x"), ("out.rsp", "target <= 2x")):
             wall = min(_cli("reconstruct", str(source), "-o", str(Path(folder) / out),
                             "--force") for _ in range(max(1, args.repeats // 2)))  # fmt: skip
             _line(f"reconstruct rec.csv -o {out}", wall, call, target)
+            _line("  less the process's floor", wall - floor, call)
 
 
 def simulate(args) -> None:

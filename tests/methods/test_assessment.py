@@ -93,3 +93,26 @@ def test_resimulated_error_of_virtual_rpc_is_close_to_its_in_loop_error():
     in_loop = metrics["in-loop acceleration error RMS (m/s²)"]
     resim = metrics["re-simulated acceleration error RMS (m/s²)"]
     assert abs(resim - in_loop) < 0.05 * rms
+
+
+def test_the_resimulation_computed_with_the_estimate_is_reused_only_for_that_estimate():
+    """equiroad.reconstruct keeps the open-loop response it computed (the summary, the
+    report and the assessment re-simulated it again: a pass of the model each); it is
+    the fresh computation's, and a changed excitation is re-simulated anew."""
+    import dataclasses
+
+    import equiroad
+    from equiroad.methods.assessment import resimulate
+
+    fs = 500.0
+    t = np.arange(int(40 * fs)) / fs
+    accel = equiroad.simulate(0.004 * np.sin(2 * np.pi * 1.7 * t) * np.clip(t, 0, 1), fs)
+    rec = equiroad.reconstruct(accel.accel_unsprung, fs)
+    assert rec.resimulation is not None and rec.resimulation[0] is rec.excitation
+    fresh = resimulate(dataclasses.replace(rec, resimulation=None))
+    held = resimulate(rec)
+    assert held is rec.resimulation[1]
+    np.testing.assert_allclose(held, fresh, rtol=0, atol=1e-12 * np.max(np.abs(fresh)))
+    doubled = dataclasses.replace(rec, excitation=2.0 * rec.excitation)  # keeps the tuple
+    np.testing.assert_allclose(resimulate(doubled), 2.0 * fresh, rtol=0,
+                               atol=1e-9 * np.max(np.abs(fresh)))  # fmt: skip

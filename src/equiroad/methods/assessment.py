@@ -73,6 +73,9 @@ def resimulate(rec: Reconstruction) -> np.ndarray | None:
     """
     if not can_resimulate(rec.model):
         return None
+    held = rec.resimulation
+    if held is not None and held[0] is rec.excitation:  # computed with the estimate
+        return held[1]
     moving = rec.conditioning.get("record") == "mid-drive"  # an estimator alone: from rest
     return open_loop_accel(rec.excitation, rec.fs, rec.model, moving=moving, target=rec.target)
 

@@ -341,12 +341,15 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
     simulated = rec.accel_simulated
     from equiroad.methods.assessment import can_resimulate, open_loop_accel
 
+    resimulation = None
     if not p.spec.in_loop and can_resimulate(rec.model):
         # an offline estimate's own response is re-simulated for the conditioned estimate
         moving = conditioning.record == "mid-drive"
         simulated = open_loop_accel(excitation, fs, rec.model, moving=moving, target=names[0])
+        resimulation = (excitation, simulated)
     rec = dataclasses.replace(rec, excitation=excitation, accel_simulated=simulated,
-                              conditioning=info, low_band=low_band)  # fmt: skip
+                              conditioning=info, low_band=low_band,
+                              resimulation=resimulation)  # fmt: skip
     return _with_model_check(rec, conditioned[0][0], fs, names, spectra[0])
 
 

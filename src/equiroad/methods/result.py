@@ -91,6 +91,11 @@ class Reconstruction:
         What the conditioning's low band took out of ``excitation``
         (:class:`~equiroad.methods.conditioning.LowBandPart`), for a profile over distance
         to apply the band there instead; None with no low band.
+    resimulation : tuple or None
+        ``(excitation, response)``: the model driven open loop by that excitation, as
+        :func:`~equiroad.methods.assessment.resimulate` gives it, where
+        :func:`equiroad.reconstruct` computed it (so that it is not computed again);
+        used only while ``excitation`` is that array.
     """
 
     time: np.ndarray
@@ -104,6 +109,8 @@ class Reconstruction:
     details: dict[str, Any] = field(default_factory=dict)
     conditioning: dict[str, Any] = field(default_factory=dict)
     low_band: Any = None
+    resimulation: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False,
+                                                               compare=False)  # fmt: skip
 
     @property
     def target(self) -> str:

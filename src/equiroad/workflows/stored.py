@@ -84,7 +84,7 @@ def store_reconstruction(
             store.append(f"{key}details.{name}", value)
             details[name] = store.map(f"{key}details.{name}")
     fields = {f.name: getattr(rec, f.name) for f in dataclasses.fields(rec)}
-    fields |= moved | {"time": time, "details": details, "figures": figures,
+    fields |= moved | {"time": time, "details": details, "figures": figures, "resimulation": None,
                        "resimulated": store.map(f"{key}resimulated")
                        if store.size(f"{key}resimulated") else None}  # fmt: skip
     return StoredReconstruction(**fields)
