@@ -340,7 +340,14 @@ def _run(args: list[str], debug: bool) -> int:
 
 def run() -> None:  # pragma: no cover - console-script shim
     """Console-script entry point."""
-    sys.exit(main())
+    code = main()
+    # the work is done and its files are whole: a signal while Python shuts down would
+    # end the process with no line and the signal's status, as if it had stopped work
+    import signal
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, signal.SIG_IGN)
+    sys.exit(code)
 
 
 if __name__ == "__main__":  # pragma: no cover

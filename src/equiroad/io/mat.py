@@ -33,6 +33,9 @@ __all__ = [
 ]
 
 _MAT73_HEADER = b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created by: equiroad HDF5 schema 1.00 ."
+#: A v5 file's descriptive text (its first 116 bytes), without a date.
+_MAT5_HEADER = b"MATLAB 5.0 MAT-file, Platform: posix, Created by: equiroad"
+_HEADER_TEXT_BYTES = 116
 _HDF5_SIGNATURE = b"\x89HDF\r\n\x1a\n"
 #: A MATLAB variable name.
 _MATLAB_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]{0,62}$")
@@ -213,6 +216,10 @@ def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -
     content["units"] = {ch.name: ch.unit for ch in recording.channels}
     with atomic_write(out, "wb") as handle:
         io.savemat(handle, content)
+        # scipy's header text carries the time it was written: a fixed one, so that the
+        # same data give the same bytes (a rerun is byte-identical)
+        handle.seek(0)
+        handle.write(_MAT5_HEADER.ljust(_HEADER_TEXT_BYTES, b" "))
     return out
 
 
@@ -281,7 +288,7 @@ def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False)
                 dataset = handle.create_dataset(name, data=np.asarray(values, float)[None, :])
                 dataset.attrs["MATLAB_class"] = np.bytes_("double")
         with tmp.open("r+b") as raw:
-            raw.write(_MAT73_HEADER.ljust(116, b" ") + b"\0" * 8 + b"\x00\x02IM")
+            raw.write(_MAT73_HEADER.ljust(_HEADER_TEXT_BYTES, b" ") + b"\0" * 8 + b"\x00\x02IM")
     return out
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import datetime
 import gc
 import sys
 import warnings
@@ -229,11 +230,33 @@ def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -
         for ch in recording.channels
     ]
     mdf = asammdf.MDF(version="4.10")
+    mdf.header.start_time = _EPOCH  # a fixed start: the same data, the same bytes
     mdf.append(signals)
     with atomic_path(out, ".mf4") as tmp:
         mdf.save(str(tmp), overwrite=True)
         mdf.close()
+        _without_history_times(tmp)
     return out
+
+
+#: The start time a written file's header says (its channels' times are the record's).
+_EPOCH = datetime.datetime(1970, 1, 1, tzinfo=datetime.UTC)
+#: Where an MDF4 file-history block keeps its time (ns): after its 24-byte header and
+#: two links (ASAM MDF 4.1, FHBLOCK).
+_FH_TIME_OFFSET = 24 + 2 * 8
+
+
+def _without_history_times(path) -> None:
+    """Zero the time of each file-history block asammdf wrote (the moment it saved: a
+    rerun's file differed from the first by it alone)."""
+    with open(path, "r+b") as handle:
+        data = handle.read()
+        at = data.find(b"##FH")
+        while at >= 0:
+            if at % 8 == 0:  # blocks start on 8-byte boundaries
+                handle.seek(at + _FH_TIME_OFFSET)
+                handle.write(b"\0" * 8)
+            at = data.find(b"##FH", at + 4)
 
 
 FORMATS = (FileFormat("mdf", "ASAM MDF4", (".mf4", ".mdf"), read_mdf, write_mdf, extra="mdf"),)
