@@ -9,7 +9,7 @@ runs both, one after the other, and gives the ratio); one hour with Virtual RPC 
 8 s.
 
     python benchmarks/bench_scale.py [--json] [--minutes 60] [--report] [--method vrpc]
-        [--mode auto|stream|in-memory] [--scale-to HOURS]
+        [--mode auto|stream|in-memory] [--scale-to HOURS] [--input .rsp|.csv|.mf4|.h5|.mat]
 """
 
 from __future__ import annotations
@@ -45,14 +45,14 @@ finally:
 """
 
 
-def _recording(folder: Path, minutes: float, fs: float = 1000.0) -> Path:
+def _recording(folder: Path, minutes: float, fs: float = 1000.0, suffix: str = ".rsp") -> Path:
     n = int(minutes * 60 * fs)
     rng = np.random.default_rng(3)
     channels = []
     for name in ("FL", "FR", "RL", "RR"):
         road = band_limited_road(n, fs, rng)
         channels.append(Channel(name, equiroad.simulate(road, fs).accel_unsprung, fs, "m/s2"))
-    return write_recording(folder / f"drive_{minutes:g}min.rsp", Recording(channels))
+    return write_recording(folder / f"drive_{minutes:g}min{suffix}", Recording(channels))
 
 
 def _run(source: Path, folder: Path, args) -> dict:
@@ -82,6 +82,8 @@ def main() -> None:
     parser.add_argument("--report", action="store_true", help="also write the HTML report")
     parser.add_argument("--method", default=None, help="estimator (default: the model's)")
     parser.add_argument("--mode", choices=("auto", "stream", "in-memory"), default="auto")
+    parser.add_argument("--input", default=".rsp", choices=(".rsp", ".csv", ".mf4", ".h5", ".mat"),
+                        help="the recording's format, by its extension")  # fmt: skip
     parser.add_argument("--scale-to", type=float, default=None, metavar="HOURS",
                         help="also run a record this long (h), and the time ratio")  # fmt: skip
     args = parser.parse_args()
@@ -90,12 +92,13 @@ def main() -> None:
         folder = Path(name)
         lengths = [args.minutes] + ([60.0 * args.scale_to] if args.scale_to else [])
         for minutes in lengths:
-            source = _recording(folder, minutes)
+            source = _recording(folder, minutes, suffix=args.input)
             measured = _run(source, folder, args)
             source.unlink()
             results.append({"minutes": minutes, "channels": 4, "samples_per_channel":
                             int(minutes * 60e3), "report": args.report, "method":
-                            args.method or "default", "mode": args.mode, **measured})  # fmt: skip
+                            args.method or "default", "mode": args.mode,
+                            "input": args.input, **measured})  # fmt: skip
     if len(results) == 2:
         results[1]["time_ratio"] = results[1]["wall_s"] / results[0]["wall_s"]
         results[1]["length_ratio"] = results[1]["minutes"] / results[0]["minutes"]

@@ -47,11 +47,21 @@ def test_a_dropout_a_held_value_and_clipping_are_found_with_their_times(wheel):
     assert bad_samples(np.zeros(100), FS).dead
 
 
-def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsys):
+def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsys, monkeypatch):
+    import equiroad.report.figures as figures
+
     t, accel = wheel
     x = accel.copy()
     x[(t >= 20.0) & (t < 20.5)] = 0.0
     cut = write_csv(tmp_path / "cut.csv", {"time": t, "accel_unsprung": x})
+    shaded = []
+    drawn = figures.acceleration_figure
+
+    def recording(assessment, path, unmeasured=()):
+        shaded.append(list(unmeasured))
+        return drawn(assessment, path, unmeasured)
+
+    monkeypatch.setattr(figures, "acceleration_figure", recording)
     assert main(["reconstruct", str(cut), "-o", str(tmp_path / "h.csv"), "--json",
                  "--report", str(tmp_path / "report")]) == 0  # fmt: skip
     captured = capsys.readouterr()
@@ -64,7 +74,8 @@ def test_reconstruct_says_them_and_refuses_a_dead_channel(tmp_path, wheel, capsy
     assert summary["bad_stretches_s"] == [["zeros", 20.0, last]]
     assert "held at 0 (a dropout)" in summary["bad_samples"][0]
     page = (tmp_path / "report" / "index.html").read_text()
-    assert f"20-{last:.6g} s: the figures there show no measurement" in page
+    assert f"20-{last:.6g} s: shaded in the figures and left out of the plotted error RMS" in page
+    assert shaded == [[(20.0, last)]]  # the figure was given the stretch to shade
     dead = write_csv(tmp_path / "dead.csv", {"time": t, "accel_unsprung": np.zeros(t.size)})
     assert main(["reconstruct", str(dead), "-o", str(tmp_path / "d.csv")]) == 2
     err = capsys.readouterr().err
@@ -115,3 +126,16 @@ def test_the_compiled_pass_is_the_array_check(seed, n, clip, holds):
     found = bad_samples(x, 100.0, 2.5)
     held, clipped = _reference(x, 100.0, 2.5)
     assert found.held == held and found.clipped == clipped
+
+
+def test_the_stretches_no_sensor_measured_are_left_out_of_a_figures_error():
+    """measured_samples against a per-sample oracle; the report's acceleration figure
+    with a stretch shaded is another picture than without (it is drawn)."""
+    from equiroad.report.figures import measured_samples
+
+    t = np.arange(1000) / 100.0
+    stretches = [(2.0, 2.5), (7.305, 7.4), (9.99, 12.0)]
+    kept = measured_samples(t, stretches)
+    oracle = ~np.any([(t >= a) & (t <= b) for a, b in stretches], axis=0)
+    assert np.array_equal(kept, oracle)
+    assert np.array_equal(measured_samples(t, []), np.ones(t.size, dtype=bool))

@@ -7,6 +7,7 @@ zoom (:mod:`equiroad.report.style`).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -29,6 +30,7 @@ __all__ = [
     "frf_comparison_figure",
     "held_out_figure",
     "identification_figure",
+    "measured_samples",
     "method_title",
     "reconstruction_figure",
     "transfer_figure",
@@ -248,7 +250,9 @@ def _worst_time(t: np.ndarray, error: np.ndarray, settle_s: float = 1.0) -> floa
     return float(t[start + int(np.argmax(np.abs(error[start:])))])
 
 
-def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
+def acceleration_figure(
+    assessment: Assessment, path: str | Path, unmeasured: Sequence[tuple[float, float]] = ()
+) -> Path:
     """Measured against re-simulated wheel acceleration: whole record, zoom, error.
 
     The re-simulation is the model driven open loop by the estimated excitation; where
@@ -260,6 +264,9 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
         The reconstruction's assessment.
     path : str or Path
         Output PNG file.
+    unmeasured : sequence of (float, float)
+        Stretches (s, on the reconstruction's time) no sensor measured: shaded, and
+        left out of the error's RMS and of the zoom's choice.
     """
     rec = assessment.reconstruction
     t = rec.time
@@ -269,7 +276,8 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
     else:
         simulated, label = rec.accel_simulated, "simulated in the loop (no re-simulation)"
     error = measured - simulated
-    zoom = _zoom_window(t, measured, _worst_time(t, error))
+    kept = measured_samples(t, unmeasured)
+    zoom = _zoom_window(t, measured, _worst_time(t, np.where(kept, error, 0.0)))
     with figure_style() as plt:
         fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8))
         ax1.plot(*envelope(t, measured), color="C0", label="measured")
@@ -284,13 +292,47 @@ def acceleration_figure(assessment: Assessment, path: str | Path) -> Path:
         ax2.set_ylabel("wheel acceleration (m/s²)")
         ax2.set_title("Zoom on the largest error")
         ax2.legend(loc="upper right")
-        rms = float(np.sqrt(np.mean(error**2)))
-        ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
+        rms = float(np.sqrt(np.mean(error[kept] ** 2))) if np.any(kept) else float("nan")
+        where = " where measured" if unmeasured else ""
+        ax3.plot(*envelope(t, error), color="C3",
+                 label=f"measured − re-simulated, RMS{where} {rms:.3g}")  # fmt: skip
         ax3.set_xlabel("time t (s)")
         ax3.set_ylabel("acceleration error (m/s²)")
+        for ax, sel in ((ax1, slice(None)), (ax2, zoom), (ax3, slice(None))):
+            _shade_unmeasured(ax, t[sel], unmeasured)
         ax3.legend(loc="upper right")
         fig.tight_layout()
         return save_png(fig, path)
+
+
+def measured_samples(t: np.ndarray, unmeasured: Sequence[tuple[float, float]]) -> np.ndarray:
+    """Whether each sample at times ``t`` (s) lies outside the ``unmeasured`` stretches.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s), increasing.
+    unmeasured : sequence of (float, float)
+        Stretches (s) no sensor measured, ends included.
+    """
+    kept = np.ones(t.shape, dtype=bool)
+    for start, end in unmeasured:
+        kept[np.searchsorted(t, start, "left") : np.searchsorted(t, end, "right")] = False
+    return kept
+
+
+def _shade_unmeasured(ax, t: np.ndarray, unmeasured: Sequence[tuple[float, float]]) -> None:
+    """Shade the stretches no sensor measured within ``t``'s span (one legend entry)."""
+    if not unmeasured or t.size == 0:
+        return
+    first = True
+    for start, end in unmeasured:
+        if end < t[0] or start > t[-1]:
+            continue
+        ax.axvspan(max(start, t[0]), min(end, t[-1]), color="0.6", alpha=0.35, lw=0,
+                   label="no measurement (a sensor's dropout, held or clipped)" if first
+                   else None)  # fmt: skip
+        first = False
 
 
 def held_out_figure(
@@ -412,7 +454,9 @@ def frf_comparison_figure(name: str, compared: dict, path: str | Path) -> Path:
         return save_png(fig, path)
 
 
-def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
+def excitation_figure(
+    assessment: Assessment, path: str | Path, unmeasured: Sequence[tuple[float, float]] = ()
+) -> Path:
     """The excitation estimate, a zoom, the first guess ∬a in its own panel, the error.
 
     The estimate's panels are scaled to the estimate (and the truth): the first guess,
@@ -426,6 +470,9 @@ def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
         The reconstruction's assessment.
     path : str or Path
         Output PNG file.
+    unmeasured : sequence of (float, float)
+        Stretches (s, on the reconstruction's time) no sensor measured: shaded in every
+        panel (the estimate there follows no measurement).
     """
     rec = assessment.reconstruction
     t = rec.time
@@ -450,6 +497,7 @@ def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
                 ax.plot(*envelope(tt, truth[sel] * mm), color="k", lw=1.4, label="true")
             ax.plot(*envelope(tt, rec.excitation[sel] * mm), color="C0", label=f"{rec.method}")
             _std_band(ax, rec, sel)
+            _shade_unmeasured(ax, tt, unmeasured)
             ax.set_xlabel("time t (s)")
             ax.set_ylabel("excitation h (mm)")
             ax.set_title(title)
@@ -459,6 +507,7 @@ def excitation_figure(assessment: Assessment, path: str | Path) -> Path:
         axes[2].set_xlabel("time t (s)")
         axes[2].set_ylabel("∬a dt² (mm)")
         axes[2].set_title("The measurement integrated twice (the first guess; its own scale)")
+        _shade_unmeasured(axes[2], t, unmeasured)
         axes[2].legend(loc="upper right")
         if truth is not None:
             error = (rec.excitation - truth) * mm

@@ -15,7 +15,7 @@ import platform
 import re
 import shlex
 import sys
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -349,6 +349,7 @@ def add_assessment(
     directory: Path,
     prefix: str = "",
     speed_m_s: float | None = None,
+    unmeasured: Sequence[tuple[float, float]] = (),
 ) -> list[Path]:
     """One reconstruction's metrics, settings and its four (or three) figures.
 
@@ -366,6 +367,9 @@ def add_assessment(
         Prefix of the PNG file names.
     speed_m_s : float, optional
         Vehicle speed (m/s); PSDs over cycles/m when given.
+    unmeasured : sequence of (float, float)
+        Stretches (s, on the reconstruction's time) no sensor measured: shaded in the
+        time figures and left out of their error's RMS.
     """
     rec = assessment.reconstruction
     section = report.section(title)
@@ -373,7 +377,8 @@ def add_assessment(
         section.text(f"Not converged: {rec.details.get('message', '')}", "warn")
     section.table([[n, v, u] for n, v, u in assessment.metrics], header=["metric", "value", "unit"])
     section.table(_estimator_rows(rec), header=["estimator setting", "value"], align_numbers=False)
-    written = [figures.acceleration_figure(assessment, directory / f"{prefix}acceleration.png")]
+    written = [figures.acceleration_figure(assessment, directory / f"{prefix}acceleration.png",
+                                           unmeasured)]  # fmt: skip
     caption = (
         "Measured wheel acceleration against the model driven open loop by the estimated "
         "excitation: whole record, zoom on the largest error, difference."
@@ -382,7 +387,8 @@ def add_assessment(
         caption = "Measured against the estimator's in-loop acceleration (protocol model)."
     section.figure(written[-1], caption)
     _give_back(rec)
-    written.append(figures.excitation_figure(assessment, directory / f"{prefix}excitation.png"))
+    written.append(figures.excitation_figure(assessment, directory / f"{prefix}excitation.png",
+                                             unmeasured))  # fmt: skip
     _give_back(rec)
     section.figure(
         written[-1],
@@ -442,6 +448,7 @@ def reconstruction_report(
     title: str = "equiroad reconstruction",
     held_out: dict | None = None,
     summaries: dict[str, dict] | None = None,
+    unmeasured: dict[str, Sequence[tuple[float, float]]] | None = None,
 ) -> Path:
     """Report of one recording's reconstructed channels; returns the ``index.html`` path.
 
@@ -465,6 +472,9 @@ def reconstruction_report(
         (:meth:`~equiroad.workflows.reconstruction.ChannelResult.summary`): the first
         table then shows the evidence, the same re-simulated figure, the conditioning
         and the trusted band as they do.
+    unmeasured : dict, optional
+        Channel -> the stretches (s, on its reconstruction's time) no sensor measured:
+        shaded in its time figures and left out of their error's RMS.
     """
     out = Path(directory)
     make_report_dir(out)
@@ -506,10 +516,12 @@ def reconstruction_report(
             )  # fmt: skip
         prefix = "" if single else f"{_slug(name)}_"
         for line in (given or {}).get("bad_samples", []):
-            overview.text(f"{line}: the figures there show no measurement", "warn")
+            overview.text(f"{line}: shaded in the figures and left out of the plotted error RMS",
+                          "warn")  # fmt: skip
         if given is not None:
             a = _as_summarised(a, given)
-        add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s)
+        add_assessment(report, f"Channel {name}", a, out, prefix, speed_m_s,
+                       (unmeasured or {}).get(name, ()))  # fmt: skip
         if held_out and name in held_out:
             checked, series = held_out[name]
             _held_out_section(report, name, rec, checked, series, out, prefix)

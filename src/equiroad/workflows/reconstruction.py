@@ -984,5 +984,8 @@ def write_reconstruction_report(
         if c.validation and c.validation_series
     }  # fmt: skip
     summaries = {c.name: c.summary() for c in result.channels}
+    start = float(result.time[0]) if len(result.time) else 0.0  # stretches: the file's time
+    unmeasured = {c.name: [(a - start, b - start) for _, a, b in c.bad_stretches]
+                  for c in result.channels if c.bad_stretches}  # fmt: skip
     return reconstruction_report(report_dir, pairs, meta, speed_m_s, held_out=held_out,
-                                 summaries=summaries)  # fmt: skip
+                                 summaries=summaries, unmeasured=unmeasured)  # fmt: skip
