@@ -15,7 +15,7 @@ import platform
 import re
 import shlex
 import sys
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -448,7 +448,7 @@ def reconstruction_report(
     title: str = "equiroad reconstruction",
     held_out: dict | None = None,
     summaries: dict[str, dict] | None = None,
-    unmeasured: dict[str, Sequence[tuple[float, float]]] | None = None,
+    unmeasured: Mapping[str, Sequence[tuple[float, float]]] | None = None,
 ) -> Path:
     """Report of one recording's reconstructed channels; returns the ``index.html`` path.
 
