@@ -109,3 +109,36 @@ def test_every_catalogued_file_reads_the_same_either_way(monkeypatch):
         assert fast.columns.keys() == slow.columns.keys(), path.name
         for name in slow.columns:
             assert np.array_equal(fast.columns[name], slow.columns[name], equal_nan=True), name
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    chunk=st.integers(min_value=1, max_value=80),
+    values=st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=1,
+                    max_size=30),
+    crlf=st.booleans(),
+    last_newline=st.booleans(),
+)  # fmt: skip
+def test_read_a_chunk_at_a_time_it_is_the_whole_files(tmp_path_factory, chunk, values, crlf,
+                                                      last_newline):  # fmt: skip
+    """Chunks of any size (cut after their last line end; a line longer than a chunk
+    carried on), blank lines, slow cells across the cuts: the values of one pass over the
+    whole file."""
+    import equiroad.io.csv_numbers as module
+
+    end = "\r\n" if crlf else "\n"
+    lines = [f"{v:.12g},{v / 7:.17g}" for v in values]
+    lines.insert(len(lines) // 2, "")
+    text = "a,b" + end + end.join(lines) + (end if last_newline else "")
+    path = tmp_path_factory.mktemp("c") / "t.csv"
+    path.write_text(text, newline="")
+    whole = parse_numbers(path, 1, 2, ",", ".")
+    was = module.CHUNK_BYTES
+    module.CHUNK_BYTES = chunk
+    try:
+        chunked = parse_numbers(path, 1, 2, ",", ".")
+    finally:
+        module.CHUNK_BYTES = was
+    expected = np.array([[float(f"{v:.12g}"), float(f"{v / 7:.17g}")] for v in values])
+    assert whole is not None and chunked is not None
+    assert np.array_equal(whole, expected) and np.array_equal(chunked, expected)

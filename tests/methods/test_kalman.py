@@ -6,6 +6,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy import linalg, signal
 
@@ -81,11 +83,12 @@ def test_a_start_from_the_steady_state_covariance_is_the_steady_filter():
         gain, _, s_inv, p_pred, _ = kalman._steady_state(phi, qd, hm, r)
         n, m, p = y.shape[0], 300, len(names)
         steady_pred, steady_innov = np.empty((n, 6)), np.empty((n, p))
-        kalman.filter_steady(phi, gain, hm, y, steady_pred, steady_innov, np.zeros(6), 0)
+        kalman.filter_steady(phi, gain, hm, y, steady_pred, steady_innov, np.zeros(6), 0,
+                             np.eye(6))  # fmt: skip
         pred, innov = np.empty((n, 6)), np.empty((n, p))
         stores = np.empty((m, 6, 6)), np.empty((m, 6, p)), np.empty((m, p, p))
         _, ran = kalman.filter_start(phi, qd, hm, r, p_pred, y, pred, innov, *stores, p_pred,
-                                     0.0)  # fmt: skip
+                                     0.0, np.eye(6))  # fmt: skip
         assert ran == m  # (a zero tolerance: it runs its whole length)
         assert_allclose(pred[:m], steady_pred[:m], atol=1e-10 * np.ptp(steady_pred))
         assert_allclose(stores[1], np.broadcast_to(gain, (m, 6, p)), rtol=1e-6, atol=1e-12)
@@ -189,3 +192,21 @@ def test_the_excitation_std_is_calibrated():
         within.append((np.mean(ratio < 1.0), np.mean(ratio < 2.0)))
     one, two = np.mean(within, axis=0)
     assert 0.63 < one < 0.75 and 0.92 < two < 0.99, (one, two)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    n=st.integers(min_value=2, max_value=3000),
+    block=st.integers(min_value=1, max_value=500),
+    seed=st.integers(min_value=0, max_value=2**31),
+    drift=st.floats(min_value=-10.0, max_value=10.0),
+)  # fmt: skip
+def test_the_first_guess_variance_is_polyfits(n, block, seed, drift):
+    """The variance about the least-squares line, a block at a time, against numpy's
+    polyfit and the residual's variance (the first guess of q)."""
+    rng = np.random.default_rng(seed)
+    x = np.cumsum(rng.standard_normal(n)) * 1e-3 + drift * np.arange(n) + 3.0
+    k = np.arange(n)
+    expected = np.var(x - np.polyval(np.polyfit(k, x, 1), k))
+    got = kalman._variance_about_line(x, block)
+    assert got == pytest.approx(expected, rel=1e-6, abs=1e-12 * max(1.0, np.var(x)))

@@ -197,7 +197,9 @@ def read_csv(
                              f"({', '.join(TIME_UNITS)})")  # fmt: skip
         if "time" in columns and name != "time":
             raise InputError(f"{p}: two time columns, {name!r} and 'time'")
-        values = columns.pop(name) * TIME_UNITS[unit]
+        values = columns.pop(name)
+        if TIME_UNITS[unit] != 1.0:  # seconds kept as read (no copy of the column)
+            values = values * TIME_UNITS[unit]
         columns = {"time": values, **columns}
         return CsvTable(p, columns, units, name, missing)
     return CsvTable(p, columns, units, missing=missing)

@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-__all__ = ["parse_numbers"]
+__all__ = ["CHUNK_BYTES", "parse_numbers"]
 
 #: Exact powers of ten (10^22 is the largest that a double holds exactly).
 _POWERS = np.array([10.0**k for k in range(23)])
@@ -35,6 +35,10 @@ def parse_numbers(
     """The data rows of a CSV file as floats, shape (rows, columns), or None where the
     file is not a plain table of numbers (the caller's reader then reads it).
 
+    The file is read :data:`CHUNK_BYTES` at a time, each chunk cut after its last line
+    end, so that the bytes held beside the values are one chunk's (the whole file and a
+    mask of its line ends were three times an hour of four channels' values).
+
     Parameters
     ----------
     path : str or Path
@@ -46,39 +50,83 @@ def parse_numbers(
     delimiter, decimal : str
         One character each.
     """
-    buf = np.fromfile(path, dtype=np.uint8)
-    start = 3 if buf[:3].tobytes() == b"\xef\xbb\xbf" else 0
-    newlines = np.flatnonzero(buf == 10)
+    with open(path, "rb") as handle:
+        start = _data_start(handle, skip_lines)
+        if start is None:
+            return None
+        rows = _line_ends_from(handle, start) + 1
+        # column-major: each column of the result a contiguous array as it is (a
+        # row-major table was split into column copies beside it)
+        out = np.empty((columns, rows)).T
+        capacity = max(1024, int(_SLOW_SHARE * rows * columns))
+        spans = np.empty((capacity, 3), dtype=np.int64)
+        handle.seek(start)
+        done, slow_cells, carry = 0, 0, b""
+        while True:
+            chunk = handle.read(CHUNK_BYTES)
+            data = carry + chunk if carry else chunk
+            if chunk:
+                cut = data.rfind(b"\n") + 1
+                if cut == 0:  # no line end yet: a line longer than a chunk
+                    carry = data
+                    continue
+                data, carry = data[:cut], data[cut:]
+            buf = np.frombuffer(data, dtype=np.uint8)
+            status, parsed, slow = _parse(buf, 0, columns, ord(delimiter), ord(decimal),
+                                          _POWERS, out, spans, done)  # fmt: skip
+            slow_cells += slow
+            if status != _DONE or slow_cells > capacity:
+                return None
+            for cell, first, last in spans[:slow]:
+                text = buf[first:last].tobytes().decode("ascii")
+                if decimal != ".":
+                    text = text.replace(decimal, ".")
+                try:
+                    out.flat[cell] = float(text)
+                except ValueError:
+                    return None
+            done = parsed
+            if not chunk:
+                return out[:done]
+
+
+#: Bytes of the file read at a time (a chunk ends after its last line end).
+CHUNK_BYTES = 1 << 24
+#: At least this much of the file's start is searched for its header's lines.
+_HEAD_BYTES = 1 << 20
+
+
+def _data_start(handle, skip_lines: int) -> int | None:
+    """The byte where the data rows start (after a UTF-8 byte-order mark and
+    ``skip_lines`` lines), None where the file's first MB (or chunk) holds fewer lines."""
+    head = np.frombuffer(handle.read(max(CHUNK_BYTES, _HEAD_BYTES)), dtype=np.uint8)
+    start = 3 if head[:3].tobytes() == b"\xef\xbb\xbf" else 0
     if skip_lines > 0:
-        if newlines.size < skip_lines:
+        ends = np.flatnonzero(head == 10)
+        if ends.size < skip_lines:
             return None
-        start = int(newlines[skip_lines - 1]) + 1
-    rows = int(np.count_nonzero(newlines >= start)) + 1
-    out = np.empty((rows, columns))
-    capacity = max(1024, int(_SLOW_SHARE * rows * columns))
-    spans = np.empty((capacity, 3), dtype=np.int64)
-    status, done, slow = _parse(buf, start, columns, ord(delimiter), ord(decimal), _POWERS, out,
-                                spans)  # fmt: skip
-    if status != _DONE:
-        return None
-    for cell, first, last in spans[:slow]:
-        text = buf[first:last].tobytes().decode("ascii")
-        if decimal != ".":
-            text = text.replace(decimal, ".")
-        try:
-            out.flat[cell] = float(text)
-        except ValueError:
-            return None
-    return out[:done]
+        start = int(ends[skip_lines - 1]) + 1
+    return start
+
+
+def _line_ends_from(handle, start: int) -> int:
+    """How many line ends the file holds from byte ``start`` on (a chunk at a time)."""
+    handle.seek(start)
+    count = 0
+    while chunk := handle.read(CHUNK_BYTES):
+        count += int(np.count_nonzero(np.frombuffer(chunk, dtype=np.uint8) == 10))
+    return count
 
 
 @njit(cache=True, nogil=True)
-def _parse(buf, start, columns, delimiter, decimal, powers, out, spans):  # pragma: no cover
-    """The compiled pass: ``(status, rows, slow cells)``; ``spans`` holds each slow cell's
-    (flat index, first byte, end byte)."""
+def _parse(buf, start, columns, delimiter, decimal, powers, out, spans,
+           first_row):  # pragma: no cover  # fmt: skip
+    """The compiled pass from row ``first_row`` of ``out`` on: ``(status, rows so far,
+    slow cells)``; ``spans`` holds each slow cell's (flat index in ``out``, first byte,
+    end byte)."""
     n = buf.size
     i = start
-    row = 0
+    row = first_row
     slow = 0
     while i < n:
         # a blank line (the file's last, say) is no row

@@ -66,7 +66,7 @@ from scipy import linalg, optimize
 from equiroad.analysis.checks import check_signal
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
-from equiroad.methods.inverse import causal_inverse
+from equiroad.methods.inverse import CausalInverse
 from equiroad.methods.kalman_kernels import filter_start, filter_steady, smooth, smoothed_variance
 from equiroad.methods.noise import (
     NOISE_OVER_FLOOR,
@@ -331,29 +331,33 @@ def kalman_smoother(
     r_diag = np.array([max(lv**2, _R_FLOOR * (float(np.var(c)) or 1.0))
                        for lv, c in zip(levels, columns, strict=True)])  # fmt: skip
     guide = columns[names.index("accel_unsprung")] if "accel_unsprung" in names else columns[0]
-    x_smooth, q, variance = smooth_state_model(
+    # what the result keeps of the six states: the first target's response, and the
+    # tyre's deflection h - z_m (measured level) or h itself (prior)
+    kept = np.zeros((2, hm.shape[1]))
+    kept[0] = hm[0]
+    if level == "measured":
+        kept[1, 4], kept[1, 2] = 1.0, -1.0
+    else:
+        kept[1, states] = 1.0
+    x_kept, q, variance = smooth_state_model(
         y, fs, f, np.outer(l_vec, l_vec), hm, r_diag, beta, guide, start, progress,
-        variance_of=states if level == "prior" else None,
+        variance_of=states if level == "prior" else None, outputs=kept,
     )  # fmt: skip
     n = y.shape[0]
     details: dict[str, Any] = {}
     if variance is not None:  # the smoother's own standard deviation of h (module notes)
         details["excitation_std"] = np.sqrt(np.maximum(variance, 0.0))
-    # what the result keeps of the states, taken before the next step's arrays are made
-    # (the states are six copies of the record)
-    simulated = x_smooth @ hm[0]
+    simulated = np.ascontiguousarray(x_kept[:, 0])
+    excitation = np.ascontiguousarray(x_kept[:, 1])
+    del x_kept
     if level == "measured":
-        tyre = x_smooth[:, 4] - x_smooth[:, 2]
-        del x_smooth
         wheel_accel = columns[names.index("accel_unsprung")]
-        wheel = causal_inverse(wheel_accel, fs, model, resimulate=False).preliminary_excitation
-        preliminary = np.array(wheel)  # a copy: the inverse's other outputs are let go
-        del wheel
-        tyre += preliminary
-        excitation = tyre
+        # the causal inverse's wheel displacement alone (its h and h' let go at once)
+        steps = CausalInverse(model, fs, wheel_accel.size).step(wheel_accel, np.zeros(0))
+        preliminary = np.array(steps[0])
+        del steps
+        excitation += preliminary  # the wheel's integral plus the tyre's deflection
     else:
-        excitation = np.ascontiguousarray(x_smooth[:, states])
-        del x_smooth
         preliminary = double_integrate(columns[0], fs)[0]
     if progress is not None:
         progress(n, n)
@@ -384,6 +388,27 @@ def kalman_smoother(
         model=model,
         details=details,
     )
+
+
+def _variance_about_line(x: np.ndarray, block: int = 1 << 16) -> float:
+    """The variance of ``x`` about its least-squares line over the sample index (as
+    ``np.var(x - np.polyval(np.polyfit(k, x, 1), k))``), a block at a time: polyfit's
+    design matrix and the residual were four copies of the record."""
+    n = x.size
+    if n < 2:
+        return 0.0
+    k_mean = (n - 1) / 2.0
+    x_mean = float(np.mean(x))
+    index = np.arange(n, dtype=float)
+    slope = (float(np.dot(index, x)) - n * k_mean * x_mean) / (n * (n * n - 1) / 12.0)
+    del index
+    total = squares = 0.0
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        r = x[start:stop] - (x_mean + slope * (np.arange(start, stop) - k_mean))
+        total += float(np.sum(r))
+        squares += float(np.dot(r, r))
+    return max(squares / n - (total / n) ** 2, 0.0)
 
 
 def _likelihood_search(neg_log_likelihood, log_q0: float, half_width: float = 25.0) -> float:
@@ -417,6 +442,7 @@ def smooth_state_model(
     start: str,
     progress: ProgressCallback | None = None,
     variance_of: int | None = None,
+    outputs: np.ndarray | None = None,
 ) -> tuple[np.ndarray, float, np.ndarray | None]:
     """The smoothed states of a linear model x' = F x + w, y = H x + v: the process
     noise's level q by maximum likelihood, then the filter (time-varying from the
@@ -447,10 +473,14 @@ def smooth_state_model(
         ``progress(samples_done, samples_total)``.
     variance_of : int, optional
         A state whose smoothed variance is returned too.
+    outputs : ndarray, shape (q, n), optional
+        Rows through which the smoothed states are returned (what the caller keeps of
+        them: q columns instead of n copies of the record, each pass the same); the
+        states themselves when None.
 
     Returns
     -------
-    x_smooth : ndarray, shape (N, n)
+    x_smooth : ndarray, shape (N, n) or (N, q)
     q : float
         The process noise's level found.
     variance : ndarray or None
@@ -464,7 +494,8 @@ def smooth_state_model(
     take = min(n, LIKELIHOOD_SAMPLES)
     first = (n - take) // 2
     y_fit = np.ascontiguousarray(y[first : first + take])
-    fit_pred, fit_innov = np.empty((take, size)), np.empty((take, p))
+    fit_pred, fit_innov = np.empty((take, 0)), np.empty((take, p))  # innovations alone
+    no_rows = np.zeros((0, size))
     evaluations = 0
 
     def neg_log_likelihood(log_q: float) -> float:
@@ -477,7 +508,7 @@ def smooth_state_model(
             gain, s, s_inv, _, _ = _steady_state(phi, qd, hm, r_diag)
         except (np.linalg.LinAlgError, ValueError):
             return 1e300
-        filter_steady(phi, gain, hm, y_fit, fit_pred, fit_innov, np.zeros(size), 0)
+        filter_steady(phi, gain, hm, y_fit, fit_pred, fit_innov, np.zeros(size), 0, no_rows)
         sign, log_det = np.linalg.slogdet(s)
         if sign <= 0:
             return 1e300
@@ -487,11 +518,11 @@ def smooth_state_model(
     # first guess: the wheel's velocity stands for the excitation rate u, whose variance
     # is q / (2 beta) for the shaping filter (any target's integral serves for a guess)
     velocity = double_integrate(guide - np.mean(guide), fs)[1]
-    velocity = velocity - np.polyval(np.polyfit(np.arange(n), velocity, 1), np.arange(n))
-    log_q0 = math.log(max(2 * beta * float(np.var(velocity)), 1e-30))
+    log_q0 = math.log(max(2 * beta * _variance_about_line(velocity), 1e-30))
     del velocity
     log_q = _likelihood_search(neg_log_likelihood, log_q0)
-    x_pred, innov = np.empty((n, size)), np.empty((n, p))
+    rows = np.eye(size) if outputs is None else np.ascontiguousarray(outputs, dtype=float)
+    x_pred, innov = np.empty((n, rows.shape[0])), np.empty((n, p))
     phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
     gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
     # the state at the start is unknown (a record from mid-drive): the filter starts from
@@ -506,15 +537,16 @@ def smooth_state_model(
     x_last = np.zeros(size)
     if m:
         x_last, m = filter_start(phi, qd, hm, r_diag, _stationary(phi, qd), y, x_pred, innov,
-                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE)  # fmt: skip
+                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE,
+                                 rows)  # fmt: skip
         p_store, gains, s_inv_store = p_store[:m], gains[:m], s_inv_store[:m]
-    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m)
+    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m, rows)
     if progress is not None:
         progress(7 * n // 8, n)
     # x_k|N = x_k|k-1 + P_k lambda_k needs x_k|k-1 at k alone: smoothed in place
     x_smooth = x_pred
     smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-           s_inv_store)  # fmt: skip
+           s_inv_store, rows)  # fmt: skip
     del innov
     variance = None
     if variance_of is not None:

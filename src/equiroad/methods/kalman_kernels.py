@@ -35,13 +35,16 @@ def _invert_spd(a, out, work):  # pragma: no cover - compiled
 
 
 @njit(cache=True, nogil=True)
-def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start):  # pragma: no cover
+def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: no cover
     """Steady-state filter from sample ``start`` on; ``x0`` is the filtered state before it.
 
-    Stores the predicted states ``x_pred`` (N, n) and innovations ``innov`` (N, p).
+    Stores the predicted states seen through ``rows`` (q, n), ``x_pred`` (N, q): the
+    states themselves for the identity, what a caller keeps of them otherwise (none for
+    q = 0), and the innovations ``innov`` (N, p).
     """
     n = phi.shape[0]
     p = hm.shape[0]
+    q = rows.shape[0]
     x = x0.copy()
     xp = np.zeros(n)
     for k in range(start, y.shape[0]):
@@ -55,8 +58,12 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start):  # pragma: no cov
             for i in range(n):
                 nu -= hm[r, i] * xp[i]
             innov[k, r] = nu
+        for r in range(q):
+            acc = 0.0
+            for i in range(n):
+                acc += rows[r, i] * xp[i]
+            x_pred[k, r] = acc
         for i in range(n):
-            x_pred[k, i] = xp[i]
             acc = xp[i]
             for r in range(p):
                 acc += gain[i, r] * innov[k, r]
@@ -65,15 +72,17 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start):  # pragma: no cov
 
 @njit(cache=True, nogil=True)
 def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_inv_store,
-                 p_steady, tolerance):  # pragma: no cover  # fmt: skip
+                 p_steady, tolerance, rows):  # pragma: no cover  # fmt: skip
     """The time-varying filter from x = 0 with covariance ``p0``, for at most
     ``p_store.shape[0]`` samples: it stops once P_pred is within ``tolerance`` (relative,
     largest element) of ``p_steady``, so that the steady-state filter and smoother that
     follow are consistent with it. Stores each step's P_pred (m, n, n), gain (m, n, p)
-    and inverse innovation covariance (m, p, p). Returns the last filtered state and the
-    number of samples it ran."""
+    and inverse innovation covariance (m, p, p), and the predicted states seen through
+    ``rows`` (as :func:`filter_steady`). Returns the last filtered state and the number
+    of samples it ran."""
     n = phi.shape[0]
     p = hm.shape[0]
+    q = rows.shape[0]
     m = p_store.shape[0]
     x = np.zeros(n)
     xp = np.zeros(n)
@@ -121,8 +130,12 @@ def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_in
             for i in range(n):
                 nu -= hm[a, i] * xp[i]
             innov[k, a] = nu
+        for r in range(q):
+            acc = 0.0
+            for i in range(n):
+                acc += rows[r, i] * xp[i]
+            x_pred[k, r] = acc
         for i in range(n):
-            x_pred[k, i] = xp[i]
             for j in range(n):
                 p_store[k, i, j] = cov[i, j]
             for r in range(p):
@@ -168,18 +181,30 @@ def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_in
 
 @njit(cache=True, nogil=True)
 def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-           s_inv_store):  # pragma: no cover  # fmt: skip
+           s_inv_store, rows):  # pragma: no cover  # fmt: skip
     """Modified Bryson-Frazier smoother.
 
     lambda_k = H' S_k^-1 nu_k + L_k' lambda_(k+1), L_k = phi (I - K_k H), and
     x_k|N = x_k|k-1 + P_k lambda_k (no inverse of P is needed). Steady state
     (``closed_loop`` = L, ``p_pred``, ``s_inv``) after the first ``p_store.shape[0]``
-    samples, whose own K_k, P_k and S_k^-1 are stored. ``x_smooth`` may be ``x_pred``
-    itself (each sample's smoothed state needs its own prediction alone).
+    samples, whose own K_k, P_k and S_k^-1 are stored. The states are seen through
+    ``rows`` (q, n), as the filter stored ``x_pred`` (N, q): ``x_smooth`` (N, q) is
+    rows x_k|N. It may be ``x_pred`` itself (each sample's smoothed state needs its own
+    prediction alone).
     """
-    n_steps, n = x_pred.shape
+    n_steps = x_pred.shape[0]
+    n = phi.shape[0]
+    q = rows.shape[0]
     p = hm.shape[0]
     m = p_store.shape[0]
+    seen = np.zeros((q, n))  # rows P, steady
+    for r in range(q):
+        for j in range(n):
+            acc = 0.0
+            for i in range(n):
+                acc += rows[r, i] * p_pred[i, j]
+            seen[r, j] = acc
+    seen_k = np.zeros((q, n))
     lam = np.zeros(n)
     nxt = np.zeros(n)
     w = np.zeros(n)
@@ -218,15 +243,22 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
                 nxt[i] = acc
         for i in range(n):
             lam[i] = nxt[i]
-        for i in range(n):
-            acc = x_pred[k, i]
+        if k < m:  # rows P_k of the time-varying start
+            for r in range(q):
+                for j in range(n):
+                    acc = 0.0
+                    for i in range(n):
+                        acc += rows[r, i] * p_store[k, i, j]
+                    seen_k[r, j] = acc
+        for r in range(q):
+            acc = x_pred[k, r]
             if k >= m:
                 for j in range(n):
-                    acc += p_pred[i, j] * lam[j]
+                    acc += seen[r, j] * lam[j]
             else:
                 for j in range(n):
-                    acc += p_store[k, i, j] * lam[j]
-            x_smooth[k, i] = acc
+                    acc += seen_k[r, j] * lam[j]
+            x_smooth[k, r] = acc
 
 
 @njit(cache=True, nogil=True)
