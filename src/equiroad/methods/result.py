@@ -276,8 +276,9 @@ class StoredReconstruction(Reconstruction):
     ----------
     time, excitation, accel_simulated, accel_measured, preliminary_excitation : ndarray
         As for :class:`Reconstruction`, mapped.
-    method, parameters, model, details, conditioning, low_band
-        As for :class:`Reconstruction`.
+    method, parameters, model, details, conditioning, low_band, resimulation
+        As for :class:`Reconstruction` (``resimulation`` None: the stored one is
+        ``resimulated``).
     figures : dict
         ``fs_hz``, ``duration_s``, ``rms_accel_error_m_s2``, ``rms_accel_measured_m_s2``,
         ``rms_excitation_m``, ``excitation_ptp_m``, ``excitation_range_m`` (its lowest
