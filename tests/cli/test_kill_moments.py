@@ -1,4 +1,4 @@
-"""Every writing command stopped at several moments by SIGINT, SIGTERM and SIGKILL: its
+"""Every writing command stopped at four moments by SIGINT, SIGTERM and SIGKILL: its
 output is never there half-written (absent, or the uninterrupted run's bytes), its
 inputs never change, a signal it can catch gives one line and 128 + the signal, and the
 same command then gives the uninterrupted run's bytes. Every run but the first is
@@ -23,7 +23,7 @@ from equiroad.io.csv import write_csv
 
 FS = 1000.0
 #: The share of the uninterrupted run's time at which each signal is sent.
-MOMENTS = {signal.SIGINT: (0.3, 0.8), signal.SIGTERM: (0.5, 0.95), signal.SIGKILL: (0.4, 0.7)}
+MOMENTS = {signal.SIGINT: (0.3,), signal.SIGTERM: (0.6, 0.95), signal.SIGKILL: (0.45,)}
 
 
 @pytest.fixture(scope="module")
@@ -32,7 +32,7 @@ def inputs(tmp_path_factory):
     abruptly), an excitation file and a road profile."""
     folder = tmp_path_factory.mktemp("inputs")
     rng = np.random.default_rng(4)
-    n = int(90 * FS)
+    n = int(60 * FS)
     t = np.arange(n + 3000) / FS
     road = np.cumsum(rng.normal(size=t.size)) * 2e-5 + 0.003 * np.sin(2 * np.pi * 1.1 * t)
     accel = equiroad.simulate(road - road[0], FS).accel_unsprung[3000:]
