@@ -1,4 +1,5 @@
 import csv
+import itertools
 
 import numpy as np
 import pytest
@@ -141,3 +142,47 @@ def test_the_band_fits_are_the_masked_means_and_numpys_line(length_m, seed):
         if np.any(sel):
             expected.append(np.exp(np.mean(np.log(g[sel] * (n[sel] / N0) ** WAVINESS))))
     assert_allclose([b["gd_n0"] for b in fit.bands], expected, rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("spacing", "segment_m", "seed"),
+    [(0.05, 100.0, 0), (0.1, 20.0, 1), (0.25, 250.0, 2), (0.05, 7.0, 3)],
+)
+def test_many_stretches_at_once_are_each_classified_alone(spacing, segment_m, seed):
+    """classify_profiles (a survey's segments, those of one length fitted together)
+    against classify_profile of each segment alone: every figure, every band; a last
+    segment too short for the ISO band is None where classify_profile refuses it."""
+    from equiroad.road.iso8608 import classify_profiles, road_profile
+
+    x, z = road_profile(3000.0 + 0.37 * segment_m, spacing, gd_of_class("C"), seed=seed)
+    edges = [*np.arange(0.0, x[-1], segment_m).tolist(), float(x[-1])]
+    spans = [(int(np.searchsorted(x, a - 1e-9)), int(np.searchsorted(x, b + 1e-9, "right")))
+             for a, b in itertools.pairwise(edges)]  # fmt: skip
+    spans.append((spans[-1][1] - 3, spans[-1][1]))  # three samples: nothing to resolve
+    flat = z.copy()
+    flat[spans[1][0] : spans[1][1]] = 0.01  # no PSD there: its group's rows fitted alone
+    for profile in (z, flat):
+        together = classify_profiles(x, profile, spans)
+        assert sum(fit is not None for fit in together) >= len(spans) - 3
+        for (a, b), fit in zip(spans, together, strict=True):
+            _same_fit(fit, x[a:b], profile[a:b])
+    assert classify_profiles(x, flat, spans)[1] is None
+
+
+def _same_fit(fit, x, z):
+    from equiroad.road.iso8608 import classify_profile
+
+    try:
+        alone = classify_profile(x, z)
+    except InputError:
+        assert fit is None
+        return
+    assert fit is not None
+    assert fit.iso_class == alone.iso_class
+    assert_allclose([fit.gd_n0, fit.gd_n0_free, fit.waviness],
+                    [alone.gd_n0, alone.gd_n0_free, alone.waviness], rtol=1e-12)  # fmt: skip
+    assert_allclose(fit.psd, alone.psd, rtol=1e-12, atol=1e-30)
+    assert fit.fit_band == alone.fit_band
+    assert [b["class"] for b in fit.bands] == [b["class"] for b in alone.bands]
+    assert_allclose([b["gd_n0"] for b in fit.bands], [b["gd_n0"] for b in alone.bands],
+                    rtol=1e-12)  # fmt: skip

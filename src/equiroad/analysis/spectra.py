@@ -17,11 +17,26 @@ __all__ = [
     "transfer_h1_mimo",
     "welch_in_blocks",
     "welch_psd",
+    "welch_segment",
 ]
 
 
-def _segment(n: int, fs: float, segment_s: float) -> int:
+def welch_segment(n: int, fs: float, segment_s: float) -> int:
+    """The samples per segment :func:`welch_psd` takes for ``segment_s`` on ``n`` samples.
+
+    Parameters
+    ----------
+    n : int
+        The record's samples.
+    fs : float
+        Sample rate (Hz).
+    segment_s : float
+        The segment asked for (s).
+    """
     return int(min(n, max(16, round(segment_s * fs))))
+
+
+_segment = welch_segment
 
 
 def welch_psd(

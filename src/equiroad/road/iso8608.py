@@ -24,6 +24,7 @@ __all__ = [
     "WAVINESS",
     "Classification",
     "classify_profile",
+    "classify_profiles",
     "displacement_psd",
     "gd_of_class",
     "iso_class_of",
@@ -255,6 +256,175 @@ class Classification:
             "fit_band": list(self.fit_band),
             "bands": self.bands,
         }
+
+
+def classify_profiles(
+    distance: np.ndarray, elevation: np.ndarray, spans: list[tuple[int, int]]
+) -> list[Classification | None]:
+    """:func:`classify_profile` of each stretch ``distance[a:b]`` of one profile, many at
+    once (a survey's segments): stretches of one length and spacing share their Welch
+    segments, their bands and their fits' design, and are transformed and fitted
+    together (one per segment took a tenth of a four-wheel survey's time). None for a
+    stretch too short to resolve the ISO band (where :func:`classify_profile` raises).
+
+    Parameters
+    ----------
+    distance : array_like, shape (N,)
+        Distance (m), uniform.
+    elevation : array_like, shape (N,)
+        Elevation (m).
+    spans : list of (int, int)
+        Each stretch's first and end sample.
+
+    Returns
+    -------
+    list of Classification or None
+        In the order of ``spans``; each as :func:`classify_profile` gives it.
+    """
+    x = np.asarray(distance, dtype=float)
+    z = np.asarray(elevation, dtype=float)
+    out: list[Classification | None] = [None] * len(spans)
+    # grouped by length and span, then by spacing (each stretch's median step, as
+    # classify_profile takes it: one median per group of stretches)
+    by_size: dict[tuple[int, float], list[int]] = {}
+    for k, (a, b) in enumerate(spans):
+        if b - a >= 2:
+            by_size.setdefault((b - a, float(x[b - 1] - x[a])), []).append(k)
+    groups: dict[tuple[float, float, int], list[int]] = {}
+    for (size, span), members in by_size.items():
+        steps = np.diff(np.stack([x[spans[k][0] : spans[k][1]] for k in members]), axis=1)
+        for k, spacing in zip(members, np.median(steps, axis=1).tolist(), strict=True):
+            groups.setdefault((spacing, span, size), []).append(k)
+    for key, members in groups.items():
+        if len(members) < _TOGETHER_FROM:
+            for k in members:
+                out[k] = _classified_or_none(x[spans[k][0] : spans[k][1]],
+                                             z[spans[k][0] : spans[k][1]])  # fmt: skip
+            continue
+        rows = np.stack([z[spans[k][0] : spans[k][1]] for k in members])
+        for k, fit in zip(members, _classify_rows(key, rows), strict=True):
+            out[k] = fit
+    return out
+
+
+#: Stretches of one length and spacing from which they are fitted together.
+_TOGETHER_FROM = 2
+
+
+def _classified_or_none(x: np.ndarray, z: np.ndarray) -> Classification | None:
+    try:
+        return classify_profile(x, z)
+    except InputError:
+        return None
+
+
+def _classify_rows(key: tuple[float, float, int], rows: np.ndarray) -> list[Classification | None]:
+    """:func:`classify_profile` of each row of ``rows`` (elevations of one spacing, span
+    and length: ``key``), its steps done for all rows at once."""
+    from numpy.lib.stride_tricks import sliding_window_view
+    from scipy import fft
+
+    from equiroad.analysis.spectra import hann_window, welch_segment
+
+    spacing, span, size = key
+    fs_spatial = 1.0 / spacing
+    segment = max(256, size // 4) * spacing
+    nper = welch_segment(size, fs_spatial, segment)
+    low = max(SPATIAL_BAND[0], 4.0 / (min(segment, span)))
+    high = min(SPATIAL_BAND[1], 0.4 * fs_spatial)
+    if not low < high:
+        return [None] * rows.shape[0]
+    # Welch (welch_in_blocks's estimate, every row's segments in one transform)
+    centred = rows - rows.mean(axis=1, keepdims=True)
+    window = hann_window(nper)
+    step = nper - nper // 2
+    count = (size - nper) // step + 1
+    segments = sliding_window_view(centred, nper, axis=1)[:, ::step][:, :count]
+    windowed = (segments - segments.mean(axis=2, keepdims=True)) * window
+    spectrum = fft.rfft(windowed, axis=2)
+    total = np.zeros((rows.shape[0], nper // 2 + 1))
+    total += np.sum(spectrum.real**2 + spectrum.imag**2, axis=1)
+    g = total / (count * fs_spatial * float(np.sum(window**2)))
+    g[:, 1 : -1 if nper % 2 == 0 else None] *= 2.0
+    n = fft.rfftfreq(nper, 1 / fs_spatial)
+    # the band sums from prefix sums, as classify_profile's
+    positive = (g > 0) & (n > 0)
+    log_weighted = np.zeros_like(g)
+    log_weighted[positive] = np.log((g * (n / N0) ** WAVINESS)[positive])
+    zero = np.zeros((rows.shape[0], 1))
+    counts = np.concatenate([zero, np.cumsum(positive, axis=1)], axis=1)
+    sums = np.concatenate([zero, np.cumsum(np.where(positive, g, 0.0), axis=1)], axis=1)
+    logs = np.concatenate([zero, np.cumsum(log_weighted, axis=1)], axis=1)
+    thirds = np.array(octave_bands(low, high, fraction=3), dtype=float)
+    edges = np.searchsorted(n, thirds.reshape(-1), "left").reshape(-1, 2)
+    octaves = octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1)
+    limits = np.clip(np.array(octaves, dtype=float), low, high)
+    spans = np.searchsorted(n, limits.reshape(-1), "left").reshape(-1, 2).tolist()
+    # the thirds each row resolves: where every row resolves the same ones (a road's
+    # PSD is positive throughout), the fits are done for all rows at once
+    has_all = counts[:, edges[:, 1]] > counts[:, edges[:, 0]]
+    if not np.all(has_all == has_all[:1]) or np.count_nonzero(has_all[0]) < 2:
+        return [_fit_row(r, counts, sums, logs, edges, thirds, octaves, spans, n, g, low, high)
+                for r in range(rows.shape[0])]  # fmt: skip
+    has = has_all[0]
+    a, b = edges[has, 0], edges[has, 1]
+    centres = np.sqrt(np.prod(thirds[has], axis=1))
+    means = (sums[:, b] - sums[:, a]) / (counts[:, b] - counts[:, a])
+    gd_fixed = np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS), axis=1))
+    u, v = np.log(centres / N0), np.log(means)
+    dv = v - v.mean(axis=1, keepdims=True)
+    slope = np.sum((u - u.mean()) * dv, axis=1) / np.sum((u - u.mean()) ** 2)
+    intercept = v.mean(axis=1) - slope * u.mean()
+    octave_gd = []  # per octave band: (its edges, each row's G_d(n0) or None)
+    for (lo, hi), (a_k, b_k) in zip(octaves, spans, strict=True):
+        if b_k > a_k:
+            held = counts[:, b_k] > counts[:, a_k]
+            bins = np.where(held, counts[:, b_k] - counts[:, a_k], 1.0)
+            gd = np.exp((logs[:, b_k] - logs[:, a_k]) / bins)
+            octave_gd.append((lo, hi, held.tolist(), gd.tolist()))
+    results: list[Classification | None] = []
+    for r in range(rows.shape[0]):
+        bands = [{"n_low": lo, "n_high": hi, "gd_n0": gd[r], "class": iso_class_of(gd[r])}
+                 for lo, hi, held, gd in octave_gd if held[r]]  # fmt: skip
+        fixed = float(gd_fixed[r])
+        results.append(Classification(
+            gd_n0=fixed, iso_class=iso_class_of(fixed), gd_n0_free=float(np.exp(intercept[r])),
+            waviness=float(-slope[r]), bands=bands, frequency=n, psd=g[r],
+            fit_band=(float(low), float(high)),
+        ))  # fmt: skip
+    return results
+
+
+def _fit_row(r, counts, sums, logs, edges, thirds, octaves, spans, n, g, low,
+             high) -> Classification | None:  # fmt: skip
+    """Row ``r``'s fits alone (as classify_profile's), for rows that resolve other thirds."""
+    c, sm, lg = counts[r], sums[r], logs[r]
+    has = c[edges[:, 1]] > c[edges[:, 0]]
+    if np.count_nonzero(has) < 2:
+        return None
+    a, b = edges[has, 0], edges[has, 1]
+    centres = np.sqrt(np.prod(thirds[has], axis=1))
+    means = (sm[b] - sm[a]) / (c[b] - c[a])
+    gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))
+    u, v = np.log(centres / N0), np.log(means)
+    slope = float(np.sum((u - u.mean()) * (v - v.mean())) / np.sum((u - u.mean()) ** 2))
+    intercept = float(v.mean() - slope * u.mean())
+    bands = []
+    for (lo, hi), (a_k, b_k) in zip(octaves, spans, strict=True):
+        if not (b_k > a_k and c[b_k] > c[a_k]):
+            continue
+        gd = float(np.exp((lg[b_k] - lg[a_k]) / (c[b_k] - c[a_k])))
+        bands.append({"n_low": lo, "n_high": hi, "gd_n0": gd, "class": iso_class_of(gd)})
+    return Classification(
+        gd_n0=gd_fixed,
+        iso_class=iso_class_of(gd_fixed),
+        gd_n0_free=float(np.exp(intercept)),
+        waviness=float(-slope),
+        bands=bands,
+        frequency=n,
+        psd=g[r],
+        fit_band=(float(low), float(high)),
+    )
 
 
 def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classification:

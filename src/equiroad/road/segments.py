@@ -17,7 +17,7 @@ import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.road.iri import international_roughness_index
-from equiroad.road.iso8608 import classify_profile
+from equiroad.road.iso8608 import classify_profiles
 from equiroad.road.speed import RoadProfile
 
 __all__ = ["DEFAULT_SEGMENT_M", "segment_table"]
@@ -62,20 +62,20 @@ def segment_table(
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # the profile is uniform: nothing to resample
         iri = international_roughness_index(x, z, segment_m, "profile")
+    # each segment's samples by bisection (x increases): a mask over the whole profile
+    # per segment grew the table quadratically with the record
+    spans = [(int(np.searchsorted(x, seg["start_m"] - 1e-9, side="left")),
+              int(np.searchsorted(x, seg["end_m"] + 1e-9, side="right")))
+             for seg in iri.segments]  # fmt: skip
+    fits = classify_profiles(x, z, spans)  # the segments of one length fitted together
     rows = []
-    for seg in iri.segments:
+    for seg, fit in zip(iri.segments, fits, strict=True):
         start, end = seg["start_m"], seg["end_m"]
-        # the segment's samples by bisection (x increases): a mask over the whole
-        # profile per segment grew the table quadratically with the record
-        lo = int(np.searchsorted(x, start - 1e-9, side="left"))
-        hi = int(np.searchsorted(x, end + 1e-9, side="right"))
-        inside = slice(lo, hi)
         row: dict = {"start_m": start, "end_m": end, "iri": seg["iri"]}
-        try:
-            fit = classify_profile(x[inside], z[inside])
-            row |= {"iso_class": fit.iso_class, "gd_n0": fit.gd_n0,
-                    "bands": [dict(b) for b in fit.bands]}  # fmt: skip
-        except InputError:  # a last segment too short to resolve the ISO band
+        if fit is not None:
+            # the fit's own band rows (made for this table, not shared)
+            row |= {"iso_class": fit.iso_class, "gd_n0": fit.gd_n0, "bands": fit.bands}
+        else:  # a last segment too short to resolve the ISO band
             row |= {"iso_class": None, "gd_n0": None, "bands": []}
         row["speed_m_s"] = None
         if time_at_distance is not None:

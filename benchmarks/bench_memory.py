@@ -1,0 +1,110 @@
+"""Benchmark: the peak memory of each command on long records (issue 31, "memory that does
+not grow with the record for every command ... stated per command in the README").
+
+Each command runs in a child process that reads its own peak resident memory (VmHWM)
+as it ends (``bench_scale.py``'s child). The records: four wheels and a speed channel
+at 1 kHz, as RPC III and as CSV; a one-wheel excitation as CSV; a 100 km profile.
+
+    python benchmarks/bench_memory.py [--hours 1] [--only reconstruct,survey,...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from bench_scale import _CHILD
+from timing import band_limited_road
+
+import equiroad
+from equiroad.io.csv import write_csv
+from equiroad.io.formats import write_recording
+from equiroad.io.recording import Channel, Recording
+
+FS = 1000.0
+
+
+def _inputs(folder: Path, hours: float) -> dict[str, Path]:
+    n = int(hours * 3600 * FS)
+    rng = np.random.default_rng(3)
+    channels, road = [], None
+    for name in ("FL", "FR", "RL", "RR"):
+        road = band_limited_road(n, FS, rng)
+        channels.append(Channel(name, equiroad.simulate(road, FS).accel_unsprung, FS, "m/s2"))
+    channels.append(Channel("speed", np.full(n, 20.0), FS, "m/s"))
+    drive = Recording(channels)
+    out = {"rsp": write_recording(folder / "drive.rsp", drive),
+           "csv": write_recording(folder / "drive.csv", drive)}  # fmt: skip
+    t = np.arange(n) / FS
+    out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
+    x = np.arange(0.0, 100_000.0, 0.05)
+    elevation = np.cumsum(rng.standard_normal(x.size)) * 2e-4  # a rough road's random walk
+    out["profile"] = write_csv(folder / "profile.csv", {"distance": x, "elevation": elevation})
+    return out
+
+
+#: Each case: a name and the command's arguments ({rsp}, {csv}, ... the inputs; {out} a
+#: folder of its own).
+CASES = (
+    ("reconstruct rsp --report (inverse)", "reconstruct {rsp} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct csv --report (inverse)", "reconstruct {csv} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct rsp --report (kalman)", "reconstruct {rsp} --all --method kalman -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct csv --report (kalman)", "reconstruct {csv} --all --method kalman -o {out}/h.drv "
+     "--report {out}/r"),
+    ("survey rsp --report", "survey {rsp} --all --speed-channel speed -o {out}/s.csv "
+     "--report {out}/r"),
+    ("simulate csv -> csv", "simulate {excitation} -o {out}/y.csv"),
+    ("convert rsp -> csv", "convert {rsp} {out}/d.csv"),
+    ("convert csv -> rsp", "convert {csv} {out}/d.rsp"),
+    ("drive 100 km at 20 m/s -> csv", "drive {profile} --speed 20 -o {out}/e.csv"),
+    ("iri 100 km per 100 m", "iri {profile} --segment 100"),
+)  # fmt: skip
+
+
+def _peak(command: str, inputs: dict[str, Path], folder: Path) -> tuple[float, float]:
+    import time
+
+    out = folder / "out"
+    out.mkdir(exist_ok=True)
+    args = command.format(out=out, **inputs).split()
+    peak_file = folder / "peak.txt"
+    env = {**os.environ, "EQUIROAD_BENCH_PEAK": str(peak_file)}
+    start = time.perf_counter()
+    done = subprocess.run([sys.executable, "-c", _CHILD, *args, "--force"] if args[0] not in
+                          ("iri",) else [sys.executable, "-c", _CHILD, *args],
+                          capture_output=True, text=True, env=env)  # fmt: skip
+    wall = time.perf_counter() - start
+    if done.returncode != 0:
+        raise SystemExit(f"{command} failed: {done.stderr[-1500:]}")
+    return int(peak_file.read_text()) / 1024, wall
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--hours", type=float, default=1.0)
+    parser.add_argument("--only", default="", help="comma-separated words a case's name has")
+    args = parser.parse_args()
+    wanted = [w.strip() for w in args.only.split(",") if w.strip()]
+    with tempfile.TemporaryDirectory() as name:
+        folder = Path(name)
+        inputs = _inputs(folder, args.hours)
+        sizes = {k: p.stat().st_size / 1e6 for k, p in inputs.items()}
+        listed = ", ".join(f"{k} {v:.0f} MB" for k, v in sizes.items())
+        print(f"{args.hours:g} h at 1 kHz: inputs {listed}")
+        for label, command in CASES:
+            if wanted and not any(w in label for w in wanted):
+                continue
+            peak, wall = _peak(command, inputs, folder)
+            print(f"  {label:<42} peak RSS {peak:7.0f} MB  {wall:6.1f} s")
+
+
+if __name__ == "__main__":
+    main()
