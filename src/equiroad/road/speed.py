@@ -64,6 +64,45 @@ MAX_ACCELERATION_M_S2 = 30.0
 #: Fine grid per output spacing, on which the excitation is averaged before the
 #: anti-alias filter.
 _OVERSAMPLE = 4
+#: Points of the fine grid made at a time.
+_BLOCK = 1 << 18
+
+
+def _grid_index(fine: float, size: int, value: float, side: str) -> int:
+    """``np.searchsorted(fine * np.arange(size), value, side)``, without the grid."""
+    k = min(max(int(np.ceil(value / fine)), 0), size)
+    below = (lambda j: fine * j < value) if side == "left" else (lambda j: fine * j <= value)
+    while k > 0 and not below(k - 1):
+        k -= 1
+    while k < size and below(k):
+        k += 1
+    return k
+
+
+def _sosfiltfilt_in_place(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``scipy.signal.sosfiltfilt(sos, x)`` (its odd padding of 3 taps' worth) into
+    ``x``, a block at a time: the same recurrences, their state carried from block to
+    block (sosfilt is sequential), without its padded copy and two whole-length passes
+    (a survey's fine grid of an hour at 20 m/s is 46 MB a copy)."""
+    taps = 2 * sos.shape[0] + 1 - min(int(np.sum(sos[:, 2] == 0)), int(np.sum(sos[:, 5] == 0)))
+    edge = 3 * taps
+    if x.size <= edge:
+        x[:] = signal.sosfiltfilt(sos, x)
+        return x
+    zi = signal.sosfilt_zi(sos)
+    left = 2 * x[0] - x[edge:0:-1]
+    right = 2 * x[-1] - x[-2 : -(edge + 2) : -1]
+    _, state = signal.sosfilt(sos, left, zi=zi * left[0])
+    for start in range(0, x.size, _BLOCK):
+        x[start : start + _BLOCK], state = signal.sosfilt(sos, x[start : start + _BLOCK],
+                                                          zi=state)  # fmt: skip
+    tail, _ = signal.sosfilt(sos, right, zi=state)
+    _, state = signal.sosfilt(sos, tail[::-1], zi=zi * tail[-1])
+    for end in range(x.size, 0, -_BLOCK):
+        start = max(0, end - _BLOCK)
+        back, state = signal.sosfilt(sos, x[start:end][::-1], zi=state)
+        x[start:end] = back[::-1]
+    return x
 
 
 @dataclass(frozen=True)
@@ -357,43 +396,54 @@ def to_profile(
             )
     d, y = distance[moving], h[moving]
     fine = spacing_m / _OVERSAMPLE
-    # no point past the last sample's distance (nothing is extrapolated)
-    grid = fine * np.arange(int(np.floor(distance[-1] / fine + 1e-9)) + 1)
-    cell = np.clip(np.rint(d / fine).astype(np.int64), 0, grid.size - 1)
-    count = np.bincount(cell, minlength=grid.size)
+    # the fine grid, fine * k for k < size, is never held whole (its points are made a
+    # block at a time): no point past the last sample's distance (nothing extrapolated)
+    size = int(np.floor(distance[-1] / fine + 1e-9)) + 1
+    del distance
+    cell = np.clip(np.rint(d / fine).astype(np.int64), 0, size - 1)
+    count = np.bincount(cell, minlength=size)
     dense = count > 0
     # each cell's samples averaged, in value *and* in position: a box filter where the
     # samples are denser than the grid, the samples themselves where they are sparser,
     # and no error from a sample sitting off its cell's centre
-    where = np.bincount(cell, weights=d, minlength=grid.size)[dense] / count[dense]
-    value = np.bincount(cell, weights=y, minlength=grid.size)[dense] / count[dense]
+    where = np.bincount(cell, weights=d, minlength=size)[dense] / count[dense]
+    value = np.bincount(cell, weights=y, minlength=size)[dense] / count[dense]
+    del cell, count, dense, d, y
     # cubic, not linear, between them: a linear interpolant's images (at 2 x 50 - 15
     # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
     # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
-    profile = CubicSpline(where, value)(grid) if where.size > 3 else np.interp(grid, where, value)
+    curve = CubicSpline(where, value) if where.size > 3 else None
+    profile = np.empty(size)
+    for start in range(0, size, _BLOCK):
+        points = fine * np.arange(start, min(size, start + _BLOCK))
+        profile[start : start + points.size] = (curve(points) if curve is not None
+                                                else np.interp(points, where, value))  # fmt: skip
+    del curve
     # nothing extrapolated: before the first moving sample and after the last the profile
     # is held at their values (a standing start or end, and a GPS speed's creep while the
     # car stands, put them metres from the grid's ends; a cubic's extrapolation there
     # reached 16 m). A flat run-up is what a rig or a driving simulator takes best.
-    profile[grid < where[0]] = value[0]
-    profile[grid > where[-1]] = value[-1]
+    profile[: _grid_index(fine, size, where[0], "left")] = value[0]
+    profile[_grid_index(fine, size, where[-1], "right") :] = value[-1]
     local = v[moving] / fs
     anti_aliased = bool(np.any(local < spacing_m))
-    if anti_aliased and grid.size > 64:
+    if anti_aliased and size > 64:
         sos = signal.butter(8, 0.8 / _OVERSAMPLE, output="sos")
-        profile = signal.sosfiltfilt(sos, profile)
+        _sosfiltfilt_in_place(sos, profile)
     for stop in stops:
         # straight across a standstill: it felt one spot, not a profile
-        inside = (grid > stop.start_m) & (grid < stop.end_m)
-        if np.any(inside):
-            a, b = np.searchsorted(grid, [stop.start_m, stop.end_m])
-            left, right = max(a - 1, 0), min(b, grid.size - 1)
-            profile[inside] = np.interp(grid[inside], [grid[left], grid[right]],
-                                        [profile[left], profile[right]])  # fmt: skip
-    keep = slice(None, None, _OVERSAMPLE)
+        first = _grid_index(fine, size, stop.start_m, "right")  # the first point past it
+        a = _grid_index(fine, size, stop.start_m, "left")
+        b = _grid_index(fine, size, stop.end_m, "left")
+        if b > first:
+            left, right = max(a - 1, 0), min(b, size - 1)
+            inside = fine * np.arange(first, b)
+            profile[first:b] = np.interp(inside, [fine * left, fine * right],
+                                         [profile[left], profile[right]])  # fmt: skip
     from equiroad.road.profile_checks import profile_problems
 
-    x, z = grid[keep].copy(), profile[keep].copy()
+    x, z = fine * np.arange(0, size, _OVERSAMPLE), profile[::_OVERSAMPLE].copy()
+    del profile
     problems = profile_problems(x, z, stops=[(st.start_m, st.end_m) for st in stops])
     return RoadProfile(x, z, float(spacing_m), stops, anti_aliased, notes=notes,
                        problems=problems)  # fmt: skip
