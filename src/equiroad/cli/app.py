@@ -341,8 +341,10 @@ def _run(args: list[str], debug: bool) -> int:
 def run() -> None:  # pragma: no cover - console-script shim
     """Console-script entry point."""
     code = main()
-    # the work is done and its files are whole: a signal while Python shuts down would
-    # end the process with no line and the signal's status, as if it had stopped work
+    # the work is done and its files are whole: a signal while Python shuts down ended
+    # the process with no line and the signal's status, as if it had stopped work. It is
+    # ignored now (a Python handler would not do: finalisation resets those to the
+    # default, and finalisation is where the window is)
     import signal
 
     for signum in (signal.SIGINT, signal.SIGTERM):
