@@ -46,6 +46,12 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
         return
 
     def stop(signum, frame):
+        if _in_native_callback(frame):
+            # numba's compiler calls back into Python from C (llvmlite's object cache):
+            # an exception raised there cannot unwind (the process crashed, SIGSEGV);
+            # the signal is sent again in a moment, once Python runs its own code
+            _again_soon(signum)
+            return
         raise Signalled(signum)
 
     caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
@@ -55,3 +61,30 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+#: A frame in these packages runs inside a C callback, where no exception can unwind.
+_NATIVE_CALLBACKS = ("llvmlite",)
+#: How soon (s) a signal deferred out of a C callback is sent again.
+_AGAIN_S = 0.02
+
+
+def _in_native_callback(frame) -> bool:
+    """Whether the signal interrupted Python code that C called back (llvmlite)."""
+    import os
+
+    marks = tuple(f"{os.sep}{name}{os.sep}" for name in _NATIVE_CALLBACKS)
+    while frame is not None:
+        if any(mark in frame.f_code.co_filename for mark in marks):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _again_soon(signum: int) -> None:
+    """Send ``signum`` to this process again in a moment (from a thread)."""
+    import os
+
+    timer = threading.Timer(_AGAIN_S, os.kill, (os.getpid(), signum))
+    timer.daemon = True
+    timer.start()

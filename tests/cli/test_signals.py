@@ -57,3 +57,47 @@ def test_tune_stopped_in_its_process_group_says_one_line(tmp_path, signum, code)
         f"written was not written; files already complete were kept"
     ], err
     assert not out.exists()
+
+
+@pytest.mark.parametrize("delay_s", [0.1, 0.2, 0.35, 0.6])
+def test_a_signal_while_the_command_line_starts_is_one_line(tmp_path, delay_s):
+    """SIGINT while Python still imports the command line: Python's KeyboardInterrupt
+    traceback of the import, exit -2 (a fresh install, its modules still compiling, put
+    a kill at 30 % of a run there). Now one line and 130, whenever it lands after
+    Python's own start (its first few tens of ms, before any of equiroad runs)."""
+    fs = 200.0
+    t = np.arange(int(20 * fs)) / fs
+    source = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": np.sin(t)})
+    command = [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(source), "-o",
+               str(tmp_path / "h.csv")]  # fmt: skip
+    run = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL, text=True)
+    time.sleep(delay_s)
+    run.send_signal(signal.SIGINT)
+    _, err = run.communicate(timeout=60)
+    assert run.returncode in (0, 130), err
+    assert "Traceback" not in err
+    if run.returncode == 130:
+        assert err.strip().splitlines()[-1].startswith("equiroad: interrupted (SIGINT)")
+        assert not (tmp_path / "h.csv").exists()
+
+
+def test_a_signal_inside_numbas_native_callback_waits_until_python_runs(monkeypatch):
+    """A signal landing in llvmlite's object-cache callback (called from C while numba
+    loads a kernel) raised there and crashed the process (SIGSEGV, in a fresh clone's
+    first run): it is sent again a moment later instead, and then stops the work."""
+    import types
+
+    import equiroad.interrupts as interrupts
+
+    sent = []
+    monkeypatch.setattr(interrupts, "_again_soon", lambda signum: sent.append(signum))
+    code = compile("pass", "/venv/site-packages/llvmlite/binding/executionengine.py", "exec")
+    inside = types.SimpleNamespace(f_code=code, f_back=None)
+    ours = types.SimpleNamespace(f_code=compile("pass", "/src/equiroad/io/csv.py", "exec"),
+                                 f_back=None)  # fmt: skip
+    with interrupts.signals_stop_work():
+        handler = signal.getsignal(signal.SIGTERM)
+        handler(signal.SIGTERM, inside)  # deferred: no exception in the callback
+        assert sent == [signal.SIGTERM]
+        with pytest.raises(interrupts.Signalled):
+            handler(signal.SIGTERM, ours)
