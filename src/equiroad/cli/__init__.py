@@ -8,7 +8,7 @@ def _stopped_before_work(signum, frame):
     # as it starts (nothing written yet), or in the instant after its work (files whole)
     _sys.stderr.write(f"equiroad: interrupted ({_signal.Signals(signum).name}) outside its "
                       f"work: no file was left half-written\n")  # fmt: skip
-    raise SystemExit(128 + signum)
+    _sys.exit(128 + signum)
 
 
 # the process is the command line (its console script, or ``python -m equiroad.cli.app``
