@@ -12,6 +12,7 @@ from collections.abc import Iterator
 
 __all__ = [
     "Signalled",
+    "defer_in_native_code",
     "signals_stop_work",
 ]
 
@@ -48,8 +49,8 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
     def stop(signum, frame):
         if _in_native_callback(frame):
             # numba's compiler calls back into Python from C (llvmlite's object cache):
-            # an exception raised there cannot unwind (the process crashed, SIGSEGV);
-            # the signal is sent again in a moment, once Python runs its own code
+            # an exception raised there cannot unwind (the process crashed, SIGSEGV), nor
+            # one in an extension's import; the signal is sent again in a moment
             _again_soon(signum)
             return
         raise Signalled(signum)
@@ -70,12 +71,15 @@ _AGAIN_S = 0.02
 
 
 def _in_native_callback(frame) -> bool:
-    """Whether the signal interrupted Python code that C called back (llvmlite)."""
+    """Whether the signal interrupted Python code that C called back (llvmlite), or an
+    import (an extension module's initialisation turned the exception into "ImportError:
+    initialization failed", with a traceback: scipy.optimize's HiGHS wrapper, say)."""
     import os
 
     marks = tuple(f"{os.sep}{name}{os.sep}" for name in _NATIVE_CALLBACKS)
     while frame is not None:
-        if any(mark in frame.f_code.co_filename for mark in marks):
+        name = frame.f_code.co_filename
+        if name.startswith("<frozen importlib") or any(mark in name for mark in marks):
             return True
         frame = frame.f_back
     return False
@@ -88,3 +92,20 @@ def _again_soon(signum: int) -> None:
     timer = threading.Timer(_AGAIN_S, os.kill, (os.getpid(), signum))
     timer.daemon = True
     timer.start()
+
+
+def defer_in_native_code(signum: int, frame) -> bool:
+    """Whether a signal handler should not raise now (``frame`` is in an import or in
+    llvmlite's C callback); if so the signal is sent again in a moment.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    frame : frame or None
+        The frame the handler interrupted.
+    """
+    if _in_native_callback(frame):
+        _again_soon(signum)
+        return True
+    return False

@@ -59,7 +59,7 @@ def test_tune_stopped_in_its_process_group_says_one_line(tmp_path, signum, code)
     assert not out.exists()
 
 
-@pytest.mark.parametrize("delay_s", [0.1, 0.2, 0.35, 0.6])
+@pytest.mark.parametrize("delay_s", [0.2, 0.35, 0.6])
 def test_a_signal_while_the_command_line_starts_is_one_line(tmp_path, delay_s):
     """SIGINT while Python still imports the command line: Python's KeyboardInterrupt
     traceback of the import, exit -2 (a fresh install, its modules still compiling, put

@@ -5,6 +5,10 @@ import sys as _sys
 
 
 def _stopped_before_work(signum, frame):
+    from equiroad.interrupts import defer_in_native_code
+
+    if defer_in_native_code(signum, frame):  # within an import: not raised there
+        return
     # as it starts (nothing written yet), or in the instant after its work (files whole)
     _sys.stderr.write(f"equiroad: interrupted ({_signal.Signals(signum).name}) outside its "
                       f"work: no file was left half-written\n")  # fmt: skip
