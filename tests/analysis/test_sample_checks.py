@@ -128,6 +128,32 @@ def test_the_compiled_pass_is_the_array_check(seed, n, clip, holds):
     assert found.held == held and found.clipped == clipped
 
 
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(50, 5000), clip=st.booleans(),
+       holds=st.integers(0, 4), cuts=st.lists(st.integers(0, 5000), max_size=6),
+       dead=st.booleans())  # fmt: skip
+def test_a_channel_scanned_block_by_block_is_the_array_check(seed, n, clip, holds, cuts, dead):
+    """Runs across the blocks' edges, an extreme that first appears in a later block, a
+    dead channel: the blocks find what the whole channel at once does."""
+    from equiroad.analysis.sample_checks import BadSampleScan
+
+    rng = np.random.default_rng(seed)
+    x = np.full(n, 0.25) if dead else rng.standard_normal(n)
+    if clip:
+        x = np.clip(x, -1.2, 1.5)
+    for _ in range(holds):
+        at, length = int(rng.integers(0, n)), int(rng.integers(5, 200))
+        x[at : at + length] = rng.choice([0.0, x[at], 1.5])
+    scan = BadSampleScan(100.0, 2.5)
+    edges = [0, *sorted(c for c in cuts if c < n), n]
+    for a, b in zip(edges[:-1], edges[1:], strict=True):
+        scan.add(x[a:b])
+    found = scan.result()
+    held, clipped = _reference(x, 100.0, 2.5)
+    assert found.held == held and found.clipped == clipped
+    assert found.dead == bool(np.all(x == x[0]))
+
+
 def test_the_stretches_no_sensor_measured_are_left_out_of_a_figures_error():
     """measured_samples against a per-sample oracle; the report's acceleration figure
     with a stretch shaded is another picture than without (it is drawn)."""

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["CLIP_RUNS", "CLIP_SHARE", "MIN_HELD_S", "MIN_HELD_SAMPLES", "BadSamples",
-           "bad_samples"]  # fmt: skip
+__all__ = ["CLIP_RUNS", "CLIP_SHARE", "MIN_HELD_S", "MIN_HELD_SAMPLES", "BadSampleScan",
+           "BadSamples", "bad_samples"]  # fmt: skip
 
 #: A run of one value this long (s) and this many samples is no measurement.
 MIN_HELD_S = 0.1
@@ -93,7 +93,7 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     """Find the samples of a channel that no sensor measured (module notes).
 
     One compiled pass over the channel, with no temporary of its length (a mapped series
-    is read as it goes).
+    is read as it goes); :class:`BadSampleScan` takes a channel a block at a time.
 
     Parameters
     ----------
@@ -108,57 +108,132 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     -------
     BadSamples
     """
-    x = np.asarray(values, dtype=float)
-    if x.size == 0:
-        return BadSamples(False, [], [])
-    longest = max(MIN_HELD_SAMPLES, int(np.ceil(MIN_HELD_S * fs)))
-    high, low = float(np.max(x)), float(np.min(x))
-    if high == low:
-        return BadSamples(True, [("held", start_s, start_s + (x.size - 1) / fs, float(x[0]))], [])
-    runs = np.empty((_MAX_RUNS, 2), dtype=np.int64)
-    found, on_extreme, extreme_runs = _runs(x, longest, high, low, runs)
-    held = []
-    for first, length in runs[: min(found, _MAX_RUNS)].tolist():
-        value = float(x[first])
-        kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
-        held.append((kind, float(start_s + first / fs),
-                     float(start_s + (first + length - 1) / fs), value))  # fmt: skip
-    clipped = []
-    for k, extreme in enumerate((high, low)):
-        count, count_runs = int(on_extreme[k]), int(extreme_runs[k])
-        if count >= max(CLIP_SHARE * x.size, 2 * CLIP_RUNS) and count_runs >= CLIP_RUNS:
-            clipped.append((extreme, count))
-    return BadSamples(False, held, clipped)
+    scan = BadSampleScan(fs, start_s)
+    scan.add(values)
+    return scan.result()
 
 
 #: Long runs kept at most (their count is still known: the lines say the first ones).
 _MAX_RUNS = 10_000
 
+# the scan's integer state: long runs found, the open run's first sample, samples seen,
+# samples on the largest and on the smallest value so far, their runs of two or more,
+# whether a NaN was seen
+_FOUND, _FIRST, _SEEN, _ON_HIGH, _ON_LOW, _RUNS_HIGH, _RUNS_LOW, _NAN = range(8)
+# its float state: the open run's value, the largest and the smallest value so far
+_VALUE, _HIGH, _LOW = range(3)
+
+
+class BadSampleScan:
+    """:func:`bad_samples` of a channel read a block at a time: the runs of one value
+    carried over the blocks' edges, the extremes and the samples on them counted as
+    they change, so that one pass finds what the whole channel at once does.
+
+    Parameters
+    ----------
+    fs : float
+        The channel's sample rate (Hz).
+    start_s : float
+        The time of its first sample (s), for the times reported.
+    """
+
+    def __init__(self, fs: float, start_s: float = 0.0) -> None:
+        self.fs = float(fs)
+        self.start_s = float(start_s)
+        self._longest = max(MIN_HELD_SAMPLES, int(np.ceil(MIN_HELD_S * fs)))
+        self._ints = np.zeros(8, dtype=np.int64)
+        self._floats = np.array([np.nan, -np.inf, np.inf])
+        self._runs = np.empty((_MAX_RUNS, 2), dtype=np.int64)
+        self._values = np.empty(_MAX_RUNS)
+
+    def add(self, values: np.ndarray) -> None:
+        """Scan the channel's next samples.
+
+        Parameters
+        ----------
+        values : ndarray
+            The samples after those added so far.
+        """
+        x = np.asarray(values, dtype=float)
+        _scan(x, self._longest, self._ints, self._floats, self._runs, self._values)
+
+    def result(self) -> BadSamples:
+        """What the samples added so far hold (the last run closed at their end)."""
+        ints = self._ints.copy()
+        floats = self._floats.copy()
+        n = int(ints[_SEEN])
+        if n == 0:
+            return BadSamples(False, [], [])
+        _close(ints[_FIRST], n - ints[_FIRST], floats[_VALUE], self._longest, ints, floats,
+               self._runs, self._values)  # fmt: skip
+        # np.max's extremes: a NaN anywhere makes them NaN (no clip, no dead channel)
+        high, low = (np.nan, np.nan) if ints[_NAN] else (float(floats[_HIGH]), float(floats[_LOW]))
+        start, fs = self.start_s, self.fs
+        if high == low:
+            return BadSamples(True, [("held", start, start + (n - 1) / fs, float(high))], [])
+        held = []
+        found = min(int(ints[_FOUND]), _MAX_RUNS)
+        for (first, length), value in zip(self._runs[:found].tolist(),
+                                          self._values[:found].tolist(), strict=True):  # fmt: skip
+            kind = "zeros" if value == 0.0 else "clipped" if value in (high, low) else "held"
+            held.append((kind, float(start + first / fs),
+                         float(start + (first + length - 1) / fs), value))  # fmt: skip
+        clipped = []
+        if not ints[_NAN]:
+            for extreme, count, count_runs in ((high, ints[_ON_HIGH], ints[_RUNS_HIGH]),
+                                               (low, ints[_ON_LOW], ints[_RUNS_LOW])):  # fmt: skip
+                if count >= max(CLIP_SHARE * n, 2 * CLIP_RUNS) and count_runs >= CLIP_RUNS:
+                    clipped.append((extreme, int(count)))
+        return BadSamples(False, held, clipped)
+
 
 @njit(cache=True, nogil=True)
-def _runs(x, longest, high, low, runs):  # pragma: no cover - compiled
-    """The runs of one value at least ``longest`` long (first sample, length) into
-    ``runs``; how many samples sit on the largest and the smallest value, and in how many
-    runs of two or more. Returns (long runs found, on_extreme, extreme_runs)."""
-    found = 0
-    on_extreme = np.zeros(2, dtype=np.int64)
-    extreme_runs = np.zeros(2, dtype=np.int64)
-    first = 0
-    n = x.size
-    for i in range(1, n + 1):
-        if i < n and x[i] == x[first]:
-            continue
-        length = i - first
-        value = x[first]
-        if length >= longest:
-            if found < runs.shape[0]:
-                runs[found, 0] = first
-                runs[found, 1] = length
-            found += 1
-        for k in range(2):
-            if value == (high if k == 0 else low):
-                on_extreme[k] += length
-                if length >= 2:
-                    extreme_runs[k] += 1
-        first = i
-    return found, on_extreme, extreme_runs
+def _close(first, length, value, longest, ints, floats, runs, values):  # pragma: no cover
+    """A run of ``value`` from sample ``first`` closed: kept if long, counted on the
+    extremes (a new extreme restarts its counts)."""
+    if length >= longest:
+        found = ints[_FOUND]
+        if found < runs.shape[0]:
+            runs[found, 0] = first
+            runs[found, 1] = length
+            values[found] = value
+        ints[_FOUND] = found + 1
+    if value != value:
+        ints[_NAN] = 1
+        return
+    several = 1 if length >= 2 else 0
+    if value > floats[_HIGH]:
+        floats[_HIGH] = value
+        ints[_ON_HIGH] = length
+        ints[_RUNS_HIGH] = several
+    elif value == floats[_HIGH]:
+        ints[_ON_HIGH] += length
+        ints[_RUNS_HIGH] += several
+    if value < floats[_LOW]:
+        floats[_LOW] = value
+        ints[_ON_LOW] = length
+        ints[_RUNS_LOW] = several
+    elif value == floats[_LOW]:
+        ints[_ON_LOW] += length
+        ints[_RUNS_LOW] += several
+
+
+@njit(cache=True, nogil=True)
+def _scan(x, longest, ints, floats, runs, values):  # pragma: no cover - compiled
+    """The runs of one value in the next samples ``x``, the open run carried in the
+    state (module constants) from the samples before and left open at the end."""
+    seen = ints[_SEEN]
+    first = ints[_FIRST]
+    value = floats[_VALUE]
+    for i in range(x.size):
+        v = x[i]
+        k = seen + i
+        if k > 0:
+            if v == value:
+                continue
+            _close(first, k - first, value, longest, ints, floats, runs, values)
+        first = k
+        value = v
+    ints[_SEEN] = seen + x.size
+    ints[_FIRST] = first
+    floats[_VALUE] = value

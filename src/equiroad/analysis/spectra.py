@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 
 import numpy as np
 
@@ -88,7 +89,11 @@ _BLOCK_SEGMENTS = 64
 
 
 def welch_in_blocks(
-    x: np.ndarray, fs: float, segment: int, segments_per_block: int = _BLOCK_SEGMENTS
+    x: np.ndarray,
+    fs: float,
+    segment: int,
+    segments_per_block: int = _BLOCK_SEGMENTS,
+    after_block: Callable[[], None] | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Welch's PSD (Hann, half overlap, each segment's mean removed, one-sided density),
     ``scipy.signal.welch``'s estimate to rounding, a block of segments at a time.
@@ -108,6 +113,8 @@ def welch_in_blocks(
         Samples per segment, at most N.
     segments_per_block : int
         Segments transformed at once.
+    after_block : callable, optional
+        Called after each block (a caller's mapped series gives its pages back there).
 
     Returns
     -------
@@ -135,6 +142,8 @@ def welch_in_blocks(
             windowed = buffer[: last - first]
             window_segments(block, step, window, windowed)
             add_power(fft.rfft(windowed, axis=1), total)
+            if after_block is not None:
+                after_block()
     psd = total / (count * fs * float(np.sum(window**2)))
     psd[1 : -1 if segment % 2 == 0 else None] *= 2.0
     return fft.rfftfreq(segment, 1 / fs), psd

@@ -418,10 +418,19 @@ def write_csv(
         ``overwrite`` is false.
     """
     check_output_path(path, overwrite=overwrite, inputs=inputs)
-    data = np.column_stack([np.asarray(v, dtype=float) for v in columns.values()])
+    arrays = [np.asarray(v, dtype=float) for v in columns.values()]
     time = np.asarray(columns.get("time", ()), dtype=float)
-    largest_time = float(np.max(np.abs(time))) if time.size else 0.0
-    return write_csv_blocks(path, list(columns), [data], largest_time, overwrite, inputs)
+    largest_time = float(max(abs(np.max(time)), abs(np.min(time)))) if time.size else 0.0
+    rows = arrays[0].shape[0] if arrays else 0
+    if any(a.shape != (rows,) for a in arrays):  # np.column_stack's own error
+        return write_csv_blocks(path, list(columns), [np.column_stack(arrays)], largest_time,
+                                overwrite, inputs)  # fmt: skip
+    # the rows stacked a chunk at a time: no copy of the whole table
+    blocks = (np.column_stack([a[first : first + _ROWS_PER_WRITE] for a in arrays])
+              for first in range(0, rows, _ROWS_PER_WRITE))  # fmt: skip
+    return write_csv_blocks(
+        path, list(columns), blocks, largest_time, overwrite, inputs, rows * len(arrays)
+    )
 
 
 def write_csv_blocks(
@@ -431,6 +440,7 @@ def write_csv_blocks(
     largest_time_s: float,
     overwrite: bool = False,
     inputs: tuple[str | Path, ...] = (),
+    total_values: int = 0,
 ) -> Path:
     """Write columns given as blocks of rows, atomically: :func:`write_csv` for a table
     too long to hold.
@@ -448,6 +458,9 @@ def write_csv_blocks(
         The largest absolute time in the ``time`` column (s).
     overwrite, inputs
         As for :func:`write_csv`.
+    total_values : int
+        The table's values, where known: the compiled formatting is chosen by the
+        table's size, not its blocks' (else by each block's).
     """
     out = check_output_path(path, overwrite=overwrite, inputs=inputs)
     # an absolute (epoch) time keeps microseconds; twelve digits would round it to seconds
@@ -462,7 +475,9 @@ def write_csv_blocks(
             # rows of a chunk in one % of one format (savetxt applies it row by row)
             for first in range(0, block.shape[0], _ROWS_PER_WRITE):
                 part = block[first : first + _ROWS_PER_WRITE]
-                if compiled and block.size >= _compiled_from(COMPILED_FROM_VALUES):
+                if compiled and max(block.size, total_values) >= _compiled_from(
+                    COMPILED_FROM_VALUES
+                ):
                     from equiroad.io.csv_format import format_rows
 
                     handle.flush()  # ASCII bytes, past the text layer

@@ -180,6 +180,7 @@ def resonance_check(
     target: str = "accel_unsprung",
     noise_rms: float | None = None,
     measured_psd: tuple[np.ndarray, np.ndarray] | None = None,
+    after_block: Any = None,
 ) -> tuple[dict[str, Any] | None, str | None]:
     """The model's own resonance in the estimated road's spectrum (module notes).
 
@@ -201,6 +202,8 @@ def resonance_check(
     measured_psd : (ndarray, ndarray), optional
         The target's Welch PSD ``(f, S)`` where the caller holds it (the trusted band's):
         used where its segment is this check's, else computed.
+    after_block : callable, optional
+        Called after each block of the spectra (mapped series give their pages back).
 
     Returns
     -------
@@ -223,11 +226,11 @@ def resonance_check(
         wheel_hop_hz = float(model.natural_frequencies_hz()[1])
     except (IndexError, TypeError, ValueError):
         return None, "the model has no wheel-hop frequency"
-    freq, road = welch_in_blocks(h, fs, segment)
+    freq, road = welch_in_blocks(h, fs, segment, after_block=after_block)
     if measured_psd is not None and measured_psd[1].size == freq.size:
         response = measured_psd[1]
     else:
-        _, response = welch_in_blocks(y, fs, segment)
+        _, response = welch_in_blocks(y, fs, segment, after_block=after_block)
     noise = estimate_noise_rms(y, fs) if noise_rms is None else float(noise_rms)
     floor = noise**2 / (fs / 2)
     low = max(0.5, _MIN_SEGMENTS * fs / segment)

@@ -34,6 +34,21 @@ def _invert_spd(a, out, work):  # pragma: no cover - compiled
                     out[i, j] -= factor * out[c, j]
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _innovate_and_store(hm, y, xp, rows, innov, x_pred, k):  # pragma: no cover - compiled
+    # sample k's innovations against the prediction xp, and xp seen through rows
+    for r in range(hm.shape[0]):
+        nu = y[k, r]
+        for i in range(xp.shape[0]):
+            nu -= hm[r, i] * xp[i]
+        innov[k, r] = nu
+    for r in range(rows.shape[0]):
+        acc = 0.0
+        for i in range(xp.shape[0]):
+            acc += rows[r, i] * xp[i]
+        x_pred[k, r] = acc
+
+
 @njit(cache=True, nogil=True)
 def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: no cover
     """Steady-state filter from sample ``start`` on; ``x0`` is the filtered state before it.
@@ -44,7 +59,6 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: 
     """
     n = phi.shape[0]
     p = hm.shape[0]
-    q = rows.shape[0]
     x = x0.copy()
     xp = np.zeros(n)
     for k in range(start, y.shape[0]):
@@ -53,16 +67,7 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: 
             for j in range(n):
                 acc += phi[i, j] * x[j]
             xp[i] = acc
-        for r in range(p):
-            nu = y[k, r]
-            for i in range(n):
-                nu -= hm[r, i] * xp[i]
-            innov[k, r] = nu
-        for r in range(q):
-            acc = 0.0
-            for i in range(n):
-                acc += rows[r, i] * xp[i]
-            x_pred[k, r] = acc
+        _innovate_and_store(hm, y, xp, rows, innov, x_pred, k)
         for i in range(n):
             acc = xp[i]
             for r in range(p):
@@ -82,7 +87,6 @@ def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_in
     of samples it ran."""
     n = phi.shape[0]
     p = hm.shape[0]
-    q = rows.shape[0]
     m = p_store.shape[0]
     x = np.zeros(n)
     xp = np.zeros(n)
@@ -125,16 +129,7 @@ def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_in
                     acc += hm[a, i] * ph[i, b]
                 s[a, b] = acc
         _invert_spd(s, s_inv, work)
-        for a in range(p):
-            nu = y[k, a]
-            for i in range(n):
-                nu -= hm[a, i] * xp[i]
-            innov[k, a] = nu
-        for r in range(q):
-            acc = 0.0
-            for i in range(n):
-                acc += rows[r, i] * xp[i]
-            x_pred[k, r] = acc
+        _innovate_and_store(hm, y, xp, rows, innov, x_pred, k)
         for i in range(n):
             for j in range(n):
                 p_store[k, i, j] = cov[i, j]
@@ -194,8 +189,8 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
     """
     n_steps = x_pred.shape[0]
     n = phi.shape[0]
-    q = rows.shape[0]
     p = hm.shape[0]
+    q = rows.shape[0]
     m = p_store.shape[0]
     seen = np.zeros((q, n))  # rows P, steady
     for r in range(q):

@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from equiroad.analysis.checks import USEFUL_BAND_HZ
-from equiroad.analysis.spectra import transfer_h1, welch_psd
+from equiroad.analysis.spectra import transfer_h1, welch_in_blocks, welch_psd, welch_segment
+from equiroad.report import long_series
+from equiroad.report.long_series import Series, give_back, largest_abs_index, part, rms
 from equiroad.report.style import RC, envelope, figure_style, pyplot, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -96,9 +98,10 @@ def _std_band(ax, rec: Reconstruction, sel) -> None:
         return
     label = ("±2σ (model, noise, low band)" if "excitation_std_parts" in rec.details
              else "±2σ (smoother)")  # fmt: skip
-    t, h, s = rec.time[sel], rec.excitation[sel], np.asarray(std)[sel]
-    step = max(1, t.size // _BAND_POINTS)
-    ax.fill_between(t[::step], (h - 2 * s)[::step] * 1e3, (h + 2 * s)[::step] * 1e3,
+    t = rec.time[sel]
+    step = max(1, t.size // _BAND_POINTS)  # taken before the sums: no copy of the record
+    t, h, s = t[::step], rec.excitation[sel][::step], np.asarray(std)[sel][::step]
+    ax.fill_between(t, (h - 2 * s) * 1e3, (h + 2 * s) * 1e3,
                     color="C0", alpha=0.25, lw=0, label=label)  # fmt: skip
 
 
@@ -219,20 +222,24 @@ def classification_figure(result, path: str | Path):
     return fig
 
 
-def _zoom_window(t: np.ndarray, x: np.ndarray, focus_s: float) -> np.ndarray:
+def _zoom_window(t: np.ndarray, x, focus_s: float) -> slice:
     """Samples of a short window around ``focus_s``: about eight periods of the local
     frequency (from zero crossings of ``x`` near the focus), at most 2 s or a fifth of
-    the record."""
-    width = min(2.0, 0.2 * (t[-1] - t[0]))
-    near = np.abs(t - focus_s) <= width / 2
-    y = x[near] - np.mean(x[near])
+    the record. ``t`` is increasing, so the windows are found by bisection (no mask as
+    long as the record)."""
+    t0, t1 = float(t[0]), float(t[-1])
+    width = min(2.0, 0.2 * (t1 - t0))
+    a = int(np.searchsorted(t, focus_s - width / 2, "left"))
+    b = int(np.searchsorted(t, focus_s + width / 2, "right"))
+    near = np.asarray(part(x, a, b), dtype=float)
+    y = near - np.mean(near) if near.size else near
     crossings = np.count_nonzero(np.signbit(y[1:]) != np.signbit(y[:-1]))
-    span = float(np.ptp(t[near]))
+    span = float(t[b - 1] - t[a]) if b > a else 0.0
     if crossings >= 2 and span > 0:
         local_hz = crossings / (2 * span)
         width = float(np.clip(8.0 / local_hz, 20.0 / _fs(t), width))
-    lo = float(np.clip(focus_s - width / 2, t[0], t[-1] - width))
-    return (t >= lo) & (t <= lo + width)
+    lo = float(np.clip(focus_s - width / 2, t0, t1 - width))
+    return slice(int(np.searchsorted(t, lo, "left")), int(np.searchsorted(t, lo + width, "right")))
 
 
 def _fs(t: np.ndarray) -> float:
@@ -241,13 +248,16 @@ def _fs(t: np.ndarray) -> float:
 
 def _largest_excursion_time(t: np.ndarray, x: np.ndarray) -> float:
     """Time of the largest |x - mean(x)| (for the zoom panel without a truth)."""
-    return float(t[int(np.argmax(np.abs(x - np.mean(x))))])
+    centre = long_series.mean(x)
+    return float(t[largest_abs_index(Series(lambda v: v - centre, x))])
 
 
-def _worst_time(t: np.ndarray, error: np.ndarray, settle_s: float = 1.0) -> float:
-    """Time of the largest |error| after the start-up (for the zoom panel)."""
+def _worst_time(t: np.ndarray, error, settle_s: float = 1.0,
+                unmeasured: Sequence[tuple[float, float]] = ()) -> float:  # fmt: skip
+    """Time of the largest |error| after the start-up, outside the ``unmeasured``
+    stretches (for the zoom panel)."""
     start = int(np.searchsorted(t, t[0] + min(settle_s, 0.25 * (t[-1] - t[0]))))
-    return float(t[start + int(np.argmax(np.abs(error[start:])))])
+    return float(t[largest_abs_index(error, start, t, unmeasured)])
 
 
 def acceleration_figure(
@@ -275,9 +285,8 @@ def acceleration_figure(
         simulated, label = assessment.accel_resimulated, "re-simulated (model driven by estimate)"
     else:
         simulated, label = rec.accel_simulated, "simulated in the loop (no re-simulation)"
-    error = measured - simulated
-    kept = measured_samples(t, unmeasured)
-    zoom = _zoom_window(t, measured, _worst_time(t, np.where(kept, error, 0.0)))
+    error = Series(np.subtract, measured, simulated)
+    zoom = _zoom_window(t, measured, _worst_time(t, error, unmeasured=unmeasured))
     with figure_style() as plt:
         fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8))
         ax1.plot(*envelope(t, measured), color="C0", label="measured")
@@ -292,10 +301,10 @@ def acceleration_figure(
         ax2.set_ylabel("wheel acceleration (m/s²)")
         ax2.set_title("Zoom on the largest error")
         ax2.legend(loc="upper right")
-        rms = float(np.sqrt(np.mean(error[kept] ** 2))) if np.any(kept) else float("nan")
+        error_rms = rms(error, t, unmeasured)
         where = " where measured" if unmeasured else ""
         ax3.plot(*envelope(t, error), color="C3",
-                 label=f"measured − re-simulated, RMS{where} {rms:.3g}")  # fmt: skip
+                 label=f"measured − re-simulated, RMS{where} {error_rms:.3g}")  # fmt: skip
         ax3.set_xlabel("time t (s)")
         ax3.set_ylabel("acceleration error (m/s²)")
         for ax, sel in ((ax1, slice(None)), (ax2, zoom), (ax3, slice(None))):
@@ -364,7 +373,7 @@ def held_out_figure(
     from equiroad.models.quarter_car import RESPONSE_UNITS
 
     unit = (RESPONSE_UNITS.get(response, "") if unit is None else unit).replace("m/s2", "m/s²")
-    error = measured - simulated
+    error = Series(np.subtract, measured, simulated)
     zoom = _zoom_window(t, measured, _worst_time(t, error))
     with figure_style() as plt:
         fig, (ax1, ax2, ax3) = plt.subplots(3, 1, figsize=(9, 8))
@@ -379,8 +388,8 @@ def held_out_figure(
         ax1.set_title(f"{role.capitalize()}: {response}, measured and re-simulated from the "
                       f"estimate")  # fmt: skip
         ax2.set_title("Zoom on the largest error")
-        rms = float(np.sqrt(np.mean(error**2)))
-        ax3.plot(*envelope(t, error), color="C3", label=f"measured − re-simulated, RMS {rms:.3g}")
+        ax3.plot(*envelope(t, error), color="C3",
+                 label=f"measured − re-simulated, RMS {rms(error):.3g}")  # fmt: skip
         ax3.set_xlabel("time t (s)")
         ax3.set_ylabel(f"error ({unit})")
         ax3.legend(loc="upper right")
@@ -480,7 +489,8 @@ def excitation_figure(
     mm = 1e3
     rows = 4 if truth is not None else 3
     if truth is not None:
-        focus, where = _worst_time(t, rec.excitation - truth), "Zoom on the largest error"
+        focus = _worst_time(t, Series(np.subtract, rec.excitation, truth))
+        where = "Zoom on the largest error"
     else:
         focus = _largest_excursion_time(t, rec.excitation)
         where = "Zoom on the largest excursion"
@@ -494,15 +504,16 @@ def excitation_figure(
         ):
             tt = t[sel]
             if truth is not None:
-                ax.plot(*envelope(tt, truth[sel] * mm), color="k", lw=1.4, label="true")
-            ax.plot(*envelope(tt, rec.excitation[sel] * mm), color="C0", label=f"{rec.method}")
+                ax.plot(*envelope(tt, _in_mm(truth[sel])), color="k", lw=1.4, label="true")
+            ax.plot(*envelope(tt, _in_mm(rec.excitation[sel])), color="C0",
+                    label=f"{rec.method}")  # fmt: skip
             _std_band(ax, rec, sel)
             _shade_unmeasured(ax, tt, unmeasured)
             ax.set_xlabel("time t (s)")
             ax.set_ylabel("excitation h (mm)")
             ax.set_title(title)
             ax.legend(loc="upper right")
-        axes[2].plot(*envelope(t, rec.preliminary_excitation * mm), color="C2",
+        axes[2].plot(*envelope(t, _in_mm(rec.preliminary_excitation)), color="C2",
                      label="first guess ∬a dt²")  # fmt: skip
         axes[2].set_xlabel("time t (s)")
         axes[2].set_ylabel("∬a dt² (mm)")
@@ -510,13 +521,18 @@ def excitation_figure(
         _shade_unmeasured(axes[2], t, unmeasured)
         axes[2].legend(loc="upper right")
         if truth is not None:
-            error = (rec.excitation - truth) * mm
+            error = Series(lambda h, true: (h - true) * mm, rec.excitation, truth)
             axes[3].plot(*envelope(t, error), color="C3", label="estimate − true")
             axes[3].set_xlabel("time t (s)")
             axes[3].set_ylabel("excitation error (mm)")
             axes[3].legend(loc="upper right")
         fig.tight_layout()
         return save_png(fig, path)
+
+
+def _in_mm(x: np.ndarray) -> Series:
+    """A series in metres drawn in millimetres, a block at a time."""
+    return Series(lambda v: v * 1e3, x)
 
 
 def _iso_borders() -> list[tuple[str, float, float]]:
@@ -558,9 +574,12 @@ def excitation_psd_figure(
         lowest = np.inf
         colour = 0
         for label, x in series.items():
-            x = np.asarray(x, dtype=float)
+            x = np.asarray(x, dtype=float)  # a mapped series stays mapped
             duration = x.size / fs
-            f, g = welch_psd(x - np.mean(x), fs, segment_s=min(16.0, duration / 2))
+            # each Welch segment's mean is removed: no centred copy of the record; a
+            # mapped series gives its pages back block by block
+            segment = welch_segment(x.size, fs, min(16.0, duration / 2))
+            f, g = welch_in_blocks(x, fs, segment, after_block=lambda x=x: give_back(x))
             sel = (f > 0) & (g > 0)
             if not np.any(sel):
                 continue

@@ -72,33 +72,45 @@ def save_png(fig, path: str | Path, close: bool = True) -> Path:
     return out
 
 
-def envelope(t: np.ndarray, x: np.ndarray, bins: int = 3000) -> tuple[np.ndarray, np.ndarray]:
+def envelope(t: np.ndarray, x, bins: int = 3000) -> tuple[np.ndarray, np.ndarray]:
     """Peak-preserving decimation for plotting: each bin's minimum and maximum.
 
     A record of millions of samples drawn as-is is slow and no more readable than its
-    envelope; short records are returned unchanged.
+    envelope; short records are returned unchanged. The bins are read a block at a
+    time (a mapped series's pages given back as it goes), so a long record's envelope
+    needs no copy of it.
 
     Parameters
     ----------
     t : ndarray
         Sample times (s).
-    x : ndarray
-        The signal.
+    x : ndarray or Series
+        The signal (:class:`~equiroad.report.long_series.Series`: an expression of
+        arrays, evaluated a block at a time).
     bins : int
         Number of bins.
     """
-    t = np.asarray(t)
-    x = np.asarray(x)
-    if x.size <= 2 * bins:
-        return t, x
-    per = x.size // bins
-    n = per * bins
-    xs = x[:n].reshape(bins, per)
-    ts = t[:n].reshape(bins, per)
-    lo, hi = np.argmin(xs, axis=1), np.argmax(xs, axis=1)
-    first = np.minimum(lo, hi)
-    second = np.maximum(lo, hi)
-    rows = np.arange(bins)
-    tt = np.column_stack([ts[rows, first], ts[rows, second]]).ravel()
-    xx = np.column_stack([xs[rows, first], xs[rows, second]]).ravel()
+    from equiroad.report.long_series import BLOCK_SAMPLES, Series, give_back, part, size
+
+    n_all = size(x)
+    if n_all <= 2 * bins:
+        return (t, part(x, 0, n_all)) if isinstance(x, Series) else (t, x)
+    per = n_all // bins
+    rows_at_once = max(1, BLOCK_SAMPLES // per)
+    tt = np.empty(2 * bins, dtype=np.asarray(t[:1]).dtype)
+    xx = None
+    for first_row in range(0, bins, rows_at_once):
+        last_row = min(bins, first_row + rows_at_once)
+        xs = part(x, first_row * per, last_row * per).reshape(last_row - first_row, per)
+        lo, hi = np.argmin(xs, axis=1), np.argmax(xs, axis=1)
+        rows = np.arange(last_row - first_row)
+        first, second = np.minimum(lo, hi), np.maximum(lo, hi)
+        if xx is None:
+            xx = np.empty(2 * bins, dtype=xs.dtype)
+        offsets = (first_row + rows) * per
+        tt[2 * first_row : 2 * last_row : 2] = np.asarray(t)[offsets + first]
+        tt[2 * first_row + 1 : 2 * last_row : 2] = np.asarray(t)[offsets + second]
+        xx[2 * first_row : 2 * last_row : 2] = xs[rows, first]
+        xx[2 * first_row + 1 : 2 * last_row : 2] = xs[rows, second]
+        give_back(x, t)
     return tt, xx

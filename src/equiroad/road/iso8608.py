@@ -347,24 +347,13 @@ def _classify_rows(key: tuple[float, float, int], rows: np.ndarray) -> list[Clas
     g = total / (count * fs_spatial * float(np.sum(window**2)))
     g[:, 1 : -1 if nper % 2 == 0 else None] *= 2.0
     n = fft.rfftfreq(nper, 1 / fs_spatial)
-    # the band sums from prefix sums, as classify_profile's
-    positive = (g > 0) & (n > 0)
-    log_weighted = np.zeros_like(g)
-    log_weighted[positive] = np.log((g * (n / N0) ** WAVINESS)[positive])
-    zero = np.zeros((rows.shape[0], 1))
-    counts = np.concatenate([zero, np.cumsum(positive, axis=1)], axis=1)
-    sums = np.concatenate([zero, np.cumsum(np.where(positive, g, 0.0), axis=1)], axis=1)
-    logs = np.concatenate([zero, np.cumsum(log_weighted, axis=1)], axis=1)
-    thirds = np.array(octave_bands(low, high, fraction=3), dtype=float)
-    edges = np.searchsorted(n, thirds.reshape(-1), "left").reshape(-1, 2)
-    octaves = octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1)
-    limits = np.clip(np.array(octaves, dtype=float), low, high)
-    spans = np.searchsorted(n, limits.reshape(-1), "left").reshape(-1, 2).tolist()
+    counts, sums, logs = _band_sums(n, g)
+    thirds, edges, octaves, spans = _fit_design(n, low, high)
     # the thirds each row resolves: where every row resolves the same ones (a road's
     # PSD is positive throughout), the fits are done for all rows at once
     has_all = counts[:, edges[:, 1]] > counts[:, edges[:, 0]]
     if not np.all(has_all == has_all[:1]) or np.count_nonzero(has_all[0]) < 2:
-        return [_fit_row(r, counts, sums, logs, edges, thirds, octaves, spans, n, g, low, high)
+        return [_fit_row(r, counts, sums, logs, thirds, edges, octaves, spans, n, g, low, high)
                 for r in range(rows.shape[0])]  # fmt: skip
     has = has_all[0]
     a, b = edges[has, 0], edges[has, 1]
@@ -395,7 +384,7 @@ def _classify_rows(key: tuple[float, float, int], rows: np.ndarray) -> list[Clas
     return results
 
 
-def _fit_row(r, counts, sums, logs, edges, thirds, octaves, spans, n, g, low,
+def _fit_row(r, counts, sums, logs, thirds, edges, octaves, spans, n, g, low,
              high) -> Classification | None:  # fmt: skip
     """Row ``r``'s fits alone (as classify_profile's), for rows that resolve other thirds."""
     c, sm, lg = counts[r], sums[r], logs[r]
@@ -457,44 +446,34 @@ def classify_profile(distance: np.ndarray, elevation: np.ndarray) -> Classificat
             f"profile of {x[-1] - x[0]:g} m at {spacing:g} m spacing resolves no part of the "
             "ISO band 0.011-2.83 cycles/m"
         )
-    # band sums from prefix sums over the (sorted) bins: a loop of masks over the whole
-    # PSD per band made a survey's segment tables a sixth of its time
-    positive = (g > 0) & (n > 0)  # no band reaches the mean's bin (n = 0)
-    log_weighted = np.zeros_like(g)
-    log_weighted[positive] = np.log(g[positive] * (n[positive] / N0) ** WAVINESS)
-    counts = np.concatenate([[0], np.cumsum(positive)])
-    sums = np.concatenate([[0.0], np.cumsum(np.where(positive, g, 0.0))])
-    logs = np.concatenate([[0.0], np.cumsum(log_weighted)])
-
-    thirds = octave_bands(low, high, fraction=3)
-    edges = np.searchsorted(n, np.array(thirds, dtype=float).reshape(-1), "left").reshape(-1, 2)
-    has = counts[edges[:, 1]] > counts[edges[:, 0]]
-    if np.count_nonzero(has) < 2:
+    counts, sums, logs = _band_sums(n, g[np.newaxis])
+    fit = _fit_row(0, counts, sums, logs, *_fit_design(n, low, high), n, g[np.newaxis], low, high)
+    if fit is None:
         raise InputError("profile too short to fit an ISO 8608 PSD")
-    a, b = edges[has, 0], edges[has, 1]
-    centres = np.sqrt(np.prod(np.array(thirds, dtype=float)[has], axis=1))
-    means = (sums[b] - sums[a]) / (counts[b] - counts[a])
-    gd_fixed = float(np.exp(np.mean(np.log(means * (centres / N0) ** WAVINESS))))
-    # the least-squares line in log-log (np.polyfit's, in closed form)
-    u, v = np.log(centres / N0), np.log(means)
-    slope = float(np.sum((u - u.mean()) * (v - v.mean())) / np.sum((u - u.mean()) ** 2))
-    intercept = float(v.mean() - slope * u.mean())
+    return fit
+
+
+def _band_sums(n: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Prefix sums over each row of ``g`` (PSDs on the sorted bins ``n``): the positive
+    bins' count, their PSD and their log of the w = 2 weighted PSD, so that a band's
+    mean is two lookups (a loop of masks per band made a survey's tables a sixth of its
+    time). No band reaches the mean's bin (n = 0)."""
+    positive = (g > 0) & (n > 0)
+    log_weighted = np.zeros_like(g)
+    log_weighted[positive] = np.log((g * (n / N0) ** WAVINESS)[positive])
+    zero = np.zeros((g.shape[0], 1))
+    counts = np.concatenate([zero, np.cumsum(positive, axis=1)], axis=1)
+    sums = np.concatenate([zero, np.cumsum(np.where(positive, g, 0.0), axis=1)], axis=1)
+    logs = np.concatenate([zero, np.cumsum(log_weighted, axis=1)], axis=1)
+    return counts, sums, logs
+
+
+def _fit_design(n: np.ndarray, low: float, high: float):
+    """The fit's bands on the bins ``n``: the 1/3 octaves in ``[low, high]`` and their
+    bin edges, the ISO octaves and their bin spans (clipped to ``[low, high]``)."""
+    thirds = np.array(octave_bands(low, high, fraction=3), dtype=float)
+    edges = np.searchsorted(n, thirds.reshape(-1), "left").reshape(-1, 2)
     octaves = octave_bands(SPATIAL_BAND[0], SPATIAL_BAND[1], fraction=1)
     limits = np.clip(np.array(octaves, dtype=float), low, high)
-    spans = np.searchsorted(n, limits.reshape(-1), "left").reshape(-1, 2)
-    bands = []
-    for (lo, hi), (a_k, b_k) in zip(octaves, spans.tolist(), strict=True):
-        if not (b_k > a_k and counts[b_k] > counts[a_k]):
-            continue
-        gd = float(np.exp((logs[b_k] - logs[a_k]) / (counts[b_k] - counts[a_k])))
-        bands.append({"n_low": lo, "n_high": hi, "gd_n0": gd, "class": iso_class_of(gd)})
-    return Classification(
-        gd_n0=gd_fixed,
-        iso_class=iso_class_of(gd_fixed),
-        gd_n0_free=float(np.exp(intercept)),
-        waviness=float(-slope),
-        bands=bands,
-        frequency=n,
-        psd=g,
-        fit_band=(float(low), float(high)),
-    )
+    spans = np.searchsorted(n, limits.reshape(-1), "left").reshape(-1, 2).tolist()
+    return thirds, edges, octaves, spans

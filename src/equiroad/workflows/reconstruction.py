@@ -668,15 +668,7 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
         warnings.warn_explicit(warning.message, warning.category, warning.filename,
                                warning.lineno)  # fmt: skip
     check_units(units)
-    # the bad samples a channel at a time (one compiled pass each; a lazily opened file's
-    # channel read whole for it, then let go)
-    flagged = []
-    for ch in channels:
-        whole = opened.whole(ch)
-        accel = acceleration_to_si(whole.values, unit_for(units, ch.name, ch.unit),
-                                   f"{path}: channel {ch.name!r}")  # fmt: skip
-        flagged.append(channel_bad_samples(whole, accel, path))
-        del whole, accel
+    flagged = _bad_samples_in_blocks(opened.source(channels, units), channels, path)
     fs, start_s = channels[0].fs, channels[0].start_s
     if by_wheel:
 
@@ -706,6 +698,20 @@ def _channel_results(channels, recs, chosen, flagged, units) -> tuple[ChannelRes
                                                      strict=True))  # fmt: skip
 
 
+def _bad_samples_in_blocks(source, channels, path):
+    """:func:`channel_bad_samples` of every channel of a block source, the channels
+    read together a block at a time (one compiled pass each, no channel whole)."""
+    from equiroad.analysis.sample_checks import BadSampleScan
+    from equiroad.workflows.streamed import BLOCK_SAMPLES
+
+    scans = [BadSampleScan(ch.fs, ch.start_s) for ch in channels]
+    for start in range(0, source.samples, BLOCK_SAMPLES):
+        block = source.read(start, min(start + BLOCK_SAMPLES, source.samples))
+        for g, scan in enumerate(scans):
+            scan.add(block[:, g])
+    return [_said(ch, scan.result(), path) for ch, scan in zip(channels, scans, strict=True)]
+
+
 def channel_bad_samples(
     channel: Channel, values: np.ndarray, path, dead: str = "no road to reconstruct"
 ) -> tuple[tuple[str, ...], tuple[tuple[str, float, float], ...]]:
@@ -725,7 +731,11 @@ def channel_bad_samples(
     """
     from equiroad.analysis.sample_checks import bad_samples
 
-    found = bad_samples(values, channel.fs, channel.start_s)
+    return _said(channel, bad_samples(values, channel.fs, channel.start_s), path, dead)
+
+
+def _said(channel, found, path, dead: str = "no road to reconstruct"):
+    """A channel's bad samples as lines and stretches; a dead channel refused."""
     lines = tuple(found.lines(f"{path}: channel {channel.name!r}"))
     if found.dead:
         raise InputError(f"{lines[0]}: {dead} (a sensor unplugged, or the wrong channel)")

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.series_store import SeriesStore
+from equiroad.io.series_store import SeriesStore, release
 from equiroad.io.units import acceleration_to_si
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.result import StoredReconstruction
@@ -466,10 +466,12 @@ class _Run:
         details = self._trusted_band(spectra, low_band)
         from equiroad.methods.evidence import resonance_check
 
-        # the road's spectrum read a few segments at a time from the mapped series
+        # the road's spectrum read a few segments at a time from the mapped series,
+        # their pages given back as it goes
+        mapped = self.store.map(f"excitation{g}"), self.store.map(f"measured{g}")
         checked, reason = resonance_check(
-            self.store.map(f"excitation{g}"), self.store.map(f"measured{g}"), fs, car,
-            "accel_unsprung", details["trusted_band_noise"]["accel_unsprung"],
+            *mapped, fs, car, "accel_unsprung", details["trusted_band_noise"]["accel_unsprung"],
+            after_block=lambda: [release(x) for x in mapped],
         )  # fmt: skip
         details["model_check"] = checked if checked is not None else {"not_run": reason}
         info: dict[str, Any] = {
