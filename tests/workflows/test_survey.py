@@ -214,3 +214,23 @@ def test_a_dropout_is_said_with_its_segment_and_marks_it(tmp_path, drive, capsys
                  "--bad-samples", "refuse"]) == 2  # fmt: skip
     assert "refused (--bad-samples refuse)" in capsys.readouterr().err
     assert not refused.exists()
+
+
+def test_the_clock_is_np_interp_of_the_distance_and_the_sample_times():
+    """The survey's clock holds the distance only; its times and distances are the
+    np.interp of the sample times it used to hold, standstills and the ends included."""
+    from types import SimpleNamespace
+
+    from equiroad.road.speed import distance_travelled, speed_at_samples
+    from equiroad.workflows.survey import _clock
+
+    fs, n = 100.0, 5000
+    t = np.arange(n) / fs
+    track = (t, np.clip(12 * np.sin(2 * np.pi * t / 20), 0, None))  # stops every 20 s
+    time_at_distance, distance_at_time = _clock(SimpleNamespace(time=t), track, fs)
+    distance = distance_travelled(speed_at_samples(track, fs, n), fs)
+    along = distance + 1e-12 * np.arange(n)
+    for d in np.linspace(-5, distance[-1] + 5, 801):
+        assert abs(time_at_distance(d) - np.interp(d, along, t)) < 1e-12
+    for s in np.linspace(-1, t[-1] + 1, 801):
+        assert abs(distance_at_time(s) - np.interp(s, t, distance)) < 1e-11

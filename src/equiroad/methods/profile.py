@@ -100,6 +100,9 @@ def profile_of(
     else:
         profile = _band_over_distance(excitation, fs, low_band, speed, spacing_m,
                                       low_speed_m_s, speed_name)  # fmt: skip
+    from equiroad.io.series_store import release
+
+    release(excitation)  # a long record's mapped estimate: its pages read back, given back
     if deenvelope_m is None:
         return profile
     from equiroad.road.envelope import deenvelope_moving_average

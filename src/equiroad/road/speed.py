@@ -33,7 +33,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
-from scipy.interpolate import CubicSpline
 
 from equiroad.errors import InputError
 
@@ -400,25 +399,26 @@ def to_profile(
     # block at a time): no point past the last sample's distance (nothing extrapolated)
     size = int(np.floor(distance[-1] / fine + 1e-9)) + 1
     del distance
-    cell = np.clip(np.rint(d / fine).astype(np.int64), 0, size - 1)
-    count = np.bincount(cell, minlength=size)
-    dense = count > 0
     # each cell's samples averaged, in value *and* in position: a box filter where the
     # samples are denser than the grid, the samples themselves where they are sparser,
-    # and no error from a sample sitting off its cell's centre
-    where = np.bincount(cell, weights=d, minlength=size)[dense] / count[dense]
-    value = np.bincount(cell, weights=y, minlength=size)[dense] / count[dense]
-    del cell, count, dense, d, y
+    # and no error from a sample sitting off its cell's centre (one compiled pass: the
+    # distances increase, so a cell's samples are consecutive)
+    from equiroad.road.grid_kernels import cell_means, evaluate_on_grid, not_a_knot_slopes
+
+    where, value = cell_means(d, y, fine, size)
+    del d, y
     # cubic, not linear, between them: a linear interpolant's images (at 2 x 50 - 15
     # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
     # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
-    curve = CubicSpline(where, value) if where.size > 3 else None
+    # (scipy's CubicSpline, its slopes solved and evaluated in compiled passes: scipy's
+    # own held about 20 copies of a wheel at once, road.grid_kernels)
     profile = np.empty(size)
-    for start in range(0, size, _BLOCK):
-        points = fine * np.arange(start, min(size, start + _BLOCK))
-        profile[start : start + points.size] = (curve(points) if curve is not None
-                                                else np.interp(points, where, value))  # fmt: skip
-    del curve
+    if where.size > 3:
+        evaluate_on_grid(where, value, not_a_knot_slopes(where, value), fine, 0, profile)
+    else:
+        for start in range(0, size, _BLOCK):
+            points = fine * np.arange(start, min(size, start + _BLOCK))
+            profile[start : start + points.size] = np.interp(points, where, value)
     # nothing extrapolated: before the first moving sample and after the last the profile
     # is held at their values (a standing start or end, and a GPS speed's creep while the
     # car stands, put them metres from the grid's ends; a cubic's extrapolation there

@@ -111,24 +111,38 @@ class Survey:
 
 
 def _clock(result: RecordingReconstruction, speed: Any, fs: float):
-    """The speed at each sample and ``time_at_distance``: distance integrates the speed;
-    inverted where the car moves (a stop's flat distance would not invert)."""
+    """``time_at_distance`` and ``distance_at_time``: distance integrates the speed;
+    inverted where the car moves (a stop's flat distance would not invert). One series
+    of the record's length is held (the distance); the times are sample indices over
+    ``fs``, so interpolating them needs no time array."""
     n = result.time.size
     from equiroad.road.speed import speed_at_samples
 
-    v = speed_at_samples(speed, fs, n)
-    distance = distance_travelled(v, fs)
-    t = np.arange(n) / fs
+    along = distance_travelled(speed_at_samples(speed, fs, n), fs)
     # strictly increasing: a stop adds 1e-12 m per sample, nothing a segment sees
-    along = distance + 1e-12 * np.arange(n)
+    for first in range(0, n, 1 << 20):
+        along[first : first + (1 << 20)] += 1e-12 * np.arange(first, min(n, first + (1 << 20)))
 
     def time_at_distance(d: float) -> float:
-        return float(np.interp(d, along, t))
+        # np.interp(d, along, k / fs), k the sample index
+        j = int(np.searchsorted(along, d, "right")) - 1
+        if j < 0:
+            return 0.0
+        if j >= n - 1:
+            return (n - 1) / fs
+        return float((j + (d - along[j]) / (along[j + 1] - along[j])) / fs)
 
     def distance_at_time(time_s: float) -> float:
-        return float(np.interp(time_s, t, distance))
+        # np.interp(time_s, k / fs, distance), the distance without the stops' 1e-12
+        position = min(max(time_s * fs, 0.0), n - 1.0)
+        j = min(int(position), n - 2) if n > 1 else 0
+        here = along[j] - 1e-12 * j
+        if n == 1:
+            return float(here)
+        after = along[j + 1] - 1e-12 * (j + 1)
+        return float(here + (position - j) * (after - here))
 
-    return v, time_at_distance, distance_at_time
+    return time_at_distance, distance_at_time
 
 
 def survey(
@@ -224,7 +238,7 @@ def survey(
     else:
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
-    _, time_at_distance, distance_at_time = _clock(result, track, fs)
+    time_at_distance, distance_at_time = _clock(result, track, fs)
     profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name, deenvelope_m)
                 for c in result.channels]  # fmt: skip
     profile = profiles[0]
