@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -146,7 +147,7 @@ def test_a_channel_scanned_block_by_block_is_the_array_check(seed, n, clip, hold
         x[at : at + length] = rng.choice([0.0, x[at], 1.5])
     scan = BadSampleScan(100.0, 2.5)
     edges = [0, *sorted(c for c in cuts if c < n), n]
-    for a, b in zip(edges[:-1], edges[1:], strict=True):
+    for a, b in itertools.pairwise(edges):
         scan.add(x[a:b])
     found = scan.result()
     held, clipped = _reference(x, 100.0, 2.5)

@@ -77,8 +77,8 @@ def test_the_mean_and_a_series_slice_are_numpys():
 def test_an_acceleration_figure_of_a_mapped_hour_holds_no_copy_of_it(tmp_path, monkeypatch):
     """The figure of a mapped hour at 1 kHz (29 MB a series) draws measured, simulated
     and their error: whole-array arithmetic held about 3 copies (90 MB) at once; the
-    blocks hold 26 MB (the block and matplotlib's own). Measured as the traced allocations' peak (numpy's arrays are
-    traced), which the mapped series' pages are not."""
+    blocks hold 26 MB (the block and matplotlib's own). Measured as the traced
+    allocations' peak (numpy's arrays are traced; the mapped series' pages are not)."""
     import tracemalloc
 
     from equiroad.methods.assessment import Assessment
