@@ -7,6 +7,7 @@ zoom (:mod:`equiroad.report.style`).
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -579,7 +580,7 @@ def excitation_psd_figure(
             # each Welch segment's mean is removed: no centred copy of the record; a
             # mapped series gives its pages back block by block
             segment = welch_segment(x.size, fs, min(16.0, duration / 2))
-            f, g = welch_in_blocks(x, fs, segment, after_block=lambda x=x: give_back(x))
+            f, g = welch_in_blocks(x, fs, segment, after_block=functools.partial(give_back, x))
             sel = (f > 0) & (g > 0)
             if not np.any(sel):
                 continue

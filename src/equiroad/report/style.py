@@ -113,4 +113,5 @@ def envelope(t: np.ndarray, x, bins: int = 3000) -> tuple[np.ndarray, np.ndarray
         xx[2 * first_row : 2 * last_row : 2] = xs[rows, first]
         xx[2 * first_row + 1 : 2 * last_row : 2] = xs[rows, second]
         give_back(x, t)
+    assert xx is not None  # bins >= 1 row read
     return tt, xx

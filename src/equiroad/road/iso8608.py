@@ -468,7 +468,9 @@ def _band_sums(n: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return counts, sums, logs
 
 
-def _fit_design(n: np.ndarray, low: float, high: float):
+def _fit_design(
+    n: np.ndarray, low: float, high: float
+) -> tuple[np.ndarray, np.ndarray, list, list]:
     """The fit's bands on the bins ``n``: the 1/3 octaves in ``[low, high]`` and their
     bin edges, the ISO octaves and their bin spans (clipped to ``[low, high]``)."""
     thirds = np.array(octave_bands(low, high, fraction=3), dtype=float)

@@ -471,7 +471,7 @@ class _Run:
         mapped = self.store.map(f"excitation{g}"), self.store.map(f"measured{g}")
         checked, reason = resonance_check(
             *mapped, fs, car, "accel_unsprung", details["trusted_band_noise"]["accel_unsprung"],
-            after_block=lambda: [release(x) for x in mapped],
+            after_block=functools.partial(_release_all, mapped),
         )  # fmt: skip
         details["model_check"] = checked if checked is not None else {"not_run": reason}
         info: dict[str, Any] = {
@@ -691,6 +691,11 @@ class OpenedRecording:
             n = layout.samples
         return BlockSource(Path(self.recording.source or "recording"), names, unit_of, first.fs,
                            n, reader, first.start_s)  # fmt: skip
+
+
+def _release_all(arrays: Sequence[np.ndarray]) -> None:
+    for array in arrays:
+        release(array)
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
