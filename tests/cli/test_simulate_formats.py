@@ -72,3 +72,22 @@ def test_road_writes_an_excitation_in_any_format_and_a_profile_as_csv(capsys, tm
     profile = ["road", "--iso-class", "B", "--length", "100", "--spacing", "0.1"]
     assert main([*profile, "-o", str(tmp_path / "p.mat")]) == 2
     assert "is written as .csv" in capsys.readouterr().err
+
+
+def test_a_long_simulation_to_csv_is_written_block_by_block_with_the_whole_ones_bytes(tmp_path):
+    """Three blocks of 65 536 rows and a part: the CSV is the one write_responses gives
+    for the whole simulation, byte for byte, its time starting off zero (a record cut
+    from a drive)."""
+    from equiroad.models.simulate import simulate
+    from equiroad.workflows.simulation import write_responses
+
+    n = 3 * (1 << 16) + 123
+    t = 12.5 + np.arange(n) / FS
+    h = np.cumsum(np.random.default_rng(5).standard_normal(n)) * 1e-5
+    write_csv(tmp_path / "h.csv", {"time": t, "excitation": h})
+    assert main(["simulate", str(tmp_path / "h.csv"), "-o", str(tmp_path / "y.csv")]) == 0
+    h_read = read_csv(tmp_path / "h.csv").column("excitation")
+    columns = simulate(h_read, FS).columns()
+    columns["time"] = 12.5 + np.arange(n) / FS
+    write_responses(tmp_path / "whole.csv", columns, FS)
+    assert (tmp_path / "y.csv").read_bytes() == (tmp_path / "whole.csv").read_bytes()

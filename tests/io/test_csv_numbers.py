@@ -142,3 +142,45 @@ def test_read_a_chunk_at_a_time_it_is_the_whole_files(tmp_path_factory, chunk, v
     expected = np.array([[float(f"{v:.12g}"), float(f"{v / 7:.17g}")] for v in values])
     assert whole is not None and chunked is not None
     assert np.array_equal(whole, expected) and np.array_equal(chunked, expected)
+
+
+def test_a_long_table_is_read_into_a_working_file_with_the_same_numbers(tmp_path, monkeypatch):
+    """A table from MAPPED_FROM_VALUES values on is parsed into a mapped working file a
+    chunk at a time (chunks made small here): the same numbers as in memory; the columns
+    are mapped (no copy of the table in memory) and contiguous; a full disk for the working
+    file is one line naming its folder."""
+    from equiroad.errors import InputError
+    from equiroad.io import csv_numbers
+
+    rng = np.random.default_rng(9)
+    data = np.column_stack([np.arange(20_000) / 1000.0, rng.standard_normal((20_000, 2))])
+    path = tmp_path / "t.csv"
+    np.savetxt(path, data, delimiter=",", fmt="%.12g", header="t,a,b", comments="")
+    in_memory = parse_numbers(path, 1, 3, ",", ".")
+    monkeypatch.setattr(csv_numbers, "MAPPED_FROM_VALUES", 1000)
+    monkeypatch.setattr(csv_numbers, "CHUNK_BYTES", 4096)
+    mapped = parse_numbers(path, 1, 3, ",", ".")
+    assert mapped is not None and in_memory is not None
+    assert np.array_equal(mapped, in_memory)
+    column = mapped[:, 1]
+    assert column.flags.c_contiguous
+    assert any(isinstance(b, np.memmap) for b in _bases(column))
+    assert not any(isinstance(b, np.memmap) for b in _bases(in_memory[:, 1]))
+    # a full disk where the working file goes: one line naming its folder and size
+    import errno
+    import os
+    import tempfile
+
+    def full(fd, offset, length):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(os, "posix_fallocate", full)
+    with pytest.raises(InputError, match=r"No space left.*working file.*TMPDIR") as caught:
+        parse_numbers(path, 1, 3, ",", ".")
+    assert str(caught.value).startswith(tempfile.gettempdir())
+
+
+def _bases(array):
+    while array is not None:
+        yield array
+        array = getattr(array, "base", None)

@@ -131,3 +131,35 @@ def test_the_discrete_frequency_response_is_simulate_s():
         )
         np.testing.assert_allclose(measured, exact[name], rtol=1e-4)
         np.testing.assert_allclose(exact[name][:2], continuous[name], rtol=1e-3)
+
+
+@pytest.mark.parametrize("n", [2, 3, 1000, 3 * (1 << 16) + 7])
+@pytest.mark.parametrize("given_rate", [False, True])
+def test_the_responses_block_by_block_are_simulates(n, given_rate):
+    """Blocks of 65 536 samples, h' by central differences a block at a time with one
+    sample either side: the same numbers as the whole record's simulate, exactly."""
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+    from equiroad.models.simulate import simulate_in_blocks
+
+    fs = 1000.0
+    rng = np.random.default_rng(n)
+    h = np.cumsum(rng.standard_normal(n)) * 1e-4
+    rate = np.gradient(h, 1 / fs) * 1.1 if given_rate else None
+    whole = simulate(h, fs, excitation_rate=rate)
+    parts = list(simulate_in_blocks(h, fs, excitation_rate=rate))
+    y = np.concatenate([block for _, block in parts])
+    assert [start for start, _ in parts] == sorted(start for start, _ in parts)
+    for k, name in enumerate(RESPONSE_NAMES):
+        assert np.array_equal(y[:, k], getattr(whole, name)), name
+
+
+def test_a_nonlinear_car_block_by_block_is_one_block():
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+    from equiroad.models.simulate import simulate_in_blocks
+
+    car = NonlinearQuarterCar(QuarterCar.paper(), bump_stop_clearance=0.005,
+                              bump_stop_stiffness=2e5)  # fmt: skip
+    h = 0.01 * np.sin(np.arange(500) / 50.0)
+    parts = list(simulate_in_blocks(h, 500.0, car))
+    assert len(parts) == 1 and np.array_equal(parts[0][1][:, 0],
+                                              simulate(h, 500.0, car).accel_unsprung)  # fmt: skip

@@ -162,12 +162,10 @@ def read_csv(
             line = row + dialect.data_start + 1
             raise InputError(f"{p}: line {line}, column {names[timed[0]]!r}: empty cell (every "
                              f"row needs its time)")  # fmt: skip
-    bad = np.argwhere(~np.isfinite(data) & (True if empty is None else ~empty))
-    if bad.size and non_finite == "keep":
-        timed = [i for i, n in enumerate(names) if n.lower() == (time_column or "time").lower()]
-        bad = bad[np.isin(bad[:, 1], timed)]  # a time must be finite all the same
-    if bad.size:
-        row, col = bad[0]
+    bad = _first_non_finite(data, empty, names, time_column if non_finite == "keep" else None,
+                            non_finite == "keep")  # fmt: skip
+    if bad is not None:
+        row, col = bad
         value = float(data[row, col])
         line = row + dialect.data_start + 1
         raise InputError(f"{p}: line {line}, column {names[col]!r}: value {value} is not finite")
@@ -203,6 +201,25 @@ def read_csv(
         columns = {"time": values, **columns}
         return CsvTable(p, columns, units, name, missing)
     return CsvTable(p, columns, units, missing=missing)
+
+
+def _first_non_finite(data, empty, names, time_column, keep) -> tuple[int, int] | None:
+    """The first (row, column) in row order holding NaN or inf where a cell is not
+    empty (only the time column's where ``keep``), a block of rows at a time (a long
+    file's values are mapped: no mask of the table's size)."""
+    from equiroad.io.series_store import in_blocks
+
+    timed = [i for i, n in enumerate(names) if n.lower() == (time_column or "time").lower()]
+    for first, block in in_blocks(data):
+        bad = ~np.isfinite(block)
+        if empty is not None:
+            bad &= ~empty[first : first + block.shape[0]]
+        found = np.argwhere(bad)
+        if found.size and keep:
+            found = found[np.isin(found[:, 1], timed)]  # a time must be finite all the same
+        if found.size:
+            return first + int(found[0, 0]), int(found[0, 1])
+    return None
 
 
 def _numbers(path: Path, dialect) -> tuple[np.ndarray, np.ndarray | None]:
@@ -369,18 +386,17 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     t = np.asarray(time, dtype=float)
     if t.size < 2:
         raise InputError(f"{name}: fewer than 2 samples")
-    step = np.diff(t)
-    bad = np.flatnonzero(step <= 0)
-    if bad.size:
-        i = bad[0]
+    # the steps a block at a time, but for the median (in place: one series of steps)
+    i = _first_step(t, lambda step: step <= 0)
+    if i is not None:
         raise InputError(f"{name}: not increasing at line {i + 3} (t={t[i + 1]!r} after {t[i]!r})")
-    median = float(np.median(step))
-    off = np.flatnonzero(np.abs(step - median) > 1e-3 * median)
-    if off.size:
-        i = off[0]
+    median = float(np.median(np.diff(t), overwrite_input=True))
+    i = _first_step(t, lambda step: np.abs(step - median) > 1e-3 * median)
+    if i is not None:
+        step = np.diff(t[i : i + 2])
         rate = (t.size - 1) / (t[-1] - t[0]) if t[-1] > t[0] else float("nan")
         raise InputError(
-            f"{name}: not uniformly sampled at line {i + 3} (step {step[i]:.6g} s, "
+            f"{name}: not uniformly sampled at line {i + 3} (step {step[0]:.6g} s, "
             f"usual step {median:.6g} s; mean rate {rate:.6g} Hz): --resample HZ puts "
             f"jittered or irregular time stamps onto a uniform grid"
         )
@@ -390,6 +406,22 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     if not (np.isfinite(fs) and fs > 0):
         raise InputError(f"{name}: sample rate must be a positive number, got {fs!r}")
     return float(fs)
+
+
+def _first_step(t: np.ndarray, wrong) -> int | None:
+    """The first ``i`` whose step ``t[i + 1] - t[i]`` is ``wrong`` (a vectorised test),
+    a block of steps at a time (a mapped column's pages given back as it goes)."""
+    from equiroad.io.series_store import BLOCK_ROWS, release
+
+    try:
+        for first in range(0, t.size - 1, BLOCK_ROWS):
+            found = np.flatnonzero(wrong(np.diff(t[first : first + BLOCK_ROWS + 1])))
+            release(t)
+            if found.size:
+                return first + int(found[0])
+        return None
+    finally:
+        release(t)
 
 
 def write_csv(

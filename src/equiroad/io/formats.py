@@ -109,9 +109,13 @@ def refuse_non_finite(path: str | Path, channel: Any) -> None:
     channel : Channel
         A channel read from it.
     """
+    from equiroad.io.series_store import in_blocks
+
     values = np.asarray(channel.values)
     if not np.issubdtype(values.dtype, np.floating):
         return
+    if all(np.isfinite(block).all() for _, block in in_blocks(values)):
+        return  # (a long channel looked at a block at a time; the counts below are rare)
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size == 0:
         return

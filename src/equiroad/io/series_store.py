@@ -27,7 +27,7 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.heap import trim_heap
 
-__all__ = ["SeriesStore", "release", "trim_heap"]
+__all__ = ["SeriesStore", "in_blocks", "release", "trim_heap", "working_table"]
 
 _ITEM = np.dtype(float).itemsize
 
@@ -154,3 +154,59 @@ def release(array: np.ndarray) -> None:
     if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
         with contextlib.suppress(OSError, ValueError):
             mapped.madvise(mmap.MADV_DONTNEED)
+
+
+def working_table(rows: int, columns: int) -> np.ndarray:
+    """A writable float64 table (rows, columns), column-major (each column contiguous),
+    mapped from an unnamed temporary file: a long file's values read into it stay on
+    disk, resident only while used (:func:`release` gives them back), and the file goes
+    with the last array that uses it.
+
+    Parameters
+    ----------
+    rows, columns : int
+        Its shape.
+
+    Raises
+    ------
+    InputError
+        When the temporary folder cannot hold it (naming the folder and the size).
+    """
+    size = rows * columns * _ITEM
+    folder = tempfile.gettempdir()
+    try:
+        with tempfile.TemporaryFile(prefix="equiroad-") as handle:
+            handle.truncate(size)
+            if hasattr(os, "posix_fallocate"):  # the space taken now, not at a page fault
+                os.posix_fallocate(handle.fileno(), 0, size)
+            table = np.memmap(handle, dtype=float, mode="r+", shape=(columns, rows))
+    except OSError as exc:
+        raise InputError(f"{folder}: {exc.strerror or exc} (the working file of a long "
+                         f"record's values: {size / 1e6:.0f} MB; TMPDIR sets its "
+                         f"folder)") from None  # fmt: skip
+    return table.T
+
+
+#: Rows of a (possibly mapped) array looked at a time by :func:`in_blocks`.
+BLOCK_ROWS = 1 << 20
+
+
+def in_blocks(array: np.ndarray, rows: int | None = None):
+    """``(first row, view)`` of an array a block of rows at a time, a mapped array's
+    pages given back after each: a check over a long file's values that holds none of
+    them (the last view's pages are given back when the loop ends or breaks).
+
+    Parameters
+    ----------
+    array : ndarray
+        The array (its first axis is cut).
+    rows : int, optional
+        Rows per block (:data:`BLOCK_ROWS` by default).
+    """
+    step = BLOCK_ROWS if rows is None else int(rows)
+    try:
+        for first in range(0, array.shape[0], step):
+            yield first, array[first : first + step]
+            release(array)
+    finally:
+        release(array)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -165,10 +166,21 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
             if RESPONSE_NAMES[i] not in mapped:
                 out[:, k] = np.nan
         return out
-    # contiguous copies: a matmul on the transposed view was 6.8x slower (issue 30)
-    c_rows, d_rows = np.ascontiguousarray(c[rows].T), np.ascontiguousarray(d[rows].T)
     n = h.size
     out = np.empty((n, len(rows)))
+    for start, y in _linear_blocks(model, fs, rows, n, lambda a, b: h[a:b], lambda a, b: hd[a:b]):
+        out[start : start + y.shape[0]] = y
+    return out
+
+
+def _linear_blocks(model, fs, rows, n, h_of, hd_of):
+    """``(first sample, responses)`` of a linear quarter car (``RESPONSE_NAMES[rows]`` as
+    columns) a block of :data:`_BLOCK` samples at a time; ``h_of(a, b)`` and
+    ``hd_of(a, b)`` give samples ``[a, b)`` of h and h'."""
+    a, b, c, d = model.state_space()
+    phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    # contiguous copies: a matmul on the transposed view was 6.8x slower (issue 30)
+    c_rows, d_rows = np.ascontiguousarray(c[rows].T), np.ascontiguousarray(d[rows].T)
     # in blocks that overlap by one sample, carrying the state: the same recurrence as
     # one pass, without an (N, 4) state history (an hour at 1 kHz: 115 MB per copy)
     states = np.empty((_BLOCK + 1, 4))
@@ -176,13 +188,60 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
     for start in range(0, n, _BLOCK):
         stop = min(n, start + _BLOCK)
         end = min(n, stop + 1)
-        u = np.column_stack([h[start:end], hd[start:end]])
+        u = np.column_stack([h_of(start, end), hd_of(start, end)])
         x = states[: end - start]
         propagate_foh(phi, gam0, gam1, u, x0, x)
         m = stop - start
-        out[start:stop] = x[:m] @ c_rows + u[:m] @ d_rows
+        yield start, x[:m] @ c_rows + u[:m] @ d_rows
         x0 = x[end - start - 1].copy()
-    return out
+
+
+def simulate_in_blocks(
+    excitation: np.ndarray,
+    fs: float,
+    model: QuarterCar | None = None,
+    excitation_rate: np.ndarray | None = None,
+) -> Iterator[tuple[int, np.ndarray]]:
+    """:func:`simulate`'s responses a block of samples at a time, for a record too long
+    to hold them all: ``(first sample, responses)``, the responses as columns in the
+    order of :data:`~equiroad.models.quarter_car.RESPONSE_NAMES`, the same numbers as
+    :func:`simulate` gives (h' by the same central differences, taken a block at a
+    time with one sample either side).
+
+    Parameters
+    ----------
+    excitation, fs, excitation_rate
+        As for :func:`simulate` (a mapped excitation is read a block at a time).
+    model : QuarterCar, optional
+        A linear quarter car (the paper's by default); any other model is simulated
+        whole and given as one block.
+    """
+    vehicle = QuarterCar.paper() if model is None else model
+    h = np.asarray(excitation, dtype=float)
+    if (not isinstance(vehicle, QuarterCar) or getattr(vehicle, "responses", None) is not None
+            or h.ndim != 1 or h.size <= 2):  # fmt: skip
+        vehicle, whole_h, whole_hd = _inputs(excitation, fs, vehicle, excitation_rate)
+        yield 0, _outputs(whole_h, whole_hd, fs, vehicle, [0, 1, 2, 3])
+        return
+    n, dt = h.size, 1.0 / fs
+    if excitation_rate is not None:
+        hd = np.asarray(excitation_rate, dtype=float)
+        if hd.shape != h.shape:
+            raise InputError(f"must have the shape of excitation {h.shape}, got {hd.shape}",
+                             "excitation_rate")  # fmt: skip
+
+        def hd_of(a: int, b: int) -> np.ndarray:
+            return hd[a:b]
+    else:
+
+        def hd_of(a: int, b: int) -> np.ndarray:
+            # np.gradient's numbers: its central differences inside, its second-order
+            # one-sided ones at the record's two ends only
+            lo, hi = max(0, a - 1), min(n, b + 1)
+            g = np.gradient(h[lo:hi], dt, edge_order=2)
+            return g[a - lo : a - lo + (b - a)]
+
+    yield from _linear_blocks(vehicle, fs, [0, 1, 2, 3], n, lambda a, b: h[a:b], hd_of)
 
 
 def discrete_frequency_response(

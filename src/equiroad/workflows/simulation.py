@@ -50,6 +50,12 @@ def read_excitation(
         For a missing channel, a unit that is not a length (velocity), or a rate channel
         on other samples, naming the file and channel.
     """
+    channel, h, rate = _excitation(path, format, read_options, column, units)
+    return channel.time, h, rate, channel.fs
+
+
+def _excitation(path, format, read_options, column, units):
+    """:func:`read_excitation`'s channel (for its times), excitation and rate."""
     # every format through one reader: a CSV's units (excitation (mm)) count as any
     # other format's do
     from equiroad.workflows.reconstruction import unit_for
@@ -68,7 +74,7 @@ def read_excitation(
             )
         unit = unit_for(units, ch.name, ch.unit) if units and "=" in units else ch.unit
         rate = to_si(ch.values, unit, VELOCITY, "a velocity", f"{path}: 'excitation_rate'")
-    return channel.time, h, rate, channel.fs
+    return channel, h, rate
 
 
 def write_responses(
@@ -152,16 +158,44 @@ def simulate_file(
                              "name them so with 'equiroad convert --rename'", "column")  # fmt: skip
         return _simulate_vehicle_file(excitation, output, vehicle, input_format, overwrite,
                                       read_options, units)  # fmt: skip
-    t, h, rate, fs = read_excitation(excitation, input_format, read_options, column, units)
-    columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
-    columns["time"] = t
-    write_responses(output, columns, fs, overwrite=overwrite, inputs=(excitation,))
-    return {
-        "output": str(output),
-        "samples": int(h.size),
-        "fs": fs,
-        **{f"rms_{k}": float(np.sqrt(np.mean(v**2))) for k, v in columns.items() if k != "time"},
-    }
+    channel, h, rate = _excitation(excitation, input_format, read_options, column, units)
+    fs = channel.fs
+    if format_of(output) == "csv":
+        rms = _simulated_to_csv(output, channel, h, rate, vehicle, overwrite, (excitation,))
+    else:
+        columns = simulate(h, fs, vehicle, excitation_rate=rate).columns()
+        columns["time"] = channel.time
+        write_responses(output, columns, fs, overwrite=overwrite, inputs=(excitation,))
+        rms = {k: float(np.sqrt(np.mean(v**2))) for k, v in columns.items() if k != "time"}
+    return {"output": str(output), "samples": int(h.size), "fs": fs,
+            **{f"rms_{k}": v for k, v in rms.items()}}  # fmt: skip
+
+
+def _simulated_to_csv(output, channel, h, rate, vehicle, overwrite, inputs) -> dict[str, float]:
+    """Simulate and write the CSV of the responses a block of rows at a time (the same
+    bytes as :func:`write_responses` of the whole; a long record's responses are never
+    held); returns each response's RMS."""
+    from equiroad.io.csv import write_csv_blocks
+    from equiroad.io.series_store import release
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+    from equiroad.models.simulate import simulate_in_blocks
+
+    squares = np.zeros(len(RESPONSE_NAMES))
+    fs, start_s = channel.fs, channel.start_s
+
+    def rows():
+        for start, y in simulate_in_blocks(h, fs, vehicle, excitation_rate=rate):
+            release(h)  # a file read into a working file: its pages back as it goes
+            squares[:] += np.einsum("ij,ij->j", y, y)
+            # Channel.time's numbers, a block at a time
+            t = start_s + np.arange(start, start + y.shape[0]) / fs
+            yield np.column_stack([t, y])
+
+    ends = channel.start_s, channel.start_s + (h.size - 1) / fs  # increasing times
+    largest = float(max(abs(ends[0]), abs(ends[1])))
+    write_csv_blocks(output, ["time", *RESPONSE_NAMES], rows(), largest, overwrite, inputs,
+                     total_values=h.size * (1 + len(RESPONSE_NAMES)))  # fmt: skip
+    return {name: float(np.sqrt(squares[k] / h.size)) for k, name in enumerate(RESPONSE_NAMES)}
 
 
 def _unit_of(name: str) -> str:

@@ -678,7 +678,9 @@ class OpenedRecording:
             data = [ch.values for ch in channels]
 
             def reader(start: int, stop: int) -> np.ndarray:
-                return np.column_stack([np.asarray(v[start:stop], dtype=float) for v in data])
+                block = np.column_stack([np.asarray(v[start:stop], dtype=float) for v in data])
+                _release_all(data)  # a file read into a working file: its pages back
+                return block
 
             n = int(first.values.size)
         else:
