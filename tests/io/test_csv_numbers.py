@@ -150,14 +150,14 @@ def test_a_long_table_is_read_into_a_working_file_with_the_same_numbers(tmp_path
     are mapped (no copy of the table in memory) and contiguous; a full disk for the working
     file is one line naming its folder."""
     from equiroad.errors import InputError
-    from equiroad.io import csv_numbers
+    from equiroad.io import csv_numbers, series_store
 
     rng = np.random.default_rng(9)
     data = np.column_stack([np.arange(20_000) / 1000.0, rng.standard_normal((20_000, 2))])
     path = tmp_path / "t.csv"
     np.savetxt(path, data, delimiter=",", fmt="%.12g", header="t,a,b", comments="")
     in_memory = parse_numbers(path, 1, 3, ",", ".")
-    monkeypatch.setattr(csv_numbers, "MAPPED_FROM_VALUES", 1000)
+    monkeypatch.setattr(series_store, "MAPPED_FROM_VALUES", 1000)
     monkeypatch.setattr(csv_numbers, "CHUNK_BYTES", 4096)
     mapped = parse_numbers(path, 1, 3, ",", ".")
     assert mapped is not None and in_memory is not None
@@ -184,3 +184,23 @@ def _bases(array):
     while array is not None:
         yield array
         array = getattr(array, "base", None)
+
+
+@settings(max_examples=80, deadline=None)
+@given(steps=st.lists(st.sampled_from([1e-3, 1e-3 + 1e-12, 2e-3, 0.5, 1e-9, 7.0]), min_size=1,
+                      max_size=300),
+       noise=st.floats(0, 1e-6), seed=st.integers(0, 2**16))  # fmt: skip
+def test_the_median_step_selected_block_by_block_is_numpys(steps, noise, seed):
+    """Steps of a few repeated values (a logger's clock, its jitter, a gap, a rate
+    change), odd and even counts, in blocks of 7: np.median's number, exactly."""
+    import unittest.mock
+
+    from equiroad.io import csv, series_store
+
+    rng = np.random.default_rng(seed)
+    step = np.array(steps) + noise * rng.random(len(steps))
+    t = np.concatenate([[0.0], np.cumsum(step)])
+    with (unittest.mock.patch.object(series_store, "BLOCK_ROWS", 7),
+          unittest.mock.patch.object(csv, "LARGE_TABLE_BYTES", 0)):  # fmt: skip
+        got = csv._median_step(t)
+    assert got == float(np.median(np.diff(t)))

@@ -165,10 +165,10 @@ def convert(
         renamed[old.strip()] = new.strip()
     recording = convert_recording(source, target, format_in, format_out, force, options, given,
                                   list(column) if column else None, renamed)  # fmt: skip
-    import numpy as np
+    from equiroad.io.formats import non_finite_count
 
     for ch in recording.channels:
-        count = int(np.count_nonzero(~np.isfinite(np.asarray(ch.values, dtype=float))))
+        count = non_finite_count(ch.values)
         if count:
             warn(f"{source}: channel {ch.name!r}: {count} non-finite samples kept as they "
                  f"are (every command but info and convert refuses them)")  # fmt: skip

@@ -390,7 +390,7 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     i = _first_step(t, lambda step: step <= 0)
     if i is not None:
         raise InputError(f"{name}: not increasing at line {i + 3} (t={t[i + 1]!r} after {t[i]!r})")
-    median = float(np.median(np.diff(t), overwrite_input=True))
+    median = _median_step(t)
     i = _first_step(t, lambda step: np.abs(step - median) > 1e-3 * median)
     if i is not None:
         step = np.diff(t[i : i + 2])
@@ -406,6 +406,68 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     if not (np.isfinite(fs) and fs > 0):
         raise InputError(f"{name}: sample rate must be a positive number, got {fs!r}")
     return float(fs)
+
+
+def _median_step(t: np.ndarray) -> float:
+    """``np.median(np.diff(t))`` exactly, without the steps' series: each middle value
+    selected in passes over the steps a block at a time, each pass counting them in
+    4096 bins of the range still holding it (a few passes: the range shrinks 4096-fold
+    each, down to one value)."""
+    m = t.size - 1
+    if m * 8 < LARGE_TABLE_BYTES:  # a short column: numpy's own
+        return float(np.median(np.diff(t)))
+    middle = [_ranked_step(t, m // 2)] if m % 2 else [_ranked_step(t, m // 2 - 1),
+                                                      _ranked_step(t, m // 2)]  # fmt: skip
+    return float(np.mean(middle))
+
+
+#: A time column from which its steps' median is selected block by block (8 MB of steps).
+LARGE_TABLE_BYTES = 1 << 23
+_BINS = 4096
+
+
+def _steps(t: np.ndarray):
+    from equiroad.io.series_store import BLOCK_ROWS, release
+
+    try:
+        for first in range(0, t.size - 1, BLOCK_ROWS):
+            yield np.diff(t[first : first + BLOCK_ROWS + 1])
+            release(t)
+    finally:
+        release(t)
+
+
+def _ranked_step(t: np.ndarray, rank: int) -> float:
+    """The step of rank ``rank`` (0 the smallest) among ``np.diff(t)``: the range that
+    holds it cut in :data:`_BINS` bins a pass, the bin holding it the next range (its
+    own lowest and highest step), until the range is one value. The bins' index is
+    monotone in the step, so every step within a bin's range is in that bin."""
+    low, high = np.inf, -np.inf
+    for step in _steps(t):
+        low, high = min(low, float(step.min())), max(high, float(step.max()))
+    below = 0  # steps under ``low``
+    for _ in range(64):  # each pass shrinks the range 4096-fold: a double's in six
+        if low == high:
+            return low
+        width = (high - low) / _BINS
+
+        def binned(step, low=low, high=high, width=width):
+            inside = step[(step >= low) & (step <= high)]
+            return inside, np.minimum(((inside - low) / width).astype(np.int64), _BINS - 1)
+
+        counts = np.zeros(_BINS, dtype=np.int64)
+        for step in _steps(t):
+            counts += np.bincount(binned(step)[1], minlength=_BINS)
+        total = np.cumsum(counts)
+        k = int(np.searchsorted(total, rank - below, side="right"))
+        below += int(total[k - 1]) if k else 0
+        low, high = np.inf, -np.inf
+        for step in _steps(t):
+            inside, bins = binned(step)
+            mine = inside[bins == k]
+            if mine.size:
+                low, high = min(low, float(mine.min())), max(high, float(mine.max()))
+    raise AssertionError("the median's selection did not converge")  # a double has 64 bits
 
 
 def _first_step(t: np.ndarray, wrong) -> int | None:
@@ -457,11 +519,18 @@ def write_csv(
     if any(a.shape != (rows,) for a in arrays):  # np.column_stack's own error
         return write_csv_blocks(path, list(columns), [np.column_stack(arrays)], largest_time,
                                 overwrite, inputs)  # fmt: skip
+
     # the rows stacked a chunk at a time: no copy of the whole table
-    blocks = (np.column_stack([a[first : first + _ROWS_PER_WRITE] for a in arrays])
-              for first in range(0, rows, _ROWS_PER_WRITE))  # fmt: skip
+    def blocks():
+        from equiroad.io.series_store import release
+
+        for first in range(0, rows, _ROWS_PER_WRITE):
+            yield np.column_stack([a[first : first + _ROWS_PER_WRITE] for a in arrays])
+            for a in arrays:  # a mapped column's pages back as it goes
+                release(a)
+
     return write_csv_blocks(
-        path, list(columns), blocks, largest_time, overwrite, inputs, rows * len(arrays)
+        path, list(columns), blocks(), largest_time, overwrite, inputs, rows * len(arrays)
     )
 
 
@@ -666,9 +735,29 @@ def write_recording(path: str | Path, recording: Recording, overwrite: bool = Fa
         raise InputError(f"{path}: a channel named {clash[0]!r} would be read as the time "
                          f"column; rename it")  # fmt: skip
     check_unique_names(path, recording, "a CSV column")
-    columns = {"time": recording.channels[0].time}
+    columns = {"time": sample_times(recording.channels[0])}
     columns |= {name: ch.values for name, ch in zip(names, recording.channels, strict=True)}
     return write_csv(path, columns, overwrite=overwrite)
+
+
+def sample_times(channel: Channel) -> np.ndarray:
+    """A channel's sample times (s), :attr:`Channel.time`'s numbers; a long channel's
+    in a working file, made a block at a time (not held in memory).
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel.
+    """
+    from equiroad.io.series_store import BLOCK_ROWS, release, table_for
+
+    n = channel.values.size
+    times = table_for(n, 1)[:, 0]
+    for first in range(0, n, BLOCK_ROWS):
+        last = min(n, first + BLOCK_ROWS)
+        times[first:last] = channel.start_s + np.arange(first, last) / channel.fs
+        release(times)
+    return times
 
 
 FORMATS = (

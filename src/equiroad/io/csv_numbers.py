@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 from numba import njit
 
-from equiroad.io.series_store import release, working_table
+from equiroad.io.series_store import release, table_for
 
 __all__ = ["CHUNK_BYTES", "parse_numbers"]
 
@@ -60,8 +60,7 @@ def parse_numbers(
         # column-major: each column of the result a contiguous array as it is (a
         # row-major table was split into column copies beside it); a long file's
         # values in a working file, given back a chunk at a time
-        mapped = rows * columns >= MAPPED_FROM_VALUES
-        out = working_table(rows, columns) if mapped else np.empty((columns, rows)).T
+        out = table_for(rows, columns)
         capacity = max(1024, int(_SLOW_SHARE * rows * columns))
         spans = np.empty((capacity, 3), dtype=np.int64)
         handle.seek(start)
@@ -90,14 +89,11 @@ def parse_numbers(
                 except ValueError:
                     return None
             done = parsed
-            if mapped:
-                release(out)
+            release(out)  # (a table in memory: nothing)
             if not chunk:
                 return out[:done]
 
 
-#: Values from which a file's table is read into a working file (32 MB), not memory.
-MAPPED_FROM_VALUES = 1 << 22
 #: Bytes of the file read at a time (a chunk ends after its last line end).
 CHUNK_BYTES = 1 << 24
 #: At least this much of the file's start is searched for its header's lines.

@@ -16,7 +16,8 @@ from equiroad.errors import InputError, MissingDependency
 from equiroad.io.recording import Recording
 from equiroad.io.registry import format_for_path
 
-__all__ = ["NON_FINITE", "format_of", "read_recording", "refuse_non_finite", "write_recording"]
+__all__ = ["NON_FINITE", "format_of", "non_finite_count", "read_recording", "refuse_non_finite",
+           "write_recording"]  # fmt: skip
 
 
 def format_of(path: str | Path, format: str | None = None) -> str:
@@ -98,6 +99,23 @@ def read_recording(path: str | Path, format: str | None = None, **options) -> Re
     return recording
 
 
+def non_finite_count(values: np.ndarray) -> int:
+    """How many samples of a channel are NaN or inf, a block at a time (a long file's
+    mapped values are not made resident).
+
+    Parameters
+    ----------
+    values : ndarray
+        The channel's samples.
+    """
+    from equiroad.io.series_store import in_blocks
+
+    values = np.asarray(values)
+    if not np.issubdtype(values.dtype, np.floating):
+        return 0
+    return sum(int(np.count_nonzero(~np.isfinite(block))) for _, block in in_blocks(values))
+
+
 def refuse_non_finite(path: str | Path, channel: Any) -> None:
     """One line for a channel holding NaN or inf samples: how many, of which kind, and the
     first one's time (every format's policy; ``info`` lists them instead).
@@ -109,12 +127,8 @@ def refuse_non_finite(path: str | Path, channel: Any) -> None:
     channel : Channel
         A channel read from it.
     """
-    from equiroad.io.series_store import in_blocks
-
     values = np.asarray(channel.values)
-    if not np.issubdtype(values.dtype, np.floating):
-        return
-    if all(np.isfinite(block).all() for _, block in in_blocks(values)):
+    if non_finite_count(values) == 0:
         return  # (a long channel looked at a block at a time; the counts below are rare)
     bad = np.flatnonzero(~np.isfinite(values))
     if bad.size == 0:

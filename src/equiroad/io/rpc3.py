@@ -161,12 +161,19 @@ def read_rpc3(path: str | Path) -> Recording:
         not support, data shorter than the header announces), naming the file, the
         field and the value.
     """
+    from equiroad.io.series_store import release, table_for
+
     layout = Rpc3Layout.open(path)
-    cube = layout.groups_of(0, layout.groups)
-    channels = []
-    for i, (name, unit) in enumerate(zip(layout.names, layout.units, strict=True)):
-        values = cube[:, i, :].reshape(-1)[: layout.samples].astype(float) * layout.scales[i]
-        channels.append(Channel(name, values, layout.fs, unit))
+    # the channels side by side, a long file's in a working file; read a block of
+    # groups at a time (the same numbers: each sample's count times its scale)
+    table = table_for(layout.samples, layout.channels)
+    step = layout.per_group * 256
+    for start in range(0, layout.samples, step):
+        stop = min(start + step, layout.samples)
+        table[start:stop] = layout.read(start, stop)
+        release(table)
+    named = zip(layout.names, layout.units, strict=True)
+    channels = [Channel(name, table[:, i], layout.fs, unit) for i, (name, unit) in enumerate(named)]
     return Recording(channels, metadata=layout.params, source=layout.path)
 
 
@@ -422,15 +429,34 @@ def write_rpc3(
     n = max(ch.values.size for ch in chans)
     if any(ch.values.size != n for ch in chans):
         raise InputError(f"{out}: RPC III needs channels of one length")
-    limits = [(float(np.min(ch.values)), float(np.max(ch.values))) if ch.values.size
-              else (0.0, 0.0) for ch in chans]  # fmt: skip
+    from equiroad.io.series_store import release
+
+    limits = [_limits(ch.values) for ch in chans]
     columns = [ch.values for ch in chans]
     layout = Rpc3Output([ch.name for ch in chans], [ch.unit for ch in chans], chans[0].fs, n,
                         limits, data_type, time_type, byte_order, pts_per_frame,
                         frames_per_group, _passed_through(recording))  # fmt: skip
     step = layout.per_group * 64
-    blocks = (np.column_stack([c[s : s + step] for c in columns]) for s in range(0, n, step))
-    return layout.write(out, blocks)
+
+    def blocks():
+        for s in range(0, n, step):
+            yield np.column_stack([c[s : s + step] for c in columns])
+            for c in columns:  # a mapped channel's pages back as it goes
+                release(c)
+
+    return layout.write(out, blocks())
+
+
+def _limits(values: np.ndarray) -> tuple[float, float]:
+    """A channel's lowest and highest value, a block at a time ((0, 0) when empty)."""
+    from equiroad.io.series_store import in_blocks
+
+    if not values.size:
+        return 0.0, 0.0
+    low, high = np.inf, -np.inf
+    for _, block in in_blocks(values):
+        low, high = min(low, float(np.min(block))), max(high, float(np.max(block)))
+    return low, high
 
 
 def write_rpc3_blocks(

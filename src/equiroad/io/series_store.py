@@ -27,7 +27,15 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.heap import trim_heap
 
-__all__ = ["SeriesStore", "in_blocks", "release", "trim_heap", "working_table"]
+__all__ = [
+    "MAPPED_FROM_VALUES",
+    "SeriesStore",
+    "in_blocks",
+    "release",
+    "table_for",
+    "trim_heap",
+    "working_table",
+]
 
 _ITEM = np.dtype(float).itemsize
 
@@ -154,6 +162,24 @@ def release(array: np.ndarray) -> None:
     if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
         with contextlib.suppress(OSError, ValueError):
             mapped.madvise(mmap.MADV_DONTNEED)
+
+
+#: Values from which a file's table is read into a working file (32 MB), not memory.
+MAPPED_FROM_VALUES = 1 << 22
+
+
+def table_for(rows: int, columns: int) -> np.ndarray:
+    """An empty float64 table (rows, columns), column-major: in memory, or from
+    :data:`MAPPED_FROM_VALUES` values on a :func:`working_table`.
+
+    Parameters
+    ----------
+    rows, columns : int
+        Its shape.
+    """
+    if rows * columns >= MAPPED_FROM_VALUES:
+        return working_table(rows, columns)
+    return np.empty((columns, rows)).T
 
 
 def working_table(rows: int, columns: int) -> np.ndarray:
