@@ -5,7 +5,10 @@ Each command runs in a child process that reads its own peak resident memory (Vm
 as it ends (``bench_scale.py``'s child). The records: four wheels and a speed channel
 at 1 kHz, as RPC III and as CSV; a one-wheel excitation as CSV; a 100 km profile.
 
-    python benchmarks/bench_memory.py [--hours 1] [--only reconstruct,survey,...]
+    python benchmarks/bench_memory.py [--hours 1] [--fs 1000] [--only reconstruct,survey,...]
+
+Run it at two lengths (``--hours 1`` and ``--hours 3``): a command whose peak does not
+grow with the record gives the same figure at both.
 """
 
 from __future__ import annotations
@@ -26,21 +29,19 @@ from equiroad.io.csv import write_csv
 from equiroad.io.formats import write_recording
 from equiroad.io.recording import Channel, Recording
 
-FS = 1000.0
 
-
-def _inputs(folder: Path, hours: float) -> dict[str, Path]:
-    n = int(hours * 3600 * FS)
+def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
+    n = int(hours * 3600 * fs)
     rng = np.random.default_rng(3)
     channels, road = [], None
     for name in ("FL", "FR", "RL", "RR"):
-        road = band_limited_road(n, FS, rng)
-        channels.append(Channel(name, equiroad.simulate(road, FS).accel_unsprung, FS, "m/s2"))
-    channels.append(Channel("speed", np.full(n, 20.0), FS, "m/s"))
+        road = band_limited_road(n, fs, rng)
+        channels.append(Channel(name, equiroad.simulate(road, fs).accel_unsprung, fs, "m/s2"))
+    channels.append(Channel("speed", np.full(n, 20.0), fs, "m/s"))
     drive = Recording(channels)
     out = {"rsp": write_recording(folder / "drive.rsp", drive),
            "csv": write_recording(folder / "drive.csv", drive)}  # fmt: skip
-    t = np.arange(n) / FS
+    t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
     x = np.arange(0.0, 100_000.0, 0.05)
     elevation = np.cumsum(rng.standard_normal(x.size)) * 2e-4  # a rough road's random walk
@@ -51,6 +52,7 @@ def _inputs(folder: Path, hours: float) -> dict[str, Path]:
 #: Each case: a name and the command's arguments ({rsp}, {csv}, ... the inputs; {out} a
 #: folder of its own).
 CASES = (
+    ("reconstruct rsp (inverse)", "reconstruct {rsp} --all -o {out}/h.drv"),
     ("reconstruct rsp --report (inverse)", "reconstruct {rsp} --all -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (inverse)", "reconstruct {csv} --all -o {out}/h.drv "
@@ -90,15 +92,16 @@ def _peak(command: str, inputs: dict[str, Path], folder: Path) -> tuple[float, f
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--hours", type=float, default=1.0)
+    parser.add_argument("--fs", type=float, default=1000.0, help="the records' rate (Hz)")
     parser.add_argument("--only", default="", help="comma-separated words a case's name has")
     args = parser.parse_args()
     wanted = [w.strip() for w in args.only.split(",") if w.strip()]
     with tempfile.TemporaryDirectory() as name:
         folder = Path(name)
-        inputs = _inputs(folder, args.hours)
+        inputs = _inputs(folder, args.hours, args.fs)
         sizes = {k: p.stat().st_size / 1e6 for k, p in inputs.items()}
         listed = ", ".join(f"{k} {v:.0f} MB" for k, v in sizes.items())
-        print(f"{args.hours:g} h at 1 kHz: inputs {listed}")
+        print(f"{args.hours:g} h at {args.fs:g} Hz: inputs {listed}")
         for label, command in CASES:
             if wanted and not any(w in label for w in wanted):
                 continue
