@@ -156,6 +156,34 @@ def test_a_channel_scanned_block_by_block_is_the_array_check(seed, n, clip, hold
     assert found.dead == bool(np.all(x == x[0]))
 
 
+@pytest.mark.parametrize("stream", [False, True])
+def test_the_resimulated_error_leaves_the_stretches_out(tmp_path, wheel, stream):
+    """A 0.5 s dropout of zeros: the summary's re-simulated error is the RMS of measured
+    minus re-simulated outside it (a numpy oracle on the result's own series, from the
+    sample the error is judged from), in
+    memory and streamed; with the dropout counted it would be larger (the figure can
+    fail)."""
+    from equiroad.methods.assessment import resimulate
+    from equiroad.workflows.reconstruction import reconstruct_recording, resimulation_judged_from
+
+    t, accel = wheel
+    x = accel.copy()
+    x[(t >= 20.0) & (t < 20.5)] = 0.0
+    cut = write_csv(tmp_path / "cut.csv", {"time": t, "accel_unsprung": x})
+    result = reconstruct_recording(cut, stream=stream)
+    channel = result.channels[0]
+    rec = channel.reconstruction
+    simulated = rec.resimulated if stream else resimulate(rec)
+    error = np.asarray(rec.accel_measured) - np.asarray(simulated)
+    time = np.asarray(rec.time)
+    ((_, a, b),) = channel.bad_stretches
+    # judged after a mid-drive record's first 2 s, as without a dropout
+    kept = ((time < a) | (time > b)) & (np.arange(time.size) >= resimulation_judged_from(rec))
+    want = np.sqrt(np.mean(error[kept] ** 2))
+    np.testing.assert_allclose(channel.resimulated_error_m_s2, want, rtol=1e-12)
+    assert np.sqrt(np.mean(error**2)) > 1.5 * want
+
+
 def test_the_stretches_no_sensor_measured_are_left_out_of_a_figures_error():
     """measured_samples against a per-sample oracle; the report's acceleration figure
     with a stretch shaded is another picture than without (it is drawn)."""

@@ -691,7 +691,7 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
 def _channel_results(channels, recs, chosen, flagged, units) -> tuple[ChannelResult, ...]:
     """Each channel's result: its reconstruction, the re-simulated error, its model's
     table, its unit and its bad samples."""
-    return tuple(ChannelResult(ch.name, rec, resimulated_error(rec), table=table,
+    return tuple(ChannelResult(ch.name, rec, resimulated_error(rec, bad[1]), table=table,
                                unit_assumed=units is None and not ch.unit.strip(),
                                bad_samples=bad[0], bad_stretches=bad[1])
                  for ch, rec, (_, table), bad in zip(channels, recs, chosen, flagged,
@@ -872,17 +872,24 @@ def _reconstruct_targets(
     )  # fmt: skip
 
 
-def resimulated_error(rec: Reconstruction) -> float | None:
+def resimulated_error(
+    rec: Reconstruction, unmeasured: Sequence[tuple[str, float, float]] = ()
+) -> float | None:
     """RMS (m/s^2) of the measurement minus the model driven open loop by the estimate.
 
     Unlike the in-loop error, this is what a rig or a simulation driven by the drive
     file would reproduce. A mid-drive record is judged after its first 2 s
-    (:func:`resimulation_judged_from`), as the held-out check is.
+    (:func:`resimulation_judged_from`), as the held-out check is; the stretches no
+    sensor measured (a dropout, a held value, a clip) are left out, as the report's
+    figures leave them out.
 
     Parameters
     ----------
     rec : Reconstruction
         The reconstruction.
+    unmeasured : sequence of (str, float, float)
+        ``(kind, start_s, end_s)`` of each stretch no sensor measured (on the
+        reconstruction's time), left out of the RMS.
 
     Returns
     -------
@@ -891,12 +898,18 @@ def resimulated_error(rec: Reconstruction) -> float | None:
     """
     from equiroad.methods.assessment import resimulate
 
-    if isinstance(rec, StoredReconstruction):  # summed as its blocks went by
+    stretches = [(a, b) for _, a, b in unmeasured]
+    if isinstance(rec, StoredReconstruction) and not stretches:  # summed as its blocks went by
         return float(rec.figures["resimulated_error_m_s2"])
-    simulated = resimulate(rec)
+    simulated = rec.resimulated if isinstance(rec, StoredReconstruction) else resimulate(rec)
     if simulated is None:
         return None
     start = resimulation_judged_from(rec)
+    if stretches:  # a block at a time (a long record's series are mapped)
+        from equiroad.report.long_series import Series, rms
+
+        error = Series(np.subtract, rec.accel_measured[start:], simulated[start:])
+        return rms(error, rec.time[start:], stretches)
     return float(np.sqrt(np.mean((rec.accel_measured - simulated)[start:] ** 2)))
 
 
