@@ -68,7 +68,10 @@ def to_si(
         raise InputError(
             f"{source}: unit {unit!r} does not fit {quantity} (use {hint or ', '.join(table)})"
         )
-    return np.asarray(values, dtype=float) * table[key]
+    factor = table[key]
+    array = np.asarray(values, dtype=float)
+    # SI already: the values as they are (a long file's mapped column is not copied)
+    return array if factor == 1.0 else array * factor
 
 
 def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray:
