@@ -514,7 +514,7 @@ def write_csv(
     check_output_path(path, overwrite=overwrite, inputs=inputs)
     arrays = [np.asarray(v, dtype=float) for v in columns.values()]
     time = np.asarray(columns.get("time", ()), dtype=float)
-    largest_time = float(max(abs(np.max(time)), abs(np.min(time)))) if time.size else 0.0
+    largest_time = _largest_magnitude(time)
     rows = arrays[0].shape[0] if arrays else 0
     if any(a.shape != (rows,) for a in arrays):  # np.column_stack's own error
         return write_csv_blocks(path, list(columns), [np.column_stack(arrays)], largest_time,
@@ -532,6 +532,18 @@ def write_csv(
     return write_csv_blocks(
         path, list(columns), blocks(), largest_time, overwrite, inputs, rows * len(arrays)
     )
+
+
+def _largest_magnitude(values: np.ndarray) -> float:
+    """The largest |value| (0 when empty), a block at a time (a mapped column's pages
+    given back)."""
+    from equiroad.io.series_store import in_blocks
+
+    largest = 0.0
+    for _, block in in_blocks(values):
+        if block.size:
+            largest = max(largest, abs(float(np.max(block))), abs(float(np.min(block))))
+    return largest
 
 
 def write_csv_blocks(
