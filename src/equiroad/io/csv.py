@@ -34,6 +34,7 @@ __all__ = [
     "CsvTable",
     "read_csv",
     "read_recording",
+    "sample_times",
     "uniform_sample_rate",
     "write_csv",
     "write_csv_blocks",
@@ -467,7 +468,9 @@ def _ranked_step(t: np.ndarray, rank: int) -> float:
             mine = inside[bins == k]
             if mine.size:
                 low, high = min(low, float(mine.min())), max(high, float(mine.max()))
-    raise AssertionError("the median's selection did not converge")  # a double has 64 bits
+    # (not reached: each pass shrinks the range 4096-fold) the range's steps, sorted
+    inside = [step[(step >= low) & (step <= high)] for step in _steps(t)]
+    return float(np.sort(np.concatenate(inside))[rank - below])
 
 
 def _first_step(t: np.ndarray, wrong) -> int | None:

@@ -20,6 +20,7 @@ __all__ = [
     "discrete_frequency_response",
     "simulate",
     "simulate_accel_unsprung",
+    "simulate_in_blocks",
 ]
 
 #: Largest internal step of the nonlinear model's forward simulation (s).

@@ -14,7 +14,16 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["BLOCK_SAMPLES", "Series", "largest_abs_index", "mean", "part", "rms", "size"]
+__all__ = [
+    "BLOCK_SAMPLES",
+    "Series",
+    "give_back",
+    "largest_abs_index",
+    "mean",
+    "part",
+    "rms",
+    "size",
+]
 
 #: Samples read at once (8 MB of float64).
 BLOCK_SAMPLES = 1 << 20
