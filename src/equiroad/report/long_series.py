@@ -86,7 +86,13 @@ def part(x: Any, start: int, stop: int) -> np.ndarray:
 
 def give_back(*series: Any) -> None:
     """The resident pages of the mapped arrays behind ``series`` given back (they are
-    read again when next used); plain arrays are left as they are."""
+    read again when next used); plain arrays are left as they are.
+
+    Parameters
+    ----------
+    *series : ndarray or Series
+        The series.
+    """
     from equiroad.io.series_store import release
 
     for x in series:
