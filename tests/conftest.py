@@ -51,3 +51,17 @@ VENDORED_DATA = Path(__file__).resolve().parent / "data"
 def reference_data() -> Path:
     """The vendored copy of the public reference data (tests/data), always present."""
     return VENDORED_DATA
+
+
+#: The tests the quick subset leaves out, measured (tests/slow_tests.py writes it).
+SLOW_TESTS = Path(__file__).resolve().parent / "slow_tests.txt"
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Mark ``slow`` the tests listed in :data:`SLOW_TESTS` (``pytest -m "not slow"`` is
+    the quick subset)."""
+    listed = {line.strip() for line in SLOW_TESTS.read_text().splitlines()
+              if line.strip() and not line.startswith("#")}  # fmt: skip
+    for item in items:
+        if item.nodeid in listed:
+            item.add_marker(pytest.mark.slow)

@@ -85,17 +85,31 @@ def calibration(tmp_path_factory):
     return folder, rig, road
 
 
-def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, capsys):
+@pytest.fixture(scope="module")
+def identified(calibration):
+    """``identify`` run once on the calibration (every test that reads car.toml uses
+    it, so that each runs alone too): its exit code, output and messages."""
+    import contextlib
+    import io
+
+    folder, rig, road = calibration
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(["identify", str(rig), "--excitation", str(road), "-o",
+                     str(folder / "car.toml"), "--json"])  # fmt: skip
+    return code, out.getvalue(), err.getvalue()
+
+
+def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, identified, capsys):
     """A 120 s run with the road known, the body's acceleration at 500 Hz with 1 % noise:
     the quarter car does not fit and says so; the model from data (order 4 chosen by the
     held-out 20 %) predicts the held-out body within 0.61 % in band, measured."""
     folder, rig, road = calibration
+    code, printed, err = identified
+    assert code == 0
+    summary = json.loads(printed)
     out = folder / "car.toml"
-    assert main(["identify", str(rig), "--excitation", str(road), "-o", str(out),
-                 "--json"]) == 0  # fmt: skip
-    captured = capsys.readouterr()
-    summary = json.loads(captured.out)
-    assert "a passive quarter car does not fit" in captured.err
+    assert "a passive quarter car does not fit" in err
     assert summary["form"] == "black-box" and summary["passive_failure"]
     assert summary["error_pct"]["accel_sprung"] < 1.0
     model = load_model(out)
@@ -119,7 +133,7 @@ def test_the_active_car_is_refused_as_passive_and_fitted_from_data(calibration, 
     assert (report / "frf.png").stat().st_size > 10_000
 
 
-def test_reconstructed_from_the_body_with_the_model_from_data(calibration):
+def test_reconstructed_from_the_body_with_the_model_from_data(calibration, identified):
     """Another drive (class C, 60 s, 1 % noise on the body) reconstructed from the body's
     acceleration with the default for such a model (the Kalman smoother): in 0.5-8 Hz,
     measured, the model from data 0.94 %, 1.71 times the true car's Wiener bound (0.55
@@ -200,7 +214,8 @@ def test_the_model_file_round_trip_and_its_bad_input(tmp_path):
         model.row("tyre_force")
 
 
-def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, capsys):
+def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, identified, tmp_path,
+                                                      capsys):  # fmt: skip
     """The model from data is valid in 0.5-30 Hz; a record at 50 Hz cannot carry it."""
     folder, _, _ = calibration
     t = np.arange(5000) / 50.0
@@ -211,7 +226,7 @@ def test_a_band_beyond_the_records_nyquist_is_one_line(calibration, tmp_path, ca
     assert err.count("\n") == 1 and "valid in 0.5-30 Hz, above the record's Nyquist" in err
 
 
-def test_a_loop_that_is_not_stable_is_one_line(calibration, tmp_path, capsys):
+def test_a_loop_that_is_not_stable_is_one_line(calibration, identified, tmp_path, capsys):
     """vrpc through the model from data with gains whose loop has a pole in the right
     half-plane: refused before any work, naming the pole."""
     folder, rig, _ = calibration
