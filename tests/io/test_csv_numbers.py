@@ -179,6 +179,13 @@ def test_a_long_table_is_read_into_a_working_file_with_the_same_numbers(tmp_path
         parse_numbers(path, 1, 3, ",", ".")
     assert str(caught.value).startswith(tempfile.gettempdir())
 
+    # a file system that cannot allocate ahead: the file is left sparse, and read
+    def unsupported(fd, offset, length):
+        raise OSError(errno.EOPNOTSUPP, "Operation not supported")
+
+    monkeypatch.setattr(os, "posix_fallocate", unsupported)
+    assert np.array_equal(parse_numbers(path, 1, 3, ",", "."), in_memory)
+
 
 def _bases(array):
     while array is not None:

@@ -203,8 +203,7 @@ def working_table(rows: int, columns: int) -> np.ndarray:
     try:
         with tempfile.TemporaryFile(prefix="equiroad-") as handle:
             handle.truncate(size)
-            if hasattr(os, "posix_fallocate"):  # the space taken now, not at a page fault
-                os.posix_fallocate(handle.fileno(), 0, size)
+            _allocate(handle.fileno(), size)
             table = np.memmap(handle, dtype=float, mode="r+", shape=(columns, rows))
     except OSError as exc:
         raise InputError(f"{folder}: {exc.strerror or exc} (the working file of a long "
@@ -236,3 +235,17 @@ def in_blocks(array: np.ndarray, rows: int | None = None):
             release(array)
     finally:
         release(array)
+
+
+def _allocate(fd: int, size: int) -> None:
+    """The file's space taken now, so that a full disk is an error here and not a bus
+    error at a page fault later; where the file system cannot (EOPNOTSUPP), left sparse."""
+    import errno
+
+    if not hasattr(os, "posix_fallocate"):
+        return
+    try:
+        os.posix_fallocate(fd, 0, size)
+    except OSError as exc:
+        if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
+            raise
