@@ -13,6 +13,7 @@ from collections.abc import Iterator
 __all__ = [
     "Signalled",
     "defer_in_native_code",
+    "defers_signals",
     "signals_stop_work",
 ]
 
@@ -70,16 +71,38 @@ _NATIVE_CALLBACKS = ("llvmlite",)
 _AGAIN_S = 0.02
 
 
+#: The code of the functions a signal waits for (:func:`defers_signals`).
+_DEFERRING: set = set()
+
+
+def defers_signals(function):
+    """Decorator: a signal that arrives while ``function`` runs (or anything it calls) is
+    sent again a moment later, so that it lands after the function returns. For the few
+    steps that must not be cut in two: a temporary file made and its name kept, so that
+    an interrupt cannot leave a temporary file nobody knows of.
+
+    Parameters
+    ----------
+    function : callable
+        The function (short: the signal waits for it).
+    """
+    _DEFERRING.add(function.__code__)
+    return function
+
+
 def _in_native_callback(frame) -> bool:
-    """Whether the signal interrupted Python code that C called back (llvmlite), or an
+    """Whether the signal interrupted Python code that C called back (llvmlite), an
     import (an extension module's initialisation turned the exception into "ImportError:
-    initialization failed", with a traceback: scipy.optimize's HiGHS wrapper, say)."""
+    initialization failed", with a traceback: scipy.optimize's HiGHS wrapper, say), or a
+    function that :func:`defers_signals`."""
     import os
 
     marks = tuple(f"{os.sep}{name}{os.sep}" for name in _NATIVE_CALLBACKS)
     while frame is not None:
         name = frame.f_code.co_filename
         if name.startswith("<frozen importlib") or any(mark in name for mark in marks):
+            return True
+        if frame.f_code in _DEFERRING:
             return True
         frame = frame.f_back
     return False

@@ -47,23 +47,32 @@ def test_a_wrong_end_condition_would_show():
 
 
 @settings(max_examples=60, deadline=None)
-@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 3000), stand=st.floats(0.0, 0.5))
-def test_the_cells_means_are_the_bincount_of_the_cells(seed, n, stand):
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 3000), stand=st.floats(0.0, 0.5),
+       low=st.floats(0.0, 0.03))  # fmt: skip
+def test_the_cells_means_are_the_bincount_of_the_moving_samples_cells(seed, n, stand, low):
     """A drive's distances (standing still a share ``stand`` of the time, so that many
-    samples share a cell; faster elsewhere, so that cells stay empty): the same numbers
-    as numpy's bincount of the cells, exactly."""
+    samples share a cell; faster elsewhere, so that cells stay empty), the samples
+    slower than ``low`` left out as to_profile leaves them: the same numbers as numpy's
+    bincount of the kept samples' cells, exactly; and the distance is numpy's cumsum."""
     from equiroad.road.grid_kernels import cell_means
+    from equiroad.road.speed import distance_travelled
 
     rng = np.random.default_rng(seed)
-    step = 0.0125
+    step, fs = 0.0125, 1.0
     v = np.where(rng.random(n) < stand, 0.0, rng.random(n) * 0.05)
-    d = np.cumsum(v)
+    d = distance_travelled(v, fs)
+    want_distance = np.zeros(n)
+    np.cumsum(0.5 * (v[1:] + v[:-1]) / fs, out=want_distance[1:])
+    assert np.array_equal(d, want_distance)
     y = rng.standard_normal(n)
+    moving = v >= low
+    if np.count_nonzero(moving) == 0:
+        return
     size = int(np.floor(d[-1] / step + 1e-9)) + 1
-    cell = np.clip(np.rint(d / step).astype(np.int64), 0, size - 1)
+    cell = np.clip(np.rint(d[moving] / step).astype(np.int64), 0, size - 1)
     count = np.bincount(cell, minlength=size)
     dense = count > 0
-    want_d = np.bincount(cell, weights=d, minlength=size)[dense] / count[dense]
-    want_y = np.bincount(cell, weights=y, minlength=size)[dense] / count[dense]
-    where, value = cell_means(d, y, step, size)
+    want_d = np.bincount(cell, weights=d[moving], minlength=size)[dense] / count[dense]
+    want_y = np.bincount(cell, weights=y[moving], minlength=size)[dense] / count[dense]
+    where, value = cell_means(d, y, step, size, moving)
     assert np.array_equal(where, want_d) and np.array_equal(value, want_y)

@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import IO
 
 from equiroad.errors import InputError
+from equiroad.interrupts import defers_signals
 
 __all__ = [
     "OUT_MARKER",
@@ -232,12 +233,13 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
         ``"w"`` (text) or ``"wb"`` (bytes).
     """
     target = Path(path)
+    made: list[tuple[int, str]] = []
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{_temp_stem(target)}.{TEMP_TAG}", suffix=".tmp",
-                                   dir=target.parent or ".")  # fmt: skip
-    except OSError as exc:
-        raise _write_error(target, exc) from None
-    try:
+        try:
+            _temporary_beside(target, made)
+        except OSError as exc:
+            raise _write_error(target, exc) from None
+        fd, tmp = made[0]
         # text as UTF-8 whatever the locale; a file name that is not UTF-8 (a batch
         # input's, in summary.csv) written back as the bytes it is, not a traceback
         text = "b" not in mode
@@ -250,13 +252,26 @@ def atomic_write(path: str | Path, mode: str = "w") -> Iterator[IO]:
             os.fsync(handle.fileno())
         _publish(tmp, target)
     except OSError as exc:  # a full disk, a read-only or special file system
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+        _remove(made)
         raise _write_error(target, exc) from None
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
+    except BaseException:  # an error or an interrupt, the moment after the file was made too
+        _remove(made)
         raise
+
+
+def _remove(made: list[tuple[int, str]]) -> None:
+    for _, name in made:
+        with contextlib.suppress(OSError):
+            os.unlink(name)
+
+
+@defers_signals
+def _temporary_beside(target: Path, made: list[tuple[int, str]]) -> None:
+    """Make the temporary file of ``target`` and put ``(fd, name)`` into ``made``: a
+    signal waits until both are done (no temporary file is made that the caller does
+    not know of, to remove it)."""
+    made.append(tempfile.mkstemp(prefix=f".{_temp_stem(target)}.{TEMP_TAG}", suffix=".tmp",
+                                 dir=target.parent or "."))  # fmt: skip
 
 
 def _write_error(target: Path, exc: OSError) -> InputError:

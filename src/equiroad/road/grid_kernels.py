@@ -16,33 +16,62 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["cell_means", "evaluate_on_grid", "not_a_knot_slopes"]
+__all__ = ["cell_means", "distance_travelled", "evaluate_on_grid", "not_a_knot_slopes"]
 
 
 @njit(cache=True, nogil=True)
-def cell_means(d, y, step, cells):  # pragma: no cover - compiled
-    """The samples at distances ``d`` (increasing) put in the grid's cells (the nearest
-    point ``step * k``, ``k`` clipped to ``[0, cells)``): each occupied cell's mean
-    distance and mean value, in order. ``np.bincount`` of the cells with each as weights,
-    divided by the counts (its sums in the same order, so the same numbers), without the
-    grid-length arrays."""
+def cell_means(d, y, step, cells, kept):  # pragma: no cover - compiled
+    """The samples at distances ``d`` (increasing) where ``kept`` (a moving car's) put in
+    the grid's cells (the nearest point ``step * k``, ``k`` clipped to ``[0, cells)``):
+    each occupied cell's mean distance and mean value, in order. ``np.bincount`` of the
+    kept samples' cells with each as weights, divided by the counts (its sums in the same
+    order, so the same numbers), without the grid-length arrays or the kept samples'
+    copies: one pass counts the cells, one fills them."""
     n = d.size
-    where = np.empty(n)
-    value = np.empty(n)
     found = 0
-    i = 0
-    while i < n:
+    last = -1.0
+    for i in range(n):
+        if kept[i]:
+            cell = min(max(np.rint(d[i] / step), 0.0), cells - 1.0)
+            if cell != last:
+                found += 1
+                last = cell
+    where = np.empty(found)
+    value = np.empty(found)
+    k = -1
+    last = -1.0
+    total_d, total_y, count = 0.0, 0.0, 0
+    for i in range(n):
+        if not kept[i]:
+            continue
         cell = min(max(np.rint(d[i] / step), 0.0), cells - 1.0)
-        total_d, total_y, count = 0.0, 0.0, 0
-        while i < n and min(max(np.rint(d[i] / step), 0.0), cells - 1.0) == cell:
-            total_d += d[i]
-            total_y += y[i]
-            count += 1
-            i += 1
-        where[found] = total_d / count
-        value[found] = total_y / count
-        found += 1
-    return where[:found].copy(), value[:found].copy()
+        if cell != last:
+            if k >= 0:
+                where[k] = total_d / count
+                value[k] = total_y / count
+            k += 1
+            last = cell
+            total_d, total_y, count = 0.0, 0.0, 0
+        total_d += d[i]
+        total_y += y[i]
+        count += 1
+    if k >= 0:
+        where[k] = total_d / count
+        value[k] = total_y / count
+    return where, value
+
+
+@njit(cache=True, nogil=True)
+def distance_travelled(v, fs, out):  # pragma: no cover - compiled
+    """The trapezoidal integral of the speeds ``v`` (m/s) from 0 into ``out`` (m): the
+    same numbers as ``np.cumsum(0.5 * (v[1:] + v[:-1]) / fs)`` (numpy's running sum is
+    sequential), without its two temporaries."""
+    total = 0.0
+    if out.size:
+        out[0] = 0.0
+    for i in range(1, v.size):
+        total += 0.5 * (v[i] + v[i - 1]) / fs
+        out[i] = total
 
 
 @njit(cache=True, nogil=True)

@@ -316,9 +316,11 @@ def distance_travelled(speed_m_s: np.ndarray, fs: float) -> np.ndarray:
     fs : float
         Sample rate (Hz).
     """
-    v = np.asarray(speed_m_s, dtype=float)
-    out = np.zeros(v.size)
-    np.cumsum(0.5 * (v[1:] + v[:-1]) / fs, out=out[1:])
+    from equiroad.road.grid_kernels import distance_travelled as integrate
+
+    v = np.ascontiguousarray(speed_m_s, dtype=float)
+    out = np.empty(v.size)
+    integrate(v, float(fs), out)  # numpy's cumsum's numbers, without its temporaries
     return out
 
 
@@ -393,20 +395,18 @@ def to_profile(
                 f"0 m/s read as 0 (a standstill's GPS noise), the first at t = "
                 f"{t_raw[small[0]]:.6g} s"
             )
-    d, y = distance[moving], h[moving]
     fine = spacing_m / _OVERSAMPLE
     # the fine grid, fine * k for k < size, is never held whole (its points are made a
     # block at a time): no point past the last sample's distance (nothing extrapolated)
     size = int(np.floor(distance[-1] / fine + 1e-9)) + 1
-    del distance
     # each cell's samples averaged, in value *and* in position: a box filter where the
     # samples are denser than the grid, the samples themselves where they are sparser,
     # and no error from a sample sitting off its cell's centre (one compiled pass: the
     # distances increase, so a cell's samples are consecutive)
     from equiroad.road.grid_kernels import cell_means, evaluate_on_grid, not_a_knot_slopes
 
-    where, value = cell_means(d, y, fine, size)
-    del d, y
+    where, value = cell_means(distance, np.ascontiguousarray(h), fine, size, moving)
+    del distance
     # cubic, not linear, between them: a linear interpolant's images (at 2 x 50 - 15
     # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
     # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
@@ -425,8 +425,10 @@ def to_profile(
     # reached 16 m). A flat run-up is what a rig or a driving simulator takes best.
     profile[: _grid_index(fine, size, where[0], "left")] = value[0]
     profile[_grid_index(fine, size, where[-1], "right") :] = value[-1]
-    local = v[moving] / fs
-    anti_aliased = bool(np.any(local < spacing_m))
+    # whether the car, moving, ever covers less than the spacing per sample (a block at
+    # a time: v[moving] / fs held two copies of a wheel)
+    anti_aliased = any(bool(np.any((v[a : a + _BLOCK] / fs < spacing_m) & moving[a : a + _BLOCK]))
+                       for a in range(0, v.size, _BLOCK))  # fmt: skip
     if anti_aliased and size > 64:
         sos = signal.butter(8, 0.8 / _OVERSAMPLE, output="sos")
         _sosfiltfilt_in_place(sos, profile)
