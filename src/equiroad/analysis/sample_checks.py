@@ -202,20 +202,22 @@ def _close(first, length, value, longest, ints, floats, runs, values):  # pragma
         ints[_NAN] = 1
         return
     several = 1 if length >= 2 else 0
-    if value > floats[_HIGH]:
-        floats[_HIGH] = value
-        ints[_ON_HIGH] = length
-        ints[_RUNS_HIGH] = several
-    elif value == floats[_HIGH]:
-        ints[_ON_HIGH] += length
-        ints[_RUNS_HIGH] += several
-    if value < floats[_LOW]:
-        floats[_LOW] = value
-        ints[_ON_LOW] = length
-        ints[_RUNS_LOW] = several
-    elif value == floats[_LOW]:
-        ints[_ON_LOW] += length
-        ints[_RUNS_LOW] += several
+    _count_on_extreme(value, length, several, 1.0, floats, _HIGH, ints, _ON_HIGH, _RUNS_HIGH)
+    _count_on_extreme(value, length, several, -1.0, floats, _LOW, ints, _ON_LOW, _RUNS_LOW)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _count_on_extreme(value, length, several, sign, floats, extreme, ints, on,
+                      runs):  # pragma: no cover  # fmt: skip
+    """A run of ``value`` counted on the largest (``sign`` 1) or smallest (-1) value so
+    far: a new extreme restarts the counts."""
+    if sign * value > sign * floats[extreme]:
+        floats[extreme] = value
+        ints[on] = length
+        ints[runs] = several
+    elif value == floats[extreme]:
+        ints[on] += length
+        ints[runs] += several
 
 
 @njit(cache=True, nogil=True)
