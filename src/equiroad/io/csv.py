@@ -163,8 +163,7 @@ def read_csv(
             line = row + dialect.data_start + 1
             raise InputError(f"{p}: line {line}, column {names[timed[0]]!r}: empty cell (every "
                              f"row needs its time)")  # fmt: skip
-    bad = _first_non_finite(data, empty, names, time_column if non_finite == "keep" else None,
-                            non_finite == "keep")  # fmt: skip
+    bad = _first_non_finite(data, empty, names, time_column, non_finite == "keep")
     if bad is not None:
         row, col = bad
         value = float(data[row, col])
@@ -428,6 +427,7 @@ _BINS = 4096
 
 
 def _steps(t: np.ndarray):
+    """``np.diff(t)`` a block at a time, ``t``'s pages given back as it goes."""
     from equiroad.io.series_store import BLOCK_ROWS, release
 
     try:
@@ -476,17 +476,13 @@ def _ranked_step(t: np.ndarray, rank: int) -> float:
 def _first_step(t: np.ndarray, wrong) -> int | None:
     """The first ``i`` whose step ``t[i + 1] - t[i]`` is ``wrong`` (a vectorised test),
     a block of steps at a time (a mapped column's pages given back as it goes)."""
-    from equiroad.io.series_store import BLOCK_ROWS, release
-
-    try:
-        for first in range(0, t.size - 1, BLOCK_ROWS):
-            found = np.flatnonzero(wrong(np.diff(t[first : first + BLOCK_ROWS + 1])))
-            release(t)
-            if found.size:
-                return first + int(found[0])
-        return None
-    finally:
-        release(t)
+    first = 0
+    for step in _steps(t):
+        found = np.flatnonzero(wrong(step))
+        if found.size:
+            return first + int(found[0])
+        first += step.size
+    return None
 
 
 def write_csv(
@@ -523,17 +519,13 @@ def write_csv(
         return write_csv_blocks(path, list(columns), [np.column_stack(arrays)], largest_time,
                                 overwrite, inputs)  # fmt: skip
 
+    from equiroad.io.series_store import stacked_rows
+
     # the rows stacked a chunk at a time: no copy of the whole table
-    def blocks():
-        from equiroad.io.series_store import release
-
-        for first in range(0, rows, _ROWS_PER_WRITE):
-            yield np.column_stack([a[first : first + _ROWS_PER_WRITE] for a in arrays])
-            for a in arrays:  # a mapped column's pages back as it goes
-                release(a)
-
+    blocks = (stacked_rows(arrays, first, first + _ROWS_PER_WRITE)
+              for first in range(0, rows, _ROWS_PER_WRITE))  # fmt: skip
     return write_csv_blocks(
-        path, list(columns), blocks(), largest_time, overwrite, inputs, rows * len(arrays)
+        path, list(columns), blocks, largest_time, overwrite, inputs, rows * len(arrays)
     )
 
 

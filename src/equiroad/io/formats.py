@@ -131,8 +131,6 @@ def refuse_non_finite(path: str | Path, channel: Any) -> None:
     if non_finite_count(values) == 0:
         return  # (a long channel looked at a block at a time; the counts below are rare)
     bad = np.flatnonzero(~np.isfinite(values))
-    if bad.size == 0:
-        return
     kinds = sorted({"NaN" if np.isnan(v) else ("inf" if v > 0 else "-inf") for v in values[bad]})
     first = channel.start_s + bad[0] / channel.fs
     raise InputError(f"{path}: channel {channel.name!r}: {bad.size} of {values.size} samples "

@@ -429,7 +429,7 @@ def write_rpc3(
     n = max(ch.values.size for ch in chans)
     if any(ch.values.size != n for ch in chans):
         raise InputError(f"{out}: RPC III needs channels of one length")
-    from equiroad.io.series_store import release
+    from equiroad.io.series_store import stacked_rows
 
     limits = [_limits(ch.values) for ch in chans]
     columns = [ch.values for ch in chans]
@@ -438,13 +438,7 @@ def write_rpc3(
                         frames_per_group, _passed_through(recording))  # fmt: skip
     step = layout.per_group * 64
 
-    def blocks():
-        for s in range(0, n, step):
-            yield np.column_stack([c[s : s + step] for c in columns])
-            for c in columns:  # a mapped channel's pages back as it goes
-                release(c)
-
-    return layout.write(out, blocks())
+    return layout.write(out, (stacked_rows(columns, s, s + step) for s in range(0, n, step)))
 
 
 def _limits(values: np.ndarray) -> tuple[float, float]:

@@ -19,6 +19,7 @@ import contextlib
 import mmap
 import os
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -32,6 +33,7 @@ __all__ = [
     "SeriesStore",
     "in_blocks",
     "release",
+    "stacked_rows",
     "table_for",
     "trim_heap",
     "working_table",
@@ -145,23 +147,42 @@ class SeriesStore:
         self._handles.clear()
 
 
-def release(array: np.ndarray) -> None:
-    """Give back the resident pages of a mapped array (or a view of one); a plain array
-    is left as it is. The data stay readable: they are read again when next used.
+def release(*arrays: Any) -> None:
+    """Give back the resident pages of mapped arrays (or views of them); plain arrays,
+    and anything else, are left as they are. The data stay readable: they are read
+    again when next used.
 
     Parameters
     ----------
-    array : ndarray
-        A series from :meth:`SeriesStore.map`, or any array.
+    *arrays : ndarray
+        Series from :meth:`SeriesStore.map`, working tables' columns, or any arrays.
     """
-    mapped = None
-    node: Any = array
-    while isinstance(node, np.ndarray) and mapped is None:
-        mapped = getattr(node, "_mmap", None)
-        node = node.base
-    if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
-        with contextlib.suppress(OSError, ValueError):
-            mapped.madvise(mmap.MADV_DONTNEED)
+    for array in arrays:
+        mapped = None
+        node: Any = array
+        while isinstance(node, np.ndarray) and mapped is None:
+            mapped = getattr(node, "_mmap", None)
+            node = node.base
+        if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
+            with contextlib.suppress(OSError, ValueError):
+                mapped.madvise(mmap.MADV_DONTNEED)
+
+
+def stacked_rows(columns: Sequence[np.ndarray], start: int, stop: int) -> np.ndarray:
+    """Rows ``[start, stop)`` of equal-length columns side by side, shape (rows,
+    columns); the mapped columns' pages given back (a writer or a stream that goes
+    through a long file's columns a block at a time holds one block of them).
+
+    Parameters
+    ----------
+    columns : sequence of ndarray
+        The columns (mapped ones too).
+    start, stop : int
+        The rows.
+    """
+    block = np.column_stack([c[start:stop] for c in columns])
+    release(*columns)
+    return block
 
 
 #: Values from which a file's table is read into a working file (32 MB), not memory.

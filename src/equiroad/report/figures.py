@@ -17,7 +17,14 @@ import numpy as np
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.spectra import transfer_h1, welch_in_blocks, welch_psd, welch_segment
 from equiroad.report import long_series
-from equiroad.report.long_series import Series, give_back, largest_abs_index, part, rms
+from equiroad.report.long_series import (
+    Series,
+    give_back,
+    largest_abs_index,
+    measured_samples,
+    part,
+    rms,
+)
 from equiroad.report.style import RC, envelope, figure_style, pyplot, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
@@ -313,22 +320,6 @@ def acceleration_figure(
         ax3.legend(loc="upper right")
         fig.tight_layout()
         return save_png(fig, path)
-
-
-def measured_samples(t: np.ndarray, unmeasured: Sequence[tuple[float, float]]) -> np.ndarray:
-    """Whether each sample at times ``t`` (s) lies outside the ``unmeasured`` stretches.
-
-    Parameters
-    ----------
-    t : ndarray
-        Sample times (s), increasing.
-    unmeasured : sequence of (float, float)
-        Stretches (s) no sensor measured, ends included.
-    """
-    kept = np.ones(t.shape, dtype=bool)
-    for start, end in unmeasured:
-        kept[np.searchsorted(t, start, "left") : np.searchsorted(t, end, "right")] = False
-    return kept
 
 
 def _shade_unmeasured(ax, t: np.ndarray, unmeasured: Sequence[tuple[float, float]]) -> None:

@@ -20,6 +20,7 @@ __all__ = [
     "give_back",
     "largest_abs_index",
     "mean",
+    "measured_samples",
     "part",
     "rms",
     "size",
@@ -90,15 +91,13 @@ def give_back(*series: Any) -> None:
 
     Parameters
     ----------
-    *series : ndarray or Series
-        The series.
+    *series : ndarray, Series or None
+        The series (None: nothing).
     """
     from equiroad.io.series_store import release
 
     for x in series:
-        for array in x.arrays if isinstance(x, Series) else (x,):
-            if isinstance(array, np.ndarray):
-                release(array)
+        release(*(x.arrays if isinstance(x, Series) else (x,)))
 
 
 def _spans(n: int, start: int = 0) -> Iterator[tuple[int, int]]:
@@ -107,15 +106,25 @@ def _spans(n: int, start: int = 0) -> Iterator[tuple[int, int]]:
         yield a, min(a + block, n)
 
 
+def measured_samples(t: np.ndarray, unmeasured: Sequence[tuple[float, float]]) -> np.ndarray:
+    """Whether each sample at times ``t`` (s) lies outside the ``unmeasured`` stretches.
+
+    Parameters
+    ----------
+    t : ndarray
+        Sample times (s), increasing.
+    unmeasured : sequence of (float, float)
+        Stretches (s) no sensor measured, ends included.
+    """
+    kept = np.ones(t.shape, dtype=bool)
+    for start, end in unmeasured:
+        kept[np.searchsorted(t, start, "left") : np.searchsorted(t, end, "right")] = False
+    return kept
+
+
 def _kept(t: Any, a: int, b: int, unmeasured: Sequence[tuple[float, float]]) -> np.ndarray | None:
     """Whether samples ``[a, b)`` lie outside the ``unmeasured`` stretches (None: all)."""
-    if not unmeasured:
-        return None
-    times = np.asarray(t[a:b])
-    kept = np.ones(b - a, dtype=bool)
-    for first, last in unmeasured:
-        kept[np.searchsorted(times, first, "left") : np.searchsorted(times, last, "right")] = False
-    return kept
+    return measured_samples(np.asarray(t[a:b]), unmeasured) if unmeasured else None
 
 
 def largest_abs_index(
@@ -145,7 +154,7 @@ def largest_abs_index(
         k = int(np.argmax(values))
         if values[k] > best:
             best, where = float(values[k]), a + k
-        give_back(x, *(() if t is None else (t,)))
+        give_back(x, t)
     return where
 
 
@@ -186,5 +195,5 @@ def rms(x: Any, t: Any = None, unmeasured: Sequence[tuple[float, float]] = ()) -
             values = values[kept]
         total += float(np.dot(values, values))
         count += values.size
-        give_back(x, *(() if t is None else (t,)))
+        give_back(x, t)
     return float(np.sqrt(total / count)) if count else float("nan")

@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.series_store import SeriesStore, release
+from equiroad.io.series_store import SeriesStore, release, stacked_rows
 from equiroad.io.units import acceleration_to_si
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.result import StoredReconstruction
@@ -471,7 +471,7 @@ class _Run:
         mapped = self.store.map(f"excitation{g}"), self.store.map(f"measured{g}")
         checked, reason = resonance_check(
             *mapped, fs, car, "accel_unsprung", details["trusted_band_noise"]["accel_unsprung"],
-            after_block=functools.partial(_release_all, mapped),
+            after_block=functools.partial(release, *mapped),
         )  # fmt: skip
         details["model_check"] = checked if checked is not None else {"not_run": reason}
         info: dict[str, Any] = {
@@ -678,9 +678,8 @@ class OpenedRecording:
             data = [ch.values for ch in channels]
 
             def reader(start: int, stop: int) -> np.ndarray:
-                block = np.column_stack([np.asarray(v[start:stop], dtype=float) for v in data])
-                _release_all(data)  # a file read into a working file: its pages back
-                return block
+                # a file read into a working file: its pages back as it goes
+                return np.asarray(stacked_rows(data, start, stop), dtype=float)
 
             n = int(first.values.size)
         else:
@@ -693,11 +692,6 @@ class OpenedRecording:
             n = layout.samples
         return BlockSource(Path(self.recording.source or "recording"), names, unit_of, first.fs,
                            n, reader, first.start_s)  # fmt: skip
-
-
-def _release_all(arrays: Sequence[np.ndarray]) -> None:
-    for array in arrays:
-        release(array)
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
