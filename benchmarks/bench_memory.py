@@ -61,6 +61,10 @@ CASES = (
      "--report {out}/r"),
     ("reconstruct csv --report (kalman)", "reconstruct {csv} --all --method kalman -o {out}/h.drv "
      "--report {out}/r"),
+    ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "
+     "--report {out}/r"),
     ("survey rsp --report", "survey {rsp} --all --speed-channel speed -o {out}/s.csv "
      "--report {out}/r"),
     ("simulate csv -> csv", "simulate {excitation} -o {out}/y.csv"),

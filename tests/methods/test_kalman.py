@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -93,6 +94,61 @@ def test_a_start_from_the_steady_state_covariance_is_the_steady_filter():
         assert_allclose(pred[:m], steady_pred[:m], atol=1e-10 * np.ptp(steady_pred))
         assert_allclose(stores[1], np.broadcast_to(gain, (m, 6, p)), rtol=1e-6, atol=1e-12)
         assert_allclose(stores[2], np.broadcast_to(s_inv, (m, p, p)), rtol=1e-6)
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    cuts=st.lists(st.integers(1, 2999), max_size=6, unique=True),
+    start=st.sampled_from(kalman.STARTS),
+    channels=st.sampled_from([1, 2]),
+)
+def test_the_passes_over_blocks_are_the_passes_over_the_whole_record(cuts, start, channels):
+    """Filter forwards and smoother backwards over any cut of the record, each carrying
+    its state (a long record streamed): the same smoothed states and variance, bit for
+    bit, as one block; the time-varying start (0.6 s) held by the first block."""
+    fs = 500.0
+    h, accel = _road_accel(fs, 6.0)
+    accel = accel[:3000]
+    body = equiroad.simulate(h, fs, excitation_rate=np.gradient(h, 1 / fs)).accel_sprung[:3000]
+    names = ("accel_unsprung", "accel_sprung")[:channels]
+    y = np.column_stack([accel, body][:channels])
+    car = equiroad.QuarterCar.paper()
+    f, l_vec, _ = kalman.augmented_model(car, 2 * np.pi * 60.0)
+    hm = kalman.measurement_rows(car, names)
+    r = np.full(channels, 1e-3)
+    args = (f, np.outer(l_vec, l_vec), 0.05, fs, hm, r, start, y.shape[0])
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(kalman, "START_S", 0.6)
+        whole, blocks = kalman.KalmanPasses.of(*args), kalman.KalmanPasses.of(*args)
+    n = y.shape[0]
+    x_whole, innov_whole, var_whole = np.empty((n, 6)), np.empty((n, channels)), np.empty(n)
+    whole.filter(y, x_whole, innov_whole, 0)
+    whole.smooth(x_whole, innov_whole, x_whole, 0)
+    whole.variance(4, var_whole, 0)
+    edges = sorted({0, n, *(c for c in cuts if c >= blocks.start_samples)})
+    spans = list(itertools.pairwise(edges))
+    x, innov, var = np.empty((n, 6)), np.empty((n, channels)), np.empty(n)
+    for s, e in spans:
+        blocks.filter(y[s:e], x[s:e], innov[s:e], s)
+    for s, e in reversed(spans):
+        blocks.smooth(x[s:e], innov[s:e], x[s:e], s)
+        blocks.variance(4, var[s:e], s)
+    assert blocks.start_samples == (0 if start == "rest" else 300)
+    assert_allclose(x, x_whole, rtol=0, atol=0)
+    assert_allclose(var, var_whole, rtol=0, atol=0)
+
+
+def test_a_first_block_shorter_than_the_start_is_refused():
+    fs = 500.0
+    _, accel = _road_accel(fs, 2.0)
+    car = equiroad.QuarterCar.paper()
+    f, l_vec, _ = kalman.augmented_model(car, 2 * np.pi * 60.0)
+    hm = kalman.measurement_rows(car, ("accel_unsprung",))
+    passes = kalman.KalmanPasses.of(f, np.outer(l_vec, l_vec), 0.05, fs, hm, np.full(1, 1e-3),
+                                    "moving", accel.size)  # fmt: skip
+    y = accel[:, None]
+    with pytest.raises(ValueError, match="start needs"):
+        passes.filter(y[:10], np.empty((10, 6)), np.empty((10, 1)), 0)
 
 
 def _first_seconds_error(rec, h, fs, seconds=2.0):

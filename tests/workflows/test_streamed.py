@@ -95,7 +95,10 @@ def _same_summary(a, b, rtol, rounding):
             floor = rounding if "error" in key and "pct" not in key else 1e-15
             if "error" in key and "pct" in key:  # of the channel's RMS (an RPC history's own)
                 floor = 100 * rounding / a.get("rms_accel_measured_m_s2", rounding)
-            assert y == pytest.approx(x, rel=rtol, abs=floor), key
+            # kalman's level q is found to its search's tolerance, 1e-3 in log q: the
+            # rounding of an as-measured record (1 g integrated) moves it within that
+            tolerance = 1e-3 if key == "q" else rtol
+            assert y == pytest.approx(x, rel=tolerance, abs=floor), key
         elif isinstance(x, list) and x and isinstance(x[0], float):
             assert_allclose(y, x, rtol=rtol)
         elif isinstance(x, list) and x and isinstance(x[0], dict):  # the evidence's checks
@@ -108,7 +111,7 @@ def _same_summary(a, b, rtol, rounding):
             assert x == y, key
 
 
-@pytest.mark.parametrize("method", ["vrpc", "inverse"])
+@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "rpc"])
 @pytest.mark.parametrize(
     "conditioning",
     [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
@@ -123,18 +126,20 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     _compare(whole, result)
 
 
-@pytest.mark.parametrize("method", ["kalman", "rpc"])
+@pytest.mark.parametrize(("method", "options"),
+                         [("kalman", {"level": "prior"}), ("rpc", {"update": "frf"})])  # fmt: skip
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
-    tmp_path, monkeypatch, method
+    tmp_path, monkeypatch, method, options
 ):
     """A long record of several wheels for an estimator that sees the whole record: the
     wheels one after another, each result moved to working files (bounded by one wheel's
     work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
     same summary, the same file written, as all wheels whole in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "FR", "RR"))
-    whole = reconstruct_recording(path, all_channels=True, method=method, stream=False)
+    kwargs = {"all_channels": True, "method": method, **options}
+    whole = reconstruct_recording(path, stream=False, **kwargs)
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
-    result = reconstruct_recording(path, all_channels=True, method=method)
+    result = reconstruct_recording(path, **kwargs)
     _compare(whole, result, rtol=1e-12)
     for a, b in zip(whole.channels, result.channels, strict=True):
         for name in SERIES:  # the same computation: the same numbers
@@ -201,16 +206,16 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     # what cannot stream runs in memory, however long: one wheel whole; several one
     # after another, each result moved to working files
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    result = reconstruct_recording(path, columns=["FL"], method="kalman")
+    result = reconstruct_recording(path, columns=["FL"], method="rpc", update="frf")
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
-    result = reconstruct_recording(path, all_channels=True, method="kalman")
+    result = reconstruct_recording(path, all_channels=True, method="rpc", update="frf")
     assert {type(c.reconstruction) for c in result.channels} == {StoredReconstruction}
 
 
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
-    [({"method": "kalman"}, "kalman sees the whole record"),
-     ({"method": "rpc"}, "rpc sees the whole record"),
+    [({"method": "kalman", "level": "prior"}, "level=prior"),
+     ({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 30.0}, "low-pass"),
      ({"method": "vrpc", "highpass_hz": 0.3}, "highpass_hz"),
@@ -308,11 +313,12 @@ def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
         assert_allclose(a.values, b.values, rtol=0, atol=1e-9 * np.max(np.abs(b.values)))
     refused = subprocess.run(
         [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(path), "-o",
-         str(tmp_path / "k.drv"), "--all", "--stream", "--method", "kalman"],
+         str(tmp_path / "k.drv"), "--all", "--stream", "--method", "inverse", "--form",
+         "spectral"],
         capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2
-    assert "kalman sees the whole record at once" in refused.stderr
+    assert "the spectral inverse and the low-pass filter see the whole record" in refused.stderr
     assert "Traceback" not in refused.stderr
     assert not (tmp_path / "k.drv").exists()
 

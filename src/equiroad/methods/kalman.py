@@ -55,6 +55,7 @@ was the default before: it erased a kerb's step, 100 % of its height).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -96,10 +97,14 @@ __all__ = [
     "START_S",
     "START_TOLERANCE",
     "KalmanOptions",
+    "KalmanPasses",
     "augmented_model",
+    "central_stretch",
     "discretise",
     "estimate_noise_rms",
+    "first_guess_log_q",
     "kalman_smoother",
+    "likelihood_level",
     "measurement_rows",
     "noise_levels",
     "noise_rms_of_psd",
@@ -392,22 +397,30 @@ def kalman_smoother(
 
 def _variance_about_line(x: np.ndarray, block: int = 1 << 16) -> float:
     """The variance of ``x`` about its least-squares line over the sample index (as
-    ``np.var(x - np.polyval(np.polyfit(k, x, 1), k))``), a block at a time: polyfit's
-    design matrix and the residual were four copies of the record."""
+    ``np.var(x - np.polyval(np.polyfit(k, x, 1), k))``), a block at a time (polyfit's
+    design matrix and the residual were four copies of the record); a mapped ``x``'s
+    pages are given back as it goes."""
+    from equiroad.io.series_store import release
+
     n = x.size
     if n < 2:
         return 0.0
     k_mean = (n - 1) / 2.0
-    x_mean = float(np.mean(x))
-    index = np.arange(n, dtype=float)
-    slope = (float(np.dot(index, x)) - n * k_mean * x_mean) / (n * (n * n - 1) / 12.0)
-    del index
+    spans = [(start, min(n, start + block)) for start in range(0, n, block)]
+    total = dot = 0.0
+    for start, stop in spans:
+        part = x[start:stop]
+        total += float(np.sum(part))
+        dot += float(np.dot(np.arange(start, stop, dtype=float), part))
+        release(x)
+    x_mean = total / n
+    slope = (dot - n * k_mean * x_mean) / (n * (n * n - 1) / 12.0)
     total = squares = 0.0
-    for start in range(0, n, block):
-        stop = min(n, start + block)
+    for start, stop in spans:
         r = x[start:stop] - (x_mean + slope * (np.arange(start, stop) - k_mean))
         total += float(np.sum(r))
         squares += float(np.dot(r, r))
+        release(x)
     return max(squares / n - (total / n) ** 2, 0.0)
 
 
@@ -486,14 +499,88 @@ def smooth_state_model(
     variance : ndarray or None
         The smoothed variance of state ``variance_of`` at each sample.
     """
+    n = y.shape[0]
+    log_q0 = first_guess_log_q(double_integrate(guide - np.mean(guide), fs)[1], beta)
+    q = likelihood_level(central_stretch(y), fs, f, noise_shape, hm, r_diag, log_q0,
+                         progress, n)  # fmt: skip
+    passes = KalmanPasses.of(f, noise_shape, q, fs, hm, r_diag, start, n, outputs)
+    x_pred, innov = np.empty((n, passes.rows.shape[0])), np.empty((n, y.shape[1]))
+    passes.filter(y, x_pred, innov, 0)
+    if progress is not None:
+        progress(7 * n // 8, n)
+    # x_k|N = x_k|k-1 + P_k lambda_k needs x_k|k-1 at k alone: smoothed in place
+    passes.smooth(x_pred, innov, x_pred, 0)
+    del innov
+    variance = None
+    if variance_of is not None:
+        variance = np.empty(n)
+        passes.variance(variance_of, variance, 0)
+    return x_pred, q, variance
+
+
+def central_stretch(y: np.ndarray) -> np.ndarray:
+    """The central :data:`LIKELIHOOD_SAMPLES` rows of ``y`` (all of a shorter record), on
+    which the likelihood of q is judged: its search then costs the same for any record,
+    and the whole cost is linear.
+
+    Parameters
+    ----------
+    y : ndarray, shape (N, p)
+        The measured channels (a mapped array too: the stretch is a copy).
+    """
+    take = min(y.shape[0], LIKELIHOOD_SAMPLES)
+    first = (y.shape[0] - take) // 2
+    return np.array(y[first : first + take], dtype=float, order="C")
+
+
+def first_guess_log_q(velocity: np.ndarray, beta: float) -> float:
+    """The likelihood search's first guess of log q: a wheel's velocity stands for the
+    excitation rate u, whose variance is q / (2 beta) for the shaping filter (any
+    target's integral serves for a guess).
+
+    Parameters
+    ----------
+    velocity : ndarray
+        The integral (m/s) of a wheel acceleration less its mean.
+    beta : float
+        The shaping filter's rate (1/s).
+    """
+    return math.log(max(2 * beta * _variance_about_line(velocity), 1e-30))
+
+
+def likelihood_level(
+    y_fit: np.ndarray,
+    fs: float,
+    f: np.ndarray,
+    noise_shape: np.ndarray,
+    hm: np.ndarray,
+    r_diag: np.ndarray,
+    log_q0: float,
+    progress: ProgressCallback | None = None,
+    samples: int | None = None,
+) -> float:
+    """The process noise's level q by maximum likelihood of the steady filter's
+    innovations on ``y_fit`` (module notes).
+
+    Parameters
+    ----------
+    y_fit : ndarray, shape (M, p)
+        The stretch judged (:func:`central_stretch`).
+    fs : float
+        Sample rate (Hz).
+    f, noise_shape, hm, r_diag : ndarray
+        As for :func:`smooth_state_model`.
+    log_q0 : float
+        The first guess (:func:`first_guess_log_q`).
+    progress : callable, optional
+        ``progress(done, samples)`` as the search goes.
+    samples : int, optional
+        The record's length, for the progress (``y_fit``'s by default).
+    """
     dt = 1.0 / fs
-    n, p = y.shape
+    take, p = y_fit.shape
     size = f.shape[0]
-    # the likelihood of q is judged on a central stretch of at most LIKELIHOOD_SAMPLES,
-    # so that its search costs the same for any record and the whole cost is linear
-    take = min(n, LIKELIHOOD_SAMPLES)
-    first = (n - take) // 2
-    y_fit = np.ascontiguousarray(y[first : first + take])
+    total = take if samples is None else samples
     fit_pred, fit_innov = np.empty((take, 0)), np.empty((take, p))  # innovations alone
     no_rows = np.zeros((0, size))
     evaluations = 0
@@ -502,7 +589,7 @@ def smooth_state_model(
         nonlocal evaluations
         evaluations += 1
         if progress is not None:  # the search takes about 30 evaluations
-            progress(min(evaluations, 30) * n // 40, n)
+            progress(min(evaluations, 30) * total // 40, total)
         try:
             phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
             gain, s, s_inv, _, _ = _steady_state(phi, qd, hm, r_diag)
@@ -515,45 +602,147 @@ def smooth_state_model(
         value = 0.5 * (take * log_det + float(np.sum((fit_innov @ s_inv) * fit_innov)))
         return value if math.isfinite(value) else 1e300
 
-    # first guess: the wheel's velocity stands for the excitation rate u, whose variance
-    # is q / (2 beta) for the shaping filter (any target's integral serves for a guess)
-    velocity = double_integrate(guide - np.mean(guide), fs)[1]
-    log_q0 = math.log(max(2 * beta * _variance_about_line(velocity), 1e-30))
-    del velocity
-    log_q = _likelihood_search(neg_log_likelihood, log_q0)
-    rows = np.eye(size) if outputs is None else np.ascontiguousarray(outputs, dtype=float)
-    x_pred, innov = np.empty((n, rows.shape[0])), np.empty((n, p))
-    phi, qd = discretise(f, noise_shape, math.exp(log_q), dt)
-    gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
-    # the state at the start is unknown (a record from mid-drive): the filter starts from
-    # the motion's own covariance and runs time-varying until its covariance has settled,
-    # then on the steady-state gain (module notes)
-    m = min(n, max(1, round(START_S * fs))) if start == "moving" else 0
-    p_store, gains, s_inv_store = (
-        np.empty((m, size, size)),
-        np.empty((m, size, p)),
-        np.empty((m, p, p)),
-    )
-    x_last = np.zeros(size)
-    if m:
-        x_last, m = filter_start(phi, qd, hm, r_diag, _stationary(phi, qd), y, x_pred, innov,
-                                 p_store, gains, s_inv_store, p_pred, START_TOLERANCE,
-                                 rows)  # fmt: skip
-        p_store, gains, s_inv_store = p_store[:m], gains[:m], s_inv_store[:m]
-    filter_steady(phi, gain, hm, y, x_pred, innov, x_last, m, rows)
-    if progress is not None:
-        progress(7 * n // 8, n)
-    # x_k|N = x_k|k-1 + P_k lambda_k needs x_k|k-1 at k alone: smoothed in place
-    x_smooth = x_pred
-    smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-           s_inv_store, rows)  # fmt: skip
-    del innov
-    variance = None
-    if variance_of is not None:
-        variance = np.empty(n)
-        smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store,
-                          variance_of, variance)  # fmt: skip
-    return x_smooth, math.exp(log_q), variance
+    return math.exp(_likelihood_search(neg_log_likelihood, log_q0))
+
+
+@dataclass
+class KalmanPasses:
+    """The filter and smoother of one linear model at one process-noise level, run
+    over a record in blocks: the filter's first to last, then the smoother's last to
+    first, each carrying its state to the next (a record in memory is one block; the
+    blocks give the same numbers, bit for bit).
+
+    Make it with :meth:`of`. The filter's first block must hold
+    :attr:`start_samples` samples at least (the time-varying start's longest).
+
+    Attributes
+    ----------
+    phi, gain, hm, s_inv, p_pred, closed_loop : ndarray
+        The discrete model, its steady-state gain, measurement rows, inverse innovation
+        covariance, predicted covariance and closed loop phi (I - K H).
+    qd : ndarray
+        The discrete process noise.
+    r_diag : ndarray
+        The channels' noise variances.
+    rows : ndarray, shape (q, n)
+        What the passes keep of the states.
+    start_samples : int
+        The time-varying start's longest (0 from rest).
+    """
+
+    phi: np.ndarray
+    gain: np.ndarray
+    hm: np.ndarray
+    s_inv: np.ndarray
+    p_pred: np.ndarray
+    closed_loop: np.ndarray
+    qd: np.ndarray
+    r_diag: np.ndarray
+    rows: np.ndarray
+    start_samples: int
+    _start: tuple[np.ndarray, np.ndarray, np.ndarray] = dataclasses.field(init=False)
+    _x: np.ndarray = dataclasses.field(init=False)
+    _lam: np.ndarray = dataclasses.field(init=False)
+    _lam_var: np.ndarray = dataclasses.field(init=False)
+
+    def __post_init__(self) -> None:
+        n, p = self.phi.shape[0], self.hm.shape[0]
+        m = self.start_samples
+        self._start = np.empty((m, n, n)), np.empty((m, n, p)), np.empty((m, p, p))
+        self._x, self._lam, self._lam_var = np.zeros(n), np.zeros(n), np.zeros((n, n))
+
+    @classmethod
+    def of(cls, f: np.ndarray, noise_shape: np.ndarray, q: float, fs: float, hm: np.ndarray,
+           r_diag: np.ndarray, start: str, samples: int,
+           outputs: np.ndarray | None = None) -> KalmanPasses:  # fmt: skip
+        """The passes of x' = F x + w (w of density q ``noise_shape``), y = H x + v.
+
+        Parameters
+        ----------
+        f, noise_shape, hm, r_diag : ndarray
+            As for :func:`smooth_state_model`.
+        q : float
+            The process noise's level.
+        fs : float
+            Sample rate (Hz).
+        start : {"moving", "rest"}
+            What the filter assumes of the record's start.
+        samples : int
+            The record's length.
+        outputs : ndarray, optional
+            As for :func:`smooth_state_model`.
+        """
+        phi, qd = discretise(f, noise_shape, q, 1.0 / fs)
+        gain, _, s_inv, p_pred, closed_loop = _steady_state(phi, qd, hm, r_diag)
+        rows = np.eye(f.shape[0]) if outputs is None else np.ascontiguousarray(outputs, float)
+        # the state at the start is unknown (a record from mid-drive): the filter starts
+        # from the motion's own covariance and runs time-varying until its covariance has
+        # settled, then on the steady-state gain (module notes)
+        m = min(samples, max(1, round(START_S * fs))) if start == "moving" else 0
+        return cls(phi, gain, np.ascontiguousarray(hm, float), s_inv, p_pred, closed_loop,
+                   qd, np.asarray(r_diag, float), rows, m)  # fmt: skip
+
+    def filter(self, y: np.ndarray, x_pred: np.ndarray, innov: np.ndarray, offset: int) -> None:
+        """Filter one block: its predicted states through :attr:`rows` into ``x_pred``
+        (M, q) and its innovations into ``innov`` (M, p).
+
+        Parameters
+        ----------
+        y : ndarray, shape (M, p)
+            The block's measured channels.
+        x_pred, innov : ndarray
+            Where its results go (views of a mapped file too).
+        offset : int
+            The block's first sample in the record: 0 starts the record.
+        """
+        start = 0
+        if offset == 0:
+            self._x = np.zeros(self.phi.shape[0])
+            if self.start_samples:
+                if y.shape[0] < self.start_samples:
+                    raise ValueError(f"the first block holds {y.shape[0]} samples, the "
+                                     f"start needs {self.start_samples}")  # fmt: skip
+                self._x, start = filter_start(
+                    self.phi, self.qd, self.hm, self.r_diag, _stationary(self.phi, self.qd),
+                    y, x_pred, innov, *self._start, self.p_pred, START_TOLERANCE, self.rows,
+                )  # fmt: skip
+                self._start = tuple(a[:start] for a in self._start)  # type: ignore[assignment]
+        self._x = filter_steady(self.phi, self.gain, self.hm, y, x_pred, innov, self._x, start,
+                                self.rows)  # fmt: skip
+        self._lam[:] = 0.0
+        self._lam_var[:] = 0.0
+
+    def smooth(self, x_pred: np.ndarray, innov: np.ndarray, out: np.ndarray, offset: int) -> None:
+        """Smooth one block, the record's last first: ``out`` (M, q) (``x_pred`` itself
+        too) is rows x_k|N.
+
+        Parameters
+        ----------
+        x_pred, innov : ndarray
+            The block's filtered results.
+        out : ndarray
+            Where its smoothed states go.
+        offset : int
+            The block's first sample in the record.
+        """
+        smooth(self.closed_loop, self.hm, self.s_inv, self.p_pred, x_pred, innov, out, self.phi,
+               *self._start, self.rows, offset, self._lam)  # fmt: skip
+
+    def variance(self, index: int, out: np.ndarray, offset: int) -> None:
+        """The smoothed variance of state ``index`` over one block, the record's last
+        first, into ``out`` (M,).
+
+        Parameters
+        ----------
+        index : int
+            The state.
+        out : ndarray
+            Where it goes.
+        offset : int
+            The block's first sample in the record.
+        """
+        smoothed_variance(self.closed_loop, self.hm, self.s_inv, self.p_pred, self.phi,
+                          *self._start, index, out, offset, self._lam_var)  # fmt: skip
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["filter_start", "filter_steady", "smooth"]
+__all__ = ["filter_start", "filter_steady", "smooth", "smoothed_variance"]
 
 
 @njit(cache=True, nogil=True)
@@ -55,7 +55,8 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: 
 
     Stores the predicted states seen through ``rows`` (q, n), ``x_pred`` (N, q): the
     states themselves for the identity, what a caller keeps of them otherwise (none for
-    q = 0), and the innovations ``innov`` (N, p).
+    q = 0), and the innovations ``innov`` (N, p). Returns the last filtered state, from
+    which the next block of the record goes on.
     """
     n = phi.shape[0]
     p = hm.shape[0]
@@ -73,6 +74,7 @@ def filter_steady(phi, gain, hm, y, x_pred, innov, x0, start, rows):  # pragma: 
             for r in range(p):
                 acc += gain[i, r] * innov[k, r]
             x[i] = acc
+    return x
 
 
 @njit(cache=True, nogil=True)
@@ -176,7 +178,7 @@ def filter_start(phi, qd, hm, r_diag, p0, y, x_pred, innov, p_store, gains, s_in
 
 @njit(cache=True, nogil=True)
 def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store, gains,
-           s_inv_store, rows):  # pragma: no cover  # fmt: skip
+           s_inv_store, rows, offset, lam):  # pragma: no cover  # fmt: skip
     """Modified Bryson-Frazier smoother.
 
     lambda_k = H' S_k^-1 nu_k + L_k' lambda_(k+1), L_k = phi (I - K_k H), and
@@ -186,6 +188,10 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
     ``rows`` (q, n), as the filter stored ``x_pred`` (N, q): ``x_smooth`` (N, q) is
     rows x_k|N. It may be ``x_pred`` itself (each sample's smoothed state needs its own
     prediction alone).
+
+    The arrays may be one block of the record, its first sample at ``offset``, the
+    blocks taken last first: ``lam`` (n,) holds lambda of the sample after the block
+    (zeros after the record's end) and is left holding the block's first.
     """
     n_steps = x_pred.shape[0]
     n = phi.shape[0]
@@ -200,18 +206,18 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
                 acc += rows[r, i] * p_pred[i, j]
             seen[r, j] = acc
     seen_k = np.zeros((q, n))
-    lam = np.zeros(n)
     nxt = np.zeros(n)
     w = np.zeros(n)
     weighted = np.zeros(p)
     kw = np.zeros(p)
     for k in range(n_steps - 1, -1, -1):
+        g = offset + k  # the sample's index in the record
         for a in range(p):
             acc = 0.0
             for b in range(p):
-                acc += (s_inv[a, b] if k >= m else s_inv_store[k, a, b]) * innov[k, b]
+                acc += (s_inv[a, b] if g >= m else s_inv_store[g, a, b]) * innov[k, b]
             weighted[a] = acc
-        if k >= m:
+        if g >= m:
             for i in range(n):
                 acc = 0.0
                 for a in range(p):
@@ -229,7 +235,7 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
             for a in range(p):
                 acc = 0.0
                 for i in range(n):
-                    acc += gains[k, i, a] * w[i]
+                    acc += gains[g, i, a] * w[i]
                 kw[a] = acc
             for i in range(n):
                 acc = w[i]
@@ -238,16 +244,16 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
                 nxt[i] = acc
         for i in range(n):
             lam[i] = nxt[i]
-        if k < m:  # rows P_k of the time-varying start
+        if g < m:  # rows P_k of the time-varying start
             for r in range(q):
                 for j in range(n):
                     acc = 0.0
                     for i in range(n):
-                        acc += rows[r, i] * p_store[k, i, j]
+                        acc += rows[r, i] * p_store[g, i, j]
                     seen_k[r, j] = acc
         for r in range(q):
             acc = x_pred[k, r]
-            if k >= m:
+            if g >= m:
                 for j in range(n):
                     acc += seen[r, j] * lam[j]
             else:
@@ -258,25 +264,27 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
 
 @njit(cache=True, nogil=True)
 def smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv_store,
-                      index, out_var):  # pragma: no cover  # fmt: skip
+                      index, out_var, offset, lam):  # pragma: no cover  # fmt: skip
     """Variance of state ``index`` under the smoother, at every sample (``out_var``).
 
     Lambda_k = H' S_k^-1 H + L_k' Lambda_(k+1) L_k (backward from 0) and
     P_k|N = P_k - P_k Lambda_k P_k, with the steady state after the stored start.
+    ``out_var`` may be one block, its first sample at ``offset``, the blocks last first:
+    ``lam`` (n, n) carries Lambda from one to the next (as :func:`smooth`'s lambda).
     """
     n_steps = out_var.shape[0]
     n = phi.shape[0]
     p = hm.shape[0]
     m = p_store.shape[0]
-    lam = np.zeros((n, n))
     nxt = np.zeros((n, n))
     lmat = np.zeros((n, n))
     tmp = np.zeros((n, n))
     hsh = np.zeros((n, n))
     column = np.zeros(n)
     for k in range(n_steps - 1, -1, -1):
+        g = offset + k
         # L_k = phi (I - K_k H) (the steady closed loop after the start)
-        if k >= m:
+        if g >= m:
             for i in range(n):
                 for j in range(n):
                     lmat[i, j] = closed_loop[i, j]
@@ -287,7 +295,7 @@ def smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv
                     for c in range(n):
                         kh = 0.0
                         for a in range(p):
-                            kh += gains[k, c, a] * hm[a, j]
+                            kh += gains[g, c, a] * hm[a, j]
                         acc -= phi[i, c] * kh
                     lmat[i, j] = acc
         for i in range(n):
@@ -295,7 +303,7 @@ def smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv
                 acc = 0.0
                 for a in range(p):
                     for b in range(p):
-                        sv = s_inv[a, b] if k >= m else s_inv_store[k, a, b]
+                        sv = s_inv[a, b] if g >= m else s_inv_store[g, a, b]
                         acc += hm[a, i] * sv * hm[b, j]
                 hsh[i, j] = acc
         for i in range(n):
@@ -315,7 +323,7 @@ def smoothed_variance(closed_loop, hm, s_inv, p_pred, phi, p_store, gains, s_inv
                 lam[i, j] = nxt[i, j]
         # P_k|N[index, index] = P[index, index] - (P Lambda P)[index, index]
         for c in range(n):
-            column[c] = p_pred[c, index] if k >= m else p_store[k, c, index]
+            column[c] = p_pred[c, index] if g >= m else p_store[g, c, index]
         quad = 0.0
         for i in range(n):
             for j in range(n):

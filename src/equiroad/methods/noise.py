@@ -8,7 +8,7 @@ that the default reconstruction does not import the Kalman filter's libraries fo
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -36,14 +36,16 @@ def parse_noise(noise: str | float | None, accel: np.ndarray) -> float | None:
     accel : ndarray
         Measured wheel acceleration (m/s^2).
     """
+    return _level(noise, lambda: float(np.sqrt(np.mean(accel**2))))
+
+
+def _level(noise, rms: Callable[[], float]) -> float | None:
+    """:func:`parse_noise` with the channel's RMS asked for only by a share."""
     if noise is None:
         return None
     text = str(noise).strip()
     try:
-        if text.endswith("%"):
-            value = float(text[:-1]) / 100 * float(np.sqrt(np.mean(accel**2)))
-        else:
-            value = float(text)
+        value = float(text[:-1]) / 100 * rms() if text.endswith("%") else float(text)
     except ValueError:
         raise InputError(
             f"expected an RMS in m/s^2 or a percentage like 3%, got {noise!r}", "noise"
@@ -95,7 +97,9 @@ def noise_rms_of_psd(freq: np.ndarray, psd: np.ndarray, fs: float) -> float:
     return float(np.sqrt(np.median(psd[high]) * fs / 2)) if np.any(high) else 0.0
 
 
-def noise_levels(noise, names, columns, fs, warn: bool = True) -> tuple[list[float], bool]:
+def noise_levels(noise, names, columns, fs, warn: bool = True, *,
+                 spectra: Sequence[tuple[np.ndarray, np.ndarray]] | None = None,
+                 rms: Sequence[float] | None = None) -> tuple[list[float], bool]:  # fmt: skip
     """Noise RMS of each measured channel (in its unit), and whether any was estimated.
 
     A level given that is more than :data:`NOISE_OVER_FLOOR` times, or less than
@@ -111,11 +115,16 @@ def noise_levels(noise, names, columns, fs, warn: bool = True) -> tuple[list[flo
     names : sequence of str
         The channels' response names.
     columns : sequence of ndarray
-        The channels.
+        The channels (read only for what ``spectra`` and ``rms`` do not give).
     fs : float
         Sample rate (Hz).
     warn : bool
         Warn of given levels that disagree with the data.
+    spectra : sequence of (freq, psd), optional
+        Each channel's Welch PSD at :func:`noise_segment`, when it is known (a record
+        streamed in blocks has it from them).
+    rms : sequence of float, optional
+        Each channel's RMS, when it is known.
     """
     if isinstance(noise, Mapping):
         unknown = [k for k in noise if k not in names]
@@ -130,12 +139,21 @@ def noise_levels(noise, names, columns, fs, warn: bool = True) -> tuple[list[flo
     else:
         given = [noise] * len(names)
     levels, estimated = [], False
-    for name, value, column in zip(names, given, columns, strict=True):
-        level = parse_noise(value, column)
+    for k, (name, value, column) in enumerate(zip(names, given, columns, strict=True)):
+
+        def spectrum(column=column, k=k) -> tuple[np.ndarray, np.ndarray]:
+            if spectra is not None:
+                return spectra[k]
+            return welch_psd(column, fs, segment_s=noise_segment(column.size) / fs)
+
+        def root_mean_square(column=column, k=k) -> float:
+            return rms[k] if rms is not None else float(np.sqrt(np.mean(column**2)))
+
+        level = _level(value, root_mean_square)
         if level is None:
-            level, estimated = estimate_noise_rms(column, fs), True
+            level, estimated = noise_rms_of_psd(*spectrum(), fs), True
         elif warn:
-            _check_given_noise(name, value, level, column, fs)
+            _check_given_noise(name, value, level, spectrum(), root_mean_square(), fs)
         levels.append(level)
     return levels, estimated
 
@@ -151,15 +169,14 @@ NOISE_OVER_FLOOR = 1.6
 NOISE_UNDER_FLOOR = 0.5
 
 
-def _check_given_noise(name: str, given, level: float, column: np.ndarray, fs: float) -> None:
+def _check_given_noise(name: str, given, level: float, spectrum, rms: float, fs: float) -> None:
     """Warn when a given noise level disagrees with the channel's own spectral floor."""
     import warnings
 
     from equiroad.errors import InputWarning
 
-    freq, psd = welch_psd(column, fs, segment_s=noise_segment(column.size) / fs)
+    freq, psd = spectrum
     floor = noise_rms_of_psd(freq, psd, fs)
-    rms = float(np.sqrt(np.mean(column**2)))
     if not (floor > 0 and math.isfinite(floor) and rms > 0):
         return
     ratio = level / floor

@@ -329,7 +329,8 @@ class StoredReconstruction(Reconstruction):
         """Give back the memory of the series read so far (they stay readable)."""
         from equiroad.io.series_store import release
 
+        series = [v for v in self.details.values() if isinstance(v, np.ndarray)]
         for values in (self.time, self.excitation, self.accel_simulated, self.accel_measured,
-                       self.preliminary_excitation, self.resimulated):  # fmt: skip
+                       self.preliminary_excitation, self.resimulated, *series):  # fmt: skip
             if values is not None:
                 release(values)

@@ -73,8 +73,10 @@ __all__ = [
     "fit_quarter_car",
     "identify_frf",
     "iterative_rpc",
+    "model_update_parameters",
     "random_drive",
     "rig_windows",
+    "run_details",
 ]
 
 Simulator = Callable[[np.ndarray], np.ndarray]
@@ -227,8 +229,7 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
         # fit the simulator's own sampling of h' (0.1 % at 12 Hz, 5 kHz), not the road
         exact=linear is model,
     )  # fmt: skip
-    parameters = {"gain": gain, "max_iterations": max_iterations,
-                  "tolerance_pct": tolerance_pct, "update": "model"}  # fmt: skip
+    parameters = model_update_parameters(gain, max_iterations, tolerance_pct)
     return _result(a, fs, drive, response, model, parameters, details)
 
 
@@ -275,6 +276,35 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
             drive = correct(drive, error)
     best_pct, drive, best_response, best_iteration = best
     response = response if best_response is None else best_response
+    details = run_details(history, converged, diverged, best_pct, best_iteration, exact,
+                          tolerance_pct, exact_message)  # fmt: skip
+    return drive, response, details
+
+
+def run_details(history: list[dict], converged: bool, diverged: bool, best_pct: float,
+                best_iteration: int, exact: bool, tolerance_pct: float,
+                exact_message: str = "exact for the linear model (its causal inverse)",
+                ) -> dict:  # fmt: skip
+    """The ``details`` of :func:`iterative_rpc` from its iterations' figures (a run in
+    memory, or a streamed one's single exact iteration summed over its blocks).
+
+    Parameters
+    ----------
+    history : list of dict
+        Per iteration: ``iteration``, ``rms_error_pct``, ``correlation``.
+    converged, diverged : bool
+        How it stopped.
+    best_pct : float
+        The best iteration's RMS error (% of the target's RMS).
+    best_iteration : int
+        Its number (0: none).
+    exact : bool
+        The first drive was exact (the linear model's causal inverse).
+    tolerance_pct : float
+        The tolerance it was judged against.
+    exact_message : str
+        What an exact run says first.
+    """
     last = history[-1]
     if converged and exact:
         message = f"{exact_message}: RMS error {best_pct:.3g} %"
@@ -291,11 +321,22 @@ def _iterate(target, drive, simulator, judged, correct, max_iterations, toleranc
             f"did not converge in {last['iteration']} iterations: RMS error "
             f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
         )
-    details = {
+    return {
         "history": history, "converged": converged, "diverged": diverged,
         "best_iteration": best_iteration, "iterations": last["iteration"], "message": message,
     }  # fmt: skip
-    return drive, response, details
+
+
+def model_update_parameters(gain: float, max_iterations: int, tolerance_pct: float) -> dict:
+    """The ``parameters`` of a run with ``update="model"``.
+
+    Parameters
+    ----------
+    gain, max_iterations, tolerance_pct
+        As for :func:`iterative_rpc`.
+    """
+    return {"gain": gain, "max_iterations": max_iterations,
+            "tolerance_pct": tolerance_pct, "update": "model"}  # fmt: skip
 
 
 def _rms(x: np.ndarray) -> float:

@@ -21,9 +21,11 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
   periodograms summed.
 - :class:`RunningStats`: RMS, standard deviation (Chan's pairwise update), extremes.
 
-What cannot be streamed: the offline estimators (``rpc``, ``kalman``, the spectral
-inverse) see the whole record at once, and a nonlinear model's re-simulation is stepped
-in Python's sight of the whole record; those run in memory.
+Kalman's passes carry their own state over blocks
+(:class:`~equiroad.methods.kalman.KalmanPasses`). What cannot be streamed: ``rpc``'s
+frequency-domain update and ``kalman``'s smoothed variance (level ``prior``) see the
+whole record at once, as does the spectral inverse, and a nonlinear model's
+re-simulation is stepped in Python's sight of the whole record; those run in memory.
 """
 
 from __future__ import annotations

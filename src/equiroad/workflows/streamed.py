@@ -12,25 +12,31 @@ its state carried, with its series kept in working files
    :mod:`equiroad.methods.conditioning`): one pass summing them;
 2. the conditioned measurement, its peak (the loop's divergence limit) and its spectra
    (the trusted band and the noise floor): a second;
-3. the estimator, causal: Virtual RPC's lanes (:class:`~equiroad.methods.vrpc_lanes.
-   LaneStepper`) or the causal inverse (:class:`~equiroad.methods.inverse.
-   CausalInverse`), with the excitation's trend summed as it goes;
+3. the estimator: Virtual RPC's lanes (:class:`~equiroad.methods.vrpc_lanes.
+   LaneStepper`), the causal inverse (:class:`~equiroad.methods.inverse.
+   CausalInverse`), kalman (:class:`~equiroad.methods.kalman.KalmanPasses`: the filter
+   forwards and the smoother backwards over mapped working columns, then the inverse's
+   wheel displacement forwards) or rpc (its model update on a linear car: the causal
+   inverse's drive, exact, and one simulation judged by sums), with the excitation's
+   trend summed as it goes;
 4. per channel, the excitation's trend removed and its low band filtered, window by
    window (:class:`~equiroad.methods.streaming.HighpassWindows`), the model re-driven
    open loop by the result (:class:`~equiroad.methods.streaming.OpenLoop`), and the
    figures and the plausibility rule summed.
 
 What streams: the wheel accelerations (``--all`` or named channels, one rate and
-length), with ``vrpc`` (a linear model, no ``highpass_hz``) or the causal ``inverse``
-(no ``lowpass_hz``). Other estimators see the whole record at once (``rpc`` iterates
-over it, ``kalman`` smooths it backwards, the spectral inverse transforms it), as do
-other targets, a held-out check and resampling: those run in memory
-(:func:`stream_refusal` says why).
+length) on a linear model, with ``vrpc`` (no ``highpass_hz``), the causal ``inverse``
+(no ``lowpass_hz``), ``kalman`` (level ``measured``, its default for the wheel) and
+``rpc`` (update ``model``, its default). Other options see the whole record at once
+(``rpc``'s ``frf`` update iterates over it, ``kalman``'s ``prior`` level smooths its
+variance, the spectral inverse transforms it), as do other targets, a held-out check
+and resampling: those run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -129,10 +135,15 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
     models : sequence
         Each channel's model.
     """
-    if method not in ("vrpc", "inverse"):
+    if method not in ("vrpc", "inverse", "kalman", "rpc"):
         return f"{method} sees the whole record at once"
     if not all(m is None or type(m) is QuarterCar for m in models):
         return "a nonlinear or protocol model is run in memory"
+    if method == "rpc" and (options.update == "frf" or options.noise is not None):
+        return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
+                else "rpc's noise weighs several targets")  # fmt: skip
+    if method == "kalman" and options.level == "prior":
+        return "kalman's level=prior (its own level and its standard deviation) runs in memory"
     if method == "vrpc" and options.highpass_hz is not None:
         return "vrpc's highpass_hz filters the whole record forwards and backwards"
     if method == "inverse" and (options.form != "causal" or options.lowpass_hz is not None):
@@ -140,8 +151,8 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
     return None
 
 
-def _spans(n: int, block: int) -> list[tuple[int, int]]:
-    return [(s, min(n, s + block)) for s in range(0, n, block)]
+def _spans(n: int, block: int, offset: int = 0) -> list[tuple[int, int]]:
+    return [(offset + s, offset + min(n, s + block)) for s in range(0, n, block)]
 
 
 class _Progress:
@@ -179,7 +190,7 @@ def reconstruct_streamed(
     models : sequence
         Each channel's linear model (None: Table 1's).
     method : str
-        ``"vrpc"`` or ``"inverse"``.
+        ``"vrpc"``, ``"inverse"``, ``"kalman"`` or ``"rpc"`` (module notes).
     options : dict
         The estimator's options.
     conditioning : Conditioning, optional
@@ -254,7 +265,7 @@ class _Run:
         try:
             removals, lines = self._measurement()
             spectra, peaks, measured_rms = self._conditioned(removals, lines)
-            parameters, fits = self._estimate(peaks)
+            parameters, fits = self._estimate(peaks, spectra, measured_rms)
             self._time()
             futures = [self.pool.submit(self._channel, g, removals[g], spectra[g],
                                         measured_rms[g], parameters[g], fits[g])
@@ -323,9 +334,13 @@ class _Run:
     def _measured_block(self, s: int, e: int, lanes: Sequence[int]) -> np.ndarray:
         return np.column_stack([self.store.read(f"measured{g}", s, e) for g in lanes])
 
-    # stage 3: the estimator, causal, with the excitation's trend summed
-    def _estimate(self, peaks):
+    # stage 3: the estimator, with the excitation's trend summed
+    def _estimate(self, peaks, spectra, measured_rms):
         """The estimator's parameters and each lane's excitation trend (None: none)."""
+        if self.spec.name == "kalman":
+            return self._kalman(spectra, measured_rms)
+        if self.spec.name == "rpc":
+            return self._rpc()
         return self._vrpc(peaks) if self.spec.name == "vrpc" else self._inverse()
 
     def _vrpc(self, peaks):
@@ -397,6 +412,149 @@ class _Run:
             self.progress.add((e - s) * self.lanes)
         return [{"form": "causal"} for _ in range(self.lanes)], fits
 
+    def _kalman(self, spectra, measured_rms):
+        """The Kalman smoother (level measured), each lane in three passes over the
+        stored measurement: the filter forwards and the smoother backwards on two mapped
+        working columns, then the causal inverse's wheel displacement forwards with the
+        smoothed tyre deflection added (:func:`~equiroad.methods.kalman.kalman_smoother`'s
+        numbers: tests/workflows/test_streamed.py)."""
+        from equiroad.io.series_store import working_table
+        from equiroad.methods.inverse import CausalInverse
+        from equiroad.methods.kalman import (
+            _R_FLOOR,
+            KalmanPasses,
+            augmented_model,
+            central_stretch,
+            first_guess_log_q,
+            likelihood_level,
+            measurement_rows,
+        )
+        from equiroad.methods.noise import noise_levels
+        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+
+        o, n, fs, names = self.chosen, self.n, self.fs, ("accel_unsprung",)
+        start = o.start or ("moving" if self.conditioning.record == "mid-drive" else "rest")
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
+
+        def lane(g: int) -> dict[str, Any]:
+            car, key = self.cars[g], f"measured{g}"
+            levels, estimated = noise_levels(o.noise, names, [None], fs, spectra=[spectra[g][1]],
+                                             rms=[measured_rms[g]])  # fmt: skip
+            mean = sum(float(np.sum(self.store.read(key, s, e))) for s, e in self.spans) / n
+            variance = sum(float(np.sum(np.square(self.store.read(key, s, e) - mean)))
+                           for s, e in self.spans) / n  # fmt: skip
+            beta = 2 * np.pi * o.shaping_corner_hz
+            f, l_vec, _ = augmented_model(car, beta)
+            shape, hm = np.outer(l_vec, l_vec), measurement_rows(car, names)
+            r_diag = np.array([max(levels[0] ** 2, _R_FLOOR * (variance or 1.0))])
+            integral = DoubleIntegral(fs, 1)
+            for s, e in self.spans:
+                velocity = integral.step(self.store.read(key, s, e) - mean)[1]
+                self.store.append(f"velocity{g}", velocity[:, 0])
+            log_q0 = first_guess_log_q(self.store.map(f"velocity{g}"), beta)
+            self.store.drop(f"velocity{g}")
+            measured = self.store.map(key)
+            q = likelihood_level(central_stretch(measured[:, None]), fs, f, shape, hm, r_diag,
+                                 log_q0)  # fmt: skip
+            release(measured)
+            kept = np.zeros((2, hm.shape[1]))  # the response, and the tyre's deflection
+            kept[0], kept[1, 4], kept[1, 2] = hm[0], 1.0, -1.0
+            passes = KalmanPasses.of(f, shape, q, fs, hm, r_diag, start, n, kept)
+            x_pred, innov = working_table(2, n).T, working_table(1, n).T
+            first = max(self.block, passes.start_samples)
+            spans = [(0, min(n, first)), *_spans(n - first, self.block, first)]
+            for s, e in spans:
+                if self.stopping.is_set():
+                    raise KeyboardInterrupt
+                y = self.store.read(key, s, e)[:, None]
+                passes.filter(y, x_pred[s:e], innov[s:e], s)
+                release(x_pred, innov)
+            for s, e in reversed(spans):
+                passes.smooth(x_pred[s:e], innov[s:e], x_pred[s:e], s)
+                release(x_pred, innov)
+            del innov
+            inverse = CausalInverse(car, fs, n)
+            for s, e in self.spans:
+                u = self.store.read(key, s, e)
+                wheel = inverse.step(u, self.store.read(key, e, e + 2))[0]
+                h = x_pred[s:e, 1] + wheel  # the wheel's integral plus the tyre's deflection
+                self.store.append(f"raw{g}", h)
+                if fits[g] is not None:
+                    fits[g].add(h, s)
+                self.store.append(f"preliminary{g}", wheel)
+                if keep_simulated:
+                    self.store.append(f"simulated{g}", np.ascontiguousarray(x_pred[s:e, 0]))
+                release(x_pred)
+                self.progress.add(e - s)
+            return {
+                "q": q, "noise_rms": float(np.sqrt(r_diag[0])),
+                "noise_by_target": {names[0]: float(np.sqrt(r_diag[0]))},
+                "noise_estimated": estimated, "shaping_corner_hz": o.shaping_corner_hz,
+                "highpass_hz": None, "level": "measured", "start": start,
+                "targets": list(names),
+            }  # fmt: skip
+
+        return self._each_lane(lane), fits
+
+    def _rpc(self):
+        """RPC with the model's update on a linear quarter car: its first drive is the
+        causal inverse, exact, so the run is that drive and one simulation judged
+        (:func:`~equiroad.methods.rpc.iterative_rpc`'s numbers), the error's figures
+        summed as the response comes."""
+        from equiroad.methods.inverse import CausalInverse
+        from equiroad.methods.rpc import model_update_parameters, run_details
+        from equiroad.methods.streaming import DoubleIntegral, OpenLoop, TrendFit
+
+        o, n, fs = self.chosen, self.n, self.fs
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
+
+        def lane(g: int) -> dict[str, Any]:
+            car, key = self.cars[g], f"measured{g}"
+            inverse, integral = CausalInverse(car, fs, n), DoubleIntegral(fs, 1)
+            response = OpenLoop(car, fs, moving=False)  # the run's simulator: from rest
+            # sums of target x and response y: RMS of the error and their correlation
+            sums = np.zeros(6)  # x, y, xx, yy, xy, (x - y)^2
+            judged = 0
+
+            def judge(y: np.ndarray) -> None:
+                nonlocal judged
+                x = self.store.read(key, judged, judged + y.size)
+                sums[:] += (np.sum(x), np.sum(y), np.dot(x, x), np.dot(y, y), np.dot(x, y),
+                            np.dot(x - y, x - y))  # fmt: skip
+                judged += y.size
+                if keep_simulated:
+                    self.store.append(f"simulated{g}", y)
+
+            for s, e in self.spans:
+                u = self.store.read(key, s, e)
+                h = inverse.step(u, self.store.read(key, e, e + 2))[1]
+                self.store.append(f"raw{g}", h)
+                if fits[g] is not None:
+                    fits[g].add(h, s)
+                self.store.append(f"preliminary{g}", integral.step(u)[0][:, 0])
+                judge(response.push(h))
+                self.progress.add(e - s)
+            judge(response.finish())
+            sx, sy, sxx, syy, sxy, see = sums / n
+            rms_pct = 100 * math.sqrt(see) / max(math.sqrt(sxx), 1e-300)
+            vx, vy = sxx - sx * sx, syy - sy * sy
+            corr = max(-1.0, min(1.0, (sxy - sx * sy) / math.sqrt(vx * vy))) \
+                if vx > 0 and vy > 0 else 0.0  # fmt: skip
+            finite = math.isfinite(rms_pct)
+            history = [{"iteration": 1, "rms_error_pct": rms_pct, "correlation": corr}]
+            self._rpc_details[g] = run_details(history, finite, not finite,
+                                               rms_pct if finite else math.inf, int(finite),
+                                               True, o.tolerance_pct)  # fmt: skip
+            gain = 1.0 if o.gain is None else o.gain
+            return model_update_parameters(gain, o.max_iterations, o.tolerance_pct)
+
+        self._rpc_details: dict[int, dict] = {}
+        return self._each_lane(lane), fits
+
     # stage 4: one channel's excitation conditioned, re-simulated and judged
     def _channel(self, g, removal, spectra, measured_rms, parameters, fit) -> StoredReconstruction:
         from equiroad.methods.plausibility import DRIFT_BAND_HZ, DRIFT_RATIO, MAX_ROAD_PTP_M
@@ -415,6 +573,8 @@ class _Run:
         own = None
         if offline and identity and self.store.size(f"rate{g}"):
             own = OpenLoop(car, fs, moving=False, with_rate=True)
+        # the estimator's own response, where it gave one that is kept (vrpc's, kalman's
+        # unconditioned), or the one re-simulated
         excitation = RunningStats()
         for s, e in self._final_excitation(g, coefficients, low_band, fit):
             h = self.store.read(f"excitation{g}", s, e)
@@ -428,7 +588,7 @@ class _Run:
             self.store.append(f"simulated{g}", own.finish())
         self.store.drop(f"raw{g}")
         self.store.drop(f"rate{g}")
-        simulated_key = f"resimulated{g}" if offline and own is None else f"simulated{g}"
+        simulated_key = f"simulated{g}" if self.store.size(f"simulated{g}") else f"resimulated{g}"
         judged = _judged_from(conditioning, fs, n)
         in_loop, resimulated, judged_error = RunningStats(), RunningStats(), RunningStats()
         for s, e in self.spans:
@@ -463,7 +623,9 @@ class _Run:
             "drift": drift,
             "implausible": problems,
         }
-        details = self._trusted_band(spectra, low_band)
+        # the estimator's own details first (rpc's run), as in memory
+        details = {**getattr(self, "_rpc_details", {}).get(g, {}),
+                   **self._trusted_band(spectra, low_band, measured_rms)}  # fmt: skip
         from equiroad.methods.evidence import resonance_check
 
         # the road's spectrum read a few segments at a time from the mapped series,
@@ -545,18 +707,21 @@ class _Run:
             total += float(np.sum(self.store.read(key, s, min(stop, s + self.block))))
         return total / (stop - start)
 
-    def _trusted_band(self, spectra, low_band) -> dict[str, Any]:
+    def _trusted_band(self, spectra, low_band, rms) -> dict[str, Any]:
         """The details :func:`equiroad.methods.reconstruct` adds: the trusted band."""
         from equiroad.methods.band import band_of_snr, snr_of_spectra
-        from equiroad.methods.noise import noise_rms_of_psd
+        from equiroad.methods.noise import noise_levels
 
-        (f_band, psd_band), (f_noise, psd_noise) = spectra
-        level = noise_rms_of_psd(f_noise, psd_noise, self.fs)
+        (f_band, psd_band), noise_spectrum = spectra
+        # the noise given to the estimator (kalman's), else the spectral floor's
+        (level,), estimated = noise_levels(getattr(self.chosen, "noise", None),
+                                           ("accel_unsprung",), [None], self.fs, warn=False,
+                                           spectra=[noise_spectrum], rms=[rms])  # fmt: skip
         band = band_of_snr(*snr_of_spectra([(f_band, psd_band)], [level], self.fs), self.fs,
                            low_band if isinstance(low_band, float) else None)  # fmt: skip
         return {"trusted_band_hz": None if band is None else list(band),
                 "trusted_band_noise": {"accel_unsprung": level},
-                "trusted_band_noise_estimated": True}  # fmt: skip
+                "trusted_band_noise_estimated": estimated}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -796,12 +961,11 @@ def save_in_blocks(
 
     headers, columns = ["time"], [part(time)]
     for name, rec in named:
-        for key in ("excitation", "accel_simulated", "accel_measured"):
+        # the in-memory writer's columns (kalman's own level adds its standard deviation)
+        for key, values in rec.columns().items():
+            if key == "time":
+                continue
             headers.append(f"{key}_{name}" if suffixed else key)
-            if key == "excitation":
-                columns.append(functools.partial(faded, rec))
-            else:
-                columns.append(part(rec.accel_simulated if key == "accel_simulated"
-                                    else rec.accel_measured))  # fmt: skip
+            columns.append(functools.partial(faded, rec) if key == "excitation" else part(values))
     largest = max(abs(float(time[0])), abs(float(time[-1])))
     return write_csv_blocks(path, headers, rows(columns), largest, overwrite, inputs)
