@@ -1,11 +1,11 @@
-"""The README's lists of estimators and formats are the registries' (run this file to
-print the tables for the README: ``python tests/test_readme.py``)."""
+"""The guide's lists of estimators and formats (docs/guide/python.md) are the
+registries' (run this file to print the tables: ``python tests/test_readme.py``)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+PYTHON_GUIDE = Path(__file__).resolve().parents[1] / "docs" / "guide" / "python.md"
 
 
 def estimator_table() -> str:
@@ -40,12 +40,12 @@ def format_table() -> str:
     return "\n".join(lines) + "\n"
 
 
-def test_readme_lists_every_estimator_as_the_registry_does():
-    assert estimator_table() in README.read_text()
+def test_the_guide_lists_every_estimator_as_the_registry_does():
+    assert estimator_table() in PYTHON_GUIDE.read_text()
 
 
-def test_readme_lists_every_format_as_the_registry_does():
-    assert format_table() in README.read_text()
+def test_the_guide_lists_every_format_as_the_registry_does():
+    assert format_table() in PYTHON_GUIDE.read_text()
 
 
 if __name__ == "__main__":

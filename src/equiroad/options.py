@@ -48,7 +48,7 @@ def option(
     unit : str
         SI unit of the value ("" for a name or a pure number).
     help : str
-        One line for help texts and the README.
+        One line for help texts and the guide.
     choices : tuple of str, optional
         The values a text option takes (matched case-insensitively, stored in lower
         case).

@@ -166,7 +166,7 @@ def test_reconstructed_from_the_body_with_the_model_from_data(calibration, ident
     with pytest.raises(InputError, match="not to 'accel_unsprung'"):
         equiroad.reconstruct(body, FS, model=model, method="rpc")
     # vrpc takes it where its loop is stable (Table 2's gains halved twice: 6.25, 0,
-    # 0.0485): measured 43.6 %, as a loop on the body reads on any car (the README's
+    # 0.0485): measured 43.6 %, as a loop on the body reads on any car (the guide's
     # 43-47 % on the whole car): the loop barely tracks where the body barely moves
     vrpc = equiroad.reconstruct(body, FS, model=model, target="accel_sprung", method="vrpc")
     assert vrpc.parameters["kp"] == 6.25 and vrpc.parameters["slowest_pole_1_s"] < 0

@@ -53,7 +53,7 @@ def test_the_issues_wrong_car_is_suspect_and_the_right_one_is_checked():
 
 @pytest.mark.slow
 def test_no_false_alarm_on_right_models_and_gross_errors_caught():
-    """A small matrix of the study (the README gives the whole one)."""
+    """A small matrix of the study (docs/guide gives the whole one)."""
     cases = model_check_study(classes="BD", speeds_m_s=(10.0, 30.0), noise_pcts=(0.5, 5.0),
                               wavinesses=(2.0,), duration_s=40.0, wrong=True)  # fmt: skip
     found = rates(cases)

@@ -54,7 +54,7 @@ def _coverage(car, known: bool):
     ("light truck", True, 0.90, 0.98, 0.5),
     ("paper", True, 0.90, 0.98, 0.5),
     # without the road k1, u and ct are assumed: the band holds their range, wider than
-    # the issue's half of the road's RMS (README); Table 1's car lies at the far end of
+    # the issue's half of the road's RMS (docs/guide); Table 1's car lies at the far end of
     # the range from the Golden-Car prior, the passenger car near it (over-covered)
     ("paper", False, 0.90, 0.98, 0.7),
     ("passenger", False, 0.90, 1.0, 1.0),

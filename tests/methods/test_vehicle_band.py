@@ -88,7 +88,7 @@ def test_without_the_roads_the_assumed_tyres_widen_the_band_to_cover(make, facto
     covers 71-78 % (full car) and 33-41 % (half car); with the assumed ranges 100 % and
     90.5-90.9 %, at a median width of 0.98-1.32 and 1.07-1.35 of the road's RMS: the
     range of passenger car to light truck is wide, and a car near the prior is
-    over-covered (README)."""
+    over-covered (docs/guide)."""
     car = make()
     _, measured = _rig_run(car)
     accelerations = {k: v for k, v in measured.items() if not k.startswith("suspension")}

@@ -51,7 +51,7 @@ def _write(tmp_path, time, accel, speed, name="drive.csv"):
 def test_iri_and_class_per_100_m(tmp_path, drive, noise, bound_pct):
     """Measured (the default: mid-drive, the inverse, the true car): noise-free the IRI
     of every segment within 1.38 % (the stop's segment; the others 0.1-0.23 %), with 2 %
-    noise within 1.81 %; every class right (C). The table is in README."""
+    noise within 1.81 %; every class right (C). The table is in docs/guide/roads.md."""
     time, accel, speed, truth, _ = drive
     noisy = accel + noise * np.std(accel) * np.random.default_rng(1).standard_normal(accel.size)
     result = survey(_write(tmp_path, time, noisy, speed), speed_channel="v",

@@ -2,7 +2,7 @@
 spellings. Cheap to import (typer and the standard library only), so that
 ``equiroad --help`` and ``--version`` start fast.
 
-The vocabulary (README, "Command-line conventions"):
+The vocabulary (docs/guide/commands.md, "Command-line conventions"):
 
 - ``-o/--output FILE`` is always a file; ``--out DIR`` and ``--report DIR`` are folders.
 - ``--method NAME`` chooses an estimator by its registry name, everywhere.

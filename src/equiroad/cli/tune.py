@@ -133,7 +133,7 @@ def tune(
         return
     vehicle = load_model_or_default(model)
     # the paper's box for the grid; a box that suits analytic tuning for --analytic (the
-    # paper's box gives 9.8 % at 25 Hz there, this one 0.19 %: README, "Tuning")
+    # paper's box gives 9.8 % at 25 Hz there, this one 0.19 %: docs/guide/tuning.md)
     box = ANALYTIC_BOX if analytic else GRID_BOX
     kp_range, ki_range, kd_range = (
         given if given is not None else default

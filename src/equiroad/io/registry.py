@@ -227,7 +227,7 @@ def read_head(path: str | Path) -> bytes:
 
 
 def describe_formats() -> list[dict[str, Any]]:
-    """The registry as plain data (for ``equiroad formats`` and the README)."""
+    """The registry as plain data (for ``equiroad formats`` and docs/guide/python.md)."""
     return [
         {
             "name": f.name,

@@ -20,7 +20,7 @@ that a wrong model fails:
   roughness and the PSD's scatter). The check fails when beta is beyond
   :data:`RESONANCE_BETA_LIMIT` *and* :data:`RESONANCE_T_LIMIT` standard errors from 0.
   Its false alarm and detection rates were measured (``equiroad.studies.model_check``;
-  the README gives them).
+  docs/guide/commands.md gives them).
 
 The verdict: ``suspect`` when a check that tests the model failed; ``checked`` when at
 least one ran and all passed; ``unchecked`` when none could run (said in words). The
@@ -53,9 +53,9 @@ __all__ = [
     "resonance_checks",
 ]
 
-#: |beta| above this (and :data:`RESONANCE_T_LIMIT` standard errors) fails the check.
+#: abs(beta) above this (and :data:`RESONANCE_T_LIMIT` standard errors) fails the check.
 RESONANCE_BETA_LIMIT = 0.12
-#: |beta| / its standard error above this (and :data:`RESONANCE_BETA_LIMIT`) fails it.
+#: abs(beta) / its standard error above this (and :data:`RESONANCE_BETA_LIMIT`) fails it.
 RESONANCE_T_LIMIT = 4.0
 #: A held-out response's in-band (0.5-25 Hz) error above this (% of its in-band RMS)
 #: fails; a quarter car on a real car's body is rarely better than 10-20 %.

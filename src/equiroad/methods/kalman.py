@@ -700,8 +700,8 @@ class KalmanPasses:
             self._x = np.zeros(self.phi.shape[0])
             if self.start_samples:
                 if y.shape[0] < self.start_samples:
-                    raise ValueError(f"the first block holds {y.shape[0]} samples, the "
-                                     f"start needs {self.start_samples}")  # fmt: skip
+                    raise InputError(f"the first block holds {y.shape[0]} samples, the "
+                                     f"start needs {self.start_samples}", "y")  # fmt: skip
                 self._x, start = filter_start(
                     self.phi, self.qd, self.hm, self.r_diag, _stationary(self.phi, self.qd),
                     y, x_pred, innov, *self._start, self.p_pred, START_TOLERANCE, self.rows,

@@ -30,8 +30,8 @@ __all__ = [
     "reconstruct_channels",
 ]
 
-#: The estimator used when none is named: the causal model inverse (see the README,
-#: "Why the default is what it is").
+#: The estimator used when none is named: the causal model inverse (see
+#: docs/guide/your-measurement.md, "Why the default is what it is").
 DEFAULT_METHOD = "inverse"
 #: The estimator for a model the default cannot invert (nonlinear, FMU, user's code).
 FALLBACK_METHOD = "vrpc"

@@ -264,5 +264,5 @@ def estimator(name: str) -> Estimator:
 
 
 def describe_estimators() -> list[dict[str, Any]]:
-    """Every estimator as plain data (for ``equiroad methods`` and the README)."""
+    """Every estimator as plain data (for ``equiroad methods`` and docs/guide/python.md)."""
     return [e.describe() for e in estimators()]

@@ -41,7 +41,7 @@ __all__ = [
 #: 0.27), a 100/1000 kg light truck (600, 100, 8, 0.1, 0.5) and the Golden Car (653,
 #: 63.3, 6, 0.15, 0), widened by a quarter for cars beyond these. Without the widening
 #: a car at the far end from the Golden-Car prior (Table 1's, k1 346 against 653) was
-#: covered 75 % of the time by its +-2 sigma band; with it 94.7 % (README).
+#: covered 75 % of the time by its +-2 sigma band; with it 94.7 % (docs/guide/commands.md).
 ASSUMED_RANGES: dict[str, tuple[float, float]] = {
     "k1": (250.0, 820.0),
     "k2": (35.0, 125.0),

@@ -494,7 +494,7 @@ class HalfCar(_RigidBodyCar):
 
     @classmethod
     def from_mapping(cls, table: Mapping[str, object], source: str = "model") -> HalfCar:
-        """A half car from a ``[half_car]`` table (module notes, and the README).
+        """A half car from a ``[half_car]`` table (module notes, and docs/guide/whole-car.md).
 
         Parameters
         ----------
@@ -579,7 +579,7 @@ class FullCar(_RigidBodyCar):
 
     @classmethod
     def from_mapping(cls, table: Mapping[str, object], source: str = "model") -> FullCar:
-        """A full car from a ``[full_car]`` table (module notes, and the README).
+        """A full car from a ``[full_car]`` table (module notes, and docs/guide/whole-car.md).
 
         Parameters
         ----------

@@ -628,7 +628,8 @@ def verification_report(result, directory: str | Path, metadata: dict) -> Path:
     table.table(rows, header=["case", "ours", "closed-loop oracle |1 − T|", "paper"])
     table.text(
         "The oracle is the loop's exact closed-loop response; ours agrees with it, so a gap "
-        "to the paper is not a numerical error of this implementation (see README)."
+        "to the paper is not a numerical error of this implementation (see "
+        "docs/guide/paper-figures.md)."
     )
     paper_figs = verification_figures(result, out)
     captions = (

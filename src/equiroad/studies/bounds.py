@@ -125,7 +125,7 @@ def wiener_bound_for(
 
     The error PSD is weighted by the band filter of the metric (Butterworth of order
     :data:`~equiroad.analysis.metrics.BAND_FILTER_ORDER`, applied forwards and backwards:
-    |B|^4) and integrated over frequency.
+    abs(B)^4) and integrated over frequency.
 
     Parameters
     ----------

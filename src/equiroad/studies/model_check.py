@@ -189,7 +189,7 @@ def rates(cases: list[CheckCase]) -> dict[str, dict[str, float]]:
     return out
 
 
-def _main() -> None:  # pragma: no cover - the README's figures: python -m ...model_check
+def _main() -> None:  # pragma: no cover - the guide's figures: python -m ...model_check
     """Print the study's rates: right models over every case, wrong ones on classes B-D
     at 0.5 and 2 % noise."""
     right = rates(model_check_study(wrong=False))["right"]

@@ -467,7 +467,7 @@ class _Run:
             spans = [(0, min(n, first)), *_spans(n - first, self.block, first)]
             for s, e in spans:
                 if self.stopping.is_set():
-                    raise KeyboardInterrupt
+                    raise InputError("stopped", "stream")  # pragma: no cover - another's error
                 y = self.store.read(key, s, e)[:, None]
                 passes.filter(y, x_pred[s:e], innov[s:e], s)
                 release(x_pred, innov)
