@@ -41,6 +41,12 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     drive = Recording(channels)
     out = {"rsp": write_recording(folder / "drive.rsp", drive),
            "csv": write_recording(folder / "drive.csv", drive)}  # fmt: skip
+    for kind, module in (("h5", "h5py"), ("tdms", "nptdms"), ("mf4", "asammdf")):  # extras
+        try:
+            __import__(module)
+        except ImportError:
+            continue
+        out[kind] = write_recording(folder / f"drive.{kind}", drive)
     t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
     x = np.arange(0.0, 100_000.0, 0.05)
@@ -56,6 +62,12 @@ CASES = (
     ("reconstruct rsp --report (inverse)", "reconstruct {rsp} --all -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (inverse)", "reconstruct {csv} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct h5 --report (inverse)", "reconstruct {h5} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct tdms --report (inverse)", "reconstruct {tdms} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct mf4 --report (inverse)", "reconstruct {mf4} --all -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct rsp --report (kalman)", "reconstruct {rsp} --all --method kalman -o {out}/h.drv "
      "--report {out}/r"),
@@ -109,6 +121,8 @@ def main() -> None:
         for label, command in CASES:
             if wanted and not any(w in label for w in wanted):
                 continue
+            if any(f"{{{k}}}" in command and k not in inputs for k in ("h5", "tdms", "mf4")):
+                continue  # its extra is not installed
             peak, wall = _peak(command, inputs, folder)
             print(f"  {label:<42} peak RSS {peak:7.0f} MB  {wall:6.1f} s")
 

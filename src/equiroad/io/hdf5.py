@@ -16,6 +16,7 @@ from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording, check_unique_names
 from equiroad.io.registry import FileFormat
+from equiroad.io.series_store import read_into_table
 
 __all__ = [
     "FORMATS",
@@ -67,7 +68,9 @@ def _read_hdf5(h5py, p: Path) -> Recording:
                 raise InputError(f"{p}: dataset {name!r}: fs must be positive, got {fs!r}")
             unit = item.attrs.get("unit", "")
             unit = unit.decode() if isinstance(unit, bytes) else str(unit)
-            channels.append(Channel(name, np.asarray(item[()], dtype=float), fs, unit))
+            # a block of the dataset at a time: a long one onto a working file
+            values = read_into_table(lambda a, b, item=item: item[a:b], int(item.shape[0]))
+            channels.append(Channel(name, values, fs, unit))
     if not channels:
         raise InputError(f"{p}: no 1-D numeric datasets")
     return Recording(channels, {}, p)

@@ -21,6 +21,7 @@ from equiroad.io.atomic import atomic_path, atomic_write, check_output_path
 from equiroad.io.hdf5 import h5py_module
 from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat, read_head
+from equiroad.io.series_store import read_into_table
 
 __all__ = [
     "FORMATS",
@@ -245,11 +246,28 @@ def read_mat73(path: str | Path) -> Recording:
 def _mat73_variables(h5py, p: Path) -> dict:
     with h5py.File(p, "r") as handle:
         return {
-            name: np.asarray(item[()]).ravel()
+            name: _vector(item)
             for name, item in handle.items()
             if isinstance(item, h5py.Dataset) and np.issubdtype(item.dtype, np.number)
             and item.attrs.get("MATLAB_class", b"double") != b"char"
         }  # fmt: skip
+
+
+def _vector(item) -> np.ndarray:
+    """A v7.3 variable flat: a vector (1, N) or (N, 1) a block at a time (a long one onto
+    a working file, as float64), anything else whole."""
+    shape = tuple(item.shape)
+    if (
+        len(shape) == 2
+        and 1 in shape
+        and max(shape) > 1
+        and not np.iscomplexobj(np.zeros(0, item.dtype))
+    ):
+        n = max(shape)
+        if shape[0] == 1:
+            return read_into_table(lambda a, b: item[0, a:b], n)
+        return read_into_table(lambda a, b: item[a:b, 0], n)
+    return np.asarray(item[()]).ravel()
 
 
 def _mat73_recording(p: Path, data: dict) -> Recording:
@@ -258,7 +276,8 @@ def _mat73_recording(p: Path, data: dict) -> Recording:
     complex_ = [k for k, v in data.items() if np.iscomplexobj(v)]
     if complex_:
         raise InputError(f"{p}: variable {complex_[0]!r} is complex: a measured channel is real")
-    channels = [Channel(k, v.astype(float), fs, "", start) for k, v in data.items() if v.size > 1]
+    channels = [Channel(k, v if v.dtype == float else v.astype(float), fs, "", start)
+                for k, v in data.items() if v.size > 1]  # fmt: skip
     if not channels:
         raise InputError(f"{p}: no numeric channel vectors")
     return Recording(channels, {}, p)

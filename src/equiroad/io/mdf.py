@@ -16,6 +16,7 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
+from equiroad.io.series_store import read_into_table
 
 __all__ = [
     "FORMATS",
@@ -187,7 +188,9 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
             Channel(f"{label}.re", values.real.astype(float), fs, unit, start),
             Channel(f"{label}.im", values.imag.astype(float), fs, unit, start),
         ]
-    values = values.astype(float)
+    # as float64 a block at a time: a long channel onto a working file, so that the
+    # channels read before it are not held in memory beside it
+    values = read_into_table(lambda a, b, v=values: v[a:b], values.size)
     invalid = signal.invalidation_bits
     if invalid is not None:
         flags = np.asarray(invalid, dtype=bool)

@@ -19,7 +19,7 @@ import contextlib
 import mmap
 import os
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO, Any
 
@@ -32,6 +32,7 @@ __all__ = [
     "MAPPED_FROM_VALUES",
     "SeriesStore",
     "in_blocks",
+    "read_into_table",
     "release",
     "stacked_rows",
     "table_for",
@@ -231,6 +232,29 @@ def working_table(rows: int, columns: int) -> np.ndarray:
                          f"record's values: {size / 1e6:.0f} MB; TMPDIR sets its "
                          f"folder)") from None  # fmt: skip
     return table.T
+
+
+def read_into_table(read: Callable[[int, int], Any], size: int, source: Any = None) -> np.ndarray:
+    """A channel of ``size`` values as float64, read by ``read(start, stop)`` a block at
+    a time (a file's dataset sliced: HDF5, MATLAB v7.3, a mapped TDMS channel): in
+    memory, or from :data:`MAPPED_FROM_VALUES` values on a :func:`working_table` whose
+    pages are given back as it fills, so that a long file's channel is never held whole.
+
+    Parameters
+    ----------
+    read : callable
+        ``read(start, stop)``: the values ``[start, stop)``, any numeric dtype.
+    size : int
+        How many values.
+    source : ndarray, optional
+        A mapped array ``read`` slices, whose pages are given back as it goes too.
+    """
+    out = table_for(size, 1)[:, 0]
+    for start in range(0, size, BLOCK_ROWS):
+        stop = min(size, start + BLOCK_ROWS)
+        out[start:stop] = read(start, stop)
+        release(out, source)
+    return out
 
 
 #: Rows of a (possibly mapped) array looked at a time by :func:`in_blocks`.

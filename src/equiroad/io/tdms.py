@@ -6,6 +6,7 @@ first sample's time and ``unit_string`` the unit, as LabVIEW writes them.
 
 from __future__ import annotations
 
+import contextlib
 import warnings
 from pathlib import Path
 
@@ -17,6 +18,7 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
+from equiroad.io.series_store import read_into_table
 
 __all__ = [
     "FORMATS",
@@ -47,29 +49,44 @@ def read_tdms(path: str | Path) -> Recording:
     p = Path(path)
     if not p.is_file():
         raise InputError(f"{p}: no such file")
-    try:
-        with warnings.catch_warnings(record=True) as caught, library_log("nptdms") as logged:
-            warnings.simplefilter("always")
-            tdms = nptdms.TdmsFile.read(str(p))
-    except Exception as exc:  # npTDMS raises several kinds for a bad file
-        raise InputError(f"{p}: not a readable TDMS file ({' '.join(str(exc).split())})") from None
-    # npTDMS says a file is cut short through logging, to stderr: said once, our way
-    told = [" ".join(str(w.message).split()) for w in caught] + logged
-    if told:
-        warnings.warn(InputWarning(f"{p}: shorter than its segments announce, read as far "
-                                   f"as it holds data ({told[0]})"), stacklevel=2)  # fmt: skip
+    # a long file is opened, not read: each channel is then read a block at a time
+    streaming = p.stat().st_size >= _STREAM_FROM_BYTES
+    with contextlib.ExitStack() as opened:
+        try:
+            with warnings.catch_warnings(record=True) as caught, library_log("nptdms") as logged:
+                warnings.simplefilter("always")
+                if streaming:
+                    tdms = opened.enter_context(nptdms.TdmsFile.open(str(p)))
+                else:
+                    tdms = nptdms.TdmsFile.read(str(p))
+        except Exception as exc:  # npTDMS raises several kinds for a bad file
+            raise InputError(f"{p}: not a readable TDMS file "
+                             f"({' '.join(str(exc).split())})") from None  # fmt: skip
+        # npTDMS says a file is cut short through logging, to stderr: said once, our way
+        told = [" ".join(str(w.message).split()) for w in caught] + logged
+        if told:
+            said = f"{p}: shorter than its segments announce, read as far as it holds data"
+            warnings.warn(InputWarning(f"{said} ({told[0]})"), stacklevel=2)
+        return _recording(p, tdms, streaming)
+
+
+def _recording(p: Path, tdms, streaming: bool) -> Recording:
+    """The waveform channels of an opened (``streaming``) or read TDMS file."""
     found = [(group, ch) for group in tdms.groups() for ch in group.channels()]
     labels = grouped_names([(group.name, ch.name) for group, ch in found])
     group_of = {label: group for (group, _), label in zip(found, labels, strict=True)}
     untimed: list[str] = []
     channels = []
     for (_, ch), label in zip(found, labels, strict=True):
-        values = np.asarray(ch[:])
-        if values.ndim != 1 or not np.issubdtype(values.dtype, np.number):
+        values = ch if streaming else np.asarray(ch[:])
+        dtype = getattr(values, "dtype", None)
+        if (not streaming and values.ndim != 1) or dtype is None or \
+                not np.issubdtype(dtype, np.number):  # fmt: skip
             continue
-        if values.size < 2:
+        size = len(values)
+        if size < 2:
             # a channel the file announces but holds no data for (cut short): said
-            warnings.warn(InputWarning(f"{p}: channel {label!r} holds {values.size} samples: "
+            warnings.warn(InputWarning(f"{p}: channel {label!r} holds {size} samples: "
                                        f"left out"), stacklevel=2)  # fmt: skip
             continue
         increment = _property(p, label, ch.properties, "wf_increment", None)
@@ -77,7 +94,7 @@ def read_tdms(path: str | Path) -> Recording:
         if increment is None or not increment > 0:
             # no waveform timing: the group's own time channel gives it, else the channel
             # is left out, said (a group of scalars must not block the waveforms)
-            timed = _group_time(group_of[label], values.size)
+            timed = _group_time(group_of[label], size)
             if timed is None:
                 untimed.append(label)
                 continue
@@ -85,7 +102,9 @@ def read_tdms(path: str | Path) -> Recording:
             if ch.name.lower() in _TIME_NAMES:
                 continue
         unit = str(ch.properties.get("unit_string", ""))
-        channels.append(Channel(label, values.astype(float), 1.0 / increment, unit, start))
+        # as float64 a block at a time (a long channel onto a working file)
+        as_float = read_into_table(lambda a, b, v=values: np.asarray(v[a:b]), size)
+        channels.append(Channel(label, as_float, 1.0 / increment, unit, start))
     if not channels:
         if untimed:
             raise InputError(f"{p}: no waveform channels: {untimed[0]!r} (and "
@@ -100,6 +119,9 @@ def read_tdms(path: str | Path) -> Recording:
     metadata = {str(k): str(v) for k, v in tdms.properties.items()}
     return Recording(channels, metadata, p)
 
+
+#: Files from this size are opened and their channels read a block at a time.
+_STREAM_FROM_BYTES = 32 << 20
 
 #: A group's channel of these names (any case) is its time base.
 _TIME_NAMES = ("time", "t", "timestamp", "timestamps")

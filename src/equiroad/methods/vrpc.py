@@ -31,6 +31,7 @@ from equiroad.methods.vrpc_common import (
     check_loop,
     divergence_limit,
     internal_steps_per_sample,
+    loop_result,
     preliminary_excitation,
 )
 from equiroad.methods.vrpc_response import derivative_gain_bound
@@ -186,24 +187,8 @@ def virtual_rpc(
         leading = (phi, gam, c[0], d[0])
     out_h, out_a = _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, (kp, ki, kd),
                          implicit, linear, progress)  # fmt: skip
-    n = a_meas.size
-    return Reconstruction(
-        time=np.arange(n) / fs,
-        excitation=out_h,
-        accel_simulated=out_a,
-        accel_measured=a_meas,
-        preliminary_excitation=z_pre,
-        method="vrpc",
-        parameters={
-            "kp": kp,
-            "ki": ki,
-            "kd": kd,
-            "dt": step,
-            "steps_per_sample": n_sub,
-            "loop": check_loop(loop),
-            "highpass_hz": highpass_hz,
-        },
-        model=model,
+    return loop_result(
+        out_h, out_a, a_meas, z_pre, fs, (kp, ki, kd), step, n_sub, loop, highpass_hz, model
     )
 
 
@@ -267,19 +252,20 @@ def _target_loop(accel, fs, model, gains, dt, loop, highpass_hz, progress, targe
         simulated = simulate(out_h, fs, model).suspension_deflection
     else:
         simulated = out_p
-    return Reconstruction(
-        time=np.arange(measured.size) / fs,
-        excitation=out_h,
-        accel_simulated=simulated,
-        accel_measured=measured,
-        preliminary_excitation=z_pre,
-        method="vrpc",
-        parameters={
-            "kp": kp, "ki": ki, "kd": kd, "dt": 1.0 / (fs * n_sub), "steps_per_sample": n_sub,
-            "loop": check_loop(loop), "highpass_hz": highpass_hz, "targets": [target],
-        },
-        model=model,
-    )  # fmt: skip
+    return loop_result(
+        out_h,
+        simulated,
+        measured,
+        z_pre,
+        fs,
+        (kp, ki, kd),
+        1.0 / (fs * n_sub),
+        n_sub,
+        loop,
+        highpass_hz,
+        model,
+        targets=[target],
+    )
 
 
 def virtual_rpc_batch(

@@ -30,6 +30,7 @@ __all__ = [
     "check_loop",
     "divergence_limit",
     "internal_steps_per_sample",
+    "loop_result",
     "preliminary_excitation",
 ]
 
@@ -174,3 +175,43 @@ def check_loop(loop: str) -> str:
     if key not in LOOPS:
         raise InputError(f"unknown loop {loop!r}; use one of: {', '.join(LOOPS)}", "loop")
     return key
+
+
+def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre: np.ndarray,
+                fs: float, gains: tuple[float, float, float], step: float, n_sub: int,
+                loop: str, highpass_hz: float | None, model, **more: object):  # fmt: skip
+    """The :class:`~equiroad.methods.result.Reconstruction` of a Virtual RPC loop (the
+    compiled one and the protocol model's, stepped from Python).
+
+    Parameters
+    ----------
+    out_h, out_a : ndarray
+        The excitation (m) and the simulated wheel acceleration (m/s^2) at the samples.
+    a_meas, z_pre : ndarray
+        The measured acceleration (m/s^2) and the preliminary excitation (m).
+    fs : float
+        Sample rate (Hz).
+    gains : (float, float, float)
+        kp, ki (1/s), kd (s).
+    step : float
+        The internal step (s).
+    n_sub : int
+        Internal steps per sample.
+    loop : str
+        The loop variant.
+    highpass_hz : float or None
+        The excitation's high-pass (Hz).
+    model : object
+        The model the result carries.
+    **more
+        Further parameters the loop reports.
+    """
+    from equiroad.methods.result import Reconstruction
+
+    kp, ki, kd = gains
+    parameters = {"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub,
+                  "loop": check_loop(loop), "highpass_hz": highpass_hz, **more}  # fmt: skip
+    return Reconstruction(time=np.arange(a_meas.size) / fs, excitation=out_h,
+                          accel_simulated=out_a, accel_measured=a_meas,
+                          preliminary_excitation=z_pre, method="vrpc", parameters=parameters,
+                          model=model)  # fmt: skip

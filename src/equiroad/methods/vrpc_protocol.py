@@ -22,6 +22,7 @@ from equiroad.methods.vrpc_common import (
     check_loop,
     divergence_limit,
     internal_steps_per_sample,
+    loop_result,
     preliminary_excitation,
 )
 from equiroad.models.protocol import VehicleModel
@@ -127,23 +128,18 @@ def virtual_rpc_model(
             edd_prev = edd
         if progress is not None and (k % report == 0 or last):
             progress(k + 1, n)
-    return Reconstruction(
-        time=np.arange(n) / fs,
-        excitation=out_h,
-        accel_simulated=out_a,
-        accel_measured=a_meas,
-        preliminary_excitation=z_pre,
-        method="vrpc",
-        parameters={
-            "kp": kp,
-            "ki": ki,
-            "kd": kd,
-            "dt": step,
-            "steps_per_sample": n_sub,
-            "loop": check_loop(loop),
-            "highpass_hz": highpass_hz,
-            "model": type(model).__name__,
-            "error_integral": "exact (wheel_motion)" if exact else "numerical",
-        },
-        model=None,
+    return loop_result(
+        out_h,
+        out_a,
+        a_meas,
+        z_pre,
+        fs,
+        (kp, ki, kd),
+        step,
+        n_sub,
+        loop,
+        highpass_hz,
+        None,
+        model=type(model).__name__,
+        error_integral="exact (wheel_motion)" if exact else "numerical",
     )
