@@ -25,6 +25,7 @@ from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat
+from equiroad.io.time_steps import first_step, median_step
 
 __all__ = [
     "COMPILED_FROM_BYTES",
@@ -387,11 +388,11 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     if t.size < 2:
         raise InputError(f"{name}: fewer than 2 samples")
     # the steps a block at a time, but for the median (in place: one series of steps)
-    i = _first_step(t, lambda step: step <= 0)
+    i = first_step(t, lambda step: step <= 0)
     if i is not None:
         raise InputError(f"{name}: not increasing at line {i + 3} (t={t[i + 1]!r} after {t[i]!r})")
-    median = _median_step(t)
-    i = _first_step(t, lambda step: np.abs(step - median) > 1e-3 * median)
+    median = median_step(t)
+    i = first_step(t, lambda step: np.abs(step - median) > 1e-3 * median)
     if i is not None:
         step = np.diff(t[i : i + 2])
         rate = (t.size - 1) / (t[-1] - t[0]) if t[-1] > t[0] else float("nan")
@@ -406,83 +407,6 @@ def uniform_sample_rate(time: np.ndarray, name: str = "time") -> float:
     if not (np.isfinite(fs) and fs > 0):
         raise InputError(f"{name}: sample rate must be a positive number, got {fs!r}")
     return float(fs)
-
-
-def _median_step(t: np.ndarray) -> float:
-    """``np.median(np.diff(t))`` exactly, without the steps' series: each middle value
-    selected in passes over the steps a block at a time, each pass counting them in
-    4096 bins of the range still holding it (a few passes: the range shrinks 4096-fold
-    each, down to one value)."""
-    m = t.size - 1
-    if m * 8 < LARGE_TABLE_BYTES:  # a short column: numpy's own
-        return float(np.median(np.diff(t)))
-    middle = [_ranked_step(t, m // 2)] if m % 2 else [_ranked_step(t, m // 2 - 1),
-                                                      _ranked_step(t, m // 2)]  # fmt: skip
-    return float(np.mean(middle))
-
-
-#: A time column from which its steps' median is selected block by block (8 MB of steps).
-LARGE_TABLE_BYTES = 1 << 23
-_BINS = 4096
-
-
-def _steps(t: np.ndarray):
-    """``np.diff(t)`` a block at a time, ``t``'s pages given back as it goes."""
-    from equiroad.io.series_store import BLOCK_ROWS, release
-
-    try:
-        for first in range(0, t.size - 1, BLOCK_ROWS):
-            yield np.diff(t[first : first + BLOCK_ROWS + 1])
-            release(t)
-    finally:
-        release(t)
-
-
-def _ranked_step(t: np.ndarray, rank: int) -> float:
-    """The step of rank ``rank`` (0 the smallest) among ``np.diff(t)``: the range that
-    holds it cut in :data:`_BINS` bins a pass, the bin holding it the next range (its
-    own lowest and highest step), until the range is one value. The bins' index is
-    monotone in the step, so every step within a bin's range is in that bin."""
-    low, high = np.inf, -np.inf
-    for step in _steps(t):
-        low, high = min(low, float(step.min())), max(high, float(step.max()))
-    below = 0  # steps under ``low``
-    for _ in range(64):  # each pass shrinks the range 4096-fold: a double's in six
-        if low == high:
-            return low
-        width = (high - low) / _BINS
-
-        def binned(step, low=low, high=high, width=width):
-            inside = step[(step >= low) & (step <= high)]
-            return inside, np.minimum(((inside - low) / width).astype(np.int64), _BINS - 1)
-
-        counts = np.zeros(_BINS, dtype=np.int64)
-        for step in _steps(t):
-            counts += np.bincount(binned(step)[1], minlength=_BINS)
-        total = np.cumsum(counts)
-        k = int(np.searchsorted(total, rank - below, side="right"))
-        below += int(total[k - 1]) if k else 0
-        low, high = np.inf, -np.inf
-        for step in _steps(t):
-            inside, bins = binned(step)
-            mine = inside[bins == k]
-            if mine.size:
-                low, high = min(low, float(mine.min())), max(high, float(mine.max()))
-    # (not reached: each pass shrinks the range 4096-fold) the range's steps, sorted
-    inside = [step[(step >= low) & (step <= high)] for step in _steps(t)]
-    return float(np.sort(np.concatenate(inside))[rank - below])
-
-
-def _first_step(t: np.ndarray, wrong) -> int | None:
-    """The first ``i`` whose step ``t[i + 1] - t[i]`` is ``wrong`` (a vectorised test),
-    a block of steps at a time (a mapped column's pages given back as it goes)."""
-    first = 0
-    for step in _steps(t):
-        found = np.flatnonzero(wrong(step))
-        if found.size:
-            return first + int(found[0])
-        first += step.size
-    return None
 
 
 def write_csv(
