@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
+from equiroad.io.series_store import read_into_table, release
 from equiroad.methods.conditioning import Conditioning
 from equiroad.methods.profile import to_profile
 from equiroad.road.iri import international_roughness_index
@@ -239,7 +240,10 @@ def survey(
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
     time_at_distance, distance_at_time = _clock(result, track, fs)
-    profiles = [to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name, deenvelope_m)
+    # each wheel's profile onto working files as it is made: the wheels' profiles are not
+    # held in memory side by side (four of three hours at 5 cm: 280 MB)
+    profiles = [_on_working_files(to_profile(c.reconstruction, track, spacing_m, low_speed_m_s,
+                                             name, deenvelope_m))
                 for c in result.channels]  # fmt: skip
     profile = profiles[0]
     coordinates = None
@@ -262,7 +266,20 @@ def survey(
         one = _with_segment_problems(one, rows, channel.name)
         said = _bad_segments(channel, rows, distance_at_time, float(result.time[0]))
         surveyed.append(ChannelSurvey(channel.name, rows, float(total), one, said))
+        release(one.distance, one.elevation)
     return Survey(tuple(surveyed), result, route)
+
+
+def _on_working_files(profile: RoadProfile) -> RoadProfile:
+    """``profile`` with its distance and elevation copied onto working files (a long
+    one's; a short one's stay in memory), its pages given back."""
+    import dataclasses
+
+    def moved(values: np.ndarray) -> np.ndarray:
+        return read_into_table(lambda a, b: values[a:b], values.size)
+
+    return dataclasses.replace(profile, distance=moved(profile.distance),
+                               elevation=moved(profile.elevation))  # fmt: skip
 
 
 def _bad_segments(channel, rows: list[dict], distance_at_time, start_s: float
