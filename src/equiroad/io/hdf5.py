@@ -16,7 +16,7 @@ from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.recording import Channel, Recording, check_unique_names
 from equiroad.io.registry import FileFormat
-from equiroad.io.series_store import read_into_table
+from equiroad.io.series_store import read_into_table, slices_of
 
 __all__ = [
     "FORMATS",
@@ -69,7 +69,7 @@ def _read_hdf5(h5py, p: Path) -> Recording:
             unit = item.attrs.get("unit", "")
             unit = unit.decode() if isinstance(unit, bytes) else str(unit)
             # a block of the dataset at a time: a long one onto a working file
-            values = read_into_table(lambda a, b, item=item: item[a:b], int(item.shape[0]))
+            values = read_into_table(slices_of(item), int(item.shape[0]))
             channels.append(Channel(name, values, fs, unit))
     if not channels:
         raise InputError(f"{p}: no 1-D numeric datasets")

@@ -16,7 +16,7 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
-from equiroad.io.series_store import read_into_table
+from equiroad.io.series_store import read_into_table, slices_of
 
 __all__ = [
     "FORMATS",
@@ -190,7 +190,7 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
         ]
     # as float64 a block at a time: a long channel onto a working file, so that the
     # channels read before it are not held in memory beside it
-    values = read_into_table(lambda a, b, v=values: v[a:b], values.size)
+    values = read_into_table(slices_of(values), values.size)
     invalid = signal.invalidation_bits
     if invalid is not None:
         flags = np.asarray(invalid, dtype=bool)

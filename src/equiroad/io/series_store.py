@@ -34,6 +34,7 @@ __all__ = [
     "in_blocks",
     "read_into_table",
     "release",
+    "slices_of",
     "stacked_rows",
     "table_for",
     "trim_heap",
@@ -255,6 +256,18 @@ def read_into_table(read: Callable[[int, int], Any], size: int, source: Any = No
         out[start:stop] = read(start, stop)
         release(out, source)
     return out
+
+
+def slices_of(source: Any) -> Callable[[int, int], np.ndarray]:
+    """``read(start, stop)`` for :func:`read_into_table`: values ``[start, stop)`` of a
+    sliceable source (an HDF5 dataset, a TDMS channel, an array) as an array.
+
+    Parameters
+    ----------
+    source : object
+        Anything that slices.
+    """
+    return lambda start, stop: np.asarray(source[start:stop])
 
 
 #: Rows of a (possibly mapped) array looked at a time by :func:`in_blocks`.

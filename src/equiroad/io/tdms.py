@@ -18,7 +18,7 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
-from equiroad.io.series_store import read_into_table
+from equiroad.io.series_store import read_into_table, slices_of
 
 __all__ = [
     "FORMATS",
@@ -103,7 +103,7 @@ def _recording(p: Path, tdms, streaming: bool) -> Recording:
                 continue
         unit = str(ch.properties.get("unit_string", ""))
         # as float64 a block at a time (a long channel onto a working file)
-        as_float = read_into_table(lambda a, b, v=values: np.asarray(v[a:b]), size)
+        as_float = read_into_table(slices_of(values), size)
         channels.append(Channel(label, as_float, 1.0 / increment, unit, start))
     if not channels:
         if untimed:

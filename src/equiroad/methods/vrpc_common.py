@@ -179,7 +179,7 @@ def check_loop(loop: str) -> str:
 
 def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre: np.ndarray,
                 fs: float, gains: tuple[float, float, float], step: float, n_sub: int,
-                loop: str, highpass_hz: float | None, model, **more: object):  # fmt: skip
+                loop: str, highpass_hz: float | None, car, **more: object):  # fmt: skip
     """The :class:`~equiroad.methods.result.Reconstruction` of a Virtual RPC loop (the
     compiled one and the protocol model's, stepped from Python).
 
@@ -201,8 +201,8 @@ def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre:
         The loop variant.
     highpass_hz : float or None
         The excitation's high-pass (Hz).
-    model : object
-        The model the result carries.
+    car : object
+        The model the result carries (None: none).
     **more
         Further parameters the loop reports.
     """
@@ -214,4 +214,4 @@ def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre:
     return Reconstruction(time=np.arange(a_meas.size) / fs, excitation=out_h,
                           accel_simulated=out_a, accel_measured=a_meas,
                           preliminary_excitation=z_pre, method="vrpc", parameters=parameters,
-                          model=model)  # fmt: skip
+                          model=car)  # fmt: skip
