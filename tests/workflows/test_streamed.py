@@ -60,7 +60,7 @@ def _logger_record(path, seconds=150.0, channels=("FL", "FR", "RL", "RR"), seed=
     return write_recording(path, Recording(out), overwrite=True)
 
 
-def _compare(whole, streamed_result, rtol=1e-9):
+def _compare(whole, streamed_result, rtol=1e-9, series_tol=1e-9):
     assert len(whole.channels) == len(streamed_result.channels)
     for a, b in zip(whole.channels, streamed_result.channels, strict=True):
         assert isinstance(b.reconstruction, StoredReconstruction)
@@ -77,8 +77,12 @@ def _compare(whole, streamed_result, rtol=1e-9):
             x, y = getattr(a.reconstruction, name), getattr(b.reconstruction, name)
             scale = np.max(np.abs(x))
             # Virtual RPC one channel alone takes every internal step, the stream maps them
-            atol = 1e-9 * scale + (rounding if name.startswith("accel") else 0.0)
+            atol = series_tol * scale + (rounding if name.startswith("accel") else 0.0)
             assert_allclose(y, x, rtol=0, atol=atol, err_msg=f"{a.name} {name}")
+        std = a.reconstruction.details.get("excitation_std")  # kalman's own level
+        if std is not None:
+            assert_allclose(b.reconstruction.details["excitation_std"], std, rtol=0,
+                            atol=series_tol * np.max(std))  # fmt: skip
         _same_summary(a.summary(), b.summary(), rtol, rounding)
     assert_allclose(streamed_result.time, whole.time, rtol=0, atol=1e-12)
 
@@ -111,7 +115,7 @@ def _same_summary(a, b, rtol, rounding):
             assert x == y, key
 
 
-@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "rpc"])
+@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "kalman-prior", "rpc"])
 @pytest.mark.parametrize(
     "conditioning",
     [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
@@ -121,13 +125,21 @@ def _same_summary(a, b, rtol, rounding):
 def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method, conditioning):
     path = _logger_record(tmp_path / "drive.rsp", channels=("FL", "FR"))
     kwargs = {"all_channels": True, "method": method, "conditioning": conditioning}
+    tolerance = 1e-9
+    if method == "kalman-prior":  # the smoother's own level, and its standard deviation
+        kwargs |= {"method": "kalman", "level": "prior"}
+        # its h and standard deviation rest on q, found to the search's tolerance (1e-3
+        # in log q) from a measurement conditioned in blocks to rounding: measured 1.3e-6
+        # of the standard deviation, 5e-9 of the excitation's peak
+        tolerance = 1e-5
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
-    _compare(whole, result)
+    _compare(whole, result, rtol=tolerance, series_tol=tolerance)
 
 
 @pytest.mark.parametrize(("method", "options"),
-                         [("kalman", {"level": "prior"}), ("rpc", {"update": "frf"})])  # fmt: skip
+                         [("kalman", {"level": "prior", "highpass_hz": 0.1}),
+                          ("rpc", {"update": "frf"})])  # fmt: skip
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
 ):
@@ -214,7 +226,7 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
 
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
-    [({"method": "kalman", "level": "prior"}, "level=prior"),
+    [({"method": "kalman", "level": "prior", "highpass_hz": 0.1}, "highpass_hz"),
      ({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 30.0}, "low-pass"),

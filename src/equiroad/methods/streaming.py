@@ -23,8 +23,8 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
 
 Kalman's passes carry their own state over blocks
 (:class:`~equiroad.methods.kalman.KalmanPasses`). What cannot be streamed: ``rpc``'s
-frequency-domain update and ``kalman``'s smoothed variance (level ``prior``) see the
-whole record at once, as does the spectral inverse, and a nonlinear model's
+frequency-domain update and ``kalman``'s zero-phase ``highpass_hz`` see the whole
+record at once, as does the spectral inverse, and a nonlinear model's
 re-simulation is stepped in Python's sight of the whole record; those run in memory.
 """
 

@@ -1,7 +1,7 @@
 """A reconstruction computed in memory, moved into working files.
 
 The estimators that see a whole record at once (``rpc``'s ``frf`` update iterates over
-it, ``kalman``'s ``prior`` level smooths its variance) cannot stream
+it, ``kalman``'s ``highpass_hz`` filters it forwards and backwards) cannot stream
 (:mod:`equiroad.workflows.streamed`); for a long
 record of several wheels they run one wheel after another, and each wheel's result is
 moved into a :class:`~equiroad.io.series_store.SeriesStore` before the next one starts,

@@ -26,11 +26,11 @@ its state carried, with its series kept in working files
 
 What streams: the wheel accelerations (``--all`` or named channels, one rate and
 length) on a linear model, with ``vrpc`` (no ``highpass_hz``), the causal ``inverse``
-(no ``lowpass_hz``), ``kalman`` (level ``measured``, its default for the wheel) and
-``rpc`` (update ``model``, its default). Other options see the whole record at once
-(``rpc``'s ``frf`` update iterates over it, ``kalman``'s ``prior`` level smooths its
-variance, the spectral inverse transforms it), as do other targets, a held-out check
-and resampling: those run in memory (:func:`stream_refusal` says why).
+(no ``lowpass_hz``), ``kalman`` (no ``highpass_hz``; level ``prior`` with its standard
+deviation too) and ``rpc`` (update ``model``, its default). Other options see the whole
+record at once (``rpc``'s ``frf`` update iterates over it, ``kalman``'s ``highpass_hz``
+and the spectral inverse transform it), as do other targets, a held-out check and
+resampling: those run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -142,8 +142,8 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
     if method == "rpc" and (options.update == "frf" or options.noise is not None):
         return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
                 else "rpc's noise weighs several targets")  # fmt: skip
-    if method == "kalman" and options.level == "prior":
-        return "kalman's level=prior (its own level and its standard deviation) runs in memory"
+    if method == "kalman" and options.highpass_hz is not None:
+        return "kalman's highpass_hz filters the whole record forwards and backwards"
     if method == "vrpc" and options.highpass_hz is not None:
         return "vrpc's highpass_hz filters the whole record forwards and backwards"
     if method == "inverse" and (options.form != "causal" or options.lowpass_hz is not None):
@@ -437,6 +437,7 @@ class _Run:
         degree = self.conditioning.trend_degree
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
+        prior = o.level == "prior"
 
         def lane(g: int) -> dict[str, Any]:
             car, key = self.cars[g], f"measured{g}"
@@ -459,10 +460,14 @@ class _Run:
             q = likelihood_level(central_stretch(measured[:, None]), fs, f, shape, hm, r_diag,
                                  log_q0)  # fmt: skip
             release(measured)
-            kept = np.zeros((2, hm.shape[1]))  # the response, and the tyre's deflection
-            kept[0], kept[1, 4], kept[1, 2] = hm[0], 1.0, -1.0
+            # the response, and the tyre's deflection h - z_m (level measured) or h itself
+            kept = np.zeros((2, hm.shape[1]))
+            kept[0], kept[1, 4] = hm[0], 1.0
+            if not prior:
+                kept[1, 2] = -1.0
             passes = KalmanPasses.of(f, shape, q, fs, hm, r_diag, start, n, kept)
             x_pred, innov = working_table(2, n).T, working_table(1, n).T
+            variance = working_table(1, n).T[:, 0] if prior else None
             first = max(self.block, passes.start_samples)
             spans = [(0, min(n, first)), *_spans(n - first, self.block, first)]
             for s, e in spans:
@@ -473,13 +478,23 @@ class _Run:
                 release(x_pred, innov)
             for s, e in reversed(spans):
                 passes.smooth(x_pred[s:e], innov[s:e], x_pred[s:e], s)
-                release(x_pred, innov)
+                if variance is not None:  # the smoother's own standard deviation of h
+                    passes.variance(4, variance[s:e], s)
+                release(x_pred, innov, variance)
             del innov
             inverse = CausalInverse(car, fs, n)
+            integral = DoubleIntegral(fs, 1)
             for s, e in self.spans:
                 u = self.store.read(key, s, e)
-                wheel = inverse.step(u, self.store.read(key, e, e + 2))[0]
-                h = x_pred[s:e, 1] + wheel  # the wheel's integral plus the tyre's deflection
+                if variance is not None:  # level prior: the smoother's own h, and the
+                    # measurement's double integral beside it
+                    wheel = integral.step(u)[0][:, 0]
+                    h = np.array(x_pred[s:e, 1])
+                    self.store.append(f"std{g}", np.sqrt(np.maximum(variance[s:e], 0.0)))
+                    release(variance)
+                else:  # the wheel's integral plus the tyre's deflection
+                    wheel = inverse.step(u, self.store.read(key, e, e + 2))[0]
+                    h = x_pred[s:e, 1] + wheel
                 self.store.append(f"raw{g}", h)
                 if fits[g] is not None:
                     fits[g].add(h, s)
@@ -492,7 +507,7 @@ class _Run:
                 "q": q, "noise_rms": float(np.sqrt(r_diag[0])),
                 "noise_by_target": {names[0]: float(np.sqrt(r_diag[0]))},
                 "noise_estimated": estimated, "shaping_corner_hz": o.shaping_corner_hz,
-                "highpass_hz": None, "level": "measured", "start": start,
+                "highpass_hz": None, "level": "prior" if prior else "measured", "start": start,
                 "targets": list(names),
             }  # fmt: skip
 
@@ -623,9 +638,12 @@ class _Run:
             "drift": drift,
             "implausible": problems,
         }
-        # the estimator's own details first (rpc's run), as in memory
-        details = {**getattr(self, "_rpc_details", {}).get(g, {}),
-                   **self._trusted_band(spectra, low_band, measured_rms)}  # fmt: skip
+        # the estimator's own details first (rpc's run, kalman's standard deviation), as in
+        # memory
+        estimator_details = dict(getattr(self, "_rpc_details", {}).get(g, {}))
+        if self.store.size(f"std{g}"):
+            estimator_details["excitation_std"] = self.store.map(f"std{g}")
+        details = {**estimator_details, **self._trusted_band(spectra, low_band, measured_rms)}
         from equiroad.methods.evidence import resonance_check
 
         # the road's spectrum read a few segments at a time from the mapped series,
