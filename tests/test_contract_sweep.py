@@ -16,6 +16,10 @@ import pytest
 from equiroad.cli.app import main
 from tests.test_contract import _files
 
+#: The sweep runs hundreds of commands (47 s of the quick subset): a slow test as a
+#: whole; the catalogue (tests/test_contract.py) stays in the quick subset.
+pytestmark = pytest.mark.slow
+
 FS = 500.0
 #: Recording formats, by one extension each (the drive-file spellings of RPC III too).
 RECORDING_EXTENSIONS = (".csv", ".rsp", ".tim", ".drv", ".mat", ".h5", ".mf4", ".tdms")
