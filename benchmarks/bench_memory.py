@@ -40,7 +40,14 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     channels.append(Channel("speed", np.full(n, 20.0), fs, "m/s"))
     drive = Recording(channels)
     out = {"rsp": write_recording(folder / "drive.rsp", drive),
-           "csv": write_recording(folder / "drive.csv", drive)}  # fmt: skip
+           "csv": write_recording(folder / "drive.csv", drive),
+           "mat": write_recording(folder / "drive.mat", drive),
+           "matz": folder / "drive_compressed.mat"}  # fmt: skip
+    from scipy.io import savemat  # MATLAB's own default: each variable deflated
+
+    savemat(out["matz"], {"time": channels[0].time, **{c.name: c.values for c in channels},
+                          "units": {c.name: c.unit for c in channels}},
+            do_compression=True)  # fmt: skip
     for kind, module in (("h5", "h5py"), ("tdms", "nptdms"), ("mf4", "asammdf")):  # extras
         try:
             __import__(module)
@@ -67,6 +74,10 @@ CASES = (
      "--report {out}/r"),
     ("reconstruct tdms --report (inverse)", "reconstruct {tdms} --all -o {out}/h.drv "
      "--report {out}/r"),
+    ("reconstruct mat --report (inverse)", "reconstruct {mat} --all -o {out}/h.drv "
+     "--report {out}/r"),
+    ("reconstruct mat compressed --report (inverse)", "reconstruct {matz} --all -o "
+     "{out}/h.drv --report {out}/r"),
     ("reconstruct mf4 --report (inverse)", "reconstruct {mf4} --all -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct rsp --report (kalman)", "reconstruct {rsp} --all --method kalman -o {out}/h.drv "

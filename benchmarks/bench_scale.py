@@ -36,12 +36,13 @@ import sys
 sys.argv = ["equiroad", *sys.argv[1:]]
 try:
     from equiroad.cli.app import main
-    main()
+    code = main()  # a failed command is no measurement: the parent sees its exit code
 finally:
     with open("/proc/self/status") as status:
         peak = next(line.split()[1] for line in status if line.startswith("VmHWM"))
     with open(__import__("os").environ["EQUIROAD_BENCH_PEAK"], "w") as out:
         out.write(peak)
+raise SystemExit(code)
 """
 
 

@@ -11,17 +11,20 @@ either version (the content says which); they are written as v5 unless the forma
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
+from functools import partial
 from pathlib import Path
 
 import numpy as np
 
 from equiroad.analysis.checks import MAX_RATE_HZ
 from equiroad.errors import InputError
+from equiroad.io import mat5_stream
 from equiroad.io.atomic import atomic_path, atomic_write, check_output_path
 from equiroad.io.hdf5 import h5py_module
 from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat, read_head
-from equiroad.io.series_store import read_into_table
+from equiroad.io.series_store import BLOCK_ROWS, read_into_table, release, table_for
 
 __all__ = [
     "FORMATS",
@@ -79,10 +82,17 @@ def read_mat(path: str | Path) -> Recording:
 
     if not path.is_file():
         raise InputError(f"{path}: no such file")
+    long_arrays = _long_arrays(path)
     try:
-        data = io.loadmat(path, squeeze_me=True, struct_as_record=False)
+        names = [name for name, *_ in io.whosmat(path)] if long_arrays else []
+        skipped = {a.name for a in long_arrays}
+        data = io.loadmat(path, squeeze_me=True, struct_as_record=False,
+                          variable_names=[n for n in names if n not in skipped]
+                          if long_arrays else None)  # fmt: skip
     except Exception as exc:  # scipy raises several kinds for a bad file
         raise InputError(f"{path}: not a readable MAT file ({exc})") from None
+    if long_arrays:
+        data = _with_long_arrays(path, data, long_arrays, names)
     units = {}
     if "units" in data and hasattr(data["units"], "_fieldnames"):
         for key in data["units"]._fieldnames:
@@ -100,18 +110,72 @@ def read_mat(path: str | Path) -> Recording:
             raise InputError(f"{path}: variable {name!r} is complex: a measured channel "
                              f"is real (give its real part or magnitude)")  # fmt: skip
         if array.ndim == 1:
-            channels.append(Channel(name, array.astype(float), fs, units.get(name, ""), start))
+            channels.append(Channel(name, np.asarray(array, dtype=float), fs,
+                                    units.get(name, ""), start))  # fmt: skip
         elif array.ndim == 2 and min(array.shape) <= _MAX_MATRIX_COLUMNS < max(array.shape):
             # a matrix of channels, one per column (its first the time where it was one)
             columns = array if array.shape[0] > array.shape[1] else array.T
             first = 1 if name == time_matrix else 0
             for j in range(first, columns.shape[1]):
-                channels.append(Channel(f"{name}_{j + 1}", columns[:, j].astype(float), fs,
-                                        "", start))  # fmt: skip
+                channels.append(Channel(f"{name}_{j + 1}", np.asarray(columns[:, j], float),
+                                        fs, "", start))  # fmt: skip
     if not channels:
         raise InputError(f"{path}: no numeric channel vectors")
     return Recording(channels, {}, path)
 
+
+def _long_arrays(path: Path) -> list:
+    """The file's long numeric vectors and matrices of channels (read a block at a time
+    below), or none when its element table is not one :mod:`mat5_stream` follows."""
+    arrays = mat5_stream.numeric_arrays(path)
+    return [a for a in arrays or () if a.size >= STREAM_FROM_VALUES and not a.logical
+            and len(a.shape) == 2 and min(a.shape) <= _MAX_MATRIX_COLUMNS]  # fmt: skip
+
+
+def _with_long_arrays(path: Path, data: dict, long_arrays: list, names: list[str]) -> dict:
+    """``data`` with each long array read a block at a time, in the file's order
+    (``names``): a vector as one column, a matrix as its columns along the longer side
+    (a complex one refused, as read whole)."""
+    for array in long_arrays:
+        if array.complex:
+            raise InputError(f"{path}: variable {array.name!r} is complex: a measured channel "
+                             f"is real (give its real part or magnitude)")  # fmt: skip
+    read = {a.name: _read_long(path, a) for a in long_arrays}
+    ordered = {k: v for k, v in data.items() if k.startswith("__")}
+    for name in names:
+        if name in read:
+            ordered[name] = read[name]
+        elif name in data:
+            ordered[name] = data[name]
+    return ordered
+
+
+def _read_long(path: Path, array) -> np.ndarray:
+    """A long array as float64 columns along its longer side ((N,) for a vector)."""
+    read, source = mat5_stream.value_reader(path, array)
+    rows, columns = array.shape
+    if 1 in (rows, columns):
+        return read_into_table(read, array.size, source)
+    table = table_for(max(rows, columns), min(rows, columns))
+    if rows >= columns:  # each column contiguous in the file
+        for j in range(columns):
+            first = j * rows
+            read_into_table(partial(_shifted, read, first), rows, source, out=table[:, j])
+        return table
+    for start in range(0, columns, BLOCK_ROWS):  # the rows' values side by side
+        stop = min(columns, start + BLOCK_ROWS)
+        table[start:stop] = read(start * rows, stop * rows).reshape(stop - start, rows)
+        release(table, source)
+    return table
+
+
+def _shifted(read: Callable[[int, int], np.ndarray], first: int, start: int,
+             stop: int) -> np.ndarray:  # fmt: skip
+    return read(first + start, first + stop)
+
+
+#: Arrays of this many values or more are read a block at a time (scipy reads whole).
+STREAM_FROM_VALUES = 1 << 20
 
 #: Variables a time vector goes by (any case).
 TIME_NAMES = ("time", "t", "timestamps", "timestamp", "time_s")

@@ -235,7 +235,9 @@ def working_table(rows: int, columns: int) -> np.ndarray:
     return table.T
 
 
-def read_into_table(read: Callable[[int, int], Any], size: int, source: Any = None) -> np.ndarray:
+def read_into_table(
+    read: Callable[[int, int], Any], size: int, source: Any = None, out: np.ndarray | None = None
+) -> np.ndarray:
     """A channel of ``size`` values as float64, read by ``read(start, stop)`` a block at
     a time (a file's dataset sliced: HDF5, MATLAB v7.3, a mapped TDMS channel): in
     memory, or from :data:`MAPPED_FROM_VALUES` values on a :func:`working_table` whose
@@ -249,8 +251,11 @@ def read_into_table(read: Callable[[int, int], Any], size: int, source: Any = No
         How many values.
     source : ndarray, optional
         A mapped array ``read`` slices, whose pages are given back as it goes too.
+    out : ndarray, optional
+        Where to put them (a working table's column, say); a new column otherwise.
     """
-    out = table_for(size, 1)[:, 0]
+    if out is None:
+        out = table_for(size, 1)[:, 0]
     for start in range(0, size, BLOCK_ROWS):
         stop = min(size, start + BLOCK_ROWS)
         out[start:stop] = read(start, stop)
