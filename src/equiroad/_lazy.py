@@ -9,7 +9,22 @@ from typing import Any
 
 __all__ = [
     "lazy_exports",
+    "resolve",
 ]
+
+
+def resolve(qualified: str) -> Any:
+    """The object ``"package.module:name"`` names, its module imported now: a lower layer
+    calls into a higher one (the result into the report's figures) by name, when asked,
+    so that the import graph keeps pointing down.
+
+    Parameters
+    ----------
+    qualified : str
+        ``"module:attribute"``.
+    """
+    module, _, name = qualified.partition(":")
+    return getattr(importlib.import_module(module), name)
 
 
 def lazy_exports(

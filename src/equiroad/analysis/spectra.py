@@ -14,6 +14,7 @@ __all__ = [
     "coherent_band",
     "hann_window",
     "octave_bands",
+    "prewhitened_frf",
     "transfer_h1",
     "transfer_h1_mimo",
     "welch_in_blocks",
@@ -341,3 +342,49 @@ def transfer_h1_mimo(
         with np.errstate(divide="ignore", invalid="ignore"):
             coherence[b] = np.where(syy[b] > 0, explained / syy[b], 0.0)
     return f, h1, coherence
+
+
+#: The prewhitened H1's Welch segment (s) unless told (the black-box fit's).
+PREWHITENED_SEGMENT_S = 8.0
+
+
+def prewhitened_frf(
+    h: np.ndarray,
+    y: np.ndarray,
+    fs: float,
+    band: tuple[float, float] | None,
+    segment_s: float = PREWHITENED_SEGMENT_S,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """H1 from the excitation's second difference, turned back into the response to h
+    (a road's displacement falls as 1/f^2 and more: the Hann window's leakage from
+    below put the body's H1 23 % off in 0.5-1 Hz), with its coherence; within ``band``
+    when given.
+
+    Parameters
+    ----------
+    h : ndarray
+        The excitation (m).
+    y : ndarray
+        The response, on the same samples.
+    fs : float
+        Sample rate (Hz).
+    band : (float, float) or None
+        The bins kept (Hz); all without.
+    segment_s : float
+        Welch segment (s), at most a third of the record.
+
+    Returns
+    -------
+    f, h1, gamma : ndarray
+        Bins (Hz), the response per metre of h (complex) and the coherence.
+    """
+    h = np.asarray(h, dtype=float)
+    curvature = (h[2:] - 2.0 * h[1:-1] + h[:-2]) * fs**2
+    segment = min(segment_s, h.size / fs / 3.0)
+    f, h1, gamma = transfer_h1(curvature, np.asarray(y, dtype=float)[1:-1], fs,
+                               segment_s=segment)  # fmt: skip
+    h1 = h1 * -((2.0 * fs * np.sin(np.pi * f / fs)) ** 2)
+    if band is None:
+        return f, h1, gamma
+    inside = (f >= band[0]) & (f <= band[1])
+    return f[inside], h1[inside], gamma[inside]

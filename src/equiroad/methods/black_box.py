@@ -40,7 +40,7 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.spectra import transfer_h1
+from equiroad.analysis.spectra import PREWHITENED_SEGMENT_S, prewhitened_frf, transfer_h1
 from equiroad.errors import InputError
 from equiroad.models.quarter_car import RESPONSE_NAMES
 from equiroad.models.state_space import StateSpaceModel
@@ -60,7 +60,7 @@ BLACK_BOX_ORDERS = (2, 3, 4, 5, 6, 8)
 _ITERATIONS = 30
 #: An order whose held-out error is within this share of the best one's is as good.
 _ORDER_TOLERANCE = 0.10
-_SEGMENT_S = 8.0
+_SEGMENT_S = PREWHITENED_SEGMENT_S
 
 
 @dataclass(frozen=True)
@@ -216,42 +216,6 @@ def _realise(den: np.ndarray, nums: list[np.ndarray], responses, band) -> StateS
     c = c * scaling[None, :]
     return StateSpaceModel(a, b, c, np.array(feeds), tuple(responses), band,
                            e=np.array(rates))  # fmt: skip
-
-
-def prewhitened_frf(
-    h: np.ndarray, y: np.ndarray, fs: float, band: tuple[float, float] | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """H1 from the excitation's second difference, turned back into the response to h
-    (a road's displacement falls as 1/f^2 and more: the Hann window's leakage from
-    below put the body's H1 23 % off in 0.5-1 Hz), with its coherence; within ``band``
-    when given.
-
-    Parameters
-    ----------
-    h : ndarray
-        The excitation (m).
-    y : ndarray
-        The response, on the same samples.
-    fs : float
-        Sample rate (Hz).
-    band : (float, float) or None
-        The bins kept (Hz); all without.
-
-    Returns
-    -------
-    f, h1, gamma : ndarray
-        Bins (Hz), the response per metre of h (complex) and the coherence.
-    """
-    h = np.asarray(h, dtype=float)
-    curvature = (h[2:] - 2.0 * h[1:-1] + h[:-2]) * fs**2
-    segment = min(_SEGMENT_S, h.size / fs / 3.0)
-    f, h1, gamma = transfer_h1(curvature, np.asarray(y, dtype=float)[1:-1], fs,
-                               segment_s=segment)  # fmt: skip
-    h1 = h1 * -((2.0 * fs * np.sin(np.pi * f / fs)) ** 2)
-    if band is None:
-        return f, h1, gamma
-    inside = (f >= band[0]) & (f <= band[1])
-    return f[inside], h1[inside], gamma[inside]
 
 
 def _relative_misfit(model: StateSpaceModel, judged) -> float:

@@ -2,7 +2,7 @@
 data and any model given, side by side (``equiroad compare --frf``).
 
 Each response's H1 from the known excitation is taken as the model from data takes it
-(:func:`~equiroad.methods.black_box.prewhitened_frf`) and judged in its coherent band
+(:func:`~equiroad.analysis.spectra.prewhitened_frf`) and judged in its coherent band
 (:func:`~equiroad.methods.identification.fit_band`), where each model's response is
 compared with it: the coherence-weighted relative error, RMS over the band's bins
 (weights gamma^2 / (1 - gamma^2), as the fits weigh them), and the largest error in dB.
@@ -60,8 +60,8 @@ def compare_frfs(
         ``relative_error_pct`` and ``max_error_db``; a model that does not map the
         response is absent).
     """
+    from equiroad.analysis.spectra import prewhitened_frf
     from equiroad.methods import identification as passive
-    from equiroad.methods.black_box import prewhitened_frf
 
     signals, _ = passive.conditioned_inputs(measured)
     h = np.asarray(excitation, dtype=float)

@@ -439,7 +439,7 @@ def low_band_scale(
     dict
         Acceleration -> (scale, (low, high) Hz): the octave judged.
     """
-    from equiroad.methods.black_box import prewhitened_frf
+    from equiroad.analysis.spectra import prewhitened_frf
 
     signals, _ = conditioned_inputs(measured)
     h = np.asarray(excitation, dtype=float)

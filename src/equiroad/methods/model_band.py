@@ -24,6 +24,7 @@ through G_true / G_model).
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -74,6 +75,8 @@ def with_model_band(
     draws: int = MODEL_DRAWS,
     seed: int = 0,
     target: str = "accel_unsprung",
+    *,
+    inverse: Callable[..., np.ndarray],
 ) -> Reconstruction:
     """``rec`` with ``details["excitation_std"]`` holding the model's and the noise's parts.
 
@@ -96,6 +99,11 @@ def with_model_band(
         Random seed (the band is reproducible).
     target : str
         The response ``measured`` is.
+    inverse : callable
+        ``inverse(accel, fs, model, conditioning, target)``: the conditioned excitation
+        of the causal inverse for one measured response, as the pipeline gives it
+        (:func:`equiroad.methods.reconstruct.conditioned_excitation` with
+        ``method="inverse"``; passed in by the pipeline that calls this).
 
     Returns
     -------
@@ -104,7 +112,6 @@ def with_model_band(
         model's and the noise's medians, m), ``model_draws``.
     """
     from equiroad.analysis.metrics import band_filter
-    from equiroad.methods.reconstruct import conditioned_excitation
 
     model = rec.model
     accel = np.asarray(measured, dtype=float)
@@ -113,10 +120,10 @@ def with_model_band(
     def in_band(x: np.ndarray) -> np.ndarray:
         return band_filter(x, fs, tuple(band)) if band else x
 
-    centre = conditioned_excitation(accel, fs, model, "inverse", conditioning, target)
+    centre = inverse(accel, fs, model, conditioning, target)
     model_var = np.zeros(accel.size)
     for drawn in uncertainty.draws(model, draws, seed):
-        other = conditioned_excitation(accel, fs, drawn, "inverse", conditioning, target)
+        other = inverse(accel, fs, drawn, conditioning, target)
         model_var += in_band(other - centre) ** 2
     model_var /= max(draws, 1)
     # the noise's part by draws through the same inverse and band, whatever the method:
@@ -132,7 +139,7 @@ def with_model_band(
     noise_var = np.zeros(accel.size)
     for _ in range(NOISE_DRAWS):
         noise = float(level) * rng.standard_normal(accel.size)
-        through = conditioned_excitation(noise, fs, model, "inverse", conditioning, target)
+        through = inverse(noise, fs, model, conditioning, target)
         noise_var += in_band(through) ** 2
     noise_var /= NOISE_DRAWS
     noise_from = "the measurement's noise through the inverse"

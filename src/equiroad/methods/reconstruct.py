@@ -214,7 +214,11 @@ def _with_band(rec: Reconstruction, accel, fs, prepared: _Prepared, uncertainty)
     # model's error moves every estimate alike; said in excitation_std_parts)
     first = np.asarray(_columns(accel, prepared.names)[0], dtype=float)
     return with_model_band(rec, first, fs, uncertainty, prepared.conditioning,
-                           target=prepared.names[0])  # fmt: skip
+                           target=prepared.names[0], inverse=_inverse_excitation)  # fmt: skip
+
+
+def _inverse_excitation(accel, fs: float, model, conditioning, target: str) -> np.ndarray:
+    return conditioned_excitation(accel, fs, model, "inverse", conditioning, target)
 
 
 @dataclasses.dataclass(frozen=True)

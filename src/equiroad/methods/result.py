@@ -260,9 +260,14 @@ class Reconstruction:
         path : str or Path, optional
             Also write the figure as a PNG file.
         """
-        from equiroad.report.figures import reconstruction_figure
+        from equiroad._lazy import resolve
 
-        return reconstruction_figure(self, path)
+        return resolve(FIGURE)(self, path)
+
+
+#: What draws :meth:`Reconstruction.plot`: the report's figure, named and imported when a
+#: figure is asked for (the result holds numbers; the report, a layer above, draws them).
+FIGURE = "equiroad.report.figures:reconstruction_figure"
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,6 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -57,6 +56,7 @@ from equiroad.methods.regularisation import (
     lowpass_weight,
 )
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.rpc_iteration import DIVERGENCE_FACTOR, iterate, run_details
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
@@ -88,8 +88,6 @@ DEFAULT_LOWPASS_HZ = 100.0
 TAPER_S = 1.0
 #: Low-frequency regularisation (Hz) of the inverse FRF.
 DEFAULT_HIGHPASS_HZ = 0.3
-#: An error this many times the best so far, twice in a row, is divergence.
-DIVERGENCE_FACTOR = 1.5
 
 
 def identify_frf(
@@ -222,7 +220,7 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
         # a copy of h alone: the inverse's other outputs (z_m, h') are let go with it
         return np.array(causal_inverse(target, fs, linear, resimulate=False).excitation)
 
-    drive, response, details = _iterate(
+    drive, response, details = iterate(
         a, invert(a), simulator, slice(None), lambda drive, error: drive + gain * invert(error),
         max_iterations, tolerance_pct, remove_line=False,
         # for the linear model the first drive is its exact inverse: further steps would
@@ -231,100 +229,6 @@ def _model_update_rpc(a, fs, model, simulator, linear, gain, max_iterations, tol
     )  # fmt: skip
     parameters = model_update_parameters(gain, max_iterations, tolerance_pct)
     return _result(a, fs, drive, response, model, parameters, details)
-
-
-def _iterate(target, drive, simulator, judged, correct, max_iterations, tolerance_pct,
-             remove_line=True, exact=False,
-             exact_message="exact for the linear model (its causal inverse)"):  # fmt: skip
-    """The iteration both drive updates share: simulate, judge, keep the best, stop.
-
-    The error is ``target - response`` (less its line over the ``judged`` samples with
-    ``remove_line``), judged in % of the target's RMS there; ``correct(drive, error)``
-    gives the next drive. It stops at ``tolerance_pct``, after the first iteration when
-    that drive is ``exact``, or as diverged when the error grows past
-    :data:`DIVERGENCE_FACTOR` times the best twice in a row. Returns the best drive, its
-    response and the ``details`` of :func:`iterative_rpc`.
-    """
-    target_rms = _rms(target[judged])
-    history = []
-    converged = diverged = False
-    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
-    growing = 0
-    response = target
-    for iteration in range(1, max_iterations + 1):
-        response = simulator(drive)
-        error = target - response
-        if remove_line:
-            error = _without_line(error, judged)
-        rms_pct = 100 * _rms(error[judged]) / max(target_rms, 1e-300)
-        corr = _correlation(target[judged], response[judged])
-        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
-        if not np.isfinite(rms_pct):
-            diverged = True
-            break
-        if rms_pct < best[0]:
-            best, growing = (rms_pct, drive, response, iteration), 0
-        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
-            growing += 1
-            if growing >= 2:
-                diverged = True
-                break
-        if rms_pct <= tolerance_pct or exact:
-            converged = True
-            break
-        if iteration < max_iterations:
-            drive = correct(drive, error)
-    best_pct, drive, best_response, best_iteration = best
-    response = response if best_response is None else best_response
-    details = run_details(history, converged, diverged, best_pct, best_iteration, exact,
-                          tolerance_pct, exact_message)  # fmt: skip
-    return drive, response, details
-
-
-def run_details(history: list[dict], converged: bool, diverged: bool, best_pct: float,
-                best_iteration: int, exact: bool, tolerance_pct: float,
-                exact_message: str = "exact for the linear model (its causal inverse)",
-                ) -> dict:  # fmt: skip
-    """The ``details`` of :func:`iterative_rpc` from its iterations' figures (a run in
-    memory, or a streamed one's single exact iteration summed over its blocks).
-
-    Parameters
-    ----------
-    history : list of dict
-        Per iteration: ``iteration``, ``rms_error_pct``, ``correlation``.
-    converged, diverged : bool
-        How it stopped.
-    best_pct : float
-        The best iteration's RMS error (% of the target's RMS).
-    best_iteration : int
-        Its number (0: none).
-    exact : bool
-        The first drive was exact (the linear model's causal inverse).
-    tolerance_pct : float
-        The tolerance it was judged against.
-    exact_message : str
-        What an exact run says first.
-    """
-    last = history[-1]
-    if converged and exact:
-        message = f"{exact_message}: RMS error {best_pct:.3g} %"
-    elif converged:
-        message = f"converged in {last['iteration']} iterations: RMS error {best_pct:.3g} %"
-    elif diverged:
-        message = (
-            f"diverged: RMS error {history[0]['rms_error_pct']:.3g} % at iteration 1, "
-            f"{last['rms_error_pct']:.3g} % at {last['iteration']}; the best "
-            f"({best_pct:.3g} %, iteration {best_iteration}) is returned"
-        )
-    else:
-        message = (
-            f"did not converge in {last['iteration']} iterations: RMS error "
-            f"{best_pct:.3g} % (tolerance {tolerance_pct:g} %)"
-        )
-    return {
-        "history": history, "converged": converged, "diverged": diverged,
-        "best_iteration": best_iteration, "iterations": last["iteration"], "message": message,
-    }  # fmt: skip
 
 
 def model_update_parameters(gain: float, max_iterations: int, tolerance_pct: float) -> dict:
@@ -337,28 +241,6 @@ def model_update_parameters(gain: float, max_iterations: int, tolerance_pct: flo
     """
     return {"gain": gain, "max_iterations": max_iterations,
             "tolerance_pct": tolerance_pct, "update": "model"}  # fmt: skip
-
-
-def _rms(x: np.ndarray) -> float:
-    """RMS of every value of ``x`` (a dot product: no temporary of its size)."""
-    flat = np.ravel(x)
-    return math.sqrt(float(np.dot(flat, flat)) / max(flat.size, 1))
-
-
-def _correlation(a: np.ndarray, b: np.ndarray) -> float:
-    """Pearson's correlation of every value of ``a`` and ``b`` (0 where either is flat),
-    from dot products, each about its mean: ``np.corrcoef`` stacked two copies."""
-    x, y = np.ravel(a), np.ravel(b)
-    n = x.size
-    if n == 0:
-        return 0.0
-    mx, my = float(np.mean(x)), float(np.mean(y))
-    sxy = float(np.dot(x, y)) / n - mx * my
-    sxx = float(np.dot(x, x)) / n - mx * mx
-    syy = float(np.dot(y, y)) / n - my * my
-    if not (sxx > 0 and syy > 0):
-        return 0.0
-    return max(-1.0, min(1.0, sxy / math.sqrt(sxx * syy)))
 
 
 def _result(a, fs, drive, response, model, parameters, details) -> Reconstruction:
@@ -400,21 +282,6 @@ def rig_windows(n: int, fs: float) -> tuple[np.ndarray, np.ndarray, slice]:
     error_weight[edge : edge + ramp] = rise
     error_weight[n - edge - ramp : n - edge] = rise[::-1]
     return taper, error_weight, slice(edge + ramp, n - edge - ramp)
-
-
-def _without_line(error: np.ndarray, judged: slice) -> np.ndarray:
-    """``error`` less its least-squares line over the judged samples.
-
-    An offset or a linear drift of the measurement is beyond any drive that the high-pass
-    regularisation allows; left in, it is integrated twice into a parabola whose residue
-    through the regularisation wrecked the corrections (54 % in-band error on a class C
-    road with the noise study's offset and drift).
-    """
-    t = np.arange(error.shape[0], dtype=float)
-    slope, offset = np.polyfit(t[judged], error[judged], 1)
-    if error.ndim == 2:  # one line per channel
-        t = t[:, None]
-    return error - (offset + slope * t)
 
 
 def iterative_rpc(
@@ -516,7 +383,7 @@ def iterative_rpc(
         return drive + gain * apply_response(weighted, fs, inverse, pad) * taper
 
     first = apply_response(double_integrate(a, fs)[0], fs, inverse, pad) * taper
-    drive, response, details = _iterate(
+    drive, response, details = iterate(
         a, first, simulator, judged, correct, int(max_iterations), tolerance_pct
     )
     parameters = {

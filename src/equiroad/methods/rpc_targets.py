@@ -40,6 +40,7 @@ from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
 from equiroad.methods.assessment import open_loop_responses
 from equiroad.methods.result import Reconstruction
+from equiroad.methods.rpc_iteration import iterate
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import discrete_frequency_response
@@ -108,7 +109,6 @@ def target_rpc(
         in its unit, over the judged samples).
     """
     from equiroad.methods.inverse import SPECTRAL_HIGHPASS_HZ, target_inverse
-    from equiroad.methods.rpc import _iterate
     from equiroad.models.state_space import StateSpaceModel
 
     model = QuarterCar.paper() if model is None else model
@@ -158,7 +158,7 @@ def target_rpc(
 
     weighted = flat(y)
     noise_floor_pct = 100.0 / float(np.sqrt(np.mean(weighted[judged] ** 2)))
-    drive, response, details = _iterate(
+    drive, response, details = iterate(
         weighted, invert(y), simulator, judged, correct, int(max_iterations),
         max(tolerance_pct, noise_floor_pct), remove_line=False, exact=linear is model,
         exact_message="exact for the linear model (its weighted inverse)",

@@ -52,10 +52,10 @@ from equiroad.methods.regularisation import (
 from equiroad.methods.rpc import (
     DEFAULT_HIGHPASS_HZ,
     DEFAULT_LOWPASS_HZ,
-    _iterate,
     random_drive,
     rig_windows,
 )
+from equiroad.methods.rpc_iteration import iterate
 from equiroad.methods.vehicle_spectral import (
     apply_matrix,
     displacement_domain,
@@ -206,7 +206,7 @@ def vehicle_rpc(
         def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
             return drive + gain * inverse(error * scale)
 
-        drive, response, details = _iterate(target / scale, first, simulator,
+        drive, response, details = iterate(target / scale, first, simulator,
                                             slice(0, target.shape[0]), correct, max_iterations,
                                             tolerance_pct, remove_line=False, exact=True,
                                             exact_message="exact for the linear car (its causal "
@@ -236,7 +236,7 @@ def vehicle_rpc(
             weighted = displacement_domain(model, names, error * scale * error_weight[:, None], fs)
             return drive + gain * apply_matrix(inverse_at, weighted, fs, pad) * taper[:, None]
 
-        drive, response, details = _iterate(target / scale, first, simulator, judged, correct,
+        drive, response, details = iterate(target / scale, first, simulator, judged, correct,
                                             max_iterations, tolerance_pct)  # fmt: skip
     details["update"] = update
     out: dict[str, Any] = {f"excitation_{c}": np.ascontiguousarray(drive[:, i])

@@ -34,7 +34,7 @@ from equiroad.methods.vrpc_common import (
     loop_result,
     preliminary_excitation,
 )
-from equiroad.methods.vrpc_response import derivative_gain_bound
+from equiroad.methods.vrpc_response import stability_hint
 from equiroad.models.discretize import zoh
 from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
@@ -209,7 +209,7 @@ def _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, gains, implicit, lin
             kp, ki, kd, implicit, state, start, stop, out_h, out_a, limit,
         )  # fmt: skip
         if k >= 0:
-            hint = _stability_hint(linear, kd, implicit)
+            hint = stability_hint(linear, kd, implicit)
             raise ReconstructionDiverged(kp, ki, kd, k / fs, 1.0 / (fs * n_sub), hint=hint)
         if progress is not None:
             progress(stop, n)
@@ -326,16 +326,6 @@ def virtual_rpc_batch(
         kp, ki, kd, implicit, out, limit, diverged_at,
     )  # fmt: skip
     return out, diverged_at
-
-
-def _stability_hint(model: QuarterCar, kd: float, implicit: bool) -> str:
-    bound = derivative_gain_bound(model)
-    if not implicit and kd >= 0.9 * bound:
-        return (
-            f"the derivative term reaches the tyre damper one step late, which bounds kd below "
-            f"about m/c_m = {bound:.3g} for this model (loop='implicit' removes this bound)"
-        )
-    return "try smaller gains"
 
 
 def _run(accel, fs, model, options: VrpcOptions, progress, target=("accel_unsprung",)):

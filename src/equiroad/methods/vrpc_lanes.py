@@ -270,12 +270,12 @@ def _parameters(gains, step, n_sub, loop, highpass_hz, lanes, kernel) -> dict:
 
 def _raise_diverged(diverged, gains, models, implicit, fs, step) -> None:
     """ReconstructionDiverged for the first lane that diverged, if any did."""
-    from equiroad.methods.vrpc import _stability_hint
+    from equiroad.methods.vrpc_response import stability_hint
 
     if (diverged >= 0).any():
         g = int(np.flatnonzero(diverged >= 0)[0])
         kp, ki, kd = gains[g]
-        hint = _stability_hint(models[g], kd, implicit)
+        hint = stability_hint(models[g], kd, implicit)
         raise ReconstructionDiverged(kp, ki, kd, diverged[g] / fs, step, hint=hint)
 
 

@@ -27,6 +27,7 @@ __all__ = [
     "discrete_loop",
     "pid_response",
     "spectral_radius",
+    "stability_hint",
 ]
 
 
@@ -244,3 +245,24 @@ def derivative_gain_bound(model: QuarterCar) -> float:
         The vehicle model.
     """
     return model.unsprung_mass / model.tyre_damping if model.tyre_damping > 0 else np.inf
+
+
+def stability_hint(model: QuarterCar, kd: float, implicit: bool) -> str:
+    """What to try when the loop with derivative gain ``kd`` diverged on ``model``.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear quarter car.
+    kd : float
+        The derivative gain.
+    implicit : bool
+        Whether the loop was the implicit one (no one-step lag on the derivative term).
+    """
+    bound = derivative_gain_bound(model)
+    if not implicit and kd >= 0.9 * bound:
+        return (
+            f"the derivative term reaches the tyre damper one step late, which bounds kd below "
+            f"about m/c_m = {bound:.3g} for this model (loop='implicit' removes this bound)"
+        )
+    return "try smaller gains"
