@@ -1,4 +1,5 @@
-"""MATLAB MAT files: v5 (scipy.io) and v7.3 (HDF5-based, h5py, extra ``[hdf5]``).
+"""MATLAB MAT files: v5 (scipy.io; long arrays a block at a time, :mod:`.mat5_stream`)
+and v7.3 (HDF5-based, h5py, extra ``[hdf5]``).
 
 Layout, both versions: one numeric vector per channel and either ``time`` (s) or a
 scalar ``fs`` (Hz). v5 files may carry the units in a ``units`` struct (channel name ->
