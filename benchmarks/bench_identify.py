@@ -18,7 +18,7 @@ from timing import median_time
 
 import equiroad
 from equiroad.analysis.excitations import fade_ends
-from equiroad.methods.identification import identify
+from equiroad.methods.identification.passive import identify
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 
 FS = 1000.0

@@ -16,7 +16,7 @@ import numpy as np
 from timing import band_limited_road, median_time
 
 import equiroad
-from equiroad.methods.inverse import causal_inverse, model_inverse
+from equiroad.methods.inverse.causal import causal_inverse, model_inverse
 from equiroad.models.simulate import simulate_accel_unsprung
 
 FS = 1000.0

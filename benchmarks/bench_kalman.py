@@ -16,8 +16,8 @@ import numpy as np
 from timing import band_limited_road, median_time
 
 import equiroad
-from equiroad.methods.inverse import causal_inverse
-from equiroad.methods.kalman import kalman_smoother
+from equiroad.methods.inverse.causal import causal_inverse
+from equiroad.methods.kalman.smoother import kalman_smoother
 from equiroad.models.simulate import simulate_accel_unsprung
 
 FS = 2000.0

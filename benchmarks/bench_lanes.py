@@ -15,8 +15,8 @@ import numpy as np
 from timing import band_limited_road, median_time
 
 import equiroad
-from equiroad.methods.vrpc import virtual_rpc
-from equiroad.methods.vrpc_lanes import virtual_rpc_lanes
+from equiroad.methods.vrpc.lanes import virtual_rpc_lanes
+from equiroad.methods.vrpc.loop import virtual_rpc
 from equiroad.models.quarter_car import QuarterCar
 
 

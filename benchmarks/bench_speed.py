@@ -133,9 +133,9 @@ _STAGES = (
     ("measured PSD (band and model check)", "equiroad.analysis.spectra", "welch_psd"),
     ("trusted band (with the noise floor)", "equiroad.methods.reconstruct",
      "_with_trusted_band"),
-    ("excitation conditioned (trend, low band)", "equiroad.methods.conditioning",
+    ("excitation conditioned (trend, low band)", "equiroad.methods.conditioning.steps",
      "Conditioning.condition_excitation_parts"),
-    ("re-simulation (open loop)", "equiroad.methods.assessment", "open_loop_accel"),
+    ("re-simulation (open loop)", "equiroad.methods.evidence.assessment", "open_loop_accel"),
     ("model check (resonance)", "equiroad.methods.reconstruct", "_with_model_check"),
 )  # fmt: skip
 

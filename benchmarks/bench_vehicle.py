@@ -16,8 +16,8 @@ import json
 import numpy as np
 from timing import median_time
 
-from equiroad.methods.inverse import causal_inverse
-from equiroad.methods.vehicle_inverse import vehicle_inverse
+from equiroad.methods.inverse.causal import causal_inverse
+from equiroad.methods.inverse.vehicle import vehicle_inverse
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.vehicle import Accelerometer, Corner, FullCar
 
@@ -44,9 +44,9 @@ def main() -> None:
                           args.repeats)  # fmt: skip
     # Virtual RPC: the coupled loop (each sample one map) against the quarter car's, one
     # wheel one after another (the reference, every internal step) and as lanes (mapped)
-    from equiroad.methods.vehicle_vrpc import vehicle_vrpc
-    from equiroad.methods.vrpc import virtual_rpc
-    from equiroad.methods.vrpc_lanes import virtual_rpc_lanes
+    from equiroad.methods.vrpc.lanes import virtual_rpc_lanes
+    from equiroad.methods.vrpc.loop import virtual_rpc
+    from equiroad.methods.vrpc.vehicle import vehicle_vrpc
 
     m = int(10 * 60 * fs)
     short = {c: np.cumsum(a[:m]) * 1e-3 for c, a in accels.items()}

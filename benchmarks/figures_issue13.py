@@ -24,7 +24,7 @@ import numpy as np
 import equiroad
 from equiroad.analysis.excitations import event_excitation, fade_ends, sine
 from equiroad.analysis.metrics import band_rms
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 from equiroad.studies.measured import OTHER_CAR
 from equiroad.studies.sampling import sampled_measurement

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 import equiroad
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.models.quarter_car import QuarterCar
 
 #: The paper's method as the paper runs it: vrpc on the record as it is, from rest.

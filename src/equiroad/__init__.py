@@ -36,10 +36,10 @@ choose_numba_cache()  # before any kernel is compiled
 #: Public name -> the module that defines it (imported on first use).
 _EXPORTS = {
     "__version__": "equiroad._version",
-    "Conditioning": "equiroad.methods.conditioning",
+    "Conditioning": "equiroad.methods.conditioning.steps",
     "FullCar": "equiroad.models.vehicle",
     "HalfCar": "equiroad.models.vehicle",
-    "PAPER_GAINS": "equiroad.methods.vrpc_common",
+    "PAPER_GAINS": "equiroad.methods.vrpc.common",
     "QuarterCar": "equiroad.models.quarter_car",
     "Recording": "equiroad.io.recording",
     "RecordingReconstruction": "equiroad.workflows.reconstruction",

@@ -4,11 +4,16 @@ cheap and ``--help`` does not pay for numerics it does not run."""
 from __future__ import annotations
 
 import importlib
+import importlib.abc
+import importlib.util
+import sys
+import warnings
 from collections.abc import Callable
 from typing import Any
 
 __all__ = [
     "lazy_exports",
+    "moved_modules",
     "resolve",
 ]
 
@@ -57,3 +62,41 @@ def lazy_exports(
         return sorted(set(namespace) | set(table))
 
     return __getattr__, __dir__
+
+
+class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Old module names that import their new modules, with a DeprecationWarning."""
+
+    def __init__(self, table: dict[str, str]) -> None:
+        self.table = table
+
+    def find_spec(self, fullname, path=None, target=None):
+        if fullname not in self.table:
+            return None
+        return importlib.util.spec_from_loader(fullname, self)
+
+    def create_module(self, spec):
+        new = self.table[spec.name]
+        warnings.warn(f"{spec.name} moved to {new}: import it from there (the old name goes "
+                      f"in a later release)", DeprecationWarning, stacklevel=2)  # fmt: skip
+        return importlib.import_module(new)
+
+    def exec_module(self, module) -> None:
+        """The new module is imported already."""
+
+
+def moved_modules(package: str, table: dict[str, str]) -> None:
+    """Let ``package.old`` import ``package.new`` (with a DeprecationWarning) for each
+    ``old -> new`` of ``table``, so that code written against a module's old place keeps
+    working after it moved.
+
+    Parameters
+    ----------
+    package : str
+        The package's ``__name__``.
+    table : dict
+        Old module name -> new one, both relative to ``package``.
+    """
+    full = {f"{package}.{old}": f"{package}.{new}" for old, new in table.items()}
+    if not any(isinstance(f, _MovedModules) and f.table == full for f in sys.meta_path):
+        sys.meta_path.append(_MovedModules(full))

@@ -57,7 +57,7 @@ def test_unknown_event_and_bad_envelope():
 def test_the_causal_inverse_on_a_bump(vehicle):
     """A 30 mm, 0.5 m bump at 10 and 20 m/s, 2 kHz: measured at most 0.076 % of its
     height over the whole record (the forward simulation's interpolation included)."""
-    from equiroad.methods.inverse import causal_inverse
+    from equiroad.methods.inverse.causal import causal_inverse
     from equiroad.models.simulate import simulate
 
     for speed in (10.0, 20.0):

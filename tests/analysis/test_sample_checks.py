@@ -163,7 +163,7 @@ def test_the_resimulated_error_leaves_the_stretches_out(tmp_path, wheel, stream)
     sample the error is judged from), in
     memory and streamed; with the dropout counted it would be larger (the figure can
     fail)."""
-    from equiroad.methods.assessment import resimulate
+    from equiroad.methods.evidence.assessment import resimulate
     from equiroad.workflows.reconstruction import reconstruct_recording, resimulation_judged_from
 
     t, accel = wheel

@@ -312,7 +312,7 @@ def test_reconstruct_other_methods(capsys, measured_csv, tmp_path, method):
 def test_rpc_that_does_not_converge_exits_1_with_its_iterations(
     capsys, measured_csv, tmp_path, monkeypatch
 ):
-    import equiroad.methods.rpc as rpc
+    import equiroad.methods.rpc.iterative as rpc
 
     full = rpc.iterative_rpc
 

@@ -22,7 +22,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import equiroad
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 
 FS = 2000.0
 DURATION_S = 8.0

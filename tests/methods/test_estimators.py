@@ -5,9 +5,9 @@ import equiroad
 from equiroad.analysis.excitations import fade_ends, sine
 from equiroad.analysis.metrics import band_rms
 from equiroad.errors import InputError
-from equiroad.methods.inverse import model_inverse
-from equiroad.methods.kalman import kalman_smoother, parse_noise
-from equiroad.methods.rpc import iterative_rpc
+from equiroad.methods.inverse.causal import model_inverse
+from equiroad.methods.kalman.smoother import kalman_smoother, parse_noise
+from equiroad.methods.rpc.iterative import iterative_rpc
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 from equiroad.studies.compare import wiener_bound
 from equiroad.studies.sampling import sampled_measurement

@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose
 import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.registry import (
     BUILTIN_MODULES,
     BUILTIN_SUMMARIES,

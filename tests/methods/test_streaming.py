@@ -12,8 +12,8 @@ import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.metrics import band_filter
 from equiroad.analysis.spectra import _segment, welch_psd
-from equiroad.methods.assessment import open_loop_accel
-from equiroad.methods.conditioning import remove_trend, zero_phase_highpass
+from equiroad.methods.conditioning.steps import remove_trend, zero_phase_highpass
+from equiroad.methods.evidence.assessment import open_loop_accel
 from equiroad.methods.streaming import (
     BandWindows,
     DoubleIntegral,
@@ -140,7 +140,7 @@ def test_running_stats_of_a_record_with_a_large_mean():
 
 
 def test_the_causal_inverse_in_blocks_is_bit_for_bit_one_pass():
-    from equiroad.methods.inverse import CausalInverse, causal_inverse
+    from equiroad.methods.inverse.causal import CausalInverse, causal_inverse
 
     a = equiroad.simulate(_road(4000), FS).accel_unsprung
     whole = causal_inverse(a, FS)

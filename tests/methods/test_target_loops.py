@@ -10,8 +10,8 @@ import equiroad
 from equiroad.analysis.excitations import fade_ends
 from equiroad.analysis.metrics import band_rms
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import Conditioning
-from equiroad.methods.vrpc_targets import closed_loop_stable, target_coordinates, target_gains
+from equiroad.methods.conditioning.steps import Conditioning
+from equiroad.methods.vrpc.targets import closed_loop_stable, target_coordinates, target_gains
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.road.iso8608 import gd_of_class, road_excitation

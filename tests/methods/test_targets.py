@@ -42,7 +42,7 @@ def _in_band_pct(rec, h):
 def test_each_response_alone(drive, target, bound_pct):
     """Taken as mid-drive (the default). Measured in band: body 0.22 %, travel 0.84 %,
     tyre force 0.21 % (the wheel acceleration 1.3 %). The travel read 2.6 % where scipy's
-    Riccati solver refused some noise levels of the likelihood search (methods.riccati)."""
+    Riccati solver refused some noise levels of the likelihood search (methods.kalman.riccati)."""
     _, h, measured = drive
     rec = equiroad.reconstruct(measured[target], FS, target=target)
     assert rec.method == "kalman" and rec.target == target

@@ -12,7 +12,7 @@ from equiroad.analysis.metrics import band_filter
 from equiroad.cli.app import main
 from equiroad.io.csv import read_csv, write_csv
 from equiroad.io.model_file import vehicle_model_text
-from equiroad.methods.conditioning import zero_phase_highpass
+from equiroad.methods.conditioning.steps import zero_phase_highpass
 from equiroad.models.vehicle_simulate import simulate_vehicle
 from equiroad.road.iso8608 import gd_of_class
 from equiroad.studies.model_check import gaussian_road

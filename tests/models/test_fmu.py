@@ -7,7 +7,7 @@ from numpy.testing import assert_allclose
 import equiroad
 from equiroad.analysis.excitations import fade_ends, sine
 from equiroad.errors import ConfigError, InputError
-from equiroad.methods.rpc import iterative_rpc
+from equiroad.methods.rpc.iterative import iterative_rpc
 from equiroad.studies.sampling import sampled_measurement
 
 pytest.importorskip("fmpy", reason="needs the fmu extra (equiroad[fmu])")

@@ -3,7 +3,7 @@ from numpy.testing import assert_allclose
 
 import equiroad
 from equiroad.analysis.excitations import fade_ends, sine
-from equiroad.methods.rpc import iterative_rpc
+from equiroad.methods.rpc.iterative import iterative_rpc
 from equiroad.models.protocol import LinearQuarterCarModel, VehicleModel, simulate_model
 from equiroad.studies.sampling import sampled_measurement
 from tests.conftest import paper_reconstruct

@@ -81,7 +81,7 @@ def test_an_acceleration_figure_of_a_mapped_hour_holds_no_copy_of_it(tmp_path, m
     allocations' peak (numpy's arrays are traced; the mapped series' pages are not)."""
     import tracemalloc
 
-    from equiroad.methods.assessment import Assessment
+    from equiroad.methods.evidence.assessment import Assessment
     from equiroad.methods.result import Reconstruction
     from equiroad.report.figures import acceleration_figure
     from equiroad.workflows.streamed import mapped_time

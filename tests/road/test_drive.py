@@ -9,7 +9,7 @@ import pytest
 import equiroad
 from equiroad.analysis.spectra import welch_psd
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.road.drive import drive_profile
 from equiroad.road.iso8608 import gd_of_class, road_profile
 from equiroad.road.speed import to_profile

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import equiroad
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from tests.conftest import VENDORED_DATA
 
 DATA = VENDORED_DATA / "riva-golden-car-synthetic" / "pid_control.csv"

@@ -7,8 +7,8 @@ import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.metrics import band_rms
 from equiroad.constants import SETTLE_S
-from equiroad.methods.vrpc import virtual_rpc
-from equiroad.methods.vrpc_response import (
+from equiroad.methods.vrpc.loop import virtual_rpc
+from equiroad.methods.vrpc.response import (
     closed_loop_response,
     derivative_gain_bound,
     discrete_closed_loop_response,

@@ -9,7 +9,7 @@ from equiroad.analysis.metrics import band_rms
 from equiroad.constants import SETTLE_S
 from equiroad.errors import InputError
 from equiroad.io.csv import write_csv
-from equiroad.methods.vrpc import virtual_rpc, virtual_rpc_batch
+from equiroad.methods.vrpc.loop import virtual_rpc, virtual_rpc_batch
 from equiroad.tuning import default_training_case, grid_tune, training_case_from_files
 
 

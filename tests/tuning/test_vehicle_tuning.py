@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from equiroad.cli.app import main
-from equiroad.methods.vehicle_vrpc import vehicle_vrpc
+from equiroad.methods.vrpc.vehicle import vehicle_vrpc
 from equiroad.models.vehicle_simulate import simulate_vehicle
 from equiroad.tuning.vehicle_tuning import (
     coupled_loop_response,

@@ -15,7 +15,7 @@ from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class
 from equiroad.studies.model_check import gaussian_road
-from tests.methods.test_black_box import FS, _noisy, respond
+from tests.methods.identification.test_black_box import FS, _noisy, respond
 
 
 def _rig(tmp_path, responses, h):
@@ -26,7 +26,7 @@ def _rig(tmp_path, responses, h):
 
 
 def test_the_active_car_beside_the_golden_car_and_its_model_from_data(tmp_path, capsys):
-    """The skyhook car of tests/methods/test_black_box.py (120 s, body at 500 Hz, 1 %
+    """The skyhook car of tests/methods/identification/test_black_box.py (120 s, body at 500 Hz, 1 %
     noise): the passive fit fails (said), the Golden Car it leaves is 114 % off and the
     model from data 0.42 %, measured."""
     h = gaussian_road(15.0, 120.0, FS, gd_of_class("C"), 2.0, 11)

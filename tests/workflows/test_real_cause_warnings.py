@@ -12,7 +12,7 @@ import equiroad
 from equiroad.cli.app import main
 from equiroad.errors import InputWarning
 from equiroad.io.csv import write_csv
-from equiroad.methods.kalman import noise_levels
+from equiroad.methods.kalman.smoother import noise_levels
 from equiroad.road.iso8608 import gd_of_class, road_excitation
 
 FS = 1000.0

@@ -98,7 +98,7 @@ def test_the_quality_figure_is_the_resimulated_error(two_wheels, capsys):
     driven open loop by its estimate is what tells the truth (issue 13), and it is what
     the summary shows for every method but vrpc, whose in-loop error is labelled."""
     from equiroad.cli.app import main
-    from equiroad.methods.assessment import resimulate
+    from equiroad.methods.evidence.assessment import resimulate
     from equiroad.workflows.reconstruction import resimulation_judged_from
 
     result = reconstruct_recording(two_wheels, all_channels=True, method="kalman")

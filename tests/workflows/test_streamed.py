@@ -23,7 +23,7 @@ import equiroad.workflows.streamed as streamed
 from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.io.formats import read_recording, write_recording
 from equiroad.io.recording import Channel, Recording
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.result import StoredReconstruction
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import QuarterCar

@@ -3,7 +3,7 @@
 Every key has one definition (:func:`equiroad.options.option`), checked before any job
 runs, with the words the Python API and the command line use: the recording's keys in
 :class:`BatchSettings`, the conditioning's in
-:class:`~equiroad.methods.conditioning.Conditioning`, and the chosen method's in its
+:class:`~equiroad.methods.conditioning.steps.Conditioning`, and the chosen method's in its
 options (:mod:`equiroad.methods.registry`). A bad value would otherwise fail in every
 job, or not at all (``columns = "accel_unsprung"`` was split into letters).
 """
@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from equiroad.errors import ConfigError, InputError
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.options import check_options, option
 
 __all__ = [

@@ -12,11 +12,11 @@ Config file (TOML): the model tables of a model file (``[quarter_car]``, optiona
 ``ki``, ``kd``, ``dt``, ``loop``, ``highpass_hz``, ``noise`` (the chosen method's
 options: another method's is an error; without ``method``, Virtual RPC's gains choose
 vrpc, else the default, the causal inverse), ``record`` (mid-drive, from-rest, event),
-``keep_mean``, ``low_band_hz`` (:mod:`equiroad.methods.conditioning`),
+``keep_mean``, ``low_band_hz`` (:mod:`equiroad.methods.conditioning.steps`),
 ``output_format`` (any writable format; default csv) and ``model``: a separate model
 file (relative to the config's folder) instead of model tables in the config itself.
 
-A channel whose excitation no road can have (:mod:`equiroad.methods.plausibility`) or
+A channel whose excitation no road can have (:mod:`equiroad.methods.evidence.plausibility`) or
 whose RPC did not converge gives the file a ``warning: ...`` status; its output is
 written. The model file's
 digest is part of the config digest, so editing it re-runs the batch.
@@ -212,7 +212,7 @@ def _run_job(job: dict) -> dict:
     held_out = settings.pop("validate", "auto") or None
     slope = settings.pop("damage_slope", 5.0)
     try:
-        from equiroad.methods.conditioning import Conditioning
+        from equiroad.methods.conditioning.steps import Conditioning
 
         conditioning = Conditioning(**kind)
         models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}

@@ -327,13 +327,13 @@ AllowImplausibleOption = Annotated[
 
 
 def conditioning_from_flags(record: str | None, keep_mean: bool, low_band: str | None, paper: bool):
-    """The :class:`~equiroad.methods.conditioning.Conditioning` the flags ask for.
+    """The :class:`~equiroad.methods.conditioning.steps.Conditioning` the flags ask for.
 
     ``--paper`` takes the record as it is; with it, ``--record``, ``--keep-mean`` and
     ``--low-band`` are refused (they would not be the paper's method).
     """
     from equiroad.errors import InputError
-    from equiroad.methods.conditioning import Conditioning
+    from equiroad.methods.conditioning.steps import Conditioning
 
     if paper:
         given = [f for f, v in (("--record", record), ("--low-band", low_band)) if v is not None]

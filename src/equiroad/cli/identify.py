@@ -96,7 +96,7 @@ def identify(
     """Identify the quarter car (k1, k2, c, u, ct per unit sprung mass) from measurements."""
     from equiroad.errors import InputError
     from equiroad.io.atomic import check_output_path
-    from equiroad.methods.identification import IdentificationFailed
+    from equiroad.methods.identification.passive import IdentificationFailed
     from equiroad.workflows.identification import identify_to
 
     check_output_path(
@@ -196,7 +196,7 @@ def identify(
 def _said_black_box(fit, summary: dict, output: Path, report, as_json: bool) -> None:
     """What a model from data says: why, its order, its held-out error by order."""
     from equiroad.cli.common import warn
-    from equiroad.methods.identification import conditioning_text
+    from equiroad.methods.identification.passive import conditioning_text
 
     if summary.get("passive_failure"):
         warn(f"identify: a passive quarter car does not fit ({summary['passive_failure']}): "

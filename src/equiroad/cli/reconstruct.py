@@ -439,7 +439,7 @@ def reconstruct(
     if as_json:
         emit_json(summary)
     else:
-        from equiroad.methods.evidence import headline
+        from equiroad.methods.verdict import headline
 
         for entry in summary["channels"]:
             typer.echo(f"{entry['channel']}: {headline(entry['evidence'])}")
@@ -590,7 +590,7 @@ def _whole_car_reconstruction(measured, output, car, file_format, units, conditi
     if as_json:
         emit_json(summary)
         return
-    from equiroad.methods.evidence import headline
+    from equiroad.methods.verdict import headline
 
     typer.echo(f"car: {headline(summary['evidence'])}")
     if "report" in summary:

@@ -137,7 +137,7 @@ def verify(
     from equiroad.constants import PAPER_DT_S
     from equiroad.io.gains_file import resolve_gains
     from equiroad.io.model_file import load_model_or_default
-    from equiroad.methods.vrpc_common import check_loop
+    from equiroad.methods.vrpc.common import check_loop
     from equiroad.workflows.verification import verify_to
 
     chosen = resolve_gains(gains, kp, ki, kd, loop, dt)

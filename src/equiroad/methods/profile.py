@@ -6,7 +6,7 @@ import dataclasses
 
 import numpy as np
 
-from equiroad.methods.conditioning import (
+from equiroad.methods.conditioning.steps import (
     PROFILE_TIME_CUT_SHARE,
     LowBandPart,
     zero_phase_highpass,
@@ -53,7 +53,7 @@ def to_profile(
         ``standstills``, ``anti_aliased`` (:mod:`equiroad.road.speed`), and
         ``low_band_per_m``: where the estimate had a low band (mid-drive), it is applied
         over distance instead, at ``low_band_hz`` over the median moving speed, so that
-        near a stop the profile keeps its long waves (:mod:`equiroad.methods.conditioning`).
+        near a stop the profile keeps its long waves (:mod:`equiroad.methods.conditioning.steps`).
 
     Examples
     --------

@@ -1,7 +1,7 @@
 """One entry point for every estimator: :func:`reconstruct` looks the method up in the
 registry (:mod:`equiroad.methods.registry`), passes it the options it takes, and fixes
 what no estimator can observe the same way for all of them
-(:mod:`equiroad.methods.conditioning`)."""
+(:mod:`equiroad.methods.conditioning.steps`)."""
 
 from __future__ import annotations
 
@@ -13,7 +13,7 @@ import numpy as np
 
 from equiroad.analysis.checks import check_signal
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.registry import ProgressCallback, estimator
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import response_names
@@ -150,7 +150,7 @@ def reconstruct(
         acceleration chooses ``kalman`` when no method is named.
     conditioning : Conditioning, optional
         How the measurement's mean and the excitation's trend and low band are fixed,
-        the same for every method (:mod:`equiroad.methods.conditioning`). By default the
+        the same for every method (:mod:`equiroad.methods.conditioning.steps`). By default the
         record is taken to start mid-drive: the mean is removed (gravity is detected),
         the trend is removed and the low band is cut at 0.2 Hz. ``Conditioning(record=
         "from-rest")`` for a record that starts at rest, ``"event"`` for one that starts
@@ -162,7 +162,7 @@ def reconstruct(
         What is known of the model's parameters (a model file's ``[uncertainty]``,
         :func:`~equiroad.io.model_file.load_model_uncertainty`): ``details
         ["excitation_std"]`` then holds the model's, the noise's and the conditioning's
-        parts in the trusted band (:mod:`equiroad.methods.model_band`), drawn through
+        parts in the trusted band (:mod:`equiroad.methods.evidence.model_band`), drawn through
         the causal inverse of the target (of the first, for several).
     **options
         The method's options, each with a default: for ``"vrpc"`` ``kp``, ``ki``, ``kd``
@@ -177,7 +177,7 @@ def reconstruct(
         ``.time``, ``.excitation`` (m), ``.accel_simulated``, ``.accel_measured`` (the
         measurement the estimator saw: its mean removed unless kept), ``.conditioning``;
         ``.details["trusted_band_hz"]``: the band (Hz) where the measured channels stand
-        above their noise (SNR >= 1, :mod:`equiroad.methods.band`), the band the result
+        above their noise (SNR >= 1, :mod:`equiroad.methods.evidence.band`), the band the result
         trusts, with ``trusted_band_noise`` (each channel's noise RMS, given or estimated).
 
     Raises
@@ -208,7 +208,7 @@ def _with_band(rec: Reconstruction, accel, fs, prepared: _Prepared, uncertainty)
     """``rec`` with the model's uncertainty in its band, when given."""
     if uncertainty is None:
         return rec
-    from equiroad.methods.model_band import with_model_band
+    from equiroad.methods.evidence.model_band import with_model_band
 
     # several targets at once: the band through the first one's causal inverse (the
     # model's error moves every estimate alike; said in excitation_std_parts)
@@ -310,7 +310,7 @@ def _estimate(p: _Prepared, fs, model, progress) -> Reconstruction:
 def _resimulated_after(p: _Prepared, model) -> bool:
     """Whether :func:`_finish` re-simulates the conditioned estimate (so the estimator's
     own re-simulation would be thrown away)."""
-    from equiroad.methods.assessment import can_resimulate
+    from equiroad.methods.evidence.assessment import can_resimulate
     from equiroad.models.quarter_car import QuarterCar
 
     car = QuarterCar.paper() if model is None else model
@@ -331,7 +331,7 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
         info["mean_by_target"] = {n: m.mean_m_s2 for n, (_, m) in zip(names, conditioned,
                                                                        strict=True)}  # fmt: skip
     from equiroad.analysis.spectra import welch_psd
-    from equiroad.methods.band import segment_s
+    from equiroad.methods.evidence.band import segment_s
 
     # each measured channel's PSD once: the trusted band's, and the model check's where
     # its segment is the same (a record of 24 s or more)
@@ -343,7 +343,7 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
                                  fs, names, spectra[0])  # fmt: skip
     excitation, low_band = conditioning.condition_excitation_parts(rec.excitation, fs)
     simulated = rec.accel_simulated
-    from equiroad.methods.assessment import can_resimulate, open_loop_accel
+    from equiroad.methods.evidence.assessment import can_resimulate, open_loop_accel
 
     resimulation = None
     if not p.spec.in_loop and can_resimulate(rec.model):
@@ -359,8 +359,8 @@ def _finish(p: _Prepared, rec: Reconstruction, fs) -> Reconstruction:
 
 def _with_model_check(rec: Reconstruction, measured, fs, names, spectrum=None) -> Reconstruction:
     """``rec`` with ``details["model_check"]``: the model's resonance in the estimated
-    road's spectrum (:func:`equiroad.methods.evidence.resonance_check`), from one target."""
-    from equiroad.methods.evidence import resonance_check
+    road's spectrum (:func:`equiroad.methods.verdict.resonance_check`), from one target."""
+    from equiroad.methods.verdict import resonance_check
 
     figures: dict[str, Any] | None
     reason: str | None
@@ -388,7 +388,7 @@ def reconstruct_channels(
     """The wheel accelerations of one record (one rate, one length), each with its own
     model, reconstructed with one method: :func:`reconstruct` for each, except that an
     estimator that can step them together (Virtual RPC's lanes,
-    :mod:`equiroad.methods.vrpc_lanes`) does, with the same result to rounding.
+    :mod:`equiroad.methods.vrpc.lanes`) does, with the same result to rounding.
 
     Parameters
     ----------
@@ -441,10 +441,10 @@ def reconstruct_channels(
 
 def _with_trusted_band(rec, columns, names, fs, noise, low_cut_hz, spectra) -> Reconstruction:
     """``rec`` with ``details["trusted_band_hz"]``: where the measured channels see the
-    road (:func:`equiroad.methods.band.trusted_band`, from their ``spectra``), their noise
+    road (:func:`equiroad.methods.evidence.band.trusted_band`, from their ``spectra``), their noise
     given or estimated; None where they see it nowhere."""
-    from equiroad.methods.band import band_of_snr, snr_of_spectra
-    from equiroad.methods.noise import noise_levels
+    from equiroad.methods.conditioning.noise import noise_levels
+    from equiroad.methods.evidence.band import band_of_snr, snr_of_spectra
 
     levels, estimated = noise_levels(noise, names, columns, fs, warn=False)
     band = band_of_snr(*snr_of_spectra(spectra, levels, fs), fs,

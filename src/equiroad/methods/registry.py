@@ -38,10 +38,10 @@ __all__ = [
 #: Modules holding the built-in estimators (each with an ``ESTIMATOR``), in help order.
 #: Adding a built-in estimator: its module, and one line here.
 BUILTIN_MODULES: tuple[str, ...] = (
-    "equiroad.methods.vrpc",
-    "equiroad.methods.inverse",
-    "equiroad.methods.rpc",
-    "equiroad.methods.kalman",
+    "equiroad.methods.vrpc.loop",
+    "equiroad.methods.inverse.causal",
+    "equiroad.methods.rpc.iterative",
+    "equiroad.methods.kalman.smoother",
 )
 #: The built-in estimators' one-line summaries, known without importing them (a command's
 #: help; each module is imported when its method runs). A test holds them to the modules'.

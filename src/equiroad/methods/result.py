@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 if TYPE_CHECKING:
-    from equiroad.methods.evidence import Evidence
+    from equiroad.methods.verdict import Evidence
 
 __all__ = [
     "DEPRECATED_SUMMARY_KEYS",
@@ -89,11 +89,11 @@ class Reconstruction:
         and ``gravity`` (empty when an estimator was called directly).
     low_band : LowBandPart or None
         What the conditioning's low band took out of ``excitation``
-        (:class:`~equiroad.methods.conditioning.LowBandPart`), for a profile over distance
+        (:class:`~equiroad.methods.conditioning.steps.LowBandPart`), for a profile over distance
         to apply the band there instead; None with no low band.
     resimulation : tuple or None
         ``(excitation, response)``: the model driven open loop by that excitation, as
-        :func:`~equiroad.methods.assessment.resimulate` gives it, where
+        :func:`~equiroad.methods.evidence.assessment.resimulate` gives it, where
         :func:`equiroad.reconstruct` computed it (so that it is not computed again);
         used only while ``excitation`` is that array.
     """
@@ -209,16 +209,16 @@ class Reconstruction:
         return out
 
     def evidence(self, validation: dict | None = None) -> Evidence:
-        """What checks this estimate's model (:mod:`equiroad.methods.evidence`): the
+        """What checks this estimate's model (:mod:`equiroad.methods.verdict`): the
         model's resonance in the road, and ``validation`` (held-out channels' figures
-        from :func:`~equiroad.methods.validation.validate`) when given.
+        from :func:`~equiroad.methods.evidence.validation.validate`) when given.
 
         Parameters
         ----------
         validation : dict, optional
             Response -> its held-out figures.
         """
-        from equiroad.methods.evidence import evidence_of
+        from equiroad.methods.verdict import evidence_of
 
         return evidence_of(self.details, validation)
 
@@ -291,10 +291,10 @@ class StoredReconstruction(Reconstruction):
         ``resimulated_error_m_s2`` (judged as
         :func:`~equiroad.workflows.reconstruction.resimulated_error` judges it),
         ``resimulated_error_all_m_s2`` and ``resimulated_error_max_m_s2`` (the whole
-        record); ``drift`` and ``implausible`` (:mod:`equiroad.methods.plausibility`).
+        record); ``drift`` and ``implausible`` (:mod:`equiroad.methods.evidence.plausibility`).
     resimulated : ndarray or None
         The model driven open loop by the estimate
-        (:func:`~equiroad.methods.assessment.resimulate`).
+        (:func:`~equiroad.methods.evidence.assessment.resimulate`).
     """
 
     figures: dict[str, Any] = field(default_factory=dict)

@@ -3,13 +3,13 @@ hold: each takes a record a block at a time, in order, and gives what its whole-
 counterpart gives, to rounding (tests/methods/test_streaming.py holds each against it).
 
 - :class:`TrendFit`: the Hann-weighted Legendre trend of
-  :func:`~equiroad.methods.conditioning.remove_trend`, its normal equations summed.
+  :func:`~equiroad.methods.conditioning.steps.remove_trend`, its normal equations summed.
 - :class:`DoubleIntegral`: :func:`~equiroad.analysis.integration.double_integrate`, its
   two sums carried.
-- :class:`OpenLoop`: :func:`~equiroad.methods.assessment.open_loop_accel` (the linear
+- :class:`OpenLoop`: :func:`~equiroad.methods.evidence.assessment.open_loop_accel` (the linear
   quarter car driven by an estimate, with its lead-in), its state and the central
   differences of h' carried.
-- :class:`HighpassWindows`: :func:`~equiroad.methods.conditioning.zero_phase_highpass`,
+- :class:`HighpassWindows`: :func:`~equiroad.methods.conditioning.steps.zero_phase_highpass`,
   window by window: the whole-record filter is a circular convolution of the record
   padded by its mirror image; each window reads that padded record some margin
   (:data:`HIGHPASS_MARGIN_PERIODS`) beyond its ends, where the filter's impulse response
@@ -22,7 +22,7 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
 - :class:`RunningStats`: RMS, standard deviation (Chan's pairwise update), extremes.
 
 Kalman's passes carry their own state over blocks
-(:class:`~equiroad.methods.kalman.KalmanPasses`). What cannot be streamed: ``rpc``'s
+(:class:`~equiroad.methods.kalman.smoother.KalmanPasses`). What cannot be streamed: ``rpc``'s
 frequency-domain update and ``kalman``'s zero-phase ``highpass_hz`` see the whole
 record at once, as does the spectral inverse, and a nonlinear model's
 re-simulation is stepped in Python's sight of the whole record; those run in memory.
@@ -33,8 +33,8 @@ from __future__ import annotations
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.methods.conditioning import _legendre_moments, _subtract_legendre
-from equiroad.methods.regularisation import highpass_weight, padded_length
+from equiroad.methods.conditioning.regularisation import highpass_weight, padded_length
+from equiroad.methods.conditioning.steps import _legendre_moments, _subtract_legendre
 
 __all__ = [
     "BAND_MARGIN_PERIODS",
@@ -169,7 +169,7 @@ class DoubleIntegral:
 
 class OpenLoop:
     """The linear quarter car's wheel acceleration (m/s^2) driven by an excitation given
-    in blocks: :func:`~equiroad.methods.assessment.open_loop_accel` (``rate`` None), or
+    in blocks: :func:`~equiroad.methods.evidence.assessment.open_loop_accel` (``rate`` None), or
     :func:`~equiroad.models.simulate.simulate_accel_unsprung` with the rate given.
 
     Outputs lag the input by two samples (h' by central differences, and the first-order
@@ -183,14 +183,14 @@ class OpenLoop:
     fs : float
         Sample rate (Hz).
     moving : bool
-        Precede the record by the lead-in of :func:`~equiroad.methods.assessment.
+        Precede the record by the lead-in of :func:`~equiroad.methods.evidence.assessment.
         open_loop_accel` (a record that starts mid-drive).
     with_rate : bool
         The rate h' is pushed with h (no differences, no lead-in).
     """
 
     def __init__(self, model, fs: float, moving: bool, with_rate: bool = False) -> None:
-        from equiroad.methods.assessment import LEAD_IN_S
+        from equiroad.methods.evidence.assessment import LEAD_IN_S
         from equiroad.models.discretize import foh
 
         a, b, c, d = model.state_space()
@@ -292,7 +292,7 @@ class OpenLoop:
 
 
 class HighpassWindows:
-    """:func:`~equiroad.methods.conditioning.zero_phase_highpass` window by window.
+    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` window by window.
 
     The whole-record filter pads the record by its mirror image to an FFT length and
     filters that circularly; a window reads the same padded, circular record
@@ -310,7 +310,7 @@ class HighpassWindows:
     """
 
     def __init__(self, total: int, fs: float, cutoff_hz: float) -> None:
-        from equiroad.methods.conditioning import PAD_PERIODS
+        from equiroad.methods.conditioning.steps import PAD_PERIODS
 
         self.total, self.fs, self.cutoff = total, fs, float(cutoff_hz)
         self.n_fft = padded_length(total, fs, PAD_PERIODS / self.cutoff)

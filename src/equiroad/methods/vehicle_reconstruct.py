@@ -1,13 +1,13 @@
 """The whole car reconstructed from measured responses in memory: the estimator run on
 its targets, each channel and estimate conditioned as the quarter car's are
-(:mod:`equiroad.methods.conditioning`), the roads re-simulated open loop on the whole
+(:mod:`equiroad.methods.conditioning.steps`), the roads re-simulated open loop on the whole
 car (each preceded by the quarter car's lead-in when the record starts mid-drive), and
 every measured response, target or held out, judged against its measurement.
 
-The estimators: the whole car's causal inverse (:mod:`equiroad.methods.vehicle_inverse`)
-and Virtual RPC (:mod:`equiroad.methods.vehicle_vrpc`) from the wheels' accelerations,
-its Kalman smoother (:mod:`equiroad.methods.vehicle_kalman`) and iterative MIMO RPC
-(:mod:`equiroad.methods.vehicle_rpc`) from any set of measured responses (wheel and body
+The estimators: the whole car's causal inverse (:mod:`equiroad.methods.inverse.vehicle`)
+and Virtual RPC (:mod:`equiroad.methods.vrpc.vehicle`) from the wheels' accelerations,
+its Kalman smoother (:mod:`equiroad.methods.kalman.vehicle`) and iterative MIMO RPC
+(:mod:`equiroad.methods.rpc.vehicle`) from any set of measured responses (wheel and body
 accelerations, deflections, tyre forces).
 """
 
@@ -23,10 +23,10 @@ import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.io.recording import Channel, Recording
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 
 if TYPE_CHECKING:
-    from equiroad.methods.evidence import Evidence
+    from equiroad.methods.verdict import Evidence
 
 __all__ = [
     "METHODS",
@@ -113,13 +113,13 @@ class VehicleReconstruction:
         The estimator's own figures (Kalman's q and noise levels).
     excitation_std : dict
         Corner -> its road's one-sigma band (m, per sample;
-        :mod:`equiroad.methods.vehicle_band`); empty where no band was found.
+        :mod:`equiroad.methods.evidence.vehicle_band`); empty where no band was found.
     band : dict
         Corner -> what its band is made of (``trusted_band_hz``, the parts' medians);
         ``note``: what the band holds, or why there is none.
     low_bands : dict
         Corner -> what the conditioning's low band took out of its road
-        (:class:`~equiroad.methods.conditioning.LowBandPart`), for :meth:`profiles`;
+        (:class:`~equiroad.methods.conditioning.steps.LowBandPart`), for :meth:`profiles`;
         empty without a low band.
     bad_samples : tuple of str
         What no sensor measured in the responses read (a dropout, a held value,
@@ -199,7 +199,7 @@ class VehicleReconstruction:
                               deenvelope_m) for c, h in self.excitations.items()}  # fmt: skip
 
     def _judged_from(self) -> int:
-        from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+        from equiroad.methods.evidence.validation import MID_DRIVE_SETTLE_S
 
         if self.conditioning.record != "mid-drive":
             return 0
@@ -207,17 +207,17 @@ class VehicleReconstruction:
 
     def evidence(self) -> Evidence:
         """What checks the car's model: every held-out response, re-simulated on the whole
-        car from the roads and compared as :func:`~equiroad.methods.validation.validate`
+        car from the roads and compared as :func:`~equiroad.methods.evidence.validation.validate`
         compares a quarter car's, and at every corner whose wheel is measured the model's
-        resonance in its road (:func:`~equiroad.methods.evidence.resonance_check`, with
+        resonance in its road (:func:`~equiroad.methods.verdict.resonance_check`, with
         the corner's own response to its road: :class:`CornerView`)."""
-        from equiroad.methods.evidence import (
+        from equiroad.methods.evidence.validation import compare_series
+        from equiroad.methods.verdict import (
             Evidence,
             held_out_checks,
             resonance_check,
             resonance_checks,
         )
-        from equiroad.methods.validation import compare_series
 
         start = self._judged_from()
         checked = {}
@@ -384,7 +384,7 @@ def resimulate_roads(
     rates: Mapping[str, np.ndarray] | None = None,
 ) -> dict[str, np.ndarray]:
     """Every response of the car driven open loop by the roads; mid-drive, each road
-    preceded by the quarter car's lead-in line (:data:`~equiroad.methods.assessment.
+    preceded by the quarter car's lead-in line (:data:`~equiroad.methods.evidence.assessment.
     LEAD_IN_S`, its first slope back to rest), which is cut off again.
 
     Parameters
@@ -402,7 +402,7 @@ def resimulate_roads(
         differences of h otherwise (:func:`~equiroad.models.vehicle_simulate.
         simulate_vehicle`), which near Nyquist is not the rate the tyre damper saw.
     """
-    from equiroad.methods.assessment import LEAD_IN_S
+    from equiroad.methods.evidence.assessment import LEAD_IN_S
     from equiroad.models.vehicle_simulate import simulate_vehicle
 
     lead = round(LEAD_IN_S * fs) if mid_drive else 0
@@ -437,7 +437,7 @@ def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], 
 def _loop_targets(model: Any, targets: tuple[str, ...]) -> dict[str, str]:
     """Corner -> the kind of response its Virtual RPC loop tracks: one target per corner,
     each a wheel, the body over it or its travel."""
-    from equiroad.methods.vehicle_vrpc import TRACKABLE
+    from equiroad.methods.vrpc.vehicle import TRACKABLE
 
     kinds = {}
     for name in targets:
@@ -540,7 +540,7 @@ def reconstruct_vehicle(
         The vehicle.
     method : {"inverse", "vrpc", "kalman", "rpc"}
         The whole car's inverse (causal from the wheels, or ``form="spectral"``, the
-        default with other targets, from any: :mod:`equiroad.methods.vehicle_spectral`),
+        default with other targets, from any: :mod:`equiroad.methods.inverse.vehicle_spectral`),
         Virtual RPC with a loop per wheel, its Kalman smoother, or iterative MIMO RPC
         (module notes).
     targets : tuple of str, optional
@@ -560,7 +560,7 @@ def reconstruct_vehicle(
         Where the data came from, for the result.
     uncertainty : VehicleUncertainty, optional
         What the car's parameters are known to: its part goes into the band
-        (:mod:`equiroad.methods.vehicle_band`); without it the band holds the noise's
+        (:mod:`equiroad.methods.evidence.vehicle_band`); without it the band holds the noise's
         and the conditioning's parts only.
     **options
         The method's options (:data:`METHODS`).
@@ -592,7 +592,7 @@ def reconstruct_vehicle(
     if method == "inverse":
         form = options.pop("form", None) or ("causal" if targets == wheels else "spectral")
         if form == "causal":
-            from equiroad.methods.vehicle_inverse import vehicle_inverse
+            from equiroad.methods.inverse.vehicle import vehicle_inverse
 
             if targets != wheels or options:
                 raise InputError("the causal inverse takes every wheel's acceleration and no "
@@ -600,14 +600,14 @@ def reconstruct_vehicle(
                                  "form")  # fmt: skip
             raw = vehicle_inverse(corner_accels, fs, model)
         elif form == "spectral":
-            from equiroad.methods.vehicle_spectral import vehicle_spectral_inverse
+            from equiroad.methods.inverse.vehicle_spectral import vehicle_spectral_inverse
 
             raw = vehicle_spectral_inverse({n: signals[n] for n in targets}, fs, model, **options)
         else:
             raise InputError(f"must be causal or spectral, got {form!r}", "form")
         parameters = {"form": form}
     elif method == "vrpc":
-        from equiroad.methods.vehicle_vrpc import vehicle_vrpc
+        from equiroad.methods.vrpc.vehicle import vehicle_vrpc
 
         kinds = _loop_targets(model, targets)
         by_corner = {c: signals[f"{kinds[c]}_{c}"] for c in model.corner_names}
@@ -615,14 +615,14 @@ def reconstruct_vehicle(
         if any(kind != "accel_unsprung" for kind in kinds.values()):
             raw = {k: v for k, v in raw.items() if not k.startswith("accel_simulated_")}
     elif method == "rpc":
-        from equiroad.methods.vehicle_rpc import vehicle_rpc
+        from equiroad.methods.rpc.vehicle import vehicle_rpc
 
         raw = vehicle_rpc({n: signals[n] for n in targets}, fs, model, **options)
         parameters = {k: v for k, v in raw["details"].items() if k != "history"}
         parameters["iterations_rms_error_pct"] = [h["rms_error_pct"]
                                                   for h in raw["details"]["history"]]  # fmt: skip
     else:
-        from equiroad.methods.vehicle_kalman import vehicle_kalman
+        from equiroad.methods.kalman.vehicle import vehicle_kalman
 
         start_kind = "moving" if conditioning.record == "mid-drive" else "rest"
         raw = vehicle_kalman({n: signals[n] for n in targets}, fs, model, start=start_kind,
@@ -658,7 +658,7 @@ def _band(wheels, roads, fs, model, conditioning, uncertainty) -> tuple[dict, di
         note = ("no band: it is taken through the whole car's inverse from every wheel's "
                 "acceleration, and not every wheel is a target")  # fmt: skip
         return {}, {"note": note}
-    from equiroad.methods.vehicle_band import vehicle_band
+    from equiroad.methods.evidence.vehicle_band import vehicle_band
 
     std, parts = vehicle_band(wheels, roads, fs, model, conditioning, uncertainty)
     note = ("the model's uncertainty (the file's [uncertainty]), the noise's and the "

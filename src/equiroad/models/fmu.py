@@ -142,7 +142,7 @@ def build_quarter_car_fmu(
 
 
 class FmuModel:
-    """A co-simulation FMU as a vehicle model (the protocol of :mod:`.protocol`).
+    """A co-simulation FMU as a vehicle model (the protocol of :mod:`equiroad.models.protocol`).
 
     Parameters
     ----------

@@ -545,7 +545,7 @@ def propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_state, out_y):  # pragma: 
     record); ``out_y`` (M, outputs); ``x_state`` (n,) is x at the block's first sample and
     becomes x at the next block's. Only the outputs are stored (no state history). An
     empty ``gam1`` (shape (0, 0)) makes it a plain map over a sample, x[k+1] = phi x[k] +
-    gam0 u[k] (a loop's, :mod:`equiroad.methods.vehicle_vrpc`): ``u`` then has the
+    gam0 u[k] (a loop's, :mod:`equiroad.methods.vrpc.vehicle`): ``u`` then has the
     block's M rows and the state steps past each.
     """
     m = out_y.shape[0]

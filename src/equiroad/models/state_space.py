@@ -5,7 +5,7 @@ x' = A x + B h,  y = C x + D h + E h', continuous time, SI: h in m, each output 
 response's unit (:data:`~equiroad.models.quarter_car.RESPONSE_UNITS`). It is valid in
 the band it was fitted in (``band_hz``), and carries its held-out error there
 (``error_pct``), which is what is known of its uncertainty. ``identify --form
-black-box`` fits one (:mod:`equiroad.methods.black_box`); a ``[state_space]`` model
+black-box`` fits one (:mod:`equiroad.methods.identification.black_box`); a ``[state_space]`` model
 file holds it (:mod:`equiroad.io.model_file`).
 
 It answers what the estimators ask of a linear model: its frequency responses

@@ -11,7 +11,7 @@ ones as exact is a band of the noise only. :class:`ModelUncertainty` carries bot
   passenger car to light truck (:data:`ASSUMED_RANGES`), drawn uniformly.
 
 A model file holds it in an ``[uncertainty]`` table (:mod:`equiroad.io.model_file`).
-:meth:`ModelUncertainty.draws` gives the models :mod:`equiroad.methods.model_band`
+:meth:`ModelUncertainty.draws` gives the models :mod:`equiroad.methods.evidence.model_band`
 propagates into a reconstruction's band.
 """
 

@@ -12,7 +12,7 @@ and wheel masses. :class:`VehicleUncertainty` carries
   :data:`~equiroad.models.uncertainty.ASSUMED_RANGES` (passenger car to light truck, per
   unit sprung mass) times the mass the corner carries.
 
-Names are those of :class:`~equiroad.methods.vehicle_identification.VehicleIdentified`:
+Names are those of :class:`~equiroad.methods.identification.vehicle.VehicleIdentified`:
 ``F.tyre_stiffness`` (an axle, or ``FL.tyre_stiffness`` a corner), ``pitch_inertia``,
 ``roll_inertia``, ``antiroll_front``, ``antiroll_rear``.
 """

@@ -28,7 +28,7 @@ from equiroad.report.long_series import (
 from equiroad.report.style import RC, envelope, figure_style, pyplot, save_png
 
 if TYPE_CHECKING:  # pragma: no cover
-    from equiroad.methods.assessment import Assessment
+    from equiroad.methods.evidence.assessment import Assessment
     from equiroad.methods.result import Reconstruction
 
 __all__ = [
@@ -99,8 +99,9 @@ _BAND_POINTS = 20_000
 def _std_band(ax, rec: Reconstruction, sel) -> None:
     """Shade the estimate ±2 standard deviations where it has them: kalman's
     ``excitation_std`` (95 % of the true excitation inside, calibrated by Monte Carlo,
-    tests/methods/test_kalman.py), or the model's, the noise's and the low band's
-    (:mod:`equiroad.methods.model_band`, calibrated in tests/methods/test_model_band.py)."""
+    tests/methods/kalman/test_smoother.py), or the model's, the noise's and the low band's
+    (:mod:`equiroad.methods.evidence.model_band`, calibrated in
+    tests/methods/evidence/test_model_band.py)."""
     std = rec.details.get("excitation_std")
     if std is None:
         return
@@ -396,7 +397,7 @@ def identification_figure(frf: dict, path: str | Path) -> Path:
     ----------
     frf : dict
         Response -> ``frequency_hz``, ``measured`` and ``model`` (complex), as
-        :class:`~equiroad.methods.identification.Identified` holds them; with
+        :class:`~equiroad.methods.identification.passive.Identified` holds them; with
         ``passive`` (and ``passive_label``), a quarter car's beside them (dotted).
     path : str or Path
         Output PNG file.
@@ -432,7 +433,7 @@ def frf_comparison_figure(name: str, compared: dict, path: str | Path) -> Path:
     name : str
         The response.
     compared : dict
-        Its entry of :func:`equiroad.methods.frf_comparison.compare_frfs`.
+        Its entry of :func:`equiroad.methods.identification.frf_comparison.compare_frfs`.
     path : str or Path
         Output PNG file.
     """
@@ -688,7 +689,7 @@ def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str 
     path : str or Path
         Output PNG file.
     std : dict, optional
-        Corner -> the road's one-sigma band (m; :mod:`equiroad.methods.vehicle_band`).
+        Corner -> the road's one-sigma band (m; :mod:`equiroad.methods.evidence.vehicle_band`).
     """
     with figure_style() as plt:
         fig, axes = plt.subplots(len(roads), 1, figsize=(9, 1.9 * len(roads) + 0.8),

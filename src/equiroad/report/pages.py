@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.methods.assessment import Assessment, assess
+from equiroad.methods.evidence.assessment import Assessment, assess
 from equiroad.methods.result import Reconstruction
 from equiroad.report import figures
 from equiroad.report.html import Link, Report, format_value
@@ -494,7 +494,7 @@ def reconstruction_report(
         m = a.as_dict()
         given = (summaries or {}).get(name)
         if given is not None:
-            from equiroad.methods.evidence import headline
+            from equiroad.methods.verdict import headline
 
             evidence_rows.append([name, given["evidence"]["verdict"],
                                   headline(given["evidence"]).split(": ", 2)[-1]])  # fmt: skip
@@ -531,7 +531,7 @@ def reconstruction_report(
         overview.table(evidence_rows, header=["channel", "evidence", "the check it rests on"],
                        align_numbers=False)  # fmt: skip
         if any(r[1] == "unchecked" for r in evidence_rows):
-            from equiroad.methods.evidence import UNCHECKED_ADVICE
+            from equiroad.methods.verdict import UNCHECKED_ADVICE
 
             overview.text(f"Unchecked: {UNCHECKED_ADVICE}. The re-simulated error below is "
                           f"numerical consistency, not evidence: an exact inverse reproduces "
@@ -665,7 +665,7 @@ def identification_report(result, directory: str | Path, metadata: dict) -> Path
     Parameters
     ----------
     result : Identified
-        :func:`equiroad.methods.identification.identify`'s result.
+        :func:`equiroad.methods.identification.passive.identify`'s result.
     directory : str or Path
         The report folder.
     metadata : dict
@@ -727,7 +727,7 @@ def black_box_report(fit, directory: str | Path) -> Path:
     Parameters
     ----------
     fit : BlackBoxFit
-        :func:`equiroad.methods.black_box.identify_black_box`'s fit.
+        :func:`equiroad.methods.identification.black_box.identify_black_box`'s fit.
     directory : str or Path
         The report folder.
     """
@@ -753,7 +753,7 @@ def frf_comparison_report(compared: dict, not_fitted: dict, directory: str | Pat
     Parameters
     ----------
     compared : dict
-        :func:`equiroad.methods.frf_comparison.compare_frfs`'s result.
+        :func:`equiroad.methods.identification.frf_comparison.compare_frfs`'s result.
     not_fitted : dict
         A model that could not be fitted -> why.
     directory : str or Path

@@ -1,6 +1,6 @@
 """Plausibility of a road profile over distance, with the cause named.
 
-The time-domain excitation has its checks (:mod:`equiroad.methods.plausibility`); a
+The time-domain excitation has its checks (:mod:`equiroad.methods.evidence.plausibility`); a
 profile gets its own, because the mapping onto distance can make what time hid: a
 section driven slowly squeezes seconds of estimate into centimetres, and a standing
 start or end puts the first or last sample metres from the grid's end.

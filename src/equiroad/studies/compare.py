@@ -37,7 +37,7 @@ import numpy as np
 from equiroad.analysis.excitations import fade_ends, linear_chirp, sine
 from equiroad.analysis.metrics import band_rms
 from equiroad.analysis.spectra import transfer_h1
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate

@@ -6,7 +6,7 @@ from rest for ``duration_s + cut_s`` seconds at 2 kHz; the first ``cut_s`` secon
 off (the record starts mid-drive); white noise of 0.5 % of the acceleration's RMS and a
 0.1 m/s^2 sensor offset are added; the record is written and read back in g (a logger's
 unit, 12 significant digits); the same again with +1 g of gravity. Every estimator runs
-with its defaults and the default conditioning (:mod:`equiroad.methods.conditioning`).
+with its defaults and the default conditioning (:mod:`equiroad.methods.conditioning.steps`).
 Judged over the whole record: the in-band (0.5-25 Hz) RMS error in % of the true road's
 in-band RMS, the estimate's peak-to-peak over the true road's, and the largest difference
 between the results with and without gravity.
@@ -32,7 +32,7 @@ import numpy as np
 from equiroad.analysis.excitations import event_excitation, fade_ends, profile_excitation
 from equiroad.analysis.metrics import band_rms
 from equiroad.constants import STANDARD_GRAVITY_M_S2
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.reconstruct import reconstruct
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate

@@ -1,4 +1,4 @@
-"""How often the wheel-alone model check (:func:`equiroad.methods.evidence.resonance_check`)
+"""How often the wheel-alone model check (:func:`equiroad.methods.verdict.resonance_check`)
 calls a right model suspect, and how often it catches a wrong one.
 
 Roads: ISO 8608 classes A-E with Gaussian (random-amplitude, not only random-phase)

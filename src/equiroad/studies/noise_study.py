@@ -4,7 +4,7 @@ For ISO 8608 roads of classes A-D driven at 10, 20 and 30 m/s, the model gives t
 "measured" wheel acceleration; white Gaussian noise of 0, 1, 2 and 5 % of its RMS is
 added, and in every noisy case also a sensor offset and a slow linear drift. Each
 estimator reconstructs the excitation with and without the drift-removal high-pass
-(:func:`equiroad.methods.vrpc.condition_measurement`); the figures are the in-band
+(:func:`equiroad.methods.vrpc.loop.condition_measurement`); the figures are the in-band
 (0.5-25 Hz) RMS excitation error in % of the true excitation's in-band RMS, and the
 correlation of the band-passed estimate with the band-passed truth (first second left
 out, as in tuning), and the largest unfiltered error: the in-band figures are blind to

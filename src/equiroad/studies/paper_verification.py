@@ -26,8 +26,8 @@ from equiroad.analysis.excitations import linear_chirp, sine
 from equiroad.analysis.spectra import transfer_h1
 from equiroad.errors import InputError
 from equiroad.methods.result import Reconstruction
-from equiroad.methods.vrpc import PAPER_DT, PAPER_GAINS, virtual_rpc
-from equiroad.methods.vrpc_response import closed_loop_response
+from equiroad.methods.vrpc.loop import PAPER_DT, PAPER_GAINS, virtual_rpc
+from equiroad.methods.vrpc.response import closed_loop_response
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.simulate import simulate
 
@@ -347,7 +347,7 @@ def recommended_on_the_suite(
         ``max_error_after_1s_pct``) and ``chirp`` (``max_magnitude_error_pct``,
         ``at_frequency_hz``, ``phase_deg_at_30hz``).
     """
-    from equiroad.methods.conditioning import Conditioning
+    from equiroad.methods.conditioning.steps import Conditioning
     from equiroad.methods.reconstruct import default_method, reconstruct
     from equiroad.studies.sampling import sampled_measurement
 

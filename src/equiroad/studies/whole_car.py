@@ -18,7 +18,7 @@ RMS, over the whole record (and, beside it, without the first and last
 accelerations re-simulated on the full car
 from each result's roads (:func:`~equiroad.methods.vehicle_reconstruct.resimulate_roads`)
 against the true, noise-free ones, in band, after the first
-:data:`~equiroad.methods.validation.MID_DRIVE_SETTLE_S` seconds (the re-simulation's
+:data:`~equiroad.methods.evidence.validation.MID_DRIVE_SETTLE_S` seconds (the re-simulation's
 own start from rest).
 
 **Noise-free** (:data:`NOISE_FREE_CASE`): the same roads faded in from rest, 30 s,
@@ -37,9 +37,9 @@ import numpy as np
 
 from equiroad.analysis.excitations import fade_ends
 from equiroad.analysis.metrics import band_rms
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
+from equiroad.methods.evidence.validation import MID_DRIVE_SETTLE_S
 from equiroad.methods.reconstruct import reconstruct
-from equiroad.methods.validation import MID_DRIVE_SETTLE_S
 from equiroad.methods.vehicle_reconstruct import reconstruct_vehicle, resimulate_roads
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.vehicle import Accelerometer, Corner, FullCar

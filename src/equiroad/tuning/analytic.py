@@ -1,7 +1,7 @@
 """Analytic tuning of Virtual RPC for linear models, from the closed-loop response.
 
 For a linear model the loop's estimate is a linear response to the true excitation (see
-:mod:`equiroad.methods.vrpc_response`), so the grid's error of any gain set follows
+:mod:`equiroad.methods.vrpc.response`), so the grid's error of any gain set follows
 from the training excitation's spectrum H(f) without simulating: the band-passed error
 spectrum is (1 - T) H |B|^2, with |B|^2 the zero-phase band filter's response, and
 Parseval gives its RMS.
@@ -27,14 +27,14 @@ from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.constants import SETTLE_S
 from equiroad.errors import InputError, TuningFailed
-from equiroad.methods.vrpc import (
+from equiroad.methods.vrpc.loop import (
     PAPER_DT,
     Loop,
     check_loop,
     internal_steps_per_sample,
     virtual_rpc,
 )
-from equiroad.methods.vrpc_response import (
+from equiroad.methods.vrpc.response import (
     derivative_gain_bound,
     discrete_closed_loop_response,
     pid_response,

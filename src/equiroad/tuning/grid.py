@@ -24,7 +24,7 @@ import numpy as np
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import band_rms
 from equiroad.constants import SETTLE_S
-from equiroad.methods.vrpc import (
+from equiroad.methods.vrpc.loop import (
     PAPER_DT,
     Loop,
     check_loop,

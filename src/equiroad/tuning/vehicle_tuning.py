@@ -1,8 +1,8 @@
 """Analytic tuning of the whole car's Virtual RPC, a PID loop per wheel on the coupled
-model (:mod:`equiroad.methods.vehicle_vrpc`), from its closed-loop response.
+model (:mod:`equiroad.methods.vrpc.vehicle`), from its closed-loop response.
 
 The coupled loop is linear, and over one sample it is one map
-(:func:`~equiroad.methods.vehicle_vrpc.coupled_sample_map`), so its response from the
+(:func:`~equiroad.methods.vrpc.vehicle.coupled_sample_map`), so its response from the
 four true roads to the four estimates is a matrix T(f): for a road e^(jwt) at corner j
 the wheels' measured accelerations are the car's response A(f) e_j, each loop's inputs
 follow (the acceleration, its slope to the next sample (z - 1) fs a, and the exact
@@ -18,7 +18,7 @@ gain set would give, without a simulation. This is the quarter car's analytic tu
 The search: first one gain set for every wheel, then one per wheel (12 numbers on a full
 car) from it, both by L-BFGS-B in the paper's box (Table 2: kp 1-91, ki 0-100, kd
 0-0.2 s); a set whose loop's spectral radius is 1 or more
-(:func:`~equiroad.methods.vehicle_vrpc.loop_radius`) is refused. The result is checked
+(:func:`~equiroad.methods.vrpc.vehicle.loop_radius`) is refused. The result is checked
 by one simulation on roads of the same model. The road model has no measurement noise,
 so larger gains track better until the loop nears instability: the optimum often lies
 on the box's edge, which the result says (``on_border``), as the grid's does.
@@ -36,8 +36,8 @@ from scipy import optimize, signal
 from equiroad.analysis.checks import USEFUL_BAND_HZ
 from equiroad.analysis.metrics import BAND_FILTER_ORDER, band_rms
 from equiroad.errors import InputError
-from equiroad.methods.vehicle_vrpc import coupled_sample_map, spectral_radius, vehicle_vrpc
-from equiroad.methods.vrpc_common import PAPER_GAINS
+from equiroad.methods.vrpc.common import PAPER_GAINS
+from equiroad.methods.vrpc.vehicle import coupled_sample_map, spectral_radius, vehicle_vrpc
 from equiroad.road.car_roads import track_coherence, vehicle_roads
 from equiroad.road.iso8608 import displacement_psd, gd_of_class
 
@@ -245,7 +245,7 @@ class VehicleTuning:
 
     def gains(self) -> tuple[list[float], list[float], list[float]]:
         """The per-wheel gains as ``(kp, ki, kd)`` lists in corner order, for
-        :func:`~equiroad.methods.vehicle_vrpc.vehicle_vrpc`."""
+        :func:`~equiroad.methods.vrpc.vehicle.vehicle_vrpc`."""
         rows = list(self.per_wheel.values())
         return ([r["kp"] for r in rows], [r["ki"] for r in rows], [r["kd"] for r in rows])
 

@@ -1,6 +1,6 @@
 """``equiroad compare --frf``: read a calibration record, fit the passive quarter car and
 a model from data, and show both (and a model file given) against the measured frequency
-response (:mod:`equiroad.methods.frf_comparison`)."""
+response (:mod:`equiroad.methods.identification.frf_comparison`)."""
 
 from __future__ import annotations
 
@@ -50,9 +50,9 @@ def compare_frfs_to(
         not be fitted -> why; ``best``: per response the model of least error.
     """
     from equiroad.io.model_file import load_model
-    from equiroad.methods.black_box import identify_black_box
-    from equiroad.methods.frf_comparison import compare_frfs
-    from equiroad.methods.identification import IdentificationFailed, identify
+    from equiroad.methods.identification.black_box import identify_black_box
+    from equiroad.methods.identification.frf_comparison import compare_frfs
+    from equiroad.methods.identification.passive import IdentificationFailed, identify
     from equiroad.models.quarter_car import GOLDEN_CAR, QuarterCar
     from equiroad.workflows.identification import read_calibration
 

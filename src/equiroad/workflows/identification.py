@@ -11,7 +11,7 @@ from equiroad.io.atomic import atomic_write
 from equiroad.io.formats import read_recording
 from equiroad.io.model_file import golden_car_text, load_model
 from equiroad.io.units import LENGTH, response_to_si, to_si
-from equiroad.methods.identification import (
+from equiroad.methods.identification.passive import (
     DEFAULT_HOLDOUT,
     IdentificationFailed,
     identify,
@@ -162,14 +162,14 @@ def identify_to(
         measurement and the excitation.
     holdout : float
         The share of the record at its end held out and predicted
-        (:func:`~equiroad.methods.identification.identify`).
+        (:func:`~equiroad.methods.identification.passive.identify`).
     band_hz : (float, float), optional
         The band fitted and judged (Hz); by default each response's coherent band.
     progress : callable, optional
         ``progress(done, total)`` over the identification's stages.
     form : str
         ``"passive"`` (the quarter car), ``"black-box"`` (a model from data, a
-        ``[state_space]`` file: :mod:`equiroad.methods.black_box`) or ``"auto"``
+        ``[state_space]`` file: :mod:`equiroad.methods.identification.black_box`) or ``"auto"``
         (default): the quarter car, and a model from data where, with the excitation
         known, it does not fit (a bound, a poor residual, a held-out part it does not
         predict), said in the summary's ``passive_failure``.
@@ -213,7 +213,7 @@ def identify_to(
             passive_model, passive_label = result.model, "passive fit"
     if form == "auto":
         _check_scales(measured, fs, excitation, measured_path, passive_failure)
-    from equiroad.methods.black_box import identify_black_box
+    from equiroad.methods.identification.black_box import identify_black_box
 
     assert excitation is not None
     share = DEFAULT_HOLDOUT if holdout is None else holdout
@@ -245,7 +245,7 @@ def _check_scales(measured, fs, excitation, measured_path, passive_failure) -> N
     """Before a model from data is fitted where the passive car failed: an acceleration
     whose scale no car has is a unit or sensitivity error, not an active car (a body
     channel 3x too large was fitted as one)."""
-    from equiroad.methods.identification import SCALE_RANGE, low_band_scale
+    from equiroad.methods.identification.passive import SCALE_RANGE, low_band_scale
 
     low, high = SCALE_RANGE
     for name, (scale, (f_lo, f_hi)) in low_band_scale(measured, fs, excitation).items():
@@ -326,7 +326,7 @@ def identify_vehicle_to(
         The identification and the summary (``--json``).
     """
     from equiroad.io.model_file import vehicle_model_text
-    from equiroad.methods.vehicle_identification import identify_vehicle
+    from equiroad.methods.identification.vehicle import identify_vehicle
     from equiroad.methods.vehicle_reconstruct import response_kind
     from equiroad.workflows.reconstruction import check_units
 

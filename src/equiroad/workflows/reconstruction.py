@@ -26,12 +26,12 @@ from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel
 from equiroad.io.results import write_reconstructions
 from equiroad.io.units import ACCELERATION, acceleration_to_si, response_to_si
-from equiroad.methods.conditioning import Conditioning, MeanRemoval
-from equiroad.methods.evidence import Evidence, evidence_of
-from equiroad.methods.plausibility import drifts, implausibilities
+from equiroad.methods.conditioning.steps import Conditioning, MeanRemoval
+from equiroad.methods.evidence.plausibility import drifts, implausibilities
 from equiroad.methods.reconstruct import default_method, reconstruct, reconstruct_channels
 from equiroad.methods.registry import estimator
 from equiroad.methods.result import Reconstruction, StoredReconstruction
+from equiroad.methods.verdict import Evidence, evidence_of
 from equiroad.workflows.channels import (
     DEFAULT_CHANNEL,
     check_model_tables,
@@ -84,7 +84,7 @@ class ChannelResult:
         RMS (m/s^2) of the measurement minus the model driven open loop by the estimate
         (:func:`resimulated_error`); None for a protocol model.
     validation : dict or None
-        The held-out check (:func:`equiroad.methods.validation.validate`): channel ->
+        The held-out check (:func:`equiroad.methods.evidence.validation.validate`): channel ->
         ``rms_error``, ``correlation``, ``in_band_error_pct``, ``damage_ratio``.
     validation_series : dict or None
         Its measured and re-simulated histories (means removed), for the report.
@@ -124,7 +124,7 @@ class ChannelResult:
             With other targets than the wheel acceleration, ``target`` and ``targets``:
             the measured and re-simulated figures are then the first target's, in its
             unit. ``trusted_band_hz``: where the measurement stands above its noise
-            (:mod:`equiroad.methods.band`), None where nowhere. ``model``: the model it
+            (:mod:`equiroad.methods.evidence.band`), None where nowhere. ``model``: the model it
             used and its table (:func:`~equiroad.workflows.channels.model_summary`).
             ``bad_samples``: what no sensor measured, one line each, and
             ``bad_stretches_s``: ``[kind, start_s, end_s]`` of each stretch.
@@ -157,7 +157,7 @@ class ChannelResult:
     def evidence(self) -> Evidence:
         """What checks this channel's model: its held-out channels and the model's
         resonance in the road; the re-simulated error as numerical consistency only
-        (:mod:`equiroad.methods.evidence`)."""
+        (:mod:`equiroad.methods.verdict`)."""
         rec = self.reconstruction
         error, measured = self.resimulated_error_m_s2, rec.rms_accel_measured
         pct = None if error is None or not measured else 100 * error / measured
@@ -165,14 +165,15 @@ class ChannelResult:
 
     @functools.cached_property
     def drift(self) -> bool:
-        """Whether the excitation drifts (:func:`~equiroad.methods.plausibility.drifts`)."""
+        """Whether the excitation drifts
+        (:func:`~equiroad.methods.evidence.plausibility.drifts`)."""
         rec = self.reconstruction
         if isinstance(rec, StoredReconstruction):  # judged as its blocks went by
             return bool(rec.figures["drift"])
         return drifts(rec.excitation, rec.fs)
 
     def implausibilities(self) -> list[str]:
-        """Why the excitation is no road's (:mod:`equiroad.methods.plausibility`)."""
+        """Why the excitation is no road's (:mod:`equiroad.methods.evidence.plausibility`)."""
         return list(self._implausibilities)
 
     @functools.cached_property
@@ -501,7 +502,7 @@ def reconstruct_recording(
     progress : callable, optional
         ``progress(samples_done, samples_total)`` over all channels together.
     conditioning : Conditioning, optional
-        How the unobservable part is fixed (:mod:`equiroad.methods.conditioning`); by
+        How the unobservable part is fixed (:mod:`equiroad.methods.conditioning.steps`); by
         default the record is taken to start mid-drive.
     targets : sequence of str, optional
         The measured responses to reconstruct from together (``accel_unsprung``,
@@ -535,7 +536,7 @@ def reconstruct_recording(
         STREAM_FROM_SAMPLES` samples in all) streams where its estimator can.
     model_uncertainty : ModelUncertainty, optional
         What is known of the model's parameters: the band holds it
-        (:mod:`equiroad.methods.model_band`; any target, in memory: such a record is
+        (:mod:`equiroad.methods.evidence.model_band`; any target, in memory: such a record is
         not streamed).
     **options
         The estimator's options; one it does not take is an error before any file is
@@ -781,7 +782,7 @@ def _one_wheel_at_a_time(channels, cars, method) -> bool:
     memory, each result moved to working files (:mod:`equiroad.workflows.stored`):
     several wheels that their estimator cannot step together, each a quarter car that
     can be re-simulated."""
-    from equiroad.methods.assessment import can_resimulate
+    from equiroad.methods.evidence.assessment import can_resimulate
     from equiroad.models.quarter_car import QuarterCar
 
     return (len(channels) > 1 and estimator(method).run_many is None
@@ -821,7 +822,7 @@ def _validated(result, recording, path, resample_hz, validate_channels, damage_s
     (from the ``recording`` already read)."""
     if not validate_channels:
         return result
-    from equiroad.methods.validation import validate
+    from equiroad.methods.evidence.validation import validate
 
     names = list(validate_channels)
     channels = common_time_base(
@@ -896,7 +897,7 @@ def resimulated_error(
     float or None
         None when the reconstruction carries no model (a protocol model).
     """
-    from equiroad.methods.assessment import resimulate
+    from equiroad.methods.evidence.assessment import resimulate
 
     stretches = [(a, b) for _, a, b in unmeasured]
     if isinstance(rec, StoredReconstruction) and not stretches:  # summed as its blocks went by
@@ -915,7 +916,7 @@ def resimulated_error(
 
 def resimulation_judged_from(rec: Reconstruction) -> int:
     """The first sample the re-simulated error is judged on: mid-drive after
-    :data:`~equiroad.methods.validation.MID_DRIVE_SETTLE_S` (the re-simulation starts on
+    :data:`~equiroad.methods.evidence.validation.MID_DRIVE_SETTLE_S` (the re-simulation starts on
     a lead-in, not in the car's state: a body-acceleration target's figure on 40 s read
     14.6 % with its start, 0.88 % without), else the first.
 
@@ -924,7 +925,7 @@ def resimulation_judged_from(rec: Reconstruction) -> int:
     rec : Reconstruction
         The reconstruction (its ``conditioning`` names the record's kind).
     """
-    from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+    from equiroad.methods.evidence.validation import MID_DRIVE_SETTLE_S
 
     if (rec.conditioning or {}).get("record") != "mid-drive":
         return 0

@@ -46,8 +46,8 @@ def store_reconstruction(
     -------
     StoredReconstruction
     """
-    from equiroad.methods.assessment import resimulate
-    from equiroad.methods.plausibility import drifts, implausibilities
+    from equiroad.methods.evidence.assessment import resimulate
+    from equiroad.methods.evidence.plausibility import drifts, implausibilities
     from equiroad.workflows.reconstruction import resimulation_judged_from
 
     resimulated = resimulate(rec)

@@ -9,12 +9,12 @@ its state carried, with its series kept in working files
 (:class:`~equiroad.io.series_store.SeriesStore`):
 
 1. the measurement's mean and line (the conditioning's mean removal and trend,
-   :mod:`equiroad.methods.conditioning`): one pass summing them;
+   :mod:`equiroad.methods.conditioning.steps`): one pass summing them;
 2. the conditioned measurement, its peak (the loop's divergence limit) and its spectra
    (the trusted band and the noise floor): a second;
-3. the estimator: Virtual RPC's lanes (:class:`~equiroad.methods.vrpc_lanes.
-   LaneStepper`), the causal inverse (:class:`~equiroad.methods.inverse.
-   CausalInverse`), kalman (:class:`~equiroad.methods.kalman.KalmanPasses`: the filter
+3. the estimator: Virtual RPC's lanes (:class:`~equiroad.methods.vrpc.lanes.
+   LaneStepper`), the causal inverse (:class:`~equiroad.methods.inverse.causal.
+   CausalInverse`), kalman (:class:`~equiroad.methods.kalman.smoother.KalmanPasses`: the filter
    forwards and the smoother backwards over mapped working columns, then the inverse's
    wheel displacement forwards) or rpc (its model update on a linear car: the causal
    inverse's drive, exact, and one simulation judged by sums), with the excitation's
@@ -47,7 +47,7 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.series_store import SeriesStore, release, stacked_rows
 from equiroad.io.units import acceleration_to_si
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.result import StoredReconstruction
 from equiroad.models.quarter_car import QuarterCar
 
@@ -302,8 +302,8 @@ class _Run:
     # stage 2: the conditioned measurement, its peak and spectra
     def _conditioned(self, removals, lines):
         from equiroad.analysis.spectra import _segment
-        from equiroad.methods.band import segment_s
-        from equiroad.methods.noise import noise_segment
+        from equiroad.methods.conditioning.noise import noise_segment
+        from equiroad.methods.evidence.band import segment_s
         from equiroad.methods.streaming import TrendFit, WelchSum
 
         band_nper = _segment(self.n, self.fs, segment_s(self.n, self.fs))
@@ -345,8 +345,8 @@ class _Run:
 
     def _vrpc(self, peaks):
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
-        from equiroad.methods.vrpc_common import DIVERGENCE_FACTOR
-        from equiroad.methods.vrpc_lanes import LaneStepper
+        from equiroad.methods.vrpc.common import DIVERGENCE_FACTOR
+        from equiroad.methods.vrpc.lanes import LaneStepper
 
         o = self.chosen
         limits = [DIVERGENCE_FACTOR * max(peak, 1.0) for peak in peaks]
@@ -387,7 +387,7 @@ class _Run:
         return parameters, fits
 
     def _inverse(self):
-        from equiroad.methods.inverse import CausalInverse
+        from equiroad.methods.inverse.causal import CausalInverse
         from equiroad.methods.streaming import TrendFit
 
         degree = self.conditioning.trend_degree
@@ -416,11 +416,12 @@ class _Run:
         """The Kalman smoother (level measured), each lane in three passes over the
         stored measurement: the filter forwards and the smoother backwards on two mapped
         working columns, then the causal inverse's wheel displacement forwards with the
-        smoothed tyre deflection added (:func:`~equiroad.methods.kalman.kalman_smoother`'s
+        smoothed tyre deflection added (:func:`~equiroad.methods.kalman.smoother.kalman_smoother`'s
         numbers: tests/workflows/test_streamed.py)."""
         from equiroad.io.series_store import working_table
-        from equiroad.methods.inverse import CausalInverse
-        from equiroad.methods.kalman import (
+        from equiroad.methods.conditioning.noise import noise_levels
+        from equiroad.methods.inverse.causal import CausalInverse
+        from equiroad.methods.kalman.smoother import (
             _R_FLOOR,
             KalmanPasses,
             augmented_model,
@@ -429,7 +430,6 @@ class _Run:
             likelihood_level,
             measurement_rows,
         )
-        from equiroad.methods.noise import noise_levels
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
 
         o, n, fs, names = self.chosen, self.n, self.fs, ("accel_unsprung",)
@@ -516,10 +516,10 @@ class _Run:
     def _rpc(self):
         """RPC with the model's update on a linear quarter car: its first drive is the
         causal inverse, exact, so the run is that drive and one simulation judged
-        (:func:`~equiroad.methods.rpc.iterative_rpc`'s numbers), the error's figures
+        (:func:`~equiroad.methods.rpc.iterative.iterative_rpc`'s numbers), the error's figures
         summed as the response comes."""
-        from equiroad.methods.inverse import CausalInverse
-        from equiroad.methods.rpc import model_update_parameters, run_details
+        from equiroad.methods.inverse.causal import CausalInverse
+        from equiroad.methods.rpc.iterative import model_update_parameters, run_details
         from equiroad.methods.streaming import DoubleIntegral, OpenLoop, TrendFit
 
         o, n, fs = self.chosen, self.n, self.fs
@@ -572,7 +572,11 @@ class _Run:
 
     # stage 4: one channel's excitation conditioned, re-simulated and judged
     def _channel(self, g, removal, spectra, measured_rms, parameters, fit) -> StoredReconstruction:
-        from equiroad.methods.plausibility import DRIFT_BAND_HZ, DRIFT_RATIO, MAX_ROAD_PTP_M
+        from equiroad.methods.evidence.plausibility import (
+            DRIFT_BAND_HZ,
+            DRIFT_RATIO,
+            MAX_ROAD_PTP_M,
+        )
         from equiroad.methods.streaming import BandWindows, OpenLoop, RunningStats
 
         n, fs, car = self.n, self.fs, self.cars[g]
@@ -644,7 +648,7 @@ class _Run:
         if self.store.size(f"std{g}"):
             estimator_details["excitation_std"] = self.store.map(f"std{g}")
         details = {**estimator_details, **self._trusted_band(spectra, low_band, measured_rms)}
-        from equiroad.methods.evidence import resonance_check
+        from equiroad.methods.verdict import resonance_check
 
         # the road's spectrum read a few segments at a time from the mapped series,
         # their pages given back as it goes
@@ -704,7 +708,7 @@ class _Run:
             yield s, e
 
     def _drifts(self, g, band_low_hz, ratio, band_windows) -> bool:
-        """:func:`~equiroad.methods.plausibility.drifts` over the stored excitation."""
+        """:func:`~equiroad.methods.evidence.plausibility.drifts` over the stored excitation."""
         n, fs = self.n, self.fs
         if n < 20:
             return False
@@ -727,8 +731,8 @@ class _Run:
 
     def _trusted_band(self, spectra, low_band, rms) -> dict[str, Any]:
         """The details :func:`equiroad.methods.reconstruct` adds: the trusted band."""
-        from equiroad.methods.band import band_of_snr, snr_of_spectra
-        from equiroad.methods.noise import noise_levels
+        from equiroad.methods.conditioning.noise import noise_levels
+        from equiroad.methods.evidence.band import band_of_snr, snr_of_spectra
 
         (f_band, psd_band), noise_spectrum = spectra
         # the noise given to the estimator (kalman's), else the spectral floor's
@@ -758,7 +762,7 @@ class _Column:
 
 def _judged_from(conditioning: Conditioning, fs: float, n: int) -> int:
     """:func:`~equiroad.workflows.reconstruction.resimulation_judged_from`'s sample."""
-    from equiroad.methods.validation import MID_DRIVE_SETTLE_S
+    from equiroad.methods.evidence.validation import MID_DRIVE_SETTLE_S
 
     if conditioning.record != "mid-drive":
         return 0

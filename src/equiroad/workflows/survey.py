@@ -16,7 +16,7 @@ import numpy as np
 
 from equiroad.errors import InputError
 from equiroad.io.series_store import read_into_table, release
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.profile import to_profile
 from equiroad.road.iri import international_roughness_index
 from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_table

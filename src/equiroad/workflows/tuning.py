@@ -17,7 +17,7 @@ from equiroad.io.atomic import (
     make_output_dir,
 )
 from equiroad.io.gains_file import write_gains
-from equiroad.methods.vrpc_common import check_loop
+from equiroad.methods.vrpc.common import check_loop
 
 __all__ = ["tune_to"]
 
@@ -151,7 +151,7 @@ def tune_to(
 
 def _tuning_report(report, grid, summary, case, vehicle, loop, dt, inputs) -> Path:
     """The training case run with the best gains, heat maps and metadata."""
-    from equiroad.methods.conditioning import Conditioning
+    from equiroad.methods.conditioning.steps import Conditioning
     from equiroad.methods.reconstruct import reconstruct
     from equiroad.report.pages import run_metadata, tuning_report
 

@@ -3,13 +3,13 @@ accelerations in, a road per corner out (``equiroad reconstruct --model car.toml
 a ``[full_car]`` or ``[half_car]`` table).
 
 The corners are reconstructed together: by the whole car's causal inverse
-(:mod:`equiroad.methods.vehicle_inverse`) or Virtual RPC
-(:mod:`equiroad.methods.vehicle_vrpc`) from the wheels' accelerations, or by its Kalman
-smoother (:mod:`equiroad.methods.vehicle_kalman`) or iterative MIMO RPC
-(:mod:`equiroad.methods.vehicle_rpc`) from any set of measured responses (the targets:
+(:mod:`equiroad.methods.inverse.vehicle`) or Virtual RPC
+(:mod:`equiroad.methods.vrpc.vehicle`) from the wheels' accelerations, or by its Kalman
+smoother (:mod:`equiroad.methods.kalman.vehicle`) or iterative MIMO RPC
+(:mod:`equiroad.methods.rpc.vehicle`) from any set of measured responses (the targets:
 wheel and body accelerations, deflections, tyre forces). Each measured
 channel and each estimate is conditioned as the quarter car's are
-(:mod:`equiroad.methods.conditioning`). The result is re-simulated open loop on the
+(:mod:`equiroad.methods.conditioning.steps`). The result is re-simulated open loop on the
 whole car (each road preceded by the quarter car's lead-in when the record starts
 mid-drive): every measured response, the targets and the held-out ones
 (``validate``), against its measurement.
@@ -25,7 +25,7 @@ from equiroad.errors import InputError
 from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.units import response_to_si
-from equiroad.methods.conditioning import Conditioning
+from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.vehicle_reconstruct import (
     VehicleReconstruction,
     check_method,

@@ -1,0 +1,136 @@
+"""The whole car's band: :mod:`equiroad.methods.evidence.model_band` for a half or full car.
+
+Every corner's band is found as the quarter car's is, through the whole car's causal
+inverse from the four wheels (:mod:`equiroad.methods.inverse.vehicle`; 30 ms a pass for
+a minute at 500 Hz):
+
+- the model's part, where the model file carries a
+  :class:`~equiroad.models.vehicle_uncertainty.VehicleUncertainty`: the roads through
+  cars drawn from it, against the roads through the car itself;
+- the noise's part: each wheel's noise (estimated from its spectral floor) drawn
+  independently and taken through the same inverse;
+- the conditioning's own part (:func:`~equiroad.methods.evidence.model_band.conditioning_variance`).
+
+Each part is taken in the corner's trusted band: where its wheel's acceleration stands
+above its own noise (:func:`~equiroad.methods.evidence.band.trusted_band`). A car given without an
+uncertainty keeps the noise's and the conditioning's parts, and says so.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from equiroad.methods.evidence.model_band import (
+    MODEL_DRAWS,
+    NOISE_DRAWS,
+    SMOOTH_MODEL_S,
+    SMOOTH_STATIONARY_S,
+    conditioning_variance,
+    moving_mean,
+)
+
+__all__ = ["vehicle_band"]
+
+
+def vehicle_band(
+    wheels: Mapping[str, np.ndarray],
+    roads: Mapping[str, np.ndarray],
+    fs: float,
+    model: Any,
+    conditioning: Any,
+    uncertainty: Any = None,
+    draws: int = MODEL_DRAWS,
+    seed: int = 0,
+) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+    """Every corner's one-sigma band (m) and what it is made of (module notes).
+
+    Parameters
+    ----------
+    wheels : mapping
+        Corner -> its wheel's acceleration as the estimate saw it (m/s^2, conditioned);
+        every corner of ``model``.
+    roads : mapping
+        Corner -> its estimated road (m, conditioned).
+    fs : float
+        Sample rate (Hz).
+    model : HalfCar or FullCar
+        The car.
+    conditioning : Conditioning
+        What the estimate had.
+    uncertainty : VehicleUncertainty, optional
+        What the car's parameters are known to; None for the noise's part alone.
+    draws : int
+        Cars drawn.
+    seed : int
+        Random seed (the band is reproducible).
+
+    Returns
+    -------
+    std : dict
+        Corner -> ``excitation_std`` (m, per sample).
+    parts : dict
+        Corner -> ``trusted_band_hz``, ``noise_rms_m_s2``, ``model_median_m``,
+        ``noise_median_m``, ``low_band_median_m`` and ``model_draws``.
+    """
+    from equiroad.analysis.metrics import band_filter
+    from equiroad.methods.conditioning.noise import estimate_noise_rms
+    from equiroad.methods.evidence.band import trusted_band
+    from equiroad.methods.inverse.vehicle import vehicle_inverse
+
+    corners = tuple(model.corner_names)
+    low_cut = conditioning.low_band_hz
+    levels = {c: float(estimate_noise_rms(wheels[c], fs)) for c in corners}
+    bands = {c: trusted_band([wheels[c]], [levels[c]], fs,
+                             float(low_cut) if low_cut else None) for c in corners}  # fmt: skip
+
+    def in_band(corner: str, x: np.ndarray) -> np.ndarray:
+        band = bands[corner]
+        return x if band is None else band_filter(x, fs, band)
+
+    def through(car: Any, accels: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+        raw = vehicle_inverse(accels, fs, car)
+        return {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs) for c in corners}
+
+    n = next(iter(wheels.values())).size
+    # no model's part without an uncertainty: a zero, not a record of zeros per corner
+    model_var: dict[str, Any] = {c: 0.0 for c in corners}
+    drawn = uncertainty.draws(model, draws, seed) if uncertainty is not None else []
+    if drawn:
+        centre = through(model, wheels)
+        model_var = {c: np.zeros(n) for c in corners}
+        for car in drawn:
+            other = through(car, wheels)
+            for c in corners:
+                model_var[c] += in_band(c, other[c] - centre[c]) ** 2
+        for c in corners:
+            model_var[c] = moving_mean(model_var[c] / len(drawn), round(SMOOTH_MODEL_S * fs))
+    rng = np.random.default_rng(seed + 1)
+    noise_var = {c: np.zeros(n) for c in corners}
+    for _ in range(NOISE_DRAWS):
+        noise = {c: conditioning.condition_measurement(levels[c] * rng.standard_normal(n), True)[0]
+                 for c in corners}  # fmt: skip
+        out = through(model, noise)
+        for c in corners:
+            noise_var[c] += in_band(c, out[c]) ** 2
+    std, parts = {}, {}
+    for k, c in enumerate(corners):
+        band = bands[c]
+        noise_c = moving_mean(noise_var[c] / NOISE_DRAWS, round(SMOOTH_STATIONARY_S * fs))
+        low_c = moving_mean(
+            conditioning_variance(roads[c], fs, conditioning, lambda x, c=c: in_band(c, x),
+                                  seed + 2 + k),
+            round(SMOOTH_STATIONARY_S * fs),
+        )  # fmt: skip
+        std[c] = np.sqrt(model_var[c] + noise_c + low_c)
+        parts[c] = {
+            "trusted_band_hz": None if band is None else [float(v) for v in band],
+            "noise_rms_m_s2": levels[c],
+            "model_median_m": float(np.median(np.sqrt(model_var[c]))) if drawn else 0.0,
+            "noise_median_m": float(np.median(np.sqrt(noise_c))),
+            "low_band_median_m": float(np.median(np.sqrt(low_c))),
+            "model_draws": len(drawn),
+        }
+    return std, parts
