@@ -16,7 +16,7 @@ from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
 from equiroad.io.registry import FileFormat
-from equiroad.io.series_store import read_into_table, slices_of
+from equiroad.io.series_store import read_into_table, release, slices_of, table_for
 
 __all__ = [
     "FORMATS",
@@ -81,6 +81,7 @@ def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
     channels: list[Channel] = []
     irregular: list[str] = []
     with mdf:
+        mdf.configure(read_fragment_size=FRAGMENT_BYTES)  # the long channels' pieces
         # a channel once, under its own name: channels_db also lists display names
         found: dict[tuple[int, int], str] = {}
         for name, where in mdf.channels_db.items():
@@ -144,7 +145,12 @@ def _group_name(mdf, group: int) -> str:
 def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
              resample_hz: float | None = None):  # fmt: skip
     """One channel, checked (two for a complex one, its parts); None for one that is not
-    a numeric time series, ``"irregular"`` for one sampled irregularly."""
+    a numeric time series, ``"irregular"`` for one sampled irregularly. A long uniform
+    channel is read a fragment at a time (:func:`_long_channel`), any other whole."""
+    if mdf.groups[group].channel_group.cycles_nr >= STREAM_FROM_SAMPLES:
+        got = _long_channel(p, mdf, name, group, index, label)
+        if got is not None:
+            return got
     try:
         with warnings.catch_warnings(), library_log("asammdf"):
             warnings.simplefilter("ignore")
@@ -159,9 +165,7 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
         return None
     step = np.diff(t)
     if not np.all(step > 0):
-        k = int(np.argmax(~(step > 0)))
-        raise InputError(f"{p}: channel {label!r}: time does not increase at sample {k + 1} "
-                         f"(t = {t[k + 1]!r} s after {t[k]!r} s)")  # fmt: skip
+        _time_goes_back(p, label, t, int(np.argmax(~(step > 0))))
     fs = float((t.size - 1) / (t[-1] - t[0]))
     start = float(t[0])
     resampled = None
@@ -193,16 +197,7 @@ def _channel(p: Path, mdf, name: str, group: int, index: int, label: str,
     values = read_into_table(slices_of(values), values.size)
     invalid = signal.invalidation_bits
     if invalid is not None:
-        flags = np.asarray(invalid, dtype=bool)
-        if flags.any():
-            if flags.all():
-                raise InputError(f"{p}: channel {label!r}: every sample is flagged invalid")
-            good = ~flags
-            values = np.interp(np.arange(values.size), np.flatnonzero(good), values[good])
-            first = float(t[np.argmax(flags)])
-            warnings.warn(InputWarning(
-                f"{p}: channel {label!r}: {int(flags.sum())} samples flagged invalid (the "
-                f"first at t = {first:.6g} s), bridged linearly"), stacklevel=3)  # fmt: skip
+        values = _bridged(p, label, values, t, np.asarray(invalid, dtype=bool))
     if resampled is not None:
         from equiroad.analysis.resampling import uniform_from_irregular
 
@@ -263,3 +258,97 @@ def _without_history_times(path) -> None:
 
 
 FORMATS = (FileFormat("mdf", "ASAM MDF4", (".mf4", ".mdf"), read_mdf, write_mdf, extra="mdf"),)
+
+
+def _time_goes_back(p: Path, label: str, t: np.ndarray, k: int) -> None:
+    raise InputError(f"{p}: channel {label!r}: time does not increase at sample {k + 1} "
+                     f"(t = {t[k + 1]!r} s after {t[k]!r} s)")  # fmt: skip
+
+
+def _bridged(p: Path, label: str, values: np.ndarray, t: np.ndarray,
+             flags: np.ndarray) -> np.ndarray:  # fmt: skip
+    """``values`` with the samples its invalidation bits flag bridged linearly (in
+    place), said."""
+    if not flags.any():
+        return values
+    if flags.all():
+        raise InputError(f"{p}: channel {label!r}: every sample is flagged invalid")
+    good = ~flags
+    # in place, the flagged samples alone (at a good one the line is its value exactly)
+    values[flags] = np.interp(np.flatnonzero(flags), np.flatnonzero(good), values[good])
+    first = float(t[np.argmax(flags)])
+    warnings.warn(InputWarning(
+        f"{p}: channel {label!r}: {int(flags.sum())} samples flagged invalid (the "
+        f"first at t = {first:.6g} s), bridged linearly"), stacklevel=4)  # fmt: skip
+    return values
+
+
+def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
+    """A long channel read a data fragment at a time (asammdf's ``iter_get``), its
+    samples and its master's times onto working files, its time base checked a block at
+    a time: the channel whole reading gives, or None where it is not one real, uniformly
+    sampled numeric series of its group's length (read whole then: a clock's rounded
+    stamps, an irregular channel, a complex one, a group without a master channel)."""
+    from equiroad.io.time_steps import first_step, median_step
+
+    master = mdf.masters_db.get(group)
+    n = int(mdf.groups[group].channel_group.cycles_nr)
+    if master is None:
+        return None
+    values, t = table_for(n, 1)[:, 0], table_for(n, 1)[:, 0]
+    flags: np.ndarray | None = None
+    try:
+        with warnings.catch_warnings(), library_log("asammdf"):
+            warnings.simplefilter("ignore")
+            at = 0
+            for samples, bits in mdf.iter_get(name, group=group, index=index, samples_only=True):
+                samples = np.asarray(samples)
+                k = samples.size
+                if (samples.ndim != 1 or not np.issubdtype(samples.dtype, np.number)
+                        or np.iscomplexobj(samples) or at + k > n):  # fmt: skip
+                    return None
+                values[at : at + k] = samples
+                if bits is not None and np.any(bits):
+                    flags = np.zeros(n, dtype=bool) if flags is None else flags
+                    flags[at : at + k] = np.asarray(bits, dtype=bool)
+                at += k
+                release(values)
+            if at != n:
+                return None
+            at = 0
+            for times, _ in mdf.iter_get(group=group, index=master, samples_only=True):
+                k = np.size(times)
+                if at + k > n:
+                    return None
+                t[at : at + k] = times
+                at += k
+                release(t)
+    except Exception as exc:
+        raise InputError(f"{p}: channel {label!r} cannot be read ({_folded(exc)})") from None
+    if at != n or n < 2:
+        return None
+    back = first_step(t, lambda step: ~(step > 0))
+    if back is not None:
+        _time_goes_back(p, label, t, back)
+    middle = median_step(t)
+    if first_step(t, lambda step: np.abs(step - middle) > 1e-3 * middle) is not None:
+        return None
+    fs = float((n - 1) / (t[-1] - t[0]))
+    if flags is not None:
+        values = _bridged(p, label, values, t, flags)
+    return [Channel(label, values, fs, _unit(mdf, group, index), float(t[0]))]
+
+
+def _unit(mdf, group: int, index: int) -> str:
+    """A channel's unit as asammdf's ``get`` gives it: its conversion's, else its own."""
+    channel = mdf.groups[group].channels[index]
+    conversion = getattr(channel, "conversion", None)
+    return str(getattr(conversion, "unit", "") or getattr(channel, "unit", "") or "")
+
+
+#: A channel group of this many records or more has its channels read a data fragment
+#: at a time (asammdf's whole-channel read holds the samples, the times and their
+#: copies: 760 MB for one channel of three hours at 1 kHz).
+STREAM_FROM_SAMPLES = 1 << 20
+#: The raw record bytes asammdf reads at a time for the fragments (its configure).
+FRAGMENT_BYTES = 16 << 20
