@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import datetime
 import gc
 import sys
@@ -297,6 +298,7 @@ def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
         return None
     values, t = table_for(n, 1)[:, 0], table_for(n, 1)[:, 0]
     flags: np.ndarray | None = None
+    given_back = _file_pages(mdf)
     try:
         with warnings.catch_warnings(), library_log("asammdf"):
             warnings.simplefilter("ignore")
@@ -313,6 +315,7 @@ def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
                     flags[at : at + k] = np.asarray(bits, dtype=bool)
                 at += k
                 release(values)
+                given_back()
             if at != n:
                 return None
             at = 0
@@ -323,6 +326,7 @@ def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
                 t[at : at + k] = times
                 at += k
                 release(t)
+                given_back()
     except Exception as exc:
         raise InputError(f"{p}: channel {label!r} cannot be read ({_folded(exc)})") from None
     if at != n or n < 2:
@@ -337,6 +341,23 @@ def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
     if flags is not None:
         values = _bridged(p, label, values, t, flags)
     return [Channel(label, values, fs, _unit(mdf, group, index), float(t[0]))]
+
+
+def _file_pages(mdf):
+    """A call that gives back the pages of the file asammdf has mapped (it reads through
+    a map of the whole file: each channel's pass left it resident, 524 MB of a 518 MB
+    file), so that a pass holds one fragment's; a no-op where it reads otherwise."""
+    import mmap
+
+    mapped = getattr(getattr(mdf, "_mdf", mdf), "_file", None)
+    if not (isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise")):
+        return lambda: None
+
+    def give_back() -> None:
+        with contextlib.suppress(OSError, ValueError):
+            mapped.madvise(mmap.MADV_DONTNEED)
+
+    return give_back
 
 
 def _unit(mdf, group: int, index: int) -> str:

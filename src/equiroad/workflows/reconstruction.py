@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import math
 import time as _time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -596,6 +597,8 @@ def reconstruct_recording(
         result = _reconstructed(_wheels(recording, kept), path, names, columns, all_channels,
                                 units, resample_hz, models, method, progress, conditioning,
                                 target_columns, start, options, model_uncertainty)  # fmt: skip
+    if units is not None:
+        _say_overridden_units(path, recording, result, units)
     if speed is not None:
         result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
     if auxiliary:
@@ -603,6 +606,27 @@ def reconstruct_recording(
     if auto:
         given = _held_out_by_name(result, recording, kept, names, target_columns)
     return _validated(result, recording, path, resample_hz, given, damage_slope)
+
+
+def _say_overridden_units(path, recording, result, units: str) -> None:
+    """One line per channel whose own unit in the file ``--units`` overrode with another
+    scale: a g channel read as m/s2 is 9.8 times too small, and nothing else tells."""
+    import warnings
+
+    from equiroad.errors import InputWarning
+
+    for channel in result.channels:
+        if channel.name not in recording.names():
+            continue
+        own = recording.channel(channel.name).unit
+        used = unit_for(units, channel.name, own)
+        if own in ACCELERATION and used in ACCELERATION and not math.isclose(
+                ACCELERATION[own], ACCELERATION[used]):  # fmt: skip
+            ratio = ACCELERATION[used] / ACCELERATION[own]
+            warnings.warn(InputWarning(
+                f"{path}: channel {channel.name!r} read in {used} (--units), not in the "
+                f"file's own {own}: {ratio:.4g} times the acceleration the file gives"),
+                stacklevel=3)  # fmt: skip
 
 
 def _held_out_by_name(result, recording, kept, names, target_columns) -> dict[str, str] | None:
