@@ -210,55 +210,64 @@ def smooth(closed_loop, hm, s_inv, p_pred, x_pred, innov, x_smooth, phi, p_store
     w = np.zeros(n)
     weighted = np.zeros(p)
     kw = np.zeros(p)
-    for k in range(n_steps - 1, -1, -1):
+    loop_t = np.ascontiguousarray(closed_loop.T)  # L' row by row: the same sums, in order
+    # the steady samples (the record's after its stored start) first, without branches
+    steady_from = min(max(m - offset, 0), n_steps)
+    for k in range(n_steps - 1, steady_from - 1, -1):
+        for a in range(p):
+            acc = 0.0
+            for b in range(p):
+                acc += s_inv[a, b] * innov[k, b]
+            weighted[a] = acc
+        for i in range(n):
+            acc = 0.0
+            for a in range(p):
+                acc += hm[a, i] * weighted[a]
+            for j in range(n):
+                acc += loop_t[i, j] * lam[j]
+            nxt[i] = acc
+        for i in range(n):
+            lam[i] = nxt[i]
+        for r in range(q):
+            acc = x_pred[k, r]
+            for j in range(n):
+                acc += seen[r, j] * lam[j]
+            x_smooth[k, r] = acc
+    for k in range(steady_from - 1, -1, -1):  # the time-varying start, K_k, P_k, S_k^-1 own
         g = offset + k  # the sample's index in the record
         for a in range(p):
             acc = 0.0
             for b in range(p):
-                acc += (s_inv[a, b] if g >= m else s_inv_store[g, a, b]) * innov[k, b]
+                acc += s_inv_store[g, a, b] * innov[k, b]
             weighted[a] = acc
-        if g >= m:
+        # L_k' lam = (I - K_k H)' phi' lam = w - H' (K_k' w), w = phi' lam
+        for i in range(n):
+            acc = 0.0
+            for j in range(n):
+                acc += phi[j, i] * lam[j]
+            w[i] = acc
+        for a in range(p):
+            acc = 0.0
             for i in range(n):
-                acc = 0.0
-                for a in range(p):
-                    acc += hm[a, i] * weighted[a]
-                for j in range(n):
-                    acc += closed_loop[j, i] * lam[j]
-                nxt[i] = acc
-        else:
-            # L_k' lam = (I - K_k H)' phi' lam = w - H' (K_k' w), w = phi' lam
-            for i in range(n):
-                acc = 0.0
-                for j in range(n):
-                    acc += phi[j, i] * lam[j]
-                w[i] = acc
+                acc += gains[g, i, a] * w[i]
+            kw[a] = acc
+        for i in range(n):
+            acc = w[i]
             for a in range(p):
-                acc = 0.0
-                for i in range(n):
-                    acc += gains[g, i, a] * w[i]
-                kw[a] = acc
-            for i in range(n):
-                acc = w[i]
-                for a in range(p):
-                    acc += hm[a, i] * (weighted[a] - kw[a])
-                nxt[i] = acc
+                acc += hm[a, i] * (weighted[a] - kw[a])
+            nxt[i] = acc
         for i in range(n):
             lam[i] = nxt[i]
-        if g < m:  # rows P_k of the time-varying start
-            for r in range(q):
-                for j in range(n):
-                    acc = 0.0
-                    for i in range(n):
-                        acc += rows[r, i] * p_store[g, i, j]
-                    seen_k[r, j] = acc
+        for r in range(q):
+            for j in range(n):
+                acc = 0.0
+                for i in range(n):
+                    acc += rows[r, i] * p_store[g, i, j]
+                seen_k[r, j] = acc
         for r in range(q):
             acc = x_pred[k, r]
-            if g >= m:
-                for j in range(n):
-                    acc += seen[r, j] * lam[j]
-            else:
-                for j in range(n):
-                    acc += seen_k[r, j] * lam[j]
+            for j in range(n):
+                acc += seen_k[r, j] * lam[j]
             x_smooth[k, r] = acc
 
 
