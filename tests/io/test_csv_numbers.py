@@ -202,12 +202,13 @@ def test_the_median_step_selected_block_by_block_is_numpys(steps, noise, seed):
     change), odd and even counts, in blocks of 7: np.median's number, exactly."""
     import unittest.mock
 
-    from equiroad.io import series_store, time_steps
+    from equiroad import working_arrays
+    from equiroad.analysis import time_steps
 
     rng = np.random.default_rng(seed)
     step = np.array(steps) + noise * rng.random(len(steps))
     t = np.concatenate([[0.0], np.cumsum(step)])
-    with (unittest.mock.patch.object(series_store, "BLOCK_ROWS", 7),
+    with (unittest.mock.patch.object(working_arrays, "BLOCK_ROWS", 7),
           unittest.mock.patch.object(time_steps, "LARGE_TABLE_BYTES", 0)):  # fmt: skip
         got = time_steps.median_step(t)
     assert got == float(np.median(np.diff(t)))

@@ -21,11 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from equiroad.analysis.checks import MIN_SAMPLES, check_sample_rate
+from equiroad.analysis.time_steps import first_step, median_step
 from equiroad.errors import InputError
 from equiroad.io.atomic import atomic_write, check_output_path
 from equiroad.io.recording import Channel, Recording, check_one_time_base, check_unique_names
 from equiroad.io.registry import FileFormat
-from equiroad.io.time_steps import first_step, median_step
 
 __all__ = [
     "COMPILED_FROM_BYTES",

@@ -290,7 +290,7 @@ def _long_channel(p: Path, mdf, name: str, group: int, index: int, label: str):
     a time: the channel whole reading gives, or None where it is not one real, uniformly
     sampled numeric series of its group's length (read whole then: a clock's rounded
     stamps, an irregular channel, a complex one, a group without a master channel)."""
-    from equiroad.io.time_steps import first_step, median_step
+    from equiroad.analysis.time_steps import first_step, median_step
 
     master = mdf.masters_db.get(group)
     n = int(mdf.groups[group].channel_group.cycles_nr)

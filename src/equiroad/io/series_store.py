@@ -16,7 +16,6 @@ The files go to the system's temporary folder (``TMPDIR`` sets it).
 from __future__ import annotations
 
 import contextlib
-import mmap
 import os
 import tempfile
 from collections.abc import Callable, Sequence
@@ -25,8 +24,10 @@ from typing import IO, Any
 
 import numpy as np
 
+from equiroad import working_arrays as _arrays
 from equiroad.errors import InputError
 from equiroad.io.heap import trim_heap
+from equiroad.working_arrays import release, working_table
 
 __all__ = [
     "MAPPED_FROM_VALUES",
@@ -149,27 +150,6 @@ class SeriesStore:
         self._handles.clear()
 
 
-def release(*arrays: Any) -> None:
-    """Give back the resident pages of mapped arrays (or views of them); plain arrays,
-    and anything else, are left as they are. The data stay readable: they are read
-    again when next used.
-
-    Parameters
-    ----------
-    *arrays : ndarray
-        Series from :meth:`SeriesStore.map`, working tables' columns, or any arrays.
-    """
-    for array in arrays:
-        mapped = None
-        node: Any = array
-        while isinstance(node, np.ndarray) and mapped is None:
-            mapped = getattr(node, "_mmap", None)
-            node = node.base
-        if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
-            with contextlib.suppress(OSError, ValueError):
-                mapped.madvise(mmap.MADV_DONTNEED)
-
-
 def stacked_rows(columns: Sequence[np.ndarray], start: int, stop: int) -> np.ndarray:
     """Rows ``[start, stop)`` of equal-length columns side by side, shape (rows,
     columns); the mapped columns' pages given back (a writer or a stream that goes
@@ -188,7 +168,7 @@ def stacked_rows(columns: Sequence[np.ndarray], start: int, stop: int) -> np.nda
 
 
 #: Values from which a file's table is read into a working file (32 MB), not memory.
-MAPPED_FROM_VALUES = 1 << 22
+MAPPED_FROM_VALUES = _arrays.MAPPED_FROM_VALUES
 
 
 def table_for(rows: int, columns: int) -> np.ndarray:
@@ -200,39 +180,7 @@ def table_for(rows: int, columns: int) -> np.ndarray:
     rows, columns : int
         Its shape.
     """
-    if rows * columns >= MAPPED_FROM_VALUES:
-        return working_table(rows, columns)
-    return np.empty((columns, rows)).T
-
-
-def working_table(rows: int, columns: int) -> np.ndarray:
-    """A writable float64 table (rows, columns), column-major (each column contiguous),
-    mapped from an unnamed temporary file: a long file's values read into it stay on
-    disk, resident only while used (:func:`release` gives them back), and the file goes
-    with the last array that uses it.
-
-    Parameters
-    ----------
-    rows, columns : int
-        Its shape.
-
-    Raises
-    ------
-    InputError
-        When the temporary folder cannot hold it (naming the folder and the size).
-    """
-    size = rows * columns * _ITEM
-    folder = tempfile.gettempdir()
-    try:
-        with tempfile.TemporaryFile(prefix="equiroad-") as handle:
-            handle.truncate(size)
-            _allocate(handle.fileno(), size)
-            table = np.memmap(handle, dtype=float, mode="r+", shape=(columns, rows))
-    except OSError as exc:
-        raise InputError(f"{folder}: {exc.strerror or exc} (the working file of a long "
-                         f"record's values: {size / 1e6:.0f} MB; TMPDIR sets its "
-                         f"folder)") from None  # fmt: skip
-    return table.T
+    return _arrays.table_for(rows, columns, MAPPED_FROM_VALUES)
 
 
 def read_into_table(
@@ -298,17 +246,3 @@ def in_blocks(array: np.ndarray, rows: int | None = None):
             release(array)
     finally:
         release(array)
-
-
-def _allocate(fd: int, size: int) -> None:
-    """The file's space taken now, so that a full disk is an error here and not a bus
-    error at a page fault later; where the file system cannot (EOPNOTSUPP), left sparse."""
-    import errno
-
-    if not hasattr(os, "posix_fallocate"):
-        return
-    try:
-        os.posix_fallocate(fd, 0, size)
-    except OSError as exc:
-        if exc.errno in (errno.ENOSPC, errno.EDQUOT, errno.EFBIG):
-            raise

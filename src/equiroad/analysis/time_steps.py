@@ -1,6 +1,6 @@
 """The steps of a (long, mapped) time column a block at a time: the first step that is
 wrong, and the median step selected exactly without the steps' series (a CSV's time
-column, an MDF channel's master).
+column, an MDF channel's master, a speed channel at the logger's rate).
 """
 
 from __future__ import annotations
@@ -43,11 +43,12 @@ def steps(t: np.ndarray) -> Iterator[np.ndarray]:
     t : ndarray
         The times (s).
     """
-    from equiroad.io.series_store import BLOCK_ROWS, release
+    from equiroad import working_arrays
 
+    release, rows = working_arrays.release, working_arrays.BLOCK_ROWS
     try:
-        for first in range(0, t.size - 1, BLOCK_ROWS):
-            yield np.diff(t[first : first + BLOCK_ROWS + 1])
+        for first in range(0, t.size - 1, rows):
+            yield np.diff(t[first : first + rows + 1])
             release(t)
     finally:
         release(t)
