@@ -63,18 +63,40 @@ def golden_car_transition(dx: float) -> tuple[np.ndarray, np.ndarray]:
 
 
 @njit(cache=True, nogil=True)
-def _rectified_slope(st, pr, slope, z0):  # pragma: no cover - compiled
-    z1, z2, z3, z4 = z0[0], z0[1], z0[2], z0[3]
-    out = np.empty(slope.size)
-    for i in range(slope.size):
-        s = slope[i]
+def _rectified_sums(st, pr, y, k, kdx, z, out, first, last, total):  # pragma: no cover
+    """The running sum of the rectified slope |Z1 - Z3| into ``out[first:last]`` from
+    ``total`` (returned), the slope input ``(y[i + k] - y[i]) / kdx`` made as it goes
+    and the car's state ``z`` carried in place: a block at a time, numpy's sequential
+    cumulative sum's numbers."""
+    z1, z2, z3, z4 = z[0], z[1], z[2], z[3]
+    for i in range(first, last):
+        s = (y[i + k] - y[i]) / kdx
         n1 = st[0, 0] * z1 + st[0, 1] * z2 + st[0, 2] * z3 + st[0, 3] * z4 + pr[0] * s
         n2 = st[1, 0] * z1 + st[1, 1] * z2 + st[1, 2] * z3 + st[1, 3] * z4 + pr[1] * s
         n3 = st[2, 0] * z1 + st[2, 1] * z2 + st[2, 2] * z3 + st[2, 3] * z4 + pr[2] * s
         n4 = st[3, 0] * z1 + st[3, 1] * z2 + st[3, 2] * z3 + st[3, 3] * z4 + pr[3] * s
         z1, z2, z3, z4 = n1, n2, n3, n4
-        out[i] = abs(z1 - z3)
-    return out
+        total += abs(z1 - z3)
+        out[i] = total
+    z[0], z[1], z[2], z[3] = z1, z2, z3, z4
+    return total
+
+
+#: Points of a profile looked at a time.
+_BLOCK = 1 << 20
+
+
+def _spans(size: int):
+    return ((a, min(size, a + _BLOCK)) for a in range(0, size, _BLOCK))
+
+
+def _first(size: int, wrong) -> int | None:
+    """The first index where the block mask ``wrong(start, stop)`` holds, or None."""
+    for a, b in _spans(size):
+        mask = wrong(a, b)
+        if np.any(mask):
+            return a + int(np.argmax(mask))
+    return None
 
 
 @dataclass(frozen=True)
@@ -138,26 +160,28 @@ def uniform_profile(
     y = np.asarray(elevation, dtype=float)
     if x.size < 4:
         raise InputError(f"{source}: {x.size} points, at least 4 are needed")
+    # each check a block at a time (a survey's profile of hours is a working file)
     for name, values in (("distance", x), ("elevation", y)):
-        bad = np.flatnonzero(~np.isfinite(values))
-        if bad.size:
-            where = f"distance {x[bad[0]]:g} m" if np.isfinite(x[bad[0]]) else "distance unknown"
-            raise InputError(f"{source}: {name} is {values[bad[0]]} at point {bad[0]} ({where})")
-    step = np.diff(x)
-    back = np.flatnonzero(step <= 0)
-    if back.size:
-        i = back[0]
+        i = _first(values.size, lambda a, b, v=values: ~np.isfinite(v[a:b]))
+        if i is not None:
+            where = f"distance {x[i]:g} m" if np.isfinite(x[i]) else "distance unknown"
+            raise InputError(f"{source}: {name} is {values[i]} at point {i} ({where})")
+    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) <= 0)
+    if i is not None:
         raise InputError(f"{source}: distance not increasing at {x[i + 1]:g} m (after {x[i]:g} m)")
-    median = float(np.median(step))
-    gaps = np.flatnonzero(step > GAP_FACTOR * median)
-    if gaps.size:
-        i = gaps[0]
+    from equiroad.analysis.time_steps import median_step
+
+    median = median_step(x)  # np.median(np.diff(x)), without the steps' series
+    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) > GAP_FACTOR * median)
+    if i is not None:
         raise InputError(
-            f"{source}: gap of {step[i]:g} m between {x[i]:g} m and {x[i + 1]:g} m "
+            f"{source}: gap of {x[i + 1] - x[i]:g} m between {x[i]:g} m and {x[i + 1]:g} m "
             f"(usual spacing {median:g} m)"
         )
-    if np.all(np.abs(step - median) <= 1e-6 * median + 1e-9):
+    tolerance = 1e-6 * median + 1e-9
+    if _first(x.size - 1, lambda a, b: np.abs(np.diff(x[a : b + 1]) - median) > tolerance) is None:
         return x, y, False
+    step = np.diff(x)
     warnings.warn(
         f"{source}: irregular spacing ({step.min():g}-{step.max():g} m); resampled linearly "
         f"onto {median:g} m",
@@ -195,12 +219,19 @@ def international_roughness_index(
     k = max(1, round(BASE_LENGTH_M / dx))
     if x.size <= k:
         raise InputError(f"{source}: shorter than the 250 mm slope baselength")
-    slope = (y[k:] - y[:-k]) / (k * dx)
     init = min(round(INIT_LENGTH_M / dx), x.size - 1)
     s0 = (y[init] - y[0]) / (x[init] - x[0])
     st, pr = golden_car_transition(dx)
-    rectified = _rectified_slope(st, pr, slope, np.array([s0, 0.0, s0, 0.0]))
-    cumulative = np.cumsum(rectified) / np.arange(1, rectified.size + 1) * 1e3
+    # the rectified slope's running sum, then the cumulative IRI in its place: one
+    # profile-length series (a working file for a long one), made a block at a time
+    from equiroad.working_arrays import release, table_for
+
+    count = x.size - k
+    sums = table_for(count, 1)[:, 0]
+    state, total = np.array([s0, 0.0, s0, 0.0]), 0.0
+    for a, b in _spans(count):
+        total = _rectified_sums(st, pr, y, k, float(k * dx), state, sums, a, b, total)
+        release(y, sums)
     ends = x[k:]
     segments = []
     if segment_m is not None:
@@ -208,14 +239,23 @@ def international_roughness_index(
             raise InputError(f"must be a positive length in m, got {segment_m!r}", "segment_m")
         # one cumulative sum and the segments' edges by bisection: linear in the
         # segments (a mask per segment was 41x the whole profile's IRI on 100 km)
-        total = np.concatenate([[0.0], np.cumsum(rectified)])
-        count = max(1, math.ceil((x[-1] - x[0]) / segment_m - 1e-9))
-        starts = x[0] + segment_m * np.arange(count)
+
+        def before(j: int) -> float:  # the sum of the first j rectified slopes
+            return float(sums[j - 1]) if j else 0.0
+
+        pieces = max(1, math.ceil((x[-1] - x[0]) / segment_m - 1e-9))
+        starts = x[0] + segment_m * np.arange(pieces)
         first = np.searchsorted(ends, starts + 1e-9, side="right")
         last = np.searchsorted(ends, starts + segment_m + 1e-9, side="right")
-        for start, i, j in zip(starts, first, last, strict=True):
+        for start, i, j in zip(starts, first.tolist(), last.tolist(), strict=True):
             if j > i:
+                mean = (before(j) - before(i)) / (j - i)
                 segments.append({"start_m": float(start),
                                  "end_m": float(min(start + segment_m, x[-1])),
-                                 "iri": float((total[j] - total[i]) / (j - i) * 1e3)})  # fmt: skip
+                                 "iri": float(mean * 1e3)})  # fmt: skip
+        release(sums, x)
+    cumulative = sums  # numpy's np.cumsum(r) / np.arange(1, r.size + 1) * 1e3, in place
+    for a, b in _spans(count):
+        cumulative[a:b] = cumulative[a:b] / np.arange(a + 1, b + 1) * 1e3
+        release(cumulative)
     return IriResult(float(cumulative[-1]), segments, ends, cumulative, dx, resampled)

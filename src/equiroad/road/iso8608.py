@@ -292,19 +292,31 @@ def classify_profiles(
             by_size.setdefault((b - a, float(x[b - 1] - x[a])), []).append(k)
     groups: dict[tuple[float, float, int], list[int]] = {}
     for (size, span), members in by_size.items():
-        steps = np.diff(np.stack([x[spans[k][0] : spans[k][1]] for k in members]), axis=1)
-        for k, spacing in zip(members, np.median(steps, axis=1).tolist(), strict=True):
-            groups.setdefault((spacing, span, size), []).append(k)
+        chunk = max(1, _ROWS_VALUES // size)  # a chunk of stretches' steps at a time
+        for first in range(0, len(members), chunk):
+            some = members[first : first + chunk]
+            steps = np.diff(np.stack([x[spans[k][0] : spans[k][1]] for k in some]), axis=1)
+            for k, spacing in zip(some, np.median(steps, axis=1).tolist(), strict=True):
+                groups.setdefault((spacing, span, size), []).append(k)
     for key, members in groups.items():
         if len(members) < _TOGETHER_FROM:
             for k in members:
                 out[k] = _classified_or_none(x[spans[k][0] : spans[k][1]],
                                              z[spans[k][0] : spans[k][1]])  # fmt: skip
             continue
-        rows = np.stack([z[spans[k][0] : spans[k][1]] for k in members])
-        for k, fit in zip(members, _classify_rows(key, rows), strict=True):
-            out[k] = fit
+        # a chunk of stretches at a time: the stretches of a long profile stacked, with
+        # their Welch segments and spectra, were several copies of it at once
+        chunk = max(1, _ROWS_VALUES // key[2])
+        for first in range(0, len(members), chunk):
+            some = members[first : first + chunk]
+            rows = np.stack([z[spans[k][0] : spans[k][1]] for k in some])
+            for k, fit in zip(some, _classify_rows(key, rows), strict=True):
+                out[k] = fit
     return out
+
+
+#: Values of the stretches fitted together at a time (2 MB).
+_ROWS_VALUES = 1 << 18
 
 
 #: Stretches of one length and spacing from which they are fitted together.

@@ -20,6 +20,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from equiroad.working_arrays import release
+
 __all__ = ["MAX_RECONSTRUCTED_PTP_M", "MAX_SLOPE", "NEAR_STOP_M", "profile_problems"]
 
 #: The steepest slope over 250 mm (m/m) a road profile has.
@@ -57,25 +59,54 @@ def profile_problems(
     z = np.asarray(elevation, dtype=float)
     if x.size < 3:
         return []
-    if not np.all(np.isfinite(z)):
-        k = int(np.argmax(~np.isfinite(z)))
-        return [f"it is not finite from {x[k]:.6g} m{_near(x[k], stops)}"]
+    # a block at a time (a survey's profile of hours is a working file), the whole
+    # profile's answers: the first non-finite point, the first steepest slope, the range
+    for a, b in _spans(z.size):
+        bad = ~np.isfinite(z[a:b])
+        if np.any(bad):
+            k = a + int(np.argmax(bad))
+            release(z)
+            return [f"it is not finite from {x[k]:.6g} m{_near(x[k], stops)}"]
     out = []
     dx = float((x[-1] - x[0]) / (x.size - 1))
     k = max(1, round(_BASE_M / dx))
     if x.size > k:
-        slope = np.abs(z[k:] - z[:-k]) / (k * dx)
-        worst = int(np.argmax(slope))
-        if slope[worst] > MAX_SLOPE:
+        steepest, worst = -1.0, 0
+        for a, b in _spans(z.size - k):
+            slope = np.abs(z[a + k : b + k] - z[a:b]) / (k * dx)
+            j = int(np.argmax(slope))
+            if slope[j] > steepest:
+                steepest, worst = float(slope[j]), a + j
+            release(z)
+        if steepest > MAX_SLOPE:
             where = float(x[worst])
-            out.append(f"a slope of {slope[worst]:.3g} m/m over {k * dx:.3g} m at "
+            out.append(f"a slope of {steepest:.3g} m/m over {k * dx:.3g} m at "
                        f"{where:.6g} m (no road's above {MAX_SLOPE:g})"
                        f"{_near(where, stops)}")  # fmt: skip
-    if reconstructed and np.ptp(z) > MAX_RECONSTRUCTED_PTP_M:
-        where = float(x[int(np.argmax(np.abs(z - np.median(z))))])
-        out.append(f"peak to peak {np.ptp(z):.4g} m > {MAX_RECONSTRUCTED_PTP_M:g} m, the "
+    low = min(float(np.min(z[a:b])) for a, b in _spans(z.size))
+    high = max(float(np.max(z[a:b])) for a, b in _spans(z.size))
+    release(z)
+    if reconstructed and high - low > MAX_RECONSTRUCTED_PTP_M:
+        middle = float(np.median(z))  # a copy, only for a profile that fails
+        largest, at = -1.0, 0
+        for a, b in _spans(z.size):
+            excursion = np.abs(z[a:b] - middle)
+            j = int(np.argmax(excursion))
+            if excursion[j] > largest:
+                largest, at = float(excursion[j]), a + j
+        release(z)
+        where = float(x[at])
+        out.append(f"peak to peak {high - low:.4g} m > {MAX_RECONSTRUCTED_PTP_M:g} m, the "
                    f"largest excursion at {where:.6g} m{_near(where, stops)}")  # fmt: skip
     return out
+
+
+#: Points looked at a time.
+_BLOCK = 1 << 20
+
+
+def _spans(size: int):
+    return ((a, min(size, a + _BLOCK)) for a in range(0, size, _BLOCK))
 
 
 def _near(where: float, stops: Sequence[tuple[float, float]]) -> str:

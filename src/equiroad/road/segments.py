@@ -16,14 +16,32 @@ import warnings
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.road.iri import international_roughness_index
+from equiroad.road.iri import IriResult, international_roughness_index
 from equiroad.road.iso8608 import classify_profiles
 from equiroad.road.speed import RoadProfile
+from equiroad.working_arrays import release
 
-__all__ = ["DEFAULT_SEGMENT_M", "segment_table"]
+__all__ = ["DEFAULT_SEGMENT_M", "segment_iri", "segment_table"]
 
 #: The default segment length (m), as road agencies report the IRI.
 DEFAULT_SEGMENT_M = 100.0
+
+
+def segment_iri(profile: RoadProfile, segment_m: float = DEFAULT_SEGMENT_M) -> IriResult:
+    """The IRI of ``profile`` with its ``segment_m`` segments (its ``iri`` the whole
+    profile's), as :func:`segment_table` takes it.
+
+    Parameters
+    ----------
+    profile : RoadProfile
+        The profile.
+    segment_m : float
+        Segment length (m).
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the profile is uniform: nothing to resample
+        return international_roughness_index(profile.distance, profile.elevation, segment_m,
+                                             "profile")  # fmt: skip
 
 
 def segment_table(
@@ -31,6 +49,7 @@ def segment_table(
     segment_m: float = DEFAULT_SEGMENT_M,
     time_at_distance=None,
     coordinates=None,
+    iri: IriResult | None = None,
 ) -> list[dict]:
     """One row per segment of ``profile``.
 
@@ -46,6 +65,9 @@ def segment_table(
     coordinates : callable, optional
         ``coordinates(time_s) -> (latitude, longitude)`` in degrees, for the segments'
         start and end positions.
+    iri : IriResult, optional
+        The profile's IRI with ``segment_m`` segments, where the caller has it (its
+        ``iri`` is the whole profile's): not computed again.
 
     Returns
     -------
@@ -59,15 +81,15 @@ def segment_table(
     if not (np.isfinite(segment_m) and segment_m > 0):
         raise InputError(f"must be a positive length in m, got {segment_m!r}", "segment")
     x, z = profile.distance, profile.elevation
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # the profile is uniform: nothing to resample
-        iri = international_roughness_index(x, z, segment_m, "profile")
+    if iri is None:
+        iri = segment_iri(profile, segment_m)
     # each segment's samples by bisection (x increases): a mask over the whole profile
     # per segment grew the table quadratically with the record
     spans = [(int(np.searchsorted(x, seg["start_m"] - 1e-9, side="left")),
               int(np.searchsorted(x, seg["end_m"] + 1e-9, side="right")))
              for seg in iri.segments]  # fmt: skip
     fits = classify_profiles(x, z, spans)  # the segments of one length fitted together
+    release(x, z)  # a long profile's mapped pages, read by the fits, given back
     rows = []
     for seg, fit in zip(iri.segments, fits, strict=True):
         start, end = seg["start_m"], seg["end_m"]

@@ -29,12 +29,14 @@ resumes at the distance the integral of speed gives.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
 
 from equiroad.errors import InputError
+from equiroad.working_arrays import release, table_for
 
 __all__ = [
     "DEFAULT_SPACING_M",
@@ -65,6 +67,31 @@ MAX_ACCELERATION_M_S2 = 30.0
 _OVERSAMPLE = 4
 #: Points of the fine grid made at a time.
 _BLOCK = 1 << 18
+#: Samples of the record (or of a speed channel) looked at a time.
+_SAMPLES = 1 << 20
+
+
+def _series(size: int) -> np.ndarray:
+    """An empty float series: in memory, or a long one on a working file (resident
+    only while a pass uses it: each pass here gives its pages back as it goes)."""
+    return table_for(size, 1)[:, 0]
+
+
+def _spans(size: int, block: int | None = None):
+    """``(start, stop)`` of ``size`` items a block at a time (:data:`_SAMPLES` by
+    default)."""
+    step = _SAMPLES if block is None else block
+    return ((a, min(size, a + step)) for a in range(0, size, step))
+
+
+def _first(size: int, wrong) -> int | None:
+    """The first index in ``[0, size)`` where ``wrong(start, stop)`` (a mask of that
+    block) is true, a block at a time; None where it is nowhere."""
+    for a, b in _spans(size):
+        mask = wrong(a, b)
+        if np.any(mask):
+            return a + int(np.argmax(mask))
+    return None
 
 
 def _grid_index(fine: float, size: int, value: float, side: str) -> int:
@@ -76,6 +103,13 @@ def _grid_index(fine: float, size: int, value: float, side: str) -> int:
     while k < size and below(k):
         k += 1
     return k
+
+
+def _fill(x: np.ndarray, start: int, stop: int, value: float) -> None:
+    """``x[start:stop] = value`` a block at a time, a mapped series' pages given back."""
+    for a in range(start, stop, _BLOCK):
+        x[a : min(stop, a + _BLOCK)] = value
+        release(x)
 
 
 def _sosfiltfilt_in_place(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -95,12 +129,14 @@ def _sosfiltfilt_in_place(sos: np.ndarray, x: np.ndarray) -> np.ndarray:
     for start in range(0, x.size, _BLOCK):
         x[start : start + _BLOCK], state = signal.sosfilt(sos, x[start : start + _BLOCK],
                                                           zi=state)  # fmt: skip
+        release(x)
     tail, _ = signal.sosfilt(sos, right, zi=state)
     _, state = signal.sosfilt(sos, tail[::-1], zi=zi * tail[-1])
     for end in range(x.size, 0, -_BLOCK):
         start = max(0, end - _BLOCK)
         back, state = signal.sosfilt(sos, x[start:end][::-1], zi=state)
         x[start:end] = back[::-1]
+        release(x)
     return x
 
 
@@ -223,47 +259,54 @@ def speed_at_samples(
         reversing, or a time span that does not cover the measurement (each naming the
         time).
     """
+    out = _series(n)
     if not isinstance(speed, tuple):
         value = float(speed)
         if not (np.isfinite(value) and value > 0):
             raise InputError(f"must be a positive speed in m/s, got {speed!r}", name)
-        return np.full(n, value)
+        for a, b in _spans(n):
+            out[a:b] = value
+            release(out)
+        return out
     t, v = (np.asarray(a, dtype=float) for a in speed)
     if t.ndim != 1 or t.shape != v.shape or t.size < 2:
         raise InputError("needs at least two samples of time and speed", name)
-    bad = ~(np.isfinite(t) & np.isfinite(v))
-    if not np.any(bad):
-        t, v = held_samples(t, v)
-    if np.any(bad):
-        raise InputError(f"is not a number at t = {t[np.argmax(bad)]:.6g} s", name)
-    steps = np.diff(t)
-    if np.any(steps <= 0):
-        k = int(np.argmax(steps <= 0))
+    # each check a block at a time (a speed channel at the logger's rate is as long as
+    # the record), in this order, so that the first fault of the first kind is named
+    k = _first(t.size, lambda a, b: ~(np.isfinite(t[a:b]) & np.isfinite(v[a:b])))
+    if k is not None:
+        raise InputError(f"is not a number at t = {t[k]:.6g} s", name)
+    t, v = held_samples(t, v)
+    k = _first(t.size - 1, lambda a, b: np.diff(t[a : b + 1]) <= 0)
+    if k is not None:
         raise InputError(f"time does not increase at t = {t[k + 1]:.6g} s", name)
-    gap = np.flatnonzero((steps > MAX_GAP_FACTOR * np.median(steps)) & (steps > 0.5))
-    if gap.size:
-        k = int(gap[0])
-        raise InputError(f"has a gap of {steps[k]:.3g} s from t = {t[k]:.6g} s", name)
-    reverse = np.flatnonzero(v < -REVERSE_TOLERANCE_M_S)
-    if reverse.size:
-        k = int(reverse[0])
+    from equiroad.analysis.time_steps import median_step
+
+    usual = median_step(t)  # np.median(np.diff(t)), selected without the steps' series
+    k = _first(t.size - 1, lambda a, b: (lambda step: (step > MAX_GAP_FACTOR * usual)
+                                         & (step > 0.5))(np.diff(t[a : b + 1])))  # fmt: skip
+    if k is not None:
+        raise InputError(f"has a gap of {t[k + 1] - t[k]:.3g} s from t = {t[k]:.6g} s", name)
+    k = _first(v.size, lambda a, b: v[a:b] < -REVERSE_TOLERANCE_M_S)
+    if k is not None:
         raise InputError(
             f"is negative ({v[k]:.3g} m/s) at t = {t[k]:.6g} s: reversing; a profile "
             f"has one direction (cut the record there)", name,
         )  # fmt: skip
-    rate = np.abs(np.diff(v)) / steps
-    jump = np.flatnonzero(rate > MAX_ACCELERATION_M_S2)
-    if jump.size:
-        k = int(jump[0])
+    k = _first(t.size - 1, lambda a, b: np.abs(np.diff(v[a : b + 1])) / np.diff(t[a : b + 1])
+               > MAX_ACCELERATION_M_S2)  # fmt: skip
+    if k is not None:
         raise InputError(
             f"jumps from {v[k]:.4g} to {v[k + 1]:.4g} m/s at t = {t[k + 1]:.6g} s (faster "
             f"than {MAX_ACCELERATION_M_S2:g} m/s²: a dropout or a unit change?)", name,
         )  # fmt: skip
     end = (n - 1) / fs
-    slack = float(np.median(steps))
-    if t[0] > slack or t[-1] < end - slack:
+    if t[0] > usual or t[-1] < end - usual:
         raise InputError(f"covers {t[0]:.6g}-{t[-1]:.6g} s, the measurement 0-{end:.6g} s", name)
-    return np.maximum(np.interp(np.arange(n) / fs, t, v), 0.0)
+    for a, b in _spans(n):
+        out[a:b] = np.maximum(np.interp(np.arange(a, b) / fs, t, v), 0.0)
+        release(out)
+    return out
 
 
 #: A channel whose value changes at fewer than this share of its samples, on plateaus of
@@ -289,8 +332,18 @@ def held_samples(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np
     t, v = np.asarray(time_s, dtype=float), np.asarray(values, dtype=float)
     if v.size < 8:
         return t, v
-    starts = np.concatenate([[0], np.flatnonzero(np.diff(v) != 0) + 1])
-    if starts.size < 3 or starts.size > HELD_CHANGE_SHARE * v.size:
+    # the plateaus' starts a block at a time: a channel that changes at more than the
+    # share of its samples is itself at once, without its steps' series
+    limit = HELD_CHANGE_SHARE * v.size
+    parts, count = [np.zeros(1, dtype=np.intp)], 1
+    for a, b in _spans(v.size - 1):
+        found = np.flatnonzero(np.diff(v[a : b + 1]) != 0) + (a + 1)
+        count += found.size
+        if count > limit:
+            return t, v
+        parts.append(found)
+    starts = np.concatenate(parts)
+    if starts.size < 3:
         return t, v
     lengths = np.diff(np.concatenate([starts, [v.size]]))
     usual = int(np.median(lengths))
@@ -316,22 +369,36 @@ def distance_travelled(speed_m_s: np.ndarray, fs: float) -> np.ndarray:
     fs : float
         Sample rate (Hz).
     """
-    from equiroad.road.grid_kernels import distance_travelled as integrate
+    from equiroad.road.grid_kernels import distance_between
 
     v = np.ascontiguousarray(speed_m_s, dtype=float)
-    out = np.empty(v.size)
-    integrate(v, float(fs), out)  # numpy's cumsum's numbers, without its temporaries
+    out = _series(v.size)
+    for a, b in _spans(v.size):  # numpy's cumsum's numbers, without its temporaries
+        distance_between(v, float(fs), out, a, b)
+        release(out, v)
     return out
 
 
-def _standstills(moving: np.ndarray, fs: float, distance: np.ndarray) -> list[Standstill]:
-    """The runs of samples that are not moving."""
-    edges = np.diff(np.concatenate([[0], (~moving).astype(np.int8), [0]]))
-    starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-    n = moving.size
+def _standstills(v: np.ndarray, low_speed_m_s: float, fs: float,
+                 distance: np.ndarray) -> list[Standstill]:  # fmt: skip
+    """The runs of samples that are not moving (speed below ``low_speed_m_s``), found a
+    block at a time."""
+    n = v.size
+    runs, opened, before = [], -1, False
+    for a, b in _spans(n):
+        still = ~(v[a:b] >= low_speed_m_s)
+        flips = np.flatnonzero(still[1:] != still[:-1]) + 1
+        for j in ([0] if bool(still[0]) != before else []) + flips.tolist():
+            if still[j]:
+                opened = a + j
+            else:
+                runs.append((opened, a + j))
+        before = bool(still[-1])
+    if before:
+        runs.append((opened, n))
     return [Standstill(a / fs, (b - 1) / fs, float(distance[a]), float(distance[b - 1]),
                        "start" if a == 0 else "end" if b == n else "stop")
-            for a, b in zip(starts, stops, strict=True)]  # fmt: skip
+            for a, b in runs]  # fmt: skip
 
 
 def to_profile(
@@ -376,24 +443,31 @@ def to_profile(
     h = np.asarray(excitation, dtype=float)
     if not (np.isfinite(spacing_m) and spacing_m > 0):
         raise InputError(f"must be a positive length in m, got {spacing_m!r}", "spacing")
+    # every record- or grid-length series here is a working file when it is long, and
+    # every pass goes a block at a time giving its pages back: a survey of hours holds
+    # blocks, not its record, its distance and its fine grid
     if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
-        v = np.maximum(speed.astype(float), 0.0)
+        v = _series(h.size)
+        for a, b in _spans(h.size):
+            v[a:b] = np.maximum(speed[a:b].astype(float), 0.0)
+            release(v, speed)
     else:
         v = speed_at_samples(speed, fs, h.size, speed_name)  # type: ignore[arg-type]
     distance = distance_travelled(v, fs)
-    moving = v >= low_speed_m_s
-    if np.count_nonzero(moving) < 2:
+    moving = sum(int(np.count_nonzero(v[a:b] >= low_speed_m_s)) for a, b in _spans(v.size))
+    if moving < 2:
         raise InputError(f"is below {low_speed_m_s:g} m/s all along: no profile to map", speed_name)
-    stops = _standstills(moving, fs, distance)
+    stops = _standstills(v, low_speed_m_s, fs, distance)
     notes = []
     if isinstance(speed, tuple):
         t_raw, v_raw = (np.asarray(a, dtype=float) for a in speed)
-        small = np.flatnonzero(v_raw < 0)
-        if small.size:
+        small = sum(int(np.count_nonzero(v_raw[a:b] < 0)) for a, b in _spans(v_raw.size))
+        if small:
+            first = _first(v_raw.size, lambda a, b: v_raw[a:b] < 0)
             notes.append(
-                f"{speed_name}: {small.size} samples between -{REVERSE_TOLERANCE_M_S:g} and "
+                f"{speed_name}: {small} samples between -{REVERSE_TOLERANCE_M_S:g} and "
                 f"0 m/s read as 0 (a standstill's GPS noise), the first at t = "
-                f"{t_raw[small[0]]:.6g} s"
+                f"{t_raw[first]:.6g} s"
             )
     fine = spacing_m / _OVERSAMPLE
     # the fine grid, fine * k for k < size, is never held whole (its points are made a
@@ -401,34 +475,57 @@ def to_profile(
     size = int(np.floor(distance[-1] / fine + 1e-9)) + 1
     # each cell's samples averaged, in value *and* in position: a box filter where the
     # samples are denser than the grid, the samples themselves where they are sparser,
-    # and no error from a sample sitting off its cell's centre (one compiled pass: the
-    # distances increase, so a cell's samples are consecutive)
-    from equiroad.road.grid_kernels import cell_means, evaluate_on_grid, not_a_knot_slopes
+    # and no error from a sample sitting off its cell's centre (compiled passes: the
+    # distances increase, so a cell's samples are consecutive; a cell open at a block's
+    # edge carried over it)
+    from equiroad.road.grid_kernels import (
+        cell_means_into,
+        close_cell,
+        evaluate_on_grid,
+        not_a_knot_slopes,
+    )
 
-    where, value = cell_means(distance, np.ascontiguousarray(h), fine, size, moving)
-    del distance
+    cells_where, cells_value = _series(h.size), _series(h.size)  # at most a cell a sample
+    state = np.array([-1.0, 0.0, 0.0, 0.0])
+    found = 0
+    for a, b in _spans(h.size):
+        found = cell_means_into(distance[a:b], h[a:b], v[a:b] >= low_speed_m_s, fine,
+                                float(size), state, cells_where, cells_value, found)  # fmt: skip
+        release(distance, h, v, cells_where, cells_value)
+    found = close_cell(state, cells_where, cells_value, found)
+    where, value = cells_where[:found], cells_value[:found]
     # cubic, not linear, between them: a linear interpolant's images (at 2 x 50 - 15
     # cycles/m for 15 cycles/m sampled at 50 per m) fold into the band when the fine grid
     # samples it: 2.3 % of the amplitude; the cubic's are 5e-4
     # (scipy's CubicSpline, its slopes solved and evaluated in compiled passes: scipy's
     # own held about 20 copies of a wheel at once, road.grid_kernels)
-    profile = np.empty(size)
+    profile = _series(size)
     if where.size > 3:
-        evaluate_on_grid(where, value, not_a_knot_slopes(where, value), fine, 0, profile)
+        upper, slopes = _series(found), _series(found)
+        give_back = functools.partial(release, where, value, upper, slopes)
+        not_a_knot_slopes(where, value, upper, slopes, _SAMPLES, give_back)
+        del upper
+        for a, b in _spans(size, _BLOCK):
+            evaluate_on_grid(where, value, slopes, fine, a, profile[a:b])
+            release(where, value, slopes, profile)
+        del slopes
     else:
-        for start in range(0, size, _BLOCK):
-            points = fine * np.arange(start, min(size, start + _BLOCK))
-            profile[start : start + points.size] = np.interp(points, where, value)
+        for a, b in _spans(size, _BLOCK):
+            profile[a:b] = np.interp(fine * np.arange(a, b), where, value)
     # nothing extrapolated: before the first moving sample and after the last the profile
     # is held at their values (a standing start or end, and a GPS speed's creep while the
     # car stands, put them metres from the grid's ends; a cubic's extrapolation there
     # reached 16 m). A flat run-up is what a rig or a driving simulator takes best.
-    profile[: _grid_index(fine, size, where[0], "left")] = value[0]
-    profile[_grid_index(fine, size, where[-1], "right") :] = value[-1]
+    first_value, last_value = float(value[0]), float(value[-1])
+    _fill(profile, 0, _grid_index(fine, size, float(where[0]), "left"), first_value)
+    _fill(profile, _grid_index(fine, size, float(where[-1]), "right"), size, last_value)
+    del where, value, cells_where, cells_value
     # whether the car, moving, ever covers less than the spacing per sample (a block at
     # a time: v[moving] / fs held two copies of a wheel)
-    anti_aliased = any(bool(np.any((v[a : a + _BLOCK] / fs < spacing_m) & moving[a : a + _BLOCK]))
-                       for a in range(0, v.size, _BLOCK))  # fmt: skip
+    anti_aliased = any(bool(np.any((v[a:b] / fs < spacing_m) & (v[a:b] >= low_speed_m_s)))
+                       for a, b in _spans(v.size))  # fmt: skip
+    release(v)
+    del v, distance
     if anti_aliased and size > 64:
         sos = signal.butter(8, 0.8 / _OVERSAMPLE, output="sos")
         _sosfiltfilt_in_place(sos, profile)
@@ -442,9 +539,16 @@ def to_profile(
             inside = fine * np.arange(first, b)
             profile[first:b] = np.interp(inside, [fine * left, fine * right],
                                          [profile[left], profile[right]])  # fmt: skip
+    release(profile)
     from equiroad.road.profile_checks import profile_problems
 
-    x, z = fine * np.arange(0, size, _OVERSAMPLE), profile[::_OVERSAMPLE].copy()
+    # every _OVERSAMPLE-th point: fine * np.arange(0, size, _OVERSAMPLE) and its values
+    points = len(range(0, size, _OVERSAMPLE))
+    x, z = _series(points), _series(points)
+    for a, b in _spans(points, _BLOCK):
+        x[a:b] = fine * np.arange(a * _OVERSAMPLE, b * _OVERSAMPLE, _OVERSAMPLE)
+        z[a:b] = profile[a * _OVERSAMPLE : b * _OVERSAMPLE : _OVERSAMPLE]
+        release(x, z, profile)
     del profile
     problems = profile_problems(x, z, stops=[(st.start_m, st.end_m) for st in stops])
     return RoadProfile(x, z, float(spacing_m), stops, anti_aliased, notes=notes,
