@@ -13,6 +13,8 @@ __all__ = ["route_figure", "survey_figure"]
 #: ISO 8608 classes, a colour each (green A to dark red H).
 _CLASS_COLOURS = dict(zip("ABCDEFGH", ("#1a9850", "#66bd63", "#a6d96a", "#fee08b", "#fdae61",
                                        "#f46d43", "#d73027", "#7f0000"), strict=True))  # fmt: skip
+#: Up to this many segments the class strip carries each segment's letter.
+_LABELLED_SEGMENTS = 40
 #: Mean Earth radius (m) for the plain projection of the route.
 _EARTH_RADIUS_M = 6_371_000.0
 
@@ -36,26 +38,36 @@ def survey_figure(result, method: str, path: str | Path) -> Path:
         fig, axes = plt.subplots(4, 1, figsize=(10, 9), sharex=True,
                                  gridspec_kw={"height_ratios": [3, 2, 0.6, 2]})  # fmt: skip
         profile = result.profile
-        axes[0].plot(*envelope(profile.distance, profile.elevation * 1e3), lw=0.7)
+        # the envelope of the profile as it is (a long one mapped, its pages given back
+        # as it goes), scaled after: not a scaled copy of the whole profile
+        along, elevation = envelope(profile.distance, profile.elevation)
+        axes[0].plot(along, elevation * 1e3, lw=0.7)
         for stop in profile.standstills:
             axes[0].axvspan(stop.start_m, max(stop.end_m, stop.start_m + 1.0), color="0.8",
                             label="stop: no profile")  # fmt: skip
         axes[0].set_ylabel("elevation (mm)")
         axes[0].set_title(f"Enveloped profile ({result.channel}, {method}); "
                           f"IRI {result.total_iri:.3g} m/km")  # fmt: skip
+        # one artist an axis, not one a segment: a drive of hours has thousands of
+        # segments, and a bar each held their patches (and their memory) by the thousand
+        edges = np.append(starts, starts[-1] + widths[-1]) if rows else np.zeros(1)
         iri = np.array([r["iri"] for r in rows])
-        axes[1].bar(starts, iri, width=widths, align="edge", color="C0", edgecolor="white")
+        axes[1].stairs(iri, edges, fill=True, color="C0")
         axes[1].set_ylabel("IRI (m/km)")
-        for left, width, row in zip(starts, widths, rows, strict=True):
-            letter = row["iso_class"]
-            colour = _CLASS_COLOURS.get(letter or "", "0.9")
-            axes[2].bar(left, 1.0, width=width, align="edge", color=colour, edgecolor="white")
-            if letter:
-                axes[2].text(left + width / 2, 0.5, letter, ha="center", va="center", fontsize=8)
+        colours = [_CLASS_COLOURS.get(r["iso_class"] or "", "0.9") for r in rows]
+        axes[2].broken_barh(list(zip(starts.tolist(), widths.tolist(), strict=True)), (0.0, 1.0),
+                            facecolors=colours, edgecolor="white", linewidth=0.3)  # fmt: skip
+        if len(rows) <= _LABELLED_SEGMENTS:  # a letter each, where they can be read
+            for left, width, row in zip(starts, widths, rows, strict=True):
+                if row["iso_class"]:
+                    axes[2].text(left + width / 2, 0.5, row["iso_class"], ha="center",
+                                 va="center", fontsize=8)  # fmt: skip
+        axes[2].set_ylim(0.0, 1.0)
         axes[2].set_yticks([])
         axes[2].set_ylabel("ISO 8608")
-        speed = [np.nan if r["speed_m_s"] is None else r["speed_m_s"] * 3.6 for r in rows]
-        axes[3].bar(starts, speed, width=widths, align="edge", color="C2", edgecolor="white")
+        speed = np.array([np.nan if r["speed_m_s"] is None else r["speed_m_s"] * 3.6
+                          for r in rows])  # fmt: skip
+        axes[3].stairs(speed, edges, fill=True, color="C2")
         axes[3].set_ylabel("speed (km/h)")
         axes[3].set_xlabel("distance (m)")
         fig.tight_layout()

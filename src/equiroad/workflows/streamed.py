@@ -841,9 +841,13 @@ class OpenedRecording:
 
         if self.layout is None:
             return channel
+        from equiroad.io.series_store import read_into_table
+
         k = self._column(channel)
-        spans = _spans(self.layout.samples, BLOCK_SAMPLES)
-        values = np.concatenate([self.layout.read(s, e)[:, k] for s, e in spans])
+        # a block of rows at a time into the channel's own column: the blocks' views of
+        # one column held every channel's rows until the last was read (five hours-long
+        # channels for one speed)
+        values = read_into_table(lambda s, e: self.layout.read(s, e)[:, k], self.layout.samples)
         return dataclasses.replace(channel, values=values)
 
     def source(self, channels: Sequence[Any], units: str | None) -> BlockSource:

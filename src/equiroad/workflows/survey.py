@@ -15,11 +15,10 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.io.series_store import read_into_table, release
+from equiroad.io.series_store import release, trim_heap
 from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.profile import to_profile
-from equiroad.road.iri import international_roughness_index
-from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_table
+from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_iri, segment_table
 from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, distance_travelled
 from equiroad.workflows.reconstruction import RecordingReconstruction, reconstruct_recording
 
@@ -123,6 +122,7 @@ def _clock(result: RecordingReconstruction, speed: Any, fs: float):
     # strictly increasing: a stop adds 1e-12 m per sample, nothing a segment sees
     for first in range(0, n, 1 << 20):
         along[first : first + (1 << 20)] += 1e-12 * np.arange(first, min(n, first + (1 << 20)))
+        release(along)
 
     def time_at_distance(d: float) -> float:
         # np.interp(d, along, k / fs), k the sample index
@@ -240,11 +240,14 @@ def survey(
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
     time_at_distance, distance_at_time = _clock(result, track, fs)
-    # each wheel's profile onto working files as it is made: the wheels' profiles are not
-    # held in memory side by side (four of three hours at 5 cm: 280 MB)
-    profiles = [_on_working_files(to_profile(c.reconstruction, track, spacing_m, low_speed_m_s,
-                                             name, deenvelope_m))
-                for c in result.channels]  # fmt: skip
+    # a long record's profiles are on working files as they are made (road.speed): the
+    # wheels' profiles are not held in memory side by side (four of three hours at 5 cm:
+    # 280 MB)
+    profiles = []
+    for c in result.channels:
+        profiles.append(to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name,
+                                   deenvelope_m))  # fmt: skip
+        trim_heap()  # the mapping's blocks freed: their heap back before the next wheel's
     profile = profiles[0]
     coordinates = None
     route = None
@@ -261,25 +264,17 @@ def survey(
         route = (np.interp(when, lat.time, lat.values), np.interp(when, lon.time, lon.values))
     surveyed = []
     for channel, one in zip(result.channels, profiles, strict=True):
-        rows = segment_table(one, segment_m, time_at_distance, coordinates)
-        total = international_roughness_index(one.distance, one.elevation).iri
+        # the IRI run once: the segments' and the whole profile's from the same pass
+        # (the same numbers as a run without segments: the car does not restart)
+        iri = segment_iri(one, segment_m) if np.isfinite(segment_m) and segment_m > 0 else None
+        rows = segment_table(one, segment_m, time_at_distance, coordinates, iri)
+        total = iri.iri if iri is not None else float("nan")  # (a bad length raised above)
         one = _with_segment_problems(one, rows, channel.name)
         said = _bad_segments(channel, rows, distance_at_time, float(result.time[0]))
         surveyed.append(ChannelSurvey(channel.name, rows, float(total), one, said))
         release(one.distance, one.elevation)
+        trim_heap()
     return Survey(tuple(surveyed), result, route)
-
-
-def _on_working_files(profile: RoadProfile) -> RoadProfile:
-    """``profile`` with its distance and elevation copied onto working files (a long
-    one's; a short one's stay in memory), its pages given back."""
-    import dataclasses
-
-    def moved(values: np.ndarray) -> np.ndarray:
-        return read_into_table(lambda a, b: values[a:b], values.size)
-
-    return dataclasses.replace(profile, distance=moved(profile.distance),
-                               elevation=moved(profile.elevation))  # fmt: skip
 
 
 def _bad_segments(channel, rows: list[dict], distance_at_time, start_s: float
