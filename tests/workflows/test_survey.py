@@ -227,8 +227,9 @@ def test_the_clock_is_np_interp_of_the_distance_and_the_sample_times():
     fs, n = 100.0, 5000
     t = np.arange(n) / fs
     track = (t, np.clip(12 * np.sin(2 * np.pi * t / 20), 0, None))  # stops every 20 s
-    time_at_distance, distance_at_time = _clock(SimpleNamespace(time=t), track, fs)
-    distance = distance_travelled(speed_at_samples(track, fs, n), fs)
+    at_samples = speed_at_samples(track, fs, n)
+    time_at_distance, distance_at_time = _clock(SimpleNamespace(time=t), at_samples, fs)
+    distance = distance_travelled(at_samples, fs)
     along = distance + 1e-12 * np.arange(n)
     for d in np.linspace(-5, distance[-1] + 5, 801):
         assert abs(time_at_distance(d) - np.interp(d, along, t)) < 1e-12

@@ -49,6 +49,7 @@ __all__ = [
     "distance_travelled",
     "held_samples",
     "speed_at_samples",
+    "speed_notes",
     "to_profile",
 ]
 
@@ -359,6 +360,29 @@ def held_samples(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np
     return t[index], v[index]
 
 
+def speed_notes(speed: float | tuple[np.ndarray, np.ndarray] | np.ndarray,
+                name: str = "speed") -> list[str]:  # fmt: skip
+    """The documented repairs of a speed channel (:attr:`RoadProfile.notes`): its
+    samples between -:data:`REVERSE_TOLERANCE_M_S` and 0 read as 0.
+
+    Parameters
+    ----------
+    speed : float, (time_s, speed_m_s) or ndarray
+        As :func:`to_profile` takes it (only a channel has notes).
+    name : str
+        Where the speed comes from.
+    """
+    if not isinstance(speed, tuple):
+        return []
+    t_raw, v_raw = (np.asarray(a, dtype=float) for a in speed)
+    small = sum(int(np.count_nonzero(v_raw[a:b] < 0)) for a, b in _spans(v_raw.size))
+    if not small:
+        return []
+    first = _first(v_raw.size, lambda a, b: v_raw[a:b] < 0)
+    return [f"{name}: {small} samples between -{REVERSE_TOLERANCE_M_S:g} and 0 m/s read as 0 "
+            f"(a standstill's GPS noise), the first at t = {t_raw[first]:.6g} s"]  # fmt: skip
+
+
 def distance_travelled(speed_m_s: np.ndarray, fs: float) -> np.ndarray:
     """Distance (m) at each sample: the trapezoidal integral of speed from 0.
 
@@ -447,10 +471,14 @@ def to_profile(
     # every pass goes a block at a time giving its pages back: a survey of hours holds
     # blocks, not its record, its distance and its fine grid
     if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
-        v = _series(h.size)
-        for a, b in _spans(h.size):
-            v[a:b] = np.maximum(speed[a:b].astype(float), 0.0)
-            release(v, speed)
+        if speed.dtype == np.float64 and speed.flags.c_contiguous and _first(
+                speed.size, lambda a, b: ~(speed[a:b] >= 0.0)) is None:  # fmt: skip
+            v = speed  # already what it would be made: not copied
+        else:
+            v = _series(h.size)
+            for a, b in _spans(h.size):
+                v[a:b] = np.maximum(speed[a:b].astype(float), 0.0)
+                release(v, speed)
     else:
         v = speed_at_samples(speed, fs, h.size, speed_name)  # type: ignore[arg-type]
     distance = distance_travelled(v, fs)
@@ -458,17 +486,7 @@ def to_profile(
     if moving < 2:
         raise InputError(f"is below {low_speed_m_s:g} m/s all along: no profile to map", speed_name)
     stops = _standstills(v, low_speed_m_s, fs, distance)
-    notes = []
-    if isinstance(speed, tuple):
-        t_raw, v_raw = (np.asarray(a, dtype=float) for a in speed)
-        small = sum(int(np.count_nonzero(v_raw[a:b] < 0)) for a, b in _spans(v_raw.size))
-        if small:
-            first = _first(v_raw.size, lambda a, b: v_raw[a:b] < 0)
-            notes.append(
-                f"{speed_name}: {small} samples between -{REVERSE_TOLERANCE_M_S:g} and "
-                f"0 m/s read as 0 (a standstill's GPS noise), the first at t = "
-                f"{t_raw[first]:.6g} s"
-            )
+    notes = speed_notes(speed, speed_name)
     fine = spacing_m / _OVERSAMPLE
     # the fine grid, fine * k for k < size, is never held whole (its points are made a
     # block at a time): no point past the last sample's distance (nothing extrapolated)

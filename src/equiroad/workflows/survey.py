@@ -7,6 +7,7 @@ with GPS latitude and longitude channels, each segment's start and end position.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -19,7 +20,14 @@ from equiroad.io.series_store import release, trim_heap
 from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.methods.profile import to_profile
 from equiroad.road.segments import DEFAULT_SEGMENT_M, segment_iri, segment_table
-from equiroad.road.speed import DEFAULT_SPACING_M, LOW_SPEED_M_S, RoadProfile, distance_travelled
+from equiroad.road.speed import (
+    DEFAULT_SPACING_M,
+    LOW_SPEED_M_S,
+    RoadProfile,
+    distance_travelled,
+    speed_at_samples,
+    speed_notes,
+)
 from equiroad.workflows.reconstruction import RecordingReconstruction, reconstruct_recording
 
 __all__ = ["SEGMENT_COLUMNS", "ChannelSurvey", "Survey", "survey", "write_segments"]
@@ -116,9 +124,7 @@ def _clock(result: RecordingReconstruction, speed: Any, fs: float):
     of the record's length is held (the distance); the times are sample indices over
     ``fs``, so interpolating them needs no time array."""
     n = result.time.size
-    from equiroad.road.speed import speed_at_samples
-
-    along = distance_travelled(speed_at_samples(speed, fs, n), fs)
+    along = distance_travelled(speed, fs)  # the speed at each sample
     # strictly increasing: a stop adds 1e-12 m per sample, nothing a segment sees
     for first in range(0, n, 1 << 20):
         along[first : first + (1 << 20)] += 1e-12 * np.arange(first, min(n, first + (1 << 20)))
@@ -239,14 +245,18 @@ def survey(
     else:
         track, name = result.speed, f"{path}: channel {speed_channel!r}"
     fs = result.channels[0].reconstruction.fs
-    time_at_distance, distance_at_time = _clock(result, track, fs)
+    # the speed checked and put on the samples once, for the clock and every wheel
+    at_samples = speed_at_samples(track, fs, result.time.size, name)
+    notes = speed_notes(track, name)
+    time_at_distance, distance_at_time = _clock(result, at_samples, fs)
     # a long record's profiles are on working files as they are made (road.speed): the
     # wheels' profiles are not held in memory side by side (four of three hours at 5 cm:
     # 280 MB)
     profiles = []
     for c in result.channels:
-        profiles.append(to_profile(c.reconstruction, track, spacing_m, low_speed_m_s, name,
-                                   deenvelope_m))  # fmt: skip
+        one = to_profile(c.reconstruction, at_samples, spacing_m, low_speed_m_s, name,
+                         deenvelope_m)  # fmt: skip
+        profiles.append(dataclasses.replace(one, notes=[*notes, *one.notes]))
         trim_heap()  # the mapping's blocks freed: their heap back before the next wheel's
     profile = profiles[0]
     coordinates = None
