@@ -212,3 +212,21 @@ def test_the_median_step_selected_block_by_block_is_numpys(steps, noise, seed):
           unittest.mock.patch.object(time_steps, "LARGE_TABLE_BYTES", 0)):  # fmt: skip
         got = time_steps.median_step(t)
     assert got == float(np.median(np.diff(t)))
+
+
+@settings(max_examples=80, deadline=None)
+@given(values=st.lists(st.floats(-1e3, 1e3), min_size=1, max_size=300),
+       block=st.integers(1, 40))  # fmt: skip
+def test_the_median_of_blocks_is_numpys(values, block):
+    """Any values, repeated ones and odd and even counts, given a block at a time (empty
+    blocks too): np.median's number, exactly."""
+    from equiroad.analysis.time_steps import median_of
+
+    x = np.array(values)
+
+    def blocks():
+        yield x[:0]
+        for a in range(0, x.size, block):
+            yield x[a : a + block]
+
+    assert median_of(blocks) == float(np.median(x))

@@ -149,3 +149,30 @@ def test_the_causal_inverse_in_blocks_is_bit_for_bit_one_pass():
     out = np.concatenate(parts, axis=1)
     assert np.array_equal(out[1], whole.excitation)
     assert np.array_equal(out[0], whole.preliminary_excitation)
+
+
+@pytest.mark.parametrize("windowed_from", [1000, 10**9])
+def test_the_highpass_by_windows_is_the_whole_records_filter(monkeypatch, windowed_from):
+    """Read by ranges, window by window (from a small size: many windows, each on a
+    working file) or whole: the whole record's filter."""
+    import equiroad.methods.streaming as streaming
+    from equiroad import working_arrays
+    from equiroad.methods.streaming import highpass_by_windows
+
+    monkeypatch.setattr(streaming, "WINDOWED_FROM_SAMPLES", windowed_from)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    x = remove_trend(_road(40_000), FS, 3)
+    reads = []
+
+    def read(a, b):
+        reads.append(b - a)
+        return x[a:b]
+
+    got = highpass_by_windows(read, x.size, FS, 0.5)
+    expected = zero_phase_highpass(x, FS, 0.5)
+    assert_allclose(got, expected, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+    if windowed_from < x.size:
+        assert max(reads) < x.size  # never the whole record at once
+        assert isinstance(got.base, np.memmap) or isinstance(got.base.base, np.memmap)
+    else:
+        assert reads == [x.size]

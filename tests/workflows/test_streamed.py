@@ -79,6 +79,18 @@ def _compare(whole, streamed_result, rtol=1e-9, series_tol=1e-9):
             # Virtual RPC one channel alone takes every internal step, the stream maps them
             atol = series_tol * scale + (rounding if name.startswith("accel") else 0.0)
             assert_allclose(y, x, rtol=0, atol=atol, err_msg=f"{a.name} {name}")
+        # what the low band took out, which a profile over distance puts back
+        part, streamed_part = a.reconstruction.low_band, b.reconstruction.low_band
+        assert (part is None) == (streamed_part is None), a.name
+        if part is not None:
+            assert (part.cutoff_hz, part.fs, part.size) == (
+                streamed_part.cutoff_hz,
+                streamed_part.fs,
+                streamed_part.size,
+            )
+            assert np.array_equal(part.index, streamed_part.index)
+            assert_allclose(streamed_part.values, part.values, rtol=0, atol=series_tol
+                            * np.max(np.abs(a.reconstruction.excitation)))  # fmt: skip
         std = a.reconstruction.details.get("excitation_std")  # kalman's own level
         if std is not None:
             assert_allclose(b.reconstruction.details["excitation_std"], std, rtol=0,
@@ -135,6 +147,22 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
     _compare(whole, result, rtol=tolerance, series_tol=tolerance)
+
+
+def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
+    """The low band applied over distance (a mid-drive record's), streamed or not: the
+    stream once kept no part of it, and a long record's profile went without."""
+    path = _logger_record(tmp_path / "drive.rsp", channels=("FL",))
+    profiles = []
+    for stream in (False, True):
+        result = reconstruct_recording(path, stream=stream)
+        assert result.channels[0].reconstruction.low_band is not None
+        profiles.append(equiroad.to_profile(result.channels[0].reconstruction, speed=15.0))
+    whole, streamed_profile = profiles
+    assert whole.low_band_per_m is not None
+    assert streamed_profile.low_band_per_m == whole.low_band_per_m
+    assert_allclose(streamed_profile.elevation, whole.elevation, rtol=0,
+                    atol=1e-9 * np.max(np.abs(whole.elevation)))  # fmt: skip
 
 
 @pytest.mark.parametrize(("method", "options"),

@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
-__all__ = ["LARGE_TABLE_BYTES", "first_step", "median_step", "steps"]
+__all__ = ["LARGE_TABLE_BYTES", "first_step", "median_of", "median_step", "steps"]
 
 #: A time column from which its steps' median is selected block by block (8 MB of steps).
 LARGE_TABLE_BYTES = 1 << 23
@@ -55,14 +55,37 @@ def steps(t: np.ndarray) -> Iterator[np.ndarray]:
 
 
 def _ranked_step(t: np.ndarray, rank: int) -> float:
-    """The step of rank ``rank`` (0 the smallest) among ``np.diff(t)``: the range that
-    holds it cut in :data:`_BINS` bins a pass, the bin holding it the next range (its
-    own lowest and highest step), until the range is one value. The bins' index is
-    monotone in the step, so every step within a bin's range is in that bin."""
+    """The step of rank ``rank`` (0 the smallest) among ``np.diff(t)`` (:func:`_ranked`)."""
+    return _ranked(lambda: steps(t), rank)
+
+
+def median_of(blocks: Callable[[], Iterator[np.ndarray]]) -> float:
+    """``np.median`` of the values ``blocks()`` yields a block at a time, exactly,
+    without them side by side (:func:`median_step`'s selection).
+
+    Parameters
+    ----------
+    blocks : callable
+        ``blocks()``: a new pass over the values, an array a block (empty ones too).
+    """
+    count = sum(int(block.size) for block in blocks())
+    if count == 0:
+        return float("nan")
+    if count % 2:
+        return _ranked(blocks, count // 2)
+    return float(np.mean([_ranked(blocks, count // 2 - 1), _ranked(blocks, count // 2)]))
+
+
+def _ranked(blocks: Callable[[], Iterator[np.ndarray]], rank: int) -> float:
+    """The value of rank ``rank`` (0 the smallest) among those ``blocks()`` yields: the
+    range that holds it cut in :data:`_BINS` bins a pass, the bin holding it the next
+    range (its own lowest and highest value), until the range is one value. The bins'
+    index is monotone in the value, so every value within a bin's range is in that bin."""
     low, high = np.inf, -np.inf
-    for step in steps(t):
-        low, high = min(low, float(step.min())), max(high, float(step.max()))
-    below = 0  # steps under ``low``
+    for step in blocks():
+        if step.size:
+            low, high = min(low, float(step.min())), max(high, float(step.max()))
+    below = 0  # values under ``low``
     for _ in range(64):  # each pass shrinks the range 4096-fold: a double's in six
         if low == high:
             return low
@@ -73,19 +96,19 @@ def _ranked_step(t: np.ndarray, rank: int) -> float:
             return inside, np.minimum(((inside - low) / width).astype(np.int64), _BINS - 1)
 
         counts = np.zeros(_BINS, dtype=np.int64)
-        for step in steps(t):
+        for step in blocks():
             counts += np.bincount(binned(step)[1], minlength=_BINS)
         total = np.cumsum(counts)
         k = int(np.searchsorted(total, rank - below, side="right"))
         below += int(total[k - 1]) if k else 0
         low, high = np.inf, -np.inf
-        for step in steps(t):
+        for step in blocks():
             inside, bins = binned(step)
             mine = inside[bins == k]
             if mine.size:
                 low, high = min(low, float(mine.min())), max(high, float(mine.max()))
-    # (not reached: each pass shrinks the range 4096-fold) the range's steps, sorted
-    inside = [step[(step >= low) & (step <= high)] for step in steps(t)]
+    # (not reached: each pass shrinks the range 4096-fold) the range's values, sorted
+    inside = [step[(step >= low) & (step <= high)] for step in blocks()]
     return float(np.sort(np.concatenate(inside))[rank - below])
 
 

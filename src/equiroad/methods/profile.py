@@ -9,7 +9,6 @@ import numpy as np
 from equiroad.methods.conditioning.steps import (
     PROFILE_TIME_CUT_SHARE,
     LowBandPart,
-    zero_phase_highpass,
 )
 from equiroad.methods.result import Reconstruction
 from equiroad.road.profile_checks import profile_problems
@@ -117,19 +116,49 @@ def _band_over_distance(excitation: np.ndarray, fs: float, part: LowBandPart, sp
     """The profile with the low band applied over distance: the time record's own band
     put back, cut at a share of it in time (the drift over a stop kept in bounds),
     mapped, and cut at the band over the median moving speed."""
-    h = zero_phase_highpass(part.unbanded(excitation), fs,
-                            PROFILE_TIME_CUT_SHARE * part.cutoff_hz)  # fmt: skip
+    from equiroad.analysis.time_steps import median_of
+    from equiroad.methods.streaming import highpass_by_windows
+    from equiroad.working_arrays import release
+
+    # a long record's filters go window by window, its series on working files: the
+    # whole record's zero-phase filters held its padded spectrum, ten copies of a wheel
+    x = np.asarray(excitation, dtype=float)
+
+    def unbanded(a: int, b: int) -> np.ndarray:
+        values = x[a:b] + part.between_samples(a, b)
+        release(x)
+        return values
+
+    h = highpass_by_windows(unbanded, x.size, fs, PROFILE_TIME_CUT_SHARE * part.cutoff_hz)
     profile = _excitation_to_profile(h, fs, speed, spacing_m, low_speed_m_s, speed_name)
-    if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == h.size:
-        v = np.maximum(speed.astype(float), 0.0)
+    release(h)
+    del h
+    if isinstance(speed, np.ndarray) and speed.ndim == 1 and speed.size == x.size:
+        v = speed
     else:
-        v = speed_at_samples(speed, fs, h.size, speed_name)
-    per_m = part.cutoff_hz / float(np.median(v[v >= low_speed_m_s]))
+        v = speed_at_samples(speed, fs, x.size, speed_name)
+    block = 1 << 20
+
+    def moving(a: int, b: int) -> np.ndarray:
+        values = np.maximum(np.asarray(v[a:b], dtype=float), 0.0)
+        release(v)
+        return values[values >= low_speed_m_s]
+
+    # np.median(v[v >= low]), selected without the moving speeds' copy
+    per_m = part.cutoff_hz / median_of(lambda: (moving(a, min(x.size, a + block))
+                                                for a in range(0, x.size, block)))  # fmt: skip
     if profile.distance.size * spacing_m * per_m < 1.0:
         # shorter than one period of the cut: the time record's band is all there is
         return _excitation_to_profile(excitation, fs, speed, spacing_m, low_speed_m_s,
                                       speed_name)  # fmt: skip
-    z = zero_phase_highpass(profile.elevation, 1.0 / spacing_m, per_m)
+    elevation = profile.elevation
+
+    def along(a: int, b: int) -> np.ndarray:
+        values = np.array(elevation[a:b])
+        release(elevation)
+        return values
+
+    z = highpass_by_windows(along, elevation.size, 1.0 / spacing_m, per_m)
     stops = [(st.start_m, st.end_m) for st in profile.standstills]
     return dataclasses.replace(
         profile,

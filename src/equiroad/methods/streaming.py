@@ -46,6 +46,7 @@ __all__ = [
     "RunningStats",
     "TrendFit",
     "WelchSum",
+    "highpass_by_windows",
 ]
 
 #: Margin (periods of the cut-off) each side of a high-pass window. The weight's impulse
@@ -367,6 +368,49 @@ class HighpassWindows:
         f = np.fft.rfftfreq(n, 1.0 / self.fs)
         y = fft.irfft(fft.rfft(window, n=n) * highpass_weight(f, self.cutoff), n=n)
         return y[self.margin : self.margin + stop - start]
+
+
+#: From this many samples :func:`highpass_by_windows` filters window by window.
+WINDOWED_FROM_SAMPLES = 1 << 20
+
+
+def highpass_by_windows(read, size: int, fs: float, cutoff_hz: float) -> np.ndarray:
+    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` of a series given
+    by ``read(start, stop)``: whole where it is short, else window by window
+    (:class:`HighpassWindows`, to rounding) into a working table, so that a long
+    record's filter holds a window, not the record and its padded spectrum.
+
+    Parameters
+    ----------
+    read : callable
+        ``read(start, stop)``: the series' samples ``[start, stop)``.
+    size : int
+        Its length.
+    fs : float
+        Sample rate (Hz), or samples per metre.
+    cutoff_hz : float
+        Cut-off (Hz, or cycles per metre).
+    """
+    from equiroad.methods.conditioning.steps import zero_phase_highpass
+    from equiroad.working_arrays import release, table_for
+
+    windows = None
+    if size >= WINDOWED_FROM_SAMPLES:
+        try:
+            windows = HighpassWindows(size, fs, cutoff_hz)
+        except InputError:  # shorter than its padding: whole
+            windows = None
+    if windows is None:
+        return zero_phase_highpass(read(0, size), fs, cutoff_hz)
+    out = table_for(size, 1)[:, 0]
+    block = max(WINDOWED_FROM_SAMPLES, 2 * windows.margin)  # the margins a third at most
+    for s in range(0, size, block):
+        e = min(size, s + block)
+        window = np.concatenate([read(a, b)[::-1] if reverse else read(a, b)
+                                 for a, b, reverse in windows.runs(s, e)])  # fmt: skip
+        out[s:e] = windows.apply(window, s, e)
+        release(out)
+    return out
 
 
 class BandWindows:

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import signal
 
+from equiroad import working_arrays
 from equiroad.errors import InputError
 from equiroad.working_arrays import release, table_for
 
@@ -72,10 +73,15 @@ _BLOCK = 1 << 18
 _SAMPLES = 1 << 20
 
 
+#: From this many values (8 MB) a series here is a working file: a mapping holds
+#: several of the record's length and one of its fine grid's at once.
+MAPPED_FROM_VALUES = 1 << 20
+
+
 def _series(size: int) -> np.ndarray:
     """An empty float series: in memory, or a long one on a working file (resident
     only while a pass uses it: each pass here gives its pages back as it goes)."""
-    return table_for(size, 1)[:, 0]
+    return table_for(size, 1, min(MAPPED_FROM_VALUES, working_arrays.MAPPED_FROM_VALUES))[:, 0]
 
 
 def _spans(size: int, block: int | None = None):

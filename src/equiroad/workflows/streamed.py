@@ -251,6 +251,7 @@ class _Run:
         self.spans = _spans(self.n, self.block)
         self.store = SeriesStore()
         self.progress = _Progress(progress, self.n * self.lanes, 4)
+        self._low_band_parts: dict[int, Any] = {}  # per lane: what the low band took out
         import threading
 
         self.stopping = threading.Event()
@@ -676,6 +677,7 @@ class _Run:
             conditioning=info,
             figures=figures,
             resimulated=self.store.map(f"resimulated{g}"),
+            low_band=self._low_band_parts.get(g),
         )
 
     def _time(self) -> np.ndarray:
@@ -687,9 +689,14 @@ class _Run:
     def _final_excitation(self, g, coefficients, low_band, fit):
         """The excitation's blocks, each written to the store before it is yielded:
         the trend removed and the low band filtered."""
+        from equiroad.methods.conditioning.steps import LowBandPart
         from equiroad.methods.streaming import HighpassWindows
 
         windows = HighpassWindows(self.n, self.fs, low_band) if low_band is not None else None
+        # what the low band takes out, at the samples the in-memory run keeps it at
+        # (LowBandPart.between): a long record's profile over distance puts it back
+        kept = LowBandPart.kept_samples(self.n, self.fs, low_band) if windows else None
+        removed = np.empty(kept.size) if kept is not None else None
 
         def detrended(a: int, b: int) -> np.ndarray:
             values = self.store.read(f"raw{g}", a, b)
@@ -704,8 +711,14 @@ class _Run:
                 window = np.concatenate([detrended(a, b)[::-1] if reverse else detrended(a, b)
                                          for a, b, reverse in windows.runs(s, e)])  # fmt: skip
                 h = windows.apply(window, s, e)
+                first, last = np.searchsorted(kept, [s, e])
+                at = kept[first:last] - s
+                removed[first:last] = window[windows.margin + at] - h[at]
             self.store.append(f"excitation{g}", h)
             yield s, e
+        if kept is not None:
+            self._low_band_parts[g] = LowBandPart(float(low_band), float(self.fs), self.n, kept,
+                                                  removed)  # fmt: skip
 
     def _drifts(self, g, band_low_hz, ratio, band_windows) -> bool:
         """:func:`~equiroad.methods.evidence.plausibility.drifts` over the stored excitation."""

@@ -404,12 +404,29 @@ class LowBandPart:
         cutoff_hz : float
             The cut-off (Hz).
         """
-        stride = max(1, int(fs / (_LOW_BAND_SAMPLES_PER_PERIOD * cutoff_hz)))
-        index = np.arange(0, before.size, stride)
-        if index[-1] != before.size - 1:
-            index = np.append(index, before.size - 1)
+        index = cls.kept_samples(before.size, fs, cutoff_hz)
         return cls(float(cutoff_hz), float(fs), int(before.size), index,
                    before[index] - after[index])  # fmt: skip
+
+    @staticmethod
+    def kept_samples(size: int, fs: float, cutoff_hz: float) -> np.ndarray:
+        """The samples a part of ``size`` samples is kept at (:attr:`index`): every
+        1 / (40 f_c) s, and the last.
+
+        Parameters
+        ----------
+        size : int
+            The estimate's number of samples.
+        fs : float
+            Sample rate (Hz).
+        cutoff_hz : float
+            The cut-off (Hz).
+        """
+        stride = max(1, int(fs / (_LOW_BAND_SAMPLES_PER_PERIOD * cutoff_hz)))
+        index = np.arange(0, size, stride)
+        if index[-1] != size - 1:
+            index = np.append(index, size - 1)
+        return index
 
     def at_samples(self) -> np.ndarray:
         """The removed part (m) at every sample of the estimate."""
@@ -418,6 +435,22 @@ class LowBandPart:
         from scipy.interpolate import CubicSpline
 
         return CubicSpline(self.index, self.values)(np.arange(self.size))
+
+    def between_samples(self, start: int, stop: int) -> np.ndarray:
+        """The removed part (m) at the samples ``[start, stop)`` (:meth:`at_samples`'
+        values there).
+
+        Parameters
+        ----------
+        start, stop : int
+            The samples.
+        """
+        samples = np.arange(start, stop)
+        if self.index.size < 4:
+            return np.interp(samples, self.index, self.values)
+        from scipy.interpolate import CubicSpline
+
+        return CubicSpline(self.index, self.values)(samples)
 
     def unbanded(self, excitation: np.ndarray) -> np.ndarray:
         """``excitation`` with the removed part put back (m).
