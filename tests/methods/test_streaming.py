@@ -176,3 +176,21 @@ def test_the_highpass_by_windows_is_the_whole_records_filter(monkeypatch, window
         assert isinstance(got.base, np.memmap) or isinstance(got.base.base, np.memmap)
     else:
         assert reads == [x.size]
+
+
+@pytest.mark.parametrize("cutoff", [0.2, 1.0])
+@pytest.mark.parametrize("size", [1000, 7777])
+def test_odd_highpass_windows_are_apply_responses_filter(cutoff, size):
+    """The odd reflection (kalman's highpass_hz: apply_response's default padding) a
+    window at a time, against the whole record's."""
+    from equiroad.methods.conditioning.regularisation import apply_response, highpass_weight
+
+    x = _road(40_000)
+    windows = HighpassWindows(x.size, FS, cutoff, reflection="odd")
+    parts = [windows.apply(windows.window(lambda a, b: x[a:b], s, e), s, e)
+             for s, e in _blocks(x.size, size)]  # fmt: skip
+    expected = apply_response(x, FS, lambda f: highpass_weight(f, cutoff), 4.0 / cutoff)
+    assert_allclose(np.concatenate(parts), expected, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+    even = HighpassWindows(x.size, FS, cutoff)  # and the reflection matters at the ends
+    first = even.apply(even.window(lambda a, b: x[a:b], 0, size), 0, size)
+    assert np.max(np.abs(first - expected[:size])) > 1e-6 * np.max(np.abs(x))

@@ -127,7 +127,8 @@ def _same_summary(a, b, rtol, rounding):
             assert x == y, key
 
 
-@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "kalman-prior", "rpc"])
+@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "kalman-prior",
+                                    "kalman-prior-highpass", "rpc"])  # fmt: skip
 @pytest.mark.parametrize(
     "conditioning",
     [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
@@ -143,6 +144,9 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
         # its h and standard deviation rest on q, found to the search's tolerance (1e-3
         # in log q) from a measurement conditioned in blocks to rounding: measured 1.3e-6
         # of the standard deviation, 5e-9 of the excitation's peak
+        tolerance = 1e-5
+    if method == "kalman-prior-highpass":  # its zero-phase high-pass a window at a time
+        kwargs |= {"method": "kalman", "level": "prior", "highpass_hz": 0.1}
         tolerance = 1e-5
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
@@ -166,7 +170,7 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
 
 
 @pytest.mark.parametrize(("method", "options"),
-                         [("kalman", {"level": "prior", "highpass_hz": 0.1}),
+                         [("inverse", {"form": "spectral"}),
                           ("rpc", {"update": "frf"})])  # fmt: skip
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
@@ -254,8 +258,7 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
 
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
-    [({"method": "kalman", "level": "prior", "highpass_hz": 0.1}, "highpass_hz"),
-     ({"method": "rpc", "update": "frf"}, "update=frf"),
+    [({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 30.0}, "low-pass"),
      ({"method": "vrpc", "highpass_hz": 0.3}, "highpass_hz"),

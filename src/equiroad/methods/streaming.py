@@ -308,15 +308,24 @@ class HighpassWindows:
         Sample rate (Hz).
     cutoff_hz : float
         Cut-off (Hz).
+    reflection : str
+        ``"even"`` (the mirror image: ``zero_phase_highpass``'s padding) or ``"odd"``
+        (value and slope continue about the end samples: the padding of
+        :func:`~equiroad.methods.conditioning.regularisation.apply_response`, which
+        kalman's ``highpass_hz`` filters with); :meth:`window` makes either.
     """
 
-    def __init__(self, total: int, fs: float, cutoff_hz: float) -> None:
+    def __init__(self, total: int, fs: float, cutoff_hz: float, reflection: str = "even") -> None:
         from equiroad.methods.conditioning.steps import PAD_PERIODS
 
+        if reflection not in ("even", "odd"):
+            raise InputError(f"must be even or odd, got {reflection!r}", "reflection")
+        self.reflection = reflection
         self.total, self.fs, self.cutoff = total, fs, float(cutoff_hz)
         self.n_fft = padded_length(total, fs, PAD_PERIODS / self.cutoff)
         self.lead = (self.n_fft - total) // 2
-        if self.lead > total or self.n_fft - total - self.lead > total:
+        longest = total if reflection == "even" else total - 1  # one reflection's reach
+        if self.lead > longest or self.n_fft - total - self.lead > longest:
             raise InputError(f"{total} samples: a record shorter than its padding is filtered "
                              f"whole", "total")  # fmt: skip
         self.margin = int(np.ceil(HIGHPASS_MARGIN_PERIODS / self.cutoff * fs))
@@ -348,6 +357,43 @@ class HighpassWindows:
                 runs.append((n - q - length, n - q, True))
             j += length
         return runs
+
+    def window(self, read, start: int, stop: int) -> np.ndarray:
+        """The padded, circular record from a margin before ``start`` to a margin after
+        ``stop``, read by ``read(first, last)`` (the record's samples), for
+        :meth:`apply`.
+
+        Parameters
+        ----------
+        read : callable
+            ``read(first, last)``: the record's samples ``[first, last)``.
+        start, stop : int
+            The output samples.
+        """
+        if self.reflection == "even":
+            return np.concatenate([read(a, b)[::-1] if reverse else read(a, b)
+                                   for a, b, reverse in self.runs(start, stop)])  # fmt: skip
+        # odd reflection (np.pad's "reflect", odd): before the record 2 x[0] - x[lead - p],
+        # after it 2 x[n-1] - x[n-1-q], q from 1, the edge sample not repeated
+        n, lead, n_fft = self.total, self.lead, self.n_fft
+        head, tail = float(read(0, 1)[0]), float(read(n - 1, n)[0])
+        parts = []
+        j, hi = start - self.margin, stop + self.margin
+        while j < hi:
+            p = (j + lead) % n_fft
+            if p < lead:
+                length = min(hi - j, lead - p)
+                top = lead - p
+                parts.append(2.0 * head - read(top - length + 1, top + 1)[::-1])
+            elif p < lead + n:
+                length = min(hi - j, lead + n - p)
+                parts.append(read(p - lead, p - lead + length))
+            else:
+                length = min(hi - j, n_fft - p)
+                top = n - 1 - (p - lead - n + 1)
+                parts.append(2.0 * tail - read(top - length + 1, top + 1)[::-1])
+            j += length
+        return np.concatenate(parts)
 
     def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
         """The output samples [start, stop) from the window :meth:`runs` described.
@@ -406,9 +452,7 @@ def highpass_by_windows(read, size: int, fs: float, cutoff_hz: float) -> np.ndar
     block = max(WINDOWED_FROM_SAMPLES, 2 * windows.margin)  # the margins a third at most
     for s in range(0, size, block):
         e = min(size, s + block)
-        window = np.concatenate([read(a, b)[::-1] if reverse else read(a, b)
-                                 for a, b, reverse in windows.runs(s, e)])  # fmt: skip
-        out[s:e] = windows.apply(window, s, e)
+        out[s:e] = windows.apply(windows.window(read, s, e), s, e)
         release(out)
     return out
 

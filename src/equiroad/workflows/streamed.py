@@ -26,10 +26,10 @@ its state carried, with its series kept in working files
 
 What streams: the wheel accelerations (``--all`` or named channels, one rate and
 length) on a linear model, with ``vrpc`` (no ``highpass_hz``), the causal ``inverse``
-(no ``lowpass_hz``), ``kalman`` (no ``highpass_hz``; level ``prior`` with its standard
-deviation too) and ``rpc`` (update ``model``, its default). Other options see the whole
-record at once (``rpc``'s ``frf`` update iterates over it, ``kalman``'s ``highpass_hz``
-and the spectral inverse transform it), as do other targets, a held-out check and
+(no ``lowpass_hz``), ``kalman`` (level ``prior`` with its standard deviation too, and
+its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
+Other options see the whole record at once (``rpc``'s ``frf`` update iterates over it,
+the spectral inverse transforms it), as do other targets, a held-out check and
 resampling: those run in memory (:func:`stream_refusal` says why).
 """
 
@@ -142,8 +142,6 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
     if method == "rpc" and (options.update == "frf" or options.noise is not None):
         return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
                 else "rpc's noise weighs several targets")  # fmt: skip
-    if method == "kalman" and options.highpass_hz is not None:
-        return "kalman's highpass_hz filters the whole record forwards and backwards"
     if method == "vrpc" and options.highpass_hz is not None:
         return "vrpc's highpass_hz filters the whole record forwards and backwards"
     if method == "inverse" and (options.form != "causal" or options.lowpass_hz is not None):
@@ -439,6 +437,7 @@ class _Run:
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
         prior = o.level == "prior"
+        highpass = o.highpass_hz is not None  # (level prior only: its options say so)
 
         def lane(g: int) -> dict[str, Any]:
             car, key = self.cars[g], f"measured{g}"
@@ -496,23 +495,46 @@ class _Run:
                 else:  # the wheel's integral plus the tyre's deflection
                     wheel = inverse.step(u, self.store.read(key, e, e + 2))[0]
                     h = x_pred[s:e, 1] + wheel
-                self.store.append(f"raw{g}", h)
-                if fits[g] is not None:
+                self.store.append(f"unfiltered{g}" if highpass else f"raw{g}", h)
+                if fits[g] is not None and not highpass:
                     fits[g].add(h, s)
                 self.store.append(f"preliminary{g}", wheel)
                 if keep_simulated:
                     self.store.append(f"simulated{g}", np.ascontiguousarray(x_pred[s:e, 0]))
                 release(x_pred)
                 self.progress.add(e - s)
+            if highpass:  # the smoother's h high-passed zero-phase, a window at a time
+                self._highpassed(f"unfiltered{g}", f"raw{g}", o.highpass_hz, fits[g])
             return {
                 "q": q, "noise_rms": float(np.sqrt(r_diag[0])),
                 "noise_by_target": {names[0]: float(np.sqrt(r_diag[0]))},
                 "noise_estimated": estimated, "shaping_corner_hz": o.shaping_corner_hz,
-                "highpass_hz": None, "level": "prior" if prior else "measured", "start": start,
+                "highpass_hz": o.highpass_hz, "level": "prior" if prior else "measured",
+                "start": start,
                 "targets": list(names),
             }  # fmt: skip
 
         return self._each_lane(lane), fits
+
+    def _highpassed(self, source: str, target: str, cutoff_hz: float, fit) -> None:
+        """``source`` filtered as kalman's ``highpass_hz`` filters its estimate in memory
+        (:func:`~equiroad.methods.conditioning.regularisation.apply_response`, the odd
+        reflection) into ``target``, window by window, the trend fit fed with it."""
+        from equiroad.methods.conditioning.regularisation import check_highpass
+        from equiroad.methods.streaming import HighpassWindows
+
+        check_highpass(float(cutoff_hz), self.fs)
+        windows = HighpassWindows(self.n, self.fs, float(cutoff_hz), reflection="odd")
+
+        def read(a: int, b: int) -> np.ndarray:
+            return self.store.read(source, a, b)
+
+        for s, e in self.spans:
+            h = windows.apply(windows.window(read, s, e), s, e)
+            self.store.append(target, h)
+            if fit is not None:
+                fit.add(h, s)
+        self.store.drop(source)
 
     def _rpc(self):
         """RPC with the model's update on a linear quarter car: its first drive is the
