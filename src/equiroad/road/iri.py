@@ -90,10 +90,14 @@ def _spans(size: int):
     return ((a, min(size, a + _BLOCK)) for a in range(0, size, _BLOCK))
 
 
-def _first(size: int, wrong) -> int | None:
-    """The first index where the block mask ``wrong(start, stop)`` holds, or None."""
+def _first(size: int, wrong, *mapped: np.ndarray) -> int | None:
+    """The first index where the block mask ``wrong(start, stop)`` holds, or None; the
+    pages of the ``mapped`` arrays it reads given back after each block."""
+    from equiroad.working_arrays import release
+
     for a, b in _spans(size):
         mask = wrong(a, b)
+        release(*mapped)
         if np.any(mask):
             return a + int(np.argmax(mask))
     return None
@@ -162,24 +166,25 @@ def uniform_profile(
         raise InputError(f"{source}: {x.size} points, at least 4 are needed")
     # each check a block at a time (a survey's profile of hours is a working file)
     for name, values in (("distance", x), ("elevation", y)):
-        i = _first(values.size, lambda a, b, v=values: ~np.isfinite(v[a:b]))
+        i = _first(values.size, lambda a, b, v=values: ~np.isfinite(v[a:b]), values)
         if i is not None:
             where = f"distance {x[i]:g} m" if np.isfinite(x[i]) else "distance unknown"
             raise InputError(f"{source}: {name} is {values[i]} at point {i} ({where})")
-    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) <= 0)
+    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) <= 0, x)
     if i is not None:
         raise InputError(f"{source}: distance not increasing at {x[i + 1]:g} m (after {x[i]:g} m)")
     from equiroad.analysis.time_steps import median_step
 
     median = median_step(x)  # np.median(np.diff(x)), without the steps' series
-    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) > GAP_FACTOR * median)
+    i = _first(x.size - 1, lambda a, b: np.diff(x[a : b + 1]) > GAP_FACTOR * median, x)
     if i is not None:
         raise InputError(
             f"{source}: gap of {x[i + 1] - x[i]:g} m between {x[i]:g} m and {x[i + 1]:g} m "
             f"(usual spacing {median:g} m)"
         )
     tolerance = 1e-6 * median + 1e-9
-    if _first(x.size - 1, lambda a, b: np.abs(np.diff(x[a : b + 1]) - median) > tolerance) is None:
+    uniform = _first(x.size - 1, lambda a, b: np.abs(np.diff(x[a : b + 1]) - median) > tolerance, x)
+    if uniform is None:
         return x, y, False
     step = np.diff(x)
     warnings.warn(

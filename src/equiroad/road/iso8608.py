@@ -16,6 +16,7 @@ import numpy as np
 
 from equiroad.analysis.spectra import octave_bands, welch_psd
 from equiroad.errors import InputError
+from equiroad.working_arrays import release
 
 __all__ = [
     "ISO_CLASSES",
@@ -296,6 +297,7 @@ def classify_profiles(
         for first in range(0, len(members), chunk):
             some = members[first : first + chunk]
             steps = np.diff(np.stack([x[spans[k][0] : spans[k][1]] for k in some]), axis=1)
+            release(x)  # a long profile's mapped pages given back as it goes
             for k, spacing in zip(some, np.median(steps, axis=1).tolist(), strict=True):
                 groups.setdefault((spacing, span, size), []).append(k)
     for key, members in groups.items():
@@ -310,6 +312,7 @@ def classify_profiles(
         for first in range(0, len(members), chunk):
             some = members[first : first + chunk]
             rows = np.stack([z[spans[k][0] : spans[k][1]] for k in some])
+            release(z)
             for k, fit in zip(some, _classify_rows(key, rows), strict=True):
                 out[k] = fit
     return out
