@@ -44,8 +44,10 @@ def test_tune_stopped_in_its_process_group_says_one_line(tmp_path, signum, code)
     import os
 
     out = tmp_path / "tuned"
+    # a grid long enough that the signal at 6 s lands inside it: with 30 s records a
+    # warm, idle machine finished the whole tune (8 s, its grid 3.8 s) before the signal
     command = [sys.executable, "-m", "equiroad.cli.app", "tune", "--out", str(out),
-               "--duration", "30"]  # fmt: skip
+               "--duration", "120"]  # fmt: skip
     run = subprocess.Popen(command, stderr=subprocess.PIPE, text=True, start_new_session=True)
     time.sleep(6.0)
     os.killpg(run.pid, signum)
