@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.errors import InputError
+from equiroad.interrupts import defers_signals
 from equiroad.methods.evidence.assessment import Assessment, assess
 from equiroad.methods.result import Reconstruction
 from equiroad.report import figures
@@ -90,9 +91,11 @@ def make_report_dir(path: str | Path) -> Path:
     return out
 
 
+@defers_signals
 def _check_writable(folder: Path, out: Path) -> None:
     """A file can be made in ``folder``: found before any work, so that a read-only file
-    system does not stop the report after the command's other outputs are written."""
+    system does not stop the report after the command's other outputs are written. A
+    signal waits for the probe to be made and removed (one landing between left it)."""
     import tempfile
 
     from equiroad.io.atomic import TEMP_TAG
