@@ -60,3 +60,97 @@ def test_an_interrupt_as_the_temporary_file_is_made_leaves_none(tmp_path, monkey
             handle.write("x")
             time.sleep(2.0)
     assert list(tmp_path.iterdir()) == []
+
+
+def _signal_inside(callback_kind: str, signum: int) -> None:
+    """Send ``signum`` so that its handler runs inside a callback Python calls from C,
+    where a raised exception is only printed ("Exception ignored in ...")."""
+    import gc
+    import weakref
+
+    def land_here(*_):
+        os.kill(os.getpid(), signum)
+        deadline = time.monotonic() + 0.2
+        while time.monotonic() < deadline:  # the handler runs on one of these steps
+            pass
+
+    class Thing:
+        pass
+
+    if callback_kind == "weakref":
+        thing = Thing()
+        ref = weakref.ref(thing, land_here)  # noqa: F841 (kept for its callback)
+        del thing
+    elif callback_kind == "finalize":
+        thing = Thing()
+        weakref.finalize(thing, land_here)
+        del thing
+    elif callback_kind == "__del__":
+        Thing.__del__ = land_here
+        Thing()
+    else:
+        gc.callbacks.append(land_here)
+        try:
+            gc.collect()
+        finally:
+            gc.callbacks.remove(land_here)
+
+
+@pytest.mark.parametrize("kind", ["weakref", "finalize", "__del__", "gc"])
+@pytest.mark.parametrize("signum", [signal.SIGTERM, signal.SIGINT])
+def test_a_signal_landing_in_a_callback_from_c_still_stops_the_work(kind, signum):
+    """The handler raises inside a weakref callback, a finaliser, a ``__del__`` or a
+    garbage collector's callback, where Python swallows the exception (numba's type
+    disposal: the kill test's run went on and exited 0): it is sent again and stops the
+    work after the callback. Without the hook the sleep below runs to its end (the test
+    fails there), as the next test checks with the hook taken out."""
+    log = []
+    with pytest.raises(Signalled) as stopped, signals_stop_work(interrupt=True):
+        _signal_inside(kind, signum)
+        log.append("after the callback")
+        time.sleep(2.0)  # the signal, sent again, lands here
+        log.append("not reached")
+    assert stopped.value.signum == signum
+    assert log == ["after the callback"]
+
+
+def test_without_the_hook_the_swallowed_signal_is_lost(monkeypatch):
+    """The counter-check: with the unraisable hook that resends taken out (Python's own
+    hook put back), the same signal in a weakref callback is swallowed and the work
+    runs on; so the test above can fail."""
+    import sys
+
+    from equiroad import interrupts
+
+    monkeypatch.setattr(interrupts, "swallowed_signal", lambda info: False)
+    monkeypatch.setattr(sys, "unraisablehook", lambda info: None)  # quiet, as lost
+    log = []
+    with signals_stop_work(interrupt=True):
+        _signal_inside("weakref", signal.SIGTERM)
+        time.sleep(0.3)
+        log.append("ran on")
+    assert log == ["ran on"]
+
+
+def test_other_unraisable_exceptions_go_to_the_previous_hook(monkeypatch):
+    """Only a signal's exception is taken: any other one reaches the hook that was in
+    place, and that hook is back after the block."""
+    import sys
+    import weakref
+
+    seen = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda info: seen.append(info.exc_type))
+    before = sys.unraisablehook
+
+    def fails(_):
+        raise ValueError("in a callback")
+
+    class Thing:
+        pass
+
+    with signals_stop_work():
+        thing = Thing()
+        ref = weakref.ref(thing, fails)  # noqa: F841
+        del thing
+    assert seen == [ValueError]
+    assert sys.unraisablehook is before

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 from collections.abc import Iterator
 
@@ -15,6 +16,7 @@ __all__ = [
     "defer_in_native_code",
     "defers_signals",
     "signals_stop_work",
+    "swallowed_signal",
 ]
 
 
@@ -58,11 +60,43 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
 
     caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
     previous = {s: signal.signal(s, stop) for s in caught}
+    hook = sys.unraisablehook
+
+    def unraisable(info):
+        if not swallowed_signal(info):
+            hook(info)
+
+    # a signal whose handler ran inside a weakref callback, a finaliser or a garbage
+    # collector's callback raised where Python can only print "Exception ignored"
+    # (numba's type disposal, say): the run would go on and exit 0, so it is sent again
+    sys.unraisablehook = unraisable
     try:
         yield
     finally:
+        sys.unraisablehook = hook
         for s, handler in previous.items():
             signal.signal(s, handler)
+
+
+def swallowed_signal(unraisable) -> bool:
+    """For an unraisable-exception hook: whether the exception Python could not raise
+    (in a weakref callback, a ``__del__`` or a garbage collector's callback) is a
+    signal's (:class:`Signalled` or KeyboardInterrupt); if so, the signal is sent again
+    in a moment, to land where it can stop the work.
+
+    Parameters
+    ----------
+    unraisable : sys.UnraisableHookArgs
+        What :data:`sys.unraisablehook` was given.
+    """
+    exc = unraisable.exc_value
+    if isinstance(exc, Signalled):
+        _again_soon(exc.signum)
+        return True
+    if isinstance(exc, KeyboardInterrupt):
+        _again_soon(signal.SIGINT)
+        return True
+    return False
 
 
 #: A frame in these packages runs inside a C callback, where no exception can unwind.

@@ -13,6 +13,7 @@ import numpy as np
 
 from equiroad.dependencies import optional_import
 from equiroad.errors import InputError, InputWarning
+from equiroad.interrupts import swallowed_signal
 from equiroad.io.atomic import atomic_path, check_output_path
 from equiroad.io.library_log import library_log
 from equiroad.io.recording import Channel, Recording, grouped_names
@@ -66,7 +67,7 @@ def read_mdf(path: str | Path, resample_hz: float | None = None) -> Recording:
     hook = sys.unraisablehook
     # a file asammdf cannot open leaves a half-made object whose __del__ fails later, a
     # traceback on stderr beside our one-line error: collected here, quietly
-    sys.unraisablehook = lambda _: None
+    sys.unraisablehook = swallowed_signal  # a signal's, though, is sent again
     try:
         with warnings.catch_warnings(), library_log("asammdf"):
             warnings.simplefilter("ignore")  # its warnings come with the error below
