@@ -24,9 +24,9 @@ from timing import median_time
 
 import equiroad
 from equiroad.analysis.integration import double_integrate
+from equiroad.methods.vrpc.kernels import VRPC_STATE_SIZE, vrpc_chunk
 from equiroad.methods.vrpc.loop import PAPER_DT, PAPER_GAINS
 from equiroad.models.discretize import zoh
-from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_chunk
 
 HERE = Path(__file__).resolve().parent
 FS = 1000.0

@@ -163,3 +163,19 @@ def test_a_nonlinear_car_block_by_block_is_one_block():
     parts = list(simulate_in_blocks(h, 500.0, car))
     assert len(parts) == 1 and np.array_equal(parts[0][1][:, 0],
                                               simulate(h, 500.0, car).accel_unsprung)  # fmt: skip
+
+
+def test_the_virtual_rpc_kernels_old_spelling_warns_and_is_the_new_one():
+    """The Virtual RPC kernels moved to methods.vrpc.kernels (issue 32): the old names
+    still resolve, with a DeprecationWarning; an unknown name is still an error."""
+    import pytest
+
+    import equiroad.methods.vrpc.kernels as moved
+    import equiroad.models.kernels as kernels
+
+    with pytest.warns(DeprecationWarning, match="methods.vrpc.kernels"):
+        assert kernels.vrpc_chunk is moved.vrpc_chunk
+    with pytest.warns(DeprecationWarning):
+        assert kernels.LANE_PHI == moved.LANE_PHI
+    with pytest.raises(AttributeError):
+        _ = kernels.no_such_kernel

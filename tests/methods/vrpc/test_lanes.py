@@ -56,7 +56,7 @@ def test_each_lane_is_its_channels_own_loop(loop, highpass_hz, kernel):
 def test_the_sample_map_is_the_loop_over_one_sample_from_any_state():
     """The map read off the basis, applied to a random state and input, gives what the
     stepping kernel gives from them (linearity, not only the zero state)."""
-    from equiroad.models.kernels import MAP_MM, MAP_MN, MAP_OC, MAP_OD, vrpc_lanes
+    from equiroad.methods.vrpc.kernels import MAP_MM, MAP_MN, MAP_OC, MAP_OD, vrpc_lanes
 
     rng = np.random.default_rng(4)
     params = lanes_module._lane_params(CARS[:2], GAINS[:2], 1e-4, FS, False)

@@ -9,6 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from equiroad.errors import ReconstructionDiverged
+from equiroad.methods.vrpc.kernels import MAP_MM, MAP_MN
 from equiroad.methods.vrpc.lanes import _lane_params, sample_maps
 from equiroad.methods.vrpc.loop import virtual_rpc
 from equiroad.methods.vrpc.vehicle import (
@@ -17,7 +18,6 @@ from equiroad.methods.vrpc.vehicle import (
     spectral_radius,
     vehicle_vrpc,
 )
-from equiroad.models.kernels import MAP_MM, MAP_MN
 from equiroad.models.quarter_car import QuarterCar
 from equiroad.models.vehicle_simulate import simulate_vehicle
 from tests.methods.inverse.test_vehicle import _roads

@@ -4,9 +4,9 @@ together in one compiled kernel, one lane per channel with its own model and gai
 A linear model's loop is linear in its state and in each sample's input (the
 measurement, its slope to the next sample, the first guess and its rate), so the
 ``n_sub`` internal steps of one sample are one affine map, the same at every sample.
-The default kernel (:func:`~equiroad.models.kernels.vrpc_lanes_mapped`) applies that map
+The default kernel (:func:`~equiroad.methods.vrpc.kernels.vrpc_lanes_mapped`) applies that map
 once per sample, read off the stepping kernel on a basis (:func:`sample_maps`); the
-stepping kernel (:func:`~equiroad.models.kernels.vrpc_lanes`, ``kernel="steps"``) takes
+stepping kernel (:func:`~equiroad.methods.vrpc.kernels.vrpc_lanes`, ``kernel="steps"``) takes
 every internal step. Both equal the per-channel loop (:func:`equiroad.methods.vrpc.loop.
 virtual_rpc`, the reference they are tested against) to rounding. Measured,
 ``benchmarks/bench_lanes.py``, 10 min x 4 channels at dt = 1e-5 s: one by one 5.13 s,
@@ -32,8 +32,7 @@ from equiroad.methods.vrpc.common import (
     internal_steps_per_sample,
     preliminary_excitation,
 )
-from equiroad.models.discretize import zoh
-from equiroad.models.kernels import (
+from equiroad.methods.vrpc.kernels import (
     LANE_C,
     LANE_D,
     LANE_GAINS,
@@ -50,6 +49,7 @@ from equiroad.models.kernels import (
     vrpc_lanes,
     vrpc_lanes_mapped,
 )
+from equiroad.models.discretize import zoh
 from equiroad.models.quarter_car import QuarterCar
 
 __all__ = [
@@ -198,16 +198,16 @@ def virtual_rpc_lanes(
 
 def sample_maps(params: np.ndarray, sample_dt: float, n_sub: int, implicit: bool) -> np.ndarray:
     """Each lane's loop over one sample as a linear map (rows of
-    :func:`~equiroad.models.kernels.vrpc_lanes_mapped`).
+    :func:`~equiroad.methods.vrpc.kernels.vrpc_lanes_mapped`).
 
-    The map is read off the stepping kernel itself (:func:`~equiroad.models.kernels.
+    The map is read off the stepping kernel itself (:func:`~equiroad.methods.vrpc.kernels.
     vrpc_lanes`), one sample from each of the eleven unit vectors of (state, input): the
     loop of a linear model is linear, so these columns are the map, to rounding.
 
     Parameters
     ----------
     params : ndarray, shape (L, LANE_PARAMS)
-        The lanes' rows for :func:`~equiroad.models.kernels.vrpc_lanes`.
+        The lanes' rows for :func:`~equiroad.methods.vrpc.kernels.vrpc_lanes`.
     sample_dt : float
         Sample interval (s).
     n_sub : int
@@ -244,7 +244,7 @@ def sample_maps(params: np.ndarray, sample_dt: float, n_sub: int, implicit: bool
 
 
 def _lane_params(models, gains, step: float, fs: float, implicit: bool) -> np.ndarray:
-    """The lanes' rows for :func:`~equiroad.models.kernels.vrpc_lanes` (internal step
+    """The lanes' rows for :func:`~equiroad.methods.vrpc.kernels.vrpc_lanes` (internal step
     ``step`` s): each model's ZOH matrices and acceleration output, its gains and the
     implicit loop's scale."""
     params = np.empty((len(models), LANE_PARAMS))

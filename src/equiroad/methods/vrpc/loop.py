@@ -34,9 +34,9 @@ from equiroad.methods.vrpc.common import (
     loop_result,
     preliminary_excitation,
 )
+from equiroad.methods.vrpc.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.methods.vrpc.response import stability_hint
 from equiroad.models.discretize import zoh
-from equiroad.models.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.options import check_instance

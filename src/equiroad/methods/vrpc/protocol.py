@@ -1,6 +1,6 @@
 """Virtual RPC with a black-box model (the protocol of :mod:`equiroad.models.protocol`).
 
-The same loop as the compiled kernel (see :func:`equiroad.models.kernels.vrpc_chunk`),
+The same loop as the compiled kernel (see :func:`equiroad.methods.vrpc.kernels.vrpc_chunk`),
 in Python, one model call per internal step. With ``wheel_motion()`` the error's double
 integral is z_TE - z_m exactly; without it, e'' is integrated twice numerically (held
 over each step), which is the paper's literal reading and leaves the integration

@@ -84,7 +84,7 @@ def discrete_loop(
     ``[z_TE, z_TE', a_T]`` (preliminary excitation, its rate, measured acceleration) at
     each internal step of ``dt`` seconds; outputs ``[h, a_S]`` (estimated excitation,
     simulated acceleration). Built from the recurrence documented in
-    :func:`equiroad.models.kernels.vrpc_chunk`.
+    :func:`equiroad.methods.vrpc.kernels.vrpc_chunk`.
 
     Parameters
     ----------
