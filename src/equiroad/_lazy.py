@@ -14,6 +14,7 @@ from typing import Any
 __all__ = [
     "lazy_exports",
     "moved_modules",
+    "moved_names",
     "resolve",
 ]
 
@@ -62,6 +63,31 @@ def lazy_exports(
         return sorted(set(namespace) | set(table))
 
     return __getattr__, __dir__
+
+
+def moved_names(module: str, new_module: str, moved: Callable[[str], bool]) -> Callable[[str], Any]:
+    """``__getattr__`` for a module some of whose names moved to ``new_module``: an old
+    spelling resolves there on first use, with a DeprecationWarning.
+
+    Parameters
+    ----------
+    module : str
+        The old module's ``__name__``.
+    new_module : str
+        Where the names live now.
+    moved : callable
+        Whether a name is one of those that moved.
+    """
+
+    def __getattr__(name: str) -> Any:
+        if moved(name):
+            warnings.warn(f"{module}.{name} moved to {new_module}: import it from there "
+                          f"(the old name goes in a later release)",
+                          DeprecationWarning, stacklevel=2)  # fmt: skip
+            return getattr(importlib.import_module(new_module), name)
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__
 
 
 class _MovedModules(importlib.abc.MetaPathFinder, importlib.abc.Loader):

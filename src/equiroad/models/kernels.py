@@ -11,6 +11,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from equiroad._lazy import moved_names
+
 __all__ = [
     "propagate_foh",
     "propagate_foh5",
@@ -35,16 +37,11 @@ _MOVED = (
 )
 
 
-def __getattr__(name: str):
-    if name in _MOVED or name.startswith("LANE_"):
-        import warnings
-
-        from equiroad._lazy import resolve
-
-        warnings.warn(f"equiroad.models.kernels.{name} moved to equiroad.methods.vrpc.kernels",
-                      DeprecationWarning, stacklevel=2)  # fmt: skip
-        return resolve(f"equiroad.methods.vrpc.kernels:{name}")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+__getattr__ = moved_names(
+    __name__,
+    "equiroad.methods.vrpc.kernels",
+    lambda name: name in _MOVED or name.startswith("LANE_"),
+)
 
 
 @njit(cache=True, nogil=True)
