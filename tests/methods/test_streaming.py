@@ -12,6 +12,7 @@ import equiroad
 from equiroad.analysis.integration import double_integrate
 from equiroad.analysis.metrics import band_filter
 from equiroad.analysis.spectra import _segment, welch_psd
+from equiroad.errors import InputError
 from equiroad.methods.conditioning.steps import remove_trend, zero_phase_highpass
 from equiroad.methods.evidence.assessment import open_loop_accel
 from equiroad.methods.streaming import (
@@ -194,3 +195,34 @@ def test_odd_highpass_windows_are_apply_responses_filter(cutoff, size):
     even = HighpassWindows(x.size, FS, cutoff)  # and the reflection matters at the ends
     first = even.apply(even.window(lambda a, b: x[a:b], 0, size), 0, size)
     assert np.max(np.abs(first - expected[:size])) > 1e-6 * np.max(np.abs(x))
+
+
+@pytest.mark.parametrize("cutoff", [5.0, 17.0])
+@pytest.mark.parametrize("size", [1000, 7777])
+def test_lowpass_windows_are_the_inverses_zero_phase_lowpass(cutoff, size):
+    """The inverse's zero-phase lowpass_hz a window at a time, against the whole record's
+    (17 Hz of 200 Hz: a weight of 9e-7 left at the Nyquist frequency, just inside the
+    limit); a window cut without its margin differs, so the margin is what makes it
+    exact."""
+    from equiroad.methods.inverse.causal import lowpass
+    from equiroad.methods.streaming import LowpassWindows
+
+    x = _road(40_000) + 0.01 * np.random.default_rng(3).normal(size=40_000)
+    windows = LowpassWindows(x.size, FS, cutoff)
+    parts = [windows.apply(windows.window(lambda a, b: x[a:b], s, e), s, e)
+             for s, e in _blocks(x.size, size)]  # fmt: skip
+    expected = lowpass(x, FS, cutoff)
+    assert_allclose(np.concatenate(parts), expected, rtol=0, atol=1e-12 * np.max(np.abs(x)))
+    windows.margin = 2  # no margin to speak of: the window's own ends show
+    cut = windows.apply(windows.window(lambda a, b: x[a:b], size, 2 * size), size, 2 * size)
+    assert np.max(np.abs(cut - expected[size : 2 * size])) > 1e-4 * np.max(np.abs(x))
+
+
+def test_a_lowpass_close_to_the_nyquist_frequency_is_not_windowed():
+    """Above the limit the folded weight's kink reaches further than any margin (40 Hz of
+    200 Hz: 2e-9 of the record off with 8000 samples' margin, measured): refused, so
+    the record is filtered whole."""
+    from equiroad.methods.streaming import LowpassWindows
+
+    with pytest.raises(InputError, match=r"lowpass_hz.*Nyquist"):
+        LowpassWindows(40_000, FS, 40.0)

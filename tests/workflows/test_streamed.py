@@ -127,7 +127,8 @@ def _same_summary(a, b, rtol, rounding):
             assert x == y, key
 
 
-@pytest.mark.parametrize("method", ["vrpc", "inverse", "kalman", "kalman-prior",
+@pytest.mark.parametrize("method", ["vrpc", "inverse", "inverse-lowpass",
+                                    "inverse-lowpass-causal", "kalman", "kalman-prior",
                                     "kalman-prior-highpass", "rpc"])  # fmt: skip
 @pytest.mark.parametrize(
     "conditioning",
@@ -148,6 +149,9 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     if method == "kalman-prior-highpass":  # its zero-phase high-pass a window at a time
         kwargs |= {"method": "kalman", "level": "prior", "highpass_hz": 0.1}
         tolerance = 1e-5
+    if method.startswith("inverse-lowpass"):  # zero-phase a window at a time, or causal
+        form = "causal" if method.endswith("causal") else "zero-phase"
+        kwargs |= {"method": "inverse", "lowpass_hz": 15.0, "lowpass_form": form}
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
     _compare(whole, result, rtol=tolerance, series_tol=tolerance)
@@ -260,7 +264,7 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     ("kwargs", "reason"),
     [({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
-     ({"method": "inverse", "lowpass_hz": 30.0}, "low-pass"),
+     ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
      ({"method": "vrpc", "highpass_hz": 0.3}, "highpass_hz"),
      ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate"),
      ({"resample_hz": 200.0}, "--resample")],
@@ -361,7 +365,7 @@ def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
         capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2
-    assert "the spectral inverse and the low-pass filter see the whole record" in refused.stderr
+    assert "the spectral inverse transforms the whole record" in refused.stderr
     assert "Traceback" not in refused.stderr
     assert not (tmp_path / "k.drv").exists()
 

@@ -9,7 +9,8 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
 - :class:`OpenLoop`: :func:`~equiroad.methods.evidence.assessment.open_loop_accel` (the linear
   quarter car driven by an estimate, with its lead-in), its state and the central
   differences of h' carried.
-- :class:`HighpassWindows`: :func:`~equiroad.methods.conditioning.steps.zero_phase_highpass`,
+- :class:`HighpassWindows`: :func:`~equiroad.methods.conditioning.steps.zero_phase_highpass`
+  (and kalman's ``highpass_hz``, its odd reflection),
   window by window: the whole-record filter is a circular convolution of the record
   padded by its mirror image; each window reads that padded record some margin
   (:data:`HIGHPASS_MARGIN_PERIODS`) beyond its ends, where the filter's impulse response
@@ -21,11 +22,15 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
   periodograms summed.
 - :class:`RunningStats`: RMS, standard deviation (Chan's pairwise update), extremes.
 
+- :class:`ZeroPhaseWindows`: any zero-phase weight over a reflected, padded record
+  (:func:`~equiroad.methods.conditioning.regularisation.apply_response`) likewise;
+  :class:`LowpassWindows` is the inverse's zero-phase ``lowpass_hz``.
+
 Kalman's passes carry their own state over blocks
 (:class:`~equiroad.methods.kalman.smoother.KalmanPasses`). What cannot be streamed: ``rpc``'s
-frequency-domain update and ``kalman``'s zero-phase ``highpass_hz`` see the whole
-record at once, as does the spectral inverse, and a nonlinear model's
-re-simulation is stepped in Python's sight of the whole record; those run in memory.
+frequency-domain update sees the whole record at once, as does the spectral inverse, and
+a nonlinear model's re-simulation is stepped in Python's sight of the whole record;
+those run in memory.
 """
 
 from __future__ import annotations
@@ -33,7 +38,11 @@ from __future__ import annotations
 import numpy as np
 
 from equiroad.errors import InputError
-from equiroad.methods.conditioning.regularisation import highpass_weight, padded_length
+from equiroad.methods.conditioning.regularisation import (
+    highpass_weight,
+    lowpass_weight,
+    padded_length,
+)
 from equiroad.methods.conditioning.steps import _legendre_moments, _subtract_legendre
 
 __all__ = [
@@ -42,10 +51,12 @@ __all__ = [
     "BandWindows",
     "DoubleIntegral",
     "HighpassWindows",
+    "LowpassWindows",
     "OpenLoop",
     "RunningStats",
     "TrendFit",
     "WelchSum",
+    "ZeroPhaseWindows",
     "highpass_by_windows",
 ]
 
@@ -56,6 +67,10 @@ HIGHPASS_MARGIN_PERIODS = 16.0
 #: Margin (periods of the lower edge) each side of a band-filter window: the
 #: Butterworth of order 4 forwards and backwards decays as fast.
 BAND_MARGIN_PERIODS = 16.0
+#: The least margin (samples) each side of a low-pass window, and the largest weight
+#: the low-pass may have left at the Nyquist frequency (:class:`LowpassWindows`).
+LOWPASS_MARGIN_SAMPLES = 4096
+LOWPASS_NYQUIST_WEIGHT = 1e-6
 
 
 class TrendFit:
@@ -292,12 +307,14 @@ class OpenLoop:
         return out[drop:]
 
 
-class HighpassWindows:
-    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` window by window.
+class ZeroPhaseWindows:
+    """A zero-phase frequency weight over a padded record
+    (:func:`~equiroad.methods.conditioning.regularisation.apply_response`'s), window by
+    window.
 
-    The whole-record filter pads the record by its mirror image to an FFT length and
-    filters that circularly; a window reads the same padded, circular record
-    (:meth:`runs`) from a margin before its first sample to a margin after its last,
+    The whole-record filter pads the record by a reflection to an FFT length and filters
+    that circularly; a window reads the same padded, circular record (:meth:`runs`,
+    :meth:`window`) from a margin before its first sample to a margin after its last,
     filters it and keeps its middle (:meth:`apply`).
 
     Parameters
@@ -306,29 +323,31 @@ class HighpassWindows:
         Samples in the record.
     fs : float
         Sample rate (Hz).
-    cutoff_hz : float
-        Cut-off (Hz).
+    weight : callable
+        ``weight(f_hz)``: the filter's real, zero-phase response.
+    pad_s : float
+        The whole-record filter's padding (s) each side.
+    margin_s : float
+        Each window's margin (s): where the weight's impulse response has fallen below
+        rounding.
     reflection : str
-        ``"even"`` (the mirror image: ``zero_phase_highpass``'s padding) or ``"odd"``
-        (value and slope continue about the end samples: the padding of
-        :func:`~equiroad.methods.conditioning.regularisation.apply_response`, which
-        kalman's ``highpass_hz`` filters with); :meth:`window` makes either.
+        ``"even"`` (the mirror image) or ``"odd"`` (value and slope continue about the
+        end samples, the edge sample not repeated).
     """
 
-    def __init__(self, total: int, fs: float, cutoff_hz: float, reflection: str = "even") -> None:
-        from equiroad.methods.conditioning.steps import PAD_PERIODS
-
+    def __init__(self, total: int, fs: float, weight, pad_s: float, margin_s: float,
+                 reflection: str = "even") -> None:  # fmt: skip
         if reflection not in ("even", "odd"):
             raise InputError(f"must be even or odd, got {reflection!r}", "reflection")
-        self.reflection = reflection
-        self.total, self.fs, self.cutoff = total, fs, float(cutoff_hz)
-        self.n_fft = padded_length(total, fs, PAD_PERIODS / self.cutoff)
+        self.reflection, self.weight = reflection, weight
+        self.total, self.fs = total, fs
+        self.n_fft = padded_length(total, fs, pad_s)
         self.lead = (self.n_fft - total) // 2
         longest = total if reflection == "even" else total - 1  # one reflection's reach
         if self.lead > longest or self.n_fft - total - self.lead > longest:
             raise InputError(f"{total} samples: a record shorter than its padding is filtered "
                              f"whole", "total")  # fmt: skip
-        self.margin = int(np.ceil(HIGHPASS_MARGIN_PERIODS / self.cutoff * fs))
+        self.margin = int(np.ceil(margin_s * fs))
 
     def runs(self, start: int, stop: int) -> list[tuple[int, int, bool]]:
         """The record's ranges ``(first, last + 1, reversed)`` that, read in order (a
@@ -412,8 +431,73 @@ class HighpassWindows:
 
         n = fft.next_fast_len(window.size, real=True)
         f = np.fft.rfftfreq(n, 1.0 / self.fs)
-        y = fft.irfft(fft.rfft(window, n=n) * highpass_weight(f, self.cutoff), n=n)
+        y = fft.irfft(fft.rfft(window, n=n) * self.weight(f), n=n)
         return y[self.margin : self.margin + stop - start]
+
+
+class HighpassWindows(ZeroPhaseWindows):
+    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` window by window
+    (:class:`ZeroPhaseWindows` with its weight, its padding and a margin of
+    :data:`HIGHPASS_MARGIN_PERIODS`).
+
+    Parameters
+    ----------
+    total : int
+        Samples in the record.
+    fs : float
+        Sample rate (Hz).
+    cutoff_hz : float
+        Cut-off (Hz).
+    reflection : str
+        ``"even"`` (the mirror image: ``zero_phase_highpass``'s padding) or ``"odd"``
+        (the padding of
+        :func:`~equiroad.methods.conditioning.regularisation.apply_response`, which
+        kalman's ``highpass_hz`` filters with).
+    """
+
+    def __init__(self, total: int, fs: float, cutoff_hz: float, reflection: str = "even") -> None:
+        from equiroad.methods.conditioning.steps import PAD_PERIODS
+
+        self.cutoff = float(cutoff_hz)
+        super().__init__(total, fs, lambda f: highpass_weight(f, self.cutoff),
+                         PAD_PERIODS / self.cutoff, HIGHPASS_MARGIN_PERIODS / self.cutoff,
+                         reflection)  # fmt: skip
+
+
+class LowpassWindows(ZeroPhaseWindows):
+    """The inverse's zero-phase ``lowpass_hz``
+    (:func:`~equiroad.methods.inverse.causal.lowpass`: the weight
+    :func:`~equiroad.methods.conditioning.regularisation.lowpass_weight` on the record
+    padded by four periods of the cut-off, odd reflection) window by window.
+
+    The weight, folded at the Nyquist frequency where it is not yet zero, has a kink
+    there whose impulse response falls only as 1/t: a margin of
+    :data:`LOWPASS_MARGIN_SAMPLES` at least, and a cut-off whose weight at the Nyquist
+    frequency is at most :data:`LOWPASS_NYQUIST_WEIGHT` (1e-12 of the record measured
+    there, tests/methods/test_streaming.py); a higher cut-off is refused (the record is
+    then filtered whole).
+
+    Parameters
+    ----------
+    total : int
+        Samples in the record.
+    fs : float
+        Sample rate (Hz).
+    cutoff_hz : float
+        Cut-off (Hz).
+    """
+
+    def __init__(self, total: int, fs: float, cutoff_hz: float) -> None:
+        from equiroad.methods.inverse.causal import LOWPASS_PAD_PERIODS
+
+        self.cutoff = float(cutoff_hz)
+        at_nyquist = float(lowpass_weight(np.array(0.5 * fs), self.cutoff))
+        if at_nyquist > LOWPASS_NYQUIST_WEIGHT:
+            raise InputError(f"{self.cutoff:g} Hz is close to the Nyquist frequency "
+                             f"({0.5 * fs:g} Hz): filtered whole", "lowpass_hz")  # fmt: skip
+        margin_s = max(HIGHPASS_MARGIN_PERIODS / self.cutoff, LOWPASS_MARGIN_SAMPLES / fs)
+        super().__init__(total, fs, lambda f: lowpass_weight(f, self.cutoff),
+                         LOWPASS_PAD_PERIODS / self.cutoff, margin_s, "odd")  # fmt: skip
 
 
 #: From this many samples :func:`highpass_by_windows` filters window by window.

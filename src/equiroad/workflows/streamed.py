@@ -26,7 +26,8 @@ its state carried, with its series kept in working files
 
 What streams: the wheel accelerations (``--all`` or named channels, one rate and
 length) on a linear model, with ``vrpc`` (no ``highpass_hz``), the causal ``inverse``
-(no ``lowpass_hz``), ``kalman`` (level ``prior`` with its standard deviation too, and
+(its ``lowpass_hz`` causal with its state carried, or zero-phase a window at a time
+below 8.9 % of the sample rate), ``kalman`` (level ``prior`` with its standard deviation too, and
 its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
 Other options see the whole record at once (``rpc``'s ``frf`` update iterates over it,
 the spectral inverse transforms it), as do other targets, a held-out check and
@@ -123,7 +124,9 @@ class BlockSource:
         return out
 
 
-def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | None:
+def stream_refusal(
+    method: str, options: Any, models: Sequence[Any], fs: float | None = None
+) -> str | None:
     """Why the wheels cannot stream with ``method`` (None: they can).
 
     Parameters
@@ -134,6 +137,9 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
         Its options (made by its :meth:`~equiroad.methods.registry.Estimator.make_options`).
     models : sequence
         Each channel's model.
+    fs : float, optional
+        The channels' sample rate (Hz): a zero-phase low-pass close to the Nyquist
+        frequency is filtered whole (:class:`~equiroad.methods.streaming.LowpassWindows`).
     """
     if method not in ("vrpc", "inverse", "kalman", "rpc"):
         return f"{method} sees the whole record at once"
@@ -144,8 +150,16 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
                 else "rpc's noise weighs several targets")  # fmt: skip
     if method == "vrpc" and options.highpass_hz is not None:
         return "vrpc's highpass_hz filters the whole record forwards and backwards"
-    if method == "inverse" and (options.form != "causal" or options.lowpass_hz is not None):
-        return "the spectral inverse and the low-pass filter see the whole record"
+    if method == "inverse" and options.form != "causal":
+        return "the spectral inverse transforms the whole record"
+    zero_phase = method == "inverse" and options.lowpass_form == "zero-phase"
+    if zero_phase and options.lowpass_hz is not None and fs is not None:
+        from equiroad.methods.streaming import LowpassWindows
+
+        try:
+            LowpassWindows(1 << 24, fs, float(options.lowpass_hz))
+        except InputError as exc:
+            return f"the inverse's lowpass_hz {exc.detail}"
     return None
 
 
@@ -214,7 +228,7 @@ def reconstruct_streamed(
     spec = estimator(method)
     chosen = spec.make_options(options)
     cars = [QuarterCar.paper() if m is None else m for m in models]
-    refusal = stream_refusal(spec.name, chosen, cars)
+    refusal = stream_refusal(spec.name, chosen, cars, source.fs)
     if refusal:
         raise InputError(f"cannot stream: {refusal}", "method")
     check_sample_rate(source.fs, f"{source.path}")
@@ -250,6 +264,9 @@ class _Run:
         self.store = SeriesStore()
         self.progress = _Progress(progress, self.n * self.lanes, 4)
         self._low_band_parts: dict[int, Any] = {}  # per lane: what the low band took out
+        # an offline estimate whose unconditioned response is simulated from rest (the
+        # inverse's with its low-pass, as in memory)
+        self._simulated_from_rest = False
         import threading
 
         self.stopping = threading.Event()
@@ -393,14 +410,18 @@ class _Run:
         # one fit per lane: the lanes run in threads
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         steppers = [CausalInverse(car, self.fs, self.n) for car in self.cars]
-        own_simulation = self.conditioning.is_identity
+        lowpass = self.chosen.lowpass_hz
+        own_simulation = self.conditioning.is_identity and lowpass is None
+        # with a low-pass the unconditioned estimate's response is simulated from rest
+        self._simulated_from_rest = self.conditioning.is_identity and lowpass is not None
+        raw = "unfiltered" if lowpass is not None else "raw"
 
         def step(g: int, s: int, e: int) -> None:
             stepper = steppers[g]
             u = self.store.read(f"measured{g}", s, e)
             out = stepper.step(u, self.store.read(f"measured{g}", e, e + 2))
-            self.store.append(f"raw{g}", out[1])
-            if fits[g] is not None:
+            self.store.append(f"{raw}{g}", out[1])
+            if fits[g] is not None and lowpass is None:
                 fits[g].add(out[1], s)
             self.store.append(f"preliminary{g}", out[0])
             if own_simulation and stepper.has_rate:
@@ -409,7 +430,51 @@ class _Run:
         for s, e in self.spans:
             self._each_lane(lambda g, s=s, e=e: step(g, s, e))
             self.progress.add((e - s) * self.lanes)
-        return [{"form": "causal"} for _ in range(self.lanes)], fits
+        parameters = {"form": "causal"}
+        if lowpass is not None:
+            form = self.chosen.lowpass_form
+            parameters |= {"lowpass_hz": lowpass, "lowpass_form": form}
+            self._each_lane(lambda g: self._lowpassed(f"unfiltered{g}", f"raw{g}", lowpass,
+                                                      form, fits[g]))  # fmt: skip
+        return [dict(parameters) for _ in range(self.lanes)], fits
+
+    def _lowpassed(self, source: str, target: str, cutoff_hz: float, form: str, fit) -> None:
+        """``source`` low-passed as the inverse's ``lowpass_hz`` does in memory
+        (:func:`~equiroad.methods.inverse.causal.lowpass`) into ``target``: zero-phase a
+        window at a time, or the causal Butterworth with its state carried (the same
+        numbers), the trend fit fed with it."""
+        from equiroad.methods.conditioning.regularisation import check_highpass
+
+        cutoff = float(check_highpass(float(cutoff_hz), self.fs, "lowpass_hz"))
+        if form == "causal":
+            from scipy import signal
+
+            sos = signal.butter(4, cutoff, btype="lowpass", fs=self.fs, output="sos")
+            state = signal.sosfilt_zi(sos) * float(self.store.read(source, 0, 1)[0])
+            for s, e in self.spans:
+                h, state = signal.sosfilt(sos, self.store.read(source, s, e), zi=state)
+                self._filtered_block(target, h, s, fit)
+        else:
+            from equiroad.methods.streaming import LowpassWindows
+
+            self._windowed(source, target, LowpassWindows(self.n, self.fs, cutoff), fit)
+        self.store.drop(source)
+
+    def _filtered_block(self, target: str, h: np.ndarray, start: int, fit) -> None:
+        self.store.append(target, h)
+        if fit is not None:
+            fit.add(h, start)
+
+    def _windowed(self, source: str, target: str, windows, fit) -> None:
+        """``source`` filtered by ``windows`` (a
+        :class:`~equiroad.methods.streaming.ZeroPhaseWindows`) into ``target``, a block
+        at a time."""
+
+        def read(a: int, b: int) -> np.ndarray:
+            return self.store.read(source, a, b)
+
+        for s, e in self.spans:
+            self._filtered_block(target, windows.apply(windows.window(read, s, e), s, e), s, fit)
 
     def _kalman(self, spectra, measured_rms):
         """The Kalman smoother (level measured), each lane in three passes over the
@@ -525,15 +590,7 @@ class _Run:
 
         check_highpass(float(cutoff_hz), self.fs)
         windows = HighpassWindows(self.n, self.fs, float(cutoff_hz), reflection="odd")
-
-        def read(a: int, b: int) -> np.ndarray:
-            return self.store.read(source, a, b)
-
-        for s, e in self.spans:
-            h = windows.apply(windows.window(read, s, e), s, e)
-            self.store.append(target, h)
-            if fit is not None:
-                fit.add(h, s)
+        self._windowed(source, target, windows, fit)
         self.store.drop(source)
 
     def _rpc(self):
@@ -612,9 +669,9 @@ class _Run:
         offline = not self.spec.in_loop
         # an offline estimate's acceleration is the conditioned estimate's re-simulation;
         # unconditioned, the inverse's own (from rest, its rate where the tyre is damped)
-        own = None
-        if offline and identity and self.store.size(f"rate{g}"):
-            own = OpenLoop(car, fs, moving=False, with_rate=True)
+        own, rate = None, bool(self.store.size(f"rate{g}"))
+        if offline and identity and (rate or self._simulated_from_rest):
+            own = OpenLoop(car, fs, moving=False, with_rate=rate)
         # the estimator's own response, where it gave one that is kept (vrpc's, kalman's
         # unconditioned), or the one re-simulated
         excitation = RunningStats()
@@ -623,7 +680,8 @@ class _Run:
             excitation.add(h)
             self.store.append(f"resimulated{g}", resim.push(h))
             if own is not None:
-                self.store.append(f"simulated{g}", own.push(h, self.store.read(f"rate{g}", s, e)))
+                given = self.store.read(f"rate{g}", s, e) if rate else None
+                self.store.append(f"simulated{g}", own.push(h, given))
             self.progress.add(e - s)
         self.store.append(f"resimulated{g}", resim.finish())
         if own is not None:

@@ -405,6 +405,8 @@ class CausalInverse:
 
 #: How the causal inverse's optional low-pass runs.
 LOWPASS_FORMS = ("zero-phase", "causal")
+#: The zero-phase low-pass pads the record by this many periods of its cut-off.
+LOWPASS_PAD_PERIODS = 4.0
 
 
 def lowpass(x: np.ndarray, fs: float, cutoff_hz: float, form: str = "zero-phase") -> np.ndarray:
@@ -433,7 +435,7 @@ def lowpass(x: np.ndarray, fs: float, cutoff_hz: float, form: str = "zero-phase"
         sos = signal.butter(4, cutoff, btype="lowpass", fs=fs, output="sos")
         start = signal.sosfilt_zi(sos) * x[0]
         return signal.sosfilt(sos, x, zi=start)[0]
-    return apply_response(x, fs, lambda f: lowpass_weight(f, cutoff), 4.0 / cutoff)
+    return apply_response(x, fs, lambda f: lowpass_weight(f, cutoff), LOWPASS_PAD_PERIODS / cutoff)
 
 
 @dataclass(frozen=True)
