@@ -84,6 +84,10 @@ CASES = (
      "--report {out}/r"),
     ("reconstruct csv --report (kalman)", "reconstruct {csv} --all --method kalman -o {out}/h.drv "
      "--report {out}/r"),
+    ("reconstruct rsp --report (inverse --lowpass 30)", "reconstruct {rsp} --all --lowpass 30 "
+     "-o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (inverse --lowpass 30 causal)", "reconstruct {rsp} --all "
+     "--lowpass 30 --lowpass-form causal -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "
@@ -135,7 +139,7 @@ def main() -> None:
             if any(f"{{{k}}}" in command and k not in inputs for k in ("h5", "tdms", "mf4")):
                 continue  # its extra is not installed
             peak, wall = _peak(command, inputs, folder)
-            print(f"  {label:<42} peak RSS {peak:7.0f} MB  {wall:6.1f} s")
+            print(f"  {label:<56} peak RSS {peak:7.0f} MB  {wall:6.1f} s")
 
 
 if __name__ == "__main__":
