@@ -88,6 +88,8 @@ CASES = (
      "-o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (inverse --lowpass 30 causal)", "reconstruct {rsp} --all "
      "--lowpass 30 --lowpass-form causal -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (vrpc --highpass 0.3)", "reconstruct {rsp} --all --method vrpc "
+     "--highpass 0.3 -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "

@@ -226,3 +226,30 @@ def test_a_lowpass_close_to_the_nyquist_frequency_is_not_windowed():
 
     with pytest.raises(InputError, match=r"lowpass_hz.*Nyquist"):
         LowpassWindows(40_000, FS, 40.0)
+
+
+@pytest.mark.parametrize(("order", "kind"), [(2, "highpass"), (4, "lowpass"), (3, "bandpass")])
+@pytest.mark.parametrize("block", [10, 997, 50_000])
+def test_sosfiltfilt_in_blocks_is_scipys(order, kind, block):
+    """The forward pass and the backward pass over blocks give scipy's sosfiltfilt of
+    the whole series, exactly (the same recurrence in the same order)."""
+    from scipy import signal
+
+    from equiroad.methods.streaming import sosfiltfilt_into
+
+    x = _road(20_000) + 0.3
+    cut = (2.0, 30.0) if kind == "bandpass" else 0.5
+    sos = signal.butter(order, cut, btype=kind, fs=FS, output="sos")
+    out = np.empty(x.size)
+    sosfiltfilt_into(sos, lambda a, b: x[a:b], x.size, out, block)
+    assert np.array_equal(out, signal.sosfiltfilt(sos, x))
+
+
+def test_sosfiltfilt_in_blocks_refuses_a_series_within_its_padding():
+    from scipy import signal
+
+    from equiroad.methods.streaming import sosfiltfilt_into
+
+    sos = signal.butter(2, 0.5, btype="highpass", fs=FS, output="sos")
+    with pytest.raises(InputError, match="at least 10"):
+        sosfiltfilt_into(sos, lambda a, b: np.ones(9)[a:b], 9, np.empty(9), 4)

@@ -127,7 +127,7 @@ def _same_summary(a, b, rtol, rounding):
             assert x == y, key
 
 
-@pytest.mark.parametrize("method", ["vrpc", "inverse", "inverse-lowpass",
+@pytest.mark.parametrize("method", ["vrpc", "vrpc-highpass", "inverse", "inverse-lowpass",
                                     "inverse-lowpass-causal", "kalman", "kalman-prior",
                                     "kalman-prior-highpass", "rpc"])  # fmt: skip
 @pytest.mark.parametrize(
@@ -149,6 +149,12 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     if method == "kalman-prior-highpass":  # its zero-phase high-pass a window at a time
         kwargs |= {"method": "kalman", "level": "prior", "highpass_hz": 0.1}
         tolerance = 1e-5
+    if method == "vrpc-highpass":  # its measurement high-passed forwards and backwards
+        kwargs |= {"method": "vrpc", "highpass_hz": 0.3}
+        # the first guess's least-squares line is summed over blocks where memory takes
+        # numpy's polyfit of the whole integral: 2e-10 of the guess's peak apart at the
+        # record's end, 1.1e-9 of the in-loop acceleration's (measured), within 1e-8
+        tolerance = 1e-8
     if method.startswith("inverse-lowpass"):  # zero-phase a window at a time, or causal
         form = "causal" if method.endswith("causal") else "zero-phase"
         kwargs |= {"method": "inverse", "lowpass_hz": 15.0, "lowpass_form": form}
@@ -265,7 +271,6 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     [({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
-     ({"method": "vrpc", "highpass_hz": 0.3}, "highpass_hz"),
      ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate"),
      ({"resample_hz": 200.0}, "--resample")],
 )  # fmt: skip

@@ -58,6 +58,7 @@ __all__ = [
     "WelchSum",
     "ZeroPhaseWindows",
     "highpass_by_windows",
+    "sosfiltfilt_into",
 ]
 
 #: Margin (periods of the cut-off) each side of a high-pass window. The weight's impulse
@@ -498,6 +499,47 @@ class LowpassWindows(ZeroPhaseWindows):
         margin_s = max(HIGHPASS_MARGIN_PERIODS / self.cutoff, LOWPASS_MARGIN_SAMPLES / fs)
         super().__init__(total, fs, lambda f: lowpass_weight(f, self.cutoff),
                          LOWPASS_PAD_PERIODS / self.cutoff, margin_s, "odd")  # fmt: skip
+
+
+def sosfiltfilt_into(sos: np.ndarray, read, size: int, out: np.ndarray, block: int) -> None:
+    """``scipy.signal.sosfiltfilt(sos, x)`` (its default odd padding) of a series given by
+    ``read(start, stop)``, into ``out`` (a mapped working array, say), a block at a time:
+    the forward pass with its state carried, then the backward pass over the blocks in
+    reverse. The same recurrence in the same order as scipy's: the same numbers.
+
+    Parameters
+    ----------
+    sos : ndarray
+        The filter's second-order sections.
+    read : callable
+        ``read(start, stop)``: the series' samples ``[start, stop)``.
+    size : int
+        Its length (more than the padding, three taps' worth).
+    out : ndarray, shape (size,)
+        Written with the filtered series.
+    block : int
+        Samples per block.
+    """
+    from scipy import signal
+
+    sections = sos.shape[0]
+    taps = 2 * sections + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
+    edge = 3 * taps  # scipy's padlen
+    if size <= edge:
+        raise InputError(f"{size} samples: at least {edge + 1} are needed", "size")
+    zi = signal.sosfilt_zi(sos)
+    first, last = float(read(0, 1)[0]), float(read(size - 1, size)[0])
+    before = 2.0 * first - read(1, edge + 1)[::-1]  # odd extension, as scipy's odd_ext
+    after = 2.0 * last - read(size - edge - 1, size - 1)[::-1]
+    spans = [(s, min(size, s + block)) for s in range(0, size, block)]
+    _, state = signal.sosfilt(sos, before, zi=zi * before[0])
+    for s, e in spans:
+        out[s:e], state = signal.sosfilt(sos, read(s, e), zi=state)
+    tail, _ = signal.sosfilt(sos, after, zi=state)
+    _, state = signal.sosfilt(sos, tail[::-1], zi=zi * tail[-1])
+    for s, e in reversed(spans):
+        back, state = signal.sosfilt(sos, out[s:e][::-1], zi=state)
+        out[s:e] = back[::-1]
 
 
 #: From this many samples :func:`highpass_by_windows` filters window by window.

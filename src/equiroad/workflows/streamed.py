@@ -25,7 +25,8 @@ its state carried, with its series kept in working files
    figures and the plausibility rule summed.
 
 What streams: the wheel accelerations (``--all`` or named channels, one rate and
-length) on a linear model, with ``vrpc`` (no ``highpass_hz``), the causal ``inverse``
+length) on a linear model, with ``vrpc`` (its ``highpass_hz`` too: the measurement
+filtered forwards and backwards over blocks, scipy's numbers), the causal ``inverse``
 (its ``lowpass_hz`` causal with its state carried, or zero-phase a window at a time
 below 8.9 % of the sample rate), ``kalman`` (level ``prior`` with its standard deviation too, and
 its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
@@ -148,8 +149,6 @@ def stream_refusal(
     if method == "rpc" and (options.update == "frf" or options.noise is not None):
         return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
                 else "rpc's noise weighs several targets")  # fmt: skip
-    if method == "vrpc" and options.highpass_hz is not None:
-        return "vrpc's highpass_hz filters the whole record forwards and backwards"
     if method == "inverse" and options.form != "causal":
         return "the spectral inverse transforms the whole record"
     zero_phase = method == "inverse" and options.lowpass_form == "zero-phase"
@@ -267,6 +266,9 @@ class _Run:
         # an offline estimate whose unconditioned response is simulated from rest (the
         # inverse's with its low-pass, as in memory)
         self._simulated_from_rest = False
+        # per lane: the RMS of a measurement the loop tracked in its own form (vrpc's
+        # highpass_hz), stored as "used"
+        self._used_rms: dict[int, float] = {}
         import threading
 
         self.stopping = threading.Event()
@@ -347,8 +349,9 @@ class _Run:
         spectra = [(b.result(), w.result()) for b, w in zip(band, noise, strict=True)]
         return spectra, list(peaks), list(np.sqrt(squares / self.n))
 
-    def _measured_block(self, s: int, e: int, lanes: Sequence[int]) -> np.ndarray:
-        return np.column_stack([self.store.read(f"measured{g}", s, e) for g in lanes])
+    def _measured_block(self, s: int, e: int, lanes: Sequence[int],
+                        key: str = "measured") -> np.ndarray:  # fmt: skip
+        return np.column_stack([self.store.read(f"{key}{g}", s, e) for g in lanes])
 
     # stage 3: the estimator, with the excitation's trend summed
     def _estimate(self, peaks, spectra, measured_rms):
@@ -365,6 +368,9 @@ class _Run:
         from equiroad.methods.vrpc.lanes import LaneStepper
 
         o = self.chosen
+        highpass = o.highpass_hz is not None
+        if highpass:  # the loop's measurement and first guess, drift removed
+            peaks = self._each_lane(lambda g: self._highpassed_guess(g, float(o.highpass_hz)))
         limits = [DIVERGENCE_FACTOR * max(peak, 1.0) for peak in peaks]
         # the lanes in groups, one per core, each group stepped together
         groups = [list(g) for g in np.array_split(np.arange(self.lanes), self.pool._max_workers)
@@ -379,9 +385,14 @@ class _Run:
 
         def step(k: int, s: int, e: int) -> None:
             group = groups[k]
-            u = self._measured_block(s, e, group)
-            after = self._measured_block(e, e + 1, group)
-            z, v = integrals[k].step(u)
+            used = "used" if highpass else "measured"
+            u = self._measured_block(s, e, group, used)
+            after = self._measured_block(e, e + 1, group, used)
+            if highpass:
+                z = self._measured_block(s, e, group, "guess")
+                v = self._measured_block(s, e, group, "guess_rate")
+            else:
+                z, v = integrals[k].step(u)
             h, simulated = steppers[k].step(u, z, v, after[0] if e < self.n else
                                             np.zeros(len(group)), ends=e == self.n)  # fmt: skip
             if group_fits[k] is not None:  # the group's trends summed together
@@ -394,13 +405,73 @@ class _Run:
         for s, e in self.spans:
             list(self.pool.map(lambda k, s=s, e=e: step(k, s, e), range(len(groups))))
             self.progress.add((e - s) * self.lanes)
+        for g in range(self.lanes) if highpass else ():
+            self.store.drop(f"guess{g}")
+            self.store.drop(f"guess_rate{g}")
         fits: list[Any] = [None] * self.lanes
         parameters: list[dict] = [{}] * self.lanes
         for k, group in enumerate(groups):
             for column, g in enumerate(group):
                 fits[g] = None if group_fits[k] is None else _Column(group_fits[k], column)
-                parameters[g] = steppers[k].parameters(column) | {"lanes": self.lanes}
+                parameters[g] = steppers[k].parameters(column) | {
+                    "lanes": self.lanes,
+                    "highpass_hz": o.highpass_hz,
+                }
         return parameters, fits
+
+    def _highpassed_guess(self, g: int, cutoff_hz: float) -> float:
+        """Lane ``g``'s loop measurement and first guess with vrpc's ``highpass_hz``
+        (:func:`~equiroad.methods.vrpc.common.preliminary_excitation`'s steps, over
+        blocks): the measurement high-passed forwards and backwards (scipy's numbers,
+        :func:`~equiroad.methods.streaming.sosfiltfilt_into`), integrated twice, its
+        least-squares line taken off (summed in a first pass), and faded in; stored as
+        ``used``, ``guess`` and ``guess_rate``. Returns the used measurement's peak (the
+        loop's divergence limit)."""
+        from scipy import signal
+
+        from equiroad.constants import FADE_S
+        from equiroad.methods.conditioning.regularisation import check_highpass
+        from equiroad.methods.streaming import DoubleIntegral, sosfiltfilt_into
+        from equiroad.working_arrays import working_table
+
+        n, fs = self.n, self.fs
+        check_highpass(cutoff_hz, fs)
+        sos = signal.butter(2, cutoff_hz, btype="highpass", fs=fs, output="sos")
+        filtered = working_table(1, n)[0]
+        sosfiltfilt_into(sos, lambda a, b: self.store.read(f"measured{g}", a, b), n, filtered,
+                         self.block)  # fmt: skip
+        release(filtered)
+        # the line through the double integral: the normal equations about the mean time
+        t_mean, sums = 0.5 * (n - 1) / fs, np.zeros(3)  # z, (t - t_mean) z, (t - t_mean)^2
+        integral = DoubleIntegral(fs, 1)
+        for s, e in self.spans:
+            z = integral.step(filtered[s:e])[0][:, 0]
+            t = np.arange(s, e) / fs - t_mean
+            sums += (np.sum(z), np.dot(t, z), np.dot(t, t))
+            release(filtered)
+        slope = sums[1] / sums[2]
+        offset = sums[0] / n - slope * t_mean
+        fade = min(FADE_S, 0.25 * (n - 1) / fs)
+        integral, peak, squares = DoubleIntegral(fs, 1), 0.0, 0.0
+        for s, e in self.spans:
+            a = np.array(filtered[s:e])
+            z, v = (x[:, 0] for x in integral.step(a))
+            t = np.arange(s, e) / fs
+            z -= offset + slope * t
+            v -= slope
+            phase = np.pi * np.minimum(t / fade, 1.0)
+            w = 0.5 - 0.5 * np.cos(phase)
+            w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)
+            w2 = np.where(t < fade, 0.5 * (np.pi / fade) ** 2 * np.cos(phase), 0.0)
+            used = w * a + 2 * w1 * v + w2 * z
+            self.store.append(f"used{g}", used)
+            self.store.append(f"guess{g}", w * z)
+            self.store.append(f"guess_rate{g}", w * v + w1 * z)
+            peak, squares = max(peak, float(np.max(np.abs(used)))), squares + float(used @ used)
+            release(filtered)
+        del filtered
+        self._used_rms[g] = float(np.sqrt(squares / n))
+        return peak
 
     def _inverse(self):
         from equiroad.methods.inverse.causal import CausalInverse
@@ -691,8 +762,11 @@ class _Run:
         simulated_key = f"simulated{g}" if self.store.size(f"simulated{g}") else f"resimulated{g}"
         judged = _judged_from(conditioning, fs, n)
         in_loop, resimulated, judged_error = RunningStats(), RunningStats(), RunningStats()
+        # the measurement as the estimator tracked it (vrpc's highpass_hz: its own form)
+        measured_key = f"used{g}" if g in self._used_rms else f"measured{g}"
+        tracked_rms = self._used_rms.get(g, measured_rms)
         for s, e in self.spans:
-            u = self.store.read(f"measured{g}", s, e)
+            u = self.store.read(measured_key, s, e)
             in_loop.add(u - self.store.read(simulated_key, s, e))
             error = u - self.store.read(f"resimulated{g}", s, e)
             resimulated.add(error)
@@ -713,7 +787,7 @@ class _Run:
             "fs_hz": fs,
             "duration_s": (n - 1) / fs,
             "rms_accel_error_m_s2": in_loop.rms,
-            "rms_accel_measured_m_s2": measured_rms,
+            "rms_accel_measured_m_s2": tracked_rms,
             "rms_excitation_m": excitation.std,
             "excitation_ptp_m": excitation.ptp,
             "excitation_range_m": [excitation.minimum, excitation.maximum],
@@ -748,7 +822,7 @@ class _Run:
             time=time,
             excitation=self.store.map(f"excitation{g}"),
             accel_simulated=self.store.map(simulated_key),
-            accel_measured=self.store.map(f"measured{g}"),
+            accel_measured=self.store.map(measured_key),
             preliminary_excitation=self.store.map(f"preliminary{g}"),
             method=self.spec.name,
             parameters=parameters,
