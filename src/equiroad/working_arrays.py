@@ -14,19 +14,69 @@ import contextlib
 import mmap
 import os
 import tempfile
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
 from equiroad.errors import InputError
 
-__all__ = ["BLOCK_ROWS", "MAPPED_FROM_VALUES", "release", "table_for", "working_table"]
+__all__ = [
+    "BLOCK_ROWS",
+    "MAPPED_FROM_VALUES",
+    "first_where",
+    "release",
+    "spans",
+    "table_for",
+    "working_table",
+]
 
 _ITEM = np.dtype(float).itemsize
 #: Values from which a table is a working file (32 MB), not memory.
 MAPPED_FROM_VALUES = 1 << 22
 #: Rows of a (possibly mapped) array a pass looks at a time.
 BLOCK_ROWS = 1 << 20
+
+
+def spans(size: int, block: int = BLOCK_ROWS, start: int = 0) -> Iterator[tuple[int, int]]:
+    """``(first, stop)`` of the items ``[start, size)`` a block at a time.
+
+    Parameters
+    ----------
+    size : int
+        Where the items end.
+    block : int
+        Items per block (the caller's, read when it calls: tests make them small).
+    start : int
+        The first item.
+    """
+    return ((a, min(size, a + block)) for a in range(start, size, block))
+
+
+def first_where(
+    size: int, wrong: Callable[[int, int], np.ndarray], block: int = BLOCK_ROWS,
+    give_back: Sequence[Any] = (),
+) -> int | None:  # fmt: skip
+    """The first index in ``[0, size)`` where the mask ``wrong(first, stop)`` of a block
+    holds, a block at a time; None where it holds nowhere.
+
+    Parameters
+    ----------
+    size : int
+        The items.
+    wrong : callable
+        ``wrong(first, stop)``: a boolean array of the block's items.
+    block : int
+        Items per block.
+    give_back : sequence of ndarray
+        Mapped arrays the test reads, their pages given back after each block.
+    """
+    for a, b in spans(size, block):
+        mask = wrong(a, b)
+        release(*give_back)
+        if np.any(mask):
+            return a + int(np.argmax(mask))
+    return None
 
 
 def release(*arrays: Any) -> None:

@@ -20,6 +20,7 @@ from numba import njit
 from scipy.linalg import expm
 
 from equiroad.errors import InputError
+from equiroad.working_arrays import first_where, spans
 
 __all__ = [
     "BASE_LENGTH_M",
@@ -87,20 +88,13 @@ _BLOCK = 1 << 20
 
 
 def _spans(size: int):
-    return ((a, min(size, a + _BLOCK)) for a in range(0, size, _BLOCK))
+    return spans(size, _BLOCK)
 
 
 def _first(size: int, wrong, *mapped: np.ndarray) -> int | None:
     """The first index where the block mask ``wrong(start, stop)`` holds, or None; the
     pages of the ``mapped`` arrays it reads given back after each block."""
-    from equiroad.working_arrays import release
-
-    for a, b in _spans(size):
-        mask = wrong(a, b)
-        release(*mapped)
-        if np.any(mask):
-            return a + int(np.argmax(mask))
-    return None
+    return first_where(size, wrong, _BLOCK, mapped)
 
 
 @dataclass(frozen=True)

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from equiroad.working_arrays import release
+from equiroad.working_arrays import release, spans
 
 __all__ = ["MAX_RECONSTRUCTED_PTP_M", "MAX_SLOPE", "NEAR_STOP_M", "profile_problems"]
 
@@ -106,7 +106,7 @@ _BLOCK = 1 << 20
 
 
 def _spans(size: int):
-    return ((a, min(size, a + _BLOCK)) for a in range(0, size, _BLOCK))
+    return spans(size, _BLOCK)
 
 
 def _near(where: float, stops: Sequence[tuple[float, float]]) -> str:

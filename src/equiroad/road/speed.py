@@ -37,7 +37,7 @@ from scipy import signal
 
 from equiroad import working_arrays
 from equiroad.errors import InputError
-from equiroad.working_arrays import release, table_for
+from equiroad.working_arrays import first_where, release, spans, table_for
 
 __all__ = [
     "DEFAULT_SPACING_M",
@@ -87,18 +87,13 @@ def _series(size: int) -> np.ndarray:
 def _spans(size: int, block: int | None = None):
     """``(start, stop)`` of ``size`` items a block at a time (:data:`_SAMPLES` by
     default)."""
-    step = _SAMPLES if block is None else block
-    return ((a, min(size, a + step)) for a in range(0, size, step))
+    return spans(size, _SAMPLES if block is None else block)
 
 
 def _first(size: int, wrong) -> int | None:
     """The first index in ``[0, size)`` where ``wrong(start, stop)`` (a mask of that
-    block) is true, a block at a time; None where it is nowhere."""
-    for a, b in _spans(size):
-        mask = wrong(a, b)
-        if np.any(mask):
-            return a + int(np.argmax(mask))
-    return None
+    block) is true; None where it is nowhere."""
+    return first_where(size, wrong, _SAMPLES)
 
 
 def _grid_index(fine: float, size: int, value: float, side: str) -> int:
