@@ -15,6 +15,8 @@ __all__ = [
     "Signalled",
     "defer_in_native_code",
     "defers_signals",
+    "handled",
+    "send_again_soon",
     "signals_stop_work",
     "swallowed_signal",
 ]
@@ -56,12 +58,14 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
             # one in an extension's import; the signal is sent again in a moment
             _again_soon(signum)
             return
+        handled(signum)
         raise Signalled(signum)
 
     caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
     previous = {s: signal.signal(s, stop) for s in caught}
     hook = sys.unraisablehook
 
+    @defers_signals
     def unraisable(info):
         if not swallowed_signal(info):
             hook(info)
@@ -76,6 +80,7 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
         sys.unraisablehook = hook
         for s, handler in previous.items():
             signal.signal(s, handler)
+            handled(s)  # the work's handlers are gone: no copy is sent after it
 
 
 def swallowed_signal(unraisable) -> bool:
@@ -93,14 +98,18 @@ def swallowed_signal(unraisable) -> bool:
     if isinstance(exc, Signalled):
         _again_soon(exc.signum)
         return True
-    if isinstance(exc, KeyboardInterrupt):
-        _again_soon(signal.SIGINT)
+    if isinstance(exc, KeyboardInterrupt):  # Python's own handler: it does not say when
+        _again_soon(signal.SIGINT, until_handled=False)  # it acts, so sent once
         return True
     return False
 
 
-#: A frame in these packages runs inside a C callback, where no exception can unwind.
-_NATIVE_CALLBACKS = ("llvmlite",)
+#: llvmlite's object-cache callbacks: C (LLVM, compiling for numba) calls them, and an
+#: exception raised in them or below them cannot unwind (the process crashed, SIGSEGV).
+_LLVMLITE_CALLBACKS = frozenset({"_raw_object_cache_notify", "_raw_object_cache_getbuffer"})
+#: The import steps that run an extension module's initialisation (C), which turns an
+#: exception raised in the Python it calls into "ImportError: initialization failed".
+_EXTENSION_STEPS = frozenset({"create_module", "exec_module"})
 #: How soon (s) a signal deferred out of a C callback is sent again.
 _AGAIN_S = 0.02
 
@@ -125,30 +134,93 @@ def defers_signals(function):
 
 
 def _in_native_callback(frame) -> bool:
-    """Whether the signal interrupted Python code that C called back (llvmlite), an
-    import (an extension module's initialisation turned the exception into "ImportError:
-    initialization failed", with a traceback: scipy.optimize's HiGHS wrapper, say), or a
-    function that :func:`defers_signals`."""
+    """Whether the signal interrupted Python code that C called back (llvmlite's object
+    cache, for numba), an extension module's initialisation (which turned the exception
+    into "ImportError: initialization failed", with a traceback: scipy.optimize's HiGHS
+    wrapper, say), or a function that :func:`defers_signals`.
+
+    Anything else, a pure-Python import or llvmlite's own wrappers of its C calls among
+    them, is interrupted where it stands: deferring all of those kept a signal out of a
+    short run's whole work (numba loading its cache is such calls end to end), and the
+    run went on to exit 1."""
     import os
 
-    marks = tuple(f"{os.sep}{name}{os.sep}" for name in _NATIVE_CALLBACKS)
+    llvmlite = f"{os.sep}llvmlite{os.sep}"
     while frame is not None:
-        name = frame.f_code.co_filename
-        if name.startswith("<frozen importlib") or any(mark in name for mark in marks):
+        code = frame.f_code
+        if code in _DEFERRING:
             return True
-        if frame.f_code in _DEFERRING:
+        if code.co_name in _LLVMLITE_CALLBACKS and llvmlite in code.co_filename:
             return True
+        if code.co_name in _EXTENSION_STEPS and code.co_filename.startswith("<frozen importlib"):
+            loader = frame.f_locals.get("self")
+            if type(loader).__name__ == "ExtensionFileLoader":
+                return True
         frame = frame.f_back
     return False
 
 
-def _again_soon(signum: int) -> None:
-    """Send ``signum`` to this process again in a moment (from a thread)."""
-    import os
+#: Signals sent again and not yet acted on: each has one sender, which sends it again
+#: until a handler acts on it (:func:`handled`).
+_PENDING: set[int] = set()
+# re-entrant: a signal landing while this thread holds it is deferred by a handler that
+# takes it again (the resend machinery defers signals: :func:`_resend_machinery`)
+_PENDING_LOCK = threading.RLock()
 
-    timer = threading.Timer(_AGAIN_S, os.kill, (os.getpid(), signum))
-    timer.daemon = True
-    timer.start()
+
+def _again_soon(signum: int, until_handled: bool = True) -> None:
+    """Send ``signum`` to this process again in a moment, and again every
+    :data:`_AGAIN_S` until a handler acts on it (:func:`handled`).
+
+    One sender per signal: a signal deferred or swallowed twice before it lands (a
+    garbage collector's callback runs at a collection's start and at its end) is not
+    sent twice, so that no second copy arrives after the work has stopped. And a copy
+    that no handler saw (a loaded machine's cold start lost one: the run went on and
+    exited 1) is sent again."""
+    import os
+    import time
+
+    with _PENDING_LOCK:
+        if signum in _PENDING:
+            return
+        _PENDING.add(signum)
+
+    def send() -> None:
+        while True:
+            time.sleep(_AGAIN_S)
+            with _PENDING_LOCK:
+                if signum not in _PENDING:
+                    return
+            os.kill(os.getpid(), signum)
+            if not until_handled:
+                handled(signum)
+                return
+
+    threading.Thread(target=send, name=f"equiroad-resend-{signum}", daemon=True).start()
+
+
+def handled(signum: int) -> None:
+    """A handler acts on ``signum`` now (it raises, or exits): it is not sent again.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    """
+    with _PENDING_LOCK:
+        _PENDING.discard(signum)
+
+
+def send_again_soon(signum: int) -> None:
+    """Send ``signum`` to this process again in a moment (once, however often asked
+    before it lands): for a handler whose exception Python swallowed.
+
+    Parameters
+    ----------
+    signum : int
+        The signal.
+    """
+    _again_soon(signum)
 
 
 def defer_in_native_code(signum: int, frame) -> bool:
@@ -166,3 +238,14 @@ def defer_in_native_code(signum: int, frame) -> bool:
         _again_soon(signum)
         return True
     return False
+
+
+def _resend_machinery() -> None:
+    """The resend's own steps defer a signal that lands in them: one raised there (in
+    the unraisable hook, as the sender thread starts) was swallowed again, its resend
+    then cancelled, and the signal lost."""
+    for function in (_again_soon, handled, swallowed_signal, send_again_soon):
+        defers_signals(function)
+
+
+_resend_machinery()

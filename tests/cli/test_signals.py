@@ -92,8 +92,10 @@ def test_a_signal_inside_numbas_native_callback_waits_until_python_runs(monkeypa
     import equiroad.interrupts as interrupts
 
     sent = []
-    monkeypatch.setattr(interrupts, "_again_soon", lambda signum: sent.append(signum))
-    code = compile("pass", "/venv/site-packages/llvmlite/binding/executionengine.py", "exec")
+    monkeypatch.setattr(interrupts, "_again_soon", lambda signum, **_: sent.append(signum))
+    module = compile("def _raw_object_cache_notify(self, data):\n    pass\n",
+                     "/venv/site-packages/llvmlite/binding/executionengine.py", "exec")  # fmt: skip
+    code = next(c for c in module.co_consts if isinstance(c, types.CodeType))
     inside = types.SimpleNamespace(f_code=code, f_back=None)
     ours = types.SimpleNamespace(f_code=compile("pass", "/src/equiroad/io/csv.py", "exec"),
                                  f_back=None)  # fmt: skip
@@ -103,3 +105,30 @@ def test_a_signal_inside_numbas_native_callback_waits_until_python_runs(monkeypa
         assert sent == [signal.SIGTERM]
         with pytest.raises(interrupts.Signalled):
             handler(signal.SIGTERM, ours)
+
+
+def test_a_signal_landing_in_a_weakref_callback_as_the_command_line_starts_stops_it():
+    """Before the work starts, the handler's exit raised inside a weakref callback
+    (numba's type disposal, as the command line imports) was swallowed ("Exception
+    ignored") and the run went on to exit 1; now it is sent again and stops the run:
+    one line, 130."""
+    script = (
+        "import sys; sys.argv[0] = '-m'\n"
+        "import equiroad.cli, os, signal, time, weakref\n"
+        "class Thing: pass\n"
+        "def callback(_):\n"
+        "    os.kill(os.getpid(), signal.SIGINT)\n"
+        "    deadline = time.monotonic() + 0.2\n"
+        "    while time.monotonic() < deadline: pass\n"
+        "    print('callback ran to its end')\n"
+        "thing = Thing(); ref = weakref.ref(thing, callback); del thing\n"
+        "time.sleep(2.0)\n"
+        "print('ran on')\n"
+    )
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)  # fmt: skip
+    assert done.returncode == 130, done.stderr
+    assert done.stdout == ""  # stopped inside the callback, and not after it
+    assert done.stderr.splitlines() == [
+        "equiroad: interrupted (SIGINT) outside its work: no file was left half-written"
+    ]
