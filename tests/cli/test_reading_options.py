@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import re
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -54,14 +56,41 @@ def test_every_command_that_reads_takes_the_reader_options_in_one_group():
     assert all(len(texts) == 1 for texts in helps.values()), helps
 
 
+def _help_groups(out: str) -> dict[str, str]:
+    """``--help``'s text by group title ("Options", "Reading the file", ...)."""
+    import re
+
+    parts = re.split(r"^(\S[^\n]*):\n", out, flags=re.MULTILINE)
+    return {title: text for title, text in zip(parts[1::2], parts[2::2], strict=True)}
+
+
 def test_help_shows_the_group(capsys):
     assert main(["reconstruct", "--help"]) == 0
-    out = capsys.readouterr().out
-    options, _, reading = out.partition(f"{READING}:")
-    assert reading, out
+    groups = _help_groups(capsys.readouterr().out)
+    reading = groups[READING]
     for flag in ALL:
-        assert f"  {flag} " in reading and f"  {flag} " not in options
-    assert "  --model " in options and "  --model " not in reading
+        assert f"  {flag} " in reading
+        assert all(f"  {flag} " not in text for title, text in groups.items() if title != READING)
+    assert "  --model " in groups["Model"] and "  --model " not in reading
+
+
+def test_reconstructs_help_puts_every_flag_in_its_group_once(capsys):
+    """Issue 32: the flags grouped (input, model, method, conditioning, outputs), each
+    method's own options once, in its method's group; nothing left ungrouped but --help."""
+    from equiroad.cli.common import CONDITIONING, OUTPUTS, VRPC
+
+    assert main(["reconstruct", "--help"]) == 0
+    groups = _help_groups(capsys.readouterr().out)
+    flags = {title: re.findall(r"^  (-o, --output|-[-\w]+)", text, flags=re.MULTILINE)
+             for title, text in groups.items()}  # fmt: skip
+    assert flags["Options"] == ["--help"]
+    listed = [f for group in flags.values() for f in group]
+    assert len(listed) == len(set(listed))  # once each
+    assert {"--kp", "--ki", "--kd", "--dt", "--gains", "--loop"} == set(flags[VRPC])
+    assert {"--record", "--keep-mean", "--low-band"} == set(flags[CONDITIONING])
+    assert {"-o, --output", "--report", "--force", "--json", "--taper"} <= set(flags[OUTPUTS])
+    assert "--lowpass" in flags["The inverse's options (--method inverse)"]
+    assert "--config" in flags["Method"]
 
 
 def test_the_format_help_names_every_registered_format():

@@ -25,7 +25,13 @@ from typer.core import TyperCommand
 
 __all__ = [
     "BAD_SAMPLES_CHOICES",
+    "CONDITIONING",
+    "DISTANCE",
+    "METHOD",
+    "MODEL",
+    "OUTPUTS",
     "READING",
+    "VRPC",
     "AllowImplausibleOption",
     "BadSamplesOption",
     "DecimalOption",
@@ -111,30 +117,58 @@ def command_app(help: str | None = None, group: bool = False) -> typer.Typer:
     )
 
 
+#: The help groups of a command's flags (its ``--help`` lists them under these titles).
+MODEL = "Model"
+METHOD = "Method"
+VRPC = "Virtual RPC's options (--method vrpc)"
+CONDITIONING = "Conditioning"
+DISTANCE = "Speed and distance"
+OUTPUTS = "Outputs"
+
 ModelOption = Annotated[
     Path | None,
     typer.Option(
         "--model",
         help="Model TOML file: [quarter_car], [golden_car], [half_car], "
         "[full_car] or [state_space].",
+        rich_help_panel=MODEL,
     ),
 ]
-JsonOption = Annotated[bool, typer.Option("--json", help="Print one JSON object on stdout.")]
-ForceOption = Annotated[bool, typer.Option("--force", help="Replace an existing output file.")]
-KpOption = Annotated[float | None, typer.Option("--kp", help="vrpc: proportional gain [25].")]
-KiOption = Annotated[float | None, typer.Option("--ki", help="vrpc: integral gain, 1/s [0].")]
-KdOption = Annotated[float | None, typer.Option("--kd", help="vrpc: derivative gain, s [0.194].")]
-DtOption = Annotated[
-    float | None, typer.Option("--dt", help="vrpc: largest internal step of the loop, s [1e-5].")
+JsonOption = Annotated[
+    bool,
+    typer.Option("--json", help="Print one JSON object on stdout.", rich_help_panel=OUTPUTS),
 ]
+ForceOption = Annotated[
+    bool,
+    typer.Option("--force", help="Replace an existing output file.", rich_help_panel=OUTPUTS),
+]
+KpOption = Annotated[
+    float | None,
+    typer.Option("--kp", help="vrpc: proportional gain [25].", rich_help_panel=VRPC),
+]
+KiOption = Annotated[
+    float | None,
+    typer.Option("--ki", help="vrpc: integral gain, 1/s [0].", rich_help_panel=VRPC),
+]
+KdOption = Annotated[
+    float | None,
+    typer.Option("--kd", help="vrpc: derivative gain, s [0.194].", rich_help_panel=VRPC),
+]
+DtOption = Annotated[
+    float | None,
+    typer.Option("--dt", help="vrpc: largest internal step of the loop, s [1e-5].",
+                 rich_help_panel=VRPC),
+]  # fmt: skip
 GainsOption = Annotated[
     Path | None,
-    typer.Option("--gains", help="Gains JSON written by 'equiroad tune -o' (--kp/--ki/--kd win)."),
-]
+    typer.Option("--gains", help="Gains JSON written by 'equiroad tune -o' (--kp/--ki/--kd win).",
+                 rich_help_panel=VRPC),
+]  # fmt: skip
 ReportOption = Annotated[
     Path | None,
-    typer.Option("--report", help="Folder for an HTML report with figures (index.html)."),
-]
+    typer.Option("--report", help="Folder for an HTML report with figures (index.html).",
+                 rich_help_panel=OUTPUTS),
+]  # fmt: skip
 #: The reader's options: one definition for every command, shown in one help group.
 READING = "Reading the file"
 DelimiterOption = Annotated[
@@ -207,6 +241,7 @@ BadSamplesOption = Annotated[
         "--bad-samples",
         help="A stretch no sensor measured (held, zeros, clipped): warn (and write, the "
         "segments or figures it lies in said) or refuse (exit 2, nothing written).",
+        rich_help_panel=READING,
     ),
 ]
 
@@ -276,14 +311,16 @@ def target_columns(entries: list[str] | None) -> dict[str, str]:
 
 SpeedOption = Annotated[
     float | None,
-    typer.Option("--speed", help="Vehicle speed (m/s): report PSDs over cycles/m."),
-]
+    typer.Option("--speed", help="Vehicle speed (m/s): report PSDs over cycles/m.",
+                 rich_help_panel=DISTANCE),
+]  # fmt: skip
 LoopOption = Annotated[
     str | None,
     typer.Option(
-        "--loop", help="vrpc: explicit (the paper's, default) or implicit (kd unbounded)."
+        "--loop", help="vrpc: explicit (the paper's, default) or implicit (kd unbounded).",
+        rich_help_panel=VRPC,
     ),
-]
+]  # fmt: skip
 
 
 RecordOption = Annotated[
@@ -293,12 +330,13 @@ RecordOption = Annotated[
         help="What the record's ends are: mid-drive (default: the wheel's state at the start "
         "unknown; mean, trend and the low band removed), from-rest (a rig run or a "
         "simulation), event (starts and ends at rest: a bump or kerb from a smooth road).",
+        rich_help_panel=CONDITIONING,
     ),
 ]
 KeepMeanOption = Annotated[
     bool,
     typer.Option("--keep-mean", help="Keep the measurement's mean (by default removed; 1 g is "
-                 "reported as gravity)."),
+                 "reported as gravity).", rich_help_panel=CONDITIONING),
 ]  # fmt: skip
 LowBandOption = Annotated[
     str | None,
@@ -306,6 +344,7 @@ LowBandOption = Annotated[
         "--low-band",
         help="Cut-off of the excitation's low band, Hz, or off [0.2 mid-drive, else off]; "
         "the same for every method.",
+        rich_help_panel=CONDITIONING,
     ),
 ]
 PaperOption = Annotated[
@@ -314,6 +353,7 @@ PaperOption = Annotated[
         "--paper",
         help="The paper's method as published: vrpc with Table 2's gains on the record as it "
         "is (no mean, trend or low band removed).",
+        rich_help_panel=METHOD,
     ),
 ]
 AllowImplausibleOption = Annotated[
@@ -322,6 +362,7 @@ AllowImplausibleOption = Annotated[
         "--allow-implausible",
         help="Write an excitation that no road can have (peak to peak or excursion over "
         "0.5 m, or drift) with a warning, instead of refusing it (exit 1).",
+        rich_help_panel=OUTPUTS,
     ),
 ]
 

@@ -87,6 +87,13 @@ def compare(
     if as_json:
         emit_json(result)
         return
+    _print_tables(result)
+    if "report" in result:
+        typer.echo(f"report: {result['report']}")
+
+
+def _print_tables(result: dict) -> None:
+    """The estimators' table, each target against its bound, and the whole car's."""
     from rich.console import Console
     from rich.table import Table
 
@@ -124,8 +131,6 @@ def compare(
             for row in body:
                 car_table.add_row(*row)
             Console(width=140).print(car_table)
-    if "report" in result:
-        typer.echo(f"report: {result['report']}")
 
 
 def _compare_frfs(frf, excitation, model, report, as_json, reading) -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import types
 from pathlib import Path
 from typing import Annotated
 
@@ -29,62 +30,59 @@ __all__ = ["identify"]
 app = command_app()
 
 
+Measured = Annotated[Path, typer.Argument(help="Recording with the measured responses.")]
+Output = Annotated[Path, typer.Option("-o", "--output", help="Model file to write (TOML, .toml).")]
+Excitation = Annotated[
+    Path | None,
+    typer.Option("--excitation", help="The known excitation (time, excitation in m)."),
+]
+Target = Annotated[
+    list[str] | None,
+    typer.Option("--target", help="Response to use (repeatable) [every one the file has]."),
+]
+Column = Annotated[
+    list[str] | None,
+    typer.Option("--column", help="TARGET=COLUMN: a response's channel (repeatable).",
+                 rich_help_panel=READING),
+]  # fmt: skip
+Prior = Annotated[
+    Path | None,
+    typer.Option("--prior", help="Model file for what the data cannot give [Golden Car]."),
+]
+SprungMass = Annotated[
+    float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
+]
+Form = Annotated[
+    str,
+    typer.Option("--form", help="passive (the quarter car), black-box (a model from data: needs "
+                 "--excitation) or auto: the quarter car, else a model from data [auto]."),
+]  # fmt: skip
+Band = Annotated[
+    tuple[float, float] | None,
+    typer.Option("--band", help="LO HI: the band (Hz) fitted and judged [each response's "
+                 "coherent band, gamma^2 >= 0.5]."),
+]  # fmt: skip
+Holdout = Annotated[
+    float | None,
+    typer.Option("--holdout", help="Share of the record at its end held out of the fit and "
+                 "predicted by the model (0 fits it all) [0.2, less for a short record]."),
+]  # fmt: skip
+
+
 @app.command()
 def identify(
-    measured: Annotated[Path, typer.Argument(help="Recording with the measured responses.")],
-    output: Annotated[
-        Path, typer.Option("-o", "--output", help="Model file to write (TOML, .toml).")
-    ],
-    excitation: Annotated[
-        Path | None,
-        typer.Option("--excitation", help="The known excitation (time, excitation in m)."),
-    ] = None,
-    target: Annotated[
-        list[str] | None,
-        typer.Option("--target", help="Response to use (repeatable) [every one the file has]."),
-    ] = None,
-    column: Annotated[
-        list[str] | None,
-        typer.Option(
-            "--column",
-            help="TARGET=COLUMN: a response's channel (repeatable).",
-            rich_help_panel=READING,
-        ),
-    ] = None,
-    prior: Annotated[
-        Path | None,
-        typer.Option("--prior", help="Model file for what the data cannot give [Golden Car]."),
-    ] = None,
-    sprung_mass: Annotated[
-        float | None, typer.Option("--sprung-mass", help="Sprung mass M (kg) for an SI model.")
-    ] = None,
+    measured: Measured,
+    output: Output,
+    excitation: Excitation = None,
+    target: Target = None,
+    column: Column = None,
+    prior: Prior = None,
+    sprung_mass: SprungMass = None,
     units: UnitsOption = None,
     resample: ResampleOption = None,
-    form: Annotated[
-        str,
-        typer.Option(
-            "--form",
-            help="passive (the quarter car), black-box (a model from data: "
-            "needs --excitation) or auto: the quarter car, else a model from data "
-            "[auto].",
-        ),
-    ] = "auto",
-    band: Annotated[
-        tuple[float, float] | None,
-        typer.Option(
-            "--band",
-            help="LO HI: the band (Hz) fitted and judged [each response's "
-            "coherent band, gamma^2 >= 0.5].",
-        ),
-    ] = None,
-    holdout: Annotated[
-        float | None,
-        typer.Option(
-            "--holdout",
-            help="Share of the record at its end held out of the fit "
-            "and predicted by the model (0 fits it all) [0.2, less for a short record].",
-        ),
-    ] = None,
+    form: Form = "auto",
+    band: Band = None,
+    holdout: Holdout = None,
     file_format: FormatOption = None,
     delimiter: DelimiterOption = None,
     decimal: DecimalOption = None,
@@ -94,56 +92,9 @@ def identify(
     as_json: JsonOption = False,
 ) -> None:
     """Identify the quarter car (k1, k2, c, u, ct per unit sprung mass) from measurements."""
-    from equiroad.errors import InputError
-    from equiroad.io.atomic import check_output_path
-    from equiroad.methods.identification.passive import IdentificationFailed
-    from equiroad.workflows.identification import identify_to
-
-    check_output_path(
-        output,
-        overwrite=force,
-        inputs=tuple(p for p in (measured, excitation, prior) if p is not None),
-    )
-    if output.suffix.lower() != ".toml":
-        from equiroad.errors import InputError
-
-        raise InputError(f"-o {output}: a model file is TOML (.toml), not "
-                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
-    if report is not None:
-        from equiroad.report.pages import check_report_dir
-
-        check_report_dir(report, (output, measured))
-    columns = target_columns(column)
-    from equiroad.cli.reconstruct import _whole_car
-
-    car = _whole_car(prior)
-    if car is not None and form == "black-box":
-        raise InputError("--form black-box: a model from data is fitted to a corner's "
-                         "responses; a whole car's prior is passive")  # fmt: skip
-    if car is not None and columns:
-        raise InputError("--column: a whole car's channels are named as simulate writes them")
-    try:
-        if car is not None:
-            from equiroad.workflows.identification import identify_vehicle_to
-
-            assert prior is not None  # a car came from it
-            result, summary = identify_vehicle_to(
-                measured, output, excitation, car, prior, target, sprung_mass, units, resample,
-                csv_options(delimiter, decimal, time_column, file_format),
-            )  # fmt: skip
-        else:
-            from equiroad.cli.progress import progress_bar
-
-            with progress_bar(title="identify") as update:
-                result, summary = identify_to(
-                    measured, output, excitation, target, columns, prior, sprung_mass, units,
-                    resample, csv_options(delimiter, decimal, time_column, file_format), holdout,
-                    band,
-                    lambda done, total: update("identify", done, total), form,
-                )  # fmt: skip
-    except IdentificationFailed as exc:
-        typer.echo(f"equiroad: identify failed: {exc}", err=True)
-        raise typer.Exit(1) from None
+    job = types.SimpleNamespace(**locals())
+    car, columns = _checked(job)
+    result, summary = _identified(job, car, columns)
     if summary.get("form") == "black-box":
         _said_black_box(result, summary, output, report, as_json)
         return
@@ -154,21 +105,84 @@ def identify(
         meta = run_metadata("identify", {"targets": target, "sprung_mass_kg": sprung_mass},
                             {"identified": result.model}, inputs)  # fmt: skip
         summary["report"] = str(identification_report(result, report, meta))
-    if getattr(result, "conditioning", None):
-        from equiroad.cli.common import warn
-
-        warn(f"identify: {result.conditioning_text()}")
-        for problem in result.validation_problems():
-            warn(f"identify: the model fitted to the record's start does not predict its "
-                 f"held-out end: {problem}; the model is written, check it")  # fmt: skip
-        if result.residual_verdict == "poor":
-            warn(f"identify: the residual is {100 * result.residual:.3g} % of the responses' "
-                 f"RMS (poor): the model is written; check a channel's unit or sign, or "
-                 f"whether the car is a passive quarter car")  # fmt: skip
+    _warn_fit(result)
     if as_json:
         emit_json(summary)
         return
-    typer.echo(f"wrote {output} (from {', '.join(result.responses)})")
+    _echo_fit(job, result, summary, car)
+
+
+def _checked(job) -> tuple:
+    """The outputs and the prior checked before the work: ``(whole car or None, columns)``."""
+    from equiroad.cli.reconstruct_whole_car import whole_car
+    from equiroad.errors import InputError
+    from equiroad.io.atomic import check_output_path
+
+    output = job.output
+    check_output_path(output, overwrite=job.force, inputs=tuple(
+        p for p in (job.measured, job.excitation, job.prior) if p is not None))  # fmt: skip
+    if output.suffix.lower() != ".toml":
+        raise InputError(f"-o {output}: a model file is TOML (.toml), not "
+                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
+    if job.report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(job.report, (output, job.measured))
+    columns = target_columns(job.column)
+    car = whole_car(job.prior)
+    if car is not None and job.form == "black-box":
+        raise InputError("--form black-box: a model from data is fitted to a corner's "
+                         "responses; a whole car's prior is passive")  # fmt: skip
+    if car is not None and columns:
+        raise InputError("--column: a whole car's channels are named as simulate writes them")
+    return car, columns
+
+
+def _identified(job, car, columns) -> tuple:
+    """The fit and its summary (exit 1, one line, where it fails)."""
+    from equiroad.methods.identification.passive import IdentificationFailed
+    from equiroad.workflows.identification import identify_to
+
+    reading = csv_options(job.delimiter, job.decimal, job.time_column, job.file_format)
+    try:
+        if car is not None:
+            from equiroad.workflows.identification import identify_vehicle_to
+
+            return identify_vehicle_to(job.measured, job.output, job.excitation, car, job.prior,
+                                       job.target, job.sprung_mass, job.units, job.resample,
+                                       reading)  # fmt: skip
+        from equiroad.cli.progress import progress_bar
+
+        with progress_bar(title="identify") as update:
+            return identify_to(
+                job.measured, job.output, job.excitation, job.target, columns, job.prior,
+                job.sprung_mass, job.units, job.resample, reading, job.holdout, job.band,
+                lambda done, total: update("identify", done, total), job.form,
+            )  # fmt: skip
+    except IdentificationFailed as exc:
+        typer.echo(f"equiroad: identify failed: {exc}", err=True)
+        raise typer.Exit(1) from None
+
+
+def _warn_fit(result) -> None:
+    """A quarter car's conditioning, its held-out check's problems and a poor residual."""
+    if not getattr(result, "conditioning", None):
+        return
+    from equiroad.cli.common import warn
+
+    warn(f"identify: {result.conditioning_text()}")
+    for problem in result.validation_problems():
+        warn(f"identify: the model fitted to the record's start does not predict its "
+             f"held-out end: {problem}; the model is written, check it")  # fmt: skip
+    if result.residual_verdict == "poor":
+        warn(f"identify: the residual is {100 * result.residual:.3g} % of the responses' "
+             f"RMS (poor): the model is written; check a channel's unit or sign, or "
+             f"whether the car is a passive quarter car")  # fmt: skip
+
+
+def _echo_fit(job, result, summary: dict, car) -> None:
+    """The parameters, the residual, the bands and the held-out check, a line each."""
+    typer.echo(f"wrote {job.output} (from {', '.join(result.responses)})")
     keys = result.fitted if car is not None else ("k1", "k2", "c", "u", "ct", "sprung_mass")
     for key in keys:
         if key not in result.parameters:
@@ -181,7 +195,7 @@ def identify(
     typer.echo(f"  residual {100 * result.residual:.3g} % of the responses' RMS{said}")
     bands = getattr(result, "bands", None) or {}
     if bands:
-        how = "given" if band is not None else "coherent, gamma^2 >= 0.5"
+        how = "given" if job.band is not None else "coherent, gamma^2 >= 0.5"
         listed = ", ".join(f"{k} {lo:.3g}-{hi:.3g} Hz" for k, (lo, hi) in bands.items())
         typer.echo(f"  band ({how}): {listed}")
     validation = getattr(result, "validation", None) or {}

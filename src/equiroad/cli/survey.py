@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import types
 from pathlib import Path
 from typing import Annotated
 
@@ -90,49 +91,11 @@ def survey(
     as_json: JsonOption = False,
 ) -> None:
     """Survey a drive: IRI, ISO 8608 class and speed per segment along the route."""
-    from equiroad.cli.progress import progress_bar
-    from equiroad.errors import InputError
-    from equiroad.io.atomic import check_output_path
-    from equiroad.io.model_file import load_models_or_default
-    from equiroad.workflows.reconstruction import check_units
-    from equiroad.workflows.survey import survey as run_survey
+    job = types.SimpleNamespace(**locals())
+    result, models = _surveyed(job)
+    _warn(job, result)
     from equiroad.workflows.survey import write_segments
 
-    check_units(units)
-    check_bad_samples(bad_samples)
-    conditioning = conditioning_from_flags(record, keep_mean, low_band, False)
-    models = load_models_or_default(model)
-    if output.suffix.lower() not in (".csv", ".json"):
-        raise InputError(f"-o {output}: the segment table is written as .csv or .json, not "
-                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
-    check_output_path(output, overwrite=force, inputs=(measured,))
-    if report is not None:
-        from equiroad.report.pages import check_report_dir
-
-        check_report_dir(report, (output, measured))
-    with progress_bar() as update:
-        result = run_survey(
-            measured, speed=speed, speed_channel=speed_channel, speed_file=speed_file,
-            column=column, all_channels=all_channels, models=models, method=method,
-            segment_m=segment, spacing_m=spacing, low_speed_m_s=low_speed,
-            deenvelope_m=deenvelope, latitude=lat, longitude=lon, conditioning=conditioning,
-            progress=lambda done, total: update("reconstruct", done, total),
-            read_options=csv_options(delimiter, decimal, time_column), units=units,
-            resample_hz=resample, file_format=file_format,
-        )  # fmt: skip
-    for note in result.profile.notes:
-        warn(note)
-    for stop in result.profile.standstills:
-        warn(f"below {low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
-             f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
-             f"{stop.treatment()}")  # fmt: skip
-    flagged = [line for surveyed in result.channels for line in surveyed.bad_samples]
-    refuse_bad_samples(flagged, bad_samples)
-    for line in flagged:
-        warn(line)
-    for surveyed in result.channels:
-        for problem in surveyed.profile.problems:
-            warn(f"the profile is no road's: {problem}")
     write_segments(output, result, overwrite=force, inputs=(measured,))
     summary = {"output": str(output)} | result.summary()
     if report is not None:
@@ -145,8 +108,68 @@ def survey(
     if as_json:
         emit_json(summary)
         return
-    typer.echo(f"{measured}: {summary['length_m']:.6g} m, IRI {result.total_iri:.3g} m/km "
-               f"({result.channel}, {result.reconstruction.method}); wrote {output}")  # fmt: skip
+    _echo(job, result, summary)
+
+
+def _surveyed(job) -> tuple:
+    """The flags checked before the work, then the survey run: ``(result, models)``."""
+    from equiroad.cli.progress import progress_bar
+    from equiroad.errors import InputError
+    from equiroad.io.atomic import check_output_path
+    from equiroad.io.model_file import load_models_or_default
+    from equiroad.workflows.reconstruction import check_units
+    from equiroad.workflows.survey import survey as run_survey
+
+    check_units(job.units)
+    check_bad_samples(job.bad_samples)
+    conditioning = conditioning_from_flags(job.record, job.keep_mean, job.low_band, False)
+    models = load_models_or_default(job.model)
+    output = job.output
+    if output.suffix.lower() not in (".csv", ".json"):
+        raise InputError(f"-o {output}: the segment table is written as .csv or .json, not "
+                         f"{output.suffix or 'a file without an extension'}")  # fmt: skip
+    check_output_path(output, overwrite=job.force, inputs=(job.measured,))
+    if job.report is not None:
+        from equiroad.report.pages import check_report_dir
+
+        check_report_dir(job.report, (output, job.measured))
+    with progress_bar() as update:
+        result = run_survey(
+            job.measured, speed=job.speed, speed_channel=job.speed_channel,
+            speed_file=job.speed_file, column=job.column, all_channels=job.all_channels,
+            models=models, method=job.method, segment_m=job.segment, spacing_m=job.spacing,
+            low_speed_m_s=job.low_speed, deenvelope_m=job.deenvelope, latitude=job.lat,
+            longitude=job.lon, conditioning=conditioning,
+            progress=lambda done, total: update("reconstruct", done, total),
+            read_options=csv_options(job.delimiter, job.decimal, job.time_column),
+            units=job.units, resample_hz=job.resample, file_format=job.file_format,
+        )  # fmt: skip
+    return result, models
+
+
+def _warn(job, result) -> None:
+    """The profile's notes and standstills, the bad samples (refused or warned of) and
+    the profiles that are no road's."""
+    for note in result.profile.notes:
+        warn(note)
+    for stop in result.profile.standstills:
+        warn(f"below {job.low_speed:g} m/s from {stop.start_s:.4g} to {stop.end_s:.4g} s "
+             f"({stop.start_m:.6g}-{stop.end_m:.6g} m): no profile there, "
+             f"{stop.treatment()}")  # fmt: skip
+    flagged = [line for surveyed in result.channels for line in surveyed.bad_samples]
+    refuse_bad_samples(flagged, job.bad_samples)
+    for line in flagged:
+        warn(line)
+    for surveyed in result.channels:
+        for problem in surveyed.profile.problems:
+            warn(f"the profile is no road's: {problem}")
+
+
+def _echo(job, result, summary: dict) -> None:
+    """The route's length and IRI, then a line per segment."""
+    typer.echo(f"{job.measured}: {summary['length_m']:.6g} m, IRI {result.total_iri:.3g} m/km "
+               f"({result.channel}, {result.reconstruction.method}); wrote "
+               f"{job.output}")  # fmt: skip
     several = len(result.channels) > 1
     for row in (r | {"channel": c.channel} for c in result.channels for r in c.segments):
         speed_text = "-" if row["speed_m_s"] is None else f"{row['speed_m_s']:.3g} m/s"
