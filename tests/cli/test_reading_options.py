@@ -4,7 +4,6 @@ reader options, from one definition, shown in one help group; and they act."""
 from __future__ import annotations
 
 import json
-
 import re
 
 import numpy as np

@@ -516,7 +516,8 @@ class _Run:
         numbers), the trend fit fed with it."""
         from equiroad.methods.conditioning.regularisation import check_highpass
 
-        cutoff = float(check_highpass(float(cutoff_hz), self.fs, "lowpass_hz"))
+        cutoff = float(cutoff_hz)
+        check_highpass(cutoff, self.fs, "lowpass_hz")
         if form == "causal":
             from scipy import signal
 
