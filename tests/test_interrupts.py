@@ -237,3 +237,23 @@ def test_a_signal_waits_only_where_c_cannot_unwind_it(filename, function, self_c
     from equiroad.interrupts import _in_native_callback
 
     assert _in_native_callback(_frame_in(filename, function, self_class)) is defers
+
+
+def test_a_signal_deferred_as_an_inner_block_ends_stops_the_outer_work():
+    """A signal deferred in the last step of a nested block (a batch inside the command
+    line's work) is not dropped as that block ends: the outer block's handler acts on
+    its copy, and the outer work stops."""
+    log = []
+
+    @defers_signals
+    def last_step():
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(0.05)  # the handler runs here, and defers it
+
+    with pytest.raises(Signalled), signals_stop_work():
+        with signals_stop_work():
+            last_step()
+        log.append("inner ended")
+        time.sleep(2.0)  # the outer work: the copy lands here
+        log.append("not reached")
+    assert log == ["inner ended"]

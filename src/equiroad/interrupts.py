@@ -61,6 +61,7 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
         handled(signum)
         raise Signalled(signum)
 
+    stop.acts_on_resent = True  # type: ignore[attr-defined]  # (an outer block's too)
     caught = (signal.SIGTERM, signal.SIGINT) if interrupt else (signal.SIGTERM,)
     previous = {s: signal.signal(s, stop) for s in caught}
     hook = sys.unraisablehook
@@ -80,7 +81,8 @@ def signals_stop_work(interrupt: bool = False) -> Iterator[None]:
         sys.unraisablehook = hook
         for s, handler in previous.items():
             signal.signal(s, handler)
-            handled(s)  # the work's handlers are gone: no copy is sent after it
+            if not getattr(handler, "acts_on_resent", False):
+                handled(s)  # no handler of ours is left to act on a copy sent after
 
 
 def swallowed_signal(unraisable) -> bool:

@@ -20,6 +20,9 @@ def _stopped_before_work(signum, frame):
     _sys.exit(128 + signum)
 
 
+_stopped_before_work.acts_on_resent = True  # type: ignore[attr-defined]  # it calls handled
+
+
 def _swallowed_before_work(unraisable, previous=_sys.unraisablehook):
     """The exit of :func:`_stopped_before_work` raised where Python swallows it (a weakref
     callback: numba's type disposal, as the command line starts): sent again, so that
