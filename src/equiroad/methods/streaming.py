@@ -492,13 +492,27 @@ class LowpassWindows(ZeroPhaseWindows):
         from equiroad.methods.inverse.causal import LOWPASS_PAD_PERIODS
 
         self.cutoff = float(cutoff_hz)
-        at_nyquist = float(lowpass_weight(np.array(0.5 * fs), self.cutoff))
-        if at_nyquist > LOWPASS_NYQUIST_WEIGHT:
-            raise InputError(f"{self.cutoff:g} Hz is close to the Nyquist frequency "
-                             f"({0.5 * fs:g} Hz): filtered whole", "lowpass_hz")  # fmt: skip
+        self.check(fs, self.cutoff)
         margin_s = max(HIGHPASS_MARGIN_PERIODS / self.cutoff, LOWPASS_MARGIN_SAMPLES / fs)
         super().__init__(total, fs, lambda f: lowpass_weight(f, self.cutoff),
                          LOWPASS_PAD_PERIODS / self.cutoff, margin_s, "odd")  # fmt: skip
+
+    @staticmethod
+    def check(fs: float, cutoff_hz: float) -> None:
+        """Refuse a cut-off that leaves more than :data:`LOWPASS_NYQUIST_WEIGHT` of the
+        weight at the Nyquist frequency (the record is then filtered whole).
+
+        Parameters
+        ----------
+        fs : float
+            Sample rate (Hz).
+        cutoff_hz : float
+            Cut-off (Hz).
+        """
+        at_nyquist = float(lowpass_weight(np.array(0.5 * fs), float(cutoff_hz)))
+        if at_nyquist > LOWPASS_NYQUIST_WEIGHT:
+            raise InputError(f"{float(cutoff_hz):g} Hz is close to the Nyquist frequency "
+                             f"({0.5 * fs:g} Hz): filtered whole", "lowpass_hz")  # fmt: skip
 
 
 def sosfiltfilt_into(sos: np.ndarray, read, size: int, out: np.ndarray, block: int) -> None:

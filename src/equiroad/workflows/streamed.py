@@ -156,7 +156,7 @@ def stream_refusal(
         from equiroad.methods.streaming import LowpassWindows
 
         try:
-            LowpassWindows(1 << 24, fs, float(options.lowpass_hz))
+            LowpassWindows.check(fs, float(options.lowpass_hz))
         except InputError as exc:
             return f"the inverse's lowpass_hz {exc.detail}"
     return None
@@ -263,9 +263,6 @@ class _Run:
         self.store = SeriesStore()
         self.progress = _Progress(progress, self.n * self.lanes, 4)
         self._low_band_parts: dict[int, Any] = {}  # per lane: what the low band took out
-        # an offline estimate whose unconditioned response is simulated from rest (the
-        # inverse's with its low-pass, as in memory)
-        self._simulated_from_rest = False
         # per lane: the RMS of a measurement the loop tracked in its own form (vrpc's
         # highpass_hz), stored as "used"
         self._used_rms: dict[int, float] = {}
@@ -427,16 +424,12 @@ class _Run:
         least-squares line taken off (summed in a first pass), and faded in; stored as
         ``used``, ``guess`` and ``guess_rate``. Returns the used measurement's peak (the
         loop's divergence limit)."""
-        from scipy import signal
-
-        from equiroad.constants import FADE_S
-        from equiroad.methods.conditioning.regularisation import check_highpass
         from equiroad.methods.streaming import DoubleIntegral, sosfiltfilt_into
+        from equiroad.methods.vrpc.common import faded_in, first_guess_highpass
         from equiroad.working_arrays import working_table
 
         n, fs = self.n, self.fs
-        check_highpass(cutoff_hz, fs)
-        sos = signal.butter(2, cutoff_hz, btype="highpass", fs=fs, output="sos")
+        sos = first_guess_highpass(cutoff_hz, fs)
         filtered = working_table(1, n)[0]
         sosfiltfilt_into(sos, lambda a, b: self.store.read(f"measured{g}", a, b), n, filtered,
                          self.block)  # fmt: skip
@@ -451,7 +444,6 @@ class _Run:
             release(filtered)
         slope = sums[1] / sums[2]
         offset = sums[0] / n - slope * t_mean
-        fade = min(FADE_S, 0.25 * (n - 1) / fs)
         integral, peak, squares = DoubleIntegral(fs, 1), 0.0, 0.0
         for s, e in self.spans:
             a = np.array(filtered[s:e])
@@ -459,14 +451,10 @@ class _Run:
             t = np.arange(s, e) / fs
             z -= offset + slope * t
             v -= slope
-            phase = np.pi * np.minimum(t / fade, 1.0)
-            w = 0.5 - 0.5 * np.cos(phase)
-            w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)
-            w2 = np.where(t < fade, 0.5 * (np.pi / fade) ** 2 * np.cos(phase), 0.0)
-            used = w * a + 2 * w1 * v + w2 * z
+            used, guess, guess_rate = faded_in(a, z, v, t, (n - 1) / fs)
             self.store.append(f"used{g}", used)
-            self.store.append(f"guess{g}", w * z)
-            self.store.append(f"guess_rate{g}", w * v + w1 * z)
+            self.store.append(f"guess{g}", guess)
+            self.store.append(f"guess_rate{g}", guess_rate)
             peak, squares = max(peak, float(np.max(np.abs(used)))), squares + float(used @ used)
             release(filtered)
         del filtered
@@ -483,8 +471,6 @@ class _Run:
         steppers = [CausalInverse(car, self.fs, self.n) for car in self.cars]
         lowpass = self.chosen.lowpass_hz
         own_simulation = self.conditioning.is_identity and lowpass is None
-        # with a low-pass the unconditioned estimate's response is simulated from rest
-        self._simulated_from_rest = self.conditioning.is_identity and lowpass is not None
         raw = "unfiltered" if lowpass is not None else "raw"
 
         def step(g: int, s: int, e: int) -> None:
@@ -521,7 +507,9 @@ class _Run:
         if form == "causal":
             from scipy import signal
 
-            sos = signal.butter(4, cutoff, btype="lowpass", fs=self.fs, output="sos")
+            from equiroad.methods.inverse.causal import causal_lowpass
+
+            sos = causal_lowpass(cutoff, self.fs)
             state = signal.sosfilt_zi(sos) * float(self.store.read(source, 0, 1)[0])
             for s, e in self.spans:
                 h, state = signal.sosfilt(sos, self.store.read(source, s, e), zi=state)
@@ -742,7 +730,9 @@ class _Run:
         # an offline estimate's acceleration is the conditioned estimate's re-simulation;
         # unconditioned, the inverse's own (from rest, its rate where the tyre is damped)
         own, rate = None, bool(self.store.size(f"rate{g}"))
-        if offline and identity and (rate or self._simulated_from_rest):
+        # the inverse with its low-pass: its response simulated from rest, as in memory
+        from_rest = getattr(self.chosen, "lowpass_hz", None) is not None
+        if offline and identity and (rate or from_rest):
             own = OpenLoop(car, fs, moving=False, with_rate=rate)
         # the estimator's own response, where it gave one that is kept (vrpc's, kalman's
         # unconditioned), or the one re-simulated

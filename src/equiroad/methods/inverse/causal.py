@@ -61,6 +61,7 @@ __all__ = [
     "CausalInverse",
     "InverseOptions",
     "causal_inverse",
+    "causal_lowpass",
     "interpolation_corrected",
     "inverse_state_space",
     "lowpass",
@@ -432,10 +433,26 @@ def lowpass(x: np.ndarray, fs: float, cutoff_hz: float, form: str = "zero-phase"
 
     cutoff = float(check_highpass(cutoff_hz, fs, "lowpass_hz"))  # type: ignore[arg-type]
     if form == "causal":
-        sos = signal.butter(4, cutoff, btype="lowpass", fs=fs, output="sos")
+        sos = causal_lowpass(cutoff, fs)
         start = signal.sosfilt_zi(sos) * x[0]
         return signal.sosfilt(sos, x, zi=start)[0]
     return apply_response(x, fs, lambda f: lowpass_weight(f, cutoff), LOWPASS_PAD_PERIODS / cutoff)
+
+
+def causal_lowpass(cutoff_hz: float, fs: float) -> np.ndarray:
+    """The second-order sections of :func:`lowpass`'s causal form: a Butterworth of
+    order 4.
+
+    Parameters
+    ----------
+    cutoff_hz : float
+        Cut-off (Hz).
+    fs : float
+        Sample rate (Hz).
+    """
+    from scipy import signal
+
+    return signal.butter(4, cutoff_hz, btype="lowpass", fs=fs, output="sos")
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,8 @@ __all__ = [
     "check_gains",
     "check_loop",
     "divergence_limit",
+    "faded_in",
+    "first_guess_highpass",
     "internal_steps_per_sample",
     "loop_result",
     "preliminary_excitation",
@@ -146,21 +148,54 @@ def preliminary_excitation(
         return accel, z_pre, v_pre
     from scipy import signal
 
-    check_highpass(highpass_hz, fs)
-    sos = signal.butter(2, highpass_hz, btype="highpass", fs=fs, output="sos")
-    filtered = signal.sosfiltfilt(sos, accel)
+    filtered = signal.sosfiltfilt(first_guess_highpass(highpass_hz, fs), accel)
     z_pre, v_pre = double_integrate(filtered, fs)
     t = np.arange(accel.size) / fs
     slope, offset = np.polyfit(t, z_pre, 1)
     z_pre -= offset + slope * t
     v_pre -= slope
-    fade = min(FADE_S, 0.25 * t[-1])
+    return faded_in(filtered, z_pre, v_pre, t, t[-1])
+
+
+def first_guess_highpass(highpass_hz: float, fs: float) -> np.ndarray:
+    """The second-order sections of the first guess's high-pass (``highpass_hz``): a
+    Butterworth of order 2, run forwards and backwards by its caller.
+
+    Parameters
+    ----------
+    highpass_hz : float
+        Cut-off (Hz).
+    fs : float
+        Sample rate (Hz).
+    """
+    from scipy import signal
+
+    check_highpass(highpass_hz, fs)
+    return signal.butter(2, highpass_hz, btype="highpass", fs=fs, output="sos")
+
+
+def faded_in(
+    accel: np.ndarray, z: np.ndarray, v: np.ndarray, t: np.ndarray, duration_s: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(a, z, z')`` faded in with a half cosine w(t) over the first ``FADE_S`` seconds
+    (a quarter of a short record): ``w z``, and its exact derivatives ``w z' + w' z`` and
+    ``w a + 2 w' z' + w'' z``; at any stretch of the record (``t`` its times).
+
+    Parameters
+    ----------
+    accel, z, v : ndarray
+        The acceleration (m/s^2), displacement (m) and velocity (m/s) at ``t``.
+    t : ndarray
+        Their times (s) from the record's start.
+    duration_s : float
+        The whole record's duration (s).
+    """
+    fade = min(FADE_S, 0.25 * duration_s)
     phase = np.pi * np.minimum(t / fade, 1.0)
     w = 0.5 - 0.5 * np.cos(phase)
     w1 = np.where(t < fade, 0.5 * np.pi / fade * np.sin(phase), 0.0)
     w2 = np.where(t < fade, 0.5 * (np.pi / fade) ** 2 * np.cos(phase), 0.0)
-    a_used = w * filtered + 2 * w1 * v_pre + w2 * z_pre
-    return a_used, w * z_pre, w * v_pre + w1 * z_pre
+    return w * accel + 2 * w1 * v + w2 * z, w * z, w * v + w1 * z
 
 
 def check_loop(loop: str) -> str:
