@@ -608,9 +608,7 @@ def read_recording(
     channels = [Channel(name, v, fs, table.units.get(name, ""), start)
                 for name, v in values.items()]  # fmt: skip
     channels += [ch for ch in sparse if ch is not None]
-    if not channels:
-        raise InputError(f"{path}: no channel columns besides 'time'")
-    return Recording(channels, {}, Path(path))
+    return Recording.of(channels, path, "channel columns besides 'time'")
 
 
 def _sparse_channel(path, name: str, time: np.ndarray, values: np.ndarray, present: np.ndarray,
@@ -652,12 +650,9 @@ def write_recording(path: str | Path, recording: Recording, overwrite: bool = Fa
 
     Parameters
     ----------
-    path : str or Path
-        The file.
-    recording : Recording
-        The channels to write.
-    overwrite : bool
-        Replace an existing file.
+    path, recording, overwrite
+        The file, its channels and whether an existing file is replaced, as
+        :func:`~equiroad.io.formats.write_recording` passes them.
     """
     check_one_time_base(path, recording)
     names = [f"{ch.name} [{ch.unit}]" if ch.unit else ch.name for ch in recording.channels]

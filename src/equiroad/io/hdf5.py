@@ -71,9 +71,7 @@ def _read_hdf5(h5py, p: Path) -> Recording:
             # a block of the dataset at a time: a long one onto a working file
             values = read_into_table(slices_of(item), int(item.shape[0]))
             channels.append(Channel(name, values, fs, unit))
-    if not channels:
-        raise InputError(f"{p}: no 1-D numeric datasets")
-    return Recording(channels, {}, p)
+    return Recording.of(channels, p, "1-D numeric datasets")
 
 
 def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
@@ -81,12 +79,9 @@ def write_hdf5(path: str | Path, recording: Recording, overwrite: bool = False) 
 
     Parameters
     ----------
-    path : str or Path
-        The file.
-    recording : Recording
-        The channels to write.
-    overwrite : bool
-        Replace an existing file.
+    path, recording, overwrite
+        The file, its channels and whether an existing file is replaced, as
+        :func:`~equiroad.io.formats.write_recording` passes them.
     """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)

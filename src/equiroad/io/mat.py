@@ -120,9 +120,7 @@ def read_mat(path: str | Path) -> Recording:
             for j in range(first, columns.shape[1]):
                 channels.append(Channel(f"{name}_{j + 1}", np.asarray(columns[:, j], float),
                                         fs, "", start))  # fmt: skip
-    if not channels:
-        raise InputError(f"{path}: no numeric channel vectors")
-    return Recording(channels, {}, path)
+    return Recording.of(channels, path, "numeric channel vectors")
 
 
 def _long_arrays(path: Path) -> list:
@@ -265,12 +263,9 @@ def write_mat(path: str | Path, recording: Recording, overwrite: bool = False) -
 
     Parameters
     ----------
-    path : str or Path
-        The file.
-    recording : Recording
-        The channels to write.
-    overwrite : bool
-        Replace an existing file.
+    path, recording, overwrite
+        The file, its channels and whether an existing file is replaced, as
+        :func:`~equiroad.io.formats.write_recording` passes them.
     """
     from scipy import io
 
@@ -343,9 +338,7 @@ def _mat73_recording(p: Path, data: dict) -> Recording:
         raise InputError(f"{p}: variable {complex_[0]!r} is complex: a measured channel is real")
     channels = [Channel(k, v if v.dtype == float else v.astype(float), fs, "", start)
                 for k, v in data.items() if v.size > 1]  # fmt: skip
-    if not channels:
-        raise InputError(f"{p}: no numeric channel vectors")
-    return Recording(channels, {}, p)
+    return Recording.of(channels, p, "numeric channel vectors")
 
 
 def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False) -> Path:
@@ -353,12 +346,9 @@ def write_mat73(path: str | Path, recording: Recording, overwrite: bool = False)
 
     Parameters
     ----------
-    path : str or Path
-        The file.
-    recording : Recording
-        The channels to write.
-    overwrite : bool
-        Replace an existing file.
+    path, recording, overwrite
+        The file, its channels and whether an existing file is replaced, as
+        :func:`~equiroad.io.formats.write_recording` passes them.
     """
     h5py = h5py_module()
     out = check_output_path(path, overwrite=overwrite)

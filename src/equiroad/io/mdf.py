@@ -216,12 +216,9 @@ def write_mdf(path: str | Path, recording: Recording, overwrite: bool = False) -
 
     Parameters
     ----------
-    path : str or Path
-        The file.
-    recording : Recording
-        The channels to write.
-    overwrite : bool
-        Replace an existing file.
+    path, recording, overwrite
+        The file, its channels and whether an existing file is replaced, as
+        :func:`~equiroad.io.formats.write_recording` passes them.
     """
     asammdf = _asammdf()
     out = check_output_path(path, overwrite=overwrite)

@@ -75,6 +75,24 @@ class Recording:
     source: Path | None = None
     aliases: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
+    @classmethod
+    def of(cls, channels: list[Channel], source: str | Path, none_found: str) -> Recording:
+        """The channels a reader found in ``source``, or an :class:`InputError` saying what
+        it found none of.
+
+        Parameters
+        ----------
+        channels : list of Channel
+            The channels read.
+        source : str or Path
+            The file.
+        none_found : str
+            What the file has none of (``"numeric channel vectors"``), for the error.
+        """
+        if not channels:
+            raise InputError(f"{source}: no {none_found}")
+        return cls(channels, {}, Path(source))
+
     def channel(self, name: str) -> Channel:
         """A channel by name, or an :class:`InputError` naming the file and the channels.
 

@@ -103,7 +103,7 @@ _REGISTRY: Registry[FileFormat] = Registry(
 
 
 def register_format(fmt: FileFormat, replace: bool = False) -> FileFormat:
-    """Add a format to the registry.
+    """Add a format to the registry; ``fmt`` is returned.
 
     Parameters
     ----------
@@ -111,11 +111,6 @@ def register_format(fmt: FileFormat, replace: bool = False) -> FileFormat:
         The format; its name must be new unless ``replace``.
     replace : bool
         Replace a format of the same name.
-
-    Returns
-    -------
-    FileFormat
-        ``fmt``.
     """
     bad = [e for e in fmt.extensions if not e.startswith(".") or e != e.lower()]
     if bad:

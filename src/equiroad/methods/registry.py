@@ -200,7 +200,7 @@ _REGISTRY: Registry[Estimator] = Registry(
 
 
 def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
-    """Add an estimator to the registry.
+    """Add an estimator to the registry; ``spec`` is returned.
 
     Parameters
     ----------
@@ -208,11 +208,6 @@ def register_estimator(spec: Estimator, replace: bool = False) -> Estimator:
         The estimator; its name must be new unless ``replace``.
     replace : bool
         Replace an estimator of the same name.
-
-    Returns
-    -------
-    Estimator
-        ``spec``.
     """
     if not (dataclasses.is_dataclass(spec.options) and isinstance(spec.options, type)):
         raise InputError("must be a dataclass type", parameter="options")

@@ -31,6 +31,23 @@ _PARAMETER_REFS = {
 }
 
 
+def _variables(params: QuarterCar, variable) -> str:
+    """The quarter car's variables, each written by ``variable(name, ref, causality,
+    variability, start)`` in its FMI version's markup: the road and its rate in, the
+    wheel's motion out, the parameters fixed."""
+    return (
+        variable("h", 0, "input", "continuous", 0.0)
+        + variable("hd", 1, "input", "continuous", 0.0)
+        + variable("accel_unsprung", 2, "output", "continuous")
+        + variable("z_unsprung", 3, "output", "continuous")
+        + variable("v_unsprung", 4, "output", "continuous")
+        + "".join(
+            variable(name, ref, "parameter", "fixed", getattr(params, name))
+            for name, ref in _PARAMETER_REFS.items()
+        )
+    )
+
+
 def _model_description_fmi3(params: QuarterCar) -> str:
     def variable(name, ref, causality, variability="continuous", start=None):
         start_attr = f' start="{start!r}"' if start is not None else ""
@@ -41,16 +58,7 @@ def _model_description_fmi3(params: QuarterCar) -> str:
 
     variables = (
         '    <Float64 name="time" valueReference="999" causality="independent" '
-        'variability="continuous"/>\n'
-        + variable("h", 0, "input", start=0.0)
-        + variable("hd", 1, "input", start=0.0)
-        + variable("accel_unsprung", 2, "output")
-        + variable("z_unsprung", 3, "output")
-        + variable("v_unsprung", 4, "output")
-        + "".join(
-            variable(name, ref, "parameter", "fixed", getattr(params, name))
-            for name, ref in _PARAMETER_REFS.items()
-        )
+        'variability="continuous"/>\n' + _variables(params, variable)
     )
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n'
@@ -75,17 +83,7 @@ def _model_description(params: QuarterCar) -> str:
             f'variability="{variability}"{initial}><Real{start_attr}/></ScalarVariable>\n'
         )
 
-    variables = (
-        variable("h", 0, "input", "continuous", 0.0)
-        + variable("hd", 1, "input", "continuous", 0.0)
-        + variable("accel_unsprung", 2, "output", "continuous")
-        + variable("z_unsprung", 3, "output", "continuous")
-        + variable("v_unsprung", 4, "output", "continuous")
-        + "".join(
-            variable(name, ref, "parameter", "fixed", getattr(params, name))
-            for name, ref in _PARAMETER_REFS.items()
-        )
-    )
+    variables = _variables(params, variable)
     return (
         '<?xml version="1.0" encoding="UTF-8"?>\n'
         '<fmiModelDescription fmiVersion="2.0" modelName="QuarterCar" '

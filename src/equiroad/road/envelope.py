@@ -66,14 +66,8 @@ def envelope_lowpass(
 
     Parameters
     ----------
-    elevation : array_like
-        Profile heights (m), sampled along ``axis``.
-    spacing_m : float
-        Sample spacing (m).
-    contact_length_m : float
-        Tyre contact length (m).
-    axis : int
-        Distance axis.
+    elevation, spacing_m, contact_length_m, axis
+        The profile, as :func:`envelope_moving_average` takes it.
     """
     _window(spacing_m, contact_length_m)
     cutoff = MOVING_AVERAGE_CUTOFF / contact_length_m

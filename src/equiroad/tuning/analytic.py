@@ -150,16 +150,12 @@ def stability_margins(model: QuarterCar, kp: float, ki: float, kd: float, dt: fl
     ----------
     model : QuarterCar
         The vehicle model.
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
     dt : float
         Internal step (s).
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    loop : {"explicit", "implicit"}
+        The loop variant.
     """
     f = np.logspace(-2, np.log10(0.45 / dt), 20_000)
     open_loop = pid_response(f, kp, ki, kd) * model.frequency_response(f)["unsprung_displacement"]

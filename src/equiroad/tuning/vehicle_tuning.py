@@ -179,16 +179,8 @@ def vehicle_loop_errors(model: Any, gains: Any, fs: float, dt: float = 1e-5,
 
     Parameters
     ----------
-    model : HalfCar or FullCar
-        The car.
-    gains : (kp, ki, kd)
-        Each one number or one per wheel.
-    fs : float
-        Sample rate (Hz).
-    dt : float
-        Largest internal step (s).
-    loop : {"explicit", "implicit"}
-        The loop variant.
+    model, gains, fs, dt, loop
+        The car and its loop, as :func:`coupled_loop_response` takes them.
     speed_m_s : float
         Speed (m/s).
     gd_n0 : float, optional

@@ -90,12 +90,8 @@ def check_gains(kp: float, ki: float, kd: float) -> tuple[float, float, float]:
 
     Parameters
     ----------
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
     """
     out = []
     for name, value in (("kp", kp), ("ki", ki), ("kd", kd)):
@@ -203,8 +199,8 @@ def check_loop(loop: str) -> str:
 
     Parameters
     ----------
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    loop : {"explicit", "implicit"}
+        The loop variant.
     """
     key = str(loop).strip().lower()
     if key not in LOOPS:

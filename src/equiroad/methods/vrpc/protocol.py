@@ -58,16 +58,12 @@ def virtual_rpc_model(
         Sample rate (Hz).
     model : VehicleModel
         Any object with the protocol's methods.
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
     dt : float
         Internal step (s).
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    loop : {"explicit", "implicit"}
+        The loop variant.
     highpass_hz : float, optional
         Drift-removal cut-off (Hz); off by default.
     progress : ProgressCallback, optional

@@ -38,12 +38,8 @@ def pid_response(frequency_hz: np.ndarray, kp: float, ki: float, kd: float) -> n
     ----------
     frequency_hz : ndarray
         Frequencies (Hz).
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
     """
     s = 2j * np.pi * np.asarray(frequency_hz, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -92,14 +88,10 @@ def discrete_loop(
         The vehicle model.
     dt : float
         Internal step (s).
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
+    loop : {"explicit", "implicit"}
+        The loop variant.
     """
     a, b, c, d = model.state_space()
     phi, gam = zoh(a, b, dt)
@@ -177,16 +169,12 @@ def discrete_closed_loop_response(
         The vehicle model.
     frequency_hz : ndarray
         Frequencies (Hz).
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
+    kp, ki, kd : float
+        The PID gains: proportional (1), integral (1/s), derivative (s).
     dt : float
         Internal step (s).
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    loop : {"explicit", "implicit"}
+        The loop variant.
     """
     f = np.atleast_1d(np.asarray(frequency_hz, dtype=float))
     am, bm, cm, dm = discrete_loop(model, dt, kp, ki, kd, loop)
@@ -212,18 +200,8 @@ def spectral_radius(
 
     Parameters
     ----------
-    model : QuarterCar
-        The vehicle model.
-    dt : float
-        Internal step (s).
-    kp : float
-        Proportional gain.
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
-    loop : str
-        Loop variant, "explicit" or "implicit".
+    model, dt, kp, ki, kd, loop
+        The loop, as :func:`discrete_loop` takes it.
     """
     am = discrete_loop(model, dt, kp, ki, kd, loop)[0]
     if ki == 0.0:
