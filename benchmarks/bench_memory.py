@@ -3,7 +3,8 @@ not grow with the record for every command ... stated per command in the README"
 
 Each command runs in a child process that reads its own peak resident memory (VmHWM)
 as it ends (``bench_scale.py``'s child). The records: four wheels and a speed channel
-at 1 kHz, as RPC III and as CSV; a one-wheel excitation as CSV; a 100 km profile.
+at 1 kHz, as RPC III and as CSV; the four wheels as CSV with a logger's jittered stamps;
+a one-wheel excitation as CSV; a 100 km profile.
 
     python benchmarks/bench_memory.py [--hours 1] [--fs 1000] [--only reconstruct,survey,...]
 
@@ -56,6 +57,11 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
         out[kind] = write_recording(folder / f"drive.{kind}", drive)
     t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
+    # a logger's stamps: each up to 0.4 of a step off its sample's time (beyond a clock's
+    # rounding, so --resample interpolates at the stamps)
+    stamps = t + rng.uniform(-0.4, 0.4, n) / fs
+    out["jittered"] = write_csv(folder / "jittered.csv", {"time": stamps} | {
+        c.name: c.values for c in channels[:4]})  # fmt: skip
     x = np.arange(0.0, 100_000.0, 0.05)
     elevation = np.cumsum(rng.standard_normal(x.size)) * 2e-4  # a rough road's random walk
     out["profile"] = write_csv(folder / "profile.csv", {"distance": x, "elevation": elevation})
@@ -90,6 +96,10 @@ CASES = (
      "--lowpass 30 --lowpass-form causal -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc --highpass 0.3)", "reconstruct {rsp} --all --method vrpc "
      "--highpass 0.3 -o {out}/h.drv --report {out}/r"),
+    ("reconstruct jittered csv --resample --report (inverse)", "reconstruct {jittered} --all "
+     "--resample 1000 -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --resample 500 --report (inverse)", "reconstruct {rsp} --all "
+     "--resample 500 -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "

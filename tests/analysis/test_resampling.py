@@ -86,3 +86,54 @@ def test_a_jittered_csv_is_refused_naming_the_cure_and_read_with_it(tmp_path):
     assert channel.fs == 100.0
     np.testing.assert_allclose(channel.values[100:-100],
                                np.cos(2 * np.pi * channel.time[100:-100]), atol=1e-4)  # fmt: skip
+
+
+def _scipys(t, x, fs):
+    """The resampling written with scipy whole: the spline at the stamps (or on the
+    clock's line) read on the finer grid, decimated by resample_poly (the oracle)."""
+    from scipy import signal
+    from scipy.interpolate import CubicSpline
+
+    index = np.arange(t.size, dtype=float)
+    slope, intercept = np.polyfit(index, t, 1)
+    clock = np.max(np.abs(t - (intercept + slope * index))) <= 0.3 * slope
+    knots = intercept + slope * index if clock else t
+    factor = max(1, int(np.ceil((t.size - 1) / (knots[-1] - knots[0]) / fs - 0.1)))
+    n = int(np.floor((knots[-1] - knots[0]) * fs * factor + 1e-9)) + 1
+    grid = knots[0] + np.arange(n) / (fs * factor)
+    on_grid = CubicSpline(knots, x)(grid)
+    return knots[0], signal.resample_poly(on_grid, 1, factor) if factor > 1 else on_grid
+
+
+@pytest.mark.parametrize("fs", [100.0, 50.0, 20.0])
+@pytest.mark.parametrize("kind", ["irregular", "clock"])
+def test_the_blockwise_resampling_is_scipys_spline_and_filter(fs, kind, monkeypatch):
+    """A block of 1000 stamps at a time, onto working files: the numbers of scipy's
+    CubicSpline and resample_poly over the whole record, within 1e-9 of a unit signal
+    (the knots are taken from the grid's origin here, from t = 0 there: rounding)."""
+    from equiroad import working_arrays
+
+    monkeypatch.setattr(working_arrays, "BLOCK_ROWS", 1000)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 2000)
+    rng = np.random.default_rng(5)
+    if kind == "irregular":
+        t = _jittered(60.0)
+    else:
+        t = np.round(0.25 + np.arange(6000) / 104.7, 3)
+    x = np.sin(2 * np.pi * 3.0 * t) + 0.3 * rng.standard_normal(t.size)
+    done = uniform_from_irregular(t, {"x": x}, fs)
+    start, expected = _scipys(t, x, fs)
+    assert (done.clock_rate_hz is not None) == (kind == "clock")
+    assert done.start_s == pytest.approx(start, abs=1e-12)
+    assert done.columns["x"].shape == expected.shape
+    np.testing.assert_allclose(done.columns["x"], expected, rtol=0, atol=1e-9)
+
+
+def test_a_wrong_spline_would_be_seen():
+    """The oracle is no tautology: a linear interpolation between the stamps (what the
+    cubic replaced) is 1e-3 off it on this record, a million times the tolerance."""
+    t = _jittered(60.0)
+    x = np.sin(2 * np.pi * 3.0 * t)
+    start, expected = _scipys(t, x, 100.0)
+    linear = np.interp(start + np.arange(expected.size) / 100.0, t, x)
+    assert np.max(np.abs(linear - expected)) > 1e-3

@@ -218,6 +218,67 @@ def test_four_wheels_of_a_csv_file_with_a_start_time_stream_as_read_whole(tmp_pa
     assert float(result.time[0]) == pytest.approx(1.7e9)
 
 
+def _jittered_csv(path, seconds=90.0, seed=4):
+    """Wheel accelerations (``_logger_record``'s, g with gravity and an offset) with a
+    logger's stamps: each up to 0.4 of a step off its sample's time, beyond a clock's
+    rounding, so that ``--resample`` interpolates at the stamps."""
+    rec = read_recording(_logger_record(path.with_suffix(".rsp"), seconds, ("FL", "FR")))
+    n = rec.channels[0].values.size
+    stamps = 12.5 + (np.arange(n) + np.random.default_rng(seed).uniform(-0.4, 0.4, n)) / FS
+    from equiroad.io.csv import write_csv
+
+    columns = {"time": stamps} | {f"{c.name} [g]": c.values for c in rec.channels}
+    return write_csv(path, columns)
+
+
+@pytest.mark.parametrize("method", ["inverse", "vrpc", "kalman"])
+def test_a_jittered_csv_resampled_streams_as_it_runs_in_memory(tmp_path, method, monkeypatch):
+    """``--resample`` streams: the stamps put onto the grid a block at a time onto
+    working files (blocks of 2000 stamps here), then the grid reconstructed in blocks;
+    the same series and figures as the whole record resampled and run in memory."""
+    from equiroad import working_arrays
+
+    monkeypatch.setattr(working_arrays, "BLOCK_ROWS", 2000)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 5000)
+    path = _jittered_csv(tmp_path / "logger.csv")
+    kwargs = {"all_channels": True, "method": method, "resample_hz": FS}
+    with pytest.warns(equiroad.errors.InputWarning, match="irregular time stamps"):
+        whole = reconstruct_recording(path, stream=False, **kwargs)
+    with pytest.warns(equiroad.errors.InputWarning, match="irregular time stamps"):
+        result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result, rtol=1e-9 if method != "kalman" else 1e-5,
+             series_tol=1e-9 if method != "kalman" else 1e-5)  # fmt: skip
+    assert float(result.time[0]) == pytest.approx(12.5, abs=0.5 / FS)
+
+
+def test_a_record_put_on_another_rate_streams_as_it_runs_in_memory(tmp_path):
+    """An RPC III file at 400 Hz onto 200 Hz (``--resample 200``): polyphase a block at a
+    time, then streamed; the in-memory run's numbers."""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=120.0, channels=("FL", "RR"))
+    kwargs = {"all_channels": True, "resample_hz": 200.0}
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result)
+    assert result.channels[0].reconstruction.fs == 200.0
+    assert result.channels[0].reconstruction.excitation.size == 120 * 200
+
+
+def test_channels_at_two_rates_resampled_stream_as_in_memory(tmp_path):
+    """An HDF5 file whose wheels were logged at 400 and 200 Hz: refused without
+    ``--resample`` (naming the rates), streamed onto one rate with it."""
+    pytest.importorskip("h5py", reason="needs h5py ([hdf5])")
+    rec = read_recording(_logger_record(tmp_path / "drive.rsp", 120.0, ("FL", "FR")))
+    fl, fr = rec.channels
+    fr = Channel("FR", fr.values[::2].copy(), FS / 2, fr.unit)
+    path = write_recording(tmp_path / "two_rates.h5", Recording([fl, fr]))
+    with pytest.raises(InputError, match=r"different rates.*--resample"):
+        reconstruct_recording(path, all_channels=True, stream=False)
+    kwargs = {"all_channels": True, "resample_hz": FS}
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result)
+
+
 @pytest.mark.parametrize("suffix", [".drv", ".csv", ".mat"])
 @pytest.mark.parametrize("taper_s", [None, 2.0])
 def test_the_written_files_are_the_whole_records(tmp_path, suffix, taper_s):
@@ -271,8 +332,7 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     [({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
-     ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate"),
-     ({"resample_hz": 200.0}, "--resample")],
+     ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate")],
 )  # fmt: skip
 def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL", "FR"))

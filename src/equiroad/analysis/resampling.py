@@ -28,6 +28,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from equiroad import working_arrays
+from equiroad.analysis.time_steps import first_step, median_step, steps
 from equiroad.errors import InputError
 
 __all__ = [
@@ -97,16 +99,14 @@ def clock_line(time_s: np.ndarray) -> tuple[float, float, float] | None:
     t = np.asarray(time_s, dtype=float)
     if t.size < 4:
         return None
-    step = np.diff(t)
-    median = float(np.median(step))
-    if np.any(step <= 0) or median <= 0 or np.any(step > MAX_GAP_STEPS * median):
+    median = median_step(t)
+    wrong = first_step(t, lambda step: (step <= 0) | (step > MAX_GAP_STEPS * median))
+    if median <= 0 or wrong is not None:
         return None
-    index = np.arange(t.size, dtype=float)
-    slope, intercept = np.polyfit(index, t, 1)
-    jitter = float(np.max(np.abs(t - (intercept + slope * index))))
+    slope, intercept, jitter = _line(t)
     if slope <= 0 or jitter > CLOCK_JITTER_SHARE * slope:
         return None
-    return 1.0 / float(slope), float(intercept), jitter
+    return 1.0 / slope, intercept, jitter
 
 
 def rounded_clock(time_s: np.ndarray) -> tuple[float, float, float] | None:
@@ -123,17 +123,53 @@ def rounded_clock(time_s: np.ndarray) -> tuple[float, float, float] | None:
     line = clock_line(time_s)
     if line is None:
         return None
-    values = np.unique(np.round(np.diff(np.asarray(time_s, dtype=float)), 9))
-    if values.size > 8:
-        return None  # no quantum: stamps of their own times
+    values = np.zeros(0)
+    for step in steps(np.asarray(time_s, dtype=float)):
+        values = np.union1d(values, np.unique(np.round(step, 9)))
+        if values.size > 8:
+            return None  # no quantum: stamps of their own times
     quantum = float(np.min(np.diff(values))) if values.size > 1 else float(values[0])
     return line if line[2] <= 0.6 * quantum else None
+
+
+def _blocks(size: int):
+    """The items ``[0, size)`` a block of :data:`~equiroad.working_arrays.BLOCK_ROWS` at
+    a time (read as it is called: tests make the blocks small)."""
+    return working_arrays.spans(size, working_arrays.BLOCK_ROWS)
+
+
+def _line(t: np.ndarray) -> tuple[float, float, float]:
+    """The least-squares line ``intercept + slope * k`` through the stamps ``t[k]``
+    (``np.polyfit(k, t, 1)`` to rounding, from sums about the means a block at a time)
+    and the stamps' largest distance from it (s): ``(slope, intercept, jitter)``."""
+    n = t.size
+    blocks = list(_blocks(n))
+    mean_t = sum(float(np.sum(t[a:b])) for a, b in blocks) / n
+    mean_k = 0.5 * (n - 1)
+    spread = n * (n * n - 1.0) / 12.0  # sum of (k - mean_k)^2
+    moment = 0.0
+    for a, b in blocks:
+        moment += float(np.dot(np.arange(a, b) - mean_k, t[a:b] - mean_t))
+        working_arrays.release(t)
+    slope = moment / spread
+    intercept = mean_t - slope * mean_k
+    jitter = 0.0
+    for a, b in blocks:
+        jitter = max(jitter, float(np.max(np.abs(t[a:b] - (intercept + slope * np.arange(a, b))))))
+        working_arrays.release(t)
+    return slope, intercept, jitter
 
 
 def uniform_from_irregular(
     time_s: np.ndarray, columns: dict[str, np.ndarray], fs: float, source: str = "time"
 ) -> Resampled:
     """Columns sampled at increasing, irregular times, on a uniform grid at ``fs``.
+
+    Every pass goes a block at a time, and every record-length series is a working
+    array (:mod:`equiroad.working_arrays`): the not-a-knot spline's slopes solved and
+    read onto the grid in compiled passes (:mod:`equiroad.analysis.spline_kernels`,
+    scipy's ``CubicSpline`` to rounding), the finer grid decimated by
+    :func:`~equiroad.analysis.polyphase.resample_rational` (``resample_poly``'s numbers).
 
     Parameters
     ----------
@@ -159,41 +195,55 @@ def uniform_from_irregular(
         For times that do not increase, or a gap (a dropout), each with its time.
     """
     t = np.asarray(time_s, dtype=float)
-    if t.size < 4:
+    n = t.size
+    if n < 4:
         raise InputError(f"{source}: fewer than 4 samples to resample")
-    step = np.diff(t)
-    back = np.flatnonzero(step <= 0)
-    if back.size:
-        k = int(back[0])
+    k = first_step(t, lambda step: step <= 0)
+    if k is not None:
         raise InputError(f"{source}: not increasing at t = {t[k + 1]:.6g} s (after {t[k]:.6g} s)")
-    median = float(np.median(step))
-    gap = np.flatnonzero(step > MAX_GAP_STEPS * median)
-    if gap.size:
-        k = int(gap[0])
+    median = median_step(t)
+    k = first_step(t, lambda step: step > MAX_GAP_STEPS * median)
+    if k is not None:
+        step = float(t[k + 1] - t[k])
         raise InputError(
-            f"{source}: a gap of {step[k]:.4g} s from t = {t[k]:.6g} s ({step[k] / median:.3g} "
+            f"{source}: a gap of {step:.4g} s from t = {t[k]:.6g} s ({step / median:.3g} "
             f"median steps): a dropout, which no resampling fills; cut the record there"
         )  # fmt: skip
-    index = np.arange(t.size, dtype=float)
-    slope, intercept = np.polyfit(index, t, 1)
-    jitter = float(np.max(np.abs(t - (intercept + slope * index))))
+    slope, intercept, jitter = _line(t)
     clock = jitter <= CLOCK_JITTER_SHARE * slope
-    if clock:
-        t = intercept + slope * index
-    mean_rate = (t.size - 1) / (t[-1] - t[0])
+    # the knots from the grid's origin (a clock's line: uniform there)
+    origin = intercept if clock else float(t[0])
+    knots = working_arrays.table_for(n, 1)[:, 0]
+    for a, b in _blocks(n):
+        knots[a:b] = slope * np.arange(a, b) if clock else t[a:b] - origin
+        working_arrays.release(t, knots)
+    span = float(knots[-1] - knots[0])
+    mean_rate = (n - 1) / span
     # no finer grid where the rate asked for is near the samples' own (a logger's jitter):
     # the little above its Nyquist frequency is not worth the filter's ripple
     factor = max(1, math.ceil(mean_rate / fs - 0.1))
     fine = fs * factor
-    n = math.floor((t[-1] - t[0]) * fine + 1e-9) + 1
-    grid = t[0] + np.arange(n) / fine
-    from scipy import signal
-    from scipy.interpolate import CubicSpline
+    size = math.floor(span * fine + 1e-9) + 1
+    out = {name: _on_grid(knots, np.asarray(values, dtype=float), fine, size, factor)
+           for name, values in columns.items()}  # fmt: skip
+    return Resampled(origin, out, 1.0 / slope if clock else None, jitter)
 
-    out = {}
-    for name, values in columns.items():
-        on_grid = CubicSpline(t, np.asarray(values, dtype=float))(grid)
-        if factor > 1:
-            on_grid = signal.resample_poly(on_grid, 1, factor)
-        out[name] = on_grid
-    return Resampled(float(t[0]), out, 1.0 / slope if clock else None, jitter)
+
+def _on_grid(knots: np.ndarray, y: np.ndarray, fine: float, size: int, factor: int) -> np.ndarray:
+    """The spline through ``(knots, y)`` at ``k / fine`` for ``k < size``, decimated by
+    ``factor`` (a block at a time, onto working arrays)."""
+    import functools
+
+    from equiroad.analysis.polyphase import resample_rational
+    from equiroad.analysis.spline_kernels import evaluate_on_grid, not_a_knot_slopes
+
+    upper = working_arrays.table_for(knots.size, 1)[:, 0]
+    slopes = working_arrays.table_for(knots.size, 1)[:, 0]
+    give_back = functools.partial(working_arrays.release, knots, y, upper, slopes)
+    not_a_knot_slopes(knots, y, upper, slopes, working_arrays.BLOCK_ROWS, give_back)
+    del upper
+    grid = working_arrays.table_for(size, 1)[:, 0]
+    for a, b in _blocks(size):
+        evaluate_on_grid(knots, y, slopes, 1.0 / fine, a, grid[a:b])
+        working_arrays.release(knots, y, slopes, grid)
+    return resample_rational(grid, 1, factor) if factor > 1 else grid

@@ -335,7 +335,9 @@ class RecordingReconstruction:
 
 
 def resample(channel: Channel, fs: float) -> Channel:
-    """A channel resampled to ``fs`` (Hz): polyphase, anti-aliased.
+    """A channel resampled to ``fs`` (Hz): polyphase, anti-aliased
+    (:func:`~equiroad.analysis.polyphase.resample_rational`: ``resample_poly``'s numbers,
+    a block at a time onto a working file when long).
 
     Parameters
     ----------
@@ -349,14 +351,16 @@ def resample(channel: Channel, fs: float) -> Channel:
     InputError
         When ``fs`` is not a rational multiple of the channel's rate.
     """
-    from scipy import signal
+    from equiroad.analysis.polyphase import resample_rational
 
     ratio = Fraction(fs / channel.fs).limit_denominator(10_000)
     if abs(float(ratio) * channel.fs - fs) > 1e-9 * fs:
         raise InputError(
             f"{fs:g} Hz is not a rational multiple of {channel.fs:g} Hz", "resample_hz"
         )
-    values = signal.resample_poly(channel.values, ratio.numerator, ratio.denominator)
+    if ratio == 1:
+        return channel
+    values = resample_rational(channel.values, ratio.numerator, ratio.denominator)
     return Channel(channel.name, values, fs, channel.unit, channel.start_s)
 
 
@@ -570,10 +574,10 @@ def reconstruct_recording(
                          f"{validate_channels!r}", "validate_channels")  # fmt: skip
     given = None if auto else validate_channels
     may_stream = stream is not False and names == ("accel_unsprung",) and not target_columns \
-        and not given and resample_hz is None and model_uncertainty is None  # fmt: skip
+        and not given and model_uncertainty is None  # fmt: skip
     if stream and not may_stream:
-        raise InputError("streams the wheel accelerations alone, without --target, --validate "
-                         "or --resample", "stream")  # fmt: skip
+        raise InputError("streams the wheel accelerations alone, without --target or "
+                         "--validate", "stream")  # fmt: skip
     read = dict(read_options or {}) | {"resample_hz": resample_hz}
     opened = (OpenedRecording.open(path, file_format, read) if may_stream
               else OpenedRecording(read_recording(path, file_format, **read)))  # fmt: skip
@@ -589,8 +593,9 @@ def reconstruct_recording(
     result = None
     if may_stream:
         wheels = _wheels(recording, kept)
-        result = _streamed(opened, wheels, path, columns, all_channels, units, models, method,
-                           progress, conditioning, start, options, stream)  # fmt: skip
+        result = _streamed(opened, wheels, path, columns, all_channels, units, resample_hz,
+                           models, method, progress, conditioning, start, options,
+                           stream)  # fmt: skip
     if result is None:
         if opened.layout is not None:  # opened to stream, and run in memory after all
             recording = read_recording(path, file_format, **read)
@@ -653,10 +658,13 @@ def _wheels(recording, kept: set) -> Any:
     )
 
 
-def _streamed(opened, wheels, path, columns, all_channels, units, models, method, progress,
-              conditioning, start, options, stream) -> RecordingReconstruction | None:  # fmt: skip
+def _streamed(opened, wheels, path, columns, all_channels, units, resample_hz, models, method,
+              progress, conditioning, start, options,
+              stream) -> RecordingReconstruction | None:  # fmt: skip
     """The wheels reconstructed block by block (:mod:`equiroad.workflows.streamed`), when
-    the record is long enough (or ``stream`` asks) and its estimator can; else None."""
+    the record is long enough (or ``stream`` asks) and its estimator can; else None.
+    Channels put on ``resample_hz`` are resampled a block at a time onto working files
+    (a file that is resampled is read whole: ``opened`` has no layout)."""
     import warnings
 
     from equiroad.workflows.streamed import (
@@ -670,6 +678,12 @@ def _streamed(opened, wheels, path, columns, all_channels, units, models, method
         warnings.simplefilter("always")
         channels = select_channels(wheels, columns, all_channels)
         check_model_tables(models, [ch.name for ch in channels], str(path))
+    if resample_hz is not None:
+        # resampled here only when it streams: a short record's is the in-memory path's
+        resampled = max(ch.values.size * resample_hz / ch.fs for ch in channels)
+        if not (stream or resampled * len(channels) >= STREAM_FROM_SAMPLES):
+            return None
+        channels = common_time_base(channels, resample_hz, path)
     chosen = [model_for(models, ch.name) for ch in channels]
     refusal = stream_refusal(method, estimator(method).make_options(options),
                              [model for model, _ in chosen], channels[0].fs)  # fmt: skip
