@@ -4,7 +4,8 @@ not grow with the record for every command ... stated per command in the README"
 Each command runs in a child process that reads its own peak resident memory (VmHWM)
 as it ends (``bench_scale.py``'s child). The records: four wheels and a speed channel
 at 1 kHz, as RPC III and as CSV; the four wheels as CSV with a logger's jittered stamps;
-a one-wheel excitation as CSV; a 100 km profile.
+a wheel with its deflection and body acceleration (held out); a one-wheel excitation as
+CSV; a 100 km profile.
 
     python benchmarks/bench_memory.py [--hours 1] [--fs 1000] [--only reconstruct,survey,...]
 
@@ -34,16 +35,22 @@ from equiroad.io.recording import Channel, Recording
 def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     n = int(hours * 3600 * fs)
     rng = np.random.default_rng(3)
-    channels, road = [], None
+    channels, road, responses = [], None, None
     for name in ("FL", "FR", "RL", "RR"):
         road = band_limited_road(n, fs, rng)
+        responses = responses or equiroad.simulate(road, fs)
         channels.append(Channel(name, equiroad.simulate(road, fs).accel_unsprung, fs, "m/s2"))
     channels.append(Channel("speed", np.full(n, 20.0), fs, "m/s"))
     drive = Recording(channels)
     out = {"rsp": write_recording(folder / "drive.rsp", drive),
            "csv": write_recording(folder / "drive.csv", drive),
            "mat": write_recording(folder / "drive.mat", drive),
-           "matz": folder / "drive_compressed.mat"}  # fmt: skip
+           "matz": folder / "drive_compressed.mat",
+           # a wheel and its held-out responses (--validate)
+           "responses": write_recording(folder / "responses.rsp", Recording([
+               Channel("FL", responses.accel_unsprung, fs, "m/s2"),
+               Channel("FL_defl", responses.suspension_deflection, fs, "m"),
+               Channel("FL_body", responses.accel_sprung, fs, "m/s2")]))}  # fmt: skip
     from scipy.io import savemat  # MATLAB's own default: each variable deflated
 
     savemat(out["matz"], {"time": channels[0].time, **{c.name: c.values for c in channels},
@@ -100,6 +107,9 @@ CASES = (
      "--resample 1000 -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --resample 500 --report (inverse)", "reconstruct {rsp} --all "
      "--resample 500 -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --validate --report (inverse)", "reconstruct {responses} --column FL "
+     "--validate suspension_deflection=FL_defl --validate accel_sprung=FL_body "
+     "-o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -56,3 +58,41 @@ def test_edge_histories_and_a_long_one():
     assert pseudo_damage(np.array([2.0])) == 0.0
     long = np.cumsum(np.random.default_rng(1).standard_normal(200_000))
     assert pseudo_damage(long, 3.0) == pytest.approx(_package_damage(long, 3.0), rel=1e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**16), n=st.integers(0, 600), levels=st.integers(0, 4),
+       cuts=st.lists(st.integers(0, 600), max_size=8))  # fmt: skip
+def test_a_history_in_any_blocks_counts_as_whole(seed, n, levels, cuts):
+    """The same reversals pushed in the same order: the same sum to the last bit, and a
+    total asked for midway changes nothing after it."""
+    from equiroad.analysis.fatigue import RainflowDamage
+
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(n)
+    if levels:
+        x = np.round(x * levels) / levels
+    count = RainflowDamage(3.0)
+    edges = [0, *sorted(c for c in cuts if c <= n), n]
+    for a, b in itertools.pairwise(edges):
+        count.add(x[a:b])
+        count.total()
+    assert count.total() == pseudo_damage(x, 3.0)
+    if n >= 2:
+        assert count.total() == pytest.approx(_package_damage(x, 3.0), rel=1e-9, abs=1e-12)
+
+
+def test_an_hour_of_a_road_response_holds_a_short_stack():
+    """3.6 M samples of a random response in blocks of 65 536: the stack (the residue)
+    stays a few dozen reversals, so the count's memory does not grow with the record."""
+    from equiroad.analysis.fatigue import RainflowDamage
+
+    rng = np.random.default_rng(4)
+    x = np.convolve(rng.standard_normal(3_600_000), np.hanning(40), mode="same")
+    count = RainflowDamage(5.0)
+    largest = 0
+    for a in range(0, x.size, 65_536):
+        count.add(x[a : a + 65_536])
+        largest = max(largest, int(count._state[5] - count._state[4]))
+    assert largest < 100
+    assert count.total() == pytest.approx(pseudo_damage(x, 5.0), rel=1e-12)

@@ -279,6 +279,80 @@ def test_channels_at_two_rates_resampled_stream_as_in_memory(tmp_path):
     _compare(whole, result)
 
 
+def _record_with_responses(path, seconds=120.0, seed=6, car=None):
+    """A wheel's acceleration (in g, with gravity) and its car's other responses as a
+    logger has them (deflection in mm with an offset, the body's acceleration in g),
+    cut from a longer drive."""
+    rng = np.random.default_rng(seed)
+    n, lead = int(seconds * FS), 4000
+    t = np.arange(n + lead) / FS
+    road = np.cumsum(rng.normal(size=t.size)) * 1.5e-5 + 0.004 * np.sin(2 * np.pi * 1.3 * t)
+    y = equiroad.simulate(road - road[0], FS, car)
+    channels = [Channel("FL", y.accel_unsprung[lead:] / 9.80665 + 1.0, FS, "g"),
+                Channel("FL_defl", y.suspension_deflection[lead:] * 1e3 + 41.0, FS, "mm"),
+                Channel("FL_body", y.accel_sprung[lead:] / 9.80665, FS, "g")]  # fmt: skip
+    return write_recording(path, Recording(channels), overwrite=True)
+
+
+@pytest.mark.parametrize("method", ["inverse", "vrpc", "kalman"])
+def test_a_streamed_records_held_out_check_is_the_whole_records(tmp_path, method):
+    """``--validate``: the held-out channels re-simulated from the stored estimate a
+    block at a time; the same figures as the whole record's check, and the same series
+    for the figure."""
+    path = _record_with_responses(tmp_path / "drive.rsp")
+    given = {"suspension_deflection": "FL_defl", "accel_sprung": "FL_body"}
+    kwargs = {"columns": ["FL"], "method": method, "validate_channels": given}
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    a, b = whole.channels[0], result.channels[0]
+    assert isinstance(b.reconstruction, StoredReconstruction)
+    tolerance = 1e-9 if method != "kalman" else 1e-5
+    assert set(b.validation) == set(given)
+    for name, figures in a.validation.items():
+        for key, value in figures.items():
+            # an error is about 1 % of its series: the series' rounding, 100 times its size
+            rel = 100 * tolerance if key in ("rms_error", "in_band_error_pct") else tolerance
+            assert b.validation[name][key] == pytest.approx(value, rel=rel, abs=1e-12), (
+                name, key)  # fmt: skip
+        for x, y in zip(a.validation_series[name], b.validation_series[name], strict=True):
+            assert_allclose(y, x, rtol=0, atol=tolerance * np.max(np.abs(x)))
+    # the evidence can fail: the deflection re-simulated well, within 2 % in band
+    assert a.validation["suspension_deflection"]["in_band_error_pct"] < 2.0
+
+
+def test_a_streamed_check_with_a_wrong_model_fails_as_in_memory(tmp_path):
+    """A drive made on a car with twice the paper's suspension damping, reconstructed on
+    the paper's car: the wheel's acceleration is matched (it is the target), the held-out
+    deflection is not, streamed as whole: the check sees the wrong model."""
+    car = dataclasses.replace(
+        QuarterCar.paper(), suspension_damping=2 * QuarterCar.paper().suspension_damping
+    )
+    path = _record_with_responses(tmp_path / "drive.rsp", car=car)  # fmt: skip
+    kwargs = {"columns": ["FL"], "method": "inverse",
+              "validate_channels": {"suspension_deflection": "FL_defl"}}  # fmt: skip
+    errors = [reconstruct_recording(path, stream=stream, **kwargs).channels[0]
+              .validation["suspension_deflection"]["in_band_error_pct"]
+              for stream in (False, True)]  # fmt: skip
+    assert errors[0] > 10.0
+    assert errors[1] == pytest.approx(errors[0], rel=1e-9)
+
+
+def test_a_streamed_record_checks_its_other_responses_by_their_names(tmp_path):
+    """``validate_channels="auto"`` (the command line's default): a streamed wheel is
+    checked against the channels named as responses, as in memory; a stored result was
+    once left unchecked."""
+    rec = read_recording(_record_with_responses(tmp_path / "drive.rsp"))
+    fl, defl, _ = rec.channels
+    named = Recording([fl, dataclasses.replace(defl, name="suspension_deflection")])
+    path = write_recording(tmp_path / "named.rsp", named)
+    checked = [reconstruct_recording(path, columns=["FL"], stream=stream,
+                                     validate_channels="auto").channels[0].validation
+               for stream in (False, True)]  # fmt: skip
+    assert set(checked[0]) == set(checked[1]) == {"suspension_deflection"}
+    assert checked[1]["suspension_deflection"]["rms_error"] == pytest.approx(
+        checked[0]["suspension_deflection"]["rms_error"], rel=1e-9)  # fmt: skip
+
+
 @pytest.mark.parametrize("suffix", [".drv", ".csv", ".mat"])
 @pytest.mark.parametrize("taper_s", [None, 2.0])
 def test_the_written_files_are_the_whole_records(tmp_path, suffix, taper_s):
@@ -332,7 +406,8 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     [({"method": "rpc", "update": "frf"}, "update=frf"),
      ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
-     ({"validate_channels": {"accel_unsprung": "FR"}}, "--validate")],
+     ({"target_columns": {"accel_unsprung": "FL"}, "targets": ("accel_unsprung",
+       "suspension_deflection")}, "--target")],
 )  # fmt: skip
 def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL", "FR"))
@@ -508,3 +583,15 @@ def test_a_streamed_record_says_its_bad_samples_as_in_memory(tmp_path):
         assert a.bad_samples == b.bad_samples and a.bad_stretches == b.bad_stretches
     assert streamed_result.channels[1].bad_stretches == (("zeros", 20.0, 20.9975),)
     assert not streamed_result.channels[0].bad_samples
+
+
+@pytest.mark.parametrize("stream", [False, True])
+def test_held_out_channels_are_not_wheels_with_all(tmp_path, stream):
+    """``--all --validate suspension_deflection=FL_defl ...``: the held-out channels are
+    checked, not reconstructed as wheel accelerations (a travel in mm read as one)."""
+    path = _record_with_responses(tmp_path / "drive.rsp", seconds=60.0)
+    given = {"suspension_deflection": "FL_defl", "accel_sprung": "FL_body"}
+    result = reconstruct_recording(path, all_channels=True, stream=stream,
+                                   validate_channels=given)  # fmt: skip
+    assert [c.name for c in result.channels] == ["FL"]
+    assert set(result.channels[0].validation) == set(given)

@@ -10,6 +10,7 @@ __all__ = [
     "BAND_FILTER_ORDER",
     "band_filter",
     "band_rms",
+    "band_sos",
 ]
 
 #: Order of the Butterworth band-pass behind :func:`band_rms` (applied forwards and
@@ -35,12 +36,26 @@ def band_filter(x: np.ndarray, fs: float, band_hz=USEFUL_BAND_HZ, axis: int = -1
     """
     from scipy import signal  # here: it costs a second to import, and few need it
 
+    return signal.sosfiltfilt(band_sos(fs, band_hz), np.asarray(x, dtype=float), axis=axis)
+
+
+def band_sos(fs: float, band_hz=USEFUL_BAND_HZ) -> np.ndarray:
+    """The second-order sections of :func:`band_filter`'s Butterworth (a high-pass where
+    the upper edge is at or above the Nyquist frequency).
+
+    Parameters
+    ----------
+    fs : float
+        Sample rate (Hz).
+    band_hz : (float, float)
+        Band edges (Hz).
+    """
+    from scipy import signal
+
     low, high = band_hz
     if high >= 0.5 * fs:
-        sos = signal.butter(BAND_FILTER_ORDER, low, btype="highpass", fs=fs, output="sos")
-    else:
-        sos = signal.butter(BAND_FILTER_ORDER, [low, high], btype="bandpass", fs=fs, output="sos")
-    return signal.sosfiltfilt(sos, np.asarray(x, dtype=float), axis=axis)
+        return signal.butter(BAND_FILTER_ORDER, low, btype="highpass", fs=fs, output="sos")
+    return signal.butter(BAND_FILTER_ORDER, [low, high], btype="bandpass", fs=fs, output="sos")
 
 
 def band_rms(

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.analysis.blockwise_filters import sosfiltfilt_into
 from equiroad.errors import InputError
 from equiroad.methods.conditioning.regularisation import (
     highpass_weight,
@@ -185,8 +186,9 @@ class DoubleIntegral:
 
 
 class OpenLoop:
-    """The linear quarter car's wheel acceleration (m/s^2) driven by an excitation given
-    in blocks: :func:`~equiroad.methods.evidence.assessment.open_loop_accel` (``rate`` None), or
+    """The linear quarter car's wheel acceleration (m/s^2), or another response, driven by
+    an excitation given in blocks:
+    :func:`~equiroad.methods.evidence.assessment.open_loop_accel` (``rate`` None), or
     :func:`~equiroad.models.simulate.simulate_accel_unsprung` with the rate given.
 
     Outputs lag the input by two samples (h' by central differences, and the first-order
@@ -204,15 +206,21 @@ class OpenLoop:
         open_loop_accel` (a record that starts mid-drive).
     with_rate : bool
         The rate h' is pushed with h (no differences, no lead-in).
+    response : str
+        The response put out (:data:`~equiroad.models.quarter_car.RESPONSE_NAMES`: a
+        held-out channel's), the wheel's acceleration by default.
     """
 
-    def __init__(self, model, fs: float, moving: bool, with_rate: bool = False) -> None:
+    def __init__(self, model, fs: float, moving: bool, with_rate: bool = False,
+                 response: str = "accel_unsprung") -> None:  # fmt: skip
         from equiroad.methods.evidence.assessment import LEAD_IN_S
         from equiroad.models.discretize import foh
+        from equiroad.models.quarter_car import RESPONSE_NAMES
 
         a, b, c, d = model.state_space()
         self._phi, self._gam0, self._gam1 = foh(a, b, 1.0 / fs)
-        self._c, self._d = c[[0]].T, d[[0]].T
+        row = RESPONSE_NAMES.index(response)
+        self._c, self._d = c[[row]].T, d[[row]].T
         self._fs, self._dx = fs, 1.0 / fs
         self._lead = round(LEAD_IN_S * fs) if moving and not with_rate else 0
         self._with_rate = with_rate
@@ -513,47 +521,6 @@ class LowpassWindows(ZeroPhaseWindows):
         if at_nyquist > LOWPASS_NYQUIST_WEIGHT:
             raise InputError(f"{float(cutoff_hz):g} Hz is close to the Nyquist frequency "
                              f"({0.5 * fs:g} Hz): filtered whole", "lowpass_hz")  # fmt: skip
-
-
-def sosfiltfilt_into(sos: np.ndarray, read, size: int, out: np.ndarray, block: int) -> None:
-    """``scipy.signal.sosfiltfilt(sos, x)`` (its default odd padding) of a series given by
-    ``read(start, stop)``, into ``out`` (a mapped working array, say), a block at a time:
-    the forward pass with its state carried, then the backward pass over the blocks in
-    reverse. The same recurrence in the same order as scipy's: the same numbers.
-
-    Parameters
-    ----------
-    sos : ndarray
-        The filter's second-order sections.
-    read : callable
-        ``read(start, stop)``: the series' samples ``[start, stop)``.
-    size : int
-        Its length (more than the padding, three taps' worth).
-    out : ndarray, shape (size,)
-        Written with the filtered series.
-    block : int
-        Samples per block.
-    """
-    from scipy import signal
-
-    sections = sos.shape[0]
-    taps = 2 * sections + 1 - min(int((sos[:, 2] == 0).sum()), int((sos[:, 5] == 0).sum()))
-    edge = 3 * taps  # scipy's padlen
-    if size <= edge:
-        raise InputError(f"{size} samples: at least {edge + 1} are needed", "size")
-    zi = signal.sosfilt_zi(sos)
-    first, last = float(read(0, 1)[0]), float(read(size - 1, size)[0])
-    before = 2.0 * first - read(1, edge + 1)[::-1]  # odd extension, as scipy's odd_ext
-    after = 2.0 * last - read(size - edge - 1, size - 1)[::-1]
-    spans = [(s, min(size, s + block)) for s in range(0, size, block)]
-    _, state = signal.sosfilt(sos, before, zi=zi * before[0])
-    for s, e in spans:
-        out[s:e], state = signal.sosfilt(sos, read(s, e), zi=state)
-    tail, _ = signal.sosfilt(sos, after, zi=state)
-    _, state = signal.sosfilt(sos, tail[::-1], zi=zi * tail[-1])
-    for s, e in reversed(spans):
-        back, state = signal.sosfilt(sos, out[s:e][::-1], zi=state)
-        out[s:e] = back[::-1]
 
 
 #: From this many samples :func:`highpass_by_windows` filters window by window.

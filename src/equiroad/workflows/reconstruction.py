@@ -574,10 +574,10 @@ def reconstruct_recording(
                          f"{validate_channels!r}", "validate_channels")  # fmt: skip
     given = None if auto else validate_channels
     may_stream = stream is not False and names == ("accel_unsprung",) and not target_columns \
-        and not given and model_uncertainty is None  # fmt: skip
+        and model_uncertainty is None  # fmt: skip
     if stream and not may_stream:
-        raise InputError("streams the wheel accelerations alone, without --target or "
-                         "--validate", "stream")  # fmt: skip
+        raise InputError("streams the wheel accelerations alone, without --target",
+                         "stream")  # fmt: skip
     read = dict(read_options or {}) | {"resample_hz": resample_hz}
     opened = (OpenedRecording.open(path, file_format, read) if may_stream
               else OpenedRecording(read_recording(path, file_format, **read)))  # fmt: skip
@@ -589,7 +589,8 @@ def reconstruct_recording(
         speed = speed_of_channel(opened.whole(recording.channel(speed_channel)),
                                  f"{path}: channel {speed_channel!r}")  # fmt: skip
     auxiliary = {name: opened.whole(recording.channel(name)) for name in auxiliary_channels}
-    kept = {speed_channel, *auxiliary} - {None}
+    held = given.values() if isinstance(given, Mapping) else ()  # never a wheel (with --all)
+    kept = {speed_channel, *auxiliary, *held} - {None}
     result = None
     if may_stream:
         wheels = _wheels(recording, kept)
@@ -610,7 +611,7 @@ def reconstruct_recording(
         result = dataclasses.replace(result, auxiliary=auxiliary)
     if auto:
         given = _held_out_by_name(result, recording, kept, names, target_columns)
-    return _validated(result, recording, path, resample_hz, given, damage_slope)
+    return _validated(result, opened, recording, path, resample_hz, given, damage_slope)
 
 
 def _say_overridden_units(path, recording, result, units: str) -> None:
@@ -639,8 +640,7 @@ def _held_out_by_name(result, recording, kept, names, target_columns) -> dict[st
     wheel reconstructed in memory, or none."""
     from equiroad.models.quarter_car import RESPONSE_NAMES
 
-    if len(result.channels) != 1 or isinstance(result.channels[0].reconstruction,
-                                               StoredReconstruction):  # fmt: skip
+    if len(result.channels) != 1:
         return None
     used = {result.channels[0].name, *names, *(target_columns or {}).values(), *kept}
     present = {ch.name for ch in recording.channels}
@@ -855,25 +855,34 @@ def _stored_one_by_one(channels, accel_of, cars, samples, method, conditioning, 
     return recs
 
 
-def _validated(result, recording, path, resample_hz, validate_channels, damage_slope):
+def _validated(result, opened, recording, path, resample_hz, validate_channels, damage_slope):
     """``result`` with the held-out check of its first channel, when channels are given
-    (from the ``recording`` already read)."""
+    (from the ``recording`` already read; a streamed result's a block at a time, its
+    channels read from ``opened``)."""
     if not validate_channels:
         return result
     from equiroad.methods.evidence.validation import validate
+    from equiroad.workflows.streamed_validation import in_working_array, validate_in_blocks
 
     names = list(validate_channels)
-    channels = common_time_base(
-        select_channels(recording, [validate_channels[n] for n in names], False), resample_hz,
-        path,
-    )  # fmt: skip
-    held_out = {
-        n: response_to_si(ch.values, ch.unit, n, f"{path}: channel {ch.name!r}")
-        for n, ch in zip(names, channels, strict=True)
-    }
     first = result.channels[0]
+    stored = isinstance(first.reconstruction, StoredReconstruction)
+    channels = select_channels(recording, [validate_channels[n] for n in names], False)
+    if stored:
+        channels = [opened.whole(ch) for ch in channels]
+    channels = common_time_base(channels, resample_hz, path)
+
+    def in_si(n: str, ch: Channel) -> np.ndarray:
+        source = f"{path}: channel {ch.name!r}"
+        if not stored:
+            return response_to_si(ch.values, ch.unit, n, source)
+        return in_working_array(lambda a, b: response_to_si(ch.values[a:b], ch.unit, n, source),
+                                ch.values.size, (ch.values,))  # fmt: skip
+
+    held_out = {n: in_si(n, ch) for n, ch in zip(names, channels, strict=True)}
     series: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-    checked = validate(first.reconstruction, held_out, damage_slope, series)
+    check = validate_in_blocks if stored else validate
+    checked = check(first.reconstruction, held_out, damage_slope, series)
     validated = dataclasses.replace(first, validation=checked, validation_series=series)
     return dataclasses.replace(result, channels=(validated, *result.channels[1:]))
 
