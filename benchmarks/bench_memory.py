@@ -62,6 +62,16 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
         except ImportError:
             continue
         out[kind] = write_recording(folder / f"drive.{kind}", drive)
+    out["nonlinear"] = folder / "nonlinear.toml"  # the guide's [nonlinear] example
+    out["nonlinear"].write_text(
+        "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
+        "tyre_damping = 220.0\nsuspension_stiffness = 19300.0\nsuspension_damping = 2500.0\n"
+        "[nonlinear]\n"
+        "spring_table = [[-0.1, -2500.0], [0.0, 0.0], [0.1, 2600.0]]\n"
+        "damper_table = [[-1.0, -900.0], [0.0, 0.0], [1.0, 3000.0]]\n"
+        "bump_stop_clearance = 0.05\nbump_stop_stiffness = 2.0e5\n"
+        "rebound_stop_clearance = 0.08\nrebound_stop_stiffness = 2.0e5\ntyre_lift_off = true\n"
+    )
     t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
     # a logger's stamps: each up to 0.4 of a step off its sample's time (beyond a clock's
@@ -110,6 +120,8 @@ CASES = (
     ("reconstruct rsp --validate --report (inverse)", "reconstruct {responses} --column FL "
      "--validate suspension_deflection=FL_defl --validate accel_sprung=FL_body "
      "-o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (vrpc, nonlinear model)", "reconstruct {rsp} --all --method vrpc "
+     "--model {nonlinear} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "

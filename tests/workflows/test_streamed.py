@@ -65,7 +65,7 @@ def _compare(whole, streamed_result, rtol=1e-9, series_tol=1e-9):
     for a, b in zip(whole.channels, streamed_result.channels, strict=True):
         assert isinstance(b.reconstruction, StoredReconstruction)
         assert not isinstance(a.reconstruction, StoredReconstruction)
-        car = a.reconstruction.model
+        car = getattr(a.reconstruction.model, "base", a.reconstruction.model)  # a linear part
         # an acceleration's rounding: eps of the excitation through the tyre's k_t / m
         # (an as-measured record keeps 1 g, whose double integral reaches 1e5 m)
         rounding = (
@@ -416,11 +416,44 @@ def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
 
 
 def test_a_nonlinear_model_is_refused_when_asked_for(tmp_path):
+    """Only Virtual RPC steps a nonlinear car in blocks; rpc runs it in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
     car = NonlinearQuarterCar(QuarterCar.paper(), tyre_lift_off=True)
-    with pytest.raises(InputError, match="nonlinear"):
-        reconstruct_recording(path, columns=["FL"], stream=True, method="vrpc",
+    with pytest.raises(InputError, match="nonlinear one with another method"):
+        reconstruct_recording(path, columns=["FL"], stream=True, method="rpc",
                               models={"default": car})  # fmt: skip
+
+
+def _nonlinear_car():
+    """A progressive spring and a degressive damper by tables, bump and rebound stops that
+    this record's travel (-7 to +5 mm) reaches, and a tyre that may lift off (this record
+    keeps it on the ground: its dynamic force falls to -810 N of 4400 N)."""
+    base = QuarterCar.paper()
+    travel = np.linspace(-0.15, 0.15, 13)
+    spring = base.suspension_stiffness * travel * (1.0 + 8.0 * travel**2)
+    speed = np.linspace(-2.0, 2.0, 11)
+    damper = base.suspension_damping * np.sign(speed) * np.abs(speed) ** 0.7
+    return NonlinearQuarterCar(base, spring_table=tuple(zip(travel, spring, strict=True)),
+                               damper_table=tuple(zip(speed, damper, strict=True)),
+                               bump_stop_clearance=0.003, bump_stop_stiffness=4e5,
+                               rebound_stop_clearance=0.004, rebound_stop_stiffness=4e5,
+                               tyre_lift_off=True)  # fmt: skip
+
+
+@pytest.mark.parametrize("loop", ["explicit", "implicit"])
+def test_a_nonlinear_car_streams_with_virtual_rpc_as_in_memory(tmp_path, loop):
+    """Virtual RPC on a nonlinear car (tables, stops, tyre lift-off), two wheels, in
+    blocks: each lane's own compiled loop with its state carried, its re-simulation
+    through the nonlinear car's compiled simulation likewise; the whole record's series
+    and figures."""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "RR"))
+    car = _nonlinear_car()
+    kwargs = {"all_channels": True, "method": "vrpc", "loop": loop, "models": {"default": car},
+              "conditioning": Conditioning("from-rest")}  # fmt: skip
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result)
+    assert type(result.channels[0].reconstruction.model) is NonlinearQuarterCar
 
 
 def test_a_bad_sample_is_named_with_its_file_channel_and_index(tmp_path):

@@ -27,10 +27,12 @@ counterpart gives, to rounding (tests/methods/test_streaming.py holds each again
   :class:`LowpassWindows` is the inverse's zero-phase ``lowpass_hz``.
 
 Kalman's passes carry their own state over blocks
-(:class:`~equiroad.methods.kalman.smoother.KalmanPasses`). What cannot be streamed: ``rpc``'s
-frequency-domain update sees the whole record at once, as does the spectral inverse, and
-a nonlinear model's re-simulation is stepped in Python's sight of the whole record;
-those run in memory.
+(:class:`~equiroad.methods.kalman.smoother.KalmanPasses`), Virtual RPC's loop its own
+(:class:`~equiroad.methods.vrpc.lanes.LaneStepper`, and
+:class:`~equiroad.methods.vrpc.loop.LoopStepper` for a nonlinear car, whose
+re-simulation :class:`OpenLoop` steps through its compiled simulation). What cannot be
+streamed: ``rpc``'s frequency-domain update sees the whole record at once, as does the
+spectral inverse; those run in memory.
 """
 
 from __future__ import annotations
@@ -185,6 +187,25 @@ class DoubleIntegral:
         return z_out, v_out
 
 
+def _nonlinear_kernel_inputs(model, fs: float):
+    """A nonlinear quarter car's tables and internal steps per sample for its compiled
+    simulation (:func:`~equiroad.models.nonlinear.nonlinear_simulate`), or None for a
+    linear model."""
+    import math
+
+    from equiroad.models.nonlinear import NonlinearQuarterCar
+
+    if not isinstance(model, NonlinearQuarterCar):
+        return None
+    from equiroad.models.simulate import NONLINEAR_STEP_S
+
+    arrays = model.arrays
+    assert arrays is not None  # made on construction
+    tables = (arrays["params"], arrays["spring_x"], arrays["spring_f"], arrays["poly"],
+              arrays["damper_v"], arrays["damper_f"])  # fmt: skip
+    return tables, max(1, math.ceil(1.0 / (fs * NONLINEAR_STEP_S) - 1e-9))
+
+
 class OpenLoop:
     """The linear quarter car's wheel acceleration (m/s^2), or another response, driven by
     an excitation given in blocks:
@@ -197,8 +218,8 @@ class OpenLoop:
 
     Parameters
     ----------
-    model : QuarterCar
-        The linear model.
+    model : QuarterCar or NonlinearQuarterCar
+        The model (a nonlinear one through its compiled simulation, its state carried).
     fs : float
         Sample rate (Hz).
     moving : bool
@@ -217,9 +238,12 @@ class OpenLoop:
         from equiroad.models.discretize import foh
         from equiroad.models.quarter_car import RESPONSE_NAMES
 
-        a, b, c, d = model.state_space()
-        self._phi, self._gam0, self._gam1 = foh(a, b, 1.0 / fs)
         row = RESPONSE_NAMES.index(response)
+        self._nonlinear = _nonlinear_kernel_inputs(model, fs)
+        self._row = row
+        linear = model.base if self._nonlinear is not None else model
+        a, b, c, d = linear.state_space()
+        self._phi, self._gam0, self._gam1 = foh(a, b, 1.0 / fs)
         self._c, self._d = c[[row]].T, d[[row]].T
         self._fs, self._dx = fs, 1.0 / fs
         self._lead = round(LEAD_IN_S * fs) if moving and not with_rate else 0
@@ -299,14 +323,25 @@ class OpenLoop:
         else:
             rate = self._rates(f, count + (0 if final else 1), final)
         steps = count + (0 if final else 1)  # the block and the sample it steps to
-        u = np.column_stack([f[:steps], rate[:steps]])
-        x = np.empty((steps, 4))
-        propagate_foh(self._phi, self._gam0, self._gam1, u, self._x, x)
-        c, d = self._c[:, 0], self._d[:, 0]  # written out: no BLAS beside the caller's threads
-        out = (x[:count, 0] * c[0] + x[:count, 1] * c[1] + x[:count, 2] * c[2]
-               + x[:count, 3] * c[3] + u[:count, 0] * d[0] + u[:count, 1] * d[1])  # fmt: skip
-        if not final:
-            self._x = x[count].copy()
+        if self._nonlinear is not None:  # its compiled simulation, its state carried
+            from equiroad.models.nonlinear import nonlinear_simulate
+
+            tables, n_sub = self._nonlinear
+            y = np.empty((count, 4))
+            p, sx, sf, poly, dv, df = tables
+            nonlinear_simulate(p, sx, sf, poly, dv, df, np.ascontiguousarray(f[:steps]),
+                               np.ascontiguousarray(rate[:steps]), self._dx, n_sub, y,
+                               self._x)  # fmt: skip
+            out = y[:, self._row].copy()
+        else:
+            u = np.column_stack([f[:steps], rate[:steps]])
+            x = np.empty((steps, 4))
+            propagate_foh(self._phi, self._gam0, self._gam1, u, self._x, x)
+            c, d = self._c[:, 0], self._d[:, 0]  # written out: no BLAS beside the caller's
+            out = (x[:count, 0] * c[0] + x[:count, 1] * c[1] + x[:count, 2] * c[2]
+                   + x[:count, 3] * c[3] + u[:count, 0] * d[0] + u[:count, 1] * d[1])  # fmt: skip
+            if not final:
+                self._x = x[count].copy()
         self._history = np.concatenate([self._history, f[:count]])[-2:]
         self._pending = f[count:]
         if self._with_rate:

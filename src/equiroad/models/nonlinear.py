@@ -318,19 +318,24 @@ def nonlinear_vrpc_chunk(
 
 
 @njit(cache=True, nogil=True)
-def nonlinear_simulate(p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out):  # pragma: no cover
-    """Forward simulation from rest; ``out`` (N, 4): accel_unsprung, accel_sprung,
+def nonlinear_simulate(
+    p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out, state
+):  # pragma: no cover - compiled
+    """Forward simulation from ``state`` (``[z_M, z_M', z_m, z_m']``, zeros: from rest;
+    left as the run ends it); ``out`` (N, 4): accel_unsprung, accel_sprung,
     suspension_deflection, tyre_force (dynamic) at the samples. Inputs are interpolated
-    linearly onto the internal steps."""
+    linearly onto the internal steps. A block of a longer record: ``h`` and ``hd`` hold
+    one sample more than ``out`` (the next block's first, which the last sample's steps
+    go to); the record's last block holds as many."""
     dt = sample_dt / n_sub
     ms, md, k_lin, c_lin, km, cm, inv_big_m, inv_m, bump_c, bump_k, reb_c, reb_k, ft_min = (
         _constants(p)
     )
-    zs = vs = zu = vu = 0.0
+    zs, vs, zu, vu = state[0], state[1], state[2], state[3]
     i_s = 0
     i_d = 0
     n = h.size
-    for k in range(n):
+    for k in range(out.shape[0]):
         for j in range(n_sub):
             w = j / n_sub
             hk = h[k] if k == n - 1 else (1 - w) * h[k] + w * h[k + 1]
@@ -376,6 +381,7 @@ def nonlinear_simulate(p, sx, sf, poly, dv, df, h, hd, sample_dt, n_sub, out):  
             vu += a_u * dt
             zs += vs * dt
             zu += vu * dt
+    state[0], state[1], state[2], state[3] = zs, vs, zu, vu
 
 
 def load_nonlinear(path: str | Path, base: QuarterCar, table: dict) -> NonlinearQuarterCar:

@@ -151,7 +151,7 @@ def _outputs(h, hd, fs, model, rows: list[int]) -> np.ndarray:
         out = np.empty((h.size, 4))
         nonlinear_simulate(
             arrays["params"], arrays["spring_x"], arrays["spring_f"], arrays["poly"],
-            arrays["damper_v"], arrays["damper_f"], h, hd, 1.0 / fs, n_sub, out,
+            arrays["damper_v"], arrays["damper_f"], h, hd, 1.0 / fs, n_sub, out, np.zeros(4),
         )  # fmt: skip
         return out[:, rows]
     a, b, c, d = model.state_space()

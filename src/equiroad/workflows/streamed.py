@@ -145,7 +145,13 @@ def stream_refusal(
     if method not in ("vrpc", "inverse", "kalman", "rpc"):
         return f"{method} sees the whole record at once"
     if not all(m is None or type(m) is QuarterCar for m in models):
-        return "a nonlinear or protocol model is run in memory"
+        from equiroad.models.nonlinear import NonlinearQuarterCar
+
+        # Virtual RPC steps a nonlinear car's own compiled loop block by block
+        cars = (QuarterCar, NonlinearQuarterCar)
+        if not (method == "vrpc" and all(m is None or type(m) in cars for m in models)):
+            return "a protocol model, or a nonlinear one with another method than vrpc, is " \
+                "run in memory"  # fmt: skip
     if method == "rpc" and (options.update == "frf" or options.noise is not None):
         return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
                 else "rpc's noise weighs several targets")  # fmt: skip
@@ -363,6 +369,7 @@ class _Run:
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
         from equiroad.methods.vrpc.common import DIVERGENCE_FACTOR
         from equiroad.methods.vrpc.lanes import LaneStepper
+        from equiroad.methods.vrpc.loop import LoopStepper
 
         o = self.chosen
         highpass = o.highpass_hz is not None
@@ -372,8 +379,12 @@ class _Run:
         # the lanes in groups, one per core, each group stepped together
         groups = [list(g) for g in np.array_split(np.arange(self.lanes), self.pool._max_workers)
                   if g.size]  # fmt: skip
-        steppers = [LaneStepper([self.cars[g] for g in group], [(o.kp, o.ki, o.kd)] * len(group),
-                                self.fs, o.dt, o.loop, [limits[g] for g in group])
+        # a group of linear cars steps together (the mapped kernel); a nonlinear car's
+        # group steps each lane's own compiled loop
+        steppers = [(LaneStepper if all(type(self.cars[g]) is QuarterCar for g in group)
+                     else LoopStepper)([self.cars[g] for g in group],
+                                       [(o.kp, o.ki, o.kd)] * len(group), self.fs, o.dt, o.loop,
+                                       [limits[g] for g in group])
                     for group in groups]  # fmt: skip
         integrals = [DoubleIntegral(self.fs, len(group)) for group in groups]
         degree = self.conditioning.trend_degree
@@ -410,10 +421,14 @@ class _Run:
         for k, group in enumerate(groups):
             for column, g in enumerate(group):
                 fits[g] = None if group_fits[k] is None else _Column(group_fits[k], column)
-                parameters[g] = steppers[k].parameters(column) | {
-                    "lanes": self.lanes,
-                    "highpass_hz": o.highpass_hz,
-                }
+                lanes = {"lanes": self.lanes} if isinstance(steppers[k], LaneStepper) else {}
+                parameters[g] = (
+                    steppers[k].parameters(column)
+                    | lanes
+                    | {
+                        "highpass_hz": o.highpass_hz,
+                    }
+                )
         return parameters, fits
 
     def _highpassed_guess(self, g: int, cutoff_hz: float) -> float:

@@ -46,8 +46,10 @@ __all__ = [
     "LOOPS",
     "PAPER_DT",
     "PAPER_GAINS",
+    "LoopStepper",
     "VrpcOptions",
     "check_loop",
+    "compiled_loop",
     "preliminary_excitation",
     "virtual_rpc",
     "virtual_rpc_batch",
@@ -164,32 +166,116 @@ def virtual_rpc(
     implicit = check_loop(loop) == "implicit"
     n_sub = internal_steps_per_sample(fs, dt)
     step = 1.0 / (fs * n_sub)
-    if isinstance(model, NonlinearQuarterCar):
-        if highpass_hz is not None:
-            raise InputError(
-                "not supported with a nonlinear model yet: in our tests the "
-                "loop ran away (errors of metres) on the conditioned signal",
-                "highpass_hz",
-            )
-        arr = model.arrays
-        kernel = nonlinear_vrpc_chunk
-        leading = (
-            arr["params"], arr["spring_x"], arr["spring_f"], arr["poly"], arr["damper_v"],
-            arr["damper_f"],
-        )  # fmt: skip
-        linear = model.base
-    else:
-        kernel = vrpc_chunk
-        linear = model
-    a, b, c, d = linear.state_space()
-    phi, gam = zoh(a, b, step)
-    if kernel is vrpc_chunk:
-        leading = (phi, gam, c[0], d[0])
+    if isinstance(model, NonlinearQuarterCar) and highpass_hz is not None:
+        raise InputError(
+            "not supported with a nonlinear model yet: in our tests the "
+            "loop ran away (errors of metres) on the conditioned signal",
+            "highpass_hz",
+        )
+    kernel, leading, linear = compiled_loop(model, step)
     out_h, out_a = _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, (kp, ki, kd),
                          implicit, linear, progress)  # fmt: skip
     return loop_result(
         out_h, out_a, a_meas, z_pre, fs, (kp, ki, kd), step, n_sub, loop, highpass_hz, model
     )
+
+
+def compiled_loop(model: QuarterCar | NonlinearQuarterCar, step: float) -> tuple:
+    """The compiled loop of a quarter car and its leading arguments: the linear car's
+    (:func:`~equiroad.methods.vrpc.kernels.vrpc_chunk`, its discrete matrices at the
+    internal ``step`` in s) or the nonlinear car's
+    (:func:`~equiroad.models.nonlinear.nonlinear_vrpc_chunk`, its tables); and the
+    linear car behind it (for the stability hint).
+
+    Parameters
+    ----------
+    model : QuarterCar or NonlinearQuarterCar
+        The car.
+    step : float
+        The internal step (s).
+    """
+    if isinstance(model, NonlinearQuarterCar):
+        arr = model.arrays
+        assert arr is not None  # made on construction
+        leading = (arr["params"], arr["spring_x"], arr["spring_f"], arr["poly"],
+                   arr["damper_v"], arr["damper_f"])  # fmt: skip
+        return nonlinear_vrpc_chunk, leading, model.base
+    a, b, c, d = model.state_space()
+    phi, gam = zoh(a, b, step)
+    return vrpc_chunk, (phi, gam, c[0], d[0]), model
+
+
+class LoopStepper:
+    """Each lane's own compiled loop (:func:`compiled_loop`: a nonlinear car's too) over a
+    record given block by block, its state carried: :func:`virtual_rpc`'s numbers for a
+    record read in blocks, with the interface of
+    :class:`~equiroad.methods.vrpc.lanes.LaneStepper` (whose mapped kernel takes linear
+    cars only).
+
+    Parameters
+    ----------
+    models : sequence of QuarterCar or NonlinearQuarterCar
+        Each lane's model.
+    gains, fs, dt, loop, limits
+        As :class:`~equiroad.methods.vrpc.lanes.LaneStepper` takes them.
+    """
+
+    def __init__(self, models, gains, fs: float, dt: float, loop: str, limits) -> None:
+        self.gains = [check_gains(*g) for g in gains]
+        self.loop = check_loop(loop)
+        self.implicit = self.loop == "implicit"
+        self.fs = fs
+        self.n_sub = internal_steps_per_sample(fs, dt)
+        self.step_s = 1.0 / (fs * self.n_sub)
+        self._loops = [compiled_loop(m, self.step_s) for m in models]
+        self._state = np.zeros((len(self._loops), VRPC_STATE_SIZE))
+        self._limits = [float(limit) for limit in limits]
+        self.done = 0
+
+    def parameters(self, lane: int) -> dict:
+        """A lane's ``Reconstruction.parameters`` (:func:`virtual_rpc`'s).
+
+        Parameters
+        ----------
+        lane : int
+            The lane.
+        """
+        kp, ki, kd = self.gains[lane]
+        return {"kp": kp, "ki": ki, "kd": kd, "dt": self.step_s, "steps_per_sample": self.n_sub,
+                "loop": self.loop, "highpass_hz": None}  # fmt: skip
+
+    def step(self, accel, z_pre, v_pre, after, ends: bool) -> tuple[np.ndarray, np.ndarray]:
+        """The excitation and the in-loop acceleration of the block's samples, (M, L)
+        each.
+
+        Parameters
+        ----------
+        accel, z_pre, v_pre, after, ends
+            As :meth:`~equiroad.methods.vrpc.lanes.LaneStepper.step` takes them.
+
+        Raises
+        ------
+        ReconstructionDiverged
+            When a lane's loop became unstable.
+        """
+        m = accel.shape[0]
+        h, sim = np.empty_like(accel), np.empty_like(accel)
+        for lane, (kernel, leading, linear) in enumerate(self._loops):
+            # the sample after the block: the measurement's slope over the last one
+            a = accel[:, lane] if ends else np.append(accel[:, lane], after[lane])
+            out_h, out_a = np.empty(m), np.empty(m)
+            kp, ki, kd = self.gains[lane]
+            k = kernel(*leading, np.ascontiguousarray(a), np.ascontiguousarray(z_pre[:, lane]),
+                       np.ascontiguousarray(v_pre[:, lane]), 1.0 / self.fs, self.n_sub, kp, ki,
+                       kd, self.implicit, self._state[lane], 0, m, out_h, out_a,
+                       self._limits[lane])  # fmt: skip
+            if k >= 0:
+                hint = stability_hint(linear, kd, self.implicit)
+                at = (self.done + k) / self.fs
+                raise ReconstructionDiverged(kp, ki, kd, at, self.step_s, hint=hint)
+            h[:, lane], sim[:, lane] = out_h, out_a
+        self.done += m
+        return h, sim
 
 
 def _loop(kernel, leading, a_meas, z_pre, v_pre, fs, n_sub, gains, implicit, linear,
