@@ -9,8 +9,10 @@ from typing import Any
 __all__ = [
     "check_job_options",
     "estimator_options",
+    "flag_value",
     "from_job_file",
     "noise_flag",
+    "parameter_source",
     "targets_from_flags",
     "validate_from_flags",
 ]
@@ -159,19 +161,35 @@ def from_job_file(ctx: Any, path: Path, flags: dict[str, Any]) -> tuple[dict[str
         param = CONFIG_FLAGS.get(key)
         if param is None:
             more[key] = value
-        elif _source(ctx, param) != "COMMANDLINE":
-            out[param] = _as_flag(key, value)
+        elif parameter_source(ctx, param) != "COMMANDLINE":
+            out[param] = flag_value(key, value)
     return out, more
 
 
-def _source(ctx: Any, param: str) -> str | None:
+def parameter_source(ctx: Any, param: str) -> str | None:
     """Where a parameter's value came from, by name (typer's vendored click has its own
-    ParameterSource)."""
+    ParameterSource): ``"COMMANDLINE"``, ``"DEFAULT"``, ...
+
+    Parameters
+    ----------
+    ctx : click.Context
+        The command's context.
+    param : str
+        The parameter's name.
+    """
     return getattr(ctx.get_parameter_source(param), "name", None)
 
 
-def _as_flag(key: str, value: Any) -> Any:
-    """A job file's value as its flag gives it."""
+def flag_value(key: str, value: Any) -> Any:
+    """A job file's value as its flag gives it (a path, a list, ``--validate``'s form).
+
+    Parameters
+    ----------
+    key : str
+        The job file's key.
+    value : object
+        Its value.
+    """
     if key == "model":
         return Path(value)
     if key == "validate":  # the loader's {response: column}; {} for none

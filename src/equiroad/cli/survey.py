@@ -37,9 +37,17 @@ __all__ = ["survey"]
 
 app = command_app()
 
+JobFile = Annotated[
+    Path | None,
+    typer.Option("--config", help="A job file (TOML): its [survey] table, the keys of a batch "
+                                  "config's [reconstruct] that a survey takes and the survey's "
+                                  "own; a flag given wins over its key."),
+]  # fmt: skip
+
 
 @app.command()
 def survey(
+    ctx: typer.Context,
     measured: Annotated[Path, typer.Argument(help="Recording of the drive, any readable format.")],
     output: Annotated[Path, typer.Option("-o", "--output", help="Segment table: .csv (or .json).")],
     speed_channel: Annotated[
@@ -87,25 +95,31 @@ def survey(
     keep_mean: KeepMeanOption = False,
     low_band: LowBandOption = None,
     report: ReportOption = None,
+    config: JobFile = None,
     force: ForceOption = False,
     as_json: JsonOption = False,
 ) -> None:
     """Survey a drive: IRI, ISO 8608 class and speed per segment along the route."""
-    job = types.SimpleNamespace(**locals())
+    given = {k: v for k, v in locals().items() if k != "ctx"}
+    if config is not None:
+        from equiroad.cli.survey_job import flags_from_job
+
+        given = flags_from_job(ctx, config, given)
+    job = types.SimpleNamespace(**given)
     result, models = _surveyed(job)
     _warn(job, result)
     from equiroad.workflows.survey import write_segments
 
-    write_segments(output, result, overwrite=force, inputs=(measured,))
-    summary = {"output": str(output)} | result.summary()
-    if report is not None:
+    write_segments(job.output, result, overwrite=job.force, inputs=(job.measured,))
+    summary = {"output": str(job.output)} | result.summary()
+    if job.report is not None:
         from equiroad.report.pages import run_metadata, survey_report
 
-        meta = run_metadata("survey", {"segment_m": segment, "spacing_m": spacing,
-                                       "speed_channel": speed_channel, "method": method},
-                            models, [measured])  # fmt: skip
-        summary["report"] = str(survey_report(result, report, meta))
-    if as_json:
+        shown = {"segment_m": job.segment, "spacing_m": job.spacing,
+                 "speed_channel": job.speed_channel, "method": job.method}  # fmt: skip
+        meta = run_metadata("survey", shown, models, [job.measured])
+        summary["report"] = str(survey_report(result, job.report, meta))
+    if job.as_json:
         emit_json(summary)
         return
     _echo(job, result, summary)
