@@ -44,6 +44,7 @@ _EXPORTS = {
     "Recording": "equiroad.io.recording",
     "RecordingReconstruction": "equiroad.workflows.reconstruction",
     "Reconstruction": "equiroad.methods.result",
+    "ReconstructionJob": "equiroad.workflows.job",
     "Responses": "equiroad.models.simulate",
     "describe_estimators": "equiroad.methods.registry",
     "read_recording": "equiroad.io.formats",

@@ -32,9 +32,9 @@ from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Executor, wait
 from pathlib import Path
 
-from equiroad.batch.config import RECORDING_KEYS, load_config
 from equiroad.errors import EquiroadError, InputError, InputWarning, Interrupted
 from equiroad.io.digest import file_digest
+from equiroad.workflows.job_file import RECORDING_KEYS, load_config
 
 __all__ = [
     "RECORDING_KEYS",
@@ -153,10 +153,7 @@ def _elsewhere(job: dict) -> str | None:
 
 def _run_job(job: dict) -> dict:
     from equiroad.io.atomic import write_json
-    from equiroad.io.model_file import load_models
     from equiroad.io.results import write_reconstructions
-    from equiroad.models.quarter_car import QuarterCar
-    from equiroad.workflows.reconstruction import reconstruct_recording
 
     where = job.get("where") or {"input": job["input"], "output": job["output"],
                                  "report": job.get("report")}  # fmt: skip
@@ -196,35 +193,13 @@ def _run_job(job: dict) -> dict:
         if current and intact and done.get("config_digest") == job["config_digest"]:
             return base | {"status": "skipped (up to date)", "channels": done.get("channels", []),
                            "recorded_status": done.get("status", "ok")}  # fmt: skip
-    settings = dict(job["settings"])
-    model_file = settings.pop("model", None)
-    fmt = settings.pop("output_format", "csv")
-    columns = settings.pop("columns", None)
-    all_channels = settings.pop("all", False)
-    units = settings.pop("units", None)
-    resample_hz = settings.pop("resample_hz", None)
-    reading = {k: settings.pop(k) for k in ("time_column", "delimiter", "decimal")
-               if settings.get(k) is not None}  # fmt: skip
-    input_format = settings.pop("input_format", None)
-    refuse_bad = settings.pop("bad_samples", "warn") == "refuse"
-    kind = {k: settings.pop(k) for k in ("record", "keep_mean", "low_band_hz") if k in settings}
-    # absent: every channel named as a response is held out; {} ("none"): none
-    held_out = settings.pop("validate", "auto") or None
-    slope = settings.pop("damage_slope", 5.0)
     try:
-        from equiroad.methods.conditioning.steps import Conditioning
+        from equiroad.workflows.job import ReconstructionJob
 
-        conditioning = Conditioning(**kind)
-        models = load_models(model_file) if model_file else {"default": QuarterCar.paper()}
-        done = reconstruct_recording(
-            source, columns, all_channels, units, resample_hz, models,
-            conditioning=conditioning, validate_channels=held_out, damage_slope=slope,
-            read_options=reading, file_format=input_format, **settings,
-        )  # fmt: skip
+        what = ReconstructionJob.from_settings(job["settings"])
+        fmt = what.recording.output_format
+        done = what.run(source)
         results = list(done.channels)
-        flagged = [line for r in results for line in r.bad_samples]
-        if refuse_bad and flagged:
-            raise InputError(f"{flagged[0]}: refused (bad_samples = refuse)")
         named = [(r.name, r.reconstruction) for r in results]
         # the record first, marked pending: killed after the output is renamed into
         # place and before the final record, the output is still known as ours

@@ -123,7 +123,7 @@ def targets_from_flags(target, column, all_channels):
 
 def from_job_file(ctx: Any, path: Path, flags: dict[str, Any]) -> tuple[dict[str, Any], dict]:
     """``flags`` with a job file's ``[reconstruct]`` keys (a batch config's, checked as
-    :func:`equiroad.batch.config.load_config` checks them) where the flag was not given
+    :func:`equiroad.workflows.job_file.load_config` checks them) where the flag was not given
     on the command line, and the method's options that have no flag.
 
     Parameters
@@ -140,10 +140,10 @@ def from_job_file(ctx: Any, path: Path, flags: dict[str, Any]) -> tuple[dict[str
     flags, more : dict
         The parameters, and the job file's options of its method without a flag.
     """
-    from equiroad.batch.config import load_config
     from equiroad.cli.reconstruct_flags import CONFIG_FLAGS
     from equiroad.errors import InputError
     from equiroad.io.documents import read_toml
+    from equiroad.workflows.job_file import load_config
 
     settings, _ = load_config(path)
     written = set(read_toml(path, "config file").get("reconstruct", {}))

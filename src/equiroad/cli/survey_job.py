@@ -2,7 +2,7 @@
 
 The keys are the batch config's words where the two describe the same thing (the
 recording's reader, the channels, the model, the method, the conditioning:
-:class:`~equiroad.batch.config.BatchSettings`,
+:class:`~equiroad.workflows.job_file.BatchSettings`,
 :class:`~equiroad.methods.conditioning.steps.Conditioning`) and the survey's own
 (:class:`SurveySettings`), each with one definition (:func:`equiroad.options.option`)
 checked before the work. An unknown key is refused naming the valid ones; a file named
@@ -111,9 +111,9 @@ def load_survey_job(path: str | Path) -> dict[str, Any]:
         For a missing table, an unknown key (naming the valid ones), a bad value or a
         file that is not there, each naming the job file.
     """
-    from equiroad.batch.config import BatchSettings
     from equiroad.io.documents import read_toml
     from equiroad.methods.conditioning.steps import Conditioning
+    from equiroad.workflows.job_file import BatchSettings
 
     p = Path(path)
     doc = read_toml(p, "job file")

@@ -7,6 +7,7 @@ from equiroad._lazy import lazy_exports
 _EXPORTS = {
     "ChannelResult": "equiroad.workflows.reconstruction",
     "RecordingReconstruction": "equiroad.workflows.reconstruction",
+    "ReconstructionJob": "equiroad.workflows.job",
     "reconstruct_recording": "equiroad.workflows.reconstruction",
     "write_reconstruction_report": "equiroad.workflows.reconstruction",
     "simulate_file": "equiroad.workflows.simulation",

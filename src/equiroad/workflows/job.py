@@ -1,0 +1,153 @@
+"""One reconstruction of a recording, described once (issue 32: one job description).
+
+A :class:`ReconstructionJob` is what a ``[reconstruct]`` table describes: how the
+recording is read and which channels (:class:`~equiroad.workflows.job_file.BatchSettings`),
+how it is conditioned (:class:`~equiroad.methods.conditioning.steps.Conditioning`), the
+method and its options (its registry's options dataclass), the held-out check. The same
+keys come from a job file (:meth:`ReconstructionJob.from_file`: a batch config), from
+keywords (:meth:`ReconstructionJob.of`) or from the command line's flags; each key has one
+definition (:func:`equiroad.options.option`), checked before any work, and an unknown one
+is refused naming the valid keys. ``batch`` runs every file's job through
+:meth:`ReconstructionJob.run`.
+
+    >>> job = ReconstructionJob.of(columns=["FL"], units="g", method="kalman",
+    ...                            level="prior", low_band_hz=0.3)     # doctest: +SKIP
+    >>> result = job.run("drive.csv")                                   # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from equiroad.errors import InputError
+from equiroad.methods.conditioning.steps import Conditioning
+from equiroad.workflows.job_file import BatchSettings, check_settings, load_config
+
+__all__ = ["ReconstructionJob"]
+
+_CONDITIONING = tuple(f.name for f in dataclasses.fields(Conditioning))
+_RECORDING = tuple(f.name for f in dataclasses.fields(BatchSettings) if f.name != "validate")
+
+
+@dataclass(frozen=True)
+class ReconstructionJob:
+    """A reconstruction of a recording, its keys checked.
+
+    Parameters
+    ----------
+    recording : BatchSettings
+        How it is read, which channels, the model file, the method, the output's format.
+    conditioning : Conditioning
+        How the record is conditioned (its kind, the mean, the low band).
+    options : mapping
+        The method's own options as given (``level``, ``kp``, ...); checked against its
+        options dataclass (:attr:`method_options`).
+    held_out : mapping or None
+        Response -> channel of the held-out check; ``{}`` for none; None (the default)
+        for every channel named as a response.
+    """
+
+    recording: BatchSettings = field(default_factory=BatchSettings)
+    conditioning: Conditioning = field(default_factory=Conditioning)
+    options: Mapping[str, Any] = field(default_factory=dict)
+    held_out: Mapping[str, str] | None = None
+
+    @classmethod
+    def of(cls, **keys: Any) -> ReconstructionJob:
+        """The job of ``[reconstruct]`` keys given as keywords (a model file relative
+        to the working folder).
+
+        Parameters
+        ----------
+        **keys
+            The keys, as a job file's ``[reconstruct]`` table has them.
+
+        Raises
+        ------
+        ConfigError
+            For an unknown key (naming the valid ones) or a bad value.
+        """
+        return cls.from_settings(check_settings(keys, "job"))
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> ReconstructionJob:
+        """The job of a job file's (a batch config's) ``[reconstruct]`` table.
+
+        Parameters
+        ----------
+        path : str or Path
+            The file (TOML).
+        """
+        return cls.from_settings(load_config(path)[0])
+
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, Any]) -> ReconstructionJob:
+        """The job of settings already checked (:func:`~equiroad.workflows.job_file.
+        load_config`'s or :func:`~equiroad.workflows.job_file.check_settings`' result).
+
+        Parameters
+        ----------
+        settings : mapping
+            The checked settings.
+        """
+        given = dict(settings)
+        held_out = given.pop("validate", None)
+        recording = BatchSettings(**{k: given.pop(k) for k in _RECORDING if k in given})
+        conditioning = Conditioning(**{k: given.pop(k) for k in _CONDITIONING if k in given})
+        return cls(recording, conditioning, given, held_out)
+
+    @property
+    def method_options(self) -> Any:
+        """The method's options dataclass (its registry's), from :attr:`options`."""
+        from equiroad.methods.reconstruct import default_method
+        from equiroad.methods.registry import estimator
+
+        method = self.recording.method or default_method(None)
+        return estimator(method).make_options(dict(self.options))
+
+    def run(self, path: str | Path, progress: Any = None, stream: bool | None = None) -> Any:
+        """Reconstruct the recording ``path`` as the job says.
+
+        Parameters
+        ----------
+        path : str or Path
+            The recording.
+        progress : callable, optional
+            ``progress(done, total)``.
+        stream : bool, optional
+            As :func:`~equiroad.workflows.reconstruction.reconstruct_recording` takes it.
+
+        Returns
+        -------
+        RecordingReconstruction
+            The channels reconstructed and checked.
+
+        Raises
+        ------
+        InputError
+            For a bad sample where the job refuses them (``bad_samples = "refuse"``),
+            and what the reconstruction refuses.
+        """
+        from equiroad.io.model_file import load_models
+        from equiroad.models.quarter_car import QuarterCar
+        from equiroad.workflows.reconstruction import AUTO_VALIDATE, reconstruct_recording
+
+        r = self.recording
+        models = load_models(r.model) if r.model else {"default": QuarterCar.paper()}
+        reading = {k: getattr(r, k) for k in ("time_column", "delimiter", "decimal")
+                   if getattr(r, k) is not None}  # fmt: skip
+        held_out = AUTO_VALIDATE if self.held_out is None else (dict(self.held_out) or None)
+        done = reconstruct_recording(
+            path, list(r.columns) if r.columns else None, r.all, r.units, r.resample_hz, models,
+            file_format=r.input_format, method=r.method, progress=progress,
+            conditioning=self.conditioning, validate_channels=held_out,
+            damage_slope=r.damage_slope, read_options=reading, stream=stream, **self.options,
+        )  # fmt: skip
+        flagged = [line for c in done.channels for line in c.bad_samples]
+        if r.bad_samples == "refuse" and flagged:
+            raise InputError(f"{flagged[0]}: refused (bad_samples = refuse)")
+        return done

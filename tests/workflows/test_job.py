@@ -1,0 +1,92 @@
+"""One job description (issue 32): a reconstruction's keys from keywords, from a job file
+and from the command line give one job and one result; batch runs the same job."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+import equiroad
+from equiroad.cli.app import main
+from equiroad.errors import ConfigError, InputError
+from equiroad.io.csv import write_csv
+from equiroad.io.formats import read_recording
+from equiroad.workflows.job import ReconstructionJob
+
+FS = 500.0
+KEYS = {"columns": ["FL"], "units": "g", "method": "kalman", "level": "prior",
+        "record": "from-rest", "low_band_hz": 0.5, "validate": ["accel_sprung"],
+        "damage_slope": 4.0}  # fmt: skip
+TOML = ('[reconstruct]\ncolumns = ["FL"]\nunits = "g"\nmethod = "kalman"\nlevel = "prior"\n'
+        'record = "from-rest"\nlow_band_hz = 0.5\nvalidate = ["accel_sprung"]\n'
+        'damage_slope = 4.0\n')  # fmt: skip
+
+
+@pytest.fixture
+def drive(tmp_path):
+    """A wheel's acceleration in g with an offset, and the body's acceleration beside it."""
+    rng = np.random.default_rng(5)
+    t = np.arange(6000) / FS
+    road = np.convolve(rng.standard_normal(t.size), np.ones(40) / 40, "same") * 0.01
+    sim = equiroad.simulate(road, FS)
+    return write_csv(tmp_path / "drive.csv", {
+        "time": t, "FL": sim.accel_unsprung / 9.80665 + 0.01, "accel_sprung": sim.accel_sprung,
+    })  # fmt: skip
+
+
+def test_keywords_a_job_file_and_the_command_line_are_one_job(tmp_path, drive):
+    """The same typed job, the same excitation and held-out figures, whichever way the
+    keys come in; the command line's written file holds the same numbers."""
+    job_file = tmp_path / "job.toml"
+    job_file.write_text(TOML)
+    by_keys, by_file = ReconstructionJob.of(**KEYS), ReconstructionJob.from_file(job_file)
+    assert by_keys == by_file
+    assert by_keys.method_options.level == "prior"
+    assert by_keys.conditioning.record == "from-rest" and by_keys.held_out == {
+        "accel_sprung": "accel_sprung"}  # fmt: skip
+    a, b = by_keys.run(drive), by_file.run(drive)
+    (ca,), (cb,) = a.channels, b.channels
+    assert np.array_equal(ca.reconstruction.excitation, cb.reconstruction.excitation)
+    assert ca.validation == cb.validation and set(ca.validation) == {"accel_sprung"}
+    out = tmp_path / "road.csv"
+    assert main(["reconstruct", str(drive), "-o", str(out), "--config", str(job_file)]) == 0
+    written = read_recording(out).channels[0].values
+    assert_allclose(written, ca.reconstruction.excitation, rtol=1e-6, atol=1e-9)
+
+
+def test_batch_runs_the_same_job(tmp_path, drive):
+    job_file = tmp_path / "job.toml"
+    job_file.write_text(TOML)
+    out = tmp_path / "batch"
+    assert main(["batch", str(drive), "--out", str(out), "--config", str(job_file)]) == 0
+    (written,) = [p for p in out.glob("*.csv") if p.name != "summary.csv"]
+    expected = ReconstructionJob.from_file(job_file).run(drive).channels[0].reconstruction
+    assert_allclose(read_recording(written).channels[0].values, expected.excitation,
+                    rtol=1e-6, atol=1e-9)  # fmt: skip
+
+
+@pytest.mark.parametrize(("keys", "message"), [
+    ({"colums": ["FL"]}, r"job: unknown key 'colums' for method '\w+' \(allowed: method, "
+     r"columns, all"),
+    ({"method": "kalman", "levle": "prior"}, r"unknown key 'levle' for method 'kalman' "
+     r"\(allowed: .*level"),
+    ({"low_band_hz": -1.0}, r"job: .*low_band_hz.*-1"),
+    ({"method": "kalman", "level": "sideways"}, r"job: .*level.*sideways"),
+    ({"model": "no_such_car.toml"}, r"job: model file 'no_such_car.toml' not found"),
+    ({"validate": ["wheel_speed"]}, r"job: validate: unknown response 'wheel_speed'"),
+])  # fmt: skip
+def test_a_bad_key_is_refused_naming_the_valid_ones(keys, message):
+    with pytest.raises(ConfigError, match=message):
+        ReconstructionJob.of(**keys)
+
+
+def test_a_job_that_refuses_bad_samples_refuses_a_dropout(tmp_path):
+    """``bad_samples = "refuse"``: a stretch of zeros (a dropout) stops the job."""
+    t = np.arange(6000) / FS
+    accel = np.sin(2 * np.pi * 3.0 * t)
+    accel[2000:2500] = 0.0
+    path = write_csv(tmp_path / "dropout.csv", {"time": t, "FL": accel})
+    assert ReconstructionJob.of(columns=["FL"]).run(path).channels[0].bad_samples
+    with pytest.raises(InputError, match="refused \\(bad_samples = refuse\\)"):
+        ReconstructionJob.of(columns=["FL"], bad_samples="refuse").run(path)
