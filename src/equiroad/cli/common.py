@@ -229,9 +229,10 @@ def csv_options(
 ) -> dict:  # fmt: skip
     """The reader's options from the flags (``tab`` is a tab); ``format`` only where
     given (a workflow that takes the format apart passes it itself)."""
-    if delimiter is not None and delimiter.strip().lower() in ("tab", "\\t"):
-        delimiter = "\t"
-    options = {"delimiter": delimiter, "decimal": decimal, "time_column": time_column}
+    from equiroad.io.csv_dialect import named_delimiter
+
+    options = {"delimiter": named_delimiter(delimiter), "decimal": decimal,
+               "time_column": time_column}  # fmt: skip
     return options | ({"format": file_format} if file_format is not None else {})
 
 

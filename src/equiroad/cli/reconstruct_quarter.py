@@ -7,7 +7,7 @@ from typing import Any
 
 import typer
 
-from equiroad.cli.common import csv_options, emit_json, refuse_bad_samples, warn
+from equiroad.cli.common import emit_json, warn
 from equiroad.cli.reconstruct_output import (
     axles_of,
     echo_summary,
@@ -36,7 +36,6 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
     from equiroad.cli.progress import progress_bar
     from equiroad.errors import InputError
     from equiroad.io.model_file import load_model_uncertainty, load_models_or_default
-    from equiroad.workflows.reconstruction import reconstruct_recording
 
     if job.wheelbase_prior:
         raise InputError("--wheelbase-prior: for a whole car (--model with [full_car] or "
@@ -45,16 +44,12 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
     uncertainty = load_model_uncertainty(job.model) if job.model is not None else None
     method, options, targets, target_columns, column = _method_and_options(job, models, more)
     speed_history = _check_outputs(job)
+    reconstruction = _as_job(job, method, options, column, conditioning)
     with progress_bar() as update:
-        result = reconstruct_recording(
-            job.measured, column, job.all_channels, job.units, job.resample, models,
-            job.file_format, method,
-            progress=lambda done, total: update("reconstruct", done, total),
-            conditioning=conditioning, targets=targets, target_columns=target_columns,
-            validate_channels=job.validate_channels, damage_slope=job.damage_slope,
-            speed_channel=job.speed_channel,
-            read_options=csv_options(job.delimiter, job.decimal, job.time_column),
-            stream=job.stream, model_uncertainty=uncertainty, **options,
+        result = reconstruction.run(
+            job.measured, lambda done, total: update("reconstruct", done, total), job.stream,
+            refusal="--bad-samples refuse", models=models, model_uncertainty=uncertainty,
+            targets=targets, target_columns=target_columns, speed_channel=job.speed_channel,
         )  # fmt: skip
     _warn_channels(job, result, uncertainty)
     allowed = job.allow_implausible or job.force
@@ -63,6 +58,24 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
     _write(job, result, speed_history)
     if any(rpc_failed(c.reconstruction) for c in result.channels):
         raise typer.Exit(1)
+
+
+def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any) -> Any:
+    """The flags as one :class:`~equiroad.workflows.job.ReconstructionJob`: what a job
+    file's ``[reconstruct]`` table and ``batch`` describe, run by the same code."""
+    from equiroad.workflows.job import ReconstructionJob
+    from equiroad.workflows.job_file import BatchSettings
+    from equiroad.workflows.reconstruction import AUTO_VALIDATE
+
+    recording = BatchSettings(
+        method=method, columns=column, all=job.all_channels, units=job.units,
+        resample_hz=job.resample, time_column=job.time_column, delimiter=job.delimiter,
+        decimal=job.decimal, input_format=job.file_format, bad_samples=job.bad_samples,
+        model=None if job.model is None else str(job.model), damage_slope=job.damage_slope,
+    )  # fmt: skip
+    held = job.validate_channels  # "auto": by the channels' names; None: none
+    held_out = None if isinstance(held, str) and held == AUTO_VALIDATE else (held or {})
+    return ReconstructionJob(recording, conditioning, options, held_out)
 
 
 def _method_and_options(job: Any, models: dict, more: dict) -> tuple:
@@ -144,10 +157,8 @@ def _check_outputs(job: Any) -> Any:
 
 
 def _warn_channels(job: Any, result: Any, uncertainty: Any) -> None:
-    """The bad samples (refused, or warned of), each channel's notes and its band's
-    parts."""
-    refuse_bad_samples([line for ch in result.channels for line in ch.bad_samples],
-                       job.bad_samples)  # fmt: skip
+    """Each channel's notes (its bad samples among them: a refusal is the job's) and its
+    band's parts."""
     for channel in result.channels:
         for line in channel.notes():
             warn(line)

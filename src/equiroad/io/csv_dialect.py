@@ -19,6 +19,7 @@ __all__ = [
     "TIME_UNITS",
     "Dialect",
     "base_and_unit",
+    "named_delimiter",
     "sniff",
 ]
 
@@ -83,6 +84,20 @@ def base_and_unit(header: str) -> tuple[str, str]:
         return text, ""
     unit = match.group("br") if match.group("br") is not None else match.group("pa")
     return match.group("name").strip(), (unit or "").strip()
+
+
+def named_delimiter(delimiter: str | None) -> str | None:
+    """A delimiter as a user names it: ``tab`` (or ``\\t`` typed out) is a tab, any other
+    text itself (checked when the file is read).
+
+    Parameters
+    ----------
+    delimiter : str or None
+        ``--delimiter``'s or a job file's ``delimiter``.
+    """
+    if delimiter is not None and delimiter.strip().lower() in ("tab", "\\t"):
+        return "\t"
+    return delimiter
 
 
 def _split(line: str, delimiter: str) -> list[str]:

@@ -8,7 +8,8 @@ keys come from a job file (:meth:`ReconstructionJob.from_file`: a batch config),
 keywords (:meth:`ReconstructionJob.of`) or from the command line's flags; each key has one
 definition (:func:`equiroad.options.option`), checked before any work, and an unknown one
 is refused naming the valid keys. ``batch`` runs every file's job through
-:meth:`ReconstructionJob.run`.
+:meth:`ReconstructionJob.run`, and ``reconstruct`` on quarter cars builds one from its flags
+and runs it.
 
     >>> job = ReconstructionJob.of(columns=["FL"], units="g", method="kalman",
     ...                            level="prior", low_band_hz=0.3)     # doctest: +SKIP
@@ -109,7 +110,10 @@ class ReconstructionJob:
         method = self.recording.method or default_method(None)
         return estimator(method).make_options(dict(self.options))
 
-    def run(self, path: str | Path, progress: Any = None, stream: bool | None = None) -> Any:
+    def run(
+        self, path: str | Path, progress: Any = None, stream: bool | None = None,
+        refusal: str = "bad_samples = refuse", **more: Any,
+    ) -> Any:  # fmt: skip
         """Reconstruct the recording ``path`` as the job says.
 
         Parameters
@@ -120,6 +124,14 @@ class ReconstructionJob:
             ``progress(done, total)``.
         stream : bool, optional
             As :func:`~equiroad.workflows.reconstruction.reconstruct_recording` takes it.
+        refusal : str
+            How a refusal of bad samples names the job's choice (the command line's
+            ``--bad-samples refuse``).
+        **more
+            What a job file does not hold, passed on to
+            :func:`~equiroad.workflows.reconstruction.reconstruct_recording`: the models
+            already loaded (``models``), ``model_uncertainty``, ``targets`` and
+            ``target_columns``, ``speed_channel``.
 
         Returns
         -------
@@ -137,17 +149,24 @@ class ReconstructionJob:
         from equiroad.workflows.reconstruction import AUTO_VALIDATE, reconstruct_recording
 
         r = self.recording
-        models = load_models(r.model) if r.model else {"default": QuarterCar.paper()}
-        reading = {k: getattr(r, k) for k in ("time_column", "delimiter", "decimal")
-                   if getattr(r, k) is not None}  # fmt: skip
+        models = more.pop("models", None)
+        if models is None:
+            models = load_models(r.model) if r.model else {"default": QuarterCar.paper()}
+        from equiroad.io.csv_dialect import named_delimiter
+
+        reading = {"time_column": r.time_column, "delimiter": named_delimiter(r.delimiter),
+                   "decimal": r.decimal}  # fmt: skip
+        reading = {k: v for k, v in reading.items() if v is not None}
         held_out = AUTO_VALIDATE if self.held_out is None else (dict(self.held_out) or None)
         done = reconstruct_recording(
             path, list(r.columns) if r.columns else None, r.all, r.units, r.resample_hz, models,
             file_format=r.input_format, method=r.method, progress=progress,
             conditioning=self.conditioning, validate_channels=held_out,
-            damage_slope=r.damage_slope, read_options=reading, stream=stream, **self.options,
+            damage_slope=r.damage_slope, read_options=reading, stream=stream,
+            **more, **self.options,
         )  # fmt: skip
         flagged = [line for c in done.channels for line in c.bad_samples]
         if r.bad_samples == "refuse" and flagged:
-            raise InputError(f"{flagged[0]}: refused (bad_samples = refuse)")
+            others = f" (and {len(flagged) - 1} more)" if len(flagged) > 1 else ""
+            raise InputError(f"{flagged[0]}{others}: refused ({refusal}); nothing written")
         return done
