@@ -90,3 +90,15 @@ def test_a_job_that_refuses_bad_samples_refuses_a_dropout(tmp_path):
     assert ReconstructionJob.of(columns=["FL"]).run(path).channels[0].bad_samples
     with pytest.raises(InputError, match="refused \\(bad_samples = refuse\\)"):
         ReconstructionJob.of(columns=["FL"], bad_samples="refuse").run(path)
+
+
+def test_a_tab_delimiter_is_named_as_the_command_line_names_it(tmp_path):
+    """``delimiter = "tab"`` in a job, as ``--delimiter tab``: the tab-separated file is
+    read (the batch once passed the word on to the reader, which refused it)."""
+    t = np.arange(3000) / FS
+    accel = equiroad.simulate(0.002 * np.sin(2 * np.pi * 4.0 * t), FS).accel_unsprung
+    path = tmp_path / "drive.tsv"
+    rows = (f"{a:.6f}\t{b:.9g}" for a, b in zip(t, accel, strict=True))
+    path.write_text("time\tFL\n" + "\n".join(rows))
+    job = ReconstructionJob.of(columns=["FL"], delimiter="tab", input_format="csv")
+    assert job.run(path).channels[0].name == "FL"
