@@ -149,14 +149,18 @@ def test_the_summaries_known_without_importing_are_the_modules():
 
 def test_a_commands_help_imports_no_estimator():
     """Loading ``reconstruct`` (its --method help) imports no estimator module (each
-    brings its kernels and scipy.signal: 2 s of every start)."""
+    brings its kernels and scipy.signal: 2 s of every start): of the estimator families
+    only their packages' lazy tables and the options its flags' help is read from
+    (``vrpc.options``, ``inverse.options``), and neither numba nor scipy.signal."""
     import subprocess
     import sys
 
     probe = (
         "import sys; from equiroad.cli.app import load_command; load_command('reconstruct');"
-        " print(sorted(m for m in sys.modules if m.startswith('equiroad.methods.')"
-        " and m.rsplit('.', 1)[1] in ('vrpc', 'rpc', 'kalman', 'inverse')))"
+        " families = ('vrpc', 'rpc', 'kalman', 'inverse');"
+        " print(sorted(m for m in sys.modules if (m.startswith('equiroad.methods.')"
+        " and len(m.split('.')) > 3 and m.split('.')[2] in families"
+        " and m.split('.')[3] != 'options') or m in ('numba', 'scipy.signal')))"
     )
     done = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert done.stdout.strip() == "[]", done.stdout

@@ -23,6 +23,8 @@ from typing import Annotated, Any
 import typer
 from typer.core import TyperCommand
 
+from equiroad.methods.vrpc.options import VrpcOptions  # light: the flags' help from it
+
 __all__ = [
     "BAD_SAMPLES_CHOICES",
     "CONDITIONING",
@@ -63,6 +65,7 @@ __all__ = [
     "deprecated",
     "emit_json",
     "format_help",
+    "option_help",
     "output_help",
     "refuse_bad_samples",
     "single_column",
@@ -138,27 +141,52 @@ JsonOption = Annotated[
     bool,
     typer.Option("--json", help="Print one JSON object on stdout.", rich_help_panel=OUTPUTS),
 ]
+
+
+def option_help(options: type, name: str, who: str) -> str:
+    """A method option's flag help from its one definition (:func:`equiroad.options.option`:
+    its help, unit and default), as ``"vrpc: derivative gain, s [0.194]."``.
+
+    Parameters
+    ----------
+    options : type
+        The method's options dataclass (light to import: ``methods.vrpc.options``).
+    name : str
+        The option.
+    who : str
+        The methods it is an option of, for the help's head.
+    """
+    import dataclasses
+
+    field = {f.name: f for f in dataclasses.fields(options)}[name]
+    unit = field.metadata.get("unit", "")
+    text = field.metadata["help"] + (f", {unit}" if unit not in ("", "1", "unit") else "")
+    default = field.default
+    shown = f" [{default:g}]" if isinstance(default, float) else (
+        f" [{default}]" if isinstance(default, str) else "")  # fmt: skip
+    return f"{who}: {text}{shown}."
+
+
 ForceOption = Annotated[
     bool,
     typer.Option("--force", help="Replace an existing output file.", rich_help_panel=OUTPUTS),
 ]
 KpOption = Annotated[
     float | None,
-    typer.Option("--kp", help="vrpc: proportional gain [25].", rich_help_panel=VRPC),
+    typer.Option("--kp", help=option_help(VrpcOptions, "kp", "vrpc"), rich_help_panel=VRPC),
 ]
 KiOption = Annotated[
     float | None,
-    typer.Option("--ki", help="vrpc: integral gain, 1/s [0].", rich_help_panel=VRPC),
+    typer.Option("--ki", help=option_help(VrpcOptions, "ki", "vrpc"), rich_help_panel=VRPC),
 ]
 KdOption = Annotated[
     float | None,
-    typer.Option("--kd", help="vrpc: derivative gain, s [0.194].", rich_help_panel=VRPC),
+    typer.Option("--kd", help=option_help(VrpcOptions, "kd", "vrpc"), rich_help_panel=VRPC),
 ]
 DtOption = Annotated[
     float | None,
-    typer.Option("--dt", help="vrpc: largest internal step of the loop, s [1e-5].",
-                 rich_help_panel=VRPC),
-]  # fmt: skip
+    typer.Option("--dt", help=option_help(VrpcOptions, "dt", "vrpc"), rich_help_panel=VRPC),
+]
 GainsOption = Annotated[
     Path | None,
     typer.Option("--gains", help="Gains JSON written by 'equiroad tune -o' (--kp/--ki/--kd win).",
@@ -317,11 +345,8 @@ SpeedOption = Annotated[
 ]  # fmt: skip
 LoopOption = Annotated[
     str | None,
-    typer.Option(
-        "--loop", help="vrpc: explicit (the paper's, default) or implicit (kd unbounded).",
-        rich_help_panel=VRPC,
-    ),
-]  # fmt: skip
+    typer.Option("--loop", help=option_help(VrpcOptions, "loop", "vrpc"), rich_help_panel=VRPC),
+]
 
 
 RecordOption = Annotated[

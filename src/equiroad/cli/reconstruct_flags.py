@@ -8,7 +8,8 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import DISTANCE, METHOD, OUTPUTS, READING, output_help
+from equiroad.cli.common import DISTANCE, METHOD, OUTPUTS, READING, option_help, output_help
+from equiroad.methods.inverse.options import InverseOptions  # light: the flags' help from it
 
 __all__ = [
     "CONFIG_FLAGS",
@@ -83,17 +84,17 @@ Highpass = Annotated[
 Lowpass = Annotated[
     float | None,
     typer.Option("--lowpass", rich_help_panel=INVERSE,
-                 help="inverse: low-pass of the estimate for noisy data, Hz."),
+                 help=option_help(InverseOptions, "lowpass_hz", "inverse")),
 ]  # fmt: skip
 LowpassForm = Annotated[
     str | None,
     typer.Option("--lowpass-form", rich_help_panel=INVERSE,
-                 help="inverse: zero-phase (default) or causal low-pass."),
+                 help=option_help(InverseOptions, "lowpass_form", "inverse")),
 ]  # fmt: skip
 Form = Annotated[
     str | None,
     typer.Option("--form", rich_help_panel=INVERSE,
-                 help="inverse: causal (one pass in time, default) or spectral."),
+                 help=option_help(InverseOptions, "form", "inverse")),
 ]  # fmt: skip
 Noise = Annotated[
     str | None,

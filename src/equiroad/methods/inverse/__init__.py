@@ -15,7 +15,7 @@ _EXPORTS = {
     "LOWPASS_FORMS": "equiroad.methods.inverse.causal",
     "SPECTRAL_HIGHPASS_HZ": "equiroad.methods.inverse.causal",
     "CausalInverse": "equiroad.methods.inverse.causal",
-    "InverseOptions": "equiroad.methods.inverse.causal",
+    "InverseOptions": "equiroad.methods.inverse.options",
     "causal_inverse": "equiroad.methods.inverse.causal",
     "interpolation_corrected": "equiroad.methods.inverse.causal",
     "inverse_state_space": "equiroad.methods.inverse.causal",

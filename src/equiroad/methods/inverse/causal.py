@@ -33,8 +33,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping
 
 import numpy as np
 
@@ -47,11 +46,11 @@ from equiroad.methods.conditioning.regularisation import (
     highpass_weight,
     lowpass_weight,
 )
-from equiroad.methods.registry import Estimator, option
+from equiroad.methods.inverse.options import LOWPASS_FORMS, InverseOptions
+from equiroad.methods.registry import Estimator
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
-from equiroad.options import check_instance
 
 __all__ = [
     "DEFAULT_PAD_S",
@@ -404,8 +403,6 @@ class CausalInverse:
         return out
 
 
-#: How the causal inverse's optional low-pass runs.
-LOWPASS_FORMS = ("zero-phase", "causal")
 #: The zero-phase low-pass pads the record by this many periods of its cut-off.
 LOWPASS_PAD_PERIODS = 4.0
 
@@ -453,57 +450,6 @@ def causal_lowpass(cutoff_hz: float, fs: float) -> np.ndarray:
     from scipy import signal
 
     return signal.butter(4, cutoff_hz, btype="lowpass", fs=fs, output="sos")
-
-
-@dataclass(frozen=True)
-class InverseOptions:
-    """Options of the model inverse (``method="inverse"``).
-
-    Attributes
-    ----------
-    form : str
-        ``"causal"`` (default; :func:`causal_inverse`, one pass in time) or
-        ``"spectral"`` (:func:`model_inverse`, in the frequency domain).
-    lowpass_hz : float | None
-        Causal form: an optional low-pass of the estimate for noisy data (off by
-        default); spectral form: the upper regularisation, fs / 4 by default (Hz).
-    lowpass_form : str
-        Causal form: ``"zero-phase"`` (default) or ``"causal"`` low-pass.
-    highpass_hz : float | None
-        Spectral form only: its own low-frequency weight, 0.3 Hz by default (Hz).
-    pad_s : float | None
-        Spectral form only: padding each side; 8 s, or 4 / highpass_hz (s).
-    noise : str | float | sequence | mapping | None
-        With other targets than the wheel acceleration (always the spectral form,
-        :func:`target_inverse`): each channel's noise RMS or share, which weighs them;
-        estimated from each one's spectral floor by default.
-    """
-
-    form: str = option(
-        "causal",
-        "",
-        "causal (one pass in time) or spectral (frequency domain)",
-        choices=("causal", "spectral"),
-    )
-    lowpass_hz: float | None = option(
-        None, "Hz", "low-pass for noisy data; off (causal), fs / 4 (spectral)", above=0.0
-    )
-    lowpass_form: str = option(
-        "zero-phase", "", "zero-phase or causal low-pass (causal form)", choices=LOWPASS_FORMS
-    )
-    highpass_hz: float | None = option(
-        None, "Hz", "spectral form: its own low weight; 0.3 Hz", above=0.0
-    )
-    pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s", minimum=0.0)
-    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
-        None,
-        "unit",
-        "other targets: each one's noise RMS (or a share), for their weights",
-        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
-    )
-
-    def __post_init__(self) -> None:
-        check_instance(self)
 
 
 def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",),

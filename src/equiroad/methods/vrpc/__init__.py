@@ -16,7 +16,7 @@ _EXPORTS = {
     "LOOPS": "equiroad.methods.vrpc.loop",
     "PAPER_DT": "equiroad.methods.vrpc.loop",
     "PAPER_GAINS": "equiroad.methods.vrpc.loop",
-    "VrpcOptions": "equiroad.methods.vrpc.loop",
+    "VrpcOptions": "equiroad.methods.vrpc.options",
     "check_loop": "equiroad.methods.vrpc.loop",
     "preliminary_excitation": "equiroad.methods.vrpc.loop",
     "virtual_rpc": "equiroad.methods.vrpc.loop",

@@ -13,14 +13,13 @@ only, so memory scales with the number of samples.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 
 import numpy as np
 
 from equiroad.analysis.checks import check_signal
-from equiroad.constants import PAPER_DT_S, PAPER_KD, PAPER_KI, PAPER_KP
+from equiroad.constants import PAPER_KD, PAPER_KI, PAPER_KP
 from equiroad.errors import InputError, ReconstructionDiverged
-from equiroad.methods.registry import Estimator, ProgressCallback, option
+from equiroad.methods.registry import Estimator, ProgressCallback
 from equiroad.methods.result import Reconstruction
 from equiroad.methods.vrpc.common import (
     LOOPS,
@@ -35,11 +34,11 @@ from equiroad.methods.vrpc.common import (
     preliminary_excitation,
 )
 from equiroad.methods.vrpc.kernels import VRPC_STATE_SIZE, vrpc_batch, vrpc_chunk
+from equiroad.methods.vrpc.options import VrpcOptions
 from equiroad.methods.vrpc.response import stability_hint
 from equiroad.models.discretize import zoh
 from equiroad.models.nonlinear import NonlinearQuarterCar, nonlinear_vrpc_chunk
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
-from equiroad.options import check_instance
 
 __all__ = [
     "ESTIMATOR",
@@ -57,41 +56,6 @@ __all__ = [
 
 #: Internal steps per kernel call, so progress can be reported on long records.
 _STEPS_PER_CHUNK = 250_000
-
-
-@dataclass(frozen=True)
-class VrpcOptions:
-    """Options of the Virtual RPC estimator (``method="vrpc"``).
-
-    Attributes
-    ----------
-    kp : float
-        Proportional gain on the twice-integrated error (1).
-    ki : float
-        Integral gain (1/s).
-    kd : float
-        Derivative gain (s).
-    dt : float
-        Largest internal step of the loop (s).
-    loop : str
-        Explicit (the paper's) or implicit (kd unbounded).
-    highpass_hz : float | None
-        Drift-removal cut-off; off (the paper's) (Hz).
-    """
-
-    kp: float = option(PAPER_KP, "1", "proportional gain on the twice-integrated error")
-    ki: float = option(PAPER_KI, "1/s", "integral gain")
-    kd: float = option(PAPER_KD, "s", "derivative gain")
-    dt: float = option(PAPER_DT_S, "s", "largest internal step of the loop", above=0.0)
-    loop: str = option(
-        "explicit", "", "explicit (the paper's) or implicit (kd unbounded)", choices=LOOPS
-    )
-    highpass_hz: float | None = option(
-        None, "Hz", "drift-removal cut-off; off (the paper's)", above=0.0
-    )
-
-    def __post_init__(self) -> None:
-        check_instance(self)  # when the options are made, before any file is read
 
 
 def virtual_rpc(

@@ -1,0 +1,66 @@
+"""Issue 32: one definition per option. The method options' flags take their help, unit
+and default from the option's definition (:func:`equiroad.options.option`), so ``--help``
+cannot drift from what the registry, a job file and the Python API check."""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+
+import pytest
+
+from equiroad.cli import common, reconstruct_flags
+from equiroad.cli.common import option_help
+from equiroad.methods.inverse.options import InverseOptions
+from equiroad.methods.vrpc.options import VrpcOptions
+from equiroad.options import option
+
+FLAGS = [
+    (common.KpOption, VrpcOptions, "kp", "[25]"),
+    (common.KiOption, VrpcOptions, "ki", "[0]"),
+    (common.KdOption, VrpcOptions, "kd", "[0.194]"),
+    (common.DtOption, VrpcOptions, "dt", "[1e-05]"),
+    (common.LoopOption, VrpcOptions, "loop", "[explicit]"),
+    (reconstruct_flags.Form, InverseOptions, "form", "[causal]"),
+    (reconstruct_flags.LowpassForm, InverseOptions, "lowpass_form", "[zero-phase]"),
+    (reconstruct_flags.Lowpass, InverseOptions, "lowpass_hz", ", Hz."),
+]
+
+
+@pytest.mark.parametrize(("flag", "options", "name", "shown"), FLAGS)
+def test_a_method_flags_help_is_its_options_definition(flag, options, name, shown):
+    """The flag's help is built from the definition: its words, its unit, its default."""
+    help_text = flag.__metadata__[0].help
+    field = {f.name: f for f in dataclasses.fields(options)}[name]
+    assert help_text == option_help(options, name, help_text.split(":")[0])
+    assert field.metadata["help"] in help_text
+    assert help_text.endswith(shown if shown.endswith(".") else shown + ".")
+
+
+def test_the_help_follows_the_definition():
+    """Another definition, another help: the text is read from the definition, not
+    written beside it."""
+
+    @dataclasses.dataclass(frozen=True)
+    class Options:
+        length: float = option(3.5, "m", "a length", above=0.0)
+        mode: str = option("fast", "", "fast or slow", choices=("fast", "slow"))
+        ratio: float = option(2.0, "1", "a ratio")
+        cut: float | None = option(None, "Hz", "a cut-off; off", above=0.0)
+
+    assert option_help(Options, "length", "x") == "x: a length, m [3.5]."
+    assert option_help(Options, "mode", "x") == "x: fast or slow [fast]."
+    assert option_help(Options, "ratio", "x") == "x: a ratio [2]."
+    assert option_help(Options, "cut", "x") == "x: a cut-off; off, Hz."
+
+
+def test_the_definitions_the_help_reads_are_light_to_import():
+    """Every command's shared flags import them: no numpy, no numba (the estimators'
+    modules take 0.7 s to import)."""
+    code = (
+        "import sys, equiroad.cli.common, equiroad.methods.inverse.options; "
+        "print(sorted(m for m in ('numpy', 'numba', 'scipy') if m in sys.modules))"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
