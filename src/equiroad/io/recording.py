@@ -159,20 +159,28 @@ class Recording:
 
 def _statistics(values: np.ndarray) -> dict[str, float | int | None]:
     """Mean, RMS, minimum and maximum of the finite samples (None when there are none),
-    and how many are not finite (``non_finite``)."""
-    x = np.asarray(values, dtype=float)
-    ok = np.isfinite(x)
-    finite = x[ok]
-    count = int(x.size - finite.size)
-    if finite.size == 0:
-        return {"mean": None, "rms": None, "min": None, "max": None, "non_finite": count}
-    return {
-        "mean": float(np.mean(finite)),
-        "rms": float(np.sqrt(np.mean(finite**2))),
-        "min": float(np.min(finite)),
-        "max": float(np.max(finite)),
-        "non_finite": count,
-    }
+    and how many are not finite (``non_finite``): summed a block at a time, a mapped
+    channel's pages given back as it goes (``info`` on hours of a channel holds a block,
+    not three copies of the channel)."""
+    from equiroad.working_arrays import BLOCK_ROWS, release, spans
+
+    x = np.asarray(values)
+    count = total = squares = 0.0
+    low, high = np.inf, -np.inf
+    for a, b in spans(int(x.size), BLOCK_ROWS):
+        block = np.asarray(x[a:b], dtype=float)
+        finite = block[np.isfinite(block)]
+        release(x)
+        if finite.size:
+            count += finite.size
+            total += float(np.sum(finite))
+            squares += float(np.dot(finite, finite))
+            low, high = min(low, float(np.min(finite))), max(high, float(np.max(finite)))
+    missing = int(x.size - count)
+    if count == 0:
+        return {"mean": None, "rms": None, "min": None, "max": None, "non_finite": missing}
+    return {"mean": total / count, "rms": float(np.sqrt(squares / count)), "min": low,
+            "max": high, "non_finite": missing}  # fmt: skip
 
 
 def grouped_names(pairs: list[tuple[str, str]]) -> list[str]:
