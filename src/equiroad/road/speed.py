@@ -90,10 +90,11 @@ def _spans(size: int, block: int | None = None):
     return spans(size, _SAMPLES if block is None else block)
 
 
-def _first(size: int, wrong) -> int | None:
+def _first(size: int, wrong, *give_back: np.ndarray) -> int | None:
     """The first index in ``[0, size)`` where ``wrong(start, stop)`` (a mask of that
-    block) is true; None where it is nowhere."""
-    return first_where(size, wrong, _SAMPLES)
+    block) is true; None where it is nowhere (the pages of the mapped ``give_back``
+    arrays given back after each block)."""
+    return first_where(size, wrong, _SAMPLES, give_back)
 
 
 def _grid_index(fine: float, size: int, value: float, side: str) -> int:
@@ -275,28 +276,28 @@ def speed_at_samples(
         raise InputError("needs at least two samples of time and speed", name)
     # each check a block at a time (a speed channel at the logger's rate is as long as
     # the record), in this order, so that the first fault of the first kind is named
-    k = _first(t.size, lambda a, b: ~(np.isfinite(t[a:b]) & np.isfinite(v[a:b])))
+    k = _first(t.size, lambda a, b: ~(np.isfinite(t[a:b]) & np.isfinite(v[a:b])), t, v)
     if k is not None:
         raise InputError(f"is not a number at t = {t[k]:.6g} s", name)
     t, v = held_samples(t, v)
-    k = _first(t.size - 1, lambda a, b: np.diff(t[a : b + 1]) <= 0)
+    k = _first(t.size - 1, lambda a, b: np.diff(t[a : b + 1]) <= 0, t)
     if k is not None:
         raise InputError(f"time does not increase at t = {t[k + 1]:.6g} s", name)
     from equiroad.analysis.time_steps import median_step
 
     usual = median_step(t)  # np.median(np.diff(t)), selected without the steps' series
     k = _first(t.size - 1, lambda a, b: (lambda step: (step > MAX_GAP_FACTOR * usual)
-                                         & (step > 0.5))(np.diff(t[a : b + 1])))  # fmt: skip
+                                         & (step > 0.5))(np.diff(t[a : b + 1])), t)  # fmt: skip
     if k is not None:
         raise InputError(f"has a gap of {t[k + 1] - t[k]:.3g} s from t = {t[k]:.6g} s", name)
-    k = _first(v.size, lambda a, b: v[a:b] < -REVERSE_TOLERANCE_M_S)
+    k = _first(v.size, lambda a, b: v[a:b] < -REVERSE_TOLERANCE_M_S, v)
     if k is not None:
         raise InputError(
             f"is negative ({v[k]:.3g} m/s) at t = {t[k]:.6g} s: reversing; a profile "
             f"has one direction (cut the record there)", name,
         )  # fmt: skip
     k = _first(t.size - 1, lambda a, b: np.abs(np.diff(v[a : b + 1])) / np.diff(t[a : b + 1])
-               > MAX_ACCELERATION_M_S2)  # fmt: skip
+               > MAX_ACCELERATION_M_S2, t, v)  # fmt: skip
     if k is not None:
         raise InputError(
             f"jumps from {v[k]:.4g} to {v[k + 1]:.4g} m/s at t = {t[k + 1]:.6g} s (faster "
@@ -307,7 +308,7 @@ def speed_at_samples(
         raise InputError(f"covers {t[0]:.6g}-{t[-1]:.6g} s, the measurement 0-{end:.6g} s", name)
     for a, b in _spans(n):
         out[a:b] = np.maximum(np.interp(np.arange(a, b) / fs, t, v), 0.0)
-        release(out)
+        release(out, t, v)  # a channel's mapped pages too (an hours-long one's)
     return out
 
 

@@ -25,6 +25,7 @@ __all__ = [
     "left_and_right",
     "read_speed_file",
     "speed_of_channel",
+    "speed_times",
     "write_profiles",
 ]
 
@@ -32,8 +33,31 @@ __all__ = [
 _NAME_UNITS = {"_kmh": "km/h", "_kph": "km/h", "_mph": "mph", "_ms": "m/s"}
 
 
+def speed_times(channel: Channel, origin_s: float = 0.0) -> np.ndarray:
+    """A channel's sample times (s) less ``origin_s`` (``channel.time - origin_s``, the
+    same numbers), a block at a time into a working array: an hours-long speed channel's
+    times are not held in memory.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel.
+    origin_s : float
+        Subtracted from each time (the record's first time, say).
+    """
+    from equiroad import working_arrays
+
+    n = int(channel.values.size)
+    out = working_arrays.table_for(n, 1)[:, 0]
+    for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
+        out[a:b] = (channel.start_s + np.arange(a, b) / channel.fs) - origin_s
+        working_arrays.release(out)
+    return out
+
+
 def speed_of_channel(channel: Channel, source: str) -> tuple[np.ndarray, np.ndarray]:
-    """``(time_s, speed_m_s)`` of a speed channel, its times as in the file.
+    """``(time_s, speed_m_s)`` of a speed channel, its times as in the file (each series
+    a block at a time into a working array: :func:`speed_times`).
 
     Parameters
     ----------
@@ -51,8 +75,15 @@ def speed_of_channel(channel: Channel, source: str) -> tuple[np.ndarray, np.ndar
     if not unit:
         unit = next((u for end, u in _NAME_UNITS.items() if channel.name.lower().endswith(end)),
                     "m/s")  # fmt: skip
-    values = to_si(channel.values, unit, SPEED, "a vehicle speed", source, "m/s, km/h or mph")
-    return channel.time, values
+    from equiroad import working_arrays
+
+    n = int(channel.values.size)
+    values = working_arrays.table_for(n, 1)[:, 0]
+    for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
+        values[a:b] = to_si(channel.values[a:b], unit, SPEED, "a vehicle speed", source,
+                            "m/s, km/h or mph")  # fmt: skip
+        working_arrays.release(values, channel.values)
+    return speed_times(channel), values
 
 
 def read_speed_file(path: str | Path) -> tuple[np.ndarray, np.ndarray]:

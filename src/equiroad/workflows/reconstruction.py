@@ -586,7 +586,8 @@ def reconstruct_recording(
     if speed_channel is not None:
         from equiroad.workflows.profiles import speed_of_channel
 
-        speed = speed_of_channel(opened.whole(recording.channel(speed_channel)),
+        speed_source = opened.whole(recording.channel(speed_channel))
+        speed = speed_of_channel(speed_source,
                                  f"{path}: channel {speed_channel!r}")  # fmt: skip
     auxiliary = {name: opened.whole(recording.channel(name)) for name in auxiliary_channels}
     held = given.values() if isinstance(given, Mapping) else ()  # never a wheel (with --all)
@@ -606,7 +607,12 @@ def reconstruct_recording(
     if units is not None:
         _say_overridden_units(path, recording, result, units)
     if speed is not None:
-        result = dataclasses.replace(result, speed=(speed[0] - result.time[0], speed[1]))
+        from equiroad.workflows.profiles import speed_times
+
+        # its times from the record's start (the same numbers as speed[0] - time[0],
+        # a block at a time: not an hours-long series in memory)
+        times = speed_times(speed_source, float(result.time[0]))
+        result = dataclasses.replace(result, speed=(times, speed[1]))
     if auxiliary:
         result = dataclasses.replace(result, auxiliary=auxiliary)
     if auto:
