@@ -128,6 +128,8 @@ CASES = (
      "--report {out}/r"),
     ("survey rsp --report", "survey {rsp} --all --speed-channel speed -o {out}/s.csv "
      "--report {out}/r"),
+    ("survey rsp --deenvelope 0.2 --report", "survey {rsp} --all --speed-channel speed "
+     "--deenvelope 0.2 -o {out}/s.csv --report {out}/r"),
     ("simulate csv -> csv", "simulate {excitation} -o {out}/y.csv"),
     ("convert rsp -> csv", "convert {rsp} {out}/d.csv"),
     ("convert csv -> rsp", "convert {csv} {out}/d.rsp"),

@@ -253,3 +253,24 @@ def test_sosfiltfilt_in_blocks_refuses_a_series_within_its_padding():
     sos = signal.butter(2, 0.5, btype="highpass", fs=FS, output="sos")
     with pytest.raises(InputError, match="at least 10"):
         sosfiltfilt_into(sos, lambda a, b: np.ones(9)[a:b], 9, np.empty(9), 4)
+
+
+@pytest.mark.parametrize("contact_length_m", [0.15, 0.3])
+def test_a_long_profiles_deenvelope_by_windows_is_the_whole_ones(monkeypatch, contact_length_m):
+    """The moving average inverted window by window, each reading the mirrored record
+    2000 contact lengths beyond its ends: the whole profile's FFT to 1e-9 of its peak
+    (measured 1.2e-10 and 1.3e-10). With a twentieth of that margin it is off by more
+    than 1e-7: the margin is what makes it right."""
+    import equiroad.methods.streaming as streaming
+    from equiroad.road.envelope import deenvelope_moving_average
+
+    monkeypatch.setattr(streaming, "WINDOWED_FROM_SAMPLES", 1 << 15)
+    rng = np.random.default_rng(7)
+    z = np.cumsum(rng.normal(size=300_000)) * 2e-4  # a rough road's random walk, 15 km
+    whole = deenvelope_moving_average(z, 0.05, contact_length_m)
+    windowed = streaming.deenvelope_by_windows(z, 0.05, contact_length_m)
+    scale = np.max(np.abs(whole))
+    assert np.max(np.abs(windowed - whole)) < 1e-9 * scale
+    monkeypatch.setattr(streaming, "DEENVELOPE_MARGIN_LENGTHS", 100.0)
+    short = streaming.deenvelope_by_windows(z, 0.05, contact_length_m)
+    assert np.max(np.abs(short - whole)) > 1e-7 * scale

@@ -104,9 +104,10 @@ def profile_of(
     release(excitation)  # a long record's mapped estimate: its pages read back, given back
     if deenvelope_m is None:
         return profile
-    from equiroad.road.envelope import deenvelope_moving_average
+    from equiroad.methods.streaming import deenvelope_by_windows
 
-    elevation = deenvelope_moving_average(profile.elevation, spacing_m, deenvelope_m)
+    # a long profile's inverse window by window: the whole one's FFT held four copies
+    elevation = deenvelope_by_windows(profile.elevation, spacing_m, float(deenvelope_m))
     return dataclasses.replace(profile, elevation=elevation, deenveloped_m=float(deenvelope_m))
 
 

@@ -50,16 +50,19 @@ from equiroad.methods.conditioning.steps import _legendre_moments, _subtract_leg
 
 __all__ = [
     "BAND_MARGIN_PERIODS",
+    "DEENVELOPE_MARGIN_LENGTHS",
     "HIGHPASS_MARGIN_PERIODS",
     "BandWindows",
     "DoubleIntegral",
     "HighpassWindows",
     "LowpassWindows",
+    "MirroredWindows",
     "OpenLoop",
     "RunningStats",
     "TrendFit",
     "WelchSum",
     "ZeroPhaseWindows",
+    "deenvelope_by_windows",
     "highpass_by_windows",
     "sosfiltfilt_into",
 ]
@@ -556,6 +559,74 @@ class LowpassWindows(ZeroPhaseWindows):
         if at_nyquist > LOWPASS_NYQUIST_WEIGHT:
             raise InputError(f"{float(cutoff_hz):g} Hz is close to the Nyquist frequency "
                              f"({0.5 * fs:g} Hz): filtered whole", "lowpass_hz")  # fmt: skip
+
+
+#: Margin of a deenvelope window, in contact lengths: the inverse's impulse response
+#: falls as the cube of the distance (measured at L = 0.2 m: 5.5e-5 of the profile off
+#: with 5 m, 9.4e-7 with 20 m, 5.1e-8 with 50 m, 7.4e-9 with 100 m); 2000 L leaves 1.3e-10.
+DEENVELOPE_MARGIN_LENGTHS = 2000.0
+
+
+class MirroredWindows(ZeroPhaseWindows):
+    """:func:`~equiroad.road.envelope.deenvelope_moving_average` window by window: its
+    record mirrored at its end (``[z, z[::-1]]``, period twice the record: an even
+    reflection at both ends) and weighted by the inverse of the moving average
+    (:func:`~equiroad.road.envelope.deenvelope_weight`); each window reads that circular
+    record :data:`DEENVELOPE_MARGIN_LENGTHS` contact lengths beyond its ends.
+
+    Parameters
+    ----------
+    total : int
+        Points of the profile.
+    spacing_m : float
+        Their spacing (m).
+    contact_length_m : float
+        The moving average's length L (m).
+    """
+
+    def __init__(self, total: int, spacing_m: float, contact_length_m: float) -> None:
+        from equiroad.road.envelope import deenvelope_weight
+
+        self.reflection = "even"
+        self.weight = lambda n: deenvelope_weight(n, contact_length_m)
+        self.total, self.fs = total, 1.0 / spacing_m
+        self.n_fft, self.lead = 2 * total, 0  # the mirror after the record, none before
+        self.margin = int(np.ceil(DEENVELOPE_MARGIN_LENGTHS * contact_length_m / spacing_m))
+
+
+def deenvelope_by_windows(elevation: np.ndarray, spacing_m: float,
+                          contact_length_m: float) -> np.ndarray:  # fmt: skip
+    """:func:`~equiroad.road.envelope.deenvelope_moving_average` of a profile: whole where
+    it is short, else window by window (:class:`MirroredWindows`, to 1e-9 of the
+    profile's peak) into a working table, a long profile's pages given back as it goes.
+
+    Parameters
+    ----------
+    elevation : ndarray
+        The enveloped profile (m), mapped or not.
+    spacing_m : float
+        Its spacing (m).
+    contact_length_m : float
+        The moving average's length (m).
+    """
+    from equiroad.road.envelope import deenvelope_moving_average
+    from equiroad.working_arrays import release, table_for
+
+    size = int(elevation.size)
+    windows = MirroredWindows(size, spacing_m, contact_length_m)
+    if size < WINDOWED_FROM_SAMPLES or 2 * windows.margin >= size:
+        return deenvelope_moving_average(elevation, spacing_m, contact_length_m)
+    out = table_for(size, 1)[:, 0]
+    block = max(WINDOWED_FROM_SAMPLES, 2 * windows.margin)  # the margins a third at most
+
+    def read(a: int, b: int) -> np.ndarray:
+        return np.asarray(elevation[a:b], dtype=float)
+
+    for s in range(0, size, block):
+        e = min(size, s + block)
+        out[s:e] = windows.apply(windows.window(read, s, e), s, e)
+        release(out, elevation)
+    return out
 
 
 #: From this many samples :func:`highpass_by_windows` filters window by window.

@@ -17,6 +17,7 @@ __all__ = [
     "DEENVELOPE_BAND",
     "MOVING_AVERAGE_CUTOFF",
     "deenvelope_moving_average",
+    "deenvelope_weight",
     "envelope_lowpass",
     "envelope_moving_average",
 ]
@@ -107,9 +108,23 @@ def deenvelope_moving_average(
     z = np.asarray(elevation, dtype=float)
     mirrored = np.concatenate([z, z[::-1]])
     n = np.fft.rfftfreq(mirrored.size, spacing_m)
-    x = n * contact_length_m
+    inverse = deenvelope_weight(n, contact_length_m)
+    return np.fft.irfft(np.fft.rfft(mirrored) * inverse, n=mirrored.size)[: z.size]
+
+
+def deenvelope_weight(wavenumber_per_m: np.ndarray, contact_length_m: float) -> np.ndarray:
+    """The inverse of a moving average over ``contact_length_m`` within its invertible
+    band, per wavenumber (:func:`deenvelope_moving_average`'s weight).
+
+    Parameters
+    ----------
+    wavenumber_per_m : ndarray
+        Wavenumbers (cycles/m).
+    contact_length_m : float
+        The moving average's length L (m).
+    """
+    x = np.asarray(wavenumber_per_m, dtype=float) * contact_length_m
     low, high = DEENVELOPE_BAND
     fade = np.clip((x - low) / (high - low), 0.0, 1.0)
     weight = 0.5 + 0.5 * np.cos(np.pi * fade)
-    inverse = np.where(x < high, weight / np.sinc(np.minimum(x, high)), 0.0)
-    return np.fft.irfft(np.fft.rfft(mirrored) * inverse, n=mirrored.size)[: z.size]
+    return np.where(x < high, weight / np.sinc(np.minimum(x, high)), 0.0)
