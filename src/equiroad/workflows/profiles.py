@@ -26,6 +26,7 @@ __all__ = [
     "read_speed_file",
     "speed_of_channel",
     "speed_times",
+    "speed_values",
     "write_profiles",
 ]
 
@@ -56,8 +57,8 @@ def speed_times(channel: Channel, origin_s: float = 0.0) -> np.ndarray:
 
 
 def speed_of_channel(channel: Channel, source: str) -> tuple[np.ndarray, np.ndarray]:
-    """``(time_s, speed_m_s)`` of a speed channel, its times as in the file (each series
-    a block at a time into a working array: :func:`speed_times`).
+    """``(time_s, speed_m_s)`` of a speed channel, its times as in the file
+    (:func:`speed_times` and :func:`speed_values`).
 
     Parameters
     ----------
@@ -71,19 +72,38 @@ def speed_of_channel(channel: Channel, source: str) -> tuple[np.ndarray, np.ndar
     InputError
         When its unit is not a speed (naming the file, the channel and the unit).
     """
+    return speed_times(channel), speed_values(channel, source)
+
+
+def speed_values(channel: Channel, source: str) -> np.ndarray:
+    """A speed channel's values in m/s (by its unit, or its name's ``_kmh``/``_mph``), a
+    block at a time into a working array.
+
+    Parameters
+    ----------
+    channel : Channel
+        The channel read.
+    source : str
+        File and channel, for errors.
+
+    Raises
+    ------
+    InputError
+        When its unit is not a speed (naming the file, the channel and the unit).
+    """
+    from equiroad import working_arrays
+
     unit = channel.unit.strip()
     if not unit:
         unit = next((u for end, u in _NAME_UNITS.items() if channel.name.lower().endswith(end)),
                     "m/s")  # fmt: skip
-    from equiroad import working_arrays
-
     n = int(channel.values.size)
     values = working_arrays.table_for(n, 1)[:, 0]
     for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
         values[a:b] = to_si(channel.values[a:b], unit, SPEED, "a vehicle speed", source,
                             "m/s, km/h or mph")  # fmt: skip
         working_arrays.release(values, channel.values)
-    return speed_times(channel), values
+    return values
 
 
 def read_speed_file(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
@@ -104,7 +124,7 @@ def read_speed_file(path: str | Path) -> tuple[np.ndarray, np.ndarray]:
         names = [n for n in table.columns if n != "time"]
         chosen = _speed_name(path, names)
         channel = Channel(chosen, table.column(chosen), 1.0, "", 0.0)
-        return time, speed_of_channel(channel, f"{path}: column {chosen!r}")[1]
+        return time, speed_values(channel, f"{path}: column {chosen!r}")
     recording = read_recording(path)
     chosen = _speed_name(path, recording.names())
     return speed_of_channel(recording.channel(chosen), f"{path}: channel {chosen!r}")

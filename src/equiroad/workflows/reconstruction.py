@@ -583,12 +583,11 @@ def reconstruct_recording(
               else OpenedRecording(read_recording(path, file_format, **read)))  # fmt: skip
     recording = opened.recording
     speed = None
-    if speed_channel is not None:
-        from equiroad.workflows.profiles import speed_of_channel
+    if speed_channel is not None:  # its unit checked before the work; its times after
+        from equiroad.workflows.profiles import speed_values
 
         speed_source = opened.whole(recording.channel(speed_channel))
-        speed = speed_of_channel(speed_source,
-                                 f"{path}: channel {speed_channel!r}")  # fmt: skip
+        speed = speed_values(speed_source, f"{path}: channel {speed_channel!r}")
     auxiliary = {name: opened.whole(recording.channel(name)) for name in auxiliary_channels}
     held = given.values() if isinstance(given, Mapping) else ()  # never a wheel (with --all)
     kept = {speed_channel, *auxiliary, *held} - {None}
@@ -609,10 +608,10 @@ def reconstruct_recording(
     if speed is not None:
         from equiroad.workflows.profiles import speed_times
 
-        # its times from the record's start (the same numbers as speed[0] - time[0],
+        # its times from the record's start (the same numbers as channel.time - time[0],
         # a block at a time: not an hours-long series in memory)
         times = speed_times(speed_source, float(result.time[0]))
-        result = dataclasses.replace(result, speed=(times, speed[1]))
+        result = dataclasses.replace(result, speed=(times, speed))
     if auxiliary:
         result = dataclasses.replace(result, auxiliary=auxiliary)
     if auto:

@@ -32,6 +32,7 @@ __all__ = [
     "faded_in",
     "first_guess_highpass",
     "internal_steps_per_sample",
+    "loop_parameters",
     "loop_result",
     "preliminary_excitation",
 ]
@@ -208,6 +209,31 @@ def check_loop(loop: str) -> str:
     return key
 
 
+def loop_parameters(gains: tuple[float, float, float], step: float, n_sub: int, loop: str,
+                    highpass_hz: float | None, **more: object) -> dict:  # fmt: skip
+    """A Virtual RPC loop's ``Reconstruction.parameters``: its gains, its internal step
+    and steps per sample, its variant and high-pass, and ``more`` (the lanes').
+
+    Parameters
+    ----------
+    gains : (float, float, float)
+        kp, ki (1/s), kd (s).
+    step : float
+        The internal step (s).
+    n_sub : int
+        Internal steps per sample.
+    loop : str
+        The loop variant.
+    highpass_hz : float or None
+        The excitation's high-pass (Hz).
+    **more
+        Further parameters the loop reports.
+    """
+    kp, ki, kd = gains
+    return {"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub,
+            "loop": check_loop(loop), "highpass_hz": highpass_hz, **more}  # fmt: skip
+
+
 def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre: np.ndarray,
                 fs: float, gains: tuple[float, float, float], step: float, n_sub: int,
                 loop: str, highpass_hz: float | None, car, **more: object):  # fmt: skip
@@ -239,9 +265,7 @@ def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre:
     """
     from equiroad.methods.result import Reconstruction
 
-    kp, ki, kd = gains
-    parameters = {"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub,
-                  "loop": check_loop(loop), "highpass_hz": highpass_hz, **more}  # fmt: skip
+    parameters = loop_parameters(gains, step, n_sub, loop, highpass_hz, **more)
     return Reconstruction(time=np.arange(a_meas.size) / fs, excitation=out_h,
                           accel_simulated=out_a, accel_measured=a_meas,
                           preliminary_excitation=z_pre, method="vrpc", parameters=parameters,

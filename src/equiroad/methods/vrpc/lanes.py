@@ -30,6 +30,7 @@ from equiroad.methods.vrpc.common import (
     check_loop,
     divergence_limit,
     internal_steps_per_sample,
+    loop_parameters,
     preliminary_excitation,
 )
 from equiroad.methods.vrpc.kernels import (
@@ -262,10 +263,7 @@ def _lane_params(models, gains, step: float, fs: float, implicit: bool) -> np.nd
 
 def _parameters(gains, step, n_sub, loop, highpass_hz, lanes, kernel) -> dict:
     """A lane's ``Reconstruction.parameters``."""
-    kp, ki, kd = gains
-    return {"kp": kp, "ki": ki, "kd": kd, "dt": step, "steps_per_sample": n_sub,
-            "loop": check_loop(loop), "highpass_hz": highpass_hz, "lanes": lanes,
-            "kernel": kernel}  # fmt: skip
+    return loop_parameters(gains, step, n_sub, loop, highpass_hz, lanes=lanes, kernel=kernel)
 
 
 def _raise_diverged(diverged, gains, models, implicit, fs, step) -> None:

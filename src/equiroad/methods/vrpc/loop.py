@@ -30,6 +30,7 @@ from equiroad.methods.vrpc.common import (
     check_loop,
     divergence_limit,
     internal_steps_per_sample,
+    loop_parameters,
     loop_result,
     preliminary_excitation,
 )
@@ -204,9 +205,7 @@ class LoopStepper:
         lane : int
             The lane.
         """
-        kp, ki, kd = self.gains[lane]
-        return {"kp": kp, "ki": ki, "kd": kd, "dt": self.step_s, "steps_per_sample": self.n_sub,
-                "loop": self.loop, "highpass_hz": None}  # fmt: skip
+        return loop_parameters(self.gains[lane], self.step_s, self.n_sub, self.loop, None)
 
     def step(self, accel, z_pre, v_pre, after, ends: bool) -> tuple[np.ndarray, np.ndarray]:
         """The excitation and the in-loop acceleration of the block's samples, (M, L)
