@@ -62,15 +62,8 @@ def speed_of_channel(channel: Channel, source: str) -> tuple[np.ndarray, np.ndar
 
     Parameters
     ----------
-    channel : Channel
-        The channel read.
-    source : str
-        File and channel, for errors.
-
-    Raises
-    ------
-    InputError
-        When its unit is not a speed (naming the file, the channel and the unit).
+    channel, source
+        As :func:`speed_values` takes them.
     """
     return speed_times(channel), speed_values(channel, source)
 

@@ -248,20 +248,10 @@ def loop_result(out_h: np.ndarray, out_a: np.ndarray, a_meas: np.ndarray, z_pre:
         The measured acceleration (m/s^2) and the preliminary excitation (m).
     fs : float
         Sample rate (Hz).
-    gains : (float, float, float)
-        kp, ki (1/s), kd (s).
-    step : float
-        The internal step (s).
-    n_sub : int
-        Internal steps per sample.
-    loop : str
-        The loop variant.
-    highpass_hz : float or None
-        The excitation's high-pass (Hz).
+    gains, step, n_sub, loop, highpass_hz, **more
+        The loop's parameters, as :func:`loop_parameters` takes them.
     car : object
         The model the result carries (None: none).
-    **more
-        Further parameters the loop reports.
     """
     from equiroad.methods.result import Reconstruction
 
