@@ -22,9 +22,10 @@ def test_reconstruct_stopped_by_a_signal_leaves_nothing(tmp_path, signum, code):
     accel = equiroad.simulate(0.003 * np.sin(2 * np.pi * 3 * t) * np.clip(t, 0, 1), fs)
     source = write_csv(tmp_path / "m.csv", {"time": t, "accel_unsprung": accel.accel_unsprung})
     out = tmp_path / "h.csv"
-    # Virtual RPC at 1e-6 s: about ten seconds of work, stopped after two
+    # Virtual RPC at 1e-7 s: about 17 s of work, stopped after 2.5. At 1e-6 s the compiled
+    # loop finished the whole run (3.8 s with its imports) before a signal on a fast machine
     command = [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(source), "-o",
-               str(out), "--method", "vrpc", "--dt", "1e-6"]  # fmt: skip
+               str(out), "--method", "vrpc", "--dt", "1e-7"]  # fmt: skip
     run = subprocess.Popen(command, stderr=subprocess.PIPE, text=True)
     time.sleep(2.5)
     run.send_signal(signum)
