@@ -35,9 +35,10 @@ from equiroad.io.recording import Channel, Recording
 def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     n = int(hours * 3600 * fs)
     rng = np.random.default_rng(3)
-    channels, road, responses = [], None, None
+    channels, road, responses, front_left = [], None, None, None
     for name in ("FL", "FR", "RL", "RR"):
         road = band_limited_road(n, fs, rng)
+        front_left = road if front_left is None else front_left
         responses = responses or equiroad.simulate(road, fs)
         channels.append(Channel(name, equiroad.simulate(road, fs).accel_unsprung, fs, "m/s2"))
     channels.append(Channel("speed", np.full(n, 20.0), fs, "m/s"))
@@ -74,6 +75,10 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     )
     t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
+    # the front left wheel's road, beside its responses (identify with a known excitation)
+    out["road"] = write_recording(
+        folder / "road.rsp", Recording([Channel("excitation", front_left, fs, "m")])
+    )
     # a logger's stamps: each up to 0.4 of a step off its sample's time (beyond a clock's
     # rounding, so --resample interpolates at the stamps)
     stamps = t + rng.uniform(-0.4, 0.4, n) / fs
@@ -126,6 +131,13 @@ CASES = (
      "--report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
+    ("identify rsp (wheel and body, no road)", "identify {responses} --column "
+     "accel_unsprung=FL --column accel_sprung=FL_body -o {out}/car.toml"),
+    ("identify rsp --report (wheel and body, no road)", "identify {responses} --column "
+     "accel_unsprung=FL --column accel_sprung=FL_body -o {out}/car.toml --report {out}/r"),
+    ("identify rsp --excitation (three responses)", "identify {responses} --excitation "
+     "{road} --column accel_unsprung=FL --column accel_sprung=FL_body --column "
+     "suspension_deflection=FL_defl -o {out}/car.toml"),
     ("survey rsp --report", "survey {rsp} --all --speed-channel speed -o {out}/s.csv "
      "--report {out}/r"),
     ("survey rsp --deenvelope 0.2 --report", "survey {rsp} --all --speed-channel speed "

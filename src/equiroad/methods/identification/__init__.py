@@ -25,7 +25,7 @@ _EXPORTS = {
     "identify": "equiroad.methods.identification.passive",
     "low_band_scale": "equiroad.methods.identification.passive",
     "refuse_untrustworthy": "equiroad.methods.identification.passive",
-    "transmitted": "equiroad.methods.identification.passive",
+    "transmitted": "equiroad.methods.identification.transmissibility",
 }
 __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -44,7 +44,19 @@ from scipy import optimize
 
 from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
-from equiroad.models.quarter_car import GOLDEN_CAR, NORMALISED_KEYS, QuarterCar, response_names
+from equiroad.methods.identification.block_fit import BlockFit, least_squares_in_blocks
+from equiroad.methods.identification.transmissibility import (
+    TransmissibilityFilter,
+    transmissibility,
+    transmitted,
+)
+from equiroad.models.quarter_car import (
+    GOLDEN_CAR,
+    NORMALISED_KEYS,
+    RESPONSE_NAMES,
+    QuarterCar,
+    response_names,
+)
 from equiroad.models.uncertainty import ASSUMED_RANGES, ModelUncertainty, ranges_for
 
 __all__ = [
@@ -367,7 +379,7 @@ def identify(
     say = progress or (lambda done, total: None)
     say(0, _STAGES)
     if h is None:
-        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
+        found = _fromtransmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
     else:
         level = float(np.mean(h))
         h = h - level
@@ -634,30 +646,69 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=No
     say(1, _STAGES)
     # refined in the time domain: the spectral estimate carries Welch's leakage bias near
     # the resonances (measured 0.3-2 % noise-free), the responses themselves do not
-    from equiroad.models.simulate import simulate
+    from equiroad.models.simulate import simulate_in_blocks
 
     settle = min(round(SETTLE_S * fs), h.size // 4)
-    scale = {k: float(np.std(v[settle:])) or 1.0 for k, v in signals.items()}
-    count = h.size - settle
+    scaled = _scaled_after(signals, settle)
+    order = [RESPONSE_NAMES.index(k) for k in signals]
 
-    def time_residuals(logs):
-        values = dict(zip(names, np.exp(logs), strict=True))
-        car = _car(values, values.get("sprung_mass", sprung_mass))
-        sim = simulate(h, fs, car)
-        return np.concatenate([
-            (getattr(sim, k)[settle:] - v[settle:]) / (scale[k] * math.sqrt(count))
-            for k, v in signals.items()
-        ])  # fmt: skip
+    def residual_blocks(points):
+        cars = [_car(v, v.get("sprung_mass", sprung_mass))
+                for v in (dict(zip(names, np.exp(p), strict=True)) for p in points)]  # fmt: skip
+        for blocks in zip(*(simulate_in_blocks(h, fs, car) for car in cars), strict=True):
+            start, stop = blocks[0][0], blocks[0][0] + blocks[0][1].shape[0]
+            lo = max(settle, start)
+            if lo >= stop:
+                continue
+            yield [[(y[lo - start :, row] - v[lo:stop]) / scaled[k]
+                    for row, (k, v) in zip(order, signals.items(), strict=True)]
+                   for _, y in blocks]  # fmt: skip
 
     x_frf = np.clip(fit.x, lower + 1e-9, upper - 1e-9)
-    refined = optimize.least_squares(time_residuals, x_frf, bounds=(lower, upper),
-                                     x_scale="jac", xtol=1e-10, ftol=1e-12, gtol=1e-12,
-                                     max_nfev=200)  # fmt: skip
+    refined = _time_fit(residual_blocks, x_frf, lower, upper)
     return _result(refined, names, frfs, sprung_mass, assumed=[], prior_values=prior_values,
                    channels=len(signals))  # fmt: skip
 
 
-def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
+def _scaled_after(signals: Mapping[str, np.ndarray], settle: int) -> dict[str, float]:
+    """Each response's residual scale: its RMS after ``settle`` samples times the root of
+    their count (the time-domain residual's sum of squares is then each response's
+    share of error squared)."""
+    out = {}
+    for name, values in signals.items():
+        count = values.size - settle
+        mean = _sum_in_blocks(values, settle, lambda b: b) / count
+        spread = math.sqrt(_sum_in_blocks(values, settle, lambda b, m=mean: (b - m) ** 2) / count)
+        out[name] = (spread or 1.0) * math.sqrt(count)
+    return out
+
+
+def _sum_in_blocks(values: np.ndarray, start: int, term, block: int = 1 << 16) -> float:
+    return float(sum(np.sum(term(np.asarray(values[a : a + block], dtype=float)))
+                     for a in range(start, values.size, block)))  # fmt: skip
+
+
+def _time_fit(per_channel_blocks, x0, lower, upper) -> tuple[BlockFit, float]:
+    """The time-domain fit (:func:`~equiroad.methods.identification.block_fit.
+    least_squares_in_blocks`) of residuals given per block and per channel, and its
+    residual's correlation factor at the end (one more pass)."""
+    from equiroad.analysis.autocorrelation import MAX_LAG, LaggedProducts, correlation_factor_of
+
+    def joined(points):
+        for per_point in per_channel_blocks(points):
+            yield [np.concatenate(channels) for channels in per_point]
+
+    fit = least_squares_in_blocks(joined, x0, lower, upper, max_passes=60)
+    sums: list[LaggedProducts] = []
+    for (channels,) in per_channel_blocks([fit.x]):
+        if not sums:
+            sums = [LaggedProducts(max(1, min(MAX_LAG, fit.size // 4))) for _ in channels]
+        for lagged, block in zip(sums, channels, strict=True):
+            lagged.add(block)
+    return fit, correlation_factor_of(sums) if sums else 1.0
+
+
+def _fromtransmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
                            say=lambda done, total: None):  # fmt: skip
     need = [k for k in ("accel_unsprung", "accel_sprung") if k not in signals]
     if need:
@@ -680,54 +731,29 @@ def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
     def residuals(logs):
         k2, c = np.exp(logs)
         fb, measured_frf, weight = frfs["transmissibility"]
-        return _relative_residual(_transmissibility(fb, k2, c), measured_frf, weight)
+        return _relative_residual(transmissibility(fb, k2, c), measured_frf, weight)
 
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12)  # fmt: skip
     say(1, _STAGES)
     # refined in the time domain, as for a known excitation: the measured wheel
-    # acceleration through the transmissibility against the body's. The filter is applied
-    # in frequency (exact for a band-limited record): a first-order hold's own error at
-    # 100 Hz put k2 2.5 % and c 4.9 % off
+    # acceleration through the transmissibility against the body's, a block at a time
     settle = min(round(SETTLE_S * fs), wheel.size // 4)
-    scale = (float(np.std(body[settle:])) or 1.0) * math.sqrt(wheel.size - settle)
-    spectrum, freqs, size = _padded_spectrum(wheel, fs)
+    (scale,) = _scaled_after({"accel_sprung": body}, settle).values()
+    pipe = TransmissibilityFilter(lambda a, b: wheel[a:b], wheel.size, fs)
 
-    def time_residuals(logs):
-        k2, c = np.exp(logs)
-        predicted = np.fft.irfft(spectrum * _transmissibility(freqs, k2, c), size)[: wheel.size]
-        return (predicted[settle:] - body[settle:]) / scale
+    def residual_blocks(points):
+        for start, bodies in pipe.blocks([tuple(np.exp(p)) for p in points]):
+            stop = start + bodies[0].size
+            lo = max(settle, start)
+            if lo < stop:
+                yield [[(b[lo - start :] - body[lo:stop]) / scale] for b in bodies]
 
-    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
-                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
-                                     ftol=1e-12, gtol=1e-12, max_nfev=200)  # fmt: skip
+    refined = _time_fit(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9), lower,
+                        upper)  # fmt: skip
     assumed = [k for k in NORMALISED_KEYS if k not in names]
     return _result(refined, names, frfs, sprung_mass, assumed=assumed,
                    prior_values=prior_values, channels=1)  # fmt: skip
-
-
-def _padded_spectrum(x: np.ndarray, fs: float) -> tuple[np.ndarray, np.ndarray, int]:
-    """``x``'s spectrum zero-padded to twice its length or more (a filter's response
-    to it then does not wrap round), its frequencies (Hz) and the padded length."""
-    size = 1 << int(np.ceil(np.log2(2 * x.size)))
-    return np.fft.rfft(x, size), np.fft.rfftfreq(size, 1.0 / fs), size
-
-
-def transmitted(wheel: np.ndarray, fs: float, k2: float, c: float) -> np.ndarray:
-    """The body's acceleration (m/s^2) a wheel acceleration gives through the
-    transmissibility of k2 and c (per unit sprung mass), from rest.
-
-    Parameters
-    ----------
-    wheel : ndarray
-        The wheel's acceleration (m/s^2).
-    fs : float
-        Sample rate (Hz).
-    k2, c : float
-        Suspension stiffness and damping per unit sprung mass (1/s^2, 1/s).
-    """
-    spectrum, freqs, size = _padded_spectrum(np.asarray(wheel, dtype=float), fs)
-    return np.fft.irfft(spectrum * _transmissibility(freqs, k2, c), size)[: np.size(wheel)]
 
 
 def _relative_residual(model_frf, measured_frf, weight) -> np.ndarray:
@@ -736,12 +762,6 @@ def _relative_residual(model_frf, measured_frf, weight) -> np.ndarray:
     relative = (model_frf - measured_frf) / np.abs(measured_frf)
     w = np.sqrt(weight / np.sum(weight))
     return np.concatenate([w * relative.real, w * relative.imag])
-
-
-def _transmissibility(f: np.ndarray, k2: float, c: float) -> np.ndarray:
-    """a_M / a_m = (c s + k2) / (s^2 + c s + k2) per unit sprung mass, at ``f`` (Hz)."""
-    s = 2j * np.pi * f
-    return (c * s + k2) / (s**2 + c * s + k2)
 
 
 def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
@@ -757,7 +777,8 @@ def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
     return max(1.0, 1.0 + 2.0 * float(np.sum(rho[1:last])))
 
 
-def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
+def _result(refined, names, frfs, sprung_mass, assumed, prior_values, channels):
+    fit, factor = refined
     values = dict(zip(names, np.exp(fit.x), strict=True))
     lower, upper = fit.active_mask < 0, fit.active_mask > 0
     # tyre damping at its floor is a car without it (the Golden Car has none), not a fit
@@ -772,12 +793,12 @@ def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
             f"({', '.join(f'{n} = {values[n]:.4g}' for n in on_bound)}): the data do not "
             "determine it, or the car is outside the physical range"
         )
-    jac = fit.jac
-    dof = max(jac.shape[0] - jac.shape[1], 1)
-    sigma2 = float(np.sum(fit.fun**2)) / dof
-    singular = np.linalg.svd(jac, compute_uv=False)
+    r_factor = fit.jacobian_r  # J^T J = R^T R; J's singular values and vectors are R's
+    dof = max(fit.size - len(names), 1)
+    sigma2 = fit.cost / dof
+    singular = np.linalg.svd(r_factor, compute_uv=False)
     if singular[-1] < 1e-9 * singular[0]:
-        _, _, vt = np.linalg.svd(jac)
+        _, _, vt = np.linalg.svd(r_factor)
         null = np.abs(vt[-1])
         involved = [names[i] for i in np.argsort(null)[::-1] if null[i] > 0.3]
         raise IdentificationFailed(
@@ -786,7 +807,7 @@ def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
         )
     # the residual of a time-domain fit is coloured (noise through the model): its
     # samples are worth fewer independent ones, n / (1 + 2 sum rho_k)
-    cov_log = sigma2 * _correlation_factor(fit.fun) * np.linalg.inv(jac.T @ jac)
+    cov_log = sigma2 * factor * np.linalg.inv(r_factor.T @ r_factor)
     std_log = np.sqrt(np.diag(cov_log))
     parameters = {k: float(prior_values.get(k, 0.0)) for k in NORMALISED_KEYS}
     std_errors = {k: 0.0 for k in NORMALISED_KEYS}
@@ -806,7 +827,7 @@ def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
     frf_figure = {}
     for name, (f, measured_frf, _) in frfs.items():
         if name == "transmissibility":
-            model = _transmissibility(f, parameters["k2"], parameters["c"])
+            model = transmissibility(f, parameters["k2"], parameters["c"])
         else:
             model = car.frequency_response(f)[name]
         frf_figure[name] = {"frequency_hz": f, "measured": measured_frf, "model": model}
@@ -814,6 +835,6 @@ def _result(fit, names, frfs, sprung_mass, assumed, prior_values, channels):
         parameters=parameters, std_errors=std_errors, correlations=correlations,
         fitted=list(names), assumed=list(assumed),
         # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
-        residual=float(np.sqrt(np.sum(fit.fun**2) / channels)),
+        residual=float(np.sqrt(fit.cost / channels)),
         responses=[n for n in frfs], frf=frf_figure, model=car, log_covariance=cov_log,
     )  # fmt: skip
