@@ -5,7 +5,7 @@ from hypothesis import strategies as st
 from numpy.testing import assert_allclose
 from scipy import signal
 
-from equiroad.analysis.spectra import transfer_h1, welch_psd
+from equiroad.analysis.spectra import cross_spectra_in_blocks, transfer_h1, welch_psd
 from equiroad.errors import InputError
 
 
@@ -90,3 +90,33 @@ def test_welch_in_blocks_is_scipys(segment):
     assert_allclose(compiled, psd, rtol=1e-12, atol=1e-30)
     with pytest.raises(InputError, match="at most the record's 50003 samples"):
         welch_in_blocks(x, 1000.0, 50_004)
+
+
+@settings(max_examples=30, deadline=None)
+@given(n=st.integers(16, 40_000), segment=st.integers(16, 4000), seed=st.integers(0, 2**16),
+       offset=st.floats(-5.0, 5.0))  # fmt: skip
+def test_the_cross_spectra_in_blocks_are_scipys(n, segment, seed, offset):
+    """Welch and csd of scipy to rounding, for short records (numpy) and long ones
+    (compiled), segments odd and even, a mean far from zero."""
+    segment = min(segment, n)
+    rng = np.random.default_rng(seed)
+    x = rng.standard_normal(n) + offset
+    y = signal.lfilter([1.0, 0.5], [1.0, -0.6], x) + 0.1 * rng.standard_normal(n)
+    f, pxx, pyy, pxy = cross_spectra_in_blocks(x, y, 200.0, segment, 7)
+    for got, (_, expected) in zip(
+        (pxx, pyy, pxy),
+        (signal.welch(x, 200.0, nperseg=segment), signal.welch(y, 200.0, nperseg=segment),
+         signal.csd(x, y, 200.0, nperseg=segment)), strict=True,
+    ):  # fmt: skip
+        assert_allclose(got, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+    assert_allclose(f, signal.welch(x, 200.0, nperseg=segment)[0], rtol=1e-15)
+
+
+def test_the_compiled_cross_spectra_are_scipys():
+    x = np.random.default_rng(9).standard_normal(1_200_000)
+    y = signal.lfilter([0.3], [1.0, -0.9], x)
+    f, _, pyy, pxy = cross_spectra_in_blocks(x, y, 1000.0, 4000)
+    assert f.size == 2001
+    _, expected = signal.csd(x, y, 1000.0, nperseg=4000)
+    assert_allclose(pxy, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+    assert_allclose(pyy, signal.welch(y, 1000.0, nperseg=4000)[1], rtol=1e-10)

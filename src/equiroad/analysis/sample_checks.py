@@ -93,7 +93,8 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     """Find the samples of a channel that no sensor measured (module notes).
 
     One compiled pass over the channel, with no temporary of its length (a mapped series
-    is read as it goes); :class:`BadSampleScan` takes a channel a block at a time.
+    is read a block at a time, its pages given back); :class:`BadSampleScan` takes a
+    channel a block at a time.
 
     Parameters
     ----------
@@ -108,8 +109,13 @@ def bad_samples(values: np.ndarray, fs: float, start_s: float = 0.0) -> BadSampl
     -------
     BadSamples
     """
+    from equiroad import working_arrays
+
     scan = BadSampleScan(fs, start_s)
-    scan.add(values)
+    size = int(np.shape(values)[0])
+    for a, b in working_arrays.spans(size, working_arrays.BLOCK_ROWS):  # pages given back
+        scan.add(values[a:b])
+        working_arrays.release(values)
     return scan.result()
 
 

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from equiroad.errors import InputError
 __all__ = [
     "COHERENT_GAMMA2",
     "coherent_band",
+    "cross_spectra_in_blocks",
     "hann_window",
     "octave_bands",
     "prewhitened_frf",
@@ -123,31 +125,55 @@ def welch_in_blocks(
     """
     from scipy import fft
 
-    window = hann_window(segment)
-    step = segment - segment // 2  # scipy's default overlap
-    count = (x.shape[0] - segment) // step + 1
-    if count < 1:
-        raise InputError(f"must be at most the record's {x.shape[0]} samples, got {segment}",
-                         "segment")  # fmt: skip
+    window, step, count = _segments(x.shape[0], segment)
     total = np.zeros(segment // 2 + 1)
     if count * segment < _COMPILED_FROM:
         _sum_power(x, step, count, window, segments_per_block, total)
     else:
-        from equiroad.analysis.welch_kernels import add_power, window_segments
+        from equiroad.analysis.welch_kernels import add_power
 
-        buffer = np.empty((min(segments_per_block, count), segment))
-        for first in range(0, count, segments_per_block):
-            last = min(first + segments_per_block, count)
-            block = np.ascontiguousarray(x[first * step : (last - 1) * step + segment],
-                                         dtype=float)  # fmt: skip
-            windowed = buffer[: last - first]
-            window_segments(block, step, window, windowed)
-            add_power(fft.rfft(windowed, axis=1), total)
+        for spectrum in _segment_spectra(x, step, count, window, segments_per_block):
+            add_power(spectrum, total)
             if after_block is not None:
                 after_block()
-    psd = total / (count * fs * float(np.sum(window**2)))
-    psd[1 : -1 if segment % 2 == 0 else None] *= 2.0
-    return fft.rfftfreq(segment, 1 / fs), psd
+    return fft.rfftfreq(segment, 1 / fs), _density(total, count, fs, window)
+
+
+def _segments(n: int, segment: int) -> tuple[np.ndarray, int, int]:
+    """The Hann window, the step (scipy's default half overlap) and the count of the
+    segments of a record of ``n`` samples."""
+    window = hann_window(segment)
+    step = segment - segment // 2
+    count = (n - segment) // step + 1
+    if count < 1:
+        raise InputError(f"must be at most the record's {n} samples, got {segment}",
+                         "segment")  # fmt: skip
+    return window, step, count
+
+
+def _density(total: np.ndarray, count: int, fs: float, window: np.ndarray) -> np.ndarray:
+    """Summed periodograms as scipy's one-sided density (its mean over the segments)."""
+    density = total / (count * fs * float(np.sum(window**2)))
+    segment = window.size
+    density[1 : -1 if segment % 2 == 0 else None] *= 2.0
+    return density
+
+
+def _segment_spectra(x, step: int, count: int, window: np.ndarray, segments_per_block: int):
+    """The spectra of ``x``'s segments (each less its mean, windowed), a block of
+    segments at a time, through the compiled windowing into one reused buffer."""
+    from scipy import fft
+
+    from equiroad.analysis.welch_kernels import window_segments
+
+    segment = window.size
+    buffer = np.empty((min(segments_per_block, count), segment))
+    for first in range(0, count, segments_per_block):
+        last = min(first + segments_per_block, count)
+        block = np.ascontiguousarray(x[first * step : (last - 1) * step + segment], dtype=float)
+        windowed = buffer[: last - first]
+        window_segments(block, step, window, windowed)
+        yield fft.rfft(windowed, axis=1)
 
 
 #: Samples transformed (segments times their length) from which the compiled passes
@@ -157,6 +183,13 @@ _COMPILED_FROM = 1 << 20
 
 def _sum_power(x, step, count, window, segments_per_block, total) -> None:
     """:func:`welch_in_blocks`'s power sum in numpy (a short record)."""
+    for spectrum in _numpy_segment_spectra(x, step, count, window, segments_per_block):
+        total += np.sum(spectrum.real**2 + spectrum.imag**2, axis=0)
+
+
+def _numpy_segment_spectra(x, step: int, count: int, window: np.ndarray,
+                           segments_per_block: int):  # fmt: skip
+    """:func:`_segment_spectra` in numpy (no compiling for a short record)."""
     from numpy.lib.stride_tricks import sliding_window_view
     from scipy import fft
 
@@ -166,8 +199,58 @@ def _sum_power(x, step, count, window, segments_per_block, total) -> None:
         block = np.asarray(x[first * step : (last - 1) * step + segment], dtype=float)
         segments = sliding_window_view(block, segment)[::step]
         windowed = (segments - segments.mean(axis=1, keepdims=True)) * window
-        spectrum = fft.rfft(windowed, axis=1, overwrite_x=True)
-        total += np.sum(spectrum.real**2 + spectrum.imag**2, axis=0)
+        yield fft.rfft(windowed, axis=1, overwrite_x=True)
+
+
+def cross_spectra_in_blocks(
+    x: np.ndarray,
+    y: np.ndarray,
+    fs: float,
+    segment: int,
+    segments_per_block: int = _BLOCK_SEGMENTS,
+    give_back: Sequence[Any] = (),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Welch's auto and cross spectra of two records (``scipy.signal.welch`` and
+    ``csd``'s estimates to rounding: Hann, half overlap, each segment's mean removed,
+    one-sided density), a block of segments at a time: memory that does not grow with
+    the records (mapped ones are read block by block).
+
+    Parameters
+    ----------
+    x, y : ndarray, shape (N,)
+        The two records, on the same samples.
+    fs : float
+        Sample rate (Hz).
+    segment : int
+        Samples per segment, at most N.
+    segments_per_block : int
+        Segments transformed at once.
+    give_back : sequence of ndarray
+        Mapped arrays read, their pages given back after each block.
+
+    Returns
+    -------
+    freq, pxx, pyy, pxy : ndarray
+        Frequencies (Hz), the two densities and the cross density (``conj(X) Y``).
+    """
+    from scipy import fft
+
+    from equiroad.working_arrays import release
+
+    window, step, count = _segments(x.shape[0], segment)
+    spectra = _numpy_segment_spectra if count * segment < _COMPILED_FROM else _segment_spectra
+    bins = segment // 2 + 1
+    pxx, pyy, pxy = np.zeros(bins), np.zeros(bins), np.zeros(bins, dtype=complex)
+    both = (spectra(v, step, count, window, segments_per_block) for v in (x, y))
+    for sx, sy in zip(*both, strict=True):
+        pxx += np.sum(sx.real**2 + sx.imag**2, axis=0)
+        pyy += np.sum(sy.real**2 + sy.imag**2, axis=0)
+        pxy += np.sum(np.conj(sx) * sy, axis=0)
+        release(*give_back)
+    scaled = [_density(total, count, fs, window) for total in (pxx, pyy)]
+    cross = pxy / (count * fs * float(np.sum(window**2)))
+    cross[1 : -1 if segment % 2 == 0 else None] *= 2.0
+    return fft.rfftfreq(segment, 1 / fs), scaled[0], scaled[1], cross
 
 
 def transfer_h1(
@@ -192,14 +275,10 @@ def transfer_h1(
     f, h1, coherence : ndarray
         Frequencies (Hz), complex transfer estimate, magnitude-squared coherence.
     """
-    from scipy import signal
-
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
+    x = x if isinstance(x, np.ndarray) else np.asarray(x, dtype=float)
+    y = y if isinstance(y, np.ndarray) else np.asarray(y, dtype=float)
     nper = _segment(x.size, fs, segment_s)
-    f, pxy = signal.csd(x, y, fs=fs, window="hann", nperseg=nper)
-    _, pxx = signal.welch(x, fs=fs, window="hann", nperseg=nper)
-    _, pyy = signal.welch(y, fs=fs, window="hann", nperseg=nper)
+    f, pxx, pyy, pxy = cross_spectra_in_blocks(x, y, fs, nper, give_back=(x, y))
     with np.errstate(divide="ignore", invalid="ignore"):
         h1 = pxy / pxx
         coherence = np.abs(pxy) ** 2 / (pxx * pyy)

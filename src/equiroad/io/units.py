@@ -71,7 +71,23 @@ def to_si(
     factor = table[key]
     array = np.asarray(values, dtype=float)
     # SI already: the values as they are (a long file's mapped column is not copied)
-    return array if factor == 1.0 else array * factor
+    if factor == 1.0:
+        return array
+    return _scaled(array, factor)
+
+
+def _scaled(array: np.ndarray, factor: float) -> np.ndarray:
+    """``array * factor``; a long one's a block at a time into a working file (its
+    product in memory was a record-length copy beside the mapped values)."""
+    from equiroad import working_arrays
+
+    if array.ndim != 1 or array.size < working_arrays.MAPPED_FROM_VALUES:
+        return array * factor
+    out = working_arrays.table_for(array.size, 1)[:, 0]
+    for a, b in working_arrays.spans(array.size, working_arrays.BLOCK_ROWS):
+        np.multiply(array[a:b], factor, out=out[a:b])
+        working_arrays.release(out, array)
+    return out
 
 
 def acceleration_to_si(values: np.ndarray, unit: str, source: str) -> np.ndarray:

@@ -20,6 +20,8 @@ import numpy as np
 
 __all__ = ["BlockFit", "least_squares_in_blocks"]
 
+#: Rows of ``[J | r]`` reduced by one QR.
+_ROWS = 1 << 15
 #: The relative forward-difference step (least_squares' "2-point": the root of eps).
 _STEP = float(np.sqrt(np.finfo(float).eps))
 
@@ -59,15 +61,17 @@ def _reduced(steps: np.ndarray, blocks: Iterable[Sequence[np.ndarray]]):
     p = steps.size
     r_aug = np.zeros((0, p + 1))
     size = 0
+    stacked = np.empty((_ROWS, p + 1))
     for block in blocks:
         base = np.asarray(block[0], dtype=float)
-        if base.size == 0:
-            continue
-        stacked = np.empty((base.size, p + 1))
-        for i in range(p):
-            stacked[:, i] = (np.asarray(block[i + 1], dtype=float) - base) / steps[i]
-        stacked[:, p] = base
-        r_aug = np.linalg.qr(np.vstack([r_aug, stacked]), mode="r")
+        for a in range(0, base.size, _ROWS):  # a few MB at a time through the QR
+            rows = min(_ROWS, base.size - a)
+            part = stacked[:rows]
+            for i in range(p):
+                np.subtract(block[i + 1][a : a + rows], base[a : a + rows], out=part[:, i])
+                part[:, i] /= steps[i]
+            part[:, p] = base[a : a + rows]
+            r_aug = np.linalg.qr(np.vstack([r_aug, part]), mode="r")
         size += base.size
     if r_aug.shape[0] < p + 1:  # fewer residuals than columns: pad with zero rows
         r_aug = np.vstack([r_aug, np.zeros((p + 1 - r_aug.shape[0], p + 1))])

@@ -42,6 +42,7 @@ from typing import Any
 import numpy as np
 from scipy import optimize
 
+from equiroad import working_arrays
 from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
 from equiroad.methods.identification.block_fit import BlockFit, least_squares_in_blocks
@@ -289,7 +290,7 @@ def checked_record(signals: Mapping[str, np.ndarray], fs: float) -> int:
             "measured",
         )
     for name, values in signals.items():
-        if not np.all(np.isfinite(values)):
+        if _first_non_finite(np.asarray(values)) is not None:
             raise InputError(f"{name}: has non-finite samples", "measured")
     return n
 
@@ -362,7 +363,7 @@ def identify(
     if not (math.isfinite(share) and 0.0 <= share <= MAX_HOLDOUT):
         raise InputError(f"must be a share from 0 to {MAX_HOLDOUT:g} of the record, got "
                          f"{holdout!r}", "holdout")  # fmt: skip
-    h = None if excitation is None else np.asarray(excitation, dtype=float)
+    h = None if excitation is None else _as_floats(excitation)
     n = checked_record(signals if h is None else {**signals, "excitation": h}, fs)
     fitted_n = n - round(share * n)
     if holdout is None and fitted_n / fs < MIN_DURATION_S:
@@ -381,8 +382,7 @@ def identify(
     if h is None:
         found = _fromtransmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
     else:
-        level = float(np.mean(h))
-        h = h - level
+        h, level = _less_mean(h)
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
         found = _from_known_excitation(calibration, h[:fitted_n], fs, prior_values,
                                        sprung_mass, band_hz, say)  # fmt: skip
@@ -397,9 +397,7 @@ def identify(
 def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[str, Any]:
     """The model fitted to the record's start, predicting its held-out end: each
     response's in-band error and correlation (the model run over the whole record, so
-    that its state at the held-out part's start is the data's)."""
-    from equiroad.analysis.metrics import band_filter
-
+    that its state at the held-out part's start is the data's), a block at a time."""
     n = next(iter(signals.values())).size
     bands = found.bands
     out: dict[str, Any] = {"start_s": fitted_n / fs, "duration_s": (n - fitted_n) / fs,
@@ -407,26 +405,69 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
     if (n - fitted_n) / fs < MIN_HOLDOUT_S:
         out["not_run"] = f"the held-out part is shorter than {MIN_HOLDOUT_S:g} s"
         return out
-    if h is None:
-        k2, c = found.parameters["k2"], found.parameters["c"]
-        predicted = {"accel_sprung": transmitted(signals["accel_unsprung"], fs, k2, c)}
-    else:
-        from equiroad.models.simulate import simulate
-
-        sim = simulate(h, fs, found.model)
-        predicted = {k: getattr(sim, k) for k in signals if hasattr(sim, k)}
+    predicted = _predicted(found, signals, h, fs, n)
     part = slice(fitted_n, n)
     for name, model in predicted.items():
         band = bands.get(name) or bands.get("transmissibility") or _band(fs)
-        a = band_filter(model, fs, band)[part]
-        b = band_filter(signals[name], fs, band)[part]
-        scale = float(np.sqrt(np.mean(b**2))) or 1.0
+        a, b = (_band_filtered(x, fs, band) for x in (model, signals[name]))
+        error, scale, corr = _held_out_figures(a[part], b[part])
         out["responses"][name] = {
             "band_hz": [float(band[0]), float(band[1])],
-            "in_band_error_pct": 100.0 * float(np.sqrt(np.mean((a - b) ** 2))) / scale,
-            "correlation": float(np.corrcoef(a, b)[0, 1]),
+            "in_band_error_pct": 100.0 * error / (scale or 1.0),
+            "correlation": corr,
         }
     return out
+
+
+def _predicted(found: Identified, signals, h, fs: float, n: int) -> dict[str, np.ndarray]:
+    """The fitted model's responses over the whole record, into working arrays."""
+    if h is None:
+        wheel = signals["accel_unsprung"]
+        body = working_arrays.table_for(n, 1)[:, 0]
+        pipe = TransmissibilityFilter(lambda a, b: wheel[a:b], n, fs)
+        for start, (y,) in pipe.blocks([(found.parameters["k2"], found.parameters["c"])]):
+            body[start : start + y.size] = y
+            working_arrays.release(body, wheel)
+        return {"accel_sprung": body}
+    from equiroad.models.simulate import simulate_in_blocks
+
+    rows = {k: RESPONSE_NAMES.index(k) for k in signals}
+    table = working_arrays.table_for(n, len(rows))
+    for start, y in simulate_in_blocks(h, fs, found.model):
+        table[start : start + y.shape[0]] = y[:, list(rows.values())]
+        working_arrays.release(table, h)
+    return {k: table[:, i] for i, k in enumerate(rows)}
+
+
+def _band_filtered(x: np.ndarray, fs: float, band: tuple[float, float]) -> np.ndarray:
+    """:func:`~equiroad.analysis.metrics.band_filter` of ``x``, a block at a time into a
+    working array (scipy's sosfiltfilt, the same numbers)."""
+    from equiroad.analysis.blockwise_filters import sosfiltfilt_into
+    from equiroad.analysis.metrics import band_sos
+
+    out = working_arrays.table_for(x.size, 1)[:, 0]
+    sosfiltfilt_into(band_sos(fs, band), lambda a, b: np.asarray(x[a:b], dtype=float), x.size,
+                     out, _block(),
+                     lambda: working_arrays.release(out, x))  # fmt: skip
+    return out
+
+
+def _held_out_figures(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
+    """RMS of ``a - b``, RMS of ``b`` and their correlation, a block at a time."""
+    n = a.size
+    spans = list(working_arrays.spans(n, _block()))
+    mean_a = sum(float(np.sum(a[s:e])) for s, e in spans) / n
+    mean_b = sum(float(np.sum(b[s:e])) for s, e in spans) / n
+    sums = np.zeros(5)  # (a-b)^2, b^2, centred a^2, b^2 and ab
+    for s, e in spans:
+        x, y = np.asarray(a[s:e]), np.asarray(b[s:e])
+        cx, cy = x - mean_a, y - mean_b
+        sums += [np.dot(x - y, x - y), np.dot(y, y), np.dot(cx, cx), np.dot(cy, cy),
+                 np.dot(cx, cy)]  # fmt: skip
+        working_arrays.release(a, b)
+    spread = math.sqrt(sums[2] * sums[3])
+    return (math.sqrt(sums[0] / n), math.sqrt(sums[1] / n),
+            float(sums[4] / spread) if spread > 0 else float("nan"))  # fmt: skip
 
 
 def low_band_scale(
@@ -502,15 +543,67 @@ def conditioned_inputs(
     mid_drive = Conditioning()
     signals, removed = {}, {}
     for name, values in measured.items():
-        x = np.asarray(values, dtype=float)
-        if x.size == 0 or not np.all(np.isfinite(x)):
+        x = _as_floats(values)
+        if x.size == 0 or _first_non_finite(x) is not None:
             signals[name] = x  # refused with its name by the record's check
             continue
-        used, mean = mid_drive.condition_measurement(x, accel(name))
+        used, mean = _conditioned_in_blocks(x, mid_drive, accel(name))
         signals[name] = used
         removed[name] = {"mean": mean.mean_m_s2, "gravity": mean.gravity,
                          "removed": mean.removed_m_s2}  # fmt: skip
     return signals, removed
+
+
+def _block() -> int:
+    """Samples per block of a pass over a (possibly mapped) record."""
+    return working_arrays.BLOCK_ROWS
+
+
+def _as_floats(x: Any) -> np.ndarray:
+    """An array of floats as it is (a mapped one is not read whole), else converted."""
+    is_floats = isinstance(x, np.ndarray) and x.dtype == float
+    return x if is_floats else np.asarray(x, dtype=float)
+
+
+def _less_mean(x: np.ndarray) -> tuple[np.ndarray, float]:
+    """``x`` less its mean, a block at a time into a working array, and the mean."""
+    spans = list(working_arrays.spans(x.size, _block()))
+    mean = sum(float(np.sum(x[a:b])) for a, b in spans) / max(x.size, 1)
+    out = working_arrays.table_for(x.size, 1)[:, 0]
+    for a, b in spans:
+        np.subtract(x[a:b], mean, out=out[a:b])
+        working_arrays.release(out, x)
+    return out, mean
+
+
+def _first_non_finite(x: np.ndarray) -> int | None:
+    return working_arrays.first_where(x.size, lambda a, b: ~np.isfinite(x[a:b]), _block(), (x,))
+
+
+def _conditioned_in_blocks(x: np.ndarray, mid_drive: Any, acceleration: bool):
+    """:meth:`~equiroad.methods.conditioning.steps.Conditioning.condition_measurement` a
+    block at a time (its mean and Hann-weighted line summed in one pass, taken off in a
+    second, into a working array): a long record's conditioned copy on disk, not in
+    memory."""
+    from equiroad.methods.streaming import TrendFit
+
+    n = x.size
+    trend = TrendFit(n, 1)
+    total = 0.0
+    for a, b in working_arrays.spans(n, _block()):
+        block = np.asarray(x[a:b], dtype=float)
+        total += float(np.sum(block))
+        trend.add(block, a)
+        working_arrays.release(x)
+    removal = mid_drive.mean_removal(total / n, acceleration)
+    removed = removal.removed_m_s2
+    line = trend.coefficients(less=removed) if mid_drive.detrends_measurement else None
+    out = working_arrays.table_for(n, 1)[:, 0]
+    for a, b in working_arrays.spans(n, _block()):
+        block = np.asarray(x[a:b], dtype=float) - removed
+        out[a:b] = block if line is None else trend.subtract(block, a, line)
+        working_arrays.release(out, x)
+    return out, removal
 
 
 def refuse_untrustworthy(found: Any) -> None:
@@ -663,6 +756,7 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=No
             yield [[(y[lo - start :, row] - v[lo:stop]) / scaled[k]
                     for row, (k, v) in zip(order, signals.items(), strict=True)]
                    for _, y in blocks]  # fmt: skip
+            working_arrays.release(h, *signals.values())
 
     x_frf = np.clip(fit.x, lower + 1e-9, upper - 1e-9)
     refined = _time_fit(residual_blocks, x_frf, lower, upper)
@@ -683,9 +777,12 @@ def _scaled_after(signals: Mapping[str, np.ndarray], settle: int) -> dict[str, f
     return out
 
 
-def _sum_in_blocks(values: np.ndarray, start: int, term, block: int = 1 << 16) -> float:
-    return float(sum(np.sum(term(np.asarray(values[a : a + block], dtype=float)))
-                     for a in range(start, values.size, block)))  # fmt: skip
+def _sum_in_blocks(values: np.ndarray, start: int, term) -> float:
+    total = 0.0
+    for a, b in working_arrays.spans(values.size, _block(), start):
+        total += float(np.sum(term(np.asarray(values[a:b], dtype=float))))
+        working_arrays.release(values)
+    return total
 
 
 def _time_fit(per_channel_blocks, x0, lower, upper) -> tuple[BlockFit, float]:
@@ -748,6 +845,7 @@ def _fromtransmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
             lo = max(settle, start)
             if lo < stop:
                 yield [[(b[lo - start :] - body[lo:stop]) / scale] for b in bodies]
+            working_arrays.release(wheel, body)
 
     refined = _time_fit(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9), lower,
                         upper)  # fmt: skip

@@ -7,10 +7,11 @@ of up to half of :data:`MAX_GRID` samples is filtered in one transform, zero-pad
 twice its length. A longer one by overlap-save, a half-grid of outputs per FFT, so that
 memory does not grow with the record: the impulse response on the grid is two-sided
 (the band limit rings before the damper's step at lag 0, falling as 1/lag), and is cut
-a quarter grid each side. What the cut leaves out: the body's mode after 2^19 samples
-(131 s at 4 kHz: e^-65 of it at c = 1 /s) and the ringing's 1/lag tail beyond, which
-weighs the record's content at the Nyquist frequency. Either way a record read whole
-or in blocks gives the same numbers.
+a quarter grid each side. What the cut leaves out: the body's mode after 2^18 samples
+(65.5 s at 4 kHz: e^-33 of it at c = 1 /s, the mode decaying at c/2) and the ringing's
+1/lag tail beyond (c dt / (pi lag) a tap, weighing the record's content towards the
+Nyquist frequency). The grid's size is memory: 2^21 held 148 MB more at 1 h than 2^20.
+Either way a record read whole or in blocks gives the same numbers.
 """
 
 from __future__ import annotations
@@ -22,7 +23,7 @@ import numpy as np
 __all__ = ["MAX_GRID", "TransmissibilityFilter", "grid_size", "transmissibility", "transmitted"]
 
 #: The largest FFT grid (samples): a half-grid of outputs per transform.
-MAX_GRID = 1 << 21
+MAX_GRID = 1 << 20
 
 
 def transmissibility(f: np.ndarray, k2: float, c: float) -> np.ndarray:
@@ -102,7 +103,8 @@ class TransmissibilityFilter:
             window[lo - first : hi - first] = self._read(lo, hi)
             wheel = fft.rfft(window)
             count = min(self.block, self.n - start)
-            yield start, [fft.irfft(wheel * s, self.grid)[self.lag : self.lag + count]
+            # each output copied out of its transform's grid (twice its size)
+            yield start, [fft.irfft(wheel * s, self.grid)[self.lag : self.lag + count].copy()
                           for s in spectra]  # fmt: skip
 
 
