@@ -59,7 +59,7 @@ def _reduced(steps: np.ndarray, blocks: Iterable[Sequence[np.ndarray]]):
     """R of ``[J | r]`` over the blocks (each the residual at a point, then at each
     forward step), and the number of residuals."""
     p = steps.size
-    r_aug = np.zeros((0, p + 1))
+    r_aug: np.ndarray = np.zeros((0, p + 1))
     size = 0
     stacked = np.empty((_ROWS, p + 1))
     for block in blocks:
@@ -71,7 +71,7 @@ def _reduced(steps: np.ndarray, blocks: Iterable[Sequence[np.ndarray]]):
                 np.subtract(block[i + 1][a : a + rows], base[a : a + rows], out=part[:, i])
                 part[:, i] /= steps[i]
             part[:, p] = base[a : a + rows]
-            r_aug = np.linalg.qr(np.vstack([r_aug, part]), mode="r")
+            r_aug = np.asarray(np.linalg.qr(np.vstack([r_aug, part]), mode="r"))
         size += base.size
     if r_aug.shape[0] < p + 1:  # fewer residuals than columns: pad with zero rows
         r_aug = np.vstack([r_aug, np.zeros((p + 1 - r_aug.shape[0], p + 1))])
