@@ -120,3 +120,27 @@ def test_the_compiled_cross_spectra_are_scipys():
     _, expected = signal.csd(x, y, 1000.0, nperseg=4000)
     assert_allclose(pxy, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
     assert_allclose(pyy, signal.welch(y, 1000.0, nperseg=4000)[1], rtol=1e-10)
+
+
+@pytest.mark.parametrize("n", [30_000, 1_200_000])
+def test_the_mimo_h1_in_blocks_is_built_from_scipys_csd(n):
+    """Each cross spectrum as scipy's csd gives it (short records in numpy, long ones
+    compiled), solved per bin: H1 and the multiple coherence to 1e-12."""
+    from equiroad.analysis.spectra import transfer_h1_mimo
+
+    rng = np.random.default_rng(n)
+    x = rng.standard_normal((n, 2))
+    y = np.column_stack([signal.lfilter([1.0, 0.3], [1.0, -0.5], x[:, 0]) + x[:, 1],
+                         x[:, 1] - 0.2 * x[:, 0] + 0.3 * rng.standard_normal(n)])  # fmt: skip
+    f, h1, coherence = transfer_h1_mimo(x, y, 1000.0)
+
+    def csd(a, b):
+        return signal.csd(a, b, fs=1000.0, window="hann", nperseg=4000)[1]
+
+    sxx = np.stack([np.stack([csd(x[:, j], x[:, i]) for j in range(2)], -1) for i in range(2)], 1)
+    syx = np.stack([np.stack([csd(x[:, i], y[:, k]) for i in range(2)], -1) for k in range(2)], 1)
+    syy = np.stack([csd(y[:, k], y[:, k]).real for k in range(2)], -1)
+    expected = np.stack([np.linalg.solve(sxx[b].T, syx[b].T).T for b in range(f.size)])
+    explained = np.einsum("bpi,bij,bpj->bp", expected, sxx, expected.conj()).real
+    assert_allclose(h1, expected, rtol=0, atol=1e-12 * np.max(np.abs(expected)))
+    assert_allclose(coherence, explained / syy, rtol=0, atol=1e-12)

@@ -197,3 +197,22 @@ def test_the_modes_are_a_cars():
     modes = _full().natural_frequencies_hz()
     assert len(modes) == 7
     assert 0.8 < modes[0] < 2.0 and 10.0 < modes[-1] < 16.0
+
+
+@pytest.mark.parametrize("block", [1, 7, 1000, 5000])
+def test_simulate_vehicle_in_blocks_is_simulate_vehicle(block):
+    """Any block, one sample too: the same numbers as the whole record's simulation (h'
+    by the same differences, the state carried)."""
+    from equiroad.models.vehicle_simulate import simulate_vehicle_in_blocks
+
+    model = _full(bars=(8000.0, 3000.0))
+    fs, n = 500.0, 3001
+    rng = np.random.default_rng(2)
+    roads = {c: np.cumsum(rng.normal(size=n)) * 1e-4 for c in model.corner_names}
+    whole = simulate_vehicle(roads, fs, model)
+    table = np.column_stack([roads[c] for c in model.corner_names])
+    got = np.empty((n, len(model.response_names())))
+    for start, y in simulate_vehicle_in_blocks(table, fs, model, block):
+        got[start : start + y.shape[0]] = y
+    for k, name in enumerate(model.response_names()):
+        assert_allclose(got[:, k], whole[name], rtol=0, atol=1e-14 * np.max(np.abs(whole[name])))

@@ -49,9 +49,13 @@ def check_signal(values: np.ndarray, fs: float, name: str = "signal") -> np.ndar
         raise InputError(f"{name}: expected a 1-D signal, got shape {x.shape}")
     if x.size < MIN_SAMPLES:
         raise InputError(f"{name}: {x.size} samples, at least {MIN_SAMPLES} are needed")
-    bad = np.flatnonzero(~np.isfinite(x))
-    if bad.size:
-        raise InputError(f"{name}: sample {bad[0]} is {float(x[bad[0]])} (NaN or inf)")
+    from equiroad import working_arrays
+
+    # a block at a time: a long record's mapped samples are not made resident at once
+    bad = working_arrays.first_where(x.size, lambda a, b: ~np.isfinite(x[a:b]),
+                                     working_arrays.BLOCK_ROWS, (x,))  # fmt: skip
+    if bad is not None:
+        raise InputError(f"{name}: sample {bad} is {float(x[bad])} (NaN or inf)")
     check_sample_rate(fs, name)
     return x
 

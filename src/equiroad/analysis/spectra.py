@@ -159,6 +159,18 @@ def _density(total: np.ndarray, count: int, fs: float, window: np.ndarray) -> np
     return density
 
 
+class _Column:
+    """One column of a (possibly mapped) table, sliced by rows as a 1-D series: a block's
+    rows copied, not the column."""
+
+    def __init__(self, table: np.ndarray, column: int) -> None:
+        self._table, self._column = table, column
+        self.shape = (table.shape[0],)
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        return self._table[rows, self._column]
+
+
 def _segment_spectra(x, step: int, count: int, window: np.ndarray, segments_per_block: int):
     """The spectra of ``x``'s segments (each less its mean, windowed), a block of
     segments at a time, through the compiled windowing into one reused buffer."""
@@ -388,27 +400,30 @@ def transfer_h1_mimo(
     coherence : ndarray, shape (frequencies, p)
         Multiple coherence of each output.
     """
-    from scipy import signal
+    from scipy import fft
 
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
+    from equiroad.working_arrays import release
+
+    x = x if isinstance(x, np.ndarray) and x.dtype == float else np.asarray(x, dtype=float)
+    y = y if isinstance(y, np.ndarray) and y.dtype == float else np.asarray(y, dtype=float)
     nper = _segment(x.shape[0], fs, segment_s)
     m, p = x.shape[1], y.shape[1]
-
-    def cross(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        return signal.csd(a, b, fs=fs, window="hann", nperseg=nper)
-
-    f, _ = cross(x[:, 0], x[:, 0])
-    sxx = np.empty((f.size, m, m), complex)
-    syx = np.empty((f.size, p, m), complex)
-    syy = np.empty((f.size, p))
-    for i in range(m):
-        for j in range(m):
-            sxx[:, i, j] = cross(x[:, j], x[:, i])[1]  # E[X_i X_j^*]
-        for k in range(p):
-            syx[:, k, i] = cross(x[:, i], y[:, k])[1]  # E[Y_k X_i^*]
-    for k in range(p):
-        syy[:, k] = cross(y[:, k], y[:, k])[1].real
+    window, step, count = _segments(x.shape[0], nper)
+    spectra = _numpy_segment_spectra if count * nper < _COMPILED_FROM else _segment_spectra
+    bins = nper // 2 + 1
+    sxx = np.zeros((bins, m, m), complex)  # E[X_i X_j^*], scipy's csd(x_j, x_i)
+    syx = np.zeros((bins, p, m), complex)  # E[Y_k X_i^*], csd(x_i, y_k)
+    syy = np.zeros((bins, p))
+    columns = [spectra(np.ascontiguousarray(v[:, j]) if count * nper < _COMPILED_FROM
+                       else _Column(v, j), step, count, window, _BLOCK_SEGMENTS)
+               for v, width in ((x, m), (y, p)) for j in range(width)]  # fmt: skip
+    for blocks in zip(*columns, strict=True):
+        xs, ys = np.stack(blocks[:m], axis=-1), np.stack(blocks[m:], axis=-1)  # (s, bins, .)
+        sxx += np.einsum("sbi,sbj->bij", xs, xs.conj())
+        syx += np.einsum("sbk,sbi->bki", ys, xs.conj())
+        syy += np.sum(ys.real**2 + ys.imag**2, axis=0)
+        release(x, y)
+    f = fft.rfftfreq(nper, 1 / fs)
     h1 = np.empty_like(syx)
     coherence = np.zeros((f.size, p))
     for b in range(f.size):
@@ -457,11 +472,17 @@ def prewhitened_frf(
     f, h1, gamma : ndarray
         Bins (Hz), the response per metre of h (complex) and the coherence.
     """
-    h = np.asarray(h, dtype=float)
-    curvature = (h[2:] - 2.0 * h[1:-1] + h[:-2]) * fs**2
+    from equiroad import working_arrays
+
+    h = h if isinstance(h, np.ndarray) and h.dtype == float else np.asarray(h, dtype=float)
+    # a block at a time into a working array: a long record's on disk, not in memory
+    curvature = working_arrays.table_for(h.size - 2, 1)[:, 0]
+    for a, b in working_arrays.spans(h.size - 2, working_arrays.BLOCK_ROWS):
+        curvature[a:b] = (h[a + 2 : b + 2] - 2.0 * h[a + 1 : b + 1] + h[a:b]) * fs**2
+        working_arrays.release(curvature, h)
     segment = min(segment_s, h.size / fs / 3.0)
-    f, h1, gamma = transfer_h1(curvature, np.asarray(y, dtype=float)[1:-1], fs,
-                               segment_s=segment)  # fmt: skip
+    y = y if isinstance(y, np.ndarray) and y.dtype == float else np.asarray(y, dtype=float)
+    f, h1, gamma = transfer_h1(curvature, y[1:-1], fs, segment_s=segment)
     h1 = h1 * -((2.0 * fs * np.sin(np.pi * f / fs)) ** 2)
     if band is None:
         return f, h1, gamma

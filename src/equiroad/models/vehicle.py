@@ -49,6 +49,7 @@ __all__ = [
     "Corner",
     "FullCar",
     "HalfCar",
+    "stacked_columns",
 ]
 
 #: The corners of a full car and of a half car.
@@ -222,7 +223,7 @@ class _RigidBodyCar(ABC):
         columns = [check_signal(values[c], fs, f"{what} {c}") for c in corners]
         if len({x.size for x in columns}) > 1:
             raise InputError(f"the corners' {what}s differ in length", parameter)
-        return np.column_stack(columns)
+        return stacked_columns(columns)
 
     def response_columns(
         self, values: Mapping[str, Any], fs: float
@@ -257,7 +258,7 @@ class _RigidBodyCar(ABC):
         columns = [check_signal(values[name], fs, f"measured {name}") for name in names]
         if len({c.size for c in columns}) > 1:
             raise InputError("the measured channels differ in length", "measured")
-        return names, np.column_stack(columns)
+        return names, stacked_columns(columns)
 
     def attachment(self, x: float, y: float) -> np.ndarray:
         """The body point (x, y)'s vertical displacement per body coordinate."""
@@ -609,3 +610,23 @@ class FullCar(_RigidBodyCar):
         return HalfCar(self.sprung_mass * side_mass_share,
                        self.pitch_inertia * side_mass_share, self.wheelbase,
                        self.cg_to_front_axle, left)  # fmt: skip
+
+
+def stacked_columns(columns: Sequence[np.ndarray]) -> np.ndarray:
+    """``np.column_stack(columns)``, a long record's a block at a time into a working
+    table (:func:`~equiroad.working_arrays.table_for`: on disk, not in memory).
+
+    Parameters
+    ----------
+    columns : sequence of ndarray
+        Series of one length.
+    """
+    from equiroad import working_arrays
+
+    n = columns[0].size
+    table = working_arrays.table_for(n, len(columns))
+    for j, column in enumerate(columns):
+        for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
+            table[a:b, j] = column[a:b]
+            working_arrays.release(table, column)
+    return table

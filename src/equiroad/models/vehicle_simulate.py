@@ -4,12 +4,17 @@ the corners' roads, exactly for roads linear between samples (first-order hold),
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
 
-__all__ = ["propagate_outputs", "simulate_vehicle"]
+__all__ = [
+    "outputs_in_blocks",
+    "propagate_outputs",
+    "simulate_vehicle",
+    "simulate_vehicle_in_blocks",
+]
 
 #: Samples per kernel call: the outputs of a block at a time, no state history.
 _BLOCK = 2**16
@@ -75,14 +80,74 @@ def propagate_outputs(phi, gam0, gam1, c, d, u: np.ndarray, state: np.ndarray) -
     state : ndarray
         The state at the first sample.
     """
-    from equiroad.models.kernels import propagate_foh_outputs
-
     n = u.shape[0]
     out = np.empty((n, c.shape[0]))
-    hold = gam1.shape[0] > 0
-    for start in range(0, n, _BLOCK):
-        stop = min(n, start + _BLOCK)
-        rows = u[start : min(n, stop + 1)] if hold else u[start:stop]
-        propagate_foh_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(rows), state,
-                              out[start:stop])  # fmt: skip
+    for start, y in outputs_in_blocks(phi, gam0, gam1, c, d, lambda a, b: u[a:b], n, state):
+        out[start : start + y.shape[0]] = y
     return out
+
+
+def outputs_in_blocks(phi, gam0, gam1, c, d, inputs, n: int, state: np.ndarray,
+                      block: int = _BLOCK) -> Iterator[tuple[int, np.ndarray]]:  # fmt: skip
+    """:func:`propagate_outputs` a block at a time: ``(first sample, outputs)``, the
+    inputs read as they are needed (a long record's from working files).
+
+    Parameters
+    ----------
+    phi, gam0, gam1, c, d : ndarray
+        As for :func:`propagate_outputs`.
+    inputs : callable
+        ``inputs(a, b)``: rows ``[a, b)`` of the inputs (b - a, inputs).
+    n : int
+        The samples.
+    state : ndarray
+        The state at the first sample (updated as the blocks go).
+    block : int
+        Samples per block.
+    """
+    from equiroad.models.kernels import propagate_foh_outputs
+
+    hold = gam1.shape[0] > 0
+    for start in range(0, n, block):
+        stop = min(n, start + block)
+        rows = inputs(start, min(n, stop + 1) if hold else stop)
+        out = np.empty((stop - start, c.shape[0]))
+        propagate_foh_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(rows), state, out)
+        yield start, out
+
+
+def simulate_vehicle_in_blocks(
+    roads: np.ndarray, fs: float, model: Any, block: int = _BLOCK
+) -> Iterator[tuple[int, np.ndarray]]:
+    """:func:`simulate_vehicle`'s responses a block at a time, for a record too long to
+    hold them: ``(first sample, responses)``, the responses as columns in
+    :meth:`~equiroad.models.vehicle.FullCar.response_names` order, the same numbers
+    (h' by the same central differences, a block at a time with one sample either side).
+
+    Parameters
+    ----------
+    roads : ndarray, shape (N, corners)
+        The corners' roads (m) in :attr:`corner_names` order (a mapped table is read a
+        block at a time).
+    fs : float
+        Sample rate (Hz).
+    model : HalfCar or FullCar
+        The vehicle.
+    block : int
+        Samples per block.
+    """
+    from equiroad.models.discretize import foh
+
+    n, dt = roads.shape[0], 1.0 / fs
+    a, b, c, d = model.state_space()
+    phi, gam0, gam1 = foh(a, b, dt)
+
+    def inputs(first: int, stop: int) -> np.ndarray:
+        # a sample either side (three at least): the window's own edges are not used
+        lo, hi = max(0, min(first - 1, n - 3)), min(n, max(stop + 1, 3))
+        h = np.asarray(roads[lo:hi], dtype=float)
+        rate = np.gradient(h, dt, axis=0, edge_order=2)  # np.gradient's numbers
+        part = slice(first - lo, first - lo + (stop - first))
+        return np.hstack([h[part], rate[part]])
+
+    yield from outputs_in_blocks(phi, gam0, gam1, c, d, inputs, n, np.zeros(a.shape[0]), block)
