@@ -134,7 +134,8 @@ def test_without_the_roads_the_body_gives_the_suspension_inertias_and_bars(capsy
     """From the wheels' and two body points' accelerations alone (1 % noise each, 60 s):
     the body's response to the wheels fixes the suspension, the inertias and the bars
     per unit mass; the tyres and wheel masses stay the prior's. Measured: suspension and
-    inertias within 0.54 % (at most 2.8 standard errors), the bars within 3.2 %. The
+    inertias within 0.54 % (at most 3.6 standard errors; 2.8 when the residual's
+    correlation was taken over the channels interleaved), the bars within 3.3 %. The
     noise on the wheels, the fit's inputs, biases it (the travels, whose double
     integrals carry that noise, are left out here: with them the suspension is 0.55 %
     off at 34 standard errors)."""

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["BlockFit", "least_squares_in_blocks"]
+__all__ = ["BlockFit", "fit_in_blocks", "least_squares_in_blocks"]
 
 #: Rows of ``[J | r]`` reduced by one QR.
 _ROWS = 1 << 15
@@ -160,3 +160,41 @@ def least_squares_in_blocks(
     active[(x >= upper) & (gradient < 0)] = 1
     return BlockFit(x=x, active_mask=active, jacobian_r=r_j, cost=cost, size=size,
                     passes=passes)  # fmt: skip
+
+
+def fit_in_blocks(
+    per_channel_blocks: Callable[[Sequence[np.ndarray]], Iterable[Sequence[Sequence[np.ndarray]]]],
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    max_passes: int = 60,
+) -> tuple[BlockFit, float]:
+    """A time-domain fit of residuals given per block and per channel
+    (:func:`least_squares_in_blocks`), and its residual's correlation factor at the end
+    (:func:`~equiroad.analysis.autocorrelation.correlation_factor_of`, one more pass):
+    what a fit's standard errors need of a coloured residual.
+
+    Parameters
+    ----------
+    per_channel_blocks : callable
+        ``per_channel_blocks(points)`` yields, block by block, for each point the list of
+        each channel's residual over the block.
+    x0, lower, upper : ndarray
+        The start and the bounds.
+    max_passes : int
+        The passes over the record at most.
+    """
+    from equiroad.analysis.autocorrelation import MAX_LAG, LaggedProducts, correlation_factor_of
+
+    def joined(points):
+        for per_point in per_channel_blocks(points):
+            yield [np.concatenate(channels) for channels in per_point]
+
+    fit = least_squares_in_blocks(joined, x0, lower, upper, max_passes=max_passes)
+    sums: list[LaggedProducts] = []
+    for (channels,) in per_channel_blocks([fit.x]):
+        if not sums:
+            sums = [LaggedProducts(max(1, min(MAX_LAG, fit.size // 4))) for _ in channels]
+        for lagged, block in zip(sums, channels, strict=True):
+            lagged.add(block)
+    return fit, correlation_factor_of(sums) if sums else 1.0

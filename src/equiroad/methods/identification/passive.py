@@ -45,7 +45,7 @@ from scipy import optimize
 from equiroad import working_arrays
 from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
-from equiroad.methods.identification.block_fit import BlockFit, least_squares_in_blocks
+from equiroad.methods.identification.block_fit import fit_in_blocks
 from equiroad.methods.identification.transmissibility import (
     TransmissibilityFilter,
     transmissibility,
@@ -380,7 +380,7 @@ def identify(
     say = progress or (lambda done, total: None)
     say(0, _STAGES)
     if h is None:
-        found = _fromtransmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
+        found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
     else:
         h, level = _less_mean(h)
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
@@ -759,7 +759,7 @@ def _from_known_excitation(signals, h, fs, prior_values, sprung_mass, band_hz=No
             working_arrays.release(h, *signals.values())
 
     x_frf = np.clip(fit.x, lower + 1e-9, upper - 1e-9)
-    refined = _time_fit(residual_blocks, x_frf, lower, upper)
+    refined = fit_in_blocks(residual_blocks, x_frf, lower, upper)
     return _result(refined, names, frfs, sprung_mass, assumed=[], prior_values=prior_values,
                    channels=len(signals))  # fmt: skip
 
@@ -785,27 +785,7 @@ def _sum_in_blocks(values: np.ndarray, start: int, term) -> float:
     return total
 
 
-def _time_fit(per_channel_blocks, x0, lower, upper) -> tuple[BlockFit, float]:
-    """The time-domain fit (:func:`~equiroad.methods.identification.block_fit.
-    least_squares_in_blocks`) of residuals given per block and per channel, and its
-    residual's correlation factor at the end (one more pass)."""
-    from equiroad.analysis.autocorrelation import MAX_LAG, LaggedProducts, correlation_factor_of
-
-    def joined(points):
-        for per_point in per_channel_blocks(points):
-            yield [np.concatenate(channels) for channels in per_point]
-
-    fit = least_squares_in_blocks(joined, x0, lower, upper, max_passes=60)
-    sums: list[LaggedProducts] = []
-    for (channels,) in per_channel_blocks([fit.x]):
-        if not sums:
-            sums = [LaggedProducts(max(1, min(MAX_LAG, fit.size // 4))) for _ in channels]
-        for lagged, block in zip(sums, channels, strict=True):
-            lagged.add(block)
-    return fit, correlation_factor_of(sums) if sums else 1.0
-
-
-def _fromtransmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
+def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
                            say=lambda done, total: None):  # fmt: skip
     need = [k for k in ("accel_unsprung", "accel_sprung") if k not in signals]
     if need:
@@ -847,8 +827,8 @@ def _fromtransmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,
                 yield [[(b[lo - start :] - body[lo:stop]) / scale] for b in bodies]
             working_arrays.release(wheel, body)
 
-    refined = _time_fit(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9), lower,
-                        upper)  # fmt: skip
+    refined = fit_in_blocks(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9), lower,
+                            upper)  # fmt: skip
     assumed = [k for k in NORMALISED_KEYS if k not in names]
     return _result(refined, names, frfs, sprung_mass, assumed=assumed,
                    prior_values=prior_values, channels=1)  # fmt: skip

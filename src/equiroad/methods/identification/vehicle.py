@@ -46,6 +46,7 @@ import numpy as np
 from scipy import optimize
 
 from equiroad.errors import InputError
+from equiroad.methods.identification.block_fit import fit_in_blocks
 from equiroad.methods.identification.passive import (
     IDENTIFY_BAND_HZ,
     MIN_COHERENCE,
@@ -306,7 +307,6 @@ def identify_vehicle(
     """
     from equiroad.methods.identification.passive import conditioned_inputs, refuse_untrustworthy
     from equiroad.methods.vehicle_reconstruct import response_kind
-    from equiroad.models.vehicle_simulate import simulate_vehicle
 
     # gravity, offsets and drift out, as identify does for a corner (conditioned_inputs)
     measured, removed = conditioned_inputs(
@@ -318,8 +318,11 @@ def identify_vehicle(
         found = replace(found, conditioning=removed)
         refuse_untrustworthy(found)
         return found
-    levels = {c: float(np.mean(np.asarray(v, dtype=float))) for c, v in roads.items()}
-    roads = {c: np.asarray(v, dtype=float) - levels[c] for c, v in roads.items()}
+    from equiroad.methods.identification.passive import _as_floats, _less_mean
+
+    taken = {c: _less_mean(_as_floats(v)) for c, v in roads.items()}
+    levels = {c: level for c, (_, level) in taken.items()}
+    roads = {c: values for c, (values, _) in taken.items()}
     removed |= {f"excitation_{c}": {"mean": m, "gravity": False, "removed": m}
                 for c, m in levels.items()}  # fmt: skip
     h = prior.corner_columns(roads, fs, "road", "roads")
@@ -346,22 +349,41 @@ def identify_vehicle(
     fit = optimize.least_squares(frf_residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)  # fmt: skip
     settle = min(round(SETTLE_S * fs), h.shape[0] // 4)
-    y_scale = np.std(y[settle:], axis=0)
-    y_scale = np.where(y_scale > 0, y_scale, 1.0)
     count = (h.shape[0] - settle) * len(names)
-    road_map = {c: h[:, i] for i, c in enumerate(prior.corner_names)}
+    scale = _column_scales(y, settle) * math.sqrt(count)
+    order = [prior.response_names().index(n) for n in names]
 
-    def time_residuals(logs: np.ndarray) -> np.ndarray:
-        out = simulate_vehicle(road_map, fs, params.car(logs, mass))
-        sim = np.column_stack([out[n] for n in names])
-        return ((sim - y)[settle:] / y_scale).ravel() / math.sqrt(count)
+    def residual_blocks(points):
+        from equiroad.models.vehicle_simulate import simulate_vehicle_in_blocks
 
-    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
-                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
-                                     ftol=1e-12, gtol=1e-12, max_nfev=60)  # fmt: skip
+        # blocks of 16 384: a point per parameter and one more in step (a full car's 17
+        # points held 500 MB of blocks of 65 536)
+        runs = (simulate_vehicle_in_blocks(h, fs, params.car(p, mass), 1 << 14) for p in points)
+        yield from _against(zip(*runs, strict=True), y, order, scale, settle, (h, y))
+
+    refined = fit_in_blocks(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
+                            lower, upper, max_passes=60)  # fmt: skip
     found = replace(_result(refined, params, mass, names, f, h1), conditioning=removed)
     refuse_untrustworthy(found)
     return found
+
+
+def _band_filtered_columns(table: np.ndarray, fs: float, band: tuple[float, float]):
+    """Each column band-filtered (:func:`~equiroad.analysis.metrics.band_filter`:
+    scipy's sosfiltfilt, the same numbers) a block at a time into a working table."""
+    from equiroad import working_arrays
+    from equiroad.analysis.blockwise_filters import sosfiltfilt_into
+    from equiroad.analysis.metrics import band_sos
+
+    n, width = table.shape
+    out = working_arrays.table_for(n, width)
+    sos = band_sos(fs, band)
+    for j in range(width):
+        column = table[:, j]
+        sosfiltfilt_into(sos, lambda a, b, v=column: np.asarray(v[a:b], dtype=float), n,
+                         out[:, j], working_arrays.BLOCK_ROWS,
+                         lambda v=column: working_arrays.release(out, v))  # fmt: skip
+    return out
 
 
 def _kind(prior, name, response_kind) -> str:
@@ -372,7 +394,41 @@ def _kind(prior, name, response_kind) -> str:
         return ""
 
 
-def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdentified:
+def _column_scales(y: np.ndarray, settle: int) -> np.ndarray:
+    """Each column's standard deviation after ``settle`` samples (1 for a flat one), a
+    block at a time."""
+    from equiroad import working_arrays
+
+    n, width = y.shape[0] - settle, y.shape[1]
+    spans = list(working_arrays.spans(y.shape[0], working_arrays.BLOCK_ROWS, settle))
+    mean = sum(np.sum(np.asarray(y[a:b]), axis=0) for a, b in spans) / n
+    spread = np.zeros(width)
+    for a, b in spans:
+        spread += np.sum((np.asarray(y[a:b]) - mean) ** 2, axis=0)
+        working_arrays.release(y)
+    std = np.sqrt(spread / n)
+    return np.where(std > 0, std, 1.0)
+
+
+def _against(blocks, y: np.ndarray, order, scale: np.ndarray, settle: int, give_back):
+    """Each point's simulated blocks less the measured columns ``y`` (after ``settle``),
+    per channel, scaled: what :func:`~equiroad.methods.identification.block_fit.
+    fit_in_blocks` takes."""
+    from equiroad import working_arrays
+
+    for per_point in blocks:
+        start = per_point[0][0]
+        stop = start + per_point[0][1].shape[0]
+        lo = max(settle, start)
+        if lo < stop:
+            measured = np.asarray(y[lo:stop])
+            yield [[(out[lo - start :, row] - measured[:, k]) / scale[k]
+                    for k, row in enumerate(order)] for _, out in per_point]  # fmt: skip
+        working_arrays.release(*give_back)
+
+
+def _result(refined, params: _Parameters, mass: float, names, f, h1) -> VehicleIdentified:
+    fit, factor = refined
     values = np.exp(fit.x)
     on_bound = [n for n, flag in zip(params.names, fit.active_mask, strict=True)
                 if flag != 0 and not (flag < 0 and params.key(n) == "tyre_damping")]  # fmt: skip
@@ -380,19 +436,17 @@ def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdent
         raise IdentificationFailed(
             f"the fit of {', '.join(on_bound)} ended on its bound: the data do not determine "
             f"it, or the car is outside the physical range")  # fmt: skip
-    jac = fit.jac
-    singular = np.linalg.svd(jac, compute_uv=False)
+    r_factor = fit.jacobian_r  # J^T J = R^T R; J's singular values and vectors are R's
+    singular = np.linalg.svd(r_factor, compute_uv=False)
     if singular[-1] < 1e-9 * singular[0]:
-        null = np.abs(np.linalg.svd(jac)[2][-1])
+        null = np.abs(np.linalg.svd(r_factor)[2][-1])
         involved = [params.names[i] for i in np.argsort(null)[::-1] if null[i] > 0.3]
         raise IdentificationFailed(f"the data cannot tell {', '.join(involved)} apart (the "
                                    f"fit's Jacobian is rank deficient): give a response that "
                                    f"sees them")  # fmt: skip
-    dof = max(jac.shape[0] - jac.shape[1], 1)
-    sigma2 = float(np.sum(fit.fun**2)) / dof
-    from equiroad.methods.identification.passive import _correlation_factor
-
-    cov = sigma2 * _correlation_factor(fit.fun) * np.linalg.inv(jac.T @ jac)
+    dof = max(fit.size - len(params.names), 1)
+    sigma2 = fit.cost / dof
+    cov = sigma2 * factor * np.linalg.inv(r_factor.T @ r_factor)
     std = np.sqrt(np.diag(cov))
     fitted_mass = float(values[params.names.index("sprung_mass")]) if params.with_mass else mass
     parameters = {n: params.si(n, float(v), fitted_mass)
@@ -413,7 +467,7 @@ def _result(fit, params: _Parameters, mass: float, names, f, h1) -> VehicleIdent
         assumed.append("sprung_mass")
     # each channel's time-domain residual is scaled to its RMS over sqrt(samples)
     return VehicleIdentified(parameters, std_errors, correlations, list(params.names), assumed,
-                             float(np.sqrt(np.sum(fit.fun**2))), list(names), car, frf,
+                             float(np.sqrt(fit.cost)), list(names), car, frf,
                              log_covariance=cov)  # fmt: skip
 
 
@@ -453,7 +507,6 @@ def _body_system(car: Any, outputs: tuple[str, ...]):
 def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> VehicleIdentified:
     """The suspension, inertias and bars from the body's response to the wheels."""
     from equiroad.models.discretize import foh
-    from equiroad.models.vehicle_simulate import propagate_outputs
 
     wheels = [f"accel_unsprung_{c}" for c in prior.corner_names]
     missing = [w for w in wheels if w not in names]
@@ -470,8 +523,10 @@ def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> Vehic
                          f"{MIN_DURATION_S:g} s)", "measured")  # fmt: skip
     mass = float(sprung_mass or prior.sprung_mass)
     params = _Parameters(replace(prior, sprung_mass=mass), symmetric, False, _BODY_KEYS)
-    x_in = y[:, [names.index(w) for w in wheels]]
-    y_out = y[:, [names.index(o) for o in outputs]]
+    from equiroad.models.vehicle import stacked_columns
+
+    x_in = stacked_columns([y[:, names.index(w)] for w in wheels])
+    y_out = stacked_columns([y[:, names.index(o)] for o in outputs])
     low, high = _band(fs)
     f, h1, weight, scale = _measured_frfs(x_in, y_out, outputs, fs, "the wheels")
     s_values = 2j * np.pi * f
@@ -490,30 +545,34 @@ def _from_transmissibility(names, y, fs, prior, sprung_mass, symmetric) -> Vehic
     fit = optimize.least_squares(residuals, x0, bounds=(lower, upper), x_scale="jac",
                                  xtol=1e-12, ftol=1e-12, gtol=1e-12, max_nfev=400)  # fmt: skip
     # refined in the time domain: the measured wheels through the body's system, both
-    # sides in the fitted band (the wheels' double integrals drift from their noise)
-    from equiroad.analysis.metrics import band_filter
-
+    # sides in the fitted band (the wheels' double integrals drift from their noise).
+    # The band filter is applied to the wheels before the system, not to each simulated
+    # response after it (a linear system and a filter commute, less their edges): one
+    # filtering, and each evaluation a pass of the system a block at a time
     settle = min(round(SETTLE_S * fs), y.shape[0] // 4)
-    y_out = band_filter(y_out, fs, (low, high), axis=0)
-    y_scale = np.std(y_out[settle:], axis=0)
-    y_scale = np.where(y_scale > 0, y_scale, 1.0)
+    x_band, y_band = (_band_filtered_columns(v, fs, (low, high)) for v in (x_in, y_out))
     count = (y.shape[0] - settle) * len(outputs)
+    scale = _column_scales(y_band, settle) * math.sqrt(count)
+    n = y.shape[0]
 
-    def time_residuals(logs: np.ndarray) -> np.ndarray:
-        a, b, c, d = _body_system(params.car(logs, mass), outputs)
-        phi, gam0, gam1 = foh(a, b, 1.0 / fs)
-        sim = propagate_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(x_in),
-                                np.zeros(a.shape[0]))  # fmt: skip
-        gap = (band_filter(sim, fs, (low, high), axis=0) - y_out)[settle:]
-        return (gap / y_scale).ravel() / math.sqrt(count)
+    def residual_blocks(points):
+        from equiroad.models.vehicle_simulate import outputs_in_blocks
 
-    refined = optimize.least_squares(time_residuals, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
-                                     bounds=(lower, upper), x_scale="jac", xtol=1e-10,
-                                     ftol=1e-12, gtol=1e-12, max_nfev=60)  # fmt: skip
+        runs = []
+        for p in points:
+            a, b, c, d = _body_system(params.car(p, mass), outputs)
+            phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+            runs.append(outputs_in_blocks(phi, gam0, gam1, c, d, lambda lo, hi: x_band[lo:hi],
+                                          n, np.zeros(a.shape[0])))  # fmt: skip
+        yield from _against(zip(*runs, strict=True), y_band, range(len(outputs)), scale, settle,
+                            (x_band, y_band))  # fmt: skip
+
+    refined = fit_in_blocks(residual_blocks, np.clip(fit.x, lower + 1e-9, upper - 1e-9),
+                            lower, upper, max_passes=60)  # fmt: skip
     result = _result(refined, params, mass, list(outputs), f, h1)
     assumed = result.assumed + [f"{g}.{k}" for g in params.groups
                                 for k in CORNER_KEYS if k not in _BODY_KEYS]  # fmt: skip
-    frf_model = model_frf(refined.x)
+    frf_model = model_frf(refined[0].x)
     frf = {n: {"frequency_hz": f, "measured": h1[:, k, 0], "model": frf_model[:, k, 0]}
            for k, n in enumerate(outputs)}  # fmt: skip
     return replace(result, assumed=assumed, responses=list(names), frf=frf)
