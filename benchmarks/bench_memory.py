@@ -138,6 +138,9 @@ CASES = (
     ("identify rsp --excitation (three responses)", "identify {responses} --excitation "
      "{road} --column accel_unsprung=FL --column accel_sprung=FL_body --column "
      "suspension_deflection=FL_defl -o {out}/car.toml"),
+    ("identify rsp --excitation --form black-box (two responses)", "identify {responses} "
+     "--excitation {road} --column accel_unsprung=FL --column accel_sprung=FL_body --form "
+     "black-box -o {out}/car.toml"),
     ("survey rsp --report", "survey {rsp} --all --speed-channel speed -o {out}/s.csv "
      "--report {out}/r"),
     ("survey rsp --deenvelope 0.2 --report", "survey {rsp} --all --speed-channel speed "

@@ -153,6 +153,29 @@ def test_the_responses_block_by_block_are_simulates(n, given_rate):
         assert np.array_equal(y[:, k], getattr(whole, name)), name
 
 
+@pytest.mark.parametrize("n", [3, 1000, 2 * (1 << 16) + 5])
+def test_a_model_from_data_block_by_block_is_simulates(n):
+    """A model from data (its own order, one response mapped) in blocks: the same numbers
+    as the whole record's simulate, exactly, and NaN for the responses it does not map."""
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+    from equiroad.models.simulate import simulate_in_blocks
+    from equiroad.models.state_space import StateSpaceModel
+
+    model = StateSpaceModel(np.array([[-2.0, 1.0], [-30.0, -3.0]]), [0.0, 30.0], [[1.0, 0.2]],
+                            [0.1], ("accel_sprung",), (0.5, 30.0), e=[0.01])  # fmt: skip
+    h = np.cumsum(np.random.default_rng(n).standard_normal(n)) * 1e-4
+    whole = simulate(h, 500.0, model)
+    parts = list(simulate_in_blocks(h, 500.0, model))
+    y = np.concatenate([block for _, block in parts])
+    assert len(parts) == -(-n // (1 << 16))
+    for k, name in enumerate(RESPONSE_NAMES):
+        expected = getattr(whole, name)
+        if name == "accel_sprung":
+            assert np.array_equal(y[:, k], expected)
+        else:
+            assert np.isnan(y[:, k]).all() and np.isnan(expected).all(), name
+
+
 def test_a_nonlinear_car_block_by_block_is_one_block():
     from equiroad.models.nonlinear import NonlinearQuarterCar
     from equiroad.models.simulate import simulate_in_blocks

@@ -12,7 +12,7 @@ import numpy as np
 from equiroad import working_arrays
 from equiroad.errors import InputError
 
-__all__ = ["band_rms_in_blocks", "sosfiltfilt_into"]
+__all__ = ["band_filtered", "band_rms_in_blocks", "sosfiltfilt_into"]
 
 
 def sosfiltfilt_into(
@@ -83,15 +83,40 @@ def band_rms_in_blocks(read, size: int, fs: float, band_hz=None, give_back=()) -
         Mapped arrays ``read`` reads, their pages given back after each block.
     """
     from equiroad.analysis.checks import USEFUL_BAND_HZ
-    from equiroad.analysis.metrics import band_sos
 
-    sos = band_sos(fs, USEFUL_BAND_HZ if band_hz is None else band_hz)
-    filtered = working_arrays.table_for(size, 1)[:, 0]
-    block = working_arrays.BLOCK_ROWS
-    sosfiltfilt_into(sos, read, size, filtered, block,
-                     lambda: working_arrays.release(filtered, *give_back))  # fmt: skip
+    filtered = band_filtered(read, size, fs, USEFUL_BAND_HZ if band_hz is None else band_hz,
+                             give_back)  # fmt: skip
     total = 0.0
-    for a, b in working_arrays.spans(size, block):
+    for a, b in working_arrays.spans(size, working_arrays.BLOCK_ROWS):
         total += float(np.dot(filtered[a:b], filtered[a:b]))
         working_arrays.release(filtered)
     return float(np.sqrt(total / size))
+
+
+def band_filtered(read, size: int, fs: float, band_hz, give_back=(),
+                  out: np.ndarray | None = None) -> np.ndarray:  # fmt: skip
+    """:func:`~equiroad.analysis.metrics.band_filter` of a series given by ``read(start,
+    stop)`` (:func:`sosfiltfilt_into`: scipy's numbers), a block at a time into a working
+    array: a long record's on disk, not in memory.
+
+    Parameters
+    ----------
+    read : callable
+        ``read(start, stop)``: the series' samples ``[start, stop)``.
+    size : int
+        Its length.
+    fs : float
+        Sample rate (Hz).
+    band_hz : (float, float)
+        Band edges (Hz).
+    give_back : sequence of ndarray
+        Mapped arrays ``read`` reads, their pages given back after each block.
+    out : ndarray, optional
+        Where to write it (a working table's column); a new working array by default.
+    """
+    from equiroad.analysis.metrics import band_sos
+
+    filtered = working_arrays.table_for(size, 1)[:, 0] if out is None else out
+    sosfiltfilt_into(band_sos(fs, band_hz), read, size, filtered, working_arrays.BLOCK_ROWS,
+                     lambda: working_arrays.release(filtered, *give_back))  # fmt: skip
+    return filtered

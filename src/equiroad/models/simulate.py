@@ -213,14 +213,15 @@ def simulate_in_blocks(
     ----------
     excitation, fs, excitation_rate
         As for :func:`simulate` (a mapped excitation is read a block at a time).
-    model : QuarterCar, optional
-        A linear quarter car (the paper's by default); any other model is simulated
-        whole and given as one block.
+    model : QuarterCar or StateSpaceModel, optional
+        A linear quarter car (the paper's by default) or a model from data; any other
+        model is simulated whole and given as one block.
     """
     vehicle = QuarterCar.paper() if model is None else model
     h = np.asarray(excitation, dtype=float)
-    if (not isinstance(vehicle, QuarterCar) or getattr(vehicle, "responses", None) is not None
-            or h.ndim != 1 or h.size <= 2):  # fmt: skip
+    mapped = getattr(vehicle, "responses", None)
+    if ((not isinstance(vehicle, QuarterCar) and mapped is None) or h.ndim != 1
+            or h.size <= 2):  # fmt: skip
         vehicle, whole_h, whole_hd = _inputs(excitation, fs, vehicle, excitation_rate)
         yield 0, _outputs(whole_h, whole_hd, fs, vehicle, [0, 1, 2, 3])
         return
@@ -242,7 +243,26 @@ def simulate_in_blocks(
             g = np.gradient(h[lo:hi], dt, edge_order=2)
             return g[a - lo : a - lo + (b - a)]
 
+    if mapped is not None:  # a model from data: its order, NaN for what it does not map
+        yield from _mapped_blocks(vehicle, fs, n, lambda a, b: h[a:b], hd_of)
+        return
     yield from _linear_blocks(vehicle, fs, [0, 1, 2, 3], n, lambda a, b: h[a:b], hd_of)
+
+
+def _mapped_blocks(model, fs, n, h_of, hd_of):
+    """``(first sample, responses)`` of a model from data, every response a column (NaN
+    for those it does not map), a block at a time: :func:`_outputs`' numbers."""
+    from equiroad.models.vehicle_simulate import outputs_in_blocks
+
+    a, b, c, d = model.state_space()
+    phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    unmapped = [k for k, name in enumerate(RESPONSE_NAMES) if name not in model.responses]
+    for start, y in outputs_in_blocks(phi, gam0, gam1, np.ascontiguousarray(c),
+                                      np.ascontiguousarray(d),
+                                      lambda lo, hi: np.column_stack([h_of(lo, hi), hd_of(lo, hi)]),
+                                      n, np.zeros(a.shape[0])):  # fmt: skip
+        y[:, unmapped] = np.nan
+        yield start, y
 
 
 def discrete_frequency_response(

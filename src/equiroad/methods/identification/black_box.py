@@ -259,13 +259,12 @@ def fit_black_box(
     -------
     BlackBoxFit
     """
-    from equiroad.analysis.metrics import band_filter
-    from equiroad.models.simulate import simulate
+    from equiroad.methods.identification.record_passes import as_floats, band_filtered_copy
 
     names = [n for n in RESPONSE_NAMES if n in measured]
     if not names:
         raise InputError("give at least one measured response", "measured")
-    h = np.asarray(excitation, dtype=float)
+    h = as_floats(excitation)
     fit_f, fit_h, fit_w = [], [], []
     figures: dict[str, dict[str, Any]] = {}
     n = h.size
@@ -289,16 +288,14 @@ def fit_black_box(
         # poles, which the wheel hardly sees, pull the wheel's response 37 % off at
         # 0.5 Hz, where the road is
         found: dict[int, tuple[StateSpaceModel, float, float]] = {}
+        measured_band = band_filtered_copy(as_floats(measured[name]), fs, bands[name])
         for order in orders:
             try:
                 den, nums = rational_fit([fit_f[k]], [fit_h[k]], [fit_w[k]], order)
                 model = _realise(den, nums, [name], bands[name])
             except (InputError, np.linalg.LinAlgError, ValueError):
                 continue  # an order the data cannot carry
-            sim = simulate(h, fs, model)  # type: ignore[arg-type]
-            a = band_filter(getattr(sim, name), fs, bands[name])[part]
-            b = band_filter(np.asarray(measured[name], dtype=float), fs, bands[name])[part]
-            error = 100.0 * float(np.sqrt(np.mean((a - b) ** 2)) / (np.sqrt(np.mean(b**2)) or 1.0))
+            error = _held_out_error(model, h, fs, name, bands[name], measured_band, part)
             if not np.isfinite(error):
                 continue
             held.setdefault(order, {})[name] = error
@@ -324,6 +321,25 @@ def fit_black_box(
     for name, got in figures.items():
         got["model"] = response(got["frequency_hz"])[name]
     return BlackBoxFit(chosen, chosen.order, held, figures)
+
+
+def _held_out_error(model: StateSpaceModel, h: np.ndarray, fs: float, name: str, band,
+                    measured_band: np.ndarray, part: slice) -> float:  # fmt: skip
+    """The model's in-band error (%) on the held-out part: simulated a block at a time
+    into a working array, band-filtered as the measurement was, the RMS summed."""
+    from equiroad import working_arrays
+    from equiroad.methods.identification.record_passes import band_filtered_copy, held_out_figures
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+    from equiroad.models.simulate import simulate_in_blocks
+
+    column = RESPONSE_NAMES.index(name)
+    simulated = working_arrays.table_for(h.size, 1)[:, 0]
+    for start, y in simulate_in_blocks(h, fs, model):  # type: ignore[arg-type]
+        simulated[start : start + y.shape[0]] = y[:, column]
+        working_arrays.release(simulated, h)
+    error, scale, _ = held_out_figures(band_filtered_copy(simulated, fs, band)[part],
+                                        measured_band[part])  # fmt: skip
+    return 100.0 * error / (scale or 1.0)
 
 
 def _stacked(parts: list[StateSpaceModel], band, errors) -> StateSpaceModel:
@@ -371,13 +387,13 @@ def identify_black_box(
         The fit, and what the conditioning removed.
     """
     from equiroad.methods.identification import passive
+    from equiroad.methods.identification.record_passes import as_floats, less_mean
 
     signals, removed = passive.conditioned_inputs(measured)
-    h = np.asarray(excitation, dtype=float)
+    h = as_floats(excitation)
     n = passive.checked_record({**signals, "excitation": h}, fs)
-    level = float(np.mean(h))
+    h, level = less_mean(h)
     removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
-    h = h - level
     share = float(holdout)
     if not (math.isfinite(share) and 0.0 < share <= passive.MAX_HOLDOUT):
         raise InputError(f"must be above 0 (the order is chosen by the held-out part) and at "

@@ -46,6 +46,15 @@ from equiroad import working_arrays
 from equiroad.analysis.spectra import COHERENT_GAMMA2, coherent_band, transfer_h1
 from equiroad.errors import EquiroadError, InputError
 from equiroad.methods.identification.block_fit import fit_in_blocks
+from equiroad.methods.identification.record_passes import (
+    as_floats,
+    band_filtered_copy,
+    first_non_finite,
+    held_out_figures,
+    less_mean,
+    pass_block,
+    sum_in_blocks,
+)
 from equiroad.methods.identification.transmissibility import (
     TransmissibilityFilter,
     transmissibility,
@@ -290,7 +299,7 @@ def checked_record(signals: Mapping[str, np.ndarray], fs: float) -> int:
             "measured",
         )
     for name, values in signals.items():
-        if _first_non_finite(np.asarray(values)) is not None:
+        if first_non_finite(np.asarray(values)) is not None:
             raise InputError(f"{name}: has non-finite samples", "measured")
     return n
 
@@ -363,7 +372,7 @@ def identify(
     if not (math.isfinite(share) and 0.0 <= share <= MAX_HOLDOUT):
         raise InputError(f"must be a share from 0 to {MAX_HOLDOUT:g} of the record, got "
                          f"{holdout!r}", "holdout")  # fmt: skip
-    h = None if excitation is None else _as_floats(excitation)
+    h = None if excitation is None else as_floats(excitation)
     n = checked_record(signals if h is None else {**signals, "excitation": h}, fs)
     fitted_n = n - round(share * n)
     if holdout is None and fitted_n / fs < MIN_DURATION_S:
@@ -382,7 +391,7 @@ def identify(
     if h is None:
         found = _from_transmissibility(calibration, fs, prior_values, sprung_mass, band_hz, say)
     else:
-        h, level = _less_mean(h)
+        h, level = less_mean(h)
         removed["excitation"] = {"mean": level, "gravity": False, "removed": level}
         found = _from_known_excitation(calibration, h[:fitted_n], fs, prior_values,
                                        sprung_mass, band_hz, say)  # fmt: skip
@@ -409,8 +418,8 @@ def _held_out(found: Identified, signals, h, fs: float, fitted_n: int) -> dict[s
     part = slice(fitted_n, n)
     for name, model in predicted.items():
         band = bands.get(name) or bands.get("transmissibility") or _band(fs)
-        a, b = (_band_filtered(x, fs, band) for x in (model, signals[name]))
-        error, scale, corr = _held_out_figures(a[part], b[part])
+        a, b = (band_filtered_copy(x, fs, band) for x in (model, signals[name]))
+        error, scale, corr = held_out_figures(a[part], b[part])
         out["responses"][name] = {
             "band_hz": [float(band[0]), float(band[1])],
             "in_band_error_pct": 100.0 * error / (scale or 1.0),
@@ -437,37 +446,6 @@ def _predicted(found: Identified, signals, h, fs: float, n: int) -> dict[str, np
         table[start : start + y.shape[0]] = y[:, list(rows.values())]
         working_arrays.release(table, h)
     return {k: table[:, i] for i, k in enumerate(rows)}
-
-
-def _band_filtered(x: np.ndarray, fs: float, band: tuple[float, float]) -> np.ndarray:
-    """:func:`~equiroad.analysis.metrics.band_filter` of ``x``, a block at a time into a
-    working array (scipy's sosfiltfilt, the same numbers)."""
-    from equiroad.analysis.blockwise_filters import sosfiltfilt_into
-    from equiroad.analysis.metrics import band_sos
-
-    out = working_arrays.table_for(x.size, 1)[:, 0]
-    sosfiltfilt_into(band_sos(fs, band), lambda a, b: np.asarray(x[a:b], dtype=float), x.size,
-                     out, _block(),
-                     lambda: working_arrays.release(out, x))  # fmt: skip
-    return out
-
-
-def _held_out_figures(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
-    """RMS of ``a - b``, RMS of ``b`` and their correlation, a block at a time."""
-    n = a.size
-    spans = list(working_arrays.spans(n, _block()))
-    mean_a = sum(float(np.sum(a[s:e])) for s, e in spans) / n
-    mean_b = sum(float(np.sum(b[s:e])) for s, e in spans) / n
-    sums = np.zeros(5)  # (a-b)^2, b^2, centred a^2, b^2 and ab
-    for s, e in spans:
-        x, y = np.asarray(a[s:e]), np.asarray(b[s:e])
-        cx, cy = x - mean_a, y - mean_b
-        sums += [np.dot(x - y, x - y), np.dot(y, y), np.dot(cx, cx), np.dot(cy, cy),
-                 np.dot(cx, cy)]  # fmt: skip
-        working_arrays.release(a, b)
-    spread = math.sqrt(sums[2] * sums[3])
-    return (math.sqrt(sums[0] / n), math.sqrt(sums[1] / n),
-            float(sums[4] / spread) if spread > 0 else float("nan"))  # fmt: skip
 
 
 def low_band_scale(
@@ -543,8 +521,8 @@ def conditioned_inputs(
     mid_drive = Conditioning()
     signals, removed = {}, {}
     for name, values in measured.items():
-        x = _as_floats(values)
-        if x.size == 0 or _first_non_finite(x) is not None:
+        x = as_floats(values)
+        if x.size == 0 or first_non_finite(x) is not None:
             signals[name] = x  # refused with its name by the record's check
             continue
         used, mean = _conditioned_in_blocks(x, mid_drive, accel(name))
@@ -552,32 +530,6 @@ def conditioned_inputs(
         removed[name] = {"mean": mean.mean_m_s2, "gravity": mean.gravity,
                          "removed": mean.removed_m_s2}  # fmt: skip
     return signals, removed
-
-
-def _block() -> int:
-    """Samples per block of a pass over a (possibly mapped) record."""
-    return working_arrays.BLOCK_ROWS
-
-
-def _as_floats(x: Any) -> np.ndarray:
-    """An array of floats as it is (a mapped one is not read whole), else converted."""
-    is_floats = isinstance(x, np.ndarray) and x.dtype == float
-    return x if is_floats else np.asarray(x, dtype=float)
-
-
-def _less_mean(x: np.ndarray) -> tuple[np.ndarray, float]:
-    """``x`` less its mean, a block at a time into a working array, and the mean."""
-    spans = list(working_arrays.spans(x.size, _block()))
-    mean = sum(float(np.sum(x[a:b])) for a, b in spans) / max(x.size, 1)
-    out = working_arrays.table_for(x.size, 1)[:, 0]
-    for a, b in spans:
-        np.subtract(x[a:b], mean, out=out[a:b])
-        working_arrays.release(out, x)
-    return out, mean
-
-
-def _first_non_finite(x: np.ndarray) -> int | None:
-    return working_arrays.first_where(x.size, lambda a, b: ~np.isfinite(x[a:b]), _block(), (x,))
 
 
 def _conditioned_in_blocks(x: np.ndarray, mid_drive: Any, acceleration: bool):
@@ -590,7 +542,7 @@ def _conditioned_in_blocks(x: np.ndarray, mid_drive: Any, acceleration: bool):
     n = x.size
     trend = TrendFit(n, 1)
     total = 0.0
-    for a, b in working_arrays.spans(n, _block()):
+    for a, b in working_arrays.spans(n, pass_block()):
         block = np.asarray(x[a:b], dtype=float)
         total += float(np.sum(block))
         trend.add(block, a)
@@ -599,7 +551,7 @@ def _conditioned_in_blocks(x: np.ndarray, mid_drive: Any, acceleration: bool):
     removed = removal.removed_m_s2
     line = trend.coefficients(less=removed) if mid_drive.detrends_measurement else None
     out = working_arrays.table_for(n, 1)[:, 0]
-    for a, b in working_arrays.spans(n, _block()):
+    for a, b in working_arrays.spans(n, pass_block()):
         block = np.asarray(x[a:b], dtype=float) - removed
         out[a:b] = block if line is None else trend.subtract(block, a, line)
         working_arrays.release(out, x)
@@ -771,18 +723,10 @@ def _scaled_after(signals: Mapping[str, np.ndarray], settle: int) -> dict[str, f
     out = {}
     for name, values in signals.items():
         count = values.size - settle
-        mean = _sum_in_blocks(values, settle, lambda b: b) / count
-        spread = math.sqrt(_sum_in_blocks(values, settle, lambda b, m=mean: (b - m) ** 2) / count)
+        mean = sum_in_blocks(values, settle, lambda b: b) / count
+        spread = math.sqrt(sum_in_blocks(values, settle, lambda b, m=mean: (b - m) ** 2) / count)
         out[name] = (spread or 1.0) * math.sqrt(count)
     return out
-
-
-def _sum_in_blocks(values: np.ndarray, start: int, term) -> float:
-    total = 0.0
-    for a, b in working_arrays.spans(values.size, _block(), start):
-        total += float(np.sum(term(np.asarray(values[a:b], dtype=float))))
-        working_arrays.release(values)
-    return total
 
 
 def _from_transmissibility(signals, fs, prior_values, sprung_mass, band_hz=None,

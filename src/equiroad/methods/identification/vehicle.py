@@ -318,9 +318,9 @@ def identify_vehicle(
         found = replace(found, conditioning=removed)
         refuse_untrustworthy(found)
         return found
-    from equiroad.methods.identification.passive import _as_floats, _less_mean
+    from equiroad.methods.identification.record_passes import as_floats, less_mean
 
-    taken = {c: _less_mean(_as_floats(v)) for c, v in roads.items()}
+    taken = {c: less_mean(as_floats(v)) for c, v in roads.items()}
     levels = {c: level for c, (_, level) in taken.items()}
     roads = {c: values for c, (values, _) in taken.items()}
     removed |= {f"excitation_{c}": {"mean": m, "gravity": False, "removed": m}
@@ -372,17 +372,14 @@ def _band_filtered_columns(table: np.ndarray, fs: float, band: tuple[float, floa
     """Each column band-filtered (:func:`~equiroad.analysis.metrics.band_filter`:
     scipy's sosfiltfilt, the same numbers) a block at a time into a working table."""
     from equiroad import working_arrays
-    from equiroad.analysis.blockwise_filters import sosfiltfilt_into
-    from equiroad.analysis.metrics import band_sos
+    from equiroad.analysis.blockwise_filters import band_filtered
 
     n, width = table.shape
     out = working_arrays.table_for(n, width)
-    sos = band_sos(fs, band)
     for j in range(width):
         column = table[:, j]
-        sosfiltfilt_into(sos, lambda a, b, v=column: np.asarray(v[a:b], dtype=float), n,
-                         out[:, j], working_arrays.BLOCK_ROWS,
-                         lambda v=column: working_arrays.release(out, v))  # fmt: skip
+        band_filtered(lambda a, b, v=column: np.asarray(v[a:b], dtype=float), n, fs, band,
+                      (column, out), out[:, j])  # fmt: skip
     return out
 
 
