@@ -274,3 +274,23 @@ def test_a_long_profiles_deenvelope_by_windows_is_the_whole_ones(monkeypatch, co
     monkeypatch.setattr(streaming, "DEENVELOPE_MARGIN_LENGTHS", 100.0)
     short = streaming.deenvelope_by_windows(z, 0.05, contact_length_m)
     assert np.max(np.abs(short - whole)) > 1e-7 * scale
+
+
+@pytest.mark.parametrize("reflection", ["odd", "even"])
+@pytest.mark.parametrize("n", [400, 5000, 60_001])
+def test_a_response_applied_in_blocks_is_apply_response(reflection, n):
+    """The padded record written a block at a time and transformed out of core: the
+    whole record's filter to 1e-13 of its peak, either reflection, a padding of 8 s
+    (800 samples: longer than the shortest record, which is then filtered whole)."""
+    from equiroad.methods.conditioning.regularisation import (
+        apply_response,
+        apply_response_in_blocks,
+    )
+
+    def response(f):
+        return (1.0 + 2j * f) / (1.0 + 0.5j * f + (f / 10.0) ** 2)
+
+    x = np.cumsum(np.random.default_rng(n).standard_normal(n)) + 5.0
+    whole = apply_response(x, 100.0, response, 8.0, reflection)
+    got = apply_response_in_blocks(lambda a, b: x[a:b], n, 100.0, response, 8.0, reflection)
+    assert_allclose(got, whole, rtol=0, atol=1e-13 * np.max(np.abs(whole)))

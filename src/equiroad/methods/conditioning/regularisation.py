@@ -9,6 +9,7 @@ from equiroad.errors import InputError
 __all__ = [
     "HIGHPASS_ORDER",
     "apply_response",
+    "apply_response_in_blocks",
     "check_highpass",
     "highpass_weight",
     "lowpass_weight",
@@ -120,6 +121,54 @@ def apply_response(
         k = int(np.searchsorted(f, passes_above_hz))
         spectrum[:k] *= response(f[:k])
     return fft.irfft(spectrum, n=n_fft, overwrite_x=True, workers=_WORKERS)[lead : lead + n]
+
+
+def apply_response_in_blocks(
+    read, n: int, fs: float, response, pad_s: float, reflection: str = "odd",
+    passes_above_hz: float | None = None,
+) -> np.ndarray:  # fmt: skip
+    """:func:`apply_response` of a record given by ``read(start, stop)``, on working
+    files: the padded record written a block at a time, its whole transform taken out of
+    core (:func:`~equiroad.analysis.large_fft.apply_response_out_of_core`): the same
+    numbers to rounding (1e-15 of the peak), memory that does not grow with the record.
+
+    Parameters
+    ----------
+    read : callable
+        ``read(start, stop)``: the record's samples ``[start, stop)``.
+    n : int
+        Its length.
+    fs, response, pad_s, reflection, passes_above_hz
+        As for :func:`apply_response`.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The filtered record (a working array's view).
+    """
+    from equiroad import working_arrays
+    from equiroad.analysis.large_fft import apply_response_out_of_core
+
+    n_fft = padded_length(n, fs, pad_s)
+    lead = (n_fft - n) // 2
+    trail = n_fft - n - lead
+    if lead >= n or trail >= n:  # a padding longer than the record: reflected again, whole
+        return apply_response(np.asarray(read(0, n), dtype=float), fs, response, pad_s,
+                              reflection, passes_above_hz)  # fmt: skip
+    padded = working_arrays.table_for(n_fft, 1)[:, 0]
+    for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
+        padded[lead + a : lead + b] = read(a, b)
+        working_arrays.release(padded)
+    head, tail = np.asarray(read(0, lead + 1), dtype=float), np.asarray(read(n - trail - 1, n))
+    if reflection == "even":  # np.pad's "symmetric"
+        padded[:lead] = head[:lead][::-1]
+        padded[lead + n :] = tail[1:][::-1]
+    else:  # np.pad's "reflect", odd: the edge sample not repeated
+        padded[:lead] = (2.0 * head[0] - head[1:])[::-1]
+        padded[lead + n :] = (2.0 * tail[-1] - tail[:-1])[::-1]
+    filtered = apply_response_out_of_core(padded, fs, response, passes_above_hz)
+    del padded
+    return filtered[lead : lead + n]
 
 
 #: Threads of one FFT (the machines have two cores).

@@ -1,0 +1,127 @@
+"""A frequency response applied to a record too long to transform in memory: the FFT of
+the whole record, out of core.
+
+The record of N = N1 N2 samples is a row-major N1 x N2 table on a working file; its
+transform is the four-step one (Bailey, "FFTs in external or hierarchical memory", J.
+Supercomputing 4, 1990): FFTs of length N1 down the columns, a twiddle W_N^(n2 k1), FFTs
+of length N2 along the rows, which leaves bin k1 + N1 k2 at (k1, k2). The response
+multiplies each bin where it lies, and the inverse runs the same steps back (rows, the
+conjugate twiddle, columns), so the spectrum is never reordered. Each pass holds a block
+of columns or rows: memory does not grow with the record, and the numbers are the
+whole record's ``irfft(rfft(x) * response)`` to rounding.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from equiroad import working_arrays
+
+__all__ = ["apply_response_out_of_core", "factor_pair"]
+
+#: Columns (or rows) transformed at once: a few MB a block.
+_COLUMNS = 256
+
+
+def factor_pair(n: int) -> tuple[int, int]:
+    """``(n1, n2)`` with ``n1 * n2 == n`` and ``n1 <= n2`` as close to the root as the
+    divisors allow.
+
+    Parameters
+    ----------
+    n : int
+        The length.
+    """
+    root = int(np.sqrt(n))
+    for n1 in range(root, 0, -1):
+        if n % n1 == 0:
+            return n1, n // n1
+    return 1, n  # pragma: no cover - 1 divides everything
+
+
+def apply_response_out_of_core(
+    padded: np.ndarray,
+    fs: float,
+    response: Callable[[np.ndarray], np.ndarray],
+    passes_above_hz: float | None = None,
+) -> np.ndarray:
+    """``irfft(rfft(padded) * response(f), n)`` of a long real record, in place on a
+    working table, a block of columns or rows at a time.
+
+    Parameters
+    ----------
+    padded : ndarray, shape (N,)
+        The record (a working array, say); overwritten with nothing, read only.
+    fs : float
+        Sample rate (Hz).
+    response : callable
+        ``response(f_hz)``: the complex response at frequencies from 0 to fs / 2.
+    passes_above_hz : float, optional
+        Where the response is 1 to rounding above this frequency, the bins above are
+        left as they are (as :func:`~equiroad.methods.conditioning.regularisation.
+        apply_response` leaves them).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The filtered record, on a working array.
+    """
+    from scipy import fft
+
+    n = padded.size
+    n1, n2 = factor_pair(n)
+    table = padded.reshape(n1, n2)  # a view: sample n2 * r + c at (r, c)
+    spectrum = _complex_table(n1, n2)
+    rows = np.arange(n1)[:, None]
+    for a, b in working_arrays.spans(n2, _COLUMNS):  # down the columns, then the twiddle
+        block = fft.fft(np.asarray(table[:, a:b], dtype=float), axis=0)
+        block *= _twiddle(rows, np.arange(a, b)[None, :], n, -1)
+        spectrum[:, a:b] = block
+        working_arrays.release(spectrum, padded)
+    columns = np.arange(n2)[None, :]
+    # along the rows, weighted, and back
+    for a, b in working_arrays.spans(n1, max(1, _COLUMNS * n1 // n2)):
+        block = fft.fft(np.asarray(spectrum[a:b]), axis=1)
+        block *= _bin_weights(np.arange(a, b)[:, None] + n1 * columns, n, fs, response,
+                              passes_above_hz)  # fmt: skip
+        block = fft.ifft(block, axis=1)
+        block *= _twiddle(np.arange(a, b)[:, None], columns, n, 1)
+        spectrum[a:b] = block
+        working_arrays.release(spectrum)
+    out = working_arrays.table_for(n, 1)[:, 0]
+    result = out.reshape(n1, n2)
+    for a, b in working_arrays.spans(n2, _COLUMNS):  # down the columns, back
+        result[:, a:b] = fft.ifft(np.asarray(spectrum[:, a:b]), axis=0).real
+        working_arrays.release(spectrum, out)
+    return out
+
+
+def _twiddle(rows: np.ndarray, columns: np.ndarray, n: int, sign: int) -> np.ndarray:
+    """exp(sign 2 pi i r c / n), the product reduced modulo n first (integers): the
+    angle within one turn, where the whole product's would carry 1e-12 of rounding."""
+    turns = (rows.astype(np.int64) * columns.astype(np.int64)) % n
+    return np.exp(sign * 2j * np.pi * (turns / n))
+
+
+def _complex_table(rows: int, columns: int) -> np.ndarray:
+    """A row-major complex (rows, columns) table: mapped from a working file when long."""
+    real = working_arrays.table_for(2 * rows * columns, 1)[:, 0]
+    return real.view(complex).reshape(rows, columns)
+
+
+def _bin_weights(k: np.ndarray, n: int, fs: float, response, passes_above_hz) -> np.ndarray:
+    """Each bin's factor: the response at its frequency, its conjugate for the bins above
+    n / 2 (a real record's spectrum is Hermitian), and its real part at 0 and n / 2
+    (irfft reads only the real part there)."""
+    mirrored = np.minimum(k, n - k)
+    f = mirrored * (fs / n)
+    weights = np.ones(k.shape, dtype=complex)
+    inside = np.ones(k.shape, dtype=bool) if passes_above_hz is None else f < passes_above_hz
+    if np.any(inside):
+        weights[inside] = np.asarray(response(f[inside]), dtype=complex)
+    weights = np.where(k > n - k, np.conj(weights), weights)
+    real_only = (k == 0) | (2 * k == n)
+    weights[real_only] = weights[real_only].real
+    return weights
