@@ -116,6 +116,8 @@ CASES = (
      "-o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (inverse --lowpass 30 causal)", "reconstruct {rsp} --all "
      "--lowpass 30 --lowpass-form causal -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (inverse --form spectral)", "reconstruct {rsp} --all --form "
+     "spectral -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc --highpass 0.3)", "reconstruct {rsp} --all --method vrpc "
      "--highpass 0.3 -o {out}/h.drv --report {out}/r"),
     ("reconstruct jittered csv --resample --report (inverse)", "reconstruct {jittered} --all "

@@ -59,9 +59,9 @@ def test_a_mapped_record_and_the_bins_left_alone(monkeypatch):
     assert_allclose(got, whole, rtol=0, atol=1e-13 * np.max(np.abs(whole)))
 
 
-@pytest.mark.parametrize("n", [1, 12, 1_000_000, 3 * 5 * 7 * 11 * 13])
-def test_the_factors_are_near_the_root(n):
-    n1, n2 = large_fft.factor_pair(n)
-    assert n1 * n2 == n and n1 <= n2
-    if n == 1_000_000:
-        assert (n1, n2) == (1000, 1000)
+@pytest.mark.parametrize(
+    ("n", "rows"),
+    [(1, 1), (12, 3), (10_000, 100), (1_000_000, 500), (10_828_125, 495), (15_015, 105)],
+)
+def test_few_rows_up_to_the_root(n, rows):
+    assert large_fft.factor_pair(n) == (rows, n // rows)

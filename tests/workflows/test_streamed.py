@@ -128,8 +128,8 @@ def _same_summary(a, b, rtol, rounding):
 
 
 @pytest.mark.parametrize("method", ["vrpc", "vrpc-highpass", "inverse", "inverse-lowpass",
-                                    "inverse-lowpass-causal", "kalman", "kalman-prior",
-                                    "kalman-prior-highpass", "rpc"])  # fmt: skip
+                                    "inverse-lowpass-causal", "inverse-spectral", "kalman",
+                                    "kalman-prior", "kalman-prior-highpass", "rpc"])  # fmt: skip
 @pytest.mark.parametrize(
     "conditioning",
     [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
@@ -155,6 +155,8 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
         # numpy's polyfit of the whole integral: 2e-10 of the guess's peak apart at the
         # record's end, 1.1e-9 of the in-loop acceleration's (measured), within 1e-8
         tolerance = 1e-8
+    if method == "inverse-spectral":  # the whole padded record's transform out of core
+        kwargs |= {"method": "inverse", "form": "spectral"}
     if method.startswith("inverse-lowpass"):  # zero-phase a window at a time, or causal
         form = "causal" if method.endswith("causal") else "zero-phase"
         kwargs |= {"method": "inverse", "lowpass_hz": 15.0, "lowpass_form": form}
@@ -179,9 +181,7 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
                     atol=1e-9 * np.max(np.abs(whole.elevation)))  # fmt: skip
 
 
-@pytest.mark.parametrize(("method", "options"),
-                         [("inverse", {"form": "spectral"}),
-                          ("rpc", {"update": "frf"})])  # fmt: skip
+@pytest.mark.parametrize(("method", "options"), [("rpc", {"update": "frf"})])
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
 ):
@@ -404,7 +404,6 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
     [({"method": "rpc", "update": "frf"}, "update=frf"),
-     ({"method": "inverse", "form": "spectral"}, "spectral inverse"),
      ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
      ({"target_columns": {"accel_unsprung": "FL"}, "targets": ("accel_unsprung",
        "suspension_deflection")}, "--target")],
@@ -533,12 +532,11 @@ def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
         assert_allclose(a.values, b.values, rtol=0, atol=1e-9 * np.max(np.abs(b.values)))
     refused = subprocess.run(
         [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(path), "-o",
-         str(tmp_path / "k.drv"), "--all", "--stream", "--method", "inverse", "--form",
-         "spectral"],
+         str(tmp_path / "k.drv"), "--all", "--stream", "--lowpass", "60"],
         capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2
-    assert "the spectral inverse transforms the whole record" in refused.stderr
+    assert "close to the Nyquist frequency" in refused.stderr
     assert "Traceback" not in refused.stderr
     assert not (tmp_path / "k.drv").exists()
 

@@ -13,6 +13,7 @@ whole record's ``irfft(rfft(x) * response)`` to rounding.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -23,19 +24,28 @@ __all__ = ["apply_response_out_of_core", "factor_pair"]
 
 #: Columns (or rows) transformed at once: a few MB a block.
 _COLUMNS = 256
+#: The most rows of the table the record is laid out in (:func:`factor_pair`).
+ROWS = 512
 
 
-def factor_pair(n: int) -> tuple[int, int]:
-    """``(n1, n2)`` with ``n1 * n2 == n`` and ``n1 <= n2`` as close to the root as the
-    divisors allow.
+def factor_pair(n: int, rows: int = ROWS) -> tuple[int, int]:
+    """``(n1, n2)`` with ``n1 * n2 == n``: ``n1`` the largest divisor up to ``rows`` and
+    the root of ``n``.
+
+    Few rows, not the root: a pass down the columns reads a few values of every row, and
+    the kernel maps 64 kB of a file around each page a read touches (its fault-around),
+    so the pass holds about ``n1`` x 64 kB whatever the record's length (at the root,
+    3125 rows for three hours at 1 kHz held 330 MB). The rows grow instead, and a pass
+    along them holds one at least: 1.8 MB for eight hours at 4 kHz.
 
     Parameters
     ----------
     n : int
         The length.
+    rows : int
+        The most rows.
     """
-    root = int(np.sqrt(n))
-    for n1 in range(root, 0, -1):
+    for n1 in range(min(rows, math.isqrt(n)), 0, -1):
         if n % n1 == 0:
             return n1, n // n1
     return 1, n  # pragma: no cover - 1 divides everything
@@ -82,7 +92,7 @@ def apply_response_out_of_core(
         working_arrays.release(spectrum, padded)
     columns = np.arange(n2)[None, :]
     # along the rows, weighted, and back
-    for a, b in working_arrays.spans(n1, max(1, _COLUMNS * n1 // n2)):
+    for a, b in working_arrays.spans(n1, max(1, _COLUMNS * n1 // n2)):  # ~ n1 x 256 values
         block = fft.fft(np.asarray(spectrum[a:b]), axis=1)
         block *= _bin_weights(np.arange(a, b)[:, None] + n1 * columns, n, fs, response,
                               passes_above_hz)  # fmt: skip

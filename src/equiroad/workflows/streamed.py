@@ -28,11 +28,12 @@ What streams: the wheel accelerations (``--all`` or named channels, one rate and
 length) on a linear model, with ``vrpc`` (its ``highpass_hz`` too: the measurement
 filtered forwards and backwards over blocks, scipy's numbers), the causal ``inverse``
 (its ``lowpass_hz`` causal with its state carried, or zero-phase a window at a time
-below 8.9 % of the sample rate), ``kalman`` (level ``prior`` with its standard deviation too, and
-its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
-Other options see the whole record at once (``rpc``'s ``frf`` update iterates over it,
-the spectral inverse transforms it), as do other targets, a held-out check and
-resampling: those run in memory (:func:`stream_refusal` says why).
+below 8.9 % of the sample rate), the spectral ``inverse`` (the whole padded record's
+transform out of core: :func:`~equiroad.methods.conditioning.regularisation.
+apply_response_in_blocks`), ``kalman`` (level ``prior`` with its standard deviation too,
+and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
+Other options see the whole record at once (``rpc``'s ``frf`` update iterates over it),
+as do other targets: those run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -155,8 +156,6 @@ def stream_refusal(
     if method == "rpc" and (options.update == "frf" or options.noise is not None):
         return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
                 else "rpc's noise weighs several targets")  # fmt: skip
-    if method == "inverse" and options.form != "causal":
-        return "the spectral inverse transforms the whole record"
     zero_phase = method == "inverse" and options.lowpass_form == "zero-phase"
     if zero_phase and options.lowpass_hz is not None and fs is not None:
         from equiroad.methods.streaming import LowpassWindows
@@ -363,6 +362,8 @@ class _Run:
             return self._kalman(spectra, measured_rms)
         if self.spec.name == "rpc":
             return self._rpc()
+        if self.spec.name == "inverse" and self.chosen.form == "spectral":
+            return self._spectral()
         return self._vrpc(peaks) if self.spec.name == "vrpc" else self._inverse()
 
     def _vrpc(self, peaks):
@@ -509,6 +510,47 @@ class _Run:
             self._each_lane(lambda g: self._lowpassed(f"unfiltered{g}", f"raw{g}", lowpass,
                                                       form, fits[g]))  # fmt: skip
         return [dict(parameters) for _ in range(self.lanes)], fits
+
+    def _spectral(self):
+        """The spectral inverse (:func:`~equiroad.methods.inverse.causal.model_inverse`):
+        the measurement integrated twice a block at a time (its first guess), then the
+        inverse's response applied to it over the whole padded record, transformed out of
+        core (:func:`~equiroad.methods.conditioning.regularisation.apply_response_in_blocks`:
+        the in-memory filter's numbers to rounding)."""
+        from equiroad.methods.conditioning.regularisation import apply_response_in_blocks
+        from equiroad.methods.inverse.causal import SPECTRAL_HIGHPASS_HZ, spectral_inverse_response
+        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+
+        o = self.chosen
+        if o.lowpass_form != "zero-phase":
+            raise InputError("applies to the causal form only", "lowpass_form")
+        if getattr(o, "noise", None) is not None:
+            raise InputError("weighs several targets (--target): not for the wheel alone",
+                             "noise")  # fmt: skip
+        highpass = SPECTRAL_HIGHPASS_HZ if o.highpass_hz is None else o.highpass_hz
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        parameters: list[dict] = [{}] * self.lanes
+
+        def lane(g: int) -> None:
+            response, parameters[g] = spectral_inverse_response(
+                self.cars[g], self.fs, highpass, o.pad_s, o.lowpass_hz
+            )
+            integral = DoubleIntegral(self.fs, 1)
+            for s, e in self.spans:
+                z, _ = integral.step(self.store.read(f"measured{g}", s, e))
+                self.store.append(f"preliminary{g}", z[:, 0])
+            raw = apply_response_in_blocks(
+                lambda a, b: self.store.read(f"preliminary{g}", a, b), self.n, self.fs,
+                response, parameters[g]["pad_s"],
+            )  # fmt: skip
+            for s, e in self.spans:
+                self._filtered_block(f"raw{g}", np.asarray(raw[s:e]), s, fits[g])
+                release(raw)
+            self.progress.add(self.n)
+
+        self._each_lane(lane)
+        return parameters, fits
 
     def _lowpassed(self, source: str, target: str, cutoff_hz: float, form: str, fit) -> None:
         """``source`` low-passed as the inverse's ``lowpass_hz`` does in memory
@@ -746,7 +788,9 @@ class _Run:
         # unconditioned, the inverse's own (from rest, its rate where the tyre is damped)
         own, rate = None, bool(self.store.size(f"rate{g}"))
         # the inverse with its low-pass: its response simulated from rest, as in memory
-        from_rest = getattr(self.chosen, "lowpass_hz", None) is not None
+        # (the spectral inverse's, from rest: model_inverse simulates its estimate)
+        from_rest = (getattr(self.chosen, "lowpass_hz", None) is not None
+                     or getattr(self.chosen, "form", None) == "spectral")  # fmt: skip
         if offline and identity and (rate or from_rest):
             own = OpenLoop(car, fs, moving=False, with_rate=rate)
         # the estimator's own response, where it gave one that is kept (vrpc's, kalman's

@@ -29,13 +29,25 @@ def pass_block() -> int:
 
 
 def as_floats(x: Any) -> np.ndarray:
-    """An array of floats as it is (a mapped one is not read whole), else converted."""
+    """An array of floats as it is (a mapped one is not read whole), else converted.
+
+    Parameters
+    ----------
+    x : array_like
+        The samples.
+    """
     is_floats = isinstance(x, np.ndarray) and x.dtype == float
     return x if is_floats else np.asarray(x, dtype=float)
 
 
 def less_mean(x: np.ndarray) -> tuple[np.ndarray, float]:
-    """``x`` less its mean, a block at a time into a working array, and the mean."""
+    """``x`` less its mean, a block at a time into a working array, and the mean.
+
+    Parameters
+    ----------
+    x : ndarray
+        The samples (a mapped array is read a block at a time).
+    """
     spans = list(working_arrays.spans(x.size, pass_block()))
     mean = sum(float(np.sum(x[a:b])) for a, b in spans) / max(x.size, 1)
     out = working_arrays.table_for(x.size, 1)[:, 0]
@@ -46,20 +58,42 @@ def less_mean(x: np.ndarray) -> tuple[np.ndarray, float]:
 
 
 def first_non_finite(x: np.ndarray) -> int | None:
-    """The first NaN or inf sample of ``x``, or None."""
+    """The first NaN or inf sample of ``x``, or None.
+
+    Parameters
+    ----------
+    x : ndarray
+        The samples.
+    """
     return working_arrays.first_where(x.size, lambda a, b: ~np.isfinite(x[a:b]), pass_block(), (x,))
 
 
 def band_filtered_copy(x: np.ndarray, fs: float, band: tuple[float, float]) -> np.ndarray:
     """:func:`~equiroad.analysis.metrics.band_filter` of ``x``, a block at a time into a
-    working array (:func:`~equiroad.analysis.blockwise_filters.band_filtered`)."""
+    working array (:func:`~equiroad.analysis.blockwise_filters.band_filtered`).
+
+    Parameters
+    ----------
+    x : ndarray
+        The samples.
+    fs : float
+        Sample rate (Hz).
+    band : (float, float)
+        Band edges (Hz).
+    """
     from equiroad.analysis.blockwise_filters import band_filtered
 
     return band_filtered(lambda a, b: np.asarray(x[a:b], dtype=float), x.size, fs, band, (x,))
 
 
 def held_out_figures(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]:
-    """RMS of ``a - b``, RMS of ``b`` and their correlation, a block at a time."""
+    """RMS of ``a - b``, RMS of ``b`` and their correlation, a block at a time.
+
+    Parameters
+    ----------
+    a, b : ndarray
+        A prediction and what it predicts, on the same samples.
+    """
     n = a.size
     spans = list(working_arrays.spans(n, pass_block()))
     mean_a = sum(float(np.sum(a[s:e])) for s, e in spans) / n
@@ -77,7 +111,17 @@ def held_out_figures(a: np.ndarray, b: np.ndarray) -> tuple[float, float, float]
 
 
 def sum_in_blocks(values: np.ndarray, start: int, term) -> float:
-    """The sum of ``term(block)`` over the samples from ``start``."""
+    """The sum of ``term(block)`` over the samples from ``start``.
+
+    Parameters
+    ----------
+    values : ndarray
+        The samples.
+    start : int
+        The first one summed.
+    term : callable
+        ``term(block)``: what is summed of each block.
+    """
     total = 0.0
     for a, b in working_arrays.spans(values.size, pass_block(), start):
         total += float(np.sum(term(np.asarray(values[a:b], dtype=float))))

@@ -34,6 +34,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -65,6 +66,7 @@ __all__ = [
     "inverse_state_space",
     "lowpass",
     "model_inverse",
+    "spectral_inverse_response",
     "target_inverse",
 ]
 
@@ -107,20 +109,9 @@ def model_inverse(
     """
     model = QuarterCar.paper() if model is None else model
     a = check_signal(accel, fs, "measured acceleration")
-    highpass_hz = check_highpass(highpass_hz, fs)
-    if pad_s is not None:
-        pad = float(pad_s)
-    else:
-        pad = DEFAULT_PAD_S if highpass_hz is None else max(DEFAULT_PAD_S, 4.0 / highpass_hz)
-
-    lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")
-
-    def inverse(f: np.ndarray) -> np.ndarray:
-        weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
-        return weight / model.frequency_response(f)["unsprung_displacement"]
-
+    inverse, parameters = spectral_inverse_response(model, fs, highpass_hz, pad_s, lowpass_hz)
     z_pre = double_integrate(a, fs)[0]
-    h = apply_response(z_pre, fs, inverse, pad)
+    h = apply_response(z_pre, fs, inverse, parameters["pad_s"])
     sim = simulate_accel_unsprung(h, fs, model)
     return Reconstruction(
         time=np.arange(a.size) / fs,
@@ -129,9 +120,45 @@ def model_inverse(
         accel_measured=a,
         preliminary_excitation=z_pre,
         method="inverse",
-        parameters={"highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz, "pad_s": pad},
+        parameters=parameters,
         model=model,
     )
+
+
+def spectral_inverse_response(
+    model: QuarterCar, fs: float, highpass_hz: float | None, pad_s: float | None,
+    lowpass_hz: float | None,
+) -> tuple[Callable[[np.ndarray], np.ndarray], dict[str, Any]]:  # fmt: skip
+    """The spectral inverse's response (the double integral to the road) and its
+    parameters, checked: what :func:`model_inverse` applies to the double integral of
+    the measurement, in memory or over a long record's blocks.
+
+    Parameters
+    ----------
+    model : QuarterCar
+        The linear model.
+    fs : float
+        Sample rate (Hz).
+    highpass_hz, pad_s, lowpass_hz
+        As for :func:`model_inverse`.
+
+    Returns
+    -------
+    (callable, dict)
+        ``response(f_hz)`` and ``highpass_hz``, ``lowpass_hz``, ``pad_s``.
+    """
+    highpass_hz = check_highpass(highpass_hz, fs)
+    if pad_s is not None:
+        pad = float(pad_s)
+    else:
+        pad = DEFAULT_PAD_S if highpass_hz is None else max(DEFAULT_PAD_S, 4.0 / highpass_hz)
+    lowpass_hz = 0.25 * fs if lowpass_hz is None else check_highpass(lowpass_hz, fs, "lowpass_hz")
+
+    def inverse(f: np.ndarray) -> np.ndarray:
+        weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
+        return weight / model.frequency_response(f)["unsprung_displacement"]
+
+    return inverse, {"highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz, "pad_s": pad}
 
 
 def target_inverse(
