@@ -63,6 +63,12 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
         except ImportError:
             continue
         out[kind] = write_recording(folder / f"drive.{kind}", drive)
+    # a rig's iteration (no flag: a job file), to 10 %: its tolerance's 0.02 % is not
+    # reached in 20 iterations on these roads (3.98 % at the 20th), and that exits 1
+    out["rpc_frf"] = folder / "rpc_frf.toml"
+    out["rpc_frf"].write_text(
+        '[reconstruct]\nmethod = "rpc"\nupdate = "frf"\ntolerance_pct = 10.0\n'
+    )
     out["nonlinear"] = folder / "nonlinear.toml"  # the guide's [nonlinear] example
     out["nonlinear"].write_text(
         "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
@@ -131,6 +137,8 @@ CASES = (
      "--model {nonlinear} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
+    ("reconstruct rsp --report (rpc, update frf)", "reconstruct {rsp} --all --method rpc "
+     "--config {rpc_frf} -o {out}/h.drv --report {out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("identify rsp (wheel and body, no road)", "identify {responses} --column "

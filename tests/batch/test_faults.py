@@ -471,5 +471,7 @@ def test_a_batch_killed_by_its_pid_takes_its_workers_with_it(drives, tmp_path):
     assert run.poll() is None and workers, "the batch ended before its pool started"
     os.kill(run.pid, signal.SIGKILL)
     run.wait()
-    assert _wait_for(lambda: not any(_alive(w) for w in workers), 10), [
+    # 30 s: a worker ends at its next check of its parent; on a machine loaded by other
+    # work (a CI run beside a 3 h benchmark) one outlived 10 s
+    assert _wait_for(lambda: not any(_alive(w) for w in workers), 30), [
         w for w in workers if _alive(w)]  # fmt: skip

@@ -129,7 +129,8 @@ def _same_summary(a, b, rtol, rounding):
 
 @pytest.mark.parametrize("method", ["vrpc", "vrpc-highpass", "inverse", "inverse-lowpass",
                                     "inverse-lowpass-causal", "inverse-spectral", "kalman",
-                                    "kalman-prior", "kalman-prior-highpass", "rpc"])  # fmt: skip
+                                    "kalman-prior", "kalman-prior-highpass", "rpc",
+                                    "rpc-frf"])  # fmt: skip
 @pytest.mark.parametrize(
     "conditioning",
     [Conditioning(), Conditioning("from-rest"), Conditioning("event"), Conditioning.as_measured(),
@@ -155,6 +156,10 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
         # numpy's polyfit of the whole integral: 2e-10 of the guess's peak apart at the
         # record's end, 1.1e-9 of the in-loop acceleration's (measured), within 1e-8
         tolerance = 1e-8
+    if method == "rpc-frf":  # a rig's iterations, each over working arrays
+        # the error's line by the normal equations where memory takes np.polyfit, over
+        # twenty iterations: measured 4e-11 of the drive's peak apart
+        kwargs |= {"method": "rpc", "update": "frf"}
     if method == "inverse-spectral":  # the whole padded record's transform out of core
         kwargs |= {"method": "inverse", "form": "spectral"}
     if method.startswith("inverse-lowpass"):  # zero-phase a window at a time, or causal
@@ -181,7 +186,7 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
                     atol=1e-9 * np.max(np.abs(whole.elevation)))  # fmt: skip
 
 
-@pytest.mark.parametrize(("method", "options"), [("rpc", {"update": "frf"})])
+@pytest.mark.parametrize(("method", "options"), [("inverse", {"lowpass_hz": 60.0})])
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
 ):
@@ -395,16 +400,15 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     # what cannot stream runs in memory, however long: one wheel whole; several one
     # after another, each result moved to working files
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    result = reconstruct_recording(path, columns=["FL"], method="rpc", update="frf")
+    result = reconstruct_recording(path, columns=["FL"], method="inverse", lowpass_hz=60.0)
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
-    result = reconstruct_recording(path, all_channels=True, method="rpc", update="frf")
+    result = reconstruct_recording(path, all_channels=True, method="inverse", lowpass_hz=60.0)
     assert {type(c.reconstruction) for c in result.channels} == {StoredReconstruction}
 
 
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
-    [({"method": "rpc", "update": "frf"}, "update=frf"),
-     ({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
+    [({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
      ({"target_columns": {"accel_unsprung": "FL"}, "targets": ("accel_unsprung",
        "suspension_deflection")}, "--target")],
 )  # fmt: skip

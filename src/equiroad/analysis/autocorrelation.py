@@ -12,6 +12,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from equiroad.errors import InputError
+
 __all__ = ["LaggedProducts", "correlation_factor", "correlation_factor_of"]
 
 #: The lags (samples) a correlation factor sums up to, at most.
@@ -30,7 +32,7 @@ class LaggedProducts:
 
     def __init__(self, lags: int) -> None:
         if lags < 1:
-            raise ValueError(f"lags must be at least 1, got {lags}")
+            raise InputError(f"must be at least 1, got {lags}", "lags")
         self.lags = lags
         self.products = np.zeros(lags)
         self.count = 0

@@ -56,9 +56,10 @@ def apply_response_out_of_core(
     fs: float,
     response: Callable[[np.ndarray], np.ndarray],
     passes_above_hz: float | None = None,
+    mapped_from: int | None = None,
 ) -> np.ndarray:
-    """``irfft(rfft(padded) * response(f), n)`` of a long real record, in place on a
-    working table, a block of columns or rows at a time.
+    """``irfft(rfft(padded) * response(f), n)`` of a long real record, on working
+    tables, a block of columns or rows at a time.
 
     Parameters
     ----------
@@ -72,6 +73,9 @@ def apply_response_out_of_core(
         Where the response is 1 to rounding above this frequency, the bins above are
         left as they are (as :func:`~equiroad.methods.conditioning.regularisation.
         apply_response` leaves them).
+    mapped_from : int, optional
+        The size (values) from which its tables are working files
+        (:func:`~equiroad.working_arrays.table_for`'s; 0: always).
 
     Returns
     -------
@@ -83,7 +87,7 @@ def apply_response_out_of_core(
     n = padded.size
     n1, n2 = factor_pair(n)
     table = padded.reshape(n1, n2)  # a view: sample n2 * r + c at (r, c)
-    spectrum = _complex_table(n1, n2)
+    spectrum = _complex_table(n1, n2, mapped_from)
     rows = np.arange(n1)[:, None]
     for a, b in working_arrays.spans(n2, _COLUMNS):  # down the columns, then the twiddle
         block = fft.fft(np.asarray(table[:, a:b], dtype=float), axis=0)
@@ -100,7 +104,7 @@ def apply_response_out_of_core(
         block *= _twiddle(np.arange(a, b)[:, None], columns, n, 1)
         spectrum[a:b] = block
         working_arrays.release(spectrum)
-    out = working_arrays.table_for(n, 1)[:, 0]
+    out = working_arrays.table_for(n, 1, mapped_from)[:, 0]
     result = out.reshape(n1, n2)
     for a, b in working_arrays.spans(n2, _COLUMNS):  # down the columns, back
         result[:, a:b] = fft.ifft(np.asarray(spectrum[:, a:b]), axis=0).real
@@ -115,9 +119,9 @@ def _twiddle(rows: np.ndarray, columns: np.ndarray, n: int, sign: int) -> np.nda
     return np.exp(sign * 2j * np.pi * (turns / n))
 
 
-def _complex_table(rows: int, columns: int) -> np.ndarray:
+def _complex_table(rows: int, columns: int, mapped_from: int | None) -> np.ndarray:
     """A row-major complex (rows, columns) table: mapped from a working file when long."""
-    real = working_arrays.table_for(2 * rows * columns, 1)[:, 0]
+    real = working_arrays.table_for(2 * rows * columns, 1, mapped_from)[:, 0]
     return real.view(complex).reshape(rows, columns)
 
 

@@ -31,9 +31,11 @@ filtered forwards and backwards over blocks, scipy's numbers), the causal ``inve
 below 8.9 % of the sample rate), the spectral ``inverse`` (the whole padded record's
 transform out of core: :func:`~equiroad.methods.conditioning.regularisation.
 apply_response_in_blocks`), ``kalman`` (level ``prior`` with its standard deviation too,
-and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default).
-Other options see the whole record at once (``rpc``'s ``frf`` update iterates over it),
-as do other targets: those run in memory (:func:`stream_refusal` says why).
+and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default,
+and ``frf``: each iteration a few passes over working arrays, its correction through the
+whole padded record out of core). A zero-phase ``lowpass_hz`` close to the Nyquist
+frequency, other targets, protocol models and a nonlinear one with another method than
+``vrpc`` run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -153,9 +155,8 @@ def stream_refusal(
         if not (method == "vrpc" and all(m is None or type(m) in cars for m in models)):
             return "a protocol model, or a nonlinear one with another method than vrpc, is " \
                 "run in memory"  # fmt: skip
-    if method == "rpc" and (options.update == "frf" or options.noise is not None):
-        return ("rpc's update=frf iterates over the whole record" if options.update == "frf"
-                else "rpc's noise weighs several targets")  # fmt: skip
+    if method == "rpc" and options.noise is not None:
+        return "rpc's noise weighs several targets"
     zero_phase = method == "inverse" and options.lowpass_form == "zero-phase"
     if zero_phase and options.lowpass_hz is not None and fs is not None:
         from equiroad.methods.streaming import LowpassWindows
@@ -542,7 +543,7 @@ class _Run:
                 self.store.append(f"preliminary{g}", z[:, 0])
             raw = apply_response_in_blocks(
                 lambda a, b: self.store.read(f"preliminary{g}", a, b), self.n, self.fs,
-                response, parameters[g]["pad_s"],
+                response, parameters[g]["pad_s"], mapped_from=0,
             )  # fmt: skip
             for s, e in self.spans:
                 self._filtered_block(f"raw{g}", np.asarray(raw[s:e]), s, fits[g])
@@ -720,6 +721,8 @@ class _Run:
         from equiroad.methods.streaming import DoubleIntegral, OpenLoop, TrendFit
 
         o, n, fs = self.chosen, self.n, self.fs
+        if o.update == "frf":
+            return self._rpc_frf()
         degree = self.conditioning.trend_degree
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
@@ -766,6 +769,76 @@ class _Run:
 
         self._rpc_details: dict[int, dict] = {}
         return self._each_lane(lane), fits
+
+    def _rpc_frf(self):
+        """RPC with the identified FRF's update, as a rig does it
+        (:func:`~equiroad.methods.rpc.iterative.iterative_rpc`, ``update="frf"``), each
+        iteration in passes over working arrays: the drive simulated a block at a time,
+        the error's line and figures summed over the judged stretch, its weighted double
+        integral through the inverse over the whole padded record out of core
+        (:func:`~equiroad.methods.conditioning.regularisation.apply_response_in_blocks`),
+        the next drive tapered; the best drive kept (:func:`~equiroad.methods.rpc.
+        iteration.iterate`'s rules)."""
+        from equiroad.methods.conditioning.regularisation import (
+            apply_response_in_blocks,
+            check_highpass,
+        )
+        from equiroad.methods.rpc.iterative import RigWindows, frf_inverse
+        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+
+        o, n, fs = self.chosen, self.n, self.fs
+        cutoff = check_highpass(o.highpass_hz, fs)
+        if cutoff is None:
+            raise InputError("method 'rpc' needs a cut-off", "highpass_hz")
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        keep_simulated = self.conditioning.is_identity
+        gain = 1.0 if o.gain is None else float(o.gain)
+        self._rpc_details = {}
+
+        def lane(g: int) -> dict[str, Any]:
+            from equiroad.models.simulate import simulate_accel_unsprung
+
+            car, key = self.cars[g], f"measured{g}"
+            inverse, pad, lowpass = frf_inverse(lambda h: simulate_accel_unsprung(h, fs, car),
+                                                fs, cutoff, o.lowpass_hz, o.pad_s)  # fmt: skip
+            windows = RigWindows(n, fs)
+            integral = DoubleIntegral(fs, 1)
+            for s, e in self.spans:
+                z = integral.step(self.store.read(key, s, e))[0][:, 0]
+                self.store.append(f"preliminary{g}", z)
+            first = apply_response_in_blocks(
+                lambda a, b: self.store.read(f"preliminary{g}", a, b), n, fs, inverse, pad,
+                mapped_from=0,
+            )  # fmt: skip
+            drive = self._tapered(first, None, 1.0, windows)
+            run = _FrfIteration(self, key, car, windows, inverse, pad, gain)
+            drive, response, details = run.iterate(drive, int(o.max_iterations),
+                                                   float(o.tolerance_pct))  # fmt: skip
+            for s, e in self.spans:
+                self._filtered_block(f"raw{g}", np.asarray(drive[s:e]), s, fits[g])
+                if keep_simulated:
+                    self.store.append(f"simulated{g}", np.asarray(response[s:e]))
+                release(drive, response)
+            self._rpc_details[g] = details
+            self.progress.add(n)
+            return {"gain": gain, "max_iterations": int(o.max_iterations),
+                    "tolerance_pct": o.tolerance_pct, "highpass_hz": cutoff,
+                    "lowpass_hz": lowpass}  # fmt: skip
+
+        return self._each_lane(lane), fits
+
+    def _tapered(self, correction, drive, gain: float, windows) -> np.ndarray:
+        """``drive + gain * correction * taper`` (``correction * taper`` without a
+        drive), into a working array a block at a time."""
+        from equiroad.working_arrays import table_for
+
+        out = table_for(self.n, 1, 0)[:, 0]
+        for s, e in self.spans:
+            step = np.asarray(correction[s:e]) * windows.taper(s, e)
+            out[s:e] = step if drive is None else np.asarray(drive[s:e]) + gain * step
+            release(out, correction, *(() if drive is None else (drive,)))
+        return out
 
     # stage 4: one channel's excitation conditioned, re-simulated and judged
     def _channel(self, g, removal, spectra, measured_rms, parameters, fit) -> StoredReconstruction:
@@ -1100,6 +1173,130 @@ class OpenedRecording:
             n = layout.samples
         return BlockSource(Path(self.recording.source or "recording"), names, unit_of, first.fs,
                            n, reader, first.start_s)  # fmt: skip
+
+
+class _FrfIteration:
+    """The iterations of :meth:`_Run._rpc_frf` for one lane (module notes), each a few
+    passes over working arrays."""
+
+    def __init__(self, run: _Run, key: str, car, windows, inverse, pad: float,
+                 gain: float) -> None:  # fmt: skip
+        self.run, self.key, self.car, self.windows = run, key, car, windows
+        self.inverse, self.pad, self.gain = inverse, pad, gain
+        self.judged = windows.judged
+
+    def _target(self, a: int, b: int) -> np.ndarray:
+        return self.run.store.read(self.key, a, b)
+
+    def _response(self, drive: np.ndarray) -> np.ndarray:
+        """The drive's wheel acceleration from rest (the in-memory run's simulator),
+        simulated a block at a time into a working array."""
+        from equiroad.models.simulate import simulate_in_blocks
+        from equiroad.working_arrays import table_for
+
+        out = table_for(self.run.n, 1, 0)[:, 0]
+        for start, y in simulate_in_blocks(drive, self.run.fs, self.car):
+            out[start : start + y.shape[0]] = y[:, 0]
+            release(out, drive)
+        return out
+
+    def _judged_spans(self):
+        lo, hi = self.judged.start, self.judged.stop
+        return [(max(s, lo), min(e, hi)) for s, e in self.run.spans if s < hi and e > lo]
+
+    def _figures(self, response: np.ndarray):
+        """The error's line over the judged stretch (np.polyfit's, by the normal
+        equations about the mean index) and the correlation of target and response."""
+        sums = np.zeros(5)  # x, y, xx, yy, xy of target x and response y
+        count, t_sum = 0, 0.0
+        for s, e in self._judged_spans():
+            x, y = self._target(s, e), np.asarray(response[s:e])
+            sums += (np.sum(x), np.sum(y), np.dot(x, x), np.dot(y, y), np.dot(x, y))
+            count += e - s
+            t_sum += float(np.sum(np.arange(s, e, dtype=float)))
+            release(response)
+        t_mean = t_sum / max(count, 1)
+        e_sum = sums[0] - sums[1]
+        st = se = 0.0  # sum (t - t_mean)^2, sum (t - t_mean) e
+        for s, e in self._judged_spans():
+            t = np.arange(s, e, dtype=float) - t_mean
+            st += float(np.dot(t, t))
+            se += float(np.dot(t, self._target(s, e) - np.asarray(response[s:e])))
+            release(response)
+        slope = se / st if st > 0 else 0.0
+        offset = e_sum / max(count, 1) - slope * t_mean
+        mx, my, sxx, syy, sxy = (v / max(count, 1) for v in sums)
+        vx, vy = sxx - mx * mx, syy - my * my
+        corr = max(-1.0, min(1.0, float((sxy - mx * my) / math.sqrt(vx * vy)))) \
+            if vx > 0 and vy > 0 else 0.0  # fmt: skip
+        return slope, offset, corr, count
+
+    def _correction(self, response: np.ndarray, slope: float, offset: float):
+        """The error less its line: its RMS over the judged stretch, and its weighted
+        double integral through the inverse (the next drive's correction)."""
+        from equiroad.methods.conditioning.regularisation import apply_response_in_blocks
+        from equiroad.methods.streaming import DoubleIntegral
+        from equiroad.working_arrays import table_for
+
+        run = self.run
+        lo, hi = self.judged.start, self.judged.stop
+        weighted = table_for(run.n, 1, 0)[:, 0]
+        integral, squares = DoubleIntegral(run.fs, 1), 0.0
+        for s, e in run.spans:
+            error = self._target(s, e) - np.asarray(response[s:e])
+            error = error - (offset + slope * np.arange(s, e, dtype=float))
+            a, b = max(s, lo) - s, min(e, hi) - s
+            if b > a:
+                squares += float(np.dot(error[a:b], error[a:b]))
+            weighted[s:e] = integral.step(error * self.windows.weight(s, e))[0][:, 0]
+            release(weighted, response)
+        corrected = apply_response_in_blocks(lambda a, b: weighted[a:b], run.n, run.fs,
+                                             self.inverse, self.pad, mapped_from=0,
+                                             give_back=(weighted,))  # fmt: skip
+        return squares, corrected
+
+    def iterate(self, drive: np.ndarray, max_iterations: int, tolerance_pct: float):
+        """:func:`~equiroad.methods.rpc.iteration.iterate` over working arrays:
+        ``(best drive, its response, details)``."""
+        from equiroad.methods.rpc.iteration import DIVERGENCE_FACTOR, run_details
+
+        squares, count = 0.0, 0
+        for s, e in self._judged_spans():
+            x = self._target(s, e)
+            squares, count = squares + float(np.dot(x, x)), count + e - s
+        target_rms = math.sqrt(squares / max(count, 1))
+        history: list[dict] = []
+        converged = diverged = False
+        best: tuple[float, Any, Any, int] = (math.inf, drive, None, 0)
+        growing = 0
+        response = None
+        for iteration in range(1, max_iterations + 1):
+            response = self._response(drive)
+            slope, offset, corr, judged = self._figures(response)
+            squares, correction = self._correction(response, slope, offset)
+            rms_pct = 100 * math.sqrt(squares / max(judged, 1)) / max(target_rms, 1e-300)
+            history.append({"iteration": iteration, "rms_error_pct": rms_pct,
+                            "correlation": corr})  # fmt: skip
+            if not math.isfinite(rms_pct):
+                diverged = True
+                break
+            if rms_pct < best[0]:
+                best, growing = (rms_pct, drive, response, iteration), 0
+            elif rms_pct > DIVERGENCE_FACTOR * best[0]:
+                growing += 1
+                if growing >= 2:
+                    diverged = True
+                    break
+            if rms_pct <= tolerance_pct:
+                converged = True
+                break
+            if iteration < max_iterations:
+                drive = self.run._tapered(correction, drive, self.gain, self.windows)
+        best_pct, drive, best_response, best_iteration = best
+        response = response if best_response is None else best_response
+        details = run_details(history, converged, diverged, best_pct, best_iteration, False,
+                              tolerance_pct)  # fmt: skip
+        return drive, response, details
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:

@@ -125,7 +125,8 @@ def apply_response(
 
 def apply_response_in_blocks(
     read, n: int, fs: float, response, pad_s: float, reflection: str = "odd",
-    passes_above_hz: float | None = None,
+    passes_above_hz: float | None = None, mapped_from: int | None = None,
+    give_back: tuple = (),
 ) -> np.ndarray:  # fmt: skip
     """:func:`apply_response` of a record given by ``read(start, stop)``, on working
     files: the padded record written a block at a time, its whole transform taken out of
@@ -140,6 +141,11 @@ def apply_response_in_blocks(
         Its length.
     fs, response, pad_s, reflection, passes_above_hz
         As for :func:`apply_response`.
+    mapped_from : int, optional
+        The size (values) from which its arrays are working files (0: always; a
+        streamed run's, whose other series are).
+    give_back : tuple of ndarray
+        Mapped arrays ``read`` reads, their pages given back after each block.
 
     Returns
     -------
@@ -155,10 +161,10 @@ def apply_response_in_blocks(
     if lead >= n or trail >= n:  # a padding longer than the record: reflected again, whole
         return apply_response(np.asarray(read(0, n), dtype=float), fs, response, pad_s,
                               reflection, passes_above_hz)  # fmt: skip
-    padded = working_arrays.table_for(n_fft, 1)[:, 0]
+    padded = working_arrays.table_for(n_fft, 1, mapped_from)[:, 0]
     for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
         padded[lead + a : lead + b] = read(a, b)
-        working_arrays.release(padded)
+        working_arrays.release(padded, *give_back)
     head, tail = np.asarray(read(0, lead + 1), dtype=float), np.asarray(read(n - trail - 1, n))
     if reflection == "even":  # np.pad's "symmetric"
         padded[:lead] = head[:lead][::-1]
@@ -166,7 +172,7 @@ def apply_response_in_blocks(
     else:  # np.pad's "reflect", odd: the edge sample not repeated
         padded[:lead] = (2.0 * head[0] - head[1:])[::-1]
         padded[lead + n :] = (2.0 * tail[-1] - tail[:-1])[::-1]
-    filtered = apply_response_out_of_core(padded, fs, response, passes_above_hz)
+    filtered = apply_response_out_of_core(padded, fs, response, passes_above_hz, mapped_from)
     del padded
     return filtered[lead : lead + n]
 

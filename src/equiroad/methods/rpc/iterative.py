@@ -38,6 +38,7 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
@@ -273,15 +274,102 @@ def rig_windows(n: int, fs: float) -> tuple[np.ndarray, np.ndarray, slice]:
     fs : float
         Sample rate (Hz).
     """
-    taper = signal.windows.tukey(n, alpha=min(1.0, 2 * TAPER_S * fs / n))
-    edge = min(round(2 * TAPER_S * fs), n // 4)
-    ramp = min(round(TAPER_S * fs), n // 8)
-    error_weight = np.zeros(n)
-    error_weight[edge : n - edge] = 1.0
-    rise = 0.5 - 0.5 * np.cos(np.pi * np.arange(ramp) / max(ramp, 1))
-    error_weight[edge : edge + ramp] = rise
-    error_weight[n - edge - ramp : n - edge] = rise[::-1]
-    return taper, error_weight, slice(edge + ramp, n - edge - ramp)
+    windows = RigWindows(n, fs)
+    return windows.taper(0, n), windows.weight(0, n), windows.judged
+
+
+class RigWindows:
+    """:func:`rig_windows` at any samples ``[a, b)``, for a record read a block at a
+    time: the taper is scipy's Tukey window (its formula, the same numbers), the weight
+    zero, rising and one; both are one in the record's middle.
+
+    Parameters
+    ----------
+    n : int
+        Samples.
+    fs : float
+        Sample rate (Hz).
+    """
+
+    def __init__(self, n: int, fs: float) -> None:
+        self.n = n
+        self.alpha = min(1.0, 2 * TAPER_S * fs / n)
+        self.edge = min(round(2 * TAPER_S * fs), n // 4)
+        self.ramp = min(round(TAPER_S * fs), n // 8)
+        self.judged = slice(self.edge + self.ramp, n - self.edge - self.ramp)
+        self._rise = 0.5 - 0.5 * np.cos(np.pi * np.arange(self.ramp) / max(self.ramp, 1))
+        self._whole = signal.windows.tukey(n, alpha=self.alpha) if self.alpha >= 1.0 else None
+
+    def taper(self, a: int, b: int) -> np.ndarray:
+        """The drive's taper at samples ``[a, b)``.
+
+        Parameters
+        ----------
+        a, b : int
+            The samples.
+        """
+        if self._whole is not None:  # a record within two tapers: a Hann window
+            return self._whole[a:b].copy()
+        m, alpha = self.n, self.alpha
+        k = np.arange(a, b, dtype=float)
+        width = math.floor(alpha * (m - 1) / 2.0)
+        out = np.ones(b - a)
+        head, tail = k <= width, k >= m - width - 1
+        out[head] = 0.5 * (1 + np.cos(np.pi * (-1 + 2.0 * k[head] / alpha / (m - 1))))
+        out[tail] = 0.5 * (1 + np.cos(np.pi * (-2.0 / alpha + 1 + 2.0 * k[tail] / alpha
+                                                / (m - 1))))  # fmt: skip
+        return out
+
+    def weight(self, a: int, b: int) -> np.ndarray:
+        """The error's weight at samples ``[a, b)``.
+
+        Parameters
+        ----------
+        a, b : int
+            The samples.
+        """
+        n, edge, ramp = self.n, self.edge, self.ramp
+        k = np.arange(a, b)
+        out = ((k >= edge) & (k < n - edge)).astype(float)
+        rising = (k >= edge) & (k < edge + ramp)
+        out[rising] = self._rise[k[rising] - edge]
+        falling = (k >= n - edge - ramp) & (k < n - edge)
+        out[falling] = self._rise[::-1][k[falling] - (n - edge - ramp)]
+        return out
+
+
+def frf_inverse(simulator: Simulator, fs: float, highpass_hz: float,
+                lowpass_hz: float | None, pad_s: float | None):  # fmt: skip
+    """The identified FRF's regularised inverse of ``update="frf"``, its padding and its
+    band: ``(inverse, pad_s, lowpass_hz)``, for a run in memory or over blocks.
+
+    Parameters
+    ----------
+    simulator : callable
+        ``simulator(excitation_m) -> accel_m_s2`` at ``fs`` (run on a random drive).
+    fs : float
+        Sample rate (Hz).
+    highpass_hz : float
+        The inverse's low-frequency cut-off (Hz), checked.
+    lowpass_hz, pad_s : float or None
+        As for :func:`iterative_rpc`.
+    """
+    lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
+    lowpass_hz = check_highpass(min(lowpass_hz, 0.25 * fs), fs)
+    pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
+    f_id, frf_z, coh = identify_frf(simulator, fs)
+    usable = coh >= MIN_COHERENCE
+
+    def inverse(f: np.ndarray) -> np.ndarray:
+        re = np.interp(f, f_id, frf_z.real)
+        im = np.interp(f, f_id, frf_z.imag)
+        ok = np.interp(f, f_id, usable.astype(float)) > 0.5
+        out = np.zeros(f.size, dtype=complex)
+        weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
+        out[ok] = weight[ok] / (re[ok] + 1j * im[ok])
+        return out
+
+    return inverse, pad, lowpass_hz
 
 
 def iterative_rpc(
@@ -359,21 +447,7 @@ def iterative_rpc(
             linear = fit_quarter_car(f_id, frf_z, coh, fs)
         return _model_update_rpc(a, fs, model, simulator, linear, gain, int(max_iterations),
                                  tolerance_pct)  # fmt: skip
-    lowpass_hz = DEFAULT_LOWPASS_HZ if lowpass_hz is None else lowpass_hz
-    lowpass_hz = check_highpass(min(lowpass_hz, 0.25 * fs), fs)
-    pad = 4.0 / highpass_hz if pad_s is None else float(pad_s)
-    f_id, frf_z, coh = identify_frf(simulator, fs)
-    usable = coh >= MIN_COHERENCE
-
-    def inverse(f: np.ndarray) -> np.ndarray:
-        re = np.interp(f, f_id, frf_z.real)
-        im = np.interp(f, f_id, frf_z.imag)
-        ok = np.interp(f, f_id, usable.astype(float)) > 0.5
-        out = np.zeros(f.size, dtype=complex)
-        weight = highpass_weight(f, highpass_hz) * lowpass_weight(f, lowpass_hz)
-        out[ok] = weight[ok] / (re[ok] + 1j * im[ok])
-        return out
-
+    inverse, pad, lowpass_hz = frf_inverse(simulator, fs, highpass_hz, lowpass_hz, pad_s)
     taper, error_weight, judged = rig_windows(a.size, fs)
 
     def correct(drive: np.ndarray, error: np.ndarray) -> np.ndarray:
