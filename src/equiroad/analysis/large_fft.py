@@ -20,7 +20,7 @@ import numpy as np
 
 from equiroad import working_arrays
 
-__all__ = ["apply_response_out_of_core", "factor_pair"]
+__all__ = ["ROWS", "apply_response_out_of_core", "factor_pair"]
 
 #: Columns (or rows) transformed at once: a few MB a block.
 _COLUMNS = 256
