@@ -1231,10 +1231,10 @@ class _FrfIteration:
             if vx > 0 and vy > 0 else 0.0  # fmt: skip
         return slope, offset, corr, count
 
-    def _correction(self, response: np.ndarray, slope: float, offset: float):
-        """The error less its line: its RMS over the judged stretch, and its weighted
-        double integral through the inverse (the next drive's correction)."""
-        from equiroad.methods.conditioning.regularisation import apply_response_in_blocks
+    def _error_pass(self, response: np.ndarray, slope: float, offset: float):
+        """The error less its line: its sum of squares over the judged stretch, and its
+        weighted double integral into a working array (what the next correction
+        filters)."""
         from equiroad.methods.streaming import DoubleIntegral
         from equiroad.working_arrays import table_for
 
@@ -1250,53 +1250,42 @@ class _FrfIteration:
                 squares += float(np.dot(error[a:b], error[a:b]))
             weighted[s:e] = integral.step(error * self.windows.weight(s, e))[0][:, 0]
             release(weighted, response)
+        return squares, weighted
+
+    def _next_drive(self, drive: np.ndarray, weighted: np.ndarray) -> np.ndarray:
+        """The drive plus its correction: the weighted error through the inverse over
+        the whole padded record, out of core, tapered."""
+        from equiroad.methods.conditioning.regularisation import apply_response_in_blocks
+
+        run = self.run
         corrected = apply_response_in_blocks(lambda a, b: weighted[a:b], run.n, run.fs,
                                              self.inverse, self.pad, mapped_from=0,
                                              give_back=(weighted,))  # fmt: skip
-        return squares, corrected
+        return run._tapered(corrected, drive, self.gain, self.windows)
 
     def iterate(self, drive: np.ndarray, max_iterations: int, tolerance_pct: float):
-        """:func:`~equiroad.methods.rpc.iteration.iterate` over working arrays:
-        ``(best drive, its response, details)``."""
-        from equiroad.methods.rpc.iteration import DIVERGENCE_FACTOR, run_details
+        """:func:`~equiroad.methods.rpc.iteration.iterate` over working arrays (its
+        :class:`~equiroad.methods.rpc.iteration.IterationRecord`): ``(best drive, its
+        response, details)``."""
+        from equiroad.methods.rpc.iteration import IterationRecord
 
         squares, count = 0.0, 0
         for s, e in self._judged_spans():
             x = self._target(s, e)
             squares, count = squares + float(np.dot(x, x)), count + e - s
         target_rms = math.sqrt(squares / max(count, 1))
-        history: list[dict] = []
-        converged = diverged = False
-        best: tuple[float, Any, Any, int] = (math.inf, drive, None, 0)
-        growing = 0
+        record = IterationRecord(drive, tolerance_pct)
         response = None
         for iteration in range(1, max_iterations + 1):
             response = self._response(drive)
             slope, offset, corr, judged = self._figures(response)
-            squares, correction = self._correction(response, slope, offset)
+            squares, weighted = self._error_pass(response, slope, offset)
             rms_pct = 100 * math.sqrt(squares / max(judged, 1)) / max(target_rms, 1e-300)
-            history.append({"iteration": iteration, "rms_error_pct": rms_pct,
-                            "correlation": corr})  # fmt: skip
-            if not math.isfinite(rms_pct):
-                diverged = True
+            if record.stops(iteration, rms_pct, corr, drive, response):
                 break
-            if rms_pct < best[0]:
-                best, growing = (rms_pct, drive, response, iteration), 0
-            elif rms_pct > DIVERGENCE_FACTOR * best[0]:
-                growing += 1
-                if growing >= 2:
-                    diverged = True
-                    break
-            if rms_pct <= tolerance_pct:
-                converged = True
-                break
-            if iteration < max_iterations:
-                drive = self.run._tapered(correction, drive, self.gain, self.windows)
-        best_pct, drive, best_response, best_iteration = best
-        response = response if best_response is None else best_response
-        details = run_details(history, converged, diverged, best_pct, best_iteration, False,
-                              tolerance_pct)  # fmt: skip
-        return drive, response, details
+            if iteration < max_iterations:  # the last iteration's correction: not filtered
+                drive = self._next_drive(drive, weighted)
+        return record.result(response)
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:

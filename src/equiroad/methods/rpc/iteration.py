@@ -5,10 +5,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-__all__ = ["DIVERGENCE_FACTOR", "iterate", "run_details"]
+__all__ = ["DIVERGENCE_FACTOR", "IterationRecord", "iterate", "run_details"]
 
 #: An error this many times the best so far, twice in a row, is divergence.
 DIVERGENCE_FACTOR = 1.5
@@ -65,10 +66,7 @@ def iterate(
         As :func:`run_details` gives them.
     """
     target_rms = _rms(target[judged])
-    history = []
-    converged = diverged = False
-    best: tuple[float, np.ndarray, np.ndarray | None, int] = (np.inf, drive, None, 0)
-    growing = 0
+    record = IterationRecord(drive, tolerance_pct, exact)
     response = target
     for iteration in range(1, max_iterations + 1):
         response = simulator(drive)
@@ -77,27 +75,87 @@ def iterate(
             error = _without_line(error, judged)
         rms_pct = 100 * _rms(error[judged]) / max(target_rms, 1e-300)
         corr = _correlation(target[judged], response[judged])
-        history.append({"iteration": iteration, "rms_error_pct": rms_pct, "correlation": corr})
-        if not np.isfinite(rms_pct):
-            diverged = True
-            break
-        if rms_pct < best[0]:
-            best, growing = (rms_pct, drive, response, iteration), 0
-        elif rms_pct > DIVERGENCE_FACTOR * best[0]:
-            growing += 1
-            if growing >= 2:
-                diverged = True
-                break
-        if rms_pct <= tolerance_pct or exact:
-            converged = True
+        if record.stops(iteration, rms_pct, corr, drive, response):
             break
         if iteration < max_iterations:
             drive = correct(drive, error)
-    best_pct, drive, best_response, best_iteration = best
-    response = response if best_response is None else best_response
-    details = run_details(history, converged, diverged, best_pct, best_iteration, exact,
-                          tolerance_pct, exact_message)  # fmt: skip
-    return drive, response, details
+    return record.result(response, exact_message)
+
+
+class IterationRecord:
+    """What :func:`iterate` keeps of its iterations: the history, the best drive and
+    its response, and the rule that stops it (converged at the tolerance or after an
+    exact first drive; diverged when the error is not finite, or grows past
+    :data:`DIVERGENCE_FACTOR` times the best twice in a row). A run over working arrays
+    keeps its iterations in one too.
+
+    Parameters
+    ----------
+    drive : object
+        The first drive (kept as the best when no iteration is judged).
+    tolerance_pct : float
+        The RMS error (% of the target's) that is converged.
+    exact : bool
+        The first drive is exact: one iteration.
+    """
+
+    def __init__(self, drive: Any, tolerance_pct: float, exact: bool = False) -> None:
+        self.tolerance_pct, self.exact = tolerance_pct, exact
+        self.history: list[dict] = []
+        self.converged = self.diverged = False
+        self.best: tuple[float, Any, Any, int] = (math.inf, drive, None, 0)
+        self._growing = 0
+
+    def stops(self, iteration: int, rms_pct: float, corr: float, drive: Any,
+              response: Any) -> bool:  # fmt: skip
+        """Record an iteration's figures; whether the iteration stops here.
+
+        Parameters
+        ----------
+        iteration : int
+            Its number, from 1.
+        rms_pct : float
+            Its RMS error (% of the target's).
+        corr : float
+            The correlation of target and response.
+        drive, response : object
+            Its drive and response (kept if it is the best).
+        """
+        self.history.append({"iteration": iteration, "rms_error_pct": rms_pct,
+                             "correlation": corr})  # fmt: skip
+        if not math.isfinite(rms_pct):
+            self.diverged = True
+            return True
+        if rms_pct < self.best[0]:
+            self.best, self._growing = (rms_pct, drive, response, iteration), 0
+        elif rms_pct > DIVERGENCE_FACTOR * self.best[0]:
+            self._growing += 1
+            if self._growing >= 2:
+                self.diverged = True
+                return True
+        if rms_pct <= self.tolerance_pct or self.exact:
+            self.converged = True
+            return True
+        return False
+
+    def result(self, last_response: Any,
+               exact_message: str = "exact for the linear model (its causal inverse)"):  # fmt: skip
+        """``(best drive, its response, details)`` (:func:`run_details`); the last
+        response where no iteration was the best.
+
+        Parameters
+        ----------
+        last_response : object
+            The last iteration's response.
+        exact_message : str
+            What an exact run says first.
+        """
+        best_pct, drive, best_response, best_iteration = self.best
+        response = last_response if best_response is None else best_response
+        details = run_details(self.history, self.converged, self.diverged, best_pct,
+                              best_iteration, self.exact, self.tolerance_pct,
+                              exact_message)  # fmt: skip
+        return drive, response, details
 
 
 def run_details(history: list[dict], converged: bool, diverged: bool, best_pct: float,
