@@ -12,15 +12,7 @@ from scipy import fft
 
 from equiroad import working_arrays
 from equiroad.analysis import large_fft
-
-
-def _on_a_working_file(array) -> bool:
-    node = array
-    while isinstance(node, np.ndarray):
-        if isinstance(node, np.memmap):
-            return True
-        node = node.base
-    return False
+from tests.road.test_profile_in_blocks import _mapped
 
 
 def _response(f):
@@ -55,7 +47,7 @@ def test_a_mapped_record_and_the_bins_left_alone(monkeypatch):
     weight = np.where(f < 7.0, _response(f), 1.0)
     whole = fft.irfft(fft.rfft(x) * weight, n)
     got = large_fft.apply_response_out_of_core(mapped, 200.0, _response, passes_above_hz=7.0)
-    assert _on_a_working_file(got)
+    assert _mapped(got)
     assert_allclose(got, whole, rtol=0, atol=1e-13 * np.max(np.abs(whole)))
 
 

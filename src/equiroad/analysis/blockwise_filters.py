@@ -101,16 +101,8 @@ def band_filtered(read, size: int, fs: float, band_hz, give_back=(),
 
     Parameters
     ----------
-    read : callable
-        ``read(start, stop)``: the series' samples ``[start, stop)``.
-    size : int
-        Its length.
-    fs : float
-        Sample rate (Hz).
-    band_hz : (float, float)
-        Band edges (Hz).
-    give_back : sequence of ndarray
-        Mapped arrays ``read`` reads, their pages given back after each block.
+    read, size, fs, band_hz, give_back
+        As for :func:`band_rms_in_blocks` (the band given, not defaulted).
     out : ndarray, optional
         Where to write it (a working table's column); a new working array by default.
     """

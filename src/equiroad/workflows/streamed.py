@@ -519,15 +519,15 @@ class _Run:
         core (:func:`~equiroad.methods.conditioning.regularisation.apply_response_in_blocks`:
         the in-memory filter's numbers to rounding)."""
         from equiroad.methods.conditioning.regularisation import apply_response_in_blocks
-        from equiroad.methods.inverse.causal import SPECTRAL_HIGHPASS_HZ, spectral_inverse_response
+        from equiroad.methods.inverse.causal import (
+            SPECTRAL_HIGHPASS_HZ,
+            check_wheel_options,
+            spectral_inverse_response,
+        )
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
 
         o = self.chosen
-        if o.lowpass_form != "zero-phase":
-            raise InputError("applies to the causal form only", "lowpass_form")
-        if getattr(o, "noise", None) is not None:
-            raise InputError("weighs several targets (--target): not for the wheel alone",
-                             "noise")  # fmt: skip
+        check_wheel_options(o)
         highpass = SPECTRAL_HIGHPASS_HZ if o.highpass_hz is None else o.highpass_hz
         degree = self.conditioning.trend_degree
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]

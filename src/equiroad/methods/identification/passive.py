@@ -786,19 +786,6 @@ def _relative_residual(model_frf, measured_frf, weight) -> np.ndarray:
     return np.concatenate([w * relative.real, w * relative.imag])
 
 
-def _correlation_factor(residual: np.ndarray, max_lag: int = 2000) -> float:
-    """1 + 2 sum of the residual's autocorrelation up to its first lag below 0.05."""
-    r = residual - residual.mean()
-    power = float(np.dot(r, r))
-    if power == 0 or r.size < 10:
-        return 1.0
-    spectrum = np.fft.rfft(r, 2 * r.size)
-    rho = np.fft.irfft(np.abs(spectrum) ** 2)[: min(max_lag, r.size // 4)] / power
-    below = np.nonzero(rho[1:] < 0.05)[0]
-    last = int(below[0]) + 1 if below.size else rho.size
-    return max(1.0, 1.0 + 2.0 * float(np.sum(rho[1:last])))
-
-
 def _result(refined, names, frfs, sprung_mass, assumed, prior_values, channels):
     fit, factor = refined
     values = dict(zip(names, np.exp(fit.x), strict=True))

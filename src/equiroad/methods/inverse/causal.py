@@ -62,6 +62,7 @@ __all__ = [
     "InverseOptions",
     "causal_inverse",
     "causal_lowpass",
+    "check_wheel_options",
     "interpolation_corrected",
     "inverse_state_space",
     "lowpass",
@@ -479,6 +480,22 @@ def causal_lowpass(cutoff_hz: float, fs: float) -> np.ndarray:
     return signal.butter(4, cutoff_hz, btype="lowpass", fs=fs, output="sos")
 
 
+def check_wheel_options(options: InverseOptions) -> None:
+    """Refuse the options the wheel's inverse does not take: a noise (it weighs several
+    targets), and the spectral form with a causal low-pass (a run in memory's check
+    and a streamed one's).
+
+    Parameters
+    ----------
+    options : InverseOptions
+        The options.
+    """
+    if options.noise is not None:
+        raise InputError("weighs several targets (--target): not for the wheel alone", "noise")
+    if options.form == "spectral" and options.lowpass_form != "zero-phase":
+        raise InputError("applies to the causal form only", "lowpass_form")
+
+
 def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_unsprung",),
          resimulate=True):  # fmt: skip
     from equiroad.models.state_space import StateSpaceModel
@@ -502,8 +519,7 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
         highpass = SPECTRAL_HIGHPASS_HZ if options.highpass_hz is None else options.highpass_hz
         return target_inverse(y, fs, model, tuple(target), levels, highpass,
                               options.lowpass_hz, options.pad_s)  # fmt: skip
-    if options.noise is not None:
-        raise InputError("weighs several targets (--target): not for the wheel alone", "noise")
+    check_wheel_options(options)
     if options.form == "causal":
         given = [n for n in ("highpass_hz", "pad_s") if getattr(options, n) is not None]
         if given:
@@ -518,8 +534,6 @@ def _run(accel, fs, model, options: InverseOptions, progress, target=("accel_uns
             parameters={**rec.parameters, "lowpass_hz": options.lowpass_hz,
                         "lowpass_form": options.lowpass_form},
         )  # fmt: skip
-    if options.lowpass_form != "zero-phase":
-        raise InputError("applies to the causal form only", "lowpass_form")
     highpass = SPECTRAL_HIGHPASS_HZ if options.highpass_hz is None else options.highpass_hz
     return model_inverse(
         accel, fs, model, highpass_hz=highpass, pad_s=options.pad_s,
