@@ -79,6 +79,13 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
         "bump_stop_clearance = 0.05\nbump_stop_stiffness = 2.0e5\n"
         "rebound_stop_clearance = 0.08\nrebound_stop_stiffness = 2.0e5\ntyre_lift_off = true\n"
     )
+    out["full_car"] = folder / "full_car.toml"  # the guide's [full_car] example
+    out["full_car"].write_text(
+        "[full_car]\nsprung_mass = 1500.0\npitch_inertia = 2400.0\nroll_inertia = 550.0\n"
+        "wheelbase = 2.70\ncg_to_front_axle = 1.20\ntrack_front = 1.55\ntrack_rear = 1.55\n"
+        "unsprung_mass = 40.0\ntyre_stiffness = 250000.0\ntyre_damping = 200.0\n"
+        "suspension_stiffness = 30000.0\nsuspension_damping = 3000.0\n"
+    )
     t = np.arange(n) / fs
     out["excitation"] = write_csv(folder / "h.csv", {"time": t, "excitation": road})
     # the front left wheel's road, beside its responses (identify with a known excitation)
@@ -122,6 +129,12 @@ CASES = (
      "-o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (inverse --lowpass 30 causal)", "reconstruct {rsp} --all "
      "--lowpass 30 --lowpass-form causal -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (inverse --lowpass 150, near Nyquist)", "reconstruct {rsp} "
+     "--all --lowpass 150 -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --model full_car.toml (the whole car's inverse)", "reconstruct {rsp} "
+     "--model {full_car} -o {out}/h.drv"),
+    ("reconstruct rsp --model full_car.toml --report (the whole car's inverse)",
+     "reconstruct {rsp} --model {full_car} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (inverse --form spectral)", "reconstruct {rsp} --all --form "
      "spectral -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc --highpass 0.3)", "reconstruct {rsp} --all --method vrpc "

@@ -221,7 +221,8 @@ def test_lowpass_windows_are_the_inverses_zero_phase_lowpass(cutoff, size):
 def test_a_lowpass_close_to_the_nyquist_frequency_is_not_windowed():
     """Above the limit the folded weight's kink reaches further than a margin can (40 Hz
     of 200 Hz: 2.2e-9 of the record off with 2000 samples' margin, 5.4e-10 with 8000,
-    measured): refused, so the record is filtered whole."""
+    measured): refused, so the record is filtered out of core (the stream's
+    ``_lowpassed_out_of_core``)."""
     from equiroad.methods.streaming import LowpassWindows
 
     with pytest.raises(InputError, match=r"lowpass_hz.*Nyquist"):

@@ -128,7 +128,8 @@ def _same_summary(a, b, rtol, rounding):
 
 
 @pytest.mark.parametrize("method", ["vrpc", "vrpc-highpass", "inverse", "inverse-lowpass",
-                                    "inverse-lowpass-causal", "inverse-spectral", "kalman",
+                                    "inverse-lowpass-causal", "inverse-lowpass-nyquist",
+                                    "inverse-spectral", "kalman",
                                     "kalman-prior", "kalman-prior-highpass", "rpc",
                                     "rpc-frf"])  # fmt: skip
 @pytest.mark.parametrize(
@@ -165,6 +166,10 @@ def test_a_streamed_record_is_the_whole_records_reconstruction(tmp_path, method,
     if method.startswith("inverse-lowpass"):  # zero-phase a window at a time, or causal
         form = "causal" if method.endswith("causal") else "zero-phase"
         kwargs |= {"method": "inverse", "lowpass_hz": 15.0, "lowpass_form": form}
+    if method == "inverse-lowpass-nyquist":
+        # 60 Hz of 400 leaves 5e-4 of the weight at the Nyquist frequency, too much for
+        # windows: the whole padded record's transform out of core
+        kwargs["lowpass_hz"] = 60.0
     whole = reconstruct_recording(path, stream=False, **kwargs)
     result = reconstruct_recording(path, stream=True, **kwargs)
     _compare(whole, result, rtol=tolerance, series_tol=tolerance)
@@ -186,16 +191,17 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
                     atol=1e-9 * np.max(np.abs(whole.elevation)))  # fmt: skip
 
 
-@pytest.mark.parametrize(("method", "options"), [("inverse", {"lowpass_hz": 60.0})])
+@pytest.mark.parametrize(("method", "options"), [("rpc", {"nonlinear": True})])
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
 ):
-    """A long record of several wheels for an estimator that sees the whole record: the
+    """A long record of several wheels for what cannot stream (rpc on a nonlinear car): the
     wheels one after another, each result moved to working files (bounded by one wheel's
     work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
     same summary, the same file written, as all wheels whole in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "FR", "RR"))
-    kwargs = {"all_channels": True, "method": method, **options}
+    kwargs = {"all_channels": True, "method": method, "tolerance_pct": 5.0,
+              "models": {"default": _nonlinear_car()} if options.get("nonlinear") else None}
     whole = reconstruct_recording(path, stream=False, **kwargs)
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
     result = reconstruct_recording(path, **kwargs)
@@ -400,15 +406,16 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     # what cannot stream runs in memory, however long: one wheel whole; several one
     # after another, each result moved to working files
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    result = reconstruct_recording(path, columns=["FL"], method="inverse", lowpass_hz=60.0)
+    whole = {"method": "rpc", "tolerance_pct": 5.0, "models": {"default": _nonlinear_car()}}
+    result = reconstruct_recording(path, columns=["FL"], **whole)
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
-    result = reconstruct_recording(path, all_channels=True, method="inverse", lowpass_hz=60.0)
+    result = reconstruct_recording(path, all_channels=True, **whole)
     assert {type(c.reconstruction) for c in result.channels} == {StoredReconstruction}
 
 
 @pytest.mark.parametrize(
     ("kwargs", "reason"),
-    [({"method": "inverse", "lowpass_hz": 60.0}, "lowpass_hz.*Nyquist"),
+    [({"method": "rpc", "noise": "3%"}, "rpc's noise"),
      ({"target_columns": {"accel_unsprung": "FL"}, "targets": ("accel_unsprung",
        "suspension_deflection")}, "--target")],
 )  # fmt: skip
@@ -536,11 +543,11 @@ def test_the_command_line_streams_and_writes_what_in_memory_writes(tmp_path):
         assert_allclose(a.values, b.values, rtol=0, atol=1e-9 * np.max(np.abs(b.values)))
     refused = subprocess.run(
         [sys.executable, "-m", "equiroad.cli.app", "reconstruct", str(path), "-o",
-         str(tmp_path / "k.drv"), "--all", "--stream", "--lowpass", "60"],
+         str(tmp_path / "k.drv"), "--all", "--stream", "--method", "rpc", "--noise", "3%"],
         capture_output=True, text=True,
     )  # fmt: skip
     assert refused.returncode == 2
-    assert "close to the Nyquist frequency" in refused.stderr
+    assert "cannot stream" in refused.stderr
     assert "Traceback" not in refused.stderr
     assert not (tmp_path / "k.drv").exists()
 

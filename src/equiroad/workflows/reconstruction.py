@@ -691,7 +691,7 @@ def _streamed(opened, wheels, path, columns, all_channels, units, resample_hz, m
         channels = common_time_base(channels, resample_hz, path)
     chosen = [model_for(models, ch.name) for ch in channels]
     refusal = stream_refusal(method, estimator(method).make_options(options),
-                             [model for model, _ in chosen], channels[0].fs)  # fmt: skip
+                             [model for model, _ in chosen])  # fmt: skip
     sizes = {opened.samples(ch) for ch in channels}
     rates = {round(ch.fs, 9) for ch in channels}
     if len(sizes) > 1 or len(rates) > 1:

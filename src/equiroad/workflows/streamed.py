@@ -28,14 +28,14 @@ What streams: the wheel accelerations (``--all`` or named channels, one rate and
 length) on a linear model, with ``vrpc`` (its ``highpass_hz`` too: the measurement
 filtered forwards and backwards over blocks, scipy's numbers), the causal ``inverse``
 (its ``lowpass_hz`` causal with its state carried, or zero-phase a window at a time
-below 8.9 % of the sample rate), the spectral ``inverse`` (the whole padded record's
+below 8.9 % of the sample rate and above it over the whole padded record out of core),
+the spectral ``inverse`` (the whole padded record's
 transform out of core: :func:`~equiroad.methods.conditioning.regularisation.
 apply_response_in_blocks`), ``kalman`` (level ``prior`` with its standard deviation too,
 and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default,
 and ``frf``: each iteration a few passes over working arrays, its correction through the
-whole padded record out of core). A zero-phase ``lowpass_hz`` close to the Nyquist
-frequency, other targets, protocol models and a nonlinear one with another method than
-``vrpc`` run in memory (:func:`stream_refusal` says why).
+whole padded record out of core). Other targets, protocol models and a nonlinear one
+with another method than ``vrpc`` run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -128,9 +128,7 @@ class BlockSource:
         return out
 
 
-def stream_refusal(
-    method: str, options: Any, models: Sequence[Any], fs: float | None = None
-) -> str | None:
+def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | None:
     """Why the wheels cannot stream with ``method`` (None: they can).
 
     Parameters
@@ -141,9 +139,6 @@ def stream_refusal(
         Its options (made by its :meth:`~equiroad.methods.registry.Estimator.make_options`).
     models : sequence
         Each channel's model.
-    fs : float, optional
-        The channels' sample rate (Hz): a zero-phase low-pass close to the Nyquist
-        frequency is filtered whole (:class:`~equiroad.methods.streaming.LowpassWindows`).
     """
     if method not in ("vrpc", "inverse", "kalman", "rpc"):
         return f"{method} sees the whole record at once"
@@ -157,14 +152,6 @@ def stream_refusal(
                 "run in memory"  # fmt: skip
     if method == "rpc" and options.noise is not None:
         return "rpc's noise weighs several targets"
-    zero_phase = method == "inverse" and options.lowpass_form == "zero-phase"
-    if zero_phase and options.lowpass_hz is not None and fs is not None:
-        from equiroad.methods.streaming import LowpassWindows
-
-        try:
-            LowpassWindows.check(fs, float(options.lowpass_hz))
-        except InputError as exc:
-            return f"the inverse's lowpass_hz {exc.detail}"
     return None
 
 
@@ -233,7 +220,7 @@ def reconstruct_streamed(
     spec = estimator(method)
     chosen = spec.make_options(options)
     cars = [QuarterCar.paper() if m is None else m for m in models]
-    refusal = stream_refusal(spec.name, chosen, cars, source.fs)
+    refusal = stream_refusal(spec.name, chosen, cars)
     if refusal:
         raise InputError(f"cannot stream: {refusal}", "method")
     check_sample_rate(source.fs, f"{source.path}")
@@ -575,8 +562,33 @@ class _Run:
         else:
             from equiroad.methods.streaming import LowpassWindows
 
-            self._windowed(source, target, LowpassWindows(self.n, self.fs, cutoff), fit)
+            try:
+                windows = LowpassWindows(self.n, self.fs, cutoff)
+            except InputError:  # close to the Nyquist frequency: the whole padded record
+                self._lowpassed_out_of_core(source, target, cutoff, fit)
+            else:
+                self._windowed(source, target, windows, fit)
         self.store.drop(source)
+
+    def _lowpassed_out_of_core(self, source: str, target: str, cutoff: float, fit) -> None:
+        """The zero-phase low-pass whose weight at the Nyquist frequency is too large for
+        windows (:class:`~equiroad.methods.streaming.LowpassWindows`): the whole padded
+        record's transform out of core, as the spectral inverse's
+        (:func:`~equiroad.methods.conditioning.regularisation.apply_response_in_blocks`,
+        the in-memory filter's numbers to rounding)."""
+        from equiroad.methods.conditioning.regularisation import (
+            apply_response_in_blocks,
+            lowpass_weight,
+        )
+        from equiroad.methods.inverse.causal import LOWPASS_PAD_PERIODS
+
+        filtered = apply_response_in_blocks(
+            lambda a, b: self.store.read(source, a, b), self.n, self.fs,
+            lambda f: lowpass_weight(f, cutoff), LOWPASS_PAD_PERIODS / cutoff, mapped_from=0,
+        )  # fmt: skip
+        for s, e in self.spans:
+            self._filtered_block(target, np.asarray(filtered[s:e]), s, fit)
+            release(filtered)
 
     def _filtered_block(self, target: str, h: np.ndarray, start: int, fit) -> None:
         self.store.append(target, h)
