@@ -11,8 +11,10 @@ import sys
 import pytest
 
 from equiroad.cli import common, reconstruct_flags
-from equiroad.cli.common import option_help
+from equiroad.cli.common import option_help, shared_option_help
 from equiroad.methods.inverse.options import InverseOptions
+from equiroad.methods.kalman.options import KalmanOptions
+from equiroad.methods.rpc.options import RpcOptions
 from equiroad.methods.vrpc.options import VrpcOptions
 from equiroad.options import option
 
@@ -38,6 +40,37 @@ def test_a_method_flags_help_is_its_options_definition(flag, options, name, show
     assert help_text.endswith(shown if shown.endswith(".") else shown + ".")
 
 
+@pytest.mark.parametrize(
+    ("flag", "name", "methods"),
+    [(reconstruct_flags.Highpass, "highpass_hz", (("vrpc", VrpcOptions), ("kalman", KalmanOptions),
+      ("inverse", InverseOptions), ("rpc", RpcOptions))),
+     (reconstruct_flags.Noise, "noise", (("kalman", KalmanOptions), ("inverse", InverseOptions),
+      ("rpc", RpcOptions)))],
+)  # fmt: skip
+def test_a_flag_several_methods_take_says_each_ones_definition(flag, name, methods):
+    """--highpass and --noise: each method's own words, unit and default, from its
+    definition (rpc's --highpass default 0.3 Hz; vrpc's off)."""
+    help_text = flag.__metadata__[0].help
+    for method, options in methods:
+        assert option_help(options, name, method)[len(method) + 2 : -1] in help_text, method
+    assert "rpc: low-frequency regularisation, Hz [0.3]." in help_text or name == "noise"
+
+
+def test_methods_whose_definitions_read_alike_are_named_together():
+    @dataclasses.dataclass(frozen=True)
+    class One:
+        cut: float | None = option(None, "Hz", "a cut-off; off", above=0.0)
+
+    @dataclasses.dataclass(frozen=True)
+    class Other:
+        cut: float = option(0.5, "Hz", "a regularisation", above=0.0)
+
+    methods = (("a", One), ("b", Other), ("c", One))
+    assert shared_option_help("cut", methods, "Head.", "Tail.") == (
+        "Head. a, c: a cut-off; off, Hz. b: a regularisation, Hz [0.5]. Tail."
+    )
+
+
 def test_the_help_follows_the_definition():
     """Another definition, another help: the text is read from the definition, not
     written beside it."""
@@ -59,7 +92,8 @@ def test_the_definitions_the_help_reads_are_light_to_import():
     """Every command's shared flags import them: no numpy, no numba (the estimators'
     modules take 0.7 s to import)."""
     code = (
-        "import sys, equiroad.cli.common, equiroad.methods.inverse.options; "
+        "import sys, equiroad.cli.common, equiroad.methods.inverse.options, "
+        "equiroad.methods.kalman.options, equiroad.methods.rpc.options; "
         "print(sorted(m for m in ('numpy', 'numba', 'scipy') if m in sys.modules))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -68,6 +68,7 @@ __all__ = [
     "option_help",
     "output_help",
     "refuse_bad_samples",
+    "shared_option_help",
     "single_column",
     "target_columns",
     "warn",
@@ -165,6 +166,29 @@ def option_help(options: type, name: str, who: str) -> str:
     shown = f" [{default:g}]" if isinstance(default, float) else (
         f" [{default}]" if isinstance(default, str) else "")  # fmt: skip
     return f"{who}: {text}{shown}."
+
+
+def shared_option_help(name: str, methods: tuple[tuple[str, type], ...], head: str = "",
+                       tail: str = "") -> str:  # fmt: skip
+    """The help of a flag several methods take, from each one's definition
+    (:func:`option_help`), methods whose definitions read alike named together:
+    ``"kalman: noise RMS ... [estimated]. inverse, rpc: other targets: ... ."``.
+
+    Parameters
+    ----------
+    name : str
+        The option.
+    methods : tuple of (str, type)
+        Each method's name and its options dataclass (light to import).
+    head, tail : str
+        What the flag says before and after the methods' own words (its syntax).
+    """
+    texts: dict[str, list[str]] = {}
+    for method, options in methods:
+        text = option_help(options, name, "")[2:]  # without the head's ": "
+        texts.setdefault(text, []).append(method)
+    parts = [f"{', '.join(who)}: {text}" for text, who in texts.items()]
+    return " ".join(p for p in (head, *parts, tail) if p)
 
 
 ForceOption = Annotated[

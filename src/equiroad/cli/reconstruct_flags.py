@@ -8,8 +8,19 @@ from typing import Annotated
 
 import typer
 
-from equiroad.cli.common import DISTANCE, METHOD, OUTPUTS, READING, option_help, output_help
+from equiroad.cli.common import (
+    DISTANCE,
+    METHOD,
+    OUTPUTS,
+    READING,
+    option_help,
+    output_help,
+    shared_option_help,
+)
 from equiroad.methods.inverse.options import InverseOptions  # light: the flags' help from it
+from equiroad.methods.kalman.options import KalmanOptions
+from equiroad.methods.rpc.options import RpcOptions
+from equiroad.methods.vrpc.options import VrpcOptions
 
 __all__ = [
     "CONFIG_FLAGS",
@@ -21,6 +32,9 @@ __all__ = [
 TARGETS = "Targets and held-out checks"
 INVERSE = "The inverse's options (--method inverse)"
 OTHERS = "Kalman's and RPC's options (--method kalman, rpc)"
+#: The methods whose options share a flag (--highpass, --noise), for its help.
+_METHOD_OPTIONS = (("vrpc", VrpcOptions), ("kalman", KalmanOptions), ("inverse", InverseOptions),
+                   ("rpc", RpcOptions))  # fmt: skip
 
 #: A ``--config`` file's ``[reconstruct]`` keys (batch's) -> the flag's parameter that
 #: takes them; the method's other options have no flag and pass as they are.
@@ -77,9 +91,9 @@ Target = Annotated[
 Highpass = Annotated[
     float | None,
     typer.Option("--highpass", rich_help_panel=METHOD,
-                 help="A method's own low-frequency filter, Hz [vrpc off; inverse --form "
-                      "spectral and rpc 0.3; kalman none]; the low band of every method is "
-                      "--low-band."),
+                 help=shared_option_help("highpass_hz", _METHOD_OPTIONS,
+                                         "A method's own low-frequency filter.",
+                                         "The low band of every method is --low-band.")),
 ]  # fmt: skip
 Lowpass = Annotated[
     float | None,
@@ -99,9 +113,9 @@ Form = Annotated[
 Noise = Annotated[
     str | None,
     typer.Option("--noise", rich_help_panel=OTHERS,
-                 help="kalman, inverse, rpc: noise RMS in the target's unit or share like 3% "
-                      "[estimated]; with several targets one for all, or TARGET=VALUE "
-                      "(comma-separated)."),
+                 help=shared_option_help("noise", _METHOD_OPTIONS[1:], tail="With several "
+                                         "targets one for all, or TARGET=VALUE "
+                                         "(comma-separated).")),
 ]  # fmt: skip
 WheelbasePrior = Annotated[
     bool,

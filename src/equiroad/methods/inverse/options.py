@@ -56,7 +56,7 @@ class InverseOptions:
         "zero-phase", "", "zero-phase or causal low-pass (causal form)", choices=LOWPASS_FORMS
     )
     highpass_hz: float | None = option(
-        None, "Hz", "spectral form: its own low weight; 0.3 Hz", above=0.0
+        None, "Hz", "spectral form: its own low weight; 0.3 by default", above=0.0
     )
     pad_s: float | None = option(None, "s", "spectral form: padding each side; 8 s", minimum=0.0)
     noise: str | float | Sequence[float] | Mapping[str, float] | None = option(

@@ -58,7 +58,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -84,11 +83,12 @@ from equiroad.methods.conditioning.regularisation import (
 )
 from equiroad.methods.inverse.causal import CausalInverse
 from equiroad.methods.kalman.kernels import filter_start, filter_steady, smooth, smoothed_variance
+from equiroad.methods.kalman.options import LEVELS, SHAPING_CORNER_HZ, STARTS, KalmanOptions
 from equiroad.methods.kalman.riccati import filter_riccati
-from equiroad.methods.registry import Estimator, ProgressCallback, option
+from equiroad.methods.registry import Estimator, ProgressCallback
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar, response_names
-from equiroad.options import check_field, check_instance
+from equiroad.options import check_field
 
 __all__ = [
     "ESTIMATOR",
@@ -118,8 +118,6 @@ __all__ = [
     "smooth_state_model",
 ]
 
-#: Corner (Hz) of the excitation-rate shaping filter.
-SHAPING_CORNER_HZ = 60.0
 #: Leak (Hz) of the excitation state, below the useful band (see the module notes).
 LEAK_HZ = 0.05
 #: Samples (at most) on which the likelihood of q is judged: 65 s at 2 kHz.
@@ -129,10 +127,6 @@ LIKELIHOOD_SAMPLES = 2**17
 START_S = 60.0
 START_TOLERANCE = 1e-6
 START_INFLATION = 1.0
-#: Where the excitation's level and ramp come from (module notes).
-LEVELS = ("measured", "prior")
-#: What the filter assumes of the state at the record's start (``start``).
-STARTS = ("moving", "rest")
 #: Lower bound of the noise variance relative to the measurement's variance.
 _R_FLOOR = 1e-14
 
@@ -748,61 +742,6 @@ class KalmanPasses:
         """
         smoothed_variance(self.closed_loop, self.hm, self.s_inv, self.p_pred, self.phi,
                           *self._start, index, out, offset, self._lam_var)  # fmt: skip
-
-
-@dataclass(frozen=True)
-class KalmanOptions:
-    """Options of the Kalman filter and RTS smoother (``method="kalman"``).
-
-    Attributes
-    ----------
-    noise : str | float | None
-        Measurement-noise RMS in the target's unit, or a share like "3%" (or one per
-        target, or ``{target: level}``); estimated by default.
-    shaping_corner_hz : float
-        Corner of the road-rate model (Hz).
-    highpass_hz : float | None
-        With ``level="prior"``: a high-pass of its unobservable level; off (Hz).
-    level : str | None
-        ``"measured"`` (the wheel's displacement from the measurement, as for the causal
-        inverse, plus the smoothed tyre deflection) or ``"prior"`` (the smoother's own);
-        None: measured when the wheel acceleration is the only target, else prior.
-    start : str | None
-        ``"moving"`` (the initial state unknown) or ``"rest"``; None: ``"moving"``, and
-        :func:`equiroad.reconstruct` sets it from the record's kind.
-    """
-
-    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
-        None,
-        "unit",
-        'noise RMS in the target\'s unit, or a share like "3%"; estimated',
-        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
-    )
-    shaping_corner_hz: float = option(
-        SHAPING_CORNER_HZ, "Hz", "corner of the road-rate model", above=0.0
-    )
-    highpass_hz: float | None = option(
-        None, "Hz", "level=prior: a high-pass of its unobservable level; off", above=0.0
-    )
-    level: str | None = option(
-        None,
-        "",
-        "measured (double integral, as inverse) or prior; measured for the wheel alone",
-        choices=LEVELS,
-    )
-    start: str | None = option(
-        None,
-        "",
-        "moving (unknown state) or rest; from the record kind by default",
-        choices=STARTS,
-    )
-
-    def __post_init__(self) -> None:
-        check_instance(self)
-        if self.noise is None or isinstance(self.noise, (str, int, float)):
-            parse_noise(self.noise, np.ones(1))  # its form, before any file is read
-        if self.highpass_hz is not None and self.level != "prior":
-            raise InputError("applies to level=prior only", "highpass_hz")
 
 
 def _run(accel, fs, model, options: KalmanOptions, progress, target=("accel_unsprung",)):

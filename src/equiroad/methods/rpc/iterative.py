@@ -39,8 +39,7 @@ be simulated works: pass ``simulator(excitation) -> wheel acceleration``.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable
 
 import numpy as np
 from scipy import signal
@@ -55,13 +54,14 @@ from equiroad.methods.conditioning.regularisation import (
     highpass_weight,
     lowpass_weight,
 )
-from equiroad.methods.registry import Estimator, option
+from equiroad.methods.registry import Estimator
 from equiroad.methods.result import Reconstruction
 from equiroad.methods.rpc.iteration import DIVERGENCE_FACTOR, iterate, run_details
+from equiroad.methods.rpc.options import DEFAULT_HIGHPASS_HZ, RpcOptions
 from equiroad.models.nonlinear import NonlinearQuarterCar
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar
 from equiroad.models.simulate import simulate_accel_unsprung
-from equiroad.options import check_field, check_instance
+from equiroad.options import check_field
 
 __all__ = [
     "DEFAULT_HIGHPASS_HZ",
@@ -89,8 +89,6 @@ MIN_COHERENCE = 0.5
 DEFAULT_LOWPASS_HZ = 100.0
 #: Length (s) of the cosine taper at each end of the error before a drive update.
 TAPER_S = 1.0
-#: Low-frequency regularisation (Hz) of the inverse FRF.
-DEFAULT_HIGHPASS_HZ = 0.3
 
 
 def identify_frf(
@@ -145,10 +143,6 @@ def random_drive(n: int, fs: float, rms_m: float, rng: np.random.Generator) -> n
     sos = signal.butter(4, [0.1, min(0.35 * fs, 200.0)], btype="bandpass", fs=fs, output="sos")
     drive = signal.sosfiltfilt(sos, np.cumsum(rng.standard_normal(n)))
     return drive * signal.windows.tukey(n, alpha=min(1.0, 4 * fs / n)) * rms_m / np.std(drive)
-
-
-#: How a drive is corrected: see :func:`iterative_rpc`.
-UPDATES = ("auto", "model", "frf")
 
 
 def fit_quarter_car(
@@ -467,77 +461,6 @@ def iterative_rpc(
         "highpass_hz": highpass_hz, "lowpass_hz": lowpass_hz,
     }  # fmt: skip
     return _result(a, fs, drive, response, model, parameters, details)
-
-
-@dataclass(frozen=True)
-class RpcOptions:
-    """Options of iterative offline RPC (``method="rpc"``).
-
-    Attributes
-    ----------
-    gain : float | None
-        Relaxation factor of the drive update, in (0, 1.5]: 1 for the wheel acceleration,
-        :data:`~equiroad.methods.rpc.targets.TARGET_GAIN` for other targets by default.
-    max_iterations : int
-        Iterations at most.
-    tolerance_pct : float
-        Stop at this RMS error, % of the target RMS (%).
-    highpass_hz : float
-        Low-frequency regularisation (Hz).
-    lowpass_hz : float | None
-        Upper regularisation; 100 Hz or fs / 4 (Hz).
-    pad_s : float | None
-        Padding each side; 4 / highpass_hz by default (s).
-    update : str
-        How a drive is corrected: ``"model"`` (the quarter car's causal inverse, the
-        whole record), ``"frf"`` (the identified FRF, tapered ends), ``"auto"``.
-    noise : str | float | None
-        Other targets: each one's noise RMS (or a share of its RMS), for their weights
-        and the residual at which the iteration stops; estimated when None.
-    start : str | None
-        Other targets: ``"moving"`` (a mid-drive record, simulated from a lead-in and
-        judged after 2 s) or ``"rest"``; from the record kind by default. (The wheel's
-        causal inverse runs from rest.)
-    """
-
-    gain: float | None = option(
-        None,
-        "1",
-        "relaxation of the drive update; 1, or 0.5 for other targets",
-        above=0.0,
-        maximum=1.5,
-    )
-    max_iterations: int = option(20, "", "iterations at most", minimum=1, maximum=10_000)
-    tolerance_pct: float = option(
-        0.02, "%", "stop at this RMS error, % of the target RMS", above=0.0, maximum=100.0
-    )
-    highpass_hz: float = option(
-        DEFAULT_HIGHPASS_HZ, "Hz", "low-frequency regularisation", above=0.0
-    )
-    lowpass_hz: float | None = option(
-        None, "Hz", "upper regularisation; 100 Hz or fs / 4", above=0.0
-    )
-    pad_s: float | None = option(
-        None, "s", "padding each side; 4 / highpass_hz by default", minimum=0.0
-    )
-    update: str = option(
-        "auto", "", "drive correction: model (causal inverse), frf, auto", choices=UPDATES
-    )
-    noise: str | float | Sequence[float] | Mapping[str, float] | None = option(
-        None,
-        "unit",
-        "other targets: each one's noise RMS (or a share), for their weights",
-        accepts='a noise RMS in the target\'s unit, a share like "3%", or one per target',
-    )
-    start: str | None = option(
-        None,
-        "",
-        "other targets: moving (mid-drive) or rest; from the record kind",
-        choices=("moving", "rest"),
-    )
-
-    def __post_init__(self) -> None:
-        check_instance(self)
 
 
 def _run(accel, fs, model, options: RpcOptions, progress, target=("accel_unsprung",)):

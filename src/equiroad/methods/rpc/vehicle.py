@@ -63,11 +63,10 @@ from equiroad.methods.rpc.iterative import (
     random_drive,
     rig_windows,
 )
+from equiroad.methods.rpc.options import UPDATES
 
 __all__ = ["REGULARISATION", "UPDATES", "identify_vehicle_frf", "vehicle_rpc"]
 
-#: How a drive is corrected (module notes).
-UPDATES = ("auto", "model", "frf")
 #: The least-squares inverse's regularisation, relative to G's mean power.
 REGULARISATION = 1e-3
 #: Welch segment (s) of the identification.
