@@ -200,8 +200,12 @@ def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
     same summary, the same file written, as all wheels whole in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "FR", "RR"))
-    kwargs = {"all_channels": True, "method": method, "tolerance_pct": 5.0,
-              "models": {"default": _nonlinear_car()} if options.get("nonlinear") else None}
+    kwargs = {
+        "all_channels": True,
+        "method": method,
+        "tolerance_pct": 5.0,
+        "models": {"default": _nonlinear_car()} if options.get("nonlinear") else None,
+    }
     whole = reconstruct_recording(path, stream=False, **kwargs)
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
     result = reconstruct_recording(path, **kwargs)
