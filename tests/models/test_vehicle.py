@@ -216,3 +216,48 @@ def test_simulate_vehicle_in_blocks_is_simulate_vehicle(block):
         got[start : start + y.shape[0]] = y
     for k, name in enumerate(model.response_names()):
         assert_allclose(got[:, k], whole[name], rtol=0, atol=1e-14 * np.max(np.abs(whole[name])))
+
+
+def _whole_record_outputs(phi, gam0, gam1, c, d, u, state):
+    """The outputs of the whole record in one kernel call: what the block loops must give."""
+    from equiroad.models.kernels import propagate_foh_outputs
+
+    out = np.empty((u.shape[0], c.shape[0]))
+    propagate_foh_outputs(phi, gam0, gam1, c, d, np.ascontiguousarray(u), state, out)
+    return out
+
+
+@pytest.mark.parametrize("n", [8, 9, 65_536, 65_537, 65_538, 140_003])
+@pytest.mark.parametrize("make", [_full, _half])
+def test_a_few_responses_are_all_responses_numbers_bit_for_bit(make, n):
+    """The simulation a block at a time, its rates by np.gradient a block at a time, and
+    only the responses asked for: the whole record's one kernel call, exactly (at block
+    edges 2^16 apart and on the shortest record)."""
+    from equiroad.models.discretize import foh
+
+    car, fs = make(), 500.0
+    rng = np.random.default_rng(n)
+    roads = {c: np.cumsum(rng.normal(size=n)) * 1e-4 for c in car.corner_names}
+    columns = np.column_stack([roads[c] for c in car.corner_names])
+    rates = np.gradient(columns, 1.0 / fs, axis=0, edge_order=2)
+    a, b, c, d = car.state_space()
+    phi, gam0, gam1 = foh(a, b, 1.0 / fs)
+    expected = _whole_record_outputs(phi, gam0, gam1, c, d, np.hstack([columns, rates]),
+                                     np.zeros(a.shape[0]))  # fmt: skip
+    names = car.response_names()
+    every = simulate_vehicle(roads, fs, car)
+    assert list(every) == list(names)
+    for k, name in enumerate(names):
+        assert_allclose(every[name], expected[:, k], rtol=0, atol=0, err_msg=name)
+    some = [names[-1], names[0]]
+    chosen = simulate_vehicle(roads, fs, car, responses=some)
+    assert list(chosen) == some
+    for name in some:
+        assert_allclose(chosen[name], every[name], rtol=0, atol=0)
+
+
+def test_an_unknown_response_is_one_line_naming_the_cars_responses():
+    car = _full()
+    roads = {c: np.zeros(64) for c in car.corner_names}
+    with pytest.raises(InputError, match=r"no response 'pitch_rate'.*accel_unsprung_FL"):
+        simulate_vehicle(roads, 500.0, car, responses=["pitch_rate"])

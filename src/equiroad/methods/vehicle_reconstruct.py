@@ -14,7 +14,7 @@ accelerations, deflections, tyre forces).
 from __future__ import annotations
 
 import time as _time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -382,6 +382,7 @@ def resimulate_roads(
     model: Any,
     mid_drive: bool,
     rates: Mapping[str, np.ndarray] | None = None,
+    responses: Sequence[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Every response of the car driven open loop by the roads; mid-drive, each road
     preceded by the quarter car's lead-in line (:data:`~equiroad.methods.evidence.assessment.
@@ -401,6 +402,8 @@ def resimulate_roads(
         Corner -> its road's rate h' (m/s) where the estimator gives it; by central
         differences of h otherwise (:func:`~equiroad.models.vehicle_simulate.
         simulate_vehicle`), which near Nyquist is not the rate the tyre damper saw.
+    responses : sequence of str, optional
+        The responses wanted; every one by default.
     """
     from equiroad.methods.evidence.assessment import LEAD_IN_S
     from equiroad.models.vehicle_simulate import simulate_vehicle
@@ -416,8 +419,9 @@ def resimulate_roads(
             driven[corner] = np.asarray(h, dtype=float)
         if rates is not None:
             driven_rates[corner] = np.concatenate([np.full(lead, slope), rates[corner]])
-    responses = simulate_vehicle(driven, fs, model, driven_rates if rates is not None else None)
-    return {name: values[lead:] for name, values in responses.items()}
+    out = simulate_vehicle(driven, fs, model, driven_rates if rates is not None else None,
+                           responses)  # fmt: skip
+    return {name: values[lead:] for name, values in out.items()}
 
 
 def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], model: Any,
@@ -598,7 +602,8 @@ def reconstruct_vehicle(
                 raise InputError("the causal inverse takes every wheel's acceleration and no "
                                  "regularisation; form=spectral takes any targets",
                                  "form")  # fmt: skip
-            raw = vehicle_inverse(corner_accels, fs, model)
+            raw = vehicle_inverse(corner_accels, fs, model,
+                                  outputs=("excitation", "excitation_rate"))  # fmt: skip
         elif form == "spectral":
             from equiroad.methods.inverse.vehicle_spectral import vehicle_spectral_inverse
 
@@ -640,11 +645,13 @@ def reconstruct_vehicle(
     n = next(iter(roads.values())).size
     wanted = list(dict.fromkeys([*wheels, *(a.name for a in model.accelerometers), *signals]))
     rates = _conditioned_rates(raw, roads, model, fs)
-    responses = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive", rates)
-    resimulated = {name: responses[name] for name in wanted}
-    roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
     in_loop = {c: raw[f"accel_simulated_{c}"] for c in model.corner_names
                if f"accel_simulated_{c}" in raw}  # fmt: skip
+    del raw  # the estimator's own series, before the re-simulation and the band
+    resimulated = resimulate_roads(roads, fs, model, conditioning.record == "mid-drive", rates,
+                                   wanted)  # fmt: skip
+    del rates
+    roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
     times = np.arange(n) / fs if time is None else np.asarray(time, dtype=float)
     std, band = _band(corner_accels, roads, fs, model, conditioning, uncertainty)
     return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,

@@ -4,10 +4,12 @@ the corners' roads, exactly for roads linear between samples (first-order hold),
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
 from typing import Any
 
 import numpy as np
+
+from equiroad.errors import InputError
 
 __all__ = [
     "outputs_in_blocks",
@@ -25,6 +27,7 @@ def simulate_vehicle(
     fs: float,
     model: Any,
     rates: Mapping[str, Any] | None = None,
+    responses: Sequence[str] | None = None,
 ) -> dict[str, np.ndarray]:
     """Every response of a half or full car driven by its corners' roads, from rest.
 
@@ -39,30 +42,61 @@ def simulate_vehicle(
         The vehicle.
     rates : mapping, optional
         Corner -> h' (m/s); by central differences of h when None (as ``simulate``).
+    responses : sequence of str, optional
+        The responses wanted (:meth:`~equiroad.models.vehicle.FullCar.response_names`);
+        all by default. Each is its own output row, so a few are the same numbers as all,
+        in a fraction of the memory.
 
     Returns
     -------
     dict
-        Response name (:meth:`~equiroad.models.vehicle.FullCar.response_names`) -> its
-        history (SI units).
+        Response name -> its history (SI units).
 
     Raises
     ------
     InputError
-        For a missing or unknown corner, or roads of different lengths.
+        For a missing or unknown corner or response, or roads of different lengths.
     """
     from equiroad.models.discretize import foh
 
     roads = model.corner_columns(excitations, fs, "road", "excitations")
-    if rates is None:
-        speeds = np.gradient(roads, 1.0 / fs, axis=0, edge_order=2)
-    else:
-        speeds = model.corner_columns(rates, fs, "rate", "rates")
+    speeds = None if rates is None else model.corner_columns(rates, fs, "rate", "rates")
+    names = list(model.response_names())
+    wanted = names if responses is None else list(dict.fromkeys(responses))
+    unknown = [name for name in wanted if name not in names]
+    if unknown:
+        raise InputError(f"no response {unknown[0]!r} of this car (responses: "
+                         f"{', '.join(names)})", "responses")  # fmt: skip
+    rows = [names.index(name) for name in wanted]
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
-    out = propagate_outputs(phi, gam0, gam1, c, d, np.hstack([roads, speeds]),
-                            np.zeros(a.shape[0]))  # fmt: skip
-    return {name: np.ascontiguousarray(out[:, k]) for k, name in enumerate(model.response_names())}
+    n = roads.shape[0]
+    out = {name: np.empty(n) for name in wanted}
+    inputs = _road_inputs(roads, speeds, 1.0 / fs)
+    for start, y in outputs_in_blocks(phi, gam0, gam1, c[rows], d[rows], inputs, n,
+                                      np.zeros(a.shape[0])):  # fmt: skip
+        for k, name in enumerate(wanted):
+            out[name][start : start + y.shape[0]] = y[:, k]
+    return out
+
+
+def _road_inputs(roads: np.ndarray, speeds: np.ndarray | None, dt: float):
+    """``inputs(first, stop)``: the rows ``[h, h']`` of the roads (N, corners), h' given
+    or by ``np.gradient``'s central differences (edge order 2), a block at a time with a
+    sample either side: the whole record's numbers."""
+    n = roads.shape[0]
+
+    def inputs(first: int, stop: int) -> np.ndarray:
+        if speeds is not None:
+            return np.hstack([roads[first:stop], speeds[first:stop]])
+        # a sample either side (three at least): the window's own edges are not used
+        lo, hi = max(0, min(first - 1, n - 3)), min(n, max(stop + 1, 3))
+        h = np.asarray(roads[lo:hi], dtype=float)
+        rate = np.gradient(h, dt, axis=0, edge_order=2)
+        part = slice(first - lo, first - lo + (stop - first))
+        return np.hstack([h[part], rate[part]])
+
+    return inputs
 
 
 def propagate_outputs(phi, gam0, gam1, c, d, u: np.ndarray, state: np.ndarray) -> np.ndarray:
@@ -141,13 +175,5 @@ def simulate_vehicle_in_blocks(
     n, dt = roads.shape[0], 1.0 / fs
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, dt)
-
-    def inputs(first: int, stop: int) -> np.ndarray:
-        # a sample either side (three at least): the window's own edges are not used
-        lo, hi = max(0, min(first - 1, n - 3)), min(n, max(stop + 1, 3))
-        h = np.asarray(roads[lo:hi], dtype=float)
-        rate = np.gradient(h, dt, axis=0, edge_order=2)  # np.gradient's numbers
-        part = slice(first - lo, first - lo + (stop - first))
-        return np.hstack([h[part], rate[part]])
-
+    inputs = _road_inputs(roads, None, dt)
     yield from outputs_in_blocks(phi, gam0, gam1, c, d, inputs, n, np.zeros(a.shape[0]), block)

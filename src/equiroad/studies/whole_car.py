@@ -136,7 +136,8 @@ def _figures(car, roads, truth, responses, fs) -> dict[str, Any]:
     road_pct = {c: share(roads[c] - truth[c], truth[c]) for c in car.corner_names}
     inner = slice(round(MIDDLE_S * fs), -round(MIDDLE_S * fs))
     middle = [share((roads[c] - truth[c])[inner], truth[c][inner]) for c in car.corner_names]
-    body = resimulate_roads(roads, fs, car, mid_drive=True)
+    body = resimulate_roads(roads, fs, car, mid_drive=True,
+                            responses=[p.name for p in car.accelerometers])  # fmt: skip
     body_pct = {p.name: share(body[p.name] - responses[p.name], responses[p.name], settle)
                 for p in car.accelerometers}  # fmt: skip
     return {

@@ -117,9 +117,10 @@ def reconstruct_vehicle_recording(
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
         # what no sensor measured, as for a quarter car (a dead channel refused)
         flagged.extend(channel_bad_samples(channel, signals[name], path)[0])
-    result = reconstruct_vehicle(signals, first.fs, model, method, targets, validate,
-                                 conditioning, first.time, Path(path), uncertainty,
-                                 **options)  # fmt: skip
+    fs, time = first.fs, first.time
+    del recording, channels, channel, first  # the samples as read: their SI copies go on
+    result = reconstruct_vehicle(signals, fs, model, method, targets, validate, conditioning,
+                                 time, Path(path), uncertainty, **options)  # fmt: skip
     return dataclasses.replace(result, bad_samples=tuple(flagged))
 
 

@@ -80,3 +80,34 @@ def test_an_undamped_tyre_gives_its_road_algebraically():
 def test_every_corner_is_needed():
     with pytest.raises(InputError, match="no acceleration for 'RR'"):
         vehicle_inverse({c: np.zeros(500) for c in ("FL", "FR", "RL")}, FS, _full())
+
+
+@pytest.mark.parametrize("n", [8, 9, 65_537, 65_538, 140_003])
+def test_the_inverse_a_block_at_a_time_is_the_whole_records_bit_for_bit(n):
+    """Its interpolation correction read a block at a time with a sample either side,
+    and only the series asked for: the whole record's one kernel call, exactly."""
+    from equiroad.methods.inverse.causal import interpolation_corrected
+    from equiroad.methods.inverse.vehicle import vehicle_inverse_system
+    from equiroad.models.discretize import foh
+    from equiroad.models.kernels import propagate_foh_outputs
+
+    car = _full(bars=(8000.0, 3000.0))
+    rng = np.random.default_rng(n)
+    accels = {c: rng.normal(size=n) for c in car.corner_names}
+    columns = np.column_stack([accels[c] for c in car.corner_names])
+    a, b, c, d, x_rest = vehicle_inverse_system(car)
+    phi, gam0, gam1 = foh(a, b, 1.0 / FS)
+    u = np.column_stack([interpolation_corrected(x) for x in columns.T])
+    expected = np.empty((n, c.shape[0]))
+    propagate_foh_outputs(phi, gam0, gam1, c, d, u, x_rest(columns[0]), expected)
+    got = vehicle_inverse(accels, FS, car)
+    nc = len(car.corner_names)
+    for i, corner in enumerate(car.corner_names):
+        for k, kind in enumerate(("excitation", "excitation_rate", "wheel")):
+            assert_allclose(got[f"{kind}_{corner}"], expected[:, k * nc + i], rtol=0, atol=0)
+    only = vehicle_inverse(accels, FS, car, outputs=("excitation",))
+    assert sorted(only) == sorted(f"excitation_{c}" for c in car.corner_names)
+    for name, values in only.items():
+        assert_allclose(values, got[name], rtol=0, atol=0)
+    with pytest.raises(InputError, match="outputs: must be among"):
+        vehicle_inverse(accels, FS, car, outputs=("road",))

@@ -91,7 +91,7 @@ def vehicle_band(
         return x if band is None else band_filter(x, fs, band)
 
     def through(car: Any, accels: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
-        raw = vehicle_inverse(accels, fs, car)
+        raw = vehicle_inverse(accels, fs, car, outputs=("excitation",))
         return {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs) for c in corners}
 
     n = next(iter(wheels.values())).size
@@ -105,6 +105,8 @@ def vehicle_band(
             other = through(car, wheels)
             for c in corners:
                 model_var[c] += in_band(c, other[c] - centre[c]) ** 2
+            del other  # one draw's roads at a time
+        del centre
         for c in corners:
             model_var[c] = moving_mean(model_var[c] / len(drawn), round(SMOOTH_MODEL_S * fs))
     rng = np.random.default_rng(seed + 1)
@@ -115,6 +117,7 @@ def vehicle_band(
         out = through(model, noise)
         for c in corners:
             noise_var[c] += in_band(c, out[c]) ** 2
+        del noise, out  # one draw's records at a time
     std, parts = {}, {}
     for k, c in enumerate(corners):
         band = bands[c]

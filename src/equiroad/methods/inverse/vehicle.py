@@ -28,8 +28,6 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.methods.inverse.causal import interpolation_corrected
-
 __all__ = ["vehicle_inverse", "vehicle_inverse_system"]
 
 
@@ -107,7 +105,12 @@ def vehicle_inverse_system(model: Any) -> tuple[Any, ...]:
     return a, b, c_out, d_out, x_rest
 
 
-def vehicle_inverse(accels: Mapping[str, Any], fs: float, model: Any) -> dict[str, np.ndarray]:
+def vehicle_inverse(
+    accels: Mapping[str, Any],
+    fs: float,
+    model: Any,
+    outputs: tuple[str, ...] = ("excitation", "excitation_rate", "wheel"),
+) -> dict[str, np.ndarray]:
     """Every corner's road from every wheel's acceleration, from rest.
 
     Parameters
@@ -118,26 +121,45 @@ def vehicle_inverse(accels: Mapping[str, Any], fs: float, model: Any) -> dict[st
         Sample rate (Hz).
     model : HalfCar or FullCar
         The vehicle.
+    outputs : tuple of str
+        Which series to give (each its own output row: a few are the same numbers as
+        all, in a fraction of the memory).
 
     Returns
     -------
     dict
         ``excitation_<corner>`` (m), ``excitation_rate_<corner>`` (m/s; None-like zeros
-        for an undamped tyre) and ``wheel_<corner>`` (the twice-integrated wheel, m).
+        for an undamped tyre) and ``wheel_<corner>`` (the twice-integrated wheel, m),
+        those of ``outputs``.
     """
+    from equiroad.errors import InputError
     from equiroad.models.discretize import foh
-    from equiroad.models.vehicle_simulate import propagate_outputs
+    from equiroad.models.vehicle_simulate import outputs_in_blocks
 
+    kinds = ("excitation", "excitation_rate", "wheel")  # the system's output rows, in order
+    unknown = [kind for kind in outputs if kind not in kinds]
+    if unknown:
+        raise InputError(f"must be among {', '.join(kinds)}, got {unknown[0]!r}", "outputs")
     corners = model.corner_names
     accel = model.corner_columns(accels, fs, "acceleration", "accels")
     a, b, c, d, x_rest = vehicle_inverse_system(model)
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
-    u = np.column_stack([interpolation_corrected(x) for x in accel.T])
-    nc = u.shape[1]
-    out = propagate_outputs(phi, gam0, gam1, c, d, u, x_rest(accel[0]))
-    result = {}
-    for i, corner in enumerate(corners):
-        result[f"excitation_{corner}"] = np.ascontiguousarray(out[:, i])
-        result[f"excitation_rate_{corner}"] = np.ascontiguousarray(out[:, nc + i])
-        result[f"wheel_{corner}"] = np.ascontiguousarray(out[:, 2 * nc + i])
+    n = accel.shape[0]
+    names = [f"{kind}_{corner}" for kind in kinds for corner in corners]
+    rows = [k for k, name in enumerate(names) if name.rsplit("_", 1)[0] in outputs]
+    result = {names[k]: np.empty(n) for k in rows}
+
+    def corrected(first: int, stop: int) -> np.ndarray:
+        # interpolation_corrected's numbers a block at a time (a sample either side)
+        lo, hi = max(0, first - 1), min(n, stop + 1)
+        x = np.asarray(accel[lo:hi], dtype=float)
+        out = x.copy()
+        if x.shape[0] > 2:  # the window's own edges are the record's, or not read
+            out[1:-1] += (2.0 * x[1:-1] - x[:-2] - x[2:]) / 12.0
+        return out[first - lo : first - lo + (stop - first)]
+
+    state = x_rest(np.asarray(accel[0], dtype=float))
+    for start, y in outputs_in_blocks(phi, gam0, gam1, c[rows], d[rows], corrected, n, state):
+        for j, k in enumerate(rows):
+            result[names[k]][start : start + y.shape[0]] = y[:, j]
     return result

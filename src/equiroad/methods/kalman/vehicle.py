@@ -290,7 +290,7 @@ def vehicle_kalman(
         # double integrals are the measured ones where the data rule (the low band),
         # and the body follows the wheels as in the inverse (module notes)
         smoothed = {c: simulated[w] for c, w in zip(model.corner_names, wheels, strict=True)}
-        inverse = vehicle_inverse(smoothed, fs, model)
+        inverse = vehicle_inverse(smoothed, fs, model, outputs=("excitation", "excitation_rate"))
         roads = {c: inverse[f"excitation_{c}"] for c in model.corner_names}
         rates = {c: inverse[f"excitation_rate_{c}"] for c in model.corner_names}
     else:

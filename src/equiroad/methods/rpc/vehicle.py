@@ -197,7 +197,8 @@ def vehicle_rpc(
         from equiroad.methods.inverse.vehicle import vehicle_inverse
 
         def inverse(values: np.ndarray) -> np.ndarray:
-            roads = vehicle_inverse({c: values[:, i] for i, c in enumerate(corners)}, fs, model)
+            roads = vehicle_inverse({c: values[:, i] for i, c in enumerate(corners)}, fs, model,
+                                    outputs=("excitation",))  # fmt: skip
             return np.column_stack([roads[f"excitation_{c}"] for c in corners])
 
         first = inverse(target)
