@@ -102,3 +102,55 @@ def test_a_tab_delimiter_is_named_as_the_command_line_names_it(tmp_path):
     path.write_text("time\tFL\n" + "\n".join(rows))
     job = ReconstructionJob.of(columns=["FL"], delimiter="tab", input_format="csv")
     assert job.run(path).channels[0].name == "FL"
+
+
+TARGETS_TOML = ('[reconstruct]\ntargets = ["accel_unsprung=FL", "accel_sprung"]\nunits = "g"\n'
+                'method = "kalman"\nvalidate = "none"\n')  # fmt: skip
+
+
+def test_targets_are_a_jobs_keys_as_the_command_lines_flags(tmp_path, drive):
+    """``targets = ["accel_unsprung=FL", "accel_sprung"]``: one result from both, the
+    same from keywords, from a job file, from ``--target``/``--column`` and from batch
+    (they were run-time arguments beside the job)."""
+    job_file = tmp_path / "job.toml"
+    job_file.write_text(TARGETS_TOML)
+    by_keys = ReconstructionJob.of(targets=["accel_unsprung=FL", "accel_sprung"], units="g",
+                                   method="kalman", validate="none")  # fmt: skip
+    assert by_keys == ReconstructionJob.from_file(job_file)
+    assert by_keys.targets == {"accel_unsprung": "FL", "accel_sprung": "accel_sprung"}
+    (channel,) = by_keys.run(drive).channels
+    direct = equiroad.workflows.reconstruction.reconstruct_recording(
+        drive, units="g", method="kalman", targets=("accel_unsprung", "accel_sprung"),
+        target_columns={"accel_unsprung": "FL"}, validate_channels=None,
+    ).channels[0]  # fmt: skip
+    assert_allclose(channel.reconstruction.excitation, direct.reconstruction.excitation,
+                    rtol=0, atol=0)  # fmt: skip
+    # one wheel alone is another estimate: the body's channel did count
+    alone = ReconstructionJob.of(columns=["FL"], units="g", method="kalman", validate="none")
+    assert not np.allclose(alone.run(drive).channels[0].reconstruction.excitation,
+                           channel.reconstruction.excitation, rtol=0, atol=1e-7)  # fmt: skip
+    written = []
+    for args in (["--config", str(job_file)],
+                 ["--target", "accel_unsprung", "--target", "accel_sprung", "--column",
+                  "accel_unsprung=FL", "--units", "g", "--method", "kalman", "--validate",
+                  "none"]):  # fmt: skip
+        out = tmp_path / f"road{len(written)}.csv"
+        assert main(["reconstruct", str(drive), "-o", str(out), *args]) == 0
+        written.append(read_recording(out).channels[0].values)
+    assert_allclose(written[0], written[1], rtol=0, atol=0)
+    assert_allclose(written[0], channel.reconstruction.excitation, rtol=1e-6, atol=1e-9)
+    folder = tmp_path / "batch"
+    assert main(["batch", str(drive), "--out", str(folder), "--config", str(job_file)]) == 0
+    (batched,) = [p for p in folder.glob("*.csv") if p.name != "summary.csv"]
+    assert_allclose(read_recording(batched).channels[0].values, written[0], rtol=0, atol=0)
+
+
+@pytest.mark.parametrize(("keys", "message"), [
+    ({"targets": ["wheel_speed"]}, r"job: targets: unknown response 'wheel_speed' \(choose"),
+    ({"targets": ["accel_sprung"], "all": True}, r"job: all: .* not with targets"),
+    ({"targets": ["accel_sprung"], "columns": ["FL"]}, r"job: columns: with targets, name "
+     r"each target's channel as name=column"),
+])  # fmt: skip
+def test_bad_targets_are_refused_in_one_line(keys, message):
+    with pytest.raises(ConfigError, match=message):
+        ReconstructionJob.of(**keys)

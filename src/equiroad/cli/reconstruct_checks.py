@@ -158,6 +158,12 @@ def from_job_file(ctx: Any, path: Path, flags: dict[str, Any]) -> tuple[dict[str
                 raise InputError(f"{path}: [reconstruct]: output_format {value!r}: -o "
                                  f"{out['output']} is written as its extension says")  # fmt: skip
             continue
+        if key == "targets":  # --target NAME and --column NAME=COLUMN, as on the command line
+            if parameter_source(ctx, "target") != "COMMANDLINE":
+                out["target"] = list(value)
+                if parameter_source(ctx, "column") != "COMMANDLINE":
+                    out["column"] = [f"{name}={column}" for name, column in value.items()]
+            continue
         param = CONFIG_FLAGS.get(key)
         if param is None:
             more[key] = value

@@ -46,6 +46,7 @@ CONFIG_FLAGS = {
     "record": "record", "keep_mean": "keep_mean", "low_band_hz": "low_band", "kp": "kp",
     "ki": "ki", "kd": "kd", "dt": "dt", "loop": "loop", "highpass_hz": "highpass",
     "lowpass_hz": "lowpass", "lowpass_form": "lowpass_form", "noise": "noise", "form": "form",
+    "targets": "target",
 }  # fmt: skip
 
 Output = Annotated[

@@ -44,12 +44,13 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
     uncertainty = load_model_uncertainty(job.model) if job.model is not None else None
     method, options, targets, target_columns, column = _method_and_options(job, models, more)
     speed_history = _check_outputs(job)
-    reconstruction = _as_job(job, method, options, column, conditioning)
+    chosen = None if not targets else {t: (target_columns or {}).get(t, t) for t in targets}
+    reconstruction = _as_job(job, method, options, column, conditioning, chosen)
     with progress_bar() as update:
         result = reconstruction.run(
             job.measured, lambda done, total: update("reconstruct", done, total), job.stream,
             refusal="--bad-samples refuse", models=models, model_uncertainty=uncertainty,
-            targets=targets, target_columns=target_columns, speed_channel=job.speed_channel,
+            speed_channel=job.speed_channel,
         )  # fmt: skip
     _warn_channels(job, result, uncertainty)
     allowed = job.allow_implausible or job.force
@@ -60,7 +61,8 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
         raise typer.Exit(1)
 
 
-def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any) -> Any:
+def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any,
+            targets: dict | None) -> Any:  # fmt: skip
     """The flags as one :class:`~equiroad.workflows.job.ReconstructionJob`: what a job
     file's ``[reconstruct]`` table and ``batch`` describe, run by the same code."""
     from equiroad.workflows.job import ReconstructionJob
@@ -75,7 +77,7 @@ def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any
     )  # fmt: skip
     held = job.validate_channels  # "auto": by the channels' names; None: none
     held_out = None if isinstance(held, str) and held == AUTO_VALIDATE else (held or {})
-    return ReconstructionJob(recording, conditioning, options, held_out)
+    return ReconstructionJob(recording, conditioning, options, held_out, targets)
 
 
 def _method_and_options(job: Any, models: dict, more: dict) -> tuple:

@@ -31,7 +31,8 @@ from equiroad.workflows.job_file import BatchSettings, check_settings, load_conf
 __all__ = ["ReconstructionJob"]
 
 _CONDITIONING = tuple(f.name for f in dataclasses.fields(Conditioning))
-_RECORDING = tuple(f.name for f in dataclasses.fields(BatchSettings) if f.name != "validate")
+_RECORDING = tuple(f.name for f in dataclasses.fields(BatchSettings)
+                   if f.name not in ("validate", "targets"))  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -50,12 +51,16 @@ class ReconstructionJob:
     held_out : mapping or None
         Response -> channel of the held-out check; ``{}`` for none; None (the default)
         for every channel named as a response.
+    targets : mapping or None
+        Response -> channel of the measured responses reconstructed from together (one
+        result); None (the default): each channel is a wheel acceleration of its own.
     """
 
     recording: BatchSettings = field(default_factory=BatchSettings)
     conditioning: Conditioning = field(default_factory=Conditioning)
     options: Mapping[str, Any] = field(default_factory=dict)
     held_out: Mapping[str, str] | None = None
+    targets: Mapping[str, str] | None = None
 
     @classmethod
     def of(cls, **keys: Any) -> ReconstructionJob:
@@ -96,10 +101,10 @@ class ReconstructionJob:
             The checked settings.
         """
         given = dict(settings)
-        held_out = given.pop("validate", None)
+        held_out, targets = given.pop("validate", None), given.pop("targets", None)
         recording = BatchSettings(**{k: given.pop(k) for k in _RECORDING if k in given})
         conditioning = Conditioning(**{k: given.pop(k) for k in _CONDITIONING if k in given})
-        return cls(recording, conditioning, given, held_out)
+        return cls(recording, conditioning, given, held_out, targets)
 
     @property
     def method_options(self) -> Any:
@@ -107,7 +112,8 @@ class ReconstructionJob:
         from equiroad.methods.reconstruct import default_method
         from equiroad.methods.registry import estimator
 
-        method = self.recording.method or default_method(None)
+        method = self.recording.method or default_method(None, tuple(self.targets or ()) or
+                                                         ("accel_unsprung",))  # fmt: skip
         return estimator(method).make_options(dict(self.options))
 
     def run(
@@ -130,8 +136,7 @@ class ReconstructionJob:
         **more
             What a job file does not hold, passed on to
             :func:`~equiroad.workflows.reconstruction.reconstruct_recording`: the models
-            already loaded (``models``), ``model_uncertainty``, ``targets`` and
-            ``target_columns``, ``speed_channel``.
+            already loaded (``models``), ``model_uncertainty``, ``speed_channel``.
 
         Returns
         -------
@@ -158,6 +163,8 @@ class ReconstructionJob:
                    "decimal": r.decimal}  # fmt: skip
         reading = {k: v for k, v in reading.items() if v is not None}
         held_out = AUTO_VALIDATE if self.held_out is None else (dict(self.held_out) or None)
+        if self.targets:
+            more = {"targets": tuple(self.targets), "target_columns": dict(self.targets)} | more
         done = reconstruct_recording(
             path, list(r.columns) if r.columns else None, r.all, r.units, r.resample_hz, models,
             file_format=r.input_format, method=r.method, progress=progress,

@@ -59,6 +59,10 @@ class BatchSettings:
         Any writable format.
     model : str, optional
         A model file, relative to the config's folder.
+    targets : list of str, optional
+        Measured responses to reconstruct from together, as ``--target``: ``name`` or
+        ``name=column`` (``accel_unsprung=FL``); by default each channel is a wheel
+        acceleration of its own.
     validate : str or list of str, optional
         Responses to check against measured channels: ``name`` or ``name=column``;
         ``"none"`` for none (by default every channel named as a response).
@@ -103,6 +107,12 @@ class BatchSettings:
     )
     model: str | None = option(
         None, "", "a model file, relative to the config's folder", accepts="a file name (text)"
+    )
+    targets: str | Sequence[str] | None = option(
+        None,
+        "",
+        "responses to reconstruct from together: name or name=column",
+        accepts="a list of response names",
     )
     validate: str | Sequence[str] | None = option(
         None,
@@ -209,6 +219,16 @@ def _checked_keys(settings: dict, where: str) -> dict:
     settings["validate"] = _validate_setting(where, settings.get("validate"))
     if settings["validate"] is None:
         settings.pop("validate")
+    if settings.get("targets") is not None:
+        settings["targets"] = _responses(where, "targets", settings["targets"])
+        if settings.get("all"):
+            raise ConfigError(f"{where}: all: reconstructs each wheel on its own; not with "
+                              f"targets")  # fmt: skip
+        if settings.get("columns"):
+            raise ConfigError(f"{where}: columns: with targets, name each target's channel "
+                              f"as name=column")  # fmt: skip
+    else:
+        settings.pop("targets", None)
     return settings
 
 
@@ -225,7 +245,8 @@ def _checked_method(settings: dict, where: str) -> dict:
 
     if "method" not in settings:  # vrpc's settings choose it; else the model's default
         vrpc = any(k in settings for k in _VRPC_KEYS)
-        settings["method"] = "vrpc" if vrpc else default_method(vehicle)
+        targets = tuple(settings.get("targets") or ()) or ("accel_unsprung",)
+        settings["method"] = "vrpc" if vrpc else default_method(vehicle, targets)
     method = settings["method"]
     if method not in estimator_names():
         raise ConfigError(f"{where}: method {method!r}: use one of {', '.join(estimator_names())}")
@@ -256,18 +277,22 @@ def _validate_setting(where: str, value: Any) -> dict[str, str] | None:
     ``"none"`` as ``{}``; absent as None (every channel named as a response)."""
     if value is None:
         return None
-    from equiroad.models.quarter_car import RESPONSE_NAMES
-
     if isinstance(value, str) and value.strip().lower() == "none":
         return {}  # no held-out check (by default every channel named as a response)
-    if isinstance(value, str):
-        value = [value]
+    return _responses(where, "validate", value)
+
+
+def _responses(where: str, key: str, value: Any) -> dict[str, str]:
+    """``["accel_sprung", "tyre_force=FL_force"]`` (or one such text) as
+    ``{response: column}``, each response known."""
+    from equiroad.models.quarter_car import RESPONSE_NAMES
+
     out = {}
-    for entry in value:
+    for entry in [value] if isinstance(value, str) else value:
         name, _, column = entry.partition("=")
         if name.strip() not in RESPONSE_NAMES:
             raise ConfigError(
-                f"{where}: validate: unknown response {name.strip()!r} "
+                f"{where}: {key}: unknown response {name.strip()!r} "
                 f"(choose from {', '.join(RESPONSE_NAMES)})"
             )
         out[name.strip()] = column.strip() or name.strip()
