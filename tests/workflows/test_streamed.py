@@ -641,3 +641,29 @@ def test_held_out_channels_are_not_wheels_with_all(tmp_path, stream):
                                    validate_channels=given)  # fmt: skip
     assert [c.name for c in result.channels] == ["FL"]
     assert set(result.channels[0].validation) == set(given)
+
+
+@pytest.mark.parametrize("columns", [["FL"], ["FL", "FR"]])
+def test_a_long_record_that_cannot_stream_is_resampled_once(tmp_path, monkeypatch, columns):
+    """``--resample`` on a long record whose estimator cannot stream (rpc on a nonlinear
+    car): one wheel runs in memory and is resampled there alone (the stream once
+    resampled it first, then gave up); several wheels are resampled once and run one
+    after another."""
+    from equiroad.workflows import reconstruction
+
+    path = _jittered_csv(tmp_path / "logger.csv", seconds=40.0)
+    calls = []
+    original = reconstruction.common_time_base
+
+    def counted(*args, **kwargs):
+        calls.append(1)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(reconstruction, "common_time_base", counted)
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
+    kwargs = {"columns": columns, "resample_hz": FS, "method": "rpc", "tolerance_pct": 5.0,
+              "models": {"default": _nonlinear_car()}}  # fmt: skip
+    with pytest.warns(equiroad.errors.InputWarning, match="irregular time stamps"):
+        result = reconstruct_recording(path, **kwargs)
+    assert len(calls) == 1
+    assert [c.name for c in result.channels] == columns

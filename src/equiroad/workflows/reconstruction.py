@@ -683,15 +683,22 @@ def _streamed(opened, wheels, path, columns, all_channels, units, resample_hz, m
         warnings.simplefilter("always")
         channels = select_channels(wheels, columns, all_channels)
         check_model_tables(models, [ch.name for ch in channels], str(path))
-    if resample_hz is not None:
-        # resampled here only when it streams: a short record's is the in-memory path's
-        resampled = max(ch.values.size * resample_hz / ch.fs for ch in channels)
-        if not (stream or resampled * len(channels) >= STREAM_FROM_SAMPLES):
-            return None
-        channels = common_time_base(channels, resample_hz, path)
     chosen = [model_for(models, ch.name) for ch in channels]
     refusal = stream_refusal(method, estimator(method).make_options(options),
                              [model for model, _ in chosen])  # fmt: skip
+    if resample_hz is not None:
+        # resampled here only when it streams, or runs a wheel at a time: else the
+        # in-memory path resamples it (once)
+        resampled = max(ch.values.size * resample_hz / ch.fs for ch in channels)
+        if not (stream or resampled * len(channels) >= STREAM_FROM_SAMPLES):
+            return None
+        if (
+            refusal
+            and not stream
+            and not _one_wheel_at_a_time(channels, [model for model, _ in chosen], method)
+        ):
+            return None
+        channels = common_time_base(channels, resample_hz, path)
     sizes = {opened.samples(ch) for ch in channels}
     rates = {round(ch.fs, 9) for ch in channels}
     if len(sizes) > 1 or len(rates) > 1:

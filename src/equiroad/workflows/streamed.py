@@ -438,7 +438,7 @@ class _Run:
         # its pages given back as it goes: held, an 8 h record's filtered copy stayed
         # resident (230 MB; 674 MB in all where the other estimators take 413-445 MB)
         sosfiltfilt_into(sos, lambda a, b: self.store.read(f"measured{g}", a, b), n, filtered,
-                         self.block, lambda: release(filtered))  # fmt: skip
+                         self.block, functools.partial(release, filtered))  # fmt: skip
         # the line through the double integral: the normal equations about the mean time
         t_mean, sums = 0.5 * (n - 1) / fs, np.zeros(3)  # z, (t - t_mean) z, (t - t_mean)^2
         integral = DoubleIntegral(fs, 1)
