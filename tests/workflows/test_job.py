@@ -154,3 +154,58 @@ def test_targets_are_a_jobs_keys_as_the_command_lines_flags(tmp_path, drive):
 def test_bad_targets_are_refused_in_one_line(keys, message):
     with pytest.raises(ConfigError, match=message):
         ReconstructionJob.of(**keys)
+
+
+def _drive_with_speed(path):
+    t = np.arange(6000) / FS
+    road = 0.004 * np.sin(2 * np.pi * 1.7 * t) + 0.001 * np.sin(2 * np.pi * 9.0 * t)
+    sim = equiroad.simulate(road, FS)
+    return write_csv(path, {"time": t, "FL": sim.accel_unsprung,
+                            "speed [km/h]": np.full(t.size, 72.0)})  # fmt: skip
+
+
+def test_the_speed_and_the_outputs_are_a_jobs_keys(tmp_path):
+    """``speed_channel``, ``speed_m_s`` and ``taper_s`` in a job as ``--speed-channel``,
+    ``--speed`` and ``--taper``: the speed kept (72 km/h read as 20 m/s), the written
+    file faded alike from the job file, from the flags and from batch."""
+    drive = _drive_with_speed(tmp_path / "drive.csv")
+    job_file = tmp_path / "job.toml"
+    job_file.write_text('[reconstruct]\ncolumns = ["FL"]\nspeed_channel = "speed"\n'
+                        'taper_s = 1.5\n')  # fmt: skip
+    job = ReconstructionJob.from_file(job_file)
+    assert (job.recording.speed_channel, job.recording.taper_s) == ("speed", 1.5)
+    assert job == ReconstructionJob.of(columns=["FL"], speed_channel="speed", taper_s=1.5)
+    done = job.run(drive)
+    assert [c.name for c in done.channels] == ["FL"]  # the speed is not reconstructed
+    assert_allclose(done.speed[1], 20.0, rtol=1e-12)
+    written = []
+    for args in (["--config", str(job_file)],
+                 ["--column", "FL", "--speed-channel", "speed", "--taper", "1.5"]):  # fmt: skip
+        out = tmp_path / f"road{len(written)}.csv"
+        assert main(["reconstruct", str(drive), "-o", str(out), *args]) == 0
+        written.append(read_recording(out).channels[0].values)
+    assert_allclose(written[0], written[1], rtol=0, atol=0)
+    assert written[0][0] == 0.0 and abs(written[0][int(0.75 * FS)]) > 0.0  # faded in
+    assert not np.allclose(written[0][:200], done.channels[0].reconstruction.excitation[:200])
+    folder = tmp_path / "batch"
+    assert main(["batch", str(drive), "--out", str(folder), "--config", str(job_file)]) == 0
+    (batched,) = [p for p in folder.glob("*.csv") if p.name != "summary.csv"]
+    assert_allclose(read_recording(batched).channels[0].values, written[0], rtol=0, atol=0)
+    # a known speed instead: the batch's reports take it (their spectra over cycles/m)
+    job_file.write_text('[reconstruct]\ncolumns = ["FL"]\nspeed_m_s = 20.0\n')
+    report = tmp_path / "reports"
+    assert main(["batch", str(drive), "--out", str(tmp_path / "b2"), "--config", str(job_file),
+                 "--report", str(report)]) == 0  # fmt: skip
+    page = (report / "drive" / "index.html").read_text()
+    assert "speed_m_s</td><td>20</td>" in page
+
+
+@pytest.mark.parametrize(("keys", "message"), [
+    ({"speed_m_s": -3.0}, r"job: .*speed_m_s.*-3"),
+    ({"taper_s": 0.0}, r"job: .*taper_s.*0"),
+    ({"speed_chanel": "speed"}, r"unknown key 'speed_chanel'.*speed_channel"),
+    ({"speed_m_s": 20.0, "speed_channel": "speed"}, r"job: speed_channel: give one speed"),
+])  # fmt: skip
+def test_bad_speed_and_output_keys_are_refused_in_one_line(keys, message):
+    with pytest.raises(ConfigError, match=message):
+        ReconstructionJob.of(**keys)

@@ -153,7 +153,6 @@ def _elsewhere(job: dict) -> str | None:
 
 def _run_job(job: dict) -> dict:
     from equiroad.io.atomic import write_json
-    from equiroad.io.results import write_reconstructions
 
     where = job.get("where") or {"input": job["input"], "output": job["output"],
                                  "report": job.get("report")}  # fmt: skip
@@ -200,12 +199,11 @@ def _run_job(job: dict) -> dict:
         fmt = what.recording.output_format
         done = what.run(source)
         results = list(done.channels)
-        named = [(r.name, r.reconstruction) for r in results]
         # the record first, marked pending: killed after the output is renamed into
         # place and before the final record, the output is still known as ours
         write_json(record, {"input_digest": digest, "config_digest": job["config_digest"],
                             "pending": True})  # fmt: skip
-        write_reconstructions(out, named, done.time, fmt, overwrite=True, suffix_always=True)
+        done.save(out, fmt, overwrite=True, taper_s=what.recording.taper_s, suffix_always=True)
         if report is not None:
             _write_report(job, source, report, results)
     except EquiroadError as exc:
@@ -388,7 +386,7 @@ def _run_jobs(
                 "config": os.path.abspath(config) if config else None,
                 "config_digest": config_digest,
                 "report": str(report) if report else None,
-                "speed_m_s": speed_m_s,
+                "speed_m_s": speed_m_s if speed_m_s is not None else settings.get("speed_m_s"),
                 "command_line": command_line,
                 "overwrite": overwrite,
                 # what a worker reads and writes: absolute, and checked there to be the

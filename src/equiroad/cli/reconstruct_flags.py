@@ -46,7 +46,8 @@ CONFIG_FLAGS = {
     "record": "record", "keep_mean": "keep_mean", "low_band_hz": "low_band", "kp": "kp",
     "ki": "ki", "kd": "kd", "dt": "dt", "loop": "loop", "highpass_hz": "highpass",
     "lowpass_hz": "lowpass", "lowpass_form": "lowpass_form", "noise": "noise", "form": "form",
-    "targets": "target",
+    "targets": "target", "speed_channel": "speed_channel", "speed_m_s": "speed",
+    "taper_s": "taper",
 }  # fmt: skip
 
 Output = Annotated[

@@ -50,7 +50,6 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
         result = reconstruction.run(
             job.measured, lambda done, total: update("reconstruct", done, total), job.stream,
             refusal="--bad-samples refuse", models=models, model_uncertainty=uncertainty,
-            speed_channel=job.speed_channel,
         )  # fmt: skip
     _warn_channels(job, result, uncertainty)
     allowed = job.allow_implausible or job.force
@@ -74,6 +73,7 @@ def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any
         resample_hz=job.resample, time_column=job.time_column, delimiter=job.delimiter,
         decimal=job.decimal, input_format=job.file_format, bad_samples=job.bad_samples,
         model=None if job.model is None else str(job.model), damage_slope=job.damage_slope,
+        speed_channel=job.speed_channel, speed_m_s=job.speed, taper_s=job.taper,
     )  # fmt: skip
     held = job.validate_channels  # "auto": by the channels' names; None: none
     held_out = None if isinstance(held, str) and held == AUTO_VALIDATE else (held or {})

@@ -136,7 +136,7 @@ class ReconstructionJob:
         **more
             What a job file does not hold, passed on to
             :func:`~equiroad.workflows.reconstruction.reconstruct_recording`: the models
-            already loaded (``models``), ``model_uncertainty``, ``speed_channel``.
+            already loaded (``models``), ``model_uncertainty``.
 
         Returns
         -------
@@ -170,7 +170,7 @@ class ReconstructionJob:
             file_format=r.input_format, method=r.method, progress=progress,
             conditioning=self.conditioning, validate_channels=held_out,
             damage_slope=r.damage_slope, read_options=reading, stream=stream,
-            **more, **self.options,
+            **({"speed_channel": r.speed_channel} | more), **self.options,
         )  # fmt: skip
         flagged = [line for c in done.channels for line in c.bad_samples]
         if r.bad_samples == "refuse" and flagged:

@@ -68,6 +68,14 @@ class BatchSettings:
         ``"none"`` for none (by default every channel named as a response).
     damage_slope : float
         Basquin slope of the validation's pseudo-damage ratio.
+    speed_channel : str, optional
+        A channel of vehicle speed, kept beside the result and never reconstructed, as
+        ``--speed-channel``.
+    speed_m_s : float, optional
+        The vehicle's speed (m/s): the report's spectra over cycles/m, as ``--speed``.
+    taper_s : float, optional
+        Fade the written excitation in and out over this many seconds (a rig drive
+        that starts and ends at rest), as ``--taper``.
     """
 
     method: str | None = option(
@@ -124,6 +132,17 @@ class BatchSettings:
         5.0, "1", "Basquin slope of the validation's pseudo-damage ratio", above=0.0,
         maximum=1e3,
     )  # fmt: skip
+    speed_channel: str | None = option(
+        None, "", "a channel of vehicle speed, kept and never reconstructed",
+        accepts="a channel name (text)",
+    )  # fmt: skip
+    speed_m_s: float | None = option(
+        None, "m/s", "the vehicle's speed: the report's spectra over cycles/m", above=0.0,
+        maximum=200.0,
+    )  # fmt: skip
+    taper_s: float | None = option(
+        None, "s", "fade the written excitation in and out over this long", above=0.0
+    )
 
 
 #: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
@@ -219,6 +238,9 @@ def _checked_keys(settings: dict, where: str) -> dict:
     settings["validate"] = _validate_setting(where, settings.get("validate"))
     if settings["validate"] is None:
         settings.pop("validate")
+    if settings.get("speed_m_s") is not None and settings.get("speed_channel") is not None:
+        raise ConfigError(f"{where}: speed_channel: give one speed, not speed_m_s and "
+                          f"speed_channel")  # fmt: skip
     if settings.get("targets") is not None:
         settings["targets"] = _responses(where, "targets", settings["targets"])
         if settings.get("all"):

@@ -285,6 +285,7 @@ class RecordingReconstruction:
         format: str | None = None,
         overwrite: bool = False,
         taper_s: float | None = None,
+        suffix_always: bool = False,
     ) -> Path:
         """Write every channel's reconstruction into one file, in any writable format.
 
@@ -301,6 +302,9 @@ class RecordingReconstruction:
         taper_s : float, optional
             Fade the written excitations in and out over this long (s, half cosine), so
             that a rig drive starts and ends at rest. The estimate itself is not changed.
+        suffix_always : bool
+            Suffix the columns with the channel's name for one channel too (a batch's
+            files).
 
         Returns
         -------
@@ -320,7 +324,7 @@ class RecordingReconstruction:
             from equiroad.workflows.streamed import save_in_blocks
 
             written = save_in_blocks(path, stored, self.time, format, overwrite, taper,
-                                     (self.source,))  # fmt: skip
+                                     (self.source,), suffix_always)  # fmt: skip
             if written is not None:
                 return written
         if taper is not None:
@@ -329,9 +333,9 @@ class RecordingReconstruction:
                                                                      taper)))
                 for name, rec in named
             ]  # fmt: skip
-        return write_reconstructions(
-            path, named, self.time, format, overwrite=overwrite, inputs=(self.source,)
-        )
+        return write_reconstructions(path, named, self.time, format, overwrite=overwrite,
+                                     inputs=(self.source,),
+                                     suffix_always=suffix_always)  # fmt: skip
 
 
 def resample(channel: Channel, fs: float) -> Channel:

@@ -1330,6 +1330,7 @@ def save_in_blocks(
     overwrite: bool,
     taper_s: float | None,
     inputs: tuple[str | Path, ...] = (),
+    suffix_always: bool = False,
 ) -> Path | None:
     """Write streamed reconstructions as :func:`~equiroad.io.results.write_reconstructions`
     writes them, a block at a time: RPC III (a drive file of the excitations) and CSV.
@@ -1352,6 +1353,8 @@ def save_in_blocks(
         :func:`~equiroad.analysis.excitations.fade_ends` does.
     inputs : tuple of path
         Files the output must not replace.
+    suffix_always : bool
+        Suffix the columns with the channel's name for one channel too.
     """
     from equiroad.io.csv import write_csv_blocks
     from equiroad.io.registry import format_for_path
@@ -1364,7 +1367,7 @@ def save_in_blocks(
         return None
     recs = [rec for _, rec in named]
     n, fs = int(recs[0].excitation.size), recs[0].fs
-    suffixed = len(named) > 1
+    suffixed = len(named) > 1 or suffix_always
 
     def faded(rec: StoredReconstruction, s: int, e: int) -> np.ndarray:
         h = np.array(rec.excitation[s:e], dtype=float)
