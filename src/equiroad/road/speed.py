@@ -341,6 +341,7 @@ def held_samples(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np
     parts, count = [np.zeros(1, dtype=np.intp)], 1
     for a, b in _spans(v.size - 1):
         found = np.flatnonzero(np.diff(v[a : b + 1]) != 0) + (a + 1)
+        release(v)  # an hours-long channel's mapped pages
         count += found.size
         if count > limit:
             return t, v
@@ -377,10 +378,13 @@ def speed_notes(speed: float | tuple[np.ndarray, np.ndarray] | np.ndarray,
     if not isinstance(speed, tuple):
         return []
     t_raw, v_raw = (np.asarray(a, dtype=float) for a in speed)
-    small = sum(int(np.count_nonzero(v_raw[a:b] < 0)) for a, b in _spans(v_raw.size))
+    small = 0
+    for a, b in _spans(v_raw.size):
+        small += int(np.count_nonzero(v_raw[a:b] < 0))
+        release(v_raw)  # an hours-long channel's mapped pages
     if not small:
         return []
-    first = _first(v_raw.size, lambda a, b: v_raw[a:b] < 0)
+    first = _first(v_raw.size, lambda a, b: v_raw[a:b] < 0, v_raw)
     return [f"{name}: {small} samples between -{REVERSE_TOLERANCE_M_S:g} and 0 m/s read as 0 "
             f"(a standstill's GPS noise), the first at t = {t_raw[first]:.6g} s"]  # fmt: skip
 
@@ -420,6 +424,7 @@ def _standstills(v: np.ndarray, low_speed_m_s: float, fs: float,
             else:
                 runs.append((opened, a + j))
         before = bool(still[-1])
+        release(v)
     if before:
         runs.append((opened, n))
     return [Standstill(a / fs, (b - 1) / fs, float(distance[a]), float(distance[b - 1]),
@@ -484,7 +489,10 @@ def to_profile(
     else:
         v = speed_at_samples(speed, fs, h.size, speed_name)  # type: ignore[arg-type]
     distance = distance_travelled(v, fs)
-    moving = sum(int(np.count_nonzero(v[a:b] >= low_speed_m_s)) for a, b in _spans(v.size))
+    moving = 0
+    for a, b in _spans(v.size):
+        moving += int(np.count_nonzero(v[a:b] >= low_speed_m_s))
+        release(v)
     if moving < 2:
         raise InputError(f"is below {low_speed_m_s:g} m/s all along: no profile to map", speed_name)
     stops = _standstills(v, low_speed_m_s, fs, distance)
