@@ -246,7 +246,11 @@ def international_roughness_index(
         starts = x[0] + segment_m * np.arange(pieces)
         first = np.searchsorted(ends, starts + 1e-9, side="right")
         last = np.searchsorted(ends, starts + segment_m + 1e-9, side="right")
-        for start, i, j in zip(starts, first.tolist(), last.tolist(), strict=True):
+        release(x)  # the bisections touch every page of a long profile's distance
+        for count_done, (start, i, j) in enumerate(zip(starts, first.tolist(), last.tolist(),
+                                                       strict=True)):  # fmt: skip
+            if count_done % 1024 == 1023:
+                release(sums)  # the sums read at the segments' edges, pages and all
             if j > i:
                 mean = (before(j) - before(i)) / (j - i)
                 segments.append({"start_m": float(start),

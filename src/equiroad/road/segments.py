@@ -88,6 +88,7 @@ def segment_table(
     spans = [(int(np.searchsorted(x, seg["start_m"] - 1e-9, side="left")),
               int(np.searchsorted(x, seg["end_m"] + 1e-9, side="right")))
              for seg in iri.segments]  # fmt: skip
+    release(x)  # the bisections touch every page of a long profile's distance
     fits = classify_profiles(x, z, spans)  # the segments of one length fitted together
     release(x, z)  # a long profile's mapped pages, read by the fits, given back
     rows = []
