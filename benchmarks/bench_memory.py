@@ -69,6 +69,10 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     out["rpc_frf"].write_text(
         '[reconstruct]\nmethod = "rpc"\nupdate = "frf"\ntolerance_pct = 10.0\n'
     )
+    # rpc on the nonlinear car: to 1 % (its default 0.02 % is not reached in 20
+    # iterations here, and that exits 1)
+    out["rpc_loose"] = folder / "rpc_loose.toml"
+    out["rpc_loose"].write_text('[reconstruct]\nmethod = "rpc"\ntolerance_pct = 1.0\n')
     out["nonlinear"] = folder / "nonlinear.toml"  # the guide's [nonlinear] example
     out["nonlinear"].write_text(
         "[quarter_car]\nunsprung_mass = 50.0\nsprung_mass = 400.0\ntyre_stiffness = 138200.0\n"
@@ -146,6 +150,8 @@ CASES = (
     ("reconstruct rsp --validate --report (inverse)", "reconstruct {responses} --column FL "
      "--validate suspension_deflection=FL_defl --validate accel_sprung=FL_body "
      "-o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (rpc, nonlinear model)", "reconstruct {rsp} --all --method rpc "
+     "--model {nonlinear} --config {rpc_loose} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc, nonlinear model)", "reconstruct {rsp} --all --method vrpc "
      "--model {nonlinear} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (rpc)", "reconstruct {rsp} --all --method rpc -o {out}/h.drv "

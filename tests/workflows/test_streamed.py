@@ -195,7 +195,8 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
     tmp_path, monkeypatch, method, options
 ):
-    """A long record of several wheels for what cannot stream (rpc on a nonlinear car): the
+    """A long record of several wheels for what cannot stream (rpc's frf update on a
+    nonlinear car): the
     wheels one after another, each result moved to working files (bounded by one wheel's
     work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
     same summary, the same file written, as all wheels whole in memory."""
@@ -204,6 +205,7 @@ def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
         "all_channels": True,
         "method": method,
         "tolerance_pct": 5.0,
+        "update": "frf",
         "models": {"default": _nonlinear_car()} if options.get("nonlinear") else None,
     }
     whole = reconstruct_recording(path, stream=False, **kwargs)
@@ -410,7 +412,12 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     # what cannot stream runs in memory, however long: one wheel whole; several one
     # after another, each result moved to working files
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    whole = {"method": "rpc", "tolerance_pct": 5.0, "models": {"default": _nonlinear_car()}}
+    whole = {
+        "method": "rpc",
+        "update": "frf",
+        "tolerance_pct": 5.0,
+        "models": {"default": _nonlinear_car()},
+    }
     result = reconstruct_recording(path, columns=["FL"], **whole)
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
     result = reconstruct_recording(path, all_channels=True, **whole)
@@ -430,12 +437,35 @@ def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
 
 
 def test_a_nonlinear_model_is_refused_when_asked_for(tmp_path):
-    """Only Virtual RPC steps a nonlinear car in blocks; rpc runs it in memory."""
+    """Virtual RPC and rpc's model update step a nonlinear car in blocks; rpc's frf
+    update runs it in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
     car = NonlinearQuarterCar(QuarterCar.paper(), tyre_lift_off=True)
-    with pytest.raises(InputError, match="nonlinear one with another method"):
-        reconstruct_recording(path, columns=["FL"], stream=True, method="rpc",
+    with pytest.raises(InputError, match="nonlinear one with inverse, kalman or rpc's frf"):
+        reconstruct_recording(path, columns=["FL"], stream=True, method="rpc", update="frf",
                               models={"default": car})  # fmt: skip
+
+
+@pytest.mark.parametrize("conditioning", [Conditioning(), Conditioning("from-rest")],
+                         ids=["mid-drive", "from-rest"])  # fmt: skip
+def test_rpc_on_a_nonlinear_car_streams_as_it_runs_in_memory(tmp_path, conditioning):
+    """rpc's model update on a nonlinear car: a Newton iteration with the linear part's
+    causal inverse, each iteration passes over working arrays; the in-memory run's
+    iterations (the same history), drive and figures."""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "FR"))
+    kwargs = {"all_channels": True, "method": "rpc", "models": {"default": _nonlinear_car()},
+              "max_iterations": 6, "conditioning": conditioning}  # fmt: skip
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    # the series to 1e-9 of their peaks; what the low band took out of the drive (four
+    # times the road's peak) carries six iterations' rounding: measured 7.4e-11 m, 1.6e-9
+    # of itself, 6.4e-9 of the road's peak that the tolerance is scaled by
+    _compare(whole, result, series_tol=1e-8)
+    for a, b in zip(whole.channels, result.channels, strict=True):
+        ha, hb = (c.reconstruction.details["history"] for c in (a, b))
+        assert len(ha) == len(hb) > 1  # a nonlinear car is not exact at its first drive
+        assert_allclose([h["rms_error_pct"] for h in hb], [h["rms_error_pct"] for h in ha],
+                        rtol=1e-9)  # fmt: skip
 
 
 def _nonlinear_car():
@@ -661,7 +691,8 @@ def test_a_long_record_that_cannot_stream_is_resampled_once(tmp_path, monkeypatc
 
     monkeypatch.setattr(reconstruction, "common_time_base", counted)
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
-    kwargs = {"columns": columns, "resample_hz": FS, "method": "rpc", "tolerance_pct": 5.0,
+    kwargs = {"columns": columns, "resample_hz": FS, "method": "rpc", "update": "frf",
+              "tolerance_pct": 5.0,
               "models": {"default": _nonlinear_car()}}  # fmt: skip
     with pytest.warns(equiroad.errors.InputWarning, match="irregular time stamps"):
         result = reconstruct_recording(path, **kwargs)

@@ -145,11 +145,13 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
     if not all(m is None or type(m) is QuarterCar for m in models):
         from equiroad.models.nonlinear import NonlinearQuarterCar
 
-        # Virtual RPC steps a nonlinear car's own compiled loop block by block
+        # Virtual RPC steps a nonlinear car's own compiled loop block by block, and rpc
+        # simulates it so with the model's update (a Newton iteration)
         cars = (QuarterCar, NonlinearQuarterCar)
-        if not (method == "vrpc" and all(m is None or type(m) in cars for m in models)):
-            return "a protocol model, or a nonlinear one with another method than vrpc, is " \
-                "run in memory"  # fmt: skip
+        steps_it = method == "vrpc" or (method == "rpc" and options.update != "frf")
+        if not (steps_it and all(m is None or type(m) in cars for m in models)):
+            return "a protocol model, or a nonlinear one with inverse, kalman or rpc's frf " \
+                "update, is run in memory"  # fmt: skip
     if method == "rpc" and options.noise is not None:
         return "rpc's noise weighs several targets"
     return None
@@ -736,6 +738,8 @@ class _Run:
         o, n, fs = self.chosen, self.n, self.fs
         if o.update == "frf":
             return self._rpc_frf()
+        if not all(type(car) is QuarterCar for car in self.cars):
+            return self._rpc_nonlinear()
         degree = self.conditioning.trend_degree
         fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
         keep_simulated = self.conditioning.is_identity  # else re-simulated once conditioned
@@ -838,6 +842,44 @@ class _Run:
             return {"gain": gain, "max_iterations": int(o.max_iterations),
                     "tolerance_pct": o.tolerance_pct, "highpass_hz": cutoff,
                     "lowpass_hz": lowpass}  # fmt: skip
+
+        return self._each_lane(lane), fits
+
+    def _rpc_nonlinear(self):
+        """RPC with the model's update on a nonlinear car (:func:`~equiroad.methods.rpc.
+        iterative.iterative_rpc`, its update ``model``): a Newton iteration with the
+        linear part's causal inverse, each iteration a few passes over working arrays
+        (:class:`_ModelIteration`): the drive simulated from rest a block at a time, the
+        error's figures summed, the error through the inverse forwards, the best drive
+        kept (:func:`~equiroad.methods.rpc.iteration.iterate`'s rules)."""
+        from equiroad.methods.rpc.iterative import model_update_parameters
+        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+
+        o, n, fs = self.chosen, self.n, self.fs
+        degree = self.conditioning.trend_degree
+        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
+        keep_simulated = self.conditioning.is_identity
+        gain = 1.0 if o.gain is None else float(o.gain)
+        self._rpc_details = {}
+
+        def lane(g: int) -> dict[str, Any]:
+            car, key = self.cars[g], f"measured{g}"
+            integral = DoubleIntegral(fs, 1)
+            for s, e in self.spans:
+                z = integral.step(self.store.read(key, s, e))[0][:, 0]
+                self.store.append(f"preliminary{g}", z)
+            run = _ModelIteration(self, key, car, gain)
+            first = run.inverse_of(lambda a, b: self.store.read(key, a, b), None)
+            drive, response, details = run.iterate(first, int(o.max_iterations),
+                                                   float(o.tolerance_pct))  # fmt: skip
+            for s, e in self.spans:
+                self._filtered_block(f"raw{g}", np.asarray(drive[s:e]), s, fits[g])
+                if keep_simulated:
+                    self.store.append(f"simulated{g}", np.asarray(response[s:e]))
+                release(drive, response)
+            self._rpc_details[g] = details
+            self.progress.add(n)
+            return model_update_parameters(gain, int(o.max_iterations), o.tolerance_pct)
 
         return self._each_lane(lane), fits
 
@@ -1299,6 +1341,71 @@ class _FrfIteration:
             if iteration < max_iterations:  # the last iteration's correction: not filtered
                 drive = self._next_drive(drive, weighted)
         return record.result(response)
+
+
+class _ModelIteration(_FrfIteration):
+    """The iterations of :meth:`_Run._rpc_nonlinear` for one lane: the error judged over
+    the whole record without its line, and corrected through the linear part's causal
+    inverse from rest (the in-memory run's ``_model_update_rpc``)."""
+
+    def __init__(self, run: _Run, key: str, car, gain: float) -> None:
+        self.run, self.key, self.car, self.gain = run, key, car, gain
+        self.judged = slice(0, run.n)
+
+    def _response(self, drive: np.ndarray) -> np.ndarray:
+        """The drive's wheel acceleration from rest on the nonlinear car (its compiled
+        simulation, the state carried), a block at a time into a working array."""
+        from equiroad.methods.streaming import OpenLoop
+        from equiroad.working_arrays import table_for
+
+        out = table_for(self.run.n, 1, 0)[:, 0]
+        simulation, at = OpenLoop(self.car, self.run.fs, moving=False), 0
+        for s, e in self.run.spans:
+            for y in (simulation.push(np.asarray(drive[s:e])),
+                      simulation.finish() if e == self.run.n else np.zeros(0)):  # fmt: skip
+                out[at : at + y.size] = y
+                at += y.size
+            release(out, drive)
+        return out
+
+    def _figures(self, response: np.ndarray):
+        """The error judged as it is (no line), and the correlation of target and
+        response."""
+        _, _, corr, count = super()._figures(response)
+        return 0.0, 0.0, corr, count
+
+    def _error_pass(self, response: np.ndarray, slope: float, offset: float):
+        """The error's sum of squares and the error itself in a working array."""
+        from equiroad.working_arrays import table_for
+
+        error_of = table_for(self.run.n, 1, 0)[:, 0]
+        squares = 0.0
+        for s, e in self.run.spans:
+            error = self._target(s, e) - np.asarray(response[s:e])
+            squares += float(np.dot(error, error))
+            error_of[s:e] = error
+            release(error_of, response)
+        return squares, error_of
+
+    def inverse_of(self, read, drive: np.ndarray | None) -> np.ndarray:
+        """``drive + gain * inverse(x)`` (the inverse alone without a drive) of the
+        series ``read(a, b)``: the linear part's causal inverse from rest, forwards a
+        block at a time, into a working array."""
+        from equiroad.methods.inverse.causal import CausalInverse
+        from equiroad.working_arrays import table_for
+
+        run = self.run
+        inverse = CausalInverse(getattr(self.car, "base", self.car), run.fs, run.n)
+        out = table_for(run.n, 1, 0)[:, 0]
+        for s, e in run.spans:
+            h = inverse.step(np.asarray(read(s, e)), np.asarray(read(e, min(run.n, e + 2))))[1]
+            out[s:e] = h if drive is None else np.asarray(drive[s:e]) + self.gain * h
+            release(out, *(() if drive is None else (drive,)))
+        return out
+
+    def _next_drive(self, drive: np.ndarray, weighted: np.ndarray) -> np.ndarray:
+        """The drive plus the gain times the error's causal inverse."""
+        return self.inverse_of(lambda a, b: weighted[a:b], drive)
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
