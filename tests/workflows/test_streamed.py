@@ -441,7 +441,7 @@ def test_a_nonlinear_model_is_refused_when_asked_for(tmp_path):
     update runs it in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
     car = NonlinearQuarterCar(QuarterCar.paper(), tyre_lift_off=True)
-    with pytest.raises(InputError, match="nonlinear one with inverse, kalman or rpc's frf"):
+    with pytest.raises(InputError, match="nonlinear one with rpc's frf update"):
         reconstruct_recording(path, columns=["FL"], stream=True, method="rpc", update="frf",
                               models={"default": car})  # fmt: skip
 

@@ -34,8 +34,9 @@ transform out of core: :func:`~equiroad.methods.conditioning.regularisation.
 apply_response_in_blocks`), ``kalman`` (level ``prior`` with its standard deviation too,
 and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default,
 and ``frf``: each iteration a few passes over working arrays, its correction through the
-whole padded record out of core). Other targets, protocol models and a nonlinear one
-with another method than ``vrpc`` run in memory (:func:`stream_refusal` says why).
+whole padded record out of core; on a nonlinear car, ``model``: :meth:`_Run.
+_rpc_nonlinear`). Other targets, protocol models and a nonlinear car with rpc's ``frf``
+update run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -150,8 +151,8 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
         cars = (QuarterCar, NonlinearQuarterCar)
         steps_it = method == "vrpc" or (method == "rpc" and options.update != "frf")
         if not (steps_it and all(m is None or type(m) in cars for m in models)):
-            return "a protocol model, or a nonlinear one with inverse, kalman or rpc's frf " \
-                "update, is run in memory"  # fmt: skip
+            return "a protocol model, or a nonlinear one with rpc's frf update, is run in " \
+                "memory"  # fmt: skip
     if method == "rpc" and options.noise is not None:
         return "rpc's noise weighs several targets"
     return None
