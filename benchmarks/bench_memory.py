@@ -150,7 +150,8 @@ CASES = (
     ("reconstruct rsp --validate --report (inverse)", "reconstruct {responses} --column FL "
      "--validate suspension_deflection=FL_defl --validate accel_sprung=FL_body "
      "-o {out}/h.drv --report {out}/r"),
-    ("reconstruct rsp --report (rpc, nonlinear model)", "reconstruct {rsp} --all --method rpc "
+    ("reconstruct rsp --report (rpc on the nonlinear model)", "reconstruct {rsp} --all "
+     "--method rpc "
      "--model {nonlinear} --config {rpc_loose} -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc, nonlinear model)", "reconstruct {rsp} --all --method vrpc "
      "--model {nonlinear} -o {out}/h.drv --report {out}/r"),
