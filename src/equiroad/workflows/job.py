@@ -163,14 +163,15 @@ class ReconstructionJob:
                    "decimal": r.decimal}  # fmt: skip
         reading = {k: v for k, v in reading.items() if v is not None}
         held_out = AUTO_VALIDATE if self.held_out is None else (dict(self.held_out) or None)
+        given: dict[str, Any] = {"speed_channel": r.speed_channel}
         if self.targets:
-            more = {"targets": tuple(self.targets), "target_columns": dict(self.targets)} | more
+            given |= {"targets": tuple(self.targets), "target_columns": dict(self.targets)}
         done = reconstruct_recording(
             path, list(r.columns) if r.columns else None, r.all, r.units, r.resample_hz, models,
             file_format=r.input_format, method=r.method, progress=progress,
             conditioning=self.conditioning, validate_channels=held_out,
             damage_slope=r.damage_slope, read_options=reading, stream=stream,
-            **({"speed_channel": r.speed_channel} | more), **self.options,
+            **(given | more), **self.options,
         )  # fmt: skip
         flagged = [line for c in done.channels for line in c.bad_samples]
         if r.bad_samples == "refuse" and flagged:
