@@ -11,12 +11,13 @@ import sys
 import pytest
 
 from equiroad.cli import common, reconstruct_flags
-from equiroad.cli.common import option_help, shared_option_help
+from equiroad.cli.common import key_help, option_help, shared_option_help
 from equiroad.methods.inverse.options import InverseOptions
 from equiroad.methods.kalman.options import KalmanOptions
 from equiroad.methods.rpc.options import RpcOptions
 from equiroad.methods.vrpc.options import VrpcOptions
 from equiroad.options import option
+from equiroad.workflows.job_settings import BatchSettings
 
 FLAGS = [
     (common.KpOption, VrpcOptions, "kp", "[25]"),
@@ -56,6 +57,25 @@ def test_a_flag_several_methods_take_says_each_ones_definition(flag, name, metho
     assert "rpc: low-frequency regularisation, Hz [0.3]." in help_text or name == "noise"
 
 
+@pytest.mark.parametrize(("flag", "key"), [
+    (common.DelimiterOption, "delimiter"), (common.DecimalOption, "decimal"),
+    (common.TimeColumnOption, "time_column"), (common.UnitsOption, "units"),
+    (common.FormatOption, "input_format"), (common.ResampleOption, "resample_hz"),
+    (common.BadSamplesOption, "bad_samples"), (reconstruct_flags.DamageSlope, "damage_slope"),
+])  # fmt: skip
+def test_a_reading_flags_help_is_its_job_keys_definition(flag, key):
+    """The flags every command shares for reading a file say what the job file's key
+    says (:class:`BatchSettings`): one definition, its unit and its default."""
+    help_text = flag.__metadata__[0].help
+    field = {f.name: f for f in dataclasses.fields(BatchSettings)}[key]
+    assert help_text == key_help(key)
+    assert field.metadata["help"][1:] in help_text
+    if field.metadata["unit"] == "Hz":
+        assert help_text.endswith(", Hz.")
+    if isinstance(field.default, str):
+        assert help_text.endswith(f"[{field.default}].")
+
+
 def test_methods_whose_definitions_read_alike_are_named_together():
     @dataclasses.dataclass(frozen=True)
     class One:
@@ -93,7 +113,8 @@ def test_the_definitions_the_help_reads_are_light_to_import():
     modules take 0.7 s to import)."""
     code = (
         "import sys, equiroad.cli.common, equiroad.methods.inverse.options, "
-        "equiroad.methods.kalman.options, equiroad.methods.rpc.options; "
+        "equiroad.methods.kalman.options, equiroad.methods.rpc.options, "
+        "equiroad.workflows.job_settings; "
         "print(sorted(m for m in ('numpy', 'numba', 'scipy') if m in sys.modules))"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)

@@ -65,6 +65,7 @@ __all__ = [
     "deprecated",
     "emit_json",
     "format_help",
+    "key_help",
     "option_help",
     "output_help",
     "refuse_bad_samples",
@@ -168,6 +169,29 @@ def option_help(options: type, name: str, who: str) -> str:
     return f"{who}: {text}{shown}."
 
 
+def key_help(name: str) -> str:
+    """A job key's flag help from its one definition (:class:`~equiroad.workflows.
+    job_settings.BatchSettings`: its help, unit and default), as ``"CSV: the delimiter,
+    , ; or tab; sniffed by default."``.
+
+    Parameters
+    ----------
+    name : str
+        The key.
+    """
+    import dataclasses
+
+    from equiroad.workflows.job_settings import BatchSettings  # light: no numpy
+
+    field = {f.name: f for f in dataclasses.fields(BatchSettings)}[name]
+    unit = field.metadata.get("unit", "")
+    text = field.metadata["help"] + (f", {unit}" if unit not in ("", "1", "unit") else "")
+    default = field.default
+    shown = f" [{default:g}]" if isinstance(default, float) else (
+        f" [{default}]" if isinstance(default, str) else "")  # fmt: skip
+    return f"{text[0].upper()}{text[1:]}{shown}."
+
+
 def shared_option_help(name: str, methods: tuple[tuple[str, type], ...], head: str = "",
                        tail: str = "") -> str:  # fmt: skip
     """The help of a flag several methods take, from each one's definition
@@ -225,53 +249,29 @@ ReportOption = Annotated[
 READING = "Reading the file"
 DelimiterOption = Annotated[
     str | None,
-    typer.Option(
-        "--delimiter", help="CSV: the delimiter, , ; or tab [sniffed].", rich_help_panel=READING
-    ),
+    typer.Option("--delimiter", help=key_help("delimiter"), rich_help_panel=READING),
 ]
 DecimalOption = Annotated[
     str | None,
-    typer.Option(
-        "--decimal", help="CSV: the decimal mark, . or , [sniffed].", rich_help_panel=READING
-    ),
+    typer.Option("--decimal", help=key_help("decimal"), rich_help_panel=READING),
 ]
 TimeColumnOption = Annotated[
     str | None,
-    typer.Option(
-        "--time-column",
-        help="CSV: the time column [the one named time, any case].",
-        rich_help_panel=READING,
-    ),
+    typer.Option("--time-column", help=key_help("time_column"), rich_help_panel=READING),
 ]
 UnitsOption = Annotated[
     str | None,
-    typer.Option(
-        "--units",
-        help="Units the file does not give, or gives wrongly: one for the channels the "
-        "command reads (accelerations m/s2, g, mm/s2; a road m, mm), or NAME=UNIT,NAME=UNIT "
-        "per channel.",
-        rich_help_panel=READING,
-    ),
+    typer.Option("--units", help=key_help("units"), rich_help_panel=READING),
 ]
 FormatOption = Annotated[
     str | None,
-    typer.Option(
-        "--format",
-        help="The file's format [by its extension and content]: csv, rpc3, mat, mat73, "
-        "hdf5, mdf, tdms, or a plug-in's ('equiroad formats' lists them).",
-        rich_help_panel=READING,
-    ),
+    typer.Option("--format", help=key_help("input_format"), rich_help_panel=READING),
 ]
 
 
 ResampleOption = Annotated[
     float | None,
-    typer.Option(
-        "--resample",
-        help="Put channels on their own rates, or jittered or "
-        "irregular time stamps, onto this rate (Hz).",
-        rich_help_panel=READING,
-    ),
+    typer.Option("--resample", help=key_help("resample_hz"), rich_help_panel=READING),
 ]
 
 
@@ -290,12 +290,7 @@ def csv_options(
 
 BadSamplesOption = Annotated[
     str,
-    typer.Option(
-        "--bad-samples",
-        help="A stretch no sensor measured (held, zeros, clipped): warn (and write, the "
-        "segments or figures it lies in said) or refuse (exit 2, nothing written).",
-        rich_help_panel=READING,
-    ),
+    typer.Option("--bad-samples", help=key_help("bad_samples"), rich_help_panel=READING),
 ]
 
 

@@ -13,6 +13,7 @@ from equiroad.cli.common import (
     METHOD,
     OUTPUTS,
     READING,
+    key_help,
     option_help,
     output_help,
     shared_option_help,
@@ -80,8 +81,7 @@ Validate = Annotated[
 ]  # fmt: skip
 DamageSlope = Annotated[
     float,
-    typer.Option("--damage-slope", rich_help_panel=TARGETS,
-                 help="Basquin slope of --validate's pseudo-damage ratio."),
+    typer.Option("--damage-slope", rich_help_panel=TARGETS, help=key_help("damage_slope")),
 ]  # fmt: skip
 Target = Annotated[
     list[str] | None,

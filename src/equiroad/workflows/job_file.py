@@ -13,14 +13,14 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
 from equiroad.errors import ConfigError, InputError
 from equiroad.methods.conditioning.steps import Conditioning
-from equiroad.options import check_options, option
+from equiroad.options import check_options
+from equiroad.workflows.job_settings import BatchSettings
 
 __all__ = [
     "RECORDING_KEYS",
@@ -28,121 +28,6 @@ __all__ = [
     "check_settings",
     "load_config",
 ]
-
-
-@dataclass(frozen=True)
-class BatchSettings:
-    """The ``[reconstruct]`` keys of a batch config besides the conditioning's
-    (``record``, ``keep_mean``, ``low_band_hz``) and the method's own options.
-
-    Parameters
-    ----------
-    method : str, optional
-        The estimator; chosen from its options and the model when absent.
-    columns : list of str, optional
-        The channels to reconstruct.
-    all : bool
-        Every wheel-acceleration channel.
-    units : str, optional
-        The channels' unit, where the file gives none.
-    resample_hz : float, optional
-        One rate (Hz) for channels on different rates, or jittered or irregular time
-        stamps.
-    time_column, delimiter, decimal : str, optional
-        The CSV reader's options, as ``--time-column``, ``--delimiter``, ``--decimal``.
-    input_format : str, optional
-        The files' format, as ``--format``.
-    bad_samples : str
-        ``warn`` (the default) or ``refuse``: a file with a stretch no sensor measured
-        is then an error row, as ``--bad-samples refuse``.
-    output_format : str
-        Any writable format.
-    model : str, optional
-        A model file, relative to the config's folder.
-    targets : list of str, optional
-        Measured responses to reconstruct from together, as ``--target``: ``name`` or
-        ``name=column`` (``accel_unsprung=FL``); by default each channel is a wheel
-        acceleration of its own.
-    validate : str or list of str, optional
-        Responses to check against measured channels: ``name`` or ``name=column``;
-        ``"none"`` for none (by default every channel named as a response).
-    damage_slope : float
-        Basquin slope of the validation's pseudo-damage ratio.
-    speed_channel : str, optional
-        A channel of vehicle speed, kept beside the result and never reconstructed, as
-        ``--speed-channel``.
-    speed_m_s : float, optional
-        The vehicle's speed (m/s): the report's spectra over cycles/m, as ``--speed``.
-    taper_s : float, optional
-        Fade the written excitation in and out over this many seconds (a rig drive
-        that starts and ends at rest), as ``--taper``.
-    """
-
-    method: str | None = option(
-        None, "", "the estimator; from its options and the model", accepts="a method name (text)"
-    )
-    columns: Sequence[str] | None = option(
-        None, "", "the channels to reconstruct", accepts="a list of channel names"
-    )
-    all: bool = option(False, "", "every wheel-acceleration channel")
-    units: str | None = option(
-        None, "", "the channels' unit, where the file has none", accepts="a unit (text)"
-    )
-    resample_hz: float | None = option(
-        None, "Hz", "one rate for channels on different rates, or irregular time stamps",
-        above=0.0,
-    )  # fmt: skip
-    time_column: str | None = option(
-        None, "", "CSV: the time column (the one named time by default)",
-        accepts="a column name (text)",
-    )  # fmt: skip
-    delimiter: str | None = option(
-        None, "", "CSV: the delimiter, , ; or tab (sniffed by default)", accepts="a delimiter"
-    )
-    decimal: str | None = option(
-        None, "", "CSV: the decimal mark, . or , (sniffed by default)", accepts="a decimal mark"
-    )
-    input_format: str | None = option(
-        None, "", "the files' format (by extension and content by default), as --format",
-        accepts="a format name (text)",
-    )  # fmt: skip
-    bad_samples: str = option(
-        "warn", "", "a stretch no sensor measured: warn, or refuse the file",
-        choices=("warn", "refuse"),
-    )  # fmt: skip
-    output_format: str = option(
-        "csv", "", "any writable format (equiroad formats)", accepts="a format name (text)"
-    )
-    model: str | None = option(
-        None, "", "a model file, relative to the config's folder", accepts="a file name (text)"
-    )
-    targets: str | Sequence[str] | None = option(
-        None,
-        "",
-        "responses to reconstruct from together: name or name=column",
-        accepts="a list of response names",
-    )
-    validate: str | Sequence[str] | None = option(
-        None,
-        "",
-        "responses to check against measured channels: name or name=column; none for none",
-        accepts="a list of channel names",
-    )
-    damage_slope: float = option(
-        5.0, "1", "Basquin slope of the validation's pseudo-damage ratio", above=0.0,
-        maximum=1e3,
-    )  # fmt: skip
-    speed_channel: str | None = option(
-        None, "", "a channel of vehicle speed, kept and never reconstructed",
-        accepts="a channel name (text)",
-    )  # fmt: skip
-    speed_m_s: float | None = option(
-        None, "m/s", "the vehicle's speed: the report's spectra over cycles/m", above=0.0,
-        maximum=200.0,
-    )  # fmt: skip
-    taper_s: float | None = option(
-        None, "s", "fade the written excitation in and out over this long", above=0.0
-    )
 
 
 #: Keys of the ``[reconstruct]`` table besides the chosen method's own options.
