@@ -158,6 +158,11 @@ def option_help(options: type, name: str, who: str) -> str:
     who : str
         The methods it is an option of, for the help's head.
     """
+    return f"{who}: {_definition_text(options, name)}."
+
+
+def _definition_text(options: type, name: str) -> str:
+    """An option's help with its unit and its default (a number or a word) shown."""
     import dataclasses
 
     field = {f.name: f for f in dataclasses.fields(options)}[name]
@@ -166,7 +171,7 @@ def option_help(options: type, name: str, who: str) -> str:
     default = field.default
     shown = f" [{default:g}]" if isinstance(default, float) else (
         f" [{default}]" if isinstance(default, str) else "")  # fmt: skip
-    return f"{who}: {text}{shown}."
+    return text + shown
 
 
 def key_help(name: str) -> str:
@@ -179,17 +184,10 @@ def key_help(name: str) -> str:
     name : str
         The key.
     """
-    import dataclasses
-
     from equiroad.workflows.job_settings import BatchSettings  # light: no numpy
 
-    field = {f.name: f for f in dataclasses.fields(BatchSettings)}[name]
-    unit = field.metadata.get("unit", "")
-    text = field.metadata["help"] + (f", {unit}" if unit not in ("", "1", "unit") else "")
-    default = field.default
-    shown = f" [{default:g}]" if isinstance(default, float) else (
-        f" [{default}]" if isinstance(default, str) else "")  # fmt: skip
-    return f"{text[0].upper()}{text[1:]}{shown}."
+    text = _definition_text(BatchSettings, name)
+    return f"{text[0].upper()}{text[1:]}."
 
 
 def shared_option_help(name: str, methods: tuple[tuple[str, type], ...], head: str = "",
