@@ -87,8 +87,11 @@ def hann_window(n: int) -> np.ndarray:
     return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
 
 
-#: Segments per block of a long record's Welch estimate.
+#: Segments per block of a long record's Welch estimate, at most.
 _BLOCK_SEGMENTS = 64
+#: Values of a block's segments at most (8 MB, and its spectra 8 MB): long segments
+#: (16 s at 4 kHz) go fewer at a time, so a block's memory does not grow with the rate.
+_BLOCK_VALUES = 1 << 20
 
 
 def welch_in_blocks(
@@ -115,7 +118,8 @@ def welch_in_blocks(
     segment : int
         Samples per segment, at most N.
     segments_per_block : int
-        Segments transformed at once.
+        Segments transformed at once, at most (fewer where they hold more than
+        :data:`_BLOCK_VALUES` values).
     after_block : callable, optional
         Called after each block (a caller's mapped series gives its pages back there).
 
@@ -126,6 +130,7 @@ def welch_in_blocks(
     from scipy import fft
 
     window, step, count = _segments(x.shape[0], segment)
+    segments_per_block = max(1, min(segments_per_block, _BLOCK_VALUES // segment))
     total = np.zeros(segment // 2 + 1)
     if count * segment < _COMPILED_FROM:
         _sum_power(x, step, count, window, segments_per_block, total)
