@@ -1388,10 +1388,11 @@ class _ModelIteration(_FrfIteration):
             release(error_of, response)
         return squares, error_of
 
-    def inverse_of(self, read, drive: np.ndarray | None) -> np.ndarray:
+    def inverse_of(self, read, drive: np.ndarray | None, give_back: tuple = ()) -> np.ndarray:
         """``drive + gain * inverse(x)`` (the inverse alone without a drive) of the
         series ``read(a, b)``: the linear part's causal inverse from rest, forwards a
-        block at a time, into a working array."""
+        block at a time, into a working array (the mapped ``give_back`` that ``read``
+        reads giving their pages back as it goes)."""
         from equiroad.methods.inverse.causal import CausalInverse
         from equiroad.working_arrays import table_for
 
@@ -1401,12 +1402,12 @@ class _ModelIteration(_FrfIteration):
         for s, e in run.spans:
             h = inverse.step(np.asarray(read(s, e)), np.asarray(read(e, min(run.n, e + 2))))[1]
             out[s:e] = h if drive is None else np.asarray(drive[s:e]) + self.gain * h
-            release(out, *(() if drive is None else (drive,)))
+            release(out, *give_back, *(() if drive is None else (drive,)))
         return out
 
     def _next_drive(self, drive: np.ndarray, weighted: np.ndarray) -> np.ndarray:
         """The drive plus the gain times the error's causal inverse."""
-        return self.inverse_of(lambda a, b: weighted[a:b], drive)
+        return self.inverse_of(lambda a, b: weighted[a:b], drive, (weighted,))
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
