@@ -22,9 +22,9 @@ from equiroad.methods.conditioning.steps import Conditioning
 from equiroad.options import check_options
 from equiroad.workflows.job_settings import BatchSettings
 
+# BatchSettings is imported from workflows.job_settings, where it is documented
 __all__ = [
     "RECORDING_KEYS",
-    "BatchSettings",
     "check_settings",
     "load_config",
 ]
