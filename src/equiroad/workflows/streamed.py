@@ -802,49 +802,28 @@ class _Run:
             check_highpass,
         )
         from equiroad.methods.rpc.iterative import RigWindows, frf_inverse
-        from equiroad.methods.streaming import DoubleIntegral, TrendFit
+        from equiroad.models.simulate import simulate_accel_unsprung
 
         o, n, fs = self.chosen, self.n, self.fs
         cutoff = check_highpass(o.highpass_hz, fs)
         if cutoff is None:
             raise InputError("method 'rpc' needs a cut-off", "highpass_hz")
-        degree = self.conditioning.trend_degree
-        fits = [TrendFit(self.n, degree) if degree >= 0 else None for _ in range(self.lanes)]
-        keep_simulated = self.conditioning.is_identity
-        gain = 1.0 if o.gain is None else float(o.gain)
-        self._rpc_details = {}
 
-        def lane(g: int) -> dict[str, Any]:
-            from equiroad.models.simulate import simulate_accel_unsprung
-
-            car, key = self.cars[g], f"measured{g}"
+        def start(g: int, car, key: str, gain: float):
             inverse, pad, lowpass = frf_inverse(lambda h: simulate_accel_unsprung(h, fs, car),
                                                 fs, cutoff, o.lowpass_hz, o.pad_s)  # fmt: skip
             windows = RigWindows(n, fs)
-            integral = DoubleIntegral(fs, 1)
-            for s, e in self.spans:
-                z = integral.step(self.store.read(key, s, e))[0][:, 0]
-                self.store.append(f"preliminary{g}", z)
             first = apply_response_in_blocks(
                 lambda a, b: self.store.read(f"preliminary{g}", a, b), n, fs, inverse, pad,
                 mapped_from=0,
             )  # fmt: skip
             drive = self._tapered(first, None, 1.0, windows)
-            run = _FrfIteration(self, key, car, windows, inverse, pad, gain)
-            drive, response, details = run.iterate(drive, int(o.max_iterations),
-                                                   float(o.tolerance_pct))  # fmt: skip
-            for s, e in self.spans:
-                self._filtered_block(f"raw{g}", np.asarray(drive[s:e]), s, fits[g])
-                if keep_simulated:
-                    self.store.append(f"simulated{g}", np.asarray(response[s:e]))
-                release(drive, response)
-            self._rpc_details[g] = details
-            self.progress.add(n)
-            return {"gain": gain, "max_iterations": int(o.max_iterations),
-                    "tolerance_pct": o.tolerance_pct, "highpass_hz": cutoff,
-                    "lowpass_hz": lowpass}  # fmt: skip
+            parameters = {"gain": gain, "max_iterations": int(o.max_iterations),
+                          "tolerance_pct": o.tolerance_pct, "highpass_hz": cutoff,
+                          "lowpass_hz": lowpass}  # fmt: skip
+            return _FrfIteration(self, key, car, windows, inverse, pad, gain), drive, parameters
 
-        return self._each_lane(lane), fits
+        return self._iterated_rpc(start)
 
     def _rpc_nonlinear(self):
         """RPC with the model's update on a nonlinear car (:func:`~equiroad.methods.rpc.
@@ -854,6 +833,23 @@ class _Run:
         error's figures summed, the error through the inverse forwards, the best drive
         kept (:func:`~equiroad.methods.rpc.iteration.iterate`'s rules)."""
         from equiroad.methods.rpc.iterative import model_update_parameters
+
+        o = self.chosen
+
+        def start(g: int, car, key: str, gain: float):
+            run = _ModelIteration(self, key, car, gain)
+            first = run.inverse_of(lambda a, b: self.store.read(key, a, b), None)
+            return run, first, model_update_parameters(gain, int(o.max_iterations),
+                                                       o.tolerance_pct)  # fmt: skip
+
+        return self._iterated_rpc(start)
+
+    def _iterated_rpc(self, start):
+        """The lanes of an rpc iterated over working arrays (frf's update, or the model's
+        on a nonlinear car): each lane's measurement integrated twice (its preliminary
+        excitation), ``start(g, car, key, gain)`` giving its iteration, first drive and
+        parameters, the iteration run, and the best drive's blocks conditioned with its
+        response kept."""
         from equiroad.methods.streaming import DoubleIntegral, TrendFit
 
         o, n, fs = self.chosen, self.n, self.fs
@@ -869,9 +865,8 @@ class _Run:
             for s, e in self.spans:
                 z = integral.step(self.store.read(key, s, e))[0][:, 0]
                 self.store.append(f"preliminary{g}", z)
-            run = _ModelIteration(self, key, car, gain)
-            first = run.inverse_of(lambda a, b: self.store.read(key, a, b), None)
-            drive, response, details = run.iterate(first, int(o.max_iterations),
+            run, drive, parameters = start(g, car, key, gain)
+            drive, response, details = run.iterate(drive, int(o.max_iterations),
                                                    float(o.tolerance_pct))  # fmt: skip
             for s, e in self.spans:
                 self._filtered_block(f"raw{g}", np.asarray(drive[s:e]), s, fits[g])
@@ -880,7 +875,7 @@ class _Run:
                 release(drive, response)
             self._rpc_details[g] = details
             self.progress.add(n)
-            return model_update_parameters(gain, int(o.max_iterations), o.tolerance_pct)
+            return parameters
 
         return self._each_lane(lane), fits
 
