@@ -84,6 +84,32 @@ def test_a_signal_while_the_command_line_starts_is_one_line(tmp_path, delay_s):
         assert not (tmp_path / "h.csv").exists()
 
 
+@pytest.mark.parametrize("where", ["entering", "leaving"])
+def test_a_signal_as_the_commands_scopes_open_or_close_is_one_line(monkeypatch, capsys, where):
+    """SIGINT after the handler is installed but outside the run's own except clauses
+    (as the input-protection scope opens, or as it closes once the work is done): a
+    kill at 30 % of ``convert`` landed there, the traceback and exit 1."""
+    import contextlib
+    import importlib
+
+    from equiroad.interrupts import Signalled
+    from equiroad.io import atomic
+
+    @contextlib.contextmanager
+    def signalled_scope():
+        if where == "entering":
+            raise Signalled(signal.SIGINT)
+        yield
+        raise Signalled(signal.SIGINT)
+
+    monkeypatch.setattr(atomic, "protecting_inputs", signalled_scope)
+    app = importlib.import_module("equiroad.cli.app")  # the module, not the Typer app
+    assert app.main(["--help"]) == 130
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err[-1].startswith("equiroad: interrupted (SIGINT): ")
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
 def test_a_signal_inside_numbas_native_callback_waits_until_python_runs(monkeypatch):
     """A signal landing in llvmlite's object-cache callback (called from C while numba
     loads a kernel) raised there and crashed the process (SIGSEGV, in a fresh clone's

@@ -12,6 +12,7 @@ that fails (an unstable loop) exits with 1; tracebacks only with ``--debug``.
 from __future__ import annotations
 
 import importlib
+import signal
 import sys
 import warnings
 from typing import Annotated, Any, NamedTuple
@@ -262,12 +263,17 @@ def main(argv: list[str] | None = None) -> int:
         # stderr unless --debug: what they say that matters is an error or our warning
         warnings.simplefilter("always", InputWarning)
         warnings.showwarning = _warning_printer(debug)
-        from equiroad.interrupts import signals_stop_work
+        from equiroad.interrupts import Signalled, signals_stop_work
         from equiroad.io.atomic import protecting_inputs
 
         # SIGTERM and Ctrl-C: no temporary file left; no output replaces an input
-        with signals_stop_work(interrupt=True), protecting_inputs():
-            return _run(args, debug)
+        try:
+            with signals_stop_work(interrupt=True), protecting_inputs():
+                return _run(args, debug)
+        except (KeyboardInterrupt, Signalled) as exc:
+            # a signal between the handler's installation and _run's own except clauses
+            # (entering or leaving the scopes): the same one line and exit code
+            return _interrupted(exc.signum if isinstance(exc, Signalled) else int(signal.SIGINT))
 
 
 def _warning_printer(debug: bool):
@@ -285,8 +291,6 @@ def _warning_printer(debug: bool):
 
 def _interrupted(signum: int) -> int:
     """One line for work a signal stopped; the exit code 128 + the signal."""
-    import signal
-
     name = signal.Signals(signum).name
     sys.stderr.write(f"equiroad: interrupted ({name}): the file being written was not "
                      f"written; files already complete were kept\n")  # fmt: skip
@@ -295,8 +299,6 @@ def _interrupted(signum: int) -> int:
 
 def _run(args: list[str], debug: bool) -> int:
     """Run the app and map errors to one line on stderr and an exit code."""
-    import signal
-
     from equiroad.cli.errors import one_line, user_message
     from equiroad.errors import EquiroadError, Interrupted
     from equiroad.interrupts import Signalled
@@ -345,8 +347,6 @@ def run() -> None:  # pragma: no cover - console-script shim
     # the process with no line and the signal's status, as if it had stopped work. It is
     # ignored now (a Python handler would not do: finalisation resets those to the
     # default, and finalisation is where the window is)
-    import signal
-
     for signum in (signal.SIGINT, signal.SIGTERM):
         signal.signal(signum, signal.SIG_IGN)
     sys.exit(code)
