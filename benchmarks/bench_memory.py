@@ -69,6 +69,13 @@ def _inputs(folder: Path, hours: float, fs: float) -> dict[str, Path]:
     out["rpc_frf"].write_text(
         '[reconstruct]\nmethod = "rpc"\nupdate = "frf"\ntolerance_pct = 10.0\n'
     )
+    # the frf's update on the nonlinear car: at its full gain it diverges after its second
+    # iteration on these roads (13.7 % at 2, 321 % at 4: exit 1), so half the gain, to 20 %
+    out["rpc_frf_nonlinear"] = folder / "rpc_frf_nonlinear.toml"
+    out["rpc_frf_nonlinear"].write_text(
+        '[reconstruct]\nmethod = "rpc"\nupdate = "frf"\ngain = 0.5\nmax_iterations = 4\n'
+        "tolerance_pct = 20.0\n"
+    )
     # rpc on the nonlinear car: to 1 % (its default 0.02 % is not reached in 20
     # iterations here, and that exits 1)
     out["rpc_loose"] = folder / "rpc_loose.toml"
@@ -159,6 +166,9 @@ CASES = (
      "--report {out}/r"),
     ("reconstruct rsp --report (rpc, update frf)", "reconstruct {rsp} --all --method rpc "
      "--config {rpc_frf} -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (rpc frf on the nonlinear model)", "reconstruct {rsp} --all "
+     "--method rpc --model {nonlinear} --config {rpc_frf_nonlinear} -o {out}/h.drv --report "
+     "{out}/r"),
     ("reconstruct csv --report (rpc)", "reconstruct {csv} --all --method rpc -o {out}/h.drv "
      "--report {out}/r"),
     ("identify rsp (wheel and body, no road)", "identify {responses} --column "

@@ -191,23 +191,29 @@ def test_a_streamed_records_profile_over_distance_is_the_whole_ones(tmp_path):
                     atol=1e-9 * np.max(np.abs(whole.elevation)))  # fmt: skip
 
 
-@pytest.mark.parametrize(("method", "options"), [("rpc", {"nonlinear": True})])
+def _refuse_streams(monkeypatch):
+    """Every run refused by the stream, as a protocol model's is (a model stepped from
+    Python: minutes for these records), so that the in-memory fallback is seen with a
+    fast estimator."""
+    monkeypatch.setattr(streamed, "stream_refusal", lambda *args: "a test's refusal")
+
+
+@pytest.fixture
+def cannot_stream(monkeypatch):
+    """:func:`_refuse_streams` for a whole test."""
+    _refuse_streams(monkeypatch)
+
+
 def test_wheels_their_estimator_cannot_stream_run_one_by_one_as_in_memory(
-    tmp_path, monkeypatch, method, options
+    tmp_path, monkeypatch, cannot_stream
 ):
-    """A long record of several wheels for what cannot stream (rpc's frf update on a
-    nonlinear car): the
+    """A long record of several wheels for what cannot stream: the
     wheels one after another, each result moved to working files (bounded by one wheel's
     work: kalman 1.58 GB for four wheels of an hour, 578 MB so). The same series, the
     same summary, the same file written, as all wheels whole in memory."""
     path = _logger_record(tmp_path / "drive.rsp", seconds=90.0, channels=("FL", "FR", "RR"))
-    kwargs = {
-        "all_channels": True,
-        "method": method,
-        "tolerance_pct": 5.0,
-        "update": "frf",
-        "models": {"default": _nonlinear_car()} if options.get("nonlinear") else None,
-    }
+    kwargs = {"all_channels": True, "method": "rpc", "tolerance_pct": 5.0, "update": "frf",
+              "models": {"default": _nonlinear_car()}}  # fmt: skip
     whole = reconstruct_recording(path, stream=False, **kwargs)
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1000)  # a long record's path
     result = reconstruct_recording(path, **kwargs)
@@ -409,15 +415,14 @@ def test_long_records_stream_by_default_and_short_ones_do_not(tmp_path, monkeypa
     monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", samples + 1)
     channels = reconstruct_recording(path, all_channels=True).channels
     assert StoredReconstruction not in {type(c.reconstruction) for c in channels}
+    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
+    whole = {"method": "rpc", "update": "frf", "tolerance_pct": 5.0,
+             "models": {"default": _nonlinear_car()}}  # fmt: skip
+    result = reconstruct_recording(path, columns=["FL"], **whole)  # a nonlinear car streams
+    assert isinstance(result.channels[0].reconstruction, StoredReconstruction)
     # what cannot stream runs in memory, however long: one wheel whole; several one
     # after another, each result moved to working files
-    monkeypatch.setattr(streamed, "STREAM_FROM_SAMPLES", 1)
-    whole = {
-        "method": "rpc",
-        "update": "frf",
-        "tolerance_pct": 5.0,
-        "models": {"default": _nonlinear_car()},
-    }
+    _refuse_streams(monkeypatch)
     result = reconstruct_recording(path, columns=["FL"], **whole)
     assert not isinstance(result.channels[0].reconstruction, StoredReconstruction)
     result = reconstruct_recording(path, all_channels=True, **whole)
@@ -436,14 +441,36 @@ def test_what_cannot_stream_is_refused_when_asked_for(tmp_path, kwargs, reason):
         reconstruct_recording(path, columns=["FL"], stream=True, **kwargs)
 
 
-def test_a_nonlinear_model_is_refused_when_asked_for(tmp_path):
-    """Virtual RPC and rpc's model update step a nonlinear car in blocks; rpc's frf
-    update runs it in memory."""
+def test_a_protocol_model_is_refused_when_asked_for(tmp_path):
+    """A model stepped from Python (the protocol) runs in memory; a nonlinear car
+    streams with every method that takes it."""
+    from equiroad.models.protocol import LinearQuarterCarModel
+
     path = _logger_record(tmp_path / "drive.rsp", seconds=30.0, channels=("FL",))
-    car = NonlinearQuarterCar(QuarterCar.paper(), tyre_lift_off=True)
-    with pytest.raises(InputError, match="nonlinear one with rpc's frf update"):
+    with pytest.raises(InputError, match="a protocol model is run in memory"):
         reconstruct_recording(path, columns=["FL"], stream=True, method="rpc", update="frf",
-                              models={"default": car})  # fmt: skip
+                              models={"default": LinearQuarterCarModel()})  # fmt: skip
+
+
+def test_rpc_frf_on_a_nonlinear_car_streams_as_it_runs_in_memory(tmp_path):
+    """rpc's frf update on a nonlinear car: the FRF identified on its own random drive
+    (bounded), each iteration's response the car's compiled simulation with its state
+    carried; the in-memory run's history, drive and figures. (Mid-drive only: from rest,
+    this record's gravity and offset integrate to a 90 m drive, the stops are hit at
+    every sample and the iterations diverge to 1000 % in memory too, where the last
+    bit of rounding decides the next iteration.)"""
+    path = _logger_record(tmp_path / "drive.rsp", seconds=60.0, channels=("FL", "FR"))
+    kwargs = {"all_channels": True, "method": "rpc", "update": "frf", "max_iterations": 4,
+              "models": {"default": _nonlinear_car()}}  # fmt: skip
+    whole = reconstruct_recording(path, stream=False, **kwargs)
+    result = reconstruct_recording(path, stream=True, **kwargs)
+    _compare(whole, result, series_tol=1e-8)
+    for a, b in zip(whole.channels, result.channels, strict=True):
+        assert type(b.reconstruction.model) is NonlinearQuarterCar
+        ha, hb = (c.reconstruction.details["history"] for c in (a, b))
+        assert len(ha) == len(hb) > 1
+        assert_allclose([h["rms_error_pct"] for h in hb], [h["rms_error_pct"] for h in ha],
+                        rtol=1e-9)  # fmt: skip
 
 
 @pytest.mark.parametrize("conditioning", [Conditioning(), Conditioning("from-rest")],
@@ -674,11 +701,12 @@ def test_held_out_channels_are_not_wheels_with_all(tmp_path, stream):
 
 
 @pytest.mark.parametrize("columns", [["FL"], ["FL", "FR"]])
-def test_a_long_record_that_cannot_stream_is_resampled_once(tmp_path, monkeypatch, columns):
-    """``--resample`` on a long record whose estimator cannot stream (rpc on a nonlinear
-    car): one wheel runs in memory and is resampled there alone (the stream once
-    resampled it first, then gave up); several wheels are resampled once and run one
-    after another."""
+def test_a_long_record_that_cannot_stream_is_resampled_once(
+    tmp_path, monkeypatch, cannot_stream, columns
+):
+    """``--resample`` on a long record whose estimator cannot stream: one wheel runs in
+    memory and is resampled there alone (the stream once resampled it first, then gave
+    up); several wheels are resampled once and run one after another."""
     from equiroad.workflows import reconstruction
 
     path = _jittered_csv(tmp_path / "logger.csv", seconds=40.0)

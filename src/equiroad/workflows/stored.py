@@ -1,8 +1,7 @@
 """A reconstruction computed in memory, moved into working files.
 
 What cannot stream (:func:`~equiroad.workflows.streamed.stream_refusal`: a protocol
-model, a nonlinear one with rpc's frf update, rpc's noise weights of
-several targets); for a long
+model, rpc's noise weights of several targets); for a long
 record of several wheels they run one wheel after another, and each wheel's result is
 moved into a :class:`~equiroad.io.series_store.SeriesStore` before the next one starts,
 so memory holds one wheel's work at a time (four wheels of an hour held together were

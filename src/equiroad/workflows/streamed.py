@@ -35,8 +35,8 @@ apply_response_in_blocks`), ``kalman`` (level ``prior`` with its standard deviat
 and its ``highpass_hz`` a window at a time) and ``rpc`` (update ``model``, its default,
 and ``frf``: each iteration a few passes over working arrays, its correction through the
 whole padded record out of core; on a nonlinear car, ``model``: :meth:`_Run.
-_rpc_nonlinear`). Other targets, protocol models and a nonlinear car with rpc's ``frf``
-update run in memory (:func:`stream_refusal` says why).
+_rpc_nonlinear`, and ``frf`` through its compiled simulation). Other targets and
+protocol models run in memory (:func:`stream_refusal` says why).
 """
 
 from __future__ import annotations
@@ -147,12 +147,11 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
         from equiroad.models.nonlinear import NonlinearQuarterCar
 
         # Virtual RPC steps a nonlinear car's own compiled loop block by block, and rpc
-        # simulates it so with the model's update (a Newton iteration)
+        # simulates it so (its model's update a Newton iteration, its frf's identified
+        # on a random drive of its own)
         cars = (QuarterCar, NonlinearQuarterCar)
-        steps_it = method == "vrpc" or (method == "rpc" and options.update != "frf")
-        if not (steps_it and all(m is None or type(m) in cars for m in models)):
-            return "a protocol model, or a nonlinear one with rpc's frf update, is run in " \
-                "memory"  # fmt: skip
+        if not (method in ("vrpc", "rpc") and all(m is None or type(m) in cars for m in models)):
+            return "a protocol model is run in memory"
     if method == "rpc" and options.noise is not None:
         return "rpc's noise weighs several targets"
     return None
@@ -1241,10 +1240,13 @@ class _FrfIteration:
 
     def _response(self, drive: np.ndarray) -> np.ndarray:
         """The drive's wheel acceleration from rest (the in-memory run's simulator),
-        simulated a block at a time into a working array."""
+        simulated a block at a time into a working array: a linear car's exact
+        discretisation, a nonlinear car's compiled simulation with its state carried."""
         from equiroad.models.simulate import simulate_in_blocks
         from equiroad.working_arrays import table_for
 
+        if type(self.car) is not QuarterCar:
+            return _nonlinear_response(self.run, self.car, drive)
         out = table_for(self.run.n, 1, 0)[:, 0]
         for start, y in simulate_in_blocks(drive, self.run.fs, self.car):
             out[start : start + y.shape[0]] = y[:, 0]
@@ -1348,22 +1350,6 @@ class _ModelIteration(_FrfIteration):
         self.run, self.key, self.car, self.gain = run, key, car, gain
         self.judged = slice(0, run.n)
 
-    def _response(self, drive: np.ndarray) -> np.ndarray:
-        """The drive's wheel acceleration from rest on the nonlinear car (its compiled
-        simulation, the state carried), a block at a time into a working array."""
-        from equiroad.methods.streaming import OpenLoop
-        from equiroad.working_arrays import table_for
-
-        out = table_for(self.run.n, 1, 0)[:, 0]
-        simulation, at = OpenLoop(self.car, self.run.fs, moving=False), 0
-        for s, e in self.run.spans:
-            for y in (simulation.push(np.asarray(drive[s:e])),
-                      simulation.finish() if e == self.run.n else np.zeros(0)):  # fmt: skip
-                out[at : at + y.size] = y
-                at += y.size
-            release(out, drive)
-        return out
-
     def _figures(self, response: np.ndarray):
         """The error judged as it is (no line), and the correlation of target and
         response."""
@@ -1403,6 +1389,24 @@ class _ModelIteration(_FrfIteration):
     def _next_drive(self, drive: np.ndarray, weighted: np.ndarray) -> np.ndarray:
         """The drive plus the gain times the error's causal inverse."""
         return self.inverse_of(lambda a, b: weighted[a:b], drive, (weighted,))
+
+
+def _nonlinear_response(run: _Run, car: Any, drive: np.ndarray) -> np.ndarray:
+    """The drive's wheel acceleration from rest on a nonlinear car (its compiled
+    simulation, the state carried: the in-memory run's simulator's numbers), a block at
+    a time into a working array."""
+    from equiroad.methods.streaming import OpenLoop
+    from equiroad.working_arrays import table_for
+
+    out = table_for(run.n, 1, 0)[:, 0]
+    simulation, at = OpenLoop(car, run.fs, moving=False), 0
+    for s, e in run.spans:
+        for y in (simulation.push(np.asarray(drive[s:e])),
+                  simulation.finish() if e == run.n else np.zeros(0)):  # fmt: skip
+            out[at : at + y.size] = y
+            at += y.size
+        release(out, drive)
+    return out
 
 
 def mapped_time(samples: int, fs: float, start_s: float = 0.0) -> np.ndarray:
