@@ -156,8 +156,8 @@ def test_bad_targets_are_refused_in_one_line(keys, message):
         ReconstructionJob.of(**keys)
 
 
-def _drive_with_speed(path):
-    t = np.arange(6000) / FS
+def _drive_with_speed(path, seconds=12.0):
+    t = np.arange(int(seconds * FS)) / FS
     road = 0.004 * np.sin(2 * np.pi * 1.7 * t) + 0.001 * np.sin(2 * np.pi * 9.0 * t)
     sim = equiroad.simulate(road, FS)
     return write_csv(path, {"time": t, "FL": sim.accel_unsprung,
@@ -209,3 +209,30 @@ def test_the_speed_and_the_outputs_are_a_jobs_keys(tmp_path):
 def test_bad_speed_and_output_keys_are_refused_in_one_line(keys, message):
     with pytest.raises(ConfigError, match=message):
         ReconstructionJob.of(**keys)
+
+
+def test_streaming_is_a_jobs_key(tmp_path, drive, capsys):
+    """``stream = true`` or ``false`` in a job is ``--stream`` or ``--in-memory``: the job
+    runs block by block or whole (the same numbers to rounding); from a job file on the
+    command line too, where a flag given wins; a bad value is one line."""
+    from equiroad.methods.result import StoredReconstruction
+
+    long_drive = _drive_with_speed(tmp_path / "long.csv", seconds=200.0)
+    runs = {flag: ReconstructionJob.of(columns=["FL"], stream=flag).run(long_drive)
+            for flag in (True, False)}  # fmt: skip
+    (streamed,), (whole,) = (runs[flag].channels for flag in (True, False))
+    assert isinstance(streamed.reconstruction, StoredReconstruction)
+    assert not isinstance(whole.reconstruction, StoredReconstruction)
+    h = whole.reconstruction.excitation
+    assert_allclose(streamed.reconstruction.excitation, h, rtol=0, atol=1e-9 * np.max(abs(h)))
+    # 12 s are shorter than the low band's 80 s padding: a stream asked for is refused,
+    # so the key did reach the run, and --in-memory wins over it
+    job_file = tmp_path / "job.toml"
+    job_file.write_text('[reconstruct]\ncolumns = ["FL"]\nstream = true\n')
+    out = tmp_path / "road.csv"
+    assert main(["reconstruct", str(drive), "-o", str(out), "--config", str(job_file)]) == 2
+    assert "low band's padding" in capsys.readouterr().err and not out.exists()
+    assert main(["reconstruct", str(drive), "-o", str(out), "--config", str(job_file),
+                 "--in-memory"]) == 0  # fmt: skip
+    with pytest.raises(ConfigError, match=r"stream.*'yes'"):
+        ReconstructionJob.of(stream="yes")

@@ -48,7 +48,7 @@ CONFIG_FLAGS = {
     "ki": "ki", "kd": "kd", "dt": "dt", "loop": "loop", "highpass_hz": "highpass",
     "lowpass_hz": "lowpass", "lowpass_form": "lowpass_form", "noise": "noise", "form": "form",
     "targets": "target", "speed_channel": "speed_channel", "speed_m_s": "speed",
-    "taper_s": "taper",
+    "taper_s": "taper", "stream": "stream",
 }  # fmt: skip
 
 Output = Annotated[
@@ -134,9 +134,7 @@ Taper = Annotated[
 Stream = Annotated[
     bool | None,
     typer.Option("--stream/--in-memory", rich_help_panel=METHOD, show_default=False,
-                 help="Block by block in bounded memory (the same result to rounding), or "
-                      "whole in memory [default: block by block from 35 min of one channel "
-                      "at 1 kHz, where the method can]."),
+                 help=key_help("stream")),
 ]  # fmt: skip
 SpeedChannel = Annotated[
     str | None,

@@ -48,7 +48,7 @@ def run_quarter_car(job: Any, conditioning: Any, more: dict) -> None:
     reconstruction = _as_job(job, method, options, column, conditioning, chosen)
     with progress_bar() as update:
         result = reconstruction.run(
-            job.measured, lambda done, total: update("reconstruct", done, total), job.stream,
+            job.measured, lambda done, total: update("reconstruct", done, total),
             refusal="--bad-samples refuse", models=models, model_uncertainty=uncertainty,
         )  # fmt: skip
     _warn_channels(job, result, uncertainty)
@@ -74,6 +74,7 @@ def _as_job(job: Any, method: str, options: dict, column: Any, conditioning: Any
         decimal=job.decimal, input_format=job.file_format, bad_samples=job.bad_samples,
         model=None if job.model is None else str(job.model), damage_slope=job.damage_slope,
         speed_channel=job.speed_channel, speed_m_s=job.speed, taper_s=job.taper,
+        stream=job.stream,
     )  # fmt: skip
     held = job.validate_channels  # "auto": by the channels' names; None: none
     held_out = None if isinstance(held, str) and held == AUTO_VALIDATE else (held or {})

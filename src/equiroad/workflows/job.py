@@ -129,7 +129,8 @@ class ReconstructionJob:
         progress : callable, optional
             ``progress(done, total)``.
         stream : bool, optional
-            As :func:`~equiroad.workflows.reconstruction.reconstruct_recording` takes it.
+            As :func:`~equiroad.workflows.reconstruction.reconstruct_recording` takes it;
+            the job's ``stream`` key when None.
         refusal : str
             How a refusal of bad samples names the job's choice (the command line's
             ``--bad-samples refuse``).
@@ -170,7 +171,8 @@ class ReconstructionJob:
             path, list(r.columns) if r.columns else None, r.all, r.units, r.resample_hz, models,
             file_format=r.input_format, method=r.method, progress=progress,
             conditioning=self.conditioning, validate_channels=held_out,
-            damage_slope=r.damage_slope, read_options=reading, stream=stream,
+            damage_slope=r.damage_slope, read_options=reading,
+            stream=r.stream if stream is None else stream,
             **(given | more), **self.options,
         )  # fmt: skip
         flagged = [line for c in done.channels for line in c.bad_samples]

@@ -61,6 +61,10 @@ class BatchSettings:
     taper_s : float, optional
         Fade the written excitation in and out over this many seconds (a rig drive
         that starts and ends at rest), as ``--taper``.
+    stream : bool, optional
+        Block by block in bounded memory (true) or whole in memory (false), as
+        ``--stream`` and ``--in-memory``; by default block by block for a long record
+        where the method can.
     """
 
     method: str | None = option(
@@ -132,3 +136,8 @@ class BatchSettings:
     taper_s: float | None = option(
         None, "s", "fade the written excitation in and out over this long", above=0.0
     )
+    stream: bool | None = option(
+        None, "", "block by block in bounded memory (the same result to rounding) or whole in "
+        "memory; by default block by block from 35 min of one channel at 1 kHz, where the "
+        "method can",
+    )  # fmt: skip
