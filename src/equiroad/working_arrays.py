@@ -24,7 +24,9 @@ from equiroad.errors import InputError
 __all__ = [
     "BLOCK_ROWS",
     "MAPPED_FROM_VALUES",
+    "SERIES_MAPPED_FROM",
     "first_where",
+    "offloaded",
     "release",
     "spans",
     "table_for",
@@ -34,6 +36,9 @@ __all__ = [
 _ITEM = np.dtype(float).itemsize
 #: Values from which a table is a working file (32 MB), not memory.
 MAPPED_FROM_VALUES = 1 << 22
+#: Values from which a record-length series that many others are held beside (a whole
+#: car's) is a working file (8 MB), where one alone would be memory.
+SERIES_MAPPED_FROM = 1 << 20
 #: Rows of a (possibly mapped) array a pass looks at a time.
 BLOCK_ROWS = 1 << 20
 
@@ -99,6 +104,30 @@ def release(*arrays: Any) -> None:
         if isinstance(mapped, mmap.mmap) and hasattr(mapped, "madvise"):
             with contextlib.suppress(OSError, ValueError):
                 mapped.madvise(mmap.MADV_DONTNEED)
+
+
+def offloaded(values: Any, mapped_from: int | None = None) -> np.ndarray:
+    """A series as a working array: from ``mapped_from`` values (:data:`MAPPED_FROM_VALUES`
+    by default) a copy mapped from a working file (an ndarray, not a memmap), its pages
+    given back (the caller drops its own to free the memory); a shorter one as it is.
+
+    Parameters
+    ----------
+    values : array_like
+        A one-dimensional series.
+    mapped_from : int, optional
+        The size (values) from which it is mapped.
+    """
+    x = np.asarray(values, dtype=float)
+    if x.ndim != 1 or x.size < (MAPPED_FROM_VALUES if mapped_from is None else mapped_from):
+        return x
+    out = working_table(x.size, 1)[:, 0]
+    for a, b in spans(x.size):
+        out[a:b] = x[a:b]
+        release(out)
+    # a plain array's class over the mapped pages: numpy's memmap subclass takes other
+    # paths through scipy (welch's estimate of one differs in its last bits)
+    return np.asarray(out)
 
 
 def table_for(rows: int, columns: int, mapped_from: int | None = None) -> np.ndarray:

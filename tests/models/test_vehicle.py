@@ -256,6 +256,43 @@ def test_a_few_responses_are_all_responses_numbers_bit_for_bit(make, n):
         assert_allclose(chosen[name], every[name], rtol=0, atol=0)
 
 
+@pytest.mark.parametrize("n", [9, 65_536 - 250, 65_537, 140_003])
+@pytest.mark.parametrize("given_rates", [False, True], ids=["differences", "rates"])
+@pytest.mark.parametrize("mapped", [False, True], ids=["memory", "mapped"])
+def test_a_lead_in_is_the_joined_records_numbers_bit_for_bit(monkeypatch, n, given_rates,
+                                                             mapped):  # fmt: skip
+    """A lead-in (its samples, rates and offsets) read through, never joined: the
+    responses after it are those of the lead-in and the shifted roads joined into one
+    record, exactly, h' by differences across the join or given; the lead-in's 250
+    samples put the join off the blocks' edges and onto them; a long record's outputs
+    mapped from working files give the same numbers."""
+    from equiroad import working_arrays
+    from equiroad.models.vehicle_simulate import LeadIn
+
+    if mapped:
+        monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 16)
+    car, fs, lead = _full(), 500.0, 250
+    rng = np.random.default_rng(n)
+    roads = {c: 0.01 + np.cumsum(rng.normal(size=n)) * 1e-4 for c in car.corner_names}
+    rates = {c: rng.normal(size=n) * 1e-2 for c in car.corner_names} if given_rates else None
+    lines = {c: np.linspace(-3e-3, 0.0, lead) * (k + 1) for k, c in enumerate(car.corner_names)}
+    offsets = {c: 0.01 + 0.001 * k for k, c in enumerate(car.corner_names)}
+    line_rates = {c: np.full(lead, 0.02 * k) for k, c in enumerate(car.corner_names)}
+    joined = {c: np.concatenate([lines[c], roads[c] - offsets[c]]) for c in car.corner_names}
+    joined_rates = None if rates is None else {
+        c: np.concatenate([line_rates[c], rates[c]]) for c in car.corner_names}  # fmt: skip
+    expected = simulate_vehicle(joined, fs, car, joined_rates)
+    given = {c: roads[c].copy() for c in car.corner_names}
+    got = simulate_vehicle(given, fs, car, rates, lead_in=LeadIn(
+        lines, line_rates if given_rates else None, offsets))  # fmt: skip
+    assert list(got) == list(expected)
+    for name, values in got.items():
+        assert values.size == n
+        assert_allclose(values, expected[name][lead:], rtol=0, atol=0, err_msg=name)
+    for c in car.corner_names:  # the roads given are not shifted in place
+        assert np.array_equal(given[c], roads[c])
+
+
 def test_an_unknown_response_is_one_line_naming_the_cars_responses():
     car = _full()
     roads = {c: np.zeros(64) for c in car.corner_names}

@@ -24,6 +24,7 @@ import numpy as np
 from equiroad.errors import InputError
 from equiroad.io.recording import Channel, Recording
 from equiroad.methods.conditioning.steps import Conditioning
+from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded, release
 
 if TYPE_CHECKING:
     from equiroad.methods.verdict import Evidence
@@ -226,11 +227,13 @@ class VehicleReconstruction:
                 measured, simulated, _ = self.compared(name)
                 m, s = measured[start:], simulated[start:]
                 checked[name] = compare_series(s - s.mean(), m - m.mean(), self.fs)
+                release(measured, simulated)
         not_run = []
         figures = {}
         for corner, wheel in self.measured.items():
             view = CornerView(self.model, corner)
             found, why = resonance_check(self.excitations[corner], wheel, self.fs, view)
+            release(self.excitations[corner], wheel)
             figures[corner] = found if found is not None else {"not_run": why}
         checks, skipped = resonance_checks(figures)
         not_run += skipped
@@ -259,6 +262,7 @@ class VehicleReconstruction:
         def figures(measured: np.ndarray, simulated: np.ndarray) -> dict[str, float | None]:
             rms = float(np.sqrt(np.mean(measured[start:] ** 2)))
             error = float(np.sqrt(np.mean((measured - simulated)[start:] ** 2)))
+            release(measured, simulated)  # a long record's working files: one at a time
             return {"rms_measured_m_s2": rms, "resimulated_error_m_s2": error,
                     "resimulated_error_pct": 100 * error / rms if rms > 0 else None}  # fmt: skip
 
@@ -277,6 +281,7 @@ class VehicleReconstruction:
             if corner in self.in_loop:
                 error = self.measured[corner] - self.in_loop[corner]
                 entry["rms_accel_error_m_s2"] = float(np.sqrt(np.mean(error**2)))
+            release(h, self.excitation_std.get(corner), self.in_loop.get(corner))
             channels.append(entry)
         body = [{"accelerometer": name} | figures(values, self.resimulated[name])
                 for name, values in self.body_measured.items()]  # fmt: skip
@@ -406,22 +411,21 @@ def resimulate_roads(
         The responses wanted; every one by default.
     """
     from equiroad.methods.evidence.assessment import LEAD_IN_S
-    from equiroad.models.vehicle_simulate import simulate_vehicle
+    from equiroad.models.vehicle_simulate import LeadIn, simulate_vehicle
 
     lead = round(LEAD_IN_S * fs) if mid_drive else 0
-    driven, driven_rates = {}, {}
+    if not lead:
+        return simulate_vehicle(roads, fs, model, rates, responses)
+    # each road preceded by its line and shifted to start at rest: the line and the road
+    # read through by the simulation, not joined into copies of the record
+    lines, line_rates, offsets = {}, {}, {}
     for corner, h in roads.items():
         slope = (h[min(2, h.size - 1)] - h[0]) * fs / max(min(2, h.size - 1), 1)
-        if lead:
-            line = h[0] + slope * (np.arange(-lead, 0) / fs)
-            driven[corner] = np.concatenate([line, h]) - line[0]
-        else:
-            driven[corner] = np.asarray(h, dtype=float)
-        if rates is not None:
-            driven_rates[corner] = np.concatenate([np.full(lead, slope), rates[corner]])
-    out = simulate_vehicle(driven, fs, model, driven_rates if rates is not None else None,
-                           responses)  # fmt: skip
-    return {name: values[lead:] for name, values in out.items()}
+        line = h[0] + slope * (np.arange(-lead, 0) / fs)
+        lines[corner], offsets[corner] = line - line[0], float(line[0])
+        line_rates[corner] = np.full(lead, slope)
+    lead_in = LeadIn(lines, line_rates if rates is not None else None, offsets)
+    return simulate_vehicle(roads, fs, model, rates, responses, lead_in)
 
 
 def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], model: Any,
@@ -434,7 +438,11 @@ def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], 
     out = {}
     for corner in model.corner_names:
         removed = np.asarray(raw[f"excitation_{corner}"]) - roads[corner]
-        out[corner] = np.asarray(raw[f"excitation_rate_{corner}"]) - np.gradient(removed, 1.0 / fs)
+        rate = np.asarray(raw[f"excitation_rate_{corner}"]) - np.gradient(removed, 1.0 / fs)
+        del removed
+        out[corner] = offloaded(rate, SERIES_MAPPED_FROM)  # each on disk before the next
+        release(raw[f"excitation_{corner}"], raw[f"excitation_rate_{corner}"], roads[corner])
+        del rate
     return out
 
 
@@ -586,7 +594,10 @@ def reconstruct_vehicle(
     for name in (*targets, *validate):
         kind = response_kind(model, name)
         values = np.asarray(measured[name], dtype=float)
-        signals[name], _ = conditioning.condition_measurement(values, kind.startswith("accel"))
+        conditioned, _ = conditioning.condition_measurement(values, kind.startswith("accel"))
+        release(values)
+        signals[name] = offloaded(conditioned, SERIES_MAPPED_FROM)  # on disk while the rest runs
+        del values, conditioned
     if len({v.size for v in signals.values()}) > 1:
         raise InputError("the measured channels differ in length", "measured")
     corner_accels = {c: signals[w] for c, w in zip(model.corner_names, wheels, strict=True)
@@ -639,7 +650,10 @@ def reconstruct_vehicle(
     else:
         roads = {}
         for c in model.corner_names:
-            roads[c], part = conditioning.condition_excitation_parts(raw[f"excitation_{c}"], fs)
+            road, part = conditioning.condition_excitation_parts(raw[f"excitation_{c}"], fs)
+            roads[c] = offloaded(road, SERIES_MAPPED_FROM)
+            release(raw[f"excitation_{c}"])
+            del road
             if part is not None:
                 low_bands[c] = part
     n = next(iter(roads.values())).size
@@ -652,7 +666,7 @@ def reconstruct_vehicle(
                                    wanted)  # fmt: skip
     del rates
     roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
-    times = np.arange(n) / fs if time is None else np.asarray(time, dtype=float)
+    times = offloaded(np.arange(n) / fs if time is None else time, SERIES_MAPPED_FROM)
     std, band = _band(corner_accels, roads, fs, model, conditioning, uncertainty)
     return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,
                                  conditioning, _time.perf_counter() - start, method, in_loop,

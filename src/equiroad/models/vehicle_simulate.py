@@ -5,6 +5,7 @@ the corners' roads, exactly for roads linear between samples (first-order hold),
 from __future__ import annotations
 
 from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -12,6 +13,7 @@ import numpy as np
 from equiroad.errors import InputError
 
 __all__ = [
+    "LeadIn",
     "outputs_in_blocks",
     "propagate_outputs",
     "simulate_vehicle",
@@ -28,6 +30,7 @@ def simulate_vehicle(
     model: Any,
     rates: Mapping[str, Any] | None = None,
     responses: Sequence[str] | None = None,
+    lead_in: LeadIn | None = None,
 ) -> dict[str, np.ndarray]:
     """Every response of a half or full car driven by its corners' roads, from rest.
 
@@ -46,21 +49,39 @@ def simulate_vehicle(
         The responses wanted (:meth:`~equiroad.models.vehicle.FullCar.response_names`);
         all by default. Each is its own output row, so a few are the same numbers as all,
         in a fraction of the memory.
+    lead_in : LeadIn, optional
+        Samples driven before the excitations, from rest, the excitations shifted by
+        its offsets; their responses are not returned: the numbers of the lead-in and
+        the shifted excitations joined, without a copy of either.
 
     Returns
     -------
     dict
-        Response name -> its history (SI units).
+        Response name -> its history (SI units); a long record's mapped from working
+        files (:func:`~equiroad.working_arrays.table_for`), resident only while used.
 
     Raises
     ------
     InputError
         For a missing or unknown corner or response, or roads of different lengths.
     """
+    from equiroad import working_arrays
     from equiroad.models.discretize import foh
 
-    roads = model.corner_columns(excitations, fs, "road", "excitations")
-    speeds = None if rates is None else model.corner_columns(rates, fs, "rate", "rates")
+    roads: Any = model.corner_columns(excitations, fs, "road", "excitations")
+    speeds: Any = None if rates is None else model.corner_columns(rates, fs, "rate", "rates")
+    read = (roads, speeds)  # what the blocks read: their pages given back as they go
+    skip = 0
+    if lead_in is not None:  # read through, never joined into new columns
+        corners = model.corner_names
+        skip = next(iter(lead_in.roads.values())).size
+        for j, corner in enumerate(corners):  # the checked columns are a copy already
+            for a, b in working_arrays.spans(roads.shape[0]):
+                roads[a:b, j] -= lead_in.offsets[corner]
+                working_arrays.release(roads)
+        roads = _Joined([lead_in.roads[c] for c in corners], roads)
+        if speeds is not None:
+            speeds = _Joined([(lead_in.rates or {})[c] for c in corners], speeds)
     names = list(model.response_names())
     wanted = names if responses is None else list(dict.fromkeys(responses))
     unknown = [name for name in wanted if name not in names]
@@ -71,13 +92,53 @@ def simulate_vehicle(
     a, b, c, d = model.state_space()
     phi, gam0, gam1 = foh(a, b, 1.0 / fs)
     n = roads.shape[0]
-    out = {name: np.empty(n) for name in wanted}
+    table = working_arrays.table_for(n - skip, len(wanted))
+    out = {name: np.asarray(table[:, k]) for k, name in enumerate(wanted)}  # (not memmaps)
     inputs = _road_inputs(roads, speeds, 1.0 / fs)
     for start, y in outputs_in_blocks(phi, gam0, gam1, c[rows], d[rows], inputs, n,
                                       np.zeros(a.shape[0])):  # fmt: skip
-        for k, name in enumerate(wanted):
-            out[name][start : start + y.shape[0]] = y[:, k]
+        kept = max(skip - start, 0)
+        if kept < y.shape[0]:
+            table[start + kept - skip : start + y.shape[0] - skip] = y[kept:]
+            working_arrays.release(table, *read)
     return out
+
+
+@dataclass(frozen=True)
+class LeadIn:
+    """What :func:`simulate_vehicle` drives before the excitations: corner -> its
+    samples (m), their rates (m/s; where the excitations' are given) and the offset (m)
+    taken from its excitation (so that the two join).
+
+    Parameters
+    ----------
+    roads : mapping
+        Corner -> the lead-in's samples, from rest.
+    rates : mapping or None
+        Corner -> their rates.
+    offsets : mapping
+        Corner -> what is subtracted from its excitation.
+    """
+
+    roads: Mapping[str, np.ndarray]
+    rates: Mapping[str, np.ndarray] | None
+    offsets: Mapping[str, float]
+
+
+class _Joined:
+    """Rows ``[a, b)`` of per-corner lead-in samples followed by a table of the corners'
+    columns, as the joined table's would be, without making it (what
+    :func:`_road_inputs` reads)."""
+
+    def __init__(self, lead: Sequence[np.ndarray], table: np.ndarray) -> None:
+        self.lead, self.table = np.column_stack(lead), table
+        self.shape = (self.lead.shape[0] + table.shape[0], table.shape[1])
+
+    def __getitem__(self, rows: slice) -> np.ndarray:
+        a, b, _ = rows.indices(self.shape[0])
+        m = self.lead.shape[0]
+        parts = [self.lead[min(a, m) : min(b, m)], self.table[max(a - m, 0) : max(b - m, 0)]]
+        return np.concatenate(parts) if parts[0].size else np.asarray(parts[1])
 
 
 def _road_inputs(roads: np.ndarray, speeds: np.ndarray | None, dt: float):

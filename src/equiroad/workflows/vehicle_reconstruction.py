@@ -33,6 +33,7 @@ from equiroad.methods.vehicle_reconstruct import (
     reconstruct_vehicle,
     response_kind,
 )
+from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded
 
 __all__ = ["corner_channel", "reconstruct_vehicle_recording", "write_vehicle_report"]
 
@@ -117,6 +118,8 @@ def reconstruct_vehicle_recording(
                                        f"{path}: channel {channel.name!r}")  # fmt: skip
         # what no sensor measured, as for a quarter car (a dead channel refused)
         flagged.extend(channel_bad_samples(channel, signals[name], path)[0])
+        # on disk while the corners are reconstructed (a whole car holds many series)
+        signals[name] = offloaded(signals[name], SERIES_MAPPED_FROM)
     fs, time = first.fs, first.time
     del recording, channels, channel, first  # the samples as read: their SI copies go on
     result = reconstruct_vehicle(signals, fs, model, method, targets, validate, conditioning,

@@ -212,3 +212,42 @@ def test_a_prior_files_own_uncertainty_reaches_the_identified_model(tmp_path, ca
     assert got.log_covariance[-1, :-1] == pytest.approx(0.0)
     assert got.assumed == {"u": sheet.assumed["u"], "ct": ASSUMED_RANGES["ct"]}
     assert "the assumed ones' spread: k1 the prior's covariance" in model.read_text()
+
+
+@pytest.mark.parametrize("n", [4001, 30000])
+def test_the_conditionings_part_is_its_definitions_numbers(n):
+    """The conditioning's part drawn in place (a long record held four spectra at once):
+    its definition's numbers bit for bit, each draw's road ``irfft((re + 1j im) / sqrt(2)
+    * sqrt(psd fs n / 2))`` conditioned, its error in the band squared and averaged."""
+    from scipy import signal
+
+    from equiroad.methods.conditioning.steps import Conditioning
+    from equiroad.methods.evidence.model_band import NOISE_DRAWS, conditioning_variance
+
+    fs, conditioning = 200.0, Conditioning()
+    rng = np.random.default_rng(n)
+    estimate = np.cumsum(rng.standard_normal(n)) * 1e-4
+    estimate -= np.linspace(estimate[0], estimate[-1], n)
+
+    def in_band(x):
+        return band_filter(x, fs, (0.3, 40.0))
+
+    got = conditioning_variance(estimate, fs, conditioning, in_band, seed=7)
+    freq = np.fft.rfftfreq(n, 1 / fs)
+    f_w, s_w = signal.welch(estimate, fs, nperseg=int(min(n, 16 * fs)))
+    fit = (f_w >= 0.4) & (f_w <= 0.8) & (s_w > 0)
+    slope, offset = np.polyfit(np.log(f_w[fit]), np.log(s_w[fit]), 1)
+    psd = np.interp(freq, f_w, s_w)
+    below = (freq < 0.4) & (freq > 0)
+    psd[below] = np.exp(offset + min(slope, -1.0) * np.log(freq[below]))
+    psd[0] = 0.0
+    draws = np.random.default_rng(7)
+    expected = np.zeros(n)
+    for _ in range(NOISE_DRAWS):
+        coeff = (
+            draws.standard_normal(freq.size) + 1j * draws.standard_normal(freq.size)
+        ) / np.sqrt(2)
+        road = np.fft.irfft(coeff * np.sqrt(psd * fs * n / 2), n)
+        expected += in_band(conditioning.condition_excitation(road, fs) - road) ** 2
+    assert np.max(expected) > 0
+    np.testing.assert_array_equal(got, expected / NOISE_DRAWS)

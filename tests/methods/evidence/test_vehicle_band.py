@@ -195,3 +195,49 @@ def test_a_prior_files_own_uncertainty_reaches_the_identified_car():
     assert got.assumed["F.unsprung_mass"] == assumed_corner_ranges(
         found.model, ["F.unsprung_mass"])["F.unsprung_mass"]  # fmt: skip
     assert "F.tyre_stiffness" not in got.assumed
+
+
+class _TwoCars:
+    """An uncertainty that draws two cars 5 % off (what the band's model part needs)."""
+
+    def draws(self, car, draws, seed):
+        return [_far_prior(car, 1.05), _far_prior(car, 0.95)]
+
+
+def test_a_long_records_series_on_working_files_are_the_same_numbers(monkeypatch):
+    """A long record's whole car keeps its record-length series on working files (the
+    inverse's and the simulation's outputs, the conditioned measurements and roads, the
+    band's draws and parts: 1234 -> 710 MB for an hour of four wheels): every series,
+    the band and the summary are the in-memory run's, bit for bit (they were not while
+    the mapped series were numpy memmaps: scipy's Welch estimate of one took another
+    path and the band's low-band part differed by up to 1e-11 of itself)."""
+    from equiroad import working_arrays
+    from equiroad.methods import vehicle_reconstruct
+    from equiroad.methods.evidence import vehicle_band
+
+    car = _full(bars=(8000.0, 3000.0))
+    _, wheels = _drive(car)
+    plain = reconstruct_vehicle(wheels, FS, car, uncertainty=_TwoCars())
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 16)
+    for module in (vehicle_reconstruct, vehicle_band):
+        monkeypatch.setattr(module, "SERIES_MAPPED_FROM", 16)
+    mapped = reconstruct_vehicle(wheels, FS, car, uncertainty=_TwoCars())
+    for series in ("excitations", "measured", "resimulated", "excitation_std"):
+        a, b = getattr(plain, series), getattr(mapped, series)
+        assert list(a) == list(b) and a, series
+        for name in a:
+            assert _mapped(b[name]) and not _mapped(a[name]), (series, name)
+            assert np.array_equal(b[name], a[name]), (series, name)
+    assert np.array_equal(plain.time, mapped.time) and plain.band["FL"]["model_draws"] == 2
+    assert plain.band == mapped.band
+    summaries = [{k: v for k, v in r.summary().items() if k != "wall_s"} for r in (plain, mapped)]
+    assert summaries[0] == summaries[1]
+
+
+def _mapped(x: np.ndarray) -> bool:
+    """Whether an array's memory is a mapped working file's."""
+    while isinstance(x, np.ndarray):
+        if getattr(x, "_mmap", None) is not None:
+            return True
+        x = x.base
+    return False

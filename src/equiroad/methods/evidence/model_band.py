@@ -209,10 +209,24 @@ def conditioning_variance(
     below = (freq < 2 * low) & (freq > 0)
     psd[below] = np.exp(offset + slope * np.log(freq[below]))
     psd[0] = 0.0
+    amplitude = np.sqrt(psd * fs * n / 2)
+    del psd
     rng = np.random.default_rng(seed)
     out = np.zeros(n)
     for _ in range(NOISE_DRAWS):
-        coeff = (rng.standard_normal(freq.size) + 1j * rng.standard_normal(freq.size)) / np.sqrt(2)
-        road = np.fft.irfft(coeff * np.sqrt(psd * fs * n / 2), n)
-        out += in_band(conditioning.condition_excitation(road, fs) - road) ** 2
+        # (re + 1j im) / sqrt(2) * amplitude, the same operations in place: a long record's
+        # draw was four spectra at once
+        coeff = np.empty(freq.size, dtype=complex)
+        coeff.real = rng.standard_normal(freq.size)
+        coeff.imag = rng.standard_normal(freq.size)
+        coeff /= np.sqrt(2)
+        coeff *= amplitude
+        road = np.fft.irfft(coeff, n)
+        del coeff
+        error = conditioning.condition_excitation(road, fs)
+        error -= road
+        del road
+        error = in_band(error)
+        out += np.square(error, out=error)
+        del error
     return out / NOISE_DRAWS

@@ -31,6 +31,7 @@ from equiroad.methods.evidence.model_band import (
     conditioning_variance,
     moving_mean,
 )
+from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded, release, spans, table_for
 
 __all__ = ["vehicle_band"]
 
@@ -92,7 +93,16 @@ def vehicle_band(
 
     def through(car: Any, accels: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         raw = vehicle_inverse(accels, fs, car, outputs=("excitation",))
-        return {c: conditioning.condition_excitation(raw[f"excitation_{c}"], fs) for c in corners}
+        out = {}
+        for c in corners:  # each raw road let go as its conditioned one is made
+            x = raw.pop(f"excitation_{c}")
+            out[c] = offloaded(conditioning.condition_excitation(x, fs), SERIES_MAPPED_FROM)
+            release(x)
+        return out
+
+    def accumulate(total: dict[str, Any], c: str, part: np.ndarray) -> None:
+        total[c] += in_band(c, part) ** 2
+        release(total[c], part)
 
     n = next(iter(wheels.values())).size
     # no model's part without an uncertainty: a zero, not a record of zeros per corner
@@ -100,34 +110,43 @@ def vehicle_band(
     drawn = uncertainty.draws(model, draws, seed) if uncertainty is not None else []
     if drawn:
         centre = through(model, wheels)
-        model_var = {c: np.zeros(n) for c in corners}
+        model_var = {c: _zeros(n) for c in corners}
         for car in drawn:
             other = through(car, wheels)
             for c in corners:
-                model_var[c] += in_band(c, other[c] - centre[c]) ** 2
+                accumulate(model_var, c, other[c] - centre[c])
+                release(centre[c], other[c])
             del other  # one draw's roads at a time
         del centre
         for c in corners:
-            model_var[c] = moving_mean(model_var[c] / len(drawn), round(SMOOTH_MODEL_S * fs))
+            mean = moving_mean(model_var[c] / len(drawn), round(SMOOTH_MODEL_S * fs))
+            model_var[c] = offloaded(mean, SERIES_MAPPED_FROM)
+            del mean
     rng = np.random.default_rng(seed + 1)
-    noise_var = {c: np.zeros(n) for c in corners}
+    noise_var = {c: _zeros(n) for c in corners}
     for _ in range(NOISE_DRAWS):
-        noise = {c: conditioning.condition_measurement(levels[c] * rng.standard_normal(n), True)[0]
-                 for c in corners}  # fmt: skip
+        noise = {}
+        for c in corners:  # drawn in the corners' order, each let go once conditioned
+            drawn_noise = levels[c] * rng.standard_normal(n)
+            noise[c] = offloaded(conditioning.condition_measurement(drawn_noise, True)[0],
+                                 SERIES_MAPPED_FROM)  # fmt: skip
+            del drawn_noise
         out = through(model, noise)
+        del noise
         for c in corners:
-            noise_var[c] += in_band(c, out[c]) ** 2
-        del noise, out  # one draw's records at a time
+            accumulate(noise_var, c, out[c])
+        del out  # one draw's records at a time
     std, parts = {}, {}
     for k, c in enumerate(corners):
         band = bands[c]
-        noise_c = moving_mean(noise_var[c] / NOISE_DRAWS, round(SMOOTH_STATIONARY_S * fs))
+        noise_c = moving_mean(noise_var.pop(c) / NOISE_DRAWS, round(SMOOTH_STATIONARY_S * fs))
         low_c = moving_mean(
             conditioning_variance(roads[c], fs, conditioning, lambda x, c=c: in_band(c, x),
                                   seed + 2 + k),
             round(SMOOTH_STATIONARY_S * fs),
         )  # fmt: skip
-        std[c] = np.sqrt(model_var[c] + noise_c + low_c)
+        release(roads[c])
+        std[c] = offloaded(np.sqrt(model_var[c] + noise_c + low_c), SERIES_MAPPED_FROM)
         parts[c] = {
             "trusted_band_hz": None if band is None else [float(v) for v in band],
             "noise_rms_m_s2": levels[c],
@@ -137,3 +156,12 @@ def vehicle_band(
             "model_draws": len(drawn),
         }
     return std, parts
+
+
+def _zeros(n: int) -> np.ndarray:
+    """A record of zeros, a working array for a long record."""
+    out = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+    for a, b in spans(n):
+        out[a:b] = 0.0
+        release(out)
+    return out

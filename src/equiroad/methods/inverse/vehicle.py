@@ -130,7 +130,8 @@ def vehicle_inverse(
     dict
         ``excitation_<corner>`` (m), ``excitation_rate_<corner>`` (m/s; None-like zeros
         for an undamped tyre) and ``wheel_<corner>`` (the twice-integrated wheel, m),
-        those of ``outputs``.
+        those of ``outputs``; a long record's mapped from working files
+        (:func:`~equiroad.working_arrays.table_for`), resident only while used.
     """
     from equiroad.errors import InputError
     from equiroad.models.discretize import foh
@@ -147,7 +148,11 @@ def vehicle_inverse(
     n = accel.shape[0]
     names = [f"{kind}_{corner}" for kind in kinds for corner in corners]
     rows = [k for k, name in enumerate(names) if name.rsplit("_", 1)[0] in outputs]
-    result = {names[k]: np.empty(n) for k in rows}
+    from equiroad import working_arrays
+
+    # a long record's outputs on working files, resident only while used
+    table = working_arrays.table_for(n, len(rows))
+    result = {names[k]: np.asarray(table[:, j]) for j, k in enumerate(rows)}  # (not memmaps)
 
     def corrected(first: int, stop: int) -> np.ndarray:
         # interpolation_corrected's numbers a block at a time (a sample either side)
@@ -160,6 +165,6 @@ def vehicle_inverse(
 
     state = x_rest(np.asarray(accel[0], dtype=float))
     for start, y in outputs_in_blocks(phi, gam0, gam1, c[rows], d[rows], corrected, n, state):
-        for j, k in enumerate(rows):
-            result[names[k]][start : start + y.shape[0]] = y[:, j]
+        table[start : start + y.shape[0]] = y
+        working_arrays.release(table, accel)
     return result
