@@ -146,6 +146,14 @@ CASES = (
      "--model {full_car} -o {out}/h.drv"),
     ("reconstruct rsp --model full_car.toml --report (the whole car's inverse)",
      "reconstruct {rsp} --model {full_car} -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --model full_car.toml --report (the whole car's kalman)",
+     "reconstruct {rsp} --model {full_car} --method kalman -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --model full_car.toml --report (the whole car's vrpc)",
+     "reconstruct {rsp} --model {full_car} --method vrpc -o {out}/h.drv --report {out}/r"),
+    ("reconstruct rsp --report (kalman on two targets: wheel and travel)",
+     "reconstruct {responses} --target accel_unsprung --target suspension_deflection "
+     "--column accel_unsprung=FL --column suspension_deflection=FL_defl -o {out}/h.drv "
+     "--report {out}/r"),
     ("reconstruct rsp --report (inverse --form spectral)", "reconstruct {rsp} --all --form "
      "spectral -o {out}/h.drv --report {out}/r"),
     ("reconstruct rsp --report (vrpc --highpass 0.3)", "reconstruct {rsp} --all --method vrpc "

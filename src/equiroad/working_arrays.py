@@ -106,7 +106,7 @@ def release(*arrays: Any) -> None:
                 mapped.madvise(mmap.MADV_DONTNEED)
 
 
-def offloaded(values: Any, mapped_from: int | None = None) -> np.ndarray:
+def offloaded(values: Any, mapped_from: int | None = None, copy: bool = False) -> np.ndarray:
     """A series as a working array: from ``mapped_from`` values (:data:`MAPPED_FROM_VALUES`
     by default) a copy mapped from a working file (an ndarray, not a memmap), its pages
     given back (the caller drops its own to free the memory); a shorter one as it is.
@@ -117,10 +117,12 @@ def offloaded(values: Any, mapped_from: int | None = None) -> np.ndarray:
         A one-dimensional series.
     mapped_from : int, optional
         The size (values) from which it is mapped.
+    copy : bool
+        A shorter one copied too (never a view of ``values``).
     """
     x = np.asarray(values, dtype=float)
     if x.ndim != 1 or x.size < (MAPPED_FROM_VALUES if mapped_from is None else mapped_from):
-        return x
+        return np.array(x) if copy else x
     out = working_table(x.size, 1)[:, 0]
     for a, b in spans(x.size):
         out[a:b] = x[a:b]

@@ -152,3 +152,32 @@ def test_an_unknown_response_or_a_measured_level_without_the_wheels_is_refused()
         vehicle_kalman({"accel_FL": noise}, FS, car)
     with pytest.raises(InputError, match="every wheel"):
         vehicle_kalman({"body_FL": noise}, FS, car, level="measured")
+
+
+@pytest.mark.parametrize("level", ["measured", "prior"])
+def test_the_kept_rows_are_the_smoothed_states_numbers(monkeypatch, level):
+    """The smoother keeps the measured responses' rows (and each road's with the level
+    from the prior), not the car's 22 states (as many copies of the record: 1270 MB for
+    an hour of four wheels): the same numbers as the whole states' product to rounding,
+    measured 6e-13 of the responses' peaks and 4e-11 of the roads' through the inverse."""
+    from equiroad.methods.kalman import smoother, vehicle
+
+    car = _full()
+    _, measured = _noisy_drive(car, seconds=20.0)
+    wheels = {name: measured[name] for name in _wheels(car)}
+    kept = vehicle_kalman(wheels, FS, car, level=level)
+    original = smoother.smooth_state_model
+
+    def whole_states(*args, outputs=None, **kwargs):
+        x, q, variance = original(*args, **kwargs)  # every state, then through the rows
+        return x @ outputs.T, q, variance
+
+    monkeypatch.setattr(vehicle, "smooth_state_model", whole_states)
+    whole = vehicle_kalman(wheels, FS, car, level=level)
+    for name, values in whole["simulated"].items():
+        assert_allclose(kept["simulated"][name], values, rtol=0,
+                        atol=1e-11 * np.max(np.abs(values)), err_msg=name)  # fmt: skip
+    for key in (k for k in whole if k.startswith("excitation")):
+        assert_allclose(kept[key], whole[key], rtol=0, atol=1e-9 * np.max(np.abs(whole[key])),
+                        err_msg=key)  # fmt: skip
+    assert kept["parameters"] == whole["parameters"]

@@ -174,3 +174,32 @@ def test_vrpc_targets_must_be_one_per_corner():
         reconstruct_vehicle(data, 1000.0, car, "vrpc", targets)
     with pytest.raises(InputError, match="none at FL"):
         reconstruct_vehicle(data, 1000.0, car, "vrpc", ("accel_unsprung_FR",))
+
+
+@pytest.mark.parametrize("tracked", [None, {"FL": "suspension_deflection", "RR": "accel_sprung"}],
+                         ids=["wheels", "travel-and-body"])  # fmt: skip
+def test_a_long_records_loops_on_working_files_are_the_same_numbers(monkeypatch, tracked):
+    """The loops' inputs and outputs in tables a long record keeps on working files
+    (four wheels of an hour: 1535 MB -> see docs/guide/long-records.md), written where
+    they go and never concatenated or copied: the in-memory run's numbers bit for bit,
+    and the first guesses copies, not views of the inputs' table."""
+    from equiroad import working_arrays
+    from equiroad.methods.vrpc import vehicle
+
+    car = _full()
+    accels = _accels(car.corner_names, n=4001)
+    if tracked:
+        accels["FL"] = accels["FL"] * 1e-3  # a travel (m)
+    plain = vehicle_vrpc(accels, FS, car, tracked=tracked)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 16)
+    monkeypatch.setattr(vehicle, "SERIES_MAPPED_FROM", 16)
+    mapped = vehicle_vrpc(accels, FS, car, tracked=tracked)
+    assert list(plain) == list(mapped)
+    for name, values in plain.items():
+        assert np.array_equal(mapped[name], values), name
+        assert type(mapped[name]) is np.ndarray and mapped[name].flags.c_contiguous
+        if name.startswith("preliminary"):  # its own n values, not the inputs' table's
+            root = mapped[name]
+            while isinstance(root.base, np.ndarray):
+                root = root.base
+            assert root.size == values.size, name

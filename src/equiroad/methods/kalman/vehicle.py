@@ -62,6 +62,7 @@ from equiroad.methods.kalman.smoother import (
     noise_levels,
     smooth_state_model,
 )
+from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded
 
 __all__ = [
     "FUSION_RAMP_S",
@@ -279,36 +280,48 @@ def vehicle_kalman(
     f, shape = vehicle_augmented_model(model, beta, lateral_correlation=lateral_correlation)
     guide = columns[names.index(wheels[0])] if wheels[0] in names else columns[0]
     y = np.ascontiguousarray(y)
-    x_smooth, q, _ = smooth_state_model(y, fs, f, shape, hm, r_diag, beta, guide, start,
-                                        progress)  # fmt: skip
-    simulated = {name: np.ascontiguousarray(x_smooth @ hm[k]) for k, name in enumerate(names)}
     n_car = f.shape[0] - 2 * len(model.corner_names)
+    # the smoothed states through the rows kept: the measured responses, and with the
+    # level from the prior each road and its rate state (not the car's 22 states: as
+    # many copies of the record; the same numbers to rounding)
+    kept = [hm]
+    if level != "measured":
+        kept.append(np.eye(f.shape[0])[n_car:])  # h, u of each corner, in corner order
+    x_smooth, q, _ = smooth_state_model(y, fs, f, shape, hm, r_diag, beta, guide, start,
+                                        progress, outputs=np.vstack(kept))  # fmt: skip
+    del y, columns, guide
+    # each series on a working file as it is made (a long record's)
+    p = len(names)
+    simulated = {name: offloaded(x_smooth[:, k], SERIES_MAPPED_FROM, copy=True)
+                 for k, name in enumerate(names)}  # fmt: skip
     if level == "measured":
         from equiroad.methods.inverse.vehicle import vehicle_inverse
 
         # the whole car's causal inverse of the smoothed wheel accelerations: their
         # double integrals are the measured ones where the data rule (the low band),
         # and the body follows the wheels as in the inverse (module notes)
+        del x_smooth
         smoothed = {c: simulated[w] for c, w in zip(model.corner_names, wheels, strict=True)}
         inverse = vehicle_inverse(smoothed, fs, model, outputs=("excitation", "excitation_rate"))
         roads = {c: inverse[f"excitation_{c}"] for c in model.corner_names}
         rates = {c: inverse[f"excitation_rate_{c}"] for c in model.corner_names}
     else:
         alpha = 2 * np.pi * LEAK_HZ
-        roads = {c: np.ascontiguousarray(x_smooth[:, n_car + 2 * j])
+        roads = {c: offloaded(x_smooth[:, p + 2 * j], SERIES_MAPPED_FROM, copy=True)
                  for j, c in enumerate(model.corner_names)}  # fmt: skip
         # the road model's own rate, h' = u - alpha h
-        rates = {c: x_smooth[:, n_car + 2 * j + 1] - alpha * roads[c]
-                 for j, c in enumerate(model.corner_names)}  # fmt: skip
+        rates = {}
+        for j, c in enumerate(model.corner_names):
+            rate = x_smooth[:, p + 2 * j + 1] - alpha * roads[c]
+            rates[c] = offloaded(rate, SERIES_MAPPED_FROM)
+        del x_smooth, rate
     if speed_m_s is not None:
         fused = fuse_wheelbase_delay(roads, fs, model, speed_m_s)
         rates = {c: rates[c] + np.gradient(fused[c] - roads[c], 1.0 / fs) for c in roads}
         roads = fused
     out: dict[str, Any] = {f"excitation_{c}": h for c, h in roads.items()}
     out |= {f"excitation_rate_{c}": np.ascontiguousarray(r) for c, r in rates.items()}
-    out["simulated"] = {
-        name: np.ascontiguousarray(x_smooth @ hm[k]) for k, name in enumerate(names)
-    }
+    out["simulated"] = simulated  # (it was computed twice: four more copies at once)
     out["parameters"] = {
         "q": q,
         "noise_by_target": {nm: float(np.sqrt(v)) for nm, v in zip(names, r_diag, strict=True)},

@@ -38,6 +38,7 @@ from equiroad.methods.vrpc.common import (
     check_loop,
     internal_steps_per_sample,
 )
+from equiroad.working_arrays import SERIES_MAPPED_FROM
 
 __all__ = [
     "GAIN_MARGIN",
@@ -271,11 +272,14 @@ def _inputs(measured: np.ndarray, fs: float, tracked: tuple[str, ...] | None = N
     """Per sample (a, a', z, z') of every loop, (N, 4 nc), the first guesses z and the
     tracked accelerations: an acceleration integrated twice, a travel (as P, its sign
     turned) differenced twice (:data:`TRACKABLE`)."""
-    nc = measured.shape[1]
+    from equiroad import working_arrays
+
+    n, nc = measured.shape
     tracked = tracked or ("accel_unsprung",) * nc
-    accels = np.empty_like(measured)
-    z = np.empty_like(measured)
-    v = np.empty_like(measured)
+    # one table (a long record's on a working file), each column written where it goes:
+    # the inputs, and the first guesses and accelerations as views of it
+    u = working_arrays.table_for(n, 4 * nc)
+    accels, slope, z, v = (u[:, k * nc : (k + 1) * nc] for k in range(4))
     for i, kind in enumerate(tracked):
         if kind == "suspension_deflection":
             z[:, i] = TRACKABLE[kind] * measured[:, i]
@@ -284,19 +288,24 @@ def _inputs(measured: np.ndarray, fs: float, tracked: tuple[str, ...] | None = N
         else:
             accels[:, i] = measured[:, i]
             z[:, i], v[:, i] = double_integrate(measured[:, i], fs)
-    slope = np.zeros_like(accels)
-    slope[:-1] = (accels[1:] - accels[:-1]) * fs
-    return np.concatenate([accels, slope, z, v], axis=1), z, accels
+        slope[-1, i] = 0.0
+        slope[:-1, i] = (accels[1:, i] - accels[:-1, i]) * fs
+        working_arrays.release(u, measured)
+    return u, z, accels
 
 
 def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: np.ndarray,
             gains, fs: float, step: float) -> dict[str, np.ndarray]:  # fmt: skip
+    from equiroad import working_arrays
+
     peak = np.max(np.abs(accels), axis=0)
     limit = DIVERGENCE_FACTOR * np.maximum(peak, 1.0)
-    error = np.abs(accels - simulated)
-    bad = ~(error <= limit)
-    if bad.any():
-        k = int(np.argwhere(bad)[0][0])
+    # the first sample whose error is beyond the limit (or NaN), a block at a time
+    k = working_arrays.first_where(
+        accels.shape[0], lambda a, b: ~(np.abs(accels[a:b] - simulated[a:b]) <= limit).all(1),
+        give_back=(accels, simulated),
+    )  # fmt: skip
+    if k is not None:
         kp, ki, kd = (float(np.max(g)) for g in gains)
         ratios = [c.unsprung_mass / c.tyre_damping for c in model.corners.values()
                   if c.tyre_damping > 0]  # fmt: skip
@@ -306,11 +315,19 @@ def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: 
                 f"loop's bound is its corners' own; loop='implicit' removes it)")  # fmt: skip
         raise ReconstructionDiverged(kp, ki, kd, k / fs, step, hint=hint)
     out = {}
-    for i, corner in enumerate(model.corner_names):
-        out[f"excitation_{corner}"] = np.ascontiguousarray(h[:, i])
-        out[f"accel_simulated_{corner}"] = np.ascontiguousarray(simulated[:, i])
-        out[f"preliminary_{corner}"] = np.ascontiguousarray(z[:, i])
+    for i, corner in enumerate(model.corner_names):  # (column-major: no copies)
+        out[f"excitation_{corner}"] = _column(h[:, i])
+        out[f"accel_simulated_{corner}"] = _column(simulated[:, i])
+        # a copy: a view would hold the whole table of the loops' inputs
+        out[f"preliminary_{corner}"] = working_arrays.offloaded(z[:, i], SERIES_MAPPED_FROM,
+                                                                copy=True)  # fmt: skip
     return out
+
+
+def _column(x: np.ndarray) -> np.ndarray:
+    """A table's column as a contiguous ndarray: itself where it is (a column-major or
+    mapped table's), else a copy."""
+    return np.asarray(x) if x.flags.c_contiguous else np.ascontiguousarray(x)
 
 
 #: How the loop steps: each sample as one map (default), or every internal step.
@@ -369,7 +386,8 @@ def vehicle_vrpc(
     ReconstructionDiverged
         When a wheel's acceleration error exceeds 1000 times its measured peak.
     """
-    from equiroad.models.vehicle_simulate import propagate_outputs
+    from equiroad import working_arrays
+    from equiroad.models.vehicle_simulate import outputs_in_blocks
 
     if kernel not in KERNELS:
         raise InputError(f"unknown kernel {kernel!r}; use one of: {', '.join(KERNELS)}", "kernel")
@@ -389,7 +407,12 @@ def vehicle_vrpc(
         h, simulated = _stepped(run, u)
         return _result(model, h, simulated, z, tracked_accels, run.gains, fs, run.dt)
     m, n_map, c, d = reduced_map(*coupled_sample_map(model, gains, fs, dt, loop, kinds))
-    out = propagate_outputs(m, n_map, _NO_HOLD, c, d, u, np.zeros(m.shape[0]))
+    out = working_arrays.table_for(u.shape[0], c.shape[0])  # a long record's on disk
+    state = np.zeros(m.shape[0])
+    for start, y in outputs_in_blocks(m, n_map, _NO_HOLD, c, d, lambda a, b: u[a:b],
+                                      u.shape[0], state):  # fmt: skip
+        out[start : start + y.shape[0]] = y
+        working_arrays.release(out, u)
     step = 1.0 / (fs * internal_steps_per_sample(fs, dt))
     checked = corner_gains(gains, nc)
     return _result(model, out[:, :nc], out[:, nc:], z, tracked_accels, checked, fs, step)
