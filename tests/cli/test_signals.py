@@ -104,10 +104,11 @@ def test_a_signal_as_the_commands_scopes_open_or_close_is_one_line(monkeypatch, 
 
     monkeypatch.setattr(atomic, "protecting_inputs", signalled_scope)
     app = importlib.import_module("equiroad.cli.app")  # the module, not the Typer app
+    before = signal.getsignal(signal.SIGINT)  # (ignored where CI runs in the background)
     assert app.main(["--help"]) == 130
     err = capsys.readouterr().err.strip().splitlines()
     assert err[-1].startswith("equiroad: interrupted (SIGINT): ")
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) == before  # restored
 
 
 def test_a_signal_inside_numbas_native_callback_waits_until_python_runs(monkeypatch):
