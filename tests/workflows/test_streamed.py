@@ -450,6 +450,10 @@ def test_a_protocol_model_is_refused_when_asked_for(tmp_path):
     with pytest.raises(InputError, match="a protocol model is run in memory"):
         reconstruct_recording(path, columns=["FL"], stream=True, method="rpc", update="frf",
                               models={"default": LinearQuarterCarModel()})  # fmt: skip
+    # a nonlinear car with an estimator of linear models: named as what it is
+    with pytest.raises(InputError, match="a nonlinear model with kalman is run in memory"):
+        reconstruct_recording(path, columns=["FL"], stream=True, method="kalman",
+                              models={"default": _nonlinear_car()})  # fmt: skip
 
 
 def test_rpc_frf_on_a_nonlinear_car_streams_as_it_runs_in_memory(tmp_path):

@@ -149,9 +149,10 @@ def stream_refusal(method: str, options: Any, models: Sequence[Any]) -> str | No
         # Virtual RPC steps a nonlinear car's own compiled loop block by block, and rpc
         # simulates it so (its model's update a Newton iteration, its frf's identified
         # on a random drive of its own)
-        cars = (QuarterCar, NonlinearQuarterCar)
-        if not (method in ("vrpc", "rpc") and all(m is None or type(m) in cars for m in models)):
+        if not all(m is None or type(m) in (QuarterCar, NonlinearQuarterCar) for m in models):
             return "a protocol model is run in memory"
+        if method not in ("vrpc", "rpc"):
+            return f"a nonlinear model with {method} is run in memory"
     if method == "rpc" and options.noise is not None:
         return "rpc's noise weighs several targets"
     return None

@@ -133,6 +133,7 @@ def vehicle_inverse(
         those of ``outputs``; a long record's mapped from working files
         (:func:`~equiroad.working_arrays.table_for`), resident only while used.
     """
+    from equiroad import working_arrays
     from equiroad.errors import InputError
     from equiroad.models.discretize import foh
     from equiroad.models.vehicle_simulate import outputs_in_blocks
@@ -148,8 +149,6 @@ def vehicle_inverse(
     n = accel.shape[0]
     names = [f"{kind}_{corner}" for kind in kinds for corner in corners]
     rows = [k for k, name in enumerate(names) if name.rsplit("_", 1)[0] in outputs]
-    from equiroad import working_arrays
-
     # a long record's outputs on working files, resident only while used
     table = working_arrays.table_for(n, len(rows))
     result = {names[k]: np.asarray(table[:, j]) for j, k in enumerate(rows)}  # (not memmaps)
