@@ -57,3 +57,54 @@ def test_a_mapped_record_and_the_bins_left_alone(monkeypatch):
 )
 def test_few_rows_up_to_the_root(n, rows):
     assert large_fft.factor_pair(n) == (rows, n // rows)
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(2, 20_000), seed=st.integers(0, 2**16), bins=st.integers(1, 3000))
+def test_a_record_synthesised_from_its_spectrum_is_irffts(n, seed, bins):
+    """A road drawn from a spectrum, its bins given a block at a time (real parts first,
+    then the coefficients), any length and block: numpy's ``irfft`` of the same half
+    spectrum to 1e-13 of its peak, the imaginary parts irfft drops dropped too."""
+    rng = np.random.default_rng(seed)
+    half = n // 2 + 1
+    coefficients = rng.standard_normal(half) + 1j * rng.standard_normal(half)
+    coefficients *= 1.0 / (1.0 + np.arange(half))  # a road's falling spectrum
+    asked = []
+
+    def real_parts(a, b):
+        asked.append(("real", a, b))
+        return coefficients[a:b].real
+
+    def whole(a, b, real):
+        asked.append(("complex", a, b))
+        assert np.array_equal(real, coefficients[a:b].real)  # given back what it drew
+        return coefficients[a:b]
+
+    old = large_fft._BINS
+    large_fft._BINS = bins
+    try:
+        got = large_fft.synthesise_out_of_core(real_parts, whole, n)
+    finally:
+        large_fft._BINS = old
+    expected = np.fft.irfft(coefficients, n)
+    assert_allclose(got, expected, rtol=0, atol=1e-13 * np.max(np.abs(expected)))
+    # every bin asked for once in each pass, in order: as a random generator draws them
+    for kind in ("real", "complex"):
+        spans = [(a, b) for k, a, b in asked if k == kind]
+        assert spans[0][0] == 0 and spans[-1][1] == half
+        assert all(b == a2 for (_, b), (a2, _) in zip(spans, spans[1:], strict=False))
+    assert [k for k, *_ in asked] == sorted(k for k, *_ in asked)[::-1]  # real ones first
+
+
+def test_a_synthesised_record_is_mapped_and_its_spectrum_matters(monkeypatch):
+    """From 1000 values on working files; a wrong coefficient (one bin's sign) is seen."""
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    n = 3 * 5 * 2**10
+    rng = np.random.default_rng(4)
+    c = rng.standard_normal(n // 2 + 1) + 1j * rng.standard_normal(n // 2 + 1)
+    got = large_fft.synthesise_out_of_core(lambda a, b: c[a:b].real, lambda a, b, r: c[a:b], n)
+    assert _mapped(got)
+    assert_allclose(got, np.fft.irfft(c, n), rtol=0, atol=1e-13 * np.max(np.abs(got)))
+    wrong = c.copy()
+    wrong[100] *= -1
+    assert np.max(np.abs(got - np.fft.irfft(wrong, n))) > 1e-4 * np.max(np.abs(got))

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.testing import assert_allclose
 
 import equiroad
+import equiroad.methods.conditioning.windows as windows
 import equiroad.methods.streaming as streaming
 import equiroad.road.speed as speed
 
@@ -22,6 +23,7 @@ def test_the_band_over_distance_in_windows_is_the_whole_ones(monkeypatch):
     track = (t[::20], 12 + 6 * np.sin(2 * np.pi * t[::20] / 200))
     whole = equiroad.to_profile(rec, track, spacing_m=0.05)
     monkeypatch.setattr(streaming, "WINDOWED_FROM_SAMPLES", 5000)
+    monkeypatch.setattr(windows, "WINDOWED_FROM_SAMPLES", 5000)
     monkeypatch.setattr(speed, "MAPPED_FROM_VALUES", 1000)
     got = equiroad.to_profile(rec, track, spacing_m=0.05)
     assert got.low_band_per_m == whole.low_band_per_m
@@ -31,5 +33,6 @@ def test_the_band_over_distance_in_windows_is_the_whole_ones(monkeypatch):
     assert got.problems == whole.problems
     # and the band is there: without it the profile keeps the time record's own cut
     monkeypatch.setattr(streaming, "WINDOWED_FROM_SAMPLES", 1 << 20)
+    monkeypatch.setattr(windows, "WINDOWED_FROM_SAMPLES", 1 << 20)
     plain = speed.to_profile(rec.excitation, fs, track, 0.05)
     assert np.max(np.abs(plain.elevation - whole.elevation)) > 1e-6

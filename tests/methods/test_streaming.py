@@ -156,11 +156,11 @@ def test_the_causal_inverse_in_blocks_is_bit_for_bit_one_pass():
 def test_the_highpass_by_windows_is_the_whole_records_filter(monkeypatch, windowed_from):
     """Read by ranges, window by window (from a small size: many windows, each on a
     working file) or whole: the whole record's filter."""
-    import equiroad.methods.streaming as streaming
     from equiroad import working_arrays
-    from equiroad.methods.streaming import highpass_by_windows
+    from equiroad.methods.conditioning import windows
+    from equiroad.methods.conditioning.windows import highpass_by_windows
 
-    monkeypatch.setattr(streaming, "WINDOWED_FROM_SAMPLES", windowed_from)
+    monkeypatch.setattr(windows, "WINDOWED_FROM_SAMPLES", windowed_from)
     monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
     x = remove_trend(_road(40_000), FS, 3)
     reads = []

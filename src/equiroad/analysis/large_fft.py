@@ -20,7 +20,7 @@ import numpy as np
 
 from equiroad import working_arrays
 
-__all__ = ["ROWS", "apply_response_out_of_core", "factor_pair"]
+__all__ = ["ROWS", "apply_response_out_of_core", "factor_pair", "synthesise_out_of_core"]
 
 #: Columns (or rows) transformed at once: a few MB a block.
 _COLUMNS = 256
@@ -100,10 +100,104 @@ def apply_response_out_of_core(
         block = fft.fft(np.asarray(spectrum[a:b]), axis=1)
         block *= _bin_weights(np.arange(a, b)[:, None] + n1 * columns, n, fs, response,
                               passes_above_hz)  # fmt: skip
-        block = fft.ifft(block, axis=1)
-        block *= _twiddle(np.arange(a, b)[:, None], columns, n, 1)
-        spectrum[a:b] = block
+        spectrum[a:b] = _rows_back(block, a, b, columns, n)
         working_arrays.release(spectrum)
+    return _columns_back(spectrum, n, mapped_from)
+
+
+def synthesise_out_of_core(
+    real_parts: Callable[[int, int], np.ndarray],
+    coefficients: Callable[[int, int, np.ndarray], np.ndarray],
+    n: int,
+    mapped_from: int | None = None,
+) -> np.ndarray:
+    """``np.fft.irfft(c, n)`` of a half spectrum ``c`` given a block of bins at a time,
+    on working tables: a long record drawn from a spectrum (a random road of a given
+    PSD) with neither its spectrum nor the record in memory.
+
+    The bins are asked for twice, in order, as a random generator draws them: every
+    bin's real part first, then each block's whole coefficients given the real parts
+    drawn for it (so that the imaginary parts come next, and both can be scaled). Bin
+    0's imaginary part, and bin n / 2's for an even ``n``, are dropped, as irfft drops
+    them. The numbers are irfft's to rounding (the four-step transform's).
+
+    Parameters
+    ----------
+    real_parts : callable
+        ``real_parts(a, b)``: the real parts of bins [a, b) (float).
+    coefficients : callable
+        ``coefficients(a, b, real)``: bins [a, b)'s complex coefficients, given the
+        ``real`` parts ``real_parts`` gave for them.
+    n : int
+        The record's length; its half spectrum has n // 2 + 1 bins.
+    mapped_from : int, optional
+        The size (values) from which its tables are working files (0: always).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The record, on a working array.
+    """
+    n1, n2 = factor_pair(n)
+    spectrum = _complex_table(n1, n2, mapped_from)
+    bins = n // 2 + 1
+    step = n1 * max(1, _BINS // n1)  # whole columns of the table a block
+    for a, b in working_arrays.spans(bins, step):
+        _put(spectrum, a, b, np.asarray(real_parts(a, b), dtype=float), n)
+        working_arrays.release(spectrum)
+    for a, b in working_arrays.spans(bins, step):
+        real = _taken(spectrum, a, b).real
+        _put(spectrum, a, b, np.asarray(coefficients(a, b, real), dtype=complex), n)
+        working_arrays.release(spectrum)
+    columns = np.arange(n2)[None, :]
+    for a, b in working_arrays.spans(n1, max(1, _COLUMNS * n1 // n2)):
+        spectrum[a:b] = _rows_back(np.asarray(spectrum[a:b]), a, b, columns, n)
+        working_arrays.release(spectrum)
+    return _columns_back(spectrum, n, mapped_from)
+
+
+#: Bins a block of :func:`synthesise_out_of_core` draws (rounded to whole columns).
+_BINS = 1 << 18
+
+
+def _taken(spectrum: np.ndarray, a: int, b: int) -> np.ndarray:
+    """Bins [a, b) of the four-step table (bin k at row k % n1, column k // n1)."""
+    n1 = spectrum.shape[0]
+    k = np.arange(a, b)
+    return spectrum[k % n1, k // n1]
+
+
+def _put(spectrum: np.ndarray, a: int, b: int, values: np.ndarray, n: int) -> None:
+    """Bins [a, b) of a real record's spectrum set to ``values``, and their mirrors
+    n - k to the conjugates (irfft's Hermitian extension: bin 0's imaginary part, and
+    bin n / 2's for an even n, dropped)."""
+    n1 = spectrum.shape[0]
+    k = np.arange(a, b)
+    values = values.astype(complex)
+    edge = (k == 0) | (2 * k == n)
+    values[edge] = values[edge].real
+    spectrum[k % n1, k // n1] = values
+    mirrored = ~edge
+    m = n - k[mirrored]
+    spectrum[m % n1, m // n1] = np.conj(values[mirrored])
+
+
+def _rows_back(block: np.ndarray, a: int, b: int, columns: np.ndarray, n: int) -> np.ndarray:
+    """Rows [a, b) of the four-step table taken back along the rows, the conjugate
+    twiddle applied: what the columns' inverse transforms take."""
+    from scipy import fft
+
+    block = fft.ifft(block, axis=1)
+    block *= _twiddle(np.arange(a, b)[:, None], columns, n, 1)
+    return block
+
+
+def _columns_back(spectrum: np.ndarray, n: int, mapped_from: int | None) -> np.ndarray:
+    """The record from the table :func:`_rows_back` left: the columns' inverse
+    transforms, their real parts laid out in the record's order."""
+    from scipy import fft
+
+    n1, n2 = spectrum.shape
     out = working_arrays.table_for(n, 1, mapped_from)[:, 0]
     result = out.reshape(n1, n2)
     for a, b in working_arrays.spans(n2, _COLUMNS):  # down the columns, back

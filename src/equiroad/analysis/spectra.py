@@ -66,8 +66,10 @@ def welch_psd(
     """
     x = np.asarray(x, dtype=float)
     nper = _segment(x.shape[axis], fs, segment_s)
-    if x.ndim == 1:
-        return welch_in_blocks(x, fs, nper)
+    if x.ndim == 1:  # a mapped series' pages given back as it goes (a no-op in memory)
+        from equiroad.working_arrays import release
+
+        return welch_in_blocks(x, fs, nper, after_block=lambda: release(x))
     from scipy import signal
 
     return signal.welch(x, fs=fs, window="hann", nperseg=nper, axis=axis)

@@ -40,13 +40,21 @@ from __future__ import annotations
 import numpy as np
 
 from equiroad.analysis.blockwise_filters import sosfiltfilt_into
+from equiroad.analysis.running_stats import RunningStats
 from equiroad.errors import InputError
 from equiroad.methods.conditioning.regularisation import (
-    highpass_weight,
     lowpass_weight,
-    padded_length,
 )
-from equiroad.methods.conditioning.steps import _legendre_moments, _subtract_legendre
+from equiroad.methods.conditioning.windows import (
+    BAND_MARGIN_PERIODS,
+    HIGHPASS_MARGIN_PERIODS,
+    WINDOWED_FROM_SAMPLES,
+    BandWindows,
+    HighpassWindows,
+    TrendFit,
+    ZeroPhaseWindows,
+    highpass_by_windows,
+)
 
 __all__ = [
     "BAND_MARGIN_PERIODS",
@@ -67,84 +75,10 @@ __all__ = [
     "sosfiltfilt_into",
 ]
 
-#: Margin (periods of the cut-off) each side of a high-pass window. The weight's impulse
-#: response decays as exp(-2 pi sin(pi / 8) f_c |t|), 2.40 e-folds per period: 16
-#: periods leave 2e-17 of it outside the window.
-HIGHPASS_MARGIN_PERIODS = 16.0
-#: Margin (periods of the lower edge) each side of a band-filter window: the
-#: Butterworth of order 4 forwards and backwards decays as fast.
-BAND_MARGIN_PERIODS = 16.0
 #: The least margin (samples) each side of a low-pass window, and the largest weight
 #: the low-pass may have left at the Nyquist frequency (:class:`LowpassWindows`).
 LOWPASS_MARGIN_SAMPLES = 4096
 LOWPASS_NYQUIST_WEIGHT = 1e-6
-
-
-class TrendFit:
-    """The Hann-weighted least-squares Legendre trend of a record given in blocks, for
-    one channel or the L columns of (M, L) blocks at once.
-
-    Parameters
-    ----------
-    total : int
-        Samples in the whole record.
-    degree : int
-        Polynomial degree (0 to 3).
-    lanes : int, optional
-        Columns of the blocks; None for 1-D blocks of one channel.
-    """
-
-    def __init__(self, total: int, degree: int, lanes: int | None = None) -> None:
-        self.total, self.degree, self.lanes = total, degree, lanes
-        self._gram = np.zeros((degree + 1, degree + 1))
-        self._rhs = np.zeros((lanes or 1, degree + 1))
-
-    def add(self, x: np.ndarray, start: int) -> None:
-        """Add a block.
-
-        Parameters
-        ----------
-        x : ndarray, shape (M,) or (M, L)
-            The block.
-        start : int
-            The record's index of its first sample.
-        """
-        block = np.asarray(x, dtype=float)
-        block = np.ascontiguousarray(block[:, None] if block.ndim == 1 else block)
-        _legendre_moments(block, self.degree, self._gram, self._rhs, start, self.total)
-
-    def coefficients(self, less: float = 0.0, lane: int = 0) -> np.ndarray:
-        """The trend's Legendre coefficients, of the record (or its column ``lane``) less
-        the constant ``less``.
-
-        The moments are linear in the record, and the constant's are the Gram matrix's
-        first column (P0 = 1), so a mean found in the same pass can be taken off after.
-
-        Parameters
-        ----------
-        less : float
-            A constant taken off the record first (its mean, say).
-        lane : int
-            The column.
-        """
-        return np.linalg.solve(self._gram, self._rhs[lane] - less * self._gram[:, 0])
-
-    def subtract(self, x: np.ndarray, start: int, coefficients: np.ndarray) -> np.ndarray:
-        """A block less a trend.
-
-        Parameters
-        ----------
-        x : ndarray, shape (M,)
-            The block.
-        start : int
-            The record's index of its first sample.
-        coefficients : ndarray
-            The trend (:meth:`coefficients`).
-        """
-        out = np.empty(x.shape[0])
-        _subtract_legendre(np.ascontiguousarray(x, dtype=float), coefficients, out, start,
-                           self.total)  # fmt: skip
-        return out
 
 
 class DoubleIntegral:
@@ -354,163 +288,6 @@ class OpenLoop:
         return out[drop:]
 
 
-class ZeroPhaseWindows:
-    """A zero-phase frequency weight over a padded record
-    (:func:`~equiroad.methods.conditioning.regularisation.apply_response`'s), window by
-    window.
-
-    The whole-record filter pads the record by a reflection to an FFT length and filters
-    that circularly; a window reads the same padded, circular record (:meth:`runs`,
-    :meth:`window`) from a margin before its first sample to a margin after its last,
-    filters it and keeps its middle (:meth:`apply`).
-
-    Parameters
-    ----------
-    total : int
-        Samples in the record.
-    fs : float
-        Sample rate (Hz).
-    weight : callable
-        ``weight(f_hz)``: the filter's real, zero-phase response.
-    pad_s : float
-        The whole-record filter's padding (s) each side.
-    margin_s : float
-        Each window's margin (s): where the weight's impulse response has fallen below
-        rounding.
-    reflection : str
-        ``"even"`` (the mirror image) or ``"odd"`` (value and slope continue about the
-        end samples, the edge sample not repeated).
-    """
-
-    def __init__(self, total: int, fs: float, weight, pad_s: float, margin_s: float,
-                 reflection: str = "even") -> None:  # fmt: skip
-        if reflection not in ("even", "odd"):
-            raise InputError(f"must be even or odd, got {reflection!r}", "reflection")
-        self.reflection, self.weight = reflection, weight
-        self.total, self.fs = total, fs
-        self.n_fft = padded_length(total, fs, pad_s)
-        self.lead = (self.n_fft - total) // 2
-        longest = total if reflection == "even" else total - 1  # one reflection's reach
-        if self.lead > longest or self.n_fft - total - self.lead > longest:
-            raise InputError(f"{total} samples: a record shorter than its padding is filtered "
-                             f"whole", "total")  # fmt: skip
-        self.margin = int(np.ceil(margin_s * fs))
-
-    def runs(self, start: int, stop: int) -> list[tuple[int, int, bool]]:
-        """The record's ranges ``(first, last + 1, reversed)`` that, read in order (a
-        reversed one backwards), make the window of the output samples [start, stop).
-
-        Parameters
-        ----------
-        start, stop : int
-            The output samples.
-        """
-        n, lead = self.total, self.lead
-        trail_end = lead + n + (self.n_fft - n - lead)  # = n_fft
-        runs: list[tuple[int, int, bool]] = []
-        j, hi = start - self.margin, stop + self.margin
-        while j < hi:
-            p = (j + lead) % self.n_fft  # where the padded, circular record is
-            if p < lead:  # the mirror before the record: x[lead - 1 - p] downwards
-                length = min(hi - j, lead - p)
-                runs.append((lead - 1 - p - length + 1, lead - p, True))
-            elif p < lead + n:
-                length = min(hi - j, lead + n - p)
-                runs.append((p - lead, p - lead + length, False))
-            else:  # the mirror after it: x[n - 1 - q] downwards
-                q = p - lead - n
-                length = min(hi - j, trail_end - p)
-                runs.append((n - q - length, n - q, True))
-            j += length
-        return runs
-
-    def window(self, read, start: int, stop: int) -> np.ndarray:
-        """The padded, circular record from a margin before ``start`` to a margin after
-        ``stop``, read by ``read(first, last)`` (the record's samples), for
-        :meth:`apply`.
-
-        Parameters
-        ----------
-        read : callable
-            ``read(first, last)``: the record's samples ``[first, last)``.
-        start, stop : int
-            The output samples.
-        """
-        if self.reflection == "even":
-            return np.concatenate([read(a, b)[::-1] if reverse else read(a, b)
-                                   for a, b, reverse in self.runs(start, stop)])  # fmt: skip
-        # odd reflection (np.pad's "reflect", odd): before the record 2 x[0] - x[lead - p],
-        # after it 2 x[n-1] - x[n-1-q], q from 1, the edge sample not repeated
-        n, lead, n_fft = self.total, self.lead, self.n_fft
-        head, tail = float(read(0, 1)[0]), float(read(n - 1, n)[0])
-        parts = []
-        j, hi = start - self.margin, stop + self.margin
-        while j < hi:
-            p = (j + lead) % n_fft
-            if p < lead:
-                length = min(hi - j, lead - p)
-                top = lead - p
-                parts.append(2.0 * head - read(top - length + 1, top + 1)[::-1])
-            elif p < lead + n:
-                length = min(hi - j, lead + n - p)
-                parts.append(read(p - lead, p - lead + length))
-            else:
-                length = min(hi - j, n_fft - p)
-                top = n - 1 - (p - lead - n + 1)
-                parts.append(2.0 * tail - read(top - length + 1, top + 1)[::-1])
-            j += length
-        return np.concatenate(parts)
-
-    def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
-        """The output samples [start, stop) from the window :meth:`runs` described.
-
-        The window is filtered circularly, zero-padded to a fast FFT length: its wrap and
-        its padding fall in its margins, beyond the impulse response's reach.
-
-        Parameters
-        ----------
-        window : ndarray
-            The samples of :meth:`runs`, in order.
-        start, stop : int
-            The output samples.
-        """
-        from scipy import fft
-
-        n = fft.next_fast_len(window.size, real=True)
-        f = np.fft.rfftfreq(n, 1.0 / self.fs)
-        y = fft.irfft(fft.rfft(window, n=n) * self.weight(f), n=n)
-        return y[self.margin : self.margin + stop - start]
-
-
-class HighpassWindows(ZeroPhaseWindows):
-    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` window by window
-    (:class:`ZeroPhaseWindows` with its weight, its padding and a margin of
-    :data:`HIGHPASS_MARGIN_PERIODS`).
-
-    Parameters
-    ----------
-    total : int
-        Samples in the record.
-    fs : float
-        Sample rate (Hz).
-    cutoff_hz : float
-        Cut-off (Hz).
-    reflection : str
-        ``"even"`` (the mirror image: ``zero_phase_highpass``'s padding) or ``"odd"``
-        (the padding of
-        :func:`~equiroad.methods.conditioning.regularisation.apply_response`, which
-        kalman's ``highpass_hz`` filters with).
-    """
-
-    def __init__(self, total: int, fs: float, cutoff_hz: float, reflection: str = "even") -> None:
-        from equiroad.methods.conditioning.steps import PAD_PERIODS
-
-        self.cutoff = float(cutoff_hz)
-        super().__init__(total, fs, lambda f: highpass_weight(f, self.cutoff),
-                         PAD_PERIODS / self.cutoff, HIGHPASS_MARGIN_PERIODS / self.cutoff,
-                         reflection)  # fmt: skip
-
-
 class LowpassWindows(ZeroPhaseWindows):
     """The inverse's zero-phase ``lowpass_hz``
     (:func:`~equiroad.methods.inverse.causal.lowpass`: the weight
@@ -629,92 +406,6 @@ def deenvelope_by_windows(elevation: np.ndarray, spacing_m: float,
     return out
 
 
-#: From this many samples :func:`highpass_by_windows` filters window by window.
-WINDOWED_FROM_SAMPLES = 1 << 20
-
-
-def highpass_by_windows(read, size: int, fs: float, cutoff_hz: float) -> np.ndarray:
-    """:func:`~equiroad.methods.conditioning.steps.zero_phase_highpass` of a series given
-    by ``read(start, stop)``: whole where it is short, else window by window
-    (:class:`HighpassWindows`, to rounding) into a working table, so that a long
-    record's filter holds a window, not the record and its padded spectrum.
-
-    Parameters
-    ----------
-    read : callable
-        ``read(start, stop)``: the series' samples ``[start, stop)``.
-    size : int
-        Its length.
-    fs : float
-        Sample rate (Hz), or samples per metre.
-    cutoff_hz : float
-        Cut-off (Hz, or cycles per metre).
-    """
-    from equiroad.methods.conditioning.steps import zero_phase_highpass
-    from equiroad.working_arrays import release, table_for
-
-    windows = None
-    if size >= WINDOWED_FROM_SAMPLES:
-        try:
-            windows = HighpassWindows(size, fs, cutoff_hz)
-        except InputError:  # shorter than its padding: whole
-            windows = None
-    if windows is None:
-        return zero_phase_highpass(read(0, size), fs, cutoff_hz)
-    out = table_for(size, 1)[:, 0]
-    block = max(WINDOWED_FROM_SAMPLES, 2 * windows.margin)  # the margins a third at most
-    for s in range(0, size, block):
-        e = min(size, s + block)
-        out[s:e] = windows.apply(windows.window(read, s, e), s, e)
-        release(out)
-    return out
-
-
-class BandWindows:
-    """The zero-phase band filter of :func:`~equiroad.analysis.metrics.band_filter`,
-    window by window: each window reaches a margin beyond its block (not beyond the
-    record, whose ends the filter pads as it would the whole).
-
-    Parameters
-    ----------
-    total : int
-        Samples in the record.
-    fs : float
-        Sample rate (Hz).
-    band_hz : (float, float)
-        The band edges (Hz), as for ``band_filter``.
-    """
-
-    def __init__(self, total: int, fs: float, band_hz: tuple[float, float]) -> None:
-        self.total, self.fs, self.band = total, fs, band_hz
-        self.margin = int(np.ceil(BAND_MARGIN_PERIODS / band_hz[0] * fs))
-
-    def span(self, start: int, stop: int) -> tuple[int, int]:
-        """The record's range to read for the output samples [start, stop).
-
-        Parameters
-        ----------
-        start, stop : int
-            The output samples.
-        """
-        return max(0, start - self.margin), min(self.total, stop + self.margin)
-
-    def apply(self, window: np.ndarray, start: int, stop: int) -> np.ndarray:
-        """The filtered samples [start, stop) from the window of :meth:`span`.
-
-        Parameters
-        ----------
-        window : ndarray
-            The record's samples in :meth:`span`.
-        start, stop : int
-            The output samples.
-        """
-        from equiroad.analysis.metrics import band_filter
-
-        first, _ = self.span(start, stop)
-        return band_filter(window, self.fs, self.band)[start - first : stop - first]
-
-
 class WelchSum:
     """:func:`~equiroad.analysis.spectra.welch_psd` of a record given in blocks: the
     periodograms of its half-overlapping Hann segments, summed.
@@ -779,62 +470,3 @@ class WelchSum:
         if self._sum is None:
             raise InputError(f"fewer than {self.nper} samples: no whole segment yet", "x")
         return self._f, self._sum / self._count
-
-
-class RunningStats:
-    """Count, mean, spread and extremes of a record given in blocks (Chan's pairwise
-    update of the sum of squared deviations: no cancellation of a large mean)."""
-
-    def __init__(self) -> None:
-        self.count = 0
-        self.mean = 0.0
-        self._m2 = 0.0
-        self.sum_squares = 0.0
-        self.minimum = np.inf
-        self.maximum = -np.inf
-        self.finite = True
-
-    def add(self, x: np.ndarray) -> None:
-        """Add the next block.
-
-        Parameters
-        ----------
-        x : ndarray
-            The block.
-        """
-        x = np.asarray(x, dtype=float)
-        if x.size == 0:
-            return
-        if not np.all(np.isfinite(x)):
-            self.finite = False
-        m = x.size
-        mean = float(np.mean(x))
-        m2 = float(np.sum((x - mean) ** 2))
-        total = self.count + m
-        delta = mean - self.mean
-        self._m2 += m2 + delta * delta * self.count * m / total
-        self.mean += delta * m / total
-        self.count = total
-        self.sum_squares += float(np.sum(x * x))
-        self.minimum = min(self.minimum, float(np.min(x)))
-        self.maximum = max(self.maximum, float(np.max(x)))
-
-    @property
-    def rms(self) -> float:
-        """Root mean square."""
-        return float(np.sqrt(self.sum_squares / self.count)) if self.count else 0.0
-
-    @property
-    def std(self) -> float:
-        """Standard deviation about the mean (population)."""
-        return float(np.sqrt(self._m2 / self.count)) if self.count else 0.0
-
-    @property
-    def ptp(self) -> float:
-        """Peak to peak."""
-        return self.maximum - self.minimum
-
-    @property
-    def peak(self) -> float:
-        """Largest absolute value."""
-        return max(abs(self.minimum), abs(self.maximum))

@@ -13,6 +13,7 @@ accelerations, deflections, tyre forces).
 
 from __future__ import annotations
 
+import functools
 import time as _time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -21,10 +22,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from equiroad.analysis.order_statistics import median
+from equiroad.analysis.running_stats import RunningStats
 from equiroad.errors import InputError
 from equiroad.io.recording import Channel, Recording
+from equiroad.methods.conditioning import windows
 from equiroad.methods.conditioning.steps import Conditioning
-from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded, release
+from equiroad.working_arrays import (
+    BLOCK_ROWS,
+    SERIES_MAPPED_FROM,
+    offloaded,
+    release,
+    spans,
+    table_for,
+)
 
 if TYPE_CHECKING:
     from equiroad.methods.verdict import Evidence
@@ -232,8 +243,10 @@ class VehicleReconstruction:
         figures = {}
         for corner, wheel in self.measured.items():
             view = CornerView(self.model, corner)
-            found, why = resonance_check(self.excitations[corner], wheel, self.fs, view)
-            release(self.excitations[corner], wheel)
+            road = self.excitations[corner]
+            given_back = functools.partial(release, road, wheel)
+            found, why = resonance_check(road, wheel, self.fs, view, after_block=given_back)
+            release(road, wheel)
             figures[corner] = found if found is not None else {"not_run": why}
         checks, skipped = resonance_checks(figures)
         not_run += skipped
@@ -258,10 +271,17 @@ class VehicleReconstruction:
             ``targets``; ``parameters``; ``bad_samples``.
         """
         start = self._judged_from()
+        # a long record's figures a block at a time (whole-record temporaries of every
+        # series held 835 MB at the end of three hours), to rounding
+        long = self.time.size >= windows.WINDOWED_FROM_SAMPLES
 
         def figures(measured: np.ndarray, simulated: np.ndarray) -> dict[str, float | None]:
-            rms = float(np.sqrt(np.mean(measured[start:] ** 2)))
-            error = float(np.sqrt(np.mean((measured - simulated)[start:] ** 2)))
+            if long:
+                rms = _stats(measured, start=start).rms
+                error = _stats(measured, simulated, start).rms
+            else:
+                rms = float(np.sqrt(np.mean(measured[start:] ** 2)))
+                error = float(np.sqrt(np.mean((measured - simulated)[start:] ** 2)))
             release(measured, simulated)  # a long record's working files: one at a time
             return {"rms_measured_m_s2": rms, "resimulated_error_m_s2": error,
                     "resimulated_error_pct": 100 * error / rms if rms > 0 else None}  # fmt: skip
@@ -272,15 +292,24 @@ class VehicleReconstruction:
             if corner in self.measured:
                 entry |= figures(self.measured[corner],
                                  self.resimulated[f"accel_unsprung_{corner}"])  # fmt: skip
-            entry |= {"rms_excitation_m": float(np.std(h)), "excitation_ptp_m": float(np.ptp(h))}
+            if long:
+                road = _stats(h)
+                entry |= {"rms_excitation_m": road.std, "excitation_ptp_m": road.ptp}
+            else:
+                entry |= {"rms_excitation_m": float(np.std(h)),
+                          "excitation_ptp_m": float(np.ptp(h))}  # fmt: skip
             if corner in self.excitation_std:
                 entry["trusted_band_hz"] = self.band[corner]["trusted_band_hz"]
-                entry["band_median_m"] = float(np.median(self.excitation_std[corner]))
+                entry["band_median_m"] = median(self.excitation_std[corner])
                 entry["band_parts"] = {k: v for k, v in self.band[corner].items()
                                        if k != "trusted_band_hz"}  # fmt: skip
             if corner in self.in_loop:
-                error = self.measured[corner] - self.in_loop[corner]
-                entry["rms_accel_error_m_s2"] = float(np.sqrt(np.mean(error**2)))
+                if long:
+                    rms_error = _stats(self.measured[corner], self.in_loop[corner]).rms
+                else:
+                    error = self.measured[corner] - self.in_loop[corner]
+                    rms_error = float(np.sqrt(np.mean(error**2)))
+                entry["rms_accel_error_m_s2"] = rms_error
             release(h, self.excitation_std.get(corner), self.in_loop.get(corner))
             channels.append(entry)
         body = [{"accelerometer": name} | figures(values, self.resimulated[name])
@@ -437,13 +466,46 @@ def _conditioned_rates(raw: Mapping[str, Any], roads: Mapping[str, np.ndarray], 
         return None
     out = {}
     for corner in model.corner_names:
-        removed = np.asarray(raw[f"excitation_{corner}"]) - roads[corner]
-        rate = np.asarray(raw[f"excitation_rate_{corner}"]) - np.gradient(removed, 1.0 / fs)
-        del removed
-        out[corner] = offloaded(rate, SERIES_MAPPED_FROM)  # each on disk before the next
-        release(raw[f"excitation_{corner}"], raw[f"excitation_rate_{corner}"], roads[corner])
-        del rate
+        h, rate, road = raw[f"excitation_{corner}"], raw[f"excitation_rate_{corner}"], roads[corner]
+        n = road.size
+        table = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+        # a block at a time, each with a sample either side: np.gradient's differences
+        # (central inside, one-sided at the ends), the same numbers
+        for a, b in spans(n, BLOCK_ROWS):
+            first, last = max(0, a - 1), min(n, b + 1)
+            removed = np.asarray(h[first:last]) - road[first:last]
+            slope = np.gradient(removed, 1.0 / fs)[a - first : b - first]
+            table[a:b] = np.asarray(rate[a:b]) - slope
+            release(h, rate, road, table)
+        out[corner] = np.asarray(table)  # each on disk before the next
     return out
+
+
+def _stats(x: np.ndarray, less: np.ndarray | None = None, start: int = 0) -> RunningStats:
+    """The figures of ``x[start:]`` (less ``less``), a block at a time, the pages of
+    both given back as it goes."""
+    stats = RunningStats()
+    for a, b in spans(x.size, BLOCK_ROWS, start):
+        stats.add(x[a:b] if less is None else np.asarray(x[a:b]) - less[a:b])
+        release(x, less)
+    return stats
+
+
+def _on_disk(x: np.ndarray) -> np.ndarray:
+    """``x`` as a working array: as it is where it is one already (a long record's
+    conditioned series), else :func:`~equiroad.working_arrays.offloaded`."""
+    if x.size >= windows.WINDOWED_FROM_SAMPLES:
+        return x
+    return offloaded(x, SERIES_MAPPED_FROM)
+
+
+def _sample_times(n: int, fs: float) -> np.ndarray:
+    """``np.arange(n) / fs``, a block at a time onto a working array where long."""
+    out = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+    for a, b in spans(n, BLOCK_ROWS):
+        out[a:b] = np.arange(a, b) / fs
+        release(out)
+    return np.asarray(out)
 
 
 def _loop_targets(model: Any, targets: tuple[str, ...]) -> dict[str, str]:
@@ -594,9 +656,11 @@ def reconstruct_vehicle(
     for name in (*targets, *validate):
         kind = response_kind(model, name)
         values = np.asarray(measured[name], dtype=float)
-        conditioned, _ = conditioning.condition_measurement(values, kind.startswith("accel"))
+        conditioned, _ = windows.condition_measurement(conditioning, values,
+                                                       kind.startswith("accel"),
+                                                       SERIES_MAPPED_FROM)  # fmt: skip
         release(values)
-        signals[name] = offloaded(conditioned, SERIES_MAPPED_FROM)  # on disk while the rest runs
+        signals[name] = _on_disk(conditioned)  # on disk while the rest runs
         del values, conditioned
     if len({v.size for v in signals.values()}) > 1:
         raise InputError("the measured channels differ in length", "measured")
@@ -650,8 +714,9 @@ def reconstruct_vehicle(
     else:
         roads = {}
         for c in model.corner_names:
-            road, part = conditioning.condition_excitation_parts(raw[f"excitation_{c}"], fs)
-            roads[c] = offloaded(road, SERIES_MAPPED_FROM)
+            road, part = windows.condition_excitation_parts(conditioning, raw[f"excitation_{c}"],
+                                                            fs, SERIES_MAPPED_FROM)  # fmt: skip
+            roads[c] = _on_disk(road)
             release(raw[f"excitation_{c}"])
             del road
             if part is not None:
@@ -666,7 +731,10 @@ def reconstruct_vehicle(
                                    wanted)  # fmt: skip
     del rates
     roles = {name: (signals[name], "target" if name in targets else "held-out") for name in signals}
-    times = offloaded(np.arange(n) / fs if time is None else time, SERIES_MAPPED_FROM)
+    times = _sample_times(n, fs) if time is None else offloaded(time, SERIES_MAPPED_FROM)
+    # every series' pages back before the band's draws (a pass that reads one whole keeps
+    # its pages: at three hours 275 MB of them stayed resident)
+    release(*roads.values(), *signals.values(), *resimulated.values(), *in_loop.values(), times)
     std, band = _band(corner_accels, roads, fs, model, conditioning, uncertainty)
     return VehicleReconstruction(Path(source), model, times, roads, corner_accels, resimulated,
                                  conditioning, _time.perf_counter() - start, method, in_loop,

@@ -19,6 +19,7 @@ from equiroad.analysis.spectra import transfer_h1, welch_in_blocks, welch_psd, w
 from equiroad.report import long_series
 from equiroad.report.long_series import (
     Series,
+    every,
     give_back,
     largest_abs_index,
     measured_samples,
@@ -107,9 +108,9 @@ def _std_band(ax, rec: Reconstruction, sel) -> None:
         return
     label = ("±2σ (model, noise, low band)" if "excitation_std_parts" in rec.details
              else "±2σ (smoother)")  # fmt: skip
-    t = rec.time[sel]
-    step = max(1, t.size // _BAND_POINTS)  # taken before the sums: no copy of the record
-    t, h, s = t[::step], rec.excitation[sel][::step], np.asarray(std)[sel][::step]
+    start, stop, _ = sel.indices(rec.time.size)
+    step = max(1, (stop - start) // _BAND_POINTS)  # taken before the sums: no copy
+    t, h, s = (every(x, step, start, stop) for x in (rec.time, rec.excitation, std))
     ax.fill_between(t, (h - 2 * s) * 1e3, (h + 2 * s) * 1e3,
                     color="C0", alpha=0.25, lw=0, label=label)  # fmt: skip
 
@@ -695,11 +696,11 @@ def vehicle_roads_figure(t: np.ndarray, roads: dict[str, np.ndarray], path: str 
         fig, axes = plt.subplots(len(roads), 1, figsize=(9, 1.9 * len(roads) + 0.8),
                                  sharex=True, sharey=True, squeeze=False)  # fmt: skip
         for k, (ax, (corner, h)) in enumerate(zip(axes[:, 0], roads.items(), strict=True)):
-            ax.plot(*envelope(t, 1e3 * np.asarray(h)), color=f"C{k}", lw=0.8)
+            ax.plot(*envelope(t, _in_mm(h)), color=f"C{k}", lw=0.8)
             if std and corner in std:
                 step = max(1, t.size // _BAND_POINTS)
-                hs, ss = np.asarray(h)[::step], np.asarray(std[corner])[::step]
-                ax.fill_between(t[::step], (hs - 2 * ss) * 1e3, (hs + 2 * ss) * 1e3,
+                hs, ss = every(h, step), every(std[corner], step)
+                ax.fill_between(every(t, step), (hs - 2 * ss) * 1e3, (hs + 2 * ss) * 1e3,
                                 color=f"C{k}", alpha=0.25, lw=0, label="±2σ")  # fmt: skip
             ax.set_ylabel(f"{corner} (mm)")
         axes[0, 0].set_title("The roads under each corner (the drive file's channels)")

@@ -17,6 +17,7 @@ import numpy as np
 __all__ = [
     "BLOCK_SAMPLES",
     "Series",
+    "every",
     "give_back",
     "largest_abs_index",
     "mean",
@@ -98,6 +99,29 @@ def give_back(*series: Any) -> None:
 
     for x in series:
         release(*(x.arrays if isinstance(x, Series) else (x,)))
+
+
+def every(x: Any, step: int, start: int = 0, stop: int | None = None) -> np.ndarray:
+    """``x[start:stop:step]`` read a block at a time, the pages given back as it goes
+    (a strided view of a mapped series touches every page of it when the step is
+    shorter than a page: an hour's band drawn left 29 MB a series resident).
+
+    Parameters
+    ----------
+    x : ndarray or Series
+        The series.
+    step : int
+        Every ``step``-th sample.
+    start, stop : int
+        The samples, as a slice's.
+    """
+    stop = size(x) if stop is None else stop
+    per = max(1, BLOCK_SAMPLES // step) * step  # whole steps a block
+    out = []
+    for a in range(start, stop, per):
+        out.append(np.array(part(x, a, min(stop, a + per))[::step]))
+        give_back(x)
+    return np.concatenate(out) if out else np.empty(0)
 
 
 def _spans(n: int, start: int = 0) -> Iterator[tuple[int, int]]:

@@ -239,7 +239,7 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
                   "and compared with its measurement (a travel's and a force's mean left out); "
                   "a mid-drive record is judged after its first 2 s.")  # fmt: skip
     roads = report.section("Roads")
-    t = result.time - result.time[0]
+    t = _from_start(result.time)
     roads.figure(figures.vehicle_roads_figure(t, result.excitations, out / "roads.png",
                                               result.excitation_std),
                  "Every corner's road, shaded ±2σ where it has a band.")  # fmt: skip
@@ -253,6 +253,19 @@ def vehicle_report(result, directory: str | Path, metadata: dict,
         report.section(f"{name} ({role})").figure(path, f"{name}: measured and re-simulated.")
     _metadata_section(report, metadata)
     return _write(report, out)
+
+
+def _from_start(time: np.ndarray) -> np.ndarray:
+    """``time - time[0]``, a block at a time onto a working array where it is long (an
+    hour's copy in memory was 29 MB a figure)."""
+    from equiroad.working_arrays import SERIES_MAPPED_FROM, release, spans, table_for
+
+    out = table_for(time.size, 1, SERIES_MAPPED_FROM)[:, 0]
+    first = time[0]
+    for a, b in spans(time.size):
+        out[a:b] = time[a:b] - first
+        release(time, out)
+    return np.asarray(out)
 
 
 def run_metadata(

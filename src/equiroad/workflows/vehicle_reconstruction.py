@@ -21,8 +21,9 @@ import dataclasses
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from equiroad.errors import InputError
-from equiroad.io.formats import read_recording
 from equiroad.io.recording import Channel, Recording
 from equiroad.io.units import response_to_si
 from equiroad.methods.conditioning.steps import Conditioning
@@ -33,7 +34,7 @@ from equiroad.methods.vehicle_reconstruct import (
     reconstruct_vehicle,
     response_kind,
 )
-from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded
+from equiroad.working_arrays import BLOCK_ROWS, SERIES_MAPPED_FROM, release, spans, table_for
 
 __all__ = ["corner_channel", "reconstruct_vehicle_recording", "write_vehicle_report"]
 
@@ -95,15 +96,21 @@ def reconstruct_vehicle_recording(
     -------
     VehicleReconstruction
     """
+    from equiroad.workflows.streamed import OpenedRecording, mapped_time
+
     check_method(method, options)
-    recording = read_recording(path, file_format, **(read_options or {}))
+    # an RPC III file opened lazily, each channel read a block at a time when it is used
+    # (the four wheels read whole held four copies of a wheel before any work)
+    opened = OpenedRecording.open(path, file_format, read_options or {})
+    recording = opened.recording
     present = set(recording.names()) | {f"accel_unsprung_{c}" for c in model.corner_names
                                         if c in recording.names()}  # fmt: skip
     targets, validate = choose_targets(model, method, present, targets, validate)
     channels = {name: _response_channel(recording, model, name) for name in (*targets, *validate)}
     first = channels[targets[0]]
+    n = opened.samples(first)
     for channel in channels.values():
-        if channel.values.size != first.values.size or abs(channel.fs - first.fs) > 1e-9 * first.fs:
+        if opened.samples(channel) != n or abs(channel.fs - first.fs) > 1e-9 * first.fs:
             raise InputError(f"{path}: channel {channel.name!r} is not on the other channels' "
                              f"samples; the corners are reconstructed together")  # fmt: skip
     from equiroad.workflows.reconstruction import channel_bad_samples, unit_for
@@ -114,17 +121,29 @@ def reconstruct_vehicle_recording(
         kind = response_kind(model, name)
         accel = kind.startswith("accel")
         given = unit_for(units, channel.name, channel.unit) if accel else channel.unit
-        signals[name] = response_to_si(channel.values, given, kind,
-                                       f"{path}: channel {channel.name!r}")  # fmt: skip
+        values = opened.whole(channel).values
+        # in SI a block at a time, on disk while the corners are reconstructed (a whole
+        # car holds many series)
+        signals[name] = _in_si(values, given, kind, f"{path}: channel {channel.name!r}")
+        del values
         # what no sensor measured, as for a quarter car (a dead channel refused)
         flagged.extend(channel_bad_samples(channel, signals[name], path)[0])
-        # on disk while the corners are reconstructed (a whole car holds many series)
-        signals[name] = offloaded(signals[name], SERIES_MAPPED_FROM)
-    fs, time = first.fs, first.time
-    del recording, channels, channel, first  # the samples as read: their SI copies go on
+    fs, time = first.fs, mapped_time(n, first.fs, first.start_s)  # Channel.time's numbers
+    del recording, opened, channels, channel, first  # the samples as read
     result = reconstruct_vehicle(signals, fs, model, method, targets, validate, conditioning,
                                  time, Path(path), uncertainty, **options)  # fmt: skip
     return dataclasses.replace(result, bad_samples=tuple(flagged))
+
+
+def _in_si(values: Any, unit: str, kind: str, where: str) -> Any:
+    """:func:`~equiroad.io.units.response_to_si` of a channel, a block at a time into a
+    working array where it is long (the same numbers)."""
+    n = values.size
+    out = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+    for a, b in spans(n, BLOCK_ROWS):
+        out[a:b] = response_to_si(values[a:b], unit, kind, where)
+        release(values, out)
+    return np.asarray(out)
 
 
 def _response_channel(recording: Recording, model: Any, name: str) -> Channel:

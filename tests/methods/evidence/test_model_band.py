@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 import equiroad
 from equiroad.analysis.metrics import band_filter
@@ -251,3 +252,49 @@ def test_the_conditionings_part_is_its_definitions_numbers(n):
         expected += in_band(conditioning.condition_excitation(road, fs) - road) ** 2
     assert np.max(expected) > 0
     np.testing.assert_array_equal(got, expected / NOISE_DRAWS)
+
+
+@pytest.mark.parametrize("n", [40_001, 60_000])
+def test_a_long_records_conditioning_part_is_the_whole_ones(monkeypatch, n):
+    """Long (from a forced 10 000 samples): the same draws in the same order, each road
+    synthesised out of core and conditioned a window at a time, the squares summed a
+    block at a time onto working files: the in-memory part to 1e-9 of its peak (the
+    Welch estimate in blocks, the four-step transform and the windows' rounding); and a
+    part drawn with another seed is not."""
+    from equiroad import working_arrays
+    from equiroad.methods.conditioning import windows
+    from equiroad.methods.conditioning.steps import Conditioning
+    from equiroad.methods.evidence import model_band
+    from equiroad.methods.evidence.model_band import conditioning_variance, moving_mean
+
+    fs, conditioning = 200.0, Conditioning()
+    rng = np.random.default_rng(n)
+    estimate = conditioning.condition_excitation(np.cumsum(rng.standard_normal(n)) * 1e-4, fs)
+
+    def in_band(x):
+        return windows.band_filtered(lambda a, b: x[a:b], x.size, fs, (0.3, 40.0))
+
+    whole = conditioning_variance(estimate, fs, conditioning, in_band, seed=7)
+    smoothed = moving_mean(whole, 800)
+    monkeypatch.setattr(windows, "WINDOWED_FROM_SAMPLES", 10_000)
+    monkeypatch.setattr(model_band, "SERIES_MAPPED_FROM", 1000)
+    monkeypatch.setattr(model_band, "BLOCK_ROWS", 7_001)
+    monkeypatch.setattr(windows, "BLOCK_ROWS", 7_001)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    long = conditioning_variance(estimate, fs, conditioning, in_band, seed=7)
+    assert _on_working_file(long)
+    assert_allclose(long, whole, rtol=0, atol=1e-9 * np.max(whole))
+    other = conditioning_variance(estimate, fs, conditioning, in_band, seed=8)
+    assert np.max(np.abs(other - whole)) > 0.01 * np.max(whole)
+    # its moving mean a block at a time, half a window beyond each block's ends
+    got = moving_mean(whole, 800)
+    assert _on_working_file(got)
+    assert_allclose(got, smoothed, rtol=0, atol=1e-12 * np.max(smoothed))
+
+
+def _on_working_file(x: np.ndarray) -> bool:
+    while isinstance(x, np.ndarray):
+        if getattr(x, "_mmap", None) is not None:
+            return True
+        x = x.base
+    return False

@@ -10,6 +10,7 @@ import json
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 from equiroad.analysis.metrics import band_filter
 from equiroad.cli.app import main
@@ -232,6 +233,66 @@ def test_a_long_records_series_on_working_files_are_the_same_numbers(monkeypatch
     assert plain.band == mapped.band
     summaries = [{k: v for k, v in r.summary().items() if k != "wall_s"} for r in (plain, mapped)]
     assert summaries[0] == summaries[1]
+
+
+def test_a_long_records_band_a_window_at_a_time_is_the_whole_ones(monkeypatch):
+    """Long (from a forced 5000 samples, blocks of 7001): the measurements and roads
+    conditioned, the band's draws, its filters, sums and moving means, a block or a
+    window at a time on working files (an hour of four wheels: 688 -> 445 MB): every
+    series and the band's figures are the whole record's to rounding."""
+    from equiroad import working_arrays
+    from equiroad.methods import vehicle_reconstruct
+    from equiroad.methods.conditioning import windows
+    from equiroad.methods.evidence import model_band, vehicle_band
+
+    car = _full(bars=(8000.0, 3000.0))
+    _, wheels = _drive(car)
+    plain = reconstruct_vehicle(wheels, FS, car, uncertainty=_TwoCars())
+    monkeypatch.setattr(windows, "WINDOWED_FROM_SAMPLES", 5000)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    for module in (vehicle_reconstruct, vehicle_band, model_band, windows):
+        monkeypatch.setattr(module, "BLOCK_ROWS", 7001)
+    for module in (vehicle_reconstruct, vehicle_band, model_band):
+        monkeypatch.setattr(module, "SERIES_MAPPED_FROM", 1000)
+    long = reconstruct_vehicle(wheels, FS, car, uncertainty=_TwoCars())
+    for series in ("excitations", "measured", "resimulated", "excitation_std"):
+        a, b = getattr(plain, series), getattr(long, series)
+        assert list(a) == list(b) and a, series
+        for name in a:
+            assert _mapped(b[name]), (series, name)
+            assert_allclose(b[name], a[name], rtol=0, atol=1e-9 * np.max(np.abs(a[name])),
+                            err_msg=f"{series} {name}")  # fmt: skip
+    assert np.array_equal(plain.time, long.time)
+    assert plain.band.keys() == long.band.keys()
+    for corner, parts in plain.band.items():
+        if not isinstance(parts, dict):  # what the band is made of, said
+            assert long.band[corner] == parts
+            continue
+        for key, value in parts.items():
+            if isinstance(value, float):
+                assert long.band[corner][key] == pytest.approx(value, rel=1e-9), (corner, key)
+            else:
+                assert long.band[corner][key] == value, (corner, key)
+    # the summary's figures a block at a time: the same to rounding
+    summaries = [{k: v for k, v in r.summary().items() if k != "wall_s"} for r in (plain, long)]
+    _assert_close(summaries[1], summaries[0], "summary")
+    assert summaries[0]["channels"][0]["band_median_m"] > 0
+
+
+def _assert_close(got, expected, where: str) -> None:
+    """Nested figures equal to 1e-9 (numbers), or equal (everything else)."""
+    if isinstance(expected, dict):
+        assert got.keys() == expected.keys(), where
+        for key in expected:
+            _assert_close(got[key], expected[key], f"{where}.{key}")
+    elif isinstance(expected, list | tuple):
+        assert len(got) == len(expected), where
+        for k, (a, b) in enumerate(zip(got, expected, strict=True)):
+            _assert_close(a, b, f"{where}[{k}]")
+    elif isinstance(expected, float) and not isinstance(expected, bool):
+        assert got == pytest.approx(expected, rel=1e-9, abs=1e-15), where
+    else:
+        assert got == expected, where
 
 
 def _mapped(x: np.ndarray) -> bool:

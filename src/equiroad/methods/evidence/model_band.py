@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from equiroad.methods.result import Reconstruction
+from equiroad.working_arrays import BLOCK_ROWS, SERIES_MAPPED_FROM, release, spans, table_for
 
 __all__ = [
     "MODEL_DRAWS",
@@ -63,7 +64,21 @@ def moving_mean(x: np.ndarray, window: int) -> np.ndarray:
     """
     from scipy.ndimage import uniform_filter1d
 
-    return uniform_filter1d(x, size=max(1, min(window, x.size)), mode="nearest")
+    from equiroad.methods.conditioning import windows
+
+    size = max(1, min(window, x.size))
+    if x.size < windows.WINDOWED_FROM_SAMPLES:
+        return uniform_filter1d(x, size=size, mode="nearest")
+    # a long record a block at a time, each reading half a window beyond its ends (the
+    # edges' own "nearest" where a block meets them): to rounding of the whole's
+    out = table_for(x.size, 1, SERIES_MAPPED_FROM)[:, 0]
+    reach = size // 2 + 1
+    for a, b in spans(x.size, BLOCK_ROWS):
+        first, last = max(0, a - reach), min(x.size, b + reach)
+        out[a:b] = uniform_filter1d(np.asarray(x[first:last]), size=size,
+                                    mode="nearest")[a - first : b - first]  # fmt: skip
+        release(x, out)
+    return out
 
 
 def with_model_band(
@@ -193,25 +208,38 @@ def conditioning_variance(
     """
     from scipy import signal
 
+    from equiroad.methods.conditioning import windows
+
     n = estimate.size
     if conditioning.is_identity or n < 64:
         return np.zeros(n)
-    freq = np.fft.rfftfreq(n, 1 / fs)
+    long = n >= windows.WINDOWED_FROM_SAMPLES
     seg = int(min(n, 16 * fs))
-    f_w, s_w = signal.welch(estimate, fs, nperseg=seg)
+    if long:  # a mapped estimate read a block of segments at a time
+        from equiroad.analysis.spectra import welch_in_blocks
+
+        f_w, s_w = welch_in_blocks(estimate, fs, seg, after_block=lambda: release(estimate))
+    else:
+        f_w, s_w = signal.welch(estimate, fs, nperseg=seg)
     low = float(conditioning.low_band_hz or 0.2)
     fit = (f_w >= 2 * low) & (f_w <= 4 * low) & (s_w > 0)
     if np.count_nonzero(fit) < 3:
         return np.zeros(n)
     slope, offset = np.polyfit(np.log(f_w[fit]), np.log(s_w[fit]), 1)
     slope = min(slope, -1.0)  # a road's spectrum falls with frequency
-    psd = np.interp(freq, f_w, s_w)
-    below = (freq < 2 * low) & (freq > 0)
-    psd[below] = np.exp(offset + slope * np.log(freq[below]))
-    psd[0] = 0.0
-    amplitude = np.sqrt(psd * fs * n / 2)
-    del psd
+
+    def amplitude(freq: np.ndarray) -> np.ndarray:
+        psd = np.interp(freq, f_w, s_w)
+        below = (freq < 2 * low) & (freq > 0)
+        psd[below] = np.exp(offset + slope * np.log(freq[below]))
+        psd[freq == 0] = 0.0
+        return np.sqrt(psd * fs * n / 2)
+
     rng = np.random.default_rng(seed)
+    if long:
+        return _long_conditioning_variance(n, fs, conditioning, in_band, rng, amplitude)
+    freq = np.fft.rfftfreq(n, 1 / fs)
+    scale = amplitude(freq)
     out = np.zeros(n)
     for _ in range(NOISE_DRAWS):
         # (re + 1j im) / sqrt(2) * amplitude, the same operations in place: a long record's
@@ -220,7 +248,7 @@ def conditioning_variance(
         coeff.real = rng.standard_normal(freq.size)
         coeff.imag = rng.standard_normal(freq.size)
         coeff /= np.sqrt(2)
-        coeff *= amplitude
+        coeff *= scale
         road = np.fft.irfft(coeff, n)
         del coeff
         error = conditioning.condition_excitation(road, fs)
@@ -230,3 +258,45 @@ def conditioning_variance(
         out += np.square(error, out=error)
         del error
     return out / NOISE_DRAWS
+
+
+def _long_conditioning_variance(n, fs, conditioning, in_band, rng, amplitude) -> np.ndarray:
+    """:func:`conditioning_variance`'s draws for a long record, on working files: each
+    road synthesised from its drawn spectrum out of core (the same random numbers in the
+    same order; irfft's road to rounding), conditioned a window at a time, and its
+    error's square summed a block at a time."""
+    from equiroad.analysis.large_fft import synthesise_out_of_core
+    from equiroad.methods.conditioning import windows
+
+    step = 1.0 / (n * (1 / fs))  # rfftfreq's
+
+    def coefficients(a: int, b: int, real: np.ndarray) -> np.ndarray:
+        coeff = np.empty(b - a, dtype=complex)
+        coeff.real = real
+        coeff.imag = rng.standard_normal(b - a)
+        coeff /= np.sqrt(2)
+        coeff *= amplitude(np.arange(a, b) * step)
+        return coeff
+
+    out = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+    for a, b in spans(n, BLOCK_ROWS):
+        out[a:b] = 0.0
+        release(out)
+    for _ in range(NOISE_DRAWS):
+        road = synthesise_out_of_core(lambda a, b: rng.standard_normal(b - a), coefficients,
+                                      n, SERIES_MAPPED_FROM)  # fmt: skip
+        error = windows.condition_excitation_parts(conditioning, road, fs, SERIES_MAPPED_FROM,
+                                                   with_part=False)[0]  # fmt: skip
+        for a, b in spans(n, BLOCK_ROWS):
+            error[a:b] -= road[a:b]
+            release(error, road)
+        del road
+        error = in_band(error)
+        for a, b in spans(n, BLOCK_ROWS):
+            out[a:b] += np.square(error[a:b])
+            release(error, out)
+        del error
+    for a, b in spans(n, BLOCK_ROWS):
+        out[a:b] /= NOISE_DRAWS
+        release(out)
+    return out
