@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -92,7 +94,7 @@ def test_a_record_synthesised_from_its_spectrum_is_irffts(n, seed, bins):
     for kind in ("real", "complex"):
         spans = [(a, b) for k, a, b in asked if k == kind]
         assert spans[0][0] == 0 and spans[-1][1] == half
-        assert all(b == a2 for (_, b), (a2, _) in zip(spans, spans[1:], strict=False))
+        assert all(b == a2 for (_, b), (a2, _) in itertools.pairwise(spans))
     assert [k for k, *_ in asked] == sorted(k for k, *_ in asked)[::-1]  # real ones first
 
 

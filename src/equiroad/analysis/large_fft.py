@@ -163,6 +163,8 @@ _BINS = 1 << 18
 def _taken(spectrum: np.ndarray, a: int, b: int) -> np.ndarray:
     """Bins [a, b) of the four-step table (bin k at row k % n1, column k // n1)."""
     n1 = spectrum.shape[0]
+    if a % n1 == 0 and b % n1 == 0:  # whole columns: a block, not a gather
+        return np.asarray(spectrum[:, a // n1 : b // n1]).T.ravel()
     k = np.arange(a, b)
     return spectrum[k % n1, k // n1]
 
@@ -171,9 +173,21 @@ def _put(spectrum: np.ndarray, a: int, b: int, values: np.ndarray, n: int) -> No
     """Bins [a, b) of a real record's spectrum set to ``values``, and their mirrors
     n - k to the conjugates (irfft's Hermitian extension: bin 0's imaginary part, and
     bin n / 2's for an even n, dropped)."""
-    n1 = spectrum.shape[0]
-    k = np.arange(a, b)
+    n1, n2 = spectrum.shape
     values = values.astype(complex)
+    if a % n1 == 0 and b % n1 == 0 and 2 * (b - 1) < n:
+        # whole columns below n / 2: written as blocks (bin j n1 + r at row r, column j;
+        # its mirror at row n1 - r, column n2 - 1 - j, or row 0, column n2 - j for r = 0)
+        c0, c1 = a // n1, b // n1
+        if a == 0:
+            values[0] = values[0].real
+        table = values.reshape(c1 - c0, n1)
+        spectrum[:, c0:c1] = table.T
+        spectrum[1:, n2 - c1 : n2 - c0] = np.conj(table[::-1, ::-1][:, : n1 - 1]).T
+        first = max(c0, 1)
+        spectrum[0, n2 - np.arange(first, c1)] = np.conj(table[first - c0 :, 0])
+        return
+    k = np.arange(a, b)
     edge = (k == 0) | (2 * k == n)
     values[edge] = values[edge].real
     spectrum[k % n1, k // n1] = values

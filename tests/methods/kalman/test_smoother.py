@@ -266,3 +266,28 @@ def test_the_first_guess_variance_is_polyfits(n, block, seed, drift):
     expected = np.var(x - np.polyval(np.polyfit(k, x, 1), k))
     got = kalman._variance_about_line(x, block)
     assert got == pytest.approx(expected, rel=1e-6, abs=1e-12 * max(1.0, np.var(x)))
+
+
+@pytest.mark.parametrize("level", ["measured", "prior"])
+def test_the_filter_and_smoother_in_blocks_are_one_passes_numbers(monkeypatch, level):
+    """The passes over blocks of 1001 samples (the time-varying start in the first, its
+    state carried), on working files, and the first guess's velocity a running sum over
+    blocks: the single pass's numbers bit for bit (the estimate and its band)."""
+    from equiroad import working_arrays
+    from equiroad.analysis.integration import double_integrate
+    from equiroad.methods.kalman import smoother
+
+    rng = np.random.default_rng(4)
+    t, h = road_excitation(20.0, 30.0, 500.0, gd_of_class("C"), seed=3)
+    accel = equiroad.simulate(h, 500.0).accel_unsprung + 0.01 * rng.standard_normal(t.size)
+    whole = equiroad.reconstruct(accel, 500.0, method="kalman", level=level)
+    monkeypatch.setattr(smoother, "BLOCK_ROWS", 1001)
+    monkeypatch.setattr(smoother, "SERIES_MAPPED_FROM", 1000)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    blocks = equiroad.reconstruct(accel, 500.0, method="kalman", level=level)
+    np.testing.assert_array_equal(blocks.excitation, whole.excitation)
+    if level == "prior":
+        np.testing.assert_array_equal(blocks.details["excitation_std"],
+                                      whole.details["excitation_std"])  # fmt: skip
+    np.testing.assert_array_equal(smoother._velocity(accel, 500.0),
+                                  double_integrate(accel - np.mean(accel), 500.0)[1])  # fmt: skip

@@ -181,3 +181,32 @@ def test_the_kept_rows_are_the_smoothed_states_numbers(monkeypatch, level):
         assert_allclose(kept[key], whole[key], rtol=0, atol=1e-9 * np.max(np.abs(whole[key])),
                         err_msg=key)  # fmt: skip
     assert kept["parameters"] == whole["parameters"]
+
+
+@pytest.mark.parametrize("level", ["measured", "prior"])
+def test_a_long_records_smoother_runs_in_blocks_on_working_files(monkeypatch, level):
+    """A long record (forced: blocks of 3001 samples, working files from 1000 values):
+    the measured rows C-ordered on a working table, each channel's variance summed a
+    block at a time, the filter and the smoother over blocks with their state carried,
+    the first guess's velocity a running sum over blocks: the in-memory numbers to
+    rounding (the variances' sums are Chan's, not numpy's pairwise ones)."""
+    from equiroad import working_arrays
+    from equiroad.methods.kalman import smoother, vehicle
+
+    car = _full()
+    _, measured = _noisy_drive(car, seconds=20.0)
+    wheels = {name: measured[name] for name in _wheels(car)}
+    plain = vehicle_kalman(wheels, FS, car, level=level)
+    monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
+    for module in (smoother, vehicle):
+        monkeypatch.setattr(module, "BLOCK_ROWS", 3001)
+        monkeypatch.setattr(module, "SERIES_MAPPED_FROM", 1000)
+    monkeypatch.setattr(vehicle, "_BLOCKWISE_FROM", 1000)
+    long = vehicle_kalman(wheels, FS, car, level=level)
+    for key in (k for k in plain if k.startswith("excitation")):
+        assert_allclose(long[key], plain[key], rtol=0, atol=1e-9 * np.max(np.abs(plain[key])),
+                        err_msg=key)  # fmt: skip
+    for name, values in plain["simulated"].items():
+        assert_allclose(long["simulated"][name], values, rtol=0,
+                        atol=1e-9 * np.max(np.abs(values)), err_msg=name)  # fmt: skip
+    assert long["parameters"]["q"] == pytest.approx(plain["parameters"]["q"], rel=1e-9)

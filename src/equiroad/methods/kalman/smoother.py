@@ -89,6 +89,7 @@ from equiroad.methods.registry import Estimator, ProgressCallback
 from equiroad.methods.result import Reconstruction
 from equiroad.models.quarter_car import RESPONSE_NAMES, QuarterCar, response_names
 from equiroad.options import check_field
+from equiroad.working_arrays import BLOCK_ROWS, SERIES_MAPPED_FROM, release, spans, table_for
 
 __all__ = [
     "ESTIMATOR",
@@ -499,22 +500,51 @@ def smooth_state_model(
         The smoothed variance of state ``variance_of`` at each sample.
     """
     n = y.shape[0]
-    log_q0 = first_guess_log_q(double_integrate(guide - np.mean(guide), fs)[1], beta)
+    log_q0 = first_guess_log_q(_velocity(guide, fs), beta)
     q = likelihood_level(central_stretch(y), fs, f, noise_shape, hm, r_diag, log_q0,
                          progress, n)  # fmt: skip
     passes = KalmanPasses.of(f, noise_shape, q, fs, hm, r_diag, start, n, outputs)
-    x_pred, innov = np.empty((n, passes.rows.shape[0])), np.empty((n, y.shape[1]))
-    passes.filter(y, x_pred, innov, 0)
+    # the filter's and the smoother's rows on working files for a long record, a block
+    # at a time with the passes' state carried (the same numbers: a single block's)
+    x_pred = table_for(passes.rows.shape[0], n, SERIES_MAPPED_FROM).T
+    innov = table_for(y.shape[1], n, SERIES_MAPPED_FROM).T
+    first = max(BLOCK_ROWS, passes.start_samples)  # the time-varying start in the first
+    blocks = [(0, min(n, first)), *spans(n, BLOCK_ROWS, first)]
+    for a, b in blocks:
+        passes.filter(np.ascontiguousarray(y[a:b]), x_pred[a:b], innov[a:b], a)
+        release(y, x_pred, innov)
     if progress is not None:
         progress(7 * n // 8, n)
     # x_k|N = x_k|k-1 + P_k lambda_k needs x_k|k-1 at k alone: smoothed in place
-    passes.smooth(x_pred, innov, x_pred, 0)
+    for a, b in reversed(blocks):
+        passes.smooth(x_pred[a:b], innov[a:b], x_pred[a:b], a)
+        release(x_pred, innov)
     del innov
     variance = None
     if variance_of is not None:
-        variance = np.empty(n)
-        passes.variance(variance_of, variance, 0)
+        variance = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+        for a, b in reversed(blocks):
+            passes.variance(variance_of, variance[a:b], a)
+            release(variance)
     return x_pred, q, variance
+
+
+def _velocity(guide: np.ndarray, fs: float) -> np.ndarray:
+    """``double_integrate(guide - np.mean(guide), fs)[1]`` (the trapezoid rule's running
+    sum), a block at a time onto a working array where long: the same numbers (each
+    block's sum continues from the last value, as one running sum does)."""
+    n = guide.size
+    mean = np.mean(guide)
+    release(guide)
+    t = 1.0 / fs
+    out = table_for(n, 1, SERIES_MAPPED_FROM)[:, 0]
+    out[0] = 0.0
+    for a, b in spans(n, BLOCK_ROWS, 1):
+        accel = np.asarray(guide[a - 1 : b], dtype=float) - mean
+        steps = 0.5 * t * (accel[:-1] + accel[1:])
+        out[a:b] = np.cumsum(np.concatenate(([out[a - 1]], steps)))[1:]
+        release(guide, out)
+    return out
 
 
 def central_stretch(y: np.ndarray) -> np.ndarray:

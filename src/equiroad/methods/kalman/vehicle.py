@@ -62,7 +62,14 @@ from equiroad.methods.kalman.smoother import (
     noise_levels,
     smooth_state_model,
 )
-from equiroad.working_arrays import SERIES_MAPPED_FROM, offloaded
+from equiroad.working_arrays import (
+    BLOCK_ROWS,
+    SERIES_MAPPED_FROM,
+    offloaded,
+    release,
+    spans,
+    table_for,
+)
 
 __all__ = [
     "FUSION_RAMP_S",
@@ -274,12 +281,12 @@ def vehicle_kalman(
     if level == "measured" and not set(wheels) <= set(names):
         raise InputError("level=measured needs every wheel's acceleration as a target", "level")
     levels, estimated = noise_levels(noise, names, columns, fs)
-    r_diag = np.array([max(lv**2, _R_FLOOR * (float(np.var(c)) or 1.0))
+    r_diag = np.array([max(lv**2, _R_FLOOR * (_variance(c) or 1.0))
                        for lv, c in zip(levels, columns, strict=True)])  # fmt: skip
     beta = 2 * np.pi * shaping_corner_hz
     f, shape = vehicle_augmented_model(model, beta, lateral_correlation=lateral_correlation)
     guide = columns[names.index(wheels[0])] if wheels[0] in names else columns[0]
-    y = np.ascontiguousarray(y)
+    y = _row_major(y)
     n_car = f.shape[0] - 2 * len(model.corner_names)
     # the smoothed states through the rows kept: the measured responses, and with the
     # level from the prior each road and its rate state (not the car's 22 states: as
@@ -333,3 +340,34 @@ def vehicle_kalman(
         "shaping_corner_hz": shaping_corner_hz,
     }
     return out
+
+
+#: From this many samples a channel's variance is summed a block at a time.
+_BLOCKWISE_FROM = 1 << 20
+
+
+def _row_major(y: np.ndarray) -> np.ndarray:
+    """``np.ascontiguousarray(y)`` (rows of the channels at each sample, what the
+    filter reads), a block at a time onto a working table where long."""
+    if y.flags.c_contiguous:
+        return y
+    n, p = y.shape
+    out = table_for(p, n, SERIES_MAPPED_FROM).T
+    for a, b in spans(n, BLOCK_ROWS):
+        out[a:b] = y[a:b]
+        release(out, y)
+    return out
+
+
+def _variance(x: np.ndarray) -> float:
+    """``np.var(x)``; a long series' a block at a time (to rounding: a pass's copy of
+    it less its mean was a record in memory)."""
+    if x.size < _BLOCKWISE_FROM:
+        return float(np.var(x))
+    from equiroad.analysis.running_stats import RunningStats
+
+    stats = RunningStats()
+    for a, b in spans(x.size, BLOCK_ROWS):
+        stats.add(x[a:b])
+        release(x)
+    return stats.std**2
