@@ -126,7 +126,7 @@ def offloaded(values: Any, mapped_from: int | None = None, copy: bool = False) -
     out = working_table(x.size, 1)[:, 0]
     for a, b in spans(x.size):
         out[a:b] = x[a:b]
-        release(out)
+        release(out, x)  # a mapped source's pages too (a table's column: all of its rows)
     # a plain array's class over the mapped pages: numpy's memmap subclass takes other
     # paths through scipy (welch's estimate of one differs in its last bits)
     return np.asarray(out)

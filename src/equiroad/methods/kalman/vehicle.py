@@ -318,9 +318,12 @@ def vehicle_kalman(
                  for j, c in enumerate(model.corner_names)}  # fmt: skip
         # the road model's own rate, h' = u - alpha h
         rates = {}
-        for j, c in enumerate(model.corner_names):
-            rate = x_smooth[:, p + 2 * j + 1] - alpha * roads[c]
-            rates[c] = offloaded(rate, SERIES_MAPPED_FROM)
+        for j, c in enumerate(model.corner_names):  # a block at a time onto working files
+            rate = table_for(x_smooth.shape[0], 1, SERIES_MAPPED_FROM)[:, 0]
+            for a, b in spans(rate.size, BLOCK_ROWS):
+                rate[a:b] = x_smooth[a:b, p + 2 * j + 1] - alpha * roads[c][a:b]
+                release(rate, x_smooth, roads[c])
+            rates[c] = np.asarray(rate)
         del x_smooth, rate
     if speed_m_s is not None:
         fused = fuse_wheelbase_delay(roads, fs, model, speed_m_s)

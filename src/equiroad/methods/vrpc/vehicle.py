@@ -298,7 +298,10 @@ def _result(model, h: np.ndarray, simulated: np.ndarray, z: np.ndarray, accels: 
             gains, fs: float, step: float) -> dict[str, np.ndarray]:  # fmt: skip
     from equiroad import working_arrays
 
-    peak = np.max(np.abs(accels), axis=0)
+    peak = np.zeros(accels.shape[1])  # each column's largest magnitude, a block at a time
+    for a, b in working_arrays.spans(accels.shape[0], working_arrays.BLOCK_ROWS):
+        peak = np.maximum(peak, np.max(np.abs(accels[a:b]), axis=0))
+        working_arrays.release(accels)
     limit = DIVERGENCE_FACTOR * np.maximum(peak, 1.0)
     # the first sample whose error is beyond the limit (or NaN), a block at a time
     k = working_arrays.first_where(
