@@ -37,3 +37,18 @@ def test_linear_in_the_input(seed, scale):
     z, v = double_integrate(scale * a1 + a2, 50.0)
     assert_allclose(z, scale * z1 + z2, atol=1e-9)
     assert_allclose(v, scale * v1 + v2, atol=1e-9)
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(2, 5000), block=st.integers(1, 700), seed=st.integers(0, 2**16))
+def test_the_double_integral_in_blocks_is_the_whole_ones_bit_for_bit(n, block, seed):
+    """Each block's running sums continued from the last values: the same numbers as
+    one pass, any length and block (a long record's loop inputs are made so)."""
+    from equiroad.analysis.integration import double_integrate, double_integrate_into
+
+    a = np.random.default_rng(seed).standard_normal(n)
+    z, v = np.empty(n), np.empty(n)
+    double_integrate_into(a, 250.0, z, v, block)
+    whole = double_integrate(a, 250.0)
+    np.testing.assert_array_equal(z, whole[0])
+    np.testing.assert_array_equal(v, whole[1])

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from equiroad.analysis.integration import double_integrate
+from equiroad.analysis.integration import double_integrate_into
 from equiroad.errors import InputError, ReconstructionDiverged
 from equiroad.methods.vrpc.common import (
     DIVERGENCE_FACTOR,
@@ -285,11 +285,15 @@ def _inputs(measured: np.ndarray, fs: float, tracked: tuple[str, ...] | None = N
             z[:, i] = TRACKABLE[kind] * measured[:, i]
             v[:, i] = np.gradient(z[:, i], 1.0 / fs, edge_order=2)
             accels[:, i] = np.gradient(v[:, i], 1.0 / fs, edge_order=2)
-        else:
-            accels[:, i] = measured[:, i]
-            z[:, i], v[:, i] = double_integrate(measured[:, i], fs)
+        else:  # a block at a time (a long record's columns are working files)
+            for a, b in working_arrays.spans(n, working_arrays.BLOCK_ROWS):
+                accels[a:b, i] = measured[a:b, i]
+                working_arrays.release(u, measured)
+            double_integrate_into(accels[:, i], fs, z[:, i], v[:, i], working_arrays.BLOCK_ROWS)
         slope[-1, i] = 0.0
-        slope[:-1, i] = (accels[1:, i] - accels[:-1, i]) * fs
+        for a, b in working_arrays.spans(n - 1, working_arrays.BLOCK_ROWS):
+            slope[a:b, i] = (accels[a + 1 : b + 1, i] - accels[a:b, i]) * fs
+            working_arrays.release(u)
         working_arrays.release(u, measured)
     return u, z, accels
 
