@@ -13,6 +13,7 @@ from hypothesis.extra.numpy import arrays
 from equiroad import working_arrays
 from equiroad.analysis import order_statistics
 from equiroad.analysis.order_statistics import kth_smallest
+from equiroad.errors import InputError
 
 _FLOATS = st.floats(allow_nan=False, width=64)
 
@@ -53,5 +54,5 @@ def test_a_mapped_series_median_without_a_copy(monkeypatch):
 
 @pytest.mark.parametrize("k", [-1, 5])
 def test_a_rank_outside_the_series_is_refused(k):
-    with pytest.raises(IndexError, match="out of 5"):
+    with pytest.raises(InputError, match="out of 5"):
         kth_smallest(np.arange(5.0), k)

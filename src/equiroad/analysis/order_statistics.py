@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from equiroad.errors import InputError
 from equiroad.working_arrays import BLOCK_ROWS, release, spans
 
 __all__ = ["SELECTED_WHOLE_BELOW", "kth_smallest", "median"]
@@ -35,7 +36,7 @@ def kth_smallest(x: np.ndarray, k: int) -> float:
     """
     n = x.size
     if not 0 <= k < n:
-        raise IndexError(f"rank {k} out of {n} values")
+        raise InputError(f"rank {k} out of {n} values", "k")
     if n < SELECTED_WHOLE_BELOW:
         return float(np.partition(np.asarray(x, dtype=float), k)[k])
     prefix, known = np.uint64(0), 0  # the key's top `known` bits, and the rank within them
