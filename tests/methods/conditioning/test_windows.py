@@ -12,6 +12,7 @@ from equiroad import working_arrays
 from equiroad.analysis.metrics import band_filter
 from equiroad.methods.conditioning import windows
 from equiroad.methods.conditioning.steps import Conditioning
+from tests.road.test_profile_in_blocks import _mapped
 
 FS = 200.0
 CONDITIONINGS = [
@@ -36,14 +37,6 @@ def _drive(n=60_001, seed=1):
     """A random walk with an offset and a drift: a road as an estimator gives it."""
     rng = np.random.default_rng(seed)
     return np.cumsum(rng.standard_normal(n)) * 1e-4 + 0.03 + 2e-7 * np.arange(n)
-
-
-def _mapped(x):
-    while isinstance(x, np.ndarray):
-        if getattr(x, "_mmap", None) is not None:
-            return True
-        x = x.base
-    return False
 
 
 @pytest.mark.parametrize("conditioning", CONDITIONINGS, ids=lambda c: str(c.describe()))

@@ -16,6 +16,7 @@ from equiroad.methods.identification.passive import identify
 from equiroad.models.simulate import simulate
 from equiroad.road.iso8608 import gd_of_class
 from equiroad.studies.model_check import CARS, gaussian_road
+from tests.road.test_profile_in_blocks import _mapped
 
 FS = 500.0
 
@@ -282,19 +283,11 @@ def test_a_long_records_conditioning_part_is_the_whole_ones(monkeypatch, n):
     monkeypatch.setattr(windows, "BLOCK_ROWS", 7_001)
     monkeypatch.setattr(working_arrays, "MAPPED_FROM_VALUES", 1000)
     long = conditioning_variance(estimate, fs, conditioning, in_band, seed=7)
-    assert _on_working_file(long)
+    assert _mapped(long)
     assert_allclose(long, whole, rtol=0, atol=1e-9 * np.max(whole))
     other = conditioning_variance(estimate, fs, conditioning, in_band, seed=8)
     assert np.max(np.abs(other - whole)) > 0.01 * np.max(whole)
     # its moving mean a block at a time, half a window beyond each block's ends
     got = moving_mean(whole, 800)
-    assert _on_working_file(got)
+    assert _mapped(got)
     assert_allclose(got, smoothed, rtol=0, atol=1e-12 * np.max(smoothed))
-
-
-def _on_working_file(x: np.ndarray) -> bool:
-    while isinstance(x, np.ndarray):
-        if getattr(x, "_mmap", None) is not None:
-            return True
-        x = x.base
-    return False

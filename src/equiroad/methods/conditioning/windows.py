@@ -39,6 +39,7 @@ __all__ = [
     "condition_excitation_parts",
     "condition_measurement",
     "highpass_by_windows",
+    "reader",
 ]
 
 #: Margin (periods of the cut-off) each side of a high-pass window. The weight's impulse
@@ -409,12 +410,7 @@ def condition_excitation_parts(
     if cutoff is None:
         return h, None
 
-    def read(a: int, b: int) -> np.ndarray:
-        values = np.array(h[a:b])
-        release(h)
-        return values
-
-    banded = highpass_by_windows(read, n, fs, float(cutoff), mapped_from)
+    banded = highpass_by_windows(reader(h), n, fs, float(cutoff), mapped_from)
     if not with_part:
         return banded, None
     index = LowBandPart.kept_samples(n, fs, float(cutoff))
@@ -499,6 +495,24 @@ def band_filtered(
     sosfiltfilt_into(band_sos(fs, band_hz), read, size, out, WINDOWED_FROM_SAMPLES,
                      lambda: release(out))  # fmt: skip
     return out
+
+
+def reader(x: np.ndarray):
+    """``read(a, b)``: a copy of ``x[a:b]``, a mapped series' pages given back, for the
+    windows' and the blockwise filters' readers.
+
+    Parameters
+    ----------
+    x : ndarray
+        The series (a working array, say).
+    """
+
+    def read(a: int, b: int) -> np.ndarray:
+        values = np.array(x[a:b])
+        release(x)
+        return values
+
+    return read
 
 
 def _detrended(x: np.ndarray, degree: int, mapped_from: int | None) -> np.ndarray:

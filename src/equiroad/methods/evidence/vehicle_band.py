@@ -104,7 +104,7 @@ def vehicle_band(
         band = bands[corner]
         if band is None:
             return x
-        return windows.band_filtered(_reader(x), n, fs, band, SERIES_MAPPED_FROM)
+        return windows.band_filtered(windows.reader(x), n, fs, band, SERIES_MAPPED_FROM)
 
     def through(car: Any, accels: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
         raw = vehicle_inverse(accels, fs, car, outputs=("excitation",))
@@ -186,17 +186,6 @@ def vehicle_band(
         }
         del noise_c, low_c
     return std, parts
-
-
-def _reader(x: np.ndarray):
-    """``read(a, b)``: a copy of ``x[a:b]``, the mapped pages given back."""
-
-    def read(a: int, b: int) -> np.ndarray:
-        values = np.array(x[a:b])
-        release(x)
-        return values
-
-    return read
 
 
 def _divide(x: np.ndarray, divisor: float) -> None:
